@@ -1,0 +1,375 @@
+#pragma once
+
+/// @file
+/// Fast DDS helpers: one participant per process built from our XML profile (never from
+/// Fast DDS's built-in defaults, which multicast out of every interface), and typed
+/// writers and readers whose QoS is the XML profile named after their topic.
+///
+/// The typed helpers are templates over fastddsgen's generated PubSubType classes; they
+/// rely only on the contract every mrtmp message keeps (a `header()` member of type
+/// mrtmp::msg::Header), so this library does not depend on the generated code.
+///
+/// Thread safety: Writer::Write may be called from any thread. Reader callbacks run on
+/// Fast DDS's threads, one at a time per reader; they must lock what they share.
+
+#include <atomic>
+#include <chrono>
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/domain/DomainParticipantListener.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+#include <fastdds/dds/topic/TypeSupport.hpp>
+
+#include "mrtmp/common/error.h"
+#include "mrtmp/common/logging.h"
+#include "mrtmp/common/process.h"
+
+namespace mrtmp::dds {
+
+namespace fdds = eprosima::fastdds::dds;
+
+/// Who writes: stamped into the header of every message a Writer sends.
+struct Identity {
+  std::uint16_t schema_version = 0;  ///< mrtmp::msg::SCHEMA_VERSION of this build
+  int role = 0;                      ///< an mrtmp::msg::Role value
+  std::string sender;                ///< "world", "allocator", or the robot id
+  std::uint64_t incarnation = 0;     ///< changes with every start of the process
+};
+
+/// A participant another one discovered.
+struct PeerInfo {
+  std::string name;
+  std::string guid_prefix;
+  std::vector<std::string> metatraffic_unicast;
+  std::vector<std::string> metatraffic_multicast;
+  std::vector<std::string> default_unicast;
+  std::vector<std::string> default_multicast;
+  bool alive = true;
+  std::string last_change;  ///< discovered, removed, dropped, changed
+};
+
+/// The single DDS participant of a process.
+class Participant {
+ public:
+  struct Options {
+    int domain_id = 0;
+    std::string profiles_file;                     ///< XML file; required
+    std::string profile = "mrtmp.participant";     ///< participant profile inside it
+    std::string name;                              ///< participant name others see
+  };
+
+  /// Loads the profile file and creates the participant. Throws ConfigError naming the
+  /// file and the profile when either is missing or invalid; never falls back to the
+  /// built-in defaults.
+  explicit Participant(const Options& options);
+  ~Participant();
+  Participant(const Participant&) = delete;
+  Participant& operator=(const Participant&) = delete;
+
+  fdds::DomainParticipant* get() const { return participant_; }
+  fdds::Publisher* publisher() const { return publisher_; }
+  fdds::Subscriber* subscriber() const { return subscriber_; }
+  const Options& options() const { return options_; }
+
+  /// The topic `name` of the given type, created on first use.
+  fdds::Topic* GetTopic(const std::string& name, fdds::TypeSupport type);
+
+  /// Participants discovered so far (alive or not), as their announcements describe them.
+  std::vector<PeerInfo> Peers() const;
+
+ private:
+  class Listener;
+  Options options_;
+  std::unique_ptr<Listener> listener_;
+  fdds::DomainParticipant* participant_ = nullptr;
+  fdds::Publisher* publisher_ = nullptr;
+  fdds::Subscriber* subscriber_ = nullptr;
+  std::mutex topics_mutex_;
+  std::map<std::string, fdds::Topic*> topics_;
+};
+
+/// Participant options from a process's common options (domain, QoS profile file).
+Participant::Options ParticipantOptionsFor(const CommonOptions& common, const std::string& name);
+
+/// Loads an XML profile file once per process. Throws ConfigError naming it.
+void LoadProfiles(const std::string& file);
+
+/// The textual form of a Fast DDS locator list entry, e.g. "UDPv4:[127.0.0.1]:7411".
+std::vector<std::string> LocatorStrings(const eprosima::fastrtps::rtps::LocatorList_t& list);
+
+/// True when a textual locator stays on this host: shared memory or UDP/TCP on 127.0.0.0/8.
+bool IsLoopbackOrShm(const std::string& locator);
+
+/// Helpers with no template parameter (dds.cpp).
+namespace detail {
+fdds::DataWriter* CreateWriter(Participant& participant, fdds::Topic* topic,
+                               const std::string& profile);
+fdds::DataReader* CreateReader(Participant& participant, fdds::Topic* topic,
+                               const std::string& profile, fdds::DataReaderListener* listener);
+std::uint64_t NowNs();
+}  // namespace detail
+
+/// A typed writer for one topic; its QoS is the data_writer profile named after the topic.
+template <class PubSubType>
+class Writer {
+ public:
+  using Msg = typename PubSubType::type;
+
+  Writer(Participant& participant, const std::string& topic, Identity identity)
+      : participant_(participant), topic_name_(topic), identity_(std::move(identity)) {
+    fdds::Topic* t = participant.GetTopic(topic, fdds::TypeSupport(new PubSubType()));
+    writer_ = detail::CreateWriter(participant, t, topic);
+  }
+  ~Writer() { participant_.publisher()->delete_datawriter(writer_); }
+  Writer(const Writer&) = delete;
+  Writer& operator=(const Writer&) = delete;
+
+  /// Stamps the header (schema, role, sender, incarnation, sequence, time) and writes.
+  /// Returns false when DDS refused the sample.
+  bool Write(Msg& msg) {
+    Stamp(msg);
+    return writer_->write(&msg);
+  }
+
+  /// Disposes the instance whose key `msg` holds (keyed topics).
+  bool Dispose(Msg& msg) {
+    Stamp(msg);
+    return writer_->dispose(&msg, fdds::HANDLE_NIL) ==
+           eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK;
+  }
+
+  /// Number of matched readers.
+  int matched() const {
+    fdds::PublicationMatchedStatus status;
+    writer_->get_publication_matched_status(status);
+    return status.current_count;
+  }
+
+  /// Waits until every sample written so far is acknowledged by the matched reliable
+  /// readers, at most `timeout`. Returns true when they are.
+  bool WaitForAcknowledgments(std::chrono::duration<double> timeout) {
+    const auto ns = std::chrono::duration_cast<std::chrono::nanoseconds>(timeout).count();
+    eprosima::fastrtps::Duration_t d(static_cast<int32_t>(ns / 1000000000),
+                                     static_cast<uint32_t>(ns % 1000000000));
+    return writer_->wait_for_acknowledgments(d) ==
+           eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK;
+  }
+
+  std::uint64_t written() const { return seq_.load(); }
+  const std::string& topic() const { return topic_name_; }
+  fdds::DataWriter* get() const { return writer_; }
+
+ private:
+  void Stamp(Msg& msg) {
+    auto& h = msg.header();
+    h.schema_version(identity_.schema_version);
+    h.role(static_cast<std::remove_reference_t<decltype(h.role())>>(identity_.role));
+    h.sender(identity_.sender);
+    h.incarnation(identity_.incarnation);
+    h.seq(++seq_);
+    h.stamp_ns(detail::NowNs());
+  }
+
+  Participant& participant_;
+  std::string topic_name_;
+  Identity identity_;
+  fdds::DataWriter* writer_ = nullptr;
+  std::atomic<std::uint64_t> seq_{0};
+};
+
+/// What a Reader checks before it hands a sample on.
+struct ReaderChecks {
+  std::uint16_t schema_version = 0;  ///< samples of another schema are rejected
+  std::vector<int> allowed_roles;    ///< empty: any role
+};
+
+/// A typed reader for one topic; its QoS is the data_reader profile named after the topic.
+/// Samples from another schema version or an unexpected role, and samples the validator
+/// refuses, are rejected: logged (rate-limited), counted, never handed on.
+template <class PubSubType>
+class Reader {
+ public:
+  using Msg = typename PubSubType::type;
+  /// Called for every accepted sample.
+  using OnSample = std::function<void(const Msg&, const fdds::SampleInfo&)>;
+  /// Called when an instance stops being alive: its writer disposed it (`disposed`), lost
+  /// its liveliness (crashed or cut off: after the profile's lease) or left. `last` is
+  /// the last accepted sample of it. An instance that is written again comes back
+  /// through OnSample.
+  using OnGone = std::function<void(const Msg& last, bool disposed)>;
+  /// Returns an empty string for a valid sample, else why it is invalid.
+  using Validator = std::function<std::string(const Msg&)>;
+
+  Reader(Participant& participant, const std::string& topic, ReaderChecks checks,
+         OnSample on_sample, OnGone on_gone = {}, Validator validator = {})
+      : participant_(participant),
+        topic_name_(topic),
+        checks_(std::move(checks)),
+        on_sample_(std::move(on_sample)),
+        on_gone_(std::move(on_gone)),
+        validator_(std::move(validator)),
+        listener_(this) {
+    fdds::Topic* t = participant.GetTopic(topic, fdds::TypeSupport(new PubSubType()));
+    reader_ = detail::CreateReader(participant, t, topic, &listener_);
+  }
+  ~Reader() {
+    reader_->set_listener(nullptr);
+    participant_.subscriber()->delete_datareader(reader_);
+  }
+  Reader(const Reader&) = delete;
+  Reader& operator=(const Reader&) = delete;
+
+  std::uint64_t accepted() const { return accepted_.load(); }
+  std::uint64_t rejected() const { return rejected_.load(); }
+  const std::string& topic() const { return topic_name_; }
+
+  /// Number of matched writers.
+  int matched() const {
+    fdds::SubscriptionMatchedStatus status;
+    reader_->get_subscription_matched_status(status);
+    return status.current_count;
+  }
+
+ private:
+  class Listener : public fdds::DataReaderListener {
+   public:
+    explicit Listener(Reader* owner) : owner_(owner) {}
+    void on_data_available(fdds::DataReader* reader) override { owner_->Drain(reader); }
+    void on_liveliness_changed(fdds::DataReader*,
+                               const fdds::LivelinessChangedStatus& status) override {
+      if (status.not_alive_count_change > 0) owner_->WriterLost(status.last_publication_handle);
+    }
+    void on_subscription_matched(fdds::DataReader*,
+                                 const fdds::SubscriptionMatchedStatus& status) override {
+      if (status.current_count_change < 0) owner_->WriterLost(status.last_publication_handle);
+    }
+
+   private:
+    Reader* owner_;
+  };
+
+  void Drain(fdds::DataReader* reader) {
+    Msg msg;
+    fdds::SampleInfo info;
+    while (reader->take_next_sample(&msg, &info) ==
+           eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
+      if (info.valid_data) {
+        Accept(msg, info);
+      } else {
+        Gone(info);
+      }
+    }
+  }
+
+  void Accept(const Msg& msg, const fdds::SampleInfo& info) {
+    const auto& h = msg.header();
+    std::string problem;
+    if (h.schema_version() != checks_.schema_version) {
+      problem = "schema version " + std::to_string(h.schema_version()) + ", this build speaks " +
+                std::to_string(checks_.schema_version) + " (mismatched mrtmp builds)";
+    } else if (!checks_.allowed_roles.empty()) {
+      const int role = static_cast<int>(h.role());
+      bool ok = false;
+      for (int r : checks_.allowed_roles) ok = ok || r == role;
+      if (!ok) problem = "written by role " + std::to_string(role) + ", which may not write here";
+    }
+    if (problem.empty() && validator_) {
+      try {
+        problem = validator_(msg);
+      } catch (const std::exception& e) {
+        problem = std::string("validator failed: ") + e.what();
+      }
+    }
+    if (!problem.empty()) {
+      ++rejected_;
+      if (reject_log_.ShouldLog()) {
+        spdlog::warn("rejected a sample on {} from '{}': {} ({} rejected so far)", topic_name_,
+                     std::string(h.sender()), problem, rejected_.load());
+      }
+      return;
+    }
+    ++accepted_;
+    if (on_gone_) {
+      std::lock_guard<std::mutex> lock(last_mutex_);
+      last_[info.instance_handle] = {msg, info.publication_handle};
+    }
+    try {
+      on_sample_(msg, info);
+    } catch (const std::exception& e) {
+      spdlog::error("handling a sample on {} failed: {}", topic_name_, e.what());
+    }
+  }
+
+  void Gone(const fdds::SampleInfo& info) {
+    if (!on_gone_) return;
+    Msg last;
+    {
+      std::lock_guard<std::mutex> lock(last_mutex_);
+      auto it = last_.find(info.instance_handle);
+      if (it == last_.end()) return;
+      last = it->second.msg;
+      last_.erase(it);
+    }
+    Notify(last, info.instance_state == fdds::NOT_ALIVE_DISPOSED_INSTANCE_STATE);
+  }
+
+  // Every instance last written by `writer` is gone.
+  void WriterLost(const fdds::InstanceHandle_t& writer) {
+    if (!on_gone_) return;
+    std::vector<Msg> lost;
+    {
+      std::lock_guard<std::mutex> lock(last_mutex_);
+      for (auto it = last_.begin(); it != last_.end();) {
+        if (it->second.writer == writer) {
+          lost.push_back(it->second.msg);
+          it = last_.erase(it);
+        } else {
+          ++it;
+        }
+      }
+    }
+    for (const auto& m : lost) Notify(m, false);
+  }
+
+  void Notify(const Msg& last, bool disposed) {
+    try {
+      on_gone_(last, disposed);
+    } catch (const std::exception& e) {
+      spdlog::error("handling a lost instance on {} failed: {}", topic_name_, e.what());
+    }
+  }
+
+  struct Last {
+    Msg msg;
+    fdds::InstanceHandle_t writer;
+  };
+
+  Participant& participant_;
+  std::string topic_name_;
+  ReaderChecks checks_;
+  OnSample on_sample_;
+  OnGone on_gone_;
+  Validator validator_;
+  Listener listener_;
+  fdds::DataReader* reader_ = nullptr;
+  std::atomic<std::uint64_t> accepted_{0};
+  std::atomic<std::uint64_t> rejected_{0};
+  RateLimitedLog reject_log_;
+  std::mutex last_mutex_;
+  std::map<fdds::InstanceHandle_t, Last> last_;
+};
+
+}  // namespace mrtmp::dds

@@ -1,0 +1,70 @@
+#pragma once
+
+/// @file
+/// Conversions between the model (Eigen, Shape) and message fields. Templates over the
+/// generated message types, relying only on their field names (the IDL contract), so
+/// that this library does not depend on the generated code.
+
+#include <cstdint>
+#include <string>
+#include <type_traits>
+
+#include "mrtmp/common/geometry.h"
+#include "mrtmp/common/scene.h"
+
+namespace mrtmp::convert {
+
+template <class MsgVector3>
+void ToMsg(const Eigen::Vector3d& v, MsgVector3& out) {
+  out.x(v.x());
+  out.y(v.y());
+  out.z(v.z());
+}
+
+template <class MsgVector3>
+Eigen::Vector3d Vector3FromMsg(const MsgVector3& m) {
+  return {m.x(), m.y(), m.z()};
+}
+
+template <class MsgPose>
+void PoseToMsg(const Pose& X, MsgPose& out) {
+  ToMsg(X.translation(), out.position());
+  const Eigen::Quaterniond q(X.rotation());
+  out.orientation().w(q.w());
+  out.orientation().x(q.x());
+  out.orientation().y(q.y());
+  out.orientation().z(q.z());
+}
+
+template <class MsgPose>
+Pose PoseFromMsg(const MsgPose& m) {
+  const auto& o = m.orientation();
+  return MakePose(Vector3FromMsg(m.position()), Eigen::Quaterniond(o.w(), o.x(), o.y(), o.z()));
+}
+
+/// msg::ShapeKind values, in IDL order.
+inline constexpr int kMsgShapeBox = 0;
+inline constexpr int kMsgShapeCylinder = 1;
+
+template <class MsgShape>
+void ShapeToMsg(const Shape& s, MsgShape& out) {
+  using Kind = std::remove_reference_t<decltype(out.kind())>;
+  out.kind(static_cast<Kind>(s.kind == Shape::Kind::kBox ? kMsgShapeBox : kMsgShapeCylinder));
+  ToMsg(s.box_size, out.box_size());
+  out.radius(s.radius);
+  out.length(s.length);
+}
+
+/// Throws ConfigError (source "message") for an unknown shape kind.
+template <class MsgShape>
+Shape ShapeFromMsg(const MsgShape& m) {
+  const int kind = static_cast<int>(m.kind());
+  if (kind == kMsgShapeBox) {
+    const auto v = Vector3FromMsg(m.box_size());
+    return Shape::Box(v.x(), v.y(), v.z());
+  }
+  if (kind == kMsgShapeCylinder) return Shape::Cylinder(m.radius(), m.length());
+  throw ConfigError("message", "shape.kind", std::to_string(kind), "unknown shape kind");
+}
+
+}  // namespace mrtmp::convert

@@ -1,0 +1,90 @@
+#pragma once
+
+/// @file
+/// The process skeleton every mrtmp executable shares: command line (CLI11, --help),
+/// logging, SIGINT/SIGTERM handling, a bounded shutdown and a thin main.
+///
+/// Exit codes: 0 done, 1 failed, 2 bad configuration or command line, 128+N stopped by
+/// signal N before finishing, 3 did not stop within the shutdown grace period.
+
+#include <chrono>
+#include <condition_variable>
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <string>
+
+namespace CLI {
+class App;
+}
+
+namespace mrtmp {
+
+inline constexpr int kExitOk = 0;
+inline constexpr int kExitFailure = 1;
+inline constexpr int kExitUsage = 2;
+inline constexpr int kExitHung = 3;
+
+/// Options every mrtmp process takes, and what RunProcess knows of the process.
+struct CommonOptions {
+  std::string executable;    ///< filled by RunProcess
+  std::string role;          ///< filled by RunProcess
+  int domain_id = 0;         ///< --domain: DDS domain id
+  std::string qos_profile;   ///< --qos: Fast DDS XML profile file (default: DefaultQosProfile())
+  std::string log_level = "info";
+  std::string report_path;   ///< --report: write this process's JSON report here on exit
+  std::string instance;      ///< instance name in log lines (agents: the robot id)
+  double shutdown_grace = 10.0;  ///< s allowed for a clean stop before the process gives up
+};
+
+/// A stop request shared between the signal handler and a role. Thread-safe.
+class StopSignal {
+ public:
+  /// Requests a stop; `signal_number` is 0 for a stop requested by the program itself.
+  void RequestStop(int signal_number = 0);
+  bool stop_requested() const;
+  /// The signal that requested the stop, 0 if none.
+  int signal_number() const;
+  /// Waits up to `timeout`; returns true when a stop was requested.
+  bool WaitFor(std::chrono::duration<double> timeout) const;
+
+ private:
+  mutable std::mutex mutex_;
+  mutable std::condition_variable cv_;
+  bool stop_ = false;
+  int signal_ = 0;
+};
+
+/// One process role. Run() returns the process's exit code.
+class Role {
+ public:
+  virtual ~Role() = default;
+  /// Runs until the role is done or `stop` is requested.
+  virtual int Run(StopSignal& stop) = 0;
+};
+
+/// Identifies an executable.
+struct ProcessInfo {
+  std::string executable;   ///< e.g. "mrtmp-world"
+  std::string role;         ///< e.g. "world", used in log lines
+  std::string description;  ///< shown by --help
+};
+
+/// The body of every main(). Adds the common options and the role's own (through
+/// `add_options`), parses the command line, sets up logging and signal handling, makes
+/// the role with `make_role` and runs it. ConfigError -> exit 2 with its message;
+/// any other exception -> exit 1.
+int RunProcess(int argc, char** argv, const ProcessInfo& info,
+               const std::function<void(CLI::App&, CommonOptions&)>& add_options,
+               const std::function<std::unique_ptr<Role>(const CommonOptions&)>& make_role);
+
+/// Adds --domain, --qos, --log-level, --report to an app (RunProcess does this).
+void AddCommonOptions(CLI::App& app, CommonOptions& options);
+
+/// A random 64-bit number from the OS, e.g. for process incarnations.
+unsigned long long RandomIncarnation();
+
+/// This host's name.
+std::string HostName();
+
+}  // namespace mrtmp

@@ -1,0 +1,24 @@
+#pragma once
+
+/// @file
+/// The JSON report every process writes on exit (--report), and that `mrtmp run` merges.
+
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "mrtmp/common/process.h"
+
+namespace mrtmp {
+
+/// The fields every process report starts with: role, instance, pid, host, domain, start time.
+nlohmann::json ReportHeader(const CommonOptions& options);
+
+/// Writes a report atomically; does nothing when `path` is empty. Failures are logged,
+/// never thrown: a report must not turn a finished run into a crash.
+void WriteReport(const std::string& path, const nlohmann::json& report);
+
+/// Current wall-clock time as ISO 8601 (UTC, milliseconds).
+std::string NowIso8601();
+
+}  // namespace mrtmp

@@ -1,0 +1,178 @@
+#pragma once
+
+/// @file
+/// The scene model: a table, movable objects, static fixtures, robots and safe
+/// regions, as the paper's table-top setup needs (paper sec. 2.3, Fig. 1).
+/// Formats: the documented mrtmp scene YAML and MoveIt PlanningScene YAML, detected
+/// automatically (see README, "Scene files").
+
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "mrtmp/common/error.h"
+#include "mrtmp/common/geometry.h"
+
+namespace mrtmp {
+
+/// A primitive centred on its frame; a cylinder's axis is the frame's z axis.
+struct Shape {
+  enum class Kind { kBox, kCylinder };
+  Kind kind = Kind::kBox;
+  Eigen::Vector3d box_size = Eigen::Vector3d::Zero();  ///< full side lengths (box)
+  double radius = 0;                                   ///< cylinder
+  double length = 0;                                   ///< cylinder, along z
+
+  static Shape Box(double x, double y, double z);
+  static Shape Cylinder(double radius, double length);
+};
+
+/// Name of a shape kind as written in scene files ("box", "cylinder").
+const char* ShapeKindName(Shape::Kind kind);
+
+/// Where an object is (the status every world-state message carries).
+enum class ObjectStatus { kOnTable, kHeld, kInSafeRegion, kFallen };
+
+/// "on_table", "held", "in_safe_region", "fallen".
+const char* ObjectStatusName(ObjectStatus status);
+
+/// Where an element came from in its source file, for error messages
+/// (e.g. "objects[3]" or "world.collision_objects[5]").
+struct Origin {
+  std::string field;
+};
+
+/// A movable object; X_WO is the pose of its centre.
+struct SceneObject {
+  std::string id;
+  Shape shape;
+  Pose X_WO = Pose::Identity();
+  double mass = 0.2;  ///< kg
+  Origin origin;
+};
+
+/// A static obstacle that is never moved.
+struct Fixture {
+  std::string id;
+  Shape shape;
+  Pose X_WF = Pose::Identity();
+  Origin origin;
+};
+
+/// The table. Frame T sits at the centre of the top surface, z up.
+struct Table {
+  Pose X_WT = Pose::Identity();
+  double size_x = 0.9;
+  double size_y = 1.0;
+  double thickness = 0.05;
+  Origin origin;
+};
+
+/// A robot of the scene and the robot description (URDF) it is built from.
+struct SceneRobot {
+  std::string id;
+  std::string description;                 ///< as written: mrtmp://..., a path, relative to the scene
+  std::filesystem::path description_path;  ///< resolved path (empty until resolved)
+  Pose X_WB = Pose::Identity();            ///< base pose
+  std::vector<double> initial_joints;      ///< actuated joints in URDF chain order
+  Origin origin;
+};
+
+/// A rectangle where removed objects are placed. Frame S sits at the centre of its surface.
+struct SafeRegion {
+  std::string id;
+  Pose X_WS = Pose::Identity();
+  double size_x = 0.3;
+  double size_y = 0.3;
+  Origin origin;
+};
+
+/// A whole scene.
+struct Scene {
+  std::string name;
+  std::string source;  ///< file it came from, or "generated"
+  Table table;
+  std::vector<SceneObject> objects;
+  std::vector<Fixture> fixtures;
+  std::vector<SceneRobot> robots;
+  std::vector<SafeRegion> safe_regions;
+  std::vector<std::string> targets;
+
+  const SceneObject* FindObject(const std::string& id) const;
+  const SceneRobot* FindRobot(const std::string& id) const;
+};
+
+/// The format of a scene file.
+enum class SceneFormat { kMrtmp, kMoveIt };
+
+/// How a scene file is read.
+struct SceneLoadOptions {
+  /// MoveIt scenes are collision worlds, not physical ones: objects within this
+  /// distance (m) above or below the table top are placed onto it, with a warning.
+  double moveit_support_tolerance = 0.05;
+  /// Robot description used for robots of MoveIt scenes.
+  std::string moveit_robot_description = "mrtmp://robots/panda.urdf";
+};
+
+/// Parses scene YAML text. `source` names it in errors. Relative robot descriptions
+/// resolve against `base_dir`. Throws ConfigError naming field and value.
+Scene ParseScene(const std::string& yaml_text, const std::string& source,
+                 const std::filesystem::path& base_dir, const SceneLoadOptions& options = {},
+                 std::vector<std::string>* warnings = nullptr);
+
+/// Reads, parses and validates a scene file (either format). Throws SceneError with
+/// every problem found.
+Scene LoadScene(const std::filesystem::path& path, const SceneLoadOptions& options = {},
+                std::vector<std::string>* warnings = nullptr);
+
+/// Detects the format of parsed YAML text: kMoveIt when it has world.collision_objects.
+SceneFormat DetectSceneFormat(const std::string& yaml_text, const std::string& source);
+
+/// Writes a scene as mrtmp scene YAML (round-trips through ParseScene).
+std::string SceneToYaml(const Scene& scene);
+
+/// A stable hex digest of the scene's content (not of its formatting).
+std::string SceneDigest(const Scene& scene);
+
+/// Every problem of a scene, each naming the field and value.
+class SceneError : public ConfigError {
+ public:
+  explicit SceneError(std::vector<ConfigError> problems);
+  const std::vector<ConfigError>& problems() const { return problems_; }
+
+ private:
+  std::vector<ConfigError> problems_;
+};
+
+/// Tolerances of scene validation.
+struct ValidationOptions {
+  double overlap_tolerance = 1e-3;  ///< m two objects may interpenetrate (contact is fine)
+  double support_tolerance = 2e-3;  ///< m between an object's bottom and its support
+};
+
+/// Checks a scene: duplicate ids, unknown targets, NaN/inf, non-positive sizes,
+/// overlapping objects, objects off the table or floating, missing or unreadable
+/// robot descriptions, initial joints outside their limits. Returns every problem.
+std::vector<ConfigError> ValidateScene(const Scene& scene, const ValidationOptions& options = {});
+
+/// Extra checks before a run: at least one robot, one target and one safe region.
+std::vector<ConfigError> ValidateSceneForRun(const Scene& scene);
+
+/// Replaces the scene's targets by `ids` (each must be an object) and throws ConfigError
+/// naming `source` otherwise.
+void SetTargets(Scene& scene, const std::vector<std::string>& ids, const std::string& source);
+
+/// The lowest z of a shape placed at X_WO.
+double LowestPoint(const Shape& shape, const Pose& X_WO);
+
+/// The highest z of a shape placed at X_WO.
+double HighestPoint(const Shape& shape, const Pose& X_WO);
+
+/// The convex outline of a shape projected onto the xy plane of W.
+Polygon2 Footprint(const Shape& shape, const Pose& X_WO);
+
+/// The table top as a polygon in W's xy plane.
+Polygon2 TableFootprint(const Table& table);
+
+}  // namespace mrtmp

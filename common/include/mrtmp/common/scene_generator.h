@@ -1,0 +1,62 @@
+#pragma once
+
+/// @file
+/// A seeded generator of the paper's clutter scenes (paper sec. 4): two Pandas facing
+/// each other across a table, targets among N objects. The same options give the same
+/// scene on any machine (own random-number mapping, no libm-dependent sampling order).
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "mrtmp/common/scene.h"
+
+namespace mrtmp {
+
+/// Options of the clutter generator.
+struct ClutterOptions {
+  int objects = 16;        ///< N objects, targets included
+  std::uint64_t seed = 1;  ///< same seed, same scene
+  int robots = 2;          ///< 2: facing across the table; more: spread around a larger table
+  int num_targets = 2;     ///< targets drawn among the objects within reach
+  /// Degree of clutter in [0, 1]: the share of the placement area the objects' footprints
+  /// cover grows linearly from 10 % (0) to 40 % (1).
+  double clutter = 0.5;
+  double box_fraction = 0.25;  ///< share of boxes; the rest are cylinders
+  double min_gap = 0.01;       ///< m between any two objects
+  std::string robot_description = "mrtmp://robots/panda.urdf";
+  /// Initial joints of each robot (URDF chain order); default: the Panda's ready pose
+  /// with the fingers open.
+  std::vector<double> initial_joints = {0, -0.785398163, 0, -2.35619449, 0, 1.57079633,
+                                        0.785398163, 0.04};
+  /// Horizontal distances from a robot's base within which a point counts as in reach.
+  double reach_min = 0.30;
+  double reach_max = 0.75;
+};
+
+/// Generates a scene. Throws ConfigError (source "generator") for impossible options,
+/// e.g. more objects than fit on the table at the requested clutter.
+Scene GenerateClutterScene(const ClutterOptions& options);
+
+/// True when the point (W, xy) is within reach of the robot by the generator's rule.
+bool WithinGeneratorReach(const SceneRobot& robot, const Eigen::Vector2d& p_W,
+                          const ClutterOptions& options);
+
+/// A deterministic 64-bit generator with a fixed mapping to doubles, so that results do
+/// not depend on the standard library's distributions.
+class SeededRandom {
+ public:
+  explicit SeededRandom(std::uint64_t seed);
+  std::uint64_t NextU64();
+  /// Uniform in [0, 1).
+  double Uniform();
+  /// Uniform in [lo, hi).
+  double Uniform(double lo, double hi);
+  /// Uniform integer in [0, n).
+  std::uint64_t Index(std::uint64_t n);
+
+ private:
+  std::uint64_t state_;
+};
+
+}  // namespace mrtmp

@@ -1,0 +1,194 @@
+#include "mrtmp/common/dds.h"
+
+#include <chrono>
+#include <set>
+#include <sstream>
+
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/rtps/participant/ParticipantDiscoveryInfo.h>
+
+namespace mrtmp::dds {
+
+using eprosima::fastrtps::types::ReturnCode_t;
+
+void LoadProfiles(const std::string& file) {
+  static std::mutex mutex;
+  static std::set<std::string> loaded;
+  std::lock_guard<std::mutex> lock(mutex);
+  if (loaded.count(file)) return;
+  if (file.empty()) throw ConfigError("command line", "--qos", "", "no QoS profile file given");
+  if (fdds::DomainParticipantFactory::get_instance()->load_XML_profiles_file(file) !=
+      ReturnCode_t::RETCODE_OK) {
+    throw ConfigError(file, "", "", "not a valid Fast DDS XML profile file (see the log above)");
+  }
+  loaded.insert(file);
+}
+
+Participant::Options ParticipantOptionsFor(const CommonOptions& common, const std::string& name) {
+  Participant::Options o;
+  o.domain_id = common.domain_id;
+  o.profiles_file = common.qos_profile;
+  o.name = name;
+  return o;
+}
+
+std::vector<std::string> LocatorStrings(const eprosima::fastrtps::rtps::LocatorList_t& list) {
+  std::vector<std::string> out;
+  for (const auto& locator : list) {
+    std::ostringstream s;
+    s << locator;
+    out.push_back(s.str());
+  }
+  return out;
+}
+
+bool IsLoopbackOrShm(const std::string& locator) {
+  if (locator.rfind("SHM:", 0) == 0) return true;
+  for (const char* kind : {"UDPv4:[127.", "TCPv4:[127."}) {
+    if (locator.rfind(kind, 0) == 0) return true;
+  }
+  return false;
+}
+
+class Participant::Listener : public fdds::DomainParticipantListener {
+ public:
+  void on_participant_discovery(fdds::DomainParticipant*,
+                                eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) override {
+    using Status = eprosima::fastrtps::rtps::ParticipantDiscoveryInfo;
+    PeerInfo peer;
+    peer.name = info.info.m_participantName.to_string();
+    std::ostringstream prefix;
+    prefix << info.info.m_guid.guidPrefix;
+    peer.guid_prefix = prefix.str();
+    const auto& meta = info.info.metatraffic_locators;
+    const auto& data = info.info.default_locators;
+    for (const auto& l : meta.unicast) peer.metatraffic_unicast.push_back(ToString(l));
+    for (const auto& l : meta.multicast) peer.metatraffic_multicast.push_back(ToString(l));
+    for (const auto& l : data.unicast) peer.default_unicast.push_back(ToString(l));
+    for (const auto& l : data.multicast) peer.default_multicast.push_back(ToString(l));
+    switch (info.status) {
+      case Status::DISCOVERED_PARTICIPANT: peer.last_change = "discovered"; break;
+      case Status::CHANGED_QOS_PARTICIPANT: peer.last_change = "changed"; break;
+      case Status::REMOVED_PARTICIPANT: peer.last_change = "removed"; break;
+      case Status::DROPPED_PARTICIPANT: peer.last_change = "dropped"; break;
+      default: peer.last_change = "unknown"; break;
+    }
+    peer.alive = info.status == Status::DISCOVERED_PARTICIPANT ||
+                 info.status == Status::CHANGED_QOS_PARTICIPANT;
+    spdlog::debug("participant '{}' {}", peer.name, peer.last_change);
+    std::lock_guard<std::mutex> lock(mutex_);
+    peers_[peer.guid_prefix] = std::move(peer);
+  }
+
+  std::vector<PeerInfo> Peers() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    std::vector<PeerInfo> out;
+    for (const auto& [key, peer] : peers_) out.push_back(peer);
+    return out;
+  }
+
+ private:
+  static std::string ToString(const eprosima::fastrtps::rtps::Locator_t& l) {
+    std::ostringstream s;
+    s << l;
+    return s.str();
+  }
+
+  mutable std::mutex mutex_;
+  std::map<std::string, PeerInfo> peers_;
+};
+
+Participant::Participant(const Options& options)
+    : options_(options), listener_(std::make_unique<Listener>()) {
+  LoadProfiles(options.profiles_file);
+  auto* factory = fdds::DomainParticipantFactory::get_instance();
+  fdds::DomainParticipantQos qos;
+  if (factory->get_participant_qos_from_profile(options.profile, qos) != ReturnCode_t::RETCODE_OK) {
+    throw ConfigError(options.profiles_file, "participant profile_name", options.profile,
+                      "no such participant profile in the file");
+  }
+  if (!options.name.empty()) qos.name(options.name);
+  participant_ = factory->create_participant(options.domain_id, qos, listener_.get(),
+                                             fdds::StatusMask::none());
+  if (!participant_) {
+    throw ConfigError(options.profiles_file, "participant profile_name", options.profile,
+                      "Fast DDS could not create a participant on domain " +
+                          std::to_string(options.domain_id) + " from this profile");
+  }
+  publisher_ = participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
+  subscriber_ = participant_->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
+  if (!publisher_ || !subscriber_) {
+    participant_->delete_contained_entities();
+    factory->delete_participant(participant_);
+    throw std::runtime_error("could not create the DDS publisher and subscriber");
+  }
+}
+
+Participant::~Participant() {
+  if (!participant_) return;
+  participant_->set_listener(nullptr);
+  participant_->delete_contained_entities();
+  fdds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
+}
+
+fdds::Topic* Participant::GetTopic(const std::string& name, fdds::TypeSupport type) {
+  std::lock_guard<std::mutex> lock(topics_mutex_);
+  auto it = topics_.find(name);
+  if (it != topics_.end()) return it->second;
+  const std::string type_name = type.get_type_name();
+  if (type.register_type(participant_) != ReturnCode_t::RETCODE_OK) {
+    throw std::runtime_error("could not register type " + type_name);
+  }
+  fdds::Topic* topic = participant_->create_topic(name, type_name, fdds::TOPIC_QOS_DEFAULT);
+  if (!topic) throw std::runtime_error("could not create topic " + name);
+  topics_[name] = topic;
+  return topic;
+}
+
+std::vector<PeerInfo> Participant::Peers() const { return listener_->Peers(); }
+
+namespace detail {
+
+fdds::DataWriter* CreateWriter(Participant& participant, fdds::Topic* topic,
+                               const std::string& profile) {
+  fdds::DataWriterQos qos;
+  if (participant.publisher()->get_datawriter_qos_from_profile(profile, qos) !=
+      ReturnCode_t::RETCODE_OK) {
+    throw ConfigError(participant.options().profiles_file, "data_writer profile_name", profile,
+                      "missing: every topic needs its data_writer profile");
+  }
+  fdds::DataWriter* writer = participant.publisher()->create_datawriter(topic, qos);
+  if (!writer) {
+    throw ConfigError(participant.options().profiles_file, "data_writer profile_name", profile,
+                      "Fast DDS refused this QoS (see the log above)");
+  }
+  return writer;
+}
+
+fdds::DataReader* CreateReader(Participant& participant, fdds::Topic* topic,
+                               const std::string& profile, fdds::DataReaderListener* listener) {
+  fdds::DataReaderQos qos;
+  if (participant.subscriber()->get_datareader_qos_from_profile(profile, qos) !=
+      ReturnCode_t::RETCODE_OK) {
+    throw ConfigError(participant.options().profiles_file, "data_reader profile_name", profile,
+                      "missing: every topic needs its data_reader profile");
+  }
+  fdds::DataReader* reader = participant.subscriber()->create_datareader(
+      topic, qos, listener,
+      fdds::StatusMask::data_available() << fdds::StatusMask::liveliness_changed()
+                                         << fdds::StatusMask::subscription_matched());
+  if (!reader) {
+    throw ConfigError(participant.options().profiles_file, "data_reader profile_name", profile,
+                      "Fast DDS refused this QoS (see the log above)");
+  }
+  return reader;
+}
+
+std::uint64_t NowNs() {
+  return static_cast<std::uint64_t>(std::chrono::duration_cast<std::chrono::nanoseconds>(
+                                        std::chrono::system_clock::now().time_since_epoch())
+                                        .count());
+}
+
+}  // namespace detail
+}  // namespace mrtmp::dds

@@ -1,0 +1,28 @@
+#include "mrtmp/common/logging.h"
+
+#include <spdlog/sinks/stdout_sinks.h>
+
+#include "mrtmp/common/error.h"
+
+namespace mrtmp {
+
+void InitLogging(const std::string& role, const std::string& instance, const std::string& level) {
+  const auto parsed = spdlog::level::from_str(level);
+  if (parsed == spdlog::level::off && level != "off") {
+    throw ConfigError("command line", "--log-level", level,
+                      "expected trace, debug, info, warn, error or off");
+  }
+  auto logger = spdlog::stderr_logger_mt(role + (instance.empty() ? "" : "-" + instance));
+  const std::string tag = instance.empty() ? role : role + " " + instance;
+  logger->set_pattern("%H:%M:%S.%e %-5l [" + tag + "] %v");
+  logger->set_level(parsed);
+  logger->flush_on(spdlog::level::info);
+  spdlog::set_default_logger(logger);
+}
+
+bool RateLimitedLog::ShouldLog() {
+  ++count_;
+  return count_ <= burst_ || (count_ - burst_) % every_ == 0;
+}
+
+}  // namespace mrtmp

@@ -1,0 +1,46 @@
+#include "mrtmp/common/report.h"
+
+#include <unistd.h>
+
+#include <chrono>
+#include <ctime>
+
+#include <fmt/format.h>
+
+#include "mrtmp/common/logging.h"
+#include "mrtmp/common/paths.h"
+
+namespace mrtmp {
+
+std::string NowIso8601() {
+  const auto now = std::chrono::system_clock::now();
+  const std::time_t t = std::chrono::system_clock::to_time_t(now);
+  const auto ms = std::chrono::duration_cast<std::chrono::milliseconds>(now.time_since_epoch()).count() % 1000;
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof(buf), "%Y-%m-%dT%H:%M:%S", &tm);
+  return fmt::format("{}.{:03d}Z", buf, static_cast<int>(ms));
+}
+
+nlohmann::json ReportHeader(const CommonOptions& options) {
+  return {{"role", options.role},
+          {"instance", options.instance},
+          {"executable", options.executable},
+          {"pid", static_cast<long>(::getpid())},
+          {"host", HostName()},
+          {"domain", options.domain_id},
+          {"qos_profile", options.qos_profile},
+          {"started_at", NowIso8601()}};
+}
+
+void WriteReport(const std::string& path, const nlohmann::json& report) {
+  if (path.empty()) return;
+  try {
+    WriteFileAtomically(path, report.dump(2) + "\n");
+  } catch (const std::exception& e) {
+    spdlog::error("could not write the report: {}", e.what());
+  }
+}
+
+}  // namespace mrtmp

@@ -1,0 +1,426 @@
+// The scene model's geometry and its validation.
+#include "mrtmp/common/scene.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <set>
+
+#include <fmt/format.h>
+
+#include "mrtmp/common/paths.h"
+#include "mrtmp/common/robot_description.h"
+
+namespace mrtmp {
+
+Shape Shape::Box(double x, double y, double z) {
+  Shape s;
+  s.kind = Kind::kBox;
+  s.box_size = {x, y, z};
+  return s;
+}
+
+Shape Shape::Cylinder(double radius, double length) {
+  Shape s;
+  s.kind = Kind::kCylinder;
+  s.radius = radius;
+  s.length = length;
+  return s;
+}
+
+const char* ShapeKindName(Shape::Kind kind) {
+  return kind == Shape::Kind::kBox ? "box" : "cylinder";
+}
+
+const char* ObjectStatusName(ObjectStatus status) {
+  switch (status) {
+    case ObjectStatus::kOnTable: return "on_table";
+    case ObjectStatus::kHeld: return "held";
+    case ObjectStatus::kInSafeRegion: return "in_safe_region";
+    case ObjectStatus::kFallen: return "fallen";
+  }
+  return "unknown";
+}
+
+const SceneObject* Scene::FindObject(const std::string& id) const {
+  for (const auto& o : objects) {
+    if (o.id == id) return &o;
+  }
+  return nullptr;
+}
+
+const SceneRobot* Scene::FindRobot(const std::string& id) const {
+  for (const auto& r : robots) {
+    if (r.id == id) return &r;
+  }
+  return nullptr;
+}
+
+namespace {
+
+// Points on the surface of a shape (exact for boxes, a fine polygon for cylinders), in W.
+std::vector<Eigen::Vector3d> SurfacePoints(const Shape& shape, const Pose& X_WO) {
+  std::vector<Eigen::Vector3d> pts;
+  if (shape.kind == Shape::Kind::kBox) {
+    const Eigen::Vector3d h = shape.box_size / 2;
+    for (int i = 0; i < 8; ++i) {
+      pts.push_back(X_WO * Eigen::Vector3d((i & 1) ? h.x() : -h.x(), (i & 2) ? h.y() : -h.y(),
+                                           (i & 4) ? h.z() : -h.z()));
+    }
+  } else {
+    constexpr int kSides = 32;
+    // Circumscribed polygon so that the outline contains the cylinder.
+    const double r = shape.radius / std::cos(M_PI / kSides);
+    for (int i = 0; i < kSides; ++i) {
+      const double a = 2 * M_PI * i / kSides;
+      for (double z : {-shape.length / 2, shape.length / 2}) {
+        pts.push_back(X_WO * Eigen::Vector3d(r * std::cos(a), r * std::sin(a), z));
+      }
+    }
+  }
+  return pts;
+}
+
+}  // namespace
+
+double LowestPoint(const Shape& shape, const Pose& X_WO) {
+  const Eigen::Vector3d z_axis = X_WO.rotation().col(2);
+  if (shape.kind == Shape::Kind::kCylinder) {
+    // Exact: the rim point furthest down.
+    const double horizontal = std::sqrt(std::max(0.0, 1 - z_axis.z() * z_axis.z()));
+    return X_WO.translation().z() - std::abs(z_axis.z()) * shape.length / 2 -
+           horizontal * shape.radius;
+  }
+  double lo = std::numeric_limits<double>::infinity();
+  for (const auto& p : SurfacePoints(shape, X_WO)) lo = std::min(lo, p.z());
+  return lo;
+}
+
+double HighestPoint(const Shape& shape, const Pose& X_WO) {
+  return 2 * X_WO.translation().z() - LowestPoint(shape, X_WO);
+}
+
+Polygon2 Footprint(const Shape& shape, const Pose& X_WO) {
+  std::vector<Eigen::Vector2d> xy;
+  for (const auto& p : SurfacePoints(shape, X_WO)) xy.push_back(p.head<2>());
+  return ConvexHull(std::move(xy));
+}
+
+Polygon2 TableFootprint(const Table& table) {
+  return RectangleFootprint(table.X_WT, table.size_x / 2, table.size_y / 2);
+}
+
+SceneError::SceneError(std::vector<ConfigError> problems)
+    : ConfigError(problems.empty() ? std::string() : problems.front().source(),
+                  problems.empty() ? std::string() : problems.front().field(),
+                  problems.empty() ? std::string() : problems.front().value(),
+                  [&] {
+                    std::string text = problems.empty() ? "invalid scene" : problems.front().problem();
+                    for (std::size_t i = 1; i < problems.size(); ++i) {
+                      text += std::string("\n  ") + problems[i].what();
+                    }
+                    return text;
+                  }()),
+      problems_(std::move(problems)) {}
+
+namespace {
+
+std::string Num(double v) { return fmt::format("{:.6g}", v); }
+
+// "[a, b, c]" as scene files write lists.
+std::string Nums(std::initializer_list<double> values) {
+  std::string text;
+  for (double v : values) text += (text.empty() ? "" : ", ") + Num(v);
+  return fmt::format("[{}]", text);
+}
+
+bool PoseFinite(const Pose& X) { return X.matrix().allFinite(); }
+
+// Validation of one scene, accumulating problems.
+class Validator {
+ public:
+  Validator(const Scene& scene, const ValidationOptions& options)
+      : scene_(scene), options_(options) {}
+
+  std::vector<ConfigError> Run() {
+    CheckTable();
+    CheckIds();
+    for (const auto& o : scene_.objects) CheckObject(o);
+    for (const auto& f : scene_.fixtures) CheckShape(f.shape, f.origin.field, f.X_WF);
+    CheckOverlaps();
+    CheckTargets();
+    for (const auto& r : scene_.robots) CheckRobot(r);
+    CheckSafeRegions();
+    return std::move(problems_);
+  }
+
+ private:
+  void Add(const std::string& field, const std::string& value, const std::string& problem) {
+    problems_.emplace_back(scene_.source, field, value, problem);
+  }
+
+  static std::string Named(const Origin& origin, const std::string& id) {
+    return origin.field.empty() ? "'" + id + "'" : origin.field + " ('" + id + "')";
+  }
+
+  void CheckTable() {
+    const Table& t = scene_.table;
+    const std::string f = t.origin.field.empty() ? "table" : t.origin.field;
+    if (!PoseFinite(t.X_WT)) Add(f + ".pose", "", "must be finite");
+    if (!(t.size_x > 0) || !(t.size_y > 0) || !std::isfinite(t.size_x) || !std::isfinite(t.size_y)) {
+      Add(f + ".size", Nums({t.size_x, t.size_y}), "must be positive");
+    }
+    if (!(t.thickness > 0) || !std::isfinite(t.thickness)) {
+      Add(f + ".thickness", Num(t.thickness), "must be positive");
+    }
+    if (PoseFinite(t.X_WT) && TiltOf(t.X_WT.rotation()) > 1e-6) {
+      Add(f + ".pose", "", "the table must be level (z up); only a yaw is allowed");
+    }
+  }
+
+  void CheckId(const std::string& id, const std::string& field, std::set<std::string>& seen,
+               const std::string& kind) {
+    if (id.empty()) {
+      Add(field + ".id", "\"\"", "must not be empty");
+      return;
+    }
+    // Ids travel as DDS string<64>: longer ones would be cut silently.
+    if (id.size() > 63) Add(field + ".id", id, "longer than 63 characters");
+    if (id.find_first_of(" \t\n\r,") != std::string::npos) {
+      Add(field + ".id", id, "must not contain spaces or commas");
+    }
+    if (!seen.insert(id).second) Add(field + ".id", id, "duplicate " + kind + " id");
+  }
+
+  void CheckIds() {
+    std::set<std::string> bodies, robots, regions;
+    bodies.insert("table");
+    for (const auto& o : scene_.objects) CheckId(o.id, o.origin.field, bodies, "object/fixture");
+    for (const auto& f : scene_.fixtures) CheckId(f.id, f.origin.field, bodies, "object/fixture");
+    for (const auto& r : scene_.robots) CheckId(r.id, r.origin.field, robots, "robot");
+    for (const auto& s : scene_.safe_regions) CheckId(s.id, s.origin.field, regions, "safe region");
+  }
+
+  bool CheckShape(const Shape& s, const std::string& field, const Pose& X) {
+    bool ok = true;
+    if (!PoseFinite(X)) {
+      Add(field + ".pose", "", "must be finite");
+      ok = false;
+    }
+    if (s.kind == Shape::Kind::kBox) {
+      if (!s.box_size.allFinite() || (s.box_size.array() <= 0).any()) {
+        Add(field + ".size",
+            Nums({s.box_size.x(), s.box_size.y(), s.box_size.z()}),
+            "box sides must be positive");
+        ok = false;
+      }
+    } else {
+      if (!(s.radius > 0) || !std::isfinite(s.radius)) {
+        Add(field + ".radius", Num(s.radius), "must be positive");
+        ok = false;
+      }
+      if (!(s.length > 0) || !std::isfinite(s.length)) {
+        Add(field + ".height", Num(s.length), "must be positive");
+        ok = false;
+      }
+    }
+    return ok;
+  }
+
+  // An object rests on the table top or on a safe region's surface.
+  void CheckObject(const SceneObject& o) {
+    const std::string field = Named(o.origin, o.id);
+    if (!CheckShape(o.shape, field, o.X_WO)) {
+      bad_.insert(o.id);
+      return;
+    }
+    if (!(o.mass > 0) || !std::isfinite(o.mass)) Add(field + ".mass", Num(o.mass), "must be positive");
+    const Polygon2 footprint = Footprint(o.shape, o.X_WO);
+    const double bottom = LowestPoint(o.shape, o.X_WO);
+
+    struct Support {
+      std::string name;
+      Polygon2 outline;
+      double z;
+    };
+    std::vector<Support> supports{{"the table", TableFootprint(scene_.table),
+                                   scene_.table.X_WT.translation().z()}};
+    for (const auto& s : scene_.safe_regions) {
+      supports.push_back({"safe region '" + s.id + "'",
+                          RectangleFootprint(s.X_WS, s.size_x / 2, s.size_y / 2),
+                          s.X_WS.translation().z()});
+    }
+    const Support* over = nullptr;
+    for (const auto& s : supports) {
+      const bool inside = std::all_of(footprint.begin(), footprint.end(), [&](const auto& p) {
+        return PointInConvexPolygon(s.outline, p);
+      });
+      if (inside) {
+        over = &s;
+        break;
+      }
+    }
+    const Eigen::Vector3d& p = o.X_WO.translation();
+    const std::string where = Nums({p.x(), p.y(), p.z()});
+    if (!over) {
+      Add(field + ".pose.position", where,
+          "object is off the table (its footprint is not wholly on the table or a safe region)");
+      return;
+    }
+    const double gap = bottom - over->z;
+    if (gap > options_.support_tolerance) {
+      Add(field + ".pose.position", where,
+          fmt::format("object floats {:.4f} m above {} (its bottom must be at z = {:.4f})", gap,
+                      over->name, over->z));
+    } else if (gap < -options_.support_tolerance) {
+      Add(field + ".pose.position", where,
+          fmt::format("object sinks {:.4f} m into {} (its bottom must be at z = {:.4f})", -gap,
+                      over->name, over->z));
+    }
+  }
+
+  void CheckOverlaps() {
+    struct Body {
+      std::string id;
+      std::string field;
+      Polygon2 footprint;
+      double lo, hi;
+      Eigen::AlignedBox2d box;
+    };
+    std::vector<Body> bodies;
+    auto add = [&](const std::string& id, const Origin& origin, const Shape& s, const Pose& X) {
+      if (bad_.count(id) || !PoseFinite(X)) return;
+      Body b{id, Named(origin, id), Footprint(s, X), LowestPoint(s, X), HighestPoint(s, X), {}};
+      for (const auto& p : b.footprint) b.box.extend(p);
+      bodies.push_back(std::move(b));
+    };
+    for (const auto& o : scene_.objects) add(o.id, o.origin, o.shape, o.X_WO);
+    const std::size_t num_objects = bodies.size();
+    for (const auto& f : scene_.fixtures) add(f.id, f.origin, f.shape, f.X_WF);
+    const double tol = options_.overlap_tolerance;
+    for (std::size_t i = 0; i < num_objects; ++i) {
+      for (std::size_t j = i + 1; j < bodies.size(); ++j) {
+        const Body& a = bodies[i];
+        const Body& b = bodies[j];
+        if (a.hi - tol <= b.lo || b.hi - tol <= a.lo) continue;
+        if (!a.box.intersects(b.box)) continue;
+        if (ConvexPolygonsOverlap(a.footprint, b.footprint, tol)) {
+          Add(a.field, "", (j < num_objects ? "overlaps object '" : "overlaps fixture '") + b.id + "'");
+        }
+      }
+    }
+  }
+
+  void CheckTargets() {
+    std::set<std::string> seen;
+    for (std::size_t i = 0; i < scene_.targets.size(); ++i) {
+      const std::string& t = scene_.targets[i];
+      const std::string field = "targets[" + std::to_string(i) + "]";
+      if (!scene_.FindObject(t)) {
+        Add(field, t, "unknown target id (no object has it)");
+      } else if (!seen.insert(t).second) {
+        Add(field, t, "duplicate target");
+      }
+    }
+  }
+
+  void CheckRobot(const SceneRobot& r) {
+    const std::string field = Named(r.origin, r.id);
+    if (!PoseFinite(r.X_WB)) Add(field + ".base", "", "must be finite");
+    if (r.description.empty()) {
+      Add(field + ".description", "\"\"", "missing robot description");
+      return;
+    }
+    const std::string path = r.description_path.empty() ? r.description : r.description_path.string();
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(path, ec)) {
+      Add(field + ".description", r.description, "robot description file not found: " + path);
+      return;
+    }
+    const RobotDescription* description = nullptr;
+    try {
+      auto it = descriptions_.find(path);
+      if (it == descriptions_.end()) it = descriptions_.emplace(path, LoadRobotDescription(path)).first;
+      description = &it->second;
+    } catch (const ConfigError& e) {
+      Add(field + ".description", r.description, std::string("unreadable robot description: ") + e.what());
+      return;
+    }
+    const auto& joints = description->joints;
+    if (r.initial_joints.size() != joints.size()) {
+      Add(field + ".initial_joints", std::to_string(r.initial_joints.size()) + " values",
+          fmt::format("the robot description has {} actuated joints", joints.size()));
+      return;
+    }
+    for (std::size_t i = 0; i < joints.size(); ++i) {
+      const double q = r.initial_joints[i];
+      if (!std::isfinite(q)) {
+        Add(fmt::format("{}.initial_joints[{}]", field, i), Num(q), "must be finite");
+      } else if (q < joints[i].lower - 1e-9 || q > joints[i].upper + 1e-9) {
+        Add(fmt::format("{}.initial_joints[{}]", field, i), Num(q),
+            fmt::format("outside the limits [{}, {}] of joint '{}'", Num(joints[i].lower),
+                        Num(joints[i].upper), joints[i].name));
+      }
+    }
+  }
+
+  void CheckSafeRegions() {
+    std::vector<Polygon2> outlines;
+    for (const auto& s : scene_.safe_regions) {
+      const std::string field = Named(s.origin, s.id);
+      if (!PoseFinite(s.X_WS)) Add(field + ".pose", "", "must be finite");
+      if (!(s.size_x > 0) || !(s.size_y > 0) || !std::isfinite(s.size_x) || !std::isfinite(s.size_y)) {
+        Add(field + ".size", Nums({s.size_x, s.size_y}), "must be positive");
+        outlines.emplace_back();
+        continue;
+      }
+      outlines.push_back(RectangleFootprint(s.X_WS, s.size_x / 2, s.size_y / 2));
+      for (std::size_t j = 0; j + 1 < outlines.size(); ++j) {
+        if (ConvexPolygonsOverlap(outlines[j], outlines.back(), 1e-6)) {
+          Add(field, "", "overlaps safe region '" + scene_.safe_regions[j].id + "'");
+        }
+      }
+    }
+  }
+
+  const Scene& scene_;
+  ValidationOptions options_;
+  std::vector<ConfigError> problems_;
+  std::set<std::string> bad_;
+  std::map<std::string, RobotDescription> descriptions_;
+};
+
+}  // namespace
+
+std::vector<ConfigError> ValidateScene(const Scene& scene, const ValidationOptions& options) {
+  return Validator(scene, options).Run();
+}
+
+std::vector<ConfigError> ValidateSceneForRun(const Scene& scene) {
+  std::vector<ConfigError> out;
+  if (scene.robots.empty()) out.emplace_back(scene.source, "robots", "[]", "a run needs at least one robot");
+  if (scene.targets.empty()) {
+    out.emplace_back(scene.source, "targets", "[]",
+                     "a run needs at least one target (give --targets or --num-targets)");
+  }
+  if (scene.safe_regions.empty()) {
+    out.emplace_back(scene.source, "safe_regions", "[]",
+                     "a run needs at least one safe region to put removed objects in");
+  }
+  return out;
+}
+
+void SetTargets(Scene& scene, const std::vector<std::string>& ids, const std::string& source) {
+  std::set<std::string> seen;
+  for (std::size_t i = 0; i < ids.size(); ++i) {
+    const std::string field = "targets[" + std::to_string(i) + "]";
+    if (!scene.FindObject(ids[i])) {
+      throw ConfigError(source, field, ids[i], "no object of scene '" + scene.name + "' has this id");
+    }
+    if (!seen.insert(ids[i]).second) throw ConfigError(source, field, ids[i], "duplicate target");
+  }
+  scene.targets = ids;
+}
+
+}  // namespace mrtmp

@@ -1,0 +1,221 @@
+// Seeded clutter scenes in the paper's setup (paper sec. 4).
+#include "mrtmp/common/scene_generator.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include <fmt/format.h>
+
+#include "mrtmp/common/paths.h"
+
+namespace mrtmp {
+
+SeededRandom::SeededRandom(std::uint64_t seed) : state_(seed) {}
+
+std::uint64_t SeededRandom::NextU64() {
+  // splitmix64: fully specified, identical on every platform.
+  std::uint64_t z = (state_ += 0x9e3779b97f4a7c15ull);
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+  return z ^ (z >> 31);
+}
+
+double SeededRandom::Uniform() { return static_cast<double>(NextU64() >> 11) * 0x1.0p-53; }
+
+double SeededRandom::Uniform(double lo, double hi) { return lo + (hi - lo) * Uniform(); }
+
+std::uint64_t SeededRandom::Index(std::uint64_t n) { return NextU64() % n; }
+
+bool WithinGeneratorReach(const SceneRobot& robot, const Eigen::Vector2d& p_W,
+                          const ClutterOptions& options) {
+  const double d = (p_W - robot.X_WB.translation().head<2>()).norm();
+  return d >= options.reach_min && d <= options.reach_max;
+}
+
+namespace {
+
+constexpr double kTableHeight = 0.75;    // m, top of the table above the floor
+constexpr double kRobotStandOff = 0.10;  // m from the table edge to a robot's base
+constexpr double kEdgeMargin = 0.04;     // m kept free along the table's edges
+constexpr double kCanRadius = 0.03;      // MotionBenchMaker's cans: r 3 cm, h 12 cm
+constexpr double kCanHeight = 0.12;
+constexpr double kBoxSide = 0.055;       // boxes fit the Panda's 8 cm grip
+constexpr double kBoxHeight = 0.12;
+constexpr double kMass = 0.2;
+
+[[noreturn]] void Fail(const std::string& field, const std::string& value, const std::string& why) {
+  throw ConfigError("generator", field, value, why);
+}
+
+// Robots and table: two facing across the table, or R spread along a square table's sides.
+void PlaceRobots(Scene& scene, const ClutterOptions& o) {
+  const auto add_robot = [&](int i, const Eigen::Vector2d& p, double yaw) {
+    SceneRobot r;
+    r.id = fmt::format("r{}", i + 1);
+    r.description = o.robot_description;
+    r.description_path = ResolveDataUri(o.robot_description, {});
+    r.X_WB = MakePose({p.x(), p.y(), kTableHeight}, 0, 0, yaw);
+    r.initial_joints = o.initial_joints;
+    r.origin.field = fmt::format("robots[{}]", i);
+    scene.robots.push_back(r);
+    // A safe region behind the robot's right shoulder, off the table, within reach.
+    SafeRegion s;
+    s.id = fmt::format("safe_{}", r.id);
+    s.X_WS = r.X_WB * MakePose({-0.15, -0.45, 0}, 0, 0, 0);
+    s.size_x = 0.3;
+    s.size_y = 0.3;
+    s.origin.field = fmt::format("safe_regions[{}]", i);
+    scene.safe_regions.push_back(s);
+  };
+  scene.table.X_WT = MakePose({0, 0, kTableHeight}, 0, 0, 0);
+  scene.table.thickness = 0.05;
+  scene.table.origin.field = "table";
+  if (o.robots == 2) {
+    scene.table.size_x = 0.9;
+    scene.table.size_y = 1.0;
+    const double x = scene.table.size_x / 2 + kRobotStandOff;
+    add_robot(0, {-x, 0}, 0);
+    add_robot(1, {x, 0}, M_PI);
+    return;
+  }
+  // R robots evenly along the perimeter of a square table, each facing its side's normal.
+  const int per_side = (o.robots + 3) / 4;
+  const double side = std::max(1.0, 0.8 * per_side);
+  scene.table.size_x = side;
+  scene.table.size_y = side;
+  for (int i = 0; i < o.robots; ++i) {
+    const int s = i % 4;       // side: -x, +y, +x, -y (counter-clockwise)
+    const int k = i / 4;       // slot along the side
+    const int on_side = (o.robots - s + 3) / 4;
+    const double along = side * ((k + 0.5) / on_side - 0.5);
+    const double out = side / 2 + kRobotStandOff;
+    const double yaw_out = M_PI + s * M_PI / 2;  // direction from the centre to side s
+    const Eigen::Vector2d n(std::cos(yaw_out), std::sin(yaw_out));
+    const Eigen::Vector2d t(-n.y(), n.x());
+    add_robot(i, out * n + along * t, yaw_out + M_PI);
+  }
+}
+
+struct Candidate {
+  Shape shape;
+  double footprint_area;
+};
+
+}  // namespace
+
+Scene GenerateClutterScene(const ClutterOptions& o) {
+  if (o.objects < 1) Fail("objects", std::to_string(o.objects), "must be at least 1");
+  if (o.robots < 1) Fail("robots", std::to_string(o.robots), "must be at least 1");
+  if (o.robots > 256) Fail("robots", std::to_string(o.robots), "at most 256 robots");
+  if (o.num_targets < 0 || o.num_targets > o.objects) {
+    Fail("num_targets", std::to_string(o.num_targets), "must be between 0 and the object count");
+  }
+  if (!(o.clutter >= 0 && o.clutter <= 1)) Fail("clutter", fmt::format("{}", o.clutter), "must be in [0, 1]");
+  if (!(o.box_fraction >= 0 && o.box_fraction <= 1)) {
+    Fail("box_fraction", fmt::format("{}", o.box_fraction), "must be in [0, 1]");
+  }
+  if (!(o.min_gap >= 0)) Fail("min_gap", fmt::format("{}", o.min_gap), "must not be negative");
+
+  Scene scene;
+  scene.name = fmt::format("clutter_r{}_n{}_c{}_s{}", o.robots, o.objects,
+                           static_cast<int>(std::lround(o.clutter * 100)), o.seed);
+  scene.source = "generator";
+  if (o.robots == 1) {
+    // One robot: the two-robot table with its first arm.
+    ClutterOptions two = o;
+    two.robots = 2;
+    PlaceRobots(scene, two);
+    scene.robots.resize(1);
+    scene.safe_regions.resize(1);
+  } else {
+    PlaceRobots(scene, o);
+  }
+
+  SeededRandom rng(o.seed);
+  std::vector<Candidate> shapes;
+  double total_area = 0;
+  for (int i = 0; i < o.objects; ++i) {
+    const bool box = rng.Uniform() < o.box_fraction;
+    Candidate c{box ? Shape::Box(kBoxSide, kBoxSide, kBoxHeight) : Shape::Cylinder(kCanRadius, kCanHeight),
+                box ? kBoxSide * kBoxSide : M_PI * kCanRadius * kCanRadius};
+    total_area += c.footprint_area;
+    shapes.push_back(c);
+  }
+
+  // Where objects may go: on the table (minus a margin) and within some robot's reach.
+  const double hx = scene.table.size_x / 2 - kEdgeMargin;
+  const double hy = scene.table.size_y / 2 - kEdgeMargin;
+  auto placeable = [&](const Eigen::Vector2d& p) {
+    if (std::abs(p.x()) > hx || std::abs(p.y()) > hy) return false;
+    for (const auto& r : scene.robots) {
+      if (WithinGeneratorReach(r, p, o)) return true;
+    }
+    return false;
+  };
+  // The clutter degree sets the covered share of the area the objects are scattered over:
+  // a centred rectangle grown until its placeable part is large enough.
+  const double coverage = 0.10 + 0.30 * o.clutter;
+  const double needed = total_area / coverage;
+  constexpr double kCell = 0.01;
+  double scale = 0;
+  double area = 0;
+  for (scale = 0.05; scale <= 1.0 + 1e-9; scale += 0.01) {
+    area = 0;
+    for (double x = -hx * scale; x <= hx * scale; x += kCell) {
+      for (double y = -hy * scale; y <= hy * scale; y += kCell) {
+        if (placeable({x, y})) area += kCell * kCell;
+      }
+    }
+    if (area >= needed) break;
+  }
+  scale = std::min(scale, 1.0);
+  if (area < total_area / 0.45) {
+    Fail("objects", std::to_string(o.objects),
+         fmt::format("{} objects do not fit within reach on a {:.2f} x {:.2f} m table", o.objects,
+                     scene.table.size_x, scene.table.size_y));
+  }
+
+  const double z = kTableHeight + kCanHeight / 2;  // cans and boxes are equally tall
+  std::vector<Polygon2> placed;
+  constexpr int kAttemptsPerObject = 20000;
+  for (int i = 0; i < o.objects; ++i) {
+    bool ok = false;
+    for (int attempt = 0; attempt < kAttemptsPerObject && !ok; ++attempt) {
+      const Eigen::Vector2d p(rng.Uniform(-hx * scale, hx * scale), rng.Uniform(-hy * scale, hy * scale));
+      const double yaw = rng.Uniform(-M_PI, M_PI);
+      if (!placeable(p)) continue;
+      const Pose X_WO = MakePose({p.x(), p.y(), z}, 0, 0, yaw);
+      // Grow the footprint by half the gap on each side, so neighbours keep min_gap apart.
+      const Shape& s = shapes[i].shape;
+      const Polygon2 grown = s.kind == Shape::Kind::kBox
+                                 ? RectangleFootprint(X_WO, s.box_size.x() / 2 + o.min_gap / 2,
+                                                      s.box_size.y() / 2 + o.min_gap / 2)
+                                 : CircleFootprint(p, s.radius + o.min_gap / 2);
+      ok = std::none_of(placed.begin(), placed.end(),
+                        [&](const Polygon2& q) { return ConvexPolygonsOverlap(grown, q); });
+      if (!ok) continue;
+      placed.push_back(grown);
+      SceneObject obj;
+      obj.id = fmt::format("o{}", i + 1);
+      obj.shape = s;
+      obj.X_WO = X_WO;
+      obj.mass = kMass;
+      obj.origin.field = fmt::format("objects[{}]", i);
+      scene.objects.push_back(obj);
+    }
+    if (!ok) {
+      Fail("objects", std::to_string(o.objects),
+           fmt::format("could not place object {} of {} at clutter {} (table too full)", i + 1,
+                       o.objects, o.clutter));
+    }
+  }
+
+  // Targets: distinct objects, drawn at random (every object is within some robot's reach).
+  std::vector<std::size_t> order(scene.objects.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  for (std::size_t i = order.size(); i > 1; --i) std::swap(order[i - 1], order[rng.Index(i)]);
+  for (int k = 0; k < o.num_targets; ++k) scene.targets.push_back(scene.objects[order[k]].id);
+  return scene;
+}
+
+}  // namespace mrtmp

@@ -1,0 +1,185 @@
+// The DDS helpers against real Fast DDS participants (run in a private network namespace).
+#include "mrtmp/common/dds.h"
+
+#include <chrono>
+#include <thread>
+
+#include <gtest/gtest.h>
+
+#include "mrtmp/common/domain_lock.h"
+#include "mrtmp/common/paths.h"
+#include "mrtmp/msg/run.h"
+#include "mrtmp/msg/runPubSubTypes.h"
+#include "mrtmp/msg/topics.h"
+
+namespace mrtmp::dds {
+namespace {
+
+using namespace std::chrono_literals;
+
+template <class Pred>
+bool WaitUntil(Pred pred, std::chrono::milliseconds timeout = 10s) {
+  const auto end = std::chrono::steady_clock::now() + timeout;
+  while (std::chrono::steady_clock::now() < end) {
+    if (pred()) return true;
+    std::this_thread::sleep_for(10ms);
+  }
+  return pred();
+}
+
+class DdsTest : public ::testing::Test {
+ protected:
+  Participant::Options Options(const std::string& name) const {
+    Participant::Options o;
+    o.domain_id = domain_.id();
+    o.profiles_file = DefaultQosProfile().string();
+    o.name = name;
+    return o;
+  }
+  Identity Agent(const std::string& robot, std::uint16_t schema = msg::SCHEMA_VERSION) const {
+    return {schema, msg::ROLE_AGENT, robot, 7};
+  }
+  DomainLock domain_ = DomainLock::Acquire();
+};
+
+TEST_F(DdsTest, AnnouncesOnlyLoopbackAndSharedMemoryLocators) {
+  Participant a(Options("a"));
+  Participant b(Options("b"));
+  ASSERT_TRUE(WaitUntil([&] { return b.Peers().size() == 1; }));
+  const PeerInfo peer = b.Peers().front();
+  EXPECT_EQ(peer.name, "a");
+  // No multicast anywhere; every unicast locator is SHM or 127.x.
+  EXPECT_TRUE(peer.metatraffic_multicast.empty());
+  EXPECT_TRUE(peer.default_multicast.empty());
+  ASSERT_FALSE(peer.metatraffic_unicast.empty());
+  ASSERT_FALSE(peer.default_unicast.empty());
+  bool has_shm = false;
+  for (const auto* list : {&peer.metatraffic_unicast, &peer.default_unicast}) {
+    for (const auto& l : *list) {
+      EXPECT_TRUE(IsLoopbackOrShm(l)) << l;
+      has_shm |= l.rfind("SHM:", 0) == 0;
+    }
+  }
+  EXPECT_TRUE(has_shm) << "user data should be able to go over shared memory";
+}
+
+TEST_F(DdsTest, LocatorClassification) {
+  EXPECT_TRUE(IsLoopbackOrShm("UDPv4:[127.0.0.1]:7411"));
+  EXPECT_TRUE(IsLoopbackOrShm("SHM:[_]:7413"));
+  EXPECT_FALSE(IsLoopbackOrShm("UDPv4:[192.0.2.2]:7411"));
+  EXPECT_FALSE(IsLoopbackOrShm("UDPv4:[239.255.0.1]:7400"));
+}
+
+TEST_F(DdsTest, MissingProfilesAreConfigErrors) {
+  Participant::Options o = Options("x");
+  o.profiles_file = "/nonexistent/profile.xml";
+  EXPECT_THROW(Participant p(o), ConfigError);
+  o = Options("x");
+  o.profile = "no.such.profile";
+  try {
+    Participant p(o);
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.value(), "no.such.profile");
+  }
+  Participant p(Options("x"));
+  EXPECT_THROW((Writer<msg::AgentStatusPubSubType>(p, "no/such/topic", Agent("r1"))), ConfigError);
+}
+
+TEST_F(DdsTest, WriterStampsHeaderAndLateReaderGetsState) {
+  Participant w(Options("writer"));
+  Writer<msg::AgentStatusPubSubType> writer(w, topic::AGENT_STATUS, Agent("r1"));
+  msg::AgentStatus status;
+  status.robot_id("r1");
+  status.activity(msg::AGENT_READY);
+  ASSERT_TRUE(writer.Write(status));
+
+  // The reader joins after the write: TRANSIENT_LOCAL hands it the current state.
+  Participant r(Options("reader"));
+  std::mutex m;
+  std::vector<msg::AgentStatus> got;
+  Reader<msg::AgentStatusPubSubType> reader(
+      r, topic::AGENT_STATUS, {msg::SCHEMA_VERSION, {msg::ROLE_AGENT}},
+      [&](const msg::AgentStatus& s, const auto&) {
+        std::lock_guard<std::mutex> lock(m);
+        got.push_back(s);
+      });
+  ASSERT_TRUE(WaitUntil([&] {
+    std::lock_guard<std::mutex> lock(m);
+    return !got.empty();
+  }));
+  std::lock_guard<std::mutex> lock(m);
+  EXPECT_EQ(got[0].robot_id().to_string(), "r1");
+  EXPECT_EQ(got[0].header().schema_version(), msg::SCHEMA_VERSION);
+  EXPECT_EQ(got[0].header().role(), msg::ROLE_AGENT);
+  EXPECT_EQ(got[0].header().sender().to_string(), "r1");
+  EXPECT_EQ(got[0].header().seq(), 1u);
+  EXPECT_GT(got[0].header().stamp_ns(), 0u);
+}
+
+TEST_F(DdsTest, ReaderRejectsOtherSchemasRolesAndInvalidSamples) {
+  Participant p(Options("p"));
+  std::atomic<int> accepted{0};
+  Reader<msg::AgentStatusPubSubType> reader(
+      p, topic::AGENT_STATUS, {msg::SCHEMA_VERSION, {msg::ROLE_AGENT}},
+      [&](const msg::AgentStatus&, const auto&) { ++accepted; }, {},
+      [](const msg::AgentStatus& s) {
+        return s.robot_id().size() == 0 ? std::string("empty robot id") : std::string();
+      });
+  Writer<msg::AgentStatusPubSubType> old_build(p, topic::AGENT_STATUS, Agent("r1", 99));
+  Writer<msg::AgentStatusPubSubType> impostor(
+      p, topic::AGENT_STATUS, {msg::SCHEMA_VERSION, msg::ROLE_WORLD, "world", 1});
+  Writer<msg::AgentStatusPubSubType> good(p, topic::AGENT_STATUS, Agent("r2"));
+  ASSERT_TRUE(WaitUntil([&] { return reader.matched() == 3; }));
+  msg::AgentStatus s;
+  s.robot_id("r1");
+  old_build.Write(s);
+  s.robot_id("r3");
+  impostor.Write(s);
+  s.robot_id("");
+  good.Write(s);
+  s.robot_id("r2");
+  good.Write(s);
+  ASSERT_TRUE(WaitUntil([&] { return reader.accepted() + reader.rejected() == 4; }));
+  EXPECT_EQ(reader.rejected(), 3u);
+  EXPECT_EQ(accepted.load(), 1);
+}
+
+TEST_F(DdsTest, LostWriterEndsItsInstances) {
+  Participant r(Options("reader"));
+  std::atomic<int> gone{0};
+  std::string gone_id;
+  std::mutex m;
+  Reader<msg::AgentStatusPubSubType> reader(
+      r, topic::AGENT_STATUS, {msg::SCHEMA_VERSION, {}}, [](const auto&, const auto&) {},
+      [&](const msg::AgentStatus& last, bool) {
+        std::lock_guard<std::mutex> lock(m);
+        gone_id = last.robot_id().to_string();
+        ++gone;
+      });
+  {
+    Participant w(Options("writer"));
+    Writer<msg::AgentStatusPubSubType> writer(w, topic::AGENT_STATUS, Agent("r9"));
+    msg::AgentStatus s;
+    s.robot_id("r9");
+    writer.Write(s);
+    ASSERT_TRUE(WaitUntil([&] { return reader.accepted() == 1; }));
+  }  // the writer's participant leaves cleanly
+  ASSERT_TRUE(WaitUntil([&] { return gone.load() == 1; }));
+  std::lock_guard<std::mutex> lock(m);
+  EXPECT_EQ(gone_id, "r9");
+}
+
+TEST(DomainLockTest, ParallelHoldersGetDistinctIdsAndFreedIdsComeBack) {
+  int first_id = -1;
+  {
+    DomainLock a = DomainLock::Acquire(200, 232);
+    DomainLock b = DomainLock::Acquire(200, 232);
+    EXPECT_NE(a.id(), b.id());
+    first_id = a.id();
+  }
+  EXPECT_EQ(DomainLock::Acquire(first_id, first_id).id(), first_id);
+}
+
+}  // namespace
+}  // namespace mrtmp::dds

@@ -1,0 +1,152 @@
+#include "mrtmp/common/scene_generator.h"
+
+#include <cmath>
+#include <set>
+
+#include <gtest/gtest.h>
+
+namespace mrtmp {
+namespace {
+
+std::string Describe(const std::vector<ConfigError>& problems) {
+  std::string s;
+  for (const auto& p : problems) s += std::string(p.what()) + "\n";
+  return s;
+}
+
+TEST(SeededRandomTest, IsTheSameEverywhere) {
+  // splitmix64 reference values for seed 0 (Vigna's reference implementation).
+  SeededRandom rng(0);
+  EXPECT_EQ(rng.NextU64(), 0xe220a8397b1dcdafull);
+  EXPECT_EQ(rng.NextU64(), 0x6e789e6aa1b965f4ull);
+  SeededRandom u(7);
+  for (int i = 0; i < 1000; ++i) {
+    const double x = u.Uniform();
+    ASSERT_GE(x, 0.0);
+    ASSERT_LT(x, 1.0);
+  }
+}
+
+TEST(SceneGeneratorTest, SameSeedSameScene) {
+  ClutterOptions o;
+  o.objects = 20;
+  o.seed = 42;
+  const Scene a = GenerateClutterScene(o);
+  const Scene b = GenerateClutterScene(o);
+  EXPECT_EQ(SceneDigest(a), SceneDigest(b));
+  o.seed = 43;
+  EXPECT_NE(SceneDigest(a), SceneDigest(GenerateClutterScene(o)));
+}
+
+TEST(SceneGeneratorTest, KnownSeedGivesKnownScene) {
+  // Guards "same seed, same scene on any machine": this digest must never change unless
+  // the generator is changed on purpose (then update it and say so in the commit).
+  ClutterOptions o;
+  o.objects = 16;
+  o.seed = 1;
+  EXPECT_EQ(SceneDigest(GenerateClutterScene(o)), "561e39c0b39bdd60");
+}
+
+TEST(SceneGeneratorTest, PaperSetupsAreValid) {
+  for (int n : {6, 8, 9, 12, 16, 20, 30, 49, 64}) {
+    for (double clutter : {0.0, 0.5, 1.0}) {
+      ClutterOptions o;
+      o.objects = n;
+      o.clutter = clutter;
+      o.seed = static_cast<std::uint64_t>(n * 7 + clutter * 10);
+      const Scene scene = GenerateClutterScene(o);
+      SCOPED_TRACE(scene.name);
+      EXPECT_EQ(scene.objects.size(), static_cast<std::size_t>(n));
+      EXPECT_EQ(scene.targets.size(), 2u);
+      const auto problems = ValidateScene(scene);
+      EXPECT_TRUE(problems.empty()) << Describe(problems);
+      EXPECT_TRUE(ValidateSceneForRun(scene).empty());
+      // Every target is within reach of at least one robot.
+      for (const auto& t : scene.targets) {
+        const Eigen::Vector2d p = scene.FindObject(t)->X_WO.translation().head<2>();
+        bool reachable = false;
+        for (const auto& r : scene.robots) reachable |= WithinGeneratorReach(r, p, o);
+        EXPECT_TRUE(reachable) << t;
+      }
+    }
+  }
+}
+
+TEST(SceneGeneratorTest, TwoPandasFaceEachOther) {
+  const Scene scene = GenerateClutterScene({});
+  ASSERT_EQ(scene.robots.size(), 2u);
+  const auto& r1 = scene.robots[0];
+  const auto& r2 = scene.robots[1];
+  EXPECT_LT(r1.X_WB.translation().x(), 0);
+  EXPECT_GT(r2.X_WB.translation().x(), 0);
+  // Each robot's x axis points at the other.
+  const Eigen::Vector3d d = (r2.X_WB.translation() - r1.X_WB.translation()).normalized();
+  EXPECT_NEAR(r1.X_WB.rotation().col(0).dot(d), 1.0, 1e-9);
+  EXPECT_NEAR(r2.X_WB.rotation().col(0).dot(-d), 1.0, 1e-9);
+  EXPECT_EQ(scene.safe_regions.size(), 2u);
+}
+
+TEST(SceneGeneratorTest, MoreRobotsSurroundALargerTable) {
+  for (int robots : {3, 4, 8, 16, 32}) {
+    ClutterOptions o;
+    o.robots = robots;
+    o.objects = 8 * robots;
+    const Scene scene = GenerateClutterScene(o);
+    SCOPED_TRACE(scene.name);
+    EXPECT_EQ(scene.robots.size(), static_cast<std::size_t>(robots));
+    EXPECT_GE(scene.table.size_x, 1.0);
+    const auto problems = ValidateScene(scene);
+    EXPECT_TRUE(problems.empty()) << Describe(problems);
+    std::set<std::string> ids;
+    for (const auto& r : scene.robots) {
+      ids.insert(r.id);
+      // Outside the table, facing it square to its nearest edge.
+      const Eigen::Vector2d p = r.X_WB.translation().head<2>();
+      EXPECT_GT(std::max(std::abs(p.x()), std::abs(p.y())), scene.table.size_x / 2);
+      const Eigen::Vector2d inward = std::abs(p.x()) > std::abs(p.y())
+                                         ? Eigen::Vector2d(-std::copysign(1.0, p.x()), 0)
+                                         : Eigen::Vector2d(0, -std::copysign(1.0, p.y()));
+      EXPECT_NEAR(r.X_WB.rotation().col(0).head<2>().dot(inward), 1.0, 1e-9);
+    }
+    EXPECT_EQ(ids.size(), static_cast<std::size_t>(robots));
+  }
+}
+
+TEST(SceneGeneratorTest, ClutterDegreePacksObjectsCloser) {
+  auto mean_nearest = [](double clutter) {
+    ClutterOptions o;
+    o.objects = 30;
+    o.clutter = clutter;
+    o.seed = 5;
+    const Scene s = GenerateClutterScene(o);
+    double sum = 0;
+    for (const auto& a : s.objects) {
+      double best = 1e9;
+      for (const auto& b : s.objects) {
+        if (&a != &b) best = std::min(best, (a.X_WO.translation() - b.X_WO.translation()).norm());
+      }
+      sum += best;
+    }
+    return sum / s.objects.size();
+  };
+  const double loose = mean_nearest(0.0);
+  const double dense = mean_nearest(1.0);
+  EXPECT_LT(dense, 0.8 * loose) << "loose " << loose << " dense " << dense;
+}
+
+TEST(SceneGeneratorTest, ImpossibleRequestsAreConfigErrors) {
+  ClutterOptions o;
+  o.objects = 2000;
+  EXPECT_THROW(GenerateClutterScene(o), ConfigError);
+  o.objects = 0;
+  EXPECT_THROW(GenerateClutterScene(o), ConfigError);
+  o = {};
+  o.num_targets = 99;
+  EXPECT_THROW(GenerateClutterScene(o), ConfigError);
+  o = {};
+  o.clutter = 1.5;
+  EXPECT_THROW(GenerateClutterScene(o), ConfigError);
+}
+
+}  // namespace
+}  // namespace mrtmp

@@ -1,0 +1,322 @@
+#include "mrtmp/common/scene.h"
+
+#include <cmath>
+#include <fstream>
+#include <regex>
+
+#include <gtest/gtest.h>
+
+#include "mrtmp/common/paths.h"
+#include "mrtmp/common/yaml_field.h"
+
+namespace mrtmp {
+namespace {
+
+// A small valid scene; tests replace one piece at a time with `Mutate`.
+const std::string kValid = R"(mrtmp_scene: 1
+name: unit
+table:
+  pose: {position: [0, 0, 0.75], yaw: 0}
+  size: [0.9, 1.0]
+  thickness: 0.05
+robots:
+  - id: r1
+    description: mrtmp://robots/panda.urdf
+    base: {position: [-0.55, 0, 0.75], yaw: 0}
+    initial_joints: [0, -0.785, 0, -2.356, 0, 1.571, 0.785, 0.04]
+safe_regions:
+  - id: safe
+    pose: {position: [-0.7, -0.45, 0.75], yaw: 0}
+    size: [0.3, 0.3]
+targets: [a]
+objects:
+  - {id: a, shape: cylinder, radius: 0.03, height: 0.12, mass: 0.2, pose: {position: [0, 0, 0.81], yaw: 0}}
+  - {id: b, shape: box, size: [0.05, 0.05, 0.12], pose: {position: [0.2, 0, 0.81], yaw: 0.5}}
+)";
+
+std::string Mutate(const std::string& from, const std::string& to) {
+  const auto at = kValid.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  std::string text = kValid;
+  return text.replace(at, from.size(), to);
+}
+
+Scene Parse(const std::string& text) { return ParseScene(text, "test.yaml", ""); }
+
+// The problems ParseScene + ValidateScene report for a scene text (empty when valid).
+std::vector<ConfigError> Problems(const std::string& text) {
+  try {
+    return ValidateScene(Parse(text));
+  } catch (const ConfigError& e) {
+    return {e};
+  }
+}
+
+void ExpectProblem(const std::string& text, const std::string& field, const std::string& value,
+                   const std::string& problem_part) {
+  const auto problems = Problems(text);
+  ASSERT_FALSE(problems.empty()) << "expected a problem with " << field;
+  bool found = false;
+  for (const auto& p : problems) {
+    if (p.field() == field && p.value() == value && p.problem().find(problem_part) != std::string::npos) {
+      found = true;
+      EXPECT_EQ(p.source(), "test.yaml");
+    }
+  }
+  std::string all;
+  for (const auto& p : problems) all += std::string(p.what()) + "\n";
+  EXPECT_TRUE(found) << "wanted " << field << " = " << value << ": ..." << problem_part
+                     << "\ngot:\n" << all;
+}
+
+TEST(SceneTest, ParsesTheValidScene) {
+  const Scene scene = Parse(kValid);
+  EXPECT_EQ(scene.name, "unit");
+  ASSERT_EQ(scene.objects.size(), 2u);
+  EXPECT_EQ(scene.objects[0].shape.kind, Shape::Kind::kCylinder);
+  EXPECT_DOUBLE_EQ(scene.objects[0].shape.radius, 0.03);
+  EXPECT_DOUBLE_EQ(scene.objects[0].shape.length, 0.12);
+  EXPECT_EQ(scene.objects[1].shape.kind, Shape::Kind::kBox);
+  EXPECT_NEAR(Yaw(scene.objects[1].X_WO), 0.5, 1e-12);
+  EXPECT_DOUBLE_EQ(scene.objects[1].mass, 0.2);  // default
+  ASSERT_EQ(scene.robots.size(), 1u);
+  EXPECT_EQ(scene.robots[0].initial_joints.size(), 8u);
+  EXPECT_EQ(scene.targets, std::vector<std::string>{"a"});
+  EXPECT_TRUE(ValidateScene(scene).empty());
+  EXPECT_TRUE(ValidateSceneForRun(scene).empty());
+}
+
+TEST(SceneTest, WriteThenReadKeepsTheContent) {
+  const Scene scene = Parse(kValid);
+  const Scene again = Parse(SceneToYaml(scene));
+  EXPECT_EQ(SceneDigest(scene), SceneDigest(again));
+  EXPECT_TRUE(ValidateScene(again).empty());
+}
+
+TEST(SceneTest, DigestChangesWithContent) {
+  EXPECT_NE(SceneDigest(Parse(kValid)),
+            SceneDigest(Parse(Mutate("position: [0.2, 0, 0.81]", "position: [0.25, 0, 0.81]"))));
+}
+
+TEST(SceneTest, OverlappingObjects) {
+  ExpectProblem(Mutate("position: [0.2, 0, 0.81]", "position: [0.05, 0, 0.81]"), "objects[0] ('a')",
+                "", "overlaps object 'b'");
+}
+
+TEST(SceneTest, TouchingObjectsAreFine) {
+  // Cylinder radius 0.03 and box half side 0.025: 0.055 apart they touch.
+  EXPECT_TRUE(Problems(Mutate("position: [0.2, 0, 0.81], yaw: 0.5", "position: [0.0555, 0, 0.81], yaw: 0"))
+                  .empty());
+}
+
+TEST(SceneTest, ObjectOffTheTable) {
+  ExpectProblem(Mutate("position: [0.2, 0, 0.81]", "position: [0.44, 0, 0.81]"),
+                "objects[1] ('b').pose.position", "[0.44, 0, 0.81]", "off the table");
+}
+
+TEST(SceneTest, FloatingObject) {
+  ExpectProblem(Mutate("position: [0.2, 0, 0.81]", "position: [0.2, 0, 0.85]"),
+                "objects[1] ('b').pose.position", "[0.2, 0, 0.85]", "floats 0.0400 m above the table");
+}
+
+TEST(SceneTest, SinkingObject) {
+  ExpectProblem(Mutate("position: [0.2, 0, 0.81]", "position: [0.2, 0, 0.8]"),
+                "objects[1] ('b').pose.position", "[0.2, 0, 0.8]", "sinks 0.0100 m into the table");
+}
+
+TEST(SceneTest, ObjectInASafeRegionIsSupported) {
+  EXPECT_TRUE(Problems(Mutate("position: [0.2, 0, 0.81]", "position: [-0.7, -0.45, 0.81]")).empty());
+}
+
+TEST(SceneTest, LyingCylinderRestsOnItsSide) {
+  EXPECT_TRUE(Problems(Mutate("position: [0, 0, 0.81], yaw: 0}", "position: [0, 0.2, 0.78], rpy: [1.5707963267948966, 0, 0]}"))
+                  .empty());
+}
+
+TEST(SceneTest, UnknownTarget) {
+  ExpectProblem(Mutate("targets: [a]", "targets: [a, zz]"), "targets[1]", "zz", "unknown target id");
+}
+
+TEST(SceneTest, DuplicateTarget) {
+  ExpectProblem(Mutate("targets: [a]", "targets: [a, a]"), "targets[1]", "a", "duplicate target");
+}
+
+TEST(SceneTest, DuplicateObjectIds) {
+  ExpectProblem(Mutate("{id: b,", "{id: a,"), "objects[1].id", "a", "duplicate object/fixture id");
+}
+
+TEST(SceneTest, DuplicateRobotIds) {
+  const std::string robot = "  - id: r1\n    description: mrtmp://robots/panda.urdf\n"
+                            "    base: {position: [0.55, 0, 0.75], yaw: 3.14}\n"
+                            "    initial_joints: [0, -0.785, 0, -2.356, 0, 1.571, 0.785, 0.04]\n";
+  ExpectProblem(Mutate("safe_regions:", robot + "safe_regions:"), "robots[1].id", "r1",
+                "duplicate robot id");
+}
+
+TEST(SceneTest, NanAndInfAreRejected) {
+  ExpectProblem(Mutate("position: [0.2, 0, 0.81]", "position: [.nan, 0, 0.81]"),
+                "objects[1].pose.position[0]", ".nan", "must be a finite number");
+  ExpectProblem(Mutate("radius: 0.03", "radius: .inf"), "objects[0].radius", ".inf",
+                "must be a finite number");
+  ExpectProblem(Mutate("0.785, 0.04]", "0.785, -.inf]"), "robots[0].initial_joints[7]", "-.inf",
+                "must be a finite number");
+}
+
+TEST(SceneTest, NonPositiveSizes) {
+  ExpectProblem(Mutate("radius: 0.03", "radius: -0.03"), "objects[0].radius", "-0.03", "must be positive");
+  ExpectProblem(Mutate("size: [0.05, 0.05, 0.12]", "size: [0.05, 0, 0.12]"), "objects[1].size[1]", "0",
+                "box sides must be positive");
+  ExpectProblem(Mutate("mass: 0.2", "mass: 0"), "objects[0].mass", "0", "must be positive");
+  ExpectProblem(Mutate("size: [0.9, 1.0]", "size: [0.9, -1.0]"), "table.size", "[0.9, -1.0]",
+                "table sides must be positive");
+  ExpectProblem(Mutate("thickness: 0.05", "thickness: 0"), "table.thickness", "0", "must be positive");
+  ExpectProblem(Mutate("size: [0.3, 0.3]", "size: [0.3, 0]"), "safe_regions[0] ('safe').size",
+                "[0.3, 0]", "must be positive");
+}
+
+TEST(SceneTest, MissingRobotDescription) {
+  ExpectProblem(Mutate("mrtmp://robots/panda.urdf", "/nonexistent/arm.urdf"),
+                "robots[0] ('r1').description", "/nonexistent/arm.urdf",
+                "robot description file not found");
+  ExpectProblem(Mutate("    description: mrtmp://robots/panda.urdf\n", ""), "robots[0].description", "",
+                "missing required field");
+}
+
+TEST(SceneTest, InitialJointsMustMatchTheDescription) {
+  ExpectProblem(Mutate("0.785, 0.04]", "0.785]"), "robots[0] ('r1').initial_joints", "7 values",
+                "has 8 actuated joints");
+  ExpectProblem(Mutate("0, -2.356, 0,", "0, 0.5, 0,"), "robots[0] ('r1').initial_joints[3]", "0.5",
+                "outside the limits [-3.0718, -0.0698] of joint 'panda_joint4'");
+}
+
+TEST(SceneTest, TyposAndBadSyntaxAreNamed) {
+  ExpectProblem(Mutate("mass: 0.2,", "mas: 0.2,"), "objects[0].mas", "", "unknown field");
+  ExpectProblem(Mutate("shape: cylinder", "shape: sphere"), "objects[0].shape", "sphere", "unknown shape");
+  ExpectProblem(Mutate("targets: [a]", "targets: [a"), "line 17", "", "not valid YAML");
+  ExpectProblem("hello: world\n", "", "", "not a scene");
+  ExpectProblem(Mutate("mrtmp_scene: 1", "mrtmp_scene: 7"), "mrtmp_scene", "7",
+                "unsupported scene format version");
+  ExpectProblem(Mutate("position: [0.2, 0, 0.81], yaw: 0.5", "position: [0.2, 0, 0.81], quaternion_xyzw: [0, 0, 1, 1]"),
+                "objects[1].pose.quaternion_xyzw", "[0, 0, 1, 1]", "unit quaternion");
+}
+
+TEST(SceneTest, LongIdsAreRejected) {
+  const std::string long_id(70, 'x');
+  ExpectProblem(Mutate("{id: b,", "{id: " + long_id + ","), "objects[1].id", long_id,
+                "longer than 63 characters");
+}
+
+TEST(SceneTest, RunNeedsTargetsAndSafeRegions) {
+  const Scene scene = Parse(Mutate("targets: [a]", "targets: []"));
+  const auto problems = ValidateSceneForRun(scene);
+  ASSERT_EQ(problems.size(), 1u);
+  EXPECT_EQ(problems[0].field(), "targets");
+}
+
+TEST(SceneTest, SetTargetsChecksIds) {
+  Scene scene = Parse(kValid);
+  SetTargets(scene, {"b", "a"}, "--targets");
+  EXPECT_EQ(scene.targets, (std::vector<std::string>{"b", "a"}));
+  try {
+    SetTargets(scene, {"a", "q"}, "--targets");
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.source(), "--targets");
+    EXPECT_EQ(e.field(), "targets[1]");
+    EXPECT_EQ(e.value(), "q");
+  }
+}
+
+TEST(SceneTest, LoadSceneReportsEveryProblem) {
+  const std::string path = ::testing::TempDir() + "/bad_scene.yaml";
+  {
+    std::string text = Mutate("targets: [a]", "targets: [zz]");
+    text.replace(text.find("position: [0.2, 0, 0.81]"), 24, "position: [0.2, 0, 0.9]");
+    std::ofstream(path) << text;
+  }
+  try {
+    LoadScene(path);
+    FAIL() << "expected SceneError";
+  } catch (const SceneError& e) {
+    EXPECT_EQ(e.problems().size(), 2u);
+    EXPECT_EQ(e.source(), path);
+    EXPECT_NE(std::string(e.what()).find("zz"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("floats"), std::string::npos);
+  }
+  EXPECT_THROW(LoadScene("/nonexistent/scene.yaml"), ConfigError);
+}
+
+TEST(SceneTest, ExampleScenesLoad) {
+  for (const char* name : {"two_pandas_example.yaml"}) {
+    const Scene scene = LoadScene(DataDir() / "scenes" / name);
+    EXPECT_TRUE(ValidateSceneForRun(scene).empty()) << name;
+  }
+}
+
+TEST(SceneTest, ReadmeShowsTheExampleSceneVerbatim) {
+  const std::string readme = ReadFile(DataDir().parent_path() / "README.md");
+  const std::string example = ReadFile(DataDir() / "scenes" / "two_pandas_example.yaml");
+  EXPECT_NE(readme.find("```yaml\n" + example + "```"), std::string::npos)
+      << "README.md must show deploy/scenes/two_pandas_example.yaml verbatim";
+}
+
+TEST(MoveItImportTest, MotionBenchMakerTablePick) {
+  const std::string path = std::string(MRTMP_TEST_DATA_DIR) + "/mbm_table_pick_scene0001.yaml";
+  const std::string text = ReadFile(path);
+  EXPECT_EQ(DetectSceneFormat(text, path), SceneFormat::kMoveIt);
+  std::vector<std::string> warnings;
+  const Scene scene = ParseScene(text, path, "", {}, &warnings);
+  // table_top is the table; its frame sits on the top surface.
+  EXPECT_NEAR(scene.table.X_WT.translation().z(), 0.1984669621486253 + 0.02, 1e-12);
+  EXPECT_DOUBLE_EQ(scene.table.size_x, 1.2);
+  EXPECT_DOUBLE_EQ(scene.table.size_y, 2.0);
+  EXPECT_EQ(scene.table.origin.field, "world.collision_objects[11].primitives[0]");
+  std::vector<std::string> ids;
+  for (const auto& o : scene.objects) ids.push_back(o.id);
+  EXPECT_EQ(ids, (std::vector<std::string>{"Can1", "Cube", "Object1", "Object2", "Object3",
+                                           "Object4", "Object5"}));
+  EXPECT_EQ(scene.fixtures.size(), 4u);  // the legs
+  // MoveIt cylinders are [height, radius].
+  EXPECT_DOUBLE_EQ(scene.objects[0].shape.radius, 0.03);
+  EXPECT_DOUBLE_EQ(scene.objects[0].shape.length, 0.12);
+  // Every object now rests on the table top.
+  for (const auto& o : scene.objects) {
+    EXPECT_NEAR(LowestPoint(o.shape, o.X_WO), scene.table.X_WT.translation().z(), 1e-9) << o.id;
+  }
+  ASSERT_EQ(scene.robots.size(), 1u);
+  EXPECT_EQ(scene.robots[0].id, "panda");
+  EXPECT_TRUE(scene.robots[0].X_WB.isApprox(Pose::Identity()));
+  // The scene's placeholder joints (all 0) put joint 4 beyond its limit: clamped, with a warning.
+  EXPECT_DOUBLE_EQ(scene.robots[0].initial_joints[3], -0.0698);
+  bool clamp_warned = false, placed_warned = false;
+  for (const auto& w : warnings) {
+    clamp_warned |= w.find("panda_joint4") != std::string::npos;
+    placed_warned |= w.find("'Can1'): placed onto the table") != std::string::npos;
+  }
+  EXPECT_TRUE(clamp_warned);
+  EXPECT_TRUE(placed_warned);
+  // MotionBenchMaker's collision worlds are not physical: the validator says so.
+  const auto problems = ValidateScene(scene);
+  ASSERT_EQ(problems.size(), 1u);
+  EXPECT_EQ(problems[0].field(), "world.collision_objects[1].primitives[0] ('Cube')");
+  EXPECT_EQ(problems[0].problem(), "overlaps object 'Object3'");
+}
+
+TEST(MoveItImportTest, SpheresAreRejectedByField) {
+  const std::string text = R"(world:
+  collision_objects:
+    - id: ball
+      primitives: [{type: sphere, dimensions: [0.1]}]
+      primitive_poses: [{position: [0, 0, 0], orientation: [0, 0, 0, 1]}]
+)";
+  try {
+    ParseScene(text, "m.yaml", "");
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.field(), "world.collision_objects[0].primitives[0].type");
+    EXPECT_EQ(e.value(), "sphere");
+  }
+}
+
+}  // namespace
+}  // namespace mrtmp
