@@ -24,10 +24,22 @@ void LoadProfiles(const std::string& file) {
   loaded.insert(file);
 }
 
+void CheckProfiles(const std::string& file, const std::string& topic_file,
+                   const std::string& profile) {
+  LoadProfiles(file);
+  LoadProfiles(topic_file);
+  fdds::DomainParticipantQos qos;
+  if (fdds::DomainParticipantFactory::get_instance()->get_participant_qos_from_profile(profile, qos) !=
+      ReturnCode_t::RETCODE_OK) {
+    throw ConfigError(file, "participant profile_name", profile, "no such participant profile in the file");
+  }
+}
+
 Participant::Options ParticipantOptionsFor(const CommonOptions& common, const std::string& name) {
   Participant::Options o;
   o.domain_id = common.domain_id;
   o.profiles_file = common.qos_profile;
+  o.topic_profiles_file = common.topic_qos;
   o.name = name;
   return o;
 }
@@ -100,13 +112,10 @@ class Participant::Listener : public fdds::DomainParticipantListener {
 
 Participant::Participant(const Options& options)
     : options_(options), listener_(std::make_unique<Listener>()) {
-  LoadProfiles(options.profiles_file);
+  CheckProfiles(options.profiles_file, options.topic_profiles_file, options.profile);
   auto* factory = fdds::DomainParticipantFactory::get_instance();
   fdds::DomainParticipantQos qos;
-  if (factory->get_participant_qos_from_profile(options.profile, qos) != ReturnCode_t::RETCODE_OK) {
-    throw ConfigError(options.profiles_file, "participant profile_name", options.profile,
-                      "no such participant profile in the file");
-  }
+  factory->get_participant_qos_from_profile(options.profile, qos);
   if (!options.name.empty()) qos.name(options.name);
   participant_ = factory->create_participant(options.domain_id, qos, listener_.get(),
                                              fdds::StatusMask::none());
@@ -154,12 +163,12 @@ fdds::DataWriter* CreateWriter(Participant& participant, fdds::Topic* topic,
   fdds::DataWriterQos qos;
   if (participant.publisher()->get_datawriter_qos_from_profile(profile, qos) !=
       ReturnCode_t::RETCODE_OK) {
-    throw ConfigError(participant.options().profiles_file, "data_writer profile_name", profile,
+    throw ConfigError(participant.options().topic_profiles_file, "data_writer profile_name", profile,
                       "missing: every topic needs its data_writer profile");
   }
   fdds::DataWriter* writer = participant.publisher()->create_datawriter(topic, qos);
   if (!writer) {
-    throw ConfigError(participant.options().profiles_file, "data_writer profile_name", profile,
+    throw ConfigError(participant.options().topic_profiles_file, "data_writer profile_name", profile,
                       "Fast DDS refused this QoS (see the log above)");
   }
   return writer;
@@ -170,7 +179,7 @@ fdds::DataReader* CreateReader(Participant& participant, fdds::Topic* topic,
   fdds::DataReaderQos qos;
   if (participant.subscriber()->get_datareader_qos_from_profile(profile, qos) !=
       ReturnCode_t::RETCODE_OK) {
-    throw ConfigError(participant.options().profiles_file, "data_reader profile_name", profile,
+    throw ConfigError(participant.options().topic_profiles_file, "data_reader profile_name", profile,
                       "missing: every topic needs its data_reader profile");
   }
   fdds::DataReader* reader = participant.subscriber()->create_datareader(
@@ -178,7 +187,7 @@ fdds::DataReader* CreateReader(Participant& participant, fdds::Topic* topic,
       fdds::StatusMask::data_available() << fdds::StatusMask::liveliness_changed()
                                          << fdds::StatusMask::subscription_matched());
   if (!reader) {
-    throw ConfigError(participant.options().profiles_file, "data_reader profile_name", profile,
+    throw ConfigError(participant.options().topic_profiles_file, "data_reader profile_name", profile,
                       "Fast DDS refused this QoS (see the log above)");
   }
   return reader;

@@ -1,5 +1,7 @@
 #include "mrtmp/common/logging.h"
 
+#include <memory>
+
 #include <spdlog/sinks/stdout_sinks.h>
 
 #include "mrtmp/common/error.h"
@@ -12,7 +14,9 @@ void InitLogging(const std::string& role, const std::string& instance, const std
     throw ConfigError("command line", "--log-level", level,
                       "expected trace, debug, info, warn, error or off");
   }
-  auto logger = spdlog::stderr_logger_mt(role + (instance.empty() ? "" : "-" + instance));
+  // Not registered by name: a process (or a test) may set logging up more than once.
+  auto logger = std::make_shared<spdlog::logger>(
+      role, std::make_shared<spdlog::sinks::stderr_sink_mt>());
   const std::string tag = instance.empty() ? role : role + " " + instance;
   logger->set_pattern("%H:%M:%S.%e %-5l [" + tag + "] %v");
   logger->set_level(parsed);

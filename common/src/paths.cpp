@@ -45,6 +45,11 @@ fs::path DefaultQosProfile() {
   return DataDir() / "qos" / "mrtmp.xml";
 }
 
+fs::path DefaultTopicQos() {
+  if (const char* env = std::getenv("MRTMP_TOPIC_QOS"); env && *env) return fs::path(env);
+  return DataDir() / "qos" / "topics.xml";
+}
+
 std::string ReadFile(const fs::path& path) {
   std::error_code ec;
   if (fs::is_directory(path, ec)) {

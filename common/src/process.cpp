@@ -10,6 +10,7 @@
 #include <thread>
 
 #include <CLI/CLI.hpp>
+#include <yaml-cpp/yaml.h>
 
 #include "mrtmp/common/error.h"
 #include "mrtmp/common/logging.h"
@@ -46,8 +47,12 @@ void AddCommonOptions(CLI::App& app, CommonOptions& options) {
       ->check(CLI::Range(0, 232))
       ->capture_default_str();
   app.add_option("--qos", options.qos_profile,
-                 "Fast DDS XML profile file (default: $MRTMP_QOS_PROFILE, else the installed "
-                 "qos/mrtmp.xml, which keeps all traffic on this host)")
+                 "Fast DDS XML file with the participant profile (default: $MRTMP_QOS_PROFILE, "
+                 "else the installed qos/mrtmp.xml, which keeps all traffic on this host)")
+      ->check(CLI::ExistingFile);
+  app.add_option("--topic-qos", options.topic_qos,
+                 "Fast DDS XML file with the per-topic QoS profiles (default: $MRTMP_TOPIC_QOS, "
+                 "else the installed qos/topics.xml)")
       ->check(CLI::ExistingFile);
   app.add_option("--log-level", options.log_level, "trace, debug, info, warn, error or off")
       ->capture_default_str();
@@ -68,6 +73,67 @@ std::string HostName() {
 }
 
 namespace {
+
+// --config FILE.yaml: option values in YAML, keyed by long option name ("domain: 7");
+// a subcommand's options sit in a map under its name ("run: {objects: 16}"). Options on
+// the command line win over the file.
+class YamlConfig : public CLI::Config {
+ public:
+  explicit YamlConfig(const CLI::Option* const* option) : option_(option) {}
+
+  std::string to_config(const CLI::App* app, bool default_also, bool, std::string prefix) const override {
+    std::string out;
+    for (const CLI::Option* opt : app->get_options()) {
+      if (opt->get_lnames().empty() || !opt->get_configurable()) continue;
+      const auto values = opt->reduced_results();
+      if (values.empty() && !default_also) continue;
+      out += prefix + opt->get_lnames()[0] + ": " +
+             (values.empty() ? opt->get_default_str() : values[0]) + "\n";
+    }
+    return out;
+  }
+
+  std::vector<CLI::ConfigItem> from_config(std::istream& input) const override {
+    const std::string file = *option_ ? (*option_)->as<std::string>() : std::string("config");
+    std::vector<CLI::ConfigItem> items;
+    try {
+      const YAML::Node root = YAML::Load(input);
+      if (root.IsNull()) return items;
+      if (!root.IsMap()) throw CLI::ConversionError(file + ": a config file must be a YAML map");
+      Collect(root, {}, items, file);
+    } catch (const YAML::Exception& e) {
+      throw CLI::ConversionError(file + ": not valid YAML: " + e.what());
+    }
+    return items;
+  }
+
+ private:
+  static void Collect(const YAML::Node& map, const std::vector<std::string>& parents,
+                      std::vector<CLI::ConfigItem>& items, const std::string& file) {
+    for (const auto& kv : map) {
+      CLI::ConfigItem item;
+      item.parents = parents;
+      item.name = kv.first.as<std::string>();
+      const YAML::Node& v = kv.second;
+      if (v.IsMap()) {
+        auto nested = parents;
+        nested.push_back(item.name);
+        Collect(v, nested, items, file);
+        continue;
+      }
+      if (v.IsSequence()) {
+        for (const auto& e : v) item.inputs.push_back(e.as<std::string>());
+      } else if (v.IsScalar()) {
+        item.inputs.push_back(v.Scalar());
+      } else {
+        throw CLI::ConversionError(file + ": " + item.name + ": expected a value or a list");
+      }
+      items.push_back(std::move(item));
+    }
+  }
+
+  const CLI::Option* const* option_;
+};
 
 // Waits for SIGINT/SIGTERM (blocked in every thread) and turns them into a stop request.
 // A second signal, or a stop that takes longer than the grace period, ends the process.
@@ -139,11 +205,23 @@ int RunProcess(int argc, char** argv, const ProcessInfo& info,
   common.role = info.role;
   CLI::App app(info.description, info.executable);
   app.set_version_flag("--version", std::string(info.executable) + " 0.1.0");
+  CLI::Option* config = app.set_config("--config", "", "read option values from a YAML file");
+  app.config_formatter(std::make_shared<YamlConfig>(&config));
+  app.allow_config_extras(CLI::config_extras_mode::error);
   AddCommonOptions(app, common);
   if (add_options) add_options(app, common);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
+    if (e.get_name() == "ConfigError" && config->count() > 0) {
+      // CLI11 says "INI was not able to parse <field>"; name the file and the field.
+      const std::string what = e.what();
+      const auto at = what.rfind("parse ");
+      const std::string field = at == std::string::npos ? what : what.substr(at + 6);
+      std::fprintf(stderr, "%s: %s: unknown option (expected a long option name of %s)\n",
+                   config->as<std::string>().c_str(), field.c_str(), info.executable.c_str());
+      return kExitUsage;
+    }
     return app.exit(e) == 0 ? kExitOk : kExitUsage;
   }
 
@@ -158,6 +236,7 @@ int RunProcess(int argc, char** argv, const ProcessInfo& info,
   SignalWatcher watcher(stop, common.shutdown_grace);
   int code = kExitFailure;
   if (common.qos_profile.empty()) common.qos_profile = DefaultQosProfile().string();
+  if (common.topic_qos.empty()) common.topic_qos = DefaultTopicQos().string();
   try {
     std::unique_ptr<Role> role = make_role(common);
     code = role->Run(stop);

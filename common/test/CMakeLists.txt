@@ -4,6 +4,7 @@ set(MRTMP_ISOLATE ${PROJECT_SOURCE_DIR}/deploy/run-isolated.sh)
 
 add_executable(common_test
   geometry_test.cpp
+  process_test.cpp
   robot_description_test.cpp
   scene_generator_test.cpp
   scene_test.cpp)

@@ -33,6 +33,7 @@ class DdsTest : public ::testing::Test {
     Participant::Options o;
     o.domain_id = domain_.id();
     o.profiles_file = DefaultQosProfile().string();
+    o.topic_profiles_file = DefaultTopicQos().string();
     o.name = name;
     return o;
   }

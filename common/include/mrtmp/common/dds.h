@@ -66,7 +66,8 @@ class Participant {
  public:
   struct Options {
     int domain_id = 0;
-    std::string profiles_file;                     ///< XML file; required
+    std::string profiles_file;                     ///< XML file with the participant profile
+    std::string topic_profiles_file;               ///< XML file with the topic profiles
     std::string profile = "mrtmp.participant";     ///< participant profile inside it
     std::string name;                              ///< participant name others see
   };
@@ -106,6 +107,11 @@ Participant::Options ParticipantOptionsFor(const CommonOptions& common, const st
 
 /// Loads an XML profile file once per process. Throws ConfigError naming it.
 void LoadProfiles(const std::string& file);
+
+/// Loads the files and checks that the first holds the participant profile, without
+/// creating anything. Throws ConfigError naming file and profile.
+void CheckProfiles(const std::string& participant_file, const std::string& topic_file,
+                   const std::string& profile = "mrtmp.participant");
 
 /// The textual form of a Fast DDS locator list entry, e.g. "UDPv4:[127.0.0.1]:7411".
 std::vector<std::string> LocatorStrings(const eprosima::fastrtps::rtps::LocatorList_t& list);

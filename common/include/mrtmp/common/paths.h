@@ -16,8 +16,12 @@ std::filesystem::path DataDir();
 /// relative to `base_dir`, an absolute path is kept.
 std::filesystem::path ResolveDataUri(const std::string& uri, const std::filesystem::path& base_dir);
 
-/// The default QoS profile file: $MRTMP_QOS_PROFILE if set, else DataDir()/qos/mrtmp.xml.
+/// The default participant profile file: $MRTMP_QOS_PROFILE if set, else
+/// DataDir()/qos/mrtmp.xml (everything on this host).
 std::filesystem::path DefaultQosProfile();
+
+/// The default per-topic QoS file: $MRTMP_TOPIC_QOS if set, else DataDir()/qos/topics.xml.
+std::filesystem::path DefaultTopicQos();
 
 /// The directory holding the running executable.
 std::filesystem::path ExecutableDir();

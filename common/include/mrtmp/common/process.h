@@ -30,7 +30,8 @@ struct CommonOptions {
   std::string executable;    ///< filled by RunProcess
   std::string role;          ///< filled by RunProcess
   int domain_id = 0;         ///< --domain: DDS domain id
-  std::string qos_profile;   ///< --qos: Fast DDS XML profile file (default: DefaultQosProfile())
+  std::string qos_profile;   ///< --qos: participant profile file (default: DefaultQosProfile())
+  std::string topic_qos;     ///< --topic-qos: per-topic QoS file (default: DefaultTopicQos())
   std::string log_level = "info";
   std::string report_path;   ///< --report: write this process's JSON report here on exit
   std::string instance;      ///< instance name in log lines (agents: the robot id)

@@ -1,0 +1,72 @@
+#pragma once
+
+/// @file
+/// An agent's knowledge of the world (its copy of the paper's Knowledge Base, sec. 3.5),
+/// assembled from what the world publishes: the static scene, every object, its own arm.
+/// Nothing here knows about DDS.
+
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "mrtmp/common/scene.h"
+
+namespace mrtmp::agents {
+
+/// One object as the world last reported it.
+struct ObjectView {
+  SceneObject object;
+  ObjectStatus status = ObjectStatus::kOnTable;
+  std::string held_by;
+  std::uint64_t version = 0;
+};
+
+/// An arm as the world last reported it.
+struct ArmView {
+  std::vector<std::string> joint_names;
+  std::vector<double> positions;
+  double gripper_width = 0;
+  std::string held_object;
+  std::uint64_t version = 0;
+};
+
+/// Not thread-safe: the agent process serialises updates.
+class WorldView {
+ public:
+  explicit WorldView(std::string robot_id) : robot_id_(std::move(robot_id)) {}
+
+  /// The static scene (its `objects` are ignored: they come one by one), the world's digest
+  /// of it and the ids of every object it holds. A newer scene replaces the older one.
+  void SetScene(Scene statics, std::string world_digest, std::vector<std::string> object_ids);
+  void UpdateObject(ObjectView object);
+  /// The state of any arm; only this agent's own is kept.
+  void UpdateArm(const std::string& robot_id, ArmView arm);
+
+  bool has_scene() const { return has_scene_; }
+  /// True when the scene names this agent's robot (meaningful once has_scene()).
+  bool own_robot_in_scene() const;
+  /// Scene, every object it lists and this agent's own arm are known.
+  bool complete() const;
+  std::size_t objects_known() const;
+  std::size_t objects_expected() const { return object_ids_.size(); }
+  const std::string& world_digest() const { return world_digest_; }
+  const std::optional<ArmView>& own_arm() const { return own_arm_; }
+  const Scene& statics() const { return statics_; }
+
+  /// The scene as this agent knows it: the statics with every known object, in the
+  /// world's order. Its SceneDigest equals the world's when nothing has moved.
+  Scene AssembledScene() const;
+
+ private:
+  std::string robot_id_;
+  bool has_scene_ = false;
+  Scene statics_;
+  std::string world_digest_;
+  std::vector<std::string> object_ids_;
+  std::map<std::string, ObjectView> objects_;
+  std::optional<ArmView> own_arm_;
+};
+
+}  // namespace mrtmp::agents

@@ -1,0 +1,334 @@
+#include "agent_node.h"
+
+#include <unistd.h>
+
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+
+#include "mrtmp/common/msg_convert.h"
+#include "mrtmp/common/report.h"
+#include "mrtmp/msg/topics.h"
+
+namespace mrtmp::agents {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// The static scene from the world's SceneInfo (objects come on their own topic).
+Scene SceneFromMsg(const msg::SceneInfo& info) {
+  Scene s;
+  s.name = info.scene_name().to_string();
+  s.source = "world";
+  s.table.X_WT = convert::PoseFromMsg(info.table().pose());
+  s.table.size_x = info.table().size_x();
+  s.table.size_y = info.table().size_y();
+  s.table.thickness = info.table().thickness();
+  for (const auto& r : info.robots()) {
+    SceneRobot robot;
+    robot.id = r.robot_id().to_string();
+    robot.description = info.descriptions()[r.description_index()].uri().to_string();
+    robot.X_WB = convert::PoseFromMsg(r.base_pose());
+    robot.initial_joints = r.initial_joints();
+    s.robots.push_back(std::move(robot));
+  }
+  for (const auto& m : info.safe_regions()) {
+    SafeRegion r;
+    r.id = m.region_id().to_string();
+    r.X_WS = convert::PoseFromMsg(m.pose());
+    r.size_x = m.size_x();
+    r.size_y = m.size_y();
+    s.safe_regions.push_back(std::move(r));
+  }
+  for (const auto& m : info.fixtures()) {
+    s.fixtures.push_back({m.fixture_id().to_string(), convert::ShapeFromMsg(m.shape()),
+                          convert::PoseFromMsg(m.pose()), {}});
+  }
+  for (const auto& t : info.target_ids()) s.targets.push_back(t.to_string());
+  return s;
+}
+
+ObjectStatus StatusFromMsg(msg::ObjectStatus s) {
+  switch (s) {
+    case msg::OBJECT_ON_TABLE: return ObjectStatus::kOnTable;
+    case msg::OBJECT_HELD: return ObjectStatus::kHeld;
+    case msg::OBJECT_IN_SAFE_REGION: return ObjectStatus::kInSafeRegion;
+    case msg::OBJECT_FALLEN: return ObjectStatus::kFallen;
+  }
+  return ObjectStatus::kFallen;
+}
+
+std::string SceneValidation(const msg::SceneInfo& s) {
+  for (const auto& r : s.robots()) {
+    if (r.description_index() >= s.descriptions().size()) {
+      return fmt::format("robot {} names description {} of {}", r.robot_id().to_string(),
+                         r.description_index(), s.descriptions().size());
+    }
+  }
+  return {};
+}
+
+std::string ObjectValidation(const msg::ObjectState& o) {
+  if (o.object_id().size() == 0) return "empty object id";
+  const int kind = static_cast<int>(o.shape().kind());
+  if (kind != convert::kMsgShapeBox && kind != convert::kMsgShapeCylinder) return "unknown shape";
+  return {};
+}
+
+const char* ActivityName(msg::AgentActivity a) {
+  switch (a) {
+    case msg::AGENT_STARTING: return "starting";
+    case msg::AGENT_WAITING: return "waiting";
+    case msg::AGENT_READY: return "ready";
+    case msg::AGENT_BIDDING: return "bidding";
+    case msg::AGENT_PLANNING: return "planning";
+    case msg::AGENT_EXECUTING: return "executing";
+    case msg::AGENT_FAILED: return "failed";
+    case msg::AGENT_STOPPING: return "stopping";
+  }
+  return "unknown";
+}
+
+}  // namespace
+
+AgentNode::AgentNode(const CommonOptions& common, const AgentOptions& options)
+    : common_(common),
+      options_(options),
+      robot_id_(common.instance),
+      started_at_(NowIso8601()),
+      view_(common.instance) {
+  identity_ = {msg::SCHEMA_VERSION, msg::ROLE_AGENT, robot_id_, RandomIncarnation()};
+  participant_ = std::make_unique<dds::Participant>(
+      dds::ParticipantOptionsFor(common, "mrtmp-agent " + robot_id_));
+  status_writer_ = std::make_unique<dds::Writer<msg::AgentStatusPubSubType>>(
+      *participant_, topic::AGENT_STATUS, identity_);
+  const dds::ReaderChecks from_world{msg::SCHEMA_VERSION, {msg::ROLE_WORLD}};
+  const dds::ReaderChecks from_allocator{msg::SCHEMA_VERSION, {msg::ROLE_ALLOCATOR}};
+  scene_reader_ = std::make_unique<dds::Reader<msg::SceneInfoPubSubType>>(
+      *participant_, topic::WORLD_SCENE, from_world,
+      [this](const msg::SceneInfo& s, const auto&) { OnScene(s); }, nullptr, SceneValidation);
+  object_reader_ = std::make_unique<dds::Reader<msg::ObjectStatePubSubType>>(
+      *participant_, topic::WORLD_OBJECT, from_world,
+      [this](const msg::ObjectState& o, const auto&) {
+        ObjectView v;
+        v.object.id = o.object_id().to_string();
+        v.object.shape = convert::ShapeFromMsg(o.shape());
+        v.object.X_WO = convert::PoseFromMsg(o.pose());
+        v.object.mass = o.mass();
+        v.status = StatusFromMsg(o.status());
+        v.held_by = o.held_by().to_string();
+        v.version = o.world_version();
+        std::lock_guard<std::mutex> lock(mutex_);
+        view_.UpdateObject(std::move(v));
+        world_version_ = std::max(world_version_, o.world_version());
+        ++revision_;
+      },
+      nullptr, ObjectValidation);
+  robot_reader_ = std::make_unique<dds::Reader<msg::RobotStatePubSubType>>(
+      *participant_, topic::ROBOT_STATE, from_world,
+      [this](const msg::RobotState& r, const auto&) {
+        ArmView arm;
+        for (const auto& n : r.joint_names()) arm.joint_names.push_back(n.to_string());
+        arm.positions = r.positions();
+        arm.gripper_width = r.gripper_width();
+        arm.held_object = r.held_object().to_string();
+        arm.version = r.world_version();
+        std::lock_guard<std::mutex> lock(mutex_);
+        view_.UpdateArm(r.robot_id().to_string(), std::move(arm));
+        ++revision_;
+      });
+  world_status_reader_ = std::make_unique<dds::Reader<msg::WorldStatusPubSubType>>(
+      *participant_, topic::WORLD_STATUS, from_world,
+      [this](const msg::WorldStatus& w, const auto&) {
+        std::lock_guard<std::mutex> lock(mutex_);
+        ++world_status_samples_;
+        world_version_ = std::max(world_version_, w.world_version());
+      });
+  run_reader_ = std::make_unique<dds::Reader<msg::RunStatusPubSubType>>(
+      *participant_, topic::RUN_STATUS, from_allocator,
+      [this](const msg::RunStatus& s, const auto&) {
+        std::lock_guard<std::mutex> lock(mutex_);
+        if (!allocator_seen_) spdlog::info("the allocator is here");
+        allocator_seen_ = true;
+        if (s.state() == msg::RUN_FINISHED && !run_finished_) {
+          run_finished_ = true;
+          run_outcome_ = {{"success", s.success()}, {"summary", s.summary()}};
+          ++revision_;
+        }
+      });
+  announce_reader_ = std::make_unique<dds::Reader<msg::TargetAnnouncementPubSubType>>(
+      *participant_, topic::ALLOC_ANNOUNCE, from_allocator,
+      [this](const msg::TargetAnnouncement& a, const auto&) { OnAnnouncement(a); });
+}
+
+AgentNode::~AgentNode() = default;
+
+void AgentNode::OnScene(const msg::SceneInfo& info) {
+  Scene statics = SceneFromMsg(info);
+  std::vector<std::string> ids;
+  for (const auto& id : info.object_ids()) ids.push_back(id.to_string());
+  std::lock_guard<std::mutex> lock(mutex_);
+  spdlog::info("scene '{}' from the world: {} objects, {} robots", statics.name, ids.size(),
+               statics.robots.size());
+  view_.SetScene(std::move(statics), info.scene_digest().to_string(), std::move(ids));
+  for (const auto& r : info.robots()) {
+    if (r.robot_id() != robot_id_) continue;
+    const auto& d = info.descriptions()[r.description_index()];
+    try {
+      description_ = ParseRobotDescription(d.urdf(), d.uri().to_string());
+    } catch (const ConfigError& e) {
+      failure_ = std::string("the world's description of this robot is unusable: ") + e.what();
+    }
+  }
+  ++revision_;
+}
+
+void AgentNode::OnAnnouncement(const msg::TargetAnnouncement& a) {
+  std::vector<std::string> targets, robots;
+  for (const auto& t : a.target_ids()) targets.push_back(t.to_string());
+  for (const auto& r : a.robot_ids()) robots.push_back(r.to_string());
+  std::lock_guard<std::mutex> lock(mutex_);
+  announcements_.push_back({{"round", a.round_id()}, {"targets", targets}, {"robots", robots}});
+  if (std::find(robots.begin(), robots.end(), robot_id_) == robots.end()) {
+    spdlog::info("round {} does not include this robot", a.round_id());
+    return;
+  }
+  spdlog::info("round {}: targets {}", a.round_id(), fmt::join(targets, ","));
+  last_round_ = std::max(last_round_, a.round_id());
+  ++revision_;
+}
+
+msg::AgentStatus AgentNode::StatusMessage() const {
+  msg::AgentStatus m;
+  m.robot_id(robot_id_);
+  m.agent_epoch(identity_.incarnation);
+  m.activity(activity_);
+  m.scene_complete(activity_ == msg::AGENT_READY || (activity_ == msg::AGENT_STOPPING && !digest_.empty()));
+  m.scene_digest(digest_);
+  m.world_version(world_version_);
+  m.objects_known(static_cast<uint32_t>(view_.objects_known()));
+  m.last_round(last_round_);
+  m.pid(static_cast<uint32_t>(::getpid()));
+  m.host(HostName());
+  return m;
+}
+
+nlohmann::json AgentNode::Report() const {
+  nlohmann::json r = ReportHeader(common_);
+  r["started_at"] = started_at_;
+  r["finished_at"] = NowIso8601();
+  std::lock_guard<std::mutex> lock(mutex_);
+  r["robot"] = robot_id_;
+  r["epoch"] = identity_.incarnation;
+  r["activity"] = ActivityName(activity_);
+  if (!failure_.empty()) r["failure"] = failure_;
+  nlohmann::json scene = {{"received", view_.has_scene()},
+                          {"name", view_.statics().name},
+                          {"world_digest", view_.world_digest()},
+                          {"digest", digest_},
+                          {"objects_expected", view_.objects_expected()},
+                          {"objects_known", view_.objects_known()},
+                          {"targets", view_.statics().targets},
+                          {"robots", view_.statics().robots.size()},
+                          {"world_version", world_version_}};
+  r["received"] = {
+      {"scene", scene},
+      {"own_arm", view_.own_arm() ? nlohmann::json{{"joint_names", view_.own_arm()->joint_names},
+                                                   {"positions", view_.own_arm()->positions},
+                                                   {"gripper_width", view_.own_arm()->gripper_width}}
+                                  : nlohmann::json()},
+      {"robot_description", description_ ? nlohmann::json{{"name", description_->name},
+                                                          {"joints", description_->joints.size()}}
+                                         : nlohmann::json()},
+      {"world_status_samples", world_status_samples_},
+      {"allocator_seen", allocator_seen_},
+      {"announcements", announcements_},
+      {"run_outcome", run_outcome_}};
+  nlohmann::json samples = nlohmann::json::object();
+  const auto add = [&](const auto& reader) {
+    samples[reader->topic()] = {{"accepted", reader->accepted()}, {"rejected", reader->rejected()}};
+  };
+  add(scene_reader_);
+  add(object_reader_);
+  add(robot_reader_);
+  add(world_status_reader_);
+  add(run_reader_);
+  add(announce_reader_);
+  r["received"]["samples"] = samples;
+  return r;
+}
+
+int AgentNode::Run(StopSignal& stop) {
+  using namespace std::chrono_literals;
+  const auto t0 = Clock::now();
+  const auto wait = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(options_.wait));
+  auto last_publish = Clock::now();
+  std::uint64_t published = ~0ull;
+  int code = kExitOk;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    activity_ = msg::AGENT_WAITING;
+  }
+  spdlog::info("robot {} looking for the world and the allocator on domain {}", robot_id_,
+               common_.domain_id);
+  while (true) {
+    if (stop.WaitFor(50ms)) {
+      code = 128 + stop.signal_number();
+      break;
+    }
+    std::optional<msg::AgentStatus> status;
+    bool done = false;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (view_.has_scene() && !view_.own_robot_in_scene()) {
+        std::vector<std::string> ids;
+        for (const auto& r : view_.statics().robots) ids.push_back(r.id);
+        failure_ = fmt::format("scene '{}' has no robot '{}' (robots: {})", view_.statics().name,
+                               robot_id_, fmt::join(ids, ", "));
+        code = kExitUsage;
+      }
+      if (activity_ == msg::AGENT_WAITING && view_.complete() && failure_.empty()) {
+        digest_ = SceneDigest(view_.AssembledScene());
+        if (digest_ != view_.world_digest()) {
+          failure_ = fmt::format("the scene rebuilt here (digest {}) differs from the world's ({})",
+                                 digest_, view_.world_digest());
+        } else {
+          activity_ = msg::AGENT_READY;
+          ++revision_;
+          spdlog::info("have the whole scene: {} objects, digest {}, own arm at {}",
+                       view_.objects_known(), digest_, fmt::join(view_.own_arm()->positions, " "));
+        }
+      }
+      const bool waited = Clock::now() - t0 > wait;
+      if (failure_.empty() && waited && !view_.has_scene()) {
+        failure_ = fmt::format("no world on domain {} within {} s", common_.domain_id, options_.wait);
+      } else if (failure_.empty() && waited && !allocator_seen_) {
+        failure_ = fmt::format("no allocator on domain {} within {} s", common_.domain_id, options_.wait);
+      }
+      if (!failure_.empty()) {
+        activity_ = msg::AGENT_FAILED;
+        if (code == kExitOk) code = kExitFailure;
+        ++revision_;
+        done = true;
+        spdlog::error("{}", failure_);
+      } else if (run_finished_) {
+        activity_ = msg::AGENT_STOPPING;
+        ++revision_;
+        done = true;
+        spdlog::info("the run is finished: stopping");
+      }
+      if (revision_ != published || Clock::now() - last_publish > 1s) {
+        status = StatusMessage();
+        published = revision_;
+        last_publish = Clock::now();
+      }
+    }
+    if (status) status_writer_->Write(*status);
+    if (done) break;
+  }
+  status_writer_->WaitForAcknowledgments(1s);
+  WriteReport(common_.report_path, Report());
+  return code;
+}
+
+}  // namespace mrtmp::agents

@@ -1,0 +1,72 @@
+#pragma once
+
+// The agent process's DDS adapter: rebuilds the world in a WorldView from the world's
+// topics, follows the allocator, and publishes the agent's status.
+
+#include <chrono>
+#include <memory>
+#include <mutex>
+
+#include <nlohmann/json.hpp>
+
+#include "mrtmp/agents/world_view.h"
+#include "mrtmp/common/dds.h"
+#include "mrtmp/common/process.h"
+#include "mrtmp/common/robot_description.h"
+#include "mrtmp/msg/allocation.h"
+#include "mrtmp/msg/allocationPubSubTypes.h"
+#include "mrtmp/msg/run.h"
+#include "mrtmp/msg/runPubSubTypes.h"
+#include "mrtmp/msg/world.h"
+#include "mrtmp/msg/worldPubSubTypes.h"
+
+namespace mrtmp::agents {
+
+struct AgentOptions {
+  double wait = 30.0;  ///< s to wait for the world and the allocator before giving up
+};
+
+class AgentNode : public Role {
+ public:
+  AgentNode(const CommonOptions& common, const AgentOptions& options);
+  ~AgentNode() override;
+  int Run(StopSignal& stop) override;
+
+ private:
+  msg::AgentStatus StatusMessage() const;  // precondition: mutex_ held
+  nlohmann::json Report() const;
+  void OnScene(const msg::SceneInfo& info);
+  void OnAnnouncement(const msg::TargetAnnouncement& a);
+
+  CommonOptions common_;
+  AgentOptions options_;
+  std::string robot_id_;
+  std::string started_at_;
+
+  mutable std::mutex mutex_;
+  WorldView view_;
+  std::optional<RobotDescription> description_;
+  msg::AgentActivity activity_ = msg::AGENT_STARTING;
+  std::string digest_;  // of the scene as this agent rebuilt it
+  std::uint64_t world_version_ = 0;
+  std::uint64_t last_round_ = 0;
+  std::uint64_t world_status_samples_ = 0;
+  bool allocator_seen_ = false;
+  bool run_finished_ = false;
+  nlohmann::json run_outcome_;
+  nlohmann::json announcements_ = nlohmann::json::array();
+  std::string failure_;
+  std::uint64_t revision_ = 0;
+
+  dds::Identity identity_;
+  std::unique_ptr<dds::Participant> participant_;
+  std::unique_ptr<dds::Writer<msg::AgentStatusPubSubType>> status_writer_;
+  std::unique_ptr<dds::Reader<msg::SceneInfoPubSubType>> scene_reader_;
+  std::unique_ptr<dds::Reader<msg::ObjectStatePubSubType>> object_reader_;
+  std::unique_ptr<dds::Reader<msg::RobotStatePubSubType>> robot_reader_;
+  std::unique_ptr<dds::Reader<msg::WorldStatusPubSubType>> world_status_reader_;
+  std::unique_ptr<dds::Reader<msg::RunStatusPubSubType>> run_reader_;
+  std::unique_ptr<dds::Reader<msg::TargetAnnouncementPubSubType>> announce_reader_;
+};
+
+}  // namespace mrtmp::agents

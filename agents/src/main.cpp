@@ -1,0 +1,23 @@
+// mrtmp-agent: one robot's agent. It rebuilds the world from the world-state server,
+// negotiates its targets with the allocator, and plans and executes its own motions.
+#include <CLI/CLI.hpp>
+
+#include "agent_node.h"
+
+int main(int argc, char** argv) {
+  mrtmp::agents::AgentOptions options;
+  return mrtmp::RunProcess(
+      argc, argv,
+      {"mrtmp-agent", "agent", "mrtmp agent: one robot's task and motion planner"},
+      [&](CLI::App& app, mrtmp::CommonOptions& common) {
+        app.add_option("--robot", common.instance, "robot id of the scene this agent drives")
+            ->required();
+        app.add_option("--wait", options.wait,
+                       "seconds to wait for the world and the allocator before giving up")
+            ->check(CLI::Range(0.1, 3600.0))
+            ->capture_default_str();
+      },
+      [&](const mrtmp::CommonOptions& common) {
+        return std::make_unique<mrtmp::agents::AgentNode>(common, options);
+      });
+}

@@ -1,0 +1,46 @@
+#include "mrtmp/agents/world_view.h"
+
+namespace mrtmp::agents {
+
+void WorldView::SetScene(Scene statics, std::string world_digest,
+                         std::vector<std::string> object_ids) {
+  statics_ = std::move(statics);
+  statics_.objects.clear();
+  world_digest_ = std::move(world_digest);
+  object_ids_ = std::move(object_ids);
+  has_scene_ = true;
+}
+
+void WorldView::UpdateObject(ObjectView object) {
+  auto& slot = objects_[object.object.id];
+  if (object.version >= slot.version) slot = std::move(object);
+}
+
+void WorldView::UpdateArm(const std::string& robot_id, ArmView arm) {
+  if (robot_id != robot_id_) return;
+  if (!own_arm_ || arm.version >= own_arm_->version) own_arm_ = std::move(arm);
+}
+
+bool WorldView::own_robot_in_scene() const { return statics_.FindRobot(robot_id_) != nullptr; }
+
+std::size_t WorldView::objects_known() const {
+  std::size_t n = 0;
+  for (const auto& id : object_ids_) n += objects_.count(id);
+  return n;
+}
+
+bool WorldView::complete() const {
+  return has_scene_ && own_robot_in_scene() && own_arm_.has_value() &&
+         objects_known() == object_ids_.size();
+}
+
+Scene WorldView::AssembledScene() const {
+  Scene scene = statics_;
+  for (const auto& id : object_ids_) {
+    auto it = objects_.find(id);
+    if (it != objects_.end()) scene.objects.push_back(it->second.object);
+  }
+  return scene;
+}
+
+}  // namespace mrtmp::agents

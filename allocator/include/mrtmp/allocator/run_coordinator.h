@@ -1,0 +1,98 @@
+#pragma once
+
+/// @file
+/// The allocator's view of a run: which agents are alive and ready, when to announce the
+/// targets of a round (paper sec. 3.2: allocation starts once every robot is known), and
+/// when the run is over. Pure logic driven by events and a clock; nothing here knows
+/// about DDS.
+
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <set>
+#include <string>
+#include <vector>
+
+namespace mrtmp::allocator {
+
+/// What the allocator knows of one agent.
+struct AgentInfo {
+  std::string robot_id;
+  std::uint64_t epoch = 0;
+  bool scene_complete = false;  ///< the agent has the whole scene
+  std::string scene_digest;     ///< digest of the scene the agent rebuilt
+  std::uint64_t last_round = 0; ///< newest announcement round the agent has seen
+};
+
+/// A round's announcement.
+struct Announcement {
+  std::uint64_t round_id = 0;
+  std::vector<std::string> targets;
+  std::vector<std::string> robots;  ///< agents invited to bid
+};
+
+enum class RunPhase { kWaitingForWorld, kWaitingForAgents, kAnnounced, kFinished };
+
+/// "waiting_for_world", "waiting_for_agents", "announced", "finished".
+const char* RunPhaseName(RunPhase phase);
+
+/// The run's course. Not thread-safe: the allocator process serialises events.
+class RunCoordinator {
+ public:
+  struct Options {
+    /// s to wait, once the scene is known, for an agent of every robot; after that the
+    /// round starts with the agents that are ready (and the run fails if there are none).
+    double agent_wait = 20.0;
+    /// s the invited agents have to acknowledge an announcement.
+    double ack_timeout = 5.0;
+  };
+
+  explicit RunCoordinator(Options options) : options_(options) {}
+
+  /// The world's scene: its robots, targets and digest. Times are seconds on any
+  /// monotonic clock.
+  void OnScene(const std::vector<std::string>& robots, const std::vector<std::string>& targets,
+               const std::string& digest, double now);
+  /// A status sample of an agent (alive).
+  void OnAgent(const AgentInfo& agent, double now);
+  /// An agent stopped being alive (crash, partition or exit).
+  void OnAgentLost(const std::string& robot_id, double now);
+  /// Advances time. Returns the announcement to publish, if one is due now.
+  std::optional<Announcement> Tick(double now);
+
+  RunPhase phase() const { return phase_; }
+  bool success() const { return success_; }
+  const std::string& summary() const { return summary_; }
+  std::uint64_t round_id() const { return round_id_; }
+  /// Agents alive now, by robot id.
+  std::vector<std::string> LiveAgents() const;
+  /// Agents alive, with the whole and the right scene.
+  std::vector<std::string> ReadyAgents() const;
+  const std::map<std::string, AgentInfo>& agents() const { return agents_; }
+  /// Agents the world's scene has no robot for (they are ignored).
+  const std::set<std::string>& strangers() const { return strangers_; }
+  /// Bumped on every change worth publishing.
+  std::uint64_t revision() const { return revision_; }
+
+ private:
+  bool Ready(const AgentInfo& a) const;
+  void Finish(bool success, std::string summary);
+
+  Options options_;
+  RunPhase phase_ = RunPhase::kWaitingForWorld;
+  std::vector<std::string> robots_;
+  std::vector<std::string> targets_;
+  std::string digest_;
+  double scene_time_ = 0;
+  double announce_time_ = 0;
+  std::uint64_t round_id_ = 0;
+  std::vector<std::string> invited_;
+  std::map<std::string, AgentInfo> agents_;  // alive agents only
+  std::set<std::string> lost_;
+  std::set<std::string> strangers_;
+  bool success_ = false;
+  std::string summary_;
+  std::uint64_t revision_ = 0;
+};
+
+}  // namespace mrtmp::allocator

@@ -1,0 +1,175 @@
+#include "allocator_node.h"
+
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+
+#include "mrtmp/common/report.h"
+#include "mrtmp/msg/topics.h"
+
+namespace mrtmp::allocator {
+
+namespace {
+
+msg::RunState ToMsg(RunPhase p) {
+  switch (p) {
+    case RunPhase::kWaitingForWorld: return msg::RUN_WAITING_FOR_WORLD;
+    case RunPhase::kWaitingForAgents: return msg::RUN_WAITING_FOR_AGENTS;
+    case RunPhase::kAnnounced: return msg::RUN_ANNOUNCED;
+    case RunPhase::kFinished: return msg::RUN_FINISHED;
+  }
+  return msg::RUN_FINISHED;
+}
+
+std::string AgentValidation(const msg::AgentStatus& s) {
+  if (s.robot_id().size() == 0) return "empty robot id";
+  if (s.robot_id() != s.header().sender()) return "robot id differs from the sender";
+  return {};
+}
+
+}  // namespace
+
+AllocatorNode::AllocatorNode(const CommonOptions& common, const AllocatorOptions& options)
+    : common_(common), options_(options), coordinator_(options.coordinator),
+      started_at_(NowIso8601()) {
+  identity_ = {msg::SCHEMA_VERSION, msg::ROLE_ALLOCATOR, "allocator", RandomIncarnation()};
+  participant_ =
+      std::make_unique<dds::Participant>(dds::ParticipantOptionsFor(common, "mrtmp-allocator"));
+  run_writer_ = std::make_unique<dds::Writer<msg::RunStatusPubSubType>>(
+      *participant_, topic::RUN_STATUS, identity_);
+  announce_writer_ = std::make_unique<dds::Writer<msg::TargetAnnouncementPubSubType>>(
+      *participant_, topic::ALLOC_ANNOUNCE, identity_);
+  scene_reader_ = std::make_unique<dds::Reader<msg::SceneInfoPubSubType>>(
+      *participant_, topic::WORLD_SCENE, dds::ReaderChecks{msg::SCHEMA_VERSION, {msg::ROLE_WORLD}},
+      [this](const msg::SceneInfo& s, const auto&) {
+        std::vector<std::string> robots, targets;
+        for (const auto& r : s.robots()) robots.push_back(r.robot_id().to_string());
+        for (const auto& t : s.target_ids()) targets.push_back(t.to_string());
+        std::lock_guard<std::mutex> lock(mutex_);
+        if (coordinator_.phase() == RunPhase::kWaitingForWorld) {
+          scene_name_ = s.scene_name().to_string();
+          spdlog::info("the world serves scene '{}': robots {}, targets {}", scene_name_,
+                       fmt::join(robots, ","), fmt::join(targets, ","));
+        }
+        coordinator_.OnScene(robots, targets, s.scene_digest().to_string(), Now());
+      });
+  agent_reader_ = std::make_unique<dds::Reader<msg::AgentStatusPubSubType>>(
+      *participant_, topic::AGENT_STATUS, dds::ReaderChecks{msg::SCHEMA_VERSION, {msg::ROLE_AGENT}},
+      [this](const msg::AgentStatus& s, const auto&) {
+        std::lock_guard<std::mutex> lock(mutex_);
+        coordinator_.OnAgent({s.robot_id().to_string(), s.agent_epoch(), s.scene_complete(),
+                              s.scene_digest().to_string(), s.last_round()},
+                             Now());
+      },
+      [this](const msg::AgentStatus& last, bool) {
+        std::lock_guard<std::mutex> lock(mutex_);
+        spdlog::warn("agent {} is gone", last.robot_id().to_string());
+        coordinator_.OnAgentLost(last.robot_id().to_string(), Now());
+      },
+      AgentValidation);
+}
+
+AllocatorNode::~AllocatorNode() = default;
+
+double AllocatorNode::Now() const {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
+}
+
+msg::RunStatus AllocatorNode::RunStatusMessage() const {
+  msg::RunStatus m;
+  m.state(ToMsg(coordinator_.phase()));
+  m.success(coordinator_.success());
+  m.summary(coordinator_.summary());
+  m.round_id(coordinator_.round_id());
+  m.allocation_epoch(0);
+  for (const auto& id : coordinator_.LiveAgents()) m.live_agents().push_back(id);
+  return m;
+}
+
+nlohmann::json AllocatorNode::Report() const {
+  nlohmann::json r = ReportHeader(common_);
+  r["started_at"] = started_at_;
+  r["finished_at"] = NowIso8601();
+  std::lock_guard<std::mutex> lock(mutex_);
+  nlohmann::json agents = nlohmann::json::object();
+  for (const auto& [id, a] : coordinator_.agents()) {
+    agents[id] = {{"epoch", a.epoch}, {"scene_complete", a.scene_complete},
+                  {"scene_digest", a.scene_digest}, {"last_round", a.last_round}};
+  }
+  r["outcome"] = {{"phase", RunPhaseName(coordinator_.phase())},
+                  {"success", coordinator_.success()},
+                  {"summary", coordinator_.summary()},
+                  {"round", coordinator_.round_id()}};
+  r["received"] = {
+      {"scene", scene_name_},
+      {"agents", agents},
+      {"strangers", coordinator_.strangers()},
+      {"samples", {{topic::WORLD_SCENE, {{"accepted", scene_reader_->accepted()},
+                                         {"rejected", scene_reader_->rejected()}}},
+                   {topic::AGENT_STATUS, {{"accepted", agent_reader_->accepted()},
+                                          {"rejected", agent_reader_->rejected()}}}}}};
+  r["announcements"] = announcements_;
+  return r;
+}
+
+int AllocatorNode::Run(StopSignal& stop) {
+  using namespace std::chrono_literals;
+  spdlog::info("waiting for the world and the agents on domain {}", common_.domain_id);
+  std::uint64_t published_revision = ~0ull;
+  auto last_publish = std::chrono::steady_clock::now();
+  while (!stop.WaitFor(50ms)) {
+    // Decide under the lock, write outside it: DDS callbacks take the same lock.
+    std::optional<msg::TargetAnnouncement> announcement;
+    std::optional<msg::RunStatus> status;
+    bool finished = false;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (auto a = coordinator_.Tick(Now())) {
+        msg::TargetAnnouncement m;
+        m.round_id(a->round_id);
+        for (const auto& t : a->targets) m.target_ids().push_back(t);
+        for (const auto& r : a->robots) m.robot_ids().push_back(r);
+        m.bid_timeout(options_.coordinator.ack_timeout);
+        announcement = std::move(m);
+        announcements_.push_back(
+            {{"round", a->round_id}, {"targets", a->targets}, {"robots", a->robots}});
+        spdlog::info("round {}: announced targets {} to {}", a->round_id,
+                     fmt::join(a->targets, ","), fmt::join(a->robots, ","));
+      }
+      const auto now = std::chrono::steady_clock::now();
+      if (coordinator_.revision() != published_revision || now - last_publish > 1s) {
+        status = RunStatusMessage();
+        published_revision = coordinator_.revision();
+        last_publish = now;
+      }
+      finished = coordinator_.phase() == RunPhase::kFinished;
+    }
+    if (announcement) announce_writer_->Write(*announcement);
+    if (status) run_writer_->Write(*status);
+    if (finished) break;
+  }
+  if (stop.stop_requested()) {
+    WriteReport(common_.report_path, Report());
+    return 128 + stop.signal_number();
+  }
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (coordinator_.success()) {
+      spdlog::info("run finished: {}", coordinator_.summary());
+    } else {
+      spdlog::error("run failed: {}", coordinator_.summary());
+    }
+  }
+  // Stay until the others have read the end and left, so that none misses it.
+  const auto deadline = std::chrono::steady_clock::now() +
+                        std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                            std::chrono::duration<double>(options_.linger));
+  run_writer_->WaitForAcknowledgments(std::chrono::duration<double>(options_.linger));
+  while (run_writer_->matched() > 0 && std::chrono::steady_clock::now() < deadline &&
+         !stop.WaitFor(50ms)) {
+  }
+  WriteReport(common_.report_path, Report());
+  std::lock_guard<std::mutex> lock(mutex_);
+  return coordinator_.success() ? kExitOk : kExitFailure;
+}
+
+}  // namespace mrtmp::allocator

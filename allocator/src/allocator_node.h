@@ -1,0 +1,59 @@
+#pragma once
+
+// The allocator process's DDS adapter: feeds the RunCoordinator with the world's scene and
+// the agents' status, and publishes its announcements and the run status.
+
+#include <chrono>
+#include <memory>
+#include <mutex>
+#include <optional>
+
+#include <nlohmann/json.hpp>
+
+#include "mrtmp/allocator/run_coordinator.h"
+#include "mrtmp/common/dds.h"
+#include "mrtmp/common/process.h"
+#include "mrtmp/msg/allocation.h"
+#include "mrtmp/msg/allocationPubSubTypes.h"
+#include "mrtmp/msg/run.h"
+#include "mrtmp/msg/runPubSubTypes.h"
+#include "mrtmp/msg/world.h"
+#include "mrtmp/msg/worldPubSubTypes.h"
+
+namespace mrtmp::allocator {
+
+struct AllocatorOptions {
+  RunCoordinator::Options coordinator;
+  double linger = 5.0;  ///< s to wait, once finished, for the other roles to leave
+};
+
+class AllocatorNode : public Role {
+ public:
+  AllocatorNode(const CommonOptions& common, const AllocatorOptions& options);
+  ~AllocatorNode() override;
+  int Run(StopSignal& stop) override;
+
+ private:
+  double Now() const;
+  // Precondition: mutex_ held.
+  msg::RunStatus RunStatusMessage() const;
+  nlohmann::json Report() const;
+
+  CommonOptions common_;
+  AllocatorOptions options_;
+  std::chrono::steady_clock::time_point t0_ = std::chrono::steady_clock::now();
+  mutable std::mutex mutex_;
+  RunCoordinator coordinator_;
+  std::string scene_name_;
+  nlohmann::json announcements_ = nlohmann::json::array();
+  std::string started_at_;
+
+  dds::Identity identity_;
+  std::unique_ptr<dds::Participant> participant_;
+  std::unique_ptr<dds::Writer<msg::RunStatusPubSubType>> run_writer_;
+  std::unique_ptr<dds::Writer<msg::TargetAnnouncementPubSubType>> announce_writer_;
+  std::unique_ptr<dds::Reader<msg::SceneInfoPubSubType>> scene_reader_;
+  std::unique_ptr<dds::Reader<msg::AgentStatusPubSubType>> agent_reader_;
+};
+
+}  // namespace mrtmp::allocator

@@ -1,0 +1,108 @@
+#include "mrtmp/common/process.h"
+
+#include <signal.h>
+
+#include <fstream>
+#include <thread>
+
+#include <CLI/CLI.hpp>
+#include <gtest/gtest.h>
+
+namespace mrtmp {
+namespace {
+
+// A role that records what it was given and returns a code.
+class Probe : public Role {
+ public:
+  Probe(int code, bool wait_for_stop) : code_(code), wait_(wait_for_stop) {}
+  int Run(StopSignal& stop) override {
+    if (!wait_) return code_;
+    while (!stop.WaitFor(std::chrono::milliseconds(10))) {
+    }
+    return 128 + stop.signal_number();
+  }
+
+ private:
+  int code_;
+  bool wait_;
+};
+
+struct Result {
+  int code = -1;
+  CommonOptions common;
+  double speed = 0;
+};
+
+Result RunProbe(std::vector<std::string> args, int role_code = 0, bool wait_for_stop = false) {
+  args.insert(args.begin(), "probe");
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  Result r;
+  r.code = RunProcess(
+      static_cast<int>(argv.size()), argv.data(), {"probe", "probe", "a probe"},
+      [&](CLI::App& app, CommonOptions&) { app.add_option("--speed", r.speed); },
+      [&](const CommonOptions& common) {
+        r.common = common;
+        return std::make_unique<Probe>(role_code, wait_for_stop);
+      });
+  return r;
+}
+
+std::string WriteConfig(const std::string& text) {
+  static int n = 0;
+  const std::string path = ::testing::TempDir() + "/probe_config_" + std::to_string(n++) + ".yaml";
+  std::ofstream(path) << text;
+  return path;
+}
+
+TEST(ProcessTest, ReturnsTheRolesCodeAndFillsCommonOptions) {
+  const Result r = RunProbe({"--domain", "12", "--log-level", "warn"}, 7);
+  EXPECT_EQ(r.code, 7);
+  EXPECT_EQ(r.common.domain_id, 12);
+  EXPECT_EQ(r.common.role, "probe");
+  EXPECT_FALSE(r.common.qos_profile.empty()) << "the default profile is filled in";
+  EXPECT_FALSE(r.common.topic_qos.empty());
+}
+
+TEST(ProcessTest, BadCommandLineIsExitTwo) {
+  EXPECT_EQ(RunProbe({"--domain", "999"}).code, kExitUsage);
+  EXPECT_EQ(RunProbe({"--no-such-option"}).code, kExitUsage);
+  EXPECT_EQ(RunProbe({"--log-level", "chatty"}).code, kExitUsage);
+  EXPECT_EQ(RunProbe({"--help"}).code, kExitOk);
+}
+
+TEST(ProcessTest, YamlConfigFileSetsOptionsAndTheCommandLineWins) {
+  const std::string file = WriteConfig("domain: 42\nspeed: 2.5\n");
+  Result r = RunProbe({"--config", file});
+  EXPECT_EQ(r.code, 0);
+  EXPECT_EQ(r.common.domain_id, 42);
+  EXPECT_DOUBLE_EQ(r.speed, 2.5);
+  r = RunProbe({"--config", file, "--domain", "5"});
+  EXPECT_EQ(r.common.domain_id, 5);
+}
+
+TEST(ProcessTest, BadYamlConfigIsExitTwo) {
+  EXPECT_EQ(RunProbe({"--config", WriteConfig("domian: 3\n")}).code, kExitUsage);  // unknown key
+  EXPECT_EQ(RunProbe({"--config", WriteConfig("domain: [1, 2\n")}).code, kExitUsage);
+  EXPECT_EQ(RunProbe({"--config", WriteConfig("- a\n- b\n")}).code, kExitUsage);
+  EXPECT_EQ(RunProbe({"--config", "/nonexistent/config.yaml"}).code, kExitUsage);
+}
+
+TEST(ProcessTest, SigtermStopsTheRole) {
+  // As in a real main, no thread exists before RunProcess blocks the signal; this test's
+  // own thread must block it too, or the signal could land there.
+  sigset_t set;
+  sigemptyset(&set);
+  sigaddset(&set, SIGTERM);
+  pthread_sigmask(SIG_BLOCK, &set, nullptr);
+  std::thread killer([] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    ::kill(::getpid(), SIGTERM);
+  });
+  const Result r = RunProbe({}, 0, true);
+  killer.join();
+  EXPECT_EQ(r.code, 128 + SIGTERM);
+}
+
+}  // namespace
+}  // namespace mrtmp

@@ -1,0 +1,50 @@
+#pragma once
+
+/// @file
+/// `mrtmp run`: resolves the scene, starts the world, the allocator and one agent per
+/// robot as child processes, streams their logs, waits for the run to end, and merges
+/// their reports into one.
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "mrtmp/common/process.h"
+#include "mrtmp/common/scene.h"
+#include "mrtmp/common/scene_generator.h"
+
+namespace mrtmp::deploy {
+
+struct RunOptions {
+  std::string scene_file;                ///< --scene; empty: generate
+  ClutterOptions clutter;                ///< --objects, --seed, --clutter, --robots
+  bool robots_given = false;             ///< --robots was given
+  std::vector<std::string> targets;      ///< --targets
+  std::optional<int> num_targets;        ///< --num-targets
+  std::optional<int> domain;             ///< --domain; empty: a free one is picked
+  std::string report_file;               ///< --report; default <run dir>/report.json
+  std::string run_dir;                   ///< --run-dir; default a new /tmp/mrtmp-run-XXXXXX
+  std::vector<std::string> agents;       ///< --agents; empty: every robot of the scene
+  double timeout = 300.0;                ///< --timeout, s for the whole run
+  double agent_wait = 20.0;              ///< --agent-wait, passed to the allocator
+  std::string bin_dir;                   ///< where the role executables are (default: beside mrtmp)
+};
+
+/// The scene a run serves: loaded (and validated) or generated, with the requested
+/// targets, checked for a run. Throws ConfigError naming the option or field at fault.
+Scene ResolveRunScene(const RunOptions& options);
+
+class Launcher : public Role {
+ public:
+  /// Resolves everything that can be wrong before any process starts (throws ConfigError).
+  Launcher(const CommonOptions& common, RunOptions options);
+  int Run(StopSignal& stop) override;
+
+ private:
+  CommonOptions common_;
+  RunOptions options_;
+  Scene scene_;
+  std::vector<std::string> agents_;
+};
+
+}  // namespace mrtmp::deploy

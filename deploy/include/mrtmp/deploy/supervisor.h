@@ -1,0 +1,83 @@
+#pragma once
+
+/// @file
+/// Runs child processes for the launcher: each in its own process group, killed by the
+/// kernel if the launcher dies (PR_SET_PDEATHSIG, even on SIGKILL), with its output
+/// streamed line by line behind a name prefix.
+///
+/// Thread safety: none; one thread drives a Supervisor. Spawn() must be called from the
+/// thread that lives as long as the process (the death signal follows the forking thread).
+
+#include <sys/types.h>
+
+#include <chrono>
+#include <cstddef>
+#include <optional>
+#include <ostream>
+#include <string>
+#include <vector>
+
+namespace mrtmp::deploy {
+
+/// What to start.
+struct ChildSpec {
+  std::string name;               ///< prefix of its output lines, e.g. "agent r1"
+  std::string path;               ///< executable
+  std::vector<std::string> args;  ///< arguments (without argv[0])
+};
+
+/// A started child and, once it ended, how.
+struct Child {
+  ChildSpec spec;
+  pid_t pid = -1;
+  bool running = true;
+  int exit_code = -1;    ///< when it exited normally
+  int term_signal = 0;   ///< when a signal ended it
+  std::chrono::steady_clock::time_point started;
+  std::chrono::steady_clock::time_point ended;
+
+  /// Exit status the way a shell reports it: the code, or 128 + signal.
+  int status() const { return term_signal ? 128 + term_signal : exit_code; }
+};
+
+class Supervisor {
+ public:
+  /// Output lines of the children go to `out`, as "<name padded> | <line>".
+  explicit Supervisor(std::ostream& out) : out_(out) {}
+  ~Supervisor();  // kills and reaps whatever still runs
+  Supervisor(const Supervisor&) = delete;
+  Supervisor& operator=(const Supervisor&) = delete;
+
+  /// Starts a child. Throws std::runtime_error when it cannot be started (no such
+  /// executable, fork failure); nothing is left running then.
+  std::size_t Spawn(const ChildSpec& spec);
+
+  /// Streams output for up to `timeout` and reaps. Returns the indices of the children
+  /// that ended during the call.
+  std::vector<std::size_t> Poll(std::chrono::milliseconds timeout);
+
+  /// Sends `signal` to every running child.
+  void SignalAll(int signal);
+
+  /// Signals every running child with SIGTERM, waits up to `grace` streaming their output,
+  /// then SIGKILLs what is left and reaps it. Returns true when all stopped within grace.
+  bool StopAll(std::chrono::milliseconds grace);
+
+  bool AnyRunning() const;
+  const std::vector<Child>& children() const { return children_; }
+
+ private:
+  struct Pipe {
+    int fd = -1;
+    std::string partial;
+  };
+  void Drain(std::size_t i, bool flush_partial);
+  void Reap(std::vector<std::size_t>& ended);
+
+  std::ostream& out_;
+  std::vector<Child> children_;
+  std::vector<Pipe> pipes_;
+  std::size_t name_width_ = 0;
+};
+
+}  // namespace mrtmp::deploy

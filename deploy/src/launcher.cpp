@@ -1,0 +1,281 @@
+#include "mrtmp/deploy/launcher.h"
+
+#include <signal.h>
+#include <stdlib.h>
+
+#include <algorithm>
+#include <chrono>
+#include <filesystem>
+#include <iostream>
+
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+
+#include "mrtmp/common/dds.h"
+#include "mrtmp/common/domain_lock.h"
+#include "mrtmp/common/logging.h"
+#include "mrtmp/common/paths.h"
+#include "mrtmp/common/report.h"
+#include "mrtmp/deploy/supervisor.h"
+
+namespace mrtmp::deploy {
+
+namespace fs = std::filesystem;
+using namespace std::chrono_literals;
+
+Scene ResolveRunScene(const RunOptions& o) {
+  Scene scene;
+  if (!o.scene_file.empty()) {
+    if (o.robots_given) {
+      throw ConfigError("command line", "--robots", std::to_string(o.clutter.robots),
+                        "applies to generated scenes; the scene file " + o.scene_file +
+                            " defines its robots");
+    }
+    std::vector<std::string> warnings;
+    scene = LoadScene(o.scene_file, {}, &warnings);
+    for (const auto& w : warnings) spdlog::warn("{}", w);
+    if (o.num_targets) {
+      if (*o.num_targets < 1 || *o.num_targets > static_cast<int>(scene.objects.size())) {
+        throw ConfigError("command line", "--num-targets", std::to_string(*o.num_targets),
+                          fmt::format("scene '{}' has {} objects", scene.name, scene.objects.size()));
+      }
+      // K distinct objects, drawn with the run's seed.
+      std::vector<std::string> ids;
+      for (const auto& obj : scene.objects) ids.push_back(obj.id);
+      SeededRandom rng(o.clutter.seed);
+      for (std::size_t i = ids.size(); i > 1; --i) std::swap(ids[i - 1], ids[rng.Index(i)]);
+      ids.resize(*o.num_targets);
+      scene.targets = ids;
+    }
+  } else {
+    ClutterOptions c = o.clutter;
+    if (o.num_targets) c.num_targets = *o.num_targets;
+    c.num_targets = std::min(c.num_targets, c.objects);
+    scene = GenerateClutterScene(c);
+  }
+  if (!o.targets.empty()) SetTargets(scene, o.targets, "--targets");
+  auto problems = ValidateScene(scene);
+  for (auto& p : ValidateSceneForRun(scene)) problems.push_back(std::move(p));
+  if (!problems.empty()) throw SceneError(std::move(problems));
+  return scene;
+}
+
+// A child and what the launcher knows about it.
+struct Started {
+  std::string name;
+  std::string role;
+  std::string robot;
+  std::string report;
+  std::size_t index = 0;
+};
+
+Launcher::Launcher(const CommonOptions& common, RunOptions options)
+    : common_(common), options_(std::move(options)), scene_(ResolveRunScene(options_)) {
+  for (const auto& r : scene_.robots) agents_.push_back(r.id);
+  if (!options_.agents.empty()) {
+    for (const auto& a : options_.agents) {
+      if (!scene_.FindRobot(a)) {
+        throw ConfigError("command line", "--agents", a,
+                          fmt::format("scene '{}' has no such robot", scene_.name));
+      }
+    }
+    agents_ = options_.agents;
+  }
+  // Every role loads this profile; a broken one must stop the run before it starts.
+  dds::CheckProfiles(common_.qos_profile, common_.topic_qos);
+  if (options_.bin_dir.empty()) options_.bin_dir = ExecutableDir().string();
+  for (const char* exe : {"mrtmp-world", "mrtmp-allocator", "mrtmp-agent"}) {
+    const fs::path p = fs::path(options_.bin_dir) / exe;
+    if (::access(p.c_str(), X_OK) != 0) {
+      throw ConfigError("installation", exe, p.string(), "role executable not found beside mrtmp");
+    }
+  }
+}
+
+namespace {
+
+// The run's report: the scene, the robots, and every process with its own report.
+nlohmann::json MergeReports(const Scene& scene, const std::vector<std::string>& agents,
+                            int domain, const std::string& run_dir,
+                            const std::vector<Started>& started) {
+  nlohmann::json robots = nlohmann::json::array();
+  for (const auto& r : scene.robots) {
+    const auto& p = r.X_WB.translation();
+    robots.push_back({{"id", r.id},
+                      {"description", r.description},
+                      {"base_position", {p.x(), p.y(), p.z()}},
+                      {"yaw", Yaw(r.X_WB)},
+                      {"agent", std::find(agents.begin(), agents.end(), r.id) != agents.end()
+                                    ? "launched"
+                                    : "external"}});
+  }
+  nlohmann::json report = {
+      {"mrtmp_report", 1},
+      {"domain", domain},
+      {"run_dir", run_dir},
+      {"scene", {{"name", scene.name},
+                 {"source", scene.source},
+                 {"digest", SceneDigest(scene)},
+                 {"objects", scene.objects.size()},
+                 {"fixtures", scene.fixtures.size()},
+                 {"targets", scene.targets}}},
+      {"robots", robots}};
+  nlohmann::json processes = nlohmann::json::array();
+  for (const auto& s : started) {
+    nlohmann::json p = {{"name", s.name}, {"role", s.role}};
+    if (!s.robot.empty()) p["robot"] = s.robot;
+    try {
+      p["report"] = nlohmann::json::parse(ReadFile(s.report));
+    } catch (const std::exception& e) {
+      p["report_error"] = e.what();
+    }
+    processes.push_back(std::move(p));
+  }
+  report["processes"] = processes;
+  return report;
+}
+
+}  // namespace
+
+int Launcher::Run(StopSignal& stop) {
+  // Domain: the one given, else a free one held for the whole run.
+  std::optional<DomainLock> lock;
+  if (options_.domain) {
+    common_.domain_id = *options_.domain;
+  } else {
+    lock.emplace(DomainLock::Acquire());
+    common_.domain_id = lock->id();
+  }
+  if (options_.run_dir.empty()) {
+    std::string tmpl = (fs::temp_directory_path() / "mrtmp-run-XXXXXX").string();
+    if (!::mkdtemp(tmpl.data())) throw std::runtime_error("cannot create a run directory in /tmp");
+    options_.run_dir = tmpl;
+  } else {
+    std::error_code ec;
+    fs::create_directories(options_.run_dir, ec);
+    if (ec) throw ConfigError("command line", "--run-dir", options_.run_dir, ec.message());
+  }
+  if (options_.report_file.empty()) options_.report_file = options_.run_dir + "/report.json";
+
+  // The world reads the resolved scene; references become absolute so that the copy
+  // resolves like the original.
+  Scene served = scene_;
+  for (auto& r : served.robots) {
+    if (r.description.rfind("mrtmp://", 0) != 0) r.description = fs::absolute(r.description_path).string();
+  }
+  const std::string scene_path = options_.run_dir + "/scene.yaml";
+  WriteFileAtomically(scene_path, SceneToYaml(served));
+
+  spdlog::info("scene '{}': {} objects, robots {}, targets {}", scene_.name, scene_.objects.size(),
+               fmt::join(agents_, ","), fmt::join(scene_.targets, ","));
+  spdlog::info("domain {}, run directory {}", common_.domain_id, options_.run_dir);
+
+  const std::vector<std::string> common_args = {
+      "--domain",    std::to_string(common_.domain_id), "--qos", common_.qos_profile,
+      "--topic-qos", common_.topic_qos,                 "--log-level", common_.log_level};
+  auto args = [&](std::vector<std::string> own, const std::string& report) {
+    std::vector<std::string> a = common_args;
+    a.push_back("--report");
+    a.push_back(report);
+    a.insert(a.end(), own.begin(), own.end());
+    return a;
+  };
+  const fs::path bin(options_.bin_dir);
+  Supervisor supervisor(std::cout);
+  std::vector<Started> started;
+  auto start = [&](const std::string& name, const std::string& role, const std::string& robot,
+                   const std::string& exe, std::vector<std::string> own) {
+    Started s{name, role, robot, options_.run_dir + "/" + (robot.empty() ? role : role + "-" + robot) + ".json"};
+    s.index = supervisor.Spawn({name, (bin / exe).string(), args(std::move(own), s.report)});
+    started.push_back(s);
+  };
+  start("world", "world", "", "mrtmp-world", {"--scene", scene_path});
+  start("allocator", "allocator", "", "mrtmp-allocator",
+        {"--agent-wait", fmt::format("{}", options_.agent_wait)});
+  for (const auto& id : agents_) start("agent " + id, "agent", id, "mrtmp-agent", {"--robot", id});
+  for (const auto& r : scene_.robots) {
+    if (std::find(agents_.begin(), agents_.end(), r.id) == agents_.end()) {
+      spdlog::info("robot {} has no agent here; start one with: mrtmp-agent --domain {} --robot {}",
+                   r.id, common_.domain_id, r.id);
+    }
+  }
+
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto timeout = std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+      std::chrono::duration<double>(options_.timeout));
+  const std::size_t allocator = started[1].index;
+  std::optional<std::chrono::steady_clock::time_point> allocator_done;
+  bool success = false;
+  std::string summary;
+  int code = kExitOk;
+  while (supervisor.AnyRunning()) {
+    for (std::size_t i : supervisor.Poll(100ms)) {
+      const Child& c = supervisor.children()[i];
+      if (i == allocator) {
+        allocator_done = std::chrono::steady_clock::now();
+        success = c.status() == 0;
+        if (!success && summary.empty()) summary = fmt::format("the allocator exited with status {}", c.status());
+      } else if (c.status() != 0 && !allocator_done && !stop.stop_requested() && summary.empty()) {
+        summary = fmt::format("{} exited with status {} before the run finished", c.spec.name, c.status());
+        spdlog::error("{}: stopping the run", summary);
+        supervisor.StopAll(5000ms);
+      }
+    }
+    if (stop.stop_requested()) {
+      spdlog::info("stopping every role");
+      supervisor.StopAll(5000ms);
+      summary = fmt::format("interrupted by signal {}", stop.signal_number());
+      code = 128 + stop.signal_number();
+      break;
+    }
+    const auto now = std::chrono::steady_clock::now();
+    if (now - t0 > timeout && summary.empty()) {
+      summary = fmt::format("the run did not finish within {} s", options_.timeout);
+      spdlog::error("{}: stopping every role", summary);
+      supervisor.StopAll(5000ms);
+    }
+    // Once the allocator has ended the run, the others have a few seconds to follow.
+    if (allocator_done && now - *allocator_done > 10s && supervisor.AnyRunning()) {
+      spdlog::warn("roles still running 10 s after the run ended: stopping them");
+      supervisor.StopAll(5000ms);
+    }
+  }
+  for (const auto& s : started) {
+    const Child& c = supervisor.children()[s.index];
+    if (c.status() != 0 && code == kExitOk && success) {
+      success = false;
+      summary = fmt::format("{} exited with status {}", c.spec.name, c.status());
+    }
+  }
+  nlohmann::json report =
+      MergeReports(scene_, agents_, common_.domain_id, options_.run_dir, started);
+  for (std::size_t k = 0; k < started.size(); ++k) {
+    const Child& c = supervisor.children()[started[k].index];
+    report["processes"][k]["pid"] = c.pid;
+    report["processes"][k]["exit_status"] = c.status();
+  }
+  // The allocator's account of the run is the run's summary when it has one.
+  for (const auto& p : report["processes"]) {
+    if (p["role"] == "allocator" && p.contains("report") && p["report"].contains("outcome")) {
+      report["outcome"] = p["report"]["outcome"];
+      if (summary.empty()) summary = p["report"]["outcome"].value("summary", "");
+      if (!p["report"]["outcome"].value("success", false)) success = false;
+    }
+  }
+  report["success"] = success && code == kExitOk;
+  report["summary"] = summary;
+  WriteReport(options_.report_file, report);
+  if (code != kExitOk) {
+    spdlog::warn("run interrupted; report: {}", options_.report_file);
+    return code;
+  }
+  if (success) {
+    spdlog::info("run succeeded: {}", summary);
+  } else {
+    spdlog::error("run failed: {}", summary);
+  }
+  spdlog::info("report: {}", options_.report_file);
+  return success ? kExitOk : kExitFailure;
+}
+
+}  // namespace mrtmp::deploy

@@ -1,0 +1,153 @@
+// mrtmp: the launcher and tools.
+//   mrtmp run ...             start a whole run: world, allocator, one agent per robot
+//   mrtmp scene generate ...  write a generated clutter scene
+//   mrtmp scene check FILE    validate a scene file
+#include <iostream>
+
+#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+
+#include "mrtmp/common/logging.h"
+#include "mrtmp/common/paths.h"
+#include "mrtmp/common/scene.h"
+#include "mrtmp/deploy/launcher.h"
+
+namespace {
+
+using mrtmp::ClutterOptions;
+
+void AddGeneratorOptions(CLI::App* cmd, ClutterOptions& c) {
+  cmd->add_option("--objects", c.objects, "number of objects of a generated scene")
+      ->check(CLI::Range(1, 4096))
+      ->capture_default_str();
+  cmd->add_option("--seed", c.seed, "seed of the generator (and of target picks)")->capture_default_str();
+  cmd->add_option("--clutter", c.clutter, "degree of clutter in [0, 1]")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
+  cmd->add_option("--box-fraction", c.box_fraction, "share of boxes among the objects")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
+}
+
+std::vector<std::string> SplitList(const std::string& text) {
+  std::vector<std::string> out;
+  std::string item;
+  for (char ch : text + ",") {
+    if (ch == ',') {
+      if (!item.empty()) out.push_back(item);
+      item.clear();
+    } else if (ch != ' ') {
+      item += ch;
+    }
+  }
+  return out;
+}
+
+// `mrtmp scene generate`: prints or writes the scene.
+class GenerateScene : public mrtmp::Role {
+ public:
+  GenerateScene(ClutterOptions c, std::string out) : c_(std::move(c)), out_(std::move(out)) {}
+  int Run(mrtmp::StopSignal&) override {
+    const mrtmp::Scene scene = mrtmp::GenerateClutterScene(c_);
+    const std::string yaml = mrtmp::SceneToYaml(scene);
+    if (out_.empty()) {
+      std::cout << yaml;
+    } else {
+      mrtmp::WriteFileAtomically(out_, yaml);
+      spdlog::info("wrote {} ({} objects, targets {})", out_, scene.objects.size(),
+                   fmt::join(scene.targets, ","));
+    }
+    return mrtmp::kExitOk;
+  }
+
+ private:
+  ClutterOptions c_;
+  std::string out_;
+};
+
+// `mrtmp scene check`: validates and summarises a scene file.
+class CheckScene : public mrtmp::Role {
+ public:
+  explicit CheckScene(std::string file) : file_(std::move(file)) {}
+  int Run(mrtmp::StopSignal&) override {
+    std::vector<std::string> warnings;
+    const mrtmp::Scene scene = mrtmp::LoadScene(file_, {}, &warnings);
+    for (const auto& w : warnings) spdlog::warn("{}", w);
+    std::cout << fmt::format("{}: scene '{}' is valid: {} objects, {} fixtures, {} robots, {} safe "
+                             "regions, targets [{}], digest {}\n",
+                             file_, scene.name, scene.objects.size(), scene.fixtures.size(),
+                             scene.robots.size(), scene.safe_regions.size(),
+                             fmt::join(scene.targets, ", "), mrtmp::SceneDigest(scene));
+    for (const auto& p : mrtmp::ValidateSceneForRun(scene)) std::cout << "note: " << p.what() << "\n";
+    return mrtmp::kExitOk;
+  }
+
+ private:
+  std::string file_;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  mrtmp::deploy::RunOptions run;
+  std::string targets, agents, out, check_file;
+  int num_targets = 0;
+  CLI::App* run_cmd = nullptr;
+  CLI::App* generate_cmd = nullptr;
+  CLI::App* check_cmd = nullptr;
+  CLI::Option* domain_opt = nullptr;
+  CLI::Option* robots_opt = nullptr;
+  CLI::Option* num_targets_opt = nullptr;
+  ClutterOptions generate;
+  return mrtmp::RunProcess(
+      argc, argv, {"mrtmp", "launcher", "mrtmp: multi-robot task and motion planning"},
+      [&](CLI::App& app, mrtmp::CommonOptions&) {
+        app.require_subcommand(1);
+        domain_opt = app.get_option("--domain");
+        domain_opt->description("DDS domain id (run: default a free one in 100-232)");
+        app.fallthrough();
+
+        run_cmd = app.add_subcommand("run", "start a run: the world, the allocator and one agent per robot");
+        run_cmd->add_option("--scene", run.scene_file, "scene file (mrtmp or MoveIt YAML); default: generate one")
+            ->check(CLI::ExistingFile);
+        AddGeneratorOptions(run_cmd, run.clutter);
+        robots_opt = run_cmd->add_option("--robots", run.clutter.robots, "robots of a generated scene")
+                         ->check(CLI::Range(1, 256))
+                         ->capture_default_str();
+        run_cmd->add_option("--targets", targets, "comma-separated target ids (replace the scene's)");
+        num_targets_opt = run_cmd->add_option("--num-targets", num_targets, "number of targets, drawn at random");
+        run_cmd->get_option("--targets")->excludes(num_targets_opt);
+        run_cmd->add_option("--agents", agents,
+                            "comma-separated robots to launch agents for (default all; start the others by hand)");
+        run_cmd->add_option("--report", run.report_file, "write the run's JSON report here (default <run dir>/report.json)");
+        run_cmd->add_option("--run-dir", run.run_dir, "directory for the resolved scene, reports and logs (default: a new one in /tmp)");
+        run_cmd->add_option("--timeout", run.timeout, "seconds the whole run may take")
+            ->check(CLI::Range(1.0, 86400.0))
+            ->capture_default_str();
+        run_cmd->add_option("--agent-wait", run.agent_wait, "seconds the allocator waits for every robot's agent")
+            ->check(CLI::Range(0.0, 3600.0))
+            ->capture_default_str();
+        run_cmd->add_option("--bin-dir", run.bin_dir, "directory of mrtmp-world, mrtmp-allocator, mrtmp-agent (default: beside mrtmp)");
+
+        auto* scene_cmd = app.add_subcommand("scene", "generate or check scene files");
+        scene_cmd->require_subcommand(1);
+        generate_cmd = scene_cmd->add_subcommand("generate", "write a seeded clutter scene (YAML)");
+        AddGeneratorOptions(generate_cmd, generate);
+        generate_cmd->add_option("--robots", generate.robots, "robots")->check(CLI::Range(1, 256))->capture_default_str();
+        generate_cmd->add_option("--num-targets", generate.num_targets, "targets")->capture_default_str();
+        generate_cmd->add_option("-o,--output", out, "file to write (default: standard output)");
+        check_cmd = scene_cmd->add_subcommand("check", "validate a scene file (mrtmp or MoveIt YAML)");
+        check_cmd->add_option("file", check_file, "scene file")->required();
+      },
+      [&](const mrtmp::CommonOptions& common) -> std::unique_ptr<mrtmp::Role> {
+        if (generate_cmd->parsed()) return std::make_unique<GenerateScene>(generate, out);
+        if (check_cmd->parsed()) return std::make_unique<CheckScene>(check_file);
+        if (domain_opt->count() > 0) run.domain = common.domain_id;
+        run.robots_given = robots_opt->count() > 0;
+        if (num_targets_opt->count() > 0) run.num_targets = num_targets;
+        run.targets = SplitList(targets);
+        run.agents = SplitList(agents);
+        return std::make_unique<mrtmp::deploy::Launcher>(common, run);
+      });
+}

@@ -1,0 +1,69 @@
+#include "mrtmp/deploy/supervisor.h"
+
+#include <signal.h>
+
+#include <sstream>
+
+#include <gtest/gtest.h>
+
+namespace mrtmp::deploy {
+namespace {
+
+using namespace std::chrono_literals;
+
+void RunToEnd(Supervisor& s) {
+  const auto end = std::chrono::steady_clock::now() + 10s;
+  while (s.AnyRunning() && std::chrono::steady_clock::now() < end) s.Poll(50ms);
+}
+
+TEST(SupervisorTest, PrefixesEveryLineAndReportsExitCodes) {
+  std::ostringstream out;
+  Supervisor s(out);
+  s.Spawn({"a", "/bin/sh", {"-c", "echo one; echo two >&2; printf tail; exit 3"}});
+  s.Spawn({"longer", "/bin/sh", {"-c", "echo hi"}});
+  RunToEnd(s);
+  ASSERT_FALSE(s.AnyRunning());
+  EXPECT_EQ(s.children()[0].status(), 3);
+  EXPECT_EQ(s.children()[1].status(), 0);
+  const std::string text = out.str();
+  EXPECT_NE(text.find("a      | one\n"), std::string::npos) << text;
+  EXPECT_NE(text.find("a      | two\n"), std::string::npos) << text;
+  EXPECT_NE(text.find("a      | tail\n"), std::string::npos) << text;
+  EXPECT_NE(text.find("longer | hi\n"), std::string::npos) << text;
+}
+
+TEST(SupervisorTest, MissingExecutableThrowsAndLeavesNothing) {
+  std::ostringstream out;
+  Supervisor s(out);
+  EXPECT_THROW(s.Spawn({"x", "/nonexistent/binary", {}}), std::runtime_error);
+  EXPECT_TRUE(s.children().empty());
+}
+
+TEST(SupervisorTest, StopAllTermsThenKills) {
+  std::ostringstream out;
+  Supervisor s(out);
+  s.Spawn({"polite", "/bin/sh", {"-c", "sleep 30"}});
+  s.Spawn({"stubborn", "/bin/sh", {"-c", "trap '' TERM; while true; do sleep 0.05; done"}});
+  s.Poll(200ms);
+  const auto t0 = std::chrono::steady_clock::now();
+  EXPECT_FALSE(s.StopAll(500ms));
+  EXPECT_LT(std::chrono::steady_clock::now() - t0, 5s);
+  EXPECT_EQ(s.children()[0].term_signal, SIGTERM);
+  EXPECT_EQ(s.children()[1].term_signal, SIGKILL);
+}
+
+TEST(SupervisorTest, ChildrenHaveTheirOwnProcessGroup) {
+  std::ostringstream out;
+  Supervisor s(out);
+  s.Spawn({"pg", "/bin/sh", {"-c", "ps -o pgid= -p $$; echo pid $$"}});
+  RunToEnd(s);
+  std::istringstream in(out.str());
+  std::string prefix, bar;
+  long pgid = 0, pid = 0;
+  std::string word;
+  in >> prefix >> bar >> pgid >> prefix >> bar >> word >> pid;
+  EXPECT_EQ(pgid, pid) << out.str();
+}
+
+}  // namespace
+}  // namespace mrtmp::deploy

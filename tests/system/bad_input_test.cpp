@@ -1,0 +1,154 @@
+// Bad input: a clear error naming file, field and value, a non-zero exit, nothing started.
+#include <filesystem>
+#include <fstream>
+
+#include <gtest/gtest.h>
+
+#include "test_support.h"
+
+namespace mrtmp::test {
+namespace {
+
+using namespace std::chrono_literals;
+
+std::string Write(const std::string& dir, const std::string& name, const std::string& text) {
+  const std::string path = dir + "/" + name;
+  std::ofstream(path) << text;
+  return path;
+}
+
+std::string ExampleWith(const std::string& from, const std::string& to) {
+  std::ifstream in(Source("deploy/scenes/two_pandas_example.yaml"));
+  std::string text((std::istreambuf_iterator<char>(in)), {});
+  const auto at = text.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  return text.replace(at, from.size(), to);
+}
+
+void ExpectRefused(const Outcome& out, const std::vector<std::string>& mentions) {
+  EXPECT_EQ(out.status, 2) << out.output;
+  for (const auto& m : mentions) EXPECT_NE(out.output.find(m), std::string::npos) << m << "\n" << out.output;
+  // Nothing was started: no role wrote a line.
+  EXPECT_EQ(out.output.find("world     |"), std::string::npos) << out.output;
+}
+
+TEST(BadInputTest, RunRefusesAnInvalidSceneBeforeStartingAnything) {
+  const std::string dir = FreshDir();
+  const std::string scene = Write(dir, "floating.yaml",
+                                  ExampleWith("position: [0.08, -0.15, 0.81]", "position: [0.08, -0.15, 0.95]"));
+  const Outcome out = RunCommand(Bin("mrtmp"), {"run", "--scene", scene, "--run-dir", dir + "/run"});
+  ExpectRefused(out, {scene, "objects[1] ('t2').pose.position", "[0.08, -0.15, 0.95]", "floats"});
+  EXPECT_FALSE(std::filesystem::exists(dir + "/run/report.json"));
+}
+
+TEST(BadInputTest, RunRefusesBadOptions) {
+  ExpectRefused(RunCommand(Bin("mrtmp"), {"run", "--targets", "o1,zz"}),
+                {"--targets", "targets[1] = zz", "no object"});
+  ExpectRefused(RunCommand(Bin("mrtmp"), {"run", "--scene", Source("deploy/scenes/two_pandas_example.yaml"),
+                                          "--robots", "3"}),
+                {"--robots", "defines its robots"});
+  ExpectRefused(RunCommand(Bin("mrtmp"), {"run", "--objects", "100000"}), {"--objects"});
+  ExpectRefused(RunCommand(Bin("mrtmp"), {"run", "--objects", "900"}), {"objects = 900", "fit"});
+  ExpectRefused(RunCommand(Bin("mrtmp"), {"run", "--agents", "r1,r5"}), {"--agents", "r5"});
+  ExpectRefused(RunCommand(Bin("mrtmp"), {"run", "--clutter", "2"}), {"--clutter"});
+}
+
+TEST(BadInputTest, RunRefusesABrokenQosProfile) {
+  const std::string dir = FreshDir();
+  const std::string xml = Write(dir, "broken.xml", "<dds><profiles><participant profile_name=");
+  ExpectRefused(RunCommand(Bin("mrtmp"), {"run", "--qos", xml}), {xml});
+  const std::string other = Write(dir, "other.xml",
+                                  "<?xml version=\"1.0\"?><dds xmlns=\"http://www.eprosima.com/XMLSchemas/"
+                                  "fastRTPS_Profiles\"><profiles><participant profile_name=\"x\"><rtps/>"
+                                  "</participant></profiles></dds>");
+  ExpectRefused(RunCommand(Bin("mrtmp"), {"run", "--qos", other}), {other, "mrtmp.participant"});
+}
+
+TEST(BadInputTest, SceneCheckNamesFileFieldAndValue) {
+  const std::string dir = FreshDir();
+  struct Case {
+    std::string name, text;
+    std::vector<std::string> mentions;
+  };
+  const std::vector<Case> cases = {
+      {"syntax.yaml", "mrtmp_scene: 1\nobjects: [\n", {"not valid YAML", "line"}},
+      {"typo.yaml", ExampleWith("thickness: 0.05", "thicknes: 0.05"), {"table.thicknes", "unknown field"}},
+      {"nan.yaml", ExampleWith("radius: 0.03, height: 0.12, mass: 0.2, pose: {position: [-0.05",
+                               "radius: .nan, height: 0.12, mass: 0.2, pose: {position: [-0.05"),
+       {"objects[0].radius = .nan", "finite"}},
+      {"dup.yaml", ExampleWith("{id: o2,", "{id: o1,"), {"objects[3].id = o1", "duplicate"}},
+      {"overlap.yaml", ExampleWith("position: [-0.16, 0.08, 0.81]", "position: [-0.07, 0.10, 0.81]"),
+       {"objects[0] ('t1')", "overlaps object 'o1'"}},
+      {"off.yaml", ExampleWith("position: [0.16, -0.24, 0.81]", "position: [0.16, -0.49, 0.81]"),
+       {"objects[5] ('o4').pose.position", "off the table"}},
+      {"target.yaml", ExampleWith("targets: [t1, t2]", "targets: [t1, t9]"), {"targets[1] = t9", "unknown target"}},
+      {"size.yaml", ExampleWith("size: [0.055, 0.055, 0.12], mass: 0.2, pose: {position: [-0.14",
+                                "size: [0.055, -1, 0.12], mass: 0.2, pose: {position: [-0.14"),
+       {"objects[3].size[1] = -1", "positive"}},
+      {"urdf.yaml", ExampleWith("description: mrtmp://robots/panda.urdf  # mrtmp:// is the data directory",
+                                "description: nowhere/arm.urdf"),
+       {"robots[0] ('r1').description = nowhere/arm.urdf", "not found"}},
+      {"sphere.yaml",
+       "world:\n  collision_objects:\n    - id: ball\n      primitives: [{type: sphere, dimensions: [0.1]}]\n"
+       "      primitive_poses: [{position: [0, 0, 0], orientation: [0, 0, 0, 1]}]\n",
+       {"world.collision_objects[0].primitives[0].type = sphere", "unsupported"}},
+  };
+  for (const auto& c : cases) {
+    SCOPED_TRACE(c.name);
+    const std::string path = Write(dir, c.name, c.text);
+    const Outcome out = RunCommand(Bin("mrtmp"), {"scene", "check", path});
+    EXPECT_EQ(out.status, 2) << out.output;
+    EXPECT_NE(out.output.find(path), std::string::npos) << out.output;
+    for (const auto& m : c.mentions) EXPECT_NE(out.output.find(m), std::string::npos) << m << "\n" << out.output;
+  }
+  const Outcome good = RunCommand(Bin("mrtmp"), {"scene", "check", Source("deploy/scenes/two_pandas_example.yaml")});
+  EXPECT_EQ(good.status, 0) << good.output;
+  EXPECT_NE(good.output.find("is valid: 6 objects"), std::string::npos) << good.output;
+}
+
+TEST(BadInputTest, RolesRefuseBadArguments) {
+  const std::string dir = FreshDir();
+  ExpectRefused(RunCommand(Bin("mrtmp-world"), {"--scene", dir + "/none.yaml"}), {"none.yaml"});
+  ExpectRefused(RunCommand(Bin("mrtmp-world"), {"--scene", Source("deploy/scenes/two_pandas_example.yaml"),
+                                                "--log-level", "loud"}),
+                {"--log-level", "loud"});
+  ExpectRefused(RunCommand(Bin("mrtmp-agent"), {}), {"--robot"});
+  ExpectRefused(RunCommand(Bin("mrtmp-allocator"), {"--domain", "500"}), {"--domain"});
+}
+
+TEST(BadInputTest, AgentOfARobotNotInTheSceneExitsWithTheReason) {
+  const DomainLock domain = DomainLock::Acquire();
+  const std::string d = std::to_string(domain.id());
+  Background bg;
+  bg.Start("world", Bin("mrtmp-world"),
+           {"--domain", d, "--stay", "--scene", Source("deploy/scenes/two_pandas_example.yaml")});
+  const std::size_t agent = bg.Start("agent", Bin("mrtmp-agent"), {"--domain", d, "--robot", "r9", "--wait", "20"});
+  ASSERT_TRUE(bg.WaitFor([&] { return !bg.child(agent).running; }, 30s)) << bg.output();
+  EXPECT_EQ(bg.child(agent).status(), 2);
+  EXPECT_NE(bg.output().find("scene 'two_pandas_example' has no robot 'r9' (robots: r1, r2)"),
+            std::string::npos)
+      << bg.output();
+}
+
+TEST(BadInputTest, AgentWithoutWorldGivesUp) {
+  const DomainLock domain = DomainLock::Acquire();
+  const Outcome out = RunCommand(Bin("mrtmp-agent"), {"--domain", std::to_string(domain.id()), "--robot", "r1",
+                                                      "--wait", "1"});
+  EXPECT_EQ(out.status, 1) << out.output;
+  EXPECT_NE(out.output.find("no world on domain " + std::to_string(domain.id()) + " within 1 s"),
+            std::string::npos)
+      << out.output;
+}
+
+TEST(QosProfileTest, MultihostProfileCreatesAParticipant) {
+  // In this namespace the discovery server is unreachable: the agent must start (the
+  // profile is valid), find no world and say so.
+  const DomainLock domain = DomainLock::Acquire();
+  const Outcome out = RunCommand(Bin("mrtmp-agent"), {"--domain", std::to_string(domain.id()), "--robot", "r1",
+                                                      "--wait", "1", "--qos", Source("deploy/qos/multihost.xml")});
+  EXPECT_EQ(out.status, 1) << out.output;
+  EXPECT_NE(out.output.find("no world on domain"), std::string::npos) << out.output;
+}
+
+}  // namespace
+}  // namespace mrtmp::test

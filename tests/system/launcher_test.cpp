@@ -1,0 +1,132 @@
+// `mrtmp run` end to end: real processes talking over real DDS.
+#include <signal.h>
+
+#include <set>
+#include <thread>
+
+#include <gtest/gtest.h>
+
+#include "test_support.h"
+
+namespace mrtmp::test {
+namespace {
+
+using namespace std::chrono_literals;
+using nlohmann::json;
+
+std::vector<std::string> RunArgs(const DomainLock& domain, const std::string& dir,
+                                 std::vector<std::string> extra) {
+  std::vector<std::string> args = {"run", "--domain", std::to_string(domain.id()), "--run-dir", dir,
+                                   "--report", dir + "/report.json", "--timeout", "60"};
+  args.insert(args.end(), extra.begin(), extra.end());
+  return args;
+}
+
+TEST(LauncherTest, TwoAgentsReceiveTheSceneAndTheTargets) {
+  const DomainLock domain = DomainLock::Acquire();
+  const std::string dir = FreshDir();
+  const Outcome out = RunCommand(Bin("mrtmp"), RunArgs(domain, dir, {"--objects", "16", "--seed", "3"}));
+  ASSERT_EQ(out.status, 0) << out.output;
+  const json run = ReadJson(dir + "/report.json");
+  EXPECT_EQ(run.at("scene").at("objects"), 16);
+  EXPECT_EQ(run.at("domain"), domain.id());
+  ExpectHealthyRun(run, {"r1", "r2"});
+  // The logs are streamed with a prefix per process, and every line names its role.
+  EXPECT_NE(out.output.find("agent r1  | "), std::string::npos) << out.output;
+  EXPECT_NE(out.output.find("[agent r2] have the whole scene: 16 objects"), std::string::npos);
+  EXPECT_NE(out.output.find("run succeeded"), std::string::npos);
+}
+
+TEST(LauncherTest, FourAgentsAroundALargerTable) {
+  const DomainLock domain = DomainLock::Acquire();
+  const std::string dir = FreshDir();
+  const Outcome out = RunCommand(
+      Bin("mrtmp"), RunArgs(domain, dir, {"--robots", "4", "--objects", "24", "--num-targets", "4"}));
+  ASSERT_EQ(out.status, 0) << out.output;
+  const json run = ReadJson(dir + "/report.json");
+  EXPECT_EQ(run.at("robots").size(), 4u);
+  EXPECT_EQ(run.at("scene").at("targets").size(), 4u);
+  ExpectHealthyRun(run, {"r1", "r2", "r3", "r4"});
+}
+
+TEST(LauncherTest, SceneFileWithChosenTargets) {
+  const DomainLock domain = DomainLock::Acquire();
+  const std::string dir = FreshDir();
+  const Outcome out = RunCommand(
+      Bin("mrtmp"), RunArgs(domain, dir, {"--scene", Source("deploy/scenes/two_pandas_example.yaml"),
+                                          "--targets", "o2,t1"}));
+  ASSERT_EQ(out.status, 0) << out.output;
+  const json run = ReadJson(dir + "/report.json");
+  EXPECT_EQ(run.at("scene").at("name"), "two_pandas_example");
+  EXPECT_EQ(run.at("scene").at("targets"), (std::vector<std::string>{"o2", "t1"}));
+  ExpectHealthyRun(run, {"r1", "r2"});
+}
+
+// A run that waits for an agent nobody starts, to be interrupted.
+struct WaitingRun {
+  DomainLock domain = DomainLock::Acquire();
+  std::string dir = FreshDir();
+  Background bg;
+  std::size_t launcher = 0;
+
+  WaitingRun() {
+    launcher = bg.Start("mrtmp", Bin("mrtmp"),
+                        RunArgs(domain, dir, {"--agents", "r1", "--agent-wait", "60"}));
+  }
+  // Waits until the world, the allocator and r1's agent run (r2's never comes).
+  bool AllStarted() {
+    return bg.WaitFor([&] { return bg.output().find("[agent r1] have the whole scene") != std::string::npos; },
+                      20s) &&
+           ProcessesOnDomain(domain.id()).size() == 4;  // with the launcher
+  }
+};
+
+TEST(LauncherTest, SigintStopsEveryRoleAndLeavesNoProcess) {
+  WaitingRun run;
+  ASSERT_TRUE(run.AllStarted()) << run.bg.output();
+  ::kill(run.bg.child(run.launcher).pid, SIGINT);
+  ASSERT_TRUE(run.bg.WaitAll(15s)) << run.bg.output();
+  EXPECT_EQ(run.bg.child(run.launcher).status(), 128 + SIGINT);
+  EXPECT_TRUE(ProcessesOnDomain(run.domain.id()).empty());
+  // The roles stopped cleanly on the forwarded signal and still wrote their reports.
+  const json report = ReadJson(run.dir + "/report.json");
+  EXPECT_FALSE(report.at("success").get<bool>());
+  for (const auto& p : report.at("processes")) {
+    EXPECT_EQ(p.at("exit_status"), 128 + SIGTERM) << p.at("name");
+    EXPECT_TRUE(p.contains("report")) << p.at("name");
+  }
+}
+
+TEST(LauncherTest, SigkillOfTheLauncherTakesItsChildrenAlong) {
+  WaitingRun run;
+  ASSERT_TRUE(run.AllStarted()) << run.bg.output();
+  const auto children = ProcessesOnDomain(run.domain.id());
+  ::kill(run.bg.child(run.launcher).pid, SIGKILL);
+  ASSERT_TRUE(run.bg.WaitAll(5s));
+  // The kernel ends them (PR_SET_PDEATHSIG); nothing is orphaned.
+  const auto end = std::chrono::steady_clock::now() + 5s;
+  while (!ProcessesOnDomain(run.domain.id()).empty() && std::chrono::steady_clock::now() < end) {
+    std::this_thread::sleep_for(50ms);
+  }
+  EXPECT_TRUE(ProcessesOnDomain(run.domain.id()).empty()) << children.size() << " children";
+}
+
+TEST(LauncherTest, AnExternalAgentJoinsALaunchedRun) {
+  WaitingRun run;
+  ASSERT_TRUE(run.AllStarted()) << run.bg.output();
+  const std::size_t r2 = run.bg.Start(
+      "r2", Bin("mrtmp-agent"),
+      {"--domain", std::to_string(run.domain.id()), "--robot", "r2", "--report", run.dir + "/r2-own.json"});
+  ASSERT_TRUE(run.bg.WaitAll(30s)) << run.bg.output();
+  EXPECT_EQ(run.bg.child(run.launcher).status(), 0) << run.bg.output();
+  EXPECT_EQ(run.bg.child(r2).status(), 0);
+  const json report = ReadJson(run.dir + "/report.json");
+  EXPECT_TRUE(report.at("success").get<bool>());
+  EXPECT_EQ(ProcessReport(report, "allocator").at("announcements")[0].at("robots"),
+            (std::vector<std::string>{"r1", "r2"}));
+  EXPECT_EQ(ReadJson(run.dir + "/r2-own.json").at("received").at("scene").at("digest"),
+            report.at("scene").at("digest"));
+}
+
+}  // namespace
+}  // namespace mrtmp::test

@@ -1,0 +1,138 @@
+#include "test_support.h"
+
+#include <dirent.h>
+#include <signal.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <stdexcept>
+
+#include <gtest/gtest.h>
+
+#include "mrtmp/common/paths.h"
+
+namespace mrtmp::test {
+
+std::string Bin(const std::string& name) { return std::string(MRTMP_BIN_DIR) + "/" + name; }
+
+std::string Source(const std::string& relative) {
+  return std::string(MRTMP_SOURCE_DIR) + "/" + relative;
+}
+
+std::string FreshDir() {
+  static std::atomic<int> n{0};
+  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+  const std::string dir = ::testing::TempDir() + "/mrtmp-" + std::to_string(::getpid()) + "-" +
+                          (info ? std::string(info->name()) : "x") + "-" + std::to_string(n++);
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  return dir;
+}
+
+Outcome RunCommand(const std::string& exe, const std::vector<std::string>& args,
+                   std::chrono::seconds timeout) {
+  Background bg;
+  const std::size_t i = bg.Start("cmd", exe, args);
+  if (!bg.WaitAll(timeout)) bg.supervisor().StopAll(std::chrono::milliseconds(2000));
+  return {bg.child(i).status(), bg.output()};
+}
+
+std::size_t Background::Start(const std::string& name, const std::string& exe,
+                              const std::vector<std::string>& args) {
+  return supervisor_.Spawn({name, exe, args});
+}
+
+bool Background::WaitFor(const std::function<bool()>& pred, std::chrono::milliseconds timeout) {
+  const auto end = std::chrono::steady_clock::now() + timeout;
+  while (!pred() && std::chrono::steady_clock::now() < end) {
+    supervisor_.Poll(std::chrono::milliseconds(50));
+  }
+  return pred();
+}
+
+bool Background::WaitAll(std::chrono::milliseconds timeout) {
+  return WaitFor([&] { return !supervisor_.AnyRunning(); }, timeout);
+}
+
+std::vector<pid_t> ProcessesOnDomain(int domain) {
+  std::vector<pid_t> out;
+  const std::string needle = std::string("--domain") + '\0' + std::to_string(domain) + '\0';
+  DIR* proc = ::opendir("/proc");
+  if (!proc) return out;
+  while (dirent* e = ::readdir(proc)) {
+    const pid_t pid = static_cast<pid_t>(std::atol(e->d_name));
+    if (pid <= 0 || pid == ::getpid()) continue;
+    std::ifstream in("/proc/" + std::string(e->d_name) + "/cmdline", std::ios::binary);
+    std::string cmdline((std::istreambuf_iterator<char>(in)), {});
+    // Zombies have an empty command line and are gone for good.
+    if (cmdline.find(needle) != std::string::npos) out.push_back(pid);
+  }
+  ::closedir(proc);
+  return out;
+}
+
+nlohmann::json ReadJson(const std::string& path) { return nlohmann::json::parse(ReadFile(path)); }
+
+const nlohmann::json& ProcessReport(const nlohmann::json& run, const std::string& name) {
+  for (const auto& p : run.at("processes")) {
+    if (p.at("name") == name) return p.at("report");
+  }
+  throw std::runtime_error("no process " + name + " in the run report");
+}
+
+// What a user checks after a run: it succeeded, each role was its own process, every agent
+// rebuilt exactly the scene the world served, knows its arm and got the announcement.
+void ExpectHealthyRun(const nlohmann::json& run, const std::vector<std::string>& robots) {
+  using nlohmann::json;
+  ASSERT_TRUE(run.at("success").get<bool>()) << run.at("summary");
+  const std::string digest = run.at("scene").at("digest");
+  const std::size_t objects = run.at("scene").at("objects");
+  const auto targets = run.at("scene").at("targets").get<std::vector<std::string>>();
+
+  std::set<long> pids;
+  for (const auto& p : run.at("processes")) {
+    EXPECT_EQ(p.at("exit_status"), 0) << p.at("name");
+    EXPECT_EQ(p.at("report").at("pid"), p.at("pid")) << "the report is the process's own";
+    pids.insert(p.at("pid").get<long>());
+  }
+  EXPECT_EQ(pids.size(), robots.size() + 2) << "world, allocator and one process per agent";
+
+  const json& world = ProcessReport(run, "world");
+  EXPECT_EQ(world.at("scene").at("digest"), digest);
+  EXPECT_EQ(world.at("published").at("mrtmp/world/object"), objects);
+  for (const auto& id : robots) {
+    EXPECT_TRUE(world.at("received").at("agents").at(id).at("scene_complete").get<bool>()) << id;
+  }
+
+  const json& allocator = ProcessReport(run, "allocator");
+  EXPECT_TRUE(allocator.at("outcome").at("success").get<bool>());
+  ASSERT_EQ(allocator.at("announcements").size(), 1u);
+  EXPECT_EQ(allocator.at("announcements")[0].at("targets"), targets);
+  EXPECT_EQ(allocator.at("announcements")[0].at("robots"), robots);
+
+  for (const auto& id : robots) {
+    SCOPED_TRACE("agent " + id);
+    const json& agent = ProcessReport(run, "agent " + id);
+    const json& got = agent.at("received");
+    EXPECT_EQ(agent.at("robot"), id);
+    EXPECT_EQ(got.at("scene").at("world_digest"), digest);
+    EXPECT_EQ(got.at("scene").at("digest"), digest) << "the scene rebuilt from messages";
+    EXPECT_EQ(got.at("scene").at("objects_known"), objects);
+    EXPECT_EQ(got.at("scene").at("targets"), targets);
+    EXPECT_EQ(got.at("own_arm").at("positions").size(), 8u);
+    EXPECT_DOUBLE_EQ(got.at("own_arm").at("gripper_width").get<double>(), 0.08);
+    EXPECT_EQ(got.at("robot_description").at("joints"), 8);
+    EXPECT_TRUE(got.at("allocator_seen").get<bool>());
+    ASSERT_EQ(got.at("announcements").size(), 1u);
+    EXPECT_EQ(got.at("announcements")[0].at("targets"), targets);
+    EXPECT_TRUE(got.at("run_outcome").at("success").get<bool>());
+    for (const auto& [topic, counts] : got.at("samples").items()) {
+      EXPECT_EQ(counts.at("rejected"), 0) << topic;
+    }
+  }
+}
+
+}  // namespace mrtmp::test

@@ -1,0 +1,69 @@
+#pragma once
+
+// Helpers of the system tests: run the real executables, read their reports, look for
+// processes left behind.
+
+#include <sys/types.h>
+
+#include <chrono>
+#include <functional>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "mrtmp/common/domain_lock.h"
+#include "mrtmp/deploy/supervisor.h"
+
+namespace mrtmp::test {
+
+/// Path of an mrtmp executable of this build.
+std::string Bin(const std::string& name);
+/// Path inside the source tree.
+std::string Source(const std::string& relative);
+/// A fresh directory for one test.
+std::string FreshDir();
+
+struct Outcome {
+  int status = -1;
+  std::string output;  // stdout and stderr, merged
+};
+
+/// Runs a command to its end (killed after `timeout`).
+Outcome RunCommand(const std::string& exe, const std::vector<std::string>& args,
+                   std::chrono::seconds timeout = std::chrono::seconds(60));
+
+/// Runs children in the background and collects their output.
+class Background {
+ public:
+  Background() : supervisor_(out_) {}
+  std::size_t Start(const std::string& name, const std::string& exe,
+                    const std::vector<std::string>& args);
+  /// Polls until `pred` holds or `timeout` passes; returns pred().
+  bool WaitFor(const std::function<bool()>& pred, std::chrono::milliseconds timeout);
+  /// Polls until every child ended or `timeout` passes; returns true when all ended.
+  bool WaitAll(std::chrono::milliseconds timeout);
+  std::string output() const { return out_.str(); }
+  const deploy::Child& child(std::size_t i) const { return supervisor_.children()[i]; }
+  deploy::Supervisor& supervisor() { return supervisor_; }
+
+ private:
+  std::ostringstream out_;
+  deploy::Supervisor supervisor_;
+};
+
+/// Pids of live processes whose command line holds "--domain <domain>".
+std::vector<pid_t> ProcessesOnDomain(int domain);
+
+nlohmann::json ReadJson(const std::string& path);
+
+/// The report of the process named `name` ("world", "allocator", "agent r1") in a run report.
+const nlohmann::json& ProcessReport(const nlohmann::json& run, const std::string& name);
+
+/// What a user checks after a run (a report as `mrtmp run` writes it): it succeeded, each
+/// role was its own process, every agent rebuilt exactly the scene the world served, knows
+/// its arm and got the announcement. Uses gtest assertions.
+void ExpectHealthyRun(const nlohmann::json& run, const std::vector<std::string>& robots);
+
+}  // namespace mrtmp::test

@@ -1,0 +1,64 @@
+#pragma once
+
+/// @file
+/// The world's knowledge base (the paper's Knowledge Base, sec. 3.5): every object with
+/// its status, every arm with its joints, the world version. The world process is its
+/// only writer and publishes it; nothing here knows about DDS.
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "mrtmp/common/robot_description.h"
+#include "mrtmp/common/scene.h"
+
+namespace mrtmp::world {
+
+struct ObjectRecord {
+  SceneObject object;
+  ObjectStatus status = ObjectStatus::kOnTable;
+  std::string held_by;    ///< robot id when held
+  std::string safe_slot;  ///< slot when in a safe region
+  bool is_target = false;
+  std::uint64_t version = 0;  ///< world version of its last change
+};
+
+struct RobotRecord {
+  SceneRobot robot;
+  std::size_t description_index = 0;  ///< into WorldState::descriptions()
+  std::vector<double> joints;         ///< actuated joints, URDF chain order
+  double gripper_opening = 0;         ///< m
+  std::string held_object;
+  std::uint64_t version = 0;
+};
+
+/// The state of the table-top world. Not thread-safe: the world process owns it.
+class WorldState {
+ public:
+  /// Takes a validated scene and reads each distinct robot description once.
+  /// Throws ConfigError when a description cannot be read.
+  explicit WorldState(Scene scene);
+
+  const Scene& scene() const { return scene_; }
+  const std::string& digest() const { return digest_; }
+  std::uint64_t version() const { return version_; }
+  const std::vector<ObjectRecord>& objects() const { return objects_; }
+  const std::vector<RobotRecord>& robots() const { return robots_; }
+  /// One robot description per distinct reference (SceneRobot::description), in order of
+  /// first use.
+  const std::vector<RobotDescription>& descriptions() const { return descriptions_; }
+
+ private:
+  Scene scene_;
+  std::string digest_;
+  std::uint64_t version_ = 1;
+  std::vector<ObjectRecord> objects_;
+  std::vector<RobotRecord> robots_;
+  std::vector<RobotDescription> descriptions_;
+};
+
+/// Status of an object resting where the scene puts it: in a safe region when its
+/// centre lies over one, otherwise on the table.
+ObjectStatus InitialStatus(const Scene& scene, const SceneObject& object, std::string* region);
+
+}  // namespace mrtmp::world
