@@ -1,6 +1,7 @@
 #include "mrtmp/common/process.h"
 
 #include <signal.h>
+#include <unistd.h>
 
 #include <fstream>
 #include <thread>
@@ -50,7 +51,9 @@ Result RunProbe(std::vector<std::string> args, int role_code = 0, bool wait_for_
 
 std::string WriteConfig(const std::string& text) {
   static int n = 0;
-  const std::string path = ::testing::TempDir() + "/probe_config_" + std::to_string(n++) + ".yaml";
+  // Unique across the test processes ctest runs in parallel.
+  const std::string path = ::testing::TempDir() + "/probe_config_" + std::to_string(::getpid()) +
+                           "_" + std::to_string(n++) + ".yaml";
   std::ofstream(path) << text;
   return path;
 }

@@ -4,6 +4,8 @@
 #include <fstream>
 #include <regex>
 
+#include <unistd.h>
+
 #include <gtest/gtest.h>
 
 #include "mrtmp/common/paths.h"
@@ -228,7 +230,7 @@ TEST(SceneTest, SetTargetsChecksIds) {
 }
 
 TEST(SceneTest, LoadSceneReportsEveryProblem) {
-  const std::string path = ::testing::TempDir() + "/bad_scene.yaml";
+  const std::string path = ::testing::TempDir() + "/bad_scene_" + std::to_string(::getpid()) + ".yaml";
   {
     std::string text = Mutate("targets: [a]", "targets: [zz]");
     text.replace(text.find("position: [0.2, 0, 0.81]"), 24, "position: [0.2, 0, 0.9]");
