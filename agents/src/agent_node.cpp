@@ -58,21 +58,33 @@ ObjectStatus StatusFromMsg(msg::ObjectStatus s) {
   return ObjectStatus::kFallen;
 }
 
+// Everything SceneFromMsg relies on.
 std::string SceneValidation(const msg::SceneInfo& s) {
+  std::string why = convert::CheckPose(s.table().pose());
   for (const auto& r : s.robots()) {
+    if (!why.empty()) break;
     if (r.description_index() >= s.descriptions().size()) {
       return fmt::format("robot {} names description {} of {}", r.robot_id().to_string(),
                          r.description_index(), s.descriptions().size());
     }
+    why = convert::CheckPose(r.base_pose());
   }
-  return {};
+  for (const auto& f : s.fixtures()) {
+    if (!why.empty()) break;
+    why = convert::CheckShape(f.shape());
+    if (why.empty()) why = convert::CheckPose(f.pose());
+  }
+  for (const auto& r : s.safe_regions()) {
+    if (!why.empty()) break;
+    why = convert::CheckPose(r.pose());
+  }
+  return why;
 }
 
 std::string ObjectValidation(const msg::ObjectState& o) {
   if (o.object_id().size() == 0) return "empty object id";
-  const int kind = static_cast<int>(o.shape().kind());
-  if (kind != convert::kMsgShapeBox && kind != convert::kMsgShapeCylinder) return "unknown shape";
-  return {};
+  std::string why = convert::CheckShape(o.shape());
+  return why.empty() ? convert::CheckPose(o.pose()) : why;
 }
 
 const char* ActivityName(msg::AgentActivity a) {
@@ -148,13 +160,21 @@ AgentNode::AgentNode(const CommonOptions& common, const AgentOptions& options)
       *participant_, topic::RUN_STATUS, from_allocator,
       [this](const msg::RunStatus& s, const auto&) {
         std::lock_guard<std::mutex> lock(mutex_);
-        if (!allocator_seen_) spdlog::info("the allocator is here");
+        if (!allocator_alive_) spdlog::info("the allocator is here");
         allocator_seen_ = true;
+        allocator_alive_ = true;
         if (s.state() == msg::RUN_FINISHED && !run_finished_) {
           run_finished_ = true;
           run_outcome_ = {{"success", s.success()}, {"summary", s.summary()}};
           ++revision_;
         }
+      },
+      [this](const msg::RunStatus&, bool) {
+        std::lock_guard<std::mutex> lock(mutex_);
+        if (run_finished_) return;
+        allocator_alive_ = false;
+        allocator_lost_at_ = Clock::now();
+        spdlog::warn("the allocator is gone; waiting {} s for it to come back", options_.wait);
       });
   announce_reader_ = std::make_unique<dds::Reader<msg::TargetAnnouncementPubSubType>>(
       *participant_, topic::ALLOC_ANNOUNCE, from_allocator,
@@ -164,7 +184,7 @@ AgentNode::AgentNode(const CommonOptions& common, const AgentOptions& options)
 AgentNode::~AgentNode() = default;
 
 void AgentNode::OnScene(const msg::SceneInfo& info) {
-  Scene statics = SceneFromMsg(info);
+  Scene statics = SceneFromMsg(info);  // SceneValidation has vetted what this reads
   std::vector<std::string> ids;
   for (const auto& id : info.object_ids()) ids.push_back(id.to_string());
   std::lock_guard<std::mutex> lock(mutex_);
@@ -304,6 +324,9 @@ int AgentNode::Run(StopSignal& stop) {
         failure_ = fmt::format("no world on domain {} within {} s", common_.domain_id, options_.wait);
       } else if (failure_.empty() && waited && !allocator_seen_) {
         failure_ = fmt::format("no allocator on domain {} within {} s", common_.domain_id, options_.wait);
+      } else if (failure_.empty() && allocator_seen_ && !allocator_alive_ && !run_finished_ &&
+                 Clock::now() - allocator_lost_at_ > wait) {
+        failure_ = fmt::format("the allocator has been gone for {} s", options_.wait);
       }
       if (!failure_.empty()) {
         activity_ = msg::AGENT_FAILED;

@@ -43,6 +43,8 @@ class AgentNode : public Role {
   std::string robot_id_;
   std::string started_at_;
 
+  // State shared with the DDS callbacks, declared before the DDS entities so that it
+  // outlives them.
   mutable std::mutex mutex_;
   WorldView view_;
   std::optional<RobotDescription> description_;
@@ -52,6 +54,8 @@ class AgentNode : public Role {
   std::uint64_t last_round_ = 0;
   std::uint64_t world_status_samples_ = 0;
   bool allocator_seen_ = false;
+  bool allocator_alive_ = false;
+  std::chrono::steady_clock::time_point allocator_lost_at_;
   bool run_finished_ = false;
   nlohmann::json run_outcome_;
   nlohmann::json announcements_ = nlohmann::json::array();

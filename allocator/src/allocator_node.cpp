@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
+#include "mrtmp/common/msg_convert.h"
 #include "mrtmp/common/report.h"
 #include "mrtmp/msg/topics.h"
 
@@ -20,11 +21,6 @@ msg::RunState ToMsg(RunPhase p) {
   return msg::RUN_FINISHED;
 }
 
-std::string AgentValidation(const msg::AgentStatus& s) {
-  if (s.robot_id().size() == 0) return "empty robot id";
-  if (s.robot_id() != s.header().sender()) return "robot id differs from the sender";
-  return {};
-}
 
 }  // namespace
 
@@ -62,10 +58,14 @@ AllocatorNode::AllocatorNode(const CommonOptions& common, const AllocatorOptions
       },
       [this](const msg::AgentStatus& last, bool) {
         std::lock_guard<std::mutex> lock(mutex_);
-        spdlog::warn("agent {} is gone", last.robot_id().to_string());
+        if (coordinator_.phase() == RunPhase::kFinished) {
+          spdlog::info("agent {} has left", last.robot_id().to_string());
+        } else {
+          spdlog::warn("agent {} is gone", last.robot_id().to_string());
+        }
         coordinator_.OnAgentLost(last.robot_id().to_string(), Now());
       },
-      AgentValidation);
+      convert::CheckOwnRobot<msg::AgentStatus>);
 }
 
 AllocatorNode::~AllocatorNode() = default;

@@ -1,5 +1,7 @@
 #include "world_node.h"
 
+#include <set>
+
 #include <fmt/format.h>
 
 #include "mrtmp/common/msg_convert.h"
@@ -24,6 +26,9 @@ void CheckWireBounds(const Scene& scene) {
   check(scene.safe_regions.size(), 64, "safe_regions");
   check(scene.targets.size(), 1024, "targets");
   for (const auto& r : scene.robots) check(r.initial_joints.size(), 32, "robots[].initial_joints");
+  std::set<std::string> descriptions;
+  for (const auto& r : scene.robots) descriptions.insert(r.description);
+  check(descriptions.size(), 16, "robots[].description (distinct)");
 }
 
 msg::ObjectStatus ToMsg(ObjectStatus s) {
@@ -36,11 +41,6 @@ msg::ObjectStatus ToMsg(ObjectStatus s) {
   return msg::OBJECT_FALLEN;
 }
 
-std::string AgentValidation(const msg::AgentStatus& s) {
-  if (s.robot_id().size() == 0) return "empty robot id";
-  if (s.robot_id() != s.header().sender()) return "robot id differs from the sender";
-  return {};
-}
 
 }  // namespace
 
@@ -80,16 +80,24 @@ WorldNode::WorldNode(const CommonOptions& common, const WorldOptions& options)
         spdlog::info("agent {} is gone", last.robot_id().to_string());
         agents_[last.robot_id().to_string()].alive = false;
       },
-      AgentValidation);
+      convert::CheckOwnRobot<msg::AgentStatus>);
   run_reader_ = std::make_unique<dds::Reader<msg::RunStatusPubSubType>>(
       *participant_, topic::RUN_STATUS, dds::ReaderChecks{msg::SCHEMA_VERSION, {msg::ROLE_ALLOCATOR}},
       [this](const msg::RunStatus& s, const auto&) {
-        if (s.state() != msg::RUN_FINISHED) return;
         {
           std::lock_guard<std::mutex> lock(mutex_);
+          if (!allocator_alive_) spdlog::info("the allocator is here");
+          allocator_alive_ = true;
+          if (s.state() != msg::RUN_FINISHED) return;
           run_outcome_ = {{"success", s.success()}, {"summary", s.summary()}};
         }
         finished_.RequestStop();
+      },
+      [this](const msg::RunStatus&, bool) {
+        // A server outlives its clients: keep serving until the allocator is back.
+        std::lock_guard<std::mutex> lock(mutex_);
+        allocator_alive_ = false;
+        if (!finished_.stop_requested()) spdlog::warn("the allocator is gone; waiting for it");
       });
 }
 

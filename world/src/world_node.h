@@ -42,15 +42,8 @@ class WorldNode : public Role {
   CommonOptions common_;
   WorldOptions options_;
   std::unique_ptr<WorldState> state_;
-  dds::Identity identity_;
-  std::unique_ptr<dds::Participant> participant_;
-  std::unique_ptr<dds::Writer<msg::SceneInfoPubSubType>> scene_writer_;
-  std::unique_ptr<dds::Writer<msg::ObjectStatePubSubType>> object_writer_;
-  std::unique_ptr<dds::Writer<msg::RobotStatePubSubType>> robot_writer_;
-  std::unique_ptr<dds::Writer<msg::WorldStatusPubSubType>> status_writer_;
-  std::unique_ptr<dds::Reader<msg::AgentStatusPubSubType>> agent_reader_;
-  std::unique_ptr<dds::Reader<msg::RunStatusPubSubType>> run_reader_;
 
+  // Declared before the DDS entities: their callbacks use it, so it must outlive them.
   mutable std::mutex mutex_;
   StopSignal finished_;  // set when the allocator says the run is over
   struct AgentSeen {
@@ -61,7 +54,17 @@ class WorldNode : public Role {
   };
   std::map<std::string, AgentSeen> agents_;
   nlohmann::json run_outcome_;
+  bool allocator_alive_ = false;
   std::string started_at_;
+
+  dds::Identity identity_;
+  std::unique_ptr<dds::Participant> participant_;
+  std::unique_ptr<dds::Writer<msg::SceneInfoPubSubType>> scene_writer_;
+  std::unique_ptr<dds::Writer<msg::ObjectStatePubSubType>> object_writer_;
+  std::unique_ptr<dds::Writer<msg::RobotStatePubSubType>> robot_writer_;
+  std::unique_ptr<dds::Writer<msg::WorldStatusPubSubType>> status_writer_;
+  std::unique_ptr<dds::Reader<msg::AgentStatusPubSubType>> agent_reader_;
+  std::unique_ptr<dds::Reader<msg::RunStatusPubSubType>> run_reader_;
 };
 
 }  // namespace mrtmp::world

@@ -10,7 +10,9 @@
 /// mrtmp::msg::Header), so this library does not depend on the generated code.
 ///
 /// Thread safety: Writer::Write may be called from any thread. Reader callbacks run on
-/// Fast DDS's threads, one at a time per reader; they must lock what they share.
+/// Fast DDS's threads, one at a time per reader (the Reader serialises them), never after
+/// the Reader's destructor has returned; they must lock what they share with other
+/// threads. Objects a callback uses must outlive the Reader.
 
 #include <atomic>
 #include <chrono>
@@ -108,13 +110,15 @@ Participant::Options ParticipantOptionsFor(const CommonOptions& common, const st
 /// Loads an XML profile file once per process. Throws ConfigError naming it.
 void LoadProfiles(const std::string& file);
 
-/// Loads the files and checks that the first holds the participant profile, without
-/// creating anything. Throws ConfigError naming file and profile.
+/// Loads the files and checks that the first holds the participant profile and that
+/// every topic of `topics` has its data_writer and data_reader profile, without creating
+/// anything. Throws ConfigError naming the file and the profile missing.
 void CheckProfiles(const std::string& participant_file, const std::string& topic_file,
+                   const std::vector<std::string>& topics = {},
                    const std::string& profile = "mrtmp.participant");
 
-/// The textual form of a Fast DDS locator list entry, e.g. "UDPv4:[127.0.0.1]:7411".
-std::vector<std::string> LocatorStrings(const eprosima::fastrtps::rtps::LocatorList_t& list);
+/// The textual form of a Fast DDS locator, e.g. "UDPv4:[127.0.0.1]:7411".
+std::string LocatorString(const eprosima::fastrtps::rtps::Locator_t& locator);
 
 /// True when a textual locator stays on this host: shared memory or UDP/TCP on 127.0.0.0/8.
 bool IsLoopbackOrShm(const std::string& locator);
@@ -233,6 +237,11 @@ class Reader {
   }
   ~Reader() {
     reader_->set_listener(nullptr);
+    {
+      // Waits for a callback in progress; later ones see `closing_` and return.
+      std::lock_guard<std::mutex> lock(callback_mutex_);
+      closing_ = true;
+    }
     participant_.subscriber()->delete_datareader(reader_);
   }
   Reader(const Reader&) = delete;
@@ -253,14 +262,21 @@ class Reader {
   class Listener : public fdds::DataReaderListener {
    public:
     explicit Listener(Reader* owner) : owner_(owner) {}
-    void on_data_available(fdds::DataReader* reader) override { owner_->Drain(reader); }
+    void on_data_available(fdds::DataReader* reader) override {
+      std::lock_guard<std::mutex> lock(owner_->callback_mutex_);
+      if (!owner_->closing_) owner_->Drain(reader);
+    }
     void on_liveliness_changed(fdds::DataReader*,
                                const fdds::LivelinessChangedStatus& status) override {
-      if (status.not_alive_count_change > 0) owner_->WriterLost(status.last_publication_handle);
+      if (status.not_alive_count_change <= 0) return;
+      std::lock_guard<std::mutex> lock(owner_->callback_mutex_);
+      if (!owner_->closing_) owner_->WriterLost(status.last_publication_handle);
     }
     void on_subscription_matched(fdds::DataReader*,
                                  const fdds::SubscriptionMatchedStatus& status) override {
-      if (status.current_count_change < 0) owner_->WriterLost(status.last_publication_handle);
+      if (status.current_count_change >= 0) return;
+      std::lock_guard<std::mutex> lock(owner_->callback_mutex_);
+      if (!owner_->closing_) owner_->WriterLost(status.last_publication_handle);
     }
 
    private:
@@ -308,10 +324,7 @@ class Reader {
       return;
     }
     ++accepted_;
-    if (on_gone_) {
-      std::lock_guard<std::mutex> lock(last_mutex_);
-      last_[info.instance_handle] = {msg, info.publication_handle};
-    }
+    if (on_gone_) last_[info.instance_handle] = {msg, info.publication_handle};
     try {
       on_sample_(msg, info);
     } catch (const std::exception& e) {
@@ -321,33 +334,24 @@ class Reader {
 
   void Gone(const fdds::SampleInfo& info) {
     if (!on_gone_) return;
-    Msg last;
-    {
-      std::lock_guard<std::mutex> lock(last_mutex_);
-      auto it = last_.find(info.instance_handle);
-      if (it == last_.end()) return;
-      last = it->second.msg;
-      last_.erase(it);
-    }
+    auto it = last_.find(info.instance_handle);
+    if (it == last_.end()) return;
+    const Msg last = it->second.msg;
+    last_.erase(it);
     Notify(last, info.instance_state == fdds::NOT_ALIVE_DISPOSED_INSTANCE_STATE);
   }
 
   // Every instance last written by `writer` is gone.
   void WriterLost(const fdds::InstanceHandle_t& writer) {
     if (!on_gone_) return;
-    std::vector<Msg> lost;
-    {
-      std::lock_guard<std::mutex> lock(last_mutex_);
-      for (auto it = last_.begin(); it != last_.end();) {
-        if (it->second.writer == writer) {
-          lost.push_back(it->second.msg);
-          it = last_.erase(it);
-        } else {
-          ++it;
-        }
+    for (auto it = last_.begin(); it != last_.end();) {
+      if (it->second.writer == writer) {
+        Notify(it->second.msg, false);
+        it = last_.erase(it);
+      } else {
+        ++it;
       }
     }
-    for (const auto& m : lost) Notify(m, false);
   }
 
   void Notify(const Msg& last, bool disposed) {
@@ -374,8 +378,9 @@ class Reader {
   std::atomic<std::uint64_t> accepted_{0};
   std::atomic<std::uint64_t> rejected_{0};
   RateLimitedLog reject_log_;
-  std::mutex last_mutex_;
-  std::map<fdds::InstanceHandle_t, Last> last_;
+  std::mutex callback_mutex_;  // serialises the listener's callbacks
+  bool closing_ = false;
+  std::map<fdds::InstanceHandle_t, Last> last_;  // guarded by callback_mutex_
 };
 
 }  // namespace mrtmp::dds

@@ -1,10 +1,12 @@
 #pragma once
 
 /// @file
-/// Conversions between the model (Eigen, Shape) and message fields. Templates over the
-/// generated message types, relying only on their field names (the IDL contract), so
-/// that this library does not depend on the generated code.
+/// Conversions between the model (Eigen, Shape) and message fields, and checks of
+/// received fields. Templates over the generated message types, relying only on their
+/// field names (the IDL contract), so that this library does not depend on the
+/// generated code. Checks return an empty string for a valid field, else the reason.
 
+#include <cmath>
 #include <cstdint>
 #include <string>
 #include <type_traits>
@@ -65,6 +67,47 @@ Shape ShapeFromMsg(const MsgShape& m) {
   }
   if (kind == kMsgShapeCylinder) return Shape::Cylinder(m.radius(), m.length());
   throw ConfigError("message", "shape.kind", std::to_string(kind), "unknown shape kind");
+}
+
+/// A pose with finite numbers and a unit quaternion (within 1e-3).
+template <class MsgPose>
+std::string CheckPose(const MsgPose& m) {
+  const auto& p = m.position();
+  const auto& q = m.orientation();
+  for (double v : {p.x(), p.y(), p.z(), q.w(), q.x(), q.y(), q.z()}) {
+    if (!std::isfinite(v)) return "pose has a NaN or infinite number";
+  }
+  const double norm = std::sqrt(q.w() * q.w() + q.x() * q.x() + q.y() * q.y() + q.z() * q.z());
+  if (std::abs(norm - 1) > 1e-3) return "pose orientation is not a unit quaternion";
+  return {};
+}
+
+/// A known shape kind with finite, positive sizes.
+template <class MsgShape>
+std::string CheckShape(const MsgShape& m) {
+  const int kind = static_cast<int>(m.kind());
+  if (kind == kMsgShapeBox) {
+    const auto& b = m.box_size();
+    for (double v : {b.x(), b.y(), b.z()}) {
+      if (!(v > 0) || !std::isfinite(v)) return "box sides must be finite and positive";
+    }
+    return {};
+  }
+  if (kind == kMsgShapeCylinder) {
+    if (!(m.radius() > 0) || !(m.length() > 0) || !std::isfinite(m.radius()) || !std::isfinite(m.length())) {
+      return "cylinder radius and length must be finite and positive";
+    }
+    return {};
+  }
+  return "unknown shape kind " + std::to_string(kind);
+}
+
+/// A message an agent writes about its own robot: the robot id is set and is the sender.
+template <class Msg>
+std::string CheckOwnRobot(const Msg& m) {
+  if (m.robot_id().size() == 0) return "empty robot id";
+  if (m.robot_id() != m.header().sender()) return "robot id differs from the sender";
+  return {};
 }
 
 }  // namespace mrtmp::convert
