@@ -49,13 +49,11 @@ void RunCoordinator::OnAgent(const AgentInfo& agent, double) {
                        Ready(it->second) != Ready(agent) ||
                        it->second.last_round != agent.last_round;
   agents_[agent.robot_id] = agent;
-  lost_.erase(agent.robot_id);
   if (changed) ++revision_;
 }
 
 void RunCoordinator::OnAgentLost(const std::string& robot_id, double) {
   if (agents_.erase(robot_id) == 0) return;
-  lost_.insert(robot_id);
   ++revision_;
 }
 

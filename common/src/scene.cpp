@@ -69,13 +69,10 @@ std::vector<Eigen::Vector3d> SurfacePoints(const Shape& shape, const Pose& X_WO)
                                            (i & 4) ? h.z() : -h.z()));
     }
   } else {
-    constexpr int kSides = 32;
-    // Circumscribed polygon so that the outline contains the cylinder.
-    const double r = shape.radius / std::cos(M_PI / kSides);
-    for (int i = 0; i < kSides; ++i) {
-      const double a = 2 * M_PI * i / kSides;
+    // Both rims, as polygons that contain them.
+    for (const auto& c : CircleFootprint({0, 0}, shape.radius, 32)) {
       for (double z : {-shape.length / 2, shape.length / 2}) {
-        pts.push_back(X_WO * Eigen::Vector3d(r * std::cos(a), r * std::sin(a), z));
+        pts.push_back(X_WO * Eigen::Vector3d(c.x(), c.y(), z));
       }
     }
   }
@@ -144,10 +141,14 @@ class Validator {
       : scene_(scene), options_(options) {}
 
   std::vector<ConfigError> Run() {
+    // Names travel in bounded strings (idl/world.idl); longer ones would be cut.
+    if (scene_.name.size() > 127) Add("name", scene_.name, "longer than 127 characters");
     CheckTable();
     CheckIds();
     for (const auto& o : scene_.objects) CheckObject(o);
-    for (const auto& f : scene_.fixtures) CheckShape(f.shape, f.origin.field, f.X_WF);
+    for (const auto& f : scene_.fixtures) {
+      if (!CheckShape(f.shape, Named(f.origin, f.id), f.X_WF)) bad_.insert(f.id);
+    }
     CheckOverlaps();
     CheckTargets();
     for (const auto& r : scene_.robots) CheckRobot(r);
@@ -332,6 +333,9 @@ class Validator {
       Add(field + ".description", "\"\"", "missing robot description");
       return;
     }
+    if (r.description.size() > 255) {
+      Add(field + ".description", r.description, "longer than 255 characters");
+    }
     const std::string path = r.description_path.empty() ? r.description : r.description_path.string();
     std::error_code ec;
     if (!std::filesystem::is_regular_file(path, ec)) {
@@ -374,6 +378,9 @@ class Validator {
         Add(field + ".size", Nums({s.size_x, s.size_y}), "must be positive");
         outlines.emplace_back();
         continue;
+      }
+      if (PoseFinite(s.X_WS) && TiltOf(s.X_WS.rotation()) > 1e-6) {
+        Add(field + ".pose", "", "a safe region must be level (z up); only a yaw is allowed");
       }
       outlines.push_back(RectangleFootprint(s.X_WS, s.size_x / 2, s.size_y / 2));
       for (std::size_t j = 0; j + 1 < outlines.size(); ++j) {

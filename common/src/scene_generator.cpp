@@ -142,11 +142,43 @@ Scene GenerateClutterScene(const ClutterOptions& o) {
     shapes.push_back(c);
   }
 
-  // Where objects may go: on the table (minus a margin) and within some robot's reach.
+  // Where objects may go: on the table (minus a margin) and within some robot's reach,
+  // rasterised once (each robot marks the cells of its reach ring).
   const double hx = scene.table.size_x / 2 - kEdgeMargin;
   const double hy = scene.table.size_y / 2 - kEdgeMargin;
+  const double cell = std::max(0.01, 2 * std::max(hx, hy) / 1000);
+  const int nx = static_cast<int>(std::ceil(2 * hx / cell));
+  const int ny = static_cast<int>(std::ceil(2 * hy / cell));
+  const auto centre_of = [&](int i, int j) {
+    return Eigen::Vector2d(-hx + (i + 0.5) * cell, -hy + (j + 0.5) * cell);
+  };
+  std::vector<char> reachable(static_cast<std::size_t>(nx) * ny, 0);
+  for (const auto& r : scene.robots) {
+    const Eigen::Vector2d b = r.X_WB.translation().head<2>();
+    const int i0 = std::max(0, static_cast<int>((b.x() - o.reach_max + hx) / cell));
+    const int i1 = std::min(nx - 1, static_cast<int>((b.x() + o.reach_max + hx) / cell));
+    const int j0 = std::max(0, static_cast<int>((b.y() - o.reach_max + hy) / cell));
+    const int j1 = std::min(ny - 1, static_cast<int>((b.y() + o.reach_max + hy) / cell));
+    for (int i = i0; i <= i1; ++i) {
+      for (int j = j0; j <= j1; ++j) {
+        if (WithinGeneratorReach(r, centre_of(i, j), o)) reachable[i * ny + j] = 1;
+      }
+    }
+  }
+  // Exact test for candidate points: on the table and within some robot's reach.
   auto placeable = [&](const Eigen::Vector2d& p) {
     if (std::abs(p.x()) > hx || std::abs(p.y()) > hy) return false;
+    const int i = std::min(nx - 1, static_cast<int>((p.x() + hx) / cell));
+    const int j = std::min(ny - 1, static_cast<int>((p.y() + hy) / cell));
+    // A cell next to a reachable one may hold reachable points: check those exactly.
+    bool near = false;
+    for (int di = -1; di <= 1 && !near; ++di) {
+      for (int dj = -1; dj <= 1 && !near; ++dj) {
+        const int a = i + di, c = j + dj;
+        near = a >= 0 && a < nx && c >= 0 && c < ny && reachable[a * ny + c];
+      }
+    }
+    if (!near) return false;
     for (const auto& r : scene.robots) {
       if (WithinGeneratorReach(r, p, o)) return true;
     }
@@ -156,14 +188,16 @@ Scene GenerateClutterScene(const ClutterOptions& o) {
   // a centred rectangle grown until its placeable part is large enough.
   const double coverage = 0.10 + 0.30 * o.clutter;
   const double needed = total_area / coverage;
-  constexpr double kCell = 0.01;
   double scale = 0;
   double area = 0;
   for (scale = 0.05; scale <= 1.0 + 1e-9; scale += 0.01) {
     area = 0;
-    for (double x = -hx * scale; x <= hx * scale; x += kCell) {
-      for (double y = -hy * scale; y <= hy * scale; y += kCell) {
-        if (placeable({x, y})) area += kCell * kCell;
+    for (int i = 0; i < nx; ++i) {
+      for (int j = 0; j < ny; ++j) {
+        const Eigen::Vector2d c = centre_of(i, j);
+        if (reachable[i * ny + j] && std::abs(c.x()) <= hx * scale && std::abs(c.y()) <= hy * scale) {
+          area += cell * cell;
+        }
       }
     }
     if (area >= needed) break;
@@ -211,10 +245,10 @@ Scene GenerateClutterScene(const ClutterOptions& o) {
   }
 
   // Targets: distinct objects, drawn at random (every object is within some robot's reach).
-  std::vector<std::size_t> order(scene.objects.size());
-  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
-  for (std::size_t i = order.size(); i > 1; --i) std::swap(order[i - 1], order[rng.Index(i)]);
-  for (int k = 0; k < o.num_targets; ++k) scene.targets.push_back(scene.objects[order[k]].id);
+  std::vector<std::string> ids;
+  for (const auto& obj : scene.objects) ids.push_back(obj.id);
+  rng.Shuffle(ids);
+  scene.targets.assign(ids.begin(), ids.begin() + o.num_targets);
   return scene;
 }
 

@@ -2,6 +2,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <functional>
 
 #include <fmt/format.h>
 #include <yaml-cpp/yaml.h>
@@ -43,6 +44,13 @@ Pose ParsePose(const YamlField& f) {
 // shape: box + size: [x, y, z], or cylinder + radius + height.
 Shape ParseShape(const YamlField& f) {
   const std::string kind = f["shape"].AsString();
+  const auto refuse = [&](std::initializer_list<const char*> fields) {
+    for (const char* name : fields) {
+      if (f.Has(name)) f[name].Fail("not a field of a " + kind + " (remove it)");
+    }
+  };
+  if (kind == "box") refuse({"radius", "height"});
+  if (kind == "cylinder") refuse({"size"});
   if (kind == "box") {
     const auto s = f["size"].AsDoubles(3);
     for (int i = 0; i < 3; ++i) {
@@ -138,21 +146,33 @@ struct Primitive {
   Pose X_WP;
 };
 
-Pose ParseMoveItPose(const YamlField& f) {
-  const auto p = f["position"].AsDoubles(3);
-  const auto q = f["orientation"].AsDoubles(4);  // [x, y, z, w]
-  Eigen::Quaterniond quat(q[3], q[0], q[1], q[2]);
-  if (quat.norm() < 1e-9) f["orientation"].Fail("quaternion must not be zero");
-  return MakePose({p[0], p[1], p[2]}, quat);
+// A MoveIt quaternion [x, y, z, w]; any non-zero one (MoveIt normalises).
+Eigen::Quaterniond ParseMoveItQuaternion(const YamlField& f) {
+  const auto q = f.AsDoubles(4);
+  const Eigen::Quaterniond quat(q[3], q[0], q[1], q[2]);
+  if (quat.norm() < 1e-9) f.Fail("quaternion must not be zero");
+  return quat;
 }
 
-std::vector<Primitive> ParseCollisionObjects(const YamlField& world) {
+Pose ParseMoveItPose(const YamlField& f) {
+  const auto p = f["position"].AsDoubles(3);
+  return MakePose({p[0], p[1], p[2]}, ParseMoveItQuaternion(f["orientation"]));
+}
+
+std::vector<Primitive> ParseCollisionObjects(const YamlField& world,
+                                             const std::function<void(const std::string&)>& warn) {
   std::vector<Primitive> out;
   for (const auto& obj : world["collision_objects"].Elements()) {
     const std::string id = obj["id"].AsString();
     // Newer MoveIt adds an object pose that the primitive poses are relative to.
     const Pose X_WObj = obj.Has("pose") ? ParseMoveItPose(obj["pose"]) : Pose::Identity();
-    if (!obj.Has("primitives")) continue;  // meshes and planes are not imported
+    for (const char* other : {"meshes", "planes"}) {
+      if (obj.Has(other) && obj[other].size() > 0) {
+        warn(fmt::format("{}.{} ('{}'): not imported (mrtmp scenes hold boxes and cylinders)",
+                         obj.path(), other, id));
+      }
+    }
+    if (!obj.Has("primitives")) continue;
     const auto prims = obj["primitives"].Elements();
     const auto poses = obj["primitive_poses"].Elements();
     if (poses.size() != prims.size()) {
@@ -190,7 +210,7 @@ Scene ParseMoveItScene(const YamlField& root, const SceneLoadOptions& options,
   scene.name = root.Has("name") && !root["name"].AsString().empty()
                    ? root["name"].AsString()
                    : fs::path(root.source()).stem().string();
-  std::vector<Primitive> prims = ParseCollisionObjects(root["world"]);
+  std::vector<Primitive> prims = ParseCollisionObjects(root["world"], warn);
 
   // The table: a level box named table_top or table, else the level box of largest top area.
   auto level_box = [](const Primitive& p) {
@@ -259,8 +279,7 @@ Scene ParseMoveItScene(const YamlField& root, const SceneLoadOptions& options,
     if (mdj.Has("transforms") && mdj["transforms"].size() > 0) {
       const YamlField tf = mdj["transforms"][0];
       const auto p = tf["translation"].AsDoubles(3);
-      const auto q = tf["rotation"].AsDoubles(4);
-      robot.X_WB = MakePose({p[0], p[1], p[2]}, Eigen::Quaterniond(q[3], q[0], q[1], q[2]));
+      robot.X_WB = MakePose({p[0], p[1], p[2]}, ParseMoveItQuaternion(tf["rotation"]));
     }
   }
   const RobotDescription description = LoadRobotDescription(robot.description_path.string());
@@ -325,21 +344,27 @@ std::uint64_t Fnv1a(const std::string& text) {
 
 }  // namespace
 
-SceneFormat DetectSceneFormat(const std::string& yaml_text, const std::string& source) {
-  const YamlField root = YamlField::Parse(yaml_text, source);
+namespace {
+
+SceneFormat DetectFormat(const YamlField& root) {
   if (!root.IsMap()) root.Fail("a scene file must be a YAML map");
   if (root.Has("mrtmp_scene")) return SceneFormat::kMrtmp;
   if (root.Has("world") && root["world"].Has("collision_objects")) return SceneFormat::kMoveIt;
-  throw ConfigError(source, "", "",
+  throw ConfigError(root.source(), "", "",
                     "not a scene: expected 'mrtmp_scene: 1' (mrtmp scene) or "
                     "'world.collision_objects' (MoveIt PlanningScene)");
 }
 
+}  // namespace
+
+SceneFormat DetectSceneFormat(const std::string& yaml_text, const std::string& source) {
+  return DetectFormat(YamlField::Parse(yaml_text, source));
+}
+
 Scene ParseScene(const std::string& yaml_text, const std::string& source, const fs::path& base_dir,
                  const SceneLoadOptions& options, std::vector<std::string>* warnings) {
-  const SceneFormat format = DetectSceneFormat(yaml_text, source);
   const YamlField root = YamlField::Parse(yaml_text, source);
-  return format == SceneFormat::kMrtmp ? ParseMrtmpScene(root, base_dir)
+  return DetectFormat(root) == SceneFormat::kMrtmp ? ParseMrtmpScene(root, base_dir)
                                        : ParseMoveItScene(root, options, warnings);
 }
 

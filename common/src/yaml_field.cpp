@@ -50,7 +50,15 @@ std::vector<YamlField> YamlField::Elements() const {
 std::vector<std::string> YamlField::Keys() const {
   if (!node_.IsMap()) Fail("expected a map");
   std::vector<std::string> out;
-  for (const auto& kv : node_) out.push_back(kv.first.as<std::string>());
+  for (const auto& kv : node_) {
+    if (!kv.first.IsScalar()) Fail("field names must be plain strings");
+    const std::string key = kv.first.Scalar();
+    // yaml-cpp keeps the first of two equal keys and drops the other silently.
+    if (std::find(out.begin(), out.end(), key) != out.end()) {
+      throw ConfigError(source_, path_.empty() ? key : path_ + "." + key, "", "duplicate field");
+    }
+    out.push_back(key);
+  }
   return out;
 }
 

@@ -202,6 +202,25 @@ TEST(SceneTest, TyposAndBadSyntaxAreNamed) {
                 "objects[1].pose.quaternion_xyzw", "[0, 0, 1, 1]", "unit quaternion");
 }
 
+TEST(SceneTest, FieldsOfTheOtherShapeAndDuplicateFieldsAreRejected) {
+  ExpectProblem(Mutate("size: [0.05, 0.05, 0.12]", "size: [0.05, 0.05, 0.12], radius: 0.1"),
+                "objects[1].radius", "0.1", "not a field of a box");
+  ExpectProblem(Mutate("radius: 0.03, height: 0.12", "radius: 0.03, height: 0.12, size: [1, 1, 1]"),
+                "objects[0].size", "[1, 1, 1]", "not a field of a cylinder");
+  ExpectProblem(Mutate("thickness: 0.05", "thickness: 0.05\n  thickness: 0.07"), "table.thickness", "",
+                "duplicate field");
+}
+
+TEST(SceneTest, SafeRegionsMustBeLevel) {
+  ExpectProblem(Mutate("pose: {position: [-0.7, -0.45, 0.75], yaw: 0}", "pose: {position: [-0.7, -0.45, 0.75], rpy: [0.2, 0, 0]}"),
+                "safe_regions[0] ('safe').pose", "", "must be level");
+}
+
+TEST(SceneTest, NamesBeyondTheWireBoundsAreRejected) {
+  ExpectProblem(Mutate("name: unit", "name: " + std::string(130, 'n')), "name", std::string(130, 'n'),
+                "longer than 127 characters");
+}
+
 TEST(SceneTest, LongIdsAreRejected) {
   const std::string long_id(70, 'x');
   ExpectProblem(Mutate("{id: b,", "{id: " + long_id + ","), "objects[1].id", long_id,
@@ -302,6 +321,35 @@ TEST(MoveItImportTest, MotionBenchMakerTablePick) {
   ASSERT_EQ(problems.size(), 1u);
   EXPECT_EQ(problems[0].field(), "world.collision_objects[1].primitives[0] ('Cube')");
   EXPECT_EQ(problems[0].problem(), "overlaps object 'Object3'");
+}
+
+TEST(MoveItImportTest, MeshesAreReportedAndZeroQuaternionsRefused) {
+  const std::string table = R"(world:
+  collision_objects:
+    - id: table
+      primitives: [{type: box, dimensions: [1, 1, 0.1]}]
+      primitive_poses: [{position: [0.5, 0, 0.2], orientation: [0, 0, 0, 1]}]
+    - id: mug
+      meshes: [{vertices: [], triangles: []}]
+)";
+  std::vector<std::string> warnings;
+  const Scene scene = ParseScene(table, "m.yaml", "", {}, &warnings);
+  EXPECT_TRUE(scene.objects.empty());
+  bool mesh_warned = false;
+  for (const auto& w : warnings) {
+    mesh_warned |= w.find("world.collision_objects[1].meshes ('mug'): not imported") != std::string::npos;
+  }
+  EXPECT_TRUE(mesh_warned);
+  const std::string zero_base = table + R"(robot_state:
+  multi_dof_joint_state:
+    transforms: [{translation: [0, 0, 0], rotation: [0, 0, 0, 0]}]
+)";
+  try {
+    ParseScene(zero_base, "m.yaml", "");
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.field(), "robot_state.multi_dof_joint_state.transforms[0].rotation");
+  }
 }
 
 TEST(MoveItImportTest, SpheresAreRejectedByField) {

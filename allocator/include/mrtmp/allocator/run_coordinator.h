@@ -88,7 +88,6 @@ class RunCoordinator {
   std::uint64_t round_id_ = 0;
   std::vector<std::string> invited_;
   std::map<std::string, AgentInfo> agents_;  // alive agents only
-  std::set<std::string> lost_;
   std::set<std::string> strangers_;
   bool success_ = false;
   std::string summary_;

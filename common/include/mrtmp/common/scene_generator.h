@@ -54,6 +54,11 @@ class SeededRandom {
   double Uniform(double lo, double hi);
   /// Uniform integer in [0, n).
   std::uint64_t Index(std::uint64_t n);
+  /// Shuffles in place (Fisher-Yates), the same way everywhere.
+  template <class T>
+  void Shuffle(std::vector<T>& v) {
+    for (std::size_t i = v.size(); i > 1; --i) std::swap(v[i - 1], v[Index(i)]);
+  }
 
  private:
   std::uint64_t state_;
