@@ -61,6 +61,20 @@ add_custom_command(
   DEPENDS ${idl_inputs}
   COMMENT "Generating message types from idl/*.idl with fastddsgen"
   VERBATIM)
+# Every topic name of topics.idl, as a list, so that tools can check the QoS profiles of
+# all of them (generated at configure time; a change of topics.idl reconfigures).
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/idl/topics.idl)
+file(STRINGS ${CMAKE_SOURCE_DIR}/idl/topics.idl topic_lines REGEX "^const string [A-Z_]+ = \"[^\"]+\";")
+set(MRTMP_TOPIC_LIST "")
+foreach(line IN LISTS topic_lines)
+  string(REGEX REPLACE "^const string [A-Z_]+ = (\"[^\"]+\");.*" "\\1" topic_name "${line}")
+  string(APPEND MRTMP_TOPIC_LIST "    ${topic_name},\n")
+endforeach()
+file(WRITE ${MRTMP_IDL_OUT}/topic_list.h.in
+  "#pragma once\n// Generated from idl/topics.idl by CMake.\nnamespace mrtmp::topic {\n"
+  "inline constexpr const char* kAll[] = {\n${MRTMP_TOPIC_LIST}};\n}  // namespace mrtmp::topic\n")
+configure_file(${MRTMP_IDL_OUT}/topic_list.h.in ${MRTMP_IDL_OUT}/topic_list.h COPYONLY)
+
 add_library(mrtmp_idl ${idl_sources})
 add_library(mrtmp::idl ALIAS mrtmp_idl)
 # Generated code is not ours to keep warning-free.

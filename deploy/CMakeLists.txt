@@ -3,7 +3,8 @@
 add_library(mrtmp_deploy src/launcher.cpp src/supervisor.cpp)
 add_library(mrtmp::deploy ALIAS mrtmp_deploy)
 target_include_directories(mrtmp_deploy PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
-target_link_libraries(mrtmp_deploy PUBLIC mrtmp::common)
+# mrtmp::idl only for the list of topic names, to check their QoS profiles before a run.
+target_link_libraries(mrtmp_deploy PUBLIC mrtmp::common PRIVATE mrtmp::idl)
 mrtmp_warnings(mrtmp_deploy)
 
 add_executable(mrtmp src/main.cpp)

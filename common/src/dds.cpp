@@ -6,6 +6,14 @@
 
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/rtps/participant/ParticipantDiscoveryInfo.h>
+#include <fastrtps/xmlparser/XMLProfileManager.h>
+
+#if defined(__SANITIZE_ADDRESS__)
+// Fast DDS 2.9 (Debian's build) allocates a StatisticsReaderImpl and deletes it as an
+// RTPSReader of another size, which AddressSanitizer reports at every reader deletion.
+// That check alone is off for binaries using these helpers; every other one stays on.
+extern "C" const char* __asan_default_options() { return "new_delete_type_mismatch=0"; }
+#endif
 
 namespace mrtmp::dds {
 
@@ -25,9 +33,21 @@ void LoadProfiles(const std::string& file) {
 }
 
 void CheckProfiles(const std::string& file, const std::string& topic_file,
-                   const std::string& profile) {
+                   const std::vector<std::string>& topics, const std::string& profile) {
   LoadProfiles(file);
   LoadProfiles(topic_file);
+  using eprosima::fastrtps::xmlparser::XMLP_ret;
+  using eprosima::fastrtps::xmlparser::XMLProfileManager;
+  for (const auto& topic : topics) {
+    eprosima::fastrtps::PublisherAttributes w;
+    eprosima::fastrtps::SubscriberAttributes r;
+    if (XMLProfileManager::fillPublisherAttributes(topic, w, false) != XMLP_ret::XML_OK) {
+      throw ConfigError(topic_file, "data_writer profile_name", topic, "missing: every topic needs one");
+    }
+    if (XMLProfileManager::fillSubscriberAttributes(topic, r, false) != XMLP_ret::XML_OK) {
+      throw ConfigError(topic_file, "data_reader profile_name", topic, "missing: every topic needs one");
+    }
+  }
   fdds::DomainParticipantQos qos;
   if (fdds::DomainParticipantFactory::get_instance()->get_participant_qos_from_profile(profile, qos) !=
       ReturnCode_t::RETCODE_OK) {
@@ -44,14 +64,10 @@ Participant::Options ParticipantOptionsFor(const CommonOptions& common, const st
   return o;
 }
 
-std::vector<std::string> LocatorStrings(const eprosima::fastrtps::rtps::LocatorList_t& list) {
-  std::vector<std::string> out;
-  for (const auto& locator : list) {
-    std::ostringstream s;
-    s << locator;
-    out.push_back(s.str());
-  }
-  return out;
+std::string LocatorString(const eprosima::fastrtps::rtps::Locator_t& locator) {
+  std::ostringstream s;
+  s << locator;
+  return s.str();
 }
 
 bool IsLoopbackOrShm(const std::string& locator) {
@@ -74,10 +90,10 @@ class Participant::Listener : public fdds::DomainParticipantListener {
     peer.guid_prefix = prefix.str();
     const auto& meta = info.info.metatraffic_locators;
     const auto& data = info.info.default_locators;
-    for (const auto& l : meta.unicast) peer.metatraffic_unicast.push_back(ToString(l));
-    for (const auto& l : meta.multicast) peer.metatraffic_multicast.push_back(ToString(l));
-    for (const auto& l : data.unicast) peer.default_unicast.push_back(ToString(l));
-    for (const auto& l : data.multicast) peer.default_multicast.push_back(ToString(l));
+    for (const auto& l : meta.unicast) peer.metatraffic_unicast.push_back(LocatorString(l));
+    for (const auto& l : meta.multicast) peer.metatraffic_multicast.push_back(LocatorString(l));
+    for (const auto& l : data.unicast) peer.default_unicast.push_back(LocatorString(l));
+    for (const auto& l : data.multicast) peer.default_multicast.push_back(LocatorString(l));
     switch (info.status) {
       case Status::DISCOVERED_PARTICIPANT: peer.last_change = "discovered"; break;
       case Status::CHANGED_QOS_PARTICIPANT: peer.last_change = "changed"; break;
@@ -100,19 +116,13 @@ class Participant::Listener : public fdds::DomainParticipantListener {
   }
 
  private:
-  static std::string ToString(const eprosima::fastrtps::rtps::Locator_t& l) {
-    std::ostringstream s;
-    s << l;
-    return s.str();
-  }
-
   mutable std::mutex mutex_;
   std::map<std::string, PeerInfo> peers_;
 };
 
 Participant::Participant(const Options& options)
     : options_(options), listener_(std::make_unique<Listener>()) {
-  CheckProfiles(options.profiles_file, options.topic_profiles_file, options.profile);
+  CheckProfiles(options.profiles_file, options.topic_profiles_file, {}, options.profile);
   auto* factory = fdds::DomainParticipantFactory::get_instance();
   fdds::DomainParticipantQos qos;
   factory->get_participant_qos_from_profile(options.profile, qos);

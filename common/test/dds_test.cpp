@@ -10,6 +10,7 @@
 #include "mrtmp/common/paths.h"
 #include "mrtmp/msg/run.h"
 #include "mrtmp/msg/runPubSubTypes.h"
+#include "mrtmp/msg/topic_list.h"
 #include "mrtmp/msg/topics.h"
 
 namespace mrtmp::dds {
@@ -62,6 +63,19 @@ TEST_F(DdsTest, AnnouncesOnlyLoopbackAndSharedMemoryLocators) {
     }
   }
   EXPECT_TRUE(has_shm) << "user data should be able to go over shared memory";
+}
+
+TEST_F(DdsTest, EveryTopicHasItsQosProfiles) {
+  const std::vector<std::string> all(std::begin(topic::kAll), std::end(topic::kAll));
+  EXPECT_EQ(all.size(), 15u);
+  EXPECT_NO_THROW(CheckProfiles(DefaultQosProfile().string(), DefaultTopicQos().string(), all));
+  try {
+    CheckProfiles(DefaultQosProfile().string(), DefaultTopicQos().string(), {"mrtmp/no/such/topic"});
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.value(), "mrtmp/no/such/topic");
+    EXPECT_EQ(e.source(), DefaultTopicQos().string());
+  }
 }
 
 TEST_F(DdsTest, LocatorClassification) {

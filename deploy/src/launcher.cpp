@@ -17,6 +17,7 @@
 #include "mrtmp/common/paths.h"
 #include "mrtmp/common/report.h"
 #include "mrtmp/deploy/supervisor.h"
+#include "mrtmp/msg/topic_list.h"
 
 namespace mrtmp::deploy {
 
@@ -42,18 +43,26 @@ Scene ResolveRunScene(const RunOptions& o) {
       // K distinct objects, drawn with the run's seed.
       std::vector<std::string> ids;
       for (const auto& obj : scene.objects) ids.push_back(obj.id);
-      SeededRandom rng(o.clutter.seed);
-      for (std::size_t i = ids.size(); i > 1; --i) std::swap(ids[i - 1], ids[rng.Index(i)]);
+      SeededRandom(o.clutter.seed).Shuffle(ids);
       ids.resize(*o.num_targets);
       scene.targets = ids;
     }
   } else {
     ClutterOptions c = o.clutter;
-    if (o.num_targets) c.num_targets = *o.num_targets;
-    c.num_targets = std::min(c.num_targets, c.objects);
+    // The default (2) shrinks for tiny scenes; an explicit count must fit.
+    c.num_targets = o.num_targets ? *o.num_targets : std::min(c.num_targets, c.objects);
+    if (c.num_targets < 1 || c.num_targets > c.objects) {
+      throw ConfigError("command line", "--num-targets", std::to_string(c.num_targets),
+                        fmt::format("must be between 1 and the number of objects ({})", c.objects));
+    }
     scene = GenerateClutterScene(c);
   }
   if (!o.targets.empty()) SetTargets(scene, o.targets, "--targets");
+  // The world reads a copy of the scene in the run directory: references relative to the
+  // original file become absolute so that they resolve the same.
+  for (auto& r : scene.robots) {
+    if (r.description.rfind("mrtmp://", 0) != 0) r.description = fs::absolute(r.description_path).string();
+  }
   auto problems = ValidateScene(scene);
   for (auto& p : ValidateSceneForRun(scene)) problems.push_back(std::move(p));
   if (!problems.empty()) throw SceneError(std::move(problems));
@@ -73,16 +82,22 @@ Launcher::Launcher(const CommonOptions& common, RunOptions options)
     : common_(common), options_(std::move(options)), scene_(ResolveRunScene(options_)) {
   for (const auto& r : scene_.robots) agents_.push_back(r.id);
   if (!options_.agents.empty()) {
-    for (const auto& a : options_.agents) {
+    for (std::size_t i = 0; i < options_.agents.size(); ++i) {
+      const std::string& a = options_.agents[i];
       if (!scene_.FindRobot(a)) {
         throw ConfigError("command line", "--agents", a,
                           fmt::format("scene '{}' has no such robot", scene_.name));
+      }
+      if (std::find(options_.agents.begin(), options_.agents.begin() + i, a) !=
+          options_.agents.begin() + i) {
+        throw ConfigError("command line", "--agents", a, "listed twice (one agent per robot)");
       }
     }
     agents_ = options_.agents;
   }
   // Every role loads this profile; a broken one must stop the run before it starts.
-  dds::CheckProfiles(common_.qos_profile, common_.topic_qos);
+  dds::CheckProfiles(common_.qos_profile, common_.topic_qos,
+                     std::vector<std::string>(std::begin(topic::kAll), std::end(topic::kAll)));
   if (options_.bin_dir.empty()) options_.bin_dir = ExecutableDir().string();
   for (const char* exe : {"mrtmp-world", "mrtmp-allocator", "mrtmp-agent"}) {
     const fs::path p = fs::path(options_.bin_dir) / exe;
@@ -157,17 +172,14 @@ int Launcher::Run(StopSignal& stop) {
   }
   if (options_.report_file.empty()) options_.report_file = options_.run_dir + "/report.json";
 
-  // The world reads the resolved scene; references become absolute so that the copy
-  // resolves like the original.
-  Scene served = scene_;
-  for (auto& r : served.robots) {
-    if (r.description.rfind("mrtmp://", 0) != 0) r.description = fs::absolute(r.description_path).string();
-  }
   const std::string scene_path = options_.run_dir + "/scene.yaml";
-  WriteFileAtomically(scene_path, SceneToYaml(served));
+  WriteFileAtomically(scene_path, SceneToYaml(scene_));
 
-  spdlog::info("scene '{}': {} objects, robots {}, targets {}", scene_.name, scene_.objects.size(),
-               fmt::join(agents_, ","), fmt::join(scene_.targets, ","));
+  std::vector<std::string> robot_ids;
+  for (const auto& r : scene_.robots) robot_ids.push_back(r.id);
+  spdlog::info("scene '{}': {} objects, robots {}, targets {}; agents launched here: {}",
+               scene_.name, scene_.objects.size(), fmt::join(robot_ids, ","),
+               fmt::join(scene_.targets, ","), fmt::join(agents_, ","));
   spdlog::info("domain {}, run directory {}", common_.domain_id, options_.run_dir);
 
   const std::vector<std::string> common_args = {
@@ -195,8 +207,8 @@ int Launcher::Run(StopSignal& stop) {
   for (const auto& id : agents_) start("agent " + id, "agent", id, "mrtmp-agent", {"--robot", id});
   for (const auto& r : scene_.robots) {
     if (std::find(agents_.begin(), agents_.end(), r.id) == agents_.end()) {
-      spdlog::info("robot {} has no agent here; start one with: mrtmp-agent --domain {} --robot {}",
-                   r.id, common_.domain_id, r.id);
+      spdlog::info("robot {} has no agent here; start one with: {} {} --robot {}", r.id,
+                   (bin / "mrtmp-agent").string(), fmt::join(common_args, " "), r.id);
     }
   }
 

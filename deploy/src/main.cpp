@@ -135,13 +135,18 @@ int main(int argc, char** argv) {
         generate_cmd = scene_cmd->add_subcommand("generate", "write a seeded clutter scene (YAML)");
         AddGeneratorOptions(generate_cmd, generate);
         generate_cmd->add_option("--robots", generate.robots, "robots")->check(CLI::Range(1, 256))->capture_default_str();
-        generate_cmd->add_option("--num-targets", generate.num_targets, "targets")->capture_default_str();
+        generate_cmd->add_option("--num-targets", generate.num_targets, "targets (default 2, fewer for smaller scenes)");
         generate_cmd->add_option("-o,--output", out, "file to write (default: standard output)");
         check_cmd = scene_cmd->add_subcommand("check", "validate a scene file (mrtmp or MoveIt YAML)");
         check_cmd->add_option("file", check_file, "scene file")->required();
       },
       [&](const mrtmp::CommonOptions& common) -> std::unique_ptr<mrtmp::Role> {
-        if (generate_cmd->parsed()) return std::make_unique<GenerateScene>(generate, out);
+        if (generate_cmd->parsed()) {
+          if (generate_cmd->get_option("--num-targets")->count() == 0) {
+            generate.num_targets = std::min(generate.num_targets, generate.objects);
+          }
+          return std::make_unique<GenerateScene>(generate, out);
+        }
         if (check_cmd->parsed()) return std::make_unique<CheckScene>(check_file);
         if (domain_opt->count() > 0) run.domain = common.domain_id;
         run.robots_given = robots_opt->count() > 0;

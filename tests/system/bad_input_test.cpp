@@ -2,6 +2,8 @@
 #include <filesystem>
 #include <fstream>
 
+#include <signal.h>
+
 #include <gtest/gtest.h>
 
 #include "test_support.h"
@@ -51,6 +53,9 @@ TEST(BadInputTest, RunRefusesBadOptions) {
   ExpectRefused(RunCommand(Bin("mrtmp"), {"run", "--objects", "900"}), {"objects = 900", "fit"});
   ExpectRefused(RunCommand(Bin("mrtmp"), {"run", "--agents", "r1,r5"}), {"--agents", "r5"});
   ExpectRefused(RunCommand(Bin("mrtmp"), {"run", "--clutter", "2"}), {"--clutter"});
+  ExpectRefused(RunCommand(Bin("mrtmp"), {"run", "--agents", "r1,r1"}), {"--agents", "r1", "listed twice"});
+  ExpectRefused(RunCommand(Bin("mrtmp"), {"run", "--num-targets", "0"}), {"--num-targets", "between 1"});
+  ExpectRefused(RunCommand(Bin("mrtmp"), {"run", "--objects", "3", "--num-targets", "4"}), {"--num-targets"});
 }
 
 TEST(BadInputTest, RunRefusesABrokenQosProfile) {
@@ -128,6 +133,30 @@ TEST(BadInputTest, AgentOfARobotNotInTheSceneExitsWithTheReason) {
   EXPECT_NE(bg.output().find("scene 'two_pandas_example' has no robot 'r9' (robots: r1, r2)"),
             std::string::npos)
       << bg.output();
+}
+
+TEST(BadInputTest, AgentGivesUpWhenTheAllocatorIsGone) {
+  const DomainLock domain = DomainLock::Acquire();
+  const std::string d = std::to_string(domain.id());
+  Background bg;
+  bg.Start("world", Bin("mrtmp-world"),
+           {"--domain", d, "--stay", "--scene", Source("deploy/scenes/two_pandas_example.yaml")});
+  const std::size_t allocator = bg.Start("allocator", Bin("mrtmp-allocator"), {"--domain", d, "--agent-wait", "60"});
+  const std::size_t agent = bg.Start("agent", Bin("mrtmp-agent"), {"--domain", d, "--robot", "r1", "--wait", "2"});
+  ASSERT_TRUE(bg.WaitFor([&] { return bg.output().find("[agent r1] have the whole scene") != std::string::npos &&
+                                      bg.output().find("[agent r1] the allocator is here") != std::string::npos; },
+                         20s))
+      << bg.output();
+  ::kill(bg.child(allocator).pid, SIGKILL);  // no goodbye: only the liveliness lease tells
+  const auto killed = std::chrono::steady_clock::now();
+  ASSERT_TRUE(bg.WaitFor([&] { return !bg.child(agent).running; }, 15s)) << bg.output();
+  EXPECT_EQ(bg.child(agent).status(), 1);
+  EXPECT_NE(bg.output().find("the allocator is gone"), std::string::npos) << bg.output();
+  EXPECT_NE(bg.output().find("the allocator has been gone for 2 s"), std::string::npos) << bg.output();
+  // Lease (2 s) plus the agent's patience (2 s), with room for a loaded machine.
+  EXPECT_LT(std::chrono::steady_clock::now() - killed, 10s);
+  // The world keeps serving, waiting for an allocator.
+  EXPECT_TRUE(bg.child(0).running);
 }
 
 TEST(BadInputTest, AgentWithoutWorldGivesUp) {
