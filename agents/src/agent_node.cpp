@@ -234,9 +234,7 @@ msg::AgentStatus AgentNode::StatusMessage() const {
 }
 
 nlohmann::json AgentNode::Report() const {
-  nlohmann::json r = ReportHeader(common_);
-  r["started_at"] = started_at_;
-  r["finished_at"] = NowIso8601();
+  nlohmann::json r = ReportHeader(common_, started_at_);
   std::lock_guard<std::mutex> lock(mutex_);
   r["robot"] = robot_id_;
   r["epoch"] = identity_.incarnation;
@@ -264,17 +262,13 @@ nlohmann::json AgentNode::Report() const {
       {"allocator_seen", allocator_seen_},
       {"announcements", announcements_},
       {"run_outcome", run_outcome_}};
-  nlohmann::json samples = nlohmann::json::object();
-  const auto add = [&](const auto& reader) {
-    samples[reader->topic()] = {{"accepted", reader->accepted()}, {"rejected", reader->rejected()}};
-  };
-  add(scene_reader_);
-  add(object_reader_);
-  add(robot_reader_);
-  add(world_status_reader_);
-  add(run_reader_);
-  add(announce_reader_);
-  r["received"]["samples"] = samples;
+  r["received"]["samples"] = {
+      {scene_reader_->topic(), SampleCounts(*scene_reader_)},
+      {object_reader_->topic(), SampleCounts(*object_reader_)},
+      {robot_reader_->topic(), SampleCounts(*robot_reader_)},
+      {world_status_reader_->topic(), SampleCounts(*world_status_reader_)},
+      {run_reader_->topic(), SampleCounts(*run_reader_)},
+      {announce_reader_->topic(), SampleCounts(*announce_reader_)}};
   return r;
 }
 

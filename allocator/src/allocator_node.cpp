@@ -86,9 +86,7 @@ msg::RunStatus AllocatorNode::RunStatusMessage() const {
 }
 
 nlohmann::json AllocatorNode::Report() const {
-  nlohmann::json r = ReportHeader(common_);
-  r["started_at"] = started_at_;
-  r["finished_at"] = NowIso8601();
+  nlohmann::json r = ReportHeader(common_, started_at_);
   std::lock_guard<std::mutex> lock(mutex_);
   nlohmann::json agents = nlohmann::json::object();
   for (const auto& [id, a] : coordinator_.agents()) {
@@ -103,10 +101,8 @@ nlohmann::json AllocatorNode::Report() const {
       {"scene", scene_name_},
       {"agents", agents},
       {"strangers", coordinator_.strangers()},
-      {"samples", {{topic::WORLD_SCENE, {{"accepted", scene_reader_->accepted()},
-                                         {"rejected", scene_reader_->rejected()}}},
-                   {topic::AGENT_STATUS, {{"accepted", agent_reader_->accepted()},
-                                          {"rejected", agent_reader_->rejected()}}}}}};
+      {"samples", {{topic::WORLD_SCENE, SampleCounts(*scene_reader_)},
+                   {topic::AGENT_STATUS, SampleCounts(*agent_reader_)}}}};
   r["announcements"] = announcements_;
   return r;
 }

@@ -23,7 +23,7 @@ std::string NowIso8601() {
   return fmt::format("{}.{:03d}Z", buf, static_cast<int>(ms));
 }
 
-nlohmann::json ReportHeader(const CommonOptions& options) {
+nlohmann::json ReportHeader(const CommonOptions& options, const std::string& started_at) {
   return {{"role", options.role},
           {"instance", options.instance},
           {"executable", options.executable},
@@ -31,7 +31,8 @@ nlohmann::json ReportHeader(const CommonOptions& options) {
           {"host", HostName()},
           {"domain", options.domain_id},
           {"qos_profile", options.qos_profile},
-          {"started_at", NowIso8601()}};
+          {"started_at", started_at},
+          {"finished_at", NowIso8601()}};
 }
 
 void WriteReport(const std::string& path, const nlohmann::json& report) {

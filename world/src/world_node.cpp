@@ -201,9 +201,7 @@ void WorldNode::PublishStatus() {
 }
 
 nlohmann::json WorldNode::Report() const {
-  nlohmann::json r = ReportHeader(common_);
-  r["started_at"] = started_at_;
-  r["finished_at"] = NowIso8601();
+  nlohmann::json r = ReportHeader(common_, started_at_);
   const Scene& scene = state_->scene();
   r["scene"] = {{"name", scene.name},
                 {"file", options_.scene_file},
@@ -228,10 +226,8 @@ nlohmann::json WorldNode::Report() const {
   r["received"] = {
       {"agents", agents},
       {"run_outcome", run_outcome_},
-      {"samples", {{topic::AGENT_STATUS, {{"accepted", agent_reader_->accepted()},
-                                          {"rejected", agent_reader_->rejected()}}},
-                   {topic::RUN_STATUS, {{"accepted", run_reader_->accepted()},
-                                        {"rejected", run_reader_->rejected()}}}}}};
+      {"samples", {{topic::AGENT_STATUS, SampleCounts(*agent_reader_)},
+                   {topic::RUN_STATUS, SampleCounts(*run_reader_)}}}};
   return r;
 }
 

@@ -11,8 +11,15 @@
 
 namespace mrtmp {
 
-/// The fields every process report starts with: role, instance, pid, host, domain, start time.
-nlohmann::json ReportHeader(const CommonOptions& options);
+/// The fields every process report starts with: role, instance, pid, host, domain, when it
+/// started (`started_at`, ISO 8601) and when the report was made.
+nlohmann::json ReportHeader(const CommonOptions& options, const std::string& started_at);
+
+/// {"accepted": n, "rejected": m} of a dds::Reader.
+template <class Reader>
+nlohmann::json SampleCounts(const Reader& reader) {
+  return {{"accepted", reader.accepted()}, {"rejected", reader.rejected()}};
+}
 
 /// Writes a report atomically; does nothing when `path` is empty. Failures are logged,
 /// never thrown: a report must not turn a finished run into a crash.
