@@ -36,6 +36,30 @@ void CheckProfiles(const std::string& file, const std::string& topic_file,
                    const std::vector<std::string>& topics, const std::string& profile) {
   LoadProfiles(file);
   LoadProfiles(topic_file);
+  fdds::DomainParticipantQos qos;
+  if (fdds::DomainParticipantFactory::get_instance()->get_participant_qos_from_profile(profile, qos) !=
+      ReturnCode_t::RETCODE_OK) {
+    throw ConfigError(file, "participant profile_name", profile, "no such participant profile in the file");
+  }
+  // The network rule: never Fast DDS's built-in transports or its default multicast
+  // discovery, which send out of every interface.
+  const std::string field = "participant '" + profile + "' rtps.";
+  if (qos.transport().use_builtin_transports) {
+    throw ConfigError(file, field + "useBuiltinTransports", "true",
+                      "the built-in transports send multicast out of every interface; set it "
+                      "false and name the transports (see qos/mrtmp.xml)");
+  }
+  const auto& builtin = qos.wire_protocol().builtin;
+  if (!builtin.metatrafficMulticastLocatorList.empty()) {
+    throw ConfigError(file, field + "builtin.metatrafficMulticastLocatorList",
+                      LocatorString(*builtin.metatrafficMulticastLocatorList.begin()),
+                      "multicast discovery is not allowed (use unicast peers or a discovery server)");
+  }
+  if (builtin.discovery_config.discoveryProtocol == eprosima::fastrtps::rtps::DiscoveryProtocol_t::SIMPLE &&
+      builtin.metatrafficUnicastLocatorList.empty()) {
+    throw ConfigError(file, field + "builtin.metatrafficUnicastLocatorList", "",
+                      "empty: Fast DDS would then use multicast discovery; give unicast locators");
+  }
   using eprosima::fastrtps::xmlparser::XMLP_ret;
   using eprosima::fastrtps::xmlparser::XMLProfileManager;
   for (const auto& topic : topics) {
@@ -47,11 +71,6 @@ void CheckProfiles(const std::string& file, const std::string& topic_file,
     if (XMLProfileManager::fillSubscriberAttributes(topic, r, false) != XMLP_ret::XML_OK) {
       throw ConfigError(topic_file, "data_reader profile_name", topic, "missing: every topic needs one");
     }
-  }
-  fdds::DomainParticipantQos qos;
-  if (fdds::DomainParticipantFactory::get_instance()->get_participant_qos_from_profile(profile, qos) !=
-      ReturnCode_t::RETCODE_OK) {
-    throw ConfigError(file, "participant profile_name", profile, "no such participant profile in the file");
   }
 }
 

@@ -2,11 +2,29 @@
 
 #include <memory>
 
+#include <fastdds/dds/log/Log.hpp>
 #include <spdlog/sinks/stdout_sinks.h>
 
 #include "mrtmp/common/error.h"
 
 namespace mrtmp {
+
+namespace {
+
+namespace fdds = eprosima::fastdds::dds;
+
+// Fast DDS's log entries (from its logging thread) as lines of ours.
+class SpdlogConsumer : public fdds::LogConsumer {
+ public:
+  void Consume(const fdds::Log::Entry& e) override {
+    const auto level = e.kind == fdds::Log::Kind::Error     ? spdlog::level::err
+                       : e.kind == fdds::Log::Kind::Warning ? spdlog::level::warn
+                                                            : spdlog::level::debug;
+    spdlog::log(level, "Fast DDS {}: {}", e.context.category ? e.context.category : "", e.message);
+  }
+};
+
+}  // namespace
 
 void InitLogging(const std::string& role, const std::string& instance, const std::string& level) {
   const auto parsed = spdlog::level::from_str(level);
@@ -22,6 +40,14 @@ void InitLogging(const std::string& role, const std::string& instance, const std
   logger->set_level(parsed);
   logger->flush_on(spdlog::level::info);
   spdlog::set_default_logger(logger);
+  fdds::Log::ClearConsumers();
+  fdds::Log::RegisterConsumer(std::make_unique<SpdlogConsumer>());
+  fdds::Log::SetVerbosity(fdds::Log::Kind::Warning);
+}
+
+void FlushLogs() {
+  fdds::Log::Flush();
+  spdlog::default_logger()->flush();
 }
 
 bool RateLimitedLog::ShouldLog() {

@@ -247,7 +247,7 @@ int RunProcess(int argc, char** argv, const ProcessInfo& info,
     spdlog::critical("{}", e.what());
     code = kExitFailure;
   }
-  spdlog::default_logger()->flush();
+  FlushLogs();
   return code;
 }
 

@@ -69,6 +69,40 @@ TEST(BadInputTest, RunRefusesABrokenQosProfile) {
   ExpectRefused(RunCommand(Bin("mrtmp"), {"run", "--qos", other}), {other, "mrtmp.participant"});
 }
 
+// Profiles that would send packets out of every interface are refused before any
+// participant exists (the network rule), by the launcher and by every role.
+TEST(BadInputTest, ProfilesThatWouldLeaveTheHostAreRefused) {
+  const std::string dir = FreshDir();
+  const std::string head =
+      "<?xml version=\"1.0\"?><dds xmlns=\"http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles\">"
+      "<profiles><participant profile_name=\"mrtmp.participant\"><rtps>";
+  const std::string tail = "</rtps></participant></profiles></dds>";
+  const std::string builtin = Write(dir, "builtin.xml", head + "<name>defaults</name>" + tail);
+  ExpectRefused(RunCommand(Bin("mrtmp"), {"run", "--qos", builtin}),
+                {builtin, "useBuiltinTransports = true", "every interface"});
+  ExpectRefused(RunCommand(Bin("mrtmp-world"), {"--qos", builtin, "--scene",
+                                                Source("deploy/scenes/two_pandas_example.yaml")}),
+                {builtin, "useBuiltinTransports"});
+  const std::string transports =
+      "<useBuiltinTransports>false</useBuiltinTransports><userTransports><transport_id>udp</transport_id>"
+      "</userTransports>";
+  const std::string udp = "<transport_descriptors><transport_descriptor><transport_id>udp</transport_id>"
+                          "<type>UDPv4</type></transport_descriptor></transport_descriptors>";
+  const std::string implicit_multicast =
+      Write(dir, "implicit.xml", head.substr(0, head.find("<participant")) + udp +
+                                     "<participant profile_name=\"mrtmp.participant\"><rtps>" + transports + tail);
+  ExpectRefused(RunCommand(Bin("mrtmp-agent"), {"--qos", implicit_multicast, "--robot", "r1"}),
+                {implicit_multicast, "metatrafficUnicastLocatorList", "multicast discovery"});
+  const std::string explicit_multicast = Write(
+      dir, "explicit.xml",
+      head.substr(0, head.find("<participant")) + udp + "<participant profile_name=\"mrtmp.participant\"><rtps>" +
+          transports +
+          "<builtin><metatrafficMulticastLocatorList><locator><udpv4><address>239.255.0.1</address></udpv4>"
+          "</locator></metatrafficMulticastLocatorList></builtin>" + tail);
+  ExpectRefused(RunCommand(Bin("mrtmp-allocator"), {"--qos", explicit_multicast}),
+                {explicit_multicast, "metatrafficMulticastLocatorList", "239.255.0.1"});
+}
+
 TEST(BadInputTest, SceneCheckNamesFileFieldAndValue) {
   const std::string dir = FreshDir();
   struct Case {

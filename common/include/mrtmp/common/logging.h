@@ -10,9 +10,13 @@
 namespace mrtmp {
 
 /// Sets up the default logger on stderr with the pattern
-/// "HH:MM:SS.mmm level [role instance] message". `level` is one of trace, debug, info,
-/// warn, error, off; throws ConfigError otherwise.
+/// "HH:MM:SS.mmm level [role instance] message", and routes Fast DDS's own warnings and
+/// errors through it. `level` is one of trace, debug, info, warn, error, off; throws
+/// ConfigError otherwise.
 void InitLogging(const std::string& role, const std::string& instance, const std::string& level);
+
+/// Writes out what is buffered, Fast DDS's log included (before a process exits).
+void FlushLogs();
 
 /// Logs at most `burst` messages, then one in every `every`, for floods of bad input.
 class RateLimitedLog {
