@@ -23,6 +23,10 @@ if(MRTMP_SANITIZE)
   endif()
   add_compile_options(-fsanitize=${MRTMP_SANITIZE} -fno-omit-frame-pointer -g)
   add_link_options(-fsanitize=${MRTMP_SANITIZE})
+  if(MRTMP_SANITIZE STREQUAL "undefined")
+    # Undefined behaviour fails the program (and so the test) instead of only printing.
+    add_compile_options(-fno-sanitize-recover=all)
+  endif()
 endif()
 
 include(GNUInstallDirs)

@@ -15,6 +15,21 @@
 extern "C" const char* __asan_default_options() { return "new_delete_type_mismatch=0"; }
 #endif
 
+#if defined(__SANITIZE_THREAD__)
+// Fast DDS and spdlog come uninstrumented from Debian: ThreadSanitizer cannot see their
+// locks (their shared-memory transport also writes across processes) and reports
+// races and mutex misuse inside them. Reports inside those libraries are suppressed;
+// our own code stays checked.
+extern "C" const char* __tsan_default_suppressions() {
+  return "called_from_lib:libfastrtps.so\n"
+         "race:libfastrtps.so\n"
+         "mutex:libfastrtps.so\n"
+         "deadlock:libfastrtps.so\n"
+         "race:libspdlog.so\n"
+         "deadlock:libspdlog.so\n";
+}
+#endif
+
 namespace mrtmp::dds {
 
 using eprosima::fastrtps::types::ReturnCode_t;
