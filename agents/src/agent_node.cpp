@@ -41,8 +41,10 @@ Scene SceneFromMsg(const msg::SceneInfo& info) {
     s.safe_regions.push_back(std::move(r));
   }
   for (const auto& m : info.fixtures()) {
-    s.fixtures.push_back({m.fixture_id().to_string(), convert::ShapeFromMsg(m.shape()),
-                          convert::PoseFromMsg(m.pose()), {}});
+    s.fixtures.push_back({m.fixture_id().to_string(),
+                          convert::ShapeFromMsg(m.shape()),
+                          convert::PoseFromMsg(m.pose()),
+                          {}});
   }
   for (const auto& t : info.target_ids()) s.targets.push_back(t.to_string());
   return s;
@@ -50,10 +52,14 @@ Scene SceneFromMsg(const msg::SceneInfo& info) {
 
 ObjectStatus StatusFromMsg(msg::ObjectStatus s) {
   switch (s) {
-    case msg::OBJECT_ON_TABLE: return ObjectStatus::kOnTable;
-    case msg::OBJECT_HELD: return ObjectStatus::kHeld;
-    case msg::OBJECT_IN_SAFE_REGION: return ObjectStatus::kInSafeRegion;
-    case msg::OBJECT_FALLEN: return ObjectStatus::kFallen;
+    case msg::OBJECT_ON_TABLE:
+      return ObjectStatus::kOnTable;
+    case msg::OBJECT_HELD:
+      return ObjectStatus::kHeld;
+    case msg::OBJECT_IN_SAFE_REGION:
+      return ObjectStatus::kInSafeRegion;
+    case msg::OBJECT_FALLEN:
+      return ObjectStatus::kFallen;
   }
   return ObjectStatus::kFallen;
 }
@@ -89,14 +95,22 @@ std::string ObjectValidation(const msg::ObjectState& o) {
 
 const char* ActivityName(msg::AgentActivity a) {
   switch (a) {
-    case msg::AGENT_STARTING: return "starting";
-    case msg::AGENT_WAITING: return "waiting";
-    case msg::AGENT_READY: return "ready";
-    case msg::AGENT_BIDDING: return "bidding";
-    case msg::AGENT_PLANNING: return "planning";
-    case msg::AGENT_EXECUTING: return "executing";
-    case msg::AGENT_FAILED: return "failed";
-    case msg::AGENT_STOPPING: return "stopping";
+    case msg::AGENT_STARTING:
+      return "starting";
+    case msg::AGENT_WAITING:
+      return "waiting";
+    case msg::AGENT_READY:
+      return "ready";
+    case msg::AGENT_BIDDING:
+      return "bidding";
+    case msg::AGENT_PLANNING:
+      return "planning";
+    case msg::AGENT_EXECUTING:
+      return "executing";
+    case msg::AGENT_FAILED:
+      return "failed";
+    case msg::AGENT_STOPPING:
+      return "stopping";
   }
   return "unknown";
 }
@@ -137,8 +151,7 @@ AgentNode::AgentNode(const CommonOptions& common, const AgentOptions& options)
       },
       nullptr, ObjectValidation);
   robot_reader_ = std::make_unique<dds::Reader<msg::RobotStatePubSubType>>(
-      *participant_, topic::ROBOT_STATE, from_world,
-      [this](const msg::RobotState& r, const auto&) {
+      *participant_, topic::ROBOT_STATE, from_world, [this](const msg::RobotState& r, const auto&) {
         ArmView arm;
         for (const auto& n : r.joint_names()) arm.joint_names.push_back(n.to_string());
         arm.positions = r.positions();
@@ -223,7 +236,8 @@ msg::AgentStatus AgentNode::StatusMessage() const {
   m.robot_id(robot_id_);
   m.agent_epoch(identity_.incarnation);
   m.activity(activity_);
-  m.scene_complete(activity_ == msg::AGENT_READY || (activity_ == msg::AGENT_STOPPING && !digest_.empty()));
+  m.scene_complete(activity_ == msg::AGENT_READY ||
+                   (activity_ == msg::AGENT_STOPPING && !digest_.empty()));
   m.scene_digest(digest_);
   m.world_version(world_version_);
   m.objects_known(static_cast<uint32_t>(view_.objects_known()));
@@ -251,10 +265,11 @@ nlohmann::json AgentNode::Report() const {
                           {"world_version", world_version_}};
   r["received"] = {
       {"scene", scene},
-      {"own_arm", view_.own_arm() ? nlohmann::json{{"joint_names", view_.own_arm()->joint_names},
-                                                   {"positions", view_.own_arm()->positions},
-                                                   {"gripper_width", view_.own_arm()->gripper_width}}
-                                  : nlohmann::json()},
+      {"own_arm", view_.own_arm()
+                      ? nlohmann::json{{"joint_names", view_.own_arm()->joint_names},
+                                       {"positions", view_.own_arm()->positions},
+                                       {"gripper_width", view_.own_arm()->gripper_width}}
+                      : nlohmann::json()},
       {"robot_description", description_ ? nlohmann::json{{"name", description_->name},
                                                           {"joints", description_->joints.size()}}
                                          : nlohmann::json()},
@@ -262,20 +277,20 @@ nlohmann::json AgentNode::Report() const {
       {"allocator_seen", allocator_seen_},
       {"announcements", announcements_},
       {"run_outcome", run_outcome_}};
-  r["received"]["samples"] = {
-      {scene_reader_->topic(), SampleCounts(*scene_reader_)},
-      {object_reader_->topic(), SampleCounts(*object_reader_)},
-      {robot_reader_->topic(), SampleCounts(*robot_reader_)},
-      {world_status_reader_->topic(), SampleCounts(*world_status_reader_)},
-      {run_reader_->topic(), SampleCounts(*run_reader_)},
-      {announce_reader_->topic(), SampleCounts(*announce_reader_)}};
+  r["received"]["samples"] = {{scene_reader_->topic(), SampleCounts(*scene_reader_)},
+                              {object_reader_->topic(), SampleCounts(*object_reader_)},
+                              {robot_reader_->topic(), SampleCounts(*robot_reader_)},
+                              {world_status_reader_->topic(), SampleCounts(*world_status_reader_)},
+                              {run_reader_->topic(), SampleCounts(*run_reader_)},
+                              {announce_reader_->topic(), SampleCounts(*announce_reader_)}};
   return r;
 }
 
 int AgentNode::Run(StopSignal& stop) {
   using namespace std::chrono_literals;
   const auto t0 = Clock::now();
-  const auto wait = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(options_.wait));
+  const auto wait =
+      std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(options_.wait));
   auto last_publish = Clock::now();
   std::uint64_t published = ~0ull;
   int code = kExitOk;
@@ -315,9 +330,11 @@ int AgentNode::Run(StopSignal& stop) {
       }
       const bool waited = Clock::now() - t0 > wait;
       if (failure_.empty() && waited && !view_.has_scene()) {
-        failure_ = fmt::format("no world on domain {} within {} s", common_.domain_id, options_.wait);
+        failure_ =
+            fmt::format("no world on domain {} within {} s", common_.domain_id, options_.wait);
       } else if (failure_.empty() && waited && !allocator_seen_) {
-        failure_ = fmt::format("no allocator on domain {} within {} s", common_.domain_id, options_.wait);
+        failure_ =
+            fmt::format("no allocator on domain {} within {} s", common_.domain_id, options_.wait);
       } else if (failure_.empty() && allocator_seen_ && !allocator_alive_ && !run_finished_ &&
                  Clock::now() - allocator_lost_at_ > wait) {
         failure_ = fmt::format("the allocator has been gone for {} s", options_.wait);

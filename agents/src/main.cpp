@@ -7,8 +7,7 @@
 int main(int argc, char** argv) {
   mrtmp::agents::AgentOptions options;
   return mrtmp::RunProcess(
-      argc, argv,
-      {"mrtmp-agent", "agent", "mrtmp agent: one robot's task and motion planner"},
+      argc, argv, {"mrtmp-agent", "agent", "mrtmp agent: one robot's task and motion planner"},
       [&](CLI::App& app, mrtmp::CommonOptions& common) {
         app.add_option("--robot", common.instance, "robot id of the scene this agent drives")
             ->required();

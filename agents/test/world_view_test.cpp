@@ -27,9 +27,9 @@ TEST(WorldViewTest, CompleteOnceSceneObjectsAndOwnArmAreKnown) {
   stale.X_WO.translation().x() += 1;
   view.UpdateObject({stale, ObjectStatus::kOnTable, "", 1});
   EXPECT_EQ(view.objects_known(), 5u);
-  EXPECT_FALSE(view.complete());       // own arm missing
+  EXPECT_FALSE(view.complete());  // own arm missing
   view.UpdateArm("r1", {{"j"}, {0.1}, 0.08, "", 1});
-  EXPECT_FALSE(view.complete());       // someone else's arm
+  EXPECT_FALSE(view.complete());  // someone else's arm
   view.UpdateArm("r2", {{"j"}, {0.2}, 0.08, "", 1});
   EXPECT_TRUE(view.complete());
   EXPECT_DOUBLE_EQ(view.own_arm()->positions[0], 0.2);

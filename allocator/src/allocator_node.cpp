@@ -13,19 +13,24 @@ namespace {
 
 msg::RunState ToMsg(RunPhase p) {
   switch (p) {
-    case RunPhase::kWaitingForWorld: return msg::RUN_WAITING_FOR_WORLD;
-    case RunPhase::kWaitingForAgents: return msg::RUN_WAITING_FOR_AGENTS;
-    case RunPhase::kAnnounced: return msg::RUN_ANNOUNCED;
-    case RunPhase::kFinished: return msg::RUN_FINISHED;
+    case RunPhase::kWaitingForWorld:
+      return msg::RUN_WAITING_FOR_WORLD;
+    case RunPhase::kWaitingForAgents:
+      return msg::RUN_WAITING_FOR_AGENTS;
+    case RunPhase::kAnnounced:
+      return msg::RUN_ANNOUNCED;
+    case RunPhase::kFinished:
+      return msg::RUN_FINISHED;
   }
   return msg::RUN_FINISHED;
 }
 
-
 }  // namespace
 
 AllocatorNode::AllocatorNode(const CommonOptions& common, const AllocatorOptions& options)
-    : common_(common), options_(options), coordinator_(options.coordinator),
+    : common_(common),
+      options_(options),
+      coordinator_(options.coordinator),
       started_at_(NowIso8601()) {
   identity_ = {msg::SCHEMA_VERSION, msg::ROLE_ALLOCATOR, "allocator", RandomIncarnation()};
   participant_ =
@@ -90,19 +95,21 @@ nlohmann::json AllocatorNode::Report() const {
   std::lock_guard<std::mutex> lock(mutex_);
   nlohmann::json agents = nlohmann::json::object();
   for (const auto& [id, a] : coordinator_.agents()) {
-    agents[id] = {{"epoch", a.epoch}, {"scene_complete", a.scene_complete},
-                  {"scene_digest", a.scene_digest}, {"last_round", a.last_round}};
+    agents[id] = {{"epoch", a.epoch},
+                  {"scene_complete", a.scene_complete},
+                  {"scene_digest", a.scene_digest},
+                  {"last_round", a.last_round}};
   }
   r["outcome"] = {{"phase", RunPhaseName(coordinator_.phase())},
                   {"success", coordinator_.success()},
                   {"summary", coordinator_.summary()},
                   {"round", coordinator_.round_id()}};
-  r["received"] = {
-      {"scene", scene_name_},
-      {"agents", agents},
-      {"strangers", coordinator_.strangers()},
-      {"samples", {{topic::WORLD_SCENE, SampleCounts(*scene_reader_)},
-                   {topic::AGENT_STATUS, SampleCounts(*agent_reader_)}}}};
+  r["received"] = {{"scene", scene_name_},
+                   {"agents", agents},
+                   {"strangers", coordinator_.strangers()},
+                   {"samples",
+                    {{topic::WORLD_SCENE, SampleCounts(*scene_reader_)},
+                     {topic::AGENT_STATUS, SampleCounts(*agent_reader_)}}}};
   r["announcements"] = announcements_;
   return r;
 }

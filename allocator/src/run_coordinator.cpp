@@ -9,10 +9,14 @@ namespace mrtmp::allocator {
 
 const char* RunPhaseName(RunPhase phase) {
   switch (phase) {
-    case RunPhase::kWaitingForWorld: return "waiting_for_world";
-    case RunPhase::kWaitingForAgents: return "waiting_for_agents";
-    case RunPhase::kAnnounced: return "announced";
-    case RunPhase::kFinished: return "finished";
+    case RunPhase::kWaitingForWorld:
+      return "waiting_for_world";
+    case RunPhase::kWaitingForAgents:
+      return "waiting_for_agents";
+    case RunPhase::kAnnounced:
+      return "announced";
+    case RunPhase::kFinished:
+      return "finished";
   }
   return "unknown";
 }

@@ -4,9 +4,9 @@
 #include <set>
 #include <sstream>
 
-#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/rtps/participant/ParticipantDiscoveryInfo.h>
 #include <fastrtps/xmlparser/XMLProfileManager.h>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 
 #if defined(__SANITIZE_ADDRESS__)
 // Fast DDS 2.9 (Debian's build) allocates a StatisticsReaderImpl and deletes it as an
@@ -52,9 +52,10 @@ void CheckProfiles(const std::string& file, const std::string& topic_file,
   LoadProfiles(file);
   LoadProfiles(topic_file);
   fdds::DomainParticipantQos qos;
-  if (fdds::DomainParticipantFactory::get_instance()->get_participant_qos_from_profile(profile, qos) !=
-      ReturnCode_t::RETCODE_OK) {
-    throw ConfigError(file, "participant profile_name", profile, "no such participant profile in the file");
+  if (fdds::DomainParticipantFactory::get_instance()->get_participant_qos_from_profile(
+          profile, qos) != ReturnCode_t::RETCODE_OK) {
+    throw ConfigError(file, "participant profile_name", profile,
+                      "no such participant profile in the file");
   }
   // The network rule: never Fast DDS's built-in transports or its default multicast
   // discovery, which send out of every interface.
@@ -66,11 +67,13 @@ void CheckProfiles(const std::string& file, const std::string& topic_file,
   }
   const auto& builtin = qos.wire_protocol().builtin;
   if (!builtin.metatrafficMulticastLocatorList.empty()) {
-    throw ConfigError(file, field + "builtin.metatrafficMulticastLocatorList",
-                      LocatorString(*builtin.metatrafficMulticastLocatorList.begin()),
-                      "multicast discovery is not allowed (use unicast peers or a discovery server)");
+    throw ConfigError(
+        file, field + "builtin.metatrafficMulticastLocatorList",
+        LocatorString(*builtin.metatrafficMulticastLocatorList.begin()),
+        "multicast discovery is not allowed (use unicast peers or a discovery server)");
   }
-  if (builtin.discovery_config.discoveryProtocol == eprosima::fastrtps::rtps::DiscoveryProtocol_t::SIMPLE &&
+  if (builtin.discovery_config.discoveryProtocol ==
+          eprosima::fastrtps::rtps::DiscoveryProtocol_t::SIMPLE &&
       builtin.metatrafficUnicastLocatorList.empty()) {
     throw ConfigError(file, field + "builtin.metatrafficUnicastLocatorList", "",
                       "empty: Fast DDS would then use multicast discovery; give unicast locators");
@@ -81,10 +84,12 @@ void CheckProfiles(const std::string& file, const std::string& topic_file,
     eprosima::fastrtps::PublisherAttributes w;
     eprosima::fastrtps::SubscriberAttributes r;
     if (XMLProfileManager::fillPublisherAttributes(topic, w, false) != XMLP_ret::XML_OK) {
-      throw ConfigError(topic_file, "data_writer profile_name", topic, "missing: every topic needs one");
+      throw ConfigError(topic_file, "data_writer profile_name", topic,
+                        "missing: every topic needs one");
     }
     if (XMLProfileManager::fillSubscriberAttributes(topic, r, false) != XMLP_ret::XML_OK) {
-      throw ConfigError(topic_file, "data_reader profile_name", topic, "missing: every topic needs one");
+      throw ConfigError(topic_file, "data_reader profile_name", topic,
+                        "missing: every topic needs one");
     }
   }
 }
@@ -114,8 +119,9 @@ bool IsLoopbackOrShm(const std::string& locator) {
 
 class Participant::Listener : public fdds::DomainParticipantListener {
  public:
-  void on_participant_discovery(fdds::DomainParticipant*,
-                                eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) override {
+  void on_participant_discovery(
+      fdds::DomainParticipant*,
+      eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) override {
     using Status = eprosima::fastrtps::rtps::ParticipantDiscoveryInfo;
     PeerInfo peer;
     peer.name = info.info.m_participantName.to_string();
@@ -129,11 +135,21 @@ class Participant::Listener : public fdds::DomainParticipantListener {
     for (const auto& l : data.unicast) peer.default_unicast.push_back(LocatorString(l));
     for (const auto& l : data.multicast) peer.default_multicast.push_back(LocatorString(l));
     switch (info.status) {
-      case Status::DISCOVERED_PARTICIPANT: peer.last_change = "discovered"; break;
-      case Status::CHANGED_QOS_PARTICIPANT: peer.last_change = "changed"; break;
-      case Status::REMOVED_PARTICIPANT: peer.last_change = "removed"; break;
-      case Status::DROPPED_PARTICIPANT: peer.last_change = "dropped"; break;
-      default: peer.last_change = "unknown"; break;
+      case Status::DISCOVERED_PARTICIPANT:
+        peer.last_change = "discovered";
+        break;
+      case Status::CHANGED_QOS_PARTICIPANT:
+        peer.last_change = "changed";
+        break;
+      case Status::REMOVED_PARTICIPANT:
+        peer.last_change = "removed";
+        break;
+      case Status::DROPPED_PARTICIPANT:
+        peer.last_change = "dropped";
+        break;
+      default:
+        peer.last_change = "unknown";
+        break;
     }
     peer.alive = info.status == Status::DISCOVERED_PARTICIPANT ||
                  info.status == Status::CHANGED_QOS_PARTICIPANT;
@@ -207,13 +223,13 @@ fdds::DataWriter* CreateWriter(Participant& participant, fdds::Topic* topic,
   fdds::DataWriterQos qos;
   if (participant.publisher()->get_datawriter_qos_from_profile(profile, qos) !=
       ReturnCode_t::RETCODE_OK) {
-    throw ConfigError(participant.options().topic_profiles_file, "data_writer profile_name", profile,
-                      "missing: every topic needs its data_writer profile");
+    throw ConfigError(participant.options().topic_profiles_file, "data_writer profile_name",
+                      profile, "missing: every topic needs its data_writer profile");
   }
   fdds::DataWriter* writer = participant.publisher()->create_datawriter(topic, qos);
   if (!writer) {
-    throw ConfigError(participant.options().topic_profiles_file, "data_writer profile_name", profile,
-                      "Fast DDS refused this QoS (see the log above)");
+    throw ConfigError(participant.options().topic_profiles_file, "data_writer profile_name",
+                      profile, "Fast DDS refused this QoS (see the log above)");
   }
   return writer;
 }
@@ -223,16 +239,16 @@ fdds::DataReader* CreateReader(Participant& participant, fdds::Topic* topic,
   fdds::DataReaderQos qos;
   if (participant.subscriber()->get_datareader_qos_from_profile(profile, qos) !=
       ReturnCode_t::RETCODE_OK) {
-    throw ConfigError(participant.options().topic_profiles_file, "data_reader profile_name", profile,
-                      "missing: every topic needs its data_reader profile");
+    throw ConfigError(participant.options().topic_profiles_file, "data_reader profile_name",
+                      profile, "missing: every topic needs its data_reader profile");
   }
   fdds::DataReader* reader = participant.subscriber()->create_datareader(
       topic, qos, listener,
-      fdds::StatusMask::data_available() << fdds::StatusMask::liveliness_changed()
-                                         << fdds::StatusMask::subscription_matched());
+      fdds::StatusMask::data_available()
+          << fdds::StatusMask::liveliness_changed() << fdds::StatusMask::subscription_matched());
   if (!reader) {
-    throw ConfigError(participant.options().topic_profiles_file, "data_reader profile_name", profile,
-                      "Fast DDS refused this QoS (see the log above)");
+    throw ConfigError(participant.options().topic_profiles_file, "data_reader profile_name",
+                      profile, "Fast DDS refused this QoS (see the log above)");
   }
   return reader;
 }

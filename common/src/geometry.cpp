@@ -40,9 +40,7 @@ Eigen::Vector3d RollPitchYaw(const Eigen::Matrix3d& R) {
 
 double Yaw(const Pose& X) { return RollPitchYaw(X.rotation())(2); }
 
-double TiltOf(const Eigen::Matrix3d& R) {
-  return std::acos(std::clamp(R(2, 2), -1.0, 1.0));
-}
+double TiltOf(const Eigen::Matrix3d& R) { return std::acos(std::clamp(R(2, 2), -1.0, 1.0)); }
 
 namespace {
 

@@ -2,8 +2,8 @@
 
 #include <memory>
 
-#include <fastdds/dds/log/Log.hpp>
 #include <spdlog/sinks/stdout_sinks.h>
+#include <fastdds/dds/log/Log.hpp>
 
 #include "mrtmp/common/error.h"
 
@@ -33,8 +33,8 @@ void InitLogging(const std::string& role, const std::string& instance, const std
                       "expected trace, debug, info, warn, error or off");
   }
   // Not registered by name: a process (or a test) may set logging up more than once.
-  auto logger = std::make_shared<spdlog::logger>(
-      role, std::make_shared<spdlog::sinks::stderr_sink_mt>());
+  auto logger =
+      std::make_shared<spdlog::logger>(role, std::make_shared<spdlog::sinks::stderr_sink_mt>());
   const std::string tag = instance.empty() ? role : role + " " + instance;
   logger->set_pattern("%H:%M:%S.%e %-5l [" + tag + "] %v");
   logger->set_level(parsed);

@@ -70,7 +70,8 @@ void WriteFileAtomically(const fs::path& path, const std::string& content) {
   {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
     if (!out) {
-      throw ConfigError(path.string(), "", "", std::string("cannot write: ") + std::strerror(errno));
+      throw ConfigError(path.string(), "", "",
+                        std::string("cannot write: ") + std::strerror(errno));
     }
     out << content;
     out.flush();

@@ -9,8 +9,8 @@
 #include <random>
 #include <thread>
 
-#include <CLI/CLI.hpp>
 #include <yaml-cpp/yaml.h>
+#include <CLI/CLI.hpp>
 
 #include "mrtmp/common/error.h"
 #include "mrtmp/common/logging.h"
@@ -81,7 +81,8 @@ class YamlConfig : public CLI::Config {
  public:
   explicit YamlConfig(const CLI::Option* const* option) : option_(option) {}
 
-  std::string to_config(const CLI::App* app, bool default_also, bool, std::string prefix) const override {
+  std::string to_config(const CLI::App* app, bool default_also, bool,
+                        std::string prefix) const override {
     std::string out;
     for (const CLI::Option* opt : app->get_options()) {
       if (opt->get_lnames().empty() || !opt->get_configurable()) continue;

@@ -75,7 +75,8 @@ RobotDescription ParseRobotDescription(const std::string& urdf_text, const std::
   for (const auto& [name, joint] : model->joints_) {
     if (!joint->mimic || joint->type != urdf::Joint::PRISMATIC) continue;
     for (auto& j : out.joints) {
-      if (j.name == joint->mimic->joint_name) j.mimic_multipliers.push_back(joint->mimic->multiplier);
+      if (j.name == joint->mimic->joint_name)
+        j.mimic_multipliers.push_back(joint->mimic->multiplier);
     }
   }
   if (out.joints.empty()) throw ConfigError(source, "", "", "URDF has no actuated joint");

@@ -35,10 +35,14 @@ const char* ShapeKindName(Shape::Kind kind) {
 
 const char* ObjectStatusName(ObjectStatus status) {
   switch (status) {
-    case ObjectStatus::kOnTable: return "on_table";
-    case ObjectStatus::kHeld: return "held";
-    case ObjectStatus::kInSafeRegion: return "in_safe_region";
-    case ObjectStatus::kFallen: return "fallen";
+    case ObjectStatus::kOnTable:
+      return "on_table";
+    case ObjectStatus::kHeld:
+      return "held";
+    case ObjectStatus::kInSafeRegion:
+      return "in_safe_region";
+    case ObjectStatus::kFallen:
+      return "fallen";
   }
   return "unknown";
 }
@@ -113,7 +117,8 @@ SceneError::SceneError(std::vector<ConfigError> problems)
                   problems.empty() ? std::string() : problems.front().field(),
                   problems.empty() ? std::string() : problems.front().value(),
                   [&] {
-                    std::string text = problems.empty() ? "invalid scene" : problems.front().problem();
+                    std::string text =
+                        problems.empty() ? "invalid scene" : problems.front().problem();
                     for (std::size_t i = 1; i < problems.size(); ++i) {
                       text += std::string("\n  ") + problems[i].what();
                     }
@@ -169,7 +174,8 @@ class Validator {
     const Table& t = scene_.table;
     const std::string f = t.origin.field.empty() ? "table" : t.origin.field;
     if (!PoseFinite(t.X_WT)) Add(f + ".pose", "", "must be finite");
-    if (!(t.size_x > 0) || !(t.size_y > 0) || !std::isfinite(t.size_x) || !std::isfinite(t.size_y)) {
+    if (!(t.size_x > 0) || !(t.size_y > 0) || !std::isfinite(t.size_x) ||
+        !std::isfinite(t.size_y)) {
       Add(f + ".size", Nums({t.size_x, t.size_y}), "must be positive");
     }
     if (!(t.thickness > 0) || !std::isfinite(t.thickness)) {
@@ -211,8 +217,7 @@ class Validator {
     }
     if (s.kind == Shape::Kind::kBox) {
       if (!s.box_size.allFinite() || (s.box_size.array() <= 0).any()) {
-        Add(field + ".size",
-            Nums({s.box_size.x(), s.box_size.y(), s.box_size.z()}),
+        Add(field + ".size", Nums({s.box_size.x(), s.box_size.y(), s.box_size.z()}),
             "box sides must be positive");
         ok = false;
       }
@@ -236,7 +241,8 @@ class Validator {
       bad_.insert(o.id);
       return;
     }
-    if (!(o.mass > 0) || !std::isfinite(o.mass)) Add(field + ".mass", Num(o.mass), "must be positive");
+    if (!(o.mass > 0) || !std::isfinite(o.mass))
+      Add(field + ".mass", Num(o.mass), "must be positive");
     const Polygon2 footprint = Footprint(o.shape, o.X_WO);
     const double bottom = LowestPoint(o.shape, o.X_WO);
 
@@ -245,8 +251,8 @@ class Validator {
       Polygon2 outline;
       double z;
     };
-    std::vector<Support> supports{{"the table", TableFootprint(scene_.table),
-                                   scene_.table.X_WT.translation().z()}};
+    std::vector<Support> supports{
+        {"the table", TableFootprint(scene_.table), scene_.table.X_WT.translation().z()}};
     for (const auto& s : scene_.safe_regions) {
       supports.push_back({"safe region '" + s.id + "'",
                           RectangleFootprint(s.X_WS, s.size_x / 2, s.size_y / 2),
@@ -307,7 +313,8 @@ class Validator {
         if (a.hi - tol <= b.lo || b.hi - tol <= a.lo) continue;
         if (!a.box.intersects(b.box)) continue;
         if (ConvexPolygonsOverlap(a.footprint, b.footprint, tol)) {
-          Add(a.field, "", (j < num_objects ? "overlaps object '" : "overlaps fixture '") + b.id + "'");
+          Add(a.field, "",
+              (j < num_objects ? "overlaps object '" : "overlaps fixture '") + b.id + "'");
         }
       }
     }
@@ -336,7 +343,8 @@ class Validator {
     if (r.description.size() > 255) {
       Add(field + ".description", r.description, "longer than 255 characters");
     }
-    const std::string path = r.description_path.empty() ? r.description : r.description_path.string();
+    const std::string path =
+        r.description_path.empty() ? r.description : r.description_path.string();
     std::error_code ec;
     if (!std::filesystem::is_regular_file(path, ec)) {
       Add(field + ".description", r.description, "robot description file not found: " + path);
@@ -345,10 +353,12 @@ class Validator {
     const RobotDescription* description = nullptr;
     try {
       auto it = descriptions_.find(path);
-      if (it == descriptions_.end()) it = descriptions_.emplace(path, LoadRobotDescription(path)).first;
+      if (it == descriptions_.end())
+        it = descriptions_.emplace(path, LoadRobotDescription(path)).first;
       description = &it->second;
     } catch (const ConfigError& e) {
-      Add(field + ".description", r.description, std::string("unreadable robot description: ") + e.what());
+      Add(field + ".description", r.description,
+          std::string("unreadable robot description: ") + e.what());
       return;
     }
     const auto& joints = description->joints;
@@ -374,7 +384,8 @@ class Validator {
     for (const auto& s : scene_.safe_regions) {
       const std::string field = Named(s.origin, s.id);
       if (!PoseFinite(s.X_WS)) Add(field + ".pose", "", "must be finite");
-      if (!(s.size_x > 0) || !(s.size_y > 0) || !std::isfinite(s.size_x) || !std::isfinite(s.size_y)) {
+      if (!(s.size_x > 0) || !(s.size_y > 0) || !std::isfinite(s.size_x) ||
+          !std::isfinite(s.size_y)) {
         Add(field + ".size", Nums({s.size_x, s.size_y}), "must be positive");
         outlines.emplace_back();
         continue;
@@ -406,7 +417,8 @@ std::vector<ConfigError> ValidateScene(const Scene& scene, const ValidationOptio
 
 std::vector<ConfigError> ValidateSceneForRun(const Scene& scene) {
   std::vector<ConfigError> out;
-  if (scene.robots.empty()) out.emplace_back(scene.source, "robots", "[]", "a run needs at least one robot");
+  if (scene.robots.empty())
+    out.emplace_back(scene.source, "robots", "[]", "a run needs at least one robot");
   if (scene.targets.empty()) {
     out.emplace_back(scene.source, "targets", "[]",
                      "a run needs at least one target (give --targets or --num-targets)");
@@ -423,7 +435,8 @@ void SetTargets(Scene& scene, const std::vector<std::string>& ids, const std::st
   for (std::size_t i = 0; i < ids.size(); ++i) {
     const std::string field = "targets[" + std::to_string(i) + "]";
     if (!scene.FindObject(ids[i])) {
-      throw ConfigError(source, field, ids[i], "no object of scene '" + scene.name + "' has this id");
+      throw ConfigError(source, field, ids[i],
+                        "no object of scene '" + scene.name + "' has this id");
     }
     if (!seen.insert(ids[i]).second) throw ConfigError(source, field, ids[i], "duplicate target");
   }

@@ -39,7 +39,7 @@ constexpr double kRobotStandOff = 0.10;  // m from the table edge to a robot's b
 constexpr double kEdgeMargin = 0.04;     // m kept free along the table's edges
 constexpr double kCanRadius = 0.03;      // MotionBenchMaker's cans: r 3 cm, h 12 cm
 constexpr double kCanHeight = 0.12;
-constexpr double kBoxSide = 0.055;       // boxes fit the Panda's 8 cm grip
+constexpr double kBoxSide = 0.055;  // boxes fit the Panda's 8 cm grip
 constexpr double kBoxHeight = 0.12;
 constexpr double kMass = 0.2;
 
@@ -84,8 +84,8 @@ void PlaceRobots(Scene& scene, const ClutterOptions& o) {
   scene.table.size_x = side;
   scene.table.size_y = side;
   for (int i = 0; i < o.robots; ++i) {
-    const int s = i % 4;       // side: -x, +y, +x, -y (counter-clockwise)
-    const int k = i / 4;       // slot along the side
+    const int s = i % 4;  // side: -x, +y, +x, -y (counter-clockwise)
+    const int k = i / 4;  // slot along the side
     const int on_side = (o.robots - s + 3) / 4;
     const double along = side * ((k + 0.5) / on_side - 0.5);
     const double out = side / 2 + kRobotStandOff;
@@ -110,7 +110,8 @@ Scene GenerateClutterScene(const ClutterOptions& o) {
   if (o.num_targets < 0 || o.num_targets > o.objects) {
     Fail("num_targets", std::to_string(o.num_targets), "must be between 0 and the object count");
   }
-  if (!(o.clutter >= 0 && o.clutter <= 1)) Fail("clutter", fmt::format("{}", o.clutter), "must be in [0, 1]");
+  if (!(o.clutter >= 0 && o.clutter <= 1))
+    Fail("clutter", fmt::format("{}", o.clutter), "must be in [0, 1]");
   if (!(o.box_fraction >= 0 && o.box_fraction <= 1)) {
     Fail("box_fraction", fmt::format("{}", o.box_fraction), "must be in [0, 1]");
   }
@@ -136,8 +137,9 @@ Scene GenerateClutterScene(const ClutterOptions& o) {
   double total_area = 0;
   for (int i = 0; i < o.objects; ++i) {
     const bool box = rng.Uniform() < o.box_fraction;
-    Candidate c{box ? Shape::Box(kBoxSide, kBoxSide, kBoxHeight) : Shape::Cylinder(kCanRadius, kCanHeight),
-                box ? kBoxSide * kBoxSide : M_PI * kCanRadius * kCanRadius};
+    Candidate c{
+        box ? Shape::Box(kBoxSide, kBoxSide, kBoxHeight) : Shape::Cylinder(kCanRadius, kCanHeight),
+        box ? kBoxSide * kBoxSide : M_PI * kCanRadius * kCanRadius};
     total_area += c.footprint_area;
     shapes.push_back(c);
   }
@@ -195,7 +197,8 @@ Scene GenerateClutterScene(const ClutterOptions& o) {
     for (int i = 0; i < nx; ++i) {
       for (int j = 0; j < ny; ++j) {
         const Eigen::Vector2d c = centre_of(i, j);
-        if (reachable[i * ny + j] && std::abs(c.x()) <= hx * scale && std::abs(c.y()) <= hy * scale) {
+        if (reachable[i * ny + j] && std::abs(c.x()) <= hx * scale &&
+            std::abs(c.y()) <= hy * scale) {
           area += cell * cell;
         }
       }
@@ -215,7 +218,8 @@ Scene GenerateClutterScene(const ClutterOptions& o) {
   for (int i = 0; i < o.objects; ++i) {
     bool ok = false;
     for (int attempt = 0; attempt < kAttemptsPerObject && !ok; ++attempt) {
-      const Eigen::Vector2d p(rng.Uniform(-hx * scale, hx * scale), rng.Uniform(-hy * scale, hy * scale));
+      const Eigen::Vector2d p(rng.Uniform(-hx * scale, hx * scale),
+                              rng.Uniform(-hy * scale, hy * scale));
       const double yaw = rng.Uniform(-M_PI, M_PI);
       if (!placeable(p)) continue;
       const Pose X_WO = MakePose({p.x(), p.y(), z}, 0, 0, yaw);

@@ -58,7 +58,8 @@ Shape ParseShape(const YamlField& f) {
     }
     return Shape::Box(s[0], s[1], s[2]);
   }
-  if (kind == "cylinder") return Shape::Cylinder(f["radius"].AsPositive(), f["height"].AsPositive());
+  if (kind == "cylinder")
+    return Shape::Cylinder(f["radius"].AsPositive(), f["height"].AsPositive());
   f["shape"].Fail("unknown shape (expected box or cylinder)");
 }
 
@@ -176,7 +177,8 @@ std::vector<Primitive> ParseCollisionObjects(const YamlField& world,
     const auto prims = obj["primitives"].Elements();
     const auto poses = obj["primitive_poses"].Elements();
     if (poses.size() != prims.size()) {
-      obj["primitive_poses"].Fail(fmt::format("{} poses for {} primitives", poses.size(), prims.size()));
+      obj["primitive_poses"].Fail(
+          fmt::format("{} poses for {} primitives", poses.size(), prims.size()));
     }
     for (std::size_t k = 0; k < prims.size(); ++k) {
       const YamlField& prim = prims[k];
@@ -365,7 +367,7 @@ Scene ParseScene(const std::string& yaml_text, const std::string& source, const 
                  const SceneLoadOptions& options, std::vector<std::string>* warnings) {
   const YamlField root = YamlField::Parse(yaml_text, source);
   return DetectFormat(root) == SceneFormat::kMrtmp ? ParseMrtmpScene(root, base_dir)
-                                       : ParseMoveItScene(root, options, warnings);
+                                                   : ParseMoveItScene(root, options, warnings);
 }
 
 Scene LoadScene(const fs::path& path, const SceneLoadOptions& options,

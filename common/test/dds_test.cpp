@@ -70,7 +70,8 @@ TEST_F(DdsTest, EveryTopicHasItsQosProfiles) {
   EXPECT_EQ(all.size(), 15u);
   EXPECT_NO_THROW(CheckProfiles(DefaultQosProfile().string(), DefaultTopicQos().string(), all));
   try {
-    CheckProfiles(DefaultQosProfile().string(), DefaultTopicQos().string(), {"mrtmp/no/such/topic"});
+    CheckProfiles(DefaultQosProfile().string(), DefaultTopicQos().string(),
+                  {"mrtmp/no/such/topic"});
     FAIL();
   } catch (const ConfigError& e) {
     EXPECT_EQ(e.value(), "mrtmp/no/such/topic");
@@ -113,12 +114,12 @@ TEST_F(DdsTest, WriterStampsHeaderAndLateReaderGetsState) {
   Participant r(Options("reader"));
   std::mutex m;
   std::vector<msg::AgentStatus> got;
-  Reader<msg::AgentStatusPubSubType> reader(
-      r, topic::AGENT_STATUS, {msg::SCHEMA_VERSION, {msg::ROLE_AGENT}},
-      [&](const msg::AgentStatus& s, const auto&) {
-        std::lock_guard<std::mutex> lock(m);
-        got.push_back(s);
-      });
+  Reader<msg::AgentStatusPubSubType> reader(r, topic::AGENT_STATUS,
+                                            {msg::SCHEMA_VERSION, {msg::ROLE_AGENT}},
+                                            [&](const msg::AgentStatus& s, const auto&) {
+                                              std::lock_guard<std::mutex> lock(m);
+                                              got.push_back(s);
+                                            });
   ASSERT_TRUE(WaitUntil([&] {
     std::lock_guard<std::mutex> lock(m);
     return !got.empty();
@@ -142,8 +143,8 @@ TEST_F(DdsTest, ReaderRejectsOtherSchemasRolesAndInvalidSamples) {
         return s.robot_id().size() == 0 ? std::string("empty robot id") : std::string();
       });
   Writer<msg::AgentStatusPubSubType> old_build(p, topic::AGENT_STATUS, Agent("r1", 99));
-  Writer<msg::AgentStatusPubSubType> impostor(
-      p, topic::AGENT_STATUS, {msg::SCHEMA_VERSION, msg::ROLE_WORLD, "world", 1});
+  Writer<msg::AgentStatusPubSubType> impostor(p, topic::AGENT_STATUS,
+                                              {msg::SCHEMA_VERSION, msg::ROLE_WORLD, "world", 1});
   Writer<msg::AgentStatusPubSubType> good(p, topic::AGENT_STATUS, Agent("r2"));
   ASSERT_TRUE(WaitUntil([&] { return reader.matched() == 3; }));
   msg::AgentStatus s;

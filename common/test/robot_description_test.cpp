@@ -33,9 +33,10 @@ TEST(RobotDescriptionTest, PandaHasSevenArmJointsAndOneFinger) {
 
 TEST(RobotDescriptionTest, BadUrdfNamesTheSource) {
   try {
-    ParseRobotDescription("<robot name='x'><link name='a'/><joint name='j' type='revolute'>"
-                          "<parent link='a'/><child link='missing'/></joint></robot>",
-                          "broken.urdf");
+    ParseRobotDescription(
+        "<robot name='x'><link name='a'/><joint name='j' type='revolute'>"
+        "<parent link='a'/><child link='missing'/></joint></robot>",
+        "broken.urdf");
     FAIL() << "expected a ConfigError";
   } catch (const ConfigError& e) {
     EXPECT_EQ(e.source(), "broken.urdf");

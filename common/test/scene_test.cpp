@@ -2,7 +2,6 @@
 
 #include <cmath>
 #include <fstream>
-#include <regex>
 
 #include <unistd.h>
 
@@ -60,7 +59,8 @@ void ExpectProblem(const std::string& text, const std::string& field, const std:
   ASSERT_FALSE(problems.empty()) << "expected a problem with " << field;
   bool found = false;
   for (const auto& p : problems) {
-    if (p.field() == field && p.value() == value && p.problem().find(problem_part) != std::string::npos) {
+    if (p.field() == field && p.value() == value &&
+        p.problem().find(problem_part) != std::string::npos) {
       found = true;
       EXPECT_EQ(p.source(), "test.yaml");
     }
@@ -68,7 +68,8 @@ void ExpectProblem(const std::string& text, const std::string& field, const std:
   std::string all;
   for (const auto& p : problems) all += std::string(p.what()) + "\n";
   EXPECT_TRUE(found) << "wanted " << field << " = " << value << ": ..." << problem_part
-                     << "\ngot:\n" << all;
+                     << "\ngot:\n"
+                     << all;
 }
 
 TEST(SceneTest, ParsesTheValidScene) {
@@ -107,8 +108,9 @@ TEST(SceneTest, OverlappingObjects) {
 
 TEST(SceneTest, TouchingObjectsAreFine) {
   // Cylinder radius 0.03 and box half side 0.025: 0.055 apart they touch.
-  EXPECT_TRUE(Problems(Mutate("position: [0.2, 0, 0.81], yaw: 0.5", "position: [0.0555, 0, 0.81], yaw: 0"))
-                  .empty());
+  EXPECT_TRUE(
+      Problems(Mutate("position: [0.2, 0, 0.81], yaw: 0.5", "position: [0.0555, 0, 0.81], yaw: 0"))
+          .empty());
 }
 
 TEST(SceneTest, ObjectOffTheTable) {
@@ -118,7 +120,8 @@ TEST(SceneTest, ObjectOffTheTable) {
 
 TEST(SceneTest, FloatingObject) {
   ExpectProblem(Mutate("position: [0.2, 0, 0.81]", "position: [0.2, 0, 0.85]"),
-                "objects[1] ('b').pose.position", "[0.2, 0, 0.85]", "floats 0.0400 m above the table");
+                "objects[1] ('b').pose.position", "[0.2, 0, 0.85]",
+                "floats 0.0400 m above the table");
 }
 
 TEST(SceneTest, SinkingObject) {
@@ -127,16 +130,19 @@ TEST(SceneTest, SinkingObject) {
 }
 
 TEST(SceneTest, ObjectInASafeRegionIsSupported) {
-  EXPECT_TRUE(Problems(Mutate("position: [0.2, 0, 0.81]", "position: [-0.7, -0.45, 0.81]")).empty());
+  EXPECT_TRUE(
+      Problems(Mutate("position: [0.2, 0, 0.81]", "position: [-0.7, -0.45, 0.81]")).empty());
 }
 
 TEST(SceneTest, LyingCylinderRestsOnItsSide) {
-  EXPECT_TRUE(Problems(Mutate("position: [0, 0, 0.81], yaw: 0}", "position: [0, 0.2, 0.78], rpy: [1.5707963267948966, 0, 0]}"))
+  EXPECT_TRUE(Problems(Mutate("position: [0, 0, 0.81], yaw: 0}",
+                              "position: [0, 0.2, 0.78], rpy: [1.5707963267948966, 0, 0]}"))
                   .empty());
 }
 
 TEST(SceneTest, UnknownTarget) {
-  ExpectProblem(Mutate("targets: [a]", "targets: [a, zz]"), "targets[1]", "zz", "unknown target id");
+  ExpectProblem(Mutate("targets: [a]", "targets: [a, zz]"), "targets[1]", "zz",
+                "unknown target id");
 }
 
 TEST(SceneTest, DuplicateTarget) {
@@ -148,9 +154,10 @@ TEST(SceneTest, DuplicateObjectIds) {
 }
 
 TEST(SceneTest, DuplicateRobotIds) {
-  const std::string robot = "  - id: r1\n    description: mrtmp://robots/panda.urdf\n"
-                            "    base: {position: [0.55, 0, 0.75], yaw: 3.14}\n"
-                            "    initial_joints: [0, -0.785, 0, -2.356, 0, 1.571, 0.785, 0.04]\n";
+  const std::string robot =
+      "  - id: r1\n    description: mrtmp://robots/panda.urdf\n"
+      "    base: {position: [0.55, 0, 0.75], yaw: 3.14}\n"
+      "    initial_joints: [0, -0.785, 0, -2.356, 0, 1.571, 0.785, 0.04]\n";
   ExpectProblem(Mutate("safe_regions:", robot + "safe_regions:"), "robots[1].id", "r1",
                 "duplicate robot id");
 }
@@ -165,13 +172,15 @@ TEST(SceneTest, NanAndInfAreRejected) {
 }
 
 TEST(SceneTest, NonPositiveSizes) {
-  ExpectProblem(Mutate("radius: 0.03", "radius: -0.03"), "objects[0].radius", "-0.03", "must be positive");
-  ExpectProblem(Mutate("size: [0.05, 0.05, 0.12]", "size: [0.05, 0, 0.12]"), "objects[1].size[1]", "0",
-                "box sides must be positive");
+  ExpectProblem(Mutate("radius: 0.03", "radius: -0.03"), "objects[0].radius", "-0.03",
+                "must be positive");
+  ExpectProblem(Mutate("size: [0.05, 0.05, 0.12]", "size: [0.05, 0, 0.12]"), "objects[1].size[1]",
+                "0", "box sides must be positive");
   ExpectProblem(Mutate("mass: 0.2", "mass: 0"), "objects[0].mass", "0", "must be positive");
   ExpectProblem(Mutate("size: [0.9, 1.0]", "size: [0.9, -1.0]"), "table.size", "[0.9, -1.0]",
                 "table sides must be positive");
-  ExpectProblem(Mutate("thickness: 0.05", "thickness: 0"), "table.thickness", "0", "must be positive");
+  ExpectProblem(Mutate("thickness: 0.05", "thickness: 0"), "table.thickness", "0",
+                "must be positive");
   ExpectProblem(Mutate("size: [0.3, 0.3]", "size: [0.3, 0]"), "safe_regions[0] ('safe').size",
                 "[0.3, 0]", "must be positive");
 }
@@ -180,8 +189,8 @@ TEST(SceneTest, MissingRobotDescription) {
   ExpectProblem(Mutate("mrtmp://robots/panda.urdf", "/nonexistent/arm.urdf"),
                 "robots[0] ('r1').description", "/nonexistent/arm.urdf",
                 "robot description file not found");
-  ExpectProblem(Mutate("    description: mrtmp://robots/panda.urdf\n", ""), "robots[0].description", "",
-                "missing required field");
+  ExpectProblem(Mutate("    description: mrtmp://robots/panda.urdf\n", ""), "robots[0].description",
+                "", "missing required field");
 }
 
 TEST(SceneTest, InitialJointsMustMatchTheDescription) {
@@ -193,12 +202,14 @@ TEST(SceneTest, InitialJointsMustMatchTheDescription) {
 
 TEST(SceneTest, TyposAndBadSyntaxAreNamed) {
   ExpectProblem(Mutate("mass: 0.2,", "mas: 0.2,"), "objects[0].mas", "", "unknown field");
-  ExpectProblem(Mutate("shape: cylinder", "shape: sphere"), "objects[0].shape", "sphere", "unknown shape");
+  ExpectProblem(Mutate("shape: cylinder", "shape: sphere"), "objects[0].shape", "sphere",
+                "unknown shape");
   ExpectProblem(Mutate("targets: [a]", "targets: [a"), "line 17", "", "not valid YAML");
   ExpectProblem("hello: world\n", "", "", "not a scene");
   ExpectProblem(Mutate("mrtmp_scene: 1", "mrtmp_scene: 7"), "mrtmp_scene", "7",
                 "unsupported scene format version");
-  ExpectProblem(Mutate("position: [0.2, 0, 0.81], yaw: 0.5", "position: [0.2, 0, 0.81], quaternion_xyzw: [0, 0, 1, 1]"),
+  ExpectProblem(Mutate("position: [0.2, 0, 0.81], yaw: 0.5",
+                       "position: [0.2, 0, 0.81], quaternion_xyzw: [0, 0, 1, 1]"),
                 "objects[1].pose.quaternion_xyzw", "[0, 0, 1, 1]", "unit quaternion");
 }
 
@@ -207,18 +218,19 @@ TEST(SceneTest, FieldsOfTheOtherShapeAndDuplicateFieldsAreRejected) {
                 "objects[1].radius", "0.1", "not a field of a box");
   ExpectProblem(Mutate("radius: 0.03, height: 0.12", "radius: 0.03, height: 0.12, size: [1, 1, 1]"),
                 "objects[0].size", "[1, 1, 1]", "not a field of a cylinder");
-  ExpectProblem(Mutate("thickness: 0.05", "thickness: 0.05\n  thickness: 0.07"), "table.thickness", "",
-                "duplicate field");
+  ExpectProblem(Mutate("thickness: 0.05", "thickness: 0.05\n  thickness: 0.07"), "table.thickness",
+                "", "duplicate field");
 }
 
 TEST(SceneTest, SafeRegionsMustBeLevel) {
-  ExpectProblem(Mutate("pose: {position: [-0.7, -0.45, 0.75], yaw: 0}", "pose: {position: [-0.7, -0.45, 0.75], rpy: [0.2, 0, 0]}"),
+  ExpectProblem(Mutate("pose: {position: [-0.7, -0.45, 0.75], yaw: 0}",
+                       "pose: {position: [-0.7, -0.45, 0.75], rpy: [0.2, 0, 0]}"),
                 "safe_regions[0] ('safe').pose", "", "must be level");
 }
 
 TEST(SceneTest, NamesBeyondTheWireBoundsAreRejected) {
-  ExpectProblem(Mutate("name: unit", "name: " + std::string(130, 'n')), "name", std::string(130, 'n'),
-                "longer than 127 characters");
+  ExpectProblem(Mutate("name: unit", "name: " + std::string(130, 'n')), "name",
+                std::string(130, 'n'), "longer than 127 characters");
 }
 
 TEST(SceneTest, LongIdsAreRejected) {
@@ -249,7 +261,8 @@ TEST(SceneTest, SetTargetsChecksIds) {
 }
 
 TEST(SceneTest, LoadSceneReportsEveryProblem) {
-  const std::string path = ::testing::TempDir() + "/bad_scene_" + std::to_string(::getpid()) + ".yaml";
+  const std::string path =
+      ::testing::TempDir() + "/bad_scene_" + std::to_string(::getpid()) + ".yaml";
   {
     std::string text = Mutate("targets: [a]", "targets: [zz]");
     text.replace(text.find("position: [0.2, 0, 0.81]"), 24, "position: [0.2, 0, 0.9]");
@@ -337,7 +350,8 @@ TEST(MoveItImportTest, MeshesAreReportedAndZeroQuaternionsRefused) {
   EXPECT_TRUE(scene.objects.empty());
   bool mesh_warned = false;
   for (const auto& w : warnings) {
-    mesh_warned |= w.find("world.collision_objects[1].meshes ('mug'): not imported") != std::string::npos;
+    mesh_warned |=
+        w.find("world.collision_objects[1].meshes ('mug'): not imported") != std::string::npos;
   }
   EXPECT_TRUE(mesh_warned);
   const std::string zero_base = table + R"(robot_state:

@@ -28,17 +28,18 @@ Scene ResolveRunScene(const RunOptions& o) {
   Scene scene;
   if (!o.scene_file.empty()) {
     if (o.robots_given) {
-      throw ConfigError("command line", "--robots", std::to_string(o.clutter.robots),
-                        "applies to generated scenes; the scene file " + o.scene_file +
-                            " defines its robots");
+      throw ConfigError(
+          "command line", "--robots", std::to_string(o.clutter.robots),
+          "applies to generated scenes; the scene file " + o.scene_file + " defines its robots");
     }
     std::vector<std::string> warnings;
     scene = LoadScene(o.scene_file, {}, &warnings);
     for (const auto& w : warnings) spdlog::warn("{}", w);
     if (o.num_targets) {
       if (*o.num_targets < 1 || *o.num_targets > static_cast<int>(scene.objects.size())) {
-        throw ConfigError("command line", "--num-targets", std::to_string(*o.num_targets),
-                          fmt::format("scene '{}' has {} objects", scene.name, scene.objects.size()));
+        throw ConfigError(
+            "command line", "--num-targets", std::to_string(*o.num_targets),
+            fmt::format("scene '{}' has {} objects", scene.name, scene.objects.size()));
       }
       // K distinct objects, drawn with the run's seed.
       std::vector<std::string> ids;
@@ -61,7 +62,8 @@ Scene ResolveRunScene(const RunOptions& o) {
   // The world reads a copy of the scene in the run directory: references relative to the
   // original file become absolute so that they resolve the same.
   for (auto& r : scene.robots) {
-    if (r.description.rfind("mrtmp://", 0) != 0) r.description = fs::absolute(r.description_path).string();
+    if (r.description.rfind("mrtmp://", 0) != 0)
+      r.description = fs::absolute(r.description_path).string();
   }
   auto problems = ValidateScene(scene);
   for (auto& p : ValidateSceneForRun(scene)) problems.push_back(std::move(p));
@@ -110,31 +112,30 @@ Launcher::Launcher(const CommonOptions& common, RunOptions options)
 namespace {
 
 // The run's report: the scene, the robots, and every process with its own report.
-nlohmann::json MergeReports(const Scene& scene, const std::vector<std::string>& agents,
-                            int domain, const std::string& run_dir,
-                            const std::vector<Started>& started) {
+nlohmann::json MergeReports(const Scene& scene, const std::vector<std::string>& agents, int domain,
+                            const std::string& run_dir, const std::vector<Started>& started) {
   nlohmann::json robots = nlohmann::json::array();
   for (const auto& r : scene.robots) {
     const auto& p = r.X_WB.translation();
-    robots.push_back({{"id", r.id},
-                      {"description", r.description},
-                      {"base_position", {p.x(), p.y(), p.z()}},
-                      {"yaw", Yaw(r.X_WB)},
-                      {"agent", std::find(agents.begin(), agents.end(), r.id) != agents.end()
-                                    ? "launched"
-                                    : "external"}});
+    robots.push_back(
+        {{"id", r.id},
+         {"description", r.description},
+         {"base_position", {p.x(), p.y(), p.z()}},
+         {"yaw", Yaw(r.X_WB)},
+         {"agent", std::find(agents.begin(), agents.end(), r.id) != agents.end() ? "launched"
+                                                                                 : "external"}});
   }
-  nlohmann::json report = {
-      {"mrtmp_report", 1},
-      {"domain", domain},
-      {"run_dir", run_dir},
-      {"scene", {{"name", scene.name},
-                 {"source", scene.source},
-                 {"digest", SceneDigest(scene)},
-                 {"objects", scene.objects.size()},
-                 {"fixtures", scene.fixtures.size()},
-                 {"targets", scene.targets}}},
-      {"robots", robots}};
+  nlohmann::json report = {{"mrtmp_report", 1},
+                           {"domain", domain},
+                           {"run_dir", run_dir},
+                           {"scene",
+                            {{"name", scene.name},
+                             {"source", scene.source},
+                             {"digest", SceneDigest(scene)},
+                             {"objects", scene.objects.size()},
+                             {"fixtures", scene.fixtures.size()},
+                             {"targets", scene.targets}}},
+                           {"robots", robots}};
   nlohmann::json processes = nlohmann::json::array();
   for (const auto& s : started) {
     nlohmann::json p = {{"name", s.name}, {"role", s.role}};
@@ -182,9 +183,10 @@ int Launcher::Run(StopSignal& stop) {
                fmt::join(scene_.targets, ","), fmt::join(agents_, ","));
   spdlog::info("domain {}, run directory {}", common_.domain_id, options_.run_dir);
 
-  const std::vector<std::string> common_args = {
-      "--domain",    std::to_string(common_.domain_id), "--qos", common_.qos_profile,
-      "--topic-qos", common_.topic_qos,                 "--log-level", common_.log_level};
+  const std::vector<std::string> common_args = {"--domain",    std::to_string(common_.domain_id),
+                                                "--qos",       common_.qos_profile,
+                                                "--topic-qos", common_.topic_qos,
+                                                "--log-level", common_.log_level};
   auto args = [&](std::vector<std::string> own, const std::string& report) {
     std::vector<std::string> a = common_args;
     a.push_back("--report");
@@ -197,7 +199,8 @@ int Launcher::Run(StopSignal& stop) {
   std::vector<Started> started;
   auto start = [&](const std::string& name, const std::string& role, const std::string& robot,
                    const std::string& exe, std::vector<std::string> own) {
-    Started s{name, role, robot, options_.run_dir + "/" + (robot.empty() ? role : role + "-" + robot) + ".json"};
+    Started s{name, role, robot,
+              options_.run_dir + "/" + (robot.empty() ? role : role + "-" + robot) + ".json"};
     s.index = supervisor.Spawn({name, (bin / exe).string(), args(std::move(own), s.report)});
     started.push_back(s);
   };
@@ -226,9 +229,11 @@ int Launcher::Run(StopSignal& stop) {
       if (i == allocator) {
         allocator_done = std::chrono::steady_clock::now();
         success = c.status() == 0;
-        if (!success && summary.empty()) summary = fmt::format("the allocator exited with status {}", c.status());
+        if (!success && summary.empty())
+          summary = fmt::format("the allocator exited with status {}", c.status());
       } else if (c.status() != 0 && !allocator_done && !stop.stop_requested() && summary.empty()) {
-        summary = fmt::format("{} exited with status {} before the run finished", c.spec.name, c.status());
+        summary = fmt::format("{} exited with status {} before the run finished", c.spec.name,
+                              c.status());
         spdlog::error("{}: stopping the run", summary);
         supervisor.StopAll(5000ms);
       }

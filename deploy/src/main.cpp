@@ -4,9 +4,9 @@
 //   mrtmp scene check FILE    validate a scene file
 #include <iostream>
 
-#include <CLI/CLI.hpp>
 #include <fmt/format.h>
 #include <fmt/ranges.h>
+#include <CLI/CLI.hpp>
 
 #include "mrtmp/common/logging.h"
 #include "mrtmp/common/paths.h"
@@ -21,7 +21,8 @@ void AddGeneratorOptions(CLI::App* cmd, ClutterOptions& c) {
   cmd->add_option("--objects", c.objects, "number of objects of a generated scene")
       ->check(CLI::Range(1, 4096))
       ->capture_default_str();
-  cmd->add_option("--seed", c.seed, "seed of the generator (and of target picks)")->capture_default_str();
+  cmd->add_option("--seed", c.seed, "seed of the generator (and of target picks)")
+      ->capture_default_str();
   cmd->add_option("--clutter", c.clutter, "degree of clutter in [0, 1]")
       ->check(CLI::Range(0.0, 1.0))
       ->capture_default_str();
@@ -74,12 +75,13 @@ class CheckScene : public mrtmp::Role {
     std::vector<std::string> warnings;
     const mrtmp::Scene scene = mrtmp::LoadScene(file_, {}, &warnings);
     for (const auto& w : warnings) spdlog::warn("{}", w);
-    std::cout << fmt::format("{}: scene '{}' is valid: {} objects, {} fixtures, {} robots, {} safe "
-                             "regions, targets [{}], digest {}\n",
-                             file_, scene.name, scene.objects.size(), scene.fixtures.size(),
-                             scene.robots.size(), scene.safe_regions.size(),
-                             fmt::join(scene.targets, ", "), mrtmp::SceneDigest(scene));
-    for (const auto& p : mrtmp::ValidateSceneForRun(scene)) std::cout << "note: " << p.what() << "\n";
+    std::cout << fmt::format(
+        "{}: scene '{}' is valid: {} objects, {} fixtures, {} robots, {} safe "
+        "regions, targets [{}], digest {}\n",
+        file_, scene.name, scene.objects.size(), scene.fixtures.size(), scene.robots.size(),
+        scene.safe_regions.size(), fmt::join(scene.targets, ", "), mrtmp::SceneDigest(scene));
+    for (const auto& p : mrtmp::ValidateSceneForRun(scene))
+      std::cout << "note: " << p.what() << "\n";
     return mrtmp::kExitOk;
   }
 
@@ -108,36 +110,54 @@ int main(int argc, char** argv) {
         domain_opt->description("DDS domain id (run: default a free one in 100-232)");
         app.fallthrough();
 
-        run_cmd = app.add_subcommand("run", "start a run: the world, the allocator and one agent per robot");
-        run_cmd->add_option("--scene", run.scene_file, "scene file (mrtmp or MoveIt YAML); default: generate one")
+        run_cmd = app.add_subcommand(
+            "run", "start a run: the world, the allocator and one agent per robot");
+        run_cmd
+            ->add_option("--scene", run.scene_file,
+                         "scene file (mrtmp or MoveIt YAML); default: generate one")
             ->check(CLI::ExistingFile);
         AddGeneratorOptions(run_cmd, run.clutter);
-        robots_opt = run_cmd->add_option("--robots", run.clutter.robots, "robots of a generated scene")
-                         ->check(CLI::Range(1, 256))
-                         ->capture_default_str();
-        run_cmd->add_option("--targets", targets, "comma-separated target ids (replace the scene's)");
-        num_targets_opt = run_cmd->add_option("--num-targets", num_targets, "number of targets, drawn at random");
+        robots_opt =
+            run_cmd->add_option("--robots", run.clutter.robots, "robots of a generated scene")
+                ->check(CLI::Range(1, 256))
+                ->capture_default_str();
+        run_cmd->add_option("--targets", targets,
+                            "comma-separated target ids (replace the scene's)");
+        num_targets_opt =
+            run_cmd->add_option("--num-targets", num_targets, "number of targets, drawn at random");
         run_cmd->get_option("--targets")->excludes(num_targets_opt);
-        run_cmd->add_option("--agents", agents,
-                            "comma-separated robots to launch agents for (default all; start the others by hand)");
-        run_cmd->add_option("--report", run.report_file, "write the run's JSON report here (default <run dir>/report.json)");
-        run_cmd->add_option("--run-dir", run.run_dir, "directory for the resolved scene, reports and logs (default: a new one in /tmp)");
+        run_cmd->add_option(
+            "--agents", agents,
+            "comma-separated robots to launch agents for (default all; start the others by hand)");
+        run_cmd->add_option("--report", run.report_file,
+                            "write the run's JSON report here (default <run dir>/report.json)");
+        run_cmd->add_option(
+            "--run-dir", run.run_dir,
+            "directory for the resolved scene, reports and logs (default: a new one in /tmp)");
         run_cmd->add_option("--timeout", run.timeout, "seconds the whole run may take")
             ->check(CLI::Range(1.0, 86400.0))
             ->capture_default_str();
-        run_cmd->add_option("--agent-wait", run.agent_wait, "seconds the allocator waits for every robot's agent")
+        run_cmd
+            ->add_option("--agent-wait", run.agent_wait,
+                         "seconds the allocator waits for every robot's agent")
             ->check(CLI::Range(0.0, 3600.0))
             ->capture_default_str();
-        run_cmd->add_option("--bin-dir", run.bin_dir, "directory of mrtmp-world, mrtmp-allocator, mrtmp-agent (default: beside mrtmp)");
+        run_cmd->add_option(
+            "--bin-dir", run.bin_dir,
+            "directory of mrtmp-world, mrtmp-allocator, mrtmp-agent (default: beside mrtmp)");
 
         auto* scene_cmd = app.add_subcommand("scene", "generate or check scene files");
         scene_cmd->require_subcommand(1);
         generate_cmd = scene_cmd->add_subcommand("generate", "write a seeded clutter scene (YAML)");
         AddGeneratorOptions(generate_cmd, generate);
-        generate_cmd->add_option("--robots", generate.robots, "robots")->check(CLI::Range(1, 256))->capture_default_str();
-        generate_cmd->add_option("--num-targets", generate.num_targets, "targets (default 2, fewer for smaller scenes)");
+        generate_cmd->add_option("--robots", generate.robots, "robots")
+            ->check(CLI::Range(1, 256))
+            ->capture_default_str();
+        generate_cmd->add_option("--num-targets", generate.num_targets,
+                                 "targets (default 2, fewer for smaller scenes)");
         generate_cmd->add_option("-o,--output", out, "file to write (default: standard output)");
-        check_cmd = scene_cmd->add_subcommand("check", "validate a scene file (mrtmp or MoveIt YAML)");
+        check_cmd =
+            scene_cmd->add_subcommand("check", "validate a scene file (mrtmp or MoveIt YAML)");
         check_cmd->add_option("file", check_file, "scene file")->required();
       },
       [&](const mrtmp::CommonOptions& common) -> std::unique_ptr<mrtmp::Role> {

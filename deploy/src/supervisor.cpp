@@ -31,7 +31,8 @@ std::size_t Supervisor::Spawn(const ChildSpec& spec) {
   argv.push_back(nullptr);
 
   int out[2], status[2];
-  if (::pipe2(out, O_CLOEXEC) != 0) throw std::runtime_error(std::string("pipe: ") + std::strerror(errno));
+  if (::pipe2(out, O_CLOEXEC) != 0)
+    throw std::runtime_error(std::string("pipe: ") + std::strerror(errno));
   if (::pipe2(status, O_CLOEXEC) != 0) {
     ::close(out[0]);
     ::close(out[1]);

@@ -13,8 +13,8 @@ TEST(HandStartedTest, RolesInSeparateProcessesCompleteTheRun) {
   const DomainLock domain = DomainLock::Acquire();
   const std::string dir = FreshDir();
   const std::string scene = dir + "/scene.yaml";
-  const Outcome gen = RunCommand(Bin("mrtmp"), {"scene", "generate", "--objects", "9", "--seed", "11",
-                                                "-o", scene});
+  const Outcome gen = RunCommand(
+      Bin("mrtmp"), {"scene", "generate", "--objects", "9", "--seed", "11", "-o", scene});
   ASSERT_EQ(gen.status, 0) << gen.output;
 
   const std::vector<std::string> common = {"--domain", std::to_string(domain.id())};
@@ -49,7 +49,8 @@ TEST(HandStartedTest, RolesInSeparateProcessesCompleteTheRun) {
   run["scene"] = {{"digest", world.at("scene").at("digest")},
                   {"objects", world.at("scene").at("objects")},
                   {"targets", world.at("scene").at("targets")}};
-  run["success"] = all_ok && ProcessReport(run, "allocator").at("outcome").at("success").get<bool>();
+  run["success"] =
+      all_ok && ProcessReport(run, "allocator").at("outcome").at("success").get<bool>();
   run["summary"] = bg.output();
   ExpectHealthyRun(run, {"r1", "r2"});
   EXPECT_EQ(world.at("scene").at("objects"), 9);

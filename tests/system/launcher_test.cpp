@@ -16,8 +16,9 @@ using nlohmann::json;
 
 std::vector<std::string> RunArgs(const DomainLock& domain, const std::string& dir,
                                  std::vector<std::string> extra) {
-  std::vector<std::string> args = {"run", "--domain", std::to_string(domain.id()), "--run-dir", dir,
-                                   "--report", dir + "/report.json", "--timeout", "60"};
+  std::vector<std::string> args = {"run", "--domain", std::to_string(domain.id()), "--run-dir",
+                                   dir,   "--report", dir + "/report.json",        "--timeout",
+                                   "60"};
   args.insert(args.end(), extra.begin(), extra.end());
   return args;
 }
@@ -25,7 +26,8 @@ std::vector<std::string> RunArgs(const DomainLock& domain, const std::string& di
 TEST(LauncherTest, TwoAgentsReceiveTheSceneAndTheTargets) {
   const DomainLock domain = DomainLock::Acquire();
   const std::string dir = FreshDir();
-  const Outcome out = RunCommand(Bin("mrtmp"), RunArgs(domain, dir, {"--objects", "16", "--seed", "3"}));
+  const Outcome out =
+      RunCommand(Bin("mrtmp"), RunArgs(domain, dir, {"--objects", "16", "--seed", "3"}));
   ASSERT_EQ(out.status, 0) << out.output;
   const json run = ReadJson(dir + "/report.json");
   EXPECT_EQ(run.at("scene").at("objects"), 16);
@@ -40,8 +42,9 @@ TEST(LauncherTest, TwoAgentsReceiveTheSceneAndTheTargets) {
 TEST(LauncherTest, FourAgentsAroundALargerTable) {
   const DomainLock domain = DomainLock::Acquire();
   const std::string dir = FreshDir();
-  const Outcome out = RunCommand(
-      Bin("mrtmp"), RunArgs(domain, dir, {"--robots", "4", "--objects", "24", "--num-targets", "4"}));
+  const Outcome out =
+      RunCommand(Bin("mrtmp"),
+                 RunArgs(domain, dir, {"--robots", "4", "--objects", "24", "--num-targets", "4"}));
   ASSERT_EQ(out.status, 0) << out.output;
   const json run = ReadJson(dir + "/report.json");
   EXPECT_EQ(run.at("robots").size(), 4u);
@@ -53,8 +56,9 @@ TEST(LauncherTest, SceneFileWithChosenTargets) {
   const DomainLock domain = DomainLock::Acquire();
   const std::string dir = FreshDir();
   const Outcome out = RunCommand(
-      Bin("mrtmp"), RunArgs(domain, dir, {"--scene", Source("deploy/scenes/two_pandas_example.yaml"),
-                                          "--targets", "o2,t1"}));
+      Bin("mrtmp"),
+      RunArgs(domain, dir,
+              {"--scene", Source("deploy/scenes/two_pandas_example.yaml"), "--targets", "o2,t1"}));
   ASSERT_EQ(out.status, 0) << out.output;
   const json run = ReadJson(dir + "/report.json");
   EXPECT_EQ(run.at("scene").at("name"), "two_pandas_example");
@@ -75,8 +79,11 @@ struct WaitingRun {
   }
   // Waits until the world, the allocator and r1's agent run (r2's never comes).
   bool AllStarted() {
-    return bg.WaitFor([&] { return bg.output().find("[agent r1] have the whole scene") != std::string::npos; },
-                      20s) &&
+    return bg.WaitFor(
+               [&] {
+                 return bg.output().find("[agent r1] have the whole scene") != std::string::npos;
+               },
+               20s) &&
            ProcessesOnDomain(domain.id()).size() == 4;  // with the launcher
   }
 };
@@ -114,9 +121,9 @@ TEST(LauncherTest, SigkillOfTheLauncherTakesItsChildrenAlong) {
 TEST(LauncherTest, AnExternalAgentJoinsALaunchedRun) {
   WaitingRun run;
   ASSERT_TRUE(run.AllStarted()) << run.bg.output();
-  const std::size_t r2 = run.bg.Start(
-      "r2", Bin("mrtmp-agent"),
-      {"--domain", std::to_string(run.domain.id()), "--robot", "r2", "--report", run.dir + "/r2-own.json"});
+  const std::size_t r2 = run.bg.Start("r2", Bin("mrtmp-agent"),
+                                      {"--domain", std::to_string(run.domain.id()), "--robot", "r2",
+                                       "--report", run.dir + "/r2-own.json"});
   ASSERT_TRUE(run.bg.WaitAll(30s)) << run.bg.output();
   EXPECT_EQ(run.bg.child(run.launcher).status(), 0) << run.bg.output();
   EXPECT_EQ(run.bg.child(r2).status(), 0);

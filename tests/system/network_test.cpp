@@ -106,7 +106,8 @@ std::string MacOf(const std::string& interface) {
   if (!ok) return "";
   const auto* b = reinterpret_cast<const unsigned char*>(req.ifr_hwaddr.sa_data);
   char mac[18];
-  std::snprintf(mac, sizeof(mac), "%02x:%02x:%02x:%02x:%02x:%02x", b[0], b[1], b[2], b[3], b[4], b[5]);
+  std::snprintf(mac, sizeof(mac), "%02x:%02x:%02x:%02x:%02x:%02x", b[0], b[1], b[2], b[3], b[4],
+                b[5]);
   return mac;
 }
 
@@ -122,8 +123,9 @@ TEST(NetworkTest, ARunSendsNothingOutOfARoutableInterface) {
   for (const char* dev : {"mrtmp0", "mrtmp1"}) {
     std::ofstream(std::string("/proc/sys/net/ipv6/conf/") + dev + "/disable_ipv6") << "1";
   }
-  ASSERT_TRUE(Sh("ip addr add 10.203.0.1/24 dev mrtmp0 && ip link set mrtmp0 up && "
-                 "ip link set mrtmp1 up && ip route add default via 10.203.0.2 dev mrtmp0"));
+  ASSERT_TRUE(
+      Sh("ip addr add 10.203.0.1/24 dev mrtmp0 && ip link set mrtmp0 up && "
+         "ip link set mrtmp1 up && ip route add default via 10.203.0.2 dev mrtmp0"));
   ASSERT_TRUE(Sh("ip neigh replace 10.203.0.2 lladdr " + MacOf("mrtmp1") + " dev mrtmp0"));
   Sniffer sniffer("mrtmp1");
   ASSERT_TRUE(sniffer.ok());
@@ -140,7 +142,8 @@ TEST(NetworkTest, ARunSendsNothingOutOfARoutableInterface) {
     ::close(s);
   }
   const auto end = std::chrono::steady_clock::now() + 2s;
-  while (sniffer.frames() == 0 && std::chrono::steady_clock::now() < end) std::this_thread::sleep_for(10ms);
+  while (sniffer.frames() == 0 && std::chrono::steady_clock::now() < end)
+    std::this_thread::sleep_for(10ms);
   ASSERT_GT(sniffer.frames(), 0) << "the sniffer must see traffic on the interface";
   std::this_thread::sleep_for(200ms);
   sniffer.Reset();

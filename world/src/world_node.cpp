@@ -33,14 +33,17 @@ void CheckWireBounds(const Scene& scene) {
 
 msg::ObjectStatus ToMsg(ObjectStatus s) {
   switch (s) {
-    case ObjectStatus::kOnTable: return msg::OBJECT_ON_TABLE;
-    case ObjectStatus::kHeld: return msg::OBJECT_HELD;
-    case ObjectStatus::kInSafeRegion: return msg::OBJECT_IN_SAFE_REGION;
-    case ObjectStatus::kFallen: return msg::OBJECT_FALLEN;
+    case ObjectStatus::kOnTable:
+      return msg::OBJECT_ON_TABLE;
+    case ObjectStatus::kHeld:
+      return msg::OBJECT_HELD;
+    case ObjectStatus::kInSafeRegion:
+      return msg::OBJECT_IN_SAFE_REGION;
+    case ObjectStatus::kFallen:
+      return msg::OBJECT_FALLEN;
   }
   return msg::OBJECT_FALLEN;
 }
-
 
 }  // namespace
 
@@ -82,7 +85,8 @@ WorldNode::WorldNode(const CommonOptions& common, const WorldOptions& options)
       },
       convert::CheckOwnRobot<msg::AgentStatus>);
   run_reader_ = std::make_unique<dds::Reader<msg::RunStatusPubSubType>>(
-      *participant_, topic::RUN_STATUS, dds::ReaderChecks{msg::SCHEMA_VERSION, {msg::ROLE_ALLOCATOR}},
+      *participant_, topic::RUN_STATUS,
+      dds::ReaderChecks{msg::SCHEMA_VERSION, {msg::ROLE_ALLOCATOR}},
       [this](const msg::RunStatus& s, const auto&) {
         {
           std::lock_guard<std::mutex> lock(mutex_);
@@ -220,14 +224,16 @@ nlohmann::json WorldNode::Report() const {
   std::lock_guard<std::mutex> lock(mutex_);
   nlohmann::json agents = nlohmann::json::object();
   for (const auto& [id, a] : agents_) {
-    agents[id] = {{"epoch", a.epoch}, {"scene_complete", a.scene_complete},
-                  {"scene_digest", a.digest}, {"alive", a.alive}};
+    agents[id] = {{"epoch", a.epoch},
+                  {"scene_complete", a.scene_complete},
+                  {"scene_digest", a.digest},
+                  {"alive", a.alive}};
   }
-  r["received"] = {
-      {"agents", agents},
-      {"run_outcome", run_outcome_},
-      {"samples", {{topic::AGENT_STATUS, SampleCounts(*agent_reader_)},
-                   {topic::RUN_STATUS, SampleCounts(*run_reader_)}}}};
+  r["received"] = {{"agents", agents},
+                   {"run_outcome", run_outcome_},
+                   {"samples",
+                    {{topic::AGENT_STATUS, SampleCounts(*agent_reader_)},
+                     {topic::RUN_STATUS, SampleCounts(*run_reader_)}}}};
   return r;
 }
 

@@ -30,8 +30,8 @@ WorldState::WorldState(Scene scene) : scene_(std::move(scene)) {
   for (const auto& robot : scene_.robots) {
     auto it = by_reference.find(robot.description);
     if (it == by_reference.end()) {
-      const std::string path = robot.description_path.empty() ? robot.description
-                                                              : robot.description_path.string();
+      const std::string path =
+          robot.description_path.empty() ? robot.description : robot.description_path.string();
       descriptions_.push_back(LoadRobotDescription(path));
       it = by_reference.emplace(robot.description, descriptions_.size() - 1).first;
     }

@@ -33,7 +33,8 @@ TEST(WorldStateTest, StartsFromTheScene) {
 
 TEST(WorldStateTest, ObjectInASafeRegionStartsThere) {
   Scene scene = LoadScene(DataDir() / "scenes" / "two_pandas_example.yaml");
-  scene.objects[2].X_WO.translation().head<2>() = scene.safe_regions[1].X_WS.translation().head<2>();
+  scene.objects[2].X_WO.translation().head<2>() =
+      scene.safe_regions[1].X_WS.translation().head<2>();
   const WorldState world(scene);
   EXPECT_EQ(world.objects()[2].status, ObjectStatus::kInSafeRegion);
   EXPECT_EQ(world.objects()[2].safe_slot, "safe_r2");

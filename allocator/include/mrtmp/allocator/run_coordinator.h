@@ -19,9 +19,9 @@ namespace mrtmp::allocator {
 struct AgentInfo {
   std::string robot_id;
   std::uint64_t epoch = 0;
-  bool scene_complete = false;  ///< the agent has the whole scene
-  std::string scene_digest;     ///< digest of the scene the agent rebuilt
-  std::uint64_t last_round = 0; ///< newest announcement round the agent has seen
+  bool scene_complete = false;   ///< the agent has the whole scene
+  std::string scene_digest;      ///< digest of the scene the agent rebuilt
+  std::uint64_t last_round = 0;  ///< newest announcement round the agent has seen
 };
 
 /// A round's announcement.

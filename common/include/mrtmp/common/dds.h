@@ -68,10 +68,10 @@ class Participant {
  public:
   struct Options {
     int domain_id = 0;
-    std::string profiles_file;                     ///< XML file with the participant profile
-    std::string topic_profiles_file;               ///< XML file with the topic profiles
-    std::string profile = "mrtmp.participant";     ///< participant profile inside it
-    std::string name;                              ///< participant name others see
+    std::string profiles_file;                  ///< XML file with the participant profile
+    std::string topic_profiles_file;            ///< XML file with the topic profiles
+    std::string profile = "mrtmp.participant";  ///< participant profile inside it
+    std::string name;                           ///< participant name others see
   };
 
   /// Loads the profile file and creates the participant. Throws ConfigError naming the

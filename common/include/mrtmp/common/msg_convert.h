@@ -94,7 +94,8 @@ std::string CheckShape(const MsgShape& m) {
     return {};
   }
   if (kind == kMsgShapeCylinder) {
-    if (!(m.radius() > 0) || !(m.length() > 0) || !std::isfinite(m.radius()) || !std::isfinite(m.length())) {
+    if (!(m.radius() > 0) || !(m.length() > 0) || !std::isfinite(m.radius()) ||
+        !std::isfinite(m.length())) {
       return "cylinder radius and length must be finite and positive";
     }
     return {};

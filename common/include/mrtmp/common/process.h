@@ -27,14 +27,14 @@ inline constexpr int kExitHung = 3;
 
 /// Options every mrtmp process takes, and what RunProcess knows of the process.
 struct CommonOptions {
-  std::string executable;    ///< filled by RunProcess
-  std::string role;          ///< filled by RunProcess
-  int domain_id = 0;         ///< --domain: DDS domain id
-  std::string qos_profile;   ///< --qos: participant profile file (default: DefaultQosProfile())
-  std::string topic_qos;     ///< --topic-qos: per-topic QoS file (default: DefaultTopicQos())
+  std::string executable;   ///< filled by RunProcess
+  std::string role;         ///< filled by RunProcess
+  int domain_id = 0;        ///< --domain: DDS domain id
+  std::string qos_profile;  ///< --qos: participant profile file (default: DefaultQosProfile())
+  std::string topic_qos;    ///< --topic-qos: per-topic QoS file (default: DefaultTopicQos())
   std::string log_level = "info";
-  std::string report_path;   ///< --report: write this process's JSON report here on exit
-  std::string instance;      ///< instance name in log lines (agents: the robot id)
+  std::string report_path;       ///< --report: write this process's JSON report here on exit
+  std::string instance;          ///< instance name in log lines (agents: the robot id)
   double shutdown_grace = 10.0;  ///< s allowed for a clean stop before the process gives up
 };
 

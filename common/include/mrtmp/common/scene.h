@@ -72,7 +72,7 @@ struct Table {
 /// A robot of the scene and the robot description (URDF) it is built from.
 struct SceneRobot {
   std::string id;
-  std::string description;                 ///< as written: mrtmp://..., a path, relative to the scene
+  std::string description;  ///< as written: mrtmp://..., a path, relative to the scene
   std::filesystem::path description_path;  ///< resolved path (empty until resolved)
   Pose X_WB = Pose::Identity();            ///< base pose
   std::vector<double> initial_joints;      ///< actuated joints in URDF chain order

@@ -27,8 +27,8 @@ struct ClutterOptions {
   std::string robot_description = "mrtmp://robots/panda.urdf";
   /// Initial joints of each robot (URDF chain order); default: the Panda's ready pose
   /// with the fingers open.
-  std::vector<double> initial_joints = {0, -0.785398163, 0, -2.35619449, 0, 1.57079633,
-                                        0.785398163, 0.04};
+  std::vector<double> initial_joints = {0, -0.785398163, 0,           -2.35619449,
+                                        0, 1.57079633,   0.785398163, 0.04};
   /// Horizontal distances from a robot's base within which a point counts as in reach.
   double reach_min = 0.30;
   double reach_max = 0.75;

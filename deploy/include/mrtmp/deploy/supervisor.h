@@ -31,8 +31,8 @@ struct Child {
   ChildSpec spec;
   pid_t pid = -1;
   bool running = true;
-  int exit_code = -1;    ///< when it exited normally
-  int term_signal = 0;   ///< when a signal ended it
+  int exit_code = -1;   ///< when it exited normally
+  int term_signal = 0;  ///< when a signal ended it
   std::chrono::steady_clock::time_point started;
   std::chrono::steady_clock::time_point ended;
 
