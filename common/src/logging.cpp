@@ -17,9 +17,16 @@ namespace fdds = eprosima::fastdds::dds;
 class SpdlogConsumer : public fdds::LogConsumer {
  public:
   void Consume(const fdds::Log::Entry& e) override {
-    const auto level = e.kind == fdds::Log::Kind::Error     ? spdlog::level::err
-                       : e.kind == fdds::Log::Kind::Warning ? spdlog::level::warn
-                                                            : spdlog::level::debug;
+    auto level = e.kind == fdds::Log::Kind::Error     ? spdlog::level::err
+                 : e.kind == fdds::Log::Kind::Warning ? spdlog::level::warn
+                                                      : spdlog::level::debug;
+    // Two warnings every run prints and that say nothing wrong: a private network
+    // namespace has no MAC address to build the GUID from, and the shared-memory
+    // transport recycles a buffer after normal traffic (eProsima/Fast-DDS#6206; reliable
+    // topics resend). They stay visible at debug level.
+    for (const char* benign : {"Cannot get MAC addresses", "Buffer is being invalidated"}) {
+      if (e.message.find(benign) != std::string::npos) level = spdlog::level::debug;
+    }
     spdlog::log(level, "Fast DDS {}: {}", e.context.category ? e.context.category : "", e.message);
   }
 };
