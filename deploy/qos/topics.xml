@@ -12,6 +12,8 @@
   - Every topic is RELIABLE. Topics whose writer must be known alive (world status, robot
     state, agent status, reservations, run status) carry AUTOMATIC liveliness with a 2 s
     lease: a crashed or cut-off writer is noticed within it.
+  - Heartbeat topics carry a deadline a few periods long: the world status (written
+    every 0.5 s) 2 s, the agent and run status (written every 1 s) 3 s.
   - Instances and samples are bounded (resourceLimitsQos); memory grows on demand
     (DYNAMIC_REUSABLE) because message sizes vary widely.
 -->
@@ -70,6 +72,7 @@
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
         <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>2</sec><nanosec>0</nanosec></lease_duration><announcement_period><sec>0</sec><nanosec>500000000</nanosec></announcement_period></liveliness>
+        <deadline><period><sec>2</sec><nanosec>0</nanosec></period></deadline>
       </qos>
       <historyMemoryPolicy>DYNAMIC_REUSABLE</historyMemoryPolicy>
     </data_writer>
@@ -82,6 +85,7 @@
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
         <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>2</sec><nanosec>0</nanosec></lease_duration></liveliness>
+        <deadline><period><sec>2</sec><nanosec>0</nanosec></period></deadline>
       </qos>
       <historyMemoryPolicy>DYNAMIC_REUSABLE</historyMemoryPolicy>
     </data_reader>
@@ -184,6 +188,7 @@
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
         <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>2</sec><nanosec>0</nanosec></lease_duration><announcement_period><sec>0</sec><nanosec>500000000</nanosec></announcement_period></liveliness>
+        <deadline><period><sec>3</sec><nanosec>0</nanosec></period></deadline>
       </qos>
       <historyMemoryPolicy>DYNAMIC_REUSABLE</historyMemoryPolicy>
     </data_writer>
@@ -196,6 +201,7 @@
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
         <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>2</sec><nanosec>0</nanosec></lease_duration></liveliness>
+        <deadline><period><sec>3</sec><nanosec>0</nanosec></period></deadline>
       </qos>
       <historyMemoryPolicy>DYNAMIC_REUSABLE</historyMemoryPolicy>
     </data_reader>
@@ -342,6 +348,7 @@
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
         <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>2</sec><nanosec>0</nanosec></lease_duration><announcement_period><sec>0</sec><nanosec>500000000</nanosec></announcement_period></liveliness>
+        <deadline><period><sec>3</sec><nanosec>0</nanosec></period></deadline>
       </qos>
       <historyMemoryPolicy>DYNAMIC_REUSABLE</historyMemoryPolicy>
     </data_writer>
@@ -354,6 +361,7 @@
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
         <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>2</sec><nanosec>0</nanosec></lease_duration></liveliness>
+        <deadline><period><sec>3</sec><nanosec>0</nanosec></period></deadline>
       </qos>
       <historyMemoryPolicy>DYNAMIC_REUSABLE</historyMemoryPolicy>
     </data_reader>
