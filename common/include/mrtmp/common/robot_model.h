@@ -1,0 +1,93 @@
+#pragma once
+
+/// @file
+/// A robot's kinematic tree and collision geometry, built from its URDF description:
+/// forward kinematics of every link and the geometric Jacobian. Shared by the world
+/// (which builds the arm's bodies from it) and the agents (which plan with it).
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "mrtmp/common/geometry.h"
+#include "mrtmp/common/robot_description.h"
+
+namespace mrtmp {
+
+/// One collision element of a link, in the link frame.
+struct LinkGeometry {
+  enum class Kind { kBox, kCylinder, kSphere };
+  Kind kind = Kind::kSphere;
+  Eigen::Vector3d box_size = Eigen::Vector3d::Zero();  ///< full sides (box)
+  double radius = 0;                                   ///< cylinder, sphere
+  double length = 0;                                   ///< cylinder, along z
+  Pose X_LG = Pose::Identity();
+};
+
+struct ModelLink {
+  std::string name;
+  int parent = -1;  ///< parent link index, -1 for the root
+  int joint = -1;   ///< index of the joint from the parent, -1 for the root
+  std::vector<LinkGeometry> collisions;
+};
+
+struct ModelJoint {
+  enum class Type { kFixed, kRevolute, kPrismatic };
+  std::string name;
+  Type type = Type::kFixed;
+  int parent_link = -1;
+  int child_link = -1;
+  Pose X_PJ = Pose::Identity();                  ///< joint frame in the parent link frame
+  Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();  ///< in the joint frame, unit length
+  /// Which entry of q drives the joint: its own (q_index), or, for a mimic joint, another
+  /// one's, as value = multiplier * q[q_index] + offset. -1 for a fixed joint.
+  int q_index = -1;
+  double multiplier = 1;
+  double offset = 0;
+};
+
+/// Immutable after construction; const methods are safe to call from several threads.
+class RobotModel {
+ public:
+  /// Builds the tree; links come parents first. Throws ConfigError for meshes or
+  /// geometry it cannot represent.
+  explicit RobotModel(const RobotDescription& description);
+
+  const RobotDescription& description() const { return description_; }
+  const std::vector<ModelLink>& links() const { return links_; }
+  const std::vector<ModelJoint>& joints() const { return joints_; }
+  /// Number of entries of a joint vector (actuated, non-mimic joints).
+  int num_q() const { return static_cast<int>(description_.joints.size()); }
+  /// Index of a link, or -1.
+  int LinkIndex(const std::string& name) const;
+
+  const Eigen::VectorXd& lower() const { return lower_; }
+  const Eigen::VectorXd& upper() const { return upper_; }
+  const Eigen::VectorXd& velocity() const { return velocity_; }
+  /// True when every entry of q is finite and within its limits (plus `tolerance`).
+  bool WithinLimits(const Eigen::VectorXd& q, double tolerance = 0) const;
+
+  /// The pose X_BL of every link in the root (base) frame B at q.
+  void ForwardKinematics(const Eigen::VectorXd& q, std::vector<Pose>& X_BL) const;
+  /// The pose of one link.
+  Pose LinkPose(const Eigen::VectorXd& q, int link) const;
+
+  /// The 6 x num_q() geometric Jacobian of point p_L of `link`, in B: rows 0-2 map qdot to
+  /// the link's angular velocity, rows 3-5 to the point's linear velocity.
+  Eigen::Matrix<double, 6, Eigen::Dynamic> Jacobian(const Eigen::VectorXd& q, int link,
+                                                    const Eigen::Vector3d& p_L = Eigen::Vector3d::Zero()) const;
+
+  /// Links of the chain from the root to `link`, root first.
+  std::vector<int> Chain(int link) const;
+
+ private:
+  Pose JointMotion(const ModelJoint& j, const Eigen::VectorXd& q) const;
+
+  RobotDescription description_;
+  std::vector<ModelLink> links_;
+  std::vector<ModelJoint> joints_;
+  Eigen::VectorXd lower_, upper_, velocity_;
+};
+
+}  // namespace mrtmp

@@ -1,0 +1,102 @@
+#include "mrtmp/common/robot_model.h"
+
+#include <gtest/gtest.h>
+
+#include "mrtmp/common/paths.h"
+#include "mrtmp/common/scene_generator.h"
+
+namespace mrtmp {
+namespace {
+
+RobotModel Panda() {
+  return RobotModel(LoadRobotDescription(ResolveDataUri("mrtmp://robots/panda.urdf", {}).string()));
+}
+
+Eigen::VectorXd Q(std::initializer_list<double> values) {
+  Eigen::VectorXd q(values.size());
+  int i = 0;
+  for (double v : values) q[i++] = v;
+  return q;
+}
+
+TEST(RobotModelTest, PandaTree) {
+  const RobotModel panda = Panda();
+  EXPECT_EQ(panda.num_q(), 8);
+  EXPECT_EQ(panda.links().size(), 13u);
+  EXPECT_EQ(panda.links()[0].name, "panda_link0");
+  const int tcp = panda.LinkIndex("panda_hand_tcp");
+  ASSERT_GE(tcp, 0);
+  EXPECT_EQ(panda.links()[panda.links()[tcp].parent].name, "panda_hand");
+  // Capsules are a cylinder and two spheres; fingers are boxes.
+  EXPECT_EQ(panda.links()[panda.LinkIndex("panda_link1")].collisions.size(), 3u);
+  EXPECT_EQ(panda.links()[panda.LinkIndex("panda_leftfinger")].collisions[0].kind, LinkGeometry::Kind::kBox);
+  EXPECT_EQ(panda.LinkIndex("nope"), -1);
+  // Parents come before children.
+  for (std::size_t i = 1; i < panda.links().size(); ++i) EXPECT_LT(panda.links()[i].parent, static_cast<int>(i));
+}
+
+// Check values of panda-facts.md (Franka's published kinematics).
+TEST(RobotModelTest, ForwardKinematicsMatchesThePublishedValues) {
+  const RobotModel panda = Panda();
+  const int flange = panda.LinkIndex("panda_link8");
+  const int tcp = panda.LinkIndex("panda_hand_tcp");
+  const Pose zero = panda.LinkPose(Q({0, 0, 0, 0, 0, 0, 0, 0}), flange);
+  EXPECT_TRUE(zero.translation().isApprox(Eigen::Vector3d(0.088, 0, 0.926), 1e-9)) << zero.translation().transpose();
+
+  const Eigen::VectorXd ready = Q({0, -M_PI / 4, 0, -3 * M_PI / 4, 0, M_PI / 2, M_PI / 4, 0.04});
+  const Pose X_flange = panda.LinkPose(ready, flange);
+  const Pose X_tcp = panda.LinkPose(ready, tcp);
+  EXPECT_NEAR((X_flange.translation() - Eigen::Vector3d(0.3069, 0, 0.5903)).norm(), 0, 1e-4);
+  EXPECT_NEAR((X_tcp.translation() - Eigen::Vector3d(0.3069, 0, 0.4869)).norm(), 0, 1e-4);
+  EXPECT_NEAR(X_tcp.rotation().col(2).dot(Eigen::Vector3d(0, 0, -1)), 1.0, 1e-9) << "TCP points down";
+
+  // All links at once agree with one at a time.
+  std::vector<Pose> all;
+  panda.ForwardKinematics(ready, all);
+  EXPECT_TRUE(all[tcp].isApprox(X_tcp, 1e-12));
+  // The mimic finger moves opposite to the first.
+  const Eigen::Vector3d left = all[panda.LinkIndex("panda_leftfinger")].translation();
+  const Eigen::Vector3d right = all[panda.LinkIndex("panda_rightfinger")].translation();
+  EXPECT_NEAR((left - right).norm(), 0.08, 1e-9);
+}
+
+TEST(RobotModelTest, JacobianMatchesFiniteDifferences) {
+  const RobotModel panda = Panda();
+  const int tcp = panda.LinkIndex("panda_hand_tcp");
+  const int finger = panda.LinkIndex("panda_rightfinger");
+  SeededRandom rng(3);
+  for (int trial = 0; trial < 20; ++trial) {
+    Eigen::VectorXd q(8);
+    for (int i = 0; i < 8; ++i) q[i] = rng.Uniform(panda.lower()[i], panda.upper()[i]);
+    for (int link : {tcp, finger}) {
+      const Eigen::Vector3d p_L(0.01, -0.02, 0.03);
+      const auto J = panda.Jacobian(q, link, p_L);
+      const double h = 1e-7;
+      for (int i = 0; i < 8; ++i) {
+        Eigen::VectorXd qp = q, qm = q;
+        qp[i] += h;
+        qm[i] -= h;
+        const Pose Xp = panda.LinkPose(qp, link), Xm = panda.LinkPose(qm, link);
+        const Eigen::Vector3d v = (Xp * p_L - Xm * p_L) / (2 * h);
+        const Eigen::Matrix3d dR = (Xp.rotation() - Xm.rotation()) / (2 * h);
+        const Eigen::Matrix3d W = dR * panda.LinkPose(q, link).rotation().transpose();
+        const Eigen::Vector3d w(W(2, 1), W(0, 2), W(1, 0));
+        EXPECT_NEAR((J.block<3, 1>(3, i) - v).norm(), 0, 1e-6) << "linear, joint " << i;
+        EXPECT_NEAR((J.block<3, 1>(0, i) - w).norm(), 0, 1e-6) << "angular, joint " << i;
+      }
+    }
+  }
+}
+
+TEST(RobotModelTest, LimitsComeFromTheDescription) {
+  const RobotModel panda = Panda();
+  EXPECT_DOUBLE_EQ(panda.upper()[3], -0.0698);
+  EXPECT_DOUBLE_EQ(panda.velocity()[6], 2.61);
+  EXPECT_TRUE(panda.WithinLimits(Q({0, 0, 0, -1, 0, 1, 0, 0.02})));
+  EXPECT_FALSE(panda.WithinLimits(Q({0, 0, 0, 0, 0, 1, 0, 0.02})));
+  EXPECT_FALSE(panda.WithinLimits(Q({0, 0, 0, -1, 0, 1, 0})));
+  EXPECT_FALSE(panda.WithinLimits(Q({NAN, 0, 0, -1, 0, 1, 0, 0.02})));
+}
+
+}  // namespace
+}  // namespace mrtmp
