@@ -40,7 +40,14 @@ find_package(fmt REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(urdfdom REQUIRED)
+find_package(fcl REQUIRED)
+find_package(ompl REQUIRED)
 find_program(FASTDDSGEN fastddsgen REQUIRED)
+
+# OMPL 1.5 has no imported target: wrap its variables, headers as SYSTEM.
+add_library(mrtmp_ompl INTERFACE)
+target_include_directories(mrtmp_ompl SYSTEM INTERFACE ${OMPL_INCLUDE_DIRS})
+target_link_libraries(mrtmp_ompl INTERFACE ${OMPL_LIBRARIES})
 
 # Warnings for our own code only; dependency headers come in as SYSTEM includes.
 function(mrtmp_warnings target)

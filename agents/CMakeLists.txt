@@ -1,9 +1,16 @@
-# mrtmp::agents: an agent's knowledge of the world (no DDS). The motion-planning
-# (OMPL/FCL) and task-planning (AND/OR graph) libraries join here as their own targets.
-# mrtmp-agent: the agent process.
+# agents/: one robot's agent.
+#   mrtmp::agents  an agent's knowledge of the world (no DDS)
+#   mrtmp::motion  the motion layer: kinematics-based IK, side grasps, FCL collision
+#                  checking, OMPL planning, time parameterisation (no DDS)
+#   The task-planning (AND/OR graph) library joins here as its own target.
+#   mrtmp-agent    the agent process
 mrtmp_library(agents SOURCES src/world_view.cpp DEPS mrtmp::common)
+mrtmp_library(motion
+  SOURCES src/motion/collision_checker.cpp src/motion/fcl_checker.cpp
+  DEPS mrtmp::common fcl mrtmp_ompl)
 mrtmp_executable(mrtmp-agent SOURCES src/main.cpp src/agent_node.cpp DEPS mrtmp::agents mrtmp::idl)
 
 if(MRTMP_BUILD_TESTS)
   mrtmp_test(agents_test SOURCES test/world_view_test.cpp DEPS mrtmp::agents)
+  mrtmp_test(motion_test SOURCES test/motion/fcl_checker_test.cpp DEPS mrtmp::motion)
 endif()

@@ -13,7 +13,7 @@ packages=(
   libeigen3-dev libsimbody-dev libompl-dev libfcl-dev libccd-dev
   liburdfdom-dev liburdfdom-headers-dev liburdfdom-tools
   # OMPL's CMake config hard-codes these Boost libraries
-  libboost-filesystem-dev libboost-system-dev
+  libboost-filesystem-dev libboost-system-dev libboost-serialization-dev
   # configuration, command line, logging, JSON
   libyaml-cpp-dev libcli11-dev libspdlog-dev libfmt-dev nlohmann-json3-dev
   # tests and benchmarks

@@ -1,0 +1,95 @@
+#pragma once
+
+/// @file
+/// Exact collision checking with FCL: the robot's URDF collision primitives (padded)
+/// against static obstacles in a dynamic AABB tree, held objects attached to a link,
+/// other arms frozen at their current state, and self-collision minus an allowed set.
+
+#include <memory>
+#include <set>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "mrtmp/common/scene.h"
+#include "mrtmp/motion/collision_checker.h"
+
+namespace mrtmp::motion {
+
+/// A static obstacle in the world frame W.
+struct Obstacle {
+  std::string id;
+  Shape shape;
+  Pose X_WO = Pose::Identity();
+};
+
+/// The table, the objects and the fixtures of a scene as obstacles.
+std::vector<Obstacle> SceneObstacles(const Scene& scene);
+
+/// Link pairs whose contact is never a collision (by link index, smaller first).
+class AllowedCollisions {
+ public:
+  /// Adjacent links (through links without geometry), links moved relative to each other
+  /// by one coordinate only (a gripper's fingers), and pairs in contact in nearly every
+  /// sampled configuration (touching by construction; seeded, so always the same set).
+  static AllowedCollisions Default(const RobotModel& model);
+  void Allow(int a, int b) { pairs_.insert(std::minmax(a, b)); }
+  /// Allows by link name; returns false when a name is unknown.
+  bool Allow(const RobotModel& model, const std::string& a, const std::string& b);
+  bool Allowed(int a, int b) const { return pairs_.count(std::minmax(a, b)) > 0; }
+  std::size_t size() const { return pairs_.size(); }
+
+ private:
+  std::set<std::pair<int, int>> pairs_;
+};
+
+struct FclCheckerOptions {
+  /// m added around every robot primitive (and held object): margin for the discrete
+  /// checks of a motion.
+  double padding = 0.0;
+  bool self_collision = true;
+};
+
+class FclChecker : public CollisionChecker {
+ public:
+  /// The robot based at X_WB among `obstacles`. `allowed` defaults to
+  /// AllowedCollisions::Default(*model).
+  FclChecker(std::shared_ptr<const RobotModel> model, const Pose& X_WB, std::vector<Obstacle> obstacles,
+             FclCheckerOptions options = {}, const AllowedCollisions* allowed = nullptr);
+  ~FclChecker() override;
+  FclChecker(const FclChecker& other);
+  FclChecker& operator=(const FclChecker&) = delete;
+
+  int num_q() const override;
+  bool IsStateValid(const Eigen::VectorXd& q) const override;
+  std::vector<CollisionPair> Collisions(const Eigen::VectorXd& q) const override;
+  std::unique_ptr<CollisionChecker> Clone() const override;
+
+  /// Attaches a held object to `link` (pose X_LO in the link frame); contact with the
+  /// links in `touching` (e.g. hand and fingers) is allowed.
+  void Attach(const std::string& id, const Shape& shape, const std::string& link, const Pose& X_LO,
+              const std::vector<std::string>& touching);
+  void Detach(const std::string& id);
+
+  /// Adds another arm, frozen at q, as obstacles named "<name>/<link>".
+  void AddRobotObstacle(const std::string& name, const RobotModel& model, const Pose& X_WB,
+                        const Eigen::VectorXd& q);
+
+  /// Replaces the static obstacles.
+  void SetObstacles(std::vector<Obstacle> obstacles);
+
+  /// When false, joint limits are not checked (to evaluate states of a dataset whose
+  /// limits differ); collisions still are.
+  void set_check_limits(bool check) { check_limits_ = check; }
+
+  const AllowedCollisions& allowed() const { return allowed_; }
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+  std::shared_ptr<const RobotModel> model_;
+  AllowedCollisions allowed_;
+  bool check_limits_ = true;
+};
+
+}  // namespace mrtmp::motion

@@ -1,0 +1,338 @@
+#include "mrtmp/motion/fcl_checker.h"
+
+#include <algorithm>
+#include <map>
+#include <stdexcept>
+
+#include <fcl/broadphase/broadphase_dynamic_AABB_tree.h>
+#include <fcl/geometry/shape/box.h>
+#include <fcl/geometry/shape/cylinder.h>
+#include <fcl/geometry/shape/sphere.h>
+#include <fcl/narrowphase/collision.h>
+#include <fcl/narrowphase/collision_object.h>
+
+#include "mrtmp/common/scene_generator.h"
+
+namespace mrtmp::motion {
+
+namespace {
+
+// A primitive with its name and, for robot parts, the link it moves with.
+struct Part {
+  std::string name;
+  LinkGeometry geometry;  // kind and sizes; X_LG is the pose in its link (or in W)
+  int link = -1;          // -1: static, X_LG is in W
+  std::set<int> touching; // links it may touch (held objects)
+  bool other_robot = false;
+};
+
+LinkGeometry FromShape(const Shape& s, const Pose& X) {
+  LinkGeometry g;
+  g.kind = s.kind == Shape::Kind::kBox ? LinkGeometry::Kind::kBox : LinkGeometry::Kind::kCylinder;
+  g.box_size = s.box_size;
+  g.radius = s.radius;
+  g.length = s.length;
+  g.X_LG = X;
+  return g;
+}
+
+std::shared_ptr<fcl::CollisionGeometryd> MakeGeometry(const LinkGeometry& g, double padding) {
+  switch (g.kind) {
+    case LinkGeometry::Kind::kBox:
+      return std::make_shared<fcl::Boxd>(g.box_size.x() + 2 * padding, g.box_size.y() + 2 * padding,
+                                         g.box_size.z() + 2 * padding);
+    case LinkGeometry::Kind::kCylinder:
+      return std::make_shared<fcl::Cylinderd>(g.radius + padding, g.length + 2 * padding);
+    case LinkGeometry::Kind::kSphere:
+      return std::make_shared<fcl::Sphered>(g.radius + padding);
+  }
+  return nullptr;
+}
+
+bool Collide(const fcl::CollisionObjectd* a, const fcl::CollisionObjectd* b, double* depth) {
+  fcl::CollisionRequestd request;
+  request.enable_contact = depth != nullptr;
+  request.num_max_contacts = 1;
+  fcl::CollisionResultd result;
+  fcl::collide(a, b, request, result);
+  if (!result.isCollision()) return false;
+  if (depth) *depth = result.numContacts() > 0 ? result.getContact(0).penetration_depth : 0;
+  return true;
+}
+
+}  // namespace
+
+std::vector<Obstacle> SceneObstacles(const Scene& scene) {
+  std::vector<Obstacle> out;
+  Pose X_WTable = scene.table.X_WT;
+  X_WTable.translation().z() -= scene.table.thickness / 2;
+  out.push_back({"table", Shape::Box(scene.table.size_x, scene.table.size_y, scene.table.thickness), X_WTable});
+  for (const auto& o : scene.objects) out.push_back({o.id, o.shape, o.X_WO});
+  for (const auto& f : scene.fixtures) out.push_back({f.id, f.shape, f.X_WF});
+  return out;
+}
+
+bool AllowedCollisions::Allow(const RobotModel& model, const std::string& a, const std::string& b) {
+  const int ia = model.LinkIndex(a), ib = model.LinkIndex(b);
+  if (ia < 0 || ib < 0) return false;
+  Allow(ia, ib);
+  return true;
+}
+
+struct FclChecker::Impl {
+  Pose X_WB;
+  FclCheckerOptions options;
+  std::vector<Part> statics;   // obstacles and other robots, in W
+  std::vector<Part> attached;  // held objects, in their link's frame
+  // Built from the parts:
+  std::vector<std::unique_ptr<fcl::CollisionObjectd>> static_objects;
+  fcl::DynamicAABBTreeCollisionManagerd manager;
+  struct Moving {
+    std::string name;
+    int link;
+    Pose X_LG;
+    std::unique_ptr<fcl::CollisionObjectd> object;
+    std::set<int> touching;
+    bool attached = false;
+  };
+  std::vector<Moving> moving;                 // robot primitives, then held objects
+  std::vector<std::pair<int, int>> self_pairs;  // indices into moving
+  std::vector<Pose> X_BL;                     // scratch
+
+  void BuildStatics() {
+    manager.clear();
+    static_objects.clear();
+    std::vector<fcl::CollisionObjectd*> raw;
+    for (std::size_t i = 0; i < statics.size(); ++i) {
+      auto obj = std::make_unique<fcl::CollisionObjectd>(MakeGeometry(statics[i].geometry, 0),
+                                                         statics[i].geometry.X_LG);
+      obj->computeAABB();
+      obj->setUserData(reinterpret_cast<void*>(i));
+      raw.push_back(obj.get());
+      static_objects.push_back(std::move(obj));
+    }
+    manager.registerObjects(raw);
+    manager.setup();
+  }
+
+  void BuildMoving(const RobotModel& model, const AllowedCollisions& allowed) {
+    moving.clear();
+    for (std::size_t l = 0; l < model.links().size(); ++l) {
+      for (const auto& g : model.links()[l].collisions) {
+        Moving m;
+        m.name = model.links()[l].name;
+        m.link = static_cast<int>(l);
+        m.X_LG = g.X_LG;
+        m.object = std::make_unique<fcl::CollisionObjectd>(MakeGeometry(g, options.padding));
+        moving.push_back(std::move(m));
+      }
+    }
+    for (const auto& a : attached) {
+      Moving m;
+      m.name = a.name;
+      m.link = a.link;
+      m.X_LG = a.geometry.X_LG;
+      m.object = std::make_unique<fcl::CollisionObjectd>(MakeGeometry(a.geometry, options.padding));
+      m.touching = a.touching;
+      m.attached = true;
+      moving.push_back(std::move(m));
+    }
+    self_pairs.clear();
+    for (std::size_t i = 0; i < moving.size(); ++i) {
+      for (std::size_t j = i + 1; j < moving.size(); ++j) {
+        const Moving& a = moving[i];
+        const Moving& b = moving[j];
+        if (a.link == b.link) continue;
+        if (!a.attached && !b.attached && (!options.self_collision || allowed.Allowed(a.link, b.link))) continue;
+        if (a.attached && a.touching.count(b.link)) continue;
+        if (b.attached && b.touching.count(a.link)) continue;
+        self_pairs.emplace_back(static_cast<int>(i), static_cast<int>(j));
+      }
+    }
+  }
+
+  void Place(const RobotModel& model, const Eigen::VectorXd& q) {
+    model.ForwardKinematics(q, X_BL);
+    for (auto& m : moving) {
+      m.object->setTransform(X_WB * X_BL[m.link] * m.X_LG);
+      m.object->computeAABB();
+    }
+  }
+
+  // All contacts (collect) or the first one (stop at it).
+  bool Check(std::vector<CollisionPair>* collect) {
+    struct Data {
+      Impl* self;
+      const Moving* part;
+      std::vector<CollisionPair>* collect;
+      bool hit = false;
+    };
+    const auto callback = [](fcl::CollisionObjectd* o1, fcl::CollisionObjectd* o2, void* raw) {
+      auto* d = static_cast<Data*>(raw);
+      double depth = 0;
+      if (!Collide(o1, o2, d->collect ? &depth : nullptr)) return false;
+      d->hit = true;
+      if (!d->collect) return true;
+      const fcl::CollisionObjectd* other = o1 == d->part->object.get() ? o2 : o1;
+      const auto index = reinterpret_cast<std::size_t>(other->getUserData());
+      d->collect->push_back({d->part->name, d->self->statics[index].name, depth});
+      return false;
+    };
+    bool hit = false;
+    for (const auto& m : moving) {
+      Data data{this, &m, collect};
+      manager.collide(m.object.get(), &data, callback);
+      hit = hit || data.hit;
+      if (hit && !collect) return true;
+    }
+    for (const auto& [i, j] : self_pairs) {
+      const auto& a = *moving[i].object;
+      const auto& b = *moving[j].object;
+      if (!a.getAABB().overlap(b.getAABB())) continue;
+      double depth = 0;
+      if (Collide(&a, &b, collect ? &depth : nullptr)) {
+        hit = true;
+        if (!collect) return true;
+        collect->push_back({moving[i].name, moving[j].name, depth});
+      }
+    }
+    return hit;
+  }
+};
+
+AllowedCollisions AllowedCollisions::Default(const RobotModel& model) {
+  AllowedCollisions allowed;
+  const auto& links = model.links();
+  const auto has_geometry = [&](int l) { return !links[l].collisions.empty(); };
+  // The nearest ancestor with geometry, and the coordinates that move a link relative to it.
+  std::vector<int> anchor(links.size(), -1);
+  std::vector<std::set<int>> coordinates(links.size());
+  for (std::size_t l = 1; l < links.size(); ++l) {
+    int p = links[l].parent;
+    const auto& j = model.joints()[links[l].joint];
+    coordinates[l] = has_geometry(p) ? std::set<int>{} : coordinates[p];
+    if (j.q_index >= 0) coordinates[l].insert(j.q_index);
+    anchor[l] = has_geometry(p) ? p : anchor[p];
+  }
+  for (std::size_t l = 1; l < links.size(); ++l) {
+    if (!has_geometry(l) || anchor[l] < 0) continue;
+    allowed.Allow(static_cast<int>(l), anchor[l]);
+    // Siblings under one anchor moved by the same single coordinate (gripper fingers).
+    for (std::size_t k = l + 1; k < links.size(); ++k) {
+      if (has_geometry(k) && anchor[k] == anchor[l] && coordinates[k] == coordinates[l] &&
+          coordinates[l].size() == 1) {
+        allowed.Allow(static_cast<int>(l), static_cast<int>(k));
+      }
+    }
+  }
+  // Pairs in contact in nearly every configuration touch by construction.
+  constexpr int kSamples = 300;
+  auto shared = std::make_shared<const RobotModel>(model);
+  FclChecker probe(shared, Pose::Identity(), {}, {}, &allowed);
+  std::map<std::pair<std::string, std::string>, int> counts;
+  SeededRandom rng(7);
+  Eigen::VectorXd q(model.num_q());
+  for (int s = 0; s < kSamples; ++s) {
+    for (int i = 0; i < model.num_q(); ++i) q[i] = rng.Uniform(model.lower()[i], model.upper()[i]);
+    std::set<std::pair<std::string, std::string>> seen;
+    for (const auto& c : probe.Collisions(q)) seen.insert(std::minmax(c.a, c.b));
+    for (const auto& p : seen) ++counts[p];
+  }
+  for (const auto& [pair, n] : counts) {
+    if (n >= kSamples * 95 / 100) allowed.Allow(model, pair.first, pair.second);
+  }
+  return allowed;
+}
+
+FclChecker::FclChecker(std::shared_ptr<const RobotModel> model, const Pose& X_WB,
+                       std::vector<Obstacle> obstacles, FclCheckerOptions options,
+                       const AllowedCollisions* allowed)
+    : impl_(std::make_unique<Impl>()), model_(std::move(model)) {
+  allowed_ = allowed ? *allowed : AllowedCollisions::Default(*model_);
+  impl_->X_WB = X_WB;
+  impl_->options = options;
+  SetObstacles(std::move(obstacles));
+  impl_->BuildMoving(*model_, allowed_);
+}
+
+FclChecker::FclChecker(const FclChecker& other)
+    : CollisionChecker(),
+      impl_(std::make_unique<Impl>()),
+      model_(other.model_),
+      allowed_(other.allowed_),
+      check_limits_(other.check_limits_) {
+  impl_->X_WB = other.impl_->X_WB;
+  impl_->options = other.impl_->options;
+  impl_->statics = other.impl_->statics;
+  impl_->attached = other.impl_->attached;
+  impl_->BuildStatics();
+  impl_->BuildMoving(*model_, allowed_);
+}
+
+FclChecker::~FclChecker() = default;
+
+int FclChecker::num_q() const { return model_->num_q(); }
+
+std::unique_ptr<CollisionChecker> FclChecker::Clone() const { return std::make_unique<FclChecker>(*this); }
+
+void FclChecker::SetObstacles(std::vector<Obstacle> obstacles) {
+  // Keep other robots' parts; replace the obstacles.
+  auto& statics = impl_->statics;
+  statics.erase(std::remove_if(statics.begin(), statics.end(),
+                               [](const Part& p) { return !p.other_robot; }),
+                statics.end());
+  for (const auto& o : obstacles) statics.push_back({o.id, FromShape(o.shape, o.X_WO), -1, {}, false});
+  impl_->BuildStatics();
+}
+
+void FclChecker::AddRobotObstacle(const std::string& name, const RobotModel& model, const Pose& X_WB,
+                                  const Eigen::VectorXd& q) {
+  std::vector<Pose> X_BL;
+  model.ForwardKinematics(q, X_BL);
+  for (std::size_t l = 0; l < model.links().size(); ++l) {
+    for (auto g : model.links()[l].collisions) {
+      g.X_LG = X_WB * X_BL[l] * g.X_LG;
+      impl_->statics.push_back({name + "/" + model.links()[l].name, g, -1, {}, true});
+    }
+  }
+  impl_->BuildStatics();
+}
+
+void FclChecker::Attach(const std::string& id, const Shape& shape, const std::string& link, const Pose& X_LO,
+                        const std::vector<std::string>& touching) {
+  const int l = model_->LinkIndex(link);
+  if (l < 0) throw std::invalid_argument("FclChecker::Attach: no link " + link);
+  Part p{id, FromShape(shape, X_LO), l, {}, false};
+  for (const auto& t : touching) {
+    const int k = model_->LinkIndex(t);
+    if (k < 0) throw std::invalid_argument("FclChecker::Attach: no link " + t);
+    p.touching.insert(k);
+  }
+  Detach(id);
+  impl_->attached.push_back(p);
+  impl_->BuildMoving(*model_, allowed_);
+}
+
+void FclChecker::Detach(const std::string& id) {
+  auto& a = impl_->attached;
+  a.erase(std::remove_if(a.begin(), a.end(), [&](const Part& p) { return p.name == id; }), a.end());
+  impl_->BuildMoving(*model_, allowed_);
+}
+
+bool FclChecker::IsStateValid(const Eigen::VectorXd& q) const {
+  ++checks_;
+  if (q.size() != model_->num_q() || !q.allFinite()) return false;
+  if (check_limits_ && !model_->WithinLimits(q)) return false;
+  impl_->Place(*model_, q);
+  return !impl_->Check(nullptr);
+}
+
+std::vector<CollisionPair> FclChecker::Collisions(const Eigen::VectorXd& q) const {
+  std::vector<CollisionPair> out;
+  if (q.size() != model_->num_q() || !q.allFinite()) return out;
+  impl_->Place(*model_, q);
+  impl_->Check(&out);
+  return out;
+}
+
+}  // namespace mrtmp::motion

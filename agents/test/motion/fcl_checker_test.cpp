@@ -1,0 +1,101 @@
+#include "mrtmp/motion/fcl_checker.h"
+
+#include <gtest/gtest.h>
+
+#include "collision_checker_suite.h"
+#include "mrtmp/common/scene_generator.h"
+
+namespace mrtmp::motion::test {
+namespace {
+
+const NamedFactory kFcl{"Fcl", [](std::shared_ptr<const RobotModel> model, const Pose& X_WB,
+                                  const std::vector<Obstacle>& obstacles) -> std::unique_ptr<CollisionChecker> {
+                          return std::make_unique<FclChecker>(model, X_WB, obstacles);
+                        }};
+
+INSTANTIATE_TEST_SUITE_P(Fcl, CollisionCheckerSuite, ::testing::Values(kFcl),
+                         [](const auto& info) { return info.param.name; });
+
+TEST(FclCheckerTest, DefaultAllowedCollisionsAreAdjacentLinksAndFingers) {
+  const auto model = PandaModel();
+  const AllowedCollisions allowed = AllowedCollisions::Default(*model);
+  const auto idx = [&](const char* n) { return model->LinkIndex(n); };
+  EXPECT_TRUE(allowed.Allowed(idx("panda_link0"), idx("panda_link1")));
+  EXPECT_TRUE(allowed.Allowed(idx("panda_link7"), idx("panda_hand"))) << "through link8, which has no geometry";
+  EXPECT_TRUE(allowed.Allowed(idx("panda_leftfinger"), idx("panda_rightfinger")));
+  EXPECT_TRUE(allowed.Allowed(idx("panda_hand"), idx("panda_leftfinger")));
+  EXPECT_FALSE(allowed.Allowed(idx("panda_link1"), idx("panda_hand")));
+  EXPECT_FALSE(allowed.Allowed(idx("panda_link0"), idx("panda_link7")));
+}
+
+TEST(FclCheckerTest, PaddingGrowsTheRobot) {
+  // A box 2 cm in front of the hand's fingertips: clear without padding, hit with 3 cm.
+  const Eigen::VectorXd q = Ready();
+  const auto model = PandaModel();
+  const Pose tcp = model->LinkPose(q, model->LinkIndex("panda_hand_tcp"));
+  const Obstacle below{"plate", Shape::Box(0.3, 0.3, 0.01), MakePose(tcp.translation() - Eigen::Vector3d(0, 0, 0.03), 0, 0, 0)};
+  EXPECT_TRUE(FclChecker(model, Pose::Identity(), {below}).IsStateValid(q));
+  FclCheckerOptions padded;
+  padded.padding = 0.03;
+  EXPECT_FALSE(FclChecker(model, Pose::Identity(), {below}, padded).IsStateValid(q));
+}
+
+TEST(FclCheckerTest, HeldObjectMovesWithTheHand) {
+  const auto model = PandaModel();
+  const Eigen::VectorXd q = Ready();
+  const Pose tcp = model->LinkPose(q, model->LinkIndex("panda_hand_tcp"));
+  // A shelf just below the empty hand: clear. With a can held under the hand: hit.
+  // The can (12 cm) hangs from 4 cm above to 8 cm below the TCP; the fingertips end 1 cm
+  // below it. A shelf whose top is 7.5 cm below the TCP.
+  const Obstacle shelf{"shelf", Shape::Box(0.4, 0.4, 0.02), MakePose(tcp.translation() - Eigen::Vector3d(0, 0, 0.085), 0, 0, 0)};
+  FclChecker checker(model, Pose::Identity(), {shelf});
+  EXPECT_TRUE(checker.IsStateValid(q));
+  checker.Attach("can", Shape::Cylinder(0.03, 0.12), "panda_hand_tcp", MakePose({0, 0, 0.02}, 0, 0, 0),
+                 {"panda_hand", "panda_leftfinger", "panda_rightfinger"});
+  EXPECT_FALSE(checker.IsStateValid(q));
+  bool can_hits_shelf = false;
+  for (const auto& p : checker.Collisions(q)) can_hits_shelf |= p.a == "can" && p.b == "shelf";
+  EXPECT_TRUE(can_hits_shelf);
+  checker.Detach("can");
+  EXPECT_TRUE(checker.IsStateValid(q));
+}
+
+TEST(FclCheckerTest, OtherArmIsAnObstacle) {
+  const auto model = PandaModel();
+  FclChecker checker(model, Pose::Identity(), {});
+  Eigen::VectorXd q = Ready();
+  EXPECT_TRUE(checker.IsStateValid(q));
+  // A second Panda 0.5 m away, facing this one: both ready poses reach into each other.
+  checker.AddRobotObstacle("r2", *model, MakePose({0.5, 0, 0}, 0, 0, M_PI), Ready());
+  EXPECT_FALSE(checker.IsStateValid(q));
+  bool arm = false;
+  for (const auto& p : checker.Collisions(q)) arm |= p.b.rfind("r2/panda_", 0) == 0;
+  EXPECT_TRUE(arm);
+  // Obstacles can be replaced without losing the other arm.
+  checker.SetObstacles({});
+  EXPECT_FALSE(checker.IsStateValid(q));
+}
+
+TEST(FclCheckerTest, SceneObstaclesIncludeTheTable) {
+  const Scene scene = GenerateClutterScene({});
+  const auto obstacles = SceneObstacles(scene);
+  ASSERT_EQ(obstacles.size(), scene.objects.size() + 1);
+  EXPECT_EQ(obstacles[0].id, "table");
+  // Its top face is the table's top.
+  EXPECT_NEAR(HighestPoint(obstacles[0].shape, obstacles[0].X_WO), scene.table.X_WT.translation().z(), 1e-12);
+  // The robot at its base on the table: its ready pose clears the table, a hand pushed
+  // down into the table does not.
+  const auto model = PandaModel();
+  FclChecker checker(model, scene.robots[0].X_WB, {obstacles[0]});
+  EXPECT_TRUE(checker.IsStateValid(Ready()));
+  Eigen::VectorXd low = Ready();
+  low[1] = 1.6;  // shoulder forward and down, arm nearly straight
+  low[3] = -0.3;
+  ASSERT_LT((scene.robots[0].X_WB * model->LinkPose(low, model->LinkIndex("panda_hand_tcp"))).translation().z(),
+            scene.table.X_WT.translation().z() - 0.02)
+      << "the hand is below the table top";
+  EXPECT_FALSE(checker.IsStateValid(low));
+}
+
+}  // namespace
+}  // namespace mrtmp::motion::test
