@@ -10,8 +10,8 @@
 
 #include <gtest/gtest.h>
 
-#include "mrtmp/common/paths.h"
 #include "mrtmp/motion/fcl_checker.h"
+#include "panda.h"
 
 namespace mrtmp::motion::test {
 
@@ -23,18 +23,6 @@ struct NamedFactory {
   std::string name;
   CheckerFactory make;
 };
-
-inline std::shared_ptr<const RobotModel> PandaModel() {
-  static const auto model = std::make_shared<const RobotModel>(
-      LoadRobotDescription(ResolveDataUri("mrtmp://robots/panda.urdf", {}).string()));
-  return model;
-}
-
-inline Eigen::VectorXd Ready(double finger = 0.04) {
-  Eigen::VectorXd q(8);
-  q << 0, -M_PI / 4, 0, -3 * M_PI / 4, 0, M_PI / 2, M_PI / 4, finger;
-  return q;
-}
 
 class CollisionCheckerSuite : public ::testing::TestWithParam<NamedFactory> {
  protected:

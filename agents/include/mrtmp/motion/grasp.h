@@ -1,0 +1,61 @@
+#pragma once
+
+/// @file
+/// Side grasps (paper sec. 3.1 and 4: side grasps only): the hand horizontal, approaching
+/// the object's vertical axis at a yaw angle in [-pi/2, pi/2] about the object, 0 being
+/// straight from the robot's side; and placements of a held object in a safe region.
+///
+/// TCP frame convention (the Panda's hand_tcp, and any hand described the same way):
+/// z is the approach direction (out of the palm), y the fingers' closing axis.
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "mrtmp/common/error.h"
+#include "mrtmp/common/scene.h"
+
+namespace mrtmp::motion {
+
+struct GraspOptions {
+  double pregrasp_distance = 0.10;  ///< m backed off along the approach before and after
+  double lift_height = 0.10;        ///< m lifted after closing
+  double clearance = 0.01;          ///< m of opening beyond the object's width
+  double max_opening = 0.08;        ///< m the hand opens at most
+  double max_tilt = 0.2;            ///< rad an object's axis may lean and still be side-grasped
+};
+
+/// The poses of one side grasp, TCP in W.
+struct SideGrasp {
+  double angle = 0;  ///< rad about the object's axis; 0 = straight from the robot's side
+  bool flipped = false;  ///< the hand turned 180 degrees about the approach axis
+  Pose X_WG;         ///< TCP at the grasp
+  Pose X_WPre;       ///< before (and after) the grasp, backed off along the approach
+  Pose X_WLift;      ///< after closing, lifted
+  double width = 0;  ///< object width across the fingers
+  double opening = 0;  ///< finger gap to approach with
+  Pose X_TO;         ///< the object in the TCP frame once grasped
+};
+
+/// `n` angles evenly spaced in [-pi/2, pi/2] (both ends included; n >= 2).
+std::vector<double> GraspAngles(int n);
+
+/// The side grasp of `object` by a robot based at X_WB, or why there is none (object not
+/// upright, too wide for the hand).
+Expected<SideGrasp, std::string> MakeSideGrasp(const SceneObject& object, const Pose& X_WB, double angle,
+                                               bool flipped, const GraspOptions& options = {});
+
+/// Free places of a safe region: centres of a grid of cells `spacing` apart, in W, row
+/// by row (the world and the agents number slots the same way).
+std::vector<Eigen::Vector3d> SafeSlots(const SafeRegion& region, double spacing);
+
+/// The TCP pose that sets a held object (grasped as X_TO) upright on `slot`, the hand
+/// horizontal and pointing away from the robot's base, and the pose backed off from it.
+struct Placement {
+  Pose X_WG;    ///< TCP when the object touches down
+  Pose X_WPre;  ///< TCP above it before descending
+};
+Placement MakePlacement(const SceneObject& object, const Pose& X_TO, const Eigen::Vector3d& slot,
+                        const Pose& X_WB, const GraspOptions& options = {});
+
+}  // namespace mrtmp::motion

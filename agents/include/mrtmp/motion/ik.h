@@ -1,0 +1,70 @@
+#pragma once
+
+/// @file
+/// Inverse kinematics of a serial chain of a RobotModel: damped least squares on the
+/// full pose error, joint limits respected by clamping, restarts from seeded random
+/// configurations. Targets beyond the chain's reach fail at once.
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "mrtmp/common/robot_model.h"
+
+namespace mrtmp::motion {
+
+struct IkOptions {
+  int max_iterations = 150;             ///< per attempt
+  int attempts = 10;                    ///< the seed, then seeded random restarts
+  double position_tolerance = 1e-4;     ///< m
+  double orientation_tolerance = 1e-3;  ///< rad
+  std::uint64_t seed = 1;
+};
+
+enum class IkStatus {
+  kSolved,
+  kOutOfReach,  ///< farther than the chain can reach: rejected without iterating
+  kNoSolution,  ///< every attempt ended without a solution within the limits (or accepted)
+};
+
+const char* IkStatusName(IkStatus status);
+
+struct IkResult {
+  IkStatus status = IkStatus::kNoSolution;
+  Eigen::VectorXd q;  ///< the solution (kSolved), else the best attempt
+  int attempts = 0;
+  int iterations = 0;
+  double position_error = 0;
+  double orientation_error = 0;
+};
+
+/// Thread safety: Solve is const and keeps no state; one solver may serve several threads.
+class IkSolver {
+ public:
+  /// Moves the joints of the chain from the root to `tip_link`. Throws
+  /// std::invalid_argument when the link does not exist.
+  IkSolver(std::shared_ptr<const RobotModel> model, const std::string& tip_link);
+
+  /// A joint vector that puts the tip at X_BT (in the root frame B). Joints off the
+  /// chain keep the seed's values. `accept` (optional) may refuse a solution, e.g. one in
+  /// collision; the search then goes on with the next attempt.
+  IkResult Solve(const Pose& X_BT, const Eigen::VectorXd& seed, const IkOptions& options = {},
+                 const std::function<bool(const Eigen::VectorXd&)>& accept = {}) const;
+
+  /// Entries of q the chain moves, root first.
+  const std::vector<int>& chain_joints() const { return joints_; }
+  int tip() const { return tip_; }
+  /// Upper bound of the distance between the first moving joint's origin and the tip.
+  double reach() const { return reach_; }
+
+ private:
+  std::shared_ptr<const RobotModel> model_;
+  int tip_ = -1;
+  std::vector<int> joints_;
+  int first_joint_ = -1;  ///< index into model joints of the first moving joint
+  double reach_ = 0;
+};
+
+}  // namespace mrtmp::motion

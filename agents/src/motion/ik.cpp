@@ -1,0 +1,111 @@
+#include "mrtmp/motion/ik.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+#include <Eigen/Dense>
+
+#include "mrtmp/common/scene_generator.h"
+
+namespace mrtmp::motion {
+
+const char* IkStatusName(IkStatus status) {
+  switch (status) {
+    case IkStatus::kSolved: return "solved";
+    case IkStatus::kOutOfReach: return "out of reach";
+    case IkStatus::kNoSolution: return "no solution";
+  }
+  return "unknown";
+}
+
+IkSolver::IkSolver(std::shared_ptr<const RobotModel> model, const std::string& tip_link)
+    : model_(std::move(model)), tip_(model_->LinkIndex(tip_link)) {
+  if (tip_ < 0) throw std::invalid_argument("IkSolver: no link " + tip_link);
+  for (int link : model_->Chain(tip_)) {
+    const int j = model_->links()[link].joint;
+    if (j < 0) continue;
+    const ModelJoint& joint = model_->joints()[j];
+    if (joint.q_index >= 0) {
+      if (first_joint_ < 0) first_joint_ = j;
+      joints_.push_back(joint.q_index);
+    }
+    if (first_joint_ >= 0 && j != first_joint_) reach_ += joint.X_PJ.translation().norm();
+  }
+  if (joints_.empty()) throw std::invalid_argument("IkSolver: no moving joint up to " + tip_link);
+  // Fixed offsets of moving joints along their axes (prismatic travel) add to the reach.
+  for (int qi : joints_) {
+    const auto& d = model_->description().joints[qi];
+    if (d.type == ActuatedJoint::Type::kPrismatic) reach_ += std::max(std::abs(d.lower), std::abs(d.upper));
+  }
+}
+
+IkResult IkSolver::Solve(const Pose& X_BT, const Eigen::VectorXd& seed, const IkOptions& options,
+                         const std::function<bool(const Eigen::VectorXd&)>& accept) const {
+  IkResult best;
+  best.q = seed;
+  best.position_error = best.orientation_error = std::numeric_limits<double>::infinity();
+  // The first moving joint's origin does not move with the chain's own coordinates.
+  const int base_link = model_->joints()[first_joint_].parent_link;
+  const Eigen::Vector3d shoulder =
+      (model_->LinkPose(seed, base_link) * model_->joints()[first_joint_].X_PJ).translation();
+  if ((X_BT.translation() - shoulder).norm() > reach_) {
+    best.status = IkStatus::kOutOfReach;
+    return best;
+  }
+  const int n = static_cast<int>(joints_.size());
+  const Eigen::VectorXd& lo = model_->lower();
+  const Eigen::VectorXd& hi = model_->upper();
+  SeededRandom rng(options.seed);
+  for (int attempt = 0; attempt < options.attempts; ++attempt) {
+    Eigen::VectorXd q = seed.cwiseMax(lo).cwiseMin(hi);
+    if (attempt > 0) {
+      for (int qi : joints_) q[qi] = rng.Uniform(lo[qi], hi[qi]);
+    }
+    ++best.attempts;
+    double lambda = 0.05;
+    double last_error = std::numeric_limits<double>::infinity();
+    for (int it = 0; it < options.max_iterations; ++it) {
+      ++best.iterations;
+      const Pose X = model_->LinkPose(q, tip_);
+      const Eigen::Vector3d ep = X_BT.translation() - X.translation();
+      const Eigen::AngleAxisd aa(X_BT.rotation() * X.rotation().transpose());
+      const Eigen::Vector3d er = aa.angle() * aa.axis();
+      const double pe = ep.norm(), re = er.norm();
+      if (pe + 0.1 * re < best.position_error + 0.1 * best.orientation_error) {
+        best.q = q;
+        best.position_error = pe;
+        best.orientation_error = re;
+      }
+      if (pe < options.position_tolerance && re < options.orientation_tolerance) {
+        if (!accept || accept(q)) {
+          best.status = IkStatus::kSolved;
+          best.q = q;
+          best.position_error = pe;
+          best.orientation_error = re;
+          return best;
+        }
+        break;  // refused: try another attempt
+      }
+      // Damped least squares, with more damping when the error grew.
+      const double error = pe + 0.2 * re;
+      lambda = error < last_error ? std::max(1e-4, lambda * 0.7) : std::min(1.0, lambda * 2);
+      last_error = error;
+      const auto J_full = model_->Jacobian(q, tip_);
+      Eigen::Matrix<double, 6, Eigen::Dynamic> J(6, n);
+      for (int k = 0; k < n; ++k) J.col(k) = J_full.col(joints_[k]);
+      Eigen::Matrix<double, 6, 1> e;
+      e << er, ep;
+      const Eigen::Matrix<double, 6, 6> A = J * J.transpose() + lambda * lambda * Eigen::Matrix<double, 6, 6>::Identity();
+      Eigen::VectorXd dq = J.transpose() * A.ldlt().solve(e);
+      const double norm = dq.norm();
+      if (norm > 0.5) dq *= 0.5 / norm;
+      for (int k = 0; k < n; ++k) q[joints_[k]] = std::clamp(q[joints_[k]] + dq[k], lo[joints_[k]], hi[joints_[k]]);
+    }
+  }
+  best.status = IkStatus::kNoSolution;
+  return best;
+}
+
+}  // namespace mrtmp::motion

@@ -1,0 +1,163 @@
+#include <gtest/gtest.h>
+
+#include "mrtmp/common/scene_generator.h"
+#include "mrtmp/motion/grasp.h"
+#include "mrtmp/motion/ik.h"
+#include "panda.h"
+
+namespace mrtmp::motion::test {
+namespace {
+
+IkSolver PandaIk() { return IkSolver(PandaModel(), "panda_hand_tcp"); }
+
+TEST(IkTest, ChainIsTheSevenArmJoints) {
+  const IkSolver ik = PandaIk();
+  EXPECT_EQ(ik.chain_joints(), (std::vector<int>{0, 1, 2, 3, 4, 5, 6}));
+  EXPECT_GT(ik.reach(), 0.9);
+  EXPECT_LT(ik.reach(), 1.3);
+  EXPECT_THROW(IkSolver(PandaModel(), "no_such_link"), std::invalid_argument);
+}
+
+TEST(IkTest, RecoversPosesOfRandomConfigurations) {
+  const auto model = PandaModel();
+  const IkSolver ik = PandaIk();
+  SeededRandom rng(11);
+  int solved = 0;
+  constexpr int kTrials = 50;
+  for (int t = 0; t < kTrials; ++t) {
+    Eigen::VectorXd q = Ready();
+    for (int i = 0; i < 7; ++i) q[i] = rng.Uniform(model->lower()[i], model->upper()[i]);
+    const Pose target = model->LinkPose(q, ik.tip());
+    const IkResult r = ik.Solve(target, Ready());
+    if (r.status != IkStatus::kSolved) continue;
+    ++solved;
+    const Pose got = model->LinkPose(r.q, ik.tip());
+    EXPECT_LT((got.translation() - target.translation()).norm(), 1e-4);
+    EXPECT_LT(Eigen::AngleAxisd(got.rotation() * target.rotation().transpose()).angle(), 1e-3);
+    EXPECT_TRUE(model->WithinLimits(r.q));
+    EXPECT_DOUBLE_EQ(r.q[7], Ready()[7]) << "the finger is not part of the chain";
+  }
+  // Every target is reachable by construction; a numerical solver may still miss a few.
+  EXPECT_GE(solved, kTrials * 9 / 10);
+}
+
+TEST(IkTest, FailsClearlyWhenNoSolutionExists) {
+  const IkSolver ik = PandaIk();
+  // Two metres away: refused before iterating.
+  IkResult far = ik.Solve(MakePose({2.0, 0, 0.5}, 0, 0, 0), Ready());
+  EXPECT_EQ(far.status, IkStatus::kOutOfReach);
+  EXPECT_EQ(far.iterations, 0);
+  // Within reach of the shoulder but inside the base, pointing up: no solution.
+  IkOptions quick;
+  quick.attempts = 3;
+  const IkResult inside = ik.Solve(MakePose({0, 0, 0.05}, M_PI, 0, 0), Ready(), quick);
+  EXPECT_EQ(inside.status, IkStatus::kNoSolution);
+  EXPECT_EQ(inside.attempts, 3);
+  EXPECT_STREQ(IkStatusName(inside.status), "no solution");
+}
+
+TEST(IkTest, AcceptCanRefuseSolutionsAndSeedsMakeItDeterministic) {
+  const auto model = PandaModel();
+  const IkSolver ik = PandaIk();
+  const Pose target = model->LinkPose(Ready(), ik.tip());
+  const IkResult refused = ik.Solve(target, Ready(), {}, [](const Eigen::VectorXd&) { return false; });
+  EXPECT_EQ(refused.status, IkStatus::kNoSolution);
+  // Elbow-restricted: only solutions with joint 1 > 0.3 are accepted.
+  const auto accept = [](const Eigen::VectorXd& q) { return q[0] > 0.3; };
+  const IkResult a = ik.Solve(target, Ready(), {}, accept);
+  const IkResult b = ik.Solve(target, Ready(), {}, accept);
+  ASSERT_EQ(a.status, IkStatus::kSolved);
+  EXPECT_GT(a.q[0], 0.3);
+  EXPECT_TRUE(a.q.isApprox(b.q, 0)) << "same options, same answer";
+}
+
+SceneObject Can(const Eigen::Vector3d& p) { return {"can", Shape::Cylinder(0.03, 0.12), MakePose(p, 0, 0, 0), 0.2, {}}; }
+
+TEST(GraspTest, SideGraspGeometry) {
+  const Pose X_WB = MakePose({-0.55, 0, 0.75}, 0, 0, 0);
+  const auto g = MakeSideGrasp(Can({0, 0.1, 0.81}), X_WB, 0.0, false);
+  ASSERT_TRUE(g) << g.error();
+  const Eigen::Vector3d approach = g->X_WG.rotation().col(2);
+  EXPECT_NEAR(approach.z(), 0, 1e-12) << "hand horizontal";
+  EXPECT_NEAR(g->X_WG.rotation().col(1).z(), 0, 1e-12) << "fingers close horizontally";
+  EXPECT_NEAR(approach.dot(Eigen::Vector3d(0.55, 0.1, 0).normalized()), 1, 1e-12) << "straight from the robot";
+  EXPECT_TRUE(g->X_WG.translation().isApprox(Eigen::Vector3d(0, 0.1, 0.81)));
+  EXPECT_NEAR((g->X_WG.translation() - g->X_WPre.translation()).norm(), 0.10, 1e-12);
+  EXPECT_NEAR(g->X_WLift.translation().z() - g->X_WG.translation().z(), 0.10, 1e-12);
+  EXPECT_DOUBLE_EQ(g->width, 0.06);
+  EXPECT_DOUBLE_EQ(g->opening, 0.07);
+  // The grasped object in the TCP frame: the TCP sits on its axis.
+  EXPECT_NEAR(g->X_TO.translation().norm(), 0, 1e-12);
+  // At +pi/2 the hand comes from the side, square to the line robot-object.
+  const auto side = MakeSideGrasp(Can({0, 0.1, 0.81}), X_WB, M_PI / 2, false);
+  EXPECT_NEAR(side->X_WG.rotation().col(2).dot(Eigen::Vector3d(0.55, 0.1, 0).normalized()), 0, 1e-12);
+  // Flipped: the same approach, the hand turned over.
+  const auto flip = MakeSideGrasp(Can({0, 0.1, 0.81}), X_WB, 0.0, true);
+  EXPECT_TRUE(flip->X_WG.rotation().col(2).isApprox(approach));
+  EXPECT_TRUE(flip->X_WG.rotation().col(0).isApprox(-g->X_WG.rotation().col(0)));
+  EXPECT_EQ(GraspAngles(11).size(), 11u);
+  EXPECT_DOUBLE_EQ(GraspAngles(11).front(), -M_PI / 2);
+  EXPECT_DOUBLE_EQ(GraspAngles(11).back(), M_PI / 2);
+}
+
+TEST(GraspTest, BoxWidthDependsOnTheAngleAndTooWideIsRefused) {
+  const Pose X_WB = Pose::Identity();
+  SceneObject box{"b", Shape::Box(0.05, 0.07, 0.12), MakePose({0.5, 0, 0.06}, 0, 0, 0), 0.2, {}};
+  // Approaching along x: the fingers span the box's y side.
+  EXPECT_NEAR(MakeSideGrasp(box, X_WB, 0, false)->width, 0.07, 1e-12);
+  EXPECT_NEAR(MakeSideGrasp(box, X_WB, M_PI / 2, false)->width, 0.05, 1e-12);
+  box.shape = Shape::Box(0.05, 0.09, 0.12);
+  const auto wide = MakeSideGrasp(box, X_WB, 0, false);
+  ASSERT_FALSE(wide);
+  EXPECT_NE(wide.error().find("wide"), std::string::npos);
+  SceneObject lying = Can({0.5, 0, 0.03});
+  lying.X_WO = MakePose({0.5, 0, 0.03}, M_PI / 2, 0, 0);
+  ASSERT_FALSE(MakeSideGrasp(lying, X_WB, 0, false));
+}
+
+TEST(GraspTest, GraspsOfAGeneratedSceneAreReachable) {
+  const Scene scene = GenerateClutterScene({});
+  const auto model = PandaModel();
+  const IkSolver ik = PandaIk();
+  const SceneRobot& r1 = scene.robots[0];
+  int reachable = 0, tried = 0;
+  for (const auto& o : scene.objects) {
+    const double d = (o.X_WO.translation() - r1.X_WB.translation()).head<2>().norm();
+    if (d > 0.7) continue;
+    ++tried;
+    bool found = false;
+    for (double angle : GraspAngles(11)) {
+      for (bool flipped : {false, true}) {
+        const auto g = MakeSideGrasp(o, r1.X_WB, angle, flipped);
+        if (!g || found) continue;  // a box may be too wide across at some angles
+        found = ik.Solve(r1.X_WB.inverse() * g->X_WG, Ready()).status == IkStatus::kSolved;
+      }
+    }
+    reachable += found;
+  }
+  ASSERT_GT(tried, 0);
+  EXPECT_EQ(reachable, tried) << "every object within 0.7 m has a side grasp the arm reaches";
+}
+
+TEST(GraspTest, SlotsAndPlacements) {
+  SafeRegion region{"safe", MakePose({-0.7, -0.45, 0.75}, 0, 0, 0.3), 0.3, 0.3, {}};
+  const auto slots = SafeSlots(region, 0.08);
+  ASSERT_EQ(slots.size(), 9u);
+  for (const auto& s : slots) {
+    EXPECT_TRUE(PointInConvexPolygon(RectangleFootprint(region.X_WS, 0.15, 0.15), s.head<2>()));
+    EXPECT_DOUBLE_EQ(s.z(), 0.75);
+  }
+  const Pose X_WB = MakePose({-0.55, 0, 0.75}, 0, 0, 0);
+  const SceneObject can = Can({0, 0.1, 0.81});
+  const auto g = MakeSideGrasp(can, X_WB, 0.4, false);
+  const Placement p = MakePlacement(can, g->X_TO, slots[4], X_WB);
+  const Pose X_WO = p.X_WG * g->X_TO;
+  EXPECT_NEAR((X_WO.translation().head<2>() - slots[4].head<2>()).norm(), 0, 1e-12);
+  EXPECT_NEAR(LowestPoint(can.shape, X_WO), 0.755, 1e-9) << "half a centimetre above the surface";
+  EXPECT_NEAR(TiltOf(X_WO.rotation()), 0, 1e-12);
+  EXPECT_NEAR(p.X_WG.rotation().col(2).z(), 0, 1e-9) << "hand still horizontal";
+  EXPECT_NEAR(p.X_WPre.translation().z() - p.X_WG.translation().z(), 0.10, 1e-12);
+}
+
+}  // namespace
+}  // namespace mrtmp::motion::test
