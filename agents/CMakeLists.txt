@@ -7,12 +7,13 @@
 mrtmp_library(agents SOURCES src/world_view.cpp DEPS mrtmp::common)
 mrtmp_library(motion
   SOURCES src/motion/collision_checker.cpp src/motion/fcl_checker.cpp src/motion/grasp.cpp
-          src/motion/ik.cpp
+          src/motion/ik.cpp src/motion/planner.cpp src/motion/primitives.cpp src/motion/trajectory.cpp
   DEPS mrtmp::common fcl mrtmp_ompl)
 mrtmp_executable(mrtmp-agent SOURCES src/main.cpp src/agent_node.cpp DEPS mrtmp::agents mrtmp::idl)
 
 if(MRTMP_BUILD_TESTS)
   mrtmp_test(agents_test SOURCES test/world_view_test.cpp DEPS mrtmp::agents)
   mrtmp_test(motion_test SOURCES test/motion/fcl_checker_test.cpp test/motion/ik_grasp_test.cpp
+    test/motion/planner_test.cpp test/motion/primitives_test.cpp
     DEPS mrtmp::motion)
 endif()

@@ -10,3 +10,7 @@ target_compile_definitions(system_test PRIVATE
   MRTMP_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}"
   MRTMP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(system_test mrtmp mrtmp-world mrtmp-allocator mrtmp-agent)
+
+# Benchmarks: executables that print tables and write JSON; never timed assertions.
+mrtmp_executable(mrtmp-bench-mbm SOURCES bench/mbm_bench.cpp DEPS mrtmp::motion nlohmann_json::nlohmann_json)
+mrtmp_executable(mrtmp-bench-motion SOURCES bench/motion_bench.cpp DEPS mrtmp::motion nlohmann_json::nlohmann_json)

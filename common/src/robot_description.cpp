@@ -1,6 +1,7 @@
 #include "mrtmp/common/robot_description.h"
 
 #include <cmath>
+#include <filesystem>
 #include <functional>
 #include <limits>
 
@@ -8,6 +9,7 @@
 
 #include "mrtmp/common/error.h"
 #include "mrtmp/common/paths.h"
+#include "mrtmp/common/yaml_field.h"
 
 namespace mrtmp {
 
@@ -93,6 +95,25 @@ double GripperOpening(const RobotDescription& robot, const std::vector<double>& 
     for (double m : j.mimic_multipliers) opening += m * q[i];
   }
   return opening;
+}
+
+std::string AccelerationLimitsPath(const std::string& urdf_path) {
+  std::filesystem::path p(urdf_path);
+  p.replace_extension(".limits.yaml");
+  return p.string();
+}
+
+std::vector<double> LoadAccelerationLimits(const std::string& yaml_path, const RobotDescription& robot) {
+  const YamlField root = YamlField::Load(yaml_path);
+  root.RejectUnknownKeys({"joints"});
+  const YamlField joints = root["joints"];
+  std::vector<double> out;
+  for (const auto& j : robot.joints) {
+    const YamlField f = joints[j.name];
+    f.RejectUnknownKeys({"max_acceleration", "max_jerk"});
+    out.push_back(f["max_acceleration"].AsPositive());
+  }
+  return out;
 }
 
 RobotDescription LoadRobotDescription(const std::string& path) {

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <functional>
+#include <algorithm>
 #include <map>
 
 #include "mrtmp/common/error.h"
@@ -94,6 +95,39 @@ RobotModel::RobotModel(const RobotDescription& description) : description_(descr
   add(model.getRoot(), -1, -1);
 
   const int n = num_q();
+  // Motion radii: for every moving joint, the farthest any geometry below it can be from
+  // the joint's origin (link offsets, prismatic travel and primitive extents, by the
+  // triangle inequality), so a rotation by d moves no point farther than radius * d.
+  motion_radii_ = Eigen::VectorXd::Zero(n);
+  const auto extent = [](const LinkGeometry& g) {
+    const double r = g.kind == LinkGeometry::Kind::kBox ? g.box_size.norm() / 2
+                     : g.kind == LinkGeometry::Kind::kCylinder
+                         ? std::hypot(g.radius, g.length / 2)
+                         : g.radius;
+    return g.X_LG.translation().norm() + r;
+  };
+  for (std::size_t ji = 0; ji < joints_.size(); ++ji) {
+    const ModelJoint& j = joints_[ji];
+    if (j.q_index < 0) continue;
+    // Depth-first over the subtree, accumulating the distance bound from this joint.
+    std::function<double(int, double)> farthest = [&](int link, double d) {
+      double best = 0;
+      for (const auto& g : links_[link].collisions) best = std::max(best, d + extent(g));
+      for (const auto& child : joints_) {
+        if (child.parent_link != link) continue;
+        double travel = 0;
+        if (child.type == ModelJoint::Type::kPrismatic && child.q_index >= 0) {
+          const auto& dj = description_.joints[child.q_index];
+          travel = std::abs(child.multiplier) * std::max(std::abs(dj.lower), std::abs(dj.upper)) + std::abs(child.offset);
+        }
+        best = std::max(best, farthest(child.child_link, d + child.X_PJ.translation().norm() + travel));
+      }
+      return best;
+    };
+    const double contribution = j.type == ModelJoint::Type::kPrismatic ? std::abs(j.multiplier)
+                                                                        : std::abs(j.multiplier) * farthest(j.child_link, 0);
+    motion_radii_[j.q_index] += contribution;
+  }
   lower_.resize(n);
   upper_.resize(n);
   velocity_.resize(n);

@@ -359,6 +359,25 @@ SceneFormat DetectFormat(const YamlField& root) {
 
 }  // namespace
 
+std::vector<std::pair<std::string, std::string>> MoveItAllowedCollisions(const std::string& yaml_text,
+                                                                         const std::string& source) {
+  const YamlField root = YamlField::Parse(yaml_text, source);
+  std::vector<std::pair<std::string, std::string>> out;
+  if (!root.Has("allowed_collision_matrix")) return out;
+  const YamlField acm = root["allowed_collision_matrix"];
+  const auto names = acm["entry_names"].AsStrings();
+  const auto rows = acm["entry_values"].Elements();
+  if (rows.size() != names.size()) acm["entry_values"].Fail(fmt::format("{} rows for {} names", rows.size(), names.size()));
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    const auto row = rows[i].Elements();
+    if (row.size() != names.size()) rows[i].Fail(fmt::format("{} values for {} names", row.size(), names.size()));
+    for (std::size_t j = i + 1; j < names.size(); ++j) {
+      if (row[j].AsBool()) out.emplace_back(names[i], names[j]);
+    }
+  }
+  return out;
+}
+
 SceneFormat DetectSceneFormat(const std::string& yaml_text, const std::string& source) {
   return DetectFormat(YamlField::Parse(yaml_text, source));
 }

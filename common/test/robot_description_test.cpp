@@ -31,6 +31,16 @@ TEST(RobotDescriptionTest, PandaHasSevenArmJointsAndOneFinger) {
   EXPECT_DOUBLE_EQ(GripperOpening(panda, {0, 0, 0, -1, 0, 1, 0, 0.04}), 0.08);
 }
 
+TEST(RobotDescriptionTest, AccelerationLimitsLiveBesideTheUrdf) {
+  const std::string urdf = ResolveDataUri("mrtmp://robots/panda.urdf", {}).string();
+  const RobotDescription panda = LoadRobotDescription(urdf);
+  const auto acc = LoadAccelerationLimits(AccelerationLimitsPath(urdf), panda);
+  ASSERT_EQ(acc.size(), 8u);
+  EXPECT_DOUBLE_EQ(acc[1], 7.5);
+  EXPECT_DOUBLE_EQ(acc[6], 20.0);
+  EXPECT_THROW(LoadAccelerationLimits("/nonexistent.limits.yaml", panda), ConfigError);
+}
+
 TEST(RobotDescriptionTest, BadUrdfNamesTheSource) {
   try {
     ParseRobotDescription(

@@ -88,6 +88,36 @@ TEST(RobotModelTest, JacobianMatchesFiniteDifferences) {
   }
 }
 
+TEST(RobotModelTest, MotionRadiiBoundHowFarThePointsMove) {
+  const RobotModel panda = Panda();
+  const Eigen::VectorXd& r = panda.MotionRadii();
+  ASSERT_EQ(r.size(), 8);
+  // Joints near the base swing more of the arm: radii fall along the chain.
+  EXPECT_GT(r[0], r[3]);
+  EXPECT_GT(r[3], r[6]);
+  EXPECT_GT(r[6], 0);
+  EXPECT_DOUBLE_EQ(r[7], 2.0) << "both fingers move with the finger coordinate";
+  // The bound holds: sampled points of the geometry move no farther than r . |dq|.
+  SeededRandom rng(4);
+  for (int t = 0; t < 200; ++t) {
+    Eigen::VectorXd a(8), b(8);
+    for (int i = 0; i < 8; ++i) {
+      a[i] = rng.Uniform(panda.lower()[i], panda.upper()[i]);
+      b[i] = std::clamp(a[i] + rng.Uniform(-0.05, 0.05), panda.lower()[i], panda.upper()[i]);
+    }
+    const double bound = r.dot((b - a).cwiseAbs());
+    std::vector<Pose> Xa, Xb;
+    panda.ForwardKinematics(a, Xa);
+    panda.ForwardKinematics(b, Xb);
+    for (std::size_t l = 0; l < panda.links().size(); ++l) {
+      for (const auto& g : panda.links()[l].collisions) {
+        const Eigen::Vector3d p = g.X_LG.translation() + g.X_LG.rotation() * Eigen::Vector3d(0.01, 0.02, -0.01);
+        EXPECT_LE(((Xb[l] * p) - (Xa[l] * p)).norm(), bound + 1e-12) << panda.links()[l].name;
+      }
+    }
+  }
+}
+
 TEST(RobotModelTest, LimitsComeFromTheDescription) {
   const RobotModel panda = Panda();
   EXPECT_DOUBLE_EQ(panda.upper()[3], -0.0698);

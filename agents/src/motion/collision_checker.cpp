@@ -24,4 +24,10 @@ bool CollisionChecker::IsMotionValid(const Eigen::VectorXd& q0, const Eigen::Vec
   return IsStateValid(q0);
 }
 
+double JointStepFor(const RobotModel& model, const Eigen::VectorXd& a, const Eigen::VectorXd& b, double resolution) {
+  const Eigen::VectorXd d = (b - a).cwiseAbs();
+  const double travel = model.MotionRadii().dot(d);
+  return travel > 1e-12 ? resolution * d.maxCoeff() / travel : resolution;
+}
+
 }  // namespace mrtmp::motion

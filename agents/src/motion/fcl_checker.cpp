@@ -4,14 +4,15 @@
 #include <map>
 #include <stdexcept>
 
-#include <fcl/broadphase/broadphase_dynamic_AABB_tree.h>
 #include <fcl/geometry/shape/box.h>
+#include <fcl/geometry/shape/capsule.h>
 #include <fcl/geometry/shape/cylinder.h>
 #include <fcl/geometry/shape/sphere.h>
 #include <fcl/narrowphase/collision.h>
 #include <fcl/narrowphase/collision_object.h>
 
 #include "mrtmp/common/scene_generator.h"
+#include "mrtmp/motion/primitives.h"
 
 namespace mrtmp::motion {
 
@@ -36,7 +37,62 @@ LinkGeometry FromShape(const Shape& s, const Pose& X) {
   return g;
 }
 
-std::shared_ptr<fcl::CollisionGeometryd> MakeGeometry(const LinkGeometry& g, double padding) {
+// A link's primitives with each capsule written as a cylinder and its two end spheres
+// (URDF has no capsule) merged back into one capsule: the same volume, one test.
+struct LinkPrimitive {
+  LinkGeometry geometry;
+  bool capsule = false;
+};
+
+// The exact-test description of a primitive (padded), posed at X.
+Primitive Describe(const LinkGeometry& g, bool capsule, double padding, const Pose& X) {
+  Primitive p;
+  p.X_WP = X;
+  switch (g.kind) {
+    case LinkGeometry::Kind::kBox:
+      p.kind = Primitive::Kind::kBox;
+      p.half = g.box_size / 2 + Eigen::Vector3d::Constant(padding);
+      break;
+    case LinkGeometry::Kind::kCylinder:
+      p.kind = capsule ? Primitive::Kind::kCapsule : Primitive::Kind::kCylinder;
+      p.radius = g.radius + padding;
+      p.half_length = capsule ? g.length / 2 : g.length / 2 + padding;
+      break;
+    case LinkGeometry::Kind::kSphere:
+      p.kind = Primitive::Kind::kSphere;
+      p.radius = g.radius + padding;
+      break;
+  }
+  return p;
+}
+
+std::vector<LinkPrimitive> MergeCapsules(const std::vector<LinkGeometry>& in) {
+  std::vector<LinkPrimitive> out;
+  std::vector<bool> used(in.size(), false);
+  for (std::size_t i = 0; i < in.size(); ++i) {
+    if (in[i].kind != LinkGeometry::Kind::kCylinder) continue;
+    const Eigen::Vector3d axis = in[i].X_LG.rotation().col(2);
+    const Eigen::Vector3d c = in[i].X_LG.translation();
+    int ends[2] = {-1, -1};
+    for (std::size_t j = 0; j < in.size(); ++j) {
+      if (used[j] || in[j].kind != LinkGeometry::Kind::kSphere || std::abs(in[j].radius - in[i].radius) > 1e-9) continue;
+      for (int e = 0; e < 2; ++e) {
+        const Eigen::Vector3d end = c + (e ? 1 : -1) * axis * in[i].length / 2;
+        if (ends[e] < 0 && (in[j].X_LG.translation() - end).norm() < 1e-6) ends[e] = static_cast<int>(j);
+      }
+    }
+    if (ends[0] < 0 || ends[1] < 0 || ends[0] == ends[1]) continue;
+    used[i] = used[ends[0]] = used[ends[1]] = true;
+    out.push_back({in[i], true});
+  }
+  for (std::size_t i = 0; i < in.size(); ++i) {
+    if (!used[i]) out.push_back({in[i], false});
+  }
+  return out;
+}
+
+std::shared_ptr<fcl::CollisionGeometryd> MakeGeometry(const LinkGeometry& g, double padding, bool capsule = false) {
+  if (capsule) return std::make_shared<fcl::Capsuled>(g.radius + padding, g.length);
   switch (g.kind) {
     case LinkGeometry::Kind::kBox:
       return std::make_shared<fcl::Boxd>(g.box_size.x() + 2 * padding, g.box_size.y() + 2 * padding,
@@ -86,12 +142,15 @@ struct FclChecker::Impl {
   std::vector<Part> attached;  // held objects, in their link's frame
   // Built from the parts:
   std::vector<std::unique_ptr<fcl::CollisionObjectd>> static_objects;
-  fcl::DynamicAABBTreeCollisionManagerd manager;
+  std::vector<Primitive> static_prims;  // the same, for the exact fast tests
+  std::vector<Eigen::AlignedBox3d> static_bounds;
   struct Moving {
     std::string name;
     int link;
     Pose X_LG;
     std::unique_ptr<fcl::CollisionObjectd> object;
+    Primitive prim;  // posed by Place
+    Eigen::AlignedBox3d bounds;
     std::set<int> touching;
     bool attached = false;
   };
@@ -100,30 +159,29 @@ struct FclChecker::Impl {
   std::vector<Pose> X_BL;                     // scratch
 
   void BuildStatics() {
-    manager.clear();
     static_objects.clear();
-    std::vector<fcl::CollisionObjectd*> raw;
+    static_prims.clear();
+    static_bounds.clear();
     for (std::size_t i = 0; i < statics.size(); ++i) {
+      static_prims.push_back(Describe(statics[i].geometry, false, 0, statics[i].geometry.X_LG));
+      static_bounds.push_back(Bounds(static_prims.back()));
       auto obj = std::make_unique<fcl::CollisionObjectd>(MakeGeometry(statics[i].geometry, 0),
                                                          statics[i].geometry.X_LG);
       obj->computeAABB();
-      obj->setUserData(reinterpret_cast<void*>(i));
-      raw.push_back(obj.get());
       static_objects.push_back(std::move(obj));
     }
-    manager.registerObjects(raw);
-    manager.setup();
   }
 
   void BuildMoving(const RobotModel& model, const AllowedCollisions& allowed) {
     moving.clear();
     for (std::size_t l = 0; l < model.links().size(); ++l) {
-      for (const auto& g : model.links()[l].collisions) {
+      for (const auto& p : MergeCapsules(model.links()[l].collisions)) {
         Moving m;
         m.name = model.links()[l].name;
         m.link = static_cast<int>(l);
-        m.X_LG = g.X_LG;
-        m.object = std::make_unique<fcl::CollisionObjectd>(MakeGeometry(g, options.padding));
+        m.X_LG = p.geometry.X_LG;
+        m.object = std::make_unique<fcl::CollisionObjectd>(MakeGeometry(p.geometry, options.padding, p.capsule));
+        m.prim = Describe(p.geometry, p.capsule, options.padding, Pose::Identity());
         moving.push_back(std::move(m));
       }
     }
@@ -133,6 +191,7 @@ struct FclChecker::Impl {
       m.link = a.link;
       m.X_LG = a.geometry.X_LG;
       m.object = std::make_unique<fcl::CollisionObjectd>(MakeGeometry(a.geometry, options.padding));
+      m.prim = Describe(a.geometry, false, options.padding, Pose::Identity());
       m.touching = a.touching;
       m.attached = true;
       moving.push_back(std::move(m));
@@ -154,49 +213,56 @@ struct FclChecker::Impl {
   void Place(const RobotModel& model, const Eigen::VectorXd& q) {
     model.ForwardKinematics(q, X_BL);
     for (auto& m : moving) {
-      m.object->setTransform(X_WB * X_BL[m.link] * m.X_LG);
-      m.object->computeAABB();
+      m.prim.X_WP = X_WB * X_BL[m.link] * m.X_LG;
+      m.bounds = Bounds(m.prim);
     }
   }
 
-  // All contacts (collect) or the first one (stop at it).
-  bool Check(std::vector<CollisionPair>* collect) {
-    struct Data {
-      Impl* self;
-      const Moving* part;
-      std::vector<CollisionPair>* collect;
-      bool hit = false;
-    };
-    const auto callback = [](fcl::CollisionObjectd* o1, fcl::CollisionObjectd* o2, void* raw) {
-      auto* d = static_cast<Data*>(raw);
-      double depth = 0;
-      if (!Collide(o1, o2, d->collect ? &depth : nullptr)) return false;
-      d->hit = true;
-      if (!d->collect) return true;
-      const fcl::CollisionObjectd* other = o1 == d->part->object.get() ? o2 : o1;
-      const auto index = reinterpret_cast<std::size_t>(other->getUserData());
-      d->collect->push_back({d->part->name, d->self->statics[index].name, depth});
-      return false;
-    };
-    bool hit = false;
+  // The exact fast tests, stopping at the first contact. Obstacles are swept linearly by
+  // their bounding boxes: for the tens of obstacles of a table scene that beats a tree.
+  bool AnyContact() const {
     for (const auto& m : moving) {
-      Data data{this, &m, collect};
-      manager.collide(m.object.get(), &data, callback);
-      hit = hit || data.hit;
-      if (hit && !collect) return true;
-    }
-    for (const auto& [i, j] : self_pairs) {
-      const auto& a = *moving[i].object;
-      const auto& b = *moving[j].object;
-      if (!a.getAABB().overlap(b.getAABB())) continue;
-      double depth = 0;
-      if (Collide(&a, &b, collect ? &depth : nullptr)) {
-        hit = true;
-        if (!collect) return true;
-        collect->push_back({moving[i].name, moving[j].name, depth});
+      for (std::size_t k = 0; k < static_prims.size(); ++k) {
+        if (!m.bounds.intersects(static_bounds[k])) continue;
+        const std::optional<bool> hit = Intersects(m.prim, static_prims[k]);
+        if (hit ? *hit : Collide(m, *static_objects[k], nullptr)) return true;
       }
     }
-    return hit;
+    for (const auto& [i, j] : self_pairs) {
+      if (!moving[i].bounds.intersects(moving[j].bounds)) continue;
+      const std::optional<bool> hit = Intersects(moving[i].prim, moving[j].prim);
+      if (hit ? *hit : Collide(moving[i], moving[j], nullptr)) return true;
+    }
+    return false;
+  }
+
+  // Every contact, with FCL's penetration depth (for reports, not for speed).
+  void AllContacts(std::vector<CollisionPair>& out) const {
+    double depth = 0;
+    for (const auto& m : moving) {
+      for (std::size_t k = 0; k < static_prims.size(); ++k) {
+        if (m.bounds.intersects(static_bounds[k]) && Collide(m, *static_objects[k], &depth)) {
+          out.push_back({m.name, statics[k].name, depth});
+        }
+      }
+    }
+    for (const auto& [i, j] : self_pairs) {
+      if (moving[i].bounds.intersects(moving[j].bounds) && Collide(moving[i], moving[j], &depth)) {
+        out.push_back({moving[i].name, moving[j].name, depth});
+      }
+    }
+  }
+
+  // FCL's answer for a moving primitive against an object.
+  static bool Collide(const Moving& m, const fcl::CollisionObjectd& other, double* depth) {
+    m.object->setTransform(m.prim.X_WP);
+    m.object->computeAABB();
+    return motion::Collide(m.object.get(), &other, depth);
+  }
+  static bool Collide(const Moving& a, const Moving& b, double* depth) {
+    b.object->setTransform(b.prim.X_WP);
+    b.object->computeAABB();
+    return Collide(a, *b.object, depth);
   }
 };
 
@@ -324,14 +390,14 @@ bool FclChecker::IsStateValid(const Eigen::VectorXd& q) const {
   if (q.size() != model_->num_q() || !q.allFinite()) return false;
   if (check_limits_ && !model_->WithinLimits(q)) return false;
   impl_->Place(*model_, q);
-  return !impl_->Check(nullptr);
+  return !impl_->AnyContact();
 }
 
 std::vector<CollisionPair> FclChecker::Collisions(const Eigen::VectorXd& q) const {
   std::vector<CollisionPair> out;
   if (q.size() != model_->num_q() || !q.allFinite()) return out;
   impl_->Place(*model_, q);
-  impl_->Check(&out);
+  impl_->AllContacts(out);
   return out;
 }
 

@@ -56,6 +56,11 @@ class CollisionChecker {
   mutable long long checks_ = 0;
 };
 
+/// The joint step (rad or m, in the joint that moves most) that keeps every point of the
+/// robot within `resolution` metres of where it was at the previous checked state, on
+/// the straight segment a -> b (from RobotModel::MotionRadii). For IsMotionValid.
+double JointStepFor(const RobotModel& model, const Eigen::VectorXd& a, const Eigen::VectorXd& b, double resolution);
+
 /// Joint limits only: a stand-in where obstacles do not matter, and the model for a
 /// minimal implementation.
 class JointLimitChecker : public CollisionChecker {

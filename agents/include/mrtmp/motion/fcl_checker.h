@@ -1,9 +1,12 @@
 #pragma once
 
 /// @file
-/// Exact collision checking with FCL: the robot's URDF collision primitives (padded)
-/// against static obstacles in a dynamic AABB tree, held objects attached to a link,
-/// other arms frozen at their current state, and self-collision minus an allowed set.
+/// Exact collision checking: the robot's URDF collision primitives (padded; capsules
+/// written as cylinder and spheres merged back into capsules) against static obstacles,
+/// held objects attached to a link, other arms frozen at their current state, and
+/// self-collision minus an allowed set. Bounding boxes cull the pairs; the exact tests
+/// of primitives.h decide the common pairs, FCL's GJK the others (box-cylinder) and
+/// reports penetration depths.
 
 #include <memory>
 #include <set>

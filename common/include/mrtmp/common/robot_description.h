@@ -48,6 +48,14 @@ struct RobotDescription {
 /// mimic joints included. 0 for a robot without prismatic joints.
 double GripperOpening(const RobotDescription& robot, const std::vector<double>& q);
 
+/// The acceleration limit of every joint (same order as RobotDescription::joints), from the
+/// YAML file beside a URDF (X.urdf -> X.limits.yaml, see deploy/robots/panda.limits.yaml).
+/// Throws ConfigError naming the file and the joint when one is missing or not positive.
+std::vector<double> LoadAccelerationLimits(const std::string& yaml_path, const RobotDescription& robot);
+
+/// The limits file beside a URDF path.
+std::string AccelerationLimitsPath(const std::string& urdf_path);
+
 /// Parses URDF text; throws ConfigError naming `source` when it is not a valid robot.
 RobotDescription ParseRobotDescription(const std::string& urdf_text, const std::string& source);
 

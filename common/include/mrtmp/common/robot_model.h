@@ -78,6 +78,12 @@ class RobotModel {
   Eigen::Matrix<double, 6, Eigen::Dynamic> Jacobian(const Eigen::VectorXd& q, int link,
                                                     const Eigen::Vector3d& p_L = Eigen::Vector3d::Zero()) const;
 
+  /// For each entry of q, a bound of how far (m) any point of the robot's collision
+  /// geometry moves per unit change of that entry (rad or m). The points of the robot move
+  /// at most MotionRadii().dot(|dq|) between two joint vectors dq apart on a straight
+  /// segment: the basis of step sizes that bound the motion in space, not in joints.
+  const Eigen::VectorXd& MotionRadii() const { return motion_radii_; }
+
   /// Links of the chain from the root to `link`, root first.
   std::vector<int> Chain(int link) const;
 
@@ -88,6 +94,7 @@ class RobotModel {
   std::vector<ModelLink> links_;
   std::vector<ModelJoint> joints_;
   Eigen::VectorXd lower_, upper_, velocity_;
+  Eigen::VectorXd motion_radii_;
 };
 
 }  // namespace mrtmp

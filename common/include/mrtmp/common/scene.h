@@ -8,6 +8,7 @@
 
 #include <filesystem>
 #include <optional>
+#include <utility>
 #include <string>
 #include <vector>
 
@@ -110,6 +111,8 @@ enum class SceneFormat { kMrtmp, kMoveIt };
 struct SceneLoadOptions {
   /// MoveIt scenes are collision worlds, not physical ones: objects within this
   /// distance (m) above or below the table top are placed onto it, with a warning.
+  /// Negative: nothing is moved and every primitive but the table becomes a fixture
+  /// (the exact collision world, e.g. for motion-planning benchmarks).
   double moveit_support_tolerance = 0.05;
   /// Robot description used for robots of MoveIt scenes.
   std::string moveit_robot_description = "mrtmp://robots/panda.urdf";
@@ -128,6 +131,11 @@ Scene LoadScene(const std::filesystem::path& path, const SceneLoadOptions& optio
 
 /// Detects the format of parsed YAML text: kMoveIt when it has world.collision_objects.
 SceneFormat DetectSceneFormat(const std::string& yaml_text, const std::string& source);
+
+/// The allowed_collision_matrix of a MoveIt PlanningScene (YAML text): the pairs whose
+/// contact is allowed. Empty when the scene has none. Throws ConfigError naming `source`.
+std::vector<std::pair<std::string, std::string>> MoveItAllowedCollisions(const std::string& yaml_text,
+                                                                         const std::string& source);
 
 /// Writes a scene as mrtmp scene YAML (round-trips through ParseScene).
 std::string SceneToYaml(const Scene& scene);

@@ -1,0 +1,94 @@
+#pragma once
+
+/// @file
+/// One narrow planning API over OMPL (paper sec. 3.4: motion planning with OMPL's
+/// RRT-Connect): start, goal (joint vector or tip pose), time budget; returns a status
+/// and a path that has been re-checked densely for collisions. Infeasible requests fail
+/// fast: an invalid start or goal, or a pose no collision-free IK solution reaches, is
+/// reported without planning.
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "mrtmp/motion/collision_checker.h"
+#include "mrtmp/motion/ik.h"
+
+namespace mrtmp::motion {
+
+struct PlannerOptions {
+  /// rrtconnect (default), rrt, bitrrt, kpiece1 or prm.
+  std::string planner = "rrtconnect";
+  /// m: while planning, motions are checked at states between which no point of the robot
+  /// moves farther than this (RobotModel::MotionRadii). When a path fails the final
+  /// re-check (an obstacle thinner than this), the search is repeated with a resolution
+  /// four times finer, down to check_resolution.
+  double planning_resolution = 0.02;
+  /// m: the same bound for the final re-check of every returned path. With a checker
+  /// padded by at least half of it, the path is collision-free continuously, not only at
+  /// the checked states.
+  double check_resolution = 0.002;
+  /// Shortcut and vertex-reduction passes on the solution.
+  bool simplify = true;
+  /// Planning is deterministic for a given seed (and request).
+  std::uint64_t seed = 1;
+  IkOptions ik;
+};
+
+enum class PlanStatus {
+  kSolved,
+  kStartInvalid,     ///< the start is out of limits or in collision
+  kGoalInvalid,      ///< the goal joint vector is out of limits or in collision
+  kGoalUnreachable,  ///< no collision-free IK solution for the goal pose
+  kTimedOut,         ///< no path within the time budget
+  kPathInvalid,      ///< a path was found but failed the dense re-check (never handed out)
+};
+
+const char* PlanStatusName(PlanStatus status);
+
+struct PlanRequest {
+  Eigen::VectorXd start;                 ///< every joint; those off the chain stay fixed
+  std::optional<Eigen::VectorXd> goal;   ///< a joint goal ...
+  std::optional<Pose> goal_pose;         ///< ... or the tip's pose in the robot's base frame
+  double time_budget = 1.0;              ///< s for planning (simplification not included)
+};
+
+struct PlanResult {
+  PlanStatus status = PlanStatus::kTimedOut;
+  std::vector<Eigen::VectorXd> path;  ///< start to goal (kSolved)
+  std::string detail;                 ///< why it failed, with what collides
+  double planning_s = 0;              ///< IK and search (all attempts)
+  double simplify_s = 0;
+  double check_s = 0;                 ///< the dense re-check
+  bool direct = false;                ///< the straight segment was valid: no search needed
+};
+
+/// Not thread-safe: one planner per thread (checkers clone).
+class MotionPlanner {
+ public:
+  /// Plans the chain from the root to `tip_link`, with `checker` as the only judge of
+  /// validity. Throws ConfigError for an unknown planner name.
+  MotionPlanner(std::shared_ptr<const RobotModel> model, std::unique_ptr<CollisionChecker> checker,
+                const std::string& tip_link, PlannerOptions options = {});
+  ~MotionPlanner();
+
+  PlanResult Plan(const PlanRequest& request);
+
+  CollisionChecker& checker() { return *checker_; }
+  const IkSolver& ik() const { return ik_; }
+
+ private:
+  void Simplify(std::vector<Eigen::VectorXd>& path, double resolution, std::uint64_t seed);
+
+  struct Impl;
+  std::shared_ptr<const RobotModel> model_;
+  std::unique_ptr<CollisionChecker> checker_;
+  IkSolver ik_;
+  PlannerOptions options_;
+  std::unique_ptr<Impl> impl_;
+  std::uint64_t plans_ = 0;
+};
+
+}  // namespace mrtmp::motion

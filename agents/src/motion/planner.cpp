@@ -1,0 +1,378 @@
+#include "mrtmp/motion/planner.h"
+
+#include <chrono>
+
+#include <fmt/format.h>
+#include <ompl/base/PlannerTerminationCondition.h>
+#include <ompl/base/ProblemDefinition.h>
+#include <ompl/base/SpaceInformation.h>
+#include <ompl/base/goals/GoalState.h>
+#include <ompl/base/spaces/RealVectorStateSpace.h>
+#include <ompl/geometric/PathGeometric.h>
+#include <ompl/geometric/planners/kpiece/KPIECE1.h>
+#include <ompl/geometric/planners/prm/PRM.h>
+#include <ompl/geometric/planners/rrt/BiTRRT.h>
+#include <ompl/geometric/planners/rrt/RRT.h>
+#include <ompl/geometric/planners/rrt/RRTConnect.h>
+#include <ompl/util/Console.h>
+
+#include "mrtmp/common/error.h"
+#include "mrtmp/common/logging.h"
+#include "mrtmp/common/scene_generator.h"
+
+namespace mrtmp::motion {
+
+namespace ob = ompl::base;
+namespace og = ompl::geometric;
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double Seconds(Clock::time_point since) { return std::chrono::duration<double>(Clock::now() - since).count(); }
+
+// OMPL's messages as our log lines (once per process).
+class OmplToSpdlog : public ompl::msg::OutputHandler {
+ public:
+  void log(const std::string& text, ompl::msg::LogLevel level, const char*, int) override {
+    if (level >= ompl::msg::LOG_ERROR) {
+      spdlog::error("OMPL: {}", text);
+    } else if (level == ompl::msg::LOG_WARN) {
+      spdlog::warn("OMPL: {}", text);
+    } else {
+      spdlog::debug("OMPL: {}", text);
+    }
+  }
+};
+
+void RouteOmplLog() {
+  static OmplToSpdlog handler;
+  static const bool once = [] {
+    ompl::msg::useOutputHandler(&handler);
+    ompl::msg::setLogLevel(ompl::msg::LOG_WARN);
+    return true;
+  }();
+  (void)once;
+}
+
+// Uniform samples from our own seeded generator: plans repeat exactly for a seed.
+class SeededSampler : public ob::StateSampler {
+ public:
+  SeededSampler(const ob::StateSpace* space, std::uint64_t seed) : ob::StateSampler(space), rng_(seed) {}
+  void sampleUniform(ob::State* state) override {
+    const auto* rv = space_->as<ob::RealVectorStateSpace>();
+    const auto& b = rv->getBounds();
+    auto* s = state->as<ob::RealVectorStateSpace::StateType>();
+    for (unsigned i = 0; i < rv->getDimension(); ++i) s->values[i] = rng_.Uniform(b.low[i], b.high[i]);
+  }
+  void sampleUniformNear(ob::State* state, const ob::State* near, double distance) override {
+    const auto* rv = space_->as<ob::RealVectorStateSpace>();
+    const auto& b = rv->getBounds();
+    auto* s = state->as<ob::RealVectorStateSpace::StateType>();
+    const auto* n = near->as<ob::RealVectorStateSpace::StateType>();
+    for (unsigned i = 0; i < rv->getDimension(); ++i) {
+      s->values[i] = std::clamp(rng_.Uniform(n->values[i] - distance, n->values[i] + distance), b.low[i], b.high[i]);
+    }
+  }
+  void sampleGaussian(ob::State* state, const ob::State* mean, double stddev) override {
+    // Box-Muller from the seeded generator.
+    const auto* rv = space_->as<ob::RealVectorStateSpace>();
+    const auto& b = rv->getBounds();
+    auto* s = state->as<ob::RealVectorStateSpace::StateType>();
+    const auto* m = mean->as<ob::RealVectorStateSpace::StateType>();
+    for (unsigned i = 0; i < rv->getDimension(); ++i) {
+      const double u1 = std::max(1e-12, rng_.Uniform()), u2 = rng_.Uniform();
+      const double g = std::sqrt(-2 * std::log(u1)) * std::cos(2 * M_PI * u2);
+      s->values[i] = std::clamp(m->values[i] + stddev * g, b.low[i], b.high[i]);
+    }
+  }
+
+ private:
+  SeededRandom rng_;
+};
+
+}  // namespace
+
+
+namespace {
+
+// Motions checked by our checker at the planner's current step, so that the step can
+// shrink when a path fails the dense re-check.
+class StepMotionValidator : public ob::MotionValidator {
+ public:
+  StepMotionValidator(const ob::SpaceInformationPtr& si, const std::function<Eigen::VectorXd(const ob::State*)>& to_q,
+                      CollisionChecker* checker, const RobotModel* model, const double* resolution)
+      : ob::MotionValidator(si), to_q_(to_q), checker_(checker), model_(model), resolution_(resolution) {}
+
+  bool checkMotion(const ob::State* s1, const ob::State* s2) const override {
+    const Eigen::VectorXd a = to_q_(s1), b = to_q_(s2);
+    const bool ok = checker_->IsMotionValid(a, b, JointStepFor(*model_, a, b, *resolution_));
+    ok ? ++valid_ : ++invalid_;
+    return ok;
+  }
+
+  bool checkMotion(const ob::State* s1, const ob::State* s2, std::pair<ob::State*, double>& last_valid) const override {
+    const Eigen::VectorXd a = to_q_(s1), b = to_q_(s2);
+    const double step = JointStepFor(*model_, a, b, *resolution_);
+    const int n = std::max(1, static_cast<int>(std::ceil((b - a).cwiseAbs().maxCoeff() / step)));
+    for (int k = 1; k <= n; ++k) {
+      if (!checker_->IsStateValid(a + (b - a) * (static_cast<double>(k) / n))) {
+        last_valid.second = static_cast<double>(k - 1) / n;
+        if (last_valid.first) si_->getStateSpace()->interpolate(s1, s2, last_valid.second, last_valid.first);
+        ++invalid_;
+        return false;
+      }
+    }
+    ++valid_;
+    return true;
+  }
+
+ private:
+  std::function<Eigen::VectorXd(const ob::State*)> to_q_;
+  CollisionChecker* checker_;
+  const RobotModel* model_;
+  const double* resolution_;
+};
+
+}  // namespace
+
+const char* PlanStatusName(PlanStatus status) {
+  switch (status) {
+    case PlanStatus::kSolved: return "solved";
+    case PlanStatus::kStartInvalid: return "start invalid";
+    case PlanStatus::kGoalInvalid: return "goal invalid";
+    case PlanStatus::kGoalUnreachable: return "goal unreachable";
+    case PlanStatus::kTimedOut: return "timed out";
+    case PlanStatus::kPathInvalid: return "path invalid";
+  }
+  return "unknown";
+}
+
+struct MotionPlanner::Impl {
+  std::vector<int> joints;          // entries of q the planner moves
+  Eigen::VectorXd fixed;            // the full q of the current request (other entries)
+  std::shared_ptr<ob::RealVectorStateSpace> space;
+  ob::SpaceInformationPtr si;
+  ob::PlannerPtr planner;
+  std::uint64_t sampler_seed = 1;
+  double resolution = 0.02;  // m between states checked while planning
+
+  Eigen::VectorXd ToQ(const ob::State* s) const {
+    Eigen::VectorXd q = fixed;
+    const auto* v = s->as<ob::RealVectorStateSpace::StateType>();
+    for (std::size_t k = 0; k < joints.size(); ++k) q[joints[k]] = v->values[k];
+    return q;
+  }
+  void FromQ(const Eigen::VectorXd& q, ob::State* s) const {
+    auto* v = s->as<ob::RealVectorStateSpace::StateType>();
+    for (std::size_t k = 0; k < joints.size(); ++k) v->values[k] = q[joints[k]];
+  }
+};
+
+MotionPlanner::MotionPlanner(std::shared_ptr<const RobotModel> model, std::unique_ptr<CollisionChecker> checker,
+                             const std::string& tip_link, PlannerOptions options)
+    : model_(std::move(model)),
+      checker_(std::move(checker)),
+      ik_(model_, tip_link),
+      options_(std::move(options)),
+      impl_(std::make_unique<Impl>()) {
+  RouteOmplLog();
+  impl_->joints = ik_.chain_joints();
+  const unsigned n = static_cast<unsigned>(impl_->joints.size());
+  impl_->space = std::make_shared<ob::RealVectorStateSpace>(n);
+  ob::RealVectorBounds bounds(n);
+  for (unsigned k = 0; k < n; ++k) {
+    bounds.setLow(k, model_->lower()[impl_->joints[k]]);
+    bounds.setHigh(k, model_->upper()[impl_->joints[k]]);
+  }
+  impl_->space->setBounds(bounds);
+  Impl* impl = impl_.get();
+  impl_->space->setStateSamplerAllocator([impl](const ob::StateSpace* space) {
+    return std::make_shared<SeededSampler>(space, impl->sampler_seed);
+  });
+  impl_->si = std::make_shared<ob::SpaceInformation>(impl_->space);
+  CollisionChecker* c = checker_.get();
+  impl_->si->setStateValidityChecker([impl, c](const ob::State* s) { return c->IsStateValid(impl->ToQ(s)); });
+  impl_->resolution = options_.planning_resolution;
+  impl_->si->setMotionValidator(std::make_shared<StepMotionValidator>(
+      impl_->si, [impl](const ob::State* s) { return impl->ToQ(s); }, c, model_.get(), &impl_->resolution));
+  impl_->si->setup();
+  const std::string& name = options_.planner;
+  if (name == "rrtconnect") {
+    impl_->planner = std::make_shared<og::RRTConnect>(impl_->si);
+  } else if (name == "rrt") {
+    impl_->planner = std::make_shared<og::RRT>(impl_->si);
+  } else if (name == "bitrrt") {
+    impl_->planner = std::make_shared<og::BiTRRT>(impl_->si);
+  } else if (name == "kpiece1") {
+    impl_->planner = std::make_shared<og::KPIECE1>(impl_->si);
+  } else if (name == "prm") {
+    impl_->planner = std::make_shared<og::PRM>(impl_->si);
+  } else {
+    throw ConfigError("planner options", "planner", name, "expected rrtconnect, rrt, bitrrt, kpiece1 or prm");
+  }
+}
+
+MotionPlanner::~MotionPlanner() = default;
+
+namespace {
+
+std::string Describe(const std::vector<CollisionPair>& pairs) {
+  std::string s;
+  for (std::size_t i = 0; i < pairs.size() && i < 5; ++i) s += fmt::format("{}{}-{}", i ? ", " : "", pairs[i].a, pairs[i].b);
+  return s.empty() ? std::string("joint limits") : s;
+}
+
+// A point at arc-length fraction `u` along a path, and the segment it lies on.
+std::pair<Eigen::VectorXd, std::size_t> PointAt(const std::vector<Eigen::VectorXd>& path,
+                                                const std::vector<double>& cumulative, double u) {
+  const double target = u * cumulative.back();
+  std::size_t i = 0;
+  while (i + 2 < cumulative.size() && cumulative[i + 1] < target) ++i;
+  const double len = cumulative[i + 1] - cumulative[i];
+  const double f = len > 0 ? (target - cumulative[i]) / len : 0;
+  return {path[i] + f * (path[i + 1] - path[i]), i};
+}
+
+}  // namespace
+
+PlanResult MotionPlanner::Plan(const PlanRequest& request) {
+  const auto t0 = Clock::now();
+  PlanResult result;
+  CollisionChecker& checker = *checker_;
+  const int nq = model_->num_q();
+  if (request.start.size() != nq || !checker.IsStateValid(request.start)) {
+    result.status = PlanStatus::kStartInvalid;
+    result.detail = request.start.size() != nq
+                        ? fmt::format("start has {} values, the robot {}", request.start.size(), nq)
+                        : "start in collision: " + Describe(checker.Collisions(request.start));
+    result.planning_s = Seconds(t0);
+    return result;
+  }
+  const std::uint64_t seed = options_.seed * 0x9e3779b97f4a7c15ull + plans_++;
+  Eigen::VectorXd goal;
+  if (request.goal) {
+    goal = *request.goal;
+    if (goal.size() != nq || !checker.IsStateValid(goal)) {
+      result.status = PlanStatus::kGoalInvalid;
+      result.detail = goal.size() != nq ? fmt::format("goal has {} values, the robot {}", goal.size(), nq)
+                                        : "goal in collision: " + Describe(checker.Collisions(goal));
+      result.planning_s = Seconds(t0);
+      return result;
+    }
+    // The goal moves only the planned joints.
+    for (int i = 0; i < nq; ++i) {
+      if (std::find(impl_->joints.begin(), impl_->joints.end(), i) == impl_->joints.end()) goal[i] = request.start[i];
+    }
+  } else if (request.goal_pose) {
+    IkOptions ik = options_.ik;
+    ik.seed = seed;
+    const IkResult r =
+        ik_.Solve(*request.goal_pose, request.start, ik, [&](const Eigen::VectorXd& q) { return checker.IsStateValid(q); });
+    if (r.status != IkStatus::kSolved) {
+      result.status = PlanStatus::kGoalUnreachable;
+      result.detail = fmt::format("no collision-free IK solution ({}, {} attempts)", IkStatusName(r.status), r.attempts);
+      result.planning_s = Seconds(t0);
+      return result;
+    }
+    goal = r.q;
+  } else {
+    throw std::invalid_argument("PlanRequest: give a goal or a goal_pose");
+  }
+
+  // Search, simplify, re-check densely; should the re-check fail (an obstacle thinner than
+  // the planning resolution), again with a finer one, down to the re-check's own.
+  for (double resolution = options_.planning_resolution;;
+       resolution = std::max(options_.check_resolution, resolution / 4)) {
+    impl_->resolution = resolution;
+    const auto step = [&](const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
+      return JointStepFor(*model_, a, b, resolution);
+    };
+    std::vector<Eigen::VectorXd> path;
+    const auto t_search = Clock::now();
+    if (checker.IsMotionValid(request.start, goal, step(request.start, goal))) {
+      path = {request.start, goal};
+      result.direct = true;
+    } else {
+      result.direct = false;
+      impl_->fixed = request.start;
+      impl_->sampler_seed = seed;
+      impl_->planner->clear();
+      auto pdef = std::make_shared<ob::ProblemDefinition>(impl_->si);
+      ob::ScopedState<> s(impl_->space), g(impl_->space);
+      impl_->FromQ(request.start, s.get());
+      impl_->FromQ(goal, g.get());
+      pdef->setStartAndGoalStates(s, g);
+      impl_->planner->setProblemDefinition(pdef);
+      if (!impl_->planner->isSetup()) impl_->planner->setup();
+      const double remaining = std::max(0.0, request.time_budget - Seconds(t0));
+      const ob::PlannerStatus status = impl_->planner->solve(ob::timedPlannerTerminationCondition(remaining));
+      if (status != ob::PlannerStatus::EXACT_SOLUTION) {
+        result.status = PlanStatus::kTimedOut;
+        result.detail = fmt::format("no path within {:.3f} s ({})", request.time_budget, status.asString());
+        result.planning_s += Seconds(t_search);
+        return result;
+      }
+      auto* solution = pdef->getSolutionPath()->as<og::PathGeometric>();
+      for (const ob::State* st : solution->getStates()) path.push_back(impl_->ToQ(st));
+    }
+    result.planning_s += Seconds(t_search);
+
+    const auto t_simplify = Clock::now();
+    if (options_.simplify && path.size() > 2) Simplify(path, resolution, seed);
+    result.simplify_s += Seconds(t_simplify);
+
+    // Every segment again, densely: nothing unchecked is handed out.
+    const auto t_check = Clock::now();
+    std::size_t bad = path.size();
+    for (std::size_t i = 0; i + 1 < path.size() && bad == path.size(); ++i) {
+      const double fine = JointStepFor(*model_, path[i], path[i + 1], options_.check_resolution);
+      if (!checker.IsMotionValid(path[i], path[i + 1], fine)) bad = i;
+    }
+    result.check_s += Seconds(t_check);
+    if (bad == path.size()) {
+      result.status = PlanStatus::kSolved;
+      result.path = std::move(path);
+      return result;
+    }
+    if (resolution <= options_.check_resolution || Seconds(t0) >= request.time_budget) {
+      result.status = PlanStatus::kPathInvalid;
+      result.detail = fmt::format("segment {} of {} fails the re-check at {} m (planned at {} m)", bad,
+                                  path.size() - 1, options_.check_resolution, resolution);
+      return result;
+    }
+  }
+}
+
+void MotionPlanner::Simplify(std::vector<Eigen::VectorXd>& path, double resolution, std::uint64_t seed) {
+  CollisionChecker& checker = *checker_;
+  SeededRandom rng(seed ^ 0x5bd1e995);
+  // Shortcuts between random points of the path, then drop vertices that a straight
+  // segment can skip. Deterministic: our own generator.
+  for (int miss = 0, tries = 0; miss < 8 && tries < 40 && path.size() > 2; ++tries) {
+    std::vector<double> cum{0};
+    for (std::size_t i = 0; i + 1 < path.size(); ++i) cum.push_back(cum.back() + (path[i + 1] - path[i]).norm());
+    double u = rng.Uniform(), v = rng.Uniform();
+    if (u > v) std::swap(u, v);
+    const auto [a, ia] = PointAt(path, cum, u);
+    const auto [b, ib] = PointAt(path, cum, v);
+    if (ib <= ia || !checker.IsMotionValid(a, b, JointStepFor(*model_, a, b, resolution))) {
+      ++miss;
+      continue;
+    }
+    std::vector<Eigen::VectorXd> shorter(path.begin(), path.begin() + ia + 1);
+    shorter.push_back(a);
+    shorter.push_back(b);
+    shorter.insert(shorter.end(), path.begin() + ib + 1, path.end());
+    path = std::move(shorter);
+    miss = 0;
+  }
+  for (std::size_t i = 1; i + 1 < path.size();) {
+    if (checker.IsMotionValid(path[i - 1], path[i + 1], JointStepFor(*model_, path[i - 1], path[i + 1], resolution))) {
+      path.erase(path.begin() + i);
+    } else {
+      ++i;
+    }
+  }
+}
+
+}  // namespace mrtmp::motion

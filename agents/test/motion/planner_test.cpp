@@ -1,0 +1,151 @@
+#include "mrtmp/motion/planner.h"
+
+#include <gtest/gtest.h>
+
+#include "mrtmp/motion/fcl_checker.h"
+#include "mrtmp/motion/trajectory.h"
+#include "panda.h"
+
+namespace mrtmp::motion::test {
+namespace {
+
+// Turning the base from -1.2 to 1.2 rad would sweep the hand through this wall.
+std::vector<Obstacle> Wall() { return {{"wall", Shape::Box(0.02, 0.4, 1.0), MakePose({0.30, 0, 0.5}, 0, 0, 0)}}; }
+
+Eigen::VectorXd Turned(double q0) {
+  Eigen::VectorXd q = Ready();
+  q[0] = q0;
+  return q;
+}
+
+MotionPlanner Planner(const std::vector<Obstacle>& obstacles, PlannerOptions options = {}) {
+  return MotionPlanner(PandaModel(), std::make_unique<FclChecker>(PandaModel(), Pose::Identity(), obstacles),
+                       "panda_hand_tcp", options);
+}
+
+// An independent check of a path, finer than the planner's own.
+bool Valid(const std::vector<Obstacle>& obstacles, const std::vector<Eigen::VectorXd>& path) {
+  FclChecker judge(PandaModel(), Pose::Identity(), obstacles);
+  for (std::size_t i = 0; i + 1 < path.size(); ++i) {
+    if (!judge.IsMotionValid(path[i], path[i + 1], JointStepFor(*PandaModel(), path[i], path[i + 1], 0.0005))) {
+      return false;
+    }
+  }
+  return !path.empty();
+}
+
+TEST(PlannerTest, StraightSegmentWhenNothingIsInTheWay) {
+  MotionPlanner planner = Planner({});
+  const PlanResult r = planner.Plan({Turned(-1.2), Turned(1.2), std::nullopt, 1.0});
+  ASSERT_EQ(r.status, PlanStatus::kSolved) << r.detail;
+  EXPECT_TRUE(r.direct);
+  EXPECT_EQ(r.path.size(), 2u);
+}
+
+TEST(PlannerTest, PlansAroundAWallAndThePathPassesAnIndependentCheck) {
+  MotionPlanner planner = Planner(Wall());
+  const PlanResult r = planner.Plan({Turned(-1.2), Turned(1.2), std::nullopt, 5.0});
+  ASSERT_EQ(r.status, PlanStatus::kSolved) << r.detail;
+  EXPECT_FALSE(r.direct);
+  EXPECT_TRUE(r.path.front().isApprox(Turned(-1.2)));
+  EXPECT_TRUE(r.path.back().isApprox(Turned(1.2)));
+  EXPECT_TRUE(Valid(Wall(), r.path));
+  for (const auto& q : r.path) EXPECT_DOUBLE_EQ(q[7], 0.04) << "the finger is not planned";
+}
+
+TEST(PlannerTest, InfeasibleRequestsFailFastWithTheReason) {
+  MotionPlanner planner = Planner(Wall());
+  // Start in collision: the hand in the wall.
+  const PlanResult bad_start = planner.Plan({Turned(0.0), Turned(1.2), std::nullopt, 5.0});
+  EXPECT_EQ(bad_start.status, PlanStatus::kStartInvalid);
+  EXPECT_NE(bad_start.detail.find("wall"), std::string::npos) << bad_start.detail;
+  const PlanResult bad_goal = planner.Plan({Turned(1.2), Turned(0.0), std::nullopt, 5.0});
+  EXPECT_EQ(bad_goal.status, PlanStatus::kGoalInvalid);
+  EXPECT_NE(bad_goal.detail.find("wall"), std::string::npos);
+  Eigen::VectorXd beyond = Turned(1.2);
+  beyond[3] = 0.5;
+  EXPECT_EQ(planner.Plan({Turned(1.2), beyond, std::nullopt, 5.0}).status, PlanStatus::kGoalInvalid);
+  const PlanResult far = planner.Plan({Turned(1.2), std::nullopt, MakePose({2, 0, 0.5}, 0, 0, 0), 5.0});
+  EXPECT_EQ(far.status, PlanStatus::kGoalUnreachable);
+  // All four answered without planning: far below the 5 s budget each.
+  for (const auto* r : {&bad_start, &bad_goal, &far}) EXPECT_LT(r->planning_s, 0.5);
+}
+
+TEST(PlannerTest, GoalPoseIsReachedThroughCollisionFreeIk) {
+  MotionPlanner planner = Planner(Wall());
+  const auto model = PandaModel();
+  const int tcp = model->LinkIndex("panda_hand_tcp");
+  const Pose target = model->LinkPose(Turned(1.2), tcp);
+  const PlanResult r = planner.Plan({Turned(-1.2), std::nullopt, target, 5.0});
+  ASSERT_EQ(r.status, PlanStatus::kSolved) << r.detail;
+  const Pose reached = model->LinkPose(r.path.back(), tcp);
+  EXPECT_LT((reached.translation() - target.translation()).norm(), 1e-3);
+  EXPECT_TRUE(Valid(Wall(), r.path));
+}
+
+TEST(PlannerTest, NoTimeNoPath) {
+  MotionPlanner planner = Planner(Wall());
+  const PlanResult r = planner.Plan({Turned(-1.2), Turned(1.2), std::nullopt, 0.0});
+  EXPECT_EQ(r.status, PlanStatus::kTimedOut);
+  EXPECT_TRUE(r.path.empty());
+}
+
+TEST(PlannerTest, SameSeedSamePath) {
+  PlannerOptions o;
+  o.seed = 42;
+  MotionPlanner a = Planner(Wall(), o), b = Planner(Wall(), o);
+  const PlanResult ra = a.Plan({Turned(-1.2), Turned(1.2), std::nullopt, 5.0});
+  const PlanResult rb = b.Plan({Turned(-1.2), Turned(1.2), std::nullopt, 5.0});
+  ASSERT_EQ(ra.status, PlanStatus::kSolved);
+  ASSERT_EQ(ra.path.size(), rb.path.size());
+  for (std::size_t i = 0; i < ra.path.size(); ++i) EXPECT_TRUE(ra.path[i].isApprox(rb.path[i], 0)) << i;
+}
+
+TEST(PlannerTest, UnknownPlannerIsAConfigError) {
+  PlannerOptions o;
+  o.planner = "astar";
+  EXPECT_THROW(Planner({}, o), ConfigError);
+  for (const char* name : {"rrt", "bitrrt", "kpiece1", "prm"}) {
+    o.planner = name;
+    MotionPlanner p = Planner(Wall(), o);
+    const PlanResult r = p.Plan({Turned(-1.2), Turned(1.2), std::nullopt, 10.0});
+    EXPECT_EQ(r.status, PlanStatus::kSolved) << name << ": " << r.detail;
+    EXPECT_TRUE(Valid(Wall(), r.path)) << name;
+  }
+}
+
+TEST(TrajectoryTest, StaysWithinLimitsAndPassesEveryWaypoint) {
+  const auto model = PandaModel();
+  const Eigen::VectorXd vmax = model->velocity();
+  Eigen::VectorXd amax(8);
+  amax << 15, 7.5, 10, 12.5, 15, 20, 20, 1;
+  std::vector<Eigen::VectorXd> path{Turned(-1.2), Turned(0.3), Turned(0.31), Turned(1.2)};
+  path[2][3] = -1.5;
+  const double dt = 0.002;
+  const Trajectory traj = TimeParameterize(path, vmax, amax, dt);
+  EXPECT_TRUE(traj.q.front().isApprox(path.front()));
+  EXPECT_TRUE(traj.q.back().isApprox(path.back()));
+  double expected = 0;
+  for (std::size_t i = 0; i + 1 < path.size(); ++i) expected += SegmentDuration(path[i + 1] - path[i], vmax, amax);
+  EXPECT_NEAR(traj.duration(), expected, 1e-9);
+  // A 1.5 rad turn of joint 1 alone: ramp 0.145 s at 15 rad/s^2 to 2.175 rad/s.
+  EXPECT_NEAR(SegmentDuration(Turned(0.3) - Turned(-1.2), vmax, amax), 1.5 / 2.175 + 2.175 / 15, 1e-9);
+  for (std::size_t k = 0; k < traj.t.size(); ++k) {
+    EXPECT_LE((traj.qd[k].cwiseAbs() - vmax).maxCoeff(), 1e-9);
+    if (k > 0) {
+      const double h = traj.t[k] - traj.t[k - 1];
+      ASSERT_GT(h, 0);
+      const Eigen::VectorXd acc = (traj.qd[k] - traj.qd[k - 1]) / h;
+      EXPECT_LE((acc.cwiseAbs() - amax).maxCoeff(), 1e-6 * amax.maxCoeff() + 1e-9) << k;
+    }
+  }
+  // Every waypoint is a sample where the arm is at rest.
+  for (const auto& w : path) {
+    bool hit = false;
+    for (std::size_t k = 0; k < traj.q.size(); ++k) hit |= traj.q[k].isApprox(w, 1e-12) && traj.qd[k].norm() < 1e-12;
+    EXPECT_TRUE(hit);
+  }
+}
+
+}  // namespace
+}  // namespace mrtmp::motion::test

@@ -1,0 +1,255 @@
+// mrtmp-bench-mbm: plans every MotionBenchMaker Panda problem (MoveIt scene + request)
+// with mrtmp's planner, validates every path independently at a fine step, and prints
+// the table VAMP publishes: solved / valid / total and the spread of planning,
+// simplification and total time, per scenario and overall.
+//
+//   tar xjf shared/benchmarks/mbm_panda/problems.tar.bz2 -C /tmp
+//   mrtmp-bench-mbm --dataset /tmp/problems [--json FILE] [--budget S] [--limit N]
+#include <filesystem>
+#include <iostream>
+#include <map>
+#include <regex>
+
+#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+
+#include "bench_stats.h"
+#include "mrtmp/common/logging.h"
+#include "mrtmp/common/paths.h"
+#include "mrtmp/common/process.h"
+#include "mrtmp/common/report.h"
+#include "mrtmp/common/yaml_field.h"
+#include "mrtmp/motion/fcl_checker.h"
+#include "mrtmp/motion/planner.h"
+
+namespace fs = std::filesystem;
+using namespace mrtmp;
+using namespace mrtmp::motion;
+
+namespace {
+
+struct Options {
+  std::string dataset;
+  std::string json;
+  double budget = 1.0;
+  double validate_resolution = 0.001;  // m: the independent check
+  double padding = 0.0;
+  int limit = 0;  // problems per scenario, 0 = all
+  PlannerOptions planner;
+};
+
+struct Problem {
+  std::string scenario;
+  std::string name;
+  fs::path scene, request;
+};
+
+// start and goal of a MoveIt MotionPlanRequest, by joint name.
+struct Request {
+  Eigen::VectorXd start, goal;
+};
+
+Request ReadRequest(const fs::path& path, const RobotModel& model) {
+  const YamlField root = YamlField::Load(path.string());
+  Request r;
+  r.start = Eigen::VectorXd::Zero(model.num_q());
+  const YamlField js = root["start_state"]["joint_state"];
+  const auto names = js["name"].AsStrings();
+  const auto values = js["position"].AsDoubles(static_cast<int>(names.size()));
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    const int j = model.description().JointIndex(names[i]);
+    if (j >= 0) r.start[j] = values[i];
+  }
+  r.goal = r.start;
+  for (const auto& c : root["goal_constraints"][0]["joint_constraints"].Elements()) {
+    const int j = model.description().JointIndex(c["joint_name"].AsString());
+    if (j < 0) c["joint_name"].Fail("no such joint in the robot description");
+    r.goal[j] = c["position"].AsDouble();
+  }
+  return r;
+}
+
+struct Outcome {
+  std::string scenario;
+  bool solved = false, valid = false, rejected = false;
+  std::string why;
+  double planning_us = 0, simplify_us = 0, check_us = 0;
+};
+
+class MbmBench : public Role {
+ public:
+  explicit MbmBench(Options o) : o_(std::move(o)) {}
+
+  int Run(StopSignal& stop) override {
+    auto model = std::make_shared<const RobotModel>(
+        LoadRobotDescription(ResolveDataUri("mrtmp://robots/panda.urdf", {}).string()));
+    std::vector<Problem> problems;
+    const std::regex scene_re("scene(\\d+)\\.yaml");
+    std::vector<fs::path> dirs;
+    for (const auto& e : fs::directory_iterator(o_.dataset)) {
+      if (e.is_directory()) dirs.push_back(e.path());
+    }
+    std::sort(dirs.begin(), dirs.end());
+    for (const auto& dir : dirs) {
+      std::vector<fs::path> scenes;
+      for (const auto& e : fs::directory_iterator(dir)) {
+        std::smatch m;
+        const std::string name = e.path().filename().string();
+        if (std::regex_match(name, m, scene_re)) scenes.push_back(e.path());
+      }
+      std::sort(scenes.begin(), scenes.end());
+      if (o_.limit > 0 && static_cast<int>(scenes.size()) > o_.limit) scenes.resize(o_.limit);
+      for (const auto& s : scenes) {
+        const std::string n = s.filename().string().substr(5, 4);
+        std::string scenario = dir.filename().string();
+        if (scenario.size() > 6 && scenario.substr(scenario.size() - 6) == "_panda") scenario.resize(scenario.size() - 6);
+        problems.push_back({scenario, n, s, dir / ("request" + n + ".yaml")});
+      }
+    }
+    if (problems.empty()) throw ConfigError(o_.dataset, "", "", "no sceneNNNN.yaml under any scenario directory");
+
+    std::vector<Outcome> outcomes;
+    std::map<std::string, int> rejected_why;
+    for (const auto& p : problems) {
+      if (stop.stop_requested()) return 128 + stop.signal_number();
+      outcomes.push_back(Solve(p, model));
+      if (outcomes.back().rejected) ++rejected_why[outcomes.back().why];
+    }
+    Print(outcomes, rejected_why);
+    return kExitOk;
+  }
+
+ private:
+  Outcome Solve(const Problem& p, const std::shared_ptr<const RobotModel>& model) {
+    Outcome out;
+    out.scenario = p.scenario;
+    SceneLoadOptions exact;
+    exact.moveit_support_tolerance = -1;  // the collision world as it is
+    const std::string text = ReadFile(p.scene);
+    const Scene scene = ParseScene(text, p.scene.string(), p.scene.parent_path(), exact);
+    AllowedCollisions acm;
+    for (const auto& [a, b] : MoveItAllowedCollisions(text, p.scene.string())) acm.Allow(*model, a, b);
+    const Request req = ReadRequest(p.request, *model);
+    // Fingers at the request's opening (wider than the real hand's travel): collision
+    // geometry only, limits checked on the arm joints below.
+    for (const auto* q : {&req.start, &req.goal}) {
+      for (int j = 0; j < 7; ++j) {
+        if ((*q)[j] < model->lower()[j] - 1e-9 || (*q)[j] > model->upper()[j] + 1e-9) {
+          out.rejected = true;
+          out.why = fmt::format("{} beyond the limit of {}", q == &req.start ? "start" : "goal", model->description().joints[j].name);
+          return out;
+        }
+      }
+    }
+    const auto obstacles = SceneObstacles(scene);
+    FclCheckerOptions padded;
+    padded.padding = o_.padding;
+    auto checker = std::make_unique<FclChecker>(model, scene.robots[0].X_WB, obstacles, padded, &acm);
+    checker->set_check_limits(false);
+    // The judge: unpadded, its own instance.
+    FclChecker judge(model, scene.robots[0].X_WB, obstacles, FclCheckerOptions{}, &acm);
+    judge.set_check_limits(false);
+    MotionPlanner planner(model, std::move(checker), "panda_hand_tcp", o_.planner);
+    const PlanResult r = planner.Plan({req.start, req.goal, std::nullopt, o_.budget});
+    if (r.status == PlanStatus::kStartInvalid || r.status == PlanStatus::kGoalInvalid) {
+      out.rejected = true;
+      out.why = fmt::format("{} ({})", PlanStatusName(r.status), r.detail.substr(0, r.detail.find(':')));
+      spdlog::info("{} {}: {}: {}", p.scenario, p.name, PlanStatusName(r.status), r.detail);
+      return out;
+    }
+    out.solved = r.status == PlanStatus::kSolved;
+    out.planning_us = r.planning_s * 1e6;
+    out.simplify_us = r.simplify_s * 1e6;
+    out.check_us = r.check_s * 1e6;
+    if (!out.solved) {
+      spdlog::info("{} {}: {}: {}", p.scenario, p.name, PlanStatusName(r.status), r.detail);
+      return out;
+    }
+    out.valid = true;
+    for (std::size_t i = 0; i + 1 < r.path.size() && out.valid; ++i) {
+      out.valid = judge.IsMotionValid(r.path[i], r.path[i + 1],
+                                      JointStepFor(*model, r.path[i], r.path[i + 1], o_.validate_resolution));
+    }
+    if (!out.valid) {
+      spdlog::warn("{} {}: the path fails the independent check at {} m", p.scenario, p.name, o_.validate_resolution);
+    }
+    return out;
+  }
+
+  void Print(const std::vector<Outcome>& outcomes, const std::map<std::string, int>& rejected_why) const {
+    std::map<std::string, std::vector<const Outcome*>> by;
+    for (const auto& o : outcomes) {
+      by[o.scenario].push_back(&o);
+      by["all"].push_back(&o);
+    }
+    nlohmann::json json;
+    std::cout << fmt::format("mrtmp-bench-mbm: {} problems, planner {}, budget {} s, padding {} m, planning "
+                             "resolution {} m, re-check {} m, independent check {} m (unpadded)\n",
+                             outcomes.size(), o_.planner.planner, o_.budget, o_.padding,
+                             o_.planner.planning_resolution, o_.planner.check_resolution, o_.validate_resolution);
+    std::cout << fmt::format("times in us over solved problems: min / 25 % / median / 75 % / 95 % / max\n\n");
+    for (const auto& [name, list] : by) {
+      int solved = 0, valid = 0, rejected = 0;
+      std::vector<double> plan, simp, check, total;
+      for (const auto* o : list) {
+        rejected += o->rejected;
+        if (!o->solved) continue;
+        ++solved;
+        valid += o->valid;
+        plan.push_back(o->planning_us);
+        simp.push_back(o->simplify_us);
+        check.push_back(o->check_us);
+        total.push_back(o->planning_us + o->simplify_us + o->check_us);
+      }
+      const bench::Stats sp = bench::Summarise(plan), ss = bench::Summarise(simp), sc = bench::Summarise(check),
+                         st = bench::Summarise(total);
+      std::cout << fmt::format("{:<18} solved/valid/total {}/{}/{}  (rejected {})\n", name, solved, valid, list.size(),
+                               rejected);
+      std::cout << fmt::format("  planning       {}\n", bench::Row(sp));
+      std::cout << fmt::format("  simplification {}\n", bench::Row(ss));
+      std::cout << fmt::format("  re-check       {}\n", bench::Row(sc));
+      std::cout << fmt::format("  total          {}\n\n", bench::Row(st));
+      nlohmann::json j = {{"solved", solved}, {"valid", valid}, {"total", list.size()}, {"rejected", rejected},
+                          {"median_planning_us", sp.median}, {"median_total_us", st.median},
+                          {"planning_us", bench::ToJson(sp)}, {"simplification_us", bench::ToJson(ss)},
+                          {"recheck_us", bench::ToJson(sc)}, {"total_us", bench::ToJson(st)}};
+      if (name == "all") {
+        for (auto& [k, v] : j.items()) json[k] = v;
+      } else {
+        json["scenarios"][name] = j;
+      }
+    }
+    std::cout << "rejected start/goal states:\n";
+    for (const auto& [why, n] : rejected_why) std::cout << fmt::format("  {:>4}  {}\n", n, why);
+    json["rejected_why"] = rejected_why;
+    json["machine"] = {{"host", HostName()}, {"cores_used", 1}};
+    if (!o_.json.empty()) WriteReport(o_.json, json);
+  }
+
+  Options o_;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Options o;
+  return RunProcess(
+      argc, argv, {"mrtmp-bench-mbm", "bench", "MotionBenchMaker Panda problems with mrtmp's planner"},
+      [&](CLI::App& app, CommonOptions&) {
+        app.add_option("--dataset", o.dataset, "the extracted problems/ directory")->required()->check(CLI::ExistingDirectory);
+        app.add_option("--json", o.json, "write the results here");
+        app.add_option("--budget", o.budget, "seconds of planning per problem")->capture_default_str();
+        app.add_option("--limit", o.limit, "problems per scenario (0: all)")->capture_default_str();
+        app.add_option("--planner", o.planner.planner, "OMPL planner")->capture_default_str();
+        app.add_option("--planning-resolution", o.planner.planning_resolution,
+                       "m any robot point may move between states checked while planning")
+            ->capture_default_str();
+        app.add_option("--check-resolution", o.planner.check_resolution, "m, the planner's own re-check")
+            ->capture_default_str();
+        app.add_option("--validate-resolution", o.validate_resolution, "m, the independent (unpadded) check")
+            ->capture_default_str();
+        app.add_option("--padding", o.padding, "m around the robot while planning")->capture_default_str();
+        app.add_option("--seed", o.planner.seed, "planner seed")->capture_default_str();
+      },
+      [&](const CommonOptions&) { return std::make_unique<MbmBench>(o); });
+}
