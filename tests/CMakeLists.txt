@@ -14,3 +14,10 @@ add_dependencies(system_test mrtmp mrtmp-world mrtmp-allocator mrtmp-agent)
 # Benchmarks: executables that print tables and write JSON; never timed assertions.
 mrtmp_executable(mrtmp-bench-mbm SOURCES bench/mbm_bench.cpp DEPS mrtmp::motion nlohmann_json::nlohmann_json)
 mrtmp_executable(mrtmp-bench-motion SOURCES bench/motion_bench.cpp DEPS mrtmp::motion nlohmann_json::nlohmann_json)
+
+# The planner on bundled MotionBenchMaker problems: every solved path must pass the
+# independent check (a smoke test of the benchmark; the full set runs by hand).
+add_test(NAME mbm_sample_paths_are_valid
+  COMMAND mrtmp-bench-mbm --dataset ${CMAKE_CURRENT_SOURCE_DIR}/bench/data/mbm_sample --require-valid
+          --json ${CMAKE_CURRENT_BINARY_DIR}/mbm_sample.json)
+set_tests_properties(mbm_sample_paths_are_valid PROPERTIES TIMEOUT 120)

@@ -21,6 +21,7 @@
 #include "mrtmp/common/yaml_field.h"
 #include "mrtmp/motion/fcl_checker.h"
 #include "mrtmp/motion/planner.h"
+#include "mrtmp/motion/trajectory.h"
 
 namespace fs = std::filesystem;
 using namespace mrtmp;
@@ -33,8 +34,9 @@ struct Options {
   std::string json;
   double budget = 1.0;
   double validate_resolution = 0.001;  // m: the independent check
-  double padding = 0.0;
+  double padding = 0.001;  // half the re-check resolution: paths valid continuously
   int limit = 0;  // problems per scenario, 0 = all
+  bool require_valid = false;  // exit 1 when a solved path fails the independent check
   PlannerOptions planner;
 };
 
@@ -74,6 +76,7 @@ struct Outcome {
   bool solved = false, valid = false, rejected = false;
   std::string why;
   double planning_us = 0, simplify_us = 0, check_us = 0;
+  double duration_s = 0;  // of the time-parameterised trajectory
 };
 
 class MbmBench : public Role {
@@ -81,8 +84,10 @@ class MbmBench : public Role {
   explicit MbmBench(Options o) : o_(std::move(o)) {}
 
   int Run(StopSignal& stop) override {
-    auto model = std::make_shared<const RobotModel>(
-        LoadRobotDescription(ResolveDataUri("mrtmp://robots/panda.urdf", {}).string()));
+    const std::string urdf = ResolveDataUri("mrtmp://robots/panda.urdf", {}).string();
+    auto model = std::make_shared<const RobotModel>(LoadRobotDescription(urdf));
+    const auto acc = LoadAccelerationLimits(AccelerationLimitsPath(urdf), model->description());
+    max_acceleration_ = Eigen::Map<const Eigen::VectorXd>(acc.data(), acc.size());
     std::vector<Problem> problems;
     const std::regex scene_re("scene(\\d+)\\.yaml");
     std::vector<fs::path> dirs;
@@ -115,8 +120,8 @@ class MbmBench : public Role {
       outcomes.push_back(Solve(p, model));
       if (outcomes.back().rejected) ++rejected_why[outcomes.back().why];
     }
-    Print(outcomes, rejected_why);
-    return kExitOk;
+    const bool all_valid = Print(outcomes, rejected_why);
+    return o_.require_valid && !all_valid ? kExitFailure : kExitOk;
   }
 
  private:
@@ -173,10 +178,12 @@ class MbmBench : public Role {
     if (!out.valid) {
       spdlog::warn("{} {}: the path fails the independent check at {} m", p.scenario, p.name, o_.validate_resolution);
     }
+    out.duration_s = TimeParameterize(r.path, model->velocity(), max_acceleration_).duration();
     return out;
   }
 
-  void Print(const std::vector<Outcome>& outcomes, const std::map<std::string, int>& rejected_why) const {
+  // Prints the tables; returns whether every solved path passed the independent check.
+  bool Print(const std::vector<Outcome>& outcomes, const std::map<std::string, int>& rejected_why) const {
     std::map<std::string, std::vector<const Outcome*>> by;
     for (const auto& o : outcomes) {
       by[o.scenario].push_back(&o);
@@ -190,7 +197,7 @@ class MbmBench : public Role {
     std::cout << fmt::format("times in us over solved problems: min / 25 % / median / 75 % / 95 % / max\n\n");
     for (const auto& [name, list] : by) {
       int solved = 0, valid = 0, rejected = 0;
-      std::vector<double> plan, simp, check, total;
+      std::vector<double> plan, simp, check, total, duration;
       for (const auto* o : list) {
         rejected += o->rejected;
         if (!o->solved) continue;
@@ -200,6 +207,7 @@ class MbmBench : public Role {
         simp.push_back(o->simplify_us);
         check.push_back(o->check_us);
         total.push_back(o->planning_us + o->simplify_us + o->check_us);
+        duration.push_back(o->duration_s);
       }
       const bench::Stats sp = bench::Summarise(plan), ss = bench::Summarise(simp), sc = bench::Summarise(check),
                          st = bench::Summarise(total);
@@ -208,11 +216,14 @@ class MbmBench : public Role {
       std::cout << fmt::format("  planning       {}\n", bench::Row(sp));
       std::cout << fmt::format("  simplification {}\n", bench::Row(ss));
       std::cout << fmt::format("  re-check       {}\n", bench::Row(sc));
-      std::cout << fmt::format("  total          {}\n\n", bench::Row(st));
+      std::cout << fmt::format("  total          {}\n", bench::Row(st));
+      std::cout << fmt::format("  trajectory median {:.2f} s (time-parameterised at the Panda's limits)\n\n",
+                               bench::Summarise(duration).median);
       nlohmann::json j = {{"solved", solved}, {"valid", valid}, {"total", list.size()}, {"rejected", rejected},
                           {"median_planning_us", sp.median}, {"median_total_us", st.median},
                           {"planning_us", bench::ToJson(sp)}, {"simplification_us", bench::ToJson(ss)},
-                          {"recheck_us", bench::ToJson(sc)}, {"total_us", bench::ToJson(st)}};
+                          {"recheck_us", bench::ToJson(sc)}, {"total_us", bench::ToJson(st)},
+                          {"trajectory_s", bench::ToJson(bench::Summarise(duration))}};
       if (name == "all") {
         for (auto& [k, v] : j.items()) json[k] = v;
       } else {
@@ -224,9 +235,11 @@ class MbmBench : public Role {
     json["rejected_why"] = rejected_why;
     json["machine"] = {{"host", HostName()}, {"cores_used", 1}};
     if (!o_.json.empty()) WriteReport(o_.json, json);
+    return json["valid"] == json["solved"];
   }
 
   Options o_;
+  Eigen::VectorXd max_acceleration_;
 };
 
 }  // namespace
@@ -250,6 +263,7 @@ int main(int argc, char** argv) {
             ->capture_default_str();
         app.add_option("--padding", o.padding, "m around the robot while planning")->capture_default_str();
         app.add_option("--seed", o.planner.seed, "planner seed")->capture_default_str();
+        app.add_flag("--require-valid", o.require_valid, "exit 1 when a solved path fails the independent check");
       },
       [&](const CommonOptions&) { return std::make_unique<MbmBench>(o); });
 }

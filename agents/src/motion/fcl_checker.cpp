@@ -144,6 +144,7 @@ struct FclChecker::Impl {
   std::vector<std::unique_ptr<fcl::CollisionObjectd>> static_objects;
   std::vector<Primitive> static_prims;  // the same, for the exact fast tests
   std::vector<Eigen::AlignedBox3d> static_bounds;
+  mutable std::vector<int> near;  // scratch: obstacles near the robot
   struct Moving {
     std::string name;
     int link;
@@ -156,7 +157,40 @@ struct FclChecker::Impl {
   };
   std::vector<Moving> moving;                 // robot primitives, then held objects
   std::vector<std::pair<int, int>> self_pairs;  // indices into moving
-  std::vector<Pose> X_BL;                     // scratch
+
+  // Forward kinematics straight into W with fixed-size algebra (the hot path).
+  struct Joint {
+    int parent = -1;
+    ModelJoint::Type type = ModelJoint::Type::kFixed;
+    int q = -1;
+    double multiplier = 1, offset = 0;
+    Eigen::Matrix3d R_PJ;
+    Eigen::Vector3d p_PJ, axis;
+  };
+  std::vector<Joint> chain;  // per link
+  std::vector<Eigen::Matrix3d> R_WL;
+  std::vector<Eigen::Vector3d> p_WL;
+
+  void BuildKinematics(const RobotModel& model) {
+    chain.clear();
+    for (const auto& l : model.links()) {
+      Joint k;
+      k.parent = l.parent;
+      if (l.joint >= 0) {
+        const ModelJoint& j = model.joints()[l.joint];
+        k.type = j.type;
+        k.q = j.q_index;
+        k.multiplier = j.multiplier;
+        k.offset = j.offset;
+        k.R_PJ = j.X_PJ.linear();
+        k.p_PJ = j.X_PJ.translation();
+        k.axis = j.axis;
+      }
+      chain.push_back(k);
+    }
+    R_WL.resize(chain.size());
+    p_WL.resize(chain.size());
+  }
 
   void BuildStatics() {
     static_objects.clear();
@@ -210,10 +244,32 @@ struct FclChecker::Impl {
     }
   }
 
-  void Place(const RobotModel& model, const Eigen::VectorXd& q) {
-    model.ForwardKinematics(q, X_BL);
+  void Place(const Eigen::VectorXd& q) {
+    R_WL[0] = X_WB.linear();
+    p_WL[0] = X_WB.translation();
+    for (std::size_t i = 1; i < chain.size(); ++i) {
+      const Joint& k = chain[i];
+      const Eigen::Matrix3d& R_WP = R_WL[k.parent];
+      Eigen::Matrix3d R = R_WP * k.R_PJ;
+      Eigen::Vector3d p = p_WL[k.parent] + R_WP * k.p_PJ;
+      if (k.type == ModelJoint::Type::kRevolute) {
+        // R * Rot(axis, value), Rodrigues.
+        const double v = k.multiplier * q[k.q] + k.offset;
+        const double s = std::sin(v), c = std::cos(v);
+        const Eigen::Vector3d& a = k.axis;
+        Eigen::Matrix3d K;
+        K << 0, -a.z(), a.y(), a.z(), 0, -a.x(), -a.y(), a.x(), 0;
+        R = R * (Eigen::Matrix3d::Identity() + s * K + (1 - c) * K * K);
+      } else if (k.type == ModelJoint::Type::kPrismatic) {
+        p += R * (k.axis * (k.multiplier * q[k.q] + k.offset));
+      }
+      R_WL[i] = R;
+      p_WL[i] = p;
+    }
     for (auto& m : moving) {
-      m.prim.X_WP = X_WB * X_BL[m.link] * m.X_LG;
+      const Eigen::Matrix3d& R = R_WL[m.link];
+      m.prim.X_WP.linear() = R * m.X_LG.linear();
+      m.prim.X_WP.translation() = p_WL[m.link] + R * m.X_LG.translation();
       m.bounds = Bounds(m.prim);
     }
   }
@@ -221,8 +277,15 @@ struct FclChecker::Impl {
   // The exact fast tests, stopping at the first contact. Obstacles are swept linearly by
   // their bounding boxes: for the tens of obstacles of a table scene that beats a tree.
   bool AnyContact() const {
+    // Obstacles near the whole robot first, then each primitive against those.
+    Eigen::AlignedBox3d robot;
+    for (const auto& m : moving) robot.extend(m.bounds);
+    near.clear();
+    for (std::size_t k = 0; k < static_prims.size(); ++k) {
+      if (robot.intersects(static_bounds[k])) near.push_back(static_cast<int>(k));
+    }
     for (const auto& m : moving) {
-      for (std::size_t k = 0; k < static_prims.size(); ++k) {
+      for (int k : near) {
         if (!m.bounds.intersects(static_bounds[k])) continue;
         const std::optional<bool> hit = Intersects(m.prim, static_prims[k]);
         if (hit ? *hit : Collide(m, *static_objects[k], nullptr)) return true;
@@ -317,6 +380,7 @@ FclChecker::FclChecker(std::shared_ptr<const RobotModel> model, const Pose& X_WB
   allowed_ = allowed ? *allowed : AllowedCollisions::Default(*model_);
   impl_->X_WB = X_WB;
   impl_->options = options;
+  impl_->BuildKinematics(*model_);
   SetObstacles(std::move(obstacles));
   impl_->BuildMoving(*model_, allowed_);
 }
@@ -331,6 +395,7 @@ FclChecker::FclChecker(const FclChecker& other)
   impl_->options = other.impl_->options;
   impl_->statics = other.impl_->statics;
   impl_->attached = other.impl_->attached;
+  impl_->BuildKinematics(*model_);
   impl_->BuildStatics();
   impl_->BuildMoving(*model_, allowed_);
 }
@@ -389,14 +454,14 @@ bool FclChecker::IsStateValid(const Eigen::VectorXd& q) const {
   ++checks_;
   if (q.size() != model_->num_q() || !q.allFinite()) return false;
   if (check_limits_ && !model_->WithinLimits(q)) return false;
-  impl_->Place(*model_, q);
+  impl_->Place(q);
   return !impl_->AnyContact();
 }
 
 std::vector<CollisionPair> FclChecker::Collisions(const Eigen::VectorXd& q) const {
   std::vector<CollisionPair> out;
   if (q.size() != model_->num_q() || !q.allFinite()) return out;
-  impl_->Place(*model_, q);
+  impl_->Place(q);
   impl_->AllContacts(out);
   return out;
 }

@@ -154,7 +154,7 @@ struct MotionPlanner::Impl {
   ob::SpaceInformationPtr si;
   ob::PlannerPtr planner;
   std::uint64_t sampler_seed = 1;
-  double resolution = 0.02;  // m between states checked while planning
+  double resolution = 0.05;  // m between states checked while planning
 
   Eigen::VectorXd ToQ(const ob::State* s) const {
     Eigen::VectorXd q = fixed;

@@ -34,8 +34,9 @@ double LocalDistance(const Primitive& p, const Eigen::Vector3d& x) {
 // stopping as soon as a point is within reach or the bound says none can be (or the
 // bracket is below 1e-7 m).
 bool SegmentWithin(const Primitive& solid, const Eigen::Vector3d& a, const Eigen::Vector3d& b, double reach) {
-  const Pose X_PW = solid.X_WP.inverse();
-  const Eigen::Vector3d la = X_PW * a, lb = X_PW * b;
+  const Eigen::Matrix3d Rt = solid.X_WP.linear().transpose();
+  const Eigen::Vector3d& c = solid.X_WP.translation();
+  const Eigen::Vector3d la = Rt * (a - c), lb = Rt * (b - c);
   const Eigen::Vector3d d = lb - la;
   const double length = d.norm();
   const auto f = [&](double t) { return LocalDistance(solid, la + t * d); };
@@ -152,7 +153,7 @@ double PointDistance(const Primitive& p, const Eigen::Vector3d& x) {
       return std::max(0.0, SegmentSegmentDistance(x, x, a, b) - p.radius);
     }
     case Kind::kBox:
-    case Kind::kCylinder: return LocalDistance(p, p.X_WP.inverse() * x);
+    case Kind::kCylinder: return LocalDistance(p, p.X_WP.linear().transpose() * (x - p.X_WP.translation()));
   }
   return 0;
 }

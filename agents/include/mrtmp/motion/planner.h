@@ -25,7 +25,7 @@ struct PlannerOptions {
   /// moves farther than this (RobotModel::MotionRadii). When a path fails the final
   /// re-check (an obstacle thinner than this), the search is repeated with a resolution
   /// four times finer, down to check_resolution.
-  double planning_resolution = 0.02;
+  double planning_resolution = 0.05;
   /// m: the same bound for the final re-check of every returned path. With a checker
   /// padded by at least half of it, the path is collision-free continuously, not only at
   /// the checked states.
