@@ -343,6 +343,62 @@ PlanResult MotionPlanner::Plan(const PlanRequest& request) {
   }
 }
 
+PlanResult MotionPlanner::PlanLinear(const Eigen::VectorXd& start, const Pose& target, double step,
+                                     double max_joint_jump) {
+  const auto t0 = Clock::now();
+  PlanResult result;
+  CollisionChecker& checker = *checker_;
+  if (start.size() != model_->num_q() || !checker.IsStateValid(start)) {
+    result.status = PlanStatus::kStartInvalid;
+    result.detail = start.size() != model_->num_q() ? "start has the wrong size"
+                                                    : "start in collision: " + Describe(checker.Collisions(start));
+    return result;
+  }
+  const Pose from = model_->LinkPose(start, ik_.tip());
+  const Eigen::Quaterniond q_from(from.rotation()), q_to(target.rotation());
+  const double angle = q_from.angularDistance(q_to);
+  const double length = (target.translation() - from.translation()).norm();
+  // Steps of at most `step` metres, and of at most about step / 0.1 m rad of turning.
+  const int n = std::max(1, static_cast<int>(std::ceil(std::max(length, angle * 0.1) / step)));
+  IkOptions ik = options_.ik;
+  ik.attempts = 1;  // continuity: only from the previous state
+  std::vector<Eigen::VectorXd> path{start};
+  for (int k = 1; k <= n; ++k) {
+    const double f = static_cast<double>(k) / n;
+    const Pose X = MakePose(from.translation() + f * (target.translation() - from.translation()), q_from.slerp(f, q_to));
+    const IkResult r = ik_.Solve(X, path.back(), ik);
+    if (r.status != IkStatus::kSolved) {
+      result.status = PlanStatus::kGoalUnreachable;
+      result.detail = fmt::format("no IK solution {:.3f} m along the line ({})", f * length, IkStatusName(r.status));
+      result.planning_s = Seconds(t0);
+      return result;
+    }
+    if ((r.q - path.back()).cwiseAbs().maxCoeff() > max_joint_jump) {
+      result.status = PlanStatus::kGoalUnreachable;
+      result.detail = fmt::format("the joints would jump {:.3f} rad {:.3f} m along the line",
+                                  (r.q - path.back()).cwiseAbs().maxCoeff(), f * length);
+      result.planning_s = Seconds(t0);
+      return result;
+    }
+    path.push_back(r.q);
+  }
+  result.planning_s = Seconds(t0);
+  const auto t1 = Clock::now();
+  for (std::size_t i = 0; i + 1 < path.size(); ++i) {
+    if (!checker.IsMotionValid(path[i], path[i + 1], JointStepFor(*model_, path[i], path[i + 1], options_.check_resolution))) {
+      result.status = PlanStatus::kPathInvalid;
+      result.detail = fmt::format("the line is blocked {:.3f} m along it: {}", length * i / n,
+                                  Describe(checker.Collisions(path[i + 1])));
+      result.check_s = Seconds(t1);
+      return result;
+    }
+  }
+  result.check_s = Seconds(t1);
+  result.status = PlanStatus::kSolved;
+  result.path = std::move(path);
+  return result;
+}
+
 void MotionPlanner::Simplify(std::vector<Eigen::VectorXd>& path, double resolution, std::uint64_t seed) {
   CollisionChecker& checker = *checker_;
   SeededRandom rng(seed ^ 0x5bd1e995);

@@ -149,3 +149,50 @@ TEST(TrajectoryTest, StaysWithinLimitsAndPassesEveryWaypoint) {
 
 }  // namespace
 }  // namespace mrtmp::motion::test
+
+namespace mrtmp::motion::test {
+namespace {
+
+TEST(PlanLinearTest, ApproachIsAStraightLine) {
+  const auto model = PandaModel();
+  MotionPlanner planner = Planner({});
+  const int tcp = model->LinkIndex("panda_hand_tcp");
+  const Eigen::VectorXd start = Ready();
+  const Pose from = model->LinkPose(start, tcp);
+  Pose to = from;
+  to.translation() += Eigen::Vector3d(0.10, 0.05, -0.05);
+  const PlanResult r = planner.PlanLinear(start, to);
+  ASSERT_EQ(r.status, PlanStatus::kSolved) << r.detail;
+  ASSERT_GT(r.path.size(), 20u);
+  const Eigen::Vector3d a = from.translation(), d = (to.translation() - a).normalized();
+  for (const auto& q : r.path) {
+    const Pose X = model->LinkPose(q, tcp);
+    const Eigen::Vector3d off = X.translation() - a;
+    EXPECT_LT((off - off.dot(d) * d).norm(), 1e-3) << "on the line";
+    EXPECT_LT(Eigen::AngleAxisd(X.rotation() * from.rotation().transpose()).angle(), 2e-3) << "orientation kept";
+  }
+  EXPECT_LT((model->LinkPose(r.path.back(), tcp).translation() - to.translation()).norm(), 1e-3);
+  EXPECT_TRUE(Valid({}, r.path));
+}
+
+TEST(PlanLinearTest, BlockedOrUnreachableLinesAreRefused) {
+  const auto model = PandaModel();
+  const int tcp = model->LinkIndex("panda_hand_tcp");
+  const Eigen::VectorXd start = Ready();
+  const Pose from = model->LinkPose(start, tcp);
+  Pose far = from;
+  far.translation().x() += 1.0;  // beyond the arm's reach
+  MotionPlanner free = Planner({});
+  EXPECT_EQ(free.PlanLinear(start, far).status, PlanStatus::kGoalUnreachable);
+  // A plate across the line, 5 cm ahead of the hand.
+  const std::vector<Obstacle> plate{{"plate", Shape::Box(0.01, 0.3, 0.3), MakePose(from.translation() + Eigen::Vector3d(0.05, 0, 0), 0, 0, 0)}};
+  MotionPlanner blocked = Planner(plate);
+  Pose ahead = from;
+  ahead.translation().x() += 0.10;
+  const PlanResult r = blocked.PlanLinear(start, ahead);
+  EXPECT_EQ(r.status, PlanStatus::kPathInvalid);
+  EXPECT_NE(r.detail.find("plate"), std::string::npos) << r.detail;
+}
+
+}  // namespace
+}  // namespace mrtmp::motion::test

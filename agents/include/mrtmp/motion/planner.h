@@ -76,6 +76,15 @@ class MotionPlanner {
 
   PlanResult Plan(const PlanRequest& request);
 
+  /// A straight-line motion of the tip (position along a line, orientation by slerp) from
+  /// its pose at `start` to `target` (in the robot's base frame), as grasp approaches,
+  /// lifts and retreats need: IK at every `step` metres seeded from the previous state,
+  /// refused when the joints would jump (more than `max_joint_jump` rad between steps),
+  /// every segment re-checked like Plan's paths. kGoalUnreachable when the line leaves the
+  /// reachable set, kTimedOut never.
+  PlanResult PlanLinear(const Eigen::VectorXd& start, const Pose& target, double step = 0.005,
+                        double max_joint_jump = 0.2);
+
   CollisionChecker& checker() { return *checker_; }
   const IkSolver& ik() const { return ik_; }
 
