@@ -172,8 +172,7 @@ class MbmBench : public Role {
     }
     out.valid = true;
     for (std::size_t i = 0; i + 1 < r.path.size() && out.valid; ++i) {
-      out.valid = judge.IsMotionValid(r.path[i], r.path[i + 1],
-                                      JointStepFor(*model, r.path[i], r.path[i + 1], o_.validate_resolution));
+      out.valid = judge.IsMotionValidWithin(r.path[i], r.path[i + 1], o_.validate_resolution);
     }
     if (!out.valid) {
       spdlog::warn("{} {}: the path fails the independent check at {} m", p.scenario, p.name, o_.validate_resolution);

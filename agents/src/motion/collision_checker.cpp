@@ -4,13 +4,14 @@
 #include <cmath>
 #include <utility>
 
+#include <fmt/format.h>
+
 namespace mrtmp::motion {
 
 bool CollisionChecker::IsMotionValid(const Eigen::VectorXd& q0, const Eigen::VectorXd& q1,
                                      double max_step) const {
   if (!IsStateValid(q1)) return false;
-  const double span = (q1 - q0).cwiseAbs().maxCoeff();
-  const int n = std::max(1, static_cast<int>(std::ceil(span / max_step)));
+  const int n = StepsFor(q0, q1, max_step);
   // Interior states 1..n-1 in bisection order (middle first), then the start.
   std::vector<std::pair<int, int>> intervals{{0, n}};
   for (std::size_t k = 0; k < intervals.size(); ++k) {
@@ -24,9 +25,39 @@ bool CollisionChecker::IsMotionValid(const Eigen::VectorXd& q0, const Eigen::Vec
   return IsStateValid(q0);
 }
 
-double JointStepFor(const RobotModel& model, const Eigen::VectorXd& a, const Eigen::VectorXd& b, double resolution) {
+bool CollisionChecker::IsMotionValidWithin(const Eigen::VectorXd& q0, const Eigen::VectorXd& q1,
+                                           double resolution) const {
+  return IsMotionValid(q0, q1, JointStepFor(MotionRadii(), q0, q1, resolution));
+}
+
+std::optional<Eigen::VectorXd> CollisionChecker::FirstInvalidState(const Eigen::VectorXd& q0,
+                                                                   const Eigen::VectorXd& q1,
+                                                                   double resolution) const {
+  const int n = StepsFor(q0, q1, JointStepFor(MotionRadii(), q0, q1, resolution));
+  for (int k = 0; k <= n; ++k) {
+    const Eigen::VectorXd q = q0 + (q1 - q0) * (static_cast<double>(k) / n);
+    if (!IsStateValid(q)) return q;
+  }
+  return std::nullopt;
+}
+
+std::string CollisionChecker::Explain(const Eigen::VectorXd& q) const {
+  if (q.size() != num_q()) return fmt::format("{} joint values for {} joints", q.size(), num_q());
+  if (IsStateValid(q)) return "valid";
+  std::string s;
+  const auto pairs = Collisions(q);
+  for (std::size_t i = 0; i < pairs.size() && i < 5; ++i) s += fmt::format("{}{}-{}", i ? ", " : "", pairs[i].a, pairs[i].b);
+  return s.empty() ? std::string("out of limits (or touching)") : s;
+}
+
+int StepsFor(const Eigen::VectorXd& a, const Eigen::VectorXd& b, double max_step) {
+  return std::max(1, static_cast<int>(std::ceil((b - a).cwiseAbs().maxCoeff() / max_step)));
+}
+
+double JointStepFor(const Eigen::VectorXd& radii, const Eigen::VectorXd& a, const Eigen::VectorXd& b,
+                    double resolution) {
   const Eigen::VectorXd d = (b - a).cwiseAbs();
-  const double travel = model.MotionRadii().dot(d);
+  const double travel = radii.dot(d);
   return travel > 1e-12 ? resolution * d.maxCoeff() / travel : resolution;
 }
 

@@ -91,16 +91,13 @@ std::vector<LinkPrimitive> MergeCapsules(const std::vector<LinkGeometry>& in) {
   return out;
 }
 
-std::shared_ptr<fcl::CollisionGeometryd> MakeGeometry(const LinkGeometry& g, double padding, bool capsule = false) {
-  if (capsule) return std::make_shared<fcl::Capsuled>(g.radius + padding, g.length);
-  switch (g.kind) {
-    case LinkGeometry::Kind::kBox:
-      return std::make_shared<fcl::Boxd>(g.box_size.x() + 2 * padding, g.box_size.y() + 2 * padding,
-                                         g.box_size.z() + 2 * padding);
-    case LinkGeometry::Kind::kCylinder:
-      return std::make_shared<fcl::Cylinderd>(g.radius + padding, g.length + 2 * padding);
-    case LinkGeometry::Kind::kSphere:
-      return std::make_shared<fcl::Sphered>(g.radius + padding);
+// The FCL shape of a (padded) primitive.
+std::shared_ptr<fcl::CollisionGeometryd> MakeFcl(const Primitive& p) {
+  switch (p.kind) {
+    case Primitive::Kind::kBox: return std::make_shared<fcl::Boxd>(2 * p.half.x(), 2 * p.half.y(), 2 * p.half.z());
+    case Primitive::Kind::kCapsule: return std::make_shared<fcl::Capsuled>(p.radius, 2 * p.half_length);
+    case Primitive::Kind::kCylinder: return std::make_shared<fcl::Cylinderd>(p.radius, 2 * p.half_length);
+    case Primitive::Kind::kSphere: return std::make_shared<fcl::Sphered>(p.radius);
   }
   return nullptr;
 }
@@ -120,8 +117,8 @@ bool Collide(const fcl::CollisionObjectd* a, const fcl::CollisionObjectd* b, dou
 
 std::vector<Obstacle> SceneObstacles(const Scene& scene) {
   std::vector<Obstacle> out;
-  Pose X_WTable = scene.table.X_WT;
-  X_WTable.translation().z() -= scene.table.thickness / 2;
+  // The table's box hangs below its top surface, along the table's own z.
+  const Pose X_WTable = scene.table.X_WT * Eigen::Translation3d(0, 0, -scene.table.thickness / 2);
   out.push_back({"table", Shape::Box(scene.table.size_x, scene.table.size_y, scene.table.thickness), X_WTable});
   for (const auto& o : scene.objects) out.push_back({o.id, o.shape, o.X_WO});
   for (const auto& f : scene.fixtures) out.push_back({f.id, f.shape, f.X_WF});
@@ -199,8 +196,7 @@ struct FclChecker::Impl {
     for (std::size_t i = 0; i < statics.size(); ++i) {
       static_prims.push_back(Describe(statics[i].geometry, false, 0, statics[i].geometry.X_LG));
       static_bounds.push_back(Bounds(static_prims.back()));
-      auto obj = std::make_unique<fcl::CollisionObjectd>(MakeGeometry(statics[i].geometry, 0),
-                                                         statics[i].geometry.X_LG);
+      auto obj = std::make_unique<fcl::CollisionObjectd>(MakeFcl(static_prims.back()), statics[i].geometry.X_LG);
       obj->computeAABB();
       static_objects.push_back(std::move(obj));
     }
@@ -214,8 +210,8 @@ struct FclChecker::Impl {
         m.name = model.links()[l].name;
         m.link = static_cast<int>(l);
         m.X_LG = p.geometry.X_LG;
-        m.object = std::make_unique<fcl::CollisionObjectd>(MakeGeometry(p.geometry, options.padding, p.capsule));
         m.prim = Describe(p.geometry, p.capsule, options.padding, Pose::Identity());
+        m.object = std::make_unique<fcl::CollisionObjectd>(MakeFcl(m.prim));
         moving.push_back(std::move(m));
       }
     }
@@ -224,8 +220,8 @@ struct FclChecker::Impl {
       m.name = a.name;
       m.link = a.link;
       m.X_LG = a.geometry.X_LG;
-      m.object = std::make_unique<fcl::CollisionObjectd>(MakeGeometry(a.geometry, options.padding));
       m.prim = Describe(a.geometry, false, options.padding, Pose::Identity());
+      m.object = std::make_unique<fcl::CollisionObjectd>(MakeFcl(m.prim));
       m.touching = a.touching;
       m.attached = true;
       moving.push_back(std::move(m));
@@ -329,7 +325,7 @@ struct FclChecker::Impl {
   }
 };
 
-AllowedCollisions AllowedCollisions::Default(const RobotModel& model) {
+AllowedCollisions AllowedCollisions::Default(const RobotModel& model, double padding) {
   AllowedCollisions allowed;
   const auto& links = model.links();
   const auto has_geometry = [&](int l) { return !links[l].collisions.empty(); };
@@ -357,7 +353,9 @@ AllowedCollisions AllowedCollisions::Default(const RobotModel& model) {
   // Pairs in contact in nearly every configuration touch by construction.
   constexpr int kSamples = 300;
   auto shared = std::make_shared<const RobotModel>(model);
-  FclChecker probe(shared, Pose::Identity(), {}, {}, &allowed);
+  FclCheckerOptions probe_options;
+  probe_options.padding = padding;
+  FclChecker probe(shared, Pose::Identity(), {}, probe_options, &allowed);
   std::map<std::pair<std::string, std::string>, int> counts;
   SeededRandom rng(7);
   Eigen::VectorXd q(model.num_q());
@@ -377,7 +375,7 @@ FclChecker::FclChecker(std::shared_ptr<const RobotModel> model, const Pose& X_WB
                        std::vector<Obstacle> obstacles, FclCheckerOptions options,
                        const AllowedCollisions* allowed)
     : impl_(std::make_unique<Impl>()), model_(std::move(model)) {
-  allowed_ = allowed ? *allowed : AllowedCollisions::Default(*model_);
+  allowed_ = allowed ? *allowed : AllowedCollisions::Default(*model_, options.padding);
   impl_->X_WB = X_WB;
   impl_->options = options;
   impl_->BuildKinematics(*model_);
@@ -418,6 +416,11 @@ void FclChecker::SetObstacles(std::vector<Obstacle> obstacles) {
 
 void FclChecker::AddRobotObstacle(const std::string& name, const RobotModel& model, const Pose& X_WB,
                                   const Eigen::VectorXd& q) {
+  auto& statics = impl_->statics;
+  const std::string prefix = name + "/";
+  statics.erase(std::remove_if(statics.begin(), statics.end(),
+                               [&](const Part& p) { return p.other_robot && p.name.rfind(prefix, 0) == 0; }),
+                statics.end());
   std::vector<Pose> X_BL;
   model.ForwardKinematics(q, X_BL);
   for (std::size_t l = 0; l < model.links().size(); ++l) {
@@ -456,6 +459,37 @@ bool FclChecker::IsStateValid(const Eigen::VectorXd& q) const {
   if (check_limits_ && !model_->WithinLimits(q)) return false;
   impl_->Place(q);
   return !impl_->AnyContact();
+}
+
+Eigen::VectorXd FclChecker::MotionRadii() const {
+  Eigen::VectorXd radii = model_->MotionRadii();
+  // A held object's points are as far from each joint above its link as the link's origin
+  // (bounded by the offsets in between) plus the object's own extent.
+  for (const auto& a : impl_->attached) {
+    const LinkGeometry& g = a.geometry;
+    const double extent = g.X_LG.translation().norm() +
+                          (g.kind == LinkGeometry::Kind::kBox ? g.box_size.norm() / 2 : std::hypot(g.radius, g.length / 2)) +
+                          impl_->options.padding;
+    double offset = 0;
+    const auto chain = model_->Chain(a.link);
+    for (auto it = chain.rbegin(); it != chain.rend(); ++it) {
+      const ModelLink& l = model_->links()[*it];
+      if (l.joint < 0) break;
+      const ModelJoint& j = model_->joints()[l.joint];
+      if (j.type == ModelJoint::Type::kRevolute) {
+        radii[j.q_index] = std::max(radii[j.q_index], std::abs(j.multiplier) * (offset + extent));
+      }
+      offset += j.X_PJ.translation().norm();
+    }
+  }
+  return radii;
+}
+
+std::vector<std::pair<std::string, Pose>> FclChecker::PlacedPrimitives(const Eigen::VectorXd& q) const {
+  impl_->Place(q);
+  std::vector<std::pair<std::string, Pose>> out;
+  for (const auto& m : impl_->moving) out.emplace_back(m.name, m.prim.X_WP);
+  return out;
 }
 
 std::vector<CollisionPair> FclChecker::Collisions(const Eigen::VectorXd& q) const {

@@ -27,7 +27,8 @@ IkSolver::IkSolver(std::shared_ptr<const RobotModel> model, const std::string& t
     const int j = model_->links()[link].joint;
     if (j < 0) continue;
     const ModelJoint& joint = model_->joints()[j];
-    if (joint.q_index >= 0) {
+    // A mimic joint on the chain moves with its driver's entry: one column, once.
+    if (joint.q_index >= 0 && std::find(joints_.begin(), joints_.end(), joint.q_index) == joints_.end()) {
       if (first_joint_ < 0) first_joint_ = j;
       joints_.push_back(joint.q_index);
     }
@@ -59,10 +60,9 @@ IkResult IkSolver::Solve(const Pose& X_BT, const Eigen::VectorXd& seed, const Ik
   const Eigen::VectorXd& hi = model_->upper();
   SeededRandom rng(options.seed);
   for (int attempt = 0; attempt < options.attempts; ++attempt) {
-    Eigen::VectorXd q = seed.cwiseMax(lo).cwiseMin(hi);
-    if (attempt > 0) {
-      for (int qi : joints_) q[qi] = rng.Uniform(lo[qi], hi[qi]);
-    }
+    // Only the chain's entries are ours: the others keep the seed's values.
+    Eigen::VectorXd q = seed;
+    for (int qi : joints_) q[qi] = attempt == 0 ? std::clamp(seed[qi], lo[qi], hi[qi]) : rng.Uniform(lo[qi], hi[qi]);
     ++best.attempts;
     double lambda = 0.05;
     double last_error = std::numeric_limits<double>::infinity();
@@ -73,7 +73,9 @@ IkResult IkSolver::Solve(const Pose& X_BT, const Eigen::VectorXd& seed, const Ik
       const Eigen::AngleAxisd aa(X_BT.rotation() * X.rotation().transpose());
       const Eigen::Vector3d er = aa.angle() * aa.axis();
       const double pe = ep.norm(), re = er.norm();
-      if (pe + 0.1 * re < best.position_error + 0.1 * best.orientation_error) {
+      // One error measure: metres plus 0.1 m per radian.
+      const double error = pe + 0.1 * re;
+      if (error < best.position_error + 0.1 * best.orientation_error) {
         best.q = q;
         best.position_error = pe;
         best.orientation_error = re;
@@ -89,7 +91,6 @@ IkResult IkSolver::Solve(const Pose& X_BT, const Eigen::VectorXd& seed, const Ik
         break;  // refused: try another attempt
       }
       // Damped least squares, with more damping when the error grew.
-      const double error = pe + 0.2 * re;
       lambda = error < last_error ? std::max(1e-4, lambda * 0.7) : std::min(1.0, lambda * 2);
       last_error = error;
       const auto J_full = model_->Jacobian(q, tip_);

@@ -10,7 +10,6 @@
 #include <ompl/base/spaces/RealVectorStateSpace.h>
 #include <ompl/geometric/PathGeometric.h>
 #include <ompl/geometric/planners/kpiece/KPIECE1.h>
-#include <ompl/geometric/planners/prm/PRM.h>
 #include <ompl/geometric/planners/rrt/BiTRRT.h>
 #include <ompl/geometric/planners/rrt/RRT.h>
 #include <ompl/geometric/planners/rrt/RRTConnect.h>
@@ -100,20 +99,19 @@ namespace {
 class StepMotionValidator : public ob::MotionValidator {
  public:
   StepMotionValidator(const ob::SpaceInformationPtr& si, const std::function<Eigen::VectorXd(const ob::State*)>& to_q,
-                      CollisionChecker* checker, const RobotModel* model, const double* resolution)
-      : ob::MotionValidator(si), to_q_(to_q), checker_(checker), model_(model), resolution_(resolution) {}
+                      CollisionChecker* checker, const Eigen::VectorXd* radii, const double* resolution)
+      : ob::MotionValidator(si), to_q_(to_q), checker_(checker), radii_(radii), resolution_(resolution) {}
 
   bool checkMotion(const ob::State* s1, const ob::State* s2) const override {
     const Eigen::VectorXd a = to_q_(s1), b = to_q_(s2);
-    const bool ok = checker_->IsMotionValid(a, b, JointStepFor(*model_, a, b, *resolution_));
+    const bool ok = checker_->IsMotionValid(a, b, JointStepFor(*radii_, a, b, *resolution_));
     ok ? ++valid_ : ++invalid_;
     return ok;
   }
 
   bool checkMotion(const ob::State* s1, const ob::State* s2, std::pair<ob::State*, double>& last_valid) const override {
     const Eigen::VectorXd a = to_q_(s1), b = to_q_(s2);
-    const double step = JointStepFor(*model_, a, b, *resolution_);
-    const int n = std::max(1, static_cast<int>(std::ceil((b - a).cwiseAbs().maxCoeff() / step)));
+    const int n = StepsFor(a, b, JointStepFor(*radii_, a, b, *resolution_));
     for (int k = 1; k <= n; ++k) {
       if (!checker_->IsStateValid(a + (b - a) * (static_cast<double>(k) / n))) {
         last_valid.second = static_cast<double>(k - 1) / n;
@@ -129,7 +127,7 @@ class StepMotionValidator : public ob::MotionValidator {
  private:
   std::function<Eigen::VectorXd(const ob::State*)> to_q_;
   CollisionChecker* checker_;
-  const RobotModel* model_;
+  const Eigen::VectorXd* radii_;
   const double* resolution_;
 };
 
@@ -155,6 +153,7 @@ struct MotionPlanner::Impl {
   ob::PlannerPtr planner;
   std::uint64_t sampler_seed = 1;
   double resolution = 0.05;  // m between states checked while planning
+  Eigen::VectorXd radii;     // the checker's motion radii for the current request
 
   Eigen::VectorXd ToQ(const ob::State* s) const {
     Eigen::VectorXd q = fixed;
@@ -193,8 +192,9 @@ MotionPlanner::MotionPlanner(std::shared_ptr<const RobotModel> model, std::uniqu
   CollisionChecker* c = checker_.get();
   impl_->si->setStateValidityChecker([impl, c](const ob::State* s) { return c->IsStateValid(impl->ToQ(s)); });
   impl_->resolution = options_.planning_resolution;
+  impl_->radii = checker_->MotionRadii();
   impl_->si->setMotionValidator(std::make_shared<StepMotionValidator>(
-      impl_->si, [impl](const ob::State* s) { return impl->ToQ(s); }, c, model_.get(), &impl_->resolution));
+      impl_->si, [impl](const ob::State* s) { return impl->ToQ(s); }, c, &impl_->radii, &impl_->resolution));
   impl_->si->setup();
   const std::string& name = options_.planner;
   if (name == "rrtconnect") {
@@ -205,10 +205,8 @@ MotionPlanner::MotionPlanner(std::shared_ptr<const RobotModel> model, std::uniqu
     impl_->planner = std::make_shared<og::BiTRRT>(impl_->si);
   } else if (name == "kpiece1") {
     impl_->planner = std::make_shared<og::KPIECE1>(impl_->si);
-  } else if (name == "prm") {
-    impl_->planner = std::make_shared<og::PRM>(impl_->si);
   } else {
-    throw ConfigError("planner options", "planner", name, "expected rrtconnect, rrt, bitrrt, kpiece1 or prm");
+    throw ConfigError("planner options", "planner", name, "expected rrtconnect, rrt, bitrrt or kpiece1");
   }
 }
 
@@ -216,11 +214,6 @@ MotionPlanner::~MotionPlanner() = default;
 
 namespace {
 
-std::string Describe(const std::vector<CollisionPair>& pairs) {
-  std::string s;
-  for (std::size_t i = 0; i < pairs.size() && i < 5; ++i) s += fmt::format("{}{}-{}", i ? ", " : "", pairs[i].a, pairs[i].b);
-  return s.empty() ? std::string("joint limits") : s;
-}
 
 // A point at arc-length fraction `u` along a path, and the segment it lies on.
 std::pair<Eigen::VectorXd, std::size_t> PointAt(const std::vector<Eigen::VectorXd>& path,
@@ -235,16 +228,34 @@ std::pair<Eigen::VectorXd, std::size_t> PointAt(const std::vector<Eigen::VectorX
 
 }  // namespace
 
+std::optional<std::string> MotionPlanner::CheckStart(const Eigen::VectorXd& start) const {
+  if (start.size() != model_->num_q()) {
+    return fmt::format("start has {} values, the robot {}", start.size(), model_->num_q());
+  }
+  if (!checker_->IsStateValid(start)) return "start invalid: " + checker_->Explain(start);
+  return std::nullopt;
+}
+
+std::optional<std::string> MotionPlanner::CheckPath(const std::vector<Eigen::VectorXd>& path) const {
+  const Eigen::VectorXd radii = checker_->MotionRadii();
+  for (std::size_t i = 0; i + 1 < path.size(); ++i) {
+    const double fine = JointStepFor(radii, path[i], path[i + 1], options_.check_resolution);
+    if (checker_->IsMotionValid(path[i], path[i + 1], fine)) continue;
+    const auto at = checker_->FirstInvalidState(path[i], path[i + 1], options_.check_resolution);
+    return fmt::format("segment {} of {} fails the re-check at {} m: {}", i, path.size() - 1,
+                       options_.check_resolution, at ? checker_->Explain(*at) : std::string("near contact"));
+  }
+  return std::nullopt;
+}
+
 PlanResult MotionPlanner::Plan(const PlanRequest& request) {
   const auto t0 = Clock::now();
   PlanResult result;
   CollisionChecker& checker = *checker_;
   const int nq = model_->num_q();
-  if (request.start.size() != nq || !checker.IsStateValid(request.start)) {
+  if (const auto why = CheckStart(request.start)) {
     result.status = PlanStatus::kStartInvalid;
-    result.detail = request.start.size() != nq
-                        ? fmt::format("start has {} values, the robot {}", request.start.size(), nq)
-                        : "start in collision: " + Describe(checker.Collisions(request.start));
+    result.detail = *why;
     result.planning_s = Seconds(t0);
     return result;
   }
@@ -252,16 +263,21 @@ PlanResult MotionPlanner::Plan(const PlanRequest& request) {
   Eigen::VectorXd goal;
   if (request.goal) {
     goal = *request.goal;
-    if (goal.size() != nq || !checker.IsStateValid(goal)) {
+    if (goal.size() != nq) {
       result.status = PlanStatus::kGoalInvalid;
-      result.detail = goal.size() != nq ? fmt::format("goal has {} values, the robot {}", goal.size(), nq)
-                                        : "goal in collision: " + Describe(checker.Collisions(goal));
+      result.detail = fmt::format("goal has {} values, the robot {}", goal.size(), nq);
       result.planning_s = Seconds(t0);
       return result;
     }
-    // The goal moves only the planned joints.
+    // The goal moves only the planned joints; the others keep the start's values.
     for (int i = 0; i < nq; ++i) {
       if (std::find(impl_->joints.begin(), impl_->joints.end(), i) == impl_->joints.end()) goal[i] = request.start[i];
+    }
+    if (!checker.IsStateValid(goal)) {
+      result.status = PlanStatus::kGoalInvalid;
+      result.detail = "goal invalid: " + checker.Explain(goal);
+      result.planning_s = Seconds(t0);
+      return result;
     }
   } else if (request.goal_pose) {
     IkOptions ik = options_.ik;
@@ -278,18 +294,19 @@ PlanResult MotionPlanner::Plan(const PlanRequest& request) {
   } else {
     throw std::invalid_argument("PlanRequest: give a goal or a goal_pose");
   }
+  result.planning_s = Seconds(t0);  // checks and IK so far; searches add to it
 
   // Search, simplify, re-check densely; should the re-check fail (an obstacle thinner than
-  // the planning resolution), again with a finer one, down to the re-check's own.
+  // the planning resolution), again with a finer one, down to the re-check's own. The
+  // budget covers planning only (checks, IK, searches).
+  impl_->radii = checker.MotionRadii();
+  std::optional<std::string> rejected;  // why the last path found failed the re-check
   for (double resolution = options_.planning_resolution;;
        resolution = std::max(options_.check_resolution, resolution / 4)) {
     impl_->resolution = resolution;
-    const auto step = [&](const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
-      return JointStepFor(*model_, a, b, resolution);
-    };
     std::vector<Eigen::VectorXd> path;
     const auto t_search = Clock::now();
-    if (checker.IsMotionValid(request.start, goal, step(request.start, goal))) {
+    if (checker.IsMotionValid(request.start, goal, JointStepFor(impl_->radii, request.start, goal, resolution))) {
       path = {request.start, goal};
       result.direct = true;
     } else {
@@ -304,18 +321,19 @@ PlanResult MotionPlanner::Plan(const PlanRequest& request) {
       pdef->setStartAndGoalStates(s, g);
       impl_->planner->setProblemDefinition(pdef);
       if (!impl_->planner->isSetup()) impl_->planner->setup();
-      const double remaining = std::max(0.0, request.time_budget - Seconds(t0));
+      const double remaining = std::max(0.0, request.time_budget - result.planning_s);
       const ob::PlannerStatus status = impl_->planner->solve(ob::timedPlannerTerminationCondition(remaining));
+      result.planning_s += Seconds(t_search);
       if (status != ob::PlannerStatus::EXACT_SOLUTION) {
-        result.status = PlanStatus::kTimedOut;
-        result.detail = fmt::format("no path within {:.3f} s ({})", request.time_budget, status.asString());
-        result.planning_s += Seconds(t_search);
+        result.status = rejected ? PlanStatus::kPathInvalid : PlanStatus::kTimedOut;
+        result.detail = rejected ? *rejected + "; no finer path within the budget"
+                                 : fmt::format("no path within {:.3f} s ({})", request.time_budget, status.asString());
         return result;
       }
       auto* solution = pdef->getSolutionPath()->as<og::PathGeometric>();
       for (const ob::State* st : solution->getStates()) path.push_back(impl_->ToQ(st));
     }
-    result.planning_s += Seconds(t_search);
+    if (result.direct) result.planning_s += Seconds(t_search);
 
     const auto t_simplify = Clock::now();
     if (options_.simplify && path.size() > 2) Simplify(path, resolution, seed);
@@ -323,21 +341,16 @@ PlanResult MotionPlanner::Plan(const PlanRequest& request) {
 
     // Every segment again, densely: nothing unchecked is handed out.
     const auto t_check = Clock::now();
-    std::size_t bad = path.size();
-    for (std::size_t i = 0; i + 1 < path.size() && bad == path.size(); ++i) {
-      const double fine = JointStepFor(*model_, path[i], path[i + 1], options_.check_resolution);
-      if (!checker.IsMotionValid(path[i], path[i + 1], fine)) bad = i;
-    }
+    rejected = CheckPath(path);
     result.check_s += Seconds(t_check);
-    if (bad == path.size()) {
+    if (!rejected) {
       result.status = PlanStatus::kSolved;
       result.path = std::move(path);
       return result;
     }
-    if (resolution <= options_.check_resolution || Seconds(t0) >= request.time_budget) {
+    if (resolution <= options_.check_resolution || result.planning_s >= request.time_budget) {
       result.status = PlanStatus::kPathInvalid;
-      result.detail = fmt::format("segment {} of {} fails the re-check at {} m (planned at {} m)", bad,
-                                  path.size() - 1, options_.check_resolution, resolution);
+      result.detail = fmt::format("{} (planned at {} m)", *rejected, resolution);
       return result;
     }
   }
@@ -347,11 +360,9 @@ PlanResult MotionPlanner::PlanLinear(const Eigen::VectorXd& start, const Pose& t
                                      double max_joint_jump) {
   const auto t0 = Clock::now();
   PlanResult result;
-  CollisionChecker& checker = *checker_;
-  if (start.size() != model_->num_q() || !checker.IsStateValid(start)) {
+  if (const auto why = CheckStart(start)) {
     result.status = PlanStatus::kStartInvalid;
-    result.detail = start.size() != model_->num_q() ? "start has the wrong size"
-                                                    : "start in collision: " + Describe(checker.Collisions(start));
+    result.detail = *why;
     return result;
   }
   const Pose from = model_->LinkPose(start, ik_.tip());
@@ -384,14 +395,11 @@ PlanResult MotionPlanner::PlanLinear(const Eigen::VectorXd& start, const Pose& t
   }
   result.planning_s = Seconds(t0);
   const auto t1 = Clock::now();
-  for (std::size_t i = 0; i + 1 < path.size(); ++i) {
-    if (!checker.IsMotionValid(path[i], path[i + 1], JointStepFor(*model_, path[i], path[i + 1], options_.check_resolution))) {
-      result.status = PlanStatus::kPathInvalid;
-      result.detail = fmt::format("the line is blocked {:.3f} m along it: {}", length * i / n,
-                                  Describe(checker.Collisions(path[i + 1])));
-      result.check_s = Seconds(t1);
-      return result;
-    }
+  if (const auto why = CheckPath(path)) {
+    result.status = PlanStatus::kPathInvalid;
+    result.detail = "the line is blocked: " + *why;
+    result.check_s = Seconds(t1);
+    return result;
   }
   result.check_s = Seconds(t1);
   result.status = PlanStatus::kSolved;
@@ -411,7 +419,7 @@ void MotionPlanner::Simplify(std::vector<Eigen::VectorXd>& path, double resoluti
     if (u > v) std::swap(u, v);
     const auto [a, ia] = PointAt(path, cum, u);
     const auto [b, ib] = PointAt(path, cum, v);
-    if (ib <= ia || !checker.IsMotionValid(a, b, JointStepFor(*model_, a, b, resolution))) {
+    if (ib <= ia || !checker.IsMotionValid(a, b, JointStepFor(impl_->radii, a, b, resolution))) {
       ++miss;
       continue;
     }
@@ -423,7 +431,7 @@ void MotionPlanner::Simplify(std::vector<Eigen::VectorXd>& path, double resoluti
     miss = 0;
   }
   for (std::size_t i = 1; i + 1 < path.size();) {
-    if (checker.IsMotionValid(path[i - 1], path[i + 1], JointStepFor(*model_, path[i - 1], path[i + 1], resolution))) {
+    if (checker.IsMotionValid(path[i - 1], path[i + 1], JointStepFor(impl_->radii, path[i - 1], path[i + 1], resolution))) {
       path.erase(path.begin() + i);
     } else {
       ++i;

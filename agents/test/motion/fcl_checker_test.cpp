@@ -99,3 +99,58 @@ TEST(FclCheckerTest, SceneObstaclesIncludeTheTable) {
 
 }  // namespace
 }  // namespace mrtmp::motion::test
+
+namespace mrtmp::motion::test {
+namespace {
+
+TEST(FclCheckerTest, PlacedPrimitivesFollowTheModelsKinematics) {
+  const auto model = PandaModel();
+  const Pose X_WB = MakePose({0.3, -0.2, 0.75}, 0, 0, 0.7);
+  FclChecker checker(model, X_WB, {});
+  SeededRandom rng(2);
+  for (int t = 0; t < 20; ++t) {
+    Eigen::VectorXd q(8);
+    for (int i = 0; i < 8; ++i) q[i] = rng.Uniform(model->lower()[i], model->upper()[i]);
+    std::vector<Pose> X_BL;
+    model->ForwardKinematics(q, X_BL);
+    for (const auto& [name, X_WP] : checker.PlacedPrimitives(q)) {
+      const int l = model->LinkIndex(name);
+      ASSERT_GE(l, 0) << name;
+      bool matched = false;
+      for (const auto& g : model->links()[l].collisions) matched |= (X_WB * X_BL[l] * g.X_LG).isApprox(X_WP, 1e-9);
+      EXPECT_TRUE(matched) << name;
+    }
+  }
+}
+
+TEST(FclCheckerTest, HeldObjectsGrowTheMotionRadii) {
+  const auto model = PandaModel();
+  FclChecker checker(model, Pose::Identity(), {});
+  const Eigen::VectorXd before = checker.MotionRadii();
+  EXPECT_TRUE(before.isApprox(model->MotionRadii()));
+  // A long bar held 40 cm out from the TCP.
+  checker.Attach("bar", Shape::Box(0.02, 0.02, 0.4), "panda_hand_tcp", MakePose({0, 0, 0.3}, 0, 0, 0),
+                 {"panda_hand", "panda_leftfinger", "panda_rightfinger"});
+  const Eigen::VectorXd after = checker.MotionRadii();
+  for (int i = 0; i < 7; ++i) EXPECT_GT(after[i], before[i] + 0.1) << "joint " << i;
+}
+
+TEST(FclCheckerTest, PaddedCheckerAllowsWhatTouchesWithinThePadding) {
+  const auto model = PandaModel();
+  FclCheckerOptions padded;
+  padded.padding = 0.02;
+  EXPECT_TRUE(FclChecker(model, Pose::Identity(), {}, padded).IsStateValid(Ready()));
+  EXPECT_GE(AllowedCollisions::Default(*model, 0.02).size(), AllowedCollisions::Default(*model).size());
+}
+
+TEST(FclCheckerTest, ReAddingAnArmMovesIt) {
+  const auto model = PandaModel();
+  FclChecker checker(model, Pose::Identity(), {});
+  checker.AddRobotObstacle("r2", *model, MakePose({0.5, 0, 0}, 0, 0, M_PI), Ready());
+  EXPECT_FALSE(checker.IsStateValid(Ready()));
+  checker.AddRobotObstacle("r2", *model, MakePose({3.0, 0, 0}, 0, 0, M_PI), Ready());
+  EXPECT_TRUE(checker.IsStateValid(Ready())) << "the old pose is gone";
+}
+
+}  // namespace
+}  // namespace mrtmp::motion::test

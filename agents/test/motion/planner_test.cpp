@@ -27,9 +27,7 @@ MotionPlanner Planner(const std::vector<Obstacle>& obstacles, PlannerOptions opt
 bool Valid(const std::vector<Obstacle>& obstacles, const std::vector<Eigen::VectorXd>& path) {
   FclChecker judge(PandaModel(), Pose::Identity(), obstacles);
   for (std::size_t i = 0; i + 1 < path.size(); ++i) {
-    if (!judge.IsMotionValid(path[i], path[i + 1], JointStepFor(*PandaModel(), path[i], path[i + 1], 0.0005))) {
-      return false;
-    }
+    if (!judge.IsMotionValidWithin(path[i], path[i + 1], 0.0005)) return false;
   }
   return !path.empty();
 }
@@ -105,7 +103,9 @@ TEST(PlannerTest, UnknownPlannerIsAConfigError) {
   PlannerOptions o;
   o.planner = "astar";
   EXPECT_THROW(Planner({}, o), ConfigError);
-  for (const char* name : {"rrt", "bitrrt", "kpiece1", "prm"}) {
+  o.planner = "prm";
+  EXPECT_THROW(Planner({}, o), ConfigError) << "PRM solves with a thread of its own";
+  for (const char* name : {"rrt", "bitrrt", "kpiece1"}) {
     o.planner = name;
     MotionPlanner p = Planner(Wall(), o);
     const PlanResult r = p.Plan({Turned(-1.2), Turned(1.2), std::nullopt, 10.0});
@@ -192,6 +192,31 @@ TEST(PlanLinearTest, BlockedOrUnreachableLinesAreRefused) {
   const PlanResult r = blocked.PlanLinear(start, ahead);
   EXPECT_EQ(r.status, PlanStatus::kPathInvalid);
   EXPECT_NE(r.detail.find("plate"), std::string::npos) << r.detail;
+}
+
+}  // namespace
+}  // namespace mrtmp::motion::test
+
+namespace mrtmp::motion::test {
+namespace {
+
+TEST(PlannerTest, JointsOffTheChainKeepTheStartsValues) {
+  MotionPlanner planner = Planner({});
+  Eigen::VectorXd goal = Turned(1.2);
+  goal[7] = 0.5;  // a finger value out of range: not planned, so the start's is kept
+  const PlanResult r = planner.Plan({Turned(-1.2), goal, std::nullopt, 1.0});
+  ASSERT_EQ(r.status, PlanStatus::kSolved) << r.detail;
+  for (const auto& q : r.path) EXPECT_DOUBLE_EQ(q[7], 0.04);
+}
+
+TEST(IkTest, JointsOffTheChainAreNotTouched) {
+  const auto model = PandaModel();
+  const IkSolver ik(model, "panda_hand_tcp");
+  Eigen::VectorXd seed = Ready();
+  seed[7] = 0.065;  // a dataset's finger value beyond the real travel
+  const IkResult r = ik.Solve(model->LinkPose(Turned(0.5), ik.tip()), seed);
+  ASSERT_EQ(r.status, IkStatus::kSolved);
+  EXPECT_DOUBLE_EQ(r.q[7], 0.065);
 }
 
 }  // namespace

@@ -11,6 +11,7 @@
 /// gives an independent one for another thread.
 
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -46,6 +47,23 @@ class CollisionChecker {
   /// Why q is invalid: the pairs in contact (empty when it is collision-free).
   virtual std::vector<CollisionPair> Collisions(const Eigen::VectorXd& q) const = 0;
 
+  /// For each entry of q, a bound of how far (m) any point this checker moves (the
+  /// robot's geometry and what it holds) per unit change of that entry; see
+  /// RobotModel::MotionRadii.
+  virtual Eigen::VectorXd MotionRadii() const = 0;
+
+  /// IsMotionValid with states checked so that no point moves more than `resolution`
+  /// metres between them.
+  bool IsMotionValidWithin(const Eigen::VectorXd& q0, const Eigen::VectorXd& q1, double resolution) const;
+
+  /// The first invalid state of the segment, walking from q0 at that resolution, or
+  /// nullopt. Slower than IsMotionValid: for reporting why a motion fails.
+  std::optional<Eigen::VectorXd> FirstInvalidState(const Eigen::VectorXd& q0, const Eigen::VectorXd& q1,
+                                                   double resolution) const;
+
+  /// Why q is invalid, as text: the pairs in contact, "out of limits", or "valid".
+  std::string Explain(const Eigen::VectorXd& q) const;
+
   /// An independent copy, for another thread.
   virtual std::unique_ptr<CollisionChecker> Clone() const = 0;
 
@@ -56,10 +74,14 @@ class CollisionChecker {
   mutable long long checks_ = 0;
 };
 
-/// The joint step (rad or m, in the joint that moves most) that keeps every point of the
-/// robot within `resolution` metres of where it was at the previous checked state, on
-/// the straight segment a -> b (from RobotModel::MotionRadii). For IsMotionValid.
-double JointStepFor(const RobotModel& model, const Eigen::VectorXd& a, const Eigen::VectorXd& b, double resolution);
+/// The joint step (rad or m, in the joint that moves most) that keeps every point within
+/// `resolution` metres of where it was at the previous checked state, on the straight
+/// segment a -> b, given the motion radii of the points (CollisionChecker::MotionRadii).
+double JointStepFor(const Eigen::VectorXd& radii, const Eigen::VectorXd& a, const Eigen::VectorXd& b,
+                    double resolution);
+
+/// The number of steps of at most `max_step` (in every joint) from a to b, at least 1.
+int StepsFor(const Eigen::VectorXd& a, const Eigen::VectorXd& b, double max_step);
 
 /// Joint limits only: a stand-in where obstacles do not matter, and the model for a
 /// minimal implementation.
@@ -72,6 +94,7 @@ class JointLimitChecker : public CollisionChecker {
     return model_->WithinLimits(q);
   }
   std::vector<CollisionPair> Collisions(const Eigen::VectorXd&) const override { return {}; }
+  Eigen::VectorXd MotionRadii() const override { return model_->MotionRadii(); }
   std::unique_ptr<CollisionChecker> Clone() const override {
     return std::make_unique<JointLimitChecker>(model_);
   }

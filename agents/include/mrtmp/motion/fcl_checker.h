@@ -35,7 +35,8 @@ class AllowedCollisions {
   /// Adjacent links (through links without geometry), links moved relative to each other
   /// by one coordinate only (a gripper's fingers), and pairs in contact in nearly every
   /// sampled configuration (touching by construction; seeded, so always the same set).
-  static AllowedCollisions Default(const RobotModel& model);
+  /// `padding` as the checker will use it (pairs always within it of touching count).
+  static AllowedCollisions Default(const RobotModel& model, double padding = 0.0);
   void Allow(int a, int b) { pairs_.insert(std::minmax(a, b)); }
   /// Allows by link name; returns false when a name is unknown.
   bool Allow(const RobotModel& model, const std::string& a, const std::string& b);
@@ -66,6 +67,8 @@ class FclChecker : public CollisionChecker {
   int num_q() const override;
   bool IsStateValid(const Eigen::VectorXd& q) const override;
   std::vector<CollisionPair> Collisions(const Eigen::VectorXd& q) const override;
+  /// The robot's radii, grown by what it holds.
+  Eigen::VectorXd MotionRadii() const override;
   std::unique_ptr<CollisionChecker> Clone() const override;
 
   /// Attaches a held object to `link` (pose X_LO in the link frame); contact with the
@@ -74,7 +77,7 @@ class FclChecker : public CollisionChecker {
               const std::vector<std::string>& touching);
   void Detach(const std::string& id);
 
-  /// Adds another arm, frozen at q, as obstacles named "<name>/<link>".
+  /// Adds (or moves) another arm, frozen at q, as obstacles named "<name>/<link>".
   void AddRobotObstacle(const std::string& name, const RobotModel& model, const Pose& X_WB,
                         const Eigen::VectorXd& q);
 
@@ -86,6 +89,9 @@ class FclChecker : public CollisionChecker {
   void set_check_limits(bool check) { check_limits_ = check; }
 
   const AllowedCollisions& allowed() const { return allowed_; }
+
+  /// Every robot and held primitive's pose in W at q, by link (or object) name.
+  std::vector<std::pair<std::string, Pose>> PlacedPrimitives(const Eigen::VectorXd& q) const;
 
  private:
   struct Impl;

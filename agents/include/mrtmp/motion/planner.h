@@ -19,7 +19,8 @@
 namespace mrtmp::motion {
 
 struct PlannerOptions {
-  /// rrtconnect (default), rrt, bitrrt, kpiece1 or prm.
+  /// rrtconnect (default), rrt, bitrrt or kpiece1: single-threaded ones (the checker is
+  /// not thread-safe; PRM's solve runs a thread of its own).
   std::string planner = "rrtconnect";
   /// m: while planning, motions are checked at states between which no point of the robot
   /// moves farther than this (RobotModel::MotionRadii). When a path fails the final
@@ -32,7 +33,9 @@ struct PlannerOptions {
   double check_resolution = 0.002;
   /// Shortcut and vertex-reduction passes on the solution.
   bool simplify = true;
-  /// Planning is deterministic for a given seed (and request).
+  /// With rrtconnect, a planner made with this seed answers the same sequence of requests
+  /// with the same paths (our own generator draws every sample and shortcut). The other
+  /// planners also draw from OMPL's own generator.
   std::uint64_t seed = 1;
   IkOptions ik;
 };
@@ -52,7 +55,7 @@ struct PlanRequest {
   Eigen::VectorXd start;                 ///< every joint; those off the chain stay fixed
   std::optional<Eigen::VectorXd> goal;   ///< a joint goal ...
   std::optional<Pose> goal_pose;         ///< ... or the tip's pose in the robot's base frame
-  double time_budget = 1.0;              ///< s for planning (simplification not included)
+  double time_budget = 1.0;              ///< s for planning: checks, IK, searches (not simplification or re-checks)
 };
 
 struct PlanResult {
@@ -90,6 +93,9 @@ class MotionPlanner {
 
  private:
   void Simplify(std::vector<Eigen::VectorXd>& path, double resolution, std::uint64_t seed);
+  std::optional<std::string> CheckStart(const Eigen::VectorXd& start) const;
+  /// Why a path fails the dense re-check, with the colliding pair; nullopt when it passes.
+  std::optional<std::string> CheckPath(const std::vector<Eigen::VectorXd>& path) const;
 
   struct Impl;
   std::shared_ptr<const RobotModel> model_;
