@@ -191,7 +191,7 @@ std::vector<int> RobotModel::Chain(int link) const {
 }
 
 Eigen::Matrix<double, 6, Eigen::Dynamic> RobotModel::Jacobian(const Eigen::VectorXd& q, int link,
-                                                              const Eigen::Vector3d& p_L) const {
+                                                              const Eigen::Vector3d& p_L, Pose* X_BL) const {
   Eigen::Matrix<double, 6, Eigen::Dynamic> J = Eigen::Matrix<double, 6, Eigen::Dynamic>::Zero(6, num_q());
   const std::vector<int> chain = Chain(link);
   // Joint frames along the chain, then each joint's contribution at the point.
@@ -205,6 +205,7 @@ Eigen::Matrix<double, 6, Eigen::Dynamic> RobotModel::Jacobian(const Eigen::Vecto
     frames.emplace_back(&j, X_BJ);
     X = X_BJ * JointMotion(j, q);
   }
+  if (X_BL) *X_BL = X;
   const Eigen::Vector3d p_B = X * p_L;
   for (const auto& [j, X_BJ] : frames) {
     if (j->type == ModelJoint::Type::kFixed) continue;

@@ -70,7 +70,9 @@ TEST(RobotModelTest, JacobianMatchesFiniteDifferences) {
     for (int i = 0; i < 8; ++i) q[i] = rng.Uniform(panda.lower()[i], panda.upper()[i]);
     for (int link : {tcp, finger}) {
       const Eigen::Vector3d p_L(0.01, -0.02, 0.03);
-      const auto J = panda.Jacobian(q, link, p_L);
+      Pose X_BL;
+      const auto J = panda.Jacobian(q, link, p_L, &X_BL);
+      EXPECT_TRUE(X_BL.isApprox(panda.LinkPose(q, link), 1e-12)) << "the pose it walks to";
       const double h = 1e-7;
       for (int i = 0; i < 8; ++i) {
         Eigen::VectorXd qp = q, qm = q;

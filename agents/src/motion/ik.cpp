@@ -68,7 +68,9 @@ IkResult IkSolver::Solve(const Pose& X_BT, const Eigen::VectorXd& seed, const Ik
     double last_error = std::numeric_limits<double>::infinity();
     for (int it = 0; it < options.max_iterations; ++it) {
       ++best.iterations;
-      const Pose X = model_->LinkPose(q, tip_);
+      // One walk down the chain gives the tip's pose and the Jacobian.
+      Pose X;
+      const auto J_full = model_->Jacobian(q, tip_, Eigen::Vector3d::Zero(), &X);
       const Eigen::Vector3d ep = X_BT.translation() - X.translation();
       const Eigen::AngleAxisd aa(X_BT.rotation() * X.rotation().transpose());
       const Eigen::Vector3d er = aa.angle() * aa.axis();
@@ -93,7 +95,6 @@ IkResult IkSolver::Solve(const Pose& X_BT, const Eigen::VectorXd& seed, const Ik
       // Damped least squares, with more damping when the error grew.
       lambda = error < last_error ? std::max(1e-4, lambda * 0.7) : std::min(1.0, lambda * 2);
       last_error = error;
-      const auto J_full = model_->Jacobian(q, tip_);
       Eigen::Matrix<double, 6, Eigen::Dynamic> J(6, n);
       for (int k = 0; k < n; ++k) J.col(k) = J_full.col(joints_[k]);
       Eigen::Matrix<double, 6, 1> e;

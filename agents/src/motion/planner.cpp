@@ -89,11 +89,6 @@ class SeededSampler : public ob::StateSampler {
   SeededRandom rng_;
 };
 
-}  // namespace
-
-
-namespace {
-
 // Motions checked by our checker at the planner's current step, so that the step can
 // shrink when a path fails the dense re-check.
 class StepMotionValidator : public ob::MotionValidator {

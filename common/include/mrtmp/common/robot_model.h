@@ -74,9 +74,11 @@ class RobotModel {
   Pose LinkPose(const Eigen::VectorXd& q, int link) const;
 
   /// The 6 x num_q() geometric Jacobian of point p_L of `link`, in B: rows 0-2 map qdot to
-  /// the link's angular velocity, rows 3-5 to the point's linear velocity.
+  /// the link's angular velocity, rows 3-5 to the point's linear velocity. The link's pose,
+  /// which it computes on the way, goes to `X_BL` when given.
   Eigen::Matrix<double, 6, Eigen::Dynamic> Jacobian(const Eigen::VectorXd& q, int link,
-                                                    const Eigen::Vector3d& p_L = Eigen::Vector3d::Zero()) const;
+                                                    const Eigen::Vector3d& p_L = Eigen::Vector3d::Zero(),
+                                                    Pose* X_BL = nullptr) const;
 
   /// For each entry of q, a bound of how far (m) any point of the robot's collision
   /// geometry moves per unit change of that entry (rad or m). The points of the robot move
