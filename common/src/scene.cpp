@@ -443,4 +443,22 @@ void SetTargets(Scene& scene, const std::vector<std::string>& ids, const std::st
   scene.targets = ids;
 }
 
+std::vector<Eigen::Vector3d> SafeSlots(const SafeRegion& region, double spacing) {
+  std::vector<Eigen::Vector3d> out;
+  const int nx = std::max(1, static_cast<int>(std::floor(region.size_x / spacing)));
+  const int ny = std::max(1, static_cast<int>(std::floor(region.size_y / spacing)));
+  for (int j = 0; j < ny; ++j) {
+    for (int i = 0; i < nx; ++i) {
+      // The grid centred on the region.
+      const Eigen::Vector3d local(spacing * (i + 0.5 - nx / 2.0), spacing * (j + 0.5 - ny / 2.0), 0);
+      out.push_back(region.X_WS * local);
+    }
+  }
+  return out;
+}
+
+std::string SafeSlotId(const SafeRegion& region, std::size_t index) {
+  return region.id + "/" + std::to_string(index);
+}
+
 }  // namespace mrtmp

@@ -39,10 +39,25 @@ WorldState::WorldState(Scene scene) : scene_(std::move(scene)) {
     r.robot = robot;
     r.description_index = it->second;
     r.joints = robot.initial_joints;
+    r.velocities.assign(r.joints.size(), 0.0);
     r.gripper_opening = GripperOpening(descriptions_[it->second], r.joints);
     r.version = version_;
     robots_.push_back(std::move(r));
   }
+}
+
+int WorldState::ObjectIndex(const std::string& id) const {
+  for (std::size_t i = 0; i < objects_.size(); ++i) {
+    if (objects_[i].object.id == id) return static_cast<int>(i);
+  }
+  return -1;
+}
+
+int WorldState::RobotIndex(const std::string& id) const {
+  for (std::size_t i = 0; i < robots_.size(); ++i) {
+    if (robots_[i].robot.id == id) return static_cast<int>(i);
+  }
+  return -1;
 }
 
 }  // namespace mrtmp::world

@@ -71,19 +71,6 @@ Expected<SideGrasp, std::string> MakeSideGrasp(const SceneObject& object, const 
   return g;
 }
 
-std::vector<Eigen::Vector3d> SafeSlots(const SafeRegion& region, double spacing) {
-  std::vector<Eigen::Vector3d> out;
-  const int nx = std::max(1, static_cast<int>(std::floor(region.size_x / spacing)));
-  const int ny = std::max(1, static_cast<int>(std::floor(region.size_y / spacing)));
-  for (int j = 0; j < ny; ++j) {
-    for (int i = 0; i < nx; ++i) {
-      const Eigen::Vector3d local(-region.size_x / 2 + spacing * (i + 0.5), -region.size_y / 2 + spacing * (j + 0.5), 0);
-      out.push_back(region.X_WS * local);
-    }
-  }
-  return out;
-}
-
 Placement MakePlacement(const SceneObject& object, const Pose& X_TO, const Eigen::Vector3d& slot,
                         const Pose& X_WB, const GraspOptions& options) {
   // The object upright on the slot; its yaw such that the hand's approach points away

@@ -45,9 +45,6 @@ std::vector<double> GraspAngles(int n);
 Expected<SideGrasp, std::string> MakeSideGrasp(const SceneObject& object, const Pose& X_WB, double angle,
                                                bool flipped, const GraspOptions& options = {});
 
-/// Free places of a safe region: centres of a grid of cells `spacing` apart, in W, row
-/// by row (the world and the agents number slots the same way).
-std::vector<Eigen::Vector3d> SafeSlots(const SafeRegion& region, double spacing);
 
 /// The TCP pose that sets a held object (grasped as X_TO) upright on `slot`, the hand
 /// horizontal and pointing away from the robot's base, and the pose backed off from it.

@@ -89,6 +89,17 @@ struct SafeRegion {
   Origin origin;
 };
 
+/// Default distance (m) between the slots of a safe region, where removed objects go.
+inline constexpr double kDefaultSafeSlotSpacing = 0.08;
+
+/// The slot centres of a safe region, on its surface: a grid `spacing` apart, row by row
+/// (at least one slot). The world and the agents use the same slots.
+std::vector<Eigen::Vector3d> SafeSlots(const SafeRegion& region,
+                                       double spacing = kDefaultSafeSlotSpacing);
+
+/// The id of slot `index` of a region: "<region id>/<index>".
+std::string SafeSlotId(const SafeRegion& region, std::size_t index);
+
 /// A whole scene.
 struct Scene {
   std::string name;

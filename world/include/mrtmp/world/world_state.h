@@ -23,12 +23,17 @@ struct ObjectRecord {
   std::uint64_t version = 0;  ///< world version of its last change
 };
 
+enum class RobotActivity { kIdle, kExecuting, kStopped };
+
 struct RobotRecord {
   SceneRobot robot;
   std::size_t description_index = 0;  ///< into WorldState::descriptions()
   std::vector<double> joints;         ///< actuated joints, URDF chain order
+  std::vector<double> velocities;     ///< same order
   double gripper_opening = 0;         ///< m
   std::string held_object;
+  RobotActivity activity = RobotActivity::kIdle;
+  std::uint64_t active_request = 0;   ///< request being executed, 0 if none
   std::uint64_t version = 0;
 };
 
@@ -44,6 +49,15 @@ class WorldState {
   std::uint64_t version() const { return version_; }
   const std::vector<ObjectRecord>& objects() const { return objects_; }
   const std::vector<RobotRecord>& robots() const { return robots_; }
+  /// Mutable records for the simulation, the state's only writer. After changing some,
+  /// it calls Bump() once and stamps the changed records with the new version.
+  ObjectRecord& object(std::size_t i) { return objects_.at(i); }
+  RobotRecord& robot(std::size_t i) { return robots_.at(i); }
+  /// Index of an object or a robot by id, or -1.
+  int ObjectIndex(const std::string& id) const;
+  int RobotIndex(const std::string& id) const;
+  /// Starts a new world version and returns it.
+  std::uint64_t Bump() { return ++version_; }
   /// One robot description per distinct reference (SceneRobot::description), in order of
   /// first use.
   const std::vector<RobotDescription>& descriptions() const { return descriptions_; }

@@ -1,0 +1,184 @@
+#pragma once
+
+/// @file
+/// The world's simulation (the paper's CoppeliaSim, sec. 4): a Simbody multibody system
+/// of the table, the objects and the arms, which executes the agents' trajectory commands
+/// and reports every contact an arm makes. It is the only writer of the WorldState it is
+/// given. Nothing here knows about DDS.
+///
+/// - Objects are free bodies under gravity with compliant contact and friction. Simbody
+///   3.7 only detects sphere-sphere and brick-half-space pairs (box-box, box-sphere and
+///   cylinder pairs are silently ignored), so each object touches the table through a
+///   brick and everything else through spheres inside its exact shape.
+/// - Arms are chains of Simbody mobilizers built from the URDF (RobotModel) whose joints
+///   follow the commanded trajectories (prescribed motion); their links carry spheres
+///   along their collision capsules and inside their boxes, so an arm that sweeps into an
+///   object pushes it.
+/// - Objects at rest with nothing moving near them sleep: they leave the multibody system
+///   (their pose is frozen exactly) and wake when an arm or a moving object comes within
+///   `wake_margin`. That is what makes 64 objects simulate faster than real time.
+/// - The contact monitor is the judge: after every poll it tests the exact collision
+///   geometry (URDF elements, object boxes and cylinders, table, fixtures) with FCL, so
+///   no contact goes unreported even where the physics approximates shapes.
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "mrtmp/world/world_state.h"
+
+namespace mrtmp::world {
+
+struct SimulationOptions {
+  /// Contact: Simbody's ContactMaterial(stiffness, dissipation, static, dynamic, viscous
+  /// friction) and the friction transition velocity; measured in
+  /// shared/notes/simbody-speed-facts.md to hold objects still and step fast.
+  double stiffness = 1e5;
+  double dissipation = 0.9;
+  double static_friction = 0.8;
+  double dynamic_friction = 0.7;
+  double viscous_friction = 0.5;
+  double transition_velocity = 0.1;  ///< m/s
+  /// Integrator accuracy (Runge-Kutta-Merson). At 1e-3 resting bricks jitter and creep
+  /// (measured: 0.5 mm and 0.12 rad in 10 s); at 1e-4 they stay within 10 um over 60 s.
+  double accuracy = 1e-4;
+
+  double max_poll_interval = 0.01;  ///< s between two contact and state checks
+  /// m: the most any point of a moving arm travels between two contact checks.
+  double max_poll_travel = 0.005;
+
+  bool sleeping = true;              ///< false: every object stays in the dynamics
+  double sleep_speed = 0.003;        ///< m/s below which an object counts as at rest
+  double sleep_angular_speed = 0.05; ///< rad/s
+  double sleep_after = 0.2;          ///< s at rest before an object sleeps
+  double wake_margin = 0.02;         ///< m of clearance that wakes a sleeping object
+
+  double start_tolerance = 2e-3;     ///< rad or m: first waypoint vs the arm's joints
+  double limit_tolerance = 1e-6;     ///< rad or m beyond a joint limit still accepted
+  double velocity_tolerance = 0.01;  ///< share beyond a velocity limit still accepted
+  bool stop_on_collision = false;    ///< abort a command at its arm's first collision
+  /// m of penetration of a held object into the table that counts as a collision (setting
+  /// an object down touches the table).
+  double held_table_depth = 0.005;
+  double slot_spacing = kDefaultSafeSlotSpacing;  ///< m between safe-region slots
+  /// A change of an object's pose below these is not a change of the world (m, rad).
+  double pose_tolerance = 1e-3;
+  double angle_tolerance = 0.01;
+};
+
+/// One waypoint of a joint trajectory; time from the start of the command.
+struct JointWaypoint {
+  double time = 0;
+  Eigen::VectorXd q;   ///< the arm's joints (not the gripper's), in `joint_names` order
+  Eigen::VectorXd qd;  ///< empty: the world chooses monotone cubic velocities
+};
+
+struct GripperStep {
+  double time = 0;  ///< from the start of the command
+  bool close = false;
+  double width = 0;       ///< m, target opening
+  std::string object_id;  ///< CLOSE: the object expected between the fingers (may be empty)
+};
+
+/// What an agent asks of its arm (msg::TrajectoryCommand without the wire).
+struct ArmCommand {
+  std::string robot_id;
+  std::uint64_t epoch = 0;
+  std::uint64_t request_id = 0;
+  std::vector<std::string> joint_names;
+  std::vector<JointWaypoint> waypoints;
+  std::vector<GripperStep> gripper;
+};
+
+enum class ExecStatus { kDone, kRejected, kAborted };
+const char* ExecStatusName(ExecStatus status);
+
+/// A contact the world forbids: an arm (or what it holds) touching an object it does not
+/// hold, another arm, the table or a fixture. One event per contact episode, with its
+/// deepest penetration.
+struct ContactEvent {
+  std::string robot_id;
+  std::uint64_t request_id = 0;  ///< the command the arm was executing, 0 when idle
+  std::string body_a;            ///< "<robot>/<link>" or the held object's id
+  std::string body_b;            ///< "<robot>/<link>", an object id, "table" or a fixture id
+  double time = 0;               ///< s of simulated time when it began
+  double depth = 0;              ///< m, deepest penetration
+  Eigen::Vector3d p_W = Eigen::Vector3d::Zero();
+};
+
+struct ExecResult {
+  std::string robot_id;
+  std::uint64_t epoch = 0;
+  std::uint64_t request_id = 0;
+  ExecStatus status = ExecStatus::kDone;
+  std::string reason;           ///< why it was rejected or aborted
+  double execution_time = 0;    ///< s of simulated time
+  std::vector<ContactEvent> contacts;
+  std::uint64_t world_version = 0;
+};
+
+/// What one call of AdvanceTo changed.
+struct SimEvents {
+  std::vector<ExecResult> results;
+  std::vector<ContactEvent> contacts;
+  std::vector<std::size_t> changed_objects;  ///< indices into WorldState::objects()
+  std::vector<std::size_t> changed_robots;   ///< indices into WorldState::robots()
+  void Clear();
+};
+
+struct SimStats {
+  long integration_steps = 0;
+  long polls = 0;
+  long rebuilds = 0;
+  int awake_objects = 0;
+  double physics_seconds = 0;  ///< wall time spent in Simbody
+};
+
+/// Not thread-safe: one thread submits commands and advances time.
+class Simulation {
+ public:
+  /// Builds the system from `state`'s scene and robots; `state` must outlive it. Throws
+  /// ConfigError for a scene the physics cannot represent (a safe region whose surface is
+  /// not at the table's height).
+  Simulation(WorldState& state, const SimulationOptions& options = {});
+  ~Simulation();
+  Simulation(const Simulation&) = delete;
+  Simulation& operator=(const Simulation&) = delete;
+
+  /// Validates a command and, when valid, starts it at the current time. A rejected
+  /// command comes back at once with the reason, and nothing moves.
+  std::optional<ExecResult> Submit(const ArmCommand& command);
+  /// The reason a command would be rejected now, or nothing when it is valid.
+  std::optional<std::string> Validate(const ArmCommand& command) const;
+
+  /// Advances simulated time to t, appending what happened to `events`.
+  void AdvanceTo(double t, SimEvents& events);
+  /// Aborts every command (the world is stopping); their results go to `events`.
+  void AbortAll(const std::string& reason, SimEvents& events);
+
+  double time() const;
+  /// True while an arm executes or an object moves: idle time needs no simulation.
+  bool Active() const;
+  const SimulationOptions& options() const;
+  SimStats stats() const;
+  /// Names of the arm's joints that commands drive (its non-gripper joints).
+  std::vector<std::string> ArmJointNames(const std::string& robot_id) const;
+  /// Safe-region slots and the object in each ("" when free).
+  struct Slot {
+    std::string region_id;
+    std::string slot_id;
+    Eigen::Vector3d p_W;
+    std::string object_id;
+  };
+  std::vector<Slot> Slots() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace mrtmp::world

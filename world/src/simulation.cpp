@@ -1,0 +1,1073 @@
+#include "mrtmp/world/simulation.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <map>
+
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+#include <spdlog/spdlog.h>
+
+#include "contact_monitor.h"
+#include "physics.h"
+
+namespace mrtmp::world {
+
+using internal::BodyContactGeometry;
+using internal::ContactMonitor;
+using internal::FreeBody;
+using internal::Physics;
+using internal::Touch;
+
+const char* ExecStatusName(ExecStatus status) {
+  switch (status) {
+    case ExecStatus::kDone:
+      return "done";
+    case ExecStatus::kRejected:
+      return "rejected";
+    case ExecStatus::kAborted:
+      return "aborted";
+  }
+  return "?";
+}
+
+void SimEvents::Clear() {
+  results.clear();
+  contacts.clear();
+  changed_objects.clear();
+  changed_robots.clear();
+}
+
+namespace {
+
+constexpr double kTimeEpsilon = 1e-9;
+
+struct Knot {
+  double t = 0;
+  double q = 0;
+  double v = 0;
+};
+
+// Every joint of an arm as a piecewise cubic Hermite function of time: C1, so Simbody's
+// prescribed motion has finite accelerations. Before the first knot and after the last
+// the joint rests.
+class ArmProfile final : public internal::ArmDrive {
+ public:
+  explicit ArmProfile(const std::vector<double>& q0) : knots_(q0.size()) {
+    for (std::size_t j = 0; j < q0.size(); ++j) knots_[j] = {{0.0, q0[j], 0.0}};
+  }
+
+  double Joint(int index, double t, int derivative) const override {
+    return Evaluate(knots_[index], t, derivative);
+  }
+
+  static double Evaluate(const std::vector<Knot>& k, double t, int derivative) {
+    if (t <= k.front().t) return derivative == 0 ? k.front().q : 0.0;
+    if (t >= k.back().t) return derivative == 0 ? k.back().q : 0.0;
+    const auto it =
+        std::upper_bound(k.begin(), k.end(), t, [](double x, const Knot& n) { return x < n.t; });
+    const Knot& b = *it;
+    const Knot& a = *(it - 1);
+    const double h = b.t - a.t;
+    const double s = (t - a.t) / h;
+    const double s2 = s * s;
+    const double s3 = s2 * s;
+    switch (derivative) {
+      case 0:
+        return (2 * s3 - 3 * s2 + 1) * a.q + (s3 - 2 * s2 + s) * h * a.v + (-2 * s3 + 3 * s2) * b.q +
+               (s3 - s2) * h * b.v;
+      case 1:
+        return ((6 * s2 - 6 * s) * a.q + (3 * s2 - 4 * s + 1) * h * a.v + (-6 * s2 + 6 * s) * b.q +
+                (3 * s2 - 2 * s) * h * b.v) /
+               h;
+      default:
+        return ((12 * s - 6) * a.q + (6 * s - 4) * h * a.v + (-12 * s + 6) * b.q +
+                (6 * s - 2) * h * b.v) /
+               (h * h);
+    }
+  }
+
+  void Set(int j, std::vector<Knot> knots) { knots_[j] = std::move(knots); }
+  /// Holds joint j where it is at time t from then on.
+  void Hold(int j, double t) { knots_[j] = {{t, Joint(j, t, 0), 0.0}}; }
+  double EndTime(int j) const { return knots_[j].back().t; }
+
+ private:
+  std::vector<std::vector<Knot>> knots_;
+};
+
+// Knots through the waypoints of one joint. Missing velocities: monotone cubic
+// (Fritsch-Butland) slopes, which never overshoot a waypoint, and rest at both ends.
+std::vector<Knot> JointKnots(const std::vector<JointWaypoint>& wps, int j, double t0) {
+  std::vector<Knot> k;
+  for (const auto& w : wps) k.push_back({t0 + w.time, w.q[j], w.qd.size() ? w.qd[j] : 0.0});
+  if (!wps.empty() && wps.front().qd.size() == 0) {
+    for (std::size_t i = 1; i + 1 < k.size(); ++i) {
+      const double h0 = k[i].t - k[i - 1].t;
+      const double h1 = k[i + 1].t - k[i].t;
+      const double d0 = (k[i].q - k[i - 1].q) / h0;
+      const double d1 = (k[i + 1].q - k[i].q) / h1;
+      k[i].v = d0 * d1 <= 0 ? 0.0 : 3 * (h0 + h1) / ((2 * h1 + h0) / d0 + (h1 + 2 * h0) / d1);
+    }
+  }
+  return k;
+}
+
+bool Finite(const Eigen::VectorXd& v) { return v.allFinite(); }
+
+BodyContactGeometry ObjectGeometry(const Shape& shape) {
+  BodyContactGeometry g;
+  g.has_brick = true;
+  if (shape.kind == Shape::Kind::kBox) {
+    g.spheres = internal::SpheresInBox(shape.box_size, Pose::Identity());
+    g.brick_half = shape.box_size / 2;
+  } else {
+    g.spheres = internal::SpheresInCylinder(shape.radius, shape.length, Pose::Identity(), false);
+    // The square inscribed in the base: the brick touches the table at its corners.
+    const double a = shape.radius / std::sqrt(2.0);
+    g.brick_half = {a, a, shape.length / 2};
+  }
+  return g;
+}
+
+Eigen::Vector3d Inertia(const Shape& s, double m) {
+  if (s.kind == Shape::Kind::kBox) {
+    const Eigen::Vector3d d = s.box_size.cwiseAbs2();
+    return m / 12 * Eigen::Vector3d(d.y() + d.z(), d.x() + d.z(), d.x() + d.y());
+  }
+  const double r2 = s.radius * s.radius;
+  const double side = m * (3 * r2 + s.length * s.length) / 12;
+  return {side, side, m * r2 / 2};
+}
+
+bool PoseMoved(const Pose& a, const Pose& b, double dp, double da) {
+  if ((a.translation() - b.translation()).norm() > dp) return true;
+  return Eigen::AngleAxisd(a.linear().transpose() * b.linear()).angle() > da;
+}
+
+}  // namespace
+
+struct Simulation::Impl {
+  WorldState& state;
+  SimulationOptions o;
+  double time = 0;
+  SimStats stats;
+
+  std::vector<std::unique_ptr<RobotModel>> models;  // per description
+
+  struct Running {
+    ArmCommand command;
+    double t_start = 0;
+    double t_motion_end = 0;  // last waypoint
+    std::size_t next_step = 0;
+    double poll = 0.01;  // s between contact checks while it runs
+    std::vector<ContactEvent> contacts;
+    std::string abort_reason;
+    bool close_on_nothing = false;
+  };
+  struct Arm {
+    std::size_t record = 0;
+    std::string id;
+    const RobotModel* model = nullptr;
+    Pose X_WB = Pose::Identity();
+    std::unique_ptr<ArmProfile> profile;
+    std::vector<int> arm_q, gripper_q;
+    double width_per_q = 0;   // opening per unit of each gripper entry
+    double gripper_speed = 0; // m/s of opening
+    double max_width = 0;
+    int hand_link = -1;
+    std::vector<int> finger_links;
+    std::uint64_t epoch = 0, last_request = 0;
+    std::optional<Running> active;
+    double ramp_end = -1;
+    int closing_on = -1;
+    int held = -1;
+    Pose X_LO = Pose::Identity();
+    int released = -1;
+    std::vector<Pose> X_WL;
+    std::vector<std::vector<internal::ContactSphere>> spheres;
+    // What was last committed to the WorldState.
+    std::vector<double> committed_q;
+    double committed_width = 0;
+  };
+  std::vector<Arm> arms;
+
+  struct Obj {
+    BodyContactGeometry geometry;
+    Eigen::Vector3d inertia = Eigen::Vector3d::Ones();
+    double bound = 0;
+    bool awake = true;
+    double rest = 0;
+    Eigen::Vector3d w_W = Eigen::Vector3d::Zero();
+    Eigen::Vector3d v_W = Eigen::Vector3d::Zero();
+    Pose committed = Pose::Identity();
+    ObjectStatus committed_status = ObjectStatus::kOnTable;
+    std::string committed_holder, committed_slot;
+  };
+  std::vector<Obj> objs;
+
+  std::unique_ptr<Physics> physics;
+  std::vector<int> free_list;  // object indices in the physics, in its order
+  std::vector<FreeBody> free;
+  bool rebuild = true;
+  bool drive_changed = false;
+
+  std::unique_ptr<ContactMonitor> monitor;
+  struct Episode {
+    ContactEvent event;
+    int other_arm = -1;
+    bool seen = false;
+    bool reported = false;
+  };
+  std::map<std::pair<std::string, std::string>, Episode> episodes;
+
+  struct SlotInfo {
+    std::string region_id, slot_id;
+    Eigen::Vector3d p_W;
+  };
+  std::vector<SlotInfo> slots;
+  double table_z = 0;
+
+  Impl(WorldState& s, const SimulationOptions& options) : state(s), o(options) {}
+
+  // --- Geometry helpers -----------------------------------------------------------------
+
+  void UpdateArmPoses(Arm& arm) {
+    Eigen::VectorXd q(arm.model->num_q());
+    for (int j = 0; j < q.size(); ++j) q[j] = arm.profile->Joint(j, time, 0);
+    std::vector<Pose> X_BL;
+    arm.model->ForwardKinematics(q, X_BL);
+    arm.X_WL.resize(X_BL.size());
+    for (std::size_t l = 0; l < X_BL.size(); ++l) arm.X_WL[l] = arm.X_WB * X_BL[l];
+  }
+
+  double Width(const Arm& arm, double t) const {
+    if (arm.gripper_q.empty()) return 0;
+    return arm.profile->Joint(arm.gripper_q.front(), t, 0) * arm.width_per_q;
+  }
+
+  bool InRegion(const SafeRegion& r, const Eigen::Vector3d& p) const {
+    return PointInConvexPolygon(RectangleFootprint(r.X_WS, r.size_x / 2, r.size_y / 2), p.head<2>());
+  }
+
+  // The region between the finger pads, in the world: a box (centre pose, full sides),
+  // and the closing direction.
+  bool GraspRegion(const Arm& arm, Pose* X_WR, Eigen::Vector3d* size, Eigen::Vector3d* u_W) const {
+    if (arm.hand_link < 0 || arm.finger_links.size() != 2) return false;
+    const Pose X_HW = arm.X_WL[arm.hand_link].inverse();
+    Eigen::AlignedBox3d box[2];
+    for (int f = 0; f < 2; ++f) {
+      const int l = arm.finger_links[f];
+      for (const auto& g : arm.model->links()[l].collisions) {
+        const Eigen::Vector3d half = g.kind == LinkGeometry::Kind::kBox
+                                         ? Eigen::Vector3d(g.box_size / 2)
+                                         : Eigen::Vector3d::Constant(g.radius);
+        const Pose X_HG = X_HW * arm.X_WL[l] * g.X_LG;
+        for (int c = 0; c < 8; ++c) {
+          const Eigen::Vector3d corner((c & 1 ? 1 : -1) * half.x(), (c & 2 ? 1 : -1) * half.y(),
+                                       (c & 4 ? 1 : -1) * half.z());
+          box[f].extend(X_HG * corner);
+        }
+      }
+    }
+    if (box[0].isEmpty() || box[1].isEmpty()) return false;
+    const Eigen::Vector3d d = box[1].center() - box[0].center();
+    int axis = 0;
+    d.cwiseAbs().maxCoeff(&axis);
+    const int lo = d[axis] > 0 ? 0 : 1;
+    Eigen::AlignedBox3d region = box[0].intersection(box[1]);
+    // Along the closing axis: from the inner face of one finger to that of the other.
+    Eigen::Vector3d mn = box[0].min().cwiseMax(box[1].min());
+    Eigen::Vector3d mx = box[0].max().cwiseMin(box[1].max());
+    mn[axis] = box[lo].max()[axis];
+    mx[axis] = box[1 - lo].min()[axis];
+    region = Eigen::AlignedBox3d(mn, mx);
+    if ((mx - mn).minCoeff() <= 0) return false;
+    *size = mx - mn;
+    *X_WR = arm.X_WL[arm.hand_link] * Eigen::Translation3d(region.center());
+    *u_W = arm.X_WL[arm.hand_link].linear().col(axis);
+    return true;
+  }
+
+  // The object between the fingers that fits their opening, or -1.
+  int ObjectBetweenFingers(const Arm& arm) const {
+    Pose X_WR;
+    Eigen::Vector3d size, u_W;
+    if (!GraspRegion(arm, &X_WR, &size, &u_W)) return -1;
+    const double width = Width(arm, time);
+    int best = -1;
+    double best_d = 1e9;
+    for (std::size_t i = 0; i < objs.size(); ++i) {
+      const ObjectRecord& r = state.objects()[i];
+      if (r.status == ObjectStatus::kFallen || r.status == ObjectStatus::kHeld) continue;
+      if (internal::ShapeWidthAlong(r.object.shape, r.object.X_WO, u_W) > width + 1e-3) continue;
+      if (!monitor->ObjectOverlapsBox(static_cast<int>(i), r.object.X_WO, size, X_WR)) continue;
+      const double d = (r.object.X_WO.translation() - X_WR.translation()).norm();
+      if (d < best_d) best = static_cast<int>(i), best_d = d;
+    }
+    return best;
+  }
+
+  // --- Physics ----------------------------------------------------------------------------
+
+  void Rebuild() {
+    free_list.clear();
+    free.clear();
+    for (std::size_t i = 0; i < objs.size(); ++i) {
+      if (!objs[i].awake) continue;
+      const ObjectRecord& r = state.objects()[i];
+      FreeBody b;
+      b.mass = r.object.mass;
+      b.inertia = objs[i].inertia;
+      b.geometry = &objs[i].geometry;
+      b.X_WO = r.object.X_WO;
+      b.w_W = objs[i].w_W;
+      b.v_W = objs[i].v_W;
+      for (std::size_t a = 0; a < arms.size(); ++a) {
+        if (arms[a].held != static_cast<int>(i)) continue;
+        b.held_arm = static_cast<int>(a);
+        b.held_link = arms[a].hand_link;
+        b.X_LO = arms[a].X_LO;
+      }
+      free_list.push_back(static_cast<int>(i));
+      free.push_back(b);
+    }
+    if (!free.empty()) physics->Rebuild(free, time);
+    ++stats.rebuilds;
+    rebuild = false;
+    drive_changed = false;
+  }
+
+  void Step(double t, SimEvents& events) {
+    if (free.empty()) return;
+    if (drive_changed) physics->DriveChanged();
+    drive_changed = false;
+    const auto start = std::chrono::steady_clock::now();
+    try {
+      physics->StepTo(t);
+      physics->Read(free);
+    } catch (const std::exception& e) {
+      // Keep serving: the bodies stop where they were and every command ends.
+      spdlog::error("{}; the moving objects stop and every command is aborted", e.what());
+      for (auto& b : free) b.v_W.setZero(), b.w_W.setZero();
+      for (std::size_t k = 0; k < free_list.size(); ++k) objs[free_list[k]].v_W.setZero();
+      for (Arm& arm : arms) {
+        if (arm.active) Abort(arm, fmt::format("simulation failed: {}", e.what()), events);
+      }
+      rebuild = true;
+    }
+    stats.physics_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    stats.integration_steps = physics->steps();
+  }
+
+  // --- Commands ---------------------------------------------------------------------------
+
+  std::optional<std::string> Validate(const ArmCommand& c) const {
+    const int ri = state.RobotIndex(c.robot_id);
+    if (ri < 0) return fmt::format("unknown robot '{}'", c.robot_id);
+    const Arm& arm = arms[ri];
+    const RobotModel& model = *arm.model;
+    if (c.epoch < arm.epoch) {
+      return fmt::format("stale epoch {} (the robot's commands are at epoch {})", c.epoch, arm.epoch);
+    }
+    if (c.epoch == arm.epoch && c.request_id <= arm.last_request) {
+      return fmt::format("request {} is a duplicate or older than request {}", c.request_id,
+                         arm.last_request);
+    }
+    if (arm.active) {
+      return fmt::format("robot busy with request {}", arm.active->command.request_id);
+    }
+    std::vector<std::string> names;
+    for (int j : arm.arm_q) names.push_back(model.description().joints[j].name);
+    if (c.joint_names != names) {
+      return fmt::format("joint_names must be the arm's joints [{}], got [{}]", fmt::join(names, ", "),
+                         fmt::join(c.joint_names, ", "));
+    }
+    if (c.waypoints.empty() && c.gripper.empty()) return std::string("empty command");
+    const int n = static_cast<int>(arm.arm_q.size());
+    double prev = -1;
+    for (std::size_t k = 0; k < c.waypoints.size(); ++k) {
+      const JointWaypoint& w = c.waypoints[k];
+      if (!std::isfinite(w.time) || w.time < 0) return fmt::format("waypoint {}: bad time {}", k, w.time);
+      if (w.time <= prev) {
+        return fmt::format("waypoint {}: time {} is not after the previous one ({})", k, w.time, prev);
+      }
+      prev = w.time;
+      if (w.q.size() != n) return fmt::format("waypoint {}: {} positions for {} joints", k, w.q.size(), n);
+      if (!Finite(w.q)) return fmt::format("waypoint {}: a position is not finite", k);
+      if (w.qd.size() != 0 && w.qd.size() != n) {
+        return fmt::format("waypoint {}: {} velocities for {} joints", k, w.qd.size(), n);
+      }
+      if ((w.qd.size() == 0) != (c.waypoints.front().qd.size() == 0)) {
+        return fmt::format("waypoint {}: velocities given for some waypoints only", k);
+      }
+      if (!Finite(w.qd)) return fmt::format("waypoint {}: a velocity is not finite", k);
+      for (int i = 0; i < n; ++i) {
+        const int j = arm.arm_q[i];
+        if (w.q[i] < model.lower()[j] - o.limit_tolerance || w.q[i] > model.upper()[j] + o.limit_tolerance) {
+          return fmt::format("waypoint {}: joint {} at {:.6g} is outside its limits [{:.6g}, {:.6g}]", k,
+                             names[i], w.q[i], model.lower()[j], model.upper()[j]);
+        }
+      }
+    }
+    if (!c.waypoints.empty()) {
+      const JointWaypoint& first = c.waypoints.front();
+      for (int i = 0; i < n; ++i) {
+        const double now = arm.profile->Joint(arm.arm_q[i], time, 0);
+        if (std::abs(first.q[i] - now) > o.start_tolerance) {
+          return fmt::format(
+              "the first waypoint puts joint {} at {:.6g} but the arm is at {:.6g} (tolerance {:.3g})",
+              names[i], first.q[i], now, o.start_tolerance);
+        }
+      }
+      for (const auto* w : {&c.waypoints.front(), &c.waypoints.back()}) {
+        if (w->qd.size() && w->qd.cwiseAbs().maxCoeff() > 1e-3) {
+          return std::string("the first and the last waypoint must be at rest (zero velocities)");
+        }
+      }
+      // The motion the world would execute, sampled: velocities and positions in limits.
+      for (int i = 0; i < n; ++i) {
+        const int j = arm.arm_q[i];
+        const auto knots = JointKnots(c.waypoints, i, 0.0);
+        const double vmax = model.velocity()[j] * (1 + o.velocity_tolerance);
+        for (std::size_t k = 0; k + 1 < knots.size(); ++k) {
+          for (int s = 0; s <= 8; ++s) {
+            const double t = knots[k].t + (knots[k + 1].t - knots[k].t) * s / 8.0;
+            const double v = ArmProfile::Evaluate(knots, t, 1);
+            if (std::abs(v) > vmax) {
+              return fmt::format("joint {} would move at {:.4g} rad/s at t = {:.4g} s, beyond its limit {:.4g}",
+                                 names[i], std::abs(v), t, model.velocity()[j]);
+            }
+            const double q = ArmProfile::Evaluate(knots, t, 0);
+            if (q < model.lower()[j] - o.limit_tolerance || q > model.upper()[j] + o.limit_tolerance) {
+              return fmt::format("joint {} would reach {:.6g} at t = {:.4g} s, outside its limits", names[i], q, t);
+            }
+          }
+        }
+      }
+    }
+    double prev_step = 0;
+    const double end = c.waypoints.empty() ? 0.0 : c.waypoints.back().time;
+    for (std::size_t k = 0; k < c.gripper.size(); ++k) {
+      const GripperStep& g = c.gripper[k];
+      if (arm.gripper_q.empty()) return fmt::format("robot '{}' has no gripper", c.robot_id);
+      if (!std::isfinite(g.time) || g.time < prev_step || g.time > end + kTimeEpsilon) {
+        return fmt::format("gripper action {}: time {} must be in [{}, {}] and not before the previous one",
+                           k, g.time, prev_step, end);
+      }
+      prev_step = g.time;
+      if (!std::isfinite(g.width) || g.width < 0 || g.width > arm.max_width + 1e-9) {
+        return fmt::format("gripper action {}: width {} is outside [0, {}]", k, g.width, arm.max_width);
+      }
+      if (!g.object_id.empty() && state.ObjectIndex(g.object_id) < 0) {
+        return fmt::format("gripper action {}: unknown object '{}'", k, g.object_id);
+      }
+    }
+    return std::nullopt;
+  }
+
+  void Start(Arm& arm, const ArmCommand& c) {
+    arm.epoch = c.epoch;
+    arm.last_request = c.request_id;
+    Running a;
+    a.command = c;
+    a.t_start = time;
+    a.t_motion_end = time + (c.waypoints.empty() ? 0.0 : c.waypoints.back().time);
+    // Contact checks close enough that no point of the arm moves more than
+    // max_poll_travel between two of them.
+    double speed = 0;
+    if (!c.waypoints.empty()) {
+      std::vector<std::vector<Knot>> knots;
+      for (std::size_t i = 0; i < arm.arm_q.size(); ++i) knots.push_back(JointKnots(c.waypoints, static_cast<int>(i), 0.0));
+      for (std::size_t k = 0; k + 1 < knots[0].size(); ++k) {
+        for (int s = 0; s <= 8; ++s) {
+          const double t = knots[0][k].t + (knots[0][k + 1].t - knots[0][k].t) * s / 8.0;
+          double v = 0;
+          for (std::size_t i = 0; i < knots.size(); ++i) {
+            v += arm.model->MotionRadii()[arm.arm_q[i]] * std::abs(ArmProfile::Evaluate(knots[i], t, 1));
+          }
+          speed = std::max(speed, v);
+        }
+      }
+      for (std::size_t i = 0; i < arm.arm_q.size(); ++i) {
+        arm.profile->Set(arm.arm_q[i], JointKnots(c.waypoints, static_cast<int>(i), time));
+      }
+    }
+    a.poll = std::clamp(o.max_poll_travel / std::max(speed, 1e-9), 1e-4, o.max_poll_interval);
+    arm.active = std::move(a);
+    drive_changed = true;
+    state.robot(arm.record).activity = RobotActivity::kExecuting;
+    state.robot(arm.record).active_request = c.request_id;
+  }
+
+  ExecResult ResultOf(const Arm& arm, ExecStatus status, const std::string& reason) const {
+    ExecResult r;
+    r.robot_id = arm.id;
+    r.epoch = arm.active->command.epoch;
+    r.request_id = arm.active->command.request_id;
+    r.status = status;
+    r.reason = reason;
+    r.execution_time = time - arm.active->t_start;
+    r.contacts = arm.active->contacts;
+    return r;
+  }
+
+  void Finish(Arm& arm, ExecStatus status, const std::string& reason, SimEvents& events) {
+    FlushEpisodes(static_cast<int>(&arm - arms.data()), events);
+    events.results.push_back(ResultOf(arm, status, reason));
+    arm.active.reset();
+    state.robot(arm.record).activity = RobotActivity::kIdle;
+    state.robot(arm.record).active_request = 0;
+  }
+
+  void Abort(Arm& arm, const std::string& reason, SimEvents& events) {
+    // The arm stops where it is (and so do its fingers).
+    for (int j = 0; j < arm.model->num_q(); ++j) arm.profile->Hold(j, time);
+    if (arm.closing_on >= 0) arm.closing_on = -1;
+    arm.ramp_end = -1;
+    drive_changed = true;
+    Finish(arm, ExecStatus::kAborted, reason, events);
+  }
+
+  void Ramp(Arm& arm, double target) {
+    const double now = Width(arm, time);
+    const double duration = std::abs(target - now) / arm.gripper_speed;
+    for (int j : arm.gripper_q) {
+      const double q0 = arm.profile->Joint(j, time, 0);
+      arm.profile->Set(j, {{time, q0, 0.0}, {time + std::max(duration, 1e-3), target / arm.width_per_q, 0.0}});
+    }
+    arm.ramp_end = time + std::max(duration, 1e-3);
+    drive_changed = true;
+  }
+
+  void Release(Arm& arm) {
+    if (arm.held < 0) return;
+    ObjectRecord& r = state.object(arm.held);
+    r.held_by.clear();
+    r.status = ObjectStatus::kOnTable;
+    objs[arm.held].rest = 0;
+    arm.released = arm.held;
+    arm.held = -1;
+    state.robot(arm.record).held_object.clear();
+    rebuild = true;
+  }
+
+  // Gripper actions that are due, and fingers that finished closing.
+  void GripperEvents(Arm& arm, SimEvents& events) {
+    if (arm.ramp_end >= 0 && time >= arm.ramp_end - kTimeEpsilon) {
+      arm.ramp_end = -1;
+      if (arm.closing_on >= 0) {
+        // The fingers reached the object: it is welded to the hand.
+        const int o = arm.closing_on;
+        arm.closing_on = -1;
+        arm.held = o;
+        arm.X_LO = arm.X_WL[arm.hand_link].inverse() * state.objects()[o].object.X_WO;
+        ObjectRecord& r = state.object(o);
+        r.status = ObjectStatus::kHeld;
+        r.held_by = arm.id;
+        r.safe_slot.clear();
+        objs[o].awake = true;
+        state.robot(arm.record).held_object = r.object.id;
+        rebuild = true;
+      } else if (arm.active && arm.active->close_on_nothing) {
+        Abort(arm, "the gripper closed on nothing", events);
+        return;
+      }
+    }
+    if (!arm.active) return;
+    Running& a = *arm.active;
+    while (a.next_step < a.command.gripper.size() &&
+           time >= a.t_start + a.command.gripper[a.next_step].time - kTimeEpsilon) {
+      const GripperStep& g = a.command.gripper[a.next_step++];
+      if (!g.close) {
+        Release(arm);
+        Ramp(arm, g.width);
+        continue;
+      }
+      if (arm.held >= 0) {
+        Abort(arm, fmt::format("close: the gripper already holds '{}'", state.objects()[arm.held].object.id),
+              events);
+        return;
+      }
+      const int o = ObjectBetweenFingers(arm);
+      if (!g.object_id.empty() && (o < 0 || state.objects()[o].object.id != g.object_id)) {
+        Abort(arm, fmt::format("close: expected '{}' between the fingers, found {}", g.object_id,
+                               o < 0 ? std::string("nothing") : "'" + state.objects()[o].object.id + "'"),
+              events);
+        return;
+      }
+      if (o < 0) {
+        a.close_on_nothing = true;
+        Ramp(arm, g.width);
+        continue;
+      }
+      // The fingers stop at the object.
+      Pose X_WR;
+      Eigen::Vector3d size, u_W;
+      GraspRegion(arm, &X_WR, &size, &u_W);
+      const ObjectRecord& r = state.objects()[o];
+      arm.closing_on = o;
+      if (!objs[o].awake) objs[o].awake = true, rebuild = true;
+      Ramp(arm, std::max(g.width, internal::ShapeWidthAlong(r.object.shape, r.object.X_WO, u_W)));
+    }
+  }
+
+  // --- Contacts -----------------------------------------------------------------------------
+
+  void Emit(Episode& e, SimEvents& events) {
+    if (e.reported) return;
+    e.reported = true;
+    events.contacts.push_back(e.event);
+    for (int a : {state.RobotIndex(e.event.robot_id), e.other_arm}) {
+      if (a < 0 || !arms[a].active) continue;
+      arms[a].active->contacts.push_back(e.event);
+    }
+  }
+
+  void FlushEpisodes(int arm, SimEvents& events) {
+    for (auto& [key, e] : episodes) {
+      if (state.RobotIndex(e.event.robot_id) == arm || e.other_arm == arm) Emit(e, events);
+    }
+  }
+
+  void Monitor(SimEvents& events) {
+    std::vector<internal::MonitoredArm> view(arms.size());
+    for (std::size_t a = 0; a < arms.size(); ++a) {
+      view[a].X_WL = &arms[a].X_WL;
+      view[a].held = arms[a].held;
+      if (arms[a].closing_on >= 0) view[a].exempt.push_back(arms[a].closing_on);
+      if (arms[a].released >= 0) view[a].exempt.push_back(arms[a].released);
+    }
+    std::vector<Pose> X_WO;
+    std::vector<bool> ignore;
+    for (const auto& r : state.objects()) {
+      X_WO.push_back(r.object.X_WO);
+      ignore.push_back(r.status == ObjectStatus::kFallen);
+    }
+    const std::vector<Touch> touches = monitor->Check(view, X_WO, ignore, o.held_table_depth);
+    // A released object stays exempt until the fingers leave it.
+    for (std::size_t a = 0; a < arms.size(); ++a) {
+      const int r = arms[a].released;
+      if (r >= 0 && !monitor->ArmTouchesObject(static_cast<int>(a), arms[a].X_WL, r, X_WO[r])) {
+        arms[a].released = -1;
+      }
+    }
+    for (auto& [key, e] : episodes) e.seen = false;
+    for (Touch t : touches) {
+      // An arm-arm touch counts to the arm that moves, when only one does.
+      if (t.other_arm >= 0 && !arms[t.arm].active && arms[t.other_arm].active) {
+        std::swap(t.arm, t.other_arm);
+        std::swap(t.body_a, t.body_b);
+      }
+      auto key = std::make_pair(t.body_a, t.body_b);
+      auto it = episodes.find(key);
+      if (it == episodes.end()) {
+        Episode e;
+        e.event.robot_id = arms[t.arm].id;
+        e.event.request_id = arms[t.arm].active ? arms[t.arm].active->command.request_id : 0;
+        e.event.body_a = t.body_a;
+        e.event.body_b = t.body_b;
+        e.event.time = time;
+        e.event.depth = t.depth;
+        e.event.p_W = t.p_W;
+        e.other_arm = t.other_arm;
+        it = episodes.emplace(key, e).first;
+        spdlog::warn("collision: {} touches {} at t = {:.3f} s", t.body_a, t.body_b, time);
+        if (o.stop_on_collision) {
+          for (int a : {t.arm, t.other_arm}) {
+            if (a >= 0 && arms[a].active) {
+              Abort(arms[a], fmt::format("collision of {} with {}", t.body_a, t.body_b), events);
+            }
+          }
+        }
+      }
+      it->second.seen = true;
+      if (t.depth > it->second.event.depth) {
+        it->second.event.depth = t.depth;
+        it->second.event.p_W = t.p_W;
+      }
+    }
+    for (auto it = episodes.begin(); it != episodes.end();) {
+      if (it->second.seen) {
+        ++it;
+        continue;
+      }
+      Emit(it->second, events);
+      it = episodes.erase(it);
+    }
+  }
+
+  // --- Objects ------------------------------------------------------------------------------
+
+  void SyncObjects() {
+    for (std::size_t k = 0; k < free_list.size(); ++k) {
+      const int i = free_list[k];
+      state.object(i).object.X_WO = free[k].X_WO;
+      objs[i].v_W = free[k].v_W;
+      objs[i].w_W = free[k].w_W;
+    }
+  }
+
+  void Classify(std::size_t i) {
+    ObjectRecord& r = state.object(i);
+    if (r.status == ObjectStatus::kHeld || r.status == ObjectStatus::kFallen) return;
+    const Eigen::Vector3d c = r.object.X_WO.translation();
+    const Table& t = state.scene().table;
+    bool supported = PointInConvexPolygon(TableFootprint(t), c.head<2>()) && c.z() > table_z - 0.05;
+    std::string slot;
+    for (const auto& s : state.scene().safe_regions) {
+      if (!InRegion(s, c)) continue;
+      supported = true;
+      slot = s.id;
+      double best = o.slot_spacing / 2;
+      for (const auto& info : slots) {
+        if (info.region_id != s.id) continue;
+        const double d = (info.p_W.head<2>() - c.head<2>()).norm();
+        if (d < best) best = d, slot = info.slot_id;
+      }
+    }
+    if (!supported) {
+      // Off the table and every safe region: it has fallen and leaves the simulation.
+      r.status = ObjectStatus::kFallen;
+      r.safe_slot.clear();
+      if (objs[i].awake) objs[i].awake = false, rebuild = true;
+      spdlog::warn("object {} fell off the table at ({:.3f}, {:.3f})", r.object.id, c.x(), c.y());
+      return;
+    }
+    r.status = slot.empty() ? ObjectStatus::kOnTable : ObjectStatus::kInSafeRegion;
+    r.safe_slot = slot;
+  }
+
+  // Arms that move now, and the spheres of their links in the world.
+  std::vector<std::pair<Eigen::Vector3d, double>> MovingSpheres(double margin) const {
+    std::vector<std::pair<Eigen::Vector3d, double>> out;
+    for (const Arm& arm : arms) {
+      if (!arm.active && arm.ramp_end < 0) continue;
+      for (std::size_t l = 0; l < arm.spheres.size(); ++l) {
+        for (const auto& s : arm.spheres[l]) out.push_back({arm.X_WL[l] * s.p, s.radius + margin});
+      }
+      if (arm.held >= 0) {
+        out.push_back({state.objects()[arm.held].object.X_WO.translation(), objs[arm.held].bound + margin});
+      }
+    }
+    return out;
+  }
+
+  void SleepAndWake(double dt) {
+    if (!o.sleeping) return;
+    const auto moving = MovingSpheres(o.wake_margin);
+    const auto near_moving_arm = [&](std::size_t i) {
+      const Eigen::Vector3d c = state.objects()[i].object.X_WO.translation();
+      for (const auto& [p, r] : moving) {
+        if ((p - c).squaredNorm() <= std::pow(r + objs[i].bound, 2)) return true;
+      }
+      return false;
+    };
+    std::vector<bool> resting(objs.size(), false);
+    for (std::size_t i = 0; i < objs.size(); ++i) {
+      Obj& ob = objs[i];
+      if (!ob.awake) continue;
+      const bool still = ob.v_W.norm() < o.sleep_speed && ob.w_W.norm() < o.sleep_angular_speed;
+      ob.rest = still ? ob.rest + dt : 0;
+      const ObjectStatus s = state.objects()[i].status;
+      resting[i] = ob.rest >= o.sleep_after && s != ObjectStatus::kHeld && !near_moving_arm(i);
+      for (const Arm& arm : arms) resting[i] = resting[i] && arm.closing_on != static_cast<int>(i);
+    }
+    const auto close = [&](std::size_t i, std::size_t j) {
+      const double r = objs[i].bound + objs[j].bound + o.wake_margin;
+      return (state.objects()[i].object.X_WO.translation() - state.objects()[j].object.X_WO.translation())
+                 .squaredNorm() <= r * r;
+    };
+    // Sleep: at rest, and nothing awake that is not at rest nearby.
+    for (std::size_t i = 0; i < objs.size(); ++i) {
+      if (!objs[i].awake || !resting[i]) continue;
+      bool calm = true;
+      for (std::size_t j = 0; j < objs.size() && calm; ++j) {
+        calm = j == i || !objs[j].awake || resting[j] || !close(i, j);
+      }
+      if (!calm) continue;
+      objs[i].awake = false;
+      objs[i].v_W.setZero();
+      objs[i].w_W.setZero();
+      rebuild = true;
+    }
+    // Wake: a moving arm or a moving object comes close.
+    for (std::size_t i = 0; i < objs.size(); ++i) {
+      if (objs[i].awake || state.objects()[i].status == ObjectStatus::kFallen) continue;
+      bool wake = near_moving_arm(i);
+      for (std::size_t j = 0; j < objs.size() && !wake; ++j) {
+        wake = j != i && objs[j].awake && !resting[j] && close(i, j);
+      }
+      if (!wake) continue;
+      objs[i].awake = true;
+      objs[i].rest = 0;
+      rebuild = true;
+    }
+  }
+
+  // --- The loop -----------------------------------------------------------------------------
+
+  void Poll(double t_next, SimEvents& events) {
+    const double dt = t_next - time;
+    Step(t_next, events);
+    time = t_next;
+    ++stats.polls;
+    for (Arm& arm : arms) UpdateArmPoses(arm);
+    SyncObjects();
+    for (Arm& arm : arms) GripperEvents(arm, events);
+    Monitor(events);
+    for (std::size_t i = 0; i < objs.size(); ++i) {
+      if (objs[i].awake) Classify(i);
+    }
+    SleepAndWake(dt);
+    for (Arm& arm : arms) {
+      if (!arm.active) continue;
+      const bool gripper_done = arm.ramp_end < 0 && arm.active->next_step >= arm.active->command.gripper.size();
+      if (time >= arm.active->t_motion_end - kTimeEpsilon && gripper_done) {
+        Finish(arm, ExecStatus::kDone, "", events);
+      }
+    }
+    if (rebuild) Rebuild();
+  }
+
+  void AdvanceTo(double t_target, SimEvents& events) {
+    const std::size_t first_result = events.results.size();
+    while (time < t_target - kTimeEpsilon) {
+      double dt = o.max_poll_interval;
+      double t_next = t_target;
+      for (const Arm& arm : arms) {
+        if (arm.active) dt = std::min(dt, arm.active->poll);
+        if (arm.ramp_end > time) t_next = std::min(t_next, arm.ramp_end);
+        if (!arm.active) continue;
+        const Running& a = *arm.active;
+        if (a.next_step < a.command.gripper.size()) {
+          t_next = std::min(t_next, std::max(time + 1e-6, a.t_start + a.command.gripper[a.next_step].time));
+        }
+        if (a.t_motion_end > time) t_next = std::min(t_next, a.t_motion_end);
+      }
+      if (!Active()) {
+        // Nothing moves: time passes without physics.
+        time = t_target;
+        break;
+      }
+      Poll(std::min(t_next, time + dt), events);
+    }
+    Commit(events, first_result);
+    stats.awake_objects = static_cast<int>(free_list.size());
+  }
+
+  bool Active() const {
+    for (const Arm& arm : arms) {
+      if (arm.active || arm.ramp_end >= 0) return true;
+    }
+    return !free_list.empty() || rebuild;
+  }
+
+  // A new world version for whatever changed since the last commit.
+  void Commit(SimEvents& events, std::size_t first_result) {
+    std::vector<std::size_t> changed_objects, changed_robots;
+    for (std::size_t i = 0; i < objs.size(); ++i) {
+      const ObjectRecord& r = state.objects()[i];
+      const Obj& ob = objs[i];
+      if (r.status != ob.committed_status || r.held_by != ob.committed_holder || r.safe_slot != ob.committed_slot ||
+          PoseMoved(r.object.X_WO, ob.committed, o.pose_tolerance, o.angle_tolerance)) {
+        changed_objects.push_back(i);
+      }
+    }
+    for (std::size_t a = 0; a < arms.size(); ++a) {
+      Arm& arm = arms[a];
+      RobotRecord& rr = state.robot(arm.record);
+      Eigen::VectorXd q(arm.model->num_q());
+      for (int j = 0; j < q.size(); ++j) {
+        rr.joints[j] = arm.profile->Joint(j, time, 0);
+        rr.velocities[j] = arm.profile->Joint(j, time, 1);
+      }
+      rr.gripper_opening = GripperOpening(arm.model->description(), rr.joints);
+      bool moved = std::abs(rr.gripper_opening - arm.committed_width) > 1e-5;
+      for (std::size_t j = 0; j < rr.joints.size() && !moved; ++j) {
+        moved = std::abs(rr.joints[j] - arm.committed_q[j]) > 1e-5;
+      }
+      // Activity and holdings change with results, which are listed anyway.
+      if (moved || rr.version == 0) changed_robots.push_back(a);
+    }
+    bool results = events.results.size() > first_result;
+    if (changed_objects.empty() && changed_robots.empty() && !results) return;
+    const std::uint64_t v = state.Bump();
+    for (std::size_t i : changed_objects) {
+      ObjectRecord& r = state.object(i);
+      r.version = v;
+      objs[i].committed = r.object.X_WO;
+      objs[i].committed_status = r.status;
+      objs[i].committed_holder = r.held_by;
+      objs[i].committed_slot = r.safe_slot;
+      events.changed_objects.push_back(i);
+    }
+    for (std::size_t a = first_result; a < events.results.size(); ++a) {
+      events.results[a].world_version = v;
+      const int ri = state.RobotIndex(events.results[a].robot_id);
+      if (ri >= 0 && std::find(changed_robots.begin(), changed_robots.end(), ri) == changed_robots.end()) {
+        changed_robots.push_back(ri);
+      }
+    }
+    for (std::size_t a : changed_robots) {
+      RobotRecord& rr = state.robot(arms[a].record);
+      rr.version = v;
+      arms[a].committed_q = rr.joints;
+      arms[a].committed_width = rr.gripper_opening;
+      events.changed_robots.push_back(a);
+    }
+  }
+};
+
+Simulation::Simulation(WorldState& state, const SimulationOptions& options)
+    : impl_(std::make_unique<Impl>(state, options)) {
+  Impl& m = *impl_;
+  const Scene& scene = state.scene();
+  m.table_z = scene.table.X_WT.translation().z();
+  for (const auto& s : scene.safe_regions) {
+    const double z = s.X_WS.translation().z();
+    if (std::abs(z - m.table_z) > 1e-3) {
+      throw ConfigError(scene.source, s.origin.field.empty() ? "safe_regions" : s.origin.field + ".pose",
+                        fmt::format("z = {}", z),
+                        fmt::format("the world simulates one support plane: a safe region's surface must be at the "
+                                    "table top's height ({})",
+                                    m.table_z));
+    }
+    const auto points = SafeSlots(s, options.slot_spacing);
+    for (std::size_t k = 0; k < points.size(); ++k) m.slots.push_back({s.id, SafeSlotId(s, k), points[k]});
+  }
+  for (const auto& d : state.descriptions()) m.models.push_back(std::make_unique<RobotModel>(d));
+
+  std::vector<internal::PhysicsArm> physics_arms;
+  std::vector<const RobotModel*> monitor_models;
+  std::vector<std::string> ids;
+  m.arms.resize(state.robots().size());
+  for (std::size_t a = 0; a < state.robots().size(); ++a) {
+    const RobotRecord& rr = state.robots()[a];
+    Impl::Arm& arm = m.arms[a];
+    arm.record = a;
+    arm.id = rr.robot.id;
+    arm.model = m.models[rr.description_index].get();
+    arm.X_WB = rr.robot.X_WB;
+    arm.profile = std::make_unique<ArmProfile>(rr.joints);
+    const RobotDescription& d = arm.model->description();
+    for (int j = 0; j < arm.model->num_q(); ++j) {
+      const ActuatedJoint& aj = d.joints[j];
+      if (aj.type != ActuatedJoint::Type::kPrismatic) {
+        arm.arm_q.push_back(j);
+        continue;
+      }
+      arm.gripper_q.push_back(j);
+      double share = 1;
+      for (double mlt : aj.mimic_multipliers) share += mlt;
+      arm.width_per_q += share;
+      arm.max_width += share * aj.upper;
+      const double speed = aj.velocity * share;
+      arm.gripper_speed = arm.gripper_speed == 0 ? speed : std::min(arm.gripper_speed, speed);
+    }
+    if (arm.gripper_speed <= 0) arm.gripper_speed = 0.1;
+    // The hand is the parent of the finger joints; the fingers their children.
+    for (const auto& j : arm.model->joints()) {
+      if (j.type != ModelJoint::Type::kPrismatic) continue;
+      arm.hand_link = j.parent_link;
+      arm.finger_links.push_back(j.child_link);
+    }
+    arm.spheres = internal::LinkSpheres(*arm.model);
+    arm.committed_q = rr.joints;
+    arm.committed_width = rr.gripper_opening;
+    m.UpdateArmPoses(arm);
+    monitor_models.push_back(arm.model);
+    ids.push_back(arm.id);
+  }
+  for (const Impl::Arm& arm : m.arms) {
+    physics_arms.push_back({arm.model, arm.X_WB, arm.profile.get(), &arm.spheres});
+  }
+  internal::PhysicsOptions po;
+  po.stiffness = options.stiffness;
+  po.dissipation = options.dissipation;
+  po.static_friction = options.static_friction;
+  po.dynamic_friction = options.dynamic_friction;
+  po.viscous_friction = options.viscous_friction;
+  po.transition_velocity = options.transition_velocity;
+  po.accuracy = options.accuracy;
+  m.physics = std::make_unique<Physics>(po, m.table_z, std::move(physics_arms));
+  m.monitor = std::make_unique<ContactMonitor>(scene, monitor_models, ids);
+
+  m.objs.resize(state.objects().size());
+  for (std::size_t i = 0; i < m.objs.size(); ++i) {
+    const ObjectRecord& r = state.objects()[i];
+    Impl::Obj& ob = m.objs[i];
+    ob.geometry = ObjectGeometry(r.object.shape);
+    ob.inertia = Inertia(r.object.shape, r.object.mass);
+    ob.bound = internal::BoundingRadius(r.object.shape);
+    ob.committed = r.object.X_WO;
+    ob.committed_status = r.status;
+    ob.committed_holder = r.held_by;
+    ob.committed_slot = r.safe_slot;
+    // Every object starts awake and settles; the sleeping ones then leave the dynamics.
+    ob.awake = true;
+    m.Classify(i);
+  }
+  m.Rebuild();
+}
+
+Simulation::~Simulation() = default;
+
+std::optional<std::string> Simulation::Validate(const ArmCommand& command) const {
+  return impl_->Validate(command);
+}
+
+std::optional<ExecResult> Simulation::Submit(const ArmCommand& command) {
+  Impl& m = *impl_;
+  if (auto reason = m.Validate(command)) {
+    ExecResult r;
+    r.robot_id = command.robot_id;
+    r.epoch = command.epoch;
+    r.request_id = command.request_id;
+    r.status = ExecStatus::kRejected;
+    r.reason = *reason;
+    r.world_version = m.state.version();
+    return r;
+  }
+  m.Start(m.arms[m.state.RobotIndex(command.robot_id)], command);
+  return std::nullopt;
+}
+
+void Simulation::AdvanceTo(double t, SimEvents& events) { impl_->AdvanceTo(t, events); }
+
+void Simulation::AbortAll(const std::string& reason, SimEvents& events) {
+  const std::size_t first = events.results.size();
+  for (auto& arm : impl_->arms) {
+    if (arm.active) impl_->Abort(arm, reason, events);
+  }
+  impl_->Commit(events, first);
+}
+
+double Simulation::time() const { return impl_->time; }
+bool Simulation::Active() const { return impl_->Active(); }
+const SimulationOptions& Simulation::options() const { return impl_->o; }
+SimStats Simulation::stats() const { return impl_->stats; }
+
+std::vector<std::string> Simulation::ArmJointNames(const std::string& robot_id) const {
+  const int ri = impl_->state.RobotIndex(robot_id);
+  std::vector<std::string> names;
+  if (ri < 0) return names;
+  const auto& arm = impl_->arms[ri];
+  for (int j : arm.arm_q) names.push_back(arm.model->description().joints[j].name);
+  return names;
+}
+
+std::vector<Simulation::Slot> Simulation::Slots() const {
+  std::vector<Slot> out;
+  for (const auto& s : impl_->slots) out.push_back({s.region_id, s.slot_id, s.p_W, ""});
+  for (const auto& r : impl_->state.objects()) {
+    if (r.status != ObjectStatus::kInSafeRegion) continue;
+    for (auto& s : out) {
+      if (s.slot_id == r.safe_slot) s.object_id = r.object.id;
+    }
+  }
+  return out;
+}
+
+}  // namespace mrtmp::world

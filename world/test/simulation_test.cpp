@@ -1,0 +1,360 @@
+#include "mrtmp/world/simulation.h"
+
+#include <gtest/gtest.h>
+
+#include "arm_helpers.h"
+#include "mrtmp/common/paths.h"
+
+namespace mrtmp::world {
+namespace {
+
+using testing::CommandBuilder;
+using testing::TopDown;
+
+Scene Example() { return LoadScene(DataDir() / "scenes" / "two_pandas_example.yaml"); }
+
+SceneObject Can(const std::string& id, double x, double y) {
+  SceneObject o;
+  o.id = id;
+  o.shape = Shape::Cylinder(0.03, 0.12);
+  o.X_WO = MakePose({x, y, 0.81}, 0, 0, 0);
+  o.mass = 0.2;
+  return o;
+}
+
+// Runs the simulation to time t in steps of a 30 Hz publisher, collecting every event.
+struct Runner {
+  WorldState& state;
+  Simulation& sim;
+  SimEvents all;
+  void To(double t) {
+    while (sim.time() < t - 1e-9) {
+      SimEvents e;
+      sim.AdvanceTo(std::min(t, sim.time() + 1.0 / 30), e);
+      for (auto& r : e.results) all.results.push_back(r);
+      for (auto& c : e.contacts) all.contacts.push_back(c);
+    }
+  }
+  // Runs until a result of `robot` arrives or `timeout` s of simulated time pass.
+  std::optional<ExecResult> Until(const std::string& robot, double timeout = 60) {
+    const double end = sim.time() + timeout;
+    while (sim.time() < end) {
+      const std::size_t n = all.results.size();
+      To(sim.time() + 1.0 / 30);
+      for (std::size_t i = n; i < all.results.size(); ++i) {
+        if (all.results[i].robot_id == robot) return all.results[i];
+      }
+    }
+    return std::nullopt;
+  }
+  const ObjectRecord& Object(const std::string& id) const {
+    return state.objects()[state.ObjectIndex(id)];
+  }
+  Eigen::VectorXd Joints(const std::string& robot) const {
+    const auto& j = state.robots()[state.RobotIndex(robot)].joints;
+    return Eigen::Map<const Eigen::VectorXd>(j.data(), static_cast<Eigen::Index>(j.size()));
+  }
+  CommandBuilder Command(const std::string& robot, std::uint64_t request) const {
+    const auto& r = state.robots()[state.RobotIndex(robot)];
+    return CommandBuilder(robot, r.robot.X_WB, Joints(robot), request);
+  }
+};
+
+double Drift(const Pose& a, const Pose& b) { return (a.translation() - b.translation()).norm(); }
+double Turn(const Pose& a, const Pose& b) {
+  return Eigen::AngleAxisd(a.linear().transpose() * b.linear()).angle();
+}
+
+class ObjectsAtRest : public ::testing::TestWithParam<bool> {};
+
+// Objects at rest stay at rest over 60 s of simulated time, with every object in the
+// dynamics (no sleeping) and with sleeping.
+TEST_P(ObjectsAtRest, StayWithinAMillimetre) {
+  const Scene scene = Example();
+  WorldState state(scene);
+  SimulationOptions o;
+  o.sleeping = GetParam();
+  Simulation sim(state, o);
+  Runner run{state, sim, {}};
+  run.To(60);
+  EXPECT_NEAR(sim.time(), 60, 1e-9);
+  for (std::size_t i = 0; i < scene.objects.size(); ++i) {
+    const auto& r = state.objects()[i];
+    EXPECT_LT(Drift(r.object.X_WO, scene.objects[i].X_WO), 1e-3) << r.object.id;
+    EXPECT_LT(Turn(r.object.X_WO, scene.objects[i].X_WO), 0.01) << r.object.id;
+    EXPECT_EQ(r.status, ObjectStatus::kOnTable) << r.object.id;
+  }
+  EXPECT_TRUE(run.all.contacts.empty());
+  if (GetParam()) {
+    EXPECT_EQ(sim.stats().awake_objects, 0) << "settled objects sleep";
+    EXPECT_FALSE(sim.Active());
+  } else {
+    EXPECT_EQ(sim.stats().awake_objects, static_cast<int>(scene.objects.size()));
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Sleeping, ObjectsAtRest, ::testing::Bool(),
+                         [](const auto& info) { return info.param ? "Sleeping" : "AllAwake"; });
+
+TEST(SimulationTest, DroppedObjectFallsAndSettles) {
+  Scene scene = Example();
+  scene.objects[2].X_WO.translation().z() += 0.03;
+  WorldState state(scene);
+  Simulation sim(state);
+  Runner run{state, sim, {}};
+  run.To(2);
+  const Pose& X = state.objects()[2].object.X_WO;
+  EXPECT_NEAR(X.translation().z(), 0.81, 2e-3);
+  EXPECT_LT(TiltOf(X.linear()), 0.02);
+  EXPECT_EQ(sim.stats().awake_objects, 0);
+}
+
+// Grasp, lift, carry to a safe-region slot, set down, release: the object moves with
+// the hand and stays where it was put.
+TEST(SimulationTest, GraspLiftAndPlaceInASafeRegion) {
+  Scene scene = Example();
+  scene.objects = {Can("c1", -0.25, -0.2)};
+  scene.targets = {"c1"};
+  WorldState state(scene);
+  Simulation sim(state);
+  Runner run{state, sim, {}};
+  run.To(0.5);
+  const auto slots = SafeSlots(scene.safe_regions[0]);
+  const Eigen::Vector3d slot = slots[4];
+  // The tool 4.5 cm above the can's centre: the pads hold its upper half and the hand
+  // clears its top.
+  const double grip = 0.045;
+  const double place_z = slot.z() + 0.003 + 0.06 + grip;
+  auto cmd = run.Command("r1", 1)
+                 .JointMoveTo(TopDown({-0.25, -0.2, 0.81 + grip + 0.1}))
+                 .LineTo(TopDown({-0.25, -0.2, 0.81 + grip}))
+                 .Gripper(true, 0.0, "c1")
+                 .LineTo(TopDown({-0.25, -0.2, 0.81 + grip + 0.12}))
+                 .LineTo(TopDown({slot.x(), slot.y(), place_z + 0.12}))
+                 .LineTo(TopDown({slot.x(), slot.y(), place_z}))
+                 .Gripper(false, 0.08)
+                 .LineTo(TopDown({slot.x(), slot.y(), place_z + 0.1}))
+                 .Build();
+  // Halfway through the lift the can is held.
+  ASSERT_FALSE(sim.Submit(cmd).has_value());
+  double t_lift = 0;
+  for (std::size_t i = 0; i < cmd.gripper.size(); ++i) t_lift = cmd.gripper[0].time;
+  run.To(sim.time() + t_lift + 0.5);
+  EXPECT_EQ(run.Object("c1").status, ObjectStatus::kHeld);
+  EXPECT_EQ(run.Object("c1").held_by, "r1");
+  EXPECT_EQ(state.robots()[0].held_object, "c1");
+  EXPECT_NEAR(state.robots()[0].gripper_opening, 0.06, 1e-3);
+
+  const auto result = run.Until("r1");
+  ASSERT_TRUE(result.has_value());
+  EXPECT_EQ(result->status, ExecStatus::kDone) << result->reason;
+  EXPECT_TRUE(result->contacts.empty()) << result->contacts.front().body_a << " - "
+                                        << result->contacts.front().body_b;
+  const ObjectRecord& c = run.Object("c1");
+  EXPECT_EQ(c.status, ObjectStatus::kInSafeRegion);
+  EXPECT_EQ(c.safe_slot, "safe_r1/4");
+  EXPECT_TRUE(state.robots()[0].held_object.empty());
+  EXPECT_LT((c.object.X_WO.translation().head<2>() - slot.head<2>()).norm(), 0.01);
+  EXPECT_LT(TiltOf(c.object.X_WO.linear()), 0.03);
+  const Pose placed = c.object.X_WO;
+  run.To(sim.time() + 5);
+  EXPECT_LT(Drift(run.Object("c1").object.X_WO, placed), 1e-3) << "it stays where it was put";
+  const auto taken = sim.Slots();
+  EXPECT_EQ(std::count_if(taken.begin(), taken.end(), [](const auto& s) { return s.object_id == "c1"; }), 1);
+  EXPECT_TRUE(run.all.contacts.empty());
+}
+
+// An arm swept through an object it does not hold reports the collision and pushes it.
+TEST(SimulationTest, SweepThroughAnObjectIsACollisionAndPushesIt) {
+  Scene scene = Example();
+  scene.objects = {Can("c1", -0.15, 0.2)};
+  scene.targets = {"c1"};
+  WorldState state(scene);
+  Simulation sim(state);
+  Runner run{state, sim, {}};
+  run.To(0.5);
+  const Pose before = run.Object("c1").object.X_WO;
+  auto cmd = run.Command("r1", 1)
+                 .JointMoveTo(TopDown({-0.15, 0.0, 0.83}))
+                 .LineTo(TopDown({-0.15, 0.35, 0.83}))
+                 .Build();
+  ASSERT_FALSE(sim.Submit(cmd).has_value());
+  const auto result = run.Until("r1");
+  ASSERT_TRUE(result.has_value());
+  EXPECT_EQ(result->status, ExecStatus::kDone);
+  ASSERT_FALSE(result->contacts.empty());
+  bool with_can = false;
+  for (const auto& c : result->contacts) {
+    with_can = with_can || c.body_b == "c1";
+    EXPECT_EQ(c.robot_id, "r1");
+    EXPECT_EQ(c.request_id, 1u);
+    EXPECT_GT(c.depth, 0);
+    EXPECT_EQ(c.body_a.rfind("r1/", 0), 0u) << c.body_a;
+  }
+  EXPECT_TRUE(with_can);
+  EXPECT_FALSE(run.all.contacts.empty()) << "also published as collision events";
+  run.To(sim.time() + 2);
+  EXPECT_GT(Drift(run.Object("c1").object.X_WO, before), 0.02) << "the can was pushed";
+}
+
+TEST(SimulationTest, ObjectPushedOffTheTableHasFallen) {
+  Scene scene = Example();
+  scene.objects = {Can("c1", -0.2, 0.45)};
+  scene.targets = {"c1"};
+  WorldState state(scene);
+  Simulation sim(state);
+  Runner run{state, sim, {}};
+  run.To(0.5);
+  auto cmd = run.Command("r1", 1)
+                 .JointMoveTo(TopDown({-0.2, 0.3, 0.83}))
+                 .LineTo(TopDown({-0.2, 0.62, 0.83}))
+                 .Build();
+  ASSERT_FALSE(sim.Submit(cmd).has_value());
+  ASSERT_TRUE(run.Until("r1").has_value());
+  run.To(sim.time() + 1);
+  EXPECT_EQ(run.Object("c1").status, ObjectStatus::kFallen);
+}
+
+// Two arms driven into each other over the table's centre.
+TEST(SimulationTest, ArmsDrivenIntoEachOtherCollide) {
+  Scene scene = Example();
+  scene.objects = {Can("c1", 0.0, 0.4)};
+  scene.targets = {"c1"};
+  WorldState state(scene);
+  Simulation sim(state);
+  Runner run{state, sim, {}};
+  run.To(0.2);
+  ASSERT_FALSE(sim.Submit(run.Command("r1", 1).JointMoveTo(TopDown({0.0, 0, 0.95})).Build()));
+  ASSERT_FALSE(sim.Submit(run.Command("r2", 1).JointMoveTo(TopDown({0.0, 0, 0.95})).Build()));
+  ASSERT_TRUE(run.Until("r1").has_value());
+  ASSERT_TRUE(run.Until("r2").has_value());
+  bool arm_arm = false;
+  for (const auto& c : run.all.contacts) {
+    const bool r1_r2 = c.body_a.rfind("r1/", 0) == 0 && c.body_b.rfind("r2/", 0) == 0;
+    const bool r2_r1 = c.body_a.rfind("r2/", 0) == 0 && c.body_b.rfind("r1/", 0) == 0;
+    arm_arm = arm_arm || r1_r2 || r2_r1;
+    // The event counts to the arm that moved into the other.
+    if (r1_r2 || r2_r1) EXPECT_EQ(c.robot_id, "r2") << c.body_a << " - " << c.body_b;
+  }
+  EXPECT_TRUE(arm_arm);
+}
+
+// Both arms execute at the same time, each its own command.
+TEST(SimulationTest, TwoArmsExecuteAtOnce) {
+  WorldState state(Example());
+  Simulation sim(state);
+  Runner run{state, sim, {}};
+  run.To(0.2);
+  auto c1 = run.Command("r1", 1).JointMoveTo(TopDown({-0.3, 0.3, 1.0})).Build();
+  auto c2 = run.Command("r2", 1).JointMoveTo(TopDown({0.3, -0.3, 1.0})).Build();
+  const double t0 = sim.time();
+  ASSERT_FALSE(sim.Submit(c1));
+  ASSERT_FALSE(sim.Submit(c2));
+  run.To(t0 + 0.3);
+  EXPECT_EQ(state.robots()[0].activity, RobotActivity::kExecuting);
+  EXPECT_EQ(state.robots()[1].activity, RobotActivity::kExecuting);
+  run.To(t0 + std::max(c1.waypoints.back().time, c2.waypoints.back().time) + 0.1);
+  ASSERT_EQ(run.all.results.size(), 2u);
+  for (const auto& r : run.all.results) {
+    EXPECT_EQ(r.status, ExecStatus::kDone) << r.robot_id << ": " << r.reason;
+    EXPECT_TRUE(r.contacts.empty());
+  }
+  EXPECT_LT((run.Joints("r1").head(7) - c1.waypoints.back().q).norm(), 1e-9);
+  EXPECT_LT((run.Joints("r2").head(7) - c2.waypoints.back().q).norm(), 1e-9);
+  EXPECT_EQ(state.robots()[0].activity, RobotActivity::kIdle);
+}
+
+TEST(SimulationTest, ClosingOnNothingOrOnTheWrongObjectIsReported) {
+  WorldState state(Example());
+  Simulation sim(state);
+  Runner run{state, sim, {}};
+  run.To(0.2);
+  ASSERT_FALSE(sim.Submit(run.Command("r1", 1).Gripper(true, 0.0).Build()));
+  auto r = run.Until("r1");
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->status, ExecStatus::kAborted);
+  EXPECT_NE(r->reason.find("closed on nothing"), std::string::npos) << r->reason;
+  ASSERT_FALSE(sim.Submit(run.Command("r1", 2).Gripper(false, 0.08).Build()));
+  ASSERT_TRUE(run.Until("r1"));
+  ASSERT_FALSE(sim.Submit(run.Command("r1", 3).Gripper(true, 0.0, "t1").Build()));
+  r = run.Until("r1");
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->status, ExecStatus::kAborted);
+  EXPECT_NE(r->reason.find("expected 't1' between the fingers, found nothing"), std::string::npos) << r->reason;
+}
+
+// Every invalid command is rejected with its reason, and nothing moves.
+TEST(SimulationTest, InvalidCommandsAreRejectedAndNothingMoves) {
+  WorldState state(Example());
+  Simulation sim(state);
+  Runner run{state, sim, {}};
+  run.To(0.5);
+  const auto q0 = run.Joints("r1");
+  const std::uint64_t version = state.version();
+  const ArmCommand good = run.Command("r1", 5).JointMoveTo(TopDown({-0.3, 0.2, 1.0})).Build();
+  ASSERT_FALSE(sim.Validate(good).has_value()) << *sim.Validate(good);
+
+  struct Case {
+    const char* name;
+    std::function<void(ArmCommand&)> edit;
+    const char* reason;
+  };
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const std::vector<Case> cases = {
+      {"unknown robot", [](ArmCommand& c) { c.robot_id = "r9"; }, "unknown robot 'r9'"},
+      {"joint names", [](ArmCommand& c) { std::swap(c.joint_names[0], c.joint_names[1]); }, "joint_names"},
+      {"empty", [](ArmCommand& c) { c.waypoints.clear(); }, "empty command"},
+      {"nan position", [&](ArmCommand& c) { c.waypoints[3].q[2] = nan; }, "not finite"},
+      {"inf time", [](ArmCommand& c) { c.waypoints[3].time = INFINITY; }, "bad time"},
+      {"times", [](ArmCommand& c) { c.waypoints[3].time = c.waypoints[2].time; }, "is not after"},
+      {"limits", [](ArmCommand& c) { c.waypoints.back().q[3] = 0.5; }, "outside its limits"},
+      {"velocity", [](ArmCommand& c) { for (auto& w : c.waypoints) w.time *= 0.1; }, "beyond its limit"},
+      {"start", [](ArmCommand& c) { c.waypoints[0].q[0] += 0.05; }, "the first waypoint"},
+      {"size", [](ArmCommand& c) { c.waypoints[1].q.conservativeResize(6); }, "6 positions for 7 joints"},
+      {"gripper time", [](ArmCommand& c) { c.gripper.push_back({99, true, 0, ""}); }, "gripper action 0: time"},
+      {"gripper width", [](ArmCommand& c) { c.gripper.push_back({0, false, 0.5, ""}); }, "width 0.5"},
+      {"gripper object", [](ArmCommand& c) { c.gripper.push_back({0, true, 0, "nope"}); }, "unknown object"},
+      {"not at rest", [](ArmCommand& c) {
+         for (auto& w : c.waypoints) w.qd = Eigen::VectorXd::Constant(7, 0.01);
+       }, "at rest"},
+  };
+  for (const Case& k : cases) {
+    ArmCommand c = good;
+    k.edit(c);
+    const auto r = sim.Submit(c);
+    ASSERT_TRUE(r.has_value()) << k.name;
+    EXPECT_EQ(r->status, ExecStatus::kRejected) << k.name;
+    EXPECT_NE(r->reason.find(k.reason), std::string::npos) << k.name << ": " << r->reason;
+  }
+  // Stale and duplicate requests, and a busy arm.
+  ASSERT_FALSE(sim.Submit(good).has_value());
+  ArmCommand again = good;
+  again.request_id = 6;
+  auto r = sim.Submit(again);
+  ASSERT_TRUE(r);
+  EXPECT_NE(r->reason.find("busy with request 5"), std::string::npos) << r->reason;
+  ASSERT_TRUE(run.Until("r1"));
+  ArmCommand back = run.Command("r1", 5).Wait(0.5).Build();
+  r = sim.Submit(back);
+  ASSERT_TRUE(r);
+  EXPECT_NE(r->reason.find("duplicate"), std::string::npos) << r->reason;
+  back.epoch = 0;
+  back.request_id = 100;
+  r = sim.Submit(back);
+  ASSERT_TRUE(r);
+  EXPECT_NE(r->reason.find("stale epoch 0"), std::string::npos) << r->reason;
+  // Only the good command moved the arm; the rejected ones changed nothing.
+  EXPECT_GT(state.version(), version);
+  EXPECT_LT((run.Joints("r1").head(7) - good.waypoints.back().q).norm(), 1e-9);
+  (void)q0;
+}
+
+TEST(SimulationTest, SafeRegionAwayFromTheTableHeightIsAConfigError) {
+  Scene scene = Example();
+  scene.safe_regions[0].X_WS.translation().z() = 0.6;
+  WorldState state(scene);
+  EXPECT_THROW(Simulation sim(state), ConfigError);
+}
+
+}  // namespace
+}  // namespace mrtmp::world
