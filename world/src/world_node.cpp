@@ -54,6 +54,7 @@ WorldNode::WorldNode(const CommonOptions& common, const WorldOptions& options)
   for (const auto& w : warnings) spdlog::warn("{}", w);
   CheckWireBounds(scene);
   state_ = std::make_unique<WorldState>(std::move(scene));
+  sim_ = std::make_unique<Simulation>(*state_, options.simulation);
 
   identity_ = {msg::SCHEMA_VERSION, msg::ROLE_WORLD, "world", RandomIncarnation()};
   participant_ =
@@ -66,6 +67,20 @@ WorldNode::WorldNode(const CommonOptions& common, const WorldOptions& options)
       *participant_, topic::ROBOT_STATE, identity_);
   status_writer_ = std::make_unique<dds::Writer<msg::WorldStatusPubSubType>>(
       *participant_, topic::WORLD_STATUS, identity_);
+  result_writer_ = std::make_unique<dds::Writer<msg::ExecutionResultPubSubType>>(
+      *participant_, topic::EXEC_RESULT, identity_);
+  contact_writer_ = std::make_unique<dds::Writer<msg::CollisionEventPubSubType>>(
+      *participant_, topic::WORLD_CONTACT, identity_);
+  // Commands only from agents, each for its own robot; everything else about a command is
+  // the simulation's to judge, and it answers with the reason.
+  command_reader_ = std::make_unique<dds::Reader<msg::TrajectoryCommandPubSubType>>(
+      *participant_, topic::EXEC_COMMAND, dds::ReaderChecks{msg::SCHEMA_VERSION, {msg::ROLE_AGENT}},
+      [this](const msg::TrajectoryCommand& c, const auto&) {
+        std::lock_guard<std::mutex> lock(mutex_);
+        commands_.push_back(c);
+      },
+      dds::Reader<msg::TrajectoryCommandPubSubType>::OnGone{},
+      convert::CheckOwnRobot<msg::TrajectoryCommand>);
 
   agent_reader_ = std::make_unique<dds::Reader<msg::AgentStatusPubSubType>>(
       *participant_, topic::AGENT_STATUS, dds::ReaderChecks{msg::SCHEMA_VERSION, {msg::ROLE_AGENT}},
@@ -153,55 +168,160 @@ void WorldNode::PublishScene() {
   if (!scene_writer_->Write(info)) spdlog::error("could not publish the scene");
 }
 
-void WorldNode::PublishObjects() {
-  for (const auto& r : state_->objects()) {
-    msg::ObjectState m;
-    m.object_id(r.object.id);
-    convert::ShapeToMsg(r.object.shape, m.shape());
-    m.mass(r.object.mass);
-    convert::PoseToMsg(r.object.X_WO, m.pose());
-    m.status(ToMsg(r.status));
-    m.held_by(r.held_by);
-    m.safe_slot(r.safe_slot);
-    m.is_target(r.is_target);
-    m.world_version(r.version);
-    if (!object_writer_->Write(m)) spdlog::error("could not publish object {}", r.object.id);
-  }
+void WorldNode::PublishObject(std::size_t i) {
+  const ObjectRecord& r = state_->objects()[i];
+  msg::ObjectState m;
+  m.object_id(r.object.id);
+  convert::ShapeToMsg(r.object.shape, m.shape());
+  m.mass(r.object.mass);
+  convert::PoseToMsg(r.object.X_WO, m.pose());
+  m.status(ToMsg(r.status));
+  m.held_by(r.held_by);
+  m.safe_slot(r.safe_slot);
+  m.is_target(r.is_target);
+  m.world_version(r.version);
+  if (!object_writer_->Write(m)) spdlog::error("could not publish object {}", r.object.id);
 }
 
-void WorldNode::PublishRobots() {
-  for (const auto& r : state_->robots()) {
-    const RobotDescription& d = state_->descriptions()[r.description_index];
-    msg::RobotState m;
-    m.robot_id(r.robot.id);
-    for (const auto& j : d.joints) m.joint_names().push_back(j.name);
-    m.positions(r.joints);
-    m.velocities(std::vector<double>(r.joints.size(), 0.0));
-    m.gripper_width(r.gripper_opening);
-    m.held_object(r.held_object);
-    m.activity(msg::ROBOT_IDLE);
-    m.active_request(0);
-    m.world_version(r.version);
-    m.sim_time(0);
-    if (!robot_writer_->Write(m)) spdlog::error("could not publish robot {}", r.robot.id);
+void WorldNode::PublishRobot(std::size_t i) {
+  const RobotRecord& r = state_->robots()[i];
+  const RobotDescription& d = state_->descriptions()[r.description_index];
+  msg::RobotState m;
+  m.robot_id(r.robot.id);
+  for (const auto& j : d.joints) m.joint_names().push_back(j.name);
+  m.positions(r.joints);
+  m.velocities(r.velocities);
+  m.gripper_width(r.gripper_opening);
+  m.held_object(r.held_object);
+  switch (r.activity) {
+    case RobotActivity::kIdle:
+      m.activity(msg::ROBOT_IDLE);
+      break;
+    case RobotActivity::kExecuting:
+      m.activity(msg::ROBOT_EXECUTING);
+      break;
+    case RobotActivity::kStopped:
+      m.activity(msg::ROBOT_STOPPED);
+      break;
   }
+  m.active_request(r.active_request);
+  m.world_version(r.version);
+  m.sim_time(sim_->time());
+  if (!robot_writer_->Write(m)) spdlog::error("could not publish robot {}", r.robot.id);
 }
 
 void WorldNode::PublishStatus() {
   msg::WorldStatus m;
   m.world_version(state_->version());
-  m.sim_time(0);
-  m.time_scale(0);
+  m.sim_time(sim_->time());
+  m.time_scale(options_.time_scale);
   m.object_count(static_cast<uint32_t>(state_->objects().size()));
-  for (const auto& r : state_->objects()) {
-    if (r.status != ObjectStatus::kInSafeRegion) continue;
+  for (const auto& s : sim_->Slots()) {
+    if (s.object_id.empty()) continue;
     msg::SafeSlotUse u;
-    u.region_id(r.safe_slot);
-    u.slot_id(r.safe_slot);
-    u.object_id(r.object.id);
+    u.region_id(s.region_id);
+    u.slot_id(s.slot_id);
+    u.object_id(s.object_id);
     m.safe_slots_taken().push_back(std::move(u));
   }
   status_writer_->Write(m);
+}
+
+void WorldNode::PublishResult(const ExecResult& r) {
+  msg::ExecutionResult m;
+  m.robot_id(r.robot_id);
+  m.agent_epoch(r.epoch);
+  m.request_id(r.request_id);
+  m.status(r.status == ExecStatus::kDone       ? msg::EXEC_DONE
+           : r.status == ExecStatus::kRejected ? msg::EXEC_REJECTED
+                                               : msg::EXEC_ABORTED);
+  m.reason(r.reason.substr(0, 512));
+  m.execution_time(r.execution_time);
+  for (const auto& c : r.contacts) {
+    if (m.contacts().size() >= 1024) break;
+    msg::Contact mc;
+    mc.body_a(c.body_a);
+    mc.body_b(c.body_b);
+    mc.sim_time(c.time);
+    mc.depth(c.depth);
+    convert::ToMsg(c.p_W, mc.position());
+    m.contacts().push_back(std::move(mc));
+  }
+  m.world_version(r.world_version);
+  ++results_by_status_[ExecStatusName(r.status)];
+  if (r.status == ExecStatus::kDone) {
+    spdlog::info("{} request {}: done in {:.3f} s{}", r.robot_id, r.request_id, r.execution_time,
+                 r.contacts.empty() ? "" : fmt::format(" with {} collisions", r.contacts.size()));
+  } else {
+    spdlog::warn("{} request {}: {}: {}", r.robot_id, r.request_id, ExecStatusName(r.status), r.reason);
+  }
+  if (!result_writer_->Write(m)) spdlog::error("could not publish a result for {}", r.robot_id);
+}
+
+void WorldNode::Publish(const SimEvents& events) {
+  for (const auto& r : events.results) PublishResult(r);
+  for (const auto& c : events.contacts) {
+    msg::CollisionEvent m;
+    m.robot_id(c.robot_id);
+    m.request_id(c.request_id);
+    m.contact().body_a(c.body_a);
+    m.contact().body_b(c.body_b);
+    m.contact().sim_time(c.time);
+    m.contact().depth(c.depth);
+    convert::ToMsg(c.p_W, m.contact().position());
+    contact_writer_->Write(m);
+    ++collision_count_;
+    if (collisions_.size() < 100) collisions_.push_back(c);
+  }
+  for (std::size_t i : events.changed_objects) PublishObject(i);
+  for (std::size_t i : events.changed_robots) PublishRobot(i);
+}
+
+namespace {
+
+ArmCommand FromMsg(const msg::TrajectoryCommand& c) {
+  ArmCommand a;
+  a.robot_id = c.robot_id().to_string();
+  a.epoch = c.agent_epoch();
+  a.request_id = c.request_id();
+  for (const auto& n : c.joint_names()) a.joint_names.push_back(n.to_string());
+  for (const auto& w : c.waypoints()) {
+    JointWaypoint j;
+    j.time = w.time_from_start();
+    j.q = Eigen::Map<const Eigen::VectorXd>(w.positions().data(), static_cast<Eigen::Index>(w.positions().size()));
+    j.qd = Eigen::Map<const Eigen::VectorXd>(w.velocities().data(), static_cast<Eigen::Index>(w.velocities().size()));
+    a.waypoints.push_back(std::move(j));
+  }
+  for (const auto& g : c.gripper_actions()) {
+    a.gripper.push_back({g.time_from_start(), g.kind() == msg::GRIPPER_CLOSE, g.width(), g.object_id().to_string()});
+  }
+  return a;
+}
+
+}  // namespace
+
+void WorldNode::HandleCommands() {
+  std::deque<msg::TrajectoryCommand> commands;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    commands.swap(commands_);
+  }
+  for (const auto& c : commands) {
+    std::optional<ExecResult> rejected;
+    try {
+      rejected = sim_->Submit(FromMsg(c));
+    } catch (const std::exception& e) {
+      // A broken contract inside the simulation must not take the world down.
+      rejected = ExecResult{c.robot_id().to_string(), c.agent_epoch(), c.request_id(), ExecStatus::kRejected,
+                            fmt::format("internal error: {}", e.what()), 0, {}, state_->version()};
+    }
+    if (rejected) {
+      PublishResult(*rejected);
+    } else {
+      spdlog::info("{} request {}: executing {} waypoints, {} gripper actions", c.robot_id().to_string(),
+                   c.request_id(), c.waypoints().size(), c.gripper_actions().size());
+    }
+  }
 }
 
 nlohmann::json WorldNode::Report() const {
@@ -220,7 +340,33 @@ nlohmann::json WorldNode::Report() const {
   r["published"] = {{topic::WORLD_SCENE, scene_writer_->written()},
                     {topic::WORLD_OBJECT, object_writer_->written()},
                     {topic::ROBOT_STATE, robot_writer_->written()},
-                    {topic::WORLD_STATUS, status_writer_->written()}};
+                    {topic::WORLD_STATUS, status_writer_->written()},
+                    {topic::EXEC_RESULT, result_writer_->written()},
+                    {topic::WORLD_CONTACT, contact_writer_->written()}};
+  const SimStats st = sim_->stats();
+  r["simulation"] = {{"sim_time", sim_->time()},
+                     {"time_scale", options_.time_scale},
+                     {"integration_steps", st.integration_steps},
+                     {"polls", st.polls},
+                     {"rebuilds", st.rebuilds},
+                     {"physics_wall_seconds", st.physics_seconds}};
+  nlohmann::json collisions = nlohmann::json::array();
+  for (const auto& c : collisions_) {
+    collisions.push_back({{"robot", c.robot_id}, {"request", c.request_id}, {"body_a", c.body_a},
+                          {"body_b", c.body_b}, {"sim_time", c.time}, {"depth", c.depth}});
+  }
+  r["execution"] = {{"results", results_by_status_},
+                    {"collision_events", collision_count_},
+                    {"collisions", collisions}};
+  nlohmann::json objects = nlohmann::json::object();
+  for (const auto& o : state_->objects()) {
+    const auto p = o.object.X_WO.translation();
+    objects[o.object.id] = {{"status", ObjectStatusName(o.status)},
+                            {"position", {p.x(), p.y(), p.z()}},
+                            {"held_by", o.held_by},
+                            {"safe_slot", o.safe_slot}};
+  }
+  r["objects"] = objects;
   std::lock_guard<std::mutex> lock(mutex_);
   nlohmann::json agents = nlohmann::json::object();
   for (const auto& [id, a] : agents_) {
@@ -233,21 +379,30 @@ nlohmann::json WorldNode::Report() const {
                    {"run_outcome", run_outcome_},
                    {"samples",
                     {{topic::AGENT_STATUS, SampleCounts(*agent_reader_)},
-                     {topic::RUN_STATUS, SampleCounts(*run_reader_)}}}};
+                     {topic::RUN_STATUS, SampleCounts(*run_reader_)},
+                     {topic::EXEC_COMMAND, SampleCounts(*command_reader_)}}}};
   return r;
 }
 
 int WorldNode::Run(StopSignal& stop) {
   PublishScene();
-  PublishObjects();
-  PublishRobots();
+  for (std::size_t i = 0; i < state_->objects().size(); ++i) PublishObject(i);
+  for (std::size_t i = 0; i < state_->robots().size(); ++i) PublishRobot(i);
   PublishStatus();
-  spdlog::info("serving scene '{}' ({} objects, {} robots, targets {}), digest {}, domain {}",
+  spdlog::info("serving scene '{}' ({} objects, {} robots, targets {}), digest {}, domain {}, time scale {}",
                state_->scene().name, state_->objects().size(), state_->robots().size(),
-               fmt::join(state_->scene().targets, ","), state_->digest(), common_.domain_id);
+               fmt::join(state_->scene().targets, ","), state_->digest(), common_.domain_id,
+               options_.time_scale);
+  using Clock = std::chrono::steady_clock;
+  const double period = 1.0 / options_.publish_rate;
+  // Simulated time follows the wall clock from this anchor (time_scale > 0).
+  Clock::time_point anchor_wall = Clock::now();
+  double anchor_sim = sim_->time();
+  Clock::time_point next_status = Clock::now();
+  bool warned_slow = false;
   int code = kExitOk;
   while (true) {
-    if (stop.WaitFor(std::chrono::duration<double>(options_.status_period))) {
+    if (stop.stop_requested()) {
       code = 128 + stop.signal_number();
       break;
     }
@@ -255,9 +410,44 @@ int WorldNode::Run(StopSignal& stop) {
       spdlog::info("the run is finished: stopping");
       break;
     }
-    PublishStatus();
+    HandleCommands();
+    SimEvents events;
+    const bool changed_before = sim_->Active();
+    if (options_.time_scale > 0) {
+      const double t_next = sim_->time() + period;
+      const auto due = anchor_wall + std::chrono::duration_cast<Clock::duration>(
+                                         std::chrono::duration<double>((t_next - anchor_sim) / options_.time_scale));
+      if (due > Clock::now()) {
+        if (stop.WaitFor(due - Clock::now())) continue;
+      } else if (Clock::now() - due > std::chrono::milliseconds(500)) {
+        // Slower than real time: do not try to catch up, follow from here.
+        if (!warned_slow) spdlog::warn("the simulation runs slower than time scale {}", options_.time_scale);
+        warned_slow = true;
+        anchor_wall = Clock::now();
+        anchor_sim = sim_->time();
+      }
+      sim_->AdvanceTo(t_next, events);
+    } else if (changed_before) {
+      sim_->AdvanceTo(sim_->time() + period, events);
+    } else {
+      // Nothing moves and time may run as fast as it likes: wait for a command.
+      if (stop.WaitFor(std::chrono::milliseconds(5))) continue;
+    }
+    Publish(events);
+    if (Clock::now() >= next_status || !events.results.empty()) {
+      PublishStatus();
+      next_status = Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                       std::chrono::duration<double>(options_.status_period));
+    }
   }
+  SimEvents last;
+  sim_->AbortAll("the world is stopping", last);
+  Publish(last);
+  for (std::size_t i = 0; i < state_->robots().size(); ++i) state_->robot(i).activity = RobotActivity::kStopped;
+  for (std::size_t i = 0; i < state_->robots().size(); ++i) PublishRobot(i);
+  PublishStatus();
   status_writer_->WaitForAcknowledgments(std::chrono::seconds(1));
+  result_writer_->WaitForAcknowledgments(std::chrono::seconds(1));
   WriteReport(common_.report_path, Report());
   return code;
 }

@@ -1,8 +1,10 @@
 #pragma once
 
-// The world process's DDS adapter: publishes the WorldState on the world topics and
-// listens to the agents and the run status. All behaviour lives in WorldState.
+// The world process's DDS adapter: runs the Simulation in simulated time, hands it the
+// agents' commands and publishes the WorldState, results and collisions. All behaviour
+// lives in WorldState and Simulation.
 
+#include <deque>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -12,18 +14,24 @@
 
 #include "mrtmp/common/dds.h"
 #include "mrtmp/common/process.h"
+#include "mrtmp/msg/execution.h"
+#include "mrtmp/msg/executionPubSubTypes.h"
 #include "mrtmp/msg/run.h"
 #include "mrtmp/msg/runPubSubTypes.h"
 #include "mrtmp/msg/world.h"
 #include "mrtmp/msg/worldPubSubTypes.h"
+#include "mrtmp/world/simulation.h"
 #include "mrtmp/world/world_state.h"
 
 namespace mrtmp::world {
 
 struct WorldOptions {
   std::string scene_file;
-  double status_period = 0.5;  ///< s between WorldStatus heartbeats
+  double status_period = 0.5;  ///< s (wall) between WorldStatus heartbeats
   bool stay = false;           ///< keep serving after the run finished
+  double time_scale = 1.0;     ///< simulated s per wall s; 0: as fast as the CPU allows
+  double publish_rate = 30;    ///< Hz of simulated time for robot and object states
+  SimulationOptions simulation;
 };
 
 class WorldNode : public Role {
@@ -34,14 +42,23 @@ class WorldNode : public Role {
 
  private:
   void PublishScene();
-  void PublishObjects();
-  void PublishRobots();
+  void PublishObject(std::size_t i);
+  void PublishRobot(std::size_t i);
   void PublishStatus();
+  void Publish(const SimEvents& events);
+  void PublishResult(const ExecResult& r);
+  void HandleCommands();
   nlohmann::json Report() const;
 
   CommonOptions common_;
   WorldOptions options_;
   std::unique_ptr<WorldState> state_;
+  std::unique_ptr<Simulation> sim_;
+
+  // What the run did, for the report (simulation thread only).
+  std::map<std::string, int> results_by_status_;
+  std::vector<ContactEvent> collisions_;
+  std::size_t collision_count_ = 0;
 
   // Declared before the DDS entities: their callbacks use it, so it must outlive them.
   mutable std::mutex mutex_;
@@ -56,6 +73,7 @@ class WorldNode : public Role {
   nlohmann::json run_outcome_;
   bool allocator_alive_ = false;
   std::string started_at_;
+  std::deque<msg::TrajectoryCommand> commands_;  // from the reader's thread
 
   dds::Identity identity_;
   std::unique_ptr<dds::Participant> participant_;
@@ -63,8 +81,11 @@ class WorldNode : public Role {
   std::unique_ptr<dds::Writer<msg::ObjectStatePubSubType>> object_writer_;
   std::unique_ptr<dds::Writer<msg::RobotStatePubSubType>> robot_writer_;
   std::unique_ptr<dds::Writer<msg::WorldStatusPubSubType>> status_writer_;
+  std::unique_ptr<dds::Writer<msg::ExecutionResultPubSubType>> result_writer_;
+  std::unique_ptr<dds::Writer<msg::CollisionEventPubSubType>> contact_writer_;
   std::unique_ptr<dds::Reader<msg::AgentStatusPubSubType>> agent_reader_;
   std::unique_ptr<dds::Reader<msg::RunStatusPubSubType>> run_reader_;
+  std::unique_ptr<dds::Reader<msg::TrajectoryCommandPubSubType>> command_reader_;
 };
 
 }  // namespace mrtmp::world

@@ -1,0 +1,186 @@
+// The world process over DDS: a late joiner gets the whole state at once; commands from
+// an agent are executed or rejected with the reason; malformed and foreign commands do
+// not hurt it.
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <map>
+#include <mutex>
+#include <thread>
+
+#include "mrtmp/common/dds.h"
+#include "mrtmp/common/paths.h"
+#include "mrtmp/common/domain_lock.h"
+#include "mrtmp/common/process.h"
+#include "mrtmp/msg/execution.h"
+#include "mrtmp/msg/executionPubSubTypes.h"
+#include "mrtmp/msg/topics.h"
+#include "mrtmp/msg/world.h"
+#include "mrtmp/msg/worldPubSubTypes.h"
+#include "test_support.h"
+
+namespace mrtmp::test {
+namespace {
+
+using namespace std::chrono_literals;
+
+// A participant in the test process that plays an agent (or anyone else).
+struct Peer {
+  explicit Peer(int domain, const std::string& sender, int role = msg::ROLE_AGENT) {
+    CommonOptions common;
+    common.domain_id = domain;
+    common.qos_profile = DefaultQosProfile();
+    common.topic_qos = DefaultTopicQos();
+    participant = std::make_unique<dds::Participant>(dds::ParticipantOptionsFor(common, "test-" + sender));
+    identity = {msg::SCHEMA_VERSION, role, sender, RandomIncarnation()};
+  }
+
+  void ReadWorld() {
+    const dds::ReaderChecks from_world{msg::SCHEMA_VERSION, {msg::ROLE_WORLD}};
+    objects = std::make_unique<dds::Reader<msg::ObjectStatePubSubType>>(
+        *participant, topic::WORLD_OBJECT, from_world, [this](const msg::ObjectState& m, const auto&) {
+          std::lock_guard<std::mutex> lock(mutex);
+          object[m.object_id().to_string()] = m;
+        });
+    robots = std::make_unique<dds::Reader<msg::RobotStatePubSubType>>(
+        *participant, topic::ROBOT_STATE, from_world, [this](const msg::RobotState& m, const auto&) {
+          std::lock_guard<std::mutex> lock(mutex);
+          robot[m.robot_id().to_string()] = m;
+        });
+    results = std::make_unique<dds::Reader<msg::ExecutionResultPubSubType>>(
+        *participant, topic::EXEC_RESULT, from_world, [this](const msg::ExecutionResult& m, const auto&) {
+          std::lock_guard<std::mutex> lock(mutex);
+          result[m.request_id()] = m;
+        });
+  }
+
+  bool Wait(const std::function<bool()>& pred, std::chrono::milliseconds timeout) {
+    const auto end = std::chrono::steady_clock::now() + timeout;
+    while (std::chrono::steady_clock::now() < end) {
+      {
+        std::lock_guard<std::mutex> lock(mutex);
+        if (pred()) return true;
+      }
+      std::this_thread::sleep_for(20ms);
+    }
+    std::lock_guard<std::mutex> lock(mutex);
+    return pred();
+  }
+
+  std::unique_ptr<dds::Participant> participant;
+  dds::Identity identity;
+  std::mutex mutex;
+  std::map<std::string, msg::ObjectState> object;
+  std::map<std::string, msg::RobotState> robot;
+  std::map<std::uint64_t, msg::ExecutionResult> result;
+  std::unique_ptr<dds::Reader<msg::ObjectStatePubSubType>> objects;
+  std::unique_ptr<dds::Reader<msg::RobotStatePubSubType>> robots;
+  std::unique_ptr<dds::Reader<msg::ExecutionResultPubSubType>> results;
+};
+
+// r1 turns its first joint by `dq` in 1 s, from the home pose.
+msg::TrajectoryCommand TurnJoint1(std::uint64_t request, double dq) {
+  msg::TrajectoryCommand c;
+  c.robot_id("r1");
+  c.agent_epoch(1);
+  c.request_id(request);
+  for (int j = 1; j <= 7; ++j) c.joint_names().push_back("panda_joint" + std::to_string(j));
+  const std::vector<double> home = {0, -0.785398, 0, -2.356194, 0, 1.570796, 0.785398};
+  for (int k = 0; k <= 10; ++k) {
+    msg::JointWaypoint w;
+    w.time_from_start(0.1 * k);
+    std::vector<double> q = home;
+    q[0] = dq * k / 10.0;
+    w.positions(q);
+    c.waypoints().push_back(w);
+  }
+  return c;
+}
+
+class WorldProcessTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    domain_ = std::make_unique<DomainLock>(DomainLock::Acquire());
+    bg_.Start("world", Bin("mrtmp-world"),
+              {"--domain", std::to_string(domain_->id()), "--stay", "--time-scale", "0", "--report",
+               dir_ + "/world.json", "--scene", Source("deploy/scenes/two_pandas_example.yaml")});
+  }
+  void TearDown() override {
+    bg_.supervisor().StopAll(std::chrono::seconds(10));
+  }
+  std::string dir_ = FreshDir();
+  std::unique_ptr<DomainLock> domain_;
+  Background bg_;
+};
+
+TEST_F(WorldProcessTest, LateJoinerGetsTheWholeStateAtOnce) {
+  ASSERT_TRUE(bg_.WaitFor([&] { return bg_.output().find("serving scene") != std::string::npos; }, 20s))
+      << bg_.output();
+  std::this_thread::sleep_for(1s);  // the objects have settled and gone to sleep
+  Peer late(domain_->id(), "late", msg::ROLE_TOOL);
+  late.ReadWorld();
+  ASSERT_TRUE(late.Wait([&] { return late.object.size() == 6 && late.robot.size() == 2; }, 10s))
+      << late.object.size() << " objects, " << late.robot.size() << " robots\n"
+      << bg_.output();
+  for (const auto& [id, o] : late.object) {
+    EXPECT_EQ(o.status(), msg::OBJECT_ON_TABLE) << id;
+    EXPECT_GE(o.world_version(), 1u) << id;
+    EXPECT_NEAR(o.pose().position().z(), 0.81, 1e-3) << id;
+  }
+  EXPECT_EQ(late.robot["r1"].positions().size(), 8u);
+  EXPECT_EQ(late.robot["r1"].activity(), msg::ROBOT_IDLE);
+}
+
+TEST_F(WorldProcessTest, ExecutesValidCommandsAndRejectsTheRest) {
+  Peer agent(domain_->id(), "r1");
+  agent.ReadWorld();
+  dds::Writer<msg::TrajectoryCommandPubSubType> writer(*agent.participant, topic::EXEC_COMMAND, agent.identity);
+  ASSERT_TRUE(agent.Wait([&] { return agent.robot.count("r1") > 0; }, 20s)) << bg_.output();
+  ASSERT_TRUE(agent.Wait([&] { return writer.matched() > 0; }, 10s));
+
+  // A malformed command: a NaN and one joint short. The world answers and stays up.
+  msg::TrajectoryCommand bad = TurnJoint1(1, 0.3);
+  bad.waypoints()[4].positions()[2] = std::numeric_limits<double>::quiet_NaN();
+  ASSERT_TRUE(writer.Write(bad));
+  msg::TrajectoryCommand short_one = TurnJoint1(2, 0.3);
+  short_one.waypoints()[3].positions().pop_back();
+  ASSERT_TRUE(writer.Write(short_one));
+  ASSERT_TRUE(agent.Wait([&] { return agent.result.count(1) && agent.result.count(2); }, 10s)) << bg_.output();
+  EXPECT_EQ(agent.result[1].status(), msg::EXEC_REJECTED);
+  EXPECT_NE(agent.result[1].reason().to_string().find("not finite"), std::string::npos) << agent.result[1].reason().to_string();
+  EXPECT_EQ(agent.result[2].status(), msg::EXEC_REJECTED);
+  EXPECT_NE(agent.result[2].reason().to_string().find("6 positions for 7 joints"), std::string::npos)
+      << agent.result[2].reason().to_string();
+
+  // A command for r1 from someone who is not r1 is refused at the door: no result.
+  Peer other(domain_->id(), "r2");
+  dds::Writer<msg::TrajectoryCommandPubSubType> foreign(*other.participant, topic::EXEC_COMMAND, other.identity);
+  ASSERT_TRUE(agent.Wait([&] { return foreign.matched() > 0; }, 10s));
+  msg::TrajectoryCommand impostor = TurnJoint1(3, 0.3);
+  ASSERT_TRUE(foreign.Write(impostor));
+
+  // A valid one runs; the arm ends where it was sent.
+  msg::TrajectoryCommand good = TurnJoint1(4, 0.3);
+  ASSERT_TRUE(writer.Write(good));
+  ASSERT_TRUE(agent.Wait([&] { return agent.result.count(4) > 0; }, 20s)) << bg_.output();
+  EXPECT_EQ(agent.result[4].status(), msg::EXEC_DONE) << agent.result[4].reason().to_string();
+  EXPECT_NEAR(agent.result[4].execution_time(), 1.0, 0.02);
+  EXPECT_TRUE(agent.result[4].contacts().empty());
+  EXPECT_EQ(agent.result.count(3), 0u);
+  ASSERT_TRUE(agent.Wait([&] { return std::abs(agent.robot["r1"].positions()[0] - 0.3) < 1e-6; }, 5s));
+  EXPECT_EQ(agent.robot["r1"].activity(), msg::ROBOT_IDLE);
+
+  // The same request again is a duplicate.
+  good.request_id(4);
+  ASSERT_TRUE(writer.Write(good));
+  std::this_thread::sleep_for(500ms);
+  bg_.supervisor().StopAll(std::chrono::seconds(10));
+  const auto report = ReadJson(dir_ + "/world.json");
+  EXPECT_EQ(report["execution"]["results"]["done"], 1);
+  EXPECT_EQ(report["execution"]["results"]["rejected"], 3) << report["execution"].dump();
+  EXPECT_EQ(report["received"]["samples"][topic::EXEC_COMMAND]["rejected"], 1)
+      << report["received"]["samples"].dump();
+}
+
+}  // namespace
+}  // namespace mrtmp::test
