@@ -14,6 +14,12 @@ add_dependencies(system_test mrtmp mrtmp-world mrtmp-allocator mrtmp-agent)
 # Benchmarks: executables that print tables and write JSON; never timed assertions.
 mrtmp_executable(mrtmp-bench-mbm SOURCES bench/mbm_bench.cpp DEPS mrtmp::motion nlohmann_json::nlohmann_json)
 mrtmp_executable(mrtmp-bench-motion SOURCES bench/motion_bench.cpp DEPS mrtmp::motion nlohmann_json::nlohmann_json)
+mrtmp_executable(mrtmp-bench-world SOURCES bench/world_bench.cpp DEPS mrtmp::world mrtmp::motion nlohmann_json::nlohmann_json)
+
+# The world benchmark runs (a short smoke run; the full table runs by hand).
+add_test(NAME world_bench_runs
+  COMMAND mrtmp-bench-world --objects 6 --seconds 2 --json ${CMAKE_CURRENT_BINARY_DIR}/world_bench.json)
+set_tests_properties(world_bench_runs PROPERTIES TIMEOUT 120)
 
 # The planner on bundled MotionBenchMaker problems: every solved path must pass the
 # independent check (a smoke test of the benchmark; the full set runs by hand).

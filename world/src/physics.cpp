@@ -11,6 +11,11 @@ namespace mrtmp::world::internal {
 
 namespace {
 
+// Spheres one radius apart: their envelope dips 13 % of the radius between two of them
+// (3 % at half a radius). Simbody's broad phase tests every pair of surfaces, so the
+// number of spheres costs quadratically; the exact contact monitor sees the true shapes.
+constexpr double kSphereSpacing = 1.0;
+
 SimTK::Vec3 ToSim(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
 Eigen::Vector3d FromSim(const SimTK::Vec3& v) { return {v[0], v[1], v[2]}; }
 
@@ -78,12 +83,11 @@ class DriveMotion : public SimTK::Motion::Custom::Implementation {
 
 std::vector<ContactSphere> SpheresInBox(const Eigen::Vector3d& size, const Pose& X_BG) {
   const double r = size.minCoeff() / 2;
-  // Spheres half their radius apart: the envelope dips 3 % of r between two of them.
   const Eigen::Vector3d inner = size / 2 - Eigen::Vector3d::Constant(r);
   std::vector<ContactSphere> out;
-  for (double x : Spread(inner.x(), r / 2)) {
-    for (double y : Spread(inner.y(), r / 2)) {
-      for (double z : Spread(inner.z(), r / 2)) out.push_back({X_BG * Eigen::Vector3d(x, y, z), r});
+  for (double x : Spread(inner.x(), kSphereSpacing * r)) {
+    for (double y : Spread(inner.y(), kSphereSpacing * r)) {
+      for (double z : Spread(inner.z(), kSphereSpacing * r)) out.push_back({X_BG * Eigen::Vector3d(x, y, z), r});
     }
   }
   return out;
@@ -94,7 +98,7 @@ std::vector<ContactSphere> SpheresInCylinder(double radius, double length, const
   const double r = capped ? radius : std::min(radius, length / 2);
   const double half = capped ? length / 2 : length / 2 - r;
   std::vector<ContactSphere> out;
-  for (double z : Spread(half, r / 2)) out.push_back({X_BG * Eigen::Vector3d(0, 0, z), r});
+  for (double z : Spread(half, kSphereSpacing * r)) out.push_back({X_BG * Eigen::Vector3d(0, 0, z), r});
   return out;
 }
 
@@ -140,6 +144,7 @@ struct Physics::Impl {
   double table_z = 0;
   std::vector<PhysicsArm> arms;
   long steps_before = 0;  // steps of the integrators of earlier builds
+  long realizations_before = 0;
 
   // The system first: the subsystem handles below must go before it.
   std::unique_ptr<SimTK::MultibodySystem> system;
@@ -155,6 +160,7 @@ struct Physics::Impl {
 
   void Clear() {
     if (integrator) steps_before += integrator->getNumStepsTaken();
+    if (integrator) realizations_before += integrator->getNumRealizations();
     stepper.reset();
     integrator.reset();
     contact.reset();
@@ -164,12 +170,14 @@ struct Physics::Impl {
     system.reset();
   }
 
-  SimTK::ContactMaterial Material() const {
-    return SimTK::ContactMaterial(options.stiffness, options.dissipation, options.static_friction,
+  SimTK::ContactMaterial Material(double stiffness) const {
+    return SimTK::ContactMaterial(stiffness, options.dissipation, options.static_friction,
                                   options.dynamic_friction, options.viscous_friction);
   }
+  SimTK::ContactMaterial Material() const { return Material(options.stiffness); }
+  SimTK::ContactMaterial TableMaterial() const { return Material(options.table_stiffness); }
 
-  void BuildArm(std::size_t a, SimTK::ContactCliqueId arms_clique) {
+  void BuildArm(std::size_t a, SimTK::ContactCliqueId arms_clique, const std::vector<bool>& contact) {
     const PhysicsArm& arm = arms[a];
     const RobotModel& model = *arm.model;
     auto& bodies = link_bodies[a];
@@ -202,6 +210,7 @@ struct Physics::Impl {
           bodies[l] = {slider.getMobilizedBodyIndex(), Pose::Identity()};
         }
       }
+      if (!contact[l]) continue;
       const auto [index, X_BL] = bodies[l];
       SimTK::Body& b = matter->updMobilizedBody(index).updBody();
       for (const auto& s : (*arm.link_spheres)[l]) {
@@ -223,7 +232,8 @@ Physics::Physics(const PhysicsOptions& options, double table_z, std::vector<Phys
 
 Physics::~Physics() { impl_->Clear(); }
 
-void Physics::Rebuild(const std::vector<FreeBody>& bodies, double t) {
+void Physics::Rebuild(const std::vector<FreeBody>& bodies, double t,
+                      const std::vector<std::vector<bool>>& link_contact) {
   Impl& m = *impl_;
   m.Clear();
   m.system = std::make_unique<SimTK::MultibodySystem>();
@@ -238,7 +248,7 @@ void Physics::Rebuild(const std::vector<FreeBody>& bodies, double t) {
   // forces would change nothing); each body's spheres touch every other body's spheres but
   // not the table, which only its brick touches.
   const SimTK::ContactCliqueId arms_clique = SimTK::ContactSurface::createNewContactClique();
-  SimTK::ContactSurface table(SimTK::ContactGeometry::HalfSpace(), m.Material());
+  SimTK::ContactSurface table(SimTK::ContactGeometry::HalfSpace(), m.TableMaterial());
   table.joinClique(arms_clique);
   std::vector<SimTK::ContactCliqueId> body_cliques;
   for (std::size_t i = 0; i < bodies.size(); ++i) {
@@ -249,7 +259,12 @@ void Physics::Rebuild(const std::vector<FreeBody>& bodies, double t) {
   m.matter->Ground().updBody().addContactSurface(
       SimTK::Transform(SimTK::Rotation(SimTK::Pi / 2, SimTK::YAxis), SimTK::Vec3(0, 0, m.table_z)),
       table);
-  for (std::size_t a = 0; a < m.arms.size(); ++a) m.BuildArm(a, arms_clique);
+  // An arm that touches nothing needs no bodies: its motion is then only kinematics,
+  // which the caller computes anyway.
+  for (std::size_t a = 0; a < m.arms.size(); ++a) {
+    const auto& contact = link_contact.at(a);
+    if (std::find(contact.begin(), contact.end(), true) != contact.end()) m.BuildArm(a, arms_clique, contact);
+  }
 
   m.free_bodies.clear();
   for (std::size_t i = 0; i < bodies.size(); ++i) {
@@ -267,7 +282,7 @@ void Physics::Rebuild(const std::vector<FreeBody>& bodies, double t) {
       body.addContactSurface(
           SimTK::Transform(),
           SimTK::ContactSurface(SimTK::ContactGeometry::Brick(ToSim(fb.geometry->brick_half)),
-                                m.Material()));
+                                m.TableMaterial()));
     }
     SimTK::MobilizedBody::Free mobod(m.matter->Ground(), SimTK::Transform(), body,
                                      SimTK::Transform());
@@ -325,6 +340,10 @@ void Physics::Read(std::vector<FreeBody>& bodies) const {
     bodies[i].w_W = FromSim(V[0]);
     bodies[i].v_W = FromSim(V[1]);
   }
+}
+
+long Physics::realizations() const {
+  return impl_->realizations_before + (impl_->integrator ? impl_->integrator->getNumRealizations() : 0);
 }
 
 long Physics::steps() const {

@@ -70,7 +70,8 @@ struct FreeBody {
 };
 
 struct PhysicsOptions {
-  double stiffness = 1e5;  ///< brick corners: N/m; spheres: Hertz modulus (Pa)
+  double stiffness = 1e5;        ///< spheres (objects and arms): Hertz modulus (Pa)
+  double table_stiffness = 1e4;  ///< bricks on the table: N/m per corner
   double dissipation = 0.9;
   double static_friction = 0.8;
   double dynamic_friction = 0.7;
@@ -91,8 +92,11 @@ class Physics {
   Physics& operator=(const Physics&) = delete;
 
   /// Builds a new system with these free bodies at time t (bodies that go to sleep or
-  /// wake up change the system's topology).
-  void Rebuild(const std::vector<FreeBody>& bodies, double t);
+  /// wake up change the system's topology). `link_contact[a][l]`: whether link l of arm a
+  /// carries its contact spheres (far from every free body it needs none, and Simbody's
+  /// broad phase costs grow with the number of surfaces close together).
+  void Rebuild(const std::vector<FreeBody>& bodies, double t,
+               const std::vector<std::vector<bool>>& link_contact);
   /// Integrates to time t > time(). Throws std::runtime_error when the integrator fails.
   void StepTo(double t);
   /// Tells the integrator that an arm's drive changed its future.
@@ -100,8 +104,9 @@ class Physics {
   double time() const;
   /// Poses and velocities of the free bodies, in the order given to Rebuild.
   void Read(std::vector<FreeBody>& bodies) const;
-  /// Integration steps taken since construction.
+  /// Integration steps taken, and realizations of a state, since construction.
   long steps() const;
+  long realizations() const;
 
  private:
   struct Impl;

@@ -162,6 +162,7 @@ struct Simulation::Impl {
     double t_motion_end = 0;  // last waypoint
     std::size_t next_step = 0;
     double poll = 0.01;  // s between contact checks while it runs
+    double speed = 0;    // m/s, bound of the speed of any point of the arm
     std::vector<ContactEvent> contacts;
     std::string abort_reason;
     bool close_on_nothing = false;
@@ -186,7 +187,12 @@ struct Simulation::Impl {
     Pose X_LO = Pose::Identity();
     int released = -1;
     std::vector<Pose> X_WL;
+    std::vector<Pose> X_WL_before;  // at the previous poll
     std::vector<std::vector<internal::ContactSphere>> spheres;
+    // Per link: a sphere (link frame) around its contact spheres, and whether the
+    // physics currently gives the link its contact spheres.
+    std::vector<std::pair<Eigen::Vector3d, double>> link_bounds;
+    std::vector<bool> link_contact;
     // What was last committed to the WorldState.
     std::vector<double> committed_q;
     double committed_width = 0;
@@ -311,6 +317,33 @@ struct Simulation::Impl {
 
   // --- Physics ----------------------------------------------------------------------------
 
+  // How close (m) a link must come to a free body to be given contact spheres; it then
+  // has this much room before a rebuild, which happens once it is within the wake margin.
+  static constexpr double kLinkContactMargin = 0.08;
+
+  bool LinkNear(const Arm& arm, std::size_t l, int object, double margin) const {
+    const auto& [c_L, r] = arm.link_bounds[l];
+    if (r <= 0) return false;
+    const Eigen::Vector3d c = arm.X_WL[l] * c_L;
+    const double d = r + objs[object].bound + margin;
+    return (c - state.objects()[object].object.X_WO.translation()).squaredNorm() <= d * d;
+  }
+
+  // A link without contact spheres came close to a free body: it needs them.
+  bool LinkNeedsContact() const {
+    for (const Arm& arm : arms) {
+      if (!arm.active && arm.ramp_end < 0) continue;
+      const double margin = o.wake_margin + (arm.active ? arm.active->speed * o.max_poll_interval : 0.0);
+      for (std::size_t l = 0; l < arm.link_bounds.size(); ++l) {
+        if (arm.link_contact[l]) continue;
+        for (int k : free_list) {
+          if (LinkNear(arm, l, k, margin)) return true;
+        }
+      }
+    }
+    return false;
+  }
+
   void Rebuild() {
     free_list.clear();
     free.clear();
@@ -333,7 +366,23 @@ struct Simulation::Impl {
       free_list.push_back(static_cast<int>(i));
       free.push_back(b);
     }
-    if (!free.empty()) physics->Rebuild(free, time);
+    // Arm links carry contact spheres only near a free body.
+    std::vector<std::vector<bool>> contact;
+    for (Arm& arm : arms) {
+      for (std::size_t l = 0; l < arm.link_bounds.size(); ++l) {
+        bool near = false;
+        for (std::size_t k = 0; k < free_list.size() && !near; ++k) {
+          near = LinkNear(arm, l, free_list[k], kLinkContactMargin);
+        }
+        arm.link_contact[l] = near;
+      }
+      // The weld of a held object needs the hand's body.
+      if (arm.held >= 0) arm.link_contact[arm.hand_link] = true;
+      contact.push_back(arm.link_contact);
+    }
+    const auto start = std::chrono::steady_clock::now();
+    if (!free.empty()) physics->Rebuild(free, time, contact);
+    stats.rebuild_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     ++stats.rebuilds;
     rebuild = false;
     drive_changed = false;
@@ -358,7 +407,6 @@ struct Simulation::Impl {
       rebuild = true;
     }
     stats.physics_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    stats.integration_steps = physics->steps();
   }
 
   // --- Commands ---------------------------------------------------------------------------
@@ -495,6 +543,7 @@ struct Simulation::Impl {
       }
     }
     a.poll = std::clamp(o.max_poll_travel / std::max(speed, 1e-9), 1e-4, o.max_poll_interval);
+    a.speed = speed;
     arm.active = std::move(a);
     drive_changed = true;
     state.robot(arm.record).activity = RobotActivity::kExecuting;
@@ -740,13 +789,19 @@ struct Simulation::Impl {
   }
 
   // Arms that move now, and the spheres of their links in the world.
-  std::vector<std::pair<Eigen::Vector3d, double>> MovingSpheres(double margin) const {
+  std::vector<std::pair<Eigen::Vector3d, double>> MovingSpheres(double wake_margin) const {
     std::vector<std::pair<Eigen::Vector3d, double>> out;
     for (const Arm& arm : arms) {
       if (!arm.active && arm.ramp_end < 0) continue;
+      // What a sphere moved since the last poll, it may move again before the next one.
       for (std::size_t l = 0; l < arm.spheres.size(); ++l) {
-        for (const auto& s : arm.spheres[l]) out.push_back({arm.X_WL[l] * s.p, s.radius + margin});
+        for (const auto& s : arm.spheres[l]) {
+          const Eigen::Vector3d p = arm.X_WL[l] * s.p;
+          const double travel = arm.X_WL_before.empty() ? 0.0 : (arm.X_WL_before[l] * s.p - p).norm();
+          out.push_back({p, s.radius + wake_margin + 2 * travel});
+        }
       }
+      const double margin = wake_margin;
       if (arm.held >= 0) {
         out.push_back({state.objects()[arm.held].object.X_WO.translation(), objs[arm.held].bound + margin});
       }
@@ -757,10 +812,24 @@ struct Simulation::Impl {
   void SleepAndWake(double dt) {
     if (!o.sleeping) return;
     const auto moving = MovingSpheres(o.wake_margin);
-    const auto near_moving_arm = [&](std::size_t i) {
+    // Contact spheres of every object in the world: a tall object's bounding sphere
+    // reaches far beyond its sides, so closeness is judged sphere by sphere.
+    std::vector<std::vector<std::pair<Eigen::Vector3d, double>>> object_spheres(objs.size());
+    for (std::size_t i = 0; i < objs.size(); ++i) {
+      const Pose& X = state.objects()[i].object.X_WO;
+      for (const auto& sp : objs[i].geometry.spheres) object_spheres[i].push_back({X * sp.p, sp.radius});
+    }
+    const auto spheres_near = [&](std::size_t i, const Eigen::Vector3d& p, double r) {
       const Eigen::Vector3d c = state.objects()[i].object.X_WO.translation();
+      if ((p - c).squaredNorm() > std::pow(r + objs[i].bound, 2)) return false;
+      for (const auto& [q, rq] : object_spheres[i]) {
+        if ((p - q).squaredNorm() <= std::pow(r + rq, 2)) return true;
+      }
+      return false;
+    };
+    const auto near_moving_arm = [&](std::size_t i) {
       for (const auto& [p, r] : moving) {
-        if ((p - c).squaredNorm() <= std::pow(r + objs[i].bound, 2)) return true;
+        if (spheres_near(i, p, r)) return true;
       }
       return false;
     };
@@ -775,9 +844,10 @@ struct Simulation::Impl {
       for (const Arm& arm : arms) resting[i] = resting[i] && arm.closing_on != static_cast<int>(i);
     }
     const auto close = [&](std::size_t i, std::size_t j) {
-      const double r = objs[i].bound + objs[j].bound + o.wake_margin;
-      return (state.objects()[i].object.X_WO.translation() - state.objects()[j].object.X_WO.translation())
-                 .squaredNorm() <= r * r;
+      for (const auto& [p, r] : object_spheres[j]) {
+        if (spheres_near(i, p, r + o.wake_margin)) return true;
+      }
+      return false;
     };
     // Sleep: at rest, and nothing awake that is not at rest nearby.
     for (std::size_t i = 0; i < objs.size(); ++i) {
@@ -810,7 +880,21 @@ struct Simulation::Impl {
 
   void Poll(double t_next, SimEvents& events) {
     const double dt = t_next - time;
+    const double t_prev = time;
+    for (Arm& arm : arms) arm.X_WL_before = arm.X_WL;
     Step(t_next, events);
+    // The contact checks of fast arms in between: the arms where they were, the objects
+    // where the last poll left them (they move far less than an arm in a poll interval).
+    double sub = dt;
+    for (const Arm& arm : arms) {
+      if (arm.active) sub = std::min(sub, arm.active->poll);
+    }
+    const int n = static_cast<int>(std::ceil(dt / sub - 1e-9));
+    for (int k = 1; k < n; ++k) {
+      time = t_prev + dt * k / n;
+      for (Arm& arm : arms) UpdateArmPoses(arm);
+      Monitor(events);
+    }
     time = t_next;
     ++stats.polls;
     for (Arm& arm : arms) UpdateArmPoses(arm);
@@ -821,6 +905,7 @@ struct Simulation::Impl {
       if (objs[i].awake) Classify(i);
     }
     SleepAndWake(dt);
+    if (!rebuild && LinkNeedsContact()) rebuild = true;
     for (Arm& arm : arms) {
       if (!arm.active) continue;
       const bool gripper_done = arm.ramp_end < 0 && arm.active->next_step >= arm.active->command.gripper.size();
@@ -834,10 +919,9 @@ struct Simulation::Impl {
   void AdvanceTo(double t_target, SimEvents& events) {
     const std::size_t first_result = events.results.size();
     while (time < t_target - kTimeEpsilon) {
-      double dt = o.max_poll_interval;
+      const double dt = o.max_poll_interval;
       double t_next = t_target;
       for (const Arm& arm : arms) {
-        if (arm.active) dt = std::min(dt, arm.active->poll);
         if (arm.ramp_end > time) t_next = std::min(t_next, arm.ramp_end);
         if (!arm.active) continue;
         const Running& a = *arm.active;
@@ -974,6 +1058,14 @@ Simulation::Simulation(WorldState& state, const SimulationOptions& options)
       arm.finger_links.push_back(j.child_link);
     }
     arm.spheres = internal::LinkSpheres(*arm.model);
+    for (const auto& link : arm.spheres) {
+      Eigen::AlignedBox3d box;
+      for (const auto& sp : link) box.extend(sp.p);
+      double r = 0;
+      for (const auto& sp : link) r = std::max(r, (sp.p - box.center()).norm() + sp.radius);
+      arm.link_bounds.push_back({link.empty() ? Eigen::Vector3d::Zero() : Eigen::Vector3d(box.center()), link.empty() ? 0.0 : r});
+    }
+    arm.link_contact.assign(arm.spheres.size(), false);
     arm.committed_q = rr.joints;
     arm.committed_width = rr.gripper_opening;
     m.UpdateArmPoses(arm);
@@ -985,6 +1077,7 @@ Simulation::Simulation(WorldState& state, const SimulationOptions& options)
   }
   internal::PhysicsOptions po;
   po.stiffness = options.stiffness;
+  po.table_stiffness = options.table_stiffness;
   po.dissipation = options.dissipation;
   po.static_friction = options.static_friction;
   po.dynamic_friction = options.dynamic_friction;
@@ -1047,7 +1140,12 @@ void Simulation::AbortAll(const std::string& reason, SimEvents& events) {
 double Simulation::time() const { return impl_->time; }
 bool Simulation::Active() const { return impl_->Active(); }
 const SimulationOptions& Simulation::options() const { return impl_->o; }
-SimStats Simulation::stats() const { return impl_->stats; }
+SimStats Simulation::stats() const {
+  SimStats s = impl_->stats;
+  s.integration_steps = impl_->physics->steps();
+  s.realizations = impl_->physics->realizations();
+  return s;
+}
 
 std::vector<std::string> Simulation::ArmJointNames(const std::string& robot_id) const {
   const int ri = impl_->state.RobotIndex(robot_id);

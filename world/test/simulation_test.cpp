@@ -234,7 +234,9 @@ TEST(SimulationTest, ArmsDrivenIntoEachOtherCollide) {
     const bool r2_r1 = c.body_a.rfind("r2/", 0) == 0 && c.body_b.rfind("r1/", 0) == 0;
     arm_arm = arm_arm || r1_r2 || r2_r1;
     // The event counts to the arm that moved into the other.
-    if (r1_r2 || r2_r1) EXPECT_EQ(c.robot_id, "r2") << c.body_a << " - " << c.body_b;
+    if (r1_r2 || r2_r1) {
+      EXPECT_EQ(c.robot_id, "r2") << c.body_a << " - " << c.body_b;
+    }
   }
   EXPECT_TRUE(arm_arm);
 }

@@ -35,9 +35,12 @@ namespace mrtmp::world {
 
 struct SimulationOptions {
   /// Contact: Simbody's ContactMaterial(stiffness, dissipation, static, dynamic, viscous
-  /// friction) and the friction transition velocity; measured in
-  /// shared/notes/simbody-speed-facts.md to hold objects still and step fast.
+  /// friction) and the friction transition velocity (see the README's "World" section for
+  /// what was measured). `stiffness` is the Hertz modulus (Pa) of the spheres through which
+  /// objects and arms touch; `table_stiffness` (N/m per corner) holds objects on the table:
+  /// a 0.2 kg object sinks 0.1 mm at 1e4, and the integrator steps 3x less often than at 1e5.
   double stiffness = 1e5;
+  double table_stiffness = 1e4;
   double dissipation = 0.9;
   double static_friction = 0.8;
   double dynamic_friction = 0.7;
@@ -132,10 +135,12 @@ struct SimEvents {
 
 struct SimStats {
   long integration_steps = 0;
+  long realizations = 0;       ///< states Simbody realized (the unit of its cost)
   long polls = 0;
   long rebuilds = 0;
   int awake_objects = 0;
-  double physics_seconds = 0;  ///< wall time spent in Simbody
+  double physics_seconds = 0;  ///< wall time spent integrating
+  double rebuild_seconds = 0;  ///< wall time spent building Simbody systems
 };
 
 /// Not thread-safe: one thread submits commands and advances time.
