@@ -204,7 +204,8 @@ int Launcher::Run(StopSignal& stop) {
     s.index = supervisor.Spawn({name, (bin / exe).string(), args(std::move(own), s.report)});
     started.push_back(s);
   };
-  start("world", "world", "", "mrtmp-world", {"--scene", scene_path});
+  start("world", "world", "", "mrtmp-world",
+        {"--scene", scene_path, "--time-scale", fmt::format("{}", options_.time_scale)});
   start("allocator", "allocator", "", "mrtmp-allocator",
         {"--agent-wait", fmt::format("{}", options_.agent_wait)});
   for (const auto& id : agents_) start("agent " + id, "agent", id, "mrtmp-agent", {"--robot", id});

@@ -142,6 +142,11 @@ int main(int argc, char** argv) {
                          "seconds the allocator waits for every robot's agent")
             ->check(CLI::Range(0.0, 3600.0))
             ->capture_default_str();
+        run_cmd
+            ->add_option("--time-scale", run.time_scale,
+                         "simulated seconds per wall second in the world (0: as fast as the CPU allows)")
+            ->check(CLI::Range(0.0, 1000.0))
+            ->capture_default_str();
         run_cmd->add_option(
             "--bin-dir", run.bin_dir,
             "directory of mrtmp-world, mrtmp-allocator, mrtmp-agent (default: beside mrtmp)");
