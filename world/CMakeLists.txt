@@ -16,6 +16,6 @@ target_link_libraries(mrtmp_world PRIVATE mrtmp_world_physics fcl)
 mrtmp_executable(mrtmp-world SOURCES src/main.cpp src/world_node.cpp DEPS mrtmp::world mrtmp::idl)
 
 if(MRTMP_BUILD_TESTS)
-  mrtmp_test(world_test SOURCES test/world_state_test.cpp test/simulation_test.cpp
-             DEPS mrtmp::world TIMEOUT 300)
+  mrtmp_test(world_test SOURCES test/world_state_test.cpp test/simulation_test.cpp test/physics_test.cpp
+             DEPS mrtmp::world mrtmp_world_physics TIMEOUT 300)
 endif()

@@ -342,6 +342,14 @@ void Physics::Read(std::vector<FreeBody>& bodies) const {
   }
 }
 
+Pose Physics::LinkPose(int arm, int link) const {
+  const Impl& m = *impl_;
+  SimTK::State state = m.integrator->getState();
+  m.system->realize(state, SimTK::Stage::Position);
+  const auto [index, X_BL] = m.link_bodies.at(arm).at(link);
+  return FromSim(m.matter->getMobilizedBody(index).getBodyTransform(state)) * X_BL;
+}
+
 long Physics::realizations() const {
   return impl_->realizations_before + (impl_->integrator ? impl_->integrator->getNumRealizations() : 0);
 }

@@ -104,6 +104,8 @@ class Physics {
   double time() const;
   /// Poses and velocities of the free bodies, in the order given to Rebuild.
   void Read(std::vector<FreeBody>& bodies) const;
+  /// The pose of link l of arm a as Simbody has it now (the arm must have been built).
+  Pose LinkPose(int arm, int link) const;
   /// Integration steps taken, and realizations of a state, since construction.
   long steps() const;
   long realizations() const;
