@@ -457,6 +457,16 @@ std::vector<Eigen::Vector3d> SafeSlots(const SafeRegion& region, double spacing)
   return out;
 }
 
+int SafeSlotAt(const SafeRegion& region, const Eigen::Vector3d& p_W, double spacing) {
+  const int nx = std::max(1, static_cast<int>(std::floor(region.size_x / spacing)));
+  const int ny = std::max(1, static_cast<int>(std::floor(region.size_y / spacing)));
+  const Eigen::Vector3d p = region.X_WS.inverse() * p_W;
+  const int i = static_cast<int>(std::floor(p.x() / spacing + nx / 2.0));
+  const int j = static_cast<int>(std::floor(p.y() / spacing + ny / 2.0));
+  if (i < 0 || i >= nx || j < 0 || j >= ny) return -1;
+  return j * nx + i;
+}
+
 std::string SafeSlotId(const SafeRegion& region, std::size_t index) {
   return region.id + "/" + std::to_string(index);
 }

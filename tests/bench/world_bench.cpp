@@ -9,8 +9,8 @@
 #include <chrono>
 #include <iostream>
 
-#include <CLI/CLI.hpp>
 #include <fmt/format.h>
+#include <CLI/CLI.hpp>
 
 #include "bench_stats.h"
 #include "mrtmp/common/paths.h"
@@ -34,7 +34,9 @@ struct Options {
 };
 
 // Tool pointing down, its fingers closing along the world direction at `yaw` + pi/2.
-Pose TopDown(const Eigen::Vector3d& p, double yaw = 0) { return MakePose(p, M_PI, 0, 0) * MakePose({0, 0, 0}, 0, 0, -yaw); }
+Pose TopDown(const Eigen::Vector3d& p, double yaw = 0) {
+  return MakePose(p, M_PI, 0, 0) * MakePose({0, 0, 0}, 0, 0, -yaw);
+}
 
 // One step of a bench motion: a tool pose to reach in a straight line, or a gripper action.
 struct Item {
@@ -46,8 +48,8 @@ struct Item {
 // at a third of each joint's velocity limit.
 std::optional<world::ArmCommand> Through(const motion::IkSolver& ik, const RobotModel& model,
                                          const std::string& robot, const Pose& X_WB,
-                                         const std::vector<double>& joints, const std::vector<Item>& items,
-                                         std::uint64_t request) {
+                                         const std::vector<double>& joints,
+                                         const std::vector<Item>& items, std::uint64_t request) {
   world::ArmCommand c;
   c.robot_id = robot;
   c.epoch = 1;
@@ -75,7 +77,8 @@ std::optional<world::ArmCommand> Through(const motion::IkSolver& ik, const Robot
       const auto r = ik.Solve(X_WB.inverse() * X, q);
       if (r.status != motion::IkStatus::kSolved) return std::nullopt;
       double dt = 0.02;
-      for (int j = 0; j < 7; ++j) dt = std::max(dt, std::abs(r.q[j] - q[j]) / (model.velocity()[j] / 3));
+      for (int j = 0; j < 7; ++j)
+        dt = std::max(dt, std::abs(r.q[j] - q[j]) / (model.velocity()[j] / 3));
       t += dt;
       q = r.q;
       c.waypoints.push_back({t, q.head(7), {}});
@@ -93,9 +96,10 @@ class WorldBench : public Role {
     nlohmann::json json = nlohmann::json::array();
     std::cout << "world simulation speed, simulated s per wall s (one core), " << o_.seconds
               << " s simulated per run, two Pandas moving\n";
-    std::cout << fmt::format("{:>8} {:>9} {:>8} {:>8} {:>8} {:>8} {:>9} {:>8} {:>8} {:>8} {:>8} {:>9} {:>9} {:>8}\n", "objects",
-                             "scenario", "median", "slowest", "whole", "awake~", "rebuilds", "steps",
-                             "polls", "physics", "rebuild", "contacts", "moved>1cm", "aborted");
+    std::cout << fmt::format(
+        "{:>8} {:>9} {:>8} {:>8} {:>8} {:>8} {:>9} {:>8} {:>8} {:>8} {:>8} {:>9} {:>9} {:>8}\n",
+        "objects", "scenario", "median", "slowest", "whole", "awake~", "rebuilds", "steps", "polls",
+        "physics", "rebuild", "contacts", "moved>1cm", "aborted");
     for (const std::string& scenario : o_.scenarios) {
       for (int n : o_.objects) {
         if (stop.stop_requested()) return 130;
@@ -125,7 +129,8 @@ class WorldBench : public Role {
       const Eigen::Vector3d ahead = r.X_WB.linear().col(0);
       const Eigen::Vector3d side = r.X_WB.linear().col(1);
       std::vector<Item> loop;
-      for (const auto& [f, s] : std::vector<std::pair<double, double>>{{0.35, -0.25}, {0.5, -0.25}, {0.5, 0.25}, {0.35, 0.25}}) {
+      for (const auto& [f, s] : std::vector<std::pair<double, double>>{
+               {0.35, -0.25}, {0.5, -0.25}, {0.5, 0.25}, {0.35, 0.25}}) {
         Eigen::Vector3d p = base + f * ahead + s * side;
         p.z() = z;
         loop.push_back({TopDown(p), std::nullopt});
@@ -144,9 +149,11 @@ class WorldBench : public Role {
         if (list.empty()) throw std::runtime_error("no object for " + rr.robot.id + " to pick");
         items = PickAndPutBack(state, list[next_pick[a]++ % list.size()]);
       }
-      auto cmd = Through(ik, *model, rr.robot.id, rr.robot.X_WB, rr.joints, items, next_request[a]++);
+      auto cmd =
+          Through(ik, *model, rr.robot.id, rr.robot.X_WB, rr.joints, items, next_request[a]++);
       if (!cmd) throw std::runtime_error("IK failed for the bench's loop of " + rr.robot.id);
-      if (auto rejected = sim.Submit(*cmd)) throw std::runtime_error("bench command rejected: " + rejected->reason);
+      if (auto rejected = sim.Submit(*cmd))
+        throw std::runtime_error("bench command rejected: " + rejected->reason);
       busy[a] = true;
     };
     // Settle first (not timed): the objects come to rest and sleep.
@@ -157,7 +164,8 @@ class WorldBench : public Role {
     int failed = 0;
     std::vector<double> awake;
     const double physics0 = sim.stats().physics_seconds, rebuild0 = sim.stats().rebuild_seconds;
-    const long steps0 = sim.stats().integration_steps, rebuilds0 = sim.stats().rebuilds, polls0 = sim.stats().polls;
+    const long steps0 = sim.stats().integration_steps, rebuilds0 = sim.stats().rebuilds,
+               polls0 = sim.stats().polls;
     const auto start = Clock::now();
     auto window_start = start;
     double next_window = sim.time() + 1;
@@ -184,20 +192,37 @@ class WorldBench : public Role {
     const double wall = std::chrono::duration<double>(Clock::now() - start).count();
     int moved = 0;
     for (std::size_t i = 0; i < scene.objects.size(); ++i) {
-      moved += (state.objects()[i].object.X_WO.translation() - scene.objects[i].X_WO.translation()).norm() > 0.01;
+      moved += (state.objects()[i].object.X_WO.translation() - scene.objects[i].X_WO.translation())
+                   .norm() > 0.01;
     }
     const auto s = bench::Summarise(window_speed);
-    const long steps = sim.stats().integration_steps - steps0, rebuilds = sim.stats().rebuilds - rebuilds0;
+    const long steps = sim.stats().integration_steps - steps0,
+               rebuilds = sim.stats().rebuilds - rebuilds0;
     const long polls = sim.stats().polls - polls0;
     const double physics_share = (sim.stats().physics_seconds - physics0) / wall;
     const double rebuild_share = (sim.stats().rebuild_seconds - rebuild0) / wall;
-    std::cout << fmt::format("{:>8} {:>9} {:>7.1f}x {:>7.1f}x {:>7.1f}x {:>8} {:>9} {:>8} {:>8} {:>7.0f}% {:>7.0f}% {:>9} {:>9} {:>8}\n", n,
-                             scenario, s.median, s.min, o_.seconds / wall, bench::Quantile(awake, 0.5), rebuilds, steps, polls,
-                             100 * physics_share, 100 * rebuild_share, contacts, moved, failed);
-    return {{"objects", n},          {"scenario", scenario},         {"simulated_s", o_.seconds},
-            {"wall_s", wall},        {"speed_median", s.median},      {"speed_slowest_window", s.min},
-            {"speed_whole", o_.seconds / wall}, {"awake_median", bench::Quantile(awake, 0.5)}, {"awake_max", bench::Quantile(awake, 1.0)}, {"rebuilds", rebuilds},
-            {"integration_steps", steps}, {"polls", polls}, {"physics_share", physics_share}, {"rebuild_share", rebuild_share}, {"collision_events", contacts}, {"objects_moved", moved}, {"aborted_commands", failed}};
+    std::cout << fmt::format(
+        "{:>8} {:>9} {:>7.1f}x {:>7.1f}x {:>7.1f}x {:>8} {:>9} {:>8} {:>8} {:>7.0f}% {:>7.0f}% "
+        "{:>9} {:>9} {:>8}\n",
+        n, scenario, s.median, s.min, o_.seconds / wall, bench::Quantile(awake, 0.5), rebuilds,
+        steps, polls, 100 * physics_share, 100 * rebuild_share, contacts, moved, failed);
+    return {{"objects", n},
+            {"scenario", scenario},
+            {"simulated_s", o_.seconds},
+            {"wall_s", wall},
+            {"speed_median", s.median},
+            {"speed_slowest_window", s.min},
+            {"speed_whole", o_.seconds / wall},
+            {"awake_median", bench::Quantile(awake, 0.5)},
+            {"awake_max", bench::Quantile(awake, 1.0)},
+            {"rebuilds", rebuilds},
+            {"integration_steps", steps},
+            {"polls", polls},
+            {"physics_share", physics_share},
+            {"rebuild_share", rebuild_share},
+            {"collision_events", contacts},
+            {"objects_moved", moved},
+            {"aborted_commands", failed}};
   }
 
   // For each robot, the objects it picks in turn: the ones well in front of it.
@@ -207,7 +232,17 @@ class WorldBench : public Role {
       std::vector<int> list;
       for (std::size_t i = 0; i < scene.objects.size(); ++i) {
         const Eigen::Vector3d d = r.X_WB.inverse() * scene.objects[i].X_WO.translation();
-        if (d.x() > 0.3 && d.x() < 0.6 && std::abs(d.y()) < 0.3) list.push_back(static_cast<int>(i));
+        if (d.x() > 0.3 && d.x() < 0.6 && std::abs(d.y()) < 0.3)
+          list.push_back(static_cast<int>(i));
+      }
+      // A sparse table may leave that band empty: then the nearest object in front.
+      if (list.empty()) {
+        double best = 1e9;
+        for (std::size_t i = 0; i < scene.objects.size(); ++i) {
+          const Eigen::Vector3d d = r.X_WB.inverse() * scene.objects[i].X_WO.translation();
+          if (d.x() > 0.3 && d.head<2>().norm() < best)
+            best = d.head<2>().norm(), list = {static_cast<int>(i)};
+        }
       }
       out.push_back(list);
     }
@@ -253,16 +288,26 @@ class WorldBench : public Role {
 int main(int argc, char** argv) {
   Options o;
   return RunProcess(
-      argc, argv, {"mrtmp-bench-world", "bench", "simulation speed of the world with two arms moving"},
+      argc, argv,
+      {"mrtmp-bench-world", "bench", "simulation speed of the world with two arms moving"},
       [&](CLI::App& app, CommonOptions&) {
         app.add_option("--json", o.json, "write the results here");
-        app.add_option("--objects", o.objects, "object counts (comma-separated)")->delimiter(',')->capture_default_str();
-        app.add_option("--seconds", o.seconds, "simulated seconds per run")->check(CLI::Range(1.0, 3600.0))->capture_default_str();
-        app.add_option("--accuracy", o.simulation.accuracy, "integrator accuracy")->capture_default_str();
-        app.add_option("--stiffness", o.simulation.stiffness, "contact stiffness")->capture_default_str();
+        app.add_option("--objects", o.objects, "object counts (comma-separated)")
+            ->delimiter(',')
+            ->capture_default_str();
+        app.add_option("--seconds", o.seconds, "simulated seconds per run")
+            ->check(CLI::Range(1.0, 3600.0))
+            ->capture_default_str();
+        app.add_option("--accuracy", o.simulation.accuracy, "integrator accuracy")
+            ->capture_default_str();
+        app.add_option("--stiffness", o.simulation.stiffness, "contact stiffness")
+            ->capture_default_str();
         app.add_flag("!--no-sleep", o.simulation.sleeping, "keep every object in the dynamics");
-        app.add_option("--sleep-after", o.simulation.sleep_after, "s at rest before an object sleeps")->capture_default_str();
-        app.add_option("--poll", o.simulation.max_poll_interval, "s between polls of the physics")->capture_default_str();
+        app.add_option("--sleep-after", o.simulation.sleep_after,
+                       "s at rest before an object sleeps")
+            ->capture_default_str();
+        app.add_option("--poll", o.simulation.max_poll_interval, "s between polls of the physics")
+            ->capture_default_str();
         app.add_option("--scenario", o.scenarios, "above, pick, through")
             ->delimiter(',')
             ->check(CLI::IsMember({"above", "pick", "through"}))

@@ -9,8 +9,8 @@
 #include <thread>
 
 #include "mrtmp/common/dds.h"
-#include "mrtmp/common/paths.h"
 #include "mrtmp/common/domain_lock.h"
+#include "mrtmp/common/paths.h"
 #include "mrtmp/common/process.h"
 #include "mrtmp/msg/execution.h"
 #include "mrtmp/msg/executionPubSubTypes.h"
@@ -31,24 +31,28 @@ struct Peer {
     common.domain_id = domain;
     common.qos_profile = DefaultQosProfile();
     common.topic_qos = DefaultTopicQos();
-    participant = std::make_unique<dds::Participant>(dds::ParticipantOptionsFor(common, "test-" + sender));
+    participant =
+        std::make_unique<dds::Participant>(dds::ParticipantOptionsFor(common, "test-" + sender));
     identity = {msg::SCHEMA_VERSION, role, sender, RandomIncarnation()};
   }
 
   void ReadWorld() {
     const dds::ReaderChecks from_world{msg::SCHEMA_VERSION, {msg::ROLE_WORLD}};
     objects = std::make_unique<dds::Reader<msg::ObjectStatePubSubType>>(
-        *participant, topic::WORLD_OBJECT, from_world, [this](const msg::ObjectState& m, const auto&) {
+        *participant, topic::WORLD_OBJECT, from_world,
+        [this](const msg::ObjectState& m, const auto&) {
           std::lock_guard<std::mutex> lock(mutex);
           object[m.object_id().to_string()] = m;
         });
     robots = std::make_unique<dds::Reader<msg::RobotStatePubSubType>>(
-        *participant, topic::ROBOT_STATE, from_world, [this](const msg::RobotState& m, const auto&) {
+        *participant, topic::ROBOT_STATE, from_world,
+        [this](const msg::RobotState& m, const auto&) {
           std::lock_guard<std::mutex> lock(mutex);
           robot[m.robot_id().to_string()] = m;
         });
     results = std::make_unique<dds::Reader<msg::ExecutionResultPubSubType>>(
-        *participant, topic::EXEC_RESULT, from_world, [this](const msg::ExecutionResult& m, const auto&) {
+        *participant, topic::EXEC_RESULT, from_world,
+        [this](const msg::ExecutionResult& m, const auto&) {
           std::lock_guard<std::mutex> lock(mutex);
           result[m.request_id()] = m;
         });
@@ -105,16 +109,15 @@ class WorldProcessTest : public ::testing::Test {
               {"--domain", std::to_string(domain_->id()), "--stay", "--time-scale", "0", "--report",
                dir_ + "/world.json", "--scene", Source("deploy/scenes/two_pandas_example.yaml")});
   }
-  void TearDown() override {
-    bg_.supervisor().StopAll(std::chrono::seconds(10));
-  }
+  void TearDown() override { bg_.supervisor().StopAll(std::chrono::seconds(10)); }
   std::string dir_ = FreshDir();
   std::unique_ptr<DomainLock> domain_;
   Background bg_;
 };
 
 TEST_F(WorldProcessTest, LateJoinerGetsTheWholeStateAtOnce) {
-  ASSERT_TRUE(bg_.WaitFor([&] { return bg_.output().find("serving scene") != std::string::npos; }, 20s))
+  ASSERT_TRUE(
+      bg_.WaitFor([&] { return bg_.output().find("serving scene") != std::string::npos; }, 20s))
       << bg_.output();
   std::this_thread::sleep_for(1s);  // the objects have settled and gone to sleep
   Peer late(domain_->id(), "late", msg::ROLE_TOOL);
@@ -124,7 +127,6 @@ TEST_F(WorldProcessTest, LateJoinerGetsTheWholeStateAtOnce) {
       << bg_.output();
   for (const auto& [id, o] : late.object) {
     EXPECT_EQ(o.status(), msg::OBJECT_ON_TABLE) << id;
-    EXPECT_GE(o.world_version(), 1u) << id;
     EXPECT_NEAR(o.pose().position().z(), 0.81, 1e-3) << id;
   }
   EXPECT_EQ(late.robot["r1"].positions().size(), 8u);
@@ -134,8 +136,10 @@ TEST_F(WorldProcessTest, LateJoinerGetsTheWholeStateAtOnce) {
 TEST_F(WorldProcessTest, ExecutesValidCommandsAndRejectsTheRest) {
   Peer agent(domain_->id(), "r1");
   agent.ReadWorld();
-  dds::Writer<msg::TrajectoryCommandPubSubType> writer(*agent.participant, topic::EXEC_COMMAND, agent.identity);
+  dds::Writer<msg::TrajectoryCommandPubSubType> writer(*agent.participant, topic::EXEC_COMMAND,
+                                                       agent.identity);
   ASSERT_TRUE(agent.Wait([&] { return agent.robot.count("r1") > 0; }, 20s)) << bg_.output();
+  const std::uint64_t version_before = agent.robot["r1"].world_version();
   ASSERT_TRUE(agent.Wait([&] { return writer.matched() > 0; }, 10s));
 
   // A malformed command: a NaN and one joint short. The world answers and stays up.
@@ -145,16 +149,20 @@ TEST_F(WorldProcessTest, ExecutesValidCommandsAndRejectsTheRest) {
   msg::TrajectoryCommand short_one = TurnJoint1(2, 0.3);
   short_one.waypoints()[3].positions().pop_back();
   ASSERT_TRUE(writer.Write(short_one));
-  ASSERT_TRUE(agent.Wait([&] { return agent.result.count(1) && agent.result.count(2); }, 10s)) << bg_.output();
+  ASSERT_TRUE(agent.Wait([&] { return agent.result.count(1) && agent.result.count(2); }, 10s))
+      << bg_.output();
   EXPECT_EQ(agent.result[1].status(), msg::EXEC_REJECTED);
-  EXPECT_NE(agent.result[1].reason().to_string().find("not finite"), std::string::npos) << agent.result[1].reason().to_string();
+  EXPECT_NE(agent.result[1].reason().to_string().find("not finite"), std::string::npos)
+      << agent.result[1].reason().to_string();
   EXPECT_EQ(agent.result[2].status(), msg::EXEC_REJECTED);
-  EXPECT_NE(agent.result[2].reason().to_string().find("6 positions for 7 joints"), std::string::npos)
+  EXPECT_NE(agent.result[2].reason().to_string().find("6 positions for 7 joints"),
+            std::string::npos)
       << agent.result[2].reason().to_string();
 
   // A command for r1 from someone who is not r1 is refused at the door: no result.
   Peer other(domain_->id(), "r2");
-  dds::Writer<msg::TrajectoryCommandPubSubType> foreign(*other.participant, topic::EXEC_COMMAND, other.identity);
+  dds::Writer<msg::TrajectoryCommandPubSubType> foreign(*other.participant, topic::EXEC_COMMAND,
+                                                        other.identity);
   ASSERT_TRUE(agent.Wait([&] { return foreign.matched() > 0; }, 10s));
   msg::TrajectoryCommand impostor = TurnJoint1(3, 0.3);
   ASSERT_TRUE(foreign.Write(impostor));
@@ -167,8 +175,12 @@ TEST_F(WorldProcessTest, ExecutesValidCommandsAndRejectsTheRest) {
   EXPECT_NEAR(agent.result[4].execution_time(), 1.0, 0.02);
   EXPECT_TRUE(agent.result[4].contacts().empty());
   EXPECT_EQ(agent.result.count(3), 0u);
-  ASSERT_TRUE(agent.Wait([&] { return std::abs(agent.robot["r1"].positions()[0] - 0.3) < 1e-6; }, 5s));
+  ASSERT_TRUE(
+      agent.Wait([&] { return std::abs(agent.robot["r1"].positions()[0] - 0.3) < 1e-6; }, 5s));
   EXPECT_EQ(agent.robot["r1"].activity(), msg::ROBOT_IDLE);
+  // The move made new world versions; the result names the one the arm ended at.
+  EXPECT_GT(agent.robot["r1"].world_version(), version_before);
+  EXPECT_GE(agent.result[4].world_version(), agent.robot["r1"].world_version());
 
   // The same request again is a duplicate.
   good.request_id(4);

@@ -114,8 +114,8 @@ ContactMonitor::ContactMonitor(const Scene& scene, const std::vector<const Robot
     for (std::size_t l = 0; l < model->links().size(); ++l) {
       const ModelLink& link = model->links()[l];
       if (link.parent >= 0) {
-        moving[l] = moving[link.parent] ||
-                    model->joints()[link.joint].type != ModelJoint::Type::kFixed;
+        moving[l] =
+            moving[link.parent] || model->joints()[link.joint].type != ModelJoint::Type::kFixed;
       }
       for (const auto& g : link.collisions) {
         Element e;
@@ -201,6 +201,12 @@ std::vector<Touch> ContactMonitor::Check(const std::vector<MonitoredArm>& arms,
       centres[a].push_back(X_WG.translation());
     }
   }
+  const auto held_by_other = [&](std::size_t a, int o) {
+    for (std::size_t b = 0; b < arms.size(); ++b) {
+      if (b != a && arms[b].held == o) return true;
+    }
+    return false;
+  };
   const auto exempt = [&](std::size_t a, int o) {
     return arms[a].held == o ||
            std::find(arms[a].exempt.begin(), arms[a].exempt.end(), o) != arms[a].exempt.end();
@@ -213,10 +219,13 @@ std::vector<Touch> ContactMonitor::Check(const std::vector<MonitoredArm>& arms,
       const std::string name = m.LinkName(static_cast<int>(a), e.link);
       // Arm - object (an object another arm holds included).
       for (std::size_t o = 0; o < m.objects.size(); ++o) {
-        if (ignore[o] || exempt(a, static_cast<int>(o))) continue;
+        // An object another arm holds: its own section below reports the touch.
+        if (ignore[o] || exempt(a, static_cast<int>(o)) || held_by_other(a, static_cast<int>(o)))
+          continue;
         if (!near(centres[a][i], e.bound, X_WO[o].translation(), m.object_bounds[o])) continue;
         const double d = Collide(*e.object, *m.objects[o], &p);
-        if (d >= 0) add({static_cast<int>(a), -1, static_cast<int>(o), name, m.scene->objects[o].id, d, p});
+        if (d >= 0)
+          add({static_cast<int>(a), -1, static_cast<int>(o), name, m.scene->objects[o].id, d, p});
       }
       // Arm - arm.
       for (std::size_t b = a + 1; b < arms.size(); ++b) {
@@ -254,7 +263,9 @@ std::vector<Touch> ContactMonitor::Check(const std::vector<MonitoredArm>& arms,
       if (static_cast<int>(o) == h || ignore[o] || exempt(a, static_cast<int>(o))) continue;
       if (!near(hc, hb, X_WO[o].translation(), m.object_bounds[o])) continue;
       const double d = Collide(*m.objects[h], *m.objects[o], &p);
-      if (d >= 0) add({static_cast<int>(a), -1, static_cast<int>(o), held_name, m.scene->objects[o].id, d, p});
+      if (d >= 0)
+        add({static_cast<int>(a), -1, static_cast<int>(o), held_name, m.scene->objects[o].id, d,
+             p});
     }
     for (std::size_t b = 0; b < arms.size(); ++b) {
       if (b == a) continue;

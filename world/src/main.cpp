@@ -8,7 +8,9 @@ int main(int argc, char** argv) {
   mrtmp::world::WorldOptions options;
   return mrtmp::RunProcess(
       argc, argv,
-      {"mrtmp-world", "world", "mrtmp world-state server: simulates the scene, executes the arms' commands and publishes the world over DDS"},
+      {"mrtmp-world", "world",
+       "mrtmp world-state server: simulates the scene, executes the arms' commands and publishes "
+       "the world over DDS"},
       [&](CLI::App& app, mrtmp::CommonOptions&) {
         app.add_option("--scene", options.scene_file, "scene file (mrtmp or MoveIt YAML)")
             ->required()
@@ -19,7 +21,8 @@ int main(int argc, char** argv) {
             ->capture_default_str();
         app.add_flag("--stay", options.stay, "keep serving after the run has finished");
         app.add_option("--time-scale", options.time_scale,
-                       "simulated seconds per wall-clock second (1 = real time, 0 = as fast as the CPU allows)")
+                       "simulated seconds per wall-clock second (1 = real time, 0 = as fast as the "
+                       "CPU allows)")
             ->check(CLI::Range(0.0, 1000.0))
             ->capture_default_str();
         app.add_option("--publish-rate", options.publish_rate,

@@ -87,7 +87,8 @@ std::vector<ContactSphere> SpheresInBox(const Eigen::Vector3d& size, const Pose&
   std::vector<ContactSphere> out;
   for (double x : Spread(inner.x(), kSphereSpacing * r)) {
     for (double y : Spread(inner.y(), kSphereSpacing * r)) {
-      for (double z : Spread(inner.z(), kSphereSpacing * r)) out.push_back({X_BG * Eigen::Vector3d(x, y, z), r});
+      for (double z : Spread(inner.z(), kSphereSpacing * r))
+        out.push_back({X_BG * Eigen::Vector3d(x, y, z), r});
     }
   }
   return out;
@@ -98,7 +99,17 @@ std::vector<ContactSphere> SpheresInCylinder(double radius, double length, const
   const double r = capped ? radius : std::min(radius, length / 2);
   const double half = capped ? length / 2 : length / 2 - r;
   std::vector<ContactSphere> out;
-  for (double z : Spread(half, kSphereSpacing * r)) out.push_back({X_BG * Eigen::Vector3d(0, 0, z), r});
+  for (double z : Spread(half, kSphereSpacing * r)) {
+    out.push_back({X_BG * Eigen::Vector3d(0, 0, z), r});
+    // A cylinder wider than it is long: rings of spheres out to its rim.
+    for (double rho = radius - r; rho > r / 2; rho -= kSphereSpacing * r) {
+      const int n = std::max(3, static_cast<int>(std::ceil(2 * M_PI * rho / (kSphereSpacing * r))));
+      for (int k = 0; k < n; ++k) {
+        const double phi = 2 * M_PI * k / n;
+        out.push_back({X_BG * Eigen::Vector3d(rho * std::cos(phi), rho * std::sin(phi), z), r});
+      }
+    }
+  }
   return out;
 }
 
@@ -177,7 +188,8 @@ struct Physics::Impl {
   SimTK::ContactMaterial Material() const { return Material(options.stiffness); }
   SimTK::ContactMaterial TableMaterial() const { return Material(options.table_stiffness); }
 
-  void BuildArm(std::size_t a, SimTK::ContactCliqueId arms_clique, const std::vector<bool>& contact) {
+  void BuildArm(std::size_t a, SimTK::ContactCliqueId arms_clique,
+                const std::vector<bool>& contact) {
     const PhysicsArm& arm = arms[a];
     const RobotModel& model = *arm.model;
     auto& bodies = link_bodies[a];
@@ -263,7 +275,8 @@ void Physics::Rebuild(const std::vector<FreeBody>& bodies, double t,
   // which the caller computes anyway.
   for (std::size_t a = 0; a < m.arms.size(); ++a) {
     const auto& contact = link_contact.at(a);
-    if (std::find(contact.begin(), contact.end(), true) != contact.end()) m.BuildArm(a, arms_clique, contact);
+    if (std::find(contact.begin(), contact.end(), true) != contact.end())
+      m.BuildArm(a, arms_clique, contact);
   }
 
   m.free_bodies.clear();
@@ -351,7 +364,8 @@ Pose Physics::LinkPose(int arm, int link) const {
 }
 
 long Physics::realizations() const {
-  return impl_->realizations_before + (impl_->integrator ? impl_->integrator->getNumRealizations() : 0);
+  return impl_->realizations_before +
+         (impl_->integrator ? impl_->integrator->getNumRealizations() : 0);
 }
 
 long Physics::steps() const {

@@ -64,7 +64,7 @@ struct FreeBody {
   Pose X_WO = Pose::Identity();
   Eigen::Vector3d w_W = Eigen::Vector3d::Zero();  ///< angular velocity
   Eigen::Vector3d v_W = Eigen::Vector3d::Zero();  ///< velocity of the body origin
-  int held_arm = -1;  ///< index into the arms, or -1
+  int held_arm = -1;                              ///< index into the arms, or -1
   int held_link = -1;
   Pose X_LO = Pose::Identity();  ///< the weld: the body in the link's frame
 };

@@ -75,8 +75,8 @@ class ArmProfile final : public internal::ArmDrive {
     const double s3 = s2 * s;
     switch (derivative) {
       case 0:
-        return (2 * s3 - 3 * s2 + 1) * a.q + (s3 - 2 * s2 + s) * h * a.v + (-2 * s3 + 3 * s2) * b.q +
-               (s3 - s2) * h * b.v;
+        return (2 * s3 - 3 * s2 + 1) * a.q + (s3 - 2 * s2 + s) * h * a.v +
+               (-2 * s3 + 3 * s2) * b.q + (s3 - s2) * h * b.v;
       case 1:
         return ((6 * s2 - 6 * s) * a.q + (3 * s2 - 4 * s + 1) * h * a.v + (-6 * s2 + 6 * s) * b.q +
                 (3 * s2 - 2 * s) * h * b.v) /
@@ -115,6 +115,32 @@ std::vector<Knot> JointKnots(const std::vector<JointWaypoint>& wps, int j, doubl
 }
 
 bool Finite(const Eigen::VectorXd& v) { return v.allFinite(); }
+
+// The times of a cubic Hermite segment where its speed or its position may peak: both ends,
+// the vertex of its quadratic velocity, and the velocity's roots (the position's extremes).
+std::vector<double> SegmentCriticalTimes(const Knot& a, const Knot& b) {
+  const double h = b.t - a.t;
+  // v(s) = A s^2 + B s + C for s = (t - a.t) / h in [0, 1].
+  const double A = (6 * a.q + 3 * h * a.v - 6 * b.q + 3 * h * b.v) / h;
+  const double B = (-6 * a.q - 4 * h * a.v + 6 * b.q - 2 * h * b.v) / h;
+  const double C = a.v;
+  std::vector<double> s = {0.0, 1.0};
+  if (std::abs(A) > 1e-15) {
+    s.push_back(-B / (2 * A));
+    const double d = B * B - 4 * A * C;
+    if (d >= 0) {
+      s.push_back((-B + std::sqrt(d)) / (2 * A));
+      s.push_back((-B - std::sqrt(d)) / (2 * A));
+    }
+  } else if (std::abs(B) > 1e-15) {
+    s.push_back(-C / B);
+  }
+  std::vector<double> t;
+  for (double x : s) {
+    if (x >= 0 && x <= 1) t.push_back(a.t + x * h);
+  }
+  return t;
+}
 
 BodyContactGeometry ObjectGeometry(const Shape& shape) {
   BodyContactGeometry g;
@@ -174,8 +200,8 @@ struct Simulation::Impl {
     Pose X_WB = Pose::Identity();
     std::unique_ptr<ArmProfile> profile;
     std::vector<int> arm_q, gripper_q;
-    double width_per_q = 0;   // opening per unit of each gripper entry
-    double gripper_speed = 0; // m/s of opening
+    double width_per_q = 0;    // opening per unit of each gripper entry
+    double gripper_speed = 0;  // m/s of opening
     double max_width = 0;
     int hand_link = -1;
     std::vector<int> finger_links;
@@ -183,7 +209,9 @@ struct Simulation::Impl {
     std::optional<Running> active;
     double ramp_end = -1;
     int closing_on = -1;
+    double grip_width = 0;  // width of the object the fingers close on
     int held = -1;
+    bool dirty = false;  // activity or holdings changed since the last commit
     Pose X_LO = Pose::Identity();
     int released = -1;
     std::vector<Pose> X_WL;
@@ -220,13 +248,19 @@ struct Simulation::Impl {
   bool drive_changed = false;
 
   std::unique_ptr<ContactMonitor> monitor;
+  // One contact between two bodies, from its first poll to its last. Keyed by the
+  // unordered pair of body names.
   struct Episode {
     ContactEvent event;
-    int other_arm = -1;
+    int arm = -1;                       // the arm it counts to
+    int other_arm = -1;                 // the other arm of an arm-arm contact
+    std::uint64_t request[2] = {0, 0};  // what each of them was executing when it began
     bool seen = false;
-    bool reported = false;
   };
   std::map<std::pair<std::string, std::string>, Episode> episodes;
+  // Commands to abort at the end of the poll (a collision with --stop-on-collision); an
+  // arm aborted between two contact checks would be held where the physics has passed.
+  std::vector<std::pair<int, std::string>> pending_aborts;
 
   struct SlotInfo {
     std::string region_id, slot_id;
@@ -254,7 +288,8 @@ struct Simulation::Impl {
   }
 
   bool InRegion(const SafeRegion& r, const Eigen::Vector3d& p) const {
-    return PointInConvexPolygon(RectangleFootprint(r.X_WS, r.size_x / 2, r.size_y / 2), p.head<2>());
+    return PointInConvexPolygon(RectangleFootprint(r.X_WS, r.size_x / 2, r.size_y / 2),
+                                p.head<2>());
   }
 
   // The region between the finger pads, in the world: a box (centre pose, full sides),
@@ -268,6 +303,8 @@ struct Simulation::Impl {
       for (const auto& g : arm.model->links()[l].collisions) {
         const Eigen::Vector3d half = g.kind == LinkGeometry::Kind::kBox
                                          ? Eigen::Vector3d(g.box_size / 2)
+                                     : g.kind == LinkGeometry::Kind::kCylinder
+                                         ? Eigen::Vector3d(g.radius, g.radius, g.length / 2)
                                          : Eigen::Vector3d::Constant(g.radius);
         const Pose X_HG = X_HW * arm.X_WL[l] * g.X_LG;
         for (int c = 0; c < 8; ++c) {
@@ -307,6 +344,10 @@ struct Simulation::Impl {
     for (std::size_t i = 0; i < objs.size(); ++i) {
       const ObjectRecord& r = state.objects()[i];
       if (r.status == ObjectStatus::kFallen || r.status == ObjectStatus::kHeld) continue;
+      bool taken = false;
+      for (const Arm& other : arms)
+        taken = taken || (&other != &arm && other.closing_on == static_cast<int>(i));
+      if (taken) continue;
       if (internal::ShapeWidthAlong(r.object.shape, r.object.X_WO, u_W) > width + 1e-3) continue;
       if (!monitor->ObjectOverlapsBox(static_cast<int>(i), r.object.X_WO, size, X_WR)) continue;
       const double d = (r.object.X_WO.translation() - X_WR.translation()).norm();
@@ -333,7 +374,8 @@ struct Simulation::Impl {
   bool LinkNeedsContact() const {
     for (const Arm& arm : arms) {
       if (!arm.active && arm.ramp_end < 0) continue;
-      const double margin = o.wake_margin + (arm.active ? arm.active->speed * o.max_poll_interval : 0.0);
+      const double margin =
+          o.wake_margin + (arm.active ? arm.active->speed * o.max_poll_interval : 0.0);
       for (std::size_t l = 0; l < arm.link_bounds.size(); ++l) {
         if (arm.link_contact[l]) continue;
         for (int k : free_list) {
@@ -344,7 +386,9 @@ struct Simulation::Impl {
     return false;
   }
 
-  void Rebuild() {
+  // Builds the physics again with the awake objects; `events` receives the aborted
+  // commands when Simbody refuses the system (none while constructing).
+  void Rebuild(SimEvents* events = nullptr) {
     free_list.clear();
     free.clear();
     for (std::size_t i = 0; i < objs.size(); ++i) {
@@ -381,32 +425,53 @@ struct Simulation::Impl {
       contact.push_back(arm.link_contact);
     }
     const auto start = std::chrono::steady_clock::now();
-    if (!free.empty()) physics->Rebuild(free, time, contact);
-    stats.rebuild_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    if (!free.empty()) {
+      if (!events) {
+        physics->Rebuild(free, time, contact);
+      } else {
+        try {
+          physics->Rebuild(free, time, contact);
+        } catch (const std::exception& e) {
+          Fail(std::string("Simbody could not build the system: ") + e.what(), *events);
+          for (auto& b : free) b.v_W.setZero(), b.w_W.setZero();
+          physics->Rebuild(free, time, contact);  // at rest it builds, or the world has a bug
+        }
+      }
+    }
+    stats.rebuild_seconds +=
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     ++stats.rebuilds;
     rebuild = false;
     drive_changed = false;
   }
 
+  // The physics failed: the moving objects stop, every command is aborted, and the system
+  // is built again from the last known poses.
+  void Fail(const std::string& what, SimEvents& events) {
+    spdlog::error("{}; the moving objects stop and every command is aborted", what);
+    for (auto& b : free) b.v_W.setZero(), b.w_W.setZero();
+    for (int i : free_list) objs[i].v_W.setZero(), objs[i].w_W.setZero();
+    for (Arm& arm : arms) {
+      if (arm.active) Abort(arm, fmt::format("simulation failed: {}", what), events);
+    }
+    drive_changed = false;
+    rebuild = true;
+  }
+
   void Step(double t, SimEvents& events) {
     if (free.empty()) return;
-    if (drive_changed) physics->DriveChanged();
-    drive_changed = false;
     const auto start = std::chrono::steady_clock::now();
     try {
+      if (drive_changed) physics->DriveChanged();
+      drive_changed = false;
       physics->StepTo(t);
       physics->Read(free);
     } catch (const std::exception& e) {
       // Keep serving: the bodies stop where they were and every command ends.
-      spdlog::error("{}; the moving objects stop and every command is aborted", e.what());
-      for (auto& b : free) b.v_W.setZero(), b.w_W.setZero();
-      for (std::size_t k = 0; k < free_list.size(); ++k) objs[free_list[k]].v_W.setZero();
-      for (Arm& arm : arms) {
-        if (arm.active) Abort(arm, fmt::format("simulation failed: {}", e.what()), events);
-      }
-      rebuild = true;
+      Fail(e.what(), events);
     }
-    stats.physics_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    stats.physics_seconds +=
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   }
 
   // --- Commands ---------------------------------------------------------------------------
@@ -417,7 +482,8 @@ struct Simulation::Impl {
     const Arm& arm = arms[ri];
     const RobotModel& model = *arm.model;
     if (c.epoch < arm.epoch) {
-      return fmt::format("stale epoch {} (the robot's commands are at epoch {})", c.epoch, arm.epoch);
+      return fmt::format("stale epoch {} (the robot's commands are at epoch {})", c.epoch,
+                         arm.epoch);
     }
     if (c.epoch == arm.epoch && c.request_id <= arm.last_request) {
       return fmt::format("request {} is a duplicate or older than request {}", c.request_id,
@@ -429,20 +495,23 @@ struct Simulation::Impl {
     std::vector<std::string> names;
     for (int j : arm.arm_q) names.push_back(model.description().joints[j].name);
     if (c.joint_names != names) {
-      return fmt::format("joint_names must be the arm's joints [{}], got [{}]", fmt::join(names, ", "),
-                         fmt::join(c.joint_names, ", "));
+      return fmt::format("joint_names must be the arm's joints [{}], got [{}]",
+                         fmt::join(names, ", "), fmt::join(c.joint_names, ", "));
     }
     if (c.waypoints.empty() && c.gripper.empty()) return std::string("empty command");
     const int n = static_cast<int>(arm.arm_q.size());
     double prev = -1;
     for (std::size_t k = 0; k < c.waypoints.size(); ++k) {
       const JointWaypoint& w = c.waypoints[k];
-      if (!std::isfinite(w.time) || w.time < 0) return fmt::format("waypoint {}: bad time {}", k, w.time);
+      if (!std::isfinite(w.time) || w.time < 0)
+        return fmt::format("waypoint {}: bad time {}", k, w.time);
       if (w.time <= prev) {
-        return fmt::format("waypoint {}: time {} is not after the previous one ({})", k, w.time, prev);
+        return fmt::format("waypoint {}: time {} is not after the previous one ({})", k, w.time,
+                           prev);
       }
       prev = w.time;
-      if (w.q.size() != n) return fmt::format("waypoint {}: {} positions for {} joints", k, w.q.size(), n);
+      if (w.q.size() != n)
+        return fmt::format("waypoint {}: {} positions for {} joints", k, w.q.size(), n);
       if (!Finite(w.q)) return fmt::format("waypoint {}: a position is not finite", k);
       if (w.qd.size() != 0 && w.qd.size() != n) {
         return fmt::format("waypoint {}: {} velocities for {} joints", k, w.qd.size(), n);
@@ -453,9 +522,11 @@ struct Simulation::Impl {
       if (!Finite(w.qd)) return fmt::format("waypoint {}: a velocity is not finite", k);
       for (int i = 0; i < n; ++i) {
         const int j = arm.arm_q[i];
-        if (w.q[i] < model.lower()[j] - o.limit_tolerance || w.q[i] > model.upper()[j] + o.limit_tolerance) {
-          return fmt::format("waypoint {}: joint {} at {:.6g} is outside its limits [{:.6g}, {:.6g}]", k,
-                             names[i], w.q[i], model.lower()[j], model.upper()[j]);
+        if (w.q[i] < model.lower()[j] - o.limit_tolerance ||
+            w.q[i] > model.upper()[j] + o.limit_tolerance) {
+          return fmt::format(
+              "waypoint {}: joint {} at {:.6g} is outside its limits [{:.6g}, {:.6g}]", k, names[i],
+              w.q[i], model.lower()[j], model.upper()[j]);
         }
       }
     }
@@ -465,7 +536,8 @@ struct Simulation::Impl {
         const double now = arm.profile->Joint(arm.arm_q[i], time, 0);
         if (std::abs(first.q[i] - now) > o.start_tolerance) {
           return fmt::format(
-              "the first waypoint puts joint {} at {:.6g} but the arm is at {:.6g} (tolerance {:.3g})",
+              "the first waypoint puts joint {} at {:.6g} but the arm is at {:.6g} (tolerance "
+              "{:.3g})",
               names[i], first.q[i], now, o.start_tolerance);
         }
       }
@@ -474,22 +546,25 @@ struct Simulation::Impl {
           return std::string("the first and the last waypoint must be at rest (zero velocities)");
         }
       }
-      // The motion the world would execute, sampled: velocities and positions in limits.
+      // The motion the world would execute: on each segment the velocity is a quadratic
+      // of time, so its peak and the position's extremes are found exactly.
       for (int i = 0; i < n; ++i) {
         const int j = arm.arm_q[i];
         const auto knots = JointKnots(c.waypoints, i, 0.0);
         const double vmax = model.velocity()[j] * (1 + o.velocity_tolerance);
         for (std::size_t k = 0; k + 1 < knots.size(); ++k) {
-          for (int s = 0; s <= 8; ++s) {
-            const double t = knots[k].t + (knots[k + 1].t - knots[k].t) * s / 8.0;
+          for (const double t : SegmentCriticalTimes(knots[k], knots[k + 1])) {
             const double v = ArmProfile::Evaluate(knots, t, 1);
             if (std::abs(v) > vmax) {
-              return fmt::format("joint {} would move at {:.4g} rad/s at t = {:.4g} s, beyond its limit {:.4g}",
-                                 names[i], std::abs(v), t, model.velocity()[j]);
+              return fmt::format(
+                  "joint {} would move at {:.4g} rad/s at t = {:.4g} s, beyond its limit {:.4g}",
+                  names[i], std::abs(v), t, model.velocity()[j]);
             }
             const double q = ArmProfile::Evaluate(knots, t, 0);
-            if (q < model.lower()[j] - o.limit_tolerance || q > model.upper()[j] + o.limit_tolerance) {
-              return fmt::format("joint {} would reach {:.6g} at t = {:.4g} s, outside its limits", names[i], q, t);
+            if (q < model.lower()[j] - o.limit_tolerance ||
+                q > model.upper()[j] + o.limit_tolerance) {
+              return fmt::format("joint {} would reach {:.6g} at t = {:.4g} s, outside its limits",
+                                 names[i], q, t);
             }
           }
         }
@@ -501,12 +576,14 @@ struct Simulation::Impl {
       const GripperStep& g = c.gripper[k];
       if (arm.gripper_q.empty()) return fmt::format("robot '{}' has no gripper", c.robot_id);
       if (!std::isfinite(g.time) || g.time < prev_step || g.time > end + kTimeEpsilon) {
-        return fmt::format("gripper action {}: time {} must be in [{}, {}] and not before the previous one",
-                           k, g.time, prev_step, end);
+        return fmt::format(
+            "gripper action {}: time {} must be in [{}, {}] and not before the previous one", k,
+            g.time, prev_step, end);
       }
       prev_step = g.time;
       if (!std::isfinite(g.width) || g.width < 0 || g.width > arm.max_width + 1e-9) {
-        return fmt::format("gripper action {}: width {} is outside [0, {}]", k, g.width, arm.max_width);
+        return fmt::format("gripper action {}: width {} is outside [0, {}]", k, g.width,
+                           arm.max_width);
       }
       if (!g.object_id.empty() && state.ObjectIndex(g.object_id) < 0) {
         return fmt::format("gripper action {}: unknown object '{}'", k, g.object_id);
@@ -527,13 +604,15 @@ struct Simulation::Impl {
     double speed = 0;
     if (!c.waypoints.empty()) {
       std::vector<std::vector<Knot>> knots;
-      for (std::size_t i = 0; i < arm.arm_q.size(); ++i) knots.push_back(JointKnots(c.waypoints, static_cast<int>(i), 0.0));
+      for (std::size_t i = 0; i < arm.arm_q.size(); ++i)
+        knots.push_back(JointKnots(c.waypoints, static_cast<int>(i), 0.0));
       for (std::size_t k = 0; k + 1 < knots[0].size(); ++k) {
         for (int s = 0; s <= 8; ++s) {
           const double t = knots[0][k].t + (knots[0][k + 1].t - knots[0][k].t) * s / 8.0;
           double v = 0;
           for (std::size_t i = 0; i < knots.size(); ++i) {
-            v += arm.model->MotionRadii()[arm.arm_q[i]] * std::abs(ArmProfile::Evaluate(knots[i], t, 1));
+            v += arm.model->MotionRadii()[arm.arm_q[i]] *
+                 std::abs(ArmProfile::Evaluate(knots[i], t, 1));
           }
           speed = std::max(speed, v);
         }
@@ -548,6 +627,7 @@ struct Simulation::Impl {
     drive_changed = true;
     state.robot(arm.record).activity = RobotActivity::kExecuting;
     state.robot(arm.record).active_request = c.request_id;
+    arm.dirty = true;
   }
 
   ExecResult ResultOf(const Arm& arm, ExecStatus status, const std::string& reason) const {
@@ -563,11 +643,12 @@ struct Simulation::Impl {
   }
 
   void Finish(Arm& arm, ExecStatus status, const std::string& reason, SimEvents& events) {
-    FlushEpisodes(static_cast<int>(&arm - arms.data()), events);
+    FlushEpisodes(static_cast<int>(&arm - arms.data()));
     events.results.push_back(ResultOf(arm, status, reason));
     arm.active.reset();
     state.robot(arm.record).activity = RobotActivity::kIdle;
     state.robot(arm.record).active_request = 0;
+    arm.dirty = true;
   }
 
   void Abort(Arm& arm, const std::string& reason, SimEvents& events) {
@@ -584,7 +665,8 @@ struct Simulation::Impl {
     const double duration = std::abs(target - now) / arm.gripper_speed;
     for (int j : arm.gripper_q) {
       const double q0 = arm.profile->Joint(j, time, 0);
-      arm.profile->Set(j, {{time, q0, 0.0}, {time + std::max(duration, 1e-3), target / arm.width_per_q, 0.0}});
+      arm.profile->Set(
+          j, {{time, q0, 0.0}, {time + std::max(duration, 1e-3), target / arm.width_per_q, 0.0}});
     }
     arm.ramp_end = time + std::max(duration, 1e-3);
     drive_changed = true;
@@ -599,6 +681,7 @@ struct Simulation::Impl {
     arm.released = arm.held;
     arm.held = -1;
     state.robot(arm.record).held_object.clear();
+    arm.dirty = true;
     rebuild = true;
   }
 
@@ -607,9 +690,23 @@ struct Simulation::Impl {
     if (arm.ramp_end >= 0 && time >= arm.ramp_end - kTimeEpsilon) {
       arm.ramp_end = -1;
       if (arm.closing_on >= 0) {
-        // The fingers reached the object: it is welded to the hand.
         const int o = arm.closing_on;
         arm.closing_on = -1;
+        // The fingers must have reached the object, and it must still be between them.
+        const double width = Width(arm, time);
+        const std::string& id = state.objects()[o].object.id;
+        if (width > arm.grip_width + 1e-3) {
+          Abort(arm,
+                fmt::format("close: the fingers stopped at {:.3f} m, wider than '{}' ({:.3f} m)",
+                            width, id, arm.grip_width),
+                events);
+          return;
+        }
+        if (ObjectBetweenFingers(arm) != o) {
+          Abort(arm, fmt::format("close: '{}' is no longer between the fingers", id), events);
+          return;
+        }
+        // The object is welded to the hand.
         arm.held = o;
         arm.X_LO = arm.X_WL[arm.hand_link].inverse() * state.objects()[o].object.X_WO;
         ObjectRecord& r = state.object(o);
@@ -618,6 +715,7 @@ struct Simulation::Impl {
         r.safe_slot.clear();
         objs[o].awake = true;
         state.robot(arm.record).held_object = r.object.id;
+        arm.dirty = true;
         rebuild = true;
       } else if (arm.active && arm.active->close_on_nothing) {
         Abort(arm, "the gripper closed on nothing", events);
@@ -630,20 +728,27 @@ struct Simulation::Impl {
            time >= a.t_start + a.command.gripper[a.next_step].time - kTimeEpsilon) {
       const GripperStep& g = a.command.gripper[a.next_step++];
       if (!g.close) {
+        // Opening also ends a close still under way.
+        arm.closing_on = -1;
+        a.close_on_nothing = false;
         Release(arm);
         Ramp(arm, g.width);
         continue;
       }
       if (arm.held >= 0) {
-        Abort(arm, fmt::format("close: the gripper already holds '{}'", state.objects()[arm.held].object.id),
+        Abort(arm,
+              fmt::format("close: the gripper already holds '{}'",
+                          state.objects()[arm.held].object.id),
               events);
         return;
       }
       const int o = ObjectBetweenFingers(arm);
       if (!g.object_id.empty() && (o < 0 || state.objects()[o].object.id != g.object_id)) {
-        Abort(arm, fmt::format("close: expected '{}' between the fingers, found {}", g.object_id,
-                               o < 0 ? std::string("nothing") : "'" + state.objects()[o].object.id + "'"),
-              events);
+        Abort(
+            arm,
+            fmt::format("close: expected '{}' between the fingers, found {}", g.object_id,
+                        o < 0 ? std::string("nothing") : "'" + state.objects()[o].object.id + "'"),
+            events);
         return;
       }
       if (o < 0) {
@@ -657,26 +762,29 @@ struct Simulation::Impl {
       GraspRegion(arm, &X_WR, &size, &u_W);
       const ObjectRecord& r = state.objects()[o];
       arm.closing_on = o;
+      arm.grip_width = internal::ShapeWidthAlong(r.object.shape, r.object.X_WO, u_W);
       if (!objs[o].awake) objs[o].awake = true, rebuild = true;
-      Ramp(arm, std::max(g.width, internal::ShapeWidthAlong(r.object.shape, r.object.X_WO, u_W)));
+      Ramp(arm, std::max(g.width, arm.grip_width));
     }
   }
 
   // --- Contacts -----------------------------------------------------------------------------
 
-  void Emit(Episode& e, SimEvents& events) {
-    if (e.reported) return;
-    e.reported = true;
-    events.contacts.push_back(e.event);
-    for (int a : {state.RobotIndex(e.event.robot_id), e.other_arm}) {
-      if (a < 0 || !arms[a].active) continue;
+  // An episode goes into the result of each command that was running when it began,
+  // with its deepest penetration so far: when it ends, or when the command ends first.
+  void CountTo(const Episode& e, int a) {
+    if (a < 0 || !arms[a].active) return;
+    const std::uint64_t request = a == e.arm ? e.request[0] : e.request[1];
+    if (request != 0 && arms[a].active->command.request_id == request)
       arms[a].active->contacts.push_back(e.event);
-    }
   }
-
-  void FlushEpisodes(int arm, SimEvents& events) {
-    for (auto& [key, e] : episodes) {
-      if (state.RobotIndex(e.event.robot_id) == arm || e.other_arm == arm) Emit(e, events);
+  void CountToCommands(const Episode& e) {
+    CountTo(e, e.arm);
+    CountTo(e, e.other_arm);
+  }
+  void FlushEpisodes(int arm) {
+    for (const auto& [key, e] : episodes) {
+      if (e.arm == arm || e.other_arm == arm) CountTo(e, arm);
     }
   }
 
@@ -704,29 +812,38 @@ struct Simulation::Impl {
     }
     for (auto& [key, e] : episodes) e.seen = false;
     for (Touch t : touches) {
-      // An arm-arm touch counts to the arm that moves, when only one does.
-      if (t.other_arm >= 0 && !arms[t.arm].active && arms[t.other_arm].active) {
-        std::swap(t.arm, t.other_arm);
-        std::swap(t.body_a, t.body_b);
-      }
-      auto key = std::make_pair(t.body_a, t.body_b);
+      auto key = t.body_a < t.body_b ? std::make_pair(t.body_a, t.body_b)
+                                     : std::make_pair(t.body_b, t.body_a);
       auto it = episodes.find(key);
       if (it == episodes.end()) {
+        // An arm-arm touch counts to the arm that moves, when only one does.
+        if (t.other_arm >= 0 && !arms[t.arm].active && arms[t.other_arm].active) {
+          std::swap(t.arm, t.other_arm);
+          std::swap(t.body_a, t.body_b);
+        }
         Episode e;
+        e.arm = t.arm;
+        e.other_arm = t.other_arm;
+        e.request[0] = arms[t.arm].active ? arms[t.arm].active->command.request_id : 0;
+        e.request[1] = t.other_arm >= 0 && arms[t.other_arm].active
+                           ? arms[t.other_arm].active->command.request_id
+                           : 0;
         e.event.robot_id = arms[t.arm].id;
-        e.event.request_id = arms[t.arm].active ? arms[t.arm].active->command.request_id : 0;
+        e.event.request_id = e.request[0];
         e.event.body_a = t.body_a;
         e.event.body_b = t.body_b;
         e.event.time = time;
         e.event.depth = t.depth;
         e.event.p_W = t.p_W;
-        e.other_arm = t.other_arm;
         it = episodes.emplace(key, e).first;
+        // Published as it begins; the results get its deepest penetration.
+        events.contacts.push_back(e.event);
         spdlog::warn("collision: {} touches {} at t = {:.3f} s", t.body_a, t.body_b, time);
         if (o.stop_on_collision) {
           for (int a : {t.arm, t.other_arm}) {
             if (a >= 0 && arms[a].active) {
-              Abort(arms[a], fmt::format("collision of {} with {}", t.body_a, t.body_b), events);
+              pending_aborts.push_back(
+                  {a, fmt::format("collision of {} with {}", t.body_a, t.body_b)});
             }
           }
         }
@@ -742,7 +859,7 @@ struct Simulation::Impl {
         ++it;
         continue;
       }
-      Emit(it->second, events);
+      CountToCommands(it->second);
       it = episodes.erase(it);
     }
   }
@@ -769,12 +886,10 @@ struct Simulation::Impl {
       if (!InRegion(s, c)) continue;
       supported = true;
       slot = s.id;
-      double best = o.slot_spacing / 2;
-      for (const auto& info : slots) {
-        if (info.region_id != s.id) continue;
-        const double d = (info.p_W.head<2>() - c.head<2>()).norm();
-        if (d < best) best = d, slot = info.slot_id;
-      }
+      // The slot whose cell holds the centre; in the margins outside every cell only the
+      // region is known.
+      const int k = SafeSlotAt(s, c, o.slot_spacing);
+      if (k >= 0) slot = SafeSlotId(s, static_cast<std::size_t>(k));
     }
     if (!supported) {
       // Off the table and every safe region: it has fallen and leaves the simulation.
@@ -797,13 +912,15 @@ struct Simulation::Impl {
       for (std::size_t l = 0; l < arm.spheres.size(); ++l) {
         for (const auto& s : arm.spheres[l]) {
           const Eigen::Vector3d p = arm.X_WL[l] * s.p;
-          const double travel = arm.X_WL_before.empty() ? 0.0 : (arm.X_WL_before[l] * s.p - p).norm();
+          const double travel =
+              arm.X_WL_before.empty() ? 0.0 : (arm.X_WL_before[l] * s.p - p).norm();
           out.push_back({p, s.radius + wake_margin + 2 * travel});
         }
       }
       const double margin = wake_margin;
       if (arm.held >= 0) {
-        out.push_back({state.objects()[arm.held].object.X_WO.translation(), objs[arm.held].bound + margin});
+        out.push_back(
+            {state.objects()[arm.held].object.X_WO.translation(), objs[arm.held].bound + margin});
       }
     }
     return out;
@@ -817,7 +934,8 @@ struct Simulation::Impl {
     std::vector<std::vector<std::pair<Eigen::Vector3d, double>>> object_spheres(objs.size());
     for (std::size_t i = 0; i < objs.size(); ++i) {
       const Pose& X = state.objects()[i].object.X_WO;
-      for (const auto& sp : objs[i].geometry.spheres) object_spheres[i].push_back({X * sp.p, sp.radius});
+      for (const auto& sp : objs[i].geometry.spheres)
+        object_spheres[i].push_back({X * sp.p, sp.radius});
     }
     const auto spheres_near = [&](std::size_t i, const Eigen::Vector3d& p, double r) {
       const Eigen::Vector3d c = state.objects()[i].object.X_WO.translation();
@@ -901,6 +1019,10 @@ struct Simulation::Impl {
     SyncObjects();
     for (Arm& arm : arms) GripperEvents(arm, events);
     Monitor(events);
+    for (const auto& [a, reason] : pending_aborts) {
+      if (arms[a].active) Abort(arms[a], reason, events);
+    }
+    pending_aborts.clear();
     for (std::size_t i = 0; i < objs.size(); ++i) {
       if (objs[i].awake) Classify(i);
     }
@@ -908,12 +1030,13 @@ struct Simulation::Impl {
     if (!rebuild && LinkNeedsContact()) rebuild = true;
     for (Arm& arm : arms) {
       if (!arm.active) continue;
-      const bool gripper_done = arm.ramp_end < 0 && arm.active->next_step >= arm.active->command.gripper.size();
+      const bool gripper_done =
+          arm.ramp_end < 0 && arm.active->next_step >= arm.active->command.gripper.size();
       if (time >= arm.active->t_motion_end - kTimeEpsilon && gripper_done) {
         Finish(arm, ExecStatus::kDone, "", events);
       }
     }
-    if (rebuild) Rebuild();
+    if (rebuild) Rebuild(&events);
   }
 
   void AdvanceTo(double t_target, SimEvents& events) {
@@ -926,7 +1049,8 @@ struct Simulation::Impl {
         if (!arm.active) continue;
         const Running& a = *arm.active;
         if (a.next_step < a.command.gripper.size()) {
-          t_next = std::min(t_next, std::max(time + 1e-6, a.t_start + a.command.gripper[a.next_step].time));
+          t_next = std::min(t_next,
+                            std::max(time + 1e-6, a.t_start + a.command.gripper[a.next_step].time));
         }
         if (a.t_motion_end > time) t_next = std::min(t_next, a.t_motion_end);
       }
@@ -954,7 +1078,8 @@ struct Simulation::Impl {
     for (std::size_t i = 0; i < objs.size(); ++i) {
       const ObjectRecord& r = state.objects()[i];
       const Obj& ob = objs[i];
-      if (r.status != ob.committed_status || r.held_by != ob.committed_holder || r.safe_slot != ob.committed_slot ||
+      if (r.status != ob.committed_status || r.held_by != ob.committed_holder ||
+          r.safe_slot != ob.committed_slot ||
           PoseMoved(r.object.X_WO, ob.committed, o.pose_tolerance, o.angle_tolerance)) {
         changed_objects.push_back(i);
       }
@@ -972,8 +1097,7 @@ struct Simulation::Impl {
       for (std::size_t j = 0; j < rr.joints.size() && !moved; ++j) {
         moved = std::abs(rr.joints[j] - arm.committed_q[j]) > 1e-5;
       }
-      // Activity and holdings change with results, which are listed anyway.
-      if (moved || rr.version == 0) changed_robots.push_back(a);
+      if (moved || arm.dirty) changed_robots.push_back(a);
     }
     bool results = events.results.size() > first_result;
     if (changed_objects.empty() && changed_robots.empty() && !results) return;
@@ -990,7 +1114,8 @@ struct Simulation::Impl {
     for (std::size_t a = first_result; a < events.results.size(); ++a) {
       events.results[a].world_version = v;
       const int ri = state.RobotIndex(events.results[a].robot_id);
-      if (ri >= 0 && std::find(changed_robots.begin(), changed_robots.end(), ri) == changed_robots.end()) {
+      if (ri >= 0 &&
+          std::find(changed_robots.begin(), changed_robots.end(), ri) == changed_robots.end()) {
         changed_robots.push_back(ri);
       }
     }
@@ -999,6 +1124,7 @@ struct Simulation::Impl {
       rr.version = v;
       arms[a].committed_q = rr.joints;
       arms[a].committed_width = rr.gripper_opening;
+      arms[a].dirty = false;
       events.changed_robots.push_back(a);
     }
   }
@@ -1012,14 +1138,17 @@ Simulation::Simulation(WorldState& state, const SimulationOptions& options)
   for (const auto& s : scene.safe_regions) {
     const double z = s.X_WS.translation().z();
     if (std::abs(z - m.table_z) > 1e-3) {
-      throw ConfigError(scene.source, s.origin.field.empty() ? "safe_regions" : s.origin.field + ".pose",
-                        fmt::format("z = {}", z),
-                        fmt::format("the world simulates one support plane: a safe region's surface must be at the "
-                                    "table top's height ({})",
-                                    m.table_z));
+      throw ConfigError(
+          scene.source, s.origin.field.empty() ? "safe_regions" : s.origin.field + ".pose",
+          fmt::format("z = {}", z),
+          fmt::format(
+              "the world simulates one support plane: a safe region's surface must be at the "
+              "table top's height ({})",
+              m.table_z));
     }
     const auto points = SafeSlots(s, options.slot_spacing);
-    for (std::size_t k = 0; k < points.size(); ++k) m.slots.push_back({s.id, SafeSlotId(s, k), points[k]});
+    for (std::size_t k = 0; k < points.size(); ++k)
+      m.slots.push_back({s.id, SafeSlotId(s, k), points[k]});
   }
   for (const auto& d : state.descriptions()) m.models.push_back(std::make_unique<RobotModel>(d));
 
@@ -1063,7 +1192,9 @@ Simulation::Simulation(WorldState& state, const SimulationOptions& options)
       for (const auto& sp : link) box.extend(sp.p);
       double r = 0;
       for (const auto& sp : link) r = std::max(r, (sp.p - box.center()).norm() + sp.radius);
-      arm.link_bounds.push_back({link.empty() ? Eigen::Vector3d::Zero() : Eigen::Vector3d(box.center()), link.empty() ? 0.0 : r});
+      arm.link_bounds.push_back(
+          {link.empty() ? Eigen::Vector3d::Zero() : Eigen::Vector3d(box.center()),
+           link.empty() ? 0.0 : r});
     }
     arm.link_contact.assign(arm.spheres.size(), false);
     arm.committed_q = rr.joints;

@@ -26,6 +26,21 @@ void CheckWireBounds(const Scene& scene) {
   check(scene.safe_regions.size(), 64, "safe_regions");
   check(scene.targets.size(), 1024, "targets");
   for (const auto& r : scene.robots) check(r.initial_joints.size(), 32, "robots[].initial_joints");
+  // Ids travel as string<64>, and bodies as "<robot>/<link>".
+  const auto check_id = [&](const std::string& id, const std::string& field) {
+    if (id.size() > 63) {
+      throw ConfigError(scene.source, field, id, "ids may have at most 63 characters on the wire");
+    }
+  };
+  for (std::size_t i = 0; i < scene.objects.size(); ++i)
+    check_id(scene.objects[i].id, fmt::format("objects[{}].id", i));
+  for (std::size_t i = 0; i < scene.fixtures.size(); ++i)
+    check_id(scene.fixtures[i].id, fmt::format("fixtures[{}].id", i));
+  for (std::size_t i = 0; i < scene.safe_regions.size(); ++i) {
+    check_id(scene.safe_regions[i].id + "/999", fmt::format("safe_regions[{}].id", i));
+  }
+  for (std::size_t i = 0; i < scene.robots.size(); ++i)
+    check_id(scene.robots[i].id, fmt::format("robots[{}].id", i));
   std::set<std::string> descriptions;
   for (const auto& r : scene.robots) descriptions.insert(r.description);
   check(descriptions.size(), 16, "robots[].description (distinct)");
@@ -54,6 +69,17 @@ WorldNode::WorldNode(const CommonOptions& common, const WorldOptions& options)
   for (const auto& w : warnings) spdlog::warn("{}", w);
   CheckWireBounds(scene);
   state_ = std::make_unique<WorldState>(std::move(scene));
+  for (const auto& r : state_->robots()) {
+    for (const auto& [name, link] : state_->descriptions()[r.description_index].model->links_) {
+      if (r.robot.id.size() + 1 + name.size() > 63) {
+        throw ConfigError(
+            state_->scene().source,
+            r.robot.origin.field.empty() ? "robots" : r.robot.origin.field + ".id", r.robot.id,
+            fmt::format("'{}/{}' names a body in collision events, and must fit 63 characters",
+                        r.robot.id, name));
+      }
+    }
+  }
   sim_ = std::make_unique<Simulation>(*state_, options.simulation);
 
   identity_ = {msg::SCHEMA_VERSION, msg::ROLE_WORLD, "world", RandomIncarnation()};
@@ -253,12 +279,16 @@ void WorldNode::PublishResult(const ExecResult& r) {
     spdlog::info("{} request {}: done in {:.3f} s{}", r.robot_id, r.request_id, r.execution_time,
                  r.contacts.empty() ? "" : fmt::format(" with {} collisions", r.contacts.size()));
   } else {
-    spdlog::warn("{} request {}: {}: {}", r.robot_id, r.request_id, ExecStatusName(r.status), r.reason);
+    spdlog::warn("{} request {}: {}: {}", r.robot_id, r.request_id, ExecStatusName(r.status),
+                 r.reason);
   }
   if (!result_writer_->Write(m)) spdlog::error("could not publish a result for {}", r.robot_id);
 }
 
 void WorldNode::Publish(const SimEvents& events) {
+  // The states first: an agent that reads a result finds the world it left.
+  for (std::size_t i : events.changed_objects) PublishObject(i);
+  for (std::size_t i : events.changed_robots) PublishRobot(i);
   for (const auto& r : events.results) PublishResult(r);
   for (const auto& c : events.contacts) {
     msg::CollisionEvent m;
@@ -273,8 +303,6 @@ void WorldNode::Publish(const SimEvents& events) {
     ++collision_count_;
     if (collisions_.size() < 100) collisions_.push_back(c);
   }
-  for (std::size_t i : events.changed_objects) PublishObject(i);
-  for (std::size_t i : events.changed_robots) PublishRobot(i);
 }
 
 namespace {
@@ -288,12 +316,15 @@ ArmCommand FromMsg(const msg::TrajectoryCommand& c) {
   for (const auto& w : c.waypoints()) {
     JointWaypoint j;
     j.time = w.time_from_start();
-    j.q = Eigen::Map<const Eigen::VectorXd>(w.positions().data(), static_cast<Eigen::Index>(w.positions().size()));
-    j.qd = Eigen::Map<const Eigen::VectorXd>(w.velocities().data(), static_cast<Eigen::Index>(w.velocities().size()));
+    j.q = Eigen::Map<const Eigen::VectorXd>(w.positions().data(),
+                                            static_cast<Eigen::Index>(w.positions().size()));
+    j.qd = Eigen::Map<const Eigen::VectorXd>(w.velocities().data(),
+                                             static_cast<Eigen::Index>(w.velocities().size()));
     a.waypoints.push_back(std::move(j));
   }
   for (const auto& g : c.gripper_actions()) {
-    a.gripper.push_back({g.time_from_start(), g.kind() == msg::GRIPPER_CLOSE, g.width(), g.object_id().to_string()});
+    a.gripper.push_back({g.time_from_start(), g.kind() == msg::GRIPPER_CLOSE, g.width(),
+                         g.object_id().to_string()});
   }
   return a;
 }
@@ -312,14 +343,21 @@ void WorldNode::HandleCommands() {
       rejected = sim_->Submit(FromMsg(c));
     } catch (const std::exception& e) {
       // A broken contract inside the simulation must not take the world down.
-      rejected = ExecResult{c.robot_id().to_string(), c.agent_epoch(), c.request_id(), ExecStatus::kRejected,
-                            fmt::format("internal error: {}", e.what()), 0, {}, state_->version()};
+      rejected = ExecResult{c.robot_id().to_string(),
+                            c.agent_epoch(),
+                            c.request_id(),
+                            ExecStatus::kRejected,
+                            fmt::format("internal error: {}", e.what()),
+                            0,
+                            {},
+                            state_->version()};
     }
     if (rejected) {
       PublishResult(*rejected);
     } else {
-      spdlog::info("{} request {}: executing {} waypoints, {} gripper actions", c.robot_id().to_string(),
-                   c.request_id(), c.waypoints().size(), c.gripper_actions().size());
+      spdlog::info("{} request {}: executing {} waypoints, {} gripper actions",
+                   c.robot_id().to_string(), c.request_id(), c.waypoints().size(),
+                   c.gripper_actions().size());
     }
   }
 }
@@ -352,8 +390,12 @@ nlohmann::json WorldNode::Report() const {
                      {"physics_wall_seconds", st.physics_seconds}};
   nlohmann::json collisions = nlohmann::json::array();
   for (const auto& c : collisions_) {
-    collisions.push_back({{"robot", c.robot_id}, {"request", c.request_id}, {"body_a", c.body_a},
-                          {"body_b", c.body_b}, {"sim_time", c.time}, {"depth", c.depth}});
+    collisions.push_back({{"robot", c.robot_id},
+                          {"request", c.request_id},
+                          {"body_a", c.body_a},
+                          {"body_b", c.body_b},
+                          {"sim_time", c.time},
+                          {"depth", c.depth}});
   }
   r["execution"] = {{"results", results_by_status_},
                     {"collision_events", collision_count_},
@@ -389,10 +431,11 @@ int WorldNode::Run(StopSignal& stop) {
   for (std::size_t i = 0; i < state_->objects().size(); ++i) PublishObject(i);
   for (std::size_t i = 0; i < state_->robots().size(); ++i) PublishRobot(i);
   PublishStatus();
-  spdlog::info("serving scene '{}' ({} objects, {} robots, targets {}), digest {}, domain {}, time scale {}",
-               state_->scene().name, state_->objects().size(), state_->robots().size(),
-               fmt::join(state_->scene().targets, ","), state_->digest(), common_.domain_id,
-               options_.time_scale);
+  spdlog::info(
+      "serving scene '{}' ({} objects, {} robots, targets {}), digest {}, domain {}, time scale {}",
+      state_->scene().name, state_->objects().size(), state_->robots().size(),
+      fmt::join(state_->scene().targets, ","), state_->digest(), common_.domain_id,
+      options_.time_scale);
   using Clock = std::chrono::steady_clock;
   const double period = 1.0 / options_.publish_rate;
   // Simulated time follows the wall clock from this anchor (time_scale > 0).
@@ -410,28 +453,42 @@ int WorldNode::Run(StopSignal& stop) {
       spdlog::info("the run is finished: stopping");
       break;
     }
-    HandleCommands();
     SimEvents events;
-    const bool changed_before = sim_->Active();
-    if (options_.time_scale > 0) {
-      const double t_next = sim_->time() + period;
-      const auto due = anchor_wall + std::chrono::duration_cast<Clock::duration>(
-                                         std::chrono::duration<double>((t_next - anchor_sim) / options_.time_scale));
-      if (due > Clock::now()) {
-        if (stop.WaitFor(due - Clock::now())) continue;
-      } else if (Clock::now() - due > std::chrono::milliseconds(500)) {
-        // Slower than real time: do not try to catch up, follow from here.
-        if (!warned_slow) spdlog::warn("the simulation runs slower than time scale {}", options_.time_scale);
-        warned_slow = true;
-        anchor_wall = Clock::now();
-        anchor_sim = sim_->time();
+    try {
+      HandleCommands();
+      if (options_.time_scale > 0) {
+        const double t_next = sim_->time() + period;
+        const auto due =
+            anchor_wall + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(
+                              (t_next - anchor_sim) / options_.time_scale));
+        const auto now = Clock::now();
+        bool advance = true;
+        if (due > now) {
+          // Short waits: commands and heartbeats go on at any time scale.
+          if (stop.WaitFor(std::min<Clock::duration>(due - now, std::chrono::milliseconds(20))))
+            continue;
+          advance = Clock::now() >= due;
+        } else if (now - due > std::chrono::milliseconds(500)) {
+          // Slower than the time scale: do not try to catch up, follow from here.
+          if (!warned_slow)
+            spdlog::warn("the simulation runs slower than time scale {}", options_.time_scale);
+          warned_slow = true;
+          anchor_wall = now;
+          anchor_sim = sim_->time();
+        }
+        if (advance) sim_->AdvanceTo(t_next, events);
+      } else if (sim_->Active()) {
+        sim_->AdvanceTo(sim_->time() + period, events);
+      } else {
+        // Nothing moves and time may run as fast as it likes: wait for a command.
+        if (stop.WaitFor(std::chrono::milliseconds(5))) continue;
       }
-      sim_->AdvanceTo(t_next, events);
-    } else if (changed_before) {
-      sim_->AdvanceTo(sim_->time() + period, events);
-    } else {
-      // Nothing moves and time may run as fast as it likes: wait for a command.
-      if (stop.WaitFor(std::chrono::milliseconds(5))) continue;
+    } catch (const std::exception& e) {
+      // A broken contract inside the simulation: stop cleanly, answering every command.
+      spdlog::error("the simulation failed: {}", e.what());
+      Publish(events);
+      code = kExitFailure;
+      break;
     }
     Publish(events);
     if (Clock::now() >= next_status || !events.results.empty()) {
@@ -440,10 +497,29 @@ int WorldNode::Run(StopSignal& stop) {
                                        std::chrono::duration<double>(options_.status_period));
     }
   }
+  // Every command gets an answer: the running ones abort, the queued ones are refused.
   SimEvents last;
   sim_->AbortAll("the world is stopping", last);
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    for (const auto& c : commands_) {
+      last.results.push_back({c.robot_id().to_string(),
+                              c.agent_epoch(),
+                              c.request_id(),
+                              ExecStatus::kRejected,
+                              "the world is stopping",
+                              0,
+                              {},
+                              state_->version()});
+    }
+    commands_.clear();
+  }
   Publish(last);
-  for (std::size_t i = 0; i < state_->robots().size(); ++i) state_->robot(i).activity = RobotActivity::kStopped;
+  const std::uint64_t version = state_->Bump();
+  for (std::size_t i = 0; i < state_->robots().size(); ++i) {
+    state_->robot(i).activity = RobotActivity::kStopped;
+    state_->robot(i).version = version;
+  }
   for (std::size_t i = 0; i < state_->robots().size(); ++i) PublishRobot(i);
   PublishStatus();
   status_writer_->WaitForAcknowledgments(std::chrono::seconds(1));

@@ -58,8 +58,8 @@ inline std::optional<Eigen::VectorXd> SolveIk(const Pose& X_WB, const Pose& X_WT
 /// pose, each followed by `settle` seconds of rest.
 class CommandBuilder {
  public:
-  CommandBuilder(std::string robot, const Pose& X_WB, const Eigen::VectorXd& q0, std::uint64_t request,
-                 std::uint64_t epoch = 1)
+  CommandBuilder(std::string robot, const Pose& X_WB, const Eigen::VectorXd& q0,
+                 std::uint64_t request, std::uint64_t epoch = 1)
       : X_WB_(X_WB), q_(q0.head(7)) {
     c_.robot_id = std::move(robot);
     c_.epoch = epoch;
@@ -104,7 +104,8 @@ class CommandBuilder {
     return *this;
   }
 
-  CommandBuilder& Gripper(bool close, double width, const std::string& object = "", double settle = 0.2) {
+  CommandBuilder& Gripper(bool close, double width, const std::string& object = "",
+                          double settle = 0.2) {
     c_.gripper.push_back({t_, close, width, object});
     Add(q_, t_ + settle);
     return *this;

@@ -12,7 +12,9 @@ namespace {
 class FixedDrive : public ArmDrive {
  public:
   explicit FixedDrive(Eigen::VectorXd q) : q_(std::move(q)) {}
-  double Joint(int index, double, int derivative) const override { return derivative ? 0.0 : q_[index]; }
+  double Joint(int index, double, int derivative) const override {
+    return derivative ? 0.0 : q_[index];
+  }
 
  private:
   Eigen::VectorXd q_;
@@ -55,6 +57,15 @@ TEST(PhysicsTest, ContactSpheresLieInsideTheirShapes) {
     EXPECT_LE(std::abs(s.p.z()) + s.radius, 0.06 + 1e-12);
     EXPECT_LE(s.radius, 0.03);
   }
+  // A disc: rings of spheres out to its rim, still inside.
+  const auto disc = SpheresInCylinder(0.05, 0.02, Pose::Identity(), false);
+  double reach = 0;
+  for (const auto& s : disc) {
+    EXPECT_LE(s.p.head<2>().norm() + s.radius, 0.05 + 1e-12);
+    EXPECT_LE(std::abs(s.p.z()) + s.radius, 0.01 + 1e-12);
+    reach = std::max(reach, s.p.head<2>().norm() + s.radius);
+  }
+  EXPECT_GT(reach, 0.049) << "the spheres reach the rim";
   const auto capsule = SpheresInCylinder(0.06, 0.28, Pose::Identity(), true);
   EXPECT_NEAR(capsule.front().p.z(), -0.14, 1e-12) << "a capsule's spheres run to its ends";
   EXPECT_NEAR(capsule.back().p.z(), 0.14, 1e-12);
@@ -72,9 +83,12 @@ class SineDrive : public ArmDrive {
     const double a = 0.5, w = 2.0 + index;
     if (index >= 7) return derivative ? 0.0 : 0.02;
     switch (derivative) {
-      case 0: return a * std::sin(w * t);
-      case 1: return a * w * std::cos(w * t);
-      default: return -a * w * w * std::sin(w * t);
+      case 0:
+        return a * std::sin(w * t);
+      case 1:
+        return a * w * std::cos(w * t);
+      default:
+        return -a * w * w * std::sin(w * t);
     }
   }
 };

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <map>
+
 #include "arm_helpers.h"
 #include "mrtmp/common/paths.h"
 
@@ -35,18 +37,19 @@ struct Runner {
       for (auto& c : e.contacts) all.contacts.push_back(c);
     }
   }
-  // Runs until a result of `robot` arrives or `timeout` s of simulated time pass.
+  // The next result of `robot` not returned before: runs until it arrives or `timeout` s
+  // of simulated time pass.
   std::optional<ExecResult> Until(const std::string& robot, double timeout = 60) {
     const double end = sim.time() + timeout;
-    while (sim.time() < end) {
-      const std::size_t n = all.results.size();
-      To(sim.time() + 1.0 / 30);
-      for (std::size_t i = n; i < all.results.size(); ++i) {
-        if (all.results[i].robot_id == robot) return all.results[i];
+    while (true) {
+      for (std::size_t& i = cursor[robot]; i < all.results.size(); ++i) {
+        if (all.results[i].robot_id == robot) return all.results[i++];
       }
+      if (sim.time() >= end) return std::nullopt;
+      To(sim.time() + 1.0 / 30);
     }
-    return std::nullopt;
   }
+  std::map<std::string, std::size_t> cursor;
   const ObjectRecord& Object(const std::string& id) const {
     return state.objects()[state.ObjectIndex(id)];
   }
@@ -75,7 +78,7 @@ TEST_P(ObjectsAtRest, StayWithinAMillimetre) {
   SimulationOptions o;
   o.sleeping = GetParam();
   Simulation sim(state, o);
-  Runner run{state, sim, {}};
+  Runner run{state, sim, {}, {}};
   run.To(60);
   EXPECT_NEAR(sim.time(), 60, 1e-9);
   for (std::size_t i = 0; i < scene.objects.size(); ++i) {
@@ -101,7 +104,7 @@ TEST(SimulationTest, DroppedObjectFallsAndSettles) {
   scene.objects[2].X_WO.translation().z() += 0.03;
   WorldState state(scene);
   Simulation sim(state);
-  Runner run{state, sim, {}};
+  Runner run{state, sim, {}, {}};
   run.To(2);
   const Pose& X = state.objects()[2].object.X_WO;
   EXPECT_NEAR(X.translation().z(), 0.81, 2e-3);
@@ -117,7 +120,7 @@ TEST(SimulationTest, GraspLiftAndPlaceInASafeRegion) {
   scene.targets = {"c1"};
   WorldState state(scene);
   Simulation sim(state);
-  Runner run{state, sim, {}};
+  Runner run{state, sim, {}, {}};
   run.To(0.5);
   const auto slots = SafeSlots(scene.safe_regions[0]);
   const Eigen::Vector3d slot = slots[4];
@@ -135,11 +138,9 @@ TEST(SimulationTest, GraspLiftAndPlaceInASafeRegion) {
                  .Gripper(false, 0.08)
                  .LineTo(TopDown({slot.x(), slot.y(), place_z + 0.1}))
                  .Build();
-  // Halfway through the lift the can is held.
   ASSERT_FALSE(sim.Submit(cmd).has_value());
-  double t_lift = 0;
-  for (std::size_t i = 0; i < cmd.gripper.size(); ++i) t_lift = cmd.gripper[0].time;
-  run.To(sim.time() + t_lift + 0.5);
+  // The close, its 0.2 s rest, then 0.3 s into the lift.
+  run.To(sim.time() + cmd.gripper[0].time + 0.5);
   EXPECT_EQ(run.Object("c1").status, ObjectStatus::kHeld);
   EXPECT_EQ(run.Object("c1").held_by, "r1");
   EXPECT_EQ(state.robots()[0].held_object, "c1");
@@ -148,8 +149,8 @@ TEST(SimulationTest, GraspLiftAndPlaceInASafeRegion) {
   const auto result = run.Until("r1");
   ASSERT_TRUE(result.has_value());
   EXPECT_EQ(result->status, ExecStatus::kDone) << result->reason;
-  EXPECT_TRUE(result->contacts.empty()) << result->contacts.front().body_a << " - "
-                                        << result->contacts.front().body_b;
+  EXPECT_TRUE(result->contacts.empty())
+      << result->contacts.front().body_a << " - " << result->contacts.front().body_b;
   const ObjectRecord& c = run.Object("c1");
   EXPECT_EQ(c.status, ObjectStatus::kInSafeRegion);
   EXPECT_EQ(c.safe_slot, "safe_r1/4");
@@ -160,7 +161,9 @@ TEST(SimulationTest, GraspLiftAndPlaceInASafeRegion) {
   run.To(sim.time() + 5);
   EXPECT_LT(Drift(run.Object("c1").object.X_WO, placed), 1e-3) << "it stays where it was put";
   const auto taken = sim.Slots();
-  EXPECT_EQ(std::count_if(taken.begin(), taken.end(), [](const auto& s) { return s.object_id == "c1"; }), 1);
+  EXPECT_EQ(
+      std::count_if(taken.begin(), taken.end(), [](const auto& s) { return s.object_id == "c1"; }),
+      1);
   EXPECT_TRUE(run.all.contacts.empty());
 }
 
@@ -171,7 +174,7 @@ TEST(SimulationTest, SweepThroughAnObjectIsACollisionAndPushesIt) {
   scene.targets = {"c1"};
   WorldState state(scene);
   Simulation sim(state);
-  Runner run{state, sim, {}};
+  Runner run{state, sim, {}, {}};
   run.To(0.5);
   const Pose before = run.Object("c1").object.X_WO;
   auto cmd = run.Command("r1", 1)
@@ -203,7 +206,7 @@ TEST(SimulationTest, ObjectPushedOffTheTableHasFallen) {
   scene.targets = {"c1"};
   WorldState state(scene);
   Simulation sim(state);
-  Runner run{state, sim, {}};
+  Runner run{state, sim, {}, {}};
   run.To(0.5);
   auto cmd = run.Command("r1", 1)
                  .JointMoveTo(TopDown({-0.2, 0.3, 0.83}))
@@ -222,7 +225,7 @@ TEST(SimulationTest, ArmsDrivenIntoEachOtherCollide) {
   scene.targets = {"c1"};
   WorldState state(scene);
   Simulation sim(state);
-  Runner run{state, sim, {}};
+  Runner run{state, sim, {}, {}};
   run.To(0.2);
   ASSERT_FALSE(sim.Submit(run.Command("r1", 1).JointMoveTo(TopDown({0.0, 0, 0.95})).Build()));
   ASSERT_FALSE(sim.Submit(run.Command("r2", 1).JointMoveTo(TopDown({0.0, 0, 0.95})).Build()));
@@ -245,7 +248,7 @@ TEST(SimulationTest, ArmsDrivenIntoEachOtherCollide) {
 TEST(SimulationTest, TwoArmsExecuteAtOnce) {
   WorldState state(Example());
   Simulation sim(state);
-  Runner run{state, sim, {}};
+  Runner run{state, sim, {}, {}};
   run.To(0.2);
   auto c1 = run.Command("r1", 1).JointMoveTo(TopDown({-0.3, 0.3, 1.0})).Build();
   auto c2 = run.Command("r2", 1).JointMoveTo(TopDown({0.3, -0.3, 1.0})).Build();
@@ -269,7 +272,7 @@ TEST(SimulationTest, TwoArmsExecuteAtOnce) {
 TEST(SimulationTest, ClosingOnNothingOrOnTheWrongObjectIsReported) {
   WorldState state(Example());
   Simulation sim(state);
-  Runner run{state, sim, {}};
+  Runner run{state, sim, {}, {}};
   run.To(0.2);
   ASSERT_FALSE(sim.Submit(run.Command("r1", 1).Gripper(true, 0.0).Build()));
   auto r = run.Until("r1");
@@ -282,14 +285,15 @@ TEST(SimulationTest, ClosingOnNothingOrOnTheWrongObjectIsReported) {
   r = run.Until("r1");
   ASSERT_TRUE(r);
   EXPECT_EQ(r->status, ExecStatus::kAborted);
-  EXPECT_NE(r->reason.find("expected 't1' between the fingers, found nothing"), std::string::npos) << r->reason;
+  EXPECT_NE(r->reason.find("expected 't1' between the fingers, found nothing"), std::string::npos)
+      << r->reason;
 }
 
 // Every invalid command is rejected with its reason, and nothing moves.
 TEST(SimulationTest, InvalidCommandsAreRejectedAndNothingMoves) {
   WorldState state(Example());
   Simulation sim(state);
-  Runner run{state, sim, {}};
+  Runner run{state, sim, {}, {}};
   run.To(0.5);
   const auto q0 = run.Joints("r1");
   const std::uint64_t version = state.version();
@@ -304,21 +308,49 @@ TEST(SimulationTest, InvalidCommandsAreRejectedAndNothingMoves) {
   const double nan = std::numeric_limits<double>::quiet_NaN();
   const std::vector<Case> cases = {
       {"unknown robot", [](ArmCommand& c) { c.robot_id = "r9"; }, "unknown robot 'r9'"},
-      {"joint names", [](ArmCommand& c) { std::swap(c.joint_names[0], c.joint_names[1]); }, "joint_names"},
+      {"joint names", [](ArmCommand& c) { std::swap(c.joint_names[0], c.joint_names[1]); },
+       "joint_names"},
       {"empty", [](ArmCommand& c) { c.waypoints.clear(); }, "empty command"},
       {"nan position", [&](ArmCommand& c) { c.waypoints[3].q[2] = nan; }, "not finite"},
       {"inf time", [](ArmCommand& c) { c.waypoints[3].time = INFINITY; }, "bad time"},
+      {"negative time", [](ArmCommand& c) { c.waypoints[0].time = -1; }, "bad time"},
+      {"inf position", [](ArmCommand& c) { c.waypoints[2].q[0] = -INFINITY; }, "not finite"},
+      {"nan velocity",
+       [&](ArmCommand& c) {
+         for (auto& w : c.waypoints) w.qd = Eigen::VectorXd::Zero(7);
+         c.waypoints[2].qd[1] = nan;
+       },
+       "velocity is not finite"},
       {"times", [](ArmCommand& c) { c.waypoints[3].time = c.waypoints[2].time; }, "is not after"},
       {"limits", [](ArmCommand& c) { c.waypoints.back().q[3] = 0.5; }, "outside its limits"},
-      {"velocity", [](ArmCommand& c) { for (auto& w : c.waypoints) w.time *= 0.1; }, "beyond its limit"},
+      {"velocity",
+       [](ArmCommand& c) {
+         for (auto& w : c.waypoints) w.time *= 0.1;
+       },
+       "beyond its limit"},
       {"start", [](ArmCommand& c) { c.waypoints[0].q[0] += 0.05; }, "the first waypoint"},
-      {"size", [](ArmCommand& c) { c.waypoints[1].q.conservativeResize(6); }, "6 positions for 7 joints"},
-      {"gripper time", [](ArmCommand& c) { c.gripper.push_back({99, true, 0, ""}); }, "gripper action 0: time"},
-      {"gripper width", [](ArmCommand& c) { c.gripper.push_back({0, false, 0.5, ""}); }, "width 0.5"},
-      {"gripper object", [](ArmCommand& c) { c.gripper.push_back({0, true, 0, "nope"}); }, "unknown object"},
-      {"not at rest", [](ArmCommand& c) {
+      {"size", [](ArmCommand& c) { c.waypoints[1].q.conservativeResize(6); },
+       "6 positions for 7 joints"},
+      {"gripper time",
+       [](ArmCommand& c) {
+         c.gripper.push_back({99, true, 0, ""});
+       },
+       "gripper action 0: time"},
+      {"gripper width",
+       [](ArmCommand& c) {
+         c.gripper.push_back({0, false, 0.5, ""});
+       },
+       "width 0.5"},
+      {"gripper object",
+       [](ArmCommand& c) {
+         c.gripper.push_back({0, true, 0, "nope"});
+       },
+       "unknown object"},
+      {"not at rest",
+       [](ArmCommand& c) {
          for (auto& w : c.waypoints) w.qd = Eigen::VectorXd::Constant(7, 0.01);
-       }, "at rest"},
+       },
+       "at rest"},
   };
   for (const Case& k : cases) {
     ArmCommand c = good;
@@ -328,6 +360,12 @@ TEST(SimulationTest, InvalidCommandsAreRejectedAndNothingMoves) {
     EXPECT_EQ(r->status, ExecStatus::kRejected) << k.name;
     EXPECT_NE(r->reason.find(k.reason), std::string::npos) << k.name << ": " << r->reason;
   }
+  // Nothing moved and nothing changed.
+  run.To(sim.time() + 1);
+  EXPECT_EQ(state.version(), version);
+  EXPECT_EQ(run.Joints("r1"), q0);
+  EXPECT_EQ(state.robots()[0].activity, RobotActivity::kIdle);
+  EXPECT_TRUE(run.all.results.empty());
   // Stale and duplicate requests, and a busy arm.
   ASSERT_FALSE(sim.Submit(good).has_value());
   ArmCommand again = good;
@@ -345,10 +383,9 @@ TEST(SimulationTest, InvalidCommandsAreRejectedAndNothingMoves) {
   r = sim.Submit(back);
   ASSERT_TRUE(r);
   EXPECT_NE(r->reason.find("stale epoch 0"), std::string::npos) << r->reason;
-  // Only the good command moved the arm; the rejected ones changed nothing.
+  // The good command moved the arm, and made new world versions.
   EXPECT_GT(state.version(), version);
   EXPECT_LT((run.Joints("r1").head(7) - good.waypoints.back().q).norm(), 1e-9);
-  (void)q0;
 }
 
 TEST(SimulationTest, SafeRegionAwayFromTheTableHeightIsAConfigError) {
@@ -356,6 +393,113 @@ TEST(SimulationTest, SafeRegionAwayFromTheTableHeightIsAConfigError) {
   scene.safe_regions[0].X_WS.translation().z() = 0.6;
   WorldState state(scene);
   EXPECT_THROW(Simulation sim(state), ConfigError);
+}
+
+// The hand lowered over a can, ready to close on it (r1, the tool 4.5 cm above its centre).
+ArmCommand DownOnto(const Runner& run, const Eigen::Vector3d& c, std::uint64_t request) {
+  return run.Command("r1", request)
+      .JointMoveTo(TopDown({c.x(), c.y(), c.z() + 0.045 + 0.1}))
+      .LineTo(TopDown({c.x(), c.y(), c.z() + 0.045}))
+      .Build();
+}
+
+TEST(SimulationTest, ClosingOnAnotherObjectThanExpectedIsReported) {
+  Scene scene = Example();
+  scene.objects = {Can("c1", -0.25, -0.2), Can("c2", -0.2, 0.25)};
+  scene.targets = {"c1"};
+  WorldState state(scene);
+  Simulation sim(state);
+  Runner run{state, sim, {}, {}};
+  run.To(0.5);
+  ASSERT_FALSE(sim.Submit(DownOnto(run, {-0.25, -0.2, 0.81}, 1)));
+  ASSERT_EQ(run.Until("r1")->status, ExecStatus::kDone);
+  ASSERT_FALSE(sim.Submit(run.Command("r1", 2).Gripper(true, 0.0, "c2").Build()));
+  const auto r = run.Until("r1");
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->status, ExecStatus::kAborted);
+  EXPECT_NE(r->reason.find("expected 'c2' between the fingers, found 'c1'"), std::string::npos)
+      << r->reason;
+  EXPECT_EQ(run.Object("c1").status, ObjectStatus::kOnTable) << "nothing was grasped";
+}
+
+// Opening while the fingers still close on an object ends the grasp: nothing is held.
+TEST(SimulationTest, OpeningDuringACloseHoldsNothing) {
+  Scene scene = Example();
+  scene.objects = {Can("c1", -0.25, -0.2)};
+  scene.targets = {"c1"};
+  WorldState state(scene);
+  Simulation sim(state);
+  Runner run{state, sim, {}, {}};
+  run.To(0.5);
+  ASSERT_FALSE(sim.Submit(DownOnto(run, {-0.25, -0.2, 0.81}, 1)));
+  ASSERT_EQ(run.Until("r1")->status, ExecStatus::kDone);
+  ArmCommand c = run.Command("r1", 2).Wait(0.5).Build();
+  c.gripper = {{0.0, true, 0.0, "c1"}, {0.01, false, 0.08, ""}};
+  ASSERT_FALSE(sim.Submit(c));
+  const auto r = run.Until("r1");
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->status, ExecStatus::kDone) << r->reason;
+  EXPECT_EQ(run.Object("c1").status, ObjectStatus::kOnTable);
+  EXPECT_TRUE(state.robots()[0].held_object.empty());
+  EXPECT_NEAR(state.robots()[0].gripper_opening, 0.08, 1e-6);
+}
+
+// Released in the air, an object falls and comes to rest on the table.
+TEST(SimulationTest, ReleasedObjectFallsAndSettles) {
+  Scene scene = Example();
+  scene.objects = {Can("c1", -0.25, -0.2)};
+  scene.targets = {"c1"};
+  WorldState state(scene);
+  Simulation sim(state);
+  Runner run{state, sim, {}, {}};
+  run.To(0.5);
+  ASSERT_FALSE(sim.Submit(run.Command("r1", 1)
+                              .JointMoveTo(TopDown({-0.25, -0.2, 0.81 + 0.045 + 0.1}))
+                              .LineTo(TopDown({-0.25, -0.2, 0.81 + 0.045}))
+                              .Gripper(true, 0.0, "c1")
+                              .LineTo(TopDown({-0.25, -0.2, 0.81 + 0.045 + 0.05}))
+                              .Gripper(false, 0.08)
+                              .Build()));
+  const auto r = run.Until("r1");
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->status, ExecStatus::kDone) << r->reason;
+  run.To(sim.time() + 2);
+  const ObjectRecord& c = run.Object("c1");
+  EXPECT_EQ(c.status, ObjectStatus::kOnTable);
+  EXPECT_NEAR(LowestPoint(c.object.shape, c.object.X_WO), 0.75, 3e-3) << "on the table";
+  EXPECT_LT((c.object.X_WO.translation().head<2>() - Eigen::Vector2d(-0.25, -0.2)).norm(), 0.02);
+  EXPECT_EQ(sim.stats().awake_objects, 0) << "and at rest";
+}
+
+// An arm driven into the table is a collision with the table; with --stop-on-collision the
+// command stops there.
+TEST(SimulationTest, ArmIntoTheTableStopsOnCollision) {
+  Scene scene = Example();
+  scene.objects = {Can("c1", 0.2, 0.4)};
+  scene.targets = {"c1"};
+  WorldState state(scene);
+  SimulationOptions o;
+  o.stop_on_collision = true;
+  Simulation sim(state, o);
+  Runner run{state, sim, {}, {}};
+  run.To(0.2);
+  const ArmCommand c = run.Command("r1", 1)
+                           .JointMoveTo(TopDown({-0.2, 0, 0.85}))
+                           .LineTo(TopDown({-0.2, 0, 0.70}))
+                           .Build();
+  ASSERT_FALSE(sim.Submit(c));
+  const auto r = run.Until("r1");
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->status, ExecStatus::kAborted);
+  EXPECT_NE(r->reason.find("with table"), std::string::npos) << r->reason;
+  EXPECT_LT(r->execution_time, c.waypoints.back().time);
+  ASSERT_FALSE(r->contacts.empty());
+  EXPECT_EQ(r->contacts.front().body_b, "table");
+  EXPECT_LT(r->contacts.front().depth, 0.01) << "stopped within a centimetre";
+  // The arm stays where it stopped.
+  const auto q = run.Joints("r1");
+  run.To(sim.time() + 0.5);
+  EXPECT_EQ(run.Joints("r1"), q);
 }
 
 }  // namespace

@@ -97,6 +97,11 @@ inline constexpr double kDefaultSafeSlotSpacing = 0.08;
 std::vector<Eigen::Vector3d> SafeSlots(const SafeRegion& region,
                                        double spacing = kDefaultSafeSlotSpacing);
 
+/// The index (into SafeSlots) of the slot whose grid cell holds the point p_W (its
+/// horizontal position), or -1 when p_W is outside every cell.
+int SafeSlotAt(const SafeRegion& region, const Eigen::Vector3d& p_W,
+               double spacing = kDefaultSafeSlotSpacing);
+
 /// The id of slot `index` of a region: "<region id>/<index>".
 std::string SafeSlotId(const SafeRegion& region, std::size_t index);
 

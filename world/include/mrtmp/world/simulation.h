@@ -54,11 +54,11 @@ struct SimulationOptions {
   /// m: the most any point of a moving arm travels between two contact checks.
   double max_poll_travel = 0.005;
 
-  bool sleeping = true;              ///< false: every object stays in the dynamics
-  double sleep_speed = 0.003;        ///< m/s below which an object counts as at rest
-  double sleep_angular_speed = 0.05; ///< rad/s
-  double sleep_after = 0.2;          ///< s at rest before an object sleeps
-  double wake_margin = 0.02;         ///< m of clearance that wakes a sleeping object
+  bool sleeping = true;               ///< false: every object stays in the dynamics
+  double sleep_speed = 0.003;         ///< m/s below which an object counts as at rest
+  double sleep_angular_speed = 0.05;  ///< rad/s
+  double sleep_after = 0.2;           ///< s at rest before an object sleeps
+  double wake_margin = 0.02;          ///< m of clearance that wakes a sleeping object
 
   double start_tolerance = 2e-3;     ///< rad or m: first waypoint vs the arm's joints
   double limit_tolerance = 1e-6;     ///< rad or m beyond a joint limit still accepted
@@ -118,8 +118,8 @@ struct ExecResult {
   std::uint64_t epoch = 0;
   std::uint64_t request_id = 0;
   ExecStatus status = ExecStatus::kDone;
-  std::string reason;           ///< why it was rejected or aborted
-  double execution_time = 0;    ///< s of simulated time
+  std::string reason;         ///< why it was rejected or aborted
+  double execution_time = 0;  ///< s of simulated time
   std::vector<ContactEvent> contacts;
   std::uint64_t world_version = 0;
 };
@@ -135,7 +135,7 @@ struct SimEvents {
 
 struct SimStats {
   long integration_steps = 0;
-  long realizations = 0;       ///< states Simbody realized (the unit of its cost)
+  long realizations = 0;  ///< states Simbody realized (the unit of its cost)
   long polls = 0;
   long rebuilds = 0;
   int awake_objects = 0;

@@ -33,7 +33,7 @@ struct RobotRecord {
   double gripper_opening = 0;         ///< m
   std::string held_object;
   RobotActivity activity = RobotActivity::kIdle;
-  std::uint64_t active_request = 0;   ///< request being executed, 0 if none
+  std::uint64_t active_request = 0;  ///< request being executed, 0 if none
   std::uint64_t version = 0;
 };
 
