@@ -20,6 +20,16 @@ class FixedDrive : public ArmDrive {
   Eigen::VectorXd q_;
 };
 
+// A system with the whole arm built and one free body far from it.
+void BuildWithABodyFarAway(Physics& physics, const RobotModel& model) {
+  static const BodyContactGeometry geometry{{{Eigen::Vector3d::Zero(), 0.03}}, false, {}};
+  FreeBody body;
+  body.mass = 0.2;
+  body.geometry = &geometry;
+  body.X_WO = MakePose({3, 3, 0.78}, 0, 0, 0);
+  physics.Rebuild({body}, 0.0, {std::vector<bool>(model.links().size(), true)});
+}
+
 TEST(PhysicsTest, SimbodyArmMatchesTheRobotModel) {
   const RobotModel model(LoadRobotDescription((DataDir() / "robots" / "panda.urdf").string()));
   const auto spheres = LinkSpheres(model);
@@ -30,13 +40,7 @@ TEST(PhysicsTest, SimbodyArmMatchesTheRobotModel) {
     for (int j = 0; j < q.size(); ++j) q[j] = rng.Uniform(model.lower()[j], model.upper()[j]);
     const FixedDrive drive(q);
     Physics physics({}, 0.75, {{&model, X_WB, &drive, &spheres}});
-    BodyContactGeometry geometry;
-    geometry.spheres = {{Eigen::Vector3d::Zero(), 0.03}};
-    FreeBody body;
-    body.mass = 0.2;
-    body.geometry = &geometry;
-    body.X_WO = MakePose({3, 3, 0.78}, 0, 0, 0);
-    physics.Rebuild({body}, 0.0, {std::vector<bool>(model.links().size(), true)});
+    BuildWithABodyFarAway(physics, model);
     std::vector<Pose> X_BL;
     model.ForwardKinematics(q, X_BL);
     for (std::size_t l = 0; l < X_BL.size(); ++l) {
@@ -100,13 +104,7 @@ TEST(PhysicsTest, PrescribedArmMovesWithTheDrive) {
   const Pose X_WB = MakePose({0, 0, 0.75}, 0, 0, 0.3);
   const SineDrive drive;
   Physics physics({}, 0.75, {{&model, X_WB, &drive, &spheres}});
-  BodyContactGeometry geometry;
-  geometry.spheres = {{Eigen::Vector3d::Zero(), 0.03}};
-  FreeBody body;
-  body.mass = 0.2;
-  body.geometry = &geometry;
-  body.X_WO = MakePose({3, 3, 0.78}, 0, 0, 0);
-  physics.Rebuild({body}, 0.0, {std::vector<bool>(model.links().size(), true)});
+  BuildWithABodyFarAway(physics, model);
   for (int k = 1; k <= 50; ++k) {
     ASSERT_NO_THROW(physics.StepTo(0.02 * k)) << "t = " << 0.02 * k;
   }

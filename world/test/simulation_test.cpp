@@ -63,6 +63,24 @@ struct Runner {
   }
 };
 
+// The example scene with only `objects` on the table, simulated for `settle` s.
+struct Table {
+  explicit Table(std::vector<SceneObject> objects, const SimulationOptions& options = {},
+                 double settle = 0.5)
+      : state(WithObjects(std::move(objects))), sim(state, options), run{state, sim, {}, {}} {
+    run.To(settle);
+  }
+  static Scene WithObjects(std::vector<SceneObject> objects) {
+    Scene scene = Example();
+    scene.targets = {objects.front().id};
+    scene.objects = std::move(objects);
+    return scene;
+  }
+  WorldState state;
+  Simulation sim;
+  Runner run;
+};
+
 double Drift(const Pose& a, const Pose& b) { return (a.translation() - b.translation()).norm(); }
 double Turn(const Pose& a, const Pose& b) {
   return Eigen::AngleAxisd(a.linear().transpose() * b.linear()).angle();
@@ -115,14 +133,9 @@ TEST(SimulationTest, DroppedObjectFallsAndSettles) {
 // Grasp, lift, carry to a safe-region slot, set down, release: the object moves with
 // the hand and stays where it was put.
 TEST(SimulationTest, GraspLiftAndPlaceInASafeRegion) {
-  Scene scene = Example();
-  scene.objects = {Can("c1", -0.25, -0.2)};
-  scene.targets = {"c1"};
-  WorldState state(scene);
-  Simulation sim(state);
-  Runner run{state, sim, {}, {}};
-  run.To(0.5);
-  const auto slots = SafeSlots(scene.safe_regions[0]);
+  Table t({Can("c1", -0.25, -0.2)});
+  auto& [state, sim, run] = t;
+  const auto slots = SafeSlots(state.scene().safe_regions[0]);
   const Eigen::Vector3d slot = slots[4];
   // The tool 4.5 cm above the can's centre: the pads hold its upper half and the hand
   // clears its top.
@@ -169,13 +182,8 @@ TEST(SimulationTest, GraspLiftAndPlaceInASafeRegion) {
 
 // An arm swept through an object it does not hold reports the collision and pushes it.
 TEST(SimulationTest, SweepThroughAnObjectIsACollisionAndPushesIt) {
-  Scene scene = Example();
-  scene.objects = {Can("c1", -0.15, 0.2)};
-  scene.targets = {"c1"};
-  WorldState state(scene);
-  Simulation sim(state);
-  Runner run{state, sim, {}, {}};
-  run.To(0.5);
+  Table t({Can("c1", -0.15, 0.2)});
+  auto& [state, sim, run] = t;
   const Pose before = run.Object("c1").object.X_WO;
   auto cmd = run.Command("r1", 1)
                  .JointMoveTo(TopDown({-0.15, 0.0, 0.83}))
@@ -201,13 +209,8 @@ TEST(SimulationTest, SweepThroughAnObjectIsACollisionAndPushesIt) {
 }
 
 TEST(SimulationTest, ObjectPushedOffTheTableHasFallen) {
-  Scene scene = Example();
-  scene.objects = {Can("c1", -0.2, 0.45)};
-  scene.targets = {"c1"};
-  WorldState state(scene);
-  Simulation sim(state);
-  Runner run{state, sim, {}, {}};
-  run.To(0.5);
+  Table t({Can("c1", -0.2, 0.45)});
+  auto& [state, sim, run] = t;
   auto cmd = run.Command("r1", 1)
                  .JointMoveTo(TopDown({-0.2, 0.3, 0.83}))
                  .LineTo(TopDown({-0.2, 0.62, 0.83}))
@@ -220,13 +223,8 @@ TEST(SimulationTest, ObjectPushedOffTheTableHasFallen) {
 
 // Two arms driven into each other over the table's centre.
 TEST(SimulationTest, ArmsDrivenIntoEachOtherCollide) {
-  Scene scene = Example();
-  scene.objects = {Can("c1", 0.0, 0.4)};
-  scene.targets = {"c1"};
-  WorldState state(scene);
-  Simulation sim(state);
-  Runner run{state, sim, {}, {}};
-  run.To(0.2);
+  Table t({Can("c1", 0.0, 0.4)}, {}, 0.2);
+  auto& [state, sim, run] = t;
   ASSERT_FALSE(sim.Submit(run.Command("r1", 1).JointMoveTo(TopDown({0.0, 0, 0.95})).Build()));
   ASSERT_FALSE(sim.Submit(run.Command("r2", 1).JointMoveTo(TopDown({0.0, 0, 0.95})).Build()));
   ASSERT_TRUE(run.Until("r1").has_value());
@@ -404,13 +402,8 @@ ArmCommand DownOnto(const Runner& run, const Eigen::Vector3d& c, std::uint64_t r
 }
 
 TEST(SimulationTest, ClosingOnAnotherObjectThanExpectedIsReported) {
-  Scene scene = Example();
-  scene.objects = {Can("c1", -0.25, -0.2), Can("c2", -0.2, 0.25)};
-  scene.targets = {"c1"};
-  WorldState state(scene);
-  Simulation sim(state);
-  Runner run{state, sim, {}, {}};
-  run.To(0.5);
+  Table t({Can("c1", -0.25, -0.2), Can("c2", -0.2, 0.25)});
+  auto& [state, sim, run] = t;
   ASSERT_FALSE(sim.Submit(DownOnto(run, {-0.25, -0.2, 0.81}, 1)));
   ASSERT_EQ(run.Until("r1")->status, ExecStatus::kDone);
   ASSERT_FALSE(sim.Submit(run.Command("r1", 2).Gripper(true, 0.0, "c2").Build()));
@@ -424,13 +417,8 @@ TEST(SimulationTest, ClosingOnAnotherObjectThanExpectedIsReported) {
 
 // Opening while the fingers still close on an object ends the grasp: nothing is held.
 TEST(SimulationTest, OpeningDuringACloseHoldsNothing) {
-  Scene scene = Example();
-  scene.objects = {Can("c1", -0.25, -0.2)};
-  scene.targets = {"c1"};
-  WorldState state(scene);
-  Simulation sim(state);
-  Runner run{state, sim, {}, {}};
-  run.To(0.5);
+  Table t({Can("c1", -0.25, -0.2)});
+  auto& [state, sim, run] = t;
   ASSERT_FALSE(sim.Submit(DownOnto(run, {-0.25, -0.2, 0.81}, 1)));
   ASSERT_EQ(run.Until("r1")->status, ExecStatus::kDone);
   ArmCommand c = run.Command("r1", 2).Wait(0.5).Build();
@@ -446,13 +434,8 @@ TEST(SimulationTest, OpeningDuringACloseHoldsNothing) {
 
 // Released in the air, an object falls and comes to rest on the table.
 TEST(SimulationTest, ReleasedObjectFallsAndSettles) {
-  Scene scene = Example();
-  scene.objects = {Can("c1", -0.25, -0.2)};
-  scene.targets = {"c1"};
-  WorldState state(scene);
-  Simulation sim(state);
-  Runner run{state, sim, {}, {}};
-  run.To(0.5);
+  Table t({Can("c1", -0.25, -0.2)});
+  auto& [state, sim, run] = t;
   ASSERT_FALSE(sim.Submit(run.Command("r1", 1)
                               .JointMoveTo(TopDown({-0.25, -0.2, 0.81 + 0.045 + 0.1}))
                               .LineTo(TopDown({-0.25, -0.2, 0.81 + 0.045}))
@@ -474,15 +457,10 @@ TEST(SimulationTest, ReleasedObjectFallsAndSettles) {
 // An arm driven into the table is a collision with the table; with --stop-on-collision the
 // command stops there.
 TEST(SimulationTest, ArmIntoTheTableStopsOnCollision) {
-  Scene scene = Example();
-  scene.objects = {Can("c1", 0.2, 0.4)};
-  scene.targets = {"c1"};
-  WorldState state(scene);
   SimulationOptions o;
   o.stop_on_collision = true;
-  Simulation sim(state, o);
-  Runner run{state, sim, {}, {}};
-  run.To(0.2);
+  Table t({Can("c1", 0.2, 0.4)}, o, 0.2);
+  auto& [state, sim, run] = t;
   const ArmCommand c = run.Command("r1", 1)
                            .JointMoveTo(TopDown({-0.2, 0, 0.85}))
                            .LineTo(TopDown({-0.2, 0, 0.70}))
