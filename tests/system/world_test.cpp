@@ -3,6 +3,7 @@
 // not hurt it.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <map>
 #include <mutex>
@@ -49,6 +50,7 @@ struct Peer {
         [this](const msg::RobotState& m, const auto&) {
           std::lock_guard<std::mutex> lock(mutex);
           robot[m.robot_id().to_string()] = m;
+          if (m.activity() == msg::ROBOT_EXECUTING) executing_samples[m.robot_id().to_string()].push_back(m.sim_time());
         });
     results = std::make_unique<dds::Reader<msg::ExecutionResultPubSubType>>(
         *participant, topic::EXEC_RESULT, from_world,
@@ -76,6 +78,7 @@ struct Peer {
   std::mutex mutex;
   std::map<std::string, msg::ObjectState> object;
   std::map<std::string, msg::RobotState> robot;
+  std::map<std::string, std::vector<double>> executing_samples;  // sim times of states while executing
   std::map<std::uint64_t, msg::ExecutionResult> result;
   std::unique_ptr<dds::Reader<msg::ObjectStatePubSubType>> objects;
   std::unique_ptr<dds::Reader<msg::RobotStatePubSubType>> robots;
@@ -175,6 +178,18 @@ TEST_F(WorldProcessTest, ExecutesValidCommandsAndRejectsTheRest) {
   EXPECT_NEAR(agent.result[4].execution_time(), 1.0, 0.02);
   EXPECT_TRUE(agent.result[4].contacts().empty());
   EXPECT_EQ(agent.result.count(3), 0u);
+  // While it ran, its state went out at 30 Hz of simulated time.
+  {
+    std::lock_guard<std::mutex> lock(agent.mutex);
+    // The median spacing: a sample the reader's KEEP_LAST history replaced before it was
+    // taken would only widen one gap.
+    const auto& t = agent.executing_samples["r1"];
+    ASSERT_GE(t.size(), 10u);
+    std::vector<double> gaps;
+    for (std::size_t i = 1; i < t.size(); ++i) gaps.push_back(t[i] - t[i - 1]);
+    std::nth_element(gaps.begin(), gaps.begin() + gaps.size() / 2, gaps.end());
+    EXPECT_NEAR(gaps[gaps.size() / 2], 1.0 / 30, 1e-3) << t.size() << " samples";
+  }
   ASSERT_TRUE(
       agent.Wait([&] { return std::abs(agent.robot["r1"].positions()[0] - 0.3) < 1e-6; }, 5s));
   EXPECT_EQ(agent.robot["r1"].activity(), msg::ROBOT_IDLE);
