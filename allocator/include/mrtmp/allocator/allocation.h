@@ -1,0 +1,102 @@
+#pragma once
+
+/// @file
+/// Utility-based task allocation (paper sec. 3.2), ST-SR-TA: every target goes to one
+/// robot, a robot runs one task at a time and its tasks queue (T >= R).
+///
+/// The utility of robot r for target t is U = 1 / (1 + O^c), where O^c counts the objects
+/// r must re-arrange for t (its obstacle selection, sec. 3.1) that no earlier assigned
+/// task, of r (intra-robot) or of another robot (inter-robot), has counted already.
+/// Equation (1) of the paper subtracts the intersections one by one, which over-subtracts
+/// when an object lies in several earlier sets (and can go negative); this is the set
+/// form, which equals equation (1) whenever the earlier sets are disjoint
+/// (PaperRearrangements computes the paper's form for comparison).
+///
+/// Modes:
+/// - kGreedy, the paper's: targets in a seeded random order; each to the robot with the
+///   largest U; on a tie to a tied robot without a task yet, otherwise (all tied robots
+///   have tasks, or none has) to a tied robot drawn at random (seeded).
+/// - kOptimal: the assignment that maximises the combined utility sum U (equation 4) for
+///   the same target order, found exactly by branch and bound; beyond `node_limit`
+///   search nodes it returns the best assignment found, marked not proven.
+/// - kMakespan: minimises the largest number of re-arrangements any one robot must make
+///   (the proxy for the finishing time the paper leaves out), then maximises sum U.
+
+#include <cstdint>
+#include <map>
+#include <set>
+#include <string>
+#include <variant>
+#include <vector>
+
+namespace mrtmp::allocator {
+
+/// What one robot's obstacle selection found for one target.
+struct Bid {
+  bool feasible = false;            ///< some side grasp of the target is reachable
+  std::set<std::string> obstacles;  ///< O(r, t): objects to re-arrange first
+};
+
+struct AllocationProblem {
+  std::vector<std::string> robots;
+  std::vector<std::string> targets;
+  /// bids[{robot, target}]; a missing bid counts as infeasible (the robot did not answer).
+  std::map<std::pair<std::string, std::string>, Bid> bids;
+  /// The scene's object ids; when not empty, a bid naming another object is an error.
+  std::set<std::string> objects;
+};
+
+enum class AllocationMode { kGreedy, kOptimal, kMakespan };
+/// "greedy", "optimal", "makespan".
+const char* AllocationModeName(AllocationMode mode);
+
+struct AllocationOptions {
+  AllocationMode mode = AllocationMode::kGreedy;
+  std::uint64_t seed = 1;       ///< target order and random tie breaks
+  long node_limit = 2'000'000;  ///< search nodes of kOptimal and kMakespan
+};
+
+struct Assignment {
+  std::string target;
+  std::string robot;
+  int queue_position = 0;            ///< 0: the robot's first task
+  int rearrangements = 0;            ///< O^c
+  double utility = 0;                ///< 1 / (1 + O^c)
+  std::vector<std::string> counted;  ///< the objects O^c counts
+};
+
+struct Assignments {
+  AllocationMode mode = AllocationMode::kGreedy;
+  std::vector<std::string> target_order;  ///< the order targets were considered in
+  std::vector<Assignment> assignments;    ///< in target_order, unallocatable left out
+  std::map<std::string, std::vector<std::string>> queues;  ///< robot -> its targets in order
+  std::vector<std::string> unallocatable;                  ///< targets no robot can reach
+  double combined_utility = 0;                             ///< sum U (equation 4)
+  int makespan = 0;                                        ///< most re-arrangements of one robot
+  bool proven = true;  ///< false: a search stopped at its node limit
+  long nodes = 0;      ///< search nodes visited (kOptimal, kMakespan)
+};
+
+struct AllocationError {
+  enum class Kind {
+    kNoRobots,       ///< the problem has no robot
+    kDuplicateId,    ///< a robot or a target appears twice
+    kUnknownBid,     ///< a bid for a robot or a target that is not in the problem
+    kUnknownObject,  ///< a bid names an object that is not in the scene
+  };
+  Kind kind;
+  std::string message;  ///< names the robot, target or object
+};
+
+using AllocationResult = std::variant<Assignments, AllocationError>;
+
+/// Allocates the problem's targets. Deterministic for a given seed.
+AllocationResult Allocate(const AllocationProblem& problem, const AllocationOptions& options = {});
+
+/// The paper's equation (1) for robot r and target t given the earlier assignments (in
+/// order): |O(r,t)| minus every pairwise intersection with an earlier assigned set.
+int PaperRearrangements(const AllocationProblem& problem, const std::string& robot,
+                        const std::string& target,
+                        const std::vector<std::pair<std::string, std::string>>& earlier);
+
+}  // namespace mrtmp::allocator

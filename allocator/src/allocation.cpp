@@ -1,0 +1,301 @@
+#include "mrtmp/allocator/allocation.h"
+
+#include <algorithm>
+#include <optional>
+
+#include <fmt/format.h>
+
+#include "mrtmp/common/scene_generator.h"
+
+namespace mrtmp::allocator {
+
+const char* AllocationModeName(AllocationMode mode) {
+  switch (mode) {
+    case AllocationMode::kGreedy:
+      return "greedy";
+    case AllocationMode::kOptimal:
+      return "optimal";
+    case AllocationMode::kMakespan:
+      return "makespan";
+  }
+  return "?";
+}
+
+namespace {
+
+// The problem with robots and targets as indices; obstacle sets as sorted vectors of
+// object indices.
+struct Indexed {
+  int R = 0, T = 0;
+  std::vector<std::string> object_names;
+  // feasible[t][r], sets[t][r]
+  std::vector<std::vector<bool>> feasible;
+  std::vector<std::vector<std::vector<int>>> sets;
+};
+
+Indexed Index(const AllocationProblem& p) {
+  Indexed x;
+  x.R = static_cast<int>(p.robots.size());
+  x.T = static_cast<int>(p.targets.size());
+  std::map<std::string, int> object_index;
+  x.feasible.assign(x.T, std::vector<bool>(x.R, false));
+  x.sets.assign(x.T, std::vector<std::vector<int>>(x.R));
+  for (int t = 0; t < x.T; ++t) {
+    for (int r = 0; r < x.R; ++r) {
+      auto it = p.bids.find({p.robots[r], p.targets[t]});
+      if (it == p.bids.end() || !it->second.feasible) continue;
+      x.feasible[t][r] = true;
+      for (const auto& o : it->second.obstacles) {
+        auto [oi, added] = object_index.emplace(o, static_cast<int>(x.object_names.size()));
+        if (added) x.object_names.push_back(o);
+        x.sets[t][r].push_back(oi->second);
+      }
+      std::sort(x.sets[t][r].begin(), x.sets[t][r].end());
+    }
+  }
+  return x;
+}
+
+// Objects of `set` not yet in `cleared`.
+std::vector<int> Uncounted(const std::vector<int>& set, const std::vector<bool>& cleared) {
+  std::vector<int> out;
+  for (int o : set) {
+    if (!cleared[o]) out.push_back(o);
+  }
+  return out;
+}
+
+double Utility(int rearrangements) { return 1.0 / (1.0 + rearrangements); }
+
+// One complete choice: robot per target (in the target order), -1 when unallocatable.
+struct Choice {
+  std::vector<int> robot;
+};
+
+Assignments Describe(const AllocationProblem& p, const Indexed& x, const std::vector<int>& order,
+                     const Choice& c, AllocationMode mode) {
+  Assignments a;
+  a.mode = mode;
+  std::vector<bool> cleared(x.object_names.size(), false);
+  std::vector<int> per_robot(x.R, 0), load(x.R, 0);
+  for (std::size_t k = 0; k < order.size(); ++k) {
+    const int t = order[k];
+    a.target_order.push_back(p.targets[t]);
+    const int r = c.robot[k];
+    if (r < 0) {
+      a.unallocatable.push_back(p.targets[t]);
+      continue;
+    }
+    const auto counted = Uncounted(x.sets[t][r], cleared);
+    for (int o : x.sets[t][r]) cleared[o] = true;
+    Assignment s;
+    s.target = p.targets[t];
+    s.robot = p.robots[r];
+    s.queue_position = per_robot[r]++;
+    s.rearrangements = static_cast<int>(counted.size());
+    s.utility = Utility(s.rearrangements);
+    for (int o : counted) s.counted.push_back(x.object_names[o]);
+    std::sort(s.counted.begin(), s.counted.end());
+    load[r] += s.rearrangements;
+    a.combined_utility += s.utility;
+    a.queues[s.robot].push_back(s.target);
+    a.assignments.push_back(std::move(s));
+  }
+  for (int r = 0; r < x.R; ++r) a.makespan = std::max(a.makespan, load[r]);
+  return a;
+}
+
+Choice Greedy(const Indexed& x, const std::vector<int>& order, SeededRandom& rng) {
+  Choice c;
+  std::vector<bool> cleared(x.object_names.size(), false);
+  std::vector<int> tasks(x.R, 0);
+  for (int t : order) {
+    int best = -1;
+    std::vector<int> tied;
+    for (int r = 0; r < x.R; ++r) {
+      if (!x.feasible[t][r]) continue;
+      const int n = static_cast<int>(Uncounted(x.sets[t][r], cleared).size());
+      if (best < 0 || n < best) best = n, tied.clear();
+      if (n == best) tied.push_back(r);
+    }
+    if (tied.empty()) {
+      c.robot.push_back(-1);
+      continue;
+    }
+    // Ties: a tied robot without a task; if none or all are without one, any, at random.
+    std::vector<int> idle;
+    for (int r : tied) {
+      if (tasks[r] == 0) idle.push_back(r);
+    }
+    const std::vector<int>& pool = idle.empty() ? tied : idle;
+    const int r = pool.size() == 1 ? pool[0] : pool[rng.Index(pool.size())];
+    c.robot.push_back(r);
+    ++tasks[r];
+    for (int o : x.sets[t][r]) cleared[o] = true;
+  }
+  return c;
+}
+
+// Branch and bound over every robot for every target, in the target order.
+class Search {
+ public:
+  Search(const Indexed& x, const std::vector<int>& order, AllocationMode mode, long node_limit)
+      : x_(x), order_(order), mode_(mode), node_limit_(node_limit) {}
+
+  void Run(const Choice& start, double start_utility, int start_makespan) {
+    best_ = start;
+    best_utility_ = start_utility;
+    best_makespan_ = start_makespan;
+    current_.robot.assign(order_.size(), -1);
+    std::vector<bool> cleared(x_.object_names.size(), false);
+    std::vector<int> load(x_.R, 0);
+    Visit(0, cleared, load, 0.0, 0);
+  }
+
+  const Choice& best() const { return best_; }
+  long nodes() const { return nodes_; }
+  bool complete() const { return nodes_ <= node_limit_; }
+
+ private:
+  bool Better(int makespan, double utility) const {
+    const double eps = 1e-12;
+    if (mode_ == AllocationMode::kMakespan) {
+      return makespan < best_makespan_ ||
+             (makespan == best_makespan_ && utility > best_utility_ + eps);
+    }
+    return utility > best_utility_ + eps;
+  }
+
+  void Visit(std::size_t k, std::vector<bool>& cleared, std::vector<int>& load, double utility,
+             int makespan) {
+    if (++nodes_ > node_limit_) return;
+    if (k == order_.size()) {
+      if (Better(makespan, utility))
+        best_ = current_, best_utility_ = utility, best_makespan_ = makespan;
+      return;
+    }
+    // Bound: every remaining target at the utility it would have if every object that an
+    // earlier remaining target might clear, for any robot, were cleared already.
+    double bound = utility;
+    std::vector<bool> maybe = cleared;
+    for (std::size_t j = k; j < order_.size(); ++j) {
+      const int t = order_[j];
+      double u = 0;
+      bool any = false;
+      for (int r = 0; r < x_.R; ++r) {
+        if (!x_.feasible[t][r]) continue;
+        any = true;
+        int n = 0;
+        for (int o : x_.sets[t][r]) n += !maybe[o];
+        u = std::max(u, Utility(n));
+      }
+      if (any) bound += u;
+      for (int r = 0; r < x_.R; ++r) {
+        for (int o : x_.sets[t][r]) maybe[o] = true;
+      }
+    }
+    if (mode_ == AllocationMode::kOptimal && bound <= best_utility_ + 1e-12) return;
+    if (mode_ == AllocationMode::kMakespan && makespan > best_makespan_) return;
+    const int t = order_[k];
+    bool any = false;
+    for (int r = 0; r < x_.R; ++r) {
+      if (!x_.feasible[t][r]) continue;
+      any = true;
+      std::vector<int> newly;
+      for (int o : x_.sets[t][r]) {
+        if (!cleared[o]) newly.push_back(o), cleared[o] = true;
+      }
+      const int n = static_cast<int>(newly.size());
+      load[r] += n;
+      current_.robot[k] = r;
+      Visit(k + 1, cleared, load, utility + Utility(n), std::max(makespan, load[r]));
+      load[r] -= n;
+      for (int o : newly) cleared[o] = false;
+    }
+    if (!any) {
+      current_.robot[k] = -1;
+      Visit(k + 1, cleared, load, utility, makespan);
+    }
+  }
+
+  const Indexed& x_;
+  const std::vector<int>& order_;
+  AllocationMode mode_;
+  long node_limit_;
+  Choice best_, current_;
+  double best_utility_ = -1;
+  int best_makespan_ = 0;
+  long nodes_ = 0;
+};
+
+std::optional<AllocationError> Check(const AllocationProblem& p) {
+  using Kind = AllocationError::Kind;
+  if (p.robots.empty()) return AllocationError{Kind::kNoRobots, "no robot to allocate to"};
+  std::set<std::string> robots, targets;
+  for (const auto& r : p.robots) {
+    if (!robots.insert(r).second)
+      return AllocationError{Kind::kDuplicateId, fmt::format("robot '{}' appears twice", r)};
+  }
+  for (const auto& t : p.targets) {
+    if (!targets.insert(t).second)
+      return AllocationError{Kind::kDuplicateId, fmt::format("target '{}' appears twice", t)};
+  }
+  for (const auto& [key, bid] : p.bids) {
+    if (!robots.count(key.first) || !targets.count(key.second)) {
+      return AllocationError{
+          Kind::kUnknownBid,
+          fmt::format("bid of robot '{}' for target '{}': no such robot or target", key.first,
+                      key.second)};
+    }
+    if (p.objects.empty()) continue;
+    for (const auto& o : bid.obstacles) {
+      if (!p.objects.count(o)) {
+        return AllocationError{
+            Kind::kUnknownObject,
+            fmt::format("bid of robot '{}' for target '{}' names unknown object '{}'", key.first,
+                        key.second, o)};
+      }
+    }
+  }
+  return std::nullopt;
+}
+
+}  // namespace
+
+AllocationResult Allocate(const AllocationProblem& problem, const AllocationOptions& options) {
+  if (auto error = Check(problem)) return *error;
+  const Indexed x = Index(problem);
+  std::vector<int> order(x.T);
+  for (int t = 0; t < x.T; ++t) order[t] = t;
+  SeededRandom rng(options.seed);
+  rng.Shuffle(order);
+  const Choice greedy = Greedy(x, order, rng);
+  if (options.mode == AllocationMode::kGreedy)
+    return Describe(problem, x, order, greedy, options.mode);
+  // The exact modes start from the greedy answer, so a search cut short is never worse.
+  const Assignments start = Describe(problem, x, order, greedy, options.mode);
+  Search search(x, order, options.mode, options.node_limit);
+  search.Run(greedy, start.combined_utility, start.makespan);
+  Assignments out = Describe(problem, x, order, search.best(), options.mode);
+  out.proven = search.complete();
+  out.nodes = search.nodes();
+  return out;
+}
+
+int PaperRearrangements(const AllocationProblem& problem, const std::string& robot,
+                        const std::string& target,
+                        const std::vector<std::pair<std::string, std::string>>& earlier) {
+  const auto bid = [&](const std::string& r, const std::string& t) -> const std::set<std::string>& {
+    static const std::set<std::string> kNone;
+    auto it = problem.bids.find({r, t});
+    return it == problem.bids.end() ? kNone : it->second.obstacles;
+  };
+  const auto& mine = bid(robot, target);
+  int n = static_cast<int>(mine.size());
+  for (const auto& [r, t] : earlier) {
+    for (const auto& o : bid(r, t)) n -= static_cast<int>(mine.count(o));
+  }
+  return n;
+}
+
+}  // namespace mrtmp::allocator
