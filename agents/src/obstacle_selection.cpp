@@ -1,0 +1,211 @@
+#include "mrtmp/agents/obstacle_selection.h"
+
+#include <algorithm>
+#include <cmath>
+#include <set>
+
+#include "mrtmp/motion/fcl_checker.h"
+#include "mrtmp/motion/ik.h"
+
+namespace mrtmp::agents {
+
+namespace {
+
+constexpr double kMaxWedge = 2 * M_PI / 3;
+
+double Cross(const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+  return a.x() * b.y() - a.y() * b.x();
+}
+
+double PointSegment(const Eigen::Vector2d& p, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+  const Eigen::Vector2d ab = b - a;
+  const double l2 = ab.squaredNorm();
+  const double s = l2 > 0 ? std::clamp((p - a).dot(ab) / l2, 0.0, 1.0) : 0.0;
+  return (a + s * ab - p).norm();
+}
+
+double SegmentSegment(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& c,
+                      const Eigen::Vector2d& d) {
+  const double d1 = Cross(b - a, c - a), d2 = Cross(b - a, d - a);
+  const double d3 = Cross(d - c, a - c), d4 = Cross(d - c, b - c);
+  if (((d1 > 0 && d2 < 0) || (d1 < 0 && d2 > 0)) && ((d3 > 0 && d4 < 0) || (d3 < 0 && d4 > 0)))
+    return 0;
+  return std::min(
+      {PointSegment(a, c, d), PointSegment(b, c, d), PointSegment(c, a, b), PointSegment(d, a, b)});
+}
+
+bool InTriangle(const Eigen::Vector2d& p, const std::array<Eigen::Vector2d, 3>& t) {
+  const double a = Cross(t[1] - t[0], p - t[0]), b = Cross(t[2] - t[1], p - t[1]),
+               c = Cross(t[0] - t[2], p - t[2]);
+  const bool has_neg = a < 0 || b < 0 || c<0, has_pos = a> 0 || b > 0 || c > 0;
+  return !(has_neg && has_pos) && std::abs(Cross(t[1] - t[0], t[2] - t[0])) > 1e-12;
+}
+
+// Distance between a convex polygon and a (possibly degenerate) triangle.
+double Distance(const Polygon2& poly, const std::array<Eigen::Vector2d, 3>& tri) {
+  for (const auto& p : poly) {
+    if (InTriangle(p, tri)) return 0;
+  }
+  for (const auto& p : tri) {
+    if (poly.size() >= 3 && PointInConvexPolygon(poly, p)) return 0;
+  }
+  double d = 1e300;
+  for (std::size_t i = 0; i < poly.size(); ++i) {
+    const auto& a = poly[i];
+    const auto& b = poly[(i + 1) % poly.size()];
+    for (int k = 0; k < 3; ++k) d = std::min(d, SegmentSegment(a, b, tri[k], tri[(k + 1) % 3]));
+  }
+  return d;
+}
+
+Eigen::Vector2d Rotate(const Eigen::Vector2d& v, double angle) {
+  return {std::cos(angle) * v.x() - std::sin(angle) * v.y(),
+          std::sin(angle) * v.x() + std::cos(angle) * v.y()};
+}
+
+// Signed angle from a to b.
+double AngleBetween(const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+  return std::atan2(Cross(a, b), a.dot(b));
+}
+
+}  // namespace
+
+std::vector<std::string> ObjectsInInflatedTriangle(const Scene& scene,
+                                                   const std::array<Eigen::Vector2d, 3>& tri,
+                                                   double inflation, const std::string& except) {
+  std::vector<std::string> out;
+  for (const auto& o : scene.objects) {
+    if (o.id == except) continue;
+    if (Distance(Footprint(o.shape, o.X_WO), tri) <= inflation) out.push_back(o.id);
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+struct ObstacleSelector::Impl {
+  std::shared_ptr<const RobotModel> model;
+  SceneRobot robot;
+  ObstacleSelectionOptions options;
+  std::unique_ptr<motion::IkSolver> ik;
+  std::unique_ptr<motion::FclChecker> checker;  // the robot, the table and the fixtures only
+};
+
+ObstacleSelector::ObstacleSelector(std::shared_ptr<const RobotModel> model, const SceneRobot& robot,
+                                   const Scene& scene, ObstacleSelectionOptions options)
+    : impl_(std::make_unique<Impl>()) {
+  Impl& m = *impl_;
+  m.model = model;
+  m.robot = robot;
+  m.options = options;
+  m.ik = std::make_unique<motion::IkSolver>(model, options.tool_link);
+  std::set<std::string> objects;
+  for (const auto& o : scene.objects) objects.insert(o.id);
+  std::vector<motion::Obstacle> statics;
+  for (auto& o : motion::SceneObstacles(scene)) {
+    if (!objects.count(o.id)) statics.push_back(std::move(o));
+  }
+  m.checker = std::make_unique<motion::FclChecker>(model, robot.X_WB, std::move(statics));
+  radius_ = options.end_effector_radius;
+  if (radius_ < 0) {
+    // The hand (the parent of the gripper's joints) and everything below it, fingers
+    // open, about the tool frame.
+    Eigen::VectorXd q = model->upper();
+    for (int j = 0; j < q.size(); ++j) q[j] = std::isfinite(q[j]) ? q[j] : 0.0;
+    std::vector<Pose> X_BL;
+    model->ForwardKinematics(q, X_BL);
+    int hand = -1;
+    for (const auto& j : model->joints()) {
+      if (j.type == ModelJoint::Type::kPrismatic) hand = j.parent_link;
+    }
+    const int tool = model->LinkIndex(options.tool_link);
+    if (hand < 0) hand = tool;
+    const Eigen::Vector3d p_tool = X_BL[tool].translation();
+    radius_ = 0;
+    for (std::size_t l = 0; l < model->links().size(); ++l) {
+      const auto chain = model->Chain(static_cast<int>(l));
+      if (std::find(chain.begin(), chain.end(), hand) == chain.end()) continue;
+      for (const auto& g : model->links()[l].collisions) {
+        const double r = g.kind == LinkGeometry::Kind::kBox ? g.box_size.norm() / 2
+                         : g.kind == LinkGeometry::Kind::kCylinder
+                             ? std::hypot(g.radius, g.length / 2)
+                             : g.radius;
+        radius_ = std::max(radius_, ((X_BL[l] * g.X_LG).translation() - p_tool).norm() + r);
+      }
+    }
+  }
+}
+
+ObstacleSelector::~ObstacleSelector() = default;
+
+Selection ObstacleSelector::Select(const Scene& scene, const std::string& target) const {
+  const Impl& m = *impl_;
+  Selection s;
+  s.target = target;
+  s.inflation = radius_;
+  const SceneObject* t = scene.FindObject(target);
+  if (!t) {
+    s.reason = "no object '" + target + "' in the scene";
+    return s;
+  }
+  const Eigen::Vector2d c = t->X_WO.translation().head<2>();
+  s.triangle = {c, c, c};
+  Eigen::VectorXd seed = Eigen::Map<const Eigen::VectorXd>(
+      m.robot.initial_joints.data(), static_cast<Eigen::Index>(m.robot.initial_joints.size()));
+  const Pose X_BW = m.robot.X_WB.inverse();
+  const auto accept = [&](const Eigen::VectorXd& q) { return m.checker->IsStateValid(q); };
+  std::string last_reason = "no grasp angle is reachable";
+  for (double angle : motion::GraspAngles(m.options.angles)) {
+    bool reachable = false;
+    for (bool flipped : {false, true}) {
+      const auto grasp = motion::MakeSideGrasp(*t, m.robot.X_WB, angle, flipped, m.options.grasp);
+      if (!grasp) {
+        last_reason = grasp.error();
+        break;
+      }
+      const auto at = m.ik->Solve(X_BW * grasp->X_WG, seed, {}, accept);
+      if (at.status != motion::IkStatus::kSolved) continue;
+      const auto pre = m.ik->Solve(X_BW * grasp->X_WPre, at.q, {}, accept);
+      if (pre.status != motion::IkStatus::kSolved) continue;
+      reachable = true;
+      break;
+    }
+    if (reachable) s.feasible_angles.push_back(angle);
+  }
+  if (s.feasible_angles.empty()) {
+    s.reason = last_reason;
+    return s;
+  }
+  s.feasible = true;
+  s.alpha = *std::max_element(s.feasible_angles.begin(), s.feasible_angles.end());
+  s.beta = *std::min_element(s.feasible_angles.begin(), s.feasible_angles.end());
+
+  // The rays: angle 0 points from the target to the robot's base.
+  const Eigen::Vector2d to_base = m.robot.X_WB.translation().head<2>() - c;
+  const double D = to_base.norm();
+  const Eigen::Vector2d d0 = to_base / std::max(D, 1e-9);
+  // A triangle cannot hold a wedge of nearly pi (its rays would be collinear): it spans at
+  // most kMaxWedge about the middle angle, where the grasps that clear the fewest
+  // objects approach from; the objects beside the target block none of those.
+  const double mid = (s.alpha + s.beta) / 2;
+  const double half = std::min((s.alpha - s.beta) / 2, kMaxWedge / 2);
+  const double hi = mid + half, lo = mid - half;
+  // Long enough for the triangle to hold every footprint point in the wedge no farther
+  // than the base: a point at distance rho and angle phi needs rho cos(phi - mid) / cos(half).
+  double L = 0;
+  for (const auto& o : scene.objects) {
+    if (o.id == target) continue;
+    for (const auto& p : Footprint(o.shape, o.X_WO)) {
+      const Eigen::Vector2d v = p - c;
+      const double rho = v.norm();
+      if (rho > D || rho < 1e-9) continue;
+      const double phi = AngleBetween(d0, v);
+      if (phi < lo || phi > hi) continue;
+      L = std::max(L, rho * std::cos(phi - mid) / std::cos(half));
+    }
+  }
+  s.triangle = {c, c + L * Rotate(d0, hi), c + L * Rotate(d0, lo)};
+  s.obstacles = ObjectsInInflatedTriangle(scene, s.triangle, radius_, target);
+  return s;
+}
+
+}  // namespace mrtmp::agents

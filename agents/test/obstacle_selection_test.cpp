@@ -1,0 +1,98 @@
+#include "mrtmp/agents/obstacle_selection.h"
+
+#include <gtest/gtest.h>
+
+#include "motion/panda.h"
+#include "mrtmp/common/paths.h"
+
+namespace mrtmp::agents {
+namespace {
+
+SceneObject Can(const std::string& id, double x, double y) {
+  SceneObject o;
+  o.id = id;
+  o.shape = Shape::Cylinder(0.03, 0.12);
+  o.X_WO = MakePose({x, y, 0.81}, 0, 0, 0);
+  return o;
+}
+
+Scene WithObjects(std::vector<SceneObject> objects) {
+  Scene scene = LoadScene(DataDir() / "scenes" / "two_pandas_example.yaml");
+  scene.objects = std::move(objects);
+  scene.targets = {scene.objects.front().id};
+  return scene;
+}
+
+Selection SelectFor(const Scene& scene, const std::string& robot = "r1") {
+  const ObstacleSelector selector(motion::test::PandaModel(), *scene.FindRobot(robot), scene);
+  return selector.Select(scene, scene.targets.front());
+}
+
+TEST(ObstacleSelectionTest, TargetInTheOpenNeedsNothingMoved) {
+  const Selection s = SelectFor(WithObjects({Can("t", -0.1, 0.0), Can("far", 0.35, 0.3)}));
+  ASSERT_TRUE(s.feasible) << s.reason;
+  EXPECT_GT(s.alpha, 0.5);
+  EXPECT_LT(s.beta, -0.5);
+  EXPECT_GE(s.feasible_angles.size(), 5u);
+  EXPECT_TRUE(s.obstacles.empty());
+  EXPECT_LT((s.triangle[1] - s.triangle[0]).norm(), 1e-12)
+      << "nothing in the wedge: rays of no length";
+}
+
+// Boxed in on the robot's side only: those objects, not the one behind the target.
+TEST(ObstacleSelectionTest, ObjectsOnTheRobotsSideAreSelected) {
+  const Selection s = SelectFor(WithObjects(
+      {Can("t", 0.0, 0.0), Can("front", -0.09, 0.0), Can("left", -0.07, 0.08),
+       Can("right", -0.07, -0.08), Can("behind", 0.25, 0.0), Can("toward_base", -0.3, 0.02)}));
+  ASSERT_TRUE(s.feasible) << s.reason;
+  EXPECT_EQ(s.obstacles, (std::vector<std::string>{"front", "left", "right", "toward_base"}));
+  // The rays reach past the farthest object in the wedge.
+  EXPECT_GT((s.triangle[1] - s.triangle[0]).norm(), 0.27);
+  EXPECT_GT(s.inflation, 0.05);
+  EXPECT_LT(s.inflation, 0.2);
+}
+
+// Each robot sees the same target from its own side. (Objects closer to the target than
+// the end-effector's radius count from every side: the inflation rounds the apex.)
+TEST(ObstacleSelectionTest, EachRobotSelectsItsOwnSide) {
+  const Scene scene =
+      WithObjects({Can("t", 0.0, 0.0), Can("r1_side", -0.2, 0.0), Can("r2_side", 0.25, 0.0)});
+  const Selection s1 = SelectFor(scene, "r1");
+  const Selection s2 = SelectFor(scene, "r2");
+  ASSERT_TRUE(s1.feasible && s2.feasible);
+  EXPECT_EQ(s1.obstacles, std::vector<std::string>{"r1_side"});
+  EXPECT_EQ(s2.obstacles, std::vector<std::string>{"r2_side"});
+}
+
+// Footprints count, not centres.
+TEST(ObstacleSelectionTest, AFootprintInsideCountsEvenWithItsCentreOutside) {
+  Scene scene = WithObjects({Can("t", 0.0, 0.0)});
+  SceneObject plank;
+  plank.id = "plank";
+  plank.shape = Shape::Box(0.04, 0.2, 0.1);
+  plank.X_WO = MakePose({-0.2, 0.2, 0.80}, 0, 0, 0);
+  scene.objects.push_back(plank);
+  scene.objects.push_back(Can("can", -0.2, 0.2));
+  scene.objects.back().X_WO.translation().x() = -0.2;
+  const std::array<Eigen::Vector2d, 3> tri = {Eigen::Vector2d(0, 0), Eigen::Vector2d(-0.4, 0.2),
+                                              Eigen::Vector2d(-0.4, -0.2)};
+  // Both centres lie 0.089 m from the triangle, beyond the 0.05 m inflation; the plank
+  // reaches down to its edge, the can does not.
+  const auto inside = ObjectsInInflatedTriangle(scene, tri, 0.05, "t");
+  EXPECT_EQ(inside, std::vector<std::string>{"plank"});
+}
+
+TEST(ObstacleSelectionTest, TargetOutOfReachIsInfeasible) {
+  const Selection s = SelectFor(WithObjects({Can("t", 0.42, 0.45)}));
+  EXPECT_FALSE(s.feasible);
+  EXPECT_FALSE(s.reason.empty());
+  EXPECT_TRUE(s.obstacles.empty());
+  Scene unknown_target = WithObjects({Can("t", 0.0, 0.0)});
+  unknown_target.targets = {"nope"};
+  const Selection unknown = SelectFor(unknown_target);
+  EXPECT_FALSE(unknown.feasible);
+  EXPECT_NE(unknown.reason.find("no object 'nope'"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace mrtmp::agents
