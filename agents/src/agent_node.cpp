@@ -192,6 +192,106 @@ AgentNode::AgentNode(const CommonOptions& common, const AgentOptions& options)
   announce_reader_ = std::make_unique<dds::Reader<msg::TargetAnnouncementPubSubType>>(
       *participant_, topic::ALLOC_ANNOUNCE, from_allocator,
       [this](const msg::TargetAnnouncement& a, const auto&) { OnAnnouncement(a); });
+  assignment_reader_ = std::make_unique<dds::Reader<msg::AssignmentSetPubSubType>>(
+      *participant_, topic::ALLOC_ASSIGNMENT, from_allocator,
+      [this](const msg::AssignmentSet& a, const auto&) { OnAssignment(a); });
+  bid_writer_ =
+      std::make_unique<dds::Writer<msg::BidPubSubType>>(*participant_, topic::ALLOC_BID, identity_);
+  ack_writer_ = std::make_unique<dds::Writer<msg::AssignmentAckPubSubType>>(
+      *participant_, topic::ALLOC_ACK, identity_);
+}
+
+void AgentNode::OnAssignment(const msg::AssignmentSet& a) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (a.allocation_epoch() <= allocation_epoch_) return;
+  allocation_epoch_ = a.allocation_epoch();
+  std::vector<std::pair<std::uint32_t, std::string>> mine;
+  nlohmann::json items = nlohmann::json::array();
+  for (const auto& i : a.items()) {
+    if (i.robot_id() != robot_id_) continue;
+    mine.push_back({i.order(), i.target_id().to_string()});
+    std::vector<std::string> objects;
+    for (const auto& o : i.objects()) objects.push_back(o.to_string());
+    items.push_back({{"target", i.target_id().to_string()},
+                     {"order", i.order()},
+                     {"utility", i.utility()},
+                     {"objects", objects}});
+  }
+  std::sort(mine.begin(), mine.end());
+  queue_.clear();
+  for (const auto& [order, target] : mine) queue_.push_back(target);
+  assignment_ = {{"round", a.round_id()},
+                 {"epoch", a.allocation_epoch()},
+                 {"mode", a.mode().to_string()},
+                 {"items", items}};
+  spdlog::info("allocation {}: {}", a.allocation_epoch(),
+               queue_.empty() ? std::string("nothing for this robot")
+                              : fmt::format("targets {}", fmt::join(queue_, ", ")));
+  ack_pending_ = true;
+  ++revision_;
+}
+
+void AgentNode::Bid(std::uint64_t round, const std::vector<std::string>& targets) {
+  Scene scene;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    scene = view_.AssembledScene();
+    activity_ = msg::AGENT_BIDDING;
+    ++revision_;
+  }
+  const SceneRobot* robot = scene.FindRobot(robot_id_);
+  if (!selector_ && robot && description_) {
+    selector_ = std::make_unique<ObstacleSelector>(
+        std::make_shared<const RobotModel>(*description_), *robot, scene);
+  }
+  for (const auto& t : targets) {
+    Selection s;
+    if (selector_) {
+      s = selector_->Select(scene, t);
+    } else {
+      s.target = t;
+      s.reason = "no robot model to select obstacles with";
+    }
+    msg::Bid m;
+    m.round_id(round);
+    m.robot_id(robot_id_);
+    m.agent_epoch(identity_.incarnation);
+    m.target_id(t);
+    m.feasible(s.feasible);
+    m.alpha(s.alpha);
+    m.beta(s.beta);
+    for (const auto& o : s.obstacles) m.obstacle_ids().push_back(o);
+    for (const auto& p : s.triangle) {
+      msg::Point2 q;
+      q.x(p.x());
+      q.y(p.y());
+      m.triangle().push_back(q);
+    }
+    m.inflation(s.inflation);
+    m.reason(s.reason.substr(0, 256));
+    if (!bid_writer_->Write(m)) spdlog::error("could not publish the bid for {}", t);
+    spdlog::info("round {}: bid for {}: {}", round, t,
+                 s.feasible ? fmt::format("alpha {:.2f} beta {:.2f}, obstacles [{}]", s.alpha,
+                                          s.beta, fmt::join(s.obstacles, ","))
+                            : "infeasible: " + s.reason);
+    std::lock_guard<std::mutex> lock(mutex_);
+    bids_.push_back({{"round", round},
+                     {"target", t},
+                     {"feasible", s.feasible},
+                     {"alpha", s.alpha},
+                     {"beta", s.beta},
+                     {"feasible_angles", s.feasible_angles},
+                     {"triangle",
+                      {{s.triangle[0].x(), s.triangle[0].y()},
+                       {s.triangle[1].x(), s.triangle[1].y()},
+                       {s.triangle[2].x(), s.triangle[2].y()}}},
+                     {"inflation", s.inflation},
+                     {"obstacles", s.obstacles},
+                     {"reason", s.reason}});
+  }
+  std::lock_guard<std::mutex> lock(mutex_);
+  activity_ = msg::AGENT_READY;
+  ++revision_;
 }
 
 AgentNode::~AgentNode() = default;
@@ -227,6 +327,7 @@ void AgentNode::OnAnnouncement(const msg::TargetAnnouncement& a) {
     return;
   }
   spdlog::info("round {}: targets {}", a.round_id(), fmt::join(targets, ","));
+  if (a.round_id() > last_round_) pending_round_ = {a.round_id(), targets};
   last_round_ = std::max(last_round_, a.round_id());
   ++revision_;
 }
@@ -276,13 +377,17 @@ nlohmann::json AgentNode::Report() const {
       {"world_status_samples", world_status_samples_},
       {"allocator_seen", allocator_seen_},
       {"announcements", announcements_},
+      {"bids", bids_},
+      {"assignment", assignment_},
+      {"queue", queue_},
       {"run_outcome", run_outcome_}};
   r["received"]["samples"] = {{scene_reader_->topic(), SampleCounts(*scene_reader_)},
                               {object_reader_->topic(), SampleCounts(*object_reader_)},
                               {robot_reader_->topic(), SampleCounts(*robot_reader_)},
                               {world_status_reader_->topic(), SampleCounts(*world_status_reader_)},
                               {run_reader_->topic(), SampleCounts(*run_reader_)},
-                              {announce_reader_->topic(), SampleCounts(*announce_reader_)}};
+                              {announce_reader_->topic(), SampleCounts(*announce_reader_)},
+                              {assignment_reader_->topic(), SampleCounts(*assignment_reader_)}};
   return r;
 }
 
@@ -359,6 +464,23 @@ int AgentNode::Run(StopSignal& stop) {
     }
     if (status) status_writer_->Write(*status);
     if (done) break;
+    // Bids and acknowledgements, outside the lock (obstacle selection takes a while).
+    std::optional<std::pair<std::uint64_t, std::vector<std::string>>> round;
+    std::optional<msg::AssignmentAck> ack;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (pending_round_ && activity_ == msg::AGENT_READY) round.swap(pending_round_);
+      if (ack_pending_) {
+        msg::AssignmentAck m;
+        m.robot_id(robot_id_);
+        m.agent_epoch(identity_.incarnation);
+        m.allocation_epoch(allocation_epoch_);
+        ack = m;
+        ack_pending_ = false;
+      }
+    }
+    if (round) Bid(round->first, round->second);
+    if (ack) ack_writer_->Write(*ack);
   }
   status_writer_->WaitForAcknowledgments(1s);
   WriteReport(common_.report_path, Report());

@@ -9,6 +9,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "mrtmp/agents/obstacle_selection.h"
 #include "mrtmp/agents/world_view.h"
 #include "mrtmp/common/dds.h"
 #include "mrtmp/common/process.h"
@@ -37,6 +38,9 @@ class AgentNode : public Role {
   nlohmann::json Report() const;
   void OnScene(const msg::SceneInfo& info);
   void OnAnnouncement(const msg::TargetAnnouncement& a);
+  void OnAssignment(const msg::AssignmentSet& a);
+  // Obstacle selection for every target of a round, published as bids (main thread).
+  void Bid(std::uint64_t round, const std::vector<std::string>& targets);
 
   CommonOptions common_;
   AgentOptions options_;
@@ -59,6 +63,15 @@ class AgentNode : public Role {
   bool run_finished_ = false;
   nlohmann::json run_outcome_;
   nlohmann::json announcements_ = nlohmann::json::array();
+  // A round this agent is invited to and has not bid for yet: its id and targets.
+  std::optional<std::pair<std::uint64_t, std::vector<std::string>>> pending_round_;
+  nlohmann::json bids_ = nlohmann::json::array();
+  std::uint64_t allocation_epoch_ = 0;
+  bool ack_pending_ = false;
+  nlohmann::json assignment_;
+  std::vector<std::string> queue_;  // this robot's targets, in order
+  // Built once the scene and the robot description are known (main thread only).
+  std::unique_ptr<ObstacleSelector> selector_;
   std::string failure_;
   std::uint64_t revision_ = 0;
 
@@ -71,6 +84,9 @@ class AgentNode : public Role {
   std::unique_ptr<dds::Reader<msg::WorldStatusPubSubType>> world_status_reader_;
   std::unique_ptr<dds::Reader<msg::RunStatusPubSubType>> run_reader_;
   std::unique_ptr<dds::Reader<msg::TargetAnnouncementPubSubType>> announce_reader_;
+  std::unique_ptr<dds::Reader<msg::AssignmentSetPubSubType>> assignment_reader_;
+  std::unique_ptr<dds::Writer<msg::BidPubSubType>> bid_writer_;
+  std::unique_ptr<dds::Writer<msg::AssignmentAckPubSubType>> ack_writer_;
 };
 
 }  // namespace mrtmp::agents

@@ -19,6 +19,8 @@ msg::RunState ToMsg(RunPhase p) {
       return msg::RUN_WAITING_FOR_AGENTS;
     case RunPhase::kAnnounced:
       return msg::RUN_ANNOUNCED;
+    case RunPhase::kAllocated:
+      return msg::RUN_ALLOCATED;
     case RunPhase::kFinished:
       return msg::RUN_FINISHED;
   }
@@ -43,15 +45,17 @@ AllocatorNode::AllocatorNode(const CommonOptions& common, const AllocatorOptions
       *participant_, topic::WORLD_SCENE, dds::ReaderChecks{msg::SCHEMA_VERSION, {msg::ROLE_WORLD}},
       [this](const msg::SceneInfo& s, const auto&) {
         std::vector<std::string> robots, targets;
+        std::set<std::string> objects;
         for (const auto& r : s.robots()) robots.push_back(r.robot_id().to_string());
         for (const auto& t : s.target_ids()) targets.push_back(t.to_string());
+        for (const auto& o : s.object_ids()) objects.insert(o.to_string());
         std::lock_guard<std::mutex> lock(mutex_);
         if (coordinator_.phase() == RunPhase::kWaitingForWorld) {
           scene_name_ = s.scene_name().to_string();
           spdlog::info("the world serves scene '{}': robots {}, targets {}", scene_name_,
                        fmt::join(robots, ","), fmt::join(targets, ","));
         }
-        coordinator_.OnScene(robots, targets, s.scene_digest().to_string(), Now());
+        coordinator_.OnScene(robots, targets, objects, s.scene_digest().to_string(), Now());
       });
   agent_reader_ = std::make_unique<dds::Reader<msg::AgentStatusPubSubType>>(
       *participant_, topic::AGENT_STATUS, dds::ReaderChecks{msg::SCHEMA_VERSION, {msg::ROLE_AGENT}},
@@ -71,9 +75,94 @@ AllocatorNode::AllocatorNode(const CommonOptions& common, const AllocatorOptions
         coordinator_.OnAgentLost(last.robot_id().to_string(), Now());
       },
       convert::CheckOwnRobot<msg::AgentStatus>);
+  assignment_writer_ = std::make_unique<dds::Writer<msg::AssignmentSetPubSubType>>(
+      *participant_, topic::ALLOC_ASSIGNMENT, identity_);
+  const dds::ReaderChecks from_agents{msg::SCHEMA_VERSION, {msg::ROLE_AGENT}};
+  bid_reader_ = std::make_unique<dds::Reader<msg::BidPubSubType>>(
+      *participant_, topic::ALLOC_BID, from_agents,
+      [this](const msg::Bid& b, const auto&) {
+        Bid bid;
+        bid.feasible = b.feasible();
+        for (const auto& o : b.obstacle_ids()) bid.obstacles.insert(o.to_string());
+        std::lock_guard<std::mutex> lock(mutex_);
+        const std::string why = coordinator_.OnBid(b.robot_id().to_string(), b.round_id(),
+                                                   b.target_id().to_string(), bid);
+        if (!why.empty()) {
+          ++bids_refused_;
+          spdlog::warn("bid of {} for {} refused: {}", b.robot_id().to_string(),
+                       b.target_id().to_string(), why);
+          return;
+        }
+        nlohmann::json triangle = nlohmann::json::array();
+        for (const auto& p : b.triangle()) triangle.push_back({p.x(), p.y()});
+        bids_.push_back({{"round", b.round_id()},
+                         {"robot", b.robot_id().to_string()},
+                         {"target", b.target_id().to_string()},
+                         {"feasible", b.feasible()},
+                         {"alpha", b.alpha()},
+                         {"beta", b.beta()},
+                         {"obstacles", bid.obstacles},
+                         {"triangle", triangle},
+                         {"inflation", b.inflation()},
+                         {"reason", b.reason().to_string()}});
+      },
+      dds::Reader<msg::BidPubSubType>::OnGone{}, convert::CheckOwnRobot<msg::Bid>);
+  ack_reader_ = std::make_unique<dds::Reader<msg::AssignmentAckPubSubType>>(
+      *participant_, topic::ALLOC_ACK, from_agents,
+      [this](const msg::AssignmentAck& a, const auto&) {
+        std::lock_guard<std::mutex> lock(mutex_);
+        coordinator_.OnAck(a.robot_id().to_string(), a.allocation_epoch());
+      },
+      dds::Reader<msg::AssignmentAckPubSubType>::OnGone{},
+      convert::CheckOwnRobot<msg::AssignmentAck>);
 }
 
 AllocatorNode::~AllocatorNode() = default;
+
+namespace {
+
+msg::AssignmentSet ToMsg(const RunCoordinator::Allocation& a) {
+  msg::AssignmentSet m;
+  m.round_id(a.round_id);
+  m.allocation_epoch(a.epoch);
+  m.mode(AllocationModeName(a.assignments.mode));
+  for (const auto& s : a.assignments.assignments) {
+    msg::AssignmentItem item;
+    item.target_id(s.target);
+    item.robot_id(s.robot);
+    item.order(static_cast<uint32_t>(s.queue_position));
+    item.kind(msg::ASSIGN_PICK_TARGET);
+    for (const auto& o : s.counted) item.objects().push_back(o);
+    item.utility(s.utility);
+    m.items().push_back(std::move(item));
+  }
+  for (const auto& t : a.assignments.unallocatable) m.unallocatable().push_back(t);
+  return m;
+}
+
+nlohmann::json ToJson(const RunCoordinator::Allocation& a) {
+  nlohmann::json items = nlohmann::json::array();
+  for (const auto& s : a.assignments.assignments) {
+    items.push_back({{"target", s.target},
+                     {"robot", s.robot},
+                     {"order", s.queue_position},
+                     {"rearrangements", s.rearrangements},
+                     {"utility", s.utility},
+                     {"counted", s.counted}});
+  }
+  return {{"round", a.round_id},
+          {"epoch", a.epoch},
+          {"mode", AllocationModeName(a.assignments.mode)},
+          {"target_order", a.assignments.target_order},
+          {"assignments", items},
+          {"queues", a.assignments.queues},
+          {"unallocatable", a.assignments.unallocatable},
+          {"combined_utility", a.assignments.combined_utility},
+          {"makespan", a.assignments.makespan},
+          {"proven", a.assignments.proven}};
+}
+
+}  // namespace
 
 double AllocatorNode::Now() const {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
@@ -85,7 +174,7 @@ msg::RunStatus AllocatorNode::RunStatusMessage() const {
   m.success(coordinator_.success());
   m.summary(coordinator_.summary());
   m.round_id(coordinator_.round_id());
-  m.allocation_epoch(0);
+  m.allocation_epoch(coordinator_.allocation() ? coordinator_.allocation()->epoch : 0);
   for (const auto& id : coordinator_.LiveAgents()) m.live_agents().push_back(id);
   return m;
 }
@@ -109,8 +198,13 @@ nlohmann::json AllocatorNode::Report() const {
                    {"strangers", coordinator_.strangers()},
                    {"samples",
                     {{topic::WORLD_SCENE, SampleCounts(*scene_reader_)},
-                     {topic::AGENT_STATUS, SampleCounts(*agent_reader_)}}}};
+                     {topic::AGENT_STATUS, SampleCounts(*agent_reader_)},
+                     {topic::ALLOC_BID, SampleCounts(*bid_reader_)},
+                     {topic::ALLOC_ACK, SampleCounts(*ack_reader_)}}},
+                   {"bids_refused", bids_refused_}};
   r["announcements"] = announcements_;
+  r["bids"] = bids_;
+  r["allocations"] = allocations_;
   return r;
 }
 
@@ -122,6 +216,7 @@ int AllocatorNode::Run(StopSignal& stop) {
   while (!stop.WaitFor(50ms)) {
     // Decide under the lock, write outside it: DDS callbacks take the same lock.
     std::optional<msg::TargetAnnouncement> announcement;
+    std::optional<msg::AssignmentSet> assignment;
     std::optional<msg::RunStatus> status;
     bool finished = false;
     {
@@ -131,12 +226,24 @@ int AllocatorNode::Run(StopSignal& stop) {
         m.round_id(a->round_id);
         for (const auto& t : a->targets) m.target_ids().push_back(t);
         for (const auto& r : a->robots) m.robot_ids().push_back(r);
-        m.bid_timeout(options_.coordinator.ack_timeout);
+        m.bid_timeout(options_.coordinator.bid_timeout);
         announcement = std::move(m);
         announcements_.push_back(
             {{"round", a->round_id}, {"targets", a->targets}, {"robots", a->robots}});
         spdlog::info("round {}: announced targets {} to {}", a->round_id,
                      fmt::join(a->targets, ","), fmt::join(a->robots, ","));
+      }
+      if (auto a = coordinator_.TakeAllocation()) {
+        assignment = ToMsg(*a);
+        allocations_.push_back(ToJson(*a));
+        std::vector<std::string> items;
+        for (const auto& s : a->assignments.assignments) items.push_back(s.target + "->" + s.robot);
+        spdlog::info(
+            "round {}: allocation {} ({}): {}{}", a->round_id, a->epoch,
+            AllocationModeName(a->assignments.mode), fmt::join(items, ", "),
+            a->assignments.unallocatable.empty()
+                ? std::string()
+                : fmt::format("; unallocatable {}", fmt::join(a->assignments.unallocatable, ",")));
       }
       const auto now = std::chrono::steady_clock::now();
       if (coordinator_.revision() != published_revision || now - last_publish > 1s) {
@@ -147,6 +254,7 @@ int AllocatorNode::Run(StopSignal& stop) {
       finished = coordinator_.phase() == RunPhase::kFinished;
     }
     if (announcement) announce_writer_->Write(*announcement);
+    if (assignment) assignment_writer_->Write(*assignment);
     if (status) run_writer_->Write(*status);
     if (finished) break;
   }

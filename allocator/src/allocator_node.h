@@ -46,6 +46,9 @@ class AllocatorNode : public Role {
   RunCoordinator coordinator_;
   std::string scene_name_;
   nlohmann::json announcements_ = nlohmann::json::array();
+  nlohmann::json bids_ = nlohmann::json::array();
+  nlohmann::json allocations_ = nlohmann::json::array();
+  std::uint64_t bids_refused_ = 0;
   std::string started_at_;
 
   dds::Identity identity_;
@@ -54,6 +57,9 @@ class AllocatorNode : public Role {
   std::unique_ptr<dds::Writer<msg::TargetAnnouncementPubSubType>> announce_writer_;
   std::unique_ptr<dds::Reader<msg::SceneInfoPubSubType>> scene_reader_;
   std::unique_ptr<dds::Reader<msg::AgentStatusPubSubType>> agent_reader_;
+  std::unique_ptr<dds::Writer<msg::AssignmentSetPubSubType>> assignment_writer_;
+  std::unique_ptr<dds::Reader<msg::BidPubSubType>> bid_reader_;
+  std::unique_ptr<dds::Reader<msg::AssignmentAckPubSubType>> ack_reader_;
 };
 
 }  // namespace mrtmp::allocator

@@ -1,5 +1,7 @@
 // mrtmp-allocator: the central allocator. It sees the live agents, announces the targets
 // of each round and decides when the run is over.
+#include <map>
+
 #include <CLI/CLI.hpp>
 
 #include "allocator_node.h"
@@ -16,8 +18,25 @@ int main(int argc, char** argv) {
             ->check(CLI::Range(0.0, 3600.0))
             ->capture_default_str();
         app.add_option("--ack-timeout", options.coordinator.ack_timeout,
-                       "seconds the agents have to answer an announcement")
+                       "seconds the agents have to accept an allocation")
             ->check(CLI::Range(0.1, 3600.0))
+            ->capture_default_str();
+        app.add_option(
+               "--bid-timeout", options.coordinator.bid_timeout,
+               "seconds the invited agents have to bid for every target; the others are left out")
+            ->check(CLI::Range(0.1, 3600.0))
+            ->capture_default_str();
+        static const std::map<std::string, mrtmp::allocator::AllocationMode> kModes = {
+            {"greedy", mrtmp::allocator::AllocationMode::kGreedy},
+            {"optimal", mrtmp::allocator::AllocationMode::kOptimal},
+            {"makespan", mrtmp::allocator::AllocationMode::kMakespan}};
+        app.add_option("--allocation", options.coordinator.allocation.mode,
+                       "greedy (the paper's), optimal (best combined utility) or makespan (fewest "
+                       "re-arrangements for the busiest robot)")
+            ->transform(CLI::CheckedTransformer(kModes, CLI::ignore_case))
+            ->capture_default_str();
+        app.add_option("--allocation-seed", options.coordinator.allocation.seed,
+                       "seed of the target order and of random tie breaks")
             ->capture_default_str();
         app.add_option("--linger", options.linger,
                        "seconds to wait, once finished, for the other roles to leave")

@@ -15,6 +15,8 @@ const char* RunPhaseName(RunPhase phase) {
       return "waiting_for_agents";
     case RunPhase::kAnnounced:
       return "announced";
+    case RunPhase::kAllocated:
+      return "allocated";
     case RunPhase::kFinished:
       return "finished";
   }
@@ -22,11 +24,13 @@ const char* RunPhaseName(RunPhase phase) {
 }
 
 void RunCoordinator::OnScene(const std::vector<std::string>& robots,
-                             const std::vector<std::string>& targets, const std::string& digest,
+                             const std::vector<std::string>& targets,
+                             const std::set<std::string>& objects, const std::string& digest,
                              double now) {
   if (phase_ != RunPhase::kWaitingForWorld) return;
   robots_ = robots;
   targets_ = targets;
+  objects_ = objects;
   digest_ = digest;
   scene_time_ = now;
   phase_ = RunPhase::kWaitingForAgents;
@@ -56,8 +60,91 @@ void RunCoordinator::OnAgent(const AgentInfo& agent, double) {
   if (changed) ++revision_;
 }
 
-void RunCoordinator::OnAgentLost(const std::string& robot_id, double) {
+void RunCoordinator::OnAgentLost(const std::string& robot_id, double now) {
   if (agents_.erase(robot_id) == 0) return;
+  ++revision_;
+  // A bidder gone: its bids go with it. A robot with tasks gone before it accepted them:
+  // a new round among those left.
+  for (auto it = bids_.begin(); it != bids_.end();) {
+    it = it->first.first == robot_id ? bids_.erase(it) : std::next(it);
+  }
+  if (phase_ == RunPhase::kAllocated &&
+      std::find(allocated_to_.begin(), allocated_to_.end(), robot_id) != allocated_to_.end()) {
+    phase_ = RunPhase::kWaitingForAgents;
+    scene_time_ = now - options_.agent_wait;  // start at once with the ready agents
+  }
+}
+
+std::string RunCoordinator::OnBid(const std::string& robot_id, std::uint64_t round_id,
+                                  const std::string& target, const Bid& bid) {
+  if (phase_ != RunPhase::kAnnounced || round_id != round_id_) {
+    return fmt::format("bid for round {}, the current round is {}", round_id, round_id_);
+  }
+  if (std::find(invited_.begin(), invited_.end(), robot_id) == invited_.end()) {
+    return fmt::format("robot '{}' was not invited to round {}", robot_id, round_id_);
+  }
+  if (std::find(targets_.begin(), targets_.end(), target) == targets_.end()) {
+    return fmt::format("'{}' is not a target of round {}", target, round_id_);
+  }
+  for (const auto& o : bid.obstacles) {
+    if (!objects_.count(o)) return fmt::format("unknown object '{}'", o);
+  }
+  bids_[{robot_id, target}] = bid;
+  ++revision_;
+  return "";
+}
+
+void RunCoordinator::OnAck(const std::string& robot_id, std::uint64_t epoch) {
+  if (phase_ != RunPhase::kAllocated || epoch != epoch_) return;
+  if (acked_.insert(robot_id).second) ++revision_;
+}
+
+std::optional<RunCoordinator::Allocation> RunCoordinator::TakeAllocation() {
+  if (allocation_taken_ || !allocation_) return std::nullopt;
+  allocation_taken_ = true;
+  return allocation_;
+}
+
+std::optional<Announcement> RunCoordinator::Announce(double now) {
+  const auto ready = ReadyAgents();
+  Announcement a{++round_id_, targets_, ready};
+  invited_ = ready;
+  bids_.clear();
+  announce_time_ = now;
+  phase_ = RunPhase::kAnnounced;
+  ++revision_;
+  return a;
+}
+
+void RunCoordinator::Allocate(double now) {
+  // The agents that bid for every target; the others are left out of this round.
+  AllocationProblem problem;
+  problem.targets = targets_;
+  problem.objects = objects_;
+  for (const auto& id : invited_) {
+    if (!agents_.count(id)) continue;
+    bool all = true;
+    for (const auto& t : targets_) all = all && bids_.count({id, t});
+    if (!all) continue;
+    problem.robots.push_back(id);
+    for (const auto& t : targets_) problem.bids[{id, t}] = bids_.at({id, t});
+  }
+  if (problem.robots.empty()) {
+    Finish(false, fmt::format("round {}: no agent bid for every target within {} s (invited: {})",
+                              round_id_, options_.bid_timeout, fmt::join(invited_, ", ")));
+    return;
+  }
+  auto result = allocator::Allocate(problem, options_.allocation);
+  if (auto* error = std::get_if<AllocationError>(&result)) {
+    Finish(false, fmt::format("round {}: {}", round_id_, error->message));
+    return;
+  }
+  allocation_ = Allocation{round_id_, ++epoch_, std::get<Assignments>(std::move(result))};
+  allocation_taken_ = false;
+  allocated_to_ = problem.robots;
+  acked_.clear();
+  allocation_time_ = now;
+  phase_ = RunPhase::kAllocated;
   ++revision_;
 }
 
@@ -97,40 +184,43 @@ std::optional<Announcement> RunCoordinator::Tick(double now) {
                                 options_.agent_wait, fmt::join(robots_, ", ")));
       return std::nullopt;
     }
-    Announcement a{++round_id_, targets_, ready};
-    invited_ = ready;
-    announce_time_ = now;
-    phase_ = RunPhase::kAnnounced;
-    ++revision_;
-    return a;
+    return Announce(now);
   }
   if (phase_ == RunPhase::kAnnounced) {
-    std::vector<std::string> acked, lost, silent;
+    // Every invited agent still alive has bid for every target, or the time is up.
+    bool complete = true;
     for (const auto& id : invited_) {
-      auto it = agents_.find(id);
-      if (it == agents_.end()) {
-        lost.push_back(id);
-      } else if (it->second.last_round >= round_id_) {
-        acked.push_back(id);
-      } else {
-        silent.push_back(id);
-      }
+      if (!agents_.count(id)) continue;
+      for (const auto& t : targets_) complete = complete && bids_.count({id, t});
     }
-    const bool timed_out = now - announce_time_ >= options_.ack_timeout;
-    if (!silent.empty() && !timed_out) return std::nullopt;
-    if (lost.empty() && silent.empty()) {
-      Finish(true, fmt::format("{} agent(s) ({}) have the scene {} and acknowledged round {} "
-                               "(targets {}); allocation and planning are not part of this build",
-                               acked.size(), fmt::join(acked, ", "), digest_, round_id_,
-                               fmt::join(targets_, ", ")));
-    } else {
-      std::string why;
-      if (!lost.empty()) why += fmt::format("lost before acknowledging: {}", fmt::join(lost, ", "));
-      if (!silent.empty()) {
-        why += fmt::format("{}no acknowledgement within {} s: {}", why.empty() ? "" : "; ",
-                           options_.ack_timeout, fmt::join(silent, ", "));
+    if (!complete && now - announce_time_ < options_.bid_timeout) return std::nullopt;
+    Allocate(now);
+    return std::nullopt;
+  }
+  if (phase_ == RunPhase::kAllocated) {
+    std::vector<std::string> silent;
+    for (const auto& id : allocated_to_) {
+      if (!acked_.count(id)) silent.push_back(id);
+    }
+    if (silent.empty()) {
+      const Assignments& a = allocation_->assignments;
+      std::vector<std::string> items;
+      for (const auto& s : a.assignments) {
+        items.push_back(fmt::format("{} -> {} ({} to move)", s.target, s.robot, s.rearrangements));
       }
-      Finish(false, fmt::format("round {} failed: {}", round_id_, why));
+      Finish(true,
+             fmt::format(
+                 "round {}: allocation {} ({}) accepted by {}: {}{}; task planning is not "
+                 "part of this build",
+                 round_id_, epoch_, AllocationModeName(a.mode), fmt::join(allocated_to_, ", "),
+                 items.empty() ? std::string("nothing to pick")
+                               : fmt::format("{}", fmt::join(items, ", ")),
+                 a.unallocatable.empty()
+                     ? std::string()
+                     : fmt::format("; no robot can reach {}", fmt::join(a.unallocatable, ", "))));
+    } else if (now - allocation_time_ >= options_.ack_timeout) {
+      Finish(false, fmt::format("round {}: no acknowledgement of allocation {} within {} s: {}",
+                                round_id_, epoch_, options_.ack_timeout, fmt::join(silent, ", ")));
     }
   }
   return std::nullopt;

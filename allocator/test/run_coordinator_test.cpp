@@ -5,6 +5,8 @@
 namespace mrtmp::allocator {
 namespace {
 
+const std::set<std::string> kObjects = {"t1", "t2", "a", "b"};
+
 AgentInfo Ready(const std::string& id, std::uint64_t round = 0) {
   return {id, 1, true, "d1", round};
 }
@@ -14,7 +16,7 @@ TEST(RunCoordinatorTest, AnnouncesOnceEveryRobotHasAReadyAgent) {
   c.OnAgent(Ready("r1"), 0.0);  // before the world: kept
   EXPECT_FALSE(c.Tick(0.1));
   EXPECT_EQ(c.phase(), RunPhase::kWaitingForWorld);
-  c.OnScene({"r1", "r2"}, {"t1", "t2"}, "d1", 1.0);
+  c.OnScene({"r1", "r2"}, {"t1", "t2"}, kObjects, "d1", 1.0);
   EXPECT_FALSE(c.Tick(1.1));
   c.OnAgent({"r2", 1, false, "", 0}, 1.2);  // alive, scene incomplete
   EXPECT_FALSE(c.Tick(1.3));
@@ -27,19 +29,123 @@ TEST(RunCoordinatorTest, AnnouncesOnceEveryRobotHasAReadyAgent) {
   EXPECT_EQ(a->targets, (std::vector<std::string>{"t1", "t2"}));
   EXPECT_EQ(a->robots, (std::vector<std::string>{"r1", "r2"}));
   EXPECT_EQ(c.phase(), RunPhase::kAnnounced);
-  c.OnAgent(Ready("r1", 1), 1.6);
+  // Bids: r1 has t1 free and t2 behind a, r2 the other way round.
+  EXPECT_EQ(c.OnBid("r1", 1, "t1", {true, {}}), "");
+  EXPECT_EQ(c.OnBid("r1", 1, "t2", {true, {"a"}}), "");
+  EXPECT_EQ(c.OnBid("r2", 1, "t1", {true, {"b"}}), "");
   EXPECT_FALSE(c.Tick(1.7));
-  EXPECT_EQ(c.phase(), RunPhase::kAnnounced);
-  c.OnAgent(Ready("r2", 1), 1.8);
+  EXPECT_EQ(c.phase(), RunPhase::kAnnounced) << "r2 has not bid for t2 yet";
+  EXPECT_EQ(c.OnBid("r2", 1, "t2", {true, {}}), "");
+  c.Tick(1.8);
+  ASSERT_EQ(c.phase(), RunPhase::kAllocated);
+  const auto alloc = c.TakeAllocation();
+  ASSERT_TRUE(alloc);
+  EXPECT_FALSE(c.TakeAllocation()) << "handed out once";
+  EXPECT_EQ(alloc->epoch, 1u);
+  EXPECT_EQ(alloc->assignments.queues.at("r1"), std::vector<std::string>{"t1"});
+  EXPECT_EQ(alloc->assignments.queues.at("r2"), std::vector<std::string>{"t2"});
+  c.OnAck("r1", 1);
+  c.OnAck("r2", 7);  // another epoch: not this one
   c.Tick(1.9);
+  EXPECT_EQ(c.phase(), RunPhase::kAllocated);
+  c.OnAck("r2", 1);
+  c.Tick(2.0);
   EXPECT_EQ(c.phase(), RunPhase::kFinished);
-  EXPECT_TRUE(c.success());
-  EXPECT_NE(c.summary().find("r1, r2"), std::string::npos);
+  EXPECT_TRUE(c.success()) << c.summary();
+  EXPECT_NE(c.summary().find("t1 -> r1 (0 to move)"), std::string::npos) << c.summary();
+}
+
+TEST(RunCoordinatorTest, BidsFromElsewhereAreRefused) {
+  RunCoordinator c({});
+  c.OnScene({"r1", "r2"}, {"t1"}, kObjects, "d1", 0.0);
+  c.OnAgent(Ready("r1"), 0.1);
+  c.OnAgent(Ready("r2"), 0.1);
+  ASSERT_TRUE(c.Tick(0.2));
+  EXPECT_NE(c.OnBid("r1", 2, "t1", {true, {}}).find("round 2"), std::string::npos);
+  EXPECT_NE(c.OnBid("r9", 1, "t1", {true, {}}).find("not invited"), std::string::npos);
+  EXPECT_NE(c.OnBid("r1", 1, "a", {true, {}}).find("not a target"), std::string::npos);
+  EXPECT_NE(c.OnBid("r1", 1, "t1", {true, {"zz"}}).find("unknown object 'zz'"), std::string::npos);
+  EXPECT_TRUE(c.bids().empty());
+}
+
+// An agent that drops out in the middle of a round, or never bids, is left out of it.
+TEST(RunCoordinatorTest, LostAndSilentBiddersAreLeftOut) {
+  RunCoordinator c({1.0, 3.0, 4.0, {}});
+  c.OnScene({"r1", "r2", "r3"}, {"t1"}, kObjects, "d1", 0.0);
+  for (const char* r : {"r1", "r2", "r3"}) c.OnAgent(Ready(r), 0.1);
+  ASSERT_TRUE(c.Tick(0.2));
+  c.OnBid("r2", 1, "t1", {true, {}});
+  c.OnAgentLost("r2", 0.3);  // its bid goes with it
+  c.OnBid("r1", 1, "t1", {true, {"a", "b"}});
+  EXPECT_FALSE(c.Tick(3.0));
+  EXPECT_EQ(c.phase(), RunPhase::kAnnounced) << "waiting for r3 until the bid timeout";
+  c.Tick(4.2);
+  ASSERT_EQ(c.phase(), RunPhase::kAllocated);
+  const auto alloc = c.TakeAllocation();
+  ASSERT_TRUE(alloc);
+  EXPECT_EQ(alloc->assignments.queues.size(), 1u);
+  EXPECT_EQ(alloc->assignments.assignments.at(0).robot, "r1");
+  c.OnAck("r1", alloc->epoch);
+  c.Tick(4.3);
+  EXPECT_TRUE(c.success()) << c.summary();
+}
+
+TEST(RunCoordinatorTest, NoBidsFailTheRound) {
+  RunCoordinator c({1.0, 3.0, 2.0, {}});
+  c.OnScene({"r1"}, {"t1"}, kObjects, "d1", 0.0);
+  c.OnAgent(Ready("r1"), 0.1);
+  ASSERT_TRUE(c.Tick(0.2));
+  c.Tick(2.3);
+  EXPECT_EQ(c.phase(), RunPhase::kFinished);
+  EXPECT_FALSE(c.success());
+  EXPECT_NE(c.summary().find("no agent bid for every target within 2 s"), std::string::npos)
+      << c.summary();
+}
+
+// A robot with tasks lost before it accepted them: a new round among the others.
+TEST(RunCoordinatorTest, AllocatedAgentLostStartsANewRound) {
+  RunCoordinator c({1.0, 3.0, 4.0, {}});
+  c.OnScene({"r1", "r2"}, {"t1", "t2"}, kObjects, "d1", 0.0);
+  c.OnAgent(Ready("r1"), 0.1);
+  c.OnAgent(Ready("r2"), 0.1);
+  ASSERT_TRUE(c.Tick(0.2));
+  for (const char* r : {"r1", "r2"}) {
+    c.OnBid(r, 1, "t1", {true, {}});
+    c.OnBid(r, 1, "t2", {true, {}});
+  }
+  c.Tick(0.3);
+  ASSERT_TRUE(c.TakeAllocation());
+  c.OnAck("r1", 1);
+  c.OnAgentLost("r2", 0.4);
+  const auto again = c.Tick(0.5);
+  ASSERT_TRUE(again);
+  EXPECT_EQ(again->round_id, 2u);
+  EXPECT_EQ(again->robots, std::vector<std::string>{"r1"});
+  c.OnBid("r1", 2, "t1", {true, {}});
+  c.OnBid("r1", 2, "t2", {true, {}});
+  c.Tick(0.6);
+  const auto alloc = c.TakeAllocation();
+  ASSERT_TRUE(alloc);
+  EXPECT_EQ(alloc->epoch, 2u);
+  EXPECT_EQ(alloc->assignments.queues.at("r1").size(), 2u);
+}
+
+// An agent that comes after the announcement is not in the round.
+TEST(RunCoordinatorTest, LateAgentWaitsForTheNextRound) {
+  RunCoordinator c({0.5, 3.0, 4.0, {}});
+  c.OnScene({"r1", "r2"}, {"t1"}, kObjects, "d1", 0.0);
+  c.OnAgent(Ready("r1"), 0.1);
+  ASSERT_TRUE(c.Tick(0.6));
+  c.OnAgent(Ready("r2"), 0.7);
+  EXPECT_NE(c.OnBid("r2", 1, "t1", {true, {}}).find("not invited"), std::string::npos);
+  c.OnBid("r1", 1, "t1", {true, {}});
+  c.Tick(0.8);
+  EXPECT_EQ(c.phase(), RunPhase::kAllocated);
 }
 
 TEST(RunCoordinatorTest, StartsWithTheReadyAgentsAfterTheWait) {
   RunCoordinator c({5.0, 5.0});
-  c.OnScene({"r1", "r2"}, {"t1"}, "d1", 0.0);
+  c.OnScene({"r1", "r2"}, {"t1"}, kObjects, "d1", 0.0);
   c.OnAgent(Ready("r1"), 0.5);
   EXPECT_FALSE(c.Tick(4.9));
   const auto a = c.Tick(5.0);
@@ -49,7 +155,7 @@ TEST(RunCoordinatorTest, StartsWithTheReadyAgentsAfterTheWait) {
 
 TEST(RunCoordinatorTest, FailsWhenNoAgentComes) {
   RunCoordinator c({2.0, 5.0});
-  c.OnScene({"r1"}, {"t1"}, "d1", 0.0);
+  c.OnScene({"r1"}, {"t1"}, kObjects, "d1", 0.0);
   c.OnAgent({"r1", 1, true, "other-digest", 0}, 0.5);  // a different scene: not ready
   EXPECT_FALSE(c.Tick(2.0));
   EXPECT_EQ(c.phase(), RunPhase::kFinished);
@@ -57,34 +163,27 @@ TEST(RunCoordinatorTest, FailsWhenNoAgentComes) {
   EXPECT_NE(c.summary().find("no agent"), std::string::npos);
 }
 
-TEST(RunCoordinatorTest, SilentOrLostAgentsFailTheRound) {
-  RunCoordinator c({1.0, 3.0});
-  c.OnScene({"r1", "r2"}, {"t1"}, "d1", 0.0);
+TEST(RunCoordinatorTest, UnacknowledgedAllocationFailsTheRound) {
+  RunCoordinator c({1.0, 3.0, 4.0, {}});
+  c.OnScene({"r1"}, {"t1"}, kObjects, "d1", 0.0);
   c.OnAgent(Ready("r1"), 0.1);
-  c.OnAgent(Ready("r2"), 0.1);
   ASSERT_TRUE(c.Tick(0.2));
-  c.OnAgent(Ready("r1", 1), 0.3);
-  c.OnAgentLost("r2", 0.4);
-  c.Tick(0.5);
+  c.OnBid("r1", 1, "t1", {true, {}});
+  c.Tick(0.3);
+  EXPECT_EQ(c.phase(), RunPhase::kAllocated);
+  c.Tick(3.2);
+  EXPECT_EQ(c.phase(), RunPhase::kAllocated);
+  c.Tick(3.4);
   EXPECT_EQ(c.phase(), RunPhase::kFinished);
-  EXPECT_FALSE(c.success());
-  EXPECT_NE(c.summary().find("lost before acknowledging: r2"), std::string::npos);
-
-  RunCoordinator d({1.0, 3.0});
-  d.OnScene({"r1"}, {"t1"}, "d1", 0.0);
-  d.OnAgent(Ready("r1"), 0.1);
-  ASSERT_TRUE(d.Tick(0.2));
-  EXPECT_FALSE(d.Tick(3.1));
-  EXPECT_EQ(d.phase(), RunPhase::kAnnounced);
-  d.Tick(3.2);
-  EXPECT_EQ(d.phase(), RunPhase::kFinished);
-  EXPECT_NE(d.summary().find("no acknowledgement within 3 s: r1"), std::string::npos);
+  EXPECT_NE(c.summary().find("no acknowledgement of allocation 1 within 3 s: r1"),
+            std::string::npos)
+      << c.summary();
 }
 
 TEST(RunCoordinatorTest, IgnoresAgentsOfRobotsNotInTheScene) {
   RunCoordinator c({});
   c.OnAgent(Ready("r9"), 0.0);
-  c.OnScene({"r1"}, {"t1"}, "d1", 0.1);
+  c.OnScene({"r1"}, {"t1"}, kObjects, "d1", 0.1);
   c.OnAgent(Ready("r7"), 0.2);
   EXPECT_TRUE(c.LiveAgents().empty());
   EXPECT_EQ(c.strangers(), (std::set<std::string>{"r7", "r9"}));
@@ -96,7 +195,7 @@ TEST(RunCoordinatorTest, IgnoresAgentsOfRobotsNotInTheScene) {
 
 TEST(RunCoordinatorTest, RevisionMovesOnlyOnChange) {
   RunCoordinator c({});
-  c.OnScene({"r1"}, {"t1"}, "d1", 0.0);
+  c.OnScene({"r1"}, {"t1"}, kObjects, "d1", 0.0);
   c.OnAgent(Ready("r1"), 0.1);
   const auto rev = c.revision();
   c.OnAgent(Ready("r1"), 0.2);  // a heartbeat

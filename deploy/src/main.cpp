@@ -143,6 +143,11 @@ int main(int argc, char** argv) {
             ->check(CLI::Range(0.0, 3600.0))
             ->capture_default_str();
         run_cmd
+            ->add_option("--allocation", run.allocation,
+                         "allocation mode: greedy (the paper's), optimal or makespan")
+            ->check(CLI::IsMember({"greedy", "optimal", "makespan"}))
+            ->capture_default_str();
+        run_cmd
             ->add_option("--time-scale", run.time_scale,
                          "simulated seconds per wall second in the world (0: as fast as the CPU allows)")
             ->check(CLI::Range(0.0, 1000.0))

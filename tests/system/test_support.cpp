@@ -112,6 +112,21 @@ void ExpectHealthyRun(const nlohmann::json& run, const std::vector<std::string>&
   ASSERT_EQ(allocator.at("announcements").size(), 1u);
   EXPECT_EQ(allocator.at("announcements")[0].at("targets"), targets);
   EXPECT_EQ(allocator.at("announcements")[0].at("robots"), robots);
+  // One allocation: every target assigned to one of the robots, or no robot can reach it.
+  ASSERT_EQ(allocator.at("allocations").size(), 1u);
+  const json& allocation = allocator.at("allocations")[0];
+  std::set<std::string> covered;
+  for (const auto& a : allocation.at("assignments")) {
+    covered.insert(a.at("target").get<std::string>());
+    EXPECT_NE(std::find(robots.begin(), robots.end(), a.at("robot").get<std::string>()),
+              robots.end());
+    EXPECT_NEAR(a.at("utility").get<double>(), 1.0 / (1 + a.at("rearrangements").get<int>()),
+                1e-12);
+  }
+  for (const auto& t : allocation.at("unallocatable")) covered.insert(t.get<std::string>());
+  EXPECT_EQ(covered, std::set<std::string>(targets.begin(), targets.end()));
+  EXPECT_EQ(allocator.at("bids").size(), robots.size() * targets.size());
+  EXPECT_EQ(allocator.at("received").at("bids_refused"), 0);
 
   for (const auto& id : robots) {
     SCOPED_TRACE("agent " + id);
@@ -129,6 +144,12 @@ void ExpectHealthyRun(const nlohmann::json& run, const std::vector<std::string>&
     ASSERT_EQ(got.at("announcements").size(), 1u);
     EXPECT_EQ(got.at("announcements")[0].at("targets"), targets);
     EXPECT_TRUE(got.at("run_outcome").at("success").get<bool>());
+    // It bid for every target and holds the queue the allocator gave it.
+    EXPECT_EQ(got.at("bids").size(), targets.size());
+    std::vector<std::string> queue;
+    const auto& queues = allocation.at("queues");
+    if (queues.contains(id)) queue = queues.at(id).get<std::vector<std::string>>();
+    EXPECT_EQ(got.at("queue").get<std::vector<std::string>>(), queue);
     for (const auto& [topic, counts] : got.at("samples").items()) {
       EXPECT_EQ(counts.at("rejected"), 0) << topic;
     }

@@ -13,6 +13,8 @@
 #include <string>
 #include <vector>
 
+#include "mrtmp/allocator/allocation.h"
+
 namespace mrtmp::allocator {
 
 /// What the allocator knows of one agent.
@@ -31,9 +33,9 @@ struct Announcement {
   std::vector<std::string> robots;  ///< agents invited to bid
 };
 
-enum class RunPhase { kWaitingForWorld, kWaitingForAgents, kAnnounced, kFinished };
+enum class RunPhase { kWaitingForWorld, kWaitingForAgents, kAnnounced, kAllocated, kFinished };
 
-/// "waiting_for_world", "waiting_for_agents", "announced", "finished".
+/// "waiting_for_world", "waiting_for_agents", "announced", "allocated", "finished".
 const char* RunPhaseName(RunPhase phase);
 
 /// The run's course. Not thread-safe: the allocator process serialises events.
@@ -43,8 +45,19 @@ class RunCoordinator {
     /// s to wait, once the scene is known, for an agent of every robot; after that the
     /// round starts with the agents that are ready (and the run fails if there are none).
     double agent_wait = 20.0;
-    /// s the invited agents have to acknowledge an announcement.
+    /// s the agents have to acknowledge an allocation.
     double ack_timeout = 5.0;
+    /// s the invited agents have to bid for every target; an agent that has not is left
+    /// out of the round.
+    double bid_timeout = 15.0;
+    AllocationOptions allocation;
+  };
+
+  /// An allocation to publish.
+  struct Allocation {
+    std::uint64_t round_id = 0;
+    std::uint64_t epoch = 0;
+    Assignments assignments;
   };
 
   explicit RunCoordinator(Options options) : options_(options) {}
@@ -52,13 +65,25 @@ class RunCoordinator {
   /// The world's scene: its robots, targets and digest. Times are seconds on any
   /// monotonic clock.
   void OnScene(const std::vector<std::string>& robots, const std::vector<std::string>& targets,
-               const std::string& digest, double now);
+               const std::set<std::string>& objects, const std::string& digest, double now);
+  /// An agent's bid for a target of the current round. Returns why it is refused (another
+  /// round, an agent not invited, a target not announced, an unknown object), or "".
+  std::string OnBid(const std::string& robot_id, std::uint64_t round_id, const std::string& target,
+                    const Bid& bid);
+  /// An agent accepts an allocation epoch.
+  void OnAck(const std::string& robot_id, std::uint64_t epoch);
   /// A status sample of an agent (alive).
   void OnAgent(const AgentInfo& agent, double now);
   /// An agent stopped being alive (crash, partition or exit).
   void OnAgentLost(const std::string& robot_id, double now);
   /// Advances time. Returns the announcement to publish, if one is due now.
   std::optional<Announcement> Tick(double now);
+  /// The allocation the last Tick computed, once.
+  std::optional<Allocation> TakeAllocation();
+  /// The newest allocation, if any.
+  const std::optional<Allocation>& allocation() const { return allocation_; }
+  /// The bids of the current round.
+  const std::map<std::pair<std::string, std::string>, Bid>& bids() const { return bids_; }
 
   RunPhase phase() const { return phase_; }
   bool success() const { return success_; }
@@ -77,6 +102,8 @@ class RunCoordinator {
  private:
   bool Ready(const AgentInfo& a) const;
   void Finish(bool success, std::string summary);
+  std::optional<Announcement> Announce(double now);
+  void Allocate(double now);
 
   Options options_;
   RunPhase phase_ = RunPhase::kWaitingForWorld;
@@ -87,6 +114,14 @@ class RunCoordinator {
   double announce_time_ = 0;
   std::uint64_t round_id_ = 0;
   std::vector<std::string> invited_;
+  std::set<std::string> objects_;
+  std::map<std::pair<std::string, std::string>, Bid> bids_;
+  std::optional<Allocation> allocation_;
+  bool allocation_taken_ = true;
+  std::uint64_t epoch_ = 0;
+  std::vector<std::string> allocated_to_;  // agents whose bids the allocation used
+  std::set<std::string> acked_;
+  double allocation_time_ = 0;
   std::map<std::string, AgentInfo> agents_;  // alive agents only
   std::set<std::string> strangers_;
   bool success_ = false;
