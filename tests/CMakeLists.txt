@@ -14,6 +14,7 @@ add_dependencies(system_test mrtmp mrtmp-world mrtmp-allocator mrtmp-agent)
 # Benchmarks: executables that print tables and write JSON; never timed assertions.
 mrtmp_executable(mrtmp-bench-mbm SOURCES bench/mbm_bench.cpp DEPS mrtmp::motion nlohmann_json::nlohmann_json)
 mrtmp_executable(mrtmp-bench-motion SOURCES bench/motion_bench.cpp DEPS mrtmp::motion nlohmann_json::nlohmann_json)
+mrtmp_executable(mrtmp-bench-allocation SOURCES bench/allocation_bench.cpp DEPS mrtmp::allocator nlohmann_json::nlohmann_json)
 mrtmp_executable(mrtmp-bench-world SOURCES bench/world_bench.cpp DEPS mrtmp::world mrtmp::motion nlohmann_json::nlohmann_json)
 
 # The world benchmark runs (a short smoke run; the full table runs by hand).

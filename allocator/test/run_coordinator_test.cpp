@@ -144,7 +144,7 @@ TEST(RunCoordinatorTest, LateAgentWaitsForTheNextRound) {
 }
 
 TEST(RunCoordinatorTest, StartsWithTheReadyAgentsAfterTheWait) {
-  RunCoordinator c({5.0, 5.0});
+  RunCoordinator c({5.0, 5.0, 15.0, {}});
   c.OnScene({"r1", "r2"}, {"t1"}, kObjects, "d1", 0.0);
   c.OnAgent(Ready("r1"), 0.5);
   EXPECT_FALSE(c.Tick(4.9));
@@ -154,7 +154,7 @@ TEST(RunCoordinatorTest, StartsWithTheReadyAgentsAfterTheWait) {
 }
 
 TEST(RunCoordinatorTest, FailsWhenNoAgentComes) {
-  RunCoordinator c({2.0, 5.0});
+  RunCoordinator c({2.0, 5.0, 15.0, {}});
   c.OnScene({"r1"}, {"t1"}, kObjects, "d1", 0.0);
   c.OnAgent({"r1", 1, true, "other-digest", 0}, 0.5);  // a different scene: not ready
   EXPECT_FALSE(c.Tick(2.0));

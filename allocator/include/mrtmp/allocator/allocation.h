@@ -52,8 +52,8 @@ const char* AllocationModeName(AllocationMode mode);
 
 struct AllocationOptions {
   AllocationMode mode = AllocationMode::kGreedy;
-  std::uint64_t seed = 1;       ///< target order and random tie breaks
-  long node_limit = 2'000'000;  ///< search nodes of kOptimal and kMakespan
+  std::uint64_t seed = 1;     ///< target order and random tie breaks
+  long node_limit = 100'000;  ///< search nodes of kOptimal and kMakespan
 };
 
 struct Assignment {
