@@ -209,7 +209,9 @@ void AgentNode::OnAssignment(const msg::AssignmentSet& a) {
   nlohmann::json items = nlohmann::json::array();
   for (const auto& i : a.items()) {
     if (i.robot_id() != robot_id_) continue;
-    mine.push_back({i.order(), i.target_id().to_string()});
+    // The queue holds the targets this robot picks; clearing for another robot's pick is
+    // listed with its objects.
+    if (i.kind() == msg::ASSIGN_PICK_TARGET) mine.push_back({i.order(), i.target_id().to_string()});
     std::vector<std::string> objects;
     for (const auto& o : i.objects()) objects.push_back(o.to_string());
     items.push_back({{"target", i.target_id().to_string()},

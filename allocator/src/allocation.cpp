@@ -73,7 +73,7 @@ struct Choice {
 };
 
 Assignments Describe(const AllocationProblem& p, const Indexed& x, const std::vector<int>& order,
-                     const Choice& c, AllocationMode mode) {
+                     const Choice& c, AllocationMode mode, bool split) {
   Assignments a;
   a.mode = mode;
   std::vector<bool> cleared(x.object_names.size(), false);
@@ -87,16 +87,48 @@ Assignments Describe(const AllocationProblem& p, const Indexed& x, const std::ve
       continue;
     }
     const auto counted = Uncounted(x.sets[t][r], cleared);
-    for (int o : x.sets[t][r]) cleared[o] = true;
     Assignment s;
     s.target = p.targets[t];
     s.robot = p.robots[r];
     s.queue_position = per_robot[r]++;
     s.rearrangements = static_cast<int>(counted.size());
     s.utility = Utility(s.rearrangements);
+    std::vector<int> mine = counted;
+    if (split && !counted.empty()) {
+      // The robots tied with r share the objects that are in their own sets too: every
+      // tied robot in turn takes the next such object, r keeps the rest.
+      std::vector<int> tied;
+      for (int q = 0; q < x.R; ++q) {
+        if (q != r && x.feasible[t][q] && Uncounted(x.sets[t][q], cleared).size() == counted.size())
+          tied.push_back(q);
+      }
+      if (!tied.empty()) {
+        std::map<int, std::vector<int>> share;
+        std::vector<int> keep;
+        std::size_t turn = 0;
+        for (int o : counted) {
+          // Whose turn it is, among r and the tied robots that have o in their set.
+          std::vector<int> able = {r};
+          for (int q : tied) {
+            if (std::binary_search(x.sets[t][q].begin(), x.sets[t][q].end(), o)) able.push_back(q);
+          }
+          const int who = able[turn++ % able.size()];
+          (who == r ? keep : share[who]).push_back(o);
+        }
+        for (auto& [q, objects] : share) {
+          std::vector<std::string> names;
+          for (int o : objects) names.push_back(x.object_names[o]);
+          std::sort(names.begin(), names.end());
+          s.helpers.push_back({p.robots[q], names});
+          load[q] += static_cast<int>(objects.size());
+        }
+        mine = keep;
+      }
+    }
+    for (int o : x.sets[t][r]) cleared[o] = true;
     for (int o : counted) s.counted.push_back(x.object_names[o]);
     std::sort(s.counted.begin(), s.counted.end());
-    load[r] += s.rearrangements;
+    load[r] += static_cast<int>(mine.size());
     a.combined_utility += s.utility;
     a.queues[s.robot].push_back(s.target);
     a.assignments.push_back(std::move(s));
@@ -270,13 +302,15 @@ AllocationResult Allocate(const AllocationProblem& problem, const AllocationOpti
   SeededRandom rng(options.seed);
   rng.Shuffle(order);
   const Choice greedy = Greedy(x, order, rng);
-  if (options.mode == AllocationMode::kGreedy)
-    return Describe(problem, x, order, greedy, options.mode);
+  if (options.mode == AllocationMode::kGreedy) {
+    return Describe(problem, x, order, greedy, options.mode, options.split_subtasks);
+  }
   // The exact modes start from the greedy answer, so a search cut short is never worse.
-  const Assignments start = Describe(problem, x, order, greedy, options.mode);
+  const Assignments start = Describe(problem, x, order, greedy, options.mode, false);
   Search search(x, order, options.mode, options.node_limit);
   search.Run(greedy, start.combined_utility, start.makespan);
-  Assignments out = Describe(problem, x, order, search.best(), options.mode);
+  Assignments out =
+      Describe(problem, x, order, search.best(), options.mode, options.split_subtasks);
   out.proven = search.complete();
   out.nodes = search.nodes();
   return out;

@@ -126,11 +126,24 @@ msg::AssignmentSet ToMsg(const RunCoordinator::Allocation& a) {
   m.round_id(a.round_id);
   m.allocation_epoch(a.epoch);
   m.mode(AllocationModeName(a.assignments.mode));
+  // Queue positions count every item of a robot: a helper's clearing comes before the
+  // pick it helps.
+  std::map<std::string, std::uint32_t> next;
   for (const auto& s : a.assignments.assignments) {
+    for (const auto& [helper, objects] : s.helpers) {
+      msg::AssignmentItem item;
+      item.target_id(s.target);
+      item.robot_id(helper);
+      item.order(next[helper]++);
+      item.kind(msg::ASSIGN_CLEAR_OBSTACLES);
+      for (const auto& o : objects) item.objects().push_back(o);
+      item.utility(s.utility);
+      m.items().push_back(std::move(item));
+    }
     msg::AssignmentItem item;
     item.target_id(s.target);
     item.robot_id(s.robot);
-    item.order(static_cast<uint32_t>(s.queue_position));
+    item.order(next[s.robot]++);
     item.kind(msg::ASSIGN_PICK_TARGET);
     for (const auto& o : s.counted) item.objects().push_back(o);
     item.utility(s.utility);
@@ -148,7 +161,8 @@ nlohmann::json ToJson(const RunCoordinator::Allocation& a) {
                      {"order", s.queue_position},
                      {"rearrangements", s.rearrangements},
                      {"utility", s.utility},
-                     {"counted", s.counted}});
+                     {"counted", s.counted},
+                     {"helpers", s.helpers}});
   }
   return {{"round", a.round_id},
           {"epoch", a.epoch},

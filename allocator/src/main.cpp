@@ -35,6 +35,8 @@ int main(int argc, char** argv) {
                        "re-arrangements for the busiest robot)")
             ->transform(CLI::CheckedTransformer(kModes, CLI::ignore_case))
             ->capture_default_str();
+        app.add_flag("--split-subtasks", options.coordinator.allocation.split_subtasks,
+                     "share a target's blockers between robots with the same utility for it");
         app.add_option("--allocation-seed", options.coordinator.allocation.seed,
                        "seed of the target order and of random tie breaks")
             ->capture_default_str();

@@ -239,5 +239,23 @@ TEST(AllocationTest, ExactModesAreNeverWorseThanGreedy) {
   EXPECT_GT(unproven, 0);
 }
 
+// --split-subtasks: a robot tied with the named one clears its share of the blockers.
+TEST(AllocationTest, TiedRobotsShareTheBlockers) {
+  const auto p = Problem({{"r1", "t1", {"a", "b", "c", "d"}}, {"r2", "t1", {"a", "b", "c", "e"}}});
+  AllocationOptions o;
+  o.split_subtasks = true;
+  const auto a = Solve(p, o);
+  const Assignment& s = Of(a, "t1");
+  ASSERT_EQ(s.helpers.size(), 1u);
+  const std::string helper = s.robot == "r1" ? "r2" : "r1";
+  EXPECT_EQ(s.helpers[0].first, helper);
+  // The helper takes every other shared object it can reach (a, b, c are in both sets).
+  EXPECT_EQ(s.helpers[0].second, std::vector<std::string>{"b"});
+  EXPECT_EQ(a.makespan, 3) << "the named robot keeps a, c and its own";
+  // Without the option the named robot clears everything.
+  EXPECT_TRUE(Of(Solve(p), "t1").helpers.empty());
+  EXPECT_EQ(Solve(p).makespan, 4);
+}
+
 }  // namespace
 }  // namespace mrtmp::allocator

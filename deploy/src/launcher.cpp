@@ -206,8 +206,10 @@ int Launcher::Run(StopSignal& stop) {
   };
   start("world", "world", "", "mrtmp-world",
         {"--scene", scene_path, "--time-scale", fmt::format("{}", options_.time_scale)});
-  start("allocator", "allocator", "", "mrtmp-allocator",
-        {"--agent-wait", fmt::format("{}", options_.agent_wait), "--allocation", options_.allocation});
+  std::vector<std::string> allocator_args = {"--agent-wait", fmt::format("{}", options_.agent_wait),
+                                             "--allocation", options_.allocation};
+  if (options_.split_subtasks) allocator_args.push_back("--split-subtasks");
+  start("allocator", "allocator", "", "mrtmp-allocator", allocator_args);
   for (const auto& id : agents_) start("agent " + id, "agent", id, "mrtmp-agent", {"--robot", id});
   for (const auto& r : scene_.robots) {
     if (std::find(agents_.begin(), agents_.end(), r.id) == agents_.end()) {

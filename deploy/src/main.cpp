@@ -147,9 +147,12 @@ int main(int argc, char** argv) {
                          "allocation mode: greedy (the paper's), optimal or makespan")
             ->check(CLI::IsMember({"greedy", "optimal", "makespan"}))
             ->capture_default_str();
+        run_cmd->add_flag("--split-subtasks", run.split_subtasks,
+                          "share a target's blockers between robots with the same utility for it");
         run_cmd
-            ->add_option("--time-scale", run.time_scale,
-                         "simulated seconds per wall second in the world (0: as fast as the CPU allows)")
+            ->add_option(
+                "--time-scale", run.time_scale,
+                "simulated seconds per wall second in the world (0: as fast as the CPU allows)")
             ->check(CLI::Range(0.0, 1000.0))
             ->capture_default_str();
         run_cmd->add_option(

@@ -54,6 +54,10 @@ struct AllocationOptions {
   AllocationMode mode = AllocationMode::kGreedy;
   std::uint64_t seed = 1;     ///< target order and random tie breaks
   long node_limit = 100'000;  ///< search nodes of kOptimal and kMakespan
+  /// Multi-robot allocatability (paper sec. 3.3, left out there): when another robot has
+  /// the same utility for a target as the robot it goes to, the objects both would have
+  /// to move are shared out between them; the named robot still picks the target.
+  bool split_subtasks = false;
 };
 
 struct Assignment {
@@ -63,6 +67,9 @@ struct Assignment {
   int rearrangements = 0;            ///< O^c
   double utility = 0;                ///< 1 / (1 + O^c)
   std::vector<std::string> counted;  ///< the objects O^c counts
+  /// With split_subtasks: the helpers and the objects each clears before the named robot
+  /// picks the target (removed from the named robot's share).
+  std::vector<std::pair<std::string, std::vector<std::string>>> helpers;
 };
 
 struct Assignments {

@@ -29,6 +29,7 @@ struct RunOptions {
   double agent_wait = 20.0;          ///< --agent-wait, passed to the allocator
   double time_scale = 1.0;           ///< --time-scale, passed to the world
   std::string allocation = "greedy"; ///< --allocation, passed to the allocator
+  bool split_subtasks = false;       ///< --split-subtasks, passed to the allocator
   std::string bin_dir;               ///< where the role executables are (default: beside mrtmp)
 };
 
