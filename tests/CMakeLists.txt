@@ -15,6 +15,7 @@ add_dependencies(system_test mrtmp mrtmp-world mrtmp-allocator mrtmp-agent)
 mrtmp_executable(mrtmp-bench-mbm SOURCES bench/mbm_bench.cpp DEPS mrtmp::motion nlohmann_json::nlohmann_json)
 mrtmp_executable(mrtmp-bench-motion SOURCES bench/motion_bench.cpp DEPS mrtmp::motion nlohmann_json::nlohmann_json)
 mrtmp_executable(mrtmp-bench-allocation SOURCES bench/allocation_bench.cpp DEPS mrtmp::allocator nlohmann_json::nlohmann_json)
+mrtmp_executable(mrtmp-bench-round SOURCES bench/round_bench.cpp DEPS mrtmp::common nlohmann_json::nlohmann_json)
 mrtmp_executable(mrtmp-bench-world SOURCES bench/world_bench.cpp DEPS mrtmp::world mrtmp::motion nlohmann_json::nlohmann_json)
 
 # The world benchmark runs (a short smoke run; the full table runs by hand).

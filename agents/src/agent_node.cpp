@@ -408,7 +408,7 @@ int AgentNode::Run(StopSignal& stop) {
   spdlog::info("robot {} looking for the world and the allocator on domain {}", robot_id_,
                common_.domain_id);
   while (true) {
-    if (stop.WaitFor(50ms)) {
+    if (stop.WaitFor(10ms)) {
       code = 128 + stop.signal_number();
       break;
     }

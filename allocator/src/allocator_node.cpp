@@ -219,6 +219,11 @@ nlohmann::json AllocatorNode::Report() const {
   r["announcements"] = announcements_;
   r["bids"] = bids_;
   r["allocations"] = allocations_;
+  const auto& t = coordinator_.round_times();
+  r["round_seconds"] = {{"round", coordinator_.round_id()},
+                        {"bids", t.allocated >= 0 ? t.allocated - t.announced : -1.0},
+                        {"acceptance", t.accepted >= 0 ? t.accepted - t.allocated : -1.0},
+                        {"total", t.accepted >= 0 ? t.accepted - t.announced : -1.0}};
   return r;
 }
 
@@ -227,7 +232,7 @@ int AllocatorNode::Run(StopSignal& stop) {
   spdlog::info("waiting for the world and the agents on domain {}", common_.domain_id);
   std::uint64_t published_revision = ~0ull;
   auto last_publish = std::chrono::steady_clock::now();
-  while (!stop.WaitFor(50ms)) {
+  while (!stop.WaitFor(10ms)) {
     // Decide under the lock, write outside it: DDS callbacks take the same lock.
     std::optional<msg::TargetAnnouncement> announcement;
     std::optional<msg::AssignmentSet> assignment;

@@ -111,6 +111,7 @@ std::optional<Announcement> RunCoordinator::Announce(double now) {
   invited_ = ready;
   bids_.clear();
   announce_time_ = now;
+  times_ = {now, -1, -1};
   phase_ = RunPhase::kAnnounced;
   ++revision_;
   return a;
@@ -144,6 +145,7 @@ void RunCoordinator::Allocate(double now) {
   allocated_to_ = problem.robots;
   acked_.clear();
   allocation_time_ = now;
+  times_.allocated = now;
   phase_ = RunPhase::kAllocated;
   ++revision_;
 }
@@ -203,6 +205,7 @@ std::optional<Announcement> RunCoordinator::Tick(double now) {
       if (!acked_.count(id)) silent.push_back(id);
     }
     if (silent.empty()) {
+      times_.accepted = now;
       const Assignments& a = allocation_->assignments;
       std::vector<std::string> items;
       for (const auto& s : a.assignments) {

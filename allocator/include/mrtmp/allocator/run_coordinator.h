@@ -82,6 +82,12 @@ class RunCoordinator {
   std::optional<Allocation> TakeAllocation();
   /// The newest allocation, if any.
   const std::optional<Allocation>& allocation() const { return allocation_; }
+  /// When the current round was announced, allocated and accepted (the clock of the
+  /// calls; negative: not yet).
+  struct RoundTimes {
+    double announced = -1, allocated = -1, accepted = -1;
+  };
+  const RoundTimes& round_times() const { return times_; }
   /// The bids of the current round.
   const std::map<std::pair<std::string, std::string>, Bid>& bids() const { return bids_; }
 
@@ -122,6 +128,7 @@ class RunCoordinator {
   std::vector<std::string> allocated_to_;  // agents whose bids the allocation used
   std::set<std::string> acked_;
   double allocation_time_ = 0;
+  RoundTimes times_;
   std::map<std::string, AgentInfo> agents_;  // alive agents only
   std::set<std::string> strangers_;
   bool success_ = false;
