@@ -203,6 +203,7 @@ AgentNode::AgentNode(const CommonOptions& common, const AgentOptions& options)
 
 void AgentNode::OnAssignment(const msg::AssignmentSet& a) {
   std::lock_guard<std::mutex> lock(mutex_);
+  NoteAllocator(a.header().incarnation());
   if (a.allocation_epoch() <= allocation_epoch_) return;
   allocation_epoch_ = a.allocation_epoch();
   std::vector<std::pair<std::uint32_t, std::string>> mine;
@@ -233,7 +234,8 @@ void AgentNode::OnAssignment(const msg::AssignmentSet& a) {
   ++revision_;
 }
 
-void AgentNode::Bid(std::uint64_t round, const std::vector<std::string>& targets) {
+void AgentNode::Bid(std::uint64_t round, const std::vector<std::string>& targets,
+                    const StopSignal& stop) {
   Scene scene;
   {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -241,12 +243,23 @@ void AgentNode::Bid(std::uint64_t round, const std::vector<std::string>& targets
     activity_ = msg::AGENT_BIDDING;
     ++revision_;
   }
+  std::optional<RobotDescription> description;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    description = description_;
+  }
   const SceneRobot* robot = scene.FindRobot(robot_id_);
-  if (!selector_ && robot && description_) {
-    selector_ = std::make_unique<ObstacleSelector>(
-        std::make_shared<const RobotModel>(*description_), *robot, scene);
+  if (!selector_ && robot && description) {
+    selector_ = std::make_unique<ObstacleSelector>(std::make_shared<const RobotModel>(*description),
+                                                   *robot, scene);
   }
   for (const auto& t : targets) {
+    // A stop, or a newer round, ends this one's bidding.
+    if (stop.stop_requested()) break;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (pending_round_ && pending_round_->first > round) break;
+    }
     Selection s;
     if (selector_) {
       s = selector_->Select(scene, t);
@@ -318,11 +331,21 @@ void AgentNode::OnScene(const msg::SceneInfo& info) {
   ++revision_;
 }
 
+void AgentNode::NoteAllocator(std::uint64_t incarnation) {
+  // A restarted allocator counts its rounds and epochs from 1 again.
+  if (incarnation == allocator_incarnation_) return;
+  if (allocator_incarnation_ != 0) spdlog::info("a new allocator: its rounds start again");
+  allocator_incarnation_ = incarnation;
+  last_round_ = 0;
+  allocation_epoch_ = 0;
+}
+
 void AgentNode::OnAnnouncement(const msg::TargetAnnouncement& a) {
   std::vector<std::string> targets, robots;
   for (const auto& t : a.target_ids()) targets.push_back(t.to_string());
   for (const auto& r : a.robot_ids()) robots.push_back(r.to_string());
   std::lock_guard<std::mutex> lock(mutex_);
+  NoteAllocator(a.header().incarnation());
   announcements_.push_back({{"round", a.round_id()}, {"targets", targets}, {"robots", robots}});
   if (std::find(robots.begin(), robots.end(), robot_id_) == robots.end()) {
     spdlog::info("round {} does not include this robot", a.round_id());
@@ -481,7 +504,7 @@ int AgentNode::Run(StopSignal& stop) {
         ack_pending_ = false;
       }
     }
-    if (round) Bid(round->first, round->second);
+    if (round) Bid(round->first, round->second, stop);
     if (ack) ack_writer_->Write(*ack);
   }
   status_writer_->WaitForAcknowledgments(1s);

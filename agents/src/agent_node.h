@@ -40,7 +40,8 @@ class AgentNode : public Role {
   void OnAnnouncement(const msg::TargetAnnouncement& a);
   void OnAssignment(const msg::AssignmentSet& a);
   // Obstacle selection for every target of a round, published as bids (main thread).
-  void Bid(std::uint64_t round, const std::vector<std::string>& targets);
+  void Bid(std::uint64_t round, const std::vector<std::string>& targets, const StopSignal& stop);
+  void NoteAllocator(std::uint64_t incarnation);  // precondition: mutex_ held
 
   CommonOptions common_;
   AgentOptions options_;
@@ -67,6 +68,7 @@ class AgentNode : public Role {
   std::optional<std::pair<std::uint64_t, std::vector<std::string>>> pending_round_;
   nlohmann::json bids_ = nlohmann::json::array();
   std::uint64_t allocation_epoch_ = 0;
+  std::uint64_t allocator_incarnation_ = 0;
   bool ack_pending_ = false;
   nlohmann::json assignment_;
   std::vector<std::string> queue_;  // this robot's targets, in order

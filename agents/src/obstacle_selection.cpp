@@ -63,9 +63,18 @@ Eigen::Vector2d Rotate(const Eigen::Vector2d& v, double angle) {
           std::sin(angle) * v.x() + std::cos(angle) * v.y()};
 }
 
-// Signed angle from a to b.
-double AngleBetween(const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
-  return std::atan2(Cross(a, b), a.dot(b));
+// The part of a convex polygon where side(p) >= 0 (Sutherland-Hodgman, one edge).
+template <class Side>
+Polygon2 ClipHalfPlane(const Polygon2& poly, const Side& side) {
+  Polygon2 out;
+  for (std::size_t i = 0; i < poly.size(); ++i) {
+    const Eigen::Vector2d& a = poly[i];
+    const Eigen::Vector2d& b = poly[(i + 1) % poly.size()];
+    const double sa = side(a), sb = side(b);
+    if (sa >= 0) out.push_back(a);
+    if ((sa >= 0) != (sb >= 0)) out.push_back(a + (b - a) * (sa / (sa - sb)));
+  }
+  return out;
 }
 
 }  // namespace
@@ -142,6 +151,7 @@ Selection ObstacleSelector::Select(const Scene& scene, const std::string& target
   Selection s;
   s.target = target;
   s.inflation = radius_;
+  s.triangle = {Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero()};
   const SceneObject* t = scene.FindObject(target);
   if (!t) {
     s.reason = "no object '" + target + "' in the scene";
@@ -189,18 +199,37 @@ Selection ObstacleSelector::Select(const Scene& scene, const std::string& target
   const double mid = (s.alpha + s.beta) / 2;
   const double half = std::min((s.alpha - s.beta) / 2, kMaxWedge / 2);
   const double hi = mid + half, lo = mid - half;
-  // Long enough for the triangle to hold every footprint point in the wedge no farther
-  // than the base: a point at distance rho and angle phi needs rho cos(phi - mid) / cos(half).
+  // Long enough for the triangle to hold every part of a footprint that lies in the wedge
+  // no farther than the base (along the middle direction): each footprint is clipped to
+  // that region, and a point at depth h along the middle needs rays of h / cos(half). A
+  // single feasible angle makes the wedge a ray: the footprints it crosses count.
+  const Eigen::Vector2d u_mid = Rotate(d0, mid), u_lo = Rotate(d0, lo), u_hi = Rotate(d0, hi);
+  const double slack = half < 1e-6 ? 1e-9 : 0.0;
   double L = 0;
   for (const auto& o : scene.objects) {
     if (o.id == target) continue;
-    for (const auto& p : Footprint(o.shape, o.X_WO)) {
-      const Eigen::Vector2d v = p - c;
-      const double rho = v.norm();
-      if (rho > D || rho < 1e-9) continue;
-      const double phi = AngleBetween(d0, v);
-      if (phi < lo || phi > hi) continue;
-      L = std::max(L, rho * std::cos(phi - mid) / std::cos(half));
+    Polygon2 poly = Footprint(o.shape, o.X_WO);
+    // Left of the lo ray, right of the hi ray, not beyond the base.
+    poly =
+        ClipHalfPlane(poly, [&](const Eigen::Vector2d& p) { return Cross(u_lo, p - c) + slack; });
+    poly =
+        ClipHalfPlane(poly, [&](const Eigen::Vector2d& p) { return -Cross(u_hi, p - c) + slack; });
+    poly = ClipHalfPlane(poly, [&](const Eigen::Vector2d& p) { return D - u_mid.dot(p - c); });
+    for (const auto& p : poly) L = std::max(L, u_mid.dot(p - c) / std::cos(half));
+  }
+  if (half < 1e-6) {
+    // The ray itself: its far crossing of each footprint.
+    for (const auto& o : scene.objects) {
+      if (o.id == target) continue;
+      const Polygon2 poly = Footprint(o.shape, o.X_WO);
+      for (std::size_t i = 0; i < poly.size(); ++i) {
+        const Eigen::Vector2d a = poly[i] - c, b = poly[(i + 1) % poly.size()] - c;
+        const double da = Cross(u_mid, a), db = Cross(u_mid, b);
+        if ((da > 0) == (db > 0)) continue;
+        const Eigen::Vector2d x = a + (b - a) * (da / (da - db));
+        const double t = u_mid.dot(x);
+        if (t > 0 && t <= D) L = std::max(L, t);
+      }
     }
   }
   s.triangle = {c, c + L * Rotate(d0, hi), c + L * Rotate(d0, lo)};

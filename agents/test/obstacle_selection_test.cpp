@@ -64,6 +64,21 @@ TEST(ObstacleSelectionTest, EachRobotSelectsItsOwnSide) {
   EXPECT_EQ(s2.obstacles, std::vector<std::string>{"r2_side"});
 }
 
+// An object lying across the approach counts though every corner of it is outside the
+// wedge: the footprint is clipped to the wedge, not sampled at its corners.
+TEST(ObstacleSelectionTest, AnObjectAcrossTheWedgeLengthensTheRays) {
+  Scene scene = WithObjects({Can("t", 0.0, 0.0)});
+  SceneObject plank;
+  plank.id = "plank";
+  plank.shape = Shape::Box(0.04, 1.3, 0.1);
+  plank.X_WO = MakePose({-0.3, 0.0, 0.80}, 0, 0, 0);
+  scene.objects.push_back(plank);
+  const Selection s = SelectFor(scene);
+  ASSERT_TRUE(s.feasible) << s.reason;
+  EXPECT_EQ(s.obstacles, std::vector<std::string>{"plank"});
+  EXPECT_GT((s.triangle[1] - s.triangle[0]).norm(), 0.3);
+}
+
 // Footprints count, not centres.
 TEST(ObstacleSelectionTest, AFootprintInsideCountsEvenWithItsCentreOutside) {
   Scene scene = WithObjects({Can("t", 0.0, 0.0)});

@@ -227,7 +227,11 @@ class Search {
       }
     }
     if (mode_ == AllocationMode::kOptimal && bound <= best_utility_ + 1e-12) return;
-    if (mode_ == AllocationMode::kMakespan && makespan > best_makespan_) return;
+    if (mode_ == AllocationMode::kMakespan &&
+        (makespan > best_makespan_ ||
+         (makespan == best_makespan_ && bound <= best_utility_ + 1e-12))) {
+      return;
+    }
     const int t = order_[k];
     bool any = false;
     for (int r = 0; r < x_.R; ++r) {

@@ -111,7 +111,10 @@ AllocatorNode::AllocatorNode(const CommonOptions& common, const AllocatorOptions
       *participant_, topic::ALLOC_ACK, from_agents,
       [this](const msg::AssignmentAck& a, const auto&) {
         std::lock_guard<std::mutex> lock(mutex_);
-        coordinator_.OnAck(a.robot_id().to_string(), a.allocation_epoch());
+        // An acknowledgement older than the allocation (a durable sample from before a
+        // restart of this allocator) is not one.
+        if (a.header().stamp_ns() < allocation_stamp_ns_) return;
+        coordinator_.OnAck(a.robot_id().to_string(), a.allocation_epoch(), a.agent_epoch());
       },
       dds::Reader<msg::AssignmentAckPubSubType>::OnGone{},
       convert::CheckOwnRobot<msg::AssignmentAck>);
@@ -258,8 +261,13 @@ int AllocatorNode::Run(StopSignal& stop) {
         std::vector<std::string> items;
         for (const auto& s : a->assignments.assignments) items.push_back(s.target + "->" + s.robot);
         spdlog::info(
-            "round {}: allocation {} ({}): {}{}", a->round_id, a->epoch,
-            AllocationModeName(a->assignments.mode), fmt::join(items, ", "),
+            "round {}: allocation {} ({}{}): {}{}", a->round_id, a->epoch,
+            AllocationModeName(a->assignments.mode),
+            a->assignments.proven
+                ? std::string()
+                : fmt::format(", not proven optimal: the search stopped at {} nodes",
+                              a->assignments.nodes),
+            fmt::join(items, ", "),
             a->assignments.unallocatable.empty()
                 ? std::string()
                 : fmt::format("; unallocatable {}", fmt::join(a->assignments.unallocatable, ",")));
@@ -273,7 +281,15 @@ int AllocatorNode::Run(StopSignal& stop) {
       finished = coordinator_.phase() == RunPhase::kFinished;
     }
     if (announcement) announce_writer_->Write(*announcement);
-    if (assignment) assignment_writer_->Write(*assignment);
+    if (assignment) {
+      {
+        std::lock_guard<std::mutex> lock(mutex_);
+        allocation_stamp_ns_ = dds::detail::NowNs();
+      }
+      assignment_writer_->Write(*assignment);
+      std::lock_guard<std::mutex> lock(mutex_);
+      coordinator_.MarkPublished(Now());
+    }
     if (status) run_writer_->Write(*status);
     if (finished) break;
   }

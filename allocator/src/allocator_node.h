@@ -49,6 +49,7 @@ class AllocatorNode : public Role {
   nlohmann::json bids_ = nlohmann::json::array();
   nlohmann::json allocations_ = nlohmann::json::array();
   std::uint64_t bids_refused_ = 0;
+  std::uint64_t allocation_stamp_ns_ = 0;  // wall clock when the newest allocation went out
   std::string started_at_;
 
   dds::Identity identity_;

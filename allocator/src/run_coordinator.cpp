@@ -46,13 +46,18 @@ void RunCoordinator::OnScene(const std::vector<std::string>& robots,
   }
 }
 
-void RunCoordinator::OnAgent(const AgentInfo& agent, double) {
+void RunCoordinator::OnAgent(const AgentInfo& agent, double now) {
   if (phase_ != RunPhase::kWaitingForWorld &&
       std::find(robots_.begin(), robots_.end(), agent.robot_id) == robots_.end()) {
     if (strangers_.insert(agent.robot_id).second) ++revision_;
     return;
   }
   auto it = agents_.find(agent.robot_id);
+  // A new epoch is a new process (restarted within its lease): the old one is gone.
+  if (it != agents_.end() && it->second.epoch != agent.epoch) {
+    OnAgentLost(agent.robot_id, now);
+    it = agents_.find(agent.robot_id);
+  }
   const bool changed = it == agents_.end() || it->second.epoch != agent.epoch ||
                        Ready(it->second) != Ready(agent) ||
                        it->second.last_round != agent.last_round;
@@ -63,16 +68,19 @@ void RunCoordinator::OnAgent(const AgentInfo& agent, double) {
 void RunCoordinator::OnAgentLost(const std::string& robot_id, double now) {
   if (agents_.erase(robot_id) == 0) return;
   ++revision_;
-  // A bidder gone: its bids go with it. A robot with tasks gone before it accepted them:
-  // a new round among those left.
-  for (auto it = bids_.begin(); it != bids_.end();) {
-    it = it->first.first == robot_id ? bids_.erase(it) : std::next(it);
-  }
+  // Its bids stay, tied to its epoch: only live agents of the same epoch count. An agent
+  // of the allocation gone before every agent accepted: a new round among those left.
   if (phase_ == RunPhase::kAllocated &&
       std::find(allocated_to_.begin(), allocated_to_.end(), robot_id) != allocated_to_.end()) {
     phase_ = RunPhase::kWaitingForAgents;
     scene_time_ = now - options_.agent_wait;  // start at once with the ready agents
   }
+}
+
+bool RunCoordinator::Counts(const std::string& robot_id) const {
+  auto a = agents_.find(robot_id);
+  auto e = invited_epochs_.find(robot_id);
+  return a != agents_.end() && e != invited_epochs_.end() && a->second.epoch == e->second;
 }
 
 std::string RunCoordinator::OnBid(const std::string& robot_id, std::uint64_t round_id,
@@ -94,9 +102,16 @@ std::string RunCoordinator::OnBid(const std::string& robot_id, std::uint64_t rou
   return "";
 }
 
-void RunCoordinator::OnAck(const std::string& robot_id, std::uint64_t epoch) {
+void RunCoordinator::OnAck(const std::string& robot_id, std::uint64_t epoch,
+                           std::uint64_t agent_epoch) {
   if (phase_ != RunPhase::kAllocated || epoch != epoch_) return;
+  auto e = invited_epochs_.find(robot_id);
+  if (e == invited_epochs_.end() || e->second != agent_epoch) return;  // another process
   if (acked_.insert(robot_id).second) ++revision_;
+}
+
+void RunCoordinator::MarkPublished(double now) {
+  if (phase_ == RunPhase::kAllocated) allocation_time_ = now;
 }
 
 std::optional<RunCoordinator::Allocation> RunCoordinator::TakeAllocation() {
@@ -109,6 +124,8 @@ std::optional<Announcement> RunCoordinator::Announce(double now) {
   const auto ready = ReadyAgents();
   Announcement a{++round_id_, targets_, ready};
   invited_ = ready;
+  invited_epochs_.clear();
+  for (const auto& id : ready) invited_epochs_[id] = agents_.at(id).epoch;
   bids_.clear();
   announce_time_ = now;
   times_ = {now, -1, -1};
@@ -123,7 +140,7 @@ void RunCoordinator::Allocate(double now) {
   problem.targets = targets_;
   problem.objects = objects_;
   for (const auto& id : invited_) {
-    if (!agents_.count(id)) continue;
+    if (!Counts(id)) continue;
     bool all = true;
     for (const auto& t : targets_) all = all && bids_.count({id, t});
     if (!all) continue;
@@ -189,11 +206,19 @@ std::optional<Announcement> RunCoordinator::Tick(double now) {
     return Announce(now);
   }
   if (phase_ == RunPhase::kAnnounced) {
-    // Every invited agent still alive has bid for every target, or the time is up.
-    bool complete = true;
+    // Every invited agent still alive has bid for every target, or the time is up. With
+    // none of them left, a new round among the agents ready now.
+    bool complete = true, any = false;
     for (const auto& id : invited_) {
-      if (!agents_.count(id)) continue;
+      if (!Counts(id)) continue;
+      any = true;
       for (const auto& t : targets_) complete = complete && bids_.count({id, t});
+    }
+    if (!any) {
+      phase_ = RunPhase::kWaitingForAgents;
+      scene_time_ = now - options_.agent_wait;
+      ++revision_;
+      return std::nullopt;
     }
     if (!complete && now - announce_time_ < options_.bid_timeout) return std::nullopt;
     Allocate(now);
@@ -212,15 +237,18 @@ std::optional<Announcement> RunCoordinator::Tick(double now) {
         items.push_back(fmt::format("{} -> {} ({} to move)", s.target, s.robot, s.rearrangements));
       }
       Finish(true,
-             fmt::format(
-                 "round {}: allocation {} ({}) accepted by {}: {}{}; task planning is not "
-                 "part of this build",
-                 round_id_, epoch_, AllocationModeName(a.mode), fmt::join(allocated_to_, ", "),
-                 items.empty() ? std::string("nothing to pick")
-                               : fmt::format("{}", fmt::join(items, ", ")),
-                 a.unallocatable.empty()
-                     ? std::string()
-                     : fmt::format("; no robot can reach {}", fmt::join(a.unallocatable, ", "))));
+             fmt::format("round {}: allocation {} ({}) accepted by {}: {}{}; task planning is not "
+                         "part of this build",
+                         round_id_, epoch_,
+                         a.proven ? std::string(AllocationModeName(a.mode))
+                                  : fmt::format("{}, not proven optimal: stopped at {} nodes",
+                                                AllocationModeName(a.mode), a.nodes),
+                         fmt::join(allocated_to_, ", "),
+                         items.empty() ? std::string("nothing to pick")
+                                       : fmt::format("{}", fmt::join(items, ", ")),
+                         a.unallocatable.empty() ? std::string()
+                                                 : fmt::format("; no robot can reach {}",
+                                                               fmt::join(a.unallocatable, ", "))));
     } else if (now - allocation_time_ >= options_.ack_timeout) {
       Finish(false, fmt::format("round {}: no acknowledgement of allocation {} within {} s: {}",
                                 round_id_, epoch_, options_.ack_timeout, fmt::join(silent, ", ")));

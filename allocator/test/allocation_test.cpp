@@ -204,6 +204,54 @@ TEST(AllocationTest, MakespanSpreadsTheWork) {
   EXPECT_NEAR(m.combined_utility, 1.0 / 3 + 0.25, 1e-12);
 }
 
+// Every assignment of robots to the targets, in `order`, counted as the allocation does.
+struct Brute {
+  double best_utility = -1;
+  int best_makespan = 1 << 30;
+  double utility_at_best_makespan = -1;
+};
+Brute BruteForce(const AllocationProblem& p, const std::vector<std::string>& order) {
+  Brute b;
+  const std::size_t R = p.robots.size(), T = order.size();
+  std::vector<std::size_t> pick(T, 0);
+  while (true) {
+    std::set<std::string> cleared;
+    std::map<std::string, int> load;
+    double u = 0;
+    bool valid = true;
+    for (std::size_t k = 0; k < T && valid; ++k) {
+      // A target no robot can reach stays out; otherwise the picked robot must be able to.
+      bool reachable = false;
+      for (const auto& r : p.robots) reachable = reachable || p.bids.at({r, order[k]}).feasible;
+      if (!reachable) continue;
+      const Bid& bid = p.bids.at({p.robots[pick[k]], order[k]});
+      if (!bid.feasible) {
+        valid = false;
+        break;
+      }
+      int n = 0;
+      for (const auto& o : bid.obstacles) n += !cleared.count(o);
+      cleared.insert(bid.obstacles.begin(), bid.obstacles.end());
+      load[p.robots[pick[k]]] += n;
+      u += 1.0 / (1 + n);
+    }
+    if (valid) {
+      int makespan = 0;
+      for (const auto& [r, l] : load) makespan = std::max(makespan, l);
+      b.best_utility = std::max(b.best_utility, u);
+      if (makespan < b.best_makespan ||
+          (makespan == b.best_makespan && u > b.utility_at_best_makespan)) {
+        b.best_makespan = makespan;
+        b.utility_at_best_makespan = u;
+      }
+    }
+    std::size_t k = 0;
+    while (k < T && ++pick[k] == R) pick[k++] = 0;
+    if (k == T) break;
+  }
+  return b;
+}
+
 // On random problems the exact modes are never worse than greedy at their own aims, and
 // a search cut short says so.
 TEST(AllocationTest, ExactModesAreNeverWorseThanGreedy) {
@@ -225,6 +273,11 @@ TEST(AllocationTest, ExactModesAreNeverWorseThanGreedy) {
     const auto o = Solve(p, {AllocationMode::kOptimal, 9});
     const auto m = Solve(p, {AllocationMode::kMakespan, 9});
     EXPECT_TRUE(o.proven && m.proven);
+    // Against every one of the R^T assignments, in the same target order.
+    const auto brute = BruteForce(p, o.target_order);
+    EXPECT_NEAR(o.combined_utility, brute.best_utility, 1e-12);
+    EXPECT_EQ(m.makespan, brute.best_makespan);
+    EXPECT_NEAR(m.combined_utility, brute.utility_at_best_makespan, 1e-12);
     EXPECT_GE(o.combined_utility, g.combined_utility - 1e-12);
     EXPECT_LE(m.makespan, g.makespan);
     EXPECT_EQ(o.unallocatable, g.unallocatable);

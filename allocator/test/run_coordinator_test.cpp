@@ -44,11 +44,11 @@ TEST(RunCoordinatorTest, AnnouncesOnceEveryRobotHasAReadyAgent) {
   EXPECT_EQ(alloc->epoch, 1u);
   EXPECT_EQ(alloc->assignments.queues.at("r1"), std::vector<std::string>{"t1"});
   EXPECT_EQ(alloc->assignments.queues.at("r2"), std::vector<std::string>{"t2"});
-  c.OnAck("r1", 1);
-  c.OnAck("r2", 7);  // another epoch: not this one
+  c.OnAck("r1", 1, 1);
+  c.OnAck("r2", 7, 1);  // another epoch: not this one
   c.Tick(1.9);
   EXPECT_EQ(c.phase(), RunPhase::kAllocated);
-  c.OnAck("r2", 1);
+  c.OnAck("r2", 1, 1);
   c.Tick(2.0);
   EXPECT_EQ(c.phase(), RunPhase::kFinished);
   EXPECT_TRUE(c.success()) << c.summary();
@@ -85,7 +85,7 @@ TEST(RunCoordinatorTest, LostAndSilentBiddersAreLeftOut) {
   ASSERT_TRUE(alloc);
   EXPECT_EQ(alloc->assignments.queues.size(), 1u);
   EXPECT_EQ(alloc->assignments.assignments.at(0).robot, "r1");
-  c.OnAck("r1", alloc->epoch);
+  c.OnAck("r1", alloc->epoch, 1);
   c.Tick(4.3);
   EXPECT_TRUE(c.success()) << c.summary();
 }
@@ -115,7 +115,7 @@ TEST(RunCoordinatorTest, AllocatedAgentLostStartsANewRound) {
   }
   c.Tick(0.3);
   ASSERT_TRUE(c.TakeAllocation());
-  c.OnAck("r1", 1);
+  c.OnAck("r1", 1, 1);
   c.OnAgentLost("r2", 0.4);
   const auto again = c.Tick(0.5);
   ASSERT_TRUE(again);
@@ -128,6 +128,43 @@ TEST(RunCoordinatorTest, AllocatedAgentLostStartsANewRound) {
   ASSERT_TRUE(alloc);
   EXPECT_EQ(alloc->epoch, 2u);
   EXPECT_EQ(alloc->assignments.queues.at("r1").size(), 2u);
+}
+
+// A restarted agent (a new epoch) is a new process: the old one's tasks and acceptance
+// do not carry over.
+TEST(RunCoordinatorTest, AnAgentRestartedUnderTheSameIdIsANewProcess) {
+  RunCoordinator c({1.0, 3.0, 4.0, {}});
+  c.OnScene({"r1", "r2"}, {"t1"}, kObjects, "d1", 0.0);
+  c.OnAgent(Ready("r1"), 0.1);
+  c.OnAgent(Ready("r2"), 0.1);
+  ASSERT_TRUE(c.Tick(0.2));
+  c.OnBid("r1", 1, "t1", {true, {}});
+  c.OnBid("r2", 1, "t1", {true, {"a"}});
+  c.Tick(0.3);
+  ASSERT_EQ(c.phase(), RunPhase::kAllocated);
+  c.OnAck("r2", 1, 2);  // another process of r2: ignored
+  c.OnAck("r1", 1, 1);
+  c.OnAck("r2", 1, 1);
+  AgentInfo again = Ready("r2");
+  again.epoch = 2;
+  c.OnAgent(again, 0.35);  // but r2 restarted before the round was over
+  const auto round = c.Tick(0.4);
+  ASSERT_TRUE(round) << RunPhaseName(c.phase());
+  EXPECT_EQ(round->round_id, 2u);
+}
+
+// Every invited agent gone before bidding: a new round with whoever is ready.
+TEST(RunCoordinatorTest, AllBiddersGoneStartsANewRound) {
+  RunCoordinator c({0.5, 3.0, 4.0, {}});
+  c.OnScene({"r1", "r2"}, {"t1"}, kObjects, "d1", 0.0);
+  c.OnAgent(Ready("r1"), 0.1);
+  ASSERT_TRUE(c.Tick(0.6));
+  c.OnAgent(Ready("r2"), 0.7);
+  c.OnAgentLost("r1", 0.8);
+  c.Tick(0.9);
+  const auto round = c.Tick(1.0);
+  ASSERT_TRUE(round);
+  EXPECT_EQ(round->robots, std::vector<std::string>{"r2"});
 }
 
 // An agent that comes after the announcement is not in the round.

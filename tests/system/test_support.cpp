@@ -125,6 +125,9 @@ void ExpectHealthyRun(const nlohmann::json& run, const std::vector<std::string>&
   }
   for (const auto& t : allocation.at("unallocatable")) covered.insert(t.get<std::string>());
   EXPECT_EQ(covered, std::set<std::string>(targets.begin(), targets.end()));
+  EXPECT_EQ(allocation.at("assignments").size() + allocation.at("unallocatable").size(),
+            targets.size())
+      << "no target twice";
   EXPECT_EQ(allocator.at("bids").size(), robots.size() * targets.size());
   EXPECT_EQ(allocator.at("received").at("bids_refused"), 0);
 

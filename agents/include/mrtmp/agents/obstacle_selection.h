@@ -51,7 +51,8 @@ struct Selection {
   double alpha = 0;                     ///< largest feasible angle
   double beta = 0;                      ///< smallest feasible angle
   /// Target centre and the two ray ends (W, xy), before inflation.
-  std::array<Eigen::Vector2d, 3> triangle;
+  std::array<Eigen::Vector2d, 3> triangle = {Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero(),
+                                             Eigen::Vector2d::Zero()};
   double inflation = 0;                ///< m the triangle is grown by
   std::vector<std::string> obstacles;  ///< O(r, t), sorted
 };

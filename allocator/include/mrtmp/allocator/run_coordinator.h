@@ -70,8 +70,10 @@ class RunCoordinator {
   /// round, an agent not invited, a target not announced, an unknown object), or "".
   std::string OnBid(const std::string& robot_id, std::uint64_t round_id, const std::string& target,
                     const Bid& bid);
-  /// An agent accepts an allocation epoch.
-  void OnAck(const std::string& robot_id, std::uint64_t epoch);
+  /// An agent (process `agent_epoch`) accepts an allocation epoch.
+  void OnAck(const std::string& robot_id, std::uint64_t epoch, std::uint64_t agent_epoch);
+  /// The allocation went out now: the agents' time to accept it starts.
+  void MarkPublished(double now);
   /// A status sample of an agent (alive).
   void OnAgent(const AgentInfo& agent, double now);
   /// An agent stopped being alive (crash, partition or exit).
@@ -109,6 +111,8 @@ class RunCoordinator {
   bool Ready(const AgentInfo& a) const;
   void Finish(bool success, std::string summary);
   std::optional<Announcement> Announce(double now);
+  /// Alive, and the same process that was invited.
+  bool Counts(const std::string& robot_id) const;
   void Allocate(double now);
 
   Options options_;
@@ -121,6 +125,7 @@ class RunCoordinator {
   std::uint64_t round_id_ = 0;
   std::vector<std::string> invited_;
   std::set<std::string> objects_;
+  std::map<std::string, std::uint64_t> invited_epochs_;
   std::map<std::pair<std::string, std::string>, Bid> bids_;
   std::optional<Allocation> allocation_;
   bool allocation_taken_ = true;
