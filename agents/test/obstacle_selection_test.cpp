@@ -16,6 +16,15 @@ SceneObject Can(const std::string& id, double x, double y) {
   return o;
 }
 
+// A thin box 0.04 m deep and `width` wide, 0.1 m tall, on the table.
+SceneObject Plank(double width, double x, double y) {
+  SceneObject o;
+  o.id = "plank";
+  o.shape = Shape::Box(0.04, width, 0.1);
+  o.X_WO = MakePose({x, y, 0.80}, 0, 0, 0);
+  return o;
+}
+
 Scene WithObjects(std::vector<SceneObject> objects) {
   Scene scene = LoadScene(DataDir() / "scenes" / "two_pandas_example.yaml");
   scene.objects = std::move(objects);
@@ -67,13 +76,7 @@ TEST(ObstacleSelectionTest, EachRobotSelectsItsOwnSide) {
 // An object lying across the approach counts though every corner of it is outside the
 // wedge: the footprint is clipped to the wedge, not sampled at its corners.
 TEST(ObstacleSelectionTest, AnObjectAcrossTheWedgeLengthensTheRays) {
-  Scene scene = WithObjects({Can("t", 0.0, 0.0)});
-  SceneObject plank;
-  plank.id = "plank";
-  plank.shape = Shape::Box(0.04, 1.3, 0.1);
-  plank.X_WO = MakePose({-0.3, 0.0, 0.80}, 0, 0, 0);
-  scene.objects.push_back(plank);
-  const Selection s = SelectFor(scene);
+  const Selection s = SelectFor(WithObjects({Can("t", 0.0, 0.0), Plank(1.3, -0.3, 0.0)}));
   ASSERT_TRUE(s.feasible) << s.reason;
   EXPECT_EQ(s.obstacles, std::vector<std::string>{"plank"});
   EXPECT_GT((s.triangle[1] - s.triangle[0]).norm(), 0.3);
@@ -81,13 +84,7 @@ TEST(ObstacleSelectionTest, AnObjectAcrossTheWedgeLengthensTheRays) {
 
 // Footprints count, not centres.
 TEST(ObstacleSelectionTest, AFootprintInsideCountsEvenWithItsCentreOutside) {
-  Scene scene = WithObjects({Can("t", 0.0, 0.0)});
-  SceneObject plank;
-  plank.id = "plank";
-  plank.shape = Shape::Box(0.04, 0.2, 0.1);
-  plank.X_WO = MakePose({-0.2, 0.2, 0.80}, 0, 0, 0);
-  scene.objects.push_back(plank);
-  scene.objects.push_back(Can("can", -0.2, 0.2));
+  Scene scene = WithObjects({Can("t", 0.0, 0.0), Plank(0.2, -0.2, 0.2), Can("can", -0.2, 0.2)});
   scene.objects.back().X_WO.translation().x() = -0.2;
   const std::array<Eigen::Vector2d, 3> tri = {Eigen::Vector2d(0, 0), Eigen::Vector2d(-0.4, 0.2),
                                               Eigen::Vector2d(-0.4, -0.2)};
