@@ -85,7 +85,6 @@ TEST(ObstacleSelectionTest, AnObjectAcrossTheWedgeLengthensTheRays) {
 // Footprints count, not centres.
 TEST(ObstacleSelectionTest, AFootprintInsideCountsEvenWithItsCentreOutside) {
   Scene scene = WithObjects({Can("t", 0.0, 0.0), Plank(0.2, -0.2, 0.2), Can("can", -0.2, 0.2)});
-  scene.objects.back().X_WO.translation().x() = -0.2;
   const std::array<Eigen::Vector2d, 3> tri = {Eigen::Vector2d(0, 0), Eigen::Vector2d(-0.4, 0.2),
                                               Eigen::Vector2d(-0.4, -0.2)};
   // Both centres lie 0.089 m from the triangle, beyond the 0.05 m inflation; the plank
