@@ -240,6 +240,12 @@ void AgentNode::Bid(std::uint64_t round, const std::vector<std::string>& targets
   {
     std::lock_guard<std::mutex> lock(mutex_);
     scene = view_.AssembledScene();
+    // Only what stands on the table can be in the way: not what an arm holds, what sits in
+    // a safe region or what has fallen.
+    std::erase_if(scene.objects, [&](const SceneObject& o) {
+      const ObjectView* v = view_.FindObject(o.id);
+      return v && v->status != ObjectStatus::kOnTable;
+    });
     activity_ = msg::AGENT_BIDDING;
     ++revision_;
   }

@@ -43,4 +43,9 @@ Scene WorldView::AssembledScene() const {
   return scene;
 }
 
+const ObjectView* WorldView::FindObject(const std::string& id) const {
+  auto it = objects_.find(id);
+  return it == objects_.end() ? nullptr : &it->second;
+}
+
 }  // namespace mrtmp::agents

@@ -82,6 +82,33 @@ TEST(ObstacleSelectionTest, AnObjectAcrossTheWedgeLengthensTheRays) {
   EXPECT_GT((s.triangle[1] - s.triangle[0]).norm(), 0.3);
 }
 
+// A wall beside the target rules out the grasps from its side: the wedge leans away from
+// it, and of two objects placed symmetrically outside a symmetric wedge, only the one in
+// the leaning wedge counts.
+TEST(ObstacleSelectionTest, AOneSidedWallLeansTheWedge) {
+  const Eigen::Vector2d c(-0.05, 0.0), d0(-1, 0);
+  const auto at = [&](const std::string& id, double angle) {
+    const Eigen::Vector2d p =
+        c + 0.25 * Eigen::Vector2d(d0.x() * std::cos(angle) - d0.y() * std::sin(angle),
+                                   d0.x() * std::sin(angle) + d0.y() * std::cos(angle));
+    return Can(id, p.x(), p.y());
+  };
+  Scene scene = WithObjects({Can("t", c.x(), c.y()), at("plus", 1.22), at("minus", -1.22)});
+  const Selection open = SelectFor(scene);
+  ASSERT_TRUE(open.feasible);
+  EXPECT_TRUE(open.obstacles.empty()) << "both beyond the 120-degree wedge";
+  Fixture wall;
+  wall.id = "wall";
+  wall.shape = Shape::Box(0.35, 0.02, 0.3);
+  wall.X_WF = MakePose({-0.075, 0.08, 0.90}, 0, 0, 0);
+  scene.fixtures.push_back(wall);
+  const Selection s = SelectFor(scene);
+  ASSERT_TRUE(s.feasible) << s.reason;
+  EXPECT_GT(std::abs(s.alpha + s.beta), 0.3) << "alpha " << s.alpha << " beta " << s.beta;
+  ASSERT_EQ(s.obstacles.size(), 1u);
+  EXPECT_EQ(s.obstacles[0], s.alpha + s.beta > 0 ? "plus" : "minus");
+}
+
 // Footprints count, not centres.
 TEST(ObstacleSelectionTest, AFootprintInsideCountsEvenWithItsCentreOutside) {
   Scene scene = WithObjects({Can("t", 0.0, 0.0), Plank(0.2, -0.2, 0.2), Can("can", -0.2, 0.2)});

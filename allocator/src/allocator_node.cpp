@@ -236,6 +236,17 @@ int AllocatorNode::Run(StopSignal& stop) {
   std::uint64_t published_revision = ~0ull;
   auto last_publish = std::chrono::steady_clock::now();
   while (!stop.WaitFor(10ms)) {
+    // An allocation is searched outside the lock, so that DDS callbacks never wait on it.
+    std::optional<std::pair<std::uint64_t, AllocationProblem>> problem;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      problem = coordinator_.TakeProblem();
+    }
+    if (problem) {
+      auto result = Allocate(problem->second, options_.coordinator.allocation);
+      std::lock_guard<std::mutex> lock(mutex_);
+      coordinator_.Install(problem->first, problem->second.robots, std::move(result), Now());
+    }
     // Decide under the lock, write outside it: DDS callbacks take the same lock.
     std::optional<msg::TargetAnnouncement> announcement;
     std::optional<msg::AssignmentSet> assignment;

@@ -8,6 +8,7 @@
 
 int main(int argc, char** argv) {
   mrtmp::allocator::AllocatorOptions options;
+  options.coordinator.defer_allocation = true;  // searched outside the node's lock
   return mrtmp::RunProcess(
       argc, argv,
       {"mrtmp-allocator", "allocator",

@@ -152,14 +152,33 @@ void RunCoordinator::Allocate(double now) {
                               round_id_, options_.bid_timeout, fmt::join(invited_, ", ")));
     return;
   }
-  auto result = allocator::Allocate(problem, options_.allocation);
+  if (options_.defer_allocation) {
+    pending_problem_ = std::move(problem);
+    ++revision_;
+    return;
+  }
+  Install(round_id_, problem.robots, allocator::Allocate(problem, options_.allocation), now);
+}
+
+std::optional<std::pair<std::uint64_t, AllocationProblem>> RunCoordinator::TakeProblem() {
+  if (!pending_problem_) return std::nullopt;
+  auto out = std::make_pair(round_id_, std::move(*pending_problem_));
+  pending_problem_.reset();
+  computing_ = true;
+  return out;
+}
+
+void RunCoordinator::Install(std::uint64_t round, const std::vector<std::string>& robots,
+                             AllocationResult result, double now) {
+  computing_ = false;
+  if (round != round_id_ || phase_ != RunPhase::kAnnounced) return;  // the round moved on meanwhile
   if (auto* error = std::get_if<AllocationError>(&result)) {
     Finish(false, fmt::format("round {}: {}", round_id_, error->message));
     return;
   }
   allocation_ = Allocation{round_id_, ++epoch_, std::get<Assignments>(std::move(result))};
   allocation_taken_ = false;
-  allocated_to_ = problem.robots;
+  allocated_to_ = robots;
   acked_.clear();
   allocation_time_ = now;
   times_.allocated = now;
@@ -220,6 +239,7 @@ std::optional<Announcement> RunCoordinator::Tick(double now) {
       ++revision_;
       return std::nullopt;
     }
+    if (pending_problem_ || computing_) return std::nullopt;  // being allocated
     if (!complete && now - announce_time_ < options_.bid_timeout) return std::nullopt;
     Allocate(now);
     return std::nullopt;

@@ -167,6 +167,35 @@ TEST(RunCoordinatorTest, AllBiddersGoneStartsANewRound) {
   EXPECT_EQ(round->robots, std::vector<std::string>{"r2"});
 }
 
+// Deferred: the caller searches outside its lock; an answer for a round that moved on
+// is dropped.
+TEST(RunCoordinatorTest, DeferredAllocationIsInstalledForItsRoundOnly) {
+  RunCoordinator::Options o{1.0, 3.0, 4.0, {}};
+  o.defer_allocation = true;
+  RunCoordinator c(o);
+  c.OnScene({"r1", "r2"}, {"t1"}, kObjects, "d1", 0.0);
+  c.OnAgent(Ready("r1"), 0.1);
+  c.OnAgent(Ready("r2"), 0.1);
+  ASSERT_TRUE(c.Tick(0.2));
+  c.OnBid("r1", 1, "t1", {true, {}});
+  c.OnBid("r2", 1, "t1", {true, {"a"}});
+  c.Tick(0.3);
+  EXPECT_EQ(c.phase(), RunPhase::kAnnounced) << "nothing computed inside Tick";
+  auto problem = c.TakeProblem();
+  ASSERT_TRUE(problem);
+  EXPECT_FALSE(c.TakeProblem());
+  EXPECT_FALSE(c.Tick(0.4)) << "no new round while it is being searched";
+  c.Install(problem->first, problem->second.robots, Allocate(problem->second), 0.5);
+  EXPECT_EQ(c.phase(), RunPhase::kAllocated);
+  ASSERT_TRUE(c.TakeAllocation());
+  // r2 lost before accepting: round 2; an answer for round 1 arriving now is dropped.
+  c.OnAgentLost("r2", 0.6);
+  ASSERT_TRUE(c.Tick(0.7));
+  c.Install(1, {"r1"}, Allocate(problem->second), 0.8);
+  EXPECT_EQ(c.phase(), RunPhase::kAnnounced);
+  EXPECT_FALSE(c.TakeAllocation());
+}
+
 // An agent that comes after the announcement is not in the round.
 TEST(RunCoordinatorTest, LateAgentWaitsForTheNextRound) {
   RunCoordinator c({0.5, 3.0, 4.0, {}});

@@ -58,6 +58,8 @@ class WorldView {
   /// The scene as this agent knows it: the statics with every known object, in the
   /// world's order. Its SceneDigest equals the world's when nothing has moved.
   Scene AssembledScene() const;
+  /// An object as the world last reported it, or nullptr.
+  const ObjectView* FindObject(const std::string& id) const;
 
  private:
   std::string robot_id_;

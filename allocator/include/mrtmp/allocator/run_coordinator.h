@@ -51,6 +51,9 @@ class RunCoordinator {
     /// out of the round.
     double bid_timeout = 15.0;
     AllocationOptions allocation;
+    /// The caller computes the allocation (TakeProblem, then Install), e.g. outside its
+    /// lock; otherwise Tick computes it.
+    bool defer_allocation = false;
   };
 
   /// An allocation to publish.
@@ -80,6 +83,11 @@ class RunCoordinator {
   void OnAgentLost(const std::string& robot_id, double now);
   /// Advances time. Returns the announcement to publish, if one is due now.
   std::optional<Announcement> Tick(double now);
+  /// With defer_allocation: the round's problem once its bids are in (once), to hand to
+  /// Allocate; then Install its result. An answer for a round that has moved on is dropped.
+  std::optional<std::pair<std::uint64_t, AllocationProblem>> TakeProblem();
+  void Install(std::uint64_t round, const std::vector<std::string>& robots, AllocationResult result,
+               double now);
   /// The allocation the last Tick computed, once.
   std::optional<Allocation> TakeAllocation();
   /// The newest allocation, if any.
@@ -126,6 +134,8 @@ class RunCoordinator {
   std::vector<std::string> invited_;
   std::set<std::string> objects_;
   std::map<std::string, std::uint64_t> invited_epochs_;
+  std::optional<AllocationProblem> pending_problem_;
+  bool computing_ = false;
   std::map<std::pair<std::string, std::string>, Bid> bids_;
   std::optional<Allocation> allocation_;
   bool allocation_taken_ = true;
