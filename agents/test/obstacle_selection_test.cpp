@@ -32,8 +32,10 @@ Scene WithObjects(std::vector<SceneObject> objects) {
   return scene;
 }
 
-Selection SelectFor(const Scene& scene, const std::string& robot = "r1") {
-  const ObstacleSelector selector(motion::test::PandaModel(), *scene.FindRobot(robot), scene);
+Selection SelectFor(const Scene& scene, const std::string& robot = "r1",
+                    ObstacleSelectionOptions options = {}) {
+  const ObstacleSelector selector(motion::test::PandaModel(), *scene.FindRobot(robot), scene,
+                                  options);
   return selector.Select(scene, scene.targets.front());
 }
 
@@ -107,6 +109,27 @@ TEST(ObstacleSelectionTest, AOneSidedWallLeansTheWedge) {
   EXPECT_GT(std::abs(s.alpha + s.beta), 0.3) << "alpha " << s.alpha << " beta " << s.beta;
   ASSERT_EQ(s.obstacles.size(), 1u);
   EXPECT_EQ(s.obstacles[0], s.alpha + s.beta > 0 ? "plus" : "minus");
+}
+
+// Walls on both sides leave one feasible angle, straight from the robot: the wedge is a
+// ray, and what lies across it counts, what lies beside it does not.
+TEST(ObstacleSelectionTest, ASingleFeasibleAngleSelectsAlongItsRay) {
+  Scene scene =
+      WithObjects({Can("t", -0.05, 0.0), Plank(0.1, -0.35, 0.0), Can("beside", -0.25, 0.17)});
+  for (double y : {0.1, -0.1}) {
+    Fixture wall;
+    wall.id = y > 0 ? "wall_left" : "wall_right";
+    wall.shape = Shape::Box(0.06, 0.02, 0.3);
+    wall.X_WF = MakePose({-0.05, y, 0.90}, 0, 0, 0);
+    scene.fixtures.push_back(wall);
+  }
+  ObstacleSelectionOptions options;
+  options.angles = 3;  // -pi/2, 0, pi/2
+  const Selection s = SelectFor(scene, "r1", options);
+  ASSERT_TRUE(s.feasible) << s.reason;
+  ASSERT_EQ(s.feasible_angles, std::vector<double>{0.0});
+  EXPECT_EQ(s.obstacles, std::vector<std::string>{"plank"});
+  EXPECT_NEAR((s.triangle[1] - s.triangle[0]).norm(), 0.32, 0.005) << "to the plank's far side";
 }
 
 // Footprints count, not centres.
