@@ -127,7 +127,6 @@ std::optional<Announcement> RunCoordinator::Announce(double now) {
   invited_epochs_.clear();
   for (const auto& id : ready) invited_epochs_[id] = agents_.at(id).epoch;
   bids_.clear();
-  announce_time_ = now;
   times_ = {now, -1, -1};
   phase_ = RunPhase::kAnnounced;
   ++revision_;
@@ -240,7 +239,7 @@ std::optional<Announcement> RunCoordinator::Tick(double now) {
       return std::nullopt;
     }
     if (pending_problem_ || computing_) return std::nullopt;  // being allocated
-    if (!complete && now - announce_time_ < options_.bid_timeout) return std::nullopt;
+    if (!complete && now - times_.announced < options_.bid_timeout) return std::nullopt;
     Allocate(now);
     return std::nullopt;
   }

@@ -11,6 +11,15 @@ AgentInfo Ready(const std::string& id, std::uint64_t round = 0) {
   return {id, 1, true, "d1", round};
 }
 
+// The scene with robots r1 and r2 and these targets, both agents ready at 0.1 s, and
+// round 1 announced to them at 0.2 s.
+void AnnounceToTwo(RunCoordinator& c, const std::vector<std::string>& targets) {
+  c.OnScene({"r1", "r2"}, targets, kObjects, "d1", 0.0);
+  c.OnAgent(Ready("r1"), 0.1);
+  c.OnAgent(Ready("r2"), 0.1);
+  ASSERT_TRUE(c.Tick(0.2));
+}
+
 TEST(RunCoordinatorTest, AnnouncesOnceEveryRobotHasAReadyAgent) {
   RunCoordinator c({});
   c.OnAgent(Ready("r1"), 0.0);  // before the world: kept
@@ -57,10 +66,7 @@ TEST(RunCoordinatorTest, AnnouncesOnceEveryRobotHasAReadyAgent) {
 
 TEST(RunCoordinatorTest, BidsFromElsewhereAreRefused) {
   RunCoordinator c({});
-  c.OnScene({"r1", "r2"}, {"t1"}, kObjects, "d1", 0.0);
-  c.OnAgent(Ready("r1"), 0.1);
-  c.OnAgent(Ready("r2"), 0.1);
-  ASSERT_TRUE(c.Tick(0.2));
+  ASSERT_NO_FATAL_FAILURE(AnnounceToTwo(c, {"t1"}));
   EXPECT_NE(c.OnBid("r1", 2, "t1", {true, {}}).find("round 2"), std::string::npos);
   EXPECT_NE(c.OnBid("r9", 1, "t1", {true, {}}).find("not invited"), std::string::npos);
   EXPECT_NE(c.OnBid("r1", 1, "a", {true, {}}).find("not a target"), std::string::npos);
@@ -105,10 +111,7 @@ TEST(RunCoordinatorTest, NoBidsFailTheRound) {
 // A robot with tasks lost before it accepted them: a new round among the others.
 TEST(RunCoordinatorTest, AllocatedAgentLostStartsANewRound) {
   RunCoordinator c({1.0, 3.0, 4.0, {}});
-  c.OnScene({"r1", "r2"}, {"t1", "t2"}, kObjects, "d1", 0.0);
-  c.OnAgent(Ready("r1"), 0.1);
-  c.OnAgent(Ready("r2"), 0.1);
-  ASSERT_TRUE(c.Tick(0.2));
+  ASSERT_NO_FATAL_FAILURE(AnnounceToTwo(c, {"t1", "t2"}));
   for (const char* r : {"r1", "r2"}) {
     c.OnBid(r, 1, "t1", {true, {}});
     c.OnBid(r, 1, "t2", {true, {}});
@@ -134,10 +137,7 @@ TEST(RunCoordinatorTest, AllocatedAgentLostStartsANewRound) {
 // do not carry over.
 TEST(RunCoordinatorTest, AnAgentRestartedUnderTheSameIdIsANewProcess) {
   RunCoordinator c({1.0, 3.0, 4.0, {}});
-  c.OnScene({"r1", "r2"}, {"t1"}, kObjects, "d1", 0.0);
-  c.OnAgent(Ready("r1"), 0.1);
-  c.OnAgent(Ready("r2"), 0.1);
-  ASSERT_TRUE(c.Tick(0.2));
+  ASSERT_NO_FATAL_FAILURE(AnnounceToTwo(c, {"t1"}));
   c.OnBid("r1", 1, "t1", {true, {}});
   c.OnBid("r2", 1, "t1", {true, {"a"}});
   c.Tick(0.3);
@@ -173,10 +173,7 @@ TEST(RunCoordinatorTest, DeferredAllocationIsInstalledForItsRoundOnly) {
   RunCoordinator::Options o{1.0, 3.0, 4.0, {}};
   o.defer_allocation = true;
   RunCoordinator c(o);
-  c.OnScene({"r1", "r2"}, {"t1"}, kObjects, "d1", 0.0);
-  c.OnAgent(Ready("r1"), 0.1);
-  c.OnAgent(Ready("r2"), 0.1);
-  ASSERT_TRUE(c.Tick(0.2));
+  ASSERT_NO_FATAL_FAILURE(AnnounceToTwo(c, {"t1"}));
   c.OnBid("r1", 1, "t1", {true, {}});
   c.OnBid("r2", 1, "t1", {true, {"a"}});
   c.Tick(0.3);

@@ -333,11 +333,13 @@ struct Simulation::Impl {
     return true;
   }
 
-  // The object between the fingers that fits their opening, or -1.
-  int ObjectBetweenFingers(const Arm& arm) const {
+  // The object between the fingers that fits their opening, or -1; the fingers' closing
+  // direction goes to `closing` when given.
+  int ObjectBetweenFingers(const Arm& arm, Eigen::Vector3d* closing = nullptr) const {
     Pose X_WR;
     Eigen::Vector3d size, u_W;
     if (!GraspRegion(arm, &X_WR, &size, &u_W)) return -1;
+    if (closing) *closing = u_W;
     const double width = Width(arm, time);
     int best = -1;
     double best_d = 1e9;
@@ -742,7 +744,8 @@ struct Simulation::Impl {
               events);
         return;
       }
-      const int o = ObjectBetweenFingers(arm);
+      Eigen::Vector3d u_W = Eigen::Vector3d::Zero();
+      const int o = ObjectBetweenFingers(arm, &u_W);
       if (!g.object_id.empty() && (o < 0 || state.objects()[o].object.id != g.object_id)) {
         Abort(
             arm,
@@ -757,9 +760,6 @@ struct Simulation::Impl {
         continue;
       }
       // The fingers stop at the object.
-      Pose X_WR;
-      Eigen::Vector3d size, u_W;
-      GraspRegion(arm, &X_WR, &size, &u_W);
       const ObjectRecord& r = state.objects()[o];
       arm.closing_on = o;
       arm.grip_width = internal::ShapeWidthAlong(r.object.shape, r.object.X_WO, u_W);
@@ -1087,8 +1087,7 @@ struct Simulation::Impl {
     for (std::size_t a = 0; a < arms.size(); ++a) {
       Arm& arm = arms[a];
       RobotRecord& rr = state.robot(arm.record);
-      Eigen::VectorXd q(arm.model->num_q());
-      for (int j = 0; j < q.size(); ++j) {
+      for (int j = 0; j < arm.model->num_q(); ++j) {
         rr.joints[j] = arm.profile->Joint(j, time, 0);
         rr.velocities[j] = arm.profile->Joint(j, time, 1);
       }

@@ -129,7 +129,6 @@ class RunCoordinator {
   std::vector<std::string> targets_;
   std::string digest_;
   double scene_time_ = 0;
-  double announce_time_ = 0;
   std::uint64_t round_id_ = 0;
   std::vector<std::string> invited_;
   std::set<std::string> objects_;
