@@ -134,11 +134,8 @@ ObstacleSelector::ObstacleSelector(std::shared_ptr<const RobotModel> model, cons
       const auto chain = model->Chain(static_cast<int>(l));
       if (std::find(chain.begin(), chain.end(), hand) == chain.end()) continue;
       for (const auto& g : model->links()[l].collisions) {
-        const double r = g.kind == LinkGeometry::Kind::kBox ? g.box_size.norm() / 2
-                         : g.kind == LinkGeometry::Kind::kCylinder
-                             ? std::hypot(g.radius, g.length / 2)
-                             : g.radius;
-        radius_ = std::max(radius_, ((X_BL[l] * g.X_LG).translation() - p_tool).norm() + r);
+        radius_ = std::max(radius_,
+                           ((X_BL[l] * g.X_LG).translation() - p_tool).norm() + BoundingRadius(g));
       }
     }
   }

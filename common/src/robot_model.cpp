@@ -1,8 +1,8 @@
 #include "mrtmp/common/robot_model.h"
 
+#include <algorithm>
 #include <cmath>
 #include <functional>
-#include <algorithm>
 #include <map>
 
 #include "mrtmp/common/error.h"
@@ -18,6 +18,18 @@ Pose ToPose(const urdf::Pose& p) {
 
 }  // namespace
 
+double BoundingRadius(const LinkGeometry& g) {
+  switch (g.kind) {
+    case LinkGeometry::Kind::kBox:
+      return g.box_size.norm() / 2;
+    case LinkGeometry::Kind::kCylinder:
+      return std::hypot(g.radius, g.length / 2);
+    case LinkGeometry::Kind::kSphere:
+      return g.radius;
+  }
+  return 0;
+}
+
 RobotModel::RobotModel(const RobotDescription& description) : description_(description) {
   const auto& model = *description.model;
   std::map<std::string, int> q_of;
@@ -25,7 +37,7 @@ RobotModel::RobotModel(const RobotDescription& description) : description_(descr
 
   // Depth-first from the root, so that parents come before their children.
   std::function<void(const urdf::LinkConstSharedPtr&, int, int)> add = [&](const auto& link,
-                                                                          int parent, int joint) {
+                                                                           int parent, int joint) {
     ModelLink l;
     l.name = link->name;
     l.parent = parent;
@@ -75,7 +87,8 @@ RobotModel::RobotModel(const RobotDescription& description) : description_(descr
       }
       if (j.type != ModelJoint::Type::kFixed) {
         if (j.axis.norm() < 1e-9) {
-          throw ConfigError(description.source, "joint '" + j.name + "' axis", "0 0 0", "must not be zero");
+          throw ConfigError(description.source, "joint '" + j.name + "' axis", "0 0 0",
+                            "must not be zero");
         }
         j.axis.normalize();
         if (uj->mimic) {
@@ -100,11 +113,7 @@ RobotModel::RobotModel(const RobotDescription& description) : description_(descr
   // triangle inequality), so a rotation by d moves no point farther than radius * d.
   motion_radii_ = Eigen::VectorXd::Zero(n);
   const auto extent = [](const LinkGeometry& g) {
-    const double r = g.kind == LinkGeometry::Kind::kBox ? g.box_size.norm() / 2
-                     : g.kind == LinkGeometry::Kind::kCylinder
-                         ? std::hypot(g.radius, g.length / 2)
-                         : g.radius;
-    return g.X_LG.translation().norm() + r;
+    return g.X_LG.translation().norm() + BoundingRadius(g);
   };
   for (std::size_t ji = 0; ji < joints_.size(); ++ji) {
     const ModelJoint& j = joints_[ji];
@@ -118,14 +127,17 @@ RobotModel::RobotModel(const RobotDescription& description) : description_(descr
         double travel = 0;
         if (child.type == ModelJoint::Type::kPrismatic && child.q_index >= 0) {
           const auto& dj = description_.joints[child.q_index];
-          travel = std::abs(child.multiplier) * std::max(std::abs(dj.lower), std::abs(dj.upper)) + std::abs(child.offset);
+          travel = std::abs(child.multiplier) * std::max(std::abs(dj.lower), std::abs(dj.upper)) +
+                   std::abs(child.offset);
         }
-        best = std::max(best, farthest(child.child_link, d + child.X_PJ.translation().norm() + travel));
+        best = std::max(best,
+                        farthest(child.child_link, d + child.X_PJ.translation().norm() + travel));
       }
       return best;
     };
-    const double contribution = j.type == ModelJoint::Type::kPrismatic ? std::abs(j.multiplier)
-                                                                        : std::abs(j.multiplier) * farthest(j.child_link, 0);
+    const double contribution = j.type == ModelJoint::Type::kPrismatic
+                                    ? std::abs(j.multiplier)
+                                    : std::abs(j.multiplier) * farthest(j.child_link, 0);
     motion_radii_[j.q_index] += contribution;
   }
   lower_.resize(n);
@@ -147,7 +159,8 @@ int RobotModel::LinkIndex(const std::string& name) const {
 
 bool RobotModel::WithinLimits(const Eigen::VectorXd& q, double tolerance) const {
   if (q.size() != num_q() || !q.allFinite()) return false;
-  return ((q.array() >= lower_.array() - tolerance) && (q.array() <= upper_.array() + tolerance)).all();
+  return ((q.array() >= lower_.array() - tolerance) && (q.array() <= upper_.array() + tolerance))
+      .all();
 }
 
 Pose RobotModel::JointMotion(const ModelJoint& j, const Eigen::VectorXd& q) const {
@@ -191,8 +204,10 @@ std::vector<int> RobotModel::Chain(int link) const {
 }
 
 Eigen::Matrix<double, 6, Eigen::Dynamic> RobotModel::Jacobian(const Eigen::VectorXd& q, int link,
-                                                              const Eigen::Vector3d& p_L, Pose* X_BL) const {
-  Eigen::Matrix<double, 6, Eigen::Dynamic> J = Eigen::Matrix<double, 6, Eigen::Dynamic>::Zero(6, num_q());
+                                                              const Eigen::Vector3d& p_L,
+                                                              Pose* X_BL) const {
+  Eigen::Matrix<double, 6, Eigen::Dynamic> J =
+      Eigen::Matrix<double, 6, Eigen::Dynamic>::Zero(6, num_q());
   const std::vector<int> chain = Chain(link);
   // Joint frames along the chain, then each joint's contribution at the point.
   Pose X = Pose::Identity();

@@ -33,18 +33,6 @@ std::shared_ptr<fcl::CollisionGeometryd> MakeFcl(const LinkGeometry& g) {
   return nullptr;
 }
 
-double BoundingRadius(const LinkGeometry& g) {
-  switch (g.kind) {
-    case LinkGeometry::Kind::kBox:
-      return g.box_size.norm() / 2;
-    case LinkGeometry::Kind::kCylinder:
-      return std::hypot(g.radius, g.length / 2);
-    case LinkGeometry::Kind::kSphere:
-      return g.radius;
-  }
-  return 0;
-}
-
 // Depth of the contact between two placed objects, or a negative value when apart.
 double Collide(const fcl::CollisionObjectd& a, const fcl::CollisionObjectd& b,
                Eigen::Vector3d* p_W) {

@@ -467,9 +467,7 @@ Eigen::VectorXd FclChecker::MotionRadii() const {
   // (bounded by the offsets in between) plus the object's own extent.
   for (const auto& a : impl_->attached) {
     const LinkGeometry& g = a.geometry;
-    const double extent = g.X_LG.translation().norm() +
-                          (g.kind == LinkGeometry::Kind::kBox ? g.box_size.norm() / 2 : std::hypot(g.radius, g.length / 2)) +
-                          impl_->options.padding;
+    const double extent = g.X_LG.translation().norm() + BoundingRadius(g) + impl_->options.padding;
     double offset = 0;
     const auto chain = model_->Chain(a.link);
     for (auto it = chain.rbegin(); it != chain.rend(); ++it) {

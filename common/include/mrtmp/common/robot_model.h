@@ -25,6 +25,9 @@ struct LinkGeometry {
   Pose X_LG = Pose::Identity();
 };
 
+/// Radius of the smallest sphere about the element's own frame origin that holds it.
+double BoundingRadius(const LinkGeometry& g);
+
 struct ModelLink {
   std::string name;
   int parent = -1;  ///< parent link index, -1 for the root
@@ -38,7 +41,7 @@ struct ModelJoint {
   Type type = Type::kFixed;
   int parent_link = -1;
   int child_link = -1;
-  Pose X_PJ = Pose::Identity();                  ///< joint frame in the parent link frame
+  Pose X_PJ = Pose::Identity();                     ///< joint frame in the parent link frame
   Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();  ///< in the joint frame, unit length
   /// Which entry of q drives the joint: its own (q_index), or, for a mimic joint, another
   /// one's, as value = multiplier * q[q_index] + offset. -1 for a fixed joint.
@@ -76,9 +79,9 @@ class RobotModel {
   /// The 6 x num_q() geometric Jacobian of point p_L of `link`, in B: rows 0-2 map qdot to
   /// the link's angular velocity, rows 3-5 to the point's linear velocity. The link's pose,
   /// which it computes on the way, goes to `X_BL` when given.
-  Eigen::Matrix<double, 6, Eigen::Dynamic> Jacobian(const Eigen::VectorXd& q, int link,
-                                                    const Eigen::Vector3d& p_L = Eigen::Vector3d::Zero(),
-                                                    Pose* X_BL = nullptr) const;
+  Eigen::Matrix<double, 6, Eigen::Dynamic> Jacobian(
+      const Eigen::VectorXd& q, int link, const Eigen::Vector3d& p_L = Eigen::Vector3d::Zero(),
+      Pose* X_BL = nullptr) const;
 
   /// For each entry of q, a bound of how far (m) any point of the robot's collision
   /// geometry moves per unit change of that entry (rad or m). The points of the robot move
