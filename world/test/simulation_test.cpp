@@ -454,6 +454,27 @@ TEST(SimulationTest, ReleasedObjectFallsAndSettles) {
   EXPECT_EQ(sim.stats().awake_objects, 0) << "and at rest";
 }
 
+// What an arm holds is part of it: carried into another object, that is a collision.
+TEST(SimulationTest, AHeldObjectCarriedIntoAnotherIsACollision) {
+  Table t({Can("c1", -0.25, -0.2), Can("c2", -0.25, 0.0)});
+  auto& [state, sim, run] = t;
+  const double grip = 0.045;
+  ASSERT_FALSE(sim.Submit(run.Command("r1", 1)
+                              .JointMoveTo(TopDown({-0.25, -0.2, 0.81 + grip + 0.1}))
+                              .LineTo(TopDown({-0.25, -0.2, 0.81 + grip}))
+                              .Gripper(true, 0.0, "c1")
+                              .LineTo(TopDown({-0.25, -0.2, 0.81 + grip + 0.02}))
+                              .LineTo(TopDown({-0.25, 0.05, 0.81 + grip + 0.02}))
+                              .Build()));
+  const auto r = run.Until("r1");
+  ASSERT_TRUE(r);
+  EXPECT_EQ(run.Object("c1").status, ObjectStatus::kHeld);
+  bool held_into_other = false;
+  for (const auto& c : r->contacts)
+    held_into_other = held_into_other || (c.body_a == "c1" && c.body_b == "c2");
+  EXPECT_TRUE(held_into_other);
+}
+
 // An arm driven into the table is a collision with the table; with --stop-on-collision the
 // command stops there.
 TEST(SimulationTest, ArmIntoTheTableStopsOnCollision) {
