@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <map>
 #include <mutex>
 #include <thread>
@@ -50,13 +51,20 @@ struct Peer {
         [this](const msg::RobotState& m, const auto&) {
           std::lock_guard<std::mutex> lock(mutex);
           robot[m.robot_id().to_string()] = m;
-          if (m.activity() == msg::ROBOT_EXECUTING) executing_samples[m.robot_id().to_string()].push_back(m.sim_time());
+          if (m.activity() == msg::ROBOT_EXECUTING)
+            executing_samples[m.robot_id().to_string()].push_back(m.sim_time());
         });
     results = std::make_unique<dds::Reader<msg::ExecutionResultPubSubType>>(
         *participant, topic::EXEC_RESULT, from_world,
         [this](const msg::ExecutionResult& m, const auto&) {
           std::lock_guard<std::mutex> lock(mutex);
           result[m.request_id()] = m;
+        });
+    contacts = std::make_unique<dds::Reader<msg::CollisionEventPubSubType>>(
+        *participant, topic::WORLD_CONTACT, from_world,
+        [this](const msg::CollisionEvent& m, const auto&) {
+          std::lock_guard<std::mutex> lock(mutex);
+          collision.push_back(m);
         });
   }
 
@@ -78,30 +86,41 @@ struct Peer {
   std::mutex mutex;
   std::map<std::string, msg::ObjectState> object;
   std::map<std::string, msg::RobotState> robot;
-  std::map<std::string, std::vector<double>> executing_samples;  // sim times of states while executing
+  std::map<std::string, std::vector<double>>
+      executing_samples;  // sim times of states while executing
   std::map<std::uint64_t, msg::ExecutionResult> result;
+  std::vector<msg::CollisionEvent> collision;
   std::unique_ptr<dds::Reader<msg::ObjectStatePubSubType>> objects;
   std::unique_ptr<dds::Reader<msg::RobotStatePubSubType>> robots;
   std::unique_ptr<dds::Reader<msg::ExecutionResultPubSubType>> results;
+  std::unique_ptr<dds::Reader<msg::CollisionEventPubSubType>> contacts;
 };
 
-// r1 turns its first joint by `dq` in 1 s, from the home pose.
-msg::TrajectoryCommand TurnJoint1(std::uint64_t request, double dq) {
+// r1 moves from the home pose by `dq` (joint vector offsets) in `seconds`, on a straight
+// line in joint space.
+msg::TrajectoryCommand MoveFromHome(std::uint64_t request, const std::vector<double>& dq,
+                                    double seconds) {
   msg::TrajectoryCommand c;
   c.robot_id("r1");
   c.agent_epoch(1);
   c.request_id(request);
   for (int j = 1; j <= 7; ++j) c.joint_names().push_back("panda_joint" + std::to_string(j));
   const std::vector<double> home = {0, -0.785398, 0, -2.356194, 0, 1.570796, 0.785398};
-  for (int k = 0; k <= 10; ++k) {
+  const int n = static_cast<int>(std::ceil(seconds / 0.1));
+  for (int k = 0; k <= n; ++k) {
     msg::JointWaypoint w;
-    w.time_from_start(0.1 * k);
+    w.time_from_start(seconds * k / n);
     std::vector<double> q = home;
-    q[0] = dq * k / 10.0;
+    for (std::size_t j = 0; j < q.size(); ++j) q[j] += dq[j] * k / n;
     w.positions(q);
     c.waypoints().push_back(w);
   }
   return c;
+}
+
+// r1 turns its first joint by `dq` in 1 s, from the home pose.
+msg::TrajectoryCommand TurnJoint1(std::uint64_t request, double dq) {
+  return MoveFromHome(request, {dq, 0, 0, 0, 0, 0, 0}, 1.0);
 }
 
 class WorldProcessTest : public ::testing::Test {
@@ -207,6 +226,33 @@ TEST_F(WorldProcessTest, ExecutesValidCommandsAndRejectsTheRest) {
   EXPECT_EQ(report["execution"]["results"]["rejected"], 3) << report["execution"].dump();
   EXPECT_EQ(report["received"]["samples"][topic::EXEC_COMMAND]["rejected"], 1)
       << report["received"]["samples"].dump();
+}
+
+// Shoulder forward and elbow opened: the hand goes down into the table. The world says so
+// in the result and on the collision topic.
+TEST_F(WorldProcessTest, ACollisionIsPublishedOnTheContactTopic) {
+  Peer agent(domain_->id(), "r1");
+  agent.ReadWorld();
+  dds::Writer<msg::TrajectoryCommandPubSubType> writer(*agent.participant, topic::EXEC_COMMAND,
+                                                       agent.identity);
+  ASSERT_TRUE(agent.Wait([&] { return agent.robot.count("r1") > 0 && writer.matched() > 0; }, 20s))
+      << bg_.output();
+  msg::TrajectoryCommand down =
+      MoveFromHome(1, {0, 1.2 + 0.785398, 0, -1.0 + 2.356194, 0, 0, 0}, 3.0);
+  ASSERT_TRUE(writer.Write(down));
+  ASSERT_TRUE(agent.Wait([&] { return agent.result.count(1) > 0; }, 20s)) << bg_.output();
+  ASSERT_TRUE(agent.Wait([&] { return !agent.collision.empty(); }, 5s))
+      << agent.result[1].status() << " " << agent.result[1].reason().to_string() << "\n"
+      << bg_.output();
+  std::lock_guard<std::mutex> lock(agent.mutex);
+  ASSERT_FALSE(agent.result[1].contacts().empty()) << agent.result[1].reason().to_string();
+  bool table = false;
+  for (const auto& e : agent.collision) {
+    EXPECT_EQ(e.robot_id().to_string(), "r1");
+    EXPECT_EQ(e.request_id(), 1u);
+    table = table || e.contact().body_b().to_string() == "table";
+  }
+  EXPECT_TRUE(table);
 }
 
 }  // namespace
