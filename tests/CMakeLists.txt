@@ -29,3 +29,6 @@ add_test(NAME mbm_sample_paths_are_valid
   COMMAND mrtmp-bench-mbm --dataset ${CMAKE_CURRENT_SOURCE_DIR}/bench/data/mbm_sample --require-valid
           --json ${CMAKE_CURRENT_BINARY_DIR}/mbm_sample.json)
 set_tests_properties(mbm_sample_paths_are_valid PROPERTIES TIMEOUT 120)
+
+# The agents' TMP loop against the world's simulation, in one process (no DDS).
+mrtmp_test(tmp_sim_test TIMEOUT 300 SOURCES system/tmp_sim_test.cpp DEPS mrtmp::agents mrtmp::world)

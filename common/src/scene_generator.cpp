@@ -58,12 +58,14 @@ void PlaceRobots(Scene& scene, const ClutterOptions& o) {
     r.initial_joints = o.initial_joints;
     r.origin.field = fmt::format("robots[{}]", i);
     scene.robots.push_back(r);
-    // A safe region behind the robot's right shoulder, off the table, within reach.
+    // A safe region beside the robot's right shoulder, off the table: 12 slots (3 x 4,
+    // 0.12 m apart) between 0.33 and 0.72 m from the base, where a side grasp reaches
+    // (nearer ones the arm reaches only folded onto itself).
     SafeRegion s;
     s.id = fmt::format("safe_{}", r.id);
-    s.X_WS = r.X_WB * MakePose({-0.15, -0.45, 0}, 0, 0, 0);
-    s.size_x = 0.3;
-    s.size_y = 0.3;
+    s.X_WS = r.X_WB * MakePose({-0.10, -0.51, 0}, 0, 0, 0);
+    s.size_x = 0.36;
+    s.size_y = 0.48;
     s.origin.field = fmt::format("safe_regions[{}]", i);
     scene.safe_regions.push_back(s);
   };

@@ -44,7 +44,7 @@ TEST(SceneGeneratorTest, KnownSeedGivesKnownScene) {
   ClutterOptions o;
   o.objects = 16;
   o.seed = 1;
-  EXPECT_EQ(SceneDigest(GenerateClutterScene(o)), "561e39c0b39bdd60");
+  EXPECT_EQ(SceneDigest(GenerateClutterScene(o)), "5ac4e0952e6a9e70");
 }
 
 TEST(SceneGeneratorTest, PaperSetupsAreValid) {

@@ -17,11 +17,11 @@ robots:
     initial_joints: [0, -0.785398, 0, -2.356194, 0, 1.570796, 0.785398, 0.04]
 safe_regions:
   - id: safe_r1
-    pose: {position: [-0.7, -0.45, 0.75], yaw: 0}
-    size: [0.3, 0.3]
+    pose: {position: [-0.65, -0.51, 0.75], yaw: 0}
+    size: [0.36, 0.48]
   - id: safe_r2
-    pose: {position: [0.7, 0.45, 0.75], yaw: 0}
-    size: [0.3, 0.3]
+    pose: {position: [0.65, 0.51, 0.75], yaw: 0}
+    size: [0.36, 0.48]
 targets: [t1, t2]
 objects:   # pose: the centre of the object; yaw, rpy: [r, p, y] or quaternion_xyzw: [x, y, z, w]
   - {id: t1, shape: cylinder, radius: 0.03, height: 0.12, mass: 0.2, pose: {position: [-0.05, 0.10, 0.81], yaw: 0}}

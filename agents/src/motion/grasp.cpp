@@ -62,13 +62,54 @@ Expected<SideGrasp, std::string> MakeSideGrasp(const SceneObject& object, const 
                                        "{:.3f} m",
                                        object.id, g.width, angle, options.max_opening));
   }
-  g.X_WG = MakePose(centre, Eigen::Quaterniond(R));
+  // Half the object's depth along the approach; the TCP stops short of the centre when
+  // the palm would otherwise touch it.
+  double half_depth = 0;
+  if (object.shape.kind == Shape::Kind::kCylinder) {
+    half_depth = object.shape.radius;
+  } else {
+    const Eigen::Matrix3d& Ro = object.X_WO.rotation();
+    for (int k = 0; k < 3; ++k) half_depth += std::abs(approach.dot(Ro.col(k))) * object.shape.box_size[k] / 2;
+  }
+  const double back = std::isfinite(options.palm_distance)
+                          ? std::max(0.0, half_depth + options.palm_clearance - options.palm_distance)
+                          : 0.0;
+  g.X_WG = MakePose(centre - back * approach, Eigen::Quaterniond(R));
   g.X_WPre = g.X_WG;
   g.X_WPre.translation() -= options.pregrasp_distance * approach;
   g.X_WLift = g.X_WG;
   g.X_WLift.translation().z() += options.lift_height;
   g.X_TO = g.X_WG.inverse() * object.X_WO;
   return g;
+}
+
+double PalmDistance(const RobotModel& model, const std::string& hand_link,
+                    const std::string& tool_link) {
+  const int hand = model.LinkIndex(hand_link), tool = model.LinkIndex(tool_link);
+  if (hand < 0 || tool < 0) return std::numeric_limits<double>::infinity();
+  const Eigen::VectorXd q = Eigen::VectorXd::Zero(model.num_q());
+  const Pose X_TH = model.LinkPose(q, tool).inverse() * model.LinkPose(q, hand);
+  double nearest = -std::numeric_limits<double>::infinity();  // largest z of the palm in T
+  for (const auto& g : model.links()[hand].collisions) {
+    const Pose X_TG = X_TH * g.X_LG;
+    const Eigen::Vector3d z_G = X_TG.linear().transpose().col(2);  // T's z in G
+    double extent = 0;
+    switch (g.kind) {
+      case LinkGeometry::Kind::kSphere:
+        extent = g.radius;
+        break;
+      case LinkGeometry::Kind::kCylinder: {
+        const double c = std::min(1.0, std::abs(z_G.z()));
+        extent = c * g.length / 2 + g.radius * std::sqrt(1 - c * c);
+        break;
+      }
+      case LinkGeometry::Kind::kBox:
+        extent = z_G.cwiseAbs().dot(g.box_size) / 2;
+        break;
+    }
+    nearest = std::max(nearest, X_TG.translation().z() + extent);
+  }
+  return std::isfinite(nearest) ? -nearest : std::numeric_limits<double>::infinity();
 }
 
 Placement MakePlacement(const SceneObject& object, const Pose& X_TO, const Eigen::Vector3d& slot,

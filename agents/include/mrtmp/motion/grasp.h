@@ -8,11 +8,13 @@
 /// TCP frame convention (the Panda's hand_tcp, and any hand described the same way):
 /// z is the approach direction (out of the palm), y the fingers' closing axis.
 
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "mrtmp/common/error.h"
+#include "mrtmp/common/robot_model.h"
 #include "mrtmp/common/scene.h"
 
 namespace mrtmp::motion {
@@ -23,7 +25,17 @@ struct GraspOptions {
   double clearance = 0.01;          ///< m of opening beyond the object's width
   double max_opening = 0.08;        ///< m the hand opens at most
   double max_tilt = 0.2;            ///< rad an object's axis may lean and still be side-grasped
+  /// m from the TCP back to the palm (the hand's geometry other than the fingers) along
+  /// the approach; a grasp stops short of the object's centre so that the object keeps
+  /// `palm_clearance` from the palm. Infinite: grasps at the centre.
+  double palm_distance = std::numeric_limits<double>::infinity();
+  double palm_clearance = 0.008;
 };
+
+/// The distance from the tool frame back to the palm along the tool's z: the nearest
+/// point of the collision geometry of `hand_link` (not of the links below it).
+double PalmDistance(const RobotModel& model, const std::string& hand_link,
+                    const std::string& tool_link);
 
 /// The poses of one side grasp, TCP in W.
 struct SideGrasp {

@@ -89,8 +89,10 @@ struct SafeRegion {
   Origin origin;
 };
 
-/// Default distance (m) between the slots of a safe region, where removed objects go.
-inline constexpr double kDefaultSafeSlotSpacing = 0.08;
+/// Default distance (m) between the slots of a safe region, where removed objects go:
+/// far enough apart that a Panda's wrist, low beside a side-grasped object, passes the
+/// neighbouring objects while setting one down.
+inline constexpr double kDefaultSafeSlotSpacing = 0.12;
 
 /// The slot centres of a safe region, on its surface: a grid `spacing` apart, row by row
 /// (at least one slot). The world and the agents use the same slots.

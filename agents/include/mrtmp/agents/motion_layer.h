@@ -1,0 +1,140 @@
+#pragma once
+
+/// @file
+/// The geometric side of the TMP interface (paper sec. 3.4-3.5): what the actions of a
+/// hyper-arc mean for one arm. `pick` (approach the object at a side-grasp angle, close,
+/// lift), `place` (carry the held object to a free slot of a safe region, set it down,
+/// open, back off) and `home` become motion-planning queries against the world as the
+/// agent last sensed it: every object on the table, the table and fixtures, and the other
+/// arms where they are. The same queries find what blocks a grasp: the objects the arm
+/// would touch at the grasp and on its approach. Nothing here knows about DDS.
+
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "mrtmp/common/robot_model.h"
+#include "mrtmp/common/scene.h"
+#include "mrtmp/motion/grasp.h"
+#include "mrtmp/motion/planner.h"
+
+namespace mrtmp::agents {
+
+/// The world as an agent sensed it at one moment.
+struct WorldSnapshot {
+  /// The static scene and every object the world reported, whatever its status.
+  Scene scene;
+  std::map<std::string, ObjectStatus> status;
+  /// Joints of every arm (its RobotModel's q order), by robot id.
+  std::map<std::string, Eigen::VectorXd> arms;
+  std::string held;  ///< what this agent's hand holds ("" for nothing)
+  std::uint64_t world_version = 0;
+  double sim_time = 0;
+
+  /// The objects standing on the table.
+  std::vector<const SceneObject*> OnTable() const;
+};
+
+/// A timed motion of one arm for the world to execute: arm joints (without the gripper)
+/// and gripper steps, both timed from the start; `path` is every state planned, full q.
+struct ArmMotion {
+  std::vector<std::string> joint_names;
+  std::vector<double> t;
+  std::vector<Eigen::VectorXd> q, qd;
+  struct Grip {
+    double t = 0;
+    bool close = false;
+    double width = 0;
+    std::string object;
+  };
+  std::vector<Grip> gripper;
+  std::vector<Eigen::VectorXd> path;
+  std::string held;  ///< what the hand holds during the motion (for swept volumes), if anything
+  std::string held_after;  ///< what it holds at the end
+  double duration() const { return t.empty() ? 0.0 : t.back(); }
+};
+
+struct MotionLayerOptions {
+  motion::PlannerOptions planner;
+  motion::GraspOptions grasp;
+  int angles = 19;              ///< side-grasp angles tried in [-pi/2, pi/2]
+  double plan_budget = 2.0;     ///< s per transit plan
+  double padding = 0.005;       ///< m around the robot in every check
+  double velocity_scale = 0.5;  ///< share of the joint velocity limits executed
+  double acceleration_scale = 0.3;
+  double settle = 0.3;  ///< s the arm rests after each gripper step
+  double dt = 0.02;     ///< s between trajectory samples
+  std::string tool_link = "panda_hand_tcp";
+  std::string hand_link = "panda_hand";
+};
+
+/// Why a geometric query has no motion.
+enum class QueryStatus {
+  kPlanned,
+  kBlocked,     ///< objects are in the way of every grasp (see `blockers`)
+  kInfeasible,  ///< no motion, for another reason (see `detail`)
+};
+const char* QueryStatusName(QueryStatus status);
+
+struct QueryResult {
+  QueryStatus status = QueryStatus::kInfeasible;
+  ArmMotion motion;
+  std::vector<std::string> blockers;  ///< kBlocked: the objects in the way, nearest the robot first
+  std::string detail;
+  double angle = 0;     ///< the grasp angle used (pick)
+  std::string slot;     ///< the slot used (place)
+  Pose X_TO = Pose::Identity();  ///< pick: the object in the tool frame once grasped
+  int plans = 0;        ///< motion-planning queries made (transits and straight lines)
+  double planning_s = 0;
+};
+
+/// One arm's geometric queries. Not thread-safe (planners are not).
+class MotionLayer {
+ public:
+  /// The arm `self` of the scene; the other arms of a snapshot are avoided as `model`s
+  /// too. `max_acceleration` per entry of q.
+  MotionLayer(std::shared_ptr<const RobotModel> model, const SceneRobot& self,
+              const Eigen::VectorXd& max_acceleration, MotionLayerOptions options = {});
+  ~MotionLayer();
+
+  /// Approach, close on and lift `object` from the arm's current state.
+  QueryResult PlanPick(const WorldSnapshot& world, const std::string& object);
+  /// Carry the held `object` (grasped as X_TO) to a free slot of this robot's safe region
+  /// (the nearest region, then the others), set it down, open, back off. Starts from the
+  /// arm's current state, or from `start` when given.
+  QueryResult PlanPlace(const WorldSnapshot& world, const std::string& object, const Pose& X_TO,
+                        const std::optional<Eigen::VectorXd>& start = std::nullopt);
+  /// Back to the initial joints.
+  QueryResult PlanHome(const WorldSnapshot& world,
+                       const std::optional<Eigen::VectorXd>& start = std::nullopt);
+
+  /// What stands in the way of grasping `object`: for each grasp angle whose grasp and
+  /// pre-grasp the arm reaches ignoring the objects, the objects the arm touches there.
+  /// Every such object, those of the smallest sets first, then nearest the robot. Empty
+  /// when some grasp is free, or none is reachable.
+  std::vector<std::string> GraspBlockers(const WorldSnapshot& world, const std::string& object);
+
+  /// True when `motion` is still free of collision with the other arms as `world` has
+  /// them, and starts where this arm is now.
+  bool StillValid(const WorldSnapshot& world, const ArmMotion& motion) const;
+
+  const SceneRobot& self() const { return self_; }
+  const RobotModel& model() const { return *model_; }
+  const MotionLayerOptions& options() const { return options_; }
+  /// Initial joints of the arm.
+  const Eigen::VectorXd& home() const { return home_; }
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+  std::shared_ptr<const RobotModel> model_;
+  SceneRobot self_;
+  Eigen::VectorXd home_;
+  MotionLayerOptions options_;
+};
+
+}  // namespace mrtmp::agents

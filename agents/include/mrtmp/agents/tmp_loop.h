@@ -1,0 +1,120 @@
+#pragma once
+
+/// @file
+/// The TMP loop of one agent (paper sec. 3.4-3.5, Fig. 3): the AND/OR graph network
+/// chooses a hyper-arc, the TMP interface turns its actions into motion-planning queries
+/// (MotionLayer), feasible motions go to the world for execution, and what the world then
+/// reports becomes the next augmented graph. Which object to move next is found by the
+/// motion layer (what is in the way of the grasp), not scripted: the number of
+/// re-arrangements is discovered while running.
+///
+/// The world is reached through WorldPort, the swap point between this loop and the
+/// transport (DDS in the agent process, a simulation in tests).
+
+#include <functional>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "mrtmp/agents/motion_layer.h"
+#include "mrtmp/task/and_or_graph.h"
+
+namespace mrtmp::agents {
+
+/// The world as the TMP loop needs it. One loop uses one port from one thread.
+class WorldPort {
+ public:
+  virtual ~WorldPort() = default;
+
+  /// The world as it is now (the newest state the agent has).
+  virtual WorldSnapshot Sense() = 0;
+
+  enum class ExecStatus {
+    kDone,
+    kFailed,    ///< rejected or aborted by the world (see reason)
+    kConflict,  ///< another arm holds the space: nothing moved; sense and plan again
+    kStopped,   ///< the agent is stopping
+  };
+  struct ExecOutcome {
+    ExecStatus status = ExecStatus::kFailed;
+    std::string reason;
+    double sim_seconds = 0;  ///< simulated time the execution took
+  };
+  /// Executes `motion` and blocks until the world reports its end.
+  virtual ExecOutcome Execute(const ArmMotion& motion) = 0;
+
+  /// Waits about `seconds` (for the world to change); false when the agent is stopping.
+  virtual bool Wait(double seconds) = 0;
+  virtual bool Stopped() const = 0;
+};
+
+/// The TMP interface's action names and their argument counts, for Domain::Parse.
+const std::map<std::string, int>& KnownActions();
+
+/// One task of an agent's queue.
+struct Task {
+  enum class Kind {
+    kPick,   ///< clear what blocks `target`, then pick it
+    kClear,  ///< remove `objects` so that another robot can pick `target`
+  };
+  Kind kind = Kind::kPick;
+  std::string target;
+  std::vector<std::string> objects;  ///< kClear: the blockers this robot removes
+  std::set<std::string> leave;       ///< kPick: blockers other robots remove
+};
+
+/// The paper's Table 1 and Table 2 quantities, summed over tasks.
+struct TmpStats {
+  int depth = 0;                 ///< augmented graphs instantiated (d)
+  double graph_s = 0;            ///< building augmented graphs, finding the blockers included
+  double search_s = 0;           ///< network search
+  int motion_attempts = 0;       ///< motion-planning queries (each action planned)
+  int motion_failures = 0;
+  double motion_s = 0;           ///< motion planning
+  int executions = 0;            ///< motions sent to the world
+  int execution_failures = 0;
+  int conflicts = 0;             ///< executions deferred because another arm held the space
+  double execution_sim_s = 0;    ///< simulated time executing
+  double execution_wall_s = 0;   ///< wall time waiting for executions (reservations included)
+  int rearranged = 0;            ///< objects re-arranged
+  double task_planning_s() const { return graph_s + search_s; }
+  void Add(const TmpStats& o);
+};
+
+struct TaskOutcome {
+  bool success = false;
+  bool stopped = false;
+  std::string reason;                 ///< why it failed
+  std::vector<std::string> removed;   ///< objects this robot re-arranged for the task
+  TmpStats stats;
+  /// The network as it ended: per graph, its reason and its arcs with their states.
+  std::vector<std::string> trace;
+};
+
+struct TaskRunnerOptions {
+  int max_dead_ends = 4;      ///< fresh graphs after no hyper-arc was feasible, before giving up
+  int max_conflicts = 200;    ///< executions deferred for other arms, before giving up
+  int max_blocker_depth = 3;  ///< how deep blockers of blockers are looked for
+  int max_candidates = 8;     ///< objects an augmented graph offers to move
+  double wait_for_helpers = 120.0;  ///< s to wait for other robots' share of the blockers
+};
+
+/// Runs tasks one at a time. Not thread-safe.
+class TaskRunner {
+ public:
+  TaskRunner(task::Domain domain, MotionLayer& motion, WorldPort& world,
+             TaskRunnerOptions options = {});
+
+  /// Progress: the network's depth, the objects removed so far, a line of what happened.
+  using Progress = std::function<void(int depth, const std::vector<std::string>& removed,
+                                      const std::string& what)>;
+  TaskOutcome Run(const Task& task, const Progress& progress = {});
+
+ private:
+  task::Domain domain_;
+  MotionLayer& motion_;
+  WorldPort& world_;
+  TaskRunnerOptions options_;
+};
+
+}  // namespace mrtmp::agents

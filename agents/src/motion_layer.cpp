@@ -1,0 +1,484 @@
+#include "mrtmp/agents/motion_layer.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <set>
+
+#include <fmt/format.h>
+
+#include "mrtmp/motion/fcl_checker.h"
+#include "mrtmp/motion/trajectory.h"
+
+namespace mrtmp::agents {
+
+namespace {
+
+using motion::FclChecker;
+using motion::MotionPlanner;
+using motion::PlanRequest;
+using motion::PlanResult;
+using motion::PlanStatus;
+
+double Since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// A held object slightly shorter than it is (by the padding and 3 mm at each end): it
+// stands on the table when grasped and on the safe region when released, contacts the
+// world does not count.
+Shape Shrunk(const Shape& s, double padding) {
+  Shape out = s;
+  const double cut = 2 * (padding + 0.003);
+  if (out.kind == Shape::Kind::kCylinder) {
+    out.length = std::max(0.01, out.length - cut);
+  } else {
+    out.box_size.z() = std::max(0.01, out.box_size.z() - cut);
+  }
+  return out;
+}
+
+}  // namespace
+
+std::vector<const SceneObject*> WorldSnapshot::OnTable() const {
+  std::vector<const SceneObject*> out;
+  for (const auto& o : scene.objects) {
+    auto it = status.find(o.id);
+    if (it == status.end() || it->second == ObjectStatus::kOnTable) out.push_back(&o);
+  }
+  return out;
+}
+
+const char* QueryStatusName(QueryStatus status) {
+  switch (status) {
+    case QueryStatus::kPlanned:
+      return "planned";
+    case QueryStatus::kBlocked:
+      return "blocked";
+    case QueryStatus::kInfeasible:
+      return "infeasible";
+  }
+  return "unknown";
+}
+
+struct MotionLayer::Impl {
+  std::vector<int> arm;   // entries of q that are arm joints
+  std::vector<int> grip;  // prismatic entries (the gripper)
+  double width_per_q = 0;
+  Eigen::VectorXd vmax, amax;
+  std::vector<std::string> touching;  // links that may touch a held object
+  int tool = -1;
+
+  // A checker for the world: every object but `exclude` and what this hand holds, the
+  // table, the fixtures, and the other arms where they are.
+  std::unique_ptr<FclChecker> Checker(const MotionLayer& m, const WorldSnapshot& w,
+                                      const std::set<std::string>& exclude,
+                                      bool objects = true) const {
+    Scene s = w.scene;
+    std::erase_if(s.objects, [&](const SceneObject& o) {
+      if (!objects || exclude.count(o.id) || o.id == w.held) return true;
+      auto it = w.status.find(o.id);
+      // What another hand holds moves with it; its arm's reservation covers it.
+      return it != w.status.end() && it->second == ObjectStatus::kHeld;
+    });
+    motion::FclCheckerOptions o;
+    o.padding = m.options_.padding;
+    auto c = std::make_unique<FclChecker>(m.model_, m.self_.X_WB, motion::SceneObstacles(s), o);
+    for (const auto& r : w.scene.robots) {
+      if (r.id == m.self_.id) continue;
+      auto it = w.arms.find(r.id);
+      if (it != w.arms.end() && it->second.size() == m.model_->num_q()) {
+        c->AddRobotObstacle(r.id, *m.model_, r.X_WB, it->second);
+      }
+    }
+    return c;
+  }
+
+  Eigen::VectorXd WithOpening(Eigen::VectorXd q, double width) const {
+    for (int j : grip) q[j] = width_per_q > 0 ? width / width_per_q : 0.0;
+    return q;
+  }
+
+  // Appends a planned path to a motion, timed, starting at the motion's end.
+  void Append(ArmMotion& motion, const std::vector<Eigen::VectorXd>& path, double dt) const {
+    if (path.empty()) return;
+    const motion::Trajectory traj = motion::TimeParameterize(path, vmax, amax, dt);
+    const double t0 = motion.duration();
+    for (std::size_t k = 0; k < traj.t.size(); ++k) {
+      if (!motion.t.empty() && k == 0) continue;  // the same state as the previous end
+      Eigen::VectorXd q(arm.size()), qd(arm.size());
+      for (std::size_t j = 0; j < arm.size(); ++j) {
+        q[j] = traj.q[k][arm[j]];
+        qd[j] = traj.qd[k][arm[j]];
+      }
+      motion.t.push_back(t0 + traj.t[k]);
+      motion.q.push_back(q);
+      motion.qd.push_back(qd);
+    }
+    for (std::size_t k = motion.path.empty() ? 0 : 1; k < path.size(); ++k)
+      motion.path.push_back(path[k]);
+  }
+
+  // A rest of `seconds` at the motion's end, with a gripper step at its start.
+  void Grip(ArmMotion& motion, bool close, double width, const std::string& object,
+            double seconds) const {
+    motion.gripper.push_back({motion.duration(), close, width, object});
+    motion.t.push_back(motion.duration() + seconds);
+    motion.q.push_back(motion.q.back());
+    motion.qd.push_back(Eigen::VectorXd::Zero(motion.q.back().size()));
+  }
+};
+
+MotionLayer::MotionLayer(std::shared_ptr<const RobotModel> model, const SceneRobot& self,
+                         const Eigen::VectorXd& max_acceleration, MotionLayerOptions options)
+    : impl_(std::make_unique<Impl>()), model_(std::move(model)), self_(self), options_(options) {
+  Impl& m = *impl_;
+  const auto& joints = model_->description().joints;
+  for (std::size_t j = 0; j < joints.size(); ++j) {
+    if (joints[j].type == ActuatedJoint::Type::kPrismatic) {
+      m.grip.push_back(static_cast<int>(j));
+      m.width_per_q += 1;
+      for (double mult : joints[j].mimic_multipliers) m.width_per_q += std::abs(mult);
+    } else {
+      m.arm.push_back(static_cast<int>(j));
+    }
+  }
+  if (m.grip.size() > 1) m.width_per_q /= static_cast<double>(m.grip.size());
+  m.vmax = model_->velocity() * options_.velocity_scale;
+  m.amax = max_acceleration * options_.acceleration_scale;
+  m.tool = model_->LinkIndex(options_.tool_link);
+  if (m.tool < 0) {
+    throw ConfigError(model_->description().source, "tool link", options_.tool_link,
+                      "no such link in the robot description");
+  }
+  // The hand and the links below it (the fingers) may touch what they hold.
+  const int hand = model_->LinkIndex(options_.hand_link);
+  for (std::size_t l = 0; l < model_->links().size(); ++l) {
+    const auto chain = model_->Chain(static_cast<int>(l));
+    if (hand >= 0 && std::find(chain.begin(), chain.end(), hand) != chain.end())
+      m.touching.push_back(model_->links()[l].name);
+  }
+  if (!std::isfinite(options_.grasp.palm_distance))
+    options_.grasp.palm_distance = motion::PalmDistance(*model_, options_.hand_link, options_.tool_link);
+  home_ = Eigen::VectorXd::Zero(model_->num_q());
+  for (int j = 0; j < model_->num_q() && j < static_cast<int>(self_.initial_joints.size()); ++j)
+    home_[j] = self_.initial_joints[j];
+}
+
+MotionLayer::~MotionLayer() = default;
+
+std::vector<std::string> MotionLayer::GraspBlockers(const WorldSnapshot& world,
+                                                    const std::string& object) {
+  const Impl& m = *impl_;
+  const SceneObject* o = world.scene.FindObject(object);
+  if (!o) return {};
+  const auto here = world.arms.find(self_.id);
+  const Eigen::VectorXd q0 = here != world.arms.end() ? here->second : home_;
+  // IK against the table, fixtures and arms only; then the objects that state touches.
+  auto statics = m.Checker(*this, world, {object}, false);
+  auto all = m.Checker(*this, world, {object}, true);
+  const motion::IkSolver ik(model_, options_.tool_link);
+  const Pose X_BW = self_.X_WB.inverse();
+  // Per reachable angle, the objects in the way. Each object ranks by the smallest set it
+  // belongs to: removing the members of a small set frees that grasp soonest.
+  std::map<std::string, std::size_t> rank;
+  bool free = false;
+  for (double angle : motion::GraspAngles(options_.angles)) {
+    for (bool flipped : {false, true}) {
+      const auto g = motion::MakeSideGrasp(*o, self_.X_WB, angle, flipped, options_.grasp);
+      if (!g) break;
+      const auto accept = [&](const Eigen::VectorXd& q) { return statics->IsStateValid(q); };
+      const auto at = ik.Solve(X_BW * g->X_WG, q0, {}, accept);
+      if (at.status != motion::IkStatus::kSolved) continue;
+      const auto pre = ik.Solve(X_BW * g->X_WPre, at.q, {}, accept);
+      if (pre.status != motion::IkStatus::kSolved) continue;
+      std::set<std::string> in_way;
+      // The grasp, the pre-grasp and states between them.
+      for (int k = 0; k <= 4; ++k) {
+        const Eigen::VectorXd q = pre.q + (at.q - pre.q) * (k / 4.0);
+        for (const auto& c : all->Collisions(q)) {
+          if (world.scene.FindObject(c.b)) in_way.insert(c.b);
+          if (world.scene.FindObject(c.a)) in_way.insert(c.a);
+        }
+      }
+      free = free || in_way.empty();
+      for (const auto& id : in_way) {
+        auto [it, fresh] = rank.emplace(id, in_way.size());
+        if (!fresh) it->second = std::min(it->second, in_way.size());
+      }
+      break;  // one hand orientation per angle is enough to know what is in the way
+    }
+  }
+  if (free) return {};
+  std::vector<std::string> out;
+  for (const auto& [id, r] : rank) out.push_back(id);
+  // Smallest sets first, then nearest the robot (those it can reach).
+  const Eigen::Vector2d base = self_.X_WB.translation().head<2>();
+  const auto dist = [&](const std::string& id) {
+    return (world.scene.FindObject(id)->X_WO.translation().head<2>() - base).norm();
+  };
+  std::sort(out.begin(), out.end(), [&](const std::string& a, const std::string& b) {
+    if (rank[a] != rank[b]) return rank[a] < rank[b];
+    return dist(a) != dist(b) ? dist(a) < dist(b) : a < b;
+  });
+  return out;
+}
+
+QueryResult MotionLayer::PlanPick(const WorldSnapshot& world, const std::string& object) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const Impl& m = *impl_;
+  QueryResult r;
+  const SceneObject* o = world.scene.FindObject(object);
+  if (!o) {
+    r.detail = "no object '" + object + "'";
+    return r;
+  }
+  if (auto it = world.status.find(object);
+      it != world.status.end() && it->second != ObjectStatus::kOnTable) {
+    r.detail = fmt::format("{} is {}, not on the table", object, ObjectStatusName(it->second));
+    return r;
+  }
+  if (!world.held.empty()) {
+    r.detail = "the hand already holds " + world.held;
+    return r;
+  }
+  const auto here = world.arms.find(self_.id);
+  if (here == world.arms.end()) {
+    r.detail = "the arm's state is unknown";
+    return r;
+  }
+  auto with = m.Checker(*this, world, {});
+  auto without = m.Checker(*this, world, {object});
+  const Pose X_BW = self_.X_WB.inverse();
+  // Angles nearest straight-on first: they keep the arm in front of the robot.
+  std::vector<double> angles = motion::GraspAngles(options_.angles);
+  std::stable_sort(angles.begin(), angles.end(),
+                   [](double a, double b) { return std::abs(a) < std::abs(b); });
+  std::string last = "no grasp angle is reachable";
+  bool any_reachable = false;
+  int tried_transits = 0;
+  // The hand stays as open as it is until it closes on the object.
+  const Eigen::VectorXd& start = here->second;
+  MotionPlanner near(model_, without->Clone(), options_.tool_link, options_.planner);
+  MotionPlanner far(model_, with->Clone(), options_.tool_link, options_.planner);
+  for (double angle : angles) {
+    for (bool flipped : {false, true}) {
+      const auto g = motion::MakeSideGrasp(*o, self_.X_WB, angle, flipped, options_.grasp);
+      if (!g) {
+        last = g.error();
+        break;
+      }
+      // The grasp among the other objects (the fingers go around this one).
+      const auto accept_at = [&](const Eigen::VectorXd& q) { return without->IsStateValid(q); };
+      const auto at = near.ik().Solve(X_BW * g->X_WG, start, {}, accept_at);
+      if (at.status != motion::IkStatus::kSolved) continue;
+      const auto accept_pre = [&](const Eigen::VectorXd& q) { return with->IsStateValid(q); };
+      const auto pre = near.ik().Solve(X_BW * g->X_WPre, at.q, {}, accept_pre);
+      if (pre.status != motion::IkStatus::kSolved) continue;
+      any_reachable = true;
+      ++r.plans;
+      const PlanResult approach = near.PlanLinear(pre.q, X_BW * g->X_WG);
+      if (approach.status != PlanStatus::kSolved) {
+        last = fmt::format("approach at {:.2f} rad: {}", angle, approach.detail);
+        continue;
+      }
+      // Lift with the object in the hand.
+      FclChecker held(*without);
+      held.Attach(object, Shrunk(o->shape, options_.padding), options_.tool_link, g->X_TO, m.touching);
+      MotionPlanner lifting(model_, held.Clone(), options_.tool_link, options_.planner);
+      ++r.plans;
+      const PlanResult lift = lifting.PlanLinear(approach.path.back(), X_BW * g->X_WLift);
+      if (lift.status != PlanStatus::kSolved) {
+        last = fmt::format("lift at {:.2f} rad: {}", angle, lift.detail);
+        continue;
+      }
+      // At most a few transits per query: each costs up to the planning budget.
+      if (tried_transits >= 3) break;
+      ++tried_transits;
+      ++r.plans;
+      const PlanResult transit = far.Plan(PlanRequest{start, pre.q, std::nullopt, options_.plan_budget});
+      if (transit.status != PlanStatus::kSolved) {
+        last = fmt::format("transit to the pre-grasp at {:.2f} rad: {} {}", angle,
+                           motion::PlanStatusName(transit.status), transit.detail);
+        continue;
+      }
+      ArmMotion& mo = r.motion;
+      for (int j : m.arm) mo.joint_names.push_back(model_->description().joints[j].name);
+      m.Append(mo, transit.path, options_.dt);
+      m.Append(mo, approach.path, options_.dt);
+      m.Grip(mo, true, 0.0, object, options_.settle);
+      m.Append(mo, lift.path, options_.dt);
+      mo.held_after = object;
+      r.status = QueryStatus::kPlanned;
+      r.angle = angle;
+      r.X_TO = g->X_TO;
+      r.planning_s = Since(t0);
+      return r;
+    }
+  }
+  r.planning_s = Since(t0);
+  // Is it out of reach, or is something in the way?
+  r.blockers = GraspBlockers(world, object);
+  if (!r.blockers.empty()) {
+    r.status = QueryStatus::kBlocked;
+    r.detail = fmt::format("every grasp of {} touches other objects ({})", object, last);
+    r.planning_s = Since(t0);
+    return r;
+  }
+  if (!any_reachable) last = "no grasp is reachable: " + last;
+  r.status = QueryStatus::kInfeasible;
+  r.detail = last;
+  return r;
+}
+
+QueryResult MotionLayer::PlanPlace(const WorldSnapshot& world, const std::string& object,
+                                   const Pose& X_TO, const std::optional<Eigen::VectorXd>& start) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const Impl& m = *impl_;
+  QueryResult r;
+  const SceneObject* o = world.scene.FindObject(object);
+  const auto here = world.arms.find(self_.id);
+  if (!o || (!start && here == world.arms.end())) {
+    r.detail = o ? "the arm's state is unknown" : "no object '" + object + "'";
+    return r;
+  }
+  const Eigen::VectorXd q0 = start ? *start : here->second;
+  // Regions nearest this robot first.
+  std::vector<const SafeRegion*> regions;
+  for (const auto& s : world.scene.safe_regions) regions.push_back(&s);
+  const Eigen::Vector3d base = self_.X_WB.translation();
+  std::sort(regions.begin(), regions.end(), [&](const SafeRegion* a, const SafeRegion* b) {
+    return (a->X_WS.translation() - base).norm() < (b->X_WS.translation() - base).norm();
+  });
+  auto checker = m.Checker(*this, world, {object});
+  // Carried at full size; set down shortened (it touches the slot at the end).
+  FclChecker held(*checker), setting(*checker);
+  held.Attach(object, o->shape, options_.tool_link, X_TO, m.touching);
+  setting.Attach(object, Shrunk(o->shape, options_.padding), options_.tool_link, X_TO, m.touching);
+  MotionPlanner carry(model_, held.Clone(), options_.tool_link, options_.planner);
+  MotionPlanner lower(model_, setting.Clone(), options_.tool_link, options_.planner);
+  const Pose X_BW = self_.X_WB.inverse();
+  std::string last = "every safe-region slot is taken";
+  int tried = 0;
+  for (const SafeRegion* region : regions) {
+    const auto slots = SafeSlots(*region);
+    std::vector<std::size_t> order(slots.size());
+    for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
+    // Farthest from the robot first: the hand comes from the robot's side, where the
+    // slots are still free.
+    std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+      return (slots[a] - base).norm() > (slots[b] - base).norm();
+    });
+    std::set<int> taken;
+    for (const auto& other : world.scene.objects) {
+      if (other.id == object) continue;
+      const int k = SafeSlotAt(*region, other.X_WO.translation());
+      // Anything standing in a slot's cell takes the slot.
+      if (k >= 0 && LowestPoint(other.shape, other.X_WO) < region->X_WS.translation().z() + 0.05)
+        taken.insert(k);
+    }
+    for (std::size_t k : order) {
+      if (taken.count(static_cast<int>(k))) continue;
+      if (tried >= 4) break;
+      // Primitives look the same upside down: a hand that grasped turned over may set the
+      // object down turned over, which the arm may reach where it cannot reach the other.
+      const auto accept = [&](const Eigen::VectorXd& q) { return held.IsStateValid(q); };
+      motion::Placement p;
+      motion::IkResult pre;
+      for (const Pose& X : {X_TO, Pose(X_TO * Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()))}) {
+        p = motion::MakePlacement(*o, X, slots[k], self_.X_WB, options_.grasp);
+        pre = carry.ik().Solve(X_BW * p.X_WPre, q0, {}, accept);
+        if (pre.status == motion::IkStatus::kSolved) break;
+      }
+      if (pre.status != motion::IkStatus::kSolved) {
+        last = fmt::format("slot {} is out of reach", SafeSlotId(*region, k));
+        continue;
+      }
+      ++tried;
+      ++r.plans;
+      const PlanResult down = lower.PlanLinear(pre.q, X_BW * p.X_WG);
+      if (down.status != PlanStatus::kSolved) {
+        last = fmt::format("setting down on {}: {}", SafeSlotId(*region, k), down.detail);
+        continue;
+      }
+      // Back off upwards without the object; it stands where it was set (not yet an
+      // obstacle in `checker`), between the open fingers.
+      MotionPlanner away(model_, checker->Clone(), options_.tool_link, options_.planner);
+      const Eigen::VectorXd open = m.WithOpening(down.path.back(), options_.grasp.max_opening);
+      ++r.plans;
+      const PlanResult up = away.PlanLinear(open, X_BW * p.X_WPre);
+      if (up.status != PlanStatus::kSolved) {
+        last = fmt::format("backing off from {}: {}", SafeSlotId(*region, k), up.detail);
+        continue;
+      }
+      ++r.plans;
+      const PlanResult transit = carry.Plan(PlanRequest{q0, pre.q, std::nullopt, options_.plan_budget});
+      if (transit.status != PlanStatus::kSolved) {
+        last = fmt::format("carrying to {}: {} {}", SafeSlotId(*region, k),
+                           motion::PlanStatusName(transit.status), transit.detail);
+        continue;
+      }
+      ArmMotion& mo = r.motion;
+      for (int j : m.arm) mo.joint_names.push_back(model_->description().joints[j].name);
+      mo.held = object;
+      m.Append(mo, transit.path, options_.dt);
+      m.Append(mo, down.path, options_.dt);
+      m.Grip(mo, false, options_.grasp.max_opening, "", options_.settle);
+      std::vector<Eigen::VectorXd> up_path = up.path;
+      m.Append(mo, up_path, options_.dt);
+      r.status = QueryStatus::kPlanned;
+      r.slot = SafeSlotId(*region, k);
+      r.planning_s = Since(t0);
+      return r;
+    }
+  }
+  r.detail = last;
+  r.planning_s = Since(t0);
+  return r;
+}
+
+QueryResult MotionLayer::PlanHome(const WorldSnapshot& world,
+                                  const std::optional<Eigen::VectorXd>& start) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const Impl& m = *impl_;
+  QueryResult r;
+  const auto here = world.arms.find(self_.id);
+  if (!start && here == world.arms.end()) {
+    r.detail = "the arm's state is unknown";
+    return r;
+  }
+  const Eigen::VectorXd q0 = start ? *start : here->second;
+  Eigen::VectorXd goal = home_;
+  for (int j : m.grip) goal[j] = q0[j];
+  MotionPlanner p(model_, m.Checker(*this, world, {}), options_.tool_link, options_.planner);
+  ++r.plans;
+  const PlanResult transit = p.Plan(PlanRequest{q0, goal, std::nullopt, options_.plan_budget});
+  r.planning_s = Since(t0);
+  if (transit.status != PlanStatus::kSolved) {
+    r.detail = fmt::format("home: {} {}", motion::PlanStatusName(transit.status), transit.detail);
+    return r;
+  }
+  for (int j : m.arm) r.motion.joint_names.push_back(model_->description().joints[j].name);
+  m.Append(r.motion, transit.path, options_.dt);
+  r.status = QueryStatus::kPlanned;
+  return r;
+}
+
+bool MotionLayer::StillValid(const WorldSnapshot& world, const ArmMotion& motion) const {
+  const Impl& m = *impl_;
+  const auto here = world.arms.find(self_.id);
+  if (here == world.arms.end() || motion.path.empty()) return false;
+  for (int j : m.arm) {
+    if (std::abs(here->second[j] - motion.path.front()[j]) > 1e-3) return false;
+  }
+  // Only the other arms can have moved into the way: check against them alone.
+  WorldSnapshot arms_only = world;
+  arms_only.scene.objects.clear();
+  auto c = m.Checker(*this, arms_only, {}, false);
+  for (std::size_t k = 1; k < motion.path.size(); ++k) {
+    if (!c->IsMotionValidWithin(motion.path[k - 1], motion.path[k], 0.01)) return false;
+  }
+  return true;
+}
+
+}  // namespace mrtmp::agents

@@ -1,0 +1,315 @@
+#include "mrtmp/agents/tmp_loop.h"
+
+#include <algorithm>
+#include <chrono>
+
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+#include <spdlog/spdlog.h>
+
+namespace mrtmp::agents {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double Since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+bool OnTable(const WorldSnapshot& w, const std::string& id) {
+  auto it = w.status.find(id);
+  return w.scene.FindObject(id) && (it == w.status.end() || it->second == ObjectStatus::kOnTable);
+}
+
+}  // namespace
+
+const std::map<std::string, int>& KnownActions() {
+  static const std::map<std::string, int> actions = {{"pick", 1}, {"place", 1}, {"home", 0}};
+  return actions;
+}
+
+void TmpStats::Add(const TmpStats& o) {
+  depth += o.depth;
+  graph_s += o.graph_s;
+  search_s += o.search_s;
+  motion_attempts += o.motion_attempts;
+  motion_failures += o.motion_failures;
+  motion_s += o.motion_s;
+  executions += o.executions;
+  execution_failures += o.execution_failures;
+  conflicts += o.conflicts;
+  execution_sim_s += o.execution_sim_s;
+  execution_wall_s += o.execution_wall_s;
+  rearranged += o.rearranged;
+}
+
+TaskRunner::TaskRunner(task::Domain domain, MotionLayer& motion, WorldPort& world,
+                       TaskRunnerOptions options)
+    : domain_(std::move(domain)), motion_(motion), world_(world), options_(options) {}
+
+TaskOutcome TaskRunner::Run(const Task& task, const Progress& progress) {
+  TaskOutcome out;
+  TmpStats& st = out.stats;
+  task::Network net(domain_);
+  Pose X_TO = Pose::Identity();  // how the hand holds what it holds
+  const std::string& self = motion_.self().id;
+  const auto say = [&](const std::string& what) {
+    spdlog::info("{}: {}", task.target, what);
+    if (progress) progress(net.depth(), out.removed, what);
+  };
+
+  // Carries out one planned or re-planned action; returns why it failed, or "".
+  enum class Step { kOk, kFailed, kStopped };
+  const auto plan = [&](const task::Action& a, const WorldSnapshot& w,
+                        const std::optional<Eigen::VectorXd>& start) {
+    QueryResult r;
+    if (a.name == "pick") {
+      r = motion_.PlanPick(w, a.args[0]);
+    } else if (a.name == "place") {
+      r = motion_.PlanPlace(w, a.args[0], X_TO, start);
+    } else {
+      r = motion_.PlanHome(w, start);
+    }
+    ++st.motion_attempts;
+    st.motion_s += r.planning_s;
+    if (r.status != QueryStatus::kPlanned) ++st.motion_failures;
+    return r;
+  };
+  std::string why;
+  const auto execute = [&](const task::Action& a, QueryResult r) -> Step {
+    for (int attempt = 0;; ++attempt) {
+      if (world_.Stopped()) return Step::kStopped;
+      const WorldSnapshot w = world_.Sense();
+      if (attempt > 0 || !motion_.StillValid(w, r.motion)) {
+        r = plan(a, w, std::nullopt);
+        if (r.status != QueryStatus::kPlanned) {
+          why = fmt::format("{} {}: {}", a.name, fmt::join(a.args, " "), r.detail);
+          return Step::kFailed;
+        }
+      }
+      const auto t0 = Clock::now();
+      ++st.executions;
+      const auto e = world_.Execute(r.motion);
+      st.execution_wall_s += Since(t0);
+      st.execution_sim_s += e.sim_seconds;
+      if (e.status == WorldPort::ExecStatus::kDone) {
+        if (a.name == "pick") X_TO = r.X_TO;
+        return Step::kOk;
+      }
+      if (e.status == WorldPort::ExecStatus::kStopped) return Step::kStopped;
+      if (e.status == WorldPort::ExecStatus::kFailed) {
+        ++st.execution_failures;
+        why = fmt::format("{} {}: the world refused or stopped it: {}", a.name,
+                          fmt::join(a.args, " "), e.reason);
+        return Step::kFailed;
+      }
+      ++st.conflicts;
+      if (attempt >= options_.max_conflicts) {
+        why = fmt::format("{} {}: another arm kept the space for {} attempts", a.name,
+                          fmt::join(a.args, " "), attempt + 1);
+        return Step::kFailed;
+      }
+    }
+  };
+
+  // What this robot may remove now, and the graph for it.
+  const auto augment = [&](const std::string& reason) {
+    const auto t0 = Clock::now();
+    const WorldSnapshot w = world_.Sense();
+    std::vector<std::string> candidates;
+    if (task.kind == Task::Kind::kClear) {
+      for (const auto& o : task.objects)
+        if (OnTable(w, o)) candidates.push_back(o);
+    } else if (OnTable(w, task.target)) {
+      // Blockers of the target, then blockers of those that are blocked themselves (first),
+      // down to max_blocker_depth; never the target, never another robot's share.
+      std::set<std::string> seen = {task.target};
+      std::function<void(const std::string&, int)> visit = [&](const std::string& id, int depth) {
+        int looked = 0;
+        for (const auto& b : motion_.GraspBlockers(w, id)) {
+          if (seen.count(b) || task.leave.count(b)) continue;
+          if (static_cast<int>(candidates.size()) >= options_.max_candidates) return;
+          seen.insert(b);
+          // The most promising few are looked into; blockers of blockers go first.
+          if (depth + 1 < options_.max_blocker_depth && looked++ < 3) visit(b, depth + 1);
+          candidates.push_back(b);
+        }
+      };
+      visit(task.target, 0);
+    }
+    task::Bindings b = {{"target", {task.target}}, {"blocker", candidates}};
+    net.Augment(b, reason);
+    st.graph_s += Since(t0);
+    st.depth = net.depth();
+    say(fmt::format("graph {}: {}; candidates to move [{}]", net.depth(), reason,
+                    fmt::join(candidates, ", ")));
+  };
+
+  const auto finish = [&](bool success, const std::string& reason) {
+    out.success = success;
+    out.reason = reason;
+    for (std::size_t g = 0; g < net.graphs().size(); ++g) {
+      std::string line = fmt::format("graph {} ({}):", g + 1, net.transitions()[g].reason);
+      for (const auto& a : net.graphs()[g].arcs()) {
+        if (a.name == "enter") continue;
+        line += fmt::format(" {}={}", a.name, task::ArcStateName(a.state));
+        if (!a.note.empty() && a.state == task::Arc::State::kInfeasible) line += " (" + a.note + ")";
+      }
+      out.trace.push_back(line);
+    }
+    return out;
+  };
+
+  {
+    // A hand that holds something (a task cut short) puts it away first.
+    const WorldSnapshot w = world_.Sense();
+    if (!w.held.empty()) {
+      const auto o = w.scene.FindObject(w.held);
+      if (o) {
+        const auto it = w.arms.find(self);
+        if (it != w.arms.end()) {
+          X_TO = (w.scene.FindRobot(self)->X_WB * motion_.model().LinkPose(
+                      it->second, motion_.model().LinkIndex(motion_.options().tool_link)))
+                     .inverse() *
+                 o->X_WO;
+        }
+        const task::Action put{"place", {w.held}};
+        QueryResult r = plan(put, w, std::nullopt);
+        if (r.status != QueryStatus::kPlanned || execute(put, r) != Step::kOk) {
+          return finish(false, "the hand holds " + w.held + " and cannot put it away: " + why);
+        }
+      }
+    }
+  }
+  augment("the workspace at the start");
+  int dead_ends = 0;
+  const auto waiting_since = Clock::now();
+  while (true) {
+    if (world_.Stopped()) {
+      out.stopped = true;
+      return finish(false, "stopped");
+    }
+    if (net.succeeded()) return finish(true, "");
+    if (task.kind == Task::Kind::kClear) {
+      const WorldSnapshot w = world_.Sense();
+      const bool clear = std::none_of(task.objects.begin(), task.objects.end(),
+                                      [&](const std::string& o) { return OnTable(w, o); });
+      if (clear) return finish(true, "");
+    } else {
+      const WorldSnapshot w = world_.Sense();
+      if (!OnTable(w, task.target) && w.held != task.target) {
+        return finish(false, fmt::format("{} is no longer on the table", task.target));
+      }
+    }
+    if (net.wants_augment()) {
+      augment(fmt::format("re-arranged {}", out.removed.empty() ? "" : out.removed.back()));
+      continue;
+    }
+    const auto t0 = Clock::now();
+    const auto choice = net.Next();
+    st.search_s += Since(t0);
+    if (!choice) {
+      // Nothing feasible here. Other robots' share of the blockers: wait for them.
+      const WorldSnapshot w = world_.Sense();
+      if (task.kind == Task::Kind::kPick && !task.leave.empty()) {
+        const auto in_way = motion_.GraspBlockers(w, task.target);
+        const bool theirs = !in_way.empty() && std::all_of(in_way.begin(), in_way.end(), [&](const auto& b) {
+          return task.leave.count(b) > 0;
+        });
+        if (theirs && Since(waiting_since) < options_.wait_for_helpers) {
+          if (!world_.Wait(0.5)) continue;
+          augment("waited for the other robots' share of the blockers");
+          continue;
+        }
+      }
+      if (++dead_ends > options_.max_dead_ends) {
+        std::vector<std::string> notes;
+        for (const auto& a : net.graphs().back().arcs()) {
+          if (a.state == task::Arc::State::kInfeasible && !a.note.empty())
+            notes.push_back(a.name + ": " + a.note);
+        }
+        return finish(false, fmt::format("no feasible hyper-arc in {} graphs; last: {}",
+                                         net.depth(), fmt::join(notes, "; ")));
+      }
+      augment("no hyper-arc was feasible");
+      continue;
+    }
+    const task::Arc arc = net.arc(*choice);
+    if (arc.actions.empty()) {
+      net.MarkSolved(*choice);
+      continue;
+    }
+    // Check every action of the hyper-arc first (each from where the previous one ends),
+    // then execute them one by one.
+    std::vector<QueryResult> plans;
+    {
+      WorldSnapshot w = world_.Sense();
+      std::optional<Eigen::VectorXd> start;
+      std::string fail;
+      for (const auto& a : arc.actions) {
+        QueryResult r = plan(a, w, start);
+        if (r.status != QueryStatus::kPlanned) {
+          fail = fmt::format("{} {}: {}: {}", a.name, fmt::join(a.args, " "),
+                             QueryStatusName(r.status), r.detail);
+          break;
+        }
+        if (a.name == "pick") {
+          X_TO = r.X_TO;
+          w.held = a.args[0];
+          w.status[a.args[0]] = ObjectStatus::kHeld;
+        } else if (a.name == "place") {
+          w.held.clear();
+          w.status[a.args[0]] = ObjectStatus::kInSafeRegion;
+        }
+        start = r.motion.path.back();
+        w.arms[self] = *start;
+        plans.push_back(std::move(r));
+      }
+      if (!fail.empty()) {
+        net.MarkInfeasible(*choice, fail);
+        say(fmt::format("{} is infeasible: {}", arc.name, fail));
+        continue;
+      }
+    }
+    say(fmt::format("carrying out {}", arc.name));
+    bool failed = false;
+    for (std::size_t k = 0; k < arc.actions.size(); ++k) {
+      const Step s = execute(arc.actions[k], std::move(plans[k]));
+      if (s == Step::kStopped) break;
+      if (s == Step::kFailed) {
+        failed = true;
+        break;
+      }
+    }
+    if (world_.Stopped()) continue;
+    if (failed) {
+      net.MarkInfeasible(*choice, why);
+      say(fmt::format("{} failed: {}", arc.name, why));
+      // The hand may hold what it picked: put it away before a new graph.
+      const WorldSnapshot w = world_.Sense();
+      if (!w.held.empty()) {
+        const task::Action put{"place", {w.held}};
+        QueryResult r = plan(put, w, std::nullopt);
+        if (r.status != QueryStatus::kPlanned || execute(put, r) != Step::kOk) {
+          return finish(false, "the hand holds " + w.held + " and cannot put it away: " + why);
+        }
+        if (w.held != task.target) {
+          out.removed.push_back(w.held);
+          ++st.rearranged;
+        }
+      }
+      augment("a motion failed: " + why);
+      continue;
+    }
+    net.MarkSolved(*choice);
+    for (const auto& a : arc.actions) {
+      if (a.name == "place" && a.args[0] != task.target) {
+        out.removed.push_back(a.args[0]);
+        ++st.rearranged;
+      }
+    }
+  }
+}
+
+}  // namespace mrtmp::agents
