@@ -6,6 +6,8 @@
 #include <fmt/ranges.h>
 
 #include "mrtmp/common/msg_convert.h"
+#include "mrtmp/common/paths.h"
+#include "mrtmp/common/robot_model.h"
 #include "mrtmp/common/report.h"
 #include "mrtmp/msg/topics.h"
 
@@ -123,6 +125,9 @@ AgentNode::AgentNode(const CommonOptions& common, const AgentOptions& options)
       robot_id_(common.instance),
       started_at_(NowIso8601()),
       view_(common.instance) {
+  // A bad domain file is bad configuration: refused before anything starts.
+  domain_ = task::Domain::Load(ResolveDataUri(options.task_domain, std::filesystem::current_path()),
+                               KnownActions());
   identity_ = {msg::SCHEMA_VERSION, msg::ROLE_AGENT, robot_id_, RandomIncarnation()};
   participant_ = std::make_unique<dds::Participant>(
       dds::ParticipantOptionsFor(common, "mrtmp-agent " + robot_id_));
@@ -148,6 +153,7 @@ AgentNode::AgentNode(const CommonOptions& common, const AgentOptions& options)
         view_.UpdateObject(std::move(v));
         world_version_ = std::max(world_version_, o.world_version());
         ++revision_;
+        cv_.notify_all();
       },
       nullptr, ObjectValidation);
   robot_reader_ = std::make_unique<dds::Reader<msg::RobotStatePubSubType>>(
@@ -160,7 +166,9 @@ AgentNode::AgentNode(const CommonOptions& common, const AgentOptions& options)
         arm.version = r.world_version();
         std::lock_guard<std::mutex> lock(mutex_);
         view_.UpdateArm(r.robot_id().to_string(), std::move(arm));
+        view_.set_sim_time(r.sim_time());
         ++revision_;
+        cv_.notify_all();
       });
   world_status_reader_ = std::make_unique<dds::Reader<msg::WorldStatusPubSubType>>(
       *participant_, topic::WORLD_STATUS, from_world,
@@ -168,6 +176,7 @@ AgentNode::AgentNode(const CommonOptions& common, const AgentOptions& options)
         std::lock_guard<std::mutex> lock(mutex_);
         ++world_status_samples_;
         world_version_ = std::max(world_version_, w.world_version());
+        view_.set_sim_time(w.sim_time());
       });
   run_reader_ = std::make_unique<dds::Reader<msg::RunStatusPubSubType>>(
       *participant_, topic::RUN_STATUS, from_allocator,
@@ -199,6 +208,44 @@ AgentNode::AgentNode(const CommonOptions& common, const AgentOptions& options)
       std::make_unique<dds::Writer<msg::BidPubSubType>>(*participant_, topic::ALLOC_BID, identity_);
   ack_writer_ = std::make_unique<dds::Writer<msg::AssignmentAckPubSubType>>(
       *participant_, topic::ALLOC_ACK, identity_);
+  command_writer_ = std::make_unique<dds::Writer<msg::TrajectoryCommandPubSubType>>(
+      *participant_, topic::EXEC_COMMAND, identity_);
+  result_reader_ = std::make_unique<dds::Reader<msg::ExecutionResultPubSubType>>(
+      *participant_, topic::EXEC_RESULT, from_world,
+      [this](const msg::ExecutionResult& r, const auto&) {
+        if (r.robot_id() != robot_id_ || r.agent_epoch() != identity_.incarnation) return;
+        std::lock_guard<std::mutex> lock(mutex_);
+        results_[r.request_id()] = r;
+        cv_.notify_all();
+      });
+  const dds::ReaderChecks from_agents{msg::SCHEMA_VERSION, {msg::ROLE_AGENT}};
+  reservation_writer_ = std::make_unique<dds::Writer<msg::MotionReservationPubSubType>>(
+      *participant_, topic::MOTION_RESERVATION, identity_);
+  reservation_reader_ = std::make_unique<dds::Reader<msg::MotionReservationPubSubType>>(
+      *participant_, topic::MOTION_RESERVATION, from_agents,
+      [this](const msg::MotionReservation& r, const auto&) {
+        // An agent writes only its own arm's reservation.
+        if (r.robot_id() == robot_id_ || r.header().sender() != r.robot_id()) return;
+        std::lock_guard<std::mutex> lock(mutex_);
+        reservations_[r.robot_id().to_string()] = r;
+        cv_.notify_all();
+      },
+      [this](const msg::MotionReservation& last, bool) {
+        // Its agent is gone (after the lease): its arm stands still where it stopped, an
+        // obstacle planned around like any resting arm.
+        std::lock_guard<std::mutex> lock(mutex_);
+        reservations_.erase(last.robot_id().to_string());
+        cv_.notify_all();
+      },
+      [](const msg::MotionReservation& r) -> std::string {
+        for (const auto& b : r.swept_volume()) {
+          for (double v : {b.min().x(), b.min().y(), b.min().z(), b.max().x(), b.max().y(), b.max().z()})
+            if (!std::isfinite(v)) return "a swept-volume box is not finite";
+        }
+        return "";
+      });
+  progress_writer_ = std::make_unique<dds::Writer<msg::TaskProgressPubSubType>>(
+      *participant_, topic::TASK_PROGRESS, identity_);
 }
 
 void AgentNode::OnAssignment(const msg::AssignmentSet& a) {
@@ -223,6 +270,31 @@ void AgentNode::OnAssignment(const msg::AssignmentSet& a) {
   std::sort(mine.begin(), mine.end());
   queue_.clear();
   for (const auto& [order, target] : mine) queue_.push_back(target);
+  // The tasks in queue order: picks, with the blockers other robots clear left to them,
+  // and clearing for another robot's pick.
+  std::vector<std::pair<std::uint32_t, Task>> tasks;
+  for (const auto& i : a.items()) {
+    if (i.robot_id() != robot_id_) continue;
+    Task t;
+    t.target = i.target_id().to_string();
+    if (i.kind() == msg::ASSIGN_CLEAR_OBSTACLES) {
+      t.kind = Task::Kind::kClear;
+      for (const auto& o : i.objects()) t.objects.push_back(o.to_string());
+    } else {
+      for (const auto& j : a.items()) {
+        if (j.robot_id() == robot_id_ || j.target_id() != i.target_id() ||
+            j.kind() != msg::ASSIGN_CLEAR_OBSTACLES)
+          continue;
+        for (const auto& o : j.objects()) t.leave.insert(o.to_string());
+      }
+    }
+    tasks.push_back({i.order(), std::move(t)});
+  }
+  std::stable_sort(tasks.begin(), tasks.end(),
+                   [](const auto& x, const auto& y) { return x.first < y.first; });
+  tasks_.clear();
+  for (auto& [order, t] : tasks) tasks_.push_back(std::move(t));
+  cv_.notify_all();
   assignment_ = {{"round", a.round_id()},
                  {"epoch", a.allocation_epoch()},
                  {"mode", a.mode().to_string()},
@@ -246,6 +318,7 @@ void AgentNode::Bid(std::uint64_t round, const std::vector<std::string>& targets
       const ObjectView* v = view_.FindObject(o.id);
       return v && v->status != ObjectStatus::kOnTable;
     });
+    bidding_over_ = activity_;
     activity_ = msg::AGENT_BIDDING;
     ++revision_;
   }
@@ -311,11 +384,13 @@ void AgentNode::Bid(std::uint64_t round, const std::vector<std::string>& targets
                      {"reason", s.reason}});
   }
   std::lock_guard<std::mutex> lock(mutex_);
-  activity_ = msg::AGENT_READY;
+  if (activity_ == msg::AGENT_BIDDING) activity_ = bidding_over_;
   ++revision_;
 }
 
-AgentNode::~AgentNode() = default;
+AgentNode::~AgentNode() {
+  if (worker_.joinable()) worker_.join();
+}
 
 void AgentNode::OnScene(const msg::SceneInfo& info) {
   Scene statics = SceneFromMsg(info);  // SceneValidation has vetted what this reads
@@ -368,12 +443,12 @@ msg::AgentStatus AgentNode::StatusMessage() const {
   m.robot_id(robot_id_);
   m.agent_epoch(identity_.incarnation);
   m.activity(activity_);
-  m.scene_complete(activity_ == msg::AGENT_READY ||
-                   (activity_ == msg::AGENT_STOPPING && !digest_.empty()));
+  m.scene_complete(!digest_.empty() && digest_ == view_.world_digest());
   m.scene_digest(digest_);
   m.world_version(world_version_);
   m.objects_known(static_cast<uint32_t>(view_.objects_known()));
   m.last_round(last_round_);
+  m.current_target(current_task_.substr(current_task_.find('/') + 1));
   m.pid(static_cast<uint32_t>(::getpid()));
   m.host(HostName());
   return m;
@@ -412,6 +487,22 @@ nlohmann::json AgentNode::Report() const {
       {"assignment", assignment_},
       {"queue", queue_},
       {"run_outcome", run_outcome_}};
+  const TmpStats& st = stats_;
+  r["tmp"] = {{"tasks", task_reports_},
+              {"depth", st.depth},
+              {"task_planning_s", st.task_planning_s()},
+              {"graph_s", st.graph_s},
+              {"search_s", st.search_s},
+              {"motion_attempts", st.motion_attempts},
+              {"motion_failures", st.motion_failures},
+              {"motion_s", st.motion_s},
+              {"executions", st.executions},
+              {"execution_failures", st.execution_failures},
+              {"conflicts", st.conflicts},
+              {"execution_sim_s", st.execution_sim_s},
+              {"execution_wall_s", st.execution_wall_s},
+              {"rearranged", st.rearranged},
+              {"last_done_sim_s", last_done_sim_time_}};
   r["received"]["samples"] = {{scene_reader_->topic(), SampleCounts(*scene_reader_)},
                               {object_reader_->topic(), SampleCounts(*object_reader_)},
                               {robot_reader_->topic(), SampleCounts(*robot_reader_)},
@@ -436,6 +527,7 @@ int AgentNode::Run(StopSignal& stop) {
   }
   spdlog::info("robot {} looking for the world and the allocator on domain {}", robot_id_,
                common_.domain_id);
+  worker_ = std::thread([this, &stop] { Work(stop); });
   while (true) {
     if (stop.WaitFor(10ms)) {
       code = 128 + stop.signal_number();
@@ -500,7 +592,8 @@ int AgentNode::Run(StopSignal& stop) {
     std::optional<msg::AssignmentAck> ack;
     {
       std::lock_guard<std::mutex> lock(mutex_);
-      if (pending_round_ && activity_ == msg::AGENT_READY) round.swap(pending_round_);
+      if (pending_round_ && !digest_.empty() && activity_ != msg::AGENT_BIDDING)
+        round.swap(pending_round_);
       if (ack_pending_) {
         msg::AssignmentAck m;
         m.robot_id(robot_id_);
@@ -513,9 +606,341 @@ int AgentNode::Run(StopSignal& stop) {
     if (round) Bid(round->first, round->second, stop);
     if (ack) ack_writer_->Write(*ack);
   }
+  cv_.notify_all();
+  if (worker_.joinable()) worker_.join();
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (activity_ != msg::AGENT_FAILED) activity_ = msg::AGENT_STOPPING;
+    ++revision_;
+  }
   status_writer_->WaitForAcknowledgments(1s);
   WriteReport(common_.report_path, Report());
   return code;
+}
+
+
+// The TMP loop's world: this agent's view for sensing, DDS for execution.
+class AgentNode::Port : public WorldPort {
+ public:
+  Port(AgentNode& node, MotionLayer& motion, StopSignal& stop)
+      : node_(node), motion_(motion), stop_(stop) {}
+  WorldSnapshot Sense() override {
+    std::lock_guard<std::mutex> lock(node_.mutex_);
+    return node_.Snapshot();
+  }
+  ExecOutcome Execute(const ArmMotion& motion) override {
+    return node_.ExecuteMotion(motion, motion_, stop_);
+  }
+  bool Wait(double seconds) override {
+    return !stop_.WaitFor(std::chrono::duration<double>(seconds)) && !Stopped();
+  }
+  bool Stopped() const override {
+    if (stop_.stop_requested()) return true;
+    std::lock_guard<std::mutex> lock(node_.mutex_);
+    return node_.run_finished_;
+  }
+
+ private:
+  AgentNode& node_;
+  MotionLayer& motion_;
+  StopSignal& stop_;
+};
+
+WorldSnapshot AgentNode::Snapshot() const {
+  WorldSnapshot w;
+  w.scene = view_.AssembledScene();
+  for (const auto& o : w.scene.objects) {
+    if (const ObjectView* v = view_.FindObject(o.id)) w.status[o.id] = v->status;
+  }
+  const RobotDescription& d = model_->description();
+  for (const auto& [id, arm] : view_.arms()) {
+    Eigen::VectorXd q = Eigen::VectorXd::Zero(model_->num_q());
+    for (std::size_t i = 0; i < arm.joint_names.size() && i < arm.positions.size(); ++i) {
+      const int j = d.JointIndex(arm.joint_names[i]);
+      if (j >= 0) q[j] = arm.positions[i];
+    }
+    w.arms[id] = q;
+    if (id == robot_id_) w.held = arm.held_object;
+  }
+  w.world_version = world_version_;
+  w.sim_time = view_.sim_time();
+  return w;
+}
+
+namespace {
+
+bool Overlap(const std::vector<Eigen::AlignedBox3d>& mine, const msg::MotionReservation& theirs) {
+  for (const auto& b : theirs.swept_volume()) {
+    const Eigen::AlignedBox3d t(Eigen::Vector3d(b.min().x(), b.min().y(), b.min().z()),
+                                Eigen::Vector3d(b.max().x(), b.max().y(), b.max().z()));
+    for (const auto& m : mine) {
+      if (m.intersects(t)) return true;
+    }
+  }
+  return false;
+}
+
+// At most `n` boxes: neighbours merged pairwise until they fit.
+std::vector<Eigen::AlignedBox3d> AtMost(std::vector<Eigen::AlignedBox3d> boxes, std::size_t n) {
+  while (boxes.size() > n) {
+    std::vector<Eigen::AlignedBox3d> merged;
+    for (std::size_t k = 0; k < boxes.size(); k += 2) {
+      Eigen::AlignedBox3d b = boxes[k];
+      if (k + 1 < boxes.size()) b.extend(boxes[k + 1]);
+      merged.push_back(b);
+    }
+    boxes = std::move(merged);
+  }
+  return boxes;
+}
+
+}  // namespace
+
+void AgentNode::Reserve(const std::vector<Eigen::AlignedBox3d>& boxes, std::uint64_t request,
+                        double duration, bool released, std::uint64_t* stamp) {
+  msg::MotionReservation r;
+  r.robot_id(robot_id_);
+  r.agent_epoch(identity_.incarnation);
+  r.request_id(request);
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    r.valid_from(view_.sim_time());
+  }
+  r.valid_until(r.valid_from() + duration);
+  for (const auto& b : boxes) {
+    msg::Aabb a;
+    a.min().x(b.min().x());
+    a.min().y(b.min().y());
+    a.min().z(b.min().z());
+    a.max().x(b.max().x());
+    a.max().y(b.max().y());
+    a.max().z(b.max().z());
+    r.swept_volume().push_back(a);
+  }
+  r.released(released);
+  if (!reservation_writer_->Write(r)) spdlog::error("could not publish the motion reservation");
+  if (stamp) *stamp = r.header().stamp_ns();
+}
+
+// Motion reservations keep the arms apart (no arm-arm contact, ever):
+// 1. An agent plans against the other arms where they stand now.
+// 2. Before its arm moves it publishes a claim: boxes holding everything the motion sweeps.
+// 3. It waits `claim_settle` for the other agents' claims to arrive, then yields to every
+//    overlapping claim that is older (earlier stamp; the smaller robot id on a tie): it
+//    withdraws its own claim, waits until the older one is released, and plans again from
+//    the new state. Otherwise it executes, and releases the claim once the arm has stopped.
+// An arm moves only inside a claim no older claim overlaps, and rests (never moves) outside
+// one, so two arms never sweep the same space and a resting arm is an obstacle the others
+// planned around. Deadlock-free: claims are totally ordered by (stamp, robot id), a waiting
+// agent holds no claim, and the oldest claim never waits for anyone; it executes a finite
+// motion and releases, so some agent always progresses. A crashed agent's claim goes when
+// its liveliness does.
+WorldPort::ExecOutcome AgentNode::ExecuteMotion(const ArmMotion& m, MotionLayer& motion,
+                                                StopSignal& stop) {
+  using Outcome = WorldPort::ExecOutcome;
+  using Status = WorldPort::ExecStatus;
+  const auto boxes = AtMost(motion.SweptVolume(m, 0.02), 1024);
+  std::uint64_t request = 0;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    request = ++request_id_;
+  }
+  std::uint64_t stamp = 0;
+  Reserve(boxes, request, m.duration(), false, &stamp);
+  if (stop.WaitFor(std::chrono::duration<double>(options_.claim_settle))) return {Status::kStopped};
+  std::string older;
+  std::uint64_t older_request = 0;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    for (const auto& [id, r] : reservations_) {
+      if (r.released() || !Overlap(boxes, r)) continue;
+      if (std::make_pair(r.header().stamp_ns(), id) < std::make_pair(stamp, robot_id_)) {
+        older = id;
+        older_request = r.request_id();
+      }
+    }
+  }
+  if (!older.empty()) {
+    Reserve({}, request, 0, true, nullptr);
+    spdlog::info("request {}: {}'s motion holds the space; waiting for it", request, older);
+    std::unique_lock<std::mutex> lock(mutex_);
+    cv_.wait_for(lock, std::chrono::seconds(60), [&] {
+      auto it = reservations_.find(older);
+      return stop.stop_requested() || run_finished_ || it == reservations_.end() ||
+             it->second.released() || it->second.request_id() != older_request;
+    });
+    return {Status::kConflict, "waited for " + older};
+  }
+
+  msg::TrajectoryCommand c;
+  c.robot_id(robot_id_);
+  c.agent_epoch(identity_.incarnation);
+  c.request_id(request);
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    c.world_version(world_version_);
+    activity_ = msg::AGENT_EXECUTING;
+    ++revision_;
+  }
+  for (const auto& n : m.joint_names) c.joint_names().push_back(n);
+  for (std::size_t k = 0; k < m.t.size(); ++k) {
+    msg::JointWaypoint w;
+    w.time_from_start(m.t[k]);
+    w.positions(std::vector<double>(m.q[k].data(), m.q[k].data() + m.q[k].size()));
+    w.velocities(std::vector<double>(m.qd[k].data(), m.qd[k].data() + m.qd[k].size()));
+    c.waypoints().push_back(std::move(w));
+  }
+  for (const auto& g : m.gripper) {
+    msg::GripperAction a;
+    a.time_from_start(g.t);
+    a.kind(g.close ? msg::GRIPPER_CLOSE : msg::GRIPPER_OPEN);
+    a.width(g.width);
+    a.object_id(g.object);
+    c.gripper_actions().push_back(a);
+  }
+  Outcome out{Status::kFailed};
+  if (!command_writer_->Write(c)) {
+    out.reason = "could not publish the command";
+  } else {
+    std::unique_lock<std::mutex> lock(mutex_);
+    // The world may run slower than real time; a minute beyond the motion is generous.
+    const auto limit = std::chrono::duration<double>(60 + 5 * m.duration());
+    const bool got = cv_.wait_for(lock, limit, [&] {
+      return results_.count(request) || stop.stop_requested();
+    });
+    if (!got) {
+      out.reason = fmt::format("no result from the world within {:.0f} s", limit.count());
+    } else if (results_.count(request)) {
+      const msg::ExecutionResult r = results_.at(request);
+      results_.erase(request);
+      out.sim_seconds = r.execution_time();
+      out.reason = r.reason().to_string();
+      out.status = r.status() == msg::EXEC_DONE ? Status::kDone : Status::kFailed;
+      // The world's arm and object states may trail its result: wait for them, so that
+      // the next plan starts where the arm is.
+      const Eigen::VectorXd& end = m.path.back();
+      cv_.wait_for(lock, std::chrono::seconds(3), [&] {
+        if (out.status != Status::kDone) return true;
+        const auto& arm = view_.own_arm();
+        if (!arm || arm->held_object != m.held_after) return false;
+        for (std::size_t i = 0; i < arm->joint_names.size(); ++i) {
+          const int j = model_->description().JointIndex(arm->joint_names[i]);
+          if (j < 0 || model_->description().joints[j].type == ActuatedJoint::Type::kPrismatic)
+            continue;
+          if (std::abs(arm->positions[i] - end[j]) > 1e-3) return false;
+        }
+        return true;
+      });
+    } else {
+      out.status = Status::kStopped;
+    }
+    activity_ = msg::AGENT_PLANNING;
+    ++revision_;
+  }
+  Reserve({}, request, 0, true, nullptr);
+  return out;
+}
+
+void AgentNode::PublishProgress(const Task& task, msg::TaskState state, int depth,
+                                const std::vector<std::string>& removed,
+                                const std::string& reason) {
+  if (task.kind != Task::Kind::kPick) return;  // progress is the picker's to tell
+  msg::TaskProgress p;
+  p.target_id(task.target);
+  p.robot_id(robot_id_);
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    p.allocation_epoch(allocation_epoch_);
+  }
+  p.state(state);
+  for (const auto& o : removed) p.removed_objects().push_back(o);
+  p.graph_depth(static_cast<std::uint32_t>(depth));
+  p.reason(reason.substr(0, 500));
+  if (!progress_writer_->Write(p)) spdlog::error("could not publish the progress of {}", task.target);
+}
+
+void AgentNode::Work(StopSignal& stop) {
+  std::unique_ptr<MotionLayer> motion;
+  const auto key = [](const Task& t) {
+    return std::string(t.kind == Task::Kind::kPick ? "pick/" : "clear/") + t.target;
+  };
+  while (!stop.stop_requested()) {
+    std::optional<Task> next;
+    {
+      std::unique_lock<std::mutex> lock(mutex_);
+      cv_.wait_for(lock, std::chrono::milliseconds(200));
+      if (run_finished_ || !failure_.empty()) break;
+      if (!motion && description_ && activity_ != msg::AGENT_WAITING &&
+          activity_ != msg::AGENT_STARTING) {
+        const SceneRobot* self = view_.statics().FindRobot(robot_id_);
+        if (!self) continue;
+        model_ = std::make_shared<const RobotModel>(*description_);
+        // Acceleration limits from the file beside the URDF where this host has it.
+        Eigen::VectorXd acc = 2 * model_->velocity();
+        try {
+          const auto path = AccelerationLimitsPath(ResolveDataUri(self->description, {}).string());
+          if (std::filesystem::exists(path)) {
+            const auto a = LoadAccelerationLimits(path, *description_);
+            acc = Eigen::Map<const Eigen::VectorXd>(a.data(), static_cast<Eigen::Index>(a.size()));
+          }
+        } catch (const ConfigError& e) {
+          spdlog::warn("acceleration limits: {}; using twice the velocity limits", e.what());
+        }
+        MotionLayerOptions mo;
+        mo.plan_budget = options_.plan_budget;
+        motion = std::make_unique<MotionLayer>(model_, *self, acc, mo);
+      }
+      if (!motion) continue;
+      for (const auto& t : tasks_) {
+        if (!finished_tasks_.count(key(t))) {
+          next = t;
+          break;
+        }
+      }
+      if (!next) continue;
+      current_task_ = key(*next);
+      activity_ = msg::AGENT_PLANNING;
+      ++revision_;
+    }
+    spdlog::info("task: {} {}", next->kind == Task::Kind::kPick ? "pick" : "clear for", next->target);
+    PublishProgress(*next, msg::TASK_ACTIVE, 0, {}, "");
+    Port port(*this, *motion, stop);
+    TaskRunner runner(domain_, *motion, port);
+    const auto t0 = Clock::now();
+    const TaskOutcome out = runner.Run(*next, [&](int depth, const std::vector<std::string>& removed,
+                                                  const std::string&) {
+      PublishProgress(*next, removed.empty() ? msg::TASK_ACTIVE : msg::TASK_REARRANGING, depth,
+                      removed, "");
+    });
+    if (out.stopped) break;
+    PublishProgress(*next, out.success ? msg::TASK_PICKED : msg::TASK_FAILED, out.stats.depth,
+                    out.removed, out.reason);
+    if (out.success) {
+      spdlog::info("{} {}: done, {} re-arranged, depth {}", key(*next), next->target,
+                   out.removed.size(), out.stats.depth);
+    } else {
+      spdlog::warn("{}: failed: {}", key(*next), out.reason);
+    }
+    std::lock_guard<std::mutex> lock(mutex_);
+    finished_tasks_.insert(key(*next));
+    current_task_.clear();
+    activity_ = msg::AGENT_READY;
+    ++revision_;
+    stats_.Add(out.stats);
+    last_done_sim_time_ = view_.sim_time();
+    const TmpStats& st = out.stats;
+    task_reports_.push_back(
+        {{"kind", next->kind == Task::Kind::kPick ? "pick" : "clear"},
+         {"target", next->target},
+         {"objects", next->objects},
+         {"success", out.success},
+         {"reason", out.reason},
+         {"removed", out.removed},
+         {"depth", st.depth},
+         {"wall_s", std::chrono::duration<double>(Clock::now() - t0).count()},
+         {"ended_sim_s", last_done_sim_time_},
+         {"network", out.trace}});
+  }
 }
 
 }  // namespace mrtmp::agents

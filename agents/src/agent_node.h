@@ -4,18 +4,28 @@
 // topics, follows the allocator, and publishes the agent's status.
 
 #include <chrono>
+#include <condition_variable>
+#include <map>
 #include <memory>
 #include <mutex>
+#include <set>
+#include <thread>
 
 #include <nlohmann/json.hpp>
 
+#include "mrtmp/agents/motion_layer.h"
 #include "mrtmp/agents/obstacle_selection.h"
+#include "mrtmp/agents/tmp_loop.h"
 #include "mrtmp/agents/world_view.h"
 #include "mrtmp/common/dds.h"
 #include "mrtmp/common/process.h"
 #include "mrtmp/common/robot_description.h"
 #include "mrtmp/msg/allocation.h"
 #include "mrtmp/msg/allocationPubSubTypes.h"
+#include "mrtmp/msg/execution.h"
+#include "mrtmp/msg/executionPubSubTypes.h"
+#include "mrtmp/msg/motion.h"
+#include "mrtmp/msg/motionPubSubTypes.h"
 #include "mrtmp/msg/run.h"
 #include "mrtmp/msg/runPubSubTypes.h"
 #include "mrtmp/msg/world.h"
@@ -25,6 +35,10 @@ namespace mrtmp::agents {
 
 struct AgentOptions {
   double wait = 30.0;  ///< s to wait for the world and the allocator before giving up
+  std::string task_domain = "mrtmp://domains/clutter.yaml";  ///< the AND/OR graph domain
+  /// s a new motion reservation waits for the other agents' claims before the arm moves.
+  double claim_settle = 0.2;
+  double plan_budget = 2.0;  ///< s per transit plan
 };
 
 class AgentNode : public Role {
@@ -42,6 +56,16 @@ class AgentNode : public Role {
   // Obstacle selection for every target of a round, published as bids (main thread).
   void Bid(std::uint64_t round, const std::vector<std::string>& targets, const StopSignal& stop);
   void NoteAllocator(std::uint64_t incarnation);  // precondition: mutex_ held
+  // The TMP loop over the queue (worker thread).
+  void Work(StopSignal& stop);
+  WorldSnapshot Snapshot() const;  // precondition: mutex_ held
+  WorldPort::ExecOutcome ExecuteMotion(const ArmMotion& motion, MotionLayer& layer,
+                                       StopSignal& stop);
+  void PublishProgress(const Task& task, msg::TaskState state, int depth,
+                       const std::vector<std::string>& removed, const std::string& reason);
+  void Reserve(const std::vector<Eigen::AlignedBox3d>& boxes, std::uint64_t request,
+               double duration, bool released, std::uint64_t* stamp);
+  class Port;
 
   CommonOptions common_;
   AgentOptions options_;
@@ -77,6 +101,22 @@ class AgentNode : public Role {
   std::string failure_;
   std::uint64_t revision_ = 0;
 
+  // The TMP loop's state.
+  task::Domain domain_;
+  std::shared_ptr<const RobotModel> model_;  // immutable: shared by both threads
+  std::vector<Task> tasks_;                  // this robot's share of the allocation, in order
+  std::set<std::string> finished_tasks_;     // "<kind>/<target>" done or given up
+  std::string current_task_;
+  std::condition_variable cv_;
+  std::map<std::uint64_t, msg::ExecutionResult> results_;   // by request id
+  std::map<std::string, msg::MotionReservation> reservations_;  // other arms', by robot id
+  std::uint64_t request_id_ = 0;
+  TmpStats stats_;
+  nlohmann::json task_reports_ = nlohmann::json::array();
+  double last_done_sim_time_ = 0;  // simulated time when this robot's last task ended
+  msg::AgentActivity bidding_over_ = msg::AGENT_READY;  // the activity bidding interrupted
+  std::thread worker_;
+
   dds::Identity identity_;
   std::unique_ptr<dds::Participant> participant_;
   std::unique_ptr<dds::Writer<msg::AgentStatusPubSubType>> status_writer_;
@@ -89,6 +129,11 @@ class AgentNode : public Role {
   std::unique_ptr<dds::Reader<msg::AssignmentSetPubSubType>> assignment_reader_;
   std::unique_ptr<dds::Writer<msg::BidPubSubType>> bid_writer_;
   std::unique_ptr<dds::Writer<msg::AssignmentAckPubSubType>> ack_writer_;
+  std::unique_ptr<dds::Writer<msg::TrajectoryCommandPubSubType>> command_writer_;
+  std::unique_ptr<dds::Reader<msg::ExecutionResultPubSubType>> result_reader_;
+  std::unique_ptr<dds::Writer<msg::MotionReservationPubSubType>> reservation_writer_;
+  std::unique_ptr<dds::Reader<msg::MotionReservationPubSubType>> reservation_reader_;
+  std::unique_ptr<dds::Writer<msg::TaskProgressPubSubType>> progress_writer_;
 };
 
 }  // namespace mrtmp::agents

@@ -38,6 +38,10 @@ Shape Shrunk(const Shape& s, double padding) {
   return out;
 }
 
+double ShapeRadius(const Shape& s) {
+  return s.kind == Shape::Kind::kBox ? s.box_size.norm() / 2 : std::hypot(s.radius, s.length / 2);
+}
+
 }  // namespace
 
 std::vector<const SceneObject*> WorldSnapshot::OnTable() const {
@@ -308,7 +312,9 @@ QueryResult MotionLayer::PlanPick(const WorldSnapshot& world, const std::string&
       m.Append(mo, approach.path, options_.dt);
       m.Grip(mo, true, 0.0, object, options_.settle);
       m.Append(mo, lift.path, options_.dt);
-      mo.held_after = object;
+      mo.held = mo.held_after = object;
+      mo.X_TH = g->X_TO;
+      mo.held_radius = ShapeRadius(o->shape);
       r.status = QueryStatus::kPlanned;
       r.angle = angle;
       r.X_TO = g->X_TO;
@@ -343,11 +349,21 @@ QueryResult MotionLayer::PlanPlace(const WorldSnapshot& world, const std::string
     return r;
   }
   const Eigen::VectorXd q0 = start ? *start : here->second;
-  // Regions nearest this robot first.
   std::vector<const SafeRegion*> regions;
   for (const auto& s : world.scene.safe_regions) regions.push_back(&s);
   const Eigen::Vector3d base = self_.X_WB.translation();
+  // This robot's own regions (those no other robot stands nearer to) first, nearest first:
+  // a neighbour's region is the neighbour's room.
+  const auto own = [&](const SafeRegion* r) {
+    const double d = (r->X_WS.translation() - base).norm();
+    for (const auto& other : world.scene.robots) {
+      if (other.id != self_.id && (r->X_WS.translation() - other.X_WB.translation()).norm() < d)
+        return false;
+    }
+    return true;
+  };
   std::sort(regions.begin(), regions.end(), [&](const SafeRegion* a, const SafeRegion* b) {
+    if (own(a) != own(b)) return own(a);
     return (a->X_WS.translation() - base).norm() < (b->X_WS.translation() - base).norm();
   });
   auto checker = m.Checker(*this, world, {object});
@@ -359,6 +375,7 @@ QueryResult MotionLayer::PlanPlace(const WorldSnapshot& world, const std::string
   MotionPlanner lower(model_, setting.Clone(), options_.tool_link, options_.planner);
   const Pose X_BW = self_.X_WB.inverse();
   std::string last = "every safe-region slot is taken";
+  int n_taken = 0, n_unreachable = 0;
   int tried = 0;
   for (const SafeRegion* region : regions) {
     const auto slots = SafeSlots(*region);
@@ -378,19 +395,28 @@ QueryResult MotionLayer::PlanPlace(const WorldSnapshot& world, const std::string
         taken.insert(k);
     }
     for (std::size_t k : order) {
-      if (taken.count(static_cast<int>(k))) continue;
-      if (tried >= 4) break;
+      if (taken.count(static_cast<int>(k))) {
+        ++n_taken;
+        continue;
+      }
+      if (tried >= 12) break;
       // Primitives look the same upside down: a hand that grasped turned over may set the
       // object down turned over, which the arm may reach where it cannot reach the other.
       const auto accept = [&](const Eigen::VectorXd& q) { return held.IsStateValid(q); };
       motion::Placement p;
       motion::IkResult pre;
-      for (const Pose& X : {X_TO, Pose(X_TO * Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()))}) {
-        p = motion::MakePlacement(*o, X, slots[k], self_.X_WB, options_.grasp);
-        pre = carry.ik().Solve(X_BW * p.X_WPre, q0, {}, accept);
+      // Slots near the base are reached with the approach turned from the radial.
+      for (double turn : {0.0, 0.6, -0.6, 1.1, -1.1}) {
+        for (const Pose& X :
+             {X_TO, Pose(X_TO * Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()))}) {
+          p = motion::MakePlacement(*o, X, slots[k], self_.X_WB, options_.grasp, turn);
+          pre = carry.ik().Solve(X_BW * p.X_WPre, q0, {}, accept);
+          if (pre.status == motion::IkStatus::kSolved) break;
+        }
         if (pre.status == motion::IkStatus::kSolved) break;
       }
       if (pre.status != motion::IkStatus::kSolved) {
+        ++n_unreachable;
         last = fmt::format("slot {} is out of reach", SafeSlotId(*region, k));
         continue;
       }
@@ -421,6 +447,8 @@ QueryResult MotionLayer::PlanPlace(const WorldSnapshot& world, const std::string
       ArmMotion& mo = r.motion;
       for (int j : m.arm) mo.joint_names.push_back(model_->description().joints[j].name);
       mo.held = object;
+      mo.X_TH = X_TO;
+      mo.held_radius = ShapeRadius(o->shape);
       m.Append(mo, transit.path, options_.dt);
       m.Append(mo, down.path, options_.dt);
       m.Grip(mo, false, options_.grasp.max_opening, "", options_.settle);
@@ -432,7 +460,7 @@ QueryResult MotionLayer::PlanPlace(const WorldSnapshot& world, const std::string
       return r;
     }
   }
-  r.detail = last;
+  r.detail = fmt::format("{} ({} slots taken, {} out of reach)", last, n_taken, n_unreachable);
   r.planning_s = Since(t0);
   return r;
 }
@@ -462,6 +490,55 @@ QueryResult MotionLayer::PlanHome(const WorldSnapshot& world,
   m.Append(r.motion, transit.path, options_.dt);
   r.status = QueryStatus::kPlanned;
   return r;
+}
+
+std::vector<Eigen::AlignedBox3d> MotionLayer::SweptVolume(const ArmMotion& motion, double margin,
+                                                         double stretch) const {
+  std::vector<Eigen::AlignedBox3d> out;
+  if (motion.path.empty()) return out;
+  const Eigen::VectorXd& radii = model_->MotionRadii();
+  // States no farther apart than 2 cm of any point's travel; each sphere bound grows by
+  // that much so that the boxes hold the arm between the states too.
+  const double step = 0.02;
+  std::vector<Pose> X_BL;
+  Eigen::AlignedBox3d box;
+  double travelled = 0;
+  const auto add_state = [&](const Eigen::VectorXd& q) {
+    model_->ForwardKinematics(q, X_BL);
+    for (std::size_t l = 0; l < model_->links().size(); ++l) {
+      for (const auto& g : model_->links()[l].collisions) {
+        const Eigen::Vector3d c = self_.X_WB * (X_BL[l] * g.X_LG).translation();
+        const double r = BoundingRadius(g) + margin + step;
+        box.extend(c - Eigen::Vector3d::Constant(r));
+        box.extend(c + Eigen::Vector3d::Constant(r));
+      }
+    }
+    if (!motion.held.empty()) {
+      const Eigen::Vector3d c = self_.X_WB * (X_BL[impl_->tool] * motion.X_TH).translation();
+      const double r = motion.held_radius + margin + step;
+      box.extend(c - Eigen::Vector3d::Constant(r));
+      box.extend(c + Eigen::Vector3d::Constant(r));
+    }
+  };
+  add_state(motion.path.front());
+  for (std::size_t k = 1; k < motion.path.size(); ++k) {
+    const Eigen::VectorXd& a = motion.path[k - 1];
+    const Eigen::VectorXd& b = motion.path[k];
+    const double length = radii.dot((b - a).cwiseAbs());
+    const int n = std::max(1, static_cast<int>(std::ceil(length / step)));
+    for (int i = 1; i <= n; ++i) {
+      add_state(a + (b - a) * (static_cast<double>(i) / n));
+      travelled += length / n;
+      if (travelled >= stretch) {
+        out.push_back(box);
+        box.setEmpty();
+        travelled = 0;
+        add_state(a + (b - a) * (static_cast<double>(i) / n));
+      }
+    }
+  }
+  if (!box.isEmpty()) out.push_back(box);
+  return out;
 }
 
 bool MotionLayer::StillValid(const WorldSnapshot& world, const ArmMotion& motion) const {

@@ -61,9 +61,27 @@ TaskOutcome TaskRunner::Run(const Task& task, const Progress& progress) {
 
   // Carries out one planned or re-planned action; returns why it failed, or "".
   enum class Step { kOk, kFailed, kStopped };
+  // How the hand holds what it holds now, from the world's poses.
+  const auto held_pose = [&](const WorldSnapshot& w) {
+    const SceneObject* o = w.scene.FindObject(w.held);
+    const auto it = w.arms.find(self);
+    if (!o || it == w.arms.end()) return Pose::Identity();
+    return (w.scene.FindRobot(self)->X_WB *
+            motion_.model().LinkPose(it->second, motion_.model().LinkIndex(motion_.options().tool_link)))
+               .inverse() *
+           o->X_WO;
+  };
   const auto plan = [&](const task::Action& a, const WorldSnapshot& w,
                         const std::optional<Eigen::VectorXd>& start) {
     QueryResult r;
+    if (a.name == "pick" && !w.held.empty() && w.held == a.args[0]) {
+      // Already in the hand (a later action failed after the pick): nothing to do.
+      r.status = QueryStatus::kPlanned;
+      r.X_TO = held_pose(w);
+      r.motion.path = {start ? *start : w.arms.at(self)};
+      r.motion.held_after = w.held;
+      return r;
+    }
     if (a.name == "pick") {
       r = motion_.PlanPick(w, a.args[0]);
     } else if (a.name == "place") {
@@ -78,6 +96,10 @@ TaskOutcome TaskRunner::Run(const Task& task, const Progress& progress) {
   };
   std::string why;
   const auto execute = [&](const task::Action& a, QueryResult r) -> Step {
+    if (r.motion.t.empty() && a.name == "pick") {  // nothing to move: it is in the hand
+      X_TO = r.X_TO;
+      return Step::kOk;
+    }
     for (int attempt = 0;; ++attempt) {
       if (world_.Stopped()) return Step::kStopped;
       const WorldSnapshot w = world_.Sense();
@@ -122,9 +144,11 @@ TaskOutcome TaskRunner::Run(const Task& task, const Progress& progress) {
       for (const auto& o : task.objects)
         if (OnTable(w, o)) candidates.push_back(o);
     } else if (OnTable(w, task.target)) {
+      // Something the hand still holds (an action after its pick failed) goes first.
+      if (!w.held.empty()) candidates.push_back(w.held);
       // Blockers of the target, then blockers of those that are blocked themselves (first),
       // down to max_blocker_depth; never the target, never another robot's share.
-      std::set<std::string> seen = {task.target};
+      std::set<std::string> seen = {task.target, w.held};
       std::function<void(const std::string&, int)> visit = [&](const std::string& id, int depth) {
         int looked = 0;
         for (const auto& b : motion_.GraspBlockers(w, id)) {
@@ -165,15 +189,8 @@ TaskOutcome TaskRunner::Run(const Task& task, const Progress& progress) {
     // A hand that holds something (a task cut short) puts it away first.
     const WorldSnapshot w = world_.Sense();
     if (!w.held.empty()) {
-      const auto o = w.scene.FindObject(w.held);
-      if (o) {
-        const auto it = w.arms.find(self);
-        if (it != w.arms.end()) {
-          X_TO = (w.scene.FindRobot(self)->X_WB * motion_.model().LinkPose(
-                      it->second, motion_.model().LinkIndex(motion_.options().tool_link)))
-                     .inverse() *
-                 o->X_WO;
-        }
+      if (w.scene.FindObject(w.held)) {
+        X_TO = held_pose(w);
         const task::Action put{"place", {w.held}};
         QueryResult r = plan(put, w, std::nullopt);
         if (r.status != QueryStatus::kPlanned || execute(put, r) != Step::kOk) {

@@ -17,8 +17,10 @@ void WorldView::UpdateObject(ObjectView object) {
 }
 
 void WorldView::UpdateArm(const std::string& robot_id, ArmView arm) {
-  if (robot_id != robot_id_) return;
-  if (!own_arm_ || arm.version >= own_arm_->version) own_arm_ = std::move(arm);
+  auto it = arms_.find(robot_id);
+  if (it != arms_.end() && arm.version < it->second.version) return;
+  if (robot_id == robot_id_) own_arm_ = arm;
+  arms_[robot_id] = std::move(arm);
 }
 
 bool WorldView::own_robot_in_scene() const { return statics_.FindRobot(robot_id_) != nullptr; }

@@ -118,6 +118,39 @@ AllocatorNode::AllocatorNode(const CommonOptions& common, const AllocatorOptions
       },
       dds::Reader<msg::AssignmentAckPubSubType>::OnGone{},
       convert::CheckOwnRobot<msg::AssignmentAck>);
+  progress_reader_ = std::make_unique<dds::Reader<msg::TaskProgressPubSubType>>(
+      *participant_, topic::TASK_PROGRESS, from_agents,
+      [this](const msg::TaskProgress& p, const auto&) {
+        using P = RunCoordinator::Progress;
+        P state = P::kActive;
+        if (p.state() == msg::TASK_PICKED) state = P::kPicked;
+        if (p.state() == msg::TASK_FAILED) state = P::kFailed;
+        std::vector<std::string> removed;
+        for (const auto& o : p.removed_objects()) removed.push_back(o.to_string());
+        std::lock_guard<std::mutex> lock(mutex_);
+        // Progress older than the allocation it answers (a durable sample from before a
+        // restart) is not news.
+        if (p.header().stamp_ns() < allocation_stamp_ns_ && state == P::kActive) return;
+        const std::string why =
+            coordinator_.OnProgress(p.robot_id().to_string(), p.target_id().to_string(), state,
+                                    p.reason().to_string(), removed,
+                                    static_cast<int>(p.graph_depth()), Now());
+        if (!why.empty()) {
+          ++progress_refused_;
+          spdlog::warn("progress of {} for {} refused: {}", p.robot_id().to_string(),
+                       p.target_id().to_string(), why);
+          return;
+        }
+        if (state == P::kPicked) {
+          spdlog::info("{} picked {} ({} re-arranged: {})", p.robot_id().to_string(),
+                       p.target_id().to_string(), removed.size(), fmt::join(removed, ","));
+        } else if (state == P::kFailed) {
+          spdlog::warn("{} could not pick {}: {}", p.robot_id().to_string(),
+                       p.target_id().to_string(), p.reason().to_string());
+        }
+      },
+      dds::Reader<msg::TaskProgressPubSubType>::OnGone{},
+      convert::CheckOwnRobot<msg::TaskProgress>);
 }
 
 AllocatorNode::~AllocatorNode() = default;
@@ -193,6 +226,10 @@ msg::RunStatus AllocatorNode::RunStatusMessage() const {
   m.round_id(coordinator_.round_id());
   m.allocation_epoch(coordinator_.allocation() ? coordinator_.allocation()->epoch : 0);
   for (const auto& id : coordinator_.LiveAgents()) m.live_agents().push_back(id);
+  for (const auto& [t, p] : coordinator_.targets()) {
+    if (p.status == TargetProgress::Status::kPicked) m.targets_done().push_back(t);
+    if (p.status == TargetProgress::Status::kFailed) m.targets_failed().push_back(t);
+  }
   return m;
 }
 
@@ -206,10 +243,20 @@ nlohmann::json AllocatorNode::Report() const {
                   {"scene_digest", a.scene_digest},
                   {"last_round", a.last_round}};
   }
+  nlohmann::json targets = nlohmann::json::object();
+  for (const auto& [t, p] : coordinator_.targets()) {
+    targets[t] = {{"status", TargetStatusName(p.status)},
+                  {"robot", p.robot},
+                  {"failed_by", p.failed_by},
+                  {"reason", p.reason},
+                  {"removed", p.removed},
+                  {"depth", p.depth}};
+  }
   r["outcome"] = {{"phase", RunPhaseName(coordinator_.phase())},
                   {"success", coordinator_.success()},
                   {"summary", coordinator_.summary()},
-                  {"round", coordinator_.round_id()}};
+                  {"round", coordinator_.round_id()},
+                  {"targets", targets}};
   r["received"] = {{"scene", scene_name_},
                    {"agents", agents},
                    {"strangers", coordinator_.strangers()},
@@ -217,8 +264,10 @@ nlohmann::json AllocatorNode::Report() const {
                     {{topic::WORLD_SCENE, SampleCounts(*scene_reader_)},
                      {topic::AGENT_STATUS, SampleCounts(*agent_reader_)},
                      {topic::ALLOC_BID, SampleCounts(*bid_reader_)},
-                     {topic::ALLOC_ACK, SampleCounts(*ack_reader_)}}},
-                   {"bids_refused", bids_refused_}};
+                     {topic::ALLOC_ACK, SampleCounts(*ack_reader_)},
+                     {topic::TASK_PROGRESS, SampleCounts(*progress_reader_)}}},
+                   {"bids_refused", bids_refused_},
+                   {"progress_refused", progress_refused_}};
   r["announcements"] = announcements_;
   r["bids"] = bids_;
   r["allocations"] = allocations_;

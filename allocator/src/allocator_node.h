@@ -49,6 +49,7 @@ class AllocatorNode : public Role {
   nlohmann::json bids_ = nlohmann::json::array();
   nlohmann::json allocations_ = nlohmann::json::array();
   std::uint64_t bids_refused_ = 0;
+  std::uint64_t progress_refused_ = 0;
   std::uint64_t allocation_stamp_ns_ = 0;  // wall clock when the newest allocation went out
   std::string started_at_;
 
@@ -61,6 +62,7 @@ class AllocatorNode : public Role {
   std::unique_ptr<dds::Writer<msg::AssignmentSetPubSubType>> assignment_writer_;
   std::unique_ptr<dds::Reader<msg::BidPubSubType>> bid_reader_;
   std::unique_ptr<dds::Reader<msg::AssignmentAckPubSubType>> ack_reader_;
+  std::unique_ptr<dds::Reader<msg::TaskProgressPubSubType>> progress_reader_;
 };
 
 }  // namespace mrtmp::allocator

@@ -23,6 +23,20 @@ const char* RunPhaseName(RunPhase phase) {
   return "unknown";
 }
 
+const char* TargetStatusName(TargetProgress::Status status) {
+  switch (status) {
+    case TargetProgress::Status::kPending:
+      return "pending";
+    case TargetProgress::Status::kAssigned:
+      return "assigned";
+    case TargetProgress::Status::kPicked:
+      return "picked";
+    case TargetProgress::Status::kFailed:
+      return "failed";
+  }
+  return "unknown";
+}
+
 void RunCoordinator::OnScene(const std::vector<std::string>& robots,
                              const std::vector<std::string>& targets,
                              const std::set<std::string>& objects, const std::string& digest,
@@ -33,6 +47,7 @@ void RunCoordinator::OnScene(const std::vector<std::string>& robots,
   objects_ = objects;
   digest_ = digest;
   scene_time_ = now;
+  for (const auto& t : targets_) progress_[t] = {};
   phase_ = RunPhase::kWaitingForAgents;
   ++revision_;
   // Agents that arrived before the scene may be strangers after all.
@@ -68,12 +83,92 @@ void RunCoordinator::OnAgent(const AgentInfo& agent, double now) {
 void RunCoordinator::OnAgentLost(const std::string& robot_id, double now) {
   if (agents_.erase(robot_id) == 0) return;
   ++revision_;
-  // Its bids stay, tied to its epoch: only live agents of the same epoch count. An agent
-  // of the allocation gone before every agent accepted: a new round among those left.
-  if (phase_ == RunPhase::kAllocated &&
-      std::find(allocated_to_.begin(), allocated_to_.end(), robot_id) != allocated_to_.end()) {
+  // Its bids stay, tied to its epoch: only live agents of the same epoch count. Its
+  // unfinished targets go back to a new round among the agents left.
+  bool released = false;
+  for (auto& [t, p] : progress_) {
+    if (p.status == TargetProgress::Status::kAssigned && p.robot == robot_id) {
+      p.status = TargetProgress::Status::kPending;
+      released = true;
+    }
+  }
+  const bool allocated_to_it =
+      std::find(allocated_to_.begin(), allocated_to_.end(), robot_id) != allocated_to_.end();
+  if (phase_ == RunPhase::kAllocated && (released || (!accepted_ && allocated_to_it))) {
+    if (!accepted_) {
+      // Not every agent took the allocation: it is void, its targets wait again.
+      for (auto& [t, p] : progress_) {
+        if (p.status == TargetProgress::Status::kAssigned &&
+            std::find(round_targets_.begin(), round_targets_.end(), t) != round_targets_.end())
+          p.status = TargetProgress::Status::kPending;
+      }
+    }
     phase_ = RunPhase::kWaitingForAgents;
     scene_time_ = now - options_.agent_wait;  // start at once with the ready agents
+  }
+}
+
+std::string RunCoordinator::OnProgress(const std::string& robot_id, const std::string& target,
+                                       Progress progress, const std::string& reason,
+                                       const std::vector<std::string>& removed, int depth,
+                                       double now) {
+  auto it = progress_.find(target);
+  if (it == progress_.end()) return fmt::format("'{}' is not a target", target);
+  TargetProgress& p = it->second;
+  if (p.robot != robot_id) {
+    return fmt::format("'{}' is allocated to '{}', not to '{}'", target, p.robot, robot_id);
+  }
+  if (p.status != TargetProgress::Status::kAssigned) return "";  // already settled
+  p.removed = removed;
+  p.depth = depth;
+  if (progress == Progress::kPicked) {
+    p.status = TargetProgress::Status::kPicked;
+  } else if (progress == Progress::kFailed) {
+    p.failed_by.insert(robot_id);
+    p.reason = reason;
+    p.status = TargetProgress::Status::kPending;
+  }
+  ++revision_;
+  Advance(now);
+  return "";
+}
+
+void RunCoordinator::Advance(double now) {
+  if (phase_ == RunPhase::kFinished || phase_ == RunPhase::kWaitingForWorld) return;
+  // A pending target no live agent can still try has failed for good.
+  for (auto& [t, p] : progress_) {
+    if (p.status != TargetProgress::Status::kPending || p.failed_by.empty()) continue;
+    bool someone = false;
+    for (const auto& id : ReadyAgents()) someone = someone || !p.failed_by.count(id);
+    if (!someone) {
+      p.status = TargetProgress::Status::kFailed;
+      p.reason = fmt::format("every robot that tried failed ({}): {}", fmt::join(p.failed_by, ", "),
+                             p.reason);
+    }
+  }
+  bool pending = false, open = false;
+  std::vector<std::string> picked, failed;
+  for (const auto& [t, p] : progress_) {
+    pending = pending || p.status == TargetProgress::Status::kPending;
+    open = open || p.status == TargetProgress::Status::kPending ||
+           p.status == TargetProgress::Status::kAssigned;
+    if (p.status == TargetProgress::Status::kPicked)
+      picked.push_back(fmt::format("{} by {} ({} re-arranged)", t, p.robot, p.removed.size()));
+    if (p.status == TargetProgress::Status::kFailed) failed.push_back(fmt::format("{}: {}", t, p.reason));
+  }
+  if (!open && phase_ != RunPhase::kAnnounced) {
+    Finish(failed.empty(),
+           fmt::format("picked {} of {} targets{}{}{}", picked.size(), progress_.size(),
+                       picked.empty() ? "" : ": ", fmt::join(picked, ", "),
+                       failed.empty() ? std::string()
+                                      : fmt::format("; failed: {}", fmt::join(failed, "; "))));
+    return;
+  }
+  // A new round for what waits, once the newest allocation is in force.
+  if (pending && phase_ == RunPhase::kAllocated && accepted_) {
+    phase_ = RunPhase::kWaitingForAgents;
+    scene_time_ = now - options_.agent_wait;
+    ++revision_;
   }
 }
 
@@ -91,7 +186,7 @@ std::string RunCoordinator::OnBid(const std::string& robot_id, std::uint64_t rou
   if (std::find(invited_.begin(), invited_.end(), robot_id) == invited_.end()) {
     return fmt::format("robot '{}' was not invited to round {}", robot_id, round_id_);
   }
-  if (std::find(targets_.begin(), targets_.end(), target) == targets_.end()) {
+  if (std::find(round_targets_.begin(), round_targets_.end(), target) == round_targets_.end()) {
     return fmt::format("'{}' is not a target of round {}", target, round_id_);
   }
   for (const auto& o : bid.obstacles) {
@@ -122,7 +217,11 @@ std::optional<RunCoordinator::Allocation> RunCoordinator::TakeAllocation() {
 
 std::optional<Announcement> RunCoordinator::Announce(double now) {
   const auto ready = ReadyAgents();
-  Announcement a{++round_id_, targets_, ready};
+  round_targets_.clear();
+  for (const auto& t : targets_) {
+    if (progress_[t].status == TargetProgress::Status::kPending) round_targets_.push_back(t);
+  }
+  Announcement a{++round_id_, round_targets_, ready};
   invited_ = ready;
   invited_epochs_.clear();
   for (const auto& id : ready) invited_epochs_[id] = agents_.at(id).epoch;
@@ -136,15 +235,20 @@ std::optional<Announcement> RunCoordinator::Announce(double now) {
 void RunCoordinator::Allocate(double now) {
   // The agents that bid for every target; the others are left out of this round.
   AllocationProblem problem;
-  problem.targets = targets_;
+  problem.targets = round_targets_;
   problem.objects = objects_;
   for (const auto& id : invited_) {
     if (!Counts(id)) continue;
     bool all = true;
-    for (const auto& t : targets_) all = all && bids_.count({id, t});
+    for (const auto& t : round_targets_) all = all && bids_.count({id, t});
     if (!all) continue;
     problem.robots.push_back(id);
-    for (const auto& t : targets_) problem.bids[{id, t}] = bids_.at({id, t});
+    for (const auto& t : round_targets_) {
+      Bid b = bids_.at({id, t});
+      // A robot that reported a target impossible does not get it again.
+      if (progress_[t].failed_by.count(id)) b.feasible = false;
+      problem.bids[{id, t}] = b;
+    }
   }
   if (problem.robots.empty()) {
     Finish(false, fmt::format("round {}: no agent bid for every target within {} s (invited: {})",
@@ -175,7 +279,30 @@ void RunCoordinator::Install(std::uint64_t round, const std::vector<std::string>
     Finish(false, fmt::format("round {}: {}", round_id_, error->message));
     return;
   }
-  allocation_ = Allocation{round_id_, ++epoch_, std::get<Assignments>(std::move(result))};
+  Assignments fresh = std::get<Assignments>(std::move(result));
+  // The new round's assignments replace those of its targets; the others stand.
+  Assignments merged = fresh;
+  if (allocation_) {
+    merged.assignments.clear();
+    for (const auto& a : allocation_->assignments.assignments) {
+      if (std::find(round_targets_.begin(), round_targets_.end(), a.target) == round_targets_.end())
+        merged.assignments.push_back(a);
+    }
+    for (const auto& a : fresh.assignments) merged.assignments.push_back(a);
+    merged.queues.clear();
+    for (const auto& a : merged.assignments) merged.queues[a.robot].push_back(a.target);
+  }
+  for (const auto& a : fresh.assignments) {
+    progress_[a.target].status = TargetProgress::Status::kAssigned;
+    progress_[a.target].robot = a.robot;
+  }
+  for (const auto& t : fresh.unallocatable) {
+    TargetProgress& p = progress_[t];
+    p.status = TargetProgress::Status::kFailed;
+    if (p.reason.empty()) p.reason = "no robot can reach it";
+  }
+  allocation_ = Allocation{round_id_, ++epoch_, std::move(merged)};
+  accepted_ = false;
   allocation_taken_ = false;
   allocated_to_ = robots;
   acked_.clear();
@@ -230,7 +357,7 @@ std::optional<Announcement> RunCoordinator::Tick(double now) {
     for (const auto& id : invited_) {
       if (!Counts(id)) continue;
       any = true;
-      for (const auto& t : targets_) complete = complete && bids_.count({id, t});
+      for (const auto& t : round_targets_) complete = complete && bids_.count({id, t});
     }
     if (!any) {
       phase_ = RunPhase::kWaitingForAgents;
@@ -249,26 +376,13 @@ std::optional<Announcement> RunCoordinator::Tick(double now) {
       if (!acked_.count(id)) silent.push_back(id);
     }
     if (silent.empty()) {
-      times_.accepted = now;
-      const Assignments& a = allocation_->assignments;
-      std::vector<std::string> items;
-      for (const auto& s : a.assignments) {
-        items.push_back(fmt::format("{} -> {} ({} to move)", s.target, s.robot, s.rearrangements));
+      if (!accepted_) {
+        accepted_ = true;
+        times_.accepted = now;
+        ++revision_;
       }
-      Finish(true,
-             fmt::format("round {}: allocation {} ({}) accepted by {}: {}{}; task planning is not "
-                         "part of this build",
-                         round_id_, epoch_,
-                         a.proven ? std::string(AllocationModeName(a.mode))
-                                  : fmt::format("{}, not proven optimal: stopped at {} nodes",
-                                                AllocationModeName(a.mode), a.nodes),
-                         fmt::join(allocated_to_, ", "),
-                         items.empty() ? std::string("nothing to pick")
-                                       : fmt::format("{}", fmt::join(items, ", ")),
-                         a.unallocatable.empty() ? std::string()
-                                                 : fmt::format("; no robot can reach {}",
-                                                               fmt::join(a.unallocatable, ", "))));
-    } else if (now - allocation_time_ >= options_.ack_timeout) {
+      Advance(now);
+    } else if (!accepted_ && now - allocation_time_ >= options_.ack_timeout) {
       Finish(false, fmt::format("round {}: no acknowledgement of allocation {} within {} s: {}",
                                 round_id_, epoch_, options_.ack_timeout, fmt::join(silent, ", ")));
     }

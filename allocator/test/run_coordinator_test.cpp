@@ -59,9 +59,71 @@ TEST(RunCoordinatorTest, AnnouncesOnceEveryRobotHasAReadyAgent) {
   EXPECT_EQ(c.phase(), RunPhase::kAllocated);
   c.OnAck("r2", 1, 1);
   c.Tick(2.0);
+  EXPECT_EQ(c.phase(), RunPhase::kAllocated) << "accepted: now the robots pick";
+  using P = RunCoordinator::Progress;
+  EXPECT_NE(c.OnProgress("r2", "t1", P::kPicked, "", {}, 1, 2.1).find("allocated to 'r1'"),
+            std::string::npos)
+      << "only the robot a target is allocated to reports it";
+  EXPECT_EQ(c.OnProgress("r1", "t1", P::kPicked, "", {}, 1, 2.1), "");
+  c.Tick(2.2);
+  EXPECT_EQ(c.phase(), RunPhase::kAllocated) << "t2 is not picked yet";
+  EXPECT_EQ(c.OnProgress("r2", "t2", P::kPicked, "", {"a"}, 2, 2.3), "");
+  c.Tick(2.4);
   EXPECT_EQ(c.phase(), RunPhase::kFinished);
   EXPECT_TRUE(c.success()) << c.summary();
-  EXPECT_NE(c.summary().find("t1 -> r1 (0 to move)"), std::string::npos) << c.summary();
+  EXPECT_NE(c.summary().find("picked 2 of 2 targets: t1 by r1 (0 re-arranged), t2 by r2 (1 "
+                             "re-arranged)"),
+            std::string::npos)
+      << c.summary();
+}
+
+// A robot that reports its target impossible: a new round gives it to another robot, never
+// back to the one that failed; when every robot has failed it, the run ends failed.
+TEST(RunCoordinatorTest, AFailedTargetGoesToANewRoundAmongTheOthers) {
+  using P = RunCoordinator::Progress;
+  RunCoordinator c({1.0, 3.0, 4.0, {}});
+  c.OnScene({"r1", "r2"}, {"t1", "t2"}, kObjects, "d1", 0.0);
+  for (const char* r : {"r1", "r2"}) c.OnAgent(Ready(r), 0.1);
+  ASSERT_TRUE(c.Tick(0.2));
+  // r1 is better at both.
+  for (const char* t : {"t1", "t2"}) {
+    c.OnBid("r1", 1, t, {true, {}});
+    c.OnBid("r2", 1, t, {true, {"a", "b"}});
+  }
+  c.Tick(0.3);
+  auto alloc = c.TakeAllocation();
+  ASSERT_TRUE(alloc);
+  EXPECT_EQ(alloc->assignments.queues.at("r1"), (std::vector<std::string>{"t1", "t2"}));
+  c.OnAck("r1", 1, 1);
+  c.OnAck("r2", 1, 1);
+  c.Tick(0.4);
+  EXPECT_EQ(c.OnProgress("r1", "t1", P::kPicked, "", {}, 1, 0.5), "");
+  EXPECT_EQ(c.OnProgress("r1", "t2", P::kFailed, "out of reach", {}, 3, 0.6), "");
+  const auto round2 = c.Tick(0.7);
+  ASSERT_TRUE(round2) << "a new round for the failed target";
+  EXPECT_EQ(round2->round_id, 2u);
+  EXPECT_EQ(round2->targets, std::vector<std::string>{"t2"});
+  c.OnBid("r1", 2, "t2", {true, {}});  // still the better bid, but r1 has failed it
+  c.OnBid("r2", 2, "t2", {true, {"a", "b"}});
+  c.Tick(0.8);
+  alloc = c.TakeAllocation();
+  ASSERT_TRUE(alloc) << RunPhaseName(c.phase()) << " " << c.summary();
+  EXPECT_EQ(alloc->epoch, 2u);
+  // The allocation holds every target: t1 stays with r1, t2 goes to r2.
+  ASSERT_EQ(alloc->assignments.assignments.size(), 2u);
+  EXPECT_EQ(alloc->assignments.queues.at("r2"), std::vector<std::string>{"t2"});
+  EXPECT_EQ(alloc->assignments.queues.at("r1"), std::vector<std::string>{"t1"});
+  c.OnAck("r1", 2, 1);
+  c.OnAck("r2", 2, 1);
+  c.Tick(0.9);
+  EXPECT_EQ(c.OnProgress("r2", "t2", P::kFailed, "blocked for good", {}, 5, 1.0), "");
+  c.Tick(1.1);
+  EXPECT_EQ(c.phase(), RunPhase::kFinished);
+  EXPECT_FALSE(c.success());
+  EXPECT_NE(c.summary().find("picked 1 of 2 targets"), std::string::npos) << c.summary();
+  EXPECT_NE(c.summary().find("t2: every robot that tried failed (r1, r2): blocked for good"),
+            std::string::npos)
+      << c.summary();
 }
 
 TEST(RunCoordinatorTest, BidsFromElsewhereAreRefused) {
@@ -93,6 +155,8 @@ TEST(RunCoordinatorTest, LostAndSilentBiddersAreLeftOut) {
   EXPECT_EQ(alloc->assignments.assignments.at(0).robot, "r1");
   c.OnAck("r1", alloc->epoch, 1);
   c.Tick(4.3);
+  EXPECT_EQ(c.OnProgress("r1", "t1", RunCoordinator::Progress::kPicked, "", {"a", "b"}, 3, 4.4),
+            "");
   EXPECT_TRUE(c.success()) << c.summary();
 }
 

@@ -66,8 +66,16 @@ void PlaceRobots(Scene& scene, const ClutterOptions& o) {
     s.X_WS = r.X_WB * MakePose({-0.10, -0.51, 0}, 0, 0, 0);
     s.size_x = 0.36;
     s.size_y = 0.48;
-    s.origin.field = fmt::format("safe_regions[{}]", i);
+    s.origin.field = fmt::format("safe_regions[{}]", scene.safe_regions.size());
     scene.safe_regions.push_back(s);
+    // Two facing robots have room beside the left shoulder too (around a larger table it
+    // is the neighbour's right).
+    if (o.robots == 2) {
+      s.id = fmt::format("safe_{}_left", r.id);
+      s.X_WS = r.X_WB * MakePose({-0.10, 0.51, 0}, 0, 0, 0);
+      s.origin.field = fmt::format("safe_regions[{}]", scene.safe_regions.size());
+      scene.safe_regions.push_back(s);
+    }
   };
   scene.table.X_WT = MakePose({0, 0, kTableHeight}, 0, 0, 0);
   scene.table.thickness = 0.05;

@@ -44,7 +44,7 @@ TEST(SceneGeneratorTest, KnownSeedGivesKnownScene) {
   ClutterOptions o;
   o.objects = 16;
   o.seed = 1;
-  EXPECT_EQ(SceneDigest(GenerateClutterScene(o)), "5ac4e0952e6a9e70");
+  EXPECT_EQ(SceneDigest(GenerateClutterScene(o)), "624a12cdda4102d3");
 }
 
 TEST(SceneGeneratorTest, PaperSetupsAreValid) {
@@ -83,7 +83,15 @@ TEST(SceneGeneratorTest, TwoPandasFaceEachOther) {
   const Eigen::Vector3d d = (r2.X_WB.translation() - r1.X_WB.translation()).normalized();
   EXPECT_NEAR(r1.X_WB.rotation().col(0).dot(d), 1.0, 1e-9);
   EXPECT_NEAR(r2.X_WB.rotation().col(0).dot(-d), 1.0, 1e-9);
-  EXPECT_EQ(scene.safe_regions.size(), 2u);
+  // A safe region beside each shoulder of each robot, off the table.
+  ASSERT_EQ(scene.safe_regions.size(), 4u);
+  for (const auto& r : scene.safe_regions) {
+    const bool beyond_x =
+        std::abs(r.X_WS.translation().x()) - r.size_x / 2 >= scene.table.size_x / 2 - 1e-9;
+    const bool beyond_y =
+        std::abs(r.X_WS.translation().y()) - r.size_y / 2 >= scene.table.size_y / 2 - 1e-9;
+    EXPECT_TRUE(beyond_x || beyond_y) << r.id;
+  }
 }
 
 TEST(SceneGeneratorTest, MoreRobotsSurroundALargerTable) {

@@ -7,6 +7,7 @@
 #include <chrono>
 #include <filesystem>
 #include <iostream>
+#include <map>
 
 #include <fmt/format.h>
 #include <fmt/ranges.h>
@@ -151,6 +152,96 @@ nlohmann::json MergeReports(const Scene& scene, const std::vector<std::string>& 
   return report;
 }
 
+// The run's results at the top of the report (the paper's Table 1 and Table 2 per robot),
+// from the roles' own reports.
+void Summarise(nlohmann::json& report, double wall_s) {
+  const nlohmann::json* world = nullptr;
+  const nlohmann::json* allocator = nullptr;
+  std::map<std::string, const nlohmann::json*> agents;
+  for (const auto& p : report["processes"]) {
+    if (!p.contains("report")) continue;
+    if (p["role"] == "world") world = &p["report"];
+    if (p["role"] == "allocator") allocator = &p["report"];
+    if (p["role"] == "agent") agents[p.value("robot", "")] = &p["report"];
+  }
+  nlohmann::json collisions = nlohmann::json::array();
+  if (world && world->contains("execution")) collisions = (*world)["execution"]["collisions"];
+  report["collisions"] = collisions.size();
+  report["collision_events"] = collisions;
+  int picked = 0;
+  if (allocator && allocator->contains("outcome") && (*allocator)["outcome"].contains("targets")) {
+    for (const auto& [t, p] : (*allocator)["outcome"]["targets"].items())
+      picked += p.value("status", "") == "picked";
+    report["targets"] = (*allocator)["outcome"]["targets"];
+  }
+  report["targets_picked"] = picked;
+  report["targets_total"] = report["scene"]["targets"].size();
+  if (allocator) {
+    const auto& allocations = (*allocator)["allocations"];
+    report["allocation"] = allocations.empty() ? nlohmann::json() : allocations.back();
+    report["allocation_mode"] =
+        allocations.empty() ? nlohmann::json() : allocations.back()["mode"];
+    report["obstacle_selection"] = (*allocator)["bids"];
+  }
+  double makespan = 0;
+  for (auto& r : report["robots"]) {
+    auto it = agents.find(r["id"].get<std::string>());
+    if (it == agents.end() || !it->second->contains("tmp")) continue;
+    const auto& t = (*it->second)["tmp"];
+    double last = t.value("last_done_sim_s", 0.0);
+    makespan = std::max(makespan, last);
+    nlohmann::json targets = nlohmann::json::array();
+    for (const auto& task : t["tasks"]) {
+      if (task.value("kind", "") == "pick") targets.push_back(task["target"]);
+    }
+    r["targets"] = targets;
+    // Table 2.
+    r["network_depth"] = t["depth"];
+    r["task_planning_s"] = t["task_planning_s"];
+    r["motion_planning_s"] = t["motion_s"];
+    r["motion_planning_attempts"] = t["motion_attempts"];
+    r["objects_rearranged"] = t["rearranged"];
+    // Table 1.
+    r["and_or_graph_s"] = t["graph_s"];
+    r["network_search_s"] = t["search_s"];
+    r["execution_attempts"] = t["executions"];
+    r["execution_sim_s"] = t["execution_sim_s"];
+    r["execution_wall_s"] = t["execution_wall_s"];
+    r["conflicts_waited"] = t["conflicts"];
+    r["tasks"] = t["tasks"];
+  }
+  report["makespan_s"] = makespan;
+  report["wall_s"] = wall_s;
+}
+
+void PrintTable(const nlohmann::json& report, std::ostream& out) {
+  out << fmt::format("{:<8} {:<14} {:>3} {:>10} {:>10} {:>8} {:>11} {:>6} {:>9}\n", "robot",
+                     "picked", "d", "task pl s", "motion s", "attempts", "re-arranged", "execs",
+                     "exec s");
+  for (const auto& r : report["robots"]) {
+    if (!r.contains("network_depth")) {
+      out << fmt::format("{:<8} (no agent report)\n", r["id"].get<std::string>());
+      continue;
+    }
+    std::vector<std::string> picked;
+    for (const auto& t : r["tasks"]) {
+      if (t.value("kind", "") == "pick") picked.push_back(t.value("success", false) ? t["target"].get<std::string>() : t["target"].get<std::string>() + "(failed)");
+    }
+    out << fmt::format("{:<8} {:<14} {:>3} {:>10.3f} {:>10.2f} {:>8} {:>11} {:>6} {:>9.1f}\n",
+                       r["id"].get<std::string>(), fmt::format("{}", fmt::join(picked, ",")),
+                       r["network_depth"].get<int>(), r["task_planning_s"].get<double>(),
+                       r["motion_planning_s"].get<double>(),
+                       r["motion_planning_attempts"].get<int>(),
+                       r["objects_rearranged"].get<int>(), r["execution_attempts"].get<int>(),
+                       r["execution_sim_s"].get<double>());
+  }
+  out << fmt::format("targets picked {}/{}, collisions {}, makespan {:.1f} s simulated, wall {:.1f} s\n",
+                     report.value("targets_picked", 0), report.value("targets_total", 0),
+                     report.value("collisions", 0), report.value("makespan_s", 0.0),
+                     report.value("wall_s", 0.0));
+  out.flush();
+}
+
 }  // namespace
 
 int Launcher::Run(StopSignal& stop) {
@@ -282,9 +373,17 @@ int Launcher::Run(StopSignal& stop) {
       if (!p["report"]["outcome"].value("success", false)) success = false;
     }
   }
+  Summarise(report, std::chrono::duration<double>(
+                        (allocator_done ? *allocator_done : std::chrono::steady_clock::now()) - t0)
+                        .count());
+  if (report.value("collisions", 0) > 0 && success) {
+    success = false;
+    summary += fmt::format("; but {} collision events", report.value("collisions", 0));
+  }
   report["success"] = success && code == kExitOk;
   report["summary"] = summary;
   WriteReport(options_.report_file, report);
+  PrintTable(report, std::cout);
   if (code != kExitOk) {
     spdlog::warn("run interrupted; report: {}", options_.report_file);
     return code;

@@ -102,7 +102,18 @@ void ExpectHealthyRun(const nlohmann::json& run, const std::vector<std::string>&
 
   const json& world = ProcessReport(run, "world");
   EXPECT_EQ(world.at("scene").at("digest"), digest);
-  EXPECT_EQ(world.at("published").at("mrtmp/world/object"), objects);
+  EXPECT_GE(world.at("published").at("mrtmp/world/object"), objects);
+  // The job is done: every target picked into a safe region, no collision on the way.
+  EXPECT_EQ(world.at("execution").at("collision_events"), 0)
+      << world.at("execution").at("collisions").dump();
+  if (run.contains("collisions")) {  // the launcher's summary says the same
+    EXPECT_EQ(run.at("collisions"), 0);
+    EXPECT_EQ(run.at("targets_picked"), targets.size());
+    EXPECT_EQ(run.at("targets_total"), targets.size());
+  }
+  for (const auto& t : targets) {
+    EXPECT_EQ(world.at("objects").at(t).at("status"), "in_safe_region") << t;
+  }
   for (const auto& id : robots) {
     EXPECT_TRUE(world.at("received").at("agents").at(id).at("scene_complete").get<bool>()) << id;
   }

@@ -113,14 +113,14 @@ double PalmDistance(const RobotModel& model, const std::string& hand_link,
 }
 
 Placement MakePlacement(const SceneObject& object, const Pose& X_TO, const Eigen::Vector3d& slot,
-                        const Pose& X_WB, const GraspOptions& options) {
+                        const Pose& X_WB, const GraspOptions& options, double yaw_offset) {
   // The object upright on the slot; its yaw such that the hand's approach points away
   // from the robot's base.
   const Eigen::Vector3d away = Horizontal(slot - X_WB.translation()).normalized();
   const Pose X_OT = X_TO.inverse();
   // Approach (TCP z) expressed in the object frame, projected on its horizontal plane.
   const Eigen::Vector3d a_O = X_OT.rotation().col(2);
-  const double yaw = std::atan2(away.y(), away.x()) - std::atan2(a_O.y(), a_O.x());
+  const double yaw = std::atan2(away.y(), away.x()) + yaw_offset - std::atan2(a_O.y(), a_O.x());
   const double half_height = (HighestPoint(object.shape, Pose::Identity()) - LowestPoint(object.shape, Pose::Identity())) / 2;
   const Pose X_WO = MakePose({slot.x(), slot.y(), slot.z() + half_height + 0.005}, 0, 0, yaw);
   Placement p;

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 
 #include "mrtmp/common/robot_model.h"
 #include "mrtmp/common/scene.h"
@@ -53,7 +54,9 @@ struct ArmMotion {
   };
   std::vector<Grip> gripper;
   std::vector<Eigen::VectorXd> path;
-  std::string held;  ///< what the hand holds during the motion (for swept volumes), if anything
+  std::string held;        ///< what the hand holds during (part of) the motion, if anything
+  Pose X_TH = Pose::Identity();  ///< the held object in the tool frame
+  double held_radius = 0;        ///< its bounding radius about its centre
   std::string held_after;  ///< what it holds at the end
   double duration() const { return t.empty() ? 0.0 : t.back(); }
 };
@@ -117,6 +120,12 @@ class MotionLayer {
   /// Every such object, those of the smallest sets first, then nearest the robot. Empty
   /// when some grasp is free, or none is reachable.
   std::vector<std::string> GraspBlockers(const WorldSnapshot& world, const std::string& object);
+
+  /// Axis-aligned boxes (W) that together hold everything the arm (and what it holds)
+  /// sweeps through during `motion`, grown by `margin`: one box per stretch of about
+  /// `stretch` metres of the arm's travel. The reservation other arms keep out of.
+  std::vector<Eigen::AlignedBox3d> SweptVolume(const ArmMotion& motion, double margin,
+                                               double stretch = 0.1) const;
 
   /// True when `motion` is still free of collision with the other arms as `world` has
   /// them, and starts where this arm is now.

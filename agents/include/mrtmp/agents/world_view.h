@@ -41,8 +41,10 @@ class WorldView {
   /// of it and the ids of every object it holds. A newer scene replaces the older one.
   void SetScene(Scene statics, std::string world_digest, std::vector<std::string> object_ids);
   void UpdateObject(ObjectView object);
-  /// The state of any arm; only this agent's own is kept.
+  /// The state of any arm (the newest version of each is kept).
   void UpdateArm(const std::string& robot_id, ArmView arm);
+  void set_sim_time(double t) { sim_time_ = std::max(sim_time_, t); }
+  double sim_time() const { return sim_time_; }
 
   bool has_scene() const { return has_scene_; }
   /// True when the scene names this agent's robot (meaningful once has_scene()).
@@ -53,6 +55,7 @@ class WorldView {
   std::size_t objects_expected() const { return object_ids_.size(); }
   const std::string& world_digest() const { return world_digest_; }
   const std::optional<ArmView>& own_arm() const { return own_arm_; }
+  const std::map<std::string, ArmView>& arms() const { return arms_; }
   const Scene& statics() const { return statics_; }
 
   /// The scene as this agent knows it: the statics with every known object, in the
@@ -69,6 +72,8 @@ class WorldView {
   std::vector<std::string> object_ids_;
   std::map<std::string, ObjectView> objects_;
   std::optional<ArmView> own_arm_;
+  std::map<std::string, ArmView> arms_;
+  double sim_time_ = 0;
 };
 
 }  // namespace mrtmp::agents

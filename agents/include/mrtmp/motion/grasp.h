@@ -64,7 +64,8 @@ struct Placement {
   Pose X_WG;    ///< TCP when the object touches down
   Pose X_WPre;  ///< TCP above it before descending
 };
+/// `yaw_offset` (rad) turns the approach from pointing straight away from the base.
 Placement MakePlacement(const SceneObject& object, const Pose& X_TO, const Eigen::Vector3d& slot,
-                        const Pose& X_WB, const GraspOptions& options = {});
+                        const Pose& X_WB, const GraspOptions& options = {}, double yaw_offset = 0);
 
 }  // namespace mrtmp::motion

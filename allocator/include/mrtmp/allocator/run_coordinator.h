@@ -35,6 +35,25 @@ struct Announcement {
 
 enum class RunPhase { kWaitingForWorld, kWaitingForAgents, kAnnounced, kAllocated, kFinished };
 
+/// Where a target stands in the run.
+struct TargetProgress {
+  enum class Status {
+    kPending,   ///< waits for a round to allocate it
+    kAssigned,  ///< allocated to `robot`, not picked yet
+    kPicked,
+    kFailed,    ///< no robot can pick it (see `reason`)
+  };
+  Status status = Status::kPending;
+  std::string robot;                 ///< the robot it is (was) allocated to
+  std::set<std::string> failed_by;   ///< robots that reported it impossible
+  std::string reason;                ///< why it failed
+  std::vector<std::string> removed;  ///< objects re-arranged for it
+  int depth = 0;                     ///< the picker's AND/OR network depth
+};
+
+/// "pending", "assigned", "picked", "failed".
+const char* TargetStatusName(TargetProgress::Status status);
+
 /// "waiting_for_world", "waiting_for_agents", "announced", "allocated", "finished".
 const char* RunPhaseName(RunPhase phase);
 
@@ -56,7 +75,8 @@ class RunCoordinator {
     bool defer_allocation = false;
   };
 
-  /// An allocation to publish.
+  /// An allocation to publish: every target's current assignment (a later round replaces
+  /// only the assignments of its own targets).
   struct Allocation {
     std::uint64_t round_id = 0;
     std::uint64_t epoch = 0;
@@ -75,6 +95,17 @@ class RunCoordinator {
                     const Bid& bid);
   /// An agent (process `agent_epoch`) accepts an allocation epoch.
   void OnAck(const std::string& robot_id, std::uint64_t epoch, std::uint64_t agent_epoch);
+  /// A robot's progress on a target it was allocated. kPicked and kFailed are final for
+  /// that robot; a failed target goes to a new round among the robots that have not
+  /// failed it. Returns why the report is refused (unknown target, not this robot's), or "".
+  enum class Progress { kActive, kPicked, kFailed };
+  std::string OnProgress(const std::string& robot_id, const std::string& target, Progress progress,
+                         const std::string& reason, const std::vector<std::string>& removed,
+                         int depth, double now);
+  const std::map<std::string, TargetProgress>& targets() const { return progress_; }
+  /// The targets of the current round.
+  const std::vector<std::string>& round_targets() const { return round_targets_; }
+
   /// The allocation went out now: the agents' time to accept it starts.
   void MarkPublished(double now);
   /// A status sample of an agent (alive).
@@ -122,11 +153,17 @@ class RunCoordinator {
   /// Alive, and the same process that was invited.
   bool Counts(const std::string& robot_id) const;
   void Allocate(double now);
+  /// Starts a new round at once when targets wait for one; finishes the run when every
+  /// target is picked or failed.
+  void Advance(double now);
 
   Options options_;
   RunPhase phase_ = RunPhase::kWaitingForWorld;
   std::vector<std::string> robots_;
   std::vector<std::string> targets_;
+  std::vector<std::string> round_targets_;
+  std::map<std::string, TargetProgress> progress_;
+  bool accepted_ = false;  // every agent of the newest allocation acknowledged it
   std::string digest_;
   double scene_time_ = 0;
   std::uint64_t round_id_ = 0;
