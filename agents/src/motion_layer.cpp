@@ -79,11 +79,10 @@ struct MotionLayer::Impl {
                                       const std::set<std::string>& exclude,
                                       bool objects = true) const {
     Scene s = w.scene;
+    // What another hand holds is an obstacle where it is: that arm rests (were it moving,
+    // its reservation would keep this one out).
     std::erase_if(s.objects, [&](const SceneObject& o) {
-      if (!objects || exclude.count(o.id) || o.id == w.held) return true;
-      auto it = w.status.find(o.id);
-      // What another hand holds moves with it; its arm's reservation covers it.
-      return it != w.status.end() && it->second == ObjectStatus::kHeld;
+      return !objects || exclude.count(o.id) || o.id == w.held;
     });
     motion::FclCheckerOptions o;
     o.padding = m.options_.padding;
@@ -548,10 +547,14 @@ bool MotionLayer::StillValid(const WorldSnapshot& world, const ArmMotion& motion
   for (int j : m.arm) {
     if (std::abs(here->second[j] - motion.path.front()[j]) > 1e-3) return false;
   }
-  // Only the other arms can have moved into the way: check against them alone.
+  // Only the other arms (and what they hold) can have moved into the way: check against
+  // them alone.
   WorldSnapshot arms_only = world;
-  arms_only.scene.objects.clear();
-  auto c = m.Checker(*this, arms_only, {}, false);
+  std::erase_if(arms_only.scene.objects, [&](const SceneObject& o) {
+    auto it = world.status.find(o.id);
+    return o.id == world.held || it == world.status.end() || it->second != ObjectStatus::kHeld;
+  });
+  auto c = m.Checker(*this, arms_only, {});
   for (std::size_t k = 1; k < motion.path.size(); ++k) {
     if (!c->IsMotionValidWithin(motion.path[k - 1], motion.path[k], 0.01)) return false;
   }

@@ -369,7 +369,9 @@ int Launcher::Run(StopSignal& stop) {
   for (const auto& p : report["processes"]) {
     if (p["role"] == "allocator" && p.contains("report") && p["report"].contains("outcome")) {
       report["outcome"] = p["report"]["outcome"];
-      if (summary.empty()) summary = p["report"]["outcome"].value("summary", "");
+      // The allocator's account says why the run failed better than its exit status.
+      const std::string said = p["report"]["outcome"].value("summary", "");
+      if (!said.empty() && (summary.empty() || !success)) summary = said;
       if (!p["report"]["outcome"].value("success", false)) success = false;
     }
   }

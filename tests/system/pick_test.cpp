@@ -1,0 +1,171 @@
+// End to end through the launcher: world, allocator and agents as processes over DDS pick
+// the targets of small hand-made scenes (tests/system/scenes), re-arranging what is in
+// the way. What a user checks: the run's verdict, what was picked and moved, in what
+// order, the network depth, and that nothing collided.
+#include <gtest/gtest.h>
+
+#include <map>
+#include <set>
+
+#include <fmt/format.h>
+
+#include "mrtmp/common/domain_lock.h"
+#include "test_support.h"
+
+namespace mrtmp::test {
+namespace {
+
+using json = nlohmann::json;
+
+struct PickRunResult {
+  Outcome out;
+  json report;
+};
+
+PickRunResult PickRun(const std::string& scene, std::vector<std::string> extra = {}) {
+  const DomainLock domain = DomainLock::Acquire();
+  const std::string dir = FreshDir();
+  std::vector<std::string> args = {"run",       "--domain", std::to_string(domain.id()),
+                                   "--run-dir", dir,        "--report",
+                                   dir + "/report.json",    "--timeout",
+                                   "150",       "--scene",  Source("tests/system/scenes/" + scene)};
+  args.insert(args.end(), extra.begin(), extra.end());
+  PickRunResult r;
+  r.out = RunCommand(Bin("mrtmp"), args, std::chrono::seconds(170));
+  r.report = ReadJson(dir + "/report.json");
+  return r;
+}
+
+const json& Robot(const json& report, const std::string& id) {
+  for (const auto& r : report.at("robots")) {
+    if (r.at("id") == id) return r;
+  }
+  throw std::runtime_error("no robot " + id);
+}
+
+// The one pick task of a robot.
+const json& PickTask(const json& report, const std::string& robot, const std::string& target) {
+  for (const auto& t : Robot(report, robot).at("tasks")) {
+    if (t.at("kind") == "pick" && t.at("target") == target) return t;
+  }
+  throw std::runtime_error(robot + " has no task for " + target);
+}
+
+std::vector<std::string> Removed(const json& task) {
+  return task.at("removed").get<std::vector<std::string>>();
+}
+
+std::string ObjectStatus(const json& report, const std::string& id) {
+  return ProcessReport(report, "world").at("objects").at(id).at("status");
+}
+
+void ExpectPickedCleanly(const PickRunResult& r, int targets) {
+  ASSERT_EQ(r.out.status, 0) << r.out.output;
+  EXPECT_TRUE(r.report.at("success").get<bool>()) << r.report.at("summary");
+  EXPECT_EQ(r.report.at("targets_picked"), targets);
+  EXPECT_EQ(r.report.at("targets_total"), targets);
+  EXPECT_EQ(r.report.at("collisions"), 0) << r.report.at("collision_events").dump();
+  EXPECT_GT(r.report.at("makespan_s").get<double>(), 0);
+  // The table the user reads.
+  EXPECT_NE(r.out.output.find(fmt::format("targets picked {}/{}, collisions 0", targets, targets)),
+            std::string::npos)
+      << r.out.output;
+}
+
+// Only r1 has an agent (r2's arm stays where it is); the allocator waits a second for r2.
+const std::vector<std::string> kOnlyR1 = {"--agents", "r1", "--agent-wait", "1"};
+
+TEST(PickTest, ATargetInTheOpenIsPickedAtOnce) {
+  const PickRunResult r = PickRun("open_target.yaml", kOnlyR1);
+  ExpectPickedCleanly(r, 1);
+  const json& task = PickTask(r.report, "r1", "t1");
+  EXPECT_TRUE(task.at("success").get<bool>());
+  EXPECT_EQ(task.at("depth"), 1) << "one augmented graph: no re-arrangement";
+  EXPECT_TRUE(Removed(task).empty());
+  EXPECT_EQ(ObjectStatus(r.report, "t1"), "in_safe_region");
+  EXPECT_EQ(ObjectStatus(r.report, "o1"), "on_table");
+  EXPECT_EQ(ObjectStatus(r.report, "o2"), "on_table");
+}
+
+TEST(PickTest, TheBlockerInFrontGoesFirst) {
+  const PickRunResult r = PickRun("one_blocker.yaml", kOnlyR1);
+  ExpectPickedCleanly(r, 1);
+  const json& task = PickTask(r.report, "r1", "t1");
+  const auto removed = Removed(task);
+  ASSERT_FALSE(removed.empty());
+  EXPECT_EQ(removed.front(), "b1") << "the can between the robot and the target";
+  EXPECT_EQ(task.at("depth"), removed.size() + 1) << "one graph per re-arrangement, plus the first";
+  EXPECT_EQ(ObjectStatus(r.report, "w3"), "on_table") << "the can behind the target stays";
+  for (const auto& o : removed) EXPECT_EQ(ObjectStatus(r.report, o), "in_safe_region") << o;
+  EXPECT_EQ(Robot(r.report, "r1").at("objects_rearranged"), removed.size());
+}
+
+// c1 blocks b1, b1 blocks t1: the number of moves is found while running, the blocker of
+// the blocker first.
+TEST(PickTest, AChainOfBlockersIsClearedFromTheOutside) {
+  const PickRunResult r = PickRun("blocker_chain.yaml", kOnlyR1);
+  ExpectPickedCleanly(r, 1);
+  const auto removed = Removed(PickTask(r.report, "r1", "t1"));
+  const auto at = [&](const std::string& id) {
+    return std::find(removed.begin(), removed.end(), id) - removed.begin();
+  };
+  ASSERT_LT(at("c1"), static_cast<long>(removed.size())) << "c1 was moved";
+  ASSERT_LT(at("b1"), static_cast<long>(removed.size())) << "b1 was moved";
+  EXPECT_LT(at("c1"), at("b1"));
+  EXPECT_GE(removed.size(), 2u);
+  EXPECT_EQ(PickTask(r.report, "r1", "t1").at("depth"), removed.size() + 1);
+}
+
+// Two targets in one ring of blockers in the middle of the table: both arms work there
+// (the reservations make one wait for the other), nothing is moved twice, no collision.
+TEST(PickTest, BothArmsWorkInTheMiddleAndShareTheBlockers) {
+  const PickRunResult r = PickRun("middle_pair.yaml");
+  ExpectPickedCleanly(r, 2);
+  std::map<std::string, std::string> moved_by;
+  std::set<std::string> pickers;
+  for (const auto& robot : r.report.at("robots")) {
+    for (const auto& task : robot.at("tasks")) {
+      pickers.insert(robot.at("id").get<std::string>());
+      for (const auto& o : Removed(task)) {
+        EXPECT_FALSE(moved_by.count(o)) << o << " moved twice";
+        moved_by[o] = robot.at("id");
+        EXPECT_EQ(ObjectStatus(r.report, o), "in_safe_region") << o;
+      }
+    }
+  }
+  EXPECT_EQ(pickers, (std::set<std::string>{"r1", "r2"})) << "each arm picks one";
+  EXPECT_FALSE(moved_by.empty());
+  for (const char* t : {"t1", "t2"}) EXPECT_EQ(ObjectStatus(r.report, t), "in_safe_region");
+  // The world judged every motion: no contact of one arm with the other, or with anything.
+  EXPECT_EQ(ProcessReport(r.report, "world").at("execution").at("collision_events"), 0);
+}
+
+TEST(PickTest, EachTargetGoesToTheOnlyRobotThatReachesIt) {
+  const PickRunResult r = PickRun("one_robot_each.yaml");
+  ExpectPickedCleanly(r, 2);
+  EXPECT_TRUE(PickTask(r.report, "r1", "t1").at("success").get<bool>());
+  EXPECT_TRUE(PickTask(r.report, "r2", "t2").at("success").get<bool>());
+  // The bids said so: r2 cannot reach t1, r1 cannot reach t2.
+  for (const auto& b : r.report.at("obstacle_selection")) {
+    const bool own = (b.at("robot") == "r1") == (b.at("target") == "t1");
+    EXPECT_EQ(b.at("feasible").get<bool>(), own) << b.dump();
+  }
+}
+
+TEST(PickTest, AnUnreachableTargetFailsTheRunClearly) {
+  const PickRunResult r = PickRun("unreachable_target.yaml");
+  EXPECT_NE(r.out.status, 0);
+  EXPECT_FALSE(r.report.at("success").get<bool>());
+  EXPECT_EQ(r.report.at("targets_picked"), 0);
+  EXPECT_EQ(r.report.at("targets").at("t1").at("status"), "failed");
+  EXPECT_NE(r.report.at("summary").get<std::string>().find("t1: no robot can reach it"),
+            std::string::npos)
+      << r.report.at("summary");
+  EXPECT_NE(r.out.output.find("run failed: picked 0 of 1 targets; failed: t1: no robot can reach it"),
+            std::string::npos)
+      << r.out.output;
+  EXPECT_EQ(ObjectStatus(r.report, "t1"), "on_table") << "nothing moved it";
+}
+
+}  // namespace
+}  // namespace mrtmp::test

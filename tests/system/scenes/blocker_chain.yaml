@@ -1,0 +1,31 @@
+# A target behind a chain of blockers: c1 blocks b1, which blocks t1.
+mrtmp_scene: 1
+name: blocker_chain
+table:
+  pose: {position: [0, 0, 0.75], yaw: 0}
+  size: [0.9, 1.0]
+  thickness: 0.05
+robots:
+  - id: r1
+    description: mrtmp://robots/panda.urdf
+    base: {position: [-0.55, 0, 0.75], yaw: 0}
+    initial_joints: [0, -0.785398, 0, -2.356194, 0, 1.570796, 0.785398, 0.04]
+  - id: r2
+    description: mrtmp://robots/panda.urdf
+    base: {position: [0.55, 0, 0.75], yaw: 3.141593}
+    initial_joints: [0, -0.785398, 0, -2.356194, 0, 1.570796, 0.785398, 0.04]
+safe_regions:
+  - {id: safe_r1, pose: {position: [-0.65, -0.51, 0.75], yaw: 0}, size: [0.36, 0.48]}
+  - {id: safe_r1_left, pose: {position: [-0.65, 0.51, 0.75], yaw: 0}, size: [0.36, 0.48]}
+  - {id: safe_r2, pose: {position: [0.65, 0.51, 0.75], yaw: 0}, size: [0.36, 0.48]}
+  - {id: safe_r2_left, pose: {position: [0.65, -0.51, 0.75], yaw: 0}, size: [0.36, 0.48]}
+targets: [t1]
+objects:
+  - {id: t1, shape: cylinder, radius: 0.03, height: 0.12, mass: 0.2, pose: {position: [0.050, 0.000, 0.81], yaw: 0}}
+  - {id: b1, shape: cylinder, radius: 0.03, height: 0.12, mass: 0.2, pose: {position: [-0.040, 0.000, 0.81], yaw: 0}}
+  - {id: c1, shape: cylinder, radius: 0.03, height: 0.12, mass: 0.2, pose: {position: [-0.130, 0.000, 0.81], yaw: 0}}
+  - {id: w1, shape: cylinder, radius: 0.03, height: 0.12, mass: 0.2, pose: {position: [0.050, 0.100, 0.81], yaw: 0}}
+  - {id: w2, shape: cylinder, radius: 0.03, height: 0.12, mass: 0.2, pose: {position: [0.050, -0.100, 0.81], yaw: 0}}
+  - {id: w3, shape: cylinder, radius: 0.03, height: 0.12, mass: 0.2, pose: {position: [-0.040, 0.100, 0.81], yaw: 0}}
+  - {id: w4, shape: cylinder, radius: 0.03, height: 0.12, mass: 0.2, pose: {position: [-0.040, -0.100, 0.81], yaw: 0}}
+  - {id: w5, shape: cylinder, radius: 0.03, height: 0.12, mass: 0.2, pose: {position: [0.150, 0.000, 0.81], yaw: 0}}
