@@ -52,6 +52,7 @@ TaskOutcome TaskRunner::Run(const Task& task, const Progress& progress) {
   TaskOutcome out;
   TmpStats& st = out.stats;
   task::Network net(domain_);
+  std::set<std::string> leave = task.leave;  // other robots' share of the blockers
   Pose X_TO = Pose::Identity();  // how the hand holds what it holds
   const std::string& self = motion_.self().id;
   const auto say = [&](const std::string& what) {
@@ -74,6 +75,12 @@ TaskOutcome TaskRunner::Run(const Task& task, const Progress& progress) {
   const auto plan = [&](const task::Action& a, const WorldSnapshot& w,
                         const std::optional<Eigen::VectorXd>& start) {
     QueryResult r;
+    if (task.kind == Task::Kind::kClear && !a.args.empty() && a.args[0] == task.target) {
+      // Clearing for another robot: the target is that robot's to pick.
+      r.detail = fmt::format("this robot only clears for {}; another robot picks it", task.target);
+      ++st.motion_failures;
+      return r;
+    }
     if (a.name == "pick" && !w.held.empty() && w.held == a.args[0]) {
       // Already in the hand (a later action failed after the pick): nothing to do.
       r.status = QueryStatus::kPlanned;
@@ -152,7 +159,7 @@ TaskOutcome TaskRunner::Run(const Task& task, const Progress& progress) {
       std::function<void(const std::string&, int)> visit = [&](const std::string& id, int depth) {
         int looked = 0;
         for (const auto& b : motion_.GraspBlockers(w, id)) {
-          if (seen.count(b) || task.leave.count(b)) continue;
+          if (seen.count(b) || leave.count(b)) continue;
           if (static_cast<int>(candidates.size()) >= options_.max_candidates) return;
           seen.insert(b);
           // The most promising few are looked into; blockers of blockers go first.
@@ -201,7 +208,8 @@ TaskOutcome TaskRunner::Run(const Task& task, const Progress& progress) {
   }
   augment("the workspace at the start");
   int dead_ends = 0;
-  const auto waiting_since = Clock::now();
+  long helpers_left = -1;  // objects of the helpers' share still on the table
+  auto helpers_moved_at = Clock::now();
   while (true) {
     if (world_.Stopped()) {
       out.stopped = true;
@@ -229,14 +237,24 @@ TaskOutcome TaskRunner::Run(const Task& task, const Progress& progress) {
     if (!choice) {
       // Nothing feasible here. Other robots' share of the blockers: wait for them.
       const WorldSnapshot w = world_.Sense();
-      if (task.kind == Task::Kind::kPick && !task.leave.empty()) {
-        const auto in_way = motion_.GraspBlockers(w, task.target);
-        const bool theirs = !in_way.empty() && std::all_of(in_way.begin(), in_way.end(), [&](const auto& b) {
-          return task.leave.count(b) > 0;
-        });
-        if (theirs && Since(waiting_since) < options_.wait_for_helpers) {
+      if (task.kind == Task::Kind::kPick && !leave.empty()) {
+        const auto theirs = std::count_if(leave.begin(), leave.end(),
+                                          [&](const std::string& o) { return OnTable(w, o); });
+        if (theirs != helpers_left) {
+          helpers_left = theirs;
+          helpers_moved_at = Clock::now();
+        }
+        // Wait while the helpers make progress; when they stop, their share is this robot's.
+        if (theirs > 0 && Since(helpers_moved_at) < options_.wait_for_helpers) {
           if (!world_.Wait(0.5)) continue;
           augment("waited for the other robots' share of the blockers");
+          continue;
+        }
+        if (theirs > 0) {
+          say(fmt::format("the helpers left {} of their share for {} s: this robot takes it", theirs,
+                          options_.wait_for_helpers));
+          leave.clear();
+          augment("the helpers' share is this robot's now");
           continue;
         }
       }

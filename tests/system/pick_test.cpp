@@ -140,6 +140,31 @@ TEST(PickTest, BothArmsWorkInTheMiddleAndShareTheBlockers) {
   EXPECT_EQ(ProcessReport(r.report, "world").at("execution").at("collision_events"), 0);
 }
 
+// One target as far from both robots inside a ring: with --split-subtasks the allocation
+// names one robot to pick it and gives the other a share of the blockers to clear.
+TEST(PickTest, SplitSubtasksTheHelperClearsItsShareAndTheOtherPicks) {
+  const PickRunResult r = PickRun("shared_target.yaml", {"--split-subtasks"});
+  ExpectPickedCleanly(r, 1);
+  const json& a = r.report.at("allocation").at("assignments").at(0);
+  ASSERT_EQ(a.at("helpers").size(), 1u) << r.report.at("allocation").dump();
+  const std::string picker = a.at("robot");
+  const std::string helper = a.at("helpers")[0][0];
+  const auto share = a.at("helpers")[0][1].get<std::vector<std::string>>();
+  EXPECT_NE(picker, helper);
+  EXPECT_TRUE(PickTask(r.report, picker, "t1").at("success").get<bool>());
+  const json* clear = nullptr;
+  for (const auto& t : Robot(r.report, helper).at("tasks")) {
+    if (t.at("kind") == "clear") clear = &t;
+  }
+  ASSERT_NE(clear, nullptr) << "the helper has a clearing task";
+  const auto removed = Removed(*clear);
+  EXPECT_FALSE(removed.empty());
+  for (const auto& o : removed) {
+    EXPECT_NE(std::find(share.begin(), share.end(), o), share.end()) << o << " is not its share";
+  }
+  EXPECT_EQ(ObjectStatus(r.report, "t1"), "in_safe_region");
+}
+
 TEST(PickTest, EachTargetGoesToTheOnlyRobotThatReachesIt) {
   const PickRunResult r = PickRun("one_robot_each.yaml");
   ExpectPickedCleanly(r, 2);

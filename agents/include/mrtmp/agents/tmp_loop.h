@@ -96,7 +96,9 @@ struct TaskRunnerOptions {
   int max_conflicts = 200;    ///< executions deferred for other arms, before giving up
   int max_blocker_depth = 3;  ///< how deep blockers of blockers are looked for
   int max_candidates = 8;     ///< objects an augmented graph offers to move
-  double wait_for_helpers = 120.0;  ///< s to wait for other robots' share of the blockers
+  /// s the picker waits for other robots' share of the blockers to change; then the rest
+  /// of it is its own.
+  double wait_for_helpers = 20.0;
 };
 
 /// Runs tasks one at a time. Not thread-safe.
