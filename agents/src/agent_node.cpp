@@ -7,8 +7,8 @@
 
 #include "mrtmp/common/msg_convert.h"
 #include "mrtmp/common/paths.h"
-#include "mrtmp/common/robot_model.h"
 #include "mrtmp/common/report.h"
+#include "mrtmp/common/robot_model.h"
 #include "mrtmp/msg/topics.h"
 
 namespace mrtmp::agents {
@@ -239,7 +239,8 @@ AgentNode::AgentNode(const CommonOptions& common, const AgentOptions& options)
       },
       [](const msg::MotionReservation& r) -> std::string {
         for (const auto& b : r.swept_volume()) {
-          for (double v : {b.min().x(), b.min().y(), b.min().z(), b.max().x(), b.max().y(), b.max().z()})
+          for (double v :
+               {b.min().x(), b.min().y(), b.min().z(), b.max().x(), b.max().y(), b.max().z()})
             if (!std::isfinite(v)) return "a swept-volume box is not finite";
         }
         return "";
@@ -618,7 +619,6 @@ int AgentNode::Run(StopSignal& stop) {
   return code;
 }
 
-
 // The TMP loop's world: this agent's view for sensing, DDS for execution.
 class AgentNode::Port : public WorldPort {
  public:
@@ -747,7 +747,8 @@ WorldPort::ExecOutcome AgentNode::ExecuteMotion(const ArmMotion& m, MotionLayer&
   }
   std::uint64_t stamp = 0;
   Reserve(boxes, request, m.duration(), false, &stamp);
-  if (stop.WaitFor(std::chrono::duration<double>(options_.claim_settle))) return {Status::kStopped};
+  if (stop.WaitFor(std::chrono::duration<double>(options_.claim_settle)))
+    return {Status::kStopped, "stopping", 0};
   std::string older;
   std::uint64_t older_request = 0;
   {
@@ -769,7 +770,7 @@ WorldPort::ExecOutcome AgentNode::ExecuteMotion(const ArmMotion& m, MotionLayer&
       return stop.stop_requested() || run_finished_ || it == reservations_.end() ||
              it->second.released() || it->second.request_id() != older_request;
     });
-    return {Status::kConflict, "waited for " + older};
+    return {Status::kConflict, "waited for " + older, 0};
   }
 
   msg::TrajectoryCommand c;
@@ -798,16 +799,15 @@ WorldPort::ExecOutcome AgentNode::ExecuteMotion(const ArmMotion& m, MotionLayer&
     a.object_id(g.object);
     c.gripper_actions().push_back(a);
   }
-  Outcome out{Status::kFailed};
+  Outcome out{Status::kFailed, "", 0};
   if (!command_writer_->Write(c)) {
     out.reason = "could not publish the command";
   } else {
     std::unique_lock<std::mutex> lock(mutex_);
     // The world may run slower than real time; a minute beyond the motion is generous.
     const auto limit = std::chrono::duration<double>(60 + 5 * m.duration());
-    const bool got = cv_.wait_for(lock, limit, [&] {
-      return results_.count(request) || stop.stop_requested();
-    });
+    const bool got =
+        cv_.wait_for(lock, limit, [&] { return results_.count(request) || stop.stop_requested(); });
     if (!got) {
       out.reason = fmt::format("no result from the world within {:.0f} s", limit.count());
     } else if (results_.count(request)) {
@@ -856,7 +856,8 @@ void AgentNode::PublishProgress(const Task& task, msg::TaskState state, int dept
   for (const auto& o : removed) p.removed_objects().push_back(o);
   p.graph_depth(static_cast<std::uint32_t>(depth));
   p.reason(reason.substr(0, 500));
-  if (!progress_writer_->Write(p)) spdlog::error("could not publish the progress of {}", task.target);
+  if (!progress_writer_->Write(p))
+    spdlog::error("could not publish the progress of {}", task.target);
 }
 
 void AgentNode::Work(StopSignal& stop) {
@@ -902,16 +903,17 @@ void AgentNode::Work(StopSignal& stop) {
       activity_ = msg::AGENT_PLANNING;
       ++revision_;
     }
-    spdlog::info("task: {} {}", next->kind == Task::Kind::kPick ? "pick" : "clear for", next->target);
+    spdlog::info("task: {} {}", next->kind == Task::Kind::kPick ? "pick" : "clear for",
+                 next->target);
     PublishProgress(*next, msg::TASK_ACTIVE, 0, {}, "");
     Port port(*this, *motion, stop);
     TaskRunner runner(domain_, *motion, port);
     const auto t0 = Clock::now();
-    const TaskOutcome out = runner.Run(*next, [&](int depth, const std::vector<std::string>& removed,
-                                                  const std::string&) {
-      PublishProgress(*next, removed.empty() ? msg::TASK_ACTIVE : msg::TASK_REARRANGING, depth,
-                      removed, "");
-    });
+    const TaskOutcome out = runner.Run(
+        *next, [&](int depth, const std::vector<std::string>& removed, const std::string&) {
+          PublishProgress(*next, removed.empty() ? msg::TASK_ACTIVE : msg::TASK_REARRANGING, depth,
+                          removed, "");
+        });
     if (out.stopped) break;
     PublishProgress(*next, out.success ? msg::TASK_PICKED : msg::TASK_FAILED, out.stats.depth,
                     out.removed, out.reason);
@@ -929,17 +931,16 @@ void AgentNode::Work(StopSignal& stop) {
     stats_.Add(out.stats);
     last_done_sim_time_ = view_.sim_time();
     const TmpStats& st = out.stats;
-    task_reports_.push_back(
-        {{"kind", next->kind == Task::Kind::kPick ? "pick" : "clear"},
-         {"target", next->target},
-         {"objects", next->objects},
-         {"success", out.success},
-         {"reason", out.reason},
-         {"removed", out.removed},
-         {"depth", st.depth},
-         {"wall_s", std::chrono::duration<double>(Clock::now() - t0).count()},
-         {"ended_sim_s", last_done_sim_time_},
-         {"network", out.trace}});
+    task_reports_.push_back({{"kind", next->kind == Task::Kind::kPick ? "pick" : "clear"},
+                             {"target", next->target},
+                             {"objects", next->objects},
+                             {"success", out.success},
+                             {"reason", out.reason},
+                             {"removed", out.removed},
+                             {"depth", st.depth},
+                             {"wall_s", std::chrono::duration<double>(Clock::now() - t0).count()},
+                             {"ended_sim_s", last_done_sim_time_},
+                             {"network", out.trace}});
   }
 }
 

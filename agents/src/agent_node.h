@@ -108,7 +108,7 @@ class AgentNode : public Role {
   std::set<std::string> finished_tasks_;     // "<kind>/<target>" done or given up
   std::string current_task_;
   std::condition_variable cv_;
-  std::map<std::uint64_t, msg::ExecutionResult> results_;   // by request id
+  std::map<std::uint64_t, msg::ExecutionResult> results_;       // by request id
   std::map<std::string, msg::MotionReservation> reservations_;  // other arms', by robot id
   std::uint64_t request_id_ = 0;
   TmpStats stats_;

@@ -15,6 +15,16 @@ int main(int argc, char** argv) {
                        "seconds to wait for the world and the allocator before giving up")
             ->check(CLI::Range(0.1, 3600.0))
             ->capture_default_str();
+        app.add_option("--task-domain", options.task_domain,
+                       "AND/OR graph domain file (mrtmp:// is the data directory)")
+            ->capture_default_str();
+        app.add_option("--plan-budget", options.plan_budget, "seconds per transit motion plan")
+            ->check(CLI::Range(0.05, 600.0))
+            ->capture_default_str();
+        app.add_option("--claim-settle", options.claim_settle,
+                       "seconds a motion reservation waits for other agents' claims")
+            ->check(CLI::Range(0.0, 10.0))
+            ->capture_default_str();
       },
       [&](const mrtmp::CommonOptions& common) {
         return std::make_unique<mrtmp::agents::AgentNode>(common, options);

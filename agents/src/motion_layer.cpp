@@ -162,7 +162,8 @@ MotionLayer::MotionLayer(std::shared_ptr<const RobotModel> model, const SceneRob
       m.touching.push_back(model_->links()[l].name);
   }
   if (!std::isfinite(options_.grasp.palm_distance))
-    options_.grasp.palm_distance = motion::PalmDistance(*model_, options_.hand_link, options_.tool_link);
+    options_.grasp.palm_distance =
+        motion::PalmDistance(*model_, options_.hand_link, options_.tool_link);
   home_ = Eigen::VectorXd::Zero(model_->num_q());
   for (int j = 0; j < model_->num_q() && j < static_cast<int>(self_.initial_joints.size()); ++j)
     home_[j] = self_.initial_joints[j];
@@ -287,7 +288,8 @@ QueryResult MotionLayer::PlanPick(const WorldSnapshot& world, const std::string&
       }
       // Lift with the object in the hand.
       FclChecker held(*without);
-      held.Attach(object, Shrunk(o->shape, options_.padding), options_.tool_link, g->X_TO, m.touching);
+      held.Attach(object, Shrunk(o->shape, options_.padding), options_.tool_link, g->X_TO,
+                  m.touching);
       MotionPlanner lifting(model_, held.Clone(), options_.tool_link, options_.planner);
       ++r.plans;
       const PlanResult lift = lifting.PlanLinear(approach.path.back(), X_BW * g->X_WLift);
@@ -299,7 +301,8 @@ QueryResult MotionLayer::PlanPick(const WorldSnapshot& world, const std::string&
       if (tried_transits >= 3) break;
       ++tried_transits;
       ++r.plans;
-      const PlanResult transit = far.Plan(PlanRequest{start, pre.q, std::nullopt, options_.plan_budget});
+      const PlanResult transit =
+          far.Plan(PlanRequest{start, pre.q, std::nullopt, options_.plan_budget});
       if (transit.status != PlanStatus::kSolved) {
         last = fmt::format("transit to the pre-grasp at {:.2f} rad: {} {}", angle,
                            motion::PlanStatusName(transit.status), transit.detail);
@@ -437,7 +440,8 @@ QueryResult MotionLayer::PlanPlace(const WorldSnapshot& world, const std::string
         continue;
       }
       ++r.plans;
-      const PlanResult transit = carry.Plan(PlanRequest{q0, pre.q, std::nullopt, options_.plan_budget});
+      const PlanResult transit =
+          carry.Plan(PlanRequest{q0, pre.q, std::nullopt, options_.plan_budget});
       if (transit.status != PlanStatus::kSolved) {
         last = fmt::format("carrying to {}: {} {}", SafeSlotId(*region, k),
                            motion::PlanStatusName(transit.status), transit.detail);
@@ -492,7 +496,7 @@ QueryResult MotionLayer::PlanHome(const WorldSnapshot& world,
 }
 
 std::vector<Eigen::AlignedBox3d> MotionLayer::SweptVolume(const ArmMotion& motion, double margin,
-                                                         double stretch) const {
+                                                          double stretch) const {
   std::vector<Eigen::AlignedBox3d> out;
   if (motion.path.empty()) return out;
   const Eigen::VectorXd& radii = model_->MotionRadii();

@@ -53,7 +53,7 @@ TaskOutcome TaskRunner::Run(const Task& task, const Progress& progress) {
   TmpStats& st = out.stats;
   task::Network net(domain_);
   std::set<std::string> leave = task.leave;  // other robots' share of the blockers
-  Pose X_TO = Pose::Identity();  // how the hand holds what it holds
+  Pose X_TO = Pose::Identity();              // how the hand holds what it holds
   const std::string& self = motion_.self().id;
   const auto say = [&](const std::string& what) {
     spdlog::info("{}: {}", task.target, what);
@@ -68,7 +68,8 @@ TaskOutcome TaskRunner::Run(const Task& task, const Progress& progress) {
     const auto it = w.arms.find(self);
     if (!o || it == w.arms.end()) return Pose::Identity();
     return (w.scene.FindRobot(self)->X_WB *
-            motion_.model().LinkPose(it->second, motion_.model().LinkIndex(motion_.options().tool_link)))
+            motion_.model().LinkPose(it->second,
+                                     motion_.model().LinkIndex(motion_.options().tool_link)))
                .inverse() *
            o->X_WO;
   };
@@ -185,7 +186,8 @@ TaskOutcome TaskRunner::Run(const Task& task, const Progress& progress) {
       for (const auto& a : net.graphs()[g].arcs()) {
         if (a.name == "enter") continue;
         line += fmt::format(" {}={}", a.name, task::ArcStateName(a.state));
-        if (!a.note.empty() && a.state == task::Arc::State::kInfeasible) line += " (" + a.note + ")";
+        if (!a.note.empty() && a.state == task::Arc::State::kInfeasible)
+          line += " (" + a.note + ")";
       }
       out.trace.push_back(line);
     }
@@ -251,8 +253,8 @@ TaskOutcome TaskRunner::Run(const Task& task, const Progress& progress) {
           continue;
         }
         if (theirs > 0) {
-          say(fmt::format("the helpers left {} of their share for {} s: this robot takes it", theirs,
-                          options_.wait_for_helpers));
+          say(fmt::format("the helpers left {} of their share for {} s: this robot takes it",
+                          theirs, options_.wait_for_helpers));
           leave.clear();
           augment("the helpers' share is this robot's now");
           continue;

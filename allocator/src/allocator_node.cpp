@@ -131,10 +131,9 @@ AllocatorNode::AllocatorNode(const CommonOptions& common, const AllocatorOptions
         // Progress older than the allocation it answers (a durable sample from before a
         // restart) is not news.
         if (p.header().stamp_ns() < allocation_stamp_ns_ && state == P::kActive) return;
-        const std::string why =
-            coordinator_.OnProgress(p.robot_id().to_string(), p.target_id().to_string(), state,
-                                    p.reason().to_string(), removed,
-                                    static_cast<int>(p.graph_depth()), Now());
+        const std::string why = coordinator_.OnProgress(
+            p.robot_id().to_string(), p.target_id().to_string(), state, p.reason().to_string(),
+            removed, static_cast<int>(p.graph_depth()), Now());
         if (!why.empty()) {
           ++progress_refused_;
           spdlog::warn("progress of {} for {} refused: {}", p.robot_id().to_string(),

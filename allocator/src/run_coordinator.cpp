@@ -154,7 +154,8 @@ void RunCoordinator::Advance(double now) {
            p.status == TargetProgress::Status::kAssigned;
     if (p.status == TargetProgress::Status::kPicked)
       picked.push_back(fmt::format("{} by {} ({} re-arranged)", t, p.robot, p.removed.size()));
-    if (p.status == TargetProgress::Status::kFailed) failed.push_back(fmt::format("{}: {}", t, p.reason));
+    if (p.status == TargetProgress::Status::kFailed)
+      failed.push_back(fmt::format("{}: {}", t, p.reason));
   }
   if (!open && phase_ != RunPhase::kAnnounced) {
     Finish(failed.empty(),

@@ -179,8 +179,7 @@ void Summarise(nlohmann::json& report, double wall_s) {
   if (allocator) {
     const auto& allocations = (*allocator)["allocations"];
     report["allocation"] = allocations.empty() ? nlohmann::json() : allocations.back();
-    report["allocation_mode"] =
-        allocations.empty() ? nlohmann::json() : allocations.back()["mode"];
+    report["allocation_mode"] = allocations.empty() ? nlohmann::json() : allocations.back()["mode"];
     report["obstacle_selection"] = (*allocator)["bids"];
   }
   double makespan = 0;
@@ -225,20 +224,21 @@ void PrintTable(const nlohmann::json& report, std::ostream& out) {
     }
     std::vector<std::string> picked;
     for (const auto& t : r["tasks"]) {
-      if (t.value("kind", "") == "pick") picked.push_back(t.value("success", false) ? t["target"].get<std::string>() : t["target"].get<std::string>() + "(failed)");
+      if (t.value("kind", "") == "pick")
+        picked.push_back(t.value("success", false) ? t["target"].get<std::string>()
+                                                   : t["target"].get<std::string>() + "(failed)");
     }
     out << fmt::format("{:<8} {:<14} {:>3} {:>10.3f} {:>10.2f} {:>8} {:>11} {:>6} {:>9.1f}\n",
                        r["id"].get<std::string>(), fmt::format("{}", fmt::join(picked, ",")),
                        r["network_depth"].get<int>(), r["task_planning_s"].get<double>(),
                        r["motion_planning_s"].get<double>(),
-                       r["motion_planning_attempts"].get<int>(),
-                       r["objects_rearranged"].get<int>(), r["execution_attempts"].get<int>(),
-                       r["execution_sim_s"].get<double>());
+                       r["motion_planning_attempts"].get<int>(), r["objects_rearranged"].get<int>(),
+                       r["execution_attempts"].get<int>(), r["execution_sim_s"].get<double>());
   }
-  out << fmt::format("targets picked {}/{}, collisions {}, makespan {:.1f} s simulated, wall {:.1f} s\n",
-                     report.value("targets_picked", 0), report.value("targets_total", 0),
-                     report.value("collisions", 0), report.value("makespan_s", 0.0),
-                     report.value("wall_s", 0.0));
+  out << fmt::format(
+      "targets picked {}/{}, collisions {}, makespan {:.1f} s simulated, wall {:.1f} s\n",
+      report.value("targets_picked", 0), report.value("targets_total", 0),
+      report.value("collisions", 0), report.value("makespan_s", 0.0), report.value("wall_s", 0.0));
   out.flush();
 }
 

@@ -6,8 +6,8 @@
 #include <chrono>
 #include <iostream>
 
-#include <CLI/CLI.hpp>
 #include <fmt/format.h>
+#include <CLI/CLI.hpp>
 
 #include "bench_stats.h"
 #include "mrtmp/common/paths.h"
@@ -32,8 +32,8 @@ class AndOrBench : public Role {
   explicit AndOrBench(Options o) : o_(std::move(o)) {}
 
   int Run(StopSignal& stop) override {
-    const task::Domain domain = task::Domain::Load(
-        DataDir() / "domains" / "clutter.yaml", {{"pick", 1}, {"place", 1}, {"home", 0}});
+    const task::Domain domain = task::Domain::Load(DataDir() / "domains" / "clutter.yaml",
+                                                   {{"pick", 1}, {"place", 1}, {"home", 0}});
     task::Bindings b = {{"target", {"t"}}, {"blocker", {}}};
     for (int k = 0; k < o_.blockers; ++k) b["blocker"].push_back(fmt::format("o{}", k));
     nlohmann::json rows = nlohmann::json::array();

@@ -12,8 +12,8 @@
 #include <iostream>
 #include <map>
 
-#include <CLI/CLI.hpp>
 #include <fmt/format.h>
+#include <CLI/CLI.hpp>
 
 #include "mrtmp/common/paths.h"
 #include "mrtmp/common/process.h"
@@ -108,8 +108,12 @@ class PaperBench : public Role {
                                  r.value("wall_s", 0.0),
                                  ok ? "" : r.value("summary", std::string()).substr(0, 160));
         std::cout.flush();
-        json entry = {{"objects", n}, {"seed", seed}, {"ok", ok}, {"summary", r["summary"]},
-                      {"wall_s", r["wall_s"]}, {"makespan_s", r["makespan_s"]}};
+        json entry = {{"objects", n},
+                      {"seed", seed},
+                      {"ok", ok},
+                      {"summary", r["summary"]},
+                      {"wall_s", r["wall_s"]},
+                      {"makespan_s", r["makespan_s"]}};
         int k = 0;
         for (const auto& rb : r["robots"]) {
           if (k > 1 || !rb.contains("network_depth")) break;

@@ -31,7 +31,8 @@ TEST(HandStartedTest, RolesInSeparateProcessesCompleteTheRun) {
       {"agent r2", bg.Start("agent r2", Bin("mrtmp-agent"), args("r2", {"--robot", "r2"}))},
       {"allocator", bg.Start("allocator", Bin("mrtmp-allocator"), args("allocator", {}))},
       {"agent r1", bg.Start("agent r1", Bin("mrtmp-agent"), args("r1", {"--robot", "r1"}))},
-      {"world", bg.Start("world", Bin("mrtmp-world"), args("world", {"--scene", scene, "--time-scale", "0"}))}};
+      {"world", bg.Start("world", Bin("mrtmp-world"),
+                         args("world", {"--scene", scene, "--time-scale", "0"}))}};
   ASSERT_TRUE(bg.WaitAll(60s)) << bg.output();
 
   // The same account as `mrtmp run` gives, assembled from the four reports.

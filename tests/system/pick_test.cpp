@@ -25,10 +25,17 @@ struct PickRunResult {
 PickRunResult PickRun(const std::string& scene, std::vector<std::string> extra = {}) {
   const DomainLock domain = DomainLock::Acquire();
   const std::string dir = FreshDir();
-  std::vector<std::string> args = {"run",       "--domain", std::to_string(domain.id()),
-                                   "--run-dir", dir,        "--report",
-                                   dir + "/report.json",    "--timeout",
-                                   "150",       "--scene",  Source("tests/system/scenes/" + scene)};
+  std::vector<std::string> args = {"run",
+                                   "--domain",
+                                   std::to_string(domain.id()),
+                                   "--run-dir",
+                                   dir,
+                                   "--report",
+                                   dir + "/report.json",
+                                   "--timeout",
+                                   "150",
+                                   "--scene",
+                                   Source("tests/system/scenes/" + scene)};
   args.insert(args.end(), extra.begin(), extra.end());
   PickRunResult r;
   r.out = RunCommand(Bin("mrtmp"), args, std::chrono::seconds(170));
@@ -186,8 +193,9 @@ TEST(PickTest, AnUnreachableTargetFailsTheRunClearly) {
   EXPECT_NE(r.report.at("summary").get<std::string>().find("t1: no robot can reach it"),
             std::string::npos)
       << r.report.at("summary");
-  EXPECT_NE(r.out.output.find("run failed: picked 0 of 1 targets; failed: t1: no robot can reach it"),
-            std::string::npos)
+  EXPECT_NE(
+      r.out.output.find("run failed: picked 0 of 1 targets; failed: t1: no robot can reach it"),
+      std::string::npos)
       << r.out.output;
   EXPECT_EQ(ObjectStatus(r.report, "t1"), "on_table") << "nothing moved it";
 }

@@ -22,7 +22,8 @@ struct Rig {
     const std::string urdf = r->description_path.string();
     auto model = std::make_shared<const RobotModel>(LoadRobotDescription(urdf));
     const auto acc = LoadAccelerationLimits(AccelerationLimitsPath(urdf), model->description());
-    agents::MotionLayer motion(model, *r, Eigen::Map<const Eigen::VectorXd>(acc.data(), acc.size()));
+    agents::MotionLayer motion(model, *r,
+                               Eigen::Map<const Eigen::VectorXd>(acc.data(), acc.size()));
     SimPort port(state, sim, robot);
     agents::TaskRunner runner(
         task::Domain::Load(DataDir() / "domains" / "clutter.yaml", agents::KnownActions()), motion,
@@ -32,11 +33,13 @@ struct Rig {
     for (const auto& c : port.contacts) {
       ADD_FAILURE() << "collision " << c.body_a << " - " << c.body_b << " at " << c.time;
     }
-    std::cout << fmt::format("{} {}: {} {} d={} removed [{}] graph {:.3f}s search {:.4f}s motion {} in {:.2f}s exec {} sim {:.1f}s\n",
-                             robot, task.target, out.success ? "picked" : "failed", out.reason,
-                             out.stats.depth, fmt::join(out.removed, ","), out.stats.graph_s,
-                             out.stats.search_s, out.stats.motion_attempts, out.stats.motion_s,
-                             out.stats.executions, out.stats.execution_sim_s);
+    std::cout << fmt::format(
+        "{} {}: {} {} d={} removed [{}] graph {:.3f}s search {:.4f}s motion {} in {:.2f}s exec {} "
+        "sim {:.1f}s\n",
+        robot, task.target, out.success ? "picked" : "failed", out.reason, out.stats.depth,
+        fmt::join(out.removed, ","), out.stats.graph_s, out.stats.search_s,
+        out.stats.motion_attempts, out.stats.motion_s, out.stats.executions,
+        out.stats.execution_sim_s);
     return out;
   }
   ObjectStatus Status(const std::string& id) const {

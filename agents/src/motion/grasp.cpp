@@ -31,11 +31,13 @@ std::vector<double> GraspAngles(int n) {
   return out;
 }
 
-Expected<SideGrasp, std::string> MakeSideGrasp(const SceneObject& object, const Pose& X_WB, double angle,
-                                               bool flipped, const GraspOptions& options) {
+Expected<SideGrasp, std::string> MakeSideGrasp(const SceneObject& object, const Pose& X_WB,
+                                               double angle, bool flipped,
+                                               const GraspOptions& options) {
   using Result = Expected<SideGrasp, std::string>;
   if (TiltOf(object.X_WO.rotation()) > options.max_tilt) {
-    return Result::Failure(fmt::format("object {} is not upright: only upright objects are side-grasped", object.id));
+    return Result::Failure(
+        fmt::format("object {} is not upright: only upright objects are side-grasped", object.id));
   }
   const Eigen::Vector3d centre = object.X_WO.translation();
   Eigen::Vector3d toward = Horizontal(centre - X_WB.translation());
@@ -58,9 +60,10 @@ Expected<SideGrasp, std::string> MakeSideGrasp(const SceneObject& object, const 
   }
   g.opening = g.width + options.clearance;
   if (g.opening > options.max_opening) {
-    return Result::Failure(fmt::format("object {} is {:.3f} m wide across the fingers at {:.2f} rad; the hand opens "
-                                       "{:.3f} m",
-                                       object.id, g.width, angle, options.max_opening));
+    return Result::Failure(
+        fmt::format("object {} is {:.3f} m wide across the fingers at {:.2f} rad; the hand opens "
+                    "{:.3f} m",
+                    object.id, g.width, angle, options.max_opening));
   }
   // Half the object's depth along the approach; the TCP stops short of the centre when
   // the palm would otherwise touch it.
@@ -69,11 +72,13 @@ Expected<SideGrasp, std::string> MakeSideGrasp(const SceneObject& object, const 
     half_depth = object.shape.radius;
   } else {
     const Eigen::Matrix3d& Ro = object.X_WO.rotation();
-    for (int k = 0; k < 3; ++k) half_depth += std::abs(approach.dot(Ro.col(k))) * object.shape.box_size[k] / 2;
+    for (int k = 0; k < 3; ++k)
+      half_depth += std::abs(approach.dot(Ro.col(k))) * object.shape.box_size[k] / 2;
   }
-  const double back = std::isfinite(options.palm_distance)
-                          ? std::max(0.0, half_depth + options.palm_clearance - options.palm_distance)
-                          : 0.0;
+  const double back =
+      std::isfinite(options.palm_distance)
+          ? std::max(0.0, half_depth + options.palm_clearance - options.palm_distance)
+          : 0.0;
   g.X_WG = MakePose(centre - back * approach, Eigen::Quaterniond(R));
   g.X_WPre = g.X_WG;
   g.X_WPre.translation() -= options.pregrasp_distance * approach;
@@ -121,7 +126,9 @@ Placement MakePlacement(const SceneObject& object, const Pose& X_TO, const Eigen
   // Approach (TCP z) expressed in the object frame, projected on its horizontal plane.
   const Eigen::Vector3d a_O = X_OT.rotation().col(2);
   const double yaw = std::atan2(away.y(), away.x()) + yaw_offset - std::atan2(a_O.y(), a_O.x());
-  const double half_height = (HighestPoint(object.shape, Pose::Identity()) - LowestPoint(object.shape, Pose::Identity())) / 2;
+  const double half_height =
+      (HighestPoint(object.shape, Pose::Identity()) - LowestPoint(object.shape, Pose::Identity())) /
+      2;
   const Pose X_WO = MakePose({slot.x(), slot.y(), slot.z() + half_height + 0.005}, 0, 0, yaw);
   Placement p;
   p.X_WG = X_WO * X_OT;

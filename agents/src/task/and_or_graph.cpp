@@ -101,7 +101,8 @@ Domain Domain::Parse(const std::string& yaml_text, const std::string& source,
     } else {
       spec.name = n.AsString();
     }
-    if (spec.name.empty() || spec.name == "virtual") n.Fail("a node needs a name other than 'virtual'");
+    if (spec.name.empty() || spec.name == "virtual")
+      n.Fail("a node needs a name other than 'virtual'");
     if (!names.insert(spec.name).second) n.Fail("duplicate node name");
     d.nodes.push_back(spec);
   }
@@ -139,15 +140,15 @@ Domain Domain::Parse(const std::string& yaml_text, const std::string& source,
           if (it == known_actions.end()) {
             std::vector<std::string> known;
             for (const auto& [n, c] : known_actions) known.push_back(n);
-            actions[k].Fail(fmt::format("unknown action '{}' (known: {})", act.name,
-                                        fmt::join(known, ", ")));
+            actions[k].Fail(
+                fmt::format("unknown action '{}' (known: {})", act.name, fmt::join(known, ", ")));
           }
           if (static_cast<int>(act.args.size()) != it->second) {
             actions[k].Fail(fmt::format("action '{}' takes {} argument(s)", act.name, it->second));
           }
         }
         for (const auto& arg : act.args) {
-          if (arg == "$" ) actions[k].Fail("an empty binding name");
+          if (arg == "$") actions[k].Fail("an empty binding name");
         }
         spec.actions.push_back(std::move(act));
       }
@@ -162,9 +163,8 @@ Domain Domain::Parse(const std::string& yaml_text, const std::string& source,
   // starts at the entry again).
   AugmentedGraph probe(d, {});
   if (probe.cost_to_go(0) == kInf) {
-    root["hyperarcs"].Fail(
-        fmt::format("no sequence of hyper-arcs leads from the entry '{}' to the success node",
-                    d.entry));
+    root["hyperarcs"].Fail(fmt::format(
+        "no sequence of hyper-arcs leads from the entry '{}' to the success node", d.entry));
   }
   return d;
 }
@@ -264,15 +264,13 @@ int AugmentedGraph::FindNode(const std::string& name) const {
 }
 
 bool AugmentedGraph::succeeded() const {
-  return std::any_of(nodes_.begin(), nodes_.end(), [](const Node& n) {
-    return n.solved && n.kind == NodeSpec::Kind::kSuccess;
-  });
+  return std::any_of(nodes_.begin(), nodes_.end(),
+                     [](const Node& n) { return n.solved && n.kind == NodeSpec::Kind::kSuccess; });
 }
 
 bool AugmentedGraph::failed() const {
-  return std::any_of(nodes_.begin(), nodes_.end(), [](const Node& n) {
-    return n.solved && n.kind == NodeSpec::Kind::kFailure;
-  });
+  return std::any_of(nodes_.begin(), nodes_.end(),
+                     [](const Node& n) { return n.solved && n.kind == NodeSpec::Kind::kFailure; });
 }
 
 bool AugmentedGraph::reached_transition() const {
@@ -287,8 +285,8 @@ AugmentedGraph& Network::Augment(const Bindings& bindings, const std::string& re
       if (a.state == Arc::State::kOpen) a.state = Arc::State::kStale;
     }
   }
-  transitions_.push_back({static_cast<int>(graphs_.size()) - 1, static_cast<int>(graphs_.size()),
-                          reason});
+  transitions_.push_back(
+      {static_cast<int>(graphs_.size()) - 1, static_cast<int>(graphs_.size()), reason});
   graphs_.emplace_back(domain_, bindings);
   return graphs_.back();
 }

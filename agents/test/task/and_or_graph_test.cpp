@@ -52,9 +52,9 @@ TEST(AndOrGraphTest, ForEachArcsAreOneAlternativePerBoundValueWithRankedCosts) {
   const AugmentedGraph g(d, {{"target", {"t1"}}, {"blocker", {"o3", "o1"}}});
   std::vector<std::string> names;
   for (const auto& a : g.arcs()) names.push_back(a.name);
-  EXPECT_EQ(names, (std::vector<std::string>{"enter", "grasp_target", "deliver_target",
-                                             "remove_blocker[o3]", "remove_blocker[o1]",
-                                             "next_graph"}));
+  EXPECT_EQ(names,
+            (std::vector<std::string>{"enter", "grasp_target", "deliver_target",
+                                      "remove_blocker[o3]", "remove_blocker[o1]", "next_graph"}));
   EXPECT_EQ(g.arcs()[1].actions[0].name, "pick");
   EXPECT_EQ(g.arcs()[1].actions[0].args, std::vector<std::string>{"t1"});
   EXPECT_EQ(g.arcs()[4].actions[1].args, std::vector<std::string>{"o1"});
@@ -148,16 +148,22 @@ TEST(AndOrGraphTest, BadDomainsAreRefusedNamingFieldAndValue) {
   ExpectError(head + "hyperarcs:\n  - {name: a, from: [s], to: nowhere}\n", "to", "no such node");
   ExpectError(head + "hyperarcs:\n  - {name: a, from: [s], to: g, actions: [fly s]}\n",
               "actions[0]", "unknown action 'fly'");
-  ExpectError(head + "hyperarcs:\n  - {name: a, from: [s], to: g, actions: [pick]}\n",
-              "actions[0]", "takes 1 argument");
-  ExpectError(head + "hyperarcs:\n  - {name: a, from: [s], to: g, cost: -1}\n", "cost",
-              "negative");
+  ExpectError(head + "hyperarcs:\n  - {name: a, from: [s], to: g, actions: [pick]}\n", "actions[0]",
+              "takes 1 argument");
+  ExpectError(head + "hyperarcs:\n  - {name: a, from: [s], to: g, cost: -1}\n", "cost", "negative");
   ExpectError(head + "hyperarcs:\n  - {name: a, from: [g], to: s}\n", "hyperarcs",
               "no sequence of hyper-arcs");
   ExpectError(head + "hyperarcs:\n  - {name: a, from: [s], to: g, colour: red}\n", "colour", "");
   ExpectError("domain: d\nentry: s\nnodes: [s]\nhyperarcs: []\n", "nodes", "success");
-  ExpectError("domain: d\nentry: x\nnodes: [s, {name: g, kind: success}]\nhyperarcs: []\n",
-              "entry", "no such node");
+  ExpectError("domain: d\nentry: x\nnodes: [s, {name: g, kind: success}]\nhyperarcs: []\n", "entry",
+              "no such node");
+}
+
+TEST(AndOrGraphTest, ReadmeShowsTheClutterDomainVerbatim) {
+  const std::string readme = ReadFile(DataDir().parent_path() / "README.md");
+  const std::string domain = ReadFile(DataDir() / "domains" / "clutter.yaml");
+  EXPECT_NE(readme.find("```yaml\n" + domain + "```"), std::string::npos)
+      << "README.md must show deploy/domains/clutter.yaml verbatim";
 }
 
 }  // namespace

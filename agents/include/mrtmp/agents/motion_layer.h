@@ -54,10 +54,10 @@ struct ArmMotion {
   };
   std::vector<Grip> gripper;
   std::vector<Eigen::VectorXd> path;
-  std::string held;        ///< what the hand holds during (part of) the motion, if anything
+  std::string held;              ///< what the hand holds during (part of) the motion, if anything
   Pose X_TH = Pose::Identity();  ///< the held object in the tool frame
   double held_radius = 0;        ///< its bounding radius about its centre
-  std::string held_after;  ///< what it holds at the end
+  std::string held_after;        ///< what it holds at the end
   double duration() const { return t.empty() ? 0.0 : t.back(); }
 };
 
@@ -88,10 +88,10 @@ struct QueryResult {
   ArmMotion motion;
   std::vector<std::string> blockers;  ///< kBlocked: the objects in the way, nearest the robot first
   std::string detail;
-  double angle = 0;     ///< the grasp angle used (pick)
-  std::string slot;     ///< the slot used (place)
+  double angle = 0;              ///< the grasp angle used (pick)
+  std::string slot;              ///< the slot used (place)
   Pose X_TO = Pose::Identity();  ///< pick: the object in the tool frame once grasped
-  int plans = 0;        ///< motion-planning queries made (transits and straight lines)
+  int plans = 0;                 ///< motion-planning queries made (transits and straight lines)
   double planning_s = 0;
 };
 

@@ -65,18 +65,18 @@ struct Task {
 
 /// The paper's Table 1 and Table 2 quantities, summed over tasks.
 struct TmpStats {
-  int depth = 0;                 ///< augmented graphs instantiated (d)
-  double graph_s = 0;            ///< building augmented graphs, finding the blockers included
-  double search_s = 0;           ///< network search
-  int motion_attempts = 0;       ///< motion-planning queries (each action planned)
+  int depth = 0;            ///< augmented graphs instantiated (d)
+  double graph_s = 0;       ///< building augmented graphs, finding the blockers included
+  double search_s = 0;      ///< network search
+  int motion_attempts = 0;  ///< motion-planning queries (each action planned)
   int motion_failures = 0;
-  double motion_s = 0;           ///< motion planning
-  int executions = 0;            ///< motions sent to the world
+  double motion_s = 0;  ///< motion planning
+  int executions = 0;   ///< motions sent to the world
   int execution_failures = 0;
-  int conflicts = 0;             ///< executions deferred because another arm held the space
-  double execution_sim_s = 0;    ///< simulated time executing
-  double execution_wall_s = 0;   ///< wall time waiting for executions (reservations included)
-  int rearranged = 0;            ///< objects re-arranged
+  int conflicts = 0;            ///< executions deferred because another arm held the space
+  double execution_sim_s = 0;   ///< simulated time executing
+  double execution_wall_s = 0;  ///< wall time waiting for executions (reservations included)
+  int rearranged = 0;           ///< objects re-arranged
   double task_planning_s() const { return graph_s + search_s; }
   void Add(const TmpStats& o);
 };
@@ -84,8 +84,8 @@ struct TmpStats {
 struct TaskOutcome {
   bool success = false;
   bool stopped = false;
-  std::string reason;                 ///< why it failed
-  std::vector<std::string> removed;   ///< objects this robot re-arranged for the task
+  std::string reason;                ///< why it failed
+  std::vector<std::string> removed;  ///< objects this robot re-arranged for the task
   TmpStats stats;
   /// The network as it ended: per graph, its reason and its arcs with their states.
   std::vector<std::string> trace;

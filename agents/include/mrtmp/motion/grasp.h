@@ -39,14 +39,14 @@ double PalmDistance(const RobotModel& model, const std::string& hand_link,
 
 /// The poses of one side grasp, TCP in W.
 struct SideGrasp {
-  double angle = 0;  ///< rad about the object's axis; 0 = straight from the robot's side
+  double angle = 0;      ///< rad about the object's axis; 0 = straight from the robot's side
   bool flipped = false;  ///< the hand turned 180 degrees about the approach axis
-  Pose X_WG;         ///< TCP at the grasp
-  Pose X_WPre;       ///< before (and after) the grasp, backed off along the approach
-  Pose X_WLift;      ///< after closing, lifted
-  double width = 0;  ///< object width across the fingers
-  double opening = 0;  ///< finger gap to approach with
-  Pose X_TO;         ///< the object in the TCP frame once grasped
+  Pose X_WG;             ///< TCP at the grasp
+  Pose X_WPre;           ///< before (and after) the grasp, backed off along the approach
+  Pose X_WLift;          ///< after closing, lifted
+  double width = 0;      ///< object width across the fingers
+  double opening = 0;    ///< finger gap to approach with
+  Pose X_TO;             ///< the object in the TCP frame once grasped
 };
 
 /// `n` angles evenly spaced in [-pi/2, pi/2] (both ends included; n >= 2).
@@ -54,9 +54,9 @@ std::vector<double> GraspAngles(int n);
 
 /// The side grasp of `object` by a robot based at X_WB, or why there is none (object not
 /// upright, too wide for the hand).
-Expected<SideGrasp, std::string> MakeSideGrasp(const SceneObject& object, const Pose& X_WB, double angle,
-                                               bool flipped, const GraspOptions& options = {});
-
+Expected<SideGrasp, std::string> MakeSideGrasp(const SceneObject& object, const Pose& X_WB,
+                                               double angle, bool flipped,
+                                               const GraspOptions& options = {});
 
 /// The TCP pose that sets a held object (grasped as X_TO) upright on `slot`, the hand
 /// horizontal and pointing away from the robot's base, and the pose backed off from it.

@@ -41,7 +41,7 @@ struct TargetProgress {
     kPending,   ///< waits for a round to allocate it
     kAssigned,  ///< allocated to `robot`, not picked yet
     kPicked,
-    kFailed,    ///< no robot can pick it (see `reason`)
+    kFailed,  ///< no robot can pick it (see `reason`)
   };
   Status status = Status::kPending;
   std::string robot;                 ///< the robot it is (was) allocated to

@@ -8,8 +8,8 @@
 
 #include <filesystem>
 #include <optional>
-#include <utility>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "mrtmp/common/error.h"
@@ -152,8 +152,8 @@ SceneFormat DetectSceneFormat(const std::string& yaml_text, const std::string& s
 
 /// The allowed_collision_matrix of a MoveIt PlanningScene (YAML text): the pairs whose
 /// contact is allowed. Empty when the scene has none. Throws ConfigError naming `source`.
-std::vector<std::pair<std::string, std::string>> MoveItAllowedCollisions(const std::string& yaml_text,
-                                                                         const std::string& source);
+std::vector<std::pair<std::string, std::string>> MoveItAllowedCollisions(
+    const std::string& yaml_text, const std::string& source);
 
 /// Writes a scene as mrtmp scene YAML (round-trips through ParseScene).
 std::string SceneToYaml(const Scene& scene);

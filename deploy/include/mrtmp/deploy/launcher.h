@@ -16,26 +16,26 @@
 namespace mrtmp::deploy {
 
 struct RunOptions {
-  std::string scene_file;            ///< --scene; empty: generate
+  std::string scene_file;  ///< --scene; empty: generate
   /// --objects (default 20, the paper's middle size), --seed, --clutter, --robots
   ClutterOptions clutter = [] {
     ClutterOptions c;
     c.objects = 20;
     return c;
   }();
-  bool robots_given = false;         ///< --robots was given
-  std::vector<std::string> targets;  ///< --targets
-  std::optional<int> num_targets;    ///< --num-targets
-  std::optional<int> domain;         ///< --domain; empty: a free one is picked
-  std::string report_file;           ///< --report; default <run dir>/report.json
-  std::string run_dir;               ///< --run-dir; default a new /tmp/mrtmp-run-XXXXXX
-  std::vector<std::string> agents;   ///< --agents; empty: every robot of the scene
-  double timeout = 300.0;            ///< --timeout, s for the whole run
-  double agent_wait = 20.0;          ///< --agent-wait, passed to the allocator
-  double time_scale = 0.0;           ///< --time-scale, passed to the world (0: as fast as it can)
-  std::string allocation = "greedy"; ///< --allocation, passed to the allocator
-  bool split_subtasks = false;       ///< --split-subtasks, passed to the allocator
-  std::string bin_dir;               ///< where the role executables are (default: beside mrtmp)
+  bool robots_given = false;          ///< --robots was given
+  std::vector<std::string> targets;   ///< --targets
+  std::optional<int> num_targets;     ///< --num-targets
+  std::optional<int> domain;          ///< --domain; empty: a free one is picked
+  std::string report_file;            ///< --report; default <run dir>/report.json
+  std::string run_dir;                ///< --run-dir; default a new /tmp/mrtmp-run-XXXXXX
+  std::vector<std::string> agents;    ///< --agents; empty: every robot of the scene
+  double timeout = 300.0;             ///< --timeout, s for the whole run
+  double agent_wait = 20.0;           ///< --agent-wait, passed to the allocator
+  double time_scale = 0.0;            ///< --time-scale, passed to the world (0: as fast as it can)
+  std::string allocation = "greedy";  ///< --allocation, passed to the allocator
+  bool split_subtasks = false;        ///< --split-subtasks, passed to the allocator
+  std::string bin_dir;                ///< where the role executables are (default: beside mrtmp)
 };
 
 /// The scene a run serves: loaded (and validated) or generated, with the requested
