@@ -607,7 +607,10 @@ int AgentNode::Run(StopSignal& stop) {
     if (round) Bid(round->first, round->second, stop);
     if (ack) ack_writer_->Write(*ack);
   }
-  cv_.notify_all();
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    cv_.notify_all();
+  }
   if (worker_.joinable()) worker_.join();
   {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -637,7 +640,7 @@ class AgentNode::Port : public WorldPort {
   bool Stopped() const override {
     if (stop_.stop_requested()) return true;
     std::lock_guard<std::mutex> lock(node_.mutex_);
-    return node_.run_finished_;
+    return node_.run_finished_ || !node_.failure_.empty();
   }
 
  private:
@@ -747,8 +750,10 @@ WorldPort::ExecOutcome AgentNode::ExecuteMotion(const ArmMotion& m, MotionLayer&
   }
   std::uint64_t stamp = 0;
   Reserve(boxes, request, m.duration(), false, &stamp);
-  if (stop.WaitFor(std::chrono::duration<double>(options_.claim_settle)))
+  if (stop.WaitFor(std::chrono::duration<double>(options_.claim_settle))) {
+    Reserve({}, request, 0, true, nullptr);
     return {Status::kStopped, "stopping", 0};
+  }
   std::string older;
   std::uint64_t older_request = 0;
   {
@@ -771,6 +776,17 @@ WorldPort::ExecOutcome AgentNode::ExecuteMotion(const ArmMotion& m, MotionLayer&
              it->second.released() || it->second.request_id() != older_request;
     });
     return {Status::kConflict, "waited for " + older, 0};
+  }
+  // The claim holds now: an arm that moved and stopped while this one planned or settled
+  // is checked where it stands (its claim may be released already).
+  bool still_valid = false;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    still_valid = motion.StillValid(Snapshot(), m);
+  }
+  if (!still_valid) {
+    Reserve({}, request, 0, true, nullptr);
+    return {Status::kConflict, "another arm moved into the plan", 0};
   }
 
   msg::TrajectoryCommand c;
@@ -862,8 +878,10 @@ void AgentNode::PublishProgress(const Task& task, msg::TaskState state, int dept
 
 void AgentNode::Work(StopSignal& stop) {
   std::unique_ptr<MotionLayer> motion;
-  const auto key = [](const Task& t) {
-    return std::string(t.kind == Task::Kind::kPick ? "pick/" : "clear/") + t.target;
+  // A clearing task is one allocation's (a later one may ask again); a pick is the target's.
+  const auto key = [this](const Task& t) {
+    return t.kind == Task::Kind::kPick ? "pick/" + t.target
+                                       : fmt::format("clear/{}/{}", allocation_epoch_, t.target);
   };
   while (!stop.stop_requested()) {
     std::optional<Task> next;

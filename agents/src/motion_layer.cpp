@@ -559,6 +559,14 @@ bool MotionLayer::StillValid(const WorldSnapshot& world, const ArmMotion& motion
     return o.id == world.held || it == world.status.end() || it->second != ObjectStatus::kHeld;
   });
   auto c = m.Checker(*this, arms_only, {});
+  // What the hand carries from the start (a place); a pick's object is in the hand only
+  // for its short lift.
+  if (!motion.held.empty() && motion.held_after.empty()) {
+    if (const SceneObject* o = world.scene.FindObject(motion.held)) {
+      c->Attach(motion.held, Shrunk(o->shape, options_.padding), options_.tool_link, motion.X_TH,
+                m.touching);
+    }
+  }
   for (std::size_t k = 1; k < motion.path.size(); ++k) {
     if (!c->IsMotionValidWithin(motion.path[k - 1], motion.path[k], 0.01)) return false;
   }

@@ -103,7 +103,9 @@ TaskOutcome TaskRunner::Run(const Task& task, const Progress& progress) {
     return r;
   };
   std::string why;
-  const auto execute = [&](const task::Action& a, QueryResult r) -> Step {
+  // `fresh`: plan again from the world as it is now (an action after the first of an arc:
+  // its check was made from a predicted state).
+  const auto execute = [&](const task::Action& a, QueryResult r, bool fresh = false) -> Step {
     if (r.motion.t.empty() && a.name == "pick") {  // nothing to move: it is in the hand
       X_TO = r.X_TO;
       return Step::kOk;
@@ -111,7 +113,7 @@ TaskOutcome TaskRunner::Run(const Task& task, const Progress& progress) {
     for (int attempt = 0;; ++attempt) {
       if (world_.Stopped()) return Step::kStopped;
       const WorldSnapshot w = world_.Sense();
-      if (attempt > 0 || !motion_.StillValid(w, r.motion)) {
+      if (attempt > 0 || fresh || !motion_.StillValid(w, r.motion)) {
         r = plan(a, w, std::nullopt);
         if (r.status != QueryStatus::kPlanned) {
           why = fmt::format("{} {}: {}", a.name, fmt::join(a.args, " "), r.detail);
@@ -143,6 +145,7 @@ TaskOutcome TaskRunner::Run(const Task& task, const Progress& progress) {
     }
   };
 
+  int dead_ends = 0;  // graphs in a row in which nothing was feasible
   // What this robot may remove now, and the graph for it.
   const auto augment = [&](const std::string& reason) {
     const auto t0 = Clock::now();
@@ -155,16 +158,19 @@ TaskOutcome TaskRunner::Run(const Task& task, const Progress& progress) {
       // Something the hand still holds (an action after its pick failed) goes first.
       if (!w.held.empty()) candidates.push_back(w.held);
       // Blockers of the target, then blockers of those that are blocked themselves (first),
-      // down to max_blocker_depth; never the target, never another robot's share.
+      // down to max_blocker_depth; never the target, never another robot's share. After
+      // graphs in which nothing was feasible the search looks deeper and wider.
+      const int max_candidates = options_.max_candidates * (1 + dead_ends);
+      const int max_depth = options_.max_blocker_depth + dead_ends;
       std::set<std::string> seen = {task.target, w.held};
       std::function<void(const std::string&, int)> visit = [&](const std::string& id, int depth) {
         int looked = 0;
         for (const auto& b : motion_.GraspBlockers(w, id)) {
           if (seen.count(b) || leave.count(b)) continue;
-          if (static_cast<int>(candidates.size()) >= options_.max_candidates) return;
+          if (static_cast<int>(candidates.size()) >= max_candidates) return;
           seen.insert(b);
           // The most promising few are looked into; blockers of blockers go first.
-          if (depth + 1 < options_.max_blocker_depth && looked++ < 3) visit(b, depth + 1);
+          if (depth + 1 < max_depth && looked++ < 3 + dead_ends) visit(b, depth + 1);
           candidates.push_back(b);
         }
       };
@@ -209,7 +215,6 @@ TaskOutcome TaskRunner::Run(const Task& task, const Progress& progress) {
     }
   }
   augment("the workspace at the start");
-  int dead_ends = 0;
   long helpers_left = -1;  // objects of the helpers' share still on the table
   auto helpers_moved_at = Clock::now();
   while (true) {
@@ -226,6 +231,13 @@ TaskOutcome TaskRunner::Run(const Task& task, const Progress& progress) {
     } else {
       const WorldSnapshot w = world_.Sense();
       if (!OnTable(w, task.target) && w.held != task.target) {
+        // Put away while clearing for another task (this robot's or another's): in a safe
+        // region is where a picked target goes.
+        auto it = w.status.find(task.target);
+        if (it != w.status.end() && it->second == ObjectStatus::kInSafeRegion) {
+          say("already in a safe region: moved there while clearing for another target");
+          return finish(true, "");
+        }
         return finish(false, fmt::format("{} is no longer on the table", task.target));
       }
     }
@@ -312,7 +324,7 @@ TaskOutcome TaskRunner::Run(const Task& task, const Progress& progress) {
     say(fmt::format("carrying out {}", arc.name));
     bool failed = false;
     for (std::size_t k = 0; k < arc.actions.size(); ++k) {
-      const Step s = execute(arc.actions[k], std::move(plans[k]));
+      const Step s = execute(arc.actions[k], std::move(plans[k]), k > 0);
       if (s == Step::kStopped) break;
       if (s == Step::kFailed) {
         failed = true;
@@ -336,10 +348,16 @@ TaskOutcome TaskRunner::Run(const Task& task, const Progress& progress) {
           ++st.rearranged;
         }
       }
+      // A failure the world repeats must not deepen the network for ever.
+      if (++dead_ends > options_.max_dead_ends) {
+        return finish(
+            false, fmt::format("{} failed {} times in a row; last: {}", arc.name, dead_ends, why));
+      }
       augment("a motion failed: " + why);
       continue;
     }
     net.MarkSolved(*choice);
+    dead_ends = 0;  // progress
     for (const auto& a : arc.actions) {
       if (a.name == "place" && a.args[0] != task.target) {
         out.removed.push_back(a.args[0]);

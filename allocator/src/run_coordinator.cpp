@@ -94,15 +94,8 @@ void RunCoordinator::OnAgentLost(const std::string& robot_id, double now) {
   }
   const bool allocated_to_it =
       std::find(allocated_to_.begin(), allocated_to_.end(), robot_id) != allocated_to_.end();
+  // Only its own targets go back: the live agents keep theirs (they are working on them).
   if (phase_ == RunPhase::kAllocated && (released || (!accepted_ && allocated_to_it))) {
-    if (!accepted_) {
-      // Not every agent took the allocation: it is void, its targets wait again.
-      for (auto& [t, p] : progress_) {
-        if (p.status == TargetProgress::Status::kAssigned &&
-            std::find(round_targets_.begin(), round_targets_.end(), t) != round_targets_.end())
-          p.status = TargetProgress::Status::kPending;
-      }
-    }
     phase_ = RunPhase::kWaitingForAgents;
     scene_time_ = now - options_.agent_wait;  // start at once with the ready agents
   }
@@ -118,7 +111,10 @@ std::string RunCoordinator::OnProgress(const std::string& robot_id, const std::s
   if (p.robot != robot_id) {
     return fmt::format("'{}' is allocated to '{}', not to '{}'", target, p.robot, robot_id);
   }
-  if (p.status != TargetProgress::Status::kAssigned) return "";  // already settled
+  // Settled already; but a pick is a pick, even of a target that waits for a new round.
+  if (p.status == TargetProgress::Status::kPicked || p.status == TargetProgress::Status::kFailed)
+    return "";
+  if (p.status == TargetProgress::Status::kPending && progress != Progress::kPicked) return "";
   p.removed = removed;
   p.depth = depth;
   if (progress == Progress::kPicked) {
@@ -285,9 +281,14 @@ void RunCoordinator::Install(std::uint64_t round, const std::vector<std::string>
   Assignments merged = fresh;
   if (allocation_) {
     merged.assignments.clear();
+    // Earlier assignments that still stand: the target is still its robot's (or picked).
     for (const auto& a : allocation_->assignments.assignments) {
-      if (std::find(round_targets_.begin(), round_targets_.end(), a.target) == round_targets_.end())
-        merged.assignments.push_back(a);
+      if (std::find(round_targets_.begin(), round_targets_.end(), a.target) != round_targets_.end())
+        continue;
+      const TargetProgress& p = progress_[a.target];
+      const bool stands = p.robot == a.robot && (p.status == TargetProgress::Status::kAssigned ||
+                                                 p.status == TargetProgress::Status::kPicked);
+      if (stands) merged.assignments.push_back(a);
     }
     for (const auto& a : fresh.assignments) merged.assignments.push_back(a);
     merged.queues.clear();

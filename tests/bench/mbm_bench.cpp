@@ -10,8 +10,8 @@
 #include <map>
 #include <regex>
 
-#include <CLI/CLI.hpp>
 #include <fmt/format.h>
+#include <CLI/CLI.hpp>
 
 #include "bench_stats.h"
 #include "mrtmp/common/logging.h"
@@ -34,9 +34,9 @@ struct Options {
   std::string json;
   double budget = 1.0;
   double validate_resolution = 0.001;  // m: the independent check
-  double padding = 0.001;  // half the re-check resolution: paths valid continuously
-  int limit = 0;  // problems per scenario, 0 = all
-  bool require_valid = false;  // exit 1 when a solved path fails the independent check
+  double padding = 0.001;              // half the re-check resolution: paths valid continuously
+  int limit = 0;                       // problems per scenario, 0 = all
+  bool require_valid = false;          // exit 1 when a solved path fails the independent check
   PlannerOptions planner;
 };
 
@@ -107,11 +107,13 @@ class MbmBench : public Role {
       for (const auto& s : scenes) {
         const std::string n = s.filename().string().substr(5, 4);
         std::string scenario = dir.filename().string();
-        if (scenario.size() > 6 && scenario.substr(scenario.size() - 6) == "_panda") scenario.resize(scenario.size() - 6);
+        if (scenario.size() > 6 && scenario.substr(scenario.size() - 6) == "_panda")
+          scenario.resize(scenario.size() - 6);
         problems.push_back({scenario, n, s, dir / ("request" + n + ".yaml")});
       }
     }
-    if (problems.empty()) throw ConfigError(o_.dataset, "", "", "no sceneNNNN.yaml under any scenario directory");
+    if (problems.empty())
+      throw ConfigError(o_.dataset, "", "", "no sceneNNNN.yaml under any scenario directory");
 
     std::vector<Outcome> outcomes;
     std::map<std::string, int> rejected_why;
@@ -133,7 +135,8 @@ class MbmBench : public Role {
     const std::string text = ReadFile(p.scene);
     const Scene scene = ParseScene(text, p.scene.string(), p.scene.parent_path(), exact);
     AllowedCollisions acm;
-    for (const auto& [a, b] : MoveItAllowedCollisions(text, p.scene.string())) acm.Allow(*model, a, b);
+    for (const auto& [a, b] : MoveItAllowedCollisions(text, p.scene.string()))
+      acm.Allow(*model, a, b);
     const Request req = ReadRequest(p.request, *model);
     // Fingers at the request's opening (wider than the real hand's travel): collision
     // geometry only, limits checked on the arm joints below.
@@ -141,7 +144,8 @@ class MbmBench : public Role {
       for (int j = 0; j < 7; ++j) {
         if ((*q)[j] < model->lower()[j] - 1e-9 || (*q)[j] > model->upper()[j] + 1e-9) {
           out.rejected = true;
-          out.why = fmt::format("{} beyond the limit of {}", q == &req.start ? "start" : "goal", model->description().joints[j].name);
+          out.why = fmt::format("{} beyond the limit of {}", q == &req.start ? "start" : "goal",
+                                model->description().joints[j].name);
           return out;
         }
       }
@@ -149,7 +153,8 @@ class MbmBench : public Role {
     const auto obstacles = SceneObstacles(scene);
     FclCheckerOptions padded;
     padded.padding = o_.padding;
-    auto checker = std::make_unique<FclChecker>(model, scene.robots[0].X_WB, obstacles, padded, &acm);
+    auto checker =
+        std::make_unique<FclChecker>(model, scene.robots[0].X_WB, obstacles, padded, &acm);
     checker->set_check_limits(false);
     // The judge: unpadded, its own instance.
     FclChecker judge(model, scene.robots[0].X_WB, obstacles, FclCheckerOptions{}, &acm);
@@ -158,7 +163,8 @@ class MbmBench : public Role {
     const PlanResult r = planner.Plan({req.start, req.goal, std::nullopt, o_.budget});
     if (r.status == PlanStatus::kStartInvalid || r.status == PlanStatus::kGoalInvalid) {
       out.rejected = true;
-      out.why = fmt::format("{} ({})", PlanStatusName(r.status), r.detail.substr(0, r.detail.find(':')));
+      out.why =
+          fmt::format("{} ({})", PlanStatusName(r.status), r.detail.substr(0, r.detail.find(':')));
       spdlog::info("{} {}: {}: {}", p.scenario, p.name, PlanStatusName(r.status), r.detail);
       return out;
     }
@@ -175,25 +181,29 @@ class MbmBench : public Role {
       out.valid = judge.IsMotionValidWithin(r.path[i], r.path[i + 1], o_.validate_resolution);
     }
     if (!out.valid) {
-      spdlog::warn("{} {}: the path fails the independent check at {} m", p.scenario, p.name, o_.validate_resolution);
+      spdlog::warn("{} {}: the path fails the independent check at {} m", p.scenario, p.name,
+                   o_.validate_resolution);
     }
     out.duration_s = TimeParameterize(r.path, model->velocity(), max_acceleration_).duration();
     return out;
   }
 
   // Prints the tables; returns whether every solved path passed the independent check.
-  bool Print(const std::vector<Outcome>& outcomes, const std::map<std::string, int>& rejected_why) const {
+  bool Print(const std::vector<Outcome>& outcomes,
+             const std::map<std::string, int>& rejected_why) const {
     std::map<std::string, std::vector<const Outcome*>> by;
     for (const auto& o : outcomes) {
       by[o.scenario].push_back(&o);
       by["all"].push_back(&o);
     }
     nlohmann::json json;
-    std::cout << fmt::format("mrtmp-bench-mbm: {} problems, planner {}, budget {} s, padding {} m, planning "
-                             "resolution {} m, re-check {} m, independent check {} m (unpadded)\n",
-                             outcomes.size(), o_.planner.planner, o_.budget, o_.padding,
-                             o_.planner.planning_resolution, o_.planner.check_resolution, o_.validate_resolution);
-    std::cout << fmt::format("times in us over solved problems: min / 25 % / median / 75 % / 95 % / max\n\n");
+    std::cout << fmt::format(
+        "mrtmp-bench-mbm: {} problems, planner {}, budget {} s, padding {} m, planning "
+        "resolution {} m, re-check {} m, independent check {} m (unpadded)\n",
+        outcomes.size(), o_.planner.planner, o_.budget, o_.padding, o_.planner.planning_resolution,
+        o_.planner.check_resolution, o_.validate_resolution);
+    std::cout << fmt::format(
+        "times in us over solved problems: min / 25 % / median / 75 % / 95 % / max\n\n");
     for (const auto& [name, list] : by) {
       int solved = 0, valid = 0, rejected = 0;
       std::vector<double> plan, simp, check, total, duration;
@@ -208,20 +218,27 @@ class MbmBench : public Role {
         total.push_back(o->planning_us + o->simplify_us + o->check_us);
         duration.push_back(o->duration_s);
       }
-      const bench::Stats sp = bench::Summarise(plan), ss = bench::Summarise(simp), sc = bench::Summarise(check),
-                         st = bench::Summarise(total);
-      std::cout << fmt::format("{:<18} solved/valid/total {}/{}/{}  (rejected {})\n", name, solved, valid, list.size(),
-                               rejected);
+      const bench::Stats sp = bench::Summarise(plan), ss = bench::Summarise(simp),
+                         sc = bench::Summarise(check), st = bench::Summarise(total);
+      std::cout << fmt::format("{:<18} solved/valid/total {}/{}/{}  (rejected {})\n", name, solved,
+                               valid, list.size(), rejected);
       std::cout << fmt::format("  planning       {}\n", bench::Row(sp));
       std::cout << fmt::format("  simplification {}\n", bench::Row(ss));
       std::cout << fmt::format("  re-check       {}\n", bench::Row(sc));
       std::cout << fmt::format("  total          {}\n", bench::Row(st));
-      std::cout << fmt::format("  trajectory median {:.2f} s (time-parameterised at the Panda's limits)\n\n",
-                               bench::Summarise(duration).median);
-      nlohmann::json j = {{"solved", solved}, {"valid", valid}, {"total", list.size()}, {"rejected", rejected},
-                          {"median_planning_us", sp.median}, {"median_total_us", st.median},
-                          {"planning_us", bench::ToJson(sp)}, {"simplification_us", bench::ToJson(ss)},
-                          {"recheck_us", bench::ToJson(sc)}, {"total_us", bench::ToJson(st)},
+      std::cout << fmt::format(
+          "  trajectory median {:.2f} s (time-parameterised at the Panda's limits)\n\n",
+          bench::Summarise(duration).median);
+      nlohmann::json j = {{"solved", solved},
+                          {"valid", valid},
+                          {"total", list.size()},
+                          {"rejected", rejected},
+                          {"median_planning_us", sp.median},
+                          {"median_total_us", st.median},
+                          {"planning_us", bench::ToJson(sp)},
+                          {"simplification_us", bench::ToJson(ss)},
+                          {"recheck_us", bench::ToJson(sc)},
+                          {"total_us", bench::ToJson(st)},
                           {"trajectory_s", bench::ToJson(bench::Summarise(duration))}};
       if (name == "all") {
         for (auto& [k, v] : j.items()) json[k] = v;
@@ -246,23 +263,31 @@ class MbmBench : public Role {
 int main(int argc, char** argv) {
   Options o;
   return RunProcess(
-      argc, argv, {"mrtmp-bench-mbm", "bench", "MotionBenchMaker Panda problems with mrtmp's planner"},
+      argc, argv,
+      {"mrtmp-bench-mbm", "bench", "MotionBenchMaker Panda problems with mrtmp's planner"},
       [&](CLI::App& app, CommonOptions&) {
-        app.add_option("--dataset", o.dataset, "the extracted problems/ directory")->required()->check(CLI::ExistingDirectory);
+        app.add_option("--dataset", o.dataset, "the extracted problems/ directory")
+            ->required()
+            ->check(CLI::ExistingDirectory);
         app.add_option("--json", o.json, "write the results here");
-        app.add_option("--budget", o.budget, "seconds of planning per problem")->capture_default_str();
+        app.add_option("--budget", o.budget, "seconds of planning per problem")
+            ->capture_default_str();
         app.add_option("--limit", o.limit, "problems per scenario (0: all)")->capture_default_str();
         app.add_option("--planner", o.planner.planner, "OMPL planner")->capture_default_str();
         app.add_option("--planning-resolution", o.planner.planning_resolution,
                        "m any robot point may move between states checked while planning")
             ->capture_default_str();
-        app.add_option("--check-resolution", o.planner.check_resolution, "m, the planner's own re-check")
+        app.add_option("--check-resolution", o.planner.check_resolution,
+                       "m, the planner's own re-check")
             ->capture_default_str();
-        app.add_option("--validate-resolution", o.validate_resolution, "m, the independent (unpadded) check")
+        app.add_option("--validate-resolution", o.validate_resolution,
+                       "m, the independent (unpadded) check")
             ->capture_default_str();
-        app.add_option("--padding", o.padding, "m around the robot while planning")->capture_default_str();
+        app.add_option("--padding", o.padding, "m around the robot while planning")
+            ->capture_default_str();
         app.add_option("--seed", o.planner.seed, "planner seed")->capture_default_str();
-        app.add_flag("--require-valid", o.require_valid, "exit 1 when a solved path fails the independent check");
+        app.add_flag("--require-valid", o.require_valid,
+                     "exit 1 when a solved path fails the independent check");
       },
       [&](const CommonOptions&) { return std::make_unique<MbmBench>(o); });
 }

@@ -306,7 +306,8 @@ int main(int argc, char** argv) {
         app.add_option("--sleep-after", o.simulation.sleep_after,
                        "s at rest before an object sleeps")
             ->capture_default_str();
-        app.add_option("--wake-margin", o.simulation.wake_margin, "m of clearance that wakes an object")
+        app.add_option("--wake-margin", o.simulation.wake_margin,
+                       "m of clearance that wakes an object")
             ->capture_default_str();
         app.add_option("--poll", o.simulation.max_poll_interval, "s between polls of the physics")
             ->capture_default_str();
