@@ -200,9 +200,16 @@ std::vector<std::string> MotionLayer::GraspBlockers(const WorldSnapshot& world,
       // The grasp, the pre-grasp and states between them.
       for (int k = 0; k <= 4; ++k) {
         const Eigen::VectorXd q = pre.q + (at.q - pre.q) * (k / 4.0);
+        // Only what stands on the table can be moved out of the way (an object in a safe
+        // region or in another hand is an obstacle, not a blocker).
+        const auto movable = [&](const std::string& id) {
+          auto it = world.status.find(id);
+          return world.scene.FindObject(id) &&
+                 (it == world.status.end() || it->second == ObjectStatus::kOnTable);
+        };
         for (const auto& c : all->Collisions(q)) {
-          if (world.scene.FindObject(c.b)) in_way.insert(c.b);
-          if (world.scene.FindObject(c.a)) in_way.insert(c.a);
+          if (movable(c.b)) in_way.insert(c.b);
+          if (movable(c.a)) in_way.insert(c.a);
         }
       }
       free = free || in_way.empty();
