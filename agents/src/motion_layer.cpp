@@ -408,47 +408,57 @@ QueryResult MotionLayer::PlanPlace(const WorldSnapshot& world, const std::string
         ++n_taken;
         continue;
       }
-      if (tried >= 12) break;
+      if (tried >= 30) break;
       // Primitives look the same upside down: a hand that grasped turned over may set the
-      // object down turned over, which the arm may reach where it cannot reach the other.
+      // object down turned over. Slots near the base are reached with the approach turned
+      // from the radial. Every hand pose the arm reaches is tried until one sets the object
+      // down and backs off clear of the neighbours.
       const auto accept = [&](const Eigen::VectorXd& q) { return held.IsStateValid(q); };
-      motion::Placement p;
       motion::IkResult pre;
-      // Slots near the base are reached with the approach turned from the radial.
+      std::optional<PlanResult> down_ok, up_ok;
+      bool reached = false;
       for (double turn : {0.0, 0.6, -0.6, 1.1, -1.1}) {
         for (const Pose& X :
              {X_TO, Pose(X_TO * Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()))}) {
-          p = motion::MakePlacement(*o, X, slots[k], self_.X_WB, options_.grasp, turn);
+          if (down_ok || tried >= 30) break;
+          const motion::Placement p =
+              motion::MakePlacement(*o, X, slots[k], self_.X_WB, options_.grasp, turn);
           pre = carry.ik().Solve(X_BW * p.X_WPre, q0, {}, accept);
-          if (pre.status == motion::IkStatus::kSolved) break;
+          if (pre.status != motion::IkStatus::kSolved) continue;
+          reached = true;
+          ++tried;
+          ++r.plans;
+          PlanResult down = lower.PlanLinear(pre.q, X_BW * p.X_WG);
+          if (down.status != PlanStatus::kSolved) {
+            last = fmt::format("setting down on {}: {}", SafeSlotId(*region, k), down.detail);
+            continue;
+          }
+          // Back off upwards without the object; it stands where it was set (not yet an
+          // obstacle in `checker`), between the open fingers.
+          MotionPlanner away(model_, checker->Clone(), options_.tool_link, options_.planner);
+          const Eigen::VectorXd open = m.WithOpening(down.path.back(), options_.grasp.max_opening);
+          ++r.plans;
+          PlanResult up = away.PlanLinear(open, X_BW * p.X_WPre);
+          if (up.status != PlanStatus::kSolved) {
+            last = fmt::format("backing off from {}: {}", SafeSlotId(*region, k), up.detail);
+            continue;
+          }
+          down_ok = std::move(down);
+          up_ok = std::move(up);
         }
-        if (pre.status == motion::IkStatus::kSolved) break;
+        if (down_ok) break;
       }
-      if (pre.status != motion::IkStatus::kSolved) {
+      if (!reached) {
         ++n_unreachable;
         last = fmt::format("slot {} is out of reach", SafeSlotId(*region, k));
         continue;
       }
-      ++tried;
-      ++r.plans;
-      const PlanResult down = lower.PlanLinear(pre.q, X_BW * p.X_WG);
-      if (down.status != PlanStatus::kSolved) {
-        last = fmt::format("setting down on {}: {}", SafeSlotId(*region, k), down.detail);
-        continue;
-      }
-      // Back off upwards without the object; it stands where it was set (not yet an
-      // obstacle in `checker`), between the open fingers.
-      MotionPlanner away(model_, checker->Clone(), options_.tool_link, options_.planner);
-      const Eigen::VectorXd open = m.WithOpening(down.path.back(), options_.grasp.max_opening);
-      ++r.plans;
-      const PlanResult up = away.PlanLinear(open, X_BW * p.X_WPre);
-      if (up.status != PlanStatus::kSolved) {
-        last = fmt::format("backing off from {}: {}", SafeSlotId(*region, k), up.detail);
-        continue;
-      }
+      if (!down_ok) continue;
+      const PlanResult& down = *down_ok;
+      const PlanResult& up = *up_ok;
       ++r.plans;
       const PlanResult transit =
-          carry.Plan(PlanRequest{q0, pre.q, std::nullopt, options_.plan_budget});
+          carry.Plan(PlanRequest{q0, down.path.front(), std::nullopt, options_.plan_budget});
       if (transit.status != PlanStatus::kSolved) {
         last = fmt::format("carrying to {}: {} {}", SafeSlotId(*region, k),
                            motion::PlanStatusName(transit.status), transit.detail);
