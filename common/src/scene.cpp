@@ -102,6 +102,14 @@ double HighestPoint(const Shape& shape, const Pose& X_WO) {
   return 2 * X_WO.translation().z() - LowestPoint(shape, X_WO);
 }
 
+bool ShapesOverlap(const Shape& a, const Pose& X_WA, const Shape& b, const Pose& X_WB,
+                   double tolerance) {
+  if (HighestPoint(a, X_WA) - tolerance <= LowestPoint(b, X_WB) ||
+      HighestPoint(b, X_WB) - tolerance <= LowestPoint(a, X_WA))
+    return false;
+  return ConvexPolygonsOverlap(Footprint(a, X_WA), Footprint(b, X_WB), tolerance);
+}
+
 Polygon2 Footprint(const Shape& shape, const Pose& X_WO) {
   std::vector<Eigen::Vector2d> xy;
   for (const auto& p : SurfacePoints(shape, X_WO)) xy.push_back(p.head<2>());
@@ -450,7 +458,8 @@ std::vector<Eigen::Vector3d> SafeSlots(const SafeRegion& region, double spacing)
   for (int j = 0; j < ny; ++j) {
     for (int i = 0; i < nx; ++i) {
       // The grid centred on the region.
-      const Eigen::Vector3d local(spacing * (i + 0.5 - nx / 2.0), spacing * (j + 0.5 - ny / 2.0), 0);
+      const Eigen::Vector3d local(spacing * (i + 0.5 - nx / 2.0), spacing * (j + 0.5 - ny / 2.0),
+                                  0);
       out.push_back(region.X_WS * local);
     }
   }

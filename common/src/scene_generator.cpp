@@ -47,6 +47,12 @@ constexpr double kMass = 0.2;
   throw ConfigError("generator", field, value, why);
 }
 
+// Where a robot's safe region lies in its base frame, and its size.
+constexpr double kSafeRegionX = -0.10;
+constexpr double kSafeRegionY = 0.51;
+constexpr double kSafeRegionSizeX = 0.36;
+constexpr double kSafeRegionSizeY = 0.48;
+
 // Robots and table: two facing across the table, or R spread along a square table's sides.
 void PlaceRobots(Scene& scene, const ClutterOptions& o) {
   const auto add_robot = [&](int i, const Eigen::Vector2d& p, double yaw) {
@@ -63,16 +69,16 @@ void PlaceRobots(Scene& scene, const ClutterOptions& o) {
     // (nearer ones the arm reaches only folded onto itself).
     SafeRegion s;
     s.id = fmt::format("safe_{}", r.id);
-    s.X_WS = r.X_WB * MakePose({-0.10, -0.51, 0}, 0, 0, 0);
-    s.size_x = 0.36;
-    s.size_y = 0.48;
+    s.X_WS = r.X_WB * MakePose({kSafeRegionX, -kSafeRegionY, 0}, 0, 0, 0);
+    s.size_x = kSafeRegionSizeX;
+    s.size_y = kSafeRegionSizeY;
     s.origin.field = fmt::format("safe_regions[{}]", scene.safe_regions.size());
     scene.safe_regions.push_back(s);
     // Two facing robots have room beside the left shoulder too (around a larger table it
     // is the neighbour's right).
     if (o.robots == 2) {
       s.id = fmt::format("safe_{}_left", r.id);
-      s.X_WS = r.X_WB * MakePose({-0.10, 0.51, 0}, 0, 0, 0);
+      s.X_WS = r.X_WB * MakePose({kSafeRegionX, kSafeRegionY, 0}, 0, 0, 0);
       s.origin.field = fmt::format("safe_regions[{}]", scene.safe_regions.size());
       scene.safe_regions.push_back(s);
     }
@@ -264,6 +270,55 @@ Scene GenerateClutterScene(const ClutterOptions& o) {
   rng.Shuffle(ids);
   scene.targets.assign(ids.begin(), ids.begin() + o.num_targets);
   return scene;
+}
+
+std::vector<std::string> AddDefaultSafeRegions(Scene& scene) {
+  std::vector<std::string> out;
+  const double top = scene.table.X_WT.translation().z();
+  std::vector<Polygon2> taken = {TableFootprint(scene.table)};
+  for (const auto& f : scene.fixtures) {
+    // What stands above the table top's height is in the way; legs and stands are not.
+    if (HighestPoint(f.shape, f.X_WF) > top + 1e-3) taken.push_back(Footprint(f.shape, f.X_WF));
+  }
+  for (const auto& o : scene.objects) taken.push_back(Footprint(o.shape, o.X_WO));
+  for (const auto& r : scene.safe_regions)
+    taken.push_back(RectangleFootprint(r.X_WS, r.size_x / 2, r.size_y / 2));
+  for (const auto& robot : scene.robots) {
+    std::vector<Polygon2> others = taken;
+    for (const auto& r : scene.robots) {
+      if (r.id != robot.id) others.push_back(CircleFootprint(r.X_WB.translation().head<2>(), 0.2));
+    }
+    bool placed = false;
+    for (const double side : {-1.0, 1.0}) {
+      Pose X_WS = robot.X_WB * MakePose({kSafeRegionX, side * kSafeRegionY, 0}, 0, 0, 0);
+      X_WS.translation().z() = top;
+      const Polygon2 outline = RectangleFootprint(X_WS, kSafeRegionSizeX / 2, kSafeRegionSizeY / 2);
+      bool free = true;
+      for (const auto& p : others) free = free && !ConvexPolygonsOverlap(outline, p, 1e-6);
+      if (!free) continue;
+      SafeRegion s;
+      s.id = fmt::format("safe_{}", robot.id);
+      s.X_WS = X_WS;
+      s.size_x = kSafeRegionSizeX;
+      s.size_y = kSafeRegionSizeY;
+      s.origin.field = fmt::format("safe_regions[{}] (added)", scene.safe_regions.size());
+      const Eigen::Vector3d p = X_WS.translation();
+      out.push_back(fmt::format(
+          "{}: added safe region '{}' beside robot '{}''s {} shoulder, centre [{:.3f}, {:.3f}, "
+          "{:.3f}], {} x {} m",
+          scene.source, s.id, robot.id, side < 0 ? "right" : "left", p.x(), p.y(), p.z(), s.size_x,
+          s.size_y));
+      taken.push_back(outline);
+      scene.safe_regions.push_back(std::move(s));
+      placed = true;
+      break;
+    }
+    if (!placed) {
+      out.push_back(fmt::format("{}: no free place for a safe region beside robot '{}'",
+                                scene.source, robot.id));
+    }
+  }
+  return out;
 }
 
 }  // namespace mrtmp

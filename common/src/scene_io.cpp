@@ -5,6 +5,7 @@
 #include <functional>
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <yaml-cpp/yaml.h>
 
 #include "mrtmp/common/paths.h"
@@ -269,6 +270,33 @@ Scene ParseMoveItScene(const YamlField& root, const SceneLoadOptions& options,
     }
   }
 
+  // MoveIt scenes may let obstacles interpenetrate; the world cannot simulate that, so an
+  // object that overlaps another object or a fixture stays where it is, as a fixture (and
+  // so, in turn, may others).
+  constexpr double kOverlapTolerance = 1e-3;  // as the scene check's
+  for (bool changed = true; changed;) {
+    changed = false;
+    for (std::size_t i = 0; i < scene.objects.size() && !changed; ++i) {
+      const SceneObject& o = scene.objects[i];
+      std::string other;
+      for (std::size_t j = 0; j < scene.objects.size() && other.empty(); ++j) {
+        if (j != i && ShapesOverlap(o.shape, o.X_WO, scene.objects[j].shape, scene.objects[j].X_WO,
+                                    kOverlapTolerance))
+          other = "object '" + scene.objects[j].id + "'";
+      }
+      for (const auto& f : scene.fixtures) {
+        if (other.empty() && ShapesOverlap(o.shape, o.X_WO, f.shape, f.X_WF, kOverlapTolerance))
+          other = "fixture '" + f.id + "'";
+      }
+      if (other.empty()) continue;
+      warn(fmt::format("{} ('{}'): overlaps {}; kept in place as a fixture", o.origin.field, o.id,
+                       other));
+      scene.fixtures.push_back({o.id, o.shape, o.X_WO, o.origin});
+      scene.objects.erase(scene.objects.begin() + static_cast<long>(i));
+      changed = true;
+    }
+  }
+
   // One robot, at the virtual joint's transform, with the joint values the scene gives.
   SceneRobot robot;
   robot.id = root.Has("robot_model_name") ? root["robot_model_name"].AsString() : "robot";
@@ -286,6 +314,7 @@ Scene ParseMoveItScene(const YamlField& root, const SceneLoadOptions& options,
   }
   const RobotDescription description = LoadRobotDescription(robot.description_path.string());
   robot.initial_joints.assign(description.joints.size(), 0.0);
+  bool set = false;
   if (root.Has("robot_state") && root["robot_state"].Has("joint_state")) {
     const YamlField js = root["robot_state"]["joint_state"];
     const auto names = js["name"].AsStrings();
@@ -293,7 +322,13 @@ Scene ParseMoveItScene(const YamlField& root, const SceneLoadOptions& options,
     for (std::size_t i = 0; i < names.size(); ++i) {
       const int j = description.JointIndex(names[i]);
       if (j >= 0) robot.initial_joints[j] = values[i];
+      set = set || (j >= 0 && values[i] != 0.0);
     }
+  }
+  if (!set && options.moveit_unset_joints.size() == description.joints.size()) {
+    robot.initial_joints = options.moveit_unset_joints;
+    warn(fmt::format("robot_state: no joint is set; robot '{}' starts in [{}]", robot.id,
+                     fmt::join(robot.initial_joints, ", ")));
   }
   for (std::size_t j = 0; j < description.joints.size(); ++j) {
     const auto& joint = description.joints[j];
@@ -359,18 +394,20 @@ SceneFormat DetectFormat(const YamlField& root) {
 
 }  // namespace
 
-std::vector<std::pair<std::string, std::string>> MoveItAllowedCollisions(const std::string& yaml_text,
-                                                                         const std::string& source) {
+std::vector<std::pair<std::string, std::string>> MoveItAllowedCollisions(
+    const std::string& yaml_text, const std::string& source) {
   const YamlField root = YamlField::Parse(yaml_text, source);
   std::vector<std::pair<std::string, std::string>> out;
   if (!root.Has("allowed_collision_matrix")) return out;
   const YamlField acm = root["allowed_collision_matrix"];
   const auto names = acm["entry_names"].AsStrings();
   const auto rows = acm["entry_values"].Elements();
-  if (rows.size() != names.size()) acm["entry_values"].Fail(fmt::format("{} rows for {} names", rows.size(), names.size()));
+  if (rows.size() != names.size())
+    acm["entry_values"].Fail(fmt::format("{} rows for {} names", rows.size(), names.size()));
   for (std::size_t i = 0; i < names.size(); ++i) {
     const auto row = rows[i].Elements();
-    if (row.size() != names.size()) rows[i].Fail(fmt::format("{} values for {} names", row.size(), names.size()));
+    if (row.size() != names.size())
+      rows[i].Fail(fmt::format("{} values for {} names", row.size(), names.size()));
     for (std::size_t j = i + 1; j < names.size(); ++j) {
       if (row[j].AsBool()) out.emplace_back(names[i], names[j]);
     }

@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include "mrtmp/common/paths.h"
+#include "mrtmp/common/scene_generator.h"
 #include "mrtmp/common/yaml_field.h"
 
 namespace mrtmp {
@@ -305,11 +306,15 @@ TEST(MoveItImportTest, MotionBenchMakerTablePick) {
   EXPECT_DOUBLE_EQ(scene.table.size_x, 1.2);
   EXPECT_DOUBLE_EQ(scene.table.size_y, 2.0);
   EXPECT_EQ(scene.table.origin.field, "world.collision_objects[11].primitives[0]");
-  std::vector<std::string> ids;
+  // Cube and Object3 interpenetrate (a collision world, not a physical one): both stay
+  // where they are, as fixtures, beside the four legs.
+  std::vector<std::string> ids, fixtures;
   for (const auto& o : scene.objects) ids.push_back(o.id);
-  EXPECT_EQ(ids, (std::vector<std::string>{"Can1", "Cube", "Object1", "Object2", "Object3",
-                                           "Object4", "Object5"}));
-  EXPECT_EQ(scene.fixtures.size(), 4u);  // the legs
+  for (const auto& f : scene.fixtures) fixtures.push_back(f.id);
+  EXPECT_EQ(ids, (std::vector<std::string>{"Can1", "Object1", "Object2", "Object4", "Object5"}));
+  ASSERT_EQ(fixtures.size(), 6u);
+  EXPECT_EQ(fixtures[4], "Cube");
+  EXPECT_EQ(fixtures[5], "Object3");
   // MoveIt cylinders are [height, radius].
   EXPECT_DOUBLE_EQ(scene.objects[0].shape.radius, 0.03);
   EXPECT_DOUBLE_EQ(scene.objects[0].shape.length, 0.12);
@@ -320,20 +325,72 @@ TEST(MoveItImportTest, MotionBenchMakerTablePick) {
   ASSERT_EQ(scene.robots.size(), 1u);
   EXPECT_EQ(scene.robots[0].id, "panda");
   EXPECT_TRUE(scene.robots[0].X_WB.isApprox(Pose::Identity()));
-  // The scene's placeholder joints (all 0) put joint 4 beyond its limit: clamped, with a warning.
-  EXPECT_DOUBLE_EQ(scene.robots[0].initial_joints[3], -0.0698);
-  bool clamp_warned = false, placed_warned = false;
+  // The scene's placeholder joints (all 0, in self-collision) are MoveIt's unset state: the
+  // robot starts in the ready pose instead, with a warning.
+  EXPECT_EQ(scene.robots[0].initial_joints, SceneLoadOptions{}.moveit_unset_joints);
+  bool joints_warned = false, placed_warned = false, fixture_warned = false;
   for (const auto& w : warnings) {
-    clamp_warned |= w.find("panda_joint4") != std::string::npos;
+    joints_warned |= w.find("robot_state: no joint is set") != std::string::npos;
     placed_warned |= w.find("'Can1'): placed onto the table") != std::string::npos;
+    fixture_warned |= w.find("('Cube'): overlaps object 'Object3'; kept in place as a fixture") !=
+                      std::string::npos;
   }
-  EXPECT_TRUE(clamp_warned);
+  EXPECT_TRUE(joints_warned);
   EXPECT_TRUE(placed_warned);
-  // MotionBenchMaker's collision worlds are not physical: the validator says so.
-  const auto problems = ValidateScene(scene);
-  ASSERT_EQ(problems.size(), 1u);
-  EXPECT_EQ(problems[0].field(), "world.collision_objects[1].primitives[0] ('Cube')");
-  EXPECT_EQ(problems[0].problem(), "overlaps object 'Object3'");
+  EXPECT_TRUE(fixture_warned);
+  EXPECT_TRUE(ValidateScene(scene).empty());
+  // With set joints, the scene's values stand (clamped into the limits).
+  SceneLoadOptions keep;
+  keep.moveit_unset_joints.clear();
+  const Scene kept = ParseScene(text, path, "", keep, nullptr);
+  EXPECT_DOUBLE_EQ(kept.robots[0].initial_joints[3], -0.0698);
+
+  // It has no safe region; one is added beside the robot, off the table, at the table
+  // top's height, and the scene can run.
+  Scene runnable = scene;
+  runnable.targets = {"Can1"};
+  EXPECT_EQ(ValidateSceneForRun(runnable).size(), 1u);
+  const auto added = AddDefaultSafeRegions(runnable);
+  ASSERT_EQ(added.size(), 1u);
+  EXPECT_NE(added[0].find("added safe region 'safe_panda' beside robot 'panda''s right shoulder"),
+            std::string::npos)
+      << added[0];
+  ASSERT_EQ(runnable.safe_regions.size(), 1u);
+  const SafeRegion& region = runnable.safe_regions[0];
+  EXPECT_NEAR(region.X_WS.translation().z(), runnable.table.X_WT.translation().z(), 1e-12);
+  EXPECT_FALSE(ConvexPolygonsOverlap(RectangleFootprint(region.X_WS, 0.18, 0.24),
+                                     TableFootprint(runnable.table)));
+  EXPECT_TRUE(ValidateScene(runnable).empty());
+  EXPECT_TRUE(ValidateSceneForRun(runnable).empty());
+}
+
+// Where the right shoulder's place is taken, the region goes to the left; with both taken,
+// none is added and the caller is told.
+TEST(MoveItImportTest, DefaultSafeRegionsAvoidWhatIsThere) {
+  ClutterOptions c;
+  c.objects = 6;
+  Scene scene = GenerateClutterScene(c);
+  scene.safe_regions.clear();
+  const Pose X_WB = scene.robots[0].X_WB;
+  Fixture post;
+  post.id = "post";
+  post.shape = Shape::Box(0.1, 0.1, 1.0);
+  post.X_WF = X_WB * MakePose({-0.10, -0.51, 0}, 0, 0, 0);  // where r1's right one would go
+  scene.fixtures.push_back(post);
+  Scene left = scene;
+  auto added = AddDefaultSafeRegions(left);
+  ASSERT_EQ(left.safe_regions.size(), 2u);
+  EXPECT_NE(added[0].find("beside robot 'r1''s left shoulder"), std::string::npos) << added[0];
+  EXPECT_NE(added[1].find("beside robot 'r2''s right shoulder"), std::string::npos) << added[1];
+  EXPECT_GT((X_WB.inverse() * left.safe_regions[0].X_WS.translation()).y(), 0);
+  EXPECT_TRUE(ValidateScene(left).empty());
+  post.X_WF = X_WB * MakePose({-0.10, 0.51, 0}, 0, 0, 0);
+  scene.fixtures.push_back(post);
+  added = AddDefaultSafeRegions(scene);
+  ASSERT_EQ(scene.safe_regions.size(), 1u);
+  EXPECT_EQ(scene.safe_regions[0].id, "safe_r2");
+  EXPECT_NE(added[0].find("no free place for a safe region beside robot 'r1'"), std::string::npos)
+      << added[0];
 }
 
 TEST(MoveItImportTest, MeshesAreReportedAndZeroQuaternionsRefused) {

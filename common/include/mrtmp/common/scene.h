@@ -134,6 +134,11 @@ struct SceneLoadOptions {
   double moveit_support_tolerance = 0.05;
   /// Robot description used for robots of MoveIt scenes.
   std::string moveit_robot_description = "mrtmp://robots/panda.urdf";
+  /// Joints (URDF chain order) a MoveIt scene's robot starts in when the scene leaves
+  /// them unset (no joint_state, or every value 0: MoveIt's default, which puts the Panda
+  /// in self-collision); empty: keep the scene's. Default: the Panda's ready pose.
+  std::vector<double> moveit_unset_joints = {0, -0.785398163, 0,           -2.35619449,
+                                             0, 1.57079633,   0.785398163, 0.04};
 };
 
 /// Parses scene YAML text. `source` names it in errors. Relative robot descriptions
@@ -197,6 +202,11 @@ double HighestPoint(const Shape& shape, const Pose& X_WO);
 
 /// The convex outline of a shape projected onto the xy plane of W.
 Polygon2 Footprint(const Shape& shape, const Pose& X_WO);
+
+/// True when two shapes' vertical extents and footprints overlap by more than `tolerance`
+/// (the scene check's test; a box tilted about a horizontal axis counts by its hull).
+bool ShapesOverlap(const Shape& a, const Pose& X_WA, const Shape& b, const Pose& X_WB,
+                   double tolerance);
 
 /// The table top as a polygon in W's xy plane.
 Polygon2 TableFootprint(const Table& table);

@@ -38,6 +38,14 @@ struct ClutterOptions {
 /// e.g. more objects than fit on the table at the requested clutter.
 Scene GenerateClutterScene(const ClutterOptions& options);
 
+/// Safe regions for a scene that has none (a MoveIt scene, say): for each robot one
+/// region like the generator's (0.36 x 0.48 m, 12 slots), beside its right shoulder or,
+/// when that place is taken, its left, at the table top's height (the world's support
+/// plane). A place is taken when the region would overlap the table, a fixture, an
+/// object, another safe region or a disc of 0.2 m round another robot's base. Returns one
+/// line per region placed, and per robot for which no place was free.
+std::vector<std::string> AddDefaultSafeRegions(Scene& scene);
+
 /// True when the point (W, xy) is within reach of the robot by the generator's rule.
 bool WithinGeneratorReach(const SceneRobot& robot, const Eigen::Vector2d& p_W,
                           const ClutterOptions& options);
