@@ -4,7 +4,8 @@ mrtmp_library(deploy SOURCES src/launcher.cpp src/supervisor.cpp DEPS mrtmp::com
 # mrtmp::idl only for the list of topic names, to check their QoS profiles before a run.
 target_link_libraries(mrtmp_deploy PRIVATE mrtmp::idl)
 
-mrtmp_executable(mrtmp SOURCES src/main.cpp DEPS mrtmp::deploy)
+# add-targets is a DDS client of the allocator.
+mrtmp_executable(mrtmp SOURCES src/main.cpp src/add_targets.cpp DEPS mrtmp::deploy mrtmp::idl)
 # The launcher starts the roles from its own directory.
 add_dependencies(mrtmp mrtmp-world mrtmp-allocator mrtmp-agent)
 

@@ -1,5 +1,7 @@
 #include "allocator_node.h"
 
+#include <algorithm>
+
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
@@ -150,6 +152,43 @@ AllocatorNode::AllocatorNode(const CommonOptions& common, const AllocatorOptions
       },
       dds::Reader<msg::TaskProgressPubSubType>::OnGone{},
       convert::CheckOwnRobot<msg::TaskProgress>);
+  reply_writer_ = std::make_unique<dds::Writer<msg::TargetReplyPubSubType>>(
+      *participant_, topic::ALLOC_TARGET_REPLY, identity_);
+  request_reader_ = std::make_unique<dds::Reader<msg::TargetRequestPubSubType>>(
+      *participant_, topic::ALLOC_TARGET_REQUEST,
+      dds::ReaderChecks{msg::SCHEMA_VERSION, {msg::ROLE_TOOL, msg::ROLE_LAUNCHER}},
+      [this](const msg::TargetRequest& r, const auto&) {
+        std::vector<std::string> ids;
+        for (const auto& t : r.target_ids()) ids.push_back(t.to_string());
+        std::lock_guard<std::mutex> lock(mutex_);
+        const auto refused = coordinator_.AddTargets(ids, Now());
+        msg::TargetReply reply;
+        reply.request_id(r.request_id());
+        nlohmann::json refused_json = nlohmann::json::object();
+        for (const auto& id : ids) {
+          auto it = std::find_if(refused.begin(), refused.end(),
+                                 [&](const auto& p) { return p.first == id; });
+          if (it == refused.end()) {
+            reply.accepted().push_back(id);
+          } else {
+            reply.refused().push_back(id);
+            reply.reasons().push_back(it->second.substr(0, 255));
+            refused_json[id] = it->second;
+          }
+        }
+        std::vector<std::string> accepted;
+        for (const auto& a : reply.accepted()) accepted.push_back(a.to_string());
+        spdlog::info(
+            "targets requested by {} ({}): accepted [{}]{}", r.header().sender().to_string(),
+            r.request_id().to_string(), fmt::join(accepted, ","),
+            refused.empty() ? std::string() : fmt::format("; refused {}", refused_json.dump()));
+        target_requests_.push_back({{"request", r.request_id().to_string()},
+                                    {"from", r.header().sender().to_string()},
+                                    {"at_s", Now()},
+                                    {"accepted", accepted},
+                                    {"refused", refused_json}});
+        replies_.push_back(std::move(reply));
+      });
 }
 
 AllocatorNode::~AllocatorNode() = default;
@@ -264,9 +303,11 @@ nlohmann::json AllocatorNode::Report() const {
                      {topic::AGENT_STATUS, SampleCounts(*agent_reader_)},
                      {topic::ALLOC_BID, SampleCounts(*bid_reader_)},
                      {topic::ALLOC_ACK, SampleCounts(*ack_reader_)},
-                     {topic::TASK_PROGRESS, SampleCounts(*progress_reader_)}}},
+                     {topic::TASK_PROGRESS, SampleCounts(*progress_reader_)},
+                     {topic::ALLOC_TARGET_REQUEST, SampleCounts(*request_reader_)}}},
                    {"bids_refused", bids_refused_},
                    {"progress_refused", progress_refused_}};
+  r["target_requests"] = target_requests_;
   r["announcements"] = announcements_;
   r["bids"] = bids_;
   r["allocations"] = allocations_;
@@ -299,9 +340,11 @@ int AllocatorNode::Run(StopSignal& stop) {
     std::optional<msg::TargetAnnouncement> announcement;
     std::optional<msg::AssignmentSet> assignment;
     std::optional<msg::RunStatus> status;
+    std::vector<msg::TargetReply> replies;
     bool finished = false;
     {
       std::lock_guard<std::mutex> lock(mutex_);
+      replies.swap(replies_);
       if (auto a = coordinator_.Tick(Now())) {
         msg::TargetAnnouncement m;
         m.round_id(a->round_id);
@@ -349,6 +392,7 @@ int AllocatorNode::Run(StopSignal& stop) {
       std::lock_guard<std::mutex> lock(mutex_);
       coordinator_.MarkPublished(Now());
     }
+    for (auto& r : replies) reply_writer_->Write(r);
     if (status) run_writer_->Write(*status);
     if (finished) break;
   }

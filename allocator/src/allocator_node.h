@@ -50,6 +50,8 @@ class AllocatorNode : public Role {
   nlohmann::json allocations_ = nlohmann::json::array();
   std::uint64_t bids_refused_ = 0;
   std::uint64_t progress_refused_ = 0;
+  nlohmann::json target_requests_ = nlohmann::json::array();
+  std::vector<msg::TargetReply> replies_;  // to write from the run loop
   std::uint64_t allocation_stamp_ns_ = 0;  // wall clock when the newest allocation went out
   std::string started_at_;
 
@@ -63,6 +65,8 @@ class AllocatorNode : public Role {
   std::unique_ptr<dds::Reader<msg::BidPubSubType>> bid_reader_;
   std::unique_ptr<dds::Reader<msg::AssignmentAckPubSubType>> ack_reader_;
   std::unique_ptr<dds::Reader<msg::TaskProgressPubSubType>> progress_reader_;
+  std::unique_ptr<dds::Writer<msg::TargetReplyPubSubType>> reply_writer_;
+  std::unique_ptr<dds::Reader<msg::TargetRequestPubSubType>> request_reader_;
 };
 
 }  // namespace mrtmp::allocator

@@ -129,6 +129,33 @@ std::string RunCoordinator::OnProgress(const std::string& robot_id, const std::s
   return "";
 }
 
+std::vector<std::pair<std::string, std::string>> RunCoordinator::AddTargets(
+    const std::vector<std::string>& ids, double now) {
+  std::vector<std::pair<std::string, std::string>> refused;
+  bool added = false;
+  for (const auto& id : ids) {
+    if (phase_ == RunPhase::kWaitingForWorld) {
+      refused.emplace_back(id, "the world's scene is not known yet");
+    } else if (phase_ == RunPhase::kFinished) {
+      refused.emplace_back(id, "the run has finished");
+    } else if (!objects_.count(id)) {
+      refused.emplace_back(id, "no object of the scene has this id");
+    } else if (progress_.count(id)) {
+      refused.emplace_back(
+          id, fmt::format("already a target ({})", TargetStatusName(progress_.at(id).status)));
+    } else {
+      targets_.push_back(id);
+      progress_[id] = {};
+      added = true;
+    }
+  }
+  if (added) {
+    ++revision_;
+    Advance(now);
+  }
+  return refused;
+}
+
 void RunCoordinator::Advance(double now) {
   if (phase_ == RunPhase::kFinished || phase_ == RunPhase::kWaitingForWorld) return;
   // A pending target no live agent can still try has failed for good.

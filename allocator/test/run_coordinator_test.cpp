@@ -126,6 +126,58 @@ TEST(RunCoordinatorTest, AFailedTargetGoesToANewRoundAmongTheOthers) {
       << c.summary();
 }
 
+// Targets that arrive during the run: refused when they are no object, already a target,
+// or too early or late; otherwise they wait for the allocation in force to be accepted and
+// then get a round of their own, while the earlier assignments stand.
+TEST(RunCoordinatorTest, TargetsArrivingAtRunTimeGetANewRound) {
+  using P = RunCoordinator::Progress;
+  using Refusals = std::vector<std::pair<std::string, std::string>>;
+  RunCoordinator early({});
+  EXPECT_EQ(early.AddTargets({"t2"}, 0.0),
+            (Refusals{{"t2", "the world's scene is not known yet"}}));
+
+  RunCoordinator c({1.0, 3.0, 4.0, {}});
+  AnnounceToTwo(c, {"t1"});
+  EXPECT_EQ(c.AddTargets({"t2"}, 0.25), Refusals{});
+  EXPECT_EQ(c.round_targets(), std::vector<std::string>{"t1"}) << "round 1 is not changed";
+  EXPECT_EQ(c.AddTargets({"zz", "t1", "t2"}, 0.26),
+            (Refusals{{"zz", "no object of the scene has this id"},
+                      {"t1", "already a target (pending)"},
+                      {"t2", "already a target (pending)"}}));
+  c.OnBid("r1", 1, "t1", {true, {}});
+  c.OnBid("r2", 1, "t1", {true, {"a"}});
+  c.Tick(0.3);
+  auto alloc = c.TakeAllocation();
+  ASSERT_TRUE(alloc);
+  EXPECT_EQ(alloc->assignments.assignments.size(), 1u);
+  EXPECT_FALSE(c.Tick(0.35)) << "no new round before the allocation is accepted";
+  c.OnAck("r1", 1, 1);
+  c.OnAck("r2", 1, 1);
+  c.Tick(0.4);
+  const auto round2 = c.Tick(0.5);
+  ASSERT_TRUE(round2) << RunPhaseName(c.phase());
+  EXPECT_EQ(round2->round_id, 2u);
+  EXPECT_EQ(round2->targets, std::vector<std::string>{"t2"});
+  c.OnBid("r1", 2, "t2", {true, {"a", "b"}});
+  c.OnBid("r2", 2, "t2", {true, {}});
+  c.Tick(0.6);
+  alloc = c.TakeAllocation();
+  ASSERT_TRUE(alloc);
+  EXPECT_EQ(alloc->epoch, 2u);
+  EXPECT_EQ(alloc->assignments.queues.at("r1"), std::vector<std::string>{"t1"});
+  EXPECT_EQ(alloc->assignments.queues.at("r2"), std::vector<std::string>{"t2"});
+  c.OnAck("r1", 2, 1);
+  c.OnAck("r2", 2, 1);
+  c.Tick(0.7);
+  EXPECT_EQ(c.OnProgress("r1", "t1", P::kPicked, "", {}, 1, 0.8), "");
+  EXPECT_EQ(c.OnProgress("r2", "t2", P::kPicked, "", {}, 1, 0.9), "");
+  c.Tick(1.0);
+  EXPECT_EQ(c.phase(), RunPhase::kFinished);
+  EXPECT_TRUE(c.success()) << c.summary();
+  EXPECT_NE(c.summary().find("picked 2 of 2 targets"), std::string::npos) << c.summary();
+  EXPECT_EQ(c.AddTargets({"a"}, 1.1), (Refusals{{"a", "the run has finished"}}));
+}
+
 TEST(RunCoordinatorTest, BidsFromElsewhereAreRefused) {
   RunCoordinator c({});
   ASSERT_NO_FATAL_FAILURE(AnnounceToTwo(c, {"t1"}));

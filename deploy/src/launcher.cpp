@@ -60,6 +60,10 @@ Scene ResolveRunScene(const RunOptions& o) {
     scene = GenerateClutterScene(c);
   }
   if (!o.targets.empty()) SetTargets(scene, o.targets, "--targets");
+  // A scene without safe regions (MoveIt scenes have none) gets one beside each robot.
+  if (scene.safe_regions.empty()) {
+    for (const auto& line : AddDefaultSafeRegions(scene)) spdlog::warn("{}", line);
+  }
   // The world reads a copy of the scene in the run directory: references relative to the
   // original file become absolute so that they resolve the same.
   for (auto& r : scene.robots) {
@@ -169,13 +173,17 @@ void Summarise(nlohmann::json& report, double wall_s) {
   report["collisions"] = collisions.size();
   report["collision_events"] = collisions;
   int picked = 0;
+  // The scene's targets, and those added while the run went on (`mrtmp add-targets`).
+  std::size_t total = report["scene"]["targets"].size();
   if (allocator && allocator->contains("outcome") && (*allocator)["outcome"].contains("targets")) {
     for (const auto& [t, p] : (*allocator)["outcome"]["targets"].items())
       picked += p.value("status", "") == "picked";
     report["targets"] = (*allocator)["outcome"]["targets"];
+    total = std::max(total, report["targets"].size());
   }
   report["targets_picked"] = picked;
-  report["targets_total"] = report["scene"]["targets"].size();
+  report["targets_total"] = total;
+  if (allocator) report["target_requests"] = (*allocator)["target_requests"];
   if (allocator) {
     const auto& allocations = (*allocator)["allocations"];
     report["allocation"] = allocations.empty() ? nlohmann::json() : allocations.back();

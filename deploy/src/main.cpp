@@ -2,12 +2,14 @@
 //   mrtmp run ...             start a whole run: world, allocator, one agent per robot
 //   mrtmp scene generate ...  write a generated clutter scene
 //   mrtmp scene check FILE    validate a scene file
+//   mrtmp add-targets ID...   ask the allocator of a running run to pick more targets
 #include <iostream>
 
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 #include <CLI/CLI.hpp>
 
+#include "add_targets.h"
 #include "mrtmp/common/logging.h"
 #include "mrtmp/common/paths.h"
 #include "mrtmp/common/scene.h"
@@ -98,6 +100,9 @@ int main(int argc, char** argv) {
   CLI::App* run_cmd = nullptr;
   CLI::App* generate_cmd = nullptr;
   CLI::App* check_cmd = nullptr;
+  CLI::App* add_cmd = nullptr;
+  std::vector<std::string> add_targets;
+  double add_wait = 10.0;
   CLI::Option* domain_opt = nullptr;
   CLI::Option* robots_opt = nullptr;
   CLI::Option* num_targets_opt = nullptr;
@@ -172,6 +177,13 @@ int main(int argc, char** argv) {
         check_cmd =
             scene_cmd->add_subcommand("check", "validate a scene file (mrtmp or MoveIt YAML)");
         check_cmd->add_option("file", check_file, "scene file")->required();
+
+        add_cmd = app.add_subcommand(
+            "add-targets", "ask the allocator of a running run (--domain) to pick more targets");
+        add_cmd->add_option("targets", add_targets, "object ids")->required();
+        add_cmd->add_option("--wait", add_wait, "seconds to wait for the allocator's answer")
+            ->check(CLI::Range(0.1, 3600.0))
+            ->capture_default_str();
       },
       [&](const mrtmp::CommonOptions& common) -> std::unique_ptr<mrtmp::Role> {
         if (generate_cmd->parsed()) {
@@ -181,6 +193,13 @@ int main(int argc, char** argv) {
           return std::make_unique<GenerateScene>(generate, out);
         }
         if (check_cmd->parsed()) return std::make_unique<CheckScene>(check_file);
+        if (add_cmd->parsed()) {
+          if (domain_opt->count() == 0) {
+            throw mrtmp::ConfigError("command line", "--domain", "(none)",
+                                     "add-targets needs the domain of the run (see its log)");
+          }
+          return std::make_unique<mrtmp::deploy::AddTargets>(common, add_targets, add_wait);
+        }
         if (domain_opt->count() > 0) run.domain = common.domain_id;
         run.robots_given = robots_opt->count() > 0;
         if (num_targets_opt->count() > 0) run.num_targets = num_targets;

@@ -22,20 +22,22 @@ struct PickRunResult {
   json report;
 };
 
+// `scene`: a file of tests/system/scenes, or a path from the source tree's top.
 PickRunResult PickRun(const std::string& scene, std::vector<std::string> extra = {}) {
   const DomainLock domain = DomainLock::Acquire();
   const std::string dir = FreshDir();
-  std::vector<std::string> args = {"run",
-                                   "--domain",
-                                   std::to_string(domain.id()),
-                                   "--run-dir",
-                                   dir,
-                                   "--report",
-                                   dir + "/report.json",
-                                   "--timeout",
-                                   "150",
-                                   "--scene",
-                                   Source("tests/system/scenes/" + scene)};
+  std::vector<std::string> args = {
+      "run",
+      "--domain",
+      std::to_string(domain.id()),
+      "--run-dir",
+      dir,
+      "--report",
+      dir + "/report.json",
+      "--timeout",
+      "150",
+      "--scene",
+      Source(scene.find('/') == std::string::npos ? "tests/system/scenes/" + scene : scene)};
   args.insert(args.end(), extra.begin(), extra.end());
   PickRunResult r;
   r.out = RunCommand(Bin("mrtmp"), args, std::chrono::seconds(170));
@@ -198,6 +200,60 @@ TEST(PickTest, AnUnreachableTargetFailsTheRunClearly) {
       std::string::npos)
       << r.out.output;
   EXPECT_EQ(ObjectStatus(r.report, "t1"), "on_table") << "nothing moved it";
+}
+
+// A MotionBenchMaker scene (MoveIt PlanningScene YAML) runs as it is, with --targets: its
+// interpenetrating obstacles stay as fixtures, the robot starts from the ready pose, and a
+// safe region is added beside it; the can is picked.
+TEST(PickTest, AMoveItSceneRunsWithTargets) {
+  const PickRunResult r =
+      PickRun("common/test/data/mbm_table_pick_scene0001.yaml", {"--targets", "Can1"});
+  ExpectPickedCleanly(r, 1);
+  EXPECT_TRUE(PickTask(r.report, "panda", "Can1").at("success").get<bool>());
+  EXPECT_EQ(ObjectStatus(r.report, "Can1"), "in_safe_region");
+  EXPECT_NE(r.out.output.find("added safe region 'safe_panda'"), std::string::npos) << r.out.output;
+  EXPECT_NE(r.out.output.find("('Cube'): overlaps object 'Object3'; kept in place as a fixture"),
+            std::string::npos)
+      << r.out.output;
+}
+
+// A user asks a running run for one more target (`mrtmp add-targets`, paper sec. 3.2 has
+// all targets known up front): an unknown id is refused with the reason, a real object is
+// accepted, gets a round of its own and is picked; the report counts it.
+TEST(PickTest, ATargetAddedDuringTheRunGetsANewRoundAndIsPicked) {
+  using namespace std::chrono_literals;
+  const DomainLock domain = DomainLock::Acquire();
+  const std::string dir = FreshDir();
+  const std::string d = std::to_string(domain.id());
+  Background bg;
+  // Three times real time: slow enough that the run is still going when the request comes.
+  bg.Start("run", Bin("mrtmp"),
+           {"run", "--domain", d, "--run-dir", dir, "--timeout", "150", "--time-scale", "3",
+            "--scene", Source("tests/system/scenes/open_target.yaml")});
+  ASSERT_TRUE(bg.WaitFor(
+      [&] { return bg.output().find("round 1: allocation 1") != std::string::npos; }, 60s))
+      << bg.output();
+  const Outcome bad = RunCommand(Bin("mrtmp"), {"add-targets", "--domain", d, "zz"});
+  EXPECT_NE(bad.status, 0) << bad.output;
+  EXPECT_NE(bad.output.find("refused: zz: no object of the scene has this id"), std::string::npos)
+      << bad.output;
+  const Outcome good = RunCommand(Bin("mrtmp"), {"add-targets", "--domain", d, "o1"});
+  EXPECT_EQ(good.status, 0) << good.output;
+  EXPECT_NE(good.output.find("accepted: [o1]"), std::string::npos) << good.output;
+  ASSERT_TRUE(bg.WaitAll(150s)) << bg.output();
+  EXPECT_EQ(bg.child(0).status(), 0) << bg.output();
+  const json report = ReadJson(dir + "/report.json");
+  EXPECT_TRUE(report.at("success").get<bool>()) << report.at("summary");
+  EXPECT_EQ(report.at("targets_total"), 2);
+  EXPECT_EQ(report.at("targets_picked"), 2);
+  EXPECT_EQ(report.at("targets").at("o1").at("status"), "picked");
+  EXPECT_EQ(report.at("collisions"), 0);
+  EXPECT_EQ(ObjectStatus(report, "o1"), "in_safe_region");
+  const json& announcements = ProcessReport(report, "allocator").at("announcements");
+  ASSERT_GE(announcements.size(), 2u);
+  EXPECT_EQ(announcements.back().at("targets"), json::array({"o1"})) << "a round of its own";
+  ASSERT_EQ(report.at("target_requests").size(), 2u);
+  EXPECT_EQ(report.at("target_requests")[1].at("accepted"), json::array({"o1"}));
 }
 
 }  // namespace

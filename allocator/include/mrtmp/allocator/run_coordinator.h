@@ -102,6 +102,12 @@ class RunCoordinator {
   std::string OnProgress(const std::string& robot_id, const std::string& target, Progress progress,
                          const std::string& reason, const std::vector<std::string>& removed,
                          int depth, double now);
+  /// Targets that arrive while the run goes on (paper sec. 3.2 allocates once; here a new
+  /// round starts for them as soon as the allocation in force is accepted). Each id must
+  /// be an object of the scene and not a target yet; the run must have its scene and not
+  /// have finished. Returns, per refused id, why; the others are targets from now on.
+  std::vector<std::pair<std::string, std::string>> AddTargets(const std::vector<std::string>& ids,
+                                                              double now);
   const std::map<std::string, TargetProgress>& targets() const { return progress_; }
   /// The targets of the current round.
   const std::vector<std::string>& round_targets() const { return round_targets_; }
