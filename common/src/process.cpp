@@ -61,9 +61,10 @@ void AddCommonOptions(CLI::App& app, CommonOptions& options) {
 
 unsigned long long RandomIncarnation() {
   std::random_device rd;
-  return (static_cast<unsigned long long>(rd()) << 32) ^ rd() ^
-         static_cast<unsigned long long>(
-             std::chrono::steady_clock::now().time_since_epoch().count());
+  const auto ms = std::chrono::duration_cast<std::chrono::milliseconds>(
+                      std::chrono::system_clock::now().time_since_epoch())
+                      .count();
+  return (static_cast<unsigned long long>(ms) << 16) | (rd() & 0xffffu);
 }
 
 std::string HostName() {

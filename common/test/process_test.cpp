@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <fstream>
+#include <set>
 #include <thread>
 
 #include <gtest/gtest.h>
@@ -105,6 +106,18 @@ TEST(ProcessTest, SigtermStopsTheRole) {
   const Result r = RunProbe({}, 0, true);
   killer.join();
   EXPECT_EQ(r.code, 128 + SIGTERM);
+}
+
+// A process started later has a larger incarnation (an agent's epoch), so that the world
+// can refuse a dead predecessor's commands as stale; two at once still differ.
+TEST(ProcessTest, IncarnationsGrowWithTimeAndDiffer) {
+  const unsigned long long a = RandomIncarnation();
+  std::this_thread::sleep_for(std::chrono::milliseconds(3));
+  const unsigned long long b = RandomIncarnation();
+  EXPECT_LT(a, b);
+  std::set<unsigned long long> seen;
+  for (int i = 0; i < 100; ++i) seen.insert(RandomIncarnation());
+  EXPECT_GT(seen.size(), 90u);
 }
 
 }  // namespace

@@ -13,8 +13,10 @@
   gain 250, participant gain 2) holds at most 119 participants per domain and host, so
   the range covers all of them.
 
-  Leases: a participant that dies without saying goodbye is dropped after 2 s; writers
-  with liveliness assert it automatically and are declared lost 2 s after they stop.
+  Leases: a participant that dies without saying goodbye (SIGKILL, a partition) is dropped
+  1 s after its last announcement (every 0.25 s), and with it its writers: measured, a
+  killed agent is noticed 0.8 to 1.0 s after the kill (tests/fault). Writers' own AUTOMATIC
+  liveliness (topics.xml, 1 s) did not fire before the participant lease in that test.
 
   multihost.xml is the participant profile for several machines.
 -->
@@ -45,8 +47,8 @@
         </userTransports>
         <builtin>
           <discovery_config>
-            <leaseDuration><sec>2</sec></leaseDuration>
-            <leaseAnnouncement><sec>0</sec><nanosec>500000000</nanosec></leaseAnnouncement>
+            <leaseDuration><sec>1</sec></leaseDuration>
+            <leaseAnnouncement><sec>0</sec><nanosec>250000000</nanosec></leaseAnnouncement>
           </discovery_config>
           <metatrafficUnicastLocatorList>
             <locator><udpv4><address>127.0.0.1</address></udpv4></locator>

@@ -82,7 +82,10 @@ int RunProcess(int argc, char** argv, const ProcessInfo& info,
 /// Adds --domain, --qos, --log-level, --report to an app (RunProcess does this).
 void AddCommonOptions(CLI::App& app, CommonOptions& options);
 
-/// A random 64-bit number from the OS, e.g. for process incarnations.
+/// A process incarnation (an agent's epoch): the wall clock in milliseconds in the high
+/// 48 bits and 16 random bits below, so that a process started later has a larger one
+/// (a restarted agent's commands supersede its predecessor's, whose are refused as
+/// stale) and two started in the same millisecond still differ.
 unsigned long long RandomIncarnation();
 
 /// This host's name.
