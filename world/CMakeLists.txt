@@ -11,11 +11,13 @@ target_link_libraries(mrtmp_world_physics PUBLIC mrtmp::common PRIVATE SimTKsimb
 mrtmp_warnings(mrtmp_world_physics)
 
 mrtmp_library(world SOURCES src/world_state.cpp src/simulation.cpp src/contact_monitor.cpp
+              src/target_ownership.cpp
               DEPS mrtmp::common)
 target_link_libraries(mrtmp_world PRIVATE mrtmp_world_physics fcl)
 mrtmp_executable(mrtmp-world SOURCES src/main.cpp src/world_node.cpp DEPS mrtmp::world mrtmp::idl)
 
 if(MRTMP_BUILD_TESTS)
   mrtmp_test(world_test SOURCES test/world_state_test.cpp test/simulation_test.cpp test/physics_test.cpp
+             test/target_ownership_test.cpp
              DEPS mrtmp::world mrtmp_world_physics TIMEOUT 300)
 endif()

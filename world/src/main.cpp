@@ -12,6 +12,9 @@ int main(int argc, char** argv) {
        "mrtmp world-state server: simulates the scene, executes the arms' commands and publishes "
        "the world over DDS"},
       [&](CLI::App& app, mrtmp::CommonOptions&) {
+        app.add_option("--journal", options.journal,
+                       "append-only journal of the world's state at every change, read back at "
+                       "start (a restarted world goes on from it)");
         app.add_option("--scene", options.scene_file, "scene file (mrtmp or MoveIt YAML)")
             ->required()
             ->check(CLI::ExistingFile);

@@ -1132,6 +1132,7 @@ struct Simulation::Impl {
 Simulation::Simulation(WorldState& state, const SimulationOptions& options)
     : impl_(std::make_unique<Impl>(state, options)) {
   Impl& m = *impl_;
+  m.time = options.start_time;
   const Scene& scene = state.scene();
   m.table_z = scene.table.X_WT.translation().z();
   for (const auto& s : scene.safe_regions) {
@@ -1232,6 +1233,15 @@ Simulation::Simulation(WorldState& state, const SimulationOptions& options)
     ob.awake = true;
     m.Classify(i);
   }
+  // A world restarted from its journal: what an arm held, it holds again, where it was.
+  for (Impl::Arm& arm : m.arms) {
+    const std::string& held = state.robots()[arm.record].held_object;
+    if (held.empty()) continue;
+    const int o = state.ObjectIndex(held);
+    arm.held = o;
+    arm.X_LO = arm.X_WL[arm.hand_link].inverse() * state.objects()[o].object.X_WO;
+    arm.dirty = true;
+  }
   m.Rebuild();
 }
 
@@ -1265,6 +1275,15 @@ void Simulation::AbortAll(const std::string& reason, SimEvents& events) {
     if (arm.active) impl_->Abort(arm, reason, events);
   }
   impl_->Commit(events, first);
+}
+
+bool Simulation::Abort(const std::string& robot_id, const std::string& reason, SimEvents& events) {
+  const int ri = impl_->state.RobotIndex(robot_id);
+  if (ri < 0 || !impl_->arms[ri].active) return false;
+  const std::size_t first = events.results.size();
+  impl_->Abort(impl_->arms[ri], reason, events);
+  impl_->Commit(events, first);
+  return true;
 }
 
 double Simulation::time() const { return impl_->time; }

@@ -80,7 +80,30 @@ WorldNode::WorldNode(const CommonOptions& common, const WorldOptions& options)
       }
     }
   }
-  sim_ = std::make_unique<Simulation>(*state_, options.simulation);
+  SimulationOptions sim_options = options.simulation;
+  if (!options.journal.empty()) {
+    std::string warning;
+    const auto records = Journal::Read(options.journal, &warning);
+    if (!warning.empty()) spdlog::warn("{}", warning);
+    if (!records.empty()) {
+      try {
+        sim_options.start_time = state_->Restore(records.back());
+      } catch (const std::exception& e) {
+        throw ConfigError(options.journal, fmt::format("line {}", records.size()), "", e.what());
+      }
+      int held = 0, safe = 0;
+      for (const auto& o : state_->objects()) {
+        held += o.status == ObjectStatus::kHeld;
+        safe += o.status == ObjectStatus::kInSafeRegion;
+      }
+      spdlog::warn(
+          "resumed from journal {}: world version {}, simulated time {:.2f} s, {} objects held, "
+          "{} in safe regions",
+          options.journal, state_->version(), sim_options.start_time, held, safe);
+    }
+    journal_ = std::make_unique<Journal>(options.journal);
+  }
+  sim_ = std::make_unique<Simulation>(*state_, sim_options);
 
   identity_ = {msg::SCHEMA_VERSION, msg::ROLE_WORLD, "world", RandomIncarnation()};
   participant_ =
@@ -114,6 +137,12 @@ WorldNode::WorldNode(const CommonOptions& common, const WorldOptions& options)
         std::lock_guard<std::mutex> lock(mutex_);
         auto& a = agents_[s.robot_id().to_string()];
         if (a.epoch != s.agent_epoch()) spdlog::info("agent {} is here", s.robot_id().to_string());
+        // Back after being cut off (or stopped): the result it may have missed meanwhile
+        // went to no one; it gets it again.
+        if (a.epoch == s.agent_epoch() && !a.alive) {
+          spdlog::info("agent {} is back", s.robot_id().to_string());
+          returned_agents_.push_back(s.robot_id().to_string());
+        }
         a.epoch = s.agent_epoch();
         a.scene_complete = s.scene_complete();
         a.digest = s.scene_digest().to_string();
@@ -123,6 +152,7 @@ WorldNode::WorldNode(const CommonOptions& common, const WorldOptions& options)
         std::lock_guard<std::mutex> lock(mutex_);
         spdlog::info("agent {} is gone", last.robot_id().to_string());
         agents_[last.robot_id().to_string()].alive = false;
+        lost_agents_.push_back(last.robot_id().to_string());
       },
       convert::CheckOwnRobot<msg::AgentStatus>);
   run_reader_ = std::make_unique<dds::Reader<msg::RunStatusPubSubType>>(
@@ -143,6 +173,18 @@ WorldNode::WorldNode(const CommonOptions& common, const WorldOptions& options)
         std::lock_guard<std::mutex> lock(mutex_);
         allocator_alive_ = false;
         if (!finished_.stop_requested()) spdlog::warn("the allocator is gone; waiting for it");
+      });
+  assignment_reader_ = std::make_unique<dds::Reader<msg::AssignmentSetPubSubType>>(
+      *participant_, topic::ALLOC_ASSIGNMENT,
+      dds::ReaderChecks{msg::SCHEMA_VERSION, {msg::ROLE_ALLOCATOR}},
+      [this](const msg::AssignmentSet& a, const auto&) {
+        std::map<std::string, std::string> picks;
+        for (const auto& i : a.items()) {
+          if (i.kind() == msg::ASSIGN_PICK_TARGET)
+            picks[i.target_id().to_string()] = i.robot_id().to_string();
+        }
+        std::lock_guard<std::mutex> lock(mutex_);
+        ownership_.OnAllocation(a.allocation_epoch(), picks);
       });
 }
 
@@ -283,11 +325,42 @@ void WorldNode::PublishResult(const ExecResult& r) {
                  r.reason);
   }
   if (!result_writer_->Write(m)) spdlog::error("could not publish a result for {}", r.robot_id);
+  std::lock_guard<std::mutex> lock(mutex_);
+  last_result_[r.robot_id] = m;
+}
+
+void WorldNode::Journalise(bool commit) {
+  if (!journal_ || state_->version() == journaled_version_) return;
+  // What a restart must not lose: where every object is (status, holder, slot) and where
+  // the arms stood when a command ended. Poses that change while arms and objects move are
+  // recorded twice a second at most (a motion under way is not resumed anyway).
+  std::string statuses;
+  for (const auto& o : state_->objects())
+    statuses += o.object.id + ObjectStatusName(o.status) + o.held_by + o.safe_slot + ";";
+  const auto now = std::chrono::steady_clock::now();
+  if (!commit && statuses == journaled_statuses_ &&
+      now - journaled_at_ < std::chrono::milliseconds(500))
+    return;
+  journal_->Append(state_->JournalRecord(sim_->time()));
+  journaled_version_ = state_->version();
+  journaled_statuses_ = std::move(statuses);
+  journaled_at_ = now;
 }
 
 void WorldNode::Publish(const SimEvents& events) {
+  Journalise(!events.results.empty());  // what goes out is on disk first
   // The states first: an agent that reads a result finds the world it left.
-  for (std::size_t i : events.changed_objects) PublishObject(i);
+  for (std::size_t i : events.changed_objects) {
+    PublishObject(i);
+    // Every grasp, for the report: who took which object when (a target taken by two
+    // robots would be a double pick).
+    const ObjectRecord& o = state_->objects()[i];
+    std::string& holder = last_holder_[o.object.id];
+    if (!o.held_by.empty() && o.held_by != holder) {
+      grasps_.push_back({{"object", o.object.id}, {"robot", o.held_by}, {"sim_s", sim_->time()}});
+    }
+    holder = o.held_by;
+  }
   for (std::size_t i : events.changed_robots) PublishRobot(i);
   for (const auto& r : events.results) PublishResult(r);
   for (const auto& c : events.contacts) {
@@ -339,6 +412,30 @@ void WorldNode::HandleCommands() {
   }
   for (const auto& c : commands) {
     std::optional<ExecResult> rejected;
+    // A grasp of a target taken away from this robot (it was cut off meanwhile) would be
+    // a double pick.
+    std::optional<std::string> refused;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      for (const auto& g : c.gripper_actions()) {
+        if (g.kind() != msg::GRIPPER_CLOSE || refused) continue;
+        refused = ownership_.Refuse(c.robot_id().to_string(), g.object_id().to_string());
+      }
+      if (refused) ++grasps_refused_;
+    }
+    if (refused) {
+      spdlog::warn("{} request {}: refused: {}", c.robot_id().to_string(), c.request_id(),
+                   *refused);
+      PublishResult(ExecResult{c.robot_id().to_string(),
+                               c.agent_epoch(),
+                               c.request_id(),
+                               ExecStatus::kRejected,
+                               *refused,
+                               0,
+                               {},
+                               state_->version()});
+      continue;
+    }
     try {
       rejected = sim_->Submit(FromMsg(c));
     } catch (const std::exception& e) {
@@ -409,6 +506,7 @@ nlohmann::json WorldNode::Report() const {
                             {"safe_slot", o.safe_slot}};
   }
   r["objects"] = objects;
+  r["grasps"] = grasps_;
   std::lock_guard<std::mutex> lock(mutex_);
   nlohmann::json agents = nlohmann::json::object();
   for (const auto& [id, a] : agents_) {
@@ -422,11 +520,15 @@ nlohmann::json WorldNode::Report() const {
                    {"samples",
                     {{topic::AGENT_STATUS, SampleCounts(*agent_reader_)},
                      {topic::RUN_STATUS, SampleCounts(*run_reader_)},
-                     {topic::EXEC_COMMAND, SampleCounts(*command_reader_)}}}};
+                     {topic::EXEC_COMMAND, SampleCounts(*command_reader_)},
+                     {topic::ALLOC_ASSIGNMENT, SampleCounts(*assignment_reader_)}}},
+                   {"allocation_epoch", ownership_.epoch()},
+                   {"grasps_refused", grasps_refused_}};
   return r;
 }
 
 int WorldNode::Run(StopSignal& stop) {
+  Journalise(true);
   PublishScene();
   for (std::size_t i = 0; i < state_->objects().size(); ++i) PublishObject(i);
   for (std::size_t i = 0; i < state_->robots().size(); ++i) PublishRobot(i);
@@ -456,6 +558,27 @@ int WorldNode::Run(StopSignal& stop) {
     SimEvents events;
     try {
       HandleCommands();
+      // The arm of an agent that is gone stops where it is, an obstacle the others plan
+      // around (no one would answer for the rest of its motion).
+      std::vector<std::string> lost;
+      {
+        std::lock_guard<std::mutex> lock(mutex_);
+        lost.swap(lost_agents_);
+      }
+      for (const auto& id : lost) {
+        if (sim_->Abort(id, "its agent is gone", events))
+          spdlog::warn("{}: its agent is gone; the arm stops where it is", id);
+      }
+      std::vector<msg::ExecutionResult> again;
+      {
+        std::lock_guard<std::mutex> lock(mutex_);
+        for (const auto& id : returned_agents_) {
+          auto it = last_result_.find(id);
+          if (it != last_result_.end()) again.push_back(it->second);
+        }
+        returned_agents_.clear();
+      }
+      for (auto& m : again) result_writer_->Write(m);
       if (options_.time_scale > 0) {
         const double t_next = sim_->time() + period;
         const auto due =

@@ -4,16 +4,21 @@
 // agents' commands and publishes the WorldState, results and collisions. All behaviour
 // lives in WorldState and Simulation.
 
+#include <chrono>
 #include <deque>
 #include <map>
 #include <memory>
 #include <mutex>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
 #include "mrtmp/common/dds.h"
+#include "mrtmp/common/journal.h"
 #include "mrtmp/common/process.h"
+#include "mrtmp/msg/allocation.h"
+#include "mrtmp/msg/allocationPubSubTypes.h"
 #include "mrtmp/msg/execution.h"
 #include "mrtmp/msg/executionPubSubTypes.h"
 #include "mrtmp/msg/run.h"
@@ -21,6 +26,7 @@
 #include "mrtmp/msg/world.h"
 #include "mrtmp/msg/worldPubSubTypes.h"
 #include "mrtmp/world/simulation.h"
+#include "mrtmp/world/target_ownership.h"
 #include "mrtmp/world/world_state.h"
 
 namespace mrtmp::world {
@@ -32,6 +38,9 @@ struct WorldOptions {
   double time_scale = 1.0;     ///< simulated s per wall s; 0: as fast as the CPU allows
   double publish_rate = 30;    ///< Hz of simulated time for robot and object states
   SimulationOptions simulation;
+  /// Append-only journal of the world's state at every committed change (a new world
+  /// version); read back at start, so that a restarted world goes on from the last one.
+  std::string journal;
 };
 
 class WorldNode : public Role {
@@ -73,7 +82,21 @@ class WorldNode : public Role {
   nlohmann::json run_outcome_;
   bool allocator_alive_ = false;
   std::string started_at_;
-  std::deque<msg::TrajectoryCommand> commands_;  // from the reader's thread
+  std::deque<msg::TrajectoryCommand> commands_;              // from the reader's thread
+  std::vector<std::string> lost_agents_;                     // agents gone since the last step
+  std::vector<std::string> returned_agents_;                 // agents back after being gone
+  std::map<std::string, msg::ExecutionResult> last_result_;  // per robot
+  TargetOwnership ownership_;                                // who may pick which target
+  std::unique_ptr<Journal> journal_;
+  std::uint64_t journaled_version_ = 0;
+  std::string journaled_statuses_;
+  std::chrono::steady_clock::time_point journaled_at_;
+  // A record at a new world version: always at a commit (a command's end), at every change
+  // of an object's status, holder or slot, otherwise at most every 0.5 s.
+  void Journalise(bool commit);
+  std::uint64_t grasps_refused_ = 0;
+  std::map<std::string, std::string> last_holder_;  // object -> robot holding it ("" none)
+  nlohmann::json grasps_ = nlohmann::json::array();
 
   dds::Identity identity_;
   std::unique_ptr<dds::Participant> participant_;
@@ -85,6 +108,7 @@ class WorldNode : public Role {
   std::unique_ptr<dds::Writer<msg::CollisionEventPubSubType>> contact_writer_;
   std::unique_ptr<dds::Reader<msg::AgentStatusPubSubType>> agent_reader_;
   std::unique_ptr<dds::Reader<msg::RunStatusPubSubType>> run_reader_;
+  std::unique_ptr<dds::Reader<msg::AssignmentSetPubSubType>> assignment_reader_;
   std::unique_ptr<dds::Reader<msg::TrajectoryCommandPubSubType>> command_reader_;
 };
 

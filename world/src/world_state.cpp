@@ -60,4 +60,70 @@ int WorldState::RobotIndex(const std::string& id) const {
   return -1;
 }
 
+nlohmann::json WorldState::JournalRecord(double sim_time) const {
+  nlohmann::json objects = nlohmann::json::object();
+  for (const auto& o : objects_) {
+    const Eigen::Vector3d p = o.object.X_WO.translation();
+    const Eigen::Quaterniond q(o.object.X_WO.rotation());
+    objects[o.object.id] = {{"p", {p.x(), p.y(), p.z()}},
+                            {"q", {q.w(), q.x(), q.y(), q.z()}},
+                            {"status", ObjectStatusName(o.status)},
+                            {"held_by", o.held_by},
+                            {"slot", o.safe_slot}};
+  }
+  nlohmann::json robots = nlohmann::json::object();
+  for (const auto& r : robots_) {
+    robots[r.robot.id] = {
+        {"joints", r.joints}, {"opening", r.gripper_opening}, {"held", r.held_object}};
+  }
+  return {{"version", version_}, {"sim_time", sim_time}, {"objects", objects}, {"robots", robots}};
+}
+
+double WorldState::Restore(const nlohmann::json& record) {
+  try {
+    for (const auto& [id, j] : record.at("objects").items()) {
+      const int i = ObjectIndex(id);
+      if (i < 0)
+        throw std::runtime_error("the journal names object '" + id + "', not in the scene");
+      ObjectRecord& o = objects_[i];
+      const auto p = j.at("p").get<std::vector<double>>();
+      const auto q = j.at("q").get<std::vector<double>>();
+      if (p.size() != 3 || q.size() != 4) throw std::runtime_error("object '" + id + "': bad pose");
+      o.object.X_WO = MakePose({p[0], p[1], p[2]}, Eigen::Quaterniond(q[0], q[1], q[2], q[3]));
+      const std::string status = j.at("status");
+      bool known = false;
+      for (auto st : {ObjectStatus::kOnTable, ObjectStatus::kHeld, ObjectStatus::kInSafeRegion,
+                      ObjectStatus::kFallen}) {
+        if (status == ObjectStatusName(st)) {
+          o.status = st;
+          known = true;
+        }
+      }
+      if (!known) throw std::runtime_error("object '" + id + "': unknown status '" + status + "'");
+      o.held_by = j.at("held_by");
+      o.safe_slot = j.at("slot");
+    }
+    for (const auto& [id, j] : record.at("robots").items()) {
+      const int i = RobotIndex(id);
+      if (i < 0) throw std::runtime_error("the journal names robot '" + id + "', not in the scene");
+      RobotRecord& r = robots_[i];
+      const auto joints = j.at("joints").get<std::vector<double>>();
+      if (joints.size() != r.joints.size())
+        throw std::runtime_error("robot '" + id + "': " + std::to_string(joints.size()) +
+                                 " joints, the description has " + std::to_string(r.joints.size()));
+      r.joints = joints;
+      r.velocities.assign(joints.size(), 0.0);
+      r.gripper_opening = j.at("opening");
+      r.held_object = j.at("held");
+      if (!r.held_object.empty() && ObjectIndex(r.held_object) < 0)
+        throw std::runtime_error("robot '" + id + "' holds '" + r.held_object +
+                                 "', not in the scene");
+    }
+    version_ = std::max(version_, record.at("version").get<std::uint64_t>()) + 1;
+    return record.at("sim_time");
+  } catch (const nlohmann::json::exception& e) {
+    throw std::runtime_error(std::string("malformed world journal record: ") + e.what());
+  }
+}
+
 }  // namespace mrtmp::world

@@ -180,6 +180,52 @@ TEST(SimulationTest, GraspLiftAndPlaceInASafeRegion) {
   EXPECT_TRUE(run.all.contacts.empty());
 }
 
+// A world restarted from its journal goes on from the last record: the time, the arm's
+// joints, and the object it held, still held where it was (it neither falls nor moves),
+// and carried on when the arm moves again; a record of another scene is refused.
+TEST(SimulationTest, ARestoredWorldGoesOnFromItsJournalRecord) {
+  Table t({Can("c1", -0.25, -0.2)});
+  auto& [state, sim, run] = t;
+  const double grip = 0.045;
+  auto cmd = run.Command("r1", 1)
+                 .JointMoveTo(TopDown({-0.25, -0.2, 0.81 + grip + 0.1}))
+                 .LineTo(TopDown({-0.25, -0.2, 0.81 + grip}))
+                 .Gripper(true, 0.0, "c1")
+                 .LineTo(TopDown({-0.25, -0.2, 0.81 + grip + 0.12}))
+                 .Build();
+  ASSERT_FALSE(sim.Submit(cmd).has_value());
+  const auto done = run.Until("r1");
+  ASSERT_TRUE(done && done->status == ExecStatus::kDone) << (done ? done->reason : "");
+  ASSERT_EQ(run.Object("c1").status, ObjectStatus::kHeld);
+  const nlohmann::json record = nlohmann::json::parse(state.JournalRecord(sim.time()).dump());
+
+  WorldState again(Table::WithObjects({Can("c1", -0.25, -0.2)}));
+  SimulationOptions o;
+  o.start_time = again.Restore(record);
+  EXPECT_GT(again.version(), state.version());
+  Simulation sim2(again, o);
+  Runner run2{again, sim2, {}, {}};
+  EXPECT_NEAR(sim2.time(), sim.time(), 1e-12);
+  EXPECT_EQ(again.robots()[0].held_object, "c1");
+  EXPECT_EQ(run2.Object("c1").held_by, "r1");
+  EXPECT_LT((run2.Joints("r1") - run.Joints("r1")).norm(), 1e-9);
+  const Pose held = run2.Object("c1").object.X_WO;
+  EXPECT_LT(Drift(held, run.Object("c1").object.X_WO), 1e-9);
+  run2.To(sim2.time() + 2);
+  EXPECT_EQ(run2.Object("c1").status, ObjectStatus::kHeld);
+  EXPECT_LT(Drift(run2.Object("c1").object.X_WO, held), 1e-3) << "still in the hand";
+  // The next command starts where the arm is and carries the can along.
+  auto lift = run2.Command("r1", 2).LineTo(TopDown({-0.25, -0.1, 0.81 + grip + 0.12})).Build();
+  ASSERT_FALSE(sim2.Submit(lift).has_value());
+  const auto lifted = run2.Until("r1");
+  ASSERT_TRUE(lifted && lifted->status == ExecStatus::kDone) << (lifted ? lifted->reason : "");
+  EXPECT_NEAR(run2.Object("c1").object.X_WO.translation().y(), held.translation().y() + 0.1, 0.01);
+  EXPECT_TRUE(run2.all.contacts.empty());
+
+  WorldState other(Table::WithObjects({Can("c9", 0.1, 0.1)}));
+  EXPECT_THROW(other.Restore(record), std::runtime_error);
+}
+
 // An arm swept through an object it does not hold reports the collision and pushes it.
 TEST(SimulationTest, SweepThroughAnObjectIsACollisionAndPushesIt) {
   Table t({Can("c1", -0.15, 0.2)});
@@ -263,6 +309,34 @@ TEST(SimulationTest, TwoArmsExecuteAtOnce) {
     EXPECT_TRUE(r.contacts.empty());
   }
   EXPECT_LT((run.Joints("r1").head(7) - c1.waypoints.back().q).norm(), 1e-9);
+  EXPECT_LT((run.Joints("r2").head(7) - c2.waypoints.back().q).norm(), 1e-9);
+  EXPECT_EQ(state.robots()[0].activity, RobotActivity::kIdle);
+}
+
+// An arm whose agent is gone stops where it is: its command ends aborted with the reason,
+// the joints stay put afterwards, and the other arm's motion goes on.
+TEST(SimulationTest, AbortingOneArmLeavesItWhereItIsAndTheOtherGoesOn) {
+  WorldState state(Example());
+  Simulation sim(state);
+  Runner run{state, sim, {}, {}};
+  run.To(0.2);
+  auto c1 = run.Command("r1", 1).JointMoveTo(TopDown({-0.3, 0.3, 1.0})).Build();
+  auto c2 = run.Command("r2", 1).JointMoveTo(TopDown({0.3, -0.3, 1.0})).Build();
+  const double t0 = sim.time();
+  ASSERT_FALSE(sim.Submit(c1));
+  ASSERT_FALSE(sim.Submit(c2));
+  run.To(t0 + 0.4 * c1.waypoints.back().time);
+  SimEvents events;
+  EXPECT_TRUE(sim.Abort("r1", "its agent is gone", events));
+  ASSERT_EQ(events.results.size(), 1u);
+  EXPECT_EQ(events.results[0].status, ExecStatus::kAborted);
+  EXPECT_EQ(events.results[0].reason, "its agent is gone");
+  EXPECT_FALSE(sim.Abort("r1", "again", events)) << "nothing runs any more";
+  EXPECT_FALSE(sim.Abort("nobody", "no such robot", events));
+  const Eigen::VectorXd stopped = run.Joints("r1");
+  EXPECT_GT((stopped.head(7) - c1.waypoints.back().q).norm(), 0.05) << "stopped on its way";
+  run.To(t0 + std::max(c1.waypoints.back().time, c2.waypoints.back().time) + 0.5);
+  EXPECT_LT((run.Joints("r1") - stopped).norm(), 1e-3) << "and stays there";
   EXPECT_LT((run.Joints("r2").head(7) - c2.waypoints.back().q).norm(), 1e-9);
   EXPECT_EQ(state.robots()[0].activity, RobotActivity::kIdle);
 }

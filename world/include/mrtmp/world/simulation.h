@@ -71,6 +71,9 @@ struct SimulationOptions {
   /// A change of an object's pose below these is not a change of the world (m, rad).
   double pose_tolerance = 1e-3;
   double angle_tolerance = 0.01;
+  /// s of simulated time to start at (a world restarted from its journal goes on from the
+  /// recorded time).
+  double start_time = 0;
 };
 
 /// One waypoint of a joint trajectory; time from the start of the command.
@@ -146,7 +149,8 @@ struct SimStats {
 /// Not thread-safe: one thread submits commands and advances time.
 class Simulation {
  public:
-  /// Builds the system from `state`'s scene and robots; `state` must outlive it. Throws
+  /// Builds the system from `state`'s scene, robots and objects as they stand (an object a
+  /// robot record holds is held from the start); `state` must outlive it. Throws
   /// ConfigError for a scene the physics cannot represent (a safe region whose surface is
   /// not at the table's height).
   Simulation(WorldState& state, const SimulationOptions& options = {});
@@ -164,6 +168,9 @@ class Simulation {
   void AdvanceTo(double t, SimEvents& events);
   /// Aborts every command (the world is stopping); their results go to `events`.
   void AbortAll(const std::string& reason, SimEvents& events);
+  /// Aborts the robot's running command, if any (its agent is gone): the arm stays where
+  /// it is and keeps what it holds. The result goes to `events`. Returns whether one ran.
+  bool Abort(const std::string& robot_id, const std::string& reason, SimEvents& events);
 
   double time() const;
   /// True while an arm executes or an object moves: idle time needs no simulation.

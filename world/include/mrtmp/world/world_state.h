@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "mrtmp/common/robot_description.h"
 #include "mrtmp/common/scene.h"
 
@@ -58,6 +60,15 @@ class WorldState {
   int RobotIndex(const std::string& id) const;
   /// Starts a new world version and returns it.
   std::uint64_t Bump() { return ++version_; }
+
+  /// The changing part of the state, for the world's journal: the version, the simulated
+  /// time `sim_time`, every object's pose, status, holder and slot, every arm's joints,
+  /// opening and held object.
+  nlohmann::json JournalRecord(double sim_time) const;
+  /// Takes up a JournalRecord of this scene (a world restarted after a crash): objects and
+  /// arms as recorded, the version from the record's. Returns the record's simulated time.
+  /// Throws std::runtime_error naming what does not fit (an unknown id, a wrong count).
+  double Restore(const nlohmann::json& record);
   /// One robot description per distinct reference (SceneRobot::description), in order of
   /// first use.
   const std::vector<RobotDescription>& descriptions() const { return descriptions_; }

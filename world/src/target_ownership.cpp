@@ -1,0 +1,25 @@
+#include "mrtmp/world/target_ownership.h"
+
+#include <fmt/format.h>
+
+namespace mrtmp::world {
+
+void TargetOwnership::OnAllocation(std::uint64_t epoch,
+                                   const std::map<std::string, std::string>& picks) {
+  if (epoch <= epoch_) return;
+  for (const auto& [target, robot] : owner_) former_[target].insert(robot);
+  epoch_ = epoch;
+  owner_ = picks;
+}
+
+std::optional<std::string> TargetOwnership::Refuse(const std::string& robot,
+                                                   const std::string& object) const {
+  auto f = former_.find(object);
+  if (f == former_.end() || !f->second.count(robot)) return std::nullopt;
+  auto o = owner_.find(object);
+  if (o != owner_.end() && o->second == robot) return std::nullopt;
+  return fmt::format("target '{}' was reallocated {} (allocation epoch {})", object,
+                     o == owner_.end() ? std::string("away") : "to '" + o->second + "'", epoch_);
+}
+
+}  // namespace mrtmp::world
