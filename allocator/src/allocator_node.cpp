@@ -37,6 +37,38 @@ AllocatorNode::AllocatorNode(const CommonOptions& common, const AllocatorOptions
       coordinator_(options.coordinator),
       started_at_(NowIso8601()) {
   identity_ = {msg::SCHEMA_VERSION, msg::ROLE_ALLOCATOR, "allocator", RandomIncarnation()};
+  if (!options_.journal.empty()) {
+    std::string warning;
+    const auto records = Journal::Read(options_.journal, &warning);
+    if (!warning.empty()) spdlog::warn("{}", warning);
+    const nlohmann::json* state = nullptr;
+    for (const auto& r : records) {
+      const std::string kind = r.value("kind", "");
+      if (kind == "state") state = &r;
+      if (kind == "report") {
+        const std::string key = r.value("key", "");
+        nlohmann::json* list = key == "announcements"     ? &announcements_
+                               : key == "bids"            ? &bids_
+                               : key == "allocations"     ? &allocations_
+                               : key == "target_requests" ? &target_requests_
+                                                          : nullptr;
+        if (list) list->push_back(r["entry"]);
+      }
+    }
+    if (state) {
+      try {
+        coordinator_.Restore((*state)["state"], Now());
+      } catch (const std::exception& e) {
+        throw ConfigError(options_.journal, "state", "", e.what());
+      }
+      journaled_state_ = (*state)["state"].dump();
+      resumed_ = true;
+      spdlog::warn("resumed from journal {}: phase {}, round {}, allocation epoch {}",
+                   options_.journal, RunPhaseName(coordinator_.phase()), coordinator_.round_id(),
+                   coordinator_.allocation() ? coordinator_.allocation()->epoch : 0);
+    }
+    journal_ = std::make_unique<Journal>(options_.journal);
+  }
   participant_ =
       std::make_unique<dds::Participant>(dds::ParticipantOptionsFor(common, "mrtmp-allocator"));
   run_writer_ = std::make_unique<dds::Writer<msg::RunStatusPubSubType>>(
@@ -63,6 +95,12 @@ AllocatorNode::AllocatorNode(const CommonOptions& common, const AllocatorOptions
       *participant_, topic::AGENT_STATUS, dds::ReaderChecks{msg::SCHEMA_VERSION, {msg::ROLE_AGENT}},
       [this](const msg::AgentStatus& s, const auto&) {
         std::lock_guard<std::mutex> lock(mutex_);
+        const auto known = coordinator_.agents().find(s.robot_id().to_string());
+        if (known != coordinator_.agents().end() && known->second.epoch != s.agent_epoch()) {
+          // Restarted within the lease: the old process is gone all the same.
+          spdlog::warn("agent {} is gone: a new process (epoch {}) replaces epoch {}",
+                       s.robot_id().to_string(), s.agent_epoch(), known->second.epoch);
+        }
         coordinator_.OnAgent({s.robot_id().to_string(), s.agent_epoch(), s.scene_complete(),
                               s.scene_digest().to_string(), s.last_round()},
                              Now());
@@ -97,16 +135,18 @@ AllocatorNode::AllocatorNode(const CommonOptions& common, const AllocatorOptions
         }
         nlohmann::json triangle = nlohmann::json::array();
         for (const auto& p : b.triangle()) triangle.push_back({p.x(), p.y()});
-        bids_.push_back({{"round", b.round_id()},
-                         {"robot", b.robot_id().to_string()},
-                         {"target", b.target_id().to_string()},
-                         {"feasible", b.feasible()},
-                         {"alpha", b.alpha()},
-                         {"beta", b.beta()},
-                         {"obstacles", bid.obstacles},
-                         {"triangle", triangle},
-                         {"inflation", b.inflation()},
-                         {"reason", b.reason().to_string()}});
+        unjournaled_.push_back({"bids",
+                                {{"round", b.round_id()},
+                                 {"robot", b.robot_id().to_string()},
+                                 {"target", b.target_id().to_string()},
+                                 {"feasible", b.feasible()},
+                                 {"alpha", b.alpha()},
+                                 {"beta", b.beta()},
+                                 {"obstacles", bid.obstacles},
+                                 {"triangle", triangle},
+                                 {"inflation", b.inflation()},
+                                 {"reason", b.reason().to_string()}}});
+        bids_.push_back(unjournaled_.back().second);
       },
       dds::Reader<msg::BidPubSubType>::OnGone{}, convert::CheckOwnRobot<msg::Bid>);
   ack_reader_ = std::make_unique<dds::Reader<msg::AssignmentAckPubSubType>>(
@@ -187,6 +227,7 @@ AllocatorNode::AllocatorNode(const CommonOptions& common, const AllocatorOptions
                                     {"at_s", Now()},
                                     {"accepted", accepted},
                                     {"refused", refused_json}});
+        unjournaled_.push_back({"target_requests", target_requests_.back()});
         replies_.push_back(std::move(reply));
       });
 }
@@ -228,29 +269,25 @@ msg::AssignmentSet ToMsg(const RunCoordinator::Allocation& a) {
 }
 
 nlohmann::json ToJson(const RunCoordinator::Allocation& a) {
-  nlohmann::json items = nlohmann::json::array();
-  for (const auto& s : a.assignments.assignments) {
-    items.push_back({{"target", s.target},
-                     {"robot", s.robot},
-                     {"order", s.queue_position},
-                     {"rearrangements", s.rearrangements},
-                     {"utility", s.utility},
-                     {"counted", s.counted},
-                     {"helpers", s.helpers}});
-  }
-  return {{"round", a.round_id},
-          {"epoch", a.epoch},
-          {"mode", AllocationModeName(a.assignments.mode)},
-          {"target_order", a.assignments.target_order},
-          {"assignments", items},
-          {"queues", a.assignments.queues},
-          {"unallocatable", a.assignments.unallocatable},
-          {"combined_utility", a.assignments.combined_utility},
-          {"makespan", a.assignments.makespan},
-          {"proven", a.assignments.proven}};
+  nlohmann::json j = AssignmentsToJson(a.assignments);
+  j["round"] = a.round_id;
+  j["epoch"] = a.epoch;
+  return j;
 }
 
 }  // namespace
+
+void AllocatorNode::Journalise() {
+  if (!journal_) return;
+  for (const auto& [key, entry] : unjournaled_)
+    journal_->Append({{"kind", "report"}, {"key", key}, {"entry", entry}});
+  unjournaled_.clear();
+  nlohmann::json state = coordinator_.DurableState();
+  std::string text = state.dump();
+  if (text == journaled_state_) return;
+  journal_->Append({{"kind", "state"}, {"state", std::move(state)}});
+  journaled_state_ = std::move(text);
+}
 
 double AllocatorNode::Now() const {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
@@ -354,12 +391,17 @@ int AllocatorNode::Run(StopSignal& stop) {
         announcement = std::move(m);
         announcements_.push_back(
             {{"round", a->round_id}, {"targets", a->targets}, {"robots", a->robots}});
+        unjournaled_.push_back({"announcements", announcements_.back()});
         spdlog::info("round {}: announced targets {} to {}", a->round_id,
                      fmt::join(a->targets, ","), fmt::join(a->robots, ","));
       }
       if (auto a = coordinator_.TakeAllocation()) {
         assignment = ToMsg(*a);
-        allocations_.push_back(ToJson(*a));
+        // A resumed allocator hands out the allocation it had again: not a new one.
+        if (allocations_.empty() || allocations_.back()["epoch"] != a->epoch) {
+          allocations_.push_back(ToJson(*a));
+          unjournaled_.push_back({"allocations", allocations_.back()});
+        }
         std::vector<std::string> items;
         for (const auto& s : a->assignments.assignments) items.push_back(s.target + "->" + s.robot);
         spdlog::info(
@@ -381,6 +423,8 @@ int AllocatorNode::Run(StopSignal& stop) {
         last_publish = now;
       }
       finished = coordinator_.phase() == RunPhase::kFinished;
+      // Before anything goes out: what is announced or allocated is on disk first.
+      Journalise();
     }
     if (announcement) announce_writer_->Write(*announcement);
     if (assignment) {

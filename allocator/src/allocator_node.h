@@ -12,6 +12,7 @@
 
 #include "mrtmp/allocator/run_coordinator.h"
 #include "mrtmp/common/dds.h"
+#include "mrtmp/common/journal.h"
 #include "mrtmp/common/process.h"
 #include "mrtmp/msg/allocation.h"
 #include "mrtmp/msg/allocationPubSubTypes.h"
@@ -25,6 +26,9 @@ namespace mrtmp::allocator {
 struct AllocatorOptions {
   RunCoordinator::Options coordinator;
   double linger = 5.0;  ///< s to wait, once finished, for the other roles to leave
+  /// Append-only journal of the run's state; read back at start (a restart goes on from
+  /// it). Empty: none.
+  std::string journal;
 };
 
 class AllocatorNode : public Role {
@@ -52,6 +56,12 @@ class AllocatorNode : public Role {
   std::uint64_t progress_refused_ = 0;
   nlohmann::json target_requests_ = nlohmann::json::array();
   std::vector<msg::TargetReply> replies_;  // to write from the run loop
+  std::unique_ptr<Journal> journal_;
+  std::string journaled_state_;  // the last state written, to write only changes
+  bool resumed_ = false;         // restored from the journal
+  // Report entries not yet journaled: (report key, entry).
+  std::vector<std::pair<std::string, nlohmann::json>> unjournaled_;
+  void Journalise();                       // caller holds mutex_
   std::uint64_t allocation_stamp_ns_ = 0;  // wall clock when the newest allocation went out
   std::string started_at_;
 

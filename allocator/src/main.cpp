@@ -41,6 +41,9 @@ int main(int argc, char** argv) {
         app.add_option("--allocation-seed", options.coordinator.allocation.seed,
                        "seed of the target order and of random tie breaks")
             ->capture_default_str();
+        app.add_option("--journal", options.journal,
+                       "append-only journal of the run's state, read back at start (a restarted "
+                       "allocator goes on from it)");
         app.add_option("--linger", options.linger,
                        "seconds to wait, once finished, for the other roles to leave")
             ->check(CLI::Range(0.0, 60.0))

@@ -73,15 +73,26 @@ void RunCoordinator::OnAgent(const AgentInfo& agent, double now) {
     OnAgentLost(agent.robot_id, now);
     it = agents_.find(agent.robot_id);
   }
+  // Restored from a journal: an agent that restarted while no allocator was there is not
+  // the process that bid, and cannot accept the allocation it was given.
+  const auto invited = invited_epochs_.find(agent.robot_id);
+  const bool replaced = it == agents_.end() && invited != invited_epochs_.end() &&
+                        invited->second != agent.epoch && phase_ == RunPhase::kAllocated &&
+                        !accepted_;
   const bool changed = it == agents_.end() || it->second.epoch != agent.epoch ||
                        Ready(it->second) != Ready(agent) ||
                        it->second.last_round != agent.last_round;
   agents_[agent.robot_id] = agent;
   if (changed) ++revision_;
+  if (replaced) Release(agent.robot_id, now);
 }
 
 void RunCoordinator::OnAgentLost(const std::string& robot_id, double now) {
   if (agents_.erase(robot_id) == 0) return;
+  Release(robot_id, now);
+}
+
+void RunCoordinator::Release(const std::string& robot_id, double now) {
   ++revision_;
   // Its bids stay, tied to its epoch: only live agents of the same epoch count. Its
   // unfinished targets go back to a new round among the agents left.
@@ -417,6 +428,144 @@ std::optional<Announcement> RunCoordinator::Tick(double now) {
     }
   }
   return std::nullopt;
+}
+
+nlohmann::json AssignmentsToJson(const Assignments& a) {
+  nlohmann::json items = nlohmann::json::array();
+  for (const auto& s : a.assignments) {
+    items.push_back({{"target", s.target},
+                     {"robot", s.robot},
+                     {"order", s.queue_position},
+                     {"rearrangements", s.rearrangements},
+                     {"utility", s.utility},
+                     {"counted", s.counted},
+                     {"helpers", s.helpers}});
+  }
+  return {{"mode", AllocationModeName(a.mode)},
+          {"target_order", a.target_order},
+          {"assignments", items},
+          {"queues", a.queues},
+          {"unallocatable", a.unallocatable},
+          {"combined_utility", a.combined_utility},
+          {"makespan", a.makespan},
+          {"proven", a.proven},
+          {"nodes", a.nodes}};
+}
+
+Assignments AssignmentsFromJson(const nlohmann::json& j) {
+  Assignments a;
+  const std::string mode = j.at("mode");
+  a.mode = mode == "optimal"    ? AllocationMode::kOptimal
+           : mode == "makespan" ? AllocationMode::kMakespan
+                                : AllocationMode::kGreedy;
+  a.target_order = j.at("target_order").get<std::vector<std::string>>();
+  for (const auto& i : j.at("assignments")) {
+    Assignment s;
+    s.target = i.at("target");
+    s.robot = i.at("robot");
+    s.queue_position = i.at("order");
+    s.rearrangements = i.at("rearrangements");
+    s.utility = i.at("utility");
+    s.counted = i.at("counted").get<std::vector<std::string>>();
+    s.helpers =
+        i.at("helpers").get<std::vector<std::pair<std::string, std::vector<std::string>>>>();
+    a.assignments.push_back(std::move(s));
+  }
+  a.queues = j.at("queues").get<std::map<std::string, std::vector<std::string>>>();
+  a.unallocatable = j.at("unallocatable").get<std::vector<std::string>>();
+  a.combined_utility = j.at("combined_utility");
+  a.makespan = j.at("makespan");
+  a.proven = j.at("proven");
+  a.nodes = j.at("nodes");
+  return a;
+}
+
+namespace {
+
+TargetProgress::Status StatusFromName(const std::string& name) {
+  for (auto s : {TargetProgress::Status::kPending, TargetProgress::Status::kAssigned,
+                 TargetProgress::Status::kPicked, TargetProgress::Status::kFailed}) {
+    if (name == TargetStatusName(s)) return s;
+  }
+  throw std::runtime_error("unknown target status '" + name + "'");
+}
+
+}  // namespace
+
+nlohmann::json RunCoordinator::DurableState() const {
+  nlohmann::json progress = nlohmann::json::object();
+  for (const auto& [t, p] : progress_) {
+    progress[t] = {{"status", TargetStatusName(p.status)},
+                   {"robot", p.robot},
+                   {"failed_by", p.failed_by},
+                   {"reason", p.reason},
+                   {"removed", p.removed},
+                   {"depth", p.depth}};
+  }
+  nlohmann::json j = {{"scene_known", phase_ != RunPhase::kWaitingForWorld},
+                      {"robots", robots_},
+                      {"targets", targets_},
+                      {"objects", objects_},
+                      {"digest", digest_},
+                      {"progress", progress},
+                      {"round_id", round_id_},
+                      {"epoch", epoch_},
+                      {"finished", phase_ == RunPhase::kFinished},
+                      {"success", success_},
+                      {"summary", summary_}};
+  if (allocation_) {
+    j["allocation"] = {{"round_id", allocation_->round_id},
+                       {"epoch", allocation_->epoch},
+                       {"assignments", AssignmentsToJson(allocation_->assignments)},
+                       {"robots", allocated_to_},
+                       {"agent_epochs", invited_epochs_}};
+  }
+  return j;
+}
+
+void RunCoordinator::Restore(const nlohmann::json& j, double now) {
+  try {
+    if (!j.at("scene_known").get<bool>()) return;  // nothing happened yet
+    robots_ = j.at("robots").get<std::vector<std::string>>();
+    targets_ = j.at("targets").get<std::vector<std::string>>();
+    objects_ = j.at("objects").get<std::set<std::string>>();
+    digest_ = j.at("digest");
+    round_id_ = j.at("round_id");
+    epoch_ = j.at("epoch");
+    progress_.clear();
+    for (const auto& [t, p] : j.at("progress").items()) {
+      TargetProgress& tp = progress_[t];
+      tp.status = StatusFromName(p.at("status"));
+      tp.robot = p.at("robot");
+      tp.failed_by = p.at("failed_by").get<std::set<std::string>>();
+      tp.reason = p.at("reason");
+      tp.removed = p.at("removed").get<std::vector<std::string>>();
+      tp.depth = p.at("depth");
+    }
+    if (j.at("finished").get<bool>()) {
+      Finish(j.at("success"), j.at("summary"));
+      return;
+    }
+    scene_time_ = now;
+    phase_ = RunPhase::kWaitingForAgents;
+    if (j.contains("allocation")) {
+      const auto& a = j.at("allocation");
+      allocation_ =
+          Allocation{a.at("round_id"), a.at("epoch"), AssignmentsFromJson(a.at("assignments"))};
+      allocated_to_ = a.at("robots").get<std::vector<std::string>>();
+      invited_epochs_ = a.at("agent_epochs").get<std::map<std::string, std::uint64_t>>();
+      // Handed out again; the agents alive accept it anew (Tick waits for them).
+      allocation_taken_ = false;
+      accepted_ = false;
+      acked_.clear();
+      allocation_time_ = now;
+      times_ = {now, now, -1};
+      phase_ = RunPhase::kAllocated;
+    }
+    ++revision_;
+  } catch (const nlohmann::json::exception& e) {
+    throw std::runtime_error(std::string("malformed allocator state: ") + e.what());
+  }
 }
 
 }  // namespace mrtmp::allocator

@@ -178,6 +178,70 @@ TEST(RunCoordinatorTest, TargetsArrivingAtRunTimeGetANewRound) {
   EXPECT_EQ(c.AddTargets({"a"}, 1.1), (Refusals{{"a", "the run has finished"}}));
 }
 
+// A restarted allocator takes up the dead one's state from its journal: the allocation in
+// force goes out again under the same epoch, picks go on being counted, and the next
+// allocation has a newer epoch. An agent that restarted meanwhile cannot accept what its
+// predecessor bid for: its targets go to a new round.
+TEST(RunCoordinatorTest, ARestoredCoordinatorGoesOnFromTheDurableState) {
+  using P = RunCoordinator::Progress;
+  RunCoordinator c({1.0, 3.0, 4.0, {}});
+  AnnounceToTwo(c, {"t1", "t2"});
+  c.OnBid("r1", 1, "t1", {true, {}});
+  c.OnBid("r1", 1, "t2", {true, {"a", "b"}});
+  c.OnBid("r2", 1, "t1", {true, {"a", "b"}});
+  c.OnBid("r2", 1, "t2", {true, {}});
+  c.Tick(0.3);
+  ASSERT_TRUE(c.TakeAllocation());
+  c.OnAck("r1", 1, 1);
+  c.OnAck("r2", 1, 1);
+  c.Tick(0.4);
+  EXPECT_EQ(c.OnProgress("r1", "t1", P::kPicked, "", {}, 1, 0.5), "");
+  const nlohmann::json state = c.DurableState();
+
+  // Through text, as the journal keeps it.
+  RunCoordinator d({1.0, 3.0, 4.0, {}});
+  d.Restore(nlohmann::json::parse(state.dump()), 10.0);
+  EXPECT_EQ(d.phase(), RunPhase::kAllocated);
+  EXPECT_EQ(d.targets().at("t1").status, TargetProgress::Status::kPicked);
+  EXPECT_EQ(d.targets().at("t2").robot, "r2");
+  const auto again = d.TakeAllocation();
+  ASSERT_TRUE(again);
+  EXPECT_EQ(again->epoch, 1u) << "the same allocation, not a new one";
+  EXPECT_EQ(again->assignments.queues.at("r2"), std::vector<std::string>{"t2"});
+  d.OnScene({"r1", "r2"}, {"t1", "t2"}, kObjects, "d1", 10.0);  // ignored: known already
+  d.OnAgent(Ready("r1"), 10.1);
+  d.OnAgent(Ready("r2"), 10.1);
+  d.OnAck("r1", 1, 1);
+  d.OnAck("r2", 1, 1);
+  d.Tick(10.2);
+  EXPECT_EQ(d.phase(), RunPhase::kAllocated);
+  EXPECT_EQ(d.OnProgress("r2", "t2", P::kPicked, "", {}, 1, 10.3), "");
+  d.Tick(10.4);
+  EXPECT_EQ(d.phase(), RunPhase::kFinished);
+  EXPECT_TRUE(d.success()) << d.summary();
+
+  // r2 restarted while no allocator was there: a new round for t2, with a newer epoch.
+  RunCoordinator e({1.0, 3.0, 4.0, {}});
+  nlohmann::json before_pick = state;
+  e.Restore(before_pick, 20.0);
+  ASSERT_TRUE(e.TakeAllocation());
+  e.OnAgent(Ready("r1"), 20.1);
+  e.OnAgent({"r2", 2, true, "d1", 0}, 20.1);
+  const auto round = e.Tick(20.2);
+  ASSERT_TRUE(round) << RunPhaseName(e.phase());
+  EXPECT_EQ(round->round_id, 2u);
+  EXPECT_EQ(round->targets, std::vector<std::string>{"t2"});
+  e.OnBid("r1", 2, "t2", {true, {"a"}});
+  e.OnBid("r2", 2, "t2", {true, {}});
+  e.Tick(20.3);
+  const auto fresh = e.TakeAllocation();
+  ASSERT_TRUE(fresh);
+  EXPECT_EQ(fresh->epoch, 2u);
+
+  RunCoordinator bad({});
+  EXPECT_THROW(bad.Restore(nlohmann::json{{"scene_known", true}}, 0.0), std::runtime_error);
+}
+
 TEST(RunCoordinatorTest, BidsFromElsewhereAreRefused) {
   RunCoordinator c({});
   ASSERT_NO_FATAL_FAILURE(AnnounceToTwo(c, {"t1"}));

@@ -13,6 +13,8 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "mrtmp/allocator/allocation.h"
 
 namespace mrtmp::allocator {
@@ -56,6 +58,11 @@ const char* TargetStatusName(TargetProgress::Status status);
 
 /// "waiting_for_world", "waiting_for_agents", "announced", "allocated", "finished".
 const char* RunPhaseName(RunPhase phase);
+
+/// Assignments as JSON (the run report's and the journal's form), and back. FromJson
+/// throws nlohmann::json::exception for a malformed document.
+nlohmann::json AssignmentsToJson(const Assignments& assignments);
+Assignments AssignmentsFromJson(const nlohmann::json& json);
 
 /// The run's course. Not thread-safe: the allocator process serialises events.
 class RunCoordinator {
@@ -138,6 +145,16 @@ class RunCoordinator {
   /// The bids of the current round.
   const std::map<std::pair<std::string, std::string>, Bid>& bids() const { return bids_; }
 
+  /// What a restarted allocator needs to go on from where this one stands: the scene's
+  /// robots, targets and objects, every target's progress, the round and epoch counters
+  /// and the allocation in force (its journal keeps it; see allocator_node).
+  nlohmann::json DurableState() const;
+  /// Takes up a DurableState of an allocator that died, before any other event. The
+  /// allocation in force is handed out again (TakeAllocation) for the agents to accept
+  /// anew; targets that wait for a round get one once the agents are there; epochs and
+  /// rounds go on from the journal's. Throws std::runtime_error for a malformed state.
+  void Restore(const nlohmann::json& state, double now);
+
   RunPhase phase() const { return phase_; }
   bool success() const { return success_; }
   const std::string& summary() const { return summary_; }
@@ -154,6 +171,8 @@ class RunCoordinator {
 
  private:
   bool Ready(const AgentInfo& a) const;
+  /// The robot's agent is gone: its unfinished targets go back to a new round.
+  void Release(const std::string& robot_id, double now);
   void Finish(bool success, std::string summary);
   std::optional<Announcement> Announce(double now);
   /// Alive, and the same process that was invited.
