@@ -177,6 +177,16 @@ AgentNode::AgentNode(const CommonOptions& common, const AgentOptions& options)
         ++world_status_samples_;
         world_version_ = std::max(world_version_, w.world_version());
         view_.set_sim_time(w.sim_time());
+        if (!world_alive_ && world_seen_) spdlog::info("the world is back");
+        world_alive_ = world_seen_ = true;
+        cv_.notify_all();
+      },
+      [this](const msg::WorldStatus&, bool) {
+        std::lock_guard<std::mutex> lock(mutex_);
+        if (run_finished_) return;
+        world_alive_ = false;
+        spdlog::warn("the world is gone; execution pauses until it is back");
+        cv_.notify_all();
       });
   run_reader_ = std::make_unique<dds::Reader<msg::RunStatusPubSubType>>(
       *participant_, topic::RUN_STATUS, from_allocator,
@@ -640,7 +650,7 @@ class AgentNode::Port : public WorldPort {
   bool Stopped() const override {
     if (stop_.stop_requested()) return true;
     std::lock_guard<std::mutex> lock(node_.mutex_);
-    return node_.run_finished_ || !node_.failure_.empty();
+    return node_.run_finished_ || !node_.failure_.empty() || node_.Revoked();
   }
 
  private:
@@ -648,6 +658,13 @@ class AgentNode::Port : public WorldPort {
   MotionLayer& motion_;
   StopSignal& stop_;
 };
+
+bool AgentNode::Revoked() const {
+  if (!current_) return false;
+  return std::none_of(tasks_.begin(), tasks_.end(), [&](const Task& t) {
+    return t.kind == current_->kind && t.target == current_->target;
+  });
+}
 
 WorldSnapshot AgentNode::Snapshot() const {
   WorldSnapshot w;
@@ -728,7 +745,11 @@ void AgentNode::Reserve(const std::vector<Eigen::AlignedBox3d>& boxes, std::uint
 // Motion reservations keep the arms apart (no arm-arm contact, ever):
 // 1. An agent plans against the other arms where they stand now.
 // 2. Before its arm moves it publishes a claim: boxes holding everything the motion sweeps.
-// 3. It waits `claim_settle` for the other agents' claims to arrive, then yields to every
+// 3. It waits until every other agent has received its claim (reliable acknowledgement;
+//    without it, on a lossy link, two claims could each be missing at the other side and
+//    both arms move), then `claim_settle` for the other agents' claims to arrive: a claim
+//    written before ours was acknowledged by us before we by them, or is older. Then it
+//    yields to every
 //    overlapping claim that is older (earlier stamp; the smaller robot id on a tie): it
 //    withdraws its own claim, waits until the older one is released, and plans again from
 //    the new state. Otherwise it executes, and releases the claim once the arm has stopped.
@@ -750,6 +771,10 @@ WorldPort::ExecOutcome AgentNode::ExecuteMotion(const ArmMotion& m, MotionLayer&
   }
   std::uint64_t stamp = 0;
   Reserve(boxes, request, m.duration(), false, &stamp);
+  if (!reservation_writer_->WaitForAcknowledgments(std::chrono::seconds(5))) {
+    Reserve({}, request, 0, true, nullptr);
+    return {Status::kConflict, "the other agents did not receive the claim in time", 0};
+  }
   if (stop.WaitFor(std::chrono::duration<double>(options_.claim_settle))) {
     Reserve({}, request, 0, true, nullptr);
     return {Status::kStopped, "stopping", 0};
@@ -789,6 +814,18 @@ WorldPort::ExecOutcome AgentNode::ExecuteMotion(const ArmMotion& m, MotionLayer&
     return {Status::kConflict, "another arm moved into the plan", 0};
   }
 
+  // Execution pauses while the world is gone (a restarted one goes on from its journal).
+  {
+    std::unique_lock<std::mutex> lock(mutex_);
+    cv_.wait_for(lock, std::chrono::duration<double>(options_.wait),
+                 [&] { return world_alive_ || stop.stop_requested() || run_finished_; });
+    if (!world_alive_) {
+      lock.unlock();
+      Reserve({}, request, 0, true, nullptr);
+      return {stop.stop_requested() || run_finished_ ? Status::kStopped : Status::kFailed,
+              "the world is gone", 0};
+    }
+  }
   msg::TrajectoryCommand c;
   c.robot_id(robot_id_);
   c.agent_epoch(identity_.incarnation);
@@ -822,9 +859,14 @@ WorldPort::ExecOutcome AgentNode::ExecuteMotion(const ArmMotion& m, MotionLayer&
     std::unique_lock<std::mutex> lock(mutex_);
     // The world may run slower than real time; a minute beyond the motion is generous.
     const auto limit = std::chrono::duration<double>(60 + 5 * m.duration());
-    const bool got =
-        cv_.wait_for(lock, limit, [&] { return results_.count(request) || stop.stop_requested(); });
-    if (!got) {
+    const bool got = cv_.wait_for(lock, limit, [&] {
+      return results_.count(request) || stop.stop_requested() || run_finished_ || Revoked() ||
+             !world_alive_;
+    });
+    if (got && !results_.count(request) && !world_alive_) {
+      // The world died during the motion: where the arm is, its restarted successor says.
+      out.reason = "the world went away during the motion";
+    } else if (!got) {
       out.reason = fmt::format("no result from the world within {:.0f} s", limit.count());
     } else if (results_.count(request)) {
       const msg::ExecutionResult r = results_.at(request);
@@ -918,6 +960,7 @@ void AgentNode::Work(StopSignal& stop) {
       }
       if (!next) continue;
       current_task_ = key(*next);
+      current_ = next;
       activity_ = msg::AGENT_PLANNING;
       ++revision_;
     }
@@ -932,7 +975,18 @@ void AgentNode::Work(StopSignal& stop) {
           PublishProgress(*next, removed.empty() ? msg::TASK_ACTIVE : msg::TASK_REARRANGING, depth,
                           removed, "");
         });
-    if (out.stopped) break;
+    if (out.stopped) {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (stop.stop_requested() || run_finished_ || !failure_.empty() || !Revoked()) break;
+      // A newer allocation gave the task to another robot (this agent was cut off, or
+      // stopped, meanwhile): it is theirs now; this one goes on with its own.
+      spdlog::warn("{}: allocated elsewhere now; dropped", key(*next));
+      current_task_.clear();
+      current_.reset();
+      activity_ = msg::AGENT_READY;
+      ++revision_;
+      continue;
+    }
     PublishProgress(*next, out.success ? msg::TASK_PICKED : msg::TASK_FAILED, out.stats.depth,
                     out.removed, out.reason);
     if (out.success) {
@@ -944,6 +998,7 @@ void AgentNode::Work(StopSignal& stop) {
     std::lock_guard<std::mutex> lock(mutex_);
     finished_tasks_.insert(key(*next));
     current_task_.clear();
+    current_.reset();
     activity_ = msg::AGENT_READY;
     ++revision_;
     stats_.Add(out.stats);

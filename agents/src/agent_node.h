@@ -107,6 +107,10 @@ class AgentNode : public Role {
   std::vector<Task> tasks_;                  // this robot's share of the allocation, in order
   std::set<std::string> finished_tasks_;     // "<kind>/<target>" done or given up
   std::string current_task_;
+  // The task being run, to tell when a newer allocation took it away.
+  std::optional<Task> current_;
+  bool world_alive_ = false, world_seen_ = false;  // its status heartbeat is there
+  bool Revoked() const;                            // caller holds mutex_
   std::condition_variable cv_;
   std::map<std::uint64_t, msg::ExecutionResult> results_;       // by request id
   std::map<std::string, msg::MotionReservation> reservations_;  // other arms', by robot id
