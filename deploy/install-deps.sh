@@ -18,8 +18,9 @@ packages=(
   libyaml-cpp-dev libcli11-dev libspdlog-dev libfmt-dev nlohmann-json3-dev
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev
-  # network namespaces for the multi-process tests (ip, unshare)
-  iproute2 util-linux procps
+  # network namespaces for the multi-process tests (ip, unshare); packet loss between the
+  # fault suite's namespace hosts (nft)
+  iproute2 util-linux procps nftables
 )
 
 if [[ "${1:-}" == "--list" ]]; then

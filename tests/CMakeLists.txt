@@ -38,3 +38,15 @@ add_dependencies(mrtmp-bench-paper mrtmp mrtmp-world mrtmp-allocator mrtmp-agent
 
 # The AND/OR search benchmark runs (a short smoke run; the table in the README is by hand).
 add_test(NAME andor_bench_runs COMMAND mrtmp-bench-andor --repetitions 20)
+
+# The fault suite (tests/fault): whole runs through the launcher with a fault injected
+# into one role; prints the table. Every scenario runs in CI, inside a private network
+# namespace; the network scenarios create namespace hosts of their own (needs root).
+mrtmp_executable(mrtmp-fault SOURCES fault/fault_suite.cpp
+                 DEPS mrtmp::deploy mrtmp::common nlohmann_json::nlohmann_json)
+target_compile_definitions(mrtmp-fault PRIVATE MRTMP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(mrtmp-fault mrtmp mrtmp-world mrtmp-allocator mrtmp-agent)
+add_test(NAME fault_suite
+  COMMAND ${PROJECT_SOURCE_DIR}/deploy/run-isolated.sh $<TARGET_FILE:mrtmp-fault>
+          --json ${CMAKE_CURRENT_BINARY_DIR}/fault_suite.json)
+set_tests_properties(fault_suite PROPERTIES TIMEOUT 900)

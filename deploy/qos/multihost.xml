@@ -18,6 +18,10 @@
       <transport_descriptor>
         <transport_id>mrtmp_udp</transport_id>
         <type>UDPv4</type>
+        <!-- Datagrams that fit an Ethernet frame: samples go as DATA_FRAGs, never as IP
+             fragments, so a lost or shaped-away packet costs one fragment, not the whole
+             sample (a 40 kB command in 64 kB datagrams never got through a 1 Mbit/s tbf). -->
+        <maxMessageSize>1400</maxMessageSize>
       </transport_descriptor>
     </transport_descriptors>
 
@@ -37,8 +41,8 @@
                 </metatrafficUnicastLocatorList>
               </RemoteServer>
             </discoveryServersList>
-            <leaseDuration><sec>2</sec></leaseDuration>
-            <leaseAnnouncement><sec>0</sec><nanosec>500000000</nanosec></leaseAnnouncement>
+            <leaseDuration><sec>1</sec></leaseDuration>
+            <leaseAnnouncement><sec>0</sec><nanosec>250000000</nanosec></leaseAnnouncement>
           </discovery_config>
         </builtin>
       </rtps>

@@ -5,9 +5,11 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdlib>
 #include <filesystem>
 #include <iostream>
 #include <map>
+#include <sstream>
 
 #include <fmt/format.h>
 #include <fmt/ranges.h>
@@ -101,6 +103,12 @@ Launcher::Launcher(const CommonOptions& common, RunOptions options)
       }
     }
     agents_ = options_.agents;
+  }
+  for (const auto& [role, words] : options_.launch_prefix) {
+    if (role != "world" && role != "allocator" && !scene_.FindRobot(role)) {
+      throw ConfigError("command line", "--launch-prefix", role,
+                        fmt::format("not world, allocator or a robot of scene '{}'", scene_.name));
+    }
   }
   // Every role loads this profile; a broken one must stop the run before it starts.
   dds::CheckProfiles(common_.qos_profile, common_.topic_qos,
@@ -300,14 +308,40 @@ int Launcher::Run(StopSignal& stop) {
                    const std::string& exe, std::vector<std::string> own) {
     Started s{name, role, robot,
               options_.run_dir + "/" + (robot.empty() ? role : role + "-" + robot) + ".json"};
-    s.index = supervisor.Spawn({name, (bin / exe).string(), args(std::move(own), s.report)});
+    ChildSpec spec{name, (bin / exe).string(), args(std::move(own), s.report)};
+    // Another host or network namespace: the role runs under the given command.
+    auto prefix = options_.launch_prefix.find(robot.empty() ? role : robot);
+    if (prefix != options_.launch_prefix.end() && !prefix->second.empty()) {
+      std::vector<std::string> a(prefix->second.begin() + 1, prefix->second.end());
+      a.push_back(spec.path);
+      a.insert(a.end(), spec.args.begin(), spec.args.end());
+      spec.path = prefix->second.front();
+      // A bare command name is looked up on PATH, as a shell would.
+      if (spec.path.find('/') == std::string::npos) {
+        const char* path = std::getenv("PATH");
+        std::istringstream dirs(path ? path : "/usr/bin:/bin");
+        for (std::string d; std::getline(dirs, d, ':');) {
+          const fs::path candidate = fs::path(d) / spec.path;
+          if (!d.empty() && ::access(candidate.c_str(), X_OK) == 0) {
+            spec.path = candidate.string();
+            break;
+          }
+        }
+      }
+      spec.args = std::move(a);
+    }
+    s.index = supervisor.Spawn(spec);
     started.push_back(s);
   };
+  // Journals let a restarted world or allocator go on where the dead one stood.
   start("world", "world", "", "mrtmp-world",
-        {"--scene", scene_path, "--time-scale", fmt::format("{}", options_.time_scale)});
+        {"--scene", scene_path, "--time-scale", fmt::format("{}", options_.time_scale), "--journal",
+         options_.run_dir + "/world.journal"});
   std::vector<std::string> allocator_args = {"--agent-wait", fmt::format("{}", options_.agent_wait),
                                              "--allocation", options_.allocation};
   if (options_.split_subtasks) allocator_args.push_back("--split-subtasks");
+  allocator_args.push_back("--journal");
+  allocator_args.push_back(options_.run_dir + "/allocator.journal");
   start("allocator", "allocator", "", "mrtmp-allocator", allocator_args);
   for (const auto& id : agents_) start("agent " + id, "agent", id, "mrtmp-agent", {"--robot", id});
   for (const auto& r : scene_.robots) {
@@ -320,15 +354,85 @@ int Launcher::Run(StopSignal& stop) {
   const auto t0 = std::chrono::steady_clock::now();
   const auto timeout = std::chrono::duration_cast<std::chrono::steady_clock::duration>(
       std::chrono::duration<double>(options_.timeout));
-  const std::size_t allocator = started[1].index;
   std::optional<std::chrono::steady_clock::time_point> allocator_done;
   bool success = false;
   std::string summary;
   int code = kExitOk;
-  while (supervisor.AnyRunning()) {
+  // A role that dies during the run is a fault the run survives where it can: an agent's
+  // targets go to the others (and it comes back with a new epoch if restarted); the
+  // allocator and the world go on from their journals when restarted. Restarts come 1, 2,
+  // 4, 8 s after the death, at most 5 times per process. A role that exits with a status
+  // of its own (not killed by a signal) is not restarted: it said why it stopped.
+  struct Restart {
+    std::size_t started_index;
+    std::chrono::steady_clock::time_point due;
+    std::size_t fault;  // index into `faults`
+  };
+  std::vector<Restart> restarts_due;
+  nlohmann::json faults = nlohmann::json::array();
+  std::map<std::string, int> restarts;  // by process name
+  const auto started_of = [&](std::size_t child) -> std::size_t {
+    for (std::size_t k = 0; k < started.size(); ++k) {
+      if (started[k].index == child) return k;
+    }
+    return started.size();
+  };
+  const auto restartable = [&](const Started& s) {
+    const std::string policy = s.role == "agent" ? "agents" : s.role;
+    return std::find(options_.restart.begin(), options_.restart.end(), policy) !=
+           options_.restart.end();
+  };
+  while (supervisor.AnyRunning() || !restarts_due.empty()) {
+    const auto polled_at = std::chrono::steady_clock::now();
+    for (auto it = restarts_due.begin(); it != restarts_due.end();) {
+      if (allocator_done || stop.stop_requested()) {
+        it = restarts_due.erase(it);
+        continue;
+      }
+      if (it->due > polled_at) {
+        ++it;
+        continue;
+      }
+      Started& s = started[it->started_index];
+      const ChildSpec spec = supervisor.children()[s.index].spec;
+      s.index = supervisor.Spawn(spec);
+      spdlog::warn("{}: restarted (restart {})", spec.name, restarts[s.name]);
+      faults[it->fault]["restarted_at_s"] = std::chrono::duration<double>(polled_at - t0).count();
+      it = restarts_due.erase(it);
+    }
     for (std::size_t i : supervisor.Poll(100ms)) {
       const Child& c = supervisor.children()[i];
-      if (i == allocator) {
+      const std::size_t k = started_of(i);
+      if (k == started.size()) continue;
+      const Started& s = started[k];
+      const bool during = !allocator_done && !stop.stop_requested();
+      const bool killed = c.term_signal != 0;
+      const bool agent = s.role == "agent";
+      if (during && c.status() != 0 && (agent || (killed && restartable(s)))) {
+        nlohmann::json f = {{"process", c.spec.name},
+                            {"pid", c.pid},
+                            {"status", c.status()},
+                            {"at_s", std::chrono::duration<double>(c.ended - t0).count()}};
+        if (killed && restartable(s) && restarts[s.name] < 5) {
+          const int n = restarts[s.name]++;
+          restarts_due.push_back(
+              {k, std::chrono::steady_clock::now() + std::chrono::seconds(1 << std::min(n, 3)),
+               faults.size()});
+          f["restart"] = restarts[s.name];
+          spdlog::warn("{} exited with status {}; restarting it in {} s", c.spec.name, c.status(),
+                       1 << std::min(n, 3));
+          faults.push_back(std::move(f));
+          continue;
+        }
+        if (agent) {
+          spdlog::warn("{} exited with status {}; the run goes on without it", c.spec.name,
+                       c.status());
+          faults.push_back(std::move(f));
+          continue;
+        }
+        faults.push_back(std::move(f));
+      }
+      if (s.role == "allocator") {
         allocator_done = std::chrono::steady_clock::now();
         success = c.status() == 0;
         if (!success && summary.empty())
@@ -361,6 +465,12 @@ int Launcher::Run(StopSignal& stop) {
   }
   for (const auto& s : started) {
     const Child& c = supervisor.children()[s.index];
+    // An agent killed during the run (a fault the others covered for) is in `faults`;
+    // the allocator's verdict says whether its targets were still picked.
+    const bool fault = std::any_of(faults.begin(), faults.end(), [&](const nlohmann::json& f) {
+      return f["pid"].get<pid_t>() == c.pid;
+    });
+    if (fault) continue;
     if (c.status() != 0 && code == kExitOk && success) {
       success = false;
       summary = fmt::format("{} exited with status {}", c.spec.name, c.status());
@@ -372,7 +482,9 @@ int Launcher::Run(StopSignal& stop) {
     const Child& c = supervisor.children()[started[k].index];
     report["processes"][k]["pid"] = c.pid;
     report["processes"][k]["exit_status"] = c.status();
+    report["processes"][k]["restarts"] = restarts[started[k].name];
   }
+  report["faults"] = faults;
   // The allocator's account of the run is the run's summary when it has one.
   for (const auto& p : report["processes"]) {
     if (p["role"] == "allocator" && p.contains("report") && p["report"].contains("outcome")) {

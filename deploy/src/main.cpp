@@ -4,6 +4,7 @@
 //   mrtmp scene check FILE    validate a scene file
 //   mrtmp add-targets ID...   ask the allocator of a running run to pick more targets
 #include <iostream>
+#include <sstream>
 
 #include <fmt/format.h>
 #include <fmt/ranges.h>
@@ -102,6 +103,8 @@ int main(int argc, char** argv) {
   CLI::App* check_cmd = nullptr;
   CLI::App* add_cmd = nullptr;
   std::vector<std::string> add_targets;
+  std::vector<std::string> restart = {"allocator", "world"};
+  std::vector<std::string> prefixes;
   double add_wait = 10.0;
   CLI::Option* domain_opt = nullptr;
   CLI::Option* robots_opt = nullptr;
@@ -152,6 +155,16 @@ int main(int argc, char** argv) {
                          "allocation mode: greedy (the paper's), optimal or makespan")
             ->check(CLI::IsMember({"greedy", "optimal", "makespan"}))
             ->capture_default_str();
+        run_cmd
+            ->add_option("--restart", restart,
+                         "roles to restart when a signal kills them during the run: agents, "
+                         "allocator, world, or none (1, 2, 4, 8 s after; at most 5 times)")
+            ->delimiter(',')
+            ->check(CLI::IsMember({"agents", "allocator", "world", "none"}))
+            ->capture_default_str();
+        run_cmd->add_option("--launch-prefix", prefixes,
+                            "ROLE=COMMAND: start ROLE (world, allocator or a robot id) under "
+                            "COMMAND, e.g. r1='ip netns exec h2' (repeatable)");
         run_cmd->add_flag("--split-subtasks", run.split_subtasks,
                           "share a target's blockers between robots with the same utility for it");
         run_cmd
@@ -205,6 +218,24 @@ int main(int argc, char** argv) {
         if (num_targets_opt->count() > 0) run.num_targets = num_targets;
         run.targets = SplitList(targets);
         run.agents = SplitList(agents);
+        for (std::size_t i = 0; i < prefixes.size(); ++i) {
+          const auto eq = prefixes[i].find('=');
+          const std::string field = fmt::format("--launch-prefix[{}]", i);
+          if (eq == std::string::npos || eq == 0) {
+            throw mrtmp::ConfigError("command line", field, prefixes[i],
+                                     "expected ROLE=COMMAND, e.g. r1='ip netns exec h2'");
+          }
+          std::vector<std::string> words;
+          std::istringstream in(prefixes[i].substr(eq + 1));
+          for (std::string w; in >> w;) words.push_back(w);
+          if (words.empty())
+            throw mrtmp::ConfigError("command line", field, prefixes[i], "the command is empty");
+          run.launch_prefix[prefixes[i].substr(0, eq)] = words;
+        }
+        run.restart.clear();
+        for (const auto& r : restart) {
+          if (r != "none") run.restart.push_back(r);
+        }
         return std::make_unique<mrtmp::deploy::Launcher>(common, run);
       });
 }

@@ -1,5 +1,6 @@
 #include "mrtmp/deploy/supervisor.h"
 
+#include <dirent.h>
 #include <fcntl.h>
 #include <poll.h>
 #include <signal.h>
@@ -9,6 +10,8 @@
 
 #include <cerrno>
 #include <cstring>
+#include <fstream>
+#include <iterator>
 #include <stdexcept>
 #include <thread>
 
@@ -177,6 +180,37 @@ bool Supervisor::StopAll(std::chrono::milliseconds grace) {
   SignalAll(SIGKILL);
   while (AnyRunning()) Poll(std::chrono::milliseconds(20));
   return false;
+}
+
+std::vector<pid_t> FindProcesses(const std::vector<std::vector<std::string>>& runs,
+                                 const std::string& comm) {
+  std::vector<pid_t> out;
+  DIR* proc = ::opendir("/proc");
+  if (!proc) return out;
+  while (dirent* e = ::readdir(proc)) {
+    const pid_t pid = static_cast<pid_t>(std::atol(e->d_name));
+    if (pid <= 0 || pid == ::getpid()) continue;
+    const std::string dir = "/proc/" + std::string(e->d_name);
+    std::ifstream in(dir + "/cmdline", std::ios::binary);
+    // Zombies have an empty command line and are gone for good.
+    const std::string cmdline = '\0' + std::string((std::istreambuf_iterator<char>(in)), {});
+    if (cmdline.size() <= 1) continue;
+    bool all = true;
+    for (const auto& run : runs) {
+      std::string needle = "\0";
+      for (const auto& a : run) needle += a + '\0';
+      all = all && cmdline.find(needle) != std::string::npos;
+    }
+    if (all && !comm.empty()) {
+      std::ifstream c(dir + "/comm");
+      std::string name;
+      c >> name;
+      all = name == comm.substr(0, 15);
+    }
+    if (all) out.push_back(pid);
+  }
+  ::closedir(proc);
+  return out;
 }
 
 }  // namespace mrtmp::deploy

@@ -63,6 +63,14 @@ TEST(BadInputTest, RunRefusesBadOptions) {
                 {"--num-targets", "between 1"});
   ExpectRefused(RunCommand(Bin("mrtmp"), {"run", "--objects", "3", "--num-targets", "4"}),
                 {"--num-targets"});
+  ExpectRefused(RunCommand(Bin("mrtmp"), {"run", "--launch-prefix", "r9=ip netns exec h2"}),
+                {"--launch-prefix", "r9", "not world, allocator or a robot"});
+  ExpectRefused(RunCommand(Bin("mrtmp"), {"run", "--launch-prefix", "r1"}),
+                {"--launch-prefix[0]", "expected ROLE=COMMAND"});
+  ExpectRefused(RunCommand(Bin("mrtmp"), {"run", "--restart", "agents,everyone"}),
+                {"--restart", "everyone"});
+  ExpectRefused(RunCommand(Bin("mrtmp"), {"add-targets", "t1"}),
+                {"--domain", "add-targets needs the domain"});
 }
 
 TEST(BadInputTest, RunRefusesABrokenQosProfile) {

@@ -58,20 +58,7 @@ bool Background::WaitAll(std::chrono::milliseconds timeout) {
 }
 
 std::vector<pid_t> ProcessesOnDomain(int domain) {
-  std::vector<pid_t> out;
-  const std::string needle = std::string("--domain") + '\0' + std::to_string(domain) + '\0';
-  DIR* proc = ::opendir("/proc");
-  if (!proc) return out;
-  while (dirent* e = ::readdir(proc)) {
-    const pid_t pid = static_cast<pid_t>(std::atol(e->d_name));
-    if (pid <= 0 || pid == ::getpid()) continue;
-    std::ifstream in("/proc/" + std::string(e->d_name) + "/cmdline", std::ios::binary);
-    std::string cmdline((std::istreambuf_iterator<char>(in)), {});
-    // Zombies have an empty command line and are gone for good.
-    if (cmdline.find(needle) != std::string::npos) out.push_back(pid);
-  }
-  ::closedir(proc);
-  return out;
+  return deploy::FindProcesses({{"--domain", std::to_string(domain)}});
 }
 
 nlohmann::json ReadJson(const std::string& path) { return nlohmann::json::parse(ReadFile(path)); }

@@ -5,6 +5,7 @@
 /// robot as child processes, streams their logs, waits for the run to end, and merges
 /// their reports into one.
 
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -35,7 +36,13 @@ struct RunOptions {
   double time_scale = 0.0;            ///< --time-scale, passed to the world (0: as fast as it can)
   std::string allocation = "greedy";  ///< --allocation, passed to the allocator
   bool split_subtasks = false;        ///< --split-subtasks, passed to the allocator
-  std::string bin_dir;                ///< where the role executables are (default: beside mrtmp)
+  /// --restart: the roles the launcher restarts when a signal kills them during the run
+  /// ("agents", "allocator", "world").
+  std::vector<std::string> restart = {"allocator", "world"};
+  /// --launch-prefix ROLE=COMMAND: run the world, the allocator or a robot's agent under a
+  /// command (its words), e.g. {"r1", {"ip", "netns", "exec", "h2"}}.
+  std::map<std::string, std::vector<std::string>> launch_prefix;
+  std::string bin_dir;  ///< where the role executables are (default: beside mrtmp)
 };
 
 /// The scene a run serves: loaded (and validated) or generated, with the requested

@@ -80,4 +80,10 @@ class Supervisor {
   std::size_t name_width_ = 0;
 };
 
+/// Pids of live processes (other than this one) whose command line holds each of `runs`
+/// as adjacent arguments, e.g. {{"--domain", "7"}, {"--robot", "r1"}}; with `comm`, only
+/// those whose command name (/proc/PID/comm, at most 15 characters) is its first 15.
+std::vector<pid_t> FindProcesses(const std::vector<std::vector<std::string>>& runs,
+                                 const std::string& comm = "");
+
 }  // namespace mrtmp::deploy

@@ -1,0 +1,397 @@
+// mrtmp-fault: fault injection through the launcher. Each scenario starts a whole run
+// (`mrtmp run`), injects its fault into one role's process at a given moment of the run,
+// watches the logs for when it was noticed and when the run recovered, and checks the
+// outcome from the run's report: every target picked, no object lost, no target grasped
+// by two robots, no collision. Prints one table row per scenario and exits non-zero when
+// any scenario fails a check.
+//
+// It starts DDS processes: run it in a private network namespace,
+//   deploy/run-isolated.sh build/bin/mrtmp-fault [--scenarios agent-kill,agent-hang]
+#include <signal.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <memory>
+#include <optional>
+#include <regex>
+#include <set>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <fmt/format.h>
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include "mrtmp/common/domain_lock.h"
+#include "mrtmp/common/logging.h"
+#include "mrtmp/common/paths.h"
+#include "mrtmp/common/process.h"
+#include "mrtmp/deploy/supervisor.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+using json = nlohmann::json;
+using Clock = std::chrono::steady_clock;
+
+struct Scenario {
+  std::string name;
+  std::string description;
+  std::string executable;             // the process the fault hits: mrtmp-agent, mrtmp-allocator
+  std::string robot;                  // for an agent: whose
+  int signal = SIGKILL;               // SIGKILL, or SIGSTOP (then SIGCONT after `pause_s`)
+  double pause_s = 0;                 // SIGSTOP only
+  std::vector<std::string> run_args;  // beside the common ones
+  std::string detected;               // log line that says the fault was noticed
+  std::string recovered;              // log line that says the run recovered; empty: a
+                                      // newer allocation than the one before the fault
+  // Network faults: the roles on hosts of their own (network namespaces joined by a
+  // bridge, UDP, discovery server); r1's link is cut for `pause_s` ("partition"), or
+  // shaped for the whole run ("slow": tbf; "lossy": nftables drops 10 % of its UDP).
+  std::string link;
+  bool expect_detection = true;  // false: the fault may pass unnoticed (shorter than a lease)
+};
+
+const std::string kAgentGone = "\\[allocator\\] agent r1 is gone";
+
+// clang-format off
+const std::vector<Scenario> kScenarios = {
+    {"agent-kill", "agent r1 SIGKILLed while its arm moves; r2 takes its target",
+     "mrtmp-agent", "r1", SIGKILL, 0, {}, kAgentGone, "", "", true},
+    {"agent-kill-restart", "agent r1 SIGKILLed while its arm moves, restarted by the launcher",
+     "mrtmp-agent", "r1", SIGKILL, 0, {"--restart", "agents,allocator,world"}, kAgentGone, "", "", true},
+    {"agent-hang", "agent r1 stopped (SIGSTOP) for 4 s while its arm moves, then continued",
+     "mrtmp-agent", "r1", SIGSTOP, 4.0, {}, kAgentGone, "", "", true},
+    {"allocator-kill", "the allocator SIGKILLed while r1's arm moves; restarted, it goes on from its journal",
+     "mrtmp-allocator", "", SIGKILL, 0, {}, "\\[agent r\\d\\] the allocator is gone",
+     "\\[allocator\\] resumed from journal", "", true},
+    {"world-kill", "the world SIGKILLed while r1's arm moves; restarted, it goes on from its journal",
+     "mrtmp-world", "", SIGKILL, 0, {}, "\\[agent r\\d\\] the world is gone",
+     "\\[world\\] resumed from journal", "", true},
+    {"partition-short", "hosts in namespaces; r1's link down for 0.5 s (less than the lease)",
+     "", "r1", 0, 0.5, {}, kAgentGone, "", "partition", false},
+    {"partition-long", "hosts in namespaces; r1's link down for 4 s (longer than the lease)",
+     "", "r1", 0, 4.0, {}, kAgentGone, "", "partition", true},
+    {"slow-link", "hosts in namespaces; r1's link shaped to 1 Mbit/s (tbf) for the whole run",
+     "", "r1", 0, 0, {}, kAgentGone, "", "slow", false},
+    {"lossy-link", "hosts in namespaces; 10 % of r1's incoming UDP dropped (nftables)",
+     "", "r1", 0, 0, {}, kAgentGone, "", "lossy", false},
+};
+// clang-format on
+
+// Runs a shell command; throws when it fails.
+void Sh(const std::string& command) {
+  if (std::system(command.c_str()) != 0) throw std::runtime_error("failed: " + command);
+}
+
+// Hosts of their own: network namespaces <p>-h1.. joined by a bridge in <p>-sw, host i at
+// 10.231.0.i/24 on its eth0. Needs root. Gone with the object.
+class Hosts {
+ public:
+  explicit Hosts(int n) : prefix_(fmt::format("mf{}", ::getpid())), n_(n) {
+    try {
+      Sh(
+          fmt::format("ip netns add {0}-sw && ip -n {0}-sw link set lo up && "
+                      "ip -n {0}-sw link add br0 type bridge && ip -n {0}-sw link set br0 up",
+                      prefix_));
+      for (int i = 1; i <= n; ++i) {
+        Sh(fmt::format(
+            "ip netns add {0}-h{1} && ip -n {0}-h{1} link set lo up && "
+            "ip link add {0}-p{1} type veth peer name {0}-e{1} && "
+            "ip link set {0}-p{1} netns {0}-sw && ip link set {0}-e{1} netns {0}-h{1} && "
+            "ip -n {0}-sw link set {0}-p{1} master br0 && ip -n {0}-sw link set {0}-p{1} up && "
+            "ip -n {0}-h{1} link set {0}-e{1} name eth0 && "
+            "ip -n {0}-h{1} addr add 10.231.0.{1}/24 dev eth0 && ip -n {0}-h{1} link set eth0 up",
+            prefix_, i));
+      }
+    } catch (...) {
+      Remove();
+      throw;
+    }
+  }
+  ~Hosts() { Remove(); }
+  std::string Ns(int i) const { return fmt::format("{}-h{}", prefix_, i); }
+  std::string Exec(int i) const { return "ip netns exec " + Ns(i); }
+  // Host i's link at the bridge.
+  void Link(int i, bool up) const {
+    Sh(fmt::format("ip -n {0}-sw link set {0}-p{1} {2}", prefix_, i, up ? "up" : "down"));
+  }
+
+ private:
+  void Remove() {
+    for (int i = 1; i <= n_; ++i)
+      (void)std::system(fmt::format("ip netns del {}-h{} 2>/dev/null", prefix_, i).c_str());
+    (void)std::system(fmt::format("ip netns del {}-sw 2>/dev/null", prefix_).c_str());
+  }
+  std::string prefix_;
+  int n_;
+};
+
+struct Options {
+  std::vector<std::string> scenarios;
+  std::string scene = "tests/system/scenes/middle_pair.yaml";
+  std::string out_dir;
+  std::string json_file;
+  std::string mrtmp;
+  double time_scale = 4.0;
+  double timeout = 150;
+};
+
+struct Row {
+  std::string name;
+  double injected_s = -1, detected_s = -1, recovered_s = -1;
+  int picked = 0, total = 0, lost = 0, double_picks = 0, collisions = -1;
+  int exit_status = -1;
+  std::vector<std::string> problems;
+};
+
+Row RunScenario(const Scenario& sc, const Options& o, const std::string& dir) {
+  Row row;
+  row.name = sc.name;
+  const mrtmp::DomainLock domain = mrtmp::DomainLock::Acquire();
+  const std::string d = std::to_string(domain.id());
+  std::vector<std::string> args = {"run",
+                                   "--domain",
+                                   d,
+                                   "--run-dir",
+                                   dir,
+                                   "--scene",
+                                   o.scene,
+                                   "--time-scale",
+                                   fmt::format("{}", o.time_scale),
+                                   "--timeout",
+                                   fmt::format("{}", o.timeout)};
+  args.insert(args.end(), sc.run_args.begin(), sc.run_args.end());
+  std::ostringstream log;
+  // Host 1: the world, the allocator and the discovery server; host 2: r1; host 3: r2.
+  std::unique_ptr<Hosts> hosts;
+  std::ostringstream ds_log;
+  mrtmp::deploy::Supervisor discovery(ds_log);
+  if (!sc.link.empty()) {
+    hosts = std::make_unique<Hosts>(3);
+    // The multi-host profile, its discovery server on host 1.
+    std::ifstream in(fs::path(MRTMP_SOURCE_DIR) / "deploy/qos/multihost.xml");
+    std::string xml((std::istreambuf_iterator<char>(in)), {});
+    for (std::size_t at; (at = xml.find("10.203.1.1")) != std::string::npos;)
+      xml.replace(at, 10, "10.231.0.1");
+    std::ofstream(dir + "/hosts.xml") << xml;
+    discovery.Spawn({"discovery",
+                     "/usr/sbin/ip",
+                     {"netns", "exec", hosts->Ns(1), "fast-discovery-server", "-i", "0", "-l",
+                      "10.231.0.1", "-p", "11811"}});
+    args.insert(args.end(),
+                {"--qos", dir + "/hosts.xml", "--launch-prefix", "world=" + hosts->Exec(1),
+                 "--launch-prefix", "allocator=" + hosts->Exec(1), "--launch-prefix",
+                 "r1=" + hosts->Exec(2), "--launch-prefix", "r2=" + hosts->Exec(3)});
+    if (sc.link == "slow") {
+      Sh(hosts->Exec(2) + " tc qdisc add dev eth0 root tbf rate 1mbit burst 16kb latency 100ms");
+    } else if (sc.link == "lossy") {
+      Sh(hosts->Exec(2) + " nft add table inet chaos && " + hosts->Exec(2) +
+         " nft add chain inet chaos input '{ type filter hook input priority 0; }' && " +
+         hosts->Exec(2) +
+         " nft add rule inet chaos input meta l4proto udp numgen random mod 100 '<' 10 drop");
+    }
+  }
+  mrtmp::deploy::Supervisor supervisor(log);
+  const auto t0 = Clock::now();
+  const auto since = [&] { return std::chrono::duration<double>(Clock::now() - t0).count(); };
+  supervisor.Spawn({"run", o.mrtmp, args});
+  // The fault comes while r1's arm moves.
+  const std::regex trigger("\\[agent r1\\] .*: carrying out ");
+  const std::regex gone(sc.detected);
+  const std::optional<std::regex> recovered =
+      sc.recovered.empty() ? std::nullopt : std::optional<std::regex>(sc.recovered);
+  const std::regex allocation("\\[allocator\\] round \\d+: allocation (\\d+) ");
+  std::size_t scanned = 0;
+  int newest_allocation = 0, allocation_at_injection = -1;
+  std::optional<pid_t> stopped;
+  bool resume_due = false, heal_due = false;
+  Clock::time_point resume_at;
+  std::string pending;
+  while (supervisor.AnyRunning()) {
+    supervisor.Poll(std::chrono::milliseconds(50));
+    const std::string text = log.str();
+    pending += text.substr(scanned);
+    scanned = text.size();
+    std::size_t nl;
+    while ((nl = pending.find('\n')) != std::string::npos) {
+      const std::string line = pending.substr(0, nl);
+      pending.erase(0, nl + 1);
+      std::smatch m;
+      if (std::regex_search(line, m, allocation)) newest_allocation = std::stoi(m[1]);
+      if (row.injected_s < 0 && !sc.link.empty() && sc.link != "partition") {
+        row.injected_s = 0;  // shaped from the start; nothing to recover from
+      }
+      if (row.injected_s < 0 && sc.link == "partition" && std::regex_search(line, trigger)) {
+        ::usleep(300 * 1000);
+        hosts->Link(2, false);
+        row.injected_s = since();
+        allocation_at_injection = newest_allocation;
+        heal_due = true;
+        resume_at = Clock::now() + std::chrono::milliseconds(static_cast<int>(sc.pause_s * 1000));
+      }
+      if (row.injected_s < 0 && sc.link.empty() && std::regex_search(line, trigger)) {
+        // Mid-motion: the command is out and the arm moving.
+        ::usleep(300 * 1000);
+        std::vector<std::vector<std::string>> runs = {{"--domain", d}};
+        if (!sc.robot.empty()) runs.push_back({"--robot", sc.robot});
+        for (pid_t pid : mrtmp::deploy::FindProcesses(runs, sc.executable)) {
+          ::kill(pid, sc.signal);
+          row.injected_s = since();
+          allocation_at_injection = newest_allocation;
+          if (sc.signal == SIGSTOP) {
+            stopped = pid;
+            resume_due = true;
+            resume_at =
+                Clock::now() + std::chrono::milliseconds(static_cast<int>(sc.pause_s * 1000));
+          }
+          break;
+        }
+      }
+      if (row.injected_s >= 0 && row.detected_s < 0 && std::regex_search(line, gone))
+        row.detected_s = since() - row.injected_s;
+      if (row.injected_s >= 0 && row.recovered_s < 0 &&
+          (recovered ? std::regex_search(line, *recovered)
+                     : allocation_at_injection >= 0 && newest_allocation > allocation_at_injection))
+        row.recovered_s = since() - row.injected_s;
+    }
+    if (stopped && resume_due && Clock::now() >= resume_at) {
+      ::kill(*stopped, SIGCONT);
+      resume_due = false;
+    }
+    if (heal_due && Clock::now() >= resume_at) {
+      hosts->Link(2, true);
+      heal_due = false;
+    }
+  }
+  if (heal_due) hosts->Link(2, true);
+  discovery.StopAll(std::chrono::milliseconds(2000));
+  if (stopped && resume_due) ::kill(*stopped, SIGCONT);
+  row.exit_status = supervisor.children()[0].status();
+  std::ofstream(dir + "/run.log") << log.str();
+
+  if (row.injected_s < 0) row.problems.push_back("the fault was never injected");
+  if (sc.expect_detection) {
+    if (row.detected_s < 0) row.problems.push_back("the loss was never noticed");
+    if (row.detected_s > 2.0) row.problems.push_back("noticed later than 2 s");
+    if (row.recovered_s < 0) row.problems.push_back("no recovery after the fault");
+  }
+  json report;
+  try {
+    std::ifstream in(dir + "/report.json");
+    report = json::parse(in);
+  } catch (const std::exception& e) {
+    row.problems.push_back(std::string("no report: ") + e.what());
+    return row;
+  }
+  row.picked = report.value("targets_picked", 0);
+  row.total = report.value("targets_total", 0);
+  row.collisions = report.value("collisions", -1);
+  const json* world = nullptr;
+  for (const auto& p : report["processes"]) {
+    if (p.value("role", "") == "world" && p.contains("report")) world = &p["report"];
+  }
+  std::set<std::string> targets;
+  for (const auto& t : report["scene"]["targets"]) targets.insert(t.get<std::string>());
+  if (world) {
+    for (const auto& [id, ob] : (*world)["objects"].items()) row.lost += ob["status"] == "fallen";
+    std::map<std::string, std::set<std::string>> grasped_by;
+    for (const auto& g : (*world)["grasps"]) {
+      if (targets.count(g["object"].get<std::string>()))
+        grasped_by[g["object"].get<std::string>()].insert(g["robot"].get<std::string>());
+    }
+    for (const auto& [t, robots] : grasped_by) row.double_picks += robots.size() > 1;
+  } else {
+    row.problems.push_back("no world report");
+  }
+  if (row.exit_status != 0) row.problems.push_back(fmt::format("exit status {}", row.exit_status));
+  if (row.picked != row.total || row.total == 0) row.problems.push_back("not every target picked");
+  if (row.lost) row.problems.push_back("objects lost");
+  if (row.double_picks) row.problems.push_back("double picks");
+  if (row.collisions != 0) row.problems.push_back("collisions");
+  return row;
+}
+
+std::string Seconds(double s) { return s < 0 ? "-" : fmt::format("{:.2f}", s); }
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Options o;
+  CLI::App app{"mrtmp-fault: fault injection through the launcher, one table row per scenario"};
+  std::vector<std::string> names;
+  for (const auto& s : kScenarios) names.push_back(s.name);
+  o.scenarios = names;
+  app.add_option("--scenarios", o.scenarios, "scenarios to run")
+      ->delimiter(',')
+      ->check(CLI::IsMember(names))
+      ->capture_default_str();
+  app.add_option("--scene", o.scene, "scene of every run (relative to the source tree)")
+      ->capture_default_str();
+  app.add_option("--time-scale", o.time_scale, "the world's time scale")->capture_default_str();
+  app.add_option("--timeout", o.timeout, "seconds one run may take")->capture_default_str();
+  app.add_option("--out", o.out_dir, "directory for the runs (default: a new one in /tmp)");
+  app.add_option("--json", o.json_file, "also write the table here");
+  app.add_option("--mrtmp", o.mrtmp, "the mrtmp launcher (default: beside this one)");
+  CLI11_PARSE(app, argc, argv);
+  mrtmp::InitLogging("fault", "fault", "info");
+  const fs::path self = fs::canonical("/proc/self/exe");
+  if (o.mrtmp.empty()) o.mrtmp = (self.parent_path() / "mrtmp").string();
+  if (!fs::path(o.scene).is_absolute()) {
+    o.scene = (fs::path(MRTMP_SOURCE_DIR) / o.scene).string();
+  }
+  if (!fs::exists(o.scene)) {
+    std::cerr << "mrtmp-fault: --scene " << o.scene << ": no such file\n";
+    return 2;
+  }
+  if (o.out_dir.empty()) {
+    std::string tmpl = (fs::temp_directory_path() / "mrtmp-fault-XXXXXX").string();
+    if (!::mkdtemp(tmpl.data())) return 1;
+    o.out_dir = tmpl;
+  }
+  std::vector<Row> rows;
+  for (const auto& sc : kScenarios) {
+    if (std::find(o.scenarios.begin(), o.scenarios.end(), sc.name) == o.scenarios.end()) continue;
+    const std::string dir = o.out_dir + "/" + sc.name;
+    fs::create_directories(dir);
+    std::cerr << fmt::format("{}: {} ...\n", sc.name, sc.description);
+    rows.push_back(RunScenario(sc, o, dir));
+    std::cerr << fmt::format("{}: {} (logs in {})\n", sc.name,
+                             rows.back().problems.empty() ? "ok" : "FAILED", dir);
+  }
+  std::cout << fmt::format("{:<20} {:>11} {:>11} {:>12} {:>8} {:>6} {:>7} {:>10}  {}\n", "fault",
+                           "injected s", "detected s", "recovered s", "picked", "lost", "double",
+                           "collisions", "verdict");
+  bool ok = true;
+  json out = json::array();
+  for (const auto& r : rows) {
+    ok = ok && r.problems.empty();
+    std::string verdict = "ok";
+    if (!r.problems.empty()) {
+      verdict = "FAILED:";
+      for (const auto& p : r.problems) verdict += " " + p + ";";
+    }
+    std::cout << fmt::format("{:<20} {:>11} {:>11} {:>12} {:>8} {:>6} {:>7} {:>10}  {}\n", r.name,
+                             Seconds(r.injected_s), Seconds(r.detected_s), Seconds(r.recovered_s),
+                             fmt::format("{}/{}", r.picked, r.total), r.lost, r.double_picks,
+                             r.collisions, verdict);
+    out.push_back({{"fault", r.name},
+                   {"injected_s", r.injected_s},
+                   {"detected_after_s", r.detected_s},
+                   {"recovered_after_s", r.recovered_s},
+                   {"targets_picked", r.picked},
+                   {"targets_total", r.total},
+                   {"objects_lost", r.lost},
+                   {"double_picks", r.double_picks},
+                   {"collisions", r.collisions},
+                   {"problems", r.problems}});
+  }
+  if (!o.json_file.empty()) std::ofstream(o.json_file) << out.dump(2) << "\n";
+  return ok ? 0 : 1;
+}
