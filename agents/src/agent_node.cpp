@@ -822,7 +822,7 @@ WorldPort::ExecOutcome AgentNode::ExecuteMotion(const ArmMotion& m, MotionLayer&
     if (!world_alive_) {
       lock.unlock();
       Reserve({}, request, 0, true, nullptr);
-      return {stop.stop_requested() || run_finished_ ? Status::kStopped : Status::kFailed,
+      return {stop.stop_requested() || run_finished_ ? Status::kStopped : Status::kConflict,
               "the world is gone", 0};
     }
   }
@@ -860,11 +860,13 @@ WorldPort::ExecOutcome AgentNode::ExecuteMotion(const ArmMotion& m, MotionLayer&
     // The world may run slower than real time; a minute beyond the motion is generous.
     const auto limit = std::chrono::duration<double>(60 + 5 * m.duration());
     const bool got = cv_.wait_for(lock, limit, [&] {
-      return results_.count(request) || stop.stop_requested() || run_finished_ || Revoked() ||
-             !world_alive_;
+      // Not Revoked(): the arm is moving; its claim holds until the world says it stopped.
+      return results_.count(request) || stop.stop_requested() || run_finished_ || !world_alive_;
     });
     if (got && !results_.count(request) && !world_alive_) {
-      // The world died during the motion: where the arm is, its restarted successor says.
+      // The world died during the motion: where the arm is, its restarted successor says;
+      // plan again from there.
+      out.status = Status::kConflict;
       out.reason = "the world went away during the motion";
     } else if (!got) {
       out.reason = fmt::format("no result from the world within {:.0f} s", limit.count());
@@ -977,7 +979,7 @@ void AgentNode::Work(StopSignal& stop) {
         });
     if (out.stopped) {
       std::lock_guard<std::mutex> lock(mutex_);
-      if (stop.stop_requested() || run_finished_ || !failure_.empty() || !Revoked()) break;
+      if (stop.stop_requested() || run_finished_ || !failure_.empty()) break;
       // A newer allocation gave the task to another robot (this agent was cut off, or
       // stopped, meanwhile): it is theirs now; this one goes on with its own.
       spdlog::warn("{}: allocated elsewhere now; dropped", key(*next));

@@ -63,6 +63,8 @@ AllocatorNode::AllocatorNode(const CommonOptions& common, const AllocatorOptions
       }
       journaled_state_ = (*state)["state"].dump();
       resumed_ = true;
+      // Acknowledgements still on the durable topic answer the dead allocator's publication.
+      allocation_stamp_ns_ = dds::detail::NowNs();
       spdlog::warn("resumed from journal {}: phase {}, round {}, allocation epoch {}",
                    options_.journal, RunPhaseName(coordinator_.phase()), coordinator_.round_id(),
                    coordinator_.allocation() ? coordinator_.allocation()->epoch : 0);

@@ -236,7 +236,12 @@ void RunCoordinator::OnAck(const std::string& robot_id, std::uint64_t epoch,
                            std::uint64_t agent_epoch) {
   if (phase_ != RunPhase::kAllocated || epoch != epoch_) return;
   auto e = invited_epochs_.find(robot_id);
-  if (e == invited_epochs_.end() || e->second != agent_epoch) return;  // another process
+  const bool invited = e != invited_epochs_.end() && e->second == agent_epoch;
+  // A restored allocation was handed out again: the robot's live process accepts it.
+  auto live = agents_.find(robot_id);
+  const bool restored_live =
+      restored_at_ && live != agents_.end() && live->second.epoch == agent_epoch;
+  if (!invited && !restored_live) return;  // another process
   if (acked_.insert(robot_id).second) ++revision_;
 }
 
@@ -333,8 +338,12 @@ void RunCoordinator::Install(std::uint64_t round, const std::vector<std::string>
     for (const auto& a : merged.assignments) merged.queues[a.robot].push_back(a.target);
   }
   for (const auto& a : fresh.assignments) {
-    progress_[a.target].status = TargetProgress::Status::kAssigned;
-    progress_[a.target].robot = a.robot;
+    TargetProgress& p = progress_[a.target];
+    // Picked meanwhile (by the robot it was taken from, say): settled, not assigned again.
+    if (p.status == TargetProgress::Status::kPicked || p.status == TargetProgress::Status::kFailed)
+      continue;
+    p.status = TargetProgress::Status::kAssigned;
+    p.robot = a.robot;
   }
   for (const auto& t : fresh.unallocatable) {
     TargetProgress& p = progress_[t];
@@ -409,6 +418,22 @@ std::optional<Announcement> RunCoordinator::Tick(double now) {
     if (!complete && now - times_.announced < options_.bid_timeout) return std::nullopt;
     Allocate(now);
     return std::nullopt;
+  }
+  if (restored_at_ && now - *restored_at_ >= options_.ack_timeout) {
+    // Restored from a journal: a robot whose agent died while no allocator was there
+    // (this one never saw it go) gives its targets back.
+    restored_at_.reset();
+    std::set<std::string> holders;
+    for (const auto& [t, p] : progress_) {
+      if (p.status == TargetProgress::Status::kAssigned) holders.insert(p.robot);
+    }
+    for (const auto& id : allocated_to_) {
+      if (phase_ == RunPhase::kAllocated && !accepted_ && !acked_.count(id)) holders.insert(id);
+    }
+    for (const auto& id : holders) {
+      if (!agents_.count(id) || (phase_ == RunPhase::kAllocated && !accepted_ && !acked_.count(id)))
+        Release(id, now);
+    }
   }
   if (phase_ == RunPhase::kAllocated) {
     std::vector<std::string> silent;
@@ -547,6 +572,7 @@ void RunCoordinator::Restore(const nlohmann::json& j, double now) {
       return;
     }
     scene_time_ = now;
+    restored_at_ = now;
     phase_ = RunPhase::kWaitingForAgents;
     if (j.contains("allocation")) {
       const auto& a = j.at("allocation");

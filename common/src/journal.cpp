@@ -5,6 +5,7 @@
 #include <cerrno>
 #include <cstring>
 #include <fstream>
+#include <iterator>
 #include <stdexcept>
 
 #include <fmt/format.h>
@@ -14,6 +15,22 @@
 namespace mrtmp {
 
 Journal::Journal(const std::filesystem::path& path) : path_(path) {
+  // A record cut off by a kill would swallow the next one: the file ends at its last
+  // complete line.
+  {
+    std::ifstream in(path, std::ios::binary);
+    if (in) {
+      const std::string text((std::istreambuf_iterator<char>(in)), {});
+      const auto end = text.rfind('\n');
+      const std::size_t keep = end == std::string::npos ? 0 : end + 1;
+      if (keep != text.size()) {
+        std::error_code ec;
+        std::filesystem::resize_file(path, keep, ec);
+        if (ec)
+          throw ConfigError(path.string(), "", "", "cannot cut off its last line: " + ec.message());
+      }
+    }
+  }
   file_ = std::fopen(path.c_str(), "a");
   if (!file_) {
     throw ConfigError(path.string(), "", "",

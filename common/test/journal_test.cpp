@@ -46,6 +46,14 @@ TEST(JournalTest, ACutOffLastLineIsDroppedWithAWarning) {
   const auto records = Journal::Read(path, &warning);
   ASSERT_EQ(records.size(), 1u);
   EXPECT_NE(warning.find("line 2 is cut off"), std::string::npos) << warning;
+  // The next process goes on after the last complete record, not after the fragment.
+  {
+    Journal j(path);
+    j.Append({{"n", 3}});
+  }
+  const auto again = Journal::Read(path, &warning);
+  ASSERT_EQ(again.size(), 2u);
+  EXPECT_EQ(again[1]["n"], 3);
 }
 
 TEST(JournalTest, AnUnwritablePlaceIsAConfigErrorNamingIt) {

@@ -282,6 +282,9 @@ int Launcher::Run(StopSignal& stop) {
 
   const std::string scene_path = options_.run_dir + "/scene.yaml";
   WriteFileAtomically(scene_path, SceneToYaml(scene_));
+  // Journals belong to one run: those of an earlier run in this directory would be resumed.
+  for (const char* j : {"world.journal", "allocator.journal"})
+    fs::remove(options_.run_dir + "/" + j);
 
   std::vector<std::string> robot_ids;
   for (const auto& r : scene_.robots) robot_ids.push_back(r.id);
@@ -369,6 +372,13 @@ int Launcher::Run(StopSignal& stop) {
     std::size_t fault;  // index into `faults`
   };
   std::vector<Restart> restarts_due;
+  // Once the launcher stops the run, nothing is restarted any more.
+  bool stopping = false;
+  const auto stop_all = [&] {
+    stopping = true;
+    restarts_due.clear();
+    supervisor.StopAll(5000ms);
+  };
   nlohmann::json faults = nlohmann::json::array();
   std::map<std::string, int> restarts;  // by process name
   const auto started_of = [&](std::size_t child) -> std::size_t {
@@ -385,7 +395,7 @@ int Launcher::Run(StopSignal& stop) {
   while (supervisor.AnyRunning() || !restarts_due.empty()) {
     const auto polled_at = std::chrono::steady_clock::now();
     for (auto it = restarts_due.begin(); it != restarts_due.end();) {
-      if (allocator_done || stop.stop_requested()) {
+      if (allocator_done || stop.stop_requested() || stopping) {
         it = restarts_due.erase(it);
         continue;
       }
@@ -405,7 +415,7 @@ int Launcher::Run(StopSignal& stop) {
       const std::size_t k = started_of(i);
       if (k == started.size()) continue;
       const Started& s = started[k];
-      const bool during = !allocator_done && !stop.stop_requested();
+      const bool during = !allocator_done && !stop.stop_requested() && !stopping;
       const bool killed = c.term_signal != 0;
       const bool agent = s.role == "agent";
       if (during && c.status() != 0 && (agent || (killed && restartable(s)))) {
@@ -441,12 +451,12 @@ int Launcher::Run(StopSignal& stop) {
         summary = fmt::format("{} exited with status {} before the run finished", c.spec.name,
                               c.status());
         spdlog::error("{}: stopping the run", summary);
-        supervisor.StopAll(5000ms);
+        stop_all();
       }
     }
     if (stop.stop_requested()) {
       spdlog::info("stopping every role");
-      supervisor.StopAll(5000ms);
+      stop_all();
       summary = fmt::format("interrupted by signal {}", stop.signal_number());
       code = 128 + stop.signal_number();
       break;
@@ -455,12 +465,12 @@ int Launcher::Run(StopSignal& stop) {
     if (now - t0 > timeout && summary.empty()) {
       summary = fmt::format("the run did not finish within {} s", options_.timeout);
       spdlog::error("{}: stopping every role", summary);
-      supervisor.StopAll(5000ms);
+      stop_all();
     }
     // Once the allocator has ended the run, the others have a few seconds to follow.
     if (allocator_done && now - *allocator_done > 10s && supervisor.AnyRunning()) {
       spdlog::warn("roles still running 10 s after the run ended: stopping them");
-      supervisor.StopAll(5000ms);
+      stop_all();
     }
   }
   for (const auto& s : started) {

@@ -197,7 +197,7 @@ std::vector<pid_t> FindProcesses(const std::vector<std::vector<std::string>>& ru
     if (cmdline.size() <= 1) continue;
     bool all = true;
     for (const auto& run : runs) {
-      std::string needle = "\0";
+      std::string needle(1, '\0');
       for (const auto& a : run) needle += a + '\0';
       all = all && cmdline.find(needle) != std::string::npos;
     }

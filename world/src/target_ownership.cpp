@@ -22,4 +22,14 @@ std::optional<std::string> TargetOwnership::Refuse(const std::string& robot,
                      o == owner_.end() ? std::string("away") : "to '" + o->second + "'", epoch_);
 }
 
+nlohmann::json TargetOwnership::ToJson() const {
+  return {{"epoch", epoch_}, {"owner", owner_}, {"former", former_}};
+}
+
+void TargetOwnership::FromJson(const nlohmann::json& j) {
+  epoch_ = j.at("epoch");
+  owner_ = j.at("owner").get<std::map<std::string, std::string>>();
+  former_ = j.at("former").get<std::map<std::string, std::set<std::string>>>();
+}
+
 }  // namespace mrtmp::world

@@ -85,12 +85,39 @@ WorldNode::WorldNode(const CommonOptions& common, const WorldOptions& options)
     std::string warning;
     const auto records = Journal::Read(options.journal, &warning);
     if (!warning.empty()) spdlog::warn("{}", warning);
-    if (!records.empty()) {
-      try {
-        sim_options.start_time = state_->Restore(records.back());
-      } catch (const std::exception& e) {
-        throw ConfigError(options.journal, fmt::format("line {}", records.size()), "", e.what());
+    // State records, and the report's grasp and collision records between them.
+    const nlohmann::json* last = nullptr;
+    std::size_t line = 0;
+    for (std::size_t k = 0; k < records.size(); ++k) {
+      const std::string kind = records[k].value("kind", "state");
+      if (kind == "grasp") {
+        grasps_.push_back(records[k]["grasp"]);
+      } else if (kind == "collision") {
+        ++collision_count_;
+        if (collisions_.size() < 100) {
+          const auto& c = records[k]["collision"];
+          ContactEvent e;
+          e.robot_id = c.value("robot", "");
+          e.request_id = c.value("request", 0ull);
+          e.body_a = c.value("body_a", "");
+          e.body_b = c.value("body_b", "");
+          e.time = c.value("sim_time", 0.0);
+          e.depth = c.value("depth", 0.0);
+          collisions_.push_back(e);
+        }
+      } else {
+        last = &records[k];
+        line = k + 1;
       }
+    }
+    if (last) {
+      try {
+        sim_options.start_time = state_->Restore(*last);
+        if (last->contains("ownership")) ownership_.FromJson((*last)["ownership"]);
+      } catch (const std::exception& e) {
+        throw ConfigError(options.journal, fmt::format("line {}", line), "", e.what());
+      }
+      for (const auto& o : state_->objects()) last_holder_[o.object.id] = o.held_by;
       int held = 0, safe = 0;
       for (const auto& o : state_->objects()) {
         held += o.status == ObjectStatus::kHeld;
@@ -341,7 +368,12 @@ void WorldNode::Journalise(bool commit) {
   if (!commit && statuses == journaled_statuses_ &&
       now - journaled_at_ < std::chrono::milliseconds(500))
     return;
-  journal_->Append(state_->JournalRecord(sim_->time()));
+  nlohmann::json record = state_->JournalRecord(sim_->time());
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    record["ownership"] = ownership_.ToJson();
+  }
+  journal_->Append(record);
   journaled_version_ = state_->version();
   journaled_statuses_ = std::move(statuses);
   journaled_at_ = now;
@@ -358,6 +390,7 @@ void WorldNode::Publish(const SimEvents& events) {
     std::string& holder = last_holder_[o.object.id];
     if (!o.held_by.empty() && o.held_by != holder) {
       grasps_.push_back({{"object", o.object.id}, {"robot", o.held_by}, {"sim_s", sim_->time()}});
+      if (journal_) journal_->Append({{"kind", "grasp"}, {"grasp", grasps_.back()}});
     }
     holder = o.held_by;
   }
@@ -375,6 +408,16 @@ void WorldNode::Publish(const SimEvents& events) {
     contact_writer_->Write(m);
     ++collision_count_;
     if (collisions_.size() < 100) collisions_.push_back(c);
+    if (journal_) {
+      journal_->Append({{"kind", "collision"},
+                        {"collision",
+                         {{"robot", c.robot_id},
+                          {"request", c.request_id},
+                          {"body_a", c.body_a},
+                          {"body_b", c.body_b},
+                          {"sim_time", c.time},
+                          {"depth", c.depth}}}});
+    }
   }
 }
 

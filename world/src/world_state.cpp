@@ -119,7 +119,13 @@ double WorldState::Restore(const nlohmann::json& record) {
         throw std::runtime_error("robot '" + id + "' holds '" + r.held_object +
                                  "', not in the scene");
     }
-    version_ = std::max(version_, record.at("version").get<std::uint64_t>()) + 1;
+    // The dead world may have published versions its journal had not caught up with (it
+    // journals at most twice a second while things move): a restarted world's versions
+    // start at the next multiple of 2^32, newer than anything its predecessor sent.
+    const std::uint64_t recorded = std::max(version_, record.at("version").get<std::uint64_t>());
+    version_ = ((recorded >> 32) + 1) << 32;
+    for (auto& o : objects_) o.version = version_;
+    for (auto& r : robots_) r.version = version_;
     return record.at("sim_time");
   } catch (const nlohmann::json::exception& e) {
     throw std::runtime_error(std::string("malformed world journal record: ") + e.what());

@@ -28,6 +28,12 @@ TEST(TargetOwnershipTest, AReallocatedTargetIsRefusedToItsFormerRobotOnly) {
   EXPECT_FALSE(o.Refuse("r1", "t1"));
   ASSERT_TRUE(o.Refuse("r2", "t2"));
   EXPECT_EQ(*o.Refuse("r2", "t2"), "target 't2' was reallocated away (allocation epoch 3)");
+  // Through the world's journal: the restored one refuses the same.
+  TargetOwnership restored;
+  restored.FromJson(nlohmann::json::parse(o.ToJson().dump()));
+  EXPECT_EQ(restored.epoch(), 3u);
+  EXPECT_EQ(restored.Refuse("r2", "t2"), o.Refuse("r2", "t2"));
+  EXPECT_FALSE(restored.Refuse("r1", "t1"));
 }
 
 }  // namespace

@@ -210,6 +210,7 @@ class RunCoordinator {
   bool success_ = false;
   std::string summary_;
   std::uint64_t revision_ = 0;
+  std::optional<double> restored_at_;  // when Restore took up a dead allocator's state
 };
 
 }  // namespace mrtmp::allocator

@@ -14,6 +14,8 @@
 #include <set>
 #include <string>
 
+#include <nlohmann/json.hpp>
+
 namespace mrtmp::world {
 
 /// Not thread-safe: the caller serialises.
@@ -28,6 +30,11 @@ class TargetOwnership {
   std::optional<std::string> Refuse(const std::string& robot, const std::string& object) const;
 
   std::uint64_t epoch() const { return epoch_; }
+
+  /// For the world's journal, and back (a restarted world keeps refusing what its
+  /// predecessor refused). FromJson throws nlohmann::json::exception when malformed.
+  nlohmann::json ToJson() const;
+  void FromJson(const nlohmann::json& json);
 
  private:
   std::uint64_t epoch_ = 0;
