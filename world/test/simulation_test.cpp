@@ -289,16 +289,25 @@ TEST(SimulationTest, ArmsDrivenIntoEachOtherCollide) {
 }
 
 // Both arms execute at the same time, each its own command.
+// Both arms start a move away from each other at once.
+struct TwoMoves {
+  ArmCommand c1, c2;
+  double t0;
+};
+TwoMoves StartTwoMoves(Simulation& sim, Runner& run) {
+  TwoMoves m{run.Command("r1", 1).JointMoveTo(TopDown({-0.3, 0.3, 1.0})).Build(),
+             run.Command("r2", 1).JointMoveTo(TopDown({0.3, -0.3, 1.0})).Build(), sim.time()};
+  EXPECT_FALSE(sim.Submit(m.c1));
+  EXPECT_FALSE(sim.Submit(m.c2));
+  return m;
+}
+
 TEST(SimulationTest, TwoArmsExecuteAtOnce) {
   WorldState state(Example());
   Simulation sim(state);
   Runner run{state, sim, {}, {}};
   run.To(0.2);
-  auto c1 = run.Command("r1", 1).JointMoveTo(TopDown({-0.3, 0.3, 1.0})).Build();
-  auto c2 = run.Command("r2", 1).JointMoveTo(TopDown({0.3, -0.3, 1.0})).Build();
-  const double t0 = sim.time();
-  ASSERT_FALSE(sim.Submit(c1));
-  ASSERT_FALSE(sim.Submit(c2));
+  const auto [c1, c2, t0] = StartTwoMoves(sim, run);
   run.To(t0 + 0.3);
   EXPECT_EQ(state.robots()[0].activity, RobotActivity::kExecuting);
   EXPECT_EQ(state.robots()[1].activity, RobotActivity::kExecuting);
@@ -320,11 +329,7 @@ TEST(SimulationTest, AbortingOneArmLeavesItWhereItIsAndTheOtherGoesOn) {
   Simulation sim(state);
   Runner run{state, sim, {}, {}};
   run.To(0.2);
-  auto c1 = run.Command("r1", 1).JointMoveTo(TopDown({-0.3, 0.3, 1.0})).Build();
-  auto c2 = run.Command("r2", 1).JointMoveTo(TopDown({0.3, -0.3, 1.0})).Build();
-  const double t0 = sim.time();
-  ASSERT_FALSE(sim.Submit(c1));
-  ASSERT_FALSE(sim.Submit(c2));
+  const auto [c1, c2, t0] = StartTwoMoves(sim, run);
   run.To(t0 + 0.4 * c1.waypoints.back().time);
   SimEvents events;
   EXPECT_TRUE(sim.Abort("r1", "its agent is gone", events));
