@@ -124,7 +124,8 @@ TEST(LauncherTest, AnExternalAgentJoinsALaunchedRun) {
   const std::size_t r2 = run.bg.Start("r2", Bin("mrtmp-agent"),
                                       {"--domain", std::to_string(run.domain.id()), "--robot", "r2",
                                        "--report", run.dir + "/r2-own.json"});
-  ASSERT_TRUE(run.bg.WaitAll(30s)) << run.bg.output();
+  // A whole run of the default scene: 15 to 30 s here, longer beside the fault suite.
+  ASSERT_TRUE(run.bg.WaitAll(100s)) << run.bg.output();
   EXPECT_EQ(run.bg.child(run.launcher).status(), 0) << run.bg.output();
   EXPECT_EQ(run.bg.child(r2).status(), 0);
   const json report = ReadJson(run.dir + "/report.json");
