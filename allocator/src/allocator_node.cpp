@@ -322,12 +322,7 @@ nlohmann::json AllocatorNode::Report() const {
   }
   nlohmann::json targets = nlohmann::json::object();
   for (const auto& [t, p] : coordinator_.targets()) {
-    targets[t] = {{"status", TargetStatusName(p.status)},
-                  {"robot", p.robot},
-                  {"failed_by", p.failed_by},
-                  {"reason", p.reason},
-                  {"removed", p.removed},
-                  {"depth", p.depth}};
+    targets[t] = TargetProgressToJson(p);
   }
   r["outcome"] = {{"phase", RunPhaseName(coordinator_.phase())},
                   {"success", coordinator_.success()},

@@ -455,6 +455,15 @@ std::optional<Announcement> RunCoordinator::Tick(double now) {
   return std::nullopt;
 }
 
+nlohmann::json TargetProgressToJson(const TargetProgress& p) {
+  return {{"status", TargetStatusName(p.status)},
+          {"robot", p.robot},
+          {"failed_by", p.failed_by},
+          {"reason", p.reason},
+          {"removed", p.removed},
+          {"depth", p.depth}};
+}
+
 nlohmann::json AssignmentsToJson(const Assignments& a) {
   nlohmann::json items = nlohmann::json::array();
   for (const auto& s : a.assignments) {
@@ -520,12 +529,7 @@ TargetProgress::Status StatusFromName(const std::string& name) {
 nlohmann::json RunCoordinator::DurableState() const {
   nlohmann::json progress = nlohmann::json::object();
   for (const auto& [t, p] : progress_) {
-    progress[t] = {{"status", TargetStatusName(p.status)},
-                   {"robot", p.robot},
-                   {"failed_by", p.failed_by},
-                   {"reason", p.reason},
-                   {"removed", p.removed},
-                   {"depth", p.depth}};
+    progress[t] = TargetProgressToJson(p);
   }
   nlohmann::json j = {{"scene_known", phase_ != RunPhase::kWaitingForWorld},
                       {"robots", robots_},

@@ -56,6 +56,10 @@ struct TargetProgress {
 /// "pending", "assigned", "picked", "failed".
 const char* TargetStatusName(TargetProgress::Status status);
 
+/// A target's progress as JSON: status, robot, failed_by, reason, removed, depth (the run
+/// report's and the journal's form).
+nlohmann::json TargetProgressToJson(const TargetProgress& progress);
+
 /// "waiting_for_world", "waiting_for_agents", "announced", "allocated", "finished".
 const char* RunPhaseName(RunPhase phase);
 
