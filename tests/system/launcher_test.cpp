@@ -14,11 +14,19 @@ namespace {
 using namespace std::chrono_literals;
 using nlohmann::json;
 
+// Runs longer than `run_limit` are stopped by the launcher and fail the test.
 std::vector<std::string> RunArgs(const DomainLock& domain, const std::string& dir,
-                                 std::vector<std::string> extra) {
-  std::vector<std::string> args = {"run", "--domain", std::to_string(domain.id()), "--run-dir",
-                                   dir,   "--report", dir + "/report.json",        "--timeout",
-                                   "60"};
+                                 std::vector<std::string> extra,
+                                 std::chrono::seconds run_limit = 60s) {
+  std::vector<std::string> args = {"run",
+                                   "--domain",
+                                   std::to_string(domain.id()),
+                                   "--run-dir",
+                                   dir,
+                                   "--report",
+                                   dir + "/report.json",
+                                   "--timeout",
+                                   std::to_string(run_limit.count())};
   args.insert(args.end(), extra.begin(), extra.end());
   return args;
 }
@@ -42,9 +50,11 @@ TEST(LauncherTest, TwoAgentsReceiveTheSceneAndTheTargets) {
 TEST(LauncherTest, FourAgentsAroundALargerTable) {
   const DomainLock domain = DomainLock::Acquire();
   const std::string dir = FreshDir();
-  const Outcome out =
-      RunCommand(Bin("mrtmp"),
-                 RunArgs(domain, dir, {"--robots", "4", "--objects", "24", "--num-targets", "4"}));
+  // 45 s alone here; r2 clears five blockers one after the other, and beside other tests
+  // under CI load it took more than 60 s.
+  const Outcome out = RunCommand(
+      Bin("mrtmp"),
+      RunArgs(domain, dir, {"--robots", "4", "--objects", "24", "--num-targets", "4"}, 100s), 110s);
   ASSERT_EQ(out.status, 0) << out.output;
   const json run = ReadJson(dir + "/report.json");
   EXPECT_EQ(run.at("robots").size(), 4u);
