@@ -305,6 +305,8 @@ void AgentNode::OnAssignment(const msg::AssignmentSet& a) {
                    [](const auto& x, const auto& y) { return x.first < y.first; });
   tasks_.clear();
   for (auto& [order, t] : tasks) tasks_.push_back(std::move(t));
+  for (const auto& k : failed_tasks_) finished_tasks_.erase(k);
+  failed_tasks_.clear();
   cv_.notify_all();
   assignment_ = {{"round", a.round_id()},
                  {"epoch", a.allocation_epoch()},
@@ -999,6 +1001,7 @@ void AgentNode::Work(StopSignal& stop) {
     }
     std::lock_guard<std::mutex> lock(mutex_);
     finished_tasks_.insert(key(*next));
+    if (!out.success) failed_tasks_.insert(key(*next));
     current_task_.clear();
     current_.reset();
     activity_ = msg::AGENT_READY;

@@ -106,6 +106,9 @@ class AgentNode : public Role {
   std::shared_ptr<const RobotModel> model_;  // immutable: shared by both threads
   std::vector<Task> tasks_;                  // this robot's share of the allocation, in order
   std::set<std::string> finished_tasks_;     // "<kind>/<target>" done or given up
+  // Those of finished_tasks_ given up: a newer allocation that holds one again means the
+  // allocator wants it tried again (the table changed since), so it runs again.
+  std::set<std::string> failed_tasks_;
   std::string current_task_;
   // The task being run, to tell when a newer allocation took it away.
   std::optional<Task> current_;

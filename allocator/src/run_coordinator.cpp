@@ -125,6 +125,7 @@ std::string RunCoordinator::OnProgress(const std::string& robot_id, const std::s
   // Settled already; but a pick is a pick, even of a target that waits for a new round.
   if (p.status == TargetProgress::Status::kPicked || p.status == TargetProgress::Status::kFailed)
     return "";
+  rearranged_.insert(removed.begin(), removed.end());
   if (p.status == TargetProgress::Status::kPending && progress != Progress::kPicked) return "";
   p.removed = removed;
   p.depth = depth;
@@ -132,6 +133,7 @@ std::string RunCoordinator::OnProgress(const std::string& robot_id, const std::s
     p.status = TargetProgress::Status::kPicked;
   } else if (progress == Progress::kFailed) {
     p.failed_by.insert(robot_id);
+    p.failed_after[robot_id] = rearranged_.size();
     p.reason = reason;
     p.status = TargetProgress::Status::kPending;
   }
@@ -173,7 +175,7 @@ void RunCoordinator::Advance(double now) {
   for (auto& [t, p] : progress_) {
     if (p.status != TargetProgress::Status::kPending || p.failed_by.empty()) continue;
     bool someone = false;
-    for (const auto& id : ReadyAgents()) someone = someone || !p.failed_by.count(id);
+    for (const auto& id : ReadyAgents()) someone = someone || !HasFailed(p, id);
     if (!someone) {
       p.status = TargetProgress::Status::kFailed;
       p.reason = fmt::format("every robot that tried failed ({}): {}", fmt::join(p.failed_by, ", "),
@@ -205,6 +207,12 @@ void RunCoordinator::Advance(double now) {
     scene_time_ = now - options_.agent_wait;
     ++revision_;
   }
+}
+
+bool RunCoordinator::HasFailed(const TargetProgress& p, const std::string& robot_id) const {
+  if (!p.failed_by.count(robot_id)) return false;
+  const auto it = p.failed_after.find(robot_id);
+  return it == p.failed_after.end() || rearranged_.size() <= it->second;
 }
 
 bool RunCoordinator::Counts(const std::string& robot_id) const {
@@ -285,8 +293,9 @@ void RunCoordinator::Allocate(double now) {
     problem.robots.push_back(id);
     for (const auto& t : round_targets_) {
       Bid b = bids_.at({id, t});
-      // A robot that reported a target impossible does not get it again.
-      if (progress_[t].failed_by.count(id)) b.feasible = false;
+      // A robot that reported a target impossible does not get it again, unless the
+      // table changed since.
+      if (HasFailed(progress_[t], id)) b.feasible = false;
       problem.bids[{id, t}] = b;
     }
   }
@@ -459,6 +468,7 @@ nlohmann::json TargetProgressToJson(const TargetProgress& p) {
   return {{"status", TargetStatusName(p.status)},
           {"robot", p.robot},
           {"failed_by", p.failed_by},
+          {"failed_after", p.failed_after},
           {"reason", p.reason},
           {"removed", p.removed},
           {"depth", p.depth}};
@@ -535,6 +545,7 @@ nlohmann::json RunCoordinator::DurableState() const {
                       {"robots", robots_},
                       {"targets", targets_},
                       {"objects", objects_},
+                      {"rearranged", rearranged_},
                       {"digest", digest_},
                       {"progress", progress},
                       {"round_id", round_id_},
@@ -558,6 +569,7 @@ void RunCoordinator::Restore(const nlohmann::json& j, double now) {
     robots_ = j.at("robots").get<std::vector<std::string>>();
     targets_ = j.at("targets").get<std::vector<std::string>>();
     objects_ = j.at("objects").get<std::set<std::string>>();
+    rearranged_ = j.at("rearranged").get<std::set<std::string>>();
     digest_ = j.at("digest");
     round_id_ = j.at("round_id");
     epoch_ = j.at("epoch");
@@ -567,6 +579,7 @@ void RunCoordinator::Restore(const nlohmann::json& j, double now) {
       tp.status = StatusFromName(p.at("status"));
       tp.robot = p.at("robot");
       tp.failed_by = p.at("failed_by").get<std::set<std::string>>();
+      tp.failed_after = p.at("failed_after").get<std::map<std::string, std::size_t>>();
       tp.reason = p.at("reason");
       tp.removed = p.at("removed").get<std::vector<std::string>>();
       tp.depth = p.at("depth");

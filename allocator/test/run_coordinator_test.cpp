@@ -126,6 +126,59 @@ TEST(RunCoordinatorTest, AFailedTargetGoesToANewRoundAmongTheOthers) {
       << c.summary();
 }
 
+// A failure holds for the table it was found on: r1 finds t2 blocked, r2 re-arranges a
+// and b for it and fails too, and r1 gets t2 back; when r1 fails again with nothing
+// re-arranged since, no robot is left and the run ends.
+TEST(RunCoordinatorTest, ARobotThatFailedTriesAgainOnceOthersClearedTheTable) {
+  using P = RunCoordinator::Progress;
+  RunCoordinator c({1.0, 3.0, 4.0, {}});
+  AnnounceToTwo(c, {"t2"});
+  c.OnBid("r1", 1, "t2", {true, {}});
+  c.OnBid("r2", 1, "t2", {true, {"a", "b"}});
+  c.Tick(0.3);
+  ASSERT_TRUE(c.TakeAllocation());
+  c.OnAck("r1", 1, 1);
+  c.OnAck("r2", 1, 1);
+  c.Tick(0.4);
+  EXPECT_EQ(c.OnProgress("r1", "t2", P::kFailed, "blocked", {}, 2, 0.5), "");
+  ASSERT_TRUE(c.Tick(0.6));
+  c.OnBid("r1", 2, "t2", {true, {}});
+  c.OnBid("r2", 2, "t2", {true, {"a", "b"}});
+  c.Tick(0.7);
+  auto alloc = c.TakeAllocation();
+  ASSERT_TRUE(alloc);
+  EXPECT_EQ(alloc->assignments.queues.at("r2"), std::vector<std::string>{"t2"});
+  c.OnAck("r1", 2, 1);
+  c.OnAck("r2", 2, 1);
+  c.Tick(0.8);
+  EXPECT_EQ(c.OnProgress("r2", "t2", P::kActive, "", {"a"}, 2, 0.9), "");
+  EXPECT_EQ(c.OnProgress("r2", "t2", P::kFailed, "slots full", {"a", "b"}, 3, 1.0), "");
+  EXPECT_EQ(c.targets().at("t2").failed_after.at("r1"), 0u);
+  EXPECT_EQ(c.targets().at("t2").failed_after.at("r2"), 2u);
+  const auto round3 = c.Tick(1.1);
+  ASSERT_TRUE(round3) << "r1 failed before a and b were re-arranged: " << c.summary();
+  c.OnBid("r1", 3, "t2", {true, {}});
+  c.OnBid("r2", 3, "t2", {true, {}});  // r2's failure is as new as the table
+  c.Tick(1.2);
+  alloc = c.TakeAllocation();
+  ASSERT_TRUE(alloc);
+  EXPECT_EQ(alloc->assignments.queues.at("r1"), std::vector<std::string>{"t2"});
+  c.OnAck("r1", 3, 1);
+  c.OnAck("r2", 3, 1);
+  c.Tick(1.3);
+  // A restarted allocator knows what was re-arranged and who failed after what.
+  RunCoordinator restored({1.0, 3.0, 4.0, {}});
+  restored.Restore(c.DurableState(), 1.3);
+  EXPECT_EQ(restored.targets().at("t2").failed_after, c.targets().at("t2").failed_after);
+  EXPECT_EQ(c.OnProgress("r1", "t2", P::kFailed, "still blocked", {}, 4, 1.4), "");
+  c.Tick(1.5);
+  EXPECT_EQ(c.phase(), RunPhase::kFinished);
+  EXPECT_FALSE(c.success());
+  EXPECT_NE(c.summary().find("every robot that tried failed (r1, r2): still blocked"),
+            std::string::npos)
+      << c.summary();
+}
+
 // Targets that arrive during the run: refused when they are no object, already a target,
 // or too early or late; otherwise they wait for the allocation in force to be accepted and
 // then get a round of their own, while the earlier assignments stand.

@@ -46,8 +46,11 @@ struct TargetProgress {
     kFailed,  ///< no robot can pick it (see `reason`)
   };
   Status status = Status::kPending;
-  std::string robot;                 ///< the robot it is (was) allocated to
-  std::set<std::string> failed_by;   ///< robots that reported it impossible
+  std::string robot;                ///< the robot it is (was) allocated to
+  std::set<std::string> failed_by;  ///< robots that reported it impossible
+  /// Per robot of `failed_by`: how many objects had been re-arranged in the run (by any
+  /// robot) when it reported the failure. A failure holds for the table it was found on.
+  std::map<std::string, std::size_t> failed_after;
   std::string reason;                ///< why it failed
   std::vector<std::string> removed;  ///< objects re-arranged for it
   int depth = 0;                     ///< the picker's AND/OR network depth
@@ -56,8 +59,8 @@ struct TargetProgress {
 /// "pending", "assigned", "picked", "failed".
 const char* TargetStatusName(TargetProgress::Status status);
 
-/// A target's progress as JSON: status, robot, failed_by, reason, removed, depth (the run
-/// report's and the journal's form).
+/// A target's progress as JSON: status, robot, failed_by, failed_after, reason, removed,
+/// depth (the run report's and the journal's form).
 nlohmann::json TargetProgressToJson(const TargetProgress& progress);
 
 /// "waiting_for_world", "waiting_for_agents", "announced", "allocated", "finished".
@@ -106,9 +109,13 @@ class RunCoordinator {
                     const Bid& bid);
   /// An agent (process `agent_epoch`) accepts an allocation epoch.
   void OnAck(const std::string& robot_id, std::uint64_t epoch, std::uint64_t agent_epoch);
-  /// A robot's progress on a target it was allocated. kPicked and kFailed are final for
-  /// that robot; a failed target goes to a new round among the robots that have not
-  /// failed it. Returns why the report is refused (unknown target, not this robot's), or "".
+  /// A robot's progress on a target it was allocated; `removed` are the objects it has
+  /// re-arranged for it so far. kPicked is final. A failed target goes to a new round
+  /// among the robots that have not failed it, and those that failed it on a table from
+  /// which objects have been re-arranged since (a robot that found every grasp blocked
+  /// from its side may succeed once another robot cleared the middle). The run's count of
+  /// re-arranged objects only grows, so the retries end. Returns why the report is refused
+  /// (unknown target, not this robot's), or "".
   enum class Progress { kActive, kPicked, kFailed };
   std::string OnProgress(const std::string& robot_id, const std::string& target, Progress progress,
                          const std::string& reason, const std::vector<std::string>& removed,
@@ -181,6 +188,8 @@ class RunCoordinator {
   std::optional<Announcement> Announce(double now);
   /// Alive, and the same process that was invited.
   bool Counts(const std::string& robot_id) const;
+  /// `robot_id` failed the target, and nothing was re-arranged since.
+  bool HasFailed(const TargetProgress& p, const std::string& robot_id) const;
   void Allocate(double now);
   /// Starts a new round at once when targets wait for one; finishes the run when every
   /// target is picked or failed.
@@ -198,6 +207,7 @@ class RunCoordinator {
   std::uint64_t round_id_ = 0;
   std::vector<std::string> invited_;
   std::set<std::string> objects_;
+  std::set<std::string> rearranged_;  // every object a robot reported re-arranged
   std::map<std::string, std::uint64_t> invited_epochs_;
   std::optional<AllocationProblem> pending_problem_;
   bool computing_ = false;
