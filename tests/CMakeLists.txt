@@ -32,6 +32,7 @@ set_tests_properties(mbm_sample_paths_are_valid PROPERTIES TIMEOUT 120)
 
 # The agents' TMP loop against the world's simulation, in one process (no DDS).
 mrtmp_test(tmp_sim_test TIMEOUT 300 SOURCES system/tmp_sim_test.cpp DEPS mrtmp::agents mrtmp::world)
+target_compile_definitions(tmp_sim_test PRIVATE MRTMP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 mrtmp_executable(mrtmp-bench-andor SOURCES bench/andor_bench.cpp DEPS mrtmp::task nlohmann_json::nlohmann_json)
 mrtmp_executable(mrtmp-bench-paper SOURCES bench/paper_bench.cpp DEPS mrtmp::common nlohmann_json::nlohmann_json)
 add_dependencies(mrtmp-bench-paper mrtmp mrtmp-world mrtmp-allocator mrtmp-agent)

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
+#include <map>
 #include <set>
 
 #include <fmt/format.h>
@@ -40,6 +42,76 @@ Shape Shrunk(const Shape& s, double padding) {
 
 double ShapeRadius(const Shape& s) {
   return s.kind == Shape::Kind::kBox ? s.box_size.norm() / 2 : std::hypot(s.radius, s.length / 2);
+}
+
+// Turns of the approach from the radial tried when setting an object down (rad).
+constexpr double kPlaceTurns[] = {0.0, 0.6, -0.6, 1.1, -1.1};
+
+// Radius of a standing object's footprint about its axis.
+double FootprintRadius(const Shape& s) {
+  return s.kind == Shape::Kind::kBox ? std::hypot(s.box_size.x(), s.box_size.y()) / 2 : s.radius;
+}
+
+// Where `object` may be set aside on the table when no safe-region slot is left: in the
+// reach band of the arm at `base`, with room for the fingers between it and every other
+// object, and off this arm's way to every target still on the table: the disc about the
+// target where the hand closes, and the corridor from there to the base that the forearm
+// sweeps. Farthest from every way first. (The wedges of obstacle selection, paper sec.
+// 3.1, up to 120 degrees wide, leave no room at all on a cluttered table.)
+std::vector<Eigen::Vector3d> TableSpots(const WorldSnapshot& world, const std::string& object,
+                                        const Eigen::Vector3d& base) {
+  constexpr double kStep = 0.04, kEdge = 0.06, kHand = 0.12, kFingers = 0.08, kHandDisc = 0.2;
+  constexpr double kNear = 0.35, kFar = 0.68;  // m from the base a side grasp reaches well
+  const SceneObject* moved = world.scene.FindObject(object);
+  if (!moved) return {};
+  const double own = FootprintRadius(moved->shape);
+  const std::vector<const SceneObject*> on_table = world.OnTable();
+  struct Way {
+    Eigen::Vector2d apex, to_robot;
+    double length;
+  };
+  std::vector<Way> ways;
+  for (const auto& t : world.scene.targets) {
+    const SceneObject* o = world.scene.FindObject(t);
+    if (!o || t == object || std::find(on_table.begin(), on_table.end(), o) == on_table.end())
+      continue;
+    const Eigen::Vector2d apex = o->X_WO.translation().head<2>();
+    const Eigen::Vector2d d = base.head<2>() - apex;
+    ways.push_back({apex, d.normalized(), d.norm()});
+  }
+  // How far p is off way `w`: the disc about the target where the hand closes and the
+  // corridor along which the forearm reaches it.
+  const auto off_way = [&](const Eigen::Vector2d& p, const Way& w) {
+    const Eigen::Vector2d v = p - w.apex;
+    const double along = std::clamp(v.dot(w.to_robot), 0.0, w.length);
+    const double corridor = (v - along * w.to_robot).norm();
+    return std::min(corridor, std::max(0.0, v.norm() - kHandDisc + kHand));
+  };
+  const Pose& X_WT = world.scene.table.X_WT;
+  const double hx = world.scene.table.size_x / 2 - kEdge, hy = world.scene.table.size_y / 2 - kEdge;
+  std::vector<std::pair<double, Eigen::Vector3d>> spots;
+  for (double u = -hx; u <= hx; u += kStep) {
+    for (double v = -hy; v <= hy; v += kStep) {
+      const Eigen::Vector3d p = X_WT * Eigen::Vector3d(u, v, 0);
+      const double reach = (p - base).head<2>().norm();
+      if (reach < kNear || reach > kFar) continue;
+      bool free = true;
+      for (const SceneObject* other : on_table) {
+        if (other->id == object) continue;
+        const double gap =
+            (other->X_WO.translation() - p).head<2>().norm() - FootprintRadius(other->shape) - own;
+        free = free && gap >= kFingers;
+      }
+      double clearance = std::numeric_limits<double>::infinity();
+      for (const Way& w : ways) clearance = std::min(clearance, off_way(p.head<2>(), w));
+      if (free && clearance >= kHand) spots.push_back({clearance, p});
+    }
+  }
+  std::sort(spots.begin(), spots.end(),
+            [](const auto& a, const auto& b) { return a.first > b.first; });
+  std::vector<Eigen::Vector3d> out;
+  for (const auto& [c, p] : spots) out.push_back(p);
+  return out;
 }
 
 }  // namespace
@@ -386,7 +458,122 @@ QueryResult MotionLayer::PlanPlace(const WorldSnapshot& world, const std::string
   std::string last = "every safe-region slot is taken";
   int n_taken = 0, n_unreachable = 0;
   int tried = 0;
+  // Plans setting the object down on `spot`: kPlanned fills r; false when the arm does
+  // not reach it with any hand pose.
+  enum class Try { kPlanned, kUnreachable, kFailed };
+  const auto attempt = [&](const Eigen::Vector3d& spot, const std::string& name) {
+    // Primitives look the same upside down: a hand that grasped turned over may set the
+    // object down turned over. Spots near the base are reached with the approach turned
+    // from the radial. Every hand pose the arm reaches is tried until one sets the object
+    // down and backs off clear of the neighbours.
+    const auto accept = [&](const Eigen::VectorXd& q) { return held.IsStateValid(q); };
+    motion::IkResult pre;
+    std::optional<PlanResult> down_ok, up_ok;
+    bool reached = false;
+    for (double turn : kPlaceTurns) {
+      for (const Pose& X : {X_TO, Pose(X_TO * Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()))}) {
+        if (down_ok || tried >= 30) break;
+        const motion::Placement p =
+            motion::MakePlacement(*o, X, spot, self_.X_WB, options_.grasp, turn);
+        pre = carry.ik().Solve(X_BW * p.X_WPre, q0, {}, accept);
+        if (pre.status != motion::IkStatus::kSolved) continue;
+        reached = true;
+        ++tried;
+        ++r.plans;
+        PlanResult down = lower.PlanLinear(pre.q, X_BW * p.X_WG);
+        if (down.status != PlanStatus::kSolved) {
+          last = fmt::format("setting down on {}: {}", name, down.detail);
+          continue;
+        }
+        // Back off upwards without the object; it stands where it was set (not yet an
+        // obstacle in `checker`), between the open fingers.
+        MotionPlanner away(model_, checker->Clone(), options_.tool_link, options_.planner);
+        const Eigen::VectorXd open = m.WithOpening(down.path.back(), options_.grasp.max_opening);
+        ++r.plans;
+        PlanResult up = away.PlanLinear(open, X_BW * p.X_WPre);
+        if (up.status != PlanStatus::kSolved) {
+          last = fmt::format("backing off from {}: {}", name, up.detail);
+          continue;
+        }
+        down_ok = std::move(down);
+        up_ok = std::move(up);
+      }
+      if (down_ok) break;
+    }
+    if (!reached) {
+      last = fmt::format("{} is out of reach", name);
+      return Try::kUnreachable;
+    }
+    if (!down_ok) return Try::kFailed;
+    const PlanResult& down = *down_ok;
+    const PlanResult& up = *up_ok;
+    ++r.plans;
+    const PlanResult transit =
+        carry.Plan(PlanRequest{q0, down.path.front(), std::nullopt, options_.plan_budget});
+    if (transit.status != PlanStatus::kSolved) {
+      last = fmt::format("carrying to {}: {} {}", name, motion::PlanStatusName(transit.status),
+                         transit.detail);
+      return Try::kFailed;
+    }
+    ArmMotion& mo = r.motion;
+    for (int j : m.arm) mo.joint_names.push_back(model_->description().joints[j].name);
+    mo.held = object;
+    mo.X_TH = X_TO;
+    mo.held_radius = ShapeRadius(o->shape);
+    m.Append(mo, transit.path, options_.dt);
+    m.Append(mo, down.path, options_.dt);
+    m.Grip(mo, false, options_.grasp.max_opening, "", options_.settle);
+    std::vector<Eigen::VectorXd> up_path = up.path;
+    m.Append(mo, up_path, options_.dt);
+    r.status = QueryStatus::kPlanned;
+    r.slot = name;
+    r.planning_s = Since(t0);
+    return Try::kPlanned;
+  };
+  const auto& targets = world.scene.targets;
+  const bool is_target = std::find(targets.begin(), targets.end(), object) != targets.end();
+  std::map<const SafeRegion*, std::set<int>> taken_in;
   for (const SafeRegion* region : regions) {
+    std::set<int>& taken = taken_in[region];
+    for (const auto& other : world.scene.objects) {
+      if (other.id == object) continue;
+      const int k = SafeSlotAt(*region, other.X_WO.translation());
+      // Anything standing in a slot's cell takes the slot.
+      if (k >= 0 && LowestPoint(other.shape, other.X_WO) < region->X_WS.translation().z() + 0.05)
+        taken.insert(k);
+    }
+  }
+  // The last free slots of this robot's own regions that it reaches are kept for the
+  // targets still on the table (a target is never set aside on the table), one more than
+  // there are targets (a slot the IK reaches may still have its neighbours in the way of
+  // setting down); blockers go to the table then. Counted only as far as needed (IK per
+  // slot).
+  std::size_t waiting = 1;
+  for (const SceneObject* on : world.OnTable())
+    waiting += std::find(targets.begin(), targets.end(), on->id) != targets.end();
+  const auto reaches = [&](const Eigen::Vector3d& spot) {
+    const auto accept = [&](const Eigen::VectorXd& q) { return held.IsStateValid(q); };
+    for (double turn : kPlaceTurns) {
+      for (const Pose& X : {X_TO, Pose(X_TO * Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()))}) {
+        const motion::Placement p =
+            motion::MakePlacement(*o, X, spot, self_.X_WB, options_.grasp, turn);
+        if (carry.ik().Solve(X_BW * p.X_WPre, q0, {}, accept).status == motion::IkStatus::kSolved)
+          return true;
+      }
+    }
+    return false;
+  };
+  std::size_t free_own = 0;
+  for (const SafeRegion* region : regions) {
+    if (is_target || free_own > waiting || !own(region)) continue;
+    const auto slots = SafeSlots(*region);
+    for (std::size_t k = 0; k < slots.size() && free_own <= waiting; ++k) {
+      if (!taken_in[region].count(static_cast<int>(k)) && reaches(slots[k])) ++free_own;
+    }
+  }
+  const bool keep_slots = !is_target && free_own <= waiting;
+  for (const SafeRegion* region : regions) {
+    if (keep_slots) break;
     const auto slots = SafeSlots(*region);
     std::vector<std::size_t> order(slots.size());
     for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
@@ -395,92 +582,45 @@ QueryResult MotionLayer::PlanPlace(const WorldSnapshot& world, const std::string
     std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
       return (slots[a] - base).norm() > (slots[b] - base).norm();
     });
-    std::set<int> taken;
-    for (const auto& other : world.scene.objects) {
-      if (other.id == object) continue;
-      const int k = SafeSlotAt(*region, other.X_WO.translation());
-      // Anything standing in a slot's cell takes the slot.
-      if (k >= 0 && LowestPoint(other.shape, other.X_WO) < region->X_WS.translation().z() + 0.05)
-        taken.insert(k);
-    }
+    const std::set<int>& taken = taken_in[region];
     for (std::size_t k : order) {
       if (taken.count(static_cast<int>(k))) {
         ++n_taken;
         continue;
       }
       if (tried >= 30) break;
-      // Primitives look the same upside down: a hand that grasped turned over may set the
-      // object down turned over. Slots near the base are reached with the approach turned
-      // from the radial. Every hand pose the arm reaches is tried until one sets the object
-      // down and backs off clear of the neighbours.
-      const auto accept = [&](const Eigen::VectorXd& q) { return held.IsStateValid(q); };
-      motion::IkResult pre;
-      std::optional<PlanResult> down_ok, up_ok;
-      bool reached = false;
-      for (double turn : {0.0, 0.6, -0.6, 1.1, -1.1}) {
-        for (const Pose& X :
-             {X_TO, Pose(X_TO * Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()))}) {
-          if (down_ok || tried >= 30) break;
-          const motion::Placement p =
-              motion::MakePlacement(*o, X, slots[k], self_.X_WB, options_.grasp, turn);
-          pre = carry.ik().Solve(X_BW * p.X_WPre, q0, {}, accept);
-          if (pre.status != motion::IkStatus::kSolved) continue;
-          reached = true;
-          ++tried;
-          ++r.plans;
-          PlanResult down = lower.PlanLinear(pre.q, X_BW * p.X_WG);
-          if (down.status != PlanStatus::kSolved) {
-            last = fmt::format("setting down on {}: {}", SafeSlotId(*region, k), down.detail);
-            continue;
-          }
-          // Back off upwards without the object; it stands where it was set (not yet an
-          // obstacle in `checker`), between the open fingers.
-          MotionPlanner away(model_, checker->Clone(), options_.tool_link, options_.planner);
-          const Eigen::VectorXd open = m.WithOpening(down.path.back(), options_.grasp.max_opening);
-          ++r.plans;
-          PlanResult up = away.PlanLinear(open, X_BW * p.X_WPre);
-          if (up.status != PlanStatus::kSolved) {
-            last = fmt::format("backing off from {}: {}", SafeSlotId(*region, k), up.detail);
-            continue;
-          }
-          down_ok = std::move(down);
-          up_ok = std::move(up);
-        }
-        if (down_ok) break;
+      const Try t = attempt(slots[k], "slot " + SafeSlotId(*region, k));
+      if (t == Try::kPlanned) {
+        r.slot = SafeSlotId(*region, k);
+        return r;
       }
-      if (!reached) {
-        ++n_unreachable;
-        last = fmt::format("slot {} is out of reach", SafeSlotId(*region, k));
-        continue;
-      }
-      if (!down_ok) continue;
-      const PlanResult& down = *down_ok;
-      const PlanResult& up = *up_ok;
-      ++r.plans;
-      const PlanResult transit =
-          carry.Plan(PlanRequest{q0, down.path.front(), std::nullopt, options_.plan_budget});
-      if (transit.status != PlanStatus::kSolved) {
-        last = fmt::format("carrying to {}: {} {}", SafeSlotId(*region, k),
-                           motion::PlanStatusName(transit.status), transit.detail);
-        continue;
-      }
-      ArmMotion& mo = r.motion;
-      for (int j : m.arm) mo.joint_names.push_back(model_->description().joints[j].name);
-      mo.held = object;
-      mo.X_TH = X_TO;
-      mo.held_radius = ShapeRadius(o->shape);
-      m.Append(mo, transit.path, options_.dt);
-      m.Append(mo, down.path, options_.dt);
-      m.Grip(mo, false, options_.grasp.max_opening, "", options_.settle);
-      std::vector<Eigen::VectorXd> up_path = up.path;
-      m.Append(mo, up_path, options_.dt);
-      r.status = QueryStatus::kPlanned;
-      r.slot = SafeSlotId(*region, k);
-      r.planning_s = Since(t0);
-      return r;
+      if (t == Try::kUnreachable) ++n_unreachable;
     }
   }
-  r.detail = fmt::format("{} ({} slots taken, {} out of reach)", last, n_taken, n_unreachable);
+  const std::string slots_note =
+      keep_slots
+          ? fmt::format(
+                "the {} free slots of this robot's regions are kept for the "
+                "{} targets on the table",
+                free_own, waiting)
+          : fmt::format("{} ({} slots taken, {} out of reach)", last, n_taken, n_unreachable);
+  if (is_target) {
+    r.detail = slots_note;  // a target is picked into a safe region, never set aside
+    r.planning_s = Since(t0);
+    return r;
+  }
+  // Every slot this arm reaches is taken: the object is set aside on the table, off the
+  // ways to the targets, so that it blocks none of them again.
+  int spots_tried = 0;
+  for (const Eigen::Vector3d& spot : TableSpots(world, object, self_.X_WB.translation())) {
+    if (++spots_tried > 8) break;
+    if (spots_tried == 1) tried = 0;  // the table spots have a budget of their own
+    if (attempt(spot, fmt::format("table spot ({:.2f}, {:.2f})", spot.x(), spot.y())) ==
+        Try::kPlanned)
+      return r;
+  }
+  r.detail = spots_tried == 0 ? slots_note + "; no free table spot off the targets' ways"
+                              : slots_note + "; on the table: " + last;
   r.planning_s = Since(t0);
   return r;
 }

@@ -167,6 +167,9 @@ TaskOutcome TaskRunner::Run(const Task& task, const Progress& progress) {
         int looked = 0;
         for (const auto& b : motion_.GraspBlockers(w, id)) {
           if (seen.count(b) || leave.count(b)) continue;
+          if (std::count(out.removed.begin(), out.removed.end(), b) >=
+              options_.max_moves_per_object)
+            continue;
           if (static_cast<int>(candidates.size()) >= max_candidates) return;
           seen.insert(b);
           // The most promising few are looked into; blockers of blockers go first.
@@ -322,6 +325,7 @@ TaskOutcome TaskRunner::Run(const Task& task, const Progress& progress) {
       }
     }
     say(fmt::format("carrying out {}", arc.name));
+    const std::string held_before = world_.Sense().held;
     bool failed = false;
     for (std::size_t k = 0; k < arc.actions.size(); ++k) {
       const Step s = execute(arc.actions[k], std::move(plans[k]), k > 0);
@@ -357,7 +361,12 @@ TaskOutcome TaskRunner::Run(const Task& task, const Progress& progress) {
       continue;
     }
     net.MarkSolved(*choice);
-    dead_ends = 0;  // progress
+    // Progress is a change in the world: something set down, or a new object in the hand
+    // (grasping the target it already holds again is none, so a delivery that keeps
+    // failing ends in dead ends instead of looping).
+    const bool placed = std::any_of(arc.actions.begin(), arc.actions.end(),
+                                    [](const task::Action& a) { return a.name == "place"; });
+    if (placed || world_.Sense().held != held_before) dead_ends = 0;
     for (const auto& a : arc.actions) {
       if (a.name == "place" && a.args[0] != task.target) {
         out.removed.push_back(a.args[0]);

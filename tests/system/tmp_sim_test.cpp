@@ -45,6 +45,9 @@ struct Rig {
   ObjectStatus Status(const std::string& id) const {
     return state.objects()[state.ObjectIndex(id)].status;
   }
+  Eigen::Vector2d Position(const std::string& id) const {
+    return state.objects()[state.ObjectIndex(id)].object.X_WO.translation().head<2>();
+  }
 };
 
 TEST(TmpSimTest, DefaultSceneBothTargets) {
@@ -61,6 +64,55 @@ TEST(TmpSimTest, DefaultSceneBothTargets) {
     EXPECT_TRUE(out.success) << out.reason;
     EXPECT_EQ(rig.Status(t.target), ObjectStatus::kInSafeRegion);
   }
+}
+
+// A safe region with one slot: the target needs it, so the blocker in front is set aside
+// on the table instead, clear of the way from the robot to the target, and the target is
+// picked into the slot.
+TEST(TmpSimTest, ABlockerGoesOnTheTableWhenNoSlotIsLeft) {
+  Scene scene =
+      LoadScene(std::filesystem::path(MRTMP_SOURCE_DIR) / "tests/system/scenes/one_blocker.yaml");
+  scene.safe_regions.resize(1);
+  scene.safe_regions[0].size_x = scene.safe_regions[0].size_y = kDefaultSafeSlotSpacing;
+  ASSERT_EQ(SafeSlots(scene.safe_regions[0]).size(), 1u);
+  const Eigen::Vector2d b1_before = scene.FindObject("b1")->X_WO.translation().head<2>();
+  const Eigen::Vector2d t1 = scene.FindObject("t1")->X_WO.translation().head<2>();
+  const Eigen::Vector2d base = scene.FindRobot("r1")->X_WB.translation().head<2>();
+  Rig rig(std::move(scene));
+  agents::Task t;
+  t.target = "t1";
+  const auto out = rig.Pick("r1", t);
+  ASSERT_TRUE(out.success) << out.reason;
+  ASSERT_FALSE(out.removed.empty());
+  EXPECT_EQ(out.removed.front(), "b1");
+  EXPECT_EQ(rig.Status("t1"), ObjectStatus::kInSafeRegion);
+  EXPECT_GT((rig.Position("b1") - b1_before).norm(), 0.15) << "b1 was moved";
+  // Each on the table, off the corridor from the target to the robot's base, and away
+  // from the target.
+  const Eigen::Vector2d axis = (base - t1).normalized();
+  for (const auto& id : out.removed) {
+    ASSERT_EQ(rig.Status(id), ObjectStatus::kOnTable) << id;
+    const Eigen::Vector2d v = rig.Position(id) - t1;
+    const double along = std::clamp(v.dot(axis), 0.0, (base - t1).norm());
+    EXPECT_GE((v - along * axis).norm(), 0.1) << id << " at " << rig.Position(id).transpose();
+    EXPECT_GE(v.norm(), 0.18) << id << " at " << rig.Position(id).transpose();
+  }
+}
+
+// The target can be grasped but no slot is in reach: the task fails with the reason after
+// a few graphs (grasping what the hand already holds is no progress), and the target stays
+// in the hand or on the table, accounted for.
+TEST(TmpSimTest, ATargetWithNowhereToGoFailsInsteadOfLooping) {
+  Scene scene =
+      LoadScene(std::filesystem::path(MRTMP_SOURCE_DIR) / "tests/system/scenes/open_target.yaml");
+  for (auto& region : scene.safe_regions) region.X_WS.translation().x() += 5.0;
+  Rig rig(std::move(scene));
+  agents::Task t;
+  t.target = rig.state.scene().targets.at(0);
+  const auto out = rig.Pick("r1", t);
+  EXPECT_FALSE(out.success);
+  EXPECT_NE(out.reason.find("out of reach"), std::string::npos) << out.reason;
+  EXPECT_LE(out.stats.depth, 12) << out.reason;
 }
 
 }  // namespace

@@ -96,6 +96,9 @@ struct TaskRunnerOptions {
   int max_conflicts = 200;    ///< executions deferred for other arms, before giving up
   int max_blocker_depth = 3;  ///< how deep blockers of blockers are looked for
   int max_candidates = 8;     ///< objects an augmented graph offers to move
+  /// Re-arrangements per object and task: an object set aside on the table that blocks
+  /// again may be moved once more, then it is left where it is (no moving back and forth).
+  int max_moves_per_object = 2;
   /// s the picker waits for other robots' share of the blockers to change; then the rest
   /// of it is its own.
   double wait_for_helpers = 20.0;
