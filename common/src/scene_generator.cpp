@@ -234,8 +234,11 @@ Scene GenerateClutterScene(const ClutterOptions& o) {
   for (int i = 0; i < o.objects; ++i) {
     bool ok = false;
     for (int attempt = 0; attempt < kAttemptsPerObject && !ok; ++attempt) {
-      const Eigen::Vector2d p(rng.Uniform(-hx * scale, hx * scale),
-                              rng.Uniform(-hy * scale, hy * scale));
+      // y first, then x: the order of the draws is part of what a seed means (in one
+      // constructor call it was left to the compiler, and clang drew x first).
+      const double y = rng.Uniform(-hy * scale, hy * scale);
+      const double x = rng.Uniform(-hx * scale, hx * scale);
+      const Eigen::Vector2d p(x, y);
       const double yaw = rng.Uniform(-M_PI, M_PI);
       if (!placeable(p)) continue;
       const Pose X_WO = MakePose({p.x(), p.y(), z}, 0, 0, yaw);
