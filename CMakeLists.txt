@@ -29,6 +29,18 @@ if(MRTMP_SANITIZE)
   endif()
 endif()
 
+# libFuzzer targets (tests/fuzz) need clang; everything is built instrumented for coverage
+# and with ASan+UBSan then. deploy/fuzz.sh makes such a build beside the normal one.
+option(MRTMP_FUZZ "Build the libFuzzer targets of tests/fuzz (clang only; see deploy/fuzz.sh)" OFF)
+if(MRTMP_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "MRTMP_FUZZ=ON needs clang (CXX=clang++), not ${CMAKE_CXX_COMPILER_ID}")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 include(GNUInstallDirs)
 
 find_package(fastcdr REQUIRED)
@@ -98,16 +110,20 @@ set(MRTMP_IDL_TYPE_FILES common world execution allocation motion run)
 set(MRTMP_IDL_OUT ${CMAKE_BINARY_DIR}/generated/mrtmp/msg)
 set(idl_inputs ${CMAKE_SOURCE_DIR}/idl/topics.idl)
 set(idl_sources ${MRTMP_IDL_OUT}/topics.cxx)
+set(idl_type_sources "")
 foreach(name IN LISTS MRTMP_IDL_TYPE_FILES)
   list(APPEND idl_inputs ${CMAKE_SOURCE_DIR}/idl/${name}.idl)
+  list(APPEND idl_type_sources ${MRTMP_IDL_OUT}/${name}.cxx)
   list(APPEND idl_sources ${MRTMP_IDL_OUT}/${name}.cxx ${MRTMP_IDL_OUT}/${name}PubSubTypes.cxx)
 endforeach()
-# -cs: case-sensitive names, so a member may be named like its type (Pose pose).
+# -cs: case-sensitive names, so a member may be named like its type (Pose pose). The
+# generated decoders are then hardened (deploy/harden_generated.pl).
 add_custom_command(
   OUTPUT ${idl_sources}
   COMMAND ${CMAKE_COMMAND} -E make_directory ${MRTMP_IDL_OUT}
   COMMAND ${FASTDDSGEN} -cs -replace -d ${MRTMP_IDL_OUT} ${idl_inputs} > ${MRTMP_IDL_OUT}/fastddsgen.log
-  DEPENDS ${idl_inputs}
+  COMMAND perl ${CMAKE_SOURCE_DIR}/deploy/harden_generated.pl ${idl_type_sources}
+  DEPENDS ${idl_inputs} ${CMAKE_SOURCE_DIR}/deploy/harden_generated.pl
   COMMENT "Generating message types from idl/*.idl with fastddsgen"
   VERBATIM)
 # Every topic name of topics.idl, as a list, so that tools can check the QoS profiles of

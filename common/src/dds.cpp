@@ -1,5 +1,6 @@
 #include "mrtmp/common/dds.h"
 
+#include <atomic>
 #include <chrono>
 #include <set>
 #include <sstream>
@@ -253,6 +254,12 @@ fdds::DataReader* CreateReader(Participant& participant, fdds::Topic* topic,
   return reader;
 }
 
+namespace {
+std::atomic<std::uint64_t> undecodable{0};
+}  // namespace
+
+void CountUndecodable() { undecodable.fetch_add(1, std::memory_order_relaxed); }
+
 std::uint64_t NowNs() {
   return static_cast<std::uint64_t>(std::chrono::duration_cast<std::chrono::nanoseconds>(
                                         std::chrono::system_clock::now().time_since_epoch())
@@ -260,4 +267,7 @@ std::uint64_t NowNs() {
 }
 
 }  // namespace detail
+
+std::uint64_t UndecodableSamples() { return detail::undecodable.load(); }
+
 }  // namespace mrtmp::dds

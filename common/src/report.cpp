@@ -7,6 +7,7 @@
 
 #include <fmt/format.h>
 
+#include "mrtmp/common/dds.h"
 #include "mrtmp/common/logging.h"
 #include "mrtmp/common/paths.h"
 
@@ -33,7 +34,9 @@ nlohmann::json ReportHeader(const CommonOptions& options, const std::string& sta
           {"domain", options.domain_id},
           {"qos_profile", options.qos_profile},
           {"started_at", started_at},
-          {"finished_at", NowIso8601()}};
+          {"finished_at", NowIso8601()},
+          // Samples dropped before any reader saw them: they did not decode.
+          {"undecodable_samples", dds::UndecodableSamples()}};
 }
 
 void WriteReport(const std::string& path, const nlohmann::json& report) {

@@ -2,6 +2,7 @@
 #include "mrtmp/common/dds.h"
 
 #include <chrono>
+#include <cstring>
 #include <thread>
 
 #include <gtest/gtest.h>
@@ -26,6 +27,28 @@ bool WaitUntil(Pred pred, std::chrono::milliseconds timeout = 10s) {
     std::this_thread::sleep_for(10ms);
   }
   return pred();
+}
+
+// A payload the generated decoder throws on (here an unknown encapsulation) is dropped and
+// counted instead of throwing into Fast DDS; a good one still decodes.
+TEST(HardenedTypeTest, AnUndecodablePayloadIsDroppedAndCounted) {
+  HardenedType<msg::AgentStatusPubSubType> type;
+  msg::AgentStatus out;
+  eprosima::fastrtps::rtps::SerializedPayload_t bad(64);
+  const unsigned char garbage[] = {0x7f, 0x7f, 0x00, 0x00, 0xff, 0xff, 0xff, 0xff};
+  std::memcpy(bad.data, garbage, sizeof(garbage));
+  bad.length = sizeof(garbage);
+  const std::uint64_t before = UndecodableSamples();
+  EXPECT_FALSE(type.deserialize(&bad, &out));
+  EXPECT_EQ(UndecodableSamples(), before + 1);
+
+  msg::AgentStatus in;
+  in.robot_id("r1");
+  eprosima::fastrtps::rtps::SerializedPayload_t good(type.getSerializedSizeProvider(&in)());
+  ASSERT_TRUE(type.serialize(&in, &good));
+  ASSERT_TRUE(type.deserialize(&good, &out));
+  EXPECT_EQ(out.robot_id(), "r1");
+  EXPECT_EQ(UndecodableSamples(), before + 1);
 }
 
 class DdsTest : public ::testing::Test {

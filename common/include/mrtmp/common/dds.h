@@ -124,6 +124,30 @@ std::string LocatorString(const eprosima::fastrtps::rtps::Locator_t& locator);
 bool IsLoopbackOrShm(const std::string& locator);
 
 /// Helpers with no template parameter (dds.cpp).
+/// Samples this process dropped because they could not be decoded (see HardenedType).
+std::uint64_t UndecodableSamples();
+
+namespace detail {
+void CountUndecodable();
+}  // namespace detail
+
+/// A generated type support hardened for samples from the network: a payload its
+/// deserializer throws on (a bad encapsulation, a member past its end) is dropped and
+/// counted (UndecodableSamples) instead of throwing into Fast DDS's receive path, where
+/// it would end the process. Every Reader and Writer registers its type through this.
+template <class PubSubType>
+class HardenedType : public PubSubType {
+ public:
+  bool deserialize(eprosima::fastrtps::rtps::SerializedPayload_t* payload, void* data) override {
+    try {
+      if (PubSubType::deserialize(payload, data)) return true;
+    } catch (...) {
+    }
+    detail::CountUndecodable();
+    return false;
+  }
+};
+
 namespace detail {
 fdds::DataWriter* CreateWriter(Participant& participant, fdds::Topic* topic,
                                const std::string& profile);
@@ -140,7 +164,7 @@ class Writer {
 
   Writer(Participant& participant, const std::string& topic, Identity identity)
       : participant_(participant), topic_name_(topic), identity_(std::move(identity)) {
-    fdds::Topic* t = participant.GetTopic(topic, fdds::TypeSupport(new PubSubType()));
+    fdds::Topic* t = participant.GetTopic(topic, fdds::TypeSupport(new HardenedType<PubSubType>()));
     writer_ = detail::CreateWriter(participant, t, topic);
   }
   ~Writer() { participant_.publisher()->delete_datawriter(writer_); }
@@ -232,7 +256,7 @@ class Reader {
         on_gone_(std::move(on_gone)),
         validator_(std::move(validator)),
         listener_(this) {
-    fdds::Topic* t = participant.GetTopic(topic, fdds::TypeSupport(new PubSubType()));
+    fdds::Topic* t = participant.GetTopic(topic, fdds::TypeSupport(new HardenedType<PubSubType>()));
     reader_ = detail::CreateReader(participant, t, topic, &listener_);
   }
   ~Reader() {
