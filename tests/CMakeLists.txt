@@ -51,3 +51,35 @@ add_test(NAME fault_suite
   COMMAND ${PROJECT_SOURCE_DIR}/deploy/run-isolated.sh $<TARGET_FILE:mrtmp-fault>
           --json ${CMAKE_CURRENT_BINARY_DIR}/fault_suite.json)
 set_tests_properties(fault_suite PROPERTIES TIMEOUT 900)
+
+# Fuzz targets (tests/fuzz): scene and domain parsers, and every topic's samples through
+# the decoder and the message validators. A clang build with MRTMP_FUZZ=ON makes them
+# libFuzzer executables (deploy/fuzz.sh builds and runs them; fuzz_bounded runs each for a
+# bounded time). Every build replays the committed corpus (tests/fuzz/corpus/<target>).
+set(fuzz_deps_scene mrtmp::common)
+set(fuzz_deps_domain mrtmp::task)
+set(fuzz_deps_messages mrtmp::common mrtmp::idl)
+foreach(name scene domain messages)
+  if(MRTMP_FUZZ)
+    add_executable(mrtmp-fuzz-${name} fuzz/fuzz_${name}.cpp)
+    target_link_options(mrtmp-fuzz-${name} PRIVATE -fsanitize=fuzzer)
+    set(fuzz_exe mrtmp-fuzz-${name})
+  else()
+    add_executable(fuzz-replay-${name} fuzz/fuzz_${name}.cpp fuzz/replay_main.cpp)
+    add_test(NAME fuzz_corpus_${name}
+             COMMAND fuzz-replay-${name} ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus/${name})
+    set(fuzz_exe fuzz-replay-${name})
+  endif()
+  target_link_libraries(${fuzz_exe} PRIVATE ${fuzz_deps_${name}})
+  mrtmp_warnings(${fuzz_exe})
+endforeach()
+if(NOT MRTMP_FUZZ)
+  # deploy/build.sh builds the libFuzzer executables into build/fuzz before the tests.
+  add_test(NAME fuzz_bounded COMMAND ${PROJECT_SOURCE_DIR}/deploy/fuzz.sh run 20)
+  set_tests_properties(fuzz_bounded PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77
+                       ENVIRONMENT "FUZZ_BUILD_DIR=${CMAKE_BINARY_DIR}/fuzz")
+  # The DDS-free unit tests again, from that clang build, under ASan+UBSan.
+  add_test(NAME unit_tests_asan_ubsan COMMAND ${PROJECT_SOURCE_DIR}/deploy/fuzz.sh unit)
+  set_tests_properties(unit_tests_asan_ubsan PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77
+                       ENVIRONMENT "FUZZ_BUILD_DIR=${CMAKE_BINARY_DIR}/fuzz")
+endif()

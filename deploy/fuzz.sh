@@ -1,0 +1,98 @@
+#!/usr/bin/env bash
+# The fuzz targets of tests/fuzz under libFuzzer (clang, with ASan and UBSan).
+#
+#   deploy/fuzz.sh build            configure and build them into $FUZZ_BUILD_DIR
+#   deploy/fuzz.sh run [SECONDS]    fuzz each target SECONDS (default 60), starting from the
+#                                   committed corpus; new inputs go to a scratch directory
+#   deploy/fuzz.sh merge [SECONDS]  fuzz, then add the inputs that reach new code to
+#                                   tests/fuzz/corpus (to commit)
+#   deploy/fuzz.sh unit             run the unit tests built there (the DDS-free logic:
+#                                   common, task, allocator) under ASan+UBSan
+#
+# A crash, a sanitizer report, a leak, an input slower than 10 s or one that needs more
+# than 2 GiB fails `run` with the offending input saved under $FUZZ_BUILD_DIR/artifacts;
+# reproduce it with `$FUZZ_BUILD_DIR/bin/mrtmp-fuzz-<target> <file>`. A fixed crasher goes
+# into the corpus, so that every build's fuzz_corpus_<target> test replays it.
+# Environment: FUZZ_BUILD_DIR (default build/fuzz), JOBS (default nproc).
+set -euo pipefail
+
+here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
+top=$(dirname "$here")
+build_dir=${FUZZ_BUILD_DIR:-$top/build/fuzz}
+targets=(scene domain messages)
+unit_tests=(common_test task_test allocator_test)
+action=${1:-run}
+seconds=${2:-60}
+
+build() {
+  mkdir -p "$build_dir"
+  CC=clang CXX=clang++ cmake -S "$top" -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+    -DMRTMP_FUZZ=ON -DMRTMP_BUILD_TESTS=ON >"$build_dir/configure.log" 2>&1 ||
+    { cat "$build_dir/configure.log" >&2; exit 1; }
+  cmake --build "$build_dir" -j "${JOBS:-$(nproc)}" --target "${targets[@]/#/mrtmp-fuzz-}" \
+    "${unit_tests[@]}"
+}
+
+unit() {
+  local failed=0
+  for t in "${unit_tests[@]}"; do
+    [[ -x "$build_dir/bin/$t" ]] || {
+      echo "fuzz: $build_dir/bin/$t is not built; run deploy/fuzz.sh build" >&2
+      exit 77
+    }
+  done
+  for t in "${unit_tests[@]}"; do
+    # Any sanitizer report fails the test binary (UBSan does not recover in this build).
+    if ASAN_OPTIONS=detect_leaks=1 "$build_dir/bin/$t" --gtest_brief=1 >"$build_dir/$t.log" 2>&1; then
+      echo "sanitized $t: $(grep -Eo '[0-9]+ tests? from [0-9]+ test suites? ran' "$build_dir/$t.log")"
+    else
+      tail -n 60 "$build_dir/$t.log" >&2
+      echo "sanitized $t FAILED (log $build_dir/$t.log)" >&2
+      failed=1
+    fi
+  done
+  return $failed
+}
+
+run() {
+  local merge=$1 failed=0
+  for t in "${targets[@]}"; do
+    [[ -x "$build_dir/bin/mrtmp-fuzz-$t" ]] || {
+      echo "fuzz: $build_dir/bin/mrtmp-fuzz-$t is not built; run deploy/fuzz.sh build" >&2
+      exit 77
+    }
+  done
+  mkdir -p "$build_dir/artifacts"
+  for t in "${targets[@]}"; do
+    local corpus=$top/tests/fuzz/corpus/$t scratch
+    scratch=$(mktemp -d)
+    echo "fuzz: $t for ${seconds} s from $(find "$corpus" -type f | wc -l) corpus inputs"
+    if ! "$build_dir/bin/mrtmp-fuzz-$t" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
+      -print_final_stats=1 -artifact_prefix="$build_dir/artifacts/$t-" "$scratch" "$corpus" \
+      >"$build_dir/fuzz-$t.log" 2>&1; then
+      tail -n 60 "$build_dir/fuzz-$t.log" >&2
+      echo "fuzz: $t FAILED; the input is in $build_dir/artifacts/ (log $build_dir/fuzz-$t.log)" >&2
+      failed=1
+    else
+      grep -E "^stat::(number_of_executed_units|new_units_added)" "$build_dir/fuzz-$t.log" | tr '\n' ' '
+      echo
+      if [[ $merge == 1 ]]; then
+        "$build_dir/bin/mrtmp-fuzz-$t" -merge=1 "$corpus" "$scratch" >>"$build_dir/fuzz-$t.log" 2>&1
+        echo "fuzz: $t corpus now $(find "$corpus" -type f | wc -l) inputs"
+      fi
+    fi
+    rm -rf "$scratch"
+  done
+  return $failed
+}
+
+case "$action" in
+  build) build ;;
+  run) run 0 ;;
+  merge) run 1 ;;
+  unit) unit ;;
+  *)
+    echo "usage: $0 build | run [SECONDS] | merge [SECONDS] | unit" >&2
+    exit 2
+    ;;
+esac

@@ -1,0 +1,91 @@
+// libFuzzer target: bytes from the network as samples of every topic type. The first byte
+// picks the type; the rest is the serialized payload (CDR with its encapsulation header),
+// decoded through the same hardened type support every Reader registers
+// (dds::HardenedType). Properties: decoding never throws or crashes; whatever decodes
+// encodes again to bytes that decode to the same bytes; and where a message validator
+// (common/msg_convert.h) passes a field, converting that field succeeds.
+#include <cmath>
+#include <cstdint>
+#include <cstdlib>
+#include <cstring>
+#include <vector>
+
+#include "mrtmp/common/dds.h"
+#include "mrtmp/common/msg_convert.h"
+#include "mrtmp/msg/allocationPubSubTypes.h"
+#include "mrtmp/msg/executionPubSubTypes.h"
+#include "mrtmp/msg/motionPubSubTypes.h"
+#include "mrtmp/msg/runPubSubTypes.h"
+#include "mrtmp/msg/worldPubSubTypes.h"
+
+namespace {
+
+using eprosima::fastrtps::rtps::SerializedPayload_t;
+using namespace mrtmp;
+
+template <class Msg>
+void CheckFields(const Msg&) {}
+
+void CheckFields(const msg::ObjectState& m) {
+  if (convert::CheckShape(m.shape()).empty()) (void)convert::ShapeFromMsg(m.shape());
+  if (convert::CheckPose(m.pose()).empty()) {
+    const Pose X = convert::PoseFromMsg(m.pose());
+    if (!X.matrix().allFinite()) std::abort();
+  }
+}
+
+void CheckFields(const msg::Bid& m) { (void)convert::CheckOwnRobot(m); }
+void CheckFields(const msg::AgentStatus& m) { (void)convert::CheckOwnRobot(m); }
+
+template <class Type>
+void Decode(const std::uint8_t* data, std::size_t size) {
+  mrtmp::dds::HardenedType<Type> type;
+  SerializedPayload_t in(static_cast<std::uint32_t>(size));
+  if (size) std::memcpy(in.data, data, size);
+  in.length = static_cast<std::uint32_t>(size);
+  typename Type::type msg;
+  if (!type.deserialize(&in, &msg)) return;
+  CheckFields(msg);
+  // Encode what was decoded, decode it again, encode again: the bytes must agree (bytes,
+  // not values: a NaN is not equal to itself).
+  const auto encode = [&](typename Type::type& m, std::vector<std::uint8_t>& out) {
+    SerializedPayload_t p(type.getSerializedSizeProvider(&m)());
+    try {
+      if (!type.serialize(&m, &p)) return false;
+    } catch (...) {
+      return false;  // decoded past an IDL bound: it cannot be written back
+    }
+    out.assign(p.data, p.data + p.length);
+    return true;
+  };
+  std::vector<std::uint8_t> once, twice;
+  if (!encode(msg, once)) return;
+  SerializedPayload_t again(static_cast<std::uint32_t>(once.size()));
+  std::memcpy(again.data, once.data(), once.size());
+  again.length = static_cast<std::uint32_t>(once.size());
+  typename Type::type back;
+  if (!type.deserialize(&again, &back)) std::abort();
+  if (!encode(back, twice) || once != twice) std::abort();
+}
+
+using Decoder = void (*)(const std::uint8_t*, std::size_t);
+const Decoder kDecoders[] = {
+    Decode<msg::TargetAnnouncementPubSubType>, Decode<msg::BidPubSubType>,
+    Decode<msg::AssignmentSetPubSubType>,      Decode<msg::AssignmentAckPubSubType>,
+    Decode<msg::TaskProgressPubSubType>,       Decode<msg::TargetRequestPubSubType>,
+    Decode<msg::TargetReplyPubSubType>,        Decode<msg::TrajectoryCommandPubSubType>,
+    Decode<msg::ExecutionResultPubSubType>,    Decode<msg::CollisionEventPubSubType>,
+    Decode<msg::MotionReservationPubSubType>,  Decode<msg::AgentStatusPubSubType>,
+    Decode<msg::RunStatusPubSubType>,          Decode<msg::ObjectStatePubSubType>,
+    Decode<msg::SceneInfoPubSubType>,          Decode<msg::WorldStatusPubSubType>,
+    Decode<msg::RobotStatePubSubType>,
+};
+
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  if (size == 0) return 0;
+  constexpr std::size_t kTypes = sizeof(kDecoders) / sizeof(kDecoders[0]);
+  kDecoders[data[0] % kTypes](data + 1, size - 1);
+  return 0;
+}
