@@ -991,6 +991,13 @@ void AgentNode::Work(StopSignal& stop) {
       ++revision_;
       continue;
     }
+    {
+      // Before the allocator hears of it: an allocation that answers the failure by
+      // giving the task back must find it failed.
+      std::lock_guard<std::mutex> lock(mutex_);
+      finished_tasks_.insert(key(*next));
+      if (!out.success) failed_tasks_.insert(key(*next));
+    }
     PublishProgress(*next, out.success ? msg::TASK_PICKED : msg::TASK_FAILED, out.stats.depth,
                     out.removed, out.reason);
     if (out.success) {
@@ -1000,8 +1007,6 @@ void AgentNode::Work(StopSignal& stop) {
       spdlog::warn("{}: failed: {}", key(*next), out.reason);
     }
     std::lock_guard<std::mutex> lock(mutex_);
-    finished_tasks_.insert(key(*next));
-    if (!out.success) failed_tasks_.insert(key(*next));
     current_task_.clear();
     current_.reset();
     activity_ = msg::AGENT_READY;

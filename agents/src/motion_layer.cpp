@@ -419,7 +419,8 @@ QueryResult MotionLayer::PlanPick(const WorldSnapshot& world, const std::string&
 }
 
 QueryResult MotionLayer::PlanPlace(const WorldSnapshot& world, const std::string& object,
-                                   const Pose& X_TO, const std::optional<Eigen::VectorXd>& start) {
+                                   const Pose& X_TO, const std::optional<Eigen::VectorXd>& start,
+                                   bool may_set_aside) {
   const auto t0 = std::chrono::steady_clock::now();
   const Impl& m = *impl_;
   QueryResult r;
@@ -565,13 +566,13 @@ QueryResult MotionLayer::PlanPlace(const WorldSnapshot& world, const std::string
   };
   std::size_t free_own = 0;
   for (const SafeRegion* region : regions) {
-    if (is_target || free_own > waiting || !own(region)) continue;
+    if (!may_set_aside || is_target || free_own > waiting || !own(region)) continue;
     const auto slots = SafeSlots(*region);
     for (std::size_t k = 0; k < slots.size() && free_own <= waiting; ++k) {
       if (!taken_in[region].count(static_cast<int>(k)) && reaches(slots[k])) ++free_own;
     }
   }
-  const bool keep_slots = !is_target && free_own <= waiting;
+  const bool keep_slots = may_set_aside && !is_target && free_own <= waiting;
   for (const SafeRegion* region : regions) {
     if (keep_slots) break;
     const auto slots = SafeSlots(*region);
@@ -604,7 +605,7 @@ QueryResult MotionLayer::PlanPlace(const WorldSnapshot& world, const std::string
                 "{} targets on the table",
                 free_own, waiting)
           : fmt::format("{} ({} slots taken, {} out of reach)", last, n_taken, n_unreachable);
-  if (is_target) {
+  if (is_target || !may_set_aside) {
     r.detail = slots_note;  // a target is picked into a safe region, never set aside
     r.planning_s = Since(t0);
     return r;

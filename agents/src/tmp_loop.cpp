@@ -93,7 +93,8 @@ TaskOutcome TaskRunner::Run(const Task& task, const Progress& progress) {
     if (a.name == "pick") {
       r = motion_.PlanPick(w, a.args[0]);
     } else if (a.name == "place") {
-      r = motion_.PlanPlace(w, a.args[0], X_TO, start);
+      // A clearing task is done when its objects are off the table: they go to slots.
+      r = motion_.PlanPlace(w, a.args[0], X_TO, start, task.kind == Task::Kind::kPick);
     } else {
       r = motion_.PlanHome(w, start);
     }
@@ -151,9 +152,12 @@ TaskOutcome TaskRunner::Run(const Task& task, const Progress& progress) {
     const auto t0 = Clock::now();
     const WorldSnapshot w = world_.Sense();
     std::vector<std::string> candidates;
+    const auto moves = [&](const std::string& id) {
+      return std::count(out.removed.begin(), out.removed.end(), id);
+    };
     if (task.kind == Task::Kind::kClear) {
       for (const auto& o : task.objects)
-        if (OnTable(w, o)) candidates.push_back(o);
+        if (OnTable(w, o) && moves(o) < options_.max_moves_per_object) candidates.push_back(o);
     } else if (OnTable(w, task.target)) {
       // Something the hand still holds (an action after its pick failed) goes first.
       if (!w.held.empty()) candidates.push_back(w.held);
@@ -167,9 +171,7 @@ TaskOutcome TaskRunner::Run(const Task& task, const Progress& progress) {
         int looked = 0;
         for (const auto& b : motion_.GraspBlockers(w, id)) {
           if (seen.count(b) || leave.count(b)) continue;
-          if (std::count(out.removed.begin(), out.removed.end(), b) >=
-              options_.max_moves_per_object)
-            continue;
+          if (moves(b) >= options_.max_moves_per_object) continue;
           if (static_cast<int>(candidates.size()) >= max_candidates) return;
           seen.insert(b);
           // The most promising few are looked into; blockers of blockers go first.

@@ -569,7 +569,8 @@ void RunCoordinator::Restore(const nlohmann::json& j, double now) {
     robots_ = j.at("robots").get<std::vector<std::string>>();
     targets_ = j.at("targets").get<std::vector<std::string>>();
     objects_ = j.at("objects").get<std::set<std::string>>();
-    rearranged_ = j.at("rearranged").get<std::set<std::string>>();
+    // Journals of builds before failures were tied to the table have neither field.
+    rearranged_ = j.value("rearranged", std::set<std::string>{});
     digest_ = j.at("digest");
     round_id_ = j.at("round_id");
     epoch_ = j.at("epoch");
@@ -579,7 +580,7 @@ void RunCoordinator::Restore(const nlohmann::json& j, double now) {
       tp.status = StatusFromName(p.at("status"));
       tp.robot = p.at("robot");
       tp.failed_by = p.at("failed_by").get<std::set<std::string>>();
-      tp.failed_after = p.at("failed_after").get<std::map<std::string, std::size_t>>();
+      tp.failed_after = p.value("failed_after", std::map<std::string, std::size_t>{});
       tp.reason = p.at("reason");
       tp.removed = p.at("removed").get<std::vector<std::string>>();
       tp.depth = p.at("depth");

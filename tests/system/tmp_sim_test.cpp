@@ -22,8 +22,9 @@ struct Rig {
     const std::string urdf = r->description_path.string();
     auto model = std::make_shared<const RobotModel>(LoadRobotDescription(urdf));
     const auto acc = LoadAccelerationLimits(AccelerationLimitsPath(urdf), model->description());
-    agents::MotionLayer motion(model, *r,
-                               Eigen::Map<const Eigen::VectorXd>(acc.data(), acc.size()));
+    const agents::MotionLayerOptions options;
+    agents::MotionLayer motion(model, *r, Eigen::Map<const Eigen::VectorXd>(acc.data(), acc.size()),
+                               options);
     SimPort port(state, sim, robot);
     agents::TaskRunner runner(
         task::Domain::Load(DataDir() / "domains" / "clutter.yaml", agents::KnownActions()), motion,
@@ -113,6 +114,30 @@ TEST(TmpSimTest, ATargetWithNowhereToGoFailsInsteadOfLooping) {
   EXPECT_FALSE(out.success);
   EXPECT_NE(out.reason.find("out of reach"), std::string::npos) << out.reason;
   EXPECT_LE(out.stats.depth, 12) << out.reason;
+}
+
+// A helper clearing b1 for another robot, with its only slot taken: what it clears must
+// leave the table, so b1 is not set aside there; the task fails with the reason instead of
+// moving b1 about for ever.
+TEST(TmpSimTest, AClearingTaskWithNoSlotLeftFails) {
+  Scene scene =
+      LoadScene(std::filesystem::path(MRTMP_SOURCE_DIR) / "tests/system/scenes/one_blocker.yaml");
+  scene.safe_regions.resize(1);
+  scene.safe_regions[0].size_x = scene.safe_regions[0].size_y = kDefaultSafeSlotSpacing;
+  SceneObject filler = *scene.FindObject("w3");
+  filler.id = "in_slot";
+  filler.X_WO.translation().head<2>() = SafeSlots(scene.safe_regions[0]).at(0).head<2>();
+  scene.objects.push_back(filler);
+  Rig rig(std::move(scene));
+  agents::Task t;
+  t.kind = agents::Task::Kind::kClear;
+  t.target = "t1";
+  t.objects = {"b1"};
+  const auto out = rig.Pick("r1", t);
+  EXPECT_FALSE(out.success);
+  EXPECT_TRUE(out.removed.empty());
+  EXPECT_EQ(rig.Status("b1"), ObjectStatus::kOnTable);
+  EXPECT_NE(out.reason.find("slot"), std::string::npos) << out.reason;
 }
 
 }  // namespace

@@ -108,9 +108,13 @@ class MotionLayer {
   QueryResult PlanPick(const WorldSnapshot& world, const std::string& object);
   /// Carry the held `object` (grasped as X_TO) to a free slot of this robot's safe region
   /// (the nearest region, then the others), set it down, open, back off. Starts from the
-  /// arm's current state, or from `start` when given.
+  /// arm's current state, or from `start` when given. When the slots this arm reaches are
+  /// taken, or only as many are left as targets still wait on the table (plus one), an
+  /// object that is no target is set aside on a free table spot off this arm's way to
+  /// every target instead, if `may_set_aside`.
   QueryResult PlanPlace(const WorldSnapshot& world, const std::string& object, const Pose& X_TO,
-                        const std::optional<Eigen::VectorXd>& start = std::nullopt);
+                        const std::optional<Eigen::VectorXd>& start = std::nullopt,
+                        bool may_set_aside = true);
   /// Back to the initial joints.
   QueryResult PlanHome(const WorldSnapshot& world,
                        const std::optional<Eigen::VectorXd>& start = std::nullopt);
