@@ -18,15 +18,7 @@ using nlohmann::json;
 std::vector<std::string> RunArgs(const DomainLock& domain, const std::string& dir,
                                  std::vector<std::string> extra,
                                  std::chrono::seconds run_limit = 60s) {
-  std::vector<std::string> args = {"run",
-                                   "--domain",
-                                   std::to_string(domain.id()),
-                                   "--run-dir",
-                                   dir,
-                                   "--report",
-                                   dir + "/report.json",
-                                   "--timeout",
-                                   std::to_string(run_limit.count())};
+  std::vector<std::string> args = test::RunArgs(domain, dir, run_limit);
   args.insert(args.end(), extra.begin(), extra.end());
   return args;
 }

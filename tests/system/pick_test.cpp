@@ -26,18 +26,10 @@ struct PickRunResult {
 PickRunResult PickRun(const std::string& scene, std::vector<std::string> extra = {}) {
   const DomainLock domain = DomainLock::Acquire();
   const std::string dir = FreshDir();
-  std::vector<std::string> args = {
-      "run",
-      "--domain",
-      std::to_string(domain.id()),
-      "--run-dir",
-      dir,
-      "--report",
-      dir + "/report.json",
-      "--timeout",
-      "150",
-      "--scene",
-      Source(scene.find('/') == std::string::npos ? "tests/system/scenes/" + scene : scene)};
+  std::vector<std::string> args = RunArgs(domain, dir, std::chrono::seconds(150));
+  args.push_back("--scene");
+  args.push_back(
+      Source(scene.find('/') == std::string::npos ? "tests/system/scenes/" + scene : scene));
   args.insert(args.end(), extra.begin(), extra.end());
   PickRunResult r;
   r.out = RunCommand(Bin("mrtmp"), args, std::chrono::seconds(170));

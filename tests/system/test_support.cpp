@@ -32,6 +32,19 @@ std::string FreshDir() {
   return dir;
 }
 
+std::vector<std::string> RunArgs(const DomainLock& domain, const std::string& dir,
+                                 std::chrono::seconds run_limit) {
+  return {"run",
+          "--domain",
+          std::to_string(domain.id()),
+          "--run-dir",
+          dir,
+          "--report",
+          dir + "/report.json",
+          "--timeout",
+          std::to_string(run_limit.count())};
+}
+
 Outcome RunCommand(const std::string& exe, const std::vector<std::string>& args,
                    std::chrono::seconds timeout) {
   Background bg;

@@ -25,6 +25,11 @@ std::string Source(const std::string& relative);
 /// A fresh directory for one test.
 std::string FreshDir();
 
+/// `mrtmp run` on `domain` with its run directory `dir` and its report in
+/// `dir`/report.json, stopped by the launcher after `run_limit`.
+std::vector<std::string> RunArgs(const DomainLock& domain, const std::string& dir,
+                                 std::chrono::seconds run_limit);
+
 struct Outcome {
   int status = -1;
   std::string output;  // stdout and stderr, merged
