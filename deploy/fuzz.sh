@@ -26,7 +26,7 @@ seconds=${2:-60}
 
 build() {
   mkdir -p "$build_dir"
-  CC=clang CXX=clang++ cmake -S "$top" -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+  CC=clang-14 CXX=clang++-14 cmake -S "$top" -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
     -DMRTMP_FUZZ=ON -DMRTMP_BUILD_TESTS=ON >"$build_dir/configure.log" 2>&1 ||
     { cat "$build_dir/configure.log" >&2; exit 1; }
   cmake --build "$build_dir" -j "${JOBS:-$(nproc)}" --target "${targets[@]/#/mrtmp-fuzz-}" \
@@ -74,11 +74,16 @@ run() {
       echo "fuzz: $t FAILED; the input is in $build_dir/artifacts/ (log $build_dir/fuzz-$t.log)" >&2
       failed=1
     else
-      grep -E "^stat::(number_of_executed_units|new_units_added)" "$build_dir/fuzz-$t.log" | tr '\n' ' '
+      grep -E "^stat::(number_of_executed_units|new_units_added)" "$build_dir/fuzz-$t.log" |
+        tr '\n' ' ' || true
       echo
       if [[ $merge == 1 ]]; then
-        "$build_dir/bin/mrtmp-fuzz-$t" -merge=1 "$corpus" "$scratch" >>"$build_dir/fuzz-$t.log" 2>&1
-        echo "fuzz: $t corpus now $(find "$corpus" -type f | wc -l) inputs"
+        if "$build_dir/bin/mrtmp-fuzz-$t" -merge=1 "$corpus" "$scratch" >>"$build_dir/fuzz-$t.log" 2>&1; then
+          echo "fuzz: $t corpus now $(find "$corpus" -type f | wc -l) inputs"
+        else
+          echo "fuzz: merging $t's new inputs failed (log $build_dir/fuzz-$t.log)" >&2
+          failed=1
+        fi
       fi
     fi
     rm -rf "$scratch"

@@ -17,7 +17,7 @@ packages=(
   # configuration, command line, logging, JSON
   libyaml-cpp-dev libcli11-dev libspdlog-dev libfmt-dev nlohmann-json3-dev
   # tests and benchmarks; clang with libFuzzer and the sanitizer runtimes (deploy/fuzz.sh)
-  libgtest-dev libgmock-dev libbenchmark-dev clang libclang-rt-14-dev
+  libgtest-dev libgmock-dev libbenchmark-dev clang-14 libclang-rt-14-dev
   # network namespaces for the multi-process tests (ip, unshare); packet loss between the
   # fault suite's namespace hosts (nft)
   iproute2 util-linux procps nftables
