@@ -461,45 +461,52 @@ QueryResult MotionLayer::PlanPlace(const WorldSnapshot& world, const std::string
   int tried = 0;
   // Plans setting the object down on `spot`: kPlanned fills r; false when the arm does
   // not reach it with any hand pose.
+  // The hand poses that set the object down on `spot`, in the order they are tried.
+  // Primitives look the same upside down: a hand that grasped turned over may set the
+  // object down turned over. Spots near the base are reached with the approach turned
+  // from the radial.
+  const auto placements = [&](const Eigen::Vector3d& spot) {
+    std::vector<motion::Placement> out;
+    for (double turn : kPlaceTurns) {
+      for (const Pose& X : {X_TO, Pose(X_TO * Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()))})
+        out.push_back(motion::MakePlacement(*o, X, spot, self_.X_WB, options_.grasp, turn));
+    }
+    return out;
+  };
+  const auto accept = [&](const Eigen::VectorXd& q) { return held.IsStateValid(q); };
+  const auto pre_grasp = [&](const motion::Placement& p) {
+    return carry.ik().Solve(X_BW * p.X_WPre, q0, {}, accept);
+  };
   enum class Try { kPlanned, kUnreachable, kFailed };
   const auto attempt = [&](const Eigen::Vector3d& spot, const std::string& name) {
-    // Primitives look the same upside down: a hand that grasped turned over may set the
-    // object down turned over. Spots near the base are reached with the approach turned
-    // from the radial. Every hand pose the arm reaches is tried until one sets the object
-    // down and backs off clear of the neighbours.
-    const auto accept = [&](const Eigen::VectorXd& q) { return held.IsStateValid(q); };
-    motion::IkResult pre;
+    // Every hand pose the arm reaches is tried until one sets the object down and backs
+    // off clear of the neighbours.
     std::optional<PlanResult> down_ok, up_ok;
     bool reached = false;
-    for (double turn : kPlaceTurns) {
-      for (const Pose& X : {X_TO, Pose(X_TO * Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()))}) {
-        if (down_ok || tried >= 30) break;
-        const motion::Placement p =
-            motion::MakePlacement(*o, X, spot, self_.X_WB, options_.grasp, turn);
-        pre = carry.ik().Solve(X_BW * p.X_WPre, q0, {}, accept);
-        if (pre.status != motion::IkStatus::kSolved) continue;
-        reached = true;
-        ++tried;
-        ++r.plans;
-        PlanResult down = lower.PlanLinear(pre.q, X_BW * p.X_WG);
-        if (down.status != PlanStatus::kSolved) {
-          last = fmt::format("setting down on {}: {}", name, down.detail);
-          continue;
-        }
-        // Back off upwards without the object; it stands where it was set (not yet an
-        // obstacle in `checker`), between the open fingers.
-        MotionPlanner away(model_, checker->Clone(), options_.tool_link, options_.planner);
-        const Eigen::VectorXd open = m.WithOpening(down.path.back(), options_.grasp.max_opening);
-        ++r.plans;
-        PlanResult up = away.PlanLinear(open, X_BW * p.X_WPre);
-        if (up.status != PlanStatus::kSolved) {
-          last = fmt::format("backing off from {}: {}", name, up.detail);
-          continue;
-        }
-        down_ok = std::move(down);
-        up_ok = std::move(up);
+    for (const motion::Placement& p : placements(spot)) {
+      if (down_ok || tried >= 30) break;
+      const motion::IkResult pre = pre_grasp(p);
+      if (pre.status != motion::IkStatus::kSolved) continue;
+      reached = true;
+      ++tried;
+      ++r.plans;
+      PlanResult down = lower.PlanLinear(pre.q, X_BW * p.X_WG);
+      if (down.status != PlanStatus::kSolved) {
+        last = fmt::format("setting down on {}: {}", name, down.detail);
+        continue;
       }
-      if (down_ok) break;
+      // Back off upwards without the object; it stands where it was set (not yet an
+      // obstacle in `checker`), between the open fingers.
+      MotionPlanner away(model_, checker->Clone(), options_.tool_link, options_.planner);
+      const Eigen::VectorXd open = m.WithOpening(down.path.back(), options_.grasp.max_opening);
+      ++r.plans;
+      PlanResult up = away.PlanLinear(open, X_BW * p.X_WPre);
+      if (up.status != PlanStatus::kSolved) {
+        last = fmt::format("backing off from {}: {}", name, up.detail);
+        continue;
+      }
+      down_ok = std::move(down);
+      up_ok = std::move(up);
     }
     if (!reached) {
       last = fmt::format("{} is out of reach", name);
@@ -553,26 +560,21 @@ QueryResult MotionLayer::PlanPlace(const WorldSnapshot& world, const std::string
   for (const SceneObject* on : world.OnTable())
     waiting += std::find(targets.begin(), targets.end(), on->id) != targets.end();
   const auto reaches = [&](const Eigen::Vector3d& spot) {
-    const auto accept = [&](const Eigen::VectorXd& q) { return held.IsStateValid(q); };
-    for (double turn : kPlaceTurns) {
-      for (const Pose& X : {X_TO, Pose(X_TO * Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()))}) {
-        const motion::Placement p =
-            motion::MakePlacement(*o, X, spot, self_.X_WB, options_.grasp, turn);
-        if (carry.ik().Solve(X_BW * p.X_WPre, q0, {}, accept).status == motion::IkStatus::kSolved)
-          return true;
-      }
-    }
+    for (const motion::Placement& p : placements(spot))
+      if (pre_grasp(p).status == motion::IkStatus::kSolved) return true;
     return false;
   };
+  // Only what may be set aside on the table leaves the last slots to the targets.
+  const bool may_keep = may_set_aside && !is_target;
   std::size_t free_own = 0;
   for (const SafeRegion* region : regions) {
-    if (!may_set_aside || is_target || free_own > waiting || !own(region)) continue;
+    if (!may_keep || free_own > waiting || !own(region)) continue;
     const auto slots = SafeSlots(*region);
     for (std::size_t k = 0; k < slots.size() && free_own <= waiting; ++k) {
       if (!taken_in[region].count(static_cast<int>(k)) && reaches(slots[k])) ++free_own;
     }
   }
-  const bool keep_slots = may_set_aside && !is_target && free_own <= waiting;
+  const bool keep_slots = may_keep && free_own <= waiting;
   for (const SafeRegion* region : regions) {
     if (keep_slots) break;
     const auto slots = SafeSlots(*region);
