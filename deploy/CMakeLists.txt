@@ -9,7 +9,8 @@ mrtmp_executable(mrtmp SOURCES src/main.cpp src/add_targets.cpp DEPS mrtmp::depl
 # The launcher starts the roles from its own directory.
 add_dependencies(mrtmp mrtmp-world mrtmp-allocator mrtmp-agent)
 
-install(DIRECTORY qos robots scenes DESTINATION ${CMAKE_INSTALL_DATADIR}/mrtmp)
+install(DIRECTORY qos robots scenes security DESTINATION ${CMAKE_INSTALL_DATADIR}/mrtmp
+        USE_SOURCE_PERMISSIONS)
 
 if(MRTMP_BUILD_TESTS)
   mrtmp_test(deploy_test SOURCES test/supervisor_test.cpp DEPS mrtmp::deploy)

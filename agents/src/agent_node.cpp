@@ -129,8 +129,8 @@ AgentNode::AgentNode(const CommonOptions& common, const AgentOptions& options)
   domain_ = task::Domain::Load(ResolveDataUri(options.task_domain, std::filesystem::current_path()),
                                KnownActions());
   identity_ = {msg::SCHEMA_VERSION, msg::ROLE_AGENT, robot_id_, RandomIncarnation()};
-  participant_ = std::make_unique<dds::Participant>(
-      dds::ParticipantOptionsFor(common, "mrtmp-agent " + robot_id_));
+  participant_ = std::make_unique<dds::Participant>(dds::ParticipantOptionsFor(
+      common, "mrtmp-agent " + robot_id_, dds::SecurityIdentity("agent", robot_id_)));
   status_writer_ = std::make_unique<dds::Writer<msg::AgentStatusPubSubType>>(
       *participant_, topic::AGENT_STATUS, identity_);
   const dds::ReaderChecks from_world{msg::SCHEMA_VERSION, {msg::ROLE_WORLD}};

@@ -71,8 +71,8 @@ AllocatorNode::AllocatorNode(const CommonOptions& common, const AllocatorOptions
     }
     journal_ = std::make_unique<Journal>(options_.journal);
   }
-  participant_ =
-      std::make_unique<dds::Participant>(dds::ParticipantOptionsFor(common, "mrtmp-allocator"));
+  participant_ = std::make_unique<dds::Participant>(
+      dds::ParticipantOptionsFor(common, "mrtmp-allocator", dds::SecurityIdentity("allocator")));
   run_writer_ = std::make_unique<dds::Writer<msg::RunStatusPubSubType>>(
       *participant_, topic::RUN_STATUS, identity_);
   announce_writer_ = std::make_unique<dds::Writer<msg::TargetAnnouncementPubSubType>>(

@@ -1,7 +1,10 @@
 #include "mrtmp/common/dds.h"
 
+#include <unistd.h>
+
 #include <atomic>
 #include <chrono>
+#include <filesystem>
 #include <set>
 #include <sstream>
 
@@ -95,14 +98,63 @@ void CheckProfiles(const std::string& file, const std::string& topic_file,
   }
 }
 
-Participant::Options ParticipantOptionsFor(const CommonOptions& common, const std::string& name) {
+Participant::Options ParticipantOptionsFor(const CommonOptions& common, const std::string& name,
+                                           const std::string& identity) {
   Participant::Options o;
   o.domain_id = common.domain_id;
   o.profiles_file = common.qos_profile;
   o.topic_profiles_file = common.topic_qos;
   o.name = name;
+  o.security_dir = common.security_dir;
+  o.security_identity = identity;
   return o;
 }
+
+std::string SecurityIdentity(const std::string& role, const std::string& robot_id) {
+  return role == "agent" ? "agent-" + robot_id : role;
+}
+
+namespace {
+
+// DDS-Security's built-in plugins, configured with the files of `dir` (made by
+// deploy/security/make-security.sh). Only where the files are comes from the command
+// line; what is protected and who may publish what is in the signed governance and
+// permissions documents.
+void AddSecurityProperties(const Participant::Options& o, fdds::DomainParticipantQos& qos) {
+  const std::filesystem::path dir = std::filesystem::absolute(o.security_dir);
+  if (!std::filesystem::is_directory(dir)) {
+    throw ConfigError("command line", "--security", o.security_dir,
+                      "not a directory (make one with deploy/security/make-security.sh)");
+  }
+  if (o.security_identity.empty()) {
+    throw std::logic_error("a secure participant needs a security identity");
+  }
+  auto file = [&](const std::string& name) {
+    const std::filesystem::path p = dir / name;
+    if (::access(p.c_str(), R_OK) != 0) {
+      throw ConfigError(p.string(), "", "",
+                        "missing or unreadable: identity '" + o.security_identity +
+                            "' needs it (make it with deploy/security/make-security.sh)");
+    }
+    return "file://" + p.string();
+  };
+  const std::string& id = o.security_identity;
+  auto& props = qos.properties().properties();
+  auto add = [&](const std::string& name, const std::string& value) {
+    props.emplace_back(name, value);
+  };
+  add("dds.sec.auth.plugin", "builtin.PKI-DH");
+  add("dds.sec.auth.builtin.PKI-DH.identity_ca", file("identity_ca.pem"));
+  add("dds.sec.auth.builtin.PKI-DH.identity_certificate", file(id + ".pem"));
+  add("dds.sec.auth.builtin.PKI-DH.private_key", file(id + ".key"));
+  add("dds.sec.access.plugin", "builtin.Access-Permissions");
+  add("dds.sec.access.builtin.Access-Permissions.permissions_ca", file("permissions_ca.pem"));
+  add("dds.sec.access.builtin.Access-Permissions.governance", file("governance.p7s"));
+  add("dds.sec.access.builtin.Access-Permissions.permissions", file("permissions_" + id + ".p7s"));
+  add("dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC");
+}
+
+}  // namespace
 
 std::string LocatorString(const eprosima::fastrtps::rtps::Locator_t& locator) {
   std::ostringstream s;
@@ -159,6 +211,20 @@ class Participant::Listener : public fdds::DomainParticipantListener {
     peers_[peer.guid_prefix] = std::move(peer);
   }
 
+  // Called before the writer is matched with any local reader (PDP::addWriterProxyData),
+  // so its partitions are known when its first sample arrives.
+  void on_publisher_discovery(fdds::DomainParticipant*,
+                              eprosima::fastrtps::rtps::WriterDiscoveryInfo&& info) override {
+    using Status = eprosima::fastrtps::rtps::WriterDiscoveryInfo;
+    const fdds::InstanceHandle_t handle(info.info.guid());
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (info.status == Status::DISCOVERED_WRITER || info.status == Status::CHANGED_QOS_WRITER) {
+      writers_[handle] = info.info.m_qos.m_partition.names();
+    } else {
+      writers_.erase(handle);
+    }
+  }
+
   std::vector<PeerInfo> Peers() const {
     std::lock_guard<std::mutex> lock(mutex_);
     std::vector<PeerInfo> out;
@@ -166,9 +232,25 @@ class Participant::Listener : public fdds::DomainParticipantListener {
     return out;
   }
 
+  std::vector<std::string> WriterPartitions(const fdds::InstanceHandle_t& writer) const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    auto it = writers_.find(writer);
+    return it == writers_.end() ? std::vector<std::string>{} : it->second;
+  }
+
+  void SetWriter(const fdds::InstanceHandle_t& writer, std::vector<std::string> partitions) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (partitions.empty()) {
+      writers_.erase(writer);
+    } else {
+      writers_[writer] = std::move(partitions);
+    }
+  }
+
  private:
   mutable std::mutex mutex_;
   std::map<std::string, PeerInfo> peers_;
+  std::map<fdds::InstanceHandle_t, std::vector<std::string>> writers_;  // local and remote
 };
 
 Participant::Participant(const Options& options)
@@ -178,15 +260,29 @@ Participant::Participant(const Options& options)
   fdds::DomainParticipantQos qos;
   factory->get_participant_qos_from_profile(options.profile, qos);
   if (!options.name.empty()) qos.name(options.name);
+  if (secure()) AddSecurityProperties(options, qos);
   participant_ = factory->create_participant(options.domain_id, qos, listener_.get(),
                                              fdds::StatusMask::none());
+  if (!participant_ && secure()) {
+    // Fast DDS does not say which check failed; these are the ones it makes.
+    throw ConfigError(
+        options.security_dir, "identity", options.security_identity,
+        "DDS-Security refused this identity: its certificate is not signed by identity_ca.pem "
+        "or is expired, or a .p7s is not signed by permissions_ca.pem, or its grant does not "
+        "name its certificate's subject or has expired (deploy/security/make-security.sh "
+        "--check " +
+            options.security_dir + " tells which)");
+  }
   if (!participant_) {
     throw ConfigError(options.profiles_file, "participant profile_name", options.profile,
                       "Fast DDS could not create a participant on domain " +
                           std::to_string(options.domain_id) + " from this profile");
   }
   publisher_ = participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
-  subscriber_ = participant_->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
+  // Readers take every partition: each writer's is its sender's (see dds.h).
+  fdds::SubscriberQos subscriber_qos = fdds::SUBSCRIBER_QOS_DEFAULT;
+  subscriber_qos.partition().push_back("*");
+  subscriber_ = participant_->create_subscriber(subscriber_qos);
   if (!publisher_ || !subscriber_) {
     participant_->delete_contained_entities();
     factory->delete_participant(participant_);
@@ -217,17 +313,52 @@ fdds::Topic* Participant::GetTopic(const std::string& name, fdds::TypeSupport ty
 
 std::vector<PeerInfo> Participant::Peers() const { return listener_->Peers(); }
 
+fdds::Publisher* Participant::PublisherFor(const std::string& sender) {
+  std::lock_guard<std::mutex> lock(topics_mutex_);
+  auto it = publishers_.find(sender);
+  if (it != publishers_.end()) return it->second;
+  // A partition name is a pattern for readers: a sender must not be one.
+  if (sender.empty() || sender.find_first_of("*?[]\\") != std::string::npos) {
+    throw std::logic_error("writer sender '" + sender + "' cannot name a DDS partition");
+  }
+  fdds::PublisherQos qos = fdds::PUBLISHER_QOS_DEFAULT;
+  qos.partition().push_back(sender.c_str());
+  fdds::Publisher* publisher = participant_->create_publisher(qos);
+  if (!publisher) throw std::runtime_error("could not create the DDS publisher of " + sender);
+  publishers_[sender] = publisher;
+  return publisher;
+}
+
+std::vector<std::string> Participant::WriterPartitions(const fdds::InstanceHandle_t& writer) const {
+  return listener_->WriterPartitions(writer);
+}
+
+void Participant::AddLocalWriter(const fdds::DataWriter* writer, const std::string& partition) {
+  listener_->SetWriter(fdds::InstanceHandle_t(writer->guid()), {partition});
+}
+
+void Participant::RemoveLocalWriter(const fdds::DataWriter* writer) {
+  listener_->SetWriter(fdds::InstanceHandle_t(writer->guid()), {});
+}
+
 namespace detail {
 
 fdds::DataWriter* CreateWriter(Participant& participant, fdds::Topic* topic,
-                               const std::string& profile) {
+                               const std::string& profile, const std::string& sender) {
   fdds::DataWriterQos qos;
   if (participant.publisher()->get_datawriter_qos_from_profile(profile, qos) !=
       ReturnCode_t::RETCODE_OK) {
     throw ConfigError(participant.options().topic_profiles_file, "data_writer profile_name",
                       profile, "missing: every topic needs its data_writer profile");
   }
-  fdds::DataWriter* writer = participant.publisher()->create_datawriter(topic, qos);
+  fdds::DataWriter* writer = participant.PublisherFor(sender)->create_datawriter(topic, qos);
+  if (!writer && participant.secure()) {
+    const auto& o = participant.options();
+    throw ConfigError(o.security_dir + "/permissions_" + o.security_identity + ".p7s", "publish",
+                      profile + " in partition " + sender,
+                      "DDS-Security: identity '" + o.security_identity +
+                          "' may not publish this topic in this partition");
+  }
   if (!writer) {
     throw ConfigError(participant.options().topic_profiles_file, "data_writer profile_name",
                       profile, "Fast DDS refused this QoS (see the log above)");
@@ -247,11 +378,26 @@ fdds::DataReader* CreateReader(Participant& participant, fdds::Topic* topic,
       topic, qos, listener,
       fdds::StatusMask::data_available()
           << fdds::StatusMask::liveliness_changed() << fdds::StatusMask::subscription_matched());
+  if (!reader && participant.secure()) {
+    const auto& o = participant.options();
+    throw ConfigError(
+        o.security_dir + "/permissions_" + o.security_identity + ".p7s", "subscribe", profile,
+        "DDS-Security: identity '" + o.security_identity + "' may not subscribe to this topic");
+  }
   if (!reader) {
     throw ConfigError(participant.options().topic_profiles_file, "data_reader profile_name",
                       profile, "Fast DDS refused this QoS (see the log above)");
   }
   return reader;
+}
+
+std::string CheckSender(const Participant& participant, const std::string& sender,
+                        const fdds::InstanceHandle_t& writer) {
+  const std::vector<std::string> partitions = participant.WriterPartitions(writer);
+  if (partitions.size() == 1 && partitions.front() == sender) return {};
+  if (partitions.empty()) return "written by an unknown writer (not an mrtmp one)";
+  return "sender '" + sender + "' is not its writer's partition '" + partitions.front() +
+         "' (written in another's name)";
 }
 
 namespace {

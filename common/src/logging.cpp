@@ -23,8 +23,11 @@ class SpdlogConsumer : public fdds::LogConsumer {
     // Two warnings every run prints and that say nothing wrong: a private network
     // namespace has no MAC address to build the GUID from, and the shared-memory
     // transport recycles a buffer after normal traffic (eProsima/Fast-DDS#6206; reliable
-    // topics resend). They stay visible at debug level.
-    for (const char* benign : {"Cannot get MAC addresses", "Buffer is being invalidated"}) {
+    // topics resend). With DDS-Security, a reader gets samples before the writer's key
+    // token has arrived, dozens per match (the writer resends them). They stay visible at
+    // debug level.
+    for (const char* benign :
+         {"Cannot get MAC addresses", "Buffer is being invalidated", "No key material yet"}) {
       if (e.message.find(benign) != std::string::npos) level = spdlog::level::debug;
     }
     spdlog::log(level, "Fast DDS {}: {}", e.context.category ? e.context.category : "", e.message);

@@ -54,6 +54,10 @@ void AddCommonOptions(CLI::App& app, CommonOptions& options) {
                  "Fast DDS XML file with the per-topic QoS profiles (default: $MRTMP_TOPIC_QOS, "
                  "else the installed qos/topics.xml)")
       ->check(CLI::ExistingFile);
+  app.add_option("--security", options.security_dir,
+                 "DDS-Security: directory made by deploy/security/make-security.sh; the process "
+                 "authenticates with its own certificate there and meets only peers of the same CA")
+      ->check(CLI::ExistingDirectory);
   app.add_option("--log-level", options.log_level, "trace, debug, info, warn, error or off")
       ->capture_default_str();
   app.add_option("--report", options.report_path, "write this process's JSON report here on exit");

@@ -33,6 +33,7 @@ nlohmann::json ReportHeader(const CommonOptions& options, const std::string& sta
           {"host", HostName()},
           {"domain", options.domain_id},
           {"qos_profile", options.qos_profile},
+          {"security", options.security_dir.empty() ? "off" : options.security_dir},
           {"started_at", started_at},
           {"finished_at", NowIso8601()},
           // Samples dropped before any reader saw them: they did not decode.

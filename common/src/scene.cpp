@@ -2,6 +2,7 @@
 #include "mrtmp/common/scene.h"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <map>
@@ -213,7 +214,16 @@ class Validator {
     bodies.insert("table");
     for (const auto& o : scene_.objects) CheckId(o.id, o.origin.field, bodies, "object/fixture");
     for (const auto& f : scene_.fixtures) CheckId(f.id, f.origin.field, bodies, "object/fixture");
-    for (const auto& r : scene_.robots) CheckId(r.id, r.origin.field, robots, "robot");
+    for (const auto& r : scene_.robots) {
+      CheckId(r.id, r.origin.field, robots, "robot");
+      // A robot id names its agent's DDS partition and certificate (deploy/security).
+      const bool plain = std::all_of(r.id.begin(), r.id.end(), [](unsigned char c) {
+        return std::isalnum(c) || c == '_' || c == '-' || c == '.';
+      });
+      if (!r.id.empty() && !plain) {
+        Add(r.origin.field + ".id", r.id, "robot ids take only letters, digits, '_', '-' and '.'");
+      }
+    }
     for (const auto& s : scene_.safe_regions) CheckId(s.id, s.origin.field, regions, "safe region");
   }
 

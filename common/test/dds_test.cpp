@@ -184,6 +184,41 @@ TEST_F(DdsTest, ReaderRejectsOtherSchemasRolesAndInvalidSamples) {
   EXPECT_EQ(accepted.load(), 1);
 }
 
+// A writer publishes in its sender's partition; a sample whose header names someone else
+// is refused by every reader, from another participant as from the same one. (Under
+// DDS-Security the permissions bind the partition to a certificate: tests/system.)
+TEST_F(DdsTest, ASampleInAnotherSendersNameIsRejected) {
+  Participant w(Options("writer"));
+  Participant r(Options("reader"));
+  std::mutex m;
+  std::vector<std::string> got;
+  auto on_sample = [&](const msg::AgentStatus& s, const auto&) {
+    std::lock_guard<std::mutex> lock(m);
+    got.push_back(s.robot_id().to_string());
+  };
+  Reader<msg::AgentStatusPubSubType> remote(r, topic::AGENT_STATUS,
+                                            {msg::SCHEMA_VERSION, {msg::ROLE_AGENT}}, on_sample);
+  Reader<msg::AgentStatusPubSubType> local(w, topic::AGENT_STATUS,
+                                           {msg::SCHEMA_VERSION, {msg::ROLE_AGENT}}, on_sample);
+  Writer<msg::AgentStatusPubSubType> r1(w, topic::AGENT_STATUS, Agent("r1"));
+  ASSERT_TRUE(WaitUntil([&] { return remote.matched() == 1 && local.matched() == 1; }));
+  msg::AgentStatus forged;
+  forged.robot_id("r2");
+  forged.header().schema_version(msg::SCHEMA_VERSION);
+  forged.header().role(msg::ROLE_AGENT);
+  forged.header().sender("r2");
+  ASSERT_TRUE(r1.get()->write(&forged));  // past Writer::Write, which would stamp "r1"
+  msg::AgentStatus own;
+  own.robot_id("r1");
+  ASSERT_TRUE(r1.Write(own));
+  ASSERT_TRUE(WaitUntil([&] { return remote.accepted() + remote.rejected() == 2; }));
+  ASSERT_TRUE(WaitUntil([&] { return local.accepted() + local.rejected() == 2; }));
+  EXPECT_EQ(remote.rejected(), 1u);
+  EXPECT_EQ(local.rejected(), 1u);
+  std::lock_guard<std::mutex> lock(m);
+  EXPECT_EQ(got, (std::vector<std::string>{"r1", "r1"}));
+}
+
 TEST_F(DdsTest, LostWriterEndsItsInstances) {
   Participant r(Options("reader"));
   std::atomic<int> gone{0};

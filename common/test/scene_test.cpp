@@ -163,6 +163,14 @@ TEST(SceneTest, DuplicateRobotIds) {
                 "duplicate robot id");
 }
 
+// A robot id names its agent's DDS partition and certificate: no glob or path characters.
+TEST(SceneTest, RobotIdsArePlainNames) {
+  ExpectProblem(Mutate("  - id: r1\n", "  - id: r*\n"), "robots[0].id", "r*",
+                "robot ids take only letters");
+  ExpectProblem(Mutate("  - id: r1\n", "  - id: a/b\n"), "robots[0].id", "a/b",
+                "robot ids take only letters");
+}
+
 TEST(SceneTest, NanAndInfAreRejected) {
   ExpectProblem(Mutate("position: [0.2, 0, 0.81]", "position: [.nan, 0, 0.81]"),
                 "objects[1].pose.position[0]", ".nan", "must be a finite number");

@@ -34,7 +34,8 @@ int AddTargets::Run(StopSignal& stop) {
   using namespace std::chrono_literals;
   const dds::Identity identity{msg::SCHEMA_VERSION, msg::ROLE_TOOL, "add-targets",
                                RandomIncarnation()};
-  dds::Participant participant(dds::ParticipantOptionsFor(common_, "mrtmp-add-targets"));
+  dds::Participant participant(
+      dds::ParticipantOptionsFor(common_, "mrtmp-add-targets", dds::SecurityIdentity("tool")));
   const std::string request_id = fmt::format("{:016x}", identity.incarnation);
   std::mutex mutex;
   std::optional<msg::TargetReply> answer;

@@ -1,9 +1,13 @@
 #include "mrtmp/deploy/launcher.h"
 
 #include <signal.h>
+#include <spawn.h>
 #include <stdlib.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
 #include <cstdlib>
 #include <filesystem>
@@ -123,6 +127,52 @@ Launcher::Launcher(const CommonOptions& common, RunOptions options)
 }
 
 namespace {
+
+// Runs a command to its end with this process's output; returns its exit status, -1 when
+// it could not be started or was killed.
+int RunToEnd(const std::string& path, const std::vector<std::string>& args) {
+  std::vector<char*> argv;
+  std::vector<std::string> words = {path};
+  words.insert(words.end(), args.begin(), args.end());
+  for (auto& w : words) argv.push_back(w.data());
+  argv.push_back(nullptr);
+  pid_t pid = 0;
+  if (::posix_spawn(&pid, path.c_str(), nullptr, nullptr, argv.data(), environ) != 0) return -1;
+  int status = 0;
+  while (::waitpid(pid, &status, 0) < 0) {
+    if (errno != EINTR) return -1;
+  }
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+// The DDS-Security directory of a run: `given` (the --security option) when it holds an
+// identity for every role of the run, else completed or made by make-security.sh. Throws
+// ConfigError when identities are missing and the CA keys to make them are not there.
+std::string PrepareSecurity(const std::string& given, const std::string& run_dir,
+                            const std::vector<std::string>& robots,
+                            const std::vector<std::string>& agents) {
+  const std::string dir = given.empty() ? run_dir + "/security" : given;
+  std::vector<std::string> missing;
+  std::vector<std::string> needed = {"world", "allocator"};
+  for (const auto& a : agents) needed.push_back(dds::SecurityIdentity("agent", a));
+  for (const auto& id : needed) {
+    if (!fs::exists(fs::path(dir) / (id + ".pem"))) missing.push_back(id);
+  }
+  if (!given.empty() && missing.empty()) return fs::absolute(dir).string();
+  if (!given.empty() && !fs::exists(fs::path(dir) / "ca" / "identity_ca.key")) {
+    throw ConfigError(dir, "identity", missing.front(),
+                      "no certificate here, and not the CA keys to make one (run "
+                      "deploy/security/make-security.sh --robots ... where the CA is)");
+  }
+  const fs::path script = DataDir() / "security" / "make-security.sh";
+  const std::vector<std::string> args = {"--robots", fmt::format("{}", fmt::join(robots, ",")),
+                                         dir};
+  spdlog::info("DDS-Security: {} {} {} {}", script.string(), args[0], args[1], args[2]);
+  if (RunToEnd(script.string(), args) != 0) {
+    throw ConfigError(script.string(), "", dir, "could not make the DDS-Security material");
+  }
+  return fs::absolute(dir).string();
+}
 
 // The run's report: the scene, the robots, and every process with its own report.
 nlohmann::json MergeReports(const Scene& scene, const std::vector<std::string>& agents, int domain,
@@ -288,15 +338,25 @@ int Launcher::Run(StopSignal& stop) {
 
   std::vector<std::string> robot_ids;
   for (const auto& r : scene_.robots) robot_ids.push_back(r.id);
+  if (options_.secure || !common_.security_dir.empty()) {
+    common_.security_dir =
+        PrepareSecurity(common_.security_dir, options_.run_dir, robot_ids, agents_);
+    spdlog::info("DDS-Security on: every role authenticates with its certificate in {}",
+                 common_.security_dir);
+  }
   spdlog::info("scene '{}': {} objects, robots {}, targets {}; agents launched here: {}",
                scene_.name, scene_.objects.size(), fmt::join(robot_ids, ","),
                fmt::join(scene_.targets, ","), fmt::join(agents_, ","));
   spdlog::info("domain {}, run directory {}", common_.domain_id, options_.run_dir);
 
-  const std::vector<std::string> common_args = {"--domain",    std::to_string(common_.domain_id),
-                                                "--qos",       common_.qos_profile,
-                                                "--topic-qos", common_.topic_qos,
-                                                "--log-level", common_.log_level};
+  std::vector<std::string> common_args = {"--domain",    std::to_string(common_.domain_id),
+                                          "--qos",       common_.qos_profile,
+                                          "--topic-qos", common_.topic_qos,
+                                          "--log-level", common_.log_level};
+  if (!common_.security_dir.empty()) {
+    common_args.push_back("--security");
+    common_args.push_back(common_.security_dir);
+  }
   auto args = [&](std::vector<std::string> own, const std::string& report) {
     std::vector<std::string> a = common_args;
     a.push_back("--report");

@@ -165,6 +165,10 @@ int main(int argc, char** argv) {
         run_cmd->add_option("--launch-prefix", prefixes,
                             "ROLE=COMMAND: start ROLE (world, allocator or a robot id) under "
                             "COMMAND, e.g. r1='ip netns exec h2' (repeatable)");
+        run_cmd->add_flag("--secure", run.secure,
+                          "DDS-Security for every role: each authenticates with its own "
+                          "certificate and may publish only its own topics; the material is "
+                          "made for the run in <run dir>/security unless --security DIR has it");
         run_cmd->add_flag("--split-subtasks", run.split_subtasks,
                           "share a target's blockers between robots with the same utility for it");
         run_cmd

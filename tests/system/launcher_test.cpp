@@ -1,6 +1,7 @@
 // `mrtmp run` end to end: real processes talking over real DDS.
 #include <signal.h>
 
+#include <filesystem>
 #include <set>
 #include <thread>
 
@@ -66,6 +67,26 @@ TEST(LauncherTest, SceneFileWithChosenTargets) {
   EXPECT_EQ(run.at("scene").at("name"), "two_pandas_example");
   EXPECT_EQ(run.at("scene").at("targets"), (std::vector<std::string>{"o2", "t1"}));
   ExpectHealthyRun(run, {"r1", "r2"});
+}
+
+// `--secure`: the launcher makes the run's certificates and every role authenticates with
+// its own; the run is the same.
+TEST(LauncherTest, ASecureRunPicksEveryTarget) {
+  const DomainLock domain = DomainLock::Acquire();
+  const std::string dir = FreshDir();
+  const Outcome out = RunCommand(
+      Bin("mrtmp"), RunArgs(domain, dir, {"--secure", "--objects", "8", "--num-targets", "2"}));
+  ASSERT_EQ(out.status, 0) << out.output;
+  const json run = ReadJson(dir + "/report.json");
+  ExpectHealthyRun(run, {"r1", "r2"});
+  for (const auto& p : run.at("processes")) {
+    EXPECT_EQ(p.at("report").at("security"), dir + "/security") << p.at("name");
+  }
+  for (const char* f :
+       {"identity_ca.pem", "governance.p7s", "agent-r2.pem", "permissions_agent-r2.p7s"}) {
+    EXPECT_TRUE(std::filesystem::exists(dir + "/security/" + f)) << f;
+  }
+  EXPECT_NE(out.output.find("DDS-Security on"), std::string::npos) << out.output;
 }
 
 // A run that waits for an agent nobody starts, to be interrupted.

@@ -133,8 +133,8 @@ WorldNode::WorldNode(const CommonOptions& common, const WorldOptions& options)
   sim_ = std::make_unique<Simulation>(*state_, sim_options);
 
   identity_ = {msg::SCHEMA_VERSION, msg::ROLE_WORLD, "world", RandomIncarnation()};
-  participant_ =
-      std::make_unique<dds::Participant>(dds::ParticipantOptionsFor(common, "mrtmp-world"));
+  participant_ = std::make_unique<dds::Participant>(
+      dds::ParticipantOptionsFor(common, "mrtmp-world", dds::SecurityIdentity("world")));
   scene_writer_ = std::make_unique<dds::Writer<msg::SceneInfoPubSubType>>(
       *participant_, topic::WORLD_SCENE, identity_);
   object_writer_ = std::make_unique<dds::Writer<msg::ObjectStatePubSubType>>(

@@ -9,6 +9,12 @@
 /// rely only on the contract every mrtmp message keeps (a `header()` member of type
 /// mrtmp::msg::Header), so this library does not depend on the generated code.
 ///
+/// Who wrote a sample: every Writer publishes in the DDS partition named after its sender
+/// (the header's `sender`), and every Reader rejects a sample whose header names another
+/// sender than its writer's partition. With DDS-Security (deploy/security) the
+/// permissions bind each partition to one certificate, so a process cannot speak for
+/// another: an agent's certificate may publish only in its robot's partition.
+///
 /// Thread safety: Writer::Write may be called from any thread. Reader callbacks run on
 /// Fast DDS's threads, one at a time per reader (the Reader serialises them), never after
 /// the Reader's destructor has returned; they must lock what they share with other
@@ -72,11 +78,18 @@ class Participant {
     std::string topic_profiles_file;            ///< XML file with the topic profiles
     std::string profile = "mrtmp.participant";  ///< participant profile inside it
     std::string name;                           ///< participant name others see
+    /// DDS-Security: the directory deploy/security/make-security.sh filled (CA
+    /// certificates, signed governance, one certificate, key and signed permissions per
+    /// identity). Empty: no security.
+    std::string security_dir;
+    /// The identity in security_dir this participant authenticates as, e.g. "world",
+    /// "allocator", "agent-r1", "tool" (SecurityIdentity).
+    std::string security_identity;
   };
 
   /// Loads the profile file and creates the participant. Throws ConfigError naming the
-  /// file and the profile when either is missing or invalid; never falls back to the
-  /// built-in defaults.
+  /// file and the profile when either is missing or invalid, or the security file that
+  /// is missing or was refused; never falls back to the built-in defaults.
   explicit Participant(const Options& options);
   ~Participant();
   Participant(const Participant&) = delete;
@@ -84,6 +97,10 @@ class Participant {
 
   fdds::DomainParticipant* get() const { return participant_; }
   fdds::Publisher* publisher() const { return publisher_; }
+  /// The publisher of partition `sender`, created on first use.
+  fdds::Publisher* PublisherFor(const std::string& sender);
+  /// True when the participant authenticates with DDS-Security.
+  bool secure() const { return !options_.security_dir.empty(); }
   fdds::Subscriber* subscriber() const { return subscriber_; }
   const Options& options() const { return options_; }
 
@@ -93,6 +110,14 @@ class Participant {
   /// Participants discovered so far (alive or not), as their announcements describe them.
   std::vector<PeerInfo> Peers() const;
 
+  /// The partitions of the writer of a sample (SampleInfo::publication_handle), local or
+  /// discovered (Fast DDS reports a remote writer before it matches it); empty when the
+  /// writer is unknown.
+  std::vector<std::string> WriterPartitions(const fdds::InstanceHandle_t& writer) const;
+  /// Records a writer of this participant and its partition.
+  void AddLocalWriter(const fdds::DataWriter* writer, const std::string& partition);
+  void RemoveLocalWriter(const fdds::DataWriter* writer);
+
  private:
   class Listener;
   Options options_;
@@ -100,12 +125,19 @@ class Participant {
   fdds::DomainParticipant* participant_ = nullptr;
   fdds::Publisher* publisher_ = nullptr;
   fdds::Subscriber* subscriber_ = nullptr;
-  std::mutex topics_mutex_;
+  std::mutex topics_mutex_;  // guards topics_ and publishers_
   std::map<std::string, fdds::Topic*> topics_;
+  std::map<std::string, fdds::Publisher*> publishers_;
 };
 
-/// Participant options from a process's common options (domain, QoS profile file).
-Participant::Options ParticipantOptionsFor(const CommonOptions& common, const std::string& name);
+/// Participant options from a process's common options (domain, QoS profile file,
+/// security directory); `identity` is the certificate it uses when security is on.
+Participant::Options ParticipantOptionsFor(const CommonOptions& common, const std::string& name,
+                                           const std::string& identity);
+
+/// The DDS-Security identity of a process: "world", "allocator", "tool", or
+/// "agent-<robot id>" (deploy/security/make-security.sh makes these).
+std::string SecurityIdentity(const std::string& role, const std::string& robot_id = "");
 
 /// Loads an XML profile file once per process. Throws ConfigError naming it.
 void LoadProfiles(const std::string& file);
@@ -150,7 +182,10 @@ class HardenedType : public PubSubType {
 
 namespace detail {
 fdds::DataWriter* CreateWriter(Participant& participant, fdds::Topic* topic,
-                               const std::string& profile);
+                               const std::string& profile, const std::string& sender);
+/// Empty when a sample's header names its writer's partition, else why not.
+std::string CheckSender(const Participant& participant, const std::string& sender,
+                        const fdds::InstanceHandle_t& writer);
 fdds::DataReader* CreateReader(Participant& participant, fdds::Topic* topic,
                                const std::string& profile, fdds::DataReaderListener* listener);
 std::uint64_t NowNs();
@@ -165,9 +200,12 @@ class Writer {
   Writer(Participant& participant, const std::string& topic, Identity identity)
       : participant_(participant), topic_name_(topic), identity_(std::move(identity)) {
     fdds::Topic* t = participant.GetTopic(topic, fdds::TypeSupport(new HardenedType<PubSubType>()));
-    writer_ = detail::CreateWriter(participant, t, topic);
+    writer_ = detail::CreateWriter(participant, t, topic, identity_.sender);
   }
-  ~Writer() { participant_.publisher()->delete_datawriter(writer_); }
+  ~Writer() {
+    participant_.RemoveLocalWriter(writer_);
+    participant_.PublisherFor(identity_.sender)->delete_datawriter(writer_);
+  }
   Writer(const Writer&) = delete;
   Writer& operator=(const Writer&) = delete;
 
@@ -231,7 +269,8 @@ struct ReaderChecks {
 };
 
 /// A typed reader for one topic; its QoS is the data_reader profile named after the topic.
-/// Samples from another schema version or an unexpected role, and samples the validator
+/// Samples written in another sender's name (see the file comment), from another schema version
+/// or an unexpected role, and samples the validator
 /// refuses, are rejected: logged (rate-limited), counted, never handed on.
 template <class PubSubType>
 class Reader {
@@ -322,8 +361,11 @@ class Reader {
 
   void Accept(const Msg& msg, const fdds::SampleInfo& info) {
     const auto& h = msg.header();
-    std::string problem;
-    if (h.schema_version() != checks_.schema_version) {
+    std::string problem =
+        detail::CheckSender(participant_, h.sender().c_str(), info.publication_handle);
+    if (!problem.empty()) {
+      // Written in another's name: nothing else about it matters.
+    } else if (h.schema_version() != checks_.schema_version) {
       problem = "schema version " + std::to_string(h.schema_version()) + ", this build speaks " +
                 std::to_string(checks_.schema_version) + " (mismatched mrtmp builds)";
     } else if (!checks_.allowed_roles.empty()) {

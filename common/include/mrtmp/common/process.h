@@ -33,8 +33,9 @@ struct CommonOptions {
   std::string qos_profile;  ///< --qos: participant profile file (default: DefaultQosProfile())
   std::string topic_qos;    ///< --topic-qos: per-topic QoS file (default: DefaultTopicQos())
   std::string log_level = "info";
-  std::string report_path;       ///< --report: write this process's JSON report here on exit
-  std::string instance;          ///< instance name in log lines (agents: the robot id)
+  std::string security_dir;  ///< --security: DDS-Security material (deploy/security); empty: off
+  std::string report_path;   ///< --report: write this process's JSON report here on exit
+  std::string instance;      ///< instance name in log lines (agents: the robot id)
   double shutdown_grace = 10.0;  ///< s allowed for a clean stop before the process gives up
 };
 
@@ -79,7 +80,8 @@ int RunProcess(int argc, char** argv, const ProcessInfo& info,
                const std::function<void(CLI::App&, CommonOptions&)>& add_options,
                const std::function<std::unique_ptr<Role>(const CommonOptions&)>& make_role);
 
-/// Adds --domain, --qos, --log-level, --report to an app (RunProcess does this).
+/// Adds --domain, --qos, --topic-qos, --security, --log-level, --report to an app (RunProcess does
+/// this).
 void AddCommonOptions(CLI::App& app, CommonOptions& options);
 
 /// A process incarnation (an agent's epoch): the wall clock in milliseconds in the high
