@@ -1,6 +1,9 @@
 #include "agent_node.h"
 
+#include <signal.h>
 #include <unistd.h>
+
+#include <atomic>
 
 #include <fmt/format.h>
 #include <fmt/ranges.h>
@@ -16,6 +19,33 @@ namespace mrtmp::agents {
 namespace {
 
 using Clock = std::chrono::steady_clock;
+
+// Fault injection: SIGUSR1 makes the agent hang, SIGUSR2 lets it go on (see WaitWhileHung).
+std::atomic<bool> hang_requested{false};
+static_assert(std::atomic<bool>::is_always_lock_free, "set from a signal handler");
+
+extern "C" void OnHangSignal(int signal_number) { hang_requested = signal_number == SIGUSR1; }
+
+void InstallHangSignals() {
+  struct sigaction action {};
+  action.sa_handler = OnHangSignal;
+  sigemptyset(&action.sa_mask);
+  action.sa_flags = SA_RESTART;
+  ::sigaction(SIGUSR1, &action, nullptr);
+  ::sigaction(SIGUSR2, &action, nullptr);
+}
+
+// While a hang is requested, the calling thread makes no progress; DDS's own threads go on,
+// so the process stays alive to its peers: what a deadlocked planner looks like from outside.
+// Returns true when it waited.
+bool WaitWhileHung(const StopSignal& stop, const char* what) {
+  if (!hang_requested) return false;
+  spdlog::warn("hanging on request (SIGUSR1): the {} stops until SIGUSR2", what);
+  while (hang_requested && !stop.WaitFor(std::chrono::milliseconds(20))) {
+  }
+  spdlog::warn("the {} goes on (SIGUSR2)", what);
+  return true;
+}
 
 // The static scene from the world's SceneInfo (objects come on their own topic).
 Scene SceneFromMsg(const msg::SceneInfo& info) {
@@ -540,12 +570,14 @@ int AgentNode::Run(StopSignal& stop) {
   }
   spdlog::info("robot {} looking for the world and the allocator on domain {}", robot_id_,
                common_.domain_id);
+  InstallHangSignals();
   worker_ = std::thread([this, &stop] { Work(stop); });
   while (true) {
     if (stop.WaitFor(10ms)) {
       code = 128 + stop.signal_number();
       break;
     }
+    WaitWhileHung(stop, "coordination loop");
     std::optional<msg::AgentStatus> status;
     bool done = false;
     {
@@ -765,6 +797,11 @@ WorldPort::ExecOutcome AgentNode::ExecuteMotion(const ArmMotion& m, MotionLayer&
                                                 StopSignal& stop) {
   using Outcome = WorldPort::ExecOutcome;
   using Status = WorldPort::ExecStatus;
+  if (WaitWhileHung(stop, "worker")) {
+    // The others may have taken the task over meanwhile.
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (Revoked()) return {Status::kFailed, "the task was taken away while this agent hung", 0};
+  }
   const auto boxes = AtMost(motion.SweptVolume(m, 0.02), 1024);
   std::uint64_t request = 0;
   {
@@ -930,6 +967,7 @@ void AgentNode::Work(StopSignal& stop) {
                                        : fmt::format("clear/{}/{}", allocation_epoch_, t.target);
   };
   while (!stop.stop_requested()) {
+    WaitWhileHung(stop, "worker");
     std::optional<Task> next;
     {
       std::unique_lock<std::mutex> lock(mutex_);

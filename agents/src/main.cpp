@@ -7,7 +7,10 @@
 int main(int argc, char** argv) {
   mrtmp::agents::AgentOptions options;
   return mrtmp::RunProcess(
-      argc, argv, {"mrtmp-agent", "agent", "mrtmp agent: one robot's task and motion planner"},
+      argc, argv,
+      {"mrtmp-agent", "agent",
+       "mrtmp agent: one robot's task and motion planner (fault injection: SIGUSR1 "
+       "makes it hang, alive to DDS but making no progress; SIGUSR2 lets it go on)"},
       [&](CLI::App& app, mrtmp::CommonOptions& common) {
         app.add_option("--robot", common.instance, "robot id of the scene this agent drives")
             ->required();

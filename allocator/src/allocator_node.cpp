@@ -340,7 +340,8 @@ nlohmann::json AllocatorNode::Report() const {
                      {topic::TASK_PROGRESS, SampleCounts(*progress_reader_)},
                      {topic::ALLOC_TARGET_REQUEST, SampleCounts(*request_reader_)}}},
                    {"bids_refused", bids_refused_},
-                   {"progress_refused", progress_refused_}};
+                   {"progress_refused", progress_refused_},
+                   {"agents_found_hung", hung_agents_}};
   r["target_requests"] = target_requests_;
   r["announcements"] = announcements_;
   r["bids"] = bids_;
@@ -379,6 +380,15 @@ int AllocatorNode::Run(StopSignal& stop) {
     {
       std::lock_guard<std::mutex> lock(mutex_);
       replies.swap(replies_);
+      if (options_.hang_timeout > 0) {
+        for (const auto& robot : coordinator_.ExpireSilentAgents(Now(), options_.hang_timeout)) {
+          spdlog::warn(
+              "agent {} is hung: no status for {} s while its participant is alive; "
+              "its targets go to the others",
+              robot, options_.hang_timeout);
+          ++hung_agents_;
+        }
+      }
       if (auto a = coordinator_.Tick(Now())) {
         msg::TargetAnnouncement m;
         m.round_id(a->round_id);

@@ -26,6 +26,9 @@ namespace mrtmp::allocator {
 struct AllocatorOptions {
   RunCoordinator::Options coordinator;
   double linger = 5.0;  ///< s to wait, once finished, for the other roles to leave
+  /// s without a status sample after which a live agent counts as hung and is treated as
+  /// gone (its status comes every second); 0: never.
+  double hang_timeout = 5.0;
   /// Append-only journal of the run's state; read back at start (a restart goes on from
   /// it). Empty: none.
   std::string journal;
@@ -54,6 +57,7 @@ class AllocatorNode : public Role {
   nlohmann::json allocations_ = nlohmann::json::array();
   std::uint64_t bids_refused_ = 0;
   std::uint64_t progress_refused_ = 0;
+  std::uint64_t hung_agents_ = 0;  // agents found hung (ExpireSilentAgents)
   nlohmann::json target_requests_ = nlohmann::json::array();
   std::vector<msg::TargetReply> replies_;  // to write from the run loop
   std::unique_ptr<Journal> journal_;

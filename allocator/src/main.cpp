@@ -44,6 +44,11 @@ int main(int argc, char** argv) {
         app.add_option("--journal", options.journal,
                        "append-only journal of the run's state, read back at start (a restarted "
                        "allocator goes on from it)");
+        app.add_option("--hang-timeout", options.hang_timeout,
+                       "seconds without an agent's status (it writes one every second) after "
+                       "which it counts as hung and its targets go to the others; 0: never")
+            ->check(CLI::Range(0.0, 3600.0))
+            ->capture_default_str();
         app.add_option("--linger", options.linger,
                        "seconds to wait, once finished, for the other roles to leave")
             ->check(CLI::Range(0.0, 60.0))

@@ -83,13 +83,24 @@ void RunCoordinator::OnAgent(const AgentInfo& agent, double now) {
                        Ready(it->second) != Ready(agent) ||
                        it->second.last_round != agent.last_round;
   agents_[agent.robot_id] = agent;
+  last_heard_[agent.robot_id] = now;
   if (changed) ++revision_;
   if (replaced) Release(agent.robot_id, now);
 }
 
 void RunCoordinator::OnAgentLost(const std::string& robot_id, double now) {
+  last_heard_.erase(robot_id);
   if (agents_.erase(robot_id) == 0) return;
   Release(robot_id, now);
+}
+
+std::vector<std::string> RunCoordinator::ExpireSilentAgents(double now, double timeout) {
+  std::vector<std::string> silent;
+  for (const auto& [robot, heard] : last_heard_) {
+    if (now - heard > timeout) silent.push_back(robot);
+  }
+  for (const auto& robot : silent) OnAgentLost(robot, now);
+  return silent;
 }
 
 void RunCoordinator::Release(const std::string& robot_id, double now) {

@@ -366,6 +366,42 @@ TEST(RunCoordinatorTest, AllocatedAgentLostStartsANewRound) {
   EXPECT_EQ(alloc->assignments.queues.at("r1").size(), 2u);
 }
 
+// An agent whose participant is alive but whose status stopped (a hung coordination loop)
+// is treated as gone once its last status is older than the timeout: its targets go to a
+// new round. Its status coming back readmits it.
+TEST(RunCoordinatorTest, AnAgentWhoseStatusStopsIsTreatedAsGone) {
+  RunCoordinator c({1.0, 3.0, 4.0, {}});
+  ASSERT_NO_FATAL_FAILURE(AnnounceToTwo(c, {"t1", "t2"}));
+  for (const char* r : {"r1", "r2"}) {
+    c.OnBid(r, 1, "t1", {true, {}});
+    c.OnBid(r, 1, "t2", {true, {}});
+  }
+  c.Tick(0.3);
+  ASSERT_TRUE(c.TakeAllocation());
+  c.OnAck("r1", 1, 1);
+  c.OnAck("r2", 1, 1);
+  c.Tick(0.4);
+  // r1 keeps writing its status every second; r2's stops after 1.0 s.
+  for (double t = 1.0; t <= 6.0; t += 1.0) {
+    c.OnAgent(Ready("r1", 1), t);
+    if (t <= 1.0) c.OnAgent(Ready("r2", 1), t);
+    const auto silent = c.ExpireSilentAgents(t + 0.05, 5.0);
+    if (t < 6.0) {
+      EXPECT_TRUE(silent.empty()) << t;
+    } else {
+      EXPECT_EQ(silent, std::vector<std::string>{"r2"});
+    }
+  }
+  EXPECT_EQ(c.LiveAgents(), std::vector<std::string>{"r1"});
+  const auto again = c.Tick(6.1);
+  ASSERT_TRUE(again) << RunPhaseName(c.phase());
+  EXPECT_EQ(again->round_id, 2u);
+  EXPECT_EQ(again->robots, std::vector<std::string>{"r1"});
+  EXPECT_TRUE(c.ExpireSilentAgents(6.2, 5.0).empty()) << "reported once";
+  c.OnAgent(Ready("r2", 1), 7.0);  // it runs again
+  EXPECT_EQ(c.LiveAgents(), (std::vector<std::string>{"r1", "r2"}));
+}
+
 // A restarted agent (a new epoch) is a new process: the old one's tasks and acceptance
 // do not carry over.
 TEST(RunCoordinatorTest, AnAgentRestartedUnderTheSameIdIsANewProcess) {

@@ -43,10 +43,12 @@ using Clock = std::chrono::steady_clock;
 struct Scenario {
   std::string name;
   std::string description;
-  std::string executable;             // the process the fault hits: mrtmp-agent, mrtmp-allocator
-  std::string robot;                  // for an agent: whose
-  int signal = SIGKILL;               // SIGKILL, or SIGSTOP (then SIGCONT after `pause_s`)
-  double pause_s = 0;                 // SIGSTOP only
+  std::string executable;  // the process the fault hits: mrtmp-agent, mrtmp-allocator
+  std::string robot;       // for an agent: whose
+  // SIGKILL; SIGSTOP (SIGCONT after `pause_s`); or SIGUSR1, which makes an agent hang while
+  // its participant stays alive (SIGUSR2 after `pause_s`).
+  int signal = SIGKILL;
+  double pause_s = 0;                 // SIGSTOP and SIGUSR1 only
   std::vector<std::string> run_args;  // beside the common ones
   std::string detected;               // log line that says the fault was noticed
   std::string recovered;              // log line that says the run recovered; empty: a
@@ -56,6 +58,7 @@ struct Scenario {
   // shaped for the whole run ("slow": tbf; "lossy": nftables drops 10 % of its UDP).
   std::string link;
   bool expect_detection = true;  // false: the fault may pass unnoticed (shorter than a lease)
+  double detect_within_s = 2.0;  // the fault must be noticed this soon
 };
 
 const std::string kAgentGone = "\\[allocator\\] agent r1 is gone";
@@ -68,6 +71,8 @@ const std::vector<Scenario> kScenarios = {
      "mrtmp-agent", "r1", SIGKILL, 0, {"--restart", "agents,allocator,world"}, kAgentGone, "", "", true},
     {"agent-hang", "agent r1 stopped (SIGSTOP) for 4 s while its arm moves, then continued",
      "mrtmp-agent", "r1", SIGSTOP, 4.0, {}, kAgentGone, "", "", true},
+    {"agent-stall", "agent r1 hangs (SIGUSR1: alive to DDS, no progress) for 9 s while its arm moves, then goes on",
+     "mrtmp-agent", "r1", SIGUSR1, 9.0, {}, "\\[allocator\\] agent r1 is hung", "", "", true, 7.0},
     {"allocator-kill", "the allocator SIGKILLed while r1's arm moves; restarted, it goes on from its journal",
      "mrtmp-allocator", "", SIGKILL, 0, {}, "\\[agent r\\d\\] the allocator is gone",
      "\\[allocator\\] resumed from journal", "", true},
@@ -245,7 +250,7 @@ Row RunScenario(const Scenario& sc, const Options& o, const std::string& dir) {
           ::kill(pid, sc.signal);
           row.injected_s = since();
           allocation_at_injection = newest_allocation;
-          if (sc.signal == SIGSTOP) {
+          if (sc.signal == SIGSTOP || sc.signal == SIGUSR1) {
             stopped = pid;
             resume_due = true;
             resume_at =
@@ -262,7 +267,7 @@ Row RunScenario(const Scenario& sc, const Options& o, const std::string& dir) {
         row.recovered_s = since() - row.injected_s;
     }
     if (stopped && resume_due && Clock::now() >= resume_at) {
-      ::kill(*stopped, SIGCONT);
+      ::kill(*stopped, sc.signal == SIGUSR1 ? SIGUSR2 : SIGCONT);
       resume_due = false;
     }
     if (heal_due && Clock::now() >= resume_at) {
@@ -272,14 +277,16 @@ Row RunScenario(const Scenario& sc, const Options& o, const std::string& dir) {
   }
   if (heal_due) hosts->Link(2, true);
   discovery.StopAll(std::chrono::milliseconds(2000));
-  if (stopped && resume_due) ::kill(*stopped, SIGCONT);
+  if (stopped && resume_due) ::kill(*stopped, sc.signal == SIGUSR1 ? SIGUSR2 : SIGCONT);
   row.exit_status = supervisor.children()[0].status();
   std::ofstream(dir + "/run.log") << log.str();
 
   if (row.injected_s < 0) row.problems.push_back("the fault was never injected");
   if (sc.expect_detection) {
     if (row.detected_s < 0) row.problems.push_back("the loss was never noticed");
-    if (row.detected_s > 2.0) row.problems.push_back("noticed later than 2 s");
+    if (row.detected_s > sc.detect_within_s) {
+      row.problems.push_back(fmt::format("noticed later than {} s", sc.detect_within_s));
+    }
     if (row.recovered_s < 0) row.problems.push_back("no recovery after the fault");
   }
   json report;

@@ -136,6 +136,11 @@ class RunCoordinator {
   void OnAgent(const AgentInfo& agent, double now);
   /// An agent stopped being alive (crash, partition or exit).
   void OnAgentLost(const std::string& robot_id, double now);
+  /// The agents whose last status sample is older than `timeout` s: alive for DDS (their
+  /// participant and writers are), yet their coordination loop, which writes the status
+  /// every second, has stopped. Each is treated as lost (OnAgentLost) and returned; a
+  /// status sample later brings it back like an agent whose partition healed.
+  std::vector<std::string> ExpireSilentAgents(double now, double timeout);
   /// Advances time. Returns the announcement to publish, if one is due now.
   std::optional<Announcement> Tick(double now);
   /// With defer_allocation: the round's problem once its bids are in (once), to hand to
@@ -219,7 +224,8 @@ class RunCoordinator {
   std::set<std::string> acked_;
   double allocation_time_ = 0;
   RoundTimes times_;
-  std::map<std::string, AgentInfo> agents_;  // alive agents only
+  std::map<std::string, AgentInfo> agents_;   // alive agents only
+  std::map<std::string, double> last_heard_;  // per alive agent: its last status sample
   std::set<std::string> strangers_;
   bool success_ = false;
   std::string summary_;
