@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <filesystem>
@@ -283,6 +284,7 @@ Participant::Participant(const Options& options)
   fdds::SubscriberQos subscriber_qos = fdds::SUBSCRIBER_QOS_DEFAULT;
   subscriber_qos.partition().push_back("*");
   subscriber_ = participant_->create_subscriber(subscriber_qos);
+  watchdog_ = std::thread([this] { Watch(); });
   if (!publisher_ || !subscriber_) {
     participant_->delete_contained_entities();
     factory->delete_participant(participant_);
@@ -291,6 +293,12 @@ Participant::Participant(const Options& options)
 }
 
 Participant::~Participant() {
+  {
+    std::lock_guard<std::mutex> lock(watch_mutex_);
+    closing_ = true;
+  }
+  watch_cv_.notify_all();
+  if (watchdog_.joinable()) watchdog_.join();
   if (!participant_) return;
   participant_->set_listener(nullptr);
   participant_->delete_contained_entities();
@@ -333,12 +341,79 @@ std::vector<std::string> Participant::WriterPartitions(const fdds::InstanceHandl
   return listener_->WriterPartitions(writer);
 }
 
-void Participant::AddLocalWriter(const fdds::DataWriter* writer, const std::string& partition) {
+void Participant::AddLocalWriter(fdds::DataWriter* writer, const std::string& partition) {
   listener_->SetWriter(fdds::InstanceHandle_t(writer->guid()), {partition});
+  std::lock_guard<std::mutex> lock(entities_mutex_);
+  local_writers_.push_back(writer);
 }
 
-void Participant::RemoveLocalWriter(const fdds::DataWriter* writer) {
+void Participant::RemoveLocalWriter(fdds::DataWriter* writer) {
   listener_->SetWriter(fdds::InstanceHandle_t(writer->guid()), {});
+  std::lock_guard<std::mutex> lock(entities_mutex_);
+  local_writers_.erase(std::remove(local_writers_.begin(), local_writers_.end(), writer),
+                       local_writers_.end());
+}
+
+void Participant::AddLocalReader(fdds::DataReader* reader) {
+  std::lock_guard<std::mutex> lock(entities_mutex_);
+  local_readers_.push_back(reader);
+}
+
+void Participant::RemoveLocalReader(fdds::DataReader* reader) {
+  std::lock_guard<std::mutex> lock(entities_mutex_);
+  local_readers_.erase(std::remove(local_readers_.begin(), local_readers_.end(), reader),
+                       local_readers_.end());
+}
+
+// A process stopped (SIGSTOP) or starved for longer than its lease was dropped by its
+// peers, and on waking it may still hold theirs (it reads the announcements queued
+// meanwhile). A peer then discovers it anew and asks for its endpoints, but its discovery
+// writers, whose data that peer had acknowledged before, send no heartbeat the peer could
+// answer: the peer never learns its endpoints, and the two stay deaf to each other.
+// Watch() notices the gap; Reannounce() changes the user data of every writer and reader,
+// which puts a new sample of each into the discovery writers: the peer learns every
+// endpoint again (a writer does not resend what a peer had acknowledged before).
+void Participant::Watch() {
+  using Clock = std::chrono::steady_clock;
+  constexpr auto kTick = std::chrono::milliseconds(100);
+  // Half the 1 s lease of qos/mrtmp.xml: a peer may have dropped this process by then.
+  constexpr auto kGap = std::chrono::milliseconds(600);
+  auto last = Clock::now();
+  std::unique_lock<std::mutex> lock(watch_mutex_);
+  while (!watch_cv_.wait_for(lock, kTick, [&] { return closing_; })) {
+    const auto now = Clock::now();
+    if (now - last > kGap) {
+      lock.unlock();
+      Reannounce(std::chrono::duration<double>(now - last).count());
+      lock.lock();
+    }
+    last = Clock::now();
+  }
+}
+
+void Participant::Reannounce(double gap_s) {
+  const int n = ++reannouncements_;
+  std::vector<eprosima::fastrtps::rtps::octet> mark = {
+      static_cast<eprosima::fastrtps::rtps::octet>(n & 0xff),
+      static_cast<eprosima::fastrtps::rtps::octet>((n >> 8) & 0xff)};
+  std::lock_guard<std::mutex> lock(entities_mutex_);
+  spdlog::warn(
+      "this process stood still for {:.1f} s (stopped or starved): announcing its "
+      "endpoints again, so that peers that dropped it match it again",
+      gap_s);
+  for (fdds::DataWriter* w : local_writers_) {
+    fdds::DataWriterQos qos = w->get_qos();
+    qos.user_data().data_vec(mark);
+    if (w->set_qos(qos) != ReturnCode_t::RETCODE_OK)
+      spdlog::error("could not announce the writer of {} again", w->get_topic()->get_name());
+  }
+  for (fdds::DataReader* r : local_readers_) {
+    fdds::DataReaderQos qos = r->get_qos();
+    qos.user_data().data_vec(mark);
+    if (r->set_qos(qos) != ReturnCode_t::RETCODE_OK)
+      spdlog::error("could not announce the reader of {} again",
+                    r->get_topicdescription()->get_name());
+  }
 }
 
 namespace detail {

@@ -334,11 +334,7 @@ int main(int argc, char** argv) {
   CLI::App app{"mrtmp-fault: fault injection through the launcher, one table row per scenario"};
   std::vector<std::string> names;
   for (const auto& s : kScenarios) names.push_back(s.name);
-  // agent-hang is left out of the default set: it fails now and then (README, "Faults and
-  // recovery": after SIGCONT the agent can stay deaf to the allocator); run it by name.
-  for (const auto& s : kScenarios) {
-    if (s.name != "agent-hang") o.scenarios.push_back(s.name);
-  }
+  o.scenarios = names;
   app.add_option("--scenarios", o.scenarios, "scenarios to run")
       ->delimiter(',')
       ->check(CLI::IsMember(names))

@@ -22,12 +22,14 @@
 
 #include <atomic>
 #include <chrono>
+#include <condition_variable>
 #include <cstdint>
 #include <functional>
 #include <map>
 #include <memory>
 #include <mutex>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <fastdds/dds/domain/DomainParticipant.hpp>
@@ -115,8 +117,14 @@ class Participant {
   /// writer is unknown.
   std::vector<std::string> WriterPartitions(const fdds::InstanceHandle_t& writer) const;
   /// Records a writer of this participant and its partition.
-  void AddLocalWriter(const fdds::DataWriter* writer, const std::string& partition);
-  void RemoveLocalWriter(const fdds::DataWriter* writer);
+  void AddLocalWriter(fdds::DataWriter* writer, const std::string& partition);
+  void RemoveLocalWriter(fdds::DataWriter* writer);
+  void AddLocalReader(fdds::DataReader* reader);
+  void RemoveLocalReader(fdds::DataReader* reader);
+
+  /// Times this participant re-announced its endpoints after its process had been stopped
+  /// or starved for longer than a lease (see Reannounce in dds.cpp).
+  int reannouncements() const { return reannouncements_.load(); }
 
  private:
   class Listener;
@@ -128,6 +136,17 @@ class Participant {
   std::mutex topics_mutex_;  // guards topics_ and publishers_
   std::map<std::string, fdds::Topic*> topics_;
   std::map<std::string, fdds::Publisher*> publishers_;
+
+  void Watch();
+  void Reannounce(double gap_s);
+  std::mutex entities_mutex_;  // guards the two lists; held while one is changed
+  std::vector<fdds::DataWriter*> local_writers_;
+  std::vector<fdds::DataReader*> local_readers_;
+  std::atomic<int> reannouncements_{0};
+  std::mutex watch_mutex_;
+  std::condition_variable watch_cv_;
+  bool closing_ = false;  // guarded by watch_mutex_
+  std::thread watchdog_;
 };
 
 /// Participant options from a process's common options (domain, QoS profile file,
@@ -297,8 +316,10 @@ class Reader {
         listener_(this) {
     fdds::Topic* t = participant.GetTopic(topic, fdds::TypeSupport(new HardenedType<PubSubType>()));
     reader_ = detail::CreateReader(participant, t, topic, &listener_);
+    participant.AddLocalReader(reader_);
   }
   ~Reader() {
+    participant_.RemoveLocalReader(reader_);
     reader_->set_listener(nullptr);
     {
       // Waits for a callback in progress; later ones see `closing_` and return.
