@@ -6,8 +6,9 @@
 #                                   committed corpus; new inputs go to a scratch directory
 #   deploy/fuzz.sh merge [SECONDS]  fuzz, then add the inputs that reach new code to
 #                                   tests/fuzz/corpus (to commit)
-#   deploy/fuzz.sh unit             run the unit tests built there (the DDS-free logic:
-#                                   common, task, allocator) under ASan+UBSan
+#   deploy/fuzz.sh unit             run the unit tests built there (the DDS-free ones:
+#                                   common, task, allocator, world with Simbody, motion
+#                                   with OMPL and FCL, agents) under ASan+UBSan
 #
 # A crash, a sanitizer report, a leak, an input slower than 10 s or one that needs more
 # than 2 GiB fails `run` with the offending input saved under $FUZZ_BUILD_DIR/artifacts;
@@ -20,7 +21,7 @@ here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 top=$(dirname "$here")
 build_dir=${FUZZ_BUILD_DIR:-$top/build/fuzz}
 targets=(scene domain messages)
-unit_tests=(common_test task_test allocator_test)
+unit_tests=(common_test task_test allocator_test world_test motion_test agents_test)
 action=${1:-run}
 seconds=${2:-60}
 
