@@ -13,6 +13,7 @@
 #include <filesystem>
 #include <iostream>
 #include <map>
+#include <regex>
 #include <sstream>
 
 #include <fmt/format.h>
@@ -366,6 +367,28 @@ int Launcher::Run(StopSignal& stop) {
   };
   const fs::path bin(options_.bin_dir);
   Supervisor supervisor(std::cout);
+  // Progress on a terminal: one line under the streamed logs, redrawn in place (never when
+  // the output goes to a file or a pipe, unless asked for).
+  const bool progress =
+      options_.progress == "on" || (options_.progress == "auto" && ::isatty(STDOUT_FILENO));
+  struct {
+    int picked = 0;
+    int rearranged = 0;
+    bool shown = false;
+    std::string text;
+  } shown_progress;
+  static const std::regex kPicked(R"(\[allocator\] \S+ picked \S+ \((\d+) re-arranged)");
+  supervisor.set_line_hook([&](std::size_t, const std::string& line) {
+    std::smatch m;
+    if (std::regex_search(line, m, kPicked)) {
+      ++shown_progress.picked;
+      shown_progress.rearranged += std::stoi(m[1]);
+    }
+    if (shown_progress.shown) {
+      std::cout << "\r\033[K";  // the log line takes the progress line's place
+      shown_progress.shown = false;
+    }
+  });
   std::vector<Started> started;
   auto start = [&](const std::string& name, const std::string& role, const std::string& robot,
                    const std::string& exe, std::vector<std::string> own) {
@@ -452,7 +475,19 @@ int Launcher::Run(StopSignal& stop) {
     return std::find(options_.restart.begin(), options_.restart.end(), policy) !=
            options_.restart.end();
   };
+  const auto draw_progress = [&] {
+    if (!progress) return;
+    const std::string text =
+        fmt::format("[mrtmp] {:.0f} s: picked {} of {} targets, {} objects re-arranged",
+                    std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(),
+                    shown_progress.picked, scene_.targets.size(), shown_progress.rearranged);
+    if (shown_progress.shown && text == shown_progress.text) return;
+    std::cout << "\r\033[K" << text << std::flush;
+    shown_progress.text = text;
+    shown_progress.shown = true;
+  };
   while (supervisor.AnyRunning() || !restarts_due.empty()) {
+    draw_progress();
     const auto polled_at = std::chrono::steady_clock::now();
     for (auto it = restarts_due.begin(); it != restarts_due.end();) {
       if (allocator_done || stop.stop_requested() || stopping) {
@@ -533,6 +568,7 @@ int Launcher::Run(StopSignal& stop) {
       stop_all();
     }
   }
+  if (shown_progress.shown) std::cout << "\r\033[K" << std::flush;
   for (const auto& s : started) {
     const Child& c = supervisor.children()[s.index];
     // An agent killed during the run (a fault the others covered for) is in `faults`;

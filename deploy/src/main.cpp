@@ -169,6 +169,12 @@ int main(int argc, char** argv) {
                           "DDS-Security for every role: each authenticates with its own "
                           "certificate and may publish only its own topics; the material is "
                           "made for the run in <run dir>/security unless --security DIR has it");
+        run_cmd
+            ->add_option("--progress", run.progress,
+                         "a progress line under the logs: auto (when the output is a terminal), "
+                         "on or off")
+            ->check(CLI::IsMember({"auto", "on", "off"}))
+            ->capture_default_str();
         run_cmd->add_flag("--split-subtasks", run.split_subtasks,
                           "share a target's blockers between robots with the same utility for it");
         run_cmd

@@ -109,15 +109,20 @@ void Supervisor::Drain(std::size_t i, bool flush_partial) {
   name.resize(name_width_, ' ');
   std::size_t start = 0, nl;
   while ((nl = p.partial.find('\n', start)) != std::string::npos) {
-    out_ << name << " | " << p.partial.substr(start, nl - start) << '\n';
+    Emit(i, name, p.partial.substr(start, nl - start));
     start = nl + 1;
   }
   p.partial.erase(0, start);
   if (flush_partial && !p.partial.empty()) {
-    out_ << name << " | " << p.partial << '\n';
+    Emit(i, name, p.partial);
     p.partial.clear();
   }
   out_.flush();
+}
+
+void Supervisor::Emit(std::size_t i, const std::string& name, const std::string& line) {
+  if (line_hook_) line_hook_(i, line);
+  out_ << name << " | " << line << '\n';
 }
 
 void Supervisor::Reap(std::vector<std::size_t>& ended) {

@@ -3,6 +3,8 @@
 #include <signal.h>
 
 #include <sstream>
+#include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -30,6 +32,22 @@ TEST(SupervisorTest, PrefixesEveryLineAndReportsExitCodes) {
   EXPECT_NE(text.find("a      | two\n"), std::string::npos) << text;
   EXPECT_NE(text.find("a      | tail\n"), std::string::npos) << text;
   EXPECT_NE(text.find("longer | hi\n"), std::string::npos) << text;
+}
+
+// The line hook sees each line, without its prefix, before it is written.
+TEST(SupervisorTest, TheLineHookSeesEveryLineBeforeItIsWritten) {
+  std::ostringstream out;
+  Supervisor s(out);
+  std::vector<std::string> seen;
+  s.set_line_hook([&](std::size_t child, const std::string& line) {
+    EXPECT_EQ(child, 0u);
+    EXPECT_EQ(out.str().find(line), std::string::npos) << "written before the hook ran";
+    seen.push_back(line);
+  });
+  s.Spawn({"a", "/bin/sh", {"-c", "echo one; echo two; printf tail"}});
+  RunToEnd(s);
+  EXPECT_EQ(seen, (std::vector<std::string>{"one", "two", "tail"}));
+  EXPECT_EQ(out.str(), "a | one\na | two\na | tail\n");
 }
 
 TEST(SupervisorTest, MissingExecutableThrowsAndLeavesNothing) {

@@ -38,6 +38,25 @@ TEST(LauncherTest, TwoAgentsReceiveTheSceneAndTheTargets) {
   EXPECT_NE(out.output.find("agent r1  | "), std::string::npos) << out.output;
   EXPECT_NE(out.output.find("[agent r2] have the whole scene: 16 objects"), std::string::npos);
   EXPECT_NE(out.output.find("run succeeded"), std::string::npos);
+  // Not a terminal: plain lines, no progress line drawn over them.
+  EXPECT_EQ(out.output.find("\033["), std::string::npos);
+  EXPECT_EQ(out.output.find("[mrtmp] "), std::string::npos);
+}
+
+// On a terminal (a pseudo-terminal from script(1)), a progress line follows the run:
+// elapsed, targets picked, objects re-arranged, redrawn in place.
+TEST(LauncherTest, ATerminalShowsTheRunsProgress) {
+  const DomainLock domain = DomainLock::Acquire();
+  const std::string dir = FreshDir();
+  std::string command = Bin("mrtmp");
+  for (const auto& a : RunArgs(domain, dir, {"--objects", "8", "--num-targets", "2"}))
+    command += " " + a;
+  const Outcome out = RunCommand("/usr/bin/script", {"-qefc", command, "/dev/null"});
+  ASSERT_EQ(out.status, 0) << out.output;
+  EXPECT_NE(out.output.find("\r\033[K[mrtmp] "), std::string::npos) << out.output;
+  EXPECT_NE(out.output.find("picked 0 of 2 targets, 0 objects re-arranged"), std::string::npos);
+  EXPECT_NE(out.output.find("picked 2 of 2 targets, "), std::string::npos) << out.output;
+  EXPECT_TRUE(ReadJson(dir + "/report.json").at("success").get<bool>());
 }
 
 TEST(LauncherTest, FourAgentsAroundALargerTable) {

@@ -40,6 +40,9 @@ struct RunOptions {
   /// DIR when given (identities missing there are added if DIR holds the CA keys), else
   /// made for the run in <run dir>/security by deploy/security/make-security.sh.
   bool secure = false;
+  /// --progress: a progress line (elapsed, targets picked, objects re-arranged) under the
+  /// streamed logs: "auto" (when the output is a terminal), "on" or "off".
+  std::string progress = "auto";
   /// --restart: the roles the launcher restarts when a signal kills them during the run
   /// ("agents", "allocator", "world").
   std::vector<std::string> restart = {"allocator", "world"};

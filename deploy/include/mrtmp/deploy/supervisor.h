@@ -12,6 +12,7 @@
 
 #include <chrono>
 #include <cstddef>
+#include <functional>
 #include <optional>
 #include <ostream>
 #include <string>
@@ -44,6 +45,11 @@ class Supervisor {
  public:
   /// Output lines of the children go to `out`, as "<name padded> | <line>".
   explicit Supervisor(std::ostream& out) : out_(out) {}
+
+  /// Called with every output line of child `child` (without its prefix) just before it
+  /// is written.
+  using LineHook = std::function<void(std::size_t child, const std::string& line)>;
+  void set_line_hook(LineHook hook) { line_hook_ = std::move(hook); }
   ~Supervisor();  // kills and reaps whatever still runs
   Supervisor(const Supervisor&) = delete;
   Supervisor& operator=(const Supervisor&) = delete;
@@ -74,7 +80,10 @@ class Supervisor {
   void Drain(std::size_t i, bool flush_partial);
   void Reap(std::vector<std::size_t>& ended);
 
+  void Emit(std::size_t i, const std::string& name, const std::string& line);
+
   std::ostream& out_;
+  LineHook line_hook_;
   std::vector<Child> children_;
   std::vector<Pipe> pipes_;
   std::size_t name_width_ = 0;
