@@ -37,6 +37,8 @@ target_compile_definitions(tmp_sim_test PRIVATE MRTMP_SOURCE_DIR="${PROJECT_SOUR
 mrtmp_executable(mrtmp-bench-andor SOURCES bench/andor_bench.cpp DEPS mrtmp::task nlohmann_json::nlohmann_json)
 mrtmp_executable(mrtmp-bench-paper SOURCES bench/paper_bench.cpp DEPS mrtmp::common nlohmann_json::nlohmann_json)
 add_dependencies(mrtmp-bench-paper mrtmp mrtmp-world mrtmp-allocator mrtmp-agent)
+mrtmp_executable(mrtmp-bench-scale SOURCES bench/scale_bench.cpp DEPS mrtmp::common nlohmann_json::nlohmann_json)
+add_dependencies(mrtmp-bench-scale mrtmp mrtmp-world mrtmp-allocator mrtmp-agent)
 
 # The AND/OR search benchmark runs (a short smoke run; the table in the README is by hand).
 add_test(NAME andor_bench_runs COMMAND mrtmp-bench-andor --repetitions 20)

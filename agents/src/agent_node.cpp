@@ -264,8 +264,7 @@ AgentNode::AgentNode(const CommonOptions& common, const AgentOptions& options)
   reservation_reader_ = std::make_unique<dds::Reader<msg::MotionReservationPubSubType>>(
       *participant_, topic::MOTION_RESERVATION, from_agents,
       [this](const msg::MotionReservation& r, const auto&) {
-        // An agent writes only its own arm's reservation.
-        if (r.robot_id() == robot_id_ || r.header().sender() != r.robot_id()) return;
+        if (r.robot_id() == robot_id_) return;  // its own (the validator checked the sender)
         std::lock_guard<std::mutex> lock(mutex_);
         reservations_[r.robot_id().to_string()] = r;
         cv_.notify_all();
@@ -278,6 +277,8 @@ AgentNode::AgentNode(const CommonOptions& common, const AgentOptions& options)
         cv_.notify_all();
       },
       [](const msg::MotionReservation& r) -> std::string {
+        // Only r's agent may speak for r: otherwise its writer's end would end r's claim.
+        if (std::string own = convert::CheckOwnRobot(r); !own.empty()) return own;
         for (const auto& b : r.swept_volume()) {
           for (double v :
                {b.min().x(), b.min().y(), b.min().z(), b.max().x(), b.max().y(), b.max().z()})
@@ -375,13 +376,22 @@ void AgentNode::Bid(std::uint64_t round, const std::vector<std::string>& targets
     selector_ = std::make_unique<ObstacleSelector>(std::make_shared<const RobotModel>(*description),
                                                    *robot, scene);
   }
+  auto last_status = Clock::now();
   for (const auto& t : targets) {
     // A stop, or a newer round, ends this one's bidding.
     if (stop.stop_requested()) break;
+    std::optional<msg::AgentStatus> status;
     {
       std::lock_guard<std::mutex> lock(mutex_);
       if (pending_round_ && pending_round_->first > round) break;
+      // Bidding is this loop's progress: the status (the allocator's sign of life, see
+      // --hang-timeout) goes on every second while it lasts.
+      if (Clock::now() - last_status > std::chrono::seconds(1)) {
+        status = StatusMessage();
+        last_status = Clock::now();
+      }
     }
+    if (status) status_writer_->Write(*status);
     Selection s;
     if (selector_) {
       s = selector_->Select(scene, t);
@@ -896,19 +906,30 @@ WorldPort::ExecOutcome AgentNode::ExecuteMotion(const ArmMotion& m, MotionLayer&
     out.reason = "could not publish the command";
   } else {
     std::unique_lock<std::mutex> lock(mutex_);
-    // The world may run slower than real time; a minute beyond the motion is generous.
-    const auto limit = std::chrono::duration<double>(60 + 5 * m.duration());
-    const bool got = cv_.wait_for(lock, limit, [&] {
-      // Not Revoked(): the arm is moving; its claim holds until the world says it stopped.
-      return results_.count(request) || stop.stop_requested() || run_finished_ || !world_alive_;
-    });
+    // The world may run far slower than real time (many arms and objects on few cores):
+    // the motion is overdue when the world's simulated clock has gone 30 s past its end,
+    // not after some wall time. The wall limit only bounds a world whose clock stands still.
+    const double sim_start = view_.sim_time();
+    const double sim_limit = m.duration() + 30.0;
+    const auto wall_limit = std::chrono::duration<double>(600 + 20 * m.duration());
+    const auto wall_end = Clock::now() + std::chrono::duration_cast<Clock::duration>(wall_limit);
+    bool got = false;
+    while (!got && view_.sim_time() - sim_start <= sim_limit && Clock::now() < wall_end) {
+      got = cv_.wait_for(lock, std::chrono::seconds(1), [&] {
+        // Not Revoked(): the arm is moving; its claim holds until the world says it stopped.
+        return results_.count(request) || stop.stop_requested() || run_finished_ || !world_alive_;
+      });
+    }
     if (got && !results_.count(request) && !world_alive_) {
       // The world died during the motion: where the arm is, its restarted successor says;
       // plan again from there.
       out.status = Status::kConflict;
       out.reason = "the world went away during the motion";
     } else if (!got) {
-      out.reason = fmt::format("no result from the world within {:.0f} s", limit.count());
+      out.reason = fmt::format(
+          "no result from the world within {:.0f} simulated s of the command ({:.0f} s wall)",
+          view_.sim_time() - sim_start,
+          wall_limit.count() - std::chrono::duration<double>(wall_end - Clock::now()).count());
     } else if (results_.count(request)) {
       const msg::ExecutionResult r = results_.at(request);
       results_.erase(request);

@@ -54,6 +54,7 @@ void RunCoordinator::OnScene(const std::vector<std::string>& robots,
   for (auto it = agents_.begin(); it != agents_.end();) {
     if (std::find(robots_.begin(), robots_.end(), it->first) == robots_.end()) {
       strangers_.insert(it->first);
+      last_heard_.erase(it->first);
       it = agents_.erase(it);
     } else {
       ++it;
@@ -96,6 +97,14 @@ void RunCoordinator::OnAgentLost(const std::string& robot_id, double now) {
 
 std::vector<std::string> RunCoordinator::ExpireSilentAgents(double now, double timeout) {
   std::vector<std::string> silent;
+  // The allocator itself stood still (stopped, starved): the agents' statuses queued
+  // meanwhile are not read yet, so their silence says nothing. Start counting again.
+  const bool stood_still = last_expiry_check_ >= 0 && now - last_expiry_check_ > timeout;
+  last_expiry_check_ = now;
+  if (stood_still) {
+    for (auto& [robot, heard] : last_heard_) heard = now;
+    return silent;
+  }
   for (const auto& [robot, heard] : last_heard_) {
     if (now - heard > timeout) silent.push_back(robot);
   }

@@ -219,9 +219,16 @@ class Participant::Listener : public fdds::DomainParticipantListener {
     using Status = eprosima::fastrtps::rtps::WriterDiscoveryInfo;
     const fdds::InstanceHandle_t handle(info.info.guid());
     std::lock_guard<std::mutex> lock(mutex_);
-    if (info.status == Status::DISCOVERED_WRITER || info.status == Status::CHANGED_QOS_WRITER) {
-      writers_[handle] = info.info.m_qos.m_partition.names();
+    const std::vector<std::string> partitions = info.info.m_qos.m_partition.names();
+    auto known = writers_.find(handle);
+    if (info.status == Status::DISCOVERED_WRITER ||
+        (info.status == Status::CHANGED_QOS_WRITER && known != writers_.end() &&
+         known->second == partitions)) {
+      writers_[handle] = partitions;
     } else {
+      // Gone, or moved to another partition: a writer matched in one partition is not
+      // trusted in another (DDS-Security checks partitions when endpoints match), so its
+      // samples count as an unknown writer's from now on.
       writers_.erase(handle);
     }
   }
@@ -268,11 +275,13 @@ Participant::Participant(const Options& options)
     // Fast DDS does not say which check failed; these are the ones it makes.
     throw ConfigError(
         options.security_dir, "identity", options.security_identity,
-        "DDS-Security refused this identity: its certificate is not signed by identity_ca.pem "
-        "or is expired, or a .p7s is not signed by permissions_ca.pem, or its grant does not "
-        "name its certificate's subject or has expired (deploy/security/make-security.sh "
-        "--check " +
-            options.security_dir + " tells which)");
+        "DDS-Security refused this identity, most likely: its certificate is not signed by "
+        "identity_ca.pem or is expired, a .p7s is not signed by permissions_ca.pem, or its "
+        "grant does not name its certificate's subject or has expired "
+        "(deploy/security/make-security.sh --check " +
+            options.security_dir +
+            " tells which); else see the log above (transports, or a Fast DDS without "
+            "security)");
   }
   if (!participant_) {
     throw ConfigError(options.profiles_file, "participant profile_name", options.profile,
@@ -284,12 +293,12 @@ Participant::Participant(const Options& options)
   fdds::SubscriberQos subscriber_qos = fdds::SUBSCRIBER_QOS_DEFAULT;
   subscriber_qos.partition().push_back("*");
   subscriber_ = participant_->create_subscriber(subscriber_qos);
-  watchdog_ = std::thread([this] { Watch(); });
   if (!publisher_ || !subscriber_) {
     participant_->delete_contained_entities();
     factory->delete_participant(participant_);
     throw std::runtime_error("could not create the DDS publisher and subscriber");
   }
+  watchdog_ = std::thread([this] { Watch(); });
 }
 
 Participant::~Participant() {
@@ -348,10 +357,13 @@ void Participant::AddLocalWriter(fdds::DataWriter* writer, const std::string& pa
 }
 
 void Participant::RemoveLocalWriter(fdds::DataWriter* writer) {
-  listener_->SetWriter(fdds::InstanceHandle_t(writer->guid()), {});
   std::lock_guard<std::mutex> lock(entities_mutex_);
   local_writers_.erase(std::remove(local_writers_.begin(), local_writers_.end(), writer),
                        local_writers_.end());
+}
+
+void Participant::ForgetWriterPartitions(const eprosima::fastrtps::rtps::GUID_t& writer) {
+  listener_->SetWriter(fdds::InstanceHandle_t(writer), {});
 }
 
 void Participant::AddLocalReader(fdds::DataReader* reader) {
@@ -431,8 +443,9 @@ fdds::DataWriter* CreateWriter(Participant& participant, fdds::Topic* topic,
     const auto& o = participant.options();
     throw ConfigError(o.security_dir + "/permissions_" + o.security_identity + ".p7s", "publish",
                       profile + " in partition " + sender,
-                      "DDS-Security: identity '" + o.security_identity +
-                          "' may not publish this topic in this partition");
+                      "refused: identity '" + o.security_identity +
+                          "' may not publish this topic in this partition, or its QoS is "
+                          "inconsistent (see the log above)");
   }
   if (!writer) {
     throw ConfigError(participant.options().topic_profiles_file, "data_writer profile_name",
@@ -457,7 +470,8 @@ fdds::DataReader* CreateReader(Participant& participant, fdds::Topic* topic,
     const auto& o = participant.options();
     throw ConfigError(
         o.security_dir + "/permissions_" + o.security_identity + ".p7s", "subscribe", profile,
-        "DDS-Security: identity '" + o.security_identity + "' may not subscribe to this topic");
+        "refused: identity '" + o.security_identity +
+            "' may not subscribe to this topic, or its QoS is inconsistent (see the log above)");
   }
   if (!reader) {
     throw ConfigError(participant.options().topic_profiles_file, "data_reader profile_name",

@@ -219,6 +219,51 @@ TEST_F(DdsTest, ASampleInAnotherSendersNameIsRejected) {
   EXPECT_EQ(got, (std::vector<std::string>{"r1", "r1"}));
 }
 
+// Only the writer of an instance's last sample can end it: r2's agent disposing r1's key
+// (after writing it, which readers refuse) ends nothing; r1's own disposal does.
+// (mrtmp's roles never dispose; they end instances by leaving.)
+TEST_F(DdsTest, OnlyTheInstancesWriterCanDisposeIt) {
+  Participant r(Options("reader"));
+  std::mutex m;
+  std::vector<std::string> gone;
+  Reader<msg::AgentStatusPubSubType> reader(
+      r, topic::AGENT_STATUS, {msg::SCHEMA_VERSION, {msg::ROLE_AGENT}},
+      [](const auto&, const auto&) {},
+      [&](const msg::AgentStatus& last, bool disposed) {
+        std::lock_guard<std::mutex> lock(m);
+        gone.push_back(last.robot_id().to_string() + (disposed ? " disposed" : " lost"));
+      },
+      [](const msg::AgentStatus& s) {
+        return s.robot_id() == s.header().sender() ? std::string() : std::string("not its own");
+      });
+  Participant w(Options("writers"));
+  Writer<msg::AgentStatusPubSubType> r1(w, topic::AGENT_STATUS, Agent("r1"));
+  Writer<msg::AgentStatusPubSubType> r2(w, topic::AGENT_STATUS, Agent("r2"));
+  ASSERT_TRUE(WaitUntil([&] { return reader.matched() == 2; }));
+  msg::AgentStatus s;
+  s.robot_id("r1");
+  ASSERT_TRUE(r1.Write(s));
+  ASSERT_TRUE(WaitUntil([&] { return reader.accepted() == 1; }));
+  ASSERT_TRUE(r2.Write(s));  // r1's key from r2: refused
+  ASSERT_TRUE(WaitUntil([&] { return reader.rejected() == 1; }));
+  ASSERT_TRUE(r2.Dispose(s));
+  ASSERT_TRUE(WaitUntil([&] { return reader.rejected() == 2; }));
+  {
+    std::lock_guard<std::mutex> lock(m);
+    EXPECT_TRUE(gone.empty());
+  }
+  // r1 goes on (its write brings the instance back in DDS), then ends it itself.
+  ASSERT_TRUE(r1.Write(s));
+  ASSERT_TRUE(WaitUntil([&] { return reader.accepted() == 2; }));
+  ASSERT_TRUE(r1.Dispose(s));
+  ASSERT_TRUE(WaitUntil([&] {
+    std::lock_guard<std::mutex> lock(m);
+    return !gone.empty();
+  }));
+  std::lock_guard<std::mutex> lock(m);
+  EXPECT_EQ(gone, std::vector<std::string>{"r1 disposed"});
+}
+
 TEST_F(DdsTest, LostWriterEndsItsInstances) {
   Participant r(Options("reader"));
   std::atomic<int> gone{0};

@@ -7,7 +7,10 @@
   - Discovery and liveliness are encrypted, so an observer on the wire learns neither topic
     types nor endpoints.
   - Every mrtmp topic is access-controlled for reading and writing (permissions_<id>.p7s
-    say who may do what); payloads are encrypted and submessages signed.
+    say who may do what); payloads are encrypted and submessages signed with origin
+    authentication: a MAC per receiver besides the one of the writer's key, which every
+    reader holds, so that a reader (every identity may read every topic) cannot forge
+    the writer's submessages.
   - Any other topic has no rule here, so no participant may create it.
 -->
 <dds xmlns:xsi="http://www.w3.org/2001/XMLSchema-instance"
@@ -29,7 +32,7 @@
           <enable_liveliness_protection>true</enable_liveliness_protection>
           <enable_read_access_control>true</enable_read_access_control>
           <enable_write_access_control>true</enable_write_access_control>
-          <metadata_protection_kind>SIGN</metadata_protection_kind>
+          <metadata_protection_kind>SIGN_WITH_ORIGIN_AUTHENTICATION</metadata_protection_kind>
           <data_protection_kind>ENCRYPT</data_protection_kind>
         </topic_rule>
       </topic_access_rules>

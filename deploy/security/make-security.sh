@@ -16,9 +16,13 @@
 #   agent-<r>   mrtmp/exec/command, mrtmp/agent/status, mrtmp/alloc/{bid,ack},
 #               mrtmp/task/progress and mrtmp/motion/reservation, in partition "<r>" only
 # Every identity may subscribe to every mrtmp topic. An existing CA and existing identities
-# are kept; run it again with more robots to add their agents. Exit 2 on bad usage, 1 when
-# openssl fails or --check finds a problem.
+# are kept, and a document is signed again only when its text changed; run it again with
+# more robots to add their agents. DIR holds every key: it is for the machine that makes
+# the material. Give each machine only the public part and its own identity (see the
+# README, "DDS-Security"). Exit 2 on bad usage, 1 when openssl fails (its message is
+# shown) or --check finds a problem.
 set -euo pipefail
+umask 077  # keys, and everything beside them, readable by this user only
 
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 usage() { sed -n '2,22p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'; }
@@ -64,14 +68,29 @@ check_dir() {
     if ! openssl smime -verify -text -CAfile "$dir/permissions_ca.pem" \
       -in "$dir/permissions_$id.p7s" -out /dev/null 2>/dev/null; then
       echo "$dir/permissions_$id.p7s: missing or not signed by permissions_ca.pem" >&2; bad=1
-    elif ! grep -qF "<subject_name>$(subject "$f")</subject_name>" "$dir/permissions_$id.xml"; then
-      echo "$dir/permissions_$id.xml: subject_name is not $(subject "$f")" >&2; bad=1
+    elif ! openssl smime -verify -text -CAfile "$dir/permissions_ca.pem" \
+      -in "$dir/permissions_$id.p7s" -out - 2>/dev/null |
+      grep -qF "<subject_name>$(subject "$f")</subject_name>"; then
+      echo "$dir/permissions_$id.p7s: its subject_name is not $(subject "$f")" >&2; bad=1
     fi
   done
   return $bad
 }
 
 subject() { openssl x509 -in "$1" -noout -subject -nameopt RFC2253 | sed 's/^subject=//'; }
+
+# Runs an openssl command quietly; on failure shows what it said and exits 1.
+quiet() {
+  local log
+  log="$(mktemp)"
+  if ! "$@" >"$log" 2>&1; then
+    echo "make-security.sh: failed: $*" >&2
+    cat "$log" >&2
+    rm -f "$log"
+    exit 1
+  fi
+  rm -f "$log"
+}
 
 if [[ $check == 1 ]]; then
   check_dir && echo "$dir: every certificate and signed document checks out"
@@ -84,8 +103,9 @@ chmod 700 "$dir/ca"
 # Backdated a day, so that a node whose clock is a little behind accepts them.
 start="$(date -u -d '1 day ago' +%Y%m%d%H%M%SZ)"
 end="$(date -u -d '10 years' +%Y%m%d%H%M%SZ)"
-grant_start="$(date -u -d '2 days ago' +%Y-%m-%dT%H:%M:%S)"
-grant_end="$(date -u -d '10 years' +%Y-%m-%dT%H:%M:%S)"
+default_grant_start="$(date -u -d '2 days ago' +%Y-%m-%dT%H:%M:%S)"
+default_grant_end="$(date -u -d '10 years' +%Y-%m-%dT%H:%M:%S)"
+grant_start="$default_grant_start" grant_end="$default_grant_end"
 
 # One openssl ca configuration per CA (its own index and serial).
 ca_config() {
@@ -121,9 +141,8 @@ EOF
 }
 
 new_key_and_csr() {  # key csr common-name
-  openssl req -new -newkey ec -pkeyopt ec_paramgen_curve:prime256v1 -nodes -keyout "$1" \
-    -out "$2" -subj "/O=mrtmp/CN=$3" 2>/dev/null
-  chmod 600 "$1"
+  quiet openssl req -new -newkey ec -pkeyopt ec_paramgen_curve:prime256v1 -nodes -keyout "$1" \
+    -out "$2" -subj "/O=mrtmp/CN=$3"
 }
 
 make_ca() {  # name (identity or permissions)
@@ -131,13 +150,18 @@ make_ca() {  # name (identity or permissions)
   cnf="$(ca_config "$name")"
   [[ -f "$dir/${name}_ca.pem" ]] && return 0
   new_key_and_csr "$dir/ca/${name}_ca.key" "$dir/ca/$name/ca.csr" "mrtmp $name CA"
-  openssl ca -batch -notext -selfsign -config "$cnf" -keyfile "$dir/ca/${name}_ca.key" \
+  quiet openssl ca -batch -notext -selfsign -config "$cnf" -keyfile "$dir/ca/${name}_ca.key" \
     -in "$dir/ca/$name/ca.csr" -out "$dir/${name}_ca.pem" -startdate "$start" -enddate "$end" \
-    -extensions ca_ext 2>/dev/null
+    -extensions ca_ext
 }
 
 sign() {  # in out: S/MIME, clear text (-text is what Fast DDS verifies against)
-  openssl smime -sign -text -in "$1" -out "$2" -signer "$dir/permissions_ca.pem" \
+  [[ -f "$2" && ! "$1" -nt "$2" ]] && return 0  # signed already, and unchanged since
+  [[ -r "$dir/ca/permissions_ca.key" ]] || {
+    echo "make-security.sh: $2 needs signing, but $dir/ca/permissions_ca.key is not here" >&2
+    exit 1
+  }
+  quiet openssl smime -sign -text -in "$1" -out "$2" -signer "$dir/permissions_ca.pem" \
     -inkey "$dir/ca/permissions_ca.key"
 }
 
@@ -151,11 +175,15 @@ make_identity() {
   local id="$1" partition="$2"
   shift 2
   if [[ ! -f "$dir/$id.pem" ]]; then
+    [[ -r "$dir/ca/identity_ca.key" ]] || {
+      echo "make-security.sh: identity $id is new, but $dir/ca/identity_ca.key is not here" >&2
+      exit 1
+    }
     new_key_and_csr "$dir/$id.key" "$dir/ca/identity/$id.csr" "$id"
-    openssl ca -batch -notext -config "$dir/ca/identity/openssl.cnf" \
+    quiet openssl ca -batch -notext -config "$dir/ca/identity/openssl.cnf" \
       -cert "$dir/identity_ca.pem" -keyfile "$dir/ca/identity_ca.key" \
       -in "$dir/ca/identity/$id.csr" -out "$dir/$id.pem" -startdate "$start" -enddate "$end" \
-      -extensions leaf_ext 2>/dev/null
+      -extensions leaf_ext
   fi
   local publish=""
   if [[ $# -gt 0 ]]; then
@@ -167,7 +195,13 @@ $(topics_xml "$@")
         </publish>
 "
   fi
-  cat >"$dir/permissions_$id.xml" <<EOF
+  local xml="$dir/permissions_$id.xml"
+  # A grant keeps the dates it was first made with: unchanged, it keeps its signature.
+  if [[ -f "$xml" ]]; then
+    grant_start="$(sed -n 's:.*<not_before>\(.*\)</not_before>.*:\1:p' "$xml")"
+    grant_end="$(sed -n 's:.*<not_after>\(.*\)</not_after>.*:\1:p' "$xml")"
+  fi
+  cat >"$xml.new" <<EOF
 <?xml version="1.0" encoding="UTF-8"?>
 <dds xmlns:xsi="http://www.w3.org/2001/XMLSchema-instance"
      xsi:noNamespaceSchemaLocation="http://www.omg.org/spec/DDS-SECURITY/20170901/omg_shared_ca_permissions.xsd">
@@ -190,12 +224,26 @@ ${publish}        <subscribe>
   </permissions>
 </dds>
 EOF
-  sign "$dir/permissions_$id.xml" "$dir/permissions_$id.p7s"
+  if [[ -f "$xml" ]] && cmp -s "$xml.new" "$xml"; then
+    rm "$xml.new"
+  else
+    mv "$xml.new" "$xml"
+  fi
+  sign "$xml" "$dir/permissions_$id.p7s"
+  grant_start="$default_grant_start" grant_end="$default_grant_end"
 }
 
 make_ca identity
 make_ca permissions
-sign "$here/governance.xml" "$dir/governance.p7s"
+# The governance in force is kept beside its signature, signed again when it changes.
+cp -p "$here/governance.xml" "$dir/governance.xml.new"
+if [[ -f "$dir/governance.xml" ]] && cmp -s "$dir/governance.xml.new" "$dir/governance.xml"; then
+  rm "$dir/governance.xml.new"
+else
+  mv "$dir/governance.xml.new" "$dir/governance.xml"
+  rm -f "$dir/governance.p7s"
+fi
+sign "$dir/governance.xml" "$dir/governance.p7s"
 make_identity world world mrtmp/world/scene mrtmp/world/object mrtmp/world/status \
   mrtmp/world/contact mrtmp/robot/state mrtmp/exec/result
 make_identity allocator allocator mrtmp/alloc/announce mrtmp/alloc/assignment \

@@ -137,8 +137,19 @@ int RunToEnd(const std::string& path, const std::vector<std::string>& args) {
   words.insert(words.end(), args.begin(), args.end());
   for (auto& w : words) argv.push_back(w.data());
   argv.push_back(nullptr);
+  // The tool gets the default signal mask and handlers, not the launcher's.
+  posix_spawnattr_t attr;
+  ::posix_spawnattr_init(&attr);
+  sigset_t none, all;
+  sigemptyset(&none);
+  sigfillset(&all);
+  ::posix_spawnattr_setsigmask(&attr, &none);
+  ::posix_spawnattr_setsigdefault(&attr, &all);
+  ::posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETSIGMASK | POSIX_SPAWN_SETSIGDEF);
   pid_t pid = 0;
-  if (::posix_spawn(&pid, path.c_str(), nullptr, nullptr, argv.data(), environ) != 0) return -1;
+  const int spawned = ::posix_spawn(&pid, path.c_str(), nullptr, &attr, argv.data(), environ);
+  ::posix_spawnattr_destroy(&attr);
+  if (spawned != 0) return -1;
   int status = 0;
   while (::waitpid(pid, &status, 0) < 0) {
     if (errno != EINTR) return -1;
@@ -169,8 +180,11 @@ std::string PrepareSecurity(const std::string& given, const std::string& run_dir
   const std::vector<std::string> args = {"--robots", fmt::format("{}", fmt::join(robots, ",")),
                                          dir};
   spdlog::info("DDS-Security: {} {} {} {}", script.string(), args[0], args[1], args[2]);
-  if (RunToEnd(script.string(), args) != 0) {
-    throw ConfigError(script.string(), "", dir, "could not make the DDS-Security material");
+  if (const int status = RunToEnd(script.string(), args); status != 0) {
+    throw ConfigError(script.string(), "", dir,
+                      fmt::format("could not make the DDS-Security material (exit status {}; "
+                                  "see above)",
+                                  status));
   }
   return fs::absolute(dir).string();
 }
@@ -366,7 +380,6 @@ int Launcher::Run(StopSignal& stop) {
     return a;
   };
   const fs::path bin(options_.bin_dir);
-  Supervisor supervisor(std::cout);
   // Progress on a terminal: one line under the streamed logs, redrawn in place (never when
   // the output goes to a file or a pipe, unless asked for).
   const bool progress =
@@ -377,6 +390,8 @@ int Launcher::Run(StopSignal& stop) {
     bool shown = false;
     std::string text;
   } shown_progress;
+  // Declared after what its line hook uses, so destroyed before it.
+  Supervisor supervisor(std::cout);
   static const std::regex kPicked(R"(\[allocator\] \S+ picked \S+ \((\d+) re-arranged)");
   supervisor.set_line_hook([&](std::size_t, const std::string& line) {
     std::smatch m;
@@ -589,6 +604,9 @@ int Launcher::Run(StopSignal& stop) {
     report["processes"][k]["pid"] = c.pid;
     report["processes"][k]["exit_status"] = c.status();
     report["processes"][k]["restarts"] = restarts[started[k].name];
+    // Of its last incarnation.
+    report["processes"][k]["cpu_s"] = c.cpu_s;
+    report["processes"][k]["max_rss_mb"] = c.max_rss_kb / 1024.0;
   }
   report["faults"] = faults;
   // The allocator's account of the run is the run's summary when it has one.

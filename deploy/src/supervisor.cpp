@@ -5,6 +5,7 @@
 #include <poll.h>
 #include <signal.h>
 #include <sys/prctl.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -130,8 +131,12 @@ void Supervisor::Reap(std::vector<std::size_t>& ended) {
     Child& c = children_[i];
     if (!c.running) continue;
     int status = 0;
-    if (::waitpid(c.pid, &status, WNOHANG) != c.pid) continue;
+    struct rusage usage {};
+    if (::wait4(c.pid, &status, WNOHANG, &usage) != c.pid) continue;
     c.running = false;
+    c.cpu_s = usage.ru_utime.tv_sec + usage.ru_utime.tv_usec * 1e-6 + usage.ru_stime.tv_sec +
+              usage.ru_stime.tv_usec * 1e-6;
+    c.max_rss_kb = usage.ru_maxrss;
     c.ended = std::chrono::steady_clock::now();
     if (WIFEXITED(status)) c.exit_code = WEXITSTATUS(status);
     if (WIFSIGNALED(status)) c.term_signal = WTERMSIG(status);

@@ -139,7 +139,9 @@ class RunCoordinator {
   /// The agents whose last status sample is older than `timeout` s: alive for DDS (their
   /// participant and writers are), yet their coordination loop, which writes the status
   /// every second, has stopped. Each is treated as lost (OnAgentLost) and returned; a
-  /// status sample later brings it back like an agent whose partition healed.
+  /// status sample later brings it back like an agent whose partition healed. Called
+  /// more than `timeout` after the previous call (the allocator stood still), it only
+  /// starts counting again.
   std::vector<std::string> ExpireSilentAgents(double now, double timeout);
   /// Advances time. Returns the announcement to publish, if one is due now.
   std::optional<Announcement> Tick(double now);
@@ -226,6 +228,7 @@ class RunCoordinator {
   RoundTimes times_;
   std::map<std::string, AgentInfo> agents_;   // alive agents only
   std::map<std::string, double> last_heard_;  // per alive agent: its last status sample
+  double last_expiry_check_ = -1;             // when ExpireSilentAgents last ran
   std::set<std::string> strangers_;
   bool success_ = false;
   std::string summary_;

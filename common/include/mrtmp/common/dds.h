@@ -119,6 +119,7 @@ class Participant {
   /// Records a writer of this participant and its partition.
   void AddLocalWriter(fdds::DataWriter* writer, const std::string& partition);
   void RemoveLocalWriter(fdds::DataWriter* writer);
+  void ForgetWriterPartitions(const eprosima::fastrtps::rtps::GUID_t& writer);
   void AddLocalReader(fdds::DataReader* reader);
   void RemoveLocalReader(fdds::DataReader* reader);
 
@@ -220,10 +221,14 @@ class Writer {
       : participant_(participant), topic_name_(topic), identity_(std::move(identity)) {
     fdds::Topic* t = participant.GetTopic(topic, fdds::TypeSupport(new HardenedType<PubSubType>()));
     writer_ = detail::CreateWriter(participant, t, topic, identity_.sender);
+    participant.AddLocalWriter(writer_, identity_.sender);
   }
   ~Writer() {
-    participant_.RemoveLocalWriter(writer_);
+    participant_.RemoveLocalWriter(writer_);  // no longer re-announced (Participant::Watch)
+    const auto guid = writer_->guid();
     participant_.PublisherFor(identity_.sender)->delete_datawriter(writer_);
+    // Its samples still queued in readers of this process keep their sender until now.
+    participant_.ForgetWriterPartitions(guid);
   }
   Writer(const Writer&) = delete;
   Writer& operator=(const Writer&) = delete;
@@ -423,6 +428,18 @@ class Reader {
     if (!on_gone_) return;
     auto it = last_.find(info.instance_handle);
     if (it == last_.end()) return;
+    // Only the writer of an instance's last sample may end it: a disposal from another
+    // writer (another robot's agent disposing r2's key) is refused like a forged sample.
+    if (info.publication_handle != it->second.writer) {
+      ++rejected_;
+      if (reject_log_.ShouldLog()) {
+        spdlog::warn(
+            "rejected a disposal on {}: not from the writer of the instance ({} "
+            "rejected so far)",
+            topic_name_, rejected_.load());
+      }
+      return;
+    }
     const Msg last = it->second.msg;
     last_.erase(it);
     Notify(last, info.instance_state == fdds::NOT_ALIVE_DISPOSED_INSTANCE_STATE);

@@ -36,6 +36,8 @@ struct Child {
   int term_signal = 0;  ///< when a signal ended it
   std::chrono::steady_clock::time_point started;
   std::chrono::steady_clock::time_point ended;
+  double cpu_s = 0;     ///< once ended: user + system CPU seconds (with its reaped children)
+  long max_rss_kb = 0;  ///< once ended: peak resident set size
 
   /// Exit status the way a shell reports it: the code, or 128 + signal.
   int status() const { return term_signal ? 128 + term_signal : exit_code; }
