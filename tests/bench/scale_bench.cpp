@@ -16,6 +16,7 @@
 #include <fmt/format.h>
 #include <CLI/CLI.hpp>
 
+#include "bench_stats.h"
 #include "mrtmp/common/paths.h"
 #include "mrtmp/common/process.h"
 #include "mrtmp/common/report.h"
@@ -36,12 +37,6 @@ struct Options {
   double timeout = 1800;
   std::string mrtmp;  // default: beside this executable
 };
-
-double Median(std::vector<double> v) {
-  if (v.empty()) return 0;
-  std::sort(v.begin(), v.end());
-  return v.size() % 2 ? v[v.size() / 2] : (v[v.size() / 2 - 1] + v[v.size() / 2]) / 2;
-}
 
 class ScaleBench : public Role {
  public:
@@ -111,10 +106,10 @@ class ScaleBench : public Role {
       }
       row["samples_per_s"] =
           row["wall_s"].get<double>() > 0 ? samples / row["wall_s"].get<double>() : 0;
-      row["agent_cpu_s_median"] = Median(agent_cpu);
+      row["agent_cpu_s_median"] = bench::Quantile(agent_cpu, 0.5);
       row["agent_cpu_s_max"] =
           agent_cpu.empty() ? 0 : *std::max_element(agent_cpu.begin(), agent_cpu.end());
-      row["agent_rss_mb_median"] = Median(agent_rss);
+      row["agent_rss_mb_median"] = bench::Quantile(agent_rss, 0.5);
       row["agent_rss_mb_max"] =
           agent_rss.empty() ? 0 : *std::max_element(agent_rss.begin(), agent_rss.end());
       std::cout << fmt::format(
