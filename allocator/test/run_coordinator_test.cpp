@@ -341,9 +341,9 @@ TEST(RunCoordinatorTest, NoBidsFailTheRound) {
       << c.summary();
 }
 
-// A robot with tasks lost before it accepted them: a new round among the others.
-TEST(RunCoordinatorTest, AllocatedAgentLostStartsANewRound) {
-  RunCoordinator c({1.0, 3.0, 4.0, {}});
+// Round 1 for t1 and t2, both robots able to pick both without moving anything, allocated
+// at 0.3 s.
+void AllocateTwoToTwo(RunCoordinator& c) {
   ASSERT_NO_FATAL_FAILURE(AnnounceToTwo(c, {"t1", "t2"}));
   for (const char* r : {"r1", "r2"}) {
     c.OnBid(r, 1, "t1", {true, {}});
@@ -351,6 +351,12 @@ TEST(RunCoordinatorTest, AllocatedAgentLostStartsANewRound) {
   }
   c.Tick(0.3);
   ASSERT_TRUE(c.TakeAllocation());
+}
+
+// A robot with tasks lost before it accepted them: a new round among the others.
+TEST(RunCoordinatorTest, AllocatedAgentLostStartsANewRound) {
+  RunCoordinator c({1.0, 3.0, 4.0, {}});
+  ASSERT_NO_FATAL_FAILURE(AllocateTwoToTwo(c));
   c.OnAck("r1", 1, 1);
   c.OnAgentLost("r2", 0.4);
   const auto again = c.Tick(0.5);
@@ -371,13 +377,7 @@ TEST(RunCoordinatorTest, AllocatedAgentLostStartsANewRound) {
 // new round. Its status coming back readmits it.
 TEST(RunCoordinatorTest, AnAgentWhoseStatusStopsIsTreatedAsGone) {
   RunCoordinator c({1.0, 3.0, 4.0, {}});
-  ASSERT_NO_FATAL_FAILURE(AnnounceToTwo(c, {"t1", "t2"}));
-  for (const char* r : {"r1", "r2"}) {
-    c.OnBid(r, 1, "t1", {true, {}});
-    c.OnBid(r, 1, "t2", {true, {}});
-  }
-  c.Tick(0.3);
-  ASSERT_TRUE(c.TakeAllocation());
+  ASSERT_NO_FATAL_FAILURE(AllocateTwoToTwo(c));
   c.OnAck("r1", 1, 1);
   c.OnAck("r2", 1, 1);
   c.Tick(0.4);

@@ -165,6 +165,18 @@ sign() {  # in out: S/MIME, clear text (-text is what Fast DDS verifies against)
     -inkey "$dir/ca/permissions_ca.key"
 }
 
+# new doc p7s: `new` replaces `doc` when its text differs (the old signature goes with
+# it); then `doc` is signed into `p7s` unless signed already.
+install_signed() {
+  if [[ -f "$2" ]] && cmp -s "$1" "$2"; then
+    rm "$1"
+  else
+    mv "$1" "$2"
+    rm -f "$3"
+  fi
+  sign "$2" "$3"
+}
+
 topics_xml() {
   local t
   for t in "$@"; do printf '            <topic>%s</topic>\n' "$t"; done
@@ -224,26 +236,15 @@ ${publish}        <subscribe>
   </permissions>
 </dds>
 EOF
-  if [[ -f "$xml" ]] && cmp -s "$xml.new" "$xml"; then
-    rm "$xml.new"
-  else
-    mv "$xml.new" "$xml"
-  fi
-  sign "$xml" "$dir/permissions_$id.p7s"
+  install_signed "$xml.new" "$xml" "$dir/permissions_$id.p7s"
   grant_start="$default_grant_start" grant_end="$default_grant_end"
 }
 
 make_ca identity
 make_ca permissions
 # The governance in force is kept beside its signature, signed again when it changes.
-cp -p "$here/governance.xml" "$dir/governance.xml.new"
-if [[ -f "$dir/governance.xml" ]] && cmp -s "$dir/governance.xml.new" "$dir/governance.xml"; then
-  rm "$dir/governance.xml.new"
-else
-  mv "$dir/governance.xml.new" "$dir/governance.xml"
-  rm -f "$dir/governance.p7s"
-fi
-sign "$dir/governance.xml" "$dir/governance.p7s"
+cp "$here/governance.xml" "$dir/governance.xml.new"
+install_signed "$dir/governance.xml.new" "$dir/governance.xml" "$dir/governance.p7s"
 make_identity world world mrtmp/world/scene mrtmp/world/object mrtmp/world/status \
   mrtmp/world/contact mrtmp/robot/state mrtmp/exec/result
 make_identity allocator allocator mrtmp/alloc/announce mrtmp/alloc/assignment \

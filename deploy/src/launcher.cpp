@@ -1,13 +1,10 @@
 #include "mrtmp/deploy/launcher.h"
 
 #include <signal.h>
-#include <spawn.h>
 #include <stdlib.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
-#include <cerrno>
 #include <chrono>
 #include <cstdlib>
 #include <filesystem>
@@ -129,32 +126,20 @@ Launcher::Launcher(const CommonOptions& common, RunOptions options)
 
 namespace {
 
-// Runs a command to its end with this process's output; returns its exit status, -1 when
-// it could not be started or was killed.
-int RunToEnd(const std::string& path, const std::vector<std::string>& args) {
-  std::vector<char*> argv;
-  std::vector<std::string> words = {path};
-  words.insert(words.end(), args.begin(), args.end());
-  for (auto& w : words) argv.push_back(w.data());
-  argv.push_back(nullptr);
-  // The tool gets the default signal mask and handlers, not the launcher's.
-  posix_spawnattr_t attr;
-  ::posix_spawnattr_init(&attr);
-  sigset_t none, all;
-  sigemptyset(&none);
-  sigfillset(&all);
-  ::posix_spawnattr_setsigmask(&attr, &none);
-  ::posix_spawnattr_setsigdefault(&attr, &all);
-  ::posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETSIGMASK | POSIX_SPAWN_SETSIGDEF);
-  pid_t pid = 0;
-  const int spawned = ::posix_spawn(&pid, path.c_str(), nullptr, &attr, argv.data(), environ);
-  ::posix_spawnattr_destroy(&attr);
-  if (spawned != 0) return -1;
-  int status = 0;
-  while (::waitpid(pid, &status, 0) < 0) {
-    if (errno != EINTR) return -1;
+// Runs a tool to its end through a Supervisor of its own (default signals, killed with the
+// launcher, output behind a name prefix like a role's); returns its exit status, -1 when it
+// could not be started.
+int RunToEnd(const std::string& name, const std::string& path,
+             const std::vector<std::string>& args) {
+  Supervisor tool(std::cout);
+  try {
+    tool.Spawn({name, path, args});
+  } catch (const std::runtime_error& e) {
+    spdlog::error("{}", e.what());
+    return -1;
   }
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  while (tool.AnyRunning()) tool.Poll(100ms);
+  return tool.children()[0].status();
 }
 
 // The DDS-Security directory of a run: `given` (the --security option) when it holds an
@@ -180,7 +165,7 @@ std::string PrepareSecurity(const std::string& given, const std::string& run_dir
   const std::vector<std::string> args = {"--robots", fmt::format("{}", fmt::join(robots, ",")),
                                          dir};
   spdlog::info("DDS-Security: {} {} {} {}", script.string(), args[0], args[1], args[2]);
-  if (const int status = RunToEnd(script.string(), args); status != 0) {
+  if (const int status = RunToEnd("security", script.string(), args); status != 0) {
     throw ConfigError(script.string(), "", dir,
                       fmt::format("could not make the DDS-Security material (exit status {}; "
                                   "see above)",

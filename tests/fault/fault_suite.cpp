@@ -59,6 +59,9 @@ struct Scenario {
   std::string link;
   bool expect_detection = true;  // false: the fault may pass unnoticed (shorter than a lease)
   double detect_within_s = 2.0;  // the fault must be noticed this soon
+
+  // What ends a SIGSTOP or a SIGUSR1 hang after `pause_s`.
+  int resume_signal() const { return signal == SIGUSR1 ? SIGUSR2 : SIGCONT; }
 };
 
 const std::string kAgentGone = "\\[allocator\\] agent r1 is gone";
@@ -267,7 +270,7 @@ Row RunScenario(const Scenario& sc, const Options& o, const std::string& dir) {
         row.recovered_s = since() - row.injected_s;
     }
     if (stopped && resume_due && Clock::now() >= resume_at) {
-      ::kill(*stopped, sc.signal == SIGUSR1 ? SIGUSR2 : SIGCONT);
+      ::kill(*stopped, sc.resume_signal());
       resume_due = false;
     }
     if (heal_due && Clock::now() >= resume_at) {
@@ -277,7 +280,7 @@ Row RunScenario(const Scenario& sc, const Options& o, const std::string& dir) {
   }
   if (heal_due) hosts->Link(2, true);
   discovery.StopAll(std::chrono::milliseconds(2000));
-  if (stopped && resume_due) ::kill(*stopped, sc.signal == SIGUSR1 ? SIGUSR2 : SIGCONT);
+  if (stopped && resume_due) ::kill(*stopped, sc.resume_signal());
   row.exit_status = supervisor.children()[0].status();
   std::ofstream(dir + "/run.log") << log.str();
 

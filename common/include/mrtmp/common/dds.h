@@ -408,11 +408,7 @@ class Reader {
       }
     }
     if (!problem.empty()) {
-      ++rejected_;
-      if (reject_log_.ShouldLog()) {
-        spdlog::warn("rejected a sample on {} from '{}': {} ({} rejected so far)", topic_name_,
-                     std::string(h.sender()), problem, rejected_.load());
-      }
+      Reject("a sample", " from '" + std::string(h.sender()) + "'", problem);
       return;
     }
     ++accepted_;
@@ -424,6 +420,15 @@ class Reader {
     }
   }
 
+  // Counts a refused sample or disposal and logs it (rate-limited).
+  void Reject(const char* what, const std::string& from, const std::string& why) {
+    ++rejected_;
+    if (reject_log_.ShouldLog()) {
+      spdlog::warn("rejected {} on {}{}: {} ({} rejected so far)", what, topic_name_, from, why,
+                   rejected_.load());
+    }
+  }
+
   void Gone(const fdds::SampleInfo& info) {
     if (!on_gone_) return;
     auto it = last_.find(info.instance_handle);
@@ -431,13 +436,7 @@ class Reader {
     // Only the writer of an instance's last sample may end it: a disposal from another
     // writer (another robot's agent disposing r2's key) is refused like a forged sample.
     if (info.publication_handle != it->second.writer) {
-      ++rejected_;
-      if (reject_log_.ShouldLog()) {
-        spdlog::warn(
-            "rejected a disposal on {}: not from the writer of the instance ({} "
-            "rejected so far)",
-            topic_name_, rejected_.load());
-      }
+      Reject("a disposal", "", "not from the writer of the instance");
       return;
     }
     const Msg last = it->second.msg;
