@@ -20,28 +20,40 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-// Fault injection: SIGUSR1 makes the agent hang, SIGUSR2 lets it go on (see WaitWhileHung).
-std::atomic<bool> hang_requested{false};
-static_assert(std::atomic<bool>::is_always_lock_free, "set from a signal handler");
+// Fault injection: SIGUSR1 makes the agent hang, SIGUSR2 lets it go on, WorkerHangSignal()
+// hangs only the worker thread (see WaitWhileHung).
+enum HangRequest : int { kHangNone, kHangProcess, kHangWorker };
+std::atomic<int> hang_requested{kHangNone};
+static_assert(std::atomic<int>::is_always_lock_free, "set from a signal handler");
+int worker_hang_signal = 0;  // set before the handler is installed
 
-extern "C" void OnHangSignal(int signal_number) { hang_requested = signal_number == SIGUSR1; }
+extern "C" void OnHangSignal(int signal_number) {
+  hang_requested = signal_number == SIGUSR1   ? kHangProcess
+                   : signal_number == SIGUSR2 ? kHangNone
+                                              : kHangWorker;
+}
 
 void InstallHangSignals() {
+  worker_hang_signal = WorkerHangSignal();
   struct sigaction action {};
   action.sa_handler = OnHangSignal;
   sigemptyset(&action.sa_mask);
   action.sa_flags = SA_RESTART;
-  ::sigaction(SIGUSR1, &action, nullptr);
-  ::sigaction(SIGUSR2, &action, nullptr);
+  for (int s : {SIGUSR1, SIGUSR2, worker_hang_signal}) ::sigaction(s, &action, nullptr);
+}
+
+bool HangRequested(bool worker) {
+  const int h = hang_requested;
+  return h == kHangProcess || (worker && h == kHangWorker);
 }
 
 // While a hang is requested, the calling thread makes no progress; DDS's own threads go on,
 // so the process stays alive to its peers: what a deadlocked planner looks like from outside.
-// Returns true when it waited.
-bool WaitWhileHung(const StopSignal& stop, const char* what) {
-  if (!hang_requested) return false;
-  spdlog::warn("hanging on request (SIGUSR1): the {} stops until SIGUSR2", what);
-  while (hang_requested && !stop.WaitFor(std::chrono::milliseconds(20))) {
+// `worker`: the caller is the worker thread. Returns true when it waited.
+bool WaitWhileHung(const StopSignal& stop, const char* what, bool worker) {
+  if (!HangRequested(worker)) return false;
+  spdlog::warn("hanging on request: the {} stops until SIGUSR2", what);
+  while (HangRequested(worker) && !stop.WaitFor(std::chrono::milliseconds(20))) {
   }
   spdlog::warn("the {} goes on (SIGUSR2)", what);
   return true;
@@ -514,6 +526,8 @@ nlohmann::json AgentNode::Report() const {
   r["epoch"] = identity_.incarnation;
   r["activity"] = ActivityName(activity_);
   if (!failure_.empty()) r["failure"] = failure_;
+  r["worker"] = {{"timeout_s", options_.worker_timeout},
+                 {"longest_silence_s", worker_longest_silence_s_}};
   nlohmann::json scene = {{"received", view_.has_scene()},
                           {"name", view_.statics().name},
                           {"world_digest", view_.world_digest()},
@@ -581,13 +595,15 @@ int AgentNode::Run(StopSignal& stop) {
   spdlog::info("robot {} looking for the world and the allocator on domain {}", robot_id_,
                common_.domain_id);
   InstallHangSignals();
+  Pulse();
   worker_ = std::thread([this, &stop] { Work(stop); });
   while (true) {
     if (stop.WaitFor(10ms)) {
       code = 128 + stop.signal_number();
       break;
     }
-    WaitWhileHung(stop, "coordination loop");
+    WaitWhileHung(stop, "coordination loop", false);
+    CheckWorker();
     std::optional<msg::AgentStatus> status;
     bool done = false;
     {
@@ -682,6 +698,7 @@ class AgentNode::Port : public WorldPort {
   Port(AgentNode& node, MotionLayer& motion, StopSignal& stop)
       : node_(node), motion_(motion), stop_(stop) {}
   WorldSnapshot Sense() override {
+    node_.Pulse();
     std::lock_guard<std::mutex> lock(node_.mutex_);
     return node_.Snapshot();
   }
@@ -689,9 +706,11 @@ class AgentNode::Port : public WorldPort {
     return node_.ExecuteMotion(motion, motion_, stop_);
   }
   bool Wait(double seconds) override {
+    node_.Pulse();
     return !stop_.WaitFor(std::chrono::duration<double>(seconds)) && !Stopped();
   }
   bool Stopped() const override {
+    node_.Pulse();
     if (stop_.stop_requested()) return true;
     std::lock_guard<std::mutex> lock(node_.mutex_);
     return node_.run_finished_ || !node_.failure_.empty() || node_.Revoked();
@@ -807,7 +826,8 @@ WorldPort::ExecOutcome AgentNode::ExecuteMotion(const ArmMotion& m, MotionLayer&
                                                 StopSignal& stop) {
   using Outcome = WorldPort::ExecOutcome;
   using Status = WorldPort::ExecStatus;
-  if (WaitWhileHung(stop, "worker")) {
+  Pulse();
+  if (WaitWhileHung(stop, "worker", true)) {
     // The others may have taken the task over meanwhile.
     std::lock_guard<std::mutex> lock(mutex_);
     if (Revoked()) return {Status::kFailed, "the task was taken away while this agent hung", 0};
@@ -844,11 +864,12 @@ WorldPort::ExecOutcome AgentNode::ExecuteMotion(const ArmMotion& m, MotionLayer&
     Reserve({}, request, 0, true, nullptr);
     spdlog::info("request {}: {}'s motion holds the space; waiting for it", request, older);
     std::unique_lock<std::mutex> lock(mutex_);
-    cv_.wait_for(lock, std::chrono::seconds(60), [&] {
+    const auto released = [&] {
       auto it = reservations_.find(older);
       return stop.stop_requested() || run_finished_ || it == reservations_.end() ||
              it->second.released() || it->second.request_id() != older_request;
-    });
+    };
+    for (int s = 0; s < 60 && !cv_.wait_for(lock, std::chrono::seconds(1), released); ++s) Pulse();
     return {Status::kConflict, "waited for " + older, 0};
   }
   // The claim holds now: an arm that moved and stopped while this one planned or settled
@@ -866,8 +887,11 @@ WorldPort::ExecOutcome AgentNode::ExecuteMotion(const ArmMotion& m, MotionLayer&
   // Execution pauses while the world is gone (a restarted one goes on from its journal).
   {
     std::unique_lock<std::mutex> lock(mutex_);
-    cv_.wait_for(lock, std::chrono::duration<double>(options_.wait),
-                 [&] { return world_alive_ || stop.stop_requested() || run_finished_; });
+    const auto world_back = [&] { return world_alive_ || stop.stop_requested() || run_finished_; };
+    const auto give_up = Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                            std::chrono::duration<double>(options_.wait));
+    while (!cv_.wait_for(lock, std::chrono::seconds(1), world_back) && Clock::now() < give_up)
+      Pulse();
     if (!world_alive_) {
       lock.unlock();
       Reserve({}, request, 0, true, nullptr);
@@ -915,6 +939,12 @@ WorldPort::ExecOutcome AgentNode::ExecuteMotion(const ArmMotion& m, MotionLayer&
     const auto wall_end = Clock::now() + std::chrono::duration_cast<Clock::duration>(wall_limit);
     bool got = false;
     while (!got && view_.sim_time() - sim_start <= sim_limit && Clock::now() < wall_end) {
+      Pulse();
+      if (HangRequested(true)) {  // fault injection: the worker stops mid-motion
+        lock.unlock();
+        WaitWhileHung(stop, "worker", true);
+        lock.lock();
+      }
       got = cv_.wait_for(lock, std::chrono::seconds(1), [&] {
         // Not Revoked(): the arm is moving; its claim holds until the world says it stopped.
         return results_.count(request) || stop.stop_requested() || run_finished_ || !world_alive_;
@@ -961,6 +991,42 @@ WorldPort::ExecOutcome AgentNode::ExecuteMotion(const ArmMotion& m, MotionLayer&
   return out;
 }
 
+void AgentNode::Pulse() {
+  worker_pulse_ns_.store(
+      std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now().time_since_epoch()).count(),
+      std::memory_order_relaxed);
+}
+
+// A worker that stopped pulsing is stuck (a deadlock, a planner that never returns) while
+// the coordination loop still answers for the process: the allocator would wait on it for
+// ever. Nothing can unstick a thread, so the process gives itself up the way a watchdog
+// would: it says why, publishes its failure, writes its report and aborts (SIGABRT; the
+// launcher restarts it with --restart agents), and its targets go to the others.
+void AgentNode::CheckWorker() {
+  const std::chrono::nanoseconds last(worker_pulse_ns_.load(std::memory_order_relaxed));
+  const double silence =
+      std::chrono::duration<double>(Clock::now().time_since_epoch() - last).count();
+  msg::AgentStatus status;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    worker_longest_silence_s_ = std::max(worker_longest_silence_s_, silence);
+    if (options_.worker_timeout <= 0 || silence <= options_.worker_timeout) return;
+    failure_ = fmt::format(
+        "the worker thread has shown no progress for {:.1f} s (--worker-timeout {} s) while on "
+        "'{}': aborting this process",
+        silence, options_.worker_timeout, current_task_.empty() ? "no task" : current_task_);
+    activity_ = msg::AGENT_FAILED;
+    ++revision_;
+    status = StatusMessage();
+  }
+  spdlog::critical("{}", failure_);
+  status_writer_->Write(status);
+  status_writer_->WaitForAcknowledgments(std::chrono::seconds(1));
+  WriteReport(common_.report_path, Report());
+  spdlog::shutdown();  // flushes the log
+  std::abort();
+}
+
 void AgentNode::PublishProgress(const Task& task, msg::TaskState state, int depth,
                                 const std::vector<std::string>& removed,
                                 const std::string& reason) {
@@ -988,7 +1054,8 @@ void AgentNode::Work(StopSignal& stop) {
                                        : fmt::format("clear/{}/{}", allocation_epoch_, t.target);
   };
   while (!stop.stop_requested()) {
-    WaitWhileHung(stop, "worker");
+    WaitWhileHung(stop, "worker", true);
+    Pulse();
     std::optional<Task> next;
     {
       std::unique_lock<std::mutex> lock(mutex_);
@@ -1012,6 +1079,7 @@ void AgentNode::Work(StopSignal& stop) {
         }
         MotionLayerOptions mo;
         mo.plan_budget = options_.plan_budget;
+        mo.planner.heartbeat = [this] { Pulse(); };
         motion = std::make_unique<MotionLayer>(model_, *self, acc, mo);
       }
       if (!motion) continue;

@@ -3,6 +3,9 @@
 // The agent process's DDS adapter: rebuilds the world in a WorldView from the world's
 // topics, follows the allocator, and publishes the agent's status.
 
+#include <signal.h>
+
+#include <atomic>
 #include <chrono>
 #include <condition_variable>
 #include <map>
@@ -39,7 +42,14 @@ struct AgentOptions {
   /// s a new motion reservation waits for the other agents' claims before the arm moves.
   double claim_settle = 0.2;
   double plan_budget = 2.0;  ///< s per transit plan
+  /// s the worker thread may show no sign of progress before the agent gives itself up
+  /// (0: never); see AgentNode::CheckWorker.
+  double worker_timeout = 30.0;
 };
+
+/// Fault injection: this signal (SIGRTMIN + 1) hangs the agent's worker thread only, while
+/// its coordination loop goes on; SIGUSR2 lets it go on. SIGUSR1 hangs both.
+inline int WorkerHangSignal() { return SIGRTMIN + 1; }
 
 class AgentNode : public Role {
  public:
@@ -65,6 +75,10 @@ class AgentNode : public Role {
                        const std::vector<std::string>& removed, const std::string& reason);
   void Reserve(const std::vector<Eigen::AlignedBox3d>& boxes, std::uint64_t request,
                double duration, bool released, std::uint64_t* stamp);
+  // The worker thread's sign of life: it pulses wherever it waits or asks the world.
+  void Pulse();
+  // Main thread: aborts the process when the worker has not pulsed for worker_timeout.
+  void CheckWorker();
   class Port;
 
   CommonOptions common_;
@@ -123,6 +137,8 @@ class AgentNode : public Role {
   double last_done_sim_time_ = 0;  // simulated time when this robot's last task ended
   msg::AgentActivity bidding_over_ = msg::AGENT_READY;  // the activity bidding interrupted
   std::thread worker_;
+  std::atomic<std::int64_t> worker_pulse_ns_{0};  // steady clock, the worker's last pulse
+  double worker_longest_silence_s_ = 0;           // main thread only
 
   dds::Identity identity_;
   std::unique_ptr<dds::Participant> participant_;

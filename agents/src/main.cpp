@@ -10,7 +10,8 @@ int main(int argc, char** argv) {
       argc, argv,
       {"mrtmp-agent", "agent",
        "mrtmp agent: one robot's task and motion planner (fault injection: SIGUSR1 "
-       "makes it hang, alive to DDS but making no progress; SIGUSR2 lets it go on)"},
+       "makes it hang, alive to DDS but making no progress; SIGRTMIN+1 hangs its worker "
+       "thread only; SIGUSR2 lets it go on)"},
       [&](CLI::App& app, mrtmp::CommonOptions& common) {
         app.add_option("--robot", common.instance, "robot id of the scene this agent drives")
             ->required();
@@ -23,6 +24,11 @@ int main(int argc, char** argv) {
             ->capture_default_str();
         app.add_option("--plan-budget", options.plan_budget, "seconds per transit motion plan")
             ->check(CLI::Range(0.05, 600.0))
+            ->capture_default_str();
+        app.add_option("--worker-timeout", options.worker_timeout,
+                       "seconds the worker thread may show no progress before the agent "
+                       "aborts itself so that its targets go to the others (0: never)")
+            ->check(CLI::Range(0.0, 3600.0))
             ->capture_default_str();
         app.add_option("--claim-settle", options.claim_settle,
                        "seconds a motion reservation waits for other agents' claims")

@@ -429,7 +429,9 @@ int Launcher::Run(StopSignal& stop) {
   allocator_args.push_back("--journal");
   allocator_args.push_back(options_.run_dir + "/allocator.journal");
   start("allocator", "allocator", "", "mrtmp-allocator", allocator_args);
-  for (const auto& id : agents_) start("agent " + id, "agent", id, "mrtmp-agent", {"--robot", id});
+  for (const auto& id : agents_)
+    start("agent " + id, "agent", id, "mrtmp-agent",
+          {"--robot", id, "--worker-timeout", fmt::format("{}", options_.worker_timeout)});
   for (const auto& r : scene_.robots) {
     if (std::find(agents_.begin(), agents_.end(), r.id) == agents_.end()) {
       spdlog::info("robot {} has no agent here; start one with: {} {} --robot {}", r.id,

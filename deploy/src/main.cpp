@@ -151,6 +151,12 @@ int main(int argc, char** argv) {
             ->check(CLI::Range(0.0, 3600.0))
             ->capture_default_str();
         run_cmd
+            ->add_option("--worker-timeout", run.worker_timeout,
+                         "seconds an agent's worker thread may show no progress before the "
+                         "agent aborts itself and its targets go to the others (0: never)")
+            ->check(CLI::Range(0.0, 3600.0))
+            ->capture_default_str();
+        run_cmd
             ->add_option("--allocation", run.allocation,
                          "allocation mode: greedy (the paper's), optimal or makespan")
             ->check(CLI::IsMember({"greedy", "optimal", "makespan"}))

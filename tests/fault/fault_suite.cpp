@@ -45,10 +45,11 @@ struct Scenario {
   std::string description;
   std::string executable;  // the process the fault hits: mrtmp-agent, mrtmp-allocator
   std::string robot;       // for an agent: whose
-  // SIGKILL; SIGSTOP (SIGCONT after `pause_s`); or SIGUSR1, which makes an agent hang while
-  // its participant stays alive (SIGUSR2 after `pause_s`).
+  // SIGKILL; SIGSTOP (SIGCONT after `pause_s`); SIGUSR1, which makes an agent hang while
+  // its participant stays alive, or SIGRTMIN+1, which hangs only its worker thread (SIGUSR2
+  // after `pause_s`; 0: never).
   int signal = SIGKILL;
-  double pause_s = 0;                 // SIGSTOP and SIGUSR1 only
+  double pause_s = 0;
   std::vector<std::string> run_args;  // beside the common ones
   std::string detected;               // log line that says the fault was noticed
   std::string recovered;              // log line that says the run recovered; empty: a
@@ -61,7 +62,7 @@ struct Scenario {
   double detect_within_s = 2.0;  // the fault must be noticed this soon
 
   // What ends a SIGSTOP or a SIGUSR1 hang after `pause_s`.
-  int resume_signal() const { return signal == SIGUSR1 ? SIGUSR2 : SIGCONT; }
+  int resume_signal() const { return signal == SIGSTOP ? SIGCONT : SIGUSR2; }
 };
 
 const std::string kAgentGone = "\\[allocator\\] agent r1 is gone";
@@ -76,6 +77,9 @@ const std::vector<Scenario> kScenarios = {
      "mrtmp-agent", "r1", SIGSTOP, 4.0, {}, kAgentGone, "", "", true},
     {"agent-stall", "agent r1 hangs (SIGUSR1: alive to DDS, no progress) for 9 s while its arm moves, then goes on",
      "mrtmp-agent", "r1", SIGUSR1, 9.0, {}, "\\[allocator\\] agent r1 is hung", "", "", true, 7.0},
+    {"worker-stall", "agent r1's worker thread hangs (SIGRTMIN+1) while its arm moves; its coordination loop goes on; it aborts itself after --worker-timeout 4 s and is restarted",
+     "mrtmp-agent", "r1", SIGRTMIN + 1, 0, {"--worker-timeout", "4", "--restart", "agents,allocator,world"},
+     "\\[agent r1\\] .*the worker thread has shown no progress", "", "", true, 6.5},
     {"allocator-kill", "the allocator SIGKILLed while r1's arm moves; restarted, it goes on from its journal",
      "mrtmp-allocator", "", SIGKILL, 0, {}, "\\[agent r\\d\\] the allocator is gone",
      "\\[allocator\\] resumed from journal", "", true},
@@ -253,7 +257,7 @@ Row RunScenario(const Scenario& sc, const Options& o, const std::string& dir) {
           ::kill(pid, sc.signal);
           row.injected_s = since();
           allocation_at_injection = newest_allocation;
-          if (sc.signal == SIGSTOP || sc.signal == SIGUSR1) {
+          if (sc.signal != SIGKILL && sc.pause_s > 0) {
             stopped = pid;
             resume_due = true;
             resume_at =

@@ -27,7 +27,9 @@ namespace og = ompl::geometric;
 namespace {
 
 using Clock = std::chrono::steady_clock;
-double Seconds(Clock::time_point since) { return std::chrono::duration<double>(Clock::now() - since).count(); }
+double Seconds(Clock::time_point since) {
+  return std::chrono::duration<double>(Clock::now() - since).count();
+}
 
 // OMPL's messages as our log lines (once per process).
 class OmplToSpdlog : public ompl::msg::OutputHandler {
@@ -56,12 +58,14 @@ void RouteOmplLog() {
 // Uniform samples from our own seeded generator: plans repeat exactly for a seed.
 class SeededSampler : public ob::StateSampler {
  public:
-  SeededSampler(const ob::StateSpace* space, std::uint64_t seed) : ob::StateSampler(space), rng_(seed) {}
+  SeededSampler(const ob::StateSpace* space, std::uint64_t seed)
+      : ob::StateSampler(space), rng_(seed) {}
   void sampleUniform(ob::State* state) override {
     const auto* rv = space_->as<ob::RealVectorStateSpace>();
     const auto& b = rv->getBounds();
     auto* s = state->as<ob::RealVectorStateSpace::StateType>();
-    for (unsigned i = 0; i < rv->getDimension(); ++i) s->values[i] = rng_.Uniform(b.low[i], b.high[i]);
+    for (unsigned i = 0; i < rv->getDimension(); ++i)
+      s->values[i] = rng_.Uniform(b.low[i], b.high[i]);
   }
   void sampleUniformNear(ob::State* state, const ob::State* near, double distance) override {
     const auto* rv = space_->as<ob::RealVectorStateSpace>();
@@ -69,7 +73,8 @@ class SeededSampler : public ob::StateSampler {
     auto* s = state->as<ob::RealVectorStateSpace::StateType>();
     const auto* n = near->as<ob::RealVectorStateSpace::StateType>();
     for (unsigned i = 0; i < rv->getDimension(); ++i) {
-      s->values[i] = std::clamp(rng_.Uniform(n->values[i] - distance, n->values[i] + distance), b.low[i], b.high[i]);
+      s->values[i] = std::clamp(rng_.Uniform(n->values[i] - distance, n->values[i] + distance),
+                                b.low[i], b.high[i]);
     }
   }
   void sampleGaussian(ob::State* state, const ob::State* mean, double stddev) override {
@@ -93,9 +98,15 @@ class SeededSampler : public ob::StateSampler {
 // shrink when a path fails the dense re-check.
 class StepMotionValidator : public ob::MotionValidator {
  public:
-  StepMotionValidator(const ob::SpaceInformationPtr& si, const std::function<Eigen::VectorXd(const ob::State*)>& to_q,
-                      CollisionChecker* checker, const Eigen::VectorXd* radii, const double* resolution)
-      : ob::MotionValidator(si), to_q_(to_q), checker_(checker), radii_(radii), resolution_(resolution) {}
+  StepMotionValidator(const ob::SpaceInformationPtr& si,
+                      const std::function<Eigen::VectorXd(const ob::State*)>& to_q,
+                      CollisionChecker* checker, const Eigen::VectorXd* radii,
+                      const double* resolution)
+      : ob::MotionValidator(si),
+        to_q_(to_q),
+        checker_(checker),
+        radii_(radii),
+        resolution_(resolution) {}
 
   bool checkMotion(const ob::State* s1, const ob::State* s2) const override {
     const Eigen::VectorXd a = to_q_(s1), b = to_q_(s2);
@@ -104,13 +115,15 @@ class StepMotionValidator : public ob::MotionValidator {
     return ok;
   }
 
-  bool checkMotion(const ob::State* s1, const ob::State* s2, std::pair<ob::State*, double>& last_valid) const override {
+  bool checkMotion(const ob::State* s1, const ob::State* s2,
+                   std::pair<ob::State*, double>& last_valid) const override {
     const Eigen::VectorXd a = to_q_(s1), b = to_q_(s2);
     const int n = StepsFor(a, b, JointStepFor(*radii_, a, b, *resolution_));
     for (int k = 1; k <= n; ++k) {
       if (!checker_->IsStateValid(a + (b - a) * (static_cast<double>(k) / n))) {
         last_valid.second = static_cast<double>(k - 1) / n;
-        if (last_valid.first) si_->getStateSpace()->interpolate(s1, s2, last_valid.second, last_valid.first);
+        if (last_valid.first)
+          si_->getStateSpace()->interpolate(s1, s2, last_valid.second, last_valid.first);
         ++invalid_;
         return false;
       }
@@ -130,19 +143,25 @@ class StepMotionValidator : public ob::MotionValidator {
 
 const char* PlanStatusName(PlanStatus status) {
   switch (status) {
-    case PlanStatus::kSolved: return "solved";
-    case PlanStatus::kStartInvalid: return "start invalid";
-    case PlanStatus::kGoalInvalid: return "goal invalid";
-    case PlanStatus::kGoalUnreachable: return "goal unreachable";
-    case PlanStatus::kTimedOut: return "timed out";
-    case PlanStatus::kPathInvalid: return "path invalid";
+    case PlanStatus::kSolved:
+      return "solved";
+    case PlanStatus::kStartInvalid:
+      return "start invalid";
+    case PlanStatus::kGoalInvalid:
+      return "goal invalid";
+    case PlanStatus::kGoalUnreachable:
+      return "goal unreachable";
+    case PlanStatus::kTimedOut:
+      return "timed out";
+    case PlanStatus::kPathInvalid:
+      return "path invalid";
   }
   return "unknown";
 }
 
 struct MotionPlanner::Impl {
-  std::vector<int> joints;          // entries of q the planner moves
-  Eigen::VectorXd fixed;            // the full q of the current request (other entries)
+  std::vector<int> joints;  // entries of q the planner moves
+  Eigen::VectorXd fixed;    // the full q of the current request (other entries)
   std::shared_ptr<ob::RealVectorStateSpace> space;
   ob::SpaceInformationPtr si;
   ob::PlannerPtr planner;
@@ -162,8 +181,9 @@ struct MotionPlanner::Impl {
   }
 };
 
-MotionPlanner::MotionPlanner(std::shared_ptr<const RobotModel> model, std::unique_ptr<CollisionChecker> checker,
-                             const std::string& tip_link, PlannerOptions options)
+MotionPlanner::MotionPlanner(std::shared_ptr<const RobotModel> model,
+                             std::unique_ptr<CollisionChecker> checker, const std::string& tip_link,
+                             PlannerOptions options)
     : model_(std::move(model)),
       checker_(std::move(checker)),
       ik_(model_, tip_link),
@@ -185,11 +205,13 @@ MotionPlanner::MotionPlanner(std::shared_ptr<const RobotModel> model, std::uniqu
   });
   impl_->si = std::make_shared<ob::SpaceInformation>(impl_->space);
   CollisionChecker* c = checker_.get();
-  impl_->si->setStateValidityChecker([impl, c](const ob::State* s) { return c->IsStateValid(impl->ToQ(s)); });
+  impl_->si->setStateValidityChecker(
+      [impl, c](const ob::State* s) { return c->IsStateValid(impl->ToQ(s)); });
   impl_->resolution = options_.planning_resolution;
   impl_->radii = checker_->MotionRadii();
   impl_->si->setMotionValidator(std::make_shared<StepMotionValidator>(
-      impl_->si, [impl](const ob::State* s) { return impl->ToQ(s); }, c, &impl_->radii, &impl_->resolution));
+      impl_->si, [impl](const ob::State* s) { return impl->ToQ(s); }, c, &impl_->radii,
+      &impl_->resolution));
   impl_->si->setup();
   const std::string& name = options_.planner;
   if (name == "rrtconnect") {
@@ -201,14 +223,14 @@ MotionPlanner::MotionPlanner(std::shared_ptr<const RobotModel> model, std::uniqu
   } else if (name == "kpiece1") {
     impl_->planner = std::make_shared<og::KPIECE1>(impl_->si);
   } else {
-    throw ConfigError("planner options", "planner", name, "expected rrtconnect, rrt, bitrrt or kpiece1");
+    throw ConfigError("planner options", "planner", name,
+                      "expected rrtconnect, rrt, bitrrt or kpiece1");
   }
 }
 
 MotionPlanner::~MotionPlanner() = default;
 
 namespace {
-
 
 // A point at arc-length fraction `u` along a path, and the segment it lies on.
 std::pair<Eigen::VectorXd, std::size_t> PointAt(const std::vector<Eigen::VectorXd>& path,
@@ -231,20 +253,23 @@ std::optional<std::string> MotionPlanner::CheckStart(const Eigen::VectorXd& star
   return std::nullopt;
 }
 
-std::optional<std::string> MotionPlanner::CheckPath(const std::vector<Eigen::VectorXd>& path) const {
+std::optional<std::string> MotionPlanner::CheckPath(
+    const std::vector<Eigen::VectorXd>& path) const {
   const Eigen::VectorXd radii = checker_->MotionRadii();
   for (std::size_t i = 0; i + 1 < path.size(); ++i) {
     const double fine = JointStepFor(radii, path[i], path[i + 1], options_.check_resolution);
     if (checker_->IsMotionValid(path[i], path[i + 1], fine)) continue;
     const auto at = checker_->FirstInvalidState(path[i], path[i + 1], options_.check_resolution);
     return fmt::format("segment {} of {} fails the re-check at {} m: {}", i, path.size() - 1,
-                       options_.check_resolution, at ? checker_->Explain(*at) : std::string("near contact"));
+                       options_.check_resolution,
+                       at ? checker_->Explain(*at) : std::string("near contact"));
   }
   return std::nullopt;
 }
 
 PlanResult MotionPlanner::Plan(const PlanRequest& request) {
   const auto t0 = Clock::now();
+  if (options_.heartbeat) options_.heartbeat();
   PlanResult result;
   CollisionChecker& checker = *checker_;
   const int nq = model_->num_q();
@@ -266,7 +291,8 @@ PlanResult MotionPlanner::Plan(const PlanRequest& request) {
     }
     // The goal moves only the planned joints; the others keep the start's values.
     for (int i = 0; i < nq; ++i) {
-      if (std::find(impl_->joints.begin(), impl_->joints.end(), i) == impl_->joints.end()) goal[i] = request.start[i];
+      if (std::find(impl_->joints.begin(), impl_->joints.end(), i) == impl_->joints.end())
+        goal[i] = request.start[i];
     }
     if (!checker.IsStateValid(goal)) {
       result.status = PlanStatus::kGoalInvalid;
@@ -277,11 +303,12 @@ PlanResult MotionPlanner::Plan(const PlanRequest& request) {
   } else if (request.goal_pose) {
     IkOptions ik = options_.ik;
     ik.seed = seed;
-    const IkResult r =
-        ik_.Solve(*request.goal_pose, request.start, ik, [&](const Eigen::VectorXd& q) { return checker.IsStateValid(q); });
+    const IkResult r = ik_.Solve(*request.goal_pose, request.start, ik,
+                                 [&](const Eigen::VectorXd& q) { return checker.IsStateValid(q); });
     if (r.status != IkStatus::kSolved) {
       result.status = PlanStatus::kGoalUnreachable;
-      result.detail = fmt::format("no collision-free IK solution ({}, {} attempts)", IkStatusName(r.status), r.attempts);
+      result.detail = fmt::format("no collision-free IK solution ({}, {} attempts)",
+                                  IkStatusName(r.status), r.attempts);
       result.planning_s = Seconds(t0);
       return result;
     }
@@ -301,7 +328,8 @@ PlanResult MotionPlanner::Plan(const PlanRequest& request) {
     impl_->resolution = resolution;
     std::vector<Eigen::VectorXd> path;
     const auto t_search = Clock::now();
-    if (checker.IsMotionValid(request.start, goal, JointStepFor(impl_->radii, request.start, goal, resolution))) {
+    if (checker.IsMotionValid(request.start, goal,
+                              JointStepFor(impl_->radii, request.start, goal, resolution))) {
       path = {request.start, goal};
       result.direct = true;
     } else {
@@ -317,12 +345,21 @@ PlanResult MotionPlanner::Plan(const PlanRequest& request) {
       impl_->planner->setProblemDefinition(pdef);
       if (!impl_->planner->isSetup()) impl_->planner->setup();
       const double remaining = std::max(0.0, request.time_budget - result.planning_s);
-      const ob::PlannerStatus status = impl_->planner->solve(ob::timedPlannerTerminationCondition(remaining));
+      ob::PlannerTerminationCondition ptc = ob::timedPlannerTerminationCondition(remaining);
+      if (options_.heartbeat) {
+        ptc = ob::plannerOrTerminationCondition(
+            ptc, ob::PlannerTerminationCondition([beat = options_.heartbeat] {
+              beat();
+              return false;
+            }));
+      }
+      const ob::PlannerStatus status = impl_->planner->solve(ptc);
       result.planning_s += Seconds(t_search);
       if (status != ob::PlannerStatus::EXACT_SOLUTION) {
         result.status = rejected ? PlanStatus::kPathInvalid : PlanStatus::kTimedOut;
         result.detail = rejected ? *rejected + "; no finer path within the budget"
-                                 : fmt::format("no path within {:.3f} s ({})", request.time_budget, status.asString());
+                                 : fmt::format("no path within {:.3f} s ({})", request.time_budget,
+                                               status.asString());
         return result;
       }
       auto* solution = pdef->getSolutionPath()->as<og::PathGeometric>();
@@ -371,11 +408,13 @@ PlanResult MotionPlanner::PlanLinear(const Eigen::VectorXd& start, const Pose& t
   std::vector<Eigen::VectorXd> path{start};
   for (int k = 1; k <= n; ++k) {
     const double f = static_cast<double>(k) / n;
-    const Pose X = MakePose(from.translation() + f * (target.translation() - from.translation()), q_from.slerp(f, q_to));
+    const Pose X = MakePose(from.translation() + f * (target.translation() - from.translation()),
+                            q_from.slerp(f, q_to));
     const IkResult r = ik_.Solve(X, path.back(), ik);
     if (r.status != IkStatus::kSolved) {
       result.status = PlanStatus::kGoalUnreachable;
-      result.detail = fmt::format("no IK solution {:.3f} m along the line ({})", f * length, IkStatusName(r.status));
+      result.detail = fmt::format("no IK solution {:.3f} m along the line ({})", f * length,
+                                  IkStatusName(r.status));
       result.planning_s = Seconds(t0);
       return result;
     }
@@ -402,14 +441,16 @@ PlanResult MotionPlanner::PlanLinear(const Eigen::VectorXd& start, const Pose& t
   return result;
 }
 
-void MotionPlanner::Simplify(std::vector<Eigen::VectorXd>& path, double resolution, std::uint64_t seed) {
+void MotionPlanner::Simplify(std::vector<Eigen::VectorXd>& path, double resolution,
+                             std::uint64_t seed) {
   CollisionChecker& checker = *checker_;
   SeededRandom rng(seed ^ 0x5bd1e995);
   // Shortcuts between random points of the path, then drop vertices that a straight
   // segment can skip. Deterministic: our own generator.
   for (int miss = 0, tries = 0; miss < 8 && tries < 40 && path.size() > 2; ++tries) {
     std::vector<double> cum{0};
-    for (std::size_t i = 0; i + 1 < path.size(); ++i) cum.push_back(cum.back() + (path[i + 1] - path[i]).norm());
+    for (std::size_t i = 0; i + 1 < path.size(); ++i)
+      cum.push_back(cum.back() + (path[i + 1] - path[i]).norm());
     double u = rng.Uniform(), v = rng.Uniform();
     if (u > v) std::swap(u, v);
     const auto [a, ia] = PointAt(path, cum, u);
@@ -426,7 +467,8 @@ void MotionPlanner::Simplify(std::vector<Eigen::VectorXd>& path, double resoluti
     miss = 0;
   }
   for (std::size_t i = 1; i + 1 < path.size();) {
-    if (checker.IsMotionValid(path[i - 1], path[i + 1], JointStepFor(impl_->radii, path[i - 1], path[i + 1], resolution))) {
+    if (checker.IsMotionValid(path[i - 1], path[i + 1],
+                              JointStepFor(impl_->radii, path[i - 1], path[i + 1], resolution))) {
       path.erase(path.begin() + i);
     } else {
       ++i;

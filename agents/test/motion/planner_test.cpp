@@ -10,7 +10,9 @@ namespace mrtmp::motion::test {
 namespace {
 
 // Turning the base from -1.2 to 1.2 rad would sweep the hand through this wall.
-std::vector<Obstacle> Wall() { return {{"wall", Shape::Box(0.02, 0.4, 1.0), MakePose({0.30, 0, 0.5}, 0, 0, 0)}}; }
+std::vector<Obstacle> Wall() {
+  return {{"wall", Shape::Box(0.02, 0.4, 1.0), MakePose({0.30, 0, 0.5}, 0, 0, 0)}};
+}
 
 Eigen::VectorXd Turned(double q0) {
   Eigen::VectorXd q = Ready();
@@ -19,7 +21,8 @@ Eigen::VectorXd Turned(double q0) {
 }
 
 MotionPlanner Planner(const std::vector<Obstacle>& obstacles, PlannerOptions options = {}) {
-  return MotionPlanner(PandaModel(), std::make_unique<FclChecker>(PandaModel(), Pose::Identity(), obstacles),
+  return MotionPlanner(PandaModel(),
+                       std::make_unique<FclChecker>(PandaModel(), Pose::Identity(), obstacles),
                        "panda_hand_tcp", options);
 }
 
@@ -51,6 +54,22 @@ TEST(PlannerTest, PlansAroundAWallAndThePathPassesAnIndependentCheck) {
   for (const auto& q : r.path) EXPECT_DOUBLE_EQ(q[7], 0.04) << "the finger is not planned";
 }
 
+TEST(PlannerTest, TheHeartbeatBeatsDuringTheSearchAndChangesNothing) {
+  int beats = 0;
+  PlannerOptions beating;
+  beating.heartbeat = [&] { ++beats; };
+  MotionPlanner planner = Planner(Wall(), beating);
+  const PlanResult r = planner.Plan({Turned(-1.2), Turned(1.2), std::nullopt, 5.0});
+  ASSERT_EQ(r.status, PlanStatus::kSolved) << r.detail;
+  ASSERT_FALSE(r.direct);
+  EXPECT_GT(beats, 1) << "once for the request, then at the search's steps";
+  // The same request without a heartbeat gives the same path: it only watches.
+  MotionPlanner quiet = Planner(Wall());
+  const PlanResult q = quiet.Plan({Turned(-1.2), Turned(1.2), std::nullopt, 5.0});
+  ASSERT_EQ(q.path.size(), r.path.size());
+  for (std::size_t i = 0; i < q.path.size(); ++i) EXPECT_TRUE(q.path[i].isApprox(r.path[i]));
+}
+
 TEST(PlannerTest, InfeasibleRequestsFailFastWithTheReason) {
   MotionPlanner planner = Planner(Wall());
   // Start in collision: the hand in the wall.
@@ -62,8 +81,10 @@ TEST(PlannerTest, InfeasibleRequestsFailFastWithTheReason) {
   EXPECT_NE(bad_goal.detail.find("wall"), std::string::npos);
   Eigen::VectorXd beyond = Turned(1.2);
   beyond[3] = 0.5;
-  EXPECT_EQ(planner.Plan({Turned(1.2), beyond, std::nullopt, 5.0}).status, PlanStatus::kGoalInvalid);
-  const PlanResult far = planner.Plan({Turned(1.2), std::nullopt, MakePose({2, 0, 0.5}, 0, 0, 0), 5.0});
+  EXPECT_EQ(planner.Plan({Turned(1.2), beyond, std::nullopt, 5.0}).status,
+            PlanStatus::kGoalInvalid);
+  const PlanResult far =
+      planner.Plan({Turned(1.2), std::nullopt, MakePose({2, 0, 0.5}, 0, 0, 0), 5.0});
   EXPECT_EQ(far.status, PlanStatus::kGoalUnreachable);
   // All four answered without planning: far below the 5 s budget each.
   for (const auto* r : {&bad_start, &bad_goal, &far}) EXPECT_LT(r->planning_s, 0.5);
@@ -96,7 +117,8 @@ TEST(PlannerTest, SameSeedSamePath) {
   const PlanResult rb = b.Plan({Turned(-1.2), Turned(1.2), std::nullopt, 5.0});
   ASSERT_EQ(ra.status, PlanStatus::kSolved);
   ASSERT_EQ(ra.path.size(), rb.path.size());
-  for (std::size_t i = 0; i < ra.path.size(); ++i) EXPECT_TRUE(ra.path[i].isApprox(rb.path[i], 0)) << i;
+  for (std::size_t i = 0; i < ra.path.size(); ++i)
+    EXPECT_TRUE(ra.path[i].isApprox(rb.path[i], 0)) << i;
 }
 
 TEST(PlannerTest, UnknownPlannerIsAConfigError) {
@@ -126,10 +148,12 @@ TEST(TrajectoryTest, StaysWithinLimitsAndPassesEveryWaypoint) {
   EXPECT_TRUE(traj.q.front().isApprox(path.front()));
   EXPECT_TRUE(traj.q.back().isApprox(path.back()));
   double expected = 0;
-  for (std::size_t i = 0; i + 1 < path.size(); ++i) expected += SegmentDuration(path[i + 1] - path[i], vmax, amax);
+  for (std::size_t i = 0; i + 1 < path.size(); ++i)
+    expected += SegmentDuration(path[i + 1] - path[i], vmax, amax);
   EXPECT_NEAR(traj.duration(), expected, 1e-9);
   // A 1.5 rad turn of joint 1 alone: ramp 0.145 s at 15 rad/s^2 to 2.175 rad/s.
-  EXPECT_NEAR(SegmentDuration(Turned(0.3) - Turned(-1.2), vmax, amax), 1.5 / 2.175 + 2.175 / 15, 1e-9);
+  EXPECT_NEAR(SegmentDuration(Turned(0.3) - Turned(-1.2), vmax, amax), 1.5 / 2.175 + 2.175 / 15,
+              1e-9);
   for (std::size_t k = 0; k < traj.t.size(); ++k) {
     EXPECT_LE((traj.qd[k].cwiseAbs() - vmax).maxCoeff(), 1e-9);
     if (k > 0) {
@@ -142,7 +166,8 @@ TEST(TrajectoryTest, StaysWithinLimitsAndPassesEveryWaypoint) {
   // Every waypoint is a sample where the arm is at rest.
   for (const auto& w : path) {
     bool hit = false;
-    for (std::size_t k = 0; k < traj.q.size(); ++k) hit |= traj.q[k].isApprox(w, 1e-12) && traj.qd[k].norm() < 1e-12;
+    for (std::size_t k = 0; k < traj.q.size(); ++k)
+      hit |= traj.q[k].isApprox(w, 1e-12) && traj.qd[k].norm() < 1e-12;
     EXPECT_TRUE(hit);
   }
 }
@@ -169,7 +194,8 @@ TEST(PlanLinearTest, ApproachIsAStraightLine) {
     const Pose X = model->LinkPose(q, tcp);
     const Eigen::Vector3d off = X.translation() - a;
     EXPECT_LT((off - off.dot(d) * d).norm(), 1e-3) << "on the line";
-    EXPECT_LT(Eigen::AngleAxisd(X.rotation() * from.rotation().transpose()).angle(), 2e-3) << "orientation kept";
+    EXPECT_LT(Eigen::AngleAxisd(X.rotation() * from.rotation().transpose()).angle(), 2e-3)
+        << "orientation kept";
   }
   EXPECT_LT((model->LinkPose(r.path.back(), tcp).translation() - to.translation()).norm(), 1e-3);
   EXPECT_TRUE(Valid({}, r.path));
@@ -185,7 +211,9 @@ TEST(PlanLinearTest, BlockedOrUnreachableLinesAreRefused) {
   MotionPlanner free = Planner({});
   EXPECT_EQ(free.PlanLinear(start, far).status, PlanStatus::kGoalUnreachable);
   // A plate across the line, 5 cm ahead of the hand.
-  const std::vector<Obstacle> plate{{"plate", Shape::Box(0.01, 0.3, 0.3), MakePose(from.translation() + Eigen::Vector3d(0.05, 0, 0), 0, 0, 0)}};
+  const std::vector<Obstacle> plate{
+      {"plate", Shape::Box(0.01, 0.3, 0.3),
+       MakePose(from.translation() + Eigen::Vector3d(0.05, 0, 0), 0, 0, 0)}};
   MotionPlanner blocked = Planner(plate);
   Pose ahead = from;
   ahead.translation().x() += 0.10;

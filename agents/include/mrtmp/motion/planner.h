@@ -8,6 +8,7 @@
 /// reported without planning.
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -38,6 +39,10 @@ struct PlannerOptions {
   /// planners also draw from OMPL's own generator.
   std::uint64_t seed = 1;
   IkOptions ik;
+  /// Called on the planning thread at the start of every request and at every step of a
+  /// search, e.g. to tell a watchdog that planning goes on (see AgentNode's worker
+  /// timeout). Empty: none.
+  std::function<void()> heartbeat;
 };
 
 enum class PlanStatus {
@@ -52,10 +57,11 @@ enum class PlanStatus {
 const char* PlanStatusName(PlanStatus status);
 
 struct PlanRequest {
-  Eigen::VectorXd start;                 ///< every joint; those off the chain stay fixed
-  std::optional<Eigen::VectorXd> goal;   ///< a joint goal ...
-  std::optional<Pose> goal_pose;         ///< ... or the tip's pose in the robot's base frame
-  double time_budget = 1.0;              ///< s for planning: checks, IK, searches (not simplification or re-checks)
+  Eigen::VectorXd start;                ///< every joint; those off the chain stay fixed
+  std::optional<Eigen::VectorXd> goal;  ///< a joint goal ...
+  std::optional<Pose> goal_pose;        ///< ... or the tip's pose in the robot's base frame
+  /// s for planning: checks, IK, searches (not simplification or re-checks)
+  double time_budget = 1.0;
 };
 
 struct PlanResult {
@@ -64,8 +70,8 @@ struct PlanResult {
   std::string detail;                 ///< why it failed, with what collides
   double planning_s = 0;              ///< IK and search (all attempts)
   double simplify_s = 0;
-  double check_s = 0;                 ///< the dense re-check
-  bool direct = false;                ///< the straight segment was valid: no search needed
+  double check_s = 0;   ///< the dense re-check
+  bool direct = false;  ///< the straight segment was valid: no search needed
 };
 
 /// Not thread-safe: one planner per thread (checkers clone).
