@@ -9,6 +9,7 @@
 
 #include <fmt/format.h>
 
+#include "mrtmp/common/clock.h"
 #include "mrtmp/motion/fcl_checker.h"
 #include "mrtmp/motion/trajectory.h"
 
@@ -21,10 +22,6 @@ using motion::MotionPlanner;
 using motion::PlanRequest;
 using motion::PlanResult;
 using motion::PlanStatus;
-
-double Since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
 
 // A held object slightly shorter than it is (by the padding and 3 mm at each end): it
 // stands on the table when grasped and on the safe region when released, contacts the
@@ -399,17 +396,17 @@ QueryResult MotionLayer::PlanPick(const WorldSnapshot& world, const std::string&
       r.status = QueryStatus::kPlanned;
       r.angle = angle;
       r.X_TO = g->X_TO;
-      r.planning_s = Since(t0);
+      r.planning_s = SecondsSince(t0);
       return r;
     }
   }
-  r.planning_s = Since(t0);
+  r.planning_s = SecondsSince(t0);
   // Is it out of reach, or is something in the way?
   r.blockers = GraspBlockers(world, object);
   if (!r.blockers.empty()) {
     r.status = QueryStatus::kBlocked;
     r.detail = fmt::format("every grasp of {} touches other objects ({})", object, last);
-    r.planning_s = Since(t0);
+    r.planning_s = SecondsSince(t0);
     return r;
   }
   if (!any_reachable) last = "no grasp is reachable: " + last;
@@ -535,7 +532,7 @@ QueryResult MotionLayer::PlanPlace(const WorldSnapshot& world, const std::string
     m.Append(mo, up_path, options_.dt);
     r.status = QueryStatus::kPlanned;
     r.slot = name;
-    r.planning_s = Since(t0);
+    r.planning_s = SecondsSince(t0);
     return Try::kPlanned;
   };
   const auto& targets = world.scene.targets;
@@ -609,7 +606,7 @@ QueryResult MotionLayer::PlanPlace(const WorldSnapshot& world, const std::string
           : fmt::format("{} ({} slots taken, {} out of reach)", last, n_taken, n_unreachable);
   if (is_target || !may_set_aside) {
     r.detail = slots_note;  // a target is picked into a safe region, never set aside
-    r.planning_s = Since(t0);
+    r.planning_s = SecondsSince(t0);
     return r;
   }
   // Every slot this arm reaches is taken: the object is set aside on the table, off the
@@ -624,7 +621,7 @@ QueryResult MotionLayer::PlanPlace(const WorldSnapshot& world, const std::string
   }
   r.detail = spots_tried == 0 ? slots_note + "; no free table spot off the targets' ways"
                               : slots_note + "; on the table: " + last;
-  r.planning_s = Since(t0);
+  r.planning_s = SecondsSince(t0);
   return r;
 }
 
@@ -644,7 +641,7 @@ QueryResult MotionLayer::PlanHome(const WorldSnapshot& world,
   MotionPlanner p(model_, m.Checker(*this, world, {}), options_.tool_link, options_.planner);
   ++r.plans;
   const PlanResult transit = p.Plan(PlanRequest{q0, goal, std::nullopt, options_.plan_budget});
-  r.planning_s = Since(t0);
+  r.planning_s = SecondsSince(t0);
   if (transit.status != PlanStatus::kSolved) {
     r.detail = fmt::format("home: {} {}", motion::PlanStatusName(transit.status), transit.detail);
     return r;

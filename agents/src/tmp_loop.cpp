@@ -7,15 +7,13 @@
 #include <fmt/ranges.h>
 #include <spdlog/spdlog.h>
 
+#include "mrtmp/common/clock.h"
+
 namespace mrtmp::agents {
 
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-double Since(Clock::time_point t0) {
-  return std::chrono::duration<double>(Clock::now() - t0).count();
-}
 
 bool OnTable(const WorldSnapshot& w, const std::string& id) {
   auto it = w.status.find(id);
@@ -124,7 +122,7 @@ TaskOutcome TaskRunner::Run(const Task& task, const Progress& progress) {
       const auto t0 = Clock::now();
       ++st.executions;
       const auto e = world_.Execute(r.motion);
-      st.execution_wall_s += Since(t0);
+      st.execution_wall_s += SecondsSince(t0);
       st.execution_sim_s += e.sim_seconds;
       if (e.status == WorldPort::ExecStatus::kDone) {
         if (a.name == "pick") X_TO = r.X_TO;
@@ -183,7 +181,7 @@ TaskOutcome TaskRunner::Run(const Task& task, const Progress& progress) {
     }
     task::Bindings b = {{"target", {task.target}}, {"blocker", candidates}};
     net.Augment(b, reason);
-    st.graph_s += Since(t0);
+    st.graph_s += SecondsSince(t0);
     st.depth = net.depth();
     say(fmt::format("graph {}: {}; candidates to move [{}]", net.depth(), reason,
                     fmt::join(candidates, ", ")));
@@ -252,7 +250,7 @@ TaskOutcome TaskRunner::Run(const Task& task, const Progress& progress) {
     }
     const auto t0 = Clock::now();
     const auto choice = net.Next();
-    st.search_s += Since(t0);
+    st.search_s += SecondsSince(t0);
     if (!choice) {
       // Nothing feasible here. Other robots' share of the blockers: wait for them.
       const WorldSnapshot w = world_.Sense();
@@ -264,7 +262,7 @@ TaskOutcome TaskRunner::Run(const Task& task, const Progress& progress) {
           helpers_moved_at = Clock::now();
         }
         // Wait while the helpers make progress; when they stop, their share is this robot's.
-        if (theirs > 0 && Since(helpers_moved_at) < options_.wait_for_helpers) {
+        if (theirs > 0 && SecondsSince(helpers_moved_at) < options_.wait_for_helpers) {
           if (!world_.Wait(0.5)) continue;
           augment("waited for the other robots' share of the blockers");
           continue;
