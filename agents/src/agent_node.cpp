@@ -167,6 +167,13 @@ AgentNode::AgentNode(const CommonOptions& common, const AgentOptions& options)
       robot_id_(common.instance),
       started_at_(NowIso8601()),
       view_(common.instance) {
+  if (options.worker_timeout > 0 && options.worker_timeout < options.claim_settle + 3) {
+    // The worker waits out --claim-settle in one piece: a shorter timeout would abort a
+    // healthy agent.
+    throw ConfigError(
+        "command line", "--worker-timeout", fmt::format("{}", options.worker_timeout),
+        fmt::format("must be 0 or at least --claim-settle + 3 s ({} s)", options.claim_settle + 3));
+  }
   // A bad domain file is bad configuration: refused before anything starts.
   domain_ = task::Domain::Load(ResolveDataUri(options.task_domain, std::filesystem::current_path()),
                                KnownActions());
@@ -596,7 +603,10 @@ int AgentNode::Run(StopSignal& stop) {
                common_.domain_id);
   InstallHangSignals();
   Pulse();
-  worker_ = std::thread([this, &stop] { Work(stop); });
+  worker_ = std::thread([this, &stop] {
+    Work(stop);
+    worker_done_ = true;
+  });
   while (true) {
     if (stop.WaitFor(10ms)) {
       code = 128 + stop.signal_number();
@@ -680,6 +690,14 @@ int AgentNode::Run(StopSignal& stop) {
   {
     std::lock_guard<std::mutex> lock(mutex_);
     cv_.notify_all();
+  }
+  // A hung worker would hold the process for ever: it gets a while, then is left behind.
+  for (int i = 0; i < 1000 && !worker_done_; ++i) std::this_thread::sleep_for(10ms);
+  if (!worker_done_) {
+    spdlog::error("the worker thread did not stop within 10 s: exiting without it");
+    WriteReport(common_.report_path, Report());
+    spdlog::default_logger()->flush();
+    std::_Exit(code == kExitOk ? kExitFailure : code);
   }
   if (worker_.joinable()) worker_.join();
   {
@@ -840,7 +858,13 @@ WorldPort::ExecOutcome AgentNode::ExecuteMotion(const ArmMotion& m, MotionLayer&
   }
   std::uint64_t stamp = 0;
   Reserve(boxes, request, m.duration(), false, &stamp);
-  if (!reservation_writer_->WaitForAcknowledgments(std::chrono::seconds(5))) {
+  bool acknowledged = false;
+  for (int s = 0; s < 5 && !acknowledged; ++s) {
+    Pulse();
+    acknowledged = reservation_writer_->WaitForAcknowledgments(std::chrono::seconds(1));
+  }
+  Pulse();
+  if (!acknowledged) {
     Reserve({}, request, 0, true, nullptr);
     return {Status::kConflict, "the other agents did not receive the claim in time", 0};
   }
@@ -969,7 +993,7 @@ WorldPort::ExecOutcome AgentNode::ExecuteMotion(const ArmMotion& m, MotionLayer&
       // The world's arm and object states may trail its result: wait for them, so that
       // the next plan starts where the arm is.
       const Eigen::VectorXd& end = m.path.back();
-      cv_.wait_for(lock, std::chrono::seconds(3), [&] {
+      const auto arrived = [&] {
         if (out.status != Status::kDone) return true;
         const auto& arm = view_.own_arm();
         if (!arm || arm->held_object != m.held_after) return false;
@@ -980,7 +1004,8 @@ WorldPort::ExecOutcome AgentNode::ExecuteMotion(const ArmMotion& m, MotionLayer&
           if (std::abs(arm->positions[i] - end[j]) > 1e-3) return false;
         }
         return true;
-      });
+      };
+      for (int s = 0; s < 3 && !cv_.wait_for(lock, std::chrono::seconds(1), arrived); ++s) Pulse();
     } else {
       out.status = Status::kStopped;
     }
@@ -1001,29 +1026,50 @@ void AgentNode::Pulse() {
 // the coordination loop still answers for the process: the allocator would wait on it for
 // ever. Nothing can unstick a thread, so the process gives itself up the way a watchdog
 // would: it says why, publishes its failure, writes its report and aborts (SIGABRT; the
-// launcher restarts it with --restart agents), and its targets go to the others.
+// launcher restarts it with --restart agents), and its targets go to the others. A worker
+// stuck holding mutex_ stops this loop too; the allocator's --hang-timeout catches that.
 void AgentNode::CheckWorker() {
+  const auto now = Clock::now().time_since_epoch();
+  const auto since_last_check = now - last_check_;
+  last_check_ = now;
+  if (since_last_check > std::chrono::seconds(1)) {
+    // This loop itself stood still (SIGSTOP, a hang, starvation): so did the worker, most
+    // likely. Its silence counts from now.
+    worker_pulse_ns_.store(std::chrono::duration_cast<std::chrono::nanoseconds>(now).count(),
+                           std::memory_order_relaxed);
+    return;
+  }
   const std::chrono::nanoseconds last(worker_pulse_ns_.load(std::memory_order_relaxed));
-  const double silence =
-      std::chrono::duration<double>(Clock::now().time_since_epoch() - last).count();
-  msg::AgentStatus status;
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    worker_longest_silence_s_ = std::max(worker_longest_silence_s_, silence);
-    if (options_.worker_timeout <= 0 || silence <= options_.worker_timeout) return;
-    failure_ = fmt::format(
-        "the worker thread has shown no progress for {:.1f} s (--worker-timeout {} s) while on "
-        "'{}': aborting this process",
-        silence, options_.worker_timeout, current_task_.empty() ? "no task" : current_task_);
+  const double silence = std::chrono::duration<double>(now - last).count();
+  worker_longest_silence_s_ = std::max(worker_longest_silence_s_, silence);
+  if (options_.worker_timeout <= 0 || silence <= options_.worker_timeout) return;
+
+  // Give up within 5 s whatever blocks below (a full log pipe, the lock): SIGALRM aborts.
+  struct sigaction action {};
+  action.sa_handler = [](int) { std::abort(); };
+  ::sigaction(SIGALRM, &action, nullptr);
+  ::alarm(5);
+  const std::string why = fmt::format(
+      "the worker thread has shown no progress for {:.1f} s (--worker-timeout {} s): "
+      "aborting this process",
+      silence, options_.worker_timeout);
+  spdlog::critical("{}", why);
+  std::unique_lock<std::mutex> lock(mutex_, std::defer_lock);
+  for (int i = 0; i < 200 && !lock.try_lock(); ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  if (lock.owns_lock()) {
+    failure_ = why + (current_task_.empty() ? "" : " (it was on " + current_task_ + ")");
     activity_ = msg::AGENT_FAILED;
     ++revision_;
-    status = StatusMessage();
+    msg::AgentStatus status = StatusMessage();
+    lock.unlock();
+    status_writer_->Write(status);
+    status_writer_->WaitForAcknowledgments(std::chrono::seconds(1));
+    WriteReport(common_.report_path, Report());
+  } else {
+    spdlog::critical("the worker holds the agent's lock: no report");
   }
-  spdlog::critical("{}", failure_);
-  status_writer_->Write(status);
-  status_writer_->WaitForAcknowledgments(std::chrono::seconds(1));
-  WriteReport(common_.report_path, Report());
-  spdlog::shutdown();  // flushes the log
+  spdlog::default_logger()->flush();
   std::abort();
 }
 

@@ -137,8 +137,10 @@ class AgentNode : public Role {
   double last_done_sim_time_ = 0;  // simulated time when this robot's last task ended
   msg::AgentActivity bidding_over_ = msg::AGENT_READY;  // the activity bidding interrupted
   std::thread worker_;
-  std::atomic<std::int64_t> worker_pulse_ns_{0};  // steady clock, the worker's last pulse
-  double worker_longest_silence_s_ = 0;           // main thread only
+  std::atomic<std::int64_t> worker_pulse_ns_{0};      // steady clock, the worker's last pulse
+  double worker_longest_silence_s_ = 0;               // main thread only
+  std::chrono::steady_clock::duration last_check_{};  // of CheckWorker; main thread only
+  std::atomic<bool> worker_done_{false};              // Work() has returned
 
   dds::Identity identity_;
   std::unique_ptr<dds::Participant> participant_;

@@ -15,6 +15,7 @@
 #include <ompl/geometric/planners/rrt/RRTConnect.h>
 #include <ompl/util/Console.h>
 
+#include "mrtmp/common/clock.h"
 #include "mrtmp/common/error.h"
 #include "mrtmp/common/logging.h"
 #include "mrtmp/common/scene_generator.h"
@@ -27,9 +28,6 @@ namespace og = ompl::geometric;
 namespace {
 
 using Clock = std::chrono::steady_clock;
-double Seconds(Clock::time_point since) {
-  return std::chrono::duration<double>(Clock::now() - since).count();
-}
 
 // OMPL's messages as our log lines (once per process).
 class OmplToSpdlog : public ompl::msg::OutputHandler {
@@ -276,7 +274,7 @@ PlanResult MotionPlanner::Plan(const PlanRequest& request) {
   if (const auto why = CheckStart(request.start)) {
     result.status = PlanStatus::kStartInvalid;
     result.detail = *why;
-    result.planning_s = Seconds(t0);
+    result.planning_s = SecondsSince(t0);
     return result;
   }
   const std::uint64_t seed = options_.seed * 0x9e3779b97f4a7c15ull + plans_++;
@@ -286,7 +284,7 @@ PlanResult MotionPlanner::Plan(const PlanRequest& request) {
     if (goal.size() != nq) {
       result.status = PlanStatus::kGoalInvalid;
       result.detail = fmt::format("goal has {} values, the robot {}", goal.size(), nq);
-      result.planning_s = Seconds(t0);
+      result.planning_s = SecondsSince(t0);
       return result;
     }
     // The goal moves only the planned joints; the others keep the start's values.
@@ -297,7 +295,7 @@ PlanResult MotionPlanner::Plan(const PlanRequest& request) {
     if (!checker.IsStateValid(goal)) {
       result.status = PlanStatus::kGoalInvalid;
       result.detail = "goal invalid: " + checker.Explain(goal);
-      result.planning_s = Seconds(t0);
+      result.planning_s = SecondsSince(t0);
       return result;
     }
   } else if (request.goal_pose) {
@@ -309,14 +307,14 @@ PlanResult MotionPlanner::Plan(const PlanRequest& request) {
       result.status = PlanStatus::kGoalUnreachable;
       result.detail = fmt::format("no collision-free IK solution ({}, {} attempts)",
                                   IkStatusName(r.status), r.attempts);
-      result.planning_s = Seconds(t0);
+      result.planning_s = SecondsSince(t0);
       return result;
     }
     goal = r.q;
   } else {
     throw std::invalid_argument("PlanRequest: give a goal or a goal_pose");
   }
-  result.planning_s = Seconds(t0);  // checks and IK so far; searches add to it
+  result.planning_s = SecondsSince(t0);  // checks and IK so far; searches add to it
 
   // Search, simplify, re-check densely; should the re-check fail (an obstacle thinner than
   // the planning resolution), again with a finer one, down to the re-check's own. The
@@ -354,7 +352,7 @@ PlanResult MotionPlanner::Plan(const PlanRequest& request) {
             }));
       }
       const ob::PlannerStatus status = impl_->planner->solve(ptc);
-      result.planning_s += Seconds(t_search);
+      result.planning_s += SecondsSince(t_search);
       if (status != ob::PlannerStatus::EXACT_SOLUTION) {
         result.status = rejected ? PlanStatus::kPathInvalid : PlanStatus::kTimedOut;
         result.detail = rejected ? *rejected + "; no finer path within the budget"
@@ -365,16 +363,19 @@ PlanResult MotionPlanner::Plan(const PlanRequest& request) {
       auto* solution = pdef->getSolutionPath()->as<og::PathGeometric>();
       for (const ob::State* st : solution->getStates()) path.push_back(impl_->ToQ(st));
     }
-    if (result.direct) result.planning_s += Seconds(t_search);
+    if (result.direct) result.planning_s += SecondsSince(t_search);
+
+    if (options_.heartbeat) options_.heartbeat();
 
     const auto t_simplify = Clock::now();
     if (options_.simplify && path.size() > 2) Simplify(path, resolution, seed);
-    result.simplify_s += Seconds(t_simplify);
+    result.simplify_s += SecondsSince(t_simplify);
 
     // Every segment again, densely: nothing unchecked is handed out.
+    if (options_.heartbeat) options_.heartbeat();
     const auto t_check = Clock::now();
     rejected = CheckPath(path);
-    result.check_s += Seconds(t_check);
+    result.check_s += SecondsSince(t_check);
     if (!rejected) {
       result.status = PlanStatus::kSolved;
       result.path = std::move(path);
@@ -415,27 +416,27 @@ PlanResult MotionPlanner::PlanLinear(const Eigen::VectorXd& start, const Pose& t
       result.status = PlanStatus::kGoalUnreachable;
       result.detail = fmt::format("no IK solution {:.3f} m along the line ({})", f * length,
                                   IkStatusName(r.status));
-      result.planning_s = Seconds(t0);
+      result.planning_s = SecondsSince(t0);
       return result;
     }
     if ((r.q - path.back()).cwiseAbs().maxCoeff() > max_joint_jump) {
       result.status = PlanStatus::kGoalUnreachable;
       result.detail = fmt::format("the joints would jump {:.3f} rad {:.3f} m along the line",
                                   (r.q - path.back()).cwiseAbs().maxCoeff(), f * length);
-      result.planning_s = Seconds(t0);
+      result.planning_s = SecondsSince(t0);
       return result;
     }
     path.push_back(r.q);
   }
-  result.planning_s = Seconds(t0);
+  result.planning_s = SecondsSince(t0);
   const auto t1 = Clock::now();
   if (const auto why = CheckPath(path)) {
     result.status = PlanStatus::kPathInvalid;
     result.detail = "the line is blocked: " + *why;
-    result.check_s = Seconds(t1);
+    result.check_s = SecondsSince(t1);
     return result;
   }
-  result.check_s = Seconds(t1);
+  result.check_s = SecondsSince(t1);
   result.status = PlanStatus::kSolved;
   result.path = std::move(path);
   return result;
