@@ -21,6 +21,8 @@ packages=(
   # network namespaces for the multi-process tests (ip, unshare); packet loss between the
   # fault suite's namespace hosts (nft)
   iproute2 util-linux procps nftables
+  # systemd-analyze, which checks the units `mrtmp deploy units` writes
+  systemd
 )
 
 if [[ "${1:-}" == "--list" ]]; then

@@ -3,7 +3,7 @@
 # (deploy/run-isolated.sh) and on a DDS domain of its own, so tests may run in parallel
 # and nothing can leave the machine.
 mrtmp_test(system_test ISOLATED TIMEOUT 120
-  SOURCES system/bad_input_test.cpp system/hand_started_test.cpp system/launcher_test.cpp
+  SOURCES system/bad_input_test.cpp system/deployment_test.cpp system/hand_started_test.cpp system/launcher_test.cpp
           system/network_test.cpp system/pick_test.cpp system/security_test.cpp system/world_test.cpp
           system/test_support.cpp
   DEPS mrtmp::deploy mrtmp::idl nlohmann_json::nlohmann_json)

@@ -4,6 +4,7 @@
 
 #include <chrono>
 #include <ctime>
+#include <filesystem>
 
 #include <fmt/format.h>
 
@@ -25,12 +26,25 @@ std::string NowIso8601() {
   return fmt::format("{}.{:03d}Z", buf, static_cast<int>(ms));
 }
 
+namespace {
+
+// The process's network namespace ("net:[4026531840]"): roles of one run on hosts of their
+// own show different ones.
+std::string NetworkNamespace() {
+  std::error_code ec;
+  const auto link = std::filesystem::read_symlink("/proc/self/ns/net", ec);
+  return ec ? "" : link.string();
+}
+
+}  // namespace
+
 nlohmann::json ReportHeader(const CommonOptions& options, const std::string& started_at) {
   return {{"role", options.role},
           {"instance", options.instance},
           {"executable", options.executable},
           {"pid", static_cast<long>(::getpid())},
           {"host", HostName()},
+          {"network_namespace", NetworkNamespace()},
           {"domain", options.domain_id},
           {"qos_profile", options.qos_profile},
           {"security", options.security_dir.empty() ? "off" : options.security_dir},

@@ -80,6 +80,34 @@ Scene ResolveRunScene(const RunOptions& o) {
   return scene;
 }
 
+void UseDeployment(Deployment d, RunOptions& o) {
+  if (o.scene_file.empty() && !d.scene.empty()) o.scene_file = d.scene;
+  const std::vector<std::string> placed = d.Agents();
+  if (o.agents.empty()) {
+    o.agents = placed;
+  } else {
+    for (const auto& a : o.agents) {
+      if (std::find(placed.begin(), placed.end(), a) == placed.end()) {
+        throw ConfigError("command line", "--agents", a,
+                          fmt::format("the deployment {} places no agent of this robot", d.file));
+      }
+    }
+  }
+  if (!o.domain && d.domain) o.domain = d.domain;
+  for (const auto& h : d.hosts) {
+    if (h.exec.empty()) continue;
+    for (const auto& role : h.roles) {
+      const std::string key = role.rfind("agent ", 0) == 0 ? role.substr(6) : role;
+      if (o.launch_prefix.count(key)) {
+        throw ConfigError("command line", "--launch-prefix", key,
+                          fmt::format("the deployment {} runs it on host {}", d.file, h.name));
+      }
+      o.launch_prefix[key] = h.exec;
+    }
+  }
+  o.deployment = std::move(d);
+}
+
 // A child and what the launcher knows about it.
 struct Started {
   std::string name;
@@ -96,7 +124,10 @@ Launcher::Launcher(const CommonOptions& common, RunOptions options)
     for (std::size_t i = 0; i < options_.agents.size(); ++i) {
       const std::string& a = options_.agents[i];
       if (!scene_.FindRobot(a)) {
-        throw ConfigError("command line", "--agents", a,
+        // The agents are the deployment's unless --agents said otherwise.
+        const bool placed = options_.deployment && options_.agents == options_.deployment->Agents();
+        throw ConfigError(placed ? options_.deployment->file : "command line",
+                          placed ? "hosts" : "--agents", placed ? "agent " + a : a,
                           fmt::format("scene '{}' has no such robot", scene_.name));
       }
       if (std::find(options_.agents.begin(), options_.agents.begin() + i, a) !=
@@ -112,9 +143,12 @@ Launcher::Launcher(const CommonOptions& common, RunOptions options)
                         fmt::format("not world, allocator or a robot of scene '{}'", scene_.name));
     }
   }
-  // Every role loads this profile; a broken one must stop the run before it starts.
-  dds::CheckProfiles(common_.qos_profile, common_.topic_qos,
-                     std::vector<std::string>(std::begin(topic::kAll), std::end(topic::kAll)));
+  // Every role loads this profile; a broken one must stop the run before it starts. (A
+  // deployment's is written and checked in Run, before anything starts.)
+  if (!options_.deployment) {
+    dds::CheckProfiles(common_.qos_profile, common_.topic_qos,
+                       std::vector<std::string>(std::begin(topic::kAll), std::end(topic::kAll)));
+  }
   if (options_.bin_dir.empty()) options_.bin_dir = ExecutableDir().string();
   for (const char* exe : {"mrtmp-world", "mrtmp-allocator", "mrtmp-agent"}) {
     const fs::path p = fs::path(options_.bin_dir) / exe;
@@ -125,6 +159,29 @@ Launcher::Launcher(const CommonOptions& common, RunOptions options)
 }
 
 namespace {
+
+// `spec` run under `prefix` (its words), e.g. ip netns exec h2 or ssh host2.
+ChildSpec Prefixed(ChildSpec spec, const std::vector<std::string>& prefix) {
+  if (prefix.empty()) return spec;
+  std::vector<std::string> a(prefix.begin() + 1, prefix.end());
+  a.push_back(spec.path);
+  a.insert(a.end(), spec.args.begin(), spec.args.end());
+  spec.path = prefix.front();
+  // A bare command name is looked up on PATH, as a shell would.
+  if (spec.path.find('/') == std::string::npos) {
+    const char* path = std::getenv("PATH");
+    std::istringstream dirs(path ? path : "/usr/bin:/bin");
+    for (std::string d; std::getline(dirs, d, ':');) {
+      const fs::path candidate = fs::path(d) / spec.path;
+      if (!d.empty() && ::access(candidate.c_str(), X_OK) == 0) {
+        spec.path = candidate.string();
+        break;
+      }
+    }
+  }
+  spec.args = std::move(a);
+  return spec;
+}
 
 // Runs a tool to its end through a Supervisor of its own (default signals, killed with the
 // launcher, output behind a name prefix like a role's); returns its exit status, -1 when it
@@ -336,6 +393,15 @@ int Launcher::Run(StopSignal& stop) {
   for (const char* j : {"world.journal", "allocator.journal"})
     fs::remove(options_.run_dir + "/" + j);
 
+  if (options_.deployment) {
+    // Every role loads the multi-host profile, its discovery server on its host.
+    const fs::path tmpl = DataDir() / "qos" / "multihost.xml";
+    common_.qos_profile = options_.run_dir + "/multihost.xml";
+    WriteFileAtomically(common_.qos_profile,
+                        MultihostProfile(*options_.deployment, ReadFile(tmpl), tmpl.string()));
+    dds::CheckProfiles(common_.qos_profile, common_.topic_qos,
+                       std::vector<std::string>(std::begin(topic::kAll), std::end(topic::kAll)));
+  }
   std::vector<std::string> robot_ids;
   for (const auto& r : scene_.robots) robot_ids.push_back(r.id);
   if (options_.secure || !common_.security_dir.empty()) {
@@ -375,6 +441,17 @@ int Launcher::Run(StopSignal& stop) {
     bool shown = false;
     std::string text;
   } shown_progress;
+  // A deployment's discovery server, on its host, for as long as the run lasts.
+  Supervisor discovery(std::cout);
+  if (options_.deployment) {
+    const Deployment& d = *options_.deployment;
+    const DeploymentHost& host = d.Host(d.discovery_host);
+    std::vector<std::string> words = DiscoveryServerCommand(d);
+    spdlog::info("deployment {}: discovery server on host {} at {}:{}", d.file, host.name,
+                 host.address, d.discovery_port);
+    discovery.Spawn(Prefixed(
+        ChildSpec{"discovery", words.front(), {words.begin() + 1, words.end()}}, host.exec));
+  }
   // Declared after what its line hook uses, so destroyed before it.
   Supervisor supervisor(std::cout);
   static const std::regex kPicked(R"(\[allocator\] \S+ picked \S+ \((\d+) re-arranged)");
@@ -397,25 +474,7 @@ int Launcher::Run(StopSignal& stop) {
     ChildSpec spec{name, (bin / exe).string(), args(std::move(own), s.report)};
     // Another host or network namespace: the role runs under the given command.
     auto prefix = options_.launch_prefix.find(robot.empty() ? role : robot);
-    if (prefix != options_.launch_prefix.end() && !prefix->second.empty()) {
-      std::vector<std::string> a(prefix->second.begin() + 1, prefix->second.end());
-      a.push_back(spec.path);
-      a.insert(a.end(), spec.args.begin(), spec.args.end());
-      spec.path = prefix->second.front();
-      // A bare command name is looked up on PATH, as a shell would.
-      if (spec.path.find('/') == std::string::npos) {
-        const char* path = std::getenv("PATH");
-        std::istringstream dirs(path ? path : "/usr/bin:/bin");
-        for (std::string d; std::getline(dirs, d, ':');) {
-          const fs::path candidate = fs::path(d) / spec.path;
-          if (!d.empty() && ::access(candidate.c_str(), X_OK) == 0) {
-            spec.path = candidate.string();
-            break;
-          }
-        }
-      }
-      spec.args = std::move(a);
-    }
+    if (prefix != options_.launch_prefix.end()) spec = Prefixed(std::move(spec), prefix->second);
     s.index = supervisor.Spawn(spec);
     started.push_back(s);
   };
@@ -551,6 +610,13 @@ int Launcher::Run(StopSignal& stop) {
         stop_all();
       }
     }
+    discovery.Poll(0ms);  // its output, and whether it still runs
+    if (options_.deployment && !discovery.AnyRunning() && !allocator_done && summary.empty()) {
+      const Child& c = discovery.children().front();
+      summary = fmt::format("the discovery server exited with status {}", c.status());
+      spdlog::error("{}: stopping the run", summary);
+      stop_all();
+    }
     if (stop.stop_requested()) {
       spdlog::info("stopping every role");
       stop_all();
@@ -571,6 +637,7 @@ int Launcher::Run(StopSignal& stop) {
     }
   }
   if (shown_progress.shown) std::cout << "\r\033[K" << std::flush;
+  discovery.StopAll(2000ms);
   for (const auto& s : started) {
     const Child& c = supervisor.children()[s.index];
     // An agent killed during the run (a fault the others covered for) is in `faults`;
@@ -596,6 +663,20 @@ int Launcher::Run(StopSignal& stop) {
     report["processes"][k]["max_rss_mb"] = c.max_rss_kb / 1024.0;
   }
   report["faults"] = faults;
+  if (options_.deployment) {
+    const Deployment& d = *options_.deployment;
+    nlohmann::json hosts = nlohmann::json::object();
+    for (const auto& h : d.hosts) hosts[h.name] = {{"address", h.address}, {"roles", h.roles}};
+    report["deployment"] = {
+        {"file", d.file},
+        {"discovery", fmt::format("{}:{}", d.Host(d.discovery_host).address, d.discovery_port)},
+        {"hosts", hosts}};
+    for (std::size_t k = 0; k < started.size(); ++k) {
+      const std::string role =
+          started[k].robot.empty() ? started[k].role : "agent " + started[k].robot;
+      if (const DeploymentHost* h = d.HostOf(role)) report["processes"][k]["host"] = h->name;
+    }
+  }
   // The allocator's account of the run is the run's summary when it has one.
   for (const auto& p : report["processes"]) {
     if (p["role"] == "allocator" && p.contains("report") && p["report"].contains("outcome")) {

@@ -3,6 +3,8 @@
 //   mrtmp scene generate ...  write a generated clutter scene
 //   mrtmp scene check FILE    validate a scene file
 //   mrtmp add-targets ID...   ask the allocator of a running run to pick more targets
+//   mrtmp deploy units FILE   write systemd units for the hosts of a deployment file
+#include <filesystem>
 #include <iostream>
 #include <sstream>
 
@@ -14,6 +16,7 @@
 #include "mrtmp/common/logging.h"
 #include "mrtmp/common/paths.h"
 #include "mrtmp/common/scene.h"
+#include "mrtmp/deploy/deployment.h"
 #include "mrtmp/deploy/launcher.h"
 
 namespace {
@@ -92,6 +95,59 @@ class CheckScene : public mrtmp::Role {
   std::string file_;
 };
 
+// `mrtmp deploy units`: a directory per host with its units, profile and install script.
+class WriteUnits : public mrtmp::Role {
+ public:
+  WriteUnits(std::string file, std::string out) : file_(std::move(file)), out_(std::move(out)) {}
+  int Run(mrtmp::StopSignal&) override {
+    const auto d = mrtmp::deploy::LoadDeployment(file_);
+    if (d.scene.empty()) {
+      throw mrtmp::ConfigError(file_, "scene", "", "the units need the world's scene file");
+    }
+    // The scene as a run would serve it (checked, safe regions added to a MoveIt scene,
+    // robot descriptions made absolute): a broken one fails here, not on the world's host.
+    mrtmp::deploy::RunOptions run;
+    run.scene_file = d.scene;
+    const mrtmp::Scene scene = mrtmp::deploy::ResolveRunScene(run);
+    for (const auto& id : d.Agents()) {
+      if (!scene.FindRobot(id)) {
+        throw mrtmp::ConfigError(file_, "hosts", "agent " + id,
+                                 fmt::format("scene '{}' has no such robot", scene.name));
+      }
+    }
+    std::error_code ec;
+    if (std::filesystem::exists(out_) && !std::filesystem::is_empty(out_, ec)) {
+      throw mrtmp::ConfigError("command line", "--output", out_,
+                               "not empty: old units there would be installed too");
+    }
+    const auto tmpl = mrtmp::DataDir() / "qos" / "multihost.xml";
+    auto files = mrtmp::deploy::SystemdUnits(
+        d, mrtmp::deploy::MultihostProfile(d, mrtmp::ReadFile(tmpl), tmpl.string()));
+    files[d.HostOf("world")->name + "/scene.yaml"] = mrtmp::SceneToYaml(scene);
+    for (const auto& [path, text] : files) {
+      const auto target = std::filesystem::path(out_) / path;
+      std::filesystem::create_directories(target.parent_path());
+      mrtmp::WriteFileAtomically(target.string(), text);
+      if (target.extension() == ".sh") {
+        std::filesystem::permissions(target,
+                                     std::filesystem::perms::owner_exec |
+                                         std::filesystem::perms::group_exec |
+                                         std::filesystem::perms::others_exec,
+                                     std::filesystem::perm_options::add);
+      }
+    }
+    for (const auto& h : d.hosts) {
+      std::cout << fmt::format("{}/{}: {} ({}); on that host run {}/{}/install.sh as root\n", out_,
+                               h.name, fmt::join(h.roles, ", "), h.address, out_, h.name);
+    }
+    return mrtmp::kExitOk;
+  }
+
+ private:
+  std::string file_;
+  std::string out_;
+};
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -102,6 +158,8 @@ int main(int argc, char** argv) {
   CLI::App* generate_cmd = nullptr;
   CLI::App* check_cmd = nullptr;
   CLI::App* add_cmd = nullptr;
+  CLI::App* units_cmd = nullptr;
+  std::string deployment_file;
   std::vector<std::string> add_targets;
   std::vector<std::string> restart = {"allocator", "world"};
   std::vector<std::string> prefixes;
@@ -168,6 +226,11 @@ int main(int argc, char** argv) {
             ->delimiter(',')
             ->check(CLI::IsMember({"agents", "allocator", "world", "none"}))
             ->capture_default_str();
+        run_cmd->add_option("--deployment", deployment_file,
+                            "deployment file (YAML): the host each role runs on and how to "
+                            "start a command there; every role then uses the multi-host "
+                            "profile with a discovery server (see \"Running on several "
+                            "machines\")");
         run_cmd->add_option("--launch-prefix", prefixes,
                             "ROLE=COMMAND: start ROLE (world, allocator or a robot id) under "
                             "COMMAND, e.g. r1='ip netns exec h2' (repeatable)");
@@ -207,6 +270,13 @@ int main(int argc, char** argv) {
             scene_cmd->add_subcommand("check", "validate a scene file (mrtmp or MoveIt YAML)");
         check_cmd->add_option("file", check_file, "scene file")->required();
 
+        auto* deploy_cmd = app.add_subcommand("deploy", "multi-host deployments");
+        deploy_cmd->require_subcommand(1);
+        units_cmd = deploy_cmd->add_subcommand(
+            "units", "write each host's systemd units, profile and install script");
+        units_cmd->add_option("file", deployment_file, "deployment file")->required();
+        units_cmd->add_option("-o,--output", out, "directory to write (one per host in it)")
+            ->required();
         add_cmd = app.add_subcommand(
             "add-targets", "ask the allocator of a running run (--domain) to pick more targets");
         add_cmd->add_option("targets", add_targets, "object ids")->required();
@@ -222,6 +292,7 @@ int main(int argc, char** argv) {
           return std::make_unique<GenerateScene>(generate, out);
         }
         if (check_cmd->parsed()) return std::make_unique<CheckScene>(check_file);
+        if (units_cmd->parsed()) return std::make_unique<WriteUnits>(deployment_file, out);
         if (add_cmd->parsed()) {
           if (domain_opt->count() == 0) {
             throw mrtmp::ConfigError("command line", "--domain", "(none)",
@@ -247,6 +318,9 @@ int main(int argc, char** argv) {
           if (words.empty())
             throw mrtmp::ConfigError("command line", field, prefixes[i], "the command is empty");
           run.launch_prefix[prefixes[i].substr(0, eq)] = words;
+        }
+        if (!deployment_file.empty()) {
+          mrtmp::deploy::UseDeployment(mrtmp::deploy::LoadDeployment(deployment_file), run);
         }
         run.restart.clear();
         for (const auto& r : restart) {

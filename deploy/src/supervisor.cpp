@@ -42,10 +42,13 @@ std::size_t Supervisor::Spawn(const ChildSpec& spec) {
     ::close(out[1]);
     throw std::runtime_error(std::string("pipe: ") + std::strerror(errno));
   }
+  // Children never read the terminal (they are in process groups of their own, where a
+  // read would stop them; ssh as a launch prefix would).
+  const int null_in = ::open("/dev/null", O_RDONLY | O_CLOEXEC);
   const pid_t parent = ::getpid();
   const pid_t pid = ::fork();
   if (pid < 0) {
-    for (int fd : {out[0], out[1], status[0], status[1]}) ::close(fd);
+    for (int fd : {out[0], out[1], status[0], status[1], null_in}) ::close(fd);
     throw std::runtime_error(std::string("fork: ") + std::strerror(errno));
   }
   if (pid == 0) {
@@ -58,6 +61,7 @@ std::size_t Supervisor::Spawn(const ChildSpec& spec) {
     struct sigaction dfl {};
     dfl.sa_handler = SIG_DFL;
     ::sigaction(SIGPIPE, &dfl, nullptr);
+    if (null_in >= 0) ::dup2(null_in, STDIN_FILENO);
     ::dup2(out[1], STDOUT_FILENO);
     ::dup2(out[1], STDERR_FILENO);
     ::execv(argv[0], argv.data());
@@ -67,6 +71,7 @@ std::size_t Supervisor::Spawn(const ChildSpec& spec) {
   }
   ::close(out[1]);
   ::close(status[1]);
+  if (null_in >= 0) ::close(null_in);
   int err = 0;
   ssize_t n;
   do {

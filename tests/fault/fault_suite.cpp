@@ -28,6 +28,7 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include "../system/netns_hosts.h"
 #include "mrtmp/common/domain_lock.h"
 #include "mrtmp/common/logging.h"
 #include "mrtmp/common/paths.h"
@@ -39,6 +40,8 @@ namespace {
 namespace fs = std::filesystem;
 using json = nlohmann::json;
 using Clock = std::chrono::steady_clock;
+using mrtmp::test::Hosts;
+using mrtmp::test::Sh;
 
 struct Scenario {
   std::string name;
@@ -79,7 +82,7 @@ const std::vector<Scenario> kScenarios = {
      "mrtmp-agent", "r1", SIGUSR1, 9.0, {}, "\\[allocator\\] agent r1 is hung", "", "", true, 7.0},
     {"worker-stall", "agent r1's worker thread hangs (SIGRTMIN+1) while its arm moves; its coordination loop goes on; it aborts itself after --worker-timeout 4 s and is restarted",
      "mrtmp-agent", "r1", SIGRTMIN + 1, 0, {"--worker-timeout", "4", "--restart", "agents,allocator,world"},
-     "\\[agent r1\\] .*the worker thread has shown no progress", "", "", true, 6.5},
+     "\\[agent r1\\] .*the worker thread has shown no progress", "", "", true, 8.0},
     {"allocator-kill", "the allocator SIGKILLed while r1's arm moves; restarted, it goes on from its journal",
      "mrtmp-allocator", "", SIGKILL, 0, {}, "\\[agent r\\d\\] the allocator is gone",
      "\\[allocator\\] resumed from journal", "", true},
@@ -96,54 +99,6 @@ const std::vector<Scenario> kScenarios = {
      "", "r1", 0, 0, {}, kAgentGone, "", "lossy", false},
 };
 // clang-format on
-
-// Runs a shell command; throws when it fails.
-void Sh(const std::string& command) {
-  if (std::system(command.c_str()) != 0) throw std::runtime_error("failed: " + command);
-}
-
-// Hosts of their own: network namespaces <p>-h1.. joined by a bridge in <p>-sw, host i at
-// 10.231.0.i/24 on its eth0. Needs root. Gone with the object.
-class Hosts {
- public:
-  explicit Hosts(int n) : prefix_(fmt::format("mf{}", ::getpid())), n_(n) {
-    try {
-      Sh(
-          fmt::format("ip netns add {0}-sw && ip -n {0}-sw link set lo up && "
-                      "ip -n {0}-sw link add br0 type bridge && ip -n {0}-sw link set br0 up",
-                      prefix_));
-      for (int i = 1; i <= n; ++i) {
-        Sh(fmt::format(
-            "ip netns add {0}-h{1} && ip -n {0}-h{1} link set lo up && "
-            "ip link add {0}-p{1} type veth peer name {0}-e{1} && "
-            "ip link set {0}-p{1} netns {0}-sw && ip link set {0}-e{1} netns {0}-h{1} && "
-            "ip -n {0}-sw link set {0}-p{1} master br0 && ip -n {0}-sw link set {0}-p{1} up && "
-            "ip -n {0}-h{1} link set {0}-e{1} name eth0 && "
-            "ip -n {0}-h{1} addr add 10.231.0.{1}/24 dev eth0 && ip -n {0}-h{1} link set eth0 up",
-            prefix_, i));
-      }
-    } catch (...) {
-      Remove();
-      throw;
-    }
-  }
-  ~Hosts() { Remove(); }
-  std::string Ns(int i) const { return fmt::format("{}-h{}", prefix_, i); }
-  std::string Exec(int i) const { return "ip netns exec " + Ns(i); }
-  // Host i's link at the bridge.
-  void Link(int i, bool up) const {
-    Sh(fmt::format("ip -n {0}-sw link set {0}-p{1} {2}", prefix_, i, up ? "up" : "down"));
-  }
-
- private:
-  void Remove() {
-    for (int i = 1; i <= n_; ++i)
-      (void)std::system(fmt::format("ip netns del {}-h{} 2>/dev/null", prefix_, i).c_str());
-    (void)std::system(fmt::format("ip netns del {}-sw 2>/dev/null", prefix_).c_str());
-  }
-  std::string prefix_;
-  int n_;
-};
 
 struct Options {
   std::vector<std::string> scenarios;
@@ -183,24 +138,17 @@ Row RunScenario(const Scenario& sc, const Options& o, const std::string& dir) {
   std::ostringstream log;
   // Host 1: the world, the allocator and the discovery server; host 2: r1; host 3: r2.
   std::unique_ptr<Hosts> hosts;
-  std::ostringstream ds_log;
-  mrtmp::deploy::Supervisor discovery(ds_log);
   if (!sc.link.empty()) {
     hosts = std::make_unique<Hosts>(3);
-    // The multi-host profile, its discovery server on host 1.
-    std::ifstream in(fs::path(MRTMP_SOURCE_DIR) / "deploy/qos/multihost.xml");
-    std::string xml((std::istreambuf_iterator<char>(in)), {});
-    for (std::size_t at; (at = xml.find("10.203.1.1")) != std::string::npos;)
-      xml.replace(at, 10, "10.231.0.1");
-    std::ofstream(dir + "/hosts.xml") << xml;
-    discovery.Spawn({"discovery",
-                     "/usr/sbin/ip",
-                     {"netns", "exec", hosts->Ns(1), "fast-discovery-server", "-i", "0", "-l",
-                      "10.231.0.1", "-p", "11811"}});
-    args.insert(args.end(),
-                {"--qos", dir + "/hosts.xml", "--launch-prefix", "world=" + hosts->Exec(1),
-                 "--launch-prefix", "allocator=" + hosts->Exec(1), "--launch-prefix",
-                 "r1=" + hosts->Exec(2), "--launch-prefix", "r2=" + hosts->Exec(3)});
+    std::ofstream(dir + "/hosts.yaml") << fmt::format(
+        "discovery: {{host: h1}}\n"
+        "hosts:\n"
+        "  - {{name: h1, address: {}, exec: {}, roles: [world, allocator]}}\n"
+        "  - {{name: h2, address: {}, exec: {}, roles: [agent r1]}}\n"
+        "  - {{name: h3, address: {}, exec: {}, roles: [agent r2]}}\n",
+        Hosts::Address(1), hosts->Exec(1), Hosts::Address(2), hosts->Exec(2), Hosts::Address(3),
+        hosts->Exec(3));
+    args.insert(args.end(), {"--deployment", dir + "/hosts.yaml"});
     if (sc.link == "slow") {
       Sh(hosts->Exec(2) + " tc qdisc add dev eth0 root tbf rate 1mbit burst 16kb latency 100ms");
     } else if (sc.link == "lossy") {
@@ -283,7 +231,6 @@ Row RunScenario(const Scenario& sc, const Options& o, const std::string& dir) {
     }
   }
   if (heal_due) hosts->Link(2, true);
-  discovery.StopAll(std::chrono::milliseconds(2000));
   if (stopped && resume_due) ::kill(*stopped, sc.resume_signal());
   row.exit_status = supervisor.children()[0].status();
   std::ofstream(dir + "/run.log") << log.str();

@@ -27,32 +27,21 @@ TEST(HandStartedTest, RolesInSeparateProcessesCompleteTheRun) {
   };
   // Agents first: they wait for the world and the allocator.
   Background bg;
-  const std::vector<std::pair<std::string, std::size_t>> roles = {
-      {"agent r2", bg.Start("agent r2", Bin("mrtmp-agent"), args("r2", {"--robot", "r2"}))},
-      {"allocator", bg.Start("allocator", Bin("mrtmp-allocator"), args("allocator", {}))},
-      {"agent r1", bg.Start("agent r1", Bin("mrtmp-agent"), args("r1", {"--robot", "r1"}))},
-      {"world", bg.Start("world", Bin("mrtmp-world"),
-                         args("world", {"--scene", scene, "--time-scale", "0"}))}};
+  const auto role = [&](const std::string& name, const std::string& exe, const std::string& report,
+                        std::vector<std::string> own) {
+    return StartedRole{name, bg.Start(name, Bin(exe), args(report, std::move(own))),
+                       dir + "/" + report + ".json"};
+  };
+  const std::vector<StartedRole> roles = {
+      role("agent r2", "mrtmp-agent", "r2", {"--robot", "r2"}),
+      role("allocator", "mrtmp-allocator", "allocator", {}),
+      role("agent r1", "mrtmp-agent", "r1", {"--robot", "r1"}),
+      role("world", "mrtmp-world", "world", {"--scene", scene, "--time-scale", "0"})};
   ASSERT_TRUE(bg.WaitAll(60s)) << bg.output();
 
   // The same account as `mrtmp run` gives, assembled from the four reports.
-  json run = {{"processes", json::array()}};
-  bool all_ok = true;
-  for (const auto& [name, index] : roles) {
-    const std::string file = name == "agent r1" ? "r1" : name == "agent r2" ? "r2" : name;
-    run["processes"].push_back({{"name", name},
-                                {"pid", bg.child(index).pid},
-                                {"exit_status", bg.child(index).status()},
-                                {"report", ReadJson(dir + "/" + file + ".json")}});
-    all_ok = all_ok && bg.child(index).status() == 0;
-  }
+  const json run = AssembleRun(bg, roles);
   const json& world = ProcessReport(run, "world");
-  run["scene"] = {{"digest", world.at("scene").at("digest")},
-                  {"objects", world.at("scene").at("objects")},
-                  {"targets", world.at("scene").at("targets")}};
-  run["success"] =
-      all_ok && ProcessReport(run, "allocator").at("outcome").at("success").get<bool>();
-  run["summary"] = bg.output();
   ExpectHealthyRun(run, {"r1", "r2"});
   EXPECT_EQ(world.at("scene").at("objects"), 9);
 }

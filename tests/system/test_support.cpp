@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <set>
@@ -16,7 +17,11 @@
 
 namespace mrtmp::test {
 
-std::string Bin(const std::string& name) { return std::string(MRTMP_BIN_DIR) + "/" + name; }
+std::string Bin(const std::string& name) {
+  // deploy/tsan.sh runs these tests against roles built with ThreadSanitizer elsewhere.
+  const char* dir = std::getenv("MRTMP_TEST_BIN_DIR");
+  return std::string(dir && *dir ? dir : MRTMP_BIN_DIR) + "/" + name;
+}
 
 std::string Source(const std::string& relative) {
   return std::string(MRTMP_SOURCE_DIR) + "/" + relative;
@@ -85,6 +90,28 @@ const nlohmann::json& ProcessReport(const nlohmann::json& run, const std::string
 
 // What a user checks after a run: it succeeded, each role was its own process, every agent
 // rebuilt exactly the scene the world served, knows its arm and got the announcement.
+nlohmann::json AssembleRun(const Background& bg, const std::vector<StartedRole>& roles) {
+  using nlohmann::json;
+  json run = {{"processes", json::array()}};
+  bool all_ok = true;
+  std::string outputs;
+  for (const auto& r : roles) {
+    run["processes"].push_back({{"name", r.name},
+                                {"pid", bg.child(r.index).pid},
+                                {"exit_status", bg.child(r.index).status()},
+                                {"report", ReadJson(r.report)}});
+    all_ok = all_ok && bg.child(r.index).status() == 0;
+  }
+  const json& world = ProcessReport(run, "world");
+  run["scene"] = {{"digest", world.at("scene").at("digest")},
+                  {"objects", world.at("scene").at("objects")},
+                  {"targets", world.at("scene").at("targets")}};
+  run["success"] =
+      all_ok && ProcessReport(run, "allocator").at("outcome").at("success").get<bool>();
+  run["summary"] = bg.output();
+  return run;
+}
+
 void ExpectHealthyRun(const nlohmann::json& run, const std::vector<std::string>& robots) {
   using nlohmann::json;
   ASSERT_TRUE(run.at("success").get<bool>()) << run.at("summary");

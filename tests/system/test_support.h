@@ -18,7 +18,7 @@
 
 namespace mrtmp::test {
 
-/// Path of an mrtmp executable of this build.
+/// Path of an mrtmp executable of this build (of $MRTMP_TEST_BIN_DIR when set).
 std::string Bin(const std::string& name);
 /// Path inside the source tree.
 std::string Source(const std::string& relative);
@@ -65,6 +65,19 @@ nlohmann::json ReadJson(const std::string& path);
 
 /// The report of the process named `name` ("world", "allocator", "agent r1") in a run report.
 const nlohmann::json& ProcessReport(const nlohmann::json& run, const std::string& name);
+
+/// A role started by hand: its name ("world", "agent r1"), its child in a Background and
+/// its report file.
+struct StartedRole {
+  std::string name;
+  std::size_t index;
+  std::string report;
+};
+
+/// The account `mrtmp run` would give of roles started by hand, once they ended: their
+/// processes with their reports, the world's scene, success when every one exited 0 and
+/// the allocator says the run succeeded. For ExpectHealthyRun.
+nlohmann::json AssembleRun(const Background& bg, const std::vector<StartedRole>& roles);
 
 /// What a user checks after a run (a report as `mrtmp run` writes it): it succeeded, each
 /// role was its own process, every agent rebuilt exactly the scene the world served, knows

@@ -13,6 +13,7 @@
 #include "mrtmp/common/process.h"
 #include "mrtmp/common/scene.h"
 #include "mrtmp/common/scene_generator.h"
+#include "mrtmp/deploy/deployment.h"
 
 namespace mrtmp::deploy {
 
@@ -51,7 +52,16 @@ struct RunOptions {
   /// command (its words), e.g. {"r1", {"ip", "netns", "exec", "h2"}}.
   std::map<std::string, std::vector<std::string>> launch_prefix;
   std::string bin_dir;  ///< where the role executables are (default: beside mrtmp)
+  /// --deployment FILE: the roles on the hosts the file names (see UseDeployment).
+  std::optional<Deployment> deployment;
 };
+
+/// Applies a deployment to a run's options: its scene unless --scene was given, its agents
+/// unless --agents, its domain unless --domain, and each role under its host's exec
+/// command. The run then writes <run dir>/multihost.xml (MultihostProfile) for every role
+/// and starts the discovery server on its host. Throws ConfigError when an option
+/// contradicts the file (an agent it does not place, a --launch-prefix of a placed role).
+void UseDeployment(Deployment d, RunOptions& options);
 
 /// The scene a run serves: loaded (and validated) or generated, with the requested
 /// targets, checked for a run. Throws ConfigError naming the option or field at fault.
