@@ -163,3 +163,9 @@ add_subdirectory(deploy)
 if(MRTMP_BUILD_TESTS)
   add_subdirectory(tests)
 endif()
+
+# deploy/tsan.sh's proof that its check can fail: a program with a data race in our sources.
+if(MRTMP_SANITIZE STREQUAL "thread")
+  add_executable(mrtmp-tsan-canary tests/tsan/canary.cpp)
+  target_link_libraries(mrtmp-tsan-canary PRIVATE mrtmp::common mrtmp::idl)
+endif()

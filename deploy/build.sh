@@ -33,6 +33,8 @@ case "$action" in
   test)
     # The libFuzzer build (clang, ASan+UBSan) for the bounded fuzzing test fuzz_bounded.
     FUZZ_BUILD_DIR="$build_dir/fuzz" JOBS="$jobs" "$here/fuzz.sh" build
+    # The roles built with ThreadSanitizer, for the test tsan_multiprocess.
+    TSAN_BUILD_DIR="$build_dir/tsan" JOBS="$jobs" "$here/tsan.sh" build
     # Tests that start DDS participants wrap themselves in a private network namespace
     # (deploy/run-isolated.sh); each picks its own DDS domain, so they may run in parallel.
     exec ctest --test-dir "$build_dir" --output-on-failure -j "$jobs" "$@"

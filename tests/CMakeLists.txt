@@ -86,3 +86,12 @@ if(NOT MRTMP_FUZZ)
   set_tests_properties(unit_tests_asan_ubsan PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77
                        ENVIRONMENT "FUZZ_BUILD_DIR=${CMAKE_BINARY_DIR}/fuzz")
 endif()
+
+# The multi-process tests against roles built with ThreadSanitizer (deploy/tsan.sh;
+# deploy/build.sh builds them into build/tsan before the tests). Not in a sanitizer build
+# itself: it runs this build's system_test and mrtmp-fault against those roles.
+if(NOT MRTMP_SANITIZE AND NOT MRTMP_FUZZ)
+  add_test(NAME tsan_multiprocess COMMAND ${PROJECT_SOURCE_DIR}/deploy/tsan.sh run)
+  set_tests_properties(tsan_multiprocess PROPERTIES TIMEOUT 900 SKIP_RETURN_CODE 77
+                       ENVIRONMENT "TSAN_BUILD_DIR=${CMAKE_BINARY_DIR}/tsan;BUILD_DIR=${CMAKE_BINARY_DIR}")
+endif()

@@ -21,18 +21,12 @@ extern "C" const char* __asan_default_options() { return "new_delete_type_mismat
 #endif
 
 #if defined(__SANITIZE_THREAD__)
-// Fast DDS and spdlog come uninstrumented from Debian: ThreadSanitizer cannot see their
-// locks (their shared-memory transport also writes across processes) and reports
-// races and mutex misuse inside them. Reports inside those libraries are suppressed;
-// our own code stays checked.
-extern "C" const char* __tsan_default_suppressions() {
-  return "called_from_lib:libfastrtps.so\n"
-         "race:libfastrtps.so\n"
-         "mutex:libfastrtps.so\n"
-         "deadlock:libfastrtps.so\n"
-         "race:libspdlog.so\n"
-         "deadlock:libspdlog.so\n";
-}
+// Fast DDS comes uninstrumented from Debian. Nothing of it is suppressed: a suppression
+// matches any frame of a report, thread creation included, and every listener of ours
+// runs on a thread Fast DDS made (`race:libfastrtps.so` hides a race in one). Its locks
+// stay visible through the interceptors, so that what it hands from one thread to another
+// under a lock is ordered; deploy/tsan.sh sorts the reports.
+extern "C" const char* __tsan_default_suppressions() { return ""; }
 #endif
 
 namespace mrtmp::dds {
