@@ -7,7 +7,6 @@
 //
 // It starts DDS processes: run it in a private network namespace,
 //   deploy/run-isolated.sh build/bin/mrtmp-bench-paper [--sizes 6,20] [--seeds 1,2,3]
-#include <cstdlib>
 #include <filesystem>
 #include <iostream>
 #include <map>
@@ -15,6 +14,7 @@
 #include <fmt/format.h>
 #include <CLI/CLI.hpp>
 
+#include "bench_run.h"
 #include "mrtmp/common/paths.h"
 #include "mrtmp/common/process.h"
 #include "mrtmp/common/report.h"
@@ -22,6 +22,8 @@
 namespace fs = std::filesystem;
 using namespace mrtmp;
 using json = nlohmann::json;
+using bench::MrtmpRun;
+using bench::RunMrtmp;
 
 namespace {
 
@@ -85,22 +87,15 @@ class PaperBench : public Role {
         if (stop.stop_requested()) return 128 + stop.signal_number();
         const std::string tag = fmt::format("{}-objects-seed-{}", n, seed);
         const std::string dir = o_.out_dir + "/" + tag;
-        fs::remove_all(dir);
-        const std::string cmd = fmt::format(
-            "'{}' run --objects {} --seed {} --run-dir '{}' --report '{}/report.json' --timeout "
-            "{} > '{}.log' 2>&1",
-            o_.mrtmp, n, seed, dir, dir, o_.timeout, dir);
-        const int status = std::system(cmd.c_str());
-        json r;
-        try {
-          r = json::parse(ReadFile(dir + "/report.json"));
-        } catch (const std::exception& e) {
-          std::cout << fmt::format("{}: no report ({}); see {}.log\n", tag, e.what(), dir);
+        const MrtmpRun run =
+            RunMrtmp(o_.mrtmp, fmt::format("--objects {} --seed {}", n, seed), dir, o_.timeout);
+        if (!run.no_report.empty()) {
+          std::cout << fmt::format("{}: no report ({}); see {}.log\n", tag, run.no_report, dir);
           ++failed;
           continue;
         }
-        const bool ok = status == 0 && r.value("success", false) && r.value("collisions", 1) == 0 &&
-                        r.value("targets_picked", 0) == r.value("targets_total", -1);
+        const json& r = run.report;
+        const bool ok = run.ok();
         if (!ok) ++failed;
         std::cout << fmt::format("{:<24} {:<7} picked {}/{} collisions {} wall {:6.1f} s  {}\n",
                                  tag, ok ? "ok" : "FAILED", r.value("targets_picked", 0),

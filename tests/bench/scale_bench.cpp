@@ -9,13 +9,13 @@
 // It starts DDS processes: run it in a private network namespace,
 //   deploy/run-isolated.sh build/bin/mrtmp-bench-scale [--robots 2,4,8,16,32]
 #include <algorithm>
-#include <cstdlib>
 #include <filesystem>
 #include <iostream>
 
 #include <fmt/format.h>
 #include <CLI/CLI.hpp>
 
+#include "bench_run.h"
 #include "bench_stats.h"
 #include "mrtmp/common/paths.h"
 #include "mrtmp/common/process.h"
@@ -24,6 +24,8 @@
 namespace fs = std::filesystem;
 using namespace mrtmp;
 using json = nlohmann::json;
+using bench::MrtmpRun;
+using bench::RunMrtmp;
 
 namespace {
 
@@ -56,24 +58,20 @@ class ScaleBench : public Role {
       const int objects = o_.objects_per_robot * r;
       const int targets = std::max(1, r / o_.robots_per_target);
       const std::string dir = fmt::format("{}/r{}", o_.out_dir, r);
-      fs::remove_all(dir);
       // Many agents start slowly on two cores: give them time to be ready.
-      const std::string cmd = fmt::format(
-          "'{}' run --robots {} --objects {} --num-targets {} --seed {} --agent-wait 300 "
-          "--progress off --run-dir '{}' --report '{}/report.json' --timeout {} > '{}.log' 2>&1",
-          o_.mrtmp, r, objects, targets, o_.seed, dir, dir, o_.timeout, dir);
-      const int status = std::system(cmd.c_str());
-      json rep;
-      try {
-        rep = json::parse(ReadFile(dir + "/report.json"));
-      } catch (const std::exception& e) {
-        std::cout << fmt::format("R={}: no report ({}); see {}.log\n", r, e.what(), dir);
+      const MrtmpRun run = RunMrtmp(
+          o_.mrtmp,
+          fmt::format("--robots {} --objects {} --num-targets {} --seed {} --agent-wait 300 "
+                      "--progress off",
+                      r, objects, targets, o_.seed),
+          dir, o_.timeout);
+      if (!run.no_report.empty()) {
+        std::cout << fmt::format("R={}: no report ({}); see {}.log\n", r, run.no_report, dir);
         ++failed;
         continue;
       }
-      const bool ok = status == 0 && rep.value("success", false) &&
-                      rep.value("collisions", 1) == 0 &&
-                      rep.value("targets_picked", 0) == rep.value("targets_total", -1);
+      const json& rep = run.report;
+      const bool ok = run.ok();
       if (!ok) ++failed;
       json row = {{"robots", r},
                   {"objects", objects},
