@@ -823,6 +823,19 @@ void AgentNode::Reserve(const std::vector<Eigen::AlignedBox3d>& boxes, std::uint
   if (stamp) *stamp = r.header().stamp_ns();
 }
 
+template <class Pred>
+bool AgentNode::WaitPulsing(std::unique_lock<std::mutex>& lock, double seconds, Pred pred) {
+  const auto end = Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                      std::chrono::duration<double>(seconds));
+  Pulse();
+  while (!cv_.wait_for(lock, std::min<Clock::duration>(std::chrono::seconds(1), end - Clock::now()),
+                       pred)) {
+    if (Clock::now() >= end) return false;
+    Pulse();
+  }
+  return true;
+}
+
 // Motion reservations keep the arms apart (no arm-arm contact, ever):
 // 1. An agent plans against the other arms where they stand now.
 // 2. Before its arm moves it publishes a claim: boxes holding everything the motion sweeps.
@@ -893,7 +906,7 @@ WorldPort::ExecOutcome AgentNode::ExecuteMotion(const ArmMotion& m, MotionLayer&
       return stop.stop_requested() || run_finished_ || it == reservations_.end() ||
              it->second.released() || it->second.request_id() != older_request;
     };
-    for (int s = 0; s < 60 && !cv_.wait_for(lock, std::chrono::seconds(1), released); ++s) Pulse();
+    WaitPulsing(lock, 60, released);
     return {Status::kConflict, "waited for " + older, 0};
   }
   // The claim holds now: an arm that moved and stopped while this one planned or settled
@@ -911,11 +924,8 @@ WorldPort::ExecOutcome AgentNode::ExecuteMotion(const ArmMotion& m, MotionLayer&
   // Execution pauses while the world is gone (a restarted one goes on from its journal).
   {
     std::unique_lock<std::mutex> lock(mutex_);
-    const auto world_back = [&] { return world_alive_ || stop.stop_requested() || run_finished_; };
-    const auto give_up = Clock::now() + std::chrono::duration_cast<Clock::duration>(
-                                            std::chrono::duration<double>(options_.wait));
-    while (!cv_.wait_for(lock, std::chrono::seconds(1), world_back) && Clock::now() < give_up)
-      Pulse();
+    WaitPulsing(lock, options_.wait,
+                [&] { return world_alive_ || stop.stop_requested() || run_finished_; });
     if (!world_alive_) {
       lock.unlock();
       Reserve({}, request, 0, true, nullptr);
@@ -1005,7 +1015,7 @@ WorldPort::ExecOutcome AgentNode::ExecuteMotion(const ArmMotion& m, MotionLayer&
         }
         return true;
       };
-      for (int s = 0; s < 3 && !cv_.wait_for(lock, std::chrono::seconds(1), arrived); ++s) Pulse();
+      WaitPulsing(lock, 3, arrived);
     } else {
       out.status = Status::kStopped;
     }
@@ -1035,8 +1045,7 @@ void AgentNode::CheckWorker() {
   if (since_last_check > std::chrono::seconds(1)) {
     // This loop itself stood still (SIGSTOP, a hang, starvation): so did the worker, most
     // likely. Its silence counts from now.
-    worker_pulse_ns_.store(std::chrono::duration_cast<std::chrono::nanoseconds>(now).count(),
-                           std::memory_order_relaxed);
+    Pulse();
     return;
   }
   const std::chrono::nanoseconds last(worker_pulse_ns_.load(std::memory_order_relaxed));

@@ -77,6 +77,10 @@ class AgentNode : public Role {
                double duration, bool released, std::uint64_t* stamp);
   // The worker thread's sign of life: it pulses wherever it waits or asks the world.
   void Pulse();
+  // Waits on cv_ (lock holds mutex_) up to `seconds` for `pred`, pulsing every second, so
+  // that a long wait is not taken for a hang. Returns pred().
+  template <class Pred>
+  bool WaitPulsing(std::unique_lock<std::mutex>& lock, double seconds, Pred pred);
   // Main thread: aborts the process when the worker has not pulsed for worker_timeout.
   void CheckWorker();
   class Port;
