@@ -184,6 +184,11 @@ std::string MultihostProfile(const Deployment& d, const std::string& template_xm
   return xml;
 }
 
+std::string MultihostProfile(const Deployment& d) {
+  const fs::path tmpl = DataDir() / "qos" / "multihost.xml";
+  return MultihostProfile(d, ReadFile(tmpl), tmpl.string());
+}
+
 std::vector<std::string> DiscoveryServerCommand(const Deployment& d) {
   return {d.paths.discovery_server,        "-i", "0", "-l", d.Host(d.discovery_host).address, "-p",
           std::to_string(d.discovery_port)};

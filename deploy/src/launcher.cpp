@@ -395,10 +395,8 @@ int Launcher::Run(StopSignal& stop) {
 
   if (options_.deployment) {
     // Every role loads the multi-host profile, its discovery server on its host.
-    const fs::path tmpl = DataDir() / "qos" / "multihost.xml";
     common_.qos_profile = options_.run_dir + "/multihost.xml";
-    WriteFileAtomically(common_.qos_profile,
-                        MultihostProfile(*options_.deployment, ReadFile(tmpl), tmpl.string()));
+    WriteFileAtomically(common_.qos_profile, MultihostProfile(*options_.deployment));
     dds::CheckProfiles(common_.qos_profile, common_.topic_qos,
                        std::vector<std::string>(std::begin(topic::kAll), std::end(topic::kAll)));
   }

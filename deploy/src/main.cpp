@@ -120,9 +120,7 @@ class WriteUnits : public mrtmp::Role {
       throw mrtmp::ConfigError("command line", "--output", out_,
                                "not empty: old units there would be installed too");
     }
-    const auto tmpl = mrtmp::DataDir() / "qos" / "multihost.xml";
-    auto files = mrtmp::deploy::SystemdUnits(
-        d, mrtmp::deploy::MultihostProfile(d, mrtmp::ReadFile(tmpl), tmpl.string()));
+    auto files = mrtmp::deploy::SystemdUnits(d, mrtmp::deploy::MultihostProfile(d));
     files[d.HostOf("world")->name + "/scene.yaml"] = mrtmp::SceneToYaml(scene);
     for (const auto& [path, text] : files) {
       const auto target = std::filesystem::path(out_) / path;

@@ -17,7 +17,6 @@ namespace {
 namespace fs = std::filesystem;
 
 std::string Example() { return (DataDir() / "hosts" / "example.yaml").string(); }
-std::string Template() { return ReadFile(DataDir() / "qos" / "multihost.xml"); }
 
 std::string Write(const std::string& name, const std::string& text) {
   const std::string path = ::testing::TempDir() + "/" + std::to_string(::getpid()) + "-" + name;
@@ -102,7 +101,7 @@ TEST(DeploymentTest, BadFilesNameTheFieldAndTheValue) {
 
 TEST(DeploymentTest, TheProfileFindsTheDiscoveryServerAndPassesTheNetworkRule) {
   const Deployment d = LoadDeployment(Example());
-  const std::string xml = MultihostProfile(d, Template(), "multihost.xml");
+  const std::string xml = MultihostProfile(d);
   EXPECT_NE(xml.find("<address>192.168.10.1</address><port>11811</port>"), std::string::npos);
   EXPECT_EQ(xml.find("<address>10.203.1.1</address>"), std::string::npos);
   // No built-in transports, no multicast: what every role checks before it starts.

@@ -140,14 +140,8 @@ Row RunScenario(const Scenario& sc, const Options& o, const std::string& dir) {
   std::unique_ptr<Hosts> hosts;
   if (!sc.link.empty()) {
     hosts = std::make_unique<Hosts>(3);
-    std::ofstream(dir + "/hosts.yaml") << fmt::format(
-        "discovery: {{host: h1}}\n"
-        "hosts:\n"
-        "  - {{name: h1, address: {}, exec: {}, roles: [world, allocator]}}\n"
-        "  - {{name: h2, address: {}, exec: {}, roles: [agent r1]}}\n"
-        "  - {{name: h3, address: {}, exec: {}, roles: [agent r2]}}\n",
-        Hosts::Address(1), hosts->Exec(1), Hosts::Address(2), hosts->Exec(2), Hosts::Address(3),
-        hosts->Exec(3));
+    std::ofstream(dir + "/hosts.yaml") << mrtmp::test::DeploymentYaml(
+        *hosts, {{"h1", "world, allocator"}, {"h2", "agent r1"}, {"h3", "agent r2"}});
     args.insert(args.end(), {"--deployment", dir + "/hosts.yaml"});
     if (sc.link == "slow") {
       Sh(hosts->Exec(2) + " tc qdisc add dev eth0 root tbf rate 1mbit burst 16kb latency 100ms");

@@ -24,16 +24,6 @@ using nlohmann::json;
 const std::vector<std::pair<std::string, std::string>> kHosts = {
     {"table", "world"}, {"office", "allocator"}, {"left", "agent r1"}, {"right", "agent r2"}};
 
-std::string DeploymentFile(const Hosts& hosts, const std::string& extra) {
-  std::string yaml = "discovery: {host: table}\n" + extra + "hosts:\n";
-  for (std::size_t i = 0; i < kHosts.size(); ++i) {
-    const int h = static_cast<int>(i) + 1;
-    yaml += fmt::format("  - {{name: {}, address: {}, exec: {}, roles: [{}]}}\n", kHosts[i].first,
-                        Hosts::Address(h), hosts.Exec(h), kHosts[i].second);
-  }
-  return yaml;
-}
-
 std::string Namespace() { return fs::read_symlink("/proc/self/ns/net").string(); }
 
 // The ExecStart words of a unit, with %i as `instance` (the units hold plain words only).
@@ -59,7 +49,7 @@ TEST(DeploymentTest, ARunAcrossFourHostsPicksEveryTarget) {
   const std::string dir = FreshDir();
   const Hosts hosts(4, "md");
   const std::string file = dir + "/hosts.yaml";
-  std::ofstream(file) << DeploymentFile(hosts, "");
+  std::ofstream(file) << DeploymentYaml(hosts, kHosts);
   std::vector<std::string> args = RunArgs(domain, dir, 150s);
   args.insert(args.end(), {"--deployment", file, "--scene",
                            Source("tests/system/scenes/middle_pair.yaml"), "--time-scale", "4"});
@@ -96,11 +86,12 @@ TEST(DeploymentTest, TheSystemdUnitsRunTheRolesOnTheirHosts) {
   fs::create_directories(config);
   fs::create_directories(state);
   const std::string file = dir + "/hosts.yaml";
-  std::ofstream(file) << DeploymentFile(
-      hosts, fmt::format("domain: {}\nscene: {}\npaths: {{bin_dir: {}, config_dir: {}, "
-                         "state_dir: {}}}\nargs: {{world: [--time-scale, \"4\"]}}\n",
-                         domain.id(), Source("tests/system/scenes/middle_pair.yaml"),
-                         fs::path(Bin("mrtmp")).parent_path().string(), config, state));
+  std::ofstream(file) << DeploymentYaml(
+      hosts, kHosts,
+      fmt::format("domain: {}\nscene: {}\npaths: {{bin_dir: {}, config_dir: {}, "
+                  "state_dir: {}}}\nargs: {{world: [--time-scale, \"4\"]}}\n",
+                  domain.id(), Source("tests/system/scenes/middle_pair.yaml"),
+                  fs::path(Bin("mrtmp")).parent_path().string(), config, state));
   const Outcome written = RunCommand(Bin("mrtmp"), {"deploy", "units", file, "-o", units});
   ASSERT_EQ(written.status, 0) << written.output;
 

@@ -5,6 +5,8 @@
 #include <cstdlib>
 #include <stdexcept>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include <unistd.h>
 
@@ -70,5 +72,20 @@ class Hosts {
   std::string prefix_;
   int n_;
 };
+
+// A deployment file (see deploy/hosts/example.yaml) for `hosts`: host i is named
+// roles[i - 1].first and runs roles[i - 1].second (e.g. "world, allocator"); the discovery
+// server runs on host 1; `extra` holds more top-level keys.
+inline std::string DeploymentYaml(const Hosts& hosts,
+                                  const std::vector<std::pair<std::string, std::string>>& roles,
+                                  const std::string& extra = "") {
+  std::string yaml = "discovery: {host: " + roles.at(0).first + "}\n" + extra + "hosts:\n";
+  for (std::size_t i = 0; i < roles.size(); ++i) {
+    const int h = static_cast<int>(i) + 1;
+    yaml += fmt::format("  - {{name: {}, address: {}, exec: {}, roles: [{}]}}\n", roles[i].first,
+                        Hosts::Address(h), hosts.Exec(h), roles[i].second);
+  }
+  return yaml;
+}
 
 }  // namespace mrtmp::test

@@ -63,6 +63,9 @@ Deployment LoadDeployment(const std::string& path);
 std::string MultihostProfile(const Deployment& d, const std::string& template_xml,
                              const std::string& template_file);
 
+/// MultihostProfile from the installed template, DataDir()/qos/multihost.xml.
+std::string MultihostProfile(const Deployment& d);
+
 /// The command that starts the discovery server, without the host's exec prefix.
 std::vector<std::string> DiscoveryServerCommand(const Deployment& d);
 
