@@ -92,6 +92,8 @@ endif()
 # itself: it runs this build's system_test and mrtmp-fault against those roles.
 if(NOT MRTMP_SANITIZE AND NOT MRTMP_FUZZ)
   add_test(NAME tsan_multiprocess COMMAND ${PROJECT_SOURCE_DIR}/deploy/tsan.sh run)
-  set_tests_properties(tsan_multiprocess PROPERTIES TIMEOUT 900 SKIP_RETURN_CODE 77
+  # Alone: beside the fault suite on two cores, the slow instrumented roles once missed a
+  # restarted world for 140 s (see the README, Development).
+  set_tests_properties(tsan_multiprocess PROPERTIES TIMEOUT 900 SKIP_RETURN_CODE 77 RUN_SERIAL ON
                        ENVIRONMENT "TSAN_BUILD_DIR=${CMAKE_BINARY_DIR}/tsan;BUILD_DIR=${CMAKE_BINARY_DIR}")
 endif()
