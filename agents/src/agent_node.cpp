@@ -528,6 +528,7 @@ msg::AgentStatus AgentNode::StatusMessage() const {
 
 nlohmann::json AgentNode::Report() const {
   nlohmann::json r = ReportHeader(common_, started_at_);
+  if (participant_) r["dds"] = DiscoveryReport(*participant_);
   std::lock_guard<std::mutex> lock(mutex_);
   r["robot"] = robot_id_;
   r["epoch"] = identity_.incarnation;

@@ -312,6 +312,7 @@ msg::RunStatus AllocatorNode::RunStatusMessage() const {
 
 nlohmann::json AllocatorNode::Report() const {
   nlohmann::json r = ReportHeader(common_, started_at_);
+  if (participant_) r["dds"] = DiscoveryReport(*participant_);
   std::lock_guard<std::mutex> lock(mutex_);
   nlohmann::json agents = nlohmann::json::object();
   for (const auto& [id, a] : coordinator_.agents()) {

@@ -5,9 +5,11 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cstdlib>
 #include <filesystem>
 #include <set>
 #include <sstream>
+#include <utility>
 
 #include <fastdds/rtps/participant/ParticipantDiscoveryInfo.h>
 #include <fastrtps/xmlparser/XMLProfileManager.h>
@@ -202,8 +204,24 @@ class Participant::Listener : public fdds::DomainParticipantListener {
     peer.alive = info.status == Status::DISCOVERED_PARTICIPANT ||
                  info.status == Status::CHANGED_QOS_PARTICIPANT;
     spdlog::debug("participant '{}' {}", peer.name, peer.last_change);
+    const auto& user_data = info.info.m_userData.data_vec();
     std::lock_guard<std::mutex> lock(mutex_);
-    peers_[peer.guid_prefix] = std::move(peer);
+    auto& known = peers_[peer.guid_prefix];
+    peer.discoveries = known.discoveries + (info.status == Status::DISCOVERED_PARTICIPANT);
+    peer.losses = known.losses + (info.status == Status::DROPPED_PARTICIPANT ||
+                                  info.status == Status::REMOVED_PARTICIPANT);
+    // Discovered again after it was lost: it may still hold this participant and so never
+    // send its endpoints again (see Watch below); it is asked to.
+    if (info.status == Status::DISCOVERED_PARTICIPANT && known.losses > 0 &&
+        come_back_.size() < 1024) {
+      come_back_.emplace_back(peer.guid_prefix, peer.name);
+    }
+    if (peer.alive) {
+      user_data_[peer.guid_prefix] = {peer.name, std::string(user_data.begin(), user_data.end())};
+    } else {
+      user_data_.erase(peer.guid_prefix);
+    }
+    known = std::move(peer);
   }
 
   // Called before the writer is matched with any local reader (PDP::addWriterProxyData),
@@ -225,6 +243,18 @@ class Participant::Listener : public fdds::DomainParticipantListener {
       // samples count as an unknown writer's from now on.
       writers_.erase(handle);
     }
+  }
+
+  // Peers discovered again after a loss since the last call: (GUID prefix, name).
+  std::vector<std::pair<std::string, std::string>> TakeComeBack() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return std::exchange(come_back_, {});
+  }
+
+  // The user data of every live peer: (name, data) by GUID prefix.
+  std::map<std::string, std::pair<std::string, std::string>> UserData() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return user_data_;
   }
 
   std::vector<PeerInfo> Peers() const {
@@ -253,6 +283,8 @@ class Participant::Listener : public fdds::DomainParticipantListener {
   mutable std::mutex mutex_;
   std::map<std::string, PeerInfo> peers_;
   std::map<fdds::InstanceHandle_t, std::vector<std::string>> writers_;  // local and remote
+  std::vector<std::pair<std::string, std::string>> come_back_;
+  std::map<std::string, std::pair<std::string, std::string>> user_data_;
 };
 
 Participant::Participant(const Options& options)
@@ -292,6 +324,13 @@ Participant::Participant(const Options& options)
     factory->delete_participant(participant_);
     throw std::runtime_error("could not create the DDS publisher and subscriber");
   }
+  // Through a discovery server (qos/multihost.xml) the endpoints are not announced again:
+  // with Fast DDS 2.9 a peer that received the updated endpoints aborted on an assertion
+  // (OutputTrafficManager, "it != collection_.end()") in the fault suite's
+  // partition-oneway scenario; there, every client loses the others along with the
+  // server, and finds them again afresh.
+  reannounce_ = qos.wire_protocol().builtin.discovery_config.discoveryProtocol ==
+                eprosima::fastrtps::rtps::DiscoveryProtocol::SIMPLE;
   watchdog_ = std::thread([this] { Watch(); });
 }
 
@@ -379,34 +418,84 @@ void Participant::RemoveLocalReader(fdds::DataReader* reader) {
 // Watch() notices the gap; Reannounce() changes the user data of every writer and reader,
 // which puts a new sample of each into the discovery writers: the peer learns every
 // endpoint again (a writer does not resend what a peer had acknowledged before).
+//
+// That covers a process that notices its own standstill. A peer's lease may also run out
+// while this process's watch goes on (its discovery thread alone starved, or the peer's
+// receiving side): then the peer knows, and asks. Resync: a participant that discovers a
+// peer again after losing it puts "<prefix>=<n>" for it into its own participant user data
+// (kResyncTag, one entry per peer asked, n counting up); the peer sees the change of user
+// data, finds its own prefix with a new n, and re-announces. The request rides on the
+// participant announcements, which flow again as soon as the two hear each other.
+namespace {
+constexpr const char* kResyncTag = "mrtmp-resync";
+}  // namespace
+
 void Participant::Watch() {
+  if (!reannounce_) return;
   using Clock = std::chrono::steady_clock;
   constexpr auto kTick = std::chrono::milliseconds(100);
   // Half the 1 s lease of qos/mrtmp.xml: a peer may have dropped this process by then.
   constexpr auto kGap = std::chrono::milliseconds(600);
   auto last = Clock::now();
+  std::ostringstream own;
+  own << participant_->guid().guidPrefix;
+  const std::string own_prefix = own.str();
+  std::map<std::string, int> asked;     // peers asked to resync, and how often
+  std::map<std::string, int> answered;  // the last request of each peer answered
   std::unique_lock<std::mutex> lock(watch_mutex_);
   while (!watch_cv_.wait_for(lock, kTick, [&] { return closing_; })) {
     const auto now = Clock::now();
+    lock.unlock();
     if (now - last > kGap) {
-      lock.unlock();
-      Reannounce(std::chrono::duration<double>(now - last).count());
-      lock.lock();
+      Reannounce(fmt::format("this process stood still for {:.1f} s (stopped or starved)",
+                             std::chrono::duration<double>(now - last).count()));
     }
+    // Peers back after a loss: ask them.
+    const auto back = listener_->TakeComeBack();
+    if (!back.empty()) {
+      for (const auto& [p, name] : back) {
+        spdlog::info("participant '{}' is back after it was lost; asking it to announce its "
+                     "endpoints again",
+                     name);
+        ++asked[p];
+      }
+      std::string data = kResyncTag;
+      for (const auto& [p, n] : asked) data += ";" + p + "=" + std::to_string(n);
+      fdds::DomainParticipantQos qos;
+      participant_->get_qos(qos);
+      qos.user_data().data_vec(
+          std::vector<eprosima::fastrtps::rtps::octet>(data.begin(), data.end()));
+      if (participant_->set_qos(qos) != ReturnCode_t::RETCODE_OK)
+        spdlog::error("could not ask the peers back after a loss to announce themselves again");
+    }
+    // Peers asking this one.
+    for (const auto& [peer, entry] : listener_->UserData()) {
+      const auto& [name, data] = entry;
+      if (data.rfind(kResyncTag, 0) != 0) continue;
+      const std::size_t at = data.find(";" + own_prefix + "=");
+      if (at == std::string::npos) continue;
+      const int n = std::atoi(data.c_str() + at + own_prefix.size() + 2);
+      int& seen = answered[peer];
+      if (n <= seen) continue;
+      seen = n;
+      ++resyncs_answered_;
+      Reannounce("participant '" + name + "' lost this process and found it again");
+    }
+    lock.lock();
     last = Clock::now();
   }
 }
 
-void Participant::Reannounce(double gap_s) {
+void Participant::Reannounce(const std::string& why) {
   const int n = ++reannouncements_;
   std::vector<eprosima::fastrtps::rtps::octet> mark = {
       static_cast<eprosima::fastrtps::rtps::octet>(n & 0xff),
       static_cast<eprosima::fastrtps::rtps::octet>((n >> 8) & 0xff)};
   std::lock_guard<std::mutex> lock(entities_mutex_);
   spdlog::warn(
-      "this process stood still for {:.1f} s (stopped or starved): announcing its "
-      "endpoints again, so that peers that dropped it match it again",
-      gap_s);
+      "{}: announcing this process's endpoints again, so that peers that dropped it "
+      "match it again",
+      why);
   for (fdds::DataWriter* w : local_writers_) {
     fdds::DataWriterQos qos = w->get_qos();
     qos.user_data().data_vec(mark);

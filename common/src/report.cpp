@@ -54,6 +54,21 @@ nlohmann::json ReportHeader(const CommonOptions& options, const std::string& sta
           {"undecodable_samples", dds::UndecodableSamples()}};
 }
 
+nlohmann::json DiscoveryReport(const dds::Participant& participant) {
+  nlohmann::json peers = nlohmann::json::array();
+  for (const auto& p : participant.Peers()) {
+    peers.push_back({{"name", p.name},
+                     {"guid_prefix", p.guid_prefix},
+                     {"alive", p.alive},
+                     {"last_change", p.last_change},
+                     {"discoveries", p.discoveries},
+                     {"losses", p.losses}});
+  }
+  return {{"peers", std::move(peers)},
+          {"reannouncements", participant.reannouncements()},
+          {"resyncs_answered", participant.resyncs_answered()}};
+}
+
 void WriteReport(const std::string& path, const nlohmann::json& report) {
   if (path.empty()) return;
   try {

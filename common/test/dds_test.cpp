@@ -88,6 +88,37 @@ TEST_F(DdsTest, AnnouncesOnlyLoopbackAndSharedMemoryLocators) {
   EXPECT_TRUE(has_shm) << "user data should be able to go over shared memory";
 }
 
+// A peer that lost this participant and found it again asks it, in its own participant
+// user data, to announce its endpoints again (Watch in dds.cpp): once per request.
+TEST_F(DdsTest, AParticipantAnnouncesItsEndpointsAgainWhenAPeerThatLostItAsks) {
+  Participant a(Options("a"));
+  Participant b(Options("b"));
+  ASSERT_TRUE(WaitUntil([&] { return a.Peers().size() == 1 && b.Peers().size() == 1; }));
+  const PeerInfo b_seen = a.Peers().front();
+  EXPECT_EQ(b_seen.discoveries, 1);
+  EXPECT_EQ(b_seen.losses, 0);
+  const std::string a_prefix = b.Peers().front().guid_prefix;
+  const auto ask = [&](const std::string& data) {
+    fdds::DomainParticipantQos qos;
+    b.get()->get_qos(qos);
+    qos.user_data().data_vec(
+        std::vector<eprosima::fastrtps::rtps::octet>(data.begin(), data.end()));
+    ASSERT_EQ(b.get()->set_qos(qos), eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK);
+  };
+  ask("other user data");
+  ask("mrtmp-resync;01.0f.00.00.00.00.00.00.00.00.00.00=1");  // another participant's request
+  std::this_thread::sleep_for(1s);
+  EXPECT_EQ(a.resyncs_answered(), 0);
+  ask("mrtmp-resync;" + a_prefix + "=1");
+  EXPECT_TRUE(WaitUntil([&] { return a.resyncs_answered() == 1; }));
+  ask("mrtmp-resync;01.0f.00.00.00.00.00.00.00.00.00.00=3;" + a_prefix + "=1");
+  std::this_thread::sleep_for(1s);
+  EXPECT_EQ(a.resyncs_answered(), 1) << "a request answered is not answered again";
+  ask("mrtmp-resync;" + a_prefix + "=2");
+  EXPECT_TRUE(WaitUntil([&] { return a.resyncs_answered() == 2; }));
+  EXPECT_EQ(b.resyncs_answered(), 0);
+}
+
 TEST_F(DdsTest, EveryTopicHasItsQosProfiles) {
   const std::vector<std::string> all(std::begin(topic::kAll), std::end(topic::kAll));
   EXPECT_EQ(all.size(), 17u);

@@ -58,8 +58,10 @@ struct Scenario {
   std::string recovered;              // log line that says the run recovered; empty: a
                                       // newer allocation than the one before the fault
   // Network faults: the roles on hosts of their own (network namespaces joined by a
-  // bridge, UDP, discovery server); r1's link is cut for `pause_s` ("partition"), or
-  // shaped for the whole run ("slow": tbf; "lossy": nftables drops 10 % of its UDP).
+  // bridge, UDP, discovery server); r1's link is cut for `pause_s` ("partition"), its
+  // outgoing UDP alone dropped for `pause_s` ("oneway", nftables: the others lose r1 before
+  // r1 loses them), or shaped for the whole run ("slow": tbf; "lossy": nftables drops
+  // 10 % of its UDP).
   std::string link;
   bool expect_detection = true;  // false: the fault may pass unnoticed (shorter than a lease)
   double detect_within_s = 2.0;  // the fault must be noticed this soon
@@ -93,6 +95,8 @@ const std::vector<Scenario> kScenarios = {
      "", "r1", 0, 0.5, {}, kAgentGone, "", "partition", false},
     {"partition-long", "hosts in namespaces; r1's link down for 4 s (longer than the lease)",
      "", "r1", 0, 4.0, {}, kAgentGone, "", "partition", true},
+    {"partition-oneway", "hosts in namespaces; r1's outgoing UDP dropped for 4 s (nftables): the others lose r1 first, then r1, unanswered by the discovery server, loses them",
+     "", "r1", 0, 4.0, {}, kAgentGone, "", "oneway", true},
     {"slow-link", "hosts in namespaces; r1's link shaped to 1 Mbit/s (tbf) for the whole run",
      "", "r1", 0, 0, {}, kAgentGone, "", "slow", false},
     {"lossy-link", "hosts in namespaces; 10 % of r1's incoming UDP dropped (nftables)",
@@ -168,6 +172,14 @@ Row RunScenario(const Scenario& sc, const Options& o, const std::string& dir) {
   bool resume_due = false, heal_due = false;
   Clock::time_point resume_at;
   std::string pending;
+  const auto heal = [&] {
+    if (sc.link == "partition") {
+      hosts->Link(2, true);
+    } else {
+      Sh(hosts->Exec(2) + " nft delete table inet oneway");
+    }
+    heal_due = false;
+  };
   while (supervisor.AnyRunning()) {
     supervisor.Poll(std::chrono::milliseconds(50));
     const std::string text = log.str();
@@ -179,12 +191,19 @@ Row RunScenario(const Scenario& sc, const Options& o, const std::string& dir) {
       pending.erase(0, nl + 1);
       std::smatch m;
       if (std::regex_search(line, m, allocation)) newest_allocation = std::stoi(m[1]);
-      if (row.injected_s < 0 && !sc.link.empty() && sc.link != "partition") {
+      const bool cut = sc.link == "partition" || sc.link == "oneway";
+      if (row.injected_s < 0 && !sc.link.empty() && !cut) {
         row.injected_s = 0;  // shaped from the start; nothing to recover from
       }
-      if (row.injected_s < 0 && sc.link == "partition" && std::regex_search(line, trigger)) {
+      if (row.injected_s < 0 && cut && std::regex_search(line, trigger)) {
         ::usleep(300 * 1000);
-        hosts->Link(2, false);
+        if (sc.link == "partition") {
+          hosts->Link(2, false);
+        } else {
+          Sh(hosts->Exec(2) + " nft add table inet oneway && " + hosts->Exec(2) +
+             " nft add chain inet oneway output '{ type filter hook output priority 0; }' && " +
+             hosts->Exec(2) + " nft add rule inet oneway output meta l4proto udp drop");
+        }
         row.injected_s = since();
         allocation_at_injection = newest_allocation;
         heal_due = true;
@@ -219,12 +238,9 @@ Row RunScenario(const Scenario& sc, const Options& o, const std::string& dir) {
       ::kill(*stopped, sc.resume_signal());
       resume_due = false;
     }
-    if (heal_due && Clock::now() >= resume_at) {
-      hosts->Link(2, true);
-      heal_due = false;
-    }
+    if (heal_due && Clock::now() >= resume_at) heal();
   }
-  if (heal_due) hosts->Link(2, true);
+  if (heal_due) heal();
   if (stopped && resume_due) ::kill(*stopped, sc.resume_signal());
   row.exit_status = supervisor.children()[0].status();
   std::ofstream(dir + "/run.log") << log.str();
@@ -264,6 +280,19 @@ Row RunScenario(const Scenario& sc, const Options& o, const std::string& dir) {
     for (const auto& [t, robots] : grasped_by) row.double_picks += robots.size() > 1;
   } else {
     row.problems.push_back("no world report");
+  }
+  // Only the process the fault hit may die: a role that died of anything else is a crash
+  // the run happened to survive (a restart from its journal), not a recovery.
+  const std::string hit = sc.executable == "mrtmp-agent"       ? "agent " + sc.robot
+                          : sc.executable == "mrtmp-allocator" ? "allocator"
+                          : sc.executable == "mrtmp-world"     ? "world"
+                                                               : "";
+  for (const auto& f : report["faults"]) {
+    const std::string process = f.value("process", "");
+    if (process != hit) {
+      row.problems.push_back(fmt::format("{} died (status {}) though the fault hit {}", process,
+                                         f.value("status", -1), hit.empty() ? "the network" : hit));
+    }
   }
   if (row.exit_status != 0) row.problems.push_back(fmt::format("exit status {}", row.exit_status));
   if (row.picked != row.total || row.total == 0) row.problems.push_back("not every target picked");

@@ -504,6 +504,7 @@ void WorldNode::HandleCommands() {
 
 nlohmann::json WorldNode::Report() const {
   nlohmann::json r = ReportHeader(common_, started_at_);
+  if (participant_) r["dds"] = DiscoveryReport(*participant_);
   const Scene& scene = state_->scene();
   r["scene"] = {{"name", scene.name},
                 {"file", options_.scene_file},

@@ -69,6 +69,8 @@ struct PeerInfo {
   std::vector<std::string> default_multicast;
   bool alive = true;
   std::string last_change;  ///< discovered, removed, dropped, changed
+  int discoveries = 0;      ///< times it was discovered (again after a drop or removal)
+  int losses = 0;           ///< times it was dropped (lease expired) or removed (left)
 };
 
 /// The single DDS participant of a process.
@@ -123,9 +125,12 @@ class Participant {
   void AddLocalReader(fdds::DataReader* reader);
   void RemoveLocalReader(fdds::DataReader* reader);
 
-  /// Times this participant re-announced its endpoints after its process had been stopped
-  /// or starved for longer than a lease (see Reannounce in dds.cpp).
+  /// Times this participant re-announced its endpoints: after its process had been stopped
+  /// or starved for longer than a lease, or when a peer that had lost it asked (see Watch
+  /// in dds.cpp).
   int reannouncements() const { return reannouncements_.load(); }
+  /// Of those, the ones a peer asked for.
+  int resyncs_answered() const { return resyncs_answered_.load(); }
 
  private:
   class Listener;
@@ -139,11 +144,13 @@ class Participant {
   std::map<std::string, fdds::Publisher*> publishers_;
 
   void Watch();
-  void Reannounce(double gap_s);
+  void Reannounce(const std::string& why);
   std::mutex entities_mutex_;  // guards the two lists; held while one is changed
   std::vector<fdds::DataWriter*> local_writers_;
   std::vector<fdds::DataReader*> local_readers_;
   std::atomic<int> reannouncements_{0};
+  std::atomic<int> resyncs_answered_{0};
+  bool reannounce_ = true;  // false with a discovery server (see the constructor)
   std::mutex watch_mutex_;
   std::condition_variable watch_cv_;
   bool closing_ = false;  // guarded by watch_mutex_
@@ -346,6 +353,11 @@ class Reader {
     reader_->get_subscription_matched_status(status);
     return status.current_count;
   }
+  /// Writers matched now and since the reader was created (rematches counted), as the
+  /// listener last heard; unlike matched(), these take no lock of Fast DDS, so they may be
+  /// read while holding a lock that a callback takes.
+  int writers() const { return writers_now_.load(); }
+  int writers_matched() const { return writers_total_.load(); }
 
  private:
   class Listener : public fdds::DataReaderListener {
@@ -363,6 +375,8 @@ class Reader {
     }
     void on_subscription_matched(fdds::DataReader*,
                                  const fdds::SubscriptionMatchedStatus& status) override {
+      owner_->writers_now_ = status.current_count;
+      owner_->writers_total_ = status.total_count;
       if (status.current_count_change >= 0) return;
       std::lock_guard<std::mutex> lock(owner_->callback_mutex_);
       if (!owner_->closing_) owner_->WriterLost(status.last_publication_handle);
@@ -480,6 +494,8 @@ class Reader {
   fdds::DataReader* reader_ = nullptr;
   std::atomic<std::uint64_t> accepted_{0};
   std::atomic<std::uint64_t> rejected_{0};
+  std::atomic<int> writers_now_{0};
+  std::atomic<int> writers_total_{0};
   RateLimitedLog reject_log_;
   std::mutex callback_mutex_;  // serialises the listener's callbacks
   bool closing_ = false;
