@@ -28,7 +28,7 @@ seconds=${2:-60}
 build() {
   mkdir -p "$build_dir"
   CC=clang-14 CXX=clang++-14 cmake -S "$top" -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-    -DMRTMP_FUZZ=ON -DMRTMP_BUILD_TESTS=ON >"$build_dir/configure.log" 2>&1 ||
+    -DMRTMP_FUZZ=ON -DMRTMP_BUILD_TESTS=ON -DMRTMP_BUILD_VIEWER=OFF >"$build_dir/configure.log" 2>&1 ||
     { cat "$build_dir/configure.log" >&2; exit 1; }
   cmake --build "$build_dir" -j "${JOBS:-$(nproc)}" --target "${targets[@]/#/mrtmp-fuzz-}" \
     "${unit_tests[@]}"

@@ -23,7 +23,14 @@ packages=(
   iproute2 util-linux procps nftables
   # systemd-analyze, which checks the units `mrtmp deploy units` writes
   systemd
+  # the replay viewer's page is tested in a real browser (tests/system/viewer_test.cpp)
+  chromium
 )
+# The replay viewer is bundled from npm (three.js, esbuild) at build time: Debian's nodejs
+# and npm, unless an npm is already there (a nodejs from elsewhere that brings its own).
+if ! command -v npm >/dev/null; then
+  packages+=(nodejs npm)
+fi
 
 if [[ "${1:-}" == "--list" ]]; then
   printf '%s\n' "${packages[@]}"

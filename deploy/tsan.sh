@@ -41,7 +41,7 @@ build() {
   mkdir -p "$tsan_dir"
   # -O1 and a unity build: this build only has to run the tests, and quickly.
   cmake -S "$top" -B "$tsan_dir" -G Ninja -DCMAKE_BUILD_TYPE=None -DCMAKE_CXX_FLAGS=-O1 \
-    -DCMAKE_UNITY_BUILD=ON -DMRTMP_SANITIZE=thread -DMRTMP_BUILD_TESTS=OFF \
+    -DCMAKE_UNITY_BUILD=ON -DMRTMP_SANITIZE=thread -DMRTMP_BUILD_TESTS=OFF -DMRTMP_BUILD_VIEWER=OFF \
     >"$tsan_dir/configure.log" 2>&1 || { cat "$tsan_dir/configure.log" >&2; exit 1; }
   cmake --build "$tsan_dir" -j "${JOBS:-$(nproc)}" --target "${targets[@]}"
 }

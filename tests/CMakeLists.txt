@@ -4,11 +4,12 @@
 # and nothing can leave the machine.
 mrtmp_test(system_test ISOLATED TIMEOUT 120
   SOURCES system/bad_input_test.cpp system/deployment_test.cpp system/hand_started_test.cpp system/launcher_test.cpp
-          system/network_test.cpp system/pick_test.cpp system/security_test.cpp system/world_test.cpp
-          system/test_support.cpp
+          system/network_test.cpp system/pick_test.cpp system/security_test.cpp system/viewer_test.cpp
+          system/world_test.cpp system/test_support.cpp
   DEPS mrtmp::deploy mrtmp::idl nlohmann_json::nlohmann_json)
 target_compile_definitions(system_test PRIVATE
   MRTMP_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}"
+  MRTMP_BUILD_DIR="${CMAKE_BINARY_DIR}"
   MRTMP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(system_test mrtmp mrtmp-world mrtmp-allocator mrtmp-agent)
 

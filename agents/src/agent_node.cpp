@@ -166,6 +166,7 @@ AgentNode::AgentNode(const CommonOptions& common, const AgentOptions& options)
       options_(options),
       robot_id_(common.instance),
       started_at_(NowIso8601()),
+      trace_(common.trace_path, common.instance),
       view_(common.instance) {
   if (options.worker_timeout > 0 && options.worker_timeout < options.claim_settle + 3) {
     // The worker waits out --claim-settle in one piece: a shorter timeout would abort a
@@ -722,7 +723,29 @@ class AgentNode::Port : public WorldPort {
     return node_.Snapshot();
   }
   ExecOutcome Execute(const ArmMotion& motion) override {
-    return node_.ExecuteMotion(motion, motion_, stop_);
+    const double t_start = TraceNow();
+    ExecOutcome out = node_.ExecuteMotion(motion, motion_, stop_);
+    if (node_.trace_.enabled()) {
+      // The motion as planned, about 30 of its waypoints and the last (the world's states
+      // show how the arm really went), and what the world said.
+      nlohmann::json waypoints = nlohmann::json::array();
+      const std::size_t n = motion.q.size();
+      const auto add = [&](const Eigen::VectorXd& q) {
+        waypoints.push_back(TraceRounded(std::vector<double>(q.data(), q.data() + q.size())));
+      };
+      for (std::size_t k = 0; k + 1 < n; k += (n + 29) / 30) add(motion.q[k]);
+      if (n > 0) add(motion.q.back());
+      static const char* const kStatus[] = {"done", "failed", "conflict", "stopped"};
+      node_.trace_.Write("plan", {{"started", t_start},
+                                  {"duration", motion.duration()},
+                                  {"held", motion.held},
+                                  {"held_after", motion.held_after},
+                                  {"waypoints", std::move(waypoints)},
+                                  {"outcome", kStatus[static_cast<int>(out.status)]},
+                                  {"reason", out.reason},
+                                  {"sim_seconds", out.sim_seconds}});
+    }
+    return out;
   }
   bool Wait(double seconds) override {
     node_.Pulse();
@@ -1154,14 +1177,26 @@ void AgentNode::Work(StopSignal& stop) {
     spdlog::info("task: {} {}", next->kind == Task::Kind::kPick ? "pick" : "clear for",
                  next->target);
     PublishProgress(*next, msg::TASK_ACTIVE, 0, {}, "");
+    trace_.Write("task", {{"task", next->kind == Task::Kind::kPick ? "pick" : "clear for"},
+                          {"target", next->target},
+                          {"objects", next->objects}});
     Port port(*this, *motion, stop);
     TaskRunner runner(domain_, *motion, port);
     const auto t0 = Clock::now();
     const TaskOutcome out = runner.Run(
-        *next, [&](int depth, const std::vector<std::string>& removed, const std::string&) {
+        *next, [&](int depth, const std::vector<std::string>& removed, const std::string& what) {
+          trace_.Write(
+              "action",
+              {{"target", next->target}, {"what", what}, {"depth", depth}, {"removed", removed}});
           PublishProgress(*next, removed.empty() ? msg::TASK_ACTIVE : msg::TASK_REARRANGING, depth,
                           removed, "");
         });
+    trace_.Write("task_end", {{"target", next->target},
+                              {"success", out.success},
+                              {"stopped", out.stopped},
+                              {"reason", out.reason},
+                              {"depth", out.stats.depth},
+                              {"removed", out.removed}});
     if (out.stopped) {
       std::lock_guard<std::mutex> lock(mutex_);
       if (stop.stop_requested() || run_finished_ || !failure_.empty()) break;

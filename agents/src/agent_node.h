@@ -23,6 +23,7 @@
 #include "mrtmp/common/dds.h"
 #include "mrtmp/common/process.h"
 #include "mrtmp/common/robot_description.h"
+#include "mrtmp/common/trace.h"
 #include "mrtmp/msg/allocation.h"
 #include "mrtmp/msg/allocationPubSubTypes.h"
 #include "mrtmp/msg/execution.h"
@@ -89,6 +90,7 @@ class AgentNode : public Role {
   AgentOptions options_;
   std::string robot_id_;
   std::string started_at_;
+  TraceWriter trace_;  // thread-safe
 
   // State shared with the DDS callbacks, declared before the DDS entities so that it
   // outlives them.

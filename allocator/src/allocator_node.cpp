@@ -35,7 +35,8 @@ AllocatorNode::AllocatorNode(const CommonOptions& common, const AllocatorOptions
     : common_(common),
       options_(options),
       coordinator_(options.coordinator),
-      started_at_(NowIso8601()) {
+      started_at_(NowIso8601()),
+      trace_(std::make_unique<TraceWriter>(common.trace_path, "allocator")) {
   identity_ = {msg::SCHEMA_VERSION, msg::ROLE_ALLOCATOR, "allocator", RandomIncarnation()};
   if (!options_.journal.empty()) {
     std::string warning;
@@ -149,6 +150,7 @@ AllocatorNode::AllocatorNode(const CommonOptions& common, const AllocatorOptions
                                  {"inflation", b.inflation()},
                                  {"reason", b.reason().to_string()}}});
         bids_.push_back(unjournaled_.back().second);
+        trace_->Write("bid", bids_.back());
       },
       dds::Reader<msg::BidPubSubType>::OnGone{}, convert::CheckOwnRobot<msg::Bid>);
   ack_reader_ = std::make_unique<dds::Reader<msg::AssignmentAckPubSubType>>(
@@ -187,9 +189,15 @@ AllocatorNode::AllocatorNode(const CommonOptions& common, const AllocatorOptions
         if (state == P::kPicked) {
           spdlog::info("{} picked {} ({} re-arranged: {})", p.robot_id().to_string(),
                        p.target_id().to_string(), removed.size(), fmt::join(removed, ","));
+          trace_->Write("picked", {{"robot", p.robot_id().to_string()},
+                                   {"target", p.target_id().to_string()},
+                                   {"rearranged", removed}});
         } else if (state == P::kFailed) {
           spdlog::warn("{} could not pick {}: {}", p.robot_id().to_string(),
                        p.target_id().to_string(), p.reason().to_string());
+          trace_->Write("failed", {{"robot", p.robot_id().to_string()},
+                                   {"target", p.target_id().to_string()},
+                                   {"reason", p.reason().to_string()}});
         }
       },
       dds::Reader<msg::TaskProgressPubSubType>::OnGone{},
@@ -400,6 +408,7 @@ int AllocatorNode::Run(StopSignal& stop) {
         announcements_.push_back(
             {{"round", a->round_id}, {"targets", a->targets}, {"robots", a->robots}});
         unjournaled_.push_back({"announcements", announcements_.back()});
+        trace_->Write("round", announcements_.back());
         spdlog::info("round {}: announced targets {} to {}", a->round_id,
                      fmt::join(a->targets, ","), fmt::join(a->robots, ","));
       }
@@ -409,6 +418,7 @@ int AllocatorNode::Run(StopSignal& stop) {
         if (allocations_.empty() || allocations_.back()["epoch"] != a->epoch) {
           allocations_.push_back(ToJson(*a));
           unjournaled_.push_back({"allocations", allocations_.back()});
+          trace_->Write("allocation", allocations_.back());
         }
         std::vector<std::string> items;
         for (const auto& s : a->assignments.assignments) items.push_back(s.target + "->" + s.robot);

@@ -14,6 +14,7 @@
 #include "mrtmp/common/dds.h"
 #include "mrtmp/common/journal.h"
 #include "mrtmp/common/process.h"
+#include "mrtmp/common/trace.h"
 #include "mrtmp/msg/allocation.h"
 #include "mrtmp/msg/allocationPubSubTypes.h"
 #include "mrtmp/msg/run.h"
@@ -68,6 +69,7 @@ class AllocatorNode : public Role {
   void Journalise();                       // caller holds mutex_
   std::uint64_t allocation_stamp_ns_ = 0;  // wall clock when the newest allocation went out
   std::string started_at_;
+  std::unique_ptr<TraceWriter> trace_;  // thread-safe; used by the readers' callbacks
 
   dds::Identity identity_;
   std::unique_ptr<dds::Participant> participant_;

@@ -61,6 +61,8 @@ void AddCommonOptions(CLI::App& app, CommonOptions& options) {
   app.add_option("--log-level", options.log_level, "trace, debug, info, warn, error or off")
       ->capture_default_str();
   app.add_option("--report", options.report_path, "write this process's JSON report here on exit");
+  app.add_option("--trace", options.trace_path,
+                 "append this process's trace events (JSON lines, see mrtmp view) to this file");
 }
 
 unsigned long long RandomIncarnation() {

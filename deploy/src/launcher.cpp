@@ -21,6 +21,7 @@
 #include "mrtmp/common/logging.h"
 #include "mrtmp/common/paths.h"
 #include "mrtmp/common/report.h"
+#include "mrtmp/common/trace.h"
 #include "mrtmp/deploy/supervisor.h"
 #include "mrtmp/msg/topic_list.h"
 
@@ -392,6 +393,14 @@ int Launcher::Run(StopSignal& stop) {
   // Journals belong to one run: those of an earlier run in this directory would be resumed.
   for (const char* j : {"world.journal", "allocator.journal"})
     fs::remove(options_.run_dir + "/" + j);
+  // So are traces: a restarted role appends to its own.
+  std::error_code list_error;
+  for (const auto& entry : fs::directory_iterator(options_.run_dir, list_error)) {
+    const std::string name = entry.path().filename().string();
+    if (name.rfind("trace", 0) == 0 && entry.path().extension() == ".jsonl")
+      fs::remove(entry.path());
+  }
+  std::vector<std::string> traces;
 
   if (options_.deployment) {
     // Every role loads the multi-host profile, its discovery server on its host.
@@ -467,8 +476,13 @@ int Launcher::Run(StopSignal& stop) {
   std::vector<Started> started;
   auto start = [&](const std::string& name, const std::string& role, const std::string& robot,
                    const std::string& exe, std::vector<std::string> own) {
-    Started s{name, role, robot,
-              options_.run_dir + "/" + (robot.empty() ? role : role + "-" + robot) + ".json"};
+    const std::string file = robot.empty() ? role : role + "-" + robot;
+    Started s{name, role, robot, options_.run_dir + "/" + file + ".json"};
+    if (options_.trace) {
+      traces.push_back(options_.run_dir + "/trace-" + file + ".jsonl");
+      own.push_back("--trace");
+      own.push_back(traces.back());
+    }
     ChildSpec spec{name, (bin / exe).string(), args(std::move(own), s.report)};
     // Another host or network namespace: the role runs under the given command.
     auto prefix = options_.launch_prefix.find(robot.empty() ? role : robot);
@@ -661,6 +675,16 @@ int Launcher::Run(StopSignal& stop) {
     report["processes"][k]["max_rss_mb"] = c.max_rss_kb / 1024.0;
   }
   report["faults"] = faults;
+  if (options_.trace) {
+    const std::string path = options_.run_dir + "/trace.jsonl";
+    try {
+      const TraceMerge merged = MergeTraces(traces, path);
+      report["trace"] = {{"file", path}, {"events", merged.events}, {"skipped", merged.skipped}};
+      for (const auto& t : traces) fs::remove(t);
+    } catch (const std::exception& e) {
+      spdlog::error("could not write the trace {}: {}", path, e.what());
+    }
+  }
   if (options_.deployment) {
     const Deployment& d = *options_.deployment;
     nlohmann::json hosts = nlohmann::json::object();
@@ -706,6 +730,10 @@ int Launcher::Run(StopSignal& stop) {
     spdlog::error("run failed: {}", summary);
   }
   spdlog::info("report: {}", options_.report_file);
+  if (report.contains("trace"))
+    spdlog::info("trace: {} ({} events); to see the run: mrtmp view {}",
+                 report["trace"]["file"].get<std::string>(), report["trace"]["events"].get<int>(),
+                 report["trace"]["file"].get<std::string>());
   return success ? kExitOk : kExitFailure;
 }
 

@@ -4,6 +4,7 @@
 //   mrtmp scene check FILE    validate a scene file
 //   mrtmp add-targets ID...   ask the allocator of a running run to pick more targets
 //   mrtmp deploy units FILE   write systemd units for the hosts of a deployment file
+//   mrtmp view TRACE          write the replay page of a run's trace
 #include <filesystem>
 #include <iostream>
 #include <sstream>
@@ -18,6 +19,7 @@
 #include "mrtmp/common/scene.h"
 #include "mrtmp/deploy/deployment.h"
 #include "mrtmp/deploy/launcher.h"
+#include "mrtmp/deploy/replay_page.h"
 
 namespace {
 
@@ -146,6 +148,22 @@ class WriteUnits : public mrtmp::Role {
   std::string out_;
 };
 
+class ViewTrace : public mrtmp::Role {
+ public:
+  ViewTrace(std::string trace, std::string out) : trace_(std::move(trace)), out_(std::move(out)) {}
+  int Run(mrtmp::StopSignal&) override {
+    if (out_.empty()) out_ = std::filesystem::path(trace_).replace_extension(".html").string();
+    const auto page = mrtmp::deploy::WritePage(trace_, out_);
+    std::cout << fmt::format("{}: {} events, {} world states, {:.1f} MB; open it in a browser\n",
+                             page.file, page.events, page.world_states, page.bytes / 1e6);
+    return mrtmp::kExitOk;
+  }
+
+ private:
+  std::string trace_;
+  std::string out_;
+};
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -157,6 +175,8 @@ int main(int argc, char** argv) {
   CLI::App* check_cmd = nullptr;
   CLI::App* add_cmd = nullptr;
   CLI::App* units_cmd = nullptr;
+  CLI::App* view_cmd = nullptr;
+  std::string trace_file;
   std::string deployment_file;
   std::vector<std::string> add_targets;
   std::vector<std::string> restart = {"allocator", "world"};
@@ -242,6 +262,8 @@ int main(int argc, char** argv) {
                          "on or off")
             ->check(CLI::IsMember({"auto", "on", "off"}))
             ->capture_default_str();
+        run_cmd->add_flag("!--no-trace", run.trace,
+                          "write no trace (by default <run dir>/trace.jsonl, for mrtmp view)");
         run_cmd->add_flag("--split-subtasks", run.split_subtasks,
                           "share a target's blockers between robots with the same utility for it");
         run_cmd
@@ -275,6 +297,11 @@ int main(int argc, char** argv) {
         units_cmd->add_option("file", deployment_file, "deployment file")->required();
         units_cmd->add_option("-o,--output", out, "directory to write (one per host in it)")
             ->required();
+        view_cmd = app.add_subcommand(
+            "view", "write a self-contained HTML replay of a run's trace (works offline)");
+        view_cmd->add_option("trace", trace_file, "trace file (<run dir>/trace.jsonl)")->required();
+        view_cmd->add_option("-o,--output", out,
+                             "page to write (default: the trace's name, .html)");
         add_cmd = app.add_subcommand(
             "add-targets", "ask the allocator of a running run (--domain) to pick more targets");
         add_cmd->add_option("targets", add_targets, "object ids")->required();
@@ -291,6 +318,7 @@ int main(int argc, char** argv) {
         }
         if (check_cmd->parsed()) return std::make_unique<CheckScene>(check_file);
         if (units_cmd->parsed()) return std::make_unique<WriteUnits>(deployment_file, out);
+        if (view_cmd->parsed()) return std::make_unique<ViewTrace>(trace_file, out);
         if (add_cmd->parsed()) {
           if (domain_opt->count() == 0) {
             throw mrtmp::ConfigError("command line", "--domain", "(none)",

@@ -2,11 +2,13 @@
 #include <signal.h>
 
 #include <filesystem>
+#include <map>
 #include <set>
 #include <thread>
 
 #include <gtest/gtest.h>
 
+#include "mrtmp/common/trace.h"
 #include "test_support.h"
 
 namespace mrtmp::test {
@@ -41,6 +43,44 @@ TEST(LauncherTest, TwoAgentsReceiveTheSceneAndTheTargets) {
   // Not a terminal: plain lines, no progress line drawn over them.
   EXPECT_EQ(out.output.find("\033["), std::string::npos);
   EXPECT_EQ(out.output.find("[mrtmp] "), std::string::npos);
+
+  // Every run leaves a trace (for mrtmp view): the world's scene with the arms' kinematic
+  // trees and its states, the allocator's rounds, bids and allocation, the agents' tasks
+  // and the motions they sent, merged in time order.
+  ASSERT_TRUE(run.contains("trace")) << run.dump(2);
+  const std::string trace = run["trace"]["file"];
+  EXPECT_EQ(trace, dir + "/trace.jsonl");
+  EXPECT_EQ(run["trace"]["skipped"], 0);
+  const std::vector<json> events = ReadTrace(trace);
+  EXPECT_EQ(run["trace"]["events"], events.size());
+  std::map<std::string, std::multiset<std::string>> kinds;  // by source
+  for (std::size_t i = 0; i < events.size(); ++i) {
+    kinds[events[i]["source"]].insert(events[i]["kind"].get<std::string>());
+    if (i > 0) {
+      EXPECT_LE(events[i - 1]["t"].get<double>(), events[i]["t"].get<double>());
+    }
+  }
+  for (const char* k : {"scene", "world"}) EXPECT_TRUE(kinds["world"].count(k)) << k;
+  EXPECT_GT(kinds["world"].count("world"), 5u);
+  for (const char* k : {"round", "bid", "allocation"})
+    EXPECT_TRUE(kinds["allocator"].count(k)) << k;
+  EXPECT_EQ(kinds["allocator"].count("picked"), 2u);
+  EXPECT_EQ(kinds["r1"].count("plan") + kinds["r2"].count("plan") > 0, true);
+  EXPECT_GE(kinds["r1"].count("task_end") + kinds["r2"].count("task_end"), 2u);
+  for (const auto& e : events) {
+    if (e["kind"] == "scene") {
+      EXPECT_EQ(e["scene"]["objects"].size(), 16u);
+      for (const auto& r : e["robots"]) EXPECT_GE(r["model"]["links"].size(), 8u) << r["id"];
+    }
+    if (e["kind"] == "bid" && e["feasible"]) {
+      EXPECT_EQ(e["triangle"].size(), 3u) << e.dump();
+    }
+    if (e["kind"] == "world") {
+      EXPECT_EQ(e["objects"].size(), 16u);
+    }
+  }
+  for (const char* role : {"world", "allocator", "agent-r1", "agent-r2"})
+    EXPECT_FALSE(std::filesystem::exists(dir + "/trace-" + role + ".jsonl")) << "merged";
 }
 
 // On a terminal (a pseudo-terminal from script(1)), a progress line follows the run:

@@ -32,6 +32,10 @@ int main(int argc, char** argv) {
                        "robot and object states per second of simulated time")
             ->check(CLI::Range(1.0, 1000.0))
             ->capture_default_str();
+        app.add_option("--trace-rate", options.trace_rate,
+                       "world states per second of simulated time in the trace (--trace)")
+            ->check(CLI::Range(0.1, 1000.0))
+            ->capture_default_str();
         app.add_flag("--stop-on-collision", options.simulation.stop_on_collision,
                      "abort a command when its arm collides (default: report it and go on)");
         app.add_flag("!--no-sleep", options.simulation.sleeping,

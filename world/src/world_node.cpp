@@ -63,7 +63,10 @@ msg::ObjectStatus ToMsg(ObjectStatus s) {
 }  // namespace
 
 WorldNode::WorldNode(const CommonOptions& common, const WorldOptions& options)
-    : common_(common), options_(options), started_at_(NowIso8601()) {
+    : common_(common),
+      options_(options),
+      started_at_(NowIso8601()),
+      trace_(std::make_unique<TraceWriter>(common.trace_path, "world")) {
   std::vector<std::string> warnings;
   Scene scene = LoadScene(options.scene_file, {}, &warnings);
   for (const auto& w : warnings) spdlog::warn("{}", w);
@@ -404,6 +407,12 @@ void WorldNode::Publish(const SimEvents& events) {
     m.contact().body_b(c.body_b);
     m.contact().sim_time(c.time);
     m.contact().depth(c.depth);
+    trace_->Write("contact", {{"robot", c.robot_id},
+                              {"body_a", c.body_a},
+                              {"body_b", c.body_b},
+                              {"sim_time", c.time},
+                              {"depth", c.depth},
+                              {"position", {c.p_W.x(), c.p_W.y(), c.p_W.z()}}});
     convert::ToMsg(c.p_W, m.contact().position());
     contact_writer_->Write(m);
     ++collision_count_;
@@ -571,8 +580,49 @@ nlohmann::json WorldNode::Report() const {
   return r;
 }
 
+void WorldNode::TraceWorld() {
+  if (!trace_->enabled()) return;
+  nlohmann::json objects = nlohmann::json::array();
+  for (const auto& o : state_->objects()) {
+    objects.push_back({{"id", o.object.id},
+                       {"pose", TracePose(o.object.X_WO)},
+                       {"status", ObjectStatusName(o.status)},
+                       {"held_by", o.held_by}});
+  }
+  nlohmann::json robots = nlohmann::json::array();
+  for (const auto& r : state_->robots()) {
+    robots.push_back({{"id", r.robot.id},
+                      {"joints", TraceRounded(r.joints)},
+                      {"gripper", TraceRound(r.gripper_opening)},
+                      {"held", r.held_object}});
+  }
+  // On the rate's grid: a state every 1/rate s of simulated time, however the steps fall.
+  const double period = 1.0 / options_.trace_rate;
+  if (traced_sim_time_ < 0 || sim_->time() - traced_sim_time_ > 2 * period) {
+    traced_sim_time_ = sim_->time();  // the first, or far behind: the grid starts here
+  } else {
+    traced_sim_time_ += period;
+  }
+  trace_->Write("world", {{"sim_time", sim_->time()},
+                          {"version", state_->version()},
+                          {"objects", std::move(objects)},
+                          {"robots", std::move(robots)}});
+}
+
 int WorldNode::Run(StopSignal& stop) {
   Journalise(true);
+  if (trace_->enabled()) {
+    // The scene as loaded (a restarted world writes it again; readers take the first) and
+    // the kinematic trees the viewer draws the arms with.
+    std::vector<std::unique_ptr<RobotModel>> models;
+    std::vector<const RobotModel*> pointers;
+    for (const auto& r : state_->robots()) {
+      models.push_back(std::make_unique<RobotModel>(state_->descriptions()[r.description_index]));
+      pointers.push_back(models.back().get());
+    }
+    trace_->Write("scene", TraceScene(state_->scene(), pointers));
+    TraceWorld();
+  }
   PublishScene();
   for (std::size_t i = 0; i < state_->objects().size(); ++i) PublishObject(i);
   for (std::size_t i = 0; i < state_->robots().size(); ++i) PublishRobot(i);
@@ -658,6 +708,7 @@ int WorldNode::Run(StopSignal& stop) {
       break;
     }
     Publish(events);
+    if (sim_->time() + 1e-9 >= traced_sim_time_ + 1.0 / options_.trace_rate) TraceWorld();
     if (Clock::now() >= next_status || !events.results.empty()) {
       PublishStatus();
       next_status = Clock::now() + std::chrono::duration_cast<Clock::duration>(
@@ -689,6 +740,7 @@ int WorldNode::Run(StopSignal& stop) {
   }
   for (std::size_t i = 0; i < state_->robots().size(); ++i) PublishRobot(i);
   PublishStatus();
+  TraceWorld();
   status_writer_->WaitForAcknowledgments(std::chrono::seconds(1));
   result_writer_->WaitForAcknowledgments(std::chrono::seconds(1));
   WriteReport(common_.report_path, Report());

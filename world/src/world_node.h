@@ -17,6 +17,7 @@
 #include "mrtmp/common/dds.h"
 #include "mrtmp/common/journal.h"
 #include "mrtmp/common/process.h"
+#include "mrtmp/common/trace.h"
 #include "mrtmp/msg/allocation.h"
 #include "mrtmp/msg/allocationPubSubTypes.h"
 #include "mrtmp/msg/execution.h"
@@ -37,6 +38,7 @@ struct WorldOptions {
   bool stay = false;           ///< keep serving after the run finished
   double time_scale = 1.0;     ///< simulated s per wall s; 0: as fast as the CPU allows
   double publish_rate = 30;    ///< Hz of simulated time for robot and object states
+  double trace_rate = 10;      ///< world states per simulated s in the trace (--trace)
   SimulationOptions simulation;
   /// Append-only journal of the world's state at every committed change (a new world
   /// version); read back at start, so that a restarted world goes on from the last one.
@@ -58,6 +60,8 @@ class WorldNode : public Role {
   void PublishResult(const ExecResult& r);
   void HandleCommands();
   nlohmann::json Report() const;
+  // A `world` trace event: every object and arm as they are now.
+  void TraceWorld();
 
   CommonOptions common_;
   WorldOptions options_;
@@ -88,6 +92,8 @@ class WorldNode : public Role {
   std::map<std::string, msg::ExecutionResult> last_result_;  // per robot
   TargetOwnership ownership_;                                // who may pick which target
   std::unique_ptr<Journal> journal_;
+  std::unique_ptr<TraceWriter> trace_;
+  double traced_sim_time_ = -1;  // of the last `world` trace event
   std::uint64_t journaled_version_ = 0;
   std::string journaled_statuses_;
   std::chrono::steady_clock::time_point journaled_at_;

@@ -35,6 +35,7 @@ struct CommonOptions {
   std::string log_level = "info";
   std::string security_dir;  ///< --security: DDS-Security material (deploy/security); empty: off
   std::string report_path;   ///< --report: write this process's JSON report here on exit
+  std::string trace_path;    ///< --trace: append this process's trace events here (trace.h)
   std::string instance;      ///< instance name in log lines (agents: the robot id)
   double shutdown_grace = 10.0;  ///< s allowed for a clean stop before the process gives up
 };

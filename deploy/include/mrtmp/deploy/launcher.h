@@ -45,6 +45,10 @@ struct RunOptions {
   /// --progress: a progress line (elapsed, targets picked, objects re-arranged) under the
   /// streamed logs: "auto" (when the output is a terminal), "on" or "off".
   std::string progress = "auto";
+  /// --no-trace turns it off: every role appends its trace events to
+  /// <run dir>/trace-<role>.jsonl, merged into <run dir>/trace.jsonl at the end (`mrtmp
+  /// view` draws it).
+  bool trace = true;
   /// --restart: the roles the launcher restarts when a signal kills them during the run
   /// ("agents", "allocator", "world").
   std::vector<std::string> restart = {"allocator", "world"};
