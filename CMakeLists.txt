@@ -31,6 +31,9 @@ endif()
 
 # libFuzzer targets (tests/fuzz) need clang; everything is built instrumented for coverage
 # and with ASan+UBSan then. deploy/fuzz.sh makes such a build beside the normal one.
+# The replay viewer of `mrtmp view` (deploy/viewer): three.js from npm, bundled at build
+# time. OFF builds without npm; `mrtmp view` then says it has no viewer.
+option(MRTMP_BUILD_VIEWER "Bundle the replay viewer (needs npm and its registry)" ON)
 option(MRTMP_FUZZ "Build the libFuzzer targets of tests/fuzz (clang only; see deploy/fuzz.sh)" OFF)
 if(MRTMP_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")

@@ -15,8 +15,6 @@ install(DIRECTORY hosts qos robots scenes security DESTINATION ${CMAKE_INSTALL_D
 
 # The replay viewer (`mrtmp view`): three.js from npm, pinned by package-lock.json, bundled
 # with esbuild into one script that each page inlines, so a page needs no network.
-# MRTMP_BUILD_VIEWER=OFF builds without npm (and `mrtmp view` then says it has no viewer).
-option(MRTMP_BUILD_VIEWER "bundle the replay viewer (needs npm and its registry)" ON)
 set(viewer_dir ${CMAKE_CURRENT_BINARY_DIR}/viewer)
 target_compile_definitions(mrtmp_deploy PRIVATE MRTMP_BUILD_VIEWER_DIR="${viewer_dir}")
 if(MRTMP_BUILD_VIEWER)
@@ -53,5 +51,6 @@ if(MRTMP_BUILD_TESTS)
              test/replay_page_test.cpp DEPS mrtmp::deploy)
   if(MRTMP_BUILD_VIEWER)
     add_dependencies(deploy_test mrtmp-viewer)
+    target_compile_definitions(deploy_test PRIVATE MRTMP_HAVE_VIEWER=1)
   endif()
 endif()

@@ -12,6 +12,9 @@ target_compile_definitions(system_test PRIVATE
   MRTMP_BUILD_DIR="${CMAKE_BINARY_DIR}"
   MRTMP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(system_test mrtmp mrtmp-world mrtmp-allocator mrtmp-agent)
+if(MRTMP_BUILD_VIEWER)
+  target_compile_definitions(system_test PRIVATE MRTMP_HAVE_VIEWER=1)
+endif()
 
 # Benchmarks: executables that print tables and write JSON; never timed assertions.
 mrtmp_executable(mrtmp-bench-mbm SOURCES bench/mbm_bench.cpp DEPS mrtmp::motion nlohmann_json::nlohmann_json)
@@ -93,8 +96,6 @@ endif()
 # itself: it runs this build's system_test and mrtmp-fault against those roles.
 if(NOT MRTMP_SANITIZE AND NOT MRTMP_FUZZ)
   add_test(NAME tsan_multiprocess COMMAND ${PROJECT_SOURCE_DIR}/deploy/tsan.sh run)
-  # Alone: beside the fault suite on two cores, the slow instrumented roles once missed a
-  # restarted world for 140 s (see the README, Development).
-  set_tests_properties(tsan_multiprocess PROPERTIES TIMEOUT 900 SKIP_RETURN_CODE 77 RUN_SERIAL ON
+  set_tests_properties(tsan_multiprocess PROPERTIES TIMEOUT 900 SKIP_RETURN_CODE 77
                        ENVIRONMENT "TSAN_BUILD_DIR=${CMAKE_BINARY_DIR}/tsan;BUILD_DIR=${CMAKE_BINARY_DIR}")
 endif()

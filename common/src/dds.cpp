@@ -329,8 +329,11 @@ Participant::Participant(const Options& options)
   // (OutputTrafficManager, "it != collection_.end()") in the fault suite's
   // partition-oneway scenario; there, every client loses the others along with the
   // server, and finds them again afresh.
+  // (ROS_DISCOVERY_SERVER makes Fast DDS a client of that server whatever the profile.)
+  const char* server = std::getenv("ROS_DISCOVERY_SERVER");
   reannounce_ = qos.wire_protocol().builtin.discovery_config.discoveryProtocol ==
-                eprosima::fastrtps::rtps::DiscoveryProtocol::SIMPLE;
+                    eprosima::fastrtps::rtps::DiscoveryProtocol::SIMPLE &&
+                !(server && *server);
   watchdog_ = std::thread([this] { Watch(); });
 }
 
@@ -454,11 +457,16 @@ void Participant::Watch() {
     const auto back = listener_->TakeComeBack();
     if (!back.empty()) {
       for (const auto& [p, name] : back) {
-        spdlog::info("participant '{}' is back after it was lost; asking it to announce its "
-                     "endpoints again",
-                     name);
+        spdlog::info(
+            "participant '{}' is back after it was lost; asking it to announce its "
+            "endpoints again",
+            name);
         ++asked[p];
       }
+      // Only live peers' requests stay: the user data does not grow with every peer that
+      // came and went.
+      const auto live = listener_->UserData();
+      std::erase_if(asked, [&](const auto& entry) { return !live.count(entry.first); });
       std::string data = kResyncTag;
       for (const auto& [p, n] : asked) data += ";" + p + "=" + std::to_string(n);
       fdds::DomainParticipantQos qos;

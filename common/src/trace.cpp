@@ -23,7 +23,10 @@ double TraceNow() {
 TraceWriter::TraceWriter(const std::string& path, std::string source) : source_(std::move(source)) {
   if (path.empty()) return;
   const int fd = ::open(path.c_str(), O_RDWR | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
-  if (fd < 0) throw ConfigError(path, "--trace", path, std::strerror(errno));
+  if (fd < 0) {
+    const int error = errno;
+    throw ConfigError(path, "--trace", path, std::strerror(error));
+  }
   // An earlier process killed in the middle of a line: end that line, so that this one's
   // first event is not glued to it.
   const off_t size = ::lseek(fd, 0, SEEK_END);

@@ -397,8 +397,12 @@ int Launcher::Run(StopSignal& stop) {
   std::error_code list_error;
   for (const auto& entry : fs::directory_iterator(options_.run_dir, list_error)) {
     const std::string name = entry.path().filename().string();
-    if (name.rfind("trace", 0) == 0 && entry.path().extension() == ".jsonl")
-      fs::remove(entry.path());
+    if (name.rfind("trace", 0) == 0 && entry.path().extension() == ".jsonl") {
+      std::error_code ec;
+      if (!fs::remove(entry.path(), ec) && ec)
+        throw ConfigError(entry.path().string(), "", "",
+                          "an old trace cannot be removed: " + ec.message());
+    }
   }
   std::vector<std::string> traces;
 

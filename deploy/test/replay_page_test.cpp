@@ -49,6 +49,9 @@ std::string Read(const std::string& path) {
 }
 
 TEST(ReplayPageTest, ThePageHoldsTheViewerAndTheTraceAndNeedsNoNetwork) {
+#ifndef MRTMP_HAVE_VIEWER
+  GTEST_SKIP() << "built with MRTMP_BUILD_VIEWER=OFF";
+#endif
   const std::string trace = WriteTrace("ok.jsonl", true, true);
   const ReplayPage page = WritePage(trace, Temp("ok.html"));
   EXPECT_EQ(page.events, 2u);

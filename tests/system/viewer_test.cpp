@@ -67,6 +67,9 @@ json DrawnAt(const std::string& dir, const std::string& page, double fraction) {
 }
 
 TEST(ViewerTest, AHeadlessBrowserDrawsTheRunAndScrubbingChangesTheFrame) {
+#ifndef MRTMP_HAVE_VIEWER
+  GTEST_SKIP() << "built with MRTMP_BUILD_VIEWER=OFF";
+#endif
   ASSERT_TRUE(fs::exists(kChromium)) << "deploy/install-deps.sh installs chromium";
   const DomainLock domain = DomainLock::Acquire();
   const std::string dir = FreshDir();

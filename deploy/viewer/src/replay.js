@@ -94,7 +94,8 @@ export class Replay {
           if (b.round === allocation.round && b.robot === item.robot && b.target === item.target)
             bid = b;
         }
-        if (!bid) continue;
+        // A bid without a triangle (its agent had no robot model to select with).
+        if (!bid || !Array.isArray(bid.triangle) || bid.triangle.length !== 3) continue;
         selections.push({
           robot: item.robot,
           target: item.target,
