@@ -7,6 +7,8 @@
 #include <chrono>
 #include <cstdlib>
 #include <filesystem>
+#include <map>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <utility>
@@ -217,9 +219,15 @@ class Participant::Listener : public fdds::DomainParticipantListener {
       come_back_.emplace_back(peer.guid_prefix, peer.name);
     }
     if (peer.alive) {
-      user_data_[peer.guid_prefix] = {peer.name, std::string(user_data.begin(), user_data.end())};
-    } else {
-      user_data_.erase(peer.guid_prefix);
+      std::pair<std::string, std::string> entry{peer.name,
+                                                std::string(user_data.begin(), user_data.end())};
+      auto& stored = user_data_[peer.guid_prefix];
+      if (stored != entry) {
+        stored = std::move(entry);
+        user_data_changed_ = true;
+      }
+    } else if (user_data_.erase(peer.guid_prefix) > 0) {
+      user_data_changed_ = true;
     }
     known = std::move(peer);
   }
@@ -251,9 +259,11 @@ class Participant::Listener : public fdds::DomainParticipantListener {
     return std::exchange(come_back_, {});
   }
 
-  // The user data of every live peer: (name, data) by GUID prefix.
-  std::map<std::string, std::pair<std::string, std::string>> UserData() const {
+  // The user data of every live peer, (name, data) by GUID prefix, if it changed since the
+  // last call: it changes only on discovery events, and Watch asks every tick.
+  std::optional<std::map<std::string, std::pair<std::string, std::string>>> TakeUserData() {
     std::lock_guard<std::mutex> lock(mutex_);
+    if (!std::exchange(user_data_changed_, false)) return std::nullopt;
     return user_data_;
   }
 
@@ -285,6 +295,7 @@ class Participant::Listener : public fdds::DomainParticipantListener {
   std::map<fdds::InstanceHandle_t, std::vector<std::string>> writers_;  // local and remote
   std::vector<std::pair<std::string, std::string>> come_back_;
   std::map<std::string, std::pair<std::string, std::string>> user_data_;
+  bool user_data_changed_ = true;
 };
 
 Participant::Participant(const Options& options)
@@ -439,20 +450,31 @@ void Participant::Watch() {
   constexpr auto kTick = std::chrono::milliseconds(100);
   // Half the 1 s lease of qos/mrtmp.xml: a peer may have dropped this process by then.
   constexpr auto kGap = std::chrono::milliseconds(600);
+  // One re-announcement serves every peer; under overload many peers lose and find this
+  // one within a short time, and answering each alone multiplied the discovery traffic
+  // that overloaded them. Requests within this interval of the last one wait for it.
+  constexpr auto kMinInterval = std::chrono::milliseconds(500);
   auto last = Clock::now();
+  auto last_reannounce = Clock::time_point{};
   std::ostringstream own;
   own << participant_->guid().guidPrefix;
   const std::string own_prefix = own.str();
   std::map<std::string, int> asked;     // peers asked to resync, and how often
   std::map<std::string, int> answered;  // the last request of each peer answered
+  std::map<std::string, std::pair<std::string, std::string>> user_data;  // of live peers
+  std::vector<std::string> reasons;  // why to re-announce, gathered until it is done
   std::unique_lock<std::mutex> lock(watch_mutex_);
   while (!watch_cv_.wait_for(lock, kTick, [&] { return closing_; })) {
     const auto now = Clock::now();
     lock.unlock();
-    if (now - last > kGap) {
-      Reannounce(fmt::format("this process stood still for {:.1f} s (stopped or starved)",
-                             std::chrono::duration<double>(now - last).count()));
+    const bool stood_still = now - last > kGap;
+    if (stood_still) {
+      reasons.push_back(fmt::format("this process stood still for {:.1f} s (stopped or starved)",
+                                    std::chrono::duration<double>(now - last).count()));
     }
+    auto changed = listener_->TakeUserData();
+    const bool fresh = changed.has_value();
+    if (fresh) user_data = std::move(*changed);
     // Peers back after a loss: ask them.
     const auto back = listener_->TakeComeBack();
     if (!back.empty()) {
@@ -465,8 +487,7 @@ void Participant::Watch() {
       }
       // Only live peers' requests stay: the user data does not grow with every peer that
       // came and went.
-      const auto live = listener_->UserData();
-      std::erase_if(asked, [&](const auto& entry) { return !live.count(entry.first); });
+      std::erase_if(asked, [&](const auto& entry) { return !user_data.count(entry.first); });
       std::string data = kResyncTag;
       for (const auto& [p, n] : asked) data += ";" + p + "=" + std::to_string(n);
       fdds::DomainParticipantQos qos;
@@ -476,8 +497,10 @@ void Participant::Watch() {
       if (participant_->set_qos(qos) != ReturnCode_t::RETCODE_OK)
         spdlog::error("could not ask the peers back after a loss to announce themselves again");
     }
-    // Peers asking this one.
-    for (const auto& [peer, entry] : listener_->UserData()) {
+    // Peers asking this one: a request is part of the user data, so only a change can hold
+    // a new one.
+    for (const auto& [peer, entry] : user_data) {
+      if (!fresh) break;
       const auto& [name, data] = entry;
       if (data.rfind(kResyncTag, 0) != 0) continue;
       const std::size_t at = data.find(";" + own_prefix + "=");
@@ -487,7 +510,14 @@ void Participant::Watch() {
       if (n <= seen) continue;
       seen = n;
       ++resyncs_answered_;
-      Reannounce("participant '" + name + "' lost this process and found it again");
+      reasons.push_back("participant '" + name + "' lost this process and found it again");
+    }
+    if (!reasons.empty() && (stood_still || now - last_reannounce >= kMinInterval)) {
+      Reannounce(reasons.size() == 1 ? reasons.front()
+                                     : fmt::format("{} (and {} more reasons)", reasons.front(),
+                                                   reasons.size() - 1));
+      reasons.clear();
+      last_reannounce = Clock::now();
     }
     lock.lock();
     last = Clock::now();
