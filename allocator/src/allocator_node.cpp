@@ -341,6 +341,7 @@ nlohmann::json AllocatorNode::Report() const {
   r["received"] = {{"scene", scene_name_},
                    {"agents", agents},
                    {"strangers", coordinator_.strangers()},
+                   {"unresponsive", coordinator_.unresponsive()},
                    {"samples",
                     {{topic::WORLD_SCENE, SampleCounts(*scene_reader_)},
                      {topic::AGENT_STATUS, SampleCounts(*agent_reader_)},
@@ -398,7 +399,14 @@ int AllocatorNode::Run(StopSignal& stop) {
           ++hung_agents_;
         }
       }
-      if (auto a = coordinator_.Tick(Now())) {
+      auto announced = coordinator_.Tick(Now());
+      for (const auto& [robot, epoch] : coordinator_.TakeLeftOut()) {
+        spdlog::warn(
+            "agent {} did not acknowledge allocation {} within {} s: left out of the rounds "
+            "until it acknowledges one; its targets go to the others",
+            robot, epoch, options_.coordinator.ack_timeout);
+      }
+      if (auto a = std::move(announced)) {
         msg::TargetAnnouncement m;
         m.round_id(a->round_id);
         for (const auto& t : a->targets) m.target_ids().push_back(t);

@@ -1,6 +1,7 @@
 #include "mrtmp/allocator/run_coordinator.h"
 
 #include <algorithm>
+#include <utility>
 
 #include <fmt/format.h>
 #include <fmt/ranges.h>
@@ -262,6 +263,15 @@ std::string RunCoordinator::OnBid(const std::string& robot_id, std::uint64_t rou
 
 void RunCoordinator::OnAck(const std::string& robot_id, std::uint64_t epoch,
                            std::uint64_t agent_epoch) {
+  // Left out for a missed allocation: any acknowledgement of it or a later one shows it
+  // hears the allocator again.
+  auto u = unresponsive_.find(robot_id);
+  if (u != unresponsive_.end() && epoch >= u->second &&
+      unresponsive_agent_epoch_[robot_id] == agent_epoch) {
+    unresponsive_.erase(u);
+    unresponsive_agent_epoch_.erase(robot_id);
+    ++revision_;
+  }
   if (phase_ != RunPhase::kAllocated || epoch != epoch_) return;
   auto e = invited_epochs_.find(robot_id);
   const bool invited = e != invited_epochs_.end() && e->second == agent_epoch;
@@ -377,7 +387,17 @@ void RunCoordinator::Install(std::uint64_t round, const std::vector<std::string>
   for (const auto& t : fresh.unallocatable) {
     TargetProgress& p = progress_[t];
     p.status = TargetProgress::Status::kFailed;
-    if (p.reason.empty()) p.reason = "no robot can reach it";
+    if (p.reason.empty()) {
+      p.reason = "no robot can reach it";
+      std::vector<std::string> out;
+      for (const auto& [id, e] : unresponsive_) out.push_back(fmt::format("{} (epoch {})", id, e));
+      if (!out.empty()) {
+        p.reason += fmt::format(
+            " of those left (left out for an allocation they did not "
+            "acknowledge: {})",
+            fmt::join(out, ", "));
+      }
+    }
   }
   allocation_ = Allocation{round_id_, ++epoch_, std::move(merged)};
   accepted_ = false;
@@ -403,9 +423,16 @@ std::vector<std::string> RunCoordinator::LiveAgents() const {
 std::vector<std::string> RunCoordinator::ReadyAgents() const {
   std::vector<std::string> out;
   for (const auto& [id, a] : agents_) {
+    // A new process of a robot left out starts afresh.
+    const auto u = unresponsive_agent_epoch_.find(id);
+    if (u != unresponsive_agent_epoch_.end() && u->second == a.epoch) continue;
     if (Ready(a)) out.push_back(id);
   }
   return out;
+}
+
+std::vector<std::pair<std::string, std::uint64_t>> RunCoordinator::TakeLeftOut() {
+  return std::exchange(left_out_, {});
 }
 
 void RunCoordinator::Finish(bool success, std::string summary) {
@@ -477,8 +504,21 @@ std::optional<Announcement> RunCoordinator::Tick(double now) {
       }
       Advance(now);
     } else if (!accepted_ && now - allocation_time_ >= options_.ack_timeout) {
-      Finish(false, fmt::format("round {}: no acknowledgement of allocation {} within {} s: {}",
-                                round_id_, epoch_, options_.ack_timeout, fmt::join(silent, ", ")));
+      if (acked_.empty()) {
+        Finish(false,
+               fmt::format("round {}: no acknowledgement of allocation {} within {} s: {}",
+                           round_id_, epoch_, options_.ack_timeout, fmt::join(silent, ", ")));
+        return std::nullopt;
+      }
+      // Slow or deaf (its participant alive, the allocation not heard): the others go on
+      // without it, and its targets get a new round.
+      for (const auto& id : silent) {
+        const auto a = agents_.find(id);
+        unresponsive_[id] = epoch_;
+        unresponsive_agent_epoch_[id] = a != agents_.end() ? a->second.epoch : invited_epochs_[id];
+        left_out_.emplace_back(id, epoch_);
+      }
+      for (const auto& id : silent) Release(id, now);
     }
   }
   return std::nullopt;

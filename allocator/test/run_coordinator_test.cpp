@@ -512,6 +512,68 @@ TEST(RunCoordinatorTest, UnacknowledgedAllocationFailsTheRound) {
       << c.summary();
 }
 
+// An agent alive but silent about an allocation (slow, or deaf to the allocator) is left
+// out; the others go on, its targets go to a new round without it, and it is invited
+// again once it acknowledges.
+TEST(RunCoordinatorTest, AnAgentThatDoesNotAcknowledgeIsLeftOutAndTheOthersGoOn) {
+  RunCoordinator c({1.0, 3.0, 4.0, {}});
+  AnnounceToTwo(c, {"t1", "t2"});
+  c.OnBid("r1", 1, "t1", {true, {}});
+  c.OnBid("r1", 1, "t2", {true, {"a"}});
+  c.OnBid("r2", 1, "t1", {true, {"a"}});
+  c.OnBid("r2", 1, "t2", {true, {}});
+  c.Tick(0.3);
+  ASSERT_EQ(c.phase(), RunPhase::kAllocated);
+  ASSERT_EQ(c.targets().at("t2").robot, "r2");
+  c.MarkPublished(0.3);
+  c.OnAck("r1", 1, 1);
+  c.Tick(3.2);
+  EXPECT_EQ(c.phase(), RunPhase::kAllocated);
+  EXPECT_TRUE(c.TakeLeftOut().empty());
+  c.Tick(3.4);  // r2 silent for 3.1 s
+  EXPECT_NE(c.phase(), RunPhase::kFinished) << c.summary();
+  EXPECT_EQ(c.TakeLeftOut(), (std::vector<std::pair<std::string, std::uint64_t>>{{"r2", 1}}));
+  EXPECT_TRUE(c.TakeLeftOut().empty()) << "once";
+  EXPECT_EQ(c.unresponsive(), (std::map<std::string, std::uint64_t>{{"r2", 1}}));
+  EXPECT_EQ(c.ReadyAgents(), std::vector<std::string>{"r1"}) << "alive, but left out";
+  EXPECT_EQ(c.targets().at("t1").status, TargetProgress::Status::kAssigned) << "r1 keeps it";
+  EXPECT_EQ(c.targets().at("t2").status, TargetProgress::Status::kPending);
+  const auto a = c.Tick(3.5);
+  ASSERT_TRUE(a);
+  EXPECT_EQ(a->robots, std::vector<std::string>{"r1"});
+  EXPECT_EQ(a->targets, std::vector<std::string>{"t2"});
+  c.OnBid("r1", 2, "t2", {true, {"a"}});
+  c.Tick(3.6);
+  ASSERT_EQ(c.phase(), RunPhase::kAllocated);
+  EXPECT_EQ(c.targets().at("t2").robot, "r1");
+  // r2 hears allocation 1 at last: it is invited again.
+  c.OnAck("r2", 1, 1);
+  EXPECT_TRUE(c.unresponsive().empty());
+  EXPECT_EQ(c.ReadyAgents(), (std::vector<std::string>{"r1", "r2"}));
+}
+
+// Left out and nobody else to reach its target: the target fails and says why.
+TEST(RunCoordinatorTest, ATargetOnlyALeftOutAgentCouldReachSaysSo) {
+  RunCoordinator c({1.0, 3.0, 4.0, {}});
+  AnnounceToTwo(c, {"t1", "t2"});
+  c.OnBid("r1", 1, "t1", {true, {}});
+  c.OnBid("r1", 1, "t2", {false, {}});
+  c.OnBid("r2", 1, "t1", {true, {"a"}});
+  c.OnBid("r2", 1, "t2", {true, {}});
+  c.Tick(0.3);
+  c.MarkPublished(0.3);
+  c.OnAck("r1", 1, 1);
+  c.Tick(3.4);
+  ASSERT_TRUE(c.Tick(3.5));
+  c.OnBid("r1", 2, "t2", {false, {}});
+  c.Tick(3.6);
+  EXPECT_EQ(c.targets().at("t2").status, TargetProgress::Status::kFailed);
+  EXPECT_NE(c.targets().at("t2").reason.find("left out for an allocation they did not "
+                                             "acknowledge: r2 (epoch 1)"),
+            std::string::npos)
+      << c.targets().at("t2").reason;
+}
+
 TEST(RunCoordinatorTest, IgnoresAgentsOfRobotsNotInTheScene) {
   RunCoordinator c({});
   c.OnAgent(Ready("r9"), 0.0);

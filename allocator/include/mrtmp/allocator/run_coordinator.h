@@ -78,7 +78,10 @@ class RunCoordinator {
     /// s to wait, once the scene is known, for an agent of every robot; after that the
     /// round starts with the agents that are ready (and the run fails if there are none).
     double agent_wait = 20.0;
-    /// s the agents have to acknowledge an allocation.
+    /// s the agents have to acknowledge an allocation. An agent that has not is left out
+    /// of the rounds, and its targets go to a new round among the others, until it
+    /// acknowledges one (a slow or deaf agent does not stop the others); when no agent
+    /// did, the run fails.
     double ack_timeout = 5.0;
     /// s the invited agents have to bid for every target; an agent that has not is left
     /// out of the round.
@@ -184,6 +187,11 @@ class RunCoordinator {
   const std::map<std::string, AgentInfo>& agents() const { return agents_; }
   /// Agents the world's scene has no robot for (they are ignored).
   const std::set<std::string>& strangers() const { return strangers_; }
+  /// Agents left out of the rounds now because they did not acknowledge an allocation in
+  /// time (see Options::ack_timeout), by robot id: the allocation epoch they missed.
+  const std::map<std::string, std::uint64_t>& unresponsive() const { return unresponsive_; }
+  /// The agents left out since the last call, each with the epoch it missed, once.
+  std::vector<std::pair<std::string, std::uint64_t>> TakeLeftOut();
   /// Bumped on every change worth publishing.
   std::uint64_t revision() const { return revision_; }
 
@@ -226,7 +234,10 @@ class RunCoordinator {
   std::set<std::string> acked_;
   double allocation_time_ = 0;
   RoundTimes times_;
-  std::map<std::string, AgentInfo> agents_;   // alive agents only
+  std::map<std::string, std::uint64_t> unresponsive_;  // robot -> allocation epoch missed
+  std::map<std::string, std::uint64_t> unresponsive_agent_epoch_;  // its process then
+  std::vector<std::pair<std::string, std::uint64_t>> left_out_;    // not taken yet
+  std::map<std::string, AgentInfo> agents_;                        // alive agents only
   std::map<std::string, double> last_heard_;  // per alive agent: its last status sample
   double last_expiry_check_ = -1;             // when ExpireSilentAgents last ran
   std::set<std::string> strangers_;
