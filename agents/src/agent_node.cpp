@@ -64,10 +64,16 @@ Scene SceneFromMsg(const msg::SceneInfo& info) {
   Scene s;
   s.name = info.scene_name().to_string();
   s.source = "world";
-  s.table.X_WT = convert::PoseFromMsg(info.table().pose());
-  s.table.size_x = info.table().size_x();
-  s.table.size_y = info.table().size_y();
-  s.table.thickness = info.table().thickness();
+  s.tables.clear();
+  for (const auto& m : info.tables()) {
+    Table t;
+    t.id = m.id().to_string();
+    t.X_WT = convert::PoseFromMsg(m.pose());
+    t.size_x = m.size_x();
+    t.size_y = m.size_y();
+    t.thickness = m.thickness();
+    s.tables.push_back(std::move(t));
+  }
   for (const auto& r : info.robots()) {
     SceneRobot robot;
     robot.id = r.robot_id().to_string();
@@ -110,7 +116,11 @@ ObjectStatus StatusFromMsg(msg::ObjectStatus s) {
 
 // Everything SceneFromMsg relies on.
 std::string SceneValidation(const msg::SceneInfo& s) {
-  std::string why = convert::CheckPose(s.table().pose());
+  if (s.tables().empty()) return "no table";
+  std::string why;
+  for (const auto& t : s.tables()) {
+    if (why.empty()) why = convert::CheckPose(t.pose());
+  }
   for (const auto& r : s.robots()) {
     if (!why.empty()) break;
     if (r.description_index() >= s.descriptions().size()) {

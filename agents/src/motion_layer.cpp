@@ -84,8 +84,10 @@ std::vector<Eigen::Vector3d> TableSpots(const WorldSnapshot& world, const std::s
     const double corridor = (v - along * w.to_robot).norm();
     return std::min(corridor, std::max(0.0, v.norm() - kHandDisc + kHand));
   };
-  const Pose& X_WT = world.scene.table.X_WT;
-  const double hx = world.scene.table.size_x / 2 - kEdge, hy = world.scene.table.size_y / 2 - kEdge;
+  // The robot's own table (its work cell).
+  const Table& table = world.scene.NearestTable(base.head<2>());
+  const Pose& X_WT = table.X_WT;
+  const double hx = table.size_x / 2 - kEdge, hy = table.size_y / 2 - kEdge;
   std::vector<std::pair<double, Eigen::Vector3d>> spots;
   for (double u = -hx; u <= hx; u += kStep) {
     for (double v = -hy; v <= hy; v += kStep) {

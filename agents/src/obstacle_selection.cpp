@@ -156,6 +156,16 @@ Selection ObstacleSelector::Select(const Scene& scene, const std::string& target
   }
   const Eigen::Vector2d c = t->X_WO.translation().head<2>();
   s.triangle = {c, c, c};
+  // A robot works at its own table: other cells are out of its reach by construction,
+  // and saying so costs no inverse kinematics.
+  if (scene.tables.size() > 1) {
+    const Table* on = scene.TableUnder(c);
+    const std::string& cell = scene.CellOf(m.robot);
+    if (on && on->id != cell) {
+      s.reason = "on table '" + on->id + "', not this robot's work cell '" + cell + "'";
+      return s;
+    }
+  }
   Eigen::VectorXd seed = Eigen::Map<const Eigen::VectorXd>(
       m.robot.initial_joints.data(), static_cast<Eigen::Index>(m.robot.initial_joints.size()));
   const Pose X_BW = m.robot.X_WB.inverse();

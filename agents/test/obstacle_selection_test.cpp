@@ -4,6 +4,7 @@
 
 #include "motion/panda.h"
 #include "mrtmp/common/paths.h"
+#include "mrtmp/common/scene_generator.h"
 
 namespace mrtmp::agents {
 namespace {
@@ -141,6 +142,25 @@ TEST(ObstacleSelectionTest, AFootprintInsideCountsEvenWithItsCentreOutside) {
   // reaches down to its edge, the can does not.
   const auto inside = ObjectsInInflatedTriangle(scene, tri, 0.05, "t");
   EXPECT_EQ(inside, std::vector<std::string>{"plank"});
+}
+
+// A robot works at its own table: a target of another work cell is infeasible for it,
+// by name, and not for the robots of that cell.
+TEST(ObstacleSelectionTest, ATargetOfAnotherWorkCellIsInfeasible) {
+  ClutterOptions o;
+  o.cells = 2;
+  o.objects = 6;
+  o.num_targets = 1;
+  Scene scene = GenerateClutterScene(o);
+  const std::string target = scene.targets.back();  // in cell2
+  ASSERT_EQ(scene.TableUnder(scene.FindObject(target)->X_WO.translation().head<2>())->id, "cell2");
+  scene.targets = {target};
+  const Selection s = SelectFor(scene, "r1");
+  EXPECT_FALSE(s.feasible);
+  EXPECT_EQ(s.reason, "on table 'cell2', not this robot's work cell 'cell1'");
+  for (const char* robot : {"r3", "r4"}) {
+    EXPECT_EQ(SelectFor(scene, robot).reason.find("work cell"), std::string::npos) << robot;
+  }
 }
 
 TEST(ObstacleSelectionTest, TargetOutOfReachIsInfeasible) {

@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <map>
 #include <set>
+#include <stdexcept>
 
 #include <fmt/format.h>
 
@@ -60,6 +61,40 @@ const SceneRobot* Scene::FindRobot(const std::string& id) const {
     if (r.id == id) return &r;
   }
   return nullptr;
+}
+
+const Table* Scene::TableUnder(const Eigen::Vector2d& p_W) const {
+  for (const auto& t : tables) {
+    if (PointInConvexPolygon(TableFootprint(t), p_W)) return &t;
+  }
+  return nullptr;
+}
+
+const Table& Scene::NearestTable(const Eigen::Vector2d& p_W) const {
+  if (tables.empty()) throw std::logic_error("scene '" + name + "' has no table");
+  const Table* best = nullptr;
+  double best_d = 0;
+  for (const auto& t : tables) {
+    // Distance to the rectangle, in the table's frame.
+    const Eigen::Vector3d p_T = t.X_WT.inverse() * Eigen::Vector3d(p_W.x(), p_W.y(), 0);
+    const double dx = std::max(0.0, std::abs(p_T.x()) - t.size_x / 2);
+    const double dy = std::max(0.0, std::abs(p_T.y()) - t.size_y / 2);
+    const double d = std::hypot(dx, dy);
+    if (!best || d < best_d) {
+      best = &t;
+      best_d = d;
+    }
+  }
+  return *best;
+}
+
+const std::string& Scene::CellOf(const SceneRobot& robot) const {
+  return NearestTable(robot.X_WB.translation().head<2>()).id;
+}
+
+double Scene::TableTop() const {
+  if (tables.empty()) throw std::logic_error("scene '" + name + "' has no table");
+  return tables.front().X_WT.translation().z();
 }
 
 namespace {
@@ -157,7 +192,7 @@ class Validator {
   std::vector<ConfigError> Run() {
     // Names travel in bounded strings (idl/world.idl); longer ones would be cut.
     if (scene_.name.size() > 127) Add("name", scene_.name, "longer than 127 characters");
-    CheckTable();
+    CheckTables();
     CheckIds();
     for (const auto& o : scene_.objects) CheckObject(o);
     for (const auto& f : scene_.fixtures) {
@@ -179,9 +214,40 @@ class Validator {
     return origin.field.empty() ? "'" + id + "'" : origin.field + " ('" + id + "')";
   }
 
-  void CheckTable() {
-    const Table& t = scene_.table;
-    const std::string f = t.origin.field.empty() ? "table" : t.origin.field;
+  void CheckTables() {
+    if (scene_.tables.empty()) {
+      Add("tables", "[]", "a scene needs a table");
+      return;
+    }
+    for (const auto& t : scene_.tables) CheckTable(t);
+    const Table& first = scene_.tables.front();
+    for (std::size_t i = 0; i < scene_.tables.size(); ++i) {
+      const Table& t = scene_.tables[i];
+      const std::string f = TableField(t);
+      if (!PoseFinite(t.X_WT)) continue;
+      // The world's physics has one support plane (simulation.h).
+      if (i > 0 && PoseFinite(first.X_WT) &&
+          std::abs(t.X_WT.translation().z() - first.X_WT.translation().z()) > 1e-3) {
+        Add(f + ".pose.position", Num(t.X_WT.translation().z()),
+            fmt::format("every table top must be at the height of table '{}' ({})", first.id,
+                        Num(first.X_WT.translation().z())));
+      }
+      for (std::size_t j = 0; j < i; ++j) {
+        const Table& u = scene_.tables[j];
+        if (PoseFinite(u.X_WT) &&
+            ConvexPolygonsOverlap(TableFootprint(t), TableFootprint(u), 1e-6)) {
+          Add(f + ".pose.position", "", "overlaps table '" + u.id + "'");
+        }
+      }
+    }
+  }
+
+  static std::string TableField(const Table& t) {
+    return t.origin.field.empty() ? "table" : t.origin.field;
+  }
+
+  void CheckTable(const Table& t) {
+    const std::string f = TableField(t);
     if (!PoseFinite(t.X_WT)) Add(f + ".pose", "", "must be finite");
     if (!(t.size_x > 0) || !(t.size_y > 0) || !std::isfinite(t.size_x) ||
         !std::isfinite(t.size_y)) {
@@ -211,7 +277,9 @@ class Validator {
 
   void CheckIds() {
     std::set<std::string> bodies, robots, regions;
-    bodies.insert("table");
+    for (const auto& t : scene_.tables) {
+      CheckId(t.id, TableField(t), bodies, "table/object/fixture");
+    }
     for (const auto& o : scene_.objects) CheckId(o.id, o.origin.field, bodies, "object/fixture");
     for (const auto& f : scene_.fixtures) CheckId(f.id, f.origin.field, bodies, "object/fixture");
     for (const auto& r : scene_.robots) {
@@ -269,8 +337,11 @@ class Validator {
       Polygon2 outline;
       double z;
     };
-    std::vector<Support> supports{
-        {"the table", TableFootprint(scene_.table), scene_.table.X_WT.translation().z()}};
+    std::vector<Support> supports;
+    for (const auto& t : scene_.tables) {
+      supports.push_back({scene_.tables.size() == 1 ? "the table" : "table '" + t.id + "'",
+                          TableFootprint(t), t.X_WT.translation().z()});
+    }
     for (const auto& s : scene_.safe_regions) {
       supports.push_back({"safe region '" + s.id + "'",
                           RectangleFootprint(s.X_WS, s.size_x / 2, s.size_y / 2),

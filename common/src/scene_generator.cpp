@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 
 #include <fmt/format.h>
 
@@ -83,13 +84,14 @@ void PlaceRobots(Scene& scene, const ClutterOptions& o) {
       scene.safe_regions.push_back(s);
     }
   };
-  scene.table.X_WT = MakePose({0, 0, kTableHeight}, 0, 0, 0);
-  scene.table.thickness = 0.05;
-  scene.table.origin.field = "table";
+  Table& table = scene.tables.at(0);
+  table.X_WT = MakePose({0, 0, kTableHeight}, 0, 0, 0);
+  table.thickness = 0.05;
+  table.origin.field = "table";
   if (o.robots == 2) {
-    scene.table.size_x = 0.9;
-    scene.table.size_y = 1.0;
-    const double x = scene.table.size_x / 2 + kRobotStandOff;
+    table.size_x = 0.9;
+    table.size_y = 1.0;
+    const double x = table.size_x / 2 + kRobotStandOff;
     add_robot(0, {-x, 0}, 0);
     add_robot(1, {x, 0}, M_PI);
     return;
@@ -97,8 +99,8 @@ void PlaceRobots(Scene& scene, const ClutterOptions& o) {
   // R robots evenly along the perimeter of a square table, each facing its side's normal.
   const int per_side = (o.robots + 3) / 4;
   const double side = std::max(1.0, 0.8 * per_side);
-  scene.table.size_x = side;
-  scene.table.size_y = side;
+  table.size_x = side;
+  table.size_y = side;
   for (int i = 0; i < o.robots; ++i) {
     const int s = i % 4;  // side: -x, +y, +x, -y (counter-clockwise)
     const int k = i / 4;  // slot along the side
@@ -119,7 +121,69 @@ struct Candidate {
 
 }  // namespace
 
+namespace {
+
+// K work cells: K two-robot scenes, renamed and moved into a row along y.
+Scene GenerateCells(const ClutterOptions& o) {
+  Scene scene;
+  scene.name = fmt::format("clutter_k{}_n{}_c{}_s{}", o.cells, o.objects,
+                           static_cast<int>(std::lround(o.clutter * 100)), o.seed);
+  scene.source = "generator";
+  scene.tables.clear();
+  for (int k = 0; k < o.cells; ++k) {
+    ClutterOptions one = o;
+    one.cells = 0;
+    one.robots = 2;
+    one.seed = o.seed + static_cast<std::uint64_t>(k);
+    Scene cell = GenerateClutterScene(one);
+    const Eigen::Isometry3d X_WC(
+        Eigen::Translation3d(0, (k - (o.cells - 1) / 2.0) * kCellPitch, 0));
+    std::map<std::string, std::string> robot_ids, object_ids;
+    for (auto& r : cell.robots) {
+      const std::string id = fmt::format("r{}", scene.robots.size() + 1);
+      robot_ids[r.id] = id;
+      r.id = id;
+      r.X_WB = X_WC * r.X_WB;
+      r.origin.field = fmt::format("robots[{}]", scene.robots.size());
+      scene.robots.push_back(r);
+    }
+    for (auto& s : cell.safe_regions) {
+      // "safe_<robot>[_left]"
+      for (const auto& [from, to] : robot_ids) {
+        if (s.id.rfind("safe_" + from, 0) == 0 &&
+            (s.id.size() == from.size() + 5 || s.id[from.size() + 5] == '_')) {
+          s.id = "safe_" + to + s.id.substr(from.size() + 5);
+          break;
+        }
+      }
+      s.X_WS = X_WC * s.X_WS;
+      s.origin.field = fmt::format("safe_regions[{}]", scene.safe_regions.size());
+      scene.safe_regions.push_back(s);
+    }
+    for (auto& obj : cell.objects) {
+      const std::string id = fmt::format("o{}", scene.objects.size() + 1);
+      object_ids[obj.id] = id;
+      obj.id = id;
+      obj.X_WO = X_WC * obj.X_WO;
+      obj.origin.field = fmt::format("objects[{}]", scene.objects.size());
+      scene.objects.push_back(obj);
+    }
+    for (const auto& t : cell.targets) scene.targets.push_back(object_ids.at(t));
+    Table table = cell.tables.at(0);
+    table.id = fmt::format("cell{}", k + 1);
+    table.X_WT = X_WC * table.X_WT;
+    table.origin.field = fmt::format("tables[{}]", k);
+    scene.tables.push_back(table);
+  }
+  return scene;
+}
+
+}  // namespace
+
 Scene GenerateClutterScene(const ClutterOptions& o) {
+  if (o.cells < 0 || o.cells > 64)
+    Fail("cells", std::to_string(o.cells), "must be between 0 (one table) and 64");
+  if (o.cells > 0) return GenerateCells(o);
   if (o.objects < 1) Fail("objects", std::to_string(o.objects), "must be at least 1");
   if (o.robots < 1) Fail("robots", std::to_string(o.robots), "must be at least 1");
   if (o.robots > 256) Fail("robots", std::to_string(o.robots), "at most 256 robots");
@@ -162,8 +226,9 @@ Scene GenerateClutterScene(const ClutterOptions& o) {
 
   // Where objects may go: on the table (minus a margin) and within some robot's reach,
   // rasterised once (each robot marks the cells of its reach ring).
-  const double hx = scene.table.size_x / 2 - kEdgeMargin;
-  const double hy = scene.table.size_y / 2 - kEdgeMargin;
+  const Table& table = scene.tables.at(0);  // centred on W's origin
+  const double hx = table.size_x / 2 - kEdgeMargin;
+  const double hy = table.size_y / 2 - kEdgeMargin;
   const double cell = std::max(0.01, 2 * std::max(hx, hy) / 1000);
   const int nx = static_cast<int>(std::ceil(2 * hx / cell));
   const int ny = static_cast<int>(std::ceil(2 * hy / cell));
@@ -225,7 +290,7 @@ Scene GenerateClutterScene(const ClutterOptions& o) {
   if (area < total_area / 0.45) {
     Fail("objects", std::to_string(o.objects),
          fmt::format("{} objects do not fit within reach on a {:.2f} x {:.2f} m table", o.objects,
-                     scene.table.size_x, scene.table.size_y));
+                     table.size_x, table.size_y));
   }
 
   const double z = kTableHeight + kCanHeight / 2;  // cans and boxes are equally tall
@@ -277,8 +342,9 @@ Scene GenerateClutterScene(const ClutterOptions& o) {
 
 std::vector<std::string> AddDefaultSafeRegions(Scene& scene) {
   std::vector<std::string> out;
-  const double top = scene.table.X_WT.translation().z();
-  std::vector<Polygon2> taken = {TableFootprint(scene.table)};
+  const double top = scene.TableTop();
+  std::vector<Polygon2> taken;
+  for (const auto& t : scene.tables) taken.push_back(TableFootprint(t));
   for (const auto& f : scene.fixtures) {
     // What stands above the table top's height is in the way; legs and stands are not.
     if (HighestPoint(f.shape, f.X_WF) > top + 1e-3) taken.push_back(Footprint(f.shape, f.X_WF));

@@ -65,8 +65,8 @@ Shape ParseShape(const YamlField& f) {
 }
 
 Scene ParseMrtmpScene(const YamlField& root, const fs::path& base_dir) {
-  root.RejectUnknownKeys(
-      {"mrtmp_scene", "name", "table", "objects", "fixtures", "robots", "safe_regions", "targets"});
+  root.RejectUnknownKeys({"mrtmp_scene", "name", "table", "tables", "objects", "fixtures", "robots",
+                          "safe_regions", "targets"});
   const long long version = root["mrtmp_scene"].AsInt();
   if (version != kFormatVersion) {
     root["mrtmp_scene"].Fail("unsupported scene format version (this build reads " +
@@ -76,15 +76,30 @@ Scene ParseMrtmpScene(const YamlField& root, const fs::path& base_dir) {
   scene.source = root.source();
   scene.name = root.Has("name") ? root["name"].AsString() : fs::path(root.source()).stem().string();
 
-  const YamlField t = root["table"];
-  t.RejectUnknownKeys({"pose", "size", "thickness"});
-  scene.table.X_WT = ParsePose(t["pose"]);
-  const auto ts = t["size"].AsDoubles(2);
-  scene.table.size_x = ts[0];
-  scene.table.size_y = ts[1];
-  if (!(ts[0] > 0) || !(ts[1] > 0)) t["size"].Fail("table sides must be positive");
-  scene.table.thickness = t.Has("thickness") ? t["thickness"].AsPositive() : 0.05;
-  scene.table.origin.field = "table";
+  // One table ("table", its id optional) or several work cells ("tables", ids required).
+  const auto parse_table = [](const YamlField& t, bool id_required) {
+    t.RejectUnknownKeys({"id", "pose", "size", "thickness"});
+    Table table;
+    if (id_required || t.Has("id")) table.id = t["id"].AsString();
+    table.X_WT = ParsePose(t["pose"]);
+    const auto ts = t["size"].AsDoubles(2);
+    table.size_x = ts[0];
+    table.size_y = ts[1];
+    if (!(ts[0] > 0) || !(ts[1] > 0)) t["size"].Fail("table sides must be positive");
+    table.thickness = t.Has("thickness") ? t["thickness"].AsPositive() : 0.05;
+    table.origin.field = t.path();
+    return table;
+  };
+  if (root.Has("table") && root.Has("tables")) {
+    root["tables"].Fail("give either 'table' (one) or 'tables' (work cells), not both");
+  }
+  scene.tables.clear();
+  if (root.Has("tables")) {
+    for (const auto& t : root["tables"].Elements()) scene.tables.push_back(parse_table(t, true));
+    if (scene.tables.empty()) root["tables"].Fail("needs at least one table");
+  } else {
+    scene.tables.push_back(parse_table(root["table"], false));
+  }
 
   if (root.Has("objects")) {
     for (const auto& f : root["objects"].Elements()) {
@@ -237,14 +252,15 @@ Scene ParseMoveItScene(const YamlField& root, const SceneLoadOptions& options,
     root["world"]["collision_objects"].Fail("no level box to serve as the table");
   }
   const Primitive& tp = prims[table];
-  scene.table.X_WT = tp.X_WP;
-  scene.table.X_WT.translation().z() += tp.shape.box_size.z() / 2;
-  scene.table.size_x = tp.shape.box_size.x();
-  scene.table.size_y = tp.shape.box_size.y();
-  scene.table.thickness = tp.shape.box_size.z();
-  scene.table.origin.field = tp.field;
-  const double top = scene.table.X_WT.translation().z();
-  const Polygon2 table_outline = TableFootprint(scene.table);
+  Table& t = scene.tables.at(0);
+  t.X_WT = tp.X_WP;
+  t.X_WT.translation().z() += tp.shape.box_size.z() / 2;
+  t.size_x = tp.shape.box_size.x();
+  t.size_y = tp.shape.box_size.y();
+  t.thickness = tp.shape.box_size.z();
+  t.origin.field = tp.field;
+  const double top = t.X_WT.translation().z();
+  const Polygon2 table_outline = TableFootprint(t);
 
   // Objects rest on the table (MoveIt scenes are not physical: within the tolerance they
   // are placed onto it); everything else is a fixture.
@@ -440,13 +456,24 @@ std::string SceneToYaml(const Scene& scene) {
   e << YAML::BeginMap;
   e << YAML::Key << "mrtmp_scene" << YAML::Value << kFormatVersion;
   e << YAML::Key << "name" << YAML::Value << scene.name;
-  e << YAML::Key << "table" << YAML::Value << YAML::BeginMap;
-  e << YAML::Key << "pose" << YAML::Value;
-  EmitPose(e, scene.table.X_WT);
-  e << YAML::Key << "size" << YAML::Value << YAML::Flow << YAML::BeginSeq << scene.table.size_x
-    << scene.table.size_y << YAML::EndSeq;
-  e << YAML::Key << "thickness" << YAML::Value << scene.table.thickness;
-  e << YAML::EndMap;
+  const auto emit_table = [&](const Table& t, bool with_id) {
+    e << YAML::BeginMap;
+    if (with_id) e << YAML::Key << "id" << YAML::Value << t.id;
+    e << YAML::Key << "pose" << YAML::Value;
+    EmitPose(e, t.X_WT);
+    e << YAML::Key << "size" << YAML::Value << YAML::Flow << YAML::BeginSeq << t.size_x << t.size_y
+      << YAML::EndSeq;
+    e << YAML::Key << "thickness" << YAML::Value << t.thickness;
+    e << YAML::EndMap;
+  };
+  if (scene.tables.size() == 1 && scene.tables.front().id == "table") {
+    e << YAML::Key << "table" << YAML::Value;
+    emit_table(scene.tables.front(), false);
+  } else {
+    e << YAML::Key << "tables" << YAML::Value << YAML::BeginSeq;
+    for (const auto& t : scene.tables) emit_table(t, true);
+    e << YAML::EndSeq;
+  }
 
   e << YAML::Key << "robots" << YAML::Value << YAML::BeginSeq;
   for (const auto& r : scene.robots) {
@@ -521,11 +548,15 @@ std::string SceneDigest(const Scene& scene) {
       num(s.length);
     }
   };
-  text += "name=" + scene.name + ";table=";
-  pose(scene.table.X_WT);
-  num(scene.table.size_x);
-  num(scene.table.size_y);
-  num(scene.table.thickness);
+  text += "name=" + scene.name;
+  for (const auto& t : scene.tables) {
+    // A lone table named "table" digests as before tables had names.
+    text += t.id == "table" && scene.tables.size() == 1 ? ";table=" : ";table=" + t.id + ":";
+    pose(t.X_WT);
+    num(t.size_x);
+    num(t.size_y);
+    num(t.thickness);
+  }
   for (const auto& o : scene.objects) {
     text += ";object=" + o.id + ":";
     shape(o.shape);

@@ -188,11 +188,14 @@ nlohmann::json TraceScene(const Scene& scene, const std::vector<const RobotModel
     if (i < models.size() && models[i]) robot["model"] = ModelJson(*models[i]);
     robots.push_back(std::move(robot));
   }
+  nlohmann::json tables = nlohmann::json::array();
+  for (const auto& t : scene.tables) {
+    tables.push_back(
+        {{"id", t.id}, {"pose", TracePose(t.X_WT)}, {"size", {t.size_x, t.size_y, t.thickness}}});
+  }
   return {{"scene",
            {{"name", scene.name},
-            {"table",
-             {{"pose", TracePose(scene.table.X_WT)},
-              {"size", {scene.table.size_x, scene.table.size_y, scene.table.thickness}}}},
+            {"tables", tables},
             {"objects", objects},
             {"fixtures", fixtures},
             {"safe_regions", regions},

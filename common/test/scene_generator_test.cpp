@@ -1,6 +1,7 @@
 #include "mrtmp/common/scene_generator.h"
 
 #include <cmath>
+#include <map>
 #include <set>
 
 #include <gtest/gtest.h>
@@ -87,9 +88,9 @@ TEST(SceneGeneratorTest, TwoPandasFaceEachOther) {
   ASSERT_EQ(scene.safe_regions.size(), 4u);
   for (const auto& r : scene.safe_regions) {
     const bool beyond_x =
-        std::abs(r.X_WS.translation().x()) - r.size_x / 2 >= scene.table.size_x / 2 - 1e-9;
+        std::abs(r.X_WS.translation().x()) - r.size_x / 2 >= scene.tables[0].size_x / 2 - 1e-9;
     const bool beyond_y =
-        std::abs(r.X_WS.translation().y()) - r.size_y / 2 >= scene.table.size_y / 2 - 1e-9;
+        std::abs(r.X_WS.translation().y()) - r.size_y / 2 >= scene.tables[0].size_y / 2 - 1e-9;
     EXPECT_TRUE(beyond_x || beyond_y) << r.id;
   }
 }
@@ -102,7 +103,7 @@ TEST(SceneGeneratorTest, MoreRobotsSurroundALargerTable) {
     const Scene scene = GenerateClutterScene(o);
     SCOPED_TRACE(scene.name);
     EXPECT_EQ(scene.robots.size(), static_cast<std::size_t>(robots));
-    EXPECT_GE(scene.table.size_x, 1.0);
+    EXPECT_GE(scene.tables[0].size_x, 1.0);
     const auto problems = ValidateScene(scene);
     EXPECT_TRUE(problems.empty()) << Describe(problems);
     std::set<std::string> ids;
@@ -110,7 +111,7 @@ TEST(SceneGeneratorTest, MoreRobotsSurroundALargerTable) {
       ids.insert(r.id);
       // Outside the table, facing it square to its nearest edge.
       const Eigen::Vector2d p = r.X_WB.translation().head<2>();
-      EXPECT_GT(std::max(std::abs(p.x()), std::abs(p.y())), scene.table.size_x / 2);
+      EXPECT_GT(std::max(std::abs(p.x()), std::abs(p.y())), scene.tables[0].size_x / 2);
       const Eigen::Vector2d inward = std::abs(p.x()) > std::abs(p.y())
                                          ? Eigen::Vector2d(-std::copysign(1.0, p.x()), 0)
                                          : Eigen::Vector2d(0, -std::copysign(1.0, p.y()));
@@ -118,6 +119,79 @@ TEST(SceneGeneratorTest, MoreRobotsSurroundALargerTable) {
     }
     EXPECT_EQ(ids.size(), static_cast<std::size_t>(robots));
   }
+}
+
+TEST(SceneGeneratorTest, WorkCellsAreTwoPandaTablesOutOfEachOthersReach) {
+  ClutterOptions o;
+  o.cells = 3;
+  o.objects = 12;
+  o.num_targets = 2;
+  o.seed = 7;
+  const Scene scene = GenerateClutterScene(o);
+  EXPECT_EQ(scene.name, "clutter_k3_n12_c50_s7");
+  const auto problems = ValidateScene(scene);
+  ASSERT_TRUE(problems.empty()) << Describe(problems);
+  EXPECT_TRUE(ValidateSceneForRun(scene).empty());
+  ASSERT_EQ(scene.tables.size(), 3u);
+  ASSERT_EQ(scene.robots.size(), 6u);
+  EXPECT_EQ(scene.objects.size(), 36u);
+  EXPECT_EQ(scene.targets.size(), 6u);
+  EXPECT_EQ(scene.safe_regions.size(), 12u);
+  for (int k = 0; k < 3; ++k) {
+    const Table& t = scene.tables[k];
+    EXPECT_EQ(t.id, "cell" + std::to_string(k + 1));
+    EXPECT_NEAR(t.X_WT.translation().y(), (k - 1) * kCellPitch, 1e-12);
+    // r1, r2 at cell1, r3, r4 at cell2, ...
+    for (int i : {2 * k, 2 * k + 1}) {
+      EXPECT_EQ(scene.CellOf(scene.robots[i]), t.id) << scene.robots[i].id;
+      EXPECT_EQ(scene.robots[i].id, "r" + std::to_string(i + 1));
+    }
+  }
+  // Each cell has its own objects and targets, on its own table; no arm reaches (Panda:
+  // about 0.86 m) into another cell.
+  std::map<std::string, int> targets_per_cell;
+  for (const auto& t : scene.targets) {
+    const Table* on = scene.TableUnder(scene.FindObject(t)->X_WO.translation().head<2>());
+    ASSERT_NE(on, nullptr) << t;
+    ++targets_per_cell[on->id];
+  }
+  EXPECT_EQ(targets_per_cell,
+            (std::map<std::string, int>{{"cell1", 2}, {"cell2", 2}, {"cell3", 2}}));
+  for (const auto& r : scene.robots) {
+    const Eigen::Vector2d b = r.X_WB.translation().head<2>();
+    for (const auto& obj : scene.objects) {
+      const Table* on = scene.TableUnder(obj.X_WO.translation().head<2>());
+      ASSERT_NE(on, nullptr) << obj.id;
+      if (on->id != scene.CellOf(r)) {
+        EXPECT_GT((obj.X_WO.translation().head<2>() - b).norm(), 1.2) << r.id << " " << obj.id;
+      }
+    }
+    for (const auto& region : scene.safe_regions) {
+      const bool own = (region.X_WS.translation().head<2>() - b).norm() < 0.9;
+      EXPECT_EQ(own, region.id.rfind("safe_" + r.id, 0) == 0 &&
+                         (region.id.size() == r.id.size() + 5 || region.id[r.id.size() + 5] == '_'))
+          << r.id << " " << region.id;
+    }
+  }
+  // Cell 1 is the one-table scene of the same seed, moved; cell 2 that of the next seed.
+  for (int k : {0, 1}) {
+    ClutterOptions one = o;
+    one.cells = 0;
+    one.seed = o.seed + k;
+    const Scene alone = GenerateClutterScene(one);
+    for (std::size_t i = 0; i < alone.objects.size(); ++i) {
+      const SceneObject& moved = scene.objects[k * 12 + i];
+      EXPECT_EQ(moved.id, "o" + std::to_string(k * 12 + i + 1));
+      EXPECT_TRUE((moved.X_WO.translation() - alone.objects[i].X_WO.translation() -
+                   Eigen::Vector3d(0, (k - 1) * kCellPitch, 0))
+                      .isZero(1e-12));
+    }
+  }
+  // Same options, same scene; written and read back, the same digest.
+  EXPECT_EQ(SceneDigest(scene), SceneDigest(GenerateClutterScene(o)));
+  EXPECT_EQ(SceneDigest(scene), SceneDigest(ParseScene(SceneToYaml(scene), "cells.yaml", "")));
+  o.cells = 65;
+  EXPECT_THROW(GenerateClutterScene(o), ConfigError);
 }
 
 TEST(SceneGeneratorTest, ClutterDegreePacksObjectsCloser) {

@@ -114,6 +114,70 @@ TEST(SceneTest, TouchingObjectsAreFine) {
           .empty());
 }
 
+// kValid with a second table (work cell) beside the first, 2 m along y, and object b on it.
+std::string TwoCells(const std::string& second_pose = "{position: [0, 2, 0.75], yaw: 0}") {
+  std::string text = Mutate(R"(table:
+  pose: {position: [0, 0, 0.75], yaw: 0}
+  size: [0.9, 1.0]
+  thickness: 0.05
+)",
+                            "tables:\n  - id: west\n    pose: {position: [0, 0, 0.75], yaw: 0}\n"
+                            "    size: [0.9, 1.0]\n  - id: east\n    pose: " +
+                                second_pose + "\n    size: [0.9, 1.0]\n");
+  const std::string b = "position: [0.2, 0, 0.81]";
+  return text.replace(text.find(b), b.size(), "position: [0.2, 2, 0.81]");
+}
+
+TEST(SceneTest, WorkCellsAreTablesWithIds) {
+  const Scene scene = Parse(TwoCells());
+  ASSERT_EQ(scene.tables.size(), 2u);
+  EXPECT_EQ(scene.tables[0].id, "west");
+  EXPECT_EQ(scene.tables[1].id, "east");
+  EXPECT_EQ(scene.tables[1].origin.field, "tables[1]");
+  EXPECT_TRUE(ValidateScene(scene).empty()) << ValidateScene(scene).front().what();
+  // b stands on the second table; the robot's cell is the table nearest its base.
+  ASSERT_NE(scene.TableUnder({0.2, 2}), nullptr);
+  EXPECT_EQ(scene.TableUnder({0.2, 2})->id, "east");
+  EXPECT_EQ(scene.TableUnder({0.2, 1}), nullptr);
+  EXPECT_EQ(scene.CellOf(scene.robots[0]), "west");
+  EXPECT_EQ(scene.NearestTable({0.3, 1.6}).id, "east");
+  // Written and read again: the same tables.
+  const Scene again = Parse(SceneToYaml(scene));
+  EXPECT_EQ(SceneDigest(scene), SceneDigest(again));
+  ASSERT_EQ(again.tables.size(), 2u);
+  EXPECT_EQ(again.tables[1].id, "east");
+  EXPECT_NE(SceneDigest(scene), SceneDigest(Parse(TwoCells("{position: [0, 2.1, 0.75], yaw: 0}"))));
+  // One table keeps its old form and digest.
+  EXPECT_NE(SceneToYaml(Parse(kValid)).find("table:"), std::string::npos);
+  EXPECT_EQ(SceneToYaml(Parse(kValid)).find("tables:"), std::string::npos);
+}
+
+TEST(SceneTest, WorkCellTablesAreChecked) {
+  // The world simulates one support plane.
+  ExpectProblem(TwoCells("{position: [0, 2, 0.8], yaw: 0}"), "tables[1].pose.position", "0.8",
+                "at the height of table 'west'");
+  ExpectProblem(TwoCells("{position: [0, 0.5, 0.75], yaw: 0}"), "tables[1].pose.position", "",
+                "overlaps table 'west'");
+  {
+    std::string text = TwoCells();
+    text.replace(text.find("id: east"), 8, "id: west");
+    ExpectProblem(text, "tables[1].id", "west", "duplicate");
+  }
+  {
+    std::string text = TwoCells();
+    const std::string id = "  - id: east\n    pose";
+    text.replace(text.find(id), id.size(), "  - pose");
+    ExpectProblem(text, "tables[1].id", "", "missing");
+  }
+  // An object between the tables stands on neither.
+  {
+    std::string text = TwoCells();
+    text.replace(text.find("position: [0.2, 2, 0.81]"), 24, "position: [0.2, 1, 0.81]");
+    ExpectProblem(text, "objects[1] ('b').pose.position", "[0.2, 1, 0.81]", "off the table");
+  }
+  ExpectProblem(Mutate("table:\n", "tables: []\ntable:\n"), "tables", "[]", "not both");
+}
+
 TEST(SceneTest, ObjectOffTheTable) {
   ExpectProblem(Mutate("position: [0.2, 0, 0.81]", "position: [0.44, 0, 0.81]"),
                 "objects[1] ('b').pose.position", "[0.44, 0, 0.81]", "off the table");
@@ -310,10 +374,10 @@ TEST(MoveItImportTest, MotionBenchMakerTablePick) {
   std::vector<std::string> warnings;
   const Scene scene = ParseScene(text, path, "", {}, &warnings);
   // table_top is the table; its frame sits on the top surface.
-  EXPECT_NEAR(scene.table.X_WT.translation().z(), 0.1984669621486253 + 0.02, 1e-12);
-  EXPECT_DOUBLE_EQ(scene.table.size_x, 1.2);
-  EXPECT_DOUBLE_EQ(scene.table.size_y, 2.0);
-  EXPECT_EQ(scene.table.origin.field, "world.collision_objects[11].primitives[0]");
+  EXPECT_NEAR(scene.tables[0].X_WT.translation().z(), 0.1984669621486253 + 0.02, 1e-12);
+  EXPECT_DOUBLE_EQ(scene.tables[0].size_x, 1.2);
+  EXPECT_DOUBLE_EQ(scene.tables[0].size_y, 2.0);
+  EXPECT_EQ(scene.tables[0].origin.field, "world.collision_objects[11].primitives[0]");
   // Cube and Object3 interpenetrate (a collision world, not a physical one): both stay
   // where they are, as fixtures, beside the four legs.
   std::vector<std::string> ids, fixtures;
@@ -328,7 +392,7 @@ TEST(MoveItImportTest, MotionBenchMakerTablePick) {
   EXPECT_DOUBLE_EQ(scene.objects[0].shape.length, 0.12);
   // Every object now rests on the table top.
   for (const auto& o : scene.objects) {
-    EXPECT_NEAR(LowestPoint(o.shape, o.X_WO), scene.table.X_WT.translation().z(), 1e-9) << o.id;
+    EXPECT_NEAR(LowestPoint(o.shape, o.X_WO), scene.tables[0].X_WT.translation().z(), 1e-9) << o.id;
   }
   ASSERT_EQ(scene.robots.size(), 1u);
   EXPECT_EQ(scene.robots[0].id, "panda");
@@ -365,9 +429,9 @@ TEST(MoveItImportTest, MotionBenchMakerTablePick) {
       << added[0];
   ASSERT_EQ(runnable.safe_regions.size(), 1u);
   const SafeRegion& region = runnable.safe_regions[0];
-  EXPECT_NEAR(region.X_WS.translation().z(), runnable.table.X_WT.translation().z(), 1e-12);
+  EXPECT_NEAR(region.X_WS.translation().z(), runnable.tables[0].X_WT.translation().z(), 1e-12);
   EXPECT_FALSE(ConvexPolygonsOverlap(RectangleFootprint(region.X_WS, 0.18, 0.24),
-                                     TableFootprint(runnable.table)));
+                                     TableFootprint(runnable.tables[0])));
   EXPECT_TRUE(ValidateScene(runnable).empty());
   EXPECT_TRUE(ValidateSceneForRun(runnable).empty());
 }

@@ -38,6 +38,11 @@ Scene ResolveRunScene(const RunOptions& o) {
           "command line", "--robots", std::to_string(o.clutter.robots),
           "applies to generated scenes; the scene file " + o.scene_file + " defines its robots");
     }
+    if (o.clutter.cells > 0) {
+      throw ConfigError(
+          "command line", "--cells", std::to_string(o.clutter.cells),
+          "applies to generated scenes; the scene file " + o.scene_file + " defines its tables");
+    }
     std::vector<std::string> warnings;
     scene = LoadScene(o.scene_file, {}, &warnings);
     for (const auto& w : warnings) spdlog::warn("{}", w);
@@ -424,6 +429,17 @@ int Launcher::Run(StopSignal& stop) {
   spdlog::info("scene '{}': {} objects, robots {}, targets {}; agents launched here: {}",
                scene_.name, scene_.objects.size(), fmt::join(robot_ids, ","),
                fmt::join(scene_.targets, ","), fmt::join(agents_, ","));
+  if (scene_.tables.size() > 1) {
+    std::vector<std::string> cells;
+    for (const auto& t : scene_.tables) {
+      std::vector<std::string> at;
+      for (const auto& r : scene_.robots) {
+        if (scene_.CellOf(r) == t.id) at.push_back(r.id);
+      }
+      cells.push_back(fmt::format("{} ({})", t.id, fmt::join(at, ",")));
+    }
+    spdlog::info("{} work cells: {}", cells.size(), fmt::join(cells, ", "));
+  }
   spdlog::info("domain {}, run directory {}", common_.domain_id, options_.run_dir);
 
   std::vector<std::string> common_args = {"--domain",    std::to_string(common_.domain_id),

@@ -37,6 +37,10 @@ void AddGeneratorOptions(CLI::App* cmd, ClutterOptions& c) {
   cmd->add_option("--box-fraction", c.box_fraction, "share of boxes among the objects")
       ->check(CLI::Range(0.0, 1.0))
       ->capture_default_str();
+  cmd->add_option("--cells", c.cells,
+                  "K work cells: tables 2.5 m apart with two Pandas each (robots r1, r2 at "
+                  "cell1, ...); --objects and --num-targets count per cell")
+      ->check(CLI::Range(1, 64));
 }
 
 std::vector<std::string> SplitList(const std::string& text) {
@@ -204,7 +208,8 @@ int main(int argc, char** argv) {
         robots_opt =
             run_cmd->add_option("--robots", run.clutter.robots, "robots of a generated scene")
                 ->check(CLI::Range(1, 256))
-                ->capture_default_str();
+                ->capture_default_str()
+                ->excludes("--cells");
         run_cmd->add_option("--targets", targets,
                             "comma-separated target ids (replace the scene's)");
         num_targets_opt =
@@ -282,7 +287,8 @@ int main(int argc, char** argv) {
         AddGeneratorOptions(generate_cmd, generate);
         generate_cmd->add_option("--robots", generate.robots, "robots")
             ->check(CLI::Range(1, 256))
-            ->capture_default_str();
+            ->capture_default_str()
+            ->excludes("--cells");
         generate_cmd->add_option("--num-targets", generate.num_targets,
                                  "targets (default 2, fewer for smaller scenes)");
         generate_cmd->add_option("-o,--output", out, "file to write (default: standard output)");

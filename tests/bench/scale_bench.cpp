@@ -1,10 +1,10 @@
 // mrtmp-bench-scale: how the system scales with the number of agent processes. For each
-// R, a whole `mrtmp run` of a generated scene with R Pandas around one square table,
-// objects and targets scaled with R. Prints per R: targets picked, wall time, the first
-// allocation round's time, samples delivered per second (all processes), CPU seconds and
-// peak RSS of the world, the allocator and the agents (median and largest), from the
-// launcher's wait4 of each process. Exits non-zero unless every run picked every target
-// with zero collisions.
+// R, a whole `mrtmp run` of a generated scene with R Pandas around one square table, or
+// (--cells) in R/2 work cells of two Pandas each, objects and targets scaled with R. Prints per R:
+// targets picked, wall time, the first allocation round's time, samples delivered per second (all
+// processes), CPU seconds and peak RSS of the world, the allocator and the agents (median and
+// largest), from the launcher's wait4 of each process. Exits non-zero unless every run picked every
+// target with zero collisions.
 //
 // It starts DDS processes: run it in a private network namespace,
 //   deploy/run-isolated.sh build/bin/mrtmp-bench-scale [--robots 2,4,8,16,32]
@@ -34,6 +34,7 @@ struct Options {
   int objects_per_robot = 3;
   int robots_per_target = 2;  // R / this targets (at least 1)
   int seed = 1;
+  bool cells = false;  // R/2 two-robot work cells, one target each, instead of one table
   std::string out_dir = "/tmp/mrtmp-bench-scale";
   std::string json;
   double timeout = 1800;
@@ -58,12 +59,18 @@ class ScaleBench : public Role {
       const int objects = o_.objects_per_robot * r;
       const int targets = std::max(1, r / o_.robots_per_target);
       const std::string dir = fmt::format("{}/r{}", o_.out_dir, r);
+      if (o_.cells && r % 2 != 0) {
+        std::cout << fmt::format("R={}: work cells have two robots each; skipped\n", r);
+        ++failed;
+        continue;
+      }
+      const std::string scene =
+          o_.cells ? fmt::format("--cells {} --objects {} --num-targets 1", r / 2,
+                                 2 * o_.objects_per_robot)
+                   : fmt::format("--robots {} --objects {} --num-targets {}", r, objects, targets);
       // Many agents start slowly on two cores: give them time to be ready.
       const MrtmpRun run = RunMrtmp(
-          o_.mrtmp,
-          fmt::format("--robots {} --objects {} --num-targets {} --seed {} --agent-wait 300 "
-                      "--progress off",
-                      r, objects, targets, o_.seed),
+          o_.mrtmp, fmt::format("{} --seed {} --agent-wait 300 --progress off", scene, o_.seed),
           dir, o_.timeout);
       if (!run.no_report.empty()) {
         std::cout << fmt::format("R={}: no report ({}); see {}.log\n", r, run.no_report, dir);
@@ -155,6 +162,9 @@ int main(int argc, char** argv) {
             ->check(CLI::Range(1, 100))
             ->capture_default_str();
         app.add_option("--seed", o.seed, "generator seed")->capture_default_str();
+        app.add_flag("--cells", o.cells,
+                     "R/2 work cells of two robots and one target each (--robots-per-target "
+                     "is ignored), instead of one table");
         app.add_option("--out", o.out_dir, "directory for the runs' reports and logs")
             ->capture_default_str();
         app.add_option("--timeout", o.timeout, "seconds one run may take")->capture_default_str();

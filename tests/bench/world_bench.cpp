@@ -121,7 +121,7 @@ class WorldBench : public Role {
     world::Simulation sim(state, o_.simulation);
     auto model = std::make_shared<const RobotModel>(state.descriptions()[0]);
     const motion::IkSolver ik(model, "panda_hand_tcp");
-    const double z = scene.table.X_WT.translation().z() + (scenario == "above" ? 0.25 : 0.08);
+    const double z = scene.tables[0].X_WT.translation().z() + (scenario == "above" ? 0.25 : 0.08);
     // Each arm's own side of the table: a loop in front of its base.
     std::vector<std::vector<Item>> loops;
     for (const auto& r : scene.robots) {

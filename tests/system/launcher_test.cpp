@@ -8,6 +8,7 @@
 
 #include <gtest/gtest.h>
 
+#include "mrtmp/common/scene.h"
 #include "mrtmp/common/trace.h"
 #include "test_support.h"
 
@@ -112,6 +113,60 @@ TEST(LauncherTest, FourAgentsAroundALargerTable) {
   EXPECT_EQ(run.at("robots").size(), 4u);
   EXPECT_EQ(run.at("scene").at("targets").size(), 4u);
   ExpectHealthyRun(run, {"r1", "r2", "r3", "r4"});
+}
+
+// Work cells: two tables 2.5 m apart with two Pandas each, one world, one allocator. Each
+// target goes to a robot of its own cell; the robots of the other cell bid it infeasible,
+// saying why, and never touch it.
+TEST(LauncherTest, TwoWorkCellsServedByOneAllocator) {
+  const DomainLock domain = DomainLock::Acquire();
+  const std::string dir = FreshDir();
+  const Outcome out = RunCommand(
+      Bin("mrtmp"),
+      RunArgs(domain, dir, {"--cells", "2", "--objects", "8", "--num-targets", "1"}, 100s), 110s);
+  ASSERT_EQ(out.status, 0) << out.output;
+  EXPECT_NE(out.output.find("2 work cells: cell1 (r1,r2), cell2 (r3,r4)"), std::string::npos)
+      << out.output;
+  const json run = ReadJson(dir + "/report.json");
+  EXPECT_EQ(run.at("scene").at("objects"), 16);
+  ASSERT_EQ(run.at("scene").at("targets").size(), 2u);
+  ExpectHealthyRun(run, {"r1", "r2", "r3", "r4"});
+  const Scene scene = LoadScene(dir + "/scene.yaml");
+  ASSERT_EQ(scene.tables.size(), 2u);
+  const auto cell_of_target = [&](const std::string& t) {
+    return scene.TableUnder(scene.FindObject(t)->X_WO.translation().head<2>())->id;
+  };
+  const json& allocator = ProcessReport(run, "allocator");
+  std::set<std::string> cells;
+  for (const auto& a : allocator.at("allocations")[0].at("assignments")) {
+    const std::string target = a.at("target"), robot = a.at("robot");
+    EXPECT_EQ(scene.CellOf(*scene.FindRobot(robot)), cell_of_target(target)) << target;
+    cells.insert(cell_of_target(target));
+  }
+  EXPECT_EQ(cells, (std::set<std::string>{"cell1", "cell2"})) << "one target per cell";
+  for (const auto& b : allocator.at("bids")) {
+    const std::string target = b.at("target"), robot = b.at("robot");
+    const std::string cell = scene.CellOf(*scene.FindRobot(robot));
+    if (cell == cell_of_target(target)) continue;
+    EXPECT_FALSE(b.at("feasible").get<bool>()) << b.dump();
+    EXPECT_EQ(b.at("reason"), "on table '" + cell_of_target(target) +
+                                  "', not this robot's work cell '" + cell + "'");
+  }
+  // Every object grasped was grasped by a robot of its own cell, and each cell picked.
+  const json& world = ProcessReport(run, "world");
+  std::set<std::string> grasped_in;
+  for (const auto& g : world.at("grasps")) {
+    const std::string object = g.at("object"), robot = g.at("robot");
+    EXPECT_EQ(scene.CellOf(*scene.FindRobot(robot)), cell_of_target(object)) << g.dump();
+    grasped_in.insert(cell_of_target(object));
+  }
+  EXPECT_EQ(grasped_in, cells);
+  // The trace's scene has both tables, for the replay page to draw.
+  for (const auto& e : ReadTrace(run["trace"]["file"])) {
+    if (e["kind"] != "scene") continue;
+    ASSERT_EQ(e["scene"]["tables"].size(), 2u);
+    EXPECT_EQ(e["scene"]["tables"][1]["id"], "cell2");
+  }
 }
 
 TEST(LauncherTest, SceneFileWithChosenTargets) {

@@ -76,10 +76,14 @@ struct ContactMonitor::Impl {
   std::vector<std::vector<bool>> moving_link;
   std::vector<std::unique_ptr<fcl::CollisionObjectd>> objects;
   std::vector<double> object_bounds;
-  std::unique_ptr<fcl::CollisionObjectd> table;
-  Eigen::Vector3d table_centre = Eigen::Vector3d::Zero();
-  double table_bound = 0;
-  double table_top = 0;
+  struct TableBody {
+    std::string id;
+    std::unique_ptr<fcl::CollisionObjectd> object;
+    Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+    double bound = 0;
+  };
+  std::vector<TableBody> tables;
+  double table_top = 0;  // every table's (scene validation)
   std::vector<std::unique_ptr<fcl::CollisionObjectd>> fixtures;
   std::vector<Eigen::Vector3d> fixture_centres;
   std::vector<double> fixture_bounds;
@@ -121,13 +125,15 @@ ContactMonitor::ContactMonitor(const Scene& scene, const std::vector<const Robot
     m.objects.push_back(std::make_unique<fcl::CollisionObjectd>(MakeFcl(o.shape)));
     m.object_bounds.push_back(BoundingRadius(o.shape));
   }
-  const Table& t = scene.table;
-  const Pose X_WTc = t.X_WT * Eigen::Translation3d(0, 0, -t.thickness / 2);
-  m.table = std::make_unique<fcl::CollisionObjectd>(
-      std::make_shared<fcl::Boxd>(t.size_x, t.size_y, t.thickness), X_WTc);
-  m.table_centre = X_WTc.translation();
-  m.table_bound = Eigen::Vector3d(t.size_x, t.size_y, t.thickness).norm() / 2;
-  m.table_top = t.X_WT.translation().z();
+  for (const Table& t : scene.tables) {
+    const Pose X_WTc = t.X_WT * Eigen::Translation3d(0, 0, -t.thickness / 2);
+    m.tables.push_back({t.id,
+                        std::make_unique<fcl::CollisionObjectd>(
+                            std::make_shared<fcl::Boxd>(t.size_x, t.size_y, t.thickness), X_WTc),
+                        X_WTc.translation(),
+                        Eigen::Vector3d(t.size_x, t.size_y, t.thickness).norm() / 2});
+  }
+  m.table_top = scene.TableTop();
   for (const auto& f : scene.fixtures) {
     m.fixtures.push_back(std::make_unique<fcl::CollisionObjectd>(MakeFcl(f.shape), f.X_WF));
     m.fixture_centres.push_back(f.X_WF.translation());
@@ -230,10 +236,12 @@ std::vector<Touch> ContactMonitor::Check(const std::vector<MonitoredArm>& arms,
       // Arm - table and fixtures, except the links fixed to the base.
       if (!m.moving_link[a][e.link]) continue;
       // Nothing above the table's top can touch it.
-      if (centres[a][i].z() - e.bound <= m.table_top &&
-          near(centres[a][i], e.bound, m.table_centre, m.table_bound)) {
-        const double d = Collide(*e.object, *m.table, &p);
-        if (d >= 0) add({static_cast<int>(a), -1, -1, name, "table", d, p});
+      for (const auto& t : m.tables) {
+        if (centres[a][i].z() - e.bound > m.table_top ||
+            !near(centres[a][i], e.bound, t.centre, t.bound))
+          continue;
+        const double d = Collide(*e.object, *t.object, &p);
+        if (d >= 0) add({static_cast<int>(a), -1, -1, name, t.id, d, p});
       }
       for (std::size_t f = 0; f < m.fixtures.size(); ++f) {
         if (!near(centres[a][i], e.bound, m.fixture_centres[f], m.fixture_bounds[f])) continue;
@@ -267,9 +275,10 @@ std::vector<Touch> ContactMonitor::Check(const std::vector<MonitoredArm>& arms,
         }
       }
     }
-    if (hc.z() - hb <= m.table_top && near(hc, hb, m.table_centre, m.table_bound)) {
-      const double d = Collide(*m.objects[h], *m.table, &p);
-      if (d > held_table_depth) add({static_cast<int>(a), -1, -1, held_name, "table", d, p});
+    for (const auto& t : m.tables) {
+      if (hc.z() - hb > m.table_top || !near(hc, hb, t.centre, t.bound)) continue;
+      const double d = Collide(*m.objects[h], *t.object, &p);
+      if (d > held_table_depth) add({static_cast<int>(a), -1, -1, held_name, t.id, d, p});
     }
     for (std::size_t f = 0; f < m.fixtures.size(); ++f) {
       if (!near(hc, hb, m.fixture_centres[f], m.fixture_bounds[f])) continue;

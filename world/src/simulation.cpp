@@ -879,8 +879,7 @@ struct Simulation::Impl {
     ObjectRecord& r = state.object(i);
     if (r.status == ObjectStatus::kHeld || r.status == ObjectStatus::kFallen) return;
     const Eigen::Vector3d c = r.object.X_WO.translation();
-    const Table& t = state.scene().table;
-    bool supported = PointInConvexPolygon(TableFootprint(t), c.head<2>()) && c.z() > table_z - 0.05;
+    bool supported = state.scene().TableUnder(c.head<2>()) && c.z() > table_z - 0.05;
     std::string slot;
     for (const auto& s : state.scene().safe_regions) {
       if (!InRegion(s, c)) continue;
@@ -1134,7 +1133,8 @@ Simulation::Simulation(WorldState& state, const SimulationOptions& options)
   Impl& m = *impl_;
   m.time = options.start_time;
   const Scene& scene = state.scene();
-  m.table_z = scene.table.X_WT.translation().z();
+  // Scene validation keeps every table's top at this height.
+  m.table_z = scene.TableTop();
   for (const auto& s : scene.safe_regions) {
     const double z = s.X_WS.translation().z();
     if (std::abs(z - m.table_z) > 1e-3) {

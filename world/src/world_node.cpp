@@ -23,7 +23,8 @@ void CheckWireBounds(const Scene& scene) {
   check(scene.objects.size(), 4096, "objects");
   check(scene.fixtures.size(), 1024, "fixtures");
   check(scene.robots.size(), 256, "robots");
-  check(scene.safe_regions.size(), 64, "safe_regions");
+  check(scene.safe_regions.size(), 512, "safe_regions");
+  check(scene.tables.size(), 64, "tables");
   check(scene.targets.size(), 1024, "targets");
   for (const auto& r : scene.robots) check(r.initial_joints.size(), 32, "robots[].initial_joints");
   // Ids travel as string<64>, and bodies as "<robot>/<link>".
@@ -226,10 +227,15 @@ void WorldNode::PublishScene() {
   info.scene_name(scene.name);
   info.scene_digest(state_->digest());
   info.world_version(state_->version());
-  convert::PoseToMsg(scene.table.X_WT, info.table().pose());
-  info.table().size_x(scene.table.size_x);
-  info.table().size_y(scene.table.size_y);
-  info.table().thickness(scene.table.thickness);
+  for (const auto& t : scene.tables) {
+    msg::TableInfo m;
+    m.id(t.id);
+    convert::PoseToMsg(t.X_WT, m.pose());
+    m.size_x(t.size_x);
+    m.size_y(t.size_y);
+    m.thickness(t.thickness);
+    info.tables().push_back(std::move(m));
+  }
   for (const auto& d : state_->descriptions()) {
     msg::RobotDescription m;
     m.uri(d.source);

@@ -6,6 +6,7 @@
 
 #include "arm_helpers.h"
 #include "mrtmp/common/paths.h"
+#include "mrtmp/common/scene_generator.h"
 
 namespace mrtmp::world {
 namespace {
@@ -578,6 +579,42 @@ TEST(SimulationTest, ArmIntoTheTableStopsOnCollision) {
   const auto q = run.Joints("r1");
   run.To(sim.time() + 0.5);
   EXPECT_EQ(run.Joints("r1"), q);
+}
+
+// Work cells: objects rest on every table, and a collision names the table it was with.
+TEST(SimulationTest, EveryWorkCellsTableHoldsItsObjectsAndIsNamedInContacts) {
+  ClutterOptions g;
+  g.cells = 2;
+  g.objects = 4;
+  Scene scene = GenerateClutterScene(g);
+  const double y2 = scene.tables[1].X_WT.translation().y();
+  scene.objects = {Can("c1", 0.2, scene.tables[0].X_WT.translation().y() + 0.3),
+                   Can("c2", 0.2, y2 + 0.3)};
+  scene.targets = {"c1"};
+  ASSERT_TRUE(ValidateScene(scene).empty());
+  SimulationOptions o;
+  o.stop_on_collision = true;
+  WorldState state(scene);
+  Simulation sim(state, o);
+  Runner run{state, sim, {}, {}};
+  run.To(1);
+  for (const char* id : {"c1", "c2"}) {
+    EXPECT_EQ(run.Object(id).status, ObjectStatus::kOnTable) << id;
+    EXPECT_LT(Drift(run.Object(id).object.X_WO, scene.FindObject(id)->X_WO), 1e-3) << id;
+  }
+  // r3 works at cell2.
+  ASSERT_EQ(scene.CellOf(*scene.FindRobot("r3")), "cell2");
+  const ArmCommand c = run.Command("r3", 1)
+                           .JointMoveTo(TopDown({-0.2, y2, 0.85}))
+                           .LineTo(TopDown({-0.2, y2, 0.70}))
+                           .Build();
+  ASSERT_FALSE(sim.Submit(c));
+  const auto r = run.Until("r3");
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->status, ExecStatus::kAborted);
+  ASSERT_FALSE(r->contacts.empty());
+  EXPECT_EQ(r->contacts.front().body_b, "cell2");
+  EXPECT_NE(r->reason.find("with cell2"), std::string::npos) << r->reason;
 }
 
 }  // namespace

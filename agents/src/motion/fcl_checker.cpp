@@ -21,9 +21,9 @@ namespace {
 // A primitive with its name and, for robot parts, the link it moves with.
 struct Part {
   std::string name;
-  LinkGeometry geometry;  // kind and sizes; X_LG is the pose in its link (or in W)
-  int link = -1;          // -1: static, X_LG is in W
-  std::set<int> touching; // links it may touch (held objects)
+  LinkGeometry geometry;   // kind and sizes; X_LG is the pose in its link (or in W)
+  int link = -1;           // -1: static, X_LG is in W
+  std::set<int> touching;  // links it may touch (held objects)
   bool other_robot = false;
 };
 
@@ -75,10 +75,13 @@ std::vector<LinkPrimitive> MergeCapsules(const std::vector<LinkGeometry>& in) {
     const Eigen::Vector3d c = in[i].X_LG.translation();
     int ends[2] = {-1, -1};
     for (std::size_t j = 0; j < in.size(); ++j) {
-      if (used[j] || in[j].kind != LinkGeometry::Kind::kSphere || std::abs(in[j].radius - in[i].radius) > 1e-9) continue;
+      if (used[j] || in[j].kind != LinkGeometry::Kind::kSphere ||
+          std::abs(in[j].radius - in[i].radius) > 1e-9)
+        continue;
       for (int e = 0; e < 2; ++e) {
         const Eigen::Vector3d end = c + (e ? 1 : -1) * axis * in[i].length / 2;
-        if (ends[e] < 0 && (in[j].X_LG.translation() - end).norm() < 1e-6) ends[e] = static_cast<int>(j);
+        if (ends[e] < 0 && (in[j].X_LG.translation() - end).norm() < 1e-6)
+          ends[e] = static_cast<int>(j);
       }
     }
     if (ends[0] < 0 || ends[1] < 0 || ends[0] == ends[1]) continue;
@@ -94,10 +97,14 @@ std::vector<LinkPrimitive> MergeCapsules(const std::vector<LinkGeometry>& in) {
 // The FCL shape of a (padded) primitive.
 std::shared_ptr<fcl::CollisionGeometryd> MakeFcl(const Primitive& p) {
   switch (p.kind) {
-    case Primitive::Kind::kBox: return std::make_shared<fcl::Boxd>(2 * p.half.x(), 2 * p.half.y(), 2 * p.half.z());
-    case Primitive::Kind::kCapsule: return std::make_shared<fcl::Capsuled>(p.radius, 2 * p.half_length);
-    case Primitive::Kind::kCylinder: return std::make_shared<fcl::Cylinderd>(p.radius, 2 * p.half_length);
-    case Primitive::Kind::kSphere: return std::make_shared<fcl::Sphered>(p.radius);
+    case Primitive::Kind::kBox:
+      return std::make_shared<fcl::Boxd>(2 * p.half.x(), 2 * p.half.y(), 2 * p.half.z());
+    case Primitive::Kind::kCapsule:
+      return std::make_shared<fcl::Capsuled>(p.radius, 2 * p.half_length);
+    case Primitive::Kind::kCylinder:
+      return std::make_shared<fcl::Cylinderd>(p.radius, 2 * p.half_length);
+    case Primitive::Kind::kSphere:
+      return std::make_shared<fcl::Sphered>(p.radius);
   }
   return nullptr;
 }
@@ -117,9 +124,11 @@ bool Collide(const fcl::CollisionObjectd* a, const fcl::CollisionObjectd* b, dou
 
 std::vector<Obstacle> SceneObstacles(const Scene& scene) {
   std::vector<Obstacle> out;
-  // The table's box hangs below its top surface, along the table's own z.
-  const Pose X_WTable = scene.table.X_WT * Eigen::Translation3d(0, 0, -scene.table.thickness / 2);
-  out.push_back({"table", Shape::Box(scene.table.size_x, scene.table.size_y, scene.table.thickness), X_WTable});
+  // A table's box hangs below its top surface, along the table's own z.
+  for (const auto& t : scene.tables) {
+    const Pose X_WTable = t.X_WT * Eigen::Translation3d(0, 0, -t.thickness / 2);
+    out.push_back({t.id, Shape::Box(t.size_x, t.size_y, t.thickness), X_WTable});
+  }
   for (const auto& o : scene.objects) out.push_back({o.id, o.shape, o.X_WO});
   for (const auto& f : scene.fixtures) out.push_back({f.id, f.shape, f.X_WF});
   return out;
@@ -152,7 +161,7 @@ struct FclChecker::Impl {
     std::set<int> touching;
     bool attached = false;
   };
-  std::vector<Moving> moving;                 // robot primitives, then held objects
+  std::vector<Moving> moving;                   // robot primitives, then held objects
   std::vector<std::pair<int, int>> self_pairs;  // indices into moving
 
   // Forward kinematics straight into W with fixed-size algebra (the hot path).
@@ -196,7 +205,8 @@ struct FclChecker::Impl {
     for (std::size_t i = 0; i < statics.size(); ++i) {
       static_prims.push_back(Describe(statics[i].geometry, false, 0, statics[i].geometry.X_LG));
       static_bounds.push_back(Bounds(static_prims.back()));
-      auto obj = std::make_unique<fcl::CollisionObjectd>(MakeFcl(static_prims.back()), statics[i].geometry.X_LG);
+      auto obj = std::make_unique<fcl::CollisionObjectd>(MakeFcl(static_prims.back()),
+                                                         statics[i].geometry.X_LG);
       obj->computeAABB();
       static_objects.push_back(std::move(obj));
     }
@@ -232,7 +242,9 @@ struct FclChecker::Impl {
         const Moving& a = moving[i];
         const Moving& b = moving[j];
         if (a.link == b.link) continue;
-        if (!a.attached && !b.attached && (!options.self_collision || allowed.Allowed(a.link, b.link))) continue;
+        if (!a.attached && !b.attached &&
+            (!options.self_collision || allowed.Allowed(a.link, b.link)))
+          continue;
         if (a.attached && a.touching.count(b.link)) continue;
         if (b.attached && b.touching.count(a.link)) continue;
         self_pairs.emplace_back(static_cast<int>(i), static_cast<int>(j));
@@ -402,25 +414,29 @@ FclChecker::~FclChecker() = default;
 
 int FclChecker::num_q() const { return model_->num_q(); }
 
-std::unique_ptr<CollisionChecker> FclChecker::Clone() const { return std::make_unique<FclChecker>(*this); }
+std::unique_ptr<CollisionChecker> FclChecker::Clone() const {
+  return std::make_unique<FclChecker>(*this);
+}
 
 void FclChecker::SetObstacles(std::vector<Obstacle> obstacles) {
   // Keep other robots' parts; replace the obstacles.
   auto& statics = impl_->statics;
-  statics.erase(std::remove_if(statics.begin(), statics.end(),
-                               [](const Part& p) { return !p.other_robot; }),
-                statics.end());
-  for (const auto& o : obstacles) statics.push_back({o.id, FromShape(o.shape, o.X_WO), -1, {}, false});
+  statics.erase(
+      std::remove_if(statics.begin(), statics.end(), [](const Part& p) { return !p.other_robot; }),
+      statics.end());
+  for (const auto& o : obstacles)
+    statics.push_back({o.id, FromShape(o.shape, o.X_WO), -1, {}, false});
   impl_->BuildStatics();
 }
 
-void FclChecker::AddRobotObstacle(const std::string& name, const RobotModel& model, const Pose& X_WB,
-                                  const Eigen::VectorXd& q) {
+void FclChecker::AddRobotObstacle(const std::string& name, const RobotModel& model,
+                                  const Pose& X_WB, const Eigen::VectorXd& q) {
   auto& statics = impl_->statics;
   const std::string prefix = name + "/";
-  statics.erase(std::remove_if(statics.begin(), statics.end(),
-                               [&](const Part& p) { return p.other_robot && p.name.rfind(prefix, 0) == 0; }),
-                statics.end());
+  statics.erase(
+      std::remove_if(statics.begin(), statics.end(),
+                     [&](const Part& p) { return p.other_robot && p.name.rfind(prefix, 0) == 0; }),
+      statics.end());
   std::vector<Pose> X_BL;
   model.ForwardKinematics(q, X_BL);
   for (std::size_t l = 0; l < model.links().size(); ++l) {
@@ -432,8 +448,8 @@ void FclChecker::AddRobotObstacle(const std::string& name, const RobotModel& mod
   impl_->BuildStatics();
 }
 
-void FclChecker::Attach(const std::string& id, const Shape& shape, const std::string& link, const Pose& X_LO,
-                        const std::vector<std::string>& touching) {
+void FclChecker::Attach(const std::string& id, const Shape& shape, const std::string& link,
+                        const Pose& X_LO, const std::vector<std::string>& touching) {
   const int l = model_->LinkIndex(link);
   if (l < 0) throw std::invalid_argument("FclChecker::Attach: no link " + link);
   Part p{id, FromShape(shape, X_LO), l, {}, false};
@@ -483,7 +499,8 @@ Eigen::VectorXd FclChecker::MotionRadii() const {
   return radii;
 }
 
-std::vector<std::pair<std::string, Pose>> FclChecker::PlacedPrimitives(const Eigen::VectorXd& q) const {
+std::vector<std::pair<std::string, Pose>> FclChecker::PlacedPrimitives(
+    const Eigen::VectorXd& q) const {
   impl_->Place(q);
   std::vector<std::pair<std::string, Pose>> out;
   for (const auto& m : impl_->moving) out.emplace_back(m.name, m.prim.X_WP);

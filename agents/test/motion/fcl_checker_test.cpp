@@ -8,10 +8,12 @@
 namespace mrtmp::motion::test {
 namespace {
 
-const NamedFactory kFcl{"Fcl", [](std::shared_ptr<const RobotModel> model, const Pose& X_WB,
-                                  const std::vector<Obstacle>& obstacles) -> std::unique_ptr<CollisionChecker> {
-                          return std::make_unique<FclChecker>(model, X_WB, obstacles);
-                        }};
+const NamedFactory kFcl{
+    "Fcl",
+    [](std::shared_ptr<const RobotModel> model, const Pose& X_WB,
+       const std::vector<Obstacle>& obstacles) -> std::unique_ptr<CollisionChecker> {
+      return std::make_unique<FclChecker>(model, X_WB, obstacles);
+    }};
 
 INSTANTIATE_TEST_SUITE_P(Fcl, CollisionCheckerSuite, ::testing::Values(kFcl),
                          [](const auto& info) { return info.param.name; });
@@ -21,7 +23,8 @@ TEST(FclCheckerTest, DefaultAllowedCollisionsAreAdjacentLinksAndFingers) {
   const AllowedCollisions allowed = AllowedCollisions::Default(*model);
   const auto idx = [&](const char* n) { return model->LinkIndex(n); };
   EXPECT_TRUE(allowed.Allowed(idx("panda_link0"), idx("panda_link1")));
-  EXPECT_TRUE(allowed.Allowed(idx("panda_link7"), idx("panda_hand"))) << "through link8, which has no geometry";
+  EXPECT_TRUE(allowed.Allowed(idx("panda_link7"), idx("panda_hand")))
+      << "through link8, which has no geometry";
   EXPECT_TRUE(allowed.Allowed(idx("panda_leftfinger"), idx("panda_rightfinger")));
   EXPECT_TRUE(allowed.Allowed(idx("panda_hand"), idx("panda_leftfinger")));
   EXPECT_FALSE(allowed.Allowed(idx("panda_link1"), idx("panda_hand")));
@@ -33,7 +36,8 @@ TEST(FclCheckerTest, PaddingGrowsTheRobot) {
   const Eigen::VectorXd q = Ready();
   const auto model = PandaModel();
   const Pose tcp = model->LinkPose(q, model->LinkIndex("panda_hand_tcp"));
-  const Obstacle below{"plate", Shape::Box(0.3, 0.3, 0.01), MakePose(tcp.translation() - Eigen::Vector3d(0, 0, 0.03), 0, 0, 0)};
+  const Obstacle below{"plate", Shape::Box(0.3, 0.3, 0.01),
+                       MakePose(tcp.translation() - Eigen::Vector3d(0, 0, 0.03), 0, 0, 0)};
   EXPECT_TRUE(FclChecker(model, Pose::Identity(), {below}).IsStateValid(q));
   FclCheckerOptions padded;
   padded.padding = 0.03;
@@ -47,10 +51,12 @@ TEST(FclCheckerTest, HeldObjectMovesWithTheHand) {
   // A shelf just below the empty hand: clear. With a can held under the hand: hit.
   // The can (12 cm) hangs from 4 cm above to 8 cm below the TCP; the fingertips end 1 cm
   // below it. A shelf whose top is 7.5 cm below the TCP.
-  const Obstacle shelf{"shelf", Shape::Box(0.4, 0.4, 0.02), MakePose(tcp.translation() - Eigen::Vector3d(0, 0, 0.085), 0, 0, 0)};
+  const Obstacle shelf{"shelf", Shape::Box(0.4, 0.4, 0.02),
+                       MakePose(tcp.translation() - Eigen::Vector3d(0, 0, 0.085), 0, 0, 0)};
   FclChecker checker(model, Pose::Identity(), {shelf});
   EXPECT_TRUE(checker.IsStateValid(q));
-  checker.Attach("can", Shape::Cylinder(0.03, 0.12), "panda_hand_tcp", MakePose({0, 0, 0.02}, 0, 0, 0),
+  checker.Attach("can", Shape::Cylinder(0.03, 0.12), "panda_hand_tcp",
+                 MakePose({0, 0, 0.02}, 0, 0, 0),
                  {"panda_hand", "panda_leftfinger", "panda_rightfinger"});
   EXPECT_FALSE(checker.IsStateValid(q));
   bool can_hits_shelf = false;
@@ -82,7 +88,8 @@ TEST(FclCheckerTest, SceneObstaclesIncludeTheTable) {
   ASSERT_EQ(obstacles.size(), scene.objects.size() + 1);
   EXPECT_EQ(obstacles[0].id, "table");
   // Its top face is the table's top.
-  EXPECT_NEAR(HighestPoint(obstacles[0].shape, obstacles[0].X_WO), scene.table.X_WT.translation().z(), 1e-12);
+  EXPECT_NEAR(HighestPoint(obstacles[0].shape, obstacles[0].X_WO),
+              scene.tables[0].X_WT.translation().z(), 1e-12);
   // The robot at its base on the table: its ready pose clears the table, a hand pushed
   // down into the table does not.
   const auto model = PandaModel();
@@ -91,8 +98,10 @@ TEST(FclCheckerTest, SceneObstaclesIncludeTheTable) {
   Eigen::VectorXd low = Ready();
   low[1] = 1.6;  // shoulder forward and down, arm nearly straight
   low[3] = -0.3;
-  ASSERT_LT((scene.robots[0].X_WB * model->LinkPose(low, model->LinkIndex("panda_hand_tcp"))).translation().z(),
-            scene.table.X_WT.translation().z() - 0.02)
+  ASSERT_LT((scene.robots[0].X_WB * model->LinkPose(low, model->LinkIndex("panda_hand_tcp")))
+                .translation()
+                .z(),
+            scene.tables[0].X_WT.translation().z() - 0.02)
       << "the hand is below the table top";
   EXPECT_FALSE(checker.IsStateValid(low));
 }
@@ -117,7 +126,8 @@ TEST(FclCheckerTest, PlacedPrimitivesFollowTheModelsKinematics) {
       const int l = model->LinkIndex(name);
       ASSERT_GE(l, 0) << name;
       bool matched = false;
-      for (const auto& g : model->links()[l].collisions) matched |= (X_WB * X_BL[l] * g.X_LG).isApprox(X_WP, 1e-9);
+      for (const auto& g : model->links()[l].collisions)
+        matched |= (X_WB * X_BL[l] * g.X_LG).isApprox(X_WP, 1e-9);
       EXPECT_TRUE(matched) << name;
     }
   }
@@ -129,7 +139,8 @@ TEST(FclCheckerTest, HeldObjectsGrowTheMotionRadii) {
   const Eigen::VectorXd before = checker.MotionRadii();
   EXPECT_TRUE(before.isApprox(model->MotionRadii()));
   // A long bar held 40 cm out from the TCP.
-  checker.Attach("bar", Shape::Box(0.02, 0.02, 0.4), "panda_hand_tcp", MakePose({0, 0, 0.3}, 0, 0, 0),
+  checker.Attach("bar", Shape::Box(0.02, 0.02, 0.4), "panda_hand_tcp",
+                 MakePose({0, 0, 0.3}, 0, 0, 0),
                  {"panda_hand", "panda_leftfinger", "panda_rightfinger"});
   const Eigen::VectorXd after = checker.MotionRadii();
   for (int i = 0; i < 7; ++i) EXPECT_GT(after[i], before[i] + 0.1) << "joint " << i;
@@ -140,7 +151,8 @@ TEST(FclCheckerTest, PaddedCheckerAllowsWhatTouchesWithinThePadding) {
   FclCheckerOptions padded;
   padded.padding = 0.02;
   EXPECT_TRUE(FclChecker(model, Pose::Identity(), {}, padded).IsStateValid(Ready()));
-  EXPECT_GE(AllowedCollisions::Default(*model, 0.02).size(), AllowedCollisions::Default(*model).size());
+  EXPECT_GE(AllowedCollisions::Default(*model, 0.02).size(),
+            AllowedCollisions::Default(*model).size());
 }
 
 TEST(FclCheckerTest, ReAddingAnArmMovesIt) {

@@ -45,6 +45,30 @@ function shapeMesh(shape, material) {
   return new THREE.Mesh(geometry, material);
 }
 
+// The scene's tables (one per work cell; traces before work cells had one `table`).
+function tablesOf(scene) {
+  return scene.tables || [scene.table];
+}
+
+// The box (W, xy) holding every table's corners, grown by `margin` m.
+function tablesBox(tables, margin) {
+  const box = {x0: Infinity, x1: -Infinity, y0: Infinity, y1: -Infinity};
+  for (const t of tables) {
+    const {p, q} = poseOf(t.pose);
+    const a = yaw(q);
+    for (const [u, v] of [[1, 1], [1, -1], [-1, 1], [-1, -1]]) {
+      const dx = u * t.size[0] / 2, dy = v * t.size[1] / 2;
+      const x = p[0] + Math.cos(a) * dx - Math.sin(a) * dy;
+      const y = p[1] + Math.sin(a) * dx + Math.cos(a) * dy;
+      box.x0 = Math.min(box.x0, x - margin);
+      box.x1 = Math.max(box.x1, x + margin);
+      box.y0 = Math.min(box.y0, y - margin);
+      box.y1 = Math.max(box.y1, y + margin);
+    }
+  }
+  return box;
+}
+
 class View3d {
   constructor(canvas, replay) {
     this.renderer = new THREE.WebGLRenderer({canvas, antialias: true, preserveDrawingBuffer: true});
@@ -53,10 +77,13 @@ class View3d {
     this.scene.background = new THREE.Color('#f4f4f4');
     this.camera = new THREE.PerspectiveCamera(45, 1, 0.05, 50);
     this.camera.up.set(0, 0, 1);
-    const table = replay.scene.scene.table;
-    const centre = poseOf(table.pose).p;
-    this.tableTop = centre[2];
-    this.camera.position.set(centre[0] - 1.6, centre[1] - 1.9, centre[2] + 1.5);
+    const tables = tablesOf(replay.scene.scene);
+    const box = tablesBox(tables, 0);
+    this.tableTop = poseOf(tables[0].pose).p[2];
+    const centre = [(box.x0 + box.x1) / 2, (box.y0 + box.y1) / 2, this.tableTop];
+    // Back off with the extent of the tables, beyond that of one two-arm table.
+    const k = Math.max(1, Math.max(box.x1 - box.x0, box.y1 - box.y0) / 2.4);
+    this.camera.position.set(centre[0] - 1.6 * k, centre[1] - 1.9 * k, centre[2] + 1.5 * k);
     this.controls = new OrbitControls(this.camera, canvas);
     this.controls.target.set(centre[0], centre[1], centre[2]);
     this.controls.update();
@@ -66,14 +93,16 @@ class View3d {
     sun.position.set(1, -1, 3);
     this.scene.add(sun);
 
-    // The table: frame T at the centre of its top surface.
-    const top = new THREE.Group();
-    setPose(top, table.pose);
-    const slab = shapeMesh({kind: 'box', size: table.size},
-      new THREE.MeshStandardMaterial({color: '#b5916b'}));
-    slab.position.z = -table.size[2] / 2;
-    top.add(slab);
-    this.scene.add(top);
+    // Each table: frame T at the centre of its top surface.
+    for (const table of tables) {
+      const top = new THREE.Group();
+      setPose(top, table.pose);
+      const slab = shapeMesh({kind: 'box', size: table.size},
+        new THREE.MeshStandardMaterial({color: '#b5916b'}));
+      slab.position.z = -table.size[2] / 2;
+      top.add(slab);
+      this.scene.add(top);
+    }
     for (const region of replay.scene.scene.safe_regions) {
       const mark = new THREE.Mesh(new THREE.PlaneGeometry(region.size[0], region.size[1]),
         new THREE.MeshBasicMaterial({color: kColours.safe, transparent: true, opacity: 0.25}));
@@ -161,10 +190,11 @@ class TopView {
   constructor(canvas, replay) {
     this.canvas = canvas;
     this.replay = replay;
-    const t = replay.scene.scene.table;
-    const c = poseOf(t.pose).p;
-    const reach = Math.max(t.size[0], t.size[1]) / 2 + 0.7;
-    this.box = {x0: c[0] - reach, x1: c[0] + reach, y0: c[1] - reach, y1: c[1] + reach};
+    // Square, about the tables, with room for the arms and safe regions.
+    const b = tablesBox(tablesOf(replay.scene.scene), 0.7);
+    const half = Math.max(b.x1 - b.x0, b.y1 - b.y0) / 2;
+    const cx = (b.x0 + b.x1) / 2, cy = (b.y0 + b.y1) / 2;
+    this.box = {x0: cx - half, x1: cx + half, y0: cy - half, y1: cy + half};
   }
 
   show(state) {
@@ -176,15 +206,16 @@ class TopView {
     ctx.clearRect(0, 0, width, height);
     ctx.fillStyle = '#f4f4f4';
     ctx.fillRect(0, 0, width, height);
-    const table = this.replay.scene.scene.table;
-    const tp = poseOf(table.pose);
-    ctx.save();
-    ctx.translate(X(tp.p[0]), Y(tp.p[1]));
-    ctx.rotate(-yaw(tp.q));
-    ctx.fillStyle = '#d9c2a7';
-    ctx.fillRect(-table.size[0] / 2 * scale, -table.size[1] / 2 * scale, table.size[0] * scale,
-      table.size[1] * scale);
-    ctx.restore();
+    for (const table of tablesOf(this.replay.scene.scene)) {
+      const tp = poseOf(table.pose);
+      ctx.save();
+      ctx.translate(X(tp.p[0]), Y(tp.p[1]));
+      ctx.rotate(-yaw(tp.q));
+      ctx.fillStyle = '#d9c2a7';
+      ctx.fillRect(-table.size[0] / 2 * scale, -table.size[1] / 2 * scale, table.size[0] * scale,
+        table.size[1] * scale);
+      ctx.restore();
+    }
     for (const region of this.replay.scene.scene.safe_regions) {
       const rp = poseOf(region.pose);
       ctx.save();

@@ -67,7 +67,8 @@ class ObstacleSelector {
   ~ObstacleSelector();
 
   /// Selection for `target` among the objects of `scene` (the current world). An
-  /// unknown target is infeasible with that reason.
+  /// unknown target, and one on another work cell's table than the robot's
+  /// (Scene::CellOf), is infeasible with that reason.
   Selection Select(const Scene& scene, const std::string& target) const;
 
   double end_effector_radius() const { return radius_; }

@@ -61,8 +61,11 @@ struct Fixture {
   Origin origin;
 };
 
-/// The table. Frame T sits at the centre of the top surface, z up.
+/// A table. Frame T sits at the centre of the top surface, z up. A scene with several
+/// tables has several work cells: each robot works at the table nearest its base
+/// (Scene::CellOf), and the tables' tops share one height (the world's support plane).
 struct Table {
+  std::string id = "table";  ///< a cell's name; the body name in contacts and collisions
   Pose X_WT = Pose::Identity();
   double size_x = 0.9;
   double size_y = 1.0;
@@ -110,8 +113,8 @@ std::string SafeSlotId(const SafeRegion& region, std::size_t index);
 /// A whole scene.
 struct Scene {
   std::string name;
-  std::string source;  ///< file it came from, or "generated"
-  Table table;
+  std::string source;                     ///< file it came from, or "generated"
+  std::vector<Table> tables = {Table{}};  ///< one per work cell, at least one
   std::vector<SceneObject> objects;
   std::vector<Fixture> fixtures;
   std::vector<SceneRobot> robots;
@@ -120,6 +123,14 @@ struct Scene {
 
   const SceneObject* FindObject(const std::string& id) const;
   const SceneRobot* FindRobot(const std::string& id) const;
+  /// The table whose top holds the point p_W (its horizontal position), or nullptr.
+  const Table* TableUnder(const Eigen::Vector2d& p_W) const;
+  /// The table nearest the point p_W (horizontally, to its outline): a robot's work cell.
+  const Table& NearestTable(const Eigen::Vector2d& p_W) const;
+  /// The work cell (table id) of a robot: the table nearest its base.
+  const std::string& CellOf(const SceneRobot& robot) const;
+  /// The height of the tables' tops (the first table's; validation checks they agree).
+  double TableTop() const;
 };
 
 /// The format of a scene file.
@@ -182,8 +193,9 @@ struct ValidationOptions {
   double support_tolerance = 2e-3;  ///< m between an object's bottom and its support
 };
 
-/// Checks a scene: duplicate ids, unknown targets, NaN/inf, non-positive sizes,
-/// overlapping objects, objects off the table or floating, missing or unreadable
+/// Checks a scene: duplicate ids, unknown targets, NaN/inf, non-positive sizes, no
+/// table, tables that overlap or whose tops differ in height, overlapping objects,
+/// objects off every table or floating, missing or unreadable
 /// robot descriptions, initial joints outside their limits. Returns every problem.
 std::vector<ConfigError> ValidateScene(const Scene& scene, const ValidationOptions& options = {});
 

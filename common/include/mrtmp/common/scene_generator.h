@@ -2,7 +2,8 @@
 
 /// @file
 /// A seeded generator of the paper's clutter scenes (paper sec. 4): two Pandas facing
-/// each other across a table, targets among N objects. The same options give the same
+/// each other across a table, targets among N objects; more robots around a larger
+/// table; or K work cells, each such a table with its two Pandas. The same options give the same
 /// scene on any machine (own random-number mapping, no libm-dependent sampling order).
 
 #include <cstdint>
@@ -18,7 +19,12 @@ struct ClutterOptions {
   int objects = 16;        ///< N objects, targets included
   std::uint64_t seed = 1;  ///< same seed, same scene
   int robots = 2;          ///< 2: facing across the table; more: spread around a larger table
-  int num_targets = 2;     ///< targets drawn among the objects within reach
+  /// K > 0: K work cells in a row along y, kCellPitch apart, each a two-robot table
+  /// ("cell1", ...; robots r1, r2 in cell 1, r3, r4 in cell 2, ...) with `objects`
+  /// objects and `num_targets` targets of its own, cell k drawn with seed `seed + k - 1`;
+  /// `robots` is ignored. 0: one table.
+  int cells = 0;
+  int num_targets = 2;  ///< targets drawn among the objects within reach
   /// Degree of clutter in [0, 1]: the share of the placement area the objects' footprints
   /// cover grows linearly from 10 % (0) to 40 % (1).
   double clutter = 0.5;
@@ -33,6 +39,10 @@ struct ClutterOptions {
   double reach_min = 0.30;
   double reach_max = 0.75;
 };
+
+/// m between the centres of neighbouring work cells: a Panda reaches about 0.86 m, so no
+/// arm reaches into another cell, its objects or its safe regions.
+inline constexpr double kCellPitch = 2.5;
 
 /// Generates a scene. Throws ConfigError (source "generator") for impossible options,
 /// e.g. more objects than fit on the table at the requested clutter.

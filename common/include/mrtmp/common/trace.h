@@ -11,7 +11,7 @@
 ///   - `source`: who wrote it ("world", "allocator", or the robot id of an agent);
 ///   - `kind`: what it is.
 /// Kinds and their fields, by the role that writes them:
-///   - world: `scene` at every start (`scene`: table, objects, fixtures, safe regions,
+///   - world: `scene` at every start (`scene`: tables, objects, fixtures, safe regions,
 ///     targets; `robots`: base, initial joints and kinematic tree of each arm, see
 ///     TraceScene); `world` at the trace rate (`sim_time`, `version`, `objects`: id, pose,
 ///     status, held_by; `robots`: id, joints, gripper, held); `contact` (robot, body_a,
@@ -92,8 +92,8 @@ nlohmann::json TraceRounded(const std::vector<double>& values);
 /// A pose as [x, y, z, qw, qx, qy, qz], rounded (TraceRound).
 nlohmann::json TracePose(const Pose& X);
 
-/// The fields of a `scene` event: `scene` (name, table, objects, fixtures, safe regions,
-/// targets) and `robots`: per robot of the scene its id, base pose, initial joints and
+/// The fields of a `scene` event: `scene` (name, tables (id, pose, size), objects, fixtures, safe
+/// regions, targets) and `robots`: per robot of the scene its id, base pose, initial joints and
 /// kinematic tree from `models` (one per scene robot, same order): links (name, parent,
 /// collision geometry in the link frame) and joints (name, type, parent and child link,
 /// frame in the parent link, axis, which joint value drives it).

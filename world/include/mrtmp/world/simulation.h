@@ -110,9 +110,9 @@ struct ContactEvent {
   std::string robot_id;
   std::uint64_t request_id = 0;  ///< the command the arm was executing, 0 when idle
   std::string body_a;            ///< "<robot>/<link>" or the held object's id
-  std::string body_b;            ///< "<robot>/<link>", an object id, "table" or a fixture id
-  double time = 0;               ///< s of simulated time when it began
-  double depth = 0;              ///< m, deepest penetration
+  std::string body_b;  ///< "<robot>/<link>", an object id, a table id ("table") or a fixture id
+  double time = 0;     ///< s of simulated time when it began
+  double depth = 0;    ///< m, deepest penetration
   Eigen::Vector3d p_W = Eigen::Vector3d::Zero();
 };
 
