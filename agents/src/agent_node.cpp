@@ -64,16 +64,7 @@ Scene SceneFromMsg(const msg::SceneInfo& info) {
   Scene s;
   s.name = info.scene_name().to_string();
   s.source = "world";
-  s.tables.clear();
-  for (const auto& m : info.tables()) {
-    Table t;
-    t.id = m.id().to_string();
-    t.X_WT = convert::PoseFromMsg(m.pose());
-    t.size_x = m.size_x();
-    t.size_y = m.size_y();
-    t.thickness = m.thickness();
-    s.tables.push_back(std::move(t));
-  }
+  s.tables = convert::TablesFromMsg(info);
   for (const auto& r : info.robots()) {
     SceneRobot robot;
     robot.id = r.robot_id().to_string();

@@ -86,13 +86,27 @@ AllocatorNode::AllocatorNode(const CommonOptions& common, const AllocatorOptions
         for (const auto& r : s.robots()) robots.push_back(r.robot_id().to_string());
         for (const auto& t : s.target_ids()) targets.push_back(t.to_string());
         for (const auto& o : s.object_ids()) objects.insert(o.to_string());
+        // The robots' work cells (the table nearest each base) and the objects'.
+        WorkCells cells;
+        Scene cell_scene;
+        cell_scene.tables = convert::TablesFromMsg(s);
+        if (cell_scene.tables.size() > 1) {
+          for (const auto& r : s.robots()) {
+            SceneRobot robot;
+            robot.X_WB = convert::PoseFromMsg(r.base_pose());
+            cells.robots[r.robot_id().to_string()] = cell_scene.CellOf(robot);
+          }
+          for (std::size_t i = 0; i < s.object_ids().size() && i < s.object_cells().size(); ++i)
+            cells.objects[s.object_ids()[i].to_string()] = s.object_cells()[i].to_string();
+        }
         std::lock_guard<std::mutex> lock(mutex_);
         if (coordinator_.phase() == RunPhase::kWaitingForWorld) {
           scene_name_ = s.scene_name().to_string();
           spdlog::info("the world serves scene '{}': robots {}, targets {}", scene_name_,
                        fmt::join(robots, ","), fmt::join(targets, ","));
         }
-        coordinator_.OnScene(robots, targets, objects, s.scene_digest().to_string(), Now());
+        coordinator_.OnScene(robots, targets, objects, s.scene_digest().to_string(), Now(),
+                             std::move(cells));
       });
   agent_reader_ = std::make_unique<dds::Reader<msg::AgentStatusPubSubType>>(
       *participant_, topic::AGENT_STATUS, dds::ReaderChecks{msg::SCHEMA_VERSION, {msg::ROLE_AGENT}},

@@ -41,9 +41,10 @@ const char* TargetStatusName(TargetProgress::Status status) {
 void RunCoordinator::OnScene(const std::vector<std::string>& robots,
                              const std::vector<std::string>& targets,
                              const std::set<std::string>& objects, const std::string& digest,
-                             double now) {
+                             double now, WorkCells cells) {
   if (phase_ != RunPhase::kWaitingForWorld) return;
   robots_ = robots;
+  cells_ = std::move(cells);
   targets_ = targets;
   objects_ = objects;
   digest_ = digest;
@@ -299,10 +300,26 @@ std::optional<Announcement> RunCoordinator::Announce(double now) {
   for (const auto& t : targets_) {
     if (progress_[t].status == TargetProgress::Status::kPending) round_targets_.push_back(t);
   }
-  Announcement a{++round_id_, round_targets_, ready};
-  invited_ = ready;
+  // The agents of the targets' cells; a robot or target of no known cell counts for all.
+  std::vector<std::string> invited = ready;
+  std::set<std::string> round_cells;
+  bool every_cell = cells_.robots.empty();
+  for (const auto& t : round_targets_) {
+    const auto c = cells_.objects.find(t);
+    if (c == cells_.objects.end()) every_cell = true;
+    if (c != cells_.objects.end()) round_cells.insert(c->second);
+  }
+  if (!every_cell) {
+    std::erase_if(invited, [&](const std::string& id) {
+      const auto c = cells_.robots.find(id);
+      return c != cells_.robots.end() && !round_cells.count(c->second);
+    });
+    if (invited.empty()) invited = ready;  // they bid it unreachable: it fails, saying so
+  }
+  Announcement a{++round_id_, round_targets_, invited};
+  invited_ = invited;
   invited_epochs_.clear();
-  for (const auto& id : ready) invited_epochs_[id] = agents_.at(id).epoch;
+  for (const auto& id : invited) invited_epochs_[id] = agents_.at(id).epoch;
   bids_.clear();
   times_ = {now, -1, -1};
   phase_ = RunPhase::kAnnounced;
@@ -603,6 +620,8 @@ nlohmann::json RunCoordinator::DurableState() const {
   }
   nlohmann::json j = {{"scene_known", phase_ != RunPhase::kWaitingForWorld},
                       {"robots", robots_},
+                      {"robot_cells", cells_.robots},
+                      {"object_cells", cells_.objects},
                       {"targets", targets_},
                       {"objects", objects_},
                       {"rearranged", rearranged_},
@@ -627,6 +646,9 @@ void RunCoordinator::Restore(const nlohmann::json& j, double now) {
   try {
     if (!j.at("scene_known").get<bool>()) return;  // nothing happened yet
     robots_ = j.at("robots").get<std::vector<std::string>>();
+    // Journals of builds before work cells have neither field: one cell.
+    cells_.robots = j.value("robot_cells", std::map<std::string, std::string>{});
+    cells_.objects = j.value("object_cells", std::map<std::string, std::string>{});
     targets_ = j.at("targets").get<std::vector<std::string>>();
     objects_ = j.at("objects").get<std::set<std::string>>();
     // Journals of builds before failures were tied to the table have neither field.

@@ -229,11 +229,7 @@ void WorldNode::PublishScene() {
   info.world_version(state_->version());
   for (const auto& t : scene.tables) {
     msg::TableInfo m;
-    m.id(t.id);
-    convert::PoseToMsg(t.X_WT, m.pose());
-    m.size_x(t.size_x);
-    m.size_y(t.size_y);
-    m.thickness(t.thickness);
+    convert::TableToMsg(t, m);
     info.tables().push_back(std::move(m));
   }
   for (const auto& d : state_->descriptions()) {
@@ -267,7 +263,10 @@ void WorldNode::PublishScene() {
     convert::PoseToMsg(f.X_WF, m.pose());
     info.fixtures().push_back(std::move(m));
   }
-  for (const auto& o : scene.objects) info.object_ids().push_back(o.id);
+  for (const auto& o : scene.objects) {
+    info.object_ids().push_back(o.id);
+    info.object_cells().push_back(scene.NearestTable(o.X_WO.translation().head<2>()).id);
+  }
   for (const auto& t : scene.targets) info.target_ids().push_back(t);
   if (!scene_writer_->Write(info)) spdlog::error("could not publish the scene");
 }

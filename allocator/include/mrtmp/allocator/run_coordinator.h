@@ -28,6 +28,13 @@ struct AgentInfo {
   std::uint64_t last_round = 0;  ///< newest announcement round the agent has seen
 };
 
+/// The work cell (table id, Scene::CellOf) of each robot and each object of the scene (the
+/// table it started nearest). Empty: one cell, every agent invited to every round.
+struct WorkCells {
+  std::map<std::string, std::string> robots;
+  std::map<std::string, std::string> objects;
+};
+
 /// A round's announcement.
 struct Announcement {
   std::uint64_t round_id = 0;
@@ -102,10 +109,13 @@ class RunCoordinator {
 
   explicit RunCoordinator(Options options) : options_(options) {}
 
-  /// The world's scene: its robots, targets and digest. Times are seconds on any
-  /// monotonic clock.
+  /// The world's scene: its robots, targets, digest and work cells. A round invites the
+  /// ready agents of the cells its targets stand in (so that agents of other cells, busy
+  /// or hung, never hold it up), or every ready agent when none of those is ready. Times
+  /// are seconds on any monotonic clock.
   void OnScene(const std::vector<std::string>& robots, const std::vector<std::string>& targets,
-               const std::set<std::string>& objects, const std::string& digest, double now);
+               const std::set<std::string>& objects, const std::string& digest, double now,
+               WorkCells cells = {});
   /// An agent's bid for a target of the current round. Returns why it is refused (another
   /// round, an agent not invited, a target not announced, an unknown object), or "".
   std::string OnBid(const std::string& robot_id, std::uint64_t round_id, const std::string& target,
@@ -213,6 +223,7 @@ class RunCoordinator {
   Options options_;
   RunPhase phase_ = RunPhase::kWaitingForWorld;
   std::vector<std::string> robots_;
+  WorkCells cells_;
   std::vector<std::string> targets_;
   std::vector<std::string> round_targets_;
   std::map<std::string, TargetProgress> progress_;

@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <string>
 #include <type_traits>
+#include <vector>
 
 #include "mrtmp/common/geometry.h"
 #include "mrtmp/common/scene.h"
@@ -67,6 +68,31 @@ Shape ShapeFromMsg(const MsgShape& m) {
   }
   if (kind == kMsgShapeCylinder) return Shape::Cylinder(m.radius(), m.length());
   throw ConfigError("message", "shape.kind", std::to_string(kind), "unknown shape kind");
+}
+
+template <class MsgTable>
+void TableToMsg(const Table& t, MsgTable& out) {
+  out.id(t.id);
+  PoseToMsg(t.X_WT, out.pose());
+  out.size_x(t.size_x);
+  out.size_y(t.size_y);
+  out.thickness(t.thickness);
+}
+
+/// The tables of a SceneInfo message (its `tables`).
+template <class MsgSceneInfo>
+std::vector<Table> TablesFromMsg(const MsgSceneInfo& info) {
+  std::vector<Table> out;
+  for (const auto& m : info.tables()) {
+    Table t;
+    t.id = m.id().to_string();
+    t.X_WT = PoseFromMsg(m.pose());
+    t.size_x = m.size_x();
+    t.size_y = m.size_y();
+    t.thickness = m.thickness();
+    out.push_back(std::move(t));
+  }
+  return out;
 }
 
 /// A pose with finite numbers and a unit quaternion (within 1e-3).
