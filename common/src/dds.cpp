@@ -393,6 +393,29 @@ fdds::Publisher* Participant::PublisherFor(const std::string& sender) {
   return publisher;
 }
 
+fdds::Subscriber* Participant::SubscriberFor(const std::string& name) {
+  if (name.empty()) return subscriber_;
+  std::lock_guard<std::mutex> lock(topics_mutex_);
+  auto it = subscribers_.find(name);
+  if (it != subscribers_.end()) return it->second;
+  fdds::SubscriberQos qos = fdds::SUBSCRIBER_QOS_DEFAULT;
+  qos.partition().push_back("*");
+  fdds::Subscriber* subscriber = participant_->create_subscriber(qos);
+  if (!subscriber) throw std::runtime_error("could not create the DDS subscriber " + name);
+  subscribers_[name] = subscriber;
+  return subscriber;
+}
+
+bool Participant::SetSubscriberPartitions(const std::string& name,
+                                          const std::vector<std::string>& partitions) {
+  fdds::Subscriber* subscriber = SubscriberFor(name);
+  fdds::SubscriberQos qos = subscriber->get_qos();
+  qos.partition().clear();
+  for (const auto& p : partitions) qos.partition().push_back(p.c_str());
+  if (partitions.empty()) qos.partition().push_back("*");
+  return subscriber->set_qos(qos) == ReturnCode_t::RETCODE_OK;
+}
+
 std::vector<std::string> Participant::WriterPartitions(const fdds::InstanceHandle_t& writer) const {
   return listener_->WriterPartitions(writer);
 }
@@ -459,7 +482,8 @@ void Participant::Watch() {
   std::ostringstream own;
   own << participant_->guid().guidPrefix;
   const std::string own_prefix = own.str();
-  std::map<std::string, int> asked;     // peers asked to resync, and how often
+  std::map<std::string, int> asked;  // peers asked to resync: the number of the last ask
+  int asks = 0;  // numbers asks, never again the same (a peer dropped and back remembers)
   std::map<std::string, int> answered;  // the last request of each peer answered
   std::map<std::string, std::pair<std::string, std::string>> user_data;  // of live peers
   std::vector<std::string> reasons;  // why to re-announce, gathered until it is done
@@ -472,18 +496,20 @@ void Participant::Watch() {
       reasons.push_back(fmt::format("this process stood still for {:.1f} s (stopped or starved)",
                                     std::chrono::duration<double>(now - last).count()));
     }
+    // Peers back after a loss (first: a peer's return and its user data arrive together,
+    // so the user data taken next holds every peer taken here).
+    const auto back = listener_->TakeComeBack();
     auto changed = listener_->TakeUserData();
     const bool fresh = changed.has_value();
     if (fresh) user_data = std::move(*changed);
-    // Peers back after a loss: ask them.
-    const auto back = listener_->TakeComeBack();
+    // Ask them.
     if (!back.empty()) {
       for (const auto& [p, name] : back) {
         spdlog::info(
             "participant '{}' is back after it was lost; asking it to announce its "
             "endpoints again",
             name);
-        ++asked[p];
+        asked[p] = ++asks;
       }
       // Only live peers' requests stay: the user data does not grow with every peer that
       // came and went.
@@ -575,15 +601,15 @@ fdds::DataWriter* CreateWriter(Participant& participant, fdds::Topic* topic,
   return writer;
 }
 
-fdds::DataReader* CreateReader(Participant& participant, fdds::Topic* topic,
-                               const std::string& profile, fdds::DataReaderListener* listener) {
+fdds::DataReader* CreateReader(Participant& participant, fdds::Subscriber* subscriber,
+                               fdds::Topic* topic, const std::string& profile,
+                               fdds::DataReaderListener* listener) {
   fdds::DataReaderQos qos;
-  if (participant.subscriber()->get_datareader_qos_from_profile(profile, qos) !=
-      ReturnCode_t::RETCODE_OK) {
+  if (subscriber->get_datareader_qos_from_profile(profile, qos) != ReturnCode_t::RETCODE_OK) {
     throw ConfigError(participant.options().topic_profiles_file, "data_reader profile_name",
                       profile, "missing: every topic needs its data_reader profile");
   }
-  fdds::DataReader* reader = participant.subscriber()->create_datareader(
+  fdds::DataReader* reader = subscriber->create_datareader(
       topic, qos, listener,
       fdds::StatusMask::data_available()
           << fdds::StatusMask::liveliness_changed() << fdds::StatusMask::subscription_matched());

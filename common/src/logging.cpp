@@ -24,10 +24,14 @@ class SpdlogConsumer : public fdds::LogConsumer {
     // namespace has no MAC address to build the GUID from, and the shared-memory
     // transport recycles a buffer after normal traffic (eProsima/Fast-DDS#6206; reliable
     // topics resend). With DDS-Security, a reader gets samples before the writer's key
-    // token has arrived, dozens per match (the writer resends them). They stay visible at
-    // debug level.
+    // token has arrived, dozens per match (the writer resends them). A reader re-announced
+    // (Participant::Reannounce) reaches the peers that still hold it too: they refuse the
+    // "update" and keep what they have (thousands of lines when 34 processes on two cores
+    // keep losing each other). They stay visible at debug level.
     for (const char* benign :
-         {"Cannot get MAC addresses", "Buffer is being invalidated", "No key material yet"}) {
+         {"Cannot get MAC addresses", "Buffer is being invalidated", "No key material yet",
+          "Received incompatible update for ReaderQos",
+          "Data sharing configuration cannot be changed after the creation of a subscriber"}) {
       if (e.message.find(benign) != std::string::npos) level = spdlog::level::debug;
     }
     spdlog::log(level, "Fast DDS {}: {}", e.context.category ? e.context.category : "", e.message);
