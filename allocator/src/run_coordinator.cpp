@@ -1,6 +1,7 @@
 #include "mrtmp/allocator/run_coordinator.h"
 
 #include <algorithm>
+#include <set>
 #include <utility>
 
 #include <fmt/format.h>
@@ -71,6 +72,13 @@ void RunCoordinator::OnAgent(const AgentInfo& agent, double now) {
     return;
   }
   auto it = agents_.find(agent.robot_id);
+  // A new process of a robot left out starts afresh.
+  if (auto u = unresponsive_agent_epoch_.find(agent.robot_id);
+      u != unresponsive_agent_epoch_.end() && u->second != agent.epoch) {
+    unresponsive_agent_epoch_.erase(u);
+    unresponsive_.erase(agent.robot_id);
+    ++revision_;
+  }
   // A new epoch is a new process (restarted within its lease): the old one is gone.
   if (it != agents_.end() && it->second.epoch != agent.epoch) {
     OnAgentLost(agent.robot_id, now);
@@ -465,6 +473,14 @@ std::optional<Announcement> RunCoordinator::Tick(double now) {
     const bool all = ready.size() == robots_.size();
     const bool waited = now - scene_time_ >= options_.agent_wait;
     if (!all && !waited) return std::nullopt;
+    if (ready.empty() && !unresponsive_.empty()) {
+      std::vector<std::string> out;
+      for (const auto& [id, e] : unresponsive_) out.push_back(fmt::format("{} (epoch {})", id, e));
+      Finish(false, fmt::format("every agent left is left out for an allocation it did not "
+                                "acknowledge: {}",
+                                fmt::join(out, ", ")));
+      return std::nullopt;
+    }
     if (ready.empty()) {
       Finish(false, fmt::format("no agent with the scene joined within {} s (robots: {})",
                                 options_.agent_wait, fmt::join(robots_, ", ")));
@@ -529,13 +545,29 @@ std::optional<Announcement> RunCoordinator::Tick(double now) {
       }
       // Slow or deaf (its participant alive, the allocation not heard): the others go on
       // without it, and its targets get a new round.
+      // Only what this allocation gave them goes back: targets of earlier allocations,
+      // which they accepted, they may be working on.
+      const std::set<std::string> gone(silent.begin(), silent.end());
       for (const auto& id : silent) {
         const auto a = agents_.find(id);
         unresponsive_[id] = epoch_;
         unresponsive_agent_epoch_[id] = a != agents_.end() ? a->second.epoch : invited_epochs_[id];
         left_out_.emplace_back(id, epoch_);
       }
-      for (const auto& id : silent) Release(id, now);
+      bool released = false;
+      for (const auto& t : round_targets_) {
+        TargetProgress& p = progress_[t];
+        if (p.status == TargetProgress::Status::kAssigned && gone.count(p.robot)) {
+          p.status = TargetProgress::Status::kPending;
+          released = true;
+        }
+      }
+      std::erase_if(allocated_to_, [&](const std::string& id) { return gone.count(id) > 0; });
+      ++revision_;
+      if (released) {
+        phase_ = RunPhase::kWaitingForAgents;
+        scene_time_ = now - options_.agent_wait;  // a new round at once
+      }
     }
   }
   return std::nullopt;
