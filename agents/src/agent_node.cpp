@@ -306,7 +306,8 @@ AgentNode::AgentNode(const CommonOptions& common, const AgentOptions& options)
             if (!std::isfinite(v)) return "a swept-volume box is not finite";
         }
         return "";
-      });
+      },
+      kClaimsSubscriber);
   progress_writer_ = std::make_unique<dds::Writer<msg::TaskProgressPubSubType>>(
       *participant_, topic::TASK_PROGRESS, identity_);
 }
@@ -586,7 +587,8 @@ nlohmann::json AgentNode::Report() const {
                               {world_status_reader_->topic(), SampleCounts(*world_status_reader_)},
                               {run_reader_->topic(), SampleCounts(*run_reader_)},
                               {announce_reader_->topic(), SampleCounts(*announce_reader_)},
-                              {assignment_reader_->topic(), SampleCounts(*assignment_reader_)}};
+                              {assignment_reader_->topic(), SampleCounts(*assignment_reader_)},
+                              {reservation_reader_->topic(), SampleCounts(*reservation_reader_)}};
   return r;
 }
 
@@ -638,6 +640,18 @@ int AgentNode::Run(StopSignal& stop) {
           ++revision_;
           spdlog::info("have the whole scene: {} objects, digest {}, own arm at {}",
                        view_.objects_known(), digest_, fmt::join(view_.own_arm()->positions, " "));
+          // Work cells: only the arms of this robot's cell can meet its arm, so only their
+          // claims are read, and only their agents need to have received this one's.
+          const Scene& scene = view_.AssembledScene();
+          if (scene.tables.size() > 1 && scene.FindRobot(robot_id_)) {
+            const std::string& cell = scene.CellOf(*scene.FindRobot(robot_id_));
+            std::vector<std::string> mates;
+            for (const auto& r : scene.robots) {
+              if (scene.CellOf(r) == cell) mates.push_back(r.id);
+            }
+            claim_partitions_ = std::move(mates);
+            claim_cell_ = cell;
+          }
         }
       }
       const bool waited = Clock::now() - t0 > wait;
@@ -689,6 +703,20 @@ int AgentNode::Run(StopSignal& stop) {
     }
     if (round) Bid(round->first, round->second, stop);
     if (ack) ack_writer_->Write(*ack);
+    // Outside the lock: DDS calls back into this node while it changes the QoS.
+    std::optional<std::vector<std::string>> narrow;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      narrow.swap(claim_partitions_);
+    }
+    if (narrow) {
+      if (participant_->SetSubscriberPartitions(kClaimsSubscriber, *narrow)) {
+        spdlog::info("work cell {}: reading the motion claims of {} only", claim_cell_,
+                     fmt::join(*narrow, ","));
+      } else {
+        spdlog::error("could not narrow the motion claims read to work cell {}", claim_cell_);
+      }
+    }
   }
   {
     std::lock_guard<std::mutex> lock(mutex_);

@@ -114,6 +114,11 @@ class AgentNode : public Role {
   std::uint64_t allocation_epoch_ = 0;
   std::uint64_t allocator_incarnation_ = 0;
   bool ack_pending_ = false;
+  // The robots of this robot's work cell, once the scene is known (several tables): the
+  // claims reader is narrowed to them outside the lock.
+  static constexpr const char* kClaimsSubscriber = "claims";
+  std::optional<std::vector<std::string>> claim_partitions_;
+  std::string claim_cell_;
   nlohmann::json assignment_;
   std::vector<std::string> queue_;  // this robot's targets, in order
   // Built once the scene and the robot description are known (main thread only).

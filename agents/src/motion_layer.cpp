@@ -556,8 +556,13 @@ QueryResult MotionLayer::PlanPlace(const WorldSnapshot& world, const std::string
   // setting down); blockers go to the table then. Counted only as far as needed (IK per
   // slot).
   std::size_t waiting = 1;
-  for (const SceneObject* on : world.OnTable())
+  const Table& own_table = world.scene.NearestTable(self_.X_WB.translation().head<2>());
+  for (const SceneObject* on : world.OnTable()) {
+    // Targets of other work cells never come here.
+    const Table* under = world.scene.TableUnder(on->X_WO.translation().head<2>());
+    if (under && under != &own_table) continue;
     waiting += std::find(targets.begin(), targets.end(), on->id) != targets.end();
+  }
   const auto reaches = [&](const Eigen::Vector3d& spot) {
     for (const motion::Placement& p : placements(spot))
       if (pre_grasp(p).status == motion::IkStatus::kSolved) return true;

@@ -158,9 +158,14 @@ TEST(ObstacleSelectionTest, ATargetOfAnotherWorkCellIsInfeasible) {
   const Selection s = SelectFor(scene, "r1");
   EXPECT_FALSE(s.feasible);
   EXPECT_EQ(s.reason, "on table 'cell2', not this robot's work cell 'cell1'");
+  // Its own cell's robots select for it as usual: at least one reaches it.
+  bool reached = false;
   for (const char* robot : {"r3", "r4"}) {
-    EXPECT_EQ(SelectFor(scene, robot).reason.find("work cell"), std::string::npos) << robot;
+    const Selection own = SelectFor(scene, robot);
+    EXPECT_EQ(own.reason.find("work cell"), std::string::npos) << robot;
+    reached = reached || own.feasible;
   }
+  EXPECT_TRUE(reached);
 }
 
 TEST(ObstacleSelectionTest, TargetOutOfReachIsInfeasible) {

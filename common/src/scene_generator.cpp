@@ -148,14 +148,10 @@ Scene GenerateCells(const ClutterOptions& o) {
       scene.robots.push_back(r);
     }
     for (auto& s : cell.safe_regions) {
-      // "safe_<robot>[_left]"
-      for (const auto& [from, to] : robot_ids) {
-        if (s.id.rfind("safe_" + from, 0) == 0 &&
-            (s.id.size() == from.size() + 5 || s.id[from.size() + 5] == '_')) {
-          s.id = "safe_" + to + s.id.substr(from.size() + 5);
-          break;
-        }
-      }
+      // "safe_<robot>" or "safe_<robot>_left" (PlaceRobots)
+      const bool left = s.id.ends_with("_left");
+      const std::string owner = s.id.substr(5, s.id.size() - 5 - (left ? 5 : 0));
+      s.id = "safe_" + robot_ids.at(owner) + (left ? "_left" : "");
       s.X_WS = X_WC * s.X_WS;
       s.origin.field = fmt::format("safe_regions[{}]", scene.safe_regions.size());
       scene.safe_regions.push_back(s);
@@ -183,6 +179,11 @@ Scene GenerateCells(const ClutterOptions& o) {
 Scene GenerateClutterScene(const ClutterOptions& o) {
   if (o.cells < 0 || o.cells > 64)
     Fail("cells", std::to_string(o.cells), "must be between 0 (one table) and 64");
+  if (o.cells > 0 && static_cast<long>(o.cells) * o.objects > 4096) {
+    Fail("objects", std::to_string(o.objects),
+         fmt::format("{} cells of {} objects exceed the 4096 objects a scene may have", o.cells,
+                     o.objects));
+  }
   if (o.cells > 0) return GenerateCells(o);
   if (o.objects < 1) Fail("objects", std::to_string(o.objects), "must be at least 1");
   if (o.robots < 1) Fail("robots", std::to_string(o.robots), "must be at least 1");

@@ -250,6 +250,40 @@ TEST_F(DdsTest, ASampleInAnotherSendersNameIsRejected) {
   EXPECT_EQ(got, (std::vector<std::string>{"r1", "r1"}));
 }
 
+// A reader whose subscriber is narrowed to some senders stops matching the others'
+// writers, and those no longer wait for its acknowledgements (work cells: an agent reads
+// the motion claims of its own cell only).
+TEST_F(DdsTest, ANarrowedSubscriberMatchesOnlyTheSendersItNames) {
+  Participant a(Options("cell1-agent"));
+  Participant b(Options("cell2-agent"));
+  Participant p(Options("reader"));
+  std::mutex m;
+  std::vector<std::string> got;
+  Reader<msg::AgentStatusPubSubType> reader(
+      p, topic::AGENT_STATUS, {msg::SCHEMA_VERSION, {msg::ROLE_AGENT}},
+      [&](const msg::AgentStatus& s, const auto&) {
+        std::lock_guard<std::mutex> lock(m);
+        got.push_back(s.robot_id().to_string());
+      },
+      {}, {}, "claims");
+  Writer<msg::AgentStatusPubSubType> r1(a, topic::AGENT_STATUS, Agent("r1"));
+  Writer<msg::AgentStatusPubSubType> r3(b, topic::AGENT_STATUS, Agent("r3"));
+  ASSERT_TRUE(WaitUntil([&] { return reader.matched() == 2 && r3.matched() == 1; }));
+  ASSERT_TRUE(p.SetSubscriberPartitions("claims", {"r1", "r2"}));
+  ASSERT_TRUE(WaitUntil([&] { return reader.matched() == 1 && r3.matched() == 0; }));
+  EXPECT_EQ(r1.matched(), 1);
+  msg::AgentStatus s1, s3;
+  s1.robot_id("r1");
+  s3.robot_id("r3");
+  ASSERT_TRUE(r3.Write(s3));
+  ASSERT_TRUE(r1.Write(s1));
+  EXPECT_TRUE(r3.WaitForAcknowledgments(std::chrono::milliseconds(100))) << "nobody to wait for";
+  ASSERT_TRUE(WaitUntil([&] { return reader.accepted() == 1; }));
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  std::lock_guard<std::mutex> lock(m);
+  EXPECT_EQ(got, std::vector<std::string>{"r1"});
+}
+
 // Only the writer of an instance's last sample can end it: r2's agent disposing r1's key
 // (after writing it, which readers refuse) ends nothing; r1's own disposal does.
 // (mrtmp's roles never dispose; they end instances by leaving.)

@@ -162,11 +162,19 @@ TEST(LauncherTest, TwoWorkCellsServedByOneAllocator) {
   }
   EXPECT_EQ(grasped_in, cells);
   // The trace's scene has both tables, for the replay page to draw.
+  int scenes = 0;
   for (const auto& e : ReadTrace(run["trace"]["file"])) {
     if (e["kind"] != "scene") continue;
+    ++scenes;
     ASSERT_EQ(e["scene"]["tables"].size(), 2u);
     EXPECT_EQ(e["scene"]["tables"][1]["id"], "cell2");
   }
+  EXPECT_EQ(scenes, 1);
+  // Each agent reads the motion claims of its own cell only.
+  EXPECT_NE(out.output.find("[agent r1] work cell cell1: reading the motion claims of r1,r2 only"),
+            std::string::npos);
+  EXPECT_NE(out.output.find("[agent r4] work cell cell2: reading the motion claims of r3,r4 only"),
+            std::string::npos);
 }
 
 TEST(LauncherTest, SceneFileWithChosenTargets) {

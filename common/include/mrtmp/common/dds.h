@@ -106,6 +106,14 @@ class Participant {
   /// True when the participant authenticates with DDS-Security.
   bool secure() const { return !options_.security_dir.empty(); }
   fdds::Subscriber* subscriber() const { return subscriber_; }
+  /// A subscriber of its own named `name` (created on first use, every partition), for
+  /// readers whose partitions may be narrowed later (SetSubscriberPartitions); empty
+  /// name: the shared subscriber.
+  fdds::Subscriber* SubscriberFor(const std::string& name);
+  /// Narrows the named subscriber's readers to writers of these partitions (senders, see
+  /// the file comment): writers of other senders stop matching them, and so no longer
+  /// wait for their acknowledgements. Returns false when Fast DDS refused.
+  bool SetSubscriberPartitions(const std::string& name, const std::vector<std::string>& partitions);
   const Options& options() const { return options_; }
 
   /// The topic `name` of the given type, created on first use.
@@ -142,6 +150,7 @@ class Participant {
   std::mutex topics_mutex_;  // guards topics_ and publishers_
   std::map<std::string, fdds::Topic*> topics_;
   std::map<std::string, fdds::Publisher*> publishers_;
+  std::map<std::string, fdds::Subscriber*> subscribers_;  // named ones, guarded likewise
 
   void Watch();
   void Reannounce(const std::string& why);
@@ -213,8 +222,9 @@ fdds::DataWriter* CreateWriter(Participant& participant, fdds::Topic* topic,
 /// Empty when a sample's header names its writer's partition, else why not.
 std::string CheckSender(const Participant& participant, const std::string& sender,
                         const fdds::InstanceHandle_t& writer);
-fdds::DataReader* CreateReader(Participant& participant, fdds::Topic* topic,
-                               const std::string& profile, fdds::DataReaderListener* listener);
+fdds::DataReader* CreateReader(Participant& participant, fdds::Subscriber* subscriber,
+                               fdds::Topic* topic, const std::string& profile,
+                               fdds::DataReaderListener* listener);
 std::uint64_t NowNs();
 }  // namespace detail
 
@@ -317,9 +327,13 @@ class Reader {
   /// Returns an empty string for a valid sample, else why it is invalid.
   using Validator = std::function<std::string(const Msg&)>;
 
+  /// `subscriber`: the name of a subscriber of its own (Participant::SubscriberFor), whose
+  /// partitions may be narrowed later; empty: the shared one.
   Reader(Participant& participant, const std::string& topic, ReaderChecks checks,
-         OnSample on_sample, OnGone on_gone = {}, Validator validator = {})
+         OnSample on_sample, OnGone on_gone = {}, Validator validator = {},
+         const std::string& subscriber = {})
       : participant_(participant),
+        subscriber_(participant.SubscriberFor(subscriber)),
         topic_name_(topic),
         checks_(std::move(checks)),
         on_sample_(std::move(on_sample)),
@@ -327,7 +341,7 @@ class Reader {
         validator_(std::move(validator)),
         listener_(this) {
     fdds::Topic* t = participant.GetTopic(topic, fdds::TypeSupport(new HardenedType<PubSubType>()));
-    reader_ = detail::CreateReader(participant, t, topic, &listener_);
+    reader_ = detail::CreateReader(participant, subscriber_, t, topic, &listener_);
     participant.AddLocalReader(reader_);
   }
   ~Reader() {
@@ -338,7 +352,7 @@ class Reader {
       std::lock_guard<std::mutex> lock(callback_mutex_);
       closing_ = true;
     }
-    participant_.subscriber()->delete_datareader(reader_);
+    subscriber_->delete_datareader(reader_);
   }
   Reader(const Reader&) = delete;
   Reader& operator=(const Reader&) = delete;
@@ -485,6 +499,7 @@ class Reader {
   };
 
   Participant& participant_;
+  fdds::Subscriber* subscriber_;
   std::string topic_name_;
   ReaderChecks checks_;
   OnSample on_sample_;
