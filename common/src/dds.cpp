@@ -473,12 +473,7 @@ void Participant::Watch() {
   constexpr auto kTick = std::chrono::milliseconds(100);
   // Half the 1 s lease of qos/mrtmp.xml: a peer may have dropped this process by then.
   constexpr auto kGap = std::chrono::milliseconds(600);
-  // One re-announcement serves every peer; under overload many peers lose and find this
-  // one within a short time, and answering each alone multiplied the discovery traffic
-  // that overloaded them. Requests within this interval of the last one wait for it.
-  constexpr auto kMinInterval = std::chrono::milliseconds(500);
   auto last = Clock::now();
-  auto last_reannounce = Clock::time_point{};
   std::ostringstream own;
   own << participant_->guid().guidPrefix;
   const std::string own_prefix = own.str();
@@ -538,13 +533,12 @@ void Participant::Watch() {
       ++resyncs_answered_;
       reasons.push_back("participant '" + name + "' lost this process and found it again");
     }
-    if (!reasons.empty() && (stood_still || now - last_reannounce >= kMinInterval)) {
-      Reannounce(reasons.size() == 1 ? reasons.front()
-                                     : fmt::format("{} (and {} more reasons)", reasons.front(),
-                                                   reasons.size() - 1));
-      reasons.clear();
-      last_reannounce = Clock::now();
-    }
+    // Each reason is answered with a re-announcement of its own. One would serve every
+    // peer, but a peer that holds this process's GUID prefix from an earlier process
+    // (seen with a restarted agent under ThreadSanitizer) ignores announcements whose
+    // sequence numbers the earlier one had passed: answering fewer left it deaf.
+    for (const auto& why : reasons) Reannounce(why);
+    reasons.clear();
     lock.lock();
     last = Clock::now();
   }
