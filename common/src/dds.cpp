@@ -481,15 +481,13 @@ void Participant::Watch() {
   int asks = 0;  // numbers asks, never again the same (a peer dropped and back remembers)
   std::map<std::string, int> answered;  // the last request of each peer answered
   std::map<std::string, std::pair<std::string, std::string>> user_data;  // of live peers
-  std::vector<std::string> reasons;  // why to re-announce, gathered until it is done
   std::unique_lock<std::mutex> lock(watch_mutex_);
   while (!watch_cv_.wait_for(lock, kTick, [&] { return closing_; })) {
     const auto now = Clock::now();
     lock.unlock();
-    const bool stood_still = now - last > kGap;
-    if (stood_still) {
-      reasons.push_back(fmt::format("this process stood still for {:.1f} s (stopped or starved)",
-                                    std::chrono::duration<double>(now - last).count()));
+    if (now - last > kGap) {
+      Reannounce(fmt::format("this process stood still for {:.1f} s (stopped or starved)",
+                             std::chrono::duration<double>(now - last).count()));
     }
     // Peers back after a loss (first: a peer's return and its user data arrive together,
     // so the user data taken next holds every peer taken here).
@@ -519,7 +517,10 @@ void Participant::Watch() {
         spdlog::error("could not ask the peers back after a loss to announce themselves again");
     }
     // Peers asking this one: a request is part of the user data, so only a change can hold
-    // a new one.
+    // a new one. Each is answered with a re-announcement of its own. One would serve every
+    // peer, but a peer that holds this process's GUID prefix from an earlier process (seen
+    // with a restarted agent under ThreadSanitizer) ignores announcements whose sequence
+    // numbers the earlier one had passed: answering fewer left it deaf.
     for (const auto& [peer, entry] : user_data) {
       if (!fresh) break;
       const auto& [name, data] = entry;
@@ -531,14 +532,8 @@ void Participant::Watch() {
       if (n <= seen) continue;
       seen = n;
       ++resyncs_answered_;
-      reasons.push_back("participant '" + name + "' lost this process and found it again");
+      Reannounce("participant '" + name + "' lost this process and found it again");
     }
-    // Each reason is answered with a re-announcement of its own. One would serve every
-    // peer, but a peer that holds this process's GUID prefix from an earlier process
-    // (seen with a restarted agent under ThreadSanitizer) ignores announcements whose
-    // sequence numbers the earlier one had passed: answering fewer left it deaf.
-    for (const auto& why : reasons) Reannounce(why);
-    reasons.clear();
     lock.lock();
     last = Clock::now();
   }
