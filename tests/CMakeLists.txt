@@ -2,7 +2,7 @@
 # Every test here runs inside a private network namespace with only lo up
 # (deploy/run-isolated.sh) and on a DDS domain of its own, so tests may run in parallel
 # and nothing can leave the machine.
-mrtmp_test(system_test ISOLATED TIMEOUT 120
+mrtmp_test(system_test ISOLATED TIMEOUT 360
   SOURCES system/bad_input_test.cpp system/deployment_test.cpp system/hand_started_test.cpp system/launcher_test.cpp
           system/network_test.cpp system/pick_test.cpp system/security_test.cpp system/viewer_test.cpp
           system/world_test.cpp system/test_support.cpp

@@ -18,10 +18,13 @@ namespace {
 using namespace std::chrono_literals;
 using nlohmann::json;
 
-// Runs longer than `run_limit` are stopped by the launcher and fail the test.
+// Runs longer than `run_limit` are stopped by the launcher and fail the test. The limits
+// only catch a run that hangs: they are two to four times what a run takes here beside
+// another test, because the world's simulation, most of a run's CPU, slows down with the
+// machine's load (speed is measured by the benchmarks, tests/bench).
 std::vector<std::string> RunArgs(const DomainLock& domain, const std::string& dir,
                                  std::vector<std::string> extra,
-                                 std::chrono::seconds run_limit = 60s) {
+                                 std::chrono::seconds run_limit = 150s) {
   std::vector<std::string> args = test::RunArgs(domain, dir, run_limit);
   args.insert(args.end(), extra.begin(), extra.end());
   return args;
@@ -103,11 +106,12 @@ TEST(LauncherTest, ATerminalShowsTheRunsProgress) {
 TEST(LauncherTest, FourAgentsAroundALargerTable) {
   const DomainLock domain = DomainLock::Acquire();
   const std::string dir = FreshDir();
-  // 45 s alone here; r2 clears five blockers one after the other, and beside other tests
-  // under CI load it took more than 60 s.
+  // r2 clears five blockers one after the other: 236 s of simulated time, 78 s alone here
+  // (the world's simulation took 73 CPU s of it), and 100 s was not enough beside another
+  // test in CI.
   const Outcome out = RunCommand(
       Bin("mrtmp"),
-      RunArgs(domain, dir, {"--robots", "4", "--objects", "24", "--num-targets", "4"}, 100s), 110s);
+      RunArgs(domain, dir, {"--robots", "4", "--objects", "24", "--num-targets", "4"}, 300s), 320s);
   ASSERT_EQ(out.status, 0) << out.output;
   const json run = ReadJson(dir + "/report.json");
   EXPECT_EQ(run.at("robots").size(), 4u);
@@ -123,7 +127,7 @@ TEST(LauncherTest, TwoWorkCellsServedByOneAllocator) {
   const std::string dir = FreshDir();
   const Outcome out = RunCommand(
       Bin("mrtmp"),
-      RunArgs(domain, dir, {"--cells", "2", "--objects", "8", "--num-targets", "1"}, 100s), 110s);
+      RunArgs(domain, dir, {"--cells", "2", "--objects", "8", "--num-targets", "1"}, 300s), 320s);
   ASSERT_EQ(out.status, 0) << out.output;
   EXPECT_NE(out.output.find("2 work cells: cell1 (r1,r2), cell2 (r3,r4)"), std::string::npos)
       << out.output;

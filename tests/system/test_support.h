@@ -35,9 +35,9 @@ struct Outcome {
   std::string output;  // stdout and stderr, merged
 };
 
-/// Runs a command to its end (killed after `timeout`).
+/// Runs a command to its end (killed after `timeout`, which only catches a hang).
 Outcome RunCommand(const std::string& exe, const std::vector<std::string>& args,
-                   std::chrono::seconds timeout = std::chrono::seconds(60));
+                   std::chrono::seconds timeout = std::chrono::seconds(180));
 
 /// Runs children in the background and collects their output.
 class Background {
