@@ -67,6 +67,11 @@ target_link_libraries(mrtmp_ompl INTERFACE ${OMPL_LIBRARIES})
 # Warnings for our own code only; dependency headers come in as SYSTEM includes.
 function(mrtmp_warnings target)
   target_compile_options(${target} PRIVATE -Wall -Wextra)
+  if(CMAKE_UNITY_BUILD AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    # A unity build includes each .cpp into a batch file, and GCC then takes a class of a
+    # .cpp holding a type of its anonymous namespace for one defined in a header.
+    target_compile_options(${target} PRIVATE -Wno-subobject-linkage)
+  endif()
 endfunction()
 
 # A component library mrtmp::<alias> with public headers in include/ of the calling
@@ -98,6 +103,8 @@ function(mrtmp_test name)
     set(ARG_TIMEOUT 60)
   endif()
   add_executable(${name} ${ARG_SOURCES})
+  # Test files each keep helpers of their own in anonymous namespaces, often of one name.
+  set_target_properties(${name} PROPERTIES UNITY_BUILD OFF)
   target_link_libraries(${name} PRIVATE ${ARG_DEPS} GTest::gtest_main)
   mrtmp_warnings(${name})
   if(ARG_ISOLATED)

@@ -24,10 +24,12 @@ roles=(mrtmp mrtmp-world mrtmp-allocator mrtmp-agent)
 targets=("${roles[@]}" mrtmp-tsan-canary)
 # Multi-process tests whose roles run threads of their own against each other: roles
 # started by hand, a target added at run time, the world's command handling, a stop by
-# signal, an agent whose allocator goes away; and two recoveries, a restarted agent and a
-# world restarted from its journal. (Tests whose time limits fit only the normal build,
-# such as the default scene's 60 s run, or a fault's detection within 2 s, are left out:
-# the instrumented roles run 2 to 5 times slower.)
+# signal, an agent whose allocator goes away; and a recovery, a restarted agent. Their
+# waits and run limits are scaled by $time_scale (the instrumented roles run 2 to 5 times
+# slower). Left out: a fault's detection within 2 s, and world-kill: with the instrumented
+# roles, the restarted world and the agents find, lose and find each other again and then
+# exchange no data for minutes (2026-12-21; the normal build passes it in fault_suite).
+# That is a liveness problem under load, still open, not a race TSan would report.
 tests=(
   HandStartedTest.RolesInSeparateProcessesCompleteTheRun
   LauncherTest.SigintStopsEveryRoleAndLeavesNoProcess
@@ -35,7 +37,8 @@ tests=(
   WorldProcessTest.ExecutesValidCommandsAndRejectsTheRest
   BadInputTest.AgentGivesUpWhenTheAllocatorIsGone
 )
-scenarios=agent-kill-restart,world-kill
+scenarios=agent-kill-restart
+time_scale=3
 
 build() {
   mkdir -p "$tsan_dir"
@@ -78,7 +81,10 @@ run() {
   local filter
   filter=$(IFS=:; echo "${tests[*]}")
   echo "tsan: ${#tests[@]} system tests against the roles in $tsan_dir/bin"
-  if ! MRTMP_TEST_BIN_DIR=$tsan_dir/bin "$here/run-isolated.sh" "$build_dir/bin/system_test" \
+  # The instrumented roles run 2 to 5 times slower, and slower still beside other tests:
+  # the tests' waits and run limits are scaled (tests/system/test_support.h, TimeScale).
+  if ! MRTMP_TEST_TIME_SCALE=$time_scale MRTMP_TEST_BIN_DIR=$tsan_dir/bin \
+    "$here/run-isolated.sh" "$build_dir/bin/system_test" \
     --gtest_filter="$filter" --gtest_brief=1 >"$logs/system_test.log" 2>&1; then
     tail -n 40 "$logs/system_test.log" >&2
     echo "tsan: system tests FAILED (log $logs/system_test.log)" >&2
@@ -89,6 +95,7 @@ run() {
   fi
   echo "tsan: fault scenarios $scenarios"
   if ! "$here/run-isolated.sh" "$build_dir/bin/mrtmp-fault" --mrtmp "$tsan_dir/bin/mrtmp" \
+    --timeout $((150 * time_scale)) \
     --scenarios "$scenarios" --out "$logs/fault" >"$logs/fault.log" 2>&1; then
     tail -n 20 "$logs/fault.log" >&2
     echo "tsan: fault scenarios FAILED (log $logs/fault.log)" >&2

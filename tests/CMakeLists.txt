@@ -96,6 +96,6 @@ endif()
 # itself: it runs this build's system_test and mrtmp-fault against those roles.
 if(NOT MRTMP_SANITIZE AND NOT MRTMP_FUZZ)
   add_test(NAME tsan_multiprocess COMMAND ${PROJECT_SOURCE_DIR}/deploy/tsan.sh run)
-  set_tests_properties(tsan_multiprocess PROPERTIES TIMEOUT 900 SKIP_RETURN_CODE 77
+  set_tests_properties(tsan_multiprocess PROPERTIES TIMEOUT 1200 SKIP_RETURN_CODE 77
                        ENVIRONMENT "TSAN_BUILD_DIR=${CMAKE_BINARY_DIR}/tsan;BUILD_DIR=${CMAKE_BINARY_DIR}")
 endif()

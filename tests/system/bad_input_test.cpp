@@ -229,7 +229,8 @@ TEST(BadInputTest, AgentGivesUpWhenTheAllocatorIsGone) {
   EXPECT_NE(bg.output().find("the allocator has been gone for 2 s"), std::string::npos)
       << bg.output();
   // Lease (2 s) plus the agent's patience (2 s), with room for a loaded machine.
-  EXPECT_LT(std::chrono::steady_clock::now() - killed, 10s);
+  EXPECT_LT(std::chrono::steady_clock::now() - killed,
+            std::chrono::duration<double>(10.0 * TimeScale()));
   // The world keeps serving, waiting for an allocator.
   EXPECT_TRUE(bg.child(0).running);
 }

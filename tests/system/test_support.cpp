@@ -37,8 +37,18 @@ std::string FreshDir() {
   return dir;
 }
 
+double TimeScale() {
+  static const double scale = [] {
+    const char* text = std::getenv("MRTMP_TEST_TIME_SCALE");
+    const double s = text ? std::atof(text) : 1.0;
+    return s >= 1.0 ? s : 1.0;
+  }();
+  return scale;
+}
+
 std::vector<std::string> RunArgs(const DomainLock& domain, const std::string& dir,
                                  std::chrono::seconds run_limit) {
+  run_limit = std::chrono::seconds(static_cast<long>(run_limit.count() * TimeScale()));
   return {"run",
           "--domain",
           std::to_string(domain.id()),
@@ -64,7 +74,8 @@ std::size_t Background::Start(const std::string& name, const std::string& exe,
 }
 
 bool Background::WaitFor(const std::function<bool()>& pred, std::chrono::milliseconds timeout) {
-  const auto end = std::chrono::steady_clock::now() + timeout;
+  const auto end = std::chrono::steady_clock::now() +
+                   std::chrono::milliseconds(static_cast<long>(timeout.count() * TimeScale()));
   while (!pred() && std::chrono::steady_clock::now() < end) {
     supervisor_.Poll(std::chrono::milliseconds(50));
   }

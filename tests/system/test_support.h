@@ -22,6 +22,11 @@ namespace mrtmp::test {
 std::string Bin(const std::string& name);
 /// Path inside the source tree.
 std::string Source(const std::string& relative);
+/// How much longer than usual the tests wait (MRTMP_TEST_TIME_SCALE, at least 1): the roles
+/// built with a sanitizer (deploy/tsan.sh) run several times slower. Scales the run limits
+/// of RunArgs and every wait of Background (and so of RunCommand).
+double TimeScale();
+
 /// A fresh directory for one test.
 std::string FreshDir();
 
