@@ -34,7 +34,7 @@ msg::RunState ToMsg(RunPhase p) {
 AllocatorNode::AllocatorNode(const CommonOptions& common, const AllocatorOptions& options)
     : common_(common),
       options_(options),
-      coordinator_(options.coordinator),
+      runs_(options.coordinator),
       started_at_(NowIso8601()),
       trace_(std::make_unique<TraceWriter>(common.trace_path, "allocator")) {
   identity_ = {msg::SCHEMA_VERSION, msg::ROLE_ALLOCATOR, "allocator", RandomIncarnation()};
@@ -58,7 +58,7 @@ AllocatorNode::AllocatorNode(const CommonOptions& common, const AllocatorOptions
     }
     if (state) {
       try {
-        coordinator_.Restore((*state)["state"], Now());
+        runs_.Restore((*state)["state"], Now());
       } catch (const std::exception& e) {
         throw ConfigError(options_.journal, "state", "", e.what());
       }
@@ -67,8 +67,7 @@ AllocatorNode::AllocatorNode(const CommonOptions& common, const AllocatorOptions
       // Acknowledgements still on the durable topic answer the dead allocator's publication.
       allocation_stamp_ns_ = dds::detail::NowNs();
       spdlog::warn("resumed from journal {}: phase {}, round {}, allocation epoch {}",
-                   options_.journal, RunPhaseName(coordinator_.phase()), coordinator_.round_id(),
-                   coordinator_.allocation() ? coordinator_.allocation()->epoch : 0);
+                   options_.journal, RunPhaseName(runs_.phase()), runs_.round_id(), runs_.epoch());
     }
     journal_ = std::make_unique<Journal>(options_.journal);
   }
@@ -100,36 +99,37 @@ AllocatorNode::AllocatorNode(const CommonOptions& common, const AllocatorOptions
             cells.objects[s.object_ids()[i].to_string()] = s.object_cells()[i].to_string();
         }
         std::lock_guard<std::mutex> lock(mutex_);
-        if (coordinator_.phase() == RunPhase::kWaitingForWorld) {
+        if (runs_.phase() == RunPhase::kWaitingForWorld) {
           scene_name_ = s.scene_name().to_string();
           spdlog::info("the world serves scene '{}': robots {}, targets {}", scene_name_,
                        fmt::join(robots, ","), fmt::join(targets, ","));
         }
-        coordinator_.OnScene(robots, targets, objects, s.scene_digest().to_string(), Now(),
-                             std::move(cells));
+        runs_.OnScene(robots, targets, objects, s.scene_digest().to_string(), Now(),
+                      std::move(cells));
       });
   agent_reader_ = std::make_unique<dds::Reader<msg::AgentStatusPubSubType>>(
       *participant_, topic::AGENT_STATUS, dds::ReaderChecks{msg::SCHEMA_VERSION, {msg::ROLE_AGENT}},
       [this](const msg::AgentStatus& s, const auto&) {
         std::lock_guard<std::mutex> lock(mutex_);
-        const auto known = coordinator_.agents().find(s.robot_id().to_string());
-        if (known != coordinator_.agents().end() && known->second.epoch != s.agent_epoch()) {
+        const auto agents = runs_.agents();
+        const auto known = agents.find(s.robot_id().to_string());
+        if (known != agents.end() && known->second.epoch != s.agent_epoch()) {
           // Restarted within the lease: the old process is gone all the same.
           spdlog::warn("agent {} is gone: a new process (epoch {}) replaces epoch {}",
                        s.robot_id().to_string(), s.agent_epoch(), known->second.epoch);
         }
-        coordinator_.OnAgent({s.robot_id().to_string(), s.agent_epoch(), s.scene_complete(),
-                              s.scene_digest().to_string(), s.last_round()},
-                             Now());
+        runs_.OnAgent({s.robot_id().to_string(), s.agent_epoch(), s.scene_complete(),
+                       s.scene_digest().to_string(), s.last_round()},
+                      Now());
       },
       [this](const msg::AgentStatus& last, bool) {
         std::lock_guard<std::mutex> lock(mutex_);
-        if (coordinator_.phase() == RunPhase::kFinished) {
+        if (runs_.phase() == RunPhase::kFinished) {
           spdlog::info("agent {} has left", last.robot_id().to_string());
         } else {
           spdlog::warn("agent {} is gone", last.robot_id().to_string());
         }
-        coordinator_.OnAgentLost(last.robot_id().to_string(), Now());
+        runs_.OnAgentLost(last.robot_id().to_string(), Now());
       },
       convert::CheckOwnRobot<msg::AgentStatus>);
   assignment_writer_ = std::make_unique<dds::Writer<msg::AssignmentSetPubSubType>>(
@@ -142,8 +142,8 @@ AllocatorNode::AllocatorNode(const CommonOptions& common, const AllocatorOptions
         bid.feasible = b.feasible();
         for (const auto& o : b.obstacle_ids()) bid.obstacles.insert(o.to_string());
         std::lock_guard<std::mutex> lock(mutex_);
-        const std::string why = coordinator_.OnBid(b.robot_id().to_string(), b.round_id(),
-                                                   b.target_id().to_string(), bid);
+        const std::string why =
+            runs_.OnBid(b.robot_id().to_string(), b.round_id(), b.target_id().to_string(), bid);
         if (!why.empty()) {
           ++bids_refused_;
           spdlog::warn("bid of {} for {} refused: {}", b.robot_id().to_string(),
@@ -174,7 +174,7 @@ AllocatorNode::AllocatorNode(const CommonOptions& common, const AllocatorOptions
         // An acknowledgement older than the allocation (a durable sample from before a
         // restart of this allocator) is not one.
         if (a.header().stamp_ns() < allocation_stamp_ns_) return;
-        coordinator_.OnAck(a.robot_id().to_string(), a.allocation_epoch(), a.agent_epoch());
+        runs_.OnAck(a.robot_id().to_string(), a.allocation_epoch(), a.agent_epoch());
       },
       dds::Reader<msg::AssignmentAckPubSubType>::OnGone{},
       convert::CheckOwnRobot<msg::AssignmentAck>);
@@ -191,7 +191,7 @@ AllocatorNode::AllocatorNode(const CommonOptions& common, const AllocatorOptions
         // Progress older than the allocation it answers (a durable sample from before a
         // restart) is not news.
         if (p.header().stamp_ns() < allocation_stamp_ns_ && state == P::kActive) return;
-        const std::string why = coordinator_.OnProgress(
+        const std::string why = runs_.OnProgress(
             p.robot_id().to_string(), p.target_id().to_string(), state, p.reason().to_string(),
             removed, static_cast<int>(p.graph_depth()), Now());
         if (!why.empty()) {
@@ -225,7 +225,7 @@ AllocatorNode::AllocatorNode(const CommonOptions& common, const AllocatorOptions
         std::vector<std::string> ids;
         for (const auto& t : r.target_ids()) ids.push_back(t.to_string());
         std::lock_guard<std::mutex> lock(mutex_);
-        const auto refused = coordinator_.AddTargets(ids, Now());
+        const auto refused = runs_.AddTargets(ids, Now());
         msg::TargetReply reply;
         reply.request_id(r.request_id());
         nlohmann::json refused_json = nlohmann::json::object();
@@ -306,7 +306,7 @@ void AllocatorNode::Journalise() {
   for (const auto& [key, entry] : unjournaled_)
     journal_->Append({{"kind", "report"}, {"key", key}, {"entry", entry}});
   unjournaled_.clear();
-  nlohmann::json state = coordinator_.DurableState();
+  nlohmann::json state = runs_.DurableState();
   std::string text = state.dump();
   if (text == journaled_state_) return;
   journal_->Append({{"kind", "state"}, {"state", std::move(state)}});
@@ -319,13 +319,13 @@ double AllocatorNode::Now() const {
 
 msg::RunStatus AllocatorNode::RunStatusMessage() const {
   msg::RunStatus m;
-  m.state(ToMsg(coordinator_.phase()));
-  m.success(coordinator_.success());
-  m.summary(coordinator_.summary());
-  m.round_id(coordinator_.round_id());
-  m.allocation_epoch(coordinator_.allocation() ? coordinator_.allocation()->epoch : 0);
-  for (const auto& id : coordinator_.LiveAgents()) m.live_agents().push_back(id);
-  for (const auto& [t, p] : coordinator_.targets()) {
+  m.state(ToMsg(runs_.phase()));
+  m.success(runs_.success());
+  m.summary(runs_.summary());
+  m.round_id(runs_.round_id());
+  m.allocation_epoch(runs_.epoch());
+  for (const auto& id : runs_.LiveAgents()) m.live_agents().push_back(id);
+  for (const auto& [t, p] : runs_.targets()) {
     if (p.status == TargetProgress::Status::kPicked) m.targets_done().push_back(t);
     if (p.status == TargetProgress::Status::kFailed) m.targets_failed().push_back(t);
   }
@@ -337,25 +337,36 @@ nlohmann::json AllocatorNode::Report() const {
   if (participant_) r["dds"] = DiscoveryReport(*participant_);
   std::lock_guard<std::mutex> lock(mutex_);
   nlohmann::json agents = nlohmann::json::object();
-  for (const auto& [id, a] : coordinator_.agents()) {
+  for (const auto& [id, a] : runs_.agents()) {
     agents[id] = {{"epoch", a.epoch},
                   {"scene_complete", a.scene_complete},
                   {"scene_digest", a.scene_digest},
                   {"last_round", a.last_round}};
   }
   nlohmann::json targets = nlohmann::json::object();
-  for (const auto& [t, p] : coordinator_.targets()) {
+  for (const auto& [t, p] : runs_.targets()) {
     targets[t] = TargetProgressToJson(p);
   }
-  r["outcome"] = {{"phase", RunPhaseName(coordinator_.phase())},
-                  {"success", coordinator_.success()},
-                  {"summary", coordinator_.summary()},
-                  {"round", coordinator_.round_id()},
+  r["outcome"] = {{"phase", RunPhaseName(runs_.phase())},
+                  {"success", runs_.success()},
+                  {"summary", runs_.summary()},
+                  {"round", runs_.round_id()},
                   {"targets", targets}};
+  // Work cells: each one's own course of rounds.
+  if (runs_.cells().size() > 1 || !runs_.cells().front().empty()) {
+    nlohmann::json cells = nlohmann::json::object();
+    for (const auto& name : runs_.cells()) {
+      const RunCoordinator& c = runs_.cell(name);
+      cells[name] = {{"robots", c.robots()},   {"phase", RunPhaseName(c.phase())},
+                     {"round", c.round_id()},  {"epoch", c.epoch()},
+                     {"success", c.success()}, {"summary", c.summary()}};
+    }
+    r["outcome"]["cells"] = cells;
+  }
   r["received"] = {{"scene", scene_name_},
                    {"agents", agents},
-                   {"strangers", coordinator_.strangers()},
-                   {"unresponsive", coordinator_.unresponsive()},
+                   {"strangers", runs_.strangers()},
+                   {"unresponsive", runs_.unresponsive()},
                    {"samples",
                     {{topic::WORLD_SCENE, SampleCounts(*scene_reader_)},
                      {topic::AGENT_STATUS, SampleCounts(*agent_reader_)},
@@ -370,8 +381,8 @@ nlohmann::json AllocatorNode::Report() const {
   r["announcements"] = announcements_;
   r["bids"] = bids_;
   r["allocations"] = allocations_;
-  const auto& t = coordinator_.round_times();
-  r["round_seconds"] = {{"round", coordinator_.round_id()},
+  const auto& t = runs_.round_times();
+  r["round_seconds"] = {{"round", runs_.round_id()},
                         {"bids", t.allocated >= 0 ? t.allocated - t.announced : -1.0},
                         {"acceptance", t.accepted >= 0 ? t.accepted - t.allocated : -1.0},
                         {"total", t.accepted >= 0 ? t.accepted - t.announced : -1.0}};
@@ -388,15 +399,15 @@ int AllocatorNode::Run(StopSignal& stop) {
     std::optional<std::pair<std::uint64_t, AllocationProblem>> problem;
     {
       std::lock_guard<std::mutex> lock(mutex_);
-      problem = coordinator_.TakeProblem();
+      problem = runs_.TakeProblem();
     }
     if (problem) {
       auto result = Allocate(problem->second, options_.coordinator.allocation);
       std::lock_guard<std::mutex> lock(mutex_);
-      coordinator_.Install(problem->first, problem->second.robots, std::move(result), Now());
+      runs_.Install(problem->first, problem->second.robots, std::move(result), Now());
     }
     // Decide under the lock, write outside it: DDS callbacks take the same lock.
-    std::optional<msg::TargetAnnouncement> announcement;
+    std::vector<msg::TargetAnnouncement> announcements;
     std::optional<msg::AssignmentSet> assignment;
     std::optional<msg::RunStatus> status;
     std::vector<msg::TargetReply> replies;
@@ -405,7 +416,7 @@ int AllocatorNode::Run(StopSignal& stop) {
       std::lock_guard<std::mutex> lock(mutex_);
       replies.swap(replies_);
       if (options_.hang_timeout > 0) {
-        for (const auto& robot : coordinator_.ExpireSilentAgents(Now(), options_.hang_timeout)) {
+        for (const auto& robot : runs_.ExpireSilentAgents(Now(), options_.hang_timeout)) {
           spdlog::warn(
               "agent {} is hung: no status for {} s while its participant is alive; "
               "its targets go to the others",
@@ -413,28 +424,28 @@ int AllocatorNode::Run(StopSignal& stop) {
           ++hung_agents_;
         }
       }
-      auto announced = coordinator_.Tick(Now());
-      for (const auto& [robot, epoch] : coordinator_.TakeLeftOut()) {
+      const auto announced = runs_.Tick(Now());
+      for (const auto& [robot, epoch] : runs_.TakeLeftOut()) {
         spdlog::warn(
             "agent {} did not acknowledge allocation {} within {} s: left out of the rounds "
             "until it acknowledges one; its targets go to the others",
             robot, epoch, options_.coordinator.ack_timeout);
       }
-      if (auto a = std::move(announced)) {
+      for (const Announcement& a : announced) {
         msg::TargetAnnouncement m;
-        m.round_id(a->round_id);
-        for (const auto& t : a->targets) m.target_ids().push_back(t);
-        for (const auto& r : a->robots) m.robot_ids().push_back(r);
+        m.round_id(a.round_id);
+        for (const auto& t : a.targets) m.target_ids().push_back(t);
+        for (const auto& r : a.robots) m.robot_ids().push_back(r);
         m.bid_timeout(options_.coordinator.bid_timeout);
-        announcement = std::move(m);
+        announcements.push_back(std::move(m));
         announcements_.push_back(
-            {{"round", a->round_id}, {"targets", a->targets}, {"robots", a->robots}});
+            {{"round", a.round_id}, {"targets", a.targets}, {"robots", a.robots}});
         unjournaled_.push_back({"announcements", announcements_.back()});
         trace_->Write("round", announcements_.back());
-        spdlog::info("round {}: announced targets {} to {}", a->round_id,
-                     fmt::join(a->targets, ","), fmt::join(a->robots, ","));
+        spdlog::info("round {}: announced targets {} to {}", a.round_id, fmt::join(a.targets, ","),
+                     fmt::join(a.robots, ","));
       }
-      if (auto a = coordinator_.TakeAllocation()) {
+      if (auto a = runs_.TakeAllocation()) {
         assignment = ToMsg(*a);
         // A resumed allocator hands out the allocation it had again: not a new one.
         if (allocations_.empty() || allocations_.back()["epoch"] != a->epoch) {
@@ -457,16 +468,16 @@ int AllocatorNode::Run(StopSignal& stop) {
                 : fmt::format("; unallocatable {}", fmt::join(a->assignments.unallocatable, ",")));
       }
       const auto now = std::chrono::steady_clock::now();
-      if (coordinator_.revision() != published_revision || now - last_publish > 1s) {
+      if (runs_.revision() != published_revision || now - last_publish > 1s) {
         status = RunStatusMessage();
-        published_revision = coordinator_.revision();
+        published_revision = runs_.revision();
         last_publish = now;
       }
-      finished = coordinator_.phase() == RunPhase::kFinished;
+      finished = runs_.phase() == RunPhase::kFinished;
       // Before anything goes out: what is announced or allocated is on disk first.
       Journalise();
     }
-    if (announcement) announce_writer_->Write(*announcement);
+    for (auto& m : announcements) announce_writer_->Write(m);
     if (assignment) {
       {
         std::lock_guard<std::mutex> lock(mutex_);
@@ -474,7 +485,7 @@ int AllocatorNode::Run(StopSignal& stop) {
       }
       assignment_writer_->Write(*assignment);
       std::lock_guard<std::mutex> lock(mutex_);
-      coordinator_.MarkPublished(Now());
+      runs_.MarkPublished(Now());
     }
     for (auto& r : replies) reply_writer_->Write(r);
     if (status) run_writer_->Write(*status);
@@ -486,10 +497,10 @@ int AllocatorNode::Run(StopSignal& stop) {
   }
   {
     std::lock_guard<std::mutex> lock(mutex_);
-    if (coordinator_.success()) {
-      spdlog::info("run finished: {}", coordinator_.summary());
+    if (runs_.success()) {
+      spdlog::info("run finished: {}", runs_.summary());
     } else {
-      spdlog::error("run failed: {}", coordinator_.summary());
+      spdlog::error("run failed: {}", runs_.summary());
     }
   }
   // Stay until the others have read the end and left, so that none misses it.
@@ -502,7 +513,7 @@ int AllocatorNode::Run(StopSignal& stop) {
   }
   WriteReport(common_.report_path, Report());
   std::lock_guard<std::mutex> lock(mutex_);
-  return coordinator_.success() ? kExitOk : kExitFailure;
+  return runs_.success() ? kExitOk : kExitFailure;
 }
 
 }  // namespace mrtmp::allocator

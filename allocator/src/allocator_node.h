@@ -1,6 +1,6 @@
 #pragma once
 
-// The allocator process's DDS adapter: feeds the RunCoordinator with the world's scene and
+// The allocator process's DDS adapter: feeds the work cells' RunCoordinators (CellRuns) with the world's scene and
 // the agents' status, and publishes its announcements and the run status.
 
 #include <chrono>
@@ -10,7 +10,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "mrtmp/allocator/run_coordinator.h"
+#include "mrtmp/allocator/cell_runs.h"
 #include "mrtmp/common/dds.h"
 #include "mrtmp/common/journal.h"
 #include "mrtmp/common/process.h"
@@ -51,7 +51,7 @@ class AllocatorNode : public Role {
   AllocatorOptions options_;
   std::chrono::steady_clock::time_point t0_ = std::chrono::steady_clock::now();
   mutable std::mutex mutex_;
-  RunCoordinator coordinator_;
+  CellRuns runs_;  // one course of rounds per work cell
   std::string scene_name_;
   nlohmann::json announcements_ = nlohmann::json::array();
   nlohmann::json bids_ = nlohmann::json::array();

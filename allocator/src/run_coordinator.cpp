@@ -42,10 +42,9 @@ const char* TargetStatusName(TargetProgress::Status status) {
 void RunCoordinator::OnScene(const std::vector<std::string>& robots,
                              const std::vector<std::string>& targets,
                              const std::set<std::string>& objects, const std::string& digest,
-                             double now, WorkCells cells) {
+                             double now) {
   if (phase_ != RunPhase::kWaitingForWorld) return;
   robots_ = robots;
-  cells_ = std::move(cells);
   targets_ = targets;
   objects_ = objects;
   digest_ = digest;
@@ -53,6 +52,8 @@ void RunCoordinator::OnScene(const std::vector<std::string>& robots,
   for (const auto& t : targets_) progress_[t] = {};
   phase_ = RunPhase::kWaitingForAgents;
   ++revision_;
+  // A work cell without targets has nothing to wait for (AddTargets opens it again).
+  if (options_.reopen && targets_.empty()) Finish(true, "no targets");
   // Agents that arrived before the scene may be strangers after all.
   for (auto it = agents_.begin(); it != agents_.end();) {
     if (std::find(robots_.begin(), robots_.end(), it->first) == robots_.end()) {
@@ -179,7 +180,7 @@ std::vector<std::pair<std::string, std::string>> RunCoordinator::AddTargets(
   for (const auto& id : ids) {
     if (phase_ == RunPhase::kWaitingForWorld) {
       refused.emplace_back(id, "the world's scene is not known yet");
-    } else if (phase_ == RunPhase::kFinished) {
+    } else if (phase_ == RunPhase::kFinished && !options_.reopen) {
       refused.emplace_back(id, "the run has finished");
     } else if (!objects_.count(id)) {
       refused.emplace_back(id, "no object of the scene has this id");
@@ -193,6 +194,12 @@ std::vector<std::pair<std::string, std::string>> RunCoordinator::AddTargets(
     }
   }
   if (added) {
+    if (phase_ == RunPhase::kFinished) {  // reopened: a round for the new targets at once
+      phase_ = RunPhase::kWaitingForAgents;
+      scene_time_ = now - options_.agent_wait;
+      success_ = false;
+      summary_.clear();
+    }
     ++revision_;
     Advance(now);
   }
@@ -281,7 +288,10 @@ void RunCoordinator::OnAck(const std::string& robot_id, std::uint64_t epoch,
     unresponsive_agent_epoch_.erase(robot_id);
     ++revision_;
   }
-  if (phase_ != RunPhase::kAllocated || epoch != epoch_) return;
+  // With counters shared between work cells, the agents may answer a later epoch, which
+  // another cell's round made: it holds this cell's allocation too (CellRuns merges them).
+  const std::uint64_t newest = counters_ ? counters_->epoch : epoch_;
+  if (phase_ != RunPhase::kAllocated || epoch < epoch_ || epoch > newest) return;
   auto e = invited_epochs_.find(robot_id);
   const bool invited = e != invited_epochs_.end() && e->second == agent_epoch;
   // A restored allocation was handed out again: the robot's live process accepts it.
@@ -308,26 +318,11 @@ std::optional<Announcement> RunCoordinator::Announce(double now) {
   for (const auto& t : targets_) {
     if (progress_[t].status == TargetProgress::Status::kPending) round_targets_.push_back(t);
   }
-  // The agents of the targets' cells; a robot or target of no known cell counts for all.
-  std::vector<std::string> invited = ready;
-  std::set<std::string> round_cells;
-  bool every_cell = cells_.robots.empty();
-  for (const auto& t : round_targets_) {
-    const auto c = cells_.objects.find(t);
-    if (c == cells_.objects.end()) every_cell = true;
-    if (c != cells_.objects.end()) round_cells.insert(c->second);
-  }
-  if (!every_cell) {
-    std::erase_if(invited, [&](const std::string& id) {
-      const auto c = cells_.robots.find(id);
-      return c != cells_.robots.end() && !round_cells.count(c->second);
-    });
-    if (invited.empty()) invited = ready;  // they bid it unreachable: it fails, saying so
-  }
-  Announcement a{++round_id_, round_targets_, invited};
-  invited_ = invited;
+  round_id_ = counters_ ? ++counters_->round : round_id_ + 1;
+  Announcement a{round_id_, round_targets_, ready};
+  invited_ = ready;
   invited_epochs_.clear();
-  for (const auto& id : invited) invited_epochs_[id] = agents_.at(id).epoch;
+  for (const auto& id : ready) invited_epochs_[id] = agents_.at(id).epoch;
   bids_.clear();
   times_ = {now, -1, -1};
   phase_ = RunPhase::kAnnounced;
@@ -411,6 +406,7 @@ void RunCoordinator::Install(std::uint64_t round, const std::vector<std::string>
   }
   for (const auto& t : fresh.unallocatable) {
     TargetProgress& p = progress_[t];
+    if (p.status == TargetProgress::Status::kPicked) continue;  // picked meanwhile
     p.status = TargetProgress::Status::kFailed;
     if (p.reason.empty()) {
       p.reason = "no robot can reach it";
@@ -424,7 +420,8 @@ void RunCoordinator::Install(std::uint64_t round, const std::vector<std::string>
       }
     }
   }
-  allocation_ = Allocation{round_id_, ++epoch_, std::move(merged)};
+  epoch_ = counters_ ? ++counters_->epoch : epoch_ + 1;
+  allocation_ = Allocation{round_id_, epoch_, std::move(merged)};
   accepted_ = false;
   allocation_taken_ = false;
   allocated_to_ = robots;
@@ -652,8 +649,6 @@ nlohmann::json RunCoordinator::DurableState() const {
   }
   nlohmann::json j = {{"scene_known", phase_ != RunPhase::kWaitingForWorld},
                       {"robots", robots_},
-                      {"robot_cells", cells_.robots},
-                      {"object_cells", cells_.objects},
                       {"targets", targets_},
                       {"objects", objects_},
                       {"rearranged", rearranged_},
@@ -678,9 +673,6 @@ void RunCoordinator::Restore(const nlohmann::json& j, double now) {
   try {
     if (!j.at("scene_known").get<bool>()) return;  // nothing happened yet
     robots_ = j.at("robots").get<std::vector<std::string>>();
-    // Journals of builds before work cells have neither field: one cell.
-    cells_.robots = j.value("robot_cells", std::map<std::string, std::string>{});
-    cells_.objects = j.value("object_cells", std::map<std::string, std::string>{});
     targets_ = j.at("targets").get<std::vector<std::string>>();
     objects_ = j.at("objects").get<std::set<std::string>>();
     // Journals of builds before failures were tied to the table have neither field.
@@ -699,6 +691,15 @@ void RunCoordinator::Restore(const nlohmann::json& j, double now) {
       tp.removed = p.at("removed").get<std::vector<std::string>>();
       tp.depth = p.at("depth");
     }
+    if (j.contains("allocation")) {
+      const auto& a = j.at("allocation");
+      allocation_ =
+          Allocation{a.at("round_id"), a.at("epoch"), AssignmentsFromJson(a.at("assignments"))};
+      allocated_to_ = a.at("robots").get<std::vector<std::string>>();
+      invited_epochs_ = a.at("agent_epochs").get<std::map<std::string, std::uint64_t>>();
+    }
+    // A finished course keeps its allocation: a work cell's picks stay in what the cells
+    // publish together, and its epoch in the count.
     if (j.at("finished").get<bool>()) {
       Finish(j.at("success"), j.at("summary"));
       return;
@@ -706,12 +707,7 @@ void RunCoordinator::Restore(const nlohmann::json& j, double now) {
     scene_time_ = now;
     restored_at_ = now;
     phase_ = RunPhase::kWaitingForAgents;
-    if (j.contains("allocation")) {
-      const auto& a = j.at("allocation");
-      allocation_ =
-          Allocation{a.at("round_id"), a.at("epoch"), AssignmentsFromJson(a.at("assignments"))};
-      allocated_to_ = a.at("robots").get<std::vector<std::string>>();
-      invited_epochs_ = a.at("agent_epochs").get<std::map<std::string, std::uint64_t>>();
+    if (allocation_) {
       // Handed out again; the agents alive accept it anew (Tick waits for them).
       allocation_taken_ = false;
       accepted_ = false;

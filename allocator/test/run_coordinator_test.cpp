@@ -574,59 +574,6 @@ TEST(RunCoordinatorTest, ATargetOnlyALeftOutAgentCouldReachSaysSo) {
       << c.targets().at("t2").reason;
 }
 
-// Work cells: a round invites the agents of its targets' cells only, so that a hung agent
-// of another cell never holds it up; a round with targets in every cell invites all.
-TEST(RunCoordinatorTest, ARoundInvitesTheAgentsOfItsTargetsCells) {
-  RunCoordinator c({1.0, 3.0, 4.0, {}});
-  WorkCells cells{{{"r1", "cell1"}, {"r2", "cell1"}, {"r3", "cell2"}, {"r4", "cell2"}},
-                  {{"t1", "cell1"}, {"t2", "cell2"}, {"a", "cell1"}, {"b", "cell2"}}};
-  c.OnScene({"r1", "r2", "r3", "r4"}, {"t1", "t2"}, kObjects, "d1", 0.0, cells);
-  for (const char* r : {"r1", "r2", "r3", "r4"}) c.OnAgent(Ready(r), 0.1);
-  const auto first = c.Tick(0.2);
-  ASSERT_TRUE(first);
-  EXPECT_EQ(first->robots, (std::vector<std::string>{"r1", "r2", "r3", "r4"}));
-  for (const char* r : {"r1", "r2"}) {
-    c.OnBid(r, 1, "t1", {true, {}});
-    c.OnBid(r, 1, "t2", {false, {}});
-  }
-  for (const char* r : {"r3", "r4"}) {
-    c.OnBid(r, 1, "t1", {false, {}});
-    c.OnBid(r, 1, "t2", {true, {}});
-  }
-  c.Tick(0.3);
-  ASSERT_EQ(c.phase(), RunPhase::kAllocated);
-  const std::string picker = c.targets().at("t1").robot;
-  for (const char* r : {"r1", "r2", "r3", "r4"}) c.OnAck(r, 1, 1);
-  c.Tick(0.4);
-  // t1 fails: the retry is cell1's alone, and r3 (cell2) may stay silent.
-  ASSERT_EQ(c.OnProgress(picker, "t1", RunCoordinator::Progress::kFailed, "blocked", {"a"}, 1, 0.5),
-            "");
-  const auto retry = c.Tick(0.6);
-  ASSERT_TRUE(retry);
-  EXPECT_EQ(retry->targets, std::vector<std::string>{"t1"});
-  EXPECT_EQ(retry->robots, (std::vector<std::string>{"r1", "r2"}));
-  for (const char* r : {"r1", "r2"}) c.OnBid(r, 2, "t1", {true, {}});
-  c.Tick(0.7);
-  EXPECT_EQ(c.phase(), RunPhase::kAllocated) << "no wait for the other cell's bids";
-  // The work cells survive a restart of the allocator.
-  RunCoordinator restored({1.0, 3.0, 4.0, {}});
-  restored.Restore(c.DurableState(), 1.0);
-  EXPECT_EQ(restored.DurableState()["robot_cells"], c.DurableState()["robot_cells"]);
-  EXPECT_EQ(restored.DurableState()["object_cells"]["t2"], "cell2");
-}
-
-// A cell without a ready agent: every ready agent is invited, and bids its target
-// unreachable, so that the target fails instead of waiting for ever.
-TEST(RunCoordinatorTest, ATargetOfACellWithoutAgentsGoesToEveryAgent) {
-  RunCoordinator c({1.0, 3.0, 4.0, {}});
-  WorkCells cells{{{"r1", "cell1"}, {"r3", "cell2"}}, {{"t2", "cell2"}}};
-  c.OnScene({"r1", "r3"}, {"t2"}, kObjects, "d1", 0.0, cells);
-  c.OnAgent(Ready("r1"), 0.1);
-  const auto a = c.Tick(1.2);  // r3 never came
-  ASSERT_TRUE(a);
-  EXPECT_EQ(a->robots, std::vector<std::string>{"r1"});
-}
-
 TEST(RunCoordinatorTest, IgnoresAgentsOfRobotsNotInTheScene) {
   RunCoordinator c({});
   c.OnAgent(Ready("r9"), 0.0);

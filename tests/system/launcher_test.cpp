@@ -120,8 +120,9 @@ TEST(LauncherTest, FourAgentsAroundALargerTable) {
 }
 
 // Work cells: two tables 2.5 m apart with two Pandas each, one world, one allocator. Each
-// target goes to a robot of its own cell; the robots of the other cell bid it infeasible,
-// saying why, and never touch it.
+// cell runs its own rounds: a round announces the targets of one cell to that cell's
+// robots only, each target goes to a robot of its own cell, and no robot touches another
+// cell's objects.
 TEST(LauncherTest, TwoWorkCellsServedByOneAllocator) {
   const DomainLock domain = DomainLock::Acquire();
   const std::string dir = FreshDir();
@@ -142,7 +143,21 @@ TEST(LauncherTest, TwoWorkCellsServedByOneAllocator) {
   };
   const json& allocator = ProcessReport(run, "allocator");
   std::set<std::string> cells;
-  for (const auto& a : allocator.at("allocations")[0].at("assignments")) {
+  for (const auto& r : allocator.at("announcements")) {
+    std::set<std::string> robot_cells, target_cells;
+    for (const std::string robot : r.at("robots"))
+      robot_cells.insert(scene.CellOf(*scene.FindRobot(robot)));
+    for (const std::string target : r.at("targets")) target_cells.insert(cell_of_target(target));
+    EXPECT_EQ(robot_cells.size(), 1u) << r.dump();
+    EXPECT_EQ(robot_cells, target_cells) << r.dump();
+  }
+  for (const char* cell : {"cell1", "cell2"}) {
+    const json& course = allocator.at("outcome").at("cells").at(cell);
+    EXPECT_TRUE(course.at("success").get<bool>()) << course.dump();
+    EXPECT_EQ(course.at("robots").size(), 2u);
+  }
+  // The allocation in force at the end holds both cells' picks.
+  for (const auto& a : allocator.at("allocations").back().at("assignments")) {
     const std::string target = a.at("target"), robot = a.at("robot");
     EXPECT_EQ(scene.CellOf(*scene.FindRobot(robot)), cell_of_target(target)) << target;
     cells.insert(cell_of_target(target));
@@ -150,11 +165,7 @@ TEST(LauncherTest, TwoWorkCellsServedByOneAllocator) {
   EXPECT_EQ(cells, (std::set<std::string>{"cell1", "cell2"})) << "one target per cell";
   for (const auto& b : allocator.at("bids")) {
     const std::string target = b.at("target"), robot = b.at("robot");
-    const std::string cell = scene.CellOf(*scene.FindRobot(robot));
-    if (cell == cell_of_target(target)) continue;
-    EXPECT_FALSE(b.at("feasible").get<bool>()) << b.dump();
-    EXPECT_EQ(b.at("reason"), "on table '" + cell_of_target(target) +
-                                  "', not this robot's work cell '" + cell + "'");
+    EXPECT_EQ(scene.CellOf(*scene.FindRobot(robot)), cell_of_target(target)) << b.dump();
   }
   // Every object grasped was grasped by a robot of its own cell, and each cell picked.
   const json& world = ProcessReport(run, "world");

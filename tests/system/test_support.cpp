@@ -4,10 +4,12 @@
 #include <signal.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <set>
 #include <stdexcept>
 
@@ -158,12 +160,32 @@ void ExpectHealthyRun(const nlohmann::json& run, const std::vector<std::string>&
 
   const json& allocator = ProcessReport(run, "allocator");
   EXPECT_TRUE(allocator.at("outcome").at("success").get<bool>());
-  ASSERT_EQ(allocator.at("announcements").size(), 1u);
-  EXPECT_EQ(allocator.at("announcements")[0].at("targets"), targets);
-  EXPECT_EQ(allocator.at("announcements")[0].at("robots"), robots);
-  // One allocation: every target assigned to one of the robots, or no robot can reach it.
-  ASSERT_EQ(allocator.at("allocations").size(), 1u);
-  const json& allocation = allocator.at("allocations")[0];
+  // One round per work cell (one cell when the report lists none), announcing that cell's
+  // targets to its robots; each robot is invited once.
+  const std::size_t cells =
+      allocator.at("outcome").contains("cells") ? allocator.at("outcome").at("cells").size() : 1;
+  const json& announcements = allocator.at("announcements");
+  ASSERT_EQ(announcements.size(), cells);
+  if (cells == 1) {
+    EXPECT_EQ(announcements[0].at("targets"), targets);
+    EXPECT_EQ(announcements[0].at("robots"), robots);
+  }
+  std::map<std::string, json> round_of;  // robot -> the announcement that invited it
+  std::multiset<std::string> announced;
+  std::size_t expected_bids = 0;
+  for (const auto& a : announcements) {
+    for (const auto& t : a.at("targets")) announced.insert(t.get<std::string>());
+    for (const auto& r : a.at("robots")) {
+      EXPECT_TRUE(round_of.emplace(r.get<std::string>(), a).second) << r << " invited twice";
+    }
+    expected_bids += a.at("robots").size() * a.at("targets").size();
+  }
+  EXPECT_EQ(announced, std::multiset<std::string>(targets.begin(), targets.end()));
+  EXPECT_EQ(round_of.size(), robots.size());
+  // One allocation per cell; the last (the cells' merged) has every target assigned to one
+  // of the robots, or no robot can reach it.
+  ASSERT_EQ(allocator.at("allocations").size(), cells);
+  const json& allocation = allocator.at("allocations").back();
   std::set<std::string> covered;
   for (const auto& a : allocation.at("assignments")) {
     covered.insert(a.at("target").get<std::string>());
@@ -177,7 +199,7 @@ void ExpectHealthyRun(const nlohmann::json& run, const std::vector<std::string>&
   EXPECT_EQ(allocation.at("assignments").size() + allocation.at("unallocatable").size(),
             targets.size())
       << "no target twice";
-  EXPECT_EQ(allocator.at("bids").size(), robots.size() * targets.size());
+  EXPECT_EQ(allocator.at("bids").size(), expected_bids);
   EXPECT_EQ(allocator.at("received").at("bids_refused"), 0);
 
   for (const auto& id : robots) {
@@ -193,11 +215,17 @@ void ExpectHealthyRun(const nlohmann::json& run, const std::vector<std::string>&
     EXPECT_DOUBLE_EQ(got.at("own_arm").at("gripper_width").get<double>(), 0.08);
     EXPECT_EQ(got.at("robot_description").at("joints"), 8);
     EXPECT_TRUE(got.at("allocator_seen").get<bool>());
-    ASSERT_EQ(got.at("announcements").size(), 1u);
-    EXPECT_EQ(got.at("announcements")[0].at("targets"), targets);
+    // It heard every cell's round, bid for every target of its own and holds the queue
+    // the allocator gave it.
+    ASSERT_EQ(got.at("announcements").size(), cells);
+    ASSERT_TRUE(round_of.count(id));
+    const json& own = round_of.at(id);
+    const auto& heard = got.at("announcements");
+    EXPECT_TRUE(std::any_of(heard.begin(), heard.end(), [&](const json& h) {
+      return h.at("round") == own.at("round") && h.at("targets") == own.at("targets");
+    })) << heard.dump();
     EXPECT_TRUE(got.at("run_outcome").at("success").get<bool>());
-    // It bid for every target and holds the queue the allocator gave it.
-    EXPECT_EQ(got.at("bids").size(), targets.size());
+    EXPECT_EQ(got.at("bids").size(), own.at("targets").size());
     std::vector<std::string> queue;
     const auto& queues = allocation.at("queues");
     if (queues.contains(id)) queue = queues.at(id).get<std::vector<std::string>>();

@@ -28,13 +28,6 @@ struct AgentInfo {
   std::uint64_t last_round = 0;  ///< newest announcement round the agent has seen
 };
 
-/// The work cell (table id, Scene::CellOf) of each robot and each object of the scene (the
-/// table it started nearest). Empty: one cell, every agent invited to every round.
-struct WorkCells {
-  std::map<std::string, std::string> robots;
-  std::map<std::string, std::string> objects;
-};
-
 /// A round's announcement.
 struct Announcement {
   std::uint64_t round_id = 0;
@@ -78,7 +71,8 @@ const char* RunPhaseName(RunPhase phase);
 nlohmann::json AssignmentsToJson(const Assignments& assignments);
 Assignments AssignmentsFromJson(const nlohmann::json& json);
 
-/// The run's course. Not thread-safe: the allocator process serialises events.
+/// The run's course in one work cell (the whole table when there is one; CellRuns runs one
+/// per cell). Not thread-safe: the allocator process serialises events.
 class RunCoordinator {
  public:
   struct Options {
@@ -97,6 +91,9 @@ class RunCoordinator {
     /// The caller computes the allocation (TakeProblem, then Install), e.g. outside its
     /// lock; otherwise Tick computes it.
     bool defer_allocation = false;
+    /// A finished course takes new targets (AddTargets) and goes on: a work cell whose
+    /// targets are done while other cells still work. Otherwise the end is final.
+    bool reopen = false;
   };
 
   /// An allocation to publish: every target's current assignment (a later round replaces
@@ -107,15 +104,25 @@ class RunCoordinator {
     Assignments assignments;
   };
 
+  /// Round ids and allocation epochs, shared by the coordinators of several work cells so
+  /// that both stay unique and increasing across the run.
+  struct Counters {
+    std::uint64_t round = 0;
+    std::uint64_t epoch = 0;
+  };
+
   explicit RunCoordinator(Options options) : options_(options) {}
 
-  /// The world's scene: its robots, targets, digest and work cells. A round invites the
-  /// ready agents of the cells its targets stand in (so that agents of other cells, busy
-  /// or hung, never hold it up), or every ready agent when none of those is ready. Times
-  /// are seconds on any monotonic clock.
+  /// Numbers rounds and epochs from `counters` (which must outlive this) instead of its own.
+  /// An acknowledgement of a later epoch than this coordinator's own then counts: that
+  /// epoch's assignment set carries this one's assignments too.
+  void ShareCounters(Counters* counters) { counters_ = counters; }
+
+  /// The world's scene (or this work cell's share of it): its robots, targets and digest;
+  /// `objects`, every object a bid may name. A round invites every ready agent. Times are
+  /// seconds on any monotonic clock.
   void OnScene(const std::vector<std::string>& robots, const std::vector<std::string>& targets,
-               const std::set<std::string>& objects, const std::string& digest, double now,
-               WorkCells cells = {});
+               const std::set<std::string>& objects, const std::string& digest, double now);
   /// An agent's bid for a target of the current round. Returns why it is refused (another
   /// round, an agent not invited, a target not announced, an unknown object), or "".
   std::string OnBid(const std::string& robot_id, std::uint64_t round_id, const std::string& target,
@@ -190,6 +197,10 @@ class RunCoordinator {
   bool success() const { return success_; }
   const std::string& summary() const { return summary_; }
   std::uint64_t round_id() const { return round_id_; }
+  /// The epoch of this coordinator's newest allocation (0: none yet).
+  std::uint64_t epoch() const { return epoch_; }
+  /// The robots of the scene (of this cell).
+  const std::vector<std::string>& robots() const { return robots_; }
   /// Agents alive now, by robot id.
   std::vector<std::string> LiveAgents() const;
   /// Agents alive, with the whole and the right scene.
@@ -222,8 +233,8 @@ class RunCoordinator {
 
   Options options_;
   RunPhase phase_ = RunPhase::kWaitingForWorld;
+  Counters* counters_ = nullptr;
   std::vector<std::string> robots_;
-  WorkCells cells_;
   std::vector<std::string> targets_;
   std::vector<std::string> round_targets_;
   std::map<std::string, TargetProgress> progress_;
