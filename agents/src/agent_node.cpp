@@ -1165,6 +1165,7 @@ void AgentNode::Work(StopSignal& stop) {
     WaitWhileHung(stop, "worker", true);
     Pulse();
     std::optional<Task> next;
+    std::string task_key;  // for the logs, read under the lock (the epoch may change)
     {
       std::unique_lock<std::mutex> lock(mutex_);
       cv_.wait_for(lock, std::chrono::milliseconds(200));
@@ -1199,6 +1200,7 @@ void AgentNode::Work(StopSignal& stop) {
       }
       if (!next) continue;
       current_task_ = key(*next);
+      task_key = current_task_;
       current_ = next;
       activity_ = msg::AGENT_PLANNING;
       ++revision_;
@@ -1227,15 +1229,33 @@ void AgentNode::Work(StopSignal& stop) {
                               {"depth", out.stats.depth},
                               {"removed", out.removed}});
     if (out.stopped) {
-      std::lock_guard<std::mutex> lock(mutex_);
-      if (stop.stop_requested() || run_finished_ || !failure_.empty()) break;
-      // A newer allocation gave the task to another robot (this agent was cut off, or
-      // stopped, meanwhile): it is theirs now; this one goes on with its own.
-      spdlog::warn("{}: allocated elsewhere now; dropped", key(*next));
-      current_task_.clear();
-      current_.reset();
-      activity_ = msg::AGENT_READY;
-      ++revision_;
+      bool holds = false;
+      {
+        std::lock_guard<std::mutex> lock(mutex_);
+        if (stop.stop_requested() || run_finished_ || !failure_.empty()) break;
+        // A newer allocation gave the task to another robot (this agent was cut off, or
+        // stopped, meanwhile): it is theirs now; this one goes on with its own.
+        spdlog::warn("{}: allocated elsewhere now; dropped", task_key);
+        current_task_.clear();
+        current_.reset();
+        activity_ = msg::AGENT_READY;
+        ++revision_;
+        holds = view_.own_arm() && !view_.own_arm()->held_object.empty();
+      }
+      // What the hand holds (the target, grasped before the news came) is out of every
+      // other robot's reach: put away now, a target into a safe region, where the robot
+      // it is allocated to finds it picked.
+      if (holds) {
+        const TaskOutcome put = runner.PutAway(next->kind);
+        if (!put.success) {
+          spdlog::warn("after {}: {}", task_key, put.reason);
+        } else if (next->kind == Task::Kind::kPick && put.removed == std::vector{next->target}) {
+          // Its own target delivered after all: a pick is a pick (the allocator takes it
+          // while the target waits for a new round; once it is another robot's, that robot
+          // finds it in the safe region).
+          PublishProgress(*next, msg::TASK_PICKED, out.stats.depth, out.removed, "");
+        }
+      }
       continue;
     }
     {
@@ -1248,10 +1268,10 @@ void AgentNode::Work(StopSignal& stop) {
     PublishProgress(*next, out.success ? msg::TASK_PICKED : msg::TASK_FAILED, out.stats.depth,
                     out.removed, out.reason);
     if (out.success) {
-      spdlog::info("{} {}: done, {} re-arranged, depth {}", key(*next), next->target,
+      spdlog::info("{} {}: done, {} re-arranged, depth {}", task_key, next->target,
                    out.removed.size(), out.stats.depth);
     } else {
-      spdlog::warn("{}: failed: {}", key(*next), out.reason);
+      spdlog::warn("{}: failed: {}", task_key, out.reason);
     }
     std::lock_guard<std::mutex> lock(mutex_);
     current_task_.clear();

@@ -47,6 +47,24 @@ TaskRunner::TaskRunner(task::Domain domain, MotionLayer& motion, WorldPort& worl
     : domain_(std::move(domain)), motion_(motion), world_(world), options_(options) {}
 
 TaskOutcome TaskRunner::Run(const Task& task, const Progress& progress) {
+  return RunTask(task, progress, false);
+}
+
+TaskOutcome TaskRunner::PutAway(Task::Kind kind) {
+  const std::string held = world_.Sense().held;
+  Task task;
+  task.kind = kind;
+  // A clearing task's target is another robot's pick: what it holds is not that.
+  if (kind == Task::Kind::kPick) task.target = held;
+  if (held.empty()) {
+    TaskOutcome out;
+    out.success = true;
+    return out;
+  }
+  return RunTask(task, {}, true);
+}
+
+TaskOutcome TaskRunner::RunTask(const Task& task, const Progress& progress, bool put_away_only) {
   TaskOutcome out;
   TmpStats& st = out.stats;
   task::Network net(domain_);
@@ -203,9 +221,11 @@ TaskOutcome TaskRunner::Run(const Task& task, const Progress& progress) {
     return out;
   };
 
+  std::string put_away;  // what the hand held at the start
   {
     // A hand that holds something (a task cut short) puts it away first.
     const WorldSnapshot w = world_.Sense();
+    put_away = w.held;
     if (!w.held.empty()) {
       if (w.scene.FindObject(w.held)) {
         X_TO = held_pose(w);
@@ -214,10 +234,20 @@ TaskOutcome TaskRunner::Run(const Task& task, const Progress& progress) {
         if (r.status != QueryStatus::kPlanned || execute(put, r) != Step::kOk) {
           return finish(false, "the hand holds " + w.held + " and cannot put it away: " + why);
         }
+        if (put_away_only) say(fmt::format("put {} away", w.held));
       }
     }
   }
+  if (put_away_only) {
+    const WorldSnapshot w = world_.Sense();
+    const auto it = w.status.find(put_away);
+    if (it != w.status.end() && it->second == ObjectStatus::kInSafeRegion)
+      out.removed.push_back(put_away);
+    return finish(true, "");
+  }
   augment("the workspace at the start");
+  // Since when the target has been in another arm's hand (the epoch: it is not).
+  Clock::time_point held_elsewhere_since{};
   long helpers_left = -1;  // objects of the helpers' share still on the table
   auto helpers_moved_at = Clock::now();
   while (true) {
@@ -238,11 +268,29 @@ TaskOutcome TaskRunner::Run(const Task& task, const Progress& progress) {
         // region is where a picked target goes.
         auto it = w.status.find(task.target);
         if (it != w.status.end() && it->second == ObjectStatus::kInSafeRegion) {
-          say("already in a safe region: moved there while clearing for another target");
+          say("already in a safe region: put there while clearing, or by another robot");
           return finish(true, "");
+        }
+        // In another arm's hand: an agent that held it when it was allocated here puts
+        // it away (to a safe region, or back on the table).
+        if (it != w.status.end() && it->second == ObjectStatus::kHeld) {
+          if (held_elsewhere_since == Clock::time_point{}) {
+            held_elsewhere_since = Clock::now();
+            say("in another arm's hand: waiting for it to be put away");
+          }
+          if (SecondsSince(held_elsewhere_since) < options_.held_elsewhere_wait) {
+            if (!world_.Wait(0.5)) {
+              out.stopped = true;
+              return finish(false, "stopped");
+            }
+            continue;
+          }
+          return finish(false, fmt::format("{} stayed in another arm's hand for {} s", task.target,
+                                           options_.held_elsewhere_wait));
         }
         return finish(false, fmt::format("{} is no longer on the table", task.target));
       }
+      held_elsewhere_since = {};
     }
     if (net.wants_augment()) {
       augment(fmt::format("re-arranged {}", out.removed.empty() ? "" : out.removed.back()));

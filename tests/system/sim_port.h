@@ -74,9 +74,18 @@ class SimPort : public agents::WorldPort {
     sim_.AdvanceTo(sim_.time() + seconds, e);
     return true;
   }
-  bool Stopped() const override { return false; }
+  bool Stopped() const override {
+    if (!stop_once_holding) return false;
+    for (const auto& r : state_.robots()) {
+      if (r.robot.id == robot_) return !r.held_object.empty();
+    }
+    return false;
+  }
 
   std::vector<world::ContactEvent> contacts;
+  /// Stopped as soon as the hand holds something (as when a newer allocation takes the
+  /// task away right after a grasp).
+  bool stop_once_holding = false;
 
  private:
   world::WorldState& state_;

@@ -17,21 +17,33 @@ struct Rig {
   world::WorldState state;
   world::Simulation sim;
 
-  agents::TaskOutcome Pick(const std::string& robot, agents::Task task) {
+  // One robot's TMP loop against the simulation.
+  struct Arm {
+    std::unique_ptr<agents::MotionLayer> motion;
+    std::unique_ptr<SimPort> port;
+    std::unique_ptr<agents::TaskRunner> runner;
+  };
+  Arm MakeArm(const std::string& robot, agents::TaskRunnerOptions runner_options = {}) {
     const SceneRobot* r = state.scene().FindRobot(robot);
     const std::string urdf = r->description_path.string();
     auto model = std::make_shared<const RobotModel>(LoadRobotDescription(urdf));
     const auto acc = LoadAccelerationLimits(AccelerationLimitsPath(urdf), model->description());
-    const agents::MotionLayerOptions options;
-    agents::MotionLayer motion(model, *r, Eigen::Map<const Eigen::VectorXd>(acc.data(), acc.size()),
-                               options);
-    SimPort port(state, sim, robot);
-    agents::TaskRunner runner(
-        task::Domain::Load(DataDir() / "domains" / "clutter.yaml", agents::KnownActions()), motion,
-        port);
-    auto out = runner.Run(task);
+    const agents::MotionLayerOptions motion_options;
+    Arm arm;
+    arm.motion = std::make_unique<agents::MotionLayer>(
+        model, *r, Eigen::Map<const Eigen::VectorXd>(acc.data(), acc.size()), motion_options);
+    arm.port = std::make_unique<SimPort>(state, sim, robot);
+    arm.runner = std::make_unique<agents::TaskRunner>(
+        task::Domain::Load(DataDir() / "domains" / "clutter.yaml", agents::KnownActions()),
+        *arm.motion, *arm.port, runner_options);
+    return arm;
+  }
+
+  agents::TaskOutcome Pick(const std::string& robot, agents::Task task) {
+    Arm arm = MakeArm(robot);
+    auto out = arm.runner->Run(task);
     for (const auto& line : out.trace) std::cout << line << "\n";
-    for (const auto& c : port.contacts) {
+    for (const auto& c : arm.port->contacts) {
       ADD_FAILURE() << "collision " << c.body_a << " - " << c.body_b << " at " << c.time;
     }
     std::cout << fmt::format(
@@ -65,6 +77,36 @@ TEST(TmpSimTest, DefaultSceneBothTargets) {
     EXPECT_TRUE(out.success) << out.reason;
     EXPECT_EQ(rig.Status(t.target), ObjectStatus::kInSafeRegion);
   }
+}
+
+// A robot whose task is allocated elsewhere right after it grasped the target puts the
+// target away; the robot the target now belongs to waits while it is in the other hand
+// (here for 1 s, then it gives up), and once it is put away finds it picked.
+TEST(TmpSimTest, ATargetLeftInAnotherHandIsWaitedForAndPutAway) {
+  Rig rig(
+      LoadScene(std::filesystem::path(MRTMP_SOURCE_DIR) / "tests/system/scenes/open_target.yaml"));
+  agents::Task task;
+  task.target = rig.state.scene().targets.at(0);
+  Rig::Arm r1 = rig.MakeArm("r1");
+  r1.port->stop_once_holding = true;
+  const auto cut = r1.runner->Run(task);
+  ASSERT_TRUE(cut.stopped) << cut.reason;
+  ASSERT_EQ(rig.Status(task.target), ObjectStatus::kHeld);
+  agents::TaskRunnerOptions impatient;
+  impatient.held_elsewhere_wait = 1.0;
+  Rig::Arm r2 = rig.MakeArm("r2", impatient);
+  const auto waited = r2.runner->Run(task);
+  EXPECT_FALSE(waited.success);
+  EXPECT_EQ(waited.reason, task.target + " stayed in another arm's hand for 1 s");
+  r1.port->stop_once_holding = false;
+  const auto put = r1.runner->PutAway();
+  ASSERT_TRUE(put.success) << put.reason;
+  EXPECT_EQ(put.removed, std::vector<std::string>{task.target}) << "into a safe region";
+  EXPECT_EQ(rig.Status(task.target), ObjectStatus::kInSafeRegion);
+  EXPECT_TRUE(r1.runner->PutAway().success) << "an empty hand: nothing to do";
+  const auto picked = r2.runner->Run(task);
+  EXPECT_TRUE(picked.success) << picked.reason;
+  for (const auto* arm : {&r1, &r2}) EXPECT_TRUE(arm->port->contacts.empty());
 }
 
 // A safe region with one slot: the target needs it, so the blocker in front is set aside

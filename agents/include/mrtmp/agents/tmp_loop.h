@@ -102,6 +102,8 @@ struct TaskRunnerOptions {
   /// s the picker waits for other robots' share of the blockers to change; then the rest
   /// of it is its own.
   double wait_for_helpers = 20.0;
+  /// s a pick waits while its target is in another arm's hand (see Run).
+  double held_elsewhere_wait = 60.0;
 };
 
 /// Runs tasks one at a time. Not thread-safe.
@@ -113,9 +115,21 @@ class TaskRunner {
   /// Progress: the network's depth, the objects removed so far, a line of what happened.
   using Progress = std::function<void(int depth, const std::vector<std::string>& removed,
                                       const std::string& what)>;
+  /// A pick waits while its target is in another arm's hand (an agent whose task was
+  /// allocated elsewhere while it held the target puts it away, see PutAway) for up to
+  /// `held_elsewhere_wait` s, then fails.
   TaskOutcome Run(const Task& task, const Progress& progress = {});
 
+  /// Puts away what the hand holds, if anything: a task of kind `kind` cut short by a newer
+  /// allocation may leave an object in the hand. It goes where that task's objects go (a
+  /// target to a safe region, where the robot it is allocated to now finds it picked; what
+  /// a clearing task holds to a safe-region slot). `removed` of the outcome names what was
+  /// put away into a safe region. Fails when the hand holds something it cannot put away.
+  TaskOutcome PutAway(Task::Kind kind = Task::Kind::kPick);
+
  private:
+  TaskOutcome RunTask(const Task& task, const Progress& progress, bool put_away_only);
+
   task::Domain domain_;
   MotionLayer& motion_;
   WorldPort& world_;
