@@ -3,7 +3,6 @@
 #include <algorithm>
 
 #include <fmt/format.h>
-#include <fmt/ranges.h>
 
 namespace mrtmp::allocator {
 
@@ -22,18 +21,11 @@ RunCoordinator& CellRuns::Add(const std::string& name) {
   return *c;
 }
 
-RunCoordinator* CellRuns::ForRobot(const std::string& robot_id) {
+RunCoordinator* CellRuns::InCell(const std::map<std::string, std::string>& cell_of,
+                                 const std::string& id) {
   if (single()) return cells_.begin()->second.get();
-  const auto cell = cell_of_.robots.find(robot_id);
-  if (cell == cell_of_.robots.end()) return nullptr;
-  const auto c = cells_.find(cell->second);
-  return c == cells_.end() ? nullptr : c->second.get();
-}
-
-RunCoordinator* CellRuns::ForTarget(const std::string& target) {
-  if (single()) return cells_.begin()->second.get();
-  const auto cell = cell_of_.objects.find(target);
-  if (cell == cell_of_.objects.end()) return nullptr;
+  const auto cell = cell_of.find(id);
+  if (cell == cell_of.end()) return nullptr;
   const auto c = cells_.find(cell->second);
   return c == cells_.end() ? nullptr : c->second.get();
 }
@@ -309,19 +301,7 @@ bool CellRuns::success() const {
 std::string CellRuns::summary() const {
   if (single()) return cells_.begin()->second->summary();
   if (phase() != RunPhase::kFinished) return "";
-  std::vector<std::string> picked, failed;
-  const auto all = targets();
-  for (const auto& [t, p] : all) {
-    if (p.status == TargetProgress::Status::kPicked)
-      picked.push_back(fmt::format("{} by {} ({} re-arranged)", t, p.robot, p.removed.size()));
-    if (p.status == TargetProgress::Status::kFailed)
-      failed.push_back(fmt::format("{}: {}", t, p.reason));
-  }
-  std::string s = fmt::format(
-      "picked {} of {} targets{}{}{}", picked.size(), all.size(), picked.empty() ? "" : ": ",
-      fmt::join(picked, ", "),
-      failed.empty() ? std::string() : fmt::format("; failed: {}", fmt::join(failed, "; ")));
-  return s;
+  return TargetsSummary(targets());
 }
 
 std::vector<std::string> CellRuns::LiveAgents() const {

@@ -25,6 +25,20 @@ const char* RunPhaseName(RunPhase phase) {
   return "unknown";
 }
 
+std::string TargetsSummary(const std::map<std::string, TargetProgress>& targets) {
+  std::vector<std::string> picked, failed;
+  for (const auto& [t, p] : targets) {
+    if (p.status == TargetProgress::Status::kPicked)
+      picked.push_back(fmt::format("{} by {} ({} re-arranged)", t, p.robot, p.removed.size()));
+    if (p.status == TargetProgress::Status::kFailed)
+      failed.push_back(fmt::format("{}: {}", t, p.reason));
+  }
+  return fmt::format(
+      "picked {} of {} targets{}{}{}", picked.size(), targets.size(), picked.empty() ? "" : ": ",
+      fmt::join(picked, ", "),
+      failed.empty() ? std::string() : fmt::format("; failed: {}", fmt::join(failed, "; ")));
+}
+
 const char* TargetStatusName(TargetProgress::Status status) {
   switch (status) {
     case TargetProgress::Status::kPending:
@@ -219,23 +233,15 @@ void RunCoordinator::Advance(double now) {
                              p.reason);
     }
   }
-  bool pending = false, open = false;
-  std::vector<std::string> picked, failed;
+  bool pending = false, open = false, failed = false;
   for (const auto& [t, p] : progress_) {
     pending = pending || p.status == TargetProgress::Status::kPending;
     open = open || p.status == TargetProgress::Status::kPending ||
            p.status == TargetProgress::Status::kAssigned;
-    if (p.status == TargetProgress::Status::kPicked)
-      picked.push_back(fmt::format("{} by {} ({} re-arranged)", t, p.robot, p.removed.size()));
-    if (p.status == TargetProgress::Status::kFailed)
-      failed.push_back(fmt::format("{}: {}", t, p.reason));
+    failed = failed || p.status == TargetProgress::Status::kFailed;
   }
   if (!open && phase_ != RunPhase::kAnnounced) {
-    Finish(failed.empty(),
-           fmt::format("picked {} of {} targets{}{}{}", picked.size(), progress_.size(),
-                       picked.empty() ? "" : ": ", fmt::join(picked, ", "),
-                       failed.empty() ? std::string()
-                                      : fmt::format("; failed: {}", fmt::join(failed, "; "))));
+    Finish(!failed, TargetsSummary(progress_));
     return;
   }
   // A new round for what waits, once the newest allocation is in force.

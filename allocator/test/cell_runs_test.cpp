@@ -29,6 +29,19 @@ void Scene(CellRuns& runs, std::vector<std::string> targets = {"t1", "t2"}) {
   runs.OnScene({"r1", "r2", "r3", "r4"}, targets, kObjects, "d1", 0.0, kCells);
 }
 
+// Cell1's round 1, announced already, allocates t1 to r1 (r2 cannot reach it) at `now`,
+// and both agents accept it.
+void AllocateT1ToR1(CellRuns& runs, double now) {
+  runs.OnBid("r1", 1, "t1", {true, {}});
+  runs.OnBid("r2", 1, "t1", {false, {}});
+  runs.Tick(now);
+  ASSERT_TRUE(runs.TakeAllocation());
+  runs.MarkPublished(now);
+  runs.OnAck("r1", 1, 1);
+  runs.OnAck("r2", 1, 1);
+  runs.Tick(now + 0.1);
+}
+
 bool Assigned(const RunCoordinator::Allocation& a, const std::string& target) {
   return std::any_of(a.assignments.assignments.begin(), a.assignments.assignments.end(),
                      [&](const Assignment& s) { return s.target == target; });
@@ -112,14 +125,7 @@ TEST(CellRunsTest, ACellWithoutAgentsFailsItsOwnTargetsOnly) {
   runs.OnAgent(Ready("r1"), 0.1);
   runs.OnAgent(Ready("r2"), 0.1);
   ASSERT_EQ(runs.Tick(0.2).size(), 1u);
-  runs.OnBid("r1", 1, "t1", {true, {}});
-  runs.OnBid("r2", 1, "t1", {false, {}});
-  runs.Tick(0.3);
-  ASSERT_TRUE(runs.TakeAllocation());
-  runs.MarkPublished(0.3);
-  runs.OnAck("r1", 1, 1);
-  runs.OnAck("r2", 1, 1);
-  runs.Tick(0.4);
+  ASSERT_NO_FATAL_FAILURE(AllocateT1ToR1(runs, 0.3));
   EXPECT_EQ(runs.OnProgress("r1", "t1", P::kPicked, "", {}, 1, 0.5), "");
   runs.Tick(0.6);
   EXPECT_NE(runs.phase(), RunPhase::kFinished) << "cell2 still waits for its agents";
@@ -139,14 +145,7 @@ TEST(CellRunsTest, AFailedAssignmentIsNotHandedOutAgainWithAnotherCellsAllocatio
   Scene(runs);
   for (const char* r : {"r1", "r2", "r3", "r4"}) runs.OnAgent(Ready(r), 0.1);
   ASSERT_EQ(runs.Tick(0.2).size(), 2u) << "both cells at once";
-  runs.OnBid("r1", 1, "t1", {true, {}});
-  runs.OnBid("r2", 1, "t1", {false, {}});
-  runs.Tick(0.3);
-  ASSERT_TRUE(runs.TakeAllocation());
-  runs.MarkPublished(0.3);
-  runs.OnAck("r1", 1, 1);
-  runs.OnAck("r2", 1, 1);
-  runs.Tick(0.4);
+  ASSERT_NO_FATAL_FAILURE(AllocateT1ToR1(runs, 0.3));
   EXPECT_EQ(runs.OnProgress("r1", "t1", P::kFailed, "blocked", {}, 1, 0.5), "");
   const auto retry = runs.Tick(0.6);
   ASSERT_EQ(retry.size(), 1u);
@@ -220,13 +219,7 @@ TEST(CellRunsTest, ARestartedAllocatorGoesOnInEveryCell) {
   Scene(runs, {"t1", "t2", "c"});
   for (const char* r : {"r1", "r2", "r3", "r4"}) runs.OnAgent(Ready(r), 0.1);
   ASSERT_EQ(runs.Tick(0.2).size(), 2u);
-  runs.OnBid("r1", 1, "t1", {true, {}});
-  runs.OnBid("r2", 1, "t1", {true, {}});
-  runs.Tick(0.3);
-  ASSERT_TRUE(runs.TakeAllocation());
-  runs.OnAck("r1", 1, 1);
-  runs.OnAck("r2", 1, 1);
-  runs.Tick(0.4);
+  ASSERT_NO_FATAL_FAILURE(AllocateT1ToR1(runs, 0.3));
   const std::string picker = runs.targets().at("t1").robot;
   ASSERT_EQ(runs.OnProgress(picker, "t1", P::kPicked, "", {}, 1, 0.5), "");
   ASSERT_EQ(runs.cell("cell1").phase(), RunPhase::kFinished);
@@ -259,13 +252,7 @@ TEST(CellRunsTest, ATargetAddedToACellThatIsDoneReopensIt) {
   Scene(runs);
   for (const char* r : {"r1", "r2", "r3", "r4"}) runs.OnAgent(Ready(r), 0.1);
   ASSERT_EQ(runs.Tick(0.2).size(), 2u);
-  runs.OnBid("r1", 1, "t1", {true, {}});
-  runs.OnBid("r2", 1, "t1", {false, {}});
-  runs.Tick(0.3);
-  ASSERT_TRUE(runs.TakeAllocation());
-  runs.OnAck("r1", 1, 1);
-  runs.OnAck("r2", 1, 1);
-  runs.Tick(0.4);
+  ASSERT_NO_FATAL_FAILURE(AllocateT1ToR1(runs, 0.3));
   runs.OnProgress("r1", "t1", P::kPicked, "", {}, 1, 0.5);
   runs.Tick(0.6);
   ASSERT_EQ(runs.cell("cell1").phase(), RunPhase::kFinished);

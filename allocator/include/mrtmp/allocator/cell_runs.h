@@ -109,9 +109,12 @@ class CellRuns {
 
  private:
   RunCoordinator& Add(const std::string& name);
-  /// The coordinator of a robot's (a target's) cell, or null.
-  RunCoordinator* ForRobot(const std::string& robot_id);
-  RunCoordinator* ForTarget(const std::string& target);
+  /// The coordinator of the cell `cell_of` gives `id` (with one cell: that one), or null.
+  RunCoordinator* InCell(const std::map<std::string, std::string>& cell_of, const std::string& id);
+  RunCoordinator* ForRobot(const std::string& robot_id) {
+    return InCell(cell_of_.robots, robot_id);
+  }
+  RunCoordinator* ForTarget(const std::string& target) { return InCell(cell_of_.objects, target); }
   bool single() const { return cell_of_.robots.empty(); }
 
   RunCoordinator::Options options_;

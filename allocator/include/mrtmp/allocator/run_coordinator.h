@@ -59,6 +59,10 @@ struct TargetProgress {
 /// "pending", "assigned", "picked", "failed".
 const char* TargetStatusName(TargetProgress::Status status);
 
+/// "picked N of M targets: t1 by r1 (2 re-arranged), ...; failed: t2: why; ...": a run's
+/// (or a work cell's) summary once every target is settled.
+std::string TargetsSummary(const std::map<std::string, TargetProgress>& targets);
+
 /// A target's progress as JSON: status, robot, failed_by, failed_after, reason, removed,
 /// depth (the run report's and the journal's form).
 nlohmann::json TargetProgressToJson(const TargetProgress& progress);
