@@ -336,10 +336,13 @@ void AgentNode::OnAssignment(const msg::AssignmentSet& a) {
   for (const auto& [order, target] : mine) queue_.push_back(target);
   // The tasks in queue order: picks, with the blockers other robots clear left to them,
   // and clearing for another robot's pick.
-  std::vector<std::pair<std::uint32_t, Task>> tasks;
+  std::vector<std::pair<std::uint32_t, AllocatedTask>> tasks;
   for (const auto& i : a.items()) {
     if (i.robot_id() != robot_id_) continue;
-    Task t;
+    AllocatedTask allocated;
+    // An item from before items carried their own epoch: the set's.
+    allocated.epoch = i.allocation_epoch() != 0 ? i.allocation_epoch() : a.allocation_epoch();
+    Task& t = allocated.task;
     t.target = i.target_id().to_string();
     if (i.kind() == msg::ASSIGN_CLEAR_OBSTACLES) {
       t.kind = Task::Kind::kClear;
@@ -352,14 +355,13 @@ void AgentNode::OnAssignment(const msg::AssignmentSet& a) {
         for (const auto& o : j.objects()) t.leave.insert(o.to_string());
       }
     }
-    tasks.push_back({i.order(), std::move(t)});
+    tasks.push_back({i.order(), std::move(allocated)});
   }
   std::stable_sort(tasks.begin(), tasks.end(),
                    [](const auto& x, const auto& y) { return x.first < y.first; });
-  tasks_.clear();
-  for (auto& [order, t] : tasks) tasks_.push_back(std::move(t));
-  for (const auto& k : failed_tasks_) finished_tasks_.erase(k);
-  failed_tasks_.clear();
+  std::vector<AllocatedTask> share;
+  for (auto& [order, t] : tasks) share.push_back(std::move(t));
+  book_.Assign(std::move(share));
   cv_.notify_all();
   assignment_ = {{"round", a.round_id()},
                  {"epoch", a.allocation_epoch()},
@@ -494,6 +496,7 @@ void AgentNode::NoteAllocator(std::uint64_t incarnation) {
   allocator_incarnation_ = incarnation;
   last_round_ = 0;
   allocation_epoch_ = 0;
+  book_.ForgetEpochs();
 }
 
 void AgentNode::OnAnnouncement(const msg::TargetAnnouncement& a) {
@@ -523,7 +526,7 @@ msg::AgentStatus AgentNode::StatusMessage() const {
   m.world_version(world_version_);
   m.objects_known(static_cast<uint32_t>(view_.objects_known()));
   m.last_round(last_round_);
-  m.current_target(current_task_.substr(current_task_.find('/') + 1));
+  m.current_target(current_ ? current_->task.target : std::string());
   m.pid(static_cast<uint32_t>(::getpid()));
   m.host(HostName());
   return m;
@@ -793,12 +796,7 @@ class AgentNode::Port : public WorldPort {
   StopSignal& stop_;
 };
 
-bool AgentNode::Revoked() const {
-  if (!current_) return false;
-  return std::none_of(tasks_.begin(), tasks_.end(), [&](const Task& t) {
-    return t.kind == current_->kind && t.target == current_->target;
-  });
-}
+bool AgentNode::Revoked() const { return current_ && !book_.Holds(current_->task); }
 
 WorldSnapshot AgentNode::Snapshot() const {
   WorldSnapshot w;
@@ -1156,15 +1154,10 @@ void AgentNode::PublishProgress(const Task& task, msg::TaskState state, int dept
 
 void AgentNode::Work(StopSignal& stop) {
   std::unique_ptr<MotionLayer> motion;
-  // A clearing task is one allocation's (a later one may ask again); a pick is the target's.
-  const auto key = [this](const Task& t) {
-    return t.kind == Task::Kind::kPick ? "pick/" + t.target
-                                       : fmt::format("clear/{}/{}", allocation_epoch_, t.target);
-  };
   while (!stop.stop_requested()) {
     WaitWhileHung(stop, "worker", true);
     Pulse();
-    std::optional<Task> next;
+    std::optional<AllocatedTask> allocated;
     std::string task_key;  // for the logs, read under the lock (the epoch may change)
     {
       std::unique_lock<std::mutex> lock(mutex_);
@@ -1192,19 +1185,15 @@ void AgentNode::Work(StopSignal& stop) {
         motion = std::make_unique<MotionLayer>(model_, *self, acc, mo);
       }
       if (!motion) continue;
-      for (const auto& t : tasks_) {
-        if (!finished_tasks_.count(key(t))) {
-          next = t;
-          break;
-        }
-      }
-      if (!next) continue;
-      current_task_ = key(*next);
+      if (const AllocatedTask* t = book_.Next()) allocated = *t;
+      if (!allocated) continue;
+      current_task_ = TaskBook::Key(*allocated);
       task_key = current_task_;
-      current_ = next;
+      current_ = allocated;
       activity_ = msg::AGENT_PLANNING;
       ++revision_;
     }
+    const Task* next = &allocated->task;
     spdlog::info("task: {} {}", next->kind == Task::Kind::kPick ? "pick" : "clear for",
                  next->target);
     PublishProgress(*next, msg::TASK_ACTIVE, 0, {}, "");
@@ -1262,8 +1251,7 @@ void AgentNode::Work(StopSignal& stop) {
       // Before the allocator hears of it: an allocation that answers the failure by
       // giving the task back must find it failed.
       std::lock_guard<std::mutex> lock(mutex_);
-      finished_tasks_.insert(key(*next));
-      if (!out.success) failed_tasks_.insert(key(*next));
+      book_.Finish(*allocated, out.success);
     }
     PublishProgress(*next, out.success ? msg::TASK_PICKED : msg::TASK_FAILED, out.stats.depth,
                     out.removed, out.reason);

@@ -18,6 +18,7 @@
 
 #include "mrtmp/agents/motion_layer.h"
 #include "mrtmp/agents/obstacle_selection.h"
+#include "mrtmp/agents/task_book.h"
 #include "mrtmp/agents/tmp_loop.h"
 #include "mrtmp/agents/world_view.h"
 #include "mrtmp/common/dds.h"
@@ -129,14 +130,10 @@ class AgentNode : public Role {
   // The TMP loop's state.
   task::Domain domain_;
   std::shared_ptr<const RobotModel> model_;  // immutable: shared by both threads
-  std::vector<Task> tasks_;                  // this robot's share of the allocation, in order
-  std::set<std::string> finished_tasks_;     // "<kind>/<target>" done or given up
-  // Those of finished_tasks_ given up: a newer allocation that holds one again means the
-  // allocator wants it tried again (the table changed since), so it runs again.
-  std::set<std::string> failed_tasks_;
-  std::string current_task_;
+  TaskBook book_;             // this robot's share of the allocation, and what was run
+  std::string current_task_;  // TaskBook::Key of the task being run
   // The task being run, to tell when a newer allocation took it away.
-  std::optional<Task> current_;
+  std::optional<AllocatedTask> current_;
   bool world_alive_ = false, world_seen_ = false;  // its status heartbeat is there
   bool Revoked() const;                            // caller holds mutex_
   std::condition_variable cv_;

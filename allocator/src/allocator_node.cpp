@@ -269,6 +269,8 @@ msg::AssignmentSet ToMsg(const RunCoordinator::Allocation& a) {
   // pick it helps.
   std::map<std::string, std::uint32_t> next;
   for (const auto& s : a.assignments.assignments) {
+    const auto from = a.target_epochs.find(s.target);
+    const std::uint64_t epoch = from != a.target_epochs.end() ? from->second : a.epoch;
     for (const auto& [helper, objects] : s.helpers) {
       msg::AssignmentItem item;
       item.target_id(s.target);
@@ -277,6 +279,7 @@ msg::AssignmentSet ToMsg(const RunCoordinator::Allocation& a) {
       item.kind(msg::ASSIGN_CLEAR_OBSTACLES);
       for (const auto& o : objects) item.objects().push_back(o);
       item.utility(s.utility);
+      item.allocation_epoch(epoch);
       m.items().push_back(std::move(item));
     }
     msg::AssignmentItem item;
@@ -286,6 +289,7 @@ msg::AssignmentSet ToMsg(const RunCoordinator::Allocation& a) {
     item.kind(msg::ASSIGN_PICK_TARGET);
     for (const auto& o : s.counted) item.objects().push_back(o);
     item.utility(s.utility);
+    item.allocation_epoch(epoch);
     m.items().push_back(std::move(item));
   }
   for (const auto& t : a.assignments.unallocatable) m.unallocatable().push_back(t);
@@ -296,6 +300,7 @@ nlohmann::json ToJson(const RunCoordinator::Allocation& a) {
   nlohmann::json j = AssignmentsToJson(a.assignments);
   j["round"] = a.round_id;
   j["epoch"] = a.epoch;
+  if (!a.target_epochs.empty()) j["target_epochs"] = a.target_epochs;
   return j;
 }
 

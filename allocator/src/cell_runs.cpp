@@ -195,6 +195,7 @@ std::optional<RunCoordinator::Allocation> CellRuns::TakeAllocation() {
                            p->second.status == TargetProgress::Status::kPicked);
       if (!stands) continue;
       merged.assignments.assignments.push_back(s);
+      merged.target_epochs[s.target] = a->epoch;
       merged.assignments.queues[s.robot].push_back(s.target);
     }
     for (const auto& t : a->assignments.unallocatable)

@@ -427,7 +427,7 @@ void RunCoordinator::Install(std::uint64_t round, const std::vector<std::string>
     }
   }
   epoch_ = counters_ ? ++counters_->epoch : epoch_ + 1;
-  allocation_ = Allocation{round_id_, epoch_, std::move(merged)};
+  allocation_ = Allocation{round_id_, epoch_, std::move(merged), {}};
   accepted_ = false;
   allocation_taken_ = false;
   allocated_to_ = robots;
@@ -700,7 +700,7 @@ void RunCoordinator::Restore(const nlohmann::json& j, double now) {
     if (j.contains("allocation")) {
       const auto& a = j.at("allocation");
       allocation_ =
-          Allocation{a.at("round_id"), a.at("epoch"), AssignmentsFromJson(a.at("assignments"))};
+          Allocation{a.at("round_id"), a.at("epoch"), AssignmentsFromJson(a.at("assignments")), {}};
       allocated_to_ = a.at("robots").get<std::vector<std::string>>();
       invited_epochs_ = a.at("agent_epochs").get<std::map<std::string, std::uint64_t>>();
     }

@@ -97,6 +97,8 @@ TEST(CellRunsTest, EachCellRunsItsOwnRounds) {
   EXPECT_EQ(two->round_id, 2u);
   EXPECT_TRUE(Assigned(*two, "t1")) << "picked: it stands in the merged allocation";
   EXPECT_TRUE(Assigned(*two, "t2"));
+  // Each item keeps the epoch of its own cell's allocation: cell1's agents find nothing new.
+  EXPECT_EQ(two->target_epochs, (std::map<std::string, std::uint64_t>{{"t1", 1}, {"t2", 2}}));
   EXPECT_EQ(two->assignments.queues.at("r1"), std::vector<std::string>{"t1"});
   runs.MarkPublished(0.8);
   // The agents answer the newest epoch they heard; cell2's agents accept it.

@@ -163,6 +163,21 @@ TEST(LauncherTest, TwoWorkCellsServedByOneAllocator) {
     cells.insert(cell_of_target(target));
   }
   EXPECT_EQ(cells, (std::set<std::string>{"cell1", "cell2"})) << "one target per cell";
+  // Each cell's items keep the epoch of that cell's own allocation, and no agent ran a task
+  // again because the other cell's allocation came.
+  std::set<std::uint64_t> item_epochs;
+  for (const auto& [target, epoch] : allocator.at("allocations").back().at("target_epochs").items())
+    item_epochs.insert(epoch.get<std::uint64_t>());
+  EXPECT_EQ(item_epochs.size(), 2u) << allocator.at("allocations").back().dump();
+  for (const char* robot : {"r1", "r2", "r3", "r4"}) {
+    std::set<std::string> done;
+    for (const auto& t : ProcessReport(run, std::string("agent ") + robot).at("tmp").at("tasks")) {
+      if (!t.at("success").get<bool>()) continue;
+      const std::string task =
+          t.at("kind").get<std::string>() + " " + t.at("target").get<std::string>();
+      EXPECT_TRUE(done.insert(task).second) << robot << " ran " << task << " twice";
+    }
+  }
   for (const auto& b : allocator.at("bids")) {
     const std::string target = b.at("target"), robot = b.at("robot");
     EXPECT_EQ(scene.CellOf(*scene.FindRobot(robot)), cell_of_target(target)) << b.dump();

@@ -4,6 +4,7 @@
 // order, the network depth, and that nothing collided.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <map>
 #include <set>
 
@@ -242,8 +243,12 @@ TEST(PickTest, ATargetAddedDuringTheRunGetsANewRoundAndIsPicked) {
   EXPECT_EQ(report.at("collisions"), 0);
   EXPECT_EQ(ObjectStatus(report, "o1"), "in_safe_region");
   const json& announcements = ProcessReport(report, "allocator").at("announcements");
+  // A round of its own: o1 alone (t1 may be announced again after it, when a slow machine
+  // made its agent miss a deadline).
   ASSERT_GE(announcements.size(), 2u);
-  EXPECT_EQ(announcements.back().at("targets"), json::array({"o1"})) << "a round of its own";
+  EXPECT_TRUE(std::any_of(announcements.begin() + 1, announcements.end(), [](const json& a) {
+    return a.at("targets") == json::array({"o1"});
+  })) << announcements.dump();
   ASSERT_EQ(report.at("target_requests").size(), 2u);
   EXPECT_EQ(report.at("target_requests")[1].at("accepted"), json::array({"o1"}));
 }

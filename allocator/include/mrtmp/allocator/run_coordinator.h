@@ -106,6 +106,9 @@ class RunCoordinator {
     std::uint64_t round_id = 0;
     std::uint64_t epoch = 0;
     Assignments assignments;
+    /// Merged over work cells (CellRuns): the epoch of the cell allocation each target's
+    /// assignment comes from. A target not listed comes from `epoch`.
+    std::map<std::string, std::uint64_t> target_epochs;
   };
 
   /// Round ids and allocation epochs, shared by the coordinators of several work cells so
