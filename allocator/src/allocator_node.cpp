@@ -442,9 +442,11 @@ int AllocatorNode::Run(StopSignal& stop) {
         for (const auto& t : a.targets) m.target_ids().push_back(t);
         for (const auto& r : a.robots) m.robot_ids().push_back(r);
         m.bid_timeout(options_.coordinator.bid_timeout);
+        m.cell_id(a.cell);
         announcements.push_back(std::move(m));
         announcements_.push_back(
             {{"round", a.round_id}, {"targets", a.targets}, {"robots", a.robots}});
+        if (!a.cell.empty()) announcements_.back()["cell"] = a.cell;
         unjournaled_.push_back({"announcements", announcements_.back()});
         trace_->Write("round", announcements_.back());
         spdlog::info("round {}: announced targets {} to {}", a.round_id, fmt::join(a.targets, ","),

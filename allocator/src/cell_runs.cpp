@@ -137,7 +137,10 @@ std::vector<std::string> CellRuns::ExpireSilentAgents(double now, double timeout
 std::vector<Announcement> CellRuns::Tick(double now) {
   std::vector<Announcement> out;
   for (auto& [name, c] : cells_) {
-    if (auto a = c->Tick(now)) out.push_back(std::move(*a));
+    if (auto a = c->Tick(now)) {
+      a->cell = name;
+      out.push_back(std::move(*a));
+    }
   }
   return out;
 }

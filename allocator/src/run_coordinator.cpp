@@ -325,7 +325,7 @@ std::optional<Announcement> RunCoordinator::Announce(double now) {
     if (progress_[t].status == TargetProgress::Status::kPending) round_targets_.push_back(t);
   }
   round_id_ = counters_ ? ++counters_->round : round_id_ + 1;
-  Announcement a{round_id_, round_targets_, ready};
+  Announcement a{round_id_, round_targets_, ready, {}};
   invited_ = ready;
   invited_epochs_.clear();
   for (const auto& id : ready) invited_epochs_[id] = agents_.at(id).epoch;

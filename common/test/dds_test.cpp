@@ -3,12 +3,16 @@
 
 #include <chrono>
 #include <cstring>
+#include <map>
+#include <mutex>
 #include <thread>
 
 #include <gtest/gtest.h>
 
 #include "mrtmp/common/domain_lock.h"
 #include "mrtmp/common/paths.h"
+#include "mrtmp/msg/allocation.h"
+#include "mrtmp/msg/allocationPubSubTypes.h"
 #include "mrtmp/msg/run.h"
 #include "mrtmp/msg/runPubSubTypes.h"
 #include "mrtmp/msg/topic_list.h"
@@ -185,6 +189,43 @@ TEST_F(DdsTest, WriterStampsHeaderAndLateReaderGetsState) {
   EXPECT_EQ(got[0].header().sender().to_string(), "r1");
   EXPECT_EQ(got[0].header().seq(), 1u);
   EXPECT_GT(got[0].header().stamp_ns(), 0u);
+}
+
+// Each work cell's round is an instance of the announcement topic: an agent that joins
+// late hears each cell's newest round, none it could only bid for in vain.
+TEST_F(DdsTest, ALateAgentHearsOnlyEachCellsNewestRound) {
+  Participant w(Options("allocator"));
+  Writer<msg::TargetAnnouncementPubSubType> writer(
+      w, topic::ALLOC_ANNOUNCE, {msg::SCHEMA_VERSION, msg::ROLE_ALLOCATOR, "allocator", 9});
+  const auto announce = [&](std::uint64_t round, const std::string& cell) {
+    msg::TargetAnnouncement a;
+    a.round_id(round);
+    a.cell_id(cell);
+    a.target_ids().push_back("t" + std::to_string(round));
+    ASSERT_TRUE(writer.Write(a));
+  };
+  announce(1, "cell1");
+  announce(2, "cell2");
+  announce(3, "cell1");
+  announce(4, "cell1");
+
+  Participant r(Options("agent"));
+  std::mutex m;
+  std::map<std::string, std::vector<std::uint64_t>> heard;
+  Reader<msg::TargetAnnouncementPubSubType> reader(
+      r, topic::ALLOC_ANNOUNCE, {msg::SCHEMA_VERSION, {msg::ROLE_ALLOCATOR}},
+      [&](const msg::TargetAnnouncement& a, const auto&) {
+        std::lock_guard<std::mutex> lock(m);
+        heard[a.cell_id().to_string()].push_back(a.round_id());
+      });
+  ASSERT_TRUE(WaitUntil([&] {
+    std::lock_guard<std::mutex> lock(m);
+    return heard.size() == 2;
+  }));
+  std::this_thread::sleep_for(300ms);  // anything older would have come with them
+  std::lock_guard<std::mutex> lock(m);
+  EXPECT_EQ(heard,
+            (std::map<std::string, std::vector<std::uint64_t>>{{"cell1", {4}}, {"cell2", {2}}}));
 }
 
 TEST_F(DdsTest, ReaderRejectsOtherSchemasRolesAndInvalidSamples) {

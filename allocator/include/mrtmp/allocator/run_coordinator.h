@@ -33,6 +33,7 @@ struct Announcement {
   std::uint64_t round_id = 0;
   std::vector<std::string> targets;
   std::vector<std::string> robots;  ///< agents invited to bid
+  std::string cell;                 ///< the work cell whose round it is ("" for one table)
 };
 
 enum class RunPhase { kWaitingForWorld, kWaitingForAgents, kAnnounced, kAllocated, kFinished };
