@@ -206,9 +206,10 @@ AgentNode::AgentNode(const CommonOptions& common, const AgentOptions& options)
         ++revision_;
         cv_.notify_all();
       },
-      nullptr, ObjectValidation);
+      nullptr, ObjectValidation, kStatesSubscriber);
   robot_reader_ = std::make_unique<dds::Reader<msg::RobotStatePubSubType>>(
-      *participant_, topic::ROBOT_STATE, from_world, [this](const msg::RobotState& r, const auto&) {
+      *participant_, topic::ROBOT_STATE, from_world,
+      [this](const msg::RobotState& r, const auto&) {
         ArmView arm;
         for (const auto& n : r.joint_names()) arm.joint_names.push_back(n.to_string());
         arm.positions = r.positions();
@@ -216,11 +217,13 @@ AgentNode::AgentNode(const CommonOptions& common, const AgentOptions& options)
         arm.held_object = r.held_object().to_string();
         arm.version = r.world_version();
         std::lock_guard<std::mutex> lock(mutex_);
+        ++arm_samples_[r.robot_id().to_string()];
         view_.UpdateArm(r.robot_id().to_string(), std::move(arm));
         view_.set_sim_time(r.sim_time());
         ++revision_;
         cv_.notify_all();
-      });
+      },
+      nullptr, nullptr, kStatesSubscriber);
   world_status_reader_ = std::make_unique<dds::Reader<msg::WorldStatusPubSubType>>(
       *participant_, topic::WORLD_STATUS, from_world,
       [this](const msg::WorldStatus& w, const auto&) {
@@ -562,6 +565,7 @@ nlohmann::json AgentNode::Report() const {
                                                           {"joints", description_->joints.size()}}
                                          : nlohmann::json()},
       {"world_status_samples", world_status_samples_},
+      {"arm_samples", arm_samples_},
       {"allocator_seen", allocator_seen_},
       {"announcements", announcements_},
       {"bids", bids_},
@@ -644,7 +648,9 @@ int AgentNode::Run(StopSignal& stop) {
           spdlog::info("have the whole scene: {} objects, digest {}, own arm at {}",
                        view_.objects_known(), digest_, fmt::join(view_.own_arm()->positions, " "));
           // Work cells: only the arms of this robot's cell can meet its arm, so only their
-          // claims are read, and only their agents need to have received this one's.
+          // claims are read, and only their agents need to have received this one's; and
+          // only this cell's arms and objects can be in its way, so from now on only their
+          // states are read (the world writes each cell's in a partition of its own).
           const Scene& scene = view_.AssembledScene();
           if (scene.tables.size() > 1 && scene.FindRobot(robot_id_)) {
             const std::string& cell = scene.CellOf(*scene.FindRobot(robot_id_));
@@ -718,6 +724,18 @@ int AgentNode::Run(StopSignal& stop) {
                      fmt::join(*narrow, ","));
       } else {
         spdlog::error("could not narrow the motion claims read to work cell {}", claim_cell_);
+      }
+      if (participant_->secure()) {
+        // The world writes every cell's states in one partition then (see WorldNode).
+        spdlog::info("work cell {}: DDS-Security: reading every cell's arm and object states",
+                     claim_cell_);
+      } else if (participant_->SetSubscriberPartitions(kStatesSubscriber,
+                                                       {"world/" + claim_cell_})) {
+        spdlog::info("work cell {}: reading the arm and object states of this cell only",
+                     claim_cell_);
+      } else {
+        spdlog::error("could not narrow the arm and object states read to work cell {}",
+                      claim_cell_);
       }
     }
   }

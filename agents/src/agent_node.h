@@ -103,6 +103,7 @@ class AgentNode : public Role {
   std::uint64_t world_version_ = 0;
   std::uint64_t last_round_ = 0;
   std::uint64_t world_status_samples_ = 0;
+  std::map<std::string, std::uint64_t> arm_samples_;  // robot states heard, per arm
   bool allocator_seen_ = false;
   bool allocator_alive_ = false;
   std::chrono::steady_clock::time_point allocator_lost_at_;
@@ -118,6 +119,8 @@ class AgentNode : public Role {
   // The robots of this robot's work cell, once the scene is known (several tables): the
   // claims reader is narrowed to them outside the lock.
   static constexpr const char* kClaimsSubscriber = "claims";
+  // The world's arm and object states, narrowed to this robot's cell once it is known.
+  static constexpr const char* kStatesSubscriber = "world_states";
   std::optional<std::vector<std::string>> claim_partitions_;
   std::string claim_cell_;
   nlohmann::json assignment_;

@@ -377,19 +377,20 @@ fdds::Topic* Participant::GetTopic(const std::string& name, fdds::TypeSupport ty
 
 std::vector<PeerInfo> Participant::Peers() const { return listener_->Peers(); }
 
-fdds::Publisher* Participant::PublisherFor(const std::string& sender) {
+fdds::Publisher* Participant::PublisherFor(const std::string& partition) {
   std::lock_guard<std::mutex> lock(topics_mutex_);
-  auto it = publishers_.find(sender);
+  auto it = publishers_.find(partition);
   if (it != publishers_.end()) return it->second;
-  // A partition name is a pattern for readers: a sender must not be one.
-  if (sender.empty() || sender.find_first_of("*?[]\\") != std::string::npos) {
-    throw std::logic_error("writer sender '" + sender + "' cannot name a DDS partition");
+  // A partition name is a pattern for readers: a sender or scope must not be one.
+  if (partition.empty() || partition.back() == '/' ||
+      partition.find_first_of("*?[]\\") != std::string::npos) {
+    throw std::logic_error("writer partition '" + partition + "' cannot name a DDS partition");
   }
   fdds::PublisherQos qos = fdds::PUBLISHER_QOS_DEFAULT;
-  qos.partition().push_back(sender.c_str());
+  qos.partition().push_back(partition.c_str());
   fdds::Publisher* publisher = participant_->create_publisher(qos);
-  if (!publisher) throw std::runtime_error("could not create the DDS publisher of " + sender);
-  publishers_[sender] = publisher;
+  if (!publisher) throw std::runtime_error("could not create the DDS publisher of " + partition);
+  publishers_[partition] = publisher;
   return publisher;
 }
 
@@ -567,18 +568,18 @@ void Participant::Reannounce(const std::string& why) {
 namespace detail {
 
 fdds::DataWriter* CreateWriter(Participant& participant, fdds::Topic* topic,
-                               const std::string& profile, const std::string& sender) {
+                               const std::string& profile, const std::string& partition) {
   fdds::DataWriterQos qos;
   if (participant.publisher()->get_datawriter_qos_from_profile(profile, qos) !=
       ReturnCode_t::RETCODE_OK) {
     throw ConfigError(participant.options().topic_profiles_file, "data_writer profile_name",
                       profile, "missing: every topic needs its data_writer profile");
   }
-  fdds::DataWriter* writer = participant.PublisherFor(sender)->create_datawriter(topic, qos);
+  fdds::DataWriter* writer = participant.PublisherFor(partition)->create_datawriter(topic, qos);
   if (!writer && participant.secure()) {
     const auto& o = participant.options();
     throw ConfigError(o.security_dir + "/permissions_" + o.security_identity + ".p7s", "publish",
-                      profile + " in partition " + sender,
+                      profile + " in partition " + partition,
                       "refused: identity '" + o.security_identity +
                           "' may not publish this topic in this partition, or its QoS is "
                           "inconsistent (see the log above)");
@@ -619,7 +620,9 @@ fdds::DataReader* CreateReader(Participant& participant, fdds::Subscriber* subsc
 std::string CheckSender(const Participant& participant, const std::string& sender,
                         const fdds::InstanceHandle_t& writer) {
   const std::vector<std::string> partitions = participant.WriterPartitions(writer);
-  if (partitions.size() == 1 && partitions.front() == sender) return {};
+  if (partitions.size() == 1 &&
+      (partitions.front() == sender || partitions.front().rfind(sender + "/", 0) == 0))
+    return {};
   if (partitions.empty()) return "written by an unknown writer (not an mrtmp one)";
   return "sender '" + sender + "' is not its writer's partition '" + partitions.front() +
          "' (written in another's name)";

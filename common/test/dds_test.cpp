@@ -325,6 +325,49 @@ TEST_F(DdsTest, ANarrowedSubscriberMatchesOnlyTheSendersItNames) {
   EXPECT_EQ(got, std::vector<std::string>{"r1"});
 }
 
+// A writer in a scope of its sender ("world/cell1") is its sender's: every reader accepts
+// it, and a reader narrowed to the scope gets nothing of the sender's other scopes. A
+// sender's scope is not another sender's: "r1" cannot write in "world/...".
+TEST_F(DdsTest, AScopedWritersSamplesAreItsSendersAndNarrowToTheScope) {
+  Participant w(Options("world"));
+  Participant p(Options("agent"));
+  const Identity world{msg::SCHEMA_VERSION, msg::ROLE_WORLD, "world", 5};
+  std::mutex m;
+  std::vector<std::string> all, cell1;
+  const auto record = [&](std::vector<std::string>& into) {
+    return [&](const msg::AgentStatus& s, const auto&) {
+      std::lock_guard<std::mutex> lock(m);
+      into.push_back(s.robot_id().to_string());
+    };
+  };
+  Reader<msg::AgentStatusPubSubType> every(p, topic::AGENT_STATUS, {msg::SCHEMA_VERSION, {}},
+                                           record(all));
+  Reader<msg::AgentStatusPubSubType> narrowed(p, topic::AGENT_STATUS, {msg::SCHEMA_VERSION, {}},
+                                              record(cell1), {}, {}, "cell");
+  Writer<msg::AgentStatusPubSubType> one(w, topic::AGENT_STATUS, world, "cell1");
+  Writer<msg::AgentStatusPubSubType> two(w, topic::AGENT_STATUS, world, "cell2");
+  ASSERT_TRUE(WaitUntil([&] { return one.matched() == 2 && two.matched() == 2; }));
+  ASSERT_TRUE(p.SetSubscriberPartitions("cell", {"world/cell1"}));
+  ASSERT_TRUE(WaitUntil([&] { return one.matched() == 2 && two.matched() == 1; }));
+  msg::AgentStatus s1, s2;
+  s1.robot_id("r1");
+  s2.robot_id("r3");
+  ASSERT_TRUE(one.Write(s1));
+  ASSERT_TRUE(two.Write(s2));
+  ASSERT_TRUE(WaitUntil([&] { return every.accepted() == 2 && narrowed.accepted() == 1; }));
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  {
+    std::lock_guard<std::mutex> lock(m);
+    EXPECT_EQ(all, (std::vector<std::string>{"r1", "r3"}));
+    EXPECT_EQ(cell1, std::vector<std::string>{"r1"});
+  }
+  EXPECT_EQ(detail::CheckSender(p, "world", one.get()->get_instance_handle()), "");
+  EXPECT_NE(detail::CheckSender(p, "r1", one.get()->get_instance_handle()), "");
+  EXPECT_NE(detail::CheckSender(p, "worl", one.get()->get_instance_handle()), "");
+  EXPECT_THROW(Writer<msg::AgentStatusPubSubType>(w, topic::AGENT_STATUS, world, "cell*"),
+               std::logic_error);
+}
+
 // Only the writer of an instance's last sample can end it: r2's agent disposing r1's key
 // (after writing it, which readers refuse) ends nothing; r1's own disposal does.
 // (mrtmp's roles never dispose; they end instances by leaving.)

@@ -205,6 +205,22 @@ TEST(LauncherTest, TwoWorkCellsServedByOneAllocator) {
             std::string::npos);
   EXPECT_NE(out.output.find("[agent r4] work cell cell2: reading the motion claims of r3,r4 only"),
             std::string::npos);
+  // And, once it has the whole scene, the arm and object states of its own cell only: an
+  // arm of the other cell (each cell's picker moves for seconds) is heard a few times
+  // before that, where its own agent hears all of its motion.
+  EXPECT_NE(out.output.find("[agent r3] work cell cell2: reading the arm and object states of "
+                            "this cell only"),
+            std::string::npos);
+  const auto heard = [&](const std::string& agent, const std::string& arm) {
+    const json& counts = ProcessReport(run, "agent " + agent).at("received").at("arm_samples");
+    return counts.contains(arm) ? counts.at(arm).get<double>() : 0.0;
+  };
+  for (const std::string agent : {"r1", "r2", "r3", "r4"}) {
+    for (const std::string arm : {"r1", "r2", "r3", "r4"}) {
+      if (scene.CellOf(*scene.FindRobot(agent)) == scene.CellOf(*scene.FindRobot(arm))) continue;
+      EXPECT_LT(heard(agent, arm), heard(arm, arm) / 2 + 3) << agent << " heard " << arm;
+    }
+  }
 }
 
 TEST(LauncherTest, SceneFileWithChosenTargets) {
@@ -239,6 +255,28 @@ TEST(LauncherTest, ASecureRunPicksEveryTarget) {
     EXPECT_TRUE(std::filesystem::exists(dir + "/security/" + f)) << f;
   }
   EXPECT_NE(out.output.find("DDS-Security on"), std::string::npos) << out.output;
+}
+
+// Work cells under DDS-Security: every cell picks its target. The agents read every cell's
+// arm and object states there (a second writer of a topic in a partition of its own did
+// not reach them under Fast DDS 2.9's security).
+TEST(LauncherTest, ASecureRunOfTwoWorkCellsPicksEveryTarget) {
+  const DomainLock domain = DomainLock::Acquire();
+  const std::string dir = FreshDir();
+  const Outcome out = RunCommand(
+      Bin("mrtmp"),
+      RunArgs(domain, dir, {"--secure", "--cells", "2", "--objects", "4", "--num-targets", "1"}));
+  ASSERT_EQ(out.status, 0) << out.output;
+  const json run = ReadJson(dir + "/report.json");
+  ExpectHealthyRun(run, {"r1", "r2", "r3", "r4"});
+  EXPECT_NE(out.output.find("[agent r1] work cell cell1: reading the motion claims of r1,r2 only"),
+            std::string::npos)
+      << out.output;
+  EXPECT_NE(out.output.find("[agent r1] work cell cell1: DDS-Security: reading every cell's arm "
+                            "and object states"),
+            std::string::npos)
+      << out.output;
+  EXPECT_EQ(out.output.find("could not narrow"), std::string::npos) << out.output;
 }
 
 // A run that waits for an agent nobody starts, to be interrupted.

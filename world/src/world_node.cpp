@@ -141,10 +141,22 @@ WorldNode::WorldNode(const CommonOptions& common, const WorldOptions& options)
       dds::ParticipantOptionsFor(common, "mrtmp-world", dds::SecurityIdentity("world")));
   scene_writer_ = std::make_unique<dds::Writer<msg::SceneInfoPubSubType>>(
       *participant_, topic::WORLD_SCENE, identity_);
-  object_writer_ = std::make_unique<dds::Writer<msg::ObjectStatePubSubType>>(
-      *participant_, topic::WORLD_OBJECT, identity_);
-  robot_writer_ = std::make_unique<dds::Writer<msg::RobotStatePubSubType>>(
-      *participant_, topic::ROBOT_STATE, identity_);
+  {
+    const Scene& scene = state_->scene();
+    // Under DDS-Security (Fast DDS 2.9) the samples of a second writer of one topic, in a
+    // partition of its own, never reached the agents: one writer there, read by all.
+    const bool cells = scene.tables.size() > 1 && !participant_->secure();
+    for (const auto& r : state_->objects()) {
+      const SceneObject* o = scene.FindObject(r.object.id);
+      const std::string cell =
+          cells && o ? scene.NearestTable(o->X_WO.translation().head<2>()).id : std::string();
+      object_writers_.Add(*participant_, topic::WORLD_OBJECT, identity_, cell);
+    }
+    for (const auto& r : state_->robots()) {
+      const std::string cell = cells ? scene.CellOf(r.robot) : std::string();
+      robot_writers_.Add(*participant_, topic::ROBOT_STATE, identity_, cell);
+    }
+  }
   status_writer_ = std::make_unique<dds::Writer<msg::WorldStatusPubSubType>>(
       *participant_, topic::WORLD_STATUS, identity_);
   result_writer_ = std::make_unique<dds::Writer<msg::ExecutionResultPubSubType>>(
@@ -283,7 +295,7 @@ void WorldNode::PublishObject(std::size_t i) {
   m.safe_slot(r.safe_slot);
   m.is_target(r.is_target);
   m.world_version(r.version);
-  if (!object_writer_->Write(m)) spdlog::error("could not publish object {}", r.object.id);
+  if (!object_writers_.of[i]->Write(m)) spdlog::error("could not publish object {}", r.object.id);
 }
 
 void WorldNode::PublishRobot(std::size_t i) {
@@ -310,7 +322,7 @@ void WorldNode::PublishRobot(std::size_t i) {
   m.active_request(r.active_request);
   m.world_version(r.version);
   m.sim_time(sim_->time());
-  if (!robot_writer_->Write(m)) spdlog::error("could not publish robot {}", r.robot.id);
+  if (!robot_writers_.of[i]->Write(m)) spdlog::error("could not publish robot {}", r.robot.id);
 }
 
 void WorldNode::PublishStatus() {
@@ -531,8 +543,8 @@ nlohmann::json WorldNode::Report() const {
   for (const auto& rr : state_->robots()) robots.push_back(rr.robot.id);
   r["robots"] = robots;
   r["published"] = {{topic::WORLD_SCENE, scene_writer_->written()},
-                    {topic::WORLD_OBJECT, object_writer_->written()},
-                    {topic::ROBOT_STATE, robot_writer_->written()},
+                    {topic::WORLD_OBJECT, object_writers_.written()},
+                    {topic::ROBOT_STATE, robot_writers_.written()},
                     {topic::WORLD_STATUS, status_writer_->written()},
                     {topic::EXEC_RESULT, result_writer_->written()},
                     {topic::WORLD_CONTACT, contact_writer_->written()}};

@@ -107,8 +107,27 @@ class WorldNode : public Role {
   dds::Identity identity_;
   std::unique_ptr<dds::Participant> participant_;
   std::unique_ptr<dds::Writer<msg::SceneInfoPubSubType>> scene_writer_;
-  std::unique_ptr<dds::Writer<msg::ObjectStatePubSubType>> object_writer_;
-  std::unique_ptr<dds::Writer<msg::RobotStatePubSubType>> robot_writer_;
+  // The objects' and arms' states: with several tables, one writer per work cell (partition
+  // "world/<cell>"), so that each agent can read its own cell's only; one writer otherwise.
+  template <class PubSubType>
+  struct CellWriters {
+    std::map<std::string, std::unique_ptr<dds::Writer<PubSubType>>> by_cell;
+    std::vector<dds::Writer<PubSubType>*> of;  // by object or robot index
+    // The next object's or robot's writer: its cell's ("" for a single table).
+    void Add(dds::Participant& participant, const std::string& topic, const dds::Identity& identity,
+             const std::string& cell) {
+      auto& w = by_cell[cell];
+      if (!w) w = std::make_unique<dds::Writer<PubSubType>>(participant, topic, identity, cell);
+      of.push_back(w.get());
+    }
+    std::uint64_t written() const {
+      std::uint64_t n = 0;
+      for (const auto& [cell, w] : by_cell) n += w->written();
+      return n;
+    }
+  };
+  CellWriters<msg::ObjectStatePubSubType> object_writers_;
+  CellWriters<msg::RobotStatePubSubType> robot_writers_;
   std::unique_ptr<dds::Writer<msg::WorldStatusPubSubType>> status_writer_;
   std::unique_ptr<dds::Writer<msg::ExecutionResultPubSubType>> result_writer_;
   std::unique_ptr<dds::Writer<msg::CollisionEventPubSubType>> contact_writer_;

@@ -10,8 +10,10 @@
 /// mrtmp::msg::Header), so this library does not depend on the generated code.
 ///
 /// Who wrote a sample: every Writer publishes in the DDS partition named after its sender
-/// (the header's `sender`), and every Reader rejects a sample whose header names another
-/// sender than its writer's partition. With DDS-Security (deploy/security) the
+/// (the header's `sender`), or in a scope of it ("<sender>/<scope>", so that readers may
+/// narrow to one scope: the world writes each work cell's states in "world/<cell>"), and
+/// every Reader rejects a sample whose header names another sender than its writer's
+/// partition. With DDS-Security (deploy/security) the
 /// permissions bind each partition to one certificate, so a process cannot speak for
 /// another: an agent's certificate may publish only in its robot's partition.
 ///
@@ -101,8 +103,9 @@ class Participant {
 
   fdds::DomainParticipant* get() const { return participant_; }
   fdds::Publisher* publisher() const { return publisher_; }
-  /// The publisher of partition `sender`, created on first use.
-  fdds::Publisher* PublisherFor(const std::string& sender);
+  /// The publisher of partition `partition` (a sender, or "<sender>/<scope>"), created on
+  /// first use.
+  fdds::Publisher* PublisherFor(const std::string& partition);
   /// True when the participant authenticates with DDS-Security.
   bool secure() const { return !options_.security_dir.empty(); }
   fdds::Subscriber* subscriber() const { return subscriber_; }
@@ -218,8 +221,9 @@ class HardenedType : public PubSubType {
 
 namespace detail {
 fdds::DataWriter* CreateWriter(Participant& participant, fdds::Topic* topic,
-                               const std::string& profile, const std::string& sender);
-/// Empty when a sample's header names its writer's partition, else why not.
+                               const std::string& profile, const std::string& partition);
+/// Empty when a sample's header names its writer's partition (or the partition is a scope
+/// of it), else why not.
 std::string CheckSender(const Participant& participant, const std::string& sender,
                         const fdds::InstanceHandle_t& writer);
 fdds::DataReader* CreateReader(Participant& participant, fdds::Subscriber* subscriber,
@@ -234,16 +238,22 @@ class Writer {
  public:
   using Msg = typename PubSubType::type;
 
-  Writer(Participant& participant, const std::string& topic, Identity identity)
-      : participant_(participant), topic_name_(topic), identity_(std::move(identity)) {
+  /// `scope` non-empty: the writer publishes in partition "<sender>/<scope>" (see the file
+  /// comment); it must not be a partition pattern.
+  Writer(Participant& participant, const std::string& topic, Identity identity,
+         const std::string& scope = {})
+      : participant_(participant),
+        topic_name_(topic),
+        identity_(std::move(identity)),
+        partition_(scope.empty() ? identity_.sender : identity_.sender + "/" + scope) {
     fdds::Topic* t = participant.GetTopic(topic, fdds::TypeSupport(new HardenedType<PubSubType>()));
-    writer_ = detail::CreateWriter(participant, t, topic, identity_.sender);
-    participant.AddLocalWriter(writer_, identity_.sender);
+    writer_ = detail::CreateWriter(participant, t, topic, partition_);
+    participant.AddLocalWriter(writer_, partition_);
   }
   ~Writer() {
     participant_.RemoveLocalWriter(writer_);  // no longer re-announced (Participant::Watch)
     const auto guid = writer_->guid();
-    participant_.PublisherFor(identity_.sender)->delete_datawriter(writer_);
+    participant_.PublisherFor(partition_)->delete_datawriter(writer_);
     // Its samples still queued in readers of this process keep their sender until now.
     participant_.ForgetWriterPartitions(guid);
   }
@@ -299,6 +309,7 @@ class Writer {
   Participant& participant_;
   std::string topic_name_;
   Identity identity_;
+  std::string partition_;
   fdds::DataWriter* writer_ = nullptr;
   std::atomic<std::uint64_t> seq_{0};
 };
