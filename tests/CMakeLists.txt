@@ -57,7 +57,9 @@ add_dependencies(mrtmp-fault mrtmp mrtmp-world mrtmp-allocator mrtmp-agent)
 add_test(NAME fault_suite
   COMMAND ${PROJECT_SOURCE_DIR}/deploy/run-isolated.sh $<TARGET_FILE:mrtmp-fault>
           --json ${CMAKE_CURRENT_BINARY_DIR}/fault_suite.json)
-set_tests_properties(fault_suite PROPERTIES TIMEOUT 900)
+# COST: the longest tests start first (a fresh build has no timings of its own), so that
+# with two jobs the rest fill in beside them instead of waiting for them at the end.
+set_tests_properties(fault_suite PROPERTIES TIMEOUT 900 COST 500)
 
 # Fuzz targets (tests/fuzz): scene and domain parsers, and every topic's samples through
 # the decoder and the message validators. A clang build with MRTMP_FUZZ=ON makes them
@@ -96,6 +98,6 @@ endif()
 # itself: it runs this build's system_test and mrtmp-fault against those roles.
 if(NOT MRTMP_SANITIZE AND NOT MRTMP_FUZZ)
   add_test(NAME tsan_multiprocess COMMAND ${PROJECT_SOURCE_DIR}/deploy/tsan.sh run)
-  set_tests_properties(tsan_multiprocess PROPERTIES TIMEOUT 1200 SKIP_RETURN_CODE 77
+  set_tests_properties(tsan_multiprocess PROPERTIES TIMEOUT 1200 COST 300 SKIP_RETURN_CODE 77
                        ENVIRONMENT "TSAN_BUILD_DIR=${CMAKE_BINARY_DIR}/tsan;BUILD_DIR=${CMAKE_BINARY_DIR}")
 endif()
