@@ -120,16 +120,20 @@ set(MRTMP_IDL_TYPE_FILES common world execution allocation motion run)
 set(MRTMP_IDL_OUT ${CMAKE_BINARY_DIR}/generated/mrtmp/msg)
 set(idl_inputs ${CMAKE_SOURCE_DIR}/idl/topics.idl)
 set(idl_sources ${MRTMP_IDL_OUT}/topics.cxx)
+# The headers too: an .idl change regenerates them, and only a declared output makes ninja
+# rebuild what includes them after the generation (not before it).
+set(idl_headers ${MRTMP_IDL_OUT}/topics.h)
 set(idl_type_sources "")
 foreach(name IN LISTS MRTMP_IDL_TYPE_FILES)
   list(APPEND idl_inputs ${CMAKE_SOURCE_DIR}/idl/${name}.idl)
   list(APPEND idl_type_sources ${MRTMP_IDL_OUT}/${name}.cxx)
   list(APPEND idl_sources ${MRTMP_IDL_OUT}/${name}.cxx ${MRTMP_IDL_OUT}/${name}PubSubTypes.cxx)
+  list(APPEND idl_headers ${MRTMP_IDL_OUT}/${name}.h ${MRTMP_IDL_OUT}/${name}PubSubTypes.h)
 endforeach()
 # -cs: case-sensitive names, so a member may be named like its type (Pose pose). The
 # generated decoders are then hardened (deploy/harden_generated.pl).
 add_custom_command(
-  OUTPUT ${idl_sources}
+  OUTPUT ${idl_sources} ${idl_headers}
   COMMAND ${CMAKE_COMMAND} -E make_directory ${MRTMP_IDL_OUT}
   COMMAND ${FASTDDSGEN} -cs -replace -d ${MRTMP_IDL_OUT} ${idl_inputs} > ${MRTMP_IDL_OUT}/fastddsgen.log
   COMMAND perl ${CMAKE_SOURCE_DIR}/deploy/harden_generated.pl ${idl_type_sources}
@@ -150,7 +154,7 @@ file(WRITE ${MRTMP_IDL_OUT}/topic_list.h.in
   "inline constexpr const char* kAll[] = {\n${MRTMP_TOPIC_LIST}};\n}  // namespace mrtmp::topic\n")
 configure_file(${MRTMP_IDL_OUT}/topic_list.h.in ${MRTMP_IDL_OUT}/topic_list.h COPYONLY)
 
-add_library(mrtmp_idl ${idl_sources})
+add_library(mrtmp_idl ${idl_sources} ${idl_headers})
 add_library(mrtmp::idl ALIAS mrtmp_idl)
 # Generated code is not ours to keep warning-free.
 target_compile_options(mrtmp_idl PRIVATE -w)

@@ -33,9 +33,15 @@ void TaskBook::Finish(const AllocatedTask& t, bool success) {
   finished_.insert(key);
   if (success) {
     failed_.erase(key);
-  } else {
-    failed_[key] = t.epoch;
+    return;
   }
+  // A newer allocation that still held the task while it ran was made before the failure
+  // was known: only one newer than that answers it.
+  std::uint64_t epoch = t.epoch;
+  for (const auto& a : tasks_) {
+    if (Key(a) == key) epoch = std::max(epoch, a.epoch);
+  }
+  failed_[key] = epoch;
 }
 
 bool TaskBook::Holds(const Task& t) const {
@@ -46,12 +52,6 @@ bool TaskBook::Holds(const Task& t) const {
 
 void TaskBook::ForgetEpochs() {
   for (auto& [key, epoch] : failed_) epoch = 0;
-  for (auto it = finished_.begin(); it != finished_.end();) {
-    it = it->rfind("clear/", 0) == 0 ? finished_.erase(it) : std::next(it);
-  }
-  for (auto it = failed_.begin(); it != failed_.end();) {
-    it = it->first.rfind("clear/", 0) == 0 ? failed_.erase(it) : std::next(it);
-  }
 }
 
 }  // namespace mrtmp::agents

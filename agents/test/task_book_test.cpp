@@ -80,17 +80,35 @@ TEST(TaskBookTest, HoldsTellsWhetherATaskIsStillThisRobots) {
   EXPECT_FALSE(book.Holds(pick_t1));
 }
 
-// A restarted allocator numbers its epochs from 1 again: its first allocation retries what
-// failed under the old one, and asks its clearing afresh.
-TEST(TaskBookTest, ANewAllocatorsEpochsStartAgain) {
+// The cell allocated again (epoch 5, still holding t1 for this robot) while the pick of
+// epoch 3 ran, and then the pick failed: epoch 5 did not know of the failure, so another
+// cell's merge that carries it does not retry it; epoch 6 does.
+TEST(TaskBookTest, AnAllocationMadeWhileTheTaskRanDoesNotAnswerItsFailure) {
   TaskBook book;
-  book.Assign({Clear("t2", {"o1"}, 1), Pick("t1", 7)});
+  book.Assign({Pick("t1", 3)});
+  const AllocatedTask running = *book.Next();
+  book.Assign({Pick("t1", 5)});
+  book.Finish(running, false);
+  book.Assign({Pick("t1", 5)});
+  EXPECT_EQ(NextKey(book), "none");
+  book.Assign({Pick("t1", 6)});
+  EXPECT_EQ(NextKey(book), "pick/t1");
+}
+
+// A restarted allocator: resumed from its journal, it hands out the allocation it had under
+// the same epoch (the clearing done is not done again, the failed pick is retried); a
+// fresh one counts from 1 (its first allocation retries what failed).
+TEST(TaskBookTest, ANewAllocatorRetriesWhatFailedAndKeepsWhatWasCleared) {
+  TaskBook book;
+  book.Assign({Clear("t2", {"o1"}, 7), Pick("t1", 7)});
   book.Finish(*book.Next(), true);
   book.Finish(*book.Next(), false);
   book.ForgetEpochs();
-  book.Assign({Clear("t2", {"o1"}, 1), Pick("t1", 1)});
-  EXPECT_EQ(NextKey(book), "clear/1/t2");
-  book.Finish(*book.Next(), true);
+  book.Assign({Clear("t2", {"o1"}, 7), Pick("t1", 7)});
+  EXPECT_EQ(NextKey(book), "pick/t1");
+  book.Finish(*book.Next(), false);
+  book.ForgetEpochs();
+  book.Assign({Pick("t1", 1)});
   EXPECT_EQ(NextKey(book), "pick/t1");
 }
 

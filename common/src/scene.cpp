@@ -277,18 +277,26 @@ class Validator {
 
   void CheckIds() {
     std::set<std::string> bodies, robots, regions;
+    const auto plain = [](const std::string& id) {
+      return std::all_of(id.begin(), id.end(), [](unsigned char c) {
+        return std::isalnum(c) || c == '_' || c == '-' || c == '.';
+      });
+    };
     for (const auto& t : scene_.tables) {
       CheckId(t.id, TableField(t), bodies, "table/object/fixture");
+      // With several tables, a table id names its work cell's DDS partition of the world's
+      // states ("world/<cell>").
+      if (scene_.tables.size() > 1 && !t.id.empty() && !plain(t.id)) {
+        Add(TableField(t) + ".id", t.id,
+            "the ids of several tables take only letters, digits, '_', '-' and '.'");
+      }
     }
     for (const auto& o : scene_.objects) CheckId(o.id, o.origin.field, bodies, "object/fixture");
     for (const auto& f : scene_.fixtures) CheckId(f.id, f.origin.field, bodies, "object/fixture");
     for (const auto& r : scene_.robots) {
       CheckId(r.id, r.origin.field, robots, "robot");
       // A robot id names its agent's DDS partition and certificate (deploy/security).
-      const bool plain = std::all_of(r.id.begin(), r.id.end(), [](unsigned char c) {
-        return std::isalnum(c) || c == '_' || c == '-' || c == '.';
-      });
-      if (!r.id.empty() && !plain) {
+      if (!r.id.empty() && !plain(r.id)) {
         Add(r.origin.field + ".id", r.id, "robot ids take only letters, digits, '_', '-' and '.'");
       }
     }

@@ -235,6 +235,13 @@ TEST(SceneTest, RobotIdsArePlainNames) {
                 "robot ids take only letters");
 }
 
+// The id of one of several tables names its work cell's DDS partition of the world's states.
+TEST(SceneTest, WorkCellIdsArePlainNames) {
+  std::string text = TwoCells();
+  text.replace(text.find("id: east"), 8, "id: \"e*st\"");
+  ExpectProblem(text, "tables[1].id", "e*st", "the ids of several tables take only letters");
+}
+
 TEST(SceneTest, NanAndInfAreRejected) {
   ExpectProblem(Mutate("position: [0.2, 0, 0.81]", "position: [.nan, 0, 0.81]"),
                 "objects[1].pose.position[0]", ".nan", "must be a finite number");

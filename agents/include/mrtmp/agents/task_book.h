@@ -35,13 +35,15 @@ class TaskBook {
   void Assign(std::vector<AllocatedTask> tasks);
   /// The first task of the share neither done nor given up, or null.
   const AllocatedTask* Next() const;
-  /// The task ran to its end: done, or given up (`success` false).
+  /// The task ran to its end: done, or given up (`success` false). A task given up is
+  /// tried again only for an item newer than any that held it meanwhile.
   void Finish(const AllocatedTask& t, bool success);
   /// Whether the share still holds a task of this kind for this target (a newer allocation
   /// may have given it to another robot).
   bool Holds(const Task& t) const;
-  /// A new allocator counts its epochs from 1 again: what failed under the old one may be
-  /// tried again by the first item of the new one, and clearing tasks are asked afresh.
+  /// A new allocator: one resumed from its journal hands out the allocation it had under
+  /// the same epoch, a fresh one counts from 1 again. Either way what failed under the old
+  /// one is tried again when the new one hands it out; a clearing task done stays done.
   void ForgetEpochs();
 
   /// "pick/<target>" or "clear/<epoch>/<target>": a pick is the target's, once done; a
