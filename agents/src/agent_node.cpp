@@ -1136,7 +1136,7 @@ void AgentNode::CheckWorker() {
   for (int i = 0; i < 200 && !lock.try_lock(); ++i)
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   if (lock.owns_lock()) {
-    failure_ = why + (current_task_.empty() ? "" : " (it was on " + current_task_ + ")");
+    failure_ = why + (current_ ? " (it was on " + TaskBook::Key(*current_) + ")" : "");
     activity_ = msg::AGENT_FAILED;
     ++revision_;
     msg::AgentStatus status = StatusMessage();
@@ -1176,7 +1176,6 @@ void AgentNode::Work(StopSignal& stop) {
     WaitWhileHung(stop, "worker", true);
     Pulse();
     std::optional<AllocatedTask> allocated;
-    std::string task_key;  // for the logs, read under the lock (the epoch may change)
     {
       std::unique_lock<std::mutex> lock(mutex_);
       cv_.wait_for(lock, std::chrono::milliseconds(200));
@@ -1205,13 +1204,12 @@ void AgentNode::Work(StopSignal& stop) {
       if (!motion) continue;
       if (const AllocatedTask* t = book_.Next()) allocated = *t;
       if (!allocated) continue;
-      current_task_ = TaskBook::Key(*allocated);
-      task_key = current_task_;
       current_ = allocated;
       activity_ = msg::AGENT_PLANNING;
       ++revision_;
     }
     const Task* next = &allocated->task;
+    const std::string task_key = TaskBook::Key(*allocated);  // for the logs
     spdlog::info("task: {} {}", next->kind == Task::Kind::kPick ? "pick" : "clear for",
                  next->target);
     PublishProgress(*next, msg::TASK_ACTIVE, 0, {}, "");
@@ -1243,7 +1241,6 @@ void AgentNode::Work(StopSignal& stop) {
         // A newer allocation gave the task to another robot (this agent was cut off, or
         // stopped, meanwhile): it is theirs now; this one goes on with its own.
         spdlog::warn("{}: allocated elsewhere now; dropped", task_key);
-        current_task_.clear();
         current_.reset();
         activity_ = msg::AGENT_READY;
         ++revision_;
@@ -1280,7 +1277,6 @@ void AgentNode::Work(StopSignal& stop) {
       spdlog::warn("{}: failed: {}", task_key, out.reason);
     }
     std::lock_guard<std::mutex> lock(mutex_);
-    current_task_.clear();
     current_.reset();
     activity_ = msg::AGENT_READY;
     ++revision_;

@@ -133,8 +133,7 @@ class AgentNode : public Role {
   // The TMP loop's state.
   task::Domain domain_;
   std::shared_ptr<const RobotModel> model_;  // immutable: shared by both threads
-  TaskBook book_;             // this robot's share of the allocation, and what was run
-  std::string current_task_;  // TaskBook::Key of the task being run
+  TaskBook book_;  // this robot's share of the allocation, and what was run
   // The task being run, to tell when a newer allocation took it away.
   std::optional<AllocatedTask> current_;
   bool world_alive_ = false, world_seen_ = false;  // its status heartbeat is there

@@ -11,12 +11,16 @@ CellRuns::CellRuns(RunCoordinator::Options options) : options_(options) {
   Add("");
 }
 
-RunCoordinator& CellRuns::Add(const std::string& name) {
+std::unique_ptr<RunCoordinator> CellRuns::Make(const std::string& name) const {
   RunCoordinator::Options o = options_;
   // A cell done while others still work may get targets again; alone, its end is the run's.
   o.reopen = !name.empty();
+  return std::make_unique<RunCoordinator>(o);
+}
+
+RunCoordinator& CellRuns::Add(const std::string& name) {
   auto& c = cells_[name];
-  c = std::make_unique<RunCoordinator>(o);
+  c = Make(name);
   c->ShareCounters(&counters_);
   return *c;
 }
@@ -254,9 +258,7 @@ void CellRuns::Restore(const nlohmann::json& state, double now) {
         state.at("work_cells").at("objects").get<std::map<std::string, std::string>>();
     counters = {state.at("round_id"), state.at("epoch")};
     for (const auto& [name, s] : state.at("cells").items()) {
-      RunCoordinator::Options o = options_;
-      o.reopen = true;
-      auto c = std::make_unique<RunCoordinator>(o);
+      auto c = Make(name);
       c->Restore(s, now);
       counters.round = std::max(counters.round, c->round_id());
       counters.epoch = std::max(counters.epoch, c->epoch());

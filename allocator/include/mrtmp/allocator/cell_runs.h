@@ -108,6 +108,7 @@ class CellRuns {
   const RunCoordinator& cell(const std::string& name) const { return *cells_.at(name); }
 
  private:
+  std::unique_ptr<RunCoordinator> Make(const std::string& name) const;
   RunCoordinator& Add(const std::string& name);
   /// The coordinator of the cell `cell_of` gives `id` (with one cell: that one), or null.
   RunCoordinator* InCell(const std::map<std::string, std::string>& cell_of, const std::string& id);
