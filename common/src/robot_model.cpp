@@ -115,30 +115,68 @@ RobotModel::RobotModel(const RobotDescription& description) : description_(descr
   const auto extent = [](const LinkGeometry& g) {
     return g.X_LG.translation().norm() + BoundingRadius(g);
   };
+  // Depth-first over a subtree, accumulating the distance bound from its joint.
+  std::function<double(int, double)> farthest = [&](int link, double d) {
+    double best = 0;
+    for (const auto& g : links_[link].collisions) best = std::max(best, d + extent(g));
+    for (const auto& child : joints_) {
+      if (child.parent_link != link) continue;
+      double travel = 0;
+      if (child.type == ModelJoint::Type::kPrismatic && child.q_index >= 0) {
+        const auto& dj = description_.joints[child.q_index];
+        travel = std::abs(child.multiplier) * std::max(std::abs(dj.lower), std::abs(dj.upper)) +
+                 std::abs(child.offset);
+      }
+      best =
+          std::max(best, farthest(child.child_link, d + child.X_PJ.translation().norm() + travel));
+    }
+    return best;
+  };
   for (std::size_t ji = 0; ji < joints_.size(); ++ji) {
     const ModelJoint& j = joints_[ji];
     if (j.q_index < 0) continue;
-    // Depth-first over the subtree, accumulating the distance bound from this joint.
-    std::function<double(int, double)> farthest = [&](int link, double d) {
-      double best = 0;
-      for (const auto& g : links_[link].collisions) best = std::max(best, d + extent(g));
-      for (const auto& child : joints_) {
-        if (child.parent_link != link) continue;
-        double travel = 0;
-        if (child.type == ModelJoint::Type::kPrismatic && child.q_index >= 0) {
-          const auto& dj = description_.joints[child.q_index];
-          travel = std::abs(child.multiplier) * std::max(std::abs(dj.lower), std::abs(dj.upper)) +
-                   std::abs(child.offset);
-        }
-        best = std::max(best,
-                        farthest(child.child_link, d + child.X_PJ.translation().norm() + travel));
-      }
-      return best;
-    };
     const double contribution = j.type == ModelJoint::Type::kPrismatic
                                     ? std::abs(j.multiplier)
                                     : std::abs(j.multiplier) * farthest(j.child_link, 0);
     motion_radii_[j.q_index] += contribution;
+  }
+  // Reach: links hung from the root by fixed joints have one pose; below the moving joints
+  // those hang from, the same distance bound as above.
+  std::vector<Pose> X_BF(links_.size(), Pose::Identity());
+  std::vector<bool> fixed(links_.size(), false);
+  for (std::size_t i = 0; i < links_.size(); ++i) {
+    const ModelLink& l = links_[i];
+    if (l.parent < 0) {
+      fixed[i] = true;
+    } else if (fixed[l.parent] && joints_[l.joint].type == ModelJoint::Type::kFixed) {
+      fixed[i] = true;
+      X_BF[i] = X_BF[l.parent] * joints_[l.joint].X_PJ;
+    }
+  }
+  std::vector<const ModelJoint*> first;
+  for (const auto& j : joints_) {
+    if (j.type != ModelJoint::Type::kFixed && fixed[j.parent_link]) first.push_back(&j);
+  }
+  if (first.size() == 1 && first[0]->type == ModelJoint::Type::kRevolute) {
+    reach_.p_B = (X_BF[first[0]->parent_link] * first[0]->X_PJ).translation();
+  }
+  for (std::size_t i = 0; i < links_.size(); ++i) {
+    if (!fixed[i]) continue;
+    for (const auto& g : links_[i].collisions) {
+      reach_.radius = std::max(
+          reach_.radius, (X_BF[i] * g.X_LG.translation() - reach_.p_B).norm() + BoundingRadius(g));
+    }
+  }
+  for (const ModelJoint* j : first) {
+    double travel = 0;
+    if (j->type == ModelJoint::Type::kPrismatic) {
+      const auto& dj = description_.joints[j->q_index];
+      travel = std::abs(j->multiplier) * std::max(std::abs(dj.lower), std::abs(dj.upper)) +
+               std::abs(j->offset);
+    }
+    const Eigen::Vector3d o = (X_BF[j->parent_link] * j->X_PJ).translation();
+    reach_.radius =
+        std::max(reach_.radius, (o - reach_.p_B).norm() + travel + farthest(j->child_link, 0));
   }
   lower_.resize(n);
   upper_.resize(n);

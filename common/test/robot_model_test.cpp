@@ -29,10 +29,12 @@ TEST(RobotModelTest, PandaTree) {
   EXPECT_EQ(panda.links()[panda.links()[tcp].parent].name, "panda_hand");
   // Capsules are a cylinder and two spheres; fingers are boxes.
   EXPECT_EQ(panda.links()[panda.LinkIndex("panda_link1")].collisions.size(), 3u);
-  EXPECT_EQ(panda.links()[panda.LinkIndex("panda_leftfinger")].collisions[0].kind, LinkGeometry::Kind::kBox);
+  EXPECT_EQ(panda.links()[panda.LinkIndex("panda_leftfinger")].collisions[0].kind,
+            LinkGeometry::Kind::kBox);
   EXPECT_EQ(panda.LinkIndex("nope"), -1);
   // Parents come before children.
-  for (std::size_t i = 1; i < panda.links().size(); ++i) EXPECT_LT(panda.links()[i].parent, static_cast<int>(i));
+  for (std::size_t i = 1; i < panda.links().size(); ++i)
+    EXPECT_LT(panda.links()[i].parent, static_cast<int>(i));
 }
 
 // Check values of panda-facts.md (Franka's published kinematics).
@@ -41,14 +43,16 @@ TEST(RobotModelTest, ForwardKinematicsMatchesThePublishedValues) {
   const int flange = panda.LinkIndex("panda_link8");
   const int tcp = panda.LinkIndex("panda_hand_tcp");
   const Pose zero = panda.LinkPose(Q({0, 0, 0, 0, 0, 0, 0, 0}), flange);
-  EXPECT_TRUE(zero.translation().isApprox(Eigen::Vector3d(0.088, 0, 0.926), 1e-9)) << zero.translation().transpose();
+  EXPECT_TRUE(zero.translation().isApprox(Eigen::Vector3d(0.088, 0, 0.926), 1e-9))
+      << zero.translation().transpose();
 
   const Eigen::VectorXd ready = Q({0, -M_PI / 4, 0, -3 * M_PI / 4, 0, M_PI / 2, M_PI / 4, 0.04});
   const Pose X_flange = panda.LinkPose(ready, flange);
   const Pose X_tcp = panda.LinkPose(ready, tcp);
   EXPECT_NEAR((X_flange.translation() - Eigen::Vector3d(0.3069, 0, 0.5903)).norm(), 0, 1e-4);
   EXPECT_NEAR((X_tcp.translation() - Eigen::Vector3d(0.3069, 0, 0.4869)).norm(), 0, 1e-4);
-  EXPECT_NEAR(X_tcp.rotation().col(2).dot(Eigen::Vector3d(0, 0, -1)), 1.0, 1e-9) << "TCP points down";
+  EXPECT_NEAR(X_tcp.rotation().col(2).dot(Eigen::Vector3d(0, 0, -1)), 1.0, 1e-9)
+      << "TCP points down";
 
   // All links at once agree with one at a time.
   std::vector<Pose> all;
@@ -113,11 +117,44 @@ TEST(RobotModelTest, MotionRadiiBoundHowFarThePointsMove) {
     panda.ForwardKinematics(b, Xb);
     for (std::size_t l = 0; l < panda.links().size(); ++l) {
       for (const auto& g : panda.links()[l].collisions) {
-        const Eigen::Vector3d p = g.X_LG.translation() + g.X_LG.rotation() * Eigen::Vector3d(0.01, 0.02, -0.01);
+        const Eigen::Vector3d p =
+            g.X_LG.translation() + g.X_LG.rotation() * Eigen::Vector3d(0.01, 0.02, -0.01);
         EXPECT_LE(((Xb[l] * p) - (Xa[l] * p)).norm(), bound + 1e-12) << panda.links()[l].name;
       }
     }
   }
+}
+
+// The reach sphere holds the collision geometry at sampled joint vectors, and it is
+// centred on the shoulder (joint 1's origin, 0.333 m above the base), which no joint moves.
+TEST(RobotModelTest, TheReachSphereHoldsTheGeometryEverywhere) {
+  const RobotModel panda = Panda();
+  const auto& reach = panda.Reach();
+  EXPECT_LT((reach.p_B - Eigen::Vector3d(0, 0, 0.333)).norm(), 1e-9);
+  EXPECT_GT(reach.radius, 1.0);
+  EXPECT_LT(reach.radius, 1.3)
+      << "a bound loose enough to merge generated cells 3 m apart is no use";
+  SeededRandom rng(11);
+  double farthest = 0;
+  for (int t = 0; t < 2000; ++t) {
+    Eigen::VectorXd q(8);
+    for (int i = 0; i < 8; ++i) q[i] = rng.Uniform(panda.lower()[i], panda.upper()[i]);
+    std::vector<Pose> X_BL;
+    panda.ForwardKinematics(q, X_BL);
+    for (std::size_t l = 0; l < panda.links().size(); ++l) {
+      for (const auto& g : panda.links()[l].collisions) {
+        // The element's origin plus its bounding radius in every direction of a few.
+        for (int k = 0; k < 6; ++k) {
+          const Eigen::Vector3d u = (k % 2 ? -1.0 : 1.0) * Eigen::Vector3d::Unit(k / 2);
+          const Eigen::Vector3d p = X_BL[l] * (g.X_LG.translation() + BoundingRadius(g) * u);
+          farthest = std::max(farthest, (p - reach.p_B).norm());
+          EXPECT_LE((p - reach.p_B).norm(), reach.radius + 1e-9) << panda.links()[l].name;
+        }
+      }
+    }
+  }
+  // Stretched out, the arm comes close to the bound: it is not a loose guess.
+  EXPECT_GT(farthest, 0.8 * reach.radius);
 }
 
 TEST(RobotModelTest, LimitsComeFromTheDescription) {

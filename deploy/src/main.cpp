@@ -38,7 +38,7 @@ void AddGeneratorOptions(CLI::App* cmd, ClutterOptions& c) {
       ->check(CLI::Range(0.0, 1.0))
       ->capture_default_str();
   cmd->add_option("--cells", c.cells,
-                  "K work cells: tables 2.5 m apart with two Pandas each (robots r1, r2 at "
+                  "K work cells: tables 3 m apart with two Pandas each (robots r1, r2 at "
                   "cell1, ...); --objects and --num-targets count per cell")
       ->check(CLI::Range(1, 64));
 }

@@ -10,6 +10,7 @@
 #include <iostream>
 
 #include <fmt/format.h>
+#include <spdlog/spdlog.h>
 #include <CLI/CLI.hpp>
 
 #include "bench_stats.h"
@@ -30,6 +31,7 @@ struct Options {
   std::vector<int> objects = {6, 16, 32, 64};
   double seconds = 20;
   std::vector<std::string> scenarios = {"above", "pick", "through"};
+  int cells = 0;  // > 0: that many work cells of two Pandas, `objects` on each table
   world::SimulationOptions simulation;
 };
 
@@ -95,11 +97,15 @@ class WorldBench : public Role {
   int Run(StopSignal& stop) override {
     nlohmann::json json = nlohmann::json::array();
     std::cout << "world simulation speed, simulated s per wall s (one core), " << o_.seconds
-              << " s simulated per run, two Pandas moving\n";
+              << " s simulated per run, "
+              << (o_.cells > 0 ? fmt::format("{} work cells of two Pandas, all moving", o_.cells)
+                               : std::string("two Pandas moving"))
+              << "\n";
     std::cout << fmt::format(
-        "{:>8} {:>9} {:>8} {:>8} {:>8} {:>8} {:>9} {:>8} {:>8} {:>8} {:>8} {:>9} {:>9} {:>8}\n",
+        "{:>8} {:>9} {:>8} {:>8} {:>8} {:>8} {:>9} {:>8} {:>8} {:>8} {:>8} {:>9} {:>9} {:>8} "
+        "{:>9}\n",
         "objects", "scenario", "median", "slowest", "whole", "awake~", "rebuilds", "steps", "polls",
-        "physics", "rebuild", "contacts", "moved>1cm", "aborted");
+        "physics", "rebuild", "contacts", "moved>1cm", "aborted", "idle arms");
     for (const std::string& scenario : o_.scenarios) {
       for (int n : o_.objects) {
         if (stop.stop_requested()) return 130;
@@ -116,6 +122,7 @@ class WorldBench : public Role {
     c.objects = n;
     c.seed = 7;
     c.clutter = n > 32 ? 1.0 : 0.5;
+    c.cells = o_.cells;
     const Scene scene = GenerateClutterScene(c);
     world::WorldState state(scene);
     world::Simulation sim(state, o_.simulation);
@@ -139,6 +146,7 @@ class WorldBench : public Role {
     }
     std::vector<std::uint64_t> next_request(scene.robots.size(), 1);
     std::vector<bool> busy(scene.robots.size(), false);
+    int parked = 0;
     const auto picks = PickOrder(scene);
     std::vector<std::size_t> next_pick(scene.robots.size(), 0);
     const auto submit = [&](std::size_t a) {
@@ -151,7 +159,14 @@ class WorldBench : public Role {
       }
       auto cmd =
           Through(ik, *model, rr.robot.id, rr.robot.X_WB, rr.joints, items, next_request[a]++);
-      if (!cmd) throw std::runtime_error("IK failed for the bench's loop of " + rr.robot.id);
+      if (!cmd) {
+        // An arm whose loop or pick has no IK solution sits the run out (only in cells the
+        // generator packs tighter than the bench's fixed loops expect).
+        spdlog::warn("IK failed for the bench's motion of {}: it sits the run out", rr.robot.id);
+        ++parked;
+        busy[a] = true;
+        return;
+      }
       if (auto rejected = sim.Submit(*cmd))
         throw std::runtime_error("bench command rejected: " + rejected->reason);
       busy[a] = true;
@@ -203,9 +218,9 @@ class WorldBench : public Role {
     const double rebuild_share = (sim.stats().rebuild_seconds - rebuild0) / wall;
     std::cout << fmt::format(
         "{:>8} {:>9} {:>7.1f}x {:>7.1f}x {:>7.1f}x {:>8} {:>9} {:>8} {:>8} {:>7.0f}% {:>7.0f}% "
-        "{:>9} {:>9} {:>8}\n",
+        "{:>9} {:>9} {:>8} {:>9}\n",
         n, scenario, s.median, s.min, o_.seconds / wall, bench::Quantile(awake, 0.5), rebuilds,
-        steps, polls, 100 * physics_share, 100 * rebuild_share, contacts, moved, failed);
+        steps, polls, 100 * physics_share, 100 * rebuild_share, contacts, moved, failed, parked);
     return {{"objects", n},
             {"scenario", scenario},
             {"simulated_s", o_.seconds},
@@ -222,7 +237,10 @@ class WorldBench : public Role {
             {"rebuild_share", rebuild_share},
             {"collision_events", contacts},
             {"objects_moved", moved},
-            {"aborted_commands", failed}};
+            {"aborted_commands", failed},
+            {"cells", o_.cells},
+            {"arms", scene.robots.size()},
+            {"arms_sitting_out", parked}};
   }
 
   // For each robot, the objects it picks in turn: the ones well in front of it.
@@ -311,6 +329,12 @@ int main(int argc, char** argv) {
             ->capture_default_str();
         app.add_option("--poll", o.simulation.max_poll_interval, "s between polls of the physics")
             ->capture_default_str();
+        app.add_option("--cells", o.cells,
+                       "K > 0: K work cells of two Pandas each, with --objects on every table")
+            ->check(CLI::Range(0, 64))
+            ->capture_default_str();
+        app.add_flag("!--one-system", o.simulation.shard_cells,
+                     "simulate every cell in one Simbody system (default: each cell on its own)");
         app.add_option("--scenario", o.scenarios, "above, pick, through")
             ->delimiter(',')
             ->check(CLI::IsMember({"above", "pick", "through"}))

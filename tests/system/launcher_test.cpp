@@ -119,7 +119,7 @@ TEST(LauncherTest, FourAgentsAroundALargerTable) {
   ExpectHealthyRun(run, {"r1", "r2", "r3", "r4"});
 }
 
-// Work cells: two tables 2.5 m apart with two Pandas each, one world, one allocator. Each
+// Work cells: two tables 3 m apart with two Pandas each, one world, one allocator. Each
 // cell runs its own rounds: a round announces the targets of one cell to that cell's
 // robots only, each target goes to a robot of its own cell, and no robot touches another
 // cell's objects.

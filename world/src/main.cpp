@@ -38,6 +38,9 @@ int main(int argc, char** argv) {
             ->capture_default_str();
         app.add_flag("--stop-on-collision", options.simulation.stop_on_collision,
                      "abort a command when its arm collides (default: report it and go on)");
+        app.add_flag("!--one-system", options.simulation.shard_cells,
+                     "simulate every work cell in one Simbody system (default: cells no arm of "
+                     "another reaches are simulated apart)");
         app.add_flag("!--no-sleep", options.simulation.sleeping,
                      "keep every object in the dynamics (slower; objects at rest otherwise sleep)");
       },

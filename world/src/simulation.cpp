@@ -11,6 +11,7 @@
 
 #include "contact_monitor.h"
 #include "physics.h"
+#include "shards.h"
 
 namespace mrtmp::world {
 
@@ -172,9 +173,9 @@ bool PoseMoved(const Pose& a, const Pose& b, double dp, double da) {
   return Eigen::AngleAxisd(a.linear().transpose() * b.linear()).angle() > da;
 }
 
-}  // namespace
-
-struct Simulation::Impl {
+// One Simbody system: the arms, objects and tables of one shard (every one of them when
+// the world is not sharded), writing the records of its own WorldState.
+struct CellSimulation {
   WorldState& state;
   SimulationOptions o;
   double time = 0;
@@ -269,7 +270,7 @@ struct Simulation::Impl {
   std::vector<SlotInfo> slots;
   double table_z = 0;
 
-  Impl(WorldState& s, const SimulationOptions& options) : state(s), o(options) {}
+  CellSimulation(WorldState& s, const SimulationOptions& options);
 
   // --- Geometry helpers -----------------------------------------------------------------
 
@@ -1126,11 +1127,71 @@ struct Simulation::Impl {
       events.changed_robots.push_back(a);
     }
   }
+
+  std::optional<ExecResult> Submit(const ArmCommand& command) {
+    if (auto reason = Validate(command)) {
+      ExecResult r;
+      r.robot_id = command.robot_id;
+      r.epoch = command.epoch;
+      r.request_id = command.request_id;
+      r.status = ExecStatus::kRejected;
+      r.reason = *reason;
+      r.world_version = state.version();
+      return r;
+    }
+    Start(arms[state.RobotIndex(command.robot_id)], command);
+    return std::nullopt;
+  }
+
+  void AbortAll(const std::string& reason, SimEvents& events) {
+    const std::size_t first = events.results.size();
+    for (auto& arm : arms) {
+      if (arm.active) Abort(arm, reason, events);
+    }
+    Commit(events, first);
+  }
+
+  bool AbortRobot(const std::string& robot_id, const std::string& reason, SimEvents& events) {
+    const int ri = state.RobotIndex(robot_id);
+    if (ri < 0 || !arms[ri].active) return false;
+    const std::size_t first = events.results.size();
+    Abort(arms[ri], reason, events);
+    Commit(events, first);
+    return true;
+  }
+
+  SimStats Stats() const {
+    SimStats s = stats;
+    s.integration_steps = physics->steps();
+    s.realizations = physics->realizations();
+    return s;
+  }
+
+  std::vector<std::string> ArmJointNames(const std::string& robot_id) const {
+    const int ri = state.RobotIndex(robot_id);
+    std::vector<std::string> names;
+    if (ri < 0) return names;
+    const auto& arm = arms[ri];
+    for (int j : arm.arm_q) names.push_back(arm.model->description().joints[j].name);
+    return names;
+  }
+
+  std::vector<Simulation::Slot> Slots() const {
+    std::vector<Simulation::Slot> out;
+    for (const auto& sl : slots) out.push_back({sl.region_id, sl.slot_id, sl.p_W, ""});
+    for (const auto& r : state.objects()) {
+      if (r.status != ObjectStatus::kInSafeRegion) continue;
+      for (auto& sl : out) {
+        if (sl.slot_id == r.safe_slot) sl.object_id = r.object.id;
+      }
+    }
+    return out;
+  }
 };
 
-Simulation::Simulation(WorldState& state, const SimulationOptions& options)
-    : impl_(std::make_unique<Impl>(state, options)) {
-  Impl& m = *impl_;
+CellSimulation::CellSimulation(WorldState& s, const SimulationOptions& options)
+    : state(s), o(options) {
+  CellSimulation& m = *this;
   m.time = options.start_time;
   const Scene& scene = state.scene();
   // Scene validation keeps every table's top at this height.
@@ -1158,7 +1219,7 @@ Simulation::Simulation(WorldState& state, const SimulationOptions& options)
   m.arms.resize(state.robots().size());
   for (std::size_t a = 0; a < state.robots().size(); ++a) {
     const RobotRecord& rr = state.robots()[a];
-    Impl::Arm& arm = m.arms[a];
+    Arm& arm = m.arms[a];
     arm.record = a;
     arm.id = rr.robot.id;
     arm.model = m.models[rr.description_index].get();
@@ -1203,7 +1264,7 @@ Simulation::Simulation(WorldState& state, const SimulationOptions& options)
     monitor_models.push_back(arm.model);
     ids.push_back(arm.id);
   }
-  for (const Impl::Arm& arm : m.arms) {
+  for (const Arm& arm : m.arms) {
     physics_arms.push_back({arm.model, arm.X_WB, arm.profile.get(), &arm.spheres});
   }
   internal::PhysicsOptions po;
@@ -1221,7 +1282,7 @@ Simulation::Simulation(WorldState& state, const SimulationOptions& options)
   m.objs.resize(state.objects().size());
   for (std::size_t i = 0; i < m.objs.size(); ++i) {
     const ObjectRecord& r = state.objects()[i];
-    Impl::Obj& ob = m.objs[i];
+    Obj& ob = m.objs[i];
     ob.geometry = ObjectGeometry(r.object.shape);
     ob.inertia = Inertia(r.object.shape, r.object.mass);
     ob.bound = internal::BoundingRadius(r.object.shape);
@@ -1234,7 +1295,7 @@ Simulation::Simulation(WorldState& state, const SimulationOptions& options)
     m.Classify(i);
   }
   // A world restarted from its journal: what an arm held, it holds again, where it was.
-  for (Impl::Arm& arm : m.arms) {
+  for (Arm& arm : m.arms) {
     const std::string& held = state.robots()[arm.record].held_object;
     if (held.empty()) continue;
     const int o = state.ObjectIndex(held);
@@ -1245,75 +1306,196 @@ Simulation::Simulation(WorldState& state, const SimulationOptions& options)
   m.Rebuild();
 }
 
+}  // namespace
+
+namespace {
+
+// What a shard's records share with the world's: everything that changes.
+void CopyDynamic(const ObjectRecord& from, ObjectRecord& to) {
+  to.object.X_WO = from.object.X_WO;
+  to.status = from.status;
+  to.held_by = from.held_by;
+  to.safe_slot = from.safe_slot;
+}
+
+void CopyDynamic(const RobotRecord& from, RobotRecord& to) {
+  to.joints = from.joints;
+  to.velocities = from.velocities;
+  to.gripper_opening = from.gripper_opening;
+  to.held_object = from.held_object;
+  to.activity = from.activity;
+  to.active_request = from.active_request;
+}
+
+}  // namespace
+
+// The world's simulation: one CellSimulation per shard, each with a WorldState of its own
+// shard scene, whose changes it copies into the world's state under one new version.
+struct Simulation::Impl {
+  struct Part {
+    internal::Shard shard;
+    std::vector<std::string> tables;
+    std::unique_ptr<WorldState> state;
+    std::unique_ptr<CellSimulation> sim;
+  };
+  WorldState& state;
+  SimulationOptions o;
+  double time = 0;
+  std::vector<Part> parts;
+  std::map<std::string, std::size_t> part_of_robot;
+
+  Impl(WorldState& s, const SimulationOptions& options) : state(s), o(options), time(o.start_time) {
+    for (auto& shard : internal::PlanShards(state, o.shard_cells)) {
+      Part p;
+      p.state = std::make_unique<WorldState>(internal::ShardScene(state, shard));
+      for (std::size_t k = 0; k < shard.objects.size(); ++k) {
+        CopyDynamic(state.objects()[shard.objects[k]], p.state->object(k));
+      }
+      for (std::size_t k = 0; k < shard.robots.size(); ++k) {
+        CopyDynamic(state.robots()[shard.robots[k]], p.state->robot(k));
+        part_of_robot[state.robots()[shard.robots[k]].robot.id] = parts.size();
+      }
+      for (std::size_t t : shard.tables) p.tables.push_back(state.scene().tables[t].id);
+      p.shard = std::move(shard);
+      p.sim = std::make_unique<CellSimulation>(*p.state, o);
+      // Building it classified the objects (a shard's records start as the world's).
+      for (std::size_t k = 0; k < p.shard.objects.size(); ++k) {
+        CopyDynamic(p.state->objects()[k], state.object(p.shard.objects[k]));
+      }
+      parts.push_back(std::move(p));
+    }
+  }
+
+  // The part that simulates a robot; the first for an unknown one (it rejects its commands
+  // as any part would).
+  std::size_t IndexOf(const std::string& robot_id) const {
+    const auto it = part_of_robot.find(robot_id);
+    return it == part_of_robot.end() ? 0 : it->second;
+  }
+  Part& PartOf(const std::string& robot_id) { return parts[IndexOf(robot_id)]; }
+  const Part& PartOf(const std::string& robot_id) const { return parts[IndexOf(robot_id)]; }
+
+  // Runs `what` on every part with events of its own, and takes what changed into the
+  // world's state under one new version.
+  template <typename F>
+  void Each(SimEvents& events, F&& what) {
+    std::vector<SimEvents> got(parts.size());
+    bool changed = false;
+    for (std::size_t k = 0; k < parts.size(); ++k) {
+      what(parts[k], got[k]);
+      changed = changed || !got[k].results.empty() || !got[k].changed_objects.empty() ||
+                !got[k].changed_robots.empty();
+    }
+    const std::uint64_t v = changed ? state.Bump() : state.version();
+    for (std::size_t k = 0; k < parts.size(); ++k) {
+      const Part& p = parts[k];
+      for (std::size_t i : got[k].changed_objects) {
+        ObjectRecord& r = state.object(p.shard.objects[i]);
+        CopyDynamic(p.state->objects()[i], r);
+        r.version = v;
+        events.changed_objects.push_back(p.shard.objects[i]);
+      }
+      for (std::size_t i : got[k].changed_robots) {
+        RobotRecord& r = state.robot(p.shard.robots[i]);
+        CopyDynamic(p.state->robots()[i], r);
+        r.version = v;
+        events.changed_robots.push_back(p.shard.robots[i]);
+      }
+      for (auto& r : got[k].results) {
+        r.world_version = v;
+        events.results.push_back(std::move(r));
+      }
+      for (auto& c : got[k].contacts) events.contacts.push_back(std::move(c));
+    }
+  }
+};
+
+Simulation::Simulation(WorldState& state, const SimulationOptions& options)
+    : impl_(std::make_unique<Impl>(state, options)) {}
+
 Simulation::~Simulation() = default;
 
 std::optional<std::string> Simulation::Validate(const ArmCommand& command) const {
-  return impl_->Validate(command);
+  return impl_->PartOf(command.robot_id).sim->Validate(command);
 }
 
 std::optional<ExecResult> Simulation::Submit(const ArmCommand& command) {
-  Impl& m = *impl_;
-  if (auto reason = m.Validate(command)) {
-    ExecResult r;
-    r.robot_id = command.robot_id;
-    r.epoch = command.epoch;
-    r.request_id = command.request_id;
-    r.status = ExecStatus::kRejected;
-    r.reason = *reason;
-    r.world_version = m.state.version();
-    return r;
+  Impl::Part& p = impl_->PartOf(command.robot_id);
+  auto rejected = p.sim->Submit(command);
+  if (rejected) {
+    rejected->world_version = impl_->state.version();
+    return rejected;
   }
-  m.Start(m.arms[m.state.RobotIndex(command.robot_id)], command);
+  // The arm executes from now on, as its record says (the next version stamps it).
+  const int k = p.state->RobotIndex(command.robot_id);
+  CopyDynamic(p.state->robots()[k], impl_->state.robot(p.shard.robots[k]));
   return std::nullopt;
 }
 
-void Simulation::AdvanceTo(double t, SimEvents& events) { impl_->AdvanceTo(t, events); }
+void Simulation::AdvanceTo(double t, SimEvents& events) {
+  impl_->Each(events, [&](Impl::Part& p, SimEvents& e) { p.sim->AdvanceTo(t, e); });
+  impl_->time = std::max(impl_->time, t);
+}
 
 void Simulation::AbortAll(const std::string& reason, SimEvents& events) {
-  const std::size_t first = events.results.size();
-  for (auto& arm : impl_->arms) {
-    if (arm.active) impl_->Abort(arm, reason, events);
-  }
-  impl_->Commit(events, first);
+  impl_->Each(events, [&](Impl::Part& p, SimEvents& e) { p.sim->AbortAll(reason, e); });
 }
 
 bool Simulation::Abort(const std::string& robot_id, const std::string& reason, SimEvents& events) {
-  const int ri = impl_->state.RobotIndex(robot_id);
-  if (ri < 0 || !impl_->arms[ri].active) return false;
-  const std::size_t first = events.results.size();
-  impl_->Abort(impl_->arms[ri], reason, events);
-  impl_->Commit(events, first);
-  return true;
+  Impl::Part& target = impl_->PartOf(robot_id);
+  bool ran = false;
+  impl_->Each(events, [&](Impl::Part& p, SimEvents& e) {
+    if (&p == &target) ran = p.sim->AbortRobot(robot_id, reason, e);
+  });
+  return ran;
 }
 
 double Simulation::time() const { return impl_->time; }
-bool Simulation::Active() const { return impl_->Active(); }
+
+bool Simulation::Active() const {
+  return std::any_of(impl_->parts.begin(), impl_->parts.end(),
+                     [](const Impl::Part& p) { return p.sim->Active(); });
+}
+
 const SimulationOptions& Simulation::options() const { return impl_->o; }
+
 SimStats Simulation::stats() const {
-  SimStats s = impl_->stats;
-  s.integration_steps = impl_->physics->steps();
-  s.realizations = impl_->physics->realizations();
+  SimStats s;
+  for (const auto& p : impl_->parts) {
+    const SimStats q = p.sim->Stats();
+    s.integration_steps += q.integration_steps;
+    s.realizations += q.realizations;
+    s.polls = std::max(s.polls, q.polls);
+    s.rebuilds += q.rebuilds;
+    s.awake_objects += q.awake_objects;
+    s.physics_seconds += q.physics_seconds;
+    s.rebuild_seconds += q.rebuild_seconds;
+  }
   return s;
 }
 
 std::vector<std::string> Simulation::ArmJointNames(const std::string& robot_id) const {
-  const int ri = impl_->state.RobotIndex(robot_id);
-  std::vector<std::string> names;
-  if (ri < 0) return names;
-  const auto& arm = impl_->arms[ri];
-  for (int j : arm.arm_q) names.push_back(arm.model->description().joints[j].name);
-  return names;
+  return impl_->PartOf(robot_id).sim->ArmJointNames(robot_id);
 }
 
 std::vector<Simulation::Slot> Simulation::Slots() const {
+  // In the scene's order of safe regions, as one system would list them.
+  std::vector<Slot> all;
+  for (const auto& p : impl_->parts) {
+    for (auto& s : p.sim->Slots()) all.push_back(std::move(s));
+  }
   std::vector<Slot> out;
-  for (const auto& s : impl_->slots) out.push_back({s.region_id, s.slot_id, s.p_W, ""});
-  for (const auto& r : impl_->state.objects()) {
-    if (r.status != ObjectStatus::kInSafeRegion) continue;
-    for (auto& s : out) {
-      if (s.slot_id == r.safe_slot) s.object_id = r.object.id;
+  for (const auto& region : impl_->state.scene().safe_regions) {
+    for (const auto& s : all) {
+      if (s.region_id == region.id) out.push_back(s);
     }
   }
+  return out;
+}
+
+std::vector<std::vector<std::string>> Simulation::Shards() const {
+  std::vector<std::vector<std::string>> out;
+  for (const auto& p : impl_->parts) out.push_back(p.tables);
   return out;
 }
 

@@ -3,6 +3,7 @@
 #include <set>
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include "mrtmp/common/msg_convert.h"
 #include "mrtmp/common/report.h"
@@ -135,6 +136,12 @@ WorldNode::WorldNode(const CommonOptions& common, const WorldOptions& options)
     journal_ = std::make_unique<Journal>(options.journal);
   }
   sim_ = std::make_unique<Simulation>(*state_, sim_options);
+  if (state_->scene().tables.size() > 1) {
+    std::vector<std::string> groups;
+    for (const auto& g : sim_->Shards()) groups.push_back(fmt::format("{}", fmt::join(g, "+")));
+    spdlog::info("{} work cells in {} Simbody systems: {}", state_->scene().tables.size(),
+                 groups.size(), fmt::join(groups, ", "));
+  }
 
   identity_ = {msg::SCHEMA_VERSION, msg::ROLE_WORLD, "world", RandomIncarnation()};
   participant_ = std::make_unique<dds::Participant>(
@@ -554,7 +561,8 @@ nlohmann::json WorldNode::Report() const {
                      {"integration_steps", st.integration_steps},
                      {"polls", st.polls},
                      {"rebuilds", st.rebuilds},
-                     {"physics_wall_seconds", st.physics_seconds}};
+                     {"physics_wall_seconds", st.physics_seconds},
+                     {"systems", sim_->Shards()}};
   nlohmann::json collisions = nlohmann::json::array();
   for (const auto& c : collisions_) {
     collisions.push_back({{"robot", c.robot_id},

@@ -4,6 +4,7 @@
 
 #include <map>
 
+#include "../src/shards.h"
 #include "arm_helpers.h"
 #include "mrtmp/common/paths.h"
 #include "mrtmp/common/scene_generator.h"
@@ -615,6 +616,139 @@ TEST(SimulationTest, EveryWorkCellsTableHoldsItsObjectsAndIsNamedInContacts) {
   ASSERT_FALSE(r->contacts.empty());
   EXPECT_EQ(r->contacts.front().body_b, "cell2");
   EXPECT_NE(r->reason.find("with cell2"), std::string::npos) << r->reason;
+}
+
+// Two work cells 3 m apart, a can on each table in front of r1 (cell1) and r3 (cell2).
+Scene TwoCellsWithCans() {
+  ClutterOptions g;
+  g.cells = 2;
+  g.objects = 4;
+  Scene scene = GenerateClutterScene(g);
+  const double y1 = scene.tables[0].X_WT.translation().y(),
+               y2 = scene.tables[1].X_WT.translation().y();
+  scene.objects = {Can("c1", -0.25, y1 - 0.2), Can("c2", -0.25, y2 - 0.2), Can("c3", 0.2, y1 + 0.3),
+                   Can("c4", 0.2, y2 + 0.3)};
+  scene.targets = {"c1", "c2"};
+  return scene;
+}
+
+// The top grasp of a can, carried to slot 4 of a safe region and let go above it.
+ArmCommand CanToSlot(const Runner& run, const std::string& robot, const std::string& can,
+                     const std::string& region, std::uint64_t request) {
+  const Eigen::Vector3d c = run.Object(can).object.X_WO.translation();
+  const SafeRegion* r = nullptr;
+  for (const auto& s : run.state.scene().safe_regions) {
+    if (s.id == region) r = &s;
+  }
+  const Eigen::Vector3d slot = SafeSlots(*r)[4];
+  const double grip = 0.045;
+  const double place_z = slot.z() + 0.003 + 0.06 + grip;
+  return run.Command(robot, request)
+      .JointMoveTo(TopDown({c.x(), c.y(), c.z() + grip + 0.1}))
+      .LineTo(TopDown({c.x(), c.y(), c.z() + grip}))
+      .Gripper(true, 0.0, can)
+      .LineTo(TopDown({c.x(), c.y(), c.z() + grip + 0.12}))
+      .LineTo(TopDown({slot.x(), slot.y(), place_z + 0.12}))
+      .LineTo(TopDown({slot.x(), slot.y(), place_z}))
+      .Gripper(false, 0.08)
+      .LineTo(TopDown({slot.x(), slot.y(), place_z + 0.1}))
+      .Build();
+}
+
+// Cells out of each other's reach are simulated apart, with the same outcome as one
+// system: both arms carry their can to their safe region at the same time, every change
+// reaches the world's state under its one version sequence, and nothing touches.
+TEST(SimulationTest, WorkCellsSimulatedApartEndAsInOneSystem) {
+  std::map<std::string, Pose> placed[2];
+  for (const bool apart : {true, false}) {
+    WorldState state(TwoCellsWithCans());
+    SimulationOptions o;
+    o.shard_cells = apart;
+    Simulation sim(state, o);
+    using Groups = std::vector<std::vector<std::string>>;
+    const Groups expected = apart ? Groups{{"cell1"}, {"cell2"}} : Groups{{"cell1", "cell2"}};
+    EXPECT_EQ(sim.Shards(), expected);
+    Runner run{state, sim, {}, {}};
+    run.To(0.5);
+    ASSERT_FALSE(sim.Submit(CanToSlot(run, "r1", "c1", "safe_r1", 1)));
+    ASSERT_FALSE(sim.Submit(CanToSlot(run, "r3", "c2", "safe_r3", 1)));
+    EXPECT_EQ(state.robots()[state.RobotIndex("r3")].activity, RobotActivity::kExecuting);
+    std::uint64_t last = state.version();
+    bool both_held = false;
+    while (sim.time() < 30 && run.all.results.size() < 2) {
+      SimEvents e;
+      sim.AdvanceTo(sim.time() + 1.0 / 30, e);
+      for (auto& r : e.results) {
+        EXPECT_EQ(r.world_version, state.version());
+        run.all.results.push_back(r);
+      }
+      for (auto& c : e.contacts) run.all.contacts.push_back(c);
+      for (std::size_t i : e.changed_objects) {
+        EXPECT_EQ(state.objects()[i].version, state.version()) << state.objects()[i].object.id;
+      }
+      EXPECT_GE(state.version(), last);
+      last = state.version();
+      both_held =
+          both_held || (run.Object("c1").held_by == "r1" && run.Object("c2").held_by == "r3");
+    }
+    EXPECT_TRUE(both_held) << "the two arms carry their cans at the same time";
+    ASSERT_EQ(run.all.results.size(), 2u);
+    for (const auto& r : run.all.results) EXPECT_EQ(r.status, ExecStatus::kDone) << r.reason;
+    EXPECT_TRUE(run.all.contacts.empty());
+    EXPECT_EQ(run.Object("c1").safe_slot, "safe_r1/4");
+    EXPECT_EQ(run.Object("c2").safe_slot, "safe_r3/4");
+    run.To(sim.time() + 1);
+    const auto slots = sim.Slots();
+    EXPECT_EQ(slots.size(), SafeSlots(state.scene().safe_regions[0]).size() * 8);
+    EXPECT_EQ(slots.front().region_id, state.scene().safe_regions[0].id) << "in the scene's order";
+    for (const auto& r : state.objects()) placed[apart][r.object.id] = r.object.X_WO;
+  }
+  for (const auto& [id, X] : placed[0]) {
+    EXPECT_LT(Drift(X, placed[1][id]), 2e-3) << id;
+    EXPECT_LT(Turn(X, placed[1][id]), 0.02) << id;
+  }
+}
+
+// Cells go into one system when an arm of one can reach into the other.
+TEST(SimulationTest, CellsWithinAnArmsReachShareOneSystem) {
+  ClutterOptions g;
+  g.cells = 3;
+  g.objects = 4;
+  Scene scene = GenerateClutterScene(g);
+  {
+    WorldState state(scene);
+    const auto shards = internal::PlanShards(state);
+    ASSERT_EQ(shards.size(), 3u);
+    for (std::size_t k = 0; k < 3; ++k) {
+      EXPECT_EQ(shards[k].tables, std::vector<std::size_t>{k});
+      EXPECT_EQ(shards[k].robots, (std::vector<std::size_t>{2 * k, 2 * k + 1}));
+      EXPECT_EQ(shards[k].objects.size(), 4u);
+      for (std::size_t i : shards[k].objects) {
+        EXPECT_EQ(scene.NearestTable(scene.objects[i].X_WO.translation().head<2>()).id,
+                  scene.tables[k].id);
+      }
+      const Scene sub = internal::ShardScene(state, shards[k]);
+      EXPECT_EQ(sub.safe_regions.size(), 4u);
+      EXPECT_EQ(sub.targets.size(), 2u);
+    }
+    EXPECT_EQ(internal::PlanShards(state, false).size(), 1u);
+  }
+  // Cell 3 moved to 1.8 m from cell 2: r5 at cell 3 reaches cell 2's arms.
+  const Eigen::Isometry3d shift(Eigen::Translation3d(0, -1.2, 0));
+  for (auto& r : scene.robots) {
+    if (scene.CellOf(r) == "cell3") r.X_WB = shift * r.X_WB;
+  }
+  for (auto& o : scene.objects) {
+    if (scene.NearestTable(o.X_WO.translation().head<2>()).id == "cell3") o.X_WO = shift * o.X_WO;
+  }
+  for (auto& s : scene.safe_regions) {
+    if (scene.NearestTable(s.X_WS.translation().head<2>()).id == "cell3") s.X_WS = shift * s.X_WS;
+  }
+  scene.tables[2].X_WT = shift * scene.tables[2].X_WT;
+  ASSERT_TRUE(ValidateScene(scene).empty());
+  WorldState state(scene);
+  Simulation sim(state);
+  EXPECT_EQ(sim.Shards(), (std::vector<std::vector<std::string>>{{"cell1"}, {"cell2", "cell3"}}));
 }
 
 }  // namespace

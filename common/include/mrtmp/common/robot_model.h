@@ -92,6 +92,18 @@ class RobotModel {
   /// Links of the chain from the root to `link`, root first.
   std::vector<int> Chain(int link) const;
 
+  /// A sphere in the root frame B that holds every point of the collision geometry at
+  /// every joint vector within the limits: how far the robot can reach, for anything that
+  /// must know which robots can never touch each other (the world's work cells). Centred
+  /// on the origin of the first moving joint when the root carries one (no joint moves
+  /// that point), else on the root's origin; the radius adds the link offsets along each
+  /// chain, as MotionRadii does. A bound, not the workspace: the Panda's is 1.23 m.
+  struct ReachSphere {
+    Eigen::Vector3d p_B = Eigen::Vector3d::Zero();
+    double radius = 0;
+  };
+  const ReachSphere& Reach() const { return reach_; }
+
  private:
   Pose JointMotion(const ModelJoint& j, const Eigen::VectorXd& q) const;
 
@@ -100,6 +112,7 @@ class RobotModel {
   std::vector<ModelJoint> joints_;
   Eigen::VectorXd lower_, upper_, velocity_;
   Eigen::VectorXd motion_radii_;
+  ReachSphere reach_;
 };
 
 }  // namespace mrtmp

@@ -40,9 +40,11 @@ struct ClutterOptions {
   double reach_max = 0.75;
 };
 
-/// m between the centres of neighbouring work cells: a Panda reaches about 0.86 m, so no
-/// arm reaches into another cell, its objects or its safe regions.
-inline constexpr double kCellPitch = 2.5;
+/// m between the centres of neighbouring work cells: far enough that no arm, holding an
+/// object, can touch another cell's arms, table, objects or safe regions by the bound of
+/// RobotModel::Reach (1.16 m from a Panda's shoulder), so the world simulates each cell on
+/// its own.
+inline constexpr double kCellPitch = 3.0;
 
 /// Generates a scene. Throws ConfigError (source "generator") for impossible options,
 /// e.g. more objects than fit on the table at the requested clutter.

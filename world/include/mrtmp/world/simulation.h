@@ -71,6 +71,9 @@ struct SimulationOptions {
   /// A change of an object's pose below these is not a change of the world (m, rad).
   double pose_tolerance = 1e-3;
   double angle_tolerance = 0.01;
+  /// true: one Simbody system per group of work cells that no arm of another group can
+  /// reach (see Simulation::Shards); false: one system for every table.
+  bool shard_cells = true;
   /// s of simulated time to start at (a world restarted from its journal goes on from the
   /// recorded time).
   double start_time = 0;
@@ -187,6 +190,12 @@ class Simulation {
     std::string object_id;
   };
   std::vector<Slot> Slots() const;
+  /// The work cells (table ids) simulated together, one list per Simbody system. Cells go
+  /// apart when no arm of one, holding the largest object of the scene, can touch an arm,
+  /// the table, a safe region or an object of the other (RobotModel::Reach): nothing of
+  /// one can then act on the other, and each system integrates and checks contacts at its
+  /// own pace. The world's state and its versions stay one.
+  std::vector<std::vector<std::string>> Shards() const;
 
  private:
   struct Impl;

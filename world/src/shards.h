@@ -1,0 +1,36 @@
+#pragma once
+
+// Internal to mrtmp::world: which work cells the world may simulate apart. Two cells go
+// into one Simbody system when an arm of one could touch anything of the other (its arms,
+// tables, safe regions or objects); otherwise nothing of one can ever act on the other,
+// and separate systems cost far less (a held object's weld makes every integration step
+// solve for the constraints of the whole system, and the contact checks of one cell's
+// fast arm would set the pace of every cell).
+
+#include <cstddef>
+#include <string>
+#include <vector>
+
+#include "mrtmp/world/world_state.h"
+
+namespace mrtmp::world::internal {
+
+/// Work cells simulated together, with what they hold.
+struct Shard {
+  std::vector<std::size_t> tables;   ///< into Scene::tables, ascending
+  std::vector<std::size_t> objects;  ///< into WorldState::objects(), ascending
+  std::vector<std::size_t> robots;   ///< into WorldState::robots(), ascending
+};
+
+/// The shards of `state` as it stands: one per group of cells no arm of another group can
+/// reach, by RobotModel::Reach grown by the largest object an arm could hold. A robot
+/// belongs to its cell (Scene::CellOf), an object to its holder's cell or to the table
+/// nearest it, a safe region to the table nearest it. With `separate` false, or one table,
+/// a single shard holds everything. Shards come in the order of their first table.
+std::vector<Shard> PlanShards(const WorldState& state, bool separate = true);
+
+/// `scene` restricted to a shard: its tables, the safe regions nearest them, its objects,
+/// robots and targets; every fixture (they are static and cheap).
+Scene ShardScene(const WorldState& state, const Shard& shard);
+
+}  // namespace mrtmp::world::internal
