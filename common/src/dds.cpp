@@ -355,10 +355,37 @@ Participant::~Participant() {
   }
   watch_cv_.notify_all();
   if (watchdog_.joinable()) watchdog_.join();
+  {
+    std::lock_guard<std::mutex> lock(deferred_mutex_);
+    deferred_closing_ = true;
+  }
+  deferred_cv_.notify_all();
+  if (deferred_thread_.joinable()) deferred_thread_.join();
   if (!participant_) return;
   participant_->set_listener(nullptr);
   participant_->delete_contained_entities();
   fdds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
+}
+
+void Participant::Defer(std::function<void()> job) {
+  std::lock_guard<std::mutex> lock(deferred_mutex_);
+  if (deferred_closing_) return;
+  deferred_.push_back(std::move(job));
+  if (!deferred_thread_.joinable()) {
+    deferred_thread_ = std::thread([this] {
+      std::unique_lock<std::mutex> lock(deferred_mutex_);
+      while (true) {
+        deferred_cv_.wait(lock, [this] { return deferred_closing_ || !deferred_.empty(); });
+        if (deferred_closing_) return;
+        auto next = std::move(deferred_.front());
+        deferred_.pop_front();
+        lock.unlock();
+        next();
+        lock.lock();
+      }
+    });
+  }
+  deferred_cv_.notify_one();
 }
 
 fdds::Topic* Participant::GetTopic(const std::string& name, fdds::TypeSupport type) {

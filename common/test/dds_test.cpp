@@ -7,6 +7,7 @@
 #include <mutex>
 #include <thread>
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include "mrtmp/common/domain_lock.h"
@@ -366,6 +367,65 @@ TEST_F(DdsTest, AScopedWritersSamplesAreItsSendersAndNarrowToTheScope) {
   EXPECT_NE(detail::CheckSender(p, "worl", one.get()->get_instance_handle()), "");
   EXPECT_THROW(Writer<msg::AgentStatusPubSubType>(w, topic::AGENT_STATUS, world, "cell*"),
                std::logic_error);
+}
+
+// Narrowing a subscriber while its reader takes samples: Fast DDS unmatches the writers
+// it drops holding the reader's lock while a data callback, in take, waits for that lock.
+// The agents narrow once, mid-run; here it happens 50 times in a row while four writers,
+// one per cell, write as fast as they can. Every narrowing returns, the dropped writers'
+// instances end, and samples keep coming.
+TEST_F(DdsTest, NarrowingASubscriberWhileItsReaderTakesSamplesGoesOn) {
+  Participant w(Options("world"));
+  Participant p(Options("agent"));
+  const Identity world{msg::SCHEMA_VERSION, msg::ROLE_WORLD, "world", 5};
+  std::atomic<int> gone{0};
+  Reader<msg::AgentStatusPubSubType> reader(
+      p, topic::AGENT_STATUS, {msg::SCHEMA_VERSION, {}}, [](const auto&, const auto&) {},
+      [&](const msg::AgentStatus&, bool) { ++gone; }, {}, "cell");
+  std::vector<std::unique_ptr<Writer<msg::AgentStatusPubSubType>>> writers;
+  for (int k = 1; k <= 4; ++k) {
+    writers.push_back(std::make_unique<Writer<msg::AgentStatusPubSubType>>(
+        w, topic::AGENT_STATUS, world, fmt::format("cell{}", k)));
+  }
+  ASSERT_TRUE(WaitUntil([&] { return reader.matched() == 4; }));
+  std::atomic<bool> stop{false};
+  std::thread flood([&] {
+    msg::AgentStatus s;
+    while (!stop) {
+      for (std::size_t k = 0; k < writers.size(); ++k) {
+        s.robot_id(fmt::format("r{}", k + 1));
+        writers[k]->Write(s);
+      }
+    }
+  });
+  // Meanwhile writers come and go: the reader matches and unmatches them as it narrows.
+  Participant churn_p(Options("churn"));
+  std::thread churn([&] {
+    for (int i = 0; !stop; ++i) {
+      Writer<msg::AgentStatusPubSubType> c(churn_p, topic::AGENT_STATUS, world,
+                                           fmt::format("cell{}", 1 + i % 4));
+      msg::AgentStatus s;
+      s.robot_id("c");
+      c.Write(s);
+      std::this_thread::sleep_for(std::chrono::milliseconds(3));
+    }
+  });
+  int narrowed = 0;
+  for (int i = 0; i < 50; ++i) {
+    narrowed += p.SetSubscriberPartitions("cell", {"world/cell1"});
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    narrowed += p.SetSubscriberPartitions("cell", {});
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  ASSERT_TRUE(p.SetSubscriberPartitions("cell", {"world/cell1"}));
+  ASSERT_TRUE(WaitUntil([&] { return reader.matched() >= 1; }));
+  const auto before = reader.accepted();
+  EXPECT_TRUE(WaitUntil([&] { return reader.accepted() > before + 10; }));
+  stop = true;
+  flood.join();
+  churn.join();
+  EXPECT_EQ(narrowed, 100);
+  EXPECT_GT(gone.load(), 0) << "the writers a narrowing drops end their instances";
 }
 
 // Only the writer of an instance's last sample can end it: r2's agent disposing r1's key

@@ -26,6 +26,7 @@
 #include <chrono>
 #include <condition_variable>
 #include <cstdint>
+#include <deque>
 #include <functional>
 #include <map>
 #include <memory>
@@ -143,6 +144,13 @@ class Participant {
   /// Of those, the ones a peer asked for.
   int resyncs_answered() const { return resyncs_answered_.load(); }
 
+  /// Runs `job` soon on a thread of the participant's own, jobs in the order given; jobs
+  /// still queued when the participant goes are dropped. For what a Fast DDS callback must
+  /// not do itself: Fast DDS may call it holding a lock of its own (a reader's, while it
+  /// unmatches a writer), so a callback that waits for a lock another thread holds while
+  /// calling into Fast DDS deadlocks. Thread-safe.
+  void Defer(std::function<void()> job);
+
  private:
   class Listener;
   Options options_;
@@ -167,6 +175,11 @@ class Participant {
   std::condition_variable watch_cv_;
   bool closing_ = false;  // guarded by watch_mutex_
   std::thread watchdog_;
+  std::mutex deferred_mutex_;  // guards the queue and its flag
+  std::condition_variable deferred_cv_;
+  std::deque<std::function<void()>> deferred_;
+  bool deferred_closing_ = false;
+  std::thread deferred_thread_;  // started by the first Defer
 };
 
 /// Participant options from a process's common options (domain, QoS profile file,
@@ -359,9 +372,10 @@ class Reader {
     participant_.RemoveLocalReader(reader_);
     reader_->set_listener(nullptr);
     {
-      // Waits for a callback in progress; later ones see `closing_` and return.
-      std::lock_guard<std::mutex> lock(callback_mutex_);
-      closing_ = true;
+      // Waits for a callback in progress; later ones, and deferred ones, see `closing`
+      // and return.
+      std::lock_guard<std::mutex> lock(core_->mutex);
+      core_->closing = true;
     }
     subscriber_->delete_datareader(reader_);
   }
@@ -389,22 +403,24 @@ class Reader {
    public:
     explicit Listener(Reader* owner) : owner_(owner) {}
     void on_data_available(fdds::DataReader* reader) override {
-      std::lock_guard<std::mutex> lock(owner_->callback_mutex_);
-      if (!owner_->closing_) owner_->Drain(reader);
+      std::lock_guard<std::mutex> lock(owner_->core_->mutex);
+      if (!owner_->core_->closing) owner_->Drain(reader);
     }
+    // Fast DDS calls these two holding the reader's lock when it unmatches a writer (a
+    // subscriber narrowed, a writer gone), while on_data_available holds the core's lock
+    // and waits for the reader's in take: the writer's instances end on the participant's
+    // thread instead.
     void on_liveliness_changed(fdds::DataReader*,
                                const fdds::LivelinessChangedStatus& status) override {
       if (status.not_alive_count_change <= 0) return;
-      std::lock_guard<std::mutex> lock(owner_->callback_mutex_);
-      if (!owner_->closing_) owner_->WriterLost(status.last_publication_handle);
+      owner_->DeferWriterLost(status.last_publication_handle);
     }
     void on_subscription_matched(fdds::DataReader*,
                                  const fdds::SubscriptionMatchedStatus& status) override {
       owner_->writers_now_ = status.current_count;
       owner_->writers_total_ = status.total_count;
       if (status.current_count_change >= 0) return;
-      std::lock_guard<std::mutex> lock(owner_->callback_mutex_);
-      if (!owner_->closing_) owner_->WriterLost(status.last_publication_handle);
+      owner_->DeferWriterLost(status.last_publication_handle);
     }
 
    private:
@@ -483,6 +499,14 @@ class Reader {
     Notify(last, info.instance_state == fdds::NOT_ALIVE_DISPOSED_INSTANCE_STATE);
   }
 
+  void DeferWriterLost(const fdds::InstanceHandle_t& writer) {
+    if (!on_gone_) return;
+    participant_.Defer([core = core_, writer] {
+      std::lock_guard<std::mutex> lock(core->mutex);
+      if (!core->closing) core->owner->WriterLost(writer);
+    });
+  }
+
   // Every instance last written by `writer` is gone.
   void WriterLost(const fdds::InstanceHandle_t& writer) {
     if (!on_gone_) return;
@@ -523,9 +547,15 @@ class Reader {
   std::atomic<int> writers_now_{0};
   std::atomic<int> writers_total_{0};
   RateLimitedLog reject_log_;
-  std::mutex callback_mutex_;  // serialises the listener's callbacks
-  bool closing_ = false;
-  std::map<fdds::InstanceHandle_t, Last> last_;  // guarded by callback_mutex_
+  // What the listener's callbacks and the deferred jobs share, kept alive by the jobs.
+  struct Core {
+    explicit Core(Reader* r) : owner(r) {}
+    std::mutex mutex;  // serialises the callbacks and the deferred jobs
+    bool closing = false;
+    Reader* owner;
+  };
+  std::shared_ptr<Core> core_ = std::make_shared<Core>(this);
+  std::map<fdds::InstanceHandle_t, Last> last_;  // guarded by core_->mutex
 };
 
 }  // namespace mrtmp::dds
