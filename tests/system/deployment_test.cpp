@@ -4,12 +4,14 @@
 // writes. Needs root (ip netns); skipped otherwise.
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <set>
 #include <sstream>
 
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
+#include "mrtmp/common/scene.h"
 #include "netns_hosts.h"
 #include "test_support.h"
 
@@ -75,6 +77,59 @@ TEST(DeploymentTest, ARunAcrossFourHostsPicksEveryTarget) {
   }
   EXPECT_EQ(stacks.size(), 4u);
   EXPECT_EQ(stacks.count(Namespace()), 0u);
+}
+
+// Two work cells, each cell's pair of agents on a host of its own, the world and the
+// allocator on theirs: every target is picked, each cell simulated apart, and each agent,
+// across the hosts, reads its own cell's arm states only.
+TEST(DeploymentTest, TwoWorkCellsOnHostsOfTheirOwnPickEveryTarget) {
+  if (!CanMakeHosts()) GTEST_SKIP() << "namespace hosts need root";
+  const DomainLock domain = DomainLock::Acquire();
+  const std::string dir = FreshDir();
+  const std::string scene_file = dir + "/cells.yaml";
+  const Outcome generated =
+      RunCommand(Bin("mrtmp"), {"scene", "generate", "--cells", "2", "--objects", "6",
+                                "--num-targets", "1", "--seed", "3", "-o", scene_file});
+  ASSERT_EQ(generated.status, 0) << generated.output;
+  const std::vector<std::pair<std::string, std::string>> roles = {{"table", "world"},
+                                                                  {"office", "allocator"},
+                                                                  {"cella", "agent r1, agent r2"},
+                                                                  {"cellb", "agent r3, agent r4"}};
+  const Hosts hosts(4, "mc");
+  const std::string file = dir + "/hosts.yaml";
+  std::ofstream(file) << DeploymentYaml(hosts, roles);
+  std::vector<std::string> args = RunArgs(domain, dir, 200s);
+  args.insert(args.end(), {"--deployment", file, "--scene", scene_file, "--time-scale", "4"});
+  const Outcome out = RunCommand(Bin("mrtmp"), args, 240s);
+  ASSERT_EQ(out.status, 0) << out.output;
+
+  const json run = ReadJson(dir + "/report.json");
+  ExpectHealthyRun(run, {"r1", "r2", "r3", "r4"});
+  ASSERT_EQ(run.at("scene").at("targets").size(), 2u);
+  const std::map<std::string, std::string> host_of = {
+      {"world", "table"},    {"allocator", "office"}, {"agent r1", "cella"},
+      {"agent r2", "cella"}, {"agent r3", "cellb"},   {"agent r4", "cellb"}};
+  std::set<std::string> stacks;
+  for (const auto& p : run.at("processes")) {
+    const std::string name = p.at("name");
+    ASSERT_TRUE(host_of.count(name)) << name;
+    EXPECT_EQ(p.at("host"), host_of.at(name)) << name;
+    stacks.insert(p.at("report").at("network_namespace").get<std::string>());
+  }
+  EXPECT_EQ(stacks.size(), 4u);
+  EXPECT_EQ(ProcessReport(run, "world").at("simulation").at("systems"),
+            json::parse(R"([["cell1"], ["cell2"]])"));
+  const Scene scene = LoadScene(scene_file);
+  const auto heard = [&](const std::string& agent, const std::string& arm) {
+    const json& counts = ProcessReport(run, "agent " + agent).at("received").at("arm_samples");
+    return counts.contains(arm) ? counts.at(arm).get<double>() : 0.0;
+  };
+  for (const std::string agent : {"r1", "r2", "r3", "r4"}) {
+    for (const std::string arm : {"r1", "r2", "r3", "r4"}) {
+      if (scene.CellOf(*scene.FindRobot(agent)) == scene.CellOf(*scene.FindRobot(arm))) continue;
+      EXPECT_LT(heard(agent, arm), heard(arm, arm) / 2 + 3) << agent << " heard " << arm;
+    }
+  }
 }
 
 TEST(DeploymentTest, TheSystemdUnitsRunTheRolesOnTheirHosts) {

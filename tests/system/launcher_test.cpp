@@ -191,6 +191,9 @@ TEST(LauncherTest, TwoWorkCellsServedByOneAllocator) {
     grasped_in.insert(cell_of_target(object));
   }
   EXPECT_EQ(grasped_in, cells);
+  // Out of each other's reach, the cells are simulated apart.
+  EXPECT_EQ(world.at("simulation").at("systems"), json::parse(R"([["cell1"], ["cell2"]])"));
+  EXPECT_NE(out.output.find("2 work cells in 2 Simbody systems: cell1, cell2"), std::string::npos);
   // The trace's scene has both tables, for the replay page to draw.
   int scenes = 0;
   for (const auto& e : ReadTrace(run["trace"]["file"])) {
