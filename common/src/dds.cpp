@@ -404,20 +404,25 @@ fdds::Topic* Participant::GetTopic(const std::string& name, fdds::TypeSupport ty
 
 std::vector<PeerInfo> Participant::Peers() const { return listener_->Peers(); }
 
-fdds::Publisher* Participant::PublisherFor(const std::string& partition) {
+fdds::Publisher* Participant::PublisherFor(const std::vector<std::string>& partitions) {
+  std::string key;
+  for (const auto& p : partitions) key += (key.empty() ? "" : ",") + p;
   std::lock_guard<std::mutex> lock(topics_mutex_);
-  auto it = publishers_.find(partition);
+  auto it = publishers_.find(key);
   if (it != publishers_.end()) return it->second;
-  // A partition name is a pattern for readers: a sender or scope must not be one.
-  if (partition.empty() || partition.back() == '/' ||
-      partition.find_first_of("*?[]\\") != std::string::npos) {
-    throw std::logic_error("writer partition '" + partition + "' cannot name a DDS partition");
-  }
   fdds::PublisherQos qos = fdds::PUBLISHER_QOS_DEFAULT;
-  qos.partition().push_back(partition.c_str());
+  for (const auto& partition : partitions) {
+    // A partition name is a pattern for readers: a sender or scope must not be one.
+    if (partition.empty() || partition.back() == '/' ||
+        partition.find_first_of("*?[]\\,") != std::string::npos) {
+      throw std::logic_error("writer partition '" + partition + "' cannot name a DDS partition");
+    }
+    qos.partition().push_back(partition.c_str());
+  }
+  if (partitions.empty()) throw std::logic_error("a writer needs a partition");
   fdds::Publisher* publisher = participant_->create_publisher(qos);
-  if (!publisher) throw std::runtime_error("could not create the DDS publisher of " + partition);
-  publishers_[partition] = publisher;
+  if (!publisher) throw std::runtime_error("could not create the DDS publisher of " + key);
+  publishers_[key] = publisher;
   return publisher;
 }
 
@@ -448,8 +453,9 @@ std::vector<std::string> Participant::WriterPartitions(const fdds::InstanceHandl
   return listener_->WriterPartitions(writer);
 }
 
-void Participant::AddLocalWriter(fdds::DataWriter* writer, const std::string& partition) {
-  listener_->SetWriter(fdds::InstanceHandle_t(writer->guid()), {partition});
+void Participant::AddLocalWriter(fdds::DataWriter* writer,
+                                 const std::vector<std::string>& partitions) {
+  listener_->SetWriter(fdds::InstanceHandle_t(writer->guid()), partitions);
   std::lock_guard<std::mutex> lock(entities_mutex_);
   local_writers_.push_back(writer);
 }
@@ -594,15 +600,26 @@ void Participant::Reannounce(const std::string& why) {
 
 namespace detail {
 
+std::vector<std::string> ScopedPartitions(const std::string& sender,
+                                          const std::vector<std::string>& scopes) {
+  if (scopes.empty()) return {sender};
+  std::vector<std::string> out;
+  for (const auto& scope : scopes) out.push_back(sender + "/" + scope);
+  return out;
+}
+
 fdds::DataWriter* CreateWriter(Participant& participant, fdds::Topic* topic,
-                               const std::string& profile, const std::string& partition) {
+                               const std::string& profile,
+                               const std::vector<std::string>& partitions) {
   fdds::DataWriterQos qos;
   if (participant.publisher()->get_datawriter_qos_from_profile(profile, qos) !=
       ReturnCode_t::RETCODE_OK) {
     throw ConfigError(participant.options().topic_profiles_file, "data_writer profile_name",
                       profile, "missing: every topic needs its data_writer profile");
   }
-  fdds::DataWriter* writer = participant.PublisherFor(partition)->create_datawriter(topic, qos);
+  fdds::DataWriter* writer = participant.PublisherFor(partitions)->create_datawriter(topic, qos);
+  std::string partition;
+  for (const auto& p : partitions) partition += (partition.empty() ? "" : ",") + p;
   if (!writer && participant.secure()) {
     const auto& o = participant.options();
     throw ConfigError(o.security_dir + "/permissions_" + o.security_identity + ".p7s", "publish",
@@ -647,12 +664,19 @@ fdds::DataReader* CreateReader(Participant& participant, fdds::Subscriber* subsc
 std::string CheckSender(const Participant& participant, const std::string& sender,
                         const fdds::InstanceHandle_t& writer) {
   const std::vector<std::string> partitions = participant.WriterPartitions(writer);
-  if (partitions.size() == 1 &&
-      (partitions.front() == sender || partitions.front().rfind(sender + "/", 0) == 0))
-    return {};
   if (partitions.empty()) return "written by an unknown writer (not an mrtmp one)";
-  return "sender '" + sender + "' is not its writer's partition '" + partitions.front() +
-         "' (written in another's name)";
+  // One partition, the sender's, or only scopes of it.
+  const auto own = [&](const std::string& p) { return p.rfind(sender + "/", 0) == 0; };
+  if ((partitions.size() == 1 && partitions.front() == sender) ||
+      std::all_of(partitions.begin(), partitions.end(), own))
+    return {};
+  for (const auto& p : partitions) {
+    if (p != sender && !own(p)) {
+      return "sender '" + sender + "' is not its writer's partition '" + p +
+             "' (written in another's name)";
+    }
+  }
+  return "sender '" + sender + "' writes in its own partition and in scopes of it at once";
 }
 
 namespace {

@@ -367,6 +367,23 @@ TEST_F(DdsTest, AScopedWritersSamplesAreItsSendersAndNarrowToTheScope) {
   EXPECT_NE(detail::CheckSender(p, "worl", one.get()->get_instance_handle()), "");
   EXPECT_THROW(Writer<msg::AgentStatusPubSubType>(w, topic::AGENT_STATUS, world, "cell*"),
                std::logic_error);
+  // A writer of two scopes (cells simulated together) reaches readers narrowed to either,
+  // as its sender's.
+  Writer<msg::AgentStatusPubSubType> both(w, topic::AGENT_STATUS, world,
+                                          std::vector<std::string>{"cell1", "cell3"});
+  ASSERT_TRUE(WaitUntil([&] { return both.matched() == 2; }));
+  ASSERT_TRUE(p.SetSubscriberPartitions("cell", {"world/cell3"}));
+  ASSERT_TRUE(WaitUntil([&] { return both.matched() == 2 && one.matched() == 1; }));
+  msg::AgentStatus s5;
+  s5.robot_id("r5");
+  ASSERT_TRUE(both.Write(s5));
+  ASSERT_TRUE(WaitUntil([&] { return every.accepted() == 3 && narrowed.accepted() == 2; }));
+  EXPECT_EQ(detail::CheckSender(p, "world", both.get()->get_instance_handle()), "");
+  EXPECT_NE(detail::CheckSender(p, "r5", both.get()->get_instance_handle()), "");
+  {
+    std::lock_guard<std::mutex> lock(m);
+    EXPECT_EQ(cell1, (std::vector<std::string>{"r1", "r5"}));
+  }
 }
 
 // Narrowing a subscriber while its reader takes samples: Fast DDS unmatches the writers

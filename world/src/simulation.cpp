@@ -1343,6 +1343,7 @@ struct Simulation::Impl {
   double time = 0;
   std::vector<Part> parts;
   std::map<std::string, std::size_t> part_of_robot;
+  std::vector<std::size_t> part_of_object_index, part_of_robot_index;
 
   Impl(WorldState& s, const SimulationOptions& options) : state(s), o(options), time(o.start_time) {
     for (auto& shard : internal::PlanShards(state, o.shard_cells)) {
@@ -1356,6 +1357,10 @@ struct Simulation::Impl {
         part_of_robot[state.robots()[shard.robots[k]].robot.id] = parts.size();
       }
       for (std::size_t t : shard.tables) p.tables.push_back(state.scene().tables[t].id);
+      part_of_object_index.resize(state.objects().size());
+      part_of_robot_index.resize(state.robots().size());
+      for (std::size_t i : shard.objects) part_of_object_index[i] = parts.size();
+      for (std::size_t i : shard.robots) part_of_robot_index[i] = parts.size();
       p.shard = std::move(shard);
       p.sim = std::make_unique<CellSimulation>(*p.state, o);
       // Building it classified the objects (a shard's records start as the world's).
@@ -1497,6 +1502,14 @@ std::vector<std::vector<std::string>> Simulation::Shards() const {
   std::vector<std::vector<std::string>> out;
   for (const auto& p : impl_->parts) out.push_back(p.tables);
   return out;
+}
+
+const std::vector<std::string>& Simulation::CellsOfObject(std::size_t i) const {
+  return impl_->parts[impl_->part_of_object_index.at(i)].tables;
+}
+
+const std::vector<std::string>& Simulation::CellsOfRobot(std::size_t i) const {
+  return impl_->parts[impl_->part_of_robot_index.at(i)].tables;
 }
 
 }  // namespace mrtmp::world

@@ -152,16 +152,17 @@ WorldNode::WorldNode(const CommonOptions& common, const WorldOptions& options)
     const Scene& scene = state_->scene();
     // Under DDS-Security (Fast DDS 2.9) the samples of a second writer of one topic, in a
     // partition of its own, never reached the agents: one writer there, read by all.
+    // Each cell's states in its scope, and those of cells simulated together (whose arms
+    // can reach into each other's) in the scope of every one of them: an agent that reads
+    // its own cell's scope hears everything its arm could touch.
     const bool cells = scene.tables.size() > 1 && !participant_->secure();
-    for (const auto& r : state_->objects()) {
-      const SceneObject* o = scene.FindObject(r.object.id);
-      const std::string cell =
-          cells && o ? scene.NearestTable(o->X_WO.translation().head<2>()).id : std::string();
-      object_writers_.Add(*participant_, topic::WORLD_OBJECT, identity_, cell);
+    for (std::size_t i = 0; i < state_->objects().size(); ++i) {
+      object_writers_.Add(*participant_, topic::WORLD_OBJECT, identity_,
+                          cells ? sim_->CellsOfObject(i) : std::vector<std::string>{});
     }
-    for (const auto& r : state_->robots()) {
-      const std::string cell = cells ? scene.CellOf(r.robot) : std::string();
-      robot_writers_.Add(*participant_, topic::ROBOT_STATE, identity_, cell);
+    for (std::size_t i = 0; i < state_->robots().size(); ++i) {
+      robot_writers_.Add(*participant_, topic::ROBOT_STATE, identity_,
+                         cells ? sim_->CellsOfRobot(i) : std::vector<std::string>{});
     }
   }
   status_writer_ = std::make_unique<dds::Writer<msg::WorldStatusPubSubType>>(

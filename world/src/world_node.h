@@ -111,18 +111,19 @@ class WorldNode : public Role {
   // "world/<cell>"), so that each agent can read its own cell's only; one writer otherwise.
   template <class PubSubType>
   struct CellWriters {
-    std::map<std::string, std::unique_ptr<dds::Writer<PubSubType>>> by_cell;
+    std::map<std::vector<std::string>, std::unique_ptr<dds::Writer<PubSubType>>> by_cells;
     std::vector<dds::Writer<PubSubType>*> of;  // by object or robot index
-    // The next object's or robot's writer: its cell's ("" for a single table).
+    // The next object's or robot's writer: the one of the cells simulated with it, which
+    // publishes in the scope of each (none for a single table).
     void Add(dds::Participant& participant, const std::string& topic, const dds::Identity& identity,
-             const std::string& cell) {
-      auto& w = by_cell[cell];
-      if (!w) w = std::make_unique<dds::Writer<PubSubType>>(participant, topic, identity, cell);
+             const std::vector<std::string>& cells) {
+      auto& w = by_cells[cells];
+      if (!w) w = std::make_unique<dds::Writer<PubSubType>>(participant, topic, identity, cells);
       of.push_back(w.get());
     }
     std::uint64_t written() const {
       std::uint64_t n = 0;
-      for (const auto& [cell, w] : by_cell) n += w->written();
+      for (const auto& [cells, w] : by_cells) n += w->written();
       return n;
     }
   };

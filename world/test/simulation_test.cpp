@@ -749,6 +749,10 @@ TEST(SimulationTest, CellsWithinAnArmsReachShareOneSystem) {
   WorldState state(scene);
   Simulation sim(state);
   EXPECT_EQ(sim.Shards(), (std::vector<std::vector<std::string>>{{"cell1"}, {"cell2", "cell3"}}));
+  // The world publishes their states to both cells' agents.
+  EXPECT_EQ(sim.CellsOfRobot(state.RobotIndex("r5")), (std::vector<std::string>{"cell2", "cell3"}));
+  EXPECT_EQ(sim.CellsOfRobot(state.RobotIndex("r1")), std::vector<std::string>{"cell1"});
+  EXPECT_EQ(sim.CellsOfObject(0), std::vector<std::string>{"cell1"});
 }
 
 }  // namespace

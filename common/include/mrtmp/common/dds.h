@@ -10,12 +10,13 @@
 /// mrtmp::msg::Header), so this library does not depend on the generated code.
 ///
 /// Who wrote a sample: every Writer publishes in the DDS partition named after its sender
-/// (the header's `sender`), or in a scope of it ("<sender>/<scope>", so that readers may
-/// narrow to one scope: the world writes each work cell's states in "world/<cell>"), and
-/// every Reader rejects a sample whose header names another sender than its writer's
-/// partition. With DDS-Security (deploy/security) the
-/// permissions bind each partition to one certificate, so a process cannot speak for
-/// another: an agent's certificate may publish only in its robot's partition.
+/// (the header's `sender`), or in scopes of it ("<sender>/<scope>", so that readers may
+/// narrow to one scope: the world writes each work cell's states in "world/<cell>", and
+/// the states of cells simulated together in every one of their scopes), and every Reader
+/// rejects a sample whose header names another sender than its writer's partitions. With
+/// DDS-Security (deploy/security) the permissions bind each partition to one certificate, so a
+/// process cannot speak for another: an agent's certificate may publish only in its robot's
+/// partition.
 ///
 /// Thread safety: Writer::Write may be called from any thread. Reader callbacks run on
 /// Fast DDS's threads, one at a time per reader (the Reader serialises them), never after
@@ -104,9 +105,9 @@ class Participant {
 
   fdds::DomainParticipant* get() const { return participant_; }
   fdds::Publisher* publisher() const { return publisher_; }
-  /// The publisher of partition `partition` (a sender, or "<sender>/<scope>"), created on
-  /// first use.
-  fdds::Publisher* PublisherFor(const std::string& partition);
+  /// The publisher of these partitions (a sender, or "<sender>/<scope>" for each scope),
+  /// created on first use. Throws std::logic_error for a partition pattern.
+  fdds::Publisher* PublisherFor(const std::vector<std::string>& partitions);
   /// True when the participant authenticates with DDS-Security.
   bool secure() const { return !options_.security_dir.empty(); }
   fdds::Subscriber* subscriber() const { return subscriber_; }
@@ -130,8 +131,8 @@ class Participant {
   /// discovered (Fast DDS reports a remote writer before it matches it); empty when the
   /// writer is unknown.
   std::vector<std::string> WriterPartitions(const fdds::InstanceHandle_t& writer) const;
-  /// Records a writer of this participant and its partition.
-  void AddLocalWriter(fdds::DataWriter* writer, const std::string& partition);
+  /// Records a writer of this participant and its partitions.
+  void AddLocalWriter(fdds::DataWriter* writer, const std::vector<std::string>& partitions);
   void RemoveLocalWriter(fdds::DataWriter* writer);
   void ForgetWriterPartitions(const eprosima::fastrtps::rtps::GUID_t& writer);
   void AddLocalReader(fdds::DataReader* reader);
@@ -234,9 +235,13 @@ class HardenedType : public PubSubType {
 
 namespace detail {
 fdds::DataWriter* CreateWriter(Participant& participant, fdds::Topic* topic,
-                               const std::string& profile, const std::string& partition);
-/// Empty when a sample's header names its writer's partition (or the partition is a scope
-/// of it), else why not.
+                               const std::string& profile,
+                               const std::vector<std::string>& partitions);
+/// {sender} without scopes, else "<sender>/<scope>" for each.
+std::vector<std::string> ScopedPartitions(const std::string& sender,
+                                          const std::vector<std::string>& scopes);
+/// Empty when a sample's header names its writer's partition (or every partition of the
+/// writer is a scope of it), else why not.
 std::string CheckSender(const Participant& participant, const std::string& sender,
                         const fdds::InstanceHandle_t& writer);
 fdds::DataReader* CreateReader(Participant& participant, fdds::Subscriber* subscriber,
@@ -255,18 +260,24 @@ class Writer {
   /// comment); it must not be a partition pattern.
   Writer(Participant& participant, const std::string& topic, Identity identity,
          const std::string& scope = {})
+      : Writer(participant, topic, std::move(identity),
+               scope.empty() ? std::vector<std::string>{} : std::vector<std::string>{scope}) {}
+  /// Publishes in "<sender>/<scope>" for every scope (in the sender's partition when there
+  /// are none): readers narrowed to any one of them match it.
+  Writer(Participant& participant, const std::string& topic, Identity identity,
+         const std::vector<std::string>& scopes)
       : participant_(participant),
         topic_name_(topic),
         identity_(std::move(identity)),
-        partition_(scope.empty() ? identity_.sender : identity_.sender + "/" + scope) {
+        partitions_(detail::ScopedPartitions(identity_.sender, scopes)) {
     fdds::Topic* t = participant.GetTopic(topic, fdds::TypeSupport(new HardenedType<PubSubType>()));
-    writer_ = detail::CreateWriter(participant, t, topic, partition_);
-    participant.AddLocalWriter(writer_, partition_);
+    writer_ = detail::CreateWriter(participant, t, topic, partitions_);
+    participant.AddLocalWriter(writer_, partitions_);
   }
   ~Writer() {
     participant_.RemoveLocalWriter(writer_);  // no longer re-announced (Participant::Watch)
     const auto guid = writer_->guid();
-    participant_.PublisherFor(partition_)->delete_datawriter(writer_);
+    participant_.PublisherFor(partitions_)->delete_datawriter(writer_);
     // Its samples still queued in readers of this process keep their sender until now.
     participant_.ForgetWriterPartitions(guid);
   }
@@ -322,7 +333,7 @@ class Writer {
   Participant& participant_;
   std::string topic_name_;
   Identity identity_;
-  std::string partition_;
+  std::vector<std::string> partitions_;
   fdds::DataWriter* writer_ = nullptr;
   std::atomic<std::uint64_t> seq_{0};
 };

@@ -196,6 +196,9 @@ class Simulation {
   /// one can then act on the other, and each system integrates and checks contacts at its
   /// own pace. The world's state and its versions stay one.
   std::vector<std::vector<std::string>> Shards() const;
+  /// The work cells simulated with object i, or with robot i (an entry of Shards()).
+  const std::vector<std::string>& CellsOfObject(std::size_t i) const;
+  const std::vector<std::string>& CellsOfRobot(std::size_t i) const;
 
  private:
   struct Impl;
