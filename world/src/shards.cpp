@@ -1,6 +1,7 @@
 #include "shards.h"
 
 #include <algorithm>
+#include <cmath>
 #include <numeric>
 
 #include <Eigen/Geometry>
@@ -60,13 +61,22 @@ Cells AssignCells(const WorldState& state) {
   for (const auto& r : state.robots()) {
     c.of_robot.push_back(NearestTableIndex(scene, r.robot.X_WB.translation()));
   }
-  for (const auto& o : state.objects()) {
-    const int holder = o.held_by.empty() ? -1 : state.RobotIndex(o.held_by);
-    c.of_object.push_back(holder >= 0 ? c.of_robot[holder]
-                                      : NearestTableIndex(scene, o.object.X_WO.translation()));
-  }
   for (const auto& s : scene.safe_regions) {
     c.of_region.push_back(NearestTableIndex(scene, s.X_WS.translation()));
+  }
+  for (const auto& o : state.objects()) {
+    const Eigen::Vector3d p = o.object.X_WO.translation();
+    const int holder = o.held_by.empty() ? -1 : state.RobotIndex(o.held_by);
+    // Held: its holder's cell; over a safe region: the region's (which may lie nearer
+    // another table than the object's own position does); else the nearest table's.
+    std::size_t cell = NearestTableIndex(scene, p);
+    for (std::size_t r = 0; r < scene.safe_regions.size(); ++r) {
+      const SafeRegion& s = scene.safe_regions[r];
+      const Eigen::Vector3d p_S = s.X_WS.inverse() * p;
+      if (std::abs(p_S.x()) <= s.size_x / 2 && std::abs(p_S.y()) <= s.size_y / 2)
+        cell = c.of_region[r];
+    }
+    c.of_object.push_back(holder >= 0 ? c.of_robot[holder] : cell);
   }
   return c;
 }
@@ -109,6 +119,31 @@ std::vector<Shard> PlanShards(const WorldState& state, bool separate) {
       v.X_WC = Pose(Eigen::Translation3d(o.X_WO.translation()));
       v.radius = BoundingRadius(o.shape);
       held[cells.of_object[i]].push_back(v);
+    }
+    // Objects slide and tip: a table or safe region within an object's diameter of
+    // another cell's could pass an object across (the support plane is one half-space).
+    // Their bounding circles, horizontally, to err on the side of one system.
+    const auto circle = [](const Pose& X_WC, double size_x, double size_y) {
+      return std::pair<Eigen::Vector2d, double>(X_WC.translation().head<2>(),
+                                                std::hypot(size_x, size_y) / 2);
+    };
+    std::vector<std::vector<std::pair<Eigen::Vector2d, double>>> areas(n);
+    for (std::size_t t = 0; t < n; ++t) {
+      const Table& table = scene.tables[t];
+      areas[t].push_back(circle(table.X_WT, table.size_x, table.size_y));
+    }
+    for (std::size_t r = 0; r < scene.safe_regions.size(); ++r) {
+      const SafeRegion& region = scene.safe_regions[r];
+      areas[cells.of_region[r]].push_back(circle(region.X_WS, region.size_x, region.size_y));
+    }
+    for (std::size_t a = 0; a < n; ++a) {
+      for (std::size_t b = a + 1; b < n; ++b) {
+        for (const auto& [ca, ra] : areas[a]) {
+          for (const auto& [cb, rb] : areas[b]) {
+            if ((ca - cb).norm() <= ra + rb + 2 * largest) join(a, b);
+          }
+        }
+      }
     }
     std::vector<Volume> reach;
     std::vector<RobotModel::ReachSphere> by_description;

@@ -23,8 +23,10 @@ struct Shard {
 };
 
 /// The shards of `state` as it stands: one per group of cells no arm of another group can
-/// reach, by RobotModel::Reach grown by the largest object an arm could hold. A robot
-/// belongs to its cell (Scene::CellOf), an object to its holder's cell or to the table
+/// reach, by RobotModel::Reach grown by the largest object an arm could hold, and whose
+/// tables and safe regions lie more than an object's diameter apart (bounding circles),
+/// so that no object slides across. A robot belongs to its cell (Scene::CellOf), an
+/// object to its holder's cell, the cell of the safe region under it, or the table
 /// nearest it, a safe region to the table nearest it. With `separate` false, or one table,
 /// a single shard holds everything. Shards come in the order of their first table.
 std::vector<Shard> PlanShards(const WorldState& state, bool separate = true);

@@ -1381,19 +1381,44 @@ struct Simulation::Impl {
   const Part& PartOf(const std::string& robot_id) const { return parts[IndexOf(robot_id)]; }
 
   // Runs `what` on every part with events of its own, and takes what changed into the
-  // world's state under one new version.
+  // world's state under one new version (also when a part throws: what the parts before
+  // it did is theirs already).
   template <typename F>
   void Each(SimEvents& events, F&& what) {
     std::vector<SimEvents> got(parts.size());
+    std::vector<bool> moved(parts.size(), false);
+    std::size_t k = 0;
+    try {
+      for (; k < parts.size(); ++k) {
+        moved[k] = parts[k].sim->Active();
+        what(parts[k], got[k]);
+      }
+    } catch (...) {
+      moved[k] = true;
+      Take(got, moved, k + 1, events);
+      throw;
+    }
+    Take(got, moved, parts.size(), events);
+  }
+
+  void Take(std::vector<SimEvents>& got, const std::vector<bool>& moved, std::size_t n,
+            SimEvents& events) {
     bool changed = false;
-    for (std::size_t k = 0; k < parts.size(); ++k) {
-      what(parts[k], got[k]);
+    for (std::size_t k = 0; k < n; ++k) {
       changed = changed || !got[k].results.empty() || !got[k].changed_objects.empty() ||
                 !got[k].changed_robots.empty();
     }
     const std::uint64_t v = changed ? state.Bump() : state.version();
-    for (std::size_t k = 0; k < parts.size(); ++k) {
+    for (std::size_t k = 0; k < n; ++k) {
       const Part& p = parts[k];
+      // Below the tolerances a change makes no new version, but the state is current
+      // (the journal, the trace and the report read it), as one system keeps it.
+      if (moved[k]) {
+        for (std::size_t i = 0; i < p.shard.objects.size(); ++i)
+          CopyDynamic(p.state->objects()[i], state.object(p.shard.objects[i]));
+        for (std::size_t i = 0; i < p.shard.robots.size(); ++i)
+          CopyDynamic(p.state->robots()[i], state.robot(p.shard.robots[i]));
+      }
       for (std::size_t i : got[k].changed_objects) {
         ObjectRecord& r = state.object(p.shard.objects[i]);
         CopyDynamic(p.state->objects()[i], r);

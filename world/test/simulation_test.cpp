@@ -709,6 +709,32 @@ TEST(SimulationTest, WorkCellsSimulatedApartEndAsInOneSystem) {
   }
 }
 
+// An object over a safe region goes with the region's cell, though it lies nearer the
+// other table: simulated apart from the region, it would have nothing under it and fall.
+TEST(SimulationTest, AnObjectOverASafeRegionIsSimulatedWithTheRegion) {
+  Scene scene = TwoCellsWithCans();
+  // cell1's second region moved between the tables, its centre nearer cell2's table; a
+  // can on its edge nearer cell1's.
+  SafeRegion* region = nullptr;
+  for (auto& s : scene.safe_regions) {
+    if (s.id == "safe_r1_left") region = &s;
+  }
+  ASSERT_NE(region, nullptr);
+  region->X_WS = MakePose({-0.65, 0.05, 0.75}, 0, 0, 0);
+  scene.objects.push_back(Can("c5", -0.65, -0.15));
+  ASSERT_EQ(scene.NearestTable(Eigen::Vector2d(-0.65, 0.05)).id, "cell2");
+  ASSERT_EQ(scene.NearestTable(Eigen::Vector2d(-0.65, -0.15)).id, "cell1");
+  WorldState state(scene);
+  Simulation sim(state);
+  ASSERT_EQ(sim.Shards(), (std::vector<std::vector<std::string>>{{"cell1"}, {"cell2"}}));
+  const int c5 = state.ObjectIndex("c5");
+  EXPECT_EQ(sim.CellsOfObject(c5), std::vector<std::string>{"cell2"});
+  Runner run{state, sim, {}, {}};
+  run.To(1);
+  EXPECT_EQ(run.Object("c5").status, ObjectStatus::kInSafeRegion);
+  EXPECT_LT(Drift(run.Object("c5").object.X_WO, scene.objects.back().X_WO), 1e-3);
+}
+
 // Cells go into one system when an arm of one can reach into the other.
 TEST(SimulationTest, CellsWithinAnArmsReachShareOneSystem) {
   ClutterOptions g;

@@ -477,8 +477,8 @@ class Reader {
       Reject("a sample", " from '" + std::string(h.sender()) + "'", problem);
       return;
     }
-    ++accepted_;
-    if (on_gone_) last_[info.instance_handle] = {msg, info.publication_handle};
+    const std::uint64_t order = ++accepted_;
+    if (on_gone_) last_[info.instance_handle] = {msg, info.publication_handle, order};
     try {
       on_sample_(msg, info);
     } catch (const std::exception& e) {
@@ -512,17 +512,20 @@ class Reader {
 
   void DeferWriterLost(const fdds::InstanceHandle_t& writer) {
     if (!on_gone_) return;
-    participant_.Defer([core = core_, writer] {
+    // Samples accepted after this (the writer came back before the job ran) keep their
+    // instances.
+    const std::uint64_t upto = accepted_.load();
+    participant_.Defer([core = core_, writer, upto] {
       std::lock_guard<std::mutex> lock(core->mutex);
-      if (!core->closing) core->owner->WriterLost(writer);
+      if (!core->closing) core->owner->WriterLost(writer, upto);
     });
   }
 
-  // Every instance last written by `writer` is gone.
-  void WriterLost(const fdds::InstanceHandle_t& writer) {
+  // Every instance last written by `writer`, in a sample accepted up to `upto`, is gone.
+  void WriterLost(const fdds::InstanceHandle_t& writer, std::uint64_t upto) {
     if (!on_gone_) return;
     for (auto it = last_.begin(); it != last_.end();) {
-      if (it->second.writer == writer) {
+      if (it->second.writer == writer && it->second.order <= upto) {
         Notify(it->second.msg, false);
         it = last_.erase(it);
       } else {
@@ -542,6 +545,7 @@ class Reader {
   struct Last {
     Msg msg;
     fdds::InstanceHandle_t writer;
+    std::uint64_t order = 0;  // accepted() when it was accepted
   };
 
   Participant& participant_;
