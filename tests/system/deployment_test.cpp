@@ -120,16 +120,7 @@ TEST(DeploymentTest, TwoWorkCellsOnHostsOfTheirOwnPickEveryTarget) {
   EXPECT_EQ(ProcessReport(run, "world").at("simulation").at("systems"),
             json::parse(R"([["cell1"], ["cell2"]])"));
   const Scene scene = LoadScene(scene_file);
-  const auto heard = [&](const std::string& agent, const std::string& arm) {
-    const json& counts = ProcessReport(run, "agent " + agent).at("received").at("arm_samples");
-    return counts.contains(arm) ? counts.at(arm).get<double>() : 0.0;
-  };
-  for (const std::string agent : {"r1", "r2", "r3", "r4"}) {
-    for (const std::string arm : {"r1", "r2", "r3", "r4"}) {
-      if (scene.CellOf(*scene.FindRobot(agent)) == scene.CellOf(*scene.FindRobot(arm))) continue;
-      EXPECT_LT(heard(agent, arm), heard(arm, arm) / 2 + 3) << agent << " heard " << arm;
-    }
-  }
+  ExpectAgentsHearTheirOwnCellsArms(run, scene, {"r1", "r2", "r3", "r4"});
 }
 
 TEST(DeploymentTest, TheSystemdUnitsRunTheRolesOnTheirHosts) {

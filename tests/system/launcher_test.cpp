@@ -214,16 +214,7 @@ TEST(LauncherTest, TwoWorkCellsServedByOneAllocator) {
   EXPECT_NE(out.output.find("[agent r3] work cell cell2: reading the arm and object states of "
                             "this cell only"),
             std::string::npos);
-  const auto heard = [&](const std::string& agent, const std::string& arm) {
-    const json& counts = ProcessReport(run, "agent " + agent).at("received").at("arm_samples");
-    return counts.contains(arm) ? counts.at(arm).get<double>() : 0.0;
-  };
-  for (const std::string agent : {"r1", "r2", "r3", "r4"}) {
-    for (const std::string arm : {"r1", "r2", "r3", "r4"}) {
-      if (scene.CellOf(*scene.FindRobot(agent)) == scene.CellOf(*scene.FindRobot(arm))) continue;
-      EXPECT_LT(heard(agent, arm), heard(arm, arm) / 2 + 3) << agent << " heard " << arm;
-    }
-  }
+  ExpectAgentsHearTheirOwnCellsArms(run, scene, {"r1", "r2", "r3", "r4"});
 }
 
 TEST(LauncherTest, SceneFileWithChosenTargets) {

@@ -236,4 +236,19 @@ void ExpectHealthyRun(const nlohmann::json& run, const std::vector<std::string>&
   }
 }
 
+void ExpectAgentsHearTheirOwnCellsArms(const nlohmann::json& run, const Scene& scene,
+                                       const std::vector<std::string>& robots) {
+  const auto heard = [&](const std::string& agent, const std::string& arm) {
+    const nlohmann::json& counts =
+        ProcessReport(run, "agent " + agent).at("received").at("arm_samples");
+    return counts.contains(arm) ? counts.at(arm).get<double>() : 0.0;
+  };
+  for (const std::string& agent : robots) {
+    for (const std::string& arm : robots) {
+      if (scene.CellOf(*scene.FindRobot(agent)) == scene.CellOf(*scene.FindRobot(arm))) continue;
+      EXPECT_LT(heard(agent, arm), heard(arm, arm) / 2 + 3) << agent << " heard " << arm;
+    }
+  }
+}
+
 }  // namespace mrtmp::test

@@ -14,6 +14,7 @@
 #include <nlohmann/json.hpp>
 
 #include "mrtmp/common/domain_lock.h"
+#include "mrtmp/common/scene.h"
 #include "mrtmp/deploy/supervisor.h"
 
 namespace mrtmp::test {
@@ -88,5 +89,11 @@ nlohmann::json AssembleRun(const Background& bg, const std::vector<StartedRole>&
 /// role was its own process, every agent rebuilt exactly the scene the world served, knows
 /// its arm and got the announcement. Uses gtest assertions.
 void ExpectHealthyRun(const nlohmann::json& run, const std::vector<std::string>& robots);
+
+/// Each agent of a work-cell run (`robots`) heard every arm of another cell at most half
+/// as often as that arm's own agent did (reports' `received.arm_samples`): it reads its
+/// own cell's states once it has the scene. Uses gtest assertions.
+void ExpectAgentsHearTheirOwnCellsArms(const nlohmann::json& run, const Scene& scene,
+                                       const std::vector<std::string>& robots);
 
 }  // namespace mrtmp::test
