@@ -1,6 +1,7 @@
 // The DDS helpers against real Fast DDS participants (run in a private network namespace).
 #include "mrtmp/common/dds.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cstring>
 #include <map>
@@ -359,6 +360,8 @@ TEST_F(DdsTest, AScopedWritersSamplesAreItsSendersAndNarrowToTheScope) {
   std::this_thread::sleep_for(std::chrono::milliseconds(200));
   {
     std::lock_guard<std::mutex> lock(m);
+    // Two writers: their samples come in either order.
+    std::sort(all.begin(), all.end());
     EXPECT_EQ(all, (std::vector<std::string>{"r1", "r3"}));
     EXPECT_EQ(cell1, std::vector<std::string>{"r1"});
   }
