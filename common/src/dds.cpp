@@ -13,6 +13,9 @@
 #include <sstream>
 #include <utility>
 
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+
 #include <fastdds/rtps/participant/ParticipantDiscoveryInfo.h>
 #include <fastrtps/xmlparser/XMLProfileManager.h>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
@@ -405,8 +408,7 @@ fdds::Topic* Participant::GetTopic(const std::string& name, fdds::TypeSupport ty
 std::vector<PeerInfo> Participant::Peers() const { return listener_->Peers(); }
 
 fdds::Publisher* Participant::PublisherFor(const std::vector<std::string>& partitions) {
-  std::string key;
-  for (const auto& p : partitions) key += (key.empty() ? "" : ",") + p;
+  const std::string key = fmt::format("{}", fmt::join(partitions, ","));
   std::lock_guard<std::mutex> lock(topics_mutex_);
   auto it = publishers_.find(key);
   if (it != publishers_.end()) return it->second;
@@ -618,8 +620,7 @@ fdds::DataWriter* CreateWriter(Participant& participant, fdds::Topic* topic,
                       profile, "missing: every topic needs its data_writer profile");
   }
   fdds::DataWriter* writer = participant.PublisherFor(partitions)->create_datawriter(topic, qos);
-  std::string partition;
-  for (const auto& p : partitions) partition += (partition.empty() ? "" : ",") + p;
+  const std::string partition = fmt::format("{}", fmt::join(partitions, ","));
   if (!writer && participant.secure()) {
     const auto& o = participant.options();
     throw ConfigError(o.security_dir + "/permissions_" + o.security_identity + ".p7s", "publish",

@@ -44,11 +44,7 @@ Volume Area(const Pose& X_WS, double size_x, double size_y, double below, double
 }
 
 std::size_t NearestTableIndex(const Scene& scene, const Eigen::Vector3d& p_W) {
-  const std::string& id = scene.NearestTable(p_W.head<2>()).id;
-  for (std::size_t t = 0; t < scene.tables.size(); ++t) {
-    if (scene.tables[t].id == id) return t;
-  }
-  return 0;
+  return static_cast<std::size_t>(&scene.NearestTable(p_W.head<2>()) - scene.tables.data());
 }
 
 struct Cells {
@@ -72,8 +68,7 @@ Cells AssignCells(const WorldState& state) {
     std::size_t cell = NearestTableIndex(scene, p);
     for (std::size_t r = 0; r < scene.safe_regions.size(); ++r) {
       const SafeRegion& s = scene.safe_regions[r];
-      const Eigen::Vector3d p_S = s.X_WS.inverse() * p;
-      if (std::abs(p_S.x()) <= s.size_x / 2 && std::abs(p_S.y()) <= s.size_y / 2)
+      if (PointInConvexPolygon(RectangleFootprint(s.X_WS, s.size_x / 2, s.size_y / 2), p.head<2>()))
         cell = c.of_region[r];
     }
     c.of_object.push_back(holder >= 0 ? c.of_robot[holder] : cell);
@@ -104,22 +99,6 @@ std::vector<Shard> PlanShards(const WorldState& state, bool separate) {
       largest = std::max(largest, BoundingRadius(o.object.shape));
     // What stands on a table or a safe region, and the table's own thickness.
     const double above = 2 * largest + 0.05;
-    std::vector<std::vector<Volume>> held(n);
-    for (std::size_t t = 0; t < n; ++t) {
-      const Table& table = scene.tables[t];
-      held[t].push_back(Area(table.X_WT, table.size_x, table.size_y, table.thickness, above));
-    }
-    for (std::size_t s = 0; s < scene.safe_regions.size(); ++s) {
-      const SafeRegion& r = scene.safe_regions[s];
-      held[cells.of_region[s]].push_back(Area(r.X_WS, r.size_x, r.size_y, 0.01, above));
-    }
-    for (std::size_t i = 0; i < state.objects().size(); ++i) {
-      const auto& o = state.objects()[i].object;
-      Volume v;
-      v.X_WC = Pose(Eigen::Translation3d(o.X_WO.translation()));
-      v.radius = BoundingRadius(o.shape);
-      held[cells.of_object[i]].push_back(v);
-    }
     // Objects slide and tip: a table or safe region within an object's diameter of
     // another cell's could pass an object across (the support plane is one half-space).
     // Their bounding circles, horizontally, to err on the side of one system.
@@ -127,14 +106,24 @@ std::vector<Shard> PlanShards(const WorldState& state, bool separate) {
       return std::pair<Eigen::Vector2d, double>(X_WC.translation().head<2>(),
                                                 std::hypot(size_x, size_y) / 2);
     };
+    std::vector<std::vector<Volume>> held(n);
     std::vector<std::vector<std::pair<Eigen::Vector2d, double>>> areas(n);
     for (std::size_t t = 0; t < n; ++t) {
       const Table& table = scene.tables[t];
+      held[t].push_back(Area(table.X_WT, table.size_x, table.size_y, table.thickness, above));
       areas[t].push_back(circle(table.X_WT, table.size_x, table.size_y));
     }
-    for (std::size_t r = 0; r < scene.safe_regions.size(); ++r) {
-      const SafeRegion& region = scene.safe_regions[r];
-      areas[cells.of_region[r]].push_back(circle(region.X_WS, region.size_x, region.size_y));
+    for (std::size_t s = 0; s < scene.safe_regions.size(); ++s) {
+      const SafeRegion& r = scene.safe_regions[s];
+      held[cells.of_region[s]].push_back(Area(r.X_WS, r.size_x, r.size_y, 0.01, above));
+      areas[cells.of_region[s]].push_back(circle(r.X_WS, r.size_x, r.size_y));
+    }
+    for (std::size_t i = 0; i < state.objects().size(); ++i) {
+      const auto& o = state.objects()[i].object;
+      Volume v;
+      v.X_WC = Pose(Eigen::Translation3d(o.X_WO.translation()));
+      v.radius = BoundingRadius(o.shape);
+      held[cells.of_object[i]].push_back(v);
     }
     for (std::size_t a = 0; a < n; ++a) {
       for (std::size_t b = a + 1; b < n; ++b) {
@@ -186,6 +175,9 @@ std::vector<Shard> PlanShards(const WorldState& state, bool separate) {
   for (std::size_t r = 0; r < cells.of_robot.size(); ++r) {
     shards[index[find(cells.of_robot[r])]].robots.push_back(r);
   }
+  for (std::size_t r = 0; r < cells.of_region.size(); ++r) {
+    shards[index[find(cells.of_region[r])]].regions.push_back(r);
+  }
   return shards;
 }
 
@@ -198,19 +190,11 @@ Scene ShardScene(const WorldState& state, const Shard& shard) {
   out.safe_regions.clear();
   out.targets.clear();
   for (std::size_t t : shard.tables) out.tables.push_back(scene.tables[t]);
-  const Cells cells = AssignCells(state);
-  for (std::size_t s = 0; s < scene.safe_regions.size(); ++s) {
-    if (std::find(shard.tables.begin(), shard.tables.end(), cells.of_region[s]) !=
-        shard.tables.end()) {
-      out.safe_regions.push_back(scene.safe_regions[s]);
-    }
-  }
+  for (std::size_t r : shard.regions) out.safe_regions.push_back(scene.safe_regions[r]);
   for (std::size_t i : shard.objects) {
-    out.objects.push_back(state.objects()[i].object);
-    const std::string& id = out.objects.back().id;
-    if (std::find(scene.targets.begin(), scene.targets.end(), id) != scene.targets.end()) {
-      out.targets.push_back(id);
-    }
+    const ObjectRecord& r = state.objects()[i];
+    out.objects.push_back(r.object);
+    if (r.is_target) out.targets.push_back(r.object.id);
   }
   for (std::size_t r : shard.robots) out.robots.push_back(state.robots()[r].robot);
   return out;

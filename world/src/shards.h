@@ -20,6 +20,7 @@ struct Shard {
   std::vector<std::size_t> tables;   ///< into Scene::tables, ascending
   std::vector<std::size_t> objects;  ///< into WorldState::objects(), ascending
   std::vector<std::size_t> robots;   ///< into WorldState::robots(), ascending
+  std::vector<std::size_t> regions;  ///< into Scene::safe_regions, ascending
 };
 
 /// The shards of `state` as it stands: one per group of cells no arm of another group can
@@ -31,8 +32,8 @@ struct Shard {
 /// a single shard holds everything. Shards come in the order of their first table.
 std::vector<Shard> PlanShards(const WorldState& state, bool separate = true);
 
-/// `scene` restricted to a shard: its tables, the safe regions nearest them, its objects,
-/// robots and targets; every fixture (they are static and cheap).
+/// `scene` restricted to a shard: its tables, safe regions, objects, robots and targets;
+/// every fixture (they are static and cheap).
 Scene ShardScene(const WorldState& state, const Shard& shard);
 
 }  // namespace mrtmp::world::internal

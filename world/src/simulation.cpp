@@ -1342,10 +1342,11 @@ struct Simulation::Impl {
   SimulationOptions o;
   double time = 0;
   std::vector<Part> parts;
-  std::map<std::string, std::size_t> part_of_robot;
   std::vector<std::size_t> part_of_object_index, part_of_robot_index;
 
   Impl(WorldState& s, const SimulationOptions& options) : state(s), o(options), time(o.start_time) {
+    part_of_object_index.resize(state.objects().size());
+    part_of_robot_index.resize(state.robots().size());
     for (auto& shard : internal::PlanShards(state, o.shard_cells)) {
       Part p;
       p.state = std::make_unique<WorldState>(internal::ShardScene(state, shard));
@@ -1354,11 +1355,8 @@ struct Simulation::Impl {
       }
       for (std::size_t k = 0; k < shard.robots.size(); ++k) {
         CopyDynamic(state.robots()[shard.robots[k]], p.state->robot(k));
-        part_of_robot[state.robots()[shard.robots[k]].robot.id] = parts.size();
       }
       for (std::size_t t : shard.tables) p.tables.push_back(state.scene().tables[t].id);
-      part_of_object_index.resize(state.objects().size());
-      part_of_robot_index.resize(state.robots().size());
       for (std::size_t i : shard.objects) part_of_object_index[i] = parts.size();
       for (std::size_t i : shard.robots) part_of_robot_index[i] = parts.size();
       p.shard = std::move(shard);
@@ -1374,8 +1372,8 @@ struct Simulation::Impl {
   // The part that simulates a robot; the first for an unknown one (it rejects its commands
   // as any part would).
   std::size_t IndexOf(const std::string& robot_id) const {
-    const auto it = part_of_robot.find(robot_id);
-    return it == part_of_robot.end() ? 0 : it->second;
+    const int ri = state.RobotIndex(robot_id);
+    return ri < 0 ? 0 : part_of_robot_index[ri];
   }
   Part& PartOf(const std::string& robot_id) { return parts[IndexOf(robot_id)]; }
   const Part& PartOf(const std::string& robot_id) const { return parts[IndexOf(robot_id)]; }
