@@ -189,41 +189,6 @@ AgentNode::AgentNode(const CommonOptions& common, const AgentOptions& options)
   scene_reader_ = std::make_unique<dds::Reader<msg::SceneInfoPubSubType>>(
       *participant_, topic::WORLD_SCENE, from_world,
       [this](const msg::SceneInfo& s, const auto&) { OnScene(s); }, nullptr, SceneValidation);
-  object_reader_ = std::make_unique<dds::Reader<msg::ObjectStatePubSubType>>(
-      *participant_, topic::WORLD_OBJECT, from_world,
-      [this](const msg::ObjectState& o, const auto&) {
-        ObjectView v;
-        v.object.id = o.object_id().to_string();
-        v.object.shape = convert::ShapeFromMsg(o.shape());
-        v.object.X_WO = convert::PoseFromMsg(o.pose());
-        v.object.mass = o.mass();
-        v.status = StatusFromMsg(o.status());
-        v.held_by = o.held_by().to_string();
-        v.version = o.world_version();
-        std::lock_guard<std::mutex> lock(mutex_);
-        view_.UpdateObject(std::move(v));
-        world_version_ = std::max(world_version_, o.world_version());
-        ++revision_;
-        cv_.notify_all();
-      },
-      nullptr, ObjectValidation, kStatesSubscriber);
-  robot_reader_ = std::make_unique<dds::Reader<msg::RobotStatePubSubType>>(
-      *participant_, topic::ROBOT_STATE, from_world,
-      [this](const msg::RobotState& r, const auto&) {
-        ArmView arm;
-        for (const auto& n : r.joint_names()) arm.joint_names.push_back(n.to_string());
-        arm.positions = r.positions();
-        arm.gripper_width = r.gripper_width();
-        arm.held_object = r.held_object().to_string();
-        arm.version = r.world_version();
-        std::lock_guard<std::mutex> lock(mutex_);
-        ++arm_samples_[r.robot_id().to_string()];
-        view_.UpdateArm(r.robot_id().to_string(), std::move(arm));
-        view_.set_sim_time(r.sim_time());
-        ++revision_;
-        cv_.notify_all();
-      },
-      nullptr, nullptr, kStatesSubscriber);
   world_status_reader_ = std::make_unique<dds::Reader<msg::WorldStatusPubSubType>>(
       *participant_, topic::WORLD_STATUS, from_world,
       [this](const msg::WorldStatus& w, const auto&) {
@@ -282,9 +247,50 @@ AgentNode::AgentNode(const CommonOptions& common, const AgentOptions& options)
         results_[r.request_id()] = r;
         cv_.notify_all();
       });
-  const dds::ReaderChecks from_agents{msg::SCHEMA_VERSION, {msg::ROLE_AGENT}};
   reservation_writer_ = std::make_unique<dds::Writer<msg::MotionReservationPubSubType>>(
       *participant_, topic::MOTION_RESERVATION, identity_);
+  progress_writer_ = std::make_unique<dds::Writer<msg::TaskProgressPubSubType>>(
+      *participant_, topic::TASK_PROGRESS, identity_);
+}
+
+void AgentNode::OpenCellReaders(const CellReads& reads) {
+  const dds::ReaderChecks from_world{msg::SCHEMA_VERSION, {msg::ROLE_WORLD}};
+  object_reader_ = std::make_unique<dds::Reader<msg::ObjectStatePubSubType>>(
+      *participant_, topic::WORLD_OBJECT, from_world,
+      [this](const msg::ObjectState& o, const auto&) {
+        ObjectView v;
+        v.object.id = o.object_id().to_string();
+        v.object.shape = convert::ShapeFromMsg(o.shape());
+        v.object.X_WO = convert::PoseFromMsg(o.pose());
+        v.object.mass = o.mass();
+        v.status = StatusFromMsg(o.status());
+        v.held_by = o.held_by().to_string();
+        v.version = o.world_version();
+        std::lock_guard<std::mutex> lock(mutex_);
+        view_.UpdateObject(std::move(v));
+        world_version_ = std::max(world_version_, o.world_version());
+        ++revision_;
+        cv_.notify_all();
+      },
+      nullptr, ObjectValidation, reads.states);
+  robot_reader_ = std::make_unique<dds::Reader<msg::RobotStatePubSubType>>(
+      *participant_, topic::ROBOT_STATE, from_world,
+      [this](const msg::RobotState& r, const auto&) {
+        ArmView arm;
+        for (const auto& n : r.joint_names()) arm.joint_names.push_back(n.to_string());
+        arm.positions = r.positions();
+        arm.gripper_width = r.gripper_width();
+        arm.held_object = r.held_object().to_string();
+        arm.version = r.world_version();
+        std::lock_guard<std::mutex> lock(mutex_);
+        ++arm_samples_[r.robot_id().to_string()];
+        view_.UpdateArm(r.robot_id().to_string(), std::move(arm));
+        view_.set_sim_time(r.sim_time());
+        ++revision_;
+        cv_.notify_all();
+      },
+      nullptr, nullptr, reads.states);
+  const dds::ReaderChecks from_agents{msg::SCHEMA_VERSION, {msg::ROLE_AGENT}};
   reservation_reader_ = std::make_unique<dds::Reader<msg::MotionReservationPubSubType>>(
       *participant_, topic::MOTION_RESERVATION, from_agents,
       [this](const msg::MotionReservation& r, const auto&) {
@@ -310,9 +316,18 @@ AgentNode::AgentNode(const CommonOptions& common, const AgentOptions& options)
         }
         return "";
       },
-      kClaimsSubscriber);
-  progress_writer_ = std::make_unique<dds::Writer<msg::TaskProgressPubSubType>>(
-      *participant_, topic::TASK_PROGRESS, identity_);
+      reads.claims);
+  if (!reads.claims.empty()) {
+    spdlog::info("work cell {}: reading the motion claims of {} only", reads.cell,
+                 fmt::join(reads.claims, ","));
+  }
+  if (!reads.states.empty()) {
+    spdlog::info("work cell {}: reading the arm and object states of this cell only", reads.cell);
+  } else if (!reads.cell.empty()) {
+    // The world writes every cell's states in one partition then (see WorldNode).
+    spdlog::info("work cell {}: DDS-Security: reading every cell's arm and object states",
+                 reads.cell);
+  }
 }
 
 void AgentNode::OnAssignment(const msg::AssignmentSet& a) {
@@ -476,10 +491,34 @@ void AgentNode::OnScene(const msg::SceneInfo& info) {
   Scene statics = SceneFromMsg(info);  // SceneValidation has vetted what this reads
   std::vector<std::string> ids;
   for (const auto& id : info.object_ids()) ids.push_back(id.to_string());
+  // What this agent reads. Work cells: only the arms of this robot's cell can meet its
+  // arm, so only their claims, and only this cell's arms and objects can be in its way, so
+  // only their states (the world writes each cell's in a scope of its own, and says how
+  // many objects that is and what the scene made of them digests to).
+  CellReads reads;
+  std::string digest = info.scene_digest().to_string();
+  std::size_t expected = ids.size();
+  if (const SceneRobot* own = statics.FindRobot(robot_id_)) {
+    const std::string& cell = statics.CellOf(*own);
+    for (const auto& t : info.tables()) {
+      if (t.id() != cell || t.scene_digest().size() == 0) continue;
+      digest = t.scene_digest().to_string();
+      expected = t.object_count();
+    }
+    if (statics.tables.size() > 1) {
+      reads.cell = cell;
+      for (const auto& r : statics.robots) {
+        if (statics.CellOf(r) == cell) reads.claims.push_back(r.id);
+      }
+      if (!participant_->secure()) reads.states = {"world/" + cell};
+    }
+  }
   std::lock_guard<std::mutex> lock(mutex_);
   spdlog::info("scene '{}' from the world: {} objects, {} robots", statics.name, ids.size(),
                statics.robots.size());
-  view_.SetScene(std::move(statics), info.scene_digest().to_string(), std::move(ids));
+  const bool own_robot = statics.FindRobot(robot_id_) != nullptr;
+  view_.SetScene(std::move(statics), std::move(digest), std::move(ids), expected);
+  if (own_robot) cell_reads_ = std::move(reads);
   for (const auto& r : info.robots()) {
     if (r.robot_id() != robot_id_) continue;
     const auto& d = info.descriptions()[r.description_index()];
@@ -547,6 +586,7 @@ nlohmann::json AgentNode::Report() const {
                  {"longest_silence_s", worker_longest_silence_s_}};
   nlohmann::json scene = {{"received", view_.has_scene()},
                           {"name", view_.statics().name},
+                          {"cell", cell_readers_ ? cell_readers_->cell : std::string()},
                           {"world_digest", view_.world_digest()},
                           {"digest", digest_},
                           {"objects_expected", view_.objects_expected()},
@@ -588,14 +628,18 @@ nlohmann::json AgentNode::Report() const {
               {"execution_wall_s", st.execution_wall_s},
               {"rearranged", st.rearranged},
               {"last_done_sim_s", last_done_sim_time_}};
+  // The cell's readers exist once the scene is known.
+  const auto counts = [](const auto& reader) {
+    return reader ? SampleCounts(*reader) : nlohmann::json{{"accepted", 0}, {"rejected", 0}};
+  };
   r["received"]["samples"] = {{scene_reader_->topic(), SampleCounts(*scene_reader_)},
-                              {object_reader_->topic(), SampleCounts(*object_reader_)},
-                              {robot_reader_->topic(), SampleCounts(*robot_reader_)},
+                              {topic::WORLD_OBJECT, counts(object_reader_)},
+                              {topic::ROBOT_STATE, counts(robot_reader_)},
                               {world_status_reader_->topic(), SampleCounts(*world_status_reader_)},
                               {run_reader_->topic(), SampleCounts(*run_reader_)},
                               {announce_reader_->topic(), SampleCounts(*announce_reader_)},
                               {assignment_reader_->topic(), SampleCounts(*assignment_reader_)},
-                              {reservation_reader_->topic(), SampleCounts(*reservation_reader_)}};
+                              {topic::MOTION_RESERVATION, counts(reservation_reader_)}};
   return r;
 }
 
@@ -645,22 +689,11 @@ int AgentNode::Run(StopSignal& stop) {
         } else {
           activity_ = msg::AGENT_READY;
           ++revision_;
-          spdlog::info("have the whole scene: {} objects, digest {}, own arm at {}",
-                       view_.objects_known(), digest_, fmt::join(view_.own_arm()->positions, " "));
-          // Work cells: only the arms of this robot's cell can meet its arm, so only their
-          // claims are read, and only their agents need to have received this one's; and
-          // only this cell's arms and objects can be in its way, so from now on only their
-          // states are read (the world writes each cell's in a partition of its own).
-          const Scene& scene = view_.AssembledScene();
-          if (scene.tables.size() > 1 && scene.FindRobot(robot_id_)) {
-            const std::string& cell = scene.CellOf(*scene.FindRobot(robot_id_));
-            std::vector<std::string> mates;
-            for (const auto& r : scene.robots) {
-              if (scene.CellOf(r) == cell) mates.push_back(r.id);
-            }
-            claim_partitions_ = std::move(mates);
-            claim_cell_ = cell;
-          }
+          spdlog::info(
+              "have the whole scene: {} objects{}, digest {}, own arm at {}", view_.objects_known(),
+              cell_readers_ && !cell_readers_->cell.empty() ? " of work cell " + cell_readers_->cell
+                                                            : std::string(),
+              digest_, fmt::join(view_.own_arm()->positions, " "));
         }
       }
       const bool waited = Clock::now() - t0 > wait;
@@ -712,31 +745,24 @@ int AgentNode::Run(StopSignal& stop) {
     }
     if (round) Bid(round->first, round->second, stop);
     if (ack) ack_writer_->Write(*ack);
-    // Outside the lock: DDS calls back into this node while it changes the QoS.
-    std::optional<std::vector<std::string>> narrow;
+    // The readers of what this robot's cell writes, once the scene tells which cell that
+    // is: made then, on subscribers of the cell's partitions, rather than read wide and
+    // narrowed (see Participant::SubscriberFor). Outside the lock: their callbacks take it.
+    std::optional<CellReads> reads;
     {
       std::lock_guard<std::mutex> lock(mutex_);
-      narrow.swap(claim_partitions_);
+      reads.swap(cell_reads_);
     }
-    if (narrow) {
-      if (participant_->SetSubscriberPartitions(kClaimsSubscriber, *narrow)) {
-        spdlog::info("work cell {}: reading the motion claims of {} only", claim_cell_,
-                     fmt::join(*narrow, ","));
-      } else {
-        spdlog::error("could not narrow the motion claims read to work cell {}", claim_cell_);
-      }
-      if (participant_->secure()) {
-        // The world writes every cell's states in one partition then (see WorldNode).
-        spdlog::info("work cell {}: DDS-Security: reading every cell's arm and object states",
-                     claim_cell_);
-      } else if (participant_->SetSubscriberPartitions(kStatesSubscriber,
-                                                       {"world/" + claim_cell_})) {
-        spdlog::info("work cell {}: reading the arm and object states of this cell only",
-                     claim_cell_);
-      } else {
-        spdlog::error("could not narrow the arm and object states read to work cell {}",
-                      claim_cell_);
-      }
+    if (reads && !cell_readers_) {
+      OpenCellReaders(*reads);
+      cell_readers_ = std::move(reads);
+    } else if (reads &&
+               (reads->states != cell_readers_->states || reads->claims != cell_readers_->claims)) {
+      std::lock_guard<std::mutex> lock(mutex_);
+      failure_ = fmt::format(
+          "the world's new scene puts robot {} in work cell '{}', not '{}' whose states this "
+          "agent reads: restart the agent",
+          robot_id_, reads->cell, cell_readers_->cell);
     }
   }
   {

@@ -116,13 +116,16 @@ class AgentNode : public Role {
   std::uint64_t allocation_epoch_ = 0;
   std::uint64_t allocator_incarnation_ = 0;
   bool ack_pending_ = false;
-  // The robots of this robot's work cell, once the scene is known (several tables): the
-  // claims reader is narrowed to them outside the lock.
-  static constexpr const char* kClaimsSubscriber = "claims";
-  // The world's arm and object states, narrowed to this robot's cell once it is known.
-  static constexpr const char* kStatesSubscriber = "world_states";
-  std::optional<std::vector<std::string>> claim_partitions_;
-  std::string claim_cell_;
+  // What this robot reads of the world's states and of the other arms' motion claims:
+  // partitions of the readers made once the scene tells the robot's work cell (empty: all).
+  struct CellReads {
+    std::string cell;                 // empty: one table
+    std::vector<std::string> states;  // "world/<cell>"
+    std::vector<std::string> claims;  // the cell's robots
+  };
+  std::optional<CellReads> cell_reads_;  // from the latest scene, for the main thread to open
+  // Creates object_reader_, robot_reader_ and reservation_reader_ (main thread).
+  void OpenCellReaders(const CellReads& reads);
   nlohmann::json assignment_;
   std::vector<std::string> queue_;  // this robot's targets, in order
   // Built once the scene and the robot description are known (main thread only).
@@ -156,6 +159,8 @@ class AgentNode : public Role {
   std::unique_ptr<dds::Participant> participant_;
   std::unique_ptr<dds::Writer<msg::AgentStatusPubSubType>> status_writer_;
   std::unique_ptr<dds::Reader<msg::SceneInfoPubSubType>> scene_reader_;
+  // These two and reservation_reader_: made by OpenCellReaders; main thread only.
+  std::optional<CellReads> cell_readers_;  // what they read
   std::unique_ptr<dds::Reader<msg::ObjectStatePubSubType>> object_reader_;
   std::unique_ptr<dds::Reader<msg::RobotStatePubSubType>> robot_reader_;
   std::unique_ptr<dds::Reader<msg::WorldStatusPubSubType>> world_status_reader_;

@@ -3,11 +3,12 @@
 namespace mrtmp::agents {
 
 void WorldView::SetScene(Scene statics, std::string world_digest,
-                         std::vector<std::string> object_ids) {
+                         std::vector<std::string> object_ids, std::size_t objects_expected) {
   statics_ = std::move(statics);
   statics_.objects.clear();
   world_digest_ = std::move(world_digest);
   object_ids_ = std::move(object_ids);
+  objects_expected_ = objects_expected;
   has_scene_ = true;
 }
 
@@ -33,7 +34,7 @@ std::size_t WorldView::objects_known() const {
 
 bool WorldView::complete() const {
   return has_scene_ && own_robot_in_scene() && own_arm_.has_value() &&
-         objects_known() == object_ids_.size();
+         objects_known() == objects_expected_;
 }
 
 Scene WorldView::AssembledScene() const {

@@ -16,7 +16,7 @@ TEST(WorldViewTest, CompleteOnceSceneObjectsAndOwnArmAreKnown) {
 
   WorldView view("r2");
   EXPECT_FALSE(view.complete());
-  view.SetScene(scene, SceneDigest(scene), ids);
+  view.SetScene(scene, SceneDigest(scene), ids, ids.size());
   EXPECT_TRUE(view.own_robot_in_scene());
   EXPECT_EQ(view.objects_known(), 0u);
   // Objects in any order; a stale update never replaces a newer one.
@@ -37,10 +37,40 @@ TEST(WorldViewTest, CompleteOnceSceneObjectsAndOwnArmAreKnown) {
   EXPECT_EQ(SceneDigest(view.AssembledScene()), SceneDigest(scene));
 }
 
+// Work cells: an agent reads its own cell's objects only, and is complete with those; the
+// scene it assembles is the statics with them, as the world digests it for the cell.
+TEST(WorldViewTest, CompleteWithTheObjectsOfItsOwnCell) {
+  ClutterOptions o;
+  o.cells = 2;
+  o.objects = 3;
+  const Scene scene = GenerateClutterScene(o);
+  std::vector<std::string> ids;
+  Scene cell2 = scene;
+  cell2.objects.clear();
+  for (const auto& obj : scene.objects) {
+    ids.push_back(obj.id);
+    if (scene.NearestTable(obj.X_WO.translation().head<2>()).id == "cell2")
+      cell2.objects.push_back(obj);
+  }
+  ASSERT_EQ(cell2.objects.size(), 3u);
+  ASSERT_EQ(ids.size(), 6u);
+  WorldView view("r3");
+  view.SetScene(scene, SceneDigest(cell2), ids, cell2.objects.size());
+  view.UpdateArm("r3", {{"j"}, {0.2}, 0.08, "", 1});
+  for (std::size_t i = 0; i + 1 < cell2.objects.size(); ++i)
+    view.UpdateObject({cell2.objects[i], ObjectStatus::kOnTable, "", 1});
+  EXPECT_FALSE(view.complete());
+  view.UpdateObject({cell2.objects.back(), ObjectStatus::kOnTable, "", 1});
+  EXPECT_TRUE(view.complete());
+  EXPECT_EQ(view.objects_expected(), 3u);
+  EXPECT_EQ(SceneDigest(view.AssembledScene()), view.world_digest());
+  EXPECT_NE(view.world_digest(), SceneDigest(scene));
+}
+
 TEST(WorldViewTest, KnowsWhenItsRobotIsNotInTheScene) {
   const Scene scene = GenerateClutterScene({});
   WorldView view("r7");
-  view.SetScene(scene, SceneDigest(scene), {});
+  view.SetScene(scene, SceneDigest(scene), {}, 0);
   EXPECT_TRUE(view.has_scene());
   EXPECT_FALSE(view.own_robot_in_scene());
   EXPECT_FALSE(view.complete());

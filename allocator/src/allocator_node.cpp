@@ -97,6 +97,10 @@ AllocatorNode::AllocatorNode(const CommonOptions& common, const AllocatorOptions
           }
           for (std::size_t i = 0; i < s.object_ids().size() && i < s.object_cells().size(); ++i)
             cells.objects[s.object_ids()[i].to_string()] = s.object_cells()[i].to_string();
+          for (const auto& t : s.tables()) {
+            if (t.scene_digest().size() > 0)
+              cells.digests[t.id().to_string()] = t.scene_digest().to_string();
+          }
         }
         std::lock_guard<std::mutex> lock(mutex_);
         if (runs_.phase() == RunPhase::kWaitingForWorld) {

@@ -69,8 +69,11 @@ void CellRuns::OnScene(const std::vector<std::string>& robots,
                      : fmt::format("on table '{}', where no robot works", c->second);
     }
   }
-  for (const auto& [name, ids] : cell_robots)
-    Add(name).OnScene(ids, cell_targets[name], objects, digest, now);
+  for (const auto& [name, ids] : cell_robots) {
+    const auto d = cell_of_.digests.find(name);
+    Add(name).OnScene(ids, cell_targets[name], objects,
+                      d == cell_of_.digests.end() ? digest : d->second, now);
+  }
   for (const auto& [id, agent] : early->agents()) OnAgent(agent, now);
   for (const auto& id : early->strangers()) strangers_.insert(id);
   revision_ += early->revision() + 1;  // only grows

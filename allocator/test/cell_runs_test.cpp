@@ -13,7 +13,8 @@ const std::set<std::string> kObjects = {"t1", "t2", "a", "b", "c"};
 // Two tables with two robots each; "c" lies on a third table no robot works at.
 const WorkCells kCells{
     {{"r1", "cell1"}, {"r2", "cell1"}, {"r3", "cell2"}, {"r4", "cell2"}},
-    {{"t1", "cell1"}, {"a", "cell1"}, {"t2", "cell2"}, {"b", "cell2"}, {"c", "cell3"}}};
+    {{"t1", "cell1"}, {"a", "cell1"}, {"t2", "cell2"}, {"b", "cell2"}, {"c", "cell3"}},
+    {}};
 
 AgentInfo Ready(const std::string& id) { return {id, 1, true, "d1", 0}; }
 
@@ -115,6 +116,24 @@ TEST(CellRunsTest, EachCellRunsItsOwnRounds) {
                                 " (1 re-arranged)");
   EXPECT_EQ(runs.round_id(), 2u);
   EXPECT_EQ(runs.epoch(), 2u);
+}
+
+// Each cell's agents rebuild the scene of their own cell's objects: a cell takes its agents
+// as ready when they have its digest, not the whole scene's.
+TEST(CellRunsTest, EachCellWantsItsOwnDigestOfItsAgents) {
+  CellRuns runs(Quick());
+  WorkCells cells = kCells;
+  cells.digests = {{"cell1", "c1"}, {"cell2", "c2"}};
+  runs.OnScene({"r1", "r2", "r3", "r4"}, {"t1", "t2"}, kObjects, "d1", 0.0, cells);
+  for (const char* r : {"r1", "r2"}) runs.OnAgent({r, 1, true, "c1", 0}, 0.1);
+  for (const char* r : {"r3", "r4"}) runs.OnAgent({r, 1, true, "d1", 0}, 0.1);
+  auto first = runs.Tick(0.2);
+  ASSERT_EQ(first.size(), 1u) << "cell2's agents have the wrong scene";
+  EXPECT_EQ(first[0].robots, (std::vector<std::string>{"r1", "r2"}));
+  for (const char* r : {"r3", "r4"}) runs.OnAgent({r, 1, true, "c2", 0}, 0.3);
+  auto second = runs.Tick(0.4);
+  ASSERT_EQ(second.size(), 1u);
+  EXPECT_EQ(second[0].robots, (std::vector<std::string>{"r3", "r4"}));
 }
 
 // The agents of a cell never come: that cell's targets fail, saying why, and the other

@@ -428,27 +428,20 @@ fdds::Publisher* Participant::PublisherFor(const std::vector<std::string>& parti
   return publisher;
 }
 
-fdds::Subscriber* Participant::SubscriberFor(const std::string& name) {
-  if (name.empty()) return subscriber_;
+fdds::Subscriber* Participant::SubscriberFor(const std::vector<std::string>& partitions) {
+  if (partitions.empty()) return subscriber_;
   std::lock_guard<std::mutex> lock(topics_mutex_);
-  auto it = subscribers_.find(name);
+  auto it = subscribers_.find(partitions);
   if (it != subscribers_.end()) return it->second;
   fdds::SubscriberQos qos = fdds::SUBSCRIBER_QOS_DEFAULT;
-  qos.partition().push_back("*");
-  fdds::Subscriber* subscriber = participant_->create_subscriber(qos);
-  if (!subscriber) throw std::runtime_error("could not create the DDS subscriber " + name);
-  subscribers_[name] = subscriber;
-  return subscriber;
-}
-
-bool Participant::SetSubscriberPartitions(const std::string& name,
-                                          const std::vector<std::string>& partitions) {
-  fdds::Subscriber* subscriber = SubscriberFor(name);
-  fdds::SubscriberQos qos = subscriber->get_qos();
-  qos.partition().clear();
   for (const auto& p : partitions) qos.partition().push_back(p.c_str());
-  if (partitions.empty()) qos.partition().push_back("*");
-  return subscriber->set_qos(qos) == ReturnCode_t::RETCODE_OK;
+  fdds::Subscriber* subscriber = participant_->create_subscriber(qos);
+  if (!subscriber) {
+    throw std::runtime_error(
+        fmt::format("could not create the DDS subscriber of {}", fmt::join(partitions, ",")));
+  }
+  subscribers_[partitions] = subscriber;
+  return subscriber;
 }
 
 std::vector<std::string> Participant::WriterPartitions(const fdds::InstanceHandle_t& writer) const {

@@ -293,49 +293,51 @@ TEST_F(DdsTest, ASampleInAnotherSendersNameIsRejected) {
   EXPECT_EQ(got, (std::vector<std::string>{"r1", "r1"}));
 }
 
-// A reader whose subscriber is narrowed to some senders stops matching the others'
-// writers, and those no longer wait for its acknowledgements (work cells: an agent reads
-// the motion claims of its own cell only).
-TEST_F(DdsTest, ANarrowedSubscriberMatchesOnlyTheSendersItNames) {
+// A reader of some senders never matches the others' writers, and those never wait for
+// its acknowledgements (work cells: an agent reads the motion claims of its own cell only).
+TEST_F(DdsTest, AReaderOfSomeSendersMatchesOnlyTheirWriters) {
   Participant a(Options("cell1-agent"));
   Participant b(Options("cell2-agent"));
   Participant p(Options("reader"));
   std::mutex m;
   std::vector<std::string> got;
-  Reader<msg::AgentStatusPubSubType> reader(
-      p, topic::AGENT_STATUS, {msg::SCHEMA_VERSION, {msg::ROLE_AGENT}},
-      [&](const msg::AgentStatus& s, const auto&) {
-        std::lock_guard<std::mutex> lock(m);
-        got.push_back(s.robot_id().to_string());
-      },
-      {}, {}, "claims");
+  Reader<msg::AgentStatusPubSubType> reader(p, topic::AGENT_STATUS,
+                                            {msg::SCHEMA_VERSION, {msg::ROLE_AGENT}},
+                                            [&](const msg::AgentStatus& s, const auto&) {
+                                              std::lock_guard<std::mutex> lock(m);
+                                              got.push_back(s.robot_id().to_string());
+                                            },
+                                            {}, {}, {"r1", "r2"});
+  Reader<msg::AgentStatusPubSubType> every(p, topic::AGENT_STATUS, {msg::SCHEMA_VERSION, {}},
+                                           [](const auto&, const auto&) {});
   Writer<msg::AgentStatusPubSubType> r1(a, topic::AGENT_STATUS, Agent("r1"));
   Writer<msg::AgentStatusPubSubType> r3(b, topic::AGENT_STATUS, Agent("r3"));
-  ASSERT_TRUE(WaitUntil([&] { return reader.matched() == 2 && r3.matched() == 1; }));
-  ASSERT_TRUE(p.SetSubscriberPartitions("claims", {"r1", "r2"}));
-  ASSERT_TRUE(WaitUntil([&] { return reader.matched() == 1 && r3.matched() == 0; }));
-  EXPECT_EQ(r1.matched(), 1);
+  // Both writers are discovered (the reader of every sender matches them) ...
+  ASSERT_TRUE(WaitUntil([&] { return every.matched() == 2 && r1.matched() == 2; }));
+  // ... and r3's matches that one only.
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  EXPECT_EQ(reader.matched(), 1);
+  EXPECT_EQ(r3.matched(), 1);
   msg::AgentStatus s1, s3;
   s1.robot_id("r1");
   s3.robot_id("r3");
   ASSERT_TRUE(r3.Write(s3));
   ASSERT_TRUE(r1.Write(s1));
-  EXPECT_TRUE(r3.WaitForAcknowledgments(std::chrono::milliseconds(100))) << "nobody to wait for";
-  ASSERT_TRUE(WaitUntil([&] { return reader.accepted() == 1; }));
+  ASSERT_TRUE(WaitUntil([&] { return reader.accepted() == 1 && every.accepted() == 2; }));
   std::this_thread::sleep_for(std::chrono::milliseconds(200));
   std::lock_guard<std::mutex> lock(m);
   EXPECT_EQ(got, std::vector<std::string>{"r1"});
 }
 
 // A writer in a scope of its sender ("world/cell1") is its sender's: every reader accepts
-// it, and a reader narrowed to the scope gets nothing of the sender's other scopes. A
-// sender's scope is not another sender's: "r1" cannot write in "world/...".
-TEST_F(DdsTest, AScopedWritersSamplesAreItsSendersAndNarrowToTheScope) {
+// it, and a reader of the scope gets nothing of the sender's other scopes. A sender's
+// scope is not another sender's: "r1" cannot write in "world/...".
+TEST_F(DdsTest, AScopedWritersSamplesAreItsSendersAndReachReadersOfTheScope) {
   Participant w(Options("world"));
   Participant p(Options("agent"));
   const Identity world{msg::SCHEMA_VERSION, msg::ROLE_WORLD, "world", 5};
   std::mutex m;
-  std::vector<std::string> all, cell1;
+  std::vector<std::string> all, cell1, cell3;
   const auto record = [&](std::vector<std::string>& into) {
     return [&](const msg::AgentStatus& s, const auto&) {
       std::lock_guard<std::mutex> lock(m);
@@ -344,70 +346,61 @@ TEST_F(DdsTest, AScopedWritersSamplesAreItsSendersAndNarrowToTheScope) {
   };
   Reader<msg::AgentStatusPubSubType> every(p, topic::AGENT_STATUS, {msg::SCHEMA_VERSION, {}},
                                            record(all));
-  Reader<msg::AgentStatusPubSubType> narrowed(p, topic::AGENT_STATUS, {msg::SCHEMA_VERSION, {}},
-                                              record(cell1), {}, {}, "cell");
+  Reader<msg::AgentStatusPubSubType> of_cell1(p, topic::AGENT_STATUS, {msg::SCHEMA_VERSION, {}},
+                                              record(cell1), {}, {}, {"world/cell1"});
+  Reader<msg::AgentStatusPubSubType> of_cell3(p, topic::AGENT_STATUS, {msg::SCHEMA_VERSION, {}},
+                                              record(cell3), {}, {}, {"world/cell3"});
   Writer<msg::AgentStatusPubSubType> one(w, topic::AGENT_STATUS, world, "cell1");
   Writer<msg::AgentStatusPubSubType> two(w, topic::AGENT_STATUS, world, "cell2");
-  ASSERT_TRUE(WaitUntil([&] { return one.matched() == 2 && two.matched() == 2; }));
-  ASSERT_TRUE(p.SetSubscriberPartitions("cell", {"world/cell1"}));
-  ASSERT_TRUE(WaitUntil([&] { return one.matched() == 2 && two.matched() == 1; }));
-  msg::AgentStatus s1, s2;
+  // A writer of two scopes (cells simulated together) reaches readers of either, as its
+  // sender's.
+  Writer<msg::AgentStatusPubSubType> both(w, topic::AGENT_STATUS, world,
+                                          std::vector<std::string>{"cell1", "cell3"});
+  ASSERT_TRUE(
+      WaitUntil([&] { return one.matched() == 2 && two.matched() == 1 && both.matched() == 3; }));
+  msg::AgentStatus s1, s2, s5;
   s1.robot_id("r1");
   s2.robot_id("r3");
+  s5.robot_id("r5");
   ASSERT_TRUE(one.Write(s1));
   ASSERT_TRUE(two.Write(s2));
-  ASSERT_TRUE(WaitUntil([&] { return every.accepted() == 2 && narrowed.accepted() == 1; }));
+  ASSERT_TRUE(both.Write(s5));
+  ASSERT_TRUE(WaitUntil([&] {
+    return every.accepted() == 3 && of_cell1.accepted() == 2 && of_cell3.accepted() == 1;
+  }));
   std::this_thread::sleep_for(std::chrono::milliseconds(200));
   {
     std::lock_guard<std::mutex> lock(m);
-    // Two writers: their samples come in either order.
+    // Three writers: their samples come in any order.
     std::sort(all.begin(), all.end());
-    EXPECT_EQ(all, (std::vector<std::string>{"r1", "r3"}));
-    EXPECT_EQ(cell1, std::vector<std::string>{"r1"});
+    std::sort(cell1.begin(), cell1.end());
+    EXPECT_EQ(all, (std::vector<std::string>{"r1", "r3", "r5"}));
+    EXPECT_EQ(cell1, (std::vector<std::string>{"r1", "r5"}));
+    EXPECT_EQ(cell3, std::vector<std::string>{"r5"});
   }
+  EXPECT_EQ(two.matched(), 1);
   EXPECT_EQ(detail::CheckSender(p, "world", one.get()->get_instance_handle()), "");
   EXPECT_NE(detail::CheckSender(p, "r1", one.get()->get_instance_handle()), "");
   EXPECT_NE(detail::CheckSender(p, "worl", one.get()->get_instance_handle()), "");
-  EXPECT_THROW(Writer<msg::AgentStatusPubSubType>(w, topic::AGENT_STATUS, world, "cell*"),
-               std::logic_error);
-  // A writer of two scopes (cells simulated together) reaches readers narrowed to either,
-  // as its sender's.
-  Writer<msg::AgentStatusPubSubType> both(w, topic::AGENT_STATUS, world,
-                                          std::vector<std::string>{"cell1", "cell3"});
-  ASSERT_TRUE(WaitUntil([&] { return both.matched() == 2; }));
-  ASSERT_TRUE(p.SetSubscriberPartitions("cell", {"world/cell3"}));
-  ASSERT_TRUE(WaitUntil([&] { return both.matched() == 2 && one.matched() == 1; }));
-  msg::AgentStatus s5;
-  s5.robot_id("r5");
-  ASSERT_TRUE(both.Write(s5));
-  ASSERT_TRUE(WaitUntil([&] { return every.accepted() == 3 && narrowed.accepted() == 2; }));
   EXPECT_EQ(detail::CheckSender(p, "world", both.get()->get_instance_handle()), "");
   EXPECT_NE(detail::CheckSender(p, "r5", both.get()->get_instance_handle()), "");
-  {
-    std::lock_guard<std::mutex> lock(m);
-    EXPECT_EQ(cell1, (std::vector<std::string>{"r1", "r5"}));
-  }
+  EXPECT_THROW(Writer<msg::AgentStatusPubSubType>(w, topic::AGENT_STATUS, world, "cell*"),
+               std::logic_error);
 }
 
-// Narrowing a subscriber while its reader takes samples: Fast DDS unmatches the writers
-// it drops holding the reader's lock while a data callback, in take, waits for that lock.
-// The agents narrow once, mid-run; here it happens 50 times in a row while four writers,
-// one per cell, write as fast as they can. Every narrowing returns, the dropped writers'
-// instances end, and samples keep coming.
-TEST_F(DdsTest, NarrowingASubscriberWhileItsReaderTakesSamplesGoesOn) {
+// Readers of one scope made and deleted while their writers write as fast as they can,
+// and writers come and go (an agent creates its cell's readers once it knows its cell, mid
+// discovery). Every reader gets samples, the writers that leave end their instances, and
+// nothing hangs.
+TEST_F(DdsTest, ScopedReadersComeAndGoWhileWritersFloodAndLeave) {
   Participant w(Options("world"));
   Participant p(Options("agent"));
   const Identity world{msg::SCHEMA_VERSION, msg::ROLE_WORLD, "world", 5};
-  std::atomic<int> gone{0};
-  Reader<msg::AgentStatusPubSubType> reader(
-      p, topic::AGENT_STATUS, {msg::SCHEMA_VERSION, {}}, [](const auto&, const auto&) {},
-      [&](const msg::AgentStatus&, bool) { ++gone; }, {}, "cell");
   std::vector<std::unique_ptr<Writer<msg::AgentStatusPubSubType>>> writers;
   for (int k = 1; k <= 4; ++k) {
     writers.push_back(std::make_unique<Writer<msg::AgentStatusPubSubType>>(
         w, topic::AGENT_STATUS, world, fmt::format("cell{}", k)));
   }
-  ASSERT_TRUE(WaitUntil([&] { return reader.matched() == 4; }));
   std::atomic<bool> stop{false};
   std::thread flood([&] {
     msg::AgentStatus s;
@@ -418,34 +411,31 @@ TEST_F(DdsTest, NarrowingASubscriberWhileItsReaderTakesSamplesGoesOn) {
       }
     }
   });
-  // Meanwhile writers come and go: the reader matches and unmatches them as it narrows.
   Participant churn_p(Options("churn"));
   std::thread churn([&] {
     for (int i = 0; !stop; ++i) {
       Writer<msg::AgentStatusPubSubType> c(churn_p, topic::AGENT_STATUS, world,
-                                           fmt::format("cell{}", 1 + i % 4));
+                                           fmt::format("cell{}", 1 + i % 2));
       msg::AgentStatus s;
       s.robot_id("c");
       c.Write(s);
       std::this_thread::sleep_for(std::chrono::milliseconds(3));
     }
   });
-  int narrowed = 0;
-  for (int i = 0; i < 50; ++i) {
-    narrowed += p.SetSubscriberPartitions("cell", {"world/cell1"});
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-    narrowed += p.SetSubscriberPartitions("cell", {});
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  std::atomic<int> gone{0};
+  int fed = 0;
+  for (int i = 0; i < 20; ++i) {
+    Reader<msg::AgentStatusPubSubType> reader(
+        p, topic::AGENT_STATUS, {msg::SCHEMA_VERSION, {}}, [](const auto&, const auto&) {},
+        [&](const msg::AgentStatus&, bool) { ++gone; }, {},
+        {fmt::format("world/cell{}", 1 + i % 2)});
+    fed += WaitUntil([&] { return reader.accepted() > 5; });
   }
-  ASSERT_TRUE(p.SetSubscriberPartitions("cell", {"world/cell1"}));
-  ASSERT_TRUE(WaitUntil([&] { return reader.matched() >= 1; }));
-  const auto before = reader.accepted();
-  EXPECT_TRUE(WaitUntil([&] { return reader.accepted() > before + 10; }));
   stop = true;
   flood.join();
   churn.join();
-  EXPECT_EQ(narrowed, 100);
-  EXPECT_GT(gone.load(), 0) << "the writers a narrowing drops end their instances";
+  EXPECT_EQ(fed, 20);
+  EXPECT_GT(gone.load(), 0) << "the writers that leave end their instances";
 }
 
 // Only the writer of an instance's last sample can end it: r2's agent disposing r1's key

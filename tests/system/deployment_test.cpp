@@ -120,7 +120,7 @@ TEST(DeploymentTest, TwoWorkCellsOnHostsOfTheirOwnPickEveryTarget) {
   EXPECT_EQ(ProcessReport(run, "world").at("simulation").at("systems"),
             json::parse(R"([["cell1"], ["cell2"]])"));
   const Scene scene = LoadScene(scene_file);
-  ExpectAgentsHearTheirOwnCellsArms(run, scene, {"r1", "r2", "r3", "r4"});
+  ExpectAgentsReadTheirOwnCellOnly(run, scene, {"r1", "r2", "r3", "r4"});
 }
 
 TEST(DeploymentTest, TheSystemdUnitsRunTheRolesOnTheirHosts) {

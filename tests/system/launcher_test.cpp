@@ -208,13 +208,12 @@ TEST(LauncherTest, TwoWorkCellsServedByOneAllocator) {
             std::string::npos);
   EXPECT_NE(out.output.find("[agent r4] work cell cell2: reading the motion claims of r3,r4 only"),
             std::string::npos);
-  // And, once it has the whole scene, the arm and object states of its own cell only: an
-  // arm of the other cell (each cell's picker moves for seconds) is heard a few times
-  // before that, where its own agent hears all of its motion.
+  // And the arm and object states of its own cell only, from the start: it never hears
+  // an arm of the other cell.
   EXPECT_NE(out.output.find("[agent r3] work cell cell2: reading the arm and object states of "
                             "this cell only"),
             std::string::npos);
-  ExpectAgentsHearTheirOwnCellsArms(run, scene, {"r1", "r2", "r3", "r4"});
+  ExpectAgentsReadTheirOwnCellOnly(run, scene, {"r1", "r2", "r3", "r4"});
 }
 
 TEST(LauncherTest, SceneFileWithChosenTargets) {
@@ -270,7 +269,6 @@ TEST(LauncherTest, ASecureRunOfTwoWorkCellsPicksEveryTarget) {
                             "and object states"),
             std::string::npos)
       << out.output;
-  EXPECT_EQ(out.output.find("could not narrow"), std::string::npos) << out.output;
 }
 
 // A run that waits for an agent nobody starts, to be interrupted.

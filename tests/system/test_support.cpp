@@ -207,9 +207,22 @@ void ExpectHealthyRun(const nlohmann::json& run, const std::vector<std::string>&
     const json& agent = ProcessReport(run, "agent " + id);
     const json& got = agent.at("received");
     EXPECT_EQ(agent.at("robot"), id);
-    EXPECT_EQ(got.at("scene").at("world_digest"), digest);
-    EXPECT_EQ(got.at("scene").at("digest"), digest) << "the scene rebuilt from messages";
-    EXPECT_EQ(got.at("scene").at("objects_known"), objects);
+    // The scene rebuilt from messages: the whole scene, or with work cells the statics and
+    // the objects the world writes for the agent's cell (every object under DDS-Security),
+    // as the world digests them.
+    std::string own_digest = digest;
+    std::size_t own_objects = objects;
+    if (cells > 1) {
+      const std::string cell = got.at("scene").at("cell");
+      for (const auto& c : world.at("scene").at("cells")) {
+        if (c.at("id") != cell) continue;
+        own_digest = c.at("digest");
+        own_objects = c.at("objects");
+      }
+    }
+    EXPECT_EQ(got.at("scene").at("world_digest"), own_digest);
+    EXPECT_EQ(got.at("scene").at("digest"), own_digest) << "the scene rebuilt from messages";
+    EXPECT_EQ(got.at("scene").at("objects_known"), own_objects);
     EXPECT_EQ(got.at("scene").at("targets"), targets);
     EXPECT_EQ(got.at("own_arm").at("positions").size(), 8u);
     EXPECT_DOUBLE_EQ(got.at("own_arm").at("gripper_width").get<double>(), 0.08);
@@ -236,18 +249,32 @@ void ExpectHealthyRun(const nlohmann::json& run, const std::vector<std::string>&
   }
 }
 
-void ExpectAgentsHearTheirOwnCellsArms(const nlohmann::json& run, const Scene& scene,
-                                       const std::vector<std::string>& robots) {
+void ExpectAgentsReadTheirOwnCellOnly(const nlohmann::json& run, const Scene& scene,
+                                      const std::vector<std::string>& robots) {
   const auto heard = [&](const std::string& agent, const std::string& arm) {
     const nlohmann::json& counts =
         ProcessReport(run, "agent " + agent).at("received").at("arm_samples");
     return counts.contains(arm) ? counts.at(arm).get<double>() : 0.0;
   };
   for (const std::string& agent : robots) {
+    SCOPED_TRACE("agent " + agent);
+    const std::string& cell = scene.CellOf(*scene.FindRobot(agent));
     for (const std::string& arm : robots) {
-      if (scene.CellOf(*scene.FindRobot(agent)) == scene.CellOf(*scene.FindRobot(arm))) continue;
-      EXPECT_LT(heard(agent, arm), heard(arm, arm) / 2 + 3) << agent << " heard " << arm;
+      if (scene.CellOf(*scene.FindRobot(arm)) == cell) {
+        EXPECT_GT(heard(agent, arm), 0) << arm;
+      } else {
+        EXPECT_EQ(heard(agent, arm), 0) << arm;
+      }
     }
+    Scene own = scene;
+    own.objects.clear();
+    for (const auto& o : scene.objects) {
+      if (scene.NearestTable(o.X_WO.translation().head<2>()).id == cell) own.objects.push_back(o);
+    }
+    const nlohmann::json& got = ProcessReport(run, "agent " + agent).at("received").at("scene");
+    EXPECT_EQ(got.at("cell"), cell);
+    EXPECT_EQ(got.at("digest"), SceneDigest(own));
+    EXPECT_EQ(got.at("objects_known"), own.objects.size());
   }
 }
 

@@ -90,10 +90,12 @@ nlohmann::json AssembleRun(const Background& bg, const std::vector<StartedRole>&
 /// its arm and got the announcement. Uses gtest assertions.
 void ExpectHealthyRun(const nlohmann::json& run, const std::vector<std::string>& robots);
 
-/// Each agent of a work-cell run (`robots`) heard every arm of another cell at most half
-/// as often as that arm's own agent did (reports' `received.arm_samples`): it reads its
-/// own cell's states once it has the scene. Uses gtest assertions.
-void ExpectAgentsHearTheirOwnCellsArms(const nlohmann::json& run, const Scene& scene,
-                                       const std::vector<std::string>& robots);
+/// Each agent of a work-cell run (`robots`) of cells simulated apart read its own cell's
+/// states only: it heard no arm of another cell (reports' `received.arm_samples`) while
+/// its own cell's arms were heard, and the scene it rebuilt holds the objects that
+/// started on its own cell's table (its digest is that of `scene` with only those).
+/// Uses gtest assertions.
+void ExpectAgentsReadTheirOwnCellOnly(const nlohmann::json& run, const Scene& scene,
+                                      const std::vector<std::string>& robots);
 
 }  // namespace mrtmp::test

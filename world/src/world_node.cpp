@@ -1,5 +1,6 @@
 #include "world_node.h"
 
+#include <algorithm>
 #include <set>
 
 #include <fmt/format.h>
@@ -164,6 +165,17 @@ WorldNode::WorldNode(const CommonOptions& common, const WorldOptions& options)
       robot_writers_.Add(*participant_, topic::ROBOT_STATE, identity_,
                          cells ? sim_->CellsOfRobot(i) : std::vector<std::string>{});
     }
+    // What each cell's agents will read, for them to know when they have it all.
+    for (const auto& t : scene.tables) {
+      Scene read = scene;
+      read.objects.clear();
+      for (std::size_t i = 0; i < scene.objects.size(); ++i) {
+        const auto of = cells ? sim_->CellsOfObject(i) : std::vector<std::string>{t.id};
+        if (std::find(of.begin(), of.end(), t.id) != of.end())
+          read.objects.push_back(scene.objects[i]);
+      }
+      cell_reads_.push_back({read.objects.size(), SceneDigest(read)});
+    }
   }
   status_writer_ = std::make_unique<dds::Writer<msg::WorldStatusPubSubType>>(
       *participant_, topic::WORLD_STATUS, identity_);
@@ -247,9 +259,11 @@ void WorldNode::PublishScene() {
   info.scene_name(scene.name);
   info.scene_digest(state_->digest());
   info.world_version(state_->version());
-  for (const auto& t : scene.tables) {
+  for (std::size_t k = 0; k < scene.tables.size(); ++k) {
     msg::TableInfo m;
-    convert::TableToMsg(t, m);
+    convert::TableToMsg(scene.tables[k], m);
+    m.object_count(static_cast<std::uint32_t>(cell_reads_[k].first));
+    m.scene_digest(cell_reads_[k].second);
     info.tables().push_back(std::move(m));
   }
   for (const auto& d : state_->descriptions()) {
@@ -547,6 +561,14 @@ nlohmann::json WorldNode::Report() const {
                 {"fixtures", scene.fixtures.size()},
                 {"targets", scene.targets},
                 {"world_version", state_->version()}};
+  // What each cell's agents read (SceneInfo's TableInfo).
+  nlohmann::json cells = nlohmann::json::array();
+  for (std::size_t k = 0; k < scene.tables.size(); ++k) {
+    cells.push_back({{"id", scene.tables[k].id},
+                     {"objects", cell_reads_[k].first},
+                     {"digest", cell_reads_[k].second}});
+  }
+  r["scene"]["cells"] = std::move(cells);
   nlohmann::json robots = nlohmann::json::array();
   for (const auto& rr : state_->robots()) robots.push_back(rr.robot.id);
   r["robots"] = robots;

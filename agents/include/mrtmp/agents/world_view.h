@@ -37,9 +37,12 @@ class WorldView {
  public:
   explicit WorldView(std::string robot_id) : robot_id_(std::move(robot_id)) {}
 
-  /// The static scene (its `objects` are ignored: they come one by one), the world's digest
-  /// of it and the ids of every object it holds. A newer scene replaces the older one.
-  void SetScene(Scene statics, std::string world_digest, std::vector<std::string> object_ids);
+  /// The static scene (its `objects` are ignored: they come one by one), the ids of every
+  /// object it holds, and what this agent reads of them: `objects_expected` of those
+  /// objects (its work cell's; all of them when it reads every cell) and the world's digest
+  /// of the scene of the statics and those objects. A newer scene replaces the older one.
+  void SetScene(Scene statics, std::string world_digest, std::vector<std::string> object_ids,
+                std::size_t objects_expected);
   void UpdateObject(ObjectView object);
   /// The state of any arm (the newest version of each is kept).
   void UpdateArm(const std::string& robot_id, ArmView arm);
@@ -49,17 +52,18 @@ class WorldView {
   bool has_scene() const { return has_scene_; }
   /// True when the scene names this agent's robot (meaningful once has_scene()).
   bool own_robot_in_scene() const;
-  /// Scene, every object it lists and this agent's own arm are known.
+  /// Scene, as many of its objects as this agent reads, and its own arm are known.
   bool complete() const;
   std::size_t objects_known() const;
-  std::size_t objects_expected() const { return object_ids_.size(); }
+  std::size_t objects_expected() const { return objects_expected_; }
   const std::string& world_digest() const { return world_digest_; }
   const std::optional<ArmView>& own_arm() const { return own_arm_; }
   const std::map<std::string, ArmView>& arms() const { return arms_; }
   const Scene& statics() const { return statics_; }
 
   /// The scene as this agent knows it: the statics with every known object, in the
-  /// world's order. Its SceneDigest equals the world's when nothing has moved.
+  /// world's order. Once complete(), its SceneDigest equals world_digest() when nothing has
+  /// moved.
   Scene AssembledScene() const;
   /// An object as the world last reported it, or nullptr.
   const ObjectView* FindObject(const std::string& id) const;
@@ -70,6 +74,7 @@ class WorldView {
   Scene statics_;
   std::string world_digest_;
   std::vector<std::string> object_ids_;
+  std::size_t objects_expected_ = 0;
   std::map<std::string, ObjectView> objects_;
   std::optional<ArmView> own_arm_;
   std::map<std::string, ArmView> arms_;

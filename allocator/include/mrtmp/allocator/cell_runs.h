@@ -31,6 +31,9 @@ namespace mrtmp::allocator {
 struct WorkCells {
   std::map<std::string, std::string> robots;
   std::map<std::string, std::string> objects;
+  /// Per cell, the digest of the scene its agents rebuild (the statics and the objects they
+  /// read); a cell without one: the scene's digest.
+  std::map<std::string, std::string> digests;
 };
 
 /// The run's course over its work cells. Not thread-safe: the allocator process serialises

@@ -111,14 +111,16 @@ class Participant {
   /// True when the participant authenticates with DDS-Security.
   bool secure() const { return !options_.security_dir.empty(); }
   fdds::Subscriber* subscriber() const { return subscriber_; }
-  /// A subscriber of its own named `name` (created on first use, every partition), for
-  /// readers whose partitions may be narrowed later (SetSubscriberPartitions); empty
-  /// name: the shared subscriber.
-  fdds::Subscriber* SubscriberFor(const std::string& name);
-  /// Narrows the named subscriber's readers to writers of these partitions (senders, see
-  /// the file comment): writers of other senders stop matching them, and so no longer
-  /// wait for their acknowledgements. Returns false when Fast DDS refused.
-  bool SetSubscriberPartitions(const std::string& name, const std::vector<std::string>& partitions);
+  /// The subscriber whose readers match only writers of these partitions (senders or
+  /// their scopes, see the file comment; patterns allowed), created on first use; empty:
+  /// the shared subscriber, which reads every partition. Writers of other partitions never
+  /// match its readers, and so never wait for their acknowledgements.
+  ///
+  /// A subscriber's partitions are fixed when it is made. Changing them later unmatches
+  /// writers under Fast DDS 2.9's discovery lock, which can deadlock with its liveliness
+  /// timer (eProsima/Fast-DDS#6502): a reader that learns late what to read is created
+  /// late, on the subscriber of its partitions.
+  fdds::Subscriber* SubscriberFor(const std::vector<std::string>& partitions);
   const Options& options() const { return options_; }
 
   /// The topic `name` of the given type, created on first use.
@@ -162,7 +164,7 @@ class Participant {
   std::mutex topics_mutex_;  // guards topics_ and publishers_
   std::map<std::string, fdds::Topic*> topics_;
   std::map<std::string, fdds::Publisher*> publishers_;
-  std::map<std::string, fdds::Subscriber*> subscribers_;  // named ones, guarded likewise
+  std::map<std::vector<std::string>, fdds::Subscriber*> subscribers_;  // guarded likewise
 
   void Watch();
   void Reannounce(const std::string& why);
@@ -263,7 +265,7 @@ class Writer {
       : Writer(participant, topic, std::move(identity),
                scope.empty() ? std::vector<std::string>{} : std::vector<std::string>{scope}) {}
   /// Publishes in "<sender>/<scope>" for every scope (in the sender's partition when there
-  /// are none): readers narrowed to any one of them match it.
+  /// are none): readers of any one of them match it.
   Writer(Participant& participant, const std::string& topic, Identity identity,
          const std::vector<std::string>& scopes)
       : participant_(participant),
@@ -362,13 +364,13 @@ class Reader {
   /// Returns an empty string for a valid sample, else why it is invalid.
   using Validator = std::function<std::string(const Msg&)>;
 
-  /// `subscriber`: the name of a subscriber of its own (Participant::SubscriberFor), whose
-  /// partitions may be narrowed later; empty: the shared one.
+  /// `partitions`: read only the writers of these senders or scopes
+  /// (Participant::SubscriberFor); empty: every writer.
   Reader(Participant& participant, const std::string& topic, ReaderChecks checks,
          OnSample on_sample, OnGone on_gone = {}, Validator validator = {},
-         const std::string& subscriber = {})
+         const std::vector<std::string>& partitions = {})
       : participant_(participant),
-        subscriber_(participant.SubscriberFor(subscriber)),
+        subscriber_(participant.SubscriberFor(partitions)),
         topic_name_(topic),
         checks_(std::move(checks)),
         on_sample_(std::move(on_sample)),
@@ -418,7 +420,7 @@ class Reader {
       if (!owner_->core_->closing) owner_->Drain(reader);
     }
     // Fast DDS calls these two holding the reader's lock when it unmatches a writer (a
-    // subscriber narrowed, a writer gone), while on_data_available holds the core's lock
+    // writer gone or its partitions changed), while on_data_available holds the core's lock
     // and waits for the reader's in take: the writer's instances end on the participant's
     // thread instead.
     void on_liveliness_changed(fdds::DataReader*,
