@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <set>
 
 #include <fmt/format.h>
 #include <fmt/ranges.h>
@@ -484,6 +485,12 @@ void AgentNode::Bid(std::uint64_t round, const std::vector<std::string>& targets
 }
 
 AgentNode::~AgentNode() {
+  {
+    // Run left by an exception: the worker stops too.
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (failure_.empty() && !run_finished_) failure_ = "the agent is stopping";
+  }
+  cv_.notify_all();
   if (worker_.joinable()) worker_.join();
 }
 
@@ -500,15 +507,18 @@ void AgentNode::OnScene(const msg::SceneInfo& info) {
   std::size_t expected = ids.size();
   if (const SceneRobot* own = statics.FindRobot(robot_id_)) {
     const std::string& cell = statics.CellOf(*own);
+    // The cells simulated with this one: their arms can reach into it.
+    std::set<std::string> near = {cell};
     for (const auto& t : info.tables()) {
-      if (t.id() != cell || t.scene_digest().size() == 0) continue;
+      if (t.id() != cell) continue;
       digest = t.scene_digest().to_string();
       expected = t.object_count();
+      for (const auto& c : t.simulated_with()) near.insert(c.to_string());
     }
     if (statics.tables.size() > 1) {
       reads.cell = cell;
       for (const auto& r : statics.robots) {
-        if (statics.CellOf(r) == cell) reads.claims.push_back(r.id);
+        if (near.count(statics.CellOf(r))) reads.claims.push_back(r.id);
       }
       if (!participant_->secure()) reads.states = {"world/" + cell};
     }
@@ -630,7 +640,9 @@ nlohmann::json AgentNode::Report() const {
               {"last_done_sim_s", last_done_sim_time_}};
   // The cell's readers exist once the scene is known.
   const auto counts = [](const auto& reader) {
-    return reader ? SampleCounts(*reader) : nlohmann::json{{"accepted", 0}, {"rejected", 0}};
+    return reader ? SampleCounts(*reader)
+                  : nlohmann::json{
+                        {"accepted", 0}, {"rejected", 0}, {"writers", 0}, {"writers_matched", 0}};
   };
   r["received"]["samples"] = {{scene_reader_->topic(), SampleCounts(*scene_reader_)},
                               {topic::WORLD_OBJECT, counts(object_reader_)},
@@ -754,15 +766,23 @@ int AgentNode::Run(StopSignal& stop) {
       reads.swap(cell_reads_);
     }
     if (reads && !cell_readers_) {
-      OpenCellReaders(*reads);
-      cell_readers_ = std::move(reads);
+      try {
+        OpenCellReaders(*reads);
+        cell_readers_ = std::move(reads);
+      } catch (const std::exception& e) {
+        // Refused by Fast DDS (a topic profile, DDS-Security): this agent cannot go on.
+        std::lock_guard<std::mutex> lock(mutex_);
+        failure_ = fmt::format("cannot read work cell '{}': {}", reads->cell, e.what());
+        if (dynamic_cast<const ConfigError*>(&e)) code = kExitUsage;
+      }
     } else if (reads &&
                (reads->states != cell_readers_->states || reads->claims != cell_readers_->claims)) {
       std::lock_guard<std::mutex> lock(mutex_);
       failure_ = fmt::format(
-          "the world's new scene puts robot {} in work cell '{}', not '{}' whose states this "
-          "agent reads: restart the agent",
-          robot_id_, reads->cell, cell_readers_->cell);
+          "the world's new scene changes what robot {} reads (work cell '{}', was '{}'; claims "
+          "of {}, were {}): restart the agent",
+          robot_id_, reads->cell, cell_readers_->cell, fmt::join(reads->claims, ","),
+          fmt::join(cell_readers_->claims, ","));
     }
   }
   {

@@ -121,7 +121,7 @@ class AgentNode : public Role {
   struct CellReads {
     std::string cell;                 // empty: one table
     std::vector<std::string> states;  // "world/<cell>"
-    std::vector<std::string> claims;  // the cell's robots
+    std::vector<std::string> claims;  // the robots of the cell and of those simulated with it
   };
   std::optional<CellReads> cell_reads_;  // from the latest scene, for the main thread to open
   // Creates object_reader_, robot_reader_ and reservation_reader_ (main thread).

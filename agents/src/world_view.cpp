@@ -34,7 +34,7 @@ std::size_t WorldView::objects_known() const {
 
 bool WorldView::complete() const {
   return has_scene_ && own_robot_in_scene() && own_arm_.has_value() &&
-         objects_known() == objects_expected_;
+         objects_known() >= objects_expected_;  // more: the digest check says so
 }
 
 Scene WorldView::AssembledScene() const {

@@ -312,9 +312,10 @@ TEST_F(DdsTest, AReaderOfSomeSendersMatchesOnlyTheirWriters) {
                                            [](const auto&, const auto&) {});
   Writer<msg::AgentStatusPubSubType> r1(a, topic::AGENT_STATUS, Agent("r1"));
   Writer<msg::AgentStatusPubSubType> r3(b, topic::AGENT_STATUS, Agent("r3"));
-  // Both writers are discovered (the reader of every sender matches them) ...
-  ASSERT_TRUE(WaitUntil([&] { return every.matched() == 2 && r1.matched() == 2; }));
-  // ... and r3's matches that one only.
+  // Both writers are discovered and matched by the reader of every sender; r1's by the
+  // reader of its cell too, r3's not (and it never will be).
+  ASSERT_TRUE(
+      WaitUntil([&] { return every.matched() == 2 && r1.matched() == 2 && r3.matched() == 1; }));
   std::this_thread::sleep_for(std::chrono::milliseconds(200));
   EXPECT_EQ(reader.matched(), 1);
   EXPECT_EQ(r3.matched(), 1);
@@ -422,20 +423,26 @@ TEST_F(DdsTest, ScopedReadersComeAndGoWhileWritersFloodAndLeave) {
       std::this_thread::sleep_for(std::chrono::milliseconds(3));
     }
   });
+  // A reader of cell1 that stays: the churning writers of cell1 come and go under it.
   std::atomic<int> gone{0};
+  Reader<msg::AgentStatusPubSubType> steady(
+      p, topic::AGENT_STATUS, {msg::SCHEMA_VERSION, {}}, [](const auto&, const auto&) {},
+      [&](const msg::AgentStatus& last, bool) { gone += last.robot_id() == "c"; }, {},
+      {"world/cell1"});
   int fed = 0;
   for (int i = 0; i < 20; ++i) {
-    Reader<msg::AgentStatusPubSubType> reader(
-        p, topic::AGENT_STATUS, {msg::SCHEMA_VERSION, {}}, [](const auto&, const auto&) {},
-        [&](const msg::AgentStatus&, bool) { ++gone; }, {},
-        {fmt::format("world/cell{}", 1 + i % 2)});
+    Reader<msg::AgentStatusPubSubType> reader(p, topic::AGENT_STATUS, {msg::SCHEMA_VERSION, {}},
+                                              [](const auto&, const auto&) {}, {}, {},
+                                              {fmt::format("world/cell{}", 1 + i % 2)});
     fed += WaitUntil([&] { return reader.accepted() > 5; });
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
+  EXPECT_TRUE(WaitUntil([&] { return gone.load() > 0; }))
+      << "the writers that leave end their instances";
   stop = true;
   flood.join();
   churn.join();
   EXPECT_EQ(fed, 20);
-  EXPECT_GT(gone.load(), 0) << "the writers that leave end their instances";
 }
 
 // Only the writer of an instance's last sample can end it: r2's agent disposing r1's key

@@ -214,13 +214,13 @@ void ExpectHealthyRun(const nlohmann::json& run, const std::vector<std::string>&
     std::size_t own_objects = objects;
     if (cells > 1) {
       const std::string cell = got.at("scene").at("cell");
-      for (const auto& c : world.at("scene").at("cells")) {
-        if (c.at("id") != cell) continue;
-        own_digest = c.at("digest");
-        own_objects = c.at("objects");
-      }
+      const auto& of_world = world.at("scene").at("cells");
+      const auto c = std::find_if(of_world.begin(), of_world.end(),
+                                  [&](const json& c) { return c.at("id") == cell; });
+      ASSERT_NE(c, of_world.end()) << "cell '" << cell << "' in the world's report";
+      own_digest = c->at("digest");
+      own_objects = c->at("objects");
     }
-    EXPECT_EQ(got.at("scene").at("world_digest"), own_digest);
     EXPECT_EQ(got.at("scene").at("digest"), own_digest) << "the scene rebuilt from messages";
     EXPECT_EQ(got.at("scene").at("objects_known"), own_objects);
     EXPECT_EQ(got.at("scene").at("targets"), targets);

@@ -1535,4 +1535,28 @@ const std::vector<std::string>& Simulation::CellsOfRobot(std::size_t i) const {
   return impl_->parts[impl_->part_of_robot_index.at(i)].tables;
 }
 
+std::vector<CellRead> CellReads(const WorldState& state, const Simulation& simulation,
+                                bool scoped) {
+  const Scene& scene = state.scene();
+  std::vector<CellRead> out;
+  for (const auto& t : scene.tables) {
+    Scene read = scene;
+    read.objects.clear();
+    for (std::size_t i = 0; i < scene.objects.size(); ++i) {
+      const auto& of = simulation.CellsOfObject(i);
+      if (!scoped || std::find(of.begin(), of.end(), t.id) != of.end())
+        read.objects.push_back(scene.objects[i]);
+    }
+    CellRead r{t.id, read.objects.size(), SceneDigest(read), {}};
+    for (const auto& shard : simulation.Shards()) {
+      if (std::find(shard.begin(), shard.end(), t.id) == shard.end()) continue;
+      for (const auto& c : shard) {
+        if (c != t.id) r.simulated_with.push_back(c);
+      }
+    }
+    out.push_back(std::move(r));
+  }
+  return out;
+}
+
 }  // namespace mrtmp::world

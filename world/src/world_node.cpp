@@ -1,6 +1,5 @@
 #include "world_node.h"
 
-#include <algorithm>
 #include <set>
 
 #include <fmt/format.h>
@@ -166,16 +165,7 @@ WorldNode::WorldNode(const CommonOptions& common, const WorldOptions& options)
                          cells ? sim_->CellsOfRobot(i) : std::vector<std::string>{});
     }
     // What each cell's agents will read, for them to know when they have it all.
-    for (const auto& t : scene.tables) {
-      Scene read = scene;
-      read.objects.clear();
-      for (std::size_t i = 0; i < scene.objects.size(); ++i) {
-        const auto of = cells ? sim_->CellsOfObject(i) : std::vector<std::string>{t.id};
-        if (std::find(of.begin(), of.end(), t.id) != of.end())
-          read.objects.push_back(scene.objects[i]);
-      }
-      cell_reads_.push_back({read.objects.size(), SceneDigest(read)});
-    }
+    cell_reads_ = CellReads(*state_, *sim_, cells);
   }
   status_writer_ = std::make_unique<dds::Writer<msg::WorldStatusPubSubType>>(
       *participant_, topic::WORLD_STATUS, identity_);
@@ -262,8 +252,9 @@ void WorldNode::PublishScene() {
   for (std::size_t k = 0; k < scene.tables.size(); ++k) {
     msg::TableInfo m;
     convert::TableToMsg(scene.tables[k], m);
-    m.object_count(static_cast<std::uint32_t>(cell_reads_[k].first));
-    m.scene_digest(cell_reads_[k].second);
+    m.object_count(static_cast<std::uint32_t>(cell_reads_[k].objects));
+    m.scene_digest(cell_reads_[k].digest);
+    for (const auto& c : cell_reads_[k].simulated_with) m.simulated_with().push_back(c);
     info.tables().push_back(std::move(m));
   }
   for (const auto& d : state_->descriptions()) {
@@ -563,10 +554,11 @@ nlohmann::json WorldNode::Report() const {
                 {"world_version", state_->version()}};
   // What each cell's agents read (SceneInfo's TableInfo).
   nlohmann::json cells = nlohmann::json::array();
-  for (std::size_t k = 0; k < scene.tables.size(); ++k) {
-    cells.push_back({{"id", scene.tables[k].id},
-                     {"objects", cell_reads_[k].first},
-                     {"digest", cell_reads_[k].second}});
+  for (const auto& c : cell_reads_) {
+    cells.push_back({{"id", c.cell},
+                     {"objects", c.objects},
+                     {"digest", c.digest},
+                     {"simulated_with", c.simulated_with}});
   }
   r["scene"]["cells"] = std::move(cells);
   nlohmann::json robots = nlohmann::json::array();

@@ -128,9 +128,7 @@ class WorldNode : public Role {
     }
   };
   CellWriters<msg::ObjectStatePubSubType> object_writers_;
-  // Per table: how many objects its cell's agents read, and the digest of the scene they
-  // rebuild from them (SceneInfo's TableInfo).
-  std::vector<std::pair<std::size_t, std::string>> cell_reads_;
+  std::vector<CellRead> cell_reads_;  // per table: what its cell's agents read
   CellWriters<msg::RobotStatePubSubType> robot_writers_;
   std::unique_ptr<dds::Writer<msg::WorldStatusPubSubType>> status_writer_;
   std::unique_ptr<dds::Writer<msg::ExecutionResultPubSubType>> result_writer_;

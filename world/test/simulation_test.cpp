@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <map>
+#include <set>
 
 #include "../src/shards.h"
 #include "arm_helpers.h"
@@ -779,6 +780,34 @@ TEST(SimulationTest, CellsWithinAnArmsReachShareOneSystem) {
   EXPECT_EQ(sim.CellsOfRobot(state.RobotIndex("r5")), (std::vector<std::string>{"cell2", "cell3"}));
   EXPECT_EQ(sim.CellsOfRobot(state.RobotIndex("r1")), std::vector<std::string>{"cell1"});
   EXPECT_EQ(sim.CellsOfObject(0), std::vector<std::string>{"cell1"});
+  // What each cell's agents read: cell1 its own objects; cell2 and cell3 both cells', and
+  // each other's motion claims. The digests are those of the scene with those objects.
+  const auto with_objects_of = [&](std::set<std::string> cells) {
+    Scene s = scene;
+    s.objects.clear();
+    for (const auto& o : scene.objects) {
+      if (cells.count(scene.NearestTable(o.X_WO.translation().head<2>()).id))
+        s.objects.push_back(o);
+    }
+    return s;
+  };
+  const auto reads = CellReads(state, sim, true);
+  ASSERT_EQ(reads.size(), 3u);
+  EXPECT_EQ(reads[0].cell, "cell1");
+  EXPECT_EQ(reads[0].objects, 4u);
+  EXPECT_EQ(reads[0].digest, SceneDigest(with_objects_of({"cell1"})));
+  EXPECT_TRUE(reads[0].simulated_with.empty());
+  for (std::size_t k : {1, 2}) {
+    EXPECT_EQ(reads[k].objects, 8u);
+    EXPECT_EQ(reads[k].digest, SceneDigest(with_objects_of({"cell2", "cell3"})));
+  }
+  EXPECT_EQ(reads[1].simulated_with, std::vector<std::string>{"cell3"});
+  EXPECT_EQ(reads[2].simulated_with, std::vector<std::string>{"cell2"});
+  // Every state in one partition (DDS-Security): every cell reads the whole scene.
+  for (const auto& r : CellReads(state, sim, false)) {
+    EXPECT_EQ(r.objects, 12u) << r.cell;
+    EXPECT_EQ(r.digest, SceneDigest(scene)) << r.cell;
+  }
 }
 
 }  // namespace

@@ -205,4 +205,18 @@ class Simulation {
   std::unique_ptr<Impl> impl_;
 };
 
+/// What the agents of one work cell read, when the world writes each object's and arm's
+/// state in the scopes of the cells simulated with it (Simulation::CellsOfObject); the
+/// world's SceneInfo says it per table (TableInfo).
+struct CellRead {
+  std::string cell;                         ///< the table's id
+  std::size_t objects = 0;                  ///< objects whose states reach the cell's agents
+  std::string digest;                       ///< SceneDigest of the statics with those objects
+  std::vector<std::string> simulated_with;  ///< the other cells of its Simbody system
+};
+/// One per table of the scene of `state` (its initial poses, in the scene's order of
+/// objects). `scoped` false, every state written in one partition (DDS-Security): every
+/// cell reads every object, and its digest is the scene's.
+std::vector<CellRead> CellReads(const WorldState& state, const Simulation& simulation, bool scoped);
+
 }  // namespace mrtmp::world
