@@ -504,6 +504,7 @@ void AgentNode::OnScene(const msg::SceneInfo& info) {
   // many objects that is and what the scene made of them digests to).
   CellReads reads;
   std::string digest = info.scene_digest().to_string();
+  std::string fixed = info.fixed_digest().to_string();
   std::size_t expected = ids.size();
   if (const SceneRobot* own = statics.FindRobot(robot_id_)) {
     const std::string& cell = statics.CellOf(*own);
@@ -512,6 +513,7 @@ void AgentNode::OnScene(const msg::SceneInfo& info) {
     for (const auto& t : info.tables()) {
       if (t.id() != cell) continue;
       digest = t.scene_digest().to_string();
+      fixed = t.fixed_digest().to_string();
       expected = t.object_count();
       for (const auto& c : t.simulated_with()) near.insert(c.to_string());
     }
@@ -528,6 +530,7 @@ void AgentNode::OnScene(const msg::SceneInfo& info) {
                statics.robots.size());
   const bool own_robot = statics.FindRobot(robot_id_) != nullptr;
   view_.SetScene(std::move(statics), std::move(digest), std::move(ids), expected);
+  view_.SetFixedDigest(std::move(fixed), info.first_version());
   if (own_robot) cell_reads_ = std::move(reads);
   for (const auto& r : info.robots()) {
     if (r.robot_id() != robot_id_) continue;
@@ -694,18 +697,23 @@ int AgentNode::Run(StopSignal& stop) {
         code = kExitUsage;
       }
       if (activity_ == msg::AGENT_WAITING && view_.complete() && failure_.empty()) {
-        digest_ = SceneDigest(view_.AssembledScene());
-        if (digest_ != view_.world_digest()) {
-          failure_ = fmt::format("the scene rebuilt here (digest {}) differs from the world's ({})",
-                                 digest_, view_.world_digest());
+        if (const WorldView::SceneCheck check = view_.CheckScene(); !check.failure.empty()) {
+          failure_ = check.failure;
         } else {
+          digest_ = view_.world_digest();  // the scene agrees with it
           activity_ = msg::AGENT_READY;
           ++revision_;
           spdlog::info(
-              "have the whole scene: {} objects{}, digest {}, own arm at {}", view_.objects_known(),
+              "have the whole scene: {} objects{}, digest {}{}, own arm at {}",
+              view_.objects_known(),
               cell_readers_ && !cell_readers_->cell.empty() ? " of work cell " + cell_readers_->cell
                                                             : std::string(),
-              digest_, fmt::join(view_.own_arm()->positions, " "));
+              digest_,
+              check.without_poses
+                  ? fmt::format(" ({} objects changed since the start: checked without poses)",
+                                view_.objects_changed())
+                  : std::string(),
+              fmt::join(view_.own_arm()->positions, " "));
         }
       }
       const bool waited = Clock::now() - t0 > wait;

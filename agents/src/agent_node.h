@@ -99,7 +99,7 @@ class AgentNode : public Role {
   WorldView view_;
   std::optional<RobotDescription> description_;
   msg::AgentActivity activity_ = msg::AGENT_STARTING;
-  std::string digest_;  // of the scene as this agent rebuilt it
+  std::string digest_;  // the world's, once the scene rebuilt here agrees with it
   std::uint64_t world_version_ = 0;
   std::uint64_t last_round_ = 0;
   std::uint64_t world_status_samples_ = 0;

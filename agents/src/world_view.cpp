@@ -1,5 +1,7 @@
 #include "mrtmp/agents/world_view.h"
 
+#include <fmt/format.h>
+
 namespace mrtmp::agents {
 
 void WorldView::SetScene(Scene statics, std::string world_digest,
@@ -10,6 +12,34 @@ void WorldView::SetScene(Scene statics, std::string world_digest,
   object_ids_ = std::move(object_ids);
   objects_expected_ = objects_expected;
   has_scene_ = true;
+}
+
+void WorldView::SetFixedDigest(std::string fixed_digest, std::uint64_t first_version) {
+  fixed_digest_ = std::move(fixed_digest);
+  first_version_ = first_version;
+}
+
+std::size_t WorldView::objects_changed() const {
+  std::size_t n = 0;
+  for (const auto& [id, o] : objects_) n += o.version > first_version_;
+  return n;
+}
+
+WorldView::SceneCheck WorldView::CheckScene() const {
+  const Scene scene = AssembledScene();
+  const std::string digest = SceneDigest(scene);
+  if (digest == world_digest_) return {};
+  const std::size_t changed = fixed_digest_.empty() ? 0 : objects_changed();
+  if (changed == 0) {
+    return {fmt::format("the scene rebuilt here (digest {}) differs from the world's ({})", digest,
+                        world_digest_)};
+  }
+  const std::string fixed = FixedSceneDigest(scene);
+  if (fixed == fixed_digest_) return {"", true};
+  return {fmt::format(
+      "the scene rebuilt here, without the poses of the {} objects changed since the start "
+      "(digest {}), differs from the world's ({})",
+      changed, fixed, fixed_digest_)};
 }
 
 void WorldView::UpdateObject(ObjectView object) {

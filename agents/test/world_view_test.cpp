@@ -67,6 +67,42 @@ TEST(WorldViewTest, CompleteWithTheObjectsOfItsOwnCell) {
   EXPECT_NE(view.world_digest(), SceneDigest(scene));
 }
 
+// An agent that joins once objects have moved (restarted mid-run) cannot rebuild the
+// starting poses: it checks all but the poses. One that joins at the start checks them.
+TEST(WorldViewTest, ALateAgentChecksTheSceneWithoutThePosesOfMovedObjects) {
+  ClutterOptions o;
+  o.objects = 4;
+  const Scene scene = GenerateClutterScene(o);
+  std::vector<std::string> ids;
+  for (const auto& obj : scene.objects) ids.push_back(obj.id);
+  WorldView view("r1");
+  view.SetScene(scene, SceneDigest(scene), ids, ids.size());
+  view.SetFixedDigest(FixedSceneDigest(scene), 1);
+  view.UpdateArm("r1", {{"j"}, {0.2}, 0.08, "", 1});
+  for (const auto& obj : scene.objects) view.UpdateObject({obj, ObjectStatus::kOnTable, "", 1});
+  ASSERT_TRUE(view.complete());
+  EXPECT_EQ(view.CheckScene().failure, "");
+  EXPECT_FALSE(view.CheckScene().without_poses);
+  // A pose that differs at the first version: something is wrong.
+  SceneObject shifted = scene.objects[1];
+  shifted.X_WO.translation().x() += 0.1;
+  WorldView wrong = view;
+  wrong.UpdateObject({shifted, ObjectStatus::kOnTable, "", 1});
+  EXPECT_NE(wrong.CheckScene().failure.find("differs from the world's"), std::string::npos);
+  // Moved since the start (a newer version): fine without the poses.
+  view.UpdateObject({shifted, ObjectStatus::kInSafeRegion, "", 7});
+  EXPECT_EQ(view.objects_changed(), 1u);
+  EXPECT_EQ(view.CheckScene().failure, "");
+  EXPECT_TRUE(view.CheckScene().without_poses);
+  // But what does not move must still agree.
+  SceneObject heavier = scene.objects[2];
+  heavier.mass += 1;
+  view.UpdateObject({heavier, ObjectStatus::kOnTable, "", 8});
+  EXPECT_NE(view.CheckScene().failure.find("without the poses of the 2 objects changed"),
+            std::string::npos)
+      << view.CheckScene().failure;
+}
+
 TEST(WorldViewTest, KnowsWhenItsRobotIsNotInTheScene) {
   const Scene scene = GenerateClutterScene({});
   WorldView view("r7");

@@ -525,9 +525,11 @@ std::string SceneToYaml(const Scene& scene) {
   return std::string(e.c_str()) + "\n";
 }
 
-std::string SceneDigest(const Scene& scene) {
-  // Canonical text of the content, values rounded to 1e-9 so that a scene that went
-  // through a message (poses as quaternions) has the same digest as the original.
+namespace {
+
+// Canonical text of the content, values rounded to 1e-9 so that a scene that went
+// through a message (poses as quaternions) has the same digest as the original.
+std::string Digest(const Scene& scene, bool object_poses) {
   std::string text;
   auto num = [&](double v) {
     const double r = std::round(v * 1e9) / 1e9;
@@ -560,7 +562,7 @@ std::string SceneDigest(const Scene& scene) {
   for (const auto& o : scene.objects) {
     text += ";object=" + o.id + ":";
     shape(o.shape);
-    pose(o.X_WO);
+    if (object_poses) pose(o.X_WO);
     num(o.mass);
   }
   for (const auto& f : scene.fixtures) {
@@ -583,5 +585,11 @@ std::string SceneDigest(const Scene& scene) {
   for (const auto& t : scene.targets) text += t + ",";
   return fmt::format("{:016x}", Fnv1a(text));
 }
+
+}  // namespace
+
+std::string SceneDigest(const Scene& scene) { return Digest(scene, true); }
+
+std::string FixedSceneDigest(const Scene& scene) { return Digest(scene, false); }
 
 }  // namespace mrtmp

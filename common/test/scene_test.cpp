@@ -102,6 +102,22 @@ TEST(SceneTest, DigestChangesWithContent) {
             SceneDigest(Parse(Mutate("position: [0.2, 0, 0.81]", "position: [0.25, 0, 0.81]"))));
 }
 
+// The fixed digest leaves out where objects are, and only that.
+TEST(SceneTest, FixedDigestIgnoresObjectPosesOnly) {
+  const Scene scene = Parse(kValid);
+  Scene moved = scene;
+  moved.objects[0].X_WO.translation().x() += 0.05;
+  EXPECT_NE(SceneDigest(moved), SceneDigest(scene));
+  EXPECT_EQ(FixedSceneDigest(moved), FixedSceneDigest(scene));
+  EXPECT_NE(FixedSceneDigest(scene), SceneDigest(scene));
+  Scene heavier = scene;
+  heavier.objects[0].mass += 0.1;
+  EXPECT_NE(FixedSceneDigest(heavier), FixedSceneDigest(scene));
+  Scene other_robot = scene;
+  other_robot.robots[0].X_WB.translation().y() += 0.01;
+  EXPECT_NE(FixedSceneDigest(other_robot), FixedSceneDigest(scene));
+}
+
 TEST(SceneTest, OverlappingObjects) {
   ExpectProblem(Mutate("position: [0.2, 0, 0.81]", "position: [0.05, 0, 0.81]"), "objects[0] ('a')",
                 "", "overlaps object 'b'");

@@ -66,6 +66,11 @@ struct Scenario {
   bool expect_detection = true;  // false: the fault may pass unnoticed (shorter than a lease)
   double detect_within_s = 2.0;  // the fault must be noticed this soon
 
+  // The fault comes during r1's motion-th motion ("carrying out"): 2 when objects it moved
+  // must be part of the world its restarted agent rebuilds.
+  int motion = 1;
+  bool rejoins = false;  // the restarted agent must have the whole scene again
+
   // What ends a SIGSTOP or a SIGUSR1 hang after `pause_s`.
   int resume_signal() const { return signal == SIGSTOP ? SIGCONT : SIGUSR2; }
 };
@@ -76,8 +81,8 @@ const std::string kAgentGone = "\\[allocator\\] agent r1 is gone";
 const std::vector<Scenario> kScenarios = {
     {"agent-kill", "agent r1 SIGKILLed while its arm moves; r2 takes its target",
      "mrtmp-agent", "r1", SIGKILL, 0, {}, kAgentGone, "", "", true},
-    {"agent-kill-restart", "agent r1 SIGKILLed while its arm moves, restarted by the launcher",
-     "mrtmp-agent", "r1", SIGKILL, 0, {"--restart", "agents,allocator,world"}, kAgentGone, "", "", true},
+    {"agent-kill-restart", "agent r1 SIGKILLed during its second motion (a blocker moved already), restarted by the launcher: it rebuilds the scene and rejoins",
+     "mrtmp-agent", "r1", SIGKILL, 0, {"--restart", "agents,allocator,world"}, kAgentGone, "", "", true, 2.0, 2, true},
     {"agent-hang", "agent r1 stopped (SIGSTOP) for 4 s while its arm moves, then continued",
      "mrtmp-agent", "r1", SIGSTOP, 4.0, {}, kAgentGone, "", "", true},
     {"agent-stall", "agent r1 hangs (SIGUSR1: alive to DDS, no progress) for 9 s while its arm moves, then goes on",
@@ -162,6 +167,8 @@ Row RunScenario(const Scenario& sc, const Options& o, const std::string& dir) {
   supervisor.Spawn({"run", o.mrtmp, args});
   // The fault comes while r1's arm moves.
   const std::regex trigger("\\[agent r1\\] .*: carrying out ");
+  const std::regex rebuilt("\\[agent r1\\] have the whole scene");
+  int motions = 0, rebuilds = 0;
   const std::regex gone(sc.detected);
   const std::optional<std::regex> recovered =
       sc.recovered.empty() ? std::nullopt : std::optional<std::regex>(sc.recovered);
@@ -191,11 +198,14 @@ Row RunScenario(const Scenario& sc, const Options& o, const std::string& dir) {
       pending.erase(0, nl + 1);
       std::smatch m;
       if (std::regex_search(line, m, allocation)) newest_allocation = std::stoi(m[1]);
+      rebuilds += std::regex_search(line, rebuilt);
+      // The fault's moment: r1's motion-th motion (a cut link: its first).
+      const bool due = std::regex_search(line, trigger) && ++motions >= sc.motion;
       const bool cut = sc.link == "partition" || sc.link == "oneway";
       if (row.injected_s < 0 && !sc.link.empty() && !cut) {
         row.injected_s = 0;  // shaped from the start; nothing to recover from
       }
-      if (row.injected_s < 0 && cut && std::regex_search(line, trigger)) {
+      if (row.injected_s < 0 && cut && due) {
         ::usleep(300 * 1000);
         if (sc.link == "partition") {
           hosts->Link(2, false);
@@ -209,7 +219,7 @@ Row RunScenario(const Scenario& sc, const Options& o, const std::string& dir) {
         heal_due = true;
         resume_at = Clock::now() + std::chrono::milliseconds(static_cast<int>(sc.pause_s * 1000));
       }
-      if (row.injected_s < 0 && sc.link.empty() && std::regex_search(line, trigger)) {
+      if (row.injected_s < 0 && sc.link.empty() && due) {
         // Mid-motion: the command is out and the arm moving.
         ::usleep(300 * 1000);
         std::vector<std::vector<std::string>> runs = {{"--domain", d}};
@@ -246,6 +256,8 @@ Row RunScenario(const Scenario& sc, const Options& o, const std::string& dir) {
   std::ofstream(dir + "/run.log") << log.str();
 
   if (row.injected_s < 0) row.problems.push_back("the fault was never injected");
+  if (sc.rejoins && rebuilds < 2)
+    row.problems.push_back("the restarted agent never had the whole scene again");
   if (sc.expect_detection) {
     if (row.detected_s < 0) row.problems.push_back("the loss was never noticed");
     if (row.detected_s > sc.detect_within_s) {

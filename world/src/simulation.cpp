@@ -1547,7 +1547,7 @@ std::vector<CellRead> CellReads(const WorldState& state, const Simulation& simul
       if (!scoped || std::find(of.begin(), of.end(), t.id) != of.end())
         read.objects.push_back(scene.objects[i]);
     }
-    CellRead r{t.id, read.objects.size(), SceneDigest(read), {}};
+    CellRead r{t.id, read.objects.size(), SceneDigest(read), FixedSceneDigest(read), {}};
     for (const auto& shard : simulation.Shards()) {
       if (std::find(shard.begin(), shard.end(), t.id) == shard.end()) continue;
       for (const auto& c : shard) {

@@ -254,6 +254,7 @@ void WorldNode::PublishScene() {
     convert::TableToMsg(scene.tables[k], m);
     m.object_count(static_cast<std::uint32_t>(cell_reads_[k].objects));
     m.scene_digest(cell_reads_[k].digest);
+    m.fixed_digest(cell_reads_[k].fixed_digest);
     for (const auto& c : cell_reads_[k].simulated_with) m.simulated_with().push_back(c);
     info.tables().push_back(std::move(m));
   }
@@ -293,6 +294,8 @@ void WorldNode::PublishScene() {
     info.object_cells().push_back(scene.NearestTable(o.X_WO.translation().head<2>()).id);
   }
   for (const auto& t : scene.targets) info.target_ids().push_back(t);
+  info.fixed_digest(FixedSceneDigest(scene));
+  info.first_version(WorldState::kFirstVersion);
   if (!scene_writer_->Write(info)) spdlog::error("could not publish the scene");
 }
 
@@ -558,6 +561,7 @@ nlohmann::json WorldNode::Report() const {
     cells.push_back({{"id", c.cell},
                      {"objects", c.objects},
                      {"digest", c.digest},
+                     {"fixed_digest", c.fixed_digest},
                      {"simulated_with", c.simulated_with}});
   }
   r["scene"]["cells"] = std::move(cells);

@@ -43,6 +43,9 @@ class WorldView {
   /// of the scene of the statics and those objects. A newer scene replaces the older one.
   void SetScene(Scene statics, std::string world_digest, std::vector<std::string> object_ids,
                 std::size_t objects_expected);
+  /// The world's digest of that scene without the objects' poses, and the world version
+  /// its objects start at (SceneInfo's fixed_digest and first_version). Empty: none.
+  void SetFixedDigest(std::string fixed_digest, std::uint64_t first_version);
   void UpdateObject(ObjectView object);
   /// The state of any arm (the newest version of each is kept).
   void UpdateArm(const std::string& robot_id, ArmView arm);
@@ -61,6 +64,18 @@ class WorldView {
   const std::map<std::string, ArmView>& arms() const { return arms_; }
   const Scene& statics() const { return statics_; }
 
+  /// Checks the scene this agent rebuilt (once complete()) against the world's. While no
+  /// object it knows has changed since the start, its digest must be world_digest(). Once
+  /// some have (a late or restarted agent), their starting poses are gone from the states:
+  /// the scene must then have the world's fixed digest (all but the objects' poses).
+  struct SceneCheck {
+    std::string failure;         ///< empty: the scene agrees
+    bool without_poses = false;  ///< it agrees with the fixed digest only
+  };
+  SceneCheck CheckScene() const;
+  /// Known objects at a version newer than the first: changed since the world began.
+  std::size_t objects_changed() const;
+
   /// The scene as this agent knows it: the statics with every known object, in the
   /// world's order. Once complete(), its SceneDigest equals world_digest() when nothing has
   /// moved.
@@ -73,6 +88,8 @@ class WorldView {
   bool has_scene_ = false;
   Scene statics_;
   std::string world_digest_;
+  std::string fixed_digest_;
+  std::uint64_t first_version_ = 0;
   std::vector<std::string> object_ids_;
   std::size_t objects_expected_ = 0;
   std::map<std::string, ObjectView> objects_;

@@ -176,6 +176,9 @@ std::string SceneToYaml(const Scene& scene);
 
 /// A stable hex digest of the scene's content (not of its formatting).
 std::string SceneDigest(const Scene& scene);
+/// The digest of what does not move in the scene: all of it but the objects' poses. Once
+/// objects have moved, a scene rebuilt from the world's states has this one still.
+std::string FixedSceneDigest(const Scene& scene);
 
 /// Every problem of a scene, each naming the field and value.
 class SceneError : public ConfigError {

@@ -212,6 +212,7 @@ struct CellRead {
   std::string cell;                         ///< the table's id
   std::size_t objects = 0;                  ///< objects whose states reach the cell's agents
   std::string digest;                       ///< SceneDigest of the statics with those objects
+  std::string fixed_digest;                 ///< FixedSceneDigest of the same
   std::vector<std::string> simulated_with;  ///< the other cells of its Simbody system
 };
 /// One per table of the scene of `state` (its initial poses, in the scene's order of

@@ -42,6 +42,10 @@ struct RobotRecord {
 /// The state of the table-top world. Not thread-safe: the world process owns it.
 class WorldState {
  public:
+  /// The version every object and robot starts at; a record at a newer one has changed
+  /// since (or was restored from a journal).
+  static constexpr std::uint64_t kFirstVersion = 1;
+
   /// Takes a validated scene and reads each distinct robot description once.
   /// Throws ConfigError when a description cannot be read.
   explicit WorldState(Scene scene);
@@ -76,7 +80,7 @@ class WorldState {
  private:
   Scene scene_;
   std::string digest_;
-  std::uint64_t version_ = 1;
+  std::uint64_t version_ = kFirstVersion;
   std::vector<ObjectRecord> objects_;
   std::vector<RobotRecord> robots_;
   std::vector<RobotDescription> descriptions_;
