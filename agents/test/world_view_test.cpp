@@ -7,12 +7,21 @@
 namespace mrtmp::agents {
 namespace {
 
-TEST(WorldViewTest, CompleteOnceSceneObjectsAndOwnArmAreKnown) {
+Scene Clutter(int objects) {
   ClutterOptions o;
-  o.objects = 5;
-  const Scene scene = GenerateClutterScene(o);
+  o.objects = objects;
+  return GenerateClutterScene(o);
+}
+
+std::vector<std::string> Ids(const Scene& scene) {
   std::vector<std::string> ids;
   for (const auto& obj : scene.objects) ids.push_back(obj.id);
+  return ids;
+}
+
+TEST(WorldViewTest, CompleteOnceSceneObjectsAndOwnArmAreKnown) {
+  const Scene scene = Clutter(5);
+  const std::vector<std::string> ids = Ids(scene);
 
   WorldView view("r2");
   EXPECT_FALSE(view.complete());
@@ -70,11 +79,8 @@ TEST(WorldViewTest, CompleteWithTheObjectsOfItsOwnCell) {
 // An agent that joins once objects have moved (restarted mid-run) cannot rebuild the
 // starting poses: it checks all but the poses. One that joins at the start checks them.
 TEST(WorldViewTest, ALateAgentChecksTheSceneWithoutThePosesOfMovedObjects) {
-  ClutterOptions o;
-  o.objects = 4;
-  const Scene scene = GenerateClutterScene(o);
-  std::vector<std::string> ids;
-  for (const auto& obj : scene.objects) ids.push_back(obj.id);
+  const Scene scene = Clutter(4);
+  const std::vector<std::string> ids = Ids(scene);
   WorldView view("r1");
   view.SetScene(scene, SceneDigest(scene), ids, ids.size());
   view.SetFixedDigest(FixedSceneDigest(scene), 1);
