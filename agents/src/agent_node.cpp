@@ -502,11 +502,12 @@ void AgentNode::OnScene(const msg::SceneInfo& info) {
   // arm, so only their claims, and only this cell's arms and objects can be in its way, so
   // only their states (the world writes each cell's in a scope of its own, and says how
   // many objects that is and what the scene made of them digests to).
-  CellReads reads;
+  std::optional<CellReads> reads;  // none when the scene has no such robot
   std::string digest = info.scene_digest().to_string();
   std::string fixed = info.fixed_digest().to_string();
   std::size_t expected = ids.size();
   if (const SceneRobot* own = statics.FindRobot(robot_id_)) {
+    reads.emplace();
     const std::string& cell = statics.CellOf(*own);
     // The cells simulated with this one: their arms can reach into it.
     std::set<std::string> near = {cell};
@@ -518,20 +519,19 @@ void AgentNode::OnScene(const msg::SceneInfo& info) {
       for (const auto& c : t.simulated_with()) near.insert(c.to_string());
     }
     if (statics.tables.size() > 1) {
-      reads.cell = cell;
+      reads->cell = cell;
       for (const auto& r : statics.robots) {
-        if (near.count(statics.CellOf(r))) reads.claims.push_back(r.id);
+        if (near.count(statics.CellOf(r))) reads->claims.push_back(r.id);
       }
-      if (!participant_->secure()) reads.states = {"world/" + cell};
+      if (!participant_->secure()) reads->states = {"world/" + cell};
     }
   }
   std::lock_guard<std::mutex> lock(mutex_);
   spdlog::info("scene '{}' from the world: {} objects, {} robots", statics.name, ids.size(),
                statics.robots.size());
-  const bool own_robot = statics.FindRobot(robot_id_) != nullptr;
   view_.SetScene(std::move(statics), std::move(digest), std::move(ids), expected);
   view_.SetFixedDigest(std::move(fixed), info.first_version());
-  if (own_robot) cell_reads_ = std::move(reads);
+  if (reads) cell_reads_ = std::move(reads);
   for (const auto& r : info.robots()) {
     if (r.robot_id() != robot_id_) continue;
     const auto& d = info.descriptions()[r.description_index()];
