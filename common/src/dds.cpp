@@ -17,6 +17,7 @@
 #include <fmt/ranges.h>
 
 #include <fastdds/rtps/participant/ParticipantDiscoveryInfo.h>
+#include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 #include <fastrtps/xmlparser/XMLProfileManager.h>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 
@@ -301,12 +302,37 @@ class Participant::Listener : public fdds::DomainParticipantListener {
   bool user_data_changed_ = true;
 };
 
+namespace {
+
+// How many participant ids to choose from when the participant talks over shared memory
+// (ParticipantIdLock says why): the widest range of ids any of its transports probes for
+// peers, so that every id given is found by discovery. 0: no shared memory, or the
+// profile sets the id itself; Fast DDS then picks it.
+int SharedMemoryIdCount(const fdds::DomainParticipantQos& qos) {
+  if (qos.wire_protocol().participant_id >= 0) return 0;
+  bool shared_memory = false;
+  uint32_t range = 0;
+  for (const auto& transport : qos.transport().user_transports) {
+    shared_memory =
+        shared_memory || dynamic_cast<const eprosima::fastdds::rtps::SharedMemTransportDescriptor*>(
+                             transport.get()) != nullptr;
+    range = std::max(range, transport->max_initial_peers_range());
+  }
+  return shared_memory ? static_cast<int>(range) : 0;
+}
+
+}  // namespace
+
 Participant::Participant(const Options& options)
     : options_(options), listener_(std::make_unique<Listener>()) {
   CheckProfiles(options.profiles_file, options.topic_profiles_file, {}, options.profile);
   auto* factory = fdds::DomainParticipantFactory::get_instance();
   fdds::DomainParticipantQos qos;
   factory->get_participant_qos_from_profile(options.profile, qos);
+  if (const int ids = SharedMemoryIdCount(qos); ids > 0) {
+    id_lock_ = ParticipantIdLock::Acquire(options.domain_id, ids);
+    if (id_lock_) qos.wire_protocol().participant_id = id_lock_->id();
+  }
   if (!options.name.empty()) qos.name(options.name);
   if (secure()) AddSecurityProperties(options, qos);
   participant_ = factory->create_participant(options.domain_id, qos, listener_.get(),

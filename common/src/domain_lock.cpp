@@ -4,14 +4,67 @@
 #include <sys/file.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <cstdlib>
 #include <stdexcept>
+#include <vector>
 
 namespace mrtmp {
+namespace {
+
+std::string LockDir() {
+  const char* env = std::getenv("MRTMP_LOCK_DIR");
+  return env && *env ? env : "/tmp";
+}
+
+std::string ParticipantLockPath(int domain_id, int id) {
+  return LockDir() + "/mrtmp-domain-" + std::to_string(domain_id) + "-participant-" +
+         std::to_string(id) + ".lock";
+}
+
+// Serialises the participant-id files of one domain: taking, testing and removing them.
+class RegistryLock {
+ public:
+  explicit RegistryLock(int domain_id) {
+    const std::string path =
+        LockDir() + "/mrtmp-domain-" + std::to_string(domain_id) + "-participants.lock";
+    fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0666);
+    if (fd_ < 0) return;
+    while (::flock(fd_, LOCK_EX) != 0) {
+      if (errno != EINTR) {
+        ::close(fd_);
+        fd_ = -1;
+        return;
+      }
+    }
+  }
+  ~RegistryLock() {
+    if (fd_ >= 0) ::close(fd_);
+  }
+  RegistryLock(const RegistryLock&) = delete;
+  RegistryLock& operator=(const RegistryLock&) = delete;
+  bool held() const { return fd_ >= 0; }
+
+ private:
+  int fd_ = -1;
+};
+
+enum class IdState { kFree, kHeld, kLeftByCrash };
+
+IdState StateOf(const std::string& path) {
+  const int fd = ::open(path.c_str(), O_RDWR | O_CLOEXEC);
+  if (fd < 0) return errno == ENOENT ? IdState::kFree : IdState::kHeld;
+  // A holder keeps its lock until it removes the file; a file nobody locks was left by a
+  // process that died. (Our own test lock is dropped again with the descriptor.)
+  const bool locked_by_other = ::flock(fd, LOCK_EX | LOCK_NB) != 0;
+  ::close(fd);
+  return locked_by_other ? IdState::kHeld : IdState::kLeftByCrash;
+}
+
+}  // namespace
 
 DomainLock DomainLock::Acquire(int first, int last) {
-  const char* env = std::getenv("MRTMP_LOCK_DIR");
-  const std::string dir = env && *env ? env : "/tmp";
+  const std::string dir = LockDir();
   for (int id = first; id <= last; ++id) {
     const std::string path = dir + "/mrtmp-domain-" + std::to_string(id) + ".lock";
     const int fd = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0666);
@@ -39,6 +92,60 @@ DomainLock& DomainLock::operator=(DomainLock&& other) noexcept {
 
 DomainLock::~DomainLock() {
   if (fd_ >= 0) ::close(fd_);
+}
+
+std::optional<ParticipantIdLock> ParticipantIdLock::Acquire(int domain_id, int id_count) {
+  RegistryLock registry(domain_id);
+  if (!registry.held()) return std::nullopt;
+  std::vector<IdState> states;
+  bool any_held = false;
+  for (int id = 0; id < id_count; ++id) {
+    states.push_back(StateOf(ParticipantLockPath(domain_id, id)));
+    any_held = any_held || states.back() == IdState::kHeld;
+  }
+  // With nobody of the domain left alive, nobody holds a dead participant's port open.
+  if (!any_held) {
+    for (int id = 0; id < id_count; ++id) {
+      if (states[id] != IdState::kLeftByCrash) continue;
+      ::unlink(ParticipantLockPath(domain_id, id).c_str());
+      states[id] = IdState::kFree;
+    }
+  }
+  for (int id = 0; id < id_count; ++id) {
+    if (states[id] != IdState::kFree) continue;
+    const std::string path = ParticipantLockPath(domain_id, id);
+    const int fd = ::open(path.c_str(), O_RDWR | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
+    if (fd < 0) continue;
+    if (::flock(fd, LOCK_EX | LOCK_NB) == 0) return ParticipantIdLock(domain_id, id, fd);
+    ::close(fd);
+  }
+  return std::nullopt;
+}
+
+ParticipantIdLock::ParticipantIdLock(ParticipantIdLock&& other) noexcept
+    : domain_id_(other.domain_id_), id_(other.id_), fd_(other.fd_) {
+  other.fd_ = -1;
+}
+
+ParticipantIdLock& ParticipantIdLock::operator=(ParticipantIdLock&& other) noexcept {
+  if (this != &other) {
+    Release();
+    domain_id_ = other.domain_id_;
+    id_ = other.id_;
+    fd_ = other.fd_;
+    other.fd_ = -1;
+  }
+  return *this;
+}
+
+ParticipantIdLock::~ParticipantIdLock() { Release(); }
+
+void ParticipantIdLock::Release() {
+  if (fd_ < 0) return;
+  RegistryLock registry(domain_id_);
+  ::unlink(ParticipantLockPath(domain_id_, id_).c_str());
+  ::close(fd_);
+  fd_ = -1;
 }
 
 }  // namespace mrtmp

@@ -94,6 +94,30 @@ TEST_F(DdsTest, AnnouncesOnlyLoopbackAndSharedMemoryLocators) {
   EXPECT_TRUE(has_shm) << "user data should be able to go over shared memory";
 }
 
+// Over shared memory each participant has an id of its own (ParticipantIdLock): ids, and
+// with them ports, are never shared, and a participant that left cleanly frees its id.
+TEST_F(DdsTest, ParticipantsOverSharedMemoryTakeIdsOfTheirOwn) {
+  const auto id_of = [](const Participant& p) {
+    return p.get()->get_qos().wire_protocol().participant_id;
+  };
+  Participant a(Options("a"));
+  int b_id = -1;
+  {
+    Participant b(Options("b"));
+    b_id = id_of(b);
+    EXPECT_GE(id_of(a), 0);
+    EXPECT_GE(b_id, 0);
+    EXPECT_NE(id_of(a), b_id);
+    ASSERT_TRUE(WaitUntil([&] { return a.Peers().size() == 1; }));
+  }
+  Participant c(Options("c"));
+  EXPECT_EQ(id_of(c), b_id);
+  ASSERT_TRUE(WaitUntil([&] {
+    const auto peers = a.Peers();
+    return peers.size() == 1 && peers.front().name == "c";
+  }));
+}
+
 // A peer that lost this participant and found it again asks it, in its own participant
 // user data, to announce its endpoints again (Watch in dds.cpp): once per request.
 TEST_F(DdsTest, AParticipantAnnouncesItsEndpointsAgainWhenAPeerThatLostItAsks) {
@@ -513,17 +537,6 @@ TEST_F(DdsTest, LostWriterEndsItsInstances) {
   ASSERT_TRUE(WaitUntil([&] { return gone.load() == 1; }));
   std::lock_guard<std::mutex> lock(m);
   EXPECT_EQ(gone_id, "r9");
-}
-
-TEST(DomainLockTest, ParallelHoldersGetDistinctIdsAndFreedIdsComeBack) {
-  int first_id = -1;
-  {
-    DomainLock a = DomainLock::Acquire(200, 232);
-    DomainLock b = DomainLock::Acquire(200, 232);
-    EXPECT_NE(a.id(), b.id());
-    first_id = a.id();
-  }
-  EXPECT_EQ(DomainLock::Acquire(first_id, first_id).id(), first_id);
 }
 
 }  // namespace

@@ -32,6 +32,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -47,6 +48,7 @@
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
 
+#include "mrtmp/common/domain_lock.h"
 #include "mrtmp/common/error.h"
 #include "mrtmp/common/logging.h"
 #include "mrtmp/common/process.h"
@@ -158,6 +160,7 @@ class Participant {
   class Listener;
   Options options_;
   std::unique_ptr<Listener> listener_;
+  std::optional<ParticipantIdLock> id_lock_;  // empty: Fast DDS picks the id
   fdds::DomainParticipant* participant_ = nullptr;
   fdds::Publisher* publisher_ = nullptr;
   fdds::Subscriber* subscriber_ = nullptr;
