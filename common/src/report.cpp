@@ -64,7 +64,8 @@ nlohmann::json DiscoveryReport(const dds::Participant& participant) {
                      {"discoveries", p.discoveries},
                      {"losses", p.losses}});
   }
-  return {{"peers", std::move(peers)},
+  return {{"participant_id", participant.get()->get_qos().wire_protocol().participant_id},
+          {"peers", std::move(peers)},
           {"reannouncements", participant.reannouncements()},
           {"resyncs_answered", participant.resyncs_answered()}};
 }

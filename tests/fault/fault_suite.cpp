@@ -169,6 +169,9 @@ Row RunScenario(const Scenario& sc, const Options& o, const std::string& dir) {
   const std::regex trigger("\\[agent r1\\] .*: carrying out ");
   const std::regex rebuilt("\\[agent r1\\] have the whole scene");
   int motions = 0, rebuilds = 0;
+  // After a restart no process may take a dead participant's shared-memory port: its peers
+  // would go on writing into the segment they had opened before (ParticipantIdLock).
+  bool restarted = false, port_taken_over = false;
   const std::regex gone(sc.detected);
   const std::optional<std::regex> recovered =
       sc.recovered.empty() ? std::nullopt : std::optional<std::regex>(sc.recovered);
@@ -199,6 +202,9 @@ Row RunScenario(const Scenario& sc, const Options& o, const std::string& dir) {
       std::smatch m;
       if (std::regex_search(line, m, allocation)) newest_allocation = std::stoi(m[1]);
       rebuilds += std::regex_search(line, rebuilt);
+      restarted = restarted || line.find(": restarted (restart ") != std::string::npos;
+      port_taken_over = port_taken_over ||
+                        (restarted && line.find("Zombie. Reset the port") != std::string::npos);
       // The fault's moment: r1's motion-th motion (a cut link: its first).
       const bool due = std::regex_search(line, trigger) && ++motions >= sc.motion;
       const bool cut = sc.link == "partition" || sc.link == "oneway";
@@ -258,6 +264,8 @@ Row RunScenario(const Scenario& sc, const Options& o, const std::string& dir) {
   if (row.injected_s < 0) row.problems.push_back("the fault was never injected");
   if (sc.rejoins && rebuilds < 2)
     row.problems.push_back("the restarted agent never had the whole scene again");
+  if (port_taken_over)
+    row.problems.push_back("a restarted process took a dead participant's shared-memory port");
   if (sc.expect_detection) {
     if (row.detected_s < 0) row.problems.push_back("the loss was never noticed");
     if (row.detected_s > sc.detect_within_s) {

@@ -29,7 +29,8 @@ nlohmann::json SampleCounts(const Reader& reader) {
           {"writers_matched", reader.writers_matched()}};
 }
 
-/// What the process's participant saw of the others: every peer with its name, whether it
+/// The process's participant id (ParticipantIdLock; -1: Fast DDS chose it) and what its
+/// participant saw of the others: every peer with its name, whether it
 /// is alive, how often it was discovered and lost; and how often this participant
 /// re-announced its endpoints (dds::Participant::reannouncements), and how often because a
 /// peer asked (resyncs_answered).
