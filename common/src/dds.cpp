@@ -305,10 +305,12 @@ class Participant::Listener : public fdds::DomainParticipantListener {
 namespace {
 
 // How many participant ids to choose from when the participant talks over shared memory
-// (ParticipantIdLock says why): the widest range of ids any of its transports probes for
-// peers, so that every id given is found by discovery. 0: no shared memory, or the
-// profile sets the id itself; Fast DDS then picks it.
+// (ParticipantIdLock says why): as many as its discovery probes for peers (the widest
+// initial-peers range of its transports: that of UDPv4 with qos/mrtmp.xml), and no more
+// than Fast DDS's port scheme holds in one domain (gain 250 per domain, 2 per id). 0: no
+// shared memory, or the profile sets the id itself; Fast DDS then picks it.
 int SharedMemoryIdCount(const fdds::DomainParticipantQos& qos) {
+  constexpr uint32_t kIdsPerDomain = 120;
   if (qos.wire_protocol().participant_id >= 0) return 0;
   bool shared_memory = false;
   uint32_t range = 0;
@@ -318,7 +320,7 @@ int SharedMemoryIdCount(const fdds::DomainParticipantQos& qos) {
                              transport.get()) != nullptr;
     range = std::max(range, transport->max_initial_peers_range());
   }
-  return shared_memory ? static_cast<int>(range) : 0;
+  return shared_memory ? static_cast<int>(std::min(range, kIdsPerDomain)) : 0;
 }
 
 }  // namespace
@@ -331,7 +333,15 @@ Participant::Participant(const Options& options)
   factory->get_participant_qos_from_profile(options.profile, qos);
   if (const int ids = SharedMemoryIdCount(qos); ids > 0) {
     id_lock_ = ParticipantIdLock::Acquire(options.domain_id, ids);
-    if (id_lock_) qos.wire_protocol().participant_id = id_lock_->id();
+    if (id_lock_) {
+      qos.wire_protocol().participant_id = id_lock_->id();
+    } else {
+      spdlog::warn(
+          "no participant id of its own on domain {} (all {} taken or left by crashes, or "
+          "the lock directory cannot be written): Fast DDS picks one, and this process, if "
+          "it was restarted after a crash, may hear nothing over shared memory",
+          options.domain_id, ids);
+    }
   }
   if (!options.name.empty()) qos.name(options.name);
   if (secure()) AddSecurityProperties(options, qos);

@@ -2,6 +2,7 @@
 
 #include <fcntl.h>
 #include <sys/file.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -22,13 +23,23 @@ std::string ParticipantLockPath(int domain_id, int id) {
          std::to_string(id) + ".lock";
 }
 
+// Opens a lock file, creating it if need be. Read-only and readable by all: flock needs
+// no more, and the runs of other users on this host must be able to test it too.
+int OpenLockFile(const std::string& path) {
+  int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd >= 0 || errno != ENOENT) return fd;
+  fd = ::open(path.c_str(), O_RDONLY | O_CREAT | O_CLOEXEC, 0666);
+  if (fd >= 0) ::fchmod(fd, 0666);  // whatever the umask
+  return fd;
+}
+
 // Serialises the participant-id files of one domain: taking, testing and removing them.
 class RegistryLock {
  public:
   explicit RegistryLock(int domain_id) {
     const std::string path =
         LockDir() + "/mrtmp-domain-" + std::to_string(domain_id) + "-participants.lock";
-    fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0666);
+    fd_ = OpenLockFile(path);
     if (fd_ < 0) return;
     while (::flock(fd_, LOCK_EX) != 0) {
       if (errno != EINTR) {
@@ -52,7 +63,8 @@ class RegistryLock {
 enum class IdState { kFree, kHeld, kLeftByCrash };
 
 IdState StateOf(const std::string& path) {
-  const int fd = ::open(path.c_str(), O_RDWR | O_CLOEXEC);
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  // A file it cannot test counts as held: giving its id could be giving a live one.
   if (fd < 0) return errno == ENOENT ? IdState::kFree : IdState::kHeld;
   // A holder keeps its lock until it removes the file; a file nobody locks was left by a
   // process that died. (Our own test lock is dropped again with the descriptor.)
@@ -67,7 +79,7 @@ DomainLock DomainLock::Acquire(int first, int last) {
   const std::string dir = LockDir();
   for (int id = first; id <= last; ++id) {
     const std::string path = dir + "/mrtmp-domain-" + std::to_string(id) + ".lock";
-    const int fd = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0666);
+    const int fd = OpenLockFile(path);
     if (fd < 0) continue;
     if (::flock(fd, LOCK_EX | LOCK_NB) == 0) return DomainLock(id, fd);
     ::close(fd);
@@ -106,17 +118,20 @@ std::optional<ParticipantIdLock> ParticipantIdLock::Acquire(int domain_id, int i
   // With nobody of the domain left alive, nobody holds a dead participant's port open.
   if (!any_held) {
     for (int id = 0; id < id_count; ++id) {
-      if (states[id] != IdState::kLeftByCrash) continue;
-      ::unlink(ParticipantLockPath(domain_id, id).c_str());
-      states[id] = IdState::kFree;
+      // Another user's file stays (a sticky /tmp), and its id unused.
+      if (states[id] == IdState::kLeftByCrash &&
+          ::unlink(ParticipantLockPath(domain_id, id).c_str()) == 0)
+        states[id] = IdState::kFree;
     }
   }
   for (int id = 0; id < id_count; ++id) {
     if (states[id] != IdState::kFree) continue;
     const std::string path = ParticipantLockPath(domain_id, id);
-    const int fd = ::open(path.c_str(), O_RDWR | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
+    const int fd = ::open(path.c_str(), O_RDONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
     if (fd < 0) continue;
+    ::fchmod(fd, 0666);
     if (::flock(fd, LOCK_EX | LOCK_NB) == 0) return ParticipantIdLock(domain_id, id, fd);
+    ::unlink(path.c_str());  // else it would look left by a crash
     ::close(fd);
   }
   return std::nullopt;

@@ -94,12 +94,24 @@ TEST_F(DdsTest, AnnouncesOnlyLoopbackAndSharedMemoryLocators) {
   EXPECT_TRUE(has_shm) << "user data should be able to go over shared memory";
 }
 
-// Over shared memory each participant has an id of its own (ParticipantIdLock): ids, and
-// with them ports, are never shared, and a participant that left cleanly frees its id.
-TEST_F(DdsTest, ParticipantsOverSharedMemoryTakeIdsOfTheirOwn) {
+// Over shared memory each participant has an id of its own (ParticipantIdLock), and with
+// it the ports of its own that its peers write to; a participant that left cleanly frees
+// its id.
+TEST_F(DdsTest, ParticipantsOverSharedMemoryTakeIdsAndPortsOfTheirOwn) {
   const auto id_of = [](const Participant& p) {
     return p.get()->get_qos().wire_protocol().participant_id;
   };
+  // What a peer writes user data to: the RTPS port of that id (7400 + 250 d + 11 + 2 id).
+  const auto shm_port_seen = [](const Participant& by, const std::string& name) {
+    for (const auto& peer : by.Peers()) {
+      if (peer.name != name) continue;
+      for (const auto& l : peer.default_unicast) {
+        if (l.rfind("SHM:", 0) == 0) return std::stoi(l.substr(l.rfind(':') + 1));
+      }
+    }
+    return -1;
+  };
+  const auto port_of = [&](int id) { return 7411 + 250 * domain_.id() + 2 * id; };
   Participant a(Options("a"));
   int b_id = -1;
   {
@@ -108,14 +120,15 @@ TEST_F(DdsTest, ParticipantsOverSharedMemoryTakeIdsOfTheirOwn) {
     EXPECT_GE(id_of(a), 0);
     EXPECT_GE(b_id, 0);
     EXPECT_NE(id_of(a), b_id);
-    ASSERT_TRUE(WaitUntil([&] { return a.Peers().size() == 1; }));
+    ASSERT_TRUE(WaitUntil([&] { return shm_port_seen(a, "b") > 0; }));
+    EXPECT_EQ(shm_port_seen(a, "b"), port_of(b_id));
+    ASSERT_TRUE(WaitUntil([&] { return shm_port_seen(b, "a") > 0; }));
+    EXPECT_EQ(shm_port_seen(b, "a"), port_of(id_of(a)));
   }
   Participant c(Options("c"));
   EXPECT_EQ(id_of(c), b_id);
-  ASSERT_TRUE(WaitUntil([&] {
-    const auto peers = a.Peers();
-    return peers.size() == 1 && peers.front().name == "c";
-  }));
+  ASSERT_TRUE(WaitUntil([&] { return shm_port_seen(a, "c") > 0; }));
+  EXPECT_EQ(shm_port_seen(a, "c"), port_of(b_id));
 }
 
 // A peer that lost this participant and found it again asks it, in its own participant

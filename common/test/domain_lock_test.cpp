@@ -6,6 +6,7 @@
 
 #include <cstdlib>
 #include <filesystem>
+#include <optional>
 #include <string>
 
 namespace mrtmp {
@@ -17,13 +18,18 @@ constexpr int kDomain = 7;
 class ParticipantIdLockTest : public ::testing::Test {
  protected:
   void SetUp() override {
+    if (const char* env = std::getenv("MRTMP_LOCK_DIR")) saved_dir_ = env;
     std::string pattern = (std::filesystem::temp_directory_path() / "mrtmp-ids-XXXXXX").string();
     ASSERT_NE(::mkdtemp(pattern.data()), nullptr);
     dir_ = pattern;
     ::setenv("MRTMP_LOCK_DIR", dir_.c_str(), 1);
   }
   void TearDown() override {
-    ::unsetenv("MRTMP_LOCK_DIR");
+    if (saved_dir_) {
+      ::setenv("MRTMP_LOCK_DIR", saved_dir_->c_str(), 1);
+    } else {
+      ::unsetenv("MRTMP_LOCK_DIR");
+    }
     std::filesystem::remove_all(dir_);
   }
 
@@ -43,6 +49,7 @@ class ParticipantIdLockTest : public ::testing::Test {
   }
 
   std::string dir_;
+  std::optional<std::string> saved_dir_;
 };
 
 TEST_F(ParticipantIdLockTest, HoldersGetTheLowestDistinctIdsAndAReleasedIdComesBackAtOnce) {
@@ -90,6 +97,26 @@ TEST_F(ParticipantIdLockTest, IdsLeftByCrashesComeBackOnceNobodyOfTheDomainIsAli
   ASSERT_TRUE(first && second);
   EXPECT_EQ(first->id(), 0);
   EXPECT_EQ(second->id(), 1);
+}
+
+TEST_F(ParticipantIdLockTest, AMovedLockIsReleasedOnceByItsLastOwner) {
+  auto a = ParticipantIdLock::Acquire(kDomain, 8);
+  ASSERT_TRUE(a);
+  ParticipantIdLock moved = std::move(*a);
+  a.reset();  // the moved-from lock releases nothing
+  auto b = ParticipantIdLock::Acquire(kDomain, 8);
+  ASSERT_TRUE(b);
+  EXPECT_EQ(moved.id(), 0);
+  EXPECT_EQ(b->id(), 1);
+  moved = std::move(*b);  // releases id 0, holds id 1
+  b.reset();
+  auto c = ParticipantIdLock::Acquire(kDomain, 8);
+  ASSERT_TRUE(c);
+  EXPECT_EQ(c->id(), 0);
+  EXPECT_EQ(moved.id(), 1);
+  auto d = ParticipantIdLock::Acquire(kDomain, 8);
+  ASSERT_TRUE(d);
+  EXPECT_EQ(d->id(), 2);
 }
 
 TEST_F(ParticipantIdLockTest, NothingWhenEveryIdIsTakenOrTheDirectoryIsMissing) {

@@ -1,9 +1,9 @@
 #pragma once
 
 /// @file
-/// Picking a DDS domain id that no other run on this host uses, so that runs and tests
-/// in parallel never cross-talk (shared memory is host-wide, whatever the network
-/// namespace).
+/// Lock files that hand out DDS ids on this host: a domain id no other run uses, so that
+/// runs and tests in parallel never cross-talk (shared memory is host-wide, whatever the
+/// network namespace), and, within a domain, a participant id of its own per participant.
 
 #include <optional>
 #include <string>
@@ -41,7 +41,9 @@ class DomainLock {
 ///
 /// How: an exclusive lock on $MRTMP_LOCK_DIR/mrtmp-domain-<d>-participant-<id>.lock
 /// (default /tmp). A clean exit removes the file; a crash leaves it, unlocked, and that
-/// id is not given again until no participant of the domain on this host is alive.
+/// id is not given again until no holder of an id of the domain on this host is alive
+/// (participants whose id Fast DDS picked are not counted). A domain that never empties
+/// therefore uses up one id per crash, at most id_count.
 /// Acquire and release are serialised by a lock on mrtmp-domain-<d>-participants.lock.
 /// Thread-safe: several holders may live in one process.
 class ParticipantIdLock {
