@@ -364,6 +364,8 @@ Participant::Participant(const Options& options)
                       "Fast DDS could not create a participant on domain " +
                           std::to_string(options.domain_id) + " from this profile");
   }
+  if (id_lock_)
+    spdlog::info("DDS participant id {} on domain {}", id_lock_->id(), options.domain_id);
   publisher_ = participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
   // Readers take every partition: each writer's is its sender's (see dds.h).
   fdds::SubscriberQos subscriber_qos = fdds::SUBSCRIBER_QOS_DEFAULT;

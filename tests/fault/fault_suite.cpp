@@ -10,6 +10,7 @@
 #include <signal.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdlib>
 #include <filesystem>
@@ -169,9 +170,12 @@ Row RunScenario(const Scenario& sc, const Options& o, const std::string& dir) {
   const std::regex trigger("\\[agent r1\\] .*: carrying out ");
   const std::regex rebuilt("\\[agent r1\\] have the whole scene");
   int motions = 0, rebuilds = 0;
-  // After a restart no process may take a dead participant's shared-memory port: its peers
-  // would go on writing into the segment they had opened before (ParticipantIdLock).
-  bool restarted = false, port_taken_over = false;
+  // A restarted process must not take its dead predecessor's participant id, and with it
+  // the shared-memory port its peers go on writing into (ParticipantIdLock): the ids each
+  // process had, in the order of its incarnations.
+  const std::regex participant_id("\\[([^\\]]+)\\] DDS participant id (\\d+) on domain");
+  std::map<std::string, std::vector<int>> ids_of;
+  bool id_refused = false;
   const std::regex gone(sc.detected);
   const std::optional<std::regex> recovered =
       sc.recovered.empty() ? std::nullopt : std::optional<std::regex>(sc.recovered);
@@ -202,9 +206,8 @@ Row RunScenario(const Scenario& sc, const Options& o, const std::string& dir) {
       std::smatch m;
       if (std::regex_search(line, m, allocation)) newest_allocation = std::stoi(m[1]);
       rebuilds += std::regex_search(line, rebuilt);
-      restarted = restarted || line.find(": restarted (restart ") != std::string::npos;
-      port_taken_over = port_taken_over ||
-                        (restarted && line.find("Zombie. Reset the port") != std::string::npos);
+      if (std::regex_search(line, m, participant_id)) ids_of[m[1]].push_back(std::stoi(m[2]));
+      id_refused = id_refused || line.find("no participant id of its own") != std::string::npos;
       // The fault's moment: r1's motion-th motion (a cut link: its first).
       const bool due = std::regex_search(line, trigger) && ++motions >= sc.motion;
       const bool cut = sc.link == "partition" || sc.link == "oneway";
@@ -264,8 +267,14 @@ Row RunScenario(const Scenario& sc, const Options& o, const std::string& dir) {
   if (row.injected_s < 0) row.problems.push_back("the fault was never injected");
   if (sc.rejoins && rebuilds < 2)
     row.problems.push_back("the restarted agent never had the whole scene again");
-  if (port_taken_over)
-    row.problems.push_back("a restarted process took a dead participant's shared-memory port");
+  for (const auto& [process, ids] : ids_of) {
+    for (std::size_t i = 1; i < ids.size(); ++i) {
+      if (std::find(ids.begin(), ids.begin() + i, ids[i]) != ids.begin() + i)
+        row.problems.push_back(fmt::format(
+            "restarted {} took its dead predecessor's participant id {}", process, ids[i]));
+    }
+  }
+  if (id_refused) row.problems.push_back("a process got no participant id of its own");
   if (sc.expect_detection) {
     if (row.detected_s < 0) row.problems.push_back("the loss was never noticed");
     if (row.detected_s > sc.detect_within_s) {
