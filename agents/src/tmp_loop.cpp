@@ -47,7 +47,7 @@ TaskRunner::TaskRunner(task::Domain domain, MotionLayer& motion, WorldPort& worl
     : domain_(std::move(domain)), motion_(motion), world_(world), options_(options) {}
 
 TaskOutcome TaskRunner::Run(const Task& task, const Progress& progress) {
-  return RunTask(task, progress, false);
+  return RunTask(task, progress, Until::kDone);
 }
 
 TaskOutcome TaskRunner::PutAway(Task::Kind kind) {
@@ -61,10 +61,10 @@ TaskOutcome TaskRunner::PutAway(Task::Kind kind) {
     out.success = true;
     return out;
   }
-  return RunTask(task, {}, true);
+  return RunTask(task, {}, Until::kPutAway);
 }
 
-TaskOutcome TaskRunner::RunTask(const Task& task, const Progress& progress, bool put_away_only) {
+TaskOutcome TaskRunner::RunTask(const Task& task, const Progress& progress, Until until) {
   TaskOutcome out;
   TmpStats& st = out.stats;
   task::Network net(domain_);
@@ -234,11 +234,11 @@ TaskOutcome TaskRunner::RunTask(const Task& task, const Progress& progress, bool
         if (r.status != QueryStatus::kPlanned || execute(put, r) != Step::kOk) {
           return finish(false, "the hand holds " + w.held + " and cannot put it away: " + why);
         }
-        if (put_away_only) say(fmt::format("put {} away", w.held));
+        if (until == Until::kPutAway) say(fmt::format("put {} away", w.held));
       }
     }
   }
-  if (put_away_only) {
+  if (until == Until::kPutAway) {
     const WorldSnapshot w = world_.Sense();
     const auto it = w.status.find(put_away);
     if (it != w.status.end() && it->second == ObjectStatus::kInSafeRegion)

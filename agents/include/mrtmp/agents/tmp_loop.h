@@ -128,7 +128,9 @@ class TaskRunner {
   TaskOutcome PutAway(Task::Kind kind = Task::Kind::kPick);
 
  private:
-  TaskOutcome RunTask(const Task& task, const Progress& progress, bool put_away_only);
+  // How far RunTask goes: the whole task, or only putting away what the hand holds.
+  enum class Until { kDone, kPutAway };
+  TaskOutcome RunTask(const Task& task, const Progress& progress, Until until);
 
   task::Domain domain_;
   MotionLayer& motion_;
