@@ -24,12 +24,9 @@ roles=(mrtmp mrtmp-world mrtmp-allocator mrtmp-agent)
 targets=("${roles[@]}" mrtmp-tsan-canary)
 # Multi-process tests whose roles run threads of their own against each other: roles
 # started by hand, a target added at run time, the world's command handling, a stop by
-# signal, an agent whose allocator goes away; and a recovery, a restarted agent. Their
-# waits and run limits are scaled by $time_scale (the instrumented roles run 2 to 5 times
-# slower). Left out: a fault's detection within 2 s, and world-kill: with the instrumented
-# roles, the restarted world and the agents find, lose and find each other again and then
-# exchange no data for minutes (2026-12-21; the normal build passes it in fault_suite).
-# That is a liveness problem under load, still open, not a race TSan would report.
+# signal, an agent whose allocator goes away; and recoveries: a restarted agent, a restarted
+# world. Their waits and run limits are scaled by $time_scale (the instrumented roles run
+# 2 to 5 times slower). Left out: a fault's detection within 2 s.
 tests=(
   HandStartedTest.RolesInSeparateProcessesCompleteTheRun
   LauncherTest.SigintStopsEveryRoleAndLeavesNoProcess
@@ -37,7 +34,7 @@ tests=(
   WorldProcessTest.ExecutesValidCommandsAndRejectsTheRest
   BadInputTest.AgentGivesUpWhenTheAllocatorIsGone
 )
-scenarios=agent-kill-restart
+scenarios=agent-kill-restart,world-kill
 time_scale=3
 
 build() {
