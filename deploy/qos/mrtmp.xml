@@ -11,7 +11,10 @@
   to 127.0.0.1 (no multicast at all): each participant announces itself to the first
   maxInitialPeersRange participant ports of the domain. Fast DDS's port scheme (domain
   gain 250, participant gain 2) holds at most 119 participants per domain and host, so
-  the range covers all of them.
+  the range covers all of them. mrtmp gives each participant an id of its own in that range
+  (ParticipantIdLock, common/domain_lock.h): left to Fast DDS, a process restarted after a
+  crash would take its dead predecessor's shared-memory port, which its peers still write
+  into, and hear nothing.
 
   Leases: a participant that dies without saying goodbye (SIGKILL, a partition) is dropped
   1 s after its last announcement (every 0.25 s), and with it its writers: measured, a
