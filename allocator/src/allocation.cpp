@@ -21,6 +21,16 @@ const char* AllocationModeName(AllocationMode mode) {
   return "?";
 }
 
+const char* DoubleCountingName(DoubleCounting rule) {
+  switch (rule) {
+    case DoubleCounting::kPaper:
+      return "paper";
+    case DoubleCounting::kSet:
+      return "set";
+  }
+  return "?";
+}
+
 namespace {
 
 // The problem with robots and targets as indices; obstacle sets as sorted vectors of
@@ -56,14 +66,54 @@ Indexed Index(const AllocationProblem& p) {
   return x;
 }
 
-// Objects of `set` not yet in `cleared`.
-std::vector<int> Uncounted(const std::vector<int>& set, const std::vector<bool>& cleared) {
-  std::vector<int> out;
-  for (int o : set) {
-    if (!cleared[o]) out.push_back(o);
+// The tasks assigned so far and, for every object, the tasks (robot, queue position) whose
+// obstacle sets hold it: what will have been re-arranged, and by when. Tasks are taken
+// back last first (the search's backtracking).
+class Ledger {
+ public:
+  Ledger(const Indexed& x, DoubleCounting rule)
+      : x_(x), rule_(rule), by_object_(x.object_names.size()), tasks_(x.R, 0) {}
+
+  // The objects of r's set for t that r's next task would still have to re-arrange.
+  std::vector<int> Counted(int t, int r) const {
+    std::vector<int> out;
+    for (int o : x_.sets[t][r]) {
+      if (!Discounted(o, r, tasks_[r])) out.push_back(o);
+    }
+    return out;
   }
-  return out;
-}
+  // True when some assigned task re-arranges o, whoever runs it and when.
+  bool AnyHolds(int o) const { return !by_object_[o].empty(); }
+  int tasks(int r) const { return tasks_[r]; }
+
+  void Push(int t, int r) {
+    for (int o : x_.sets[t][r]) by_object_[o].push_back({r, tasks_[r]});
+    ++tasks_[r];
+    history_.push_back({t, r});
+  }
+  void Pop() {
+    const auto [t, r] = history_.back();
+    history_.pop_back();
+    --tasks_[r];
+    for (int o : x_.sets[t][r]) by_object_[o].pop_back();
+  }
+
+ private:
+  // Whether o is re-arranged before robot r's task at queue position p starts: by one of
+  // r's earlier tasks, or (kPaper) by another robot's task at an earlier position.
+  bool Discounted(int o, int r, int p) const {
+    for (const auto& [q, position] : by_object_[o]) {
+      if (rule_ == DoubleCounting::kSet || q == r || position < p) return true;
+    }
+    return false;
+  }
+
+  const Indexed& x_;
+  DoubleCounting rule_;
+  std::vector<std::vector<std::pair<int, int>>> by_object_;
+  std::vector<int> tasks_;
+  std::vector<std::pair<int, int>> history_;
+};
 
 double Utility(int rearrangements) { return 1.0 / (1.0 + rearrangements); }
 
@@ -73,11 +123,12 @@ struct Choice {
 };
 
 Assignments Describe(const AllocationProblem& p, const Indexed& x, const std::vector<int>& order,
-                     const Choice& c, AllocationMode mode, bool split) {
+                     const Choice& c, AllocationMode mode, DoubleCounting rule, bool split) {
   Assignments a;
   a.mode = mode;
-  std::vector<bool> cleared(x.object_names.size(), false);
-  std::vector<int> per_robot(x.R, 0), load(x.R, 0);
+  a.double_counting = rule;
+  Ledger ledger(x, rule);
+  std::vector<int> load(x.R, 0);
   for (std::size_t k = 0; k < order.size(); ++k) {
     const int t = order[k];
     a.target_order.push_back(p.targets[t]);
@@ -86,11 +137,11 @@ Assignments Describe(const AllocationProblem& p, const Indexed& x, const std::ve
       a.unallocatable.push_back(p.targets[t]);
       continue;
     }
-    const auto counted = Uncounted(x.sets[t][r], cleared);
+    const auto counted = ledger.Counted(t, r);
     Assignment s;
     s.target = p.targets[t];
     s.robot = p.robots[r];
-    s.queue_position = per_robot[r]++;
+    s.queue_position = ledger.tasks(r);
     s.rearrangements = static_cast<int>(counted.size());
     s.utility = Utility(s.rearrangements);
     std::vector<int> mine = counted;
@@ -99,7 +150,7 @@ Assignments Describe(const AllocationProblem& p, const Indexed& x, const std::ve
       // tied robot in turn takes the next such object, r keeps the rest.
       std::vector<int> tied;
       for (int q = 0; q < x.R; ++q) {
-        if (q != r && x.feasible[t][q] && Uncounted(x.sets[t][q], cleared).size() == counted.size())
+        if (q != r && x.feasible[t][q] && ledger.Counted(t, q).size() == counted.size())
           tied.push_back(q);
       }
       if (!tied.empty()) {
@@ -125,7 +176,7 @@ Assignments Describe(const AllocationProblem& p, const Indexed& x, const std::ve
         mine = keep;
       }
     }
-    for (int o : x.sets[t][r]) cleared[o] = true;
+    ledger.Push(t, r);
     for (int o : counted) s.counted.push_back(x.object_names[o]);
     std::sort(s.counted.begin(), s.counted.end());
     load[r] += static_cast<int>(mine.size());
@@ -137,16 +188,16 @@ Assignments Describe(const AllocationProblem& p, const Indexed& x, const std::ve
   return a;
 }
 
-Choice Greedy(const Indexed& x, const std::vector<int>& order, SeededRandom& rng) {
+Choice Greedy(const Indexed& x, const std::vector<int>& order, DoubleCounting rule,
+              SeededRandom& rng) {
   Choice c;
-  std::vector<bool> cleared(x.object_names.size(), false);
-  std::vector<int> tasks(x.R, 0);
+  Ledger ledger(x, rule);
   for (int t : order) {
     int best = -1;
     std::vector<int> tied;
     for (int r = 0; r < x.R; ++r) {
       if (!x.feasible[t][r]) continue;
-      const int n = static_cast<int>(Uncounted(x.sets[t][r], cleared).size());
+      const int n = static_cast<int>(ledger.Counted(t, r).size());
       if (best < 0 || n < best) best = n, tied.clear();
       if (n == best) tied.push_back(r);
     }
@@ -157,13 +208,12 @@ Choice Greedy(const Indexed& x, const std::vector<int>& order, SeededRandom& rng
     // Ties: a tied robot without a task; if none or all are without one, any, at random.
     std::vector<int> idle;
     for (int r : tied) {
-      if (tasks[r] == 0) idle.push_back(r);
+      if (ledger.tasks(r) == 0) idle.push_back(r);
     }
     const std::vector<int>& pool = idle.empty() ? tied : idle;
     const int r = pool.size() == 1 ? pool[0] : pool[rng.Index(pool.size())];
     c.robot.push_back(r);
-    ++tasks[r];
-    for (int o : x.sets[t][r]) cleared[o] = true;
+    ledger.Push(t, r);
   }
   return c;
 }
@@ -171,17 +221,17 @@ Choice Greedy(const Indexed& x, const std::vector<int>& order, SeededRandom& rng
 // Branch and bound over every robot for every target, in the target order.
 class Search {
  public:
-  Search(const Indexed& x, const std::vector<int>& order, AllocationMode mode, long node_limit)
-      : x_(x), order_(order), mode_(mode), node_limit_(node_limit) {}
+  Search(const Indexed& x, const std::vector<int>& order, AllocationMode mode,
+         DoubleCounting rule, long node_limit)
+      : x_(x), order_(order), mode_(mode), node_limit_(node_limit), ledger_(x, rule) {}
 
   void Run(const Choice& start, double start_utility, int start_makespan) {
     best_ = start;
     best_utility_ = start_utility;
     best_makespan_ = start_makespan;
     current_.robot.assign(order_.size(), -1);
-    std::vector<bool> cleared(x_.object_names.size(), false);
     std::vector<int> load(x_.R, 0);
-    Visit(0, cleared, load, 0.0, 0);
+    Visit(0, load, 0.0, 0);
   }
 
   const Choice& best() const { return best_; }
@@ -198,8 +248,7 @@ class Search {
     return utility > best_utility_ + eps;
   }
 
-  void Visit(std::size_t k, std::vector<bool>& cleared, std::vector<int>& load, double utility,
-             int makespan) {
+  void Visit(std::size_t k, std::vector<int>& load, double utility, int makespan) {
     if (++nodes_ > node_limit_) return;
     if (k == order_.size()) {
       if (Better(makespan, utility))
@@ -207,9 +256,11 @@ class Search {
       return;
     }
     // Bound: every remaining target at the utility it would have if every object that an
-    // earlier remaining target might clear, for any robot, were cleared already.
+    // assigned or earlier remaining target might clear, for any robot, were cleared already
+    // (the set rule's discount, never smaller than the paper rule's).
     double bound = utility;
-    std::vector<bool> maybe = cleared;
+    std::vector<bool> maybe(x_.object_names.size());
+    for (std::size_t o = 0; o < maybe.size(); ++o) maybe[o] = ledger_.AnyHolds(static_cast<int>(o));
     for (std::size_t j = k; j < order_.size(); ++j) {
       const int t = order_[j];
       double u = 0;
@@ -237,20 +288,17 @@ class Search {
     for (int r = 0; r < x_.R; ++r) {
       if (!x_.feasible[t][r]) continue;
       any = true;
-      std::vector<int> newly;
-      for (int o : x_.sets[t][r]) {
-        if (!cleared[o]) newly.push_back(o), cleared[o] = true;
-      }
-      const int n = static_cast<int>(newly.size());
+      const int n = static_cast<int>(ledger_.Counted(t, r).size());
+      ledger_.Push(t, r);
       load[r] += n;
       current_.robot[k] = r;
-      Visit(k + 1, cleared, load, utility + Utility(n), std::max(makespan, load[r]));
+      Visit(k + 1, load, utility + Utility(n), std::max(makespan, load[r]));
       load[r] -= n;
-      for (int o : newly) cleared[o] = false;
+      ledger_.Pop();
     }
     if (!any) {
       current_.robot[k] = -1;
-      Visit(k + 1, cleared, load, utility, makespan);
+      Visit(k + 1, load, utility, makespan);
     }
   }
 
@@ -258,6 +306,7 @@ class Search {
   const std::vector<int>& order_;
   AllocationMode mode_;
   long node_limit_;
+  Ledger ledger_;
   Choice best_, current_;
   double best_utility_ = -1;
   int best_makespan_ = 0;
@@ -305,16 +354,17 @@ AllocationResult Allocate(const AllocationProblem& problem, const AllocationOpti
   for (int t = 0; t < x.T; ++t) order[t] = t;
   SeededRandom rng(options.seed);
   rng.Shuffle(order);
-  const Choice greedy = Greedy(x, order, rng);
+  const DoubleCounting rule = options.double_counting;
+  const Choice greedy = Greedy(x, order, rule, rng);
   if (options.mode == AllocationMode::kGreedy) {
-    return Describe(problem, x, order, greedy, options.mode, options.split_subtasks);
+    return Describe(problem, x, order, greedy, options.mode, rule, options.split_subtasks);
   }
   // The exact modes start from the greedy answer, so a search cut short is never worse.
-  const Assignments start = Describe(problem, x, order, greedy, options.mode, false);
-  Search search(x, order, options.mode, options.node_limit);
+  const Assignments start = Describe(problem, x, order, greedy, options.mode, rule, false);
+  Search search(x, order, options.mode, rule, options.node_limit);
   search.Run(greedy, start.combined_utility, start.makespan);
   Assignments out =
-      Describe(problem, x, order, search.best(), options.mode, options.split_subtasks);
+      Describe(problem, x, order, search.best(), options.mode, rule, options.split_subtasks);
   out.proven = search.complete();
   out.nodes = search.nodes();
   return out;

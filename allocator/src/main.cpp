@@ -36,6 +36,14 @@ int main(int argc, char** argv) {
                        "re-arrangements for the busiest robot)")
             ->transform(CLI::CheckedTransformer(kModes, CLI::ignore_case))
             ->capture_default_str();
+        static const std::map<std::string, mrtmp::allocator::DoubleCounting> kRules = {
+            {"paper", mrtmp::allocator::DoubleCounting::kPaper},
+            {"set", mrtmp::allocator::DoubleCounting::kSet}};
+        app.add_option("--double-counting", options.coordinator.allocation.double_counting,
+                       "paper (sec. 3.2: another robot's objects count only for tasks that "
+                       "start after its task is done) or set (every earlier task's objects)")
+            ->transform(CLI::CheckedTransformer(kRules, CLI::ignore_case))
+            ->capture_default_str();
         app.add_flag("--split-subtasks", options.coordinator.allocation.split_subtasks,
                      "share a target's blockers between robots with the same utility for it");
         app.add_option("--allocation-seed", options.coordinator.allocation.seed,

@@ -598,6 +598,7 @@ nlohmann::json AssignmentsToJson(const Assignments& a) {
                      {"helpers", s.helpers}});
   }
   return {{"mode", AllocationModeName(a.mode)},
+          {"double_counting", DoubleCountingName(a.double_counting)},
           {"target_order", a.target_order},
           {"assignments", items},
           {"queues", a.queues},
@@ -614,6 +615,10 @@ Assignments AssignmentsFromJson(const nlohmann::json& j) {
   a.mode = mode == "optimal"    ? AllocationMode::kOptimal
            : mode == "makespan" ? AllocationMode::kMakespan
                                 : AllocationMode::kGreedy;
+  // Journals written before the rule was recorded used the set rule.
+  a.double_counting = j.value("double_counting", std::string("set")) == "paper"
+                          ? DoubleCounting::kPaper
+                          : DoubleCounting::kSet;
   a.target_order = j.at("target_order").get<std::vector<std::string>>();
   for (const auto& i : j.at("assignments")) {
     Assignment s;

@@ -83,17 +83,65 @@ TEST(AllocationTest, IntraRobotObjectsAreCountedOnce) {
   EXPECT_EQ(a.queues.at("r1"), (std::vector<std::string>{"t1", "t2"}));
 }
 
-// Inter-robot double counting: what r1 clears for t1 helps r2's t2.
-TEST(AllocationTest, InterRobotObjectsAreCountedOnce) {
+// Inter-robot double counting, the set rule: what r1 clears for t1 counts for r2's t2,
+// although both are first in their queues and run at the same time.
+TEST(AllocationTest, SetRuleCountsOtherRobotsObjectsOnce) {
   const auto p = Problem({{"r1", "t1", {"a", "b"}},
                           {"r2", "t1", {"a", "b", "c", "d"}},
                           {"r1", "t2", {"e", "f", "g"}},
                           {"r2", "t2", {"a", "b", "h"}}});
-  const auto a = Solve(p, InOrder(p, {"t1", "t2"}));
+  AllocationOptions o = InOrder(p, {"t1", "t2"});
+  o.double_counting = DoubleCounting::kSet;
+  const auto a = Solve(p, o);
+  EXPECT_EQ(a.double_counting, DoubleCounting::kSet);
   EXPECT_EQ(Of(a, "t1").robot, "r1");
   EXPECT_EQ(Of(a, "t2").robot, "r2");
   EXPECT_EQ(Of(a, "t2").rearrangements, 1) << "a and b are r1's for t1";
   EXPECT_EQ(Of(a, "t2").counted, std::vector<std::string>{"h"});
+}
+
+// The paper's rule (sec. 3.2, the default): another robot's objects are discounted only
+// for a task that starts after that robot's task is done. The example: t1 goes to
+// r1 first; for t2, r1 (second in its queue) has {b, c} left, r2 (first in its queue, at
+// the same time as t1) all of {a, b, d}: t2 goes to r1, 2 against 3. The set rule ties
+// them (2 and 2) and gives t2 to r2, the idle one.
+TEST(AllocationTest, PaperRuleDiscountsOnlyTasksDoneBeforeTheTaskStarts) {
+  const auto p = Problem({{"r1", "t1", {"a"}},
+                          {"r2", "t1", {"a", "e", "f"}},
+                          {"r1", "t2", {"a", "b", "c"}},
+                          {"r2", "t2", {"a", "b", "d"}}});
+  const AllocationOptions o = InOrder(p, {"t1", "t2"});
+  const auto paper = Solve(p, o);
+  EXPECT_EQ(paper.double_counting, DoubleCounting::kPaper);
+  EXPECT_EQ(Of(paper, "t1").robot, "r1");
+  EXPECT_EQ(Of(paper, "t2").robot, "r1");
+  EXPECT_EQ(Of(paper, "t2").queue_position, 1);
+  EXPECT_EQ(Of(paper, "t2").counted, (std::vector<std::string>{"b", "c"}));
+  AllocationOptions set = o;
+  set.double_counting = DoubleCounting::kSet;
+  const auto s = Solve(p, set);
+  EXPECT_EQ(Of(s, "t2").robot, "r2");
+  EXPECT_EQ(Of(s, "t2").counted, (std::vector<std::string>{"b", "d"}));
+}
+
+// Later rounds of queues: r2's second task starts after r1's first is done, so r1's
+// objects count for it; r2's first task, at the same time as r1's, gets no discount.
+TEST(AllocationTest, PaperRuleDiscountsOtherRobotsTasksAtEarlierQueuePositions) {
+  const auto p = Problem({{"r1", "t1", {"a", "b"}},
+                          {"r2", "t1", {"a", "b", "c", "d", "e"}},
+                          {"r1", "t2", {"x", "y", "z", "w"}},
+                          {"r2", "t2", {"a"}},
+                          {"r1", "t3", {"p", "q", "s", "u"}},
+                          {"r2", "t3", {"a", "b", "h"}}});
+  const auto a = Solve(p, InOrder(p, {"t1", "t2", "t3"}));
+  EXPECT_EQ(Of(a, "t1").robot, "r1");
+  EXPECT_EQ(Of(a, "t2").robot, "r2");
+  EXPECT_EQ(Of(a, "t2").queue_position, 0);
+  EXPECT_EQ(Of(a, "t2").counted, std::vector<std::string>{"a"}) << "t1 runs at the same time";
+  EXPECT_EQ(Of(a, "t3").robot, "r2");
+  EXPECT_EQ(Of(a, "t3").queue_position, 1);
+  // a: r2's own t2; b: r1's t1, at position 0 < 1.
+  EXPECT_EQ(Of(a, "t3").counted, std::vector<std::string>{"h"});
 }
 
 // The set form and equation (1) differ when an object lies in several earlier sets.
@@ -210,13 +258,15 @@ struct Brute {
   int best_makespan = 1 << 30;
   double utility_at_best_makespan = -1;
 };
-Brute BruteForce(const AllocationProblem& p, const std::vector<std::string>& order) {
+Brute BruteForce(const AllocationProblem& p, const std::vector<std::string>& order,
+                 DoubleCounting rule) {
   Brute b;
   const std::size_t R = p.robots.size(), T = order.size();
   std::vector<std::size_t> pick(T, 0);
   while (true) {
-    std::set<std::string> cleared;
-    std::map<std::string, int> load;
+    // Per object, the (robot, queue position) of the tasks that re-arrange it.
+    std::map<std::string, std::vector<std::pair<std::string, int>>> cleared;
+    std::map<std::string, int> load, tasks;
     double u = 0;
     bool valid = true;
     for (std::size_t k = 0; k < T && valid; ++k) {
@@ -229,10 +279,17 @@ Brute BruteForce(const AllocationProblem& p, const std::vector<std::string>& ord
         valid = false;
         break;
       }
+      const std::string& robot = p.robots[pick[k]];
+      const int position = tasks[robot]++;
       int n = 0;
-      for (const auto& o : bid.obstacles) n += !cleared.count(o);
-      cleared.insert(bid.obstacles.begin(), bid.obstacles.end());
-      load[p.robots[pick[k]]] += n;
+      for (const auto& o : bid.obstacles) {
+        bool before = false;
+        for (const auto& [q, at] : cleared[o])
+          before = before || rule == DoubleCounting::kSet || q == robot || at < position;
+        n += !before;
+      }
+      for (const auto& o : bid.obstacles) cleared[o].push_back({robot, position});
+      load[robot] += n;
       u += 1.0 / (1 + n);
     }
     if (valid) {
@@ -269,18 +326,28 @@ TEST(AllocationTest, ExactModesAreNeverWorseThanGreedy) {
       }
     }
     const auto p = Problem(bids);
+    for (const DoubleCounting rule : {DoubleCounting::kPaper, DoubleCounting::kSet}) {
+      SCOPED_TRACE(DoubleCountingName(rule));
+      const auto solve = [&](AllocationMode mode) {
+        AllocationOptions options{mode, 9};
+        options.double_counting = rule;
+        return Solve(p, options);
+      };
+      const auto g = solve(AllocationMode::kGreedy);
+      const auto o = solve(AllocationMode::kOptimal);
+      const auto m = solve(AllocationMode::kMakespan);
+      EXPECT_TRUE(o.proven && m.proven);
+      // Against every one of the R^T assignments, in the same target order.
+      const auto brute = BruteForce(p, o.target_order, rule);
+      EXPECT_NEAR(o.combined_utility, brute.best_utility, 1e-12);
+      EXPECT_EQ(m.makespan, brute.best_makespan);
+      EXPECT_NEAR(m.combined_utility, brute.utility_at_best_makespan, 1e-12);
+      EXPECT_GE(o.combined_utility, g.combined_utility - 1e-12);
+      EXPECT_LE(m.makespan, g.makespan);
+      EXPECT_EQ(o.unallocatable, g.unallocatable);
+    }
     const auto g = Solve(p, {AllocationMode::kGreedy, 9});
     const auto o = Solve(p, {AllocationMode::kOptimal, 9});
-    const auto m = Solve(p, {AllocationMode::kMakespan, 9});
-    EXPECT_TRUE(o.proven && m.proven);
-    // Against every one of the R^T assignments, in the same target order.
-    const auto brute = BruteForce(p, o.target_order);
-    EXPECT_NEAR(o.combined_utility, brute.best_utility, 1e-12);
-    EXPECT_EQ(m.makespan, brute.best_makespan);
-    EXPECT_NEAR(m.combined_utility, brute.utility_at_best_makespan, 1e-12);
-    EXPECT_GE(o.combined_utility, g.combined_utility - 1e-12);
-    EXPECT_LE(m.makespan, g.makespan);
-    EXPECT_EQ(o.unallocatable, g.unallocatable);
     // A search cut short: never worse than greedy, and it says whether it finished.
     AllocationOptions cut{AllocationMode::kOptimal, 9, 10};
     const auto c = Solve(p, cut);

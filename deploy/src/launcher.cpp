@@ -328,6 +328,7 @@ void Summarise(nlohmann::json& report, double wall_s) {
     r["task_planning_s"] = t["task_planning_s"];
     r["motion_planning_s"] = t["motion_s"];
     r["motion_planning_attempts"] = t["motion_attempts"];
+    r["motion_queries_cached"] = t.value("cached_queries", 0);
     r["objects_rearranged"] = t["rearranged"];
     // Table 1.
     r["and_or_graph_s"] = t["graph_s"];

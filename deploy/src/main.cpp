@@ -260,6 +260,12 @@ int main(int argc, char** argv) {
         run_cmd->add_flag("--secure", run.secure,
                           "DDS-Security for every role: each authenticates with its own "
                           "certificate and may publish only its own topics; the material is "
+        run_cmd
+            ->add_option("--double-counting", run.double_counting,
+                         "paper (sec. 3.2: another robot's objects count only for tasks that "
+                         "start after its task is done) or set (every earlier task's objects)")
+            ->check(CLI::IsMember({"paper", "set"}))
+            ->capture_default_str();
                           "made for the run in <run dir>/security unless --security DIR has it");
         run_cmd
             ->add_option("--progress", run.progress,

@@ -5,12 +5,19 @@
 /// robot, a robot runs one task at a time and its tasks queue (T >= R).
 ///
 /// The utility of robot r for target t is U = 1 / (1 + O^c), where O^c counts the objects
-/// r must re-arrange for t (its obstacle selection, sec. 3.1) that no earlier assigned
-/// task, of r (intra-robot) or of another robot (inter-robot), has counted already.
-/// Equation (1) of the paper subtracts the intersections one by one, which over-subtracts
-/// when an object lies in several earlier sets (and can go negative); this is the set
-/// form, which equals equation (1) whenever the earlier sets are disjoint
-/// (PaperRearrangements computes the paper's form for comparison).
+/// r must re-arrange for t (its obstacle selection, sec. 3.1) less those an earlier
+/// assigned task will have re-arranged before this one starts (double counting). Which
+/// earlier tasks count is the DoubleCounting rule:
+/// - kPaper (default), the paper's equation (1): every earlier task of r (intra-robot),
+///   and another robot's earlier task only when it is done before r's task starts
+///   (inter-robot: the paper's T', tasks that begin once every robot holds one). Queue
+///   positions generalise that to any R and later rounds: r's task at position p of its
+///   queue discounts other robots' tasks at positions below p; a robot's first task gets
+///   no inter-robot discount, since every robot's first task runs at the same time.
+/// - kSet: every earlier assigned task, whichever robot runs it and when.
+/// Both subtract the union of the earlier sets, not each intersection one by one as
+/// equation (1) writes it, which over-subtracts when an object lies in several earlier
+/// sets (and can go negative); PaperRearrangements computes that literal form.
 ///
 /// Modes:
 /// - kGreedy, the paper's: targets in a seeded random order; each to the robot with the
@@ -47,6 +54,10 @@ struct AllocationProblem {
 };
 
 enum class AllocationMode { kGreedy, kOptimal, kMakespan };
+/// Which earlier tasks' objects a task's O^c leaves out (see the file comment).
+enum class DoubleCounting { kPaper, kSet };
+/// "paper", "set".
+const char* DoubleCountingName(DoubleCounting rule);
 /// "greedy", "optimal", "makespan".
 const char* AllocationModeName(AllocationMode mode);
 
@@ -54,6 +65,7 @@ struct AllocationOptions {
   AllocationMode mode = AllocationMode::kGreedy;
   std::uint64_t seed = 1;     ///< target order and random tie breaks
   long node_limit = 100'000;  ///< search nodes of kOptimal and kMakespan
+  DoubleCounting double_counting = DoubleCounting::kPaper;
   /// Multi-robot allocatability (paper sec. 3.3, left out there): when another robot has
   /// the same utility for a target as the robot it goes to, the objects both would have
   /// to move are shared out between them; the named robot still picks the target.
@@ -74,6 +86,7 @@ struct Assignment {
 
 struct Assignments {
   AllocationMode mode = AllocationMode::kGreedy;
+  DoubleCounting double_counting = DoubleCounting::kPaper;
   std::vector<std::string> target_order;  ///< the order targets were considered in
   std::vector<Assignment> assignments;    ///< in target_order, unallocatable left out
   std::map<std::string, std::vector<std::string>> queues;  ///< robot -> its targets in order

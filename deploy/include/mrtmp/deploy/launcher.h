@@ -38,6 +38,7 @@ struct RunOptions {
   double time_scale = 0.0;            ///< --time-scale, passed to the world (0: as fast as it can)
   std::string allocation = "greedy";  ///< --allocation, passed to the allocator
   bool split_subtasks = false;        ///< --split-subtasks, passed to the allocator
+  std::string double_counting = "paper";  ///< --double-counting, passed to the allocator
   /// --secure: DDS-Security for every role. The material is the common option --security
   /// DIR when given (identities missing there are added if DIR holds the CA keys), else
   /// made for the run in <run dir>/security by deploy/security/make-security.sh.
