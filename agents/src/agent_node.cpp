@@ -634,6 +634,7 @@ nlohmann::json AgentNode::Report() const {
               {"motion_attempts", st.motion_attempts},
               {"motion_failures", st.motion_failures},
               {"motion_s", st.motion_s},
+              {"cached_queries", st.cached_queries},
               {"executions", st.executions},
               {"execution_failures", st.execution_failures},
               {"conflicts", st.conflicts},

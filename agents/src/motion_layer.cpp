@@ -8,6 +8,8 @@
 #include <set>
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
+#include <spdlog/spdlog.h>
 
 #include "mrtmp/common/clock.h"
 #include "mrtmp/motion/fcl_checker.h"
@@ -242,8 +244,99 @@ MotionLayer::MotionLayer(std::shared_ptr<const RobotModel> model, const SceneRob
 
 MotionLayer::~MotionLayer() = default;
 
+namespace {
+
+// Entries kept per cache; past that the cache starts again (a task's queries repeat within
+// a few graphs, not across the run).
+constexpr std::size_t kCacheEntries = 512;
+
+void Quantised(std::string& out, double v, double unit) {
+  fmt::format_to(std::back_inserter(out), "{},", std::llround(v / unit));
+}
+
+void Quantised(std::string& out, const Eigen::VectorXd& q, double unit) {
+  for (Eigen::Index k = 0; k < q.size(); ++k) Quantised(out, q[k], unit);
+  out += ';';
+}
+
+void Quantised(std::string& out, const Pose& X) {
+  for (int k = 0; k < 3; ++k) Quantised(out, X.translation()[k], 1e-4);
+  Eigen::Quaterniond quat(X.rotation());
+  if (quat.w() < 0) quat.coeffs() *= -1;  // one sign for the same rotation
+  for (int k = 0; k < 4; ++k) Quantised(out, quat.coeffs()[k], 1e-4);
+  out += ';';
+}
+
+// What a query's answer depends on besides its arguments: every object's status and pose,
+// every arm's joints, what this hand holds. The statics (tables, fixtures, safe regions,
+// robots) do not change under an agent.
+std::string Fingerprint(const WorldSnapshot& w) {
+  std::string out;
+  out.reserve(64 * w.scene.objects.size());
+  for (const auto& o : w.scene.objects) {
+    out += o.id;
+    const auto it = w.status.find(o.id);
+    fmt::format_to(std::back_inserter(out), ":{}:",
+                   it == w.status.end() ? -1 : static_cast<int>(it->second));
+    Quantised(out, o.X_WO);
+  }
+  for (const auto& [id, q] : w.arms) {
+    out += id + "=";
+    Quantised(out, q, 1e-5);
+  }
+  out += "held=" + w.held + ";targets=";
+  for (const auto& t : w.scene.targets) out += t + ",";
+  return out;
+}
+
+}  // namespace
+
+QueryResult MotionLayer::Cached(const std::string& key, const std::function<QueryResult()>& plan) {
+  if (auto it = cache_.find(key); it != cache_.end()) {
+    ++cache_hits_;
+    QueryResult r = it->second;
+    r.cached = true;
+    r.plans = 0;
+    r.planning_s = 0;
+    return r;
+  }
+  QueryResult r = plan();
+  if (cache_.size() >= kCacheEntries) cache_.clear();
+  cache_.emplace(key, r);
+  return r;
+}
+
 std::vector<std::string> MotionLayer::GraspBlockers(const WorldSnapshot& world,
                                                     const std::string& object) {
+  const std::string key = object + "|" + Fingerprint(world);
+  if (auto it = blockers_cache_.find(key); it != blockers_cache_.end()) {
+    ++cache_hits_;
+    return it->second;
+  }
+  auto out = GraspBlockersUncached(world, object);
+  if (blockers_cache_.size() >= kCacheEntries) blockers_cache_.clear();
+  blockers_cache_.emplace(key, out);
+  return out;
+}
+
+QueryResult MotionLayer::PlanPick(const WorldSnapshot& world, const std::string& object) {
+  return Cached("pick|" + object + "|" + Fingerprint(world),
+                [&] { return PlanPickUncached(world, object); });
+}
+
+QueryResult MotionLayer::PlanPlace(const WorldSnapshot& world, const std::string& object,
+                                   const Pose& X_TO, const std::optional<Eigen::VectorXd>& start,
+                                   bool may_set_aside) {
+  std::string key = "place|" + object + "|";
+  Quantised(key, X_TO);
+  if (start) Quantised(key, *start, 1e-5);
+  key += may_set_aside ? "aside|" : "slots|";
+  key += Fingerprint(world);
+  return Cached(key, [&] { return PlanPlaceUncached(world, object, X_TO, start, may_set_aside); });
+}
+
+std::vector<std::string> MotionLayer::GraspBlockersUncached(const WorldSnapshot& world,
+                                                            const std::string& object) {
   const Impl& m = *impl_;
   const SceneObject* o = world.scene.FindObject(object);
   if (!o) return {};
@@ -263,26 +356,39 @@ std::vector<std::string> MotionLayer::GraspBlockers(const WorldSnapshot& world,
       const auto g = motion::MakeSideGrasp(*o, self_.X_WB, angle, flipped, options_.grasp);
       if (!g) break;
       const auto accept = [&](const Eigen::VectorXd& q) { return statics->IsStateValid(q); };
-      const auto at = ik.Solve(X_BW * g->X_WG, q0, {}, accept);
-      if (at.status != motion::IkStatus::kSolved) continue;
-      const auto pre = ik.Solve(X_BW * g->X_WPre, at.q, {}, accept);
-      if (pre.status != motion::IkStatus::kSolved) continue;
-      std::set<std::string> in_way;
-      // The grasp, the pre-grasp and states between them.
-      for (int k = 0; k <= 4; ++k) {
-        const Eigen::VectorXd q = pre.q + (at.q - pre.q) * (k / 4.0);
-        // Only what stands on the table can be moved out of the way (an object in a safe
-        // region or in another hand is an obstacle, not a blocker).
-        const auto movable = [&](const std::string& id) {
-          auto it = world.status.find(id);
-          return world.scene.FindObject(id) &&
-                 (it == world.status.end() || it->second == ObjectStatus::kOnTable);
-        };
-        for (const auto& c : all->Collisions(q)) {
-          if (movable(c.b)) in_way.insert(c.b);
-          if (movable(c.a)) in_way.insert(c.a);
+      // Only what stands on the table can be moved out of the way (an object in a safe
+      // region or in another hand is an obstacle, not a blocker).
+      const auto movable = [&](const std::string& id) {
+        auto it = world.status.find(id);
+        return world.scene.FindObject(id) &&
+               (it == world.status.end() || it->second == ObjectStatus::kOnTable);
+      };
+      // On each branch of the arm that reaches the grasp, the objects its grasp, pre-grasp
+      // and the states between them touch; the angle's set is the smallest.
+      std::optional<std::set<std::string>> in_way_at_best;
+      int branches = 0;
+      ik.ForEachSolution(X_BW * g->X_WG, q0, options_.ik_seeds, accept, 0.3, {},
+                         [&](const Eigen::VectorXd& at) {
+        if (++branches > options_.ik_branches) return false;
+        const auto pre = ik.Solve(X_BW * g->X_WPre, at, {}, accept);
+        if (pre.status != motion::IkStatus::kSolved) return true;
+        std::set<std::string> touched;
+        for (int k = 0; k <= 4; ++k) {
+          const Eigen::VectorXd q = pre.q + (at - pre.q) * (k / 4.0);
+          for (const auto& c : all->Collisions(q)) {
+            if (movable(c.b)) touched.insert(c.b);
+            if (movable(c.a)) touched.insert(c.a);
+          }
         }
+        if (!in_way_at_best || touched.size() < in_way_at_best->size()) in_way_at_best = touched;
+        return !touched.empty();  // a free branch: nothing is in this angle's way
+      });
+      if (!in_way_at_best) {
+        spdlog::debug("blockers of {} at {:.2f} rad: no branch reaches the grasp", object, angle);
+        continue;
       }
+      const std::set<std::string>& in_way = *in_way_at_best;
+      spdlog::debug("blockers of {} at {:.2f} rad: [{}]", object, angle, fmt::join(in_way, ", "));
       free = free || in_way.empty();
       for (const auto& id : in_way) {
         auto [it, fresh] = rank.emplace(id, in_way.size());
@@ -306,7 +412,7 @@ std::vector<std::string> MotionLayer::GraspBlockers(const WorldSnapshot& world,
   return out;
 }
 
-QueryResult MotionLayer::PlanPick(const WorldSnapshot& world, const std::string& object) {
+QueryResult MotionLayer::PlanPickUncached(const WorldSnapshot& world, const std::string& object) {
   const auto t0 = std::chrono::steady_clock::now();
   const Impl& m = *impl_;
   QueryResult r;
@@ -343,63 +449,116 @@ QueryResult MotionLayer::PlanPick(const WorldSnapshot& world, const std::string&
   const Eigen::VectorXd& start = here->second;
   MotionPlanner near(model_, without->Clone(), options_.tool_link, options_.planner);
   MotionPlanner far(model_, with->Clone(), options_.tool_link, options_.planner);
+  bool transits_spent = false;
   for (double angle : angles) {
+    if (transits_spent) break;
     for (bool flipped : {false, true}) {
+      if (transits_spent) break;
       const auto g = motion::MakeSideGrasp(*o, self_.X_WB, angle, flipped, options_.grasp);
       if (!g) {
         last = g.error();
         break;
       }
-      // The grasp among the other objects (the fingers go around this one).
+      // The grasp among the other objects (the fingers go around this one), on each of
+      // the arm's branches that reaches it: one blocked on its way leaves the others.
       const auto accept_at = [&](const Eigen::VectorXd& q) { return without->IsStateValid(q); };
-      const auto at = near.ik().Solve(X_BW * g->X_WG, start, {}, accept_at);
-      if (at.status != motion::IkStatus::kSolved) continue;
       const auto accept_pre = [&](const Eigen::VectorXd& q) { return with->IsStateValid(q); };
-      const auto pre = near.ik().Solve(X_BW * g->X_WPre, at.q, {}, accept_pre);
-      if (pre.status != motion::IkStatus::kSolved) continue;
-      any_reachable = true;
-      ++r.plans;
-      const PlanResult approach = near.PlanLinear(pre.q, X_BW * g->X_WG);
-      if (approach.status != PlanStatus::kSolved) {
-        last = fmt::format("approach at {:.2f} rad: {}", angle, approach.detail);
-        continue;
+      int branches = 0;
+      bool planned = false;
+      near.ik().ForEachSolution(X_BW * g->X_WG, start, options_.ik_seeds, accept_at, 0.3, {},
+                                [&](const Eigen::VectorXd& at) {
+        if (++branches > options_.ik_branches) return false;
+        const auto pre = near.ik().Solve(X_BW * g->X_WPre, at, {}, accept_pre);
+        if (pre.status != motion::IkStatus::kSolved) {
+          last = fmt::format("pre-grasp at {:.2f} rad: {}", angle, motion::IkStatusName(pre.status));
+          spdlog::debug("pick {} branch {}: {}", object, branches, last);
+          return true;
+        }
+        any_reachable = true;
+        ++r.plans;
+        const PlanResult approach = near.PlanLinear(pre.q, X_BW * g->X_WG);
+        if (approach.status != PlanStatus::kSolved) {
+          last = fmt::format("approach at {:.2f} rad: {}", angle, approach.detail);
+          spdlog::debug("pick {} branch {}: {}", object, branches, last);
+          return true;
+        }
+        // Lift with the object in the hand: straight up where that line is free, else up
+        // and back along the way the hand came (where an arm folded near its base has no
+        // room to rise), else planned to those poses with the object attached.
+        FclChecker held(*without);
+        held.Attach(object, Shrunk(o->shape, options_.padding), options_.tool_link, g->X_TO,
+                    m.touching);
+        MotionPlanner lifting(model_, held.Clone(), options_.tool_link, options_.planner);
+        // Up the full lift height; up and half or all of the way back along the approach;
+        // up less (a third: clear of the table, the transit does the rest).
+        const Eigen::Vector3d back = -g->X_WG.rotation().col(2) * options_.grasp.pregrasp_distance;
+        const Eigen::Vector3d down = -Eigen::Vector3d::UnitZ() * options_.grasp.lift_height;
+        std::vector<Pose> lifts(4, g->X_WLift);
+        lifts[1].translation() += 0.5 * back;
+        lifts[2].translation() += back;
+        lifts[3].translation() += (2.0 / 3.0) * down;
+        PlanResult lift;
+        std::vector<std::string> lift_failures;
+        for (int planned_lift = 0; planned_lift < 2 && lift.status != PlanStatus::kSolved;
+             ++planned_lift) {
+          for (const Pose& X_WL : lifts) {
+            ++r.plans;
+            lift = planned_lift == 0
+                       ? lifting.PlanLinear(approach.path.back(), X_BW * X_WL)
+                       : lifting.Plan(PlanRequest{approach.path.back(), std::nullopt, X_BW * X_WL,
+                                                  options_.short_plan_budget});
+            if (lift.status == PlanStatus::kSolved) break;
+            lift_failures.push_back(
+                (planned_lift == 0 ? "" : std::string("planned: ") +
+                                              motion::PlanStatusName(lift.status) + " ") +
+                lift.detail);
+            if (planned_lift == 1 && options_.short_plan_budget <= 0) break;
+          }
+        }
+        if (lift.status != PlanStatus::kSolved) {
+          last = fmt::format("lift at {:.2f} rad: {}", angle, lift_failures.front());
+          spdlog::debug("pick {} branch {}: lift at {:.2f} rad: {}", object, branches, angle,
+                        fmt::join(lift_failures, "; "));
+          return true;
+        }
+        // At most a few transits per query: each costs up to the planning budget.
+        if (tried_transits >= options_.max_transits) {
+          transits_spent = true;
+          return false;
+        }
+        ++tried_transits;
+        ++r.plans;
+        const PlanResult transit =
+            far.Plan(PlanRequest{start, pre.q, std::nullopt, options_.plan_budget});
+        if (transit.status != PlanStatus::kSolved) {
+          last = fmt::format("transit to the pre-grasp at {:.2f} rad: {} {}", angle,
+                             motion::PlanStatusName(transit.status), transit.detail);
+          spdlog::debug("pick {} branch {}: {}", object, branches, last);
+          return true;
+        }
+        ArmMotion& mo = r.motion;
+        for (int j : m.arm) mo.joint_names.push_back(model_->description().joints[j].name);
+        m.Append(mo, transit.path, options_.dt);
+        m.Append(mo, approach.path, options_.dt);
+        m.Grip(mo, true, 0.0, object, options_.settle);
+        m.Append(mo, lift.path, options_.dt);
+        mo.held = mo.held_after = object;
+        mo.X_TH = g->X_TO;
+        mo.held_radius = ShapeRadius(o->shape);
+        r.status = QueryStatus::kPlanned;
+        r.angle = angle;
+        r.X_TO = g->X_TO;
+        planned = true;
+        return false;
+      });
+      if (planned) {
+        r.planning_s = SecondsSince(t0);
+        return r;
       }
-      // Lift with the object in the hand.
-      FclChecker held(*without);
-      held.Attach(object, Shrunk(o->shape, options_.padding), options_.tool_link, g->X_TO,
-                  m.touching);
-      MotionPlanner lifting(model_, held.Clone(), options_.tool_link, options_.planner);
-      ++r.plans;
-      const PlanResult lift = lifting.PlanLinear(approach.path.back(), X_BW * g->X_WLift);
-      if (lift.status != PlanStatus::kSolved) {
-        last = fmt::format("lift at {:.2f} rad: {}", angle, lift.detail);
-        continue;
+      if (branches == 0) {
+        last = fmt::format("grasp at {:.2f} rad: no IK solution clear of the other objects", angle);
+        spdlog::debug("pick {}: {}", object, last);
       }
-      // At most a few transits per query: each costs up to the planning budget.
-      if (tried_transits >= 3) break;
-      ++tried_transits;
-      ++r.plans;
-      const PlanResult transit =
-          far.Plan(PlanRequest{start, pre.q, std::nullopt, options_.plan_budget});
-      if (transit.status != PlanStatus::kSolved) {
-        last = fmt::format("transit to the pre-grasp at {:.2f} rad: {} {}", angle,
-                           motion::PlanStatusName(transit.status), transit.detail);
-        continue;
-      }
-      ArmMotion& mo = r.motion;
-      for (int j : m.arm) mo.joint_names.push_back(model_->description().joints[j].name);
-      m.Append(mo, transit.path, options_.dt);
-      m.Append(mo, approach.path, options_.dt);
-      m.Grip(mo, true, 0.0, object, options_.settle);
-      m.Append(mo, lift.path, options_.dt);
-      mo.held = mo.held_after = object;
-      mo.X_TH = g->X_TO;
-      mo.held_radius = ShapeRadius(o->shape);
-      r.status = QueryStatus::kPlanned;
-      r.angle = angle;
-      r.X_TO = g->X_TO;
-      r.planning_s = SecondsSince(t0);
-      return r;
     }
   }
   r.planning_s = SecondsSince(t0);
@@ -417,9 +576,10 @@ QueryResult MotionLayer::PlanPick(const WorldSnapshot& world, const std::string&
   return r;
 }
 
-QueryResult MotionLayer::PlanPlace(const WorldSnapshot& world, const std::string& object,
-                                   const Pose& X_TO, const std::optional<Eigen::VectorXd>& start,
-                                   bool may_set_aside) {
+QueryResult MotionLayer::PlanPlaceUncached(const WorldSnapshot& world, const std::string& object,
+                                           const Pose& X_TO,
+                                           const std::optional<Eigen::VectorXd>& start,
+                                           bool may_set_aside) {
   const auto t0 = std::chrono::steady_clock::now();
   const Impl& m = *impl_;
   QueryResult r;
@@ -634,6 +794,14 @@ QueryResult MotionLayer::PlanPlace(const WorldSnapshot& world, const std::string
 
 QueryResult MotionLayer::PlanHome(const WorldSnapshot& world,
                                   const std::optional<Eigen::VectorXd>& start) {
+  std::string key = "home|";
+  if (start) Quantised(key, *start, 1e-5);
+  key += Fingerprint(world);
+  return Cached(key, [&] { return PlanHomeUncached(world, start); });
+}
+
+QueryResult MotionLayer::PlanHomeUncached(const WorldSnapshot& world,
+                                          const std::optional<Eigen::VectorXd>& start) {
   const auto t0 = std::chrono::steady_clock::now();
   const Impl& m = *impl_;
   QueryResult r;

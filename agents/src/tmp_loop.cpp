@@ -33,6 +33,7 @@ void TmpStats::Add(const TmpStats& o) {
   search_s += o.search_s;
   motion_attempts += o.motion_attempts;
   motion_failures += o.motion_failures;
+  cached_queries += o.cached_queries;
   motion_s += o.motion_s;
   executions += o.executions;
   execution_failures += o.execution_failures;
@@ -114,7 +115,11 @@ TaskOutcome TaskRunner::RunTask(const Task& task, const Progress& progress, Unti
     } else {
       r = motion_.PlanHome(w, start);
     }
-    ++st.motion_attempts;
+    if (r.cached) {
+      ++st.cached_queries;
+    } else {
+      ++st.motion_attempts;
+    }
     st.motion_s += r.planning_s;
     if (r.status != QueryStatus::kPlanned) ++st.motion_failures;
     return r;

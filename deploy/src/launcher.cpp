@@ -516,7 +516,8 @@ int Launcher::Run(StopSignal& stop) {
         {"--scene", scene_path, "--time-scale", fmt::format("{}", options_.time_scale), "--journal",
          options_.run_dir + "/world.journal"});
   std::vector<std::string> allocator_args = {"--agent-wait", fmt::format("{}", options_.agent_wait),
-                                             "--allocation", options_.allocation};
+                                             "--allocation", options_.allocation,
+                                             "--double-counting", options_.double_counting};
   if (options_.split_subtasks) allocator_args.push_back("--split-subtasks");
   allocator_args.push_back("--journal");
   allocator_args.push_back(options_.run_dir + "/allocator.journal");

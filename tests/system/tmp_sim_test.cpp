@@ -23,12 +23,12 @@ struct Rig {
     std::unique_ptr<SimPort> port;
     std::unique_ptr<agents::TaskRunner> runner;
   };
-  Arm MakeArm(const std::string& robot, agents::TaskRunnerOptions runner_options = {}) {
+  Arm MakeArm(const std::string& robot, agents::TaskRunnerOptions runner_options = {},
+              const agents::MotionLayerOptions& motion_options = {}) {
     const SceneRobot* r = state.scene().FindRobot(robot);
     const std::string urdf = r->description_path.string();
     auto model = std::make_shared<const RobotModel>(LoadRobotDescription(urdf));
     const auto acc = LoadAccelerationLimits(AccelerationLimitsPath(urdf), model->description());
-    const agents::MotionLayerOptions motion_options;
     Arm arm;
     arm.motion = std::make_unique<agents::MotionLayer>(
         model, *r, Eigen::Map<const Eigen::VectorXd>(acc.data(), acc.size()), motion_options);
@@ -39,8 +39,9 @@ struct Rig {
     return arm;
   }
 
-  agents::TaskOutcome Pick(const std::string& robot, agents::Task task) {
-    Arm arm = MakeArm(robot);
+  agents::TaskOutcome Pick(const std::string& robot, agents::Task task,
+                           const agents::MotionLayerOptions& motion_options = {}) {
+    Arm arm = MakeArm(robot, {}, motion_options);
     auto out = arm.runner->Run(task);
     for (const auto& line : out.trace) std::cout << line << "\n";
     for (const auto& c : arm.port->contacts) {
@@ -180,6 +181,26 @@ TEST(TmpSimTest, AClearingTaskWithNoSlotLeftFails) {
   EXPECT_TRUE(out.removed.empty());
   EXPECT_EQ(rig.Status("b1"), ObjectStatus::kOnTable);
   EXPECT_NE(out.reason.find("slot"), std::string::npos) << out.reason;
+}
+
+// `mrtmp run --objects 30 --seed 2 --num-targets 4`: o24 stands 0.33 m in front of r1,
+// reached only at angles where the folded arm has no room to rise straight up 0.1 m with
+// the hand level (its straight lift runs into itself or out of reach). The lift tries the
+// other branches of the arm, up and back along the approach, and up less, each straight
+// and then planned, and the target is picked.
+TEST(TmpSimTest, ABlockedLiftIsTakenAnotherWay) {
+  ClutterOptions o;
+  o.objects = 30;
+  o.seed = 2;
+  o.num_targets = 4;
+  Rig rig(GenerateClutterScene(o));
+  const auto& targets = rig.state.scene().targets;
+  ASSERT_NE(std::find(targets.begin(), targets.end(), "o24"), targets.end());
+  agents::Task t;
+  t.target = "o24";
+  const auto out = rig.Pick("r1", t);
+  EXPECT_TRUE(out.success) << out.reason;
+  EXPECT_EQ(rig.Status("o24"), ObjectStatus::kInSafeRegion);
 }
 
 }  // namespace

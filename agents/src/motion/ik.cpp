@@ -110,4 +110,77 @@ IkResult IkSolver::Solve(const Pose& X_BT, const Eigen::VectorXd& seed, const Ik
   return best;
 }
 
+std::vector<Eigen::VectorXd> IkSolver::BranchSeeds(const Eigen::VectorXd& start, int count,
+                                                   int spread, std::uint64_t seed) const {
+  const Eigen::VectorXd& lo = model_->lower();
+  const Eigen::VectorXd& hi = model_->upper();
+  std::vector<Eigen::VectorXd> out = {start};
+  const auto add = [&](Eigen::VectorXd q) {
+    if (static_cast<int>(out.size()) < count) out.push_back(std::move(q));
+  };
+  const int n = static_cast<int>(joints_.size());
+  if (n > 6 && spread > 0) {
+    const int r = joints_[n - 1];
+    for (int k = 0; k < spread; ++k) {
+      Eigen::VectorXd q = start;
+      q[r] = lo[r] + (hi[r] - lo[r]) * (k + 0.5) / spread;
+      add(q);
+    }
+  }
+  const auto mirrored = [&](Eigen::VectorXd q, int j) {
+    q[j] = std::clamp(lo[j] + hi[j] - q[j], lo[j], hi[j]);
+    return q;
+  };
+  if (n >= 3) {
+    const int elbow = joints_[n / 2], wrist = joints_[n - 2];
+    add(mirrored(start, elbow));
+    add(mirrored(start, wrist));
+    add(mirrored(mirrored(start, elbow), wrist));
+  }
+  SeededRandom rng(seed);
+  while (static_cast<int>(out.size()) < count) {
+    Eigen::VectorXd q = start;
+    for (int qi : joints_) q[qi] = rng.Uniform(lo[qi], hi[qi]);
+    out.push_back(q);
+  }
+  out.resize(std::min<std::size_t>(out.size(), static_cast<std::size_t>(std::max(1, count))));
+  return out;
+}
+
+int IkSolver::ForEachSolution(const Pose& X_BT, const Eigen::VectorXd& start, int seeds,
+                              const std::function<bool(const Eigen::VectorXd&)>& accept,
+                              double min_distance, const IkOptions& options,
+                              const std::function<bool(const Eigen::VectorXd&)>& visit) const {
+  std::vector<Eigen::VectorXd> found;
+  IkOptions one = options;
+  one.attempts = 1;  // the seed itself: each seed stands for a branch
+  for (const Eigen::VectorXd& seed : BranchSeeds(start, seeds, 3, options.seed)) {
+    const IkResult r = Solve(X_BT, seed, one, accept);
+    if (r.status == IkStatus::kOutOfReach) break;
+    if (r.status != IkStatus::kSolved) continue;
+    const bool distinct = std::all_of(found.begin(), found.end(), [&](const Eigen::VectorXd& q) {
+      double d = 0;
+      for (int qi : joints_) d = std::max(d, std::abs(q[qi] - r.q[qi]));
+      return d >= min_distance;
+    });
+    if (!distinct) continue;
+    found.push_back(r.q);
+    if (!visit(r.q)) break;
+  }
+  return static_cast<int>(found.size());
+}
+
+std::vector<Eigen::VectorXd> IkSolver::Solutions(
+    const Pose& X_BT, const Eigen::VectorXd& start, int max_solutions, int seeds,
+    const std::function<bool(const Eigen::VectorXd&)>& accept, double min_distance,
+    const IkOptions& options) const {
+  std::vector<Eigen::VectorXd> out;
+  if (max_solutions <= 0) return out;
+  ForEachSolution(X_BT, start, seeds, accept, min_distance, options, [&](const Eigen::VectorXd& q) {
+    out.push_back(q);
+    return static_cast<int>(out.size()) < max_solutions;
+  });
+  return out;
+}
+
 }  // namespace mrtmp::motion

@@ -71,6 +71,41 @@ TEST(IkTest, AcceptCanRefuseSolutionsAndSeedsMakeItDeterministic) {
   EXPECT_TRUE(a.q.isApprox(b.q, 0)) << "same options, same answer";
 }
 
+// A grasp pose has solutions on several branches of the arm: the redundant joint and the
+// elbow and wrist. Solutions finds distinct ones, each exact and within the limits; when
+// the start's own branch is refused, the others remain.
+TEST(IkTest, SolutionsOnSeveralBranchesOfTheArm) {
+  const auto model = PandaModel();
+  const IkSolver ik = PandaIk();
+  const Pose target = model->LinkPose(Ready(), ik.tip());
+  const auto all = ik.Solutions(target, Ready(), 4);
+  ASSERT_GE(all.size(), 3u);
+  for (std::size_t a = 0; a < all.size(); ++a) {
+    const Pose got = model->LinkPose(all[a], ik.tip());
+    EXPECT_LT((got.translation() - target.translation()).norm(), 1e-4);
+    EXPECT_TRUE(model->WithinLimits(all[a]));
+    for (std::size_t b = 0; b < a; ++b)
+      EXPECT_GE((all[a] - all[b]).head(7).cwiseAbs().maxCoeff(), 0.3) << a << " and " << b;
+  }
+  EXPECT_LT((all[0] - Ready()).head(7).norm(), 1e-3) << "the start's own branch first";
+  // The redundant joint (the last) kept away from the start's value: other branches.
+  const auto away = [&](const Eigen::VectorXd& q) { return std::abs(q[6] - Ready()[6]) > 0.5; };
+  const auto others = ik.Solutions(target, Ready(), 2, 12, away);
+  ASSERT_FALSE(others.empty());
+  for (const auto& q : others) EXPECT_TRUE(away(q));
+  // Lazily: a visitor that stops at the first solves no more.
+  int visited = 0;
+  EXPECT_EQ(ik.ForEachSolution(target, Ready(), 12, {}, 0.3, {},
+                               [&](const Eigen::VectorXd&) { return ++visited < 1; }),
+            1);
+  // The seeds: the start first, then spread, all within the limits, deterministic.
+  const auto seeds = ik.BranchSeeds(Ready(), 12);
+  ASSERT_EQ(seeds.size(), 12u);
+  EXPECT_TRUE(seeds[0].isApprox(Ready()));
+  for (const auto& q : seeds) EXPECT_TRUE(model->WithinLimits(q));
+  EXPECT_TRUE(ik.BranchSeeds(Ready(), 12)[11].isApprox(seeds[11], 0));
+}
+
 SceneObject Can(const Eigen::Vector3d& p) { return {"can", Shape::Cylinder(0.03, 0.12), MakePose(p, 0, 0, 0), 0.2, {}}; }
 
 TEST(GraspTest, SideGraspGeometry) {

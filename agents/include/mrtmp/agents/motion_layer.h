@@ -9,6 +9,7 @@
 /// arms where they are. The same queries find what blocks a grasp: the objects the arm
 /// would touch at the grasp and on its approach. Nothing here knows about DDS.
 
+#include <functional>
 #include <map>
 #include <memory>
 #include <optional>
@@ -66,6 +67,11 @@ struct MotionLayerOptions {
   motion::GraspOptions grasp;
   int angles = 19;              ///< side-grasp angles tried in [-pi/2, pi/2]
   double plan_budget = 2.0;     ///< s per transit plan
+  /// s per planned short move (a lift whose straight line is blocked)
+  double short_plan_budget = 0.5;
+  int max_transits = 3;   ///< transits planned per pick query, at most
+  int ik_branches = 3;    ///< IK solutions per grasp pose, on distinct branches of the arm
+  int ik_seeds = 12;      ///< seeds spread over the branches to find them (IkSolver::Solutions)
   double padding = 0.005;       ///< m around the robot in every check
   double velocity_scale = 0.5;  ///< share of the joint velocity limits executed
   double acceleration_scale = 0.3;
@@ -93,9 +99,18 @@ struct QueryResult {
   Pose X_TO = Pose::Identity();  ///< pick: the object in the tool frame once grasped
   int plans = 0;                 ///< motion-planning queries made (transits and straight lines)
   double planning_s = 0;
+  /// Answered from the query cache: the same query against the same world was planned
+  /// before (plans and planning_s are then 0).
+  bool cached = false;
 };
 
 /// One arm's geometric queries. Not thread-safe (planners are not).
+///
+/// Every query is deterministic (seeded IK and planners, made anew per query), so an
+/// identical query against an unchanged world (object poses within 0.1 mm and 1e-4 rad,
+/// statuses, every arm's joints within 1e-5 rad, what the hand holds) is answered from a
+/// cache instead of being planned again: a task planner that asks again in a new graph
+/// gets the same answer at no cost (issue: no repeated identical query).
 class MotionLayer {
  public:
   /// The arm `self` of the scene; the other arms of a snapshot are avoided as `model`s
@@ -135,6 +150,9 @@ class MotionLayer {
   /// them, and starts where this arm is now.
   bool StillValid(const WorldSnapshot& world, const ArmMotion& motion) const;
 
+  /// Queries answered from the cache since the layer was made.
+  int cache_hits() const { return cache_hits_; }
+
   const SceneRobot& self() const { return self_; }
   const RobotModel& model() const { return *model_; }
   const MotionLayerOptions& options() const { return options_; }
@@ -142,8 +160,22 @@ class MotionLayer {
   const Eigen::VectorXd& home() const { return home_; }
 
  private:
+  QueryResult PlanPickUncached(const WorldSnapshot& world, const std::string& object);
+  QueryResult PlanPlaceUncached(const WorldSnapshot& world, const std::string& object,
+                                const Pose& X_TO, const std::optional<Eigen::VectorXd>& start,
+                                bool may_set_aside);
+  QueryResult PlanHomeUncached(const WorldSnapshot& world,
+                               const std::optional<Eigen::VectorXd>& start);
+  std::vector<std::string> GraspBlockersUncached(const WorldSnapshot& world,
+                                                 const std::string& object);
+  // The cached answer of `key`, or plans it with `plan` and keeps it.
+  QueryResult Cached(const std::string& key, const std::function<QueryResult()>& plan);
+
   struct Impl;
   std::unique_ptr<Impl> impl_;
+  std::map<std::string, QueryResult> cache_;
+  std::map<std::string, std::vector<std::string>> blockers_cache_;
+  int cache_hits_ = 0;
   std::shared_ptr<const RobotModel> model_;
   SceneRobot self_;
   Eigen::VectorXd home_;

@@ -70,6 +70,9 @@ struct TmpStats {
   double search_s = 0;      ///< network search
   int motion_attempts = 0;  ///< motion-planning queries (each action planned)
   int motion_failures = 0;
+  /// Queries asked again against an unchanged world: answered from the motion layer's
+  /// cache, not planned (not in motion_attempts).
+  int cached_queries = 0;
   double motion_s = 0;  ///< motion planning
   int executions = 0;   ///< motions sent to the world
   int execution_failures = 0;

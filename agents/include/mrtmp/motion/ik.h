@@ -53,6 +53,33 @@ class IkSolver {
   IkResult Solve(const Pose& X_BT, const Eigen::VectorXd& seed, const IkOptions& options = {},
                  const std::function<bool(const Eigen::VectorXd&)>& accept = {}) const;
 
+  /// Seeds spread over the arm's redundancy and its branches, `start` first: the last
+  /// joint of a chain of more than six (the redundant one an analytical 7-DOF solver
+  /// takes as its free parameter) at `spread` values across its range; the elbow (the
+  /// chain's middle joint) and the wrist (its last but one) mirrored about the middle of
+  /// their ranges, alone and together; then seeded random vectors within the limits.
+  /// `count` seeds in all. Deterministic.
+  std::vector<Eigen::VectorXd> BranchSeeds(const Eigen::VectorXd& start, int count,
+                                           int spread = 3, std::uint64_t seed = 1) const;
+
+  /// Up to `max_solutions` accepted solutions for X_BT, each at least `min_distance`
+  /// (rad, largest joint difference) from the others, one attempt per seed of
+  /// BranchSeeds(start, seeds): solutions on several branches of the arm, so that a
+  /// grasp pose whose first solution is blocked on its way still has others. In the
+  /// order found (the start's own branch first).
+  std::vector<Eigen::VectorXd> Solutions(const Pose& X_BT, const Eigen::VectorXd& start,
+                                         int max_solutions, int seeds = 12,
+                                         const std::function<bool(const Eigen::VectorXd&)>& accept = {},
+                                         double min_distance = 0.3,
+                                         const IkOptions& options = {}) const;
+  /// The same solutions, found lazily: `visit` gets each as it is found and returns
+  /// false to stop the search (so a caller whose first branch works solves no more).
+  /// Returns how many were visited.
+  int ForEachSolution(const Pose& X_BT, const Eigen::VectorXd& start, int seeds,
+                      const std::function<bool(const Eigen::VectorXd&)>& accept,
+                      double min_distance, const IkOptions& options,
+                      const std::function<bool(const Eigen::VectorXd&)>& visit) const;
+
   /// Entries of q the chain moves, root first.
   const std::vector<int>& chain_joints() const { return joints_; }
   int tip() const { return tip_; }
