@@ -6,7 +6,9 @@ mrtmp_library(deploy SOURCES src/deployment.cpp src/launcher.cpp src/replay_page
 target_link_libraries(mrtmp_deploy PRIVATE mrtmp::idl)
 
 # add-targets is a DDS client of the allocator.
-mrtmp_executable(mrtmp SOURCES src/main.cpp src/add_targets.cpp DEPS mrtmp::deploy mrtmp::idl)
+# `mrtmp scene check --reach` asks the agents' feasibility oracle (no DDS).
+mrtmp_executable(mrtmp SOURCES src/main.cpp src/add_targets.cpp
+                 DEPS mrtmp::deploy mrtmp::idl mrtmp::agents)
 # The launcher starts the roles from its own directory.
 add_dependencies(mrtmp mrtmp-world mrtmp-allocator mrtmp-agent)
 

@@ -9,6 +9,7 @@
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
+#include "mrtmp/agents/feasibility_oracle.h"
 #include "mrtmp/common/msg_convert.h"
 #include "mrtmp/common/paths.h"
 #include "mrtmp/common/report.h"
@@ -633,8 +634,8 @@ nlohmann::json AgentNode::Report() const {
               {"search_s", st.search_s},
               {"motion_attempts", st.motion_attempts},
               {"motion_failures", st.motion_failures},
-              {"motion_s", st.motion_s},
               {"cached_queries", st.cached_queries},
+              {"motion_s", st.motion_s},
               {"executions", st.executions},
               {"execution_failures", st.execution_failures},
               {"conflicts", st.conflicts},
@@ -1243,11 +1244,7 @@ void AgentNode::Work(StopSignal& stop) {
         // Acceleration limits from the file beside the URDF where this host has it.
         Eigen::VectorXd acc = 2 * model_->velocity();
         try {
-          const auto path = AccelerationLimitsPath(ResolveDataUri(self->description, {}).string());
-          if (std::filesystem::exists(path)) {
-            const auto a = LoadAccelerationLimits(path, *description_);
-            acc = Eigen::Map<const Eigen::VectorXd>(a.data(), static_cast<Eigen::Index>(a.size()));
-          }
+          acc = ArmAccelerationLimits(*model_, ResolveDataUri(self->description, {}).string());
         } catch (const ConfigError& e) {
           spdlog::warn("acceleration limits: {}; using twice the velocity limits", e.what());
         }

@@ -556,7 +556,7 @@ QueryResult MotionLayer::PlanPickUncached(const WorldSnapshot& world, const std:
         return r;
       }
       if (branches == 0) {
-        last = fmt::format("grasp at {:.2f} rad: no IK solution clear of the other objects", angle);
+        last = fmt::format("grasp at {:.2f} rad: no collision-free IK solution", angle);
         spdlog::debug("pick {}: {}", object, last);
       }
     }

@@ -14,6 +14,7 @@
 #include <CLI/CLI.hpp>
 
 #include "add_targets.h"
+#include "mrtmp/agents/feasibility_oracle.h"
 #include "mrtmp/common/logging.h"
 #include "mrtmp/common/paths.h"
 #include "mrtmp/common/scene.h"
@@ -79,10 +80,11 @@ class GenerateScene : public mrtmp::Role {
   std::string out_;
 };
 
-// `mrtmp scene check`: validates and summarises a scene file.
+// `mrtmp scene check`: validates and summarises a scene file; with --reach, also whether
+// each target can be picked and delivered at all (the feasibility oracle).
 class CheckScene : public mrtmp::Role {
  public:
-  explicit CheckScene(std::string file) : file_(std::move(file)) {}
+  CheckScene(std::string file, bool reach) : file_(std::move(file)), reach_(reach) {}
   int Run(mrtmp::StopSignal&) override {
     std::vector<std::string> warnings;
     const mrtmp::Scene scene = mrtmp::LoadScene(file_, {}, &warnings);
@@ -94,11 +96,26 @@ class CheckScene : public mrtmp::Role {
         scene.safe_regions.size(), fmt::join(scene.targets, ", "), mrtmp::SceneDigest(scene));
     for (const auto& p : mrtmp::ValidateSceneForRun(scene))
       std::cout << "note: " << p.what() << "\n";
+    if (reach_) PrintReach(scene);
     return mrtmp::kExitOk;
   }
 
  private:
+  static void PrintReach(const mrtmp::Scene& scene) {
+    mrtmp::agents::FeasibilityOracle oracle(scene);
+    for (const auto& t : oracle.CheckTargets()) {
+      std::vector<std::string> robots;
+      for (const auto& v : t.robots) {
+        robots.push_back(v.feasible ? fmt::format("{} at {:.2f} rad to {}", v.robot, v.angle, v.slot)
+                                    : fmt::format("{} not: {}", v.robot, v.reason));
+      }
+      std::cout << fmt::format("reach {}: {} ({})\n", t.target,
+                               t.feasible ? "feasible" : "infeasible", fmt::join(robots, "; "));
+    }
+  }
+
   std::string file_;
+  bool reach_ = false;
 };
 
 // `mrtmp deploy units`: a directory per host with its units, profile and install script.
@@ -177,6 +194,7 @@ int main(int argc, char** argv) {
   CLI::App* run_cmd = nullptr;
   CLI::App* generate_cmd = nullptr;
   CLI::App* check_cmd = nullptr;
+  bool check_reach = false;
   CLI::App* add_cmd = nullptr;
   CLI::App* units_cmd = nullptr;
   CLI::App* view_cmd = nullptr;
@@ -243,6 +261,12 @@ int main(int argc, char** argv) {
             ->check(CLI::IsMember({"greedy", "optimal", "makespan"}))
             ->capture_default_str();
         run_cmd
+            ->add_option("--double-counting", run.double_counting,
+                         "paper (sec. 3.2: another robot's objects count only for tasks that "
+                         "start after its task is done) or set (every earlier task's objects)")
+            ->check(CLI::IsMember({"paper", "set"}))
+            ->capture_default_str();
+        run_cmd
             ->add_option("--restart", restart,
                          "roles to restart when a signal kills them during the run: agents, "
                          "allocator, world, or none (1, 2, 4, 8 s after; at most 5 times)")
@@ -260,12 +284,6 @@ int main(int argc, char** argv) {
         run_cmd->add_flag("--secure", run.secure,
                           "DDS-Security for every role: each authenticates with its own "
                           "certificate and may publish only its own topics; the material is "
-        run_cmd
-            ->add_option("--double-counting", run.double_counting,
-                         "paper (sec. 3.2: another robot's objects count only for tasks that "
-                         "start after its task is done) or set (every earlier task's objects)")
-            ->check(CLI::IsMember({"paper", "set"}))
-            ->capture_default_str();
                           "made for the run in <run dir>/security unless --security DIR has it");
         run_cmd
             ->add_option("--progress", run.progress,
@@ -301,6 +319,10 @@ int main(int argc, char** argv) {
         check_cmd =
             scene_cmd->add_subcommand("check", "validate a scene file (mrtmp or MoveIt YAML)");
         check_cmd->add_option("file", check_file, "scene file")->required();
+        check_cmd->add_flag("--reach", check_reach,
+                            "also say, per target and robot, whether it can be picked and "
+                            "delivered with every other movable object removed (the agents' "
+                            "grasps, IK and planner)");
 
         auto* deploy_cmd = app.add_subcommand("deploy", "multi-host deployments");
         deploy_cmd->require_subcommand(1);
@@ -328,7 +350,7 @@ int main(int argc, char** argv) {
           }
           return std::make_unique<GenerateScene>(generate, out);
         }
-        if (check_cmd->parsed()) return std::make_unique<CheckScene>(check_file);
+        if (check_cmd->parsed()) return std::make_unique<CheckScene>(check_file, check_reach);
         if (units_cmd->parsed()) return std::make_unique<WriteUnits>(deployment_file, out);
         if (view_cmd->parsed()) return std::make_unique<ViewTrace>(trace_file, out);
         if (add_cmd->parsed()) {

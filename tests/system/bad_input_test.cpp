@@ -176,6 +176,12 @@ TEST(BadInputTest, SceneCheckNamesFileFieldAndValue) {
       RunCommand(Bin("mrtmp"), {"scene", "check", Source("deploy/scenes/two_pandas_example.yaml")});
   EXPECT_EQ(good.status, 0) << good.output;
   EXPECT_NE(good.output.find("is valid: 6 objects"), std::string::npos) << good.output;
+  // --reach: the feasibility oracle's verdict for each target and robot.
+  const Outcome reach = RunCommand(
+      Bin("mrtmp"), {"scene", "check", "--reach", Source("deploy/scenes/two_pandas_example.yaml")});
+  EXPECT_EQ(reach.status, 0) << reach.output;
+  EXPECT_NE(reach.output.find("reach t1: feasible (r1 at "), std::string::npos) << reach.output;
+  EXPECT_NE(reach.output.find("reach t2: feasible ("), std::string::npos) << reach.output;
 }
 
 TEST(BadInputTest, RolesRefuseBadArguments) {

@@ -1,0 +1,100 @@
+#include "mrtmp/agents/feasibility_oracle.h"
+
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include "mrtmp/common/paths.h"
+
+namespace mrtmp::agents {
+namespace {
+
+SceneObject Can(const std::string& id, double x, double y) {
+  SceneObject o;
+  o.id = id;
+  o.shape = Shape::Cylinder(0.03, 0.12);
+  o.X_WO = MakePose({x, y, 0.81}, 0, 0, 0);
+  o.mass = 0.2;
+  return o;
+}
+
+Scene Example() { return LoadScene(DataDir() / "scenes" / "two_pandas_example.yaml"); }
+
+// A target in front of r1 inside a tight ring of cans: every grasp touches the ring.
+Scene Ringed() {
+  Scene scene = Example();
+  scene.objects = {Can("t", -0.1, 0.0)};
+  for (int k = 0; k < 8; ++k) {
+    const double a = 2 * M_PI * k / 8;
+    scene.objects.push_back(
+        Can("ring" + std::to_string(k), -0.1 + 0.075 * std::cos(a), 0.075 * std::sin(a)));
+  }
+  scene.targets = {"t"};
+  return scene;
+}
+
+WorldSnapshot AsItIs(const Scene& scene) {
+  WorldSnapshot w;
+  w.scene = scene;
+  for (const auto& o : scene.objects) w.status[o.id] = ObjectStatus::kOnTable;
+  for (const auto& r : scene.robots) {
+    Eigen::VectorXd q(static_cast<Eigen::Index>(r.initial_joints.size()));
+    for (std::size_t j = 0; j < r.initial_joints.size(); ++j) q[j] = r.initial_joints[j];
+    w.arms[r.id] = q;
+  }
+  return w;
+}
+
+// The clutter does not decide the verdict: with the ring in place no grasp is free, with
+// the ring removed (as the oracle removes it) r1 picks the target and delivers it.
+TEST(FeasibilityOracleTest, ClutterIsRemovedAndThePickAndTheDeliveryArePlanned) {
+  const Scene scene = Ringed();
+  FeasibilityOracle oracle(scene);
+  const ReachVerdict v = oracle.Check("r1", "t");
+  EXPECT_TRUE(v.feasible) << v.reason;
+  EXPECT_FALSE(v.slot.empty());
+  EXPECT_GT(v.plans, 0);
+  const TargetReach t = oracle.CheckTarget("t");
+  EXPECT_TRUE(t.feasible);
+  ASSERT_EQ(t.robots.size(), 2u);
+  EXPECT_EQ(t.robots[0].robot, "r1");
+  EXPECT_TRUE(t.reason.empty());
+  // The same target among the ring, as an agent sees the world: blocked.
+  const SceneRobot& r1 = *scene.FindRobot("r1");
+  const std::string urdf = r1.description_path.string();
+  auto model = std::make_shared<const RobotModel>(LoadRobotDescription(urdf));
+  MotionLayer layer(model, r1, ArmAccelerationLimits(*model, urdf));
+  const QueryResult in_clutter = layer.PlanPick(AsItIs(scene), "t");
+  EXPECT_EQ(in_clutter.status, QueryStatus::kBlocked) << in_clutter.detail;
+}
+
+// Out of every arm's reach: infeasible, and the reason says the pick fails.
+TEST(FeasibilityOracleTest, ATargetNoArmReachesIsInfeasibleWithTheReason) {
+  Scene scene = Example();
+  scene.robots.erase(scene.robots.begin() + 1);  // r1 alone
+  scene.objects = {Can("t", 0.42, 0.45), Can("near", -0.1, 0.0)};
+  scene.targets = {"t", "near"};
+  FeasibilityOracle oracle(scene);
+  const auto all = oracle.CheckTargets();
+  ASSERT_EQ(all.size(), 2u);
+  EXPECT_FALSE(all[0].feasible);
+  EXPECT_EQ(all[0].reason.rfind("r1: pick: ", 0), 0u) << all[0].reason;
+  EXPECT_TRUE(all[1].feasible) << all[1].reason;
+  EXPECT_FALSE(oracle.Check("r9", "t").feasible);
+  EXPECT_NE(oracle.Check("r1", "nope").reason.find("no object 'nope'"), std::string::npos);
+}
+
+// Picked is not enough: with no safe region to deliver to, the place fails.
+TEST(FeasibilityOracleTest, ATargetWithNowhereToGoIsInfeasible) {
+  Scene scene = Example();
+  scene.safe_regions.clear();
+  scene.objects = {Can("t", -0.1, 0.0)};
+  scene.targets = {"t"};
+  FeasibilityOracle oracle(scene);
+  const ReachVerdict v = oracle.Check("r1", "t");
+  EXPECT_FALSE(v.feasible);
+  EXPECT_EQ(v.reason.rfind("place: ", 0), 0u) << v.reason;
+}
+
+}  // namespace
+}  // namespace mrtmp::agents
