@@ -43,6 +43,10 @@ mrtmp_executable(mrtmp-bench-paper SOURCES bench/paper_bench.cpp DEPS mrtmp::com
 add_dependencies(mrtmp-bench-paper mrtmp mrtmp-world mrtmp-allocator mrtmp-agent)
 mrtmp_executable(mrtmp-bench-scale SOURCES bench/scale_bench.cpp DEPS mrtmp::common nlohmann_json::nlohmann_json)
 add_dependencies(mrtmp-bench-scale mrtmp mrtmp-world mrtmp-allocator mrtmp-agent)
+# Picks in clutter laid out by the bench's own generator, against the feasibility oracle.
+mrtmp_executable(mrtmp-bench-clutter SOURCES bench/clutter_bench.cpp
+                 DEPS mrtmp::agents nlohmann_json::nlohmann_json)
+add_dependencies(mrtmp-bench-clutter mrtmp mrtmp-world mrtmp-allocator mrtmp-agent)
 
 # The AND/OR search benchmark runs (a short smoke run; the table in the README is by hand).
 add_test(NAME andor_bench_runs COMMAND mrtmp-bench-andor --repetitions 20)
