@@ -642,6 +642,8 @@ nlohmann::json AgentNode::Report() const {
               {"execution_sim_s", st.execution_sim_s},
               {"execution_wall_s", st.execution_wall_s},
               {"rearranged", st.rearranged},
+              {"top_grasps", st.top_grasps},
+              {"lying_grasps", st.lying_grasps},
               {"last_done_sim_s", last_done_sim_time_}};
   // The cell's readers exist once the scene is known.
   const auto counts = [](const auto& reader) {
@@ -1250,6 +1252,7 @@ void AgentNode::Work(StopSignal& stop) {
         }
         MotionLayerOptions mo;
         mo.plan_budget = options_.plan_budget;
+        mo.grasps = options_.grasps;
         mo.planner.heartbeat = [this] { Pulse(); };
         motion = std::make_unique<MotionLayer>(model_, *self, acc, mo);
       }

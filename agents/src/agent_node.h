@@ -44,6 +44,9 @@ struct AgentOptions {
   /// s a new motion reservation waits for the other agents' claims before the arm moves.
   double claim_settle = 0.2;
   double plan_budget = 2.0;  ///< s per transit plan
+  /// The grasp families the hand tries: all (side, then from above) or the paper's side
+  /// grasps only. Obstacle selection (the bids) always uses side grasps (paper sec. 3.1).
+  motion::GraspSet grasps = motion::GraspSet::kAll;
   /// s the worker thread may show no sign of progress before the agent gives itself up
   /// (0: never); see AgentNode::CheckWorker.
   double worker_timeout = 30.0;

@@ -1,5 +1,7 @@
 // mrtmp-agent: one robot's agent. It rebuilds the world from the world-state server,
 // negotiates its targets with the allocator, and plans and executes its own motions.
+#include <map>
+
 #include <CLI/CLI.hpp>
 
 #include "agent_node.h"
@@ -24,6 +26,13 @@ int main(int argc, char** argv) {
             ->capture_default_str();
         app.add_option("--plan-budget", options.plan_budget, "seconds per transit motion plan")
             ->check(CLI::Range(0.05, 600.0))
+            ->capture_default_str();
+        static const std::map<std::string, mrtmp::motion::GraspSet> kGrasps = {
+            {"all", mrtmp::motion::GraspSet::kAll}, {"side", mrtmp::motion::GraspSet::kSide}};
+        app.add_option("--grasps", options.grasps,
+                       "grasp families the hand tries: all (side grasps, then from above: "
+                       "top and lying) or side (the paper's side grasps only)")
+            ->transform(CLI::CheckedTransformer(kGrasps, CLI::ignore_case))
             ->capture_default_str();
         app.add_option("--worker-timeout", options.worker_timeout,
                        "seconds the worker thread may show no progress before the agent "

@@ -39,6 +39,27 @@ Shape Shrunk(const Shape& s, double padding) {
   return out;
 }
 
+// The same for an object that may lie: its vertical extent shrinks, whichever of its
+// dimensions that is (a lying cylinder's radius, the box side that is up).
+// `sink`: m it stands in the support as sensed (the world's contact model rests a lying
+// cylinder on its rims), taken off too.
+Shape ShrunkVertically(const Shape& s, const Pose& X_WO, double padding, double sink) {
+  const Eigen::Matrix3d& R = X_WO.rotation();
+  const double cut = 2 * (padding + 0.003 + std::max(0.0, sink));
+  Shape out = s;
+  if (s.kind == Shape::Kind::kCylinder) {
+    if (std::abs(R(2, 2)) >= std::cos(0.2)) return Shrunk(s, padding + std::max(0.0, sink));
+    // Lying, perhaps with one rim lower than the other: both ways.
+    out.radius = std::max(0.005, out.radius - cut / 2);
+    out.length = std::max(0.01, out.length - cut);
+    return out;
+  }
+  int up = 0;
+  R.row(2).cwiseAbs().maxCoeff(&up);
+  out.box_size[up] = std::max(0.01, out.box_size[up] - cut);
+  return out;
+}
+
 double ShapeRadius(const Shape& s) {
   return s.kind == Shape::Kind::kBox ? s.box_size.norm() / 2 : std::hypot(s.radius, s.length / 2);
 }
@@ -116,6 +137,42 @@ std::vector<Eigen::Vector3d> TableSpots(const WorldSnapshot& world, const std::s
 }
 
 }  // namespace
+
+std::vector<motion::Grasp> MotionLayer::Grasps(const SceneObject& o, bool one_side_per_angle,
+                                               std::string* why_none) const {
+  std::vector<motion::Grasp> out;
+  // Side grasps (the paper's), angles nearest straight-on first: they keep the arm in
+  // front of the robot.
+  std::vector<double> angles = motion::GraspAngles(options_.angles);
+  std::stable_sort(angles.begin(), angles.end(),
+                   [](double a, double b) { return std::abs(a) < std::abs(b); });
+  for (double angle : angles) {
+    for (bool flipped : {false, true}) {
+      const auto g = motion::MakeSideGrasp(o, self_.X_WB, angle, flipped, options_.grasp);
+      if (!g) {
+        if (why_none) *why_none = g.error();
+        break;
+      }
+      out.push_back(*g);
+      if (one_side_per_angle) break;
+    }
+  }
+  if (options_.grasps == motion::GraspSet::kSide) return out;
+  // From above: an upright object's top, or one lying on its side.
+  for (double angle : motion::TopGraspAngles(o, self_.X_WB, options_.top_angles, options_.grasp)) {
+    const auto g = motion::MakeTopGrasp(o, self_.X_WB, angle, options_.grasp);
+    if (!g) {
+      if (why_none && out.empty()) *why_none = g.error();
+      continue;
+    }
+    out.push_back(*g);
+  }
+  if (out.empty() && why_none && why_none->empty()) {
+    const auto g = motion::MakeTopGrasp(o, self_.X_WB, 0, options_.grasp);
+    if (!g) *why_none = g.error();
+  }
+  return out;
+}
 
 std::vector<const SceneObject*> WorldSnapshot::OnTable() const {
   std::vector<const SceneObject*> out;
@@ -351,10 +408,11 @@ std::vector<std::string> MotionLayer::GraspBlockersUncached(const WorldSnapshot&
   // belongs to: removing the members of a small set frees that grasp soonest.
   std::map<std::string, std::size_t> rank;
   bool free = false;
-  for (double angle : motion::GraspAngles(options_.angles)) {
-    for (bool flipped : {false, true}) {
-      const auto g = motion::MakeSideGrasp(*o, self_.X_WB, angle, flipped, options_.grasp);
-      if (!g) break;
+  // One hand orientation per side angle is enough to know what is in the way there.
+  for (const motion::Grasp& grasp : Grasps(*o, true, nullptr)) {
+    const motion::Grasp* g = &grasp;
+    {
+      const double angle = g->angle;
       const auto accept = [&](const Eigen::VectorXd& q) { return statics->IsStateValid(q); };
       // Only what stands on the table can be moved out of the way (an object in a safe
       // region or in another hand is an obstacle, not a blocker).
@@ -384,17 +442,18 @@ std::vector<std::string> MotionLayer::GraspBlockersUncached(const WorldSnapshot&
         return !touched.empty();  // a free branch: nothing is in this angle's way
       });
       if (!in_way_at_best) {
-        spdlog::debug("blockers of {} at {:.2f} rad: no branch reaches the grasp", object, angle);
+        spdlog::debug("blockers of {}, {} grasp at {:.2f} rad: no branch reaches it", object,
+                      motion::GraspFamilyName(g->family), angle);
         continue;
       }
       const std::set<std::string>& in_way = *in_way_at_best;
-      spdlog::debug("blockers of {} at {:.2f} rad: [{}]", object, angle, fmt::join(in_way, ", "));
+      spdlog::debug("blockers of {}, {} grasp at {:.2f} rad: [{}]", object,
+                    motion::GraspFamilyName(g->family), angle, fmt::join(in_way, ", "));
       free = free || in_way.empty();
       for (const auto& id : in_way) {
         auto [it, fresh] = rank.emplace(id, in_way.size());
         if (!fresh) it->second = std::min(it->second, in_way.size());
       }
-      break;  // one hand orientation per angle is enough to know what is in the way
     }
   }
   if (free) return {};
@@ -438,11 +497,10 @@ QueryResult MotionLayer::PlanPickUncached(const WorldSnapshot& world, const std:
   auto with = m.Checker(*this, world, {});
   auto without = m.Checker(*this, world, {object});
   const Pose X_BW = self_.X_WB.inverse();
-  // Angles nearest straight-on first: they keep the arm in front of the robot.
-  std::vector<double> angles = motion::GraspAngles(options_.angles);
-  std::stable_sort(angles.begin(), angles.end(),
-                   [](double a, double b) { return std::abs(a) < std::abs(b); });
   std::string last = "no grasp angle is reachable";
+  std::string why_none;
+  const std::vector<motion::Grasp> grasps = Grasps(*o, false, &why_none);
+  if (grasps.empty() && !why_none.empty()) last = why_none;
   bool any_reachable = false;
   int tried_transits = 0;
   // The hand stays as open as it is until it closes on the object.
@@ -450,15 +508,12 @@ QueryResult MotionLayer::PlanPickUncached(const WorldSnapshot& world, const std:
   MotionPlanner near(model_, without->Clone(), options_.tool_link, options_.planner);
   MotionPlanner far(model_, with->Clone(), options_.tool_link, options_.planner);
   bool transits_spent = false;
-  for (double angle : angles) {
+  for (const motion::Grasp& grasp : grasps) {
     if (transits_spent) break;
-    for (bool flipped : {false, true}) {
-      if (transits_spent) break;
-      const auto g = motion::MakeSideGrasp(*o, self_.X_WB, angle, flipped, options_.grasp);
-      if (!g) {
-        last = g.error();
-        break;
-      }
+    const motion::Grasp* g = &grasp;
+    const double angle = g->angle;
+    const char* family = motion::GraspFamilyName(g->family);
+    {
       // The grasp among the other objects (the fingers go around this one), on each of
       // the arm's branches that reaches it: one blocked on its way leaves the others.
       const auto accept_at = [&](const Eigen::VectorXd& q) { return without->IsStateValid(q); };
@@ -470,7 +525,8 @@ QueryResult MotionLayer::PlanPickUncached(const WorldSnapshot& world, const std:
         if (++branches > options_.ik_branches) return false;
         const auto pre = near.ik().Solve(X_BW * g->X_WPre, at, {}, accept_pre);
         if (pre.status != motion::IkStatus::kSolved) {
-          last = fmt::format("pre-grasp at {:.2f} rad: {}", angle, motion::IkStatusName(pre.status));
+          last = fmt::format("{} pre-grasp at {:.2f} rad: {}", family, angle,
+                             motion::IkStatusName(pre.status));
           spdlog::debug("pick {} branch {}: {}", object, branches, last);
           return true;
         }
@@ -478,7 +534,7 @@ QueryResult MotionLayer::PlanPickUncached(const WorldSnapshot& world, const std:
         ++r.plans;
         const PlanResult approach = near.PlanLinear(pre.q, X_BW * g->X_WG);
         if (approach.status != PlanStatus::kSolved) {
-          last = fmt::format("approach at {:.2f} rad: {}", angle, approach.detail);
+          last = fmt::format("{} approach at {:.2f} rad: {}", family, angle, approach.detail);
           spdlog::debug("pick {} branch {}: {}", object, branches, last);
           return true;
         }
@@ -486,8 +542,10 @@ QueryResult MotionLayer::PlanPickUncached(const WorldSnapshot& world, const std:
         // and back along the way the hand came (where an arm folded near its base has no
         // room to rise), else planned to those poses with the object attached.
         FclChecker held(*without);
-        held.Attach(object, Shrunk(o->shape, options_.padding), options_.tool_link, g->X_TO,
-                    m.touching);
+        held.Attach(object,
+                    ShrunkVertically(o->shape, o->X_WO, options_.padding,
+                                     world.scene.TableTop() - LowestPoint(o->shape, o->X_WO)),
+                    options_.tool_link, g->X_TO, m.touching);
         MotionPlanner lifting(model_, held.Clone(), options_.tool_link, options_.planner);
         // Up the full lift height; up and half or all of the way back along the approach;
         // up less (a third: clear of the table, the transit does the rest).
@@ -516,7 +574,8 @@ QueryResult MotionLayer::PlanPickUncached(const WorldSnapshot& world, const std:
           }
         }
         if (lift.status != PlanStatus::kSolved) {
-          last = fmt::format("lift at {:.2f} rad: {}", angle, lift_failures.front());
+          last = fmt::format("lift from the {} grasp at {:.2f} rad: {}", family, angle,
+                             lift_failures.front());
           spdlog::debug("pick {} branch {}: lift at {:.2f} rad: {}", object, branches, angle,
                         fmt::join(lift_failures, "; "));
           return true;
@@ -531,7 +590,7 @@ QueryResult MotionLayer::PlanPickUncached(const WorldSnapshot& world, const std:
         const PlanResult transit =
             far.Plan(PlanRequest{start, pre.q, std::nullopt, options_.plan_budget});
         if (transit.status != PlanStatus::kSolved) {
-          last = fmt::format("transit to the pre-grasp at {:.2f} rad: {} {}", angle,
+          last = fmt::format("transit to the {} pre-grasp at {:.2f} rad: {} {}", family, angle,
                              motion::PlanStatusName(transit.status), transit.detail);
           spdlog::debug("pick {} branch {}: {}", object, branches, last);
           return true;
@@ -547,6 +606,7 @@ QueryResult MotionLayer::PlanPickUncached(const WorldSnapshot& world, const std:
         mo.held_radius = ShapeRadius(o->shape);
         r.status = QueryStatus::kPlanned;
         r.angle = angle;
+        r.family = g->family;
         r.X_TO = g->X_TO;
         planned = true;
         return false;
@@ -556,7 +616,7 @@ QueryResult MotionLayer::PlanPickUncached(const WorldSnapshot& world, const std:
         return r;
       }
       if (branches == 0) {
-        last = fmt::format("grasp at {:.2f} rad: no collision-free IK solution", angle);
+        last = fmt::format("{} grasp at {:.2f} rad: no collision-free IK solution", family, angle);
         spdlog::debug("pick {}: {}", object, last);
       }
     }

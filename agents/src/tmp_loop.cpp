@@ -41,6 +41,8 @@ void TmpStats::Add(const TmpStats& o) {
   execution_sim_s += o.execution_sim_s;
   execution_wall_s += o.execution_wall_s;
   rearranged += o.rearranged;
+  top_grasps += o.top_grasps;
+  lying_grasps += o.lying_grasps;
 }
 
 TaskRunner::TaskRunner(task::Domain domain, MotionLayer& motion, WorldPort& world,
@@ -148,7 +150,11 @@ TaskOutcome TaskRunner::RunTask(const Task& task, const Progress& progress, Unti
       st.execution_wall_s += SecondsSince(t0);
       st.execution_sim_s += e.sim_seconds;
       if (e.status == WorldPort::ExecStatus::kDone) {
-        if (a.name == "pick") X_TO = r.X_TO;
+        if (a.name == "pick") {
+          X_TO = r.X_TO;
+          st.top_grasps += r.family == motion::GraspFamily::kTop;
+          st.lying_grasps += r.family == motion::GraspFamily::kLying;
+        }
         return Step::kOk;
       }
       if (e.status == WorldPort::ExecStatus::kStopped) return Step::kStopped;

@@ -42,6 +42,10 @@ double Yaw(const Pose& X) { return RollPitchYaw(X.rotation())(2); }
 
 double TiltOf(const Eigen::Matrix3d& R) { return std::acos(std::clamp(R(2, 2), -1.0, 1.0)); }
 
+double AxisTiltOf(const Eigen::Matrix3d& R) {
+  return std::acos(std::clamp(std::abs(R(2, 2)), 0.0, 1.0));
+}
+
 namespace {
 
 // Projects a polygon onto an axis.

@@ -330,6 +330,8 @@ void Summarise(nlohmann::json& report, double wall_s) {
     r["motion_planning_attempts"] = t["motion_attempts"];
     r["motion_queries_cached"] = t.value("cached_queries", 0);
     r["objects_rearranged"] = t["rearranged"];
+    r["top_grasps"] = t.value("top_grasps", 0);
+    r["lying_grasps"] = t.value("lying_grasps", 0);
     // Table 1.
     r["and_or_graph_s"] = t["graph_s"];
     r["network_search_s"] = t["search_s"];
@@ -524,7 +526,8 @@ int Launcher::Run(StopSignal& stop) {
   start("allocator", "allocator", "", "mrtmp-allocator", allocator_args);
   for (const auto& id : agents_)
     start("agent " + id, "agent", id, "mrtmp-agent",
-          {"--robot", id, "--worker-timeout", fmt::format("{}", options_.worker_timeout)});
+          {"--robot", id, "--worker-timeout", fmt::format("{}", options_.worker_timeout),
+           "--grasps", options_.grasps});
   for (const auto& r : scene_.robots) {
     if (std::find(agents_.begin(), agents_.end(), r.id) == agents_.end()) {
       spdlog::info("robot {} has no agent here; start one with: {} {} --robot {}", r.id,

@@ -261,6 +261,12 @@ int main(int argc, char** argv) {
             ->check(CLI::IsMember({"greedy", "optimal", "makespan"}))
             ->capture_default_str();
         run_cmd
+            ->add_option("--grasps", run.grasps,
+                         "grasp families the agents try: all (side grasps, then from above: "
+                         "top and lying) or side (the paper's side grasps only)")
+            ->check(CLI::IsMember({"all", "side"}))
+            ->capture_default_str();
+        run_cmd
             ->add_option("--double-counting", run.double_counting,
                          "paper (sec. 3.2: another robot's objects count only for tasks that "
                          "start after its task is done) or set (every earlier task's objects)")

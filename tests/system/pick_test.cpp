@@ -77,6 +77,14 @@ void ExpectPickedCleanly(const PickRunResult& r, int targets) {
 // Only r1 has an agent (r2's arm stays where it is); the allocator waits a second for r2.
 const std::vector<std::string> kOnlyR1 = {"--agents", "r1", "--agent-wait", "1"};
 
+// The paper's side grasps only: the tests of clearing, where a grasp from above would
+// take the target without moving anything.
+std::vector<std::string> SideGraspsOnly(std::vector<std::string> args) {
+  args.push_back("--grasps");
+  args.push_back("side");
+  return args;
+}
+
 TEST(PickTest, ATargetInTheOpenIsPickedAtOnce) {
   const PickRunResult r = PickRun("open_target.yaml", kOnlyR1);
   ExpectPickedCleanly(r, 1);
@@ -89,8 +97,10 @@ TEST(PickTest, ATargetInTheOpenIsPickedAtOnce) {
   EXPECT_EQ(ObjectStatus(r.report, "o2"), "on_table");
 }
 
+// The paper's side grasps (--grasps side): the can in front must go first. (From above,
+// all grasps, the target is taken at once: TmpSimTest.ATargetWalledInAtItsSidesIsTakenFromAbove.)
 TEST(PickTest, TheBlockerInFrontGoesFirst) {
-  const PickRunResult r = PickRun("one_blocker.yaml", kOnlyR1);
+  const PickRunResult r = PickRun("one_blocker.yaml", SideGraspsOnly(kOnlyR1));
   ExpectPickedCleanly(r, 1);
   const json& task = PickTask(r.report, "r1", "t1");
   const auto removed = Removed(task);
@@ -105,7 +115,7 @@ TEST(PickTest, TheBlockerInFrontGoesFirst) {
 // c1 blocks b1, b1 blocks t1: the number of moves is found while running, the blocker of
 // the blocker first.
 TEST(PickTest, AChainOfBlockersIsClearedFromTheOutside) {
-  const PickRunResult r = PickRun("blocker_chain.yaml", kOnlyR1);
+  const PickRunResult r = PickRun("blocker_chain.yaml", SideGraspsOnly(kOnlyR1));
   ExpectPickedCleanly(r, 1);
   const auto removed = Removed(PickTask(r.report, "r1", "t1"));
   const auto at = [&](const std::string& id) {
@@ -121,7 +131,7 @@ TEST(PickTest, AChainOfBlockersIsClearedFromTheOutside) {
 // Two targets in one ring of blockers in the middle of the table: both arms work there
 // (the reservations make one wait for the other), nothing is moved twice, no collision.
 TEST(PickTest, BothArmsWorkInTheMiddleAndShareTheBlockers) {
-  const PickRunResult r = PickRun("middle_pair.yaml");
+  const PickRunResult r = PickRun("middle_pair.yaml", SideGraspsOnly({}));
   ExpectPickedCleanly(r, 2);
   std::map<std::string, std::string> moved_by;
   std::set<std::string> pickers;
@@ -145,7 +155,7 @@ TEST(PickTest, BothArmsWorkInTheMiddleAndShareTheBlockers) {
 // One target as far from both robots inside a ring: with --split-subtasks the allocation
 // names one robot to pick it and gives the other a share of the blockers to clear.
 TEST(PickTest, SplitSubtasksTheHelperClearsItsShareAndTheOtherPicks) {
-  const PickRunResult r = PickRun("shared_target.yaml", {"--split-subtasks"});
+  const PickRunResult r = PickRun("shared_target.yaml", SideGraspsOnly({"--split-subtasks"}));
   ExpectPickedCleanly(r, 1);
   const json& a = r.report.at("allocation").at("assignments").at(0);
   ASSERT_EQ(a.at("helpers").size(), 1u) << r.report.at("allocation").dump();

@@ -125,7 +125,9 @@ TEST(TmpSimTest, ABlockerGoesOnTheTableWhenNoSlotIsLeft) {
   Rig rig(std::move(scene));
   agents::Task t;
   t.target = "t1";
-  const auto out = rig.Pick("r1", t);
+  agents::MotionLayerOptions side;  // from above, t1 would be taken without moving b1
+  side.grasps = motion::GraspSet::kSide;
+  const auto out = rig.Pick("r1", t, side);
   ASSERT_TRUE(out.success) << out.reason;
   ASSERT_FALSE(out.removed.empty());
   EXPECT_EQ(out.removed.front(), "b1");
@@ -201,6 +203,72 @@ TEST(TmpSimTest, ABlockedLiftIsTakenAnotherWay) {
   const auto out = rig.Pick("r1", t);
   EXPECT_TRUE(out.success) << out.reason;
   EXPECT_EQ(rig.Status("o24"), ObjectStatus::kInSafeRegion);
+}
+
+// The target of one_blocker walled in at its sides and back, a can in front: side grasps
+// must move the can first; from above the fingers fit between the walls, and the target
+// is taken with nothing moved. --grasps side keeps the paper's behaviour.
+TEST(TmpSimTest, ATargetWalledInAtItsSidesIsTakenFromAbove) {
+  const Scene scene =
+      LoadScene(std::filesystem::path(MRTMP_SOURCE_DIR) / "tests/system/scenes/one_blocker.yaml");
+  agents::Task t;
+  t.target = "t1";
+  {
+    Rig rig(scene);
+    const auto out = rig.Pick("r1", t);
+    ASSERT_TRUE(out.success) << out.reason;
+    EXPECT_TRUE(out.removed.empty()) << fmt::format("{}", fmt::join(out.removed, ","));
+    EXPECT_EQ(out.stats.top_grasps, 1);
+    EXPECT_EQ(rig.Status("t1"), ObjectStatus::kInSafeRegion);
+  }
+  agents::MotionLayerOptions side;
+  side.grasps = motion::GraspSet::kSide;
+  Rig rig(scene);
+  const auto out = rig.Pick("r1", t, side);
+  ASSERT_TRUE(out.success) << out.reason;
+  EXPECT_FALSE(out.removed.empty());
+  EXPECT_EQ(out.stats.top_grasps, 0);
+}
+
+// A can knocked over in the simulation (it starts leaning and falls) lies on its side:
+// no side grasp takes it, a grasp from above across its diameter does, and it is stood
+// up in a safe region. A box on its side likewise.
+TEST(TmpSimTest, ObjectsKnockedOverArePickedLyingAndStoodUp) {
+  Scene scene =
+      LoadScene(std::filesystem::path(MRTMP_SOURCE_DIR) / "tests/system/scenes/open_target.yaml");
+  SceneObject can;
+  can.id = "fallen";
+  can.shape = Shape::Cylinder(0.03, 0.12);
+  can.mass = 0.2;
+  can.X_WO = MakePose({-0.12, 0.1, 0.83}, 0.6, 0, 0);  // leaning: it falls over
+  SceneObject box;
+  box.id = "box";
+  box.shape = Shape::Box(0.05, 0.05, 0.12);
+  box.mass = 0.2;
+  box.X_WO = MakePose({-0.1, -0.15, 0.775}, M_PI / 2, 0, 0.3);  // on its side
+  scene.objects.push_back(can);
+  scene.objects.push_back(box);
+  scene.targets = {"fallen", "box"};
+  Rig rig(std::move(scene));
+  world::SimEvents events;
+  rig.sim.AdvanceTo(3.0, events);
+  const auto tilt = [&](const std::string& id) {
+    return AxisTiltOf(rig.state.objects()[rig.state.ObjectIndex(id)].object.X_WO.rotation());
+  };
+  ASSERT_GT(tilt("fallen"), 1.3) << "the simulation knocked it over";
+  ASSERT_EQ(rig.Status("fallen"), ObjectStatus::kOnTable);
+  Rig::Arm r1 = rig.MakeArm("r1");
+  for (const std::string id : {"fallen", "box"}) {
+    agents::Task t;
+    t.target = id;
+    const auto out = r1.runner->Run(t);
+    ASSERT_TRUE(out.success) << id << ": " << out.reason;
+    EXPECT_EQ(out.stats.lying_grasps, 1) << id;
+    EXPECT_EQ(rig.Status(id), ObjectStatus::kInSafeRegion) << id;
+    EXPECT_LT(tilt(id), 0.1) << id << " stands in its slot";
+  }
+  for (const auto& c : r1.port->contacts)
+    ADD_FAILURE() << "collision " << c.body_a << " - " << c.body_b << " at " << c.time;
 }
 
 }  // namespace

@@ -278,7 +278,8 @@ std::vector<Touch> ContactMonitor::Check(const std::vector<MonitoredArm>& arms,
     for (const auto& t : m.tables) {
       if (hc.z() - hb > m.table_top || !near(hc, hb, t.centre, t.bound)) continue;
       const double d = Collide(*m.objects[h], *t.object, &p);
-      if (d > held_table_depth) add({static_cast<int>(a), -1, -1, held_name, t.id, d, p});
+      if (d > held_table_depth + arms[a].held_sink)
+        add({static_cast<int>(a), -1, -1, held_name, t.id, d, p});
     }
     for (std::size_t f = 0; f < m.fixtures.size(); ++f) {
       if (!near(hc, hb, m.fixture_centres[f], m.fixture_bounds[f])) continue;

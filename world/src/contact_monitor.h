@@ -19,6 +19,9 @@ struct MonitoredArm {
   int held = -1;                            ///< object index it holds, or -1
   /// Objects this arm may touch right now (closing on it, just released it).
   std::vector<int> exempt;
+  /// m the held object already stood in the table when it was grasped (the contact model
+  /// rests a lying cylinder on its rims, deeper than its geometry): only deeper counts.
+  double held_sink = 0;
 };
 
 /// A touch between two bodies: `arm` is the arm to which it counts; `other_arm` is the

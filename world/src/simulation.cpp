@@ -212,6 +212,7 @@ struct CellSimulation {
     int closing_on = -1;
     double grip_width = 0;  // width of the object the fingers close on
     int held = -1;
+    double held_sink = 0;  // m the held object stood in the table when grasped
     bool dirty = false;  // activity or holdings changed since the last commit
     Pose X_LO = Pose::Identity();
     int released = -1;
@@ -683,6 +684,7 @@ struct CellSimulation {
     objs[arm.held].rest = 0;
     arm.released = arm.held;
     arm.held = -1;
+    arm.held_sink = 0;
     state.robot(arm.record).held_object.clear();
     arm.dirty = true;
     rebuild = true;
@@ -711,6 +713,9 @@ struct CellSimulation {
         }
         // The object is welded to the hand.
         arm.held = o;
+        arm.held_sink = std::max(0.0, state.scene().TableTop() -
+                                          LowestPoint(state.objects()[o].object.shape,
+                                                      state.objects()[o].object.X_WO));
         arm.X_LO = arm.X_WL[arm.hand_link].inverse() * state.objects()[o].object.X_WO;
         ObjectRecord& r = state.object(o);
         r.status = ObjectStatus::kHeld;
@@ -794,6 +799,7 @@ struct CellSimulation {
     for (std::size_t a = 0; a < arms.size(); ++a) {
       view[a].X_WL = &arms[a].X_WL;
       view[a].held = arms[a].held;
+      view[a].held_sink = arms[a].held_sink;
       if (arms[a].closing_on >= 0) view[a].exempt.push_back(arms[a].closing_on);
       if (arms[a].released >= 0) view[a].exempt.push_back(arms[a].released);
     }

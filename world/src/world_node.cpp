@@ -599,8 +599,9 @@ nlohmann::json WorldNode::Report() const {
     const auto p = o.object.X_WO.translation();
     objects[o.object.id] = {{"status", ObjectStatusName(o.status)},
                             {"position", {p.x(), p.y(), p.z()}},
-                            // rad its axis leans from upright: above 0.2 it lies, knocked over
-                            {"tilt", TiltOf(o.object.X_WO.rotation())},
+                            // rad its axis leans from the vertical (either way up): above
+                            // 0.2 it is knocked over
+                            {"tilt", AxisTiltOf(o.object.X_WO.rotation())},
                             {"held_by", o.held_by},
                             {"safe_slot", o.safe_slot}};
   }

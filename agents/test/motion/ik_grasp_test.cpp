@@ -150,6 +150,92 @@ TEST(GraspTest, BoxWidthDependsOnTheAngleAndTooWideIsRefused) {
   ASSERT_FALSE(MakeSideGrasp(lying, X_WB, 0, false));
 }
 
+// From above an upright can: the hand points down, the fingers close horizontally across
+// it, the TCP stops where the palm keeps its clearance above the top (at most half way),
+// pre-grasp and lift straight above.
+TEST(GraspTest, TopGraspGeometry) {
+  const Pose X_WB = MakePose({-0.55, 0, 0.75}, 0, 0, 0);
+  GraspOptions o;
+  o.palm_distance = 0.045;
+  const auto g = MakeTopGrasp(Can({0, 0.1, 0.81}), X_WB, 0.0, o);
+  ASSERT_TRUE(g) << g.error();
+  EXPECT_EQ(g->family, GraspFamily::kTop);
+  EXPECT_TRUE(g->X_WG.rotation().col(2).isApprox(-Eigen::Vector3d::UnitZ())) << "pointing down";
+  const Eigen::Vector3d y = g->X_WG.rotation().col(1);
+  EXPECT_NEAR(y.z(), 0, 1e-12);
+  EXPECT_NEAR(y.dot(Eigen::Vector3d(0.55, 0.1, 0).normalized()), 0, 1e-12)
+      << "angle 0 closes across the line from the base";
+  EXPECT_TRUE(g->X_WG.rotation().isUnitary(1e-12));
+  EXPECT_NEAR(g->X_WG.rotation().determinant(), 1, 1e-12);
+  // Top at 0.87; the palm 0.045 above the TCP keeps 0.008 of clearance.
+  EXPECT_NEAR(g->X_WG.translation().z(), 0.87 - (0.045 - o.palm_clearance), 1e-12);
+  EXPECT_NEAR(g->X_WPre.translation().z() - g->X_WG.translation().z(), o.pregrasp_distance, 1e-12);
+  EXPECT_NEAR(g->X_WLift.translation().z() - g->X_WG.translation().z(), o.lift_height, 1e-12);
+  EXPECT_DOUBLE_EQ(g->width, 0.06);
+  // Every closing angle over the full turn for a can; the object in the TCP frame is fixed.
+  EXPECT_EQ(TopGraspAngles(Can({0, 0.1, 0.81}), X_WB, 8).size(), 8u);
+  EXPECT_TRUE((g->X_WG * g->X_TO).isApprox(Can({0, 0.1, 0.81}).X_WO));
+}
+
+// A box from above closes along its horizontal sides only where it fits the hand; a box
+// resting on its side is a lying grasp; a leaning object has no grasp from above.
+TEST(GraspTest, BoxesFromAboveAndObjectsThatLean) {
+  const Pose X_WB = Pose::Identity();
+  SceneObject box{"b", Shape::Box(0.05, 0.09, 0.12), MakePose({0.5, 0, 0.81}, 0, 0, 0), 0.2, {}};
+  const auto angles = TopGraspAngles(box, X_WB, 8);
+  ASSERT_EQ(angles.size(), 4u);
+  int fits = 0;
+  for (double a : angles) {
+    const auto g = MakeTopGrasp(box, X_WB, a);
+    if (!g) {
+      EXPECT_NE(g.error().find("wide"), std::string::npos) << g.error();
+      continue;
+    }
+    ++fits;
+    EXPECT_NEAR(g->width, 0.05, 1e-9) << "across the narrow side";
+  }
+  EXPECT_EQ(fits, 2) << "the narrow side, both ways round";
+  // On its side: the 0.12 side along x, the 0.09 one up.
+  box.X_WO = MakePose({0.5, 0, 0.795}, M_PI / 2, 0, 0);
+  const auto on_side = TopGraspAngles(box, X_WB, 8);
+  ASSERT_EQ(on_side.size(), 4u);
+  bool lying = false;
+  for (double a : on_side) {
+    const auto g = MakeTopGrasp(box, X_WB, a);
+    if (g) lying = lying || g->family == GraspFamily::kLying;
+  }
+  EXPECT_TRUE(lying);
+  SceneObject leaning = Can({0.5, 0, 0.84});
+  leaning.X_WO = MakePose({0.5, 0, 0.84}, 0.7, 0, 0);
+  EXPECT_TRUE(TopGraspAngles(leaning, X_WB, 8).empty());
+  const auto refused = MakeTopGrasp(leaning, X_WB, 0);
+  ASSERT_FALSE(refused);
+  EXPECT_NE(refused.error().find("neither upright nor lying"), std::string::npos);
+}
+
+// A can lying on its side is taken from above across its diameter, never along its axis.
+TEST(GraspTest, ALyingCanIsClosedOnAcrossItsDiameter) {
+  const Pose X_WB = Pose::Identity();
+  SceneObject can = Can({0.5, 0.1, 0.78});
+  can.X_WO = MakePose({0.5, 0.1, 0.78}, M_PI / 2, 0, 0.4);  // its axis horizontal
+  EXPECT_FALSE(MakeSideGrasp(can, X_WB, 0, false));
+  const auto angles = TopGraspAngles(can, X_WB, 8);
+  ASSERT_EQ(angles.size(), 2u);
+  const Eigen::Vector3d axis = can.X_WO.rotation().col(2);
+  for (double a : angles) {
+    const auto g = MakeTopGrasp(can, X_WB, a);
+    ASSERT_TRUE(g) << g.error();
+    EXPECT_EQ(g->family, GraspFamily::kLying);
+    EXPECT_NEAR(g->X_WG.rotation().col(1).dot(axis), 0, 1e-9);
+    EXPECT_DOUBLE_EQ(g->width, 0.06);
+    EXPECT_NEAR(g->X_WG.translation().z(), 0.78, 1e-9) << "at most half way down: its axis";
+  }
+  const auto along = MakeTopGrasp(can, X_WB, angles[0] + M_PI / 2);
+  ASSERT_FALSE(along);
+  EXPECT_NE(along.error().find("diameter"), std::string::npos);
+  EXPECT_STREQ(GraspFamilyName(GraspFamily::kLying), "lying");
+}
+
 TEST(GraspTest, GraspsOfAGeneratedSceneAreReachable) {
   const Scene scene = GenerateClutterScene({});
   const auto model = PandaModel();

@@ -2,8 +2,8 @@
 
 /// @file
 /// The geometric side of the TMP interface (paper sec. 3.4-3.5): what the actions of a
-/// hyper-arc mean for one arm. `pick` (approach the object at a side-grasp angle, close,
-/// lift), `place` (carry the held object to a free slot of a safe region, set it down,
+/// hyper-arc mean for one arm. `pick` (approach the object at a side-grasp angle, or from
+/// above, close, lift), `place` (carry the held object to a free slot of a safe region, set it down,
 /// open, back off) and `home` become motion-planning queries against the world as the
 /// agent last sensed it: every object on the table, the table and fixtures, and the other
 /// arms where they are. The same queries find what blocks a grasp: the objects the arm
@@ -66,6 +66,10 @@ struct MotionLayerOptions {
   motion::PlannerOptions planner;
   motion::GraspOptions grasp;
   int angles = 19;              ///< side-grasp angles tried in [-pi/2, pi/2]
+  /// kAll: side grasps first (the paper's), then from above (top, lying); kSide: the
+  /// paper's side grasps only.
+  motion::GraspSet grasps = motion::GraspSet::kAll;
+  int top_angles = 8;  ///< closing-axis angles tried from above an upright cylinder
   double plan_budget = 2.0;     ///< s per transit plan
   /// s per planned short move (a lift whose straight line is blocked)
   double short_plan_budget = 0.5;
@@ -95,6 +99,7 @@ struct QueryResult {
   std::vector<std::string> blockers;  ///< kBlocked: the objects in the way, nearest the robot first
   std::string detail;
   double angle = 0;              ///< the grasp angle used (pick)
+  motion::GraspFamily family = motion::GraspFamily::kSide;  ///< the grasp used (pick)
   std::string slot;              ///< the slot used (place)
   Pose X_TO = Pose::Identity();  ///< pick: the object in the tool frame once grasped
   int plans = 0;                 ///< motion-planning queries made (transits and straight lines)
@@ -160,6 +165,11 @@ class MotionLayer {
   const Eigen::VectorXd& home() const { return home_; }
 
  private:
+  // The grasps of `o` in the order they are tried: side angles (one hand orientation per
+  // angle when `one_side_per_angle`), then from above unless options say side only. Why
+  // there is none goes to `why_none`.
+  std::vector<motion::Grasp> Grasps(const SceneObject& o, bool one_side_per_angle,
+                                    std::string* why_none) const;
   QueryResult PlanPickUncached(const WorldSnapshot& world, const std::string& object);
   QueryResult PlanPlaceUncached(const WorldSnapshot& world, const std::string& object,
                                 const Pose& X_TO, const std::optional<Eigen::VectorXd>& start,

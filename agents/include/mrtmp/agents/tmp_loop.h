@@ -80,6 +80,10 @@ struct TmpStats {
   double execution_sim_s = 0;   ///< simulated time executing
   double execution_wall_s = 0;  ///< wall time waiting for executions (reservations included)
   int rearranged = 0;           ///< objects re-arranged
+  /// Objects grasped from above (upright) and lying, beyond the paper's side grasps
+  /// (MotionLayerOptions::grasps): what the other grasp families add.
+  int top_grasps = 0;
+  int lying_grasps = 0;
   double task_planning_s() const { return graph_s + search_s; }
   void Add(const TmpStats& o);
 };

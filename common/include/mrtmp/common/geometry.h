@@ -27,6 +27,10 @@ double Yaw(const Pose& X);
 
 /// Smallest angle between the z axes of two rotations (rad).
 double TiltOf(const Eigen::Matrix3d& R);
+/// The angle (rad) between the line of a frame's z axis and the vertical, in [0, pi/2]:
+/// upright and upside down alike, as for a cylinder or a box, which look the same either
+/// way up.
+double AxisTiltOf(const Eigen::Matrix3d& R);
 
 /// A convex polygon in the xy plane, counter-clockwise.
 using Polygon2 = std::vector<Eigen::Vector2d>;
