@@ -74,9 +74,9 @@ double FootprintRadius(const Shape& s) {
 
 // Where `object` may be set aside on the table when no safe-region slot is left: in the
 // reach band of the arm at `base`, with room for the fingers between it and every other
-// object, and off this arm's way to every target still on the table: the disc about the
-// target where the hand closes, and the corridor from there to the base that the forearm
-// sweeps. Farthest from every way first. (The wedges of obstacle selection, paper sec.
+// object, and off every arm's way to every target still on the table: the disc about the
+// target where the hand closes, and the corridor from there to that arm's base that the
+// forearm sweeps. Farthest from every way first. (The wedges of obstacle selection, paper sec.
 // 3.1, up to 120 degrees wide, leave no room at all on a cluttered table.)
 std::vector<Eigen::Vector3d> TableSpots(const WorldSnapshot& world, const std::string& object,
                                         const Eigen::Vector3d& base) {
@@ -91,13 +91,19 @@ std::vector<Eigen::Vector3d> TableSpots(const WorldSnapshot& world, const std::s
     double length;
   };
   std::vector<Way> ways;
+  // Every robot's way to every target, not only this one's: another arm may pick it.
+  const Table& here = world.scene.NearestTable(base.head<2>());
   for (const auto& t : world.scene.targets) {
     const SceneObject* o = world.scene.FindObject(t);
     if (!o || t == object || std::find(on_table.begin(), on_table.end(), o) == on_table.end())
       continue;
     const Eigen::Vector2d apex = o->X_WO.translation().head<2>();
-    const Eigen::Vector2d d = base.head<2>() - apex;
-    ways.push_back({apex, d.normalized(), d.norm()});
+    for (const auto& r : world.scene.robots) {
+      const Eigen::Vector2d d = r.X_WB.translation().head<2>() - apex;
+      if (&world.scene.NearestTable(r.X_WB.translation().head<2>()) != &here || d.norm() > kFar + 0.2)
+        continue;  // another work cell's robot, or one the target is out of reach of
+      ways.push_back({apex, d.normalized(), d.norm()});
+    }
   }
   // How far p is off way `w`: the disc about the target where the hand closes and the
   // corridor along which the forearm reaches it.
@@ -630,7 +636,7 @@ QueryResult MotionLayer::PlanPickUncached(const WorldSnapshot& world, const std:
     r.planning_s = SecondsSince(t0);
     return r;
   }
-  if (!any_reachable) last = "no grasp is reachable: " + last;
+  if (!any_reachable) last = (grasps.empty() ? "no grasp: " : "no grasp is reachable: ") + last;
   r.status = QueryStatus::kInfeasible;
   r.detail = last;
   return r;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <deque>
 
 #include <fmt/format.h>
 #include <fmt/ranges.h>
@@ -174,6 +175,10 @@ TaskOutcome TaskRunner::RunTask(const Task& task, const Progress& progress, Unti
   };
 
   int dead_ends = 0;  // graphs in a row in which nothing was feasible
+  // The last augment looked into every object that blocks the target, directly or through
+  // others: a wider one would offer nothing new.
+  bool search_exhausted = false;
+  std::vector<std::string> last_candidates;
   // What this robot may remove now, and the graph for it.
   const auto augment = [&](const std::string& reason) {
     const auto t0 = Clock::now();
@@ -188,26 +193,38 @@ TaskOutcome TaskRunner::RunTask(const Task& task, const Progress& progress, Unti
     } else if (OnTable(w, task.target)) {
       // Something the hand still holds (an action after its pick failed) goes first.
       if (!w.held.empty()) candidates.push_back(w.held);
-      // Blockers of the target, then blockers of those that are blocked themselves (first),
-      // down to max_blocker_depth; never the target, never another robot's share. After
-      // graphs in which nothing was feasible the search looks deeper and wider.
+      // What blocks the target's grasps, then what blocks theirs, breadth first and to any
+      // depth: those nothing blocks (graspable as far as the grasp poses tell) first, in
+      // the order found, then those not looked into, then those blocked in their turn.
+      // Never the target, never another robot's share. After graphs in which nothing was
+      // feasible the search looks wider: more objects looked into and offered.
       const int max_candidates = options_.max_candidates * (1 + dead_ends);
-      const int max_depth = options_.max_blocker_depth + dead_ends;
+      const int max_explored = options_.max_explored * (1 + dead_ends);
       std::set<std::string> seen = {task.target, w.held};
-      std::function<void(const std::string&, int)> visit = [&](const std::string& id, int depth) {
-        int looked = 0;
-        for (const auto& b : motion_.GraspBlockers(w, id)) {
-          if (seen.count(b) || leave.count(b)) continue;
-          if (moves(b) >= options_.max_moves_per_object) continue;
-          if (static_cast<int>(candidates.size()) >= max_candidates) return;
+      std::deque<std::string> queue = {task.target};
+      std::vector<std::string> free_ones, blocked_ones;
+      int explored = 0;
+      while (!queue.empty() && explored < max_explored) {
+        const std::string id = queue.front();
+        queue.pop_front();
+        ++explored;
+        const std::vector<std::string> blockers = motion_.GraspBlockers(w, id);
+        if (id != task.target) (blockers.empty() ? free_ones : blocked_ones).push_back(id);
+        for (const auto& b : blockers) {
+          if (seen.count(b) || leave.count(b) || moves(b) >= options_.max_moves_per_object)
+            continue;
           seen.insert(b);
-          // The most promising few are looked into; blockers of blockers go first.
-          if (depth + 1 < max_depth && looked++ < 3 + dead_ends) visit(b, depth + 1);
-          candidates.push_back(b);
+          queue.push_back(b);
         }
-      };
-      visit(task.target, 0);
+      }
+      search_exhausted = queue.empty();
+      for (const auto* part : {&free_ones, &blocked_ones}) {
+        if (part == &blocked_ones) candidates.insert(candidates.end(), queue.begin(), queue.end());
+        candidates.insert(candidates.end(), part->begin(), part->end());
+      }
+      if (static_cast<int>(candidates.size()) > max_candidates) candidates.resize(max_candidates);
     }
+    last_candidates = candidates;
     task::Bindings b = {{"target", {task.target}}, {"blocker", candidates}};
     net.Augment(b, reason);
     st.graph_s += SecondsSince(t0);
@@ -334,14 +351,32 @@ TaskOutcome TaskRunner::RunTask(const Task& task, const Progress& progress, Unti
           continue;
         }
       }
-      if (++dead_ends > options_.max_dead_ends) {
-        std::vector<std::string> notes;
+      const auto notes = [&] {
+        std::vector<std::string> out;
         for (const auto& a : net.graphs().back().arcs()) {
           if (a.state == task::Arc::State::kInfeasible && !a.note.empty())
-            notes.push_back(a.name + ": " + a.note);
+            out.push_back(a.name + ": " + a.note);
         }
+        return out;
+      };
+      // Every object that blocks the target, directly or through others, was offered and
+      // none can be moved, in a graph sensed anew after a dead end (another arm in the way
+      // may have left since): no movable object would change the outcome.
+      if (task.kind == Task::Kind::kPick && search_exhausted && dead_ends >= 1 &&
+          static_cast<int>(last_candidates.size()) < options_.max_candidates * (1 + dead_ends)) {
+        const std::string what =
+            last_candidates.empty()
+                ? fmt::format("nothing blocks {}", task.target)
+                : fmt::format("none of the {} objects that block {}, directly or through "
+                              "others, can be moved ([{}])",
+                              last_candidates.size(), task.target,
+                              fmt::join(last_candidates, ", "));
+        return finish(false, fmt::format("no movable object would change the outcome: {}; {}",
+                                         what, fmt::join(notes(), "; ")));
+      }
+      if (++dead_ends > options_.max_dead_ends) {
         return finish(false, fmt::format("no feasible hyper-arc in {} graphs; last: {}",
-                                         net.depth(), fmt::join(notes, "; ")));
+                                         net.depth(), fmt::join(notes(), "; ")));
       }
       augment("no hyper-arc was feasible");
       continue;

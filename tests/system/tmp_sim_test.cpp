@@ -271,5 +271,35 @@ TEST(TmpSimTest, ObjectsKnockedOverArePickedLyingAndStoodUp) {
     ADD_FAILURE() << "collision " << c.body_a << " - " << c.body_b << " at " << c.time;
 }
 
+// A target in a ring of boxes too wide for the hand every way: each box blocks it, none
+// can be grasped, and nothing else is in the way. The task fails at once with that
+// verdict, naming the objects and why they cannot be moved, and nothing moves.
+TEST(TmpSimTest, ATargetWhoseBlockersCannotBeMovedFailsSayingSo) {
+  Scene scene =
+      LoadScene(std::filesystem::path(MRTMP_SOURCE_DIR) / "tests/system/scenes/open_target.yaml");
+  const Eigen::Vector3d centre = scene.FindObject("t1")->X_WO.translation();
+  for (int k = 0; k < 6; ++k) {
+    const double a = 2 * M_PI * k / 6;
+    SceneObject box;
+    box.id = fmt::format("wide{}", k);
+    box.shape = Shape::Box(0.09, 0.09, 0.12);
+    box.mass = 0.4;
+    box.X_WO = MakePose(centre + 0.098 * Eigen::Vector3d(std::cos(a), std::sin(a), 0), 0, 0, a);
+    scene.objects.push_back(box);
+  }
+  Rig rig(std::move(scene));
+  agents::Task t;
+  t.target = "t1";
+  const auto out = rig.Pick("r1", t);
+  EXPECT_FALSE(out.success);
+  EXPECT_EQ(out.reason.rfind("no movable object would change the outcome: none of the", 0), 0u)
+      << out.reason;
+  EXPECT_NE(out.reason.find("wide0"), std::string::npos) << out.reason;
+  EXPECT_NE(out.reason.find("wide across the fingers"), std::string::npos) << out.reason;
+  EXPECT_LE(out.stats.depth, 3);
+  EXPECT_EQ(out.stats.executions, 0);
+  EXPECT_EQ(rig.Status("t1"), ObjectStatus::kOnTable);
+}
+
 }  // namespace
 }  // namespace mrtmp::testing

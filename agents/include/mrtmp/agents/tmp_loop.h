@@ -99,10 +99,15 @@ struct TaskOutcome {
 };
 
 struct TaskRunnerOptions {
-  int max_dead_ends = 4;      ///< fresh graphs after no hyper-arc was feasible, before giving up
-  int max_conflicts = 200;    ///< executions deferred for other arms, before giving up
-  int max_blocker_depth = 3;  ///< how deep blockers of blockers are looked for
-  int max_candidates = 8;     ///< objects an augmented graph offers to move
+  /// Fresh graphs after no hyper-arc was feasible, before giving up. Each looks wider;
+  /// a pick gives up sooner when every object that blocks its target, directly or
+  /// through others, was offered and none could be moved.
+  int max_dead_ends = 6;
+  int max_conflicts = 200;  ///< executions deferred for other arms, before giving up
+  /// Objects whose grasps an augmented graph looks into for what blocks them (the target,
+  /// its blockers, theirs, ...: breadth first, to any depth); times (1 + dead ends).
+  int max_explored = 16;
+  int max_candidates = 8;  ///< objects an augmented graph offers to move; times (1 + dead ends)
   /// Re-arrangements per object and task: an object set aside on the table that blocks
   /// again may be moved once more, then it is left where it is (no moving back and forth).
   int max_moves_per_object = 2;
