@@ -144,7 +144,7 @@ std::vector<Eigen::Vector3d> TableSpots(const WorldSnapshot& world, const std::s
 
 }  // namespace
 
-std::vector<motion::Grasp> MotionLayer::Grasps(const SceneObject& o, bool one_side_per_angle,
+std::vector<motion::Grasp> MotionLayer::Grasps(const SceneObject& o,
                                                std::string* why_none) const {
   std::vector<motion::Grasp> out;
   // Side grasps (the paper's), angles nearest straight-on first: they keep the arm in
@@ -160,7 +160,6 @@ std::vector<motion::Grasp> MotionLayer::Grasps(const SceneObject& o, bool one_si
         break;
       }
       out.push_back(*g);
-      if (one_side_per_angle) break;
     }
   }
   if (options_.grasps == motion::GraspSet::kSide) return out;
@@ -371,7 +370,14 @@ QueryResult MotionLayer::Cached(const std::string& key, const std::function<Quer
 
 std::vector<std::string> MotionLayer::GraspBlockers(const WorldSnapshot& world,
                                                     const std::string& object) {
-  const std::string key = object + "|" + Fingerprint(world);
+  // At the fine padding a pick may fall back to: what must move, not what might be close.
+  struct Restore {
+    double& padding;
+    double normal;
+    ~Restore() { padding = normal; }
+  } restore{options_.padding, options_.padding};
+  if (options_.fine_padding > 0) options_.padding = std::min(options_.padding, options_.fine_padding);
+  const std::string key = fmt::format("{}|{}|", options_.padding, object) + Fingerprint(world);
   if (auto it = blockers_cache_.find(key); it != blockers_cache_.end()) {
     ++cache_hits_;
     return it->second;
@@ -383,8 +389,29 @@ std::vector<std::string> MotionLayer::GraspBlockers(const WorldSnapshot& world,
 }
 
 QueryResult MotionLayer::PlanPick(const WorldSnapshot& world, const std::string& object) {
-  return Cached("pick|" + object + "|" + Fingerprint(world),
-                [&] { return PlanPickUncached(world, object); });
+  const std::string key = object + "|" + Fingerprint(world);
+  QueryResult r = Cached(fmt::format("pick|{}|", options_.padding) + key,
+                         [&] { return PlanPickUncached(world, object); });
+  if (r.status == QueryStatus::kPlanned || options_.fine_padding <= 0 ||
+      options_.fine_padding >= options_.padding)
+    return r;
+  // Closer to the neighbours: fingers between objects a few millimetres apart. The dense
+  // re-check stays continuous with any padding of at least half its resolution.
+  QueryResult fine;
+  {
+    struct Restore {
+      double& padding;
+      double normal;
+      ~Restore() { padding = normal; }
+    } restore{options_.padding, options_.padding};
+    options_.padding = options_.fine_padding;
+    fine = Cached(fmt::format("pick|{}|", options_.padding) + key,
+                  [&] { return PlanPickUncached(world, object); });
+  }
+  if (fine.status != QueryStatus::kPlanned) return r;  // the reasons at the normal padding
+  fine.plans += r.plans;
+  fine.planning_s += r.planning_s;
+  return fine;
 }
 
 QueryResult MotionLayer::PlanPlace(const WorldSnapshot& world, const std::string& object,
@@ -414,9 +441,13 @@ std::vector<std::string> MotionLayer::GraspBlockersUncached(const WorldSnapshot&
   // belongs to: removing the members of a small set frees that grasp soonest.
   std::map<std::string, std::size_t> rank;
   bool free = false;
-  // One hand orientation per side angle is enough to know what is in the way there.
-  for (const motion::Grasp& grasp : Grasps(*o, true, nullptr)) {
+  // One hand orientation per side angle is enough to know what is in the way there: the
+  // turned-over hand is looked at only where the other one reaches nothing.
+  std::set<double> side_reached;
+  for (const motion::Grasp& grasp : Grasps(*o, nullptr)) {
     const motion::Grasp* g = &grasp;
+    const bool side = g->family == motion::GraspFamily::kSide;
+    if (side && g->flipped && side_reached.count(g->angle)) continue;
     {
       const double angle = g->angle;
       const auto accept = [&](const Eigen::VectorXd& q) { return statics->IsStateValid(q); };
@@ -452,6 +483,7 @@ std::vector<std::string> MotionLayer::GraspBlockersUncached(const WorldSnapshot&
                       motion::GraspFamilyName(g->family), angle);
         continue;
       }
+      if (side) side_reached.insert(g->angle);
       const std::set<std::string>& in_way = *in_way_at_best;
       spdlog::debug("blockers of {}, {} grasp at {:.2f} rad: [{}]", object,
                     motion::GraspFamilyName(g->family), angle, fmt::join(in_way, ", "));
@@ -505,7 +537,7 @@ QueryResult MotionLayer::PlanPickUncached(const WorldSnapshot& world, const std:
   const Pose X_BW = self_.X_WB.inverse();
   std::string last = "no grasp angle is reachable";
   std::string why_none;
-  const std::vector<motion::Grasp> grasps = Grasps(*o, false, &why_none);
+  const std::vector<motion::Grasp> grasps = Grasps(*o, &why_none);
   if (grasps.empty() && !why_none.empty()) last = why_none;
   bool any_reachable = false;
   int tried_transits = 0;

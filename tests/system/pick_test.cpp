@@ -189,8 +189,9 @@ TEST(PickTest, EachTargetGoesToTheOnlyRobotThatReachesIt) {
   }
 }
 
+// With --reach the feasibility oracle agrees beforehand, and the report says so per target.
 TEST(PickTest, AnUnreachableTargetFailsTheRunClearly) {
-  const PickRunResult r = PickRun("unreachable_target.yaml");
+  const PickRunResult r = PickRun("unreachable_target.yaml", {"--reach"});
   EXPECT_NE(r.out.status, 0);
   EXPECT_FALSE(r.report.at("success").get<bool>());
   EXPECT_EQ(r.report.at("targets_picked"), 0);
@@ -203,6 +204,11 @@ TEST(PickTest, AnUnreachableTargetFailsTheRunClearly) {
       std::string::npos)
       << r.out.output;
   EXPECT_EQ(ObjectStatus(r.report, "t1"), "on_table") << "nothing moved it";
+  const json& oracle = r.report.at("targets").at("t1").at("oracle");
+  EXPECT_FALSE(oracle.at("feasible").get<bool>());
+  EXPECT_NE(oracle.at("reason").get<std::string>().find("r1: pick: "), std::string::npos)
+      << oracle;
+  EXPECT_EQ(r.report.at("summary").get<std::string>().find("oracle-feasible"), std::string::npos);
 }
 
 // A MotionBenchMaker scene (MoveIt PlanningScene YAML) runs as it is, with --targets: its

@@ -301,5 +301,20 @@ TEST(TmpSimTest, ATargetWhoseBlockersCannotBeMovedFailsSayingSo) {
   EXPECT_EQ(rig.Status("t1"), ObjectStatus::kOnTable);
 }
 
+// The clutter bench's layout of 32 objects, seed 4: c11 stands between r1 and c21, 2.7 cm
+// from it; at the normal 5 mm padding every grasp of either touches the other, and the
+// task gave up. Picks fall back to the fine padding (3 mm, still continuous under the
+// 2 mm re-check) and what blocks is judged at it: c11 and the others are moved, and c21
+// is picked, with no collision.
+TEST(TmpSimTest, ObjectsMillimetresApartArePickedAtTheFinePadding) {
+  Rig rig(LoadScene(std::filesystem::path(MRTMP_SOURCE_DIR) /
+                    "tests/system/scenes/clutter_32_seed_4.yaml"));
+  agents::Task t;
+  t.target = "c21";
+  const auto out = rig.Pick("r1", t);
+  EXPECT_TRUE(out.success) << out.reason;
+  EXPECT_EQ(rig.Status("c21"), ObjectStatus::kInSafeRegion);
+}
+
 }  // namespace
 }  // namespace mrtmp::testing

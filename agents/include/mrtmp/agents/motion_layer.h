@@ -77,6 +77,10 @@ struct MotionLayerOptions {
   int ik_branches = 3;    ///< IK solutions per grasp pose, on distinct branches of the arm
   int ik_seeds = 12;      ///< seeds spread over the branches to find them (IkSolver::Solutions)
   double padding = 0.005;       ///< m around the robot in every check
+  /// m around the robot for a pick that finds nothing at `padding`: the fingers between
+  /// neighbours a few millimetres apart. At least half the planner's check resolution, so
+  /// that motions stay collision-free between the checked states. 0: no second try.
+  double fine_padding = 0.003;
   double velocity_scale = 0.5;  ///< share of the joint velocity limits executed
   double acceleration_scale = 0.3;
   double settle = 0.3;  ///< s the arm rests after each gripper step
@@ -165,11 +169,9 @@ class MotionLayer {
   const Eigen::VectorXd& home() const { return home_; }
 
  private:
-  // The grasps of `o` in the order they are tried: side angles (one hand orientation per
-  // angle when `one_side_per_angle`), then from above unless options say side only. Why
-  // there is none goes to `why_none`.
-  std::vector<motion::Grasp> Grasps(const SceneObject& o, bool one_side_per_angle,
-                                    std::string* why_none) const;
+  // The grasps of `o` in the order they are tried: side angles, both hand orientations,
+  // then from above unless options say side only. Why there is none goes to `why_none`.
+  std::vector<motion::Grasp> Grasps(const SceneObject& o, std::string* why_none) const;
   QueryResult PlanPickUncached(const WorldSnapshot& world, const std::string& object);
   QueryResult PlanPlaceUncached(const WorldSnapshot& world, const std::string& object,
                                 const Pose& X_TO, const std::optional<Eigen::VectorXd>& start,
