@@ -47,6 +47,14 @@ add_dependencies(mrtmp-bench-scale mrtmp mrtmp-world mrtmp-allocator mrtmp-agent
 mrtmp_executable(mrtmp-bench-clutter SOURCES bench/clutter_bench.cpp
                  DEPS mrtmp::agents nlohmann_json::nlohmann_json)
 add_dependencies(mrtmp-bench-clutter mrtmp mrtmp-world mrtmp-allocator mrtmp-agent)
+# A fixed subset of it (32 and 64 objects, layout seed 4: one scene where clearing goes
+# deep, one where a target stands 2.7 cm from its blocker), asserting that every
+# oracle-feasible target is picked with zero collisions; the full table runs by hand.
+add_test(NAME clutter_bench_subset
+  COMMAND ${PROJECT_SOURCE_DIR}/deploy/run-isolated.sh $<TARGET_FILE:mrtmp-bench-clutter>
+          --densities 32,64 --seeds 4 --require-all --out ${CMAKE_CURRENT_BINARY_DIR}/clutter_bench
+          --json ${CMAKE_CURRENT_BINARY_DIR}/clutter_bench.json)
+set_tests_properties(clutter_bench_subset PROPERTIES TIMEOUT 600 COST 100 LABELS "slow;bench")
 
 # The AND/OR search benchmark runs (a short smoke run; the table in the README is by hand).
 add_test(NAME andor_bench_runs COMMAND mrtmp-bench-andor --repetitions 20)

@@ -5,18 +5,12 @@
 #include <gtest/gtest.h>
 
 #include "mrtmp/common/paths.h"
+#include "test_objects.h"
 
 namespace mrtmp::agents {
 namespace {
 
-SceneObject Can(const std::string& id, double x, double y) {
-  SceneObject o;
-  o.id = id;
-  o.shape = Shape::Cylinder(0.03, 0.12);
-  o.X_WO = MakePose({x, y, 0.81}, 0, 0, 0);
-  o.mass = 0.2;
-  return o;
-}
+using test::Can;
 
 Scene Example() { return LoadScene(DataDir() / "scenes" / "two_pandas_example.yaml"); }
 
@@ -94,6 +88,41 @@ TEST(FeasibilityOracleTest, ATargetWithNowhereToGoIsInfeasible) {
   const ReachVerdict v = oracle.Check("r1", "t");
   EXPECT_FALSE(v.feasible);
   EXPECT_EQ(v.reason.rfind("place: ", 0), 0u) << v.reason;
+}
+
+// The motion layer's query cache: an identical query against an unchanged world is
+// answered without planning, with the same answer; a world changed by more than the
+// quantisation (0.1 mm) is planned anew.
+TEST(MotionLayerTest, AnIdenticalQueryAgainstAnUnchangedWorldIsAnsweredFromTheCache) {
+  Scene scene = Ringed();
+  const SceneRobot& r1 = *scene.FindRobot("r1");
+  const std::string urdf = r1.description_path.string();
+  auto model = std::make_shared<const RobotModel>(LoadRobotDescription(urdf));
+  MotionLayer layer(model, r1, ArmAccelerationLimits(*model, urdf));
+  WorldSnapshot w = AsItIs(scene);
+  const QueryResult first = layer.PlanPick(w, "t");
+  ASSERT_FALSE(first.cached);
+  EXPECT_GT(first.planning_s, 0);
+  const QueryResult again = layer.PlanPick(w, "t");
+  EXPECT_TRUE(again.cached);
+  EXPECT_EQ(again.plans, 0);
+  EXPECT_EQ(again.status, first.status);
+  EXPECT_EQ(again.detail, first.detail);
+  EXPECT_EQ(again.blockers, first.blockers);
+  const int hits = layer.cache_hits();
+  EXPECT_GE(hits, 1);
+  // Sensed again with a jitter below the quantisation: the same world.
+  w.scene.objects[1].X_WO.translation().x() += 2e-5;
+  w.sim_time += 1;
+  EXPECT_TRUE(layer.PlanPick(w, "t").cached);
+  // A ring can moved away by 5 cm: a new world, planned.
+  w.scene.objects[1].X_WO.translation().x() -= 0.05;
+  const QueryResult moved = layer.PlanPick(w, "t");
+  EXPECT_FALSE(moved.cached);
+  EXPECT_GT(moved.planning_s, 0);
+  // Other arms count too.
+  w.arms["r2"][0] += 0.3;
+  EXPECT_FALSE(layer.PlanPick(w, "t").cached);
 }
 
 }  // namespace

@@ -3,19 +3,14 @@
 #include <gtest/gtest.h>
 
 #include "motion/panda.h"
+#include "test_objects.h"
 #include "mrtmp/common/paths.h"
 #include "mrtmp/common/scene_generator.h"
 
 namespace mrtmp::agents {
 namespace {
 
-SceneObject Can(const std::string& id, double x, double y) {
-  SceneObject o;
-  o.id = id;
-  o.shape = Shape::Cylinder(0.03, 0.12);
-  o.X_WO = MakePose({x, y, 0.81}, 0, 0, 0);
-  return o;
-}
+using test::Can;
 
 // A thin box 0.04 m deep and `width` wide, 0.1 m tall, on the table.
 SceneObject Plank(double width, double x, double y) {

@@ -183,6 +183,9 @@ TEST(TmpSimTest, AClearingTaskWithNoSlotLeftFails) {
   EXPECT_TRUE(out.removed.empty());
   EXPECT_EQ(rig.Status("b1"), ObjectStatus::kOnTable);
   EXPECT_NE(out.reason.find("slot"), std::string::npos) << out.reason;
+  // Each graph asks the same queries of an unchanged world: planned once, then cached.
+  EXPECT_LE(out.stats.motion_attempts, 2);
+  EXPECT_GE(out.stats.cached_queries, out.stats.depth - 1);
 }
 
 // `mrtmp run --objects 30 --seed 2 --num-targets 4`: o24 stands 0.33 m in front of r1,
