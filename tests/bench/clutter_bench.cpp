@@ -16,10 +16,12 @@
 #include <cmath>
 #include <filesystem>
 #include <iostream>
+#include <chrono>
 #include <map>
 
 #include <fmt/format.h>
 #include <CLI/CLI.hpp>
+#include <spdlog/spdlog.h>
 
 #include "bench_run.h"
 #include "bench_stats.h"
@@ -184,8 +186,10 @@ class ClutterBench : public Role {
         }
         agents::FeasibilityOracle oracle(scene);
         std::map<std::string, std::string> infeasible;
+        const auto oracle_start = std::chrono::steady_clock::now();
         for (const auto& id : order) {
           if (static_cast<int>(scene.targets.size()) >= o_.targets) break;
+          spdlog::debug("{}: oracle on {}", tag, id);
           const auto t = oracle.CheckTarget(id);
           if (t.feasible) {
             scene.targets.push_back(id);
@@ -193,6 +197,10 @@ class ClutterBench : public Role {
             infeasible[id] = t.reason;
           }
         }
+        spdlog::info("{}: targets [{}] ({} objects checked by the oracle in {:.1f} s)", tag,
+                     fmt::join(scene.targets, ","), scene.targets.size() + infeasible.size(),
+                     std::chrono::duration<double>(std::chrono::steady_clock::now() - oracle_start)
+                         .count());
         ++d.scenes;
         if (scene.targets.empty()) {
           ++d.no_targets;
@@ -215,7 +223,7 @@ class ClutterBench : public Role {
           runs.push_back(entry);
           continue;
         }
-        const json& r = run.report;
+        json r = run.report;  // a copy: operator[] of a key it lacks gives null
         const int picked = r.value("targets_picked", 0);
         d.picked += picked;
         d.collisions += r.value("collisions", 0);
@@ -229,8 +237,8 @@ class ClutterBench : public Role {
         for (const auto& p : r["processes"]) {
           if (p.value("role", "") != "world" || !p.contains("report") || !p["report"].is_object())
             continue;
-          for (const auto& [id, o] : p["report"].value("objects", json::object()).items())
-            knocked += Number(o, "tilt") > 0.2;
+          const json objects = p["report"].value("objects", json::object());
+          for (const auto& [id, o] : objects.items()) knocked += Number(o, "tilt") > 0.2;
         }
         d.knocked_over += knocked;
         std::vector<std::string> failures;
