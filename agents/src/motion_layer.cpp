@@ -210,9 +210,10 @@ struct MotionLayer::Impl {
 
   // A checker for the world: every object but `exclude` and what this hand holds, the
   // table, the fixtures, and the other arms where they are.
+  // `padding` < 0: the layer's padding now.
   std::unique_ptr<FclChecker> Checker(const MotionLayer& m, const WorldSnapshot& w,
-                                      const std::set<std::string>& exclude,
-                                      bool objects = true) const {
+                                      const std::set<std::string>& exclude, bool objects = true,
+                                      double padding = -1) const {
     Scene s = w.scene;
     // What another hand holds is an obstacle where it is: that arm rests (were it moving,
     // its reservation would keep this one out).
@@ -220,7 +221,7 @@ struct MotionLayer::Impl {
       return !objects || exclude.count(o.id) || o.id == w.held;
     });
     motion::FclCheckerOptions o;
-    o.padding = m.options_.padding;
+    o.padding = padding >= 0 ? padding : m.options_.padding;
     auto c = std::make_unique<FclChecker>(m.model_, m.self_.X_WB, motion::SceneObstacles(s), o);
     for (const auto& r : w.scene.robots) {
       if (r.id == m.self_.id) continue;
@@ -642,6 +643,7 @@ QueryResult MotionLayer::PlanPickUncached(const WorldSnapshot& world, const std:
         mo.held = mo.held_after = object;
         mo.X_TH = g->X_TO;
         mo.held_radius = ShapeRadius(o->shape);
+        mo.padding = options_.padding;
         r.status = QueryStatus::kPlanned;
         r.angle = angle;
         r.family = g->family;
@@ -790,6 +792,7 @@ QueryResult MotionLayer::PlanPlaceUncached(const WorldSnapshot& world, const std
     m.Grip(mo, false, options_.grasp.max_opening, "", options_.settle);
     std::vector<Eigen::VectorXd> up_path = up.path;
     m.Append(mo, up_path, options_.dt);
+    mo.padding = options_.padding;
     r.status = QueryStatus::kPlanned;
     r.slot = name;
     r.planning_s = SecondsSince(t0);
@@ -921,6 +924,7 @@ QueryResult MotionLayer::PlanHomeUncached(const WorldSnapshot& world,
   }
   for (int j : m.arm) r.motion.joint_names.push_back(model_->description().joints[j].name);
   m.Append(r.motion, transit.path, options_.dt);
+  r.motion.padding = options_.padding;
   r.status = QueryStatus::kPlanned;
   return r;
 }
@@ -988,7 +992,9 @@ bool MotionLayer::StillValid(const WorldSnapshot& world, const ArmMotion& motion
     auto it = world.status.find(o.id);
     return o.id == world.held || it == world.status.end() || it->second != ObjectStatus::kHeld;
   });
-  auto c = m.Checker(*this, arms_only, {});
+  // At the padding it was planned with: a pick planned at the fine padding passes the other
+  // arms closer than the normal one would allow.
+  auto c = m.Checker(*this, arms_only, {}, true, motion.padding > 0 ? motion.padding : -1);
   // What the hand carries from the start (a place); a pick's object is in the hand only
   // for its short lift.
   if (!motion.held.empty() && motion.held_after.empty()) {

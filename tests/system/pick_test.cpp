@@ -130,8 +130,11 @@ TEST(PickTest, AChainOfBlockersIsClearedFromTheOutside) {
 
 // Two targets in one ring of blockers in the middle of the table: both arms work there
 // (the reservations make one wait for the other), nothing is moved twice, no collision.
+// The set rule of double counting shares the ring out; the paper's would give both
+// targets to the first robot, whose second task starts once the ring is cleared.
 TEST(PickTest, BothArmsWorkInTheMiddleAndShareTheBlockers) {
-  const PickRunResult r = PickRun("middle_pair.yaml", SideGraspsOnly({}));
+  const PickRunResult r =
+      PickRun("middle_pair.yaml", SideGraspsOnly({"--double-counting", "set"}));
   ExpectPickedCleanly(r, 2);
   std::map<std::string, std::string> moved_by;
   std::set<std::string> pickers;

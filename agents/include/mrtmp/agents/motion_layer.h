@@ -59,6 +59,7 @@ struct ArmMotion {
   Pose X_TH = Pose::Identity();  ///< the held object in the tool frame
   double held_radius = 0;        ///< its bounding radius about its centre
   std::string held_after;        ///< what it holds at the end
+  double padding = 0;            ///< m around the robot it was checked with (0: unknown)
   double duration() const { return t.empty() ? 0.0 : t.back(); }
 };
 
