@@ -64,6 +64,9 @@ double ShapeRadius(const Shape& s) {
   return s.kind == Shape::Kind::kBox ? s.box_size.norm() / 2 : std::hypot(s.radius, s.length / 2);
 }
 
+// m of a planned approach that go straight in at its end.
+constexpr double kFinalApproach = 0.06;
+
 // Turns of the approach from the radial tried when setting an object down (rad).
 constexpr double kPlaceTurns[] = {0.0, 0.6, -0.6, 1.1, -1.1};
 
@@ -140,6 +143,17 @@ std::vector<Eigen::Vector3d> TableSpots(const WorldSnapshot& world, const std::s
   std::vector<Eigen::Vector3d> out;
   for (const auto& [c, p] : spots) out.push_back(p);
   return out;
+}
+
+// The entries `joints` of `arm`, the others (the gripper) of `rest`: a seed from the home
+// pose that keeps the hand as it is.
+Eigen::VectorXd WithJointsOf(const Eigen::VectorXd& arm, const Eigen::VectorXd& rest,
+                             const std::vector<int>& joints) {
+  Eigen::VectorXd q = rest;
+  for (int j : joints) {
+    if (j < arm.size() && j < rest.size()) q[j] = arm[j];
+  }
+  return q;
 }
 
 }  // namespace
@@ -389,14 +403,14 @@ std::vector<std::string> MotionLayer::GraspBlockers(const WorldSnapshot& world,
   return out;
 }
 
-QueryResult MotionLayer::PlanPick(const WorldSnapshot& world, const std::string& object) {
-  const std::string key = object + "|" + Fingerprint(world);
-  QueryResult r = Cached(fmt::format("pick|{}|", options_.padding) + key,
-                         [&] { return PlanPickUncached(world, object); });
+QueryResult MotionLayer::NormalThenFine(const std::string& kind, const std::string& key,
+                                        const std::function<QueryResult()>& plan) {
+  QueryResult r = Cached(fmt::format("{}|{}|", kind, options_.padding) + key, plan);
   if (r.status == QueryStatus::kPlanned || options_.fine_padding <= 0 ||
       options_.fine_padding >= options_.padding)
     return r;
-  // Closer to the neighbours: fingers between objects a few millimetres apart. The dense
+  // Closer to the neighbours: fingers between objects a few millimetres apart, or an arm
+  // that a motion planned so left within the normal padding of something. The dense
   // re-check stays continuous with any padding of at least half its resolution.
   QueryResult fine;
   {
@@ -406,8 +420,7 @@ QueryResult MotionLayer::PlanPick(const WorldSnapshot& world, const std::string&
       ~Restore() { padding = normal; }
     } restore{options_.padding, options_.padding};
     options_.padding = options_.fine_padding;
-    fine = Cached(fmt::format("pick|{}|", options_.padding) + key,
-                  [&] { return PlanPickUncached(world, object); });
+    fine = Cached(fmt::format("{}|{}|", kind, options_.padding) + key, plan);
   }
   if (fine.status != QueryStatus::kPlanned) return r;  // the reasons at the normal padding
   fine.plans += r.plans;
@@ -415,15 +428,21 @@ QueryResult MotionLayer::PlanPick(const WorldSnapshot& world, const std::string&
   return fine;
 }
 
+QueryResult MotionLayer::PlanPick(const WorldSnapshot& world, const std::string& object) {
+  return NormalThenFine("pick", object + "|" + Fingerprint(world),
+                        [&] { return PlanPickUncached(world, object); });
+}
+
 QueryResult MotionLayer::PlanPlace(const WorldSnapshot& world, const std::string& object,
                                    const Pose& X_TO, const std::optional<Eigen::VectorXd>& start,
                                    bool may_set_aside) {
-  std::string key = "place|" + object + "|";
+  std::string key = object + "|";
   Quantised(key, X_TO);
   if (start) Quantised(key, *start, 1e-5);
   key += may_set_aside ? "aside|" : "slots|";
   key += Fingerprint(world);
-  return Cached(key, [&] { return PlanPlaceUncached(world, object, X_TO, start, may_set_aside); });
+  return NormalThenFine(
+      "place", key, [&] { return PlanPlaceUncached(world, object, X_TO, start, may_set_aside); });
 }
 
 std::vector<std::string> MotionLayer::GraspBlockersUncached(const WorldSnapshot& world,
@@ -442,6 +461,7 @@ std::vector<std::string> MotionLayer::GraspBlockersUncached(const WorldSnapshot&
   // belongs to: removing the members of a small set frees that grasp soonest.
   std::map<std::string, std::size_t> rank;
   bool free = false;
+  std::optional<MotionPlanner> line;  // straight approaches against the statics
   // One hand orientation per side angle is enough to know what is in the way there: the
   // turned-over hand is looked at only where the other one reaches nothing.
   std::set<double> side_reached;
@@ -469,16 +489,25 @@ std::vector<std::string> MotionLayer::GraspBlockersUncached(const WorldSnapshot&
         const auto pre = ik.Solve(X_BW * g->X_WPre, at, {}, accept);
         if (pre.status != motion::IkStatus::kSolved) return true;
         std::set<std::string> touched;
-        for (int k = 0; k <= 4; ++k) {
-          const Eigen::VectorXd q = pre.q + (at - pre.q) * (k / 4.0);
+        const auto touches = [&](const Eigen::VectorXd& q) {
           for (const auto& c : all->Collisions(q)) {
             if (movable(c.b)) touched.insert(c.b);
             if (movable(c.a)) touched.insert(c.a);
           }
+        };
+        for (int k = 0; k <= 4; ++k) touches(pre.q + (at - pre.q) * (k / 4.0));
+        if (touched.empty()) {
+          // Free at those states: the approach as a pick makes it, a straight line, must be
+          // free too. Blocked by the arm itself or the statics, this branch is of no use;
+          // what it touches along the line is in the way.
+          if (!line) line.emplace(model_, statics->Clone(), options_.tool_link, options_.planner);
+          const PlanResult approach = line->PlanLinear(pre.q, X_BW * g->X_WG);
+          if (approach.status != PlanStatus::kSolved) return true;
+          for (const auto& q : approach.path) touches(q);
         }
         if (!in_way_at_best || touched.size() < in_way_at_best->size()) in_way_at_best = touched;
         return !touched.empty();  // a free branch: nothing is in this angle's way
-      });
+      }, {WithJointsOf(home_, q0, m.arm)});
       if (!in_way_at_best) {
         spdlog::debug("blockers of {}, {} grasp at {:.2f} rad: no branch reaches it", object,
                       motion::GraspFamilyName(g->family), angle);
@@ -571,7 +600,34 @@ QueryResult MotionLayer::PlanPickUncached(const WorldSnapshot& world, const std:
         }
         any_reachable = true;
         ++r.plans;
-        const PlanResult approach = near.PlanLinear(pre.q, X_BW * g->X_WG);
+        PlanResult approach = near.PlanLinear(pre.q, X_BW * g->X_WG);
+        if (approach.status != PlanStatus::kSolved && options_.short_plan_budget > 0) {
+          // Planned, with the object an obstacle, to where the fingers are about to reach
+          // it; the last stretch straight in (a planned one might sweep the fingers through
+          // the object).
+          const std::string straight = approach.detail;
+          Pose X_WN = g->X_WG;
+          X_WN.translation() -= kFinalApproach * g->X_WG.rotation().col(2);
+          ++r.plans;
+          const PlanResult to_near = far.Plan(
+              PlanRequest{pre.q, std::nullopt, X_BW * X_WN, options_.short_plan_budget});
+          PlanResult in;
+          if (to_near.status == PlanStatus::kSolved) {
+            ++r.plans;
+            in = near.PlanLinear(to_near.path.back(), X_BW * g->X_WG);
+          }
+          if (to_near.status == PlanStatus::kSolved && in.status == PlanStatus::kSolved) {
+            approach = to_near;
+            approach.path.insert(approach.path.end(), in.path.begin() + 1, in.path.end());
+          } else {
+            approach.detail =
+                straight + "; planned: " +
+                (to_near.status != PlanStatus::kSolved
+                     ? std::string(motion::PlanStatusName(to_near.status)) + " " + to_near.detail
+                     : "the last " + std::to_string(static_cast<int>(kFinalApproach * 100)) +
+                           " cm: " + in.detail);
+          }
+        }
         if (approach.status != PlanStatus::kSolved) {
           last = fmt::format("{} approach at {:.2f} rad: {}", family, angle, approach.detail);
           spdlog::debug("pick {} branch {}: {}", object, branches, last);
@@ -650,7 +706,7 @@ QueryResult MotionLayer::PlanPickUncached(const WorldSnapshot& world, const std:
         r.X_TO = g->X_TO;
         planned = true;
         return false;
-      });
+      }, {WithJointsOf(home_, start, m.arm)});
       if (planned) {
         r.planning_s = SecondsSince(t0);
         return r;
@@ -895,10 +951,10 @@ QueryResult MotionLayer::PlanPlaceUncached(const WorldSnapshot& world, const std
 
 QueryResult MotionLayer::PlanHome(const WorldSnapshot& world,
                                   const std::optional<Eigen::VectorXd>& start) {
-  std::string key = "home|";
+  std::string key;
   if (start) Quantised(key, *start, 1e-5);
   key += Fingerprint(world);
-  return Cached(key, [&] { return PlanHomeUncached(world, start); });
+  return NormalThenFine("home", key, [&] { return PlanHomeUncached(world, start); });
 }
 
 QueryResult MotionLayer::PlanHomeUncached(const WorldSnapshot& world,

@@ -319,5 +319,20 @@ TEST(TmpSimTest, ObjectsMillimetresApartArePickedAtTheFinePadding) {
   EXPECT_EQ(rig.Status("c21"), ObjectStatus::kInSafeRegion);
 }
 
+// The clutter bench's layout of 48 objects, seed 2: once c14 is moved, the one grasp of
+// c26 that touches no object has a straight approach that runs r1's hand into its own
+// first link. A grasp counts as free only when its approach line is; so c2, in the way of
+// another grasp, is moved next and c26 is picked (the task had ended with "nothing blocks
+// c26").
+TEST(TmpSimTest, AGraspWhoseApproachTheArmCannotMakeIsNotFree) {
+  Rig rig(LoadScene(std::filesystem::path(MRTMP_SOURCE_DIR) /
+                    "tests/system/scenes/clutter_48_seed_2.yaml"));
+  agents::Task t;
+  t.target = "c26";
+  const auto out = rig.Pick("r1", t);
+  EXPECT_TRUE(out.success) << out.reason;
+  EXPECT_EQ(rig.Status("c26"), ObjectStatus::kInSafeRegion);
+}
+
 }  // namespace
 }  // namespace mrtmp::testing

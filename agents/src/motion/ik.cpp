@@ -150,11 +150,14 @@ std::vector<Eigen::VectorXd> IkSolver::BranchSeeds(const Eigen::VectorXd& start,
 int IkSolver::ForEachSolution(const Pose& X_BT, const Eigen::VectorXd& start, int seeds,
                               const std::function<bool(const Eigen::VectorXd&)>& accept,
                               double min_distance, const IkOptions& options,
-                              const std::function<bool(const Eigen::VectorXd&)>& visit) const {
+                              const std::function<bool(const Eigen::VectorXd&)>& visit,
+                              const std::vector<Eigen::VectorXd>& also) const {
   std::vector<Eigen::VectorXd> found;
   IkOptions one = options;
   one.attempts = 1;  // the seed itself: each seed stands for a branch
-  for (const Eigen::VectorXd& seed : BranchSeeds(start, seeds, 3, options.seed)) {
+  std::vector<Eigen::VectorXd> all = BranchSeeds(start, seeds, 3, options.seed);
+  all.insert(all.begin() + 1, also.begin(), also.end());
+  for (const Eigen::VectorXd& seed : all) {
     const IkResult r = Solve(X_BT, seed, one, accept);
     if (r.status == IkStatus::kOutOfReach) break;
     if (r.status != IkStatus::kSolved) continue;

@@ -116,6 +116,8 @@ struct QueryResult {
 
 /// One arm's geometric queries. Not thread-safe (planners are not).
 ///
+/// A query that finds nothing at `padding` is asked again at `fine_padding`.
+///
 /// Every query is deterministic (seeded IK and planners, made anew per query), so an
 /// identical query against an unchanged world (object poses within 0.1 mm and 1e-4 rad,
 /// statuses, every arm's joints within 1e-5 rad, what the hand holds) is answered from a
@@ -181,6 +183,10 @@ class MotionLayer {
                                const std::optional<Eigen::VectorXd>& start);
   std::vector<std::string> GraspBlockersUncached(const WorldSnapshot& world,
                                                  const std::string& object);
+  // `plan` at the normal padding, and where that finds nothing at the fine one; each
+  // answer cached under `kind`, the padding and `key`.
+  QueryResult NormalThenFine(const std::string& kind, const std::string& key,
+                             const std::function<QueryResult()>& plan);
   // The cached answer of `key`, or plans it with `plan` and keeps it.
   QueryResult Cached(const std::string& key, const std::function<QueryResult()>& plan);
 

@@ -74,11 +74,13 @@ class IkSolver {
                                          const IkOptions& options = {}) const;
   /// The same solutions, found lazily: `visit` gets each as it is found and returns
   /// false to stop the search (so a caller whose first branch works solves no more).
-  /// Returns how many were visited.
+  /// `also` are seeds tried right after `start` (e.g. the arm's home, from wherever it
+  /// is now). Returns how many were visited.
   int ForEachSolution(const Pose& X_BT, const Eigen::VectorXd& start, int seeds,
                       const std::function<bool(const Eigen::VectorXd&)>& accept,
                       double min_distance, const IkOptions& options,
-                      const std::function<bool(const Eigen::VectorXd&)>& visit) const;
+                      const std::function<bool(const Eigen::VectorXd&)>& visit,
+                      const std::vector<Eigen::VectorXd>& also = {}) const;
 
   /// Entries of q the chain moves, root first.
   const std::vector<int>& chain_joints() const { return joints_; }
