@@ -377,6 +377,14 @@ void PrintTable(const nlohmann::json& report, std::ostream& out) {
 }  // namespace
 
 int Launcher::Run(StopSignal& stop) {
+  nlohmann::json reach;
+  if (options_.reach) {
+    reach = options_.reach(scene_);
+    for (const auto& [t, v] : reach.items()) {
+      spdlog::info("reach {}: {}{}", t, v.value("feasible", false) ? "oracle-feasible" : "infeasible",
+                   v.value("feasible", false) ? "" : ": " + v.value("reason", std::string()));
+    }
+  }
   // Domain: the one given, else a free one held for the whole run.
   std::optional<DomainLock> lock;
   if (options_.domain) {
@@ -740,6 +748,18 @@ int Launcher::Run(StopSignal& stop) {
   if (report.value("collisions", 0) > 0 && success) {
     success = false;
     summary += fmt::format("; but {} collision events", report.value("collisions", 0));
+  }
+  if (!reach.is_null()) {
+    report["reach"] = reach;
+    std::vector<std::string> missed;
+    for (const auto& [t, v] : reach.items()) {
+      if (!report["targets"].contains(t)) continue;
+      report["targets"][t]["oracle"] = v;
+      if (v.value("feasible", false) && report["targets"][t].value("status", "") != "picked")
+        missed.push_back(t);
+    }
+    if (!missed.empty())
+      summary += fmt::format("; oracle-feasible but not picked: {}", fmt::join(missed, ", "));
   }
   report["success"] = success && code == kExitOk;
   report["summary"] = summary;

@@ -118,6 +118,22 @@ class CheckScene : public mrtmp::Role {
   bool reach_ = false;
 };
 
+// The feasibility oracle's verdicts for each target of `scene`, as a run's report keeps
+// them.
+nlohmann::json ReachOf(const mrtmp::Scene& scene) {
+  mrtmp::agents::FeasibilityOracle oracle(scene);
+  nlohmann::json out = nlohmann::json::object();
+  for (const auto& t : oracle.CheckTargets()) {
+    nlohmann::json robots = nlohmann::json::object();
+    for (const auto& v : t.robots) {
+      robots[v.robot] = {{"feasible", v.feasible}, {"reason", v.reason}, {"slot", v.slot},
+                         {"angle", v.angle}};
+    }
+    out[t.target] = {{"feasible", t.feasible}, {"reason", t.reason}, {"robots", robots}};
+  }
+  return out;
+}
+
 // `mrtmp deploy units`: a directory per host with its units, profile and install script.
 class WriteUnits : public mrtmp::Role {
  public:
@@ -195,6 +211,7 @@ int main(int argc, char** argv) {
   CLI::App* generate_cmd = nullptr;
   CLI::App* check_cmd = nullptr;
   bool check_reach = false;
+  bool run_reach = false;
   CLI::App* add_cmd = nullptr;
   CLI::App* units_cmd = nullptr;
   CLI::App* view_cmd = nullptr;
@@ -287,6 +304,10 @@ int main(int argc, char** argv) {
         run_cmd->add_option("--launch-prefix", prefixes,
                             "ROLE=COMMAND: start ROLE (world, allocator or a robot id) under "
                             "COMMAND, e.g. r1='ip netns exec h2' (repeatable)");
+        run_cmd->add_flag("--reach", run_reach,
+                          "first ask the feasibility oracle whether each target can be picked and "
+                          "delivered with every other movable object removed; the report and "
+                          "the summary then say which failed targets were feasible");
         run_cmd->add_flag("--secure", run.secure,
                           "DDS-Security for every role: each authenticates with its own "
                           "certificate and may publish only its own topics; the material is "
@@ -392,6 +413,7 @@ int main(int argc, char** argv) {
         for (const auto& r : restart) {
           if (r != "none") run.restart.push_back(r);
         }
+        if (run_reach) run.reach = ReachOf;
         return std::make_unique<mrtmp::deploy::Launcher>(common, run);
       });
 }

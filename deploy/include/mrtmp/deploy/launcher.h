@@ -5,10 +5,13 @@
 /// robot as child processes, streams their logs, waits for the run to end, and merges
 /// their reports into one.
 
+#include <functional>
 #include <map>
 #include <optional>
 #include <string>
 #include <vector>
+
+#include <nlohmann/json.hpp>
 
 #include "mrtmp/common/process.h"
 #include "mrtmp/common/scene.h"
@@ -40,6 +43,11 @@ struct RunOptions {
   std::string allocation = "greedy";  ///< --allocation, passed to the allocator
   bool split_subtasks = false;        ///< --split-subtasks, passed to the allocator
   std::string double_counting = "paper";  ///< --double-counting, passed to the allocator
+  /// --reach: the feasibility oracle's verdicts, target id -> {feasible, reason, robots},
+  /// for the resolved scene before the roles start. Each target of the report then says
+  /// whether it was oracle-feasible (`oracle`), and the summary marks a failed target that
+  /// was. Empty: not asked. (The `mrtmp` command sets it; the launcher knows no planner.)
+  std::function<nlohmann::json(const Scene&)> reach;
   /// --secure: DDS-Security for every role. The material is the common option --security
   /// DIR when given (identities missing there are added if DIR holds the CA keys), else
   /// made for the run in <run dir>/security by deploy/security/make-security.sh.
