@@ -817,8 +817,42 @@ QueryResult MotionLayer::PlanPlaceUncached(const WorldSnapshot& world, const std
       ++r.plans;
       PlanResult up = away.PlanLinear(open, X_BW * p.X_WPre);
       if (up.status != PlanStatus::kSolved) {
-        last = fmt::format("backing off from {}: {}", name, up.detail);
-        continue;
+        // Else straight back along the approach, out from around the object; else back
+        // as far as the fingers clear it, then planned up, the object an obstacle now.
+        const std::string straight = up.detail;
+        const Eigen::Vector3d approach = p.X_WG.rotation().col(2);
+        Pose X_WBack = p.X_WG;
+        X_WBack.translation() -= options_.grasp.pregrasp_distance * approach;
+        ++r.plans;
+        up = away.PlanLinear(open, X_BW * X_WBack);
+        if (up.status != PlanStatus::kSolved && options_.short_plan_budget > 0) {
+          Pose X_WOut = p.X_WG;
+          X_WOut.translation() -= kFinalApproach * approach;
+          ++r.plans;
+          PlanResult out = away.PlanLinear(open, X_BW * X_WOut);
+          if (out.status == PlanStatus::kSolved) {
+            WorldSnapshot placed = world;
+            placed.held.clear();
+            placed.status[object] = ObjectStatus::kInSafeRegion;
+            for (auto& other : placed.scene.objects) {
+              if (other.id == object) other.X_WO = p.X_WG * X_TO;
+            }
+            MotionPlanner around(model_, m.Checker(*this, placed, {}), options_.tool_link,
+                                 options_.planner);
+            ++r.plans;
+            const PlanResult rest = around.Plan(PlanRequest{
+                out.path.back(), std::nullopt, X_BW * p.X_WPre, options_.short_plan_budget});
+            if (rest.status == PlanStatus::kSolved) {
+              up = out;
+              up.path.insert(up.path.end(), rest.path.begin() + 1, rest.path.end());
+            }
+          }
+        }
+        if (up.status != PlanStatus::kSolved) {
+          last = fmt::format("backing off from {}: {}; straight back: {}", name, straight,
+                             up.detail);
+          continue;
+        }
       }
       down_ok = std::move(down);
       up_ok = std::move(up);
