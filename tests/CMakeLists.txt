@@ -52,9 +52,9 @@ add_dependencies(mrtmp-bench-clutter mrtmp mrtmp-world mrtmp-allocator mrtmp-age
 # oracle-feasible target is picked with zero collisions; the full table runs by hand.
 add_test(NAME clutter_bench_subset
   COMMAND ${PROJECT_SOURCE_DIR}/deploy/run-isolated.sh $<TARGET_FILE:mrtmp-bench-clutter>
-          --densities 32,64 --seeds 4 --require-all --out ${CMAKE_CURRENT_BINARY_DIR}/clutter_bench
+          --densities 32,64 --seeds 4 --require-all --timeout 400 --out ${CMAKE_CURRENT_BINARY_DIR}/clutter_bench
           --json ${CMAKE_CURRENT_BINARY_DIR}/clutter_bench.json)
-set_tests_properties(clutter_bench_subset PROPERTIES TIMEOUT 600 COST 100 LABELS "slow;bench")
+set_tests_properties(clutter_bench_subset PROPERTIES TIMEOUT 900 COST 100 LABELS "slow;bench")
 
 # The AND/OR search benchmark runs (a short smoke run; the table in the README is by hand).
 add_test(NAME andor_bench_runs COMMAND mrtmp-bench-andor --repetitions 20)

@@ -46,7 +46,10 @@ WorldSnapshot FeasibilityOracle::Alone(const std::string& object) const {
     return o.id != object && w.scene.TableUnder(o.X_WO.translation().head<2>()) != nullptr;
   });
   w.scene.targets = {object};
-  for (const auto& o : w.scene.objects) w.status[o.id] = ObjectStatus::kOnTable;
+  for (const auto& o : w.scene.objects) {
+    const bool on_table = w.scene.TableUnder(o.X_WO.translation().head<2>()) != nullptr;
+    w.status[o.id] = on_table ? ObjectStatus::kOnTable : ObjectStatus::kInSafeRegion;
+  }
   for (const auto& r : scene_.robots) {
     const RobotModel& model = *models_.at(r.id);
     Eigen::VectorXd q = Eigen::VectorXd::Zero(model.num_q());

@@ -378,6 +378,9 @@ QueryResult MotionLayer::Cached(const std::string& key, const std::function<Quer
     return r;
   }
   QueryResult r = plan();
+  // A failure a planning time limit may have caused (a busy machine) is not the world's
+  // answer: asked again, it is planned again.
+  if (r.status != QueryStatus::kPlanned && r.timed_out) return r;
   if (cache_.size() >= kCacheEntries) cache_.clear();
   cache_.emplace(key, r);
   return r;
@@ -422,7 +425,14 @@ QueryResult MotionLayer::NormalThenFine(const std::string& kind, const std::stri
     options_.padding = options_.fine_padding;
     fine = Cached(fmt::format("{}|{}|", kind, options_.padding) + key, plan);
   }
-  if (fine.status != QueryStatus::kPlanned) return r;  // the reasons at the normal padding
+  if (fine.status != QueryStatus::kPlanned) {
+    // The reasons at the normal padding; the cost of both.
+    r.plans += fine.plans;
+    r.planning_s += fine.planning_s;
+    r.cached = r.cached && fine.cached;
+    r.timed_out = r.timed_out || fine.timed_out;
+    return r;
+  }
   fine.plans += r.plans;
   fine.planning_s += r.planning_s;
   return fine;
@@ -611,6 +621,7 @@ QueryResult MotionLayer::PlanPickUncached(const WorldSnapshot& world, const std:
           ++r.plans;
           const PlanResult to_near = far.Plan(
               PlanRequest{pre.q, std::nullopt, X_BW * X_WN, options_.short_plan_budget});
+          r.timed_out = r.timed_out || to_near.status == PlanStatus::kTimedOut;
           PlanResult in;
           if (to_near.status == PlanStatus::kSolved) {
             ++r.plans;
@@ -652,7 +663,8 @@ QueryResult MotionLayer::PlanPickUncached(const WorldSnapshot& world, const std:
         lifts[3].translation() += (2.0 / 3.0) * down;
         PlanResult lift;
         std::vector<std::string> lift_failures;
-        for (int planned_lift = 0; planned_lift < 2 && lift.status != PlanStatus::kSolved;
+        const int lift_rounds = options_.short_plan_budget > 0 ? 2 : 1;  // straight, planned
+        for (int planned_lift = 0; planned_lift < lift_rounds && lift.status != PlanStatus::kSolved;
              ++planned_lift) {
           for (const Pose& X_WL : lifts) {
             ++r.plans;
@@ -660,12 +672,12 @@ QueryResult MotionLayer::PlanPickUncached(const WorldSnapshot& world, const std:
                        ? lifting.PlanLinear(approach.path.back(), X_BW * X_WL)
                        : lifting.Plan(PlanRequest{approach.path.back(), std::nullopt, X_BW * X_WL,
                                                   options_.short_plan_budget});
+            r.timed_out = r.timed_out || lift.status == PlanStatus::kTimedOut;
             if (lift.status == PlanStatus::kSolved) break;
             lift_failures.push_back(
                 (planned_lift == 0 ? "" : std::string("planned: ") +
                                               motion::PlanStatusName(lift.status) + " ") +
                 lift.detail);
-            if (planned_lift == 1 && options_.short_plan_budget <= 0) break;
           }
         }
         if (lift.status != PlanStatus::kSolved) {
@@ -684,6 +696,7 @@ QueryResult MotionLayer::PlanPickUncached(const WorldSnapshot& world, const std:
         ++r.plans;
         const PlanResult transit =
             far.Plan(PlanRequest{start, pre.q, std::nullopt, options_.plan_budget});
+        r.timed_out = r.timed_out || transit.status == PlanStatus::kTimedOut;
         if (transit.status != PlanStatus::kSolved) {
           last = fmt::format("transit to the {} pre-grasp at {:.2f} rad: {} {}", family, angle,
                              motion::PlanStatusName(transit.status), transit.detail);
@@ -842,6 +855,7 @@ QueryResult MotionLayer::PlanPlaceUncached(const WorldSnapshot& world, const std
             ++r.plans;
             const PlanResult rest = around.Plan(PlanRequest{
                 out.path.back(), std::nullopt, X_BW * p.X_WPre, options_.short_plan_budget});
+            r.timed_out = r.timed_out || rest.status == PlanStatus::kTimedOut;
             if (rest.status == PlanStatus::kSolved) {
               up = out;
               up.path.insert(up.path.end(), rest.path.begin() + 1, rest.path.end());
@@ -867,6 +881,7 @@ QueryResult MotionLayer::PlanPlaceUncached(const WorldSnapshot& world, const std
     ++r.plans;
     const PlanResult transit =
         carry.Plan(PlanRequest{q0, down.path.front(), std::nullopt, options_.plan_budget});
+    r.timed_out = r.timed_out || transit.status == PlanStatus::kTimedOut;
     if (transit.status != PlanStatus::kSolved) {
       last = fmt::format("carrying to {}: {} {}", name, motion::PlanStatusName(transit.status),
                          transit.detail);
@@ -1007,6 +1022,7 @@ QueryResult MotionLayer::PlanHomeUncached(const WorldSnapshot& world,
   MotionPlanner p(model_, m.Checker(*this, world, {}), options_.tool_link, options_.planner);
   ++r.plans;
   const PlanResult transit = p.Plan(PlanRequest{q0, goal, std::nullopt, options_.plan_budget});
+  r.timed_out = transit.status == PlanStatus::kTimedOut;
   r.planning_s = SecondsSince(t0);
   if (transit.status != PlanStatus::kSolved) {
     r.detail = fmt::format("home: {} {}", motion::PlanStatusName(transit.status), transit.detail);
@@ -1084,17 +1100,20 @@ bool MotionLayer::StillValid(const WorldSnapshot& world, const ArmMotion& motion
   });
   // At the padding it was planned with: a pick planned at the fine padding passes the other
   // arms closer than the normal one would allow.
-  auto c = m.Checker(*this, arms_only, {}, true, motion.padding > 0 ? motion.padding : -1);
+  const double padding = motion.padding > 0 ? motion.padding : options_.padding;
+  auto c = m.Checker(*this, arms_only, {}, true, padding);
   // What the hand carries from the start (a place); a pick's object is in the hand only
   // for its short lift.
   if (!motion.held.empty() && motion.held_after.empty()) {
     if (const SceneObject* o = world.scene.FindObject(motion.held)) {
-      c->Attach(motion.held, Shrunk(o->shape, options_.padding), options_.tool_link, motion.X_TH,
+      c->Attach(motion.held, Shrunk(o->shape, padding), options_.tool_link, motion.X_TH,
                 m.touching);
     }
   }
   for (std::size_t k = 1; k < motion.path.size(); ++k) {
-    if (!c->IsMotionValidWithin(motion.path[k - 1], motion.path[k], 0.01)) return false;
+    // States no farther apart than twice the padding: continuous against the other arms.
+    if (!c->IsMotionValidWithin(motion.path[k - 1], motion.path[k], std::min(0.01, 2 * padding)))
+      return false;
   }
   return true;
 }

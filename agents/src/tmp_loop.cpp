@@ -179,9 +179,12 @@ TaskOutcome TaskRunner::RunTask(const Task& task, const Progress& progress, Unti
   // others: a wider one would offer nothing new.
   bool search_exhausted = false;
   std::vector<std::string> last_candidates;
+  // Graphs in a row whose walk was exhausted and in which nothing was feasible.
+  int exhausted_dead_ends = 0;
   // What this robot may remove now, and the graph for it.
   const auto augment = [&](const std::string& reason) {
     const auto t0 = Clock::now();
+    search_exhausted = false;
     const WorldSnapshot w = world_.Sense();
     std::vector<std::string> candidates;
     const auto moves = [&](const std::string& id) {
@@ -360,10 +363,19 @@ TaskOutcome TaskRunner::RunTask(const Task& task, const Progress& progress, Unti
         return out;
       };
       // Every object that blocks the target, directly or through others, was offered and
-      // none can be moved, in a graph sensed anew after a dead end (another arm in the way
-      // may have left since): no movable object would change the outcome.
-      if (task.kind == Task::Kind::kPick && search_exhausted && dead_ends >= 1 &&
-          static_cast<int>(last_candidates.size()) < options_.max_candidates * (1 + dead_ends)) {
+      // none can be moved, twice, the world sensed again a second later (another arm in
+      // the way may have left): no movable object would change the outcome.
+      const bool exhausted =
+          task.kind == Task::Kind::kPick && search_exhausted &&
+          static_cast<int>(last_candidates.size()) < options_.max_candidates * (1 + dead_ends);
+      exhausted_dead_ends = exhausted ? exhausted_dead_ends + 1 : 0;
+      if (exhausted && exhausted_dead_ends == 1) {
+        ++dead_ends;
+        if (!world_.Wait(1.0)) continue;
+        augment("no hyper-arc was feasible; the world sensed again");
+        continue;
+      }
+      if (exhausted) {
         const std::string what =
             last_candidates.empty()
                 ? fmt::format("nothing blocks {}", task.target)
@@ -460,7 +472,7 @@ TaskOutcome TaskRunner::RunTask(const Task& task, const Progress& progress, Unti
     // failing ends in dead ends instead of looping).
     const bool placed = std::any_of(arc.actions.begin(), arc.actions.end(),
                                     [](const task::Action& a) { return a.name == "place"; });
-    if (placed || world_.Sense().held != held_before) dead_ends = 0;
+    if (placed || world_.Sense().held != held_before) dead_ends = exhausted_dead_ends = 0;
     for (const auto& a : arc.actions) {
       if (a.name == "place" && a.args[0] != task.target) {
         out.removed.push_back(a.args[0]);

@@ -120,8 +120,10 @@ class CheckScene : public mrtmp::Role {
 
 // The feasibility oracle's verdicts for each target of `scene`, as a run's report keeps
 // them.
-nlohmann::json ReachOf(const mrtmp::Scene& scene) {
-  mrtmp::agents::FeasibilityOracle oracle(scene);
+nlohmann::json ReachOf(const mrtmp::Scene& scene, mrtmp::motion::GraspSet grasps) {
+  mrtmp::agents::MotionLayerOptions options;
+  options.grasps = grasps;
+  mrtmp::agents::FeasibilityOracle oracle(scene, options);
   nlohmann::json out = nlohmann::json::object();
   for (const auto& t : oracle.CheckTargets()) {
     nlohmann::json robots = nlohmann::json::object();
@@ -413,7 +415,12 @@ int main(int argc, char** argv) {
         for (const auto& r : restart) {
           if (r != "none") run.restart.push_back(r);
         }
-        if (run_reach) run.reach = ReachOf;
+        if (run_reach) {
+          // The agents' grasp families: what they may pick is what the oracle asks about.
+          const auto grasps =
+              run.grasps == "side" ? mrtmp::motion::GraspSet::kSide : mrtmp::motion::GraspSet::kAll;
+          run.reach = [grasps](const mrtmp::Scene& s) { return ReachOf(s, grasps); };
+        }
         return std::make_unique<mrtmp::deploy::Launcher>(common, run);
       });
 }

@@ -286,7 +286,9 @@ class ClutterBench : public Role {
     bool all = true;
     json table = json::array();
     for (const auto& [n, d] : by) {
-      all = all && d.picked == d.feasible && d.collisions == 0;
+      // Nothing to check is no pass: a scene without an oracle-feasible target fails it.
+      all = all && d.picked == d.feasible && d.collisions == 0 && d.no_targets == 0 &&
+            d.runs_failed == 0 && d.feasible > 0;
       std::cout << fmt::format("{:>7} {:>6} {:>16} {:>11} {:>12} {:>13} {:>13.0f} {:>12.1f} {:>10}\n",
                                n, d.scenes, fmt::format("{}/{}", d.picked, d.feasible),
                                d.collisions, d.rearranged, d.knocked_over,

@@ -78,9 +78,10 @@ struct MotionLayerOptions {
   int ik_branches = 3;    ///< IK solutions per grasp pose, on distinct branches of the arm
   int ik_seeds = 12;      ///< seeds spread over the branches to find them (IkSolver::Solutions)
   double padding = 0.005;       ///< m around the robot in every check
-  /// m around the robot for a pick that finds nothing at `padding`: the fingers between
-  /// neighbours a few millimetres apart. At least half the planner's check resolution, so
-  /// that motions stay collision-free between the checked states. 0: no second try.
+  /// m around the robot for a query (pick, place, home) that finds nothing at `padding`:
+  /// the fingers between neighbours a few millimetres apart; GraspBlockers judges at it.
+  /// At least half the planner's check resolution, so that motions stay collision-free
+  /// between the checked states. 0: no second try.
   double fine_padding = 0.003;
   double velocity_scale = 0.5;  ///< share of the joint velocity limits executed
   double acceleration_scale = 0.3;
@@ -112,17 +113,20 @@ struct QueryResult {
   /// Answered from the query cache: the same query against the same world was planned
   /// before (plans and planning_s are then 0).
   bool cached = false;
+  /// A plan of it ran out of its time budget: a failure then is not cached.
+  bool timed_out = false;
 };
 
 /// One arm's geometric queries. Not thread-safe (planners are not).
 ///
 /// A query that finds nothing at `padding` is asked again at `fine_padding`.
 ///
-/// Every query is deterministic (seeded IK and planners, made anew per query), so an
-/// identical query against an unchanged world (object poses within 0.1 mm and 1e-4 rad,
-/// statuses, every arm's joints within 1e-5 rad, what the hand holds) is answered from a
-/// cache instead of being planned again: a task planner that asks again in a new graph
-/// gets the same answer at no cost (issue: no repeated identical query).
+/// Queries are deterministic (seeded IK and planners, made anew per query) up to the
+/// planners' time budgets. So an identical query against an unchanged world (object
+/// poses rounded to 0.1 mm and 1e-4, statuses, every arm's joints rounded to 1e-5 rad,
+/// what the hand holds) is answered from a cache instead of being planned again, except
+/// a failure in which a plan ran out of time: a task planner that asks again in a new
+/// graph gets the same answer at no cost.
 class MotionLayer {
  public:
   /// The arm `self` of the scene; the other arms of a snapshot are avoided as `model`s
@@ -146,10 +150,13 @@ class MotionLayer {
   QueryResult PlanHome(const WorldSnapshot& world,
                        const std::optional<Eigen::VectorXd>& start = std::nullopt);
 
-  /// What stands in the way of grasping `object`: for each grasp angle whose grasp and
-  /// pre-grasp the arm reaches ignoring the objects, the objects the arm touches there.
-  /// Every such object, those of the smallest sets first, then nearest the robot. Empty
-  /// when some grasp is free, or none is reachable.
+  /// What stands in the way of grasping `object`: for each grasp (every family the
+  /// options allow) whose grasp and pre-grasp the arm reaches ignoring the objects, on up
+  /// to `ik_branches` branches, the objects the arm touches there and between them (and,
+  /// where that touches nothing, along the straight approach, which must be free of the
+  /// arm itself and the statics); the smallest set over the branches. Judged at the fine
+  /// padding. Every such object, those of the smallest sets first, then nearest the
+  /// robot. Empty when some grasp is free, or none is reachable.
   std::vector<std::string> GraspBlockers(const WorldSnapshot& world, const std::string& object);
 
   /// Axis-aligned boxes (W) that together hold everything the arm (and what it holds)
