@@ -143,7 +143,18 @@ Row RunScenario(const Scenario& sc, const Options& o, const std::string& dir) {
                                    "--time-scale",
                                    fmt::format("{}", o.time_scale),
                                    "--timeout",
-                                   fmt::format("{}", o.timeout)};
+                                   fmt::format("{}", o.timeout),
+                                   // As every scenario is laid out: one target per robot
+                                   // (the paper's rule gives both targets of middle_pair to
+                                   // the first robot), and side grasps, so that the fault
+                                   // hits r1 moving a blocker (from above it would take its
+                                   // target at once, and a target in the hand of an agent
+                                   // that dies is not allocated again: see README, "Known
+                                   // problems").
+                                   "--double-counting",
+                                   "set",
+                                   "--grasps",
+                                   "side"};
   args.insert(args.end(), sc.run_args.begin(), sc.run_args.end());
   std::ostringstream log;
   // Host 1: the world, the allocator and the discovery server; host 2: r1; host 3: r2.
