@@ -64,6 +64,22 @@ double ShapeRadius(const Shape& s) {
   return s.kind == Shape::Kind::kBox ? s.box_size.norm() / 2 : std::hypot(s.radius, s.length / 2);
 }
 
+// Sets a padding for a scope and puts the one before back when it ends (an exception
+// included).
+class PaddingOverride {
+ public:
+  PaddingOverride(double& padding, double value) : padding_(padding), before_(padding) {
+    padding_ = value;
+  }
+  ~PaddingOverride() { padding_ = before_; }
+  PaddingOverride(const PaddingOverride&) = delete;
+  PaddingOverride& operator=(const PaddingOverride&) = delete;
+
+ private:
+  double& padding_;
+  double before_;
+};
+
 // m of a planned approach that go straight in at its end.
 constexpr double kFinalApproach = 0.06;
 
@@ -389,12 +405,9 @@ QueryResult MotionLayer::Cached(const std::string& key, const std::function<Quer
 std::vector<std::string> MotionLayer::GraspBlockers(const WorldSnapshot& world,
                                                     const std::string& object) {
   // At the fine padding a pick may fall back to: what must move, not what might be close.
-  struct Restore {
-    double& padding;
-    double normal;
-    ~Restore() { padding = normal; }
-  } restore{options_.padding, options_.padding};
-  if (options_.fine_padding > 0) options_.padding = std::min(options_.padding, options_.fine_padding);
+  const PaddingOverride at_fine(options_.padding, options_.fine_padding > 0
+                                                   ? std::min(options_.padding, options_.fine_padding)
+                                                   : options_.padding);
   const std::string key = fmt::format("{}|{}|", options_.padding, object) + Fingerprint(world);
   if (auto it = blockers_cache_.find(key); it != blockers_cache_.end()) {
     ++cache_hits_;
@@ -417,12 +430,7 @@ QueryResult MotionLayer::NormalThenFine(const std::string& kind, const std::stri
   // re-check stays continuous with any padding of at least half its resolution.
   QueryResult fine;
   {
-    struct Restore {
-      double& padding;
-      double normal;
-      ~Restore() { padding = normal; }
-    } restore{options_.padding, options_.padding};
-    options_.padding = options_.fine_padding;
+    const PaddingOverride at_fine(options_.padding, options_.fine_padding);
     fine = Cached(fmt::format("{}|{}|", kind, options_.padding) + key, plan);
   }
   if (fine.status != QueryStatus::kPlanned) {

@@ -304,19 +304,23 @@ TEST(TmpSimTest, ATargetWhoseBlockersCannotBeMovedFailsSayingSo) {
   EXPECT_EQ(rig.Status("t1"), ObjectStatus::kOnTable);
 }
 
+// `robot` picks `target` of tests/system/scenes/`scene` into a safe region, no collision.
+void ExpectPicked(const std::string& scene, const std::string& robot, const std::string& target) {
+  Rig rig(LoadScene(std::filesystem::path(MRTMP_SOURCE_DIR) / "tests/system/scenes" / scene));
+  agents::Task t;
+  t.target = target;
+  const auto out = rig.Pick(robot, t);
+  EXPECT_TRUE(out.success) << out.reason;
+  EXPECT_EQ(rig.Status(target), ObjectStatus::kInSafeRegion);
+}
+
 // The clutter bench's layout of 32 objects, seed 4: c11 stands between r1 and c21, 2.7 cm
 // from it; at the normal 5 mm padding every grasp of either touches the other, and the
 // task gave up. Picks fall back to the fine padding (3 mm, still continuous under the
 // 2 mm re-check) and what blocks is judged at it: c11 and the others are moved, and c21
 // is picked, with no collision.
 TEST(TmpSimTest, ObjectsMillimetresApartArePickedAtTheFinePadding) {
-  Rig rig(LoadScene(std::filesystem::path(MRTMP_SOURCE_DIR) /
-                    "tests/system/scenes/clutter_32_seed_4.yaml"));
-  agents::Task t;
-  t.target = "c21";
-  const auto out = rig.Pick("r1", t);
-  EXPECT_TRUE(out.success) << out.reason;
-  EXPECT_EQ(rig.Status("c21"), ObjectStatus::kInSafeRegion);
+  ExpectPicked("clutter_32_seed_4.yaml", "r1", "c21");
 }
 
 // The clutter bench's layout of 48 objects, seed 2: once c14 is moved, the one grasp of
@@ -325,13 +329,7 @@ TEST(TmpSimTest, ObjectsMillimetresApartArePickedAtTheFinePadding) {
 // another grasp, is moved next and c26 is picked (the task had ended with "nothing blocks
 // c26").
 TEST(TmpSimTest, AGraspWhoseApproachTheArmCannotMakeIsNotFree) {
-  Rig rig(LoadScene(std::filesystem::path(MRTMP_SOURCE_DIR) /
-                    "tests/system/scenes/clutter_48_seed_2.yaml"));
-  agents::Task t;
-  t.target = "c26";
-  const auto out = rig.Pick("r1", t);
-  EXPECT_TRUE(out.success) << out.reason;
-  EXPECT_EQ(rig.Status("c26"), ObjectStatus::kInSafeRegion);
+  ExpectPicked("clutter_48_seed_2.yaml", "r1", "c26");
 }
 
 }  // namespace
