@@ -175,8 +175,8 @@ TaskOutcome TaskRunner::RunTask(const Task& task, const Progress& progress, Unti
   };
 
   int dead_ends = 0;  // graphs in a row in which nothing was feasible
-  // The last augment looked into every object that blocks the target, directly or through
-  // others: a wider one would offer nothing new.
+  // The last augment looked into and offered every object that blocks the target,
+  // directly or through others: a wider one would offer nothing new.
   bool search_exhausted = false;
   std::vector<std::string> last_candidates;
   // Graphs in a row whose walk was exhausted and in which nothing was feasible.
@@ -220,11 +220,12 @@ TaskOutcome TaskRunner::RunTask(const Task& task, const Progress& progress, Unti
           queue.push_back(b);
         }
       }
-      search_exhausted = queue.empty();
-      for (const auto* part : {&free_ones, &blocked_ones}) {
-        if (part == &blocked_ones) candidates.insert(candidates.end(), queue.begin(), queue.end());
-        candidates.insert(candidates.end(), part->begin(), part->end());
-      }
+      candidates.insert(candidates.end(), free_ones.begin(), free_ones.end());
+      candidates.insert(candidates.end(), queue.begin(), queue.end());
+      candidates.insert(candidates.end(), blocked_ones.begin(), blocked_ones.end());
+      // Everything looked into, and all of it offered.
+      search_exhausted =
+          queue.empty() && static_cast<int>(candidates.size()) < max_candidates;
       if (static_cast<int>(candidates.size()) > max_candidates) candidates.resize(max_candidates);
     }
     last_candidates = candidates;
@@ -365,9 +366,7 @@ TaskOutcome TaskRunner::RunTask(const Task& task, const Progress& progress, Unti
       // Every object that blocks the target, directly or through others, was offered and
       // none can be moved, twice, the world sensed again a second later (another arm in
       // the way may have left): no movable object would change the outcome.
-      const bool exhausted =
-          task.kind == Task::Kind::kPick && search_exhausted &&
-          static_cast<int>(last_candidates.size()) < options_.max_candidates * (1 + dead_ends);
+      const bool exhausted = task.kind == Task::Kind::kPick && search_exhausted;
       exhausted_dead_ends = exhausted ? exhausted_dead_ends + 1 : 0;
       if (exhausted && exhausted_dead_ends == 1) {
         ++dead_ends;
