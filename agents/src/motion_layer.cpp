@@ -202,10 +202,6 @@ std::vector<motion::Grasp> MotionLayer::Grasps(const SceneObject& o,
     }
     out.push_back(*g);
   }
-  if (out.empty() && why_none && why_none->empty()) {
-    const auto g = motion::MakeTopGrasp(o, self_.X_WB, 0, options_.grasp);
-    if (!g) *why_none = g.error();
-  }
   return out;
 }
 
@@ -487,59 +483,57 @@ std::vector<std::string> MotionLayer::GraspBlockersUncached(const WorldSnapshot&
     const motion::Grasp* g = &grasp;
     const bool side = g->family == motion::GraspFamily::kSide;
     if (side && g->flipped && side_reached.count(g->angle)) continue;
-    {
-      const double angle = g->angle;
-      const auto accept = [&](const Eigen::VectorXd& q) { return statics->IsStateValid(q); };
-      // Only what stands on the table can be moved out of the way (an object in a safe
-      // region or in another hand is an obstacle, not a blocker).
-      const auto movable = [&](const std::string& id) {
-        auto it = world.status.find(id);
-        return world.scene.FindObject(id) &&
-               (it == world.status.end() || it->second == ObjectStatus::kOnTable);
-      };
-      // On each branch of the arm that reaches the grasp, the objects its grasp, pre-grasp
-      // and the states between them touch; the angle's set is the smallest.
-      std::optional<std::set<std::string>> in_way_at_best;
-      int branches = 0;
-      ik.ForEachSolution(X_BW * g->X_WG, q0, options_.ik_seeds, accept, 0.3, {},
-                         [&](const Eigen::VectorXd& at) {
-        if (++branches > options_.ik_branches) return false;
-        const auto pre = ik.Solve(X_BW * g->X_WPre, at, {}, accept);
-        if (pre.status != motion::IkStatus::kSolved) return true;
-        std::set<std::string> touched;
-        const auto touches = [&](const Eigen::VectorXd& q) {
-          for (const auto& c : all->Collisions(q)) {
-            if (movable(c.b)) touched.insert(c.b);
-            if (movable(c.a)) touched.insert(c.a);
-          }
-        };
-        for (int k = 0; k <= 4; ++k) touches(pre.q + (at - pre.q) * (k / 4.0));
-        if (touched.empty()) {
-          // Free at those states: the approach as a pick makes it, a straight line, must be
-          // free too. Blocked by the arm itself or the statics, this branch is of no use;
-          // what it touches along the line is in the way.
-          if (!line) line.emplace(model_, statics->Clone(), options_.tool_link, options_.planner);
-          const PlanResult approach = line->PlanLinear(pre.q, X_BW * g->X_WG);
-          if (approach.status != PlanStatus::kSolved) return true;
-          for (const auto& q : approach.path) touches(q);
+    const double angle = g->angle;
+    const auto accept = [&](const Eigen::VectorXd& q) { return statics->IsStateValid(q); };
+    // Only what stands on the table can be moved out of the way (an object in a safe
+    // region or in another hand is an obstacle, not a blocker).
+    const auto movable = [&](const std::string& id) {
+      auto it = world.status.find(id);
+      return world.scene.FindObject(id) &&
+             (it == world.status.end() || it->second == ObjectStatus::kOnTable);
+    };
+    // On each branch of the arm that reaches the grasp, the objects its grasp, pre-grasp
+    // and the states between them touch; the angle's set is the smallest.
+    std::optional<std::set<std::string>> in_way_at_best;
+    int branches = 0;
+    ik.ForEachSolution(X_BW * g->X_WG, q0, options_.ik_seeds, accept, 0.3, {},
+                       [&](const Eigen::VectorXd& at) {
+      if (++branches > options_.ik_branches) return false;
+      const auto pre = ik.Solve(X_BW * g->X_WPre, at, {}, accept);
+      if (pre.status != motion::IkStatus::kSolved) return true;
+      std::set<std::string> touched;
+      const auto touches = [&](const Eigen::VectorXd& q) {
+        for (const auto& c : all->Collisions(q)) {
+          if (movable(c.b)) touched.insert(c.b);
+          if (movable(c.a)) touched.insert(c.a);
         }
-        if (!in_way_at_best || touched.size() < in_way_at_best->size()) in_way_at_best = touched;
-        return !touched.empty();  // a free branch: nothing is in this angle's way
-      }, {WithJointsOf(home_, q0, m.arm)});
-      if (!in_way_at_best) {
-        spdlog::debug("blockers of {}, {} grasp at {:.2f} rad: no branch reaches it", object,
-                      motion::GraspFamilyName(g->family), angle);
-        continue;
+      };
+      for (int k = 0; k <= 4; ++k) touches(pre.q + (at - pre.q) * (k / 4.0));
+      if (touched.empty()) {
+        // Free at those states: the approach as a pick makes it, a straight line, must be
+        // free too. Blocked by the arm itself or the statics, this branch is of no use;
+        // what it touches along the line is in the way.
+        if (!line) line.emplace(model_, statics->Clone(), options_.tool_link, options_.planner);
+        const PlanResult approach = line->PlanLinear(pre.q, X_BW * g->X_WG);
+        if (approach.status != PlanStatus::kSolved) return true;
+        for (const auto& q : approach.path) touches(q);
       }
-      if (side) side_reached.insert(g->angle);
-      const std::set<std::string>& in_way = *in_way_at_best;
-      spdlog::debug("blockers of {}, {} grasp at {:.2f} rad: [{}]", object,
-                    motion::GraspFamilyName(g->family), angle, fmt::join(in_way, ", "));
-      free = free || in_way.empty();
-      for (const auto& id : in_way) {
-        auto [it, fresh] = rank.emplace(id, in_way.size());
-        if (!fresh) it->second = std::min(it->second, in_way.size());
-      }
+      if (!in_way_at_best || touched.size() < in_way_at_best->size()) in_way_at_best = touched;
+      return !touched.empty();  // a free branch: nothing is in this angle's way
+    }, {WithJointsOf(home_, q0, m.arm)});
+    if (!in_way_at_best) {
+      spdlog::debug("blockers of {}, {} grasp at {:.2f} rad: no branch reaches it", object,
+                    motion::GraspFamilyName(g->family), angle);
+      continue;
+    }
+    if (side) side_reached.insert(g->angle);
+    const std::set<std::string>& in_way = *in_way_at_best;
+    spdlog::debug("blockers of {}, {} grasp at {:.2f} rad: [{}]", object,
+                  motion::GraspFamilyName(g->family), angle, fmt::join(in_way, ", "));
+    free = free || in_way.empty();
+    for (const auto& id : in_way) {
+      auto [it, fresh] = rank.emplace(id, in_way.size());
+      if (!fresh) it->second = std::min(it->second, in_way.size());
     }
   }
   if (free) return {};
@@ -599,143 +593,141 @@ QueryResult MotionLayer::PlanPickUncached(const WorldSnapshot& world, const std:
     const motion::Grasp* g = &grasp;
     const double angle = g->angle;
     const char* family = motion::GraspFamilyName(g->family);
-    {
-      // The grasp among the other objects (the fingers go around this one), on each of
-      // the arm's branches that reaches it: one blocked on its way leaves the others.
-      const auto accept_at = [&](const Eigen::VectorXd& q) { return without->IsStateValid(q); };
-      const auto accept_pre = [&](const Eigen::VectorXd& q) { return with->IsStateValid(q); };
-      int branches = 0;
-      bool planned = false;
-      near.ik().ForEachSolution(X_BW * g->X_WG, start, options_.ik_seeds, accept_at, 0.3, {},
-                                [&](const Eigen::VectorXd& at) {
-        if (++branches > options_.ik_branches) return false;
-        const auto pre = near.ik().Solve(X_BW * g->X_WPre, at, {}, accept_pre);
-        if (pre.status != motion::IkStatus::kSolved) {
-          last = fmt::format("{} pre-grasp at {:.2f} rad: {}", family, angle,
-                             motion::IkStatusName(pre.status));
-          spdlog::debug("pick {} branch {}: {}", object, branches, last);
-          return true;
-        }
-        any_reachable = true;
+    // The grasp among the other objects (the fingers go around this one), on each of
+    // the arm's branches that reaches it: one blocked on its way leaves the others.
+    const auto accept_at = [&](const Eigen::VectorXd& q) { return without->IsStateValid(q); };
+    const auto accept_pre = [&](const Eigen::VectorXd& q) { return with->IsStateValid(q); };
+    int branches = 0;
+    bool planned = false;
+    near.ik().ForEachSolution(X_BW * g->X_WG, start, options_.ik_seeds, accept_at, 0.3, {},
+                              [&](const Eigen::VectorXd& at) {
+      if (++branches > options_.ik_branches) return false;
+      const auto pre = near.ik().Solve(X_BW * g->X_WPre, at, {}, accept_pre);
+      if (pre.status != motion::IkStatus::kSolved) {
+        last = fmt::format("{} pre-grasp at {:.2f} rad: {}", family, angle,
+                           motion::IkStatusName(pre.status));
+        spdlog::debug("pick {} branch {}: {}", object, branches, last);
+        return true;
+      }
+      any_reachable = true;
+      ++r.plans;
+      PlanResult approach = near.PlanLinear(pre.q, X_BW * g->X_WG);
+      if (approach.status != PlanStatus::kSolved && options_.short_plan_budget > 0) {
+        // Planned, with the object an obstacle, to where the fingers are about to reach
+        // it; the last stretch straight in (a planned one might sweep the fingers through
+        // the object).
+        const std::string straight = approach.detail;
+        Pose X_WN = g->X_WG;
+        X_WN.translation() -= kFinalApproach * g->X_WG.rotation().col(2);
         ++r.plans;
-        PlanResult approach = near.PlanLinear(pre.q, X_BW * g->X_WG);
-        if (approach.status != PlanStatus::kSolved && options_.short_plan_budget > 0) {
-          // Planned, with the object an obstacle, to where the fingers are about to reach
-          // it; the last stretch straight in (a planned one might sweep the fingers through
-          // the object).
-          const std::string straight = approach.detail;
-          Pose X_WN = g->X_WG;
-          X_WN.translation() -= kFinalApproach * g->X_WG.rotation().col(2);
+        const PlanResult to_near = far.Plan(
+            PlanRequest{pre.q, std::nullopt, X_BW * X_WN, options_.short_plan_budget});
+        r.timed_out = r.timed_out || to_near.status == PlanStatus::kTimedOut;
+        PlanResult in;
+        if (to_near.status == PlanStatus::kSolved) {
           ++r.plans;
-          const PlanResult to_near = far.Plan(
-              PlanRequest{pre.q, std::nullopt, X_BW * X_WN, options_.short_plan_budget});
-          r.timed_out = r.timed_out || to_near.status == PlanStatus::kTimedOut;
-          PlanResult in;
-          if (to_near.status == PlanStatus::kSolved) {
-            ++r.plans;
-            in = near.PlanLinear(to_near.path.back(), X_BW * g->X_WG);
-          }
-          if (to_near.status == PlanStatus::kSolved && in.status == PlanStatus::kSolved) {
-            approach = to_near;
-            approach.path.insert(approach.path.end(), in.path.begin() + 1, in.path.end());
-          } else {
-            approach.detail =
-                straight + "; planned: " +
-                (to_near.status != PlanStatus::kSolved
-                     ? std::string(motion::PlanStatusName(to_near.status)) + " " + to_near.detail
-                     : "the last " + std::to_string(static_cast<int>(kFinalApproach * 100)) +
-                           " cm: " + in.detail);
-          }
+          in = near.PlanLinear(to_near.path.back(), X_BW * g->X_WG);
         }
-        if (approach.status != PlanStatus::kSolved) {
-          last = fmt::format("{} approach at {:.2f} rad: {}", family, angle, approach.detail);
-          spdlog::debug("pick {} branch {}: {}", object, branches, last);
-          return true;
+        if (to_near.status == PlanStatus::kSolved && in.status == PlanStatus::kSolved) {
+          approach = to_near;
+          approach.path.insert(approach.path.end(), in.path.begin() + 1, in.path.end());
+        } else {
+          approach.detail =
+              straight + "; planned: " +
+              (to_near.status != PlanStatus::kSolved
+                   ? std::string(motion::PlanStatusName(to_near.status)) + " " + to_near.detail
+                   : "the last " + std::to_string(static_cast<int>(kFinalApproach * 100)) +
+                         " cm: " + in.detail);
         }
-        // Lift with the object in the hand: straight up where that line is free, else up
-        // and back along the way the hand came (where an arm folded near its base has no
-        // room to rise), else planned to those poses with the object attached.
-        FclChecker held(*without);
-        held.Attach(object,
-                    ShrunkVertically(o->shape, o->X_WO, options_.padding,
-                                     world.scene.TableTop() - LowestPoint(o->shape, o->X_WO)),
-                    options_.tool_link, g->X_TO, m.touching);
-        MotionPlanner lifting(model_, held.Clone(), options_.tool_link, options_.planner);
-        // Up the full lift height; up and half or all of the way back along the approach;
-        // up less (a third: clear of the table, the transit does the rest).
-        const Eigen::Vector3d back = -g->X_WG.rotation().col(2) * options_.grasp.pregrasp_distance;
-        const Eigen::Vector3d down = -Eigen::Vector3d::UnitZ() * options_.grasp.lift_height;
-        std::vector<Pose> lifts(4, g->X_WLift);
-        lifts[1].translation() += 0.5 * back;
-        lifts[2].translation() += back;
-        lifts[3].translation() += (2.0 / 3.0) * down;
-        PlanResult lift;
-        std::vector<std::string> lift_failures;
-        const int lift_rounds = options_.short_plan_budget > 0 ? 2 : 1;  // straight, planned
-        for (int planned_lift = 0; planned_lift < lift_rounds && lift.status != PlanStatus::kSolved;
-             ++planned_lift) {
-          for (const Pose& X_WL : lifts) {
-            ++r.plans;
-            lift = planned_lift == 0
-                       ? lifting.PlanLinear(approach.path.back(), X_BW * X_WL)
-                       : lifting.Plan(PlanRequest{approach.path.back(), std::nullopt, X_BW * X_WL,
-                                                  options_.short_plan_budget});
-            r.timed_out = r.timed_out || lift.status == PlanStatus::kTimedOut;
-            if (lift.status == PlanStatus::kSolved) break;
-            lift_failures.push_back(
-                (planned_lift == 0 ? "" : std::string("planned: ") +
-                                              motion::PlanStatusName(lift.status) + " ") +
-                lift.detail);
-          }
+      }
+      if (approach.status != PlanStatus::kSolved) {
+        last = fmt::format("{} approach at {:.2f} rad: {}", family, angle, approach.detail);
+        spdlog::debug("pick {} branch {}: {}", object, branches, last);
+        return true;
+      }
+      // Lift with the object in the hand: straight up where that line is free, else up
+      // and back along the way the hand came (where an arm folded near its base has no
+      // room to rise), else planned to those poses with the object attached.
+      FclChecker held(*without);
+      held.Attach(object,
+                  ShrunkVertically(o->shape, o->X_WO, options_.padding,
+                                   world.scene.TableTop() - LowestPoint(o->shape, o->X_WO)),
+                  options_.tool_link, g->X_TO, m.touching);
+      MotionPlanner lifting(model_, held.Clone(), options_.tool_link, options_.planner);
+      // Up the full lift height; up and half or all of the way back along the approach;
+      // up less (a third: clear of the table, the transit does the rest).
+      const Eigen::Vector3d back = -g->X_WG.rotation().col(2) * options_.grasp.pregrasp_distance;
+      const Eigen::Vector3d down = -Eigen::Vector3d::UnitZ() * options_.grasp.lift_height;
+      std::vector<Pose> lifts(4, g->X_WLift);
+      lifts[1].translation() += 0.5 * back;
+      lifts[2].translation() += back;
+      lifts[3].translation() += (2.0 / 3.0) * down;
+      PlanResult lift;
+      std::vector<std::string> lift_failures;
+      const int lift_rounds = options_.short_plan_budget > 0 ? 2 : 1;  // straight, planned
+      for (int planned_lift = 0; planned_lift < lift_rounds && lift.status != PlanStatus::kSolved;
+           ++planned_lift) {
+        for (const Pose& X_WL : lifts) {
+          ++r.plans;
+          lift = planned_lift == 0
+                     ? lifting.PlanLinear(approach.path.back(), X_BW * X_WL)
+                     : lifting.Plan(PlanRequest{approach.path.back(), std::nullopt, X_BW * X_WL,
+                                                options_.short_plan_budget});
+          r.timed_out = r.timed_out || lift.status == PlanStatus::kTimedOut;
+          if (lift.status == PlanStatus::kSolved) break;
+          lift_failures.push_back(
+              (planned_lift == 0 ? "" : std::string("planned: ") +
+                                            motion::PlanStatusName(lift.status) + " ") +
+              lift.detail);
         }
-        if (lift.status != PlanStatus::kSolved) {
-          last = fmt::format("lift from the {} grasp at {:.2f} rad: {}", family, angle,
-                             lift_failures.front());
-          spdlog::debug("pick {} branch {}: lift at {:.2f} rad: {}", object, branches, angle,
-                        fmt::join(lift_failures, "; "));
-          return true;
-        }
-        // At most a few transits per query: each costs up to the planning budget.
-        if (tried_transits >= options_.max_transits) {
-          transits_spent = true;
-          return false;
-        }
-        ++tried_transits;
-        ++r.plans;
-        const PlanResult transit =
-            far.Plan(PlanRequest{start, pre.q, std::nullopt, options_.plan_budget});
-        r.timed_out = r.timed_out || transit.status == PlanStatus::kTimedOut;
-        if (transit.status != PlanStatus::kSolved) {
-          last = fmt::format("transit to the {} pre-grasp at {:.2f} rad: {} {}", family, angle,
-                             motion::PlanStatusName(transit.status), transit.detail);
-          spdlog::debug("pick {} branch {}: {}", object, branches, last);
-          return true;
-        }
-        ArmMotion& mo = r.motion;
-        for (int j : m.arm) mo.joint_names.push_back(model_->description().joints[j].name);
-        m.Append(mo, transit.path, options_.dt);
-        m.Append(mo, approach.path, options_.dt);
-        m.Grip(mo, true, 0.0, object, options_.settle);
-        m.Append(mo, lift.path, options_.dt);
-        mo.held = mo.held_after = object;
-        mo.X_TH = g->X_TO;
-        mo.held_radius = ShapeRadius(o->shape);
-        mo.padding = options_.padding;
-        r.status = QueryStatus::kPlanned;
-        r.angle = angle;
-        r.family = g->family;
-        r.X_TO = g->X_TO;
-        planned = true;
+      }
+      if (lift.status != PlanStatus::kSolved) {
+        last = fmt::format("lift from the {} grasp at {:.2f} rad: {}", family, angle,
+                           lift_failures.front());
+        spdlog::debug("pick {} branch {}: lift at {:.2f} rad: {}", object, branches, angle,
+                      fmt::join(lift_failures, "; "));
+        return true;
+      }
+      // At most a few transits per query: each costs up to the planning budget.
+      if (tried_transits >= options_.max_transits) {
+        transits_spent = true;
         return false;
-      }, {WithJointsOf(home_, start, m.arm)});
-      if (planned) {
-        r.planning_s = SecondsSince(t0);
-        return r;
       }
-      if (branches == 0) {
-        last = fmt::format("{} grasp at {:.2f} rad: no collision-free IK solution", family, angle);
-        spdlog::debug("pick {}: {}", object, last);
+      ++tried_transits;
+      ++r.plans;
+      const PlanResult transit =
+          far.Plan(PlanRequest{start, pre.q, std::nullopt, options_.plan_budget});
+      r.timed_out = r.timed_out || transit.status == PlanStatus::kTimedOut;
+      if (transit.status != PlanStatus::kSolved) {
+        last = fmt::format("transit to the {} pre-grasp at {:.2f} rad: {} {}", family, angle,
+                           motion::PlanStatusName(transit.status), transit.detail);
+        spdlog::debug("pick {} branch {}: {}", object, branches, last);
+        return true;
       }
+      ArmMotion& mo = r.motion;
+      for (int j : m.arm) mo.joint_names.push_back(model_->description().joints[j].name);
+      m.Append(mo, transit.path, options_.dt);
+      m.Append(mo, approach.path, options_.dt);
+      m.Grip(mo, true, 0.0, object, options_.settle);
+      m.Append(mo, lift.path, options_.dt);
+      mo.held = mo.held_after = object;
+      mo.X_TH = g->X_TO;
+      mo.held_radius = ShapeRadius(o->shape);
+      mo.padding = options_.padding;
+      r.status = QueryStatus::kPlanned;
+      r.angle = angle;
+      r.family = g->family;
+      r.X_TO = g->X_TO;
+      planned = true;
+      return false;
+    }, {WithJointsOf(home_, start, m.arm)});
+    if (planned) {
+      r.planning_s = SecondsSince(t0);
+      return r;
+    }
+    if (branches == 0) {
+      last = fmt::format("{} grasp at {:.2f} rad: no collision-free IK solution", family, angle);
+      spdlog::debug("pick {}: {}", object, last);
     }
   }
   r.planning_s = SecondsSince(t0);
