@@ -1,13 +1,28 @@
 # agents/: one robot's agent.
 #   mrtmp::agents  an agent's knowledge of the world and its obstacle selection (no DDS)
-#   mrtmp::motion  the motion layer: kinematics-based IK, side grasps, FCL collision
-#                  checking, OMPL planning, time parameterisation (no DDS)
+#   mrtmp::motion  the motion layer: kinematics-based IK, side grasps, FCL and SIMD sphere
+#                  collision checking, OMPL planning, time parameterisation (no DDS)
 #   mrtmp::task    task planning: AND/OR graphs, their domain files, the network (no
 #                  geometry, no DDS)
 #   mrtmp-agent    the agent process
+# The sphere checker's kernel is one source compiled once per instruction set; the
+# checker picks the widest the CPU runs (sphere_checker.h).
+set(MRTMP_SPHERE_KERNELS src/motion/sphere_kernel_portable.cpp)
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
+  list(APPEND MRTMP_SPHERE_KERNELS src/motion/sphere_kernel_avx2.cpp src/motion/sphere_kernel_avx512.cpp)
+  set_source_files_properties(src/motion/sphere_kernel_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2;-mfma")
+  set_source_files_properties(src/motion/sphere_kernel_avx512.cpp PROPERTIES
+    # GCC 12's own AVX-512 sqrt intrinsic trips its maybe-uninitialized warning.
+    COMPILE_OPTIONS "-mavx512f;-mavx512dq;-mfma;-Wno-maybe-uninitialized")
+  set_source_files_properties(src/motion/sphere_kernel_portable.cpp PROPERTIES
+    COMPILE_DEFINITIONS MRTMP_HAVE_X86_KERNELS COMPILE_OPTIONS "-Wno-psabi")
+endif()
+# Their flags differ: never batched into one unity source.
+set_source_files_properties(${MRTMP_SPHERE_KERNELS} PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 mrtmp_library(motion
   SOURCES src/motion/collision_checker.cpp src/motion/fcl_checker.cpp src/motion/grasp.cpp
           src/motion/ik.cpp src/motion/planner.cpp src/motion/primitives.cpp src/motion/trajectory.cpp
+          src/motion/sphere_model.cpp src/motion/sphere_checker.cpp ${MRTMP_SPHERE_KERNELS}
   DEPS mrtmp::common fcl mrtmp_ompl)
 mrtmp_library(task SOURCES src/task/and_or_graph.cpp DEPS mrtmp::common)
 # Obstacle selection (paper sec. 3.1) uses the motion layer's IK and collision checks; the
@@ -23,6 +38,7 @@ if(MRTMP_BUILD_TESTS)
     test/task_book_test.cpp test/feasibility_oracle_test.cpp DEPS mrtmp::agents)
   mrtmp_test(task_test SOURCES test/task/and_or_graph_test.cpp DEPS mrtmp::task)
   mrtmp_test(motion_test SOURCES test/motion/fcl_checker_test.cpp test/motion/ik_grasp_test.cpp
-    test/motion/planner_test.cpp test/motion/primitives_test.cpp
+    test/motion/planner_test.cpp test/motion/primitives_test.cpp test/motion/sphere_checker_test.cpp
+    test/motion/collision_checker_suite_test.cpp
     DEPS mrtmp::motion)
 endif()

@@ -50,6 +50,20 @@ std::string CollisionChecker::Explain(const Eigen::VectorXd& q) const {
   return s.empty() ? std::string("out of limits (or touching)") : s;
 }
 
+void GrowMotionRadii(const RobotModel& model, int link, double extent, Eigen::VectorXd& radii) {
+  double offset = 0;
+  const auto chain = model.Chain(link);
+  for (auto it = chain.rbegin(); it != chain.rend(); ++it) {
+    const ModelLink& l = model.links()[*it];
+    if (l.joint < 0) break;
+    const ModelJoint& j = model.joints()[l.joint];
+    if (j.type == ModelJoint::Type::kRevolute) {
+      radii[j.q_index] = std::max(radii[j.q_index], std::abs(j.multiplier) * (offset + extent));
+    }
+    offset += j.X_PJ.translation().norm();
+  }
+}
+
 int StepsFor(const Eigen::VectorXd& a, const Eigen::VectorXd& b, double max_step) {
   return std::max(1, static_cast<int>(std::ceil((b - a).cwiseAbs().maxCoeff() / max_step)));
 }

@@ -479,22 +479,10 @@ bool FclChecker::IsStateValid(const Eigen::VectorXd& q) const {
 
 Eigen::VectorXd FclChecker::MotionRadii() const {
   Eigen::VectorXd radii = model_->MotionRadii();
-  // A held object's points are as far from each joint above its link as the link's origin
-  // (bounded by the offsets in between) plus the object's own extent.
   for (const auto& a : impl_->attached) {
     const LinkGeometry& g = a.geometry;
-    const double extent = g.X_LG.translation().norm() + BoundingRadius(g) + impl_->options.padding;
-    double offset = 0;
-    const auto chain = model_->Chain(a.link);
-    for (auto it = chain.rbegin(); it != chain.rend(); ++it) {
-      const ModelLink& l = model_->links()[*it];
-      if (l.joint < 0) break;
-      const ModelJoint& j = model_->joints()[l.joint];
-      if (j.type == ModelJoint::Type::kRevolute) {
-        radii[j.q_index] = std::max(radii[j.q_index], std::abs(j.multiplier) * (offset + extent));
-      }
-      offset += j.X_PJ.translation().norm();
-    }
+    GrowMotionRadii(*model_, a.link,
+                    g.X_LG.translation().norm() + BoundingRadius(g) + impl_->options.padding, radii);
   }
   return radii;
 }

@@ -2,21 +2,11 @@
 
 #include <gtest/gtest.h>
 
-#include "collision_checker_suite.h"
+#include "panda.h"
 #include "mrtmp/common/scene_generator.h"
 
 namespace mrtmp::motion::test {
 namespace {
-
-const NamedFactory kFcl{
-    "Fcl",
-    [](std::shared_ptr<const RobotModel> model, const Pose& X_WB,
-       const std::vector<Obstacle>& obstacles) -> std::unique_ptr<CollisionChecker> {
-      return std::make_unique<FclChecker>(model, X_WB, obstacles);
-    }};
-
-INSTANTIATE_TEST_SUITE_P(Fcl, CollisionCheckerSuite, ::testing::Values(kFcl),
-                         [](const auto& info) { return info.param.name; });
 
 TEST(FclCheckerTest, DefaultAllowedCollisionsAreAdjacentLinksAndFingers) {
   const auto model = PandaModel();

@@ -80,6 +80,11 @@ class CollisionChecker {
 double JointStepFor(const Eigen::VectorXd& radii, const Eigen::VectorXd& a, const Eigen::VectorXd& b,
                     double resolution);
 
+/// Grows `radii` (RobotModel::MotionRadii) for something held by `link` that reaches
+/// `extent` metres from the link's origin: its points are as far from each joint above
+/// the link as the link's origin (bounded by the offsets in between) plus that extent.
+void GrowMotionRadii(const RobotModel& model, int link, double extent, Eigen::VectorXd& radii);
+
 /// The number of steps of at most `max_step` (in every joint) from a to b, at least 1.
 int StepsFor(const Eigen::VectorXd& a, const Eigen::VectorXd& b, double max_step);
 

@@ -1,0 +1,102 @@
+#pragma once
+
+/// @file
+/// The fast collision checker: the robot's spheres (sphere_model.h) against the scene's
+/// boxes and cylinders, held objects' spheres, other arms' spheres and the robot's own
+/// spheres (minus the allowed pairs), with forward kinematics of 8 (AVX2) or 16
+/// (AVX-512) states at once in SIMD lanes of float, as VAMP does; a portable path where
+/// the CPU has neither, chosen at run time. A motion is checked as a "rake": the lanes
+/// hold states spread over the whole segment, so a collision anywhere on it shows early.
+///
+/// Conservative: what it reports free is free for the exact geometry (FclChecker without
+/// padding), and it reports contact only within the spheres' overshoot (worst_overshoot())
+/// of the geometry, plus `padding`. Float rounding is covered by 10 um added to every
+/// robot sphere.
+///
+/// Thread safety: as every CollisionChecker (one thread per checker; Clone() for more).
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "mrtmp/motion/fcl_checker.h"
+#include "mrtmp/motion/sphere_model.h"
+
+namespace mrtmp::motion {
+
+/// The instruction sets the kernels are built for.
+enum class SimdIsa { kPortable, kAvx2, kAvx512 };
+const char* SimdIsaName(SimdIsa isa);
+/// The widest this CPU runs (and this build has), or the one MRTMP_SIMD names
+/// (portable, avx2, avx512) when it is set and runs here.
+SimdIsa DefaultSimdIsa();
+/// Whether this CPU and build run `isa`.
+bool SimdIsaAvailable(SimdIsa isa);
+/// States per batch for `isa`.
+int SimdLanes(SimdIsa isa);
+
+struct SphereCheckerOptions {
+  /// m added to every robot and held sphere (as FclCheckerOptions::padding).
+  double padding = 0.0;
+  bool self_collision = true;
+  /// m the spheres may reach beyond the geometry they cover (robot and held objects).
+  double max_overshoot = 0.005;
+  /// Defaults to DefaultSimdIsa().
+  std::optional<SimdIsa> isa;
+};
+
+class SphereChecker : public CollisionChecker {
+ public:
+  /// As FclChecker's: the robot based at X_WB among `obstacles`; `allowed` defaults to
+  /// AllowedCollisions::Default(*model, padding). The sphere model is made here, or
+  /// shared when given (it must be `model`'s at options.max_overshoot).
+  SphereChecker(std::shared_ptr<const RobotModel> model, const Pose& X_WB,
+                std::vector<Obstacle> obstacles, SphereCheckerOptions options = {},
+                const AllowedCollisions* allowed = nullptr,
+                std::shared_ptr<const SphereModel> spheres = nullptr);
+  ~SphereChecker() override;
+  SphereChecker(const SphereChecker& other);
+  SphereChecker& operator=(const SphereChecker&) = delete;
+
+  int num_q() const override;
+  bool IsStateValid(const Eigen::VectorXd& q) const override;
+  /// The rake: states at most max_step apart, a batch of lanes spread over the segment.
+  bool IsMotionValid(const Eigen::VectorXd& q0, const Eigen::VectorXd& q1,
+                     double max_step) const override;
+  /// The pairs whose spheres touch (robot link or held object, and obstacle or link).
+  std::vector<CollisionPair> Collisions(const Eigen::VectorXd& q) const override;
+  Eigen::VectorXd MotionRadii() const override;
+  std::unique_ptr<CollisionChecker> Clone() const override;
+
+  /// Validity of many states, a batch of lanes at a time: valid[i] for states[i].
+  void AreStatesValid(const std::vector<Eigen::VectorXd>& states, std::vector<char>& valid) const;
+
+  /// As FclChecker's.
+  void Attach(const std::string& id, const Shape& shape, const std::string& link,
+              const Pose& X_LO, const std::vector<std::string>& touching);
+  void Detach(const std::string& id);
+  /// Another arm frozen at q, as its spheres (at this checker's overshoot), named
+  /// "<name>/<link>".
+  void AddRobotObstacle(const std::string& name, const RobotModel& model, const Pose& X_WB,
+                        const Eigen::VectorXd& q);
+  void SetObstacles(std::vector<Obstacle> obstacles);
+  void set_check_limits(bool check) { check_limits_ = check; }
+
+  const SphereModel& spheres() const { return *spheres_; }
+  /// The largest overshoot of any robot or held sphere (m), float margin included.
+  double worst_overshoot() const;
+  SimdIsa isa() const { return isa_; }
+  const AllowedCollisions& allowed() const { return allowed_; }
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+  std::shared_ptr<const RobotModel> model_;
+  std::shared_ptr<const SphereModel> spheres_;
+  AllowedCollisions allowed_;
+  SimdIsa isa_;
+  bool check_limits_ = true;
+};
+
+}  // namespace mrtmp::motion

@@ -1,0 +1,565 @@
+#include "mrtmp/motion/sphere_checker.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <map>
+#include <set>
+#include <stdexcept>
+
+#include "sphere_kernel.h"
+
+namespace mrtmp::motion {
+namespace {
+
+// m added to every robot and held sphere: covers the kernels' float rounding (about
+// 1e-7 m at a metre from the origin) many times over.
+constexpr double kFloatMargin = 1e-5;
+
+kernel::Frame ToFrame(const Pose& X) {
+  kernel::Frame f;
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) f.R[3 * r + c] = static_cast<float>(X.linear()(r, c));
+    f.t[r] = static_cast<float>(X.translation()[r]);
+  }
+  return f;
+}
+
+// Distance from p to the obstacle's surface, negative inside (0 on it).
+double Distance(const Obstacle& o, const Eigen::Vector3d& p_W) {
+  const Eigen::Vector3d p = o.X_WO.inverse() * p_W;
+  if (o.shape.kind == Shape::Kind::kBox) {
+    const Eigen::Vector3d d = p.cwiseAbs() - o.shape.box_size / 2;
+    return d.cwiseMax(0.0).norm() + std::min(d.maxCoeff(), 0.0);
+  }
+  const double radial = p.head<2>().norm() - o.shape.radius;
+  const double axial = std::abs(p.z()) - o.shape.length / 2;
+  return std::hypot(std::max(radial, 0.0), std::max(axial, 0.0)) +
+         std::min(std::max(radial, axial), 0.0);
+}
+
+struct Ball {
+  Eigen::Vector3d p;
+  double r;
+};
+
+}  // namespace
+
+const char* SimdIsaName(SimdIsa isa) {
+  switch (isa) {
+    case SimdIsa::kPortable:
+      return "portable";
+    case SimdIsa::kAvx2:
+      return "avx2";
+    case SimdIsa::kAvx512:
+      return "avx512";
+  }
+  return "?";
+}
+
+bool SimdIsaAvailable(SimdIsa isa) {
+  switch (isa) {
+    case SimdIsa::kPortable:
+      return true;
+    case SimdIsa::kAvx2:
+#if defined(__x86_64__)
+      return kernel::BuiltAvx2() && __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+#else
+      return false;
+#endif
+    case SimdIsa::kAvx512:
+#if defined(__x86_64__)
+      return kernel::BuiltAvx512() && __builtin_cpu_supports("avx512f") &&
+             __builtin_cpu_supports("avx512dq");
+#else
+      return false;
+#endif
+  }
+  return false;
+}
+
+SimdIsa DefaultSimdIsa() {
+  if (const char* env = std::getenv("MRTMP_SIMD")) {
+    for (SimdIsa isa : {SimdIsa::kPortable, SimdIsa::kAvx2, SimdIsa::kAvx512}) {
+      if (std::strcmp(env, SimdIsaName(isa)) == 0 && SimdIsaAvailable(isa)) return isa;
+    }
+  }
+  for (SimdIsa isa : {SimdIsa::kAvx512, SimdIsa::kAvx2}) {
+    if (SimdIsaAvailable(isa)) return isa;
+  }
+  return SimdIsa::kPortable;
+}
+
+int SimdLanes(SimdIsa isa) { return isa == SimdIsa::kAvx512 ? 16 : 8; }
+
+struct SphereChecker::Impl {
+  Pose X_WB;
+  SphereCheckerOptions options;
+  std::vector<Obstacle> obstacles;
+  struct Held {
+    std::string id;
+    int link;
+    std::vector<CoverSphere> spheres;  // in the link frame
+    std::set<int> touching;
+  };
+  std::vector<Held> held;
+  struct Other {
+    std::string name;                       // "<arm>/<link>"
+    std::vector<Ball> balls;                // in W
+  };
+  std::map<std::string, std::vector<Other>> others;  // by arm
+
+  // Built from the above:
+  kernel::Model km;
+  struct GroupInfo {
+    std::string name;
+    int link;
+    std::vector<Ball> spheres;  // padded, in the link frame
+    bool held = false;
+  };
+  std::vector<GroupInfo> groups;
+  std::vector<std::string> cluster_names;
+  kernel::BatchFn batch = nullptr;
+  int lanes = 8;
+  // Scratch, aligned for the widest registers.
+  struct Free {
+    void operator()(float* p) const { std::free(p); }
+  };
+  mutable std::unique_ptr<float, Free> scratch;
+  mutable std::vector<float> qbuf;
+
+  void Build(const RobotModel& model, const SphereModel& spheres, const AllowedCollisions& allowed) {
+    kernel::Model m;
+    m.num_q = model.num_q();
+    m.X_WB = ToFrame(X_WB);
+    for (const ModelLink& l : model.links()) {
+      kernel::Link k;
+      k.parent = l.parent;
+      k.X_PJ = ToFrame(Pose::Identity());
+      if (l.joint >= 0) {
+        const ModelJoint& j = model.joints()[l.joint];
+        k.X_PJ = ToFrame(j.X_PJ);
+        k.type = j.type == ModelJoint::Type::kFixed ? 0 : j.type == ModelJoint::Type::kRevolute ? 1 : 2;
+        k.q_index = j.q_index;
+        k.multiplier = static_cast<float>(j.multiplier);
+        k.offset = static_cast<float>(j.offset);
+        const Eigen::Vector3d a = j.axis.normalized();
+        k.z_axis = (a - Eigen::Vector3d::UnitZ()).norm() < 1e-12;
+        Eigen::Matrix3d K;
+        K << 0, -a.z(), a.y(), a.z(), 0, -a.x(), -a.y(), a.x(), 0;
+        const Eigen::Matrix3d K2 = K * K;
+        for (int r = 0; r < 3; ++r) {
+          for (int c = 0; c < 3; ++c) {
+            k.K[3 * r + c] = static_cast<float>(K(r, c));
+            k.K2[3 * r + c] = static_cast<float>(K2(r, c));
+          }
+          k.axis[r] = static_cast<float>(a[r]);
+        }
+      }
+      m.links.push_back(k);
+    }
+    const double pad = options.padding + kFloatMargin;
+    groups.clear();
+    for (int l = 0; l < spheres.num_links(); ++l) {
+      if (spheres.link(l).empty()) continue;
+      GroupInfo g{model.links()[l].name, l, {}, false};
+      for (const auto& s : spheres.link(l)) g.spheres.push_back({s.p, s.radius + pad});
+      groups.push_back(std::move(g));
+    }
+    const std::size_t n_robot = groups.size();
+    for (const Held& h : held) {
+      GroupInfo g{h.id, h.link, {}, true};
+      for (const auto& s : h.spheres) g.spheres.push_back({s.p, s.radius + pad});
+      groups.push_back(std::move(g));
+    }
+    for (const GroupInfo& g : groups) {
+      kernel::Group k;
+      k.link = g.link;
+      k.begin = static_cast<int>(m.spheres.size());
+      Eigen::Vector3d c = Eigen::Vector3d::Zero();
+      for (const Ball& b : g.spheres) c += b.p / static_cast<double>(g.spheres.size());
+      double r = 0;
+      for (const Ball& b : g.spheres) {
+        r = std::max(r, (b.p - c).norm() + b.r);
+        m.spheres.push_back({float(b.p.x()), float(b.p.y()), float(b.p.z()), float(b.r)});
+      }
+      k.end = static_cast<int>(m.spheres.size());
+      k.cx = float(c.x());
+      k.cy = float(c.y());
+      k.cz = float(c.z());
+      k.r = float(r + kFloatMargin);
+      m.groups.push_back(k);
+    }
+    for (std::size_t i = 0; i < groups.size(); ++i) {
+      for (std::size_t j = i + 1; j < groups.size(); ++j) {
+        const GroupInfo& a = groups[i];
+        const GroupInfo& b = groups[j];
+        if (a.link == b.link) continue;
+        if (i < n_robot && j < n_robot && (!options.self_collision || allowed.Allowed(a.link, b.link)))
+          continue;
+        const auto touching = [&](const GroupInfo& h, const GroupInfo& other) {
+          if (!h.held) return false;
+          for (const Held& x : held)
+            if (x.id == h.name) return x.touching.count(other.link) > 0;
+          return false;
+        };
+        if (touching(a, b) || touching(b, a)) continue;
+        m.self_pairs.emplace_back(static_cast<int>(i), static_cast<int>(j));
+      }
+    }
+    for (const Obstacle& o : obstacles) {
+      const Eigen::Vector3d c = o.X_WO.translation();
+      if (o.shape.kind == Shape::Kind::kBox) {
+        kernel::Box b;
+        const Eigen::Matrix3d Rt = o.X_WO.linear().transpose();
+        for (int r = 0; r < 3; ++r) {
+          b.c[r] = float(c[r]);
+          b.e[r] = float(o.shape.box_size[r] / 2);
+          for (int k = 0; k < 3; ++k) b.Rt[3 * r + k] = float(Rt(r, k));
+        }
+        m.boxes.push_back(b);
+      } else {
+        kernel::Cylinder y;
+        const Eigen::Vector3d a = o.X_WO.linear().col(2);
+        for (int r = 0; r < 3; ++r) {
+          y.c[r] = float(c[r]);
+          y.a[r] = float(a[r]);
+        }
+        y.r = float(o.shape.radius);
+        y.h = float(o.shape.length / 2);
+        m.cylinders.push_back(y);
+      }
+    }
+    BuildGrid(m);
+    cluster_names.clear();
+    for (const auto& [arm, links] : others) {
+      for (const Other& o : links) {
+        if (o.balls.empty()) continue;
+        kernel::Cluster k;
+        k.begin = static_cast<int>(m.balls.size());
+        Eigen::Vector3d c = Eigen::Vector3d::Zero();
+        for (const Ball& b : o.balls) c += b.p / static_cast<double>(o.balls.size());
+        double r = 0;
+        for (const Ball& b : o.balls) {
+          r = std::max(r, (b.p - c).norm() + b.r);
+          m.balls.push_back({float(b.p.x()), float(b.p.y()), float(b.p.z()), float(b.r)});
+        }
+        k.end = static_cast<int>(m.balls.size());
+        k.cx = float(c.x());
+        k.cy = float(c.y());
+        k.cz = float(c.z());
+        k.r = float(r + kFloatMargin);
+        m.clusters.push_back(k);
+        cluster_names.push_back(o.name);
+      }
+    }
+    km = std::move(m);
+    const std::size_t floats = kernel::ScratchFloats(km, 16);
+    scratch.reset(static_cast<float*>(std::aligned_alloc(64, ((floats * 4 + 63) / 64) * 64)));
+  }
+
+  // The obstacles' bounds, and a grid over x and y that finds those near a point.
+  static void BuildGrid(kernel::Model& m) {
+    m.bounds.clear();
+    for (const kernel::Box& b : m.boxes) {
+      kernel::Aabb a;
+      for (int k = 0; k < 3; ++k) {
+        // |R| e, R the box's rotation (the transpose of Rt).
+        const float ext = std::abs(b.Rt[k]) * b.e[0] + std::abs(b.Rt[3 + k]) * b.e[1] +
+                          std::abs(b.Rt[6 + k]) * b.e[2];
+        a.lo[k] = b.c[k] - ext;
+        a.hi[k] = b.c[k] + ext;
+      }
+      m.bounds.push_back(a);
+    }
+    for (const kernel::Cylinder& y : m.cylinders) {
+      kernel::Aabb a;
+      for (int k = 0; k < 3; ++k) {
+        const float ext = std::abs(y.a[k]) * y.h + y.r * std::sqrt(std::max(0.0f, 1 - y.a[k] * y.a[k]));
+        a.lo[k] = y.c[k] - ext;
+        a.hi[k] = y.c[k] + ext;
+      }
+      m.bounds.push_back(a);
+    }
+    m.large.clear();
+    m.cell_start.clear();
+    m.cell_items.clear();
+    m.nx = m.ny = 0;
+    constexpr float kCell = 0.1f;
+    const int n = static_cast<int>(m.bounds.size());
+    std::vector<int> gridded;
+    for (int o = 0; o < n; ++o) {
+      const kernel::Aabb& a = m.bounds[o];
+      const bool large = n <= 8 || a.hi[0] - a.lo[0] > 3 * kCell || a.hi[1] - a.lo[1] > 3 * kCell;
+      (large ? m.large : gridded).push_back(o);
+    }
+    if (gridded.empty()) return;
+    float x0 = m.bounds[gridded[0]].lo[0], x1 = m.bounds[gridded[0]].hi[0];
+    float y0 = m.bounds[gridded[0]].lo[1], y1 = m.bounds[gridded[0]].hi[1];
+    for (int o : gridded) {
+      x0 = std::min(x0, m.bounds[o].lo[0]);
+      x1 = std::max(x1, m.bounds[o].hi[0]);
+      y0 = std::min(y0, m.bounds[o].lo[1]);
+      y1 = std::max(y1, m.bounds[o].hi[1]);
+    }
+    m.cell = kCell;
+    m.grid_x0 = x0;
+    m.grid_y0 = y0;
+    m.nx = std::min(256, static_cast<int>(std::ceil((x1 - x0) / kCell)) + 1);
+    m.ny = std::min(256, static_cast<int>(std::ceil((y1 - y0) / kCell)) + 1);
+    m.cell = std::max({kCell, (x1 - x0) / (m.nx - 0.5f), (y1 - y0) / (m.ny - 0.5f)});
+    std::vector<std::vector<int>> cells(static_cast<std::size_t>(m.nx) * m.ny);
+    const auto index = [&](float v, float v0, int count) {
+      return std::clamp(static_cast<int>(std::floor((v - v0) / m.cell)), 0, count - 1);
+    };
+    for (int o : gridded) {
+      const kernel::Aabb& a = m.bounds[o];
+      for (int x = index(a.lo[0], x0, m.nx); x <= index(a.hi[0], x0, m.nx); ++x)
+        for (int y = index(a.lo[1], y0, m.ny); y <= index(a.hi[1], y0, m.ny); ++y)
+          cells[x * m.ny + y].push_back(o);
+    }
+    for (const auto& c : cells) {
+      m.cell_start.push_back(static_cast<int>(m.cell_items.size()));
+      m.cell_items.insert(m.cell_items.end(), c.begin(), c.end());
+    }
+    m.cell_start.push_back(static_cast<int>(m.cell_items.size()));
+  }
+
+  std::uint32_t Single(const Eigen::VectorXd& q) const {
+    qbuf.resize(q.size());
+    for (int j = 0; j < q.size(); ++j) qbuf[j] = static_cast<float>(q[j]);
+    return kernel::CheckPortable1(km, qbuf.data(), true, scratch.get());
+  }
+
+  // States s[0..n) (n <= lanes; the rest repeat the last) in one batch.
+  template <typename Get>
+  std::uint32_t Batch(int n, const Get& state, bool first) const {
+    const int nq = km.num_q;
+    qbuf.resize(static_cast<std::size_t>(nq) * lanes);
+    for (int l = 0; l < lanes; ++l) {
+      const Eigen::VectorXd& q = state(std::min(l, n - 1));
+      for (int j = 0; j < nq; ++j) qbuf[j * lanes + l] = static_cast<float>(q[j]);
+    }
+    return batch(km, qbuf.data(), first, scratch.get());
+  }
+};
+
+SphereChecker::SphereChecker(std::shared_ptr<const RobotModel> model, const Pose& X_WB,
+                             std::vector<Obstacle> obstacles, SphereCheckerOptions options,
+                             const AllowedCollisions* allowed,
+                             std::shared_ptr<const SphereModel> spheres)
+    : impl_(std::make_unique<Impl>()),
+      model_(std::move(model)),
+      spheres_(spheres ? std::move(spheres)
+                       : std::make_shared<const SphereModel>(*model_, options.max_overshoot)),
+      // Pairs within the spheres' reach of touching in nearly every state are touching by
+      // construction for the spheres too.
+      allowed_(allowed ? *allowed
+                       : AllowedCollisions::Default(*model_, options.padding + options.max_overshoot)),
+      isa_(options.isa.value_or(DefaultSimdIsa())) {
+  if (!SimdIsaAvailable(isa_)) {
+    throw std::invalid_argument(std::string("SphereChecker: this CPU or build has no ") +
+                                SimdIsaName(isa_));
+  }
+  impl_->X_WB = X_WB;
+  impl_->options = options;
+  impl_->obstacles = std::move(obstacles);
+  impl_->lanes = SimdLanes(isa_);
+  impl_->batch = isa_ == SimdIsa::kAvx512 ? kernel::CheckAvx512
+                 : isa_ == SimdIsa::kAvx2 ? kernel::CheckAvx2
+                                          : kernel::CheckPortable8;
+  impl_->Build(*model_, *spheres_, allowed_);
+}
+
+SphereChecker::SphereChecker(const SphereChecker& other)
+    : CollisionChecker(),
+      impl_(std::make_unique<Impl>()),
+      model_(other.model_),
+      spheres_(other.spheres_),
+      allowed_(other.allowed_),
+      isa_(other.isa_),
+      check_limits_(other.check_limits_) {
+  impl_->X_WB = other.impl_->X_WB;
+  impl_->options = other.impl_->options;
+  impl_->obstacles = other.impl_->obstacles;
+  impl_->held = other.impl_->held;
+  impl_->others = other.impl_->others;
+  impl_->lanes = other.impl_->lanes;
+  impl_->batch = other.impl_->batch;
+  impl_->Build(*model_, *spheres_, allowed_);
+}
+
+SphereChecker::~SphereChecker() = default;
+
+int SphereChecker::num_q() const { return model_->num_q(); }
+
+std::unique_ptr<CollisionChecker> SphereChecker::Clone() const {
+  return std::make_unique<SphereChecker>(*this);
+}
+
+bool SphereChecker::IsStateValid(const Eigen::VectorXd& q) const {
+  ++checks_;
+  if (q.size() != model_->num_q() || !q.allFinite()) return false;
+  if (check_limits_ && !model_->WithinLimits(q)) return false;
+  return impl_->Single(q) == 0;
+}
+
+void SphereChecker::AreStatesValid(const std::vector<Eigen::VectorXd>& states,
+                                   std::vector<char>& valid) const {
+  valid.assign(states.size(), 0);
+  std::vector<int> todo;  // the states worth the kernel
+  for (std::size_t i = 0; i < states.size(); ++i) {
+    const auto& q = states[i];
+    if (q.size() == model_->num_q() && q.allFinite() && (!check_limits_ || model_->WithinLimits(q)))
+      todo.push_back(static_cast<int>(i));
+  }
+  checks_ += static_cast<long long>(states.size());
+  const int lanes = impl_->lanes;
+  for (std::size_t b = 0; b < todo.size(); b += lanes) {
+    const int n = static_cast<int>(std::min<std::size_t>(lanes, todo.size() - b));
+    const std::uint32_t hit = impl_->Batch(
+        n, [&](int l) -> const Eigen::VectorXd& { return states[todo[b + l]]; }, false);
+    for (int l = 0; l < n; ++l) valid[todo[b + l]] = (hit >> l & 1u) == 0;
+  }
+}
+
+bool SphereChecker::IsMotionValid(const Eigen::VectorXd& q0, const Eigen::VectorXd& q1,
+                                  double max_step) const {
+  const int nq = model_->num_q();
+  if (q0.size() != nq || q1.size() != nq || !q0.allFinite() || !q1.allFinite()) return false;
+  // Within the limits at both ends, the segment is (the limits are a box).
+  if (check_limits_ && (!model_->WithinLimits(q0) || !model_->WithinLimits(q1))) return false;
+  const int n = StepsFor(q0, q1, max_step);
+  const int lanes = impl_->lanes;
+  // The rake: lane l walks its own stretch of the segment, all lanes a step at a time.
+  const int rounds = (n + 1 + lanes - 1) / lanes;
+  std::vector<Eigen::VectorXd> states(lanes, q0);
+  for (int j = 0; j < rounds; ++j) {
+    int used = 0;
+    for (int l = 0; l < lanes; ++l) {
+      const int k = j + l * rounds;
+      if (k > n) break;
+      states[used++] = q0 + (q1 - q0) * (static_cast<double>(k) / n);
+    }
+    checks_ += used;
+    if (impl_->Batch(used, [&](int l) -> const Eigen::VectorXd& { return states[l]; }, true) != 0)
+      return false;
+  }
+  return true;
+}
+
+std::vector<CollisionPair> SphereChecker::Collisions(const Eigen::VectorXd& q) const {
+  std::vector<CollisionPair> out;
+  if (q.size() != model_->num_q() || !q.allFinite()) return out;
+  std::vector<Pose> X_BL;
+  model_->ForwardKinematics(q, X_BL);
+  const Impl& m = *impl_;
+  std::vector<std::vector<Ball>> placed;
+  for (const auto& g : m.groups) {
+    const Pose X_WL = m.X_WB * X_BL[g.link];
+    std::vector<Ball> w;
+    for (const Ball& b : g.spheres) w.push_back({X_WL * b.p, b.r});
+    placed.push_back(std::move(w));
+  }
+  const auto add = [&](const std::string& a, const std::string& b, double depth) {
+    for (auto& p : out) {
+      if (p.a == a && p.b == b) {
+        p.depth = std::max(p.depth, depth);
+        return;
+      }
+    }
+    out.push_back({a, b, depth});
+  };
+  for (std::size_t g = 0; g < m.groups.size(); ++g) {
+    for (const Ball& s : placed[g]) {
+      for (const Obstacle& o : m.obstacles) {
+        const double d = Distance(o, s.p);
+        if (d < s.r) add(m.groups[g].name, o.id, s.r - d);
+      }
+      std::size_t c = 0;
+      for (const auto& [arm, links] : m.others) {
+        for (const auto& link : links) {
+          if (link.balls.empty()) continue;
+          for (const Ball& b : link.balls) {
+            const double d = (b.p - s.p).norm();
+            if (d < s.r + b.r) add(m.groups[g].name, m.cluster_names[c], s.r + b.r - d);
+          }
+          ++c;
+        }
+      }
+    }
+  }
+  for (const auto& [a, b] : m.km.self_pairs) {
+    for (const Ball& x : placed[a]) {
+      for (const Ball& y : placed[b]) {
+        const double d = (x.p - y.p).norm();
+        if (d < x.r + y.r) add(m.groups[a].name, m.groups[b].name, x.r + y.r - d);
+      }
+    }
+  }
+  return out;
+}
+
+Eigen::VectorXd SphereChecker::MotionRadii() const {
+  Eigen::VectorXd radii = model_->MotionRadii();
+  for (const auto& h : impl_->held) {
+    double extent = 0;
+    for (const auto& s : h.spheres) extent = std::max(extent, s.p.norm() + s.radius);
+    GrowMotionRadii(*model_, h.link, extent + impl_->options.padding, radii);
+  }
+  return radii;
+}
+
+void SphereChecker::Attach(const std::string& id, const Shape& shape, const std::string& link,
+                           const Pose& X_LO, const std::vector<std::string>& touching) {
+  const int l = model_->LinkIndex(link);
+  if (l < 0) throw std::invalid_argument("SphereChecker::Attach: no link " + link);
+  Impl::Held h{id, l, CoverShape(shape, X_LO, impl_->options.max_overshoot), {}};
+  for (const auto& t : touching) {
+    const int k = model_->LinkIndex(t);
+    if (k < 0) throw std::invalid_argument("SphereChecker::Attach: no link " + t);
+    h.touching.insert(k);
+  }
+  auto& held = impl_->held;
+  held.erase(std::remove_if(held.begin(), held.end(), [&](const auto& x) { return x.id == id; }),
+             held.end());
+  held.push_back(std::move(h));
+  impl_->Build(*model_, *spheres_, allowed_);
+}
+
+void SphereChecker::Detach(const std::string& id) {
+  auto& held = impl_->held;
+  held.erase(std::remove_if(held.begin(), held.end(), [&](const auto& x) { return x.id == id; }),
+             held.end());
+  impl_->Build(*model_, *spheres_, allowed_);
+}
+
+void SphereChecker::AddRobotObstacle(const std::string& name, const RobotModel& model,
+                                     const Pose& X_WB, const Eigen::VectorXd& q) {
+  const SphereModel spheres(model, impl_->options.max_overshoot);
+  std::vector<Pose> X_BL;
+  model.ForwardKinematics(q, X_BL);
+  std::vector<Impl::Other> links;
+  for (int l = 0; l < spheres.num_links(); ++l) {
+    Impl::Other o{name + "/" + model.links()[l].name, {}};
+    for (const auto& s : spheres.link(l)) o.balls.push_back({X_WB * X_BL[l] * s.p, s.radius});
+    links.push_back(std::move(o));
+  }
+  impl_->others[name] = std::move(links);
+  impl_->Build(*model_, *spheres_, allowed_);
+}
+
+void SphereChecker::SetObstacles(std::vector<Obstacle> obstacles) {
+  impl_->obstacles = std::move(obstacles);
+  impl_->Build(*model_, *spheres_, allowed_);
+}
+
+double SphereChecker::worst_overshoot() const {
+  double w = spheres_->worst_overshoot();
+  for (const auto& h : impl_->held)
+    for (const auto& s : h.spheres) w = std::max(w, s.overshoot);
+  return w + kFloatMargin;
+}
+
+}  // namespace mrtmp::motion

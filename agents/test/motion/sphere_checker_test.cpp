@@ -1,0 +1,221 @@
+#include "mrtmp/motion/sphere_checker.h"
+
+#include <random>
+
+#include <fmt/format.h>
+
+#include <gtest/gtest.h>
+
+#include "panda.h"
+#include "mrtmp/common/scene_generator.h"
+
+namespace mrtmp::motion::test {
+namespace {
+
+// Distance from p to a primitive (negative inside), in the primitive's frame.
+double DistanceTo(const LinkGeometry& g, const Eigen::Vector3d& p_L) {
+  const Eigen::Vector3d p = g.X_LG.inverse() * p_L;
+  switch (g.kind) {
+    case LinkGeometry::Kind::kSphere:
+      return p.norm() - g.radius;
+    case LinkGeometry::Kind::kBox: {
+      const Eigen::Vector3d d = p.cwiseAbs() - g.box_size / 2;
+      return d.cwiseMax(0.0).norm() + std::min(d.maxCoeff(), 0.0);
+    }
+    case LinkGeometry::Kind::kCylinder: {
+      const double radial = p.head<2>().norm() - g.radius, axial = std::abs(p.z()) - g.length / 2;
+      return std::hypot(std::max(radial, 0.0), std::max(axial, 0.0)) +
+             std::min(std::max(radial, axial), 0.0);
+    }
+  }
+  return 0;
+}
+
+// A random point inside the primitive, in its parent frame.
+Eigen::Vector3d Inside(const LinkGeometry& g, std::mt19937& rng) {
+  std::uniform_real_distribution<double> u(-1, 1);
+  Eigen::Vector3d p;
+  do {
+    p = Eigen::Vector3d(u(rng), u(rng), u(rng));
+    if (g.kind == LinkGeometry::Kind::kBox) p = p.cwiseProduct(g.box_size / 2);
+    if (g.kind == LinkGeometry::Kind::kCylinder)
+      p = p.cwiseProduct(Eigen::Vector3d(g.radius, g.radius, g.length / 2));
+    if (g.kind == LinkGeometry::Kind::kSphere) p *= g.radius;
+  } while (DistanceTo(LinkGeometry{g.kind, g.box_size, g.radius, g.length, Pose::Identity()}, p) > 0);
+  return g.X_LG * p;
+}
+
+// Every point of each primitive lies in a sphere; every sphere's points lie within its
+// overshoot of the primitives (checked at points on its surface), which is within the limit.
+void ExpectCovers(const std::vector<LinkGeometry>& gs, const std::vector<CoverSphere>& spheres,
+                  double limit, const std::string& what) {
+  std::mt19937 rng(7);
+  for (const auto& g : gs) {
+    for (int k = 0; k < 2000; ++k) {
+      const Eigen::Vector3d p = Inside(g, rng);
+      bool covered = false;
+      for (const auto& s : spheres) covered = covered || (p - s.p).norm() <= s.radius;
+      ASSERT_TRUE(covered) << what << ": " << p.transpose() << " is in no sphere";
+    }
+  }
+  std::normal_distribution<double> n(0, 1);
+  for (const auto& s : spheres) {
+    EXPECT_LE(s.overshoot, limit + 1e-12) << what;
+    for (int k = 0; k < 200; ++k) {
+      const Eigen::Vector3d p = s.p + s.radius * Eigen::Vector3d(n(rng), n(rng), n(rng)).normalized();
+      double d = 1e9;
+      for (const auto& g : gs) d = std::min(d, DistanceTo(g, p));
+      ASSERT_LE(d, s.overshoot + 1e-9) << what << ": sphere at " << s.p.transpose();
+    }
+  }
+}
+
+TEST(SphereModelTest, CoversEveryPrimitiveWithinTheOvershoot) {
+  for (double limit : {0.005, 0.002}) {
+    LinkGeometry box;
+    box.kind = LinkGeometry::Kind::kBox;
+    box.box_size = {0.021, 0.026, 0.054};  // a Panda finger
+    box.X_LG = MakePose({0.01, 0, 0.02}, 0.3, 0, 0.2);
+    ExpectCovers({box}, CoverGeometry(box, limit), limit, "box");
+    LinkGeometry can;
+    can.kind = LinkGeometry::Kind::kCylinder;
+    can.radius = 0.03;
+    can.length = 0.12;
+    ExpectCovers({can}, CoverGeometry(can, limit), limit, "cylinder");
+    const auto capsule = CoverCapsule({0, 0, -0.1}, {0, 0, 0.1}, 0.06, limit);
+    LinkGeometry body = can, end_a, end_b;
+    body.radius = 0.06;
+    body.length = 0.2;
+    end_a.kind = end_b.kind = LinkGeometry::Kind::kSphere;
+    end_a.radius = end_b.radius = 0.06;
+    end_a.X_LG = MakePose({0, 0, -0.1}, 0, 0, 0);
+    end_b.X_LG = MakePose({0, 0, 0.1}, 0, 0, 0);
+    ExpectCovers({body, end_a, end_b}, capsule, limit, "capsule");
+  }
+}
+
+TEST(SphereModelTest, ThePandaFromItsUrdf) {
+  const auto model = PandaModel();
+  const SphereModel spheres(*model, 0.005);
+  EXPECT_LE(spheres.worst_overshoot(), 0.005);
+  for (int l = 0; l < spheres.num_links(); ++l) {
+    const auto& gs = model->links()[l].collisions;
+    EXPECT_EQ(gs.empty(), spheres.link(l).empty()) << model->links()[l].name;
+    if (!gs.empty()) ExpectCovers(gs, spheres.link(l), 0.005, model->links()[l].name);
+  }
+  // Capsules stay on their axis: link1's is 0.283 m long, radius 6 cm, so a few spheres.
+  EXPECT_LE(spheres.link(model->LinkIndex("panda_link1")).size(), 12u);
+  const std::string report = spheres.Report(*model);
+  EXPECT_NE(report.find("panda_leftfinger"), std::string::npos) << report;
+  EXPECT_THROW(SphereModel(*model, 0.0), ConfigError);
+}
+
+// Random states within the limits.
+std::vector<Eigen::VectorXd> RandomStates(const RobotModel& model, int n, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::vector<Eigen::VectorXd> out;
+  for (int k = 0; k < n; ++k) {
+    Eigen::VectorXd q(model.num_q());
+    for (int j = 0; j < q.size(); ++j)
+      q[j] = std::uniform_real_distribution<double>(model.lower()[j], model.upper()[j])(rng);
+    out.push_back(q);
+  }
+  return out;
+}
+
+struct Agreement {
+  int states = 0, sphere_free = 0, false_free = 0, false_contact = 0;
+};
+
+// Spheres free => exact geometry free; exact geometry padded by the overshoot free =>
+// spheres free. The same allowed pairs for all three.
+Agreement Compare(const SphereChecker& spheres, const FclChecker& exact, const FclChecker& padded,
+                  const std::vector<Eigen::VectorXd>& states) {
+  Agreement a;
+  std::vector<char> valid;
+  spheres.AreStatesValid(states, valid);
+  for (std::size_t i = 0; i < states.size(); ++i) {
+    ++a.states;
+    EXPECT_EQ(valid[i] != 0, spheres.IsStateValid(states[i])) << "batch and single state disagree";
+    if (valid[i]) {
+      ++a.sphere_free;
+      if (!exact.IsStateValid(states[i])) ++a.false_free;
+    } else if (padded.IsStateValid(states[i])) {
+      ++a.false_contact;
+    }
+  }
+  return a;
+}
+
+TEST(SphereCheckerTest, AgreesWithTheExactGeometry) {
+  const auto model = PandaModel();
+  ClutterOptions o;
+  o.objects = 64;
+  o.seed = 5;
+  const Scene scene = GenerateClutterScene(o);
+  const Pose X_WB = scene.robots[0].X_WB;
+  const auto obstacles = SceneObstacles(scene);
+  const std::vector<std::string> touching = {"panda_hand", "panda_leftfinger", "panda_rightfinger"};
+  for (SimdIsa isa : {SimdIsa::kPortable, SimdIsa::kAvx2, SimdIsa::kAvx512}) {
+    if (!SimdIsaAvailable(isa)) continue;
+    SphereCheckerOptions so;
+    so.isa = isa;
+    const AllowedCollisions allowed = AllowedCollisions::Default(*model, so.max_overshoot);
+    // Bare; holding a can; beside another arm (whose spheres overshoot too: the padded
+    // judge grows by both).
+    for (int setup = 0; setup < 3; ++setup) {
+      SphereChecker spheres(model, X_WB, obstacles, so, &allowed);
+      FclChecker exact(model, X_WB, obstacles, {}, &allowed);
+      FclCheckerOptions grown;
+      grown.padding = spheres.worst_overshoot() * (setup == 2 ? 2 : 1);
+      FclChecker padded(model, X_WB, obstacles, grown, &allowed);
+      if (setup == 1) {
+        const Pose X_LO = MakePose({0, 0, 0.0}, 0, 0, 0);
+        spheres.Attach("can", Shape::Cylinder(0.03, 0.12), "panda_hand_tcp", X_LO, touching);
+        exact.Attach("can", Shape::Cylinder(0.03, 0.12), "panda_hand_tcp", X_LO, touching);
+        padded.Attach("can", Shape::Cylinder(0.03, 0.12), "panda_hand_tcp", X_LO, touching);
+      }
+      if (setup == 2) {
+        for (CollisionChecker* c : std::initializer_list<CollisionChecker*>{&spheres, &exact, &padded}) {
+          if (auto* s = dynamic_cast<SphereChecker*>(c)) s->AddRobotObstacle("r2", *model, scene.robots[1].X_WB, Ready());
+          if (auto* f = dynamic_cast<FclChecker*>(c)) f->AddRobotObstacle("r2", *model, scene.robots[1].X_WB, Ready());
+        }
+      }
+      const Agreement a = Compare(spheres, exact, padded, RandomStates(*model, 4000, 11 + setup));
+      const std::string what = fmt::format("{} setup {}", SimdIsaName(isa), setup);
+      EXPECT_EQ(a.false_free, 0) << what;
+      EXPECT_EQ(a.false_contact, 0) << what;
+      EXPECT_GT(a.sphere_free, a.states / 20) << what << ": some states are free";
+      EXPECT_LT(a.sphere_free, a.states) << what << ": some are not";
+    }
+  }
+}
+
+// The rake finds a thin wall in the middle of a long segment whose ends are free, at the
+// resolution asked for, on every instruction set; a wall thinner than the resolution may
+// slip through, one thicker may not.
+TEST(SphereCheckerTest, TheRakeChecksAtTheResolution) {
+  const auto model = PandaModel();
+  const Obstacle wall{"wall", Shape::Box(0.004, 0.4, 1.0), MakePose({0.30, 0, 0.5}, 0, 0, 0)};
+  Eigen::VectorXd a = Ready(), b = Ready();
+  a[0] = -1.2;
+  b[0] = 1.2;
+  for (SimdIsa isa : {SimdIsa::kPortable, SimdIsa::kAvx2, SimdIsa::kAvx512}) {
+    if (!SimdIsaAvailable(isa)) continue;
+    SphereCheckerOptions so;
+    so.isa = isa;
+    const SphereChecker checker(model, Pose::Identity(), {wall}, so);
+    ASSERT_TRUE(checker.IsStateValid(a));
+    ASSERT_TRUE(checker.IsStateValid(b));
+    EXPECT_FALSE(checker.IsMotionValidWithin(a, b, 0.003)) << SimdIsaName(isa);
+    EXPECT_TRUE(checker.IsMotionValidWithin(a, a, 0.003));
+    // Every state the rake checks: as many as the resolution needs, not fewer.
+    const SphereChecker open(model, Pose::Identity(), {}, so);
+    EXPECT_TRUE(open.IsMotionValidWithin(a, b, 0.003));
+    const int steps = StepsFor(a, b, JointStepFor(open.MotionRadii(), a, b, 0.003));
+    EXPECT_EQ(open.checks(), steps + 1) << "each state of the segment once";
+  }
+}
+
+}  // namespace
+}  // namespace mrtmp::motion::test
