@@ -28,11 +28,18 @@ add_test(NAME world_bench_runs
   COMMAND mrtmp-bench-world --objects 6 --seconds 2 --json ${CMAKE_CURRENT_BINARY_DIR}/world_bench.json)
 set_tests_properties(world_bench_runs PROPERTIES TIMEOUT 120)
 
-# The planner on bundled MotionBenchMaker problems: every solved path must pass the
-# independent check (a smoke test of the benchmark; the full set runs by hand).
+# The planner on bundled MotionBenchMaker problems, checking with FCL and then with the
+# sphere checker: every solved path must pass the independent FCL check (a smoke test of
+# the benchmark; the full set runs by hand).
 add_test(NAME mbm_sample_paths_are_valid
   COMMAND mrtmp-bench-mbm --dataset ${CMAKE_CURRENT_SOURCE_DIR}/bench/data/mbm_sample --require-valid
-          --json ${CMAKE_CURRENT_BINARY_DIR}/mbm_sample.json)
+          --checker all --json ${CMAKE_CURRENT_BINARY_DIR}/mbm_sample.json)
+# The collision-check benchmark runs, and the sphere checker agrees with FCL on 20 000
+# random states per scene (a smoke run; the table in the README is by hand).
+add_test(NAME motion_bench_runs
+  COMMAND mrtmp-bench-motion --batches 3 --batch-size 500 --ik-targets 20 --agreement 20000
+          --require-agreement --json ${CMAKE_CURRENT_BINARY_DIR}/motion_bench.json)
+set_tests_properties(motion_bench_runs PROPERTIES TIMEOUT 120)
 set_tests_properties(mbm_sample_paths_are_valid PROPERTIES TIMEOUT 120)
 
 # The agents' TMP loop against the world's simulation, in one process (no DDS).

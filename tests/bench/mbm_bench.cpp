@@ -5,6 +5,10 @@
 //
 //   tar xjf shared/benchmarks/mbm_panda/problems.tar.bz2 -C /tmp
 //   mrtmp-bench-mbm --dataset /tmp/problems [--json FILE] [--budget S] [--limit N]
+//                   [--checker fcl|simd|all]
+//
+// The planner checks with FCL or with the sphere checker (all: both, one after the other,
+// in one run); the independent check is FCL's, unpadded, either way.
 #include <filesystem>
 #include <iostream>
 #include <map>
@@ -21,6 +25,7 @@
 #include "mrtmp/common/yaml_field.h"
 #include "mrtmp/motion/fcl_checker.h"
 #include "mrtmp/motion/planner.h"
+#include "mrtmp/motion/sphere_checker.h"
 #include "mrtmp/motion/trajectory.h"
 
 namespace fs = std::filesystem;
@@ -37,6 +42,8 @@ struct Options {
   double padding = 0.001;              // half the re-check resolution: paths valid continuously
   int limit = 0;                       // problems per scenario, 0 = all
   bool require_valid = false;          // exit 1 when a solved path fails the independent check
+  std::string checker = "fcl";         // fcl, simd or all
+  double overshoot = 0.005;            // m, the sphere model's bound
   PlannerOptions planner;
 };
 
@@ -115,19 +122,37 @@ class MbmBench : public Role {
     if (problems.empty())
       throw ConfigError(o_.dataset, "", "", "no sceneNNNN.yaml under any scenario directory");
 
-    std::vector<Outcome> outcomes;
-    std::map<std::string, int> rejected_why;
-    for (const auto& p : problems) {
-      if (stop.stop_requested()) return 128 + stop.signal_number();
-      outcomes.push_back(Solve(p, model));
-      if (outcomes.back().rejected) ++rejected_why[outcomes.back().why];
+    std::vector<std::string> checkers = {o_.checker};
+    if (o_.checker == "all") checkers = {"fcl", "simd"};
+    bool all_valid = true;
+    nlohmann::json json;
+    std::map<std::string, double> median_total;
+    for (const auto& checker : checkers) {
+      std::vector<Outcome> outcomes;
+      std::map<std::string, int> rejected_why;
+      for (const auto& p : problems) {
+        if (stop.stop_requested()) return 128 + stop.signal_number();
+        outcomes.push_back(Solve(p, model, checker));
+        if (outcomes.back().rejected) ++rejected_why[outcomes.back().why];
+      }
+      nlohmann::json j;
+      all_valid = Print(outcomes, rejected_why, checker, j) && all_valid;
+      median_total[checker] = j.value("median_total_us", 0.0);
+      if (json.empty()) json = j;  // the first checker's at the top, as before
+      json["by_checker"][checker] = j;
     }
-    const bool all_valid = Print(outcomes, rejected_why);
+    if (median_total.size() == 2 && median_total["simd"] > 0) {
+      std::cout << fmt::format("median total, fcl / simd: {:.1f}\n",
+                               median_total["fcl"] / median_total["simd"]);
+    }
+    json["machine"] = {{"host", HostName()}, {"cores_used", 1}, {"simd", SimdIsaName(DefaultSimdIsa())}};
+    if (!o_.json.empty()) WriteReport(o_.json, json);
     return o_.require_valid && !all_valid ? kExitFailure : kExitOk;
   }
 
  private:
-  Outcome Solve(const Problem& p, const std::shared_ptr<const RobotModel>& model) {
+  Outcome Solve(const Problem& p, const std::shared_ptr<const RobotModel>& model,
+                const std::string& kind) {
     Outcome out;
     out.scenario = p.scenario;
     SceneLoadOptions exact;
@@ -153,9 +178,20 @@ class MbmBench : public Role {
     const auto obstacles = SceneObstacles(scene);
     FclCheckerOptions padded;
     padded.padding = o_.padding;
-    auto checker =
-        std::make_unique<FclChecker>(model, scene.robots[0].X_WB, obstacles, padded, &acm);
-    checker->set_check_limits(false);
+    std::unique_ptr<CollisionChecker> checker;
+    if (kind == "simd") {
+      SphereCheckerOptions so;
+      so.padding = o_.padding;
+      so.max_overshoot = o_.overshoot;
+      auto spheres = std::make_unique<SphereChecker>(model, scene.robots[0].X_WB, obstacles, so,
+                                                     &acm, SphereModelFor(*model));
+      spheres->set_check_limits(false);
+      checker = std::move(spheres);
+    } else {
+      auto fcl = std::make_unique<FclChecker>(model, scene.robots[0].X_WB, obstacles, padded, &acm);
+      fcl->set_check_limits(false);
+      checker = std::move(fcl);
+    }
     // The judge: unpadded, its own instance.
     FclChecker judge(model, scene.robots[0].X_WB, obstacles, FclCheckerOptions{}, &acm);
     judge.set_check_limits(false);
@@ -189,18 +225,25 @@ class MbmBench : public Role {
   }
 
   // Prints the tables; returns whether every solved path passed the independent check.
-  bool Print(const std::vector<Outcome>& outcomes,
-             const std::map<std::string, int>& rejected_why) const {
+  // The robot's spheres, made once.
+  std::shared_ptr<const SphereModel> SphereModelFor(const RobotModel& model) {
+    if (!spheres_) spheres_ = std::make_shared<const SphereModel>(model, o_.overshoot);
+    return spheres_;
+  }
+
+  bool Print(const std::vector<Outcome>& outcomes, const std::map<std::string, int>& rejected_why,
+             const std::string& checker, nlohmann::json& json) const {
     std::map<std::string, std::vector<const Outcome*>> by;
     for (const auto& o : outcomes) {
       by[o.scenario].push_back(&o);
       by["all"].push_back(&o);
     }
-    nlohmann::json json;
     std::cout << fmt::format(
-        "mrtmp-bench-mbm: {} problems, planner {}, budget {} s, padding {} m, planning "
-        "resolution {} m, re-check {} m, independent check {} m (unpadded)\n",
-        outcomes.size(), o_.planner.planner, o_.budget, o_.padding, o_.planner.planning_resolution,
+        "mrtmp-bench-mbm: {} problems, checker {}, planner {}, budget {} s, padding {} m, planning "
+        "resolution {} m, re-check {} m, independent check {} m (unpadded FCL)\n",
+        outcomes.size(),
+        checker == "simd" ? fmt::format("spheres ({}, overshoot {} m)", SimdIsaName(DefaultSimdIsa()), o_.overshoot) : "fcl",
+        o_.planner.planner, o_.budget, o_.padding, o_.planner.planning_resolution,
         o_.planner.check_resolution, o_.validate_resolution);
     std::cout << fmt::format(
         "times in us over solved problems: min / 25 % / median / 75 % / 95 % / max\n\n");
@@ -249,13 +292,13 @@ class MbmBench : public Role {
     std::cout << "rejected start/goal states:\n";
     for (const auto& [why, n] : rejected_why) std::cout << fmt::format("  {:>4}  {}\n", n, why);
     json["rejected_why"] = rejected_why;
-    json["machine"] = {{"host", HostName()}, {"cores_used", 1}};
-    if (!o_.json.empty()) WriteReport(o_.json, json);
+    json["checker"] = checker;
     return json["valid"] == json["solved"];
   }
 
   Options o_;
   Eigen::VectorXd max_acceleration_;
+  std::shared_ptr<const SphereModel> spheres_;
 };
 
 }  // namespace
@@ -286,6 +329,13 @@ int main(int argc, char** argv) {
         app.add_option("--padding", o.padding, "m around the robot while planning")
             ->capture_default_str();
         app.add_option("--seed", o.planner.seed, "planner seed")->capture_default_str();
+        app.add_option("--checker", o.checker,
+                       "fcl, simd (the sphere checker) or all (both, in one run)")
+            ->check(CLI::IsMember({"fcl", "simd", "all"}))
+            ->capture_default_str();
+        app.add_option("--overshoot", o.overshoot,
+                       "m the sphere checker's spheres may reach beyond the robot's geometry")
+            ->capture_default_str();
         app.add_flag("--require-valid", o.require_valid,
                      "exit 1 when a solved path fails the independent check");
       },

@@ -36,6 +36,7 @@ struct Options {
   int ik_targets = 300;
   std::string checker = "all";  // fcl, simd or all
   int agreement = 100000;       // random states per scene for the agreement counts
+  bool require_agreement = false;  // exit 1 on any disagreement
 };
 
 class MotionBench : public Role {
@@ -174,6 +175,7 @@ class MotionBench : public Role {
             n, states.size(), false_free, false_contact, grown.padding * 1e3);
         jn["agreement"] = {{"states", states.size()}, {"false_free", false_free},
                            {"false_contact", false_contact}};
+        disagreements_ += false_free + false_contact;
       }
     }
     std::cout << "\nside-grasp IK over random table positions (reach of r1; 11 angles x 2 hand "
@@ -222,11 +224,12 @@ class MotionBench : public Role {
                   {"attempts", attempts},           {"solved", solved},
                   {"solved_us", bench::ToJson(ss)}, {"failed_us", bench::ToJson(sf)}};
     if (!o_.json.empty()) WriteReport(o_.json, json);
-    return kExitOk;
+    return o_.require_agreement && disagreements_ > 0 ? kExitFailure : kExitOk;
   }
 
  private:
   Options o_;
+  long long disagreements_ = 0;
 };
 
 }  // namespace
@@ -249,6 +252,8 @@ int main(int argc, char** argv) {
         app.add_option("--agreement", o.agreement,
                        "random states per scene to compare the sphere checker with FCL (0: none)")
             ->capture_default_str();
+        app.add_flag("--require-agreement", o.require_agreement,
+                     "exit 1 when the sphere checker and FCL disagree on any state");
       },
       [&](const CommonOptions&) { return std::make_unique<MotionBench>(o); });
 }
