@@ -1,6 +1,8 @@
 #include "mrtmp/motion/planner.h"
 
 #include <chrono>
+#include <cmath>
+#include <limits>
 
 #include <fmt/format.h>
 #include <ompl/base/PlannerTerminationCondition.h>
@@ -220,9 +222,9 @@ MotionPlanner::MotionPlanner(std::shared_ptr<const RobotModel> model,
     impl_->planner = std::make_shared<og::BiTRRT>(impl_->si);
   } else if (name == "kpiece1") {
     impl_->planner = std::make_shared<og::KPIECE1>(impl_->si);
-  } else {
+  } else if (name != "lean") {
     throw ConfigError("planner options", "planner", name,
-                      "expected rrtconnect, rrt, bitrrt or kpiece1");
+                      "expected rrtconnect, rrt, bitrrt, kpiece1 or lean");
   }
 }
 
@@ -330,6 +332,17 @@ PlanResult MotionPlanner::Plan(const PlanRequest& request) {
                               JointStepFor(impl_->radii, request.start, goal, resolution))) {
       path = {request.start, goal};
       result.direct = true;
+    } else if (options_.planner == "lean") {
+      result.direct = false;
+      const double remaining = std::max(0.0, request.time_budget - result.planning_s);
+      path = LeanRrtConnect(request.start, goal, resolution, seed, remaining);
+      result.planning_s += SecondsSince(t_search);
+      if (path.empty()) {
+        result.status = rejected ? PlanStatus::kPathInvalid : PlanStatus::kTimedOut;
+        result.detail = rejected ? *rejected + "; no finer path within the budget"
+                                 : fmt::format("no path within {:.3f} s", request.time_budget);
+        return result;
+      }
     } else {
       result.direct = false;
       impl_->fixed = request.start;
@@ -440,6 +453,167 @@ PlanResult MotionPlanner::PlanLinear(const Eigen::VectorXd& start, const Pose& t
   result.status = PlanStatus::kSolved;
   result.path = std::move(path);
   return result;
+}
+
+std::vector<Eigen::VectorXd> MotionPlanner::LeanRrtConnect(const Eigen::VectorXd& start,
+                                                           const Eigen::VectorXd& goal,
+                                                           double resolution, std::uint64_t seed,
+                                                           double budget) {
+  CollisionChecker& checker = *checker_;
+  const std::vector<int>& joints = impl_->joints;
+  const int n = static_cast<int>(joints.size());
+  const auto deadline = Clock::now() + std::chrono::duration<double>(budget);
+  SeededRandom rng(seed);
+  // OMPL's default range for RRT-Connect: a fifth of the space's largest extent.
+  double extent = 0;
+  for (int j : joints) extent += std::pow(model_->upper()[j] - model_->lower()[j], 2);
+  const double range = 0.2 * std::sqrt(extent);
+  // A tree: the planned joints of each node, flat, and its parent; its nodes also form a
+  // k-d tree (built by insertion, the split axis cycling with depth: random samples keep
+  // it about balanced) for the nearest-node queries.
+  struct Tree {
+    int n = 0;
+    std::vector<double> x;
+    std::vector<int> parent, left, right;
+    int size() const { return static_cast<int>(parent.size()); }
+    const double* at(int i) const { return &x[static_cast<std::size_t>(i) * n]; }
+    void Add(const double* p, int from) {
+      const int id = size();
+      x.insert(x.end(), p, p + n);
+      parent.push_back(from);
+      left.push_back(-1);
+      right.push_back(-1);
+      if (id == 0) return;
+      for (int i = 0, depth = 0;; ++depth) {
+        const int axis = depth % n;
+        int& next = p[axis] < at(i)[axis] ? left[i] : right[i];
+        if (next < 0) {
+          next = id;
+          return;
+        }
+        i = next;
+      }
+    }
+    int Nearest(const double* p) const {
+      int best = 0;
+      double best_d = std::numeric_limits<double>::infinity();
+      // Depth-first, the near side first; a far side only when the split plane is nearer
+      // than the best so far.
+      struct Item {
+        int node, depth;
+        double plane;  // squared distance to the plane that leads here
+      };
+      Item stack[128];
+      int top = 0;
+      stack[top++] = {0, 0, 0};
+      while (top > 0) {
+        const Item it = stack[--top];
+        if (it.node < 0 || it.plane >= best_d) continue;
+        const double* y = at(it.node);
+        double d = 0;
+        for (int k = 0; k < n && d < best_d; ++k) d += (p[k] - y[k]) * (p[k] - y[k]);
+        if (d < best_d) {
+          best_d = d;
+          best = it.node;
+        }
+        const int axis = it.depth % n;
+        const double diff = p[axis] - y[axis];
+        const int near = diff < 0 ? left[it.node] : right[it.node];
+        const int far = diff < 0 ? right[it.node] : left[it.node];
+        if (top + 2 > 128) {  // deeper than the stack: the rest is scanned
+          for (int i = 0; i < size(); ++i) {
+            const double* z = at(i);
+            double e = 0;
+            for (int k = 0; k < n && e < best_d; ++k) e += (p[k] - z[k]) * (p[k] - z[k]);
+            if (e < best_d) {
+              best_d = e;
+              best = i;
+            }
+          }
+          return best;
+        }
+        stack[top++] = {far, it.depth + 1, diff * diff};
+        stack[top++] = {near, it.depth + 1, 0};
+      }
+      return best;
+    }
+  };
+  Tree trees[2];
+  trees[0].n = trees[1].n = n;
+  const auto add = [&](Tree& t, const double* x, int parent) { t.Add(x, parent); };
+  std::vector<double> a(n), b(n);
+  for (int k = 0; k < n; ++k) {
+    a[k] = start[joints[k]];
+    b[k] = goal[joints[k]];
+  }
+  add(trees[0], a.data(), -1);
+  add(trees[1], b.data(), -1);
+  Eigen::VectorXd qa = start, qb = start;  // full joint vectors for the checker
+  const auto valid = [&](const double* from, const double* to) {
+    for (int k = 0; k < n; ++k) {
+      qa[joints[k]] = from[k];
+      qb[joints[k]] = to[k];
+    }
+    return checker.IsMotionValid(qa, qb, JointStepFor(impl_->radii, qa, qb, resolution));
+  };
+  const auto nearest = [&](const Tree& t, const double* x) { return t.Nearest(x); };
+  enum class Grow { kTrapped, kAdvanced, kReached };
+  std::vector<double> step(n);
+  // One step of at most `range` from node `near` of t (its nearest: -1) towards x.
+  const auto grow = [&](Tree& t, const double* x, int near = -1) {
+    if (near < 0) near = nearest(t, x);
+    const double* from = &t.x[static_cast<std::size_t>(near) * n];
+    double d = 0;
+    for (int k = 0; k < n; ++k) d += (x[k] - from[k]) * (x[k] - from[k]);
+    d = std::sqrt(d);
+    const bool reach = d <= range;
+    for (int k = 0; k < n; ++k) step[k] = reach ? x[k] : from[k] + (x[k] - from[k]) * (range / d);
+    if (!valid(from, step.data())) return Grow::kTrapped;
+    add(t, step.data(), near);
+    return reach ? Grow::kReached : Grow::kAdvanced;
+  };
+  std::vector<double> sample(n), target(n);
+  for (long iteration = 0;; ++iteration) {
+    if ((iteration & 31) == 0) {
+      if (options_.heartbeat) options_.heartbeat();
+      if (Clock::now() >= deadline) return {};
+    }
+    Tree& t = trees[iteration & 1];
+    Tree& other = trees[(iteration & 1) ^ 1];
+    for (int k = 0; k < n; ++k)
+      sample[k] = rng.Uniform(model_->lower()[joints[k]], model_->upper()[joints[k]]);
+    if (grow(t, sample.data()) == Grow::kTrapped) continue;
+    // Connect the other tree to the new node, as far as it goes.
+    std::copy_n(&t.x[static_cast<std::size_t>(t.size() - 1) * n], n, target.begin());
+    // The first step from the other tree's nearest node, the next ones from the node
+    // just added (nearer the target than any other once it advanced).
+    Grow g = grow(other, target.data());
+    while (g == Grow::kAdvanced) g = grow(other, target.data(), other.size() - 1);
+    if (g != Grow::kReached) continue;
+    // The two branches, joined: start's tree root first.
+    const auto branch = [&](const Tree& tree, int i) {
+      std::vector<Eigen::VectorXd> out;
+      for (; i >= 0; i = tree.parent[i]) {
+        Eigen::VectorXd q = start;
+        for (int k = 0; k < n; ++k) q[joints[k]] = tree.x[static_cast<std::size_t>(i) * n + k];
+        out.push_back(q);
+      }
+      return out;
+    };
+    std::vector<Eigen::VectorXd> from_t = branch(t, t.size() - 1);
+    std::vector<Eigen::VectorXd> from_other = branch(other, other.size() - 1);
+    // Both end at the same state (the connection): drop one copy.
+    from_other.erase(from_other.begin());
+    std::vector<Eigen::VectorXd> path;
+    const bool t_is_start = (iteration & 1) == 0;
+    std::vector<Eigen::VectorXd>& first = t_is_start ? from_t : from_other;
+    std::vector<Eigen::VectorXd>& second = t_is_start ? from_other : from_t;
+    path.assign(first.rbegin(), first.rend());
+    path.insert(path.end(), second.begin(), second.end());
+    path.front() = start;
+    path.back() = goal;
+    return path;
+  }
 }
 
 void MotionPlanner::Simplify(std::vector<Eigen::VectorXd>& path, double resolution,

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "mrtmp/motion/fcl_checker.h"
+#include "mrtmp/motion/sphere_checker.h"
 #include "mrtmp/motion/trajectory.h"
 #include "panda.h"
 
@@ -20,11 +21,39 @@ Eigen::VectorXd Turned(double q0) {
   return q;
 }
 
-MotionPlanner Planner(const std::vector<Obstacle>& obstacles, PlannerOptions options = {}) {
-  return MotionPlanner(PandaModel(),
-                       std::make_unique<FclChecker>(PandaModel(), Pose::Identity(), obstacles),
-                       "panda_hand_tcp", options);
+MotionPlanner Planner(const std::vector<Obstacle>& obstacles, PlannerOptions options = {},
+                      bool spheres = false) {
+  std::unique_ptr<CollisionChecker> checker;
+  if (spheres) {
+    checker = std::make_unique<SphereChecker>(PandaModel(), Pose::Identity(), obstacles);
+  } else {
+    checker = std::make_unique<FclChecker>(PandaModel(), Pose::Identity(), obstacles);
+  }
+  return MotionPlanner(PandaModel(), std::move(checker), "panda_hand_tcp", options);
 }
+
+// The planners' common behaviour, for OMPL's RRT-Connect and the lean one, checking with
+// FCL or with the spheres.
+struct PlannerCase {
+  std::string planner;
+  bool spheres;
+};
+
+class PlannerSuite : public ::testing::TestWithParam<PlannerCase> {
+ protected:
+  MotionPlanner Planner(const std::vector<Obstacle>& obstacles, PlannerOptions options = {}) const {
+    options.planner = GetParam().planner;
+    return test::Planner(obstacles, options, GetParam().spheres);
+  }
+};
+
+INSTANTIATE_TEST_SUITE_P(
+    Planners, PlannerSuite,
+    ::testing::Values(PlannerCase{"rrtconnect", false}, PlannerCase{"lean", false},
+                      PlannerCase{"lean", true}, PlannerCase{"rrtconnect", true}),
+    [](const auto& info) {
+      return info.param.planner + (info.param.spheres ? "_spheres" : "_fcl");
+    });
 
 // An independent check of a path, finer than the planner's own.
 bool Valid(const std::vector<Obstacle>& obstacles, const std::vector<Eigen::VectorXd>& path) {
@@ -35,7 +64,7 @@ bool Valid(const std::vector<Obstacle>& obstacles, const std::vector<Eigen::Vect
   return !path.empty();
 }
 
-TEST(PlannerTest, StraightSegmentWhenNothingIsInTheWay) {
+TEST_P(PlannerSuite, StraightSegmentWhenNothingIsInTheWay) {
   MotionPlanner planner = Planner({});
   const PlanResult r = planner.Plan({Turned(-1.2), Turned(1.2), std::nullopt, 1.0});
   ASSERT_EQ(r.status, PlanStatus::kSolved) << r.detail;
@@ -43,7 +72,7 @@ TEST(PlannerTest, StraightSegmentWhenNothingIsInTheWay) {
   EXPECT_EQ(r.path.size(), 2u);
 }
 
-TEST(PlannerTest, PlansAroundAWallAndThePathPassesAnIndependentCheck) {
+TEST_P(PlannerSuite, PlansAroundAWallAndThePathPassesAnIndependentCheck) {
   MotionPlanner planner = Planner(Wall());
   const PlanResult r = planner.Plan({Turned(-1.2), Turned(1.2), std::nullopt, 5.0});
   ASSERT_EQ(r.status, PlanStatus::kSolved) << r.detail;
@@ -54,7 +83,7 @@ TEST(PlannerTest, PlansAroundAWallAndThePathPassesAnIndependentCheck) {
   for (const auto& q : r.path) EXPECT_DOUBLE_EQ(q[7], 0.04) << "the finger is not planned";
 }
 
-TEST(PlannerTest, TheHeartbeatBeatsDuringTheSearchAndChangesNothing) {
+TEST_P(PlannerSuite, TheHeartbeatBeatsDuringTheSearchAndChangesNothing) {
   int beats = 0;
   PlannerOptions beating;
   beating.heartbeat = [&] { ++beats; };
@@ -70,7 +99,7 @@ TEST(PlannerTest, TheHeartbeatBeatsDuringTheSearchAndChangesNothing) {
   for (std::size_t i = 0; i < q.path.size(); ++i) EXPECT_TRUE(q.path[i].isApprox(r.path[i]));
 }
 
-TEST(PlannerTest, InfeasibleRequestsFailFastWithTheReason) {
+TEST_P(PlannerSuite, InfeasibleRequestsFailFastWithTheReason) {
   MotionPlanner planner = Planner(Wall());
   // Start in collision: the hand in the wall.
   const PlanResult bad_start = planner.Plan({Turned(0.0), Turned(1.2), std::nullopt, 5.0});
@@ -90,7 +119,7 @@ TEST(PlannerTest, InfeasibleRequestsFailFastWithTheReason) {
   for (const auto* r : {&bad_start, &bad_goal, &far}) EXPECT_LT(r->planning_s, 0.5);
 }
 
-TEST(PlannerTest, GoalPoseIsReachedThroughCollisionFreeIk) {
+TEST_P(PlannerSuite, GoalPoseIsReachedThroughCollisionFreeIk) {
   MotionPlanner planner = Planner(Wall());
   const auto model = PandaModel();
   const int tcp = model->LinkIndex("panda_hand_tcp");
@@ -102,14 +131,14 @@ TEST(PlannerTest, GoalPoseIsReachedThroughCollisionFreeIk) {
   EXPECT_TRUE(Valid(Wall(), r.path));
 }
 
-TEST(PlannerTest, NoTimeNoPath) {
+TEST_P(PlannerSuite, NoTimeNoPath) {
   MotionPlanner planner = Planner(Wall());
   const PlanResult r = planner.Plan({Turned(-1.2), Turned(1.2), std::nullopt, 0.0});
   EXPECT_EQ(r.status, PlanStatus::kTimedOut);
   EXPECT_TRUE(r.path.empty());
 }
 
-TEST(PlannerTest, SameSeedSamePath) {
+TEST_P(PlannerSuite, SameSeedSamePath) {
   PlannerOptions o;
   o.seed = 42;
   MotionPlanner a = Planner(Wall(), o), b = Planner(Wall(), o);
@@ -228,7 +257,7 @@ TEST(PlanLinearTest, BlockedOrUnreachableLinesAreRefused) {
 namespace mrtmp::motion::test {
 namespace {
 
-TEST(PlannerTest, JointsOffTheChainKeepTheStartsValues) {
+TEST_P(PlannerSuite, JointsOffTheChainKeepTheStartsValues) {
   MotionPlanner planner = Planner({});
   Eigen::VectorXd goal = Turned(1.2);
   goal[7] = 0.5;  // a finger value out of range: not planned, so the start's is kept

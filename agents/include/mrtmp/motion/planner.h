@@ -20,8 +20,12 @@
 namespace mrtmp::motion {
 
 struct PlannerOptions {
-  /// rrtconnect (default), rrt, bitrrt or kpiece1: single-threaded ones (the checker is
-  /// not thread-safe; PRM's solve runs a thread of its own).
+  /// rrtconnect (default), rrt, bitrrt or kpiece1: OMPL's, single-threaded ones (the
+  /// checker is not thread-safe; PRM's solve runs a thread of its own). lean: RRT-Connect
+  /// of our own (the same algorithm: two trees, extend and connect, OMPL's range), with
+  /// flat trees and a linear nearest-neighbour scan instead of OMPL's state allocation,
+  /// virtual calls and GNAT, which a profile of the MotionBenchMaker problems shows cost
+  /// more than the sphere checker's checks.
   std::string planner = "rrtconnect";
   /// m: while planning, motions are checked at states between which no point of the robot
   /// moves farther than this (RobotModel::MotionRadii). When a path fails the final
@@ -99,6 +103,10 @@ class MotionPlanner {
 
  private:
   void Simplify(std::vector<Eigen::VectorXd>& path, double resolution, std::uint64_t seed);
+  /// The lean RRT-Connect from start to goal within `budget` seconds: the path, or empty.
+  std::vector<Eigen::VectorXd> LeanRrtConnect(const Eigen::VectorXd& start,
+                                              const Eigen::VectorXd& goal, double resolution,
+                                              std::uint64_t seed, double budget);
   std::optional<std::string> CheckStart(const Eigen::VectorXd& start) const;
   /// Why a path fails the dense re-check, with the colliding pair; nullopt when it passes.
   std::optional<std::string> CheckPath(const std::vector<Eigen::VectorXd>& path) const;
