@@ -1253,6 +1253,7 @@ void AgentNode::Work(StopSignal& stop) {
         MotionLayerOptions mo;
         mo.plan_budget = options_.plan_budget;
         mo.grasps = options_.grasps;
+        mo.checker = options_.checker;
         mo.planner.heartbeat = [this] { Pulse(); };
         motion = std::make_unique<MotionLayer>(model_, *self, acc, mo);
       }

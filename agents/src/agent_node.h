@@ -47,6 +47,7 @@ struct AgentOptions {
   /// The grasp families the hand tries: all (side, then from above) or the paper's side
   /// grasps only. Obstacle selection (the bids) always uses side grasps (paper sec. 3.1).
   motion::GraspSet grasps = motion::GraspSet::kAll;
+  std::string checker = "fcl";  ///< MotionLayerOptions::checker
   /// s the worker thread may show no sign of progress before the agent gives itself up
   /// (0: never); see AgentNode::CheckWorker.
   double worker_timeout = 30.0;

@@ -34,6 +34,11 @@ int main(int argc, char** argv) {
                        "top and lying) or side (the paper's side grasps only)")
             ->transform(CLI::CheckedTransformer(kGrasps, CLI::ignore_case))
             ->capture_default_str();
+        app.add_option("--checker", options.checker,
+                       "collision checker of every geometric query: fcl (exact primitives) or "
+                       "spheres (SIMD sphere checker)")
+            ->check(CLI::IsMember({"fcl", "spheres"}))
+            ->capture_default_str();
         app.add_option("--worker-timeout", options.worker_timeout,
                        "seconds the worker thread may show no progress before the agent "
                        "aborts itself so that its targets go to the others (0: never)")

@@ -13,6 +13,7 @@
 
 #include "mrtmp/common/clock.h"
 #include "mrtmp/motion/fcl_checker.h"
+#include "mrtmp/motion/sphere_checker.h"
 #include "mrtmp/motion/trajectory.h"
 
 namespace mrtmp::agents {
@@ -20,6 +21,7 @@ namespace mrtmp::agents {
 namespace {
 
 using motion::FclChecker;
+using motion::WorldChecker;
 using motion::MotionPlanner;
 using motion::PlanRequest;
 using motion::PlanResult;
@@ -237,18 +239,30 @@ struct MotionLayer::Impl {
   // A checker for the world: every object but `exclude` and what this hand holds, the
   // table, the fixtures, and the other arms where they are.
   // `padding` < 0: the layer's padding now.
-  std::unique_ptr<FclChecker> Checker(const MotionLayer& m, const WorldSnapshot& w,
-                                      const std::set<std::string>& exclude, bool objects = true,
-                                      double padding = -1) const {
+  std::shared_ptr<const motion::SphereModel> spheres;  // with checker "spheres"
+
+  std::unique_ptr<WorldChecker> Checker(const MotionLayer& m, const WorldSnapshot& w,
+                                        const std::set<std::string>& exclude, bool objects = true,
+                                        double padding = -1) const {
     Scene s = w.scene;
     // What another hand holds is an obstacle where it is: that arm rests (were it moving,
     // its reservation would keep this one out).
     std::erase_if(s.objects, [&](const SceneObject& o) {
       return !objects || exclude.count(o.id) || o.id == w.held;
     });
-    motion::FclCheckerOptions o;
-    o.padding = padding >= 0 ? padding : m.options_.padding;
-    auto c = std::make_unique<FclChecker>(m.model_, m.self_.X_WB, motion::SceneObstacles(s), o);
+    const double pad = padding >= 0 ? padding : m.options_.padding;
+    std::unique_ptr<WorldChecker> c;
+    if (spheres) {
+      motion::SphereCheckerOptions o;
+      o.padding = std::max(0.0, pad - spheres->max_overshoot());
+      o.max_overshoot = spheres->max_overshoot();
+      c = std::make_unique<motion::SphereChecker>(m.model_, m.self_.X_WB, motion::SceneObstacles(s),
+                                                  o, nullptr, spheres);
+    } else {
+      motion::FclCheckerOptions o;
+      o.padding = pad;
+      c = std::make_unique<FclChecker>(m.model_, m.self_.X_WB, motion::SceneObstacles(s), o);
+    }
     for (const auto& r : w.scene.robots) {
       if (r.id == m.self_.id) continue;
       auto it = w.arms.find(r.id);
@@ -311,6 +325,12 @@ MotionLayer::MotionLayer(std::shared_ptr<const RobotModel> model, const SceneRob
   if (m.grip.size() > 1) m.width_per_q /= static_cast<double>(m.grip.size());
   m.vmax = model_->velocity() * options_.velocity_scale;
   m.amax = max_acceleration * options_.acceleration_scale;
+  if (options_.checker == "spheres") {
+    m.spheres = std::make_shared<const motion::SphereModel>(*model_, options_.sphere_overshoot);
+  } else if (options_.checker != "fcl") {
+    throw ConfigError("motion layer options", "checker", options_.checker,
+                      "expected fcl or spheres");
+  }
   m.tool = model_->LinkIndex(options_.tool_link);
   if (m.tool < 0) {
     throw ConfigError(model_->description().source, "tool link", options_.tool_link,
@@ -648,12 +668,12 @@ QueryResult MotionLayer::PlanPickUncached(const WorldSnapshot& world, const std:
       // Lift with the object in the hand: straight up where that line is free, else up
       // and back along the way the hand came (where an arm folded near its base has no
       // room to rise), else planned to those poses with the object attached.
-      FclChecker held(*without);
-      held.Attach(object,
+      const auto held = without->CloneWorld();
+      held->Attach(object,
                   ShrunkVertically(o->shape, o->X_WO, options_.padding,
                                    world.scene.TableTop() - LowestPoint(o->shape, o->X_WO)),
                   options_.tool_link, g->X_TO, m.touching);
-      MotionPlanner lifting(model_, held.Clone(), options_.tool_link, options_.planner);
+      MotionPlanner lifting(model_, held->Clone(), options_.tool_link, options_.planner);
       // Up the full lift height; up and half or all of the way back along the approach;
       // up less (a third: clear of the table, the transit does the rest).
       const Eigen::Vector3d back = -g->X_WG.rotation().col(2) * options_.grasp.pregrasp_distance;
@@ -778,11 +798,11 @@ QueryResult MotionLayer::PlanPlaceUncached(const WorldSnapshot& world, const std
   });
   auto checker = m.Checker(*this, world, {object});
   // Carried at full size; set down shortened (it touches the slot at the end).
-  FclChecker held(*checker), setting(*checker);
-  held.Attach(object, o->shape, options_.tool_link, X_TO, m.touching);
-  setting.Attach(object, Shrunk(o->shape, options_.padding), options_.tool_link, X_TO, m.touching);
-  MotionPlanner carry(model_, held.Clone(), options_.tool_link, options_.planner);
-  MotionPlanner lower(model_, setting.Clone(), options_.tool_link, options_.planner);
+  const auto held = checker->CloneWorld(), setting = checker->CloneWorld();
+  held->Attach(object, o->shape, options_.tool_link, X_TO, m.touching);
+  setting->Attach(object, Shrunk(o->shape, options_.padding), options_.tool_link, X_TO, m.touching);
+  MotionPlanner carry(model_, held->Clone(), options_.tool_link, options_.planner);
+  MotionPlanner lower(model_, setting->Clone(), options_.tool_link, options_.planner);
   const Pose X_BW = self_.X_WB.inverse();
   std::string last = "every safe-region slot is taken";
   int n_taken = 0, n_unreachable = 0;
@@ -801,7 +821,7 @@ QueryResult MotionLayer::PlanPlaceUncached(const WorldSnapshot& world, const std
     }
     return out;
   };
-  const auto accept = [&](const Eigen::VectorXd& q) { return held.IsStateValid(q); };
+  const auto accept = [&](const Eigen::VectorXd& q) { return held->IsStateValid(q); };
   const auto pre_grasp = [&](const motion::Placement& p) {
     return carry.ik().Solve(X_BW * p.X_WPre, q0, {}, accept);
   };

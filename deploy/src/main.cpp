@@ -286,6 +286,12 @@ int main(int argc, char** argv) {
             ->check(CLI::IsMember({"all", "side"}))
             ->capture_default_str();
         run_cmd
+            ->add_option("--checker", run.checker,
+                         "collision checker of the agents' geometric queries: fcl (exact "
+                         "primitives) or spheres (the SIMD sphere checker)")
+            ->check(CLI::IsMember({"fcl", "spheres"}))
+            ->capture_default_str();
+        run_cmd
             ->add_option("--double-counting", run.double_counting,
                          "paper (sec. 3.2: another robot's objects count only for tasks that "
                          "start after its task is done) or set (every earlier task's objects)")

@@ -112,6 +112,22 @@ TEST(PickTest, TheBlockerInFrontGoesFirst) {
   EXPECT_EQ(Robot(r.report, "r1").at("objects_rearranged"), removed.size());
 }
 
+// The agents answer every geometric query with the sphere checker (--checker spheres):
+// the chain is cleared from the outside the same way, and the world, judging with its own
+// geometry, sees no collision.
+TEST(PickTest, TheAgentsPlanWithTheSphereChecker) {
+  std::vector<std::string> args = SideGraspsOnly(kOnlyR1);
+  args.insert(args.end(), {"--checker", "spheres"});
+  const PickRunResult r = PickRun("blocker_chain.yaml", args);
+  ExpectPickedCleanly(r, 1);
+  const auto removed = Removed(PickTask(r.report, "r1", "t1"));
+  const auto at = [&](const std::string& id) {
+    return std::find(removed.begin(), removed.end(), id) - removed.begin();
+  };
+  ASSERT_LT(at("b1"), static_cast<long>(removed.size())) << "b1 was moved";
+  EXPECT_LT(at("c1"), at("b1"));
+}
+
 // c1 blocks b1, b1 blocks t1: the number of moves is found while running, the blocker of
 // the blocker first.
 TEST(PickTest, AChainOfBlockersIsClearedFromTheOutside) {

@@ -332,5 +332,25 @@ TEST(TmpSimTest, AGraspWhoseApproachTheArmCannotMakeIsNotFree) {
   ExpectPicked("clutter_48_seed_2.yaml", "r1", "c26");
 }
 
+// Every query of the TMP loop on the sphere checker (MotionLayerOptions::checker): the
+// scenes where blockers are millimetres from the fingers are picked too, and the
+// simulation, judging with its own geometry, sees no collision.
+TEST(TmpSimTest, TheSphereCheckerAnswersEveryQuery) {
+  agents::MotionLayerOptions spheres;
+  spheres.checker = "spheres";
+  for (const auto& [scene, target] : std::vector<std::pair<std::string, std::string>>{
+           {"clutter_48_seed_2.yaml", "c26"}, {"open_target.yaml", "t1"}}) {
+    Rig rig(LoadScene(std::filesystem::path(MRTMP_SOURCE_DIR) / "tests/system/scenes" / scene));
+    agents::Task t;
+    t.target = target;
+    const auto out = rig.Pick("r1", t, spheres);
+    EXPECT_TRUE(out.success) << scene << ": " << out.reason;
+    EXPECT_EQ(rig.Status(target), ObjectStatus::kInSafeRegion) << scene;
+  }
+  spheres.checker = "gjk";
+  Rig rig(LoadScene(std::filesystem::path(MRTMP_SOURCE_DIR) / "tests/system/scenes/open_target.yaml"));
+  EXPECT_THROW(rig.MakeArm("r1", {}, spheres), ConfigError);
+}
+
 }  // namespace
 }  // namespace mrtmp::testing

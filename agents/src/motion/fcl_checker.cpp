@@ -396,7 +396,7 @@ FclChecker::FclChecker(std::shared_ptr<const RobotModel> model, const Pose& X_WB
 }
 
 FclChecker::FclChecker(const FclChecker& other)
-    : CollisionChecker(),
+    : WorldChecker(),
       impl_(std::make_unique<Impl>()),
       model_(other.model_),
       allowed_(other.allowed_),

@@ -26,9 +26,10 @@ kernel::Frame ToFrame(const Pose& X) {
   return f;
 }
 
-// Distance from p to the obstacle's surface, negative inside (0 on it).
-double Distance(const Obstacle& o, const Eigen::Vector3d& p_W) {
-  const Eigen::Vector3d p = o.X_WO.inverse() * p_W;
+// Distance from p to the obstacle's surface, negative inside (0 on it); X_OW is the
+// inverse of its pose.
+double Distance(const Obstacle& o, const Pose& X_OW, const Eigen::Vector3d& p_W) {
+  const Eigen::Vector3d p = X_OW * p_W;
   if (o.shape.kind == Shape::Kind::kBox) {
     const Eigen::Vector3d d = p.cwiseAbs() - o.shape.box_size / 2;
     return d.cwiseMax(0.0).norm() + std::min(d.maxCoeff(), 0.0);
@@ -120,6 +121,7 @@ struct SphereChecker::Impl {
   };
   std::vector<GroupInfo> groups;
   std::vector<std::string> cluster_names;
+  std::vector<Pose> X_OW;  // the obstacles' inverse poses
   kernel::BatchFn batch = nullptr;
   int lanes = 8;
   // Scratch, aligned for the widest registers.
@@ -208,7 +210,9 @@ struct SphereChecker::Impl {
         m.self_pairs.emplace_back(static_cast<int>(i), static_cast<int>(j));
       }
     }
+    X_OW.clear();
     for (const Obstacle& o : obstacles) {
+      X_OW.push_back(o.X_WO.inverse());
       const Eigen::Vector3d c = o.X_WO.translation();
       if (o.shape.kind == Shape::Kind::kBox) {
         kernel::Box b;
@@ -373,7 +377,7 @@ SphereChecker::SphereChecker(std::shared_ptr<const RobotModel> model, const Pose
 }
 
 SphereChecker::SphereChecker(const SphereChecker& other)
-    : CollisionChecker(),
+    : WorldChecker(),
       impl_(std::make_unique<Impl>()),
       model_(other.model_),
       spheres_(other.spheres_),
@@ -456,11 +460,14 @@ std::vector<CollisionPair> SphereChecker::Collisions(const Eigen::VectorXd& q) c
   model_->ForwardKinematics(q, X_BL);
   const Impl& m = *impl_;
   std::vector<std::vector<Ball>> placed;
-  for (const auto& g : m.groups) {
-    const Pose X_WL = m.X_WB * X_BL[g.link];
+  std::vector<Ball> bounds;  // each group's, as the kernel's
+  for (std::size_t g = 0; g < m.groups.size(); ++g) {
+    const Pose X_WL = m.X_WB * X_BL[m.groups[g].link];
     std::vector<Ball> w;
-    for (const Ball& b : g.spheres) w.push_back({X_WL * b.p, b.r});
+    for (const Ball& b : m.groups[g].spheres) w.push_back({X_WL * b.p, b.r});
     placed.push_back(std::move(w));
+    const kernel::Group& k = m.km.groups[g];
+    bounds.push_back({X_WL * Eigen::Vector3d(k.cx, k.cy, k.cz), k.r + 1e-6});
   }
   const auto add = [&](const std::string& a, const std::string& b, double depth) {
     for (auto& p : out) {
@@ -472,20 +479,23 @@ std::vector<CollisionPair> SphereChecker::Collisions(const Eigen::VectorXd& q) c
     out.push_back({a, b, depth});
   };
   for (std::size_t g = 0; g < m.groups.size(); ++g) {
-    for (const Ball& s : placed[g]) {
-      for (const Obstacle& o : m.obstacles) {
-        const double d = Distance(o, s.p);
+    // Only what the group's bound reaches, as in the kernel.
+    for (std::size_t i = 0; i < m.obstacles.size(); ++i) {
+      const Obstacle& o = m.obstacles[i];
+      if (Distance(o, m.X_OW[i], bounds[g].p) >= bounds[g].r) continue;
+      for (const Ball& s : placed[g]) {
+        const double d = Distance(o, m.X_OW[i], s.p);
         if (d < s.r) add(m.groups[g].name, o.id, s.r - d);
       }
-      std::size_t c = 0;
-      for (const auto& [arm, links] : m.others) {
-        for (const auto& link : links) {
-          if (link.balls.empty()) continue;
-          for (const Ball& b : link.balls) {
-            const double d = (b.p - s.p).norm();
-            if (d < s.r + b.r) add(m.groups[g].name, m.cluster_names[c], s.r + b.r - d);
-          }
-          ++c;
+    }
+    for (std::size_t c = 0; c < m.km.clusters.size(); ++c) {
+      const kernel::Cluster& k = m.km.clusters[c];
+      if ((Eigen::Vector3d(k.cx, k.cy, k.cz) - bounds[g].p).norm() >= k.r + bounds[g].r) continue;
+      for (int b = k.begin; b < k.end; ++b) {
+        const kernel::Sphere& B = m.km.balls[b];
+        for (const Ball& s : placed[g]) {
+          const double d = (Eigen::Vector3d(B.x, B.y, B.z) - s.p).norm();
+          if (d < s.r + B.r) add(m.groups[g].name, m.cluster_names[c], s.r + B.r - d);
         }
       }
     }
@@ -537,7 +547,11 @@ void SphereChecker::Detach(const std::string& id) {
 
 void SphereChecker::AddRobotObstacle(const std::string& name, const RobotModel& model,
                                      const Pose& X_WB, const Eigen::VectorXd& q) {
-  const SphereModel spheres(model, impl_->options.max_overshoot);
+  // This robot's own model (another arm of the same kind): its spheres, made once.
+  std::shared_ptr<const SphereModel> own;
+  if (&model == model_.get()) own = spheres_;
+  const SphereModel& spheres = own ? *own : *(own = std::make_shared<const SphereModel>(
+                                                  model, impl_->options.max_overshoot));
   std::vector<Pose> X_BL;
   model.ForwardKinematics(q, X_BL);
   std::vector<Impl::Other> links;

@@ -83,6 +83,14 @@ struct MotionLayerOptions {
   /// At least half the planner's check resolution, so that motions stay collision-free
   /// between the checked states. 0: no second try.
   double fine_padding = 0.003;
+  /// Which checker answers every geometric query (IK acceptance, grasp blockers,
+  /// straight lines, plans): "fcl", the exact primitives, or "spheres", the SIMD sphere
+  /// checker (motion/sphere_checker.h). The spheres reach up to `sphere_overshoot` beyond
+  /// the primitives, so they are padded by that much less: the clearance they demand lies
+  /// between padding - overshoot and padding, which keeps motions continuous as long as
+  /// fine_padding - sphere_overshoot is at least half the planner's check resolution.
+  std::string checker = "fcl";
+  double sphere_overshoot = 0.002;  ///< m
   double velocity_scale = 0.5;  ///< share of the joint velocity limits executed
   double acceleration_scale = 0.3;
   double settle = 0.3;  ///< s the arm rests after each gripper step

@@ -18,6 +18,7 @@
 #include <Eigen/Core>
 
 #include "mrtmp/common/robot_model.h"
+#include "mrtmp/common/scene.h"
 
 namespace mrtmp::motion {
 
@@ -72,6 +73,35 @@ class CollisionChecker {
 
  protected:
   mutable long long checks_ = 0;
+};
+
+/// A static obstacle in the world frame W.
+struct Obstacle {
+  std::string id;
+  Shape shape;
+  Pose X_WO = Pose::Identity();
+};
+
+/// A checker of one robot in a world that changes between queries: what the hand holds,
+/// where the other arms are, the static obstacles. Implementations: FclChecker (exact)
+/// and SphereChecker (fast). Thread safety as CollisionChecker's.
+class WorldChecker : public CollisionChecker {
+ public:
+  /// Attaches a held object to `link` (pose X_LO in the link frame); contact with the
+  /// links in `touching` (e.g. hand and fingers) is allowed. Throws std::invalid_argument
+  /// for an unknown link.
+  virtual void Attach(const std::string& id, const Shape& shape, const std::string& link,
+                      const Pose& X_LO, const std::vector<std::string>& touching) = 0;
+  virtual void Detach(const std::string& id) = 0;
+  /// Adds (or moves) another arm, frozen at q, as obstacles named "<name>/<link>".
+  virtual void AddRobotObstacle(const std::string& name, const RobotModel& model,
+                                const Pose& X_WB, const Eigen::VectorXd& q) = 0;
+  /// Replaces the static obstacles (other arms stay).
+  virtual void SetObstacles(std::vector<Obstacle> obstacles) = 0;
+  /// When false, joint limits are not checked; collisions still are.
+  virtual void set_check_limits(bool check) = 0;
+  /// An independent copy, with its world.
+  virtual std::unique_ptr<WorldChecker> CloneWorld() const = 0;
 };
 
 /// The joint step (rad or m, in the joint that moves most) that keeps every point within

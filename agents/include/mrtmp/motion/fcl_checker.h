@@ -19,13 +19,6 @@
 
 namespace mrtmp::motion {
 
-/// A static obstacle in the world frame W.
-struct Obstacle {
-  std::string id;
-  Shape shape;
-  Pose X_WO = Pose::Identity();
-};
-
 /// The table, the objects and the fixtures of a scene as obstacles.
 std::vector<Obstacle> SceneObstacles(const Scene& scene);
 
@@ -54,7 +47,7 @@ struct FclCheckerOptions {
   bool self_collision = true;
 };
 
-class FclChecker : public CollisionChecker {
+class FclChecker : public WorldChecker {
  public:
   /// The robot based at X_WB among `obstacles`. `allowed` defaults to
   /// AllowedCollisions::Default(*model).
@@ -74,19 +67,22 @@ class FclChecker : public CollisionChecker {
   /// Attaches a held object to `link` (pose X_LO in the link frame); contact with the
   /// links in `touching` (e.g. hand and fingers) is allowed.
   void Attach(const std::string& id, const Shape& shape, const std::string& link, const Pose& X_LO,
-              const std::vector<std::string>& touching);
-  void Detach(const std::string& id);
+              const std::vector<std::string>& touching) override;
+  void Detach(const std::string& id) override;
 
   /// Adds (or moves) another arm, frozen at q, as obstacles named "<name>/<link>".
   void AddRobotObstacle(const std::string& name, const RobotModel& model, const Pose& X_WB,
-                        const Eigen::VectorXd& q);
+                        const Eigen::VectorXd& q) override;
 
   /// Replaces the static obstacles.
-  void SetObstacles(std::vector<Obstacle> obstacles);
+  void SetObstacles(std::vector<Obstacle> obstacles) override;
 
   /// When false, joint limits are not checked (to evaluate states of a dataset whose
   /// limits differ); collisions still are.
-  void set_check_limits(bool check) { check_limits_ = check; }
+  void set_check_limits(bool check) override { check_limits_ = check; }
+  std::unique_ptr<WorldChecker> CloneWorld() const override {
+    return std::make_unique<FclChecker>(*this);
+  }
 
   const AllowedCollisions& allowed() const { return allowed_; }
 

@@ -46,7 +46,7 @@ struct SphereCheckerOptions {
   std::optional<SimdIsa> isa;
 };
 
-class SphereChecker : public CollisionChecker {
+class SphereChecker : public WorldChecker {
  public:
   /// As FclChecker's: the robot based at X_WB among `obstacles`; `allowed` defaults to
   /// AllowedCollisions::Default(*model, padding). The sphere model is made here, or
@@ -74,14 +74,17 @@ class SphereChecker : public CollisionChecker {
 
   /// As FclChecker's.
   void Attach(const std::string& id, const Shape& shape, const std::string& link,
-              const Pose& X_LO, const std::vector<std::string>& touching);
-  void Detach(const std::string& id);
-  /// Another arm frozen at q, as its spheres (at this checker's overshoot), named
-  /// "<name>/<link>".
+              const Pose& X_LO, const std::vector<std::string>& touching) override;
+  void Detach(const std::string& id) override;
+  /// Another arm frozen at q, as its spheres (at this checker's overshoot; this robot's
+  /// own sphere model when `model` is this checker's), named "<name>/<link>".
   void AddRobotObstacle(const std::string& name, const RobotModel& model, const Pose& X_WB,
-                        const Eigen::VectorXd& q);
-  void SetObstacles(std::vector<Obstacle> obstacles);
-  void set_check_limits(bool check) { check_limits_ = check; }
+                        const Eigen::VectorXd& q) override;
+  void SetObstacles(std::vector<Obstacle> obstacles) override;
+  void set_check_limits(bool check) override { check_limits_ = check; }
+  std::unique_ptr<WorldChecker> CloneWorld() const override {
+    return std::make_unique<SphereChecker>(*this);
+  }
 
   const SphereModel& spheres() const { return *spheres_; }
   /// The largest overshoot of any robot or held sphere (m), float margin included.

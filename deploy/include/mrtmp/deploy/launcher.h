@@ -39,6 +39,7 @@ struct RunOptions {
   double agent_wait = 20.0;           ///< --agent-wait, passed to the allocator
   double worker_timeout = 30.0;       ///< --worker-timeout, passed to every agent
   std::string grasps = "all";         ///< --grasps, passed to every agent
+  std::string checker = "fcl";        ///< --checker, passed to every agent
   double time_scale = 0.0;            ///< --time-scale, passed to the world (0: as fast as it can)
   std::string allocation = "greedy";  ///< --allocation, passed to the allocator
   bool split_subtasks = false;        ///< --split-subtasks, passed to the allocator
