@@ -11,6 +11,16 @@
 
 namespace mrtmp::motion {
 
+namespace {
+// An attempt whose error has not fallen by 0.1 % in 15 iterations is given up: damped least
+// squares that stalls this long sits in a local minimum (a pose this branch cannot take),
+// and the iterations left would be spent there.
+constexpr double kStallShare = 0.001;
+constexpr int kStallIterations = 15;
+// ... unless it is already this many position tolerances close (a slow last approach).
+constexpr double kStallFar = 100;
+}  // namespace
+
 const char* IkStatusName(IkStatus status) {
   switch (status) {
     case IkStatus::kSolved: return "solved";
@@ -66,6 +76,10 @@ IkResult IkSolver::Solve(const Pose& X_BT, const Eigen::VectorXd& seed, const Ik
     ++best.attempts;
     double lambda = 0.05;
     double last_error = std::numeric_limits<double>::infinity();
+    // Where the attempt stalls (the pose beyond the arm's reach in this branch): the best
+    // error of the attempt and when it last fell by a meaningful share.
+    double attempt_best = std::numeric_limits<double>::infinity();
+    int improved_at = 0;
     for (int it = 0; it < options.max_iterations; ++it) {
       ++best.iterations;
       // One walk down the chain gives the tip's pose and the Jacobian.
@@ -91,6 +105,13 @@ IkResult IkSolver::Solve(const Pose& X_BT, const Eigen::VectorXd& seed, const Ik
           return best;
         }
         break;  // refused: try another attempt
+      }
+      if (error < attempt_best * (1 - kStallShare)) {
+        attempt_best = error;
+        improved_at = it;
+      } else if (it - improved_at >= kStallIterations &&
+                 attempt_best > kStallFar * options.position_tolerance) {
+        break;  // stalled far from the pose: another attempt
       }
       // Damped least squares, with more damping when the error grew.
       lambda = error < last_error ? std::max(1e-4, lambda * 0.7) : std::min(1.0, lambda * 2);

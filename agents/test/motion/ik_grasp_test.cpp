@@ -106,6 +106,22 @@ TEST(IkTest, SolutionsOnSeveralBranchesOfTheArm) {
   EXPECT_TRUE(ik.BranchSeeds(Ready(), 12)[11].isApprox(seeds[11], 0));
 }
 
+// A pose within the chain's reach that no configuration takes (the tool at the base's own
+// axis, pointing down into it): every attempt stalls in a local minimum and is given up
+// after a few iterations without progress instead of running all of them.
+TEST(IkTest, AStalledAttemptIsGivenUpEarly) {
+  const IkSolver ik = PandaIk();
+  const Pose inside = MakePose({0.0, 0.0, 0.05}, M_PI, 0, 0);
+  IkOptions o;
+  const IkResult r = ik.Solve(inside, Ready(), o);
+  ASSERT_EQ(r.status, IkStatus::kNoSolution);
+  EXPECT_EQ(r.attempts, o.attempts);
+  EXPECT_LT(r.iterations, o.attempts * o.max_iterations / 2)
+      << "stalled attempts end early; a reachable pose still solves";
+  EXPECT_EQ(ik.Solve(PandaModel()->LinkPose(Ready(), ik.tip()), Ready(), o).status,
+            IkStatus::kSolved);
+}
+
 SceneObject Can(const Eigen::Vector3d& p) { return {"can", Shape::Cylinder(0.03, 0.12), MakePose(p, 0, 0, 0), 0.2, {}}; }
 
 TEST(GraspTest, SideGraspGeometry) {
