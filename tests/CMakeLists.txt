@@ -17,7 +17,26 @@ if(MRTMP_BUILD_VIEWER)
 endif()
 
 # Benchmarks: executables that print tables and write JSON; never timed assertions.
-mrtmp_executable(mrtmp-bench-mbm SOURCES bench/mbm_bench.cpp DEPS mrtmp::motion nlohmann_json::nlohmann_json)
+mrtmp_executable(mrtmp-bench-mbm SOURCES bench/mbm_bench.cpp
+                 DEPS mrtmp::motion nlohmann_json::nlohmann_json)
+# VAMP (KavrakiLab/vamp) beside our planner in mrtmp-bench-mbm --checker all, when given a
+# checkout of it and of its two header-only dependencies (not part of the default build).
+# It is compiled for this CPU, where Eigen's layouts differ: a shared library of its own
+# with hidden symbols (tests/bench/vamp_bridge.h).
+set(MRTMP_VAMP_DIR "" CACHE PATH "a KavrakiLab/vamp checkout, for mrtmp-bench-mbm")
+set(MRTMP_NIGH_DIR "" CACHE PATH "a KavrakiLab/nigh checkout (VAMP's nearest neighbours)")
+set(MRTMP_PDQSORT_DIR "" CACHE PATH "an orlp/pdqsort checkout (VAMP's sort)")
+if(MRTMP_VAMP_DIR)
+  add_library(mrtmp_vamp_bridge SHARED bench/vamp_bridge.cpp)
+  target_include_directories(mrtmp_vamp_bridge SYSTEM PRIVATE ${MRTMP_VAMP_DIR}/src/impl
+                             ${MRTMP_NIGH_DIR}/src ${MRTMP_PDQSORT_DIR})
+  target_link_libraries(mrtmp_vamp_bridge PRIVATE Eigen3::Eigen)
+  target_compile_options(mrtmp_vamp_bridge PRIVATE -march=native -fvisibility=hidden
+                         -fvisibility-inlines-hidden)
+  set_target_properties(mrtmp_vamp_bridge PROPERTIES CXX_STANDARD 17)
+  target_link_libraries(mrtmp-bench-mbm PRIVATE mrtmp_vamp_bridge)
+  target_compile_definitions(mrtmp-bench-mbm PRIVATE MRTMP_HAVE_VAMP)
+endif()
 mrtmp_executable(mrtmp-bench-motion SOURCES bench/motion_bench.cpp DEPS mrtmp::motion nlohmann_json::nlohmann_json)
 mrtmp_executable(mrtmp-bench-allocation SOURCES bench/allocation_bench.cpp DEPS mrtmp::allocator nlohmann_json::nlohmann_json)
 mrtmp_executable(mrtmp-bench-round SOURCES bench/round_bench.cpp DEPS mrtmp::common nlohmann_json::nlohmann_json)

@@ -27,12 +27,25 @@
 #include "mrtmp/motion/planner.h"
 #include "mrtmp/motion/sphere_checker.h"
 #include "mrtmp/motion/trajectory.h"
+#include "vamp_bridge.h"
 
 namespace fs = std::filesystem;
 using namespace mrtmp;
 using namespace mrtmp::motion;
 
 namespace {
+
+#if defined(MRTMP_HAVE_VAMP)
+bool HaveVamp() { return mrtmp_have_vamp(); }
+void VampSolve(const std::vector<bench::VampObstacle>& obstacles, const bench::VampConfiguration& s,
+               const bench::VampConfiguration& g, bench::VampResult& out) {
+  mrtmp_vamp_solve(&obstacles, &s, &g, &out);
+}
+#else
+bool HaveVamp() { return false; }
+void VampSolve(const std::vector<bench::VampObstacle>&, const bench::VampConfiguration&,
+               const bench::VampConfiguration&, bench::VampResult&) {}
+#endif
 
 struct Options {
   std::string dataset;
@@ -124,9 +137,13 @@ class MbmBench : public Role {
 
     std::vector<std::string> checkers = {o_.checker};
     if (o_.checker == "all") checkers = {"fcl", "simd"};
+    if (o_.checker == "all" && HaveVamp()) checkers.push_back("vamp");
+    if (o_.checker == "vamp" && !HaveVamp())
+      throw ConfigError("command line", "--checker", "vamp",
+                        "this build has no VAMP (configure with -DMRTMP_VAMP_DIR=...)");
     bool all_valid = true;
     nlohmann::json json;
-    std::map<std::string, double> median_total;
+    std::map<std::string, double> median_total, median_planning;
     for (const auto& checker : checkers) {
       std::vector<Outcome> outcomes;
       std::map<std::string, int> rejected_why;
@@ -138,12 +155,17 @@ class MbmBench : public Role {
       nlohmann::json j;
       all_valid = Print(outcomes, rejected_why, checker, j) && all_valid;
       median_total[checker] = j.value("median_total_us", 0.0);
+      median_planning[checker] = j.value("median_planning_us", 0.0);
       if (json.empty()) json = j;  // the first checker's at the top, as before
       json["by_checker"][checker] = j;
     }
-    if (median_total.size() == 2 && median_total["simd"] > 0) {
-      std::cout << fmt::format("median total, fcl / simd: {:.1f}\n",
-                               median_total["fcl"] / median_total["simd"]);
+    for (const auto& [a, b] : std::vector<std::pair<std::string, std::string>>{
+             {"fcl", "simd"}, {"simd", "vamp"}, {"fcl", "vamp"}}) {
+      if (median_total.count(a) && median_total.count(b) && median_total[b] > 0) {
+        std::cout << fmt::format("median total, {} / {}: {:.1f}; median planning: {:.1f}\n", a, b,
+                                 median_total[a] / median_total[b],
+                                 median_planning[a] / median_planning[b]);
+      }
     }
     json["machine"] = {{"host", HostName()}, {"cores_used", 1}, {"simd", SimdIsaName(DefaultSimdIsa())}};
     if (!o_.json.empty()) WriteReport(o_.json, json);
@@ -178,6 +200,57 @@ class MbmBench : public Role {
     const auto obstacles = SceneObstacles(scene);
     FclCheckerOptions padded;
     padded.padding = o_.padding;
+    // The independent judge: unpadded FCL, its own instance.
+    FclChecker judge(model, scene.robots[0].X_WB, obstacles, FclCheckerOptions{}, &acm);
+    judge.set_check_limits(false);
+    if (kind == "vamp") {
+      // VAMP's own Panda (its spheres, its fingers), its RRT-Connect and simplification,
+      // the obstacles in the robot's base frame; the path judged as ours are.
+      std::vector<bench::VampObstacle> in_base;
+      for (const auto& o : obstacles) {
+        const Pose X_BO = scene.robots[0].X_WB.inverse() * o.X_WO;
+        const Eigen::Quaterniond r(X_BO.linear());
+        bench::VampObstacle v;
+        v.box = o.shape.kind == Shape::Kind::kBox;
+        for (int k = 0; k < 3; ++k) {
+          v.centre[k] = static_cast<float>(X_BO.translation()[k]);
+          v.size[k] = static_cast<float>(o.shape.box_size[k]);
+        }
+        v.quaternion_xyzw = {float(r.x()), float(r.y()), float(r.z()), float(r.w())};
+        v.radius = static_cast<float>(o.shape.radius);
+        v.length = static_cast<float>(o.shape.length);
+        in_base.push_back(v);
+      }
+      bench::VampConfiguration s{}, g{};
+      for (int k = 0; k < 7; ++k) {
+        s[k] = req.start[k];
+        g[k] = req.goal[k];
+      }
+      bench::VampResult v;
+      VampSolve(in_base, s, g, v);
+      if (!v.start_valid || !v.goal_valid) {
+        out.rejected = true;
+        out.why = !v.start_valid ? "start invalid for VAMP" : "goal invalid for VAMP";
+        return out;
+      }
+      out.solved = v.solved;
+      out.planning_us = v.planning_us;
+      out.simplify_us = v.simplify_us;
+      if (!out.solved) return out;
+      std::vector<Eigen::VectorXd> path;
+      for (const auto& q7 : v.path) {
+        Eigen::VectorXd q = req.start;
+        for (int k = 0; k < 7; ++k) q[k] = q7[k];
+        path.push_back(q);
+      }
+      path.front() = req.start;
+      path.back() = req.goal;
+      out.valid = true;
+      for (std::size_t i = 0; i + 1 < path.size() && out.valid; ++i)
+        out.valid = judge.IsMotionValidWithin(path[i], path[i + 1], o_.validate_resolution);
+      out.duration_s = TimeParameterize(path, model->velocity(), max_acceleration_).duration();
+      return out;
+    }
     std::unique_ptr<CollisionChecker> checker;
     if (kind == "simd") {
       SphereCheckerOptions so;
@@ -192,9 +265,6 @@ class MbmBench : public Role {
       fcl->set_check_limits(false);
       checker = std::move(fcl);
     }
-    // The judge: unpadded, its own instance.
-    FclChecker judge(model, scene.robots[0].X_WB, obstacles, FclCheckerOptions{}, &acm);
-    judge.set_check_limits(false);
     MotionPlanner planner(model, std::move(checker), "panda_hand_tcp", o_.planner);
     const PlanResult r = planner.Plan({req.start, req.goal, std::nullopt, o_.budget});
     if (r.status == PlanStatus::kStartInvalid || r.status == PlanStatus::kGoalInvalid) {
@@ -242,7 +312,9 @@ class MbmBench : public Role {
         "mrtmp-bench-mbm: {} problems, checker {}, planner {}, budget {} s, padding {} m, planning "
         "resolution {} m, re-check {} m, independent check {} m (unpadded FCL)\n",
         outcomes.size(),
-        checker == "simd" ? fmt::format("spheres ({}, overshoot {} m)", SimdIsaName(DefaultSimdIsa()), o_.overshoot) : "fcl",
+        checker == "simd"   ? fmt::format("spheres ({}, overshoot {} m)", SimdIsaName(DefaultSimdIsa()), o_.overshoot)
+        : checker == "vamp" ? std::string("VAMP (its Panda, RRT-Connect and simplification; total = planning + simplification)")
+                            : std::string("fcl"),
         o_.planner.planner, o_.budget, o_.padding, o_.planner.planning_resolution,
         o_.planner.check_resolution, o_.validate_resolution);
     std::cout << fmt::format(
@@ -330,8 +402,8 @@ int main(int argc, char** argv) {
             ->capture_default_str();
         app.add_option("--seed", o.planner.seed, "planner seed")->capture_default_str();
         app.add_option("--checker", o.checker,
-                       "fcl, simd (the sphere checker) or all (both, in one run)")
-            ->check(CLI::IsMember({"fcl", "simd", "all"}))
+                       "fcl, simd (the sphere checker), vamp (VAMP itself, when built with it) or all (each in turn, in one run)")
+            ->check(CLI::IsMember({"fcl", "simd", "vamp", "all"}))
             ->capture_default_str();
         app.add_option("--overshoot", o.overshoot,
                        "m the sphere checker's spheres may reach beyond the robot's geometry")
