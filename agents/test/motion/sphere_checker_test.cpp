@@ -65,7 +65,8 @@ void ExpectCovers(const std::vector<LinkGeometry>& gs, const std::vector<CoverSp
       const Eigen::Vector3d p = s.p + s.radius * Eigen::Vector3d(n(rng), n(rng), n(rng)).normalized();
       double d = 1e9;
       for (const auto& g : gs) d = std::min(d, DistanceTo(g, p));
-      ASSERT_LE(d, s.overshoot + 1e-9) << what << ": sphere at " << s.p.transpose();
+      // 1 um: the URDF's rotations of a capsule's cylinder round its axis off its end spheres.
+      ASSERT_LE(d, s.overshoot + 1e-6) << what << ": sphere at " << s.p.transpose();
     }
   }
 }
