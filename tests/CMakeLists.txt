@@ -19,6 +19,7 @@ endif()
 # Benchmarks: executables that print tables and write JSON; never timed assertions.
 mrtmp_executable(mrtmp-bench-mbm SOURCES bench/mbm_bench.cpp
                  DEPS mrtmp::motion nlohmann_json::nlohmann_json)
+target_compile_definitions(mrtmp-bench-mbm PRIVATE MRTMP_VERSION="${PROJECT_VERSION}")
 # VAMP (KavrakiLab/vamp) beside our planner in mrtmp-bench-mbm --checker all, when given a
 # checkout of it and of its two header-only dependencies (not part of the default build).
 # It is compiled for this CPU, where Eigen's layouts differ: a shared library of its own

@@ -13,6 +13,9 @@
 #include <iostream>
 #include <map>
 #include <regex>
+#include <set>
+#include <sstream>
+#include <ctime>
 
 #include <fmt/format.h>
 #include <CLI/CLI.hpp>
@@ -56,6 +59,7 @@ struct Options {
   int limit = 0;                       // problems per scenario, 0 = all
   bool require_valid = false;          // exit 1 when a solved path fails the independent check
   std::string checker = "fcl";         // fcl, simd or all
+  std::string ompl_log;                // a directory for OMPL benchmark logs, one per scenario
   double overshoot = 0.005;            // m, the sphere model's bound
   PlannerOptions planner;
 };
@@ -143,6 +147,9 @@ class MbmBench : public Role {
                         "this build has no VAMP (configure with -DMRTMP_VAMP_DIR=...)");
     bool all_valid = true;
     nlohmann::json json;
+    std::map<std::string, std::vector<Outcome>> by_checker;
+    const auto started = std::chrono::system_clock::now();
+    const auto t_started = std::chrono::steady_clock::now();
     std::map<std::string, double> median_total, median_planning;
     for (const auto& checker : checkers) {
       std::vector<Outcome> outcomes;
@@ -154,6 +161,7 @@ class MbmBench : public Role {
       }
       nlohmann::json j;
       all_valid = Print(outcomes, rejected_why, checker, j) && all_valid;
+      by_checker[checker] = outcomes;
       median_total[checker] = j.value("median_total_us", 0.0);
       median_planning[checker] = j.value("median_planning_us", 0.0);
       if (json.empty()) json = j;  // the first checker's at the top, as before
@@ -168,6 +176,10 @@ class MbmBench : public Role {
       }
     }
     json["machine"] = {{"host", HostName()}, {"cores_used", 1}, {"simd", SimdIsaName(DefaultSimdIsa())}};
+    if (!o_.ompl_log.empty()) {
+      WriteOmplLogs(by_checker, started,
+                    std::chrono::duration<double>(std::chrono::steady_clock::now() - t_started).count());
+    }
     if (!o_.json.empty()) WriteReport(o_.json, json);
     return o_.require_valid && !all_valid ? kExitFailure : kExitOk;
   }
@@ -295,6 +307,65 @@ class MbmBench : public Role {
   }
 
   // Prints the tables; returns whether every solved path passed the independent check.
+  // One log per scenario in the format of OMPL's Benchmark class, which
+  // ompl_benchmark_statistics.py turns into the database Planner Arena reads: an
+  // experiment per scenario, a "planner" per checker, a run per problem.
+  void WriteOmplLogs(const std::map<std::string, std::vector<Outcome>>& by_checker,
+                     std::chrono::system_clock::time_point started, double seconds) const {
+    std::filesystem::create_directories(o_.ompl_log);
+    std::set<std::string> scenarios;
+    for (const auto& [checker, outcomes] : by_checker)
+      for (const auto& o : outcomes) scenarios.insert(o.scenario);
+    const std::time_t t = std::chrono::system_clock::to_time_t(started);
+    char date[64];
+    std::strftime(date, sizeof date, "%Y-%m-%d %H:%M:%S", std::gmtime(&t));
+    for (const auto& scenario : scenarios) {
+      std::ostringstream out;
+      std::size_t runs = 0;
+      for (const auto& o : by_checker.begin()->second) runs += o.scenario == scenario;
+      out << "mrtmp version " << MRTMP_VERSION << "\n";
+      out << "Experiment mbm_" << scenario << "\n";
+      out << "0 experiment properties\n";
+      out << "Running on " << HostName() << "\n";
+      out << "Starting at " << date << "\n";
+      out << "<<<|\n"
+          << fmt::format("MotionBenchMaker {} (Panda); padding {} m, re-check {} m, judged by "
+                         "unpadded FCL at {} m; planner {}\n",
+                         scenario, o_.padding, o_.planner.check_resolution,
+                         o_.validate_resolution, o_.planner.planner)
+          << "|>>>\n";
+      out << "<<<|\none core; SIMD " << SimdIsaName(DefaultSimdIsa()) << "\n|>>>\n";
+      out << o_.planner.seed << " is the random seed\n";
+      out << o_.budget << " seconds per run\n";
+      out << "0 MB per run\n";
+      out << runs << " runs per planner\n";
+      out << seconds << " seconds spent to collect the data\n";
+      out << "0 enum types\n";
+      out << by_checker.size() << " planners\n";
+      for (const auto& [checker, outcomes] : by_checker) {
+        out << (checker == "vamp" ? std::string("vamp_rrtc") : fmt::format("mrtmp_{}_{}", o_.planner.planner, checker)) << "\n";
+        out << "0 common properties\n";
+        // In the order of OMPL's own: sorted by name.
+        out << "7 properties for each run\n"
+            << "rejected BOOLEAN\nsimplification_time REAL\nsolved BOOLEAN\ntime REAL\n"
+            << "trajectory_duration REAL\nvalid BOOLEAN\nverification_time REAL\n";
+        out << runs << " runs\n";
+        for (const auto& o : outcomes) {
+          if (o.scenario != scenario) continue;
+          out << fmt::format("{}; {}; {}; {}; {}; {}; {}; \n", int(o.rejected), o.simplify_us * 1e-6,
+                             int(o.solved), o.planning_us * 1e-6, o.duration_s, int(o.valid),
+                             o.check_us * 1e-6);
+        }
+        out << ".\n";
+      }
+      const std::string path = (fs::path(o_.ompl_log) / ("mbm_" + scenario + ".log")).string();
+      WriteFileAtomically(path, out.str());
+    }
+    std::cout << fmt::format("OMPL benchmark logs: {}/mbm_*.log (ompl_benchmark_statistics.py "
+                             "makes the Planner Arena database)\n",
+                             o_.ompl_log);
+  }
+
   // The robot's spheres, made once.
   std::shared_ptr<const SphereModel> SphereModelFor(const RobotModel& model) {
     if (!spheres_) spheres_ = std::make_shared<const SphereModel>(model, o_.overshoot);
@@ -405,6 +476,9 @@ int main(int argc, char** argv) {
                        "fcl, simd (the sphere checker), vamp (VAMP itself, when built with it) or all (each in turn, in one run)")
             ->check(CLI::IsMember({"fcl", "simd", "vamp", "all"}))
             ->capture_default_str();
+        app.add_option("--ompl-log", o.ompl_log,
+                       "write OMPL benchmark logs here, one per scenario, for "
+                       "ompl_benchmark_statistics.py and Planner Arena");
         app.add_option("--overshoot", o.overshoot,
                        "m the sphere checker's spheres may reach beyond the robot's geometry")
             ->capture_default_str();
