@@ -233,6 +233,7 @@ struct MotionLayer::Impl {
   std::vector<int> grip;  // prismatic entries (the gripper)
   double width_per_q = 0;
   Eigen::VectorXd vmax, amax;
+  Eigen::VectorXd lower, upper;  // joint limits
   std::vector<std::string> touching;  // links that may touch a held object
   int tool = -1;
 
@@ -278,10 +279,35 @@ struct MotionLayer::Impl {
     return q;
   }
 
-  // Appends a planned path to a motion, timed, starting at the motion's end.
-  void Append(ArmMotion& motion, const std::vector<Eigen::VectorXd>& path, double dt) const {
+  // Appends a planned path to a motion, timed, starting at the motion's end: through its
+  // waypoints, corners rounded, where `checker` (the one the path was planned with) finds
+  // that motion free at the re-check resolution; else stopping at every waypoint, which
+  // follows the checked path exactly.
+  void Append(ArmMotion& motion, const std::vector<Eigen::VectorXd>& path, double dt,
+              const MotionLayerOptions& o, const motion::CollisionChecker* checker = nullptr) const {
     if (path.empty()) return;
-    const motion::Trajectory traj = motion::TimeParameterize(path, vmax, amax, dt);
+    motion::Trajectory traj;
+    if (checker && o.corner_deviation > 0 && path.size() > 2) {
+      traj = motion::TimeParameterizeAlongPath(path, vmax, amax, o.corner_deviation, dt);
+      // Moving within a milliradian of a joint limit, the world's interpolation between
+      // samples could pass it: there the arm stops at the waypoints instead.
+      constexpr double kLimitMargin = 1e-3;
+      const Eigen::VectorXd lo = lower.array() + kLimitMargin;
+      const Eigen::VectorXd hi = upper.array() - kLimitMargin;
+      for (std::size_t k = 0; k + 1 < traj.q.size(); ++k) {
+        bool near_limit = false;
+        for (int j : arm) {
+          near_limit = near_limit || (std::abs(traj.qd[k][j]) > 1e-9 &&
+                                      (traj.q[k][j] < lo[j] || traj.q[k][j] > hi[j]));
+        }
+        if (near_limit || !checker->IsMotionValidWithin(traj.q[k], traj.q[k + 1],
+                                                        o.planner.check_resolution)) {
+          traj = {};
+          break;
+        }
+      }
+    }
+    if (traj.t.empty()) traj = motion::TimeParameterize(path, vmax, amax, dt);
     const double t0 = motion.duration();
     for (std::size_t k = 0; k < traj.t.size(); ++k) {
       if (!motion.t.empty() && k == 0) continue;  // the same state as the previous end
@@ -325,6 +351,8 @@ MotionLayer::MotionLayer(std::shared_ptr<const RobotModel> model, const SceneRob
   if (m.grip.size() > 1) m.width_per_q /= static_cast<double>(m.grip.size());
   m.vmax = model_->velocity() * options_.velocity_scale;
   m.amax = max_acceleration * options_.acceleration_scale;
+  m.lower = model_->lower();
+  m.upper = model_->upper();
   if (options_.checker == "spheres") {
     m.spheres = std::make_shared<const motion::SphereModel>(*model_, options_.sphere_overshoot);
   } else if (options_.checker != "fcl") {
@@ -632,6 +660,7 @@ QueryResult MotionLayer::PlanPickUncached(const WorldSnapshot& world, const std:
       any_reachable = true;
       ++r.plans;
       PlanResult approach = near.PlanLinear(pre.q, X_BW * g->X_WG);
+      bool approach_planned = false;  // partly planned among all objects: timed as checked
       if (approach.status != PlanStatus::kSolved && options_.short_plan_budget > 0) {
         // Planned, with the object an obstacle, to where the fingers are about to reach
         // it; the last stretch straight in (a planned one might sweep the fingers through
@@ -651,6 +680,7 @@ QueryResult MotionLayer::PlanPickUncached(const WorldSnapshot& world, const std:
         if (to_near.status == PlanStatus::kSolved && in.status == PlanStatus::kSolved) {
           approach = to_near;
           approach.path.insert(approach.path.end(), in.path.begin() + 1, in.path.end());
+          approach_planned = true;
         } else {
           approach.detail =
               straight + "; planned: " +
@@ -726,10 +756,10 @@ QueryResult MotionLayer::PlanPickUncached(const WorldSnapshot& world, const std:
       }
       ArmMotion& mo = r.motion;
       for (int j : m.arm) mo.joint_names.push_back(model_->description().joints[j].name);
-      m.Append(mo, transit.path, options_.dt);
-      m.Append(mo, approach.path, options_.dt);
+      m.Append(mo, transit.path, options_.dt, options_, &far.checker());
+      m.Append(mo, approach.path, options_.dt, options_, approach_planned ? nullptr : &near.checker());
       m.Grip(mo, true, 0.0, object, options_.settle);
-      m.Append(mo, lift.path, options_.dt);
+      m.Append(mo, lift.path, options_.dt, options_, &lifting.checker());
       mo.held = mo.held_after = object;
       mo.X_TH = g->X_TO;
       mo.held_radius = ShapeRadius(o->shape);
@@ -912,11 +942,11 @@ QueryResult MotionLayer::PlanPlaceUncached(const WorldSnapshot& world, const std
     mo.held = object;
     mo.X_TH = X_TO;
     mo.held_radius = ShapeRadius(o->shape);
-    m.Append(mo, transit.path, options_.dt);
-    m.Append(mo, down.path, options_.dt);
+    m.Append(mo, transit.path, options_.dt, options_, &carry.checker());
+    m.Append(mo, down.path, options_.dt, options_, &lower.checker());
     m.Grip(mo, false, options_.grasp.max_opening, "", options_.settle);
     std::vector<Eigen::VectorXd> up_path = up.path;
-    m.Append(mo, up_path, options_.dt);
+    m.Append(mo, up_path, options_.dt, options_);
     mo.padding = options_.padding;
     r.status = QueryStatus::kPlanned;
     r.slot = name;
@@ -1049,7 +1079,7 @@ QueryResult MotionLayer::PlanHomeUncached(const WorldSnapshot& world,
     return r;
   }
   for (int j : m.arm) r.motion.joint_names.push_back(model_->description().joints[j].name);
-  m.Append(r.motion, transit.path, options_.dt);
+  m.Append(r.motion, transit.path, options_.dt, options_, &p.checker());
   r.motion.padding = options_.padding;
   r.status = QueryStatus::kPlanned;
   return r;

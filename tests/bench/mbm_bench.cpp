@@ -100,7 +100,8 @@ struct Outcome {
   bool solved = false, valid = false, rejected = false;
   std::string why;
   double planning_us = 0, simplify_us = 0, check_us = 0;
-  double duration_s = 0;  // of the time-parameterised trajectory
+  double duration_s = 0;  // of the time-parameterised trajectory, stopping at every waypoint
+  double along_s = 0;     // through the waypoints, corners rounded within 0.05 rad
 };
 
 class MbmBench : public Role {
@@ -261,6 +262,8 @@ class MbmBench : public Role {
       for (std::size_t i = 0; i + 1 < path.size() && out.valid; ++i)
         out.valid = judge.IsMotionValidWithin(path[i], path[i + 1], o_.validate_resolution);
       out.duration_s = TimeParameterize(path, model->velocity(), max_acceleration_).duration();
+      out.along_s =
+          TimeParameterizeAlongPath(path, model->velocity(), max_acceleration_, 0.05).duration();
       return out;
     }
     std::unique_ptr<CollisionChecker> checker;
@@ -303,6 +306,8 @@ class MbmBench : public Role {
                    o_.validate_resolution);
     }
     out.duration_s = TimeParameterize(r.path, model->velocity(), max_acceleration_).duration();
+    out.along_s =
+        TimeParameterizeAlongPath(r.path, model->velocity(), max_acceleration_, 0.05).duration();
     return out;
   }
 
@@ -392,7 +397,7 @@ class MbmBench : public Role {
         "times in us over solved problems: min / 25 % / median / 75 % / 95 % / max\n\n");
     for (const auto& [name, list] : by) {
       int solved = 0, valid = 0, rejected = 0;
-      std::vector<double> plan, simp, check, total, duration;
+      std::vector<double> plan, simp, check, total, duration, along;
       for (const auto* o : list) {
         rejected += o->rejected;
         if (!o->solved) continue;
@@ -403,6 +408,7 @@ class MbmBench : public Role {
         check.push_back(o->check_us);
         total.push_back(o->planning_us + o->simplify_us + o->check_us);
         duration.push_back(o->duration_s);
+        along.push_back(o->along_s);
       }
       const bench::Stats sp = bench::Summarise(plan), ss = bench::Summarise(simp),
                          sc = bench::Summarise(check), st = bench::Summarise(total);
@@ -413,8 +419,9 @@ class MbmBench : public Role {
       std::cout << fmt::format("  re-check       {}\n", bench::Row(sc));
       std::cout << fmt::format("  total          {}\n", bench::Row(st));
       std::cout << fmt::format(
-          "  trajectory median {:.2f} s (time-parameterised at the Panda's limits)\n\n",
-          bench::Summarise(duration).median);
+          "  trajectory median {:.2f} s stopping at every waypoint, {:.2f} s through them "
+          "(corners rounded within 0.05 rad), at the Panda's full limits\n\n",
+          bench::Summarise(duration).median, bench::Summarise(along).median);
       nlohmann::json j = {{"solved", solved},
                           {"valid", valid},
                           {"total", list.size()},
@@ -425,7 +432,8 @@ class MbmBench : public Role {
                           {"simplification_us", bench::ToJson(ss)},
                           {"recheck_us", bench::ToJson(sc)},
                           {"total_us", bench::ToJson(st)},
-                          {"trajectory_s", bench::ToJson(bench::Summarise(duration))}};
+                          {"trajectory_s", bench::ToJson(bench::Summarise(duration))},
+                          {"trajectory_through_s", bench::ToJson(bench::Summarise(along))}};
       if (name == "all") {
         for (auto& [k, v] : j.items()) json[k] = v;
       } else {

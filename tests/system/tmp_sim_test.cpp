@@ -332,6 +332,26 @@ TEST(TmpSimTest, AGraspWhoseApproachTheArmCannotMakeIsNotFree) {
   ExpectPicked("clutter_48_seed_2.yaml", "r1", "c26");
 }
 
+// The arm passes the waypoints of its motions without stopping (corners rounded and the
+// rounded motion re-checked): the same pick takes at least a fifth less simulated time
+// than stopping at every waypoint, and nothing collides.
+TEST(TmpSimTest, TheArmPassesItsWaypointsWithoutStopping) {
+  double sim[2] = {0, 0};
+  for (int k = 0; k < 2; ++k) {
+    agents::MotionLayerOptions o;
+    if (k == 1) o.corner_deviation = 0;
+    Rig rig(LoadScene(std::filesystem::path(MRTMP_SOURCE_DIR) / "tests/system/scenes/open_target.yaml"));
+    agents::Task t;
+    t.target = "t1";
+    const auto out = rig.Pick("r1", t, o);
+    ASSERT_TRUE(out.success) << out.reason;
+    EXPECT_EQ(rig.Status("t1"), ObjectStatus::kInSafeRegion);
+    sim[k] = out.stats.execution_sim_s;
+  }
+  EXPECT_LT(sim[0], 0.8 * sim[1]) << "through the waypoints " << sim[0] << " s, stopping " << sim[1]
+                                  << " s";
+}
+
 // Every query of the TMP loop on the sphere checker (MotionLayerOptions::checker): the
 // scenes where blockers are millimetres from the fingers are picked too, and the
 // simulation, judging with its own geometry, sees no collision.

@@ -165,6 +165,66 @@ TEST(PlannerTest, UnknownPlannerIsAConfigError) {
   }
 }
 
+// Through the waypoints: within the velocity and acceleration limits (by finite
+// differences of its samples), at rest at both ends, never farther from the path than the
+// corner deviation, faster than stopping at every waypoint, and exactly the trapezoid on
+// a single straight segment.
+TEST(TrajectoryTest, ThroughTheWaypointsWithinTheLimits) {
+  const auto model = PandaModel();
+  const Eigen::VectorXd vmax = model->velocity();
+  Eigen::VectorXd amax(8);
+  amax << 15, 7.5, 10, 12.5, 15, 20, 20, 1;
+  std::vector<Eigen::VectorXd> path{Turned(-1.2), Turned(0.3), Turned(0.31), Turned(1.2)};
+  path[2][3] = -1.5;
+  path.push_back(path.back());  // a repeated waypoint changes nothing
+  const double dt = 0.002, deviation = 0.05;
+  const Trajectory traj = TimeParameterizeAlongPath(path, vmax, amax, deviation, dt);
+  const Trajectory stopping = TimeParameterize(path, vmax, amax, dt);
+  EXPECT_TRUE(traj.q.front().isApprox(path.front()));
+  EXPECT_TRUE(traj.q.back().isApprox(path.back()));
+  EXPECT_LT(traj.qd.front().norm(), 1e-9);
+  EXPECT_LT(traj.qd.back().norm(), 1e-9);
+  EXPECT_LT(traj.duration(), 0.95 * stopping.duration()) << "no stop at the corners";
+  // Distance of a state from the piecewise-linear path.
+  const auto off_path = [&](const Eigen::VectorXd& q) {
+    double best = 1e9;
+    for (std::size_t i = 0; i + 1 < path.size(); ++i) {
+      const Eigen::VectorXd d = path[i + 1] - path[i];
+      const double len2 = d.squaredNorm();
+      const double u = len2 > 0 ? std::clamp((q - path[i]).dot(d) / len2, 0.0, 1.0) : 0.0;
+      best = std::min(best, (q - (path[i] + u * d)).norm());
+    }
+    return best;
+  };
+  for (std::size_t k = 0; k < traj.t.size(); ++k) {
+    EXPECT_LE(off_path(traj.q[k]), deviation + 1e-6) << k;
+    for (int j = 0; j < 8; ++j) EXPECT_LE(std::abs(traj.qd[k][j]), vmax[j] * (1 + 1e-6)) << k;
+    if (k + 1 < traj.t.size()) {
+      const double h = traj.t[k + 1] - traj.t[k];
+      for (int j = 0; j < 8; ++j) {
+        // The step's own velocity stays within the limit too.
+        EXPECT_LE(std::abs(traj.q[k + 1][j] - traj.q[k][j]) / h, vmax[j] * 1.01) << k;
+        // Acceleration: 2 % for the finite difference of a profile sampled at dt.
+        EXPECT_LE(std::abs(traj.qd[k + 1][j] - traj.qd[k][j]) / h, amax[j] * 1.02) << k << " " << j;
+      }
+    }
+  }
+  const std::vector<Eigen::VectorXd> line{Turned(-1.2), Turned(1.2)};
+  EXPECT_NEAR(TimeParameterizeAlongPath(line, vmax, amax, deviation, dt).duration(),
+              SegmentDuration(line[1] - line[0], vmax, amax), 0.01);
+  // Straight back: it stops at the turn.
+  const std::vector<Eigen::VectorXd> back{Turned(-1.2), Turned(1.2), Turned(0.0)};
+  const Trajectory there_and_back = TimeParameterizeAlongPath(back, vmax, amax, deviation, dt);
+  bool rested = false;
+  for (std::size_t k = 1; k + 1 < there_and_back.t.size(); ++k)
+    rested = rested || (there_and_back.q[k] - back[1]).norm() < 1e-3;
+  EXPECT_TRUE(rested) << "reaches the turning point";
+  for (std::size_t k = 0; k + 1 < there_and_back.t.size(); ++k) {
+    const double h = there_and_back.t[k + 1] - there_and_back.t[k];
+    EXPECT_LE(std::abs(there_and_back.qd[k + 1][0] - there_and_back.qd[k][0]) / h, amax[0] * 1.02) << k;
+  }
+}
+
 TEST(TrajectoryTest, StaysWithinLimitsAndPassesEveryWaypoint) {
   const auto model = PandaModel();
   const Eigen::VectorXd vmax = model->velocity();

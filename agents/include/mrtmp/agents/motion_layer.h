@@ -91,6 +91,11 @@ struct MotionLayerOptions {
   /// fine_padding - sphere_overshoot is at least half the planner's check resolution.
   std::string checker = "fcl";
   double sphere_overshoot = 0.002;  ///< m
+  /// rad each corner of a planned path may be rounded by, so that the arm passes through
+  /// its waypoints instead of stopping at each (motion::TimeParameterizeAlongPath); the
+  /// rounded motion is re-checked, and where it is not free the arm stops at the
+  /// waypoints. 0: always stop.
+  double corner_deviation = 0.05;
   double velocity_scale = 0.5;  ///< share of the joint velocity limits executed
   double acceleration_scale = 0.3;
   double settle = 0.3;  ///< s the arm rests after each gripper step

@@ -24,6 +24,19 @@ struct Trajectory {
 Trajectory TimeParameterize(const std::vector<Eigen::VectorXd>& path, const Eigen::VectorXd& max_velocity,
                             const Eigen::VectorXd& max_acceleration, double dt = 0.01);
 
+/// Passes through the waypoints without stopping: each corner is rounded by a circular arc
+/// (in joint space) that leaves the corner by at most `max_deviation` (rad, or m for a
+/// prismatic joint), and the path then runs at the fastest speed its velocity and
+/// acceleration limits allow, found on a grid of `step` along it (a forward and a
+/// backward pass, as numerical time-optimal path parameterisation does). At rest at both
+/// ends. It leaves the waypoints' straight segments near each corner: a caller re-checks
+/// it for collision (or uses TimeParameterize, which does not). Jerk is not bounded.
+Trajectory TimeParameterizeAlongPath(const std::vector<Eigen::VectorXd>& path,
+                                     const Eigen::VectorXd& max_velocity,
+                                     const Eigen::VectorXd& max_acceleration,
+                                     double max_deviation = 0.05, double dt = 0.01,
+                                     double step = 1e-3);
+
 /// The least time of one straight segment from rest to rest.
 double SegmentDuration(const Eigen::VectorXd& delta, const Eigen::VectorXd& max_velocity,
                        const Eigen::VectorXd& max_acceleration);
