@@ -1254,6 +1254,7 @@ void AgentNode::Work(StopSignal& stop) {
         mo.plan_budget = options_.plan_budget;
         mo.grasps = options_.grasps;
         mo.checker = options_.checker;
+        mo.corner_deviation = options_.corner_deviation;
         mo.planner.heartbeat = [this] { Pulse(); };
         motion = std::make_unique<MotionLayer>(model_, *self, acc, mo);
       }

@@ -48,6 +48,7 @@ struct AgentOptions {
   /// grasps only. Obstacle selection (the bids) always uses side grasps (paper sec. 3.1).
   motion::GraspSet grasps = motion::GraspSet::kAll;
   std::string checker = "fcl";  ///< MotionLayerOptions::checker
+  double corner_deviation = 0.05;  ///< MotionLayerOptions::corner_deviation
   /// s the worker thread may show no sign of progress before the agent gives itself up
   /// (0: never); see AgentNode::CheckWorker.
   double worker_timeout = 30.0;

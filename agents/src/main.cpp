@@ -39,6 +39,11 @@ int main(int argc, char** argv) {
                        "spheres (SIMD sphere checker)")
             ->check(CLI::IsMember({"fcl", "spheres"}))
             ->capture_default_str();
+        app.add_option("--corner-deviation", options.corner_deviation,
+                       "rad each corner of a motion may be rounded by, so that the arm passes "
+                       "its waypoints without stopping (re-checked; 0: always stop)")
+            ->check(CLI::Range(0.0, 0.5))
+            ->capture_default_str();
         app.add_option("--worker-timeout", options.worker_timeout,
                        "seconds the worker thread may show no progress before the agent "
                        "aborts itself so that its targets go to the others (0: never)")

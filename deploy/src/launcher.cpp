@@ -535,7 +535,8 @@ int Launcher::Run(StopSignal& stop) {
   for (const auto& id : agents_)
     start("agent " + id, "agent", id, "mrtmp-agent",
           {"--robot", id, "--worker-timeout", fmt::format("{}", options_.worker_timeout),
-           "--grasps", options_.grasps, "--checker", options_.checker});
+           "--grasps", options_.grasps, "--checker", options_.checker, "--corner-deviation",
+           fmt::format("{}", options_.corner_deviation)});
   for (const auto& r : scene_.robots) {
     if (std::find(agents_.begin(), agents_.end(), r.id) == agents_.end()) {
       spdlog::info("robot {} has no agent here; start one with: {} {} --robot {}", r.id,

@@ -292,6 +292,13 @@ int main(int argc, char** argv) {
             ->check(CLI::IsMember({"fcl", "spheres"}))
             ->capture_default_str();
         run_cmd
+            ->add_option("--corner-deviation", run.corner_deviation,
+                         "rad each corner of the agents' motions may be rounded by, so that the "
+                         "arms pass their waypoints without stopping (re-checked; 0: always "
+                         "stop)")
+            ->check(CLI::Range(0.0, 0.5))
+            ->capture_default_str();
+        run_cmd
             ->add_option("--double-counting", run.double_counting,
                          "paper (sec. 3.2: another robot's objects count only for tasks that "
                          "start after its task is done) or set (every earlier task's objects)")

@@ -58,6 +58,7 @@ struct Options {
   std::string json;
   double timeout = 600;
   std::string mrtmp;  // default: beside this executable
+  std::string extra;  // more arguments for every mrtmp run
 };
 
 struct RobotRun {
@@ -88,7 +89,8 @@ class PaperBench : public Role {
         const std::string tag = fmt::format("{}-objects-seed-{}", n, seed);
         const std::string dir = o_.out_dir + "/" + tag;
         const MrtmpRun run =
-            RunMrtmp(o_.mrtmp, fmt::format("--objects {} --seed {}", n, seed), dir, o_.timeout);
+            RunMrtmp(o_.mrtmp, fmt::format("--objects {} --seed {} {}", n, seed, o_.extra), dir,
+                     o_.timeout);
         if (!run.no_report.empty()) {
           std::cout << fmt::format("{}: no report ({}); see {}.log\n", tag, run.no_report, dir);
           ++failed;
@@ -212,6 +214,9 @@ int main(int argc, char** argv) {
         app.add_option("--timeout", o.timeout, "seconds one run may take")->capture_default_str();
         app.add_option("--mrtmp", o.mrtmp, "the mrtmp launcher (default: beside this one)");
         app.add_option("--json", o.json, "also write every run's summary here");
+        app.add_option("--run-args", o.extra,
+                       "more arguments for every mrtmp run, as one string (e.g. "
+                       "\"--corner-deviation 0\")");
       },
       [&](const CommonOptions&) { return std::make_unique<PaperBench>(o); });
 }
