@@ -414,7 +414,9 @@ class MbmBench : public Role {
                          sc = bench::Summarise(check), st = bench::Summarise(total);
       std::cout << fmt::format("{:<18} solved/valid/total {}/{}/{}  (rejected {})\n", name, solved,
                                valid, list.size(), rejected);
-      std::cout << fmt::format("  planning       {}\n", bench::Row(sp));
+      double planning_sum_s = 0;
+      for (double us : plan) planning_sum_s += us * 1e-6;
+      std::cout << fmt::format("  planning       {}   (sum {:.2f} s)\n", bench::Row(sp), planning_sum_s);
       std::cout << fmt::format("  simplification {}\n", bench::Row(ss));
       std::cout << fmt::format("  re-check       {}\n", bench::Row(sc));
       std::cout << fmt::format("  total          {}\n", bench::Row(st));
@@ -428,6 +430,7 @@ class MbmBench : public Role {
                           {"rejected", rejected},
                           {"median_planning_us", sp.median},
                           {"median_total_us", st.median},
+                          {"planning_sum_s", planning_sum_s},
                           {"planning_us", bench::ToJson(sp)},
                           {"simplification_us", bench::ToJson(ss)},
                           {"recheck_us", bench::ToJson(sc)},
