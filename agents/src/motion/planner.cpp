@@ -578,8 +578,11 @@ std::vector<Eigen::VectorXd> MotionPlanner::LeanRrtConnect(const Eigen::VectorXd
       if (options_.heartbeat) options_.heartbeat();
       if (Clock::now() >= deadline) return {};
     }
-    Tree& t = trees[iteration & 1];
-    Tree& other = trees[(iteration & 1) ^ 1];
+    // The smaller tree grows (as VAMP's balanced RRT-Connect does): a tree trapped in a
+    // narrow passage gets the samples it needs.
+    const int grows = trees[0].size() <= trees[1].size() ? 0 : 1;
+    Tree& t = trees[grows];
+    Tree& other = trees[grows ^ 1];
     for (int k = 0; k < n; ++k)
       sample[k] = rng.Uniform(model_->lower()[joints[k]], model_->upper()[joints[k]]);
     if (grow(t, sample.data()) == Grow::kTrapped) continue;
@@ -605,7 +608,7 @@ std::vector<Eigen::VectorXd> MotionPlanner::LeanRrtConnect(const Eigen::VectorXd
     // Both end at the same state (the connection): drop one copy.
     from_other.erase(from_other.begin());
     std::vector<Eigen::VectorXd> path;
-    const bool t_is_start = (iteration & 1) == 0;
+    const bool t_is_start = grows == 0;
     std::vector<Eigen::VectorXd>& first = t_is_start ? from_t : from_other;
     std::vector<Eigen::VectorXd>& second = t_is_start ? from_other : from_t;
     path.assign(first.rbegin(), first.rend());
