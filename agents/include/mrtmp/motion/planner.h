@@ -20,13 +20,13 @@
 namespace mrtmp::motion {
 
 struct PlannerOptions {
-  /// rrtconnect (default), rrt, bitrrt or kpiece1: OMPL's, single-threaded ones (the
-  /// checker is not thread-safe; PRM's solve runs a thread of its own). lean: RRT-Connect
-  /// of our own (the same algorithm: two trees, extend and connect, OMPL's range), with
-  /// flat trees and a linear nearest-neighbour scan instead of OMPL's state allocation,
-  /// virtual calls and GNAT, which a profile of the MotionBenchMaker problems shows cost
-  /// more than the sphere checker's checks.
-  std::string planner = "rrtconnect";
+  /// lean (default): RRT-Connect of our own (two trees, extend and connect, OMPL's range;
+  /// the smaller tree grows), with flat trees and a k-d index instead of OMPL's state
+  /// allocation, virtual calls and GNAT, which a profile of the MotionBenchMaker problems
+  /// shows cost more than the sphere checker's checks. rrtconnect, rrt, bitrrt or
+  /// kpiece1: OMPL's, single-threaded ones (the checker is not thread-safe; PRM's solve
+  /// runs a thread of its own).
+  std::string planner = "lean";
   /// m: while planning, motions are checked at states between which no point of the robot
   /// moves farther than this (RobotModel::MotionRadii). When a path fails the final
   /// re-check (an obstacle thinner than this), the search is repeated with a resolution
