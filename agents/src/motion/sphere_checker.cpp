@@ -8,6 +8,7 @@
 #include <set>
 #include <stdexcept>
 
+#include "mrtmp/motion/primitives.h"
 #include "sphere_kernel.h"
 
 namespace mrtmp::motion {
@@ -26,24 +27,29 @@ kernel::Frame ToFrame(const Pose& X) {
   return f;
 }
 
-// Distance from p to the obstacle's surface, negative inside (0 on it); X_OW is the
-// inverse of its pose.
-double Distance(const Obstacle& o, const Pose& X_OW, const Eigen::Vector3d& p_W) {
-  const Eigen::Vector3d p = X_OW * p_W;
-  if (o.shape.kind == Shape::Kind::kBox) {
-    const Eigen::Vector3d d = p.cwiseAbs() - o.shape.box_size / 2;
-    return d.cwiseMax(0.0).norm() + std::min(d.maxCoeff(), 0.0);
-  }
-  const double radial = p.head<2>().norm() - o.shape.radius;
-  const double axial = std::abs(p.z()) - o.shape.length / 2;
-  return std::hypot(std::max(radial, 0.0), std::max(axial, 0.0)) +
-         std::min(std::max(radial, axial), 0.0);
-}
-
 struct Ball {
   Eigen::Vector3d p;
   double r;
 };
+
+// Appends `balls` to the kernel's `out` and bounds them: [begin, end) and a sphere
+// (cx, cy, cz, r) about their mean that holds them all (a kernel Group or Cluster).
+template <typename Bounded>
+void AppendBounded(const std::vector<Ball>& balls, std::vector<kernel::Sphere>& out, Bounded& k) {
+  k.begin = static_cast<int>(out.size());
+  Eigen::Vector3d c = Eigen::Vector3d::Zero();
+  for (const Ball& b : balls) c += b.p / static_cast<double>(balls.size());
+  double r = 0;
+  for (const Ball& b : balls) {
+    r = std::max(r, (b.p - c).norm() + b.r);
+    out.push_back({float(b.p.x()), float(b.p.y()), float(b.p.z()), float(b.r)});
+  }
+  k.end = static_cast<int>(out.size());
+  k.cx = float(c.x());
+  k.cy = float(c.y());
+  k.cz = float(c.z());
+  k.r = float(r + kFloatMargin);
+}
 
 }  // namespace
 
@@ -117,11 +123,11 @@ struct SphereChecker::Impl {
     std::string name;
     int link;
     std::vector<Ball> spheres;  // padded, in the link frame
-    bool held = false;
+    const std::set<int>* touching = nullptr;  // a held object's: links it may touch
   };
   std::vector<GroupInfo> groups;
   std::vector<std::string> cluster_names;
-  std::vector<Pose> X_OW;  // the obstacles' inverse poses
+  std::vector<Primitive> primitives;  // the obstacles, for Collisions' exact distances
   kernel::BatchFn batch = nullptr;
   int lanes = 8;
   // Scratch, aligned for the widest registers.
@@ -165,32 +171,20 @@ struct SphereChecker::Impl {
     groups.clear();
     for (int l = 0; l < spheres.num_links(); ++l) {
       if (spheres.link(l).empty()) continue;
-      GroupInfo g{model.links()[l].name, l, {}, false};
+      GroupInfo g{model.links()[l].name, l, {}, nullptr};
       for (const auto& s : spheres.link(l)) g.spheres.push_back({s.p, s.radius + pad});
       groups.push_back(std::move(g));
     }
     const std::size_t n_robot = groups.size();
     for (const Held& h : held) {
-      GroupInfo g{h.id, h.link, {}, true};
+      GroupInfo g{h.id, h.link, {}, &h.touching};
       for (const auto& s : h.spheres) g.spheres.push_back({s.p, s.radius + pad});
       groups.push_back(std::move(g));
     }
     for (const GroupInfo& g : groups) {
       kernel::Group k;
       k.link = g.link;
-      k.begin = static_cast<int>(m.spheres.size());
-      Eigen::Vector3d c = Eigen::Vector3d::Zero();
-      for (const Ball& b : g.spheres) c += b.p / static_cast<double>(g.spheres.size());
-      double r = 0;
-      for (const Ball& b : g.spheres) {
-        r = std::max(r, (b.p - c).norm() + b.r);
-        m.spheres.push_back({float(b.p.x()), float(b.p.y()), float(b.p.z()), float(b.r)});
-      }
-      k.end = static_cast<int>(m.spheres.size());
-      k.cx = float(c.x());
-      k.cy = float(c.y());
-      k.cz = float(c.z());
-      k.r = float(r + kFloatMargin);
+      AppendBounded(g.spheres, m.spheres, k);
       m.groups.push_back(k);
     }
     for (std::size_t i = 0; i < groups.size(); ++i) {
@@ -200,19 +194,24 @@ struct SphereChecker::Impl {
         if (a.link == b.link) continue;
         if (i < n_robot && j < n_robot && (!options.self_collision || allowed.Allowed(a.link, b.link)))
           continue;
-        const auto touching = [&](const GroupInfo& h, const GroupInfo& other) {
-          if (!h.held) return false;
-          for (const Held& x : held)
-            if (x.id == h.name) return x.touching.count(other.link) > 0;
-          return false;
-        };
-        if (touching(a, b) || touching(b, a)) continue;
+        if ((a.touching && a.touching->count(b.link)) || (b.touching && b.touching->count(a.link)))
+          continue;
         m.self_pairs.emplace_back(static_cast<int>(i), static_cast<int>(j));
       }
     }
-    X_OW.clear();
+    primitives.clear();
     for (const Obstacle& o : obstacles) {
-      X_OW.push_back(o.X_WO.inverse());
+      Primitive prim;
+      prim.X_WP = o.X_WO;
+      if (o.shape.kind == Shape::Kind::kBox) {
+        prim.kind = Primitive::Kind::kBox;
+        prim.half = o.shape.box_size / 2;
+      } else {
+        prim.kind = Primitive::Kind::kCylinder;
+        prim.radius = o.shape.radius;
+        prim.half_length = o.shape.length / 2;
+      }
+      primitives.push_back(prim);
       const Eigen::Vector3d c = o.X_WO.translation();
       if (o.shape.kind == Shape::Kind::kBox) {
         kernel::Box b;
@@ -241,19 +240,7 @@ struct SphereChecker::Impl {
       for (const Other& o : links) {
         if (o.balls.empty()) continue;
         kernel::Cluster k;
-        k.begin = static_cast<int>(m.balls.size());
-        Eigen::Vector3d c = Eigen::Vector3d::Zero();
-        for (const Ball& b : o.balls) c += b.p / static_cast<double>(o.balls.size());
-        double r = 0;
-        for (const Ball& b : o.balls) {
-          r = std::max(r, (b.p - c).norm() + b.r);
-          m.balls.push_back({float(b.p.x()), float(b.p.y()), float(b.p.z()), float(b.r)});
-        }
-        k.end = static_cast<int>(m.balls.size());
-        k.cx = float(c.x());
-        k.cy = float(c.y());
-        k.cz = float(c.z());
-        k.r = float(r + kFloatMargin);
+        AppendBounded(o.balls, m.balls, k);
         m.clusters.push_back(k);
         cluster_names.push_back(o.name);
       }
@@ -336,14 +323,14 @@ struct SphereChecker::Impl {
     return kernel::CheckPortable1(km, qbuf.data(), true, scratch.get());
   }
 
-  // States s[0..n) (n <= lanes; the rest repeat the last) in one batch.
-  template <typename Get>
-  std::uint32_t Batch(int n, const Get& state, bool first) const {
+  // States 0..n-1 (n <= lanes; the rest repeat the last) in one batch; joint(l, j) is
+  // joint j of state l.
+  template <typename Joint>
+  std::uint32_t Batch(int n, const Joint& joint, bool first) const {
     const int nq = km.num_q;
     qbuf.resize(static_cast<std::size_t>(nq) * lanes);
     for (int l = 0; l < lanes; ++l) {
-      const Eigen::VectorXd& q = state(std::min(l, n - 1));
-      for (int j = 0; j < nq; ++j) qbuf[j * lanes + l] = static_cast<float>(q[j]);
+      for (int j = 0; j < nq; ++j) qbuf[j * lanes + l] = static_cast<float>(joint(std::min(l, n - 1), j));
     }
     return batch(km, qbuf.data(), first, scratch.get());
   }
@@ -422,8 +409,8 @@ void SphereChecker::AreStatesValid(const std::vector<Eigen::VectorXd>& states,
   const int lanes = impl_->lanes;
   for (std::size_t b = 0; b < todo.size(); b += lanes) {
     const int n = static_cast<int>(std::min<std::size_t>(lanes, todo.size() - b));
-    const std::uint32_t hit = impl_->Batch(
-        n, [&](int l) -> const Eigen::VectorXd& { return states[todo[b + l]]; }, false);
+    const std::uint32_t hit =
+        impl_->Batch(n, [&](int l, int j) { return states[todo[b + l]][j]; }, false);
     for (int l = 0; l < n; ++l) valid[todo[b + l]] = (hit >> l & 1u) == 0;
   }
 }
@@ -438,17 +425,14 @@ bool SphereChecker::IsMotionValid(const Eigen::VectorXd& q0, const Eigen::Vector
   const int lanes = impl_->lanes;
   // The rake: lane l walks its own stretch of the segment, all lanes a step at a time.
   const int rounds = (n + 1 + lanes - 1) / lanes;
-  std::vector<Eigen::VectorXd> states(lanes, q0);
-  for (int j = 0; j < rounds; ++j) {
-    int used = 0;
-    for (int l = 0; l < lanes; ++l) {
-      const int k = j + l * rounds;
-      if (k > n) break;
-      states[used++] = q0 + (q1 - q0) * (static_cast<double>(k) / n);
-    }
+  for (int round = 0; round < rounds; ++round) {
+    // Lanes whose state of this round lies on the segment (the last lanes may not).
+    const int used = std::min(lanes, (n - round) / rounds + 1);
     checks_ += used;
-    if (impl_->Batch(used, [&](int l) -> const Eigen::VectorXd& { return states[l]; }, true) != 0)
-      return false;
+    const auto joint = [&](int l, int j) {
+      return q0[j] + (q1[j] - q0[j]) * (static_cast<double>(round + l * rounds) / n);
+    };
+    if (impl_->Batch(used, joint, true) != 0) return false;
   }
   return true;
 }
@@ -482,9 +466,9 @@ std::vector<CollisionPair> SphereChecker::Collisions(const Eigen::VectorXd& q) c
     // Only what the group's bound reaches, as in the kernel.
     for (std::size_t i = 0; i < m.obstacles.size(); ++i) {
       const Obstacle& o = m.obstacles[i];
-      if (Distance(o, m.X_OW[i], bounds[g].p) >= bounds[g].r) continue;
+      if (PointDistance(m.primitives[i], bounds[g].p) >= bounds[g].r) continue;
       for (const Ball& s : placed[g]) {
-        const double d = Distance(o, m.X_OW[i], s.p);
+        const double d = PointDistance(m.primitives[i], s.p);
         if (d < s.r) add(m.groups[g].name, o.id, s.r - d);
       }
     }
