@@ -540,14 +540,13 @@ std::vector<Eigen::VectorXd> MotionPlanner::LeanRrtConnect(const Eigen::VectorXd
   };
   Tree trees[2];
   trees[0].n = trees[1].n = n;
-  const auto add = [&](Tree& t, const double* x, int parent) { t.Add(x, parent); };
   std::vector<double> a(n), b(n);
   for (int k = 0; k < n; ++k) {
     a[k] = start[joints[k]];
     b[k] = goal[joints[k]];
   }
-  add(trees[0], a.data(), -1);
-  add(trees[1], b.data(), -1);
+  trees[0].Add(a.data(), -1);
+  trees[1].Add(b.data(), -1);
   Eigen::VectorXd qa = start, qb = start;  // full joint vectors for the checker
   const auto valid = [&](const double* from, const double* to) {
     for (int k = 0; k < n; ++k) {
@@ -556,12 +555,11 @@ std::vector<Eigen::VectorXd> MotionPlanner::LeanRrtConnect(const Eigen::VectorXd
     }
     return checker.IsMotionValid(qa, qb, JointStepFor(impl_->radii, qa, qb, resolution));
   };
-  const auto nearest = [&](const Tree& t, const double* x) { return t.Nearest(x); };
   enum class Grow { kTrapped, kAdvanced, kReached };
   std::vector<double> step(n);
   // One step of at most `range` from node `near` of t (its nearest: -1) towards x.
   const auto grow = [&](Tree& t, const double* x, int near = -1) {
-    if (near < 0) near = nearest(t, x);
+    if (near < 0) near = t.Nearest(x);
     const double* from = &t.x[static_cast<std::size_t>(near) * n];
     double d = 0;
     for (int k = 0; k < n; ++k) d += (x[k] - from[k]) * (x[k] - from[k]);
@@ -569,7 +567,7 @@ std::vector<Eigen::VectorXd> MotionPlanner::LeanRrtConnect(const Eigen::VectorXd
     const bool reach = d <= range;
     for (int k = 0; k < n; ++k) step[k] = reach ? x[k] : from[k] + (x[k] - from[k]) * (range / d);
     if (!valid(from, step.data())) return Grow::kTrapped;
-    add(t, step.data(), near);
+    t.Add(step.data(), near);
     return reach ? Grow::kReached : Grow::kAdvanced;
   };
   std::vector<double> sample(n), target(n);

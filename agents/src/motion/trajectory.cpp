@@ -200,8 +200,9 @@ Trajectory TimeParameterizeAlongPath(const std::vector<Eigen::VectorXd>& path,
     std::size_t piece;
     double s;       // along the piece
     double along;   // along the whole path
-    double limit;   // the speed no constraint allows more than (the maximum velocity curve)
-    double sd = 0;  // the speed chosen
+    double limit;       // the speed no constraint allows more than (the maximum velocity curve)
+    double sd = 0;      // the speed chosen
+    bool stop = false;  // the path turns straight back here
   };
   std::vector<Node> grid;
   double along = 0;
@@ -210,8 +211,7 @@ Trajectory TimeParameterizeAlongPath(const std::vector<Eigen::VectorXd>& path,
     const int cells = std::max(1, static_cast<int>(std::ceil(pieces[k].length / step)));
     for (int c = (k == 0 ? 0 : 1); c <= cells; ++c) {
       const double s = pieces[k].length * c / cells;
-      grid.push_back({k, s, along + s, 0, 0});
-      grid.back().sd = c == cells && pieces[k].stop_at_end ? -1 : 0;  // marks a stop
+      grid.push_back({k, s, along + s, 0, 0, c == cells && pieces[k].stop_at_end});
     }
     along += pieces[k].length;
   }
@@ -233,8 +233,7 @@ Trajectory TimeParameterizeAlongPath(const std::vector<Eigen::VectorXd>& path,
       }
       v = slow;
     }
-    g.limit = g.sd < 0 ? 0.0 : v;
-    g.sd = 0;
+    g.limit = g.stop ? 0.0 : v;
   }
   // Forward: as fast as the acceleration allows; backward: so that it can still stop. A
   // cell's acceleration is bounded where the cell lies (its middle, on the piece of its

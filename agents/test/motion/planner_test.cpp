@@ -165,17 +165,27 @@ TEST(PlannerTest, UnknownPlannerIsAConfigError) {
   }
 }
 
+// The Panda's published accelerations (panda.limits.yaml) and a path of three segments
+// whose middle one is short and turns another joint: the trajectory tests' case.
+Eigen::VectorXd PandaAccelerations() {
+  Eigen::VectorXd amax(8);
+  amax << 15, 7.5, 10, 12.5, 15, 20, 20, 1;
+  return amax;
+}
+
+std::vector<Eigen::VectorXd> ThreeCorners() {
+  std::vector<Eigen::VectorXd> path{Turned(-1.2), Turned(0.3), Turned(0.31), Turned(1.2)};
+  path[2][3] = -1.5;
+  return path;
+}
+
 // Through the waypoints: within the velocity and acceleration limits (by finite
 // differences of its samples), at rest at both ends, never farther from the path than the
 // corner deviation, faster than stopping at every waypoint, and exactly the trapezoid on
 // a single straight segment.
 TEST(TrajectoryTest, ThroughTheWaypointsWithinTheLimits) {
-  const auto model = PandaModel();
-  const Eigen::VectorXd vmax = model->velocity();
-  Eigen::VectorXd amax(8);
-  amax << 15, 7.5, 10, 12.5, 15, 20, 20, 1;
-  std::vector<Eigen::VectorXd> path{Turned(-1.2), Turned(0.3), Turned(0.31), Turned(1.2)};
-  path[2][3] = -1.5;
+  const Eigen::VectorXd vmax = PandaModel()->velocity(), amax = PandaAccelerations();
+  std::vector<Eigen::VectorXd> path = ThreeCorners();
   path.push_back(path.back());  // a repeated waypoint changes nothing
   const double dt = 0.002, deviation = 0.05;
   const Trajectory traj = TimeParameterizeAlongPath(path, vmax, amax, deviation, dt);
@@ -226,12 +236,8 @@ TEST(TrajectoryTest, ThroughTheWaypointsWithinTheLimits) {
 }
 
 TEST(TrajectoryTest, StaysWithinLimitsAndPassesEveryWaypoint) {
-  const auto model = PandaModel();
-  const Eigen::VectorXd vmax = model->velocity();
-  Eigen::VectorXd amax(8);
-  amax << 15, 7.5, 10, 12.5, 15, 20, 20, 1;
-  std::vector<Eigen::VectorXd> path{Turned(-1.2), Turned(0.3), Turned(0.31), Turned(1.2)};
-  path[2][3] = -1.5;
+  const Eigen::VectorXd vmax = PandaModel()->velocity(), amax = PandaAccelerations();
+  std::vector<Eigen::VectorXd> path = ThreeCorners();
   const double dt = 0.002;
   const Trajectory traj = TimeParameterize(path, vmax, amax, dt);
   EXPECT_TRUE(traj.q.front().isApprox(path.front()));

@@ -64,21 +64,13 @@ class FclChecker : public WorldChecker {
   Eigen::VectorXd MotionRadii() const override;
   std::unique_ptr<CollisionChecker> Clone() const override;
 
-  /// Attaches a held object to `link` (pose X_LO in the link frame); contact with the
-  /// links in `touching` (e.g. hand and fingers) is allowed.
+  // The world (WorldChecker's): held objects, other arms as their primitives, obstacles.
   void Attach(const std::string& id, const Shape& shape, const std::string& link, const Pose& X_LO,
               const std::vector<std::string>& touching) override;
   void Detach(const std::string& id) override;
-
-  /// Adds (or moves) another arm, frozen at q, as obstacles named "<name>/<link>".
   void AddRobotObstacle(const std::string& name, const RobotModel& model, const Pose& X_WB,
                         const Eigen::VectorXd& q) override;
-
-  /// Replaces the static obstacles.
   void SetObstacles(std::vector<Obstacle> obstacles) override;
-
-  /// When false, joint limits are not checked (to evaluate states of a dataset whose
-  /// limits differ); collisions still are.
   void set_check_limits(bool check) override { check_limits_ = check; }
   std::unique_ptr<WorldChecker> CloneWorld() const override {
     return std::make_unique<FclChecker>(*this);
