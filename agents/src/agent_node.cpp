@@ -1076,6 +1076,7 @@ WorldPort::ExecOutcome AgentNode::ExecuteMotion(const ArmMotion& m, MotionLayer&
     w.time_from_start(m.t[k]);
     w.positions(std::vector<double>(m.q[k].data(), m.q[k].data() + m.q[k].size()));
     w.velocities(std::vector<double>(m.qd[k].data(), m.qd[k].data() + m.qd[k].size()));
+    w.accelerations(std::vector<double>(m.qdd[k].data(), m.qdd[k].data() + m.qdd[k].size()));
     c.waypoints().push_back(std::move(w));
   }
   for (const auto& g : m.gripper) {
@@ -1244,11 +1245,12 @@ void AgentNode::Work(StopSignal& stop) {
         if (!self) continue;
         model_ = std::make_shared<const RobotModel>(*description_);
         // Acceleration limits from the file beside the URDF where this host has it.
-        Eigen::VectorXd acc = 2 * model_->velocity();
+        ArmDynamics acc{2 * model_->velocity(), {}};
         try {
-          acc = ArmAccelerationLimits(*model_, ResolveDataUri(self->description, {}).string());
+          acc = ArmDynamicLimits(*model_, ResolveDataUri(self->description, {}).string());
         } catch (const ConfigError& e) {
-          spdlog::warn("acceleration limits: {}; using twice the velocity limits", e.what());
+          spdlog::warn("acceleration limits: {}; using twice the velocity limits, jerk unbounded",
+                       e.what());
         }
         MotionLayerOptions mo;
         mo.plan_budget = options_.plan_budget;

@@ -12,14 +12,21 @@
 
 namespace mrtmp::agents {
 
-Eigen::VectorXd ArmAccelerationLimits(const RobotModel& model, const std::string& urdf_path) {
+ArmDynamics ArmDynamicLimits(const RobotModel& model, const std::string& urdf_path) {
   const std::string path = AccelerationLimitsPath(urdf_path);
+  ArmDynamics out;
   if (!std::filesystem::exists(path)) {
-    spdlog::warn("no acceleration limits at {}; using twice the velocity limits", path);
-    return 2 * model.velocity();
+    spdlog::warn("no acceleration limits at {}; using twice the velocity limits, jerk unbounded",
+                 path);
+    out.max_acceleration = 2 * model.velocity();
+    return out;
   }
-  const auto a = LoadAccelerationLimits(path, model.description());
-  return Eigen::Map<const Eigen::VectorXd>(a.data(), static_cast<Eigen::Index>(a.size()));
+  const DynamicLimits d = LoadDynamicLimits(path, model.description());
+  out.max_acceleration = Eigen::Map<const Eigen::VectorXd>(
+      d.max_acceleration.data(), static_cast<Eigen::Index>(d.max_acceleration.size()));
+  out.max_jerk = Eigen::Map<const Eigen::VectorXd>(d.max_jerk.data(),
+                                                   static_cast<Eigen::Index>(d.max_jerk.size()));
+  return out;
 }
 
 FeasibilityOracle::FeasibilityOracle(const Scene& scene, MotionLayerOptions options)
@@ -30,7 +37,7 @@ FeasibilityOracle::FeasibilityOracle(const Scene& scene, MotionLayerOptions opti
                                  : r.description_path.string();
     auto model = std::make_shared<const RobotModel>(LoadRobotDescription(urdf));
     layers_[r.id] =
-        std::make_unique<MotionLayer>(model, r, ArmAccelerationLimits(*model, urdf), options);
+        std::make_unique<MotionLayer>(model, r, ArmDynamicLimits(*model, urdf), options);
     models_[r.id] = std::move(model);
   }
 }

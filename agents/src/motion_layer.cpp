@@ -232,7 +232,7 @@ struct MotionLayer::Impl {
   std::vector<int> arm;   // entries of q that are arm joints
   std::vector<int> grip;  // prismatic entries (the gripper)
   double width_per_q = 0;
-  Eigen::VectorXd vmax, amax;
+  Eigen::VectorXd vmax, amax, jmax;  // jmax empty: jerk not bounded
   Eigen::VectorXd lower, upper;  // joint limits
   std::vector<std::string> touching;  // links that may touch a held object
   int tool = -1;
@@ -279,46 +279,60 @@ struct MotionLayer::Impl {
     return q;
   }
 
-  // Appends a planned path to a motion, timed, starting at the motion's end: through its
-  // waypoints, corners rounded, where `checker` (the one the path was planned with) finds
-  // that motion free at the re-check resolution; else stopping at every waypoint, which
-  // follows the checked path exactly.
+  // Whether a timed trajectory may be sent in place of its path: every chord between its
+  // samples free under `checker` (the one the path was planned with) at the re-check
+  // resolution, and no moving joint within a milliradian of its limit (where the
+  // spline between samples could pass it).
+  bool Accepts(const motion::Trajectory& traj, const motion::CollisionChecker& checker,
+               const MotionLayerOptions& o) const {
+    constexpr double kLimitMargin = 1e-3;
+    for (std::size_t k = 0; k + 1 < traj.q.size(); ++k) {
+      for (int j : arm) {
+        if (std::abs(traj.qd[k][j]) > 1e-9 && (traj.q[k][j] < lower[j] + kLimitMargin ||
+                                               traj.q[k][j] > upper[j] - kLimitMargin)) {
+          return false;
+        }
+      }
+      if (!checker.IsMotionValidWithin(traj.q[k], traj.q[k + 1], o.planner.check_resolution))
+        return false;
+    }
+    return true;
+  }
+
+  // Appends a planned path to a motion, timed, starting at the motion's end. In order of
+  // preference, each if `checker` accepts it (Accepts): through its waypoints, corners
+  // rounded; stopping at every waypoint, jerk-limited; stopping at every waypoint
+  // unsmoothed, which follows the path exactly. Without a checker: stopping, jerk-limited,
+  // unchecked. That one stays on each straight segment and, within the smoothing window
+  // T of a waypoint, within the convex hull of the path's states at most a T^2 / 2 from it
+  // (0.15 mrad at the agents' scaled limits): far inside the padding every path is
+  // planned with.
   void Append(ArmMotion& motion, const std::vector<Eigen::VectorXd>& path, double dt,
               const MotionLayerOptions& o, const motion::CollisionChecker* checker = nullptr) const {
     if (path.empty()) return;
     motion::Trajectory traj;
     if (checker && o.corner_deviation > 0 && path.size() > 2) {
-      traj = motion::TimeParameterizeAlongPath(path, vmax, amax, o.corner_deviation, dt);
-      // Moving within a milliradian of a joint limit, the world's interpolation between
-      // samples could pass it: there the arm stops at the waypoints instead.
-      constexpr double kLimitMargin = 1e-3;
-      const Eigen::VectorXd lo = lower.array() + kLimitMargin;
-      const Eigen::VectorXd hi = upper.array() - kLimitMargin;
-      for (std::size_t k = 0; k + 1 < traj.q.size(); ++k) {
-        bool near_limit = false;
-        for (int j : arm) {
-          near_limit = near_limit || (std::abs(traj.qd[k][j]) > 1e-9 &&
-                                      (traj.q[k][j] < lo[j] || traj.q[k][j] > hi[j]));
-        }
-        if (near_limit || !checker->IsMotionValidWithin(traj.q[k], traj.q[k + 1],
-                                                        o.planner.check_resolution)) {
-          traj = {};
-          break;
-        }
-      }
+      traj = motion::TimeParameterizeAlongPath(path, vmax, amax, o.corner_deviation, dt, 1e-3, jmax);
+      if (!Accepts(traj, *checker, o)) traj = {};
+    }
+    if (traj.t.empty() && jmax.size() > 0) {
+      traj = motion::TimeParameterize(path, vmax, amax, dt, jmax);
+      if (checker && !Accepts(traj, *checker, o)) traj = {};
     }
     if (traj.t.empty()) traj = motion::TimeParameterize(path, vmax, amax, dt);
     const double t0 = motion.duration();
     for (std::size_t k = 0; k < traj.t.size(); ++k) {
       if (!motion.t.empty() && k == 0) continue;  // the same state as the previous end
-      Eigen::VectorXd q(arm.size()), qd(arm.size());
+      Eigen::VectorXd q(arm.size()), qd(arm.size()), qdd(arm.size());
       for (std::size_t j = 0; j < arm.size(); ++j) {
         q[j] = traj.q[k][arm[j]];
         qd[j] = traj.qd[k][arm[j]];
+        qdd[j] = traj.qdd[k][arm[j]];
       }
       motion.t.push_back(t0 + traj.t[k]);
       motion.q.push_back(q);
       motion.qd.push_back(qd);
+      motion.qdd.push_back(qdd);
     }
     for (std::size_t k = motion.path.empty() ? 0 : 1; k < path.size(); ++k)
       motion.path.push_back(path[k]);
@@ -331,11 +345,12 @@ struct MotionLayer::Impl {
     motion.t.push_back(motion.duration() + seconds);
     motion.q.push_back(motion.q.back());
     motion.qd.push_back(Eigen::VectorXd::Zero(motion.q.back().size()));
+    motion.qdd.push_back(Eigen::VectorXd::Zero(motion.q.back().size()));
   }
 };
 
 MotionLayer::MotionLayer(std::shared_ptr<const RobotModel> model, const SceneRobot& self,
-                         const Eigen::VectorXd& max_acceleration, MotionLayerOptions options)
+                         const ArmDynamics& limits, MotionLayerOptions options)
     : impl_(std::make_unique<Impl>()), model_(std::move(model)), self_(self), options_(options) {
   Impl& m = *impl_;
   const auto& joints = model_->description().joints;
@@ -350,7 +365,8 @@ MotionLayer::MotionLayer(std::shared_ptr<const RobotModel> model, const SceneRob
   }
   if (m.grip.size() > 1) m.width_per_q /= static_cast<double>(m.grip.size());
   m.vmax = model_->velocity() * options_.velocity_scale;
-  m.amax = max_acceleration * options_.acceleration_scale;
+  m.amax = limits.max_acceleration * options_.acceleration_scale;
+  m.jmax = limits.max_jerk * options_.acceleration_scale;
   m.lower = model_->lower();
   m.upper = model_->upper();
   if (options_.checker == "spheres") {

@@ -57,7 +57,7 @@ TEST(FeasibilityOracleTest, ClutterIsRemovedAndThePickAndTheDeliveryArePlanned) 
   const SceneRobot& r1 = *scene.FindRobot("r1");
   const std::string urdf = r1.description_path.string();
   auto model = std::make_shared<const RobotModel>(LoadRobotDescription(urdf));
-  MotionLayer layer(model, r1, ArmAccelerationLimits(*model, urdf));
+  MotionLayer layer(model, r1, ArmDynamicLimits(*model, urdf));
   const QueryResult in_clutter = layer.PlanPick(AsItIs(scene), "t");
   EXPECT_EQ(in_clutter.status, QueryStatus::kBlocked) << in_clutter.detail;
 }
@@ -98,7 +98,7 @@ TEST(MotionLayerTest, AnIdenticalQueryAgainstAnUnchangedWorldIsAnsweredFromTheCa
   const SceneRobot& r1 = *scene.FindRobot("r1");
   const std::string urdf = r1.description_path.string();
   auto model = std::make_shared<const RobotModel>(LoadRobotDescription(urdf));
-  MotionLayer layer(model, r1, ArmAccelerationLimits(*model, urdf));
+  MotionLayer layer(model, r1, ArmDynamicLimits(*model, urdf));
   WorldSnapshot w = AsItIs(scene);
   const QueryResult first = layer.PlanPick(w, "t");
   ASSERT_FALSE(first.cached);

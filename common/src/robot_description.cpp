@@ -103,16 +103,21 @@ std::string AccelerationLimitsPath(const std::string& urdf_path) {
   return p.string();
 }
 
-std::vector<double> LoadAccelerationLimits(const std::string& yaml_path, const RobotDescription& robot) {
+DynamicLimits LoadDynamicLimits(const std::string& yaml_path, const RobotDescription& robot) {
   const YamlField root = YamlField::Load(yaml_path);
   root.RejectUnknownKeys({"joints"});
   const YamlField joints = root["joints"];
-  std::vector<double> out;
+  DynamicLimits out;
+  bool any_jerk = false;
   for (const auto& j : robot.joints) {
     const YamlField f = joints[j.name];
     f.RejectUnknownKeys({"max_acceleration", "max_jerk"});
-    out.push_back(f["max_acceleration"].AsPositive());
+    out.max_acceleration.push_back(f["max_acceleration"].AsPositive());
+    any_jerk = any_jerk || f.Has("max_jerk");
+    out.max_jerk.push_back(f.Has("max_jerk") ? f["max_jerk"].AsPositive()
+                                             : std::numeric_limits<double>::infinity());
   }
+  if (!any_jerk) out.max_jerk.clear();
   return out;
 }
 

@@ -1,7 +1,7 @@
 # Unit tests of mrtmp::common. Tests that create DDS participants run inside a private
 # network namespace with only lo up (deploy/run-isolated.sh), so nothing can leak.
 mrtmp_test(common_test
-  SOURCES domain_lock_test.cpp geometry_test.cpp journal_test.cpp process_test.cpp robot_description_test.cpp robot_model_test.cpp
+  SOURCES domain_lock_test.cpp geometry_test.cpp joint_spline_test.cpp journal_test.cpp process_test.cpp robot_description_test.cpp robot_model_test.cpp
           scene_generator_test.cpp scene_test.cpp trace_test.cpp
   DEPS mrtmp::common)
 target_compile_definitions(common_test PRIVATE MRTMP_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")

@@ -1,5 +1,7 @@
 #include "mrtmp/common/robot_description.h"
 
+#include <cmath>
+
 #include <gtest/gtest.h>
 
 #include "mrtmp/common/error.h"
@@ -31,14 +33,17 @@ TEST(RobotDescriptionTest, PandaHasSevenArmJointsAndOneFinger) {
   EXPECT_DOUBLE_EQ(GripperOpening(panda, {0, 0, 0, -1, 0, 1, 0, 0.04}), 0.08);
 }
 
-TEST(RobotDescriptionTest, AccelerationLimitsLiveBesideTheUrdf) {
+TEST(RobotDescriptionTest, DynamicLimitsLiveBesideTheUrdf) {
   const std::string urdf = ResolveDataUri("mrtmp://robots/panda.urdf", {}).string();
   const RobotDescription panda = LoadRobotDescription(urdf);
-  const auto acc = LoadAccelerationLimits(AccelerationLimitsPath(urdf), panda);
-  ASSERT_EQ(acc.size(), 8u);
-  EXPECT_DOUBLE_EQ(acc[1], 7.5);
-  EXPECT_DOUBLE_EQ(acc[6], 20.0);
-  EXPECT_THROW(LoadAccelerationLimits("/nonexistent.limits.yaml", panda), ConfigError);
+  const auto limits = LoadDynamicLimits(AccelerationLimitsPath(urdf), panda);
+  ASSERT_EQ(limits.max_acceleration.size(), 8u);
+  EXPECT_DOUBLE_EQ(limits.max_acceleration[1], 7.5);
+  EXPECT_DOUBLE_EQ(limits.max_acceleration[6], 20.0);
+  ASSERT_EQ(limits.max_jerk.size(), 8u);
+  EXPECT_DOUBLE_EQ(limits.max_jerk[1], 3750);
+  EXPECT_TRUE(std::isinf(limits.max_jerk[7]));  // the finger: none published
+  EXPECT_THROW(LoadDynamicLimits("/nonexistent.limits.yaml", panda), ConfigError);
 }
 
 TEST(RobotDescriptionTest, BadUrdfNamesTheSource) {

@@ -102,6 +102,7 @@ struct Outcome {
   double planning_us = 0, simplify_us = 0, check_us = 0;
   double duration_s = 0;  // of the time-parameterised trajectory, stopping at every waypoint
   double along_s = 0;     // through the waypoints, corners rounded within 0.05 rad
+  double straight_s = 0;  // the straight line from start to goal, jerk-limited: a bound
 };
 
 class MbmBench : public Role {
@@ -111,8 +112,10 @@ class MbmBench : public Role {
   int Run(StopSignal& stop) override {
     const std::string urdf = ResolveDataUri("mrtmp://robots/panda.urdf", {}).string();
     auto model = std::make_shared<const RobotModel>(LoadRobotDescription(urdf));
-    const auto acc = LoadAccelerationLimits(AccelerationLimitsPath(urdf), model->description());
-    max_acceleration_ = Eigen::Map<const Eigen::VectorXd>(acc.data(), acc.size());
+    const DynamicLimits limits = LoadDynamicLimits(AccelerationLimitsPath(urdf), model->description());
+    max_acceleration_ = Eigen::Map<const Eigen::VectorXd>(limits.max_acceleration.data(),
+                                                          limits.max_acceleration.size());
+    max_jerk_ = Eigen::Map<const Eigen::VectorXd>(limits.max_jerk.data(), limits.max_jerk.size());
     std::vector<Problem> problems;
     const std::regex scene_re("scene(\\d+)\\.yaml");
     std::vector<fs::path> dirs;
@@ -261,9 +264,7 @@ class MbmBench : public Role {
       out.valid = true;
       for (std::size_t i = 0; i + 1 < path.size() && out.valid; ++i)
         out.valid = judge.IsMotionValidWithin(path[i], path[i + 1], o_.validate_resolution);
-      out.duration_s = TimeParameterize(path, model->velocity(), max_acceleration_).duration();
-      out.along_s =
-          TimeParameterizeAlongPath(path, model->velocity(), max_acceleration_, 0.05).duration();
+      Time(path, *model, out);
       return out;
     }
     std::unique_ptr<CollisionChecker> checker;
@@ -305,10 +306,21 @@ class MbmBench : public Role {
       spdlog::warn("{} {}: the path fails the independent check at {} m", p.scenario, p.name,
                    o_.validate_resolution);
     }
-    out.duration_s = TimeParameterize(r.path, model->velocity(), max_acceleration_).duration();
-    out.along_s =
-        TimeParameterizeAlongPath(r.path, model->velocity(), max_acceleration_, 0.05).duration();
+    Time(r.path, *model, out);
     return out;
+  }
+
+  // Times a path at the Panda's full velocity, acceleration and jerk limits: stopping at
+  // every waypoint, and through them.
+  void Time(const std::vector<Eigen::VectorXd>& path, const RobotModel& model, Outcome& out) const {
+    out.duration_s =
+        TimeParameterize(path, model.velocity(), max_acceleration_, 0.01, max_jerk_).duration();
+    out.along_s = TimeParameterizeAlongPath(path, model.velocity(), max_acceleration_, 0.05, 0.01,
+                                            1e-3, max_jerk_)
+                      .duration();
+    out.straight_s = TimeParameterize({path.front(), path.back()}, model.velocity(),
+                                      max_acceleration_, 0.01, max_jerk_)
+                         .duration();
   }
 
   // Prints the tables; returns whether every solved path passed the independent check.
@@ -397,7 +409,7 @@ class MbmBench : public Role {
         "times in us over solved problems: min / 25 % / median / 75 % / 95 % / max\n\n");
     for (const auto& [name, list] : by) {
       int solved = 0, valid = 0, rejected = 0;
-      std::vector<double> plan, simp, check, total, duration, along;
+      std::vector<double> plan, simp, check, total, duration, along, straight;
       for (const auto* o : list) {
         rejected += o->rejected;
         if (!o->solved) continue;
@@ -409,6 +421,7 @@ class MbmBench : public Role {
         total.push_back(o->planning_us + o->simplify_us + o->check_us);
         duration.push_back(o->duration_s);
         along.push_back(o->along_s);
+        straight.push_back(o->straight_s);
       }
       const bench::Stats sp = bench::Summarise(plan), ss = bench::Summarise(simp),
                          sc = bench::Summarise(check), st = bench::Summarise(total);
@@ -422,8 +435,10 @@ class MbmBench : public Role {
       std::cout << fmt::format("  total          {}\n", bench::Row(st));
       std::cout << fmt::format(
           "  trajectory median {:.2f} s stopping at every waypoint, {:.2f} s through them "
-          "(corners rounded within 0.05 rad), at the Panda's full limits\n\n",
-          bench::Summarise(duration).median, bench::Summarise(along).median);
+          "(corners rounded within 0.05 rad), jerk-limited, at the Panda's full limits; the "
+          "straight line from start to goal (colliding or not) {:.2f} s\n\n",
+          bench::Summarise(duration).median, bench::Summarise(along).median,
+          bench::Summarise(straight).median);
       nlohmann::json j = {{"solved", solved},
                           {"valid", valid},
                           {"total", list.size()},
@@ -436,7 +451,8 @@ class MbmBench : public Role {
                           {"recheck_us", bench::ToJson(sc)},
                           {"total_us", bench::ToJson(st)},
                           {"trajectory_s", bench::ToJson(bench::Summarise(duration))},
-                          {"trajectory_through_s", bench::ToJson(bench::Summarise(along))}};
+                          {"trajectory_through_s", bench::ToJson(bench::Summarise(along))},
+                          {"trajectory_straight_line_s", bench::ToJson(bench::Summarise(straight))}};
       if (name == "all") {
         for (auto& [k, v] : j.items()) json[k] = v;
       } else {
@@ -451,7 +467,7 @@ class MbmBench : public Role {
   }
 
   Options o_;
-  Eigen::VectorXd max_acceleration_;
+  Eigen::VectorXd max_acceleration_, max_jerk_;
   std::shared_ptr<const SphereModel> spheres_;
 };
 

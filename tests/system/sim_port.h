@@ -43,7 +43,7 @@ class SimPort : public agents::WorldPort {
     c.epoch = 1;
     c.request_id = ++request_;
     c.joint_names = m.joint_names;
-    for (std::size_t k = 0; k < m.t.size(); ++k) c.waypoints.push_back({m.t[k], m.q[k], m.qd[k]});
+    for (std::size_t k = 0; k < m.t.size(); ++k) c.waypoints.push_back({m.t[k], m.q[k], m.qd[k], m.qdd[k]});
     for (const auto& g : m.gripper) c.gripper.push_back({g.t, g.close, g.width, g.object});
     ExecOutcome out;
     if (auto rejected = sim_.Submit(c)) {

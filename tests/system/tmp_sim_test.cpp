@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
+#include "mrtmp/agents/feasibility_oracle.h"
 #include "mrtmp/common/paths.h"
 #include "mrtmp/common/scene_generator.h"
 #include "sim_port.h"
@@ -28,10 +29,9 @@ struct Rig {
     const SceneRobot* r = state.scene().FindRobot(robot);
     const std::string urdf = r->description_path.string();
     auto model = std::make_shared<const RobotModel>(LoadRobotDescription(urdf));
-    const auto acc = LoadAccelerationLimits(AccelerationLimitsPath(urdf), model->description());
     Arm arm;
-    arm.motion = std::make_unique<agents::MotionLayer>(
-        model, *r, Eigen::Map<const Eigen::VectorXd>(acc.data(), acc.size()), motion_options);
+    arm.motion = std::make_unique<agents::MotionLayer>(model, *r, agents::ArmDynamicLimits(*model, urdf),
+                                                       motion_options);
     arm.port = std::make_unique<SimPort>(state, sim, robot);
     arm.runner = std::make_unique<agents::TaskRunner>(
         task::Domain::Load(DataDir() / "domains" / "clutter.yaml", agents::KnownActions()),

@@ -9,6 +9,8 @@
 #include <fmt/ranges.h>
 #include <spdlog/spdlog.h>
 
+#include "mrtmp/common/joint_spline.h"
+
 #include "contact_monitor.h"
 #include "physics.h"
 #include "shards.h"
@@ -44,65 +46,38 @@ namespace {
 
 constexpr double kTimeEpsilon = 1e-9;
 
-struct Knot {
-  double t = 0;
-  double q = 0;
-  double v = 0;
-};
-
-// Every joint of an arm as a piecewise cubic Hermite function of time: C1, so Simbody's
-// prescribed motion has finite accelerations. Before the first knot and after the last
-// the joint rests.
+// Every joint of an arm as the shared quintic spline through its knots (common's
+// joint_spline.h, the interpolation the agents timed and checked): C2, so Simbody's
+// prescribed motion has continuous accelerations. Before the first knot and after the
+// last the joint rests.
 class ArmProfile final : public internal::ArmDrive {
  public:
-  explicit ArmProfile(const std::vector<double>& q0) : knots_(q0.size()) {
-    for (std::size_t j = 0; j < q0.size(); ++j) knots_[j] = {{0.0, q0[j], 0.0}};
+  explicit ArmProfile(const std::vector<double>& q0) : joints_(q0.size()) {
+    for (std::size_t j = 0; j < q0.size(); ++j) joints_[j] = JointSpline({{0.0, q0[j], 0.0, 0.0}});
   }
 
   double Joint(int index, double t, int derivative) const override {
-    return Evaluate(knots_[index], t, derivative);
+    return joints_[index].Evaluate(t, derivative);
   }
 
-  static double Evaluate(const std::vector<Knot>& k, double t, int derivative) {
-    if (t <= k.front().t) return derivative == 0 ? k.front().q : 0.0;
-    if (t >= k.back().t) return derivative == 0 ? k.back().q : 0.0;
-    const auto it =
-        std::upper_bound(k.begin(), k.end(), t, [](double x, const Knot& n) { return x < n.t; });
-    const Knot& b = *it;
-    const Knot& a = *(it - 1);
-    const double h = b.t - a.t;
-    const double s = (t - a.t) / h;
-    const double s2 = s * s;
-    const double s3 = s2 * s;
-    switch (derivative) {
-      case 0:
-        return (2 * s3 - 3 * s2 + 1) * a.q + (s3 - 2 * s2 + s) * h * a.v +
-               (-2 * s3 + 3 * s2) * b.q + (s3 - s2) * h * b.v;
-      case 1:
-        return ((6 * s2 - 6 * s) * a.q + (3 * s2 - 4 * s + 1) * h * a.v + (-6 * s2 + 6 * s) * b.q +
-                (3 * s2 - 2 * s) * h * b.v) /
-               h;
-      default:
-        return ((12 * s - 6) * a.q + (6 * s - 4) * h * a.v + (-12 * s + 6) * b.q +
-                (6 * s - 2) * h * b.v) /
-               (h * h);
-    }
-  }
-
-  void Set(int j, std::vector<Knot> knots) { knots_[j] = std::move(knots); }
+  void Set(int j, std::vector<SplineKnot> knots) { joints_[j] = JointSpline(std::move(knots)); }
   /// Holds joint j where it is at time t from then on.
-  void Hold(int j, double t) { knots_[j] = {{t, Joint(j, t, 0), 0.0}}; }
-  double EndTime(int j) const { return knots_[j].back().t; }
+  void Hold(int j, double t) { joints_[j] = JointSpline({{t, Joint(j, t, 0), 0.0, 0.0}}); }
+  double EndTime(int j) const { return joints_[j].knots().back().t; }
 
  private:
-  std::vector<std::vector<Knot>> knots_;
+  std::vector<JointSpline> joints_;
 };
 
 // Knots through the waypoints of one joint. Missing velocities: monotone cubic
 // (Fritsch-Butland) slopes, which never overshoot a waypoint, and rest at both ends.
-std::vector<Knot> JointKnots(const std::vector<JointWaypoint>& wps, int j, double t0) {
-  std::vector<Knot> k;
-  for (const auto& w : wps) k.push_back({t0 + w.time, w.q[j], w.qd.size() ? w.qd[j] : 0.0});
+// Missing accelerations: the cubic Hermite's (FillAccelerations), so that the motion
+// stays near the cubic through them.
+std::vector<SplineKnot> JointKnots(const std::vector<JointWaypoint>& wps, int j, double t0) {
+  std::vector<SplineKnot> k;
+  for (const auto& w : wps) {
+    k.push_back({t0 + w.time, w.q[j], w.qd.size() ? w.qd[j] : 0.0, w.qdd.size() ? w.qdd[j] : 0.0});
+  }
   if (!wps.empty() && wps.front().qd.size() == 0) {
     for (std::size_t i = 1; i + 1 < k.size(); ++i) {
       const double h0 = k[i].t - k[i - 1].t;
@@ -112,36 +87,11 @@ std::vector<Knot> JointKnots(const std::vector<JointWaypoint>& wps, int j, doubl
       k[i].v = d0 * d1 <= 0 ? 0.0 : 3 * (h0 + h1) / ((2 * h1 + h0) / d0 + (h1 + 2 * h0) / d1);
     }
   }
+  if (!wps.empty() && wps.front().qdd.size() == 0) FillAccelerations(k);
   return k;
 }
 
 bool Finite(const Eigen::VectorXd& v) { return v.allFinite(); }
-
-// The times of a cubic Hermite segment where its speed or its position may peak: both ends,
-// the vertex of its quadratic velocity, and the velocity's roots (the position's extremes).
-std::vector<double> SegmentCriticalTimes(const Knot& a, const Knot& b) {
-  const double h = b.t - a.t;
-  // v(s) = A s^2 + B s + C for s = (t - a.t) / h in [0, 1].
-  const double A = (6 * a.q + 3 * h * a.v - 6 * b.q + 3 * h * b.v) / h;
-  const double B = (-6 * a.q - 4 * h * a.v + 6 * b.q - 2 * h * b.v) / h;
-  const double C = a.v;
-  std::vector<double> s = {0.0, 1.0};
-  if (std::abs(A) > 1e-15) {
-    s.push_back(-B / (2 * A));
-    const double d = B * B - 4 * A * C;
-    if (d >= 0) {
-      s.push_back((-B + std::sqrt(d)) / (2 * A));
-      s.push_back((-B - std::sqrt(d)) / (2 * A));
-    }
-  } else if (std::abs(B) > 1e-15) {
-    s.push_back(-C / B);
-  }
-  std::vector<double> t;
-  for (double x : s) {
-    if (x >= 0 && x <= 1) t.push_back(a.t + x * h);
-  }
-  return t;
-}
 
 BodyContactGeometry ObjectGeometry(const Shape& shape) {
   BodyContactGeometry g;
@@ -524,6 +474,14 @@ struct CellSimulation {
         return fmt::format("waypoint {}: velocities given for some waypoints only", k);
       }
       if (!Finite(w.qd)) return fmt::format("waypoint {}: a velocity is not finite", k);
+      if (w.qdd.size() != 0 && (w.qdd.size() != n || w.qd.size() == 0)) {
+        return fmt::format("waypoint {}: {} accelerations for {} joints and {} velocities", k,
+                           w.qdd.size(), n, w.qd.size());
+      }
+      if ((w.qdd.size() == 0) != (c.waypoints.front().qdd.size() == 0)) {
+        return fmt::format("waypoint {}: accelerations given for some waypoints only", k);
+      }
+      if (!Finite(w.qdd)) return fmt::format("waypoint {}: an acceleration is not finite", k);
       for (int i = 0; i < n; ++i) {
         const int j = arm.arm_q[i];
         if (w.q[i] < model.lower()[j] - o.limit_tolerance ||
@@ -546,30 +504,34 @@ struct CellSimulation {
         }
       }
       for (const auto* w : {&c.waypoints.front(), &c.waypoints.back()}) {
-        if (w->qd.size() && w->qd.cwiseAbs().maxCoeff() > 1e-3) {
-          return std::string("the first and the last waypoint must be at rest (zero velocities)");
+        if ((w->qd.size() && w->qd.cwiseAbs().maxCoeff() > 1e-3) ||
+            (w->qdd.size() && w->qdd.cwiseAbs().maxCoeff() > 1e-3)) {
+          return std::string(
+              "the first and the last waypoint must be at rest (zero velocities and "
+              "accelerations)");
         }
       }
-      // The motion the world would execute: on each segment the velocity is a quadratic
-      // of time, so its peak and the position's extremes are found exactly.
+      // The motion the world would execute: the extremes of each segment's velocity and
+      // position are found exactly (QuinticRange).
       for (int i = 0; i < n; ++i) {
         const int j = arm.arm_q[i];
         const auto knots = JointKnots(c.waypoints, i, 0.0);
         const double vmax = model.velocity()[j] * (1 + o.velocity_tolerance);
         for (std::size_t k = 0; k + 1 < knots.size(); ++k) {
-          for (const double t : SegmentCriticalTimes(knots[k], knots[k + 1])) {
-            const double v = ArmProfile::Evaluate(knots, t, 1);
-            if (std::abs(v) > vmax) {
-              return fmt::format(
-                  "joint {} would move at {:.4g} rad/s at t = {:.4g} s, beyond its limit {:.4g}",
-                  names[i], std::abs(v), t, model.velocity()[j]);
-            }
-            const double q = ArmProfile::Evaluate(knots, t, 0);
-            if (q < model.lower()[j] - o.limit_tolerance ||
-                q > model.upper()[j] + o.limit_tolerance) {
-              return fmt::format("joint {} would reach {:.6g} at t = {:.4g} s, outside its limits",
-                                 names[i], q, t);
-            }
+          const auto [v_lo, v_hi] = QuinticRange(knots[k], knots[k + 1], 1);
+          if (std::max(-v_lo, v_hi) > vmax) {
+            return fmt::format(
+                "joint {} would move at {:.4g} rad/s between t = {:.4g} and {:.4g} s, beyond its "
+                "limit {:.4g}",
+                names[i], std::max(-v_lo, v_hi), knots[k].t, knots[k + 1].t, model.velocity()[j]);
+          }
+          const auto [q_lo, q_hi] = QuinticRange(knots[k], knots[k + 1], 0);
+          if (q_lo < model.lower()[j] - o.limit_tolerance ||
+              q_hi > model.upper()[j] + o.limit_tolerance) {
+            return fmt::format(
+                "joint {} would reach {:.6g} between t = {:.4g} and {:.4g} s, outside its limits",
+                names[i], q_lo < model.lower()[j] - o.limit_tolerance ? q_lo : q_hi, knots[k].t,
+                knots[k + 1].t);
           }
         }
       }
@@ -607,19 +569,16 @@ struct CellSimulation {
     // max_poll_travel between two of them.
     double speed = 0;
     if (!c.waypoints.empty()) {
-      std::vector<std::vector<Knot>> knots;
+      std::vector<std::vector<SplineKnot>> knots;
       for (std::size_t i = 0; i < arm.arm_q.size(); ++i)
         knots.push_back(JointKnots(c.waypoints, static_cast<int>(i), 0.0));
       for (std::size_t k = 0; k + 1 < knots[0].size(); ++k) {
-        for (int s = 0; s <= 8; ++s) {
-          const double t = knots[0][k].t + (knots[0][k + 1].t - knots[0][k].t) * s / 8.0;
-          double v = 0;
-          for (std::size_t i = 0; i < knots.size(); ++i) {
-            v += arm.model->MotionRadii()[arm.arm_q[i]] *
-                 std::abs(ArmProfile::Evaluate(knots[i], t, 1));
-          }
-          speed = std::max(speed, v);
+        double v = 0;
+        for (std::size_t i = 0; i < knots.size(); ++i) {
+          const auto [lo, hi] = QuinticRange(knots[i][k], knots[i][k + 1], 1);
+          v += arm.model->MotionRadii()[arm.arm_q[i]] * std::max(-lo, hi);
         }
+        speed = std::max(speed, v);
       }
       for (std::size_t i = 0; i < arm.arm_q.size(); ++i) {
         arm.profile->Set(arm.arm_q[i], JointKnots(c.waypoints, static_cast<int>(i), time));

@@ -478,6 +478,8 @@ ArmCommand FromMsg(const msg::TrajectoryCommand& c) {
                                             static_cast<Eigen::Index>(w.positions().size()));
     j.qd = Eigen::Map<const Eigen::VectorXd>(w.velocities().data(),
                                              static_cast<Eigen::Index>(w.velocities().size()));
+    j.qdd = Eigen::Map<const Eigen::VectorXd>(w.accelerations().data(),
+                                              static_cast<Eigen::Index>(w.accelerations().size()));
     a.waypoints.push_back(std::move(j));
   }
   for (const auto& g : c.gripper_actions()) {

@@ -7,6 +7,7 @@
 
 #include "../src/shards.h"
 #include "arm_helpers.h"
+#include "mrtmp/common/joint_spline.h"
 #include "mrtmp/common/paths.h"
 #include "mrtmp/common/scene_generator.h"
 
@@ -431,6 +432,29 @@ TEST(SimulationTest, InvalidCommandsAreRejectedAndNothingMoves) {
          for (auto& w : c.waypoints) w.qd = Eigen::VectorXd::Constant(7, 0.01);
        },
        "at rest"},
+      {"accelerations without velocities",
+       [](ArmCommand& c) {
+         for (auto& w : c.waypoints) w.qdd = Eigen::VectorXd::Zero(7);
+       },
+       "0 velocities"},
+      {"accelerations for some waypoints",
+       [](ArmCommand& c) {
+         for (auto& w : c.waypoints) w.qd = Eigen::VectorXd::Zero(7);
+         c.waypoints[2].qdd = Eigen::VectorXd::Zero(7);
+       },
+       "accelerations given for some waypoints only"},
+      {"nan acceleration",
+       [&](ArmCommand& c) {
+         for (auto& w : c.waypoints) w.qd = w.qdd = Eigen::VectorXd::Zero(7);
+         c.waypoints[2].qdd[4] = nan;
+       },
+       "acceleration is not finite"},
+      {"accelerating at the end",
+       [](ArmCommand& c) {
+         for (auto& w : c.waypoints) w.qd = w.qdd = Eigen::VectorXd::Zero(7);
+         c.waypoints.back().qdd[0] = 1;
+       },
+       "at rest"},
   };
   for (const Case& k : cases) {
     ArmCommand c = good;
@@ -466,6 +490,47 @@ TEST(SimulationTest, InvalidCommandsAreRejectedAndNothingMoves) {
   // The good command moved the arm, and made new world versions.
   EXPECT_GT(state.version(), version);
   EXPECT_LT((run.Joints("r1").head(7) - good.waypoints.back().q).norm(), 1e-9);
+}
+
+// Waypoints with velocities and accelerations: every joint follows the shared quintic
+// spline through them (joint_spline.h, the one the agents time and check with), read
+// back from the world state part way and at the end.
+TEST(SimulationTest, AnArmFollowsTheSharedSplineThroughItsWaypoints) {
+  WorldState state(Example());
+  Simulation sim(state);
+  Runner run{state, sim, {}, {}};
+  run.To(0.2);
+  const Eigen::VectorXd q0 = run.Joints("r1").head(7);
+  ArmCommand c = run.Command("r1", 1).Build();
+  c.waypoints.clear();
+  // Joint 0 and joint 3 swing out and back: at rest at the ends, not in between.
+  const std::vector<double> times = {0.0, 0.3, 0.7, 1.0};
+  const std::vector<double> dq = {0.0, 0.2, 0.1, 0.0}, dv = {0.0, 0.5, -0.6, 0.0},
+                            da = {0.0, -2.0, 1.5, 0.0};
+  std::vector<SplineKnot> knots;
+  for (std::size_t k = 0; k < times.size(); ++k) {
+    JointWaypoint w{times[k], q0, Eigen::VectorXd::Zero(7), Eigen::VectorXd::Zero(7)};
+    for (int j : {0, 3}) {
+      w.q[j] += dq[k];
+      w.qd[j] = dv[k];
+      w.qdd[j] = da[k];
+    }
+    knots.push_back({times[k], w.q[0], w.qd[0], w.qdd[0]});
+    c.waypoints.push_back(w);
+  }
+  const JointSpline joint0(knots);
+  ASSERT_FALSE(sim.Submit(c).has_value());
+  const double t0 = sim.time();
+  for (double at : {0.15, 0.5, 0.85}) {
+    run.To(t0 + at);
+    const double t = sim.time() - t0;
+    EXPECT_NEAR(run.Joints("r1")[0], joint0.Evaluate(t, 0), 1e-9) << t;
+    EXPECT_NEAR(state.robots()[0].velocities[0], joint0.Evaluate(t, 1), 1e-9) << t;
+  }
+  const auto r = run.Until("r1");
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->status, ExecStatus::kDone) << r->reason;
+  EXPECT_LT((run.Joints("r1").head(7) - c.waypoints.back().q).norm(), 1e-9);
 }
 
 TEST(SimulationTest, SafeRegionAwayFromTheTableHeightIsAConfigError) {

@@ -2,7 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <limits>
+
+#include "mrtmp/common/joint_spline.h"
 
 namespace mrtmp::motion {
 
@@ -27,6 +30,12 @@ struct Profile {
     if (t < t_ramp) return A * t;
     if (t < T - t_ramp) return A * t_ramp;
     return A * (T - t);
+  }
+  double sdd(double t) const {
+    if (t <= 0 || t >= T) return 0;
+    if (t < t_ramp) return A;
+    if (t < T - t_ramp) return 0;
+    return -A;
   }
 };
 
@@ -58,28 +67,212 @@ double SegmentDuration(const Eigen::VectorXd& delta, const Eigen::VectorXd& max_
   return MakeProfile(delta, max_velocity, max_acceleration).T;
 }
 
-Trajectory TimeParameterize(const std::vector<Eigen::VectorXd>& path, const Eigen::VectorXd& max_velocity,
-                            const Eigen::VectorXd& max_acceleration, double dt) {
+namespace {
+
+// The timed motion before sampling: position, velocity and acceleration at any time in
+// [0, duration], exact.
+using Motion = std::function<void(double t, Eigen::VectorXd& q, Eigen::VectorXd& v, Eigen::VectorXd& a)>;
+
+// The share of each joint's jerk limit the smoothing window aims at: the quintic through
+// the window's samples may exceed the smoothed motion's jerk, and every segment is then
+// checked against the full limit.
+constexpr double kJerkShare = 0.5;
+
+// Samples a motion every dt (at most). `kinks` (increasing) are the times where the
+// motion's acceleration may jump; between them it is smooth. Without jerk limits: positions and velocities as
+// they are and the cubic Hermite's accelerations (FillAccelerations), with a knot at rest
+// at every one of `breaks` (times where the motion stops, 0 and `total` among them). With
+// them: the motion
+// averaged over a sliding window of T = max_j 2 amax_j / (kJerkShare jmax_j), which keeps
+// every joint within its velocity and acceleration limits (an average of values within
+// them) and bounds its jerk by 2 amax / T. The spline's segments that still exceed a limit
+// by more than 0.01 % are halved, up to 4 times; whatever any limit is still exceeded by
+// (the interpolation's own overshoot), the whole trajectory is slowed by.
+Trajectory Sample(const Motion& motion, const std::vector<double>& kinks,
+                  const std::vector<double>& breaks, const std::vector<Eigen::VectorXd>& path,
+                  double dt, const Eigen::VectorXd& vmax, const Eigen::VectorXd& amax,
+                  const Eigen::VectorXd& jmax) {
+  const Eigen::VectorXd& q_start = path.front();
+  const Eigen::VectorXd& q_end = path.back();
+  const int n = static_cast<int>(q_start.size());
+  // Every state of the motion lies within the path's per-joint range, and so does every
+  // average of them: rounding must not push one past it (a joint resting at its limit).
+  Eigen::VectorXd lo = q_start, hi = q_start;
+  for (const auto& p : path) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  const double total = breaks.back();
   Trajectory traj;
-  if (path.empty()) return traj;
-  traj.t.push_back(0);
-  traj.q.push_back(path[0]);
-  traj.qd.push_back(Eigen::VectorXd::Zero(path[0].size()));
-  double t0 = 0;
-  for (std::size_t i = 0; i + 1 < path.size(); ++i) {
-    const Eigen::VectorXd delta = path[i + 1] - path[i];
-    const Profile p = MakeProfile(delta, max_velocity, max_acceleration);
-    if (p.T <= 0) continue;
-    const int steps = std::max(1, static_cast<int>(std::ceil(p.T / dt)));
-    for (int k = 1; k <= steps; ++k) {
-      const double t = p.T * k / steps;
-      traj.t.push_back(t0 + t);
-      traj.q.push_back(path[i] + p.s(t) * delta);
-      traj.qd.push_back(p.sd(t) * delta);
+  Eigen::VectorXd q(n), v(n), a(n);
+  const auto at = [&](double t) {
+    if (t <= 0 || t >= total) {
+      q = t <= 0 ? q_start : q_end;
+      v.setZero();
+      a.setZero();
+      return;
     }
-    t0 += p.T;
+    motion(t, q, v, a);
+  };
+  if (total <= 0) {
+    traj.t = {0.0};
+    traj.q = {q_start};
+    traj.qd = traj.qdd = {Eigen::VectorXd::Zero(n)};
+    return traj;
+  }
+  if (jmax.size() == 0) {
+    // Each piece between breaks on its own, at rest at both its ends: knots on one straight
+    // segment keep the spline on it.
+    traj.t = {0.0};
+    traj.q = {q_start};
+    traj.qd = traj.qdd = {Eigen::VectorXd::Zero(n)};
+    for (std::size_t b = 0; b + 1 < breaks.size(); ++b) {
+      const double t0 = breaks[b], len = breaks[b + 1] - t0;
+      const std::size_t first = traj.t.size() - 1;
+      const int steps = std::max(1, static_cast<int>(std::ceil(len / dt)));
+      for (int k = 1; k <= steps; ++k) {
+        const double t = t0 + len * k / steps;
+        at(t);
+        traj.t.push_back(t);
+        traj.q.push_back(t >= total ? q_end : q);
+        traj.qd.push_back(v);
+        traj.qdd.push_back(Eigen::VectorXd::Zero(n));
+      }
+      for (int j = 0; j < n; ++j) {
+        std::vector<SplineKnot> k;
+        for (std::size_t i = first; i < traj.t.size(); ++i)
+          k.push_back({traj.t[i], traj.q[i][j], traj.qd[i][j], 0.0});
+        FillAccelerations(k);
+        for (std::size_t i = 0; i < k.size(); ++i) traj.qdd[first + i][j] = k[i].a;
+      }
+    }
+    return traj;
+  }
+  double window = 0;
+  for (int j = 0; j < n; ++j) window = std::max(window, 2 * amax[j] / (kJerkShare * jmax[j]));
+  // The averaged motion at time t: q the mean of q over [t - window, t], v and a the
+  // differences of q and v across the window. The mean is a composite rule exact for
+  // cubics, on pieces split at the kinks: the spline's knots must agree to rounding, for
+  // a position error e shows as a jerk of 60 e / h^3 on a segment of h.
+  constexpr int kParts = 4;  // per stretch between kinks
+  std::vector<double> points;
+  const auto averaged = [&](double t, Eigen::VectorXd& qf, Eigen::VectorXd& vf, Eigen::VectorXd& af) {
+    points.assign(1, t - window);
+    auto it = std::upper_bound(kinks.begin(), kinks.end(), t - window);
+    for (; it != kinks.end() && *it < t; ++it) points.push_back(*it);
+    points.push_back(t);
+    qf.setZero(n);
+    Eigen::VectorXd q0(n), v0(n);
+    at(t - window);
+    vf = -q;
+    af = -v;
+    for (std::size_t p = 0; p + 1 < points.size(); ++p) {
+      const double h = (points[p + 1] - points[p]) / kParts;
+      for (int i = 1; i <= kParts; ++i) {
+        q0 = q;
+        v0 = v;
+        at(i == kParts ? points[p + 1] : points[p] + i * h);
+        qf += 0.5 * h * (q0 + q) + h * h / 12 * (v0 - v);
+      }
+    }
+    vf = (vf + q) / window;
+    af = (af + v) / window;
+    qf = (qf / window).cwiseMax(lo).cwiseMin(hi);
+  };
+  const double end = total + window;
+  const int steps = std::max(1, static_cast<int>(std::ceil(end / dt)));
+  std::vector<double> times;
+  for (int k = 0; k <= steps; ++k) times.push_back(end * k / steps);
+  // Split every segment that exceeds a limit (the spline's exact ranges), depth first.
+  Eigen::VectorXd qf(n), vf(n), af(n);
+  const auto push = [&](double t) {
+    averaged(t, qf, vf, af);
+    traj.t.push_back(t);
+    traj.q.push_back(qf);
+    traj.qd.push_back(vf);
+    traj.qdd.push_back(af);
+  };
+  // The most a segment's spline asks of any joint, as the time scale that would bring it
+  // within every limit: velocity scales as 1/k, acceleration 1/k^2, jerk 1/k^3.
+  const auto load = [&](std::size_t i, bool jerk_only) {
+    double k = 1;
+    for (int j = 0; j < n; ++j) {
+      const SplineKnot k0{traj.t[i], traj.q[i][j], traj.qd[i][j], traj.qdd[i][j]};
+      const SplineKnot k1{traj.t[i + 1], traj.q[i + 1][j], traj.qd[i + 1][j], traj.qdd[i + 1][j]};
+      for (int d = jerk_only ? 3 : 1; d <= 3; ++d) {
+        const double limit = d == 1 ? vmax[j] : d == 2 ? amax[j] : jmax[j];
+        const auto [lo, hi] = QuinticRange(k0, k1, d);
+        k = std::max(k, std::pow(std::max(-lo, hi) / limit, 1.0 / d));
+      }
+    }
+    return k;
+  };
+  std::function<void(double, double, int)> segment = [&](double t0, double t1, int depth) {
+    push(t1);
+    if (depth >= 4 || load(traj.t.size() - 2, false) <= 1 + 1e-4) return;
+    traj.t.pop_back();
+    traj.q.pop_back();
+    traj.qd.pop_back();
+    traj.qdd.pop_back();
+    const double mid = 0.5 * (t0 + t1);
+    segment(t0, mid, depth + 1);
+    segment(mid, t1, depth + 1);
+  };
+  push(0.0);
+  for (int k = 1; k <= steps; ++k) segment(times[k - 1], times[k], 0);
+  traj.q.back() = q_end;
+  // What the spline still exceeds (the interpolation's own overshoot, a fraction of a
+  // percent): the whole trajectory slowed by that much.
+  double slow = 1;
+  for (std::size_t i = 0; i + 1 < traj.t.size(); ++i) slow = std::max(slow, load(i, false));
+  if (slow > 1) {
+    slow *= 1 + 1e-9;
+    for (std::size_t i = 0; i < traj.t.size(); ++i) {
+      traj.t[i] *= slow;
+      traj.qd[i] /= slow;
+      traj.qdd[i] /= slow * slow;
+    }
   }
   return traj;
+}
+
+}  // namespace
+
+Trajectory TimeParameterize(const std::vector<Eigen::VectorXd>& path, const Eigen::VectorXd& max_velocity,
+                            const Eigen::VectorXd& max_acceleration, double dt,
+                            const Eigen::VectorXd& max_jerk) {
+  if (path.empty()) return {};
+  struct Segment {
+    double t0;
+    Profile p;
+    std::size_t from;
+  };
+  std::vector<Segment> segments;
+  double total = 0;
+  for (std::size_t i = 0; i + 1 < path.size(); ++i) {
+    const Profile p = MakeProfile(path[i + 1] - path[i], max_velocity, max_acceleration);
+    if (p.T <= 0) continue;
+    segments.push_back({total, p, i});
+    total += p.T;
+  }
+  std::vector<double> breaks = {0.0}, kinks = {0.0};
+  for (const Segment& seg : segments) {
+    breaks.push_back(seg.t0 + seg.p.T);
+    for (double k : {seg.p.t_ramp, seg.p.T - seg.p.t_ramp, seg.p.T}) kinks.push_back(seg.t0 + k);
+  }
+  std::sort(kinks.begin(), kinks.end());
+  const Motion motion = [&](double t, Eigen::VectorXd& q, Eigen::VectorXd& v, Eigen::VectorXd& a) {
+    const auto it = std::upper_bound(segments.begin(), segments.end(), t,
+                                     [](double x, const Segment& s) { return x < s.t0; });
+    const Segment& s = *(it - 1);
+    const Eigen::VectorXd delta = path[s.from + 1] - path[s.from];
+    const double tau = t - s.t0;
+    q = path[s.from] + s.p.s(tau) * delta;
+    v = s.p.sd(tau) * delta;
+    a = s.p.sdd(tau) * delta;
+  };
+  if (max_jerk.size() > 0) breaks = {0.0, total};
+  return Sample(motion, kinks, breaks, path, dt, max_velocity, max_acceleration, max_jerk);
 }
 
 namespace {
@@ -186,15 +379,12 @@ void AccelerationRange(const Eigen::VectorXd& d1, const Eigen::VectorXd& d2, dou
 
 Trajectory TimeParameterizeAlongPath(const std::vector<Eigen::VectorXd>& path,
                                      const Eigen::VectorXd& vmax, const Eigen::VectorXd& amax,
-                                     double max_deviation, double dt, double step) {
-  Trajectory traj;
-  if (path.empty()) return traj;
+                                     double max_deviation, double dt, double step,
+                                     const Eigen::VectorXd& max_jerk) {
+  if (path.empty()) return {};
   const int n = static_cast<int>(path.front().size());
   const std::vector<Piece> pieces = BlendedPieces(path, max_deviation);
-  traj.t.push_back(0);
-  traj.q.push_back(path.front());
-  traj.qd.push_back(Eigen::VectorXd::Zero(n));
-  if (pieces.empty()) return traj;
+  if (pieces.empty()) return Sample({}, {}, {0.0}, path, dt, vmax, amax, max_jerk);
   // The grid: each piece in cells of at most `step`.
   struct Node {
     std::size_t piece;
@@ -267,28 +457,24 @@ Trajectory TimeParameterizeAlongPath(const std::vector<Eigen::VectorXd>& path,
     const double v = grid[i].sd + grid[i + 1].sd;
     t[i + 1] = t[i] + (v > 1e-12 ? 2 * ds / v : 0.0);
   }
-  // Samples every dt (and the end).
-  const double total = t.back();
-  const int steps = std::max(1, static_cast<int>(std::ceil(total / dt)));
-  std::size_t i = 0;
-  for (int k = 1; k <= steps; ++k) {
-    const double time = total * k / steps;
-    while (i + 2 < grid.size() && t[i + 1] < time) ++i;
+  const Motion motion = [&](double time, Eigen::VectorXd& qt, Eigen::VectorXd& vt, Eigen::VectorXd& at) {
+    const std::size_t i = std::min<std::size_t>(
+        grid.size() - 2, std::max<std::ptrdiff_t>(0, std::upper_bound(t.begin(), t.end(), time) - t.begin() - 1));
     const double ds = grid[i + 1].along - grid[i].along;
-    const double a = ds > 0 ? (grid[i + 1].sd * grid[i + 1].sd - grid[i].sd * grid[i].sd) / (2 * ds) : 0;
+    const double acc = ds > 0 ? (grid[i + 1].sd * grid[i + 1].sd - grid[i].sd * grid[i].sd) / (2 * ds) : 0;
     const double tau = time - t[i];
-    double s = grid[i].along + grid[i].sd * tau + 0.5 * a * tau * tau;
-    double sd = grid[i].sd + a * tau;
-    s = std::clamp(s, grid[i].along, grid[i + 1].along);
+    const double s = std::clamp(grid[i].along + grid[i].sd * tau + 0.5 * acc * tau * tau, grid[i].along,
+                                grid[i + 1].along);
+    const double sd = std::max(0.0, grid[i].sd + acc * tau);
     // The piece and the offset within it.
     const std::size_t piece = grid[i + 1].piece;
     const double offset = grid[i + 1].along - grid[i + 1].s;
-    pieces[piece].At(std::clamp(s - offset, 0.0, pieces[piece].length), q, d1, d2);
-    traj.t.push_back(time);
-    traj.q.push_back(k == steps ? path.back() : q);
-    traj.qd.push_back(k == steps ? Eigen::VectorXd::Zero(n) : Eigen::VectorXd(d1 * std::max(0.0, sd)));
-  }
-  return traj;
+    Eigen::VectorXd e1(n), e2(n);
+    pieces[piece].At(std::clamp(s - offset, 0.0, pieces[piece].length), qt, e1, e2);
+    vt = e1 * sd;
+    at = e1 * acc + e2 * sd * sd;
+  };
+  return Sample(motion, t, {0.0, t.back()}, path, dt, vmax, amax, max_jerk);
 }
 
 }  // namespace mrtmp::motion

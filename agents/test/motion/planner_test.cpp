@@ -1,6 +1,12 @@
 #include "mrtmp/motion/planner.h"
 
+#include <algorithm>
+#include <limits>
+
+#include <fmt/format.h>
 #include <gtest/gtest.h>
+
+#include "mrtmp/common/joint_spline.h"
 
 #include "mrtmp/motion/fcl_checker.h"
 #include "mrtmp/motion/sphere_checker.h"
@@ -179,6 +185,18 @@ std::vector<Eigen::VectorXd> ThreeCorners() {
   return path;
 }
 
+// Distance of a state from a piecewise-linear path.
+double OffPath(const std::vector<Eigen::VectorXd>& path, const Eigen::VectorXd& q) {
+  double best = 1e9;
+  for (std::size_t i = 0; i + 1 < path.size(); ++i) {
+    const Eigen::VectorXd d = path[i + 1] - path[i];
+    const double len2 = d.squaredNorm();
+    const double u = len2 > 0 ? std::clamp((q - path[i]).dot(d) / len2, 0.0, 1.0) : 0.0;
+    best = std::min(best, (q - (path[i] + u * d)).norm());
+  }
+  return best;
+}
+
 // Through the waypoints: within the velocity and acceleration limits (by finite
 // differences of its samples), at rest at both ends, never farther from the path than the
 // corner deviation, faster than stopping at every waypoint, and exactly the trapezoid on
@@ -195,19 +213,8 @@ TEST(TrajectoryTest, ThroughTheWaypointsWithinTheLimits) {
   EXPECT_LT(traj.qd.front().norm(), 1e-9);
   EXPECT_LT(traj.qd.back().norm(), 1e-9);
   EXPECT_LT(traj.duration(), 0.95 * stopping.duration()) << "no stop at the corners";
-  // Distance of a state from the piecewise-linear path.
-  const auto off_path = [&](const Eigen::VectorXd& q) {
-    double best = 1e9;
-    for (std::size_t i = 0; i + 1 < path.size(); ++i) {
-      const Eigen::VectorXd d = path[i + 1] - path[i];
-      const double len2 = d.squaredNorm();
-      const double u = len2 > 0 ? std::clamp((q - path[i]).dot(d) / len2, 0.0, 1.0) : 0.0;
-      best = std::min(best, (q - (path[i] + u * d)).norm());
-    }
-    return best;
-  };
   for (std::size_t k = 0; k < traj.t.size(); ++k) {
-    EXPECT_LE(off_path(traj.q[k]), deviation + 1e-6) << k;
+    EXPECT_LE(OffPath(path, traj.q[k]), deviation + 1e-6) << k;
     for (int j = 0; j < 8; ++j) EXPECT_LE(std::abs(traj.qd[k][j]), vmax[j] * (1 + 1e-6)) << k;
     if (k + 1 < traj.t.size()) {
       const double h = traj.t[k + 1] - traj.t[k];
@@ -232,6 +239,62 @@ TEST(TrajectoryTest, ThroughTheWaypointsWithinTheLimits) {
   for (std::size_t k = 0; k + 1 < there_and_back.t.size(); ++k) {
     const double h = there_and_back.t[k + 1] - there_and_back.t[k];
     EXPECT_LE(std::abs(there_and_back.qd[k + 1][0] - there_and_back.qd[k][0]) / h, amax[0] * 1.02) << k;
+  }
+}
+
+// The largest |derivative| / limit of the shared spline through a trajectory's samples,
+// over every segment and joint (exact: QuinticRange).
+double SplineLoad(const Trajectory& traj, const Eigen::VectorXd& limit, int derivative) {
+  double worst = 0;
+  for (std::size_t k = 0; k + 1 < traj.t.size(); ++k) {
+    for (int j = 0; j < limit.size(); ++j) {
+      const SplineKnot a{traj.t[k], traj.q[k][j], traj.qd[k][j], traj.qdd[k][j]};
+      const SplineKnot b{traj.t[k + 1], traj.q[k + 1][j], traj.qd[k + 1][j], traj.qdd[k + 1][j]};
+      const auto [lo, hi] = QuinticRange(a, b, derivative);
+      worst = std::max(worst, std::max(-lo, hi) / limit[j]);
+    }
+  }
+  return worst;
+}
+
+// Jerk-limited, both ways of timing, at the agents' sampling (20 ms), the bench's (10 ms)
+// and a fine one: the spline the world executes keeps every joint within its velocity, acceleration
+// and jerk limits, rests at both ends, stays within a fraction of a milliradian of the
+// unsmoothed motion's path, and takes at most the smoothing window (8 ms) and 1 % longer.
+// The same paths unsmoothed exceed the jerk limit.
+TEST(TrajectoryTest, JerkLimitedOnTheSplineTheWorldExecutes) {
+  const Eigen::VectorXd vmax = PandaModel()->velocity(), amax = PandaAccelerations();
+  Eigen::VectorXd jmax(8);
+  jmax << 7500, 3750, 5000, 6250, 7500, 10000, 10000, std::numeric_limits<double>::infinity();
+  std::vector<Eigen::VectorXd> path = ThreeCorners();
+  for (auto& q : path) q[7] = 0.04;  // the finger rests at its upper limit throughout
+  for (const double dt : {0.002, 0.01, 0.02}) {
+    for (const bool along : {false, true}) {
+      const auto timed = [&](const Eigen::VectorXd& jerk) {
+        return along ? TimeParameterizeAlongPath(path, vmax, amax, 0.05, dt, 1e-3, jerk)
+                     : TimeParameterize(path, vmax, amax, dt, jerk);
+      };
+      const Trajectory smooth = timed(jmax), raw = timed(Eigen::VectorXd());
+      const std::string what = fmt::format("{} at {} s", along ? "through" : "stopping", dt);
+      EXPECT_LE(SplineLoad(smooth, vmax, 1), 1 + 1e-6) << what;
+      EXPECT_LE(SplineLoad(smooth, amax, 2), 1 + 1e-6) << what;
+      EXPECT_LE(SplineLoad(smooth, jmax, 3), 1.0) << what;
+      // Sampled at 20 ms the unsmoothed spline happens to come near the limit itself.
+      if (dt <= 0.01) EXPECT_GT(SplineLoad(raw, jmax, 3), 1.5) << what;
+      EXPECT_GT(smooth.duration(), raw.duration()) << what;
+      EXPECT_LE(smooth.duration(), 1.01 * (raw.duration() + 0.008)) << what;
+      EXPECT_TRUE(smooth.q.back().isApprox(path.back())) << what;
+      EXPECT_LT(smooth.qd.back().norm() + smooth.qdd.back().norm(), 1e-9) << what;
+      EXPECT_LT(smooth.qd.front().norm() + smooth.qdd.front().norm(), 1e-9) << what;
+      // Stopping: on the path but for a fraction of a milliradian near each waypoint.
+      // Through: within the corners' deviation.
+      double off = 0;
+      for (const auto& q : smooth.q) {
+        off = std::max(off, OffPath(path, q));
+        ASSERT_EQ(q[7], 0.04) << what << ": averaging must not round a resting joint past its limit";
+      }
+      EXPECT_LT(off, along ? 0.05 + 1e-4 : 1e-4) << what;
+    }
   }
 }
 

@@ -45,9 +45,10 @@ struct TargetReach {
   std::string reason;                 ///< when no robot can: each robot's reason
 };
 
-/// The acceleration limits of a robot's arm: from the limits file beside its URDF
-/// (`urdf_path`) where that exists, else twice the velocity limits (logged).
-Eigen::VectorXd ArmAccelerationLimits(const RobotModel& model, const std::string& urdf_path);
+/// The acceleration and jerk limits of a robot's arm: from the limits file beside its URDF
+/// (`urdf_path`) where that exists, else twice the velocity limits and no jerk limit
+/// (logged).
+ArmDynamics ArmDynamicLimits(const RobotModel& model, const std::string& urdf_path);
 
 /// Thread-compatible: Check is not const (each robot's MotionLayer keeps its query
 /// cache); one oracle per thread.

@@ -46,7 +46,7 @@ struct WorldSnapshot {
 struct ArmMotion {
   std::vector<std::string> joint_names;
   std::vector<double> t;
-  std::vector<Eigen::VectorXd> q, qd;
+  std::vector<Eigen::VectorXd> q, qd, qdd;  ///< knots of the shared spline (joint_spline.h)
   struct Grip {
     double t = 0;
     bool close = false;
@@ -104,6 +104,15 @@ struct MotionLayerOptions {
   std::string hand_link = "panda_hand";
 };
 
+/// The limits of an arm's joints that URDF cannot carry, per entry of q (the limits file
+/// beside the URDF, LoadDynamicLimits).
+struct ArmDynamics {
+  Eigen::VectorXd max_acceleration;
+  /// Empty: jerk is not bounded; an infinite entry: that joint's is not. Scaled with the
+  /// accelerations (MotionLayerOptions::acceleration_scale).
+  Eigen::VectorXd max_jerk;
+};
+
 /// Why a geometric query has no motion.
 enum class QueryStatus {
   kPlanned,
@@ -143,9 +152,9 @@ struct QueryResult {
 class MotionLayer {
  public:
   /// The arm `self` of the scene; the other arms of a snapshot are avoided as `model`s
-  /// too. `max_acceleration` per entry of q.
+  /// too.
   MotionLayer(std::shared_ptr<const RobotModel> model, const SceneRobot& self,
-              const Eigen::VectorXd& max_acceleration, MotionLayerOptions options = {});
+              const ArmDynamics& limits, MotionLayerOptions options = {});
   ~MotionLayer();
 
   /// Approach, close on and lift `object` from the arm's current state.

@@ -48,10 +48,18 @@ struct RobotDescription {
 /// mimic joints included. 0 for a robot without prismatic joints.
 double GripperOpening(const RobotDescription& robot, const std::vector<double>& q);
 
-/// The acceleration limit of every joint (same order as RobotDescription::joints), from the
-/// YAML file beside a URDF (X.urdf -> X.limits.yaml, see deploy/robots/panda.limits.yaml).
-/// Throws ConfigError naming the file and the joint when one is missing or not positive.
-std::vector<double> LoadAccelerationLimits(const std::string& yaml_path, const RobotDescription& robot);
+/// Limits URDF cannot carry, per joint (same order as RobotDescription::joints).
+struct DynamicLimits {
+  std::vector<double> max_acceleration;
+  /// Infinite for a joint the file gives none; empty when it gives none for any joint.
+  std::vector<double> max_jerk;
+};
+
+/// The limits from the YAML file beside a URDF (X.urdf -> X.limits.yaml, see
+/// deploy/robots/panda.limits.yaml): `max_acceleration` for every joint, `max_jerk` where
+/// known. Throws ConfigError naming the file and the joint when one is
+/// missing or not positive.
+DynamicLimits LoadDynamicLimits(const std::string& yaml_path, const RobotDescription& robot);
 
 /// The limits file beside a URDF path.
 std::string AccelerationLimitsPath(const std::string& urdf_path);

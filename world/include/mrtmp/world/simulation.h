@@ -84,6 +84,10 @@ struct JointWaypoint {
   double time = 0;
   Eigen::VectorXd q;   ///< the arm's joints (not the gripper's), in `joint_names` order
   Eigen::VectorXd qd;  ///< empty: the world chooses monotone cubic velocities
+  /// Empty: the world takes the cubic Hermite's (FillAccelerations in joint_spline.h).
+  /// Given only with velocities. Between waypoints each joint follows the quintic
+  /// through both ends' positions, velocities and accelerations.
+  Eigen::VectorXd qdd;
 };
 
 struct GripperStep {
