@@ -676,7 +676,9 @@ QueryResult MotionLayer::PlanPickUncached(const WorldSnapshot& world, const std:
       any_reachable = true;
       ++r.plans;
       PlanResult approach = near.PlanLinear(pre.q, X_BW * g->X_WG);
-      bool approach_planned = false;  // partly planned among all objects: timed as checked
+      // Partly planned among all objects: the planned part is timed under `far`'s
+      // checker, the last stretch in under `near`'s.
+      std::size_t planned_part = 0;  // states of approach.path planned under `far`
       if (approach.status != PlanStatus::kSolved && options_.short_plan_budget > 0) {
         // Planned, with the object an obstacle, to where the fingers are about to reach
         // it; the last stretch straight in (a planned one might sweep the fingers through
@@ -695,8 +697,8 @@ QueryResult MotionLayer::PlanPickUncached(const WorldSnapshot& world, const std:
         }
         if (to_near.status == PlanStatus::kSolved && in.status == PlanStatus::kSolved) {
           approach = to_near;
+          planned_part = to_near.path.size();
           approach.path.insert(approach.path.end(), in.path.begin() + 1, in.path.end());
-          approach_planned = true;
         } else {
           approach.detail =
               straight + "; planned: " +
@@ -773,7 +775,13 @@ QueryResult MotionLayer::PlanPickUncached(const WorldSnapshot& world, const std:
       ArmMotion& mo = r.motion;
       for (int j : m.arm) mo.joint_names.push_back(model_->description().joints[j].name);
       m.Append(mo, transit.path, options_.dt, options_, &far.checker());
-      m.Append(mo, approach.path, options_.dt, options_, approach_planned ? nullptr : &near.checker());
+      if (planned_part > 0) {
+        const auto split = approach.path.begin() + static_cast<std::ptrdiff_t>(planned_part);
+        m.Append(mo, {approach.path.begin(), split}, options_.dt, options_, &far.checker());
+        m.Append(mo, {split - 1, approach.path.end()}, options_.dt, options_, &near.checker());
+      } else {
+        m.Append(mo, approach.path, options_.dt, options_, &near.checker());
+      }
       m.Grip(mo, true, 0.0, object, options_.settle);
       m.Append(mo, lift.path, options_.dt, options_, &lifting.checker());
       mo.held = mo.held_after = object;
@@ -876,6 +884,9 @@ QueryResult MotionLayer::PlanPlaceUncached(const WorldSnapshot& world, const std
     // Every hand pose the arm reaches is tried until one sets the object down and backs
     // off clear of the neighbours.
     std::optional<PlanResult> down_ok, up_ok;
+    // What the retreat was checked with when it is one straight line (else it stops at
+    // its waypoints, unchecked after timing: parts of it were planned around the object).
+    std::unique_ptr<motion::CollisionChecker> up_checker;
     bool reached = false;
     for (const motion::Placement& p : placements(spot)) {
       if (down_ok || tried >= 30) break;
@@ -895,6 +906,7 @@ QueryResult MotionLayer::PlanPlaceUncached(const WorldSnapshot& world, const std
       const Eigen::VectorXd open = m.WithOpening(down.path.back(), options_.grasp.max_opening);
       ++r.plans;
       PlanResult up = away.PlanLinear(open, X_BW * p.X_WPre);
+      bool straight_up = true;  // one straight line, checked by `away`
       if (up.status != PlanStatus::kSolved) {
         // Else straight back along the approach, out from around the object; else back
         // as far as the fingers clear it, then planned up, the object an obstacle now.
@@ -925,6 +937,7 @@ QueryResult MotionLayer::PlanPlaceUncached(const WorldSnapshot& world, const std
             if (rest.status == PlanStatus::kSolved) {
               up = out;
               up.path.insert(up.path.end(), rest.path.begin() + 1, rest.path.end());
+              straight_up = false;
             }
           }
         }
@@ -935,6 +948,7 @@ QueryResult MotionLayer::PlanPlaceUncached(const WorldSnapshot& world, const std
         }
       }
       down_ok = std::move(down);
+      up_checker = straight_up ? away.checker().Clone() : nullptr;
       up_ok = std::move(up);
     }
     if (!reached) {
@@ -962,7 +976,7 @@ QueryResult MotionLayer::PlanPlaceUncached(const WorldSnapshot& world, const std
     m.Append(mo, down.path, options_.dt, options_, &lower.checker());
     m.Grip(mo, false, options_.grasp.max_opening, "", options_.settle);
     std::vector<Eigen::VectorXd> up_path = up.path;
-    m.Append(mo, up_path, options_.dt, options_);
+    m.Append(mo, up_path, options_.dt, options_, up_checker.get());
     mo.padding = options_.padding;
     r.status = QueryStatus::kPlanned;
     r.slot = name;
