@@ -144,7 +144,7 @@ class MbmBench : public Role {
       throw ConfigError(o_.dataset, "", "", "no sceneNNNN.yaml under any scenario directory");
 
     std::vector<std::string> checkers = {o_.checker};
-    if (o_.checker == "all") checkers = {"fcl", "simd"};
+    if (o_.checker == "all") checkers = {"fcl", "simd", "simd-bare"};
     if (o_.checker == "all" && HaveVamp()) checkers.push_back("vamp");
     if (o_.checker == "vamp" && !HaveVamp())
       throw ConfigError("command line", "--checker", "vamp",
@@ -172,7 +172,7 @@ class MbmBench : public Role {
       json["by_checker"][checker] = j;
     }
     for (const auto& [a, b] : std::vector<std::pair<std::string, std::string>>{
-             {"fcl", "simd"}, {"simd", "vamp"}, {"fcl", "vamp"}}) {
+             {"fcl", "simd"}, {"fcl", "simd-bare"}, {"simd", "vamp"}, {"fcl", "vamp"}}) {
       if (median_total.count(a) && median_total.count(b) && median_total[b] > 0) {
         std::cout << fmt::format("median total, {} / {}: {:.1f}; median planning: {:.1f}\n", a, b,
                                  median_total[a] / median_total[b],
@@ -268,10 +268,11 @@ class MbmBench : public Role {
       return out;
     }
     std::unique_ptr<CollisionChecker> checker;
-    if (kind == "simd") {
+    if (kind == "simd" || kind == "simd-bare") {
       SphereCheckerOptions so;
       so.padding = o_.padding;
       so.max_overshoot = o_.overshoot;
+      so.exact_near_contact = kind == "simd";
       auto spheres = std::make_unique<SphereChecker>(model, scene.robots[0].X_WB, obstacles, so,
                                                      &acm, SphereModelFor(*model));
       spheres->set_check_limits(false);
@@ -400,7 +401,8 @@ class MbmBench : public Role {
         "mrtmp-bench-mbm: {} problems, checker {}, planner {}, budget {} s, padding {} m, planning "
         "resolution {} m, re-check {} m, independent check {} m (unpadded FCL)\n",
         outcomes.size(),
-        checker == "simd"   ? fmt::format("spheres ({}, overshoot {} m)", SimdIsaName(DefaultSimdIsa()), o_.overshoot)
+        checker == "simd"   ? fmt::format("spheres ({}, overshoot {} m; FCL decides within the overshoot of contact)", SimdIsaName(DefaultSimdIsa()), o_.overshoot)
+        : checker == "simd-bare" ? fmt::format("spheres alone ({}, overshoot {} m)", SimdIsaName(DefaultSimdIsa()), o_.overshoot)
         : checker == "vamp" ? std::string("VAMP (its Panda, RRT-Connect and simplification; total = planning + simplification)")
                             : std::string("fcl"),
         o_.planner.planner, o_.budget, o_.padding, o_.planner.planning_resolution,
@@ -500,8 +502,10 @@ int main(int argc, char** argv) {
             ->capture_default_str();
         app.add_option("--seed", o.planner.seed, "planner seed")->capture_default_str();
         app.add_option("--checker", o.checker,
-                       "fcl, simd (the sphere checker), vamp (VAMP itself, when built with it) or all (each in turn, in one run)")
-            ->check(CLI::IsMember({"fcl", "simd", "vamp", "all"}))
+                       "fcl, simd (the sphere checker; FCL decides within the spheres' overshoot of "
+                       "contact), simd-bare (the spheres alone), vamp (VAMP itself, when built with "
+                       "it) or all (each in turn, in one run)")
+            ->check(CLI::IsMember({"fcl", "simd", "simd-bare", "vamp", "all"}))
             ->capture_default_str();
         app.add_option("--ompl-log", o.ompl_log,
                        "write OMPL benchmark logs here, one per scenario, for "

@@ -67,7 +67,11 @@ class MotionBench : public Role {
       const FclChecker exact(model, X_WB, obstacles);
       SphereCheckerOptions so;
       so.isa = isa;
+      // FCL decides the states within the spheres' overshoot of contact (the default), and
+      // the spheres alone.
       const SphereChecker spheres(model, X_WB, obstacles, so, nullptr, sphere_model);
+      so.exact_near_contact = false;
+      const SphereChecker bare(model, X_WB, obstacles, so, nullptr, sphere_model);
       SeededRandom rng(5);
       const auto random_state = [&] {
         Eigen::VectorXd q = Eigen::Map<const Eigen::VectorXd>(scene.robots[0].initial_joints.data(),
@@ -129,11 +133,13 @@ class MotionBench : public Role {
           return v;
         });
         std::vector<char> valid;
-        measure(fmt::format("spheres, {}", SimdIsaName(isa)),
-                [&](const std::vector<Eigen::VectorXd>& states) {
-                  spheres.AreStatesValid(states, valid);
-                  return static_cast<int>(std::count(valid.begin(), valid.end(), 1));
-                });
+        for (const SphereChecker* c : {&spheres, &bare}) {
+          measure(fmt::format("{}, {}", c == &bare ? "spheres alone" : "spheres", SimdIsaName(isa)),
+                  [&](const std::vector<Eigen::VectorXd>& states) {
+                    c->AreStatesValid(states, valid);
+                    return static_cast<int>(std::count(valid.begin(), valid.end(), 1));
+                  });
+        }
       }
       // Motions: straight segments between consecutive free states, checked so that no
       // point moves more than 5 mm unchecked (the planners' resolution); states per second.
@@ -155,6 +161,7 @@ class MotionBench : public Role {
       };
       if (fcl) motions("fcl", exact);
       if (simd) motions(fmt::format("spheres, {}", SimdIsaName(isa)), spheres);
+      if (simd) motions(fmt::format("spheres alone, {}", SimdIsaName(isa)), bare);
       if (fcl && simd && o_.agreement > 0) {
         FclCheckerOptions grown;
         grown.padding = spheres.worst_overshoot();
@@ -162,20 +169,24 @@ class MotionBench : public Role {
         const FclChecker judge(model, X_WB, obstacles, {}, &spheres.allowed());
         std::vector<Eigen::VectorXd> states;
         for (int k = 0; k < o_.agreement; ++k) states.push_back(random_state());
-        std::vector<char> valid;
-        spheres.AreStatesValid(states, valid);
-        int false_free = 0, false_contact = 0;
+        std::vector<char> valid, decided;
+        bare.AreStatesValid(states, valid);
+        spheres.AreStatesValid(states, decided);
+        int false_free = 0, false_contact = 0, differ = 0;
         for (std::size_t k = 0; k < states.size(); ++k) {
-          if (valid[k] && !judge.IsStateValid(states[k])) ++false_free;
+          const bool free = judge.IsStateValid(states[k]);
+          if (valid[k] && !free) ++false_free;
           if (!valid[k] && padded.IsStateValid(states[k])) ++false_contact;
+          differ += (decided[k] != 0) != free;
         }
         std::cout << fmt::format(
-            "{:>8} agreement over {} random states: {} free for the spheres, not for FCL; {} in "
-            "contact for the spheres, free for FCL grown by {:.1f} mm\n",
-            n, states.size(), false_free, false_contact, grown.padding * 1e3);
+            "{:>8} agreement over {} random states: {} free for the spheres alone, not for FCL; "
+            "{} in contact for them, free for FCL grown by {:.1f} mm; {} answered otherwise than "
+            "FCL with FCL deciding near contact\n",
+            n, states.size(), false_free, false_contact, grown.padding * 1e3, differ);
         jn["agreement"] = {{"states", states.size()}, {"false_free", false_free},
-                           {"false_contact", false_contact}};
-        disagreements_ += false_free + false_contact;
+                           {"false_contact", false_contact}, {"differ_decided", differ}};
+        disagreements_ += false_free + false_contact + differ;
       }
     }
     std::cout << "\nside-grasp IK over random table positions (reach of r1; 11 angles x 2 hand "

@@ -30,6 +30,7 @@ kernel::Frame ToFrame(const Pose& X) {
 struct Ball {
   Eigen::Vector3d p;
   double r;
+  double overshoot = 0;  // how far it may reach beyond the geometry it covers
 };
 
 // Appends `balls` to the kernel's `out` and bounds them: [begin, end) and a sphere
@@ -119,6 +120,12 @@ struct SphereChecker::Impl {
 
   // Built from the above:
   kernel::Model km;
+  // The same with every robot, held and other-arm sphere shrunk by its overshoot (and
+  // the float margin): a state whose shrunk spheres touch an obstacle is in collision
+  // for the exact geometry too, for each sphere lies within its overshoot of a convex
+  // primitive. Between the two lies the band where the exact checker decides.
+  kernel::Model deep;
+  std::unique_ptr<FclChecker> exact;  // null: no exact decision (SphereCheckerOptions)
   struct GroupInfo {
     std::string name;
     int link;
@@ -172,13 +179,13 @@ struct SphereChecker::Impl {
     for (int l = 0; l < spheres.num_links(); ++l) {
       if (spheres.link(l).empty()) continue;
       GroupInfo g{model.links()[l].name, l, {}, nullptr};
-      for (const auto& s : spheres.link(l)) g.spheres.push_back({s.p, s.radius + pad});
+      for (const auto& s : spheres.link(l)) g.spheres.push_back({s.p, s.radius + pad, s.overshoot});
       groups.push_back(std::move(g));
     }
     const std::size_t n_robot = groups.size();
     for (const Held& h : held) {
       GroupInfo g{h.id, h.link, {}, &h.touching};
-      for (const auto& s : h.spheres) g.spheres.push_back({s.p, s.radius + pad});
+      for (const auto& s : h.spheres) g.spheres.push_back({s.p, s.radius + pad, s.overshoot});
       groups.push_back(std::move(g));
     }
     for (const GroupInfo& g : groups) {
@@ -245,6 +252,17 @@ struct SphereChecker::Impl {
         cluster_names.push_back(o.name);
       }
     }
+    deep = m;
+    std::size_t k = 0;
+    const auto shrink = [](kernel::Sphere& s, double overshoot) {
+      s.r = std::max(0.0f, s.r - static_cast<float>(overshoot + 2 * kFloatMargin));
+    };
+    for (const GroupInfo& g : groups)
+      for (const Ball& b : g.spheres) shrink(deep.spheres[k++], b.overshoot);
+    k = 0;
+    for (const auto& [arm, links] : others)
+      for (const Other& o : links)
+        for (const Ball& b : o.balls) shrink(deep.balls[k++], b.overshoot + kFloatMargin);
     km = std::move(m);
     const std::size_t floats = kernel::ScratchFloats(km, 16);
     scratch.reset(static_cast<float*>(std::aligned_alloc(64, ((floats * 4 + 63) / 64) * 64)));
@@ -317,10 +335,33 @@ struct SphereChecker::Impl {
     m.cell_start.push_back(static_cast<int>(m.cell_items.size()));
   }
 
-  std::uint32_t Single(const Eigen::VectorXd& q) const {
+  // Whether state q is in collision: the spheres; where only they touch, the shrunk
+  // spheres; where only the full ones touch, the exact checker (when there is one).
+  bool Collides(const Eigen::VectorXd& q) const {
     qbuf.resize(q.size());
     for (int j = 0; j < q.size(); ++j) qbuf[j] = static_cast<float>(q[j]);
-    return kernel::CheckPortable1(km, qbuf.data(), true, scratch.get());
+    if (kernel::CheckPortable1(km, qbuf.data(), true, scratch.get()) == 0) return false;
+    if (!exact || kernel::CheckPortable1(deep, qbuf.data(), true, scratch.get()) != 0) return true;
+    return !exact->IsStateValid(q);
+  }
+
+  // Of the lanes `hit` of the batch in qbuf (states state(l)), those in collision: the
+  // shrunk spheres, then the exact checker for the lanes in between. `first`: return once
+  // one is found.
+  template <typename State>
+  std::uint32_t Decide(std::uint32_t hit, int n, const State& state, bool first) const {
+    if (!exact || hit == 0) return hit;
+    const std::uint32_t sure = batch(deep, qbuf.data(), first, scratch.get()) & hit;
+    if (first && sure) return sure;
+    std::uint32_t out = sure;
+    for (int l = 0; l < n; ++l) {
+      if (!(hit >> l & 1u) || (sure >> l & 1u)) continue;
+      if (!exact->IsStateValid(state(l))) {
+        out |= 1u << l;
+        if (first) return out;
+      }
+    }
+    return out;
   }
 
   // States 0..n-1 (n <= lanes; the rest repeat the last) in one batch; joint(l, j) is
@@ -360,6 +401,12 @@ SphereChecker::SphereChecker(std::shared_ptr<const RobotModel> model, const Pose
   impl_->batch = isa_ == SimdIsa::kAvx512 ? kernel::CheckAvx512
                  : isa_ == SimdIsa::kAvx2 ? kernel::CheckAvx2
                                           : kernel::CheckPortable8;
+  if (options.exact_near_contact) {
+    FclCheckerOptions fo;
+    fo.padding = options.padding;
+    fo.self_collision = options.self_collision;
+    impl_->exact = std::make_unique<FclChecker>(model_, X_WB, impl_->obstacles, fo, &allowed_);
+  }
   impl_->Build(*model_, *spheres_, allowed_);
 }
 
@@ -378,6 +425,7 @@ SphereChecker::SphereChecker(const SphereChecker& other)
   impl_->others = other.impl_->others;
   impl_->lanes = other.impl_->lanes;
   impl_->batch = other.impl_->batch;
+  if (other.impl_->exact) impl_->exact = std::make_unique<FclChecker>(*other.impl_->exact);
   impl_->Build(*model_, *spheres_, allowed_);
 }
 
@@ -393,7 +441,7 @@ bool SphereChecker::IsStateValid(const Eigen::VectorXd& q) const {
   ++checks_;
   if (q.size() != model_->num_q() || !q.allFinite()) return false;
   if (check_limits_ && !model_->WithinLimits(q)) return false;
-  return impl_->Single(q) == 0;
+  return !impl_->Collides(q);
 }
 
 void SphereChecker::AreStatesValid(const std::vector<Eigen::VectorXd>& states,
@@ -409,8 +457,9 @@ void SphereChecker::AreStatesValid(const std::vector<Eigen::VectorXd>& states,
   const int lanes = impl_->lanes;
   for (std::size_t b = 0; b < todo.size(); b += lanes) {
     const int n = static_cast<int>(std::min<std::size_t>(lanes, todo.size() - b));
-    const std::uint32_t hit =
-        impl_->Batch(n, [&](int l, int j) { return states[todo[b + l]][j]; }, false);
+    const std::uint32_t hit = impl_->Decide(
+        impl_->Batch(n, [&](int l, int j) { return states[todo[b + l]][j]; }, false), n,
+        [&](int l) -> const Eigen::VectorXd& { return states[todo[b + l]]; }, false);
     for (int l = 0; l < n; ++l) valid[todo[b + l]] = (hit >> l & 1u) == 0;
   }
 }
@@ -432,12 +481,29 @@ bool SphereChecker::IsMotionValid(const Eigen::VectorXd& q0, const Eigen::Vector
     const auto joint = [&](int l, int j) {
       return q0[j] + (q1[j] - q0[j]) * (static_cast<double>(round + l * rounds) / n);
     };
-    if (impl_->Batch(used, joint, true) != 0) return false;
+    if (impl_->Batch(used, joint, true) == 0) continue;
+    if (!impl_->exact) return false;
+    // Every lane that touches (the early exit stops at the first), then decided.
+    const auto state = [&](int l) -> Eigen::VectorXd {
+      return q0 + (q1 - q0) * (static_cast<double>(round + l * rounds) / n);
+    };
+    if (impl_->Decide(impl_->Batch(used, joint, false), used, state, true) != 0) return false;
   }
   return true;
 }
 
 std::vector<CollisionPair> SphereChecker::Collisions(const Eigen::VectorXd& q) const {
+  std::vector<CollisionPair> out = SpherePairs(q);
+  if (impl_->exact && !out.empty()) return impl_->exact->Collisions(q);
+  return out;
+}
+
+void SphereChecker::set_check_limits(bool check) {
+  check_limits_ = check;
+  if (impl_->exact) impl_->exact->set_check_limits(check);
+}
+
+std::vector<CollisionPair> SphereChecker::SpherePairs(const Eigen::VectorXd& q) const {
   std::vector<CollisionPair> out;
   if (q.size() != model_->num_q() || !q.allFinite()) return out;
   std::vector<Pose> X_BL;
@@ -519,6 +585,7 @@ void SphereChecker::Attach(const std::string& id, const Shape& shape, const std:
   held.erase(std::remove_if(held.begin(), held.end(), [&](const auto& x) { return x.id == id; }),
              held.end());
   held.push_back(std::move(h));
+  if (impl_->exact) impl_->exact->Attach(id, shape, link, X_LO, touching);
   impl_->Build(*model_, *spheres_, allowed_);
 }
 
@@ -526,6 +593,7 @@ void SphereChecker::Detach(const std::string& id) {
   auto& held = impl_->held;
   held.erase(std::remove_if(held.begin(), held.end(), [&](const auto& x) { return x.id == id; }),
              held.end());
+  if (impl_->exact) impl_->exact->Detach(id);
   impl_->Build(*model_, *spheres_, allowed_);
 }
 
@@ -541,14 +609,17 @@ void SphereChecker::AddRobotObstacle(const std::string& name, const RobotModel& 
   std::vector<Impl::Other> links;
   for (int l = 0; l < spheres.num_links(); ++l) {
     Impl::Other o{name + "/" + model.links()[l].name, {}};
-    for (const auto& s : spheres.link(l)) o.balls.push_back({X_WB * X_BL[l] * s.p, s.radius});
+    for (const auto& s : spheres.link(l))
+      o.balls.push_back({X_WB * X_BL[l] * s.p, s.radius, s.overshoot});
     links.push_back(std::move(o));
   }
   impl_->others[name] = std::move(links);
+  if (impl_->exact) impl_->exact->AddRobotObstacle(name, model, X_WB, q);
   impl_->Build(*model_, *spheres_, allowed_);
 }
 
 void SphereChecker::SetObstacles(std::vector<Obstacle> obstacles) {
+  if (impl_->exact) impl_->exact->SetObstacles(obstacles);
   impl_->obstacles = std::move(obstacles);
   impl_->Build(*model_, *spheres_, allowed_);
 }

@@ -126,10 +126,12 @@ std::vector<Eigen::VectorXd> RandomStates(const RobotModel& model, int n, unsign
 
 struct Agreement {
   int states = 0, sphere_free = 0, false_free = 0, false_contact = 0;
+  int differ = 0;  // answers other than the exact geometry's
 };
 
 // Spheres free => exact geometry free; exact geometry padded by the overshoot free =>
-// spheres free. The same allowed pairs for all three.
+// spheres free. The same allowed pairs for all three. With exact_near_contact, the
+// exact geometry's answer everywhere.
 Agreement Compare(const SphereChecker& spheres, const FclChecker& exact, const FclChecker& padded,
                   const std::vector<Eigen::VectorXd>& states) {
   Agreement a;
@@ -138,6 +140,7 @@ Agreement Compare(const SphereChecker& spheres, const FclChecker& exact, const F
   for (std::size_t i = 0; i < states.size(); ++i) {
     ++a.states;
     EXPECT_EQ(valid[i] != 0, spheres.IsStateValid(states[i])) << "batch and single state disagree";
+    a.differ += (valid[i] != 0) != exact.IsStateValid(states[i]);
     if (valid[i]) {
       ++a.sphere_free;
       if (!exact.IsStateValid(states[i])) ++a.false_free;
@@ -157,10 +160,12 @@ TEST(SphereCheckerTest, AgreesWithTheExactGeometry) {
   const Pose X_WB = scene.robots[0].X_WB;
   const auto obstacles = SceneObstacles(scene);
   const std::vector<std::string> touching = {"panda_hand", "panda_leftfinger", "panda_rightfinger"};
-  for (SimdIsa isa : {SimdIsa::kPortable, SimdIsa::kAvx2, SimdIsa::kAvx512}) {
+  for (SimdIsa isa : {SimdIsa::kPortable, SimdIsa::kAvx2, SimdIsa::kAvx512})
+  for (bool refine : {false, true}) {
     if (!SimdIsaAvailable(isa)) continue;
     SphereCheckerOptions so;
     so.isa = isa;
+    so.exact_near_contact = refine;
     const AllowedCollisions allowed = AllowedCollisions::Default(*model, so.max_overshoot);
     // Bare; holding a can; beside another arm (whose spheres overshoot too: the padded
     // judge grows by both).
@@ -183,9 +188,14 @@ TEST(SphereCheckerTest, AgreesWithTheExactGeometry) {
         }
       }
       const Agreement a = Compare(spheres, exact, padded, RandomStates(*model, 4000, 11 + setup));
-      const std::string what = fmt::format("{} setup {}", SimdIsaName(isa), setup);
+      const std::string what = fmt::format("{} setup {}{}", SimdIsaName(isa), setup,
+                                           refine ? ", the exact checker near contact" : "");
       EXPECT_EQ(a.false_free, 0) << what;
       EXPECT_EQ(a.false_contact, 0) << what;
+      // Near contact the spheres alone report contact the geometry does not have; the
+      // exact checker there answers as FCL does.
+      if (refine) EXPECT_EQ(a.differ, 0) << what;
+      else EXPECT_GT(a.differ, 0) << what;
       EXPECT_GT(a.sphere_free, a.states / 20) << what << ": some states are free";
       EXPECT_LT(a.sphere_free, a.states) << what << ": some are not";
     }

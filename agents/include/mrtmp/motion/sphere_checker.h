@@ -10,8 +10,9 @@
 ///
 /// Conservative: what it reports free is free for the exact geometry (FclChecker without
 /// padding), and it reports contact only within the spheres' overshoot (worst_overshoot())
-/// of the geometry, plus `padding`. Float rounding is covered by 10 um added to every
-/// robot sphere.
+/// of the geometry, plus `padding`; with `exact_near_contact` (the default) not even
+/// there: FclChecker decides the states within the overshoot of contact. Float rounding
+/// is covered by 10 um added to every robot sphere (and taken off the shrunk ones).
 ///
 /// Thread safety: as every CollisionChecker (one thread per checker; Clone() for more).
 
@@ -44,6 +45,11 @@ struct SphereCheckerOptions {
   double max_overshoot = 0.005;
   /// Defaults to DefaultSimdIsa().
   std::optional<SimdIsa> isa;
+  /// Where the spheres touch something but the spheres shrunk by their overshoot do not
+  /// (the band within the overshoot of contact), FclChecker decides, at the same padding
+  /// and allowed pairs. The answers are then FclChecker's; the spheres only make the
+  /// free and the deep states fast. Off: contact within the overshoot is reported.
+  bool exact_near_contact = true;
 };
 
 class SphereChecker : public WorldChecker {
@@ -64,7 +70,8 @@ class SphereChecker : public WorldChecker {
   /// The rake: states at most max_step apart, a batch of lanes spread over the segment.
   bool IsMotionValid(const Eigen::VectorXd& q0, const Eigen::VectorXd& q1,
                      double max_step) const override;
-  /// The pairs whose spheres touch (robot link or held object, and obstacle or link).
+  /// The pairs whose spheres touch (robot link or held object, and obstacle or link); with
+  /// `exact_near_contact`, FclChecker's pairs wherever the spheres touch anything.
   std::vector<CollisionPair> Collisions(const Eigen::VectorXd& q) const override;
   Eigen::VectorXd MotionRadii() const override;
   std::unique_ptr<CollisionChecker> Clone() const override;
@@ -81,7 +88,7 @@ class SphereChecker : public WorldChecker {
   void AddRobotObstacle(const std::string& name, const RobotModel& model, const Pose& X_WB,
                         const Eigen::VectorXd& q) override;
   void SetObstacles(std::vector<Obstacle> obstacles) override;
-  void set_check_limits(bool check) override { check_limits_ = check; }
+  void set_check_limits(bool check) override;
   std::unique_ptr<WorldChecker> CloneWorld() const override {
     return std::make_unique<SphereChecker>(*this);
   }
@@ -93,6 +100,8 @@ class SphereChecker : public WorldChecker {
   const AllowedCollisions& allowed() const { return allowed_; }
 
  private:
+  std::vector<CollisionPair> SpherePairs(const Eigen::VectorXd& q) const;
+
   struct Impl;
   std::unique_ptr<Impl> impl_;
   std::shared_ptr<const RobotModel> model_;
