@@ -55,7 +55,7 @@ add_test(NAME mbm_sample_paths_are_valid
   COMMAND mrtmp-bench-mbm --dataset ${CMAKE_CURRENT_SOURCE_DIR}/bench/data/mbm_sample --require-valid
           --checker all --json ${CMAKE_CURRENT_BINARY_DIR}/mbm_sample.json)
 # The collision-check benchmark runs, and the sphere checker agrees with FCL on 20 000
-# random states per scene (a smoke run; the table in the README is by hand).
+# random states per scene (a smoke run; the table in docs/motion.md is by hand).
 add_test(NAME motion_bench_runs
   COMMAND mrtmp-bench-motion --batches 3 --batch-size 500 --ik-targets 20 --agreement 20000
           --require-agreement --json ${CMAKE_CURRENT_BINARY_DIR}/motion_bench.json)
@@ -83,7 +83,8 @@ add_test(NAME clutter_bench_subset
           --json ${CMAKE_CURRENT_BINARY_DIR}/clutter_bench.json)
 set_tests_properties(clutter_bench_subset PROPERTIES TIMEOUT 900 COST 100 LABELS "slow;bench")
 
-# The AND/OR search benchmark runs (a short smoke run; the table in the README is by hand).
+# The AND/OR search benchmark runs (a short smoke run; the table in docs/task_planning.md
+# is by hand).
 add_test(NAME andor_bench_runs COMMAND mrtmp-bench-andor --repetitions 20)
 
 # The fault suite (tests/fault): whole runs through the launcher with a fault injected

@@ -383,11 +383,11 @@ TEST(SceneTest, ExampleScenesLoad) {
   }
 }
 
-TEST(SceneTest, ReadmeShowsTheExampleSceneVerbatim) {
-  const std::string readme = ReadFile(DataDir().parent_path() / "README.md");
+TEST(SceneTest, DocsShowTheExampleSceneVerbatim) {
+  const std::string doc = ReadFile(DataDir().parent_path() / "docs" / "scenes.md");
   const std::string example = ReadFile(DataDir() / "scenes" / "two_pandas_example.yaml");
-  EXPECT_NE(readme.find("```yaml\n" + example + "```"), std::string::npos)
-      << "README.md must show deploy/scenes/two_pandas_example.yaml verbatim";
+  EXPECT_NE(doc.find("```yaml\n" + example + "```"), std::string::npos)
+      << "docs/scenes.md must show deploy/scenes/two_pandas_example.yaml verbatim";
 }
 
 TEST(MoveItImportTest, MotionBenchMakerTablePick) {

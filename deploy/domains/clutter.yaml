@@ -2,7 +2,7 @@
 # the way (paper sec. 3.4, after the authors' r1t1 graph). Every augmented graph is this
 # domain instantiated with the workspace of its moment: $target is the task's target and
 # `blocker` the objects the motion layer found in the way of its grasp (blockers of
-# blockers first, nearest the robot first). See README, "Task domains".
+# blockers first, nearest the robot first). See docs/task_planning.md, "Task domains".
 domain: clutter
 entry: start
 nodes:

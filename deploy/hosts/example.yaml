@@ -1,4 +1,4 @@
-# A deployment: which host runs which role of a run (see README, "Running on several
+# A deployment: which host runs which role of a run (see docs/running.md, "Running on several
 # machines"). `mrtmp run --deployment FILE` starts a run this way from one machine;
 # `mrtmp deploy units FILE -o DIR` writes each host's systemd units instead.
 domain: 0

@@ -18,8 +18,8 @@
 # Every identity may subscribe to every mrtmp topic. An existing CA and existing identities
 # are kept, and a document is signed again only when its text changed; run it again with
 # more robots to add their agents. DIR holds every key: it is for the machine that makes
-# the material. Give each machine only the public part and its own identity (see the
-# README, "DDS-Security"). Exit 2 on bad usage, 1 when openssl fails (its message is
+# the material. Give each machine only the public part and its own identity (see
+# docs/dds.md, "DDS-Security"). Exit 2 on bad usage, 1 when openssl fails (its message is
 # shown) or --check finds a problem.
 set -euo pipefail
 umask 077  # keys, and everything beside them, readable by this user only

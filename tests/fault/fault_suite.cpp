@@ -149,8 +149,8 @@ Row RunScenario(const Scenario& sc, const Options& o, const std::string& dir) {
                                    // the first robot), and side grasps, so that the fault
                                    // hits r1 moving a blocker (from above it would take its
                                    // target at once, and a target in the hand of an agent
-                                   // that dies is not allocated again: see README, "Known
-                                   // problems").
+                                   // that dies is not allocated again: see
+                                   // docs/known_problems.md).
                                    "--double-counting",
                                    "set",
                                    "--grasps",

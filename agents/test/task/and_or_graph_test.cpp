@@ -159,11 +159,11 @@ TEST(AndOrGraphTest, BadDomainsAreRefusedNamingFieldAndValue) {
               "no such node");
 }
 
-TEST(AndOrGraphTest, ReadmeShowsTheClutterDomainVerbatim) {
-  const std::string readme = ReadFile(DataDir().parent_path() / "README.md");
+TEST(AndOrGraphTest, DocsShowTheClutterDomainVerbatim) {
+  const std::string doc = ReadFile(DataDir().parent_path() / "docs" / "task_planning.md");
   const std::string domain = ReadFile(DataDir() / "domains" / "clutter.yaml");
-  EXPECT_NE(readme.find("```yaml\n" + domain + "```"), std::string::npos)
-      << "README.md must show deploy/domains/clutter.yaml verbatim";
+  EXPECT_NE(doc.find("```yaml\n" + domain + "```"), std::string::npos)
+      << "docs/task_planning.md must show deploy/domains/clutter.yaml verbatim";
 }
 
 }  // namespace

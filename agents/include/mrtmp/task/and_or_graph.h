@@ -54,7 +54,7 @@ struct ArcSpec {
   std::vector<Action> actions;
 };
 
-/// A task domain: its states and hyper-arcs, loaded from a file (README, "Task domains").
+/// A task domain: its states and hyper-arcs, loaded from a file (docs/task_planning.md, "Task domains").
 struct Domain {
   std::string name;
   std::string source;  ///< the file it came from

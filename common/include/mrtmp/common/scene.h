@@ -4,7 +4,7 @@
 /// The scene model: a table, movable objects, static fixtures, robots and safe
 /// regions, as the paper's table-top setup needs (paper sec. 2.3, Fig. 1).
 /// Formats: the documented mrtmp scene YAML and MoveIt PlanningScene YAML, detected
-/// automatically (see README, "Scene files").
+/// automatically (see docs/scenes.md).
 
 #include <filesystem>
 #include <optional>

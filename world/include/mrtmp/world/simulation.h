@@ -35,7 +35,7 @@ namespace mrtmp::world {
 
 struct SimulationOptions {
   /// Contact: Simbody's ContactMaterial(stiffness, dissipation, static, dynamic, viscous
-  /// friction) and the friction transition velocity (see the README's "World" section for
+  /// friction) and the friction transition velocity (see docs/world.md for
   /// what was measured). `stiffness` is the Hertz modulus (Pa) of the spheres through which
   /// objects and arms touch; `table_stiffness` (N/m per corner) holds objects on the table:
   /// a 0.2 kg object sinks 0.1 mm at 1e4, and the integrator steps 3x less often than at 1e5.
