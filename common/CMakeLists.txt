@@ -6,7 +6,8 @@ mrtmp_library(common
           src/scene_generator.cpp src/scene_io.cpp src/trace.cpp src/yaml_field.cpp
   DEPS fastrtps fastcdr Eigen3::Eigen yaml-cpp spdlog::spdlog fmt::fmt urdfdom::urdfdom_model
        nlohmann_json::nlohmann_json CLI11::CLI11)
-target_compile_definitions(mrtmp_common PRIVATE MRTMP_SOURCE_DATA_DIR="${PROJECT_SOURCE_DIR}/deploy")
+target_compile_definitions(mrtmp_common PRIVATE MRTMP_SOURCE_DATA_DIR="${PROJECT_SOURCE_DIR}/deploy"
+                                                 MRTMP_VERSION="${PROJECT_VERSION}")
 
 if(MRTMP_BUILD_TESTS)
   add_subdirectory(test)

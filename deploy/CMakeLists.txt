@@ -12,7 +12,7 @@ mrtmp_executable(mrtmp SOURCES src/main.cpp src/add_targets.cpp
 # The launcher starts the roles from its own directory.
 add_dependencies(mrtmp mrtmp-world mrtmp-allocator mrtmp-agent)
 
-install(DIRECTORY hosts qos robots scenes security DESTINATION ${CMAKE_INSTALL_DATADIR}/mrtmp
+install(DIRECTORY domains hosts qos robots scenes security DESTINATION ${CMAKE_INSTALL_DATADIR}/mrtmp
         USE_SOURCE_PERMISSIONS)
 
 # The replay viewer (`mrtmp view`): three.js from npm, pinned by package-lock.json, bundled

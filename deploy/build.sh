@@ -3,7 +3,11 @@
 #
 #   deploy/build.sh run [mrtmp run options]   build, then `mrtmp run` (default scenario)
 #   deploy/build.sh test [ctest options]      build, then the whole test suite
-#   deploy/build.sh build                     only build
+#   deploy/build.sh build                     only build (tests included)
+#
+# `run` installs and builds only what running needs (no test frameworks, clang or
+# browser; the tests stay out of a new build directory, and one that has them keeps
+# them); the others install and build everything.
 #
 # Environment: BUILD_DIR (default build), BUILD_TYPE (default Release),
 # MRTMP_SANITIZE (address|undefined|thread, default none), JOBS (default nproc).
@@ -17,12 +21,19 @@ action=${1:-build}
 build_dir=${BUILD_DIR:-$top/build}
 jobs=${JOBS:-$(nproc)}
 
-"$here/install-deps.sh"
+tests=(-DMRTMP_BUILD_TESTS=ON)
+if [[ $action == run ]]; then
+  "$here/install-deps.sh" run
+  tests=()
+  [[ -f "$build_dir/CMakeCache.txt" ]] || tests=(-DMRTMP_BUILD_TESTS=OFF)
+else
+  "$here/install-deps.sh" test
+fi
 
 cmake -S "$top" -B "$build_dir" -G Ninja \
   -DCMAKE_BUILD_TYPE="${BUILD_TYPE:-Release}" \
   -DMRTMP_SANITIZE="${MRTMP_SANITIZE:-}" \
-  -DMRTMP_BUILD_TESTS=ON
+  "${tests[@]}"
 cmake --build "$build_dir" -j "$jobs"
 
 case "$action" in

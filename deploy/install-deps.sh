@@ -1,8 +1,20 @@
 #!/usr/bin/env bash
-# Installs the Debian 12 packages that mrtmp's build, tests and tools need, and nothing else.
-# Idempotent: when every package is already installed it installs nothing and says so.
-# Usage: deploy/install-deps.sh [--list]   (--list prints the package names and exits)
+# Installs the Debian 12 packages mrtmp needs, and nothing else: `run` what building and
+# running it takes, `test` (the default) that and what the tests, the sanitizer and
+# fuzzing builds and the benchmarks take. Idempotent: when every package is already
+# installed it installs nothing and says so.
+# Usage: deploy/install-deps.sh [run|test] [--list]   (--list prints the names and exits)
 set -euo pipefail
+
+tier=test
+list=false
+for a in "$@"; do
+  case "$a" in
+    run|test) tier=$a ;;
+    --list) list=true ;;
+    *) echo "usage: $0 [run|test] [--list]" >&2; exit 2 ;;
+  esac
+done
 
 packages=(
   # toolchain
@@ -11,28 +23,35 @@ packages=(
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools default-jre-headless
   # maths, physics, planning, collision, robot description
   libeigen3-dev libsimbody-dev libompl-dev libfcl-dev libccd-dev
-  liburdfdom-dev liburdfdom-headers-dev liburdfdom-tools
+  liburdfdom-dev liburdfdom-headers-dev
   # OMPL's CMake config hard-codes these Boost libraries
   libboost-filesystem-dev libboost-system-dev libboost-serialization-dev
   # configuration, command line, logging, JSON
   libyaml-cpp-dev libcli11-dev libspdlog-dev libfmt-dev nlohmann-json3-dev
-  # tests and benchmarks; clang with libFuzzer and the sanitizer runtimes (deploy/fuzz.sh)
-  libgtest-dev libgmock-dev libbenchmark-dev clang-14 libclang-rt-14-dev
-  # network namespaces for the multi-process tests (ip, unshare); packet loss between the
-  # fault suite's namespace hosts (nft)
-  iproute2 util-linux procps nftables
-  # systemd-analyze, which checks the units `mrtmp deploy units` writes
-  systemd
-  # the replay viewer's page is tested in a real browser (tests/system/viewer_test.cpp)
-  chromium
+  # network namespaces (deploy/run-isolated.sh: unshare, ip)
+  iproute2 util-linux
 )
+if [[ $tier == test ]]; then
+  packages+=(
+    # unit tests; clang with libFuzzer and the sanitizer runtimes (deploy/fuzz.sh)
+    libgtest-dev libgmock-dev clang-14 libclang-rt-14-dev
+    # urdfdom's check_urdf (a test of the Panda description)
+    liburdfdom-tools
+    # the fault suite: processes, and packet loss between its namespace hosts (nft)
+    procps nftables
+    # systemd-analyze, which checks the units `mrtmp deploy units` writes
+    systemd
+    # the replay viewer's page is tested in a real browser (tests/system/viewer_test.cpp)
+    chromium
+  )
+fi
 # The replay viewer is bundled from npm (three.js, esbuild) at build time: Debian's nodejs
 # and npm, unless an npm is already there (a nodejs from elsewhere that brings its own).
 if ! command -v npm >/dev/null; then
   packages+=(nodejs npm)
 fi
 
-if [[ "${1:-}" == "--list" ]]; then
+if $list; then
   printf '%s\n' "${packages[@]}"
   exit 0
 fi
@@ -44,7 +63,7 @@ for p in "${packages[@]}"; do
 done
 
 if [[ ${#missing[@]} -eq 0 ]]; then
-  echo "install-deps: all ${#packages[@]} packages are installed; nothing to do"
+  echo "install-deps: all ${#packages[@]} packages ($tier) are installed; nothing to do"
   exit 0
 fi
 

@@ -17,7 +17,7 @@ if(MRTMP_BUILD_VIEWER)
 endif()
 
 # Benchmarks: executables that print tables and write JSON; never timed assertions.
-mrtmp_executable(mrtmp-bench-mbm SOURCES bench/mbm_bench.cpp
+mrtmp_tool(mrtmp-bench-mbm SOURCES bench/mbm_bench.cpp
                  DEPS mrtmp::motion nlohmann_json::nlohmann_json)
 target_compile_definitions(mrtmp-bench-mbm PRIVATE MRTMP_VERSION="${PROJECT_VERSION}")
 # VAMP (KavrakiLab/vamp) beside our planner in mrtmp-bench-mbm --checker all, when given a
@@ -38,15 +38,15 @@ if(MRTMP_VAMP_DIR)
   target_link_libraries(mrtmp-bench-mbm PRIVATE mrtmp_vamp_bridge)
   target_compile_definitions(mrtmp-bench-mbm PRIVATE MRTMP_HAVE_VAMP)
 endif()
-mrtmp_executable(mrtmp-bench-motion SOURCES bench/motion_bench.cpp DEPS mrtmp::motion nlohmann_json::nlohmann_json)
-mrtmp_executable(mrtmp-bench-allocation SOURCES bench/allocation_bench.cpp DEPS mrtmp::allocator nlohmann_json::nlohmann_json)
-mrtmp_executable(mrtmp-bench-round SOURCES bench/round_bench.cpp DEPS mrtmp::common nlohmann_json::nlohmann_json)
-mrtmp_executable(mrtmp-bench-world SOURCES bench/world_bench.cpp DEPS mrtmp::world mrtmp::motion nlohmann_json::nlohmann_json)
+mrtmp_tool(mrtmp-bench-motion SOURCES bench/motion_bench.cpp DEPS mrtmp::motion nlohmann_json::nlohmann_json)
+mrtmp_tool(mrtmp-bench-allocation SOURCES bench/allocation_bench.cpp DEPS mrtmp::allocator nlohmann_json::nlohmann_json)
+mrtmp_tool(mrtmp-bench-round SOURCES bench/round_bench.cpp DEPS mrtmp::common nlohmann_json::nlohmann_json)
+mrtmp_tool(mrtmp-bench-world SOURCES bench/world_bench.cpp DEPS mrtmp::world mrtmp::motion nlohmann_json::nlohmann_json)
 
 # The world benchmark runs (a short smoke run; the full table runs by hand).
 add_test(NAME world_bench_runs
   COMMAND mrtmp-bench-world --objects 6 --seconds 2 --json ${CMAKE_CURRENT_BINARY_DIR}/world_bench.json)
-set_tests_properties(world_bench_runs PROPERTIES TIMEOUT 120)
+set_tests_properties(world_bench_runs PROPERTIES TIMEOUT 120 LABELS "quick;bench")
 
 # The planner on bundled MotionBenchMaker problems, checking with FCL and then with the
 # sphere checker: every solved path must pass the independent FCL check (a smoke test of
@@ -54,24 +54,25 @@ set_tests_properties(world_bench_runs PROPERTIES TIMEOUT 120)
 add_test(NAME mbm_sample_paths_are_valid
   COMMAND mrtmp-bench-mbm --dataset ${CMAKE_CURRENT_SOURCE_DIR}/bench/data/mbm_sample --require-valid
           --checker all --json ${CMAKE_CURRENT_BINARY_DIR}/mbm_sample.json)
+set_tests_properties(mbm_sample_paths_are_valid PROPERTIES LABELS "quick;bench")
 # The collision-check benchmark runs, and the sphere checker agrees with FCL on 20 000
 # random states per scene (a smoke run; the table in docs/motion.md is by hand).
 add_test(NAME motion_bench_runs
   COMMAND mrtmp-bench-motion --batches 3 --batch-size 500 --ik-targets 20 --agreement 20000
           --require-agreement --json ${CMAKE_CURRENT_BINARY_DIR}/motion_bench.json)
-set_tests_properties(motion_bench_runs PROPERTIES TIMEOUT 120)
+set_tests_properties(motion_bench_runs PROPERTIES TIMEOUT 120 LABELS "quick;bench")
 set_tests_properties(mbm_sample_paths_are_valid PROPERTIES TIMEOUT 120)
 
 # The agents' TMP loop against the world's simulation, in one process (no DDS).
 mrtmp_test(tmp_sim_test TIMEOUT 300 SOURCES system/tmp_sim_test.cpp DEPS mrtmp::agents mrtmp::world)
 target_compile_definitions(tmp_sim_test PRIVATE MRTMP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-mrtmp_executable(mrtmp-bench-andor SOURCES bench/andor_bench.cpp DEPS mrtmp::task nlohmann_json::nlohmann_json)
-mrtmp_executable(mrtmp-bench-paper SOURCES bench/paper_bench.cpp DEPS mrtmp::common nlohmann_json::nlohmann_json)
+mrtmp_tool(mrtmp-bench-andor SOURCES bench/andor_bench.cpp DEPS mrtmp::task nlohmann_json::nlohmann_json)
+mrtmp_tool(mrtmp-bench-paper SOURCES bench/paper_bench.cpp DEPS mrtmp::common nlohmann_json::nlohmann_json)
 add_dependencies(mrtmp-bench-paper mrtmp mrtmp-world mrtmp-allocator mrtmp-agent)
-mrtmp_executable(mrtmp-bench-scale SOURCES bench/scale_bench.cpp DEPS mrtmp::common nlohmann_json::nlohmann_json)
+mrtmp_tool(mrtmp-bench-scale SOURCES bench/scale_bench.cpp DEPS mrtmp::common nlohmann_json::nlohmann_json)
 add_dependencies(mrtmp-bench-scale mrtmp mrtmp-world mrtmp-allocator mrtmp-agent)
 # Picks in clutter laid out by the bench's own generator, against the feasibility oracle.
-mrtmp_executable(mrtmp-bench-clutter SOURCES bench/clutter_bench.cpp
+mrtmp_tool(mrtmp-bench-clutter SOURCES bench/clutter_bench.cpp
                  DEPS mrtmp::agents nlohmann_json::nlohmann_json)
 add_dependencies(mrtmp-bench-clutter mrtmp mrtmp-world mrtmp-allocator mrtmp-agent)
 # A fixed subset of it (32 and 64 objects, layout seed 4: one scene where clearing goes
@@ -86,11 +87,12 @@ set_tests_properties(clutter_bench_subset PROPERTIES TIMEOUT 900 COST 100 LABELS
 # The AND/OR search benchmark runs (a short smoke run; the table in docs/task_planning.md
 # is by hand).
 add_test(NAME andor_bench_runs COMMAND mrtmp-bench-andor --repetitions 20)
+set_tests_properties(andor_bench_runs PROPERTIES LABELS "quick;bench")
 
 # The fault suite (tests/fault): whole runs through the launcher with a fault injected
 # into one role; prints the table. Every scenario runs in CI, inside a private network
 # namespace; the network scenarios create namespace hosts of their own (needs root).
-mrtmp_executable(mrtmp-fault SOURCES fault/fault_suite.cpp
+mrtmp_tool(mrtmp-fault SOURCES fault/fault_suite.cpp
                  DEPS mrtmp::deploy mrtmp::common nlohmann_json::nlohmann_json)
 target_compile_definitions(mrtmp-fault PRIVATE MRTMP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(mrtmp-fault mrtmp mrtmp-world mrtmp-allocator mrtmp-agent)
@@ -99,7 +101,7 @@ add_test(NAME fault_suite
           --json ${CMAKE_CURRENT_BINARY_DIR}/fault_suite.json)
 # COST: the longest tests start first (a fresh build has no timings of its own), so that
 # with two jobs the rest fill in beside them instead of waiting for them at the end.
-set_tests_properties(fault_suite PROPERTIES TIMEOUT 900 COST 500)
+set_tests_properties(fault_suite PROPERTIES TIMEOUT 900 COST 500 LABELS "slow;fault")
 
 # Fuzz targets (tests/fuzz): scene and domain parsers, and every topic's samples through
 # the decoder and the message validators. A clang build with MRTMP_FUZZ=ON makes them
@@ -117,6 +119,7 @@ foreach(name scene domain messages)
     add_executable(fuzz-replay-${name} fuzz/fuzz_${name}.cpp fuzz/replay_main.cpp)
     add_test(NAME fuzz_corpus_${name}
              COMMAND fuzz-replay-${name} ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus/${name})
+    set_tests_properties(fuzz_corpus_${name} PROPERTIES LABELS "quick;fuzz")
     set(fuzz_exe fuzz-replay-${name})
   endif()
   target_link_libraries(${fuzz_exe} PRIVATE ${fuzz_deps_${name}})
@@ -125,11 +128,12 @@ endforeach()
 if(NOT MRTMP_FUZZ)
   # deploy/build.sh builds the libFuzzer executables into build/fuzz before the tests.
   add_test(NAME fuzz_bounded COMMAND ${PROJECT_SOURCE_DIR}/deploy/fuzz.sh run 20)
-  set_tests_properties(fuzz_bounded PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77
+  set_tests_properties(fuzz_bounded PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77 LABELS "slow;fuzz"
                        ENVIRONMENT "FUZZ_BUILD_DIR=${CMAKE_BINARY_DIR}/fuzz")
   # The DDS-free unit tests again, from that clang build, under ASan+UBSan.
   add_test(NAME unit_tests_asan_ubsan COMMAND ${PROJECT_SOURCE_DIR}/deploy/fuzz.sh unit)
   set_tests_properties(unit_tests_asan_ubsan PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77
+                       LABELS "slow;sanitizer"
                        ENVIRONMENT "FUZZ_BUILD_DIR=${CMAKE_BINARY_DIR}/fuzz")
 endif()
 
@@ -139,5 +143,19 @@ endif()
 if(NOT MRTMP_SANITIZE AND NOT MRTMP_FUZZ)
   add_test(NAME tsan_multiprocess COMMAND ${PROJECT_SOURCE_DIR}/deploy/tsan.sh run)
   set_tests_properties(tsan_multiprocess PROPERTIES TIMEOUT 1200 COST 300 SKIP_RETURN_CODE 77
+                       LABELS "slow;sanitizer"
                        ENVIRONMENT "TSAN_BUILD_DIR=${CMAKE_BINARY_DIR}/tsan;BUILD_DIR=${CMAKE_BINARY_DIR}")
 endif()
+
+# The installed tree: installed into a fresh prefix, it runs the default scenario, and a
+# program of another project builds against find_package(mrtmp) (tests/install).
+add_test(NAME install_tree_works
+  COMMAND ${PROJECT_SOURCE_DIR}/deploy/run-isolated.sh ${CMAKE_CURRENT_SOURCE_DIR}/install/install_test.sh
+          ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/install_test
+          ${PROJECT_VERSION})
+set_tests_properties(install_tree_works PROPERTIES TIMEOUT 600 COST 50 LABELS "slow;install")
+# `deploy/build.sh run` installs and builds no test tools (tests/install).
+add_test(NAME run_tier_needs_no_test_tools
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install/run_tier_test.sh ${PROJECT_SOURCE_DIR}
+          ${CMAKE_CURRENT_BINARY_DIR}/run_tier_build)
+set_tests_properties(run_tier_needs_no_test_tools PROPERTIES TIMEOUT 300 LABELS "quick;install")

@@ -212,7 +212,7 @@ int RunProcess(int argc, char** argv, const ProcessInfo& info,
   common.executable = info.executable;
   common.role = info.role;
   CLI::App app(info.description, info.executable);
-  app.set_version_flag("--version", std::string(info.executable) + " 0.1.0");
+  app.set_version_flag("--version", std::string(info.executable) + " " + MRTMP_VERSION);
   CLI::Option* config = app.set_config("--config", "", "read option values from a YAML file");
   app.config_formatter(std::make_shared<YamlConfig>(&config));
   app.allow_config_extras(CLI::config_extras_mode::error);

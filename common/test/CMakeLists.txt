@@ -12,3 +12,4 @@ mrtmp_test(common_dds_test ISOLATED SOURCES dds_test.cpp DEPS mrtmp::common mrtm
 find_program(CHECK_URDF check_urdf REQUIRED)
 add_test(NAME panda_urdf_check_urdf
   COMMAND ${CHECK_URDF} ${PROJECT_SOURCE_DIR}/deploy/robots/panda.urdf)
+set_tests_properties(panda_urdf_check_urdf PROPERTIES LABELS quick)
