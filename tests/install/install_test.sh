@@ -31,7 +31,7 @@ v=$("$prefix/bin/mrtmp" --version)
 }
 grep -q "run succeeded" "$work/run.log"
 
-cmake -S "$src/tests/install/consumer" -B "$work/consumer" -DCMAKE_BUILD_TYPE=Release \
+cmake -S "$src/tests/install/consumer" -B "$work/consumer" -G Ninja -DCMAKE_BUILD_TYPE=Release \
   -DCMAKE_PREFIX_PATH="$prefix" > "$work/consumer-configure.log"
 cmake --build "$work/consumer" > "$work/consumer-build.log" || {
   tail -30 "$work/consumer-build.log" >&2
