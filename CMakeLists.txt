@@ -183,20 +183,21 @@ if(MRTMP_BUILD_TESTS)
 endif()
 
 add_subdirectory(common)
+add_subdirectory(wire)
 add_subdirectory(world)
 add_subdirectory(allocator)
 add_subdirectory(agents)
 add_subdirectory(deploy)
 
 # The installed package: find_package(mrtmp) gives the libraries without Simbody as
-# mrtmp::idl, mrtmp::common, mrtmp::motion, mrtmp::task, mrtmp::agents and
+# mrtmp::idl, mrtmp::common, mrtmp::wire, mrtmp::motion, mrtmp::task, mrtmp::agents and
 # mrtmp::allocator (static), with their headers (deploy/mrtmpConfig.cmake.in).
-set(MRTMP_EXPORTED mrtmp_ompl mrtmp_idl mrtmp_common mrtmp_motion mrtmp_task mrtmp_agents
-                   mrtmp_allocator)
+set(MRTMP_EXPORTED mrtmp_ompl mrtmp_idl mrtmp_common mrtmp_wire mrtmp_motion mrtmp_task
+                   mrtmp_agents mrtmp_allocator)
 install(TARGETS ${MRTMP_EXPORTED} EXPORT mrtmpTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-install(DIRECTORY common/include/ agents/include/ allocator/include/
+install(DIRECTORY common/include/ wire/include/ agents/include/ allocator/include/
         DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(DIRECTORY ${CMAKE_BINARY_DIR}/generated/mrtmp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
         FILES_MATCHING PATTERN "*.h" PATTERN "*.hpp")

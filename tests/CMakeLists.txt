@@ -96,12 +96,19 @@ mrtmp_tool(mrtmp-fault SOURCES fault/fault_suite.cpp
                  DEPS mrtmp::deploy mrtmp::common nlohmann_json::nlohmann_json)
 target_compile_definitions(mrtmp-fault PRIVATE MRTMP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(mrtmp-fault mrtmp mrtmp-world mrtmp-allocator mrtmp-agent)
-add_test(NAME fault_suite
-  COMMAND ${PROJECT_SOURCE_DIR}/deploy/run-isolated.sh $<TARGET_FILE:mrtmp-fault>
-          --json ${CMAKE_CURRENT_BINARY_DIR}/fault_suite.json)
-# COST: the longest tests start first (a fresh build has no timings of its own), so that
+# One ctest entry per scenario (fault_<scenario>), each with its own run directory and
+# table. They take turns (RESOURCE_LOCK): their detection deadlines are measured with
+# one fault run at a time beside the other tests, which fill the second core.
+# COST: the long tests start first (a fresh build has no timings of its own), so that
 # with two jobs the rest fill in beside them instead of waiting for them at the end.
-set_tests_properties(fault_suite PROPERTIES TIMEOUT 900 COST 500 LABELS "slow;fault")
+foreach(scenario agent-kill agent-kill-restart agent-hang agent-stall worker-stall allocator-kill
+                 world-kill partition-short partition-long partition-oneway slow-link lossy-link)
+  add_test(NAME fault_${scenario}
+    COMMAND ${PROJECT_SOURCE_DIR}/deploy/run-isolated.sh $<TARGET_FILE:mrtmp-fault>
+            --scenarios ${scenario} --json ${CMAKE_CURRENT_BINARY_DIR}/fault_${scenario}.json)
+  set_tests_properties(fault_${scenario} PROPERTIES TIMEOUT 300 COST 60 RESOURCE_LOCK fault_suite
+                       LABELS "slow;fault")
+endforeach()
 
 # Fuzz targets (tests/fuzz): scene and domain parsers, and every topic's samples through
 # the decoder and the message validators. A clang build with MRTMP_FUZZ=ON makes them
@@ -109,7 +116,7 @@ set_tests_properties(fault_suite PROPERTIES TIMEOUT 900 COST 500 LABELS "slow;fa
 # bounded time). Every build replays the committed corpus (tests/fuzz/corpus/<target>).
 set(fuzz_deps_scene mrtmp::common)
 set(fuzz_deps_domain mrtmp::task)
-set(fuzz_deps_messages mrtmp::common mrtmp::idl)
+set(fuzz_deps_messages mrtmp::wire)
 foreach(name scene domain messages)
   if(MRTMP_FUZZ)
     add_executable(mrtmp-fuzz-${name} fuzz/fuzz_${name}.cpp)

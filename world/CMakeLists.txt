@@ -14,7 +14,7 @@ mrtmp_library(world SOURCES src/world_state.cpp src/simulation.cpp src/shards.cp
               src/target_ownership.cpp
               DEPS mrtmp::common)
 target_link_libraries(mrtmp_world PRIVATE mrtmp_world_physics fcl)
-mrtmp_executable(mrtmp-world SOURCES src/main.cpp src/world_node.cpp DEPS mrtmp::world mrtmp::idl)
+mrtmp_executable(mrtmp-world SOURCES src/main.cpp src/world_node.cpp DEPS mrtmp::world mrtmp::wire)
 
 if(MRTMP_BUILD_TESTS)
   mrtmp_test(world_test SOURCES test/world_state_test.cpp test/simulation_test.cpp test/physics_test.cpp

@@ -10,7 +10,8 @@
 #include <fmt/ranges.h>
 
 #include "mrtmp/agents/feasibility_oracle.h"
-#include "mrtmp/common/msg_convert.h"
+#include "mrtmp/wire/convert.h"
+#include "mrtmp/wire/scene_info.h"
 #include "mrtmp/common/paths.h"
 #include "mrtmp/common/report.h"
 #include "mrtmp/common/robot_model.h"
@@ -61,83 +62,10 @@ bool WaitWhileHung(const StopSignal& stop, const char* what, bool worker) {
   return true;
 }
 
-// The static scene from the world's SceneInfo (objects come on their own topic).
-Scene SceneFromMsg(const msg::SceneInfo& info) {
-  Scene s;
-  s.name = info.scene_name().to_string();
-  s.source = "world";
-  s.tables = convert::TablesFromMsg(info);
-  for (const auto& r : info.robots()) {
-    SceneRobot robot;
-    robot.id = r.robot_id().to_string();
-    robot.description = info.descriptions()[r.description_index()].uri().to_string();
-    robot.X_WB = convert::PoseFromMsg(r.base_pose());
-    robot.initial_joints = r.initial_joints();
-    s.robots.push_back(std::move(robot));
-  }
-  for (const auto& m : info.safe_regions()) {
-    SafeRegion r;
-    r.id = m.region_id().to_string();
-    r.X_WS = convert::PoseFromMsg(m.pose());
-    r.size_x = m.size_x();
-    r.size_y = m.size_y();
-    s.safe_regions.push_back(std::move(r));
-  }
-  for (const auto& m : info.fixtures()) {
-    s.fixtures.push_back({m.fixture_id().to_string(),
-                          convert::ShapeFromMsg(m.shape()),
-                          convert::PoseFromMsg(m.pose()),
-                          {}});
-  }
-  for (const auto& t : info.target_ids()) s.targets.push_back(t.to_string());
-  return s;
-}
-
-ObjectStatus StatusFromMsg(msg::ObjectStatus s) {
-  switch (s) {
-    case msg::OBJECT_ON_TABLE:
-      return ObjectStatus::kOnTable;
-    case msg::OBJECT_HELD:
-      return ObjectStatus::kHeld;
-    case msg::OBJECT_IN_SAFE_REGION:
-      return ObjectStatus::kInSafeRegion;
-    case msg::OBJECT_FALLEN:
-      return ObjectStatus::kFallen;
-  }
-  return ObjectStatus::kFallen;
-}
-
-// Everything SceneFromMsg relies on.
-std::string SceneValidation(const msg::SceneInfo& s) {
-  if (s.tables().empty()) return "no table";
-  std::string why;
-  for (const auto& t : s.tables()) {
-    if (why.empty()) why = convert::CheckPose(t.pose());
-  }
-  for (const auto& r : s.robots()) {
-    if (!why.empty()) break;
-    if (r.description_index() >= s.descriptions().size()) {
-      return fmt::format("robot {} names description {} of {}", r.robot_id().to_string(),
-                         r.description_index(), s.descriptions().size());
-    }
-    why = convert::CheckPose(r.base_pose());
-  }
-  for (const auto& f : s.fixtures()) {
-    if (!why.empty()) break;
-    why = convert::CheckShape(f.shape());
-    if (why.empty()) why = convert::CheckPose(f.pose());
-  }
-  for (const auto& r : s.safe_regions()) {
-    if (!why.empty()) break;
-    why = convert::CheckPose(r.pose());
-  }
-  return why;
-}
-
 std::string ObjectValidation(const msg::ObjectState& o) {
   if (o.object_id().size() == 0) return "empty object id";
-  std::string why = convert::CheckShape(o.shape());
-  return why.empty() ? convert::CheckPose(o.pose()) : why;
+  std::string why = wire::CheckShape(o.shape());
+  return why.empty() ? wire::CheckPose(o.pose()) : why;
 }
 
 const char* ActivityName(msg::AgentActivity a) {
@@ -190,7 +118,7 @@ AgentNode::AgentNode(const CommonOptions& common, const AgentOptions& options)
   const dds::ReaderChecks from_allocator{msg::SCHEMA_VERSION, {msg::ROLE_ALLOCATOR}};
   scene_reader_ = std::make_unique<dds::Reader<msg::SceneInfoPubSubType>>(
       *participant_, topic::WORLD_SCENE, from_world,
-      [this](const msg::SceneInfo& s, const auto&) { OnScene(s); }, nullptr, SceneValidation);
+      [this](const msg::SceneInfo& s, const auto&) { OnScene(s); }, nullptr, wire::CheckSceneInfo);
   world_status_reader_ = std::make_unique<dds::Reader<msg::WorldStatusPubSubType>>(
       *participant_, topic::WORLD_STATUS, from_world,
       [this](const msg::WorldStatus& w, const auto&) {
@@ -262,10 +190,10 @@ void AgentNode::OpenCellReaders(const CellReads& reads) {
       [this](const msg::ObjectState& o, const auto&) {
         ObjectView v;
         v.object.id = o.object_id().to_string();
-        v.object.shape = convert::ShapeFromMsg(o.shape());
-        v.object.X_WO = convert::PoseFromMsg(o.pose());
+        v.object.shape = wire::ShapeFromMsg(o.shape());
+        v.object.X_WO = wire::PoseFromMsg(o.pose());
         v.object.mass = o.mass();
-        v.status = StatusFromMsg(o.status());
+        v.status = wire::DecodeStatus(o.status());
         v.held_by = o.held_by().to_string();
         v.version = o.world_version();
         std::lock_guard<std::mutex> lock(mutex_);
@@ -310,7 +238,7 @@ void AgentNode::OpenCellReaders(const CellReads& reads) {
       },
       [](const msg::MotionReservation& r) -> std::string {
         // Only r's agent may speak for r: otherwise its writer's end would end r's claim.
-        if (std::string own = convert::CheckOwnRobot(r); !own.empty()) return own;
+        if (std::string own = wire::CheckOwnRobot(r); !own.empty()) return own;
         for (const auto& b : r.swept_volume()) {
           for (double v :
                {b.min().x(), b.min().y(), b.min().z(), b.max().x(), b.max().y(), b.max().z()})
@@ -496,7 +424,7 @@ AgentNode::~AgentNode() {
 }
 
 void AgentNode::OnScene(const msg::SceneInfo& info) {
-  Scene statics = SceneFromMsg(info);  // SceneValidation has vetted what this reads
+  Scene statics = wire::DecodeScene(info);  // CheckSceneInfo has vetted what this reads
   std::vector<std::string> ids;
   for (const auto& id : info.object_ids()) ids.push_back(id.to_string());
   // What this agent reads. Work cells: only the arms of this robot's cell can meet its

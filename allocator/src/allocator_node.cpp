@@ -5,7 +5,8 @@
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
-#include "mrtmp/common/msg_convert.h"
+#include "mrtmp/wire/convert.h"
+#include "mrtmp/wire/scene_info.h"
 #include "mrtmp/common/report.h"
 #include "mrtmp/msg/topics.h"
 
@@ -87,14 +88,9 @@ AllocatorNode::AllocatorNode(const CommonOptions& common, const AllocatorOptions
         for (const auto& o : s.object_ids()) objects.insert(o.to_string());
         // The robots' work cells (the table nearest each base) and the objects'.
         WorkCells cells;
-        Scene cell_scene;
-        cell_scene.tables = convert::TablesFromMsg(s);
+        const Scene cell_scene = wire::DecodeScene(s);
         if (cell_scene.tables.size() > 1) {
-          for (const auto& r : s.robots()) {
-            SceneRobot robot;
-            robot.X_WB = convert::PoseFromMsg(r.base_pose());
-            cells.robots[r.robot_id().to_string()] = cell_scene.CellOf(robot);
-          }
+          for (const SceneRobot& robot : cell_scene.robots) cells.robots[robot.id] = cell_scene.CellOf(robot);
           for (std::size_t i = 0; i < s.object_ids().size() && i < s.object_cells().size(); ++i)
             cells.objects[s.object_ids()[i].to_string()] = s.object_cells()[i].to_string();
           for (const auto& t : s.tables()) {
@@ -110,7 +106,8 @@ AllocatorNode::AllocatorNode(const CommonOptions& common, const AllocatorOptions
         }
         runs_.OnScene(robots, targets, objects, s.scene_digest().to_string(), Now(),
                       std::move(cells));
-      });
+      },
+      nullptr, wire::CheckSceneInfo);
   agent_reader_ = std::make_unique<dds::Reader<msg::AgentStatusPubSubType>>(
       *participant_, topic::AGENT_STATUS, dds::ReaderChecks{msg::SCHEMA_VERSION, {msg::ROLE_AGENT}},
       [this](const msg::AgentStatus& s, const auto&) {
@@ -135,7 +132,7 @@ AllocatorNode::AllocatorNode(const CommonOptions& common, const AllocatorOptions
         }
         runs_.OnAgentLost(last.robot_id().to_string(), Now());
       },
-      convert::CheckOwnRobot<msg::AgentStatus>);
+      wire::CheckOwnRobot<msg::AgentStatus>);
   assignment_writer_ = std::make_unique<dds::Writer<msg::AssignmentSetPubSubType>>(
       *participant_, topic::ALLOC_ASSIGNMENT, identity_);
   const dds::ReaderChecks from_agents{msg::SCHEMA_VERSION, {msg::ROLE_AGENT}};
@@ -170,7 +167,7 @@ AllocatorNode::AllocatorNode(const CommonOptions& common, const AllocatorOptions
         bids_.push_back(unjournaled_.back().second);
         trace_->Write("bid", bids_.back());
       },
-      dds::Reader<msg::BidPubSubType>::OnGone{}, convert::CheckOwnRobot<msg::Bid>);
+      dds::Reader<msg::BidPubSubType>::OnGone{}, wire::CheckOwnRobot<msg::Bid>);
   ack_reader_ = std::make_unique<dds::Reader<msg::AssignmentAckPubSubType>>(
       *participant_, topic::ALLOC_ACK, from_agents,
       [this](const msg::AssignmentAck& a, const auto&) {
@@ -181,7 +178,7 @@ AllocatorNode::AllocatorNode(const CommonOptions& common, const AllocatorOptions
         runs_.OnAck(a.robot_id().to_string(), a.allocation_epoch(), a.agent_epoch());
       },
       dds::Reader<msg::AssignmentAckPubSubType>::OnGone{},
-      convert::CheckOwnRobot<msg::AssignmentAck>);
+      wire::CheckOwnRobot<msg::AssignmentAck>);
   progress_reader_ = std::make_unique<dds::Reader<msg::TaskProgressPubSubType>>(
       *participant_, topic::TASK_PROGRESS, from_agents,
       [this](const msg::TaskProgress& p, const auto&) {
@@ -219,7 +216,7 @@ AllocatorNode::AllocatorNode(const CommonOptions& common, const AllocatorOptions
         }
       },
       dds::Reader<msg::TaskProgressPubSubType>::OnGone{},
-      convert::CheckOwnRobot<msg::TaskProgress>);
+      wire::CheckOwnRobot<msg::TaskProgress>);
   reply_writer_ = std::make_unique<dds::Writer<msg::TargetReplyPubSubType>>(
       *participant_, topic::ALLOC_TARGET_REPLY, identity_);
   request_reader_ = std::make_unique<dds::Reader<msg::TargetRequestPubSubType>>(

@@ -3,7 +3,7 @@
 // decoded through the same hardened type support every Reader registers
 // (dds::HardenedType). Properties: decoding never throws or crashes; whatever decodes
 // encodes again to bytes that decode to the same bytes; and where a message validator
-// (common/msg_convert.h) passes a field, converting that field succeeds.
+// (wire/convert.h) passes a field, converting that field succeeds.
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
@@ -11,7 +11,7 @@
 #include <vector>
 
 #include "mrtmp/common/dds.h"
-#include "mrtmp/common/msg_convert.h"
+#include "mrtmp/wire/convert.h"
 #include "mrtmp/msg/allocationPubSubTypes.h"
 #include "mrtmp/msg/executionPubSubTypes.h"
 #include "mrtmp/msg/motionPubSubTypes.h"
@@ -27,15 +27,15 @@ template <class Msg>
 void CheckFields(const Msg&) {}
 
 void CheckFields(const msg::ObjectState& m) {
-  if (convert::CheckShape(m.shape()).empty()) (void)convert::ShapeFromMsg(m.shape());
-  if (convert::CheckPose(m.pose()).empty()) {
-    const Pose X = convert::PoseFromMsg(m.pose());
+  if (wire::CheckShape(m.shape()).empty()) (void)wire::ShapeFromMsg(m.shape());
+  if (wire::CheckPose(m.pose()).empty()) {
+    const Pose X = wire::PoseFromMsg(m.pose());
     if (!X.matrix().allFinite()) std::abort();
   }
 }
 
-void CheckFields(const msg::Bid& m) { (void)convert::CheckOwnRobot(m); }
-void CheckFields(const msg::AgentStatus& m) { (void)convert::CheckOwnRobot(m); }
+void CheckFields(const msg::Bid& m) { (void)wire::CheckOwnRobot(m); }
+void CheckFields(const msg::AgentStatus& m) { (void)wire::CheckOwnRobot(m); }
 
 template <class Type>
 void Decode(const std::uint8_t* data, std::size_t size) {

@@ -5,7 +5,8 @@
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
-#include "mrtmp/common/msg_convert.h"
+#include "mrtmp/wire/convert.h"
+#include "mrtmp/wire/scene_info.h"
 #include "mrtmp/common/report.h"
 #include "mrtmp/msg/topics.h"
 
@@ -46,20 +47,6 @@ void CheckWireBounds(const Scene& scene) {
   std::set<std::string> descriptions;
   for (const auto& r : scene.robots) descriptions.insert(r.description);
   check(descriptions.size(), 16, "robots[].description (distinct)");
-}
-
-msg::ObjectStatus ToMsg(ObjectStatus s) {
-  switch (s) {
-    case ObjectStatus::kOnTable:
-      return msg::OBJECT_ON_TABLE;
-    case ObjectStatus::kHeld:
-      return msg::OBJECT_HELD;
-    case ObjectStatus::kInSafeRegion:
-      return msg::OBJECT_IN_SAFE_REGION;
-    case ObjectStatus::kFallen:
-      return msg::OBJECT_FALLEN;
-  }
-  return msg::OBJECT_FALLEN;
 }
 
 }  // namespace
@@ -182,7 +169,7 @@ WorldNode::WorldNode(const CommonOptions& common, const WorldOptions& options)
         commands_.push_back(c);
       },
       dds::Reader<msg::TrajectoryCommandPubSubType>::OnGone{},
-      convert::CheckOwnRobot<msg::TrajectoryCommand>);
+      wire::CheckOwnRobot<msg::TrajectoryCommand>);
 
   agent_reader_ = std::make_unique<dds::Reader<msg::AgentStatusPubSubType>>(
       *participant_, topic::AGENT_STATUS, dds::ReaderChecks{msg::SCHEMA_VERSION, {msg::ROLE_AGENT}},
@@ -207,7 +194,7 @@ WorldNode::WorldNode(const CommonOptions& common, const WorldOptions& options)
         agents_[last.robot_id().to_string()].alive = false;
         lost_agents_.push_back(last.robot_id().to_string());
       },
-      convert::CheckOwnRobot<msg::AgentStatus>);
+      wire::CheckOwnRobot<msg::AgentStatus>);
   run_reader_ = std::make_unique<dds::Reader<msg::RunStatusPubSubType>>(
       *participant_, topic::RUN_STATUS,
       dds::ReaderChecks{msg::SCHEMA_VERSION, {msg::ROLE_ALLOCATOR}},
@@ -245,57 +232,23 @@ WorldNode::~WorldNode() = default;
 
 void WorldNode::PublishScene() {
   const Scene& scene = state_->scene();
-  msg::SceneInfo info;
-  info.scene_name(scene.name);
+  msg::SceneInfo info = wire::EncodeScene(scene);
   info.scene_digest(state_->digest());
   info.world_version(state_->version());
-  for (std::size_t k = 0; k < scene.tables.size(); ++k) {
-    msg::TableInfo m;
-    convert::TableToMsg(scene.tables[k], m);
+  info.first_version(WorldState::kFirstVersion);
+  for (std::size_t k = 0; k < info.tables().size(); ++k) {
+    msg::TableInfo& m = info.tables()[k];
     m.object_count(static_cast<std::uint32_t>(cell_reads_[k].objects));
     m.scene_digest(cell_reads_[k].digest);
     m.fixed_digest(cell_reads_[k].fixed_digest);
     for (const auto& c : cell_reads_[k].simulated_with) m.simulated_with().push_back(c);
-    info.tables().push_back(std::move(m));
   }
-  for (const auto& d : state_->descriptions()) {
-    msg::RobotDescription m;
-    m.uri(d.source);
-    m.urdf(d.urdf_text);
-    info.descriptions().push_back(std::move(m));
+  // The URDF texts, so that an agent on another host needs no copy.
+  for (std::size_t i = 0; i < info.robots().size(); ++i) {
+    const RobotRecord& r = state_->robots()[state_->RobotIndex(info.robots()[i].robot_id().to_string())];
+    info.descriptions()[info.robots()[i].description_index()].urdf(
+        state_->descriptions()[r.description_index].urdf_text);
   }
-  for (const auto& r : state_->robots()) {
-    msg::RobotSpec m;
-    m.robot_id(r.robot.id);
-    convert::PoseToMsg(r.robot.X_WB, m.base_pose());
-    m.description_index(static_cast<uint16_t>(r.description_index));
-    // The reference as the scene writes it, so that agents rebuild the same scene.
-    info.descriptions()[r.description_index].uri(r.robot.description);
-    m.initial_joints(r.robot.initial_joints);
-    info.robots().push_back(std::move(m));
-  }
-  for (const auto& s : scene.safe_regions) {
-    msg::SafeRegionInfo m;
-    m.region_id(s.id);
-    convert::PoseToMsg(s.X_WS, m.pose());
-    m.size_x(s.size_x);
-    m.size_y(s.size_y);
-    info.safe_regions().push_back(std::move(m));
-  }
-  for (const auto& f : scene.fixtures) {
-    msg::FixtureInfo m;
-    m.fixture_id(f.id);
-    convert::ShapeToMsg(f.shape, m.shape());
-    convert::PoseToMsg(f.X_WF, m.pose());
-    info.fixtures().push_back(std::move(m));
-  }
-  for (const auto& o : scene.objects) {
-    info.object_ids().push_back(o.id);
-    info.object_cells().push_back(scene.NearestTable(o.X_WO.translation().head<2>()).id);
-  }
-  for (const auto& t : scene.targets) info.target_ids().push_back(t);
-  info.fixed_digest(FixedSceneDigest(scene));
-  info.first_version(WorldState::kFirstVersion);
   if (!scene_writer_->Write(info)) spdlog::error("could not publish the scene");
 }
 
@@ -303,10 +256,10 @@ void WorldNode::PublishObject(std::size_t i) {
   const ObjectRecord& r = state_->objects()[i];
   msg::ObjectState m;
   m.object_id(r.object.id);
-  convert::ShapeToMsg(r.object.shape, m.shape());
+  wire::ShapeToMsg(r.object.shape, m.shape());
   m.mass(r.object.mass);
-  convert::PoseToMsg(r.object.X_WO, m.pose());
-  m.status(ToMsg(r.status));
+  wire::PoseToMsg(r.object.X_WO, m.pose());
+  m.status(wire::EncodeStatus(r.status));
   m.held_by(r.held_by);
   m.safe_slot(r.safe_slot);
   m.is_target(r.is_target);
@@ -375,7 +328,7 @@ void WorldNode::PublishResult(const ExecResult& r) {
     mc.body_b(c.body_b);
     mc.sim_time(c.time);
     mc.depth(c.depth);
-    convert::ToMsg(c.p_W, mc.position());
+    wire::ToMsg(c.p_W, mc.position());
     m.contacts().push_back(std::move(mc));
   }
   m.world_version(r.world_version);
@@ -446,7 +399,7 @@ void WorldNode::Publish(const SimEvents& events) {
                               {"sim_time", c.time},
                               {"depth", c.depth},
                               {"position", {c.p_W.x(), c.p_W.y(), c.p_W.z()}}});
-    convert::ToMsg(c.p_W, m.contact().position());
+    wire::ToMsg(c.p_W, m.contact().position());
     contact_writer_->Write(m);
     ++collision_count_;
     if (collisions_.size() < 100) collisions_.push_back(c);

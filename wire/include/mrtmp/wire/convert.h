@@ -2,9 +2,10 @@
 
 /// @file
 /// Conversions between the model (Eigen, Shape) and message fields, and checks of
-/// received fields. Templates over the generated message types, relying only on their
-/// field names (the IDL contract), so that this library does not depend on the
-/// generated code. Checks return an empty string for a valid field, else the reason.
+/// received fields: the field-level part of mrtmp::wire (scene_info.h builds whole
+/// messages from them). Templates over the generated message types, relying only on
+/// their field names (the IDL contract). Checks return an empty string for a valid
+/// field, else the reason.
 
 #include <cmath>
 #include <cstdint>
@@ -15,7 +16,7 @@
 #include "mrtmp/common/geometry.h"
 #include "mrtmp/common/scene.h"
 
-namespace mrtmp::convert {
+namespace mrtmp::wire {
 
 template <class MsgVector3>
 void ToMsg(const Eigen::Vector3d& v, MsgVector3& out) {
@@ -137,4 +138,4 @@ std::string CheckOwnRobot(const Msg& m) {
   return {};
 }
 
-}  // namespace mrtmp::convert
+}  // namespace mrtmp::wire

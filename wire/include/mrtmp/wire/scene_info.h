@@ -1,0 +1,32 @@
+#pragma once
+
+/// @file
+/// The static scene on the wire (topic world/scene, msg::SceneInfo) and the objects'
+/// status: the world encodes, agents and the allocator decode, all here. The world adds
+/// what only it knows (digests, versions, what each cell's agents read, the URDF texts).
+
+#include <string>
+
+#include "mrtmp/common/scene.h"
+#include "mrtmp/msg/world.h"
+
+namespace mrtmp::wire {
+
+/// The scene's statics: name, tables, robots (their description references, one
+/// msg::RobotDescription per distinct reference, the URDF text left empty), safe regions,
+/// fixtures, the objects' ids with the table each is nearest, the targets and the fixed
+/// digest (FixedSceneDigest). Objects themselves travel on their own topic.
+msg::SceneInfo EncodeScene(const Scene& scene);
+
+/// The scene a reader rebuilds: everything EncodeScene carries but the objects, with
+/// `source` "world". The message must pass CheckSceneInfo.
+Scene DecodeScene(const msg::SceneInfo& info);
+
+/// Empty when DecodeScene may read `info`: a table, poses and shapes that convert, every
+/// robot's description index in range; else the reason.
+std::string CheckSceneInfo(const msg::SceneInfo& info);
+
+msg::ObjectStatus EncodeStatus(ObjectStatus status);
+ObjectStatus DecodeStatus(msg::ObjectStatus status);
+
+}  // namespace mrtmp::wire

@@ -1,0 +1,140 @@
+#include "mrtmp/wire/scene_info.h"
+
+#include <map>
+
+#include <fmt/format.h>
+
+#include "mrtmp/wire/convert.h"
+
+namespace mrtmp::wire {
+
+msg::SceneInfo EncodeScene(const Scene& scene) {
+  msg::SceneInfo info;
+  info.scene_name(scene.name);
+  for (const Table& t : scene.tables) {
+    msg::TableInfo m;
+    TableToMsg(t, m);
+    info.tables().push_back(std::move(m));
+  }
+  std::map<std::string, std::uint16_t> index;  // description reference -> entry
+  for (const SceneRobot& r : scene.robots) {
+    auto [it, added] = index.emplace(r.description, static_cast<std::uint16_t>(index.size()));
+    if (added) {
+      msg::RobotDescription d;
+      d.uri(r.description);
+      info.descriptions().push_back(std::move(d));
+    }
+    msg::RobotSpec m;
+    m.robot_id(r.id);
+    PoseToMsg(r.X_WB, m.base_pose());
+    m.description_index(it->second);
+    m.initial_joints(r.initial_joints);
+    info.robots().push_back(std::move(m));
+  }
+  for (const SafeRegion& s : scene.safe_regions) {
+    msg::SafeRegionInfo m;
+    m.region_id(s.id);
+    PoseToMsg(s.X_WS, m.pose());
+    m.size_x(s.size_x);
+    m.size_y(s.size_y);
+    info.safe_regions().push_back(std::move(m));
+  }
+  for (const auto& f : scene.fixtures) {
+    msg::FixtureInfo m;
+    m.fixture_id(f.id);
+    ShapeToMsg(f.shape, m.shape());
+    PoseToMsg(f.X_WF, m.pose());
+    info.fixtures().push_back(std::move(m));
+  }
+  for (const auto& o : scene.objects) {
+    info.object_ids().push_back(o.id);
+    info.object_cells().push_back(scene.NearestTable(o.X_WO.translation().head<2>()).id);
+  }
+  for (const auto& t : scene.targets) info.target_ids().push_back(t);
+  info.fixed_digest(FixedSceneDigest(scene));
+  return info;
+}
+
+Scene DecodeScene(const msg::SceneInfo& info) {
+  Scene s;
+  s.name = info.scene_name().to_string();
+  s.source = "world";
+  s.tables = TablesFromMsg(info);
+  for (const auto& r : info.robots()) {
+    SceneRobot robot;
+    robot.id = r.robot_id().to_string();
+    robot.description = info.descriptions()[r.description_index()].uri().to_string();
+    robot.X_WB = PoseFromMsg(r.base_pose());
+    robot.initial_joints = r.initial_joints();
+    s.robots.push_back(std::move(robot));
+  }
+  for (const auto& m : info.safe_regions()) {
+    SafeRegion r;
+    r.id = m.region_id().to_string();
+    r.X_WS = PoseFromMsg(m.pose());
+    r.size_x = m.size_x();
+    r.size_y = m.size_y();
+    s.safe_regions.push_back(std::move(r));
+  }
+  for (const auto& m : info.fixtures()) {
+    s.fixtures.push_back({m.fixture_id().to_string(), ShapeFromMsg(m.shape()), PoseFromMsg(m.pose()), {}});
+  }
+  for (const auto& t : info.target_ids()) s.targets.push_back(t.to_string());
+  return s;
+}
+
+std::string CheckSceneInfo(const msg::SceneInfo& s) {
+  if (s.tables().empty()) return "no table";
+  std::string why;
+  for (const auto& t : s.tables()) {
+    if (why.empty()) why = CheckPose(t.pose());
+  }
+  for (const auto& r : s.robots()) {
+    if (!why.empty()) break;
+    if (r.description_index() >= s.descriptions().size()) {
+      return fmt::format("robot {} names description {} of {}", r.robot_id().to_string(),
+                         r.description_index(), s.descriptions().size());
+    }
+    why = CheckPose(r.base_pose());
+  }
+  for (const auto& f : s.fixtures()) {
+    if (!why.empty()) break;
+    why = CheckShape(f.shape());
+    if (why.empty()) why = CheckPose(f.pose());
+  }
+  for (const auto& r : s.safe_regions()) {
+    if (!why.empty()) break;
+    why = CheckPose(r.pose());
+  }
+  return why;
+}
+
+msg::ObjectStatus EncodeStatus(ObjectStatus s) {
+  switch (s) {
+    case ObjectStatus::kOnTable:
+      return msg::OBJECT_ON_TABLE;
+    case ObjectStatus::kHeld:
+      return msg::OBJECT_HELD;
+    case ObjectStatus::kInSafeRegion:
+      return msg::OBJECT_IN_SAFE_REGION;
+    case ObjectStatus::kFallen:
+      return msg::OBJECT_FALLEN;
+  }
+  return msg::OBJECT_FALLEN;
+}
+
+ObjectStatus DecodeStatus(msg::ObjectStatus s) {
+  switch (s) {
+    case msg::OBJECT_ON_TABLE:
+      return ObjectStatus::kOnTable;
+    case msg::OBJECT_HELD:
+      return ObjectStatus::kHeld;
+    case msg::OBJECT_IN_SAFE_REGION:
+      return ObjectStatus::kInSafeRegion;
+    case msg::OBJECT_FALLEN:
+      return ObjectStatus::kFallen;
+  }
+  return ObjectStatus::kFallen;
+}
+
+}  // namespace mrtmp::wire

@@ -1,0 +1,134 @@
+// Round trips through the wire: what the world encodes, a reader decodes to the same
+// scene; every status survives; bad messages are refused by the check their readers run.
+#include "mrtmp/wire/scene_info.h"
+
+#include <cmath>
+#include <limits>
+
+#include <gtest/gtest.h>
+
+#include "mrtmp/common/paths.h"
+#include "mrtmp/common/scene_generator.h"
+#include "mrtmp/wire/convert.h"
+
+namespace mrtmp::wire {
+namespace {
+
+void ExpectSamePose(const Pose& a, const Pose& b, const std::string& what) {
+  EXPECT_LT((a.translation() - b.translation()).norm(), 1e-12) << what;
+  EXPECT_LT((a.linear() - b.linear()).norm(), 1e-12) << what;
+}
+
+// Two work cells, a fixture of each shape kind, two Pandas per cell.
+Scene TwoCells() {
+  ClutterOptions o;
+  o.cells = 2;
+  o.objects = 10;
+  o.seed = 4;
+  Scene s = GenerateClutterScene(o);
+  s.fixtures.push_back({"post", Shape::Cylinder(0.02, 0.3), MakePose({0.1, 0.2, 0.9}, 0, 0, 0.3), {}});
+  s.fixtures.push_back({"wall", Shape::Box(0.02, 0.4, 0.2), MakePose({-0.1, 0.0, 0.85}, 0.1, 0, 0), {}});
+  return s;
+}
+
+TEST(WireTest, TheSceneComesBackAsItWasSent) {
+  for (const Scene& scene : {LoadScene(DataDir() / "scenes" / "two_pandas_example.yaml"), TwoCells()}) {
+    const msg::SceneInfo info = EncodeScene(scene);
+    ASSERT_EQ(CheckSceneInfo(info), "") << scene.name;
+    const Scene back = DecodeScene(info);
+    EXPECT_EQ(back.name, scene.name);
+    EXPECT_EQ(back.source, "world");
+    ASSERT_EQ(back.tables.size(), scene.tables.size());
+    for (std::size_t i = 0; i < scene.tables.size(); ++i) {
+      EXPECT_EQ(back.tables[i].id, scene.tables[i].id);
+      ExpectSamePose(back.tables[i].X_WT, scene.tables[i].X_WT, "table");
+      EXPECT_EQ(back.tables[i].size_x, scene.tables[i].size_x);
+      EXPECT_EQ(back.tables[i].size_y, scene.tables[i].size_y);
+      EXPECT_EQ(back.tables[i].thickness, scene.tables[i].thickness);
+    }
+    ASSERT_EQ(back.robots.size(), scene.robots.size());
+    for (std::size_t i = 0; i < scene.robots.size(); ++i) {
+      EXPECT_EQ(back.robots[i].id, scene.robots[i].id);
+      EXPECT_EQ(back.robots[i].description, scene.robots[i].description);
+      EXPECT_EQ(back.robots[i].initial_joints, scene.robots[i].initial_joints);
+      ExpectSamePose(back.robots[i].X_WB, scene.robots[i].X_WB, "robot " + scene.robots[i].id);
+    }
+    // One description entry per distinct reference.
+    EXPECT_EQ(info.descriptions().size(), 1u);
+    ASSERT_EQ(back.safe_regions.size(), scene.safe_regions.size());
+    for (std::size_t i = 0; i < scene.safe_regions.size(); ++i) {
+      EXPECT_EQ(back.safe_regions[i].id, scene.safe_regions[i].id);
+      ExpectSamePose(back.safe_regions[i].X_WS, scene.safe_regions[i].X_WS, "region");
+      EXPECT_EQ(back.safe_regions[i].size_x, scene.safe_regions[i].size_x);
+      EXPECT_EQ(back.safe_regions[i].size_y, scene.safe_regions[i].size_y);
+    }
+    ASSERT_EQ(back.fixtures.size(), scene.fixtures.size());
+    for (std::size_t i = 0; i < scene.fixtures.size(); ++i) {
+      EXPECT_EQ(back.fixtures[i].id, scene.fixtures[i].id);
+      EXPECT_EQ(back.fixtures[i].shape.kind, scene.fixtures[i].shape.kind);
+      EXPECT_EQ(back.fixtures[i].shape.box_size, scene.fixtures[i].shape.box_size);
+      EXPECT_EQ(back.fixtures[i].shape.radius, scene.fixtures[i].shape.radius);
+      EXPECT_EQ(back.fixtures[i].shape.length, scene.fixtures[i].shape.length);
+      ExpectSamePose(back.fixtures[i].X_WF, scene.fixtures[i].X_WF, "fixture");
+    }
+    EXPECT_EQ(back.targets, scene.targets);
+    // Objects travel on their own topic: ids and cells only.
+    EXPECT_TRUE(back.objects.empty());
+    ASSERT_EQ(info.object_ids().size(), scene.objects.size());
+    for (std::size_t i = 0; i < scene.objects.size(); ++i) {
+      EXPECT_EQ(info.object_ids()[i].to_string(), scene.objects[i].id);
+      EXPECT_EQ(info.object_cells()[i].to_string(),
+                scene.NearestTable(scene.objects[i].X_WO.translation().head<2>()).id);
+    }
+    EXPECT_EQ(info.fixed_digest().to_string(), FixedSceneDigest(scene));
+  }
+}
+
+TEST(WireTest, EveryObjectStatusComesBack) {
+  for (ObjectStatus s : {ObjectStatus::kOnTable, ObjectStatus::kHeld, ObjectStatus::kInSafeRegion,
+                         ObjectStatus::kFallen}) {
+    EXPECT_EQ(DecodeStatus(EncodeStatus(s)), s) << ObjectStatusName(s);
+  }
+}
+
+TEST(WireTest, FieldsComeBack) {
+  const Pose X = MakePose({0.3, -0.2, 1.1}, 0.4, -0.2, 2.5);
+  msg::Pose m;
+  PoseToMsg(X, m);
+  EXPECT_EQ(CheckPose(m), "");
+  ExpectSamePose(PoseFromMsg(m), X, "pose");
+  for (const Shape& s : {Shape::Box(0.1, 0.2, 0.3), Shape::Cylinder(0.03, 0.12)}) {
+    msg::Shape ms;
+    ShapeToMsg(s, ms);
+    EXPECT_EQ(CheckShape(ms), "");
+    const Shape back = ShapeFromMsg(ms);
+    EXPECT_EQ(back.kind, s.kind);
+    EXPECT_EQ(back.box_size, s.box_size);
+    EXPECT_EQ(back.radius, s.radius);
+    EXPECT_EQ(back.length, s.length);
+  }
+}
+
+// What the readers' check refuses never reaches DecodeScene: a description index out of
+// range, a NaN pose, a shape of no kind, no table.
+TEST(WireTest, TheCheckRefusesWhatDecodingCouldNotRead) {
+  const msg::SceneInfo good = EncodeScene(TwoCells());
+  msg::SceneInfo bad = good;
+  bad.robots()[1].description_index(7);
+  EXPECT_NE(CheckSceneInfo(bad).find("names description 7 of 1"), std::string::npos);
+  bad = good;
+  bad.fixtures()[0].pose().position().x(std::numeric_limits<double>::quiet_NaN());
+  EXPECT_NE(CheckSceneInfo(bad).find("NaN"), std::string::npos);
+  bad = good;
+  bad.fixtures()[1].shape().kind(static_cast<msg::ShapeKind>(9));
+  EXPECT_NE(CheckSceneInfo(bad).find("unknown shape kind 9"), std::string::npos);
+  bad = good;
+  bad.tables().clear();
+  EXPECT_EQ(CheckSceneInfo(bad), "no table");
+  bad = good;
+  bad.safe_regions()[0].pose().orientation().w(3);
+  EXPECT_NE(CheckSceneInfo(bad).find("unit quaternion"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace mrtmp::wire
