@@ -11,6 +11,7 @@
 
 #include "mrtmp/agents/feasibility_oracle.h"
 #include "mrtmp/wire/convert.h"
+#include "mrtmp/wire/execution.h"
 #include "mrtmp/wire/scene_info.h"
 #include "mrtmp/common/paths.h"
 #include "mrtmp/common/report.h"
@@ -988,33 +989,20 @@ WorldPort::ExecOutcome AgentNode::ExecuteMotion(const ArmMotion& m, MotionLayer&
               "the world is gone", 0};
     }
   }
-  msg::TrajectoryCommand c;
-  c.robot_id(robot_id_);
-  c.agent_epoch(identity_.incarnation);
-  c.request_id(request);
+  ArmCommand command;
+  command.robot_id = robot_id_;
+  command.epoch = identity_.incarnation;
+  command.request_id = request;
   {
     std::lock_guard<std::mutex> lock(mutex_);
-    c.world_version(world_version_);
+    command.world_version = world_version_;
     activity_ = msg::AGENT_EXECUTING;
     ++revision_;
   }
-  for (const auto& n : m.joint_names) c.joint_names().push_back(n);
-  for (std::size_t k = 0; k < m.t.size(); ++k) {
-    msg::JointWaypoint w;
-    w.time_from_start(m.t[k]);
-    w.positions(std::vector<double>(m.q[k].data(), m.q[k].data() + m.q[k].size()));
-    w.velocities(std::vector<double>(m.qd[k].data(), m.qd[k].data() + m.qd[k].size()));
-    w.accelerations(std::vector<double>(m.qdd[k].data(), m.qdd[k].data() + m.qdd[k].size()));
-    c.waypoints().push_back(std::move(w));
-  }
-  for (const auto& g : m.gripper) {
-    msg::GripperAction a;
-    a.time_from_start(g.t);
-    a.kind(g.close ? msg::GRIPPER_CLOSE : msg::GRIPPER_OPEN);
-    a.width(g.width);
-    a.object_id(g.object);
-    c.gripper_actions().push_back(a);
-  }
+  command.joint_names = m.joint_names;
+  for (std::size_t k = 0; k < m.t.size(); ++k) command.waypoints.push_back({m.t[k], m.q[k], m.qd[k], m.qdd[k]});
+  for (const auto& g : m.gripper) command.gripper.push_back({g.t, g.close, g.width, g.object});
+  msg::TrajectoryCommand c = wire::EncodeCommand(command);  // Write stamps its header
   Outcome out{Status::kFailed, "", 0};
   if (!command_writer_->Write(c)) {
     out.reason = "could not publish the command";

@@ -2,6 +2,8 @@
 // scene; every status survives; bad messages are refused by the check their readers run.
 #include "mrtmp/wire/scene_info.h"
 
+#include "mrtmp/wire/execution.h"
+
 #include <cmath>
 #include <limits>
 
@@ -81,6 +83,50 @@ TEST(WireTest, TheSceneComesBackAsItWasSent) {
                 scene.NearestTable(scene.objects[i].X_WO.translation().head<2>()).id);
     }
     EXPECT_EQ(info.fixed_digest().to_string(), FixedSceneDigest(scene));
+  }
+}
+
+// A command with velocities and accelerations, and one with positions only (the world
+// then fills the rest): every field comes back, empty ones empty.
+TEST(WireTest, AnArmCommandComesBackAsItWasSent) {
+  ArmCommand full;
+  full.robot_id = "r2";
+  full.epoch = 1'234'567'890'123ull;
+  full.request_id = 42;
+  full.world_version = 977;
+  full.joint_names = {"panda_joint1", "panda_joint2"};
+  for (int k = 0; k < 3; ++k) {
+    JointWaypoint w;
+    w.time = 0.02 * k;
+    w.q = Eigen::Vector2d(0.1 * k, -0.3 + k);
+    w.qd = Eigen::Vector2d(k == 1 ? 0.5 : 0.0, 0.0);
+    w.qdd = Eigen::Vector2d(k == 1 ? -2.5 : 0.0, 1e-9);
+    full.waypoints.push_back(w);
+  }
+  full.gripper = {{0.02, true, 0.0, "o7"}, {0.04, false, 0.08, ""}};
+  ArmCommand bare = full;
+  for (auto& w : bare.waypoints) w.qd = w.qdd = Eigen::VectorXd();
+  for (const ArmCommand& a : {full, bare}) {
+    const ArmCommand b = DecodeCommand(EncodeCommand(a));
+    EXPECT_EQ(b.robot_id, a.robot_id);
+    EXPECT_EQ(b.epoch, a.epoch);
+    EXPECT_EQ(b.request_id, a.request_id);
+    EXPECT_EQ(b.world_version, a.world_version);
+    EXPECT_EQ(b.joint_names, a.joint_names);
+    ASSERT_EQ(b.waypoints.size(), a.waypoints.size());
+    for (std::size_t k = 0; k < a.waypoints.size(); ++k) {
+      EXPECT_EQ(b.waypoints[k].time, a.waypoints[k].time);
+      EXPECT_EQ(b.waypoints[k].q, a.waypoints[k].q);
+      EXPECT_EQ(b.waypoints[k].qd, a.waypoints[k].qd);
+      EXPECT_EQ(b.waypoints[k].qdd, a.waypoints[k].qdd);
+    }
+    ASSERT_EQ(b.gripper.size(), a.gripper.size());
+    for (std::size_t k = 0; k < a.gripper.size(); ++k) {
+      EXPECT_EQ(b.gripper[k].time, a.gripper[k].time);
+      EXPECT_EQ(b.gripper[k].close, a.gripper[k].close);
+      EXPECT_EQ(b.gripper[k].width, a.gripper[k].width);
+      EXPECT_EQ(b.gripper[k].object_id, a.gripper[k].object_id);
+    }
   }
 }
 

@@ -6,6 +6,7 @@
 #include <fmt/ranges.h>
 
 #include "mrtmp/wire/convert.h"
+#include "mrtmp/wire/execution.h"
 #include "mrtmp/wire/scene_info.h"
 #include "mrtmp/common/report.h"
 #include "mrtmp/msg/topics.h"
@@ -416,33 +417,6 @@ void WorldNode::Publish(const SimEvents& events) {
   }
 }
 
-namespace {
-
-ArmCommand FromMsg(const msg::TrajectoryCommand& c) {
-  ArmCommand a;
-  a.robot_id = c.robot_id().to_string();
-  a.epoch = c.agent_epoch();
-  a.request_id = c.request_id();
-  for (const auto& n : c.joint_names()) a.joint_names.push_back(n.to_string());
-  for (const auto& w : c.waypoints()) {
-    JointWaypoint j;
-    j.time = w.time_from_start();
-    j.q = Eigen::Map<const Eigen::VectorXd>(w.positions().data(),
-                                            static_cast<Eigen::Index>(w.positions().size()));
-    j.qd = Eigen::Map<const Eigen::VectorXd>(w.velocities().data(),
-                                             static_cast<Eigen::Index>(w.velocities().size()));
-    j.qdd = Eigen::Map<const Eigen::VectorXd>(w.accelerations().data(),
-                                              static_cast<Eigen::Index>(w.accelerations().size()));
-    a.waypoints.push_back(std::move(j));
-  }
-  for (const auto& g : c.gripper_actions()) {
-    a.gripper.push_back({g.time_from_start(), g.kind() == msg::GRIPPER_CLOSE, g.width(),
-                         g.object_id().to_string()});
-  }
-  return a;
-}
-
-}  // namespace
 
 void WorldNode::HandleCommands() {
   std::deque<msg::TrajectoryCommand> commands;
@@ -477,7 +451,7 @@ void WorldNode::HandleCommands() {
       continue;
     }
     try {
-      rejected = sim_->Submit(FromMsg(c));
+      rejected = sim_->Submit(wire::DecodeCommand(c));
     } catch (const std::exception& e) {
       // A broken contract inside the simulation must not take the world down.
       rejected = ExecResult{c.robot_id().to_string(),

@@ -29,6 +29,7 @@
 
 #include <Eigen/Core>
 
+#include "mrtmp/common/arm_command.h"
 #include "mrtmp/world/world_state.h"
 
 namespace mrtmp::world {
@@ -79,33 +80,11 @@ struct SimulationOptions {
   double start_time = 0;
 };
 
-/// One waypoint of a joint trajectory; time from the start of the command.
-struct JointWaypoint {
-  double time = 0;
-  Eigen::VectorXd q;   ///< the arm's joints (not the gripper's), in `joint_names` order
-  Eigen::VectorXd qd;  ///< empty: the world chooses monotone cubic velocities
-  /// Empty: the world takes the cubic Hermite's (FillAccelerations in joint_spline.h).
-  /// Given only with velocities. Between waypoints each joint follows the quintic
-  /// through both ends' positions, velocities and accelerations.
-  Eigen::VectorXd qdd;
-};
-
-struct GripperStep {
-  double time = 0;  ///< from the start of the command
-  bool close = false;
-  double width = 0;       ///< m, target opening
-  std::string object_id;  ///< CLOSE: the object expected between the fingers (may be empty)
-};
-
-/// What an agent asks of its arm (msg::TrajectoryCommand without the wire).
-struct ArmCommand {
-  std::string robot_id;
-  std::uint64_t epoch = 0;
-  std::uint64_t request_id = 0;
-  std::vector<std::string> joint_names;
-  std::vector<JointWaypoint> waypoints;
-  std::vector<GripperStep> gripper;
-};
+// The command types live in common (arm_command.h): the agents make them, mrtmp::wire
+// carries them.
+using mrtmp::ArmCommand;
+using mrtmp::GripperStep;
+using mrtmp::JointWaypoint;
 
 enum class ExecStatus { kDone, kRejected, kAborted };
 const char* ExecStatusName(ExecStatus status);
