@@ -1,6 +1,7 @@
 #include "mrtmp/common/joint_spline.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <stdexcept>
 
@@ -8,18 +9,22 @@ namespace mrtmp {
 
 namespace {
 
-// A polynomial in s in [0, 1], lowest power first.
-using Poly = std::vector<double>;
+// A polynomial in s in [0, 1] of degree at most 5, lowest power first (no heap: the
+// world and the agents evaluate ranges for every segment of every command).
+struct Poly {
+  std::array<double, 6> c{};
+  int n = 0;  // coefficients in use
+};
 
-double At(const Poly& c, double s) {
+double At(const Poly& p, double s) {
   double r = 0;
-  for (auto it = c.rbegin(); it != c.rend(); ++it) r = r * s + *it;
+  for (int k = p.n - 1; k >= 0; --k) r = r * s + p.c[k];
   return r;
 }
 
-Poly Derivative(const Poly& c) {
+Poly Derivative(const Poly& p) {
   Poly d;
-  for (std::size_t k = 1; k < c.size(); ++k) d.push_back(static_cast<double>(k) * c[k]);
+  for (int k = 1; k < p.n; ++k) d.c[d.n++] = static_cast<double>(k) * p.c[k];
   return d;
 }
 
@@ -29,43 +34,66 @@ Poly Quintic(const SplineKnot& a, const SplineKnot& b) {
   const double h = b.t - a.t;
   const double dq = b.q - a.q;
   const double v0 = a.v * h, v1 = b.v * h, a0 = a.a * h * h, a1 = b.a * h * h;
-  return {a.q,
-          v0,
-          a0 / 2,
-          10 * dq - 6 * v0 - 4 * v1 - (3 * a0 - a1) / 2,
-          -15 * dq + 8 * v0 + 7 * v1 + (3 * a0 - 2 * a1) / 2,
-          6 * dq - 3 * v0 - 3 * v1 - (a0 - a1) / 2};
+  Poly p;
+  p.c = {a.q,
+         v0,
+         a0 / 2,
+         10 * dq - 6 * v0 - 4 * v1 - (3 * a0 - a1) / 2,
+         -15 * dq + 8 * v0 + 7 * v1 + (3 * a0 - 2 * a1) / 2,
+         6 * dq - 3 * v0 - 3 * v1 - (a0 - a1) / 2};
+  p.n = 6;
+  return p;
 }
 
-// The roots of c in (0, 1): the roots of its derivative split [0, 1] into pieces on which
-// c is monotone, and each piece whose ends differ in sign holds one root, found by
+// Up to 5 roots in (0, 1).
+struct RootList {
+  std::array<double, 5> s{};
+  int n = 0;
+};
+
+// The roots of p in (0, 1): the roots of its derivative split [0, 1] into pieces on which
+// p is monotone, and each piece whose ends differ in sign holds one root, found by
 // bisection. Coefficients below 1e-14 of the largest count as zero.
-std::vector<double> Roots(Poly c) {
+RootList Roots(Poly p) {
   double scale = 0;
-  for (double x : c) scale = std::max(scale, std::abs(x));
-  while (!c.empty() && std::abs(c.back()) <= 1e-14 * scale) c.pop_back();
-  std::vector<double> roots;
-  if (c.size() <= 1) return roots;
-  if (c.size() == 2) {
-    const double s = -c[0] / c[1];
-    if (s > 0 && s < 1) roots.push_back(s);
+  for (int k = 0; k < p.n; ++k) scale = std::max(scale, std::abs(p.c[k]));
+  while (p.n > 0 && std::abs(p.c[p.n - 1]) <= 1e-14 * scale) --p.n;
+  RootList roots;
+  if (p.n <= 1) return roots;
+  if (p.n == 2) {
+    const double s = -p.c[0] / p.c[1];
+    if (s > 0 && s < 1) roots.s[roots.n++] = s;
     return roots;
   }
-  std::vector<double> cuts = {0.0};
-  for (double s : Roots(Derivative(c))) cuts.push_back(s);
-  cuts.push_back(1.0);
-  for (std::size_t i = 0; i + 1 < cuts.size(); ++i) {
+  if (p.n == 3) {  // closed form, cancellation-free
+    const double a = p.c[2], b = p.c[1], c = p.c[0];
+    const double d = b * b - 4 * a * c;
+    if (d < 0) return roots;
+    const double q = -0.5 * (b + std::copysign(std::sqrt(d), b));
+    for (double s : {q / a, q != 0 ? c / q : -1.0}) {
+      if (s > 0 && s < 1) roots.s[roots.n++] = s;
+    }
+    if (roots.n == 2 && roots.s[0] > roots.s[1]) std::swap(roots.s[0], roots.s[1]);
+    return roots;
+  }
+  std::array<double, 7> cuts{};
+  int n_cuts = 0;
+  cuts[n_cuts++] = 0.0;
+  const RootList inner = Roots(Derivative(p));
+  for (int k = 0; k < inner.n; ++k) cuts[n_cuts++] = inner.s[k];
+  cuts[n_cuts++] = 1.0;
+  for (int i = 0; i + 1 < n_cuts; ++i) {
     double lo = cuts[i], hi = cuts[i + 1];
-    double f_lo = At(c, lo);
-    const double f_hi = At(c, hi);
+    double f_lo = At(p, lo);
+    const double f_hi = At(p, hi);
     if (f_lo == 0) {
-      if (lo > 0) roots.push_back(lo);
+      if (lo > 0) roots.s[roots.n++] = lo;
       continue;
     }
     if ((f_lo > 0) == (f_hi > 0) || f_hi == 0) continue;
-    for (int it = 0; it < 60 && hi - lo > 1e-15; ++it) {
+    for (int it = 0; it < 50 && hi - lo > 1e-14; ++it) {
       const double mid = 0.5 * (lo + hi);
-      const double f = At(c, mid);
+      const double f = At(p, mid);
       if ((f > 0) == (f_lo > 0)) {
         lo = mid;
         f_lo = f;
@@ -73,7 +101,7 @@ std::vector<double> Roots(Poly c) {
         hi = mid;
       }
     }
-    roots.push_back(0.5 * (lo + hi));
+    roots.s[roots.n++] = 0.5 * (lo + hi);
   }
   return roots;
 }
@@ -92,9 +120,10 @@ std::pair<double, double> QuinticRange(const SplineKnot& a, const SplineKnot& b,
   Poly c = Quintic(a, b);
   for (int d = 0; d < derivative; ++d) c = Derivative(c);
   double lo = std::min(At(c, 0), At(c, 1)), hi = std::max(At(c, 0), At(c, 1));
-  for (double s : Roots(Derivative(c))) {
-    lo = std::min(lo, At(c, s));
-    hi = std::max(hi, At(c, s));
+  const RootList extremes = Roots(Derivative(c));
+  for (int k = 0; k < extremes.n; ++k) {
+    lo = std::min(lo, At(c, extremes.s[k]));
+    hi = std::max(hi, At(c, extremes.s[k]));
   }
   const double scale = std::pow(h, derivative);
   return {lo / scale, hi / scale};

@@ -199,6 +199,7 @@ Trajectory Sample(const Motion& motion, const std::vector<double>& kinks,
     for (int j = 0; j < n; ++j) {
       const SplineKnot k0{traj.t[i], traj.q[i][j], traj.qd[i][j], traj.qdd[i][j]};
       const SplineKnot k1{traj.t[i + 1], traj.q[i + 1][j], traj.qd[i + 1][j], traj.qdd[i + 1][j]};
+      if (k0.q == k1.q && k0.v == 0 && k1.v == 0 && k0.a == 0 && k1.a == 0) continue;  // at rest
       for (int d = jerk_only ? 3 : 1; d <= 3; ++d) {
         const double limit = d == 1 ? vmax[j] : d == 2 ? amax[j] : jmax[j];
         const auto [lo, hi] = QuinticRange(k0, k1, d);
