@@ -10,14 +10,14 @@ target_include_directories(mrtmp_world_physics SYSTEM PRIVATE ${Simbody_INCLUDE_
 target_link_libraries(mrtmp_world_physics PUBLIC mrtmp::common PRIVATE SimTKsimbody SimTKmath SimTKcommon)
 mrtmp_warnings(mrtmp_world_physics)
 
-mrtmp_library(world SOURCES src/world_state.cpp src/simulation.cpp src/shards.cpp src/contact_monitor.cpp
+mrtmp_library(world SOURCES src/world_state.cpp src/command_check.cpp src/simulation.cpp src/shards.cpp src/contact_monitor.cpp
               src/target_ownership.cpp
               DEPS mrtmp::common)
 target_link_libraries(mrtmp_world PRIVATE mrtmp_world_physics fcl)
 mrtmp_executable(mrtmp-world SOURCES src/main.cpp src/world_node.cpp DEPS mrtmp::world mrtmp::wire)
 
 if(MRTMP_BUILD_TESTS)
-  mrtmp_test(world_test SOURCES test/world_state_test.cpp test/simulation_test.cpp test/physics_test.cpp
+  mrtmp_test(world_test SOURCES test/world_state_test.cpp test/command_check_test.cpp test/simulation_test.cpp test/physics_test.cpp
              test/target_ownership_test.cpp
              DEPS mrtmp::world mrtmp_world_physics TIMEOUT 300)
 endif()
