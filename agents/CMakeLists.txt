@@ -28,7 +28,7 @@ mrtmp_library(task SOURCES src/task/and_or_graph.cpp DEPS mrtmp::common)
 # Obstacle selection (paper sec. 3.1) uses the motion layer's IK and collision checks; the
 # TMP loop joins task and motion planning.
 mrtmp_library(agents
-  SOURCES src/world_view.cpp src/obstacle_selection.cpp src/motion_layer.cpp src/tmp_loop.cpp
+  SOURCES src/world_view.cpp src/obstacle_selection.cpp src/motion_layer.cpp src/motion_layer_pick.cpp src/motion_layer_place.cpp src/tmp_loop.cpp
           src/task_book.cpp src/feasibility_oracle.cpp
   DEPS mrtmp::common mrtmp::motion mrtmp::task)
 mrtmp_executable(mrtmp-agent SOURCES src/main.cpp src/agent_node.cpp DEPS mrtmp::agents mrtmp::wire)
