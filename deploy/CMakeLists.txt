@@ -1,6 +1,6 @@
 # deploy/: how the roles are launched. mrtmp::deploy (the supervisor and the launcher,
 # no DDS), the `mrtmp` executable, QoS profiles, robot descriptions, scenes and scripts.
-mrtmp_library(deploy SOURCES src/deployment.cpp src/launcher.cpp src/replay_page.cpp src/supervisor.cpp
+mrtmp_library(deploy SOURCES src/deployment.cpp src/launcher.cpp src/replay_page.cpp src/restart_policy.cpp src/supervisor.cpp
               DEPS mrtmp::common)
 # mrtmp::idl only for the list of topic names, to check their QoS profiles before a run.
 target_link_libraries(mrtmp_deploy PRIVATE mrtmp::idl)
@@ -49,7 +49,7 @@ install(FILES ${viewer_dir}/viewer.js ${viewer_dir}/page.html
 endif()
 
 if(MRTMP_BUILD_TESTS)
-  mrtmp_test(deploy_test SOURCES test/supervisor_test.cpp test/deployment_test.cpp
+  mrtmp_test(deploy_test SOURCES test/supervisor_test.cpp test/deployment_test.cpp test/restart_policy_test.cpp
              test/replay_page_test.cpp DEPS mrtmp::deploy)
   if(MRTMP_BUILD_VIEWER)
     add_dependencies(deploy_test mrtmp-viewer)

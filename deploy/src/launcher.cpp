@@ -22,6 +22,7 @@
 #include "mrtmp/common/paths.h"
 #include "mrtmp/common/report.h"
 #include "mrtmp/common/trace.h"
+#include "mrtmp/deploy/restart_policy.h"
 #include "mrtmp/deploy/supervisor.h"
 #include "mrtmp/msg/topic_list.h"
 
@@ -376,6 +377,40 @@ void PrintTable(const nlohmann::json& report, std::ostream& out) {
 
 }  // namespace
 
+// The run directory: made (or a new one in /tmp), the resolved scene written, and what an
+// earlier run there left that this one would pick up (journals, traces) removed. Returns
+// the scene file the world reads.
+std::string Launcher::PrepareRunDirectory() {
+  if (options_.run_dir.empty()) {
+    std::string tmpl = (fs::temp_directory_path() / "mrtmp-run-XXXXXX").string();
+    if (!::mkdtemp(tmpl.data())) throw std::runtime_error("cannot create a run directory in /tmp");
+    options_.run_dir = tmpl;
+  } else {
+    std::error_code ec;
+    fs::create_directories(options_.run_dir, ec);
+    if (ec) throw ConfigError("command line", "--run-dir", options_.run_dir, ec.message());
+  }
+  if (options_.report_file.empty()) options_.report_file = options_.run_dir + "/report.json";
+
+  std::string scene_path = options_.run_dir + "/scene.yaml";
+  WriteFileAtomically(scene_path, SceneToYaml(scene_));
+  // Journals belong to one run: those of an earlier run in this directory would be resumed.
+  for (const char* j : {"world.journal", "allocator.journal"})
+    fs::remove(options_.run_dir + "/" + j);
+  // So are traces: a restarted role appends to its own.
+  std::error_code list_error;
+  for (const auto& entry : fs::directory_iterator(options_.run_dir, list_error)) {
+    const std::string name = entry.path().filename().string();
+    if (name.rfind("trace", 0) == 0 && entry.path().extension() == ".jsonl") {
+      std::error_code ec;
+      if (!fs::remove(entry.path(), ec) && ec)
+        throw ConfigError(entry.path().string(), "", "",
+                          "an old trace cannot be removed: " + ec.message());
+    }
+  }
+  return scene_path;
+}
+
 int Launcher::Run(StopSignal& stop) {
   nlohmann::json reach;
   if (options_.reach) {
@@ -393,33 +428,7 @@ int Launcher::Run(StopSignal& stop) {
     lock.emplace(DomainLock::Acquire());
     common_.domain_id = lock->id();
   }
-  if (options_.run_dir.empty()) {
-    std::string tmpl = (fs::temp_directory_path() / "mrtmp-run-XXXXXX").string();
-    if (!::mkdtemp(tmpl.data())) throw std::runtime_error("cannot create a run directory in /tmp");
-    options_.run_dir = tmpl;
-  } else {
-    std::error_code ec;
-    fs::create_directories(options_.run_dir, ec);
-    if (ec) throw ConfigError("command line", "--run-dir", options_.run_dir, ec.message());
-  }
-  if (options_.report_file.empty()) options_.report_file = options_.run_dir + "/report.json";
-
-  const std::string scene_path = options_.run_dir + "/scene.yaml";
-  WriteFileAtomically(scene_path, SceneToYaml(scene_));
-  // Journals belong to one run: those of an earlier run in this directory would be resumed.
-  for (const char* j : {"world.journal", "allocator.journal"})
-    fs::remove(options_.run_dir + "/" + j);
-  // So are traces: a restarted role appends to its own.
-  std::error_code list_error;
-  for (const auto& entry : fs::directory_iterator(options_.run_dir, list_error)) {
-    const std::string name = entry.path().filename().string();
-    if (name.rfind("trace", 0) == 0 && entry.path().extension() == ".jsonl") {
-      std::error_code ec;
-      if (!fs::remove(entry.path(), ec) && ec)
-        throw ConfigError(entry.path().string(), "", "",
-                          "an old trace cannot be removed: " + ec.message());
-    }
-  }
+  const std::string scene_path = PrepareRunDirectory();
   std::vector<std::string> traces;
 
   if (options_.deployment) {
@@ -553,9 +562,8 @@ int Launcher::Run(StopSignal& stop) {
   int code = kExitOk;
   // A role that dies during the run is a fault the run survives where it can: an agent's
   // targets go to the others (and it comes back with a new epoch if restarted); the
-  // allocator and the world go on from their journals when restarted. Restarts come 1, 2,
-  // 4, 8 s after the death, at most 5 times per process. A role that exits with a status
-  // of its own (not killed by a signal) is not restarted: it said why it stopped.
+  // allocator and the world go on from their journals when restarted (RestartPolicy).
+  RestartPolicy policy(options_.restart);
   struct Restart {
     std::size_t started_index;
     std::chrono::steady_clock::time_point due;
@@ -570,17 +578,11 @@ int Launcher::Run(StopSignal& stop) {
     supervisor.StopAll(5000ms);
   };
   nlohmann::json faults = nlohmann::json::array();
-  std::map<std::string, int> restarts;  // by process name
   const auto started_of = [&](std::size_t child) -> std::size_t {
     for (std::size_t k = 0; k < started.size(); ++k) {
       if (started[k].index == child) return k;
     }
     return started.size();
-  };
-  const auto restartable = [&](const Started& s) {
-    const std::string policy = s.role == "agent" ? "agents" : s.role;
-    return std::find(options_.restart.begin(), options_.restart.end(), policy) !=
-           options_.restart.end();
   };
   const auto draw_progress = [&] {
     if (!progress) return;
@@ -608,7 +610,7 @@ int Launcher::Run(StopSignal& stop) {
       Started& s = started[it->started_index];
       const ChildSpec spec = supervisor.children()[s.index].spec;
       s.index = supervisor.Spawn(spec);
-      spdlog::warn("{}: restarted (restart {})", spec.name, restarts[s.name]);
+      spdlog::warn("{}: restarted (restart {})", spec.name, policy.restarts(s.name));
       faults[it->fault]["restarted_at_s"] = std::chrono::duration<double>(polled_at - t0).count();
       it = restarts_due.erase(it);
     }
@@ -618,31 +620,33 @@ int Launcher::Run(StopSignal& stop) {
       if (k == started.size()) continue;
       const Started& s = started[k];
       const bool during = !allocator_done && !stop.stop_requested() && !stopping;
-      const bool killed = c.term_signal != 0;
-      const bool agent = s.role == "agent";
-      if (during && c.status() != 0 && (agent || (killed && restartable(s)))) {
+      const RestartPolicy::Decision d =
+          during ? policy.OnDeath(s.name, s.role, c.term_signal != 0, c.status())
+                 : RestartPolicy::Decision{};
+      if (d.verdict != RestartPolicy::Verdict::kNotAFault) {
         nlohmann::json f = {{"process", c.spec.name},
                             {"pid", c.pid},
                             {"status", c.status()},
                             {"at_s", std::chrono::duration<double>(c.ended - t0).count()}};
-        if (killed && restartable(s) && restarts[s.name] < 5) {
-          const int n = restarts[s.name]++;
+        if (d.verdict == RestartPolicy::Verdict::kRestart) {
           restarts_due.push_back(
-              {k, std::chrono::steady_clock::now() + std::chrono::seconds(1 << std::min(n, 3)),
+              {k,
+               std::chrono::steady_clock::now() +
+                   std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                       std::chrono::duration<double>(d.delay_s)),
                faults.size()});
-          f["restart"] = restarts[s.name];
+          f["restart"] = d.restart;
           spdlog::warn("{} exited with status {}; restarting it in {} s", c.spec.name, c.status(),
-                       1 << std::min(n, 3));
-          faults.push_back(std::move(f));
-          continue;
-        }
-        if (agent) {
-          spdlog::warn("{} exited with status {}; the run goes on without it", c.spec.name,
-                       c.status());
+                       d.delay_s);
           faults.push_back(std::move(f));
           continue;
         }
         faults.push_back(std::move(f));
+        if (d.verdict == RestartPolicy::Verdict::kGoOnWithout) {
+          spdlog::warn("{} exited with status {}; the run goes on without it", c.spec.name,
+                       c.status());
+          continue;
+        }
       }
       if (s.role == "allocator") {
         allocator_done = std::chrono::steady_clock::now();
@@ -703,7 +707,7 @@ int Launcher::Run(StopSignal& stop) {
     const Child& c = supervisor.children()[started[k].index];
     report["processes"][k]["pid"] = c.pid;
     report["processes"][k]["exit_status"] = c.status();
-    report["processes"][k]["restarts"] = restarts[started[k].name];
+    report["processes"][k]["restarts"] = policy.restarts(started[k].name);
     // Of its last incarnation.
     report["processes"][k]["cpu_s"] = c.cpu_s;
     report["processes"][k]["max_rss_mb"] = c.max_rss_kb / 1024.0;

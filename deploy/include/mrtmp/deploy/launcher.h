@@ -90,6 +90,8 @@ class Launcher : public Role {
   int Run(StopSignal& stop) override;
 
  private:
+  std::string PrepareRunDirectory();
+
   CommonOptions common_;
   RunOptions options_;
   Scene scene_;
