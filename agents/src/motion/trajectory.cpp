@@ -86,7 +86,8 @@ constexpr double kJerkShare = 0.5;
 // averaged over a sliding window of T = max_j 2 amax_j / (kJerkShare jmax_j), which keeps
 // every joint within its velocity and acceleration limits (an average of values within
 // them) and bounds its jerk by 2 amax / T. The spline's segments that still exceed a limit
-// by more than 0.01 % are halved, up to 4 times; whatever any limit is still exceeded by
+// by more than 1 % are halved, up to 4 times (finer knots would make the commands
+// heavier than the motions need); whatever any limit is still exceeded by
 // (the interpolation's own overshoot), the whole trajectory is slowed by.
 Trajectory Sample(const Motion& motion, const std::vector<double>& kinks,
                   const std::vector<double>& breaks, const std::vector<Eigen::VectorXd>& path,
@@ -210,7 +211,7 @@ Trajectory Sample(const Motion& motion, const std::vector<double>& kinks,
   };
   std::function<void(double, double, int)> segment = [&](double t0, double t1, int depth) {
     push(t1);
-    if (depth >= 4 || load(traj.t.size() - 2, false) <= 1 + 1e-4) return;
+    if (depth >= 4 || load(traj.t.size() - 2, false) <= 1 + 1e-2) return;
     traj.t.pop_back();
     traj.q.pop_back();
     traj.qd.pop_back();

@@ -10,8 +10,8 @@
 /// the velocity and acceleration limits stays within them, its jerk is at most
 /// 2 a / T = 0.5 j, it ends T later, and it leaves the path by at most a T^2 / 8 (0.12
 /// mrad for the Panda). The spline's segments are then checked against the full limits
-/// exactly: split where the jerk exceeds its limit, and the whole trajectory slowed by
-/// what remains (a fraction of a percent), so the spline keeps every limit.
+/// exactly: split where one is exceeded by more than 1 %, and the whole trajectory slowed
+/// by what remains (about 1 %), so the spline keeps every limit.
 
 #include <vector>
 
