@@ -182,8 +182,6 @@ Trajectory Sample(const Motion& motion, const std::vector<double>& kinks,
   };
   const double end = total + window;
   const int steps = std::max(1, static_cast<int>(std::ceil(end / dt)));
-  std::vector<double> times;
-  for (int k = 0; k <= steps; ++k) times.push_back(end * k / steps);
   // Split every segment that exceeds a limit (the spline's exact ranges), depth first.
   Eigen::VectorXd qf(n), vf(n), af(n);
   const auto push = [&](double t) {
@@ -195,13 +193,13 @@ Trajectory Sample(const Motion& motion, const std::vector<double>& kinks,
   };
   // The most a segment's spline asks of any joint, as the time scale that would bring it
   // within every limit: velocity scales as 1/k, acceleration 1/k^2, jerk 1/k^3.
-  const auto load = [&](std::size_t i, bool jerk_only) {
+  const auto load = [&](std::size_t i) {
     double k = 1;
     for (int j = 0; j < n; ++j) {
       const SplineKnot k0{traj.t[i], traj.q[i][j], traj.qd[i][j], traj.qdd[i][j]};
       const SplineKnot k1{traj.t[i + 1], traj.q[i + 1][j], traj.qd[i + 1][j], traj.qdd[i + 1][j]};
       if (k0.q == k1.q && k0.v == 0 && k1.v == 0 && k0.a == 0 && k1.a == 0) continue;  // at rest
-      for (int d = jerk_only ? 3 : 1; d <= 3; ++d) {
+      for (int d = 1; d <= 3; ++d) {
         const double limit = d == 1 ? vmax[j] : d == 2 ? amax[j] : jmax[j];
         const auto [lo, hi] = QuinticRange(k0, k1, d);
         k = std::max(k, std::pow(std::max(-lo, hi) / limit, 1.0 / d));
@@ -209,9 +207,16 @@ Trajectory Sample(const Motion& motion, const std::vector<double>& kinks,
     }
     return k;
   };
+  // What the accepted segments still ask (the interpolation's own overshoot, about 1 %
+  // at most where the splitting did not run out): the whole trajectory is slowed by it.
+  double slow = 1;
   std::function<void(double, double, int)> segment = [&](double t0, double t1, int depth) {
     push(t1);
-    if (depth >= 4 || load(traj.t.size() - 2, false) <= 1 + 1e-2) return;
+    const double asked = load(traj.t.size() - 2);
+    if (depth >= 4 || asked <= 1 + 1e-2) {
+      slow = std::max(slow, asked);
+      return;
+    }
     traj.t.pop_back();
     traj.q.pop_back();
     traj.qd.pop_back();
@@ -221,12 +226,11 @@ Trajectory Sample(const Motion& motion, const std::vector<double>& kinks,
     segment(mid, t1, depth + 1);
   };
   push(0.0);
-  for (int k = 1; k <= steps; ++k) segment(times[k - 1], times[k], 0);
+  for (int k = 1; k <= steps; ++k) segment(end * (k - 1) / steps, end * k / steps, 0);
+  // The end exactly (the window's mean of a resting q_end, without its rounding), and the
+  // last segment judged again with it.
   traj.q.back() = q_end;
-  // What the spline still exceeds (the interpolation's own overshoot, a fraction of a
-  // percent): the whole trajectory slowed by that much.
-  double slow = 1;
-  for (std::size_t i = 0; i + 1 < traj.t.size(); ++i) slow = std::max(slow, load(i, false));
+  slow = std::max(slow, load(traj.t.size() - 2));
   if (slow > 1) {
     slow *= 1 + 1e-9;
     for (std::size_t i = 0; i < traj.t.size(); ++i) {
