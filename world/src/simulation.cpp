@@ -450,18 +450,17 @@ struct CellSimulation {
     if (!c.waypoints.empty()) {
       std::vector<std::vector<SplineKnot>> knots;
       for (std::size_t i = 0; i < arm.arm_q.size(); ++i)
-        knots.push_back(internal::JointKnots(c.waypoints, static_cast<int>(i), 0.0));
+        knots.push_back(internal::JointKnots(c.waypoints, static_cast<int>(i), time));
+      const Eigen::VectorXd& radii = arm.model->MotionRadii();
       for (std::size_t k = 0; k + 1 < knots[0].size(); ++k) {
         double v = 0;
         for (std::size_t i = 0; i < knots.size(); ++i) {
           const auto [lo, hi] = QuinticRange(knots[i][k], knots[i][k + 1], 1);
-          v += arm.model->MotionRadii()[arm.arm_q[i]] * std::max(-lo, hi);
+          v += radii[arm.arm_q[i]] * std::max(-lo, hi);
         }
         speed = std::max(speed, v);
       }
-      for (std::size_t i = 0; i < arm.arm_q.size(); ++i) {
-        arm.profile->Set(arm.arm_q[i], internal::JointKnots(c.waypoints, static_cast<int>(i), time));
-      }
+      for (std::size_t i = 0; i < arm.arm_q.size(); ++i) arm.profile->Set(arm.arm_q[i], std::move(knots[i]));
     }
     a.poll = std::clamp(o.max_poll_travel / std::max(speed, 1e-9), 1e-4, o.max_poll_interval);
     a.speed = speed;
