@@ -481,13 +481,15 @@ bool SphereChecker::IsMotionValid(const Eigen::VectorXd& q0, const Eigen::Vector
     const auto joint = [&](int l, int j) {
       return q0[j] + (q1[j] - q0[j]) * (static_cast<double>(round + l * rounds) / n);
     };
-    if (impl_->Batch(used, joint, true) == 0) continue;
+    // With the exact checker every lane that touches is decided, so the kernel reports all
+    // of them (no early exit); without it the first touch ends the segment.
+    const std::uint32_t hit = impl_->Batch(used, joint, !impl_->exact);
+    if (hit == 0) continue;
     if (!impl_->exact) return false;
-    // Every lane that touches (the early exit stops at the first), then decided.
     const auto state = [&](int l) -> Eigen::VectorXd {
       return q0 + (q1 - q0) * (static_cast<double>(round + l * rounds) / n);
     };
-    if (impl_->Decide(impl_->Batch(used, joint, false), used, state, true) != 0) return false;
+    if (impl_->Decide(hit, used, state, true) != 0) return false;
   }
   return true;
 }
