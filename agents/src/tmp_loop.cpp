@@ -23,6 +23,35 @@ bool OnTable(const WorldSnapshot& w, const std::string& id) {
 
 }  // namespace
 
+ClearingWalk ClearingCandidates(
+    const std::string& target,
+    const std::function<std::vector<std::string>(const std::string&)>& blockers_of,
+    const std::function<bool(const std::string&)>& may_move, int max_explored,
+    int max_candidates, std::set<std::string> seen) {
+  seen.insert(target);
+  std::deque<std::string> queue = {target};
+  std::vector<std::string> free_ones, blocked_ones;
+  int explored = 0;
+  while (!queue.empty() && explored < max_explored) {
+    const std::string id = queue.front();
+    queue.pop_front();
+    ++explored;
+    const std::vector<std::string> blockers = blockers_of(id);
+    if (id != target) (blockers.empty() ? free_ones : blocked_ones).push_back(id);
+    for (const auto& b : blockers) {
+      if (!seen.insert(b).second || !may_move(b)) continue;
+      queue.push_back(b);
+    }
+  }
+  ClearingWalk out;
+  out.candidates = std::move(free_ones);
+  out.candidates.insert(out.candidates.end(), queue.begin(), queue.end());
+  out.candidates.insert(out.candidates.end(), blocked_ones.begin(), blocked_ones.end());
+  out.exhausted = queue.empty() && static_cast<int>(out.candidates.size()) < max_candidates;
+  if (static_cast<int>(out.candidates.size()) > max_candidates) out.candidates.resize(max_candidates);
+  return out;
+}
+
 const std::map<std::string, int>& KnownActions() {
   static const std::map<std::string, int> actions = {{"pick", 1}, {"place", 1}, {"home", 0}};
   return actions;
@@ -196,37 +225,18 @@ TaskOutcome TaskRunner::RunTask(const Task& task, const Progress& progress, Unti
     } else if (OnTable(w, task.target)) {
       // Something the hand still holds (an action after its pick failed) goes first.
       if (!w.held.empty()) candidates.push_back(w.held);
-      // What blocks the target's grasps, then what blocks theirs, breadth first and to any
-      // depth: those nothing blocks (graspable as far as the grasp poses tell) first, in
-      // the order found, then those not looked into, then those blocked in their turn.
-      // Never the target, never another robot's share. After graphs in which nothing was
-      // feasible the search looks wider: more objects looked into and offered.
-      const int max_candidates = options_.max_candidates * (1 + dead_ends);
-      const int max_explored = options_.max_explored * (1 + dead_ends);
-      std::set<std::string> seen = {task.target, w.held};
-      std::deque<std::string> queue = {task.target};
-      std::vector<std::string> free_ones, blocked_ones;
-      int explored = 0;
-      while (!queue.empty() && explored < max_explored) {
-        const std::string id = queue.front();
-        queue.pop_front();
-        ++explored;
-        const std::vector<std::string> blockers = motion_.GraspBlockers(w, id);
-        if (id != task.target) (blockers.empty() ? free_ones : blocked_ones).push_back(id);
-        for (const auto& b : blockers) {
-          if (seen.count(b) || leave.count(b) || moves(b) >= options_.max_moves_per_object)
-            continue;
-          seen.insert(b);
-          queue.push_back(b);
-        }
-      }
-      candidates.insert(candidates.end(), free_ones.begin(), free_ones.end());
-      candidates.insert(candidates.end(), queue.begin(), queue.end());
-      candidates.insert(candidates.end(), blocked_ones.begin(), blocked_ones.end());
-      // Everything looked into, and all of it offered.
-      search_exhausted =
-          queue.empty() && static_cast<int>(candidates.size()) < max_candidates;
-      if (static_cast<int>(candidates.size()) > max_candidates) candidates.resize(max_candidates);
+      // Never another robot's share, nor what was moved as often as allowed. After graphs
+      // in which nothing was feasible the walk looks wider: more looked into and offered.
+      const ClearingWalk walk = ClearingCandidates(
+          task.target, [&](const std::string& id) { return motion_.GraspBlockers(w, id); },
+          [&](const std::string& id) {
+            return !leave.count(id) && moves(id) < options_.max_moves_per_object;
+          },
+          options_.max_explored * (1 + dead_ends),
+          options_.max_candidates * (1 + dead_ends) - static_cast<int>(candidates.size()),
+          {w.held});
+      candidates.insert(candidates.end(), walk.candidates.begin(), walk.candidates.end());
+      search_exhausted = walk.exhausted;
     }
     last_candidates = candidates;
     task::Bindings b = {{"target", {task.target}}, {"blocker", candidates}};

@@ -118,6 +118,28 @@ struct TaskRunnerOptions {
   double held_elsewhere_wait = 60.0;
 };
 
+/// What one augmented graph offers to move for a pick (ClearingCandidates).
+struct ClearingWalk {
+  /// In the order offered: those nothing blocks first (graspable as far as the grasp poses
+  /// tell), in the order found; then those found but not looked into; then those blocked
+  /// in their turn. Never the target.
+  std::vector<std::string> candidates;
+  /// Every object that blocks the target, directly or through others, was looked into and
+  /// offered: a wider walk would offer nothing new.
+  bool exhausted = false;
+};
+
+/// The objects to clear for `target` (paper sec. 3.1, deepened at run time): what blocks
+/// its grasps (`blockers_of`), then what blocks theirs, breadth first and to any depth,
+/// skipping what `may_move` refuses and what `seen` already holds (the hand's object, say).
+/// At most `max_explored` objects are looked into and `max_candidates` offered.
+/// `blockers_of` is called once per object looked into, in breadth-first order.
+ClearingWalk ClearingCandidates(
+    const std::string& target,
+    const std::function<std::vector<std::string>(const std::string&)>& blockers_of,
+    const std::function<bool(const std::string&)>& may_move, int max_explored,
+    int max_candidates, std::set<std::string> seen = {});
+
 /// Runs tasks one at a time. Not thread-safe.
 class TaskRunner {
  public:
