@@ -50,6 +50,16 @@ Shape ShrunkVertically(const Shape& s, const Pose& X_WO, double padding, double 
   return out;
 }
 
+Shape TrimmedBelow(const Shape& s, const Pose& X_WO, double padding, double sink, Pose* X_OS) {
+  // ShrunkVertically's cut halved and taken from below only: the bottom rises as much as
+  // there, the top stays where it is.
+  const Shape out = ShrunkVertically(s, X_WO, (padding - 0.003) / 2, std::max(0.0, sink) / 2);
+  const double rise = HighestPoint(s, X_WO) - HighestPoint(out, X_WO);
+  *X_OS = Pose::Identity();
+  X_OS->translation() = X_WO.rotation().transpose() * Eigen::Vector3d(0, 0, rise);
+  return out;
+}
+
 double ShapeRadius(const Shape& s) {
   return s.kind == Shape::Kind::kBox ? s.box_size.norm() / 2 : std::hypot(s.radius, s.length / 2);
 }

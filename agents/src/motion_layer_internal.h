@@ -66,6 +66,11 @@ Shape Shrunk(const Shape& s, double padding);
 // cylinder on its rims), taken off too.
 Shape ShrunkVertically(const Shape& s, const Pose& X_WO, double padding, double sink);
 
+// The same rise of the bottom with the top kept: what a held object's motion other than
+// straight up must keep clear of (a shelf above it). X_OS: the shape's pose in the object
+// frame.
+Shape TrimmedBelow(const Shape& s, const Pose& X_WO, double padding, double sink, Pose* X_OS);
+
 double ShapeRadius(const Shape& s);
 
 // Radius of a standing object's footprint about its axis.

@@ -31,7 +31,17 @@ QueryResult MotionLayer::PlanPickUncached(const WorldSnapshot& world, const std:
   auto with = m.Checker(*this, world, {});
   auto without = m.Checker(*this, world, {object});
   const Pose X_BW = self_.X_WB.inverse();
+  // Why nothing was planned: the failure of the grasp that came farthest (IK, pre-grasp,
+  // approach, lift, transit), the latest among equals.
   std::string last = "no grasp angle is reachable";
+  int last_stage = 0;
+  int branches = 0;  // of the grasp being tried
+  const auto failed = [&](int stage, std::string why) {
+    spdlog::debug("pick {} branch {}: {}", object, branches, why);
+    if (stage < last_stage) return;
+    last_stage = stage;
+    last = std::move(why);
+  };
   std::string why_none;
   const std::vector<motion::Grasp> grasps = Grasps(*o, &why_none);
   if (grasps.empty() && !why_none.empty()) last = why_none;
@@ -51,16 +61,15 @@ QueryResult MotionLayer::PlanPickUncached(const WorldSnapshot& world, const std:
     // the arm's branches that reaches it: one blocked on its way leaves the others.
     const auto accept_at = [&](const Eigen::VectorXd& q) { return without->IsStateValid(q); };
     const auto accept_pre = [&](const Eigen::VectorXd& q) { return with->IsStateValid(q); };
-    int branches = 0;
+    branches = 0;
     bool planned = false;
     near.ik().ForEachSolution(X_BW * g->X_WG, start, options_.ik_seeds, accept_at, 0.3, {},
                               [&](const Eigen::VectorXd& at) {
       if (++branches > options_.ik_branches) return false;
       const auto pre = near.ik().Solve(X_BW * g->X_WPre, at, {}, accept_pre);
       if (pre.status != motion::IkStatus::kSolved) {
-        last = fmt::format("{} pre-grasp at {:.2f} rad: {}", family, angle,
-                           motion::IkStatusName(pre.status));
-        spdlog::debug("pick {} branch {}: {}", object, branches, last);
+        failed(1, fmt::format("{} pre-grasp at {:.2f} rad: {}", family, angle,
+                              motion::IkStatusName(pre.status)));
         return true;
       }
       any_reachable = true;
@@ -99,19 +108,20 @@ QueryResult MotionLayer::PlanPickUncached(const WorldSnapshot& world, const std:
         }
       }
       if (approach.status != PlanStatus::kSolved) {
-        last = fmt::format("{} approach at {:.2f} rad: {}", family, angle, approach.detail);
-        spdlog::debug("pick {} branch {}: {}", object, branches, last);
+        failed(2, fmt::format("{} approach at {:.2f} rad: {}", family, angle, approach.detail));
         return true;
       }
       // Lift with the object in the hand: straight up where that line is free, else up
       // and back along the way the hand came (where an arm folded near its base has no
       // room to rise), else planned to those poses with the object attached.
+      // Straight, the object is taken shorter at both ends (only the bottom touches);
+      // planned, its top and sides are kept (it may pass under a shelf).
+      const double sink = world.scene.TableTop() - LowestPoint(o->shape, o->X_WO);
       const auto held = without->CloneWorld();
-      held->Attach(object,
-                  ShrunkVertically(o->shape, o->X_WO, options_.padding,
-                                   world.scene.TableTop() - LowestPoint(o->shape, o->X_WO)),
-                  options_.tool_link, g->X_TO, m.touching);
+      held->Attach(object, ShrunkVertically(o->shape, o->X_WO, options_.padding, sink),
+                   options_.tool_link, g->X_TO, m.touching);
       MotionPlanner lifting(model_, held->Clone(), options_.tool_link, options_.planner);
+      std::optional<MotionPlanner> lifting_planned;
       // Up the full lift height; up and half or all of the way back along the approach;
       // up less (a third: clear of the table, the transit does the rest).
       const Eigen::Vector3d back = -g->X_WG.rotation().col(2) * options_.grasp.pregrasp_distance;
@@ -121,18 +131,29 @@ QueryResult MotionLayer::PlanPickUncached(const WorldSnapshot& world, const std:
       lifts[2].translation() += back;
       lifts[3].translation() += (2.0 / 3.0) * down;
       PlanResult lift;
+      bool lift_planned = false;
       std::vector<std::string> lift_failures;
       const int lift_rounds = options_.short_plan_budget > 0 ? 2 : 1;  // straight, planned
       for (int planned_lift = 0; planned_lift < lift_rounds && lift.status != PlanStatus::kSolved;
            ++planned_lift) {
         for (const Pose& X_WL : lifts) {
           ++r.plans;
+          if (planned_lift == 1 && !lifting_planned) {
+            Pose X_OS;
+            const Shape trimmed = TrimmedBelow(o->shape, o->X_WO, options_.padding, sink, &X_OS);
+            auto kept = without->CloneWorld();
+            kept->Attach(object, trimmed, options_.tool_link, g->X_TO * X_OS, m.touching);
+            lifting_planned.emplace(model_, std::move(kept), options_.tool_link, options_.planner);
+          }
           lift = planned_lift == 0
                      ? lifting.PlanLinear(approach.path.back(), X_BW * X_WL)
-                     : lifting.Plan(PlanRequest{approach.path.back(), std::nullopt, X_BW * X_WL,
-                                                options_.short_plan_budget});
+                     : lifting_planned->Plan(PlanRequest{approach.path.back(), std::nullopt,
+                                                         X_BW * X_WL, options_.short_plan_budget});
           r.timed_out = r.timed_out || lift.status == PlanStatus::kTimedOut;
-          if (lift.status == PlanStatus::kSolved) break;
+          if (lift.status == PlanStatus::kSolved) {
+            lift_planned = planned_lift == 1;
+            break;
+          }
           lift_failures.push_back(
               (planned_lift == 0 ? "" : std::string("planned: ") +
                                             motion::PlanStatusName(lift.status) + " ") +
@@ -140,8 +161,8 @@ QueryResult MotionLayer::PlanPickUncached(const WorldSnapshot& world, const std:
         }
       }
       if (lift.status != PlanStatus::kSolved) {
-        last = fmt::format("lift from the {} grasp at {:.2f} rad: {}", family, angle,
-                           lift_failures.front());
+        failed(3, fmt::format("lift from the {} grasp at {:.2f} rad: {}", family, angle,
+                              lift_failures.front()));
         spdlog::debug("pick {} branch {}: lift at {:.2f} rad: {}", object, branches, angle,
                       fmt::join(lift_failures, "; "));
         return true;
@@ -157,9 +178,8 @@ QueryResult MotionLayer::PlanPickUncached(const WorldSnapshot& world, const std:
           far.Plan(PlanRequest{start, pre.q, std::nullopt, options_.plan_budget});
       r.timed_out = r.timed_out || transit.status == PlanStatus::kTimedOut;
       if (transit.status != PlanStatus::kSolved) {
-        last = fmt::format("transit to the {} pre-grasp at {:.2f} rad: {} {}", family, angle,
-                           motion::PlanStatusName(transit.status), transit.detail);
-        spdlog::debug("pick {} branch {}: {}", object, branches, last);
+        failed(4, fmt::format("transit to the {} pre-grasp at {:.2f} rad: {} {}", family, angle,
+                              motion::PlanStatusName(transit.status), transit.detail));
         return true;
       }
       ArmMotion& mo = r.motion;
@@ -173,11 +193,15 @@ QueryResult MotionLayer::PlanPickUncached(const WorldSnapshot& world, const std:
         m.Append(mo, approach.path, options_.dt, options_, &near.checker());
       }
       m.Grip(mo, true, 0.0, object, options_.settle);
-      m.Append(mo, lift.path, options_.dt, options_, &lifting.checker());
+      m.Append(mo, lift.path, options_.dt, options_,
+               lift_planned ? &lifting_planned->checker() : &lifting.checker());
       mo.held = mo.held_after = object;
       mo.X_TH = g->X_TO;
       mo.held_radius = ShapeRadius(o->shape);
       mo.padding = options_.padding;
+      spdlog::debug("pick {}: {} grasp at {:.2f} rad on branch {}, approach {}, lift {}", object,
+                    family, angle, branches, planned_part > 0 ? "planned" : "straight",
+                    lift_planned ? "planned" : "straight");
       r.status = QueryStatus::kPlanned;
       r.angle = angle;
       r.family = g->family;
@@ -190,8 +214,7 @@ QueryResult MotionLayer::PlanPickUncached(const WorldSnapshot& world, const std:
       return r;
     }
     if (branches == 0) {
-      last = fmt::format("{} grasp at {:.2f} rad: no collision-free IK solution", family, angle);
-      spdlog::debug("pick {}: {}", object, last);
+      failed(0, fmt::format("{} grasp at {:.2f} rad: no collision-free IK solution", family, angle));
     }
   }
   r.planning_s = SecondsSince(t0);
