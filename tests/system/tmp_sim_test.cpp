@@ -208,6 +208,55 @@ TEST(TmpSimTest, ABlockedLiftIsTakenAnotherWay) {
   EXPECT_EQ(rig.Status("o24"), ObjectStatus::kInSafeRegion);
 }
 
+// Under a shelf no straight lift is free (up, up and back, up a little): the lift is
+// planned, with the target in the hand, back out from under the shelf and up. Without
+// planned short moves the same pick fails.
+TEST(TmpSimTest, ATargetUnderAShelfIsLiftedOutOnAPlannedPath) {
+  const Scene scene = LoadScene(std::filesystem::path(MRTMP_SOURCE_DIR) /
+                                "tests/system/scenes/shelf_over_target.yaml");
+  agents::Task t;
+  t.target = "t1";
+  {
+    Rig rig(scene);
+    const auto out = rig.Pick("r1", t);
+    ASSERT_TRUE(out.success) << out.reason;
+    EXPECT_EQ(rig.Status("t1"), ObjectStatus::kInSafeRegion);
+  }
+  agents::MotionLayerOptions straight_only;
+  straight_only.short_plan_budget = 0;
+  Rig rig(scene);
+  const auto out = rig.Pick("r1", t, straight_only);
+  EXPECT_FALSE(out.success);
+  EXPECT_NE(out.reason.find("lift"), std::string::npos) << out.reason;
+  EXPECT_NE(out.reason.find("slab"), std::string::npos) << out.reason;
+  EXPECT_EQ(rig.Status("t1"), ObjectStatus::kOnTable);
+}
+
+// In clutter_64_seed_2, r1's first IK solution for o7's side grasp at 0.87 rad cannot
+// make the straight approach (a joint runs into its limit; planned, the arm meets itself);
+// its second branch can. The angle is taken on that branch, not given up for the next one.
+TEST(TmpSimTest, AGraspWhoseFirstArmBranchIsBlockedIsTakenOnAnother) {
+  const Scene scene = LoadScene(std::filesystem::path(MRTMP_SOURCE_DIR) /
+                                "tests/system/scenes/clutter_64_seed_2.yaml");
+  Rig rig(scene);
+  const auto angle = [&](int branches) {
+    agents::MotionLayerOptions m;
+    m.ik_branches = branches;
+    Rig::Arm arm = rig.MakeArm("r1", {}, m);
+    const agents::QueryResult q = arm.motion->PlanPick(arm.port->Sense(), "o7");
+    EXPECT_EQ(q.status, agents::QueryStatus::kPlanned) << q.detail;
+    EXPECT_EQ(q.family, motion::GraspFamily::kSide);
+    return q.angle;
+  };
+  EXPECT_NEAR(angle(3), 0.87, 0.01);
+  EXPECT_GT(std::abs(angle(1) - 0.87), 0.05);  // one branch: the angle is lost
+  agents::Task t;
+  t.target = "o7";
+  const auto out = rig.Pick("r1", t);
+  ASSERT_TRUE(out.success) << out.reason;
+  EXPECT_TRUE(out.removed.empty());
+}
+
 // The target of one_blocker walled in at its sides and back, a can in front: side grasps
 // must move the can first; from above the fingers fit between the walls, and the target
 // is taken with nothing moved. --grasps side keeps the paper's behaviour.
@@ -371,6 +420,7 @@ TEST(TmpSimTest, TheSphereCheckerAnswersEveryQuery) {
   Rig rig(LoadScene(std::filesystem::path(MRTMP_SOURCE_DIR) / "tests/system/scenes/open_target.yaml"));
   EXPECT_THROW(rig.MakeArm("r1", {}, spheres), ConfigError);
 }
+
 
 }  // namespace
 }  // namespace mrtmp::testing
