@@ -21,9 +21,19 @@
   killed agent is noticed 0.8 to 1.0 s after the kill (tests/fault). Writers' own AUTOMATIC
   liveliness (topics.xml, 1 s) did not fire before the participant lease in that test.
 
+  Intraprocess delivery is for user data only: with several participants in one process
+  (tests), Fast DDS 2.9's writer-liveliness messages delivered inside the process deadlock
+  against its discovery receive thread (WLP::send_liveliness_message -> WLPListener,
+  against PDP::assert_remote_participant_liveliness; seen in about one run in three of
+  DdsTest.AReaderOfSomeSendersMatchesOnlyTheirWriters). Discovery and liveliness go over
+  shared memory instead.
+
   multihost.xml is the participant profile for several machines.
 -->
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
+  <library_settings>
+    <intraprocess_delivery>USER_DATA_ONLY</intraprocess_delivery>
+  </library_settings>
   <profiles>
     <transport_descriptors>
       <transport_descriptor>

@@ -13,6 +13,9 @@
   the one fast-discovery-server uses for -i 0.
 -->
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
+  <library_settings>
+    <intraprocess_delivery>USER_DATA_ONLY</intraprocess_delivery>
+  </library_settings>
   <profiles>
     <transport_descriptors>
       <transport_descriptor>
