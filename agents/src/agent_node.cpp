@@ -12,6 +12,7 @@
 #include "mrtmp/agents/feasibility_oracle.h"
 #include "mrtmp/wire/convert.h"
 #include "mrtmp/wire/execution.h"
+#include "mrtmp/wire/motion_claims.h"
 #include "mrtmp/wire/scene_info.h"
 #include "mrtmp/common/paths.h"
 #include "mrtmp/common/report.h"
@@ -23,6 +24,9 @@ namespace mrtmp::agents {
 namespace {
 
 using Clock = std::chrono::steady_clock;
+
+// An agent's status comes every second: one silent this long makes no progress.
+constexpr auto kSilentAfter = std::chrono::seconds(5);
 
 // Fault injection: SIGUSR1 makes the agent hang, SIGUSR2 lets it go on, WorkerHangSignal()
 // hangs only the worker thread (see WaitWhileHung).
@@ -100,17 +104,11 @@ AgentNode::AgentNode(const CommonOptions& common, const AgentOptions& options)
       started_at_(NowIso8601()),
       trace_(common.trace_path, common.instance),
       view_(common.instance) {
-  if (options.worker_timeout > 0 && options.worker_timeout < options.claim_settle + 3) {
-    // The worker waits out --claim-settle in one piece: a shorter timeout would abort a
-    // healthy agent.
-    throw ConfigError(
-        "command line", "--worker-timeout", fmt::format("{}", options.worker_timeout),
-        fmt::format("must be 0 or at least --claim-settle + 3 s ({} s)", options.claim_settle + 3));
-  }
   // A bad domain file is bad configuration: refused before anything starts.
   domain_ = task::Domain::Load(ResolveDataUri(options.task_domain, std::filesystem::current_path()),
                                KnownActions());
   identity_ = {msg::SCHEMA_VERSION, msg::ROLE_AGENT, robot_id_, RandomIncarnation()};
+  claims_.emplace(robot_id_, identity_.incarnation);
   participant_ = std::make_unique<dds::Participant>(dds::ParticipantOptionsFor(
       common, "mrtmp-agent " + robot_id_, dds::SecurityIdentity("agent", robot_id_)));
   status_writer_ = std::make_unique<dds::Writer<msg::AgentStatusPubSubType>>(
@@ -180,6 +178,8 @@ AgentNode::AgentNode(const CommonOptions& common, const AgentOptions& options)
       });
   reservation_writer_ = std::make_unique<dds::Writer<msg::MotionReservationPubSubType>>(
       *participant_, topic::MOTION_RESERVATION, identity_);
+  grant_writer_ = std::make_unique<dds::Writer<msg::MotionGrantsPubSubType>>(
+      *participant_, topic::MOTION_GRANT, identity_);
   progress_writer_ = std::make_unique<dds::Writer<msg::TaskProgressPubSubType>>(
       *participant_, topic::TASK_PROGRESS, identity_);
 }
@@ -227,27 +227,44 @@ void AgentNode::OpenCellReaders(const CellReads& reads) {
       [this](const msg::MotionReservation& r, const auto&) {
         if (r.robot_id() == robot_id_) return;  // its own (the validator checked the sender)
         std::lock_guard<std::mutex> lock(mutex_);
-        reservations_[r.robot_id().to_string()] = r;
+        claims_->OnClaim(wire::DecodeClaim(r));
         cv_.notify_all();
       },
       [this](const msg::MotionReservation& last, bool) {
         // Its agent is gone (after the lease): its arm stands still where it stopped, an
         // obstacle planned around like any resting arm.
         std::lock_guard<std::mutex> lock(mutex_);
-        reservations_.erase(last.robot_id().to_string());
+        claims_->OnGone(last.robot_id().to_string(), last.agent_epoch());
         cv_.notify_all();
       },
       [](const msg::MotionReservation& r) -> std::string {
         // Only r's agent may speak for r: otherwise its writer's end would end r's claim.
         if (std::string own = wire::CheckOwnRobot(r); !own.empty()) return own;
-        for (const auto& b : r.swept_volume()) {
-          for (double v :
-               {b.min().x(), b.min().y(), b.min().z(), b.max().x(), b.max().y(), b.max().z()})
-            if (!std::isfinite(v)) return "a swept-volume box is not finite";
-        }
-        return "";
+        return wire::CheckClaim(r);
       },
       reads.claims);
+  grant_reader_ = std::make_unique<dds::Reader<msg::MotionGrantsPubSubType>>(
+      *participant_, topic::MOTION_GRANT, from_agents,
+      [this](const msg::MotionGrants& g, const auto&) {
+        if (g.robot_id() == robot_id_) return;
+        std::lock_guard<std::mutex> lock(mutex_);
+        claims_->OnGrants(wire::DecodeGrants(g));
+        cv_.notify_all();
+      },
+      [this](const msg::MotionGrants& last, bool) {
+        std::lock_guard<std::mutex> lock(mutex_);
+        claims_->OnGone(last.robot_id().to_string(), last.agent_epoch());
+        cv_.notify_all();
+      },
+      [](const msg::MotionGrants& g) { return wire::CheckOwnRobot(g); }, reads.claims);
+  peer_status_reader_ = std::make_unique<dds::Reader<msg::AgentStatusPubSubType>>(
+      *participant_, topic::AGENT_STATUS, from_agents,
+      [this](const msg::AgentStatus& a, const auto&) {
+        if (a.robot_id() == robot_id_) return;
+        std::lock_guard<std::mutex> lock(mutex_);
+        heartbeats_[a.robot_id().to_string()] = Clock::now();
+      },
+      nullptr, [](const msg::AgentStatus& a) { return wire::CheckOwnRobot(a); }, reads.claims);
   if (!reads.claims.empty()) {
     spdlog::info("work cell {}: reading the motion claims of {} only", reads.cell,
                  fmt::join(reads.claims, ","));
@@ -459,6 +476,17 @@ void AgentNode::OnScene(const msg::SceneInfo& info) {
   std::lock_guard<std::mutex> lock(mutex_);
   spdlog::info("scene '{}' from the world: {} objects, {} robots", statics.name, ids.size(),
                statics.robots.size());
+  if (!view_.has_scene()) {
+    // The robots whose arms can meet this one: their agents grant its motions.
+    scene_at_ = Clock::now();
+    std::vector<std::string> peers;
+    if (reads && !reads->claims.empty()) {
+      peers = reads->claims;
+    } else {
+      for (const auto& r : statics.robots) peers.push_back(r.id);
+    }
+    claims_->Expect(peers);
+  }
   view_.SetScene(std::move(statics), std::move(digest), std::move(ids), expected);
   view_.SetFixedDigest(std::move(fixed), info.first_version());
   if (reads) cell_reads_ = std::move(reads);
@@ -587,7 +615,8 @@ nlohmann::json AgentNode::Report() const {
                               {run_reader_->topic(), SampleCounts(*run_reader_)},
                               {announce_reader_->topic(), SampleCounts(*announce_reader_)},
                               {assignment_reader_->topic(), SampleCounts(*assignment_reader_)},
-                              {topic::MOTION_RESERVATION, counts(reservation_reader_)}};
+                              {topic::MOTION_RESERVATION, counts(reservation_reader_)},
+                              {topic::MOTION_GRANT, counts(grant_reader_)}};
   return r;
 }
 
@@ -607,6 +636,9 @@ int AgentNode::Run(StopSignal& stop) {
                common_.domain_id);
   InstallHangSignals();
   Pulse();
+  // Resting, granting nothing yet: the other agents know of this one before it claims.
+  PublishClaim();
+  PublishGrants(true);
   worker_ = std::thread([this, &stop] {
     Work(stop);
     worker_done_ = true;
@@ -618,6 +650,7 @@ int AgentNode::Run(StopSignal& stop) {
     }
     WaitWhileHung(stop, "coordination loop", false);
     CheckWorker();
+    PublishGrants();  // the others' claims heard since
     std::optional<msg::AgentStatus> status;
     bool done = false;
     {
@@ -650,6 +683,30 @@ int AgentNode::Run(StopSignal& stop) {
         }
       }
       const bool waited = Clock::now() - t0 > wait;
+      // An agent alive to DDS whose heartbeat stopped (hung) is not waited for.
+      for (const auto& [robot, at] : heartbeats_) {
+        const bool silent = Clock::now() - at > kSilentAfter;
+        if (silent != static_cast<bool>(silent_peers_.count(robot))) {
+          if (silent) {
+            silent_peers_.insert(robot);
+            spdlog::warn("agent {} has been silent for 5 s: its grants are not waited for",
+                         robot);
+          } else {
+            silent_peers_.erase(robot);
+            spdlog::info("agent {} is back: its grants are waited for again", robot);
+          }
+          claims_->SetSilent(robot, silent);
+        }
+      }
+      if (!expected_checked_ && view_.has_scene() && Clock::now() - scene_at_ > wait) {
+        // A robot of the cell whose agent never came cannot be moving: not waited for.
+        expected_checked_ = true;
+        for (const auto& r : claims_->Unheard()) {
+          spdlog::warn("no motion claims from robot {} within {} s: not waited for", r,
+                       options_.wait);
+          claims_->Forget(r);
+        }
+      }
       if (failure_.empty() && waited && !view_.has_scene()) {
         failure_ =
             fmt::format("no world on domain {} within {} s", common_.domain_id, options_.wait);
@@ -826,17 +883,6 @@ WorldSnapshot AgentNode::Snapshot() const {
 
 namespace {
 
-bool Overlap(const std::vector<Eigen::AlignedBox3d>& mine, const msg::MotionReservation& theirs) {
-  for (const auto& b : theirs.swept_volume()) {
-    const Eigen::AlignedBox3d t(Eigen::Vector3d(b.min().x(), b.min().y(), b.min().z()),
-                                Eigen::Vector3d(b.max().x(), b.max().y(), b.max().z()));
-    for (const auto& m : mine) {
-      if (m.intersects(t)) return true;
-    }
-  }
-  return false;
-}
-
 // At most `n` boxes: neighbours merged pairwise until they fit.
 std::vector<Eigen::AlignedBox3d> AtMost(std::vector<Eigen::AlignedBox3d> boxes, std::size_t n) {
   while (boxes.size() > n) {
@@ -853,30 +899,27 @@ std::vector<Eigen::AlignedBox3d> AtMost(std::vector<Eigen::AlignedBox3d> boxes, 
 
 }  // namespace
 
-void AgentNode::Reserve(const std::vector<Eigen::AlignedBox3d>& boxes, std::uint64_t request,
-                        double duration, bool released, std::uint64_t* stamp) {
+void AgentNode::PublishClaim() {
+  std::lock_guard<std::mutex> publishing(publish_mutex_);
   msg::MotionReservation r;
-  r.robot_id(robot_id_);
-  r.agent_epoch(identity_.incarnation);
-  r.request_id(request);
   {
     std::lock_guard<std::mutex> lock(mutex_);
-    r.valid_from(view_.sim_time());
+    r = wire::EncodeClaim(claims_->own());
   }
-  r.valid_until(r.valid_from() + duration);
-  for (const auto& b : boxes) {
-    msg::Aabb a;
-    a.min().x(b.min().x());
-    a.min().y(b.min().y());
-    a.min().z(b.min().z());
-    a.max().x(b.max().x());
-    a.max().y(b.max().y());
-    a.max().z(b.max().z());
-    r.swept_volume().push_back(a);
+  if (!reservation_writer_->Write(r)) spdlog::error("could not publish the motion claim");
+}
+
+void AgentNode::PublishGrants(bool always) {
+  std::lock_guard<std::mutex> publishing(publish_mutex_);
+  MotionGrants g;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    g = claims_->Grants();
   }
-  r.released(released);
-  if (!reservation_writer_->Write(r)) spdlog::error("could not publish the motion reservation");
-  if (stamp) *stamp = r.header().stamp_ns();
+  if (!always && g.grants == published_grants_) return;
+  published_grants_ = g.grants;
+  msg::MotionGrants m = wire::EncodeGrants(g);  // Write stamps its header
+  if (!grant_writer_->Write(m)) spdlog::error("could not publish the grants");
 }
 
 template <class Pred>
@@ -892,23 +935,16 @@ bool AgentNode::WaitPulsing(std::unique_lock<std::mutex>& lock, double seconds, 
   return true;
 }
 
-// Motion reservations keep the arms apart (no arm-arm contact, ever):
+// Motion claims keep the arms apart (no arm-arm contact, ever; the rule: MotionClaims):
 // 1. An agent plans against the other arms where they stand now.
-// 2. Before its arm moves it publishes a claim: boxes holding everything the motion sweeps.
-// 3. It waits until every other agent has received its claim (reliable acknowledgement;
-//    without it, on a lossy link, two claims could each be missing at the other side and
-//    both arms move), then `claim_settle` for the other agents' claims to arrive: a claim
-//    written before ours was acknowledged by us before we by them, or is older. Then it
-//    yields to every
-//    overlapping claim that is older (earlier stamp; the smaller robot id on a tie): it
-//    withdraws its own claim, waits until the older one is released, and plans again from
-//    the new state. Otherwise it executes, and releases the claim once the arm has stopped.
-// An arm moves only inside a claim no older claim overlaps, and rests (never moves) outside
-// one, so two arms never sweep the same space and a resting arm is an obstacle the others
-// planned around. Deadlock-free: claims are totally ordered by (stamp, robot id), a waiting
-// agent holds no claim, and the oldest claim never waits for anyone; it executes a finite
-// motion and releases, so some agent always progresses. A crashed agent's claim goes when
-// its liveliness does.
+// 2. Before its arm moves it claims boxes holding everything the motion sweeps, and waits
+//    until every other agent of its work cell grants the claim.
+// 3. Where an overlapping claim moves or comes first, it withdraws its claim, waits until
+//    that one is released, and plans again from the new state. Without every grant within
+//    --grant-timeout, it withdraws and plans again.
+// 4. Granted, it checks the plan against the arms where they stand now (one that moved
+//    and stopped meanwhile), executes, and releases the claim once the arm has stopped.
+// A crashed agent's claim goes when its liveliness does.
 WorldPort::ExecOutcome AgentNode::ExecuteMotion(const ArmMotion& m, MotionLayer& motion,
                                                 StopSignal& stop) {
   using Outcome = WorldPort::ExecOutcome;
@@ -919,61 +955,62 @@ WorldPort::ExecOutcome AgentNode::ExecuteMotion(const ArmMotion& m, MotionLayer&
     std::lock_guard<std::mutex> lock(mutex_);
     if (Revoked()) return {Status::kFailed, "the task was taken away while this agent hung", 0};
   }
-  const auto boxes = AtMost(motion.SweptVolume(m, 0.02), 1024);
+  auto boxes = AtMost(motion.SweptVolume(m, 0.02), 1024);
   std::uint64_t request = 0;
   {
     std::lock_guard<std::mutex> lock(mutex_);
-    request = ++request_id_;
+    request = claims_->Claim(std::move(boxes), view_.sim_time(), view_.sim_time() + m.duration())
+                  .ref.request;
   }
-  std::uint64_t stamp = 0;
-  Reserve(boxes, request, m.duration(), false, &stamp);
-  bool acknowledged = false;
-  for (int s = 0; s < 5 && !acknowledged; ++s) {
-    Pulse();
-    acknowledged = reservation_writer_->WaitForAcknowledgments(std::chrono::seconds(1));
+  PublishClaim();
+  PublishGrants();
+  const auto withdraw = [&] {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      claims_->Release();
+    }
+    PublishClaim();
+    PublishGrants();
+  };
+  MotionClaims::Decision decision;
+  {
+    std::unique_lock<std::mutex> lock(mutex_);
+    WaitPulsing(lock, options_.grant_timeout, [&] {
+      decision = claims_->Decide();
+      return decision.verdict != MotionClaims::Verdict::kWait || stop.stop_requested() ||
+             run_finished_;
+    });
   }
-  Pulse();
-  if (!acknowledged) {
-    Reserve({}, request, 0, true, nullptr);
-    return {Status::kConflict, "the other agents did not receive the claim in time", 0};
-  }
-  if (stop.WaitFor(std::chrono::duration<double>(options_.claim_settle))) {
-    Reserve({}, request, 0, true, nullptr);
+  if (stop.stop_requested() || run_finished_) {
+    withdraw();
     return {Status::kStopped, "stopping", 0};
   }
-  std::string older;
-  std::uint64_t older_request = 0;
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    for (const auto& [id, r] : reservations_) {
-      if (r.released() || !Overlap(boxes, r)) continue;
-      if (std::make_pair(r.header().stamp_ns(), id) < std::make_pair(stamp, robot_id_)) {
-        older = id;
-        older_request = r.request_id();
-      }
-    }
+  if (decision.verdict == MotionClaims::Verdict::kWait) {
+    withdraw();
+    return {Status::kConflict,
+            fmt::format("no grant within {} s from {}", options_.grant_timeout,
+                        fmt::join(decision.waiting_for, ", ")),
+            0};
   }
-  if (!older.empty()) {
-    Reserve({}, request, 0, true, nullptr);
-    spdlog::info("request {}: {}'s motion holds the space; waiting for it", request, older);
+  if (decision.verdict == MotionClaims::Verdict::kYield) {
+    withdraw();
+    const ClaimRef first = decision.first;
+    spdlog::info("request {}: {}'s motion holds the space; waiting for it", request, first.robot);
     std::unique_lock<std::mutex> lock(mutex_);
-    const auto released = [&] {
-      auto it = reservations_.find(older);
-      return stop.stop_requested() || run_finished_ || it == reservations_.end() ||
-             it->second.released() || it->second.request_id() != older_request;
-    };
-    WaitPulsing(lock, 60, released);
-    return {Status::kConflict, "waited for " + older, 0};
+    WaitPulsing(lock, 60, [&] {
+      return stop.stop_requested() || run_finished_ || !claims_->Holds(first);
+    });
+    return {Status::kConflict, "waited for " + first.robot, 0};
   }
-  // The claim holds now: an arm that moved and stopped while this one planned or settled
-  // is checked where it stands (its claim may be released already).
+  // Granted: an arm that moved and stopped while this one planned or waited is checked
+  // where it stands (its claim may be released already).
   bool still_valid = false;
   {
     std::lock_guard<std::mutex> lock(mutex_);
     still_valid = motion.StillValid(Snapshot(), m);
   }
   if (!still_valid) {
-    Reserve({}, request, 0, true, nullptr);
+    withdraw();
     return {Status::kConflict, "another arm moved into the plan", 0};
   }
 
@@ -984,7 +1021,7 @@ WorldPort::ExecOutcome AgentNode::ExecuteMotion(const ArmMotion& m, MotionLayer&
                 [&] { return world_alive_ || stop.stop_requested() || run_finished_; });
     if (!world_alive_) {
       lock.unlock();
-      Reserve({}, request, 0, true, nullptr);
+      withdraw();
       return {stop.stop_requested() || run_finished_ ? Status::kStopped : Status::kConflict,
               "the world is gone", 0};
     }
@@ -998,7 +1035,9 @@ WorldPort::ExecOutcome AgentNode::ExecuteMotion(const ArmMotion& m, MotionLayer&
     command.world_version = world_version_;
     activity_ = msg::AGENT_EXECUTING;
     ++revision_;
+    claims_->Execute();
   }
+  PublishClaim();
   command.joint_names = m.joint_names;
   for (std::size_t k = 0; k < m.t.size(); ++k) command.waypoints.push_back({m.t[k], m.q[k], m.qd[k], m.qdd[k]});
   for (const auto& g : m.gripper) command.gripper.push_back({g.t, g.close, g.width, g.object});
@@ -1066,7 +1105,7 @@ WorldPort::ExecOutcome AgentNode::ExecuteMotion(const ArmMotion& m, MotionLayer&
     activity_ = msg::AGENT_PLANNING;
     ++revision_;
   }
-  Reserve({}, request, 0, true, nullptr);
+  withdraw();
   return out;
 }
 

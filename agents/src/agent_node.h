@@ -16,6 +16,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "mrtmp/agents/motion_claims.h"
 #include "mrtmp/agents/motion_layer.h"
 #include "mrtmp/agents/obstacle_selection.h"
 #include "mrtmp/agents/task_book.h"
@@ -41,8 +42,9 @@ namespace mrtmp::agents {
 struct AgentOptions {
   double wait = 30.0;  ///< s to wait for the world and the allocator before giving up
   std::string task_domain = "mrtmp://domains/clutter.yaml";  ///< the AND/OR graph domain
-  /// s a new motion reservation waits for the other agents' claims before the arm moves.
-  double claim_settle = 0.2;
+  /// s a motion claim waits for the other agents' grants before it is withdrawn and the
+  /// motion planned again (MotionClaims).
+  double grant_timeout = 5.0;
   double plan_budget = 2.0;  ///< s per transit plan
   /// The grasp families the hand tries: all (side, then from above) or the paper's side
   /// grasps only. Obstacle selection (the bids) always uses side grasps (paper sec. 3.1).
@@ -80,8 +82,10 @@ class AgentNode : public Role {
                                        StopSignal& stop);
   void PublishProgress(const Task& task, msg::TaskState state, int depth,
                        const std::vector<std::string>& removed, const std::string& reason);
-  void Reserve(const std::vector<Eigen::AlignedBox3d>& boxes, std::uint64_t request,
-               double duration, bool released, std::uint64_t* stamp);
+  // This arm's claim and its grants as claims_ has them now (any thread; never with
+  // mutex_ held). Grants only when they changed, unless `always`.
+  void PublishClaim();
+  void PublishGrants(bool always = false);
   // The worker thread's sign of life: it pulses wherever it waits or asks the world.
   void Pulse();
   // Waits on cv_ (lock holds mutex_) up to `seconds` for `pred`, pulsing every second, so
@@ -129,7 +133,8 @@ class AgentNode : public Role {
     std::vector<std::string> claims;  // the robots of the cell and of those simulated with it
   };
   std::optional<CellReads> cell_reads_;  // from the latest scene, for the main thread to open
-  // Creates object_reader_, robot_reader_ and reservation_reader_ (main thread).
+  // Creates object_reader_, robot_reader_, reservation_reader_ and grant_reader_ (main
+  // thread).
   void OpenCellReaders(const CellReads& reads);
   nlohmann::json assignment_;
   std::vector<std::string> queue_;  // this robot's targets, in order
@@ -148,8 +153,15 @@ class AgentNode : public Role {
   bool Revoked() const;                            // caller holds mutex_
   std::condition_variable cv_;
   std::map<std::uint64_t, msg::ExecutionResult> results_;       // by request id
-  std::map<std::string, msg::MotionReservation> reservations_;  // other arms', by robot id
-  std::uint64_t request_id_ = 0;
+  // The motion-claim rule: this arm's claim, the others' claims and grants.
+  std::optional<MotionClaims> claims_;
+  std::chrono::steady_clock::time_point scene_at_;  // when the first scene came
+  bool expected_checked_ = false;  // robots expected and never heard were forgotten
+  // When each other agent's status (its coordination loop's heartbeat) came last.
+  std::map<std::string, std::chrono::steady_clock::time_point> heartbeats_;
+  std::set<std::string> silent_peers_;  // those taken for hung (MotionClaims::SetSilent)
+  std::mutex publish_mutex_;  // serialises PublishClaim and PublishGrants
+  std::vector<ClaimRef> published_grants_;  // guarded by publish_mutex_
   TmpStats stats_;
   nlohmann::json task_reports_ = nlohmann::json::array();
   double last_done_sim_time_ = 0;  // simulated time when this robot's last task ended
@@ -164,7 +176,8 @@ class AgentNode : public Role {
   std::unique_ptr<dds::Participant> participant_;
   std::unique_ptr<dds::Writer<msg::AgentStatusPubSubType>> status_writer_;
   std::unique_ptr<dds::Reader<msg::SceneInfoPubSubType>> scene_reader_;
-  // These two and reservation_reader_: made by OpenCellReaders; main thread only.
+  // These two, reservation_reader_, grant_reader_ and peer_status_reader_: made by
+  // OpenCellReaders; main thread only.
   std::optional<CellReads> cell_readers_;  // what they read
   std::unique_ptr<dds::Reader<msg::ObjectStatePubSubType>> object_reader_;
   std::unique_ptr<dds::Reader<msg::RobotStatePubSubType>> robot_reader_;
@@ -178,6 +191,9 @@ class AgentNode : public Role {
   std::unique_ptr<dds::Reader<msg::ExecutionResultPubSubType>> result_reader_;
   std::unique_ptr<dds::Writer<msg::MotionReservationPubSubType>> reservation_writer_;
   std::unique_ptr<dds::Reader<msg::MotionReservationPubSubType>> reservation_reader_;
+  std::unique_ptr<dds::Writer<msg::MotionGrantsPubSubType>> grant_writer_;
+  std::unique_ptr<dds::Reader<msg::MotionGrantsPubSubType>> grant_reader_;
+  std::unique_ptr<dds::Reader<msg::AgentStatusPubSubType>> peer_status_reader_;
   std::unique_ptr<dds::Writer<msg::TaskProgressPubSubType>> progress_writer_;
 };
 

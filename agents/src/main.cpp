@@ -49,9 +49,10 @@ int main(int argc, char** argv) {
                        "aborts itself so that its targets go to the others (0: never)")
             ->check(CLI::Range(0.0, 3600.0))
             ->capture_default_str();
-        app.add_option("--claim-settle", options.claim_settle,
-                       "seconds a motion reservation waits for other agents' claims")
-            ->check(CLI::Range(0.0, 10.0))
+        app.add_option("--grant-timeout", options.grant_timeout,
+                       "seconds a motion claim waits for the other agents' grants before it is "
+                       "withdrawn and the motion planned again")
+            ->check(CLI::Range(0.1, 600.0))
             ->capture_default_str();
       },
       [&](const mrtmp::CommonOptions& common) {

@@ -164,7 +164,7 @@ TEST_F(DdsTest, AParticipantAnnouncesItsEndpointsAgainWhenAPeerThatLostItAsks) {
 
 TEST_F(DdsTest, EveryTopicHasItsQosProfiles) {
   const std::vector<std::string> all(std::begin(topic::kAll), std::end(topic::kAll));
-  EXPECT_EQ(all.size(), 17u);
+  EXPECT_EQ(all.size(), 18u);
   EXPECT_NO_THROW(CheckProfiles(DefaultQosProfile().string(), DefaultTopicQos().string(), all));
   try {
     CheckProfiles(DefaultQosProfile().string(), DefaultTopicQos().string(),

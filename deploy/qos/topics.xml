@@ -5,12 +5,12 @@
   file), together with a participant profile file (option qos: mrtmp.xml or multihost.xml).
 
   - State topics (scene, objects, world status, robot state, agent status, assignments,
-    task progress, reservations, run status) are TRANSIENT_LOCAL and KEEP_LAST per
+    task progress, reservations, grants, run status) are TRANSIENT_LOCAL and KEEP_LAST per
     instance, so a late joiner gets the current state at once.
   - Commands and bids are VOLATILE and KEEP_ALL: none is dropped; writers wait for their
     readers before sending.
   - Every topic is RELIABLE. Topics whose writer must be known alive (world status, robot
-    state, agent status, reservations, run status) carry AUTOMATIC liveliness with a 1 s
+    state, agent status, reservations, grants, run status) carry AUTOMATIC liveliness with a 1 s
     lease, asserted every 0.25 s: a killed or cut-off writer is noticed about 1 s after
     (the participant itself is dropped after its 2 s lease, mrtmp.xml).
   - Heartbeat topics carry a deadline a few periods long: the world status (written
@@ -397,6 +397,31 @@
       <historyMemoryPolicy>DYNAMIC_REUSABLE</historyMemoryPolicy>
     </data_writer>
     <data_reader profile_name="mrtmp/motion/reservation">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+        <resourceLimitsQos><max_samples>256</max_samples><max_instances>256</max_instances><max_samples_per_instance>1</max_samples_per_instance></resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
+        <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>1</sec><nanosec>0</nanosec></lease_duration></liveliness>
+      </qos>
+      <historyMemoryPolicy>DYNAMIC_REUSABLE</historyMemoryPolicy>
+    </data_reader>
+    <data_writer profile_name="mrtmp/motion/grant">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+        <resourceLimitsQos><max_samples>256</max_samples><max_instances>256</max_instances><max_samples_per_instance>1</max_samples_per_instance></resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
+        <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>1</sec><nanosec>0</nanosec></lease_duration><announcement_period><sec>0</sec><nanosec>250000000</nanosec></announcement_period></liveliness>
+      </qos>
+      <times><heartbeatPeriod><sec>0</sec><nanosec>100000000</nanosec></heartbeatPeriod></times>
+      <historyMemoryPolicy>DYNAMIC_REUSABLE</historyMemoryPolicy>
+    </data_writer>
+    <data_reader profile_name="mrtmp/motion/grant">
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
         <resourceLimitsQos><max_samples>256</max_samples><max_instances>256</max_instances><max_samples_per_instance>1</max_samples_per_instance></resourceLimitsQos>

@@ -14,7 +14,8 @@
 #   tool        mrtmp/alloc/target_request (mrtmp add-targets), in "add-targets"
 #   observer    nothing (tests and monitors)
 #   agent-<r>   mrtmp/exec/command, mrtmp/agent/status, mrtmp/alloc/{bid,ack},
-#               mrtmp/task/progress and mrtmp/motion/reservation, in partition "<r>" only
+#               mrtmp/task/progress, mrtmp/motion/reservation and mrtmp/motion/grant, in
+#               partition "<r>" only
 # Every identity may subscribe to every mrtmp topic. An existing CA and existing identities
 # are kept, and a document is signed again only when its text changed; run it again with
 # more robots to add their agents. DIR holds every key: it is for the machine that makes
@@ -253,7 +254,7 @@ make_identity tool add-targets mrtmp/alloc/target_request
 make_identity observer observer
 for r in "${robots[@]}"; do
   make_identity "agent-$r" "$r" mrtmp/exec/command mrtmp/agent/status mrtmp/alloc/bid \
-    mrtmp/alloc/ack mrtmp/task/progress mrtmp/motion/reservation
+    mrtmp/alloc/ack mrtmp/task/progress mrtmp/motion/reservation mrtmp/motion/grant
 done
 check_dir
 echo "$dir: security material for world, allocator, tool, observer${robots[*]:+ and agents ${robots[*]}}"

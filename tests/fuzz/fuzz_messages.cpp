@@ -78,7 +78,7 @@ const Decoder kDecoders[] = {
     Decode<msg::MotionReservationPubSubType>,  Decode<msg::AgentStatusPubSubType>,
     Decode<msg::RunStatusPubSubType>,          Decode<msg::ObjectStatePubSubType>,
     Decode<msg::SceneInfoPubSubType>,          Decode<msg::WorldStatusPubSubType>,
-    Decode<msg::RobotStatePubSubType>,
+    Decode<msg::RobotStatePubSubType>,         Decode<msg::MotionGrantsPubSubType>,
 };
 
 }  // namespace

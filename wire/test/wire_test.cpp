@@ -1,8 +1,10 @@
 // Round trips through the wire: what the world encodes, a reader decodes to the same
-// scene; every status survives; bad messages are refused by the check their readers run.
+// scene, an arm command, motion claims and grants; every status survives; bad messages
+// are refused by the check their readers run.
 #include "mrtmp/wire/scene_info.h"
 
 #include "mrtmp/wire/execution.h"
+#include "mrtmp/wire/motion_claims.h"
 
 #include <cmath>
 #include <limits>
@@ -128,6 +130,44 @@ TEST(WireTest, AnArmCommandComesBackAsItWasSent) {
       EXPECT_EQ(b.gripper[k].object_id, a.gripper[k].object_id);
     }
   }
+}
+
+TEST(WireTest, MotionClaimsAndGrantsComeBackAsTheyWereSent) {
+  MotionClaim c;
+  c.ref = {"r3", 9'876'543'210ull, 17};
+  c.stamp = 123'456;
+  c.released = false;
+  c.executing = true;
+  c.valid_from = 1.25;
+  c.valid_until = 7.5;
+  c.boxes = {{Eigen::Vector3d(-0.1, -0.2, 0.75), Eigen::Vector3d(0.3, 0.1, 1.2)},
+             {Eigen::Vector3d(0.5, 0.5, 0.8), Eigen::Vector3d(0.6, 0.7, 0.9)}};
+  const MotionClaim d = DecodeClaim(EncodeClaim(c));
+  EXPECT_EQ(d.ref, c.ref);
+  EXPECT_EQ(d.stamp, c.stamp);
+  EXPECT_EQ(d.released, c.released);
+  EXPECT_EQ(d.executing, c.executing);
+  EXPECT_EQ(d.valid_from, c.valid_from);
+  EXPECT_EQ(d.valid_until, c.valid_until);
+  ASSERT_EQ(d.boxes.size(), c.boxes.size());
+  for (std::size_t k = 0; k < c.boxes.size(); ++k) {
+    EXPECT_EQ(d.boxes[k].min(), c.boxes[k].min());
+    EXPECT_EQ(d.boxes[k].max(), c.boxes[k].max());
+  }
+  EXPECT_EQ(CheckClaim(EncodeClaim(c)), "");
+  c.boxes[1].max().y() = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_NE(CheckClaim(EncodeClaim(c)), "");
+
+  MotionGrants g;
+  g.robot = "r1";
+  g.epoch = 55;
+  g.clock = 999;
+  g.grants = {{"r2", 7, 3}, {"r3", 9'876'543'210ull, 17}};
+  const MotionGrants h = DecodeGrants(EncodeGrants(g));
+  EXPECT_EQ(h.robot, g.robot);
+  EXPECT_EQ(h.epoch, g.epoch);
+  EXPECT_EQ(h.clock, g.clock);
+  EXPECT_EQ(h.grants, g.grants);
 }
 
 TEST(WireTest, EveryObjectStatusComesBack) {

@@ -1,0 +1,143 @@
+#include "mrtmp/agents/motion_claims.h"
+
+#include <algorithm>
+#include <tuple>
+
+namespace mrtmp::agents {
+
+bool Overlap(const MotionClaim& a, const MotionClaim& b) {
+  for (const auto& x : a.boxes) {
+    for (const auto& y : b.boxes) {
+      if (x.intersects(y)) return true;
+    }
+  }
+  return false;
+}
+
+MotionClaims::MotionClaims(std::string robot, std::uint64_t epoch)
+    : robot_(std::move(robot)), epoch_(epoch) {
+  own_.ref = {robot_, epoch_, 0};
+}
+
+void MotionClaims::Expect(const std::vector<std::string>& robots) {
+  for (const auto& r : robots) {
+    if (r != robot_) expected_.insert(r);
+  }
+}
+
+void MotionClaims::Forget(const std::string& robot) { expected_.erase(robot); }
+
+void MotionClaims::SetSilent(const std::string& robot, bool silent) {
+  if (silent) {
+    silent_.insert(robot);
+  } else {
+    silent_.erase(robot);
+  }
+}
+
+std::vector<std::string> MotionClaims::Unheard() const {
+  std::vector<std::string> out;
+  for (const auto& r : expected_) {
+    if (!claims_.count(r) && !grants_.count(r)) out.push_back(r);
+  }
+  return out;
+}
+
+const MotionClaim& MotionClaims::Claim(std::vector<Eigen::AlignedBox3d> boxes, double valid_from,
+                                       double valid_until) {
+  own_.ref.request += 1;
+  own_.stamp = ++clock_;
+  own_.released = false;
+  own_.executing = false;
+  own_.boxes = std::move(boxes);
+  own_.valid_from = valid_from;
+  own_.valid_until = valid_until;
+  return own_;
+}
+
+void MotionClaims::Execute() { own_.executing = true; }
+
+void MotionClaims::Release() {
+  own_.released = true;
+  own_.executing = false;
+  own_.boxes.clear();
+}
+
+bool MotionClaims::First(const MotionClaim& a, const MotionClaim& b) {
+  return std::tie(a.stamp, a.ref.robot) < std::tie(b.stamp, b.ref.robot);
+}
+
+bool MotionClaims::Grants(const MotionClaim& theirs) const {
+  if (own_.released || !Overlap(own_, theirs)) return true;
+  return !own_.executing && !First(own_, theirs);
+}
+
+MotionGrants MotionClaims::Grants() const {
+  MotionGrants g;
+  g.robot = robot_;
+  g.epoch = epoch_;
+  g.clock = clock_;
+  for (const auto& [robot, c] : claims_) {
+    if (!c.released && Grants(c)) g.grants.push_back(c.ref);
+  }
+  return g;
+}
+
+void MotionClaims::OnClaim(const MotionClaim& claim) {
+  const std::string& r = claim.ref.robot;
+  if (r == robot_) return;
+  See(claim.stamp);
+  // A new incarnation: what the one before granted is void.
+  if (auto g = grants_.find(r); g != grants_.end() && g->second.epoch != claim.ref.epoch)
+    grants_.erase(g);
+  claims_[r] = claim;
+}
+
+void MotionClaims::OnGrants(const MotionGrants& grants) {
+  if (grants.robot == robot_) return;
+  See(grants.clock);
+  if (auto c = claims_.find(grants.robot);
+      c != claims_.end() && c->second.ref.epoch != grants.epoch)
+    claims_.erase(c);
+  grants_[grants.robot] = grants;
+}
+
+void MotionClaims::OnGone(const std::string& robot, std::uint64_t epoch) {
+  if (auto c = claims_.find(robot); c != claims_.end() && c->second.ref.epoch == epoch)
+    claims_.erase(c);
+  if (auto g = grants_.find(robot); g != grants_.end() && g->second.epoch == epoch)
+    grants_.erase(g);
+  expected_.erase(robot);
+}
+
+MotionClaims::Decision MotionClaims::Decide() const {
+  Decision d;
+  for (const auto& [robot, c] : claims_) {
+    if (c.released || !Overlap(own_, c)) continue;
+    if (c.executing || First(c, own_)) {
+      d.verdict = Verdict::kYield;
+      d.first = c.ref;
+      return d;
+    }
+  }
+  std::set<std::string> peers = expected_;
+  for (const auto& [robot, c] : claims_) peers.insert(robot);
+  for (const auto& [robot, g] : grants_) peers.insert(robot);
+  for (const auto& p : peers) {
+    if (silent_.count(p)) continue;
+    auto g = grants_.find(p);
+    if (g == grants_.end() ||
+        std::find(g->second.grants.begin(), g->second.grants.end(), own_.ref) ==
+            g->second.grants.end())
+      d.waiting_for.push_back(p);
+  }
+  d.verdict = d.waiting_for.empty() ? Verdict::kGo : Verdict::kWait;
+  return d;
+}
+
+bool MotionClaims::Holds(const ClaimRef& ref) const {
+  auto c = claims_.find(ref.robot);
+  return c != claims_.end() && c->second.ref == ref && !c->second.released;
+}
+
+}  // namespace mrtmp::agents
