@@ -914,6 +914,8 @@ void AgentNode::PublishGrants(bool always) {
   MotionGrants g;
   {
     std::lock_guard<std::mutex> lock(mutex_);
+    if (!always && claims_->revision() == grants_revision_) return;
+    grants_revision_ = claims_->revision();
     g = claims_->Grants();
   }
   if (!always && g.grants == published_grants_) return;

@@ -162,6 +162,7 @@ class AgentNode : public Role {
   std::set<std::string> silent_peers_;  // those taken for hung (MotionClaims::SetSilent)
   std::mutex publish_mutex_;  // serialises PublishClaim and PublishGrants
   std::vector<ClaimRef> published_grants_;  // guarded by publish_mutex_
+  std::uint64_t grants_revision_ = ~0ull;   // claims_->revision() they were made at; ditto
   TmpStats stats_;
   nlohmann::json task_reports_ = nlohmann::json::array();
   double last_done_sim_time_ = 0;  // simulated time when this robot's last task ended

@@ -5,10 +5,29 @@
 
 namespace mrtmp::agents {
 
+namespace {
+
+Eigen::AlignedBox3d Bound(const std::vector<Eigen::AlignedBox3d>& boxes) {
+  Eigen::AlignedBox3d out;  // empty
+  for (const auto& b : boxes) out.extend(b);
+  return out;
+}
+
+}  // namespace
+
 bool Overlap(const MotionClaim& a, const MotionClaim& b) {
+  // Claims hold up to 1024 boxes each: only the boxes of each inside the other's bound
+  // are compared pairwise.
+  const Eigen::AlignedBox3d bound_a = Bound(a.boxes), bound_b = Bound(b.boxes);
+  if (!bound_a.intersects(bound_b)) return false;
+  std::vector<const Eigen::AlignedBox3d*> near_b;
+  for (const auto& y : b.boxes) {
+    if (y.intersects(bound_a)) near_b.push_back(&y);
+  }
   for (const auto& x : a.boxes) {
-    for (const auto& y : b.boxes) {
-      if (x.intersects(y)) return true;
+    if (!x.intersects(bound_b)) continue;
+    for (const auto* y : near_b) {
+      if (x.intersects(*y)) return true;
     }
   }
   return false;
@@ -45,6 +64,7 @@ std::vector<std::string> MotionClaims::Unheard() const {
 
 const MotionClaim& MotionClaims::Claim(std::vector<Eigen::AlignedBox3d> boxes, double valid_from,
                                        double valid_until) {
+  ++revision_;
   own_.ref.request += 1;
   own_.stamp = ++clock_;
   own_.released = false;
@@ -55,9 +75,13 @@ const MotionClaim& MotionClaims::Claim(std::vector<Eigen::AlignedBox3d> boxes, d
   return own_;
 }
 
-void MotionClaims::Execute() { own_.executing = true; }
+void MotionClaims::Execute() {
+  ++revision_;
+  own_.executing = true;
+}
 
 void MotionClaims::Release() {
+  ++revision_;
   own_.released = true;
   own_.executing = false;
   own_.boxes.clear();
@@ -84,6 +108,7 @@ MotionGrants MotionClaims::Grants() const {
 }
 
 void MotionClaims::OnClaim(const MotionClaim& claim) {
+  ++revision_;
   const std::string& r = claim.ref.robot;
   if (r == robot_) return;
   See(claim.stamp);
@@ -94,6 +119,7 @@ void MotionClaims::OnClaim(const MotionClaim& claim) {
 }
 
 void MotionClaims::OnGrants(const MotionGrants& grants) {
+  ++revision_;
   if (grants.robot == robot_) return;
   See(grants.clock);
   if (auto c = claims_.find(grants.robot);
@@ -103,6 +129,7 @@ void MotionClaims::OnGrants(const MotionGrants& grants) {
 }
 
 void MotionClaims::OnGone(const std::string& robot, std::uint64_t epoch) {
+  ++revision_;
   if (auto c = claims_.find(robot); c != claims_.end() && c->second.ref.epoch == epoch)
     claims_.erase(c);
   if (auto g = grants_.find(robot); g != grants_.end() && g->second.epoch == epoch)

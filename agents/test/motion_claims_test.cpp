@@ -121,6 +121,34 @@ TEST(MotionClaimsTest, AnExpectedRobotThatNeverCameCanBeForgotten) {
   EXPECT_EQ(a.Decide().verdict, Verdict::kGo);
 }
 
+TEST(MotionClaimsTest, ClaimsOverlapWhereAnyTwoOfTheirBoxesMeet) {
+  MotionClaim a, b;
+  for (int k = 0; k < 200; ++k) {
+    a.boxes.push_back(Cell(2 * k));       // even cells
+    b.boxes.push_back(Cell(2 * k + 1));   // odd cells, 0.1 apart from the even ones
+  }
+  EXPECT_FALSE(Overlap(a, b));
+  b.boxes.push_back(Eigen::AlignedBox3d(Eigen::Vector3d(150.5, 0.5, 0.5),
+                                        Eigen::Vector3d(150.6, 0.6, 0.6)));  // inside cell 150
+  EXPECT_TRUE(Overlap(a, b));
+  EXPECT_TRUE(Overlap(b, a));
+  EXPECT_FALSE(Overlap(a, MotionClaim{}));
+}
+
+TEST(MotionClaimsTest, TheRevisionChangesWhenTheGrantsMay) {
+  MotionClaims a("a", 1);
+  const auto r0 = a.revision();
+  MotionClaim theirs;
+  theirs.ref = {"b", 2, 1};
+  theirs.released = false;
+  theirs.boxes = {Cell(0)};
+  a.OnClaim(theirs);
+  EXPECT_NE(a.revision(), r0);
+  const auto r1 = a.revision();
+  a.Claim({Cell(0)});
+  EXPECT_NE(a.revision(), r1);
+}
+
 // ---- Many agents on a bad network ---------------------------------------------------
 
 struct SimOptions {

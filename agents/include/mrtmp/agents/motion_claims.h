@@ -68,6 +68,8 @@ class MotionClaims {
   const MotionClaim& own() const { return own_; }
   /// The other arms' claims this agent lets go ahead now.
   MotionGrants Grants() const;
+  /// Changes whenever Grants() may have: a claim of this arm's or another's, or one gone.
+  std::uint64_t revision() const { return revision_; }
 
   // What the other agents say.
   void OnClaim(const MotionClaim& claim);
@@ -107,6 +109,7 @@ class MotionClaims {
   std::map<std::string, MotionGrants> grants_;  // others', by robot
   std::set<std::string> expected_;
   std::set<std::string> silent_;
+  std::uint64_t revision_ = 0;
 };
 
 }  // namespace mrtmp::agents
