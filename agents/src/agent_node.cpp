@@ -919,9 +919,14 @@ void AgentNode::PublishGrants(bool always) {
     g = claims_->Grants();
   }
   if (!always && g.grants == published_grants_) return;
-  published_grants_ = g.grants;
   msg::MotionGrants m = wire::EncodeGrants(g);  // Write stamps its header
-  if (!grant_writer_->Write(m)) spdlog::error("could not publish the grants");
+  if (!grant_writer_->Write(m)) {
+    spdlog::error("could not publish the grants");
+    std::lock_guard<std::mutex> lock(mutex_);
+    grants_revision_ = ~0ull;  // tried again on the next round
+    return;
+  }
+  published_grants_ = g.grants;
 }
 
 template <class Pred>
@@ -939,8 +944,9 @@ bool AgentNode::WaitPulsing(std::unique_lock<std::mutex>& lock, double seconds, 
 
 // Motion claims keep the arms apart (no arm-arm contact, ever; the rule: MotionClaims):
 // 1. An agent plans against the other arms where they stand now.
-// 2. Before its arm moves it claims boxes holding everything the motion sweeps, and waits
-//    until every other agent of its work cell grants the claim.
+// 2. Once the world is there, it claims boxes holding everything the motion sweeps, and
+//    waits until every other agent of its work cell grants the claim; granted, the claim
+//    executes in the same step (nothing overlapping is granted from then on).
 // 3. Where an overlapping claim moves or comes first, it withdraws its claim, waits until
 //    that one is released, and plans again from the new state. Without every grant within
 //    --grant-timeout, it withdraws and plans again.
@@ -957,6 +963,17 @@ WorldPort::ExecOutcome AgentNode::ExecuteMotion(const ArmMotion& m, MotionLayer&
     std::lock_guard<std::mutex> lock(mutex_);
     if (Revoked()) return {Status::kFailed, "the task was taken away while this agent hung", 0};
   }
+  // Execution pauses while the world is gone (a restarted one goes on from its journal):
+  // before the claim, so that a granted claim moves at once.
+  {
+    std::unique_lock<std::mutex> lock(mutex_);
+    WaitPulsing(lock, options_.wait,
+                [&] { return world_alive_ || stop.stop_requested() || run_finished_; });
+    if (!world_alive_) {
+      return {stop.stop_requested() || run_finished_ ? Status::kStopped : Status::kConflict,
+              "the world is gone", 0};
+    }
+  }
   auto boxes = AtMost(motion.SweptVolume(m, 0.02), 1024);
   std::uint64_t request = 0;
   {
@@ -969,21 +986,25 @@ WorldPort::ExecOutcome AgentNode::ExecuteMotion(const ArmMotion& m, MotionLayer&
   const auto withdraw = [&] {
     {
       std::lock_guard<std::mutex> lock(mutex_);
-      claims_->Release();
+      claims_->Release(view_.own_arm() ? view_.own_arm()->version : 0);
     }
     PublishClaim();
     PublishGrants();
   };
+  // Deciding and taking the space are one step (TryExecute): nothing overlapping is
+  // granted between them.
   MotionClaims::Decision decision;
+  bool stopping = false;
   {
     std::unique_lock<std::mutex> lock(mutex_);
     WaitPulsing(lock, options_.grant_timeout, [&] {
-      decision = claims_->Decide();
-      return decision.verdict != MotionClaims::Verdict::kWait || stop.stop_requested() ||
-             run_finished_;
+      stopping = stop.stop_requested() || run_finished_;
+      if (stopping) return true;
+      decision = claims_->TryExecute();
+      return decision.verdict != MotionClaims::Verdict::kWait;
     });
   }
-  if (stop.stop_requested() || run_finished_) {
+  if (stopping) {
     withdraw();
     return {Status::kStopped, "stopping", 0};
   }
@@ -1002,10 +1023,17 @@ WorldPort::ExecOutcome AgentNode::ExecuteMotion(const ArmMotion& m, MotionLayer&
     WaitPulsing(lock, 60, [&] {
       return stop.stop_requested() || run_finished_ || !claims_->Holds(first);
     });
+    // The next plan starts from a view in which that arm is at rest where it stopped (its
+    // states may reach this agent after its release does).
+    WaitPulsing(lock, 3, [&] {
+      const auto arm = view_.arms().find(first.robot);
+      return stop.stop_requested() || run_finished_ ||
+             (arm != view_.arms().end() && arm->second.version >= claims_->ReleasedAt(first.robot));
+    });
     return {Status::kConflict, "waited for " + first.robot, 0};
   }
-  // Granted: an arm that moved and stopped while this one planned or waited is checked
-  // where it stands (its claim may be released already).
+  // Granted and taken: an arm that moved and stopped while this one planned or waited is
+  // checked where it stands (its claim may be released already).
   bool still_valid = false;
   {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -1015,19 +1043,7 @@ WorldPort::ExecOutcome AgentNode::ExecuteMotion(const ArmMotion& m, MotionLayer&
     withdraw();
     return {Status::kConflict, "another arm moved into the plan", 0};
   }
-
-  // Execution pauses while the world is gone (a restarted one goes on from its journal).
-  {
-    std::unique_lock<std::mutex> lock(mutex_);
-    WaitPulsing(lock, options_.wait,
-                [&] { return world_alive_ || stop.stop_requested() || run_finished_; });
-    if (!world_alive_) {
-      lock.unlock();
-      withdraw();
-      return {stop.stop_requested() || run_finished_ ? Status::kStopped : Status::kConflict,
-              "the world is gone", 0};
-    }
-  }
+  PublishClaim();  // executing
   ArmCommand command;
   command.robot_id = robot_id_;
   command.epoch = identity_.incarnation;
@@ -1037,9 +1053,7 @@ WorldPort::ExecOutcome AgentNode::ExecuteMotion(const ArmMotion& m, MotionLayer&
     command.world_version = world_version_;
     activity_ = msg::AGENT_EXECUTING;
     ++revision_;
-    claims_->Execute();
   }
-  PublishClaim();
   command.joint_names = m.joint_names;
   for (std::size_t k = 0; k < m.t.size(); ++k) command.waypoints.push_back({m.t[k], m.q[k], m.qd[k], m.qdd[k]});
   for (const auto& g : m.gripper) command.gripper.push_back({g.t, g.close, g.width, g.object});
@@ -1249,11 +1263,32 @@ void AgentNode::Work(StopSignal& stop) {
                               {"reason", out.reason},
                               {"depth", out.stats.depth},
                               {"removed", out.removed}});
+    const auto report_task = [&](bool stopped) {  // caller holds mutex_
+      stats_.Add(out.stats);
+      last_done_sim_time_ = view_.sim_time();
+      const TmpStats& st = out.stats;
+      task_reports_.push_back({{"kind", next->kind == Task::Kind::kPick ? "pick" : "clear"},
+                               {"target", next->target},
+                               {"objects", next->objects},
+                               {"success", out.success},
+                               {"stopped", stopped},
+                               {"reason", out.reason},
+                               {"removed", out.removed},
+                               {"depth", st.depth},
+                               {"wall_s", std::chrono::duration<double>(Clock::now() - t0).count()},
+                               {"ended_sim_s", last_done_sim_time_},
+                               {"network", out.trace}});
+    };
     if (out.stopped) {
       bool holds = false;
       {
         std::lock_guard<std::mutex> lock(mutex_);
-        if (stop.stop_requested() || run_finished_ || !failure_.empty()) break;
+        if (stop.stop_requested() || run_finished_ || !failure_.empty()) {
+          // Cut short by the run's end: what it did is still reported (a helper's clearing
+          // ends so when the picker is done first).
+          report_task(true);
+          break;
+        }
         // A newer allocation gave the task to another robot (this agent was cut off, or
         // stopped, meanwhile): it is theirs now; this one goes on with its own.
         spdlog::warn("{}: allocated elsewhere now; dropped", task_key);
@@ -1296,19 +1331,7 @@ void AgentNode::Work(StopSignal& stop) {
     current_.reset();
     activity_ = msg::AGENT_READY;
     ++revision_;
-    stats_.Add(out.stats);
-    last_done_sim_time_ = view_.sim_time();
-    const TmpStats& st = out.stats;
-    task_reports_.push_back({{"kind", next->kind == Task::Kind::kPick ? "pick" : "clear"},
-                             {"target", next->target},
-                             {"objects", next->objects},
-                             {"success", out.success},
-                             {"reason", out.reason},
-                             {"removed", out.removed},
-                             {"depth", st.depth},
-                             {"wall_s", std::chrono::duration<double>(Clock::now() - t0).count()},
-                             {"ended_sim_s", last_done_sim_time_},
-                             {"network", out.trace}});
+    report_task(false);
   }
 }
 

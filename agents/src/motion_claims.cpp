@@ -75,13 +75,36 @@ const MotionClaim& MotionClaims::Claim(std::vector<Eigen::AlignedBox3d> boxes, d
   return own_;
 }
 
-void MotionClaims::Execute() {
-  ++revision_;
-  own_.executing = true;
+MotionClaims::Decision MotionClaims::TryExecute() {
+  Decision d = Decide();
+  if (d.verdict == Verdict::kGo) {
+    ++revision_;
+    own_.executing = true;
+  }
+  return d;
 }
 
-void MotionClaims::Release() {
+bool MotionClaims::Current(const std::string& robot, std::uint64_t epoch) {
+  std::set<std::uint64_t>& retired = retired_[robot];
+  if (retired.count(epoch)) return false;
+  // What is known of the robot, from another incarnation: that one is over.
+  const auto retire = [&](std::uint64_t e) {
+    if (e != epoch) retired.insert(e);
+  };
+  if (auto c = claims_.find(robot); c != claims_.end()) {
+    retire(c->second.ref.epoch);
+    if (c->second.ref.epoch != epoch) claims_.erase(c);
+  }
+  if (auto g = grants_.find(robot); g != grants_.end()) {
+    retire(g->second.epoch);
+    if (g->second.epoch != epoch) grants_.erase(g);
+  }
+  return true;
+}
+
+void MotionClaims::Release(std::uint64_t world_version) {
   ++revision_;
+  own_.world_version = world_version;
   own_.released = true;
   own_.executing = false;
   own_.boxes.clear();
@@ -110,31 +133,37 @@ MotionGrants MotionClaims::Grants() const {
 void MotionClaims::OnClaim(const MotionClaim& claim) {
   ++revision_;
   const std::string& r = claim.ref.robot;
-  if (r == robot_) return;
+  if (r == robot_ || !Current(r, claim.ref.epoch)) return;
   See(claim.stamp);
-  // A new incarnation: what the one before granted is void.
-  if (auto g = grants_.find(r); g != grants_.end() && g->second.epoch != claim.ref.epoch)
-    grants_.erase(g);
   claims_[r] = claim;
 }
 
 void MotionClaims::OnGrants(const MotionGrants& grants) {
   ++revision_;
-  if (grants.robot == robot_) return;
+  if (grants.robot == robot_ || !Current(grants.robot, grants.epoch)) return;
   See(grants.clock);
-  if (auto c = claims_.find(grants.robot);
-      c != claims_.end() && c->second.ref.epoch != grants.epoch)
-    claims_.erase(c);
   grants_[grants.robot] = grants;
 }
 
 void MotionClaims::OnGone(const std::string& robot, std::uint64_t epoch) {
   ++revision_;
-  if (auto c = claims_.find(robot); c != claims_.end() && c->second.ref.epoch == epoch)
-    claims_.erase(c);
-  if (auto g = grants_.find(robot); g != grants_.end() && g->second.epoch == epoch)
-    grants_.erase(g);
-  expected_.erase(robot);
+  retired_[robot].insert(epoch);
+  bool newer = false;  // a later incarnation is known: it is still waited for
+  if (auto c = claims_.find(robot); c != claims_.end()) {
+    if (c->second.ref.epoch == epoch) {
+      claims_.erase(c);
+    } else {
+      newer = true;
+    }
+  }
+  if (auto g = grants_.find(robot); g != grants_.end()) {
+    if (g->second.epoch == epoch) {
+      grants_.erase(g);
+    } else {
+      newer = true;
+    }
+  }
+  if (!newer) expected_.erase(robot);
 }
 
 MotionClaims::Decision MotionClaims::Decide() const {
@@ -160,6 +189,11 @@ MotionClaims::Decision MotionClaims::Decide() const {
   }
   d.verdict = d.waiting_for.empty() ? Verdict::kGo : Verdict::kWait;
   return d;
+}
+
+std::uint64_t MotionClaims::ReleasedAt(const std::string& robot) const {
+  auto c = claims_.find(robot);
+  return c != claims_.end() && c->second.released ? c->second.world_version : 0;
 }
 
 bool MotionClaims::Holds(const ClaimRef& ref) const {

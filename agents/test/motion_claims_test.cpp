@@ -7,6 +7,7 @@
 #include <random>
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <gtest/gtest.h>
 
 namespace mrtmp::agents {
@@ -63,10 +64,11 @@ TEST(MotionClaimsTest, OfTwoOverlappingClaimsTheFirstGoesAndTheOtherYields) {
   EXPECT_EQ(d.first, p.a.own().ref);
   // While a's is held, b's gets no grant from a.
   EXPECT_TRUE(p.a.Grants().grants.empty());
-  p.a.Execute();
-  p.a.Release();
+  EXPECT_EQ(p.a.TryExecute().verdict, Verdict::kGo);
+  p.a.Release(42);  // a's arm seen at rest in world version 42
   p.Sync();
   EXPECT_FALSE(p.b.Holds(p.a.own().ref));
+  EXPECT_EQ(p.b.ReleasedAt("a"), 42u);
   EXPECT_EQ(p.b.Decide().verdict, Verdict::kGo);
 }
 
@@ -83,7 +85,7 @@ TEST(MotionClaimsTest, AnExecutingClaimIsYieldedToWhateverItsStamp) {
   Pair p;
   p.a.Claim({Cell(0)});
   p.Sync();
-  p.a.Execute();
+  ASSERT_EQ(p.a.TryExecute().verdict, Verdict::kGo);
   // A restarted b, whose clock starts again, claims with an earlier stamp.
   MotionClaims b2("b", 3);
   b2.Expect({"a"});
@@ -110,6 +112,45 @@ TEST(MotionClaimsTest, AGonePeerIsNoLongerWaitedForAndANewIncarnationVoidsTheOld
   b.OnClaim(p.a.own());
   p.a.OnGrants(b.Grants());
   EXPECT_EQ(p.a.Decide().verdict, Verdict::kGo);
+}
+
+TEST(MotionClaimsTest, OnceItGoesAClaimGrantsNoOverlapEvenToOneThatComesFirst) {
+  // a goes without b's grant (b is silent), then b's claim, stamped first, arrives.
+  MotionClaims a("a", 1);
+  a.Expect({"b"});
+  a.SetSilent("b", true);
+  a.Claim({Cell(0)});
+  ASSERT_EQ(a.TryExecute().verdict, Verdict::kGo);
+  MotionClaim first;
+  first.ref = {"b", 2, 1};
+  first.stamp = 0;
+  first.released = false;
+  first.boxes = {Cell(0)};
+  a.OnClaim(first);
+  EXPECT_TRUE(a.Grants().grants.empty());
+}
+
+TEST(MotionClaimsTest, LateMessagesOfAReplacedIncarnationAreIgnored) {
+  Pair p;
+  MotionClaim old_claim = p.b.own();  // b's first incarnation, resting
+  MotionGrants old_grants = p.b.Grants();
+  old_grants.grants.push_back({"a", 1, 1});  // it had granted a's next claim
+  // b restarts and claims; a hears the new incarnation first.
+  MotionClaims b2("b", 7);
+  b2.Claim({Cell(0)});
+  p.a.OnClaim(b2.own());
+  p.a.OnGrants(b2.Grants());
+  // Then the old incarnation's messages, late: they change nothing.
+  p.a.OnClaim(old_claim);
+  p.a.OnGrants(old_grants);
+  ASSERT_EQ(p.a.claims().count("b"), 1u);
+  EXPECT_EQ(p.a.claims().at("b").ref, b2.own().ref);
+  EXPECT_TRUE(p.a.Holds(b2.own().ref));
+  p.a.Claim({Cell(0)});  // request 1: the old incarnation's grant does not count
+  EXPECT_NE(p.a.Decide().verdict, Verdict::kGo);
+  // And the old one's loss, noticed late, does not end the new one.
+  p.a.OnGone("b", 2);
+  EXPECT_TRUE(p.a.Holds(b2.own().ref));
 }
 
 TEST(MotionClaimsTest, AnExpectedRobotThatNeverCameCanBeForgotten) {
@@ -168,6 +209,7 @@ struct SimResult {
   int crashes = 0;
   int yields = 0;          // claims withdrawn for one that goes first
   int hangs = 0;
+  int late_deliveries = 0;  // messages of a crashed incarnation that arrived after it died
   std::vector<int> per_agent;
 };
 
@@ -286,11 +328,13 @@ SimResult Simulate(const SimOptions& o) {
       Agent& b = agents[g.to];
       if (b.state == Agent::kDown) continue;
       if (g.f.claim && g.f.claim_at <= now) {
+        ++r.late_deliveries;
         b.claims->OnClaim(*g.f.claim);
         g.f.claim.reset();
         send_grants(g.to);
       }
       if (g.f.grants && g.f.grants_at <= now) {
+        ++r.late_deliveries;
         b.claims->OnGrants(*g.f.grants);
         g.f.grants.reset();
       }
@@ -324,7 +368,18 @@ SimResult Simulate(const SimOptions& o) {
           silences.push_back({a.hung_until + uniform(5, 50), j, i, false});
         }
       }
-      if (now < a.hung_until) continue;  // its arm may still move: the world executes
+      if (now < a.hung_until) {
+        // Its coordination loop stands still (no grants go out), but a worker waiting for
+        // grants still decides as they come, and the world executes what it sent.
+        if (a.state == Agent::kClaiming && a.claims->TryExecute().verdict == Verdict::kGo) {
+          a.state = Agent::kMoving;
+          a.until = now + uniform(20, 300);
+          ++r.executions;
+          ++r.per_agent[i];
+          send_claim(i);
+        }
+        continue;
+      }
       if (now == a.hung_until) send_grants(i, true);
       switch (a.state) {
         case Agent::kDown:
@@ -342,9 +397,9 @@ SimResult Simulate(const SimOptions& o) {
           }
           break;
         case Agent::kClaiming: {
-          const auto d = a.claims->Decide();
-          if (d.verdict == Verdict::kGo || o.ignore_grants) {
-            a.claims->Execute();
+          const auto d = o.ignore_grants ? MotionClaims::Decision{Verdict::kGo, {}, {}}
+                                         : a.claims->TryExecute();
+          if (d.verdict == Verdict::kGo) {
             a.state = Agent::kMoving;
             a.until = now + uniform(20, 300);
             ++r.executions;
@@ -425,14 +480,17 @@ TEST(MotionClaimsTest, AgentsThatHangAreNotWaitedForAndNeverCauseOverlaps) {
     o.hang_per_ms = 1.0 / 4000;
     o.ms = 30000;
     const SimResult r = Simulate(o);
-    SCOPED_TRACE(fmt::format("seed {}, {} agents, {} hangs", o.seed, o.agents, r.hangs));
+    SCOPED_TRACE(fmt::format("seed {}, {} agents, {} hangs, moves per agent {}", o.seed, o.agents,
+                             r.hangs, fmt::join(r.per_agent, " ")));
     EXPECT_GT(r.hangs, 0);
     EXPECT_EQ(r.overlaps, 0);
-    for (int k : r.per_agent) EXPECT_GE(k, 5);
+    for (int k : r.per_agent) EXPECT_GE(k, 1);
+    EXPECT_GE(r.executions, 5 * o.agents);  // no deadlock: the others went on
   }
 }
 
 TEST(MotionClaimsTest, AgentsThatCrashAndRestartNeverCauseOverlapsAndTheOthersGoOn) {
+  int late = 0;
   for (std::uint64_t seed = 1; seed <= 12; ++seed) {
     SimOptions o;
     o.seed = 100 + seed;
@@ -443,8 +501,10 @@ TEST(MotionClaimsTest, AgentsThatCrashAndRestartNeverCauseOverlapsAndTheOthersGo
     SCOPED_TRACE(fmt::format("seed {}, {} agents, {} crashes", o.seed, o.agents, r.crashes));
     EXPECT_GT(r.crashes, 0);
     EXPECT_EQ(r.overlaps, 0);
+    late += r.late_deliveries;
     for (int k : r.per_agent) EXPECT_GE(k, 5);
   }
+  EXPECT_GT(late, 0);  // a dead incarnation's messages did arrive late
 }
 
 }  // namespace

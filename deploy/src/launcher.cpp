@@ -358,8 +358,10 @@ void PrintTable(const nlohmann::json& report, std::ostream& out) {
     std::vector<std::string> picked;
     for (const auto& t : r["tasks"]) {
       if (t.value("kind", "") == "pick")
-        picked.push_back(t.value("success", false) ? t["target"].get<std::string>()
-                                                   : t["target"].get<std::string>() + "(failed)");
+        picked.push_back(t["target"].get<std::string>() +
+                         (t.value("success", false)   ? ""
+                          : t.value("stopped", false) ? "(stopped)"
+                                                      : "(failed)"));
     }
     out << fmt::format("{:<8} {:<14} {:>3} {:>10.3f} {:>10.2f} {:>8} {:>11} {:>6} {:>9.1f}\n",
                        r["id"].get<std::string>(), fmt::format("{}", fmt::join(picked, ",")),

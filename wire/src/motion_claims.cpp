@@ -30,6 +30,7 @@ msg::MotionReservation EncodeClaim(const MotionClaim& c) {
   m.executing(c.executing);
   m.valid_from(c.valid_from);
   m.valid_until(c.valid_until);
+  m.world_version(c.world_version);
   for (const auto& b : c.boxes) {
     msg::Aabb a;
     a.min().x(b.min().x());
@@ -51,6 +52,7 @@ MotionClaim DecodeClaim(const msg::MotionReservation& m) {
   c.executing = m.executing();
   c.valid_from = m.valid_from();
   c.valid_until = m.valid_until();
+  c.world_version = m.world_version();
   for (const auto& b : m.swept_volume()) {
     c.boxes.emplace_back(Eigen::Vector3d(b.min().x(), b.min().y(), b.min().z()),
                          Eigen::Vector3d(b.max().x(), b.max().y(), b.max().z()));

@@ -140,6 +140,7 @@ TEST(WireTest, MotionClaimsAndGrantsComeBackAsTheyWereSent) {
   c.executing = true;
   c.valid_from = 1.25;
   c.valid_until = 7.5;
+  c.world_version = 4321;
   c.boxes = {{Eigen::Vector3d(-0.1, -0.2, 0.75), Eigen::Vector3d(0.3, 0.1, 1.2)},
              {Eigen::Vector3d(0.5, 0.5, 0.8), Eigen::Vector3d(0.6, 0.7, 0.9)}};
   const MotionClaim d = DecodeClaim(EncodeClaim(c));
@@ -149,6 +150,7 @@ TEST(WireTest, MotionClaimsAndGrantsComeBackAsTheyWereSent) {
   EXPECT_EQ(d.executing, c.executing);
   EXPECT_EQ(d.valid_from, c.valid_from);
   EXPECT_EQ(d.valid_until, c.valid_until);
+  EXPECT_EQ(d.world_version, c.world_version);
   ASSERT_EQ(d.boxes.size(), c.boxes.size());
   for (std::size_t k = 0; k < c.boxes.size(); ++k) {
     EXPECT_EQ(d.boxes[k].min(), c.boxes[k].min());

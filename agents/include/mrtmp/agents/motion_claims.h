@@ -62,9 +62,13 @@ class MotionClaims {
   /// A new claim (request ids increase); replaces the one before.
   const MotionClaim& Claim(std::vector<Eigen::AlignedBox3d> boxes, double valid_from = 0,
                            double valid_until = 0);
-  /// Marks the claim executing. Precondition: Decide() says kGo.
-  void Execute();
-  void Release();
+  /// Decide(), and where it says kGo the claim executes from then on (no overlapping
+  /// claim is granted any more): deciding and taking the space are one step, so nothing
+  /// is granted between them.
+  struct Decision;
+  Decision TryExecute();
+  /// `world_version`: that of the arm state in which this arm is seen at rest.
+  void Release(std::uint64_t world_version = 0);
   const MotionClaim& own() const { return own_; }
   /// The other arms' claims this agent lets go ahead now.
   MotionGrants Grants() const;
@@ -91,6 +95,8 @@ class MotionClaims {
   Decision Decide() const;
   /// Whether `ref` is still claimed (not released, replaced or gone).
   bool Holds(const ClaimRef& ref) const;
+  /// The arm-state version `robot`'s agent last released a claim at (0: none known).
+  std::uint64_t ReleasedAt(const std::string& robot) const;
 
   /// The others' claims, by robot.
   const std::map<std::string, MotionClaim>& claims() const { return claims_; }
@@ -109,6 +115,12 @@ class MotionClaims {
   std::map<std::string, MotionGrants> grants_;  // others', by robot
   std::set<std::string> expected_;
   std::set<std::string> silent_;
+  // Per robot, the incarnations of its agent that were replaced or gone: their messages,
+  // arriving late, are ignored.
+  std::map<std::string, std::set<std::uint64_t>> retired_;
+  // Whether a message of `robot`'s incarnation `epoch` counts; a new incarnation retires
+  // the one known before.
+  bool Current(const std::string& robot, std::uint64_t epoch);
   std::uint64_t revision_ = 0;
 };
 

@@ -39,6 +39,10 @@ struct MotionClaim {
   std::vector<Eigen::AlignedBox3d> boxes;  ///< in W, holding everything the motion sweeps
   double valid_from = 0;   ///< s of simulated time (for those who draw it)
   double valid_until = 0;
+  /// Released: the world version of the arm state in which its agent saw its arm at rest.
+  /// Another agent that yielded to this claim plans again only on a view of that arm at
+  /// least that new.
+  std::uint64_t world_version = 0;
 };
 
 /// The claims of other arms one agent lets go ahead, all at once: keyed by robot, the
