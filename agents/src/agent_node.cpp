@@ -222,6 +222,13 @@ void AgentNode::OpenCellReaders(const CellReads& reads) {
       },
       nullptr, nullptr, reads.states);
   const dds::ReaderChecks from_agents{msg::SCHEMA_VERSION, {msg::ROLE_AGENT}};
+  // Another agent's claims or grants writer is gone (after the lease): its arm stands still
+  // where it stopped, an obstacle planned around like any resting arm.
+  const auto gone = [this](const std::string& robot, std::uint64_t epoch) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    claims_->OnGone(robot, epoch);
+    cv_.notify_all();
+  };
   reservation_reader_ = std::make_unique<dds::Reader<msg::MotionReservationPubSubType>>(
       *participant_, topic::MOTION_RESERVATION, from_agents,
       [this](const msg::MotionReservation& r, const auto&) {
@@ -230,12 +237,8 @@ void AgentNode::OpenCellReaders(const CellReads& reads) {
         claims_->OnClaim(wire::DecodeClaim(r));
         cv_.notify_all();
       },
-      [this](const msg::MotionReservation& last, bool) {
-        // Its agent is gone (after the lease): its arm stands still where it stopped, an
-        // obstacle planned around like any resting arm.
-        std::lock_guard<std::mutex> lock(mutex_);
-        claims_->OnGone(last.robot_id().to_string(), last.agent_epoch());
-        cv_.notify_all();
+      [gone](const msg::MotionReservation& last, bool) {
+        gone(last.robot_id().to_string(), last.agent_epoch());
       },
       [](const msg::MotionReservation& r) -> std::string {
         // Only r's agent may speak for r: otherwise its writer's end would end r's claim.
@@ -251,10 +254,8 @@ void AgentNode::OpenCellReaders(const CellReads& reads) {
         claims_->OnGrants(wire::DecodeGrants(g));
         cv_.notify_all();
       },
-      [this](const msg::MotionGrants& last, bool) {
-        std::lock_guard<std::mutex> lock(mutex_);
-        claims_->OnGone(last.robot_id().to_string(), last.agent_epoch());
-        cv_.notify_all();
+      [gone](const msg::MotionGrants& last, bool) {
+        gone(last.robot_id().to_string(), last.agent_epoch());
       },
       [](const msg::MotionGrants& g) { return wire::CheckOwnRobot(g); }, reads.claims);
   peer_status_reader_ = std::make_unique<dds::Reader<msg::AgentStatusPubSubType>>(

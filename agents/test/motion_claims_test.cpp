@@ -221,7 +221,7 @@ SimResult Simulate(const SimOptions& o) {
     std::string id;
     std::uint64_t epoch = 0;
     std::unique_ptr<MotionClaims> claims;
-    enum { kIdle, kClaiming, kMoving, kYielding, kDown } state = kIdle;
+    enum State { kIdle, kClaiming, kMoving, kYielding, kDown } state = kIdle;
     int until = 0;  // ms: end of the motion, of the wait, of the downtime
     int hung_until = 0;
     ClaimRef first;
@@ -294,6 +294,13 @@ SimResult Simulate(const SimOptions& o) {
       f.grants = agents[from].published;
       f.grants_at = std::max(f.grants_at, now + delay());
     }
+  };
+  // Withdraws or ends agent i's claim and says so; the agent goes on as `next`.
+  const auto release = [&](int i, Agent::State next) {
+    agents[i].claims->Release();
+    agents[i].state = next;
+    send_claim(i);
+    send_grants(i);
   };
   for (int i = 0; i < n; ++i) start(i);
   SimResult r;
@@ -408,28 +415,17 @@ SimResult Simulate(const SimOptions& o) {
             send_grants(i);
           } else if (d.verdict == Verdict::kYield) {
             ++r.yields;
-            a.claims->Release();
             a.first = d.first;
-            a.state = Agent::kYielding;
             a.until = now + 10000;
-            send_claim(i);
-            send_grants(i);
+            release(i, Agent::kYielding);
           } else if (now >= a.until) {
             ++r.timeouts;
-            a.claims->Release();
-            a.state = Agent::kIdle;
-            send_claim(i);
-            send_grants(i);
+            release(i, Agent::kIdle);
           }
           break;
         }
         case Agent::kMoving:
-          if (now >= a.until) {
-            a.claims->Release();
-            a.state = Agent::kIdle;
-            send_claim(i);
-            send_grants(i);
-          }
+          if (now >= a.until) release(i, Agent::kIdle);
           break;
         case Agent::kYielding:
           if (!a.claims->Holds(a.first) || now >= a.until) a.state = Agent::kIdle;
