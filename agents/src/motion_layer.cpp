@@ -312,8 +312,8 @@ QueryResult MotionLayer::Cached(const std::string& key, const std::function<Quer
   return r;
 }
 
-std::vector<std::string> MotionLayer::GraspBlockers(const WorldSnapshot& world,
-                                                    const std::string& object) {
+GraspObstruction MotionLayer::GraspBlockers(const WorldSnapshot& world,
+                                            const std::string& object) {
   // At the fine padding a pick may fall back to: what must move, not what might be close.
   const PaddingOverride at_fine(options_.padding, options_.fine_padding > 0
                                                    ? std::min(options_.padding, options_.fine_padding)
@@ -373,8 +373,8 @@ QueryResult MotionLayer::PlanPlace(const WorldSnapshot& world, const std::string
       "place", key, [&] { return PlanPlaceUncached(world, object, X_TO, start, may_set_aside); });
 }
 
-std::vector<std::string> MotionLayer::GraspBlockersUncached(const WorldSnapshot& world,
-                                                            const std::string& object) {
+GraspObstruction MotionLayer::GraspBlockersUncached(const WorldSnapshot& world,
+                                                    const std::string& object) {
   const Impl& m = *impl_;
   const SceneObject* o = world.scene.FindObject(object);
   if (!o) return {};
@@ -388,6 +388,7 @@ std::vector<std::string> MotionLayer::GraspBlockersUncached(const WorldSnapshot&
   // Per reachable angle, the objects in the way. Each object ranks by the smallest set it
   // belongs to: removing the members of a small set frees that grasp soonest.
   std::map<std::string, std::size_t> rank;
+  std::set<std::string> unmovable;
   bool free = false;
   std::optional<MotionPlanner> line;  // straight approaches against the statics
   // One hand orientation per side angle is enough to know what is in the way there: the
@@ -416,13 +417,33 @@ std::vector<std::string> MotionLayer::GraspBlockersUncached(const WorldSnapshot&
       const auto pre = ik.Solve(X_BW * g->X_WPre, at, {}, accept);
       if (pre.status != motion::IkStatus::kSolved) return true;
       std::set<std::string> touched;
+      std::set<std::string> fixed;  // objects touched that no one may move
       const auto touches = [&](const Eigen::VectorXd& q) {
         for (const auto& c : all->Collisions(q)) {
-          if (movable(c.b)) touched.insert(c.b);
-          if (movable(c.a)) touched.insert(c.a);
+          for (const std::string* id : {&c.a, &c.b}) {
+            if (movable(*id)) {
+              touched.insert(*id);
+            } else if (world.scene.FindObject(*id)) {
+              fixed.insert(*id);
+            }
+          }
         }
       };
+      const auto blocked_for_good = [&] {
+        for (const auto& id : fixed) {
+          auto it = world.status.find(id);
+          unmovable.insert(fmt::format(
+              "{} ({})", id, it == world.status.end() ? "?" : ObjectStatusName(it->second)));
+        }
+        return !fixed.empty();
+      };
       for (int k = 0; k <= 4; ++k) touches(pre.q + (at - pre.q) * (k / 4.0));
+      if (blocked_for_good()) {
+        spdlog::debug("blockers of {}, {} grasp at {:.2f} rad: a branch touches [{}], which "
+                      "may not be moved", object, motion::GraspFamilyName(g->family), angle,
+                      fmt::join(fixed, ", "));
+        return true;
+      }
       if (touched.empty()) {
         // Free at those states: the approach as a pick makes it, a straight line, must be
         // free too. Blocked by the arm itself or the statics, this branch is of no use;
@@ -431,6 +452,7 @@ std::vector<std::string> MotionLayer::GraspBlockersUncached(const WorldSnapshot&
         const PlanResult approach = line->PlanLinear(pre.q, X_BW * g->X_WG);
         if (approach.status != PlanStatus::kSolved) return true;
         for (const auto& q : approach.path) touches(q);
+        if (blocked_for_good()) return true;
       }
       if (!in_way_at_best || touched.size() < in_way_at_best->size()) in_way_at_best = touched;
       return !touched.empty();  // a free branch: nothing is in this angle's way
@@ -450,8 +472,10 @@ std::vector<std::string> MotionLayer::GraspBlockersUncached(const WorldSnapshot&
       if (!fresh) it->second = std::min(it->second, in_way.size());
     }
   }
-  if (free) return {};
-  std::vector<std::string> out;
+  GraspObstruction result;
+  result.unmovable.assign(unmovable.begin(), unmovable.end());
+  if (free) return result;
+  std::vector<std::string>& out = result.movable;
   for (const auto& [id, r] : rank) out.push_back(id);
   // Smallest sets first, then nearest the robot (those it can reach).
   const Eigen::Vector2d base = self_.X_WB.translation().head<2>();
@@ -462,7 +486,7 @@ std::vector<std::string> MotionLayer::GraspBlockersUncached(const WorldSnapshot&
     if (rank[a] != rank[b]) return rank[a] < rank[b];
     return dist(a) != dist(b) ? dist(a) < dist(b) : a < b;
   });
-  return out;
+  return result;
 }
 
 

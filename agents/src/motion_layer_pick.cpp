@@ -219,7 +219,8 @@ QueryResult MotionLayer::PlanPickUncached(const WorldSnapshot& world, const std:
   }
   r.planning_s = SecondsSince(t0);
   // Is it out of reach, or is something in the way?
-  r.blockers = GraspBlockers(world, object);
+  const GraspObstruction obstruction = GraspBlockers(world, object);
+  r.blockers = obstruction.movable;
   if (!r.blockers.empty()) {
     r.status = QueryStatus::kBlocked;
     r.detail = fmt::format("every grasp of {} touches other objects ({})", object, last);
@@ -227,6 +228,11 @@ QueryResult MotionLayer::PlanPickUncached(const WorldSnapshot& world, const std:
     return r;
   }
   if (!any_reachable) last = (grasps.empty() ? "no grasp: " : "no grasp is reachable: ") + last;
+  if (!obstruction.unmovable.empty()) {
+    // Reached without the objects, blocked by ones no one may move: say which.
+    last += fmt::format("; grasps the arm reaches touch objects that may not be moved: {}",
+                        fmt::join(obstruction.unmovable, ", "));
+  }
   r.status = QueryStatus::kInfeasible;
   r.detail = last;
   return r;

@@ -228,7 +228,7 @@ TaskOutcome TaskRunner::RunTask(const Task& task, const Progress& progress, Unti
       // Never another robot's share, nor what was moved as often as allowed. After graphs
       // in which nothing was feasible the walk looks wider: more looked into and offered.
       const ClearingWalk walk = ClearingCandidates(
-          task.target, [&](const std::string& id) { return motion_.GraspBlockers(w, id); },
+          task.target, [&](const std::string& id) { return motion_.GraspBlockers(w, id).movable; },
           [&](const std::string& id) {
             return !leave.count(id) && moves(id) < options_.max_moves_per_object;
           },
@@ -387,7 +387,7 @@ TaskOutcome TaskRunner::RunTask(const Task& task, const Progress& progress, Unti
       if (exhausted) {
         const std::string what =
             last_candidates.empty()
-                ? fmt::format("nothing blocks {}", task.target)
+                ? fmt::format("no object on the table blocks {}", task.target)
                 : fmt::format("none of the {} objects that block {}, directly or through "
                               "others, can be moved ([{}])",
                               last_candidates.size(), task.target,

@@ -90,6 +90,32 @@ TEST(FeasibilityOracleTest, ATargetWithNowhereToGoIsInfeasible) {
   EXPECT_EQ(v.reason.rfind("place: ", 0), 0u) << v.reason;
 }
 
+// Objects set down in a safe region stay there: a grasp they block is blocked for good.
+// Such a grasp is not free (the clearing walk would otherwise stop at a target that
+// nothing on the table blocks), and the pick names the objects and why they stay.
+TEST(MotionLayerTest, AGraspBlockedOnlyByObjectsThatMayNotBeMovedNamesThem) {
+  const Scene scene = Ringed();
+  const SceneRobot& r1 = *scene.FindRobot("r1");
+  const std::string urdf = r1.description_path.string();
+  auto model = std::make_shared<const RobotModel>(LoadRobotDescription(urdf));
+  MotionLayer layer(model, r1, ArmDynamicLimits(*model, urdf));
+  WorldSnapshot w = AsItIs(scene);
+  const GraspObstruction on_table = layer.GraspBlockers(w, "t");
+  EXPECT_FALSE(on_table.movable.empty());
+  EXPECT_TRUE(on_table.unmovable.empty());
+  for (const auto& o : scene.objects)
+    if (o.id != "t") w.status[o.id] = ObjectStatus::kInSafeRegion;
+  const GraspObstruction aside = layer.GraspBlockers(w, "t");
+  EXPECT_TRUE(aside.movable.empty());
+  ASSERT_FALSE(aside.unmovable.empty());
+  EXPECT_EQ(aside.unmovable[0].rfind("ring", 0), 0u) << aside.unmovable[0];
+  EXPECT_NE(aside.unmovable[0].find("(in_safe_region)"), std::string::npos);
+  const QueryResult pick = layer.PlanPick(w, "t");
+  EXPECT_EQ(pick.status, QueryStatus::kInfeasible);
+  EXPECT_NE(pick.detail.find("touch objects that may not be moved: ring"), std::string::npos)
+      << pick.detail;
+}
+
 // The motion layer's query cache: an identical query against an unchanged world is
 // answered without planning, with the same answer; a world changed by more than the
 // quantisation (0.1 mm) is planned anew.

@@ -139,6 +139,16 @@ struct QueryResult {
   bool timed_out = false;
 };
 
+/// What stands in the way of grasping an object (MotionLayer::GraspBlockers).
+struct GraspObstruction {
+  /// Objects on the table whose removal frees a grasp, those of the smallest sets
+  /// first, then nearest the robot. Empty when some grasp is free, or none is reachable.
+  std::vector<std::string> movable;
+  /// Objects that may not be moved (in a safe region, held, fallen) touched on a
+  /// branch the arm reaches, each as "id (status)", sorted.
+  std::vector<std::string> unmovable;
+};
+
 /// One arm's geometric queries. Not thread-safe (planners are not).
 ///
 /// A query that finds nothing at `padding` is asked again at `fine_padding`.
@@ -178,8 +188,11 @@ class MotionLayer {
   /// where that touches nothing, along the straight approach, which must be free of the
   /// arm itself and the statics); the smallest set over the branches. Judged at the fine
   /// padding. Every such object, those of the smallest sets first, then nearest the
-  /// robot. Empty when some grasp is free, or none is reachable.
-  std::vector<std::string> GraspBlockers(const WorldSnapshot& world, const std::string& object);
+  /// robot (`movable`): empty when some grasp is free, or none is reachable. A branch
+  /// that touches an object no one may move (in a safe region, held, fallen) is of no
+  /// use whatever moves; those objects go to `unmovable`, so that a grasp the arm reaches
+  /// and only they block is named as such.
+  GraspObstruction GraspBlockers(const WorldSnapshot& world, const std::string& object);
 
   /// Axis-aligned boxes (W) that together hold everything the arm (and what it holds)
   /// sweeps through during `motion`, grown by `margin`: one box per stretch of about
@@ -210,8 +223,7 @@ class MotionLayer {
                                 bool may_set_aside);
   QueryResult PlanHomeUncached(const WorldSnapshot& world,
                                const std::optional<Eigen::VectorXd>& start);
-  std::vector<std::string> GraspBlockersUncached(const WorldSnapshot& world,
-                                                 const std::string& object);
+  GraspObstruction GraspBlockersUncached(const WorldSnapshot& world, const std::string& object);
   // `plan` at the normal padding, and where that finds nothing at the fine one; each
   // answer cached under `kind`, the padding and `key`.
   QueryResult NormalThenFine(const std::string& kind, const std::string& key,
@@ -222,7 +234,7 @@ class MotionLayer {
   struct Impl;
   std::unique_ptr<Impl> impl_;
   std::map<std::string, QueryResult> cache_;
-  std::map<std::string, std::vector<std::string>> blockers_cache_;
+  std::map<std::string, GraspObstruction> blockers_cache_;
   int cache_hits_ = 0;
   std::shared_ptr<const RobotModel> model_;
   SceneRobot self_;
