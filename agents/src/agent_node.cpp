@@ -10,6 +10,7 @@
 #include <fmt/ranges.h>
 
 #include "mrtmp/agents/feasibility_oracle.h"
+#include "mrtmp/wire/assignment.h"
 #include "mrtmp/wire/convert.h"
 #include "mrtmp/wire/execution.h"
 #include "mrtmp/wire/motion_claims.h"
@@ -24,9 +25,6 @@ namespace mrtmp::agents {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-// An agent's status comes every second: one silent this long makes no progress.
-constexpr auto kSilentAfter = std::chrono::seconds(5);
 
 // Fault injection: SIGUSR1 makes the agent hang, SIGUSR2 lets it go on, WorkerHangSignal()
 // hangs only the worker thread (see WaitWhileHung).
@@ -73,27 +71,30 @@ std::string ObjectValidation(const msg::ObjectState& o) {
   return why.empty() ? wire::CheckPose(o.pose()) : why;
 }
 
-const char* ActivityName(msg::AgentActivity a) {
+msg::AgentActivity ToMsg(AgentActivity a) {
   switch (a) {
-    case msg::AGENT_STARTING:
-      return "starting";
-    case msg::AGENT_WAITING:
-      return "waiting";
-    case msg::AGENT_READY:
-      return "ready";
-    case msg::AGENT_BIDDING:
-      return "bidding";
-    case msg::AGENT_PLANNING:
-      return "planning";
-    case msg::AGENT_EXECUTING:
-      return "executing";
-    case msg::AGENT_FAILED:
-      return "failed";
-    case msg::AGENT_STOPPING:
-      return "stopping";
+    case AgentActivity::kStarting:
+      return msg::AGENT_STARTING;
+    case AgentActivity::kWaiting:
+      return msg::AGENT_WAITING;
+    case AgentActivity::kReady:
+      return msg::AGENT_READY;
+    case AgentActivity::kBidding:
+      return msg::AGENT_BIDDING;
+    case AgentActivity::kPlanning:
+      return msg::AGENT_PLANNING;
+    case AgentActivity::kExecuting:
+      return msg::AGENT_EXECUTING;
+    case AgentActivity::kFailed:
+      return msg::AGENT_FAILED;
+    case AgentActivity::kStopping:
+      return msg::AGENT_STOPPING;
   }
-  return "unknown";
+  return msg::AGENT_FAILED;
 }
+
+// The coordinator's clock: seconds on the steady clock.
+double Now() { return std::chrono::duration<double>(Clock::now().time_since_epoch()).count(); }
 
 }  // namespace
 
@@ -102,13 +103,16 @@ AgentNode::AgentNode(const CommonOptions& common, const AgentOptions& options)
       options_(options),
       robot_id_(common.instance),
       started_at_(NowIso8601()),
-      trace_(common.trace_path, common.instance),
-      view_(common.instance) {
+      trace_(common.trace_path, common.instance) {
   // A bad domain file is bad configuration: refused before anything starts.
   domain_ = task::Domain::Load(ResolveDataUri(options.task_domain, std::filesystem::current_path()),
                                KnownActions());
   identity_ = {msg::SCHEMA_VERSION, msg::ROLE_AGENT, robot_id_, RandomIncarnation()};
-  claims_.emplace(robot_id_, identity_.incarnation);
+  AgentCoordinator::Options co;
+  co.wait = options.wait;
+  co.silent_after = 5.0;  // an agent's status comes every second
+  co.where = fmt::format(" on domain {}", common.domain_id);
+  coord_.emplace(robot_id_, identity_.incarnation, co);
   participant_ = std::make_unique<dds::Participant>(dds::ParticipantOptionsFor(
       common, "mrtmp-agent " + robot_id_, dds::SecurityIdentity("agent", robot_id_)));
   status_writer_ = std::make_unique<dds::Writer<msg::AgentStatusPubSubType>>(
@@ -122,46 +126,41 @@ AgentNode::AgentNode(const CommonOptions& common, const AgentOptions& options)
       *participant_, topic::WORLD_STATUS, from_world,
       [this](const msg::WorldStatus& w, const auto&) {
         std::lock_guard<std::mutex> lock(mutex_);
-        ++world_status_samples_;
-        world_version_ = std::max(world_version_, w.world_version());
-        view_.set_sim_time(w.sim_time());
-        if (!world_alive_ && world_seen_) spdlog::info("the world is back");
-        world_alive_ = world_seen_ = true;
+        coord_->OnWorldStatus(w.world_version(), w.sim_time());
         cv_.notify_all();
       },
       [this](const msg::WorldStatus&, bool) {
         std::lock_guard<std::mutex> lock(mutex_);
-        if (run_finished_) return;
-        world_alive_ = false;
-        spdlog::warn("the world is gone; execution pauses until it is back");
+        coord_->OnWorldLost();
         cv_.notify_all();
       });
   run_reader_ = std::make_unique<dds::Reader<msg::RunStatusPubSubType>>(
       *participant_, topic::RUN_STATUS, from_allocator,
       [this](const msg::RunStatus& s, const auto&) {
         std::lock_guard<std::mutex> lock(mutex_);
-        if (!allocator_alive_) spdlog::info("the allocator is here");
-        allocator_seen_ = true;
-        allocator_alive_ = true;
-        if (s.state() == msg::RUN_FINISHED && !run_finished_) {
-          run_finished_ = true;
-          run_outcome_ = {{"success", s.success()}, {"summary", s.summary()}};
-          ++revision_;
-        }
+        coord_->OnRunStatus(s.state() == msg::RUN_FINISHED, s.success(), s.summary().to_string());
       },
       [this](const msg::RunStatus&, bool) {
         std::lock_guard<std::mutex> lock(mutex_);
-        if (run_finished_) return;
-        allocator_alive_ = false;
-        allocator_lost_at_ = Clock::now();
-        spdlog::warn("the allocator is gone; waiting {} s for it to come back", options_.wait);
+        coord_->OnAllocatorLost(Now());
       });
   announce_reader_ = std::make_unique<dds::Reader<msg::TargetAnnouncementPubSubType>>(
       *participant_, topic::ALLOC_ANNOUNCE, from_allocator,
-      [this](const msg::TargetAnnouncement& a, const auto&) { OnAnnouncement(a); });
+      [this](const msg::TargetAnnouncement& a, const auto&) {
+        std::vector<std::string> targets, robots;
+        for (const auto& t : a.target_ids()) targets.push_back(t.to_string());
+        for (const auto& r : a.robot_ids()) robots.push_back(r.to_string());
+        std::lock_guard<std::mutex> lock(mutex_);
+        coord_->OnAnnouncement(a.header().incarnation(), a.round_id(), targets, robots);
+      });
   assignment_reader_ = std::make_unique<dds::Reader<msg::AssignmentSetPubSubType>>(
       *participant_, topic::ALLOC_ASSIGNMENT, from_allocator,
-      [this](const msg::AssignmentSet& a, const auto&) { OnAssignment(a); });
+      [this](const msg::AssignmentSet& a, const auto&) {
+        AssignmentSet set = wire::DecodeAssignment(a);
+        std::lock_guard<std::mutex> lock(mutex_);
+        coord_->OnAssignment(a.header().incarnation(), set);
+        cv_.notify_all();
+      });
   bid_writer_ =
       std::make_unique<dds::Writer<msg::BidPubSubType>>(*participant_, topic::ALLOC_BID, identity_);
   ack_writer_ = std::make_unique<dds::Writer<msg::AssignmentAckPubSubType>>(
@@ -198,9 +197,7 @@ void AgentNode::OpenCellReaders(const CellReads& reads) {
         v.held_by = o.held_by().to_string();
         v.version = o.world_version();
         std::lock_guard<std::mutex> lock(mutex_);
-        view_.UpdateObject(std::move(v));
-        world_version_ = std::max(world_version_, o.world_version());
-        ++revision_;
+        coord_->OnObject(std::move(v));
         cv_.notify_all();
       },
       nullptr, ObjectValidation, reads.states);
@@ -214,10 +211,7 @@ void AgentNode::OpenCellReaders(const CellReads& reads) {
         arm.held_object = r.held_object().to_string();
         arm.version = r.world_version();
         std::lock_guard<std::mutex> lock(mutex_);
-        ++arm_samples_[r.robot_id().to_string()];
-        view_.UpdateArm(r.robot_id().to_string(), std::move(arm));
-        view_.set_sim_time(r.sim_time());
-        ++revision_;
+        coord_->OnArm(r.robot_id().to_string(), std::move(arm), r.sim_time());
         cv_.notify_all();
       },
       nullptr, nullptr, reads.states);
@@ -226,7 +220,7 @@ void AgentNode::OpenCellReaders(const CellReads& reads) {
   // where it stopped, an obstacle planned around like any resting arm.
   const auto gone = [this](const std::string& robot, std::uint64_t epoch) {
     std::lock_guard<std::mutex> lock(mutex_);
-    claims_->OnGone(robot, epoch);
+    coord_->claims().OnGone(robot, epoch);
     cv_.notify_all();
   };
   reservation_reader_ = std::make_unique<dds::Reader<msg::MotionReservationPubSubType>>(
@@ -234,7 +228,7 @@ void AgentNode::OpenCellReaders(const CellReads& reads) {
       [this](const msg::MotionReservation& r, const auto&) {
         if (r.robot_id() == robot_id_) return;  // its own (the validator checked the sender)
         std::lock_guard<std::mutex> lock(mutex_);
-        claims_->OnClaim(wire::DecodeClaim(r));
+        coord_->claims().OnClaim(wire::DecodeClaim(r));
         cv_.notify_all();
       },
       [gone](const msg::MotionReservation& last, bool) {
@@ -251,7 +245,7 @@ void AgentNode::OpenCellReaders(const CellReads& reads) {
       [this](const msg::MotionGrants& g, const auto&) {
         if (g.robot_id() == robot_id_) return;
         std::lock_guard<std::mutex> lock(mutex_);
-        claims_->OnGrants(wire::DecodeGrants(g));
+        coord_->claims().OnGrants(wire::DecodeGrants(g));
         cv_.notify_all();
       },
       [gone](const msg::MotionGrants& last, bool) {
@@ -263,7 +257,7 @@ void AgentNode::OpenCellReaders(const CellReads& reads) {
       [this](const msg::AgentStatus& a, const auto&) {
         if (a.robot_id() == robot_id_) return;
         std::lock_guard<std::mutex> lock(mutex_);
-        heartbeats_[a.robot_id().to_string()] = Clock::now();
+        coord_->OnPeerStatus(a.robot_id().to_string(), Now());
       },
       nullptr, [](const msg::AgentStatus& a) { return wire::CheckOwnRobot(a); }, reads.claims);
   if (!reads.claims.empty()) {
@@ -279,88 +273,22 @@ void AgentNode::OpenCellReaders(const CellReads& reads) {
   }
 }
 
-void AgentNode::OnAssignment(const msg::AssignmentSet& a) {
-  std::lock_guard<std::mutex> lock(mutex_);
-  NoteAllocator(a.header().incarnation());
-  if (a.allocation_epoch() <= allocation_epoch_) return;
-  allocation_epoch_ = a.allocation_epoch();
-  std::vector<std::pair<std::uint32_t, std::string>> mine;
-  nlohmann::json items = nlohmann::json::array();
-  for (const auto& i : a.items()) {
-    if (i.robot_id() != robot_id_) continue;
-    // The queue holds the targets this robot picks; clearing for another robot's pick is
-    // listed with its objects.
-    if (i.kind() == msg::ASSIGN_PICK_TARGET) mine.push_back({i.order(), i.target_id().to_string()});
-    std::vector<std::string> objects;
-    for (const auto& o : i.objects()) objects.push_back(o.to_string());
-    items.push_back({{"target", i.target_id().to_string()},
-                     {"order", i.order()},
-                     {"utility", i.utility()},
-                     {"objects", objects}});
-  }
-  std::sort(mine.begin(), mine.end());
-  queue_.clear();
-  for (const auto& [order, target] : mine) queue_.push_back(target);
-  // The tasks in queue order: picks, with the blockers other robots clear left to them,
-  // and clearing for another robot's pick.
-  std::vector<std::pair<std::uint32_t, AllocatedTask>> tasks;
-  for (const auto& i : a.items()) {
-    if (i.robot_id() != robot_id_) continue;
-    AllocatedTask allocated;
-    // An item from before items carried their own epoch: the set's.
-    allocated.epoch = i.allocation_epoch() != 0 ? i.allocation_epoch() : a.allocation_epoch();
-    Task& t = allocated.task;
-    t.target = i.target_id().to_string();
-    if (i.kind() == msg::ASSIGN_CLEAR_OBSTACLES) {
-      t.kind = Task::Kind::kClear;
-      for (const auto& o : i.objects()) t.objects.push_back(o.to_string());
-    } else {
-      for (const auto& j : a.items()) {
-        if (j.robot_id() == robot_id_ || j.target_id() != i.target_id() ||
-            j.kind() != msg::ASSIGN_CLEAR_OBSTACLES)
-          continue;
-        for (const auto& o : j.objects()) t.leave.insert(o.to_string());
-      }
-    }
-    tasks.push_back({i.order(), std::move(allocated)});
-  }
-  std::stable_sort(tasks.begin(), tasks.end(),
-                   [](const auto& x, const auto& y) { return x.first < y.first; });
-  std::vector<AllocatedTask> share;
-  for (auto& [order, t] : tasks) share.push_back(std::move(t));
-  book_.Assign(std::move(share));
-  cv_.notify_all();
-  assignment_ = {{"round", a.round_id()},
-                 {"epoch", a.allocation_epoch()},
-                 {"mode", a.mode().to_string()},
-                 {"items", items}};
-  spdlog::info("allocation {}: {}", a.allocation_epoch(),
-               queue_.empty() ? std::string("nothing for this robot")
-                              : fmt::format("targets {}", fmt::join(queue_, ", ")));
-  ack_pending_ = true;
-  ++revision_;
-}
-
 void AgentNode::Bid(std::uint64_t round, const std::vector<std::string>& targets,
                     const StopSignal& stop) {
   Scene scene;
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    scene = view_.AssembledScene();
-    // Only what stands on the table can be in the way: not what an arm holds, what sits in
-    // a safe region or what has fallen.
-    std::erase_if(scene.objects, [&](const SceneObject& o) {
-      const ObjectView* v = view_.FindObject(o.id);
-      return v && v->status != ObjectStatus::kOnTable;
-    });
-    bidding_over_ = activity_;
-    activity_ = msg::AGENT_BIDDING;
-    ++revision_;
-  }
   std::optional<RobotDescription> description;
   {
     std::lock_guard<std::mutex> lock(mutex_);
-    description = description_;
+    const WorldView& view = coord_->view();
+    scene = view.AssembledScene();
+    // Only what stands on the table can be in the way: not what an arm holds, what sits in
+    // a safe region or what has fallen.
+    std::erase_if(scene.objects, [&](const SceneObject& o) {
+      const ObjectView* v = view.FindObject(o.id);
+      return v && v->status != ObjectStatus::kOnTable;
+    });
+    coord_->BiddingStarted();
+    description = coord_->description();
   }
   const SceneRobot* robot = scene.FindRobot(robot_id_);
   if (!selector_ && robot && description) {
@@ -374,7 +302,7 @@ void AgentNode::Bid(std::uint64_t round, const std::vector<std::string>& targets
     std::optional<msg::AgentStatus> status;
     {
       std::lock_guard<std::mutex> lock(mutex_);
-      if (pending_round_ && pending_round_->first > round) break;
+      if (coord_->Superseded(round)) break;
       // Bidding is this loop's progress: the status (the allocator's sign of life, see
       // --hang-timeout) goes on every second while it lasts.
       if (Clock::now() - last_status > std::chrono::seconds(1)) {
@@ -413,7 +341,7 @@ void AgentNode::Bid(std::uint64_t round, const std::vector<std::string>& targets
                                           s.beta, fmt::join(s.obstacles, ","))
                             : "infeasible: " + s.reason);
     std::lock_guard<std::mutex> lock(mutex_);
-    bids_.push_back({{"round", round},
+    coord_->RecordBid({{"round", round},
                      {"target", t},
                      {"feasible", s.feasible},
                      {"alpha", s.alpha},
@@ -428,15 +356,14 @@ void AgentNode::Bid(std::uint64_t round, const std::vector<std::string>& targets
                      {"reason", s.reason}});
   }
   std::lock_guard<std::mutex> lock(mutex_);
-  if (activity_ == msg::AGENT_BIDDING) activity_ = bidding_over_;
-  ++revision_;
+  coord_->BiddingEnded();
 }
 
 AgentNode::~AgentNode() {
   {
     // Run left by an exception: the worker stops too.
     std::lock_guard<std::mutex> lock(mutex_);
-    if (failure_.empty() && !run_finished_) failure_ = "the agent is stopping";
+    if (!coord_->Over()) coord_->Fail("the agent is stopping", kExitFailure);
   }
   cv_.notify_all();
   if (worker_.joinable()) worker_.join();
@@ -474,73 +401,43 @@ void AgentNode::OnScene(const msg::SceneInfo& info) {
       if (!participant_->secure()) reads->states = {"world/" + cell};
     }
   }
-  std::lock_guard<std::mutex> lock(mutex_);
-  spdlog::info("scene '{}' from the world: {} objects, {} robots", statics.name, ids.size(),
-               statics.robots.size());
-  if (!view_.has_scene()) {
-    // The robots whose arms can meet this one: their agents grant its motions.
-    scene_at_ = Clock::now();
-    std::vector<std::string> peers;
-    if (reads && !reads->claims.empty()) {
-      peers = reads->claims;
-    } else {
-      for (const auto& r : statics.robots) peers.push_back(r.id);
-    }
-    claims_->Expect(peers);
-  }
-  view_.SetScene(std::move(statics), std::move(digest), std::move(ids), expected);
-  view_.SetFixedDigest(std::move(fixed), info.first_version());
-  if (reads) cell_reads_ = std::move(reads);
+  SceneNews news;
   for (const auto& r : info.robots()) {
     if (r.robot_id() != robot_id_) continue;
     const auto& d = info.descriptions()[r.description_index()];
     try {
-      description_ = ParseRobotDescription(d.urdf(), d.uri().to_string());
+      news.description = ParseRobotDescription(d.urdf(), d.uri().to_string());
     } catch (const ConfigError& e) {
-      failure_ = std::string("the world's description of this robot is unusable: ") + e.what();
+      news.description_error = e.what();
     }
   }
-  ++revision_;
-}
-
-void AgentNode::NoteAllocator(std::uint64_t incarnation) {
-  // A restarted allocator counts its rounds and epochs from 1 again.
-  if (incarnation == allocator_incarnation_) return;
-  if (allocator_incarnation_ != 0) spdlog::info("a new allocator: its rounds start again");
-  allocator_incarnation_ = incarnation;
-  last_round_ = 0;
-  allocation_epoch_ = 0;
-  book_.ForgetEpochs();
-}
-
-void AgentNode::OnAnnouncement(const msg::TargetAnnouncement& a) {
-  std::vector<std::string> targets, robots;
-  for (const auto& t : a.target_ids()) targets.push_back(t.to_string());
-  for (const auto& r : a.robot_ids()) robots.push_back(r.to_string());
-  std::lock_guard<std::mutex> lock(mutex_);
-  NoteAllocator(a.header().incarnation());
-  announcements_.push_back({{"round", a.round_id()}, {"targets", targets}, {"robots", robots}});
-  if (std::find(robots.begin(), robots.end(), robot_id_) == robots.end()) {
-    spdlog::info("round {} does not include this robot", a.round_id());
-    return;
+  news.statics = std::move(statics);
+  news.object_ids = std::move(ids);
+  news.objects_expected = expected;
+  news.digest = std::move(digest);
+  news.fixed_digest = std::move(fixed);
+  news.first_version = info.first_version();
+  if (reads) {
+    news.cell = reads->cell;
+    news.peers = reads->claims;
   }
-  spdlog::info("round {}: targets {}", a.round_id(), fmt::join(targets, ","));
-  if (a.round_id() > last_round_) pending_round_ = {a.round_id(), targets};
-  last_round_ = std::max(last_round_, a.round_id());
-  ++revision_;
+  std::lock_guard<std::mutex> lock(mutex_);
+  coord_->OnScene(std::move(news), Now());
+  if (reads) cell_reads_ = std::move(reads);
 }
 
 msg::AgentStatus AgentNode::StatusMessage() const {
+  const AgentStatusFields f = coord_->Status();
   msg::AgentStatus m;
   m.robot_id(robot_id_);
   m.agent_epoch(identity_.incarnation);
-  m.activity(activity_);
-  m.scene_complete(!digest_.empty() && digest_ == view_.world_digest());
-  m.scene_digest(digest_);
-  m.world_version(world_version_);
-  m.objects_known(static_cast<uint32_t>(view_.objects_known()));
-  m.last_round(last_round_);
-  m.current_target(current_ ? current_->task.target : std::string());
+  m.activity(ToMsg(f.activity));
+  m.scene_complete(f.scene_complete);
+  m.scene_digest(f.scene_digest);
+  m.world_version(f.world_version);
+  m.objects_known(static_cast<uint32_t>(f.objects_known));
+  m.last_round(f.last_round);
+  m.current_target(f.current_target);
   m.pid(static_cast<uint32_t>(::getpid()));
   m.host(HostName());
   return m;
@@ -550,40 +447,11 @@ nlohmann::json AgentNode::Report() const {
   nlohmann::json r = ReportHeader(common_, started_at_);
   if (participant_) r["dds"] = DiscoveryReport(*participant_);
   std::lock_guard<std::mutex> lock(mutex_);
+  r.update(coord_->Report());
   r["robot"] = robot_id_;
   r["epoch"] = identity_.incarnation;
-  r["activity"] = ActivityName(activity_);
-  if (!failure_.empty()) r["failure"] = failure_;
   r["worker"] = {{"timeout_s", options_.worker_timeout},
                  {"longest_silence_s", worker_longest_silence_s_}};
-  nlohmann::json scene = {{"received", view_.has_scene()},
-                          {"name", view_.statics().name},
-                          {"cell", cell_readers_ ? cell_readers_->cell : std::string()},
-                          {"world_digest", view_.world_digest()},
-                          {"digest", digest_},
-                          {"objects_expected", view_.objects_expected()},
-                          {"objects_known", view_.objects_known()},
-                          {"targets", view_.statics().targets},
-                          {"robots", view_.statics().robots.size()},
-                          {"world_version", world_version_}};
-  r["received"] = {
-      {"scene", scene},
-      {"own_arm", view_.own_arm()
-                      ? nlohmann::json{{"joint_names", view_.own_arm()->joint_names},
-                                       {"positions", view_.own_arm()->positions},
-                                       {"gripper_width", view_.own_arm()->gripper_width}}
-                      : nlohmann::json()},
-      {"robot_description", description_ ? nlohmann::json{{"name", description_->name},
-                                                          {"joints", description_->joints.size()}}
-                                         : nlohmann::json()},
-      {"world_status_samples", world_status_samples_},
-      {"arm_samples", arm_samples_},
-      {"allocator_seen", allocator_seen_},
-      {"announcements", announcements_},
-      {"bids", bids_},
-      {"assignment", assignment_},
-      {"queue", queue_},
-      {"run_outcome", run_outcome_}};
   const TmpStats& st = stats_;
   r["tmp"] = {{"tasks", task_reports_},
               {"depth", st.depth},
@@ -623,16 +491,7 @@ nlohmann::json AgentNode::Report() const {
 
 int AgentNode::Run(StopSignal& stop) {
   using namespace std::chrono_literals;
-  const auto t0 = Clock::now();
-  const auto wait =
-      std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(options_.wait));
-  auto last_publish = Clock::now();
-  std::uint64_t published = ~0ull;
   int code = kExitOk;
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    activity_ = msg::AGENT_WAITING;
-  }
   spdlog::info("robot {} looking for the world and the allocator on domain {}", robot_id_,
                common_.domain_id);
   InstallHangSignals();
@@ -652,137 +511,28 @@ int AgentNode::Run(StopSignal& stop) {
     WaitWhileHung(stop, "coordination loop", false);
     CheckWorker();
     PublishGrants();  // the others' claims heard since
+    AgentCoordinator::Step step;
     std::optional<msg::AgentStatus> status;
-    bool done = false;
     {
       std::lock_guard<std::mutex> lock(mutex_);
-      if (view_.has_scene() && !view_.own_robot_in_scene()) {
-        std::vector<std::string> ids;
-        for (const auto& r : view_.statics().robots) ids.push_back(r.id);
-        failure_ = fmt::format("scene '{}' has no robot '{}' (robots: {})", view_.statics().name,
-                               robot_id_, fmt::join(ids, ", "));
-        code = kExitUsage;
-      }
-      if (activity_ == msg::AGENT_WAITING && view_.complete() && failure_.empty()) {
-        if (const WorldView::SceneCheck check = view_.CheckScene(); !check.failure.empty()) {
-          failure_ = check.failure;
-        } else {
-          digest_ = view_.world_digest();  // the scene agrees with it
-          activity_ = msg::AGENT_READY;
-          ++revision_;
-          spdlog::info(
-              "have the whole scene: {} objects{}, digest {}{}, own arm at {}",
-              view_.objects_known(),
-              cell_readers_ && !cell_readers_->cell.empty() ? " of work cell " + cell_readers_->cell
-                                                            : std::string(),
-              digest_,
-              check.without_poses
-                  ? fmt::format(" ({} objects changed since the start: checked without poses)",
-                                view_.objects_changed())
-                  : std::string(),
-              fmt::join(view_.own_arm()->positions, " "));
-        }
-      }
-      const bool waited = Clock::now() - t0 > wait;
-      // An agent alive to DDS whose heartbeat stopped (hung) is not waited for.
-      for (const auto& [robot, at] : heartbeats_) {
-        const bool silent = Clock::now() - at > kSilentAfter;
-        if (silent != static_cast<bool>(silent_peers_.count(robot))) {
-          if (silent) {
-            silent_peers_.insert(robot);
-            spdlog::warn("agent {} has been silent for 5 s: its grants are not waited for",
-                         robot);
-          } else {
-            silent_peers_.erase(robot);
-            spdlog::info("agent {} is back: its grants are waited for again", robot);
-          }
-          claims_->SetSilent(robot, silent);
-        }
-      }
-      if (!expected_checked_ && view_.has_scene() && Clock::now() - scene_at_ > wait) {
-        // A robot of the cell whose agent never came cannot be moving: not waited for.
-        expected_checked_ = true;
-        for (const auto& r : claims_->Unheard()) {
-          spdlog::warn("no motion claims from robot {} within {} s: not waited for", r,
-                       options_.wait);
-          claims_->Forget(r);
-        }
-      }
-      if (failure_.empty() && waited && !view_.has_scene()) {
-        failure_ =
-            fmt::format("no world on domain {} within {} s", common_.domain_id, options_.wait);
-      } else if (failure_.empty() && waited && !allocator_seen_) {
-        failure_ =
-            fmt::format("no allocator on domain {} within {} s", common_.domain_id, options_.wait);
-      } else if (failure_.empty() && allocator_seen_ && !allocator_alive_ && !run_finished_ &&
-                 Clock::now() - allocator_lost_at_ > wait) {
-        failure_ = fmt::format("the allocator has been gone for {} s", options_.wait);
-      }
-      if (!failure_.empty()) {
-        activity_ = msg::AGENT_FAILED;
-        if (code == kExitOk) code = kExitFailure;
-        ++revision_;
-        done = true;
-        spdlog::error("{}", failure_);
-      } else if (run_finished_) {
-        activity_ = msg::AGENT_STOPPING;
-        ++revision_;
-        done = true;
-        spdlog::info("the run is finished: stopping");
-      }
-      if (revision_ != published || Clock::now() - last_publish > 1s) {
-        status = StatusMessage();
-        published = revision_;
-        last_publish = Clock::now();
-      }
+      step = coord_->Tick(Now());
+      if (step.publish_status) status = StatusMessage();
     }
     if (status) status_writer_->Write(*status);
-    if (done) break;
+    if (step.done) {
+      code = step.exit_code;
+      break;
+    }
     // Bids and acknowledgements, outside the lock (obstacle selection takes a while).
-    std::optional<std::pair<std::uint64_t, std::vector<std::string>>> round;
-    std::optional<msg::AssignmentAck> ack;
-    {
-      std::lock_guard<std::mutex> lock(mutex_);
-      if (pending_round_ && !digest_.empty() && activity_ != msg::AGENT_BIDDING)
-        round.swap(pending_round_);
-      if (ack_pending_) {
-        msg::AssignmentAck m;
-        m.robot_id(robot_id_);
-        m.agent_epoch(identity_.incarnation);
-        m.allocation_epoch(allocation_epoch_);
-        ack = m;
-        ack_pending_ = false;
-      }
+    if (step.bid) Bid(step.bid->first, step.bid->second, stop);
+    if (step.ack) {
+      msg::AssignmentAck m;
+      m.robot_id(robot_id_);
+      m.agent_epoch(identity_.incarnation);
+      m.allocation_epoch(*step.ack);
+      ack_writer_->Write(m);
     }
-    if (round) Bid(round->first, round->second, stop);
-    if (ack) ack_writer_->Write(*ack);
-    // The readers of what this robot's cell writes, once the scene tells which cell that
-    // is: made then, on subscribers of the cell's partitions, rather than read wide and
-    // narrowed (see Participant::SubscriberFor). Outside the lock: their callbacks take it.
-    std::optional<CellReads> reads;
-    {
-      std::lock_guard<std::mutex> lock(mutex_);
-      reads.swap(cell_reads_);
-    }
-    if (reads && !cell_readers_) {
-      try {
-        OpenCellReaders(*reads);
-        cell_readers_ = std::move(reads);
-      } catch (const std::exception& e) {
-        // Refused by Fast DDS (a topic profile, DDS-Security): this agent cannot go on.
-        std::lock_guard<std::mutex> lock(mutex_);
-        failure_ = fmt::format("cannot read work cell '{}': {}", reads->cell, e.what());
-        if (dynamic_cast<const ConfigError*>(&e)) code = kExitUsage;
-      }
-    } else if (reads &&
-               (reads->states != cell_readers_->states || reads->claims != cell_readers_->claims)) {
-      std::lock_guard<std::mutex> lock(mutex_);
-      failure_ = fmt::format(
-          "the world's new scene changes what robot {} reads (work cell '{}', was '{}'; claims "
-          "of {}, were {}): restart the agent",
-          robot_id_, reads->cell, cell_readers_->cell, fmt::join(reads->claims, ","),
-          fmt::join(cell_readers_->claims, ","));
-    }
+    OpenCellReadersOnce();
   }
   {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -799,12 +549,41 @@ int AgentNode::Run(StopSignal& stop) {
   if (worker_.joinable()) worker_.join();
   {
     std::lock_guard<std::mutex> lock(mutex_);
-    if (activity_ != msg::AGENT_FAILED) activity_ = msg::AGENT_STOPPING;
-    ++revision_;
+    coord_->SetActivity(AgentActivity::kStopping);  // unless failed
   }
   status_writer_->WaitForAcknowledgments(1s);
   WriteReport(common_.report_path, Report());
   return code;
+}
+
+// The readers of what this robot's cell writes, once the scene tells which cell that is:
+// made then, on subscribers of the cell's partitions, rather than read wide and narrowed
+// (see Participant::SubscriberFor). Outside the lock: their callbacks take it.
+void AgentNode::OpenCellReadersOnce() {
+  std::optional<CellReads> reads;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    reads.swap(cell_reads_);
+  }
+  if (reads && !cell_readers_) {
+    try {
+      OpenCellReaders(*reads);
+      cell_readers_ = std::move(reads);
+    } catch (const std::exception& e) {
+      // Refused by Fast DDS (a topic profile, DDS-Security): this agent cannot go on.
+      std::lock_guard<std::mutex> lock(mutex_);
+      coord_->Fail(fmt::format("cannot read work cell '{}': {}", reads->cell, e.what()),
+                   dynamic_cast<const ConfigError*>(&e) ? kExitUsage : kExitFailure);
+    }
+  } else if (reads &&
+             (reads->states != cell_readers_->states || reads->claims != cell_readers_->claims)) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    coord_->Fail(fmt::format("the world's new scene changes what robot {} reads (work cell '{}', "
+                             "was '{}'; claims of {}, were {}): restart the agent",
+                             robot_id_, reads->cell, cell_readers_->cell,
+                             fmt::join(reads->claims, ","), fmt::join(cell_readers_->claims, ",")),
+                 kExitFailure);
+  }
 }
 
 // The TMP loop's world: this agent's view for sensing, DDS for execution.
@@ -815,7 +594,7 @@ class AgentNode::Port : public WorldPort {
   WorldSnapshot Sense() override {
     node_.Pulse();
     std::lock_guard<std::mutex> lock(node_.mutex_);
-    return node_.Snapshot();
+    return node_.coord_->Snapshot(*node_.model_);
   }
   ExecOutcome Execute(const ArmMotion& motion) override {
     const double t_start = TraceNow();
@@ -850,7 +629,7 @@ class AgentNode::Port : public WorldPort {
     node_.Pulse();
     if (stop_.stop_requested()) return true;
     std::lock_guard<std::mutex> lock(node_.mutex_);
-    return node_.run_finished_ || !node_.failure_.empty() || node_.Revoked();
+    return node_.coord_->Over() || node_.coord_->Revoked();
   }
 
  private:
@@ -858,29 +637,6 @@ class AgentNode::Port : public WorldPort {
   MotionLayer& motion_;
   StopSignal& stop_;
 };
-
-bool AgentNode::Revoked() const { return current_ && !book_.Holds(current_->task); }
-
-WorldSnapshot AgentNode::Snapshot() const {
-  WorldSnapshot w;
-  w.scene = view_.AssembledScene();
-  for (const auto& o : w.scene.objects) {
-    if (const ObjectView* v = view_.FindObject(o.id)) w.status[o.id] = v->status;
-  }
-  const RobotDescription& d = model_->description();
-  for (const auto& [id, arm] : view_.arms()) {
-    Eigen::VectorXd q = Eigen::VectorXd::Zero(model_->num_q());
-    for (std::size_t i = 0; i < arm.joint_names.size() && i < arm.positions.size(); ++i) {
-      const int j = d.JointIndex(arm.joint_names[i]);
-      if (j >= 0) q[j] = arm.positions[i];
-    }
-    w.arms[id] = q;
-    if (id == robot_id_) w.held = arm.held_object;
-  }
-  w.world_version = world_version_;
-  w.sim_time = view_.sim_time();
-  return w;
-}
 
 namespace {
 
@@ -905,7 +661,7 @@ void AgentNode::PublishClaim() {
   msg::MotionReservation r;
   {
     std::lock_guard<std::mutex> lock(mutex_);
-    r = wire::EncodeClaim(claims_->own());
+    r = wire::EncodeClaim(coord_->claims().own());
   }
   if (!reservation_writer_->Write(r)) spdlog::error("could not publish the motion claim");
 }
@@ -915,9 +671,9 @@ void AgentNode::PublishGrants(bool always) {
   MotionGrants g;
   {
     std::lock_guard<std::mutex> lock(mutex_);
-    if (!always && claims_->revision() == grants_revision_) return;
-    grants_revision_ = claims_->revision();
-    g = claims_->Grants();
+    if (!always && coord_->claims().revision() == grants_revision_) return;
+    grants_revision_ = coord_->claims().revision();
+    g = coord_->claims().Grants();
   }
   if (!always && g.grants == published_grants_) return;
   msg::MotionGrants m = wire::EncodeGrants(g);  // Write stamps its header
@@ -962,16 +718,19 @@ WorldPort::ExecOutcome AgentNode::ExecuteMotion(const ArmMotion& m, MotionLayer&
   if (WaitWhileHung(stop, "worker", true)) {
     // The others may have taken the task over meanwhile.
     std::lock_guard<std::mutex> lock(mutex_);
-    if (Revoked()) return {Status::kFailed, "the task was taken away while this agent hung", 0};
+    if (coord_->Revoked())
+      return {Status::kFailed, "the task was taken away while this agent hung", 0};
   }
   // Execution pauses while the world is gone (a restarted one goes on from its journal):
   // before the claim, so that a granted claim moves at once.
   {
     std::unique_lock<std::mutex> lock(mutex_);
-    WaitPulsing(lock, options_.wait,
-                [&] { return world_alive_ || stop.stop_requested() || run_finished_; });
-    if (!world_alive_) {
-      return {stop.stop_requested() || run_finished_ ? Status::kStopped : Status::kConflict,
+    WaitPulsing(lock, options_.wait, [&] {
+      return coord_->world_alive() || stop.stop_requested() || coord_->run_finished();
+    });
+    if (!coord_->world_alive()) {
+      return {stop.stop_requested() || coord_->run_finished() ? Status::kStopped
+                                                              : Status::kConflict,
               "the world is gone", 0};
     }
   }
@@ -979,15 +738,16 @@ WorldPort::ExecOutcome AgentNode::ExecuteMotion(const ArmMotion& m, MotionLayer&
   std::uint64_t request = 0;
   {
     std::lock_guard<std::mutex> lock(mutex_);
-    request = claims_->Claim(std::move(boxes), view_.sim_time(), view_.sim_time() + m.duration())
-                  .ref.request;
+    const double now = coord_->view().sim_time();
+    request = coord_->claims().Claim(std::move(boxes), now, now + m.duration()).ref.request;
   }
   PublishClaim();
   PublishGrants();
   const auto withdraw = [&] {
     {
       std::lock_guard<std::mutex> lock(mutex_);
-      claims_->Release(view_.own_arm() ? view_.own_arm()->version : 0);
+      const auto& arm = coord_->view().own_arm();
+      coord_->claims().Release(arm ? arm->version : 0);
     }
     PublishClaim();
     PublishGrants();
@@ -999,9 +759,9 @@ WorldPort::ExecOutcome AgentNode::ExecuteMotion(const ArmMotion& m, MotionLayer&
   {
     std::unique_lock<std::mutex> lock(mutex_);
     WaitPulsing(lock, options_.grant_timeout, [&] {
-      stopping = stop.stop_requested() || run_finished_;
+      stopping = stop.stop_requested() || coord_->run_finished();
       if (stopping) return true;
-      decision = claims_->TryExecute();
+      decision = coord_->claims().TryExecute();
       return decision.verdict != MotionClaims::Verdict::kWait;
     });
   }
@@ -1022,14 +782,15 @@ WorldPort::ExecOutcome AgentNode::ExecuteMotion(const ArmMotion& m, MotionLayer&
     spdlog::info("request {}: {}'s motion holds the space; waiting for it", request, first.robot);
     std::unique_lock<std::mutex> lock(mutex_);
     WaitPulsing(lock, 60, [&] {
-      return stop.stop_requested() || run_finished_ || !claims_->Holds(first);
+      return stop.stop_requested() || coord_->run_finished() || !coord_->claims().Holds(first);
     });
     // The next plan starts from a view in which that arm is at rest where it stopped (its
     // states may reach this agent after its release does).
     WaitPulsing(lock, 3, [&] {
-      const auto arm = view_.arms().find(first.robot);
-      return stop.stop_requested() || run_finished_ ||
-             (arm != view_.arms().end() && arm->second.version >= claims_->ReleasedAt(first.robot));
+      const auto& arms = coord_->view().arms();
+      const auto arm = arms.find(first.robot);
+      return stop.stop_requested() || coord_->run_finished() ||
+             (arm != arms.end() && arm->second.version >= coord_->claims().ReleasedAt(first.robot));
     });
     return {Status::kConflict, "waited for " + first.robot, 0};
   }
@@ -1038,7 +799,7 @@ WorldPort::ExecOutcome AgentNode::ExecuteMotion(const ArmMotion& m, MotionLayer&
   bool still_valid = false;
   {
     std::lock_guard<std::mutex> lock(mutex_);
-    still_valid = motion.StillValid(Snapshot(), m);
+    still_valid = motion.StillValid(coord_->Snapshot(*model_), m);
   }
   if (!still_valid) {
     withdraw();
@@ -1051,9 +812,8 @@ WorldPort::ExecOutcome AgentNode::ExecuteMotion(const ArmMotion& m, MotionLayer&
   command.request_id = request;
   {
     std::lock_guard<std::mutex> lock(mutex_);
-    command.world_version = world_version_;
-    activity_ = msg::AGENT_EXECUTING;
-    ++revision_;
+    command.world_version = coord_->world_version();
+    coord_->SetActivity(AgentActivity::kExecuting);
   }
   command.joint_names = m.joint_names;
   for (std::size_t k = 0; k < m.t.size(); ++k) command.waypoints.push_back({m.t[k], m.q[k], m.qd[k], m.qdd[k]});
@@ -1067,12 +827,13 @@ WorldPort::ExecOutcome AgentNode::ExecuteMotion(const ArmMotion& m, MotionLayer&
     // The world may run far slower than real time (many arms and objects on few cores):
     // the motion is overdue when the world's simulated clock has gone 30 s past its end,
     // not after some wall time. The wall limit only bounds a world whose clock stands still.
-    const double sim_start = view_.sim_time();
+    const WorldView& view = coord_->view();
+    const double sim_start = view.sim_time();
     const double sim_limit = m.duration() + 30.0;
     const auto wall_limit = std::chrono::duration<double>(600 + 20 * m.duration());
     const auto wall_end = Clock::now() + std::chrono::duration_cast<Clock::duration>(wall_limit);
     bool got = false;
-    while (!got && view_.sim_time() - sim_start <= sim_limit && Clock::now() < wall_end) {
+    while (!got && view.sim_time() - sim_start <= sim_limit && Clock::now() < wall_end) {
       Pulse();
       if (HangRequested(true)) {  // fault injection: the worker stops mid-motion
         lock.unlock();
@@ -1081,10 +842,11 @@ WorldPort::ExecOutcome AgentNode::ExecuteMotion(const ArmMotion& m, MotionLayer&
       }
       got = cv_.wait_for(lock, std::chrono::seconds(1), [&] {
         // Not Revoked(): the arm is moving; its claim holds until the world says it stopped.
-        return results_.count(request) || stop.stop_requested() || run_finished_ || !world_alive_;
+        return results_.count(request) || stop.stop_requested() || coord_->run_finished() ||
+               !coord_->world_alive();
       });
     }
-    if (got && !results_.count(request) && !world_alive_) {
+    if (got && !results_.count(request) && !coord_->world_alive()) {
       // The world died during the motion: where the arm is, its restarted successor says;
       // plan again from there.
       out.status = Status::kConflict;
@@ -1092,7 +854,7 @@ WorldPort::ExecOutcome AgentNode::ExecuteMotion(const ArmMotion& m, MotionLayer&
     } else if (!got) {
       out.reason = fmt::format(
           "no result from the world within {:.0f} simulated s of the command ({:.0f} s wall)",
-          view_.sim_time() - sim_start,
+          view.sim_time() - sim_start,
           wall_limit.count() - std::chrono::duration<double>(wall_end - Clock::now()).count());
     } else if (results_.count(request)) {
       const msg::ExecutionResult r = results_.at(request);
@@ -1105,7 +867,7 @@ WorldPort::ExecOutcome AgentNode::ExecuteMotion(const ArmMotion& m, MotionLayer&
       const Eigen::VectorXd& end = m.path.back();
       const auto arrived = [&] {
         if (out.status != Status::kDone) return true;
-        const auto& arm = view_.own_arm();
+        const auto& arm = view.own_arm();
         if (!arm || arm->held_object != m.held_after) return false;
         for (std::size_t i = 0; i < arm->joint_names.size(); ++i) {
           const int j = model_->description().JointIndex(arm->joint_names[i]);
@@ -1119,8 +881,7 @@ WorldPort::ExecOutcome AgentNode::ExecuteMotion(const ArmMotion& m, MotionLayer&
     } else {
       out.status = Status::kStopped;
     }
-    activity_ = msg::AGENT_PLANNING;
-    ++revision_;
+    coord_->SetActivity(AgentActivity::kPlanning);
   }
   withdraw();
   return out;
@@ -1167,9 +928,9 @@ void AgentNode::CheckWorker() {
   for (int i = 0; i < 200 && !lock.try_lock(); ++i)
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   if (lock.owns_lock()) {
-    failure_ = why + (current_ ? " (it was on " + TaskBook::Key(*current_) + ")" : "");
-    activity_ = msg::AGENT_FAILED;
-    ++revision_;
+    const auto& current = coord_->current();
+    coord_->Fail(why + (current ? " (it was on " + TaskBook::Key(*current) + ")" : ""),
+                 kExitFailure);
     msg::AgentStatus status = StatusMessage();
     lock.unlock();
     status_writer_->Write(status);
@@ -1191,7 +952,7 @@ void AgentNode::PublishProgress(const Task& task, msg::TaskState state, int dept
   p.robot_id(robot_id_);
   {
     std::lock_guard<std::mutex> lock(mutex_);
-    p.allocation_epoch(allocation_epoch_);
+    p.allocation_epoch(coord_->allocation_epoch());
   }
   p.state(state);
   for (const auto& o : removed) p.removed_objects().push_back(o);
@@ -1210,12 +971,11 @@ void AgentNode::Work(StopSignal& stop) {
     {
       std::unique_lock<std::mutex> lock(mutex_);
       cv_.wait_for(lock, std::chrono::milliseconds(200));
-      if (run_finished_ || !failure_.empty()) break;
-      if (!motion && description_ && activity_ != msg::AGENT_WAITING &&
-          activity_ != msg::AGENT_STARTING) {
-        const SceneRobot* self = view_.statics().FindRobot(robot_id_);
+      if (coord_->Over()) break;
+      if (!motion && coord_->description() && coord_->ready()) {
+        const SceneRobot* self = coord_->view().statics().FindRobot(robot_id_);
         if (!self) continue;
-        model_ = std::make_shared<const RobotModel>(*description_);
+        model_ = std::make_shared<const RobotModel>(*coord_->description());
         // Acceleration limits from the file beside the URDF where this host has it.
         ArmDynamics acc{2 * model_->velocity(), {}};
         try {
@@ -1233,11 +993,8 @@ void AgentNode::Work(StopSignal& stop) {
         motion = std::make_unique<MotionLayer>(model_, *self, acc, mo);
       }
       if (!motion) continue;
-      if (const AllocatedTask* t = book_.Next()) allocated = *t;
+      allocated = coord_->StartNext();
       if (!allocated) continue;
-      current_ = allocated;
-      activity_ = msg::AGENT_PLANNING;
-      ++revision_;
     }
     const Task* next = &allocated->task;
     const std::string task_key = TaskBook::Key(*allocated);  // for the logs
@@ -1266,7 +1023,7 @@ void AgentNode::Work(StopSignal& stop) {
                               {"removed", out.removed}});
     const auto report_task = [&](bool stopped) {  // caller holds mutex_
       stats_.Add(out.stats);
-      last_done_sim_time_ = view_.sim_time();
+      last_done_sim_time_ = coord_->view().sim_time();
       const TmpStats& st = out.stats;
       task_reports_.push_back({{"kind", next->kind == Task::Kind::kPick ? "pick" : "clear"},
                                {"target", next->target},
@@ -1284,7 +1041,7 @@ void AgentNode::Work(StopSignal& stop) {
       bool holds = false;
       {
         std::lock_guard<std::mutex> lock(mutex_);
-        if (stop.stop_requested() || run_finished_ || !failure_.empty()) {
+        if (stop.stop_requested() || coord_->Over()) {
           // Cut short by the run's end: what it did is still reported (a helper's clearing
           // ends so when the picker is done first).
           report_task(true);
@@ -1293,10 +1050,9 @@ void AgentNode::Work(StopSignal& stop) {
         // A newer allocation gave the task to another robot (this agent was cut off, or
         // stopped, meanwhile): it is theirs now; this one goes on with its own.
         spdlog::warn("{}: allocated elsewhere now; dropped", task_key);
-        current_.reset();
-        activity_ = msg::AGENT_READY;
-        ++revision_;
-        holds = view_.own_arm() && !view_.own_arm()->held_object.empty();
+        coord_->EndCurrent();
+        const auto& arm = coord_->view().own_arm();
+        holds = arm && !arm->held_object.empty();
       }
       // What the hand holds (the target, grasped before the news came) is out of every
       // other robot's reach: put away now, a target into a safe region, where the robot
@@ -1318,7 +1074,7 @@ void AgentNode::Work(StopSignal& stop) {
       // Before the allocator hears of it: an allocation that answers the failure by
       // giving the task back must find it failed.
       std::lock_guard<std::mutex> lock(mutex_);
-      book_.Finish(*allocated, out.success);
+      coord_->Finish(*allocated, out.success);
     }
     PublishProgress(*next, out.success ? msg::TASK_PICKED : msg::TASK_FAILED, out.stats.depth,
                     out.removed, out.reason);
@@ -1329,9 +1085,7 @@ void AgentNode::Work(StopSignal& stop) {
       spdlog::warn("{}: failed: {}", task_key, out.reason);
     }
     std::lock_guard<std::mutex> lock(mutex_);
-    current_.reset();
-    activity_ = msg::AGENT_READY;
-    ++revision_;
+    coord_->EndCurrent();
     report_task(false);
   }
 }

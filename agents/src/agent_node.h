@@ -1,7 +1,7 @@
 #pragma once
 
-// The agent process's DDS adapter: rebuilds the world in a WorldView from the world's
-// topics, follows the allocator, and publishes the agent's status.
+// The agent process's DDS adapter: maps the topics to an AgentCoordinator's events, runs
+// the TMP loop on a worker thread, and publishes what the coordinator asks for.
 
 #include <signal.h>
 
@@ -16,6 +16,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "mrtmp/agents/agent_coordinator.h"
 #include "mrtmp/agents/motion_claims.h"
 #include "mrtmp/agents/motion_layer.h"
 #include "mrtmp/agents/obstacle_selection.h"
@@ -70,20 +71,16 @@ class AgentNode : public Role {
   msg::AgentStatus StatusMessage() const;  // precondition: mutex_ held
   nlohmann::json Report() const;
   void OnScene(const msg::SceneInfo& info);
-  void OnAnnouncement(const msg::TargetAnnouncement& a);
-  void OnAssignment(const msg::AssignmentSet& a);
   // Obstacle selection for every target of a round, published as bids (main thread).
   void Bid(std::uint64_t round, const std::vector<std::string>& targets, const StopSignal& stop);
-  void NoteAllocator(std::uint64_t incarnation);  // precondition: mutex_ held
   // The TMP loop over the queue (worker thread).
   void Work(StopSignal& stop);
-  WorldSnapshot Snapshot() const;  // precondition: mutex_ held
   WorldPort::ExecOutcome ExecuteMotion(const ArmMotion& motion, MotionLayer& layer,
                                        StopSignal& stop);
   void PublishProgress(const Task& task, msg::TaskState state, int depth,
                        const std::vector<std::string>& removed, const std::string& reason);
-  // This arm's claim and its grants as claims_ has them now (any thread; never with
-  // mutex_ held). Grants only when they changed, unless `always`.
+  // This arm's claim and its grants as the coordinator has them now (any thread; never
+  // with mutex_ held). Grants only when they changed, unless `always`.
   void PublishClaim();
   void PublishGrants(bool always = false);
   // The worker thread's sign of life: it pulses wherever it waits or asks the world.
@@ -94,6 +91,8 @@ class AgentNode : public Role {
   bool WaitPulsing(std::unique_lock<std::mutex>& lock, double seconds, Pred pred);
   // Main thread: aborts the process when the worker has not pulsed for worker_timeout.
   void CheckWorker();
+  // Main thread: opens the readers of this robot's work cell once the scene tells it.
+  void OpenCellReadersOnce();
   class Port;
 
   CommonOptions common_;
@@ -101,30 +100,15 @@ class AgentNode : public Role {
   std::string robot_id_;
   std::string started_at_;
   TraceWriter trace_;  // thread-safe
+  dds::Identity identity_;
 
   // State shared with the DDS callbacks, declared before the DDS entities so that it
-  // outlives them.
+  // outlives them: the coordination (the run's course, the world as seen, the motion
+  // claims) and the results of this arm's commands.
   mutable std::mutex mutex_;
-  WorldView view_;
-  std::optional<RobotDescription> description_;
-  msg::AgentActivity activity_ = msg::AGENT_STARTING;
-  std::string digest_;  // the world's, once the scene rebuilt here agrees with it
-  std::uint64_t world_version_ = 0;
-  std::uint64_t last_round_ = 0;
-  std::uint64_t world_status_samples_ = 0;
-  std::map<std::string, std::uint64_t> arm_samples_;  // robot states heard, per arm
-  bool allocator_seen_ = false;
-  bool allocator_alive_ = false;
-  std::chrono::steady_clock::time_point allocator_lost_at_;
-  bool run_finished_ = false;
-  nlohmann::json run_outcome_;
-  nlohmann::json announcements_ = nlohmann::json::array();
-  // A round this agent is invited to and has not bid for yet: its id and targets.
-  std::optional<std::pair<std::uint64_t, std::vector<std::string>>> pending_round_;
-  nlohmann::json bids_ = nlohmann::json::array();
-  std::uint64_t allocation_epoch_ = 0;
-  std::uint64_t allocator_incarnation_ = 0;
-  bool ack_pending_ = false;
+  std::optional<AgentCoordinator> coord_;  // made in the constructor
+  std::map<std::uint64_t, msg::ExecutionResult> results_;  // by request id
+  std::condition_variable cv_;
   // What this robot reads of the world's states and of the other arms' motion claims:
   // partitions of the readers made once the scene tells the robot's work cell (empty: all).
   struct CellReads {
@@ -133,47 +117,28 @@ class AgentNode : public Role {
     std::vector<std::string> claims;  // the robots of the cell and of those simulated with it
   };
   std::optional<CellReads> cell_reads_;  // from the latest scene, for the main thread to open
-  // Creates object_reader_, robot_reader_, reservation_reader_ and grant_reader_ (main
-  // thread).
+  // Creates object_reader_, robot_reader_, reservation_reader_, grant_reader_ and
+  // peer_status_reader_ (main thread).
   void OpenCellReaders(const CellReads& reads);
-  nlohmann::json assignment_;
-  std::vector<std::string> queue_;  // this robot's targets, in order
-  // Built once the scene and the robot description are known (main thread only).
-  std::unique_ptr<ObstacleSelector> selector_;
-  std::string failure_;
-  std::uint64_t revision_ = 0;
 
-  // The TMP loop's state.
+  // Main thread only.
+  std::unique_ptr<ObstacleSelector> selector_;  // once the scene and the description are known
+  double worker_longest_silence_s_ = 0;
+  std::chrono::steady_clock::duration last_check_{};  // of CheckWorker
+
+  // The TMP loop's state (worker thread, the report under mutex_).
   task::Domain domain_;
-  std::shared_ptr<const RobotModel> model_;  // immutable: shared by both threads
-  TaskBook book_;  // this robot's share of the allocation, and what was run
-  // The task being run, to tell when a newer allocation took it away.
-  std::optional<AllocatedTask> current_;
-  bool world_alive_ = false, world_seen_ = false;  // its status heartbeat is there
-  bool Revoked() const;                            // caller holds mutex_
-  std::condition_variable cv_;
-  std::map<std::uint64_t, msg::ExecutionResult> results_;       // by request id
-  // The motion-claim rule: this arm's claim, the others' claims and grants.
-  std::optional<MotionClaims> claims_;
-  std::chrono::steady_clock::time_point scene_at_;  // when the first scene came
-  bool expected_checked_ = false;  // robots expected and never heard were forgotten
-  // When each other agent's status (its coordination loop's heartbeat) came last.
-  std::map<std::string, std::chrono::steady_clock::time_point> heartbeats_;
-  std::set<std::string> silent_peers_;  // those taken for hung (MotionClaims::SetSilent)
-  std::mutex publish_mutex_;  // serialises PublishClaim and PublishGrants
-  std::vector<ClaimRef> published_grants_;  // guarded by publish_mutex_
-  std::uint64_t grants_revision_ = ~0ull;   // claims_->revision() they were made at; ditto
+  std::shared_ptr<const RobotModel> model_;  // immutable once made: shared by both threads
   TmpStats stats_;
   nlohmann::json task_reports_ = nlohmann::json::array();
   double last_done_sim_time_ = 0;  // simulated time when this robot's last task ended
-  msg::AgentActivity bidding_over_ = msg::AGENT_READY;  // the activity bidding interrupted
+  std::mutex publish_mutex_;  // serialises PublishClaim and PublishGrants
+  std::vector<ClaimRef> published_grants_;  // guarded by publish_mutex_
+  std::uint64_t grants_revision_ = ~0ull;   // claims().revision() they were made at; ditto
   std::thread worker_;
-  std::atomic<std::int64_t> worker_pulse_ns_{0};      // steady clock, the worker's last pulse
-  double worker_longest_silence_s_ = 0;               // main thread only
-  std::chrono::steady_clock::duration last_check_{};  // of CheckWorker; main thread only
-  std::atomic<bool> worker_done_{false};              // Work() has returned
+  std::atomic<std::int64_t> worker_pulse_ns_{0};  // steady clock, the worker's last pulse
+  std::atomic<bool> worker_done_{false};          // Work() has returned
 
-  dds::Identity identity_;
   std::unique_ptr<dds::Participant> participant_;
   std::unique_ptr<dds::Writer<msg::AgentStatusPubSubType>> status_writer_;
   std::unique_ptr<dds::Reader<msg::SceneInfoPubSubType>> scene_reader_;

@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
+#include "mrtmp/wire/assignment.h"
 #include "mrtmp/wire/convert.h"
 #include "mrtmp/wire/scene_info.h"
 #include "mrtmp/common/report.h"
@@ -262,10 +263,10 @@ AllocatorNode::~AllocatorNode() = default;
 namespace {
 
 msg::AssignmentSet ToMsg(const RunCoordinator::Allocation& a) {
-  msg::AssignmentSet m;
-  m.round_id(a.round_id);
-  m.allocation_epoch(a.epoch);
-  m.mode(AllocationModeName(a.assignments.mode));
+  AssignmentSet set;
+  set.round = a.round_id;
+  set.epoch = a.epoch;
+  set.mode = AllocationModeName(a.assignments.mode);
   // Queue positions count every item of a robot: a helper's clearing comes before the
   // pick it helps.
   std::map<std::string, std::uint32_t> next;
@@ -273,28 +274,14 @@ msg::AssignmentSet ToMsg(const RunCoordinator::Allocation& a) {
     const auto from = a.target_epochs.find(s.target);
     const std::uint64_t epoch = from != a.target_epochs.end() ? from->second : a.epoch;
     for (const auto& [helper, objects] : s.helpers) {
-      msg::AssignmentItem item;
-      item.target_id(s.target);
-      item.robot_id(helper);
-      item.order(next[helper]++);
-      item.kind(msg::ASSIGN_CLEAR_OBSTACLES);
-      for (const auto& o : objects) item.objects().push_back(o);
-      item.utility(s.utility);
-      item.allocation_epoch(epoch);
-      m.items().push_back(std::move(item));
+      set.items.push_back({s.target, helper, next[helper]++, AssignmentItem::Kind::kClear,
+                           objects, s.utility, epoch});
     }
-    msg::AssignmentItem item;
-    item.target_id(s.target);
-    item.robot_id(s.robot);
-    item.order(next[s.robot]++);
-    item.kind(msg::ASSIGN_PICK_TARGET);
-    for (const auto& o : s.counted) item.objects().push_back(o);
-    item.utility(s.utility);
-    item.allocation_epoch(epoch);
-    m.items().push_back(std::move(item));
+    set.items.push_back({s.target, s.robot, next[s.robot]++, AssignmentItem::Kind::kPick,
+                         s.counted, s.utility, epoch});
   }
-  for (const auto& t : a.assignments.unallocatable) m.unallocatable().push_back(t);
-  return m;
+  set.unallocatable = a.assignments.unallocatable;
+  return wire::EncodeAssignment(set);
 }
 
 nlohmann::json ToJson(const RunCoordinator::Allocation& a) {

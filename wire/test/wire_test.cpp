@@ -1,8 +1,9 @@
 // Round trips through the wire: what the world encodes, a reader decodes to the same
-// scene, an arm command, motion claims and grants; every status survives; bad messages
+// scene, an arm command, an allocation, motion claims and grants; every status survives; bad messages
 // are refused by the check their readers run.
 #include "mrtmp/wire/scene_info.h"
 
+#include "mrtmp/wire/assignment.h"
 #include "mrtmp/wire/execution.h"
 #include "mrtmp/wire/motion_claims.h"
 
@@ -130,6 +131,22 @@ TEST(WireTest, AnArmCommandComesBackAsItWasSent) {
       EXPECT_EQ(b.gripper[k].object_id, a.gripper[k].object_id);
     }
   }
+}
+
+TEST(WireTest, AnAllocationComesBackAsItWasSent) {
+  AssignmentSet set;
+  set.round = 3;
+  set.epoch = 7;
+  set.mode = "optimal";
+  set.items.push_back({"t1", "r2", 0, AssignmentItem::Kind::kClear, {"o1", "o2"}, 0.25, 5});
+  set.items.push_back({"t1", "r1", 0, AssignmentItem::Kind::kPick, {"o3"}, 0.5, 7});
+  set.items.push_back({"t2", "r1", 1, AssignmentItem::Kind::kPick, {}, 1.0, 7});
+  set.unallocatable = {"t3"};
+  EXPECT_EQ(DecodeAssignment(EncodeAssignment(set)), set);
+  // An item that carries no epoch of its own is the set's.
+  msg::AssignmentSet m = EncodeAssignment(set);
+  m.items()[0].allocation_epoch(0);
+  EXPECT_EQ(DecodeAssignment(m).items[0].epoch, 7u);
 }
 
 TEST(WireTest, MotionClaimsAndGrantsComeBackAsTheyWereSent) {

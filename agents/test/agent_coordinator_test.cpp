@@ -1,0 +1,361 @@
+// The agent's course through a run, driven by events and a clock as the process would
+// deliver them from its topics: waiting for the world, agreeing on the scene, rounds and
+// bids, allocations and acknowledgements, revocation, liveness of the world, the
+// allocator and the peers, and the exit codes.
+#include "mrtmp/agents/agent_coordinator.h"
+
+#include <gtest/gtest.h>
+
+#include "mrtmp/common/process.h"
+#include "mrtmp/common/scene_generator.h"
+
+namespace mrtmp::agents {
+namespace {
+
+using Step = AgentCoordinator::Step;
+using Kind = AssignmentItem::Kind;
+
+constexpr std::uint64_t kAllocator = 11;  // the allocator's incarnation
+
+Scene Clutter() {
+  ClutterOptions o;
+  o.objects = 4;
+  return GenerateClutterScene(o);  // robots r1, r2
+}
+
+AgentCoordinator Make(const std::string& robot = "r1") {
+  AgentCoordinator::Options o;
+  o.wait = 30;
+  o.silent_after = 5;
+  o.where = " on domain 7";
+  return AgentCoordinator(robot, 42, o);
+}
+
+// The scene and every object and arm of it, as the world publishes them, at time `now`.
+void GiveWorld(AgentCoordinator& c, const Scene& scene, double now) {
+  SceneNews news;
+  news.statics = scene;
+  for (const auto& o : scene.objects) news.object_ids.push_back(o.id);
+  news.objects_expected = scene.objects.size();
+  news.digest = SceneDigest(scene);
+  c.OnScene(news, now);
+  for (const auto& o : scene.objects) c.OnObject({o, ObjectStatus::kOnTable, "", 1});
+  for (const auto& r : scene.robots) c.OnArm(r.id, {{"j"}, {0.1}, 0.08, "", 1}, 0);
+  c.OnWorldStatus(1, 0);
+}
+
+// Ready and with an allocator: the state an agent is in when rounds start.
+AgentCoordinator ReadyAgent(const std::string& robot = "r1") {
+  AgentCoordinator c = Make(robot);
+  c.Tick(0);
+  GiveWorld(c, Clutter(), 0.1);
+  c.OnRunStatus(false, false, "");
+  c.Tick(0.2);
+  return c;
+}
+
+AssignmentSet Allocation(std::uint64_t epoch, std::vector<AssignmentItem> items) {
+  AssignmentSet a;
+  a.round = epoch;
+  a.epoch = epoch;
+  a.mode = "greedy";
+  for (auto& i : items) i.epoch = epoch;
+  a.items = std::move(items);
+  return a;
+}
+
+TEST(AgentCoordinatorTest, WithoutAWorldTheAgentFailsAfterItsWait) {
+  AgentCoordinator c = Make();
+  EXPECT_FALSE(c.Tick(0).done);
+  EXPECT_FALSE(c.Tick(29).done);
+  const Step s = c.Tick(31);
+  EXPECT_TRUE(s.done);
+  EXPECT_EQ(s.exit_code, kExitFailure);
+  EXPECT_EQ(c.failure(), "no world on domain 7 within 30 s");
+  EXPECT_EQ(c.activity(), AgentActivity::kFailed);
+  EXPECT_EQ(c.Status().activity, AgentActivity::kFailed);
+}
+
+TEST(AgentCoordinatorTest, ASceneWithoutThisRobotIsAUsageError) {
+  AgentCoordinator c = Make("r9");
+  c.Tick(0);
+  GiveWorld(c, Clutter(), 1);
+  const Step s = c.Tick(2);
+  EXPECT_TRUE(s.done);
+  EXPECT_EQ(s.exit_code, kExitUsage);
+  EXPECT_NE(c.failure().find("has no robot 'r9' (robots: r1, r2)"), std::string::npos)
+      << c.failure();
+}
+
+TEST(AgentCoordinatorTest, ReadyOnceTheWholeSceneAgreesWithTheWorld) {
+  AgentCoordinator c = Make();
+  c.Tick(0);
+  const Scene scene = Clutter();
+  SceneNews news;
+  news.statics = scene;
+  for (const auto& o : scene.objects) news.object_ids.push_back(o.id);
+  news.objects_expected = scene.objects.size();
+  news.digest = SceneDigest(scene);
+  c.OnScene(news, 0.1);
+  for (std::size_t i = 0; i + 1 < scene.objects.size(); ++i)
+    c.OnObject({scene.objects[i], ObjectStatus::kOnTable, "", 3});
+  c.OnArm("r1", {{"j"}, {0.1}, 0.08, "", 3}, 0);
+  c.Tick(0.2);
+  EXPECT_EQ(c.activity(), AgentActivity::kWaiting);  // an object missing
+  EXPECT_FALSE(c.ready());
+  c.OnObject({scene.objects.back(), ObjectStatus::kOnTable, "", 3});
+  c.Tick(0.3);
+  EXPECT_EQ(c.activity(), AgentActivity::kReady);
+  EXPECT_TRUE(c.Status().scene_complete);
+  EXPECT_EQ(c.Status().scene_digest, SceneDigest(scene));
+  EXPECT_EQ(c.world_version(), 3u);
+  // A scene that disagrees with what the world digested is refused.
+  AgentCoordinator d = Make();
+  d.Tick(0);
+  news.digest = "not the digest";
+  d.OnScene(news, 0.1);
+  for (const auto& o : scene.objects) d.OnObject({o, ObjectStatus::kOnTable, "", 1});
+  d.OnArm("r1", {{"j"}, {0.1}, 0.08, "", 1}, 0);
+  EXPECT_TRUE(d.Tick(0.2).done);
+  EXPECT_FALSE(d.failure().empty());
+}
+
+TEST(AgentCoordinatorTest, AnUnusableDescriptionFailsTheAgent) {
+  AgentCoordinator c = Make();
+  c.Tick(0);
+  SceneNews news;
+  news.statics = Clutter();
+  news.description_error = "no joint";
+  c.OnScene(news, 0.1);
+  EXPECT_TRUE(c.Tick(0.2).done);
+  EXPECT_EQ(c.failure(), "the world's description of this robot is unusable: no joint");
+}
+
+TEST(AgentCoordinatorTest, WithoutAnAllocatorTheAgentFailsAfterItsWait) {
+  AgentCoordinator c = Make();
+  c.Tick(0);
+  GiveWorld(c, Clutter(), 0.1);
+  EXPECT_FALSE(c.Tick(20).done);
+  EXPECT_TRUE(c.Tick(31).done);
+  EXPECT_EQ(c.failure(), "no allocator on domain 7 within 30 s");
+}
+
+TEST(AgentCoordinatorTest, AnAllocatorGoneLongerThanTheWaitFailsTheAgent) {
+  AgentCoordinator c = ReadyAgent();
+  c.OnAllocatorLost(10);
+  EXPECT_FALSE(c.Tick(35).done);
+  c.OnRunStatus(false, false, "");  // back in time
+  EXPECT_FALSE(c.Tick(45).done);
+  c.OnAllocatorLost(50);
+  EXPECT_FALSE(c.Tick(79).done);
+  EXPECT_TRUE(c.Tick(81).done);
+  EXPECT_EQ(c.failure(), "the allocator has been gone for 30 s");
+}
+
+TEST(AgentCoordinatorTest, AFinishedRunStopsTheAgentWithoutFailure) {
+  AgentCoordinator c = ReadyAgent();
+  c.OnRunStatus(true, true, "picked 2 of 2 targets");
+  EXPECT_TRUE(c.Over());
+  const Step s = c.Tick(1);
+  EXPECT_TRUE(s.done);
+  EXPECT_EQ(s.exit_code, kExitOk);
+  EXPECT_EQ(c.activity(), AgentActivity::kStopping);
+  EXPECT_EQ(c.Report()["received"]["run_outcome"]["summary"], "picked 2 of 2 targets");
+  // Nothing more to start.
+  EXPECT_FALSE(c.StartNext());
+}
+
+TEST(AgentCoordinatorTest, ARoundIsBidForOnceTheSceneIsReadyAndNewerRoundsEndOlderBids) {
+  AgentCoordinator c = Make();
+  c.Tick(0);
+  c.OnRunStatus(false, false, "");
+  c.OnAnnouncement(kAllocator, 1, {"t1", "t2"}, {"r1", "r2"});
+  EXPECT_FALSE(c.Tick(0.1).bid);  // no scene yet: the round waits
+  GiveWorld(c, Clutter(), 0.2);
+  Step s = c.Tick(0.3);
+  ASSERT_TRUE(s.bid);
+  EXPECT_EQ(s.bid->first, 1u);
+  EXPECT_EQ(s.bid->second, (std::vector<std::string>{"t1", "t2"}));
+  EXPECT_FALSE(c.Tick(0.4).bid);  // asked once
+  c.BiddingStarted();
+  EXPECT_EQ(c.activity(), AgentActivity::kBidding);
+  EXPECT_FALSE(c.Superseded(1));
+  c.OnAnnouncement(kAllocator, 2, {"t2"}, {"r1", "r2"});
+  EXPECT_TRUE(c.Superseded(1));
+  EXPECT_FALSE(c.Tick(0.5).bid);  // not while bidding
+  c.BiddingEnded();
+  EXPECT_EQ(c.activity(), AgentActivity::kReady);
+  s = c.Tick(0.6);
+  ASSERT_TRUE(s.bid);
+  EXPECT_EQ(s.bid->first, 2u);
+  // A round without this robot, and an old round heard late, are not bid for.
+  c.OnAnnouncement(kAllocator, 3, {"t3"}, {"r2"});
+  c.OnAnnouncement(kAllocator, 1, {"t1"}, {"r1"});
+  EXPECT_FALSE(c.Tick(0.7).bid);
+  EXPECT_EQ(c.Status().last_round, 2u);
+}
+
+TEST(AgentCoordinatorTest, AnAllocationIsAcknowledgedAndWorkedThroughInQueueOrder) {
+  AgentCoordinator c = ReadyAgent();
+  c.OnAssignment(kAllocator,
+                 Allocation(1, {{"t2", "r1", 1, Kind::kPick, {}, 1.0, 0},
+                                {"t1", "r2", 0, Kind::kClear, {"o1", "o2"}, 0.5, 0},
+                                {"t1", "r1", 0, Kind::kPick, {"o3"}, 0.5, 0},
+                                {"t3", "r2", 1, Kind::kPick, {}, 1.0, 0}}));
+  const Step s = c.Tick(1);
+  ASSERT_TRUE(s.ack);
+  EXPECT_EQ(*s.ack, 1u);
+  EXPECT_FALSE(c.Tick(1.1).ack);  // once
+  EXPECT_EQ(c.Report()["received"]["queue"], (std::vector<std::string>{"t1", "t2"}));
+  auto first = c.StartNext();
+  ASSERT_TRUE(first);
+  EXPECT_EQ(first->task.target, "t1");
+  EXPECT_EQ(first->task.kind, Task::Kind::kPick);
+  // The helper's share is left to the helper.
+  EXPECT_EQ(first->task.leave, (std::set<std::string>{"o1", "o2"}));
+  EXPECT_EQ(c.activity(), AgentActivity::kPlanning);
+  EXPECT_EQ(c.Status().current_target, "t1");
+  c.Finish(*first, true);
+  c.EndCurrent();
+  EXPECT_EQ(c.activity(), AgentActivity::kReady);
+  auto second = c.StartNext();
+  ASSERT_TRUE(second);
+  EXPECT_EQ(second->task.target, "t2");
+  c.Finish(*second, false);  // given up: not tried again under this allocation
+  c.EndCurrent();
+  EXPECT_FALSE(c.StartNext());
+  // An older or equal epoch changes nothing.
+  c.OnAssignment(kAllocator, Allocation(1, {{"t9", "r1", 0, Kind::kPick, {}, 1.0, 0}}));
+  EXPECT_FALSE(c.Tick(2).ack);
+  EXPECT_FALSE(c.StartNext());
+}
+
+TEST(AgentCoordinatorTest, AClearingTaskForAnotherRobotsPickIsItsOwnTask) {
+  AgentCoordinator c = ReadyAgent("r2");
+  c.OnAssignment(kAllocator, Allocation(1, {{"t1", "r2", 0, Kind::kClear, {"o1"}, 0.5, 0},
+                                            {"t1", "r1", 0, Kind::kPick, {}, 0.5, 0}}));
+  const auto t = c.StartNext();
+  ASSERT_TRUE(t);
+  EXPECT_EQ(t->task.kind, Task::Kind::kClear);
+  EXPECT_EQ(t->task.objects, (std::vector<std::string>{"o1"}));
+  EXPECT_TRUE(c.Report()["received"]["queue"].empty());  // no target of its own to pick
+}
+
+TEST(AgentCoordinatorTest, ANewerAllocationWithoutTheCurrentTaskRevokesIt) {
+  AgentCoordinator c = ReadyAgent();
+  c.OnAssignment(kAllocator, Allocation(1, {{"t1", "r1", 0, Kind::kPick, {}, 1.0, 0}}));
+  ASSERT_TRUE(c.StartNext());
+  EXPECT_FALSE(c.Revoked());
+  c.OnAssignment(kAllocator, Allocation(2, {{"t1", "r2", 0, Kind::kPick, {}, 1.0, 0}}));
+  EXPECT_TRUE(c.Revoked());
+  c.EndCurrent();
+  EXPECT_FALSE(c.Revoked());
+  EXPECT_FALSE(c.StartNext());
+}
+
+TEST(AgentCoordinatorTest, ARestartedAllocatorCountsItsEpochsAgain) {
+  AgentCoordinator c = ReadyAgent();
+  c.OnAssignment(kAllocator, Allocation(5, {{"t1", "r1", 0, Kind::kPick, {}, 1.0, 0}}));
+  ASSERT_TRUE(c.Tick(1).ack);
+  // A new incarnation starts from epoch 1: heard, acknowledged, worked through.
+  c.OnAssignment(kAllocator + 1, Allocation(1, {{"t2", "r1", 0, Kind::kPick, {}, 1.0, 0}}));
+  const Step s = c.Tick(2);
+  ASSERT_TRUE(s.ack);
+  EXPECT_EQ(*s.ack, 1u);
+  const auto t = c.StartNext();
+  ASSERT_TRUE(t);
+  EXPECT_EQ(t->task.target, "t2");
+  EXPECT_EQ(c.allocation_epoch(), 1u);
+}
+
+TEST(AgentCoordinatorTest, NoTaskStartsBeforeTheSceneIsReady) {
+  AgentCoordinator c = Make();
+  c.Tick(0);
+  c.OnAssignment(kAllocator, Allocation(1, {{"t1", "r1", 0, Kind::kPick, {}, 1.0, 0}}));
+  EXPECT_FALSE(c.StartNext());
+  GiveWorld(c, Clutter(), 0.1);
+  c.Tick(0.2);
+  EXPECT_TRUE(c.StartNext());
+}
+
+// A peer whose status stops coming is taken for hung: this arm's claim no longer waits
+// for its grant; once its status comes again, it does.
+TEST(AgentCoordinatorTest, APeerSilentForLongerThanItsLimitIsNotWaitedFor) {
+  AgentCoordinator c = ReadyAgent();
+  c.OnPeerStatus("r2", 1);
+  c.Tick(2);
+  c.claims().Claim({Eigen::AlignedBox3d(Eigen::Vector3d::Zero(), Eigen::Vector3d::Ones())});
+  EXPECT_EQ(c.claims().Decide().verdict, MotionClaims::Verdict::kWait);
+  c.Tick(5.5);
+  EXPECT_EQ(c.claims().Decide().verdict, MotionClaims::Verdict::kWait);
+  c.Tick(6.5);
+  EXPECT_EQ(c.claims().Decide().verdict, MotionClaims::Verdict::kGo);
+  c.OnPeerStatus("r2", 7);
+  c.Tick(7.1);
+  EXPECT_EQ(c.claims().Decide().verdict, MotionClaims::Verdict::kWait);
+  // Its own status is not a peer's.
+  c.OnPeerStatus("r1", 8);
+  EXPECT_EQ(c.Report()["received"]["arm_samples"].size(), 2u);
+}
+
+// A robot of the cell whose agent never came, after the wait: not waited for.
+TEST(AgentCoordinatorTest, APeerNeverHeardIsForgottenAfterTheWait) {
+  AgentCoordinator c = ReadyAgent();
+  c.claims().Claim({Eigen::AlignedBox3d(Eigen::Vector3d::Zero(), Eigen::Vector3d::Ones())});
+  c.Tick(20);
+  EXPECT_EQ(c.claims().Decide().verdict, MotionClaims::Verdict::kWait);
+  EXPECT_EQ(c.claims().Unheard(), (std::vector<std::string>{"r2"}));
+  c.Tick(31);
+  EXPECT_TRUE(c.claims().Unheard().empty());
+  EXPECT_EQ(c.claims().Decide().verdict, MotionClaims::Verdict::kGo);
+}
+
+// A round the allocator started without a robot whose agent never came: that robot is
+// not waited for either (its agent was not started; it would have to claim first).
+TEST(AgentCoordinatorTest, APeerNeverHeardAndNotInTheRoundIsNotWaitedFor) {
+  AgentCoordinator c = ReadyAgent();
+  c.claims().Claim({Eigen::AlignedBox3d(Eigen::Vector3d::Zero(), Eigen::Vector3d::Ones())});
+  c.OnAnnouncement(kAllocator, 1, {"t1"}, {"r1", "r2"});
+  EXPECT_EQ(c.claims().Decide().verdict, MotionClaims::Verdict::kWait);
+  c.OnAnnouncement(kAllocator, 2, {"t1"}, {"r1"});
+  EXPECT_EQ(c.claims().Decide().verdict, MotionClaims::Verdict::kGo);
+  EXPECT_TRUE(c.claims().Unheard().empty());
+}
+
+TEST(AgentCoordinatorTest, TheStatusIsDueOnEveryChangeAndEverySecond) {
+  AgentCoordinator c = ReadyAgent();
+  EXPECT_FALSE(c.Tick(1.0).publish_status);  // nothing changed since 0.2 s
+  EXPECT_TRUE(c.Tick(1.3).publish_status);   // a second since the last
+  EXPECT_FALSE(c.Tick(1.5).publish_status);
+  c.OnAnnouncement(kAllocator, 1, {"t1"}, {"r1"});
+  EXPECT_TRUE(c.Tick(1.6).publish_status);
+  EXPECT_FALSE(c.Tick(1.7).publish_status);
+  EXPECT_TRUE(c.Tick(2.7).publish_status);
+}
+
+TEST(AgentCoordinatorTest, AFailureKeepsItsFirstReasonAndExitCode) {
+  AgentCoordinator c = ReadyAgent();
+  c.Fail("cannot read work cell 'cell1': refused", kExitUsage);
+  c.Fail("later", kExitFailure);
+  c.SetActivity(AgentActivity::kPlanning);  // a worker finishing late changes nothing
+  const Step s = c.Tick(1);
+  EXPECT_TRUE(s.done);
+  EXPECT_EQ(s.exit_code, kExitUsage);
+  EXPECT_EQ(c.failure(), "cannot read work cell 'cell1': refused");
+  EXPECT_EQ(c.activity(), AgentActivity::kFailed);
+  EXPECT_EQ(c.Report()["failure"], "cannot read work cell 'cell1': refused");
+}
+
+TEST(AgentCoordinatorTest, TheWorldGoneAndBackIsTold) {
+  AgentCoordinator c = ReadyAgent();
+  EXPECT_TRUE(c.world_alive());
+  c.OnWorldLost();
+  EXPECT_FALSE(c.world_alive());
+  c.OnWorldStatus(9, 4.0);
+  EXPECT_TRUE(c.world_alive());
+  EXPECT_EQ(c.world_version(), 9u);
+  EXPECT_DOUBLE_EQ(c.view().sim_time(), 4.0);
+}
+
+}  // namespace
+}  // namespace mrtmp::agents
