@@ -31,7 +31,7 @@ mrtmp_library(agents
   SOURCES src/world_view.cpp src/obstacle_selection.cpp src/motion_layer.cpp src/motion_layer_pick.cpp src/motion_layer_place.cpp src/tmp_loop.cpp
           src/task_book.cpp src/feasibility_oracle.cpp src/motion_claims.cpp src/agent_coordinator.cpp
   DEPS mrtmp::common mrtmp::motion mrtmp::task)
-mrtmp_executable(mrtmp-agent SOURCES src/main.cpp src/agent_node.cpp DEPS mrtmp::agents mrtmp::wire)
+mrtmp_executable(mrtmp-agent SOURCES src/main.cpp src/agent_node.cpp src/agent_execution.cpp src/fault_injection.cpp DEPS mrtmp::agents mrtmp::wire)
 
 if(MRTMP_BUILD_TESTS)
   mrtmp_test(agents_test SOURCES test/world_view_test.cpp test/obstacle_selection_test.cpp

@@ -77,7 +77,7 @@ class AgentNode : public Role {
   void Work(StopSignal& stop);
   WorldPort::ExecOutcome ExecuteMotion(const ArmMotion& motion, MotionLayer& layer,
                                        StopSignal& stop);
-  void PublishProgress(const Task& task, msg::TaskState state, int depth,
+  void PublishProgress(const Task& task, TaskProgressReport::State state, int depth,
                        const std::vector<std::string>& removed, const std::string& reason);
   // This arm's claim and its grants as the coordinator has them now (any thread; never
   // with mutex_ held). Grants only when they changed, unless `always`.

@@ -57,6 +57,25 @@ const std::map<std::string, int>& KnownActions() {
   return actions;
 }
 
+nlohmann::json TmpStatsToJson(const TmpStats& st) {
+  return {{"network_depth", st.depth},
+          {"task_planning_s", st.task_planning_s()},
+          {"and_or_graph_s", st.graph_s},
+          {"network_search_s", st.search_s},
+          {"motion_planning_attempts", st.motion_attempts},
+          {"motion_failures", st.motion_failures},
+          {"motion_queries_cached", st.cached_queries},
+          {"motion_planning_s", st.motion_s},
+          {"execution_attempts", st.executions},
+          {"execution_failures", st.execution_failures},
+          {"conflicts_waited", st.conflicts},
+          {"execution_sim_s", st.execution_sim_s},
+          {"execution_wall_s", st.execution_wall_s},
+          {"objects_rearranged", st.rearranged},
+          {"top_grasps", st.top_grasps},
+          {"lying_grasps", st.lying_grasps}};
+}
+
 void TmpStats::Add(const TmpStats& o) {
   depth += o.depth;
   graph_s += o.graph_s;

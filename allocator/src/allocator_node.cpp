@@ -5,7 +5,7 @@
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
-#include "mrtmp/wire/assignment.h"
+#include "mrtmp/wire/allocation.h"
 #include "mrtmp/wire/convert.h"
 #include "mrtmp/wire/scene_info.h"
 #include "mrtmp/common/report.h"
@@ -139,32 +139,31 @@ AllocatorNode::AllocatorNode(const CommonOptions& common, const AllocatorOptions
   const dds::ReaderChecks from_agents{msg::SCHEMA_VERSION, {msg::ROLE_AGENT}};
   bid_reader_ = std::make_unique<dds::Reader<msg::BidPubSubType>>(
       *participant_, topic::ALLOC_BID, from_agents,
-      [this](const msg::Bid& b, const auto&) {
+      [this](const msg::Bid& m, const auto&) {
+        const ObstacleBid b = wire::DecodeBid(m);
         Bid bid;
-        bid.feasible = b.feasible();
-        for (const auto& o : b.obstacle_ids()) bid.obstacles.insert(o.to_string());
+        bid.feasible = b.feasible;
+        bid.obstacles.insert(b.obstacles.begin(), b.obstacles.end());
         std::lock_guard<std::mutex> lock(mutex_);
-        const std::string why =
-            runs_.OnBid(b.robot_id().to_string(), b.round_id(), b.target_id().to_string(), bid);
+        const std::string why = runs_.OnBid(b.robot, b.round, b.target, bid);
         if (!why.empty()) {
           ++bids_refused_;
-          spdlog::warn("bid of {} for {} refused: {}", b.robot_id().to_string(),
-                       b.target_id().to_string(), why);
+          spdlog::warn("bid of {} for {} refused: {}", b.robot, b.target, why);
           return;
         }
         nlohmann::json triangle = nlohmann::json::array();
-        for (const auto& p : b.triangle()) triangle.push_back({p.x(), p.y()});
+        for (const auto& p : b.triangle) triangle.push_back({p.x(), p.y()});
         unjournaled_.push_back({"bids",
-                                {{"round", b.round_id()},
-                                 {"robot", b.robot_id().to_string()},
-                                 {"target", b.target_id().to_string()},
-                                 {"feasible", b.feasible()},
-                                 {"alpha", b.alpha()},
-                                 {"beta", b.beta()},
+                                {{"round", b.round},
+                                 {"robot", b.robot},
+                                 {"target", b.target},
+                                 {"feasible", b.feasible},
+                                 {"alpha", b.alpha},
+                                 {"beta", b.beta},
                                  {"obstacles", bid.obstacles},
                                  {"triangle", triangle},
-                                 {"inflation", b.inflation()},
-                                 {"reason", b.reason().to_string()}}});
+                                 {"inflation", b.inflation},
+                                 {"reason", b.reason}}});
         bids_.push_back(unjournaled_.back().second);
         trace_->Write("bid", bids_.back());
       },
@@ -182,38 +181,31 @@ AllocatorNode::AllocatorNode(const CommonOptions& common, const AllocatorOptions
       wire::CheckOwnRobot<msg::AssignmentAck>);
   progress_reader_ = std::make_unique<dds::Reader<msg::TaskProgressPubSubType>>(
       *participant_, topic::TASK_PROGRESS, from_agents,
-      [this](const msg::TaskProgress& p, const auto&) {
+      [this](const msg::TaskProgress& m, const auto&) {
         using P = RunCoordinator::Progress;
+        const TaskProgressReport p = wire::DecodeProgress(m);
         P state = P::kActive;
-        if (p.state() == msg::TASK_PICKED) state = P::kPicked;
-        if (p.state() == msg::TASK_FAILED) state = P::kFailed;
-        std::vector<std::string> removed;
-        for (const auto& o : p.removed_objects()) removed.push_back(o.to_string());
+        if (p.state == TaskProgressReport::State::kPicked) state = P::kPicked;
+        if (p.state == TaskProgressReport::State::kFailed) state = P::kFailed;
         std::lock_guard<std::mutex> lock(mutex_);
         // Progress older than the allocation it answers (a durable sample from before a
         // restart) is not news.
-        if (p.header().stamp_ns() < allocation_stamp_ns_ && state == P::kActive) return;
-        const std::string why = runs_.OnProgress(
-            p.robot_id().to_string(), p.target_id().to_string(), state, p.reason().to_string(),
-            removed, static_cast<int>(p.graph_depth()), Now());
+        if (m.header().stamp_ns() < allocation_stamp_ns_ && state == P::kActive) return;
+        const std::string why = runs_.OnProgress(p.robot, p.target, state, p.reason, p.removed,
+                                                 static_cast<int>(p.depth), Now());
         if (!why.empty()) {
           ++progress_refused_;
-          spdlog::warn("progress of {} for {} refused: {}", p.robot_id().to_string(),
-                       p.target_id().to_string(), why);
+          spdlog::warn("progress of {} for {} refused: {}", p.robot, p.target, why);
           return;
         }
         if (state == P::kPicked) {
-          spdlog::info("{} picked {} ({} re-arranged: {})", p.robot_id().to_string(),
-                       p.target_id().to_string(), removed.size(), fmt::join(removed, ","));
-          trace_->Write("picked", {{"robot", p.robot_id().to_string()},
-                                   {"target", p.target_id().to_string()},
-                                   {"rearranged", removed}});
+          spdlog::info("{} picked {} ({} re-arranged: {})", p.robot, p.target, p.removed.size(),
+                       fmt::join(p.removed, ","));
+          trace_->Write("picked",
+                        {{"robot", p.robot}, {"target", p.target}, {"rearranged", p.removed}});
         } else if (state == P::kFailed) {
-          spdlog::warn("{} could not pick {}: {}", p.robot_id().to_string(),
-                       p.target_id().to_string(), p.reason().to_string());
-          trace_->Write("failed", {{"robot", p.robot_id().to_string()},
-                                   {"target", p.target_id().to_string()},
-                                   {"reason", p.reason().to_string()}});
+          spdlog::warn("{} could not pick {}: {}", p.robot, p.target, p.reason);
+          trace_->Write("failed", {{"robot", p.robot}, {"target", p.target}, {"reason", p.reason}});
         }
       },
       dds::Reader<msg::TaskProgressPubSubType>::OnGone{},
@@ -425,13 +417,8 @@ int AllocatorNode::Run(StopSignal& stop) {
             robot, epoch, options_.coordinator.ack_timeout);
       }
       for (const Announcement& a : announced) {
-        msg::TargetAnnouncement m;
-        m.round_id(a.round_id);
-        for (const auto& t : a.targets) m.target_ids().push_back(t);
-        for (const auto& r : a.robots) m.robot_ids().push_back(r);
-        m.bid_timeout(options_.coordinator.bid_timeout);
-        m.cell_id(a.cell);
-        announcements.push_back(std::move(m));
+        announcements.push_back(wire::EncodeAnnouncement(
+            {a.round_id, a.targets, a.robots, options_.coordinator.bid_timeout, a.cell}));
         announcements_.push_back(
             {{"round", a.round_id}, {"targets", a.targets}, {"robots", a.robots}});
         if (!a.cell.empty()) announcements_.back()["cell"] = a.cell;

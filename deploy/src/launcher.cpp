@@ -324,23 +324,10 @@ void Summarise(nlohmann::json& report, double wall_s) {
       if (task.value("kind", "") == "pick") targets.push_back(task["target"]);
     }
     r["targets"] = targets;
-    // Table 2.
-    r["network_depth"] = t["depth"];
-    r["task_planning_s"] = t["task_planning_s"];
-    r["motion_planning_s"] = t["motion_s"];
-    r["motion_planning_attempts"] = t["motion_attempts"];
-    r["motion_queries_cached"] = t.value("cached_queries", 0);
-    r["objects_rearranged"] = t["rearranged"];
-    r["top_grasps"] = t.value("top_grasps", 0);
-    r["lying_grasps"] = t.value("lying_grasps", 0);
-    // Table 1.
-    r["and_or_graph_s"] = t["graph_s"];
-    r["network_search_s"] = t["search_s"];
-    r["execution_attempts"] = t["executions"];
-    r["execution_sim_s"] = t["execution_sim_s"];
-    r["execution_wall_s"] = t["execution_wall_s"];
-    r["conflicts_waited"] = t["conflicts"];
-    r["tasks"] = t["tasks"];
+    // Tables 1 and 2, under the names the agent reports them by (TmpStatsToJson).
+    for (const auto& [key, value] : t.items()) {
+      if (key != "last_done_sim_s") r[key] = value;
+    }
   }
   report["makespan_s"] = makespan;
   report["wall_s"] = wall_s;

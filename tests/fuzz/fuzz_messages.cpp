@@ -3,7 +3,8 @@
 // decoded through the same hardened type support every Reader registers
 // (dds::HardenedType). Properties: decoding never throws or crashes; whatever decodes
 // encodes again to bytes that decode to the same bytes; and where a message validator
-// (wire/convert.h) passes a field, converting that field succeeds.
+// (wire/convert.h) passes a field, converting that field succeeds; the wire library's
+// decoders of the allocation and motion-claim messages take whatever decodes.
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
@@ -11,7 +12,9 @@
 #include <vector>
 
 #include "mrtmp/common/dds.h"
+#include "mrtmp/wire/allocation.h"
 #include "mrtmp/wire/convert.h"
+#include "mrtmp/wire/motion_claims.h"
 #include "mrtmp/msg/allocationPubSubTypes.h"
 #include "mrtmp/msg/executionPubSubTypes.h"
 #include "mrtmp/msg/motionPubSubTypes.h"
@@ -34,7 +37,17 @@ void CheckFields(const msg::ObjectState& m) {
   }
 }
 
-void CheckFields(const msg::Bid& m) { (void)wire::CheckOwnRobot(m); }
+void CheckFields(const msg::Bid& m) {
+  (void)wire::CheckOwnRobot(m);
+  (void)wire::DecodeBid(m);
+}
+void CheckFields(const msg::TargetAnnouncement& m) { (void)wire::DecodeAnnouncement(m); }
+void CheckFields(const msg::AssignmentSet& m) { (void)wire::DecodeAssignment(m); }
+void CheckFields(const msg::TaskProgress& m) { (void)wire::DecodeProgress(m); }
+void CheckFields(const msg::MotionGrants& m) { (void)wire::DecodeGrants(m); }
+void CheckFields(const msg::MotionReservation& m) {
+  if (wire::CheckClaim(m).empty()) (void)wire::DecodeClaim(m);
+}
 void CheckFields(const msg::AgentStatus& m) { (void)wire::CheckOwnRobot(m); }
 
 template <class Type>

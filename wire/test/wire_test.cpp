@@ -1,9 +1,9 @@
 // Round trips through the wire: what the world encodes, a reader decodes to the same
-// scene, an arm command, an allocation, motion claims and grants; every status survives; bad messages
+// scene, an arm command, a round, a bid, an allocation, progress, motion claims and grants; every status survives; bad messages
 // are refused by the check their readers run.
 #include "mrtmp/wire/scene_info.h"
 
-#include "mrtmp/wire/assignment.h"
+#include "mrtmp/wire/allocation.h"
 #include "mrtmp/wire/execution.h"
 #include "mrtmp/wire/motion_claims.h"
 
@@ -147,6 +147,22 @@ TEST(WireTest, AnAllocationComesBackAsItWasSent) {
   msg::AssignmentSet m = EncodeAssignment(set);
   m.items()[0].allocation_epoch(0);
   EXPECT_EQ(DecodeAssignment(m).items[0].epoch, 7u);
+}
+
+TEST(WireTest, ARoundABidAndProgressComeBackAsTheyWereSent) {
+  const RoundAnnouncement round{4, {"t1", "t2"}, {"r1", "r2"}, 15.0, "cell2"};
+  EXPECT_EQ(DecodeAnnouncement(EncodeAnnouncement(round)), round);
+  ObstacleBid bid{4, "r1", 99, "t1", true, 1.4, -1.2, {"o1", "o7"},
+                  {{0.1, 0.2}, {0.3, -0.4}, {-0.5, 0.6}}, 0.11, ""};
+  EXPECT_EQ(DecodeBid(EncodeBid(bid)), bid);
+  bid.feasible = false;
+  bid.reason = std::string(300, 'x');  // cut to the message's bound
+  EXPECT_EQ(DecodeBid(EncodeBid(bid)).reason, std::string(256, 'x'));
+  using S = TaskProgressReport::State;
+  for (S state : {S::kQueued, S::kActive, S::kRearranging, S::kPicked, S::kFailed, S::kReleased}) {
+    const TaskProgressReport p{"t1", "r2", 3, state, {"o1", "o2"}, 4, "why"};
+    EXPECT_EQ(DecodeProgress(EncodeProgress(p)), p);
+  }
 }
 
 TEST(WireTest, MotionClaimsAndGrantsComeBackAsTheyWereSent) {

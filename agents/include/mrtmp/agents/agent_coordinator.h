@@ -20,7 +20,7 @@
 #include "mrtmp/agents/motion_claims.h"
 #include "mrtmp/agents/task_book.h"
 #include "mrtmp/agents/world_view.h"
-#include "mrtmp/common/assignment.h"
+#include "mrtmp/common/allocation_messages.h"
 #include "mrtmp/common/robot_description.h"
 #include "mrtmp/common/robot_model.h"
 

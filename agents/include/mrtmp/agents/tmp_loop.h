@@ -16,6 +16,8 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "mrtmp/agents/motion_layer.h"
 #include "mrtmp/task/and_or_graph.h"
 
@@ -87,6 +89,14 @@ struct TmpStats {
   double task_planning_s() const { return graph_s + search_s; }
   void Add(const TmpStats& o);
 };
+
+/// The stats under the names of the run report (`mrtmp run`'s robots[]): network_depth,
+/// task_planning_s, and_or_graph_s, network_search_s, motion_planning_attempts,
+/// motion_failures, motion_queries_cached, motion_planning_s, execution_attempts,
+/// execution_failures, conflicts_waited, execution_sim_s, execution_wall_s,
+/// objects_rearranged, top_grasps, lying_grasps. The agent reports them so and the
+/// launcher copies them as they are.
+nlohmann::json TmpStatsToJson(const TmpStats& stats);
 
 struct TaskOutcome {
   bool success = false;
