@@ -10,7 +10,7 @@ target_include_directories(mrtmp_world_physics SYSTEM PRIVATE ${Simbody_INCLUDE_
 target_link_libraries(mrtmp_world_physics PUBLIC mrtmp::common PRIVATE SimTKsimbody SimTKmath SimTKcommon)
 mrtmp_warnings(mrtmp_world_physics)
 
-mrtmp_library(world SOURCES src/world_state.cpp src/command_check.cpp src/simulation.cpp src/shards.cpp src/contact_monitor.cpp
+mrtmp_library(world SOURCES src/world_state.cpp src/command_check.cpp src/simulation.cpp src/cell_simulation.cpp src/cell_commands.cpp src/cell_gripper.cpp src/cell_sleeping.cpp src/cell_contacts.cpp src/shards.cpp src/contact_monitor.cpp
               src/target_ownership.cpp
               DEPS mrtmp::common)
 target_link_libraries(mrtmp_world PRIVATE mrtmp_world_physics fcl)
