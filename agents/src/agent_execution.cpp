@@ -13,8 +13,12 @@
 
 namespace mrtmp::agents {
 
+namespace {
+
 using Clock = std::chrono::steady_clock;
 using Progress = TaskProgressReport::State;
+
+}  // namespace
 
 // The TMP loop's world: this agent's view for sensing, DDS for execution.
 class AgentNode::Port : public WorldPort {

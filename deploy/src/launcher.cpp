@@ -400,6 +400,63 @@ std::string Launcher::PrepareRunDirectory() {
   return scene_path;
 }
 
+// Progress on a terminal: one line under the streamed logs, redrawn in place.
+struct ProgressLine {
+  bool on = false;
+  int picked = 0;
+  int rearranged = 0;
+  bool shown = false;
+  std::string text;
+
+  // Every streamed log line: a pick counts; the line takes the progress line's place.
+  void Saw(const std::string& line) {
+    static const std::regex kPicked(R"(\[allocator\] \S+ picked \S+ \((\d+) re-arranged)");
+    std::smatch m;
+    if (std::regex_search(line, m, kPicked)) {
+      ++picked;
+      rearranged += std::stoi(m[1]);
+    }
+    if (shown) {
+      std::cout << "\r\033[K";
+      shown = false;
+    }
+  }
+  void Draw(double elapsed_s, std::size_t targets) {
+    if (!on) return;
+    const std::string now = fmt::format(
+        "[mrtmp] {:.0f} s: picked {} of {} targets, {} objects re-arranged", elapsed_s, picked,
+        targets, rearranged);
+    if (shown && now == text) return;
+    std::cout << "\r\033[K" << now << std::flush;
+    text = now;
+    shown = true;
+  }
+  void Clear() {
+    if (shown) std::cout << "\r\033[K" << std::flush;
+    shown = false;
+  }
+};
+
+// One run's children, what became of them, and its verdict so far.
+struct Launcher::RunState {
+  explicit RunState(const std::vector<std::string>& restart) : policy(restart) {}
+  ProgressLine progress;
+  // A deployment's discovery server, on its host, for as long as the run lasts.
+  Supervisor discovery{std::cout};
+  // Declared after what its line hook uses, so destroyed before it.
+  Supervisor supervisor{std::cout};
+  std::vector<Started> started;
+  std::vector<std::string> traces;       // each role's trace file
+  std::vector<std::string> common_args;  // every role's DDS options
+  RestartPolicy policy;
+  nlohmann::json faults = nlohmann::json::array();
+  std::chrono::steady_clock::time_point t0 = std::chrono::steady_clock::now();
+  std::optional<std::chrono::steady_clock::time_point> allocator_done;
+  bool success = false;
+  std::string summary;
+  int code = kExitOk;
+};
+
 int Launcher::Run(StopSignal& stop) {
   nlohmann::json reach;
   if (options_.reach) {
@@ -418,8 +475,7 @@ int Launcher::Run(StopSignal& stop) {
     common_.domain_id = lock->id();
   }
   const std::string scene_path = PrepareRunDirectory();
-  std::vector<std::string> traces;
-
+  RunState run(options_.restart);
   if (options_.deployment) {
     // Every role loads the multi-host profile, its discovery server on its host.
     common_.qos_profile = options_.run_dir + "/multihost.xml";
@@ -451,73 +507,75 @@ int Launcher::Run(StopSignal& stop) {
   }
   spdlog::info("domain {}, run directory {}", common_.domain_id, options_.run_dir);
 
-  std::vector<std::string> common_args = {"--domain",    std::to_string(common_.domain_id),
-                                          "--qos",       common_.qos_profile,
-                                          "--topic-qos", common_.topic_qos,
-                                          "--log-level", common_.log_level};
+  run.progress.on =
+      options_.progress == "on" || (options_.progress == "auto" && ::isatty(STDOUT_FILENO));
+  StartRoles(run, scene_path);
+  Supervise(run, stop);
+  nlohmann::json report = FinishReport(run, reach);
+  WriteReport(options_.report_file, report);
+  PrintTable(report, std::cout);
+  if (run.code != kExitOk) {
+    spdlog::warn("run interrupted; report: {}", options_.report_file);
+    return run.code;
+  }
+  if (run.success) {
+    spdlog::info("run succeeded: {}", run.summary);
+  } else {
+    spdlog::error("run failed: {}", run.summary);
+  }
+  spdlog::info("report: {}", options_.report_file);
+  if (report.contains("trace"))
+    spdlog::info("trace: {} ({} events); to see the run: mrtmp view {}",
+                 report["trace"]["file"].get<std::string>(), report["trace"]["events"].get<int>(),
+                 report["trace"]["file"].get<std::string>());
+  return run.success ? kExitOk : kExitFailure;
+}
+
+// The discovery server (with a deployment), the world, the allocator and the agents
+// launched here, each with its report and trace file.
+void Launcher::StartRoles(RunState& run, const std::string& scene_path) {
+  run.common_args = {"--domain",    std::to_string(common_.domain_id),
+                     "--qos",       common_.qos_profile,
+                     "--topic-qos", common_.topic_qos,
+                     "--log-level", common_.log_level};
   if (!common_.security_dir.empty()) {
-    common_args.push_back("--security");
-    common_args.push_back(common_.security_dir);
+    run.common_args.push_back("--security");
+    run.common_args.push_back(common_.security_dir);
   }
   auto args = [&](std::vector<std::string> own, const std::string& report) {
-    std::vector<std::string> a = common_args;
+    std::vector<std::string> a = run.common_args;
     a.push_back("--report");
     a.push_back(report);
     a.insert(a.end(), own.begin(), own.end());
     return a;
   };
   const fs::path bin(options_.bin_dir);
-  // Progress on a terminal: one line under the streamed logs, redrawn in place (never when
-  // the output goes to a file or a pipe, unless asked for).
-  const bool progress =
-      options_.progress == "on" || (options_.progress == "auto" && ::isatty(STDOUT_FILENO));
-  struct {
-    int picked = 0;
-    int rearranged = 0;
-    bool shown = false;
-    std::string text;
-  } shown_progress;
-  // A deployment's discovery server, on its host, for as long as the run lasts.
-  Supervisor discovery(std::cout);
   if (options_.deployment) {
     const Deployment& d = *options_.deployment;
     const DeploymentHost& host = d.Host(d.discovery_host);
     std::vector<std::string> words = DiscoveryServerCommand(d);
     spdlog::info("deployment {}: discovery server on host {} at {}:{}", d.file, host.name,
                  host.address, d.discovery_port);
-    discovery.Spawn(Prefixed(
+    run.discovery.Spawn(Prefixed(
         ChildSpec{"discovery", words.front(), {words.begin() + 1, words.end()}}, host.exec));
   }
-  // Declared after what its line hook uses, so destroyed before it.
-  Supervisor supervisor(std::cout);
-  static const std::regex kPicked(R"(\[allocator\] \S+ picked \S+ \((\d+) re-arranged)");
-  supervisor.set_line_hook([&](std::size_t, const std::string& line) {
-    std::smatch m;
-    if (std::regex_search(line, m, kPicked)) {
-      ++shown_progress.picked;
-      shown_progress.rearranged += std::stoi(m[1]);
-    }
-    if (shown_progress.shown) {
-      std::cout << "\r\033[K";  // the log line takes the progress line's place
-      shown_progress.shown = false;
-    }
-  });
-  std::vector<Started> started;
+  run.supervisor.set_line_hook(
+      [&progress = run.progress](std::size_t, const std::string& line) { progress.Saw(line); });
   auto start = [&](const std::string& name, const std::string& role, const std::string& robot,
                    const std::string& exe, std::vector<std::string> own) {
     const std::string file = robot.empty() ? role : role + "-" + robot;
     Started s{name, role, robot, options_.run_dir + "/" + file + ".json"};
     if (options_.trace) {
-      traces.push_back(options_.run_dir + "/trace-" + file + ".jsonl");
+      run.traces.push_back(options_.run_dir + "/trace-" + file + ".jsonl");
       own.push_back("--trace");
-      own.push_back(traces.back());
+      own.push_back(run.traces.back());
     }
     ChildSpec spec{name, (bin / exe).string(), args(std::move(own), s.report)};
     // Another host or network namespace: the role runs under the given command.
     auto prefix = options_.launch_prefix.find(robot.empty() ? role : robot);
     if (prefix != options_.launch_prefix.end()) spec = Prefixed(std::move(spec), prefix->second);
-    s.index = supervisor.Spawn(spec);
-    started.push_back(s);
+    s.index = run.supervisor.Spawn(spec);
+    run.started.push_back(s);
   };
   // Journals let a restarted world or allocator go on where the dead one stood.
   start("world", "world", "", "mrtmp-world",
@@ -538,21 +596,30 @@ int Launcher::Run(StopSignal& stop) {
   for (const auto& r : scene_.robots) {
     if (std::find(agents_.begin(), agents_.end(), r.id) == agents_.end()) {
       spdlog::info("robot {} has no agent here; start one with: {} {} --robot {}", r.id,
-                   (bin / "mrtmp-agent").string(), fmt::join(common_args, " "), r.id);
+                   (bin / "mrtmp-agent").string(), fmt::join(run.common_args, " "), r.id);
     }
   }
 
-  const auto t0 = std::chrono::steady_clock::now();
+  run.t0 = std::chrono::steady_clock::now();
+}
+
+// Until every role has ended: restarts what dies during the run where the policy says so
+// (an agent's targets go to the others, and it comes back with a new epoch if restarted;
+// the allocator and the world go on from their journals), and stops the run on a fault
+// it cannot survive, a signal or the timeout.
+void Launcher::Supervise(RunState& run, StopSignal& stop) {
+  const auto t0 = run.t0;
+  Supervisor& supervisor = run.supervisor;
   const auto timeout = std::chrono::duration_cast<std::chrono::steady_clock::duration>(
       std::chrono::duration<double>(options_.timeout));
-  std::optional<std::chrono::steady_clock::time_point> allocator_done;
-  bool success = false;
-  std::string summary;
-  int code = kExitOk;
-  // A role that dies during the run is a fault the run survives where it can: an agent's
-  // targets go to the others (and it comes back with a new epoch if restarted); the
-  // allocator and the world go on from their journals when restarted (RestartPolicy).
-  RestartPolicy policy(options_.restart);
+  auto& allocator_done = run.allocator_done;
+  auto& faults = run.faults;
+  auto& started = run.started;
+  auto& summary = run.summary;
+  RestartPolicy& policy = run.policy;
+  Supervisor& discovery = run.discovery;
+  bool& success = run.success;
+  int& code = run.code;
   struct Restart {
     std::size_t started_index;
     std::chrono::steady_clock::time_point due;
@@ -566,26 +633,15 @@ int Launcher::Run(StopSignal& stop) {
     restarts_due.clear();
     supervisor.StopAll(5000ms);
   };
-  nlohmann::json faults = nlohmann::json::array();
   const auto started_of = [&](std::size_t child) -> std::size_t {
     for (std::size_t k = 0; k < started.size(); ++k) {
       if (started[k].index == child) return k;
     }
     return started.size();
   };
-  const auto draw_progress = [&] {
-    if (!progress) return;
-    const std::string text =
-        fmt::format("[mrtmp] {:.0f} s: picked {} of {} targets, {} objects re-arranged",
-                    std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(),
-                    shown_progress.picked, scene_.targets.size(), shown_progress.rearranged);
-    if (shown_progress.shown && text == shown_progress.text) return;
-    std::cout << "\r\033[K" << text << std::flush;
-    shown_progress.text = text;
-    shown_progress.shown = true;
-  };
   while (supervisor.AnyRunning() || !restarts_due.empty()) {
-    draw_progress();
+    run.progress.Draw(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(),
+                      scene_.targets.size());
     const auto polled_at = std::chrono::steady_clock::now();
     for (auto it = restarts_due.begin(); it != restarts_due.end();) {
       if (allocator_done || stop.stop_requested() || stopping) {
@@ -675,8 +731,20 @@ int Launcher::Run(StopSignal& stop) {
       stop_all();
     }
   }
-  if (shown_progress.shown) std::cout << "\r\033[K" << std::flush;
-  discovery.StopAll(2000ms);
+  run.progress.Clear();
+  run.discovery.StopAll(2000ms);
+}
+
+// The children's reports merged into the run's, with their exits, the faults, the trace,
+// the deployment, the allocator's account and the oracle's verdicts; the verdict and
+// summary of `run` are final once this returns.
+nlohmann::json Launcher::FinishReport(RunState& run, const nlohmann::json& reach) {
+  const auto& started = run.started;
+  const Supervisor& supervisor = run.supervisor;
+  const auto& faults = run.faults;
+  bool& success = run.success;
+  std::string& summary = run.summary;
+  const int code = run.code;
   for (const auto& s : started) {
     const Child& c = supervisor.children()[s.index];
     // An agent killed during the run (a fault the others covered for) is in `faults`;
@@ -696,7 +764,7 @@ int Launcher::Run(StopSignal& stop) {
     const Child& c = supervisor.children()[started[k].index];
     report["processes"][k]["pid"] = c.pid;
     report["processes"][k]["exit_status"] = c.status();
-    report["processes"][k]["restarts"] = policy.restarts(started[k].name);
+    report["processes"][k]["restarts"] = run.policy.restarts(started[k].name);
     // Of its last incarnation.
     report["processes"][k]["cpu_s"] = c.cpu_s;
     report["processes"][k]["max_rss_mb"] = c.max_rss_kb / 1024.0;
@@ -705,9 +773,9 @@ int Launcher::Run(StopSignal& stop) {
   if (options_.trace) {
     const std::string path = options_.run_dir + "/trace.jsonl";
     try {
-      const TraceMerge merged = MergeTraces(traces, path);
+      const TraceMerge merged = MergeTraces(run.traces, path);
       report["trace"] = {{"file", path}, {"events", merged.events}, {"skipped", merged.skipped}};
-      for (const auto& t : traces) fs::remove(t);
+      for (const auto& t : run.traces) fs::remove(t);
     } catch (const std::exception& e) {
       spdlog::error("could not write the trace {}: {}", path, e.what());
     }
@@ -737,7 +805,8 @@ int Launcher::Run(StopSignal& stop) {
     }
   }
   Summarise(report, std::chrono::duration<double>(
-                        (allocator_done ? *allocator_done : std::chrono::steady_clock::now()) - t0)
+                        (run.allocator_done ? *run.allocator_done : std::chrono::steady_clock::now()) -
+                        run.t0)
                         .count());
   if (report.value("collisions", 0) > 0 && success) {
     success = false;
@@ -757,23 +826,7 @@ int Launcher::Run(StopSignal& stop) {
   }
   report["success"] = success && code == kExitOk;
   report["summary"] = summary;
-  WriteReport(options_.report_file, report);
-  PrintTable(report, std::cout);
-  if (code != kExitOk) {
-    spdlog::warn("run interrupted; report: {}", options_.report_file);
-    return code;
-  }
-  if (success) {
-    spdlog::info("run succeeded: {}", summary);
-  } else {
-    spdlog::error("run failed: {}", summary);
-  }
-  spdlog::info("report: {}", options_.report_file);
-  if (report.contains("trace"))
-    spdlog::info("trace: {} ({} events); to see the run: mrtmp view {}",
-                 report["trace"]["file"].get<std::string>(), report["trace"]["events"].get<int>(),
-                 report["trace"]["file"].get<std::string>());
-  return success ? kExitOk : kExitFailure;
+  return report;
 }
 
 }  // namespace mrtmp::deploy

@@ -17,12 +17,11 @@
 #include "mrtmp/common/robot_model.h"
 #include "mrtmp/world/simulation.h"
 
+#include "command_check.h"
 #include "contact_monitor.h"
 #include "physics.h"
 
 namespace mrtmp::world::internal {
-
-inline constexpr double kTimeEpsilon = 1e-9;
 
 // Every joint of an arm as the shared quintic spline through its knots (common's
 // joint_spline.h, the interpolation the agents timed and checked): C2, so Simbody's

@@ -9,8 +9,6 @@ namespace mrtmp::world::internal {
 
 namespace {
 
-constexpr double kTimeEpsilon = 1e-9;
-
 bool Finite(const Eigen::VectorXd& v) { return v.allFinite(); }
 
 }  // namespace

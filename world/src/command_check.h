@@ -19,6 +19,9 @@
 
 namespace mrtmp::world::internal {
 
+/// s below which two simulated times are the same.
+inline constexpr double kTimeEpsilon = 1e-9;
+
 /// The arm a command is checked against, at the moment it arrives.
 struct CommandedArm {
   std::string id;

@@ -90,7 +90,14 @@ class Launcher : public Role {
   int Run(StopSignal& stop) override;
 
  private:
+  struct RunState;  // one run's children, faults and verdict
+  // The run directory with the resolved scene; returns the scene's path.
   std::string PrepareRunDirectory();
+  void StartRoles(RunState& run, const std::string& scene_path);
+  // Restarts, faults and the end of the run, until every role has ended.
+  void Supervise(RunState& run, StopSignal& stop);
+  // The run's report; settles run.success and run.summary.
+  nlohmann::json FinishReport(RunState& run, const nlohmann::json& reach);
 
   CommonOptions common_;
   RunOptions options_;
