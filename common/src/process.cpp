@@ -2,6 +2,7 @@
 
 #include <pthread.h>
 #include <signal.h>
+#include <execinfo.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -194,7 +195,53 @@ class SignalWatcher {
   std::thread thread_;
 };
 
+// A process that crashes says where: the signal and the stack, as frames of the
+// executable and its libraries (addr2line -e <file> <offset> names the line), on
+// stderr, which the launcher keeps in the run's log. Then it dies of the same signal, so
+// that its exit status stays what its supervisor expects. Only async-signal-safe calls
+// (backtrace was called once at install, so that it allocates no more).
+extern "C" void OnFatalSignal(int signal_number) {
+  const auto put = [](const char* text) {
+    std::size_t n = 0;
+    while (text[n]) ++n;
+    (void)!::write(STDERR_FILENO, text, n);
+  };
+  char pid[24];  // the pid in decimal, without printf
+  char* p = pid + sizeof pid;
+  *--p = 0;
+  for (long v = ::getpid(); p == pid + sizeof pid - 1 || v > 0; v /= 10) *--p = '0' + v % 10;
+  put("\n*** pid ");
+  put(p);
+  put(signal_number == SIGSEGV   ? ": fatal signal 11 (SIGSEGV); stack:\n"
+      : signal_number == SIGBUS  ? ": fatal signal 7 (SIGBUS); stack:\n"
+      : signal_number == SIGFPE  ? ": fatal signal 8 (SIGFPE); stack:\n"
+                                 : ": fatal signal 4 (SIGILL); stack:\n");
+  void* frames[64];
+  const int depth = ::backtrace(frames, 64);
+  ::backtrace_symbols_fd(frames, depth, STDERR_FILENO);
+  ::signal(signal_number, SIG_DFL);
+  ::raise(signal_number);
+}
+
 }  // namespace
+
+void InstallCrashReporter() {
+#if defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer)
+  return;  // the sanitizer's own handler reports a crash better
+#endif
+#endif
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+  return;
+#endif
+  void* warm[1];
+  (void)::backtrace(warm, 1);  // loads libgcc's unwinder now, not in the handler
+  struct sigaction action {};
+  action.sa_handler = OnFatalSignal;
+  sigemptyset(&action.sa_mask);
+  action.sa_flags = SA_RESETHAND;
+  for (int s : {SIGSEGV, SIGBUS, SIGFPE, SIGILL}) ::sigaction(s, &action, nullptr);
+}
 
 int RunProcess(int argc, char** argv, const ProcessInfo& info,
                const std::function<void(CLI::App&, CommonOptions&)>& add_options,
@@ -207,6 +254,7 @@ int RunProcess(int argc, char** argv, const ProcessInfo& info,
   sigaddset(&set, SIGTERM);
   pthread_sigmask(SIG_BLOCK, &set, nullptr);
   signal(SIGPIPE, SIG_IGN);
+  InstallCrashReporter();
 
   CommonOptions common;
   common.executable = info.executable;

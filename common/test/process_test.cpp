@@ -1,6 +1,7 @@
 #include "mrtmp/common/process.h"
 
 #include <signal.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <fstream>
@@ -110,6 +111,41 @@ TEST(ProcessTest, SigtermStopsTheRole) {
 
 // A process started later has a larger incarnation (an agent's epoch), so that the world
 // can refuse a dead predecessor's commands as stale; two at once still differ.
+// A crash names itself and its stack on stderr, and the process still dies of its
+// signal (the launcher tells faults by the exit status).
+TEST(ProcessTest, ACrashWritesItsSignalAndStackAndDiesOfIt) {
+#if defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer)
+  GTEST_SKIP() << "the sanitizer's handler reports crashes";
+#endif
+#endif
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+  GTEST_SKIP() << "the sanitizer's handler reports crashes";
+#endif
+  int out[2];
+  ASSERT_EQ(::pipe(out), 0);
+  const pid_t child = ::fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    ::dup2(out[1], STDERR_FILENO);
+    ::close(out[0]);
+    InstallCrashReporter();
+    ::raise(SIGSEGV);
+    ::_exit(0);  // not reached
+  }
+  ::close(out[1]);
+  std::string text;
+  char buffer[4096];
+  for (ssize_t n; (n = ::read(out[0], buffer, sizeof buffer)) > 0;) text.append(buffer, n);
+  ::close(out[0]);
+  int status = 0;
+  ASSERT_EQ(::waitpid(child, &status, 0), child);
+  ASSERT_TRUE(WIFSIGNALED(status)) << status;
+  EXPECT_EQ(WTERMSIG(status), SIGSEGV);
+  EXPECT_NE(text.find("fatal signal 11 (SIGSEGV); stack:"), std::string::npos) << text;
+  EXPECT_NE(text.find("common_test"), std::string::npos) << "frames of the executable: " << text;
+}
+
 TEST(ProcessTest, IncarnationsGrowWithTimeAndDiffer) {
   const unsigned long long a = RandomIncarnation();
   std::this_thread::sleep_for(std::chrono::milliseconds(3));

@@ -73,6 +73,11 @@ struct ProcessInfo {
   std::string description;  ///< shown by --help
 };
 
+/// On SIGSEGV, SIGBUS, SIGFPE or SIGILL the process writes the signal and its stack to
+/// stderr (frames as file(+offset), for addr2line), then dies of the same signal.
+/// RunProcess installs it; not under a sanitizer, whose handler reports better.
+void InstallCrashReporter();
+
 /// The body of every main(). Adds the common options and the role's own (through
 /// `add_options`), parses the command line, sets up logging and signal handling, makes
 /// the role with `make_role` and runs it. ConfigError -> exit 2 with its message;
