@@ -127,11 +127,16 @@ void AgentCoordinator::OnAnnouncement(std::uint64_t incarnation, std::uint64_t r
     return;
   }
   spdlog::info("round {}: targets {}", round, fmt::join(targets, ","));
-  // The allocator has waited for the agents; a robot it does not invite and whose agent
-  // was never heard cannot be moving: not waited for (heard later, it is again; it waits
-  // for this agent's grants before its arm moves either way).
+  // The allocator has waited for the agents of this robot's work cell; one of the cell it
+  // does not invite and whose agent was never heard cannot be moving: not waited for
+  // (heard later, it is again; it waits for this agent's grants before its arm moves
+  // either way). Robots of other cells are not in this cell's rounds: they keep the wait.
+  const Scene& scene = view_.statics();
+  const SceneRobot* self = scene.FindRobot(robot_id_);
   for (const auto& r : claims_.Unheard()) {
     if (std::find(robots.begin(), robots.end(), r) != robots.end()) continue;
+    const SceneRobot* other = scene.FindRobot(r);
+    if (!self || !other || scene.CellOf(*other) != scene.CellOf(*self)) continue;
     spdlog::info("robot {} is not in round {} and its agent was never heard: not waited for",
                  r, round);
     claims_.Forget(r);

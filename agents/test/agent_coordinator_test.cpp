@@ -322,6 +322,23 @@ TEST(AgentCoordinatorTest, APeerNeverHeardAndNotInTheRoundIsNotWaitedFor) {
   EXPECT_TRUE(c.claims().Unheard().empty());
 }
 
+// Work cells: the rounds are the cell's, so a robot of a neighbouring cell (whose arm can
+// reach into this one) is never in them and keeps being waited for until the wait ends.
+TEST(AgentCoordinatorTest, ARobotOfAnotherCellIsNotForgottenForMissingFromTheRound) {
+  ClutterOptions o;
+  o.cells = 2;
+  o.objects = 2;
+  const Scene scene = GenerateClutterScene(o);  // r1, r2 at cell1; r3, r4 at cell2
+  AgentCoordinator c = Make("r1");
+  c.Tick(0);
+  SceneNews news;
+  news.statics = scene;
+  news.peers = {"r1", "r2", "r3", "r4"};
+  c.OnScene(news, 0.1);
+  c.OnAnnouncement(kAllocator, 1, {"t1"}, {"r1"});
+  EXPECT_EQ(c.claims().Unheard(), (std::vector<std::string>{"r3", "r4"}));
+}
+
 TEST(AgentCoordinatorTest, TheStatusIsDueOnEveryChangeAndEverySecond) {
   AgentCoordinator c = ReadyAgent();
   EXPECT_FALSE(c.Tick(1.0).publish_status);  // nothing changed since 0.2 s
