@@ -3,8 +3,6 @@
 // The agent process's DDS adapter: maps the topics to an AgentCoordinator's events, runs
 // the TMP loop on a worker thread, and publishes what the coordinator asks for.
 
-#include <signal.h>
-
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
@@ -56,10 +54,6 @@ struct AgentOptions {
   /// (0: never); see AgentNode::CheckWorker.
   double worker_timeout = 30.0;
 };
-
-/// Fault injection: this signal (SIGRTMIN + 1) hangs the agent's worker thread only, while
-/// its coordination loop goes on; SIGUSR2 lets it go on. SIGUSR1 hangs both.
-inline int WorkerHangSignal() { return SIGRTMIN + 1; }
 
 class AgentNode : public Role {
  public:

@@ -7,8 +7,6 @@
 
 #include <spdlog/spdlog.h>
 
-#include "agent_node.h"  // WorkerHangSignal
-
 namespace mrtmp::agents {
 
 namespace {

@@ -3,9 +3,15 @@
 // Fault injection into the agent process (the fault suite's hangs): SIGUSR1 makes the
 // whole agent hang, WorkerHangSignal() only its worker thread, SIGUSR2 lets it go on.
 
+#include <signal.h>
+
 #include "mrtmp/common/process.h"
 
 namespace mrtmp::agents {
+
+/// This signal (SIGRTMIN + 1) hangs the agent's worker thread only, while its
+/// coordination loop goes on; SIGUSR2 lets it go on. SIGUSR1 hangs both.
+inline int WorkerHangSignal() { return SIGRTMIN + 1; }
 
 /// Installs the handlers of SIGUSR1, SIGUSR2 and WorkerHangSignal().
 void InstallHangSignals();
