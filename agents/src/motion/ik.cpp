@@ -23,9 +23,12 @@ constexpr double kStallFar = 100;
 
 const char* IkStatusName(IkStatus status) {
   switch (status) {
-    case IkStatus::kSolved: return "solved";
-    case IkStatus::kOutOfReach: return "out of reach";
-    case IkStatus::kNoSolution: return "no solution";
+    case IkStatus::kSolved:
+      return "solved";
+    case IkStatus::kOutOfReach:
+      return "out of reach";
+    case IkStatus::kNoSolution:
+      return "no solution";
   }
   return "unknown";
 }
@@ -38,7 +41,8 @@ IkSolver::IkSolver(std::shared_ptr<const RobotModel> model, const std::string& t
     if (j < 0) continue;
     const ModelJoint& joint = model_->joints()[j];
     // A mimic joint on the chain moves with its driver's entry: one column, once.
-    if (joint.q_index >= 0 && std::find(joints_.begin(), joints_.end(), joint.q_index) == joints_.end()) {
+    if (joint.q_index >= 0 &&
+        std::find(joints_.begin(), joints_.end(), joint.q_index) == joints_.end()) {
       if (first_joint_ < 0) first_joint_ = j;
       joints_.push_back(joint.q_index);
     }
@@ -48,7 +52,8 @@ IkSolver::IkSolver(std::shared_ptr<const RobotModel> model, const std::string& t
   // Fixed offsets of moving joints along their axes (prismatic travel) add to the reach.
   for (int qi : joints_) {
     const auto& d = model_->description().joints[qi];
-    if (d.type == ActuatedJoint::Type::kPrismatic) reach_ += std::max(std::abs(d.lower), std::abs(d.upper));
+    if (d.type == ActuatedJoint::Type::kPrismatic)
+      reach_ += std::max(std::abs(d.lower), std::abs(d.upper));
   }
 }
 
@@ -72,7 +77,8 @@ IkResult IkSolver::Solve(const Pose& X_BT, const Eigen::VectorXd& seed, const Ik
   for (int attempt = 0; attempt < options.attempts; ++attempt) {
     // Only the chain's entries are ours: the others keep the seed's values.
     Eigen::VectorXd q = seed;
-    for (int qi : joints_) q[qi] = attempt == 0 ? std::clamp(seed[qi], lo[qi], hi[qi]) : rng.Uniform(lo[qi], hi[qi]);
+    for (int qi : joints_)
+      q[qi] = attempt == 0 ? std::clamp(seed[qi], lo[qi], hi[qi]) : rng.Uniform(lo[qi], hi[qi]);
     ++best.attempts;
     double lambda = 0.05;
     double last_error = std::numeric_limits<double>::infinity();
@@ -120,11 +126,13 @@ IkResult IkSolver::Solve(const Pose& X_BT, const Eigen::VectorXd& seed, const Ik
       for (int k = 0; k < n; ++k) J.col(k) = J_full.col(joints_[k]);
       Eigen::Matrix<double, 6, 1> e;
       e << er, ep;
-      const Eigen::Matrix<double, 6, 6> A = J * J.transpose() + lambda * lambda * Eigen::Matrix<double, 6, 6>::Identity();
+      const Eigen::Matrix<double, 6, 6> A =
+          J * J.transpose() + lambda * lambda * Eigen::Matrix<double, 6, 6>::Identity();
       Eigen::VectorXd dq = J.transpose() * A.ldlt().solve(e);
       const double norm = dq.norm();
       if (norm > 0.5) dq *= 0.5 / norm;
-      for (int k = 0; k < n; ++k) q[joints_[k]] = std::clamp(q[joints_[k]] + dq[k], lo[joints_[k]], hi[joints_[k]]);
+      for (int k = 0; k < n; ++k)
+        q[joints_[k]] = std::clamp(q[joints_[k]] + dq[k], lo[joints_[k]], hi[joints_[k]]);
     }
   }
   best.status = IkStatus::kNoSolution;

@@ -60,7 +60,8 @@ TEST(IkTest, AcceptCanRefuseSolutionsAndSeedsMakeItDeterministic) {
   const auto model = PandaModel();
   const IkSolver ik = PandaIk();
   const Pose target = model->LinkPose(Ready(), ik.tip());
-  const IkResult refused = ik.Solve(target, Ready(), {}, [](const Eigen::VectorXd&) { return false; });
+  const IkResult refused =
+      ik.Solve(target, Ready(), {}, [](const Eigen::VectorXd&) { return false; });
   EXPECT_EQ(refused.status, IkStatus::kNoSolution);
   // Elbow-restricted: only solutions with joint 1 > 0.3 are accepted.
   const auto accept = [](const Eigen::VectorXd& q) { return q[0] > 0.3; };
@@ -122,7 +123,9 @@ TEST(IkTest, AStalledAttemptIsGivenUpEarly) {
             IkStatus::kSolved);
 }
 
-SceneObject Can(const Eigen::Vector3d& p) { return {"can", Shape::Cylinder(0.03, 0.12), MakePose(p, 0, 0, 0), 0.2, {}}; }
+SceneObject Can(const Eigen::Vector3d& p) {
+  return {"can", Shape::Cylinder(0.03, 0.12), MakePose(p, 0, 0, 0), 0.2, {}};
+}
 
 TEST(GraspTest, SideGraspGeometry) {
   const Pose X_WB = MakePose({-0.55, 0, 0.75}, 0, 0, 0);
@@ -131,7 +134,8 @@ TEST(GraspTest, SideGraspGeometry) {
   const Eigen::Vector3d approach = g->X_WG.rotation().col(2);
   EXPECT_NEAR(approach.z(), 0, 1e-12) << "hand horizontal";
   EXPECT_NEAR(g->X_WG.rotation().col(1).z(), 0, 1e-12) << "fingers close horizontally";
-  EXPECT_NEAR(approach.dot(Eigen::Vector3d(0.55, 0.1, 0).normalized()), 1, 1e-12) << "straight from the robot";
+  EXPECT_NEAR(approach.dot(Eigen::Vector3d(0.55, 0.1, 0).normalized()), 1, 1e-12)
+      << "straight from the robot";
   EXPECT_TRUE(g->X_WG.translation().isApprox(Eigen::Vector3d(0, 0.1, 0.81)));
   EXPECT_NEAR((g->X_WG.translation() - g->X_WPre.translation()).norm(), 0.10, 1e-12);
   EXPECT_NEAR(g->X_WLift.translation().z() - g->X_WG.translation().z(), 0.10, 1e-12);
@@ -141,7 +145,8 @@ TEST(GraspTest, SideGraspGeometry) {
   EXPECT_NEAR(g->X_TO.translation().norm(), 0, 1e-12);
   // At +pi/2 the hand comes from the side, square to the line robot-object.
   const auto side = MakeSideGrasp(Can({0, 0.1, 0.81}), X_WB, M_PI / 2, false);
-  EXPECT_NEAR(side->X_WG.rotation().col(2).dot(Eigen::Vector3d(0.55, 0.1, 0).normalized()), 0, 1e-12);
+  EXPECT_NEAR(side->X_WG.rotation().col(2).dot(Eigen::Vector3d(0.55, 0.1, 0).normalized()), 0,
+              1e-12);
   // Flipped: the same approach, the hand turned over.
   const auto flip = MakeSideGrasp(Can({0, 0.1, 0.81}), X_WB, 0.0, true);
   EXPECT_TRUE(flip->X_WG.rotation().col(2).isApprox(approach));

@@ -59,19 +59,18 @@ class IkSolver {
   /// chain's middle joint) and the wrist (its last but one) mirrored about the middle of
   /// their ranges, alone and together; then seeded random vectors within the limits.
   /// `count` seeds in all. Deterministic.
-  std::vector<Eigen::VectorXd> BranchSeeds(const Eigen::VectorXd& start, int count,
-                                           int spread = 3, std::uint64_t seed = 1) const;
+  std::vector<Eigen::VectorXd> BranchSeeds(const Eigen::VectorXd& start, int count, int spread = 3,
+                                           std::uint64_t seed = 1) const;
 
   /// Up to `max_solutions` accepted solutions for X_BT, each at least `min_distance`
   /// (rad, largest joint difference) from the others, one attempt per seed of
   /// BranchSeeds(start, seeds): solutions on several branches of the arm, so that a
   /// grasp pose whose first solution is blocked on its way still has others. In the
   /// order found (the start's own branch first).
-  std::vector<Eigen::VectorXd> Solutions(const Pose& X_BT, const Eigen::VectorXd& start,
-                                         int max_solutions, int seeds = 12,
-                                         const std::function<bool(const Eigen::VectorXd&)>& accept = {},
-                                         double min_distance = 0.3,
-                                         const IkOptions& options = {}) const;
+  std::vector<Eigen::VectorXd> Solutions(
+      const Pose& X_BT, const Eigen::VectorXd& start, int max_solutions, int seeds = 12,
+      const std::function<bool(const Eigen::VectorXd&)>& accept = {}, double min_distance = 0.3,
+      const IkOptions& options = {}) const;
   /// The same solutions, found lazily: `visit` gets each as it is found and returns
   /// false to stop the search (so a caller whose first branch works solves no more).
   /// `also` are seeds tried right after `start` (e.g. the arm's home, from wherever it
