@@ -1,4 +1,6 @@
 #include "mrtmp/motion/ik.h"
+#include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include <algorithm>
 #include <cmath>
@@ -49,6 +51,9 @@ IkSolver::IkSolver(std::shared_ptr<const RobotModel> model, const std::string& t
     if (first_joint_ >= 0 && j != first_joint_) reach_ += joint.X_PJ.translation().norm();
   }
   if (joints_.empty()) throw std::invalid_argument("IkSolver: no moving joint up to " + tip_link);
+  if (auto closed = PandaIk::ForChain(model_, tip_)) {
+    closed_form_ = std::make_shared<const PandaIk>(std::move(*closed));
+  }
   // Fixed offsets of moving joints along their axes (prismatic travel) add to the reach.
   for (int qi : joints_) {
     const auto& d = model_->description().joints[qi];
@@ -57,17 +62,95 @@ IkSolver::IkSolver(std::shared_ptr<const RobotModel> model, const std::string& t
   }
 }
 
+bool IkSolver::WithinReach(const Pose& X_BT, const Eigen::VectorXd& seed) const {
+  // The first moving joint's origin does not move with the chain's own coordinates.
+  const int base_link = model_->joints()[first_joint_].parent_link;
+  const Eigen::Vector3d shoulder =
+      (model_->LinkPose(seed, base_link) * model_->joints()[first_joint_].X_PJ).translation();
+  return (X_BT.translation() - shoulder).norm() <= reach_;
+}
+
+int IkSolver::ClosedFormCandidates(const Pose& X_BT, const Eigen::VectorXd& seed, int free_samples,
+                                   bool seed_value,
+                                   const std::function<bool(const Eigen::VectorXd&)>& visit,
+                                   std::vector<PandaIk::NearMiss>* near) const {
+  const int last = joints_.back();
+  const double lo = model_->lower()[last], hi = model_->upper()[last];
+  const double q0 = std::clamp(seed[last], lo, hi);
+  const double step = (hi - lo) / std::max(1, free_samples);
+  const int farthest = free_samples > 0 ? free_samples : 0;
+  const auto distance = [&](const Eigen::VectorXd& q) {
+    double d = 0;
+    for (int qi : joints_) d += (q[qi] - seed[qi]) * (q[qi] - seed[qi]);
+    return d;
+  };
+  std::vector<Eigen::VectorXd> at;
+  int looked = 0;
+  const auto at_value = [&](double value) {
+    ++looked;
+    at.clear();
+    closed_form_->Solve(X_BT, value, seed, at, near);
+    std::sort(at.begin(), at.end(), [&](const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
+      return distance(a) < distance(b);
+    });
+    return std::all_of(at.begin(), at.end(), visit);
+  };
+  // The seed's value, then outwards on both sides in steps until both ends are passed,
+  // then the ends themselves: poses near the free joint's limit are often reached only
+  // there.
+  for (int k = seed_value ? 0 : 1; k <= farthest; ++k) {
+    bool inside = false;
+    for (const double side : {1.0, -1.0}) {
+      if (k == 0 && side < 0) continue;
+      const double value = q0 + side * k * step;
+      if (value < lo || value > hi) continue;
+      inside = true;
+      if (!at_value(value)) return looked;
+    }
+    if (!inside) break;
+  }
+  if (farthest > 0) {
+    for (const double end : {hi, lo}) {
+      if (std::abs(end - q0) > 1e-9 && !at_value(end)) return looked;
+    }
+  }
+  return looked;
+}
+
 IkResult IkSolver::Solve(const Pose& X_BT, const Eigen::VectorXd& seed, const IkOptions& options,
                          const std::function<bool(const Eigen::VectorXd&)>& accept) const {
   IkResult best;
   best.q = seed;
   best.position_error = best.orientation_error = std::numeric_limits<double>::infinity();
-  // The first moving joint's origin does not move with the chain's own coordinates.
-  const int base_link = model_->joints()[first_joint_].parent_link;
-  const Eigen::Vector3d shoulder =
-      (model_->LinkPose(seed, base_link) * model_->joints()[first_joint_].X_PJ).translation();
-  if ((X_BT.translation() - shoulder).norm() > reach_) {
+  if (!WithinReach(X_BT, seed)) {
     best.status = IkStatus::kOutOfReach;
+    return best;
+  }
+  if (options.closed_form && closed_form_) {
+    // The seed's own basin first, by damped least squares from it: a seed next to a
+    // solution (the previous step of a straight move, a grasp for its pre-grasp) gets
+    // that one, as without the closed form. Then, instead of random restarts, every
+    // exact solution of the sweep, those nearest the seed first.
+    IkOptions from_seed = options;
+    from_seed.closed_form = false;
+    from_seed.attempts = 1;
+    IkResult own = Solve(X_BT, seed, from_seed, accept);
+    if (own.status == IkStatus::kSolved) return own;
+    best.attempts = own.attempts;
+    best.iterations = own.iterations;
+    best.q = own.q;
+    best.position_error = own.position_error;
+    best.orientation_error = own.orientation_error;
+    best.attempts +=
+        ClosedFormCandidates(X_BT, seed, options.free_samples, true, [&](const Eigen::VectorXd& q) {
+          ++best.iterations;
+          // An exact solution that is refused is still the best attempt there is.
+          best.q = q;
+          best.position_error = best.orientation_error = 0;
+          if (accept && !accept(q)) return true;
+          best.status = IkStatus::kSolved;
+          return false;
+        });
     return best;
   }
   const int n = static_cast<int>(joints_.size());
@@ -182,20 +265,57 @@ int IkSolver::ForEachSolution(const Pose& X_BT, const Eigen::VectorXd& start, in
                               const std::function<bool(const Eigen::VectorXd&)>& visit,
                               const std::vector<Eigen::VectorXd>& also) const {
   std::vector<Eigen::VectorXd> found;
+  const auto distinct = [&](const Eigen::VectorXd& candidate) {
+    return std::all_of(found.begin(), found.end(), [&](const Eigen::VectorXd& q) {
+      double d = 0;
+      for (int qi : joints_) d = std::max(d, std::abs(q[qi] - candidate[qi]));
+      return d >= min_distance;
+    });
+  };
+  if (options.closed_form && closed_form_) {
+    if (!WithinReach(X_BT, start)) return 0;
+    bool more = true;
+    int refused = 0;
+    const auto consider = [&](const Eigen::VectorXd& q) {
+      if (!distinct(q)) return true;
+      if (accept && !accept(q)) {
+        ++refused;
+        return true;
+      }
+      found.push_back(q);
+      return more = visit(q);
+    };
+    // First, as the numerical search does, the solution nearest each branch seed (the
+    // start, `also`, the seeds spread over the branches), each at its own value of the
+    // free joint: the arm's natural branches before the odd ones. Then every solution of
+    // the sweep outwards from the start's value.
+    std::vector<Eigen::VectorXd> order = BranchSeeds(start, seeds, 3, options.seed);
+    order.insert(order.begin() + 1, also.begin(), also.end());
+    for (const Eigen::VectorXd& seed : order) {
+      if (!more) break;
+      ClosedFormCandidates(X_BT, seed, 0, true, [&](const Eigen::VectorXd& q) {
+        consider(q);
+        return false;
+      });
+    }
+    std::vector<PandaIk::NearMiss> near;
+    if (more) ClosedFormCandidates(X_BT, start, options.free_samples, false, consider, &near);
+    // Nothing accepted, yet the arm comes close: every exact solution refused, or some
+    // just past a joint limit. Damped least squares, seeded as it is without the closed
+    // form, may still find one, at a limit within the tolerances, where no exact solution
+    // lies within the limits.
+    const bool plausible = refused > 0 || !near.empty();
+    if (!more || !found.empty() || !plausible) return static_cast<int>(found.size());
+  }
   IkOptions one = options;
   one.attempts = 1;  // the seed itself: each seed stands for a branch
+  one.closed_form = false;
   std::vector<Eigen::VectorXd> all = BranchSeeds(start, seeds, 3, options.seed);
   all.insert(all.begin() + 1, also.begin(), also.end());
   for (const Eigen::VectorXd& seed : all) {
     const IkResult r = Solve(X_BT, seed, one, accept);
     if (r.status == IkStatus::kOutOfReach) break;
-    if (r.status != IkStatus::kSolved) continue;
-    const bool distinct = std::all_of(found.begin(), found.end(), [&](const Eigen::VectorXd& q) {
-      double d = 0;
-      for (int qi : joints_) d = std::max(d, std::abs(q[qi] - r.q[qi]));
-      return d >= min_distance;
-    });
-    if (!distinct) continue;
+    if (r.status != IkStatus::kSolved || !distinct(r.q)) continue;
     found.push_back(r.q);
     if (!visit(r.q)) break;
   }

@@ -419,6 +419,7 @@ PlanResult MotionPlanner::PlanLinear(const Eigen::VectorXd& start, const Pose& t
   const int n = std::max(1, static_cast<int>(std::ceil(std::max(length, angle * 0.1) / step)));
   IkOptions ik = options_.ik;
   ik.attempts = 1;  // continuity: only from the previous state
+  ik.closed_form = false;
   std::vector<Eigen::VectorXd> path{start};
   for (int k = 1; k <= n; ++k) {
     const double f = static_cast<double>(k) / n;

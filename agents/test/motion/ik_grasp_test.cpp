@@ -8,10 +8,17 @@
 namespace mrtmp::motion::test {
 namespace {
 
-IkSolver PandaIk() { return IkSolver(PandaModel(), "panda_hand_tcp"); }
+IkSolver PandaSolver() { return IkSolver(PandaModel(), "panda_hand_tcp"); }
+
+// Damped least squares, on the chain that also has a closed form.
+IkOptions Numeric() {
+  IkOptions o;
+  o.closed_form = false;
+  return o;
+}
 
 TEST(IkTest, ChainIsTheSevenArmJoints) {
-  const IkSolver ik = PandaIk();
+  const IkSolver ik = PandaSolver();
   EXPECT_EQ(ik.chain_joints(), (std::vector<int>{0, 1, 2, 3, 4, 5, 6}));
   EXPECT_GT(ik.reach(), 0.9);
   EXPECT_LT(ik.reach(), 1.3);
@@ -20,56 +27,76 @@ TEST(IkTest, ChainIsTheSevenArmJoints) {
 
 TEST(IkTest, RecoversPosesOfRandomConfigurations) {
   const auto model = PandaModel();
-  const IkSolver ik = PandaIk();
-  SeededRandom rng(11);
-  int solved = 0;
-  constexpr int kTrials = 50;
-  for (int t = 0; t < kTrials; ++t) {
-    Eigen::VectorXd q = Ready();
-    for (int i = 0; i < 7; ++i) q[i] = rng.Uniform(model->lower()[i], model->upper()[i]);
-    const Pose target = model->LinkPose(q, ik.tip());
-    const IkResult r = ik.Solve(target, Ready());
-    if (r.status != IkStatus::kSolved) continue;
-    ++solved;
-    const Pose got = model->LinkPose(r.q, ik.tip());
-    EXPECT_LT((got.translation() - target.translation()).norm(), 1e-4);
-    EXPECT_LT(Eigen::AngleAxisd(got.rotation() * target.rotation().transpose()).angle(), 1e-3);
-    EXPECT_TRUE(model->WithinLimits(r.q));
-    EXPECT_DOUBLE_EQ(r.q[7], Ready()[7]) << "the finger is not part of the chain";
+  const IkSolver ik = PandaSolver();
+  for (const IkOptions& o : {IkOptions{}, Numeric()}) {
+    SCOPED_TRACE(o.closed_form ? "closed form" : "numeric");
+    SeededRandom rng(11);
+    int solved = 0;
+    constexpr int kTrials = 50;
+    for (int t = 0; t < kTrials; ++t) {
+      Eigen::VectorXd q = Ready();
+      for (int i = 0; i < 7; ++i) q[i] = rng.Uniform(model->lower()[i], model->upper()[i]);
+      const Pose target = model->LinkPose(q, ik.tip());
+      const IkResult r = ik.Solve(target, Ready(), o);
+      if (r.status != IkStatus::kSolved) continue;
+      ++solved;
+      const Pose got = model->LinkPose(r.q, ik.tip());
+      EXPECT_LT((got.translation() - target.translation()).norm(), 1e-4);
+      EXPECT_LT(Eigen::AngleAxisd(got.rotation() * target.rotation().transpose()).angle(), 1e-3);
+      EXPECT_TRUE(model->WithinLimits(r.q));
+      EXPECT_DOUBLE_EQ(r.q[7], Ready()[7]) << "the finger is not part of the chain";
+    }
+    // Every target is reachable by construction; a numerical solver may still miss a few.
+    EXPECT_GE(solved, o.closed_form ? kTrials : kTrials * 9 / 10);
   }
-  // Every target is reachable by construction; a numerical solver may still miss a few.
-  EXPECT_GE(solved, kTrials * 9 / 10);
 }
 
 TEST(IkTest, FailsClearlyWhenNoSolutionExists) {
-  const IkSolver ik = PandaIk();
+  const IkSolver ik = PandaSolver();
   // Two metres away: refused before iterating.
   IkResult far = ik.Solve(MakePose({2.0, 0, 0.5}, 0, 0, 0), Ready());
   EXPECT_EQ(far.status, IkStatus::kOutOfReach);
   EXPECT_EQ(far.iterations, 0);
-  // Within reach of the shoulder but inside the base, pointing up: no solution.
+  // Within reach of the shoulder but inside the base, pointing up: no solution, after
+  // every attempt (numerically), or every value of the free joint (in closed form).
   IkOptions quick;
   quick.attempts = 3;
-  const IkResult inside = ik.Solve(MakePose({0, 0, 0.05}, M_PI, 0, 0), Ready(), quick);
+  quick.closed_form = false;
+  const Pose inside_base = MakePose({0, 0, 0.05}, M_PI, 0, 0);
+  const IkResult inside = ik.Solve(inside_base, Ready(), quick);
   EXPECT_EQ(inside.status, IkStatus::kNoSolution);
   EXPECT_EQ(inside.attempts, 3);
   EXPECT_STREQ(IkStatusName(inside.status), "no solution");
+  IkOptions closed;
+  closed.free_samples = 10;
+  const IkResult exact = ik.Solve(inside_base, Ready(), closed);
+  EXPECT_EQ(exact.status, IkStatus::kNoSolution);
+  EXPECT_GE(exact.attempts, 12) << "the seed's value, the sweep, the ends, then the seed";
+  EXPECT_LE(exact.attempts, 14);
 }
 
 TEST(IkTest, AcceptCanRefuseSolutionsAndSeedsMakeItDeterministic) {
   const auto model = PandaModel();
-  const IkSolver ik = PandaIk();
+  const IkSolver ik = PandaSolver();
   const Pose target = model->LinkPose(Ready(), ik.tip());
-  const IkResult refused =
-      ik.Solve(target, Ready(), {}, [](const Eigen::VectorXd&) { return false; });
-  EXPECT_EQ(refused.status, IkStatus::kNoSolution);
-  // Elbow-restricted: only solutions with joint 1 > 0.3 are accepted.
-  const auto accept = [](const Eigen::VectorXd& q) { return q[0] > 0.3; };
-  const IkResult a = ik.Solve(target, Ready(), {}, accept);
-  const IkResult b = ik.Solve(target, Ready(), {}, accept);
-  ASSERT_EQ(a.status, IkStatus::kSolved);
-  EXPECT_GT(a.q[0], 0.3);
-  EXPECT_TRUE(a.q.isApprox(b.q, 0)) << "same options, same answer";
+  for (const IkOptions& o : {IkOptions{}, Numeric()}) {
+    SCOPED_TRACE(o.closed_form ? "closed form" : "numeric");
+    const IkResult refused =
+        ik.Solve(target, Ready(), o, [](const Eigen::VectorXd&) { return false; });
+    EXPECT_EQ(refused.status, IkStatus::kNoSolution);
+    // Elbow-restricted: only solutions with joint 1 > 0.3 are accepted.
+    const auto accept = [](const Eigen::VectorXd& q) { return q[0] > 0.3; };
+    const IkResult a = ik.Solve(target, Ready(), o, accept);
+    const IkResult b = ik.Solve(target, Ready(), o, accept);
+    ASSERT_EQ(a.status, IkStatus::kSolved);
+    EXPECT_GT(a.q[0], 0.3);
+    EXPECT_TRUE(a.q.isApprox(b.q, 0)) << "same options, same answer";
+  }
+  // A seed near a solution gets one next to it (the straight moves of the motion layer
+  // rely on it), though another branch is nearer the seed's value of the free joint.
+  Eigen::VectorXd near = Ready();
+  near.head(6).array() += 0.05;
+  EXPECT_LT((ik.Solve(target, near).q - Ready()).cwiseAbs().maxCoeff(), 0.1);
 }
 
 // A grasp pose has solutions on several branches of the arm: the redundant joint and the
@@ -77,28 +104,31 @@ TEST(IkTest, AcceptCanRefuseSolutionsAndSeedsMakeItDeterministic) {
 // the start's own branch is refused, the others remain.
 TEST(IkTest, SolutionsOnSeveralBranchesOfTheArm) {
   const auto model = PandaModel();
-  const IkSolver ik = PandaIk();
+  const IkSolver ik = PandaSolver();
   const Pose target = model->LinkPose(Ready(), ik.tip());
-  const auto all = ik.Solutions(target, Ready(), 4);
-  ASSERT_GE(all.size(), 3u);
-  for (std::size_t a = 0; a < all.size(); ++a) {
-    const Pose got = model->LinkPose(all[a], ik.tip());
-    EXPECT_LT((got.translation() - target.translation()).norm(), 1e-4);
-    EXPECT_TRUE(model->WithinLimits(all[a]));
-    for (std::size_t b = 0; b < a; ++b)
-      EXPECT_GE((all[a] - all[b]).head(7).cwiseAbs().maxCoeff(), 0.3) << a << " and " << b;
+  for (const IkOptions& o : {IkOptions{}, Numeric()}) {
+    SCOPED_TRACE(o.closed_form ? "closed form" : "numeric");
+    const auto all = ik.Solutions(target, Ready(), 4, 12, {}, 0.3, o);
+    ASSERT_GE(all.size(), 3u);
+    for (std::size_t a = 0; a < all.size(); ++a) {
+      const Pose got = model->LinkPose(all[a], ik.tip());
+      EXPECT_LT((got.translation() - target.translation()).norm(), 1e-4);
+      EXPECT_TRUE(model->WithinLimits(all[a]));
+      for (std::size_t b = 0; b < a; ++b)
+        EXPECT_GE((all[a] - all[b]).head(7).cwiseAbs().maxCoeff(), 0.3) << a << " and " << b;
+    }
+    EXPECT_LT((all[0] - Ready()).head(7).norm(), 1e-3) << "the start's own branch first";
+    // The redundant joint (the last) kept away from the start's value: other branches.
+    const auto away = [&](const Eigen::VectorXd& q) { return std::abs(q[6] - Ready()[6]) > 0.5; };
+    const auto others = ik.Solutions(target, Ready(), 2, 12, away, 0.3, o);
+    ASSERT_FALSE(others.empty());
+    for (const auto& q : others) EXPECT_TRUE(away(q));
+    // Lazily: a visitor that stops at the first solves no more.
+    int visited = 0;
+    EXPECT_EQ(ik.ForEachSolution(target, Ready(), 12, {}, 0.3, o,
+                                 [&](const Eigen::VectorXd&) { return ++visited < 1; }),
+              1);
   }
-  EXPECT_LT((all[0] - Ready()).head(7).norm(), 1e-3) << "the start's own branch first";
-  // The redundant joint (the last) kept away from the start's value: other branches.
-  const auto away = [&](const Eigen::VectorXd& q) { return std::abs(q[6] - Ready()[6]) > 0.5; };
-  const auto others = ik.Solutions(target, Ready(), 2, 12, away);
-  ASSERT_FALSE(others.empty());
-  for (const auto& q : others) EXPECT_TRUE(away(q));
-  // Lazily: a visitor that stops at the first solves no more.
-  int visited = 0;
-  EXPECT_EQ(ik.ForEachSolution(target, Ready(), 12, {}, 0.3, {},
-                               [&](const Eigen::VectorXd&) { return ++visited < 1; }),
-            1);
   // The seeds: the start first, then spread, all within the limits, deterministic.
   const auto seeds = ik.BranchSeeds(Ready(), 12);
   ASSERT_EQ(seeds.size(), 12u);
@@ -111,9 +141,10 @@ TEST(IkTest, SolutionsOnSeveralBranchesOfTheArm) {
 // axis, pointing down into it): every attempt stalls in a local minimum and is given up
 // after a few iterations without progress instead of running all of them.
 TEST(IkTest, AStalledAttemptIsGivenUpEarly) {
-  const IkSolver ik = PandaIk();
+  const IkSolver ik = PandaSolver();
   const Pose inside = MakePose({0.0, 0.0, 0.05}, M_PI, 0, 0);
   IkOptions o;
+  o.closed_form = false;
   const IkResult r = ik.Solve(inside, Ready(), o);
   ASSERT_EQ(r.status, IkStatus::kNoSolution);
   EXPECT_EQ(r.attempts, o.attempts);
@@ -260,7 +291,7 @@ TEST(GraspTest, ALyingCanIsClosedOnAcrossItsDiameter) {
 TEST(GraspTest, GraspsOfAGeneratedSceneAreReachable) {
   const Scene scene = GenerateClutterScene({});
   const auto model = PandaModel();
-  const IkSolver ik = PandaIk();
+  const IkSolver ik = PandaSolver();
   const SceneRobot& r1 = scene.robots[0];
   int reachable = 0, tried = 0;
   for (const auto& o : scene.objects) {

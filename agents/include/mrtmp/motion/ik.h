@@ -1,9 +1,11 @@
 #pragma once
 
 /// @file
-/// Inverse kinematics of a serial chain of a RobotModel: damped least squares on the
-/// full pose error, joint limits respected by clamping, restarts from seeded random
-/// configurations. Targets beyond the chain's reach fail at once.
+/// Inverse kinematics of a serial chain of a RobotModel. A chain of the Panda's layout is
+/// solved in closed form (PandaIk), sweeping the last joint, its free parameter; any other
+/// chain by damped least squares on the full pose error, joint limits respected by
+/// clamping, restarts from seeded random configurations. Targets beyond the chain's reach
+/// fail at once.
 
 #include <cstdint>
 #include <functional>
@@ -12,6 +14,7 @@
 #include <vector>
 
 #include "mrtmp/common/robot_model.h"
+#include "mrtmp/motion/panda_ik.h"
 
 namespace mrtmp::motion {
 
@@ -21,6 +24,11 @@ struct IkOptions {
   double position_tolerance = 1e-4;     ///< m
   double orientation_tolerance = 1e-3;  ///< rad
   std::uint64_t seed = 1;
+  /// Solve in closed form where the chain has one (PandaIk); false: damped least squares.
+  bool closed_form = true;
+  /// Closed form: values of the free joint swept over its range, besides the seed's own.
+  /// Each gives at most 8 exact solutions; a pose none of them reaches is given up.
+  int free_samples = 96;
 };
 
 enum class IkStatus {
@@ -33,9 +41,9 @@ const char* IkStatusName(IkStatus status);
 
 struct IkResult {
   IkStatus status = IkStatus::kNoSolution;
-  Eigen::VectorXd q;  ///< the solution (kSolved), else the best attempt
-  int attempts = 0;
-  int iterations = 0;
+  Eigen::VectorXd q;   ///< the solution (kSolved), else the best attempt
+  int attempts = 0;    ///< seeds tried (closed form: values of the free joint)
+  int iterations = 0;  ///< steps taken (closed form: exact solutions looked at)
   double position_error = 0;
   double orientation_error = 0;
 };
@@ -49,7 +57,11 @@ class IkSolver {
 
   /// A joint vector that puts the tip at X_BT (in the root frame B). Joints off the
   /// chain keep the seed's values. `accept` (optional) may refuse a solution, e.g. one in
-  /// collision; the search then goes on with the next attempt.
+  /// collision; the search then goes on with the next attempt. With a closed form, the
+  /// first attempt is the seed's, by damped least squares (a seed next to a solution gets
+  /// that one); the closed form's sweep replaces the random restarts, the solutions at the
+  /// seed's value of the free joint first, nearest the seed first, then those at values
+  /// ever farther from it.
   IkResult Solve(const Pose& X_BT, const Eigen::VectorXd& seed, const IkOptions& options = {},
                  const std::function<bool(const Eigen::VectorXd&)>& accept = {}) const;
 
@@ -74,7 +86,11 @@ class IkSolver {
   /// The same solutions, found lazily: `visit` gets each as it is found and returns
   /// false to stop the search (so a caller whose first branch works solves no more).
   /// `also` are seeds tried right after `start` (e.g. the arm's home, from wherever it
-  /// is now). Returns how many were visited.
+  /// is now). Returns how many were visited. In closed form, the exact solution nearest
+  /// each of these seeds (at its own value of the free joint) comes first, then every
+  /// solution of the sweep of IkOptions::free_samples values; when there is none, damped
+  /// least squares from up to 3 near misses (PandaIk::NearMiss), for poses reached only
+  /// with a joint at its limit.
   int ForEachSolution(const Pose& X_BT, const Eigen::VectorXd& start, int seeds,
                       const std::function<bool(const Eigen::VectorXd&)>& accept,
                       double min_distance, const IkOptions& options,
@@ -83,12 +99,25 @@ class IkSolver {
 
   /// Entries of q the chain moves, root first.
   const std::vector<int>& chain_joints() const { return joints_; }
+  /// True when the chain has a closed form (IkOptions::closed_form uses it).
+  bool has_closed_form() const { return closed_form_ != nullptr; }
   int tip() const { return tip_; }
   /// Upper bound of the distance between the first moving joint's origin and the tip.
   double reach() const { return reach_; }
 
  private:
+  bool WithinReach(const Pose& X_BT, const Eigen::VectorXd& seed) const;
+  /// The closed form's candidates for X_BT, in the order Solve tries them: the seed's value
+  /// of the free joint (when `seed_value`), then values outwards from it on both sides in
+  /// steps of 1 / `free_samples` of its range (0: none), at each value the solutions
+  /// nearest `seed` first. `visit` returns false to stop. Returns the values looked at.
+  int ClosedFormCandidates(const Pose& X_BT, const Eigen::VectorXd& seed, int free_samples,
+                           bool seed_value,
+                           const std::function<bool(const Eigen::VectorXd&)>& visit,
+                           std::vector<PandaIk::NearMiss>* near = nullptr) const;
+
   std::shared_ptr<const RobotModel> model_;
+  std::shared_ptr<const PandaIk> closed_form_;
   int tip_ = -1;
   std::vector<int> joints_;
   int first_joint_ = -1;  ///< index into model joints of the first moving joint
