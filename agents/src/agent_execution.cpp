@@ -363,6 +363,7 @@ void AgentNode::Work(StopSignal& stop) {
         mo.grasps = options_.grasps;
         mo.checker = options_.checker;
         mo.corner_deviation = options_.corner_deviation;
+        mo.ik.closed_form = mo.planner.ik.closed_form = options_.ik == "closed";
         mo.planner.heartbeat = [this] { Pulse(); };
         motion = std::make_unique<MotionLayer>(model_, *self, acc, mo);
       }

@@ -251,8 +251,10 @@ void AgentNode::Bid(std::uint64_t round, const std::vector<std::string>& targets
   }
   const SceneRobot* robot = scene.FindRobot(robot_id_);
   if (!selector_ && robot && description) {
+    ObstacleSelectionOptions selection;
+    selection.ik.closed_form = options_.ik == "closed";
     selector_ = std::make_unique<ObstacleSelector>(std::make_shared<const RobotModel>(*description),
-                                                   *robot, scene);
+                                                   *robot, scene, selection);
   }
   auto last_status = Clock::now();
   for (const auto& t : targets) {

@@ -50,6 +50,7 @@ struct AgentOptions {
   motion::GraspSet grasps = motion::GraspSet::kAll;
   std::string checker = "fcl";  ///< MotionLayerOptions::checker
   double corner_deviation = 0.05;  ///< MotionLayerOptions::corner_deviation
+  std::string ik = "closed";       ///< closed (closed form where the arm has one) or numeric
   /// s the worker thread may show no sign of progress before the agent gives itself up
   /// (0: never); see AgentNode::CheckWorker.
   double worker_timeout = 30.0;

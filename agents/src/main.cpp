@@ -44,6 +44,11 @@ int main(int argc, char** argv) {
                        "its waypoints without stopping (re-checked; 0: always stop)")
             ->check(CLI::Range(0.0, 0.5))
             ->capture_default_str();
+        app.add_option("--ik", options.ik,
+                       "inverse kinematics of every query: closed (the closed form where the "
+                       "arm has one, the Panda's) or numeric (damped least squares alone)")
+            ->check(CLI::IsMember({"closed", "numeric"}))
+            ->capture_default_str();
         app.add_option("--worker-timeout", options.worker_timeout,
                        "seconds the worker thread may show no progress before the agent "
                        "aborts itself so that its targets go to the others (0: never)")

@@ -411,10 +411,10 @@ GraspObstruction MotionLayer::GraspBlockersUncached(const WorldSnapshot& world,
     // and the states between them touch; the angle's set is the smallest.
     std::optional<std::set<std::string>> in_way_at_best;
     int branches = 0;
-    ik.ForEachSolution(X_BW * g->X_WG, q0, options_.ik_seeds, accept, 0.3, {},
+    ik.ForEachSolution(X_BW * g->X_WG, q0, options_.ik_seeds, accept, 0.3, options_.ik,
                        [&](const Eigen::VectorXd& at) {
       if (++branches > options_.ik_branches) return false;
-      const auto pre = ik.Solve(X_BW * g->X_WPre, at, {}, accept);
+      const auto pre = ik.Solve(X_BW * g->X_WPre, at, options_.ik, accept);
       if (pre.status != motion::IkStatus::kSolved) return true;
       std::set<std::string> touched;
       std::set<std::string> fixed;  // objects touched that no one may move

@@ -63,10 +63,10 @@ QueryResult MotionLayer::PlanPickUncached(const WorldSnapshot& world, const std:
     const auto accept_pre = [&](const Eigen::VectorXd& q) { return with->IsStateValid(q); };
     branches = 0;
     bool planned = false;
-    near.ik().ForEachSolution(X_BW * g->X_WG, start, options_.ik_seeds, accept_at, 0.3, {},
+    near.ik().ForEachSolution(X_BW * g->X_WG, start, options_.ik_seeds, accept_at, 0.3, options_.ik,
                               [&](const Eigen::VectorXd& at) {
       if (++branches > options_.ik_branches) return false;
-      const auto pre = near.ik().Solve(X_BW * g->X_WPre, at, {}, accept_pre);
+      const auto pre = near.ik().Solve(X_BW * g->X_WPre, at, options_.ik, accept_pre);
       if (pre.status != motion::IkStatus::kSolved) {
         failed(1, fmt::format("{} pre-grasp at {:.2f} rad: {}", family, angle,
                               motion::IkStatusName(pre.status)));

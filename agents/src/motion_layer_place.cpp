@@ -63,7 +63,7 @@ QueryResult MotionLayer::PlanPlaceUncached(const WorldSnapshot& world, const std
   };
   const auto accept = [&](const Eigen::VectorXd& q) { return held->IsStateValid(q); };
   const auto pre_grasp = [&](const motion::Placement& p) {
-    return carry.ik().Solve(X_BW * p.X_WPre, q0, {}, accept);
+    return carry.ik().Solve(X_BW * p.X_WPre, q0, options_.ik, accept);
   };
   enum class Try { kPlanned, kUnreachable, kFailed };
   const auto attempt = [&](const Eigen::Vector3d& spot, const std::string& name) {

@@ -179,9 +179,9 @@ Selection ObstacleSelector::Select(const Scene& scene, const std::string& target
         last_reason = grasp.error();
         break;
       }
-      const auto at = m.ik->Solve(X_BW * grasp->X_WG, seed, {}, accept);
+      const auto at = m.ik->Solve(X_BW * grasp->X_WG, seed, m.options.ik, accept);
       if (at.status != motion::IkStatus::kSolved) continue;
-      const auto pre = m.ik->Solve(X_BW * grasp->X_WPre, at.q, {}, accept);
+      const auto pre = m.ik->Solve(X_BW * grasp->X_WPre, at.q, m.options.ik, accept);
       if (pre.status != motion::IkStatus::kSolved) continue;
       reachable = true;
       break;

@@ -592,7 +592,7 @@ void Launcher::StartRoles(RunState& run, const std::string& scene_path) {
     start("agent " + id, "agent", id, "mrtmp-agent",
           {"--robot", id, "--worker-timeout", fmt::format("{}", options_.worker_timeout),
            "--grasps", options_.grasps, "--checker", options_.checker, "--corner-deviation",
-           fmt::format("{}", options_.corner_deviation)});
+           fmt::format("{}", options_.corner_deviation), "--ik", options_.ik});
   for (const auto& r : scene_.robots) {
     if (std::find(agents_.begin(), agents_.end(), r.id) == agents_.end()) {
       spdlog::info("robot {} has no agent here; start one with: {} {} --robot {}", r.id,

@@ -292,6 +292,12 @@ int main(int argc, char** argv) {
             ->check(CLI::IsMember({"fcl", "spheres"}))
             ->capture_default_str();
         run_cmd
+            ->add_option("--ik", run.ik,
+                         "the agents' inverse kinematics: closed (the closed form where the "
+                         "arm has one, the Panda's) or numeric (damped least squares alone)")
+            ->check(CLI::IsMember({"closed", "numeric"}))
+            ->capture_default_str();
+        run_cmd
             ->add_option("--corner-deviation", run.corner_deviation,
                          "rad each corner of the agents' motions may be rounded by, so that the "
                          "arms pass their waypoints without stopping (re-checked; 0: always "

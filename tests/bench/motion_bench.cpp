@@ -9,6 +9,7 @@
 // Prints tables (medians and percentiles of repeated batches) and writes JSON.
 #include <chrono>
 #include <iostream>
+#include <set>
 
 #include <fmt/format.h>
 #include <CLI/CLI.hpp>
@@ -190,50 +191,64 @@ class MotionBench : public Role {
       }
     }
     std::cout << "\nside-grasp IK over random table positions (reach of r1; 11 angles x 2 hand "
-                 "turns per target)\n";
+                 "turns per target), the same grasps for each solver\n";
     const Scene scene = GenerateClutterScene({});
     const SceneRobot& r1 = scene.robots[0];
     const IkSolver ik(model, "panda_hand_tcp");
-    Eigen::VectorXd seed =
+    const Eigen::VectorXd seed =
         Eigen::Map<const Eigen::VectorXd>(r1.initial_joints.data(), model->num_q());
+    std::vector<Pose> grasps;
+    std::vector<int> target_of;  // per grasp, its target
     SeededRandom rng(9);
-    std::vector<double> solved_us, failed_us;
-    int targets_with_grasp = 0, attempts = 0, solved = 0;
     for (int t = 0; t < o_.ik_targets; ++t) {
       const double x = rng.Uniform(-0.40, 0.40), y = rng.Uniform(-0.45, 0.45);
       const SceneObject can{
           "can", Shape::Cylinder(0.03, 0.12), MakePose({x, y, 0.81}, 0, 0, 0), 0.2, {}};
-      bool any = false;
       for (double angle : GraspAngles(11)) {
         for (bool flipped : {false, true}) {
           const auto g = MakeSideGrasp(can, r1.X_WB, angle, flipped);
           if (!g) continue;
-          ++attempts;
-          const auto t0 = Clock::now();
-          const IkResult r = ik.Solve(r1.X_WB.inverse() * g->X_WG, seed);
-          const double us = std::chrono::duration<double, std::micro>(Clock::now() - t0).count();
-          if (r.status == IkStatus::kSolved) {
-            ++solved;
-            any = true;
-            solved_us.push_back(us);
-          } else {
-            failed_us.push_back(us);
-          }
+          grasps.push_back(r1.X_WB.inverse() * g->X_WG);
+          target_of.push_back(t);
         }
       }
-      targets_with_grasp += any;
     }
-    const bench::Stats ss = bench::Summarise(solved_us), sf = bench::Summarise(failed_us);
-    std::cout << fmt::format(
-        "{} targets, {} with a reachable grasp; {} of {} grasps solved ({:.0f} %)\n", o_.ik_targets,
-        targets_with_grasp, solved, attempts, 100.0 * solved / std::max(1, attempts));
-    std::cout << fmt::format("{:<16} {:>9} {:>9} {:>9} {:>9} {:>9} {:>10}  (us)\n", "", "min",
-                             "25 %", "median", "75 %", "95 %", "max");
-    std::cout << fmt::format("{:<16} {}\n", "solved", bench::Row(ss));
-    std::cout << fmt::format("{:<16} {}\n", "no solution", bench::Row(sf));
-    json["ik"] = {{"targets", o_.ik_targets},       {"targets_with_grasp", targets_with_grasp},
-                  {"attempts", attempts},           {"solved", solved},
-                  {"solved_us", bench::ToJson(ss)}, {"failed_us", bench::ToJson(sf)}};
+    std::cout << fmt::format("{:<34} {:>9} {:>9} {:>9} {:>9} {:>9} {:>10}  (us)   solved   targets\n",
+                             "", "min", "25 %", "median", "75 %", "95 %", "max");
+    double median_failed[2] = {0, 0};
+    for (const bool closed : {true, false}) {
+      if (closed && !ik.has_closed_form()) continue;
+      IkOptions options;
+      options.closed_form = closed;
+      std::vector<double> solved_us, failed_us;
+      std::set<int> reached;
+      for (std::size_t k = 0; k < grasps.size(); ++k) {
+        const auto t0 = Clock::now();
+        const IkResult r = ik.Solve(grasps[k], seed, options);
+        const double us = std::chrono::duration<double, std::micro>(Clock::now() - t0).count();
+        if (r.status == IkStatus::kSolved) {
+          solved_us.push_back(us);
+          reached.insert(target_of[k]);
+        } else {
+          failed_us.push_back(us);
+        }
+      }
+      const bench::Stats ss = bench::Summarise(solved_us), sf = bench::Summarise(failed_us);
+      median_failed[closed] = sf.median;
+      const char* name = closed ? "closed form" : "damped least squares";
+      const std::string share = fmt::format("{}/{}", solved_us.size(), grasps.size());
+      std::cout << fmt::format("{:<34} {}  {:>8} {:>9}\n", fmt::format("{} solved", name),
+                               bench::Row(ss), share, fmt::format("{}/{}", reached.size(), o_.ik_targets));
+      std::cout << fmt::format("{:<34} {}\n", fmt::format("{} no solution", name), bench::Row(sf));
+      json["ik"][closed ? "closed_form" : "numeric"] = {
+          {"targets", o_.ik_targets},       {"targets_with_grasp", reached.size()},
+          {"attempts", grasps.size()},      {"solved", solved_us.size()},
+          {"solved_us", bench::ToJson(ss)}, {"failed_us", bench::ToJson(sf)}};
+    }
+    if (median_failed[1] > 0) {
+      std::cout << fmt::format("a grasp without a solution: damped least squares / closed form {:.0f}x\n",
+                               median_failed[0] / median_failed[1]);
+    }
     if (!o_.json.empty()) WriteReport(o_.json, json);
     return o_.require_agreement && disagreements_ > 0 ? kExitFailure : kExitOk;
   }

@@ -232,9 +232,10 @@ TEST(TmpSimTest, ATargetUnderAShelfIsLiftedOutOnAPlannedPath) {
   EXPECT_EQ(rig.Status("t1"), ObjectStatus::kOnTable);
 }
 
-// In clutter_64_seed_2, r1's first IK solution for o7's side grasp at 0.87 rad cannot
-// make the straight approach (a joint runs into its limit; planned, the arm meets itself);
-// its second branch can. The angle is taken on that branch, not given up for the next one.
+// In clutter_64_seed_2, r1's first IK solution by damped least squares for o7's side
+// grasp at 0.87 rad cannot make the straight approach (a joint runs into its limit;
+// planned, the arm meets itself); its second branch can. The angle is taken on that
+// branch, not given up for the next one. (The closed form's first branch there works.)
 TEST(TmpSimTest, AGraspWhoseFirstArmBranchIsBlockedIsTakenOnAnother) {
   const Scene scene = LoadScene(std::filesystem::path(MRTMP_SOURCE_DIR) /
                                 "tests/system/scenes/clutter_64_seed_2.yaml");
@@ -242,6 +243,7 @@ TEST(TmpSimTest, AGraspWhoseFirstArmBranchIsBlockedIsTakenOnAnother) {
   const auto angle = [&](int branches) {
     agents::MotionLayerOptions m;
     m.ik_branches = branches;
+    m.ik.closed_form = false;
     Rig::Arm arm = rig.MakeArm("r1", {}, m);
     const agents::QueryResult q = arm.motion->PlanPick(arm.port->Sense(), "o7");
     EXPECT_EQ(q.status, agents::QueryStatus::kPlanned) << q.detail;

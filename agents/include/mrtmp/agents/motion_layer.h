@@ -22,6 +22,7 @@
 #include "mrtmp/common/robot_model.h"
 #include "mrtmp/common/scene.h"
 #include "mrtmp/motion/grasp.h"
+#include "mrtmp/motion/ik.h"
 #include "mrtmp/motion/planner.h"
 
 namespace mrtmp::agents {
@@ -77,6 +78,8 @@ struct MotionLayerOptions {
   int max_transits = 3;   ///< transits planned per pick query, at most
   int ik_branches = 3;    ///< IK solutions per grasp pose, on distinct branches of the arm
   int ik_seeds = 12;      ///< seeds spread over the branches to find them (IkSolver::Solutions)
+  /// IK of grasps, pre-grasps and places: in closed form where the arm has one (the Panda).
+  motion::IkOptions ik;
   double padding = 0.005;       ///< m around the robot in every check
   /// m around the robot for a query (pick, place, home) that finds nothing at `padding`:
   /// the fingers between neighbours a few millimetres apart; GraspBlockers judges at it.

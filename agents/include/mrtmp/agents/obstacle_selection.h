@@ -31,6 +31,7 @@
 #include "mrtmp/common/robot_model.h"
 #include "mrtmp/common/scene.h"
 #include "mrtmp/motion/grasp.h"
+#include "mrtmp/motion/ik.h"
 
 namespace mrtmp::agents {
 
@@ -40,6 +41,7 @@ struct ObstacleSelectionOptions {
   double end_effector_radius = -1;
   std::string tool_link = "panda_hand_tcp";
   motion::GraspOptions grasp;
+  motion::IkOptions ik;  ///< IK of grasps and pre-grasps
 };
 
 /// What obstacle selection found for one (robot, target).

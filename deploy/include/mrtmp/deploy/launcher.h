@@ -41,6 +41,7 @@ struct RunOptions {
   std::string grasps = "all";         ///< --grasps, passed to every agent
   std::string checker = "fcl";        ///< --checker, passed to every agent
   double corner_deviation = 0.05;     ///< --corner-deviation, passed to every agent
+  std::string ik = "closed";          ///< --ik, passed to every agent
   double time_scale = 0.0;            ///< --time-scale, passed to the world (0: as fast as it can)
   std::string allocation = "greedy";  ///< --allocation, passed to the allocator
   bool split_subtasks = false;        ///< --split-subtasks, passed to the allocator
