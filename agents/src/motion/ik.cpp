@@ -21,6 +21,9 @@ constexpr double kStallShare = 0.001;
 constexpr int kStallIterations = 15;
 // ... unless it is already this many position tolerances close (a slow last approach).
 constexpr double kStallFar = 100;
+// Near misses of the closed form (solutions just past a joint limit) polished by damped
+// least squares when the sweep gives nothing accepted.
+constexpr int kPolishedMisses = 3;
 }  // namespace
 
 const char* IkStatusName(IkStatus status) {
@@ -141,6 +144,7 @@ IkResult IkSolver::Solve(const Pose& X_BT, const Eigen::VectorXd& seed, const Ik
     best.q = own.q;
     best.position_error = own.position_error;
     best.orientation_error = own.orientation_error;
+    if (options.free_samples <= 0) return best;
     best.attempts +=
         ClosedFormCandidates(X_BT, seed, options.free_samples, true, [&](const Eigen::VectorXd& q) {
           ++best.iterations;
@@ -275,13 +279,8 @@ int IkSolver::ForEachSolution(const Pose& X_BT, const Eigen::VectorXd& start, in
   if (options.closed_form && closed_form_) {
     if (!WithinReach(X_BT, start)) return 0;
     bool more = true;
-    int refused = 0;
     const auto consider = [&](const Eigen::VectorXd& q) {
-      if (!distinct(q)) return true;
-      if (accept && !accept(q)) {
-        ++refused;
-        return true;
-      }
+      if (!distinct(q) || (accept && !accept(q))) return true;
       found.push_back(q);
       return more = visit(q);
     };
@@ -300,12 +299,35 @@ int IkSolver::ForEachSolution(const Pose& X_BT, const Eigen::VectorXd& start, in
     }
     std::vector<PandaIk::NearMiss> near;
     if (more) ClosedFormCandidates(X_BT, start, options.free_samples, false, consider, &near);
-    // Nothing accepted, yet the arm comes close: every exact solution refused, or some
-    // just past a joint limit. Damped least squares, seeded as it is without the closed
-    // form, may still find one, at a limit within the tolerances, where no exact solution
-    // lies within the limits.
-    const bool plausible = refused > 0 || !near.empty();
-    if (!more || !found.empty() || !plausible) return static_cast<int>(found.size());
+    if (!more || !found.empty() || near.empty()) return static_cast<int>(found.size());
+    // Nothing accepted, yet some solutions lie just past a joint limit: the pose may be
+    // reached with that joint at its limit, between two samples of the free joint, as
+    // damped least squares finds it from there (within its tolerances).
+    std::sort(near.begin(), near.end(), [](const PandaIk::NearMiss& a, const PandaIk::NearMiss& b) {
+      return a.excess < b.excess;
+    });
+    IkOptions from_miss = options;
+    from_miss.closed_form = false;
+    from_miss.attempts = 1;
+    int polished = 0;
+    std::vector<Eigen::VectorXd> tried;
+    for (const PandaIk::NearMiss& miss : near) {
+      if (!more || polished >= kPolishedMisses) break;
+      const bool apart = std::all_of(tried.begin(), tried.end(), [&](const Eigen::VectorXd& q) {
+        return (q - miss.q).cwiseAbs().maxCoeff() >= min_distance;
+      });
+      if (!apart) continue;
+      tried.push_back(miss.q);
+      // A miss whose clamped state is refused is not worth the iterations.
+      if (accept && !accept(miss.q)) continue;
+      ++polished;
+      const IkResult r = Solve(X_BT, miss.q, from_miss, accept);
+      if (r.status == IkStatus::kSolved && distinct(r.q)) {
+        found.push_back(r.q);
+        more = visit(r.q);
+      }
+    }
+    return static_cast<int>(found.size());
   }
   IkOptions one = options;
   one.attempts = 1;  // the seed itself: each seed stands for a branch

@@ -59,9 +59,9 @@ class IkSolver {
   /// chain keep the seed's values. `accept` (optional) may refuse a solution, e.g. one in
   /// collision; the search then goes on with the next attempt. With a closed form, the
   /// first attempt is the seed's, by damped least squares (a seed next to a solution gets
-  /// that one); the closed form's sweep replaces the random restarts, the solutions at the
-  /// seed's value of the free joint first, nearest the seed first, then those at values
-  /// ever farther from it.
+  /// that one); then, instead of random restarts, the closed form's sweep (none with
+  /// free_samples 0): at each value of the free joint, the seed's first and then ever
+  /// farther ones, the solutions nearest the seed first.
   IkResult Solve(const Pose& X_BT, const Eigen::VectorXd& seed, const IkOptions& options = {},
                  const std::function<bool(const Eigen::VectorXd&)>& accept = {}) const;
 
@@ -88,9 +88,9 @@ class IkSolver {
   /// `also` are seeds tried right after `start` (e.g. the arm's home, from wherever it
   /// is now). Returns how many were visited. In closed form, the exact solution nearest
   /// each of these seeds (at its own value of the free joint) comes first, then every
-  /// solution of the sweep of IkOptions::free_samples values; when there is none, damped
-  /// least squares from up to 3 near misses (PandaIk::NearMiss), for poses reached only
-  /// with a joint at its limit.
+  /// solution of the sweep of IkOptions::free_samples values; when none is accepted,
+  /// damped least squares from up to 3 near misses (PandaIk::NearMiss) the predicate
+  /// accepts, for poses reached only with a joint at its limit.
   int ForEachSolution(const Pose& X_BT, const Eigen::VectorXd& start, int seeds,
                       const std::function<bool(const Eigen::VectorXd&)>& accept,
                       double min_distance, const IkOptions& options,
