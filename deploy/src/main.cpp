@@ -120,9 +120,11 @@ class CheckScene : public mrtmp::Role {
 
 // The feasibility oracle's verdicts for each target of `scene`, as a run's report keeps
 // them.
-nlohmann::json ReachOf(const mrtmp::Scene& scene, mrtmp::motion::GraspSet grasps) {
+nlohmann::json ReachOf(const mrtmp::Scene& scene, mrtmp::motion::GraspSet grasps,
+                       bool closed_ik) {
   mrtmp::agents::MotionLayerOptions options;
   options.grasps = grasps;
+  options.ik.closed_form = options.planner.ik.closed_form = closed_ik;
   mrtmp::agents::FeasibilityOracle oracle(scene, options);
   nlohmann::json out = nlohmann::json::object();
   for (const auto& t : oracle.CheckTargets()) {
@@ -438,7 +440,10 @@ int main(int argc, char** argv) {
           // The agents' grasp families: what they may pick is what the oracle asks about.
           const auto grasps =
               run.grasps == "side" ? mrtmp::motion::GraspSet::kSide : mrtmp::motion::GraspSet::kAll;
-          run.reach = [grasps](const mrtmp::Scene& s) { return ReachOf(s, grasps); };
+          const bool closed_ik = run.ik == "closed";
+          run.reach = [grasps, closed_ik](const mrtmp::Scene& s) {
+            return ReachOf(s, grasps, closed_ik);
+          };
         }
         return std::make_unique<mrtmp::deploy::Launcher>(common, run);
       });

@@ -1,6 +1,4 @@
 #include "mrtmp/motion/ik.h"
-#include <fmt/format.h>
-#include <fmt/ranges.h>
 
 #include <algorithm>
 #include <cmath>
@@ -287,7 +285,7 @@ int IkSolver::ForEachSolution(const Pose& X_BT, const Eigen::VectorXd& start, in
     // First, as the numerical search does, the solution nearest each branch seed (the
     // start, `also`, the seeds spread over the branches), each at its own value of the
     // free joint: the arm's natural branches before the odd ones. Then every solution of
-    // the sweep outwards from the start's value.
+    // the sweep, from the start's value (its other branches) outwards.
     std::vector<Eigen::VectorXd> order = BranchSeeds(start, seeds, 3, options.seed);
     order.insert(order.begin() + 1, also.begin(), also.end());
     for (const Eigen::VectorXd& seed : order) {
@@ -298,7 +296,7 @@ int IkSolver::ForEachSolution(const Pose& X_BT, const Eigen::VectorXd& start, in
       });
     }
     std::vector<PandaIk::NearMiss> near;
-    if (more) ClosedFormCandidates(X_BT, start, options.free_samples, false, consider, &near);
+    if (more) ClosedFormCandidates(X_BT, start, options.free_samples, true, consider, &near);
     if (!more || !found.empty() || near.empty()) return static_cast<int>(found.size());
     // Nothing accepted, yet some solutions lie just past a joint limit: the pose may be
     // reached with that joint at its limit, between two samples of the free joint, as

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 
 #include "mrtmp/common/scene_generator.h"
 
@@ -39,10 +40,10 @@ Pose RotZPose(double a) {
 // nearest the interval, clamped into it when within rounding.
 double Excess(double& a, double lo, double hi) {
   constexpr double kRounding = 1e-12;
+  if (!std::isfinite(a)) return std::numeric_limits<double>::infinity();
+  // The representative nearest the interval's middle is the one nearest the interval.
   const double mid = 0.5 * (lo + hi);
   a = mid + std::remainder(a - mid, 2 * M_PI);
-  if (a < lo && (a + 2 * M_PI) - hi < lo - a) a += 2 * M_PI;
-  if (a > hi && lo - (a - 2 * M_PI) < a - hi) a -= 2 * M_PI;
   const double excess = a < lo ? lo - a : a > hi ? a - hi : 0;
   if (excess <= kRounding) {
     a = std::clamp(a, lo, hi);
@@ -55,8 +56,10 @@ double Excess(double& a, double lo, double hi) {
 int SolveTrig(double p, double q, double r, std::array<double, 2>& x) {
   const double norm = std::hypot(p, q);
   if (norm < kSingular) return 0;
-  const double c = r / norm;
-  if (c > 1 || c < -1) return 0;
+  // Beyond 1 by rounding only: the arm stretched or folded to its limit.
+  double c = r / norm;
+  if (std::abs(c) > 1 + 1e-12) return 0;
+  c = std::clamp(c, -1.0, 1.0);
   const double phi = std::atan2(q, p), delta = std::acos(c);
   x = {phi + delta, phi - delta};
   return delta < kSingular ? 1 : 2;
@@ -208,8 +211,9 @@ int PandaIk::Solve(const Pose& X_BT, double q_last, const Eigen::VectorXd& base,
         }
         if (excess > slack) continue;
         const Pose X = Tip(q.data());
-        if ((X.translation() - X_BT.translation()).norm() > kFkTolerance ||
-            (X.linear() - X_BT.linear()).norm() > kFkTolerance) {
+        // Written so that a non-finite pose fails too.
+        if (!((X.translation() - X_BT.translation()).norm() <= kFkTolerance &&
+              (X.linear() - X_BT.linear()).norm() <= kFkTolerance)) {
           continue;
         }
         Eigen::VectorXd s = base;

@@ -420,8 +420,8 @@ PlanResult MotionPlanner::PlanLinear(const Eigen::VectorXd& start, const Pose& t
   IkOptions ik = options_.ik;
   ik.attempts = 1;  // continuity: only from the previous state
   // Damped least squares from the previous state: it lets the redundant joint drift along
-  // the line, where the closed form at a fixed value of it may run into a limit or an
-  // obstacle (clutter_64_seed_2's o7 at 0.87 rad).
+  // the line, where the closed form at a fixed value of it may run into a limit (o7's
+  // approach in TmpSimTest.AGraspWhoseFirstArmBranchIsBlockedIsTakenOnAnother fails so).
   ik.closed_form = false;
   std::vector<Eigen::VectorXd> path{start};
   for (int k = 1; k <= n; ++k) {

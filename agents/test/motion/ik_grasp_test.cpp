@@ -93,10 +93,15 @@ TEST(IkTest, AcceptCanRefuseSolutionsAndSeedsMakeItDeterministic) {
     EXPECT_TRUE(a.q.isApprox(b.q, 0)) << "same options, same answer";
   }
   // A seed near a solution gets one next to it (the straight moves of the motion layer
-  // rely on it), though another branch is nearer the seed's value of the free joint.
+  // rely on it), by damped least squares from the seed first: the free joint moves with
+  // the others, which no exact solution at the seed's value of it would do.
   Eigen::VectorXd near = Ready();
   near.head(6).array() += 0.05;
-  EXPECT_LT((ik.Solve(target, near).q - Ready()).cwiseAbs().maxCoeff(), 0.1);
+  const IkResult next = ik.Solve(target, near);
+  ASSERT_EQ(next.status, IkStatus::kSolved);
+  EXPECT_LT((next.q - Ready()).cwiseAbs().maxCoeff(), 0.1);
+  EXPECT_NE(next.q[6], near[6]);
+  EXPECT_EQ(next.attempts, 1);
 }
 
 // A grasp pose has solutions on several branches of the arm: the redundant joint and the

@@ -60,6 +60,75 @@ TEST(PandaIkTest, RecoversEveryRandomConfigurationExactly) {
   EXPECT_GT(solutions, kTrials) << "other branches come with the configuration itself";
 }
 
+// At q2 = 0 the shoulder's first and third joints turn about one axis: the solution
+// keeps the base's q1 and puts the rest into q3; the pose is still reached exactly.
+TEST(PandaIkTest, TheShoulderSingularityStillGivesASolution) {
+  const auto model = PandaModel();
+  const int tip = model->LinkIndex("panda_hand_tcp");
+  const auto ik = PandaIk::ForChain(model, tip);
+  ASSERT_TRUE(ik.has_value());
+  Eigen::VectorXd q = Ready();
+  q[0] = 0.3;
+  q[1] = 0;
+  q[2] = -0.4;
+  const Pose X_BT = model->LinkPose(q, tip);
+  Eigen::VectorXd base = q;
+  base[0] = 0.5;
+  std::vector<Eigen::VectorXd> out;
+  ASSERT_GE(ik->Solve(X_BT, q[6], base, out), 1);
+  bool singular = false;
+  for (const Eigen::VectorXd& s : out) {
+    EXPECT_LT((model->LinkPose(s, tip).translation() - X_BT.translation()).norm(), 1e-6);
+    if (std::abs(s[1]) < 1e-6) {
+      singular = true;
+      EXPECT_DOUBLE_EQ(s[0], 0.5) << "the base's q1 kept";
+      EXPECT_NEAR(s[0] + s[2], q[0] + q[2], 1e-6);
+    }
+  }
+  EXPECT_TRUE(singular);
+  // Non-finite input gives no solution.
+  out.clear();
+  EXPECT_EQ(ik->Solve(X_BT, std::nan(""), base, out), 0);
+}
+
+// A pose the arm reaches only in a sliver of the free joint's range (some 0.02 rad, a
+// third of the sweep's step), with solutions just past a joint limit at the sweep's values:
+// ForEachSolution finds it by damped least squares from those near misses. The pose is
+// one of the two such among 20 000 random configurations (seed 5); the other is bounded by
+// the arm's reach, with no near miss, and is missed at this step.
+TEST(PandaIkTest, APoseInASliverOfTheFreeJointIsFoundFromTheNearMisses) {
+  const auto model = PandaModel();
+  const IkSolver solver(model, "panda_hand_tcp");
+  const auto ik = PandaIk::ForChain(model, solver.tip());
+  ASSERT_TRUE(ik.has_value());
+  Eigen::VectorXd q = Ready();
+  q.head(7) << -0.18697929295062732, 1.760610571049352, 1.9485101742371937,
+      -3.0691383045716361, -0.74795768535513885, 0.47213059640164223, 0.98349624703579064;
+  const Pose X = model->LinkPose(q, solver.tip());
+  const IkOptions options;
+  const double lo = model->lower()[6], hi = model->upper()[6];
+  const double step = (hi - lo) / options.free_samples;
+  // The sweep from Ready() visits Ready's value, values a step apart outwards, the ends.
+  std::vector<double> swept = {lo, hi};
+  for (int k = -options.free_samples; k <= options.free_samples; ++k) {
+    const double v = Ready()[6] + k * step;
+    if (v >= lo && v <= hi) swept.push_back(v);
+  }
+  std::vector<Eigen::VectorXd> out;
+  std::vector<PandaIk::NearMiss> near;
+  for (const double v : swept) ASSERT_EQ(ik->Solve(X, v, Ready(), out, &near), 0) << v;
+  ASSERT_FALSE(near.empty());
+  int solvable = 0;
+  for (int k = 0; k <= 4000; ++k) solvable += ik->Solve(X, lo + (hi - lo) * k / 4000, q, out) > 0;
+  ASSERT_LE(solvable, 20) << "a sliver of the range";
+
+  const auto found = solver.Solutions(X, Ready(), 1, 0, {}, 0.3, options);
+  ASSERT_EQ(found.size(), 1u);
+  const Pose got = model->LinkPose(found[0], solver.tip());
+  EXPECT_LT((got.translation() - X.translation()).norm(), 1e-4);
+  EXPECT_TRUE(model->WithinLimits(found[0]));
+}
+
 // A chain of another layout has no closed form here, and the solver falls back to damped
 // least squares: the tip at link 5 (five joints), and a Panda whose joint 5 is moved off
 // the plane of the elbow (the wrist point no longer in it).
@@ -90,9 +159,8 @@ TEST(PandaIkTest, AnotherLayoutIsLeftToTheNumericalSolver) {
 // restarts, over grasp poses across the table (the poses the task planner asks for) and
 // tip poses of random configurations. It misses a pose only where its solutions lie in a
 // window of the free joint narrower than the sweep's step, or where the numerical solution
-// sits on a joint limit that the exact one would pass (4 of these 4 260 poses at 96
-// values; 2 at 192).
-TEST(PandaIkTest, TheSweepSolvesWhateverTheNumericalSolverSolves) {
+// sits on a joint limit that the exact one would pass (4 of these 4 260 poses).
+TEST(PandaIkTest, TheSweepSolvesMoreThanTheNumericalSolver) {
   const auto model = PandaModel();
   const IkSolver ik(model, "panda_hand_tcp");
   ASSERT_TRUE(ik.has_closed_form());

@@ -20,14 +20,18 @@ namespace mrtmp::motion {
 
 struct IkOptions {
   int max_iterations = 150;             ///< per attempt
-  int attempts = 10;                    ///< the seed, then seeded random restarts
+  /// The seed, then seeded random restarts (with a closed form: the seed alone, then the
+  /// sweep).
+  int attempts = 10;
   double position_tolerance = 1e-4;     ///< m
   double orientation_tolerance = 1e-3;  ///< rad
   std::uint64_t seed = 1;
   /// Solve in closed form where the chain has one (PandaIk); false: damped least squares.
   bool closed_form = true;
-  /// Closed form: values of the free joint swept over its range, besides the seed's own.
-  /// Each gives at most 8 exact solutions; a pose none of them reaches is given up.
+  /// Closed form: values of the free joint swept over its range, besides the seed's own
+  /// and both ends. Each gives at most 8 exact solutions. A pose reached only in a
+  /// sliver of the free joint's range narrower than the step, bounded by the arm's reach
+  /// rather than a joint limit, is missed (about 1 random configuration in 20 000 at 96).
   int free_samples = 96;
 };
 
@@ -42,8 +46,10 @@ const char* IkStatusName(IkStatus status);
 struct IkResult {
   IkStatus status = IkStatus::kNoSolution;
   Eigen::VectorXd q;   ///< the solution (kSolved), else the best attempt
-  int attempts = 0;    ///< seeds tried (closed form: values of the free joint)
-  int iterations = 0;  ///< steps taken (closed form: exact solutions looked at)
+  /// Seeds tried (closed form: the seed, plus the values of the free joint swept).
+  int attempts = 0;
+  /// Steps taken (closed form: the seed's steps, plus the exact solutions looked at).
+  int iterations = 0;
   double position_error = 0;
   double orientation_error = 0;
 };
@@ -75,10 +81,10 @@ class IkSolver {
                                            std::uint64_t seed = 1) const;
 
   /// Up to `max_solutions` accepted solutions for X_BT, each at least `min_distance`
-  /// (rad, largest joint difference) from the others, one attempt per seed of
-  /// BranchSeeds(start, seeds): solutions on several branches of the arm, so that a
-  /// grasp pose whose first solution is blocked on its way still has others. In the
-  /// order found (the start's own branch first).
+  /// (rad, largest joint difference) from the others, found as ForEachSolution finds them
+  /// (without a closed form, one attempt per seed of BranchSeeds(start, seeds)): solutions
+  /// on several branches of the arm, so that a grasp pose whose first solution is blocked
+  /// on its way still has others. In the order found (the start's own branch first).
   std::vector<Eigen::VectorXd> Solutions(
       const Pose& X_BT, const Eigen::VectorXd& start, int max_solutions, int seeds = 12,
       const std::function<bool(const Eigen::VectorXd&)>& accept = {}, double min_distance = 0.3,
@@ -90,7 +96,8 @@ class IkSolver {
   /// each of these seeds (at its own value of the free joint) comes first, then every
   /// solution of the sweep of IkOptions::free_samples values; when none is accepted,
   /// damped least squares from up to 3 near misses (PandaIk::NearMiss) the predicate
-  /// accepts, for poses reached only with a joint at its limit.
+  /// accepts, for poses reached only with a joint at its limit or in a sliver of the
+  /// free joint's range between two samples.
   int ForEachSolution(const Pose& X_BT, const Eigen::VectorXd& start, int seeds,
                       const std::function<bool(const Eigen::VectorXd&)>& accept,
                       double min_distance, const IkOptions& options,
@@ -109,8 +116,9 @@ class IkSolver {
   bool WithinReach(const Pose& X_BT, const Eigen::VectorXd& seed) const;
   /// The closed form's candidates for X_BT, in the order Solve tries them: the seed's value
   /// of the free joint (when `seed_value`), then values outwards from it on both sides in
-  /// steps of 1 / `free_samples` of its range (0: none), at each value the solutions
-  /// nearest `seed` first. `visit` returns false to stop. Returns the values looked at.
+  /// steps of 1 / `free_samples` of its range, then both ends of the range (0: neither),
+  /// at each value the solutions nearest `seed` first. `visit` returns false to stop.
+  /// Returns the values looked at.
   int ClosedFormCandidates(const Pose& X_BT, const Eigen::VectorXd& seed, int free_samples,
                            bool seed_value,
                            const std::function<bool(const Eigen::VectorXd&)>& visit,

@@ -6,8 +6,9 @@
 /// 6 meeting at the wrist point, and joint 7 offset from joint 6. With the last joint's
 /// angle given (the arm's free parameter, as in He and Liu's geometric solver, 2021), the
 /// pose has at most 8 solutions: 2 elbows x 2 wrists x 2 shoulders. The solution is
-/// derived from the model's own joint frames, so any URDF of this layout works; a chain of
-/// another layout is recognised as such (ForChain) and left to the numerical solver.
+/// derived from the model's own joint frames, so any URDF of this layout with revolute
+/// joints of ranges under 2 pi works; a chain of another layout (or with continuous
+/// joints) is not recognised (ForChain) and is left to the numerical solver.
 
 #include <memory>
 #include <optional>
@@ -37,10 +38,12 @@ class PandaIk {
 
   /// Appends to `out` the joint vectors that put the tip at X_BT (root frame B) with the
   /// last chain joint at `q_last`, within the joint limits: up to 8, each a copy of `base`
-  /// with the chain's entries replaced, each checked by forward kinematics to 1e-6 m and
-  /// rad. Returns how many it appended. Solutions past a limit by at most 0.2 rad go to
-  /// `near` when given. Singular poses (the wrist point on joint 4's plane, or the shoulder
-  /// at q2 = 0) may yield fewer solutions than exist.
+  /// with the chain's entries replaced, each checked by forward kinematics to 1e-6 m (and
+  /// 1e-6 in the Frobenius norm of the rotations' difference). Returns how many it
+  /// appended. Solutions past a limit by at most 0.2 rad go to `near` when given. Singular
+  /// poses yield fewer solutions than exist: the shoulder at q2 = 0 (one of the two there),
+  /// the line from the wrist point to the shoulder along joint 5's axis (none; on the
+  /// Panda only at q4 = 0 or 2.63, outside its limits). Non-finite input yields none.
   int Solve(const Pose& X_BT, double q_last, const Eigen::VectorXd& base,
             std::vector<Eigen::VectorXd>& out, std::vector<NearMiss>* near = nullptr) const;
 
