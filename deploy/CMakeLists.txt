@@ -8,7 +8,7 @@ target_link_libraries(mrtmp_deploy PRIVATE mrtmp::idl)
 # add-targets is a DDS client of the allocator.
 # `mrtmp scene check --reach` asks the agents' feasibility oracle (no DDS).
 mrtmp_executable(mrtmp SOURCES src/main.cpp src/add_targets.cpp
-                 DEPS mrtmp::deploy mrtmp::idl mrtmp::agents)
+                 DEPS mrtmp::deploy mrtmp::idl mrtmp::wire mrtmp::agents)
 # The launcher starts the roles from its own directory.
 add_dependencies(mrtmp mrtmp-world mrtmp-allocator mrtmp-agent)
 

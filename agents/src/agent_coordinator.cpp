@@ -10,28 +10,6 @@
 
 namespace mrtmp::agents {
 
-const char* AgentActivityName(AgentActivity a) {
-  switch (a) {
-    case AgentActivity::kStarting:
-      return "starting";
-    case AgentActivity::kWaiting:
-      return "waiting";
-    case AgentActivity::kReady:
-      return "ready";
-    case AgentActivity::kBidding:
-      return "bidding";
-    case AgentActivity::kPlanning:
-      return "planning";
-    case AgentActivity::kExecuting:
-      return "executing";
-    case AgentActivity::kFailed:
-      return "failed";
-    case AgentActivity::kStopping:
-      return "stopping";
-  }
-  return "unknown";
-}
-
 AgentCoordinator::AgentCoordinator(std::string robot_id, std::uint64_t incarnation,
                                    Options options)
     : robot_id_(std::move(robot_id)),

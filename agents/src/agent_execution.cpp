@@ -291,11 +291,11 @@ WorldPort::ExecOutcome AgentNode::ExecuteMotion(const ArmMotion& m, MotionLayer&
           view.sim_time() - sim_start,
           wall_limit.count() - std::chrono::duration<double>(wall_end - Clock::now()).count());
     } else if (results_.count(request)) {
-      const msg::ExecutionResult r = results_.at(request);
+      const ExecResult r = std::move(results_.at(request));
       results_.erase(request);
-      out.sim_seconds = r.execution_time();
-      out.reason = r.reason().to_string();
-      out.status = r.status() == msg::EXEC_DONE ? Status::kDone : Status::kFailed;
+      out.sim_seconds = r.execution_time;
+      out.reason = r.reason;
+      out.status = r.status == mrtmp::ExecStatus::kDone ? Status::kDone : Status::kFailed;
       // The world's arm and object states may trail its result: wait for them, so that
       // the next plan starts where the arm is.
       const Eigen::VectorXd& end = m.path.back();

@@ -12,8 +12,11 @@
 #include "fault_injection.h"
 #include "mrtmp/wire/allocation.h"
 #include "mrtmp/wire/convert.h"
+#include "mrtmp/wire/execution.h"
 #include "mrtmp/wire/motion_claims.h"
+#include "mrtmp/wire/run_status.h"
 #include "mrtmp/wire/scene_info.h"
+#include "mrtmp/wire/world_state.h"
 #include "mrtmp/common/paths.h"
 #include "mrtmp/common/report.h"
 #include "mrtmp/common/robot_model.h"
@@ -24,34 +27,6 @@ namespace mrtmp::agents {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-std::string ObjectValidation(const msg::ObjectState& o) {
-  if (o.object_id().size() == 0) return "empty object id";
-  std::string why = wire::CheckShape(o.shape());
-  return why.empty() ? wire::CheckPose(o.pose()) : why;
-}
-
-msg::AgentActivity ToMsg(AgentActivity a) {
-  switch (a) {
-    case AgentActivity::kStarting:
-      return msg::AGENT_STARTING;
-    case AgentActivity::kWaiting:
-      return msg::AGENT_WAITING;
-    case AgentActivity::kReady:
-      return msg::AGENT_READY;
-    case AgentActivity::kBidding:
-      return msg::AGENT_BIDDING;
-    case AgentActivity::kPlanning:
-      return msg::AGENT_PLANNING;
-    case AgentActivity::kExecuting:
-      return msg::AGENT_EXECUTING;
-    case AgentActivity::kFailed:
-      return msg::AGENT_FAILED;
-    case AgentActivity::kStopping:
-      return msg::AGENT_STOPPING;
-  }
-  return msg::AGENT_FAILED;
-}
 
 // The coordinator's clock: seconds on the steady clock.
 double Now() { return std::chrono::duration<double>(Clock::now().time_since_epoch()).count(); }
@@ -85,8 +60,9 @@ AgentNode::AgentNode(const CommonOptions& common, const AgentOptions& options)
   world_status_reader_ = std::make_unique<dds::Reader<msg::WorldStatusPubSubType>>(
       *participant_, topic::WORLD_STATUS, from_world,
       [this](const msg::WorldStatus& w, const auto&) {
+        const WorldClock clock = wire::DecodeClock(w);
         std::lock_guard<std::mutex> lock(mutex_);
-        coord_->OnWorldStatus(w.world_version(), w.sim_time());
+        coord_->OnWorldStatus(clock.world_version, clock.sim_time);
         cv_.notify_all();
       },
       [this](const msg::WorldStatus&, bool) {
@@ -96,9 +72,10 @@ AgentNode::AgentNode(const CommonOptions& common, const AgentOptions& options)
       });
   run_reader_ = std::make_unique<dds::Reader<msg::RunStatusPubSubType>>(
       *participant_, topic::RUN_STATUS, from_allocator,
-      [this](const msg::RunStatus& s, const auto&) {
+      [this](const msg::RunStatus& m, const auto&) {
+        const RunStatusReport s = wire::DecodeRunStatus(m);
         std::lock_guard<std::mutex> lock(mutex_);
-        coord_->OnRunStatus(s.state() == msg::RUN_FINISHED, s.success(), s.summary().to_string());
+        coord_->OnRunStatus(s.phase == RunPhase::kFinished, s.success, s.summary);
       },
       [this](const msg::RunStatus&, bool) {
         std::lock_guard<std::mutex> lock(mutex_);
@@ -128,10 +105,11 @@ AgentNode::AgentNode(const CommonOptions& common, const AgentOptions& options)
       *participant_, topic::EXEC_COMMAND, identity_);
   result_reader_ = std::make_unique<dds::Reader<msg::ExecutionResultPubSubType>>(
       *participant_, topic::EXEC_RESULT, from_world,
-      [this](const msg::ExecutionResult& r, const auto&) {
-        if (r.robot_id() != robot_id_ || r.agent_epoch() != identity_.incarnation) return;
+      [this](const msg::ExecutionResult& m, const auto&) {
+        if (m.robot_id() != robot_id_ || m.agent_epoch() != identity_.incarnation) return;
+        ExecResult r = wire::DecodeResult(m);
         std::lock_guard<std::mutex> lock(mutex_);
-        results_[r.request_id()] = r;
+        results_[r.request_id] = std::move(r);
         cv_.notify_all();
       });
   reservation_writer_ = std::make_unique<dds::Writer<msg::MotionReservationPubSubType>>(
@@ -147,30 +125,21 @@ void AgentNode::OpenCellReaders(const CellReads& reads) {
   object_reader_ = std::make_unique<dds::Reader<msg::ObjectStatePubSubType>>(
       *participant_, topic::WORLD_OBJECT, from_world,
       [this](const msg::ObjectState& o, const auto&) {
-        ObjectView v;
-        v.object.id = o.object_id().to_string();
-        v.object.shape = wire::ShapeFromMsg(o.shape());
-        v.object.X_WO = wire::PoseFromMsg(o.pose());
-        v.object.mass = o.mass();
-        v.status = wire::DecodeStatus(o.status());
-        v.held_by = o.held_by().to_string();
-        v.version = o.world_version();
+        ObjectRecord r = wire::DecodeObject(o);
+        ObjectView v{std::move(r.object), r.status, std::move(r.held_by), r.version};
         std::lock_guard<std::mutex> lock(mutex_);
         coord_->OnObject(std::move(v));
         cv_.notify_all();
       },
-      nullptr, ObjectValidation, reads.states);
+      nullptr, wire::CheckObject, reads.states);
   robot_reader_ = std::make_unique<dds::Reader<msg::RobotStatePubSubType>>(
       *participant_, topic::ROBOT_STATE, from_world,
-      [this](const msg::RobotState& r, const auto&) {
-        ArmView arm;
-        for (const auto& n : r.joint_names()) arm.joint_names.push_back(n.to_string());
-        arm.positions = r.positions();
-        arm.gripper_width = r.gripper_width();
-        arm.held_object = r.held_object().to_string();
-        arm.version = r.world_version();
+      [this](const msg::RobotState& m, const auto&) {
+        ArmReport r = wire::DecodeArm(m);
+        ArmView arm{std::move(r.joint_names), std::move(r.positions), r.gripper_width,
+                    std::move(r.held_object), r.world_version};
         std::lock_guard<std::mutex> lock(mutex_);
-        coord_->OnArm(r.robot_id().to_string(), std::move(arm), r.sim_time());
+        coord_->OnArm(r.robot_id, std::move(arm), r.sim_time);
         cv_.notify_all();
       },
       nullptr, nullptr, reads.states);
@@ -377,19 +346,11 @@ void AgentNode::OnScene(const msg::SceneInfo& info) {
 
 msg::AgentStatus AgentNode::StatusMessage() const {
   const AgentStatusFields f = coord_->Status();
-  msg::AgentStatus m;
-  m.robot_id(robot_id_);
-  m.agent_epoch(identity_.incarnation);
-  m.activity(ToMsg(f.activity));
-  m.scene_complete(f.scene_complete);
-  m.scene_digest(f.scene_digest);
-  m.world_version(f.world_version);
-  m.objects_known(static_cast<uint32_t>(f.objects_known));
-  m.last_round(f.last_round);
-  m.current_target(f.current_target);
-  m.pid(static_cast<uint32_t>(::getpid()));
-  m.host(HostName());
-  return m;
+  return wire::EncodeAgentStatus({robot_id_, identity_.incarnation, f.activity, f.scene_complete,
+                                  f.scene_digest, f.world_version,
+                                  static_cast<std::uint32_t>(f.objects_known), f.last_round,
+                                  f.current_target, static_cast<std::uint32_t>(::getpid()),
+                                  HostName()});
 }
 
 nlohmann::json AgentNode::Report() const {
@@ -459,11 +420,7 @@ int AgentNode::Run(StopSignal& stop) {
     // Bids and acknowledgements, outside the lock (obstacle selection takes a while).
     if (step.bid) Bid(step.bid->first, step.bid->second, stop);
     if (step.ack) {
-      msg::AssignmentAck m;
-      m.robot_id(robot_id_);
-      m.agent_epoch(identity_.incarnation);
-      m.allocation_epoch(*step.ack);
-      ack_writer_->Write(m);
+      ack_writer_->Write(wire::EncodeAck({robot_id_, identity_.incarnation, *step.ack}));
     }
     OpenCellReadersOnce();
   }

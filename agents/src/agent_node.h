@@ -21,6 +21,7 @@
 #include "mrtmp/agents/task_book.h"
 #include "mrtmp/agents/tmp_loop.h"
 #include "mrtmp/agents/world_view.h"
+#include "mrtmp/common/arm_command.h"
 #include "mrtmp/common/dds.h"
 #include "mrtmp/common/process.h"
 #include "mrtmp/common/robot_description.h"
@@ -102,7 +103,7 @@ class AgentNode : public Role {
   // claims) and the results of this arm's commands.
   mutable std::mutex mutex_;
   std::optional<AgentCoordinator> coord_;  // made in the constructor
-  std::map<std::uint64_t, msg::ExecutionResult> results_;  // by request id
+  std::map<std::uint64_t, ExecResult> results_;  // by request id
   std::condition_variable cv_;
   // What this robot reads of the world's states and of the other arms' motion claims:
   // partitions of the readers made once the scene tells the robot's work cell (empty: all).

@@ -7,31 +7,12 @@
 
 #include "mrtmp/wire/allocation.h"
 #include "mrtmp/wire/convert.h"
+#include "mrtmp/wire/run_status.h"
 #include "mrtmp/wire/scene_info.h"
 #include "mrtmp/common/report.h"
 #include "mrtmp/msg/topics.h"
 
 namespace mrtmp::allocator {
-
-namespace {
-
-msg::RunState ToMsg(RunPhase p) {
-  switch (p) {
-    case RunPhase::kWaitingForWorld:
-      return msg::RUN_WAITING_FOR_WORLD;
-    case RunPhase::kWaitingForAgents:
-      return msg::RUN_WAITING_FOR_AGENTS;
-    case RunPhase::kAnnounced:
-      return msg::RUN_ANNOUNCED;
-    case RunPhase::kAllocated:
-      return msg::RUN_ALLOCATED;
-    case RunPhase::kFinished:
-      return msg::RUN_FINISHED;
-  }
-  return msg::RUN_FINISHED;
-}
-
-}  // namespace
 
 AllocatorNode::AllocatorNode(const CommonOptions& common, const AllocatorOptions& options)
     : common_(common),
@@ -111,17 +92,17 @@ AllocatorNode::AllocatorNode(const CommonOptions& common, const AllocatorOptions
       nullptr, wire::CheckSceneInfo);
   agent_reader_ = std::make_unique<dds::Reader<msg::AgentStatusPubSubType>>(
       *participant_, topic::AGENT_STATUS, dds::ReaderChecks{msg::SCHEMA_VERSION, {msg::ROLE_AGENT}},
-      [this](const msg::AgentStatus& s, const auto&) {
+      [this](const msg::AgentStatus& m, const auto&) {
+        const AgentStatusReport s = wire::DecodeAgentStatus(m);
         std::lock_guard<std::mutex> lock(mutex_);
         const auto agents = runs_.agents();
-        const auto known = agents.find(s.robot_id().to_string());
-        if (known != agents.end() && known->second.epoch != s.agent_epoch()) {
+        const auto known = agents.find(s.robot_id);
+        if (known != agents.end() && known->second.epoch != s.epoch) {
           // Restarted within the lease: the old process is gone all the same.
-          spdlog::warn("agent {} is gone: a new process (epoch {}) replaces epoch {}",
-                       s.robot_id().to_string(), s.agent_epoch(), known->second.epoch);
+          spdlog::warn("agent {} is gone: a new process (epoch {}) replaces epoch {}", s.robot_id,
+                       s.epoch, known->second.epoch);
         }
-        runs_.OnAgent({s.robot_id().to_string(), s.agent_epoch(), s.scene_complete(),
-                       s.scene_digest().to_string(), s.last_round()},
+        runs_.OnAgent({s.robot_id, s.epoch, s.scene_complete, s.scene_digest, s.last_round},
                       Now());
       },
       [this](const msg::AgentStatus& last, bool) {
@@ -170,12 +151,13 @@ AllocatorNode::AllocatorNode(const CommonOptions& common, const AllocatorOptions
       dds::Reader<msg::BidPubSubType>::OnGone{}, wire::CheckOwnRobot<msg::Bid>);
   ack_reader_ = std::make_unique<dds::Reader<msg::AssignmentAckPubSubType>>(
       *participant_, topic::ALLOC_ACK, from_agents,
-      [this](const msg::AssignmentAck& a, const auto&) {
+      [this](const msg::AssignmentAck& m, const auto&) {
+        const AssignmentAcknowledgement a = wire::DecodeAck(m);
         std::lock_guard<std::mutex> lock(mutex_);
         // An acknowledgement older than the allocation (a durable sample from before a
         // restart of this allocator) is not one.
-        if (a.header().stamp_ns() < allocation_stamp_ns_) return;
-        runs_.OnAck(a.robot_id().to_string(), a.allocation_epoch(), a.agent_epoch());
+        if (m.header().stamp_ns() < allocation_stamp_ns_) return;
+        runs_.OnAck(a.robot, a.allocation_epoch, a.agent_epoch);
       },
       dds::Reader<msg::AssignmentAckPubSubType>::OnGone{},
       wire::CheckOwnRobot<msg::AssignmentAck>);
@@ -215,38 +197,34 @@ AllocatorNode::AllocatorNode(const CommonOptions& common, const AllocatorOptions
   request_reader_ = std::make_unique<dds::Reader<msg::TargetRequestPubSubType>>(
       *participant_, topic::ALLOC_TARGET_REQUEST,
       dds::ReaderChecks{msg::SCHEMA_VERSION, {msg::ROLE_TOOL, msg::ROLE_LAUNCHER}},
-      [this](const msg::TargetRequest& r, const auto&) {
-        std::vector<std::string> ids;
-        for (const auto& t : r.target_ids()) ids.push_back(t.to_string());
+      [this](const msg::TargetRequest& m, const auto&) {
+        const TargetRequestMessage r = wire::DecodeTargetRequest(m);
+        const std::string from = m.header().sender().to_string();
         std::lock_guard<std::mutex> lock(mutex_);
-        const auto refused = runs_.AddTargets(ids, Now());
-        msg::TargetReply reply;
-        reply.request_id(r.request_id());
+        const auto refused = runs_.AddTargets(r.targets, Now());
+        TargetReplyMessage reply{r.request_id, {}, {}};
         nlohmann::json refused_json = nlohmann::json::object();
-        for (const auto& id : ids) {
+        for (const auto& id : r.targets) {
           auto it = std::find_if(refused.begin(), refused.end(),
                                  [&](const auto& p) { return p.first == id; });
           if (it == refused.end()) {
-            reply.accepted().push_back(id);
+            reply.accepted.push_back(id);
           } else {
-            reply.refused().push_back(id);
-            reply.reasons().push_back(it->second.substr(0, 255));
+            reply.refused.emplace_back(id, it->second);
             refused_json[id] = it->second;
           }
         }
-        std::vector<std::string> accepted;
-        for (const auto& a : reply.accepted()) accepted.push_back(a.to_string());
         spdlog::info(
-            "targets requested by {} ({}): accepted [{}]{}", r.header().sender().to_string(),
-            r.request_id().to_string(), fmt::join(accepted, ","),
+            "targets requested by {} ({}): accepted [{}]{}", from, r.request_id,
+            fmt::join(reply.accepted, ","),
             refused.empty() ? std::string() : fmt::format("; refused {}", refused_json.dump()));
-        target_requests_.push_back({{"request", r.request_id().to_string()},
-                                    {"from", r.header().sender().to_string()},
+        target_requests_.push_back({{"request", r.request_id},
+                                    {"from", from},
                                     {"at_s", Now()},
-                                    {"accepted", accepted},
+                                    {"accepted", reply.accepted},
                                     {"refused", refused_json}});
         unjournaled_.push_back({"target_requests", target_requests_.back()});
-        replies_.push_back(std::move(reply));
+        replies_.push_back(wire::EncodeTargetReply(reply));
       });
 }
 
@@ -303,18 +281,18 @@ double AllocatorNode::Now() const {
 }
 
 msg::RunStatus AllocatorNode::RunStatusMessage() const {
-  msg::RunStatus m;
-  m.state(ToMsg(runs_.phase()));
-  m.success(runs_.success());
-  m.summary(runs_.summary());
-  m.round_id(runs_.round_id());
-  m.allocation_epoch(runs_.epoch());
-  for (const auto& id : runs_.LiveAgents()) m.live_agents().push_back(id);
+  RunStatusReport s;
+  s.phase = runs_.phase();
+  s.success = runs_.success();
+  s.summary = runs_.summary();
+  s.round = runs_.round_id();
+  s.allocation_epoch = runs_.epoch();
+  for (const auto& id : runs_.LiveAgents()) s.live_agents.push_back(id);
   for (const auto& [t, p] : runs_.targets()) {
-    if (p.status == TargetProgress::Status::kPicked) m.targets_done().push_back(t);
-    if (p.status == TargetProgress::Status::kFailed) m.targets_failed().push_back(t);
+    if (p.status == TargetProgress::Status::kPicked) s.targets_done.push_back(t);
+    if (p.status == TargetProgress::Status::kFailed) s.targets_failed.push_back(t);
   }
-  return m;
+  return wire::EncodeRunStatus(s);
 }
 
 nlohmann::json AllocatorNode::Report() const {

@@ -9,22 +9,6 @@
 
 namespace mrtmp::allocator {
 
-const char* RunPhaseName(RunPhase phase) {
-  switch (phase) {
-    case RunPhase::kWaitingForWorld:
-      return "waiting_for_world";
-    case RunPhase::kWaitingForAgents:
-      return "waiting_for_agents";
-    case RunPhase::kAnnounced:
-      return "announced";
-    case RunPhase::kAllocated:
-      return "allocated";
-    case RunPhase::kFinished:
-      return "finished";
-  }
-  return "unknown";
-}
-
 std::string TargetsSummary(const std::map<std::string, TargetProgress>& targets) {
   std::vector<std::string> picked, failed;
   for (const auto& [t, p] : targets) {

@@ -13,6 +13,7 @@
 #include "mrtmp/common/logging.h"
 #include "mrtmp/msg/allocationPubSubTypes.h"
 #include "mrtmp/msg/topics.h"
+#include "mrtmp/wire/allocation.h"
 
 namespace mrtmp::deploy {
 
@@ -60,10 +61,7 @@ int AddTargets::Run(StopSignal& stop) {
     spdlog::error("no allocator on domain {} within {} s", common_.domain_id, wait_);
     return kExitFailure;
   }
-  msg::TargetRequest m;
-  m.request_id(request_id);
-  for (const auto& t : targets_) m.target_ids().push_back(t);
-  requests.Write(m);
+  requests.Write(wire::EncodeTargetRequest({request_id, targets_}));
   spdlog::info("asked the allocator on domain {} to pick {}", common_.domain_id,
                fmt::join(targets_, ","));
   while (std::chrono::steady_clock::now() < deadline) {
@@ -79,15 +77,10 @@ int AddTargets::Run(StopSignal& stop) {
                   wait_);
     return kExitFailure;
   }
-  std::vector<std::string> accepted;
-  for (const auto& a : answer->accepted()) accepted.push_back(a.to_string());
-  std::cout << fmt::format("accepted: [{}]\n", fmt::join(accepted, ", "));
-  for (std::size_t i = 0; i < answer->refused().size(); ++i) {
-    std::cout << fmt::format("refused: {}: {}\n", answer->refused()[i].to_string(),
-                             i < answer->reasons().size() ? answer->reasons()[i].to_string()
-                                                          : std::string("no reason given"));
-  }
-  return answer->refused().empty() ? kExitOk : kExitFailure;
+  const TargetReplyMessage reply = wire::DecodeTargetReply(*answer);
+  std::cout << fmt::format("accepted: [{}]\n", fmt::join(reply.accepted, ", "));
+  for (const auto& [id, why] : reply.refused) std::cout << fmt::format("refused: {}: {}\n", id, why);
+  return reply.refused.empty() ? kExitOk : kExitFailure;
 }
 
 }  // namespace mrtmp::deploy

@@ -3,8 +3,8 @@
 // decoded through the same hardened type support every Reader registers
 // (dds::HardenedType). Properties: decoding never throws or crashes; whatever decodes
 // encodes again to bytes that decode to the same bytes; and where a message validator
-// (wire/convert.h) passes a field, converting that field succeeds; the wire library's
-// decoders of the allocation and motion-claim messages take whatever decodes.
+// (wire/convert.h, wire/world_state.h) passes, converting succeeds; every one of the wire
+// library's decoders takes whatever decodes.
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
@@ -14,7 +14,10 @@
 #include "mrtmp/common/dds.h"
 #include "mrtmp/wire/allocation.h"
 #include "mrtmp/wire/convert.h"
+#include "mrtmp/wire/execution.h"
 #include "mrtmp/wire/motion_claims.h"
+#include "mrtmp/wire/run_status.h"
+#include "mrtmp/wire/world_state.h"
 #include "mrtmp/msg/allocationPubSubTypes.h"
 #include "mrtmp/msg/executionPubSubTypes.h"
 #include "mrtmp/msg/motionPubSubTypes.h"
@@ -35,7 +38,19 @@ void CheckFields(const msg::ObjectState& m) {
     const Pose X = wire::PoseFromMsg(m.pose());
     if (!X.matrix().allFinite()) std::abort();
   }
+  if (wire::CheckObject(m).empty()) {
+    if (!wire::DecodeObject(m).object.X_WO.matrix().allFinite()) std::abort();
+  }
 }
+void CheckFields(const msg::RobotState& m) { (void)wire::DecodeArm(m); }
+void CheckFields(const msg::WorldStatus& m) { (void)wire::DecodeClock(m); }
+void CheckFields(const msg::TrajectoryCommand& m) { (void)wire::DecodeCommand(m); }
+void CheckFields(const msg::ExecutionResult& m) { (void)wire::DecodeResult(m); }
+void CheckFields(const msg::CollisionEvent& m) { (void)wire::DecodeCollision(m); }
+void CheckFields(const msg::RunStatus& m) { (void)wire::DecodeRunStatus(m); }
+void CheckFields(const msg::AssignmentAck& m) { (void)wire::DecodeAck(m); }
+void CheckFields(const msg::TargetRequest& m) { (void)wire::DecodeTargetRequest(m); }
+void CheckFields(const msg::TargetReply& m) { (void)wire::DecodeTargetReply(m); }
 
 void CheckFields(const msg::Bid& m) {
   (void)wire::CheckOwnRobot(m);
@@ -48,7 +63,10 @@ void CheckFields(const msg::MotionGrants& m) { (void)wire::DecodeGrants(m); }
 void CheckFields(const msg::MotionReservation& m) {
   if (wire::CheckClaim(m).empty()) (void)wire::DecodeClaim(m);
 }
-void CheckFields(const msg::AgentStatus& m) { (void)wire::CheckOwnRobot(m); }
+void CheckFields(const msg::AgentStatus& m) {
+  (void)wire::CheckOwnRobot(m);
+  (void)wire::DecodeAgentStatus(m);
+}
 
 template <class Type>
 void Decode(const std::uint8_t* data, std::size_t size) {

@@ -151,4 +151,48 @@ TaskProgressReport DecodeProgress(const msg::TaskProgress& m) {
   return p;
 }
 
+msg::AssignmentAck EncodeAck(const AssignmentAcknowledgement& a) {
+  msg::AssignmentAck m;
+  m.robot_id(a.robot);
+  m.agent_epoch(a.agent_epoch);
+  m.allocation_epoch(a.allocation_epoch);
+  return m;
+}
+
+AssignmentAcknowledgement DecodeAck(const msg::AssignmentAck& m) {
+  return {m.robot_id().to_string(), m.agent_epoch(), m.allocation_epoch()};
+}
+
+msg::TargetRequest EncodeTargetRequest(const TargetRequestMessage& r) {
+  msg::TargetRequest m;
+  m.request_id(r.request_id);
+  for (const auto& t : r.targets) m.target_ids().push_back(t);
+  return m;
+}
+
+TargetRequestMessage DecodeTargetRequest(const msg::TargetRequest& m) {
+  return {m.request_id().to_string(), Strings(m.target_ids())};
+}
+
+msg::TargetReply EncodeTargetReply(const TargetReplyMessage& r) {
+  msg::TargetReply m;
+  m.request_id(r.request_id);
+  for (const auto& t : r.accepted) m.accepted().push_back(t);
+  for (const auto& [id, why] : r.refused) {
+    m.refused().push_back(id);
+    m.reasons().push_back(why.substr(0, 255));
+  }
+  return m;
+}
+
+TargetReplyMessage DecodeTargetReply(const msg::TargetReply& m) {
+  TargetReplyMessage r{m.request_id().to_string(), Strings(m.accepted()), {}};
+  for (std::size_t i = 0; i < m.refused().size(); ++i) {
+    r.refused.emplace_back(m.refused()[i].to_string(), i < m.reasons().size()
+                                                           ? m.reasons()[i].to_string()
+                                                           : std::string("no reason given"));
+  }
+  return r;
+}
+
 }  // namespace mrtmp::wire

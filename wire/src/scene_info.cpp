@@ -109,32 +109,4 @@ std::string CheckSceneInfo(const msg::SceneInfo& s) {
   return why;
 }
 
-msg::ObjectStatus EncodeStatus(ObjectStatus s) {
-  switch (s) {
-    case ObjectStatus::kOnTable:
-      return msg::OBJECT_ON_TABLE;
-    case ObjectStatus::kHeld:
-      return msg::OBJECT_HELD;
-    case ObjectStatus::kInSafeRegion:
-      return msg::OBJECT_IN_SAFE_REGION;
-    case ObjectStatus::kFallen:
-      return msg::OBJECT_FALLEN;
-  }
-  return msg::OBJECT_FALLEN;
-}
-
-ObjectStatus DecodeStatus(msg::ObjectStatus s) {
-  switch (s) {
-    case msg::OBJECT_ON_TABLE:
-      return ObjectStatus::kOnTable;
-    case msg::OBJECT_HELD:
-      return ObjectStatus::kHeld;
-    case msg::OBJECT_IN_SAFE_REGION:
-      return ObjectStatus::kInSafeRegion;
-    case msg::OBJECT_FALLEN:
-      return ObjectStatus::kFallen;
-  }
-  return ObjectStatus::kFallen;
-}
-
 }  // namespace mrtmp::wire

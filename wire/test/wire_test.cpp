@@ -1,11 +1,15 @@
-// Round trips through the wire: what the world encodes, a reader decodes to the same
-// scene, an arm command, a round, a bid, an allocation, progress, motion claims and grants; every status survives; bad messages
-// are refused by the check their readers run.
+// Round trips through the wire: what one role encodes, another decodes to the same scene,
+// object, arm, world clock, arm command and result, contact, round, bid, allocation and
+// its acknowledgement, progress, target request and reply, agent and run status, motion
+// claims and grants; every status survives; bad messages are refused by
+// the check their readers run.
 #include "mrtmp/wire/scene_info.h"
 
 #include "mrtmp/wire/allocation.h"
 #include "mrtmp/wire/execution.h"
 #include "mrtmp/wire/motion_claims.h"
+#include "mrtmp/wire/run_status.h"
+#include "mrtmp/wire/world_state.h"
 
 #include <cmath>
 #include <limits>
@@ -203,6 +207,193 @@ TEST(WireTest, MotionClaimsAndGrantsComeBackAsTheyWereSent) {
   EXPECT_EQ(h.epoch, g.epoch);
   EXPECT_EQ(h.clock, g.clock);
   EXPECT_EQ(h.grants, g.grants);
+}
+
+TEST(WireTest, AnObjectComesBackAsItWasSent) {
+  ObjectRecord r;
+  r.object.id = "o12";
+  r.object.shape = Shape::Cylinder(0.03, 0.12);
+  r.object.X_WO = MakePose({0.3, -0.2, 0.8}, 0.1, 0.2, -1.3);
+  r.object.mass = 0.35;
+  r.status = ObjectStatus::kInSafeRegion;
+  r.held_by = "";
+  r.safe_slot = "left/3";
+  r.is_target = true;
+  r.version = 9'000'000'001ull;
+  const msg::ObjectState m = EncodeObject(r);
+  ASSERT_EQ(CheckObject(m), "");
+  const ObjectRecord b = DecodeObject(m);
+  EXPECT_EQ(b.object.id, r.object.id);
+  EXPECT_EQ(b.object.shape.kind, r.object.shape.kind);
+  EXPECT_EQ(b.object.shape.radius, r.object.shape.radius);
+  EXPECT_EQ(b.object.shape.length, r.object.shape.length);
+  ExpectSamePose(b.object.X_WO, r.object.X_WO, "object");
+  EXPECT_EQ(b.object.mass, r.object.mass);
+  EXPECT_EQ(b.status, r.status);
+  EXPECT_EQ(b.held_by, r.held_by);
+  EXPECT_EQ(b.safe_slot, r.safe_slot);
+  EXPECT_EQ(b.is_target, r.is_target);
+  EXPECT_EQ(b.version, r.version);
+
+  r.status = ObjectStatus::kHeld;
+  r.held_by = "r2";
+  r.object.shape = Shape::Box(0.05, 0.06, 0.07);
+  const ObjectRecord held = DecodeObject(EncodeObject(r));
+  EXPECT_EQ(held.status, ObjectStatus::kHeld);
+  EXPECT_EQ(held.held_by, "r2");
+  EXPECT_EQ(held.object.shape.box_size, r.object.shape.box_size);
+
+  // What the agents' check refuses: no id, a shape of no kind, a NaN pose.
+  msg::ObjectState bad = m;
+  bad.object_id("");
+  EXPECT_EQ(CheckObject(bad), "empty object id");
+  bad = m;
+  bad.shape().kind(static_cast<msg::ShapeKind>(9));
+  EXPECT_NE(CheckObject(bad).find("unknown shape kind 9"), std::string::npos);
+  bad = m;
+  bad.pose().orientation().x(std::numeric_limits<double>::infinity());
+  EXPECT_NE(CheckObject(bad).find("NaN or infinite"), std::string::npos);
+}
+
+TEST(WireTest, AnArmAndTheWorldClockComeBackAsTheyWereSent) {
+  for (RobotActivity activity :
+       {RobotActivity::kIdle, RobotActivity::kExecuting, RobotActivity::kStopped}) {
+    ArmReport a;
+    a.robot_id = "r3";
+    a.joint_names = {"panda_joint1", "panda_joint2", "panda_finger_joint1"};
+    a.positions = {0.1, -0.7, 0.04};
+    a.velocities = {0.0, 0.25, -0.01};
+    a.gripper_width = 0.08;
+    a.held_object = activity == RobotActivity::kExecuting ? "o4" : "";
+    a.activity = activity;
+    a.active_request = 17;
+    a.world_version = 123;
+    a.sim_time = 45.125;
+    const ArmReport b = DecodeArm(EncodeArm(a));
+    EXPECT_EQ(b.robot_id, a.robot_id);
+    EXPECT_EQ(b.joint_names, a.joint_names);
+    EXPECT_EQ(b.positions, a.positions);
+    EXPECT_EQ(b.velocities, a.velocities);
+    EXPECT_EQ(b.gripper_width, a.gripper_width);
+    EXPECT_EQ(b.held_object, a.held_object);
+    EXPECT_EQ(b.activity, a.activity);
+    EXPECT_EQ(b.active_request, a.active_request);
+    EXPECT_EQ(b.world_version, a.world_version);
+    EXPECT_EQ(b.sim_time, a.sim_time);
+  }
+  msg::RobotState odd = EncodeArm({});
+  odd.activity(static_cast<msg::RobotActivity>(7));
+  EXPECT_EQ(DecodeArm(odd).activity, RobotActivity::kStopped) << "an unknown activity";
+
+  WorldClock c;
+  c.world_version = 88;
+  c.sim_time = 12.5;
+  c.time_scale = 0;
+  c.object_count = 64;
+  c.safe_slots_taken = {{"left", "left/0", "o3"}, {"right", "right/2", "o9"}};
+  const WorldClock d = DecodeClock(EncodeClock(c));
+  EXPECT_EQ(d.world_version, c.world_version);
+  EXPECT_EQ(d.sim_time, c.sim_time);
+  EXPECT_EQ(d.time_scale, c.time_scale);
+  EXPECT_EQ(d.object_count, c.object_count);
+  ASSERT_EQ(d.safe_slots_taken.size(), 2u);
+  for (std::size_t i = 0; i < 2; ++i) {
+    EXPECT_EQ(d.safe_slots_taken[i].region_id, c.safe_slots_taken[i].region_id);
+    EXPECT_EQ(d.safe_slots_taken[i].slot_id, c.safe_slots_taken[i].slot_id);
+    EXPECT_EQ(d.safe_slots_taken[i].object_id, c.safe_slots_taken[i].object_id);
+  }
+}
+
+void ExpectSameContact(const ContactEvent& b, const ContactEvent& a) {
+  EXPECT_EQ(b.robot_id, a.robot_id);
+  EXPECT_EQ(b.request_id, a.request_id);
+  EXPECT_EQ(b.body_a, a.body_a);
+  EXPECT_EQ(b.body_b, a.body_b);
+  EXPECT_EQ(b.time, a.time);
+  EXPECT_EQ(b.depth, a.depth);
+  EXPECT_EQ(b.p_W, a.p_W);
+}
+
+TEST(WireTest, AResultAndAContactComeBackAsTheyWereSent) {
+  const ContactEvent contact{"r1", 5, "r1/panda_hand", "o7", 3.25, 0.004, {0.1, -0.2, 0.83}};
+  ExpectSameContact(DecodeCollision(EncodeCollision(contact)), contact);
+  for (ExecStatus status : {ExecStatus::kDone, ExecStatus::kRejected, ExecStatus::kAborted}) {
+    ExecResult r;
+    r.robot_id = "r1";
+    r.epoch = 1'234'567'890'123ull;
+    r.request_id = 5;
+    r.status = status;
+    r.reason = status == ExecStatus::kDone ? "" : "joint 3 beyond its limit";
+    r.execution_time = 2.75;
+    r.contacts = {contact, contact};
+    r.contacts[1].body_b = "table";
+    r.world_version = 31;
+    const ExecResult b = DecodeResult(EncodeResult(r));
+    EXPECT_EQ(b.robot_id, r.robot_id);
+    EXPECT_EQ(b.epoch, r.epoch);
+    EXPECT_EQ(b.request_id, r.request_id);
+    EXPECT_EQ(b.status, r.status) << ExecStatusName(status);
+    EXPECT_EQ(b.reason, r.reason);
+    EXPECT_EQ(b.execution_time, r.execution_time);
+    ASSERT_EQ(b.contacts.size(), 2u);
+    for (std::size_t i = 0; i < 2; ++i) ExpectSameContact(b.contacts[i], r.contacts[i]);
+    EXPECT_EQ(b.world_version, r.world_version);
+  }
+  // The message's bounds: the reason cut at 512 characters, the first 1024 contacts kept.
+  ExecResult big;
+  big.status = ExecStatus::kAborted;
+  big.reason = std::string(600, 'x');
+  big.contacts.assign(1100, contact);
+  big.contacts[1023].depth = 0.5;
+  const ExecResult cut = DecodeResult(EncodeResult(big));
+  EXPECT_EQ(cut.reason, std::string(512, 'x'));
+  ASSERT_EQ(cut.contacts.size(), 1024u);
+  EXPECT_EQ(cut.contacts.back().depth, 0.5);
+  msg::ExecutionResult odd = EncodeResult({});
+  odd.status(static_cast<msg::ExecutionStatus>(5));
+  EXPECT_EQ(DecodeResult(odd).status, ExecStatus::kAborted) << "an unknown status";
+}
+
+TEST(WireTest, AnAcknowledgementAndATargetRequestComeBackAsTheyWereSent) {
+  const AssignmentAcknowledgement ack{"r4", 77, 12};
+  EXPECT_EQ(DecodeAck(EncodeAck(ack)), ack);
+  const TargetRequestMessage request{"00000000deadbeef", {"o3", "o17", "o40"}};
+  EXPECT_EQ(DecodeTargetRequest(EncodeTargetRequest(request)), request);
+  const TargetReplyMessage reply{"00000000deadbeef", {"o3"}, {{"o17", "already picked"},
+                                                             {"o40", std::string(300, 'y')}}};
+  const TargetReplyMessage back = DecodeTargetReply(EncodeTargetReply(reply));
+  EXPECT_EQ(back.request_id, reply.request_id);
+  EXPECT_EQ(back.accepted, reply.accepted);
+  ASSERT_EQ(back.refused.size(), 2u);
+  EXPECT_EQ(back.refused[0], reply.refused[0]);
+  EXPECT_EQ(back.refused[1].second, std::string(255, 'y')) << "cut at its bound";
+  msg::TargetReply short_of_reasons = EncodeTargetReply(reply);
+  short_of_reasons.reasons().pop_back();
+  EXPECT_EQ(DecodeTargetReply(short_of_reasons).refused[1].second, "no reason given");
+}
+
+TEST(WireTest, TheAgentAndRunStatusComeBackAsTheyWereSent) {
+  for (AgentActivity activity :
+       {AgentActivity::kStarting, AgentActivity::kWaiting, AgentActivity::kReady,
+        AgentActivity::kBidding, AgentActivity::kPlanning, AgentActivity::kExecuting,
+        AgentActivity::kFailed, AgentActivity::kStopping}) {
+    const AgentStatusReport s{"r2", 9'876'543'210ull, activity, true, "a1b2c3", 55, 64, 3, "o8",
+                              4242, "cell-host"};
+    EXPECT_EQ(DecodeAgentStatus(EncodeAgentStatus(s)), s) << AgentActivityName(activity);
+  }
+  msg::AgentStatus odd_agent = EncodeAgentStatus({});
+  odd_agent.activity(static_cast<msg::AgentActivity>(40));
+  EXPECT_EQ(DecodeAgentStatus(odd_agent).activity, AgentActivity::kFailed);
+
+  for (RunPhase phase : {RunPhase::kWaitingForWorld, RunPhase::kWaitingForAgents,
+                         RunPhase::kAnnounced, RunPhase::kAllocated, RunPhase::kFinished}) {
+    const RunStatusReport s{phase, phase == RunPhase::kFinished, "2 of 2 targets picked", 4, 6,
+                            {"r1", "r2"}, {"o8"}, {"o15"}};
+    EXPECT_EQ(DecodeRunStatus(EncodeRunStatus(s)), s) << RunPhaseName(phase);
+  }
+  msg::RunStatus odd_run = EncodeRunStatus({});
+  odd_run.state(static_cast<msg::RunState>(40));
+  EXPECT_EQ(DecodeRunStatus(odd_run).phase, RunPhase::kFinished);
 }
 
 TEST(WireTest, EveryObjectStatusComesBack) {

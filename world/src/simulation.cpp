@@ -18,18 +18,6 @@ namespace mrtmp::world {
 
 using internal::CellSimulation;
 
-const char* ExecStatusName(ExecStatus status) {
-  switch (status) {
-    case ExecStatus::kDone:
-      return "done";
-    case ExecStatus::kRejected:
-      return "rejected";
-    case ExecStatus::kAborted:
-      return "aborted";
-  }
-  return "?";
-}
-
 void SimEvents::Clear() {
   results.clear();
   contacts.clear();

@@ -7,7 +7,9 @@
 
 #include "mrtmp/wire/convert.h"
 #include "mrtmp/wire/execution.h"
+#include "mrtmp/wire/run_status.h"
 #include "mrtmp/wire/scene_info.h"
+#include "mrtmp/wire/world_state.h"
 #include "mrtmp/common/report.h"
 #include "mrtmp/msg/topics.h"
 
@@ -174,19 +176,20 @@ WorldNode::WorldNode(const CommonOptions& common, const WorldOptions& options)
 
   agent_reader_ = std::make_unique<dds::Reader<msg::AgentStatusPubSubType>>(
       *participant_, topic::AGENT_STATUS, dds::ReaderChecks{msg::SCHEMA_VERSION, {msg::ROLE_AGENT}},
-      [this](const msg::AgentStatus& s, const auto&) {
+      [this](const msg::AgentStatus& m, const auto&) {
+        const AgentStatusReport s = wire::DecodeAgentStatus(m);
         std::lock_guard<std::mutex> lock(mutex_);
-        auto& a = agents_[s.robot_id().to_string()];
-        if (a.epoch != s.agent_epoch()) spdlog::info("agent {} is here", s.robot_id().to_string());
+        auto& a = agents_[s.robot_id];
+        if (a.epoch != s.epoch) spdlog::info("agent {} is here", s.robot_id);
         // Back after being cut off (or stopped): the result it may have missed meanwhile
         // went to no one; it gets it again.
-        if (a.epoch == s.agent_epoch() && !a.alive) {
-          spdlog::info("agent {} is back", s.robot_id().to_string());
-          returned_agents_.push_back(s.robot_id().to_string());
+        if (a.epoch == s.epoch && !a.alive) {
+          spdlog::info("agent {} is back", s.robot_id);
+          returned_agents_.push_back(s.robot_id);
         }
-        a.epoch = s.agent_epoch();
-        a.scene_complete = s.scene_complete();
-        a.digest = s.scene_digest().to_string();
+        a.epoch = s.epoch;
+        a.scene_complete = s.scene_complete;
+        a.digest = s.scene_digest;
         a.alive = true;
       },
       [this](const msg::AgentStatus& last, bool) {
@@ -199,13 +202,14 @@ WorldNode::WorldNode(const CommonOptions& common, const WorldOptions& options)
   run_reader_ = std::make_unique<dds::Reader<msg::RunStatusPubSubType>>(
       *participant_, topic::RUN_STATUS,
       dds::ReaderChecks{msg::SCHEMA_VERSION, {msg::ROLE_ALLOCATOR}},
-      [this](const msg::RunStatus& s, const auto&) {
+      [this](const msg::RunStatus& m, const auto&) {
+        const RunStatusReport s = wire::DecodeRunStatus(m);
         {
           std::lock_guard<std::mutex> lock(mutex_);
           if (!allocator_alive_) spdlog::info("the allocator is here");
           allocator_alive_ = true;
-          if (s.state() != msg::RUN_FINISHED) return;
-          run_outcome_ = {{"success", s.success()}, {"summary", s.summary()}};
+          if (s.phase != RunPhase::kFinished) return;
+          run_outcome_ = {{"success", s.success}, {"summary", s.summary}};
         }
         finished_.RequestStop();
       },
@@ -255,84 +259,45 @@ void WorldNode::PublishScene() {
 
 void WorldNode::PublishObject(std::size_t i) {
   const ObjectRecord& r = state_->objects()[i];
-  msg::ObjectState m;
-  m.object_id(r.object.id);
-  wire::ShapeToMsg(r.object.shape, m.shape());
-  m.mass(r.object.mass);
-  wire::PoseToMsg(r.object.X_WO, m.pose());
-  m.status(wire::EncodeStatus(r.status));
-  m.held_by(r.held_by);
-  m.safe_slot(r.safe_slot);
-  m.is_target(r.is_target);
-  m.world_version(r.version);
-  if (!object_writers_.of[i]->Write(m)) spdlog::error("could not publish object {}", r.object.id);
+  if (!object_writers_.of[i]->Write(wire::EncodeObject(r))) {
+    spdlog::error("could not publish object {}", r.object.id);
+  }
 }
 
 void WorldNode::PublishRobot(std::size_t i) {
   const RobotRecord& r = state_->robots()[i];
-  const RobotDescription& d = state_->descriptions()[r.description_index];
-  msg::RobotState m;
-  m.robot_id(r.robot.id);
-  for (const auto& j : d.joints) m.joint_names().push_back(j.name);
-  m.positions(r.joints);
-  m.velocities(r.velocities);
-  m.gripper_width(r.gripper_opening);
-  m.held_object(r.held_object);
-  switch (r.activity) {
-    case RobotActivity::kIdle:
-      m.activity(msg::ROBOT_IDLE);
-      break;
-    case RobotActivity::kExecuting:
-      m.activity(msg::ROBOT_EXECUTING);
-      break;
-    case RobotActivity::kStopped:
-      m.activity(msg::ROBOT_STOPPED);
-      break;
+  ArmReport a;
+  a.robot_id = r.robot.id;
+  for (const auto& j : state_->descriptions()[r.description_index].joints) {
+    a.joint_names.push_back(j.name);
   }
-  m.active_request(r.active_request);
-  m.world_version(r.version);
-  m.sim_time(sim_->time());
-  if (!robot_writers_.of[i]->Write(m)) spdlog::error("could not publish robot {}", r.robot.id);
+  a.positions = r.joints;
+  a.velocities = r.velocities;
+  a.gripper_width = r.gripper_opening;
+  a.held_object = r.held_object;
+  a.activity = r.activity;
+  a.active_request = r.active_request;
+  a.world_version = r.version;
+  a.sim_time = sim_->time();
+  if (!robot_writers_.of[i]->Write(wire::EncodeArm(a))) {
+    spdlog::error("could not publish robot {}", r.robot.id);
+  }
 }
 
 void WorldNode::PublishStatus() {
-  msg::WorldStatus m;
-  m.world_version(state_->version());
-  m.sim_time(sim_->time());
-  m.time_scale(options_.time_scale);
-  m.object_count(static_cast<uint32_t>(state_->objects().size()));
+  WorldClock c;
+  c.world_version = state_->version();
+  c.sim_time = sim_->time();
+  c.time_scale = options_.time_scale;
+  c.object_count = static_cast<std::uint32_t>(state_->objects().size());
   for (const auto& s : sim_->Slots()) {
-    if (s.object_id.empty()) continue;
-    msg::SafeSlotUse u;
-    u.region_id(s.region_id);
-    u.slot_id(s.slot_id);
-    u.object_id(s.object_id);
-    m.safe_slots_taken().push_back(std::move(u));
+    if (!s.object_id.empty()) c.safe_slots_taken.push_back({s.region_id, s.slot_id, s.object_id});
   }
-  status_writer_->Write(m);
+  status_writer_->Write(wire::EncodeClock(c));
 }
 
 void WorldNode::PublishResult(const ExecResult& r) {
-  msg::ExecutionResult m;
-  m.robot_id(r.robot_id);
-  m.agent_epoch(r.epoch);
-  m.request_id(r.request_id);
-  m.status(r.status == ExecStatus::kDone       ? msg::EXEC_DONE
-           : r.status == ExecStatus::kRejected ? msg::EXEC_REJECTED
-                                               : msg::EXEC_ABORTED);
-  m.reason(r.reason.substr(0, 512));
-  m.execution_time(r.execution_time);
-  for (const auto& c : r.contacts) {
-    if (m.contacts().size() >= 1024) break;
-    msg::Contact mc;
-    mc.body_a(c.body_a);
-    mc.body_b(c.body_b);
-    mc.sim_time(c.time);
-    mc.depth(c.depth);
-    wire::ToMsg(c.p_W, mc.position());
-    m.contacts().push_back(std::move(mc));
-  }
-  m.world_version(r.world_version);
+  msg::ExecutionResult m = wire::EncodeResult(r);
   ++results_by_status_[ExecStatusName(r.status)];
   if (r.status == ExecStatus::kDone) {
     spdlog::info("{} request {}: done in {:.3f} s{}", r.robot_id, r.request_id, r.execution_time,
@@ -387,21 +352,13 @@ void WorldNode::Publish(const SimEvents& events) {
   for (std::size_t i : events.changed_robots) PublishRobot(i);
   for (const auto& r : events.results) PublishResult(r);
   for (const auto& c : events.contacts) {
-    msg::CollisionEvent m;
-    m.robot_id(c.robot_id);
-    m.request_id(c.request_id);
-    m.contact().body_a(c.body_a);
-    m.contact().body_b(c.body_b);
-    m.contact().sim_time(c.time);
-    m.contact().depth(c.depth);
     trace_->Write("contact", {{"robot", c.robot_id},
                               {"body_a", c.body_a},
                               {"body_b", c.body_b},
                               {"sim_time", c.time},
                               {"depth", c.depth},
                               {"position", {c.p_W.x(), c.p_W.y(), c.p_W.z()}}});
-    wire::ToMsg(c.p_W, m.contact().position());
-    contact_writer_->Write(m);
+    contact_writer_->Write(wire::EncodeCollision(c));
     ++collision_count_;
     if (collisions_.size() < 100) collisions_.push_back(c);
     if (journal_) {

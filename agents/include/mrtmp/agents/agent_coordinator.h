@@ -23,14 +23,13 @@
 #include "mrtmp/common/allocation_messages.h"
 #include "mrtmp/common/robot_description.h"
 #include "mrtmp/common/robot_model.h"
+#include "mrtmp/common/run_messages.h"
 
 namespace mrtmp::agents {
 
-/// What the agent is doing, as its status tells the others.
-enum class AgentActivity { kStarting, kWaiting, kReady, kBidding, kPlanning, kExecuting, kFailed, kStopping };
-
-/// "starting", "waiting", "ready", "bidding", "planning", "executing", "failed", "stopping".
-const char* AgentActivityName(AgentActivity activity);
+// What the agent is doing, as its status tells the others (run_messages.h).
+using mrtmp::AgentActivity;
+using mrtmp::AgentActivityName;
 
 /// The world's scene as it reached this agent (topic world/scene), decoded.
 struct SceneNews {

@@ -16,6 +16,7 @@
 #include <nlohmann/json.hpp>
 
 #include "mrtmp/allocator/allocation.h"
+#include "mrtmp/common/run_messages.h"
 
 namespace mrtmp::allocator {
 
@@ -36,7 +37,9 @@ struct Announcement {
   std::string cell;                 ///< the work cell whose round it is ("" for one table)
 };
 
-enum class RunPhase { kWaitingForWorld, kWaitingForAgents, kAnnounced, kAllocated, kFinished };
+// The run's phases, as its status tells every role (run_messages.h).
+using mrtmp::RunPhase;
+using mrtmp::RunPhaseName;
 
 /// Where a target stands in the run.
 struct TargetProgress {
@@ -67,9 +70,6 @@ std::string TargetsSummary(const std::map<std::string, TargetProgress>& targets)
 /// A target's progress as JSON: status, robot, failed_by, failed_after, reason, removed,
 /// depth (the run report's and the journal's form).
 nlohmann::json TargetProgressToJson(const TargetProgress& progress);
-
-/// "waiting_for_world", "waiting_for_agents", "announced", "allocated", "finished".
-const char* RunPhaseName(RunPhase phase);
 
 /// Assignments as JSON (the run report's and the journal's form), and back. FromJson
 /// throws nlohmann::json::exception for a malformed document.

@@ -2,12 +2,13 @@
 
 /// @file
 /// What the allocator and the agents tell each other (paper sec. 3.2): the rounds, the
-/// agents' bids (obstacle selection, sec. 3.1), the allocation, and each target's
-/// progress. The wire library converts each to and from its message
+/// agents' bids (obstacle selection, sec. 3.1), the allocation and its acknowledgements,
+/// and each target's progress; and the requests for more targets during a run. The wire library converts each to and from its message
 /// (mrtmp/wire/allocation.h).
 
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -83,6 +84,33 @@ struct TaskProgressReport {
   std::string reason;                ///< why it failed (at most 512 characters on the wire)
 
   bool operator==(const TaskProgressReport&) const = default;
+};
+
+/// An agent's acknowledgement that it holds an allocation (topic alloc/ack).
+struct AssignmentAcknowledgement {
+  std::string robot;
+  std::uint64_t agent_epoch = 0;
+  std::uint64_t allocation_epoch = 0;
+
+  bool operator==(const AssignmentAcknowledgement&) const = default;
+};
+
+/// Targets to add to a running run (topic alloc/target_request, `mrtmp add-targets`).
+struct TargetRequestMessage {
+  std::string request_id;  ///< echoed in the reply
+  std::vector<std::string> targets;
+
+  bool operator==(const TargetRequestMessage&) const = default;
+};
+
+/// The allocator's answer to one TargetRequestMessage (alloc/target_reply).
+struct TargetReplyMessage {
+  std::string request_id;
+  std::vector<std::string> accepted;  ///< targets from now on
+  /// The others, each with why (at most 255 characters on the wire).
+  std::vector<std::pair<std::string, std::string>> refused;
+
+  bool operator==(const TargetReplyMessage&) const = default;
 };
 
 }  // namespace mrtmp

@@ -2,14 +2,17 @@
 
 /// @file
 /// What an agent asks of its arm, as the world executes it: timed waypoints, the knots of
-/// the shared spline (joint_spline.h), and gripper steps. The message
-/// (msg::TrajectoryCommand) is made and read by mrtmp::wire (wire/execution.h).
+/// the shared spline (joint_spline.h), and gripper steps; and what the world answers: the
+/// command's result and the contacts it forbids. The messages (msg::TrajectoryCommand,
+/// msg::ExecutionResult, msg::CollisionEvent) are made and read by mrtmp::wire
+/// (wire/execution.h).
 
 #include <cstdint>
 #include <string>
 #include <vector>
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 
 namespace mrtmp {
 
@@ -39,6 +42,35 @@ struct ArmCommand {
   std::vector<std::string> joint_names;
   std::vector<JointWaypoint> waypoints;
   std::vector<GripperStep> gripper;
+};
+
+enum class ExecStatus { kDone, kRejected, kAborted };
+/// "done", "rejected", "aborted".
+const char* ExecStatusName(ExecStatus status);
+
+/// A contact the world forbids: an arm (or what it holds) touching an object it does not
+/// hold, another arm, the table or a fixture. One event per contact episode, with its
+/// deepest penetration.
+struct ContactEvent {
+  std::string robot_id;
+  std::uint64_t request_id = 0;  ///< the command the arm was executing, 0 when idle
+  std::string body_a;            ///< "<robot>/<link>" or the held object's id
+  std::string body_b;  ///< "<robot>/<link>", an object id, a table id ("table") or a fixture id
+  double time = 0;     ///< s of simulated time when it began
+  double depth = 0;    ///< m, deepest penetration
+  Eigen::Vector3d p_W = Eigen::Vector3d::Zero();
+};
+
+/// The world's answer to one ArmCommand.
+struct ExecResult {
+  std::string robot_id;
+  std::uint64_t epoch = 0;
+  std::uint64_t request_id = 0;
+  ExecStatus status = ExecStatus::kDone;
+  std::string reason;         ///< why it was rejected or aborted
+  double execution_time = 0;  ///< s of simulated time
+  std::vector<ContactEvent> contacts;
+  std::uint64_t world_version = 0;
 };
 
 }  // namespace mrtmp

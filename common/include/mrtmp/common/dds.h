@@ -295,6 +295,8 @@ class Writer {
     Stamp(msg);
     return writer_->write(&msg);
   }
+  /// A message made for this write alone (e.g. by mrtmp::wire).
+  bool Write(Msg&& msg) { return Write(msg); }
 
   /// Disposes the instance whose key `msg` holds (keyed topics).
   bool Dispose(Msg& msg) {

@@ -1,8 +1,8 @@
 #pragma once
 
 /// @file
-/// The static scene on the wire (topic world/scene, msg::SceneInfo) and the objects'
-/// status: the world encodes, agents and the allocator decode, all here. The world adds
+/// The static scene on the wire (topic world/scene, msg::SceneInfo): the world encodes,
+/// agents and the allocator decode, both here. The world adds
 /// what only it knows (digests, versions, what each cell's agents read, the URDF texts).
 
 #include <string>
@@ -25,8 +25,5 @@ Scene DecodeScene(const msg::SceneInfo& info);
 /// Empty when DecodeScene may read `info`: a table, poses and shapes that convert, every
 /// robot's description index in range; else the reason.
 std::string CheckSceneInfo(const msg::SceneInfo& info);
-
-msg::ObjectStatus EncodeStatus(ObjectStatus status);
-ObjectStatus DecodeStatus(msg::ObjectStatus status);
 
 }  // namespace mrtmp::wire

@@ -80,38 +80,15 @@ struct SimulationOptions {
   double start_time = 0;
 };
 
-// The command types live in common (arm_command.h): the agents make them, mrtmp::wire
-// carries them.
+// The command and result types live in common (arm_command.h): the agents make commands
+// and read results, mrtmp::wire carries both.
 using mrtmp::ArmCommand;
 using mrtmp::GripperStep;
 using mrtmp::JointWaypoint;
-
-enum class ExecStatus { kDone, kRejected, kAborted };
-const char* ExecStatusName(ExecStatus status);
-
-/// A contact the world forbids: an arm (or what it holds) touching an object it does not
-/// hold, another arm, the table or a fixture. One event per contact episode, with its
-/// deepest penetration.
-struct ContactEvent {
-  std::string robot_id;
-  std::uint64_t request_id = 0;  ///< the command the arm was executing, 0 when idle
-  std::string body_a;            ///< "<robot>/<link>" or the held object's id
-  std::string body_b;  ///< "<robot>/<link>", an object id, a table id ("table") or a fixture id
-  double time = 0;     ///< s of simulated time when it began
-  double depth = 0;    ///< m, deepest penetration
-  Eigen::Vector3d p_W = Eigen::Vector3d::Zero();
-};
-
-struct ExecResult {
-  std::string robot_id;
-  std::uint64_t epoch = 0;
-  std::uint64_t request_id = 0;
-  ExecStatus status = ExecStatus::kDone;
-  std::string reason;         ///< why it was rejected or aborted
-  double execution_time = 0;  ///< s of simulated time
-  std::vector<ContactEvent> contacts;
-  std::uint64_t world_version = 0;
-};
+using mrtmp::ContactEvent;
+using mrtmp::ExecResult;
+using mrtmp::ExecStatus;
+using mrtmp::ExecStatusName;
 
 /// What one call of AdvanceTo changed.
 struct SimEvents {

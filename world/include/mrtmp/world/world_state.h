@@ -13,19 +13,13 @@
 
 #include "mrtmp/common/robot_description.h"
 #include "mrtmp/common/scene.h"
+#include "mrtmp/common/world_messages.h"
 
 namespace mrtmp::world {
 
-struct ObjectRecord {
-  SceneObject object;
-  ObjectStatus status = ObjectStatus::kOnTable;
-  std::string held_by;    ///< robot id when held
-  std::string safe_slot;  ///< slot when in a safe region
-  bool is_target = false;
-  std::uint64_t version = 0;  ///< world version of its last change
-};
-
-enum class RobotActivity { kIdle, kExecuting, kStopped };
+// Objects are kept as the records the wire carries (world_messages.h).
+using mrtmp::ObjectRecord;
+using mrtmp::RobotActivity;
 
 struct RobotRecord {
   SceneRobot robot;

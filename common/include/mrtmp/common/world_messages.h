@@ -1,0 +1,59 @@
+#pragma once
+
+/// @file
+/// What the world tells every role about the table (the paper's Knowledge Base, sec. 3.5):
+/// each object with its status, each arm with its joints, and the world's clock. The world
+/// keeps its objects as these records; mrtmp::wire makes the messages (msg::ObjectState,
+/// msg::RobotState, msg::WorldStatus) and reads them back (wire/world_state.h).
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "mrtmp/common/scene.h"
+
+namespace mrtmp {
+
+/// One object as the world knows it.
+struct ObjectRecord {
+  SceneObject object;  ///< id, shape, mass and X_WO (its origin stays with the world)
+  ObjectStatus status = ObjectStatus::kOnTable;
+  std::string held_by;    ///< robot id when held
+  std::string safe_slot;  ///< slot when in a safe region
+  bool is_target = false;
+  std::uint64_t version = 0;  ///< world version of its last change
+};
+
+enum class RobotActivity { kIdle, kExecuting, kStopped };
+
+/// One arm as the world simulates it (topic robot/state).
+struct ArmReport {
+  std::string robot_id;
+  std::vector<std::string> joint_names;  ///< actuated joints, URDF chain order
+  std::vector<double> positions;         ///< rad or m, in joint_names order
+  std::vector<double> velocities;        ///< same order
+  double gripper_width = 0;              ///< m between the fingers
+  std::string held_object;               ///< empty when nothing is held
+  RobotActivity activity = RobotActivity::kIdle;
+  std::uint64_t active_request = 0;  ///< the request being executed, 0 if none
+  std::uint64_t world_version = 0;
+  double sim_time = 0;  ///< s of simulated time
+};
+
+/// A safe-region slot and the object in it.
+struct SafeSlotUse {
+  std::string region_id;
+  std::string slot_id;
+  std::string object_id;
+};
+
+/// The world's clock and bookkeeping (topic world/status).
+struct WorldClock {
+  std::uint64_t world_version = 0;
+  double sim_time = 0;    ///< s of simulated time
+  double time_scale = 0;  ///< 1 = real time, 0 = as fast as the CPU allows
+  std::uint32_t object_count = 0;
+  std::vector<SafeSlotUse> safe_slots_taken;
+};
+
+}  // namespace mrtmp
