@@ -1,6 +1,6 @@
 # deploy/: how the roles are launched. mrtmp::deploy (the supervisor and the launcher,
 # no DDS), the `mrtmp` executable, QoS profiles, robot descriptions, scenes and scripts.
-mrtmp_library(deploy SOURCES src/deployment.cpp src/launcher.cpp src/replay_page.cpp src/restart_policy.cpp src/supervisor.cpp
+mrtmp_library(deploy SOURCES src/deployment.cpp src/launcher.cpp src/replay_page.cpp src/run_report.cpp src/restart_policy.cpp src/supervisor.cpp
               DEPS mrtmp::common)
 # mrtmp::idl only for the list of topic names, to check their QoS profiles before a run.
 target_link_libraries(mrtmp_deploy PRIVATE mrtmp::idl)

@@ -59,7 +59,7 @@ std::optional<world::ArmCommand> Through(const motion::IkSolver& ik, const Robot
   for (int j = 0; j < 7; ++j) c.joint_names.push_back(model.description().joints[j].name);
   Eigen::VectorXd q = Eigen::Map<const Eigen::VectorXd>(joints.data(), model.num_q());
   double t = 0;
-  c.waypoints.push_back({0, q.head(7), {}});
+  c.waypoints.push_back({0, q.head(7), {}, {}});
   Pose from = X_WB * model.LinkPose(q, ik.tip());
   for (const Item& item : items) {
     if (item.gripper) {
@@ -67,7 +67,7 @@ std::optional<world::ArmCommand> Through(const motion::IkSolver& ik, const Robot
       g.time = t;
       c.gripper.push_back(g);
       t += 0.25;  // rest while the fingers move
-      c.waypoints.push_back({t, q.head(7), {}});
+      c.waypoints.push_back({t, q.head(7), {}, {}});
       continue;
     }
     const Pose& to = *item.pose;
@@ -83,7 +83,7 @@ std::optional<world::ArmCommand> Through(const motion::IkSolver& ik, const Robot
         dt = std::max(dt, std::abs(r.q[j] - q[j]) / (model.velocity()[j] / 3));
       t += dt;
       q = r.q;
-      c.waypoints.push_back({t, q.head(7), {}});
+      c.waypoints.push_back({t, q.head(7), {}, {}});
     }
     from = to;
   }

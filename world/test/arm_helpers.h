@@ -129,7 +129,7 @@ class CommandBuilder {
   void Add(const Eigen::VectorXd& q, double t) {
     q_ = q;
     t_ = t;
-    c_.waypoints.push_back({t, q, {}});
+    c_.waypoints.push_back({t, q, {}, {}});
   }
 
   Pose X_WB_;

@@ -280,7 +280,9 @@ TEST(TrajectoryTest, JerkLimitedOnTheSplineTheWorldExecutes) {
       EXPECT_LE(SplineLoad(smooth, amax, 2), 1 + 1e-6) << what;
       EXPECT_LE(SplineLoad(smooth, jmax, 3), 1.0) << what;
       // Sampled at 20 ms the unsmoothed spline happens to come near the limit itself.
-      if (dt <= 0.01) EXPECT_GT(SplineLoad(raw, jmax, 3), 1.5) << what;
+      if (dt <= 0.01) {
+        EXPECT_GT(SplineLoad(raw, jmax, 3), 1.5) << what;
+      }
       EXPECT_GT(smooth.duration(), raw.duration()) << what;
       EXPECT_LE(smooth.duration(), 1.01 * (raw.duration() + 0.008)) << what;
       EXPECT_TRUE(smooth.q.back().isApprox(path.back())) << what;
