@@ -162,9 +162,9 @@ void AgentNode::OpenCellReaders(const CellReads& reads) {
       [gone](const msg::MotionReservation& last, bool) {
         gone(last.robot_id().to_string(), last.agent_epoch());
       },
-      [](const msg::MotionReservation& r) -> std::string {
+      [](const msg::MotionReservation& r) -> Check {
         // Only r's agent may speak for r: otherwise its writer's end would end r's claim.
-        if (std::string own = wire::CheckOwnRobot(r); !own.empty()) return own;
+        if (Check own = wire::CheckOwnRobot(r); !own) return own;
         return wire::CheckClaim(r);
       },
       reads.claims);

@@ -693,22 +693,22 @@ fdds::DataReader* CreateReader(Participant& participant, fdds::Subscriber* subsc
   return reader;
 }
 
-std::string CheckSender(const Participant& participant, const std::string& sender,
-                        const fdds::InstanceHandle_t& writer) {
+Check CheckSender(const Participant& participant, const std::string& sender,
+                  const fdds::InstanceHandle_t& writer) {
   const std::vector<std::string> partitions = participant.WriterPartitions(writer);
-  if (partitions.empty()) return "written by an unknown writer (not an mrtmp one)";
+  if (partitions.empty()) return Fails("written by an unknown writer (not an mrtmp one)");
   // One partition, the sender's, or only scopes of it.
   const auto own = [&](const std::string& p) { return p.rfind(sender + "/", 0) == 0; };
   if ((partitions.size() == 1 && partitions.front() == sender) ||
       std::all_of(partitions.begin(), partitions.end(), own))
-    return {};
+    return Ok{};
   for (const auto& p : partitions) {
     if (p != sender && !own(p)) {
-      return "sender '" + sender + "' is not its writer's partition '" + p +
-             "' (written in another's name)";
+      return Fails("sender '" + sender + "' is not its writer's partition '" + p +
+                   "' (written in another's name)");
     }
   }
-  return "sender '" + sender + "' writes in its own partition and in scopes of it at once";
+  return Fails("sender '" + sender + "' writes in its own partition and in scopes of it at once");
 }
 
 namespace {

@@ -274,7 +274,7 @@ TEST_F(DdsTest, ReaderRejectsOtherSchemasRolesAndInvalidSamples) {
       p, topic::AGENT_STATUS, {msg::SCHEMA_VERSION, {msg::ROLE_AGENT}},
       [&](const msg::AgentStatus&, const auto&) { ++accepted; }, {},
       [](const msg::AgentStatus& s) {
-        return s.robot_id().size() == 0 ? std::string("empty robot id") : std::string();
+        return s.robot_id().size() == 0 ? Fails("empty robot id") : Check(Ok{});
       });
   Writer<msg::AgentStatusPubSubType> old_build(p, topic::AGENT_STATUS, Agent("r1", 99));
   Writer<msg::AgentStatusPubSubType> impostor(p, topic::AGENT_STATUS,
@@ -417,11 +417,11 @@ TEST_F(DdsTest, AScopedWritersSamplesAreItsSendersAndReachReadersOfTheScope) {
     EXPECT_EQ(cell3, std::vector<std::string>{"r5"});
   }
   EXPECT_EQ(two.matched(), 1);
-  EXPECT_EQ(detail::CheckSender(p, "world", one.get()->get_instance_handle()), "");
-  EXPECT_NE(detail::CheckSender(p, "r1", one.get()->get_instance_handle()), "");
-  EXPECT_NE(detail::CheckSender(p, "worl", one.get()->get_instance_handle()), "");
-  EXPECT_EQ(detail::CheckSender(p, "world", both.get()->get_instance_handle()), "");
-  EXPECT_NE(detail::CheckSender(p, "r5", both.get()->get_instance_handle()), "");
+  EXPECT_TRUE(detail::CheckSender(p, "world", one.get()->get_instance_handle()));
+  EXPECT_FALSE(detail::CheckSender(p, "r1", one.get()->get_instance_handle()));
+  EXPECT_FALSE(detail::CheckSender(p, "worl", one.get()->get_instance_handle()));
+  EXPECT_TRUE(detail::CheckSender(p, "world", both.get()->get_instance_handle()));
+  EXPECT_FALSE(detail::CheckSender(p, "r5", both.get()->get_instance_handle()));
   EXPECT_THROW(Writer<msg::AgentStatusPubSubType>(w, topic::AGENT_STATUS, world, "cell*"),
                std::logic_error);
 }
@@ -497,7 +497,7 @@ TEST_F(DdsTest, OnlyTheInstancesWriterCanDisposeIt) {
         gone.push_back(last.robot_id().to_string() + (disposed ? " disposed" : " lost"));
       },
       [](const msg::AgentStatus& s) {
-        return s.robot_id() == s.header().sender() ? std::string() : std::string("not its own");
+        return s.robot_id() == s.header().sender() ? Check(Ok{}) : Fails("not its own");
       });
   Participant w(Options("writers"));
   Writer<msg::AgentStatusPubSubType> r1(w, topic::AGENT_STATUS, Agent("r1"));

@@ -33,12 +33,12 @@ template <class Msg>
 void CheckFields(const Msg&) {}
 
 void CheckFields(const msg::ObjectState& m) {
-  if (wire::CheckShape(m.shape()).empty()) (void)wire::ShapeFromMsg(m.shape());
-  if (wire::CheckPose(m.pose()).empty()) {
+  if (wire::CheckShape(m.shape())) (void)wire::ShapeFromMsg(m.shape());
+  if (wire::CheckPose(m.pose())) {
     const Pose X = wire::PoseFromMsg(m.pose());
     if (!X.matrix().allFinite()) std::abort();
   }
-  if (wire::CheckObject(m).empty()) {
+  if (wire::CheckObject(m)) {
     if (!wire::DecodeObject(m).object.X_WO.matrix().allFinite()) std::abort();
   }
 }
@@ -61,7 +61,7 @@ void CheckFields(const msg::AssignmentSet& m) { (void)wire::DecodeAssignment(m);
 void CheckFields(const msg::TaskProgress& m) { (void)wire::DecodeProgress(m); }
 void CheckFields(const msg::MotionGrants& m) { (void)wire::DecodeGrants(m); }
 void CheckFields(const msg::MotionReservation& m) {
-  if (wire::CheckClaim(m).empty()) (void)wire::DecodeClaim(m);
+  if (wire::CheckClaim(m)) (void)wire::DecodeClaim(m);
 }
 void CheckFields(const msg::AgentStatus& m) {
   (void)wire::CheckOwnRobot(m);

@@ -60,12 +60,12 @@ MotionClaim DecodeClaim(const msg::MotionReservation& m) {
   return c;
 }
 
-std::string CheckClaim(const msg::MotionReservation& m) {
+Check CheckClaim(const msg::MotionReservation& m) {
   for (const auto& b : m.swept_volume()) {
     for (double v : {b.min().x(), b.min().y(), b.min().z(), b.max().x(), b.max().y(), b.max().z()})
-      if (!std::isfinite(v)) return "a swept-volume box is not finite";
+      if (!std::isfinite(v)) return Fails("a swept-volume box is not finite");
   }
-  return "";
+  return Ok{};
 }
 
 msg::MotionGrants EncodeGrants(const MotionGrants& g) {

@@ -83,30 +83,26 @@ Scene DecodeScene(const msg::SceneInfo& info) {
   return s;
 }
 
-std::string CheckSceneInfo(const msg::SceneInfo& s) {
-  if (s.tables().empty()) return "no table";
-  std::string why;
+Check CheckSceneInfo(const msg::SceneInfo& s) {
+  if (s.tables().empty()) return Fails("no table");
   for (const auto& t : s.tables()) {
-    if (why.empty()) why = CheckPose(t.pose());
+    if (Check c = CheckPose(t.pose()); !c) return c;
   }
   for (const auto& r : s.robots()) {
-    if (!why.empty()) break;
     if (r.description_index() >= s.descriptions().size()) {
-      return fmt::format("robot {} names description {} of {}", r.robot_id().to_string(),
-                         r.description_index(), s.descriptions().size());
+      return Fails(fmt::format("robot {} names description {} of {}", r.robot_id().to_string(),
+                               r.description_index(), s.descriptions().size()));
     }
-    why = CheckPose(r.base_pose());
+    if (Check c = CheckPose(r.base_pose()); !c) return c;
   }
   for (const auto& f : s.fixtures()) {
-    if (!why.empty()) break;
-    why = CheckShape(f.shape());
-    if (why.empty()) why = CheckPose(f.pose());
+    if (Check c = CheckShape(f.shape()); !c) return c;
+    if (Check c = CheckPose(f.pose()); !c) return c;
   }
   for (const auto& r : s.safe_regions()) {
-    if (!why.empty()) break;
-    why = CheckPose(r.pose());
+    if (Check c = CheckPose(r.pose()); !c) return c;
   }
-  return why;
+  return Ok{};
 }
 
 }  // namespace mrtmp::wire

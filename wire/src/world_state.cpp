@@ -32,10 +32,10 @@ ObjectRecord DecodeObject(const msg::ObjectState& m) {
   return r;
 }
 
-std::string CheckObject(const msg::ObjectState& m) {
-  if (m.object_id().size() == 0) return "empty object id";
-  std::string why = CheckShape(m.shape());
-  return why.empty() ? CheckPose(m.pose()) : why;
+Check CheckObject(const msg::ObjectState& m) {
+  if (m.object_id().size() == 0) return Fails("empty object id");
+  if (Check c = CheckShape(m.shape()); !c) return c;
+  return CheckPose(m.pose());
 }
 
 msg::ObjectStatus EncodeStatus(ObjectStatus s) {

@@ -43,7 +43,7 @@ Scene TwoCells() {
 TEST(WireTest, TheSceneComesBackAsItWasSent) {
   for (const Scene& scene : {LoadScene(DataDir() / "scenes" / "two_pandas_example.yaml"), TwoCells()}) {
     const msg::SceneInfo info = EncodeScene(scene);
-    ASSERT_EQ(CheckSceneInfo(info), "") << scene.name;
+    ASSERT_TRUE(CheckSceneInfo(info)) << scene.name;
     const Scene back = DecodeScene(info);
     EXPECT_EQ(back.name, scene.name);
     EXPECT_EQ(back.source, "world");
@@ -193,9 +193,9 @@ TEST(WireTest, MotionClaimsAndGrantsComeBackAsTheyWereSent) {
     EXPECT_EQ(d.boxes[k].min(), c.boxes[k].min());
     EXPECT_EQ(d.boxes[k].max(), c.boxes[k].max());
   }
-  EXPECT_EQ(CheckClaim(EncodeClaim(c)), "");
+  EXPECT_TRUE(CheckClaim(EncodeClaim(c)));
   c.boxes[1].max().y() = std::numeric_limits<double>::quiet_NaN();
-  EXPECT_NE(CheckClaim(EncodeClaim(c)), "");
+  EXPECT_FALSE(CheckClaim(EncodeClaim(c)));
 
   MotionGrants g;
   g.robot = "r1";
@@ -221,7 +221,7 @@ TEST(WireTest, AnObjectComesBackAsItWasSent) {
   r.is_target = true;
   r.version = 9'000'000'001ull;
   const msg::ObjectState m = EncodeObject(r);
-  ASSERT_EQ(CheckObject(m), "");
+  ASSERT_TRUE(CheckObject(m));
   const ObjectRecord b = DecodeObject(m);
   EXPECT_EQ(b.object.id, r.object.id);
   EXPECT_EQ(b.object.shape.kind, r.object.shape.kind);
@@ -246,13 +246,13 @@ TEST(WireTest, AnObjectComesBackAsItWasSent) {
   // What the agents' check refuses: no id, a shape of no kind, a NaN pose.
   msg::ObjectState bad = m;
   bad.object_id("");
-  EXPECT_EQ(CheckObject(bad), "empty object id");
+  EXPECT_EQ(CheckObject(bad).error(), "empty object id");
   bad = m;
   bad.shape().kind(static_cast<msg::ShapeKind>(9));
-  EXPECT_NE(CheckObject(bad).find("unknown shape kind 9"), std::string::npos);
+  EXPECT_NE(CheckObject(bad).error().find("unknown shape kind 9"), std::string::npos);
   bad = m;
   bad.pose().orientation().x(std::numeric_limits<double>::infinity());
-  EXPECT_NE(CheckObject(bad).find("NaN or infinite"), std::string::npos);
+  EXPECT_NE(CheckObject(bad).error().find("NaN or infinite"), std::string::npos);
 }
 
 TEST(WireTest, AnArmAndTheWorldClockComeBackAsTheyWereSent) {
@@ -407,12 +407,12 @@ TEST(WireTest, FieldsComeBack) {
   const Pose X = MakePose({0.3, -0.2, 1.1}, 0.4, -0.2, 2.5);
   msg::Pose m;
   PoseToMsg(X, m);
-  EXPECT_EQ(CheckPose(m), "");
+  EXPECT_TRUE(CheckPose(m));
   ExpectSamePose(PoseFromMsg(m), X, "pose");
   for (const Shape& s : {Shape::Box(0.1, 0.2, 0.3), Shape::Cylinder(0.03, 0.12)}) {
     msg::Shape ms;
     ShapeToMsg(s, ms);
-    EXPECT_EQ(CheckShape(ms), "");
+    EXPECT_TRUE(CheckShape(ms));
     const Shape back = ShapeFromMsg(ms);
     EXPECT_EQ(back.kind, s.kind);
     EXPECT_EQ(back.box_size, s.box_size);
@@ -427,19 +427,19 @@ TEST(WireTest, TheCheckRefusesWhatDecodingCouldNotRead) {
   const msg::SceneInfo good = EncodeScene(TwoCells());
   msg::SceneInfo bad = good;
   bad.robots()[1].description_index(7);
-  EXPECT_NE(CheckSceneInfo(bad).find("names description 7 of 1"), std::string::npos);
+  EXPECT_NE(CheckSceneInfo(bad).error().find("names description 7 of 1"), std::string::npos);
   bad = good;
   bad.fixtures()[0].pose().position().x(std::numeric_limits<double>::quiet_NaN());
-  EXPECT_NE(CheckSceneInfo(bad).find("NaN"), std::string::npos);
+  EXPECT_NE(CheckSceneInfo(bad).error().find("NaN"), std::string::npos);
   bad = good;
   bad.fixtures()[1].shape().kind(static_cast<msg::ShapeKind>(9));
-  EXPECT_NE(CheckSceneInfo(bad).find("unknown shape kind 9"), std::string::npos);
+  EXPECT_NE(CheckSceneInfo(bad).error().find("unknown shape kind 9"), std::string::npos);
   bad = good;
   bad.tables().clear();
-  EXPECT_EQ(CheckSceneInfo(bad), "no table");
+  EXPECT_EQ(CheckSceneInfo(bad).error(), "no table");
   bad = good;
   bad.safe_regions()[0].pose().orientation().w(3);
-  EXPECT_NE(CheckSceneInfo(bad).find("unit quaternion"), std::string::npos);
+  EXPECT_NE(CheckSceneInfo(bad).error().find("unit quaternion"), std::string::npos);
 }
 
 }  // namespace

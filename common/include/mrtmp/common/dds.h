@@ -245,9 +245,9 @@ fdds::DataWriter* CreateWriter(Participant& participant, fdds::Topic* topic,
 /// {sender} without scopes, else "<sender>/<scope>" for each.
 std::vector<std::string> ScopedPartitions(const std::string& sender,
                                           const std::vector<std::string>& scopes);
-/// Empty when a sample's header names its writer's partition (or every partition of the
-/// writer is a scope of it), else why not.
-std::string CheckSender(const Participant& participant, const std::string& sender,
+/// Passes when a sample's header names its writer's partition (or every partition of the
+/// writer is a scope of it), else says why not.
+Check CheckSender(const Participant& participant, const std::string& sender,
                         const fdds::InstanceHandle_t& writer);
 fdds::DataReader* CreateReader(Participant& participant, fdds::Subscriber* subscriber,
                                fdds::Topic* topic, const std::string& profile,
@@ -366,8 +366,8 @@ class Reader {
   /// the last accepted sample of it. An instance that is written again comes back
   /// through OnSample.
   using OnGone = std::function<void(const Msg& last, bool disposed)>;
-  /// Returns an empty string for a valid sample, else why it is invalid.
-  using Validator = std::function<std::string(const Msg&)>;
+  /// Passes a valid sample, else says why it is invalid.
+  using Validator = std::function<Check(const Msg&)>;
 
   /// `partitions`: read only the writers of these senders or scopes
   /// (Participant::SubscriberFor); empty: every writer.
@@ -460,10 +460,11 @@ class Reader {
 
   void Accept(const Msg& msg, const fdds::SampleInfo& info) {
     const auto& h = msg.header();
-    std::string problem =
-        detail::CheckSender(participant_, h.sender().c_str(), info.publication_handle);
-    if (!problem.empty()) {
-      // Written in another's name: nothing else about it matters.
+    std::string problem;
+    if (const Check sender =
+            detail::CheckSender(participant_, h.sender().c_str(), info.publication_handle);
+        !sender) {
+      problem = sender.error();  // written in another's name: nothing else about it matters
     } else if (h.schema_version() != checks_.schema_version) {
       problem = "schema version " + std::to_string(h.schema_version()) + ", this build speaks " +
                 std::to_string(checks_.schema_version) + " (mismatched mrtmp builds)";
@@ -475,7 +476,7 @@ class Reader {
     }
     if (problem.empty() && validator_) {
       try {
-        problem = validator_(msg);
+        if (const Check valid = validator_(msg); !valid) problem = valid.error();
       } catch (const std::exception& e) {
         problem = std::string("validator failed: ") + e.what();
       }

@@ -1,9 +1,9 @@
 #pragma once
 
 /// @file
-/// Errors of mrtmp. Expected failures are values (Expected<T, E>); exceptions are
-/// only for broken contracts and bad configuration (ConfigError), caught in main or
-/// at the DDS boundary.
+/// Errors of mrtmp. Expected failures are values (Expected<T, E>; a check that yields
+/// nothing but a verdict is a Check); exceptions are only for broken contracts and bad
+/// configuration (ConfigError), caught in main or at the DDS boundary.
 
 #include <stdexcept>
 #include <string>
@@ -60,5 +60,17 @@ class Expected {
   Expected(std::in_place_index_t<I> tag, U&& u) : data_(tag, std::forward<U>(u)) {}
   std::variant<T, E> data_;
 };
+
+/// What a passed Check holds.
+struct Ok {
+  bool operator==(const Ok&) const = default;
+};
+
+/// A check that passes (Ok) or fails with why: of a received message, of a command, of a
+/// path. `if (const Check c = ...; !c) use(c.error());`
+using Check = Expected<Ok, std::string>;
+
+/// A failed Check saying `why`.
+inline Check Fails(std::string why) { return Check::Failure(std::move(why)); }
 
 }  // namespace mrtmp

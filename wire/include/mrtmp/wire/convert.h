@@ -4,8 +4,7 @@
 /// Conversions between the model (Eigen, Shape) and message fields, and checks of
 /// received fields: the field-level part of mrtmp::wire (scene_info.h builds whole
 /// messages from them). Templates over the generated message types, relying only on
-/// their field names (the IDL contract). Checks return an empty string for a valid
-/// field, else the reason.
+/// their field names (the IDL contract). Checks pass a valid field, else say why not.
 
 #include <cmath>
 #include <cstdint>
@@ -13,6 +12,7 @@
 #include <type_traits>
 #include <vector>
 
+#include "mrtmp/common/error.h"
 #include "mrtmp/common/geometry.h"
 #include "mrtmp/common/scene.h"
 
@@ -98,44 +98,44 @@ std::vector<Table> TablesFromMsg(const MsgSceneInfo& info) {
 
 /// A pose with finite numbers and a unit quaternion (within 1e-3).
 template <class MsgPose>
-std::string CheckPose(const MsgPose& m) {
+Check CheckPose(const MsgPose& m) {
   const auto& p = m.position();
   const auto& q = m.orientation();
   for (double v : {p.x(), p.y(), p.z(), q.w(), q.x(), q.y(), q.z()}) {
-    if (!std::isfinite(v)) return "pose has a NaN or infinite number";
+    if (!std::isfinite(v)) return Fails("pose has a NaN or infinite number");
   }
   const double norm = std::sqrt(q.w() * q.w() + q.x() * q.x() + q.y() * q.y() + q.z() * q.z());
-  if (std::abs(norm - 1) > 1e-3) return "pose orientation is not a unit quaternion";
-  return {};
+  if (std::abs(norm - 1) > 1e-3) return Fails("pose orientation is not a unit quaternion");
+  return Ok{};
 }
 
 /// A known shape kind with finite, positive sizes.
 template <class MsgShape>
-std::string CheckShape(const MsgShape& m) {
+Check CheckShape(const MsgShape& m) {
   const int kind = static_cast<int>(m.kind());
   if (kind == kMsgShapeBox) {
     const auto& b = m.box_size();
     for (double v : {b.x(), b.y(), b.z()}) {
-      if (!(v > 0) || !std::isfinite(v)) return "box sides must be finite and positive";
+      if (!(v > 0) || !std::isfinite(v)) return Fails("box sides must be finite and positive");
     }
-    return {};
+    return Ok{};
   }
   if (kind == kMsgShapeCylinder) {
     if (!(m.radius() > 0) || !(m.length() > 0) || !std::isfinite(m.radius()) ||
         !std::isfinite(m.length())) {
-      return "cylinder radius and length must be finite and positive";
+      return Fails("cylinder radius and length must be finite and positive");
     }
-    return {};
+    return Ok{};
   }
-  return "unknown shape kind " + std::to_string(kind);
+  return Fails("unknown shape kind " + std::to_string(kind));
 }
 
 /// A message an agent writes about its own robot: the robot id is set and is the sender.
 template <class Msg>
-std::string CheckOwnRobot(const Msg& m) {
-  if (m.robot_id().size() == 0) return "empty robot id";
-  if (m.robot_id() != m.header().sender()) return "robot id differs from the sender";
-  return {};
+Check CheckOwnRobot(const Msg& m) {
+  if (m.robot_id().size() == 0) return Fails("empty robot id");
+  if (m.robot_id() != m.header().sender()) return Fails("robot id differs from the sender");
+  return Ok{};
 }
 
 }  // namespace mrtmp::wire

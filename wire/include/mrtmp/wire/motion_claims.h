@@ -6,6 +6,7 @@
 
 #include <string>
 
+#include "mrtmp/common/error.h"
 #include "mrtmp/common/motion_claim.h"
 #include "mrtmp/msg/motion.h"
 
@@ -13,8 +14,8 @@ namespace mrtmp::wire {
 
 msg::MotionReservation EncodeClaim(const MotionClaim& claim);
 MotionClaim DecodeClaim(const msg::MotionReservation& message);
-/// Why a claim cannot be decoded (a box not finite), or empty.
-std::string CheckClaim(const msg::MotionReservation& message);
+/// Passes a claim DecodeClaim may read, else says why not (a box not finite).
+Check CheckClaim(const msg::MotionReservation& message);
 
 msg::MotionGrants EncodeGrants(const MotionGrants& grants);
 MotionGrants DecodeGrants(const msg::MotionGrants& message);

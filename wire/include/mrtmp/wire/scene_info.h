@@ -7,6 +7,7 @@
 
 #include <string>
 
+#include "mrtmp/common/error.h"
 #include "mrtmp/common/scene.h"
 #include "mrtmp/msg/world.h"
 
@@ -22,8 +23,8 @@ msg::SceneInfo EncodeScene(const Scene& scene);
 /// `source` "world". The message must pass CheckSceneInfo.
 Scene DecodeScene(const msg::SceneInfo& info);
 
-/// Empty when DecodeScene may read `info`: a table, poses and shapes that convert, every
-/// robot's description index in range; else the reason.
-std::string CheckSceneInfo(const msg::SceneInfo& info);
+/// Passes when DecodeScene may read `info`: a table, poses and shapes that convert, every
+/// robot's description index in range; else says why not.
+Check CheckSceneInfo(const msg::SceneInfo& info);
 
 }  // namespace mrtmp::wire

@@ -7,6 +7,7 @@
 
 #include <string>
 
+#include "mrtmp/common/error.h"
 #include "mrtmp/common/world_messages.h"
 #include "mrtmp/msg/world.h"
 
@@ -15,9 +16,9 @@ namespace mrtmp::wire {
 msg::ObjectState EncodeObject(const ObjectRecord& object);
 /// The record as sent, its object's origin left empty. The message must pass CheckObject.
 ObjectRecord DecodeObject(const msg::ObjectState& message);
-/// Empty when DecodeObject may read `message`: an object id, a shape and a pose that
-/// convert; else the reason.
-std::string CheckObject(const msg::ObjectState& message);
+/// Passes when DecodeObject may read `message`: an object id, a shape and a pose that
+/// convert; else says why not.
+Check CheckObject(const msg::ObjectState& message);
 
 /// An unknown status on the wire reads as kFallen: off the table, nobody's to pick.
 msg::ObjectStatus EncodeStatus(ObjectStatus status);
