@@ -11,19 +11,20 @@
 
 namespace mrtmp::world::internal {
 
-std::optional<std::string> CellSimulation::Validate(const ArmCommand& c) const {
+Check CellSimulation::Validate(const ArmCommand& c) const {
   const int ri = state.RobotIndex(c.robot_id);
-  if (ri < 0) return fmt::format("unknown robot '{}'", c.robot_id);
+  if (ri < 0) return Fails(fmt::format("unknown robot '{}'", c.robot_id));
   const ArmState& arm = arms[ri];
   if (c.epoch < arm.epoch) {
-    return fmt::format("stale epoch {} (the robot's commands are at epoch {})", c.epoch, arm.epoch);
+    return Fails(
+        fmt::format("stale epoch {} (the robot's commands are at epoch {})", c.epoch, arm.epoch));
   }
   if (c.epoch == arm.epoch && c.request_id <= arm.last_request) {
-    return fmt::format("request {} is a duplicate or older than request {}", c.request_id,
-                       arm.last_request);
+    return Fails(fmt::format("request {} is a duplicate or older than request {}", c.request_id,
+                             arm.last_request));
   }
   if (arm.active) {
-    return fmt::format("robot busy with request {}", arm.active->command.request_id);
+    return Fails(fmt::format("robot busy with request {}", arm.active->command.request_id));
   }
   internal::CommandedArm facts;
   facts.id = arm.id;

@@ -394,13 +394,13 @@ void CellSimulation::Commit(SimEvents& events, std::size_t first_result) {
 }
 
 std::optional<ExecResult> CellSimulation::Submit(const ArmCommand& command) {
-  if (auto reason = Validate(command)) {
+  if (const Check valid = Validate(command); !valid) {
     ExecResult r;
     r.robot_id = command.robot_id;
     r.epoch = command.epoch;
     r.request_id = command.request_id;
     r.status = ExecStatus::kRejected;
-    r.reason = *reason;
+    r.reason = valid.error();
     r.world_version = state.version();
     return r;
   }

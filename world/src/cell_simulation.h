@@ -50,7 +50,7 @@ class CellSimulation {
  public:
   CellSimulation(WorldState& s, const SimulationOptions& options);
 
-  std::optional<std::string> Validate(const ArmCommand& c) const;
+  Check Validate(const ArmCommand& c) const;
   std::optional<ExecResult> Submit(const ArmCommand& command);
   void AdvanceTo(double t_target, SimEvents& events);
   bool Active() const;

@@ -14,6 +14,7 @@
 #include <Eigen/Core>
 
 #include "mrtmp/common/arm_command.h"
+#include "mrtmp/common/error.h"
 #include "mrtmp/common/joint_spline.h"
 #include "mrtmp/common/robot_model.h"
 
@@ -38,11 +39,11 @@ struct CommandTolerances {
   double velocity = 0.01;  ///< share beyond a velocity limit still accepted
 };
 
-/// Empty when the command's motion and gripper steps may run; else why not, naming the
+/// Passes when the command's motion and gripper steps may run; else says why not, naming the
 /// waypoint, joint or step. `object_known` tells whether an object id exists.
-std::optional<std::string> CheckCommand(const ArmCommand& c, const CommandedArm& arm,
-                                        const CommandTolerances& tolerances,
-                                        const std::function<bool(const std::string&)>& object_known);
+Check CheckCommand(const ArmCommand& c, const CommandedArm& arm,
+                   const CommandTolerances& tolerances,
+                   const std::function<bool(const std::string&)>& object_known);
 
 /// Knots through the waypoints of joint j (index into the waypoints' vectors), times
 /// shifted by t0. Missing velocities: monotone cubic (Fritsch-Butland) slopes, which

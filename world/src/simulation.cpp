@@ -160,7 +160,7 @@ Simulation::Simulation(WorldState& state, const SimulationOptions& options)
 
 Simulation::~Simulation() = default;
 
-std::optional<std::string> Simulation::Validate(const ArmCommand& command) const {
+Check Simulation::Validate(const ArmCommand& command) const {
   return impl_->PartOf(command.robot_id).sim->Validate(command);
 }
 

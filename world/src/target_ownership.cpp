@@ -12,14 +12,14 @@ void TargetOwnership::OnAllocation(std::uint64_t epoch,
   owner_ = picks;
 }
 
-std::optional<std::string> TargetOwnership::Refuse(const std::string& robot,
-                                                   const std::string& object) const {
+Check TargetOwnership::MayGrasp(const std::string& robot, const std::string& object) const {
   auto f = former_.find(object);
-  if (f == former_.end() || !f->second.count(robot)) return std::nullopt;
+  if (f == former_.end() || !f->second.count(robot)) return Ok{};
   auto o = owner_.find(object);
-  if (o != owner_.end() && o->second == robot) return std::nullopt;
-  return fmt::format("target '{}' was reallocated {} (allocation epoch {})", object,
-                     o == owner_.end() ? std::string("away") : "to '" + o->second + "'", epoch_);
+  if (o != owner_.end() && o->second == robot) return Ok{};
+  return Fails(fmt::format("target '{}' was reallocated {} (allocation epoch {})", object,
+                           o == owner_.end() ? std::string("away") : "to '" + o->second + "'",
+                           epoch_));
 }
 
 nlohmann::json TargetOwnership::ToJson() const {

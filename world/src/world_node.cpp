@@ -385,23 +385,23 @@ void WorldNode::HandleCommands() {
     std::optional<ExecResult> rejected;
     // A grasp of a target taken away from this robot (it was cut off meanwhile) would be
     // a double pick.
-    std::optional<std::string> refused;
+    Check allowed = Ok{};
     {
       std::lock_guard<std::mutex> lock(mutex_);
       for (const auto& g : c.gripper_actions()) {
-        if (g.kind() != msg::GRIPPER_CLOSE || refused) continue;
-        refused = ownership_.Refuse(c.robot_id().to_string(), g.object_id().to_string());
+        if (g.kind() != msg::GRIPPER_CLOSE || !allowed) continue;
+        allowed = ownership_.MayGrasp(c.robot_id().to_string(), g.object_id().to_string());
       }
-      if (refused) ++grasps_refused_;
+      if (!allowed) ++grasps_refused_;
     }
-    if (refused) {
+    if (!allowed) {
       spdlog::warn("{} request {}: refused: {}", c.robot_id().to_string(), c.request_id(),
-                   *refused);
+                   allowed.error());
       PublishResult(ExecResult{c.robot_id().to_string(),
                                c.agent_epoch(),
                                c.request_id(),
                                ExecStatus::kRejected,
-                               *refused,
+                               allowed.error(),
                                0,
                                {},
                                state_->version()});

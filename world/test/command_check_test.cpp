@@ -46,7 +46,7 @@ const auto kNoObjects = [](const std::string&) { return false; };
 
 TEST(CommandCheckTest, AMotionWithinTheLimitsPasses) {
   const CommandedArm arm = PandaArm();
-  EXPECT_EQ(CheckCommand(Swing(arm, 0.5, 1.0, 0.75, 0.0), arm, {}, kNoObjects), std::nullopt);
+  EXPECT_TRUE(CheckCommand(Swing(arm, 0.5, 1.0, 0.75, 0.0), arm, {}, kNoObjects));
 }
 
 // Every waypoint within the velocity limit (2.175 rad/s for joint 1), but the spline
@@ -54,14 +54,14 @@ TEST(CommandCheckTest, AMotionWithinTheLimitsPasses) {
 TEST(CommandCheckTest, TheSplineBetweenWaypointsIsJudged) {
   const CommandedArm arm = PandaArm();
   const auto why = CheckCommand(Swing(arm, 1.0, 0.6, 2.0, 0.0), arm, {}, kNoObjects);
-  ASSERT_TRUE(why);
-  EXPECT_NE(why->find("joint panda_joint1 would move at"), std::string::npos) << *why;
+  ASSERT_FALSE(why);
+  EXPECT_NE(why.error().find("joint panda_joint1 would move at"), std::string::npos) << why.error();
   // Waypoints inside joint 1's limits (+-2.8973), the spline past the upper one.
   CommandedArm near = arm;
   near.joints[0] = 2.80;
   const auto past = CheckCommand(Swing(near, 0.09, 0.4, 1.2, 0.0), near, {}, kNoObjects);
-  ASSERT_TRUE(past);
-  EXPECT_NE(past->find("outside its limits"), std::string::npos) << *past;
+  ASSERT_FALSE(past);
+  EXPECT_NE(past.error().find("outside its limits"), std::string::npos) << past.error();
 }
 
 TEST(CommandCheckTest, WhatIsWrongIsNamed) {
@@ -69,19 +69,24 @@ TEST(CommandCheckTest, WhatIsWrongIsNamed) {
   const ArmCommand good = Swing(arm, 0.5, 1.0, 0.75, 0.0);
   ArmCommand c = good;
   c.waypoints[0].q[2] += 0.01;
-  EXPECT_NE(CheckCommand(c, arm, {}, kNoObjects)->find("the first waypoint puts joint panda_joint3"),
+  EXPECT_NE(CheckCommand(c, arm, {}, kNoObjects)
+                .error()
+                .find("the first waypoint puts joint panda_joint3"),
             std::string::npos);
   c = good;
   c.waypoints[1].qdd.resize(0);
-  EXPECT_NE(CheckCommand(c, arm, {}, kNoObjects)->find("waypoint 1: accelerations given for some"),
-            std::string::npos);
+  EXPECT_NE(
+      CheckCommand(c, arm, {}, kNoObjects).error().find("waypoint 1: accelerations given for some"),
+      std::string::npos);
   c = good;
   c.gripper.push_back({0.5, true, 0.0, "o3"});
-  EXPECT_NE(CheckCommand(c, arm, {}, kNoObjects)->find("unknown object 'o3'"), std::string::npos);
-  EXPECT_EQ(CheckCommand(c, arm, {}, [](const std::string& id) { return id == "o3"; }), std::nullopt);
+  EXPECT_NE(CheckCommand(c, arm, {}, kNoObjects).error().find("unknown object 'o3'"),
+            std::string::npos);
+  EXPECT_TRUE(CheckCommand(c, arm, {}, [](const std::string& id) { return id == "o3"; }));
   CommandedArm bare = arm;
   bare.has_gripper = false;
-  EXPECT_NE(CheckCommand(c, bare, {}, kNoObjects)->find("has no gripper"), std::string::npos);
+  EXPECT_NE(CheckCommand(c, bare, {}, kNoObjects).error().find("has no gripper"),
+            std::string::npos);
 }
 
 }  // namespace

@@ -379,7 +379,7 @@ TEST(SimulationTest, InvalidCommandsAreRejectedAndNothingMoves) {
   const auto q0 = run.Joints("r1");
   const std::uint64_t version = state.version();
   const ArmCommand good = run.Command("r1", 5).JointMoveTo(TopDown({-0.3, 0.2, 1.0})).Build();
-  ASSERT_FALSE(sim.Validate(good).has_value()) << *sim.Validate(good);
+  ASSERT_TRUE(sim.Validate(good)) << sim.Validate(good).error();
 
   struct Case {
     const char* name;

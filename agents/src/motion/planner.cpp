@@ -245,26 +245,25 @@ std::pair<Eigen::VectorXd, std::size_t> PointAt(const std::vector<Eigen::VectorX
 
 }  // namespace
 
-std::optional<std::string> MotionPlanner::CheckStart(const Eigen::VectorXd& start) const {
+Check MotionPlanner::CheckStart(const Eigen::VectorXd& start) const {
   if (start.size() != model_->num_q()) {
-    return fmt::format("start has {} values, the robot {}", start.size(), model_->num_q());
+    return Fails(fmt::format("start has {} values, the robot {}", start.size(), model_->num_q()));
   }
-  if (!checker_->IsStateValid(start)) return "start invalid: " + checker_->Explain(start);
-  return std::nullopt;
+  if (!checker_->IsStateValid(start)) return Fails("start invalid: " + checker_->Explain(start));
+  return Ok{};
 }
 
-std::optional<std::string> MotionPlanner::CheckPath(
-    const std::vector<Eigen::VectorXd>& path) const {
+Check MotionPlanner::CheckPath(const std::vector<Eigen::VectorXd>& path) const {
   const Eigen::VectorXd radii = checker_->MotionRadii();
   for (std::size_t i = 0; i + 1 < path.size(); ++i) {
     const double fine = JointStepFor(radii, path[i], path[i + 1], options_.check_resolution);
     if (checker_->IsMotionValid(path[i], path[i + 1], fine)) continue;
     const auto at = checker_->FirstInvalidState(path[i], path[i + 1], options_.check_resolution);
-    return fmt::format("segment {} of {} fails the re-check at {} m: {}", i, path.size() - 1,
-                       options_.check_resolution,
-                       at ? checker_->Explain(*at) : std::string("near contact"));
+    return Fails(fmt::format("segment {} of {} fails the re-check at {} m: {}", i, path.size() - 1,
+                             options_.check_resolution,
+                             at ? checker_->Explain(*at) : std::string("near contact")));
   }
-  return std::nullopt;
+  return Ok{};
 }
 
 PlanResult MotionPlanner::Plan(const PlanRequest& request) {
@@ -273,9 +272,9 @@ PlanResult MotionPlanner::Plan(const PlanRequest& request) {
   PlanResult result;
   CollisionChecker& checker = *checker_;
   const int nq = model_->num_q();
-  if (const auto why = CheckStart(request.start)) {
+  if (const Check start = CheckStart(request.start); !start) {
     result.status = PlanStatus::kStartInvalid;
-    result.detail = *why;
+    result.detail = start.error();
     result.planning_s = SecondsSince(t0);
     return result;
   }
@@ -387,7 +386,11 @@ PlanResult MotionPlanner::Plan(const PlanRequest& request) {
     // Every segment again, densely: nothing unchecked is handed out.
     if (options_.heartbeat) options_.heartbeat();
     const auto t_check = Clock::now();
-    rejected = CheckPath(path);
+    if (const Check valid = CheckPath(path); !valid) {
+      rejected = valid.error();
+    } else {
+      rejected.reset();
+    }
     result.check_s += SecondsSince(t_check);
     if (!rejected) {
       result.status = PlanStatus::kSolved;
@@ -406,9 +409,9 @@ PlanResult MotionPlanner::PlanLinear(const Eigen::VectorXd& start, const Pose& t
                                      double max_joint_jump) {
   const auto t0 = Clock::now();
   PlanResult result;
-  if (const auto why = CheckStart(start)) {
+  if (const Check valid = CheckStart(start); !valid) {
     result.status = PlanStatus::kStartInvalid;
-    result.detail = *why;
+    result.detail = valid.error();
     return result;
   }
   const Pose from = model_->LinkPose(start, ik_.tip());
@@ -447,9 +450,9 @@ PlanResult MotionPlanner::PlanLinear(const Eigen::VectorXd& start, const Pose& t
   }
   result.planning_s = SecondsSince(t0);
   const auto t1 = Clock::now();
-  if (const auto why = CheckPath(path)) {
+  if (const Check valid = CheckPath(path); !valid) {
     result.status = PlanStatus::kPathInvalid;
-    result.detail = "the line is blocked: " + *why;
+    result.detail = "the line is blocked: " + valid.error();
     result.check_s = SecondsSince(t1);
     return result;
   }

@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "mrtmp/common/error.h"
 #include "mrtmp/motion/collision_checker.h"
 #include "mrtmp/motion/ik.h"
 
@@ -107,9 +108,10 @@ class MotionPlanner {
   std::vector<Eigen::VectorXd> LeanRrtConnect(const Eigen::VectorXd& start,
                                               const Eigen::VectorXd& goal, double resolution,
                                               std::uint64_t seed, double budget);
-  std::optional<std::string> CheckStart(const Eigen::VectorXd& start) const;
-  /// Why a path fails the dense re-check, with the colliding pair; nullopt when it passes.
-  std::optional<std::string> CheckPath(const std::vector<Eigen::VectorXd>& path) const;
+  Check CheckStart(const Eigen::VectorXd& start) const;
+  /// Passes a path that passes the dense re-check, else says why not, with the colliding
+  /// pair.
+  Check CheckPath(const std::vector<Eigen::VectorXd>& path) const;
 
   struct Impl;
   std::shared_ptr<const RobotModel> model_;

@@ -30,6 +30,7 @@
 #include <Eigen/Core>
 
 #include "mrtmp/common/arm_command.h"
+#include "mrtmp/common/error.h"
 #include "mrtmp/world/world_state.h"
 
 namespace mrtmp::world {
@@ -124,8 +125,8 @@ class Simulation {
   /// Validates a command and, when valid, starts it at the current time. A rejected
   /// command comes back at once with the reason, and nothing moves.
   std::optional<ExecResult> Submit(const ArmCommand& command);
-  /// The reason a command would be rejected now, or nothing when it is valid.
-  std::optional<std::string> Validate(const ArmCommand& command) const;
+  /// Passes a command that would be accepted now, else gives the reason it would not.
+  Check Validate(const ArmCommand& command) const;
 
   /// Advances simulated time to t, appending what happened to `events`.
   void AdvanceTo(double t, SimEvents& events);

@@ -16,6 +16,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "mrtmp/common/error.h"
+
 namespace mrtmp::world {
 
 /// Not thread-safe: the caller serialises.
@@ -25,9 +27,9 @@ class TargetOwnership {
   /// or equal to the newest seen is ignored; a newer one replaces it.
   void OnAllocation(std::uint64_t epoch, const std::map<std::string, std::string>& picks);
 
-  /// Why `robot` may not grasp `object` now (it was allocated the target in an earlier
-  /// epoch and the newest gives it to another robot or to none), or nothing.
-  std::optional<std::string> Refuse(const std::string& robot, const std::string& object) const;
+  /// Passes unless `robot` may not grasp `object` now: it was allocated the target in an
+  /// earlier epoch and the newest gives it to another robot or to none (then says so).
+  Check MayGrasp(const std::string& robot, const std::string& object) const;
 
   std::uint64_t epoch() const { return epoch_; }
 
