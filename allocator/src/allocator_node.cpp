@@ -126,10 +126,9 @@ AllocatorNode::AllocatorNode(const CommonOptions& common, const AllocatorOptions
         bid.feasible = b.feasible;
         bid.obstacles.insert(b.obstacles.begin(), b.obstacles.end());
         std::lock_guard<std::mutex> lock(mutex_);
-        const std::string why = runs_.OnBid(b.robot, b.round, b.target, bid);
-        if (!why.empty()) {
+        if (const Check taken = runs_.OnBid(b.robot, b.round, b.target, bid); !taken) {
           ++bids_refused_;
-          spdlog::warn("bid of {} for {} refused: {}", b.robot, b.target, why);
+          spdlog::warn("bid of {} for {} refused: {}", b.robot, b.target, taken.error());
           return;
         }
         nlohmann::json triangle = nlohmann::json::array();
@@ -173,11 +172,11 @@ AllocatorNode::AllocatorNode(const CommonOptions& common, const AllocatorOptions
         // Progress older than the allocation it answers (a durable sample from before a
         // restart) is not news.
         if (m.header().stamp_ns() < allocation_stamp_ns_ && state == P::kActive) return;
-        const std::string why = runs_.OnProgress(p.robot, p.target, state, p.reason, p.removed,
+        if (const Check taken = runs_.OnProgress(p.robot, p.target, state, p.reason, p.removed,
                                                  static_cast<int>(p.depth), Now());
-        if (!why.empty()) {
+            !taken) {
           ++progress_refused_;
-          spdlog::warn("progress of {} for {} refused: {}", p.robot, p.target, why);
+          spdlog::warn("progress of {} for {} refused: {}", p.robot, p.target, taken.error());
           return;
         }
         if (state == P::kPicked) {

@@ -79,10 +79,10 @@ void CellRuns::OnScene(const std::vector<std::string>& robots,
   revision_ += early->revision() + 1;  // only grows
 }
 
-std::string CellRuns::OnBid(const std::string& robot_id, std::uint64_t round_id,
-                            const std::string& target, const Bid& bid) {
+Check CellRuns::OnBid(const std::string& robot_id, std::uint64_t round_id,
+                      const std::string& target, const Bid& bid) {
   RunCoordinator* c = ForRobot(robot_id);
-  if (!c) return fmt::format("robot '{}' works at no cell of the scene", robot_id);
+  if (!c) return Fails(fmt::format("robot '{}' works at no cell of the scene", robot_id));
   return c->OnBid(robot_id, round_id, target, bid);
 }
 
@@ -90,11 +90,11 @@ void CellRuns::OnAck(const std::string& robot_id, std::uint64_t epoch, std::uint
   if (RunCoordinator* c = ForRobot(robot_id)) c->OnAck(robot_id, epoch, agent_epoch);
 }
 
-std::string CellRuns::OnProgress(const std::string& robot_id, const std::string& target,
-                                 RunCoordinator::Progress progress, const std::string& reason,
-                                 const std::vector<std::string>& removed, int depth, double now) {
+Check CellRuns::OnProgress(const std::string& robot_id, const std::string& target,
+                           RunCoordinator::Progress progress, const std::string& reason,
+                           const std::vector<std::string>& removed, int depth, double now) {
   RunCoordinator* c = ForTarget(target);
-  if (!c) return fmt::format("'{}' is not a target of a cell with robots", target);
+  if (!c) return Fails(fmt::format("'{}' is not a target of a cell with robots", target));
   return c->OnProgress(robot_id, target, progress, reason, removed, depth, now);
 }
 

@@ -141,21 +141,20 @@ void RunCoordinator::Release(const std::string& robot_id, double now) {
   }
 }
 
-std::string RunCoordinator::OnProgress(const std::string& robot_id, const std::string& target,
-                                       Progress progress, const std::string& reason,
-                                       const std::vector<std::string>& removed, int depth,
-                                       double now) {
+Check RunCoordinator::OnProgress(const std::string& robot_id, const std::string& target,
+                                 Progress progress, const std::string& reason,
+                                 const std::vector<std::string>& removed, int depth, double now) {
   auto it = progress_.find(target);
-  if (it == progress_.end()) return fmt::format("'{}' is not a target", target);
+  if (it == progress_.end()) return Fails(fmt::format("'{}' is not a target", target));
   TargetProgress& p = it->second;
   if (p.robot != robot_id) {
-    return fmt::format("'{}' is allocated to '{}', not to '{}'", target, p.robot, robot_id);
+    return Fails(fmt::format("'{}' is allocated to '{}', not to '{}'", target, p.robot, robot_id));
   }
   // Settled already; but a pick is a pick, even of a target that waits for a new round.
   if (p.status == TargetProgress::Status::kPicked || p.status == TargetProgress::Status::kFailed)
-    return "";
+    return Ok{};
   rearranged_.insert(removed.begin(), removed.end());
-  if (p.status == TargetProgress::Status::kPending && progress != Progress::kPicked) return "";
+  if (p.status == TargetProgress::Status::kPending && progress != Progress::kPicked) return Ok{};
   p.removed = removed;
   p.depth = depth;
   if (progress == Progress::kPicked) {
@@ -168,7 +167,7 @@ std::string RunCoordinator::OnProgress(const std::string& robot_id, const std::s
   }
   ++revision_;
   Advance(now);
-  return "";
+  return Ok{};
 }
 
 std::vector<std::pair<std::string, std::string>> RunCoordinator::AddTargets(
@@ -248,23 +247,23 @@ bool RunCoordinator::Counts(const std::string& robot_id) const {
   return a != agents_.end() && e != invited_epochs_.end() && a->second.epoch == e->second;
 }
 
-std::string RunCoordinator::OnBid(const std::string& robot_id, std::uint64_t round_id,
-                                  const std::string& target, const Bid& bid) {
+Check RunCoordinator::OnBid(const std::string& robot_id, std::uint64_t round_id,
+                            const std::string& target, const Bid& bid) {
   if (phase_ != RunPhase::kAnnounced || round_id != round_id_) {
-    return fmt::format("bid for round {}, the current round is {}", round_id, round_id_);
+    return Fails(fmt::format("bid for round {}, the current round is {}", round_id, round_id_));
   }
   if (std::find(invited_.begin(), invited_.end(), robot_id) == invited_.end()) {
-    return fmt::format("robot '{}' was not invited to round {}", robot_id, round_id_);
+    return Fails(fmt::format("robot '{}' was not invited to round {}", robot_id, round_id_));
   }
   if (std::find(round_targets_.begin(), round_targets_.end(), target) == round_targets_.end()) {
-    return fmt::format("'{}' is not a target of round {}", target, round_id_);
+    return Fails(fmt::format("'{}' is not a target of round {}", target, round_id_));
   }
   for (const auto& o : bid.obstacles) {
-    if (!objects_.count(o)) return fmt::format("unknown object '{}'", o);
+    if (!objects_.count(o)) return Fails(fmt::format("unknown object '{}'", o));
   }
   bids_[{robot_id, target}] = bid;
   ++revision_;
-  return "";
+  return Ok{};
 }
 
 void RunCoordinator::OnAck(const std::string& robot_id, std::uint64_t epoch,

@@ -70,12 +70,12 @@ TEST(CellRunsTest, EachCellRunsItsOwnRounds) {
   EXPECT_EQ(second[0].targets, std::vector<std::string>{"t2"});
   EXPECT_EQ(second[0].robots, (std::vector<std::string>{"r3", "r4"}));
   EXPECT_EQ(runs.phase(), RunPhase::kAnnounced);
-  EXPECT_NE(runs.OnBid("r3", 1, "t1", {true, {}}), "") << "another cell's round";
-  EXPECT_NE(runs.OnBid("r9", 1, "t1", {true, {}}).find("no cell"), std::string::npos);
+  EXPECT_FALSE(runs.OnBid("r3", 1, "t1", {true, {}})) << "another cell's round";
+  EXPECT_NE(runs.OnBid("r9", 1, "t1", {true, {}}).error().find("no cell"), std::string::npos);
 
-  EXPECT_EQ(runs.OnBid("r1", 1, "t1", {true, {}}), "");
-  EXPECT_EQ(runs.OnBid("r2", 1, "t1", {false, {}}), "");
-  EXPECT_EQ(runs.OnBid("r3", 2, "t2", {true, {"b"}}), "");  // r4 is slow
+  EXPECT_TRUE(runs.OnBid("r1", 1, "t1", {true, {}}));
+  EXPECT_TRUE(runs.OnBid("r2", 1, "t1", {false, {}}));
+  EXPECT_TRUE(runs.OnBid("r3", 2, "t2", {true, {"b"}}));  // r4 is slow
   EXPECT_TRUE(runs.Tick(0.5).empty());
   const auto one = runs.TakeAllocation();
   ASSERT_TRUE(one) << "cell1 is allocated while cell2 still waits for r4";
@@ -88,9 +88,9 @@ TEST(CellRunsTest, EachCellRunsItsOwnRounds) {
   runs.OnAck("r2", 1, 1);
   runs.Tick(0.6);
   EXPECT_EQ(runs.cell("cell1").round_times().accepted, 0.6);
-  EXPECT_EQ(runs.OnProgress("r1", "t1", P::kPicked, "", {}, 1, 0.7), "");
+  EXPECT_TRUE(runs.OnProgress("r1", "t1", P::kPicked, "", {}, 1, 0.7));
 
-  EXPECT_EQ(runs.OnBid("r4", 2, "t2", {true, {}}), "");
+  EXPECT_TRUE(runs.OnBid("r4", 2, "t2", {true, {}}));
   runs.Tick(0.8);
   const auto two = runs.TakeAllocation();
   ASSERT_TRUE(two);
@@ -108,7 +108,7 @@ TEST(CellRunsTest, EachCellRunsItsOwnRounds) {
   runs.Tick(0.9);
   EXPECT_EQ(runs.cell("cell2").round_times().accepted, 0.9);
   const std::string picker = runs.targets().at("t2").robot;
-  EXPECT_EQ(runs.OnProgress(picker, "t2", P::kPicked, "", {"b"}, 2, 1.0), "");
+  EXPECT_TRUE(runs.OnProgress(picker, "t2", P::kPicked, "", {"b"}, 2, 1.0));
   runs.Tick(1.1);
   EXPECT_EQ(runs.phase(), RunPhase::kFinished);
   EXPECT_TRUE(runs.success()) << runs.summary();
@@ -147,7 +147,7 @@ TEST(CellRunsTest, ACellWithoutAgentsFailsItsOwnTargetsOnly) {
   runs.OnAgent(Ready("r2"), 0.1);
   ASSERT_EQ(runs.Tick(0.2).size(), 1u);
   ASSERT_NO_FATAL_FAILURE(AllocateT1ToR1(runs, 0.3));
-  EXPECT_EQ(runs.OnProgress("r1", "t1", P::kPicked, "", {}, 1, 0.5), "");
+  EXPECT_TRUE(runs.OnProgress("r1", "t1", P::kPicked, "", {}, 1, 0.5));
   runs.Tick(0.6);
   EXPECT_NE(runs.phase(), RunPhase::kFinished) << "cell2 still waits for its agents";
   runs.Tick(1.2);
@@ -167,7 +167,7 @@ TEST(CellRunsTest, AFailedAssignmentIsNotHandedOutAgainWithAnotherCellsAllocatio
   for (const char* r : {"r1", "r2", "r3", "r4"}) runs.OnAgent(Ready(r), 0.1);
   ASSERT_EQ(runs.Tick(0.2).size(), 2u) << "both cells at once";
   ASSERT_NO_FATAL_FAILURE(AllocateT1ToR1(runs, 0.3));
-  EXPECT_EQ(runs.OnProgress("r1", "t1", P::kFailed, "blocked", {}, 1, 0.5), "");
+  EXPECT_TRUE(runs.OnProgress("r1", "t1", P::kFailed, "blocked", {}, 1, 0.5));
   const auto retry = runs.Tick(0.6);
   ASSERT_EQ(retry.size(), 1u);
   EXPECT_EQ(retry[0].round_id, 3u);
@@ -242,7 +242,7 @@ TEST(CellRunsTest, ARestartedAllocatorGoesOnInEveryCell) {
   ASSERT_EQ(runs.Tick(0.2).size(), 2u);
   ASSERT_NO_FATAL_FAILURE(AllocateT1ToR1(runs, 0.3));
   const std::string picker = runs.targets().at("t1").robot;
-  ASSERT_EQ(runs.OnProgress(picker, "t1", P::kPicked, "", {}, 1, 0.5), "");
+  ASSERT_TRUE(runs.OnProgress(picker, "t1", P::kPicked, "", {}, 1, 0.5));
   ASSERT_EQ(runs.cell("cell1").phase(), RunPhase::kFinished);
   const nlohmann::json state = runs.DurableState();
 

@@ -39,12 +39,12 @@ TEST(RunCoordinatorTest, AnnouncesOnceEveryRobotHasAReadyAgent) {
   EXPECT_EQ(a->robots, (std::vector<std::string>{"r1", "r2"}));
   EXPECT_EQ(c.phase(), RunPhase::kAnnounced);
   // Bids: r1 has t1 free and t2 behind a, r2 the other way round.
-  EXPECT_EQ(c.OnBid("r1", 1, "t1", {true, {}}), "");
-  EXPECT_EQ(c.OnBid("r1", 1, "t2", {true, {"a"}}), "");
-  EXPECT_EQ(c.OnBid("r2", 1, "t1", {true, {"b"}}), "");
+  EXPECT_TRUE(c.OnBid("r1", 1, "t1", {true, {}}));
+  EXPECT_TRUE(c.OnBid("r1", 1, "t2", {true, {"a"}}));
+  EXPECT_TRUE(c.OnBid("r2", 1, "t1", {true, {"b"}}));
   EXPECT_FALSE(c.Tick(1.7));
   EXPECT_EQ(c.phase(), RunPhase::kAnnounced) << "r2 has not bid for t2 yet";
-  EXPECT_EQ(c.OnBid("r2", 1, "t2", {true, {}}), "");
+  EXPECT_TRUE(c.OnBid("r2", 1, "t2", {true, {}}));
   c.Tick(1.8);
   ASSERT_EQ(c.phase(), RunPhase::kAllocated);
   const auto alloc = c.TakeAllocation();
@@ -61,13 +61,13 @@ TEST(RunCoordinatorTest, AnnouncesOnceEveryRobotHasAReadyAgent) {
   c.Tick(2.0);
   EXPECT_EQ(c.phase(), RunPhase::kAllocated) << "accepted: now the robots pick";
   using P = RunCoordinator::Progress;
-  EXPECT_NE(c.OnProgress("r2", "t1", P::kPicked, "", {}, 1, 2.1).find("allocated to 'r1'"),
+  EXPECT_NE(c.OnProgress("r2", "t1", P::kPicked, "", {}, 1, 2.1).error().find("allocated to 'r1'"),
             std::string::npos)
       << "only the robot a target is allocated to reports it";
-  EXPECT_EQ(c.OnProgress("r1", "t1", P::kPicked, "", {}, 1, 2.1), "");
+  EXPECT_TRUE(c.OnProgress("r1", "t1", P::kPicked, "", {}, 1, 2.1));
   c.Tick(2.2);
   EXPECT_EQ(c.phase(), RunPhase::kAllocated) << "t2 is not picked yet";
-  EXPECT_EQ(c.OnProgress("r2", "t2", P::kPicked, "", {"a"}, 2, 2.3), "");
+  EXPECT_TRUE(c.OnProgress("r2", "t2", P::kPicked, "", {"a"}, 2, 2.3));
   c.Tick(2.4);
   EXPECT_EQ(c.phase(), RunPhase::kFinished);
   EXPECT_TRUE(c.success()) << c.summary();
@@ -97,8 +97,8 @@ TEST(RunCoordinatorTest, AFailedTargetGoesToANewRoundAmongTheOthers) {
   c.OnAck("r1", 1, 1);
   c.OnAck("r2", 1, 1);
   c.Tick(0.4);
-  EXPECT_EQ(c.OnProgress("r1", "t1", P::kPicked, "", {}, 1, 0.5), "");
-  EXPECT_EQ(c.OnProgress("r1", "t2", P::kFailed, "out of reach", {}, 3, 0.6), "");
+  EXPECT_TRUE(c.OnProgress("r1", "t1", P::kPicked, "", {}, 1, 0.5));
+  EXPECT_TRUE(c.OnProgress("r1", "t2", P::kFailed, "out of reach", {}, 3, 0.6));
   const auto round2 = c.Tick(0.7);
   ASSERT_TRUE(round2) << "a new round for the failed target";
   EXPECT_EQ(round2->round_id, 2u);
@@ -116,7 +116,7 @@ TEST(RunCoordinatorTest, AFailedTargetGoesToANewRoundAmongTheOthers) {
   c.OnAck("r1", 2, 1);
   c.OnAck("r2", 2, 1);
   c.Tick(0.9);
-  EXPECT_EQ(c.OnProgress("r2", "t2", P::kFailed, "blocked for good", {}, 5, 1.0), "");
+  EXPECT_TRUE(c.OnProgress("r2", "t2", P::kFailed, "blocked for good", {}, 5, 1.0));
   c.Tick(1.1);
   EXPECT_EQ(c.phase(), RunPhase::kFinished);
   EXPECT_FALSE(c.success());
@@ -140,7 +140,7 @@ TEST(RunCoordinatorTest, ARobotThatFailedTriesAgainOnceOthersClearedTheTable) {
   c.OnAck("r1", 1, 1);
   c.OnAck("r2", 1, 1);
   c.Tick(0.4);
-  EXPECT_EQ(c.OnProgress("r1", "t2", P::kFailed, "blocked", {}, 2, 0.5), "");
+  EXPECT_TRUE(c.OnProgress("r1", "t2", P::kFailed, "blocked", {}, 2, 0.5));
   ASSERT_TRUE(c.Tick(0.6));
   c.OnBid("r1", 2, "t2", {true, {}});
   c.OnBid("r2", 2, "t2", {true, {"a", "b"}});
@@ -151,8 +151,8 @@ TEST(RunCoordinatorTest, ARobotThatFailedTriesAgainOnceOthersClearedTheTable) {
   c.OnAck("r1", 2, 1);
   c.OnAck("r2", 2, 1);
   c.Tick(0.8);
-  EXPECT_EQ(c.OnProgress("r2", "t2", P::kActive, "", {"a"}, 2, 0.9), "");
-  EXPECT_EQ(c.OnProgress("r2", "t2", P::kFailed, "slots full", {"a", "b"}, 3, 1.0), "");
+  EXPECT_TRUE(c.OnProgress("r2", "t2", P::kActive, "", {"a"}, 2, 0.9));
+  EXPECT_TRUE(c.OnProgress("r2", "t2", P::kFailed, "slots full", {"a", "b"}, 3, 1.0));
   EXPECT_EQ(c.targets().at("t2").failed_after.at("r1"), 0u);
   EXPECT_EQ(c.targets().at("t2").failed_after.at("r2"), 2u);
   const auto round3 = c.Tick(1.1);
@@ -170,7 +170,7 @@ TEST(RunCoordinatorTest, ARobotThatFailedTriesAgainOnceOthersClearedTheTable) {
   RunCoordinator restored({1.0, 3.0, 4.0, {}});
   restored.Restore(c.DurableState(), 1.3);
   EXPECT_EQ(restored.targets().at("t2").failed_after, c.targets().at("t2").failed_after);
-  EXPECT_EQ(c.OnProgress("r1", "t2", P::kFailed, "still blocked", {}, 4, 1.4), "");
+  EXPECT_TRUE(c.OnProgress("r1", "t2", P::kFailed, "still blocked", {}, 4, 1.4));
   c.Tick(1.5);
   EXPECT_EQ(c.phase(), RunPhase::kFinished);
   EXPECT_FALSE(c.success());
@@ -222,8 +222,8 @@ TEST(RunCoordinatorTest, TargetsArrivingAtRunTimeGetANewRound) {
   c.OnAck("r1", 2, 1);
   c.OnAck("r2", 2, 1);
   c.Tick(0.7);
-  EXPECT_EQ(c.OnProgress("r1", "t1", P::kPicked, "", {}, 1, 0.8), "");
-  EXPECT_EQ(c.OnProgress("r2", "t2", P::kPicked, "", {}, 1, 0.9), "");
+  EXPECT_TRUE(c.OnProgress("r1", "t1", P::kPicked, "", {}, 1, 0.8));
+  EXPECT_TRUE(c.OnProgress("r2", "t2", P::kPicked, "", {}, 1, 0.9));
   c.Tick(1.0);
   EXPECT_EQ(c.phase(), RunPhase::kFinished);
   EXPECT_TRUE(c.success()) << c.summary();
@@ -248,7 +248,7 @@ TEST(RunCoordinatorTest, ARestoredCoordinatorGoesOnFromTheDurableState) {
   c.OnAck("r1", 1, 1);
   c.OnAck("r2", 1, 1);
   c.Tick(0.4);
-  EXPECT_EQ(c.OnProgress("r1", "t1", P::kPicked, "", {}, 1, 0.5), "");
+  EXPECT_TRUE(c.OnProgress("r1", "t1", P::kPicked, "", {}, 1, 0.5));
   const nlohmann::json state = c.DurableState();
 
   // Through text, as the journal keeps it.
@@ -268,7 +268,7 @@ TEST(RunCoordinatorTest, ARestoredCoordinatorGoesOnFromTheDurableState) {
   d.OnAck("r2", 1, 1);
   d.Tick(10.2);
   EXPECT_EQ(d.phase(), RunPhase::kAllocated);
-  EXPECT_EQ(d.OnProgress("r2", "t2", P::kPicked, "", {}, 1, 10.3), "");
+  EXPECT_TRUE(d.OnProgress("r2", "t2", P::kPicked, "", {}, 1, 10.3));
   d.Tick(10.4);
   EXPECT_EQ(d.phase(), RunPhase::kFinished);
   EXPECT_TRUE(d.success()) << d.summary();
@@ -298,10 +298,11 @@ TEST(RunCoordinatorTest, ARestoredCoordinatorGoesOnFromTheDurableState) {
 TEST(RunCoordinatorTest, BidsFromElsewhereAreRefused) {
   RunCoordinator c({});
   ASSERT_NO_FATAL_FAILURE(AnnounceToTwo(c, {"t1"}));
-  EXPECT_NE(c.OnBid("r1", 2, "t1", {true, {}}).find("round 2"), std::string::npos);
-  EXPECT_NE(c.OnBid("r9", 1, "t1", {true, {}}).find("not invited"), std::string::npos);
-  EXPECT_NE(c.OnBid("r1", 1, "a", {true, {}}).find("not a target"), std::string::npos);
-  EXPECT_NE(c.OnBid("r1", 1, "t1", {true, {"zz"}}).find("unknown object 'zz'"), std::string::npos);
+  EXPECT_NE(c.OnBid("r1", 2, "t1", {true, {}}).error().find("round 2"), std::string::npos);
+  EXPECT_NE(c.OnBid("r9", 1, "t1", {true, {}}).error().find("not invited"), std::string::npos);
+  EXPECT_NE(c.OnBid("r1", 1, "a", {true, {}}).error().find("not a target"), std::string::npos);
+  EXPECT_NE(c.OnBid("r1", 1, "t1", {true, {"zz"}}).error().find("unknown object 'zz'"),
+            std::string::npos);
   EXPECT_TRUE(c.bids().empty());
 }
 
@@ -324,8 +325,7 @@ TEST(RunCoordinatorTest, LostAndSilentBiddersAreLeftOut) {
   EXPECT_EQ(alloc->assignments.assignments.at(0).robot, "r1");
   c.OnAck("r1", alloc->epoch, 1);
   c.Tick(4.3);
-  EXPECT_EQ(c.OnProgress("r1", "t1", RunCoordinator::Progress::kPicked, "", {"a", "b"}, 3, 4.4),
-            "");
+  EXPECT_TRUE(c.OnProgress("r1", "t1", RunCoordinator::Progress::kPicked, "", {"a", "b"}, 3, 4.4));
   EXPECT_TRUE(c.success()) << c.summary();
 }
 
@@ -469,7 +469,7 @@ TEST(RunCoordinatorTest, LateAgentWaitsForTheNextRound) {
   c.OnAgent(Ready("r1"), 0.1);
   ASSERT_TRUE(c.Tick(0.6));
   c.OnAgent(Ready("r2"), 0.7);
-  EXPECT_NE(c.OnBid("r2", 1, "t1", {true, {}}).find("not invited"), std::string::npos);
+  EXPECT_NE(c.OnBid("r2", 1, "t1", {true, {}}).error().find("not invited"), std::string::npos);
   c.OnBid("r1", 1, "t1", {true, {}});
   c.Tick(0.8);
   EXPECT_EQ(c.phase(), RunPhase::kAllocated);

@@ -52,12 +52,12 @@ class CellRuns {
   void OnScene(const std::vector<std::string>& robots, const std::vector<std::string>& targets,
                const std::set<std::string>& objects, const std::string& digest, double now,
                WorkCells cells = {});
-  std::string OnBid(const std::string& robot_id, std::uint64_t round_id, const std::string& target,
-                    const Bid& bid);
+  Check OnBid(const std::string& robot_id, std::uint64_t round_id, const std::string& target,
+              const Bid& bid);
   void OnAck(const std::string& robot_id, std::uint64_t epoch, std::uint64_t agent_epoch);
-  std::string OnProgress(const std::string& robot_id, const std::string& target,
-                         RunCoordinator::Progress progress, const std::string& reason,
-                         const std::vector<std::string>& removed, int depth, double now);
+  Check OnProgress(const std::string& robot_id, const std::string& target,
+                   RunCoordinator::Progress progress, const std::string& reason,
+                   const std::vector<std::string>& removed, int depth, double now);
   /// Each id goes to its object's cell (RunCoordinator::AddTargets); returns, per refused
   /// id, why.
   std::vector<std::pair<std::string, std::string>> AddTargets(const std::vector<std::string>& ids,

@@ -16,6 +16,7 @@
 #include <nlohmann/json.hpp>
 
 #include "mrtmp/allocator/allocation.h"
+#include "mrtmp/common/error.h"
 #include "mrtmp/common/run_messages.h"
 
 namespace mrtmp::allocator {
@@ -131,10 +132,11 @@ class RunCoordinator {
   /// seconds on any monotonic clock.
   void OnScene(const std::vector<std::string>& robots, const std::vector<std::string>& targets,
                const std::set<std::string>& objects, const std::string& digest, double now);
-  /// An agent's bid for a target of the current round. Returns why it is refused (another
-  /// round, an agent not invited, a target not announced, an unknown object), or "".
-  std::string OnBid(const std::string& robot_id, std::uint64_t round_id, const std::string& target,
-                    const Bid& bid);
+  /// An agent's bid for a target of the current round. Fails, saying why, when it is
+  /// refused (another round, an agent not invited, a target not announced, an unknown
+  /// object).
+  Check OnBid(const std::string& robot_id, std::uint64_t round_id, const std::string& target,
+              const Bid& bid);
   /// An agent (process `agent_epoch`) accepts an allocation epoch.
   void OnAck(const std::string& robot_id, std::uint64_t epoch, std::uint64_t agent_epoch);
   /// A robot's progress on a target it was allocated; `removed` are the objects it has
@@ -142,12 +144,12 @@ class RunCoordinator {
   /// among the robots that have not failed it, and those that failed it on a table from
   /// which objects have been re-arranged since (a robot that found every grasp blocked
   /// from its side may succeed once another robot cleared the middle). The run's count of
-  /// re-arranged objects only grows, so the retries end. Returns why the report is refused
-  /// (unknown target, not this robot's), or "".
+  /// re-arranged objects only grows, so the retries end. Fails, saying why, when the
+  /// report is refused (unknown target, not this robot's).
   enum class Progress { kActive, kPicked, kFailed };
-  std::string OnProgress(const std::string& robot_id, const std::string& target, Progress progress,
-                         const std::string& reason, const std::vector<std::string>& removed,
-                         int depth, double now);
+  Check OnProgress(const std::string& robot_id, const std::string& target, Progress progress,
+                   const std::string& reason, const std::vector<std::string>& removed, int depth,
+                   double now);
   /// Targets that arrive while the run goes on (paper sec. 3.2 allocates once; here a new
   /// round starts for them as soon as the allocation in force is accepted). Each id must
   /// be an object of the scene and not a target yet; the run must have its scene and not
