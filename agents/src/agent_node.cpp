@@ -456,14 +456,19 @@ void AgentNode::OpenCellReadersOnce() {
     reads.swap(cell_reads_);
   }
   if (reads && !cell_readers_) {
+    // Refused by Fast DDS (a topic profile, DDS-Security): this agent cannot go on; bad
+    // configuration is the user's to fix (kExitUsage).
+    const auto cannot = [&](const std::exception& e, int code) {
+      std::lock_guard<std::mutex> lock(mutex_);
+      coord_->Fail(fmt::format("cannot read work cell '{}': {}", reads->cell, e.what()), code);
+    };
     try {
       OpenCellReaders(*reads);
       cell_readers_ = std::move(reads);
+    } catch (const ConfigError& e) {
+      cannot(e, kExitUsage);
     } catch (const std::exception& e) {
-      // Refused by Fast DDS (a topic profile, DDS-Security): this agent cannot go on.
-      std::lock_guard<std::mutex> lock(mutex_);
-      coord_->Fail(fmt::format("cannot read work cell '{}': {}", reads->cell, e.what()),
-                   dynamic_cast<const ConfigError*>(&e) ? kExitUsage : kExitFailure);
+      cannot(e, kExitFailure);
     }
   } else if (reads &&
              (reads->states != cell_readers_->states || reads->claims != cell_readers_->claims)) {

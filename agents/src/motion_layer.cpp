@@ -146,9 +146,9 @@ Eigen::VectorXd WithJointsOf(const Eigen::VectorXd& arm, const Eigen::VectorXd& 
 
 }  // namespace internal
 
-std::vector<motion::Grasp> MotionLayer::Grasps(const SceneObject& o,
-                                               std::string* why_none) const {
-  std::vector<motion::Grasp> out;
+MotionLayer::GraspList MotionLayer::Grasps(const SceneObject& o) const {
+  GraspList list;
+  std::vector<motion::Grasp>& out = list.grasps;
   // Side grasps (the paper's), angles nearest straight-on first: they keep the arm in
   // front of the robot.
   std::vector<double> angles = motion::GraspAngles(options_.angles);
@@ -158,23 +158,23 @@ std::vector<motion::Grasp> MotionLayer::Grasps(const SceneObject& o,
     for (bool flipped : {false, true}) {
       const auto g = motion::MakeSideGrasp(o, self_.X_WB, angle, flipped, options_.grasp);
       if (!g) {
-        if (why_none) *why_none = g.error();
+        list.why_none = g.error();
         break;
       }
       out.push_back(*g);
     }
   }
-  if (options_.grasps == motion::GraspSet::kSide) return out;
+  if (options_.grasps == motion::GraspSet::kSide) return list;
   // From above: an upright object's top, or one lying on its side.
   for (double angle : motion::TopGraspAngles(o, self_.X_WB, options_.top_angles, options_.grasp)) {
     const auto g = motion::MakeTopGrasp(o, self_.X_WB, angle, options_.grasp);
     if (!g) {
-      if (why_none && out.empty()) *why_none = g.error();
+      if (out.empty()) list.why_none = g.error();
       continue;
     }
     out.push_back(*g);
   }
-  return out;
+  return list;
 }
 
 std::vector<const SceneObject*> WorldSnapshot::OnTable() const {
@@ -394,7 +394,8 @@ GraspObstruction MotionLayer::GraspBlockersUncached(const WorldSnapshot& world,
   // One hand orientation per side angle is enough to know what is in the way there: the
   // turned-over hand is looked at only where the other one reaches nothing.
   std::set<double> side_reached;
-  for (const motion::Grasp& grasp : Grasps(*o, nullptr)) {
+  const GraspList grasps = Grasps(*o);
+  for (const motion::Grasp& grasp : grasps.grasps) {
     const motion::Grasp* g = &grasp;
     const bool side = g->family == motion::GraspFamily::kSide;
     if (side && g->flipped && side_reached.count(g->angle)) continue;

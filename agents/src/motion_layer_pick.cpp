@@ -42,8 +42,7 @@ QueryResult MotionLayer::PlanPickUncached(const WorldSnapshot& world, const std:
     last_stage = stage;
     last = std::move(why);
   };
-  std::string why_none;
-  const std::vector<motion::Grasp> grasps = Grasps(*o, &why_none);
+  const auto [grasps, why_none] = Grasps(*o);
   if (grasps.empty() && !why_none.empty()) last = why_none;
   bool any_reachable = false;
   int tried_transits = 0;

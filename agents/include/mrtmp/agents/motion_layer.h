@@ -218,8 +218,12 @@ class MotionLayer {
 
  private:
   // The grasps of `o` in the order they are tried: side angles, both hand orientations,
-  // then from above unless options say side only. Why there is none goes to `why_none`.
-  std::vector<motion::Grasp> Grasps(const SceneObject& o, std::string* why_none) const;
+  // then from above unless options say side only; with why a family gave none.
+  struct GraspList {
+    std::vector<motion::Grasp> grasps;
+    std::string why_none;  ///< the last family's reason for giving no grasp
+  };
+  GraspList Grasps(const SceneObject& o) const;
   QueryResult PlanPickUncached(const WorldSnapshot& world, const std::string& object);
   QueryResult PlanPlaceUncached(const WorldSnapshot& world, const std::string& object,
                                 const Pose& X_TO, const std::optional<Eigen::VectorXd>& start,
