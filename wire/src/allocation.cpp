@@ -1,16 +1,8 @@
 #include "mrtmp/wire/allocation.h"
 
+#include "mrtmp/wire/convert.h"
+
 namespace mrtmp::wire {
-
-namespace {
-
-std::vector<std::string> Strings(const auto& sequence) {
-  std::vector<std::string> out;
-  for (const auto& s : sequence) out.push_back(s.to_string());
-  return out;
-}
-
-}  // namespace
 
 msg::TargetAnnouncement EncodeAnnouncement(const RoundAnnouncement& a) {
   msg::TargetAnnouncement m;

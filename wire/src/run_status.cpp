@@ -3,6 +3,8 @@
 #include <array>
 #include <utility>
 
+#include "mrtmp/wire/convert.h"
+
 namespace mrtmp::wire {
 
 namespace {
@@ -41,12 +43,6 @@ A FromWire(const std::array<std::pair<A, B>, N>& table, B theirs, A fallback) {
     if (b == theirs) return a;
   }
   return fallback;
-}
-
-std::vector<std::string> Strings(const auto& sequence) {
-  std::vector<std::string> out;
-  for (const auto& s : sequence) out.push_back(s.to_string());
-  return out;
 }
 
 }  // namespace

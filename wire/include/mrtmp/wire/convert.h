@@ -96,6 +96,13 @@ std::vector<Table> TablesFromMsg(const MsgSceneInfo& info) {
   return out;
 }
 
+/// A sequence of bounded message strings as std::strings.
+inline std::vector<std::string> Strings(const auto& sequence) {
+  std::vector<std::string> out;
+  for (const auto& s : sequence) out.push_back(s.to_string());
+  return out;
+}
+
 /// A pose with finite numbers and a unit quaternion (within 1e-3).
 template <class MsgPose>
 Check CheckPose(const MsgPose& m) {
