@@ -22,8 +22,7 @@ AllocatorNode::AllocatorNode(const CommonOptions& common, const AllocatorOptions
       trace_(std::make_unique<TraceWriter>(common.trace_path, "allocator")) {
   identity_ = {msg::SCHEMA_VERSION, msg::ROLE_ALLOCATOR, "allocator", RandomIncarnation()};
   if (!options_.journal.empty()) {
-    std::string warning;
-    const auto records = Journal::Read(options_.journal, &warning);
+    const auto [records, warning] = Journal::Read(options_.journal);
     if (!warning.empty()) spdlog::warn("{}", warning);
     const nlohmann::json* state = nullptr;
     for (const auto& r : records) {

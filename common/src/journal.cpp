@@ -51,8 +51,8 @@ void Journal::Append(const nlohmann::json& record) {
   }
 }
 
-std::vector<nlohmann::json> Journal::Read(const std::filesystem::path& path, std::string* warning) {
-  std::vector<nlohmann::json> out;
+Journal::Contents Journal::Read(const std::filesystem::path& path) {
+  Contents out;
   std::ifstream in(path);
   if (!in) return out;
   std::string line;
@@ -61,11 +61,10 @@ std::vector<nlohmann::json> Journal::Read(const std::filesystem::path& path, std
     ++n;
     if (line.empty()) continue;
     try {
-      out.push_back(nlohmann::json::parse(line));
+      out.records.push_back(nlohmann::json::parse(line));
     } catch (const nlohmann::json::exception&) {
-      if (warning)
-        *warning =
-            fmt::format("{}: line {} is cut off; the journal ends before it", path.string(), n);
+      out.warning =
+          fmt::format("{}: line {} is cut off; the journal ends before it", path.string(), n);
       break;
     }
   }

@@ -18,7 +18,7 @@ std::string TempPath(const std::string& name) {
 TEST(JournalTest, RecordsComeBackInOrderAcrossReopens) {
   const std::string path = TempPath("order");
   std::filesystem::remove(path);
-  EXPECT_TRUE(Journal::Read(path).empty()) << "no file: no records";
+  EXPECT_TRUE(Journal::Read(path).records.empty()) << "no file: no records";
   {
     Journal j(path);
     j.Append({{"n", 1}});
@@ -28,7 +28,7 @@ TEST(JournalTest, RecordsComeBackInOrderAcrossReopens) {
     Journal j(path);  // a restarted process appends after what is there
     j.Append({{"n", 3}});
   }
-  const auto records = Journal::Read(path);
+  const auto records = Journal::Read(path).records;
   ASSERT_EQ(records.size(), 3u);
   for (int i = 0; i < 3; ++i) EXPECT_EQ(records[i]["n"], i + 1);
 }
@@ -42,8 +42,7 @@ TEST(JournalTest, ACutOffLastLineIsDroppedWithAWarning) {
     j.Append({{"n", 1}});
   }
   std::ofstream(path, std::ios::app) << "{\"n\": 2, \"half";
-  std::string warning;
-  const auto records = Journal::Read(path, &warning);
+  const auto [records, warning] = Journal::Read(path);
   ASSERT_EQ(records.size(), 1u);
   EXPECT_NE(warning.find("line 2 is cut off"), std::string::npos) << warning;
   // The next process goes on after the last complete record, not after the fragment.
@@ -51,9 +50,10 @@ TEST(JournalTest, ACutOffLastLineIsDroppedWithAWarning) {
     Journal j(path);
     j.Append({{"n", 3}});
   }
-  const auto again = Journal::Read(path, &warning);
-  ASSERT_EQ(again.size(), 2u);
-  EXPECT_EQ(again[1]["n"], 3);
+  const auto again = Journal::Read(path);
+  ASSERT_EQ(again.records.size(), 2u);
+  EXPECT_EQ(again.records[1]["n"], 3);
+  EXPECT_EQ(again.warning, "") << "every line complete now";
 }
 
 TEST(JournalTest, AnUnwritablePlaceIsAConfigErrorNamingIt) {

@@ -77,8 +77,7 @@ WorldNode::WorldNode(const CommonOptions& common, const WorldOptions& options)
   }
   SimulationOptions sim_options = options.simulation;
   if (!options.journal.empty()) {
-    std::string warning;
-    const auto records = Journal::Read(options.journal, &warning);
+    const auto [records, warning] = Journal::Read(options.journal);
     if (!warning.empty()) spdlog::warn("{}", warning);
     // State records, and the report's grasp and collision records between them.
     const nlohmann::json* last = nullptr;

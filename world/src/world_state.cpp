@@ -4,15 +4,13 @@
 
 namespace mrtmp::world {
 
-ObjectStatus InitialStatus(const Scene& scene, const SceneObject& object, std::string* region) {
+InitialPlace InitialStatus(const Scene& scene, const SceneObject& object) {
   const Eigen::Vector2d c = object.X_WO.translation().head<2>();
   for (const auto& s : scene.safe_regions) {
-    if (PointInConvexPolygon(RectangleFootprint(s.X_WS, s.size_x / 2, s.size_y / 2), c)) {
-      if (region) *region = s.id;
-      return ObjectStatus::kInSafeRegion;
-    }
+    if (PointInConvexPolygon(RectangleFootprint(s.X_WS, s.size_x / 2, s.size_y / 2), c))
+      return {ObjectStatus::kInSafeRegion, s.id};
   }
-  return ObjectStatus::kOnTable;
+  return {};
 }
 
 WorldState::WorldState(Scene scene) : scene_(std::move(scene)) {
@@ -20,7 +18,9 @@ WorldState::WorldState(Scene scene) : scene_(std::move(scene)) {
   for (const auto& o : scene_.objects) {
     ObjectRecord r;
     r.object = o;
-    r.status = InitialStatus(scene_, o, &r.safe_slot);
+    InitialPlace place = InitialStatus(scene_, o);
+    r.status = place.status;
+    r.safe_slot = std::move(place.region);
     for (const auto& t : scene_.targets) r.is_target = r.is_target || t == o.id;
     r.version = version_;
     objects_.push_back(std::move(r));

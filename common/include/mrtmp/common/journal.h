@@ -29,11 +29,15 @@ class Journal {
   /// write fails (a full disk): the caller cannot go on without its journal.
   void Append(const nlohmann::json& record);
 
+  /// What Read finds: the records, and a warning when the last line was cut off.
+  struct Contents {
+    std::vector<nlohmann::json> records;
+    std::string warning;  ///< empty unless reading stopped at a line that does not parse
+  };
   /// The records of an existing journal, in order; none when the file does not exist.
   /// Reading stops at a line that does not parse, which only the last line can be (a
-  /// write cut off by a kill); `warning` then says so.
-  static std::vector<nlohmann::json> Read(const std::filesystem::path& path,
-                                          std::string* warning = nullptr);
+  /// write cut off by a kill); the warning then says so.
+  static Contents Read(const std::filesystem::path& path);
 
   const std::filesystem::path& path() const { return path_; }
 

@@ -80,8 +80,12 @@ class WorldState {
   std::vector<RobotDescription> descriptions_;
 };
 
-/// Status of an object resting where the scene puts it: in a safe region when its
+/// Where an object rests as the scene puts it: in a safe region (`region` its id) when its
 /// centre lies over one, otherwise on the table.
-ObjectStatus InitialStatus(const Scene& scene, const SceneObject& object, std::string* region);
+struct InitialPlace {
+  ObjectStatus status = ObjectStatus::kOnTable;
+  std::string region;
+};
+InitialPlace InitialStatus(const Scene& scene, const SceneObject& object);
 
 }  // namespace mrtmp::world
