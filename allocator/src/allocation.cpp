@@ -313,7 +313,7 @@ class Search {
   long nodes_ = 0;
 };
 
-std::optional<AllocationError> Check(const AllocationProblem& p) {
+std::optional<AllocationError> ProblemError(const AllocationProblem& p) {
   using Kind = AllocationError::Kind;
   if (p.robots.empty()) return AllocationError{Kind::kNoRobots, "no robot to allocate to"};
   std::set<std::string> robots, targets;
@@ -348,7 +348,7 @@ std::optional<AllocationError> Check(const AllocationProblem& p) {
 }  // namespace
 
 AllocationResult Allocate(const AllocationProblem& problem, const AllocationOptions& options) {
-  if (auto error = Check(problem)) return *error;
+  if (auto error = ProblemError(problem)) return *error;
   const Indexed x = Index(problem);
   std::vector<int> order(x.T);
   for (int t = 0; t < x.T; ++t) order[t] = t;

@@ -476,7 +476,8 @@ class Reader {
     }
     if (problem.empty() && validator_) {
       try {
-        if (const Check valid = validator_(msg); !valid) problem = valid.error();
+        if (const Check valid = validator_(msg); !valid)
+          problem = valid.error().empty() ? "invalid sample" : valid.error();
       } catch (const std::exception& e) {
         problem = std::string("validator failed: ") + e.what();
       }
