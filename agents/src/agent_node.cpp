@@ -48,8 +48,26 @@ AgentNode::AgentNode(const CommonOptions& common, const AgentOptions& options)
   co.silent_after = 5.0;  // an agent's status comes every second
   co.where = fmt::format(" on domain {}", common.domain_id);
   coord_.emplace(robot_id_, identity_.incarnation, co);
-  participant_ = std::make_unique<dds::Participant>(dds::ParticipantOptionsFor(
-      common, "mrtmp-agent " + robot_id_, dds::SecurityIdentity("agent", robot_id_)));
+  // The scene tells which work cell's partitions this agent reads, and every reader of a
+  // participant must be made before it starts (Participant::Options::start_enabled): a
+  // first participant reads only the scene, and the agent's own is made once the scene
+  // came (OpenParticipantOnce), with everything it reads and writes.
+  dds::Participant::Options first = dds::ParticipantOptionsFor(
+      common, "mrtmp-agent " + robot_id_ + " (scene)", dds::SecurityIdentity("agent", robot_id_));
+  first.start_enabled = false;
+  first_participant_ = std::make_unique<dds::Participant>(first);
+  first_scene_reader_ = std::make_unique<dds::Reader<msg::SceneInfoPubSubType>>(
+      *first_participant_, topic::WORLD_SCENE,
+      dds::ReaderChecks{msg::SCHEMA_VERSION, {msg::ROLE_WORLD}},
+      [this](const msg::SceneInfo& s, const auto&) { OnScene(s); }, nullptr, wire::CheckSceneInfo);
+  first_participant_->Enable();
+}
+
+void AgentNode::OpenParticipant(const CellReads& reads) {
+  dds::Participant::Options options = dds::ParticipantOptionsFor(
+      common_, "mrtmp-agent " + robot_id_, dds::SecurityIdentity("agent", robot_id_));
+  options.start_enabled = false;
+  participant_ = std::make_unique<dds::Participant>(options);
   status_writer_ = std::make_unique<dds::Writer<msg::AgentStatusPubSubType>>(
       *participant_, topic::AGENT_STATUS, identity_);
   const dds::ReaderChecks from_world{msg::SCHEMA_VERSION, {msg::ROLE_WORLD}};
@@ -118,6 +136,8 @@ AgentNode::AgentNode(const CommonOptions& common, const AgentOptions& options)
       *participant_, topic::MOTION_GRANT, identity_);
   progress_writer_ = std::make_unique<dds::Writer<msg::TaskProgressPubSubType>>(
       *participant_, topic::TASK_PROGRESS, identity_);
+  OpenCellReaders(reads);
+  participant_->Enable();
 }
 
 void AgentNode::OpenCellReaders(const CellReads& reads) {
@@ -316,7 +336,7 @@ void AgentNode::OnScene(const msg::SceneInfo& info) {
       for (const auto& r : statics.robots) {
         if (near.count(statics.CellOf(r))) reads->claims.push_back(r.id);
       }
-      if (!participant_->secure()) reads->states = {"world/" + cell};
+      if (common_.security_dir.empty()) reads->states = {"world/" + cell};
     }
   }
   SceneNews news;
@@ -365,19 +385,19 @@ nlohmann::json AgentNode::Report() const {
   r["tmp"] = TmpStatsToJson(stats_);
   r["tmp"]["tasks"] = task_reports_;
   r["tmp"]["last_done_sim_s"] = last_done_sim_time_;
-  // The cell's readers exist once the scene is known.
+  // The readers exist once the scene is known.
   const auto counts = [](const auto& reader) {
     return reader ? SampleCounts(*reader)
                   : nlohmann::json{
                         {"accepted", 0}, {"rejected", 0}, {"writers", 0}, {"writers_matched", 0}};
   };
-  r["received"]["samples"] = {{scene_reader_->topic(), SampleCounts(*scene_reader_)},
+  r["received"]["samples"] = {{topic::WORLD_SCENE, counts(scene_reader_)},
                               {topic::WORLD_OBJECT, counts(object_reader_)},
                               {topic::ROBOT_STATE, counts(robot_reader_)},
-                              {world_status_reader_->topic(), SampleCounts(*world_status_reader_)},
-                              {run_reader_->topic(), SampleCounts(*run_reader_)},
-                              {announce_reader_->topic(), SampleCounts(*announce_reader_)},
-                              {assignment_reader_->topic(), SampleCounts(*assignment_reader_)},
+                              {topic::WORLD_STATUS, counts(world_status_reader_)},
+                              {topic::RUN_STATUS, counts(run_reader_)},
+                              {topic::ALLOC_ANNOUNCE, counts(announce_reader_)},
+                              {topic::ALLOC_ASSIGNMENT, counts(assignment_reader_)},
                               {topic::MOTION_RESERVATION, counts(reservation_reader_)},
                               {topic::MOTION_GRANT, counts(grant_reader_)}};
   return r;
@@ -390,9 +410,6 @@ int AgentNode::Run(StopSignal& stop) {
                common_.domain_id);
   InstallHangSignals();
   Pulse();
-  // Resting, granting nothing yet: the other agents know of this one before it claims.
-  PublishClaim();
-  PublishGrants(true);
   worker_ = std::thread([this, &stop] {
     Work(stop);
     worker_done_ = true;
@@ -404,7 +421,7 @@ int AgentNode::Run(StopSignal& stop) {
     }
     WaitWhileHung(stop, "coordination loop", false);
     CheckWorker();
-    PublishGrants();  // the others' claims heard since
+    if (participant_) PublishGrants();  // the others' claims heard since
     AgentCoordinator::Step step;
     std::optional<msg::AgentStatus> status;
     {
@@ -412,7 +429,7 @@ int AgentNode::Run(StopSignal& stop) {
       step = coord_->Tick(Now());
       if (step.publish_status) status = StatusMessage();
     }
-    if (status) status_writer_->Write(*status);
+    if (status && status_writer_) status_writer_->Write(*status);
     if (step.done) {
       code = step.exit_code;
       break;
@@ -422,7 +439,7 @@ int AgentNode::Run(StopSignal& stop) {
     if (step.ack) {
       ack_writer_->Write(wire::EncodeAck({robot_id_, identity_.incarnation, *step.ack}));
     }
-    OpenCellReadersOnce();
+    OpenParticipantOnce();
   }
   {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -441,15 +458,15 @@ int AgentNode::Run(StopSignal& stop) {
     std::lock_guard<std::mutex> lock(mutex_);
     coord_->SetActivity(AgentActivity::kStopping);  // unless failed
   }
-  status_writer_->WaitForAcknowledgments(1s);
+  if (status_writer_) status_writer_->WaitForAcknowledgments(1s);
   WriteReport(common_.report_path, Report());
   return code;
 }
 
-// The readers of what this robot's cell writes, once the scene tells which cell that is:
-// made then, on subscribers of the cell's partitions, rather than read wide and narrowed
-// (see Participant::SubscriberFor). Outside the lock: their callbacks take it.
-void AgentNode::OpenCellReadersOnce() {
+// The agent's participant, once the scene tells which work cell this robot is in: made
+// then with the readers of that cell's partitions (see Participant::SubscriberFor) and
+// every other reader and writer, before it starts. Outside the lock: the callbacks take it.
+void AgentNode::OpenParticipantOnce() {
   std::optional<CellReads> reads;
   {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -463,13 +480,19 @@ void AgentNode::OpenCellReadersOnce() {
       coord_->Fail(fmt::format("cannot read work cell '{}': {}", reads->cell, e.what()), code);
     };
     try {
-      OpenCellReaders(*reads);
+      OpenParticipant(*reads);
       cell_readers_ = std::move(reads);
     } catch (const ConfigError& e) {
-      cannot(e, kExitUsage);
+      return cannot(e, kExitUsage);
     } catch (const std::exception& e) {
-      cannot(e, kExitFailure);
+      return cannot(e, kExitFailure);
     }
+    // The agent's own participant reads the scenes from now on.
+    first_scene_reader_.reset();
+    first_participant_.reset();
+    // Resting, granting nothing yet: the other agents know of this one before it claims.
+    PublishClaim();
+    PublishGrants(true);
   } else if (reads &&
              (reads->states != cell_readers_->states || reads->claims != cell_readers_->claims)) {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -527,8 +550,10 @@ void AgentNode::CheckWorker() {
                  kExitFailure);
     msg::AgentStatus status = StatusMessage();
     lock.unlock();
-    status_writer_->Write(status);
-    status_writer_->WaitForAcknowledgments(std::chrono::seconds(1));
+    if (status_writer_) {
+      status_writer_->Write(status);
+      status_writer_->WaitForAcknowledgments(std::chrono::seconds(1));
+    }
     WriteReport(common_.report_path, Report());
   } else {
     spdlog::critical("the worker holds the agent's lock: no report");

@@ -87,8 +87,8 @@ class AgentNode : public Role {
   bool WaitPulsing(std::unique_lock<std::mutex>& lock, double seconds, Pred pred);
   // Main thread: aborts the process when the worker has not pulsed for worker_timeout.
   void CheckWorker();
-  // Main thread: opens the readers of this robot's work cell once the scene tells it.
-  void OpenCellReadersOnce();
+  // Main thread: makes and starts the agent's participant once the scene tells its cell.
+  void OpenParticipantOnce();
   class Port;
 
   CommonOptions common_;
@@ -116,6 +116,8 @@ class AgentNode : public Role {
   // Creates object_reader_, robot_reader_, reservation_reader_, grant_reader_ and
   // peer_status_reader_ (main thread).
   void OpenCellReaders(const CellReads& reads);
+  // Makes participant_ with every reader and writer, and starts it.
+  void OpenParticipant(const CellReads& reads);
 
   // Main thread only.
   std::unique_ptr<ObstacleSelector> selector_;  // once the scene and the description are known
@@ -135,12 +137,15 @@ class AgentNode : public Role {
   std::atomic<std::int64_t> worker_pulse_ns_{0};  // steady clock, the worker's last pulse
   std::atomic<bool> worker_done_{false};          // Work() has returned
 
+  // Until the agent's own participant is made: one that reads only the scene.
+  std::unique_ptr<dds::Participant> first_participant_;
+  std::unique_ptr<dds::Reader<msg::SceneInfoPubSubType>> first_scene_reader_;
+  // Made by OpenParticipant on the main thread, which alone reads and resets these
+  // pointers; the worker uses the writers only once a task came through them.
   std::unique_ptr<dds::Participant> participant_;
+  std::optional<CellReads> cell_readers_;  // what the cell's readers read
   std::unique_ptr<dds::Writer<msg::AgentStatusPubSubType>> status_writer_;
   std::unique_ptr<dds::Reader<msg::SceneInfoPubSubType>> scene_reader_;
-  // These two, reservation_reader_, grant_reader_ and peer_status_reader_: made by
-  // OpenCellReaders; main thread only.
-  std::optional<CellReads> cell_readers_;  // what they read
   std::unique_ptr<dds::Reader<msg::ObjectStatePubSubType>> object_reader_;
   std::unique_ptr<dds::Reader<msg::RobotStatePubSubType>> robot_reader_;
   std::unique_ptr<dds::Reader<msg::WorldStatusPubSubType>> world_status_reader_;

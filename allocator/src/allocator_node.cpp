@@ -53,8 +53,11 @@ AllocatorNode::AllocatorNode(const CommonOptions& common, const AllocatorOptions
     }
     journal_ = std::make_unique<Journal>(options_.journal);
   }
-  participant_ = std::make_unique<dds::Participant>(
-      dds::ParticipantOptionsFor(common, "mrtmp-allocator", dds::SecurityIdentity("allocator")));
+  // Off the network until every reader and writer is made (Participant::Options).
+  dds::Participant::Options participant =
+      dds::ParticipantOptionsFor(common, "mrtmp-allocator", dds::SecurityIdentity("allocator"));
+  participant.start_enabled = false;
+  participant_ = std::make_unique<dds::Participant>(participant);
   run_writer_ = std::make_unique<dds::Writer<msg::RunStatusPubSubType>>(
       *participant_, topic::RUN_STATUS, identity_);
   announce_writer_ = std::make_unique<dds::Writer<msg::TargetAnnouncementPubSubType>>(
@@ -224,6 +227,7 @@ AllocatorNode::AllocatorNode(const CommonOptions& common, const AllocatorOptions
         unjournaled_.push_back({"target_requests", target_requests_.back()});
         replies_.push_back(wire::EncodeTargetReply(reply));
       });
+  participant_->Enable();
 }
 
 AllocatorNode::~AllocatorNode() = default;

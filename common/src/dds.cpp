@@ -345,25 +345,22 @@ Participant::Participant(const Options& options)
   }
   if (!options.name.empty()) qos.name(options.name);
   if (secure()) AddSecurityProperties(options, qos);
-  participant_ = factory->create_participant(options.domain_id, qos, listener_.get(),
-                                             fdds::StatusMask::none());
-  if (!participant_ && secure()) {
-    // Fast DDS does not say which check failed; these are the ones it makes.
-    throw ConfigError(
-        options.security_dir, "identity", options.security_identity,
-        "DDS-Security refused this identity, most likely: its certificate is not signed by "
-        "identity_ca.pem or is expired, a .p7s is not signed by permissions_ca.pem, or its "
-        "grant does not name its certificate's subject or has expired "
-        "(deploy/security/make-security.sh --check " +
-            options.security_dir +
-            " tells which); else see the log above (transports, or a Fast DDS without "
-            "security)");
+  {
+    // The factory's setting decides whether a new participant starts at once; it is the
+    // process's, so participants made at the same time take turns.
+    static std::mutex factory_mutex;
+    std::lock_guard<std::mutex> lock(factory_mutex);
+    fdds::DomainParticipantFactoryQos factory_qos;
+    factory->get_qos(factory_qos);
+    const bool autoenable = factory_qos.entity_factory().autoenable_created_entities;
+    factory_qos.entity_factory().autoenable_created_entities = options.start_enabled;
+    factory->set_qos(factory_qos);
+    participant_ = factory->create_participant(options.domain_id, qos, listener_.get(),
+                                               fdds::StatusMask::none());
+    factory_qos.entity_factory().autoenable_created_entities = autoenable;
+    factory->set_qos(factory_qos);
   }
-  if (!participant_) {
-    throw ConfigError(options.profiles_file, "participant profile_name", options.profile,
-                      "Fast DDS could not create a participant on domain " +
-                          std::to_string(options.domain_id) + " from this profile");
-  }
+  if (!participant_) Refused();
   if (id_lock_)
     spdlog::info("DDS participant id {} on domain {}", id_lock_->id(), options.domain_id);
   publisher_ = participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
@@ -386,7 +383,33 @@ Participant::Participant(const Options& options)
   reannounce_ = qos.wire_protocol().builtin.discovery_config.discoveryProtocol ==
                     eprosima::fastrtps::rtps::DiscoveryProtocol::SIMPLE &&
                 !(server && *server);
+  if (options.start_enabled) watchdog_ = std::thread([this] { Watch(); });
+}
+
+void Participant::Enable() {
+  if (participant_->is_enabled()) return;
+  if (participant_->enable() != ReturnCode_t::RETCODE_OK) Refused();
   watchdog_ = std::thread([this] { Watch(); });
+}
+
+void Participant::Refused() const {
+  const Options& o = options_;
+  if (secure()) {
+    // Fast DDS does not say which check failed; these are the ones it makes.
+    throw ConfigError(
+        o.security_dir, "identity", o.security_identity,
+        "DDS-Security refused this identity, most likely: its certificate is not signed by "
+        "identity_ca.pem or is expired, a .p7s is not signed by permissions_ca.pem, or its "
+        "grant does not name its certificate's subject or has expired "
+        "(deploy/security/make-security.sh --check " +
+            o.security_dir +
+            " tells which); else see the log above (transports, or a Fast DDS without "
+            "security)");
+  }
+  throw ConfigError(o.profiles_file, "participant profile_name", o.profile,
+                    std::string("Fast DDS could not ") + (participant_ ? "start" : "create") +
+                        " a participant on domain " + std::to_string(o.domain_id) +
+                        " from this profile");
 }
 
 Participant::~Participant() {

@@ -2,6 +2,7 @@
 #include "mrtmp/common/dds.h"
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cstring>
 #include <map>
@@ -228,6 +229,33 @@ TEST_F(DdsTest, WriterStampsHeaderAndLateReaderGetsState) {
   EXPECT_EQ(got[0].header().sender().to_string(), "r1");
   EXPECT_EQ(got[0].header().seq(), 1u);
   EXPECT_GT(got[0].header().stamp_ns(), 0u);
+}
+
+// A participant made with start_enabled false stays off the network, its readers made
+// meanwhile hearing nothing, until Enable() starts them all together (a reader made while
+// samples flow can crash Fast DDS 2.9, see Participant::Options).
+TEST_F(DdsTest, AParticipantMadeDisabledIsOffTheNetworkUntilEnabled) {
+  Participant w(Options("writer"));
+  Writer<msg::AgentStatusPubSubType> writer(w, topic::AGENT_STATUS, Agent("r1"));
+  msg::AgentStatus status;
+  status.robot_id("r1");
+  ASSERT_TRUE(writer.Write(status));
+
+  Participant::Options late = Options("late");
+  late.start_enabled = false;
+  Participant r(late);
+  std::atomic<int> got{0};
+  Reader<msg::AgentStatusPubSubType> reader(r, topic::AGENT_STATUS,
+                                            {msg::SCHEMA_VERSION, {msg::ROLE_AGENT}},
+                                            [&](const msg::AgentStatus&, const auto&) { ++got; });
+  std::this_thread::sleep_for(1500ms);
+  EXPECT_EQ(got.load(), 0);
+  EXPECT_TRUE(w.Peers().empty());
+
+  r.Enable();
+  r.Enable();  // once is enough
+  EXPECT_TRUE(WaitUntil([&] { return got.load() == 1; }));
+  EXPECT_TRUE(WaitUntil([&] { return w.Peers().size() == 1; }));
 }
 
 // Each work cell's round is an instance of the announcement topic: an agent that joins

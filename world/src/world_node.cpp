@@ -133,8 +133,11 @@ WorldNode::WorldNode(const CommonOptions& common, const WorldOptions& options)
   }
 
   identity_ = {msg::SCHEMA_VERSION, msg::ROLE_WORLD, "world", RandomIncarnation()};
-  participant_ = std::make_unique<dds::Participant>(
-      dds::ParticipantOptionsFor(common, "mrtmp-world", dds::SecurityIdentity("world")));
+  // Off the network until every reader and writer is made (Participant::Options).
+  dds::Participant::Options participant =
+      dds::ParticipantOptionsFor(common, "mrtmp-world", dds::SecurityIdentity("world"));
+  participant.start_enabled = false;
+  participant_ = std::make_unique<dds::Participant>(participant);
   scene_writer_ = std::make_unique<dds::Writer<msg::SceneInfoPubSubType>>(
       *participant_, topic::WORLD_SCENE, identity_);
   {
@@ -230,6 +233,7 @@ WorldNode::WorldNode(const CommonOptions& common, const WorldOptions& options)
         std::lock_guard<std::mutex> lock(mutex_);
         ownership_.OnAllocation(a.allocation_epoch(), picks);
       });
+  participant_->Enable();
 }
 
 WorldNode::~WorldNode() = default;

@@ -79,7 +79,8 @@ struct PeerInfo {
   int losses = 0;           ///< times it was dropped (lease expired) or removed (left)
 };
 
-/// The single DDS participant of a process.
+/// A process's DDS participant (one per process, but for the agent's brief first one, see
+/// AgentNode).
 class Participant {
  public:
   struct Options {
@@ -95,12 +96,22 @@ class Participant {
     /// The identity in security_dir this participant authenticates as, e.g. "world",
     /// "allocator", "agent-r1", "tool" (SecurityIdentity).
     std::string security_identity;
+    /// False: the participant stays off the network until Enable(), so that its process
+    /// makes every reader and writer first. Fast DDS 2.9 walks a participant's readers
+    /// without a lock whenever a writer's liveliness changes (WLP::sub_liveliness_changed)
+    /// while adding a reader appends to that list: a reader made while samples flow can
+    /// crash the process (a SIGSEGV there took one agent in about one four-agent run in twenty).
+    bool start_enabled = true;
   };
 
   /// Loads the profile file and creates the participant. Throws ConfigError naming the
   /// file and the profile when either is missing or invalid, or the security file that
   /// is missing or was refused; never falls back to the built-in defaults.
   explicit Participant(const Options& options);
+  /// Starts a participant made with start_enabled false: its readers and writers made so
+  /// far go on the network together. Throws ConfigError as the constructor does (security
+  /// is checked here then). Does nothing when it is started already.
+  void Enable();
   ~Participant();
   Participant(const Participant&) = delete;
   Participant& operator=(const Participant&) = delete;
@@ -170,6 +181,8 @@ class Participant {
   std::map<std::vector<std::string>, fdds::Subscriber*> subscribers_;  // guarded likewise
 
   void Watch();
+  // Throws the ConfigError of a participant Fast DDS would not create or start.
+  [[noreturn]] void Refused() const;
   void Reannounce(const std::string& why);
   std::mutex entities_mutex_;  // guards the two lists; held while one is changed
   std::vector<fdds::DataWriter*> local_writers_;
