@@ -55,6 +55,7 @@ AgentNode::AgentNode(const CommonOptions& common, const AgentOptions& options)
   dds::Participant::Options first = dds::ParticipantOptionsFor(
       common, "mrtmp-agent " + robot_id_ + " (scene)", dds::SecurityIdentity("agent", robot_id_));
   first.start_enabled = false;
+  first.lease_s = 60;  // it leaves within a second or two (Participant::Options::lease_s)
   first_participant_ = std::make_unique<dds::Participant>(first);
   first_scene_reader_ = std::make_unique<dds::Reader<msg::SceneInfoPubSubType>>(
       *first_participant_, topic::WORLD_SCENE,

@@ -344,6 +344,10 @@ Participant::Participant(const Options& options)
     }
   }
   if (!options.name.empty()) qos.name(options.name);
+  if (options.lease_s > 0) {
+    qos.wire_protocol().builtin.discovery_config.leaseDuration =
+        eprosima::fastrtps::Duration_t(options.lease_s);
+  }
   if (secure()) AddSecurityProperties(options, qos);
   {
     // The factory's setting decides whether a new participant starts at once; it is the

@@ -102,6 +102,11 @@ class Participant {
     /// while adding a reader appends to that list: a reader made while samples flow can
     /// crash the process (a SIGSEGV there took one agent in about one four-agent run in twenty).
     bool start_enabled = true;
+    /// s: a participant lease instead of the profile's (0: the profile's). Only for a
+    /// participant that lives briefly and leaves: a peer whose lease timer of it fires
+    /// while it processes the leave aborts in Fast DDS 2.9 (an assertion in
+    /// PDP::check_remote_participant_liveliness); a long lease keeps that timer away.
+    double lease_s = 0;
   };
 
   /// Loads the profile file and creates the participant. Throws ConfigError naming the
