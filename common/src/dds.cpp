@@ -366,7 +366,8 @@ Participant::Participant(const Options& options)
   }
   if (!participant_) Refused();
   if (id_lock_)
-    spdlog::info("DDS participant id {} on domain {}", id_lock_->id(), options.domain_id);
+    spdlog::info("DDS participant id {} on domain {} ({})", id_lock_->id(), options.domain_id,
+                 options.name);
   publisher_ = participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
   // Readers take every partition: each writer's is its sender's (see dds.h).
   fdds::SubscriberQos subscriber_qos = fdds::SUBSCRIBER_QOS_DEFAULT;

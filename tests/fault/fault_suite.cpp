@@ -183,8 +183,10 @@ Row RunScenario(const Scenario& sc, const Options& o, const std::string& dir) {
   int motions = 0, rebuilds = 0;
   // A restarted process must not take its dead predecessor's participant id, and with it
   // the shared-memory port its peers go on writing into (ParticipantIdLock): the ids each
-  // process had, in the order of its incarnations.
-  const std::regex participant_id("\\[([^\\]]+)\\] DDS participant id (\\d+) on domain");
+  // process had, in the order of its incarnations. An agent's first participant, which
+  // only reads the scene and leaves cleanly within a second, frees its id for anyone.
+  const std::regex participant_id(
+      "\\[([^\\]]+)\\] DDS participant id (\\d+) on domain \\d+ \\((.*)\\)");
   std::map<std::string, std::vector<int>> ids_of;
   bool id_refused = false;
   const std::regex gone(sc.detected);
@@ -217,7 +219,8 @@ Row RunScenario(const Scenario& sc, const Options& o, const std::string& dir) {
       std::smatch m;
       if (std::regex_search(line, m, allocation)) newest_allocation = std::stoi(m[1]);
       rebuilds += std::regex_search(line, rebuilt);
-      if (std::regex_search(line, m, participant_id)) ids_of[m[1]].push_back(std::stoi(m[2]));
+      if (std::regex_search(line, m, participant_id) && !m[3].str().ends_with(" (scene)"))
+        ids_of[m[1]].push_back(std::stoi(m[2]));
       id_refused = id_refused || line.find("no participant id of its own") != std::string::npos;
       // The fault's moment: r1's motion-th motion (a cut link: its first).
       const bool due = std::regex_search(line, trigger) && ++motions >= sc.motion;
