@@ -6,6 +6,7 @@
 #include "agent_node.h"
 #include "fault_injection.h"
 #include "mrtmp/agents/feasibility_oracle.h"
+#include "mrtmp/agents/motion_execution.h"
 #include "mrtmp/common/paths.h"
 #include "mrtmp/wire/allocation.h"
 #include "mrtmp/wire/execution.h"
@@ -120,205 +121,53 @@ void AgentNode::PublishGrants(bool always) {
   published_grants_ = g.grants;
 }
 
-template <class Pred>
-bool AgentNode::WaitPulsing(std::unique_lock<std::mutex>& lock, double seconds, Pred pred) {
-  const auto end = Clock::now() + std::chrono::duration_cast<Clock::duration>(
-                                      std::chrono::duration<double>(seconds));
-  Pulse();
-  while (!cv_.wait_for(lock, std::min<Clock::duration>(std::chrono::seconds(1), end - Clock::now()),
-                       pred)) {
-    if (Clock::now() >= end) return false;
-    Pulse();
-  }
-  return true;
-}
-
-// Motion claims keep the arms apart (no arm-arm contact, ever; the rule: MotionClaims):
-// 1. An agent plans against the other arms where they stand now.
-// 2. Once the world is there, it claims boxes holding everything the motion sweeps, and
-//    waits until every other agent of its work cell grants the claim; granted, the claim
-//    executes in the same step (nothing overlapping is granted from then on).
-// 3. Where an overlapping claim moves or comes first, it withdraws its claim, waits until
-//    that one is released, and plans again from the new state. Without every grant within
-//    --grant-timeout, it withdraws and plans again.
-// 4. Granted, it checks the plan against the arms where they stand now (one that moved
-//    and stopped meanwhile), executes, and releases the claim once the arm has stopped.
-// A crashed agent's claim goes when its liveliness does.
+// Motion claims keep the arms apart (no arm-arm contact, ever): MotionExecution carries
+// the motion through claim, grants, command and release; this maps its steps to the
+// topics and waits for what it waits for.
 WorldPort::ExecOutcome AgentNode::ExecuteMotion(const ArmMotion& m, MotionLayer& motion,
                                                 StopSignal& stop) {
-  using Outcome = WorldPort::ExecOutcome;
-  using Status = WorldPort::ExecStatus;
   Pulse();
   if (WaitWhileHung(stop, "worker", true)) {
     // The others may have taken the task over meanwhile.
     std::lock_guard<std::mutex> lock(mutex_);
     if (coord_->Revoked())
-      return {Status::kFailed, "the task was taken away while this agent hung", 0};
+      return {WorldPort::ExecStatus::kFailed, "the task was taken away while this agent hung", 0};
   }
-  // Execution pauses while the world is gone (a restarted one goes on from its journal):
-  // before the claim, so that a granted claim moves at once.
-  {
-    std::unique_lock<std::mutex> lock(mutex_);
-    WaitPulsing(lock, options_.wait, [&] {
-      return coord_->world_alive() || stop.stop_requested() || coord_->run_finished();
-    });
-    if (!coord_->world_alive()) {
-      return {stop.stop_requested() || coord_->run_finished() ? Status::kStopped
-                                                              : Status::kConflict,
-              "the world is gone", 0};
+  MotionExecution::Options o;
+  o.world_wait = options_.wait;
+  o.grant_timeout = options_.grant_timeout;
+  MotionExecution exec(m, AtMost(motion.SweptVolume(m, 0.02), 1024), model_->description(),
+                       robot_id_, identity_.incarnation, o, Now());
+  std::unique_lock<std::mutex> lock(mutex_);
+  while (true) {
+    Pulse();
+    if (exec.phase() == MotionExecution::Phase::kExecuting && HangRequested(true)) {
+      lock.unlock();  // fault injection: the worker stops mid-motion
+      WaitWhileHung(stop, "worker", true);
+      lock.lock();
     }
-  }
-  auto boxes = AtMost(motion.SweptVolume(m, 0.02), 1024);
-  std::uint64_t request = 0;
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    const double now = coord_->view().sim_time();
-    request = coord_->claims().Claim(std::move(boxes), now, now + m.duration()).ref.request;
-  }
-  PublishClaim();
-  PublishGrants();
-  const auto withdraw = [&] {
-    {
-      std::lock_guard<std::mutex> lock(mutex_);
-      const auto& arm = coord_->view().own_arm();
-      coord_->claims().Release(arm ? arm->version : 0);
+    MotionExecution::Step step = exec.Advance(
+        {coord_->view(), coord_->claims(), coord_->world_alive(),
+         stop.stop_requested() || coord_->run_finished(), coord_->world_version(), results_,
+         [&] { return motion.StillValid(coord_->Snapshot(*model_), m); }},
+        Now());
+    if (step.Idle()) {
+      // Every event notifies cv_; the deadlines are in seconds, the pulse every second.
+      const double wait = std::clamp(exec.deadline() - Now(), 0.01, 1.0);
+      cv_.wait_for(lock, std::chrono::duration<double>(wait));
+      continue;
     }
-    PublishClaim();
-    PublishGrants();
-  };
-  // Deciding and taking the space are one step (TryExecute): nothing overlapping is
-  // granted between them.
-  MotionClaims::Decision decision;
-  bool stopping = false;
-  {
-    std::unique_lock<std::mutex> lock(mutex_);
-    WaitPulsing(lock, options_.grant_timeout, [&] {
-      stopping = stop.stop_requested() || coord_->run_finished();
-      if (stopping) return true;
-      decision = coord_->claims().TryExecute();
-      return decision.verdict != MotionClaims::Verdict::kWait;
-    });
+    if (step.activity) coord_->SetActivity(*step.activity);
+    lock.unlock();
+    if (!step.note.empty()) spdlog::info("{}", step.note);
+    if (step.publish_claim) PublishClaim();
+    if (step.publish_grants) PublishGrants();
+    bool sent = true;
+    if (step.command) sent = command_writer_->Write(wire::EncodeCommand(*step.command));
+    if (step.outcome) return std::move(*step.outcome);
+    lock.lock();
+    if (!sent) exec.CommandNotSent();
   }
-  if (stopping) {
-    withdraw();
-    return {Status::kStopped, "stopping", 0};
-  }
-  if (decision.verdict == MotionClaims::Verdict::kWait) {
-    withdraw();
-    return {Status::kConflict,
-            fmt::format("no grant within {} s from {}", options_.grant_timeout,
-                        fmt::join(decision.waiting_for, ", ")),
-            0};
-  }
-  if (decision.verdict == MotionClaims::Verdict::kYield) {
-    withdraw();
-    const ClaimRef first = decision.first;
-    spdlog::info("request {}: {}'s motion holds the space; waiting for it", request, first.robot);
-    std::unique_lock<std::mutex> lock(mutex_);
-    WaitPulsing(lock, 60, [&] {
-      return stop.stop_requested() || coord_->run_finished() || !coord_->claims().Holds(first);
-    });
-    // The next plan starts from a view in which that arm is at rest where it stopped (its
-    // states may reach this agent after its release does).
-    WaitPulsing(lock, 3, [&] {
-      const auto& arms = coord_->view().arms();
-      const auto arm = arms.find(first.robot);
-      return stop.stop_requested() || coord_->run_finished() ||
-             (arm != arms.end() && arm->second.version >= coord_->claims().ReleasedAt(first.robot));
-    });
-    return {Status::kConflict, "waited for " + first.robot, 0};
-  }
-  // Granted and taken: an arm that moved and stopped while this one planned or waited is
-  // checked where it stands (its claim may be released already).
-  bool still_valid = false;
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    still_valid = motion.StillValid(coord_->Snapshot(*model_), m);
-  }
-  if (!still_valid) {
-    withdraw();
-    return {Status::kConflict, "another arm moved into the plan", 0};
-  }
-  PublishClaim();  // executing
-  ArmCommand command;
-  command.robot_id = robot_id_;
-  command.epoch = identity_.incarnation;
-  command.request_id = request;
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    command.world_version = coord_->world_version();
-    coord_->SetActivity(AgentActivity::kExecuting);
-  }
-  command.joint_names = m.joint_names;
-  for (std::size_t k = 0; k < m.t.size(); ++k) command.waypoints.push_back({m.t[k], m.q[k], m.qd[k], m.qdd[k]});
-  for (const auto& g : m.gripper) command.gripper.push_back({g.t, g.close, g.width, g.object});
-  msg::TrajectoryCommand c = wire::EncodeCommand(command);  // Write stamps its header
-  Outcome out{Status::kFailed, "", 0};
-  if (!command_writer_->Write(c)) {
-    out.reason = "could not publish the command";
-  } else {
-    std::unique_lock<std::mutex> lock(mutex_);
-    // The world may run far slower than real time (many arms and objects on few cores):
-    // the motion is overdue when the world's simulated clock has gone 30 s past its end,
-    // not after some wall time. The wall limit only bounds a world whose clock stands still.
-    const WorldView& view = coord_->view();
-    const double sim_start = view.sim_time();
-    const double sim_limit = m.duration() + 30.0;
-    const auto wall_limit = std::chrono::duration<double>(600 + 20 * m.duration());
-    const auto wall_end = Clock::now() + std::chrono::duration_cast<Clock::duration>(wall_limit);
-    bool got = false;
-    while (!got && view.sim_time() - sim_start <= sim_limit && Clock::now() < wall_end) {
-      Pulse();
-      if (HangRequested(true)) {  // fault injection: the worker stops mid-motion
-        lock.unlock();
-        WaitWhileHung(stop, "worker", true);
-        lock.lock();
-      }
-      got = cv_.wait_for(lock, std::chrono::seconds(1), [&] {
-        // Not Revoked(): the arm is moving; its claim holds until the world says it stopped.
-        return results_.count(request) || stop.stop_requested() || coord_->run_finished() ||
-               !coord_->world_alive();
-      });
-    }
-    if (got && !results_.count(request) && !coord_->world_alive()) {
-      // The world died during the motion: where the arm is, its restarted successor says;
-      // plan again from there.
-      out.status = Status::kConflict;
-      out.reason = "the world went away during the motion";
-    } else if (!got) {
-      out.reason = fmt::format(
-          "no result from the world within {:.0f} simulated s of the command ({:.0f} s wall)",
-          view.sim_time() - sim_start,
-          wall_limit.count() - std::chrono::duration<double>(wall_end - Clock::now()).count());
-    } else if (results_.count(request)) {
-      const ExecResult r = std::move(results_.at(request));
-      results_.erase(request);
-      out.sim_seconds = r.execution_time;
-      out.reason = r.reason;
-      out.status = r.status == mrtmp::ExecStatus::kDone ? Status::kDone : Status::kFailed;
-      // The world's arm and object states may trail its result: wait for them, so that
-      // the next plan starts where the arm is.
-      const Eigen::VectorXd& end = m.path.back();
-      const auto arrived = [&] {
-        if (out.status != Status::kDone) return true;
-        const auto& arm = view.own_arm();
-        if (!arm || arm->held_object != m.held_after) return false;
-        for (std::size_t i = 0; i < arm->joint_names.size(); ++i) {
-          const int j = model_->description().JointIndex(arm->joint_names[i]);
-          if (j < 0 || model_->description().joints[j].type == ActuatedJoint::Type::kPrismatic)
-            continue;
-          if (std::abs(arm->positions[i] - end[j]) > 1e-3) return false;
-        }
-        return true;
-      };
-      WaitPulsing(lock, 3, arrived);
-    } else {
-      out.status = Status::kStopped;
-    }
-    coord_->SetActivity(AgentActivity::kPlanning);
-  }
-  withdraw();
-  return out;
 }
 
 void AgentNode::PublishProgress(const Task& task, TaskProgressReport::State state, int depth,

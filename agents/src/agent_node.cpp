@@ -28,9 +28,6 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-// The coordinator's clock: seconds on the steady clock.
-double Now() { return std::chrono::duration<double>(Clock::now().time_since_epoch()).count(); }
-
 }  // namespace
 
 AgentNode::AgentNode(const CommonOptions& common, const AgentOptions& options)

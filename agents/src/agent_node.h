@@ -39,6 +39,12 @@
 
 namespace mrtmp::agents {
 
+/// The coordinator's clock: seconds on the steady clock.
+inline double Now() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch())
+      .count();
+}
+
 struct AgentOptions {
   double wait = 30.0;  ///< s to wait for the world and the allocator before giving up
   std::string task_domain = "mrtmp://domains/clutter.yaml";  ///< the AND/OR graph domain
@@ -81,10 +87,6 @@ class AgentNode : public Role {
   void PublishGrants(bool always = false);
   // The worker thread's sign of life: it pulses wherever it waits or asks the world.
   void Pulse();
-  // Waits on cv_ (lock holds mutex_) up to `seconds` for `pred`, pulsing every second, so
-  // that a long wait is not taken for a hang. Returns pred().
-  template <class Pred>
-  bool WaitPulsing(std::unique_lock<std::mutex>& lock, double seconds, Pred pred);
   // Main thread: aborts the process when the worker has not pulsed for worker_timeout.
   void CheckWorker();
   // Main thread: makes and starts the agent's participant once the scene tells its cell.

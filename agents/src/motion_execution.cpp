@@ -1,0 +1,185 @@
+#include "mrtmp/agents/motion_execution.h"
+
+#include <cmath>
+
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+
+namespace mrtmp::agents {
+
+MotionExecution::MotionExecution(const ArmMotion& motion, std::vector<Eigen::AlignedBox3d> swept,
+                                 const RobotDescription& description, std::string robot_id,
+                                 std::uint64_t epoch, Options options, double now)
+    : motion_(motion),
+      swept_(std::move(swept)),
+      description_(description),
+      robot_id_(std::move(robot_id)),
+      epoch_(epoch),
+      options_(options),
+      deadline_(now + options.world_wait) {}
+
+void MotionExecution::CommandNotSent() {
+  if (phase_ == Phase::kExecuting) command_lost_ = true;
+}
+
+MotionExecution::Step MotionExecution::Finish(const Inputs& in, Outcome outcome, bool withdraw) {
+  Step step;
+  if (withdraw) {
+    const auto& arm = in.view.own_arm();
+    in.claims.Release(arm ? arm->version : 0);
+    step.publish_claim = step.publish_grants = true;
+  }
+  if (phase_ == Phase::kExecuting || phase_ == Phase::kArriving)
+    step.activity = AgentActivity::kPlanning;
+  phase_ = Phase::kDone;
+  step.outcome = std::move(outcome);
+  return step;
+}
+
+ArmCommand MotionExecution::Command(std::uint64_t world_version) const {
+  ArmCommand c;
+  c.robot_id = robot_id_;
+  c.epoch = epoch_;
+  c.request_id = request_;
+  c.world_version = world_version;
+  c.joint_names = motion_.joint_names;
+  for (std::size_t k = 0; k < motion_.t.size(); ++k)
+    c.waypoints.push_back({motion_.t[k], motion_.q[k], motion_.qd[k], motion_.qdd[k]});
+  for (const auto& g : motion_.gripper) c.gripper.push_back({g.t, g.close, g.width, g.object});
+  return c;
+}
+
+// The arm's states show it where the motion ends, holding what it should: the next plan
+// starts from there (the world's states may trail its result).
+bool MotionExecution::Arrived(const WorldView& view) const {
+  const auto& arm = view.own_arm();
+  if (!arm || arm->held_object != motion_.held_after) return false;
+  if (motion_.path.empty()) return true;
+  const Eigen::VectorXd& end = motion_.path.back();
+  for (std::size_t i = 0; i < arm->joint_names.size() && i < arm->positions.size(); ++i) {
+    const int j = description_.JointIndex(arm->joint_names[i]);
+    if (j < 0 || j >= end.size() ||
+        description_.joints[j].type == ActuatedJoint::Type::kPrismatic)
+      continue;
+    if (std::abs(arm->positions[i] - end[j]) > 1e-3) return false;
+  }
+  return true;
+}
+
+MotionExecution::Step MotionExecution::Advance(const Inputs& in, double now) {
+  switch (phase_) {
+    case Phase::kAwaitWorld: {
+      if (!in.world_alive) {
+        if (in.stopping) return Finish(in, {Status::kStopped, "the world is gone", 0}, false);
+        if (now >= deadline_) return Finish(in, {Status::kConflict, "the world is gone", 0}, false);
+        return {};
+      }
+      if (in.stopping) return Finish(in, {Status::kStopped, "stopping", 0}, false);
+      const double sim = in.view.sim_time();
+      request_ = in.claims.Claim(std::move(swept_), sim, sim + motion_.duration()).ref.request;
+      phase_ = Phase::kAwaitGrants;
+      deadline_ = now + options_.grant_timeout;
+      // Granted at once (no peer, or all granted before): goes on in the same call.
+      Step next = Advance(in, now);
+      next.publish_claim = next.publish_grants = true;
+      return next;
+    }
+    case Phase::kAwaitGrants: {
+      if (in.stopping) return Finish(in, {Status::kStopped, "stopping", 0}, true);
+      const MotionClaims::Decision d = in.claims.TryExecute();
+      if (d.verdict == MotionClaims::Verdict::kWait) {
+        if (now < deadline_) return {};
+        return Finish(in,
+                      {Status::kConflict,
+                       fmt::format("no grant within {} s from {}", options_.grant_timeout,
+                                   fmt::join(d.waiting_for, ", ")),
+                       0},
+                      true);
+      }
+      if (d.verdict == MotionClaims::Verdict::kYield) {
+        const auto& arm = in.view.own_arm();
+        in.claims.Release(arm ? arm->version : 0);
+        first_ = d.first;
+        phase_ = Phase::kYielding;
+        deadline_ = now + options_.yield_wait;
+        Step step;
+        step.publish_claim = step.publish_grants = true;
+        step.note = fmt::format("request {}: {}'s motion holds the space; waiting for it",
+                                request_, first_.robot);
+        return step;
+      }
+      // Granted and taken: an arm that moved and stopped while this one planned or waited
+      // is checked where it stands (its claim may be released already).
+      if (in.still_valid && !in.still_valid())
+        return Finish(in, {Status::kConflict, "another arm moved into the plan", 0}, true);
+      phase_ = Phase::kExecuting;
+      sim_start_ = in.view.sim_time();
+      wall_end_ = now + options_.result_wall_base +
+                  options_.result_wall_per_second * motion_.duration();
+      deadline_ = wall_end_;
+      Step step;
+      step.publish_claim = true;  // executing
+      step.activity = AgentActivity::kExecuting;
+      step.command = Command(in.world_version);
+      return step;
+    }
+    case Phase::kYielding:
+      if (!in.stopping && in.claims.Holds(first_) && now < deadline_) return {};
+      // The next plan starts from a view in which that arm is at rest where it stopped
+      // (its states may reach this agent after its release does).
+      phase_ = Phase::kAwaitRest;
+      deadline_ = now + options_.rest_wait;
+      [[fallthrough]];
+    case Phase::kAwaitRest: {
+      const auto& arms = in.view.arms();
+      const auto arm = arms.find(first_.robot);
+      const bool at_rest =
+          arm != arms.end() && arm->second.version >= in.claims.ReleasedAt(first_.robot);
+      if (!in.stopping && !at_rest && now < deadline_) return {};
+      return Finish(in, {Status::kConflict, "waited for " + first_.robot, 0}, false);
+    }
+    case Phase::kExecuting: {
+      if (command_lost_)
+        return Finish(in, {Status::kFailed, "could not publish the command", 0}, true);
+      const auto r = in.results.find(request_);
+      if (r != in.results.end()) {
+        result_ = {r->second.status == mrtmp::ExecStatus::kDone ? Status::kDone : Status::kFailed,
+                   r->second.reason, r->second.execution_time};
+        in.results.erase(r);
+        if (result_.status != Status::kDone) return Finish(in, result_, true);
+        phase_ = Phase::kArriving;
+        deadline_ = now + options_.arrive_wait;
+        return Advance(in, now);
+      }
+      // Not a revocation: the arm is moving; its claim holds until the world says it
+      // stopped.
+      if (!in.world_alive) {
+        // Where the arm is, a restarted world says: plan again from there.
+        return Finish(in, {Status::kConflict, "the world went away during the motion", 0}, true);
+      }
+      if (in.stopping) return Finish(in, {Status::kStopped, "", 0}, true);
+      const double sim_elapsed = in.view.sim_time() - sim_start_;
+      if (sim_elapsed > motion_.duration() + options_.result_sim_margin || now >= wall_end_) {
+        const double wall = options_.result_wall_base +
+                            options_.result_wall_per_second * motion_.duration() -
+                            (wall_end_ - now);
+        return Finish(in,
+                      {Status::kFailed,
+                       fmt::format("no result from the world within {:.0f} simulated s of the "
+                                   "command ({:.0f} s wall)",
+                                   sim_elapsed, wall),
+                       0},
+                      true);
+      }
+      return {};
+    }
+    case Phase::kArriving:
+      if (!Arrived(in.view) && now < deadline_) return {};
+      return Finish(in, result_, true);
+    case Phase::kDone:
+      return {};
+  }
+  return {};
+}
+
+}  // namespace mrtmp::agents
