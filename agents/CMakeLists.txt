@@ -29,7 +29,7 @@ mrtmp_library(task SOURCES src/task/and_or_graph.cpp DEPS mrtmp::common)
 # TMP loop joins task and motion planning.
 mrtmp_library(agents
   SOURCES src/world_view.cpp src/obstacle_selection.cpp src/motion_layer.cpp src/motion_layer_pick.cpp src/motion_layer_place.cpp src/tmp_loop.cpp
-          src/task_book.cpp src/feasibility_oracle.cpp src/motion_claims.cpp src/motion_execution.cpp src/agent_coordinator.cpp
+          src/task_book.cpp src/feasibility_oracle.cpp src/motion_claims.cpp src/motion_execution.cpp src/agent_coordinator.cpp src/agent_worker.cpp
   DEPS mrtmp::common mrtmp::motion mrtmp::task)
 mrtmp_executable(mrtmp-agent SOURCES src/main.cpp src/agent_node.cpp src/agent_execution.cpp src/fault_injection.cpp DEPS mrtmp::agents mrtmp::wire)
 

@@ -302,7 +302,7 @@ AgentNode::~AgentNode() {
     if (!coord_->Over()) coord_->Fail("the agent is stopping", kExitFailure);
   }
   cv_.notify_all();
-  if (worker_.joinable()) worker_.join();
+  if (worker_thread_.joinable()) worker_thread_.join();
 }
 
 void AgentNode::OnScene(const msg::SceneInfo& info) {
@@ -380,9 +380,7 @@ nlohmann::json AgentNode::Report() const {
   r["epoch"] = identity_.incarnation;
   r["worker"] = {{"timeout_s", options_.worker_timeout},
                  {"longest_silence_s", worker_longest_silence_s_}};
-  r["tmp"] = TmpStatsToJson(stats_);
-  r["tmp"]["tasks"] = task_reports_;
-  r["tmp"]["last_done_sim_s"] = last_done_sim_time_;
+  if (worker_) r["tmp"] = worker_->Report();
   // The readers exist once the scene is known.
   const auto counts = [](const auto& reader) {
     return reader ? SampleCounts(*reader)
@@ -408,8 +406,11 @@ int AgentNode::Run(StopSignal& stop) {
                common_.domain_id);
   InstallHangSignals();
   Pulse();
-  worker_ = std::thread([this, &stop] {
-    Work(stop);
+  stop_ = &stop;
+  worker_.emplace(domain_, WorkerOptions(), mutex_, cv_, *coord_, trace_,
+                  static_cast<AgentWorker::Link&>(*this));
+  worker_thread_ = std::thread([this] {
+    worker_->Run();
     worker_done_ = true;
   });
   while (true) {
@@ -451,7 +452,7 @@ int AgentNode::Run(StopSignal& stop) {
     spdlog::default_logger()->flush();
     std::_Exit(code == kExitOk ? kExitFailure : code);
   }
-  if (worker_.joinable()) worker_.join();
+  if (worker_thread_.joinable()) worker_thread_.join();
   {
     std::lock_guard<std::mutex> lock(mutex_);
     coord_->SetActivity(AgentActivity::kStopping);  // unless failed

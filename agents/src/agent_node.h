@@ -15,6 +15,7 @@
 #include <nlohmann/json.hpp>
 
 #include "mrtmp/agents/agent_coordinator.h"
+#include "mrtmp/agents/agent_worker.h"
 #include "mrtmp/agents/motion_claims.h"
 #include "mrtmp/agents/motion_layer.h"
 #include "mrtmp/agents/obstacle_selection.h"
@@ -63,7 +64,7 @@ struct AgentOptions {
   double worker_timeout = 30.0;
 };
 
-class AgentNode : public Role {
+class AgentNode : public Role, private AgentWorker::Link {
  public:
   AgentNode(const CommonOptions& common, const AgentOptions& options);
   ~AgentNode() override;
@@ -75,8 +76,7 @@ class AgentNode : public Role {
   void OnScene(const msg::SceneInfo& info);
   // Obstacle selection for every target of a round, published as bids (main thread).
   void Bid(std::uint64_t round, const std::vector<std::string>& targets, const StopSignal& stop);
-  // The TMP loop over the queue (worker thread).
-  void Work(StopSignal& stop);
+  AgentWorker::Options WorkerOptions() const;
   WorldPort::ExecOutcome ExecuteMotion(const ArmMotion& motion, MotionLayer& layer,
                                        StopSignal& stop);
   void PublishProgress(const Task& task, TaskProgressReport::State state, int depth,
@@ -85,13 +85,18 @@ class AgentNode : public Role {
   // with mutex_ held). Grants only when they changed, unless `always`.
   void PublishClaim();
   void PublishGrants(bool always = false);
-  // The worker thread's sign of life: it pulses wherever it waits or asks the world.
-  void Pulse();
+  // AgentWorker::Link, on the worker's thread.
+  WorldPort::ExecOutcome Execute(const ArmMotion& motion, MotionLayer& layer) override;
+  void Progress(const Task& task, TaskProgressReport::State state, int depth,
+                const std::vector<std::string>& removed, const std::string& reason) override;
+  void Pulse() override;  // also from the planner and wherever the worker waits
+  bool StopRequested() const override;
+  bool Wait(double seconds) override;
+  void HoldWhileHung() override;
   // Main thread: aborts the process when the worker has not pulsed for worker_timeout.
   void CheckWorker();
   // Main thread: makes and starts the agent's participant once the scene tells its cell.
   void OpenParticipantOnce();
-  class Port;
 
   CommonOptions common_;
   AgentOptions options_;
@@ -126,18 +131,16 @@ class AgentNode : public Role {
   double worker_longest_silence_s_ = 0;
   std::chrono::steady_clock::duration last_check_{};  // of CheckWorker
 
-  // The TMP loop's state (worker thread, the report under mutex_).
   task::Domain domain_;
-  std::shared_ptr<const RobotModel> model_;  // immutable once made: shared by both threads
-  TmpStats stats_;
-  nlohmann::json task_reports_ = nlohmann::json::array();
-  double last_done_sim_time_ = 0;  // simulated time when this robot's last task ended
+  // The worker, made by Run; its thread runs it, the report reads it under mutex_.
+  std::optional<AgentWorker> worker_;
+  StopSignal* stop_ = nullptr;  // Run's
   std::mutex publish_mutex_;  // serialises PublishClaim and PublishGrants
   std::vector<ClaimRef> published_grants_;  // guarded by publish_mutex_
   std::uint64_t grants_revision_ = ~0ull;   // claims().revision() they were made at; ditto
-  std::thread worker_;
+  std::thread worker_thread_;
   std::atomic<std::int64_t> worker_pulse_ns_{0};  // steady clock, the worker's last pulse
-  std::atomic<bool> worker_done_{false};          // Work() has returned
+  std::atomic<bool> worker_done_{false};          // the worker has returned
 
   // Until the agent's own participant is made: one that reads only the scene.
   std::unique_ptr<dds::Participant> first_participant_;

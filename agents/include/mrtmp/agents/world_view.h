@@ -52,6 +52,7 @@ class WorldView {
   void set_sim_time(double t) { sim_time_ = std::max(sim_time_, t); }
   double sim_time() const { return sim_time_; }
 
+  const std::string& robot_id() const { return robot_id_; }
   bool has_scene() const { return has_scene_; }
   /// True when the scene names this agent's robot (meaningful once has_scene()).
   bool own_robot_in_scene() const;

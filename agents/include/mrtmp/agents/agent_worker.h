@@ -1,0 +1,87 @@
+#pragma once
+
+/// @file
+/// An agent's worker: the tasks of its share one at a time, from the coordinator
+/// (AgentCoordinator::StartNext, paper sec. 3.2) through the TMP loop (TaskRunner, sec.
+/// 3.4-3.5) to their booking, and what the hand still holds when a task is taken away.
+/// Nothing here knows about DDS: the process gives the worker its coordinator behind the
+/// lock it holds around it, and a Link for what leaves the agent.
+
+#include <condition_variable>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "mrtmp/agents/agent_coordinator.h"
+#include "mrtmp/agents/motion_layer.h"
+#include "mrtmp/agents/tmp_loop.h"
+#include "mrtmp/common/allocation_messages.h"
+#include "mrtmp/common/trace.h"
+#include "mrtmp/task/and_or_graph.h"
+
+namespace mrtmp::agents {
+
+class AgentWorker {
+ public:
+  /// What the worker asks of its process. Called on the worker's thread, never with the
+  /// coordinator's lock held.
+  class Link {
+   public:
+    virtual ~Link() = default;
+    /// Carries `motion` out in the world (MotionExecution) and returns how it went.
+    virtual WorldPort::ExecOutcome Execute(const ArmMotion& motion, MotionLayer& layer) = 0;
+    /// Tells the allocator where a pick stands.
+    virtual void Progress(const Task& task, TaskProgressReport::State state, int depth,
+                          const std::vector<std::string>& removed, const std::string& reason) = 0;
+    /// The worker's sign of life for the process's watchdog: it pulses wherever it waits.
+    virtual void Pulse() = 0;
+    /// A stop was asked for (a signal).
+    virtual bool StopRequested() const = 0;
+    /// Waits about `seconds`; false when a stop was asked for.
+    virtual bool Wait(double seconds) = 0;
+    /// Fault injection: holds the worker while a hang of it is asked for.
+    virtual void HoldWhileHung() = 0;
+  };
+
+  struct Options {
+    /// The motion layer's; its planner's heartbeat is the Link's Pulse. The acceleration
+    /// and jerk limits come from the file beside the robot's URDF (ArmDynamicLimits).
+    MotionLayerOptions motion;
+  };
+
+  /// `mutex` guards `coord`; `cv` is notified whenever the coordinator changes. All of them
+  /// must outlive the worker.
+  AgentWorker(const task::Domain& domain, Options options, std::mutex& mutex,
+              std::condition_variable& cv, AgentCoordinator& coord, TraceWriter& trace, Link& link);
+
+  /// Works until a stop is asked for or the run is over (the worker's thread).
+  void Run();
+
+  /// The report's "tmp" section: the TMP loop's statistics and every task. Caller holds
+  /// the lock.
+  nlohmann::json Report() const;
+
+ private:
+  class Port;
+  // The motion layer once the scene and this robot's description are known, or null.
+  std::unique_ptr<MotionLayer> MakeMotionLayer();
+  // One task from its start to its booking; false when the worker is to stop.
+  bool RunTask(const AllocatedTask& allocated, MotionLayer& motion);
+
+  const task::Domain& domain_;
+  Options options_;
+  std::mutex& mutex_;
+  std::condition_variable& cv_;
+  AgentCoordinator& coord_;
+  TraceWriter& trace_;
+  Link& link_;
+  // Under mutex_: the report's.
+  TmpStats stats_;
+  nlohmann::json task_reports_ = nlohmann::json::array();
+  double last_done_sim_time_ = 0;  // simulated time when this robot's last task ended
+};
+
+}  // namespace mrtmp::agents
