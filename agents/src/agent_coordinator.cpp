@@ -267,6 +267,15 @@ AgentCoordinator::Step AgentCoordinator::Tick(double now) {
   return step;
 }
 
+Scene AgentCoordinator::TableScene() const {
+  Scene scene = view_.AssembledScene();
+  std::erase_if(scene.objects, [&](const SceneObject& o) {
+    const ObjectView* v = view_.FindObject(o.id);
+    return v && v->status != ObjectStatus::kOnTable;
+  });
+  return scene;
+}
+
 void AgentCoordinator::BiddingStarted() {
   bidding_over_ = activity_;
   activity_ = AgentActivity::kBidding;

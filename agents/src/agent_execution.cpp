@@ -109,8 +109,12 @@ WorldPort::ExecOutcome AgentNode::ExecuteMotion(const ArmMotion& m, MotionLayer&
       WaitWhileHung(stop, "worker", true);
       lock.lock();
     }
+    // Outside the lock: matched() takes Fast DDS's, and its callbacks take ours.
+    lock.unlock();
+    const bool heard = command_writer_->matched() > 0;
+    lock.lock();
     MotionExecution::Step step = exec.Advance(
-        {coord_->view(), coord_->claims(), coord_->world_alive(),
+        {coord_->view(), coord_->claims(), coord_->world_alive(), heard,
          stop.stop_requested() || coord_->run_finished(), coord_->world_version(), results_,
          [&] { return motion.StillValid(coord_->Snapshot(motion.model()), m); }},
         Now());

@@ -225,14 +225,7 @@ void AgentNode::Bid(std::uint64_t round, const std::vector<std::string>& targets
   std::optional<RobotDescription> description;
   {
     std::lock_guard<std::mutex> lock(mutex_);
-    const WorldView& view = coord_->view();
-    scene = view.AssembledScene();
-    // Only what stands on the table can be in the way: not what an arm holds, what sits in
-    // a safe region or what has fallen.
-    std::erase_if(scene.objects, [&](const SceneObject& o) {
-      const ObjectView* v = view.FindObject(o.id);
-      return v && v->status != ObjectStatus::kOnTable;
-    });
+    scene = coord_->TableScene();
     coord_->BiddingStarted();
     description = coord_->description();
   }
@@ -266,30 +259,14 @@ void AgentNode::Bid(std::uint64_t round, const std::vector<std::string>& targets
       s.target = t;
       s.reason = "no robot model to select obstacles with";
     }
-    const ObstacleBid bid{round,       robot_id_, identity_.incarnation,
-                          t,           s.feasible, s.alpha, s.beta, s.obstacles,
-                          {s.triangle.begin(), s.triangle.end()}, s.inflation, s.reason};
-    msg::Bid m = wire::EncodeBid(bid);  // Write stamps its header
-    if (!bid_writer_->Write(m))
+    if (!bid_writer_->Write(wire::EncodeBid(BidOf(s, round, robot_id_, identity_.incarnation))))
       spdlog::error("could not publish the bid for {}", t);
     spdlog::info("round {}: bid for {}: {}", round, t,
                  s.feasible ? fmt::format("alpha {:.2f} beta {:.2f}, obstacles [{}]", s.alpha,
                                           s.beta, fmt::join(s.obstacles, ","))
                             : "infeasible: " + s.reason);
     std::lock_guard<std::mutex> lock(mutex_);
-    coord_->RecordBid({{"round", round},
-                     {"target", t},
-                     {"feasible", s.feasible},
-                     {"alpha", s.alpha},
-                     {"beta", s.beta},
-                     {"feasible_angles", s.feasible_angles},
-                     {"triangle",
-                      {{s.triangle[0].x(), s.triangle[0].y()},
-                       {s.triangle[1].x(), s.triangle[1].y()},
-                       {s.triangle[2].x(), s.triangle[2].y()}}},
-                     {"inflation", s.inflation},
-                     {"obstacles", s.obstacles},
-                     {"reason", s.reason}});
+    coord_->RecordBid(SelectionRecord(s, round));
   }
   std::lock_guard<std::mutex> lock(mutex_);
   coord_->BiddingEnded();

@@ -69,9 +69,11 @@ bool MotionExecution::Arrived(const WorldView& view) const {
 MotionExecution::Step MotionExecution::Advance(const Inputs& in, double now) {
   switch (phase_) {
     case Phase::kAwaitWorld: {
-      if (!in.world_alive) {
-        if (in.stopping) return Finish(in, {Status::kStopped, "the world is gone", 0}, false);
-        if (now >= deadline_) return Finish(in, {Status::kConflict, "the world is gone", 0}, false);
+      if (!in.world_alive || !in.world_hears_commands) {
+        const char* why = !in.world_alive ? "the world is gone"
+                                          : "the world does not hear this agent's commands";
+        if (in.stopping) return Finish(in, {Status::kStopped, why, 0}, false);
+        if (now >= deadline_) return Finish(in, {Status::kConflict, why, 0}, false);
         return {};
       }
       if (in.stopping) return Finish(in, {Status::kStopped, "stopping", 0}, false);

@@ -244,4 +244,26 @@ Selection ObstacleSelector::Select(const Scene& scene, const std::string& target
   return s;
 }
 
+ObstacleBid BidOf(const Selection& s, std::uint64_t round, const std::string& robot,
+                  std::uint64_t epoch) {
+  return {round,     robot,      epoch,        s.target,
+          s.feasible, s.alpha,   s.beta,       s.obstacles,
+          {s.triangle.begin(), s.triangle.end()}, s.inflation, s.reason};
+}
+
+nlohmann::json SelectionRecord(const Selection& s, std::uint64_t round) {
+  nlohmann::json triangle = nlohmann::json::array();
+  for (const auto& p : s.triangle) triangle.push_back({p.x(), p.y()});
+  return {{"round", round},
+          {"target", s.target},
+          {"feasible", s.feasible},
+          {"alpha", s.alpha},
+          {"beta", s.beta},
+          {"feasible_angles", s.feasible_angles},
+          {"triangle", std::move(triangle)},
+          {"inflation", s.inflation},
+          {"obstacles", s.obstacles},
+          {"reason", s.reason}};
+}
+
 }  // namespace mrtmp::agents

@@ -46,6 +46,7 @@ struct Agent {
   WorldView view;
   std::map<std::uint64_t, ExecResult> results;
   bool world_alive = true;
+  bool world_hears = true;
   bool stopping = false;
   bool valid = true;
   Agent(std::string robot, std::uint64_t epoch)
@@ -53,8 +54,9 @@ struct Agent {
     view.UpdateArm(id, Arm(1));
   }
   MotionExecution::Step Advance(MotionExecution& e, double now) {
-    return e.Advance({view, claims, world_alive, stopping, 7, results, [this] { return valid; }},
-                     now);
+    return e.Advance(
+        {view, claims, world_alive, world_hears, stopping, 7, results, [this] { return valid; }},
+        now);
   }
 };
 
@@ -159,6 +161,27 @@ TEST(MotionExecutionTest, AWorldGoneBeforeTheClaimIsWaitedForThenGivenUp) {
   s = a.Advance(stopped, 1.0);
   ASSERT_TRUE(s.outcome);
   EXPECT_EQ(s.outcome->status, Status::kStopped);
+}
+
+// A command the world's reader is not there for yet would be lost: nothing is claimed
+// until the world hears this agent.
+TEST(MotionExecutionTest, NothingIsClaimedBeforeTheWorldHearsTheCommands) {
+  Agent a("r1", 1);
+  a.world_hears = false;
+  const ArmMotion m = Motion(1.0);
+  const RobotDescription d = NoJoints();
+  MotionExecution e(m, {Cell(0)}, d, "r1", 1, {}, 0.0);
+  EXPECT_TRUE(a.Advance(e, 1.0).Idle());
+  EXPECT_EQ(e.request(), 0u);
+  a.world_hears = true;
+  EXPECT_TRUE(a.Advance(e, 1.1).command);
+
+  MotionExecution never(m, {Cell(0)}, d, "r1", 1, {}, 0.0);
+  a.world_hears = false;
+  const auto s = a.Advance(never, 30.0);
+  ASSERT_TRUE(s.outcome);
+  EXPECT_EQ(s.outcome->status, Status::kConflict);
+  EXPECT_EQ(s.outcome->reason, "the world does not hear this agent's commands");
 }
 
 TEST(MotionExecutionTest, APlanNoLongerValidOnceGrantedIsGivenUp) {

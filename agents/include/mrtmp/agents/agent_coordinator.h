@@ -118,6 +118,9 @@ class AgentCoordinator {
   void Fail(const std::string& why, int code);
 
   // --- Bidding (the process runs obstacle selection outside the lock).
+  /// The scene as this agent knows it, with only what stands on the table: what can be in
+  /// a grasp's way (not what an arm holds, what sits in a safe region or what has fallen).
+  Scene TableScene() const;
   void BiddingStarted();
   void BiddingEnded();
   /// A newer round came while bidding for `round`: that one's bidding ends.

@@ -8,8 +8,8 @@
 /// second passed, and carries out what each Step asks (publish, send the command).
 ///
 /// The course:
-/// 1. The motion waits for the world (a restarted world goes on from its journal), so that
-///    a granted claim moves at once.
+/// 1. The motion waits for the world (a restarted world goes on from its journal) and for
+///    it to hear this agent's commands, so that a granted claim moves at once.
 /// 2. It claims boxes holding everything the motion sweeps (planned against the other arms
 ///    where they stood), and waits until every other agent of its work cell grants them.
 ///    Deciding and taking the space are one step (MotionClaims::TryExecute).
@@ -75,6 +75,9 @@ class MotionExecution {
     const WorldView& view;
     MotionClaims& claims;
     bool world_alive = false;
+    /// The world reads this agent's commands (its reader matched the command writer): a
+    /// command sent before it does is lost (the topic keeps no history for late readers).
+    bool world_hears_commands = false;
     bool stopping = false;  ///< a stop was asked for, or the run finished
     std::uint64_t world_version = 0;
     std::map<std::uint64_t, ExecResult>& results;

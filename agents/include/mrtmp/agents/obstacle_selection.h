@@ -27,7 +27,9 @@
 #include <vector>
 
 #include <Eigen/Core>
+#include <nlohmann/json.hpp>
 
+#include "mrtmp/common/allocation_messages.h"
 #include "mrtmp/common/robot_model.h"
 #include "mrtmp/common/scene.h"
 #include "mrtmp/motion/grasp.h"
@@ -58,6 +60,13 @@ struct Selection {
   double inflation = 0;                ///< m the triangle is grown by
   std::vector<std::string> obstacles;  ///< O(r, t), sorted
 };
+
+/// The bid of `robot` (its agent's incarnation `epoch`) in `round` that `s` makes (the
+/// allocator's input, paper sec. 3.2).
+ObstacleBid BidOf(const Selection& s, std::uint64_t round, const std::string& robot,
+                  std::uint64_t epoch);
+/// `s` as the agent's report and trace record it.
+nlohmann::json SelectionRecord(const Selection& s, std::uint64_t round);
 
 /// One robot's obstacle selection. Thread-compatible: Select is const.
 class ObstacleSelector {
