@@ -117,6 +117,11 @@ function(mrtmp_test name)
   add_executable(${name} ${ARG_SOURCES})
   # Test files each keep helpers of their own in anonymous namespaces, often of one name.
   set_target_properties(${name} PROPERTIES UNITY_BUILD OFF)
+  # The code under test is in the libraries, built as the build type says; the tests' own
+  # code compiles at -O1 in about four fifths of the time of -O3.
+  if(CMAKE_BUILD_TYPE MATCHES "^(Release|RelWithDebInfo)$")
+    target_compile_options(${name} PRIVATE -O1)
+  endif()
   target_link_libraries(${name} PRIVATE ${ARG_DEPS} GTest::gtest_main)
   mrtmp_warnings(${name})
   if(ARG_ISOLATED)

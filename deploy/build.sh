@@ -42,13 +42,29 @@ case "$action" in
     exec "$build_dir/bin/mrtmp" run "$@"
     ;;
   test)
-    # The libFuzzer build (clang, ASan+UBSan) for the bounded fuzzing test fuzz_bounded.
-    FUZZ_BUILD_DIR="$build_dir/fuzz" JOBS="$jobs" "$here/fuzz.sh" build
-    # The roles built with ThreadSanitizer, for the test tsan_multiprocess.
-    TSAN_BUILD_DIR="$build_dir/tsan" JOBS="$jobs" "$here/tsan.sh" build
+    # The sanitizer builds, for the tests labelled sanitizer-build: the libFuzzer build
+    # (clang, ASan+UBSan: bounded fuzzing, the unit tests sanitized) and the roles built
+    # with ThreadSanitizer. They compile at the lowest CPU priority while the other tests
+    # run (those leave a core idle much of the time), and their tests run after them.
+    log=$build_dir/sanitizer-builds.log
+    (
+      export FUZZ_BUILD_DIR="$build_dir/fuzz" TSAN_BUILD_DIR="$build_dir/tsan" JOBS="$jobs"
+      nice -n 19 "$here/fuzz.sh" build && nice -n 19 "$here/tsan.sh" build
+    ) >"$log" 2>&1 &
+    builds=$!
     # Tests that start DDS participants wrap themselves in a private network namespace
     # (deploy/run-isolated.sh); each picks its own DDS domain, so they may run in parallel.
-    exec ctest --test-dir "$build_dir" --output-on-failure -j "$jobs" "$@"
+    status=0
+    ctest --test-dir "$build_dir" --output-on-failure -j "$jobs" -LE sanitizer-build "$@" ||
+      status=$?
+    if ! wait "$builds"; then
+      tail -n 60 "$log" >&2
+      echo "build.sh: the sanitizer builds failed (log $log)" >&2
+      exit 1
+    fi
+    ctest --test-dir "$build_dir" --output-on-failure -j "$jobs" -L sanitizer-build "$@" ||
+      status=$?
+    exit "$status"
     ;;
   *)
     echo "usage: $0 run|test|build [options]" >&2

@@ -2,13 +2,16 @@
 # The fuzz targets of tests/fuzz under libFuzzer (clang, with ASan and UBSan).
 #
 #   deploy/fuzz.sh build            configure and build them into $FUZZ_BUILD_DIR
-#   deploy/fuzz.sh run [SECONDS]    fuzz each target SECONDS (default 60), starting from the
-#                                   committed corpus; new inputs go to a scratch directory
+#   deploy/fuzz.sh run [SECONDS [TARGET...]]
+#                                   fuzz each target (default all: scene, domain, messages)
+#                                   SECONDS (default 60), starting from the committed
+#                                   corpus; new inputs go to a scratch directory
 #   deploy/fuzz.sh merge [SECONDS]  fuzz, then add the inputs that reach new code to
 #                                   tests/fuzz/corpus (to commit)
-#   deploy/fuzz.sh unit             run the unit tests built there (the DDS-free ones:
-#                                   common, task, allocator, world with Simbody, motion
-#                                   with OMPL and FCL, agents) under ASan+UBSan
+#   deploy/fuzz.sh unit [TEST...]   run the unit tests built there (default all the
+#                                   DDS-free ones: common_test, task_test, allocator_test,
+#                                   world_test with Simbody, motion_test with OMPL and FCL,
+#                                   agents_test) under ASan+UBSan
 #
 # A crash, a sanitizer report, a leak, an input slower than 10 s or one that needs more
 # than 2 GiB fails `run` with the offending input saved under $FUZZ_BUILD_DIR/artifacts;
@@ -24,6 +27,12 @@ targets=(scene domain messages)
 unit_tests=(common_test task_test allocator_test world_test motion_test agents_test)
 action=${1:-run}
 seconds=${2:-60}
+# Named targets (run) or unit tests (unit) instead of all of them.
+if [[ $action == unit && $# -gt 1 ]]; then
+  unit_tests=("${@:2}")
+elif [[ $action == run && $# -gt 2 ]]; then
+  targets=("${@:3}")
+fi
 
 build() {
   mkdir -p "$build_dir"
@@ -46,12 +55,14 @@ unit() {
     }
   done
   for t in "${unit_tests[@]}"; do
+    # One gtest shard of several (GTEST_SHARD_INDEX) logs apart from the others.
+    local log=$build_dir/$t${GTEST_SHARD_INDEX:+-shard$GTEST_SHARD_INDEX}.log
     # Any sanitizer report fails the test binary (UBSan does not recover in this build).
-    if ASAN_OPTIONS=detect_leaks=1 "$build_dir/bin/$t" --gtest_brief=1 >"$build_dir/$t.log" 2>&1; then
-      echo "sanitized $t: $(grep -Eo '[0-9]+ tests? from [0-9]+ test suites? ran' "$build_dir/$t.log")"
+    if ASAN_OPTIONS=detect_leaks=1 "$build_dir/bin/$t" --gtest_brief=1 >"$log" 2>&1; then
+      echo "sanitized $t: $(grep -Eo '[0-9]+ tests? from [0-9]+ test suites? ran' "$log")"
     else
-      tail -n 60 "$build_dir/$t.log" >&2
-      echo "sanitized $t FAILED (log $build_dir/$t.log)" >&2
+      tail -n 60 "$log" >&2
+      echo "sanitized $t FAILED (log $log)" >&2
       failed=1
     fi
   done

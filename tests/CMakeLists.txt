@@ -133,15 +133,36 @@ foreach(name scene domain messages)
   mrtmp_warnings(${fuzz_exe})
 endforeach()
 if(NOT MRTMP_FUZZ)
-  # deploy/build.sh builds the libFuzzer executables into build/fuzz before the tests.
-  add_test(NAME fuzz_bounded COMMAND ${PROJECT_SOURCE_DIR}/deploy/fuzz.sh run 20)
-  set_tests_properties(fuzz_bounded PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77 LABELS "slow;fuzz"
-                       ENVIRONMENT "FUZZ_BUILD_DIR=${CMAKE_BINARY_DIR}/fuzz")
-  # The DDS-free unit tests again, from that clang build, under ASan+UBSan.
-  add_test(NAME unit_tests_asan_ubsan COMMAND ${PROJECT_SOURCE_DIR}/deploy/fuzz.sh unit)
-  set_tests_properties(unit_tests_asan_ubsan PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77
-                       LABELS "slow;sanitizer"
-                       ENVIRONMENT "FUZZ_BUILD_DIR=${CMAKE_BINARY_DIR}/fuzz")
+  # deploy/build.sh builds the libFuzzer executables into build/fuzz before these run. One
+  # entry per target and per unit test, so that ctest runs them side by side. Label
+  # sanitizer-build: they need build/fuzz or build/tsan (deploy/build.sh test makes those
+  # while the other tests run, and runs these after).
+  foreach(name scene domain messages)
+    add_test(NAME fuzz_bounded_${name} COMMAND ${PROJECT_SOURCE_DIR}/deploy/fuzz.sh run 20 ${name})
+    set_tests_properties(fuzz_bounded_${name} PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77
+                         LABELS "slow;fuzz;sanitizer-build"
+                         ENVIRONMENT "FUZZ_BUILD_DIR=${CMAKE_BINARY_DIR}/fuzz")
+  endforeach()
+  # The DDS-free unit tests again, from that clang build, under ASan+UBSan, the longest in
+  # gtest shards (name:shards:seconds of each there, its COST).
+  foreach(unit common:1:4 task:1:1 allocator:1:2 world:2:25 motion:4:32 agents:1:36)
+    string(REPLACE ":" ";" unit ${unit})
+    list(GET unit 0 name)
+    list(GET unit 1 shards)
+    list(GET unit 2 cost)
+    math(EXPR last "${shards} - 1")
+    foreach(shard RANGE ${last})
+      set(test asan_ubsan_${name}_test)
+      set(env "FUZZ_BUILD_DIR=${CMAKE_BINARY_DIR}/fuzz")
+      if(shards GREATER 1)
+        set(test ${test}_${shard})
+        list(APPEND env "GTEST_TOTAL_SHARDS=${shards}" "GTEST_SHARD_INDEX=${shard}")
+      endif()
+      add_test(NAME ${test} COMMAND ${PROJECT_SOURCE_DIR}/deploy/fuzz.sh unit ${name}_test)
+      set_tests_properties(${test} PROPERTIES TIMEOUT 600 COST ${cost} SKIP_RETURN_CODE 77
+                           LABELS "slow;sanitizer;sanitizer-build" ENVIRONMENT "${env}")
+    endforeach()
+  endforeach()
 endif()
 
 # The multi-process tests against roles built with ThreadSanitizer (deploy/tsan.sh;
@@ -150,7 +171,7 @@ endif()
 if(NOT MRTMP_SANITIZE AND NOT MRTMP_FUZZ)
   add_test(NAME tsan_multiprocess COMMAND ${PROJECT_SOURCE_DIR}/deploy/tsan.sh run)
   set_tests_properties(tsan_multiprocess PROPERTIES TIMEOUT 1200 COST 300 SKIP_RETURN_CODE 77
-                       LABELS "slow;sanitizer"
+                       LABELS "slow;sanitizer;sanitizer-build"
                        ENVIRONMENT "TSAN_BUILD_DIR=${CMAKE_BINARY_DIR}/tsan;BUILD_DIR=${CMAKE_BINARY_DIR}")
 endif()
 
