@@ -1,11 +1,13 @@
 #include "mrtmp/agents/agent_coordinator.h"
 
 #include <algorithm>
+#include <set>
 
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 #include <spdlog/spdlog.h>
 
+#include "mrtmp/common/error.h"
 #include "mrtmp/common/process.h"
 
 namespace mrtmp::agents {
@@ -388,6 +390,55 @@ nlohmann::json AgentCoordinator::Report() const {
       {"queue", queue_},
       {"run_outcome", run_outcome_}};
   return r;
+}
+
+std::optional<AgentReads> ReadsFor(const ServedScene& scene, const std::string& robot,
+                                   bool secure) {
+  const Scene& statics = scene.statics;
+  const SceneRobot* own = statics.FindRobot(robot);
+  if (!own) return std::nullopt;
+  AgentReads reads;
+  if (statics.tables.size() < 2) return reads;
+  reads.cell = statics.CellOf(*own);
+  std::set<std::string> near = {reads.cell};
+  for (const auto& c : scene.cells) {
+    if (c.id == reads.cell) near.insert(c.simulated_with.begin(), c.simulated_with.end());
+  }
+  for (const auto& r : statics.robots) {
+    if (near.count(statics.CellOf(r))) reads.claims.push_back(r.id);
+  }
+  if (!secure) reads.states = {"world/" + reads.cell};
+  return reads;
+}
+
+SceneNews NewsFor(ServedScene scene, const std::string& robot,
+                  const std::optional<AgentReads>& reads) {
+  SceneNews news;
+  news.objects_expected = scene.object_ids.size();
+  news.digest = std::move(scene.digest);
+  news.fixed_digest = std::move(scene.fixed_digest);
+  if (reads) {
+    news.cell = reads->cell;
+    news.peers = reads->claims;
+    const std::string& cell = scene.statics.CellOf(*scene.statics.FindRobot(robot));
+    for (auto& c : scene.cells) {
+      if (c.id != cell) continue;
+      news.digest = std::move(c.digest);
+      news.fixed_digest = std::move(c.fixed_digest);
+      news.objects_expected = c.objects;
+    }
+  }
+  if (auto d = scene.descriptions.find(robot); d != scene.descriptions.end()) {
+    try {
+      news.description = ParseRobotDescription(d->second.urdf, d->second.uri);
+    } catch (const ConfigError& e) {
+      news.description_error = e.what();
+    }
+  }
+  news.statics = std::move(scene.statics);
+  news.object_ids = std::move(scene.object_ids);
+  news.first_version = scene.first_version;
+  return news;
 }
 
 }  // namespace mrtmp::agents

@@ -61,7 +61,7 @@ AgentNode::AgentNode(const CommonOptions& common, const AgentOptions& options)
   first_participant_->Enable();
 }
 
-void AgentNode::OpenParticipant(const CellReads& reads) {
+void AgentNode::OpenParticipant(const AgentReads& reads) {
   dds::Participant::Options options = dds::ParticipantOptionsFor(
       common_, "mrtmp-agent " + robot_id_, dds::SecurityIdentity("agent", robot_id_));
   options.start_enabled = false;
@@ -138,7 +138,7 @@ void AgentNode::OpenParticipant(const CellReads& reads) {
   participant_->Enable();
 }
 
-void AgentNode::OpenCellReaders(const CellReads& reads) {
+void AgentNode::OpenCellReaders(const AgentReads& reads) {
   const dds::ReaderChecks from_world{msg::SCHEMA_VERSION, {msg::ROLE_WORLD}};
   object_reader_ = std::make_unique<dds::Reader<msg::ObjectStatePubSubType>>(
       *participant_, topic::WORLD_OBJECT, from_world,
@@ -283,57 +283,9 @@ AgentNode::~AgentNode() {
 }
 
 void AgentNode::OnScene(const msg::SceneInfo& info) {
-  Scene statics = wire::DecodeScene(info);  // CheckSceneInfo has vetted what this reads
-  std::vector<std::string> ids;
-  for (const auto& id : info.object_ids()) ids.push_back(id.to_string());
-  // What this agent reads. Work cells: only the arms of this robot's cell can meet its
-  // arm, so only their claims, and only this cell's arms and objects can be in its way, so
-  // only their states (the world writes each cell's in a scope of its own, and says how
-  // many objects that is and what the scene made of them digests to).
-  std::optional<CellReads> reads;  // none when the scene has no such robot
-  std::string digest = info.scene_digest().to_string();
-  std::string fixed = info.fixed_digest().to_string();
-  std::size_t expected = ids.size();
-  if (const SceneRobot* own = statics.FindRobot(robot_id_)) {
-    reads.emplace();
-    const std::string& cell = statics.CellOf(*own);
-    // The cells simulated with this one: their arms can reach into it.
-    std::set<std::string> near = {cell};
-    for (const auto& t : info.tables()) {
-      if (t.id() != cell) continue;
-      digest = t.scene_digest().to_string();
-      fixed = t.fixed_digest().to_string();
-      expected = t.object_count();
-      for (const auto& c : t.simulated_with()) near.insert(c.to_string());
-    }
-    if (statics.tables.size() > 1) {
-      reads->cell = cell;
-      for (const auto& r : statics.robots) {
-        if (near.count(statics.CellOf(r))) reads->claims.push_back(r.id);
-      }
-      if (common_.security_dir.empty()) reads->states = {"world/" + cell};
-    }
-  }
-  SceneNews news;
-  for (const auto& r : info.robots()) {
-    if (r.robot_id() != robot_id_) continue;
-    const auto& d = info.descriptions()[r.description_index()];
-    try {
-      news.description = ParseRobotDescription(d.urdf(), d.uri().to_string());
-    } catch (const ConfigError& e) {
-      news.description_error = e.what();
-    }
-  }
-  news.statics = std::move(statics);
-  news.object_ids = std::move(ids);
-  news.objects_expected = expected;
-  news.digest = std::move(digest);
-  news.fixed_digest = std::move(fixed);
-  news.first_version = info.first_version();
-  if (reads) {
-    news.cell = reads->cell;
-    news.peers = reads->claims;
-  }
+  ServedScene scene = wire::DecodeServedScene(info);  // CheckSceneInfo has vetted it
+  std::optional<AgentReads> reads = ReadsFor(scene, robot_id_, !common_.security_dir.empty());
+  SceneNews news = NewsFor(std::move(scene), robot_id_, reads);
   std::lock_guard<std::mutex> lock(mutex_);
   coord_->OnScene(std::move(news), Now());
   if (reads) cell_reads_ = std::move(reads);
@@ -443,7 +395,7 @@ int AgentNode::Run(StopSignal& stop) {
 // then with the readers of that cell's partitions (see Participant::SubscriberFor) and
 // every other reader and writer, before it starts. Outside the lock: the callbacks take it.
 void AgentNode::OpenParticipantOnce() {
-  std::optional<CellReads> reads;
+  std::optional<AgentReads> reads;
   {
     std::lock_guard<std::mutex> lock(mutex_);
     reads.swap(cell_reads_);

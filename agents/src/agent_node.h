@@ -112,19 +112,13 @@ class AgentNode : public Role, private AgentWorker::Link {
   std::optional<AgentCoordinator> coord_;  // made in the constructor
   std::map<std::uint64_t, ExecResult> results_;  // by request id
   std::condition_variable cv_;
-  // What this robot reads of the world's states and of the other arms' motion claims:
-  // partitions of the readers made once the scene tells the robot's work cell (empty: all).
-  struct CellReads {
-    std::string cell;                 // empty: one table
-    std::vector<std::string> states;  // "world/<cell>"
-    std::vector<std::string> claims;  // the robots of the cell and of those simulated with it
-  };
-  std::optional<CellReads> cell_reads_;  // from the latest scene, for the main thread to open
+  // What this robot reads (partitions), from the latest scene, for the main thread to open.
+  std::optional<AgentReads> cell_reads_;
   // Creates object_reader_, robot_reader_, reservation_reader_, grant_reader_ and
   // peer_status_reader_ (main thread).
-  void OpenCellReaders(const CellReads& reads);
+  void OpenCellReaders(const AgentReads& reads);
   // Makes participant_ with every reader and writer, and starts it.
-  void OpenParticipant(const CellReads& reads);
+  void OpenParticipant(const AgentReads& reads);
 
   // Main thread only.
   std::unique_ptr<ObstacleSelector> selector_;  // once the scene and the description are known
@@ -148,7 +142,7 @@ class AgentNode : public Role, private AgentWorker::Link {
   // Made by OpenParticipant on the main thread, which alone reads and resets these
   // pointers; the worker uses the writers only once a task came through them.
   std::unique_ptr<dds::Participant> participant_;
-  std::optional<CellReads> cell_readers_;  // what the cell's readers read
+  std::optional<AgentReads> cell_readers_;  // what the cell's readers read
   std::unique_ptr<dds::Writer<msg::AgentStatusPubSubType>> status_writer_;
   std::unique_ptr<dds::Reader<msg::SceneInfoPubSubType>> scene_reader_;
   std::unique_ptr<dds::Reader<msg::ObjectStatePubSubType>> object_reader_;

@@ -376,3 +376,71 @@ TEST(AgentCoordinatorTest, TheWorldGoneAndBackIsTold) {
 
 }  // namespace
 }  // namespace mrtmp::agents
+
+namespace mrtmp::agents {
+namespace {
+
+// Two work cells of two robots each, as the world serves them: cell2 simulated with cell1.
+ServedScene TwoCells() {
+  ClutterOptions o;
+  o.objects = 4;
+  o.cells = 2;
+  ServedScene s;
+  s.statics = GenerateClutterScene(o);
+  for (const auto& obj : s.statics.objects) s.object_ids.push_back(obj.id);
+  s.statics.objects.clear();
+  s.digest = "whole";
+  s.fixed_digest = "whole-fixed";
+  for (const auto& t : s.statics.tables) s.cells.push_back({t.id, t.id + "-digest", t.id + "-fixed", 4, {}});
+  return s;
+}
+
+TEST(AgentReadsTest, OnOneTableAnAgentReadsEverything) {
+  ServedScene s;
+  s.statics = Clutter();
+  const auto reads = ReadsFor(s, "r1", false);
+  ASSERT_TRUE(reads);
+  EXPECT_EQ(*reads, AgentReads{});
+  EXPECT_FALSE(ReadsFor(s, "r9", false)) << "a robot the scene does not have";
+}
+
+TEST(AgentReadsTest, InAWorkCellAnAgentReadsItsCellsStatesAndTheClaimsOfArmsThatCanMeetIt) {
+  ServedScene s = TwoCells();
+  const std::string cell1 = s.statics.tables[0].id, cell2 = s.statics.tables[1].id;
+  auto reads = ReadsFor(s, "r1", false);
+  ASSERT_TRUE(reads);
+  EXPECT_EQ(reads->cell, cell1);
+  EXPECT_EQ(reads->states, std::vector<std::string>{"world/" + cell1});
+  EXPECT_EQ(reads->claims, (std::vector<std::string>{"r1", "r2"}));
+  // Under DDS-Security every cell's states come in one partition.
+  EXPECT_TRUE(ReadsFor(s, "r1", true)->states.empty());
+  // A cell simulated with another: its arms can reach in, so their claims count.
+  s.cells[0].simulated_with = {cell2};
+  EXPECT_EQ(ReadsFor(s, "r1", false)->claims, (std::vector<std::string>{"r1", "r2", "r3", "r4"}));
+  EXPECT_EQ(ReadsFor(s, "r3", false)->claims, (std::vector<std::string>{"r3", "r4"}));
+}
+
+TEST(AgentReadsTest, TheNewsCarryTheCellsDigestsAndCount) {
+  ServedScene s = TwoCells();
+  s.first_version = 5;
+  s.descriptions["r3"] = {"mrtmp://robots/none.urdf", "<not a robot"};
+  const auto reads = ReadsFor(s, "r3", false);
+  const SceneNews news = NewsFor(s, "r3", reads);
+  const std::string cell2 = s.statics.tables[1].id;
+  EXPECT_EQ(news.cell, cell2);
+  EXPECT_EQ(news.digest, cell2 + "-digest");
+  EXPECT_EQ(news.fixed_digest, cell2 + "-fixed");
+  EXPECT_EQ(news.objects_expected, 4u);
+  EXPECT_EQ(news.object_ids.size(), 8u);
+  EXPECT_EQ(news.first_version, 5u);
+  EXPECT_EQ(news.peers, (std::vector<std::string>{"r3", "r4"}));
+  EXPECT_FALSE(news.description);
+  EXPECT_FALSE(news.description_error.empty());
+  // No cell of its own: the whole scene's.
+  const SceneNews stranger = NewsFor(s, "r9", std::nullopt);
+  EXPECT_EQ(stranger.digest, "whole");
+  EXPECT_EQ(stranger.objects_expected, 8u);
+}
+
+}  // namespace
+}  // namespace mrtmp::agents

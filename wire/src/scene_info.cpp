@@ -83,6 +83,26 @@ Scene DecodeScene(const msg::SceneInfo& info) {
   return s;
 }
 
+ServedScene DecodeServedScene(const msg::SceneInfo& info) {
+  ServedScene s;
+  s.statics = DecodeScene(info);
+  for (const auto& id : info.object_ids()) s.object_ids.push_back(id.to_string());
+  s.digest = info.scene_digest().to_string();
+  s.fixed_digest = info.fixed_digest().to_string();
+  s.first_version = info.first_version();
+  for (const auto& t : info.tables()) {
+    ServedScene::Cell c{t.id().to_string(), t.scene_digest().to_string(),
+                        t.fixed_digest().to_string(), t.object_count(), {}};
+    for (const auto& near : t.simulated_with()) c.simulated_with.push_back(near.to_string());
+    s.cells.push_back(std::move(c));
+  }
+  for (const auto& r : info.robots()) {
+    const auto& d = info.descriptions()[r.description_index()];
+    s.descriptions[r.robot_id().to_string()] = {d.uri().to_string(), d.urdf()};
+  }
+  return s;
+}
+
 Check CheckSceneInfo(const msg::SceneInfo& s) {
   if (s.tables().empty()) return Fails("no table");
   for (const auto& t : s.tables()) {

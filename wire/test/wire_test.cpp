@@ -40,6 +40,38 @@ Scene TwoCells() {
   return s;
 }
 
+// What the world adds to the scene for the agents (digests, each cell's reads, the URDF
+// texts) comes back in the served scene.
+TEST(WireTest, TheServedSceneCarriesEachCellsReadsAndTheDescriptions) {
+  const Scene scene = TwoCells();
+  msg::SceneInfo info = EncodeScene(scene);
+  info.scene_digest("d-all");
+  info.fixed_digest("f-all");
+  info.first_version(9);
+  info.tables()[0].scene_digest("d-1");
+  info.tables()[0].fixed_digest("f-1");
+  info.tables()[0].object_count(10);
+  info.tables()[0].simulated_with().push_back(scene.tables[1].id);
+  info.descriptions()[0].urdf("<robot name='x'/>");
+  ASSERT_TRUE(CheckSceneInfo(info));
+  const ServedScene s = DecodeServedScene(info);
+  EXPECT_EQ(s.statics.robots.size(), scene.robots.size());
+  EXPECT_EQ(s.object_ids.size(), scene.objects.size());
+  EXPECT_EQ(s.digest, "d-all");
+  EXPECT_EQ(s.fixed_digest, "f-all");
+  EXPECT_EQ(s.first_version, 9u);
+  ASSERT_EQ(s.cells.size(), 2u);
+  EXPECT_EQ(s.cells[0].id, scene.tables[0].id);
+  EXPECT_EQ(s.cells[0].digest, "d-1");
+  EXPECT_EQ(s.cells[0].fixed_digest, "f-1");
+  EXPECT_EQ(s.cells[0].objects, 10u);
+  EXPECT_EQ(s.cells[0].simulated_with, std::vector<std::string>{scene.tables[1].id});
+  EXPECT_TRUE(s.cells[1].simulated_with.empty());
+  ASSERT_EQ(s.descriptions.size(), scene.robots.size());
+  EXPECT_EQ(s.descriptions.at("r3").uri, scene.robots[2].description);
+  EXPECT_EQ(s.descriptions.at("r3").urdf, "<robot name='x'/>");
+}
+
 TEST(WireTest, TheSceneComesBackAsItWasSent) {
   for (const Scene& scene : {LoadScene(DataDir() / "scenes" / "two_pandas_example.yaml"), TwoCells()}) {
     const msg::SceneInfo info = EncodeScene(scene);

@@ -24,6 +24,7 @@
 #include "mrtmp/common/robot_description.h"
 #include "mrtmp/common/robot_model.h"
 #include "mrtmp/common/run_messages.h"
+#include "mrtmp/common/world_messages.h"
 
 namespace mrtmp::agents {
 
@@ -47,6 +48,26 @@ struct SceneNews {
   std::optional<RobotDescription> description;
   std::string description_error;
 };
+
+/// What an agent reads, as DDS partitions, once the scene names its work cell. Work cells:
+/// only the arms of this robot's cell and of the cells simulated with it can meet its arm,
+/// so only their claims; only this cell's arms and objects can be in its way, so only their
+/// states (the world writes each cell's in a scope of its own). One table: everything.
+struct AgentReads {
+  std::string cell;                 ///< empty: one table
+  std::vector<std::string> states;  ///< "world/<cell>"; empty: every cell's
+  std::vector<std::string> claims;  ///< the robots whose claims to read; empty: all
+  bool operator==(const AgentReads&) const = default;
+};
+
+/// What `robot` reads of `scene`, or nothing when the scene has no such robot. Under
+/// DDS-Security (`secure`) the world writes every cell's states in one partition.
+std::optional<AgentReads> ReadsFor(const ServedScene& scene, const std::string& robot,
+                                   bool secure);
+/// The news of `scene` for `robot`: its cell's digests and object count where it has a cell
+/// of its own (`reads`), and its description parsed, or why it is unusable.
+SceneNews NewsFor(ServedScene scene, const std::string& robot,
+                  const std::optional<AgentReads>& reads);
 
 /// The agent's own status fields (topic run/agent_status).
 struct AgentStatusFields {

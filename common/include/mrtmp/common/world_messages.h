@@ -7,6 +7,7 @@
 /// msg::RobotState, msg::WorldStatus) and reads them back (wire/world_state.h).
 
 #include <cstdint>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -45,6 +46,34 @@ struct SafeSlotUse {
   std::string region_id;
   std::string slot_id;
   std::string object_id;
+};
+
+/// The scene as the world serves it (topic world/scene): the statics (the objects travel
+/// on their own topic), and per work cell what that cell's agents read. mrtmp::wire reads
+/// it (wire/scene_info.h).
+struct ServedScene {
+  Scene statics;                        ///< with `source` "world", no objects
+  std::vector<std::string> object_ids;  ///< every object of the scene
+  std::string digest;                   ///< of the whole scene
+  std::string fixed_digest;             ///< of what never moves
+  std::uint64_t first_version = 0;      ///< the world version the objects start at
+  /// What one work cell's agents read (the world writes each cell's states in a scope of
+  /// its own): the digests of the cell's scene, its object count, and the cells simulated
+  /// with it (their arms can reach into it).
+  struct Cell {
+    std::string id;
+    std::string digest;
+    std::string fixed_digest;
+    std::size_t objects = 0;
+    std::vector<std::string> simulated_with;
+  };
+  std::vector<Cell> cells;
+  /// Each robot's description as the world sent it: its URI and URDF text.
+  struct Description {
+    std::string uri;
+    std::string urdf;
+  };
+  std::map<std::string, Description> descriptions;  ///< by robot id
 };
 
 /// The world's clock and bookkeeping (topic world/status).

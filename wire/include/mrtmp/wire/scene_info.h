@@ -9,6 +9,7 @@
 
 #include "mrtmp/common/error.h"
 #include "mrtmp/common/scene.h"
+#include "mrtmp/common/world_messages.h"
 #include "mrtmp/msg/world.h"
 
 namespace mrtmp::wire {
@@ -22,6 +23,11 @@ msg::SceneInfo EncodeScene(const Scene& scene);
 /// The scene a reader rebuilds: everything EncodeScene carries but the objects, with
 /// `source` "world". The message must pass CheckSceneInfo.
 Scene DecodeScene(const msg::SceneInfo& info);
+
+/// Everything a SceneInfo carries, for an agent: DecodeScene's statics with the world's
+/// digests, the object ids, each cell's reads and each robot's description. The message
+/// must pass CheckSceneInfo.
+ServedScene DecodeServedScene(const msg::SceneInfo& info);
 
 /// Passes when DecodeScene may read `info`: a table, poses and shapes that convert, every
 /// robot's description index in range; else says why not.
