@@ -61,6 +61,13 @@ AgentNode::AgentNode(const CommonOptions& common, const AgentOptions& options)
   first_participant_->Enable();
 }
 
+template <class F>
+void AgentNode::Event(F&& event) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  event(*coord_);
+  cv_.notify_all();
+}
+
 void AgentNode::OpenParticipant(const AgentReads& reads) {
   dds::Participant::Options options = dds::ParticipantOptionsFor(
       common_, "mrtmp-agent " + robot_id_, dds::SecurityIdentity("agent", robot_id_));
@@ -77,41 +84,35 @@ void AgentNode::OpenParticipant(const AgentReads& reads) {
       *participant_, topic::WORLD_STATUS, from_world,
       [this](const msg::WorldStatus& w, const auto&) {
         const WorldClock clock = wire::DecodeClock(w);
-        std::lock_guard<std::mutex> lock(mutex_);
-        coord_->OnWorldStatus(clock.world_version, clock.sim_time);
-        cv_.notify_all();
+        Event([&](AgentCoordinator& c) { c.OnWorldStatus(clock.world_version, clock.sim_time); });
       },
       [this](const msg::WorldStatus&, bool) {
-        std::lock_guard<std::mutex> lock(mutex_);
-        coord_->OnWorldLost();
-        cv_.notify_all();
+        Event([&](AgentCoordinator& c) { c.OnWorldLost(); });
       });
   run_reader_ = std::make_unique<dds::Reader<msg::RunStatusPubSubType>>(
       *participant_, topic::RUN_STATUS, from_allocator,
       [this](const msg::RunStatus& m, const auto&) {
         const RunStatusReport s = wire::DecodeRunStatus(m);
-        std::lock_guard<std::mutex> lock(mutex_);
-        coord_->OnRunStatus(s.phase == RunPhase::kFinished, s.success, s.summary);
+        Event([&](AgentCoordinator& c) {
+          c.OnRunStatus(s.phase == RunPhase::kFinished, s.success, s.summary);
+        });
       },
       [this](const msg::RunStatus&, bool) {
-        std::lock_guard<std::mutex> lock(mutex_);
-        coord_->OnAllocatorLost(Now());
+        Event([&](AgentCoordinator& c) { c.OnAllocatorLost(Now()); });
       });
   announce_reader_ = std::make_unique<dds::Reader<msg::TargetAnnouncementPubSubType>>(
       *participant_, topic::ALLOC_ANNOUNCE, from_allocator,
       [this](const msg::TargetAnnouncement& a, const auto&) {
         const RoundAnnouncement round = wire::DecodeAnnouncement(a);
-        std::lock_guard<std::mutex> lock(mutex_);
-        coord_->OnAnnouncement(a.header().incarnation(), round.round, round.targets,
-                               round.robots);
+        Event([&](AgentCoordinator& c) {
+          c.OnAnnouncement(a.header().incarnation(), round.round, round.targets, round.robots);
+        });
       });
   assignment_reader_ = std::make_unique<dds::Reader<msg::AssignmentSetPubSubType>>(
       *participant_, topic::ALLOC_ASSIGNMENT, from_allocator,
       [this](const msg::AssignmentSet& a, const auto&) {
         AssignmentSet set = wire::DecodeAssignment(a);
-        std::lock_guard<std::mutex> lock(mutex_);
-        coord_->OnAssignment(a.header().incarnation(), set);
-        cv_.notify_all();
+        Event([&](AgentCoordinator& c) { c.OnAssignment(a.header().incarnation(), set); });
       });
   bid_writer_ =
       std::make_unique<dds::Writer<msg::BidPubSubType>>(*participant_, topic::ALLOC_BID, identity_);
@@ -145,9 +146,7 @@ void AgentNode::OpenCellReaders(const AgentReads& reads) {
       [this](const msg::ObjectState& o, const auto&) {
         ObjectRecord r = wire::DecodeObject(o);
         ObjectView v{std::move(r.object), r.status, std::move(r.held_by), r.version};
-        std::lock_guard<std::mutex> lock(mutex_);
-        coord_->OnObject(std::move(v));
-        cv_.notify_all();
+        Event([&](AgentCoordinator& c) { c.OnObject(std::move(v)); });
       },
       nullptr, wire::CheckObject, reads.states);
   robot_reader_ = std::make_unique<dds::Reader<msg::RobotStatePubSubType>>(
@@ -156,26 +155,20 @@ void AgentNode::OpenCellReaders(const AgentReads& reads) {
         ArmReport r = wire::DecodeArm(m);
         ArmView arm{std::move(r.joint_names), std::move(r.positions), r.gripper_width,
                     std::move(r.held_object), r.world_version};
-        std::lock_guard<std::mutex> lock(mutex_);
-        coord_->OnArm(r.robot_id, std::move(arm), r.sim_time);
-        cv_.notify_all();
+        Event([&](AgentCoordinator& c) { c.OnArm(r.robot_id, std::move(arm), r.sim_time); });
       },
       nullptr, nullptr, reads.states);
   const dds::ReaderChecks from_agents{msg::SCHEMA_VERSION, {msg::ROLE_AGENT}};
   // Another agent's claims or grants writer is gone (after the lease): its arm stands still
   // where it stopped, an obstacle planned around like any resting arm.
   const auto gone = [this](const std::string& robot, std::uint64_t epoch) {
-    std::lock_guard<std::mutex> lock(mutex_);
-    coord_->claims().OnGone(robot, epoch);
-    cv_.notify_all();
+    Event([&](AgentCoordinator& c) { c.claims().OnGone(robot, epoch); });
   };
   reservation_reader_ = std::make_unique<dds::Reader<msg::MotionReservationPubSubType>>(
       *participant_, topic::MOTION_RESERVATION, from_agents,
       [this](const msg::MotionReservation& r, const auto&) {
         if (r.robot_id() == robot_id_) return;  // its own (the validator checked the sender)
-        std::lock_guard<std::mutex> lock(mutex_);
-        coord_->claims().OnClaim(wire::DecodeClaim(r));
-        cv_.notify_all();
+        Event([&](AgentCoordinator& c) { c.claims().OnClaim(wire::DecodeClaim(r)); });
       },
       [gone](const msg::MotionReservation& last, bool) {
         gone(last.robot_id().to_string(), last.agent_epoch());
@@ -190,9 +183,7 @@ void AgentNode::OpenCellReaders(const AgentReads& reads) {
       *participant_, topic::MOTION_GRANT, from_agents,
       [this](const msg::MotionGrants& g, const auto&) {
         if (g.robot_id() == robot_id_) return;
-        std::lock_guard<std::mutex> lock(mutex_);
-        coord_->claims().OnGrants(wire::DecodeGrants(g));
-        cv_.notify_all();
+        Event([&](AgentCoordinator& c) { c.claims().OnGrants(wire::DecodeGrants(g)); });
       },
       [gone](const msg::MotionGrants& last, bool) {
         gone(last.robot_id().to_string(), last.agent_epoch());
@@ -202,8 +193,7 @@ void AgentNode::OpenCellReaders(const AgentReads& reads) {
       *participant_, topic::AGENT_STATUS, from_agents,
       [this](const msg::AgentStatus& a, const auto&) {
         if (a.robot_id() == robot_id_) return;
-        std::lock_guard<std::mutex> lock(mutex_);
-        coord_->OnPeerStatus(a.robot_id().to_string(), Now());
+        Event([&](AgentCoordinator& c) { c.OnPeerStatus(a.robot_id().to_string(), Now()); });
       },
       nullptr, [](const msg::AgentStatus& a) { return wire::CheckOwnRobot(a); }, reads.claims);
   if (!reads.claims.empty()) {

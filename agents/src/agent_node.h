@@ -74,6 +74,10 @@ class AgentNode : public Role, private AgentWorker::Link {
   msg::AgentStatus StatusMessage() const;  // precondition: mutex_ held
   nlohmann::json Report() const;
   void OnScene(const msg::SceneInfo& info);
+  // A DDS callback's event: `event(coordinator)` under the lock, then the waiting threads
+  // are woken.
+  template <class F>
+  void Event(F&& event);
   // Obstacle selection for every target of a round, published as bids (main thread).
   void Bid(std::uint64_t round, const std::vector<std::string>& targets, const StopSignal& stop);
   AgentWorker::Options WorkerOptions() const;
