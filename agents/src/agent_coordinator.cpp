@@ -234,7 +234,10 @@ AgentCoordinator::Step AgentCoordinator::Tick(double now) {
   const bool waited = now - started_at_ > options_.wait;
   if (failure_.empty() && waited && !view_.has_scene()) {
     failure_ = fmt::format("no world{} within {} s", options_.where, options_.wait);
-  } else if (failure_.empty() && waited && !allocator_seen_) {
+  } else if (failure_.empty() && !allocator_seen_ && scene_at_ &&
+             now - *scene_at_ > options_.wait) {
+    // Counted from the scene: the agent's participant, which hears the allocator, is made
+    // once the scene came.
     failure_ = fmt::format("no allocator{} within {} s", options_.where, options_.wait);
   } else if (failure_.empty() && allocator_seen_ && !allocator_alive_ && !run_finished_ &&
              now - allocator_lost_at_ > options_.wait) {

@@ -278,7 +278,9 @@ void AgentNode::OnScene(const msg::SceneInfo& info) {
   SceneNews news = NewsFor(std::move(scene), robot_id_, reads);
   std::lock_guard<std::mutex> lock(mutex_);
   coord_->OnScene(std::move(news), Now());
-  if (reads) cell_reads_ = std::move(reads);
+  // A scene without this robot fails the agent: its participant reads everything then,
+  // to say so.
+  cell_reads_ = reads.value_or(AgentReads{});
 }
 
 msg::AgentStatus AgentNode::StatusMessage() const {
@@ -339,13 +341,19 @@ int AgentNode::Run(StopSignal& stop) {
     }
     WaitWhileHung(stop, "coordination loop", false);
     CheckWorker();
-    if (participant_) PublishGrants();  // the others' claims heard since
+    if (cell_readers_) PublishGrants();  // the others' claims heard since
     AgentCoordinator::Step step;
     std::optional<msg::AgentStatus> status;
     {
       std::lock_guard<std::mutex> lock(mutex_);
       step = coord_->Tick(Now());
       if (step.publish_status) status = StatusMessage();
+    }
+    if (step.done && !cell_readers_ && !participant_) {
+      // Failed before the scene came (no world): the participant is made to say so.
+      OpenParticipantOnce(AgentReads{});
+      std::lock_guard<std::mutex> lock(mutex_);
+      status = StatusMessage();
     }
     if (status && status_writer_) status_writer_->Write(*status);
     if (step.done) {
@@ -384,9 +392,8 @@ int AgentNode::Run(StopSignal& stop) {
 // The agent's participant, once the scene tells which work cell this robot is in: made
 // then with the readers of that cell's partitions (see Participant::SubscriberFor) and
 // every other reader and writer, before it starts. Outside the lock: the callbacks take it.
-void AgentNode::OpenParticipantOnce() {
-  std::optional<AgentReads> reads;
-  {
+void AgentNode::OpenParticipantOnce(std::optional<AgentReads> reads) {
+  if (!reads) {
     std::lock_guard<std::mutex> lock(mutex_);
     reads.swap(cell_reads_);
   }
@@ -401,8 +408,10 @@ void AgentNode::OpenParticipantOnce() {
       OpenParticipant(*reads);
       cell_readers_ = std::move(reads);
     } catch (const ConfigError& e) {
+      CloseParticipant();
       return cannot(e, kExitUsage);
     } catch (const std::exception& e) {
+      CloseParticipant();
       return cannot(e, kExitFailure);
     }
     // The agent's own participant reads the scenes from now on.
@@ -420,6 +429,29 @@ void AgentNode::OpenParticipantOnce() {
                              fmt::join(reads->claims, ","), fmt::join(cell_readers_->claims, ",")),
                  kExitFailure);
   }
+}
+
+// What OpenParticipant made before it threw: its entities, then the participant.
+void AgentNode::CloseParticipant() {
+  peer_status_reader_.reset();
+  grant_reader_.reset();
+  reservation_reader_.reset();
+  robot_reader_.reset();
+  object_reader_.reset();
+  progress_writer_.reset();
+  grant_writer_.reset();
+  reservation_writer_.reset();
+  result_reader_.reset();
+  command_writer_.reset();
+  ack_writer_.reset();
+  bid_writer_.reset();
+  assignment_reader_.reset();
+  announce_reader_.reset();
+  run_reader_.reset();
+  world_status_reader_.reset();
+  scene_reader_.reset();
+  status_writer_.reset();
+  participant_.reset();
 }
 
 void AgentNode::Pulse() {

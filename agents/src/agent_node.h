@@ -99,8 +99,10 @@ class AgentNode : public Role, private AgentWorker::Link {
   void HoldWhileHung() override;
   // Main thread: aborts the process when the worker has not pulsed for worker_timeout.
   void CheckWorker();
-  // Main thread: makes and starts the agent's participant once the scene tells its cell.
-  void OpenParticipantOnce();
+  // Main thread: makes and starts the agent's participant once the scene tells its cell
+  // (or with `reads`, to publish a failure before any scene came); a half-made one goes.
+  void OpenParticipantOnce(std::optional<AgentReads> reads = std::nullopt);
+  void CloseParticipant();
 
   CommonOptions common_;
   AgentOptions options_;

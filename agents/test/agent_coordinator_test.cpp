@@ -140,6 +140,17 @@ TEST(AgentCoordinatorTest, WithoutAnAllocatorTheAgentFailsAfterItsWait) {
   EXPECT_EQ(c.failure(), "no allocator on domain 7 within 30 s");
 }
 
+// The allocator can only be heard once the scene came (the agent makes its participant
+// then): a world that comes late leaves the allocator its whole wait.
+TEST(AgentCoordinatorTest, TheAllocatorIsWaitedForFromTheScene) {
+  AgentCoordinator c = Make();
+  c.Tick(0);
+  GiveWorld(c, Clutter(), 25);
+  EXPECT_FALSE(c.Tick(50).done);
+  EXPECT_TRUE(c.Tick(55.5).done);
+  EXPECT_EQ(c.failure(), "no allocator on domain 7 within 30 s");
+}
+
 TEST(AgentCoordinatorTest, AnAllocatorGoneLongerThanTheWaitFailsTheAgent) {
   AgentCoordinator c = ReadyAgent();
   c.OnAllocatorLost(10);

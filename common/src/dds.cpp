@@ -394,7 +394,41 @@ Participant::Participant(const Options& options)
 void Participant::Enable() {
   if (participant_->is_enabled()) return;
   if (participant_->enable() != ReturnCode_t::RETCODE_OK) Refused();
+  std::vector<fdds::DataWriter*> writers;
+  std::vector<fdds::DataReader*> readers;
+  {
+    std::lock_guard<std::mutex> lock(entities_mutex_);
+    writers = local_writers_;
+    readers = local_readers_;
+  }
+  // A participant made stopped checks DDS-Security's permissions only now, and Fast DDS
+  // starts it even when it refuses some of its writers or readers: refused as at making.
+  const auto refused = [&](const char* what, const std::string& topic) {
+    throw ConfigError(options_.security_dir + "/permissions_" + options_.security_identity + ".p7s",
+                      what, topic,
+                      "refused: identity '" + options_.security_identity + "' may not " + what +
+                          " this topic, or its QoS is inconsistent (see the log above)");
+  };
+  for (auto* w : writers) {
+    if (!w->is_enabled()) refused("publish", w->get_topic()->get_name());
+    // DDS-Security gives the participant its GUID only now: the writer's partitions go
+    // under the GUID its samples carry.
+    const eprosima::fastrtps::rtps::GUID_t made = w->guid(), now = WriterGuid(w);
+    if (made != now) {
+      listener_->SetWriter(fdds::InstanceHandle_t(now),
+                           WriterPartitions(fdds::InstanceHandle_t(made)));
+    }
+  }
+  for (auto* r : readers) {
+    if (!r->is_enabled()) refused("subscribe", r->get_topicdescription()->get_name());
+  }
   watchdog_ = std::thread([this] { Watch(); });
+}
+
+eprosima::fastrtps::rtps::GUID_t Participant::WriterGuid(const fdds::DataWriter* writer) const {
+  eprosima::fastrtps::rtps::GUID_t guid = writer->guid();
+  guid.guidPrefix = participant_->guid().guidPrefix;
+  return guid;
 }
 
 void Participant::Refused() const {
@@ -516,7 +550,7 @@ std::vector<std::string> Participant::WriterPartitions(const fdds::InstanceHandl
 
 void Participant::AddLocalWriter(fdds::DataWriter* writer,
                                  const std::vector<std::string>& partitions) {
-  listener_->SetWriter(fdds::InstanceHandle_t(writer->guid()), partitions);
+  listener_->SetWriter(fdds::InstanceHandle_t(WriterGuid(writer)), partitions);
   std::lock_guard<std::mutex> lock(entities_mutex_);
   local_writers_.push_back(writer);
 }

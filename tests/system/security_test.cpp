@@ -11,8 +11,12 @@
 #include "mrtmp/common/dds.h"
 #include "mrtmp/common/domain_lock.h"
 #include "mrtmp/common/error.h"
+#include "mrtmp/common/paths.h"
+#include "mrtmp/common/process.h"
 #include "mrtmp/msg/allocation.h"
 #include "mrtmp/msg/allocationPubSubTypes.h"
+#include "mrtmp/msg/run.h"
+#include "mrtmp/msg/runPubSubTypes.h"
 #include "test_support.h"
 #include "world_peer.h"
 
@@ -143,6 +147,29 @@ TEST_F(SecureWorldTest, AnAgentsCertificatePublishesOnlyForItsOwnRobot) {
   EXPECT_EQ(report["received"]["samples"]["mrtmp/exec/command"]["rejected"], 1);
   EXPECT_NE(bg_.output().find("sender 'r2' is not its writer's partition 'r1'"), std::string::npos)
       << bg_.output();
+}
+
+// A participant made stopped (as every role's is) has its writers checked against the
+// permissions only when it starts: a refused one fails Enable() as it fails making.
+TEST_F(SecureWorldTest, AStoppedParticipantsRefusedWriterFailsItsStart) {
+  CommonOptions common;
+  common.domain_id = domain_->id();
+  common.qos_profile = DefaultQosProfile();
+  common.topic_qos = DefaultTopicQos();
+  common.security_dir = ours_;
+  dds::Participant::Options o = dds::ParticipantOptionsFor(common, "test-r1", "agent-r1");
+  o.start_enabled = false;
+  dds::Participant p(o);
+  const dds::Identity r1{msg::SCHEMA_VERSION, msg::ROLE_AGENT, "r1", 1};
+  dds::Writer<msg::AgentStatusPubSubType> own(p, topic::AGENT_STATUS, r1);
+  dds::Writer<msg::AssignmentSetPubSubType> theirs(p, topic::ALLOC_ASSIGNMENT, r1);
+  try {
+    p.Enable();
+    ADD_FAILURE() << "the allocator's assignments were not refused to agent-r1";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("may not publish"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find(topic::ALLOC_ASSIGNMENT), std::string::npos) << e.what();
+  }
 }
 
 TEST_F(SecureWorldTest, BadSecurityMaterialIsAConfigurationError) {

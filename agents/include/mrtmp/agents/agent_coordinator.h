@@ -86,8 +86,9 @@ struct AgentStatusFields {
 class AgentCoordinator {
  public:
   struct Options {
-    /// s to wait for the world and the allocator at the start, for an allocator gone to
-    /// come back, and for a robot of the cell never heard of (then not waited for).
+    /// s to wait for the world at the start, for the allocator once the scene came, for
+    /// an allocator gone to come back, and for a robot of the cell never heard of (then
+    /// not waited for).
     double wait = 30.0;
     /// s after which an agent whose status stopped coming is taken for hung: its grants
     /// are not waited for (MotionClaims::SetSilent).

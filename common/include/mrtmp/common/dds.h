@@ -155,6 +155,9 @@ class Participant {
   void AddLocalWriter(fdds::DataWriter* writer, const std::vector<std::string>& partitions);
   void RemoveLocalWriter(fdds::DataWriter* writer);
   void ForgetWriterPartitions(const eprosima::fastrtps::rtps::GUID_t& writer);
+  /// The GUID the samples of a writer of this participant carry (Fast DDS's DataWriter
+  /// keeps the participant's GUID of its making, which DDS-Security changes at Enable).
+  eprosima::fastrtps::rtps::GUID_t WriterGuid(const fdds::DataWriter* writer) const;
   void AddLocalReader(fdds::DataReader* reader);
   void RemoveLocalReader(fdds::DataReader* reader);
 
@@ -299,7 +302,7 @@ class Writer {
   }
   ~Writer() {
     participant_.RemoveLocalWriter(writer_);  // no longer re-announced (Participant::Watch)
-    const auto guid = writer_->guid();
+    const auto guid = participant_.WriterGuid(writer_);
     participant_.PublisherFor(partitions_)->delete_datawriter(writer_);
     // Its samples still queued in readers of this process keep their sender until now.
     participant_.ForgetWriterPartitions(guid);
