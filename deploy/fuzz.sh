@@ -112,7 +112,7 @@ case "$action" in
   merge) run 1 ;;
   unit) unit ;;
   *)
-    echo "usage: $0 build | run [SECONDS] | merge [SECONDS] | unit" >&2
+    echo "usage: $0 build | run [SECONDS [TARGET...]] | merge [SECONDS] | unit [TEST...]" >&2
     exit 2
     ;;
 esac
