@@ -391,6 +391,29 @@ Participant::Participant(const Options& options)
   if (options.start_enabled) watchdog_ = std::thread([this] { Watch(); });
 }
 
+namespace {
+
+// Fast DDS would not make or start an endpoint of the topic profile `profile` (a writer's
+// in `partitions`): DDS-Security refused it to this identity or, without security, its QoS.
+[[noreturn]] void EndpointRefused(const Participant::Options& o, bool writer,
+                                  const std::string& profile,
+                                  const std::vector<std::string>& partitions = {}) {
+  if (!o.security_dir.empty()) {
+    throw ConfigError(
+        o.security_dir + "/permissions_" + o.security_identity + ".p7s",
+        writer ? "publish" : "subscribe",
+        writer ? fmt::format("{} in partition {}", profile, fmt::join(partitions, ",")) : profile,
+        "refused: identity '" + o.security_identity + "' may not " +
+            (writer ? "publish this topic in this partition" : "subscribe to this topic") +
+            ", or its QoS is inconsistent (see the log above)");
+  }
+  throw ConfigError(o.topic_profiles_file,
+                    writer ? "data_writer profile_name" : "data_reader profile_name", profile,
+                    "Fast DDS refused this QoS (see the log above)");
+}
+
+}  // namespace
+
 void Participant::Enable() {
   if (participant_->is_enabled()) return;
   if (participant_->enable() != ReturnCode_t::RETCODE_OK) Refused();
@@ -403,24 +426,16 @@ void Participant::Enable() {
   }
   // A participant made stopped checks DDS-Security's permissions only now, and Fast DDS
   // starts it even when it refuses some of its writers or readers: refused as at making.
-  const auto refused = [&](const char* what, const std::string& topic) {
-    throw ConfigError(options_.security_dir + "/permissions_" + options_.security_identity + ".p7s",
-                      what, topic,
-                      "refused: identity '" + options_.security_identity + "' may not " + what +
-                          " this topic, or its QoS is inconsistent (see the log above)");
-  };
   for (auto* w : writers) {
-    if (!w->is_enabled()) refused("publish", w->get_topic()->get_name());
+    const eprosima::fastrtps::rtps::GUID_t made = w->guid(), now = WriterGuid(w);
+    const std::vector<std::string> partitions = WriterPartitions(fdds::InstanceHandle_t(made));
+    if (!w->is_enabled()) EndpointRefused(options_, true, w->get_topic()->get_name(), partitions);
     // DDS-Security gives the participant its GUID only now: the writer's partitions go
     // under the GUID its samples carry.
-    const eprosima::fastrtps::rtps::GUID_t made = w->guid(), now = WriterGuid(w);
-    if (made != now) {
-      listener_->SetWriter(fdds::InstanceHandle_t(now),
-                           WriterPartitions(fdds::InstanceHandle_t(made)));
-    }
+    if (made != now) listener_->SetWriter(fdds::InstanceHandle_t(now), partitions);
   }
   for (auto* r : readers) {
-    if (!r->is_enabled()) refused("subscribe", r->get_topicdescription()->get_name());
+    if (!r->is_enabled()) EndpointRefused(options_, false, r->get_topicdescription()->get_name());
   }
   watchdog_ = std::thread([this] { Watch(); });
 }
@@ -713,19 +728,7 @@ fdds::DataWriter* CreateWriter(Participant& participant, fdds::Topic* topic,
                       profile, "missing: every topic needs its data_writer profile");
   }
   fdds::DataWriter* writer = participant.PublisherFor(partitions)->create_datawriter(topic, qos);
-  const std::string partition = fmt::format("{}", fmt::join(partitions, ","));
-  if (!writer && participant.secure()) {
-    const auto& o = participant.options();
-    throw ConfigError(o.security_dir + "/permissions_" + o.security_identity + ".p7s", "publish",
-                      profile + " in partition " + partition,
-                      "refused: identity '" + o.security_identity +
-                          "' may not publish this topic in this partition, or its QoS is "
-                          "inconsistent (see the log above)");
-  }
-  if (!writer) {
-    throw ConfigError(participant.options().topic_profiles_file, "data_writer profile_name",
-                      profile, "Fast DDS refused this QoS (see the log above)");
-  }
+  if (!writer) EndpointRefused(participant.options(), true, profile, partitions);
   return writer;
 }
 
@@ -741,17 +744,7 @@ fdds::DataReader* CreateReader(Participant& participant, fdds::Subscriber* subsc
       topic, qos, listener,
       fdds::StatusMask::data_available()
           << fdds::StatusMask::liveliness_changed() << fdds::StatusMask::subscription_matched());
-  if (!reader && participant.secure()) {
-    const auto& o = participant.options();
-    throw ConfigError(
-        o.security_dir + "/permissions_" + o.security_identity + ".p7s", "subscribe", profile,
-        "refused: identity '" + o.security_identity +
-            "' may not subscribe to this topic, or its QoS is inconsistent (see the log above)");
-  }
-  if (!reader) {
-    throw ConfigError(participant.options().topic_profiles_file, "data_reader profile_name",
-                      profile, "Fast DDS refused this QoS (see the log above)");
-  }
+  if (!reader) EndpointRefused(participant.options(), false, profile);
   return reader;
 }
 
