@@ -4,7 +4,6 @@
 #include <unistd.h>
 
 #include <atomic>
-#include <set>
 
 #include <fmt/format.h>
 #include <fmt/ranges.h>

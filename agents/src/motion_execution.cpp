@@ -116,9 +116,9 @@ MotionExecution::Step MotionExecution::Advance(const Inputs& in, double now) {
         return Finish(in, {Status::kConflict, "another arm moved into the plan", 0}, true);
       phase_ = Phase::kExecuting;
       sim_start_ = in.view.sim_time();
-      wall_end_ = now + options_.result_wall_base +
+      sent_at_ = now;
+      deadline_ = now + options_.result_wall_base +
                   options_.result_wall_per_second * motion_.duration();
-      deadline_ = wall_end_;
       Step step;
       step.publish_claim = true;  // executing
       step.activity = AgentActivity::kExecuting;
@@ -161,15 +161,12 @@ MotionExecution::Step MotionExecution::Advance(const Inputs& in, double now) {
       }
       if (in.stopping) return Finish(in, {Status::kStopped, "", 0}, true);
       const double sim_elapsed = in.view.sim_time() - sim_start_;
-      if (sim_elapsed > motion_.duration() + options_.result_sim_margin || now >= wall_end_) {
-        const double wall = options_.result_wall_base +
-                            options_.result_wall_per_second * motion_.duration() -
-                            (wall_end_ - now);
+      if (sim_elapsed > motion_.duration() + options_.result_sim_margin || now >= deadline_) {
         return Finish(in,
                       {Status::kFailed,
                        fmt::format("no result from the world within {:.0f} simulated s of the "
                                    "command ({:.0f} s wall)",
-                                   sim_elapsed, wall),
+                                   sim_elapsed, now - sent_at_),
                        0},
                       true);
       }

@@ -135,9 +135,9 @@ class MotionExecution {
   double deadline_ = 0;
   std::uint64_t request_ = 0;
   ClaimRef first_;  // kYielding, kAwaitRest: the claim yielded to
-  std::vector<std::string> waiting_for_;  // kAwaitGrants: who has not granted yet
-  double sim_start_ = 0;  // kExecuting: the world's clock when the command went out
-  double wall_end_ = 0;
+  // kExecuting: the world's clock and ours when the command went out.
+  double sim_start_ = 0;
+  double sent_at_ = 0;
   bool command_lost_ = false;
   Outcome result_;  // kArriving: the world's result
 };
