@@ -100,7 +100,8 @@ class Participant {
     /// makes every reader and writer first. Fast DDS 2.9 walks a participant's readers
     /// without a lock whenever a writer's liveliness changes (WLP::sub_liveliness_changed)
     /// while adding a reader appends to that list: a reader made while samples flow can
-    /// crash the process (a SIGSEGV there took one agent in about one four-agent run in twenty).
+    /// crash the process (a SIGSEGV there, in about one four-agent run in twenty when an
+    /// agent makes its cell's readers after the scene came).
     bool start_enabled = true;
     /// s: a participant lease instead of the profile's (0: the profile's). Only for a
     /// participant that lives briefly and leaves: a peer whose lease timer of it fires
