@@ -37,6 +37,7 @@ if(MRTMP_BUILD_TESTS)
   mrtmp_test(agents_test SOURCES test/world_view_test.cpp test/obstacle_selection_test.cpp
     test/task_book_test.cpp test/feasibility_oracle_test.cpp test/clearing_walk_test.cpp
     test/motion_claims_test.cpp test/motion_execution_test.cpp test/agent_coordinator_test.cpp
+    test/worker_watchdog_test.cpp
     DEPS mrtmp::agents)
   mrtmp_test(task_test SOURCES test/task/and_or_graph_test.cpp DEPS mrtmp::task)
   mrtmp_test(motion_test SOURCES test/motion/fcl_checker_test.cpp test/motion/ik_grasp_test.cpp test/motion/panda_ik_test.cpp

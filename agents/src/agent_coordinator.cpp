@@ -414,6 +414,15 @@ std::optional<AgentReads> ReadsFor(const ServedScene& scene, const std::string& 
   return reads;
 }
 
+std::optional<std::string> ReadsChange(const AgentReads& was, const AgentReads& now,
+                                       const std::string& robot) {
+  if (now.states == was.states && now.claims == was.claims) return std::nullopt;
+  return fmt::format(
+      "the world's new scene changes what robot {} reads (work cell '{}', was '{}'; claims of "
+      "{}, were {}): restart the agent",
+      robot, now.cell, was.cell, fmt::join(now.claims, ","), fmt::join(was.claims, ","));
+}
+
 SceneNews NewsFor(ServedScene scene, const std::string& robot,
                   const std::optional<AgentReads>& reads) {
   SceneNews news;

@@ -3,7 +3,7 @@
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
-#include "agent_node.h"
+#include "agent_topics.h"
 #include "fault_injection.h"
 #include "mrtmp/agents/motion_execution.h"
 #include "mrtmp/wire/allocation.h"
@@ -13,13 +13,6 @@
 namespace mrtmp::agents {
 
 // What the worker asks of the process (AgentWorker::Link).
-WorldPort::ExecOutcome AgentNode::Execute(const ArmMotion& motion, MotionLayer& layer) {
-  return ExecuteMotion(motion, layer, *stop_);
-}
-void AgentNode::Progress(const Task& task, TaskProgressReport::State state, int depth,
-                         const std::vector<std::string>& removed, const std::string& reason) {
-  PublishProgress(task, state, depth, removed, reason);
-}
 bool AgentNode::StopRequested() const { return stop_->stop_requested(); }
 bool AgentNode::Wait(double seconds) {
   return !stop_->WaitFor(std::chrono::duration<double>(seconds));
@@ -36,24 +29,6 @@ AgentWorker::Options AgentNode::WorkerOptions() const {
   return o;
 }
 
-namespace {
-
-// At most `n` boxes: neighbours merged pairwise until they fit.
-std::vector<Eigen::AlignedBox3d> AtMost(std::vector<Eigen::AlignedBox3d> boxes, std::size_t n) {
-  while (boxes.size() > n) {
-    std::vector<Eigen::AlignedBox3d> merged;
-    for (std::size_t k = 0; k < boxes.size(); k += 2) {
-      Eigen::AlignedBox3d b = boxes[k];
-      if (k + 1 < boxes.size()) b.extend(boxes[k + 1]);
-      merged.push_back(b);
-    }
-    boxes = std::move(merged);
-  }
-  return boxes;
-}
-
-}  // namespace
-
 void AgentNode::PublishClaim() {
   std::lock_guard<std::mutex> publishing(publish_mutex_);
   msg::MotionReservation r;
@@ -61,34 +36,28 @@ void AgentNode::PublishClaim() {
     std::lock_guard<std::mutex> lock(mutex_);
     r = wire::EncodeClaim(coord_->claims().own());
   }
-  if (!reservation_writer_->Write(r)) spdlog::error("could not publish the motion claim");
+  if (!topics_->claim.Write(r)) spdlog::error("could not publish the motion claim");
 }
 
 void AgentNode::PublishGrants(bool always) {
-  std::lock_guard<std::mutex> publishing(publish_mutex_);
-  MotionGrants g;
+  std::lock_guard<std::mutex> publishing(publish_mutex_);  // the newest go out last
+  std::optional<MotionGrants> g;
   {
     std::lock_guard<std::mutex> lock(mutex_);
-    if (!always && coord_->claims().revision() == grants_revision_) return;
-    grants_revision_ = coord_->claims().revision();
-    g = coord_->claims().Grants();
+    g = coord_->claims().GrantsToPublish(always);
   }
-  if (!always && g.grants == published_grants_) return;
-  msg::MotionGrants m = wire::EncodeGrants(g);  // Write stamps its header
-  if (!grant_writer_->Write(m)) {
-    spdlog::error("could not publish the grants");
-    std::lock_guard<std::mutex> lock(mutex_);
-    grants_revision_ = ~0ull;  // tried again on the next round
-    return;
-  }
-  published_grants_ = g.grants;
+  if (!g) return;
+  const bool sent = topics_->grants.Write(wire::EncodeGrants(*g));  // Write stamps its header
+  if (!sent) spdlog::error("could not publish the grants");
+  std::lock_guard<std::mutex> lock(mutex_);
+  coord_->claims().GrantsPublished(*g, sent);
 }
 
 // Motion claims keep the arms apart (no arm-arm contact, ever): MotionExecution carries
 // the motion through claim, grants, command and release; this maps its steps to the
 // topics and waits for what it waits for.
-WorldPort::ExecOutcome AgentNode::ExecuteMotion(const ArmMotion& m, MotionLayer& motion,
-                                                StopSignal& stop) {
+WorldPort::ExecOutcome AgentNode::Execute(const ArmMotion& m, MotionLayer& motion) {
+  StopSignal& stop = *stop_;
   Pulse();
   if (WaitWhileHung(stop, "worker", true)) {
     // The others may have taken the task over meanwhile.
@@ -99,8 +68,8 @@ WorldPort::ExecOutcome AgentNode::ExecuteMotion(const ArmMotion& m, MotionLayer&
   MotionExecution::Options o;
   o.world_wait = options_.wait;
   o.grant_timeout = options_.grant_timeout;
-  MotionExecution exec(m, AtMost(motion.SweptVolume(m, 0.02), 1024), motion.model().description(),
-                       robot_id_, identity_.incarnation, o, Now());
+  MotionExecution exec(m, motion.SweptVolume(m, 0.02), motion.model().description(), robot_id_,
+                       incarnation_, o, Now());
   std::unique_lock<std::mutex> lock(mutex_);
   while (true) {
     Pulse();
@@ -111,7 +80,7 @@ WorldPort::ExecOutcome AgentNode::ExecuteMotion(const ArmMotion& m, MotionLayer&
     }
     // Outside the lock: matched() takes Fast DDS's, and its callbacks take ours.
     lock.unlock();
-    const bool heard = command_writer_->matched() > 0;
+    const bool heard = topics_->command.matched() > 0;
     lock.lock();
     MotionExecution::Step step = exec.Advance(
         {coord_->view(), coord_->claims(), coord_->world_alive(), heard,
@@ -130,16 +99,15 @@ WorldPort::ExecOutcome AgentNode::ExecuteMotion(const ArmMotion& m, MotionLayer&
     if (step.publish_claim) PublishClaim();
     if (step.publish_grants) PublishGrants();
     bool sent = true;
-    if (step.command) sent = command_writer_->Write(wire::EncodeCommand(*step.command));
+    if (step.command) sent = topics_->command.Write(wire::EncodeCommand(*step.command));
     if (step.outcome) return std::move(*step.outcome);
     lock.lock();
     if (!sent) exec.CommandNotSent();
   }
 }
 
-void AgentNode::PublishProgress(const Task& task, TaskProgressReport::State state, int depth,
-                                const std::vector<std::string>& removed,
-                                const std::string& reason) {
+void AgentNode::Progress(const Task& task, TaskProgressReport::State state, int depth,
+                         const std::vector<std::string>& removed, const std::string& reason) {
   if (task.kind != Task::Kind::kPick) return;  // progress is the picker's to tell
   TaskProgressReport p{task.target, robot_id_, 0, state, removed,
                        static_cast<std::uint32_t>(depth), reason};
@@ -148,7 +116,7 @@ void AgentNode::PublishProgress(const Task& task, TaskProgressReport::State stat
     p.allocation_epoch = coord_->allocation_epoch();
   }
   msg::TaskProgress m = wire::EncodeProgress(p);  // Write stamps its header
-  if (!progress_writer_->Write(m))
+  if (!topics_->progress.Write(m))
     spdlog::error("could not publish the progress of {}", task.target);
 }
 

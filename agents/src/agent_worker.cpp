@@ -1,5 +1,6 @@
 #include "mrtmp/agents/agent_worker.h"
 
+#include <algorithm>
 #include <chrono>
 
 #include <spdlog/spdlog.h>
@@ -210,6 +211,20 @@ nlohmann::json AgentWorker::Report() const {
   r["tasks"] = task_reports_;
   r["last_done_sim_s"] = last_done_sim_time_;
   return r;
+}
+
+std::optional<double> WorkerWatchdog::Check(double now) {
+  // The first check starts the count, like a loop that stood still.
+  const bool restart = !last_check_ || now - *last_check_ > loop_gap_;
+  last_check_ = now;
+  if (restart) {
+    Pulse(now);
+    return std::nullopt;
+  }
+  const double silence = now - pulse_.load(std::memory_order_relaxed);
+  longest_silence_ = std::max(longest_silence_, silence);
+  if (timeout_ <= 0 || silence <= timeout_) return std::nullopt;
+  return silence;
 }
 
 }  // namespace mrtmp::agents

@@ -130,6 +130,23 @@ MotionGrants MotionClaims::Grants() const {
   return g;
 }
 
+std::optional<MotionGrants> MotionClaims::GrantsToPublish(bool always) {
+  // Nothing they depend on changed: no need to compute them.
+  if (!always && offered_at_ == revision_) return std::nullopt;
+  offered_at_ = revision_;
+  MotionGrants g = Grants();
+  if (!always && g.grants == published_) return std::nullopt;
+  return g;
+}
+
+void MotionClaims::GrantsPublished(const MotionGrants& grants, bool sent) {
+  if (sent) {
+    published_ = grants.grants;
+  } else {
+    offered_at_.reset();  // offered again next time
+  }
+}
+
 void MotionClaims::OnClaim(const MotionClaim& claim) {
   ++revision_;
   const std::string& r = claim.ref.robot;

@@ -7,11 +7,29 @@
 
 namespace mrtmp::agents {
 
+namespace {
+
+// At most `n` boxes, each neighbouring pair merged into one box holding both until they fit.
+std::vector<Eigen::AlignedBox3d> AtMost(std::vector<Eigen::AlignedBox3d> boxes, std::size_t n) {
+  while (boxes.size() > n) {
+    std::vector<Eigen::AlignedBox3d> merged;
+    for (std::size_t k = 0; k < boxes.size(); k += 2) {
+      Eigen::AlignedBox3d b = boxes[k];
+      if (k + 1 < boxes.size()) b.extend(boxes[k + 1]);
+      merged.push_back(b);
+    }
+    boxes = std::move(merged);
+  }
+  return boxes;
+}
+
+}  // namespace
+
 MotionExecution::MotionExecution(const ArmMotion& motion, std::vector<Eigen::AlignedBox3d> swept,
                                  const RobotDescription& description, std::string robot_id,
                                  std::uint64_t epoch, Options options, double now)
     : motion_(motion),
-      swept_(std::move(swept)),
+      swept_(AtMost(std::move(swept), MotionClaim::kMaxBoxes)),
       description_(description),
       robot_id_(std::move(robot_id)),
       epoch_(epoch),

@@ -431,6 +431,21 @@ TEST(AgentReadsTest, InAWorkCellAnAgentReadsItsCellsStatesAndTheClaimsOfArmsThat
   EXPECT_EQ(ReadsFor(s, "r3", false)->claims, (std::vector<std::string>{"r3", "r4"}));
 }
 
+TEST(AgentReadsTest, ASceneThatChangesWhatTheAgentReadsIsRefusedWithBothSides) {
+  ServedScene s = TwoCells();
+  const AgentReads was = *ReadsFor(s, "r1", false);
+  EXPECT_FALSE(ReadsChange(was, *ReadsFor(s, "r1", false), "r1"));
+  s.cells[0].simulated_with = {s.statics.tables[1].id};
+  const auto why = ReadsChange(was, *ReadsFor(s, "r1", false), "r1");
+  ASSERT_TRUE(why);
+  EXPECT_NE(why->find("claims of r1,r2,r3,r4, were r1,r2"), std::string::npos) << *why;
+  EXPECT_NE(why->find("restart the agent"), std::string::npos) << *why;
+  // Another cell name with the same partitions reads the same.
+  AgentReads renamed = was;
+  renamed.cell = "elsewhere";
+  EXPECT_FALSE(ReadsChange(was, renamed, "r1"));
+}
+
 TEST(AgentReadsTest, TheNewsCarryTheCellsDigestsAndCount) {
   ServedScene s = TwoCells();
   s.first_version = 5;

@@ -52,6 +52,34 @@ TEST(MotionClaimsTest, AClaimMovesOnlyOnceEveryPeerGrantsIt) {
   EXPECT_EQ(a.Decide().verdict, Verdict::kGo);
 }
 
+TEST(MotionClaimsTest, GrantsArePublishedWhenTheyChangeAndAgainWhenSendingFailed) {
+  MotionClaims a("a", 1), b("b", 2);
+  auto g = b.GrantsToPublish(true);  // the first message: resting, granting nothing
+  ASSERT_TRUE(g);
+  EXPECT_TRUE(g->grants.empty());
+  b.GrantsPublished(*g, true);
+  EXPECT_FALSE(b.GrantsToPublish());  // nothing heard since
+  a.Claim({Cell(0)});
+  b.OnClaim(a.own());
+  g = b.GrantsToPublish();
+  ASSERT_TRUE(g);
+  ASSERT_EQ(g->grants.size(), 1u);
+  EXPECT_EQ(g->grants[0], a.own().ref);
+  b.GrantsPublished(*g, false);  // the writer refused them
+  g = b.GrantsToPublish();
+  ASSERT_TRUE(g) << "grants that did not go out are offered again";
+  b.GrantsPublished(*g, true);
+  EXPECT_FALSE(b.GrantsToPublish());
+  b.OnClaim(a.own());  // the same claim again: the grants stay the same
+  EXPECT_FALSE(b.GrantsToPublish());
+  EXPECT_TRUE(b.GrantsToPublish(true)) << "always: a heartbeat";
+  a.Release();
+  b.OnClaim(a.own());
+  g = b.GrantsToPublish();
+  ASSERT_TRUE(g);
+  EXPECT_TRUE(g->grants.empty());
+}
+
 TEST(MotionClaimsTest, OfTwoOverlappingClaimsTheFirstGoesAndTheOtherYields) {
   Pair p;
   p.a.Claim({Cell(0)});

@@ -5,6 +5,7 @@
 // never two overlapping motions in the world at once, never a deadlock.
 #include "mrtmp/agents/motion_execution.h"
 
+#include <algorithm>
 #include <random>
 
 #include <fmt/format.h>
@@ -92,6 +93,24 @@ TEST(MotionExecutionTest, WithoutPeersAMotionIsClaimedSentAndReleasedOnceDone) {
   EXPECT_EQ(a.results.count(e.request()), 0u);
   EXPECT_EQ(e.phase(), Phase::kDone);
   EXPECT_TRUE(a.Advance(e, 3.0).Idle());
+}
+
+TEST(MotionExecutionTest, AClaimCarriesAtMostTheMessagesBoxesAndHoldsAllTheSweptOnes) {
+  Agent a("r1", 1);
+  const ArmMotion m = Motion(2.0);
+  const RobotDescription d = NoJoints();
+  std::vector<Eigen::AlignedBox3d> swept;
+  for (int k = 0; k < 3000; ++k) swept.push_back(Cell(k));
+  MotionExecution e(m, swept, d, "r1", 1, {}, 0.0);
+  ASSERT_TRUE(a.Advance(e, 0.0).command);
+  const auto& boxes = a.claims.own().boxes;
+  EXPECT_LE(boxes.size(), MotionClaim::kMaxBoxes);
+  EXPECT_GT(boxes.size(), MotionClaim::kMaxBoxes / 2);
+  for (const auto& b : swept) {
+    EXPECT_TRUE(std::any_of(boxes.begin(), boxes.end(), [&](const auto& c) {
+      return c.contains(b);
+    })) << "a swept box is outside the claim";
+  }
 }
 
 TEST(MotionExecutionTest, WithoutEveryGrantTheClaimIsWithdrawnAfterTheTimeout) {

@@ -64,6 +64,11 @@ struct AgentReads {
 /// DDS-Security (`secure`) the world writes every cell's states in one partition.
 std::optional<AgentReads> ReadsFor(const ServedScene& scene, const std::string& robot,
                                    bool secure);
+/// Why readers made for `was` cannot serve a scene that says `now` (a participant's
+/// partitions are chosen once: changing them at run time meets a Fast DDS 2.9 deadlock),
+/// or nothing when the two read the same.
+std::optional<std::string> ReadsChange(const AgentReads& was, const AgentReads& now,
+                                       const std::string& robot);
 /// The news of `scene` for `robot`: its cell's digests and object count where it has a cell
 /// of its own (`reads`), and its description parsed, or why it is unusable.
 SceneNews NewsFor(ServedScene scene, const std::string& robot,

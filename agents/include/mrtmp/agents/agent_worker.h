@@ -7,9 +7,11 @@
 /// Nothing here knows about DDS: the process gives the worker its coordinator behind the
 /// lock it holds around it, and a Link for what leaves the agent.
 
+#include <atomic>
 #include <condition_variable>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -82,6 +84,34 @@ class AgentWorker {
   TmpStats stats_;
   nlohmann::json task_reports_ = nlohmann::json::array();
   double last_done_sim_time_ = 0;  // simulated time when this robot's last task ended
+};
+
+/// The watchdog of a worker thread: the worker pulses wherever it makes progress or waits,
+/// and the coordination loop checks about every 10 ms whether it has been silent for longer
+/// than `timeout`. Nothing can unstick a stuck thread (a deadlock, a planner that never
+/// returns), so the process then gives itself up, and its targets go to the others.
+/// Pulse is thread-safe; Check and longest_silence belong to one thread (the checker's).
+/// Times are seconds on any monotonic clock.
+class WorkerWatchdog {
+ public:
+  /// `timeout` s of silence (0: never); a gap of more than `loop_gap` s between two checks
+  /// means the checking loop itself stood still (SIGSTOP, a hang, starvation), and so did
+  /// the worker most likely: its silence counts from then.
+  explicit WorkerWatchdog(double timeout, double loop_gap = 1.0)
+      : timeout_(timeout), loop_gap_(loop_gap) {}
+
+  void Pulse(double now) { pulse_.store(now, std::memory_order_relaxed); }
+  /// The worker's silence in s when it is over the timeout, else nothing.
+  std::optional<double> Check(double now);
+  double timeout() const { return timeout_; }
+  /// The longest silence any check saw.
+  double longest_silence() const { return longest_silence_; }
+
+ private:
+  double timeout_, loop_gap_;
+  std::atomic<double> pulse_{0};
+  std::optional<double> last_check_;
+  double longest_silence_ = 0;
 };
 
 }  // namespace mrtmp::agents

@@ -31,6 +31,7 @@
 /// mrtmp/motion/reservation and mrtmp/motion/grant). Not thread-safe.
 
 #include <map>
+#include <optional>
 #include <set>
 #include <string>
 #include <vector>
@@ -74,6 +75,11 @@ class MotionClaims {
   MotionGrants Grants() const;
   /// Changes whenever Grants() may have: a claim of this arm's or another's, or one gone.
   std::uint64_t revision() const { return revision_; }
+  /// The grants to publish: Grants() when they differ from the last ones published, or
+  /// `always` (a first message, a heartbeat). GrantsPublished says whether they went out;
+  /// ones that did not are offered again.
+  std::optional<MotionGrants> GrantsToPublish(bool always = false);
+  void GrantsPublished(const MotionGrants& grants, bool sent);
 
   // What the other agents say.
   void OnClaim(const MotionClaim& claim);
@@ -122,6 +128,8 @@ class MotionClaims {
   // the one known before.
   bool Current(const std::string& robot, std::uint64_t epoch);
   std::uint64_t revision_ = 0;
+  std::optional<std::uint64_t> offered_at_;  // the revision GrantsToPublish last looked at
+  std::vector<ClaimRef> published_;          // the grants last sent
 };
 
 }  // namespace mrtmp::agents

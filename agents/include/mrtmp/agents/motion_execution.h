@@ -99,7 +99,8 @@ class MotionExecution {
   };
 
   /// `motion` and `description` must outlive this. `swept`: boxes holding everything the
-  /// motion sweeps (MotionLayer::SweptVolume). `robot_id`, `epoch`: this agent's.
+  /// motion sweeps (MotionLayer::SweptVolume), merged pairwise into fewer, larger ones
+  /// beyond MotionClaim::kMaxBoxes. `robot_id`, `epoch`: this agent's.
   MotionExecution(const ArmMotion& motion, std::vector<Eigen::AlignedBox3d> swept,
                   const RobotDescription& description, std::string robot_id, std::uint64_t epoch,
                   Options options, double now);

@@ -37,6 +37,8 @@ struct MotionClaim {
   bool released = true;
   bool executing = false;  ///< the arm may be moving inside `boxes`
   std::vector<Eigen::AlignedBox3d> boxes;  ///< in W, holding everything the motion sweeps
+  /// The most `boxes` a claim carries (the message's bound, motion.idl).
+  static constexpr std::size_t kMaxBoxes = 1024;
   double valid_from = 0;   ///< s of simulated time (for those who draw it)
   double valid_until = 0;
   /// Released: the world version of the arm state in which its agent saw its arm at rest.
