@@ -166,9 +166,7 @@ AgentNode::Topics::Topics(AgentNode& n, AgentReads cell_reads)
             if (a.robot_id() == n.robot_id_) return;
             n.Event([&](auto& c) { c.OnPeerStatus(a.robot_id().to_string(), Now()); });
           },
-          nullptr, [](const msg::AgentStatus& a) { return wire::CheckOwnRobot(a); }, reads.claims) {
-  participant.Enable();
-}
+          nullptr, [](const msg::AgentStatus& a) { return wire::CheckOwnRobot(a); }, reads.claims) {}
 
 AgentNode::AgentNode(const CommonOptions& common, const AgentOptions& options)
     : common_(common),
@@ -231,9 +229,13 @@ void AgentNode::OpenTopicsOnce(std::optional<AgentReads> reads) {
   };
   try {
     topics_ = std::make_unique<Topics>(*this, *reads);
+    // Started once the worker can see it: a task may come with the first samples.
+    topics_->participant.Enable();
   } catch (const ConfigError& e) {
+    topics_.reset();
     return cannot(e, kExitUsage);
   } catch (const std::exception& e) {
+    topics_.reset();
     return cannot(e, kExitFailure);
   }
   scene_topics_.reset();  // the agent's own participant reads the scenes from now on

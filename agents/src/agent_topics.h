@@ -22,8 +22,8 @@ struct AgentNode::SceneTopics {
 
 // Every reader of a participant must be made before it starts (Fast DDS 2.9 walks its
 // reader list unlocked; Participant::Options::start_enabled): the constructor makes them
-// all, then starts it. Members go in reverse order of declaration, the participant last;
-// a constructor that throws leaves nothing behind.
+// all, and the participant starts once AgentNode holds them. Members go in reverse order
+// of declaration, the participant last; a constructor that throws leaves nothing behind.
 struct AgentNode::Topics {
   template <class T>
   using Reader = dds::Reader<T>;

@@ -444,6 +444,10 @@ TEST(AgentReadsTest, ASceneThatChangesWhatTheAgentReadsIsRefusedWithBothSides) {
   AgentReads renamed = was;
   renamed.cell = "elsewhere";
   EXPECT_FALSE(ReadsChange(was, renamed, "r1"));
+  // Other states' partitions alone are a change too (DDS-Security switched on, say).
+  AgentReads all_states = was;
+  all_states.states.clear();
+  EXPECT_TRUE(ReadsChange(was, all_states, "r1"));
 }
 
 TEST(AgentReadsTest, TheNewsCarryTheCellsDigestsAndCount) {

@@ -45,9 +45,11 @@ TEST(WorkerWatchdogTest, ALoopThatStoodStillCountsTheSilenceAfresh) {
 }
 
 TEST(WorkerWatchdogTest, TheFirstCheckStartsTheCount) {
-  WorkerWatchdog dog(2.0);  // never pulsed
-  EXPECT_FALSE(CheckEvery10ms(dog, 100, 101.9));
-  EXPECT_TRUE(CheckEvery10ms(dog, 102, 103));
+  // Never pulsed, and first checked 0.5 s in, within the loop gap of the clock's start:
+  // the silence counts from that check, not from 0.
+  WorkerWatchdog dog(0.3);
+  EXPECT_FALSE(CheckEvery10ms(dog, 0.5, 0.79));
+  EXPECT_TRUE(CheckEvery10ms(dog, 0.8, 0.9));
 }
 
 TEST(WorkerWatchdogTest, ATimeoutOfZeroNeverFires) {
