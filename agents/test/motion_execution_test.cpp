@@ -18,7 +18,7 @@ namespace {
 using Phase = MotionExecution::Phase;
 using Status = WorldPort::ExecStatus;
 
-Eigen::AlignedBox3d Cell(int k) {
+Eigen::AlignedBox3d UnitBox(int k) {
   return {Eigen::Vector3d(k, 0, 0), Eigen::Vector3d(k + 0.9, 1, 1)};
 }
 
@@ -67,7 +67,7 @@ TEST(MotionExecutionTest, WithoutPeersAMotionIsClaimedSentAndReleasedOnceDone) {
   Agent a("r1", 1);
   const ArmMotion m = Motion(2.0);
   const RobotDescription d = NoJoints();
-  MotionExecution e(m, {Cell(0)}, d, "r1", 1, {}, 0.0);
+  MotionExecution e(m, {UnitBox(0)}, d, "r1", 1, {}, 0.0);
   MotionExecution::Step s = a.Advance(e, 0.0);
   EXPECT_TRUE(s.publish_claim);
   EXPECT_TRUE(s.publish_grants);
@@ -100,7 +100,7 @@ TEST(MotionExecutionTest, AClaimCarriesAtMostTheMessagesBoxesAndHoldsAllTheSwept
   const ArmMotion m = Motion(2.0);
   const RobotDescription d = NoJoints();
   std::vector<Eigen::AlignedBox3d> swept;
-  for (int k = 0; k < 3000; ++k) swept.push_back(Cell(k));
+  for (int k = 0; k < 3000; ++k) swept.push_back(UnitBox(k));
   MotionExecution e(m, swept, d, "r1", 1, {}, 0.0);
   ASSERT_TRUE(a.Advance(e, 0.0).command);
   const auto& boxes = a.claims.own().boxes;
@@ -120,7 +120,7 @@ TEST(MotionExecutionTest, WithoutEveryGrantTheClaimIsWithdrawnAfterTheTimeout) {
   const RobotDescription d = NoJoints();
   MotionExecution::Options o;
   o.grant_timeout = 5;
-  MotionExecution e(m, {Cell(0)}, d, "r1", 1, o, 0.0);
+  MotionExecution e(m, {UnitBox(0)}, d, "r1", 1, o, 0.0);
   EXPECT_FALSE(a.Advance(e, 0.0).command);
   EXPECT_EQ(e.phase(), Phase::kAwaitGrants);
   EXPECT_TRUE(a.Advance(e, 4.9).Idle());
@@ -135,11 +135,11 @@ TEST(MotionExecutionTest, AClaimThatComesFirstIsWaitedForUntilItsArmIsSeenAtRest
   Agent a("r1", 1), b("r2", 2);
   a.claims.Expect({"r2"});
   b.claims.Expect({"r1"});
-  b.claims.Claim({Cell(0)});  // first: stamped before r1's
+  b.claims.Claim({UnitBox(0)});  // first: stamped before r1's
   a.claims.OnClaim(b.claims.own());
   const ArmMotion m = Motion(1.0);
   const RobotDescription d = NoJoints();
-  MotionExecution e(m, {Cell(0)}, d, "r1", 1, {}, 0.0);
+  MotionExecution e(m, {UnitBox(0)}, d, "r1", 1, {}, 0.0);
   auto s = a.Advance(e, 0.0);
   EXPECT_FALSE(s.outcome);
   EXPECT_EQ(e.phase(), Phase::kYielding);
@@ -167,7 +167,7 @@ TEST(MotionExecutionTest, AWorldGoneBeforeTheClaimIsWaitedForThenGivenUp) {
   const RobotDescription d = NoJoints();
   MotionExecution::Options o;
   o.world_wait = 30;
-  MotionExecution e(m, {Cell(0)}, d, "r1", 1, o, 0.0);
+  MotionExecution e(m, {UnitBox(0)}, d, "r1", 1, o, 0.0);
   EXPECT_TRUE(a.Advance(e, 29.0).Idle());
   EXPECT_EQ(e.request(), 0u);  // nothing claimed while the world is gone
   auto s = a.Advance(e, 30.0);
@@ -175,7 +175,7 @@ TEST(MotionExecutionTest, AWorldGoneBeforeTheClaimIsWaitedForThenGivenUp) {
   EXPECT_EQ(s.outcome->status, Status::kConflict);
   EXPECT_EQ(s.outcome->reason, "the world is gone");
 
-  MotionExecution stopped(m, {Cell(0)}, d, "r1", 1, o, 0.0);
+  MotionExecution stopped(m, {UnitBox(0)}, d, "r1", 1, o, 0.0);
   a.stopping = true;
   s = a.Advance(stopped, 1.0);
   ASSERT_TRUE(s.outcome);
@@ -189,13 +189,13 @@ TEST(MotionExecutionTest, NothingIsClaimedBeforeTheWorldHearsTheCommands) {
   a.world_hears = false;
   const ArmMotion m = Motion(1.0);
   const RobotDescription d = NoJoints();
-  MotionExecution e(m, {Cell(0)}, d, "r1", 1, {}, 0.0);
+  MotionExecution e(m, {UnitBox(0)}, d, "r1", 1, {}, 0.0);
   EXPECT_TRUE(a.Advance(e, 1.0).Idle());
   EXPECT_EQ(e.request(), 0u);
   a.world_hears = true;
   EXPECT_TRUE(a.Advance(e, 1.1).command);
 
-  MotionExecution never(m, {Cell(0)}, d, "r1", 1, {}, 0.0);
+  MotionExecution never(m, {UnitBox(0)}, d, "r1", 1, {}, 0.0);
   a.world_hears = false;
   const auto s = a.Advance(never, 30.0);
   ASSERT_TRUE(s.outcome);
@@ -208,7 +208,7 @@ TEST(MotionExecutionTest, APlanNoLongerValidOnceGrantedIsGivenUp) {
   a.valid = false;
   const ArmMotion m = Motion(1.0);
   const RobotDescription d = NoJoints();
-  MotionExecution e(m, {Cell(0)}, d, "r1", 1, {}, 0.0);
+  MotionExecution e(m, {UnitBox(0)}, d, "r1", 1, {}, 0.0);
   const auto s = a.Advance(e, 0.0);
   ASSERT_TRUE(s.outcome);
   EXPECT_FALSE(s.command);
@@ -222,7 +222,7 @@ TEST(MotionExecutionTest, DuringTheMotionTheClaimHoldsUntilTheWorldAnswersOrGoes
   const RobotDescription d = NoJoints();
   {
     Agent a("r1", 1);
-    MotionExecution e(m, {Cell(0)}, d, "r1", 1, {}, 0.0);
+    MotionExecution e(m, {UnitBox(0)}, d, "r1", 1, {}, 0.0);
     ASSERT_TRUE(a.Advance(e, 0.0).command);
     a.results[e.request()] = {"r1", 1, e.request(), mrtmp::ExecStatus::kAborted, "contact", 1, {}, 9};
     const auto s = a.Advance(e, 1.0);
@@ -232,7 +232,7 @@ TEST(MotionExecutionTest, DuringTheMotionTheClaimHoldsUntilTheWorldAnswersOrGoes
   }
   {
     Agent a("r1", 1);
-    MotionExecution e(m, {Cell(0)}, d, "r1", 1, {}, 0.0);
+    MotionExecution e(m, {UnitBox(0)}, d, "r1", 1, {}, 0.0);
     ASSERT_TRUE(a.Advance(e, 0.0).command);
     a.world_alive = false;
     const auto s = a.Advance(e, 1.0);
@@ -243,7 +243,7 @@ TEST(MotionExecutionTest, DuringTheMotionTheClaimHoldsUntilTheWorldAnswersOrGoes
   }
   {
     Agent a("r1", 1);
-    MotionExecution e(m, {Cell(0)}, d, "r1", 1, {}, 0.0);
+    MotionExecution e(m, {UnitBox(0)}, d, "r1", 1, {}, 0.0);
     ASSERT_TRUE(a.Advance(e, 0.0).command);
     e.CommandNotSent();
     const auto s = a.Advance(e, 0.1);
@@ -255,7 +255,7 @@ TEST(MotionExecutionTest, DuringTheMotionTheClaimHoldsUntilTheWorldAnswersOrGoes
   {
     // Overdue by the world's clock, not the wall's: 2 s of motion plus 30 s.
     Agent a("r1", 1);
-    MotionExecution e(m, {Cell(0)}, d, "r1", 1, {}, 0.0);
+    MotionExecution e(m, {UnitBox(0)}, d, "r1", 1, {}, 0.0);
     ASSERT_TRUE(a.Advance(e, 0.0).command);
     a.view.set_sim_time(32.0);
     EXPECT_TRUE(a.Advance(e, 500.0).Idle());
@@ -270,7 +270,7 @@ TEST(MotionExecutionTest, DuringTheMotionTheClaimHoldsUntilTheWorldAnswersOrGoes
 }
 
 // Many agents, one world, milliseconds of simulated time.
-struct SimOptions {
+struct ExecSimOptions {
   int agents = 4;
   int cells = 3;  // claims take 1 or 2 of these: overlaps are frequent
   int ms = 20000;
@@ -279,7 +279,7 @@ struct SimOptions {
   std::uint64_t seed = 1;
 };
 
-struct SimResult {
+struct ExecSimResult {
   int overlaps = 0;  // ms in which two overlapping motions ran in the world at once
   int crashes = 0;
   int timeouts = 0;  // claims withdrawn without every grant
@@ -287,7 +287,7 @@ struct SimResult {
   std::vector<int> done;  // motions done, per agent
 };
 
-SimResult Simulate(const SimOptions& o) {
+ExecSimResult SimulateExecution(const ExecSimOptions& o) {
   std::mt19937_64 rng(o.seed);
   const auto uniform = [&](int lo, int hi) { return std::uniform_int_distribution<int>(lo, hi)(rng); };
   const auto chance = [&](double p) { return std::uniform_real_distribution<double>(0, 1)(rng) < p; };
@@ -379,7 +379,7 @@ SimResult Simulate(const SimOptions& o) {
     }
   };
   for (int i = 0; i < n; ++i) start(i);
-  SimResult r;
+  ExecSimResult r;
   r.done.assign(n, 0);
   for (now = 1; now <= o.ms; ++now) {
     const double t = now / 1000.0;
@@ -466,8 +466,8 @@ SimResult Simulate(const SimOptions& o) {
         continue;
       }
       if (!a.exec && chance(0.05)) {
-        std::vector<Eigen::AlignedBox3d> boxes = {Cell(uniform(0, o.cells - 1))};
-        if (chance(0.5)) boxes.push_back(Cell(uniform(0, o.cells - 1)));
+        std::vector<Eigen::AlignedBox3d> boxes = {UnitBox(uniform(0, o.cells - 1))};
+        if (chance(0.5)) boxes.push_back(UnitBox(uniform(0, o.cells - 1)));
         a.boxes = boxes;
         a.motion = std::make_unique<ArmMotion>(Motion(uniform(20, 300) / 1000.0));
         a.exec = std::make_unique<MotionExecution>(*a.motion, boxes, description, ids[i], a.epoch,
@@ -504,18 +504,18 @@ SimResult Simulate(const SimOptions& o) {
 }
 
 TEST(MotionExecutionTest, TheInterleavingCheckSeesOverlapsOfAgentsThatHearNothing) {
-  SimOptions o;
+  ExecSimOptions o;
   o.deaf = true;
-  EXPECT_GT(Simulate(o).overlaps, 0);  // so that its zero below means something
+  EXPECT_GT(SimulateExecution(o).overlaps, 0);  // so that its zero below means something
 }
 
 TEST(MotionExecutionTest, RandomInterleavingsNeverRunTwoOverlappingMotionsAndNeverDeadlock) {
   for (std::uint64_t seed = 1; seed <= 12; ++seed) {
-    SimOptions o;
+    ExecSimOptions o;
     o.seed = 300 + seed;
     o.agents = 2 + static_cast<int>(seed % 4);
     o.ms = 30000;
-    const SimResult r = Simulate(o);
+    const ExecSimResult r = SimulateExecution(o);
     SCOPED_TRACE(fmt::format("seed {}, {} agents, done per agent {}", o.seed, o.agents,
                              fmt::join(r.done, " ")));
     EXPECT_EQ(r.overlaps, 0);
@@ -529,12 +529,12 @@ TEST(MotionExecutionTest, RandomInterleavingsNeverRunTwoOverlappingMotionsAndNev
 
 TEST(MotionExecutionTest, AgentsThatCrashAndRestartNeverCauseOverlapsAndTheOthersGoOn) {
   for (std::uint64_t seed = 1; seed <= 12; ++seed) {
-    SimOptions o;
+    ExecSimOptions o;
     o.seed = 400 + seed;
     o.agents = 3 + static_cast<int>(seed % 3);
     o.crash_per_ms = 1.0 / 3000;
     o.ms = 30000;
-    const SimResult r = Simulate(o);
+    const ExecSimResult r = SimulateExecution(o);
     SCOPED_TRACE(fmt::format("seed {}, {} agents, {} crashes, done per agent {}", o.seed,
                              o.agents, r.crashes, fmt::join(r.done, " ")));
     EXPECT_GT(r.crashes, 0);

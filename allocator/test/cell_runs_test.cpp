@@ -9,14 +9,14 @@ namespace {
 
 using P = RunCoordinator::Progress;
 
-const std::set<std::string> kObjects = {"t1", "t2", "a", "b", "c"};
+const std::set<std::string> kCellObjects = {"t1", "t2", "a", "b", "c"};
 // Two tables with two robots each; "c" lies on a third table no robot works at.
 const WorkCells kCells{
     {{"r1", "cell1"}, {"r2", "cell1"}, {"r3", "cell2"}, {"r4", "cell2"}},
     {{"t1", "cell1"}, {"a", "cell1"}, {"t2", "cell2"}, {"b", "cell2"}, {"c", "cell3"}},
     {}};
 
-AgentInfo Ready(const std::string& id) { return {id, 1, true, "d1", 0}; }
+AgentInfo ReadyAgent(const std::string& id) { return {id, 1, true, "d1", 0}; }
 
 RunCoordinator::Options Quick() {
   RunCoordinator::Options o;
@@ -27,7 +27,7 @@ RunCoordinator::Options Quick() {
 }
 
 void Scene(CellRuns& runs, std::vector<std::string> targets = {"t1", "t2"}) {
-  runs.OnScene({"r1", "r2", "r3", "r4"}, targets, kObjects, "d1", 0.0, kCells);
+  runs.OnScene({"r1", "r2", "r3", "r4"}, targets, kCellObjects, "d1", 0.0, kCells);
 }
 
 // Cell1's round 1, announced already, allocates t1 to r1 (r2 cannot reach it) at `now`,
@@ -53,17 +53,17 @@ bool Assigned(const RunCoordinator::Allocation& a, const std::string& target) {
 // under epochs that only grow.
 TEST(CellRunsTest, EachCellRunsItsOwnRounds) {
   CellRuns runs(Quick());
-  runs.OnAgent(Ready("r1"), 0.0);  // before the world: kept, then given to its cell
+  runs.OnAgent(ReadyAgent("r1"), 0.0);  // before the world: kept, then given to its cell
   Scene(runs);
   EXPECT_EQ(runs.cells(), (std::vector<std::string>{"cell1", "cell2"}));
-  runs.OnAgent(Ready("r2"), 0.1);
+  runs.OnAgent(ReadyAgent("r2"), 0.1);
   auto first = runs.Tick(0.2);
   ASSERT_EQ(first.size(), 1u) << "cell1 does not wait for cell2's agents";
   EXPECT_EQ(first[0].round_id, 1u);
   EXPECT_EQ(first[0].targets, std::vector<std::string>{"t1"});
   EXPECT_EQ(first[0].robots, (std::vector<std::string>{"r1", "r2"}));
-  runs.OnAgent(Ready("r3"), 0.3);
-  runs.OnAgent(Ready("r4"), 0.3);
+  runs.OnAgent(ReadyAgent("r3"), 0.3);
+  runs.OnAgent(ReadyAgent("r4"), 0.3);
   auto second = runs.Tick(0.4);
   ASSERT_EQ(second.size(), 1u) << "cell2's round while cell1's waits for its bids";
   EXPECT_EQ(second[0].round_id, 2u);
@@ -124,7 +124,7 @@ TEST(CellRunsTest, EachCellWantsItsOwnDigestOfItsAgents) {
   CellRuns runs(Quick());
   WorkCells cells = kCells;
   cells.digests = {{"cell1", "c1"}, {"cell2", "c2"}};
-  runs.OnScene({"r1", "r2", "r3", "r4"}, {"t1", "t2"}, kObjects, "d1", 0.0, cells);
+  runs.OnScene({"r1", "r2", "r3", "r4"}, {"t1", "t2"}, kCellObjects, "d1", 0.0, cells);
   for (const char* r : {"r1", "r2"}) runs.OnAgent({r, 1, true, "c1", 0}, 0.1);
   for (const char* r : {"r3", "r4"}) runs.OnAgent({r, 1, true, "d1", 0}, 0.1);
   auto first = runs.Tick(0.2);
@@ -143,8 +143,8 @@ TEST(CellRunsTest, ACellWithoutAgentsFailsItsOwnTargetsOnly) {
   Scene(runs, {"t1", "t2", "c"});
   EXPECT_EQ(runs.targets().at("c").status, TargetProgress::Status::kFailed);
   EXPECT_EQ(runs.targets().at("c").reason, "on table 'cell3', where no robot works");
-  runs.OnAgent(Ready("r1"), 0.1);
-  runs.OnAgent(Ready("r2"), 0.1);
+  runs.OnAgent(ReadyAgent("r1"), 0.1);
+  runs.OnAgent(ReadyAgent("r2"), 0.1);
   ASSERT_EQ(runs.Tick(0.2).size(), 1u);
   ASSERT_NO_FATAL_FAILURE(AllocateT1ToR1(runs, 0.3));
   EXPECT_TRUE(runs.OnProgress("r1", "t1", P::kPicked, "", {}, 1, 0.5));
@@ -164,7 +164,7 @@ TEST(CellRunsTest, ACellWithoutAgentsFailsItsOwnTargetsOnly) {
 TEST(CellRunsTest, AFailedAssignmentIsNotHandedOutAgainWithAnotherCellsAllocation) {
   CellRuns runs(Quick());
   Scene(runs);
-  for (const char* r : {"r1", "r2", "r3", "r4"}) runs.OnAgent(Ready(r), 0.1);
+  for (const char* r : {"r1", "r2", "r3", "r4"}) runs.OnAgent(ReadyAgent(r), 0.1);
   ASSERT_EQ(runs.Tick(0.2).size(), 2u) << "both cells at once";
   ASSERT_NO_FATAL_FAILURE(AllocateT1ToR1(runs, 0.3));
   EXPECT_TRUE(runs.OnProgress("r1", "t1", P::kFailed, "blocked", {}, 1, 0.5));
@@ -188,7 +188,7 @@ TEST(CellRunsTest, AFailedAssignmentIsNotHandedOutAgainWithAnotherCellsAllocatio
 TEST(CellRunsTest, AnAcknowledgementOfALaterEpochAcceptsACellsAllocation) {
   CellRuns runs(Quick());
   Scene(runs);
-  for (const char* r : {"r1", "r2", "r3", "r4"}) runs.OnAgent(Ready(r), 0.1);
+  for (const char* r : {"r1", "r2", "r3", "r4"}) runs.OnAgent(ReadyAgent(r), 0.1);
   ASSERT_EQ(runs.Tick(0.2).size(), 2u);
   runs.OnBid("r1", 1, "t1", {true, {}});
   runs.OnBid("r2", 1, "t1", {true, {}});
@@ -222,7 +222,7 @@ TEST(CellRunsTest, ACellWithoutTargetsIsDoneUntilSomeAreAdded) {
   CellRuns runs(Quick());
   Scene(runs, {"t1"});
   EXPECT_EQ(runs.cell("cell2").phase(), RunPhase::kFinished);
-  for (const char* r : {"r1", "r2", "r3", "r4"}) runs.OnAgent(Ready(r), 0.1);
+  for (const char* r : {"r1", "r2", "r3", "r4"}) runs.OnAgent(ReadyAgent(r), 0.1);
   const auto first = runs.Tick(0.2);
   ASSERT_EQ(first.size(), 1u) << "no empty round for cell2";
   EXPECT_EQ(first[0].robots, (std::vector<std::string>{"r1", "r2"}));
@@ -238,7 +238,7 @@ TEST(CellRunsTest, ACellWithoutTargetsIsDoneUntilSomeAreAdded) {
 TEST(CellRunsTest, ARestartedAllocatorGoesOnInEveryCell) {
   CellRuns runs(Quick());
   Scene(runs, {"t1", "t2", "c"});
-  for (const char* r : {"r1", "r2", "r3", "r4"}) runs.OnAgent(Ready(r), 0.1);
+  for (const char* r : {"r1", "r2", "r3", "r4"}) runs.OnAgent(ReadyAgent(r), 0.1);
   ASSERT_EQ(runs.Tick(0.2).size(), 2u);
   ASSERT_NO_FATAL_FAILURE(AllocateT1ToR1(runs, 0.3));
   const std::string picker = runs.targets().at("t1").robot;
@@ -257,7 +257,7 @@ TEST(CellRunsTest, ARestartedAllocatorGoesOnInEveryCell) {
   EXPECT_EQ(restored.targets().at("t1").status, TargetProgress::Status::kPicked);
   ASSERT_TRUE(restored.cell("cell1").allocation()) << "a finished cell keeps its allocation";
   EXPECT_EQ(restored.cell("cell1").allocation()->epoch, 1u);
-  for (const char* r : {"r1", "r2", "r3", "r4"}) restored.OnAgent(Ready(r), 5.1);
+  for (const char* r : {"r1", "r2", "r3", "r4"}) restored.OnAgent(ReadyAgent(r), 5.1);
   const auto next = restored.Tick(5.2);
   ASSERT_EQ(next.size(), 1u) << "cell2 announces its target again";
   EXPECT_EQ(next[0].round_id, 3u);
@@ -271,7 +271,7 @@ TEST(CellRunsTest, ARestartedAllocatorGoesOnInEveryCell) {
 TEST(CellRunsTest, ATargetAddedToACellThatIsDoneReopensIt) {
   CellRuns runs(Quick());
   Scene(runs);
-  for (const char* r : {"r1", "r2", "r3", "r4"}) runs.OnAgent(Ready(r), 0.1);
+  for (const char* r : {"r1", "r2", "r3", "r4"}) runs.OnAgent(ReadyAgent(r), 0.1);
   ASSERT_EQ(runs.Tick(0.2).size(), 2u);
   ASSERT_NO_FATAL_FAILURE(AllocateT1ToR1(runs, 0.3));
   runs.OnProgress("r1", "t1", P::kPicked, "", {}, 1, 0.5);
@@ -294,14 +294,14 @@ TEST(CellRunsTest, ATargetAddedToACellThatIsDoneReopensIt) {
 // One table: one course, and the journal keeps the form it had before work cells.
 TEST(CellRunsTest, OneTableIsOneCourse) {
   CellRuns runs(Quick());
-  runs.OnAgent(Ready("r9"), 0.0);
-  runs.OnScene({"r1", "r2"}, {"t1"}, kObjects, "d1", 0.1);
+  runs.OnAgent(ReadyAgent("r9"), 0.0);
+  runs.OnScene({"r1", "r2"}, {"t1"}, kCellObjects, "d1", 0.1);
   EXPECT_EQ(runs.cells(), std::vector<std::string>{""});
   EXPECT_EQ(runs.strangers(), std::set<std::string>{"r9"});
   EXPECT_FALSE(runs.DurableState().contains("cells"));
   EXPECT_EQ(runs.DurableState()["robots"], (std::vector<std::string>{"r1", "r2"}));
-  runs.OnAgent(Ready("r1"), 0.2);
-  runs.OnAgent(Ready("r2"), 0.2);
+  runs.OnAgent(ReadyAgent("r1"), 0.2);
+  runs.OnAgent(ReadyAgent("r2"), 0.2);
   const auto a = runs.Tick(0.3);
   ASSERT_EQ(a.size(), 1u);
   EXPECT_EQ(a[0].robots, (std::vector<std::string>{"r1", "r2"}));

@@ -22,7 +22,7 @@ using nlohmann::json;
 // only catch a run that hangs: they are two to four times what a run takes here beside
 // another test, because the world's simulation, most of a run's CPU, slows down with the
 // machine's load (speed is measured by the benchmarks, tests/bench).
-std::vector<std::string> RunArgs(const DomainLock& domain, const std::string& dir,
+std::vector<std::string> LauncherArgs(const DomainLock& domain, const std::string& dir,
                                  std::vector<std::string> extra,
                                  std::chrono::seconds run_limit = 150s) {
   std::vector<std::string> args = test::RunArgs(domain, dir, run_limit);
@@ -34,7 +34,7 @@ TEST(LauncherTest, TwoAgentsReceiveTheSceneAndTheTargets) {
   const DomainLock domain = DomainLock::Acquire();
   const std::string dir = FreshDir();
   const Outcome out =
-      RunCommand(Bin("mrtmp"), RunArgs(domain, dir, {"--objects", "16", "--seed", "3"}));
+      RunCommand(Bin("mrtmp"), LauncherArgs(domain, dir, {"--objects", "16", "--seed", "3"}));
   ASSERT_EQ(out.status, 0) << out.output;
   const json run = ReadJson(dir + "/report.json");
   EXPECT_EQ(run.at("scene").at("objects"), 16);
@@ -93,7 +93,7 @@ TEST(LauncherTest, ATerminalShowsTheRunsProgress) {
   const DomainLock domain = DomainLock::Acquire();
   const std::string dir = FreshDir();
   std::string command = Bin("mrtmp");
-  for (const auto& a : RunArgs(domain, dir, {"--objects", "8", "--num-targets", "2"}))
+  for (const auto& a : LauncherArgs(domain, dir, {"--objects", "8", "--num-targets", "2"}))
     command += " " + a;
   const Outcome out = RunCommand("/usr/bin/script", {"-qefc", command, "/dev/null"});
   ASSERT_EQ(out.status, 0) << out.output;
@@ -111,7 +111,7 @@ TEST(LauncherTest, FourAgentsAroundALargerTable) {
   // test in CI.
   const Outcome out = RunCommand(
       Bin("mrtmp"),
-      RunArgs(domain, dir, {"--robots", "4", "--objects", "24", "--num-targets", "4"}, 300s), 320s);
+      LauncherArgs(domain, dir, {"--robots", "4", "--objects", "24", "--num-targets", "4"}, 300s), 320s);
   ASSERT_EQ(out.status, 0) << out.output;
   const json run = ReadJson(dir + "/report.json");
   EXPECT_EQ(run.at("robots").size(), 4u);
@@ -128,7 +128,7 @@ TEST(LauncherTest, TwoWorkCellsServedByOneAllocator) {
   const std::string dir = FreshDir();
   const Outcome out = RunCommand(
       Bin("mrtmp"),
-      RunArgs(domain, dir, {"--cells", "2", "--objects", "8", "--num-targets", "1"}, 300s), 320s);
+      LauncherArgs(domain, dir, {"--cells", "2", "--objects", "8", "--num-targets", "1"}, 300s), 320s);
   ASSERT_EQ(out.status, 0) << out.output;
   EXPECT_NE(out.output.find("2 work cells: cell1 (r1,r2), cell2 (r3,r4)"), std::string::npos)
       << out.output;
@@ -221,7 +221,7 @@ TEST(LauncherTest, SceneFileWithChosenTargets) {
   const std::string dir = FreshDir();
   const Outcome out = RunCommand(
       Bin("mrtmp"),
-      RunArgs(domain, dir,
+      LauncherArgs(domain, dir,
               {"--scene", Source("deploy/scenes/two_pandas_example.yaml"), "--targets", "o2,t1"}));
   ASSERT_EQ(out.status, 0) << out.output;
   const json run = ReadJson(dir + "/report.json");
@@ -236,7 +236,7 @@ TEST(LauncherTest, ASecureRunPicksEveryTarget) {
   const DomainLock domain = DomainLock::Acquire();
   const std::string dir = FreshDir();
   const Outcome out = RunCommand(
-      Bin("mrtmp"), RunArgs(domain, dir, {"--secure", "--objects", "8", "--num-targets", "2"}));
+      Bin("mrtmp"), LauncherArgs(domain, dir, {"--secure", "--objects", "8", "--num-targets", "2"}));
   ASSERT_EQ(out.status, 0) << out.output;
   const json run = ReadJson(dir + "/report.json");
   ExpectHealthyRun(run, {"r1", "r2"});
@@ -258,7 +258,7 @@ TEST(LauncherTest, ASecureRunOfTwoWorkCellsPicksEveryTarget) {
   const std::string dir = FreshDir();
   const Outcome out = RunCommand(
       Bin("mrtmp"),
-      RunArgs(domain, dir, {"--secure", "--cells", "2", "--objects", "4", "--num-targets", "1"}));
+      LauncherArgs(domain, dir, {"--secure", "--cells", "2", "--objects", "4", "--num-targets", "1"}));
   ASSERT_EQ(out.status, 0) << out.output;
   const json run = ReadJson(dir + "/report.json");
   ExpectHealthyRun(run, {"r1", "r2", "r3", "r4"});
@@ -280,7 +280,7 @@ struct WaitingRun {
 
   WaitingRun() {
     launcher = bg.Start("mrtmp", Bin("mrtmp"),
-                        RunArgs(domain, dir, {"--agents", "r1", "--agent-wait", "60"}));
+                        LauncherArgs(domain, dir, {"--agents", "r1", "--agent-wait", "60"}));
   }
   // Waits until the world, the allocator and r1's agent run (r2's never comes).
   bool AllStarted() {
