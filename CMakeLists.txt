@@ -115,8 +115,6 @@ function(mrtmp_test name)
     set(ARG_TIMEOUT 60)
   endif()
   add_executable(${name} ${ARG_SOURCES})
-  # Test files each keep helpers of their own in anonymous namespaces, often of one name.
-  set_target_properties(${name} PROPERTIES UNITY_BUILD OFF)
   # The code under test is in the libraries, built as the build type says; the tests' own
   # code compiles at -O1 in about four fifths of the time of -O3.
   if(CMAKE_BUILD_TYPE MATCHES "^(Release|RelWithDebInfo)$")
@@ -124,6 +122,13 @@ function(mrtmp_test name)
   endif()
   target_link_libraries(${name} PRIVATE ${ARG_DEPS} GTest::gtest_main)
   mrtmp_warnings(${name})
+  # MRTMP_TEST_SANITIZED: under a sanitizer (the libFuzzer build, MRTMP_SANITIZE) the tests
+  # that draw thousands of random samples draw fewer; the other builds draw them all.
+  if(MRTMP_FUZZ OR MRTMP_SANITIZE)
+    target_compile_definitions(${name} PRIVATE MRTMP_TEST_SANITIZED=1)
+  else()
+    target_compile_definitions(${name} PRIVATE MRTMP_TEST_SANITIZED=0)
+  endif()
   if(ARG_ISOLATED)
     set_target_properties(${name} PROPERTIES
       CROSSCOMPILING_EMULATOR ${PROJECT_SOURCE_DIR}/deploy/run-isolated.sh)

@@ -36,8 +36,8 @@ fi
 
 build() {
   mkdir -p "$build_dir"
-  # -O1, line tables only and a unity build of the libraries: the sanitizers' usual level,
-  # reports still name file and line, and the build takes far less time than -O2 -g.
+  # -O1, line tables only and a unity build: the sanitizers' usual level, reports still
+  # name file and line, and the build takes far less time than -O2 -g.
   CC=clang-14 CXX=clang++-14 cmake -S "$top" -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=None \
     -DCMAKE_CXX_FLAGS="-O1" -DCMAKE_UNITY_BUILD=ON \
     -DMRTMP_FUZZ=ON -DMRTMP_BUILD_TESTS=ON -DMRTMP_BUILD_VIEWER=OFF >"$build_dir/configure.log" 2>&1 ||

@@ -13,6 +13,9 @@
 namespace mrtmp::agents {
 namespace {
 
+// Seeds of the randomised simulations: under a sanitizer fewer (still 2 to 5 agents).
+constexpr std::uint64_t kSeeds = MRTMP_TEST_SANITIZED ? 4 : 12;
+
 using Verdict = MotionClaims::Verdict;
 
 Eigen::AlignedBox3d Cell(int k) {
@@ -482,7 +485,7 @@ TEST(MotionClaimsTest, TheInterleavingCheckSeesOverlapsWhenGrantsAreIgnored) {
 }
 
 TEST(MotionClaimsTest, RandomInterleavingsNeverRunTwoOverlappingMotionsAndNeverDeadlock) {
-  for (std::uint64_t seed = 1; seed <= 12; ++seed) {
+  for (std::uint64_t seed = 1; seed <= kSeeds; ++seed) {
     SimOptions o;
     o.seed = seed;
     o.agents = 2 + static_cast<int>(seed % 4);
@@ -497,7 +500,7 @@ TEST(MotionClaimsTest, RandomInterleavingsNeverRunTwoOverlappingMotionsAndNeverD
 }
 
 TEST(MotionClaimsTest, AgentsThatHangAreNotWaitedForAndNeverCauseOverlaps) {
-  for (std::uint64_t seed = 1; seed <= 12; ++seed) {
+  for (std::uint64_t seed = 1; seed <= kSeeds; ++seed) {
     SimOptions o;
     o.seed = 200 + seed;
     o.agents = 2 + static_cast<int>(seed % 4);
@@ -515,7 +518,7 @@ TEST(MotionClaimsTest, AgentsThatHangAreNotWaitedForAndNeverCauseOverlaps) {
 
 TEST(MotionClaimsTest, AgentsThatCrashAndRestartNeverCauseOverlapsAndTheOthersGoOn) {
   int late = 0;
-  for (std::uint64_t seed = 1; seed <= 12; ++seed) {
+  for (std::uint64_t seed = 1; seed <= kSeeds; ++seed) {
     SimOptions o;
     o.seed = 100 + seed;
     o.agents = 3 + static_cast<int>(seed % 3);

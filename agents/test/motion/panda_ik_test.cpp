@@ -184,8 +184,11 @@ TEST(PandaIkTest, TheSweepSolvesMoreThanTheNumericalSolver) {
       if (const auto g = MakeTopGrasp(can, Pose::Identity(), angle)) targets.push_back(g->X_WG);
     }
   }
+  // Under a sanitizer every 8th target: there the code paths matter, not the statistics.
+  const std::size_t stride = MRTMP_TEST_SANITIZED ? 8 : 1;
   int numeric_solved = 0, closed_solved = 0, only_numeric = 0;
-  for (const Pose& X : targets) {
+  for (std::size_t k = 0; k < targets.size(); k += stride) {
+    const Pose& X = targets[k];
     const bool n = ik.Solve(X, Ready(), numeric).status == IkStatus::kSolved;
     const IkResult c = ik.Solve(X, Ready());
     const bool s = c.status == IkStatus::kSolved;
@@ -200,8 +203,8 @@ TEST(PandaIkTest, TheSweepSolvesMoreThanTheNumericalSolver) {
   RecordProperty("numeric", numeric_solved);
   RecordProperty("closed_form", closed_solved);
   EXPECT_LE(only_numeric, 4) << numeric_solved << " solved numerically, " << closed_solved
-                             << " in closed form, of " << targets.size();
-  EXPECT_GT(closed_solved, numeric_solved + 50);
+                             << " in closed form, of " << targets.size() / stride;
+  EXPECT_GT(closed_solved, numeric_solved + 50 / static_cast<int>(stride));
 }
 
 }  // namespace

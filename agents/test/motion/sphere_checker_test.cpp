@@ -187,7 +187,7 @@ TEST(SphereCheckerTest, AgreesWithTheExactGeometry) {
           if (auto* f = dynamic_cast<FclChecker*>(c)) f->AddRobotObstacle("r2", *model, scene.robots[1].X_WB, Ready());
         }
       }
-      const Agreement a = Compare(spheres, exact, padded, RandomStates(*model, 4000, 11 + setup));
+      const Agreement a = Compare(spheres, exact, padded, RandomStates(*model, MRTMP_TEST_SANITIZED ? 500 : 4000, 11 + setup));
       const std::string what = fmt::format("{} setup {}{}", SimdIsaName(isa), setup,
                                            refine ? ", the exact checker near contact" : "");
       EXPECT_EQ(a.false_free, 0) << what;
