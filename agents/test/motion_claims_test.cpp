@@ -14,7 +14,7 @@ namespace mrtmp::agents {
 namespace {
 
 // Seeds of the randomised simulations: under a sanitizer fewer (still 2 to 5 agents).
-constexpr std::uint64_t kSeeds = MRTMP_TEST_SANITIZED ? 4 : 12;
+constexpr std::uint64_t kClaimSimSeeds = MRTMP_TEST_SANITIZED ? 4 : 12;
 
 using Verdict = MotionClaims::Verdict;
 
@@ -485,7 +485,7 @@ TEST(MotionClaimsTest, TheInterleavingCheckSeesOverlapsWhenGrantsAreIgnored) {
 }
 
 TEST(MotionClaimsTest, RandomInterleavingsNeverRunTwoOverlappingMotionsAndNeverDeadlock) {
-  for (std::uint64_t seed = 1; seed <= kSeeds; ++seed) {
+  for (std::uint64_t seed = 1; seed <= kClaimSimSeeds; ++seed) {
     SimOptions o;
     o.seed = seed;
     o.agents = 2 + static_cast<int>(seed % 4);
@@ -500,7 +500,7 @@ TEST(MotionClaimsTest, RandomInterleavingsNeverRunTwoOverlappingMotionsAndNeverD
 }
 
 TEST(MotionClaimsTest, AgentsThatHangAreNotWaitedForAndNeverCauseOverlaps) {
-  for (std::uint64_t seed = 1; seed <= kSeeds; ++seed) {
+  for (std::uint64_t seed = 1; seed <= kClaimSimSeeds; ++seed) {
     SimOptions o;
     o.seed = 200 + seed;
     o.agents = 2 + static_cast<int>(seed % 4);
@@ -518,7 +518,7 @@ TEST(MotionClaimsTest, AgentsThatHangAreNotWaitedForAndNeverCauseOverlaps) {
 
 TEST(MotionClaimsTest, AgentsThatCrashAndRestartNeverCauseOverlapsAndTheOthersGoOn) {
   int late = 0;
-  for (std::uint64_t seed = 1; seed <= kSeeds; ++seed) {
+  for (std::uint64_t seed = 1; seed <= kClaimSimSeeds; ++seed) {
     SimOptions o;
     o.seed = 100 + seed;
     o.agents = 3 + static_cast<int>(seed % 3);

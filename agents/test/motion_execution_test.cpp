@@ -16,7 +16,7 @@ namespace mrtmp::agents {
 namespace {
 
 // Seeds of the randomised simulations: under a sanitizer fewer (still 2 to 5 agents).
-constexpr std::uint64_t kSeeds = MRTMP_TEST_SANITIZED ? 4 : 12;
+constexpr std::uint64_t kExecutionSimSeeds = MRTMP_TEST_SANITIZED ? 4 : 12;
 
 using Phase = MotionExecution::Phase;
 using Status = WorldPort::ExecStatus;
@@ -513,7 +513,7 @@ TEST(MotionExecutionTest, TheInterleavingCheckSeesOverlapsOfAgentsThatHearNothin
 }
 
 TEST(MotionExecutionTest, RandomInterleavingsNeverRunTwoOverlappingMotionsAndNeverDeadlock) {
-  for (std::uint64_t seed = 1; seed <= kSeeds; ++seed) {
+  for (std::uint64_t seed = 1; seed <= kExecutionSimSeeds; ++seed) {
     ExecSimOptions o;
     o.seed = 300 + seed;
     o.agents = 2 + static_cast<int>(seed % 4);
@@ -531,7 +531,7 @@ TEST(MotionExecutionTest, RandomInterleavingsNeverRunTwoOverlappingMotionsAndNev
 }
 
 TEST(MotionExecutionTest, AgentsThatCrashAndRestartNeverCauseOverlapsAndTheOthersGoOn) {
-  for (std::uint64_t seed = 1; seed <= kSeeds; ++seed) {
+  for (std::uint64_t seed = 1; seed <= kExecutionSimSeeds; ++seed) {
     ExecSimOptions o;
     o.seed = 400 + seed;
     o.agents = 3 + static_cast<int>(seed % 3);
