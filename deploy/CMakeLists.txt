@@ -50,7 +50,7 @@ endif()
 
 if(MRTMP_BUILD_TESTS)
   mrtmp_test(deploy_test SOURCES test/supervisor_test.cpp test/deployment_test.cpp test/restart_policy_test.cpp
-             test/replay_page_test.cpp DEPS mrtmp::deploy)
+             test/replay_page_test.cpp test/run_report_test.cpp DEPS mrtmp::deploy)
   if(MRTMP_BUILD_VIEWER)
     add_dependencies(deploy_test mrtmp-viewer)
     target_compile_definitions(deploy_test PRIVATE MRTMP_HAVE_VIEWER=1)

@@ -375,6 +375,9 @@ void Launcher::StartRoles(RunState& run, const std::string& scene_path) {
                    const std::string& exe, std::vector<std::string> own) {
     const std::string file = robot.empty() ? role : role + "-" + robot;
     Started s{name, role, robot, options_.run_dir + "/" + file + ".json"};
+    // A role writes its report as it exits: one killed would leave an earlier run's behind.
+    if (std::error_code ec; !fs::remove(s.report, ec) && ec)
+      throw ConfigError(s.report, "", "", "an old report cannot be removed: " + ec.message());
     if (options_.trace) {
       run.traces.push_back(options_.run_dir + "/trace-" + file + ".jsonl");
       own.push_back("--trace");

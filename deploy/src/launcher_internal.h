@@ -14,6 +14,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "mrtmp/common/error.h"
 #include "mrtmp/common/process.h"
 #include "mrtmp/common/scene.h"
 #include "mrtmp/deploy/launcher.h"
@@ -93,7 +94,13 @@ struct Launcher::RunState {
   int code = kExitOk;
 };
 
-// The run's report: the scene, the robots, and every process with its own report.
+// Whether a role's report (`role`: world, allocator or agent) holds, with their types,
+// the fields the run's summary reads; why not, naming the field (a JSON pointer).
+Check CheckRoleReport(const nlohmann::json& report, const std::string& role);
+
+// The run's report: the scene, the robots, and every process with its own report (or,
+// for one that cannot be read or fails CheckRoleReport, "report_error" and the report as
+// read under "report_unusable").
 nlohmann::json MergeReports(const Scene& scene, const std::vector<std::string>& agents, int domain,
                             const std::string& run_dir, const std::vector<Started>& started);
 

@@ -18,6 +18,84 @@ namespace mrtmp::deploy {
 
 namespace fs = std::filesystem;
 
+namespace {
+
+bool IsA(const nlohmann::json& v, std::string_view type) {
+  if (type == "object") return v.is_object();
+  if (type == "array") return v.is_array();
+  if (type == "string") return v.is_string();
+  if (type == "boolean") return v.is_boolean();
+  if (type == "integer") return v.is_number_integer();
+  return v.is_number();  // "number"
+}
+
+// `r` holds a `type` at `pointer` (a JSON pointer), or may lack it when not `required`.
+Check Want(const nlohmann::json& r, const std::string& pointer, std::string_view type,
+           bool required = true) {
+  const nlohmann::json::json_pointer at(pointer);
+  if (!r.contains(at)) {
+    return required ? Fails(fmt::format("{}: missing (expected {})", pointer, type)) : Check(Ok{});
+  }
+  const nlohmann::json& v = r.at(at);
+  if (!IsA(v, type)) return Fails(fmt::format("{}: expected {}, found {}", pointer, type, v.type_name()));
+  return Ok{};
+}
+
+// Every element of the array at `pointer` holds these fields.
+Check WantEach(const nlohmann::json& r, const std::string& pointer,
+               const std::vector<std::pair<std::string, std::string_view>>& fields,
+               bool required = true) {
+  const nlohmann::json::json_pointer at(pointer);
+  if (!r.contains(at)) return Ok{};
+  const nlohmann::json& a = r.at(at);
+  for (std::size_t k = 0; k < a.size(); ++k) {
+    if (Check c = Want(a, fmt::format("/{}", k), "object"); !c) return Fails(pointer + c.error());
+    for (const auto& [field, type] : fields) {
+      if (Check c = Want(a[k], field, type, required); !c)
+        return Fails(fmt::format("{}/{}{}", pointer, k, c.error()));
+    }
+  }
+  return Ok{};
+}
+
+}  // namespace
+
+Check CheckRoleReport(const nlohmann::json& r, const std::string& role) {
+  if (!r.is_object()) return Fails(fmt::format("expected an object, found {}", r.type_name()));
+  std::vector<Check> checks;
+  if (role == "world") {
+    checks = {Want(r, "/execution", "object", false),
+              Want(r, "/execution/collisions", "array", r.contains("execution"))};
+  } else if (role == "allocator") {
+    checks = {Want(r, "/outcome", "object", false), Want(r, "/outcome/targets", "object", false),
+              Want(r, "/outcome/summary", "string", false),
+              Want(r, "/outcome/success", "boolean", false), Want(r, "/target_requests", "array"),
+              Want(r, "/allocations", "array"), Want(r, "/bids", "array"),
+              WantEach(r, "/allocations", {{"/mode", "string"}})};
+    if (r.contains("outcome") && r["outcome"].contains("targets")) {
+      for (const auto& [t, v] : r["outcome"]["targets"].items()) {
+        const std::string at = "/outcome/targets/" + t;
+        checks.push_back(Want(r, at, "object"));
+        checks.push_back(Want(r, at + "/status", "string", false));
+      }
+    }
+  } else if (role == "agent" && r.contains("tmp")) {
+    checks = {Want(r, "/tmp", "object"), Want(r, "/tmp/last_done_sim_s", "number", false),
+              Want(r, "/tmp/tasks", "array"), Want(r, "/tmp/network_depth", "integer"),
+              Want(r, "/tmp/task_planning_s", "number"), Want(r, "/tmp/motion_planning_s", "number"),
+              Want(r, "/tmp/motion_planning_attempts", "integer"),
+              Want(r, "/tmp/objects_rearranged", "integer"),
+              Want(r, "/tmp/execution_attempts", "integer"),
+              Want(r, "/tmp/execution_sim_s", "number"),
+              WantEach(r, "/tmp/tasks", {{"/kind", "string"}, {"/target", "string"}}),
+              WantEach(r, "/tmp/tasks", {{"/success", "boolean"}, {"/stopped", "boolean"}}, false)};
+  }
+  for (const Check& c : checks) {
+    if (!c) return c;
+  }
+  return Ok{};
+}
+
 nlohmann::json MergeReports(const Scene& scene, const std::vector<std::string>& agents, int domain,
                             const std::string& run_dir, const std::vector<Started>& started) {
   nlohmann::json robots = nlohmann::json::array();
@@ -46,11 +124,20 @@ nlohmann::json MergeReports(const Scene& scene, const std::vector<std::string>& 
   for (const auto& s : started) {
     nlohmann::json p = {{"name", s.name}, {"role", s.role}};
     if (!s.robot.empty()) p["robot"] = s.robot;
+    // A report that cannot be read or lacks what the summary needs is kept apart, with
+    // why, and left out of the summary.
     try {
-      p["report"] = nlohmann::json::parse(ReadFile(s.report));
+      nlohmann::json r = nlohmann::json::parse(ReadFile(s.report));
+      if (const Check c = CheckRoleReport(r, s.role); !c) {
+        p["report_error"] = fmt::format("{}: {}", s.report, c.error());
+        p["report_unusable"] = std::move(r);
+      } else {
+        p["report"] = std::move(r);
+      }
     } catch (const std::exception& e) {
-      p["report_error"] = e.what();
+      p["report_error"] = fmt::format("{}: {}", s.report, e.what());
     }
+    if (p.contains("report_error")) spdlog::error("{}'s report: {}", s.name, p["report_error"].get<std::string>());
     processes.push_back(std::move(p));
   }
   report["processes"] = processes;
