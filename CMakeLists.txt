@@ -21,7 +21,12 @@ if(MRTMP_SANITIZE)
   if(NOT MRTMP_SANITIZE MATCHES "^(address|undefined|thread)$")
     message(FATAL_ERROR "MRTMP_SANITIZE='${MRTMP_SANITIZE}': expected address, undefined or thread")
   endif()
+  # -g for the reports' stacks; without variable tracking (where locals live, for a
+  # debugger only), which is about a sixth of the compile time here.
   add_compile_options(-fsanitize=${MRTMP_SANITIZE} -fno-omit-frame-pointer -g)
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    add_compile_options(-fno-var-tracking)
+  endif()
   add_link_options(-fsanitize=${MRTMP_SANITIZE})
   if(MRTMP_SANITIZE STREQUAL "undefined")
     # Undefined behaviour fails the program (and so the test) instead of only printing.
@@ -119,6 +124,10 @@ function(mrtmp_test name)
   # code compiles at -O1 in about four fifths of the time of -O3.
   if(CMAKE_BUILD_TYPE MATCHES "^(Release|RelWithDebInfo)$")
     target_compile_options(${name} PRIVATE -O1)
+  elseif(MRTMP_FUZZ)
+    # The sanitized libraries are built at -O1 (deploy/fuzz.sh); the tests' own code at -O0
+    # compiles with clang in three fifths of the time.
+    target_compile_options(${name} PRIVATE -O0)
   endif()
   target_link_libraries(${name} PRIVATE ${ARG_DEPS} GTest::gtest_main)
   mrtmp_warnings(${name})
