@@ -75,7 +75,12 @@ void WriteFileAtomically(const fs::path& path, const std::string& content) {
     }
     out << content;
     out.flush();
-    if (!out) throw ConfigError(path.string(), "", "", "write error");
+    if (!out) {
+      out.close();
+      std::error_code ec;
+      fs::remove(tmp, ec);  // no half-written file left beside it
+      throw ConfigError(path.string(), "", "", "write error");
+    }
   }
   std::error_code ec;
   fs::rename(tmp, path, ec);

@@ -70,12 +70,14 @@ nlohmann::json DiscoveryReport(const dds::Participant& participant) {
           {"resyncs_answered", participant.resyncs_answered()}};
 }
 
-void WriteReport(const std::string& path, const nlohmann::json& report) {
-  if (path.empty()) return;
+bool WriteReport(const std::string& path, const nlohmann::json& report) {
+  if (path.empty()) return true;
   try {
     WriteFileAtomically(path, report.dump(2) + "\n");
+    return true;
   } catch (const std::exception& e) {
     spdlog::error("could not write the report: {}", e.what());
+    return false;
   }
 }
 

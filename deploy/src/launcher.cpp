@@ -322,8 +322,14 @@ int Launcher::Run(StopSignal& stop) {
   StartRoles(run, scene_path);
   Supervise(run, stop);
   nlohmann::json report = FinishReport(run, reach);
-  WriteReport(options_.report_file, report);
+  const bool written = WriteReport(options_.report_file, report);
   PrintTable(report, std::cout);
+  if (!written) {
+    // The table above is all that is left of the run: it must not pass for a good one.
+    spdlog::error("run {}, but its report could not be written to {}",
+                  run.success ? "succeeded" : "failed", options_.report_file);
+    return run.code != kExitOk ? run.code : kExitFailure;
+  }
   if (run.code != kExitOk) {
     spdlog::warn("run interrupted; report: {}", options_.report_file);
     return run.code;

@@ -1,4 +1,5 @@
 // Bad input: a clear error naming file, field and value, a non-zero exit, nothing started.
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 
@@ -208,6 +209,20 @@ TEST(BadInputTest, AgentOfARobotNotInTheSceneExitsWithTheReason) {
   EXPECT_NE(bg.output().find("scene 'two_pandas_example' has no robot 'r9' (robots: r1, r2)"),
             std::string::npos)
       << bg.output();
+}
+
+TEST(BadInputTest, ARunWhoseReportCannotBeWrittenFails) {
+  const DomainLock domain = DomainLock::Acquire();
+  const std::string dir = FreshDir();
+  std::vector<std::string> args = RunArgs(domain, dir, 120s);
+  const std::string report = "/proc/mrtmp-no-such-dir/report.json";  // unwritable, even as root
+  *(std::find(args.begin(), args.end(), "--report") + 1) = report;
+  const Outcome out = RunCommand(Bin("mrtmp"), args, 180s);
+  EXPECT_EQ(out.status, 1) << out.output;
+  EXPECT_NE(out.output.find("its report could not be written to " + report), std::string::npos)
+      << out.output;
+  EXPECT_NE(out.output.find("targets picked 2/2"), std::string::npos)
+      << "the table is still printed\n" << out.output;
 }
 
 TEST(BadInputTest, AgentGivesUpWhenTheAllocatorIsGone) {

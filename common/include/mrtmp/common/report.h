@@ -36,9 +36,9 @@ nlohmann::json SampleCounts(const Reader& reader) {
 /// peer asked (resyncs_answered).
 nlohmann::json DiscoveryReport(const dds::Participant& participant);
 
-/// Writes a report atomically; does nothing when `path` is empty. Failures are logged,
-/// never thrown: a report must not turn a finished run into a crash.
-void WriteReport(const std::string& path, const nlohmann::json& report);
+/// Writes a report atomically; does nothing when `path` is empty. Failures are logged and
+/// returned (false), never thrown: a report must not turn a finished run into a crash.
+bool WriteReport(const std::string& path, const nlohmann::json& report);
 
 /// Current wall-clock time as ISO 8601 (UTC, milliseconds).
 std::string NowIso8601();
