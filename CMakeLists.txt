@@ -34,8 +34,8 @@ if(MRTMP_SANITIZE)
   endif()
 endif()
 
-# libFuzzer targets (tests/fuzz) need clang; everything is built instrumented for coverage
-# and with ASan+UBSan then. deploy/fuzz.sh makes such a build beside the normal one.
+# libFuzzer targets (tests/fuzz) need clang; everything is built with ASan+UBSan then.
+# deploy/fuzz.sh makes such a build beside the normal one.
 # The replay viewer of `mrtmp view` (deploy/viewer): three.js from npm, bundled at build
 # time. OFF builds without npm; `mrtmp view` then says it has no viewer.
 option(MRTMP_BUILD_VIEWER "Bundle the replay viewer (needs npm and its registry)" ON)
@@ -44,7 +44,9 @@ if(MRTMP_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
     message(FATAL_ERROR "MRTMP_FUZZ=ON needs clang (CXX=clang++), not ${CMAKE_CXX_COMPILER_ID}")
   endif()
-  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
+  # Coverage instrumentation (fuzzer-no-link) only for what the fuzz targets run
+  # (tests/CMakeLists.txt); the rest, a fifth quicker to build and to run, is sanitized only.
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined
                       -fno-omit-frame-pointer -gline-tables-only)
   add_link_options(-fsanitize=address,undefined)
 endif()
@@ -124,10 +126,6 @@ function(mrtmp_test name)
   # code compiles at -O1 in about four fifths of the time of -O3.
   if(CMAKE_BUILD_TYPE MATCHES "^(Release|RelWithDebInfo)$")
     target_compile_options(${name} PRIVATE -O1)
-  elseif(MRTMP_FUZZ)
-    # The sanitized libraries are built at -O1 (deploy/fuzz.sh); the tests' own code at -O0
-    # compiles with clang in three fifths of the time.
-    target_compile_options(${name} PRIVATE -O0)
   endif()
   target_link_libraries(${name} PRIVATE ${ARG_DEPS} GTest::gtest_main)
   mrtmp_warnings(${name})
