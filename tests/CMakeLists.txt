@@ -152,7 +152,7 @@ if(NOT MRTMP_FUZZ)
   endforeach()
   # The DDS-free unit tests again, from that clang build, under ASan+UBSan, the longest in
   # gtest shards (name:shards:seconds of each there, its COST).
-  foreach(unit common:1:4 task:1:1 allocator:1:2 world:2:25 motion:4:32 agents:1:36)
+  foreach(unit common:1:5 task:1:1 allocator:1:2 world:2:24 motion:4:10 agents:1:24)
     string(REPLACE ":" ";" unit ${unit})
     list(GET unit 0 name)
     list(GET unit 1 shards)
