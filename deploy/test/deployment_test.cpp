@@ -7,6 +7,7 @@
 
 #include <gtest/gtest.h>
 
+#include "scratch_dir.h"
 #include "mrtmp/common/dds.h"
 #include "mrtmp/common/error.h"
 #include "mrtmp/common/paths.h"
@@ -19,7 +20,7 @@ namespace fs = std::filesystem;
 std::string Example() { return (DataDir() / "hosts" / "example.yaml").string(); }
 
 std::string Write(const std::string& name, const std::string& text) {
-  const std::string path = ::testing::TempDir() + "/" + std::to_string(::getpid()) + "-" + name;
+  const std::string path = test::ScratchPath(name);
   std::ofstream(path) << text;
   return path;
 }

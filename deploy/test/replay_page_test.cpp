@@ -7,6 +7,7 @@
 
 #include <gtest/gtest.h>
 
+#include "scratch_dir.h"
 #include "mrtmp/common/error.h"
 #include "mrtmp/common/paths.h"
 #include "mrtmp/common/trace.h"
@@ -15,7 +16,7 @@ namespace mrtmp::deploy {
 namespace {
 
 std::string Temp(const std::string& name) {
-  return ::testing::TempDir() + "/" + std::to_string(::getpid()) + "-replay-" + name;
+  return test::ScratchPath("replay-" + name);
 }
 
 // A trace as the roles write it, of a scene with one object whose id would end a <script>
