@@ -129,9 +129,7 @@ AgentNode::Topics::Topics(AgentNode& n, AgentReads cell_reads)
             n.Event([&](auto& c) { c.OnArm(r.robot_id, std::move(arm), r.sim_time); });
           },
           nullptr, nullptr, reads.states),
-      // Another agent's claims or grants writer gone (after the lease): its arm stands
-      // still where it stopped, an obstacle planned around like any resting arm. Only r's
-      // agent may speak for r, or its writer's end would end r's claim.
+      // Only r's agent may speak for r, or its writer's end would end r's claim.
       claims(
           participant, topic::MOTION_RESERVATION, kFromAgents,
           [&n](const msg::MotionReservation& r, const auto&) {
@@ -139,9 +137,7 @@ AgentNode::Topics::Topics(AgentNode& n, AgentReads cell_reads)
             n.Event([&](auto& c) { c.claims().OnClaim(wire::DecodeClaim(r)); });
           },
           [&n](const msg::MotionReservation& last, bool) {
-            n.Event([&](auto& c) {
-              c.claims().OnGone(last.robot_id().to_string(), last.agent_epoch());
-            });
+            n.PeerGone(last.robot_id().to_string(), last.agent_epoch());
           },
           [](const msg::MotionReservation& r) -> Check {
             if (Check own = wire::CheckOwnRobot(r); !own) return own;
@@ -155,9 +151,7 @@ AgentNode::Topics::Topics(AgentNode& n, AgentReads cell_reads)
             n.Event([&](auto& c) { c.claims().OnGrants(wire::DecodeGrants(g)); });
           },
           [&n](const msg::MotionGrants& last, bool) {
-            n.Event([&](auto& c) {
-              c.claims().OnGone(last.robot_id().to_string(), last.agent_epoch());
-            });
+            n.PeerGone(last.robot_id().to_string(), last.agent_epoch());
           },
           [](const msg::MotionGrants& g) { return wire::CheckOwnRobot(g); }, reads.claims),
       peers(
@@ -195,6 +189,10 @@ AgentNode::~AgentNode() {
   }
   cv_.notify_all();
   if (worker_thread_.joinable()) worker_thread_.join();
+}
+
+void AgentNode::PeerGone(const std::string& robot, std::uint64_t epoch) {
+  Event([&](AgentCoordinator& c) { c.claims().OnGone(robot, epoch); });
 }
 
 void AgentNode::OnScene(ServedScene scene) {

@@ -63,6 +63,9 @@ class AgentNode : public Role, private AgentWorker::Link {
   template <class F>
   void Event(F&& event);
   void OnScene(ServedScene scene);
+  // Another agent's claims or grants writer is gone (after the lease): its arm stands still
+  // where it stopped, an obstacle planned around like any resting arm.
+  void PeerGone(const std::string& robot, std::uint64_t epoch);
   // Makes and starts the agent's participant once the scene tells its cell, or with
   // `reads`, to publish a failure before any scene came (main thread).
   void OpenTopicsOnce(std::optional<AgentReads> reads = std::nullopt);
