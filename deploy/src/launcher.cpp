@@ -447,10 +447,17 @@ void Launcher::Supervise(RunState& run, StopSignal& stop) {
   std::vector<Restart> restarts_due;
   // Once the launcher stops the run, nothing is restarted any more.
   bool stopping = false;
+  const auto cancel = [&](const Restart& r) { faults[r.fault]["restart_cancelled"] = true; };
   const auto stop_all = [&] {
     stopping = true;
+    for (const Restart& r : restarts_due) cancel(r);
     restarts_due.clear();
     supervisor.StopAll(5000ms);
+  };
+  const auto stop_with = [&](std::string why) {
+    summary = std::move(why);
+    spdlog::error("{}: stopping the run", summary);
+    stop_all();
   };
   const auto started_of = [&](std::size_t child) -> std::size_t {
     for (std::size_t k = 0; k < started.size(); ++k) {
@@ -464,6 +471,7 @@ void Launcher::Supervise(RunState& run, StopSignal& stop) {
     const auto polled_at = std::chrono::steady_clock::now();
     for (auto it = restarts_due.begin(); it != restarts_due.end();) {
       if (allocator_done || stop.stop_requested() || stopping) {
+        cancel(*it);
         it = restarts_due.erase(it);
         continue;
       }
@@ -472,11 +480,24 @@ void Launcher::Supervise(RunState& run, StopSignal& stop) {
         continue;
       }
       Started& s = started[it->started_index];
+      nlohmann::json& fault = faults[it->fault];
       const ChildSpec spec = supervisor.children()[s.index].spec;
-      s.index = supervisor.Spawn(spec);
-      spdlog::warn("{}: restarted (restart {})", spec.name, policy.restarts(s.name));
-      faults[it->fault]["restarted_at_s"] = std::chrono::duration<double>(polled_at - t0).count();
       it = restarts_due.erase(it);
+      try {
+        s.index = supervisor.Spawn(spec);
+      } catch (const std::runtime_error& e) {  // fork or exec failed: lost for good
+        fault["restart_error"] = e.what();
+        if (s.role == "agent") {
+          spdlog::error("{} could not be restarted ({}); the run goes on without it", spec.name,
+                        e.what());
+        } else if (summary.empty()) {
+          stop_with(fmt::format("{} could not be restarted: {}", spec.name, e.what()));
+          break;  // stop_all emptied restarts_due
+        }
+        continue;
+      }
+      spdlog::warn("{}: restarted (restart {})", spec.name, policy.restarts(s.name));
+      fault["restarted_at_s"] = std::chrono::duration<double>(polled_at - t0).count();
     }
     for (std::size_t i : supervisor.Poll(100ms)) {
       const Child& c = supervisor.children()[i];
@@ -518,18 +539,14 @@ void Launcher::Supervise(RunState& run, StopSignal& stop) {
         if (!success && summary.empty())
           summary = fmt::format("the allocator exited with status {}", c.status());
       } else if (c.status() != 0 && !allocator_done && !stop.stop_requested() && summary.empty()) {
-        summary = fmt::format("{} exited with status {} before the run finished", c.spec.name,
-                              c.status());
-        spdlog::error("{}: stopping the run", summary);
-        stop_all();
+        stop_with(fmt::format("{} exited with status {} before the run finished", c.spec.name,
+                              c.status()));
       }
     }
     discovery.Poll(0ms);  // its output, and whether it still runs
     if (options_.deployment && !discovery.AnyRunning() && !allocator_done && summary.empty()) {
-      const Child& c = discovery.children().front();
-      summary = fmt::format("the discovery server exited with status {}", c.status());
-      spdlog::error("{}: stopping the run", summary);
-      stop_all();
+      stop_with(fmt::format("the discovery server exited with status {}",
+                            discovery.children().front().status()));
     }
     if (stop.stop_requested()) {
       spdlog::info("stopping every role");

@@ -257,7 +257,11 @@ nlohmann::json Launcher::FinishReport(RunState& run, const nlohmann::json& reach
     const Child& c = supervisor.children()[started[k].index];
     report["processes"][k]["pid"] = c.pid;
     report["processes"][k]["exit_status"] = c.status();
-    report["processes"][k]["restarts"] = run.policy.restarts(started[k].name);
+    // Those that happened: one granted may have been cancelled or failed to start.
+    report["processes"][k]["restarts"] =
+        std::count_if(faults.begin(), faults.end(), [&](const nlohmann::json& f) {
+          return f["process"] == c.spec.name && f.contains("restarted_at_s");
+        });
     // Of its last incarnation.
     report["processes"][k]["cpu_s"] = c.cpu_s;
     report["processes"][k]["max_rss_mb"] = c.max_rss_kb / 1024.0;

@@ -69,6 +69,8 @@ std::size_t Supervisor::Spawn(const ChildSpec& spec) {
     (void)!::write(status[1], &err, sizeof(err));
     ::_exit(127);
   }
+  // Also here: a signal to the group may come before the child made it.
+  ::setpgid(pid, pid);
   ::close(out[1]);
   ::close(status[1]);
   if (null_in >= 0) ::close(null_in);
@@ -174,7 +176,8 @@ std::vector<std::size_t> Supervisor::Poll(std::chrono::milliseconds timeout) {
 
 void Supervisor::SignalAll(int signal) {
   for (const auto& c : children_) {
-    if (c.running) ::kill(c.pid, signal);
+    // A running child is not yet reaped, so its pid, the group's id, is not reused.
+    if (c.running) ::kill(-c.pid, signal);
   }
 }
 

@@ -2,8 +2,10 @@
 
 #include <signal.h>
 
+#include <fstream>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -81,6 +83,32 @@ TEST(SupervisorTest, ChildrenHaveTheirOwnProcessGroup) {
   std::string word;
   in >> prefix >> bar >> pgid >> prefix >> bar >> word >> pid;
   EXPECT_EQ(pgid, pid) << out.str();
+}
+
+// A launch prefix that forks (sh -c, sudo) leaves the role a grandchild: stopping the
+// child stops what it started too.
+TEST(SupervisorTest, StopAllReachesWhatAChildStarted) {
+  std::ostringstream out;
+  Supervisor s(out);
+  s.Spawn({"parent", "/bin/sh", {"-c", "sleep 300 & echo grandchild $!; wait"}});
+  const auto end = std::chrono::steady_clock::now() + 10s;
+  while (out.str().find('\n') == std::string::npos && std::chrono::steady_clock::now() < end)
+    s.Poll(20ms);
+  std::istringstream in(out.str());
+  std::string prefix, bar, word;
+  pid_t grandchild = 0;
+  in >> prefix >> bar >> word >> grandchild;
+  ASSERT_GT(grandchild, 0) << out.str();
+  EXPECT_TRUE(s.StopAll(2000ms));
+  // Killed, it is reaped by whoever adopted it; a zombie is gone too.
+  const auto alive = [&] {
+    std::ifstream stat("/proc/" + std::to_string(grandchild) + "/stat");
+    std::string pid, comm, state;
+    return stat >> pid >> comm >> state && state != "Z";
+  };
+  const auto gone_by = std::chrono::steady_clock::now() + 5s;
+  while (alive() && std::chrono::steady_clock::now() < gone_by) std::this_thread::sleep_for(20ms);
+  EXPECT_FALSE(alive()) << "sleep " << grandchild << " outlived its parent's stop";
 }
 
 }  // namespace

@@ -2,6 +2,7 @@
 #include <signal.h>
 
 #include <filesystem>
+#include <fstream>
 #include <map>
 #include <set>
 #include <thread>
@@ -321,6 +322,50 @@ TEST(LauncherTest, SigkillOfTheLauncherTakesItsChildrenAlong) {
     std::this_thread::sleep_for(50ms);
   }
   EXPECT_TRUE(ProcessesOnDomain(run.domain.id()).empty()) << children.size() << " children";
+}
+
+// An agent killed during the run whose restart cannot start (here its launch prefix is
+// gone): the launcher says so, the run goes on without it and its report is written.
+TEST(LauncherTest, AnAgentThatCannotBeRestartedIsLeftBehind) {
+  const DomainLock domain = DomainLock::Acquire();
+  const std::string dir = FreshDir();
+  const std::string wrap = dir + "/once.sh";  // starts the agent once, then is gone
+  {
+    std::ofstream out(wrap);
+    out << "#!/bin/sh\nrm -f \"$0\"\nexec \"$@\"\n";
+  }
+  std::filesystem::permissions(wrap, std::filesystem::perms::owner_all);
+  Background bg;
+  const std::size_t launcher =
+      bg.Start("mrtmp", Bin("mrtmp"),
+               LauncherArgs(domain, dir,
+                            {"--objects", "16", "--seed", "3", "--restart",
+                             "agents,allocator,world", "--launch-prefix", "r1=" + wrap}));
+  ASSERT_TRUE(bg.WaitFor(
+      [&] { return bg.output().find("[agent r1] have the whole scene") != std::string::npos; },
+      30s))
+      << bg.output();
+  const auto r1 = deploy::FindProcesses(
+      {{"--domain", std::to_string(domain.id())}, {"--robot", "r1"}}, "mrtmp-agent");
+  ASSERT_EQ(r1.size(), 1u) << bg.output();
+  ::kill(r1.front(), SIGKILL);
+  ASSERT_TRUE(bg.WaitAll(std::chrono::duration_cast<std::chrono::milliseconds>(200s * TimeScale())))
+      << bg.output();
+  EXPECT_NE(bg.output().find("agent r1 could not be restarted (cannot start " + wrap),
+            std::string::npos)
+      << bg.output();
+  EXPECT_TRUE(ProcessesOnDomain(domain.id()).empty());
+  const json run = ReadJson(dir + "/report.json");
+  ASSERT_EQ(run.at("faults").size(), 1u) << run.at("faults").dump(2);
+  const json& fault = run["faults"][0];
+  EXPECT_EQ(fault.at("process"), "agent r1");
+  EXPECT_EQ(fault.at("status"), 128 + SIGKILL);
+  EXPECT_FALSE(fault.contains("restarted_at_s"));
+  EXPECT_NE(fault.value("restart_error", "").find("No such file"), std::string::npos)
+      << fault.dump();
+  for (const json& p : run.at("processes")) EXPECT_EQ(p.at("restarts"), 0) << p.at("name");
+  // Its verdict is the run's: r2 alone picks what it can reach.
+  EXPECT_EQ(bg.child(launcher).status(), run.at("success").get<bool>() ? 0 : 1);
 }
 
 TEST(LauncherTest, AnExternalAgentJoinsALaunchedRun) {

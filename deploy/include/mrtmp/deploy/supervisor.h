@@ -64,7 +64,8 @@ class Supervisor {
   /// that ended during the call.
   std::vector<std::size_t> Poll(std::chrono::milliseconds timeout);
 
-  /// Sends `signal` to every running child.
+  /// Sends `signal` to every running child's process group: what a child started (a
+  /// launch prefix such as `sh -c` or `sudo`) gets it too.
   void SignalAll(int signal);
 
   /// Signals every running child with SIGTERM, waits up to `grace` streaming their output,
