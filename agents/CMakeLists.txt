@@ -29,7 +29,7 @@ mrtmp_library(task SOURCES src/task/and_or_graph.cpp DEPS mrtmp::common)
 # TMP loop joins task and motion planning.
 mrtmp_library(agents
   SOURCES src/world_view.cpp src/obstacle_selection.cpp src/motion_layer.cpp src/motion_layer_pick.cpp src/motion_layer_place.cpp src/tmp_loop.cpp
-          src/task_book.cpp src/feasibility_oracle.cpp src/motion_claims.cpp src/motion_execution.cpp src/agent_coordinator.cpp src/agent_worker.cpp
+          src/task_book.cpp src/feasibility_oracle.cpp src/motion_claims.cpp src/motion_execution.cpp src/agent_coordinator.cpp src/agent_worker.cpp src/bidder.cpp
   DEPS mrtmp::common mrtmp::motion mrtmp::task)
 mrtmp_executable(mrtmp-agent SOURCES src/main.cpp src/agent_node.cpp src/agent_execution.cpp src/fault_injection.cpp DEPS mrtmp::agents mrtmp::wire)
 
@@ -37,7 +37,7 @@ if(MRTMP_BUILD_TESTS)
   mrtmp_test(agents_test SOURCES test/world_view_test.cpp test/obstacle_selection_test.cpp
     test/task_book_test.cpp test/feasibility_oracle_test.cpp test/clearing_walk_test.cpp
     test/motion_claims_test.cpp test/motion_execution_test.cpp test/agent_coordinator_test.cpp
-    test/worker_watchdog_test.cpp
+    test/worker_watchdog_test.cpp test/bidder_test.cpp
     DEPS mrtmp::agents)
   mrtmp_test(task_test SOURCES test/task/and_or_graph_test.cpp DEPS mrtmp::task)
   mrtmp_test(motion_test SOURCES test/motion/fcl_checker_test.cpp test/motion/ik_grasp_test.cpp test/motion/panda_ik_test.cpp

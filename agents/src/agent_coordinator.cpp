@@ -70,6 +70,23 @@ void AgentCoordinator::OnWorldLost() {
   spdlog::warn("the world is gone; execution pauses until it is back");
 }
 
+void AgentCoordinator::On(ObjectRecord r) {
+  OnObject({std::move(r.object), r.status, std::move(r.held_by), r.version});
+}
+
+void AgentCoordinator::On(ArmReport r) {
+  OnArm(r.robot_id,
+        {std::move(r.joint_names), std::move(r.positions), r.gripper_width,
+         std::move(r.held_object), r.world_version},
+        r.sim_time);
+}
+
+void AgentCoordinator::On(const WorldClock& s) { OnWorldStatus(s.world_version, s.sim_time); }
+
+void AgentCoordinator::On(const RunStatusReport& s) {
+  OnRunStatus(s.phase == RunPhase::kFinished, s.success, s.summary);
+}
+
 void AgentCoordinator::OnRunStatus(bool finished, bool success, const std::string& summary) {
   if (!allocator_alive_) spdlog::info("the allocator is here");
   allocator_seen_ = allocator_alive_ = true;

@@ -19,16 +19,6 @@ bool AgentNode::Wait(double seconds) {
 }
 void AgentNode::HoldWhileHung() { WaitWhileHung(*stop_, "worker", true); }
 
-AgentWorker::Options AgentNode::WorkerOptions() const {
-  AgentWorker::Options o;
-  o.motion.plan_budget = options_.plan_budget;
-  o.motion.grasps = options_.grasps;
-  o.motion.checker = options_.checker;
-  o.motion.corner_deviation = options_.corner_deviation;
-  o.motion.ik.closed_form = o.motion.planner.ik.closed_form = options_.ik == "closed";
-  return o;
-}
-
 void AgentNode::PublishClaim() {
   std::lock_guard<std::mutex> publishing(publish_mutex_);
   msg::MotionReservation r;

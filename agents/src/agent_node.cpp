@@ -29,6 +29,14 @@ void AgentNode::Event(F&& event) {
   cv_.notify_all();
 }
 
+template <class Decode>
+auto AgentNode::Feed(Decode decode) {
+  return [this, decode](const auto& sample, const auto&) {
+    auto record = decode(sample);
+    Event([&](AgentCoordinator& c) { c.On(std::move(record)); });
+  };
+}
+
 namespace {
 
 const dds::ReaderChecks kFromWorld{msg::SCHEMA_VERSION, {msg::ROLE_WORLD}};
@@ -74,24 +82,10 @@ AgentNode::Topics::Topics(AgentNode& n, AgentReads cell_reads)
           participant, topic::WORLD_SCENE, kFromWorld,
           [&n](const msg::SceneInfo& s, const auto&) { n.OnScene(wire::DecodeServedScene(s)); },
           nullptr, wire::CheckSceneInfo),
-      world_status(
-          participant, topic::WORLD_STATUS, kFromWorld,
-          [&n](const msg::WorldStatus& w, const auto&) {
-            const WorldClock clock = wire::DecodeClock(w);
-            n.Event([&](auto& c) { c.OnWorldStatus(clock.world_version, clock.sim_time); });
-          },
-          [&n](const msg::WorldStatus&, bool) { n.Event([](auto& c) { c.OnWorldLost(); }); }),
-      run(
-          participant, topic::RUN_STATUS, kFromAllocator,
-          [&n](const msg::RunStatus& m, const auto&) {
-            const RunStatusReport s = wire::DecodeRunStatus(m);
-            n.Event([&](auto& c) {
-              c.OnRunStatus(s.phase == RunPhase::kFinished, s.success, s.summary);
-            });
-          },
-          [&n](const msg::RunStatus&, bool) {
-            n.Event([](auto& c) { c.OnAllocatorLost(Now()); });
-          }),
+      world_status(participant, topic::WORLD_STATUS, kFromWorld, n.Feed(wire::DecodeClock),
+                   [&n](const auto&, bool) { n.Event([](auto& c) { c.OnWorldLost(); }); }),
+      run(participant, topic::RUN_STATUS, kFromAllocator, n.Feed(wire::DecodeRunStatus),
+          [&n](const auto&, bool) { n.Event([](auto& c) { c.OnAllocatorLost(Now()); }); }),
       announcements(participant, topic::ALLOC_ANNOUNCE, kFromAllocator,
                     [&n](const msg::TargetAnnouncement& a, const auto&) {
                       const RoundAnnouncement r = wire::DecodeAnnouncement(a);
@@ -112,23 +106,10 @@ AgentNode::Topics::Topics(AgentNode& n, AgentReads cell_reads)
                 n.results_[r.request_id] = std::move(r);
                 n.cv_.notify_all();
               }),
-      objects(
-          participant, topic::WORLD_OBJECT, kFromWorld,
-          [&n](const msg::ObjectState& o, const auto&) {
-            ObjectRecord r = wire::DecodeObject(o);
-            ObjectView v{std::move(r.object), r.status, std::move(r.held_by), r.version};
-            n.Event([&](auto& c) { c.OnObject(std::move(v)); });
-          },
-          nullptr, wire::CheckObject, reads.states),
-      arms(
-          participant, topic::ROBOT_STATE, kFromWorld,
-          [&n](const msg::RobotState& m, const auto&) {
-            ArmReport r = wire::DecodeArm(m);
-            ArmView arm{std::move(r.joint_names), std::move(r.positions), r.gripper_width,
-                        std::move(r.held_object), r.world_version};
-            n.Event([&](auto& c) { c.OnArm(r.robot_id, std::move(arm), r.sim_time); });
-          },
-          nullptr, nullptr, reads.states),
+      objects(participant, topic::WORLD_OBJECT, kFromWorld, n.Feed(wire::DecodeObject), nullptr,
+              wire::CheckObject, reads.states),
+      arms(participant, topic::ROBOT_STATE, kFromWorld, n.Feed(wire::DecodeArm), nullptr, nullptr,
+           reads.states),
       // Only r's agent may speak for r, or its writer's end would end r's claim.
       claims(
           participant, topic::MOTION_RESERVATION, kFromAgents,
@@ -160,7 +141,8 @@ AgentNode::Topics::Topics(AgentNode& n, AgentReads cell_reads)
             if (a.robot_id() == n.robot_id_) return;
             n.Event([&](auto& c) { c.OnPeerStatus(a.robot_id().to_string(), Now()); });
           },
-          nullptr, [](const msg::AgentStatus& a) { return wire::CheckOwnRobot(a); }, reads.claims) {}
+          nullptr, [](const msg::AgentStatus& a) { return wire::CheckOwnRobot(a); }, reads.claims) {
+}
 
 AgentNode::AgentNode(const CommonOptions& common, const AgentOptions& options)
     : common_(common),
@@ -178,6 +160,8 @@ AgentNode::AgentNode(const CommonOptions& common, const AgentOptions& options)
   co.silent_after = 5.0;  // an agent's status comes every second
   co.where = fmt::format(" on domain {}", common.domain_id);
   coord_.emplace(robot_id_, incarnation_, co);
+  bidder_.emplace(robot_id_, incarnation_, Bidder::Options{options.Selection()}, mutex_, *coord_,
+                  static_cast<Bidder::Port&>(*this));
   scene_topics_ = std::make_unique<SceneTopics>(*this);
 }
 
@@ -188,7 +172,7 @@ AgentNode::~AgentNode() {
     if (!coord_->Over()) coord_->Fail("the agent is stopping", kExitFailure);
   }
   cv_.notify_all();
-  if (worker_thread_.joinable()) worker_thread_.join();
+  worker_.reset();  // its thread ends before the topics go
 }
 
 void AgentNode::PeerGone(const std::string& robot, std::uint64_t epoch) {
@@ -273,55 +257,8 @@ void AgentNode::PublishStatus() {
   if (topics_) topics_->status.Write(status);
 }
 
-void AgentNode::Bid(std::uint64_t round, const std::vector<std::string>& targets,
-                    const StopSignal& stop) {
-  Scene scene;
-  std::optional<RobotDescription> description;
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    scene = coord_->TableScene();
-    coord_->BiddingStarted();
-    description = coord_->description();
-  }
-  const SceneRobot* robot = scene.FindRobot(robot_id_);
-  if (!selector_ && robot && description) {
-    ObstacleSelectionOptions selection;
-    selection.ik.closed_form = options_.ik == "closed";
-    selector_ = std::make_unique<ObstacleSelector>(std::make_shared<const RobotModel>(*description),
-                                                   *robot, scene, selection);
-  }
-  double last_status = Now();
-  for (const auto& t : targets) {
-    // A stop, or a newer round, ends this one's bidding.
-    if (stop.stop_requested()) break;
-    {
-      std::lock_guard<std::mutex> lock(mutex_);
-      if (coord_->Superseded(round)) break;
-    }
-    // Bidding is this loop's progress: the status (the allocator's sign of life, see
-    // --hang-timeout) goes on every second while it lasts.
-    if (Now() - last_status > 1.0) {
-      PublishStatus();
-      last_status = Now();
-    }
-    Selection s;
-    if (selector_) {
-      s = selector_->Select(scene, t);
-    } else {
-      s.target = t;
-      s.reason = "no robot model to select obstacles with";
-    }
-    if (!topics_->bid.Write(wire::EncodeBid(BidOf(s, round, robot_id_, incarnation_))))
-      spdlog::error("could not publish the bid for {}", t);
-    spdlog::info("round {}: bid for {}: {}", round, t,
-                 s.feasible ? fmt::format("alpha {:.2f} beta {:.2f}, obstacles [{}]", s.alpha,
-                                          s.beta, fmt::join(s.obstacles, ","))
-                            : "infeasible: " + s.reason);
-    std::lock_guard<std::mutex> lock(mutex_);
-    coord_->RecordBid(SelectionRecord(s, round));
-  }
-  std::lock_guard<std::mutex> lock(mutex_);
-  coord_->BiddingEnded();
+bool AgentNode::PublishBid(const ObstacleBid& bid) {
+  return topics_->bid.Write(wire::EncodeBid(bid));
 }
 
 nlohmann::json AgentNode::Report() const {
@@ -365,12 +302,9 @@ int AgentNode::Run(StopSignal& stop) {
   InstallHangSignals();
   Pulse();
   stop_ = &stop;
-  worker_.emplace(domain_, WorkerOptions(), mutex_, cv_, *coord_, trace_,
+  worker_.emplace(domain_, options_.Worker(), mutex_, cv_, *coord_, trace_,
                   static_cast<AgentWorker::Link&>(*this));
-  worker_thread_ = std::thread([this] {
-    worker_->Run();
-    worker_done_ = true;
-  });
+  worker_->Start();
   while (true) {
     if (stop.WaitFor(10ms)) {
       code = 128 + stop.signal_number();
@@ -396,7 +330,7 @@ int AgentNode::Run(StopSignal& stop) {
       break;
     }
     // Bids and acknowledgements, outside the lock (obstacle selection takes a while).
-    if (step.bid) Bid(step.bid->first, step.bid->second, stop);
+    if (step.bid) bidder_->Round(step.bid->first, step.bid->second);
     if (step.ack) topics_->ack.Write(wire::EncodeAck({robot_id_, incarnation_, *step.ack}));
     OpenTopicsOnce();
   }
@@ -405,14 +339,12 @@ int AgentNode::Run(StopSignal& stop) {
     cv_.notify_all();
   }
   // A hung worker would hold the process for ever: it gets a while, then is left behind.
-  for (int i = 0; i < 1000 && !worker_done_; ++i) std::this_thread::sleep_for(10ms);
-  if (!worker_done_) {
+  if (!worker_->JoinWithin(10.0)) {
     spdlog::error("the worker thread did not stop within 10 s: exiting without it");
     WriteReport(common_.report_path, Report());
     spdlog::default_logger()->flush();
     std::_Exit(code == kExitOk ? kExitFailure : code);
   }
-  if (worker_thread_.joinable()) worker_thread_.join();
   {
     std::lock_guard<std::mutex> lock(mutex_);
     coord_->SetActivity(AgentActivity::kStopping);  // unless failed

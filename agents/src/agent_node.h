@@ -15,7 +15,9 @@
 #include <nlohmann/json.hpp>
 
 #include "mrtmp/agents/agent_coordinator.h"
+#include "mrtmp/agents/agent_options.h"
 #include "mrtmp/agents/agent_worker.h"
+#include "mrtmp/agents/bidder.h"
 #include "mrtmp/agents/motion_layer.h"
 #include "mrtmp/agents/obstacle_selection.h"
 #include "mrtmp/common/arm_command.h"
@@ -30,25 +32,7 @@ inline double Now() {
       .count();
 }
 
-struct AgentOptions {
-  double wait = 30.0;  ///< s to wait for the world and the allocator before giving up
-  std::string task_domain = "mrtmp://domains/clutter.yaml";  ///< the AND/OR graph domain
-  /// s a motion claim waits for the other agents' grants before it is withdrawn and the
-  /// motion planned again (MotionClaims).
-  double grant_timeout = 5.0;
-  double plan_budget = 2.0;  ///< s per transit plan
-  /// The grasp families the hand tries: all (side, then from above) or the paper's side
-  /// grasps only. Obstacle selection (the bids) always uses side grasps (paper sec. 3.1).
-  motion::GraspSet grasps = motion::GraspSet::kAll;
-  std::string checker = "fcl";  ///< MotionLayerOptions::checker
-  double corner_deviation = 0.05;  ///< MotionLayerOptions::corner_deviation
-  std::string ik = "closed";       ///< closed (closed form where the arm has one) or numeric
-  /// s the worker thread may show no sign of progress before the agent gives itself up
-  /// (0: never); see WorkerWatchdog.
-  double worker_timeout = 30.0;
-};
-
-class AgentNode : public Role, private AgentWorker::Link {
+class AgentNode : public Role, private AgentWorker::Link, private Bidder::Port {
  public:
   AgentNode(const CommonOptions& common, const AgentOptions& options);
   ~AgentNode() override;
@@ -62,6 +46,10 @@ class AgentNode : public Role, private AgentWorker::Link {
   // are woken.
   template <class F>
   void Event(F&& event);
+  // A reader's callback: each sample decoded by `decode`, then given to the coordinator
+  // (AgentCoordinator::On).
+  template <class Decode>
+  auto Feed(Decode decode);
   void OnScene(ServedScene scene);
   // Another agent's claims or grants writer is gone (after the lease): its arm stands still
   // where it stopped, an obstacle planned around like any resting arm.
@@ -69,8 +57,6 @@ class AgentNode : public Role, private AgentWorker::Link {
   // Makes and starts the agent's participant once the scene tells its cell, or with
   // `reads`, to publish a failure before any scene came (main thread).
   void OpenTopicsOnce(std::optional<AgentReads> reads = std::nullopt);
-  // Obstacle selection for every target of a round, published as bids (main thread).
-  void Bid(std::uint64_t round, const std::vector<std::string>& targets, const StopSignal& stop);
   // The status as the coordinator has it now (any thread, never with mutex_ held).
   void PublishStatus();
   // This arm's claim, and its grants when they changed (or `always`): any thread, never
@@ -80,16 +66,20 @@ class AgentNode : public Role, private AgentWorker::Link {
   // Aborts the process when the worker has been silent for too long (main thread).
   void CheckWorker();
   nlohmann::json Report() const;
-  AgentWorker::Options WorkerOptions() const;
 
   // AgentWorker::Link, on the worker's thread.
   WorldPort::ExecOutcome Execute(const ArmMotion& motion, MotionLayer& layer) override;
   void Progress(const Task& task, TaskProgressReport::State state, int depth,
                 const std::vector<std::string>& removed, const std::string& reason) override;
   void Pulse() override;  // also from the planner and wherever the worker waits
-  bool StopRequested() const override;
+  bool StopRequested() const override;  // also the Bidder's
   bool Wait(double seconds) override;
   void HoldWhileHung() override;
+
+  // Bidder::Port, on the main thread.
+  bool PublishBid(const ObstacleBid& bid) override;
+  void Alive() override { PublishStatus(); }
+  double Clock() const override { return Now(); }
 
   CommonOptions common_;
   AgentOptions options_;
@@ -110,11 +100,9 @@ class AgentNode : public Role, private AgentWorker::Link {
   std::condition_variable cv_;
   std::optional<AgentReads> scene_reads_;  // what the latest scene says to read
   std::optional<AgentWorker> worker_;      // made by Run; the report reads it under mutex_
-  std::thread worker_thread_;
-  std::atomic<bool> worker_done_{false};
+  std::optional<Bidder> bidder_;           // made in the constructor, main thread
 
   std::mutex publish_mutex_;  // serialises PublishClaim and PublishGrants
-  std::unique_ptr<ObstacleSelector> selector_;  // main thread, once the scene is known
 
   // The main thread alone makes and resets these; the worker uses topics_ only once a task
   // came through it.

@@ -5,6 +5,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include "mrtmp/agents/agent_options.h"
 #include "mrtmp/agents/feasibility_oracle.h"
 #include "mrtmp/common/error.h"
 #include "mrtmp/common/paths.h"
@@ -93,6 +94,26 @@ std::unique_ptr<MotionLayer> AgentWorker::MakeMotionLayer() {
                  e.what());
   }
   return std::make_unique<MotionLayer>(std::move(model), *self, acc, options_.motion);
+}
+
+AgentWorker::~AgentWorker() {
+  if (thread_.joinable()) thread_.join();
+}
+
+void AgentWorker::Start() {
+  thread_ = std::thread([this] {
+    Run();
+    done_ = true;
+  });
+}
+
+bool AgentWorker::JoinWithin(double seconds) {
+  const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+  while (!done_ && std::chrono::steady_clock::now() < until)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  if (!done_) return false;
+  if (thread_.joinable()) thread_.join();
+  return true;
 }
 
 void AgentWorker::Run() {
@@ -225,6 +246,22 @@ std::optional<double> WorkerWatchdog::Check(double now) {
   longest_silence_ = std::max(longest_silence_, silence);
   if (timeout_ <= 0 || silence <= timeout_) return std::nullopt;
   return silence;
+}
+
+AgentWorker::Options AgentOptions::Worker() const {
+  AgentWorker::Options o;
+  o.motion.plan_budget = plan_budget;
+  o.motion.grasps = grasps;
+  o.motion.checker = checker;
+  o.motion.corner_deviation = corner_deviation;
+  o.motion.ik.closed_form = o.motion.planner.ik.closed_form = ik == "closed";
+  return o;
+}
+
+ObstacleSelectionOptions AgentOptions::Selection() const {
+  ObstacleSelectionOptions o;
+  o.ik.closed_form = ik == "closed";
+  return o;
 }
 
 }  // namespace mrtmp::agents

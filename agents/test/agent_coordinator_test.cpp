@@ -120,6 +120,66 @@ TEST(AgentCoordinatorTest, ReadyOnceTheWholeSceneAgreesWithTheWorld) {
   EXPECT_FALSE(d.failure().empty());
 }
 
+// The wire's records (what the agent's readers decode) are the same events.
+TEST(AgentCoordinatorTest, TheWiresRecordsAreTheSameEvents) {
+  AgentCoordinator c = Make();
+  c.Tick(0);
+  const Scene scene = Clutter();
+  SceneNews news;
+  news.statics = scene;
+  for (const auto& o : scene.objects) news.object_ids.push_back(o.id);
+  news.objects_expected = scene.objects.size();
+  news.digest = SceneDigest(scene);
+  c.OnScene(news, 0.1);
+  for (const auto& o : scene.objects) {
+    ObjectRecord r;
+    r.object = o;
+    r.status = o.id == scene.objects.front().id ? ObjectStatus::kHeld : ObjectStatus::kOnTable;
+    r.held_by = r.status == ObjectStatus::kHeld ? "r1" : "";
+    r.version = 4;
+    c.On(r);
+  }
+  ArmReport arm;
+  arm.robot_id = "r1";
+  arm.joint_names = {"j"};
+  arm.positions = {0.25};
+  arm.gripper_width = 0.03;
+  arm.held_object = scene.objects.front().id;
+  arm.world_version = 5;
+  arm.sim_time = 2.5;
+  c.On(arm);
+  WorldClock clock;
+  clock.world_version = 7;
+  clock.sim_time = 3.0;
+  c.On(clock);
+  c.Tick(0.2);
+  EXPECT_TRUE(c.ready());
+  EXPECT_EQ(c.world_version(), 7u);
+  EXPECT_EQ(c.view().sim_time(), 3.0);
+  const ObjectView* held = c.view().FindObject(scene.objects.front().id);
+  ASSERT_NE(held, nullptr);
+  EXPECT_EQ(held->status, ObjectStatus::kHeld);
+  EXPECT_EQ(held->held_by, "r1");
+  EXPECT_EQ(held->version, 4u);
+  ASSERT_TRUE(c.view().own_arm());
+  EXPECT_EQ(c.view().own_arm()->positions, std::vector<double>{0.25});
+  EXPECT_EQ(c.view().own_arm()->gripper_width, 0.03);
+  EXPECT_EQ(c.view().own_arm()->held_object, scene.objects.front().id);
+  RunStatusReport run;
+  run.phase = RunPhase::kAllocated;
+  c.On(run);
+  EXPECT_EQ(c.Report().at("received").at("allocator_seen"), true);
+  EXPECT_FALSE(c.run_finished());
+  run.phase = RunPhase::kFinished;
+  run.success = true;
+  run.summary = "all picked";
+  c.On(run);
+  EXPECT_TRUE(c.run_finished());
+  const Step s = c.Tick(0.3);
+  EXPECT_TRUE(s.done);
+  EXPECT_EQ(s.exit_code, kExitOk);
+}
+
 TEST(AgentCoordinatorTest, AnUnusableDescriptionFailsTheAgent) {
   AgentCoordinator c = Make();
   c.Tick(0);

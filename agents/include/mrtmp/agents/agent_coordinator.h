@@ -133,6 +133,12 @@ class AgentCoordinator {
   /// another robot for one of this robot's picks leaves that robot's objects alone.
   void OnAssignment(std::uint64_t incarnation, const AssignmentSet& set);
 
+  /// The same events as the wire decodes the world's and the allocator's messages.
+  void On(ObjectRecord object);
+  void On(ArmReport arm);
+  void On(const WorldClock& status);
+  void On(const RunStatusReport& status);
+
   // --- Events from the other agents.
   /// Another agent's status came (its coordination loop's heartbeat).
   void OnPeerStatus(const std::string& robot, double now);

@@ -13,6 +13,7 @@
 #include <mutex>
 #include <optional>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -59,8 +60,16 @@ class AgentWorker {
   AgentWorker(const task::Domain& domain, Options options, std::mutex& mutex,
               std::condition_variable& cv, AgentCoordinator& coord, TraceWriter& trace, Link& link);
 
+  /// Joins the worker's thread if one runs (it must be stopping: JoinWithin).
+  ~AgentWorker();
+
   /// Works until a stop is asked for or the run is over (the worker's thread).
   void Run();
+  /// Runs Run on a thread of the worker's own.
+  void Start();
+  /// Waits up to `seconds` for that thread to end; false when it did not. Nothing can stop
+  /// a stuck thread: the process then exits without it.
+  bool JoinWithin(double seconds);
 
   /// The report's "tmp" section: the TMP loop's statistics and every task. Caller holds
   /// the lock.
@@ -84,6 +93,8 @@ class AgentWorker {
   TmpStats stats_;
   nlohmann::json task_reports_ = nlohmann::json::array();
   double last_done_sim_time_ = 0;  // simulated time when this robot's last task ended
+  std::thread thread_;
+  std::atomic<bool> done_{false};
 };
 
 /// The watchdog of a worker thread: the worker pulses wherever it makes progress or waits,
