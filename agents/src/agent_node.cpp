@@ -273,23 +273,19 @@ nlohmann::json AgentNode::Report() const {
   r["epoch"] = incarnation_;
   r["worker"] = {{"timeout_s", watchdog_.timeout()},
                  {"longest_silence_s", watchdog_.longest_silence()}};
-  auto& samples = r["received"]["samples"];
-  for (const auto& t : {topic::WORLD_SCENE, topic::WORLD_OBJECT, topic::ROBOT_STATE,
-                        topic::WORLD_STATUS, topic::RUN_STATUS, topic::ALLOC_ANNOUNCE,
-                        topic::ALLOC_ASSIGNMENT, topic::MOTION_RESERVATION, topic::MOTION_GRANT}) {
-    samples[t] = {{"accepted", 0}, {"rejected", 0}, {"writers", 0}, {"writers_matched", 0}};
-  }
-  if (topics_) {  // the readers exist once the scene is known
-    const Topics& d = *topics_;
-    samples[topic::WORLD_SCENE] = SampleCounts(d.scene);
-    samples[topic::WORLD_OBJECT] = SampleCounts(d.objects);
-    samples[topic::ROBOT_STATE] = SampleCounts(d.arms);
-    samples[topic::WORLD_STATUS] = SampleCounts(d.world_status);
-    samples[topic::RUN_STATUS] = SampleCounts(d.run);
-    samples[topic::ALLOC_ANNOUNCE] = SampleCounts(d.announcements);
-    samples[topic::ALLOC_ASSIGNMENT] = SampleCounts(d.assignments);
-    samples[topic::MOTION_RESERVATION] = SampleCounts(d.claims);
-    samples[topic::MOTION_GRANT] = SampleCounts(d.peer_grants);
+  // The readers' counts, each once it exists (the agent's own once the scene came).
+  auto& samples = r["received"]["samples"] = nlohmann::json::object();
+  if (scene_topics_) samples[topic::WORLD_SCENE] = SampleCounts(scene_topics_->scene);
+  if (const Topics* d = topics_.get()) {
+    samples = {{topic::WORLD_SCENE, SampleCounts(d->scene)},
+               {topic::WORLD_OBJECT, SampleCounts(d->objects)},
+               {topic::ROBOT_STATE, SampleCounts(d->arms)},
+               {topic::WORLD_STATUS, SampleCounts(d->world_status)},
+               {topic::RUN_STATUS, SampleCounts(d->run)},
+               {topic::ALLOC_ANNOUNCE, SampleCounts(d->announcements)},
+               {topic::ALLOC_ASSIGNMENT, SampleCounts(d->assignments)},
+               {topic::MOTION_RESERVATION, SampleCounts(d->claims)},
+               {topic::MOTION_GRANT, SampleCounts(d->peer_grants)}};
   }
   return r;
 }
