@@ -31,14 +31,19 @@ AgentCoordinator Make(const std::string& robot = "r1") {
   return AgentCoordinator(robot, 42, o);
 }
 
-// The scene and every object and arm of it, as the world publishes them, at time `now`.
-void GiveWorld(AgentCoordinator& c, const Scene& scene, double now) {
+// The world's scene news of `scene`, whole.
+SceneNews NewsOf(const Scene& scene) {
   SceneNews news;
   news.statics = scene;
   for (const auto& o : scene.objects) news.object_ids.push_back(o.id);
   news.objects_expected = scene.objects.size();
   news.digest = SceneDigest(scene);
-  c.OnScene(news, now);
+  return news;
+}
+
+// The scene and every object and arm of it, as the world publishes them, at time `now`.
+void GiveWorld(AgentCoordinator& c, const Scene& scene, double now) {
+  c.OnScene(NewsOf(scene), now);
   for (const auto& o : scene.objects) c.OnObject({o, ObjectStatus::kOnTable, "", 1});
   for (const auto& r : scene.robots) c.OnArm(r.id, {{"j"}, {0.1}, 0.08, "", 1}, 0);
   c.OnWorldStatus(1, 0);
@@ -91,11 +96,7 @@ TEST(AgentCoordinatorTest, ReadyOnceTheWholeSceneAgreesWithTheWorld) {
   AgentCoordinator c = Make();
   c.Tick(0);
   const Scene scene = Clutter();
-  SceneNews news;
-  news.statics = scene;
-  for (const auto& o : scene.objects) news.object_ids.push_back(o.id);
-  news.objects_expected = scene.objects.size();
-  news.digest = SceneDigest(scene);
+  SceneNews news = NewsOf(scene);
   c.OnScene(news, 0.1);
   for (std::size_t i = 0; i + 1 < scene.objects.size(); ++i)
     c.OnObject({scene.objects[i], ObjectStatus::kOnTable, "", 3});
@@ -125,12 +126,7 @@ TEST(AgentCoordinatorTest, TheWiresRecordsAreTheSameEvents) {
   AgentCoordinator c = Make();
   c.Tick(0);
   const Scene scene = Clutter();
-  SceneNews news;
-  news.statics = scene;
-  for (const auto& o : scene.objects) news.object_ids.push_back(o.id);
-  news.objects_expected = scene.objects.size();
-  news.digest = SceneDigest(scene);
-  c.OnScene(news, 0.1);
+  c.OnScene(NewsOf(scene), 0.1);
   for (const auto& o : scene.objects) {
     ObjectRecord r;
     r.object = o;
