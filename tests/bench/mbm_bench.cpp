@@ -61,6 +61,7 @@ struct Options {
   std::string checker = "fcl";         // fcl, simd or all
   std::string ompl_log;                // a directory for OMPL benchmark logs, one per scenario
   double overshoot = 0.005;            // m, the sphere model's bound
+  double screen = SphereCheckerOptions{}.screen;  // m, the sphere checker's motion screen
   PlannerOptions planner;
 };
 
@@ -272,6 +273,7 @@ class MbmBench : public Role {
       SphereCheckerOptions so;
       so.padding = o_.padding;
       so.max_overshoot = o_.overshoot;
+      so.screen = o_.screen;
       so.exact_near_contact = kind == "simd";
       auto spheres = std::make_unique<SphereChecker>(model, scene.robots[0].X_WB, obstacles, so,
                                                      &acm, SphereModelFor(*model));
@@ -512,6 +514,11 @@ int main(int argc, char** argv) {
                        "ompl_benchmark_statistics.py and Planner Arena");
         app.add_option("--overshoot", o.overshoot,
                        "m the sphere checker's spheres may reach beyond the robot's geometry")
+            ->capture_default_str();
+        app.add_option("--screen", o.screen,
+                       "m the sphere checker grows its spheres by to screen a motion at states "
+                       "farther apart (SphereCheckerOptions::screen; 0: off)")
+            ->check(CLI::Range(0.0, 0.05))
             ->capture_default_str();
         app.add_flag("--require-valid", o.require_valid,
                      "exit 1 when a solved path fails the independent check");

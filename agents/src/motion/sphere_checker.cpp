@@ -125,6 +125,29 @@ struct SphereChecker::Impl {
   // for the exact geometry too, for each sphere lies within its overshoot of a convex
   // primitive. Between the two lies the band where the exact checker decides.
   kernel::Model deep;
+  // The same with every robot and held sphere grown by options.screen, made when first
+  // needed after a Build (IsMotionValid's screen).
+  mutable std::optional<kernel::Model> screen;
+  mutable std::optional<Eigen::VectorXd> radii;  // MotionRadii, made when first needed
+  mutable std::vector<char> hits;                // the screen's, scratch
+  // Per self pair of km, the q entries of the joints between its two links: only they
+  // move the two apart.
+  std::vector<std::vector<int>> pair_joints;
+
+  static std::vector<int> JointsBetween(const RobotModel& model, int a, int b) {
+    std::vector<int> out;
+    const std::vector<int> ca = model.Chain(a), cb = model.Chain(b);
+    std::size_t common = 0;
+    while (common < ca.size() && common < cb.size() && ca[common] == cb[common]) ++common;
+    for (const std::vector<int>* chain : {&ca, &cb}) {
+      for (std::size_t i = common; i < chain->size(); ++i) {
+        const int joint = model.links()[(*chain)[i]].joint;
+        if (joint >= 0 && model.joints()[joint].q_index >= 0)
+          out.push_back(model.joints()[joint].q_index);
+      }
+    }
+    return out;
+  }
   std::unique_ptr<FclChecker> exact;  // null: no exact decision (SphereCheckerOptions)
   struct GroupInfo {
     std::string name;
@@ -146,6 +169,7 @@ struct SphereChecker::Impl {
 
   void Build(const RobotModel& model, const SphereModel& spheres, const AllowedCollisions& allowed) {
     kernel::Model m;
+    pair_joints.clear();
     m.num_q = model.num_q();
     m.X_WB = ToFrame(X_WB);
     for (const ModelLink& l : model.links()) {
@@ -204,6 +228,7 @@ struct SphereChecker::Impl {
         if ((a.touching && a.touching->count(b.link)) || (b.touching && b.touching->count(a.link)))
           continue;
         m.self_pairs.emplace_back(static_cast<int>(i), static_cast<int>(j));
+        pair_joints.push_back(JointsBetween(model, a.link, b.link));
       }
     }
     primitives.clear();
@@ -264,6 +289,8 @@ struct SphereChecker::Impl {
       for (const Other& o : links)
         for (const Ball& b : o.balls) shrink(deep.balls[k++], b.overshoot + kFloatMargin);
     km = std::move(m);
+    screen.reset();
+    radii.reset();
     const std::size_t floats = kernel::ScratchFloats(km, 16);
     scratch.reset(static_cast<float*>(std::aligned_alloc(64, ((floats * 4 + 63) / 64) * 64)));
   }
@@ -364,16 +391,94 @@ struct SphereChecker::Impl {
     return out;
   }
 
-  // States 0..n-1 (n <= lanes; the rest repeat the last) in one batch; joint(l, j) is
-  // joint j of state l.
+  // States 0..n-1 (n <= lanes; the rest repeat the last) in one batch of `model`;
+  // joint(l, j) is joint j of state l.
   template <typename Joint>
-  std::uint32_t Batch(int n, const Joint& joint, bool first) const {
+  std::uint32_t Batch(int n, const Joint& joint, bool first,
+                      const kernel::Model* model = nullptr) const {
     const int nq = km.num_q;
     qbuf.resize(static_cast<std::size_t>(nq) * lanes);
     for (int l = 0; l < lanes; ++l) {
       for (int j = 0; j < nq; ++j) qbuf[j * lanes + l] = static_cast<float>(joint(std::min(l, n - 1), j));
     }
-    return batch(km, qbuf.data(), first, scratch.get());
+    return batch(model ? *model : km, qbuf.data(), first, scratch.get());
+  }
+
+  kernel::Model& Screen() const {
+    if (!screen) {
+      screen = km;
+      const float grow = static_cast<float>(options.screen);
+      for (kernel::Sphere& s : screen->spheres) s.r += grow;
+      for (kernel::Group& g : screen->groups) g.r += grow;
+      screen->self_margin.assign(screen->self_pairs.size(), 0.0f);
+    }
+    return *screen;
+  }
+
+  // The walk q0 -> q1 of n steps, screened: its states k steps apart (and the last) on
+  // the screen model, and only the states nearest those that touch walked on km. A
+  // screened state that touches and is in collision on km itself ends the check at once.
+  bool ScreenedRake(const Eigen::VectorXd& q0, const Eigen::VectorXd& q1, int n, int k,
+                    long long& checks) const {
+    const int coarse = (n + k - 1) / k;  // screened states 0..coarse at steps min(c k, n)
+    const auto at = [&](int c) { return std::min(c * k, n); };
+    std::vector<char>& touched = hits;
+    touched.assign(coarse + 1, 0);
+    const int rounds = (coarse + 1 + lanes - 1) / lanes;
+    for (int round = 0; round < rounds; ++round) {
+      const int used = std::min(lanes, (coarse - round) / rounds + 1);
+      checks += used;
+      const auto joint = [&](int l, int j) {
+        return q0[j] + (q1[j] - q0[j]) * (static_cast<double>(at(round + l * rounds)) / n);
+      };
+      const std::uint32_t hit = Batch(used, joint, false, &*screen);
+      if (hit == 0) continue;
+      // These are states of the walk too: one in collision for sure (without the exact
+      // checker: its spheres touch; with it: its shrunk spheres do) ends the check.
+      std::uint32_t sure = Batch(used, joint, true) & hit;
+      if (sure && exact) sure &= batch(deep, qbuf.data(), true, scratch.get());
+      if (sure) return false;
+      for (int l = 0; l < used; ++l) touched[round + l * rounds] = hit >> l & 1u;
+    }
+    for (int c = 0; c <= coarse; ++c) {
+      if (!touched[c]) continue;
+      int last = c;
+      while (last < coarse && touched[last + 1]) ++last;
+      const int lo = std::max(0, at(c) - (k + 1) / 2);
+      const int hi = std::min(n, at(last) + (k + 1) / 2);
+      const Eigen::VectorXd a = q0 + (q1 - q0) * (static_cast<double>(lo) / n);
+      const Eigen::VectorXd b = q0 + (q1 - q0) * (static_cast<double>(hi) / n);
+      if (!Rake(a, b, hi - lo, km, true, checks)) return false;
+      c = last;
+    }
+    return true;
+  }
+
+  // The rake over the n + 1 states q0 + (q1 - q0) i / n of `model`: true when none is in
+  // collision (the exact checker deciding near contact when `decide`).
+  bool Rake(const Eigen::VectorXd& q0, const Eigen::VectorXd& q1, int n, const kernel::Model& model,
+            bool decide, long long& checks) const {
+    // Lane l walks its own stretch of the segment, all lanes a step at a time.
+    const int rounds = (n + 1 + lanes - 1) / lanes;
+    for (int round = 0; round < rounds; ++round) {
+      // Lanes whose state of this round lies on the segment (the last lanes may not).
+      const int used = std::min(lanes, (n - round) / rounds + 1);
+      checks += used;
+      const auto joint = [&](int l, int j) {
+        return q0[j] + (q1[j] - q0[j]) * (static_cast<double>(round + l * rounds) / n);
+      };
+      // With the exact checker every lane that touches is decided, so the kernel reports
+      // all of them (no early exit); without it the first touch ends the segment.
+      const bool exact_here = decide && exact;
+      const std::uint32_t hit = Batch(used, joint, !exact_here, &model);
+      if (hit == 0) continue;
+      if (!exact_here) return false;
+      const auto state = [&](int l) -> Eigen::VectorXd {
+        return q0 + (q1 - q0) * (static_cast<double>(round + l * rounds) / n);
+      };
+      if (Decide(hit, used, state, true) != 0) return false;
+    }
+    return true;
   }
 };
 
@@ -471,27 +576,29 @@ bool SphereChecker::IsMotionValid(const Eigen::VectorXd& q0, const Eigen::Vector
   // Within the limits at both ends, the segment is (the limits are a box).
   if (check_limits_ && (!model_->WithinLimits(q0) || !model_->WithinLimits(q1))) return false;
   const int n = StepsFor(q0, q1, max_step);
-  const int lanes = impl_->lanes;
-  // The rake: lane l walks its own stretch of the segment, all lanes a step at a time.
-  const int rounds = (n + 1 + lanes - 1) / lanes;
-  for (int round = 0; round < rounds; ++round) {
-    // Lanes whose state of this round lies on the segment (the last lanes may not).
-    const int used = std::min(lanes, (n - round) / rounds + 1);
-    checks_ += used;
-    const auto joint = [&](int l, int j) {
-      return q0[j] + (q1[j] - q0[j]) * (static_cast<double>(round + l * rounds) / n);
-    };
-    // With the exact checker every lane that touches is decided, so the kernel reports all
-    // of them (no early exit); without it the first touch ends the segment.
-    const std::uint32_t hit = impl_->Batch(used, joint, !impl_->exact);
-    if (hit == 0) continue;
-    if (!impl_->exact) return false;
-    const auto state = [&](int l) -> Eigen::VectorXd {
-      return q0 + (q1 - q0) * (static_cast<double>(round + l * rounds) / n);
-    };
-    if (impl_->Decide(hit, used, state, true) != 0) return false;
+  const Impl& m = *impl_;
+  // The screen: states k steps apart with the spheres grown by `screen`. A step moves any
+  // point at most `step` (the motion radii); every state of the walk asked for lies within
+  // k * step / 2 <= screen of a screened one, so its spheres lie inside the grown ones.
+  // Only the states nearest a screened state that touches need the walk asked for.
+  if (m.options.screen > 0) {
+    if (!m.radii) m.radii = MotionRadii();
+    const double step = m.radii->dot((q1 - q0).cwiseAbs()) / n;
+    const int k = step > 0 ? static_cast<int>(std::min(2 * m.options.screen / step, 1e6)) : n;
+    if (k >= 2) {
+      // A state of the walk and its nearest screened one are at most k / 2 steps apart;
+      // the spheres of a self pair move apart only by the joints between them.
+      kernel::Model& screen = m.Screen();
+      const Eigen::VectorXd moved = m.radii->cwiseProduct((q1 - q0).cwiseAbs()) * (k / (2.0 * n));
+      for (std::size_t p = 0; p < m.pair_joints.size(); ++p) {
+        double apart = 0;
+        for (int j : m.pair_joints[p]) apart += moved[j];
+        screen.self_margin[p] = static_cast<float>(apart - 2 * m.options.screen);
+      }
+      return m.ScreenedRake(q0, q1, n, k, checks_);
+    }
   }
-  return true;
+  return m.Rake(q0, q1, n, m.km, true, checks_);
 }
 
 std::vector<CollisionPair> SphereChecker::Collisions(const Eigen::VectorXd& q) const {

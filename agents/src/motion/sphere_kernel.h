@@ -71,6 +71,10 @@ struct Model {
   std::vector<Sphere> balls;  // of the clusters, in W
   std::vector<Cluster> clusters;
   std::vector<std::pair<int, int>> self_pairs;  // groups that must not touch
+  // Per self pair, m added to the sum of the two radii (empty: none). The motion screen
+  // grows every sphere against the obstacles, and each pair only by how far the joints
+  // between its links move the two apart.
+  std::vector<float> self_margin;
   // Where the obstacles are: boxes are obstacles 0..B-1, cylinders B..B+C-1. Large ones
   // are always tested; the others are found through a grid of cells over x and y.
   std::vector<Aabb> bounds;  // per obstacle, in W

@@ -239,14 +239,16 @@ std::uint32_t Check(const kernel::Model& m, const float* q, bool first, float* s
     }
   }
   // The robot (and what it holds) against itself.
-  for (const auto& [a, b] : m.self_pairs) {
+  for (std::size_t p = 0; p < m.self_pairs.size(); ++p) {
+    const auto [a, b] = m.self_pairs[p];
     const kernel::Group& A = m.groups[a];
     const kernel::Group& B = m.groups[b];
+    const float margin = m.self_margin.empty() ? 0.0f : m.self_margin[p];
     const vf* ca = bounds + 3 * a;
     const vf* cb = bounds + 3 * b;
     {
       const vf dx = ca[0] - cb[0], dy = ca[1] - cb[1], dz = ca[2] - cb[2];
-      const float s = A.r + B.r;
+      const float s = A.r + B.r + margin;
       if (Mask(dx * dx + dy * dy + dz * dz < s * s) == 0) continue;
     }
     fine(a);
@@ -256,7 +258,7 @@ std::uint32_t Check(const kernel::Model& m, const float* q, bool first, float* s
       for (int j = B.begin; j < B.end; ++j) {
         const vf* o = centres + 3 * j;
         const vf dx = p[0] - o[0], dy = p[1] - o[1], dz = p[2] - o[2];
-        const float s = m.spheres[i].r + m.spheres[j].r;
+        const float s = m.spheres[i].r + m.spheres[j].r + margin;
         hit |= Mask(dx * dx + dy * dy + dz * dz < s * s);
         if (first && hit) return hit;
       }

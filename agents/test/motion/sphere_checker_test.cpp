@@ -220,12 +220,95 @@ TEST(SphereCheckerTest, TheRakeChecksAtTheResolution) {
     ASSERT_TRUE(checker.IsStateValid(b));
     EXPECT_FALSE(checker.IsMotionValidWithin(a, b, 0.003)) << SimdIsaName(isa);
     EXPECT_TRUE(checker.IsMotionValidWithin(a, a, 0.003));
-    // Every state the rake checks: as many as the resolution needs, not fewer.
+    // Every state the rake checks: as many as the resolution needs, not fewer (unscreened).
+    so.screen = 0;
     const SphereChecker open(model, Pose::Identity(), {}, so);
     EXPECT_TRUE(open.IsMotionValidWithin(a, b, 0.003));
     const int steps = StepsFor(a, b, JointStepFor(open.MotionRadii(), a, b, 0.003));
     EXPECT_EQ(open.checks(), steps + 1) << "each state of the segment once";
   }
+}
+
+// The screen misses no wall the walk asked for finds: one a little thicker than the
+// resolution, wherever it stands between the screened states, reached only by the
+// points of the arm that move fastest (the arm stretched out, turning about joint 1,
+// the wall at the far end of its reach).
+TEST(SphereCheckerTest, TheScreenFindsAWallThickerThanTheResolution) {
+  const auto model = PandaModel();
+  Eigen::VectorXd a(8), b(8);
+  a << -0.3, 0.9, 0, -0.6, 0, 1.6, 0.785, 0.04;
+  b = a;
+  b[0] = 0.3;
+  SphereCheckerOptions so;
+  so.exact_near_contact = false;
+  SphereCheckerOptions unscreened = so;
+  unscreened.screen = 0;
+  for (int shift = 0; shift < 24; ++shift) {
+    // x from 0.815 m out: the outermost 5 mm or so of the arm's reach.
+    const double y = -0.006 + 0.0005 * shift;
+    const Obstacle wall{"wall", Shape::Box(0.2, 0.0021, 1.0), MakePose({0.915, y, 0.4}, 0, 0, 0)};
+    const SphereChecker checker(model, Pose::Identity(), {wall}, so);
+    const SphereChecker full(model, Pose::Identity(), {wall}, unscreened);
+    ASSERT_TRUE(full.IsStateValid(a) && full.IsStateValid(b)) << full.Explain(a);
+    ASSERT_FALSE(full.IsMotionValidWithin(a, b, 0.002)) << "the walk finds the wall at y " << y;
+    EXPECT_FALSE(checker.IsMotionValidWithin(a, b, 0.002)) << "wall at y " << y;
+  }
+  // In the open, the screened states alone: as few as keep every state of the walk within
+  // `screen` of one (no point moves farther than the motion radii say), not fewer.
+  const SphereChecker open(model, Pose::Identity(), {}, so);
+  ASSERT_TRUE(open.IsMotionValidWithin(a, b, 0.002));
+  const Eigen::VectorXd radii = open.MotionRadii();
+  const int n = StepsFor(a, b, JointStepFor(radii, a, b, 0.002));
+  const double step = radii.dot((b - a).cwiseAbs()) / n;  // m any point moves per step
+  const long long screened = open.checks() - 1;           // steps between the screened states
+  EXPECT_LE(static_cast<double>(n) / screened * step / 2, so.screen + 1e-12);
+  EXPECT_GT(static_cast<double>(n) / (screened - 1) * step / 2, so.screen) << "not fewer";
+}
+
+// The screen (SphereCheckerOptions::screen) gives the answers of the walk asked for, at a
+// fraction of its checks where the motion is free: over random short motions at a 64-object
+// table, some free, some not, some grazing, the same answer with and without it, on every
+// instruction set, bare and with the exact checker near contact.
+TEST(SphereCheckerTest, TheScreenAnswersAsTheFullWalk) {
+  const auto model = PandaModel();
+  ClutterOptions o;
+  o.objects = 64;
+  o.seed = 9;
+  const Scene scene = GenerateClutterScene(o);
+  const Pose X_WB = scene.robots[0].X_WB;
+  const auto obstacles = SceneObstacles(scene);
+  const std::vector<Eigen::VectorXd> states =
+      RandomStates(*model, MRTMP_TEST_SANITIZED ? 300 : 3000, 21);
+  for (SimdIsa isa : {SimdIsa::kPortable, SimdIsa::kAvx2, SimdIsa::kAvx512})
+    for (bool refine : {false, true}) {
+      if (!SimdIsaAvailable(isa)) continue;
+      SphereCheckerOptions so;
+      so.isa = isa;
+      so.exact_near_contact = refine;
+      const SphereChecker screened(model, X_WB, obstacles, so);
+      so.screen = 0;
+      const SphereChecker full(model, X_WB, obstacles, so);
+      int free = 0, blocked = 0;
+      for (std::size_t i = 0; i + 1 < states.size(); i += 2) {
+        // From a state towards another, 0.05 to 1.5 rad in the joint that moves most.
+        const Eigen::VectorXd& a = states[i];
+        const Eigen::VectorXd d = states[i + 1] - a;
+        const double reach = 0.05 + 1.45 * static_cast<double>(i % 7) / 6;
+        const Eigen::VectorXd b = a + d * (reach / d.cwiseAbs().maxCoeff());
+        if (!full.IsStateValid(a) || !full.IsStateValid(b)) continue;
+        const bool want = full.IsMotionValidWithin(a, b, 0.002);
+        ASSERT_EQ(screened.IsMotionValidWithin(a, b, 0.002), want)
+            << SimdIsaName(isa) << (refine ? " near contact: exact" : "") << ", motion " << i;
+        (want ? free : blocked) += 1;
+      }
+      const std::string what = fmt::format("{}{}", SimdIsaName(isa), refine ? ", exact" : "");
+      EXPECT_GT(free, 20) << what;
+      EXPECT_GT(blocked, 5) << what;
+      // Bare, the free motions are those clear of contact: the screen saves most checks.
+      // With the exact checker near contact the free ones include motions grazing the
+      // objects, walked as asked wherever they graze.
+      if (!refine) EXPECT_LT(screened.checks(), full.checks() / 2) << what << ": fewer checks";
+    }
 }
 
 }  // namespace

@@ -50,6 +50,15 @@ struct SphereCheckerOptions {
   /// and allowed pairs. The answers are then FclChecker's; the spheres only make the
   /// free and the deep states fast. Off: contact within the overshoot is reported.
   bool exact_near_contact = true;
+  /// m: a motion is first checked at states k times farther apart than asked, with every
+  /// robot and held sphere grown by this much, k as large as keeps each state of the
+  /// walk asked for within this distance of the nearest of them (no point moves farther:
+  /// the motion radii). Where that one is free, so is the state; only the states nearest
+  /// a screened state that touches are walked as asked. The answers are the walk's, at
+  /// about a k-th of the checks where the motion is free. It pays on fine walks (a few
+  /// mm: the planner's re-check; 4 mm is the quickest on the MotionBenchMaker problems);
+  /// 0: off.
+  double screen = 0.004;
 };
 
 class SphereChecker : public WorldChecker {
@@ -67,7 +76,8 @@ class SphereChecker : public WorldChecker {
 
   int num_q() const override;
   bool IsStateValid(const Eigen::VectorXd& q) const override;
-  /// The rake: states at most max_step apart, a batch of lanes spread over the segment.
+  /// The rake: states at most max_step apart, a batch of lanes spread over the segment,
+  /// screened first (SphereCheckerOptions::screen).
   bool IsMotionValid(const Eigen::VectorXd& q0, const Eigen::VectorXd& q1,
                      double max_step) const override;
   /// The pairs whose spheres touch (robot link or held object, and obstacle or link); with
