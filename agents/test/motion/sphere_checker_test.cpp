@@ -151,21 +151,37 @@ Agreement Compare(const SphereChecker& spheres, const FclChecker& exact, const F
   return a;
 }
 
-TEST(SphereCheckerTest, AgreesWithTheExactGeometry) {
-  const auto model = PandaModel();
+// f(options, name) for every instruction set this CPU runs, bare and with the exact
+// checker near contact.
+template <class F>
+void ForEachIsaBareAndExact(F&& f) {
+  for (SimdIsa isa : {SimdIsa::kPortable, SimdIsa::kAvx2, SimdIsa::kAvx512}) {
+    if (!SimdIsaAvailable(isa)) continue;
+    for (bool refine : {false, true}) {
+      SphereCheckerOptions so;
+      so.isa = isa;
+      so.exact_near_contact = refine;
+      f(so, fmt::format("{}{}", SimdIsaName(isa), refine ? ", the exact checker near contact" : ""));
+    }
+  }
+}
+
+// A generated table of 64 objects.
+Scene ClutterOf64(std::uint64_t seed) {
   ClutterOptions o;
   o.objects = 64;
-  o.seed = 5;
-  const Scene scene = GenerateClutterScene(o);
+  o.seed = seed;
+  return GenerateClutterScene(o);
+}
+
+TEST(SphereCheckerTest, AgreesWithTheExactGeometry) {
+  const auto model = PandaModel();
+  const Scene scene = ClutterOf64(5);
   const Pose X_WB = scene.robots[0].X_WB;
   const auto obstacles = SceneObstacles(scene);
   const std::vector<std::string> touching = {"panda_hand", "panda_leftfinger", "panda_rightfinger"};
-  for (SimdIsa isa : {SimdIsa::kPortable, SimdIsa::kAvx2, SimdIsa::kAvx512})
-  for (bool refine : {false, true}) {
-    if (!SimdIsaAvailable(isa)) continue;
-    SphereCheckerOptions so;
-    so.isa = isa;
-    so.exact_near_contact = refine;
+  ForEachIsaBareAndExact([&](const SphereCheckerOptions& so, const std::string& name) {
+    const bool refine = so.exact_near_contact;
     const AllowedCollisions allowed = AllowedCollisions::Default(*model, so.max_overshoot);
     // Bare; holding a can; beside another arm (whose spheres overshoot too: the padded
     // judge grows by both).
@@ -188,8 +204,7 @@ TEST(SphereCheckerTest, AgreesWithTheExactGeometry) {
         }
       }
       const Agreement a = Compare(spheres, exact, padded, RandomStates(*model, MRTMP_TEST_SANITIZED ? 500 : 4000, 11 + setup));
-      const std::string what = fmt::format("{} setup {}{}", SimdIsaName(isa), setup,
-                                           refine ? ", the exact checker near contact" : "");
+      const std::string what = fmt::format("{}, setup {}", name, setup);
       EXPECT_EQ(a.false_free, 0) << what;
       EXPECT_EQ(a.false_contact, 0) << what;
       // Near contact the spheres alone report contact the geometry does not have; the
@@ -199,7 +214,7 @@ TEST(SphereCheckerTest, AgreesWithTheExactGeometry) {
       EXPECT_GT(a.sphere_free, a.states / 20) << what << ": some states are free";
       EXPECT_LT(a.sphere_free, a.states) << what << ": some are not";
     }
-  }
+  });
 }
 
 // The rake finds a thin wall in the middle of a long segment whose ends are free, at the
@@ -266,25 +281,17 @@ TEST(SphereCheckerTest, TheScreenFindsAWallThickerThanTheResolution) {
 }
 
 // The screen (SphereCheckerOptions::screen) gives the answers of the walk asked for, at a
-// fraction of its checks where the motion is free: over random short motions at a 64-object
+// fraction of its checks where the motion is free: over random motions at a 64-object
 // table, some free, some not, some grazing, the same answer with and without it, on every
 // instruction set, bare and with the exact checker near contact.
 TEST(SphereCheckerTest, TheScreenAnswersAsTheFullWalk) {
   const auto model = PandaModel();
-  ClutterOptions o;
-  o.objects = 64;
-  o.seed = 9;
-  const Scene scene = GenerateClutterScene(o);
+  const Scene scene = ClutterOf64(9);
   const Pose X_WB = scene.robots[0].X_WB;
   const auto obstacles = SceneObstacles(scene);
   const std::vector<Eigen::VectorXd> states =
       RandomStates(*model, MRTMP_TEST_SANITIZED ? 300 : 3000, 21);
-  for (SimdIsa isa : {SimdIsa::kPortable, SimdIsa::kAvx2, SimdIsa::kAvx512})
-    for (bool refine : {false, true}) {
-      if (!SimdIsaAvailable(isa)) continue;
-      SphereCheckerOptions so;
-      so.isa = isa;
-      so.exact_near_contact = refine;
+  ForEachIsaBareAndExact([&](SphereCheckerOptions so, const std::string& what) {
       const SphereChecker screened(model, X_WB, obstacles, so);
       so.screen = 0;
       const SphereChecker full(model, X_WB, obstacles, so);
@@ -297,18 +304,17 @@ TEST(SphereCheckerTest, TheScreenAnswersAsTheFullWalk) {
         const Eigen::VectorXd b = a + d * (reach / d.cwiseAbs().maxCoeff());
         if (!full.IsStateValid(a) || !full.IsStateValid(b)) continue;
         const bool want = full.IsMotionValidWithin(a, b, 0.002);
-        ASSERT_EQ(screened.IsMotionValidWithin(a, b, 0.002), want)
-            << SimdIsaName(isa) << (refine ? " near contact: exact" : "") << ", motion " << i;
+        ASSERT_EQ(screened.IsMotionValidWithin(a, b, 0.002), want) << what << ", motion " << i;
         (want ? free : blocked) += 1;
       }
-      const std::string what = fmt::format("{}{}", SimdIsaName(isa), refine ? ", exact" : "");
       EXPECT_GT(free, 20) << what;
       EXPECT_GT(blocked, 5) << what;
       // Bare, the free motions are those clear of contact: the screen saves most checks.
       // With the exact checker near contact the free ones include motions grazing the
       // objects, walked as asked wherever they graze.
-      if (!refine) EXPECT_LT(screened.checks(), full.checks() / 2) << what << ": fewer checks";
-    }
+      if (!so.exact_near_contact)
+        EXPECT_LT(screened.checks(), full.checks() / 2) << what << ": fewer checks";
+  });
 }
 
 }  // namespace
