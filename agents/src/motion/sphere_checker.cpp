@@ -407,7 +407,8 @@ struct SphereChecker::Impl {
   kernel::Model& Screen() const {
     if (!screen) {
       screen = km;
-      const float grow = static_cast<float>(options.screen);
+      // Float rounding (forward kinematics in float) is left room.
+      const float grow = static_cast<float>(options.screen + 2 * kFloatMargin);
       for (kernel::Sphere& s : screen->spheres) s.r += grow;
       for (kernel::Group& g : screen->groups) g.r += grow;
       screen->self_margin.assign(screen->self_pairs.size(), 0.0f);
@@ -446,26 +447,25 @@ struct SphereChecker::Impl {
       while (last < coarse && touched[last + 1]) ++last;
       const int lo = std::max(0, at(c) - (k + 1) / 2);
       const int hi = std::min(n, at(last) + (k + 1) / 2);
-      const Eigen::VectorXd a = q0 + (q1 - q0) * (static_cast<double>(lo) / n);
-      const Eigen::VectorXd b = q0 + (q1 - q0) * (static_cast<double>(hi) / n);
-      if (!Rake(a, b, hi - lo, km, true, checks)) return false;
+      if (!Rake(q0, q1, n, lo, hi, km, true, checks)) return false;
       c = last;
     }
     return true;
   }
 
-  // The rake over the n + 1 states q0 + (q1 - q0) i / n of `model`: true when none is in
-  // collision (the exact checker deciding near contact when `decide`).
-  bool Rake(const Eigen::VectorXd& q0, const Eigen::VectorXd& q1, int n, const kernel::Model& model,
-            bool decide, long long& checks) const {
+  // The rake over the states q0 + (q1 - q0) i / n, i = lo..hi, of `model`: true when none is
+  // in collision (the exact checker deciding near contact when `decide`).
+  bool Rake(const Eigen::VectorXd& q0, const Eigen::VectorXd& q1, int n, int lo, int hi,
+            const kernel::Model& model, bool decide, long long& checks) const {
     // Lane l walks its own stretch of the segment, all lanes a step at a time.
-    const int rounds = (n + 1 + lanes - 1) / lanes;
+    const int span = hi - lo;
+    const int rounds = (span + 1 + lanes - 1) / lanes;
     for (int round = 0; round < rounds; ++round) {
       // Lanes whose state of this round lies on the segment (the last lanes may not).
-      const int used = std::min(lanes, (n - round) / rounds + 1);
+      const int used = std::min(lanes, (span - round) / rounds + 1);
       checks += used;
       const auto joint = [&](int l, int j) {
-        return q0[j] + (q1[j] - q0[j]) * (static_cast<double>(round + l * rounds) / n);
+        return q0[j] + (q1[j] - q0[j]) * (static_cast<double>(lo + round + l * rounds) / n);
       };
       // With the exact checker every lane that touches is decided, so the kernel reports
       // all of them (no early exit); without it the first touch ends the segment.
@@ -474,7 +474,7 @@ struct SphereChecker::Impl {
       if (hit == 0) continue;
       if (!exact_here) return false;
       const auto state = [&](int l) -> Eigen::VectorXd {
-        return q0 + (q1 - q0) * (static_cast<double>(round + l * rounds) / n);
+        return q0 + (q1 - q0) * (static_cast<double>(lo + round + l * rounds) / n);
       };
       if (Decide(hit, used, state, true) != 0) return false;
     }
@@ -581,24 +581,39 @@ bool SphereChecker::IsMotionValid(const Eigen::VectorXd& q0, const Eigen::Vector
   // point at most `step` (the motion radii); every state of the walk asked for lies within
   // k * step / 2 <= screen of a screened one, so its spheres lie inside the grown ones.
   // Only the states nearest a screened state that touches need the walk asked for.
+  // The radii bound the motion while each prismatic joint stays within the travel of its
+  // limits (RobotModel::MotionRadii); one beyond it (limits unchecked) puts the points
+  // below it farther from the joints above, by the excess: they move that much more per
+  // rad of any of them.
+  double excess = 0;
+  for (const ModelJoint& j : model_->joints()) {
+    if (j.type != ModelJoint::Type::kPrismatic || j.q_index < 0 || check_limits_) continue;
+    const auto& limits = model_->description().joints[j.q_index];
+    const double travel = std::max(std::abs(limits.lower), std::abs(limits.upper));
+    const double far = std::max(std::abs(q0[j.q_index]), std::abs(q1[j.q_index]));
+    excess += std::abs(j.multiplier) * std::max(0.0, far - travel);
+  }
+  const double turn = excess > 0 ? excess * (q1 - q0).cwiseAbs().sum() : 0.0;
   if (m.options.screen > 0) {
     if (!m.radii) m.radii = MotionRadii();
-    const double step = m.radii->dot((q1 - q0).cwiseAbs()) / n;
+    const double step = (m.radii->dot((q1 - q0).cwiseAbs()) + turn) / n;
     const int k = step > 0 ? static_cast<int>(std::min(2 * m.options.screen / step, 1e6)) : n;
     if (k >= 2) {
       // A state of the walk and its nearest screened one are at most k / 2 steps apart;
       // the spheres of a self pair move apart only by the joints between them.
       kernel::Model& screen = m.Screen();
-      const Eigen::VectorXd moved = m.radii->cwiseProduct((q1 - q0).cwiseAbs()) * (k / (2.0 * n));
+      const Eigen::VectorXd moved =
+          m.radii->cwiseProduct((q1 - q0).cwiseAbs()) * (std::min(k, n) / (2.0 * n));
       for (std::size_t p = 0; p < m.pair_joints.size(); ++p) {
-        double apart = 0;
+        // Float room as the growth's, and what a prismatic joint's excess adds.
+        double apart = 2 * kFloatMargin + turn * std::min(k, n) / (2.0 * n);
         for (int j : m.pair_joints[p]) apart += moved[j];
-        screen.self_margin[p] = static_cast<float>(apart - 2 * m.options.screen);
+        screen.self_margin[p] = static_cast<float>(apart - 2 * (m.options.screen + 2 * kFloatMargin));
       }
       return m.ScreenedRake(q0, q1, n, k, checks_);
     }
   }
-  return m.Rake(q0, q1, n, m.km, true, checks_);
+  return m.Rake(q0, q1, n, 0, n, m.km, true, checks_);
 }
 
 std::vector<CollisionPair> SphereChecker::Collisions(const Eigen::VectorXd& q) const {

@@ -239,11 +239,11 @@ std::uint32_t Check(const kernel::Model& m, const float* q, bool first, float* s
     }
   }
   // The robot (and what it holds) against itself.
-  for (std::size_t p = 0; p < m.self_pairs.size(); ++p) {
-    const auto [a, b] = m.self_pairs[p];
+  for (std::size_t pair = 0; pair < m.self_pairs.size(); ++pair) {
+    const auto [a, b] = m.self_pairs[pair];
     const kernel::Group& A = m.groups[a];
     const kernel::Group& B = m.groups[b];
-    const float margin = m.self_margin.empty() ? 0.0f : m.self_margin[p];
+    const float margin = m.self_margin.empty() ? 0.0f : m.self_margin[pair];
     const vf* ca = bounds + 3 * a;
     const vf* cb = bounds + 3 * b;
     {

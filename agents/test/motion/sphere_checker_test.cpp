@@ -307,8 +307,9 @@ TEST(SphereCheckerTest, TheScreenAnswersAsTheFullWalk) {
         ASSERT_EQ(screened.IsMotionValidWithin(a, b, 0.002), want) << what << ", motion " << i;
         (want ? free : blocked) += 1;
       }
-      EXPECT_GT(free, 20) << what;
-      EXPECT_GT(blocked, 5) << what;
+      // Both kinds among them (the sanitized build draws a tenth of the motions).
+      EXPECT_GT(free, MRTMP_TEST_SANITIZED ? 2 : 20) << what;
+      EXPECT_GT(blocked, MRTMP_TEST_SANITIZED ? 0 : 5) << what;
       // Bare, the free motions are those clear of contact: the screen saves most checks.
       // With the exact checker near contact the free ones include motions grazing the
       // objects, walked as asked wherever they graze.
