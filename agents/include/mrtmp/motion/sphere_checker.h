@@ -56,8 +56,9 @@ struct SphereCheckerOptions {
   /// the motion radii). Where that one is free, so is the state; only the states nearest
   /// a screened state that touches are walked as asked. The answers are the walk's, at
   /// about a k-th of the checks where the motion is free. It pays on fine walks (a few
-  /// mm: the planner's re-check; 4 mm is the quickest on the MotionBenchMaker problems);
-  /// 0: off.
+  /// mm: the planner's re-check; of 2 to 16 mm, 4 to 6 mm were the quickest on 280
+  /// MotionBenchMaker problems); 0: off. With the limits unchecked, a prismatic joint
+  /// beyond its limits' travel widens the motion bound (RobotModel::MotionRadii).
   double screen = 0.004;
 };
 
