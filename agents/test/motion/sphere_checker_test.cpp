@@ -244,20 +244,32 @@ TEST(SphereCheckerTest, TheRakeChecksAtTheResolution) {
   }
 }
 
+// Joint 1 turning the arm stretched out by 0.6 rad: its far points move fastest.
+std::pair<Eigen::VectorXd, Eigen::VectorXd> StretchedTurn() {
+  Eigen::VectorXd a(8);
+  a << -0.3, 0.9, 0, -0.6, 0, 1.6, 0.785, 0.04;
+  Eigen::VectorXd b = a;
+  b[0] = 0.3;
+  return {a, b};
+}
+
+// The spheres alone (no exact checker near contact), screened and not.
+std::pair<SphereCheckerOptions, SphereCheckerOptions> BareScreenedAndNot() {
+  SphereCheckerOptions so;
+  so.exact_near_contact = false;
+  SphereCheckerOptions unscreened = so;
+  unscreened.screen = 0;
+  return {so, unscreened};
+}
+
 // The screen misses no wall the walk asked for finds: one a little thicker than the
 // resolution, wherever it stands between the screened states, reached only by the
 // points of the arm that move fastest (the arm stretched out, turning about joint 1,
 // the wall at the far end of its reach).
 TEST(SphereCheckerTest, TheScreenFindsAWallThickerThanTheResolution) {
   const auto model = PandaModel();
-  Eigen::VectorXd a(8), b(8);
-  a << -0.3, 0.9, 0, -0.6, 0, 1.6, 0.785, 0.04;
-  b = a;
-  b[0] = 0.3;
-  SphereCheckerOptions so;
-  so.exact_near_contact = false;
-  SphereCheckerOptions unscreened = so;
-  unscreened.screen = 0;
+  const auto [a, b] = StretchedTurn();
+  const auto [so, unscreened] = BareScreenedAndNot();
   for (int shift = 0; shift < 24; ++shift) {
     // x from 0.815 m out: the outermost 5 mm or so of the arm's reach.
     const double y = -0.006 + 0.0005 * shift;
@@ -278,6 +290,76 @@ TEST(SphereCheckerTest, TheScreenFindsAWallThickerThanTheResolution) {
   const long long screened = open.checks() - 1;           // steps between the screened states
   EXPECT_LE(static_cast<double>(n) / screened * step / 2, so.screen + 1e-12);
   EXPECT_GT(static_cast<double>(n) / (screened - 1) * step / 2, so.screen) << "not fewer";
+}
+
+// The screen misses no contact that only one state of the walk has: a speck just inside
+// a finger's sphere far out on the stretched arm, beside its path, touched at that state
+// alone, for states at every place between screened ones. A screen that left the states
+// near a screened state that touches unwalked would miss them. (The Panda's spheres, 1
+// cm and more, reach such a speck from screened states even 4 k steps apart: k itself is
+// checked by the count in the open, above.)
+TEST(SphereCheckerTest, TheScreenFindsAContactOfOneStateOfTheWalk) {
+  const auto model = PandaModel();
+  const auto [a, b] = StretchedTurn();
+  const auto [so, unscreened] = BareScreenedAndNot();
+  const SphereChecker open(model, Pose::Identity(), {}, so);
+  const Eigen::VectorXd radii = open.MotionRadii();
+  const int n = StepsFor(a, b, JointStepFor(radii, a, b, 0.002));
+  const double step = radii.dot((b - a).cwiseAbs()) / n;
+  const int k = static_cast<int>(2 * so.screen / step);
+  ASSERT_GE(k, 4);
+  // A speck 5 um inside a sphere at state i, straight out from it in `dir` (within it,
+  // and its 10 um float margin, for well under 1 mm of the sphere's path).
+  const auto state = [&](int i) -> Eigen::VectorXd { return a + (b - a) * (double(i) / n); };
+  std::vector<Pose> X_BL;
+  const auto speck = [&](int i, int l, const CoverSphere& c, const Eigen::Vector3d& dir) {
+    model->ForwardKinematics(state(i), X_BL);
+    const Eigen::Vector3d p = X_BL[l] * c.p + dir * (c.radius - 0.000005);
+    return Obstacle{"speck", Shape::Box(0.00005, 0.00005, 0.00005), MakePose(p, 0, 0, 0)};
+  };
+  const auto touching = [&](const Obstacle& o) {
+    const SphereChecker full(model, Pose::Identity(), {o}, unscreened);
+    int count = 0;
+    for (int j = 0; j <= n; ++j) count += !full.IsStateValid(state(j));
+    return count;
+  };
+  // Of the spheres of at most 15 mm (the fingers'), the one farthest from the base's axis
+  // whose speck straight up, down or out touches at one state alone: the fastest points,
+  // the tightest screen.
+  int link = -1, index = -1;
+  Eigen::Vector3d dir;
+  double best = 0;
+  model->ForwardKinematics(state(n / 2), X_BL);
+  for (int l = 0; l < open.spheres().num_links(); ++l) {
+    for (std::size_t s = 0; s < open.spheres().link(l).size(); ++s) {
+      const CoverSphere& c = open.spheres().link(l)[s];
+      const Eigen::Vector3d centre = X_BL[l] * c.p;
+      if (c.radius > 0.015 || centre.head<2>().norm() <= best) continue;
+      const Eigen::Vector3d out = Eigen::Vector3d(centre.x(), centre.y(), 0).normalized();
+      for (const Eigen::Vector3d& d : {Eigen::Vector3d(Eigen::Vector3d::UnitZ()),
+                                       Eigen::Vector3d(-Eigen::Vector3d::UnitZ()), out}) {
+        if (touching(speck(n / 2, l, c, d)) != 1) continue;
+        best = centre.head<2>().norm(), link = l, index = static_cast<int>(s), dir = d;
+        break;
+      }
+      model->ForwardKinematics(state(n / 2), X_BL);
+    }
+  }
+  ASSERT_GE(link, 0) << "no sphere with a contact of one state";
+  const CoverSphere& sphere = open.spheres().link(link)[index];
+  std::vector<int> at;
+  for (int r = 0; r < 4 * k; ++r) at.push_back(n / 2 + r);  // every place, for coarser k too
+  for (int i : at) {
+    const Obstacle o = speck(i, link, sphere, dir);
+    const SphereChecker screened(model, Pose::Identity(), {o}, so);
+    const SphereChecker full(model, Pose::Identity(), {o}, unscreened);
+    const int count = touching(o);
+    ASSERT_GE(count, 1) << "state " << i;
+    ASSERT_LE(count, 2) << "state " << i << ": a contact of one state or two";
+    ASSERT_FALSE(full.IsMotionValidWithin(a, b, 0.002)) << "state " << i;
+    EXPECT_FALSE(screened.IsMotionValidWithin(a, b, 0.002))
+        << "the screen misses the contact at state " << i << " of " << n << " (k " << k << ")";
+  }
 }
 
 // The screen (SphereCheckerOptions::screen) gives the answers of the walk asked for, at a
