@@ -268,8 +268,9 @@ std::pair<SphereCheckerOptions, SphereCheckerOptions> BareScreenedAndNot() {
 // the wall at the far end of its reach).
 TEST(SphereCheckerTest, TheScreenFindsAWallThickerThanTheResolution) {
   const auto model = PandaModel();
-  const auto [a, b] = StretchedTurn();
-  const auto [so, unscreened] = BareScreenedAndNot();
+  const Eigen::VectorXd a = StretchedTurn().first, b = StretchedTurn().second;
+  const SphereCheckerOptions so = BareScreenedAndNot().first;
+  const SphereCheckerOptions unscreened = BareScreenedAndNot().second;
   for (int shift = 0; shift < 24; ++shift) {
     // x from 0.815 m out: the outermost 5 mm or so of the arm's reach.
     const double y = -0.006 + 0.0005 * shift;
@@ -300,8 +301,9 @@ TEST(SphereCheckerTest, TheScreenFindsAWallThickerThanTheResolution) {
 // checked by the count in the open, above.)
 TEST(SphereCheckerTest, TheScreenFindsAContactOfOneStateOfTheWalk) {
   const auto model = PandaModel();
-  const auto [a, b] = StretchedTurn();
-  const auto [so, unscreened] = BareScreenedAndNot();
+  const Eigen::VectorXd a = StretchedTurn().first, b = StretchedTurn().second;
+  const SphereCheckerOptions so = BareScreenedAndNot().first;
+  const SphereCheckerOptions unscreened = BareScreenedAndNot().second;
   const SphereChecker open(model, Pose::Identity(), {}, so);
   const Eigen::VectorXd radii = open.MotionRadii();
   const int n = StepsFor(a, b, JointStepFor(radii, a, b, 0.002));
