@@ -19,7 +19,6 @@
 #include "mrtmp/agents/agent_worker.h"
 #include "mrtmp/agents/bidder.h"
 #include "mrtmp/agents/motion_layer.h"
-#include "mrtmp/agents/obstacle_selection.h"
 #include "mrtmp/common/arm_command.h"
 #include "mrtmp/common/process.h"
 #include "mrtmp/common/trace.h"

@@ -260,7 +260,7 @@ nlohmann::json Launcher::FinishReport(RunState& run, const nlohmann::json& reach
     // Those that happened: one granted may have been cancelled or failed to start.
     report["processes"][k]["restarts"] =
         std::count_if(faults.begin(), faults.end(), [&](const nlohmann::json& f) {
-          return f["process"] == c.spec.name && f.contains("restarted_at_s");
+          return f.at("process") == c.spec.name && f.contains("restarted_at_s");
         });
     // Of its last incarnation.
     report["processes"][k]["cpu_s"] = c.cpu_s;

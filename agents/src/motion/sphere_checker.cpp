@@ -581,29 +581,29 @@ bool SphereChecker::IsMotionValid(const Eigen::VectorXd& q0, const Eigen::Vector
   // point at most `step` (the motion radii); every state of the walk asked for lies within
   // k * step / 2 <= screen of a screened one, so its spheres lie inside the grown ones.
   // Only the states nearest a screened state that touches need the walk asked for.
-  // The radii bound the motion while each prismatic joint stays within the travel of its
-  // limits (RobotModel::MotionRadii); one beyond it (limits unchecked) puts the points
-  // below it farther from the joints above, by the excess: they move that much more per
-  // rad of any of them.
-  double excess = 0;
-  for (const ModelJoint& j : model_->joints()) {
-    if (j.type != ModelJoint::Type::kPrismatic || j.q_index < 0 || check_limits_) continue;
-    const auto& limits = model_->description().joints[j.q_index];
-    const double travel = std::max(std::abs(limits.lower), std::abs(limits.upper));
-    const double far = std::max(std::abs(q0[j.q_index]), std::abs(q1[j.q_index]));
-    excess += std::abs(j.multiplier) * std::max(0.0, far - travel);
-  }
-  const double turn = excess > 0 ? excess * (q1 - q0).cwiseAbs().sum() : 0.0;
   if (m.options.screen > 0) {
+    // The radii bound the motion while each prismatic joint stays within the travel of its
+    // limits (RobotModel::MotionRadii); one beyond it (limits unchecked) puts the points
+    // below it farther from the joints above, by the excess: they move that much more per
+    // rad of any of them.
+    double excess = 0;
+    for (const ModelJoint& j : model_->joints()) {
+      if (check_limits_ || j.type != ModelJoint::Type::kPrismatic || j.q_index < 0) continue;
+      const auto& limits = model_->description().joints[j.q_index];
+      const double travel = std::max(std::abs(limits.lower), std::abs(limits.upper));
+      const double far = std::max(std::abs(q0[j.q_index]), std::abs(q1[j.q_index]));
+      excess += std::abs(j.multiplier) * std::max(0.0, far - travel);
+    }
+    const Eigen::VectorXd dq = (q1 - q0).cwiseAbs();
+    const double turn = excess * dq.sum();
     if (!m.radii) m.radii = MotionRadii();
-    const double step = (m.radii->dot((q1 - q0).cwiseAbs()) + turn) / n;
+    const double step = (m.radii->dot(dq) + turn) / n;
     const int k = step > 0 ? static_cast<int>(std::min(2 * m.options.screen / step, 1e6)) : n;
     if (k >= 2) {
       // A state of the walk and its nearest screened one are at most k / 2 steps apart;
       // the spheres of a self pair move apart only by the joints between them.
       kernel::Model& screen = m.Screen();
-      const Eigen::VectorXd moved =
-          m.radii->cwiseProduct((q1 - q0).cwiseAbs()) * (std::min(k, n) / (2.0 * n));
+      const Eigen::VectorXd moved = m.radii->cwiseProduct(dq) * (std::min(k, n) / (2.0 * n));
       for (std::size_t p = 0; p < m.pair_joints.size(); ++p) {
         // Float room as the growth's, and what a prismatic joint's excess adds.
         double apart = 2 * kFloatMargin + turn * std::min(k, n) / (2.0 * n);
