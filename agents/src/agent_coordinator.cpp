@@ -12,9 +12,9 @@
 
 namespace mrtmp::agents {
 
-AgentCoordinator::AgentCoordinator(std::string robot_id, std::uint64_t incarnation,
-                                   Options options)
+AgentCoordinator::AgentCoordinator(std::string robot_id, std::uint64_t incarnation, Options options)
     : robot_id_(std::move(robot_id)),
+      incarnation_(incarnation),
       options_(options),
       view_(robot_id_),
       claims_(robot_id_, incarnation) {}
@@ -85,6 +85,12 @@ void AgentCoordinator::On(const WorldClock& s) { OnWorldStatus(s.world_version, 
 
 void AgentCoordinator::On(const RunStatusReport& s) {
   OnRunStatus(s.phase == RunPhase::kFinished, s.success, s.summary);
+}
+
+void AgentCoordinator::On(ExecResult r) {
+  if (r.robot_id != robot_id_ || r.epoch != incarnation_) return;
+  const std::uint64_t request = r.request_id;
+  results_[request] = std::move(r);
 }
 
 void AgentCoordinator::OnRunStatus(bool finished, bool success, const std::string& summary) {

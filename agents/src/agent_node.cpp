@@ -98,14 +98,7 @@ AgentNode::Topics::Topics(AgentNode& n, AgentReads cell_reads)
                     const AssignmentSet set = wire::DecodeAssignment(a);
                     n.Event([&](auto& c) { c.OnAssignment(a.header().incarnation(), set); });
                   }),
-      results(participant, topic::EXEC_RESULT, kFromWorld,
-              [&n](const msg::ExecutionResult& m, const auto&) {
-                if (m.robot_id() != n.robot_id_ || m.agent_epoch() != n.incarnation_) return;
-                ExecResult r = wire::DecodeResult(m);
-                std::lock_guard<std::mutex> lock(n.mutex_);
-                n.results_[r.request_id] = std::move(r);
-                n.cv_.notify_all();
-              }),
+      results(participant, topic::EXEC_RESULT, kFromWorld, n.Feed(wire::DecodeResult)),
       objects(participant, topic::WORLD_OBJECT, kFromWorld, n.Feed(wire::DecodeObject), nullptr,
               wire::CheckObject, reads.states),
       arms(participant, topic::ROBOT_STATE, kFromWorld, n.Feed(wire::DecodeArm), nullptr, nullptr,
@@ -234,7 +227,7 @@ void AgentNode::OpenTopicsOnce(std::optional<AgentReads> reads) {
   }
   // Resting, granting nothing yet: the other agents know of this one before it claims.
   PublishClaim();
-  PublishGrants(true);
+  WriteGrants(true);
 }
 
 namespace {

@@ -58,27 +58,29 @@ class AgentNode : public Role, private AgentWorker::Link, private Bidder::Port {
   void OpenTopicsOnce(std::optional<AgentReads> reads = std::nullopt);
   // The status as the coordinator has it now (any thread, never with mutex_ held).
   void PublishStatus();
-  // This arm's claim, and its grants when they changed (or `always`): any thread, never
-  // with mutex_ held.
-  void PublishClaim();
-  void PublishGrants(bool always = false);
+  // This arm's grants when they changed, or `always` (any thread, never with mutex_ held).
+  void WriteGrants(bool always);
   // Aborts the process when the worker has been silent for too long (main thread).
   void CheckWorker();
   nlohmann::json Report() const;
 
-  // AgentWorker::Link, on the worker's thread.
-  WorldPort::ExecOutcome Execute(const ArmMotion& motion, MotionLayer& layer) override;
+  // AgentWorker::Link, on the worker's thread (PublishClaim and PublishGrants on the main
+  // thread too, never with mutex_ held).
+  bool CommandsHeard() override;
+  bool SendCommand(const ArmCommand& command) override;
+  void PublishClaim() override;
+  void PublishGrants() override { WriteGrants(false); }
   void Progress(const Task& task, TaskProgressReport::State state, int depth,
                 const std::vector<std::string>& removed, const std::string& reason) override;
   void Pulse() override;  // also from the planner and wherever the worker waits
   bool StopRequested() const override;  // also the Bidder's
   bool Wait(double seconds) override;
-  void HoldWhileHung() override;
+  bool HoldWhileHung() override;
+  double Clock() const override { return Now(); }  // also the Bidder's
 
   // Bidder::Port, on the main thread.
   bool PublishBid(const ObstacleBid& bid) override;
   void Alive() override { PublishStatus(); }
-  double Clock() const override { return Now(); }
 
   CommonOptions common_;
   AgentOptions options_;
@@ -92,10 +94,9 @@ class AgentNode : public Role, private AgentWorker::Link, private Bidder::Port {
 
   // State shared with the DDS callbacks, declared before the DDS entities so that it
   // outlives them: the coordination (the run's course, the world as seen, the motion
-  // claims) and the results of this arm's commands.
+  // claims, the results of this arm's commands).
   mutable std::mutex mutex_;
-  std::optional<AgentCoordinator> coord_;        // made in the constructor
-  std::map<std::uint64_t, ExecResult> results_;  // by request id
+  std::optional<AgentCoordinator> coord_;  // made in the constructor
   std::condition_variable cv_;
   std::optional<AgentReads> scene_reads_;  // what the latest scene says to read
   std::optional<AgentWorker> worker_;      // made by Run; the report reads it under mutex_

@@ -27,7 +27,7 @@ class AgentWorker::Port : public WorldPort {
   }
   ExecOutcome Execute(const ArmMotion& motion) override {
     const double t_start = TraceNow();
-    ExecOutcome out = w_.link_.Execute(motion, motion_);
+    ExecOutcome out = w_.Execute(motion, motion_);
     if (w_.trace_.enabled()) {
       // The motion as planned, about 30 of its waypoints and the last (the world's states
       // show how the arm really went), and what the world said.
@@ -227,6 +227,53 @@ bool AgentWorker::RunTask(const AllocatedTask& allocated, MotionLayer& motion) {
   return true;
 }
 
+// Motion claims keep the arms apart (no arm-arm contact, ever): MotionExecution carries
+// the motion through claim, grants, command and release; this carries out its steps and
+// waits for what it waits for.
+WorldPort::ExecOutcome AgentWorker::Execute(const ArmMotion& m, MotionLayer& motion) {
+  link_.Pulse();
+  if (link_.HoldWhileHung()) {
+    // The others may have taken the task over meanwhile.
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (coord_.Revoked())
+      return {WorldPort::ExecStatus::kFailed, "the task was taken away while this agent hung", 0};
+  }
+  MotionExecution exec(m, motion.SweptVolume(m, 0.02), motion.model().description(),
+                       coord_.view().robot_id(), coord_.incarnation(), options_.execution,
+                       link_.Clock());
+  std::unique_lock<std::mutex> lock(mutex_);
+  while (true) {
+    link_.Pulse();
+    lock.unlock();
+    // Fault injection: the worker stops mid-motion.
+    if (exec.phase() == MotionExecution::Phase::kExecuting) link_.HoldWhileHung();
+    // Outside the lock: Fast DDS's matching takes its own, and its callbacks take ours.
+    const bool heard = link_.CommandsHeard();
+    const bool stop = link_.StopRequested();
+    lock.lock();
+    MotionExecution::Step step =
+        exec.Advance({coord_.view(), coord_.claims(), coord_.world_alive(), heard,
+                      stop || coord_.run_finished(), coord_.world_version(), coord_.results(),
+                      [&] { return motion.StillValid(coord_.Snapshot(motion.model()), m); }},
+                     link_.Clock());
+    if (step.Idle()) {
+      // Every event notifies cv_; the deadlines are in seconds, the pulse every second.
+      const double wait = std::clamp(exec.deadline() - link_.Clock(), 0.01, 1.0);
+      cv_.wait_for(lock, std::chrono::duration<double>(wait));
+      continue;
+    }
+    if (step.activity) coord_.SetActivity(*step.activity);
+    lock.unlock();
+    if (!step.note.empty()) spdlog::info("{}", step.note);
+    if (step.publish_claim) link_.PublishClaim();
+    if (step.publish_grants) link_.PublishGrants();
+    const bool sent = !step.command || link_.SendCommand(*step.command);
+    if (step.outcome) return std::move(*step.outcome);
+    lock.lock();
+    if (!sent) exec.CommandNotSent();
+  }
+}
+
 nlohmann::json AgentWorker::Report() const {
   nlohmann::json r = TmpStatsToJson(stats_);
   r["tasks"] = task_reports_;
@@ -255,6 +302,8 @@ AgentWorker::Options AgentOptions::Worker() const {
   o.motion.checker = checker;
   o.motion.corner_deviation = corner_deviation;
   o.motion.ik.closed_form = o.motion.planner.ik.closed_form = ik == "closed";
+  o.execution.world_wait = wait;
+  o.execution.grant_timeout = grant_timeout;
   return o;
 }
 

@@ -176,6 +176,26 @@ TEST(AgentCoordinatorTest, TheWiresRecordsAreTheSameEvents) {
   EXPECT_EQ(s.exit_code, kExitOk);
 }
 
+// The world's results go to every agent: each keeps those of its own arm's commands in
+// this incarnation (a restarted agent's request ids start again).
+TEST(AgentCoordinatorTest, OnlyThisIncarnationsResultsAreKept) {
+  AgentCoordinator c = Make("r1");  // incarnation 42
+  const auto result = [](std::string robot, std::uint64_t epoch, std::uint64_t request) {
+    ExecResult r;
+    r.robot_id = std::move(robot);
+    r.epoch = epoch;
+    r.request_id = request;
+    r.reason = "from " + r.robot_id;
+    return r;
+  };
+  c.On(result("r2", 42, 1));  // another arm's
+  c.On(result("r1", 41, 2));  // an earlier incarnation's
+  EXPECT_TRUE(c.results().empty());
+  c.On(result("r1", 42, 3));
+  ASSERT_EQ(c.results().size(), 1u);
+  EXPECT_EQ(c.results().at(3).reason, "from r1");
+}
+
 TEST(AgentCoordinatorTest, AnUnusableDescriptionFailsTheAgent) {
   AgentCoordinator c = Make();
   c.Tick(0);

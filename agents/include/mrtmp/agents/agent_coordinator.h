@@ -21,6 +21,7 @@
 #include "mrtmp/agents/task_book.h"
 #include "mrtmp/agents/world_view.h"
 #include "mrtmp/common/allocation_messages.h"
+#include "mrtmp/common/arm_command.h"
 #include "mrtmp/common/robot_description.h"
 #include "mrtmp/common/robot_model.h"
 #include "mrtmp/common/run_messages.h"
@@ -138,6 +139,10 @@ class AgentCoordinator {
   void On(ArmReport arm);
   void On(const WorldClock& status);
   void On(const RunStatusReport& status);
+  /// The world's result of one of this arm's commands; another arm's, or one of an earlier
+  /// incarnation of this agent, is not this agent's and is dropped. MotionExecution takes
+  /// it from results().
+  void On(ExecResult result);
 
   // --- Events from the other agents.
   /// Another agent's status came (its coordination loop's heartbeat).
@@ -182,7 +187,10 @@ class AgentCoordinator {
   nlohmann::json Report() const;
 
   const WorldView& view() const { return view_; }
+  std::uint64_t incarnation() const { return incarnation_; }
   MotionClaims& claims() { return claims_; }
+  /// The world's results of this arm's commands not yet taken, by request id.
+  std::map<std::uint64_t, ExecResult>& results() { return results_; }
   const MotionClaims& claims() const { return claims_; }
   const std::optional<RobotDescription>& description() const { return description_; }
   bool world_alive() const { return world_alive_; }
@@ -200,6 +208,7 @@ class AgentCoordinator {
   void NoteAllocator(std::uint64_t incarnation);
 
   std::string robot_id_;
+  std::uint64_t incarnation_;
   Options options_;
   WorldView view_;
   MotionClaims claims_;
@@ -238,6 +247,7 @@ class AgentCoordinator {
   bool expected_checked_ = false;
   std::map<std::string, double> heartbeats_;
   std::set<std::string> silent_peers_;
+  std::map<std::uint64_t, ExecResult> results_;
 };
 
 }  // namespace mrtmp::agents

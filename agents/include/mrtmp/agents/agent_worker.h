@@ -19,6 +19,7 @@
 #include <nlohmann/json.hpp>
 
 #include "mrtmp/agents/agent_coordinator.h"
+#include "mrtmp/agents/motion_execution.h"
 #include "mrtmp/agents/motion_layer.h"
 #include "mrtmp/agents/tmp_loop.h"
 #include "mrtmp/common/allocation_messages.h"
@@ -29,13 +30,19 @@ namespace mrtmp::agents {
 
 class AgentWorker {
  public:
-  /// What the worker asks of its process. Called on the worker's thread, never with the
-  /// coordinator's lock held.
+  /// What the worker asks of its process: the topics, the clock, the stop and the fault
+  /// injection. Called on the worker's thread, never with the coordinator's lock held
+  /// (Clock aside).
   class Link {
    public:
     virtual ~Link() = default;
-    /// Carries `motion` out in the world (MotionExecution) and returns how it went.
-    virtual WorldPort::ExecOutcome Execute(const ArmMotion& motion, MotionLayer& layer) = 0;
+    /// The world reads this arm's commands (MotionExecution::Inputs::world_hears_commands).
+    virtual bool CommandsHeard() = 0;
+    /// Sends `command` to the world; false when it could not be sent.
+    virtual bool SendCommand(const ArmCommand& command) = 0;
+    /// Publishes this arm's motion claim, and its grants when they changed (MotionClaims).
+    virtual void PublishClaim() = 0;
+    virtual void PublishGrants() = 0;
     /// Tells the allocator where a pick stands.
     virtual void Progress(const Task& task, TaskProgressReport::State state, int depth,
                           const std::vector<std::string>& removed, const std::string& reason) = 0;
@@ -45,14 +52,18 @@ class AgentWorker {
     virtual bool StopRequested() const = 0;
     /// Waits about `seconds`; false when a stop was asked for.
     virtual bool Wait(double seconds) = 0;
-    /// Fault injection: holds the worker while a hang of it is asked for.
-    virtual void HoldWhileHung() = 0;
+    /// Fault injection: holds the worker while a hang of it is asked for; true when it held.
+    virtual bool HoldWhileHung() = 0;
+    /// The coordinator's clock (s, monotonic); also with the lock held.
+    virtual double Clock() const = 0;
   };
 
   struct Options {
     /// The motion layer's; its planner's heartbeat is the Link's Pulse. The acceleration
     /// and jerk limits come from the file beside the robot's URDF (ArmDynamicLimits).
     MotionLayerOptions motion;
+    /// Each motion's course under the motion-claim rule.
+    MotionExecution::Options execution;
   };
 
   /// `mutex` guards `coord`; `cv` is notified whenever the coordinator changes. All of them
@@ -81,6 +92,8 @@ class AgentWorker {
   std::unique_ptr<MotionLayer> MakeMotionLayer();
   // One task from its start to its booking; false when the worker is to stop.
   bool RunTask(const AllocatedTask& allocated, MotionLayer& motion);
+  // Carries `motion` out in the world under the motion-claim rule (MotionExecution).
+  WorldPort::ExecOutcome Execute(const ArmMotion& motion, MotionLayer& layer);
 
   const task::Domain& domain_;
   Options options_;
