@@ -151,6 +151,9 @@ void AgentCoordinator::OnAnnouncement(std::uint64_t incarnation, std::uint64_t r
 
 void AgentCoordinator::OnAssignment(std::uint64_t incarnation, const AssignmentSet& a) {
   NoteAllocator(incarnation);
+  // The allocation in force once more: sent again because its acknowledgement did not
+  // come in time (RunCoordinator::Options::ack_timeout); acknowledged again.
+  if (a.epoch == allocation_epoch_ && allocation_epoch_ > 0) ack_pending_ = true;
   if (a.epoch <= allocation_epoch_) return;
   allocation_epoch_ = a.epoch;
   std::vector<const AssignmentItem*> mine;
@@ -280,14 +283,16 @@ AgentCoordinator::Step AgentCoordinator::Tick(double now) {
     spdlog::info("the run is finished: stopping");
   }
   step.exit_code = exit_code_;
+  if (!step.done && pending_round_ && !digest_.empty() && activity_ != AgentActivity::kBidding) {
+    step.bid.swap(pending_round_);
+    BiddingStarted();  // no status between the round's news and its bids says otherwise
+  }
   if (revision_ != status_revision_ || !last_status_at_ || now - *last_status_at_ > 1.0) {
     step.publish_status = true;
     status_revision_ = revision_;
     last_status_at_ = now;
   }
   if (step.done) return step;
-  if (pending_round_ && !digest_.empty() && activity_ != AgentActivity::kBidding)
-    step.bid.swap(pending_round_);
   if (ack_pending_) {
     step.ack = allocation_epoch_;
     ack_pending_ = false;
@@ -305,6 +310,7 @@ Scene AgentCoordinator::TableScene() const {
 }
 
 void AgentCoordinator::BiddingStarted() {
+  if (activity_ == AgentActivity::kBidding) return;
   bidding_over_ = activity_;
   activity_ = AgentActivity::kBidding;
   ++revision_;
@@ -373,7 +379,9 @@ WorldSnapshot AgentCoordinator::Snapshot(const RobotModel& model) const {
 
 AgentStatusFields AgentCoordinator::Status() const {
   AgentStatusFields s;
-  s.activity = activity_;
+  // A round seen and not bid for yet counts as bidding: the allocator waits for an agent
+  // that may still bid (RunCoordinator::Options::bid_timeout).
+  s.activity = pending_round_ && !Over() ? AgentActivity::kBidding : activity_;
   s.scene_complete = !digest_.empty() && digest_ == view_.world_digest();
   s.scene_digest = digest_;
   s.world_version = world_version_;

@@ -23,7 +23,6 @@ void Bidder::Round(std::uint64_t round, const std::vector<std::string>& targets)
   {
     std::lock_guard<std::mutex> lock(mutex_);
     scene = coord_.TableScene();
-    coord_.BiddingStarted();
     description = coord_.description();
   }
   const SceneRobot* robot = scene.FindRobot(robot_id_);

@@ -258,14 +258,16 @@ TEST(AgentCoordinatorTest, ARoundIsBidForOnceTheSceneIsReadyAndNewerRoundsEndOld
   c.OnRunStatus(false, false, "");
   c.OnAnnouncement(kAllocator, 1, {"t1", "t2"}, {"r1", "r2"});
   EXPECT_FALSE(c.Tick(0.1).bid);  // no scene yet: the round waits
+  // Seen and not bid for yet: the status says bidding, so the allocator waits for it.
+  EXPECT_EQ(c.Status().activity, AgentActivity::kBidding);
+  EXPECT_EQ(c.Status().last_round, 1u);
   GiveWorld(c, Clutter(), 0.2);
   Step s = c.Tick(0.3);
   ASSERT_TRUE(s.bid);
   EXPECT_EQ(s.bid->first, 1u);
   EXPECT_EQ(s.bid->second, (std::vector<std::string>{"t1", "t2"}));
+  EXPECT_EQ(c.activity(), AgentActivity::kBidding) << "from the hand-out on";
   EXPECT_FALSE(c.Tick(0.4).bid);  // asked once
-  c.BiddingStarted();
-  EXPECT_EQ(c.activity(), AgentActivity::kBidding);
   EXPECT_FALSE(c.Superseded(1));
   c.OnAnnouncement(kAllocator, 2, {"t2"}, {"r1", "r2"});
   EXPECT_TRUE(c.Superseded(1));
@@ -311,9 +313,17 @@ TEST(AgentCoordinatorTest, AnAllocationIsAcknowledgedAndWorkedThroughInQueueOrde
   c.Finish(*second, false);  // given up: not tried again under this allocation
   c.EndCurrent();
   EXPECT_FALSE(c.StartNext());
-  // An older or equal epoch changes nothing.
+  // The same epoch again (sent again for want of an acknowledgement) is acknowledged again
+  // and changes nothing else; an older one is ignored.
   c.OnAssignment(kAllocator, Allocation(1, {{"t9", "r1", 0, Kind::kPick, {}, 1.0, 0}}));
-  EXPECT_FALSE(c.Tick(2).ack);
+  const Step again = c.Tick(2);
+  ASSERT_TRUE(again.ack);
+  EXPECT_EQ(*again.ack, 1u);
+  EXPECT_FALSE(c.StartNext());
+  c.OnAssignment(kAllocator, Allocation(2, {}));
+  EXPECT_TRUE(c.Tick(2.1).ack);
+  c.OnAssignment(kAllocator, Allocation(1, {{"t9", "r1", 0, Kind::kPick, {}, 1.0, 0}}));
+  EXPECT_FALSE(c.Tick(2.2).ack);
   EXPECT_FALSE(c.StartNext());
 }
 

@@ -104,7 +104,8 @@ AllocatorNode::AllocatorNode(const CommonOptions& common, const AllocatorOptions
           spdlog::warn("agent {} is gone: a new process (epoch {}) replaces epoch {}", s.robot_id,
                        s.epoch, known->second.epoch);
         }
-        runs_.OnAgent({s.robot_id, s.epoch, s.scene_complete, s.scene_digest, s.last_round},
+        runs_.OnAgent({s.robot_id, s.epoch, s.scene_complete, s.scene_digest, s.last_round,
+                       s.activity == AgentActivity::kBidding},
                       Now());
       },
       [this](const msg::AgentStatus& last, bool) {
@@ -331,7 +332,6 @@ nlohmann::json AllocatorNode::Report() const {
   r["received"] = {{"scene", scene_name_},
                    {"agents", agents},
                    {"strangers", runs_.strangers()},
-                   {"unresponsive", runs_.unresponsive()},
                    {"samples",
                     {{topic::WORLD_SCENE, SampleCounts(*scene_reader_)},
                      {topic::AGENT_STATUS, SampleCounts(*agent_reader_)},
@@ -342,6 +342,7 @@ nlohmann::json AllocatorNode::Report() const {
                    {"bids_refused", bids_refused_},
                    {"progress_refused", progress_refused_},
                    {"agents_found_hung", hung_agents_}};
+  r["allocations_resent"] = runs_.resent();
   r["target_requests"] = target_requests_;
   r["announcements"] = announcements_;
   r["bids"] = bids_;
@@ -390,11 +391,9 @@ int AllocatorNode::Run(StopSignal& stop) {
         }
       }
       const auto announced = runs_.Tick(Now());
-      for (const auto& [robot, epoch] : runs_.TakeLeftOut()) {
-        spdlog::warn(
-            "agent {} did not acknowledge allocation {} within {} s: left out of the rounds "
-            "until it acknowledges one; its targets go to the others",
-            robot, epoch, options_.coordinator.ack_timeout);
+      for (const auto& [robot, epoch] : runs_.TakeUnacknowledged()) {
+        spdlog::warn("agent {} has not acknowledged allocation {} within {} s: sent again", robot,
+                     epoch, options_.coordinator.ack_timeout);
       }
       for (const Announcement& a : announced) {
         announcements.push_back(wire::EncodeAnnouncement(

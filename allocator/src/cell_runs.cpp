@@ -221,10 +221,10 @@ void CellRuns::MarkPublished(double now) {
   }
 }
 
-std::vector<std::pair<std::string, std::uint64_t>> CellRuns::TakeLeftOut() {
+std::vector<std::pair<std::string, std::uint64_t>> CellRuns::TakeUnacknowledged() {
   std::vector<std::pair<std::string, std::uint64_t>> out;
   for (auto& [name, c] : cells_) {
-    for (auto& l : c->TakeLeftOut()) out.push_back(std::move(l));
+    for (auto& l : c->TakeUnacknowledged()) out.push_back(std::move(l));
   }
   return out;
 }
@@ -349,11 +349,10 @@ const std::set<std::string>& CellRuns::strangers() const {
   return single() ? cells_.begin()->second->strangers() : strangers_;
 }
 
-std::map<std::string, std::uint64_t> CellRuns::unresponsive() const {
-  std::map<std::string, std::uint64_t> out;
-  for (const auto& [name, c] : cells_)
-    out.insert(c->unresponsive().begin(), c->unresponsive().end());
-  return out;
+std::uint64_t CellRuns::resent() const {
+  std::uint64_t n = 0;
+  for (const auto& [name, c] : cells_) n += c->resent();
+  return n;
 }
 
 RunCoordinator::RoundTimes CellRuns::round_times() const {

@@ -19,12 +19,14 @@ int main(int argc, char** argv) {
             ->check(CLI::Range(0.0, 3600.0))
             ->capture_default_str();
         app.add_option("--ack-timeout", options.coordinator.ack_timeout,
-                       "seconds the agents have to accept an allocation")
+                       "seconds the agents have to accept an allocation before it is sent "
+                       "again (an agent alive is waited for)")
             ->check(CLI::Range(0.1, 3600.0))
             ->capture_default_str();
         app.add_option(
                "--bid-timeout", options.coordinator.bid_timeout,
-               "seconds the invited agents have to bid for every target; the others are left out")
+               "seconds the invited agents have to bid for every target; past it, one still "
+               "bidding is waited for, the others are left out of the round")
             ->check(CLI::Range(0.1, 3600.0))
             ->capture_default_str();
         static const std::map<std::string, mrtmp::allocator::AllocationMode> kModes = {

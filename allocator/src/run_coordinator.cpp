@@ -71,13 +71,6 @@ void RunCoordinator::OnAgent(const AgentInfo& agent, double now) {
     return;
   }
   auto it = agents_.find(agent.robot_id);
-  // A new process of a robot left out starts afresh.
-  if (auto u = unresponsive_agent_epoch_.find(agent.robot_id);
-      u != unresponsive_agent_epoch_.end() && u->second != agent.epoch) {
-    unresponsive_agent_epoch_.erase(u);
-    unresponsive_.erase(agent.robot_id);
-    ++revision_;
-  }
   // A new epoch is a new process (restarted within its lease): the old one is gone.
   if (it != agents_.end() && it->second.epoch != agent.epoch) {
     OnAgentLost(agent.robot_id, now);
@@ -268,15 +261,6 @@ Check RunCoordinator::OnBid(const std::string& robot_id, std::uint64_t round_id,
 
 void RunCoordinator::OnAck(const std::string& robot_id, std::uint64_t epoch,
                            std::uint64_t agent_epoch) {
-  // Left out for a missed allocation: any acknowledgement of it or a later one shows it
-  // hears the allocator again.
-  auto u = unresponsive_.find(robot_id);
-  if (u != unresponsive_.end() && epoch >= u->second &&
-      unresponsive_agent_epoch_[robot_id] == agent_epoch) {
-    unresponsive_.erase(u);
-    unresponsive_agent_epoch_.erase(robot_id);
-    ++revision_;
-  }
   // With counters shared between work cells, the agents may answer a later epoch, which
   // another cell's round made: it holds this cell's allocation too (CellRuns merges them).
   const std::uint64_t newest = counters_ ? counters_->epoch : epoch_;
@@ -397,17 +381,7 @@ void RunCoordinator::Install(std::uint64_t round, const std::vector<std::string>
     TargetProgress& p = progress_[t];
     if (p.status == TargetProgress::Status::kPicked) continue;  // picked meanwhile
     p.status = TargetProgress::Status::kFailed;
-    if (p.reason.empty()) {
-      p.reason = "no robot can reach it";
-      std::vector<std::string> out;
-      for (const auto& [id, e] : unresponsive_) out.push_back(fmt::format("{} (epoch {})", id, e));
-      if (!out.empty()) {
-        p.reason += fmt::format(
-            " of those left (left out for an allocation they did not "
-            "acknowledge: {})",
-            fmt::join(out, ", "));
-      }
-    }
+    if (p.reason.empty()) p.reason = "no robot can reach it";
   }
   epoch_ = counters_ ? ++counters_->epoch : epoch_ + 1;
   allocation_ = Allocation{round_id_, epoch_, std::move(merged), {}};
@@ -434,16 +408,13 @@ std::vector<std::string> RunCoordinator::LiveAgents() const {
 std::vector<std::string> RunCoordinator::ReadyAgents() const {
   std::vector<std::string> out;
   for (const auto& [id, a] : agents_) {
-    // A new process of a robot left out starts afresh.
-    const auto u = unresponsive_agent_epoch_.find(id);
-    if (u != unresponsive_agent_epoch_.end() && u->second == a.epoch) continue;
     if (Ready(a)) out.push_back(id);
   }
   return out;
 }
 
-std::vector<std::pair<std::string, std::uint64_t>> RunCoordinator::TakeLeftOut() {
-  return std::exchange(left_out_, {});
+std::vector<std::pair<std::string, std::uint64_t>> RunCoordinator::TakeUnacknowledged() {
+  return std::exchange(unacknowledged_, {});
 }
 
 void RunCoordinator::Finish(bool success, std::string summary) {
@@ -459,14 +430,6 @@ std::optional<Announcement> RunCoordinator::Tick(double now) {
     const bool all = ready.size() == robots_.size();
     const bool waited = now - scene_time_ >= options_.agent_wait;
     if (!all && !waited) return std::nullopt;
-    if (ready.empty() && !unresponsive_.empty()) {
-      std::vector<std::string> out;
-      for (const auto& [id, e] : unresponsive_) out.push_back(fmt::format("{} (epoch {})", id, e));
-      Finish(false, fmt::format("every agent left is left out for an allocation it did not "
-                                "acknowledge: {}",
-                                fmt::join(out, ", ")));
-      return std::nullopt;
-    }
     if (ready.empty()) {
       Finish(false, fmt::format("no agent with the scene joined within {} s (robots: {})",
                                 options_.agent_wait, fmt::join(robots_, ", ")));
@@ -475,13 +438,19 @@ std::optional<Announcement> RunCoordinator::Tick(double now) {
     return Announce(now);
   }
   if (phase_ == RunPhase::kAnnounced) {
-    // Every invited agent still alive has bid for every target, or the time is up. With
-    // none of them left, a new round among the agents ready now.
-    bool complete = true, any = false;
+    // Every invited agent still alive has bid for every target, or the time is up and none
+    // of them may still bid: a slow one (its status shows it bidding, or not at this round
+    // yet) is waited for; one that is done with the round without every bid (lost, say)
+    // is left out. With none of them left, a new round among the agents ready now.
+    bool complete = true, any = false, bidding = false;
     for (const auto& id : invited_) {
       if (!Counts(id)) continue;
       any = true;
-      for (const auto& t : round_targets_) complete = complete && bids_.count({id, t});
+      bool all = true;
+      for (const auto& t : round_targets_) all = all && bids_.count({id, t});
+      const AgentInfo& a = agents_.at(id);
+      bidding = bidding || (!all && (a.bidding || a.last_round < round_id_));
+      complete = complete && all;
     }
     if (!any) {
       phase_ = RunPhase::kWaitingForAgents;
@@ -490,7 +459,8 @@ std::optional<Announcement> RunCoordinator::Tick(double now) {
       return std::nullopt;
     }
     if (pending_problem_ || computing_) return std::nullopt;  // being allocated
-    if (!complete && now - times_.announced < options_.bid_timeout) return std::nullopt;
+    if (!complete && (bidding || now - times_.announced < options_.bid_timeout))
+      return std::nullopt;
     Allocate(now);
     return std::nullopt;
   }
@@ -523,37 +493,13 @@ std::optional<Announcement> RunCoordinator::Tick(double now) {
       }
       Advance(now);
     } else if (!accepted_ && now - allocation_time_ >= options_.ack_timeout) {
-      if (acked_.empty()) {
-        Finish(false,
-               fmt::format("round {}: no acknowledgement of allocation {} within {} s: {}",
-                           round_id_, epoch_, options_.ack_timeout, fmt::join(silent, ", ")));
-        return std::nullopt;
-      }
-      // Slow or deaf (its participant alive, the allocation not heard): the others go on
-      // without it, and its targets get a new round.
-      // Only what this allocation gave them goes back: targets of earlier allocations,
-      // which they accepted, they may be working on.
-      const std::set<std::string> gone(silent.begin(), silent.end());
-      for (const auto& id : silent) {
-        const auto a = agents_.find(id);
-        unresponsive_[id] = epoch_;
-        unresponsive_agent_epoch_[id] = a != agents_.end() ? a->second.epoch : invited_epochs_[id];
-        left_out_.emplace_back(id, epoch_);
-      }
-      bool released = false;
-      for (const auto& t : round_targets_) {
-        TargetProgress& p = progress_[t];
-        if (p.status == TargetProgress::Status::kAssigned && gone.count(p.robot)) {
-          p.status = TargetProgress::Status::kPending;
-          released = true;
-        }
-      }
-      std::erase_if(allocated_to_, [&](const std::string& id) { return gone.count(id) > 0; });
+      // Alive but silent about it (starved, busy, or its copy lost): sent again and
+      // awaited. An agent that is gone or hung is released (OnAgentLost), not waited for.
+      for (const auto& id : silent) unacknowledged_.emplace_back(id, epoch_);
+      allocation_taken_ = false;
+      allocation_time_ = now;
+      ++resent_;
       ++revision_;
-      if (released) {
-        phase_ = RunPhase::kWaitingForAgents;
-        scene_time_ = now - options_.agent_wait;  // a new round at once
-      }
     }
   }
   return std::nullopt;

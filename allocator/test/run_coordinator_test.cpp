@@ -306,12 +306,14 @@ TEST(RunCoordinatorTest, BidsFromElsewhereAreRefused) {
   EXPECT_TRUE(c.bids().empty());
 }
 
-// An agent that drops out in the middle of a round, or never bids, is left out of it.
+// An agent that drops out in the middle of a round, or is done with the round without
+// bidding (its bids lost, say), is left out of it.
 TEST(RunCoordinatorTest, LostAndSilentBiddersAreLeftOut) {
   RunCoordinator c({1.0, 3.0, 4.0, {}});
   c.OnScene({"r1", "r2", "r3"}, {"t1"}, kObjects, "d1", 0.0);
   for (const char* r : {"r1", "r2", "r3"}) c.OnAgent(Ready(r), 0.1);
   ASSERT_TRUE(c.Tick(0.2));
+  c.OnAgent(Ready("r3", 1), 0.25);  // at round 1, not bidding
   c.OnBid("r2", 1, "t1", {true, {}});
   c.OnAgentLost("r2", 0.3);  // its bid goes with it
   c.OnBid("r1", 1, "t1", {true, {"a", "b"}});
@@ -334,6 +336,7 @@ TEST(RunCoordinatorTest, NoBidsFailTheRound) {
   c.OnScene({"r1"}, {"t1"}, kObjects, "d1", 0.0);
   c.OnAgent(Ready("r1"), 0.1);
   ASSERT_TRUE(c.Tick(0.2));
+  c.OnAgent(Ready("r1", 1), 1.0);  // done with round 1 without a bid
   c.Tick(2.3);
   EXPECT_EQ(c.phase(), RunPhase::kFinished);
   EXPECT_FALSE(c.success());
@@ -495,83 +498,117 @@ TEST(RunCoordinatorTest, FailsWhenNoAgentComes) {
   EXPECT_NE(c.summary().find("no agent"), std::string::npos);
 }
 
-TEST(RunCoordinatorTest, UnacknowledgedAllocationFailsTheRound) {
+using Unacknowledged = std::vector<std::pair<std::string, std::uint64_t>>;
+
+// Overload slows a run down; it never ends it: an allocation not acknowledged in time is
+// sent again, and again, for as long as its agent lives.
+TEST(RunCoordinatorTest, AnUnacknowledgedAllocationIsSentAgainWhileItsAgentLives) {
   RunCoordinator c({1.0, 3.0, 4.0, {}});
   c.OnScene({"r1"}, {"t1"}, kObjects, "d1", 0.0);
   c.OnAgent(Ready("r1"), 0.1);
   ASSERT_TRUE(c.Tick(0.2));
   c.OnBid("r1", 1, "t1", {true, {}});
   c.Tick(0.3);
-  EXPECT_EQ(c.phase(), RunPhase::kAllocated);
+  ASSERT_EQ(c.phase(), RunPhase::kAllocated);
+  ASSERT_TRUE(c.TakeAllocation());
+  c.MarkPublished(0.3);
   c.Tick(3.2);
-  EXPECT_EQ(c.phase(), RunPhase::kAllocated);
-  c.Tick(3.4);
-  EXPECT_EQ(c.phase(), RunPhase::kFinished);
-  EXPECT_NE(c.summary().find("no acknowledgement of allocation 1 within 3 s: r1"),
-            std::string::npos)
-      << c.summary();
+  EXPECT_FALSE(c.TakeAllocation()) << "not due again yet";
+  EXPECT_TRUE(c.TakeUnacknowledged().empty());
+  int sent = 0;
+  for (double t = 3.4; t < 30; t += 3.1, ++sent) {
+    c.OnAgent(Ready("r1"), t);  // its status keeps coming
+    c.Tick(t);
+    ASSERT_EQ(c.phase(), RunPhase::kAllocated) << t << ": " << c.summary();
+    const auto again = c.TakeAllocation();
+    ASSERT_TRUE(again) << t;
+    EXPECT_EQ(again->epoch, 1u) << "the same allocation";
+    EXPECT_EQ(c.TakeUnacknowledged(), (Unacknowledged{{"r1", 1}}));
+    c.MarkPublished(t);
+  }
+  EXPECT_EQ(sent, 9);
+  EXPECT_EQ(c.resent(), 9u);
+  c.OnAck("r1", 1, 1);
+  c.Tick(30.1);
+  EXPECT_FALSE(c.TakeAllocation()) << "accepted";
+  EXPECT_TRUE(c.OnProgress("r1", "t1", RunCoordinator::Progress::kPicked, "", {}, 1, 30.2));
+  EXPECT_TRUE(c.success()) << c.summary();
 }
 
-// An agent alive but silent about an allocation (slow, or deaf to the allocator) is left
-// out; the others go on, its targets go to a new round without it, and it is invited
-// again once it acknowledges.
-TEST(RunCoordinatorTest, AnAgentThatDoesNotAcknowledgeIsLeftOutAndTheOthersGoOn) {
+// An agent alive but slow to acknowledge keeps its targets while the others go on with
+// theirs; no new round takes them away.
+TEST(RunCoordinatorTest, AnAgentSlowToAcknowledgeKeepsItsTargets) {
   RunCoordinator c({1.0, 3.0, 4.0, {}});
-  AnnounceToTwo(c, {"t1", "t2"});
-  c.OnBid("r1", 1, "t1", {true, {}});
-  c.OnBid("r1", 1, "t2", {true, {"a"}});
-  c.OnBid("r2", 1, "t1", {true, {"a"}});
-  c.OnBid("r2", 1, "t2", {true, {}});
-  c.Tick(0.3);
-  ASSERT_EQ(c.phase(), RunPhase::kAllocated);
-  ASSERT_EQ(c.targets().at("t2").robot, "r2");
+  ASSERT_NO_FATAL_FAILURE(AllocateTwoToTwo(c));
+  const std::string r1_target = c.targets().at("t1").robot == "r1" ? "t1" : "t2";
+  const std::string r2_target = r1_target == "t1" ? "t2" : "t1";
   c.MarkPublished(0.3);
   c.OnAck("r1", 1, 1);
-  c.Tick(3.2);
-  EXPECT_EQ(c.phase(), RunPhase::kAllocated);
-  EXPECT_TRUE(c.TakeLeftOut().empty());
-  c.Tick(3.4);  // r2 silent for 3.1 s
-  EXPECT_NE(c.phase(), RunPhase::kFinished) << c.summary();
-  EXPECT_EQ(c.TakeLeftOut(), (std::vector<std::pair<std::string, std::uint64_t>>{{"r2", 1}}));
-  EXPECT_TRUE(c.TakeLeftOut().empty()) << "once";
-  EXPECT_EQ(c.unresponsive(), (std::map<std::string, std::uint64_t>{{"r2", 1}}));
-  EXPECT_EQ(c.ReadyAgents(), std::vector<std::string>{"r1"}) << "alive, but left out";
-  EXPECT_EQ(c.targets().at("t1").status, TargetProgress::Status::kAssigned) << "r1 keeps it";
-  EXPECT_EQ(c.targets().at("t2").status, TargetProgress::Status::kPending);
-  const auto a = c.Tick(3.5);
-  ASSERT_TRUE(a);
-  EXPECT_EQ(a->robots, std::vector<std::string>{"r1"});
-  EXPECT_EQ(a->targets, std::vector<std::string>{"t2"});
-  c.OnBid("r1", 2, "t2", {true, {"a"}});
-  c.Tick(3.6);
-  ASSERT_EQ(c.phase(), RunPhase::kAllocated);
-  EXPECT_EQ(c.targets().at("t2").robot, "r1");
-  // r2 hears allocation 1 at last: it is invited again.
+  c.Tick(3.4);
+  EXPECT_EQ(c.TakeUnacknowledged(), (Unacknowledged{{"r2", 1}}));
+  EXPECT_TRUE(c.TakeAllocation()) << "sent again";
+  c.MarkPublished(3.4);
+  EXPECT_TRUE(c.OnProgress("r1", r1_target, RunCoordinator::Progress::kPicked, "", {}, 1, 4.0));
+  EXPECT_FALSE(c.Tick(4.1)) << "no new round";
+  EXPECT_EQ(c.targets().at(r2_target).robot, "r2");
+  EXPECT_EQ(c.targets().at(r2_target).status, TargetProgress::Status::kAssigned);
   c.OnAck("r2", 1, 1);
-  EXPECT_TRUE(c.unresponsive().empty());
-  EXPECT_EQ(c.ReadyAgents(), (std::vector<std::string>{"r1", "r2"}));
+  c.Tick(6.0);
+  EXPECT_TRUE(c.TakeUnacknowledged().empty());
+  EXPECT_TRUE(c.OnProgress("r2", r2_target, RunCoordinator::Progress::kPicked, "", {}, 1, 7.0));
+  EXPECT_TRUE(c.success()) << c.summary();
+  EXPECT_EQ(c.resent(), 1u);
 }
 
-// Left out and nobody else to reach its target: the target fails and says why.
-TEST(RunCoordinatorTest, ATargetOnlyALeftOutAgentCouldReachSaysSo) {
+// Slow and hung stay distinct: an agent whose status stops is not waited for; its targets
+// go to a new round among the others.
+TEST(RunCoordinatorTest, AnAgentThatStopsWithoutAcknowledgingIsNotWaitedFor) {
   RunCoordinator c({1.0, 3.0, 4.0, {}});
-  AnnounceToTwo(c, {"t1", "t2"});
-  c.OnBid("r1", 1, "t1", {true, {}});
-  c.OnBid("r1", 1, "t2", {false, {}});
-  c.OnBid("r2", 1, "t1", {true, {"a"}});
-  c.OnBid("r2", 1, "t2", {true, {}});
-  c.Tick(0.3);
+  ASSERT_NO_FATAL_FAILURE(AllocateTwoToTwo(c));
   c.MarkPublished(0.3);
   c.OnAck("r1", 1, 1);
-  c.Tick(3.4);
-  ASSERT_TRUE(c.Tick(3.5));
-  c.OnBid("r1", 2, "t2", {false, {}});
-  c.Tick(3.6);
-  EXPECT_EQ(c.targets().at("t2").status, TargetProgress::Status::kFailed);
-  EXPECT_NE(c.targets().at("t2").reason.find("left out for an allocation they did not "
-                                             "acknowledge: r2 (epoch 1)"),
-            std::string::npos)
-      << c.targets().at("t2").reason;
+  for (double t = 1.0; t <= 5.0; t += 1.0) {
+    c.OnAgent(Ready("r1"), t);
+    if (t <= 1.0) c.OnAgent(Ready("r2"), t);
+    EXPECT_TRUE(c.ExpireSilentAgents(t + 0.05, 5.0).empty());
+    EXPECT_FALSE(c.Tick(t + 0.05));
+  }
+  c.OnAgent(Ready("r1"), 6.0);
+  EXPECT_EQ(c.ExpireSilentAgents(6.05, 5.0), std::vector<std::string>{"r2"});
+  EXPECT_EQ(c.LiveAgents(), std::vector<std::string>{"r1"});
+  const auto again = c.Tick(6.1);
+  ASSERT_TRUE(again) << RunPhaseName(c.phase());
+  EXPECT_EQ(again->robots, std::vector<std::string>{"r1"});
+  EXPECT_EQ(again->targets.size(), 1u) << "r2's target only; r1 keeps its own";
+}
+
+// Past the bid timeout, an agent alive that may still bid is waited for (obstacle
+// selection is slow on a busy machine): one not at the round yet, or bidding; one done
+// with the round without its bids is left out.
+TEST(RunCoordinatorTest, ABidderStillBiddingIsWaitedForPastTheBidTimeout) {
+  RunCoordinator c({1.0, 3.0, 4.0, {}});
+  c.OnScene({"r1", "r2", "r3"}, {"t1"}, kObjects, "d1", 0.0);
+  for (const char* r : {"r1", "r2", "r3"}) c.OnAgent(Ready(r), 0.1);
+  ASSERT_TRUE(c.Tick(0.2));
+  c.OnBid("r1", 1, "t1", {true, {"a", "b"}});
+  AgentInfo bidding = Ready("r2", 1);
+  bidding.bidding = true;
+  AgentInfo done = Ready("r3", 1);  // saw the round, bids nothing (lost, say)
+  for (double t = 1.0; t < 20; t += 1.0) {
+    // r2 reads the announcement late (its status shows an older round), then bids.
+    c.OnAgent(t < 10 ? Ready("r2", 0) : bidding, t);
+    c.OnAgent(done, t);
+    EXPECT_FALSE(c.Tick(t + 0.05));
+    ASSERT_EQ(c.phase(), RunPhase::kAnnounced) << t;
+  }
+  c.OnBid("r2", 1, "t1", {true, {}});
+  bidding.bidding = false;
+  c.OnAgent(bidding, 20.0);
+  c.Tick(20.1);
+  ASSERT_EQ(c.phase(), RunPhase::kAllocated);
+  const auto alloc = c.TakeAllocation();
+  ASSERT_TRUE(alloc);
+  EXPECT_EQ(alloc->assignments.assignments.at(0).robot, "r2") << "its bid counted";
 }
 
 TEST(RunCoordinatorTest, IgnoresAgentsOfRobotsNotInTheScene) {

@@ -400,9 +400,12 @@ void Launcher::StartRoles(RunState& run, const std::string& scene_path) {
   start("world", "world", "", "mrtmp-world",
         {"--scene", scene_path, "--time-scale", fmt::format("{}", options_.time_scale), "--journal",
          options_.run_dir + "/world.journal"});
-  std::vector<std::string> allocator_args = {"--agent-wait", fmt::format("{}", options_.agent_wait),
-                                             "--allocation", options_.allocation,
-                                             "--double-counting", options_.double_counting};
+  std::vector<std::string> allocator_args = {
+      "--agent-wait",      fmt::format("{}", options_.agent_wait),
+      "--ack-timeout",     fmt::format("{}", options_.ack_timeout),
+      "--bid-timeout",     fmt::format("{}", options_.bid_timeout),
+      "--allocation",      options_.allocation,
+      "--double-counting", options_.double_counting};
   if (options_.split_subtasks) allocator_args.push_back("--split-subtasks");
   allocator_args.push_back("--journal");
   allocator_args.push_back(options_.run_dir + "/allocator.journal");

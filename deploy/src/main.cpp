@@ -271,6 +271,18 @@ int main(int argc, char** argv) {
             ->check(CLI::Range(0.0, 3600.0))
             ->capture_default_str();
         run_cmd
+            ->add_option("--ack-timeout", run.ack_timeout,
+                         "seconds the agents have to accept an allocation before it is sent "
+                         "again (an agent alive is waited for)")
+            ->check(CLI::Range(0.1, 3600.0))
+            ->capture_default_str();
+        run_cmd
+            ->add_option("--bid-timeout", run.bid_timeout,
+                         "seconds the agents have to bid for every target (one still bidding "
+                         "is waited for)")
+            ->check(CLI::Range(0.1, 3600.0))
+            ->capture_default_str();
+        run_cmd
             ->add_option("--worker-timeout", run.worker_timeout,
                          "seconds an agent's worker thread may show no progress before the "
                          "agent aborts itself and its targets go to the others (0: never)")

@@ -1,9 +1,16 @@
 // `mrtmp run` end to end: real processes talking over real DDS.
+#include <fcntl.h>
 #include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
+#include <iterator>
 #include <map>
+#include <memory>
 #include <set>
 #include <thread>
 
@@ -366,6 +373,110 @@ TEST(LauncherTest, AnAgentThatCannotBeRestartedIsLeftBehind) {
   for (const json& p : run.at("processes")) EXPECT_EQ(p.at("restarts"), 0) << p.at("name");
   // Its verdict is the run's: r2 alone picks what it can reach.
   EXPECT_EQ(bg.child(launcher).status(), run.at("success").get<bool>() ? 0 : 1);
+}
+
+// A CPU cgroup whose processes share `share` of one core, in periods of `period_s` (cgroup
+// v2's cpu.max, or v1's CFS quota), removed at the end; none where this host lets the test
+// make one.
+class CpuLimit {
+ public:
+  static std::unique_ptr<CpuLimit> Make(double share, double period_s) {
+    namespace fs = std::filesystem;
+    const std::string name = "mrtmp-test-" + std::to_string(::getpid());
+    const long period = std::lround(period_s * 1e6), quota = std::lround(share * period);
+    std::ifstream controllers("/sys/fs/cgroup/cgroup.controllers");
+    std::string line;
+    std::getline(controllers, line);
+    std::error_code ec;
+    if (line.find("cpu") != std::string::npos) {  // v2
+      const fs::path dir = fs::path("/sys/fs/cgroup") / name;
+      if (!fs::create_directory(dir, ec) || ec) return nullptr;
+      if (!(std::ofstream(dir / "cpu.max") << quota << " " << period)) return Gone(dir);
+      return std::unique_ptr<CpuLimit>(new CpuLimit(dir));
+    }
+    const fs::path dir = fs::path("/sys/fs/cgroup/cpu") / name;  // v1
+    if (!fs::create_directory(dir, ec) || ec) return nullptr;
+    if (!(std::ofstream(dir / "cpu.cfs_period_us") << period) ||
+        !(std::ofstream(dir / "cpu.cfs_quota_us") << quota))
+      return Gone(dir);
+    return std::unique_ptr<CpuLimit>(new CpuLimit(dir));
+  }
+  ~CpuLimit() { ::rmdir(dir_.c_str()); }  // its processes are gone by then
+  std::string procs() const { return (dir_ / "cgroup.procs").string(); }
+  // cpu.stat: how often, and how long, the limit held its processes back.
+  std::string stat() const {
+    std::ifstream in(dir_ / "cpu.stat");
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  }
+
+ private:
+  explicit CpuLimit(std::filesystem::path dir) : dir_(std::move(dir)) {}
+  static std::unique_ptr<CpuLimit> Gone(const std::filesystem::path& dir) {
+    ::rmdir(dir.c_str());
+    return nullptr;
+  }
+  std::filesystem::path dir_;
+};
+
+// A process inside `limit` that wants a whole core: what the others there get is what it
+// leaves them. Killed at the end.
+class CpuHog {
+ public:
+  explicit CpuHog(const CpuLimit& limit) {
+    const std::string procs = limit.procs();
+    pid_ = ::fork();
+    if (pid_ == 0) {  // only system calls after a fork of a threaded process
+      const std::string self = std::to_string(::getpid());
+      const int fd = ::open(procs.c_str(), O_WRONLY);
+      if (fd < 0 || ::write(fd, self.data(), self.size()) < 0) ::_exit(1);
+      ::close(fd);
+      for (volatile unsigned long i = 0;; i = i + 1) {
+      }
+    }
+  }
+  ~CpuHog() {
+    if (pid_ <= 0) return;
+    ::kill(pid_, SIGKILL);
+    ::waitpid(pid_, nullptr, 0);
+  }
+
+ private:
+  pid_t pid_ = -1;
+};
+
+// Overload slows a run down; it never ends one. Both agents share a tenth of one core
+// with a process that wants it all (a CPU cgroup, 50 ms in every 0.5 s): they stand still
+// for most of every half second (below the 1 s lease), far longer than the allocator's
+// deadlines here (bids and acknowledgements within 0.1 s). The allocator waits for agents
+// that have not bid yet and sends an allocation not acknowledged in time again, and the
+// run picks every target. Without either, the run fails (no bids, or no acknowledgement,
+// in time).
+TEST(LauncherTest, StarvedAgentsSlowTheRunDownWithoutEndingIt) {
+  const auto limit = CpuLimit::Make(0.1, 0.5);
+  if (!limit) GTEST_SKIP() << "this host lets the test make no CPU cgroup";
+  const CpuHog hog(*limit);
+  const DomainLock domain = DomainLock::Acquire();
+  const std::string dir = FreshDir();
+  const std::string wrap = dir + "/starve.sh";  // the agent, inside the cgroup
+  {
+    std::ofstream out(wrap);
+    out << "#!/bin/sh\necho $$ > " << limit->procs() << "\nexec \"$@\"\n";
+  }
+  std::filesystem::permissions(wrap, std::filesystem::perms::owner_all);
+  const Outcome out = RunCommand(
+      Bin("mrtmp"),
+      LauncherArgs(domain, dir,
+                   {"--objects", "16", "--seed", "3", "--ack-timeout", "0.1", "--bid-timeout",
+                    "0.1", "--launch-prefix", "r1=" + wrap, "--launch-prefix", "r2=" + wrap},
+                   300s));
+  ASSERT_EQ(out.status, 0) << out.output;
+  const json run = ReadJson(dir + "/report.json");
+  ExpectHealthyRun(run, {"r1", "r2"});
+  const json& allocator = ProcessReport(run, "allocator");
+  EXPECT_EQ(allocator.at("received").at("agents_found_hung"), 0) << "slow, not hung";
+  std::cout << "allocations sent again: " << allocator.at("allocations_resent")
+            << "; newest round: " << allocator.at("round_seconds").dump() << "\n"
+            << limit->stat();
 }
 
 TEST(LauncherTest, AnExternalAgentJoinsALaunchedRun) {

@@ -106,7 +106,8 @@ class AgentCoordinator {
   /// What Tick asks the process to do.
   struct Step {
     bool publish_status = false;  ///< the status changed, or a second passed
-    /// A round to bid for: its id and targets (once the scene agrees with the world).
+    /// A round to bid for: its id and targets (once the scene agrees with the world). The
+    /// activity is bidding from then on, until BiddingEnded.
     std::optional<std::pair<std::uint64_t, std::vector<std::string>>> bid;
     /// An allocation to acknowledge: its epoch.
     std::optional<std::uint64_t> ack;
@@ -159,6 +160,7 @@ class AgentCoordinator {
   /// The scene as this agent knows it, with only what stands on the table: what can be in
   /// a grasp's way (not what an arm holds, what sits in a safe region or what has fallen).
   Scene TableScene() const;
+  /// The activity is bidding (Tick starts it when it hands out a round) until it ends.
   void BiddingStarted();
   void BiddingEnded();
   /// A newer round came while bidding for `round`: that one's bidding ends.

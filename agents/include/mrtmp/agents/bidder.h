@@ -48,8 +48,9 @@ class Bidder {
 
   /// Bids for `targets` of `round` in order against the table as the coordinator knows it
   /// now (AgentCoordinator::TableScene). A stop, or a newer round (Superseded), ends it;
-  /// each bid is recorded (RecordBid). The selector is made at the first round that
-  /// knows this robot's description; without one every bid is infeasible, saying so.
+  /// each bid is recorded (RecordBid), and at the end BiddingEnded. The selector is made at the
+  /// first round that knows this robot's description; without one every bid is infeasible, saying
+  /// so.
   void Round(std::uint64_t round, const std::vector<std::string>& targets);
 
  private:

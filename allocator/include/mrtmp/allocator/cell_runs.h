@@ -78,7 +78,8 @@ class CellRuns {
   std::optional<RunCoordinator::Allocation> TakeAllocation();
   /// The allocation TakeAllocation handed out went out now.
   void MarkPublished(double now);
-  std::vector<std::pair<std::string, std::uint64_t>> TakeLeftOut();
+  /// Every cell's (RunCoordinator::TakeUnacknowledged).
+  std::vector<std::pair<std::string, std::uint64_t>> TakeUnacknowledged();
 
   /// One cell: the coordinator's own state (the journal form of builds before cells).
   /// Several: {"cells": {cell: state}, "work_cells", "orphans", "round_id", "epoch"}.
@@ -102,7 +103,8 @@ class CellRuns {
   /// (its agents never came, say) counts as failed, with that cell's summary as the reason.
   std::map<std::string, TargetProgress> targets() const;
   const std::set<std::string>& strangers() const;
-  std::map<std::string, std::uint64_t> unresponsive() const;
+  /// Allocations sent again, over every cell (RunCoordinator::resent).
+  std::uint64_t resent() const;
   /// The times of the newest round.
   RunCoordinator::RoundTimes round_times() const;
   std::uint64_t revision() const;

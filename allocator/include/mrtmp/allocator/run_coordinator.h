@@ -28,6 +28,7 @@ struct AgentInfo {
   bool scene_complete = false;   ///< the agent has the whole scene
   std::string scene_digest;      ///< digest of the scene the agent rebuilt
   std::uint64_t last_round = 0;  ///< newest announcement round the agent has seen
+  bool bidding = false;          ///< it is bidding (for a round up to `last_round`)
 };
 
 /// A round's announcement.
@@ -85,13 +86,15 @@ class RunCoordinator {
     /// s to wait, once the scene is known, for an agent of every robot; after that the
     /// round starts with the agents that are ready (and the run fails if there are none).
     double agent_wait = 20.0;
-    /// s the agents have to acknowledge an allocation. An agent that has not is left out
-    /// of the rounds, and its targets go to a new round among the others, until it
-    /// acknowledges one (a slow or deaf agent does not stop the others); when no agent
-    /// did, the run fails.
+    /// s the agents have to acknowledge an allocation before it is sent again. An agent
+    /// is waited for as long as it is alive: overload slows a run down, it never ends it.
+    /// An agent that is gone, or hung (ExpireSilentAgents), is not waited for: its targets
+    /// go to a new round among the others.
     double ack_timeout = 5.0;
-    /// s the invited agents have to bid for every target; an agent that has not is left
-    /// out of the round.
+    /// s the invited agents have to bid for every target; past it, an agent alive that may
+    /// still bid (its status shows it bidding, or not at this round yet) is waited for,
+    /// and one done with the round without every bid (its bids lost, say) is left out of
+    /// the round.
     double bid_timeout = 15.0;
     AllocationOptions allocation;
     /// The caller computes the allocation (TakeProblem, then Install), e.g. outside its
@@ -218,11 +221,11 @@ class RunCoordinator {
   const std::map<std::string, AgentInfo>& agents() const { return agents_; }
   /// Agents the world's scene has no robot for (they are ignored).
   const std::set<std::string>& strangers() const { return strangers_; }
-  /// Agents left out of the rounds now because they did not acknowledge an allocation in
-  /// time (see Options::ack_timeout), by robot id: the allocation epoch they missed.
-  const std::map<std::string, std::uint64_t>& unresponsive() const { return unresponsive_; }
-  /// The agents left out since the last call, each with the epoch it missed, once.
-  std::vector<std::pair<std::string, std::uint64_t>> TakeLeftOut();
+  /// The agents that had not acknowledged the newest allocation within the ack timeout
+  /// since the last call, each with its epoch: it is being sent again (TakeAllocation).
+  std::vector<std::pair<std::string, std::uint64_t>> TakeUnacknowledged();
+  /// How often an allocation was sent again for want of an acknowledgement.
+  std::uint64_t resent() const { return resent_; }
   /// Bumped on every change worth publishing.
   std::uint64_t revision() const { return revision_; }
 
@@ -266,10 +269,9 @@ class RunCoordinator {
   std::set<std::string> acked_;
   double allocation_time_ = 0;
   RoundTimes times_;
-  std::map<std::string, std::uint64_t> unresponsive_;  // robot -> allocation epoch missed
-  std::map<std::string, std::uint64_t> unresponsive_agent_epoch_;  // its process then
-  std::vector<std::pair<std::string, std::uint64_t>> left_out_;    // not taken yet
-  std::map<std::string, AgentInfo> agents_;                        // alive agents only
+  std::vector<std::pair<std::string, std::uint64_t>> unacknowledged_;  // not taken yet
+  std::uint64_t resent_ = 0;
+  std::map<std::string, AgentInfo> agents_;   // alive agents only
   std::map<std::string, double> last_heard_;  // per alive agent: its last status sample
   double last_expiry_check_ = -1;             // when ExpireSilentAgents last ran
   std::set<std::string> strangers_;

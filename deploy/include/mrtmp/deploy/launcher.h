@@ -37,6 +37,8 @@ struct RunOptions {
   std::vector<std::string> agents;    ///< --agents; empty: every robot of the scene
   double timeout = 300.0;             ///< --timeout, s for the whole run
   double agent_wait = 20.0;           ///< --agent-wait, passed to the allocator
+  double ack_timeout = 5.0;           ///< --ack-timeout, passed to the allocator
+  double bid_timeout = 15.0;          ///< --bid-timeout, passed to the allocator
   double worker_timeout = 30.0;       ///< --worker-timeout, passed to every agent
   std::string grasps = "all";         ///< --grasps, passed to every agent
   std::string checker = "fcl";        ///< --checker, passed to every agent
