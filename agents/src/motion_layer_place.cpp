@@ -183,17 +183,22 @@ QueryResult MotionLayer::PlanPlaceUncached(const WorldSnapshot& world, const std
     }
   }
   // The last free slots of this robot's own regions that it reaches are kept for the
-  // targets still on the table (a target is never set aside on the table), one more than
-  // there are targets (a slot the IK reaches may still have its neighbours in the way of
-  // setting down); blockers go to the table then. Counted only as far as needed (IK per
-  // slot).
+  // targets still on the table that this robot may deliver (a target is never set aside
+  // on the table), one more than there are such targets (a slot the IK reaches may still
+  // have its neighbours in the way of setting down); blockers go to the table then.
+  // Those it may deliver are the ones within its reach sphere (RobotModel::Reach, a bound:
+  // every target allocated to it is among them); the others' robots keep their own
+  // regions' slots. Counted only as far as needed (IK per slot).
   std::size_t waiting = 1;
   const Table& own_table = world.scene.NearestTable(self_.X_WB.translation().head<2>());
+  const Eigen::Vector3d p_W_reach = self_.X_WB * model_->Reach().p_B;
   for (const SceneObject* on : world.OnTable()) {
+    if (std::find(targets.begin(), targets.end(), on->id) == targets.end()) continue;
     // Targets of other work cells never come here.
     const Table* under = world.scene.TableUnder(on->X_WO.translation().head<2>());
     if (under && under != &own_table) continue;
-    waiting += std::find(targets.begin(), targets.end(), on->id) != targets.end();
+    const double d = (on->X_WO.translation() - p_W_reach).norm() - ShapeRadius(on->shape);
+    waiting += d <= model_->Reach().radius;
   }
   const auto reaches = [&](const Eigen::Vector3d& spot) {
     for (const motion::Placement& p : placements(spot))

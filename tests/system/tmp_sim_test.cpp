@@ -145,6 +145,42 @@ TEST(TmpSimTest, ABlockerGoesOnTheTableWhenNoSlotIsLeft) {
   }
 }
 
+// The last slots of a robot's regions are kept for the targets it may deliver, not for
+// every target on the table: with three free slots and its one target, r1 puts b1 into a
+// slot although three more targets stand at the table's far end, beyond its reach (it
+// would keep its slots for four targets otherwise and set b1 aside on the table).
+TEST(TmpSimTest, SlotsAreKeptOnlyForTheTargetsThisRobotMayDeliver) {
+  Scene scene =
+      LoadScene(std::filesystem::path(MRTMP_SOURCE_DIR) / "tests/system/scenes/one_blocker.yaml");
+  scene.robots.resize(1);  // r1 alone, at a longer table
+  scene.tables.at(0).X_WT.translation().x() = 0.35;
+  scene.tables.at(0).size_x = 1.6;
+  scene.safe_regions.resize(1);
+  scene.safe_regions[0].size_x = 3 * kDefaultSafeSlotSpacing;
+  scene.safe_regions[0].size_y = kDefaultSafeSlotSpacing;
+  ASSERT_EQ(SafeSlots(scene.safe_regions[0]).size(), 3u);
+  const SceneObject proto = *scene.FindObject("t1");
+  for (int i = 0; i < 3; ++i) {
+    SceneObject far = proto;
+    far.id = fmt::format("far{}", i);
+    far.X_WO.translation().x() = 0.8 + 0.1 * i;
+    far.X_WO.translation().y() = 0.3;
+    scene.objects.push_back(far);
+    scene.targets.push_back(far.id);
+  }
+  Rig rig(std::move(scene));
+  agents::Task t;
+  t.target = "t1";
+  agents::MotionLayerOptions side;  // from above, t1 would be taken without moving b1
+  side.grasps = motion::GraspSet::kSide;
+  const auto out = rig.Pick("r1", t, side);
+  ASSERT_TRUE(out.success) << out.reason;
+  ASSERT_FALSE(out.removed.empty());
+  EXPECT_EQ(out.removed.front(), "b1");
+  EXPECT_EQ(rig.Status("b1"), ObjectStatus::kInSafeRegion) << "into a slot, not aside";
+  EXPECT_EQ(rig.Status("t1"), ObjectStatus::kInSafeRegion);
+}
+
 // The target can be grasped but no slot is in reach: the task fails with the reason after
 // a few graphs (grasping what the hand already holds is no progress), and the target stays
 // in the hand or on the table, accounted for.

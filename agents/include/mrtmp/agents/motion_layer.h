@@ -175,7 +175,8 @@ class MotionLayer {
   /// Carry the held `object` (grasped as X_TO) to a free slot of this robot's safe region
   /// (the nearest region, then the others), set it down, open, back off. Starts from the
   /// arm's current state, or from `start` when given. When the slots this arm reaches are
-  /// taken, or only as many are left as targets still wait on the table (plus one), an
+  /// taken, or only as many are left as targets this robot may deliver (those within its
+  /// reach sphere, RobotModel::Reach) still wait on the table (plus one), an
   /// object that is no target is set aside on a free table spot off this arm's way to
   /// every target instead, if `may_set_aside`.
   QueryResult PlanPlace(const WorldSnapshot& world, const std::string& object, const Pose& X_TO,
