@@ -85,7 +85,8 @@ class ScaleBench : public Role {
       // Every target the oracle finds reachable picked (without the oracle: every target),
       // nothing collided.
       int reachable = 0, reachable_picked = 0;
-      for (const auto& [t, v] : rep.value("reach", json::object()).items()) {
+      const json reach = rep.value("reach", json::object());
+      for (const auto& [t, v] : reach.items()) {
         if (!v.value("feasible", false)) continue;
         ++reachable;
         reachable_picked += rep["targets"].value(t, json::object()).value("status", "") == "picked";
