@@ -113,6 +113,21 @@ TEST(TmpSimTest, ATargetLeftInAnotherHandIsWaitedForAndPutAway) {
 // A safe region with one slot: the target needs it, so the blocker in front is set aside
 // on the table instead, clear of the way from the robot to the target, and the target is
 // picked into the slot.
+// r1 picks t1 of one_blocker.yaml with side grasps (from above, t1 would be taken without
+// moving b1): b1 first, and t1 into a safe region.
+agents::TaskOutcome PickT1BehindB1(Rig& rig) {
+  agents::Task t;
+  t.target = "t1";
+  agents::MotionLayerOptions side;
+  side.grasps = motion::GraspSet::kSide;
+  agents::TaskOutcome out = rig.Pick("r1", t, side);
+  EXPECT_TRUE(out.success) << out.reason;
+  EXPECT_TRUE(!out.removed.empty() && out.removed.front() == "b1")
+      << fmt::format("{}", fmt::join(out.removed, ","));
+  EXPECT_EQ(rig.Status("t1"), ObjectStatus::kInSafeRegion);
+  return out;
+}
+
 TEST(TmpSimTest, ABlockerGoesOnTheTableWhenNoSlotIsLeft) {
   Scene scene =
       LoadScene(std::filesystem::path(MRTMP_SOURCE_DIR) / "tests/system/scenes/one_blocker.yaml");
@@ -123,15 +138,8 @@ TEST(TmpSimTest, ABlockerGoesOnTheTableWhenNoSlotIsLeft) {
   const Eigen::Vector2d t1 = scene.FindObject("t1")->X_WO.translation().head<2>();
   const Eigen::Vector2d base = scene.FindRobot("r1")->X_WB.translation().head<2>();
   Rig rig(std::move(scene));
-  agents::Task t;
-  t.target = "t1";
-  agents::MotionLayerOptions side;  // from above, t1 would be taken without moving b1
-  side.grasps = motion::GraspSet::kSide;
-  const auto out = rig.Pick("r1", t, side);
-  ASSERT_TRUE(out.success) << out.reason;
-  ASSERT_FALSE(out.removed.empty());
-  EXPECT_EQ(out.removed.front(), "b1");
-  EXPECT_EQ(rig.Status("t1"), ObjectStatus::kInSafeRegion);
+  const auto out = PickT1BehindB1(rig);
+  ASSERT_TRUE(out.success && !out.removed.empty());
   EXPECT_GT((rig.Position("b1") - b1_before).norm(), 0.15) << "b1 was moved";
   // Each on the table, off the corridor from the target to the robot's base, and away
   // from the target.
@@ -169,16 +177,9 @@ TEST(TmpSimTest, SlotsAreKeptOnlyForTheTargetsThisRobotMayDeliver) {
     scene.targets.push_back(far.id);
   }
   Rig rig(std::move(scene));
-  agents::Task t;
-  t.target = "t1";
-  agents::MotionLayerOptions side;  // from above, t1 would be taken without moving b1
-  side.grasps = motion::GraspSet::kSide;
-  const auto out = rig.Pick("r1", t, side);
-  ASSERT_TRUE(out.success) << out.reason;
-  ASSERT_FALSE(out.removed.empty());
-  EXPECT_EQ(out.removed.front(), "b1");
+  const auto out = PickT1BehindB1(rig);
+  ASSERT_TRUE(out.success && !out.removed.empty());
   EXPECT_EQ(rig.Status("b1"), ObjectStatus::kInSafeRegion) << "into a slot, not aside";
-  EXPECT_EQ(rig.Status("t1"), ObjectStatus::kInSafeRegion);
 }
 
 // The target can be grasped but no slot is in reach: the task fails with the reason after
