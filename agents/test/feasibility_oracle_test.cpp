@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include "mrtmp/common/paths.h"
+#include "mrtmp/common/scene_generator.h"
 #include "test_objects.h"
 
 namespace mrtmp::agents {
@@ -60,6 +61,31 @@ TEST(FeasibilityOracleTest, ClutterIsRemovedAndThePickAndTheDeliveryArePlanned) 
   MotionLayer layer(model, r1, ArmDynamicLimits(*model, urdf));
   const QueryResult in_clutter = layer.PlanPick(AsItIs(scene), "t");
   EXPECT_EQ(in_clutter.status, QueryStatus::kBlocked) << in_clutter.detail;
+}
+
+// The generator promises every target within some robot's reach (ClutterOptions: targets
+// drawn among the objects within reach). The oracle, the agents' own motion layer with
+// every other object removed, holds it to that around one table for R = 2 to 32 robots, as
+// mrtmp-bench-scale draws them (3 objects per robot, R/2 targets), at seeds nothing was
+// tuned on. Under the sanitizers, R = 2 to 8 only.
+TEST(FeasibilityOracleTest, EveryGeneratedTargetIsReachableBySomeRobot) {
+  const std::vector<int> counts =
+      MRTMP_TEST_SANITIZED ? std::vector<int>{2, 4, 8} : std::vector<int>{2, 4, 8, 16, 32};
+  for (const int robots : counts) {
+    for (const std::uint64_t seed : {1013u, 2029u}) {
+      ClutterOptions o;
+      o.robots = robots;
+      o.objects = 3 * robots;
+      o.num_targets = std::max(1, robots / 2);
+      o.seed = seed;
+      const Scene scene = GenerateClutterScene(o);
+      FeasibilityOracle oracle(scene);
+      for (const TargetReach& t : oracle.CheckTargets()) {
+        EXPECT_TRUE(t.feasible) << "R = " << robots << ", seed " << seed << ": " << t.target << ": "
+                                << t.reason;
+      }
+    }
+  }
 }
 
 // Out of every arm's reach: infeasible, and the reason says the pick fails.

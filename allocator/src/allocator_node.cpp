@@ -391,7 +391,8 @@ int AllocatorNode::Run(StopSignal& stop) {
         }
       }
       const auto announced = runs_.Tick(Now());
-      for (const auto& [robot, epoch] : runs_.TakeUnacknowledged()) {
+      const auto unacknowledged = runs_.TakeUnacknowledged();
+      for (const auto& [robot, epoch] : unacknowledged) {
         spdlog::warn("agent {} has not acknowledged allocation {} within {} s: sent again", robot,
                      epoch, options_.coordinator.ack_timeout);
       }
@@ -409,24 +410,27 @@ int AllocatorNode::Run(StopSignal& stop) {
       if (auto a = runs_.TakeAllocation()) {
         assignment = ToMsg(*a);
         // A resumed allocator hands out the allocation it had again: not a new one.
-        if (allocations_.empty() || allocations_.back()["epoch"] != a->epoch) {
+        const bool fresh = allocations_.empty() || allocations_.back()["epoch"] != a->epoch;
+        if (fresh) {
           allocations_.push_back(ToJson(*a));
           unjournaled_.push_back({"allocations", allocations_.back()});
           trace_->Write("allocation", allocations_.back());
         }
         std::vector<std::string> items;
         for (const auto& s : a->assignments.assignments) items.push_back(s.target + "->" + s.robot);
-        spdlog::info(
-            "round {}: allocation {} ({}{}): {}{}", a->round_id, a->epoch,
-            AllocationModeName(a->assignments.mode),
-            a->assignments.proven
-                ? std::string()
-                : fmt::format(", not proven optimal: the search stopped at {} nodes",
-                              a->assignments.nodes),
-            fmt::join(items, ", "),
-            a->assignments.unallocatable.empty()
-                ? std::string()
-                : fmt::format("; unallocatable {}", fmt::join(a->assignments.unallocatable, ",")));
+        // Sent again for want of an acknowledgement: said above, not told again.
+        if (fresh || unacknowledged.empty())
+          spdlog::info("round {}: allocation {} ({}{}): {}{}", a->round_id, a->epoch,
+                       AllocationModeName(a->assignments.mode),
+                       a->assignments.proven
+                           ? std::string()
+                           : fmt::format(", not proven optimal: the search stopped at {} nodes",
+                                         a->assignments.nodes),
+                       fmt::join(items, ", "),
+                       a->assignments.unallocatable.empty()
+                           ? std::string()
+                           : fmt::format("; unallocatable {}",
+                                         fmt::join(a->assignments.unallocatable, ",")));
       }
       const auto now = std::chrono::steady_clock::now();
       if (runs_.revision() != published_revision || now - last_publish > 1s) {

@@ -364,6 +364,67 @@ TEST(SphereCheckerTest, TheScreenFindsAContactOfOneStateOfTheWalk) {
   }
 }
 
+// The screen grows each self pair only by how far the joints between its two links move
+// them apart (kernel::Model::self_margin): it still finds a self-contact of one state or
+// two of the walk. Motions that cross a self-contact are moved off it in joint space (the
+// same offset at both ends) by bisection until they graze it; every graze the walk finds,
+// the screen finds.
+TEST(SphereCheckerTest, TheScreenFindsASelfContactTheWalkGrazes) {
+  const auto model = PandaModel();
+  const SphereCheckerOptions so = BareScreenedAndNot().first;
+  SphereChecker screened(model, Pose::Identity(), {}, so);
+  SphereChecker full(model, Pose::Identity(), {}, BareScreenedAndNot().second);
+  // Past the joint limits the arm folds into itself: self-contacts to cross.
+  screened.set_check_limits(false);
+  full.set_check_limits(false);
+  const Eigen::VectorXd radii = full.MotionRadii();
+  const std::vector<Eigen::VectorXd> states =
+      RandomStates(*model, MRTMP_TEST_SANITIZED ? 1000 : 10000, 77);
+  int grazes = 0, crossing = 0, cleared = 0;
+  for (std::size_t i = 0; i < states.size(); ++i) {
+    // One joint of the arm turned 2.5 rad, on past its limits.
+    const Eigen::VectorXd& a = states[i];
+    Eigen::VectorXd b = a;
+    b[static_cast<Eigen::Index>(i % 7)] += (i / 7) % 2 ? 2.5 : -2.5;
+    if (!full.IsStateValid(a) || !full.IsStateValid(b) || full.IsMotionValidWithin(a, b, 0.002))
+      continue;
+    ++crossing;
+    // Off the contact by turning another joint of the arm (the first of them, either way,
+    // that clears it within 1.5 rad), the same at both ends.
+    Eigen::VectorXd u = Eigen::VectorXd::Zero(a.size());
+    const auto free_at = [&](double e) {
+      return full.IsStateValid(a + e * u) && full.IsStateValid(b + e * u) &&
+             full.IsMotionValidWithin(a + e * u, b + e * u, 0.002);
+    };
+    bool clears = false;
+    for (int m = 0; m < 7 && !clears; ++m) {
+      for (double sign : {1.0, -1.0}) {
+        if (m == static_cast<int>(i % 7)) continue;
+        u.setZero();
+        u[m] = sign;
+        if ((clears = free_at(1.5))) break;
+      }
+    }
+    if (!clears) continue;
+    double lo = 0, hi = 1.5;  // lo: crosses it; hi: clear
+    ++cleared;
+    for (int it = 0; it < 40; ++it) (free_at((lo + hi) / 2) ? hi : lo) = (lo + hi) / 2;
+    const Eigen::VectorXd a1 = a + lo * u, b1 = b + lo * u;
+    if (!full.IsStateValid(a1) || !full.IsStateValid(b1)) continue;
+    const int n = StepsFor(a1, b1, JointStepFor(radii, a1, b1, 0.002));
+    int touching = 0;
+    for (int j = 0; j <= n; ++j) touching += !full.IsStateValid(a1 + (b1 - a1) * (double(j) / n));
+    if (touching < 1 || touching > 2) continue;  // not a graze of the walk's states
+    ++grazes;
+    EXPECT_FALSE(screened.IsMotionValidWithin(a1, b1, 0.002))
+        << "the screen misses a self-contact at motion " << i << ": " << touching << " of " << n + 1
+        << " states of the walk touch";
+  }
+  EXPECT_GE(grazes, MRTMP_TEST_SANITIZED ? 2 : 20)
+      << "grazes found (of " << crossing << " motions across a self-contact, " << cleared
+      << " moved off it)";
+}
+
 // The screen (SphereCheckerOptions::screen) gives the answers of the walk asked for, at a
 // fraction of its checks where the motion is free: over random motions at a 64-object
 // table, some free, some not, some grazing, the same answer with and without it, on every
