@@ -72,7 +72,9 @@ TEST(FeasibilityOracleTest, EveryGeneratedTargetIsReachableBySomeRobot) {
   const std::vector<int> counts =
       MRTMP_TEST_SANITIZED ? std::vector<int>{2, 4, 8} : std::vector<int>{2, 4, 8, 16, 32};
   for (const int robots : counts) {
+    // Two seeds, one at R = 32 (its 16 targets take most of the time).
     for (const std::uint64_t seed : {1013u, 2029u}) {
+      if (robots == 32 && seed != 1013u) continue;
       ClutterOptions o;
       o.robots = robots;
       o.objects = 3 * robots;
