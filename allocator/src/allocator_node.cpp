@@ -416,10 +416,11 @@ int AllocatorNode::Run(StopSignal& stop) {
           unjournaled_.push_back({"allocations", allocations_.back()});
           trace_->Write("allocation", allocations_.back());
         }
-        std::vector<std::string> items;
-        for (const auto& s : a->assignments.assignments) items.push_back(s.target + "->" + s.robot);
         // Sent again for want of an acknowledgement: said above, not told again.
-        if (fresh || unacknowledged.empty())
+        if (fresh || unacknowledged.empty()) {
+          std::vector<std::string> items;
+          for (const auto& s : a->assignments.assignments)
+            items.push_back(s.target + "->" + s.robot);
           spdlog::info("round {}: allocation {} ({}{}): {}{}", a->round_id, a->epoch,
                        AllocationModeName(a->assignments.mode),
                        a->assignments.proven
@@ -431,6 +432,7 @@ int AllocatorNode::Run(StopSignal& stop) {
                            ? std::string()
                            : fmt::format("; unallocatable {}",
                                          fmt::join(a->assignments.unallocatable, ",")));
+        }
       }
       const auto now = std::chrono::steady_clock::now();
       if (runs_.revision() != published_revision || now - last_publish > 1s) {
