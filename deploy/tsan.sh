@@ -26,7 +26,7 @@ targets=("${roles[@]}" mrtmp-tsan-canary)
 # started by hand, a target added at run time, the world's command handling, a stop by
 # signal, an agent whose allocator goes away; and recoveries: a restarted agent, a restarted
 # world. Their waits and run limits are scaled by $time_scale (the instrumented roles run
-# 2 to 5 times slower). Left out: a fault's detection within 2 s.
+# 2 to 5 times slower), and so are the fault scenarios' detection limits (--slack).
 tests=(
   HandStartedTest.RolesInSeparateProcessesCompleteTheRun
   LauncherTest.SigintStopsEveryRoleAndLeavesNoProcess
@@ -92,9 +92,9 @@ run() {
   fi
   echo "tsan: fault scenarios $scenarios"
   if ! "$here/run-isolated.sh" "$build_dir/bin/mrtmp-fault" --mrtmp "$tsan_dir/bin/mrtmp" \
-    --timeout $((150 * time_scale)) \
+    --timeout $((150 * time_scale)) --slack $time_scale \
     --scenarios "$scenarios" --out "$logs/fault" >"$logs/fault.log" 2>&1; then
-    tail -n 20 "$logs/fault.log" >&2
+    grep -v "^run | .* |     #" "$logs/fault.log" | tail -n 60 >&2
     echo "tsan: fault scenarios FAILED (log $logs/fault.log)" >&2
     failed=1
   fi

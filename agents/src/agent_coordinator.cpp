@@ -56,17 +56,27 @@ void AgentCoordinator::OnArm(const std::string& robot, ArmView arm, double sim_t
   ++revision_;
 }
 
-void AgentCoordinator::OnWorldStatus(std::uint64_t world_version, double sim_time) {
+void AgentCoordinator::OnWorldStatus(std::uint64_t world_version, double sim_time,
+                                     std::uint64_t incarnation) {
   ++world_status_samples_;
   world_version_ = std::max(world_version_, world_version);
   view_.set_sim_time(sim_time);
-  if (!world_alive_ && world_seen_) spdlog::info("the world is back");
+  if (world_seen_ && incarnation != world_incarnation_ && world_alive_) {
+    ++world_outages_;
+    spdlog::warn(
+        "the world restarted before its loss was noticed: a command sent to its "
+        "predecessor has no result to wait for");
+  } else if (!world_alive_ && world_seen_) {
+    spdlog::info("the world is back");
+  }
+  world_incarnation_ = incarnation;
   world_alive_ = world_seen_ = true;
 }
 
-void AgentCoordinator::OnWorldLost() {
-  if (run_finished_) return;
+void AgentCoordinator::OnWorldLost(std::uint64_t incarnation) {
+  if (run_finished_ || incarnation != world_incarnation_ || !world_alive_) return;
   world_alive_ = false;
+  ++world_outages_;
   spdlog::warn("the world is gone; execution pauses until it is back");
 }
 
@@ -81,7 +91,9 @@ void AgentCoordinator::On(ArmReport r) {
         r.sim_time);
 }
 
-void AgentCoordinator::On(const WorldClock& s) { OnWorldStatus(s.world_version, s.sim_time); }
+void AgentCoordinator::On(const WorldClock& s, std::uint64_t world_incarnation) {
+  OnWorldStatus(s.world_version, s.sim_time, world_incarnation);
+}
 
 void AgentCoordinator::On(const RunStatusReport& s) {
   OnRunStatus(s.phase == RunPhase::kFinished, s.success, s.summary);

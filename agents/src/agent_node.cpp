@@ -82,8 +82,15 @@ AgentNode::Topics::Topics(AgentNode& n, AgentReads cell_reads)
           participant, topic::WORLD_SCENE, kFromWorld,
           [&n](const msg::SceneInfo& s, const auto&) { n.OnScene(wire::DecodeServedScene(s)); },
           nullptr, wire::CheckSceneInfo),
-      world_status(participant, topic::WORLD_STATUS, kFromWorld, n.Feed(wire::DecodeClock),
-                   [&n](const auto&, bool) { n.Event([](auto& c) { c.OnWorldLost(); }); }),
+      world_status(
+          participant, topic::WORLD_STATUS, kFromWorld,
+          [&n](const msg::WorldStatus& s, const auto&) {
+            const WorldClock clock = wire::DecodeClock(s);
+            n.Event([&](auto& c) { c.On(clock, s.header().incarnation()); });
+          },
+          [&n](const msg::WorldStatus& last, bool) {
+            n.Event([&](auto& c) { c.OnWorldLost(last.header().incarnation()); });
+          }),
       run(participant, topic::RUN_STATUS, kFromAllocator, n.Feed(wire::DecodeRunStatus),
           [&n](const auto&, bool) { n.Event([](auto& c) { c.OnAllocatorLost(Now()); }); }),
       announcements(participant, topic::ALLOC_ANNOUNCE, kFromAllocator,

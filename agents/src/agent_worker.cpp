@@ -254,7 +254,8 @@ WorldPort::ExecOutcome AgentWorker::Execute(const ArmMotion& m, MotionLayer& mot
     MotionExecution::Step step =
         exec.Advance({coord_.view(), coord_.claims(), coord_.world_alive(), heard,
                       stop || coord_.run_finished(), coord_.world_version(), coord_.results(),
-                      [&] { return motion.StillValid(coord_.Snapshot(motion.model()), m); }},
+                      [&] { return motion.StillValid(coord_.Snapshot(motion.model()), m); },
+                      coord_.world_outages()},
                      link_.Clock());
     if (step.Idle()) {
       // Every event notifies cv_; the deadlines are in seconds, the pulse every second.

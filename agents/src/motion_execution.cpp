@@ -135,6 +135,7 @@ MotionExecution::Step MotionExecution::Advance(const Inputs& in, double now) {
       phase_ = Phase::kExecuting;
       sim_start_ = in.view.sim_time();
       sent_at_ = now;
+      outages_at_command_ = in.world_outages;
       deadline_ = now + options_.result_wall_base +
                   options_.result_wall_per_second * motion_.duration();
       Step step;
@@ -173,7 +174,7 @@ MotionExecution::Step MotionExecution::Advance(const Inputs& in, double now) {
       }
       // Not a revocation: the arm is moving; its claim holds until the world says it
       // stopped.
-      if (!in.world_alive) {
+      if (!in.world_alive || in.world_outages != outages_at_command_) {
         // Where the arm is, a restarted world says: plan again from there.
         return Finish(in, {Status::kConflict, "the world went away during the motion", 0}, true);
       }

@@ -23,6 +23,9 @@ Scene Clutter() {
   return GenerateClutterScene(o);  // robots r1, r2
 }
 
+// The world process's incarnation in its messages' headers.
+constexpr std::uint64_t kWorldIncarnation = 5;
+
 AgentCoordinator Make(const std::string& robot = "r1") {
   AgentCoordinator::Options o;
   o.wait = 30;
@@ -46,7 +49,7 @@ void GiveWorld(AgentCoordinator& c, const Scene& scene, double now) {
   c.OnScene(NewsOf(scene), now);
   for (const auto& o : scene.objects) c.OnObject({o, ObjectStatus::kOnTable, "", 1});
   for (const auto& r : scene.robots) c.OnArm(r.id, {{"j"}, {0.1}, 0.08, "", 1}, 0);
-  c.OnWorldStatus(1, 0);
+  c.OnWorldStatus(1, 0, kWorldIncarnation);
 }
 
 // Ready and with an allocator: the state an agent is in when rounds start.
@@ -147,7 +150,7 @@ TEST(AgentCoordinatorTest, TheWiresRecordsAreTheSameEvents) {
   WorldClock clock;
   clock.world_version = 7;
   clock.sim_time = 3.0;
-  c.On(clock);
+  c.On(clock, kWorldIncarnation);
   c.Tick(0.2);
   EXPECT_TRUE(c.ready());
   EXPECT_EQ(c.world_version(), 7u);
@@ -463,12 +466,34 @@ TEST(AgentCoordinatorTest, AFailureKeepsItsFirstReasonAndExitCode) {
 TEST(AgentCoordinatorTest, TheWorldGoneAndBackIsTold) {
   AgentCoordinator c = ReadyAgent();
   EXPECT_TRUE(c.world_alive());
-  c.OnWorldLost();
+  EXPECT_EQ(c.world_outages(), 0u);
+  c.OnWorldLost(kWorldIncarnation);
   EXPECT_FALSE(c.world_alive());
-  c.OnWorldStatus(9, 4.0);
+  EXPECT_EQ(c.world_outages(), 1u);
+  c.OnWorldStatus(9, 4.0, kWorldIncarnation + 1);  // restarted
   EXPECT_TRUE(c.world_alive());
+  EXPECT_EQ(c.world_outages(), 1u);
   EXPECT_EQ(c.world_version(), 9u);
   EXPECT_DOUBLE_EQ(c.view().sim_time(), 4.0);
+}
+
+TEST(AgentCoordinatorTest, AWorldRestartedBeforeItsLossWasNoticedIsAnOutageAllTheSame) {
+  AgentCoordinator c = ReadyAgent();
+  c.OnWorldStatus(2, 1.0, kWorldIncarnation);  // the same world: nothing happened
+  EXPECT_EQ(c.world_outages(), 0u);
+  // A restarted world speaks before the dead one's lease ran out.
+  c.OnWorldStatus(9, 4.0, kWorldIncarnation + 1);
+  EXPECT_TRUE(c.world_alive());
+  EXPECT_EQ(c.world_outages(), 1u);
+  // The dead one's loss, noticed late, is not the living one's.
+  c.OnWorldLost(kWorldIncarnation);
+  EXPECT_TRUE(c.world_alive());
+  EXPECT_EQ(c.world_outages(), 1u);
+  c.OnWorldLost(kWorldIncarnation + 1);
+  EXPECT_FALSE(c.world_alive());
+  EXPECT_EQ(c.world_outages(), 2u);
+  c.OnWorldLost(kWorldIncarnation + 1);  // told twice (two instances of one writer): one outage
+  EXPECT_EQ(c.world_outages(), 2u);
 }
 
 }  // namespace

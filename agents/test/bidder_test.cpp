@@ -37,7 +37,7 @@ AgentCoordinator KnowingTheWorld(const Scene& scene, bool with_description) {
   c.OnScene(news, 0.1);
   for (const auto& o : scene.objects) c.OnObject({o, ObjectStatus::kOnTable, "", 1});
   for (const auto& r : scene.robots) c.OnArm(r.id, {{"j"}, {0.1}, 0.08, "", 1}, 0);
-  c.OnWorldStatus(1, 0);
+  c.OnWorldStatus(1, 0, 1);
   c.OnRunStatus(false, false, "");
   c.Tick(0.2);
   return c;

@@ -50,6 +50,7 @@ struct Agent {
   WorldView view;
   std::map<std::uint64_t, ExecResult> results;
   bool world_alive = true;
+  std::uint64_t world_outages = 0;
   bool world_hears = true;
   bool stopping = false;
   bool valid = true;
@@ -58,9 +59,9 @@ struct Agent {
     view.UpdateArm(id, Arm(1));
   }
   MotionExecution::Step Advance(MotionExecution& e, double now) {
-    return e.Advance(
-        {view, claims, world_alive, world_hears, stopping, 7, results, [this] { return valid; }},
-        now);
+    return e.Advance({view, claims, world_alive, world_hears, stopping, 7, results,
+                      [this] { return valid; }, world_outages},
+                     now);
   }
 };
 
@@ -243,6 +244,18 @@ TEST(MotionExecutionTest, DuringTheMotionTheClaimHoldsUntilTheWorldAnswersOrGoes
     EXPECT_EQ(s.outcome->status, Status::kConflict);
     EXPECT_EQ(s.outcome->reason, "the world went away during the motion");
     EXPECT_TRUE(a.claims.own().released);
+  }
+  {
+    // Restarted before its loss was noticed: alive, but it knows nothing of the command.
+    Agent a("r1", 1);
+    MotionExecution e(m, {UnitBox(0)}, d, "r1", 1, {}, 0.0);
+    ASSERT_TRUE(a.Advance(e, 0.0).command);
+    EXPECT_FALSE(a.Advance(e, 0.5).outcome);
+    a.world_outages = 1;
+    const auto s = a.Advance(e, 1.0);
+    ASSERT_TRUE(s.outcome);
+    EXPECT_EQ(s.outcome->status, Status::kConflict);
+    EXPECT_EQ(s.outcome->reason, "the world went away during the motion");
   }
   {
     Agent a("r1", 1);

@@ -95,7 +95,7 @@ const std::vector<Scenario> kScenarios = {
      "mrtmp-allocator", "", SIGKILL, 0, {}, "\\[agent r\\d\\] the allocator is gone",
      "\\[allocator\\] resumed from journal", "", true},
     {"world-kill", "the world SIGKILLed while r1's arm moves; restarted, it goes on from its journal",
-     "mrtmp-world", "", SIGKILL, 0, {}, "\\[agent r\\d\\] the world is gone",
+     "mrtmp-world", "", SIGKILL, 0, {}, "\\[agent r\\d\\] the world (is gone|restarted before its loss was noticed)",
      "\\[world\\] resumed from journal", "", true},
     {"partition-short", "hosts in namespaces; r1's link down for 0.5 s (less than the lease)",
      "", "r1", 0, 0.5, {}, kAgentGone, "", "partition", false},
@@ -118,6 +118,7 @@ struct Options {
   std::string mrtmp;
   double time_scale = 4.0;
   double timeout = 150;
+  double slack = 1.0;  // multiplies every detection limit
 };
 
 struct Row {
@@ -291,8 +292,8 @@ Row RunScenario(const Scenario& sc, const Options& o, const std::string& dir) {
   if (id_refused) row.problems.push_back("a process got no participant id of its own");
   if (sc.expect_detection) {
     if (row.detected_s < 0) row.problems.push_back("the loss was never noticed");
-    if (row.detected_s > sc.detect_within_s) {
-      row.problems.push_back(fmt::format("noticed later than {} s", sc.detect_within_s));
+    if (row.detected_s > sc.detect_within_s * o.slack) {
+      row.problems.push_back(fmt::format("noticed later than {} s", sc.detect_within_s * o.slack));
     }
     if (row.recovered_s < 0) row.problems.push_back("no recovery after the fault");
   }
@@ -345,6 +346,21 @@ Row RunScenario(const Scenario& sc, const Options& o, const std::string& dir) {
   return row;
 }
 
+// The run's last warnings and errors, for a failure read where the logs are not at hand
+// (a CI machine's).
+void PrintWarnings(const std::string& run_log) {
+  std::ifstream in(run_log);
+  std::vector<std::string> lines;
+  for (std::string line; std::getline(in, line);) {
+    if (line.find(" warning [") != std::string::npos ||
+        line.find(" error [") != std::string::npos || line.find("failed") != std::string::npos)
+      lines.push_back(line);
+  }
+  const std::size_t from = lines.size() > 40 ? lines.size() - 40 : 0;
+  std::cerr << fmt::format("  its last {} warnings, errors and failures:\n", lines.size() - from);
+  for (std::size_t i = from; i < lines.size(); ++i) std::cerr << "  " << lines[i] << "\n";
+}
+
 std::string Seconds(double s) { return s < 0 ? "-" : fmt::format("{:.2f}", s); }
 
 }  // namespace
@@ -363,6 +379,11 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--time-scale", o.time_scale, "the world's time scale")->capture_default_str();
   app.add_option("--timeout", o.timeout, "seconds one run may take")->capture_default_str();
+  app.add_option("--slack", o.slack,
+                 "multiplies every scenario's detection limit (for roles built with a sanitizer, "
+                 "which run several times slower)")
+      ->check(CLI::Range(1.0, 100.0))
+      ->capture_default_str();
   app.add_option("--out", o.out_dir, "directory for the runs (default: a new one in /tmp)");
   app.add_option("--json", o.json_file, "also write the table here");
   app.add_option("--mrtmp", o.mrtmp, "the mrtmp launcher (default: beside this one)");
@@ -391,6 +412,7 @@ int main(int argc, char** argv) {
     rows.push_back(RunScenario(sc, o, dir));
     std::cerr << fmt::format("{}: {} (logs in {})\n", sc.name,
                              rows.back().problems.empty() ? "ok" : "FAILED", dir);
+    if (!rows.back().problems.empty()) PrintWarnings(dir + "/run.log");
   }
   std::cout << fmt::format("{:<20} {:>11} {:>11} {:>12} {:>8} {:>6} {:>7} {:>10}  {}\n", "fault",
                            "injected s", "detected s", "recovered s", "picked", "lost", "double",

@@ -121,9 +121,14 @@ class AgentCoordinator {
   void OnScene(SceneNews news, double now);
   void OnObject(ObjectView object);
   void OnArm(const std::string& robot, ArmView arm, double sim_time);
-  /// The world's heartbeat (its status).
-  void OnWorldStatus(std::uint64_t world_version, double sim_time);
-  void OnWorldLost();
+  /// The world's heartbeat (its status), from the world process `incarnation`. A new
+  /// incarnation while the old one was still taken for alive is a restart whose loss was
+  /// not noticed (its lease ran out after the new world spoke, or never): an outage all the
+  /// same, since the restarted world knows nothing of the commands sent before.
+  void OnWorldStatus(std::uint64_t world_version, double sim_time, std::uint64_t incarnation);
+  /// The world process `incarnation` is gone (its status writer's lease ran out). An older
+  /// incarnation's loss, noticed after its successor spoke, changes nothing.
+  void OnWorldLost(std::uint64_t incarnation);
 
   // --- Events from the allocator. `incarnation`: the allocator's (a restarted one
   // counts its rounds and epochs from 1 again).
@@ -138,7 +143,7 @@ class AgentCoordinator {
   /// The same events as the wire decodes the world's and the allocator's messages.
   void On(ObjectRecord object);
   void On(ArmReport arm);
-  void On(const WorldClock& status);
+  void On(const WorldClock& status, std::uint64_t world_incarnation);
   void On(const RunStatusReport& status);
   /// The world's result of one of this arm's commands; another arm's, or one of an earlier
   /// incarnation of this agent, is not this agent's and is dropped. MotionExecution takes
@@ -196,6 +201,9 @@ class AgentCoordinator {
   const MotionClaims& claims() const { return claims_; }
   const std::optional<RobotDescription>& description() const { return description_; }
   bool world_alive() const { return world_alive_; }
+  /// How often the world went away (lost, or restarted unnoticed): a command sent before
+  /// the count grew has no result to wait for.
+  std::uint64_t world_outages() const { return world_outages_; }
   bool run_finished() const { return run_finished_; }
   bool ready() const { return !digest_.empty(); }
   AgentActivity activity() const { return activity_; }
@@ -230,6 +238,8 @@ class AgentCoordinator {
   std::uint64_t world_status_samples_ = 0;
   std::map<std::string, std::uint64_t> arm_samples_;
   bool world_alive_ = false, world_seen_ = false;
+  std::uint64_t world_incarnation_ = 0;
+  std::uint64_t world_outages_ = 0;
   bool allocator_seen_ = false, allocator_alive_ = false;
   double allocator_lost_at_ = 0;
   std::uint64_t allocator_incarnation_ = 0;

@@ -83,6 +83,9 @@ class MotionExecution {
     std::map<std::uint64_t, ExecResult>& results;
     /// Whether the plan holds against the arms where they stand now (asked once granted).
     std::function<bool()> still_valid;
+    /// How often the world went away so far (AgentCoordinator::world_outages): a command
+    /// sent before it grew gets no result.
+    std::uint64_t world_outages = 0;
   };
 
   /// What the agent has to do after an Advance, in this order.
@@ -139,6 +142,7 @@ class MotionExecution {
   // kExecuting: the world's clock and ours when the command went out.
   double sim_start_ = 0;
   double sent_at_ = 0;
+  std::uint64_t outages_at_command_ = 0;
   bool command_lost_ = false;
   Outcome result_;  // kArriving: the world's result
 };
