@@ -444,7 +444,13 @@ std::optional<AgentReads> ReadsFor(const ServedScene& scene, const std::string& 
   const SceneRobot* own = statics.FindRobot(robot);
   if (!own) return std::nullopt;
   AgentReads reads;
-  if (statics.tables.size() < 2) return reads;
+  if (statics.tables.size() < 2) {
+    if (auto m = scene.meets.find(robot); m != scene.meets.end()) {
+      reads.claims = m->second;
+      if (!secure) reads.arms = {"world/reach/" + robot};
+    }
+    return reads;
+  }
   reads.cell = statics.CellOf(*own);
   std::set<std::string> near = {reads.cell};
   for (const auto& c : scene.cells) {
@@ -453,13 +459,15 @@ std::optional<AgentReads> ReadsFor(const ServedScene& scene, const std::string& 
   for (const auto& r : statics.robots) {
     if (near.count(statics.CellOf(r))) reads.claims.push_back(r.id);
   }
-  if (!secure) reads.states = {"world/" + reads.cell};
+  if (!secure) reads.states = reads.arms = {"world/" + reads.cell};
   return reads;
 }
 
 std::optional<std::string> ReadsChange(const AgentReads& was, const AgentReads& now,
                                        const std::string& robot) {
-  if (now.states == was.states && now.claims == was.claims) return std::nullopt;
+  // The cell's name alone reads nothing else.
+  if (now.states == was.states && now.arms == was.arms && now.claims == was.claims)
+    return std::nullopt;
   return fmt::format(
       "the world's new scene changes what robot {} reads (work cell '{}', was '{}'; claims of "
       "{}, were {}): restart the agent",

@@ -109,7 +109,7 @@ AgentNode::Topics::Topics(AgentNode& n, AgentReads cell_reads)
       objects(participant, topic::WORLD_OBJECT, kFromWorld, n.Feed(wire::DecodeObject), nullptr,
               wire::CheckObject, reads.states),
       arms(participant, topic::ROBOT_STATE, kFromWorld, n.Feed(wire::DecodeArm), nullptr, nullptr,
-           reads.states),
+           reads.arms),
       // Only r's agent may speak for r, or its writer's end would end r's claim.
       claims(
           participant, topic::MOTION_RESERVATION, kFromAgents,
@@ -221,9 +221,12 @@ void AgentNode::OpenTopicsOnce(std::optional<AgentReads> reads) {
     return cannot(e, kExitFailure);
   }
   scene_topics_.reset();  // the agent's own participant reads the scenes from now on
+  const std::string where = reads->cell.empty() ? "one table" : "work cell " + reads->cell;
   if (!reads->claims.empty()) {
-    spdlog::info("work cell {}: reading the motion claims of {} only", reads->cell,
-                 fmt::join(reads->claims, ","));
+    spdlog::info("{}: reading the motion claims of {} only", where, fmt::join(reads->claims, ","));
+  }
+  if (reads->cell.empty() && !reads->arms.empty()) {
+    spdlog::info("one table: reading the arm states of those robots only");
   }
   if (!reads->states.empty()) {
     spdlog::info("work cell {}: reading the arm and object states of this cell only", reads->cell);

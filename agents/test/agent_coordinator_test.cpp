@@ -526,6 +526,24 @@ TEST(AgentReadsTest, OnOneTableAnAgentReadsEverything) {
   EXPECT_FALSE(ReadsFor(s, "r9", false)) << "a robot the scene does not have";
 }
 
+TEST(AgentReadsTest, AroundOneTableAnAgentReadsTheArmsAndClaimsOfTheRobotsThatCanMeetIt) {
+  ServedScene s;
+  s.statics = Clutter();
+  s.meets["r1"] = {"r1", "r2"};
+  const auto reads = ReadsFor(s, "r1", false);
+  ASSERT_TRUE(reads);
+  EXPECT_EQ(reads->cell, "");
+  EXPECT_TRUE(reads->states.empty()) << "every object";
+  EXPECT_EQ(reads->arms, std::vector<std::string>{"world/reach/r1"});
+  EXPECT_EQ(reads->claims, (std::vector<std::string>{"r1", "r2"}));
+  EXPECT_EQ(NewsFor(s, "r1", reads).peers, (std::vector<std::string>{"r1", "r2"}));
+  // Under DDS-Security every arm's states come in one partition; the claims are the same.
+  EXPECT_TRUE(ReadsFor(s, "r1", true)->arms.empty());
+  EXPECT_EQ(ReadsFor(s, "r1", true)->claims, reads->claims);
+  // A robot the world says nothing of: everything.
+  EXPECT_EQ(*ReadsFor(s, "r2", false), AgentReads{});
+}
+
 TEST(AgentReadsTest, InAWorkCellAnAgentReadsItsCellsStatesAndTheClaimsOfArmsThatCanMeetIt) {
   ServedScene s = TwoCells();
   const std::string cell1 = s.statics.tables[0].id, cell2 = s.statics.tables[1].id;
@@ -533,9 +551,11 @@ TEST(AgentReadsTest, InAWorkCellAnAgentReadsItsCellsStatesAndTheClaimsOfArmsThat
   ASSERT_TRUE(reads);
   EXPECT_EQ(reads->cell, cell1);
   EXPECT_EQ(reads->states, std::vector<std::string>{"world/" + cell1});
+  EXPECT_EQ(reads->arms, reads->states);
   EXPECT_EQ(reads->claims, (std::vector<std::string>{"r1", "r2"}));
   // Under DDS-Security every cell's states come in one partition.
   EXPECT_TRUE(ReadsFor(s, "r1", true)->states.empty());
+  EXPECT_TRUE(ReadsFor(s, "r1", true)->arms.empty());
   // A cell simulated with another: its arms can reach in, so their claims count.
   s.cells[0].simulated_with = {cell2};
   EXPECT_EQ(ReadsFor(s, "r1", false)->claims, (std::vector<std::string>{"r1", "r2", "r3", "r4"}));

@@ -40,7 +40,9 @@ struct Peer {
     identity = {msg::SCHEMA_VERSION, role, sender, RandomIncarnation()};
   }
 
-  void ReadWorld() {
+  /// `arm_partitions`: read only the arms' states the world writes there ("world/reach/r1");
+  /// empty: every arm's.
+  void ReadWorld(const std::vector<std::string>& arm_partitions = {}) {
     const dds::ReaderChecks from_world{msg::SCHEMA_VERSION, {msg::ROLE_WORLD}};
     objects = std::make_unique<dds::Reader<msg::ObjectStatePubSubType>>(
         *participant, topic::WORLD_OBJECT, from_world,
@@ -55,7 +57,8 @@ struct Peer {
           robot[m.robot_id().to_string()] = m;
           if (m.activity() == msg::ROBOT_EXECUTING)
             executing_samples[m.robot_id().to_string()].push_back(m.sim_time());
-        });
+        },
+        nullptr, nullptr, arm_partitions);
     results = std::make_unique<dds::Reader<msg::ExecutionResultPubSubType>>(
         *participant, topic::EXEC_RESULT, from_world,
         [this](const msg::ExecutionResult& m, const auto&) {

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <fstream>
 #include <map>
 #include <mutex>
 #include <thread>
@@ -14,6 +15,7 @@
 #include "mrtmp/common/domain_lock.h"
 #include "mrtmp/common/paths.h"
 #include "mrtmp/common/process.h"
+#include "mrtmp/common/scene_generator.h"
 #include "mrtmp/msg/execution.h"
 #include "mrtmp/msg/executionPubSubTypes.h"
 #include "mrtmp/msg/topics.h"
@@ -157,6 +159,89 @@ TEST_F(WorldProcessTest, ACollisionIsPublishedOnTheContactTopic) {
     table = table || e.contact().body_b().to_string() == "table";
   }
   EXPECT_TRUE(table);
+}
+
+// Around one table of 16 Pandas the world writes each arm's states only where the agents
+// of the arms that can meet it read (the scope "reach/<robot>" of each, as the scene's
+// RobotSpec.meets lists them): an agent reading its own scope hears a moving arm it can
+// meet at 30 Hz and nothing of one it cannot, while a reader of every partition hears
+// both.
+TEST(WorldScopesTest, AroundOneTableAnArmsStatesReachOnlyTheAgentsWhoseArmsCanMeetIt) {
+  ClutterOptions g;
+  g.robots = 16;
+  g.objects = 24;
+  g.seed = 31;
+  const std::string dir = FreshDir();
+  std::ofstream(dir + "/scene.yaml") << SceneToYaml(GenerateClutterScene(g));
+  const DomainLock domain = DomainLock::Acquire();
+  Background bg;
+  bg.Start("world", Bin("mrtmp-world"),
+           {"--domain", std::to_string(domain.id()), "--stay", "--time-scale", "0", "--report",
+            dir + "/world.json", "--scene", dir + "/scene.yaml"});
+  Peer all(domain.id(), "all", msg::ROLE_TOOL);
+  all.ReadWorld();
+  Peer r1(domain.id(), "r1");
+  r1.ReadWorld({"world/reach/r1"});
+  std::mutex mutex;
+  std::vector<std::string> meets;
+  dds::Reader<msg::SceneInfoPubSubType> scene(*r1.participant, topic::WORLD_SCENE,
+                                              {msg::SCHEMA_VERSION, {msg::ROLE_WORLD}},
+                                              [&](const msg::SceneInfo& m, const auto&) {
+                                                std::lock_guard<std::mutex> lock(mutex);
+                                                for (const auto& r : m.robots()) {
+                                                  if (r.robot_id().to_string() != "r1") continue;
+                                                  meets.clear();
+                                                  for (const auto& id : r.meets())
+                                                    meets.push_back(id.to_string());
+                                                }
+                                              });
+  ASSERT_TRUE(all.Wait([&] { return all.robot.size() == 16; }, 30s)) << bg.output();
+  ASSERT_TRUE(r1.Wait(
+      [&] {
+        std::lock_guard<std::mutex> lock(mutex);
+        return !meets.empty() && r1.robot.size() == meets.size();
+      },
+      10s))
+      << bg.output();
+  std::string near, far;
+  {
+    std::lock_guard<std::mutex> lock(mutex);
+    EXPECT_LT(meets.size(), 16u);
+    for (const auto& [id, state] : r1.robot) {
+      EXPECT_TRUE(std::find(meets.begin(), meets.end(), id) != meets.end()) << id;
+    }
+    for (int k = 16; k > 1 && far.empty(); --k) {
+      const std::string id = "r" + std::to_string(k);
+      if (std::find(meets.begin(), meets.end(), id) == meets.end()) far = id;
+    }
+    near = meets.back() == "r1" ? meets.front() : meets.back();
+  }
+  ASSERT_FALSE(far.empty());
+  ASSERT_NE(near, "r1");
+  // The near and the far arm each turn their shoulder, commanded by their own agent.
+  std::vector<std::unique_ptr<Peer>> agents;
+  std::vector<std::unique_ptr<dds::Writer<msg::TrajectoryCommandPubSubType>>> writers;
+  for (const std::string& id : {near, far}) {
+    agents.push_back(std::make_unique<Peer>(domain.id(), id));
+    writers.push_back(std::make_unique<dds::Writer<msg::TrajectoryCommandPubSubType>>(
+        *agents.back()->participant, topic::EXEC_COMMAND, agents.back()->identity));
+  }
+  for (auto& w : writers) ASSERT_TRUE(all.Wait([&] { return w->matched() > 0; }, 10s));
+  for (std::size_t k = 0; k < writers.size(); ++k) {
+    msg::TrajectoryCommand c = TurnJoint1(k + 1, 0.3);
+    c.robot_id(k == 0 ? near : far);
+    ASSERT_TRUE(writers[k]->Write(c));
+  }
+  ASSERT_TRUE(all.Wait(
+      [&] {
+        return all.executing_samples[near].size() >= 10 && all.executing_samples[far].size() >= 10;
+      },
+      20s))
+      << bg.output();
+  ASSERT_TRUE(r1.Wait([&] { return r1.executing_samples[near].size() >= 10; }, 10s)) << bg.output();
+  std::this_thread::sleep_for(500ms);
+  std::lock_guard<std::mutex> lock(r1.mutex);
+  EXPECT_EQ(r1.executing_samples.count(far), 0u) << far << " cannot meet r1";
 }
 
 }  // namespace

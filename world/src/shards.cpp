@@ -51,6 +51,30 @@ struct Cells {
   std::vector<std::size_t> of_object, of_robot, of_region;
 };
 
+// The bounding radius of the largest object: what an arm holds reaches at most its
+// diameter past the fingers.
+double LargestObject(const WorldState& state) {
+  double largest = 0;
+  for (const auto& o : state.objects()) largest = std::max(largest, BoundingRadius(o.object.shape));
+  return largest;
+}
+
+// Each robot's reach (RobotModel::Reach) in the world, grown by the diameter of the
+// largest object it could hold.
+std::vector<Volume> ReachVolumes(const WorldState& state, double largest) {
+  std::vector<RobotModel::ReachSphere> by_description;
+  for (const auto& d : state.descriptions()) by_description.push_back(RobotModel(d).Reach());
+  std::vector<Volume> reach;
+  for (const auto& r : state.robots()) {
+    const auto& s = by_description[r.description_index];
+    Volume v;
+    v.X_WC = Pose(Eigen::Translation3d(r.robot.X_WB * s.p_B));
+    v.radius = s.radius + 2 * largest;
+    reach.push_back(v);
+  }
+  return reach;
+}
+
 Cells AssignCells(const WorldState& state) {
   const Scene& scene = state.scene();
   Cells c;
@@ -93,10 +117,7 @@ std::vector<Shard> PlanShards(const WorldState& state, bool separate) {
   if (!separate) {
     for (std::size_t t = 1; t < n; ++t) join(t, 0);
   } else if (n > 1) {
-    // The largest object: what an arm holds reaches at most its diameter past the fingers.
-    double largest = 0;
-    for (const auto& o : state.objects())
-      largest = std::max(largest, BoundingRadius(o.object.shape));
+    const double largest = LargestObject(state);
     // What stands on a table or a safe region, and the table's own thickness.
     const double above = 2 * largest + 0.05;
     // Objects slide and tip: a table or safe region within an object's diameter of
@@ -134,16 +155,7 @@ std::vector<Shard> PlanShards(const WorldState& state, bool separate) {
         }
       }
     }
-    std::vector<Volume> reach;
-    std::vector<RobotModel::ReachSphere> by_description;
-    for (const auto& d : state.descriptions()) by_description.push_back(RobotModel(d).Reach());
-    for (const auto& r : state.robots()) {
-      const auto& s = by_description[r.description_index];
-      Volume v;
-      v.X_WC = Pose(Eigen::Translation3d(r.robot.X_WB * s.p_B));
-      v.radius = s.radius + 2 * largest;
-      reach.push_back(v);
-    }
+    const std::vector<Volume> reach = ReachVolumes(state, largest);
     for (std::size_t a = 0; a < reach.size(); ++a) {
       const std::size_t ca = cells.of_robot[a];
       for (std::size_t t = 0; t < n; ++t) {
@@ -179,6 +191,18 @@ std::vector<Shard> PlanShards(const WorldState& state, bool separate) {
     shards[index[find(cells.of_region[r])]].regions.push_back(r);
   }
   return shards;
+}
+
+std::vector<std::vector<std::size_t>> ArmsThatCanMeet(const WorldState& state) {
+  const std::vector<Volume> reach = ReachVolumes(state, LargestObject(state));
+  std::vector<std::vector<std::size_t>> meets(reach.size());
+  for (std::size_t a = 0; a < reach.size(); ++a) {
+    for (std::size_t b = 0; b < reach.size(); ++b) {
+      // Each grown by the largest object: two held objects can meet between the arms.
+      if (Touches(reach[a], reach[b])) meets[a].push_back(b);
+    }
+  }
+  return meets;
 }
 
 Scene ShardScene(const WorldState& state, const Shard& shard) {

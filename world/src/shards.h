@@ -32,6 +32,13 @@ struct Shard {
 /// a single shard holds everything. Shards come in the order of their first table.
 std::vector<Shard> PlanShards(const WorldState& state, bool separate = true);
 
+/// For each robot of `state`, the robots whose arms can meet its arm (itself included),
+/// ascending: those whose reach spheres (RobotModel::Reach), each grown by the diameter of
+/// the largest object of the scene, touch. Two robots not listed for each other can never
+/// touch each other, nor what they hold: their motions need no arbitration, and neither
+/// need know where the other's arm is.
+std::vector<std::vector<std::size_t>> ArmsThatCanMeet(const WorldState& state);
+
 /// `scene` restricted to a shard: its tables, safe regions, objects, robots and targets;
 /// every fixture (they are static and cheap).
 Scene ShardScene(const WorldState& state, const Shard& shard);

@@ -1,5 +1,7 @@
 #include "world_node.h"
 
+#include "shards.h"
+
 #include <set>
 
 #include <fmt/format.h>
@@ -152,9 +154,23 @@ WorldNode::WorldNode(const CommonOptions& common, const WorldOptions& options)
       object_writers_.Add(*participant_, topic::WORLD_OBJECT, identity_,
                           cells ? sim_->CellsOfObject(i) : std::vector<std::string>{});
     }
+    // Around one table each arm's states go only to the agents whose arms can meet it, in
+    // the scope "reach/<robot>" of each: at 32 arms most of what every agent read was arms
+    // it can never touch.
+    if (scene.tables.size() < 2) {
+      for (const auto& near : internal::ArmsThatCanMeet(*state_)) {
+        auto& ids = meets_.emplace_back();
+        for (std::size_t j : near) ids.push_back(state_->robots()[j].robot.id);
+      }
+    }
+    const bool reach_scopes = scene.tables.size() < 2 && !participant_->secure();
     for (std::size_t i = 0; i < state_->robots().size(); ++i) {
-      robot_writers_.Add(*participant_, topic::ROBOT_STATE, identity_,
-                         cells ? sim_->CellsOfRobot(i) : std::vector<std::string>{});
+      std::vector<std::string> scopes;
+      if (cells) scopes = sim_->CellsOfRobot(i);
+      if (reach_scopes) {
+        for (const auto& id : meets_[i]) scopes.push_back("reach/" + id);
+      }
+      robot_writers_.Add(*participant_, topic::ROBOT_STATE, identity_, scopes);
     }
     // What each cell's agents will read, for them to know when they have it all.
     cell_reads_ = CellReads(*state_, *sim_, cells);
@@ -253,9 +269,13 @@ void WorldNode::PublishScene() {
   }
   // The URDF texts, so that an agent on another host needs no copy.
   for (std::size_t i = 0; i < info.robots().size(); ++i) {
-    const RobotRecord& r = state_->robots()[state_->RobotIndex(info.robots()[i].robot_id().to_string())];
+    const int index = state_->RobotIndex(info.robots()[i].robot_id().to_string());
+    const RobotRecord& r = state_->robots()[index];
     info.descriptions()[info.robots()[i].description_index()].urdf(
         state_->descriptions()[r.description_index].urdf_text);
+    if (!meets_.empty()) {
+      for (const auto& id : meets_[index]) info.robots()[i].meets().push_back(id);
+    }
   }
   if (!scene_writer_->Write(info)) spdlog::error("could not publish the scene");
 }

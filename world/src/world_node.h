@@ -130,6 +130,9 @@ class WorldNode : public Role {
   CellWriters<msg::ObjectStatePubSubType> object_writers_;
   std::vector<CellRead> cell_reads_;  // per table: what its cell's agents read
   CellWriters<msg::RobotStatePubSubType> robot_writers_;
+  // Around one table, by robot index: the ids of the robots whose arms can meet its arm
+  // (internal::ArmsThatCanMeet); empty with work cells.
+  std::vector<std::vector<std::string>> meets_;
   std::unique_ptr<dds::Writer<msg::WorldStatusPubSubType>> status_writer_;
   std::unique_ptr<dds::Writer<msg::ExecutionResultPubSubType>> result_writer_;
   std::unique_ptr<dds::Writer<msg::CollisionEventPubSubType>> contact_writer_;

@@ -3,12 +3,15 @@
 #include <gtest/gtest.h>
 
 #include <map>
+#include <random>
 #include <set>
 
+#include "../src/contact_monitor.h"
 #include "../src/shards.h"
 #include "arm_helpers.h"
 #include "mrtmp/common/joint_spline.h"
 #include "mrtmp/common/paths.h"
+#include "mrtmp/common/robot_model.h"
 #include "mrtmp/common/scene_generator.h"
 
 namespace mrtmp::world {
@@ -799,6 +802,80 @@ TEST(SimulationTest, AnObjectOverASafeRegionIsSimulatedWithTheRegion) {
   run.To(1);
   EXPECT_EQ(run.Object("c5").status, ObjectStatus::kInSafeRegion);
   EXPECT_LT(Drift(run.Object("c5").object.X_WO, scene.objects.back().X_WO), 1e-3);
+}
+
+// Around one table of 16 Pandas, two robots not listed as meeting never come near each
+// other: over random joint vectors within the limits, every collision geometry of one
+// (its bounding sphere) stays farther from the other's than two of the largest objects
+// (what each hand may hold). And each arm meets at most two thirds of the others: that is
+// what spares the agents the others' states and claims.
+TEST(SimulationTest, ArmsNotListedAsMeetingNeverComeNearEachOther) {
+  ClutterOptions g;
+  g.robots = 16;
+  g.objects = 24;
+  g.seed = 31;
+  const Scene scene = GenerateClutterScene(g);
+  WorldState state(scene);
+  const auto meets = internal::ArmsThatCanMeet(state);
+  ASSERT_EQ(meets.size(), 16u);
+  double largest = 0;
+  for (const auto& o : scene.objects)
+    largest = std::max(largest, internal::BoundingRadius(o.shape));
+  // Where each arm's geometry goes: bounding spheres in the world at random joint vectors,
+  // and stretched out flat towards the other robot's base (the Panda's shoulder turned
+  // to it, the elbow straight, the wrist at three angles): random vectors seldom come near
+  // the reach's edge.
+  const RobotModel model(state.descriptions()[0]);
+  std::mt19937_64 rng(7);
+  const int samples = MRTMP_TEST_SANITIZED ? 20 : 60;
+  std::vector<Pose> X_BL;
+  using Spheres = std::vector<std::pair<Eigen::Vector3d, double>>;
+  const auto add = [&](std::size_t r, const Eigen::VectorXd& q, Spheres& out) {
+    model.ForwardKinematics(q.cwiseMax(model.lower()).cwiseMin(model.upper()), X_BL);
+    for (std::size_t l = 0; l < model.links().size(); ++l) {
+      for (const auto& c : model.links()[l].collisions)
+        out.push_back({scene.robots[r].X_WB * X_BL[l] * c.X_LG.translation(), BoundingRadius(c)});
+    }
+  };
+  std::vector<Spheres> swept(scene.robots.size());
+  for (std::size_t r = 0; r < scene.robots.size(); ++r) {
+    for (int k = 0; k < samples; ++k) {
+      Eigen::VectorXd q(model.num_q());
+      for (int i = 0; i < model.num_q(); ++i)
+        q[i] = std::uniform_real_distribution<double>(model.lower()[i], model.upper()[i])(rng);
+      add(r, q, swept[r]);
+    }
+  }
+  const auto towards = [&](std::size_t a, std::size_t b) {
+    Spheres out = swept[a];
+    const Eigen::Vector3d p_B = scene.robots[a].X_WB.inverse() * scene.robots[b].X_WB.translation();
+    for (double wrist : {0.0, 1.57, 3.0}) {
+      Eigen::VectorXd q = Eigen::VectorXd::Zero(model.num_q());
+      q[0] = std::atan2(p_B.y(), p_B.x());
+      q[1] = 1.57;
+      q[3] = model.upper()[3];
+      q[5] = wrist;
+      q[model.num_q() - 1] = model.upper()[model.num_q() - 1];
+      add(a, q, out);
+    }
+    return out;
+  };
+  for (std::size_t a = 0; a < meets.size(); ++a) {
+    EXPECT_TRUE(std::binary_search(meets[a].begin(), meets[a].end(), a)) << "r" << a + 1;
+    // 7 to 9 each, r1 to r16 round the table.
+    EXPECT_LE(meets[a].size(), 16u * 2 / 3) << scene.robots[a].id << " meets most of the others";
+    for (std::size_t b = a + 1; b < meets.size(); ++b) {
+      const bool listed_ab = std::binary_search(meets[a].begin(), meets[a].end(), b);
+      EXPECT_EQ(listed_ab, std::binary_search(meets[b].begin(), meets[b].end(), a));
+      if (listed_ab) continue;
+      double nearest = std::numeric_limits<double>::infinity();
+      for (const auto& [p, rp] : towards(a, b)) {
+        for (const auto& [q, rq] : towards(b, a))
+          nearest = std::min(nearest, (p - q).norm() - rp - rq);
+      }
+      EXPECT_GT(nearest, 4 * largest) << scene.robots[a].id << " and " << scene.robots[b].id;
+    }
+  }
 }
 
 // Cells go into one system when an arm of one can reach into the other.

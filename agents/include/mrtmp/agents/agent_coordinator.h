@@ -53,10 +53,13 @@ struct SceneNews {
 /// What an agent reads, as DDS partitions, once the scene names its work cell. Work cells:
 /// only the arms of this robot's cell and of the cells simulated with it can meet its arm,
 /// so only their claims; only this cell's arms and objects can be in its way, so only their
-/// states (the world writes each cell's in a scope of its own). One table: everything.
+/// states (the world writes each cell's in a scope of its own). One table: the claims and
+/// the arms' states of the robots whose arms can meet this one's (ServedScene::meets; the
+/// world writes each arm's states in the scope "reach/<robot>" of each), every object.
 struct AgentReads {
   std::string cell;                 ///< empty: one table
-  std::vector<std::string> states;  ///< "world/<cell>"; empty: every cell's
+  std::vector<std::string> states;  ///< objects: "world/<cell>"; empty: every cell's
+  std::vector<std::string> arms;    ///< arms: "world/<cell>" or "world/reach/<robot>"; empty: all
   std::vector<std::string> claims;  ///< the robots whose claims to read; empty: all
   bool operator==(const AgentReads&) const = default;
 };

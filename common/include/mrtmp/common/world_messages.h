@@ -74,6 +74,11 @@ struct ServedScene {
     std::string urdf;
   };
   std::map<std::string, Description> descriptions;  ///< by robot id
+  /// Around one table, by robot id: the robots whose arms can meet its arm, itself
+  /// included, as the world judges by reach (their agents arbitrate its motions; the world
+  /// writes its states in the scope "reach/<robot>" of each). A robot not in it: every
+  /// robot of the scene.
+  std::map<std::string, std::vector<std::string>> meets;
 };
 
 /// The world's clock and bookkeeping (topic world/status).
