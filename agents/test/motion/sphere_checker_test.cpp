@@ -425,6 +425,96 @@ TEST(SphereCheckerTest, TheScreenFindsASelfContactTheWalkGrazes) {
       << " moved off it)";
 }
 
+// A held object is screened as the arm is: the far end of a rod held straight out beyond
+// the fingers (it moves faster than any point of the arm) touches a speck beside its path
+// at one state of the walk alone, for states at every place between screened ones. The
+// screen finds it in a checker that checked the same motion before the rod was attached
+// (its motion radii and screen made without it), in a Clone of that one, and after a
+// Detach and an Attach again; detached, the motion is free. In the open it screens as
+// many states as the rod's motion bound asks for, not the arm's.
+TEST(SphereCheckerTest, TheScreenFindsAContactOfAHeldObjectAtOneStateOfTheWalk) {
+  const auto model = PandaModel();
+  const Eigen::VectorXd a = StretchedTurn().first, b = StretchedTurn().second;
+  const SphereCheckerOptions so = BareScreenedAndNot().first;
+  const SphereCheckerOptions unscreened = BareScreenedAndNot().second;
+  const std::vector<std::string> touching = {"panda_hand", "panda_leftfinger", "panda_rightfinger"};
+  // The rod, 30 cm long, from the fingertips out along the arm's direction at the middle of
+  // the turn (joint 1 at 0: the arm in the x-z plane, pointing along +x).
+  const int tcp = model->LinkIndex("panda_hand_tcp");
+  const Eigen::VectorXd mid = (a + b) / 2;
+  const Eigen::Vector3d u_T =
+      model->LinkPose(mid, tcp).linear().transpose() * Eigen::Vector3d::UnitX();
+  Pose X_TO = Pose::Identity();
+  X_TO.linear() =
+      Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), u_T).toRotationMatrix();
+  X_TO.translation() = u_T * 0.16;
+  const Shape rod = Shape::Cylinder(0.01, 0.30);
+  const auto hold = [&](SphereChecker& c) {
+    c.Attach("rod", rod, "panda_hand_tcp", X_TO, touching);
+  };
+  // Its sphere farthest from the tcp, in the tcp's frame.
+  CoverSphere far{};
+  for (const CoverSphere& c : CoverShape(rod, X_TO, so.max_overshoot)) {
+    if (c.p.norm() + c.radius > far.p.norm() + far.radius) far = c;
+  }
+  SphereChecker open(model, Pose::Identity(), {}, so);
+  hold(open);
+  const Eigen::VectorXd radii = open.MotionRadii();
+  const int n = StepsFor(a, b, JointStepFor(radii, a, b, 0.002));
+  const double step = radii.dot((b - a).cwiseAbs()) / n;
+  const int k = static_cast<int>(2 * so.screen / step);
+  ASSERT_GE(k, 4);
+  EXPECT_GT(radii[0], SphereChecker(model, Pose::Identity(), {}, so).MotionRadii()[0] + 0.2)
+      << "the rod's end turns about joint 1 farther out than the arm";
+  // In the open, as many screened states as the rod's motion bound asks for, in a checker
+  // that walked the motion before the rod came (at a fine resolution, k about 16: a bound
+  // a sixth too small shows in the count).
+  {
+    const double fine = 0.0005;
+    const int n_fine = StepsFor(a, b, JointStepFor(radii, a, b, fine));
+    const double step_fine = radii.dot((b - a).cwiseAbs()) / n_fine;
+    SphereChecker warm(model, Pose::Identity(), {}, so);
+    ASSERT_TRUE(warm.IsMotionValidWithin(a, b, fine));
+    hold(warm);
+    const long long before = warm.checks();
+    ASSERT_TRUE(warm.IsMotionValidWithin(a, b, fine));
+    const long long screened = warm.checks() - before - 1;  // steps between screened states
+    EXPECT_LE(static_cast<double>(n_fine) / screened * step_fine / 2, so.screen + 1e-12)
+        << n_fine << " states, " << screened + 1 << " screened";
+  }
+  const auto state = [&](int i) -> Eigen::VectorXd { return a + (b - a) * (double(i) / n); };
+  // A speck 5 um inside that sphere at state i, straight out from the base's axis.
+  const auto speck = [&](int i) {
+    const Eigen::Vector3d c = model->LinkPose(state(i), tcp) * far.p;
+    const Eigen::Vector3d out = Eigen::Vector3d(c.x(), c.y(), 0).normalized();
+    return Obstacle{"speck", Shape::Box(0.00005, 0.00005, 0.00005),
+                    MakePose(c + out * (far.radius - 0.000005), 0, 0, 0)};
+  };
+  for (int r = 0; r < 4 * k; ++r) {
+    const int i = n / 2 + r;
+    const Obstacle o = speck(i);
+    SphereChecker full(model, Pose::Identity(), {o}, unscreened);
+    hold(full);
+    int count = 0;
+    for (int j = 0; j <= n; ++j) count += !full.IsStateValid(state(j));
+    ASSERT_GE(count, 1) << "state " << i;
+    ASSERT_LE(count, 2) << "state " << i << ": a contact of one state or two";
+    SphereChecker warm(model, Pose::Identity(), {o}, so);
+    ASSERT_TRUE(warm.IsMotionValidWithin(a, b, 0.002)) << "the arm alone is far from it";
+    hold(warm);
+    EXPECT_FALSE(warm.IsMotionValidWithin(a, b, 0.002))
+        << "the rod attached after a check: the screen misses its contact at state " << i << " of "
+        << n << " (k " << k << ")";
+    const std::unique_ptr<CollisionChecker> clone = warm.Clone();
+    EXPECT_FALSE(clone->IsMotionValidWithin(a, b, 0.002)) << "a clone, state " << i;
+    warm.Detach("rod");
+    EXPECT_TRUE(warm.IsMotionValidWithin(a, b, 0.002)) << "detached, state " << i;
+    EXPECT_FALSE(clone->IsMotionValidWithin(a, b, 0.002)) << "the clone still holds it";
+    hold(warm);
+    EXPECT_FALSE(warm.IsMotionValidWithin(a, b, 0.002)) << "attached again, state " << i;
+  }
+}
+
 // The screen (SphereCheckerOptions::screen) gives the answers of the walk asked for, at a
 // fraction of its checks where the motion is free: over random motions at a 64-object
 // table, some free, some not, some grazing, the same answer with and without it, on every
