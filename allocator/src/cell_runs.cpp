@@ -357,10 +357,13 @@ std::uint64_t CellRuns::resent() const {
 
 RunCoordinator::RoundTimes CellRuns::round_times() const {
   const RunCoordinator* newest = cells_.begin()->second.get();
+  const RunCoordinator* accepted = nullptr;
   for (const auto& [name, c] : cells_) {
     if (c->round_id() > newest->round_id()) newest = c.get();
+    const double at = c->round_times().accepted;
+    if (at >= 0 && (!accepted || at > accepted->round_times().accepted)) accepted = c.get();
   }
-  return newest->round_times();
+  return (accepted ? accepted : newest)->round_times();
 }
 
 std::uint64_t CellRuns::revision() const {

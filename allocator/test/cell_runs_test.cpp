@@ -88,6 +88,9 @@ TEST(CellRunsTest, EachCellRunsItsOwnRounds) {
   runs.OnAck("r2", 1, 1);
   runs.Tick(0.6);
   EXPECT_EQ(runs.cell("cell1").round_times().accepted, 0.6);
+  // The run's round times: cell1's accepted round, not cell2's newer one still bidding.
+  EXPECT_EQ(runs.round_times().accepted, 0.6);
+  EXPECT_EQ(runs.round_times().announced, 0.2);
   EXPECT_TRUE(runs.OnProgress("r1", "t1", P::kPicked, "", {}, 1, 0.7));
 
   EXPECT_TRUE(runs.OnBid("r4", 2, "t2", {true, {}}));
@@ -107,6 +110,7 @@ TEST(CellRunsTest, EachCellRunsItsOwnRounds) {
   runs.OnAck("r4", 2, 1);
   runs.Tick(0.9);
   EXPECT_EQ(runs.cell("cell2").round_times().accepted, 0.9);
+  EXPECT_EQ(runs.round_times().accepted, 0.9);
   const std::string picker = runs.targets().at("t2").robot;
   EXPECT_TRUE(runs.OnProgress(picker, "t2", P::kPicked, "", {"b"}, 2, 1.0));
   runs.Tick(1.1);

@@ -27,10 +27,13 @@ class SpdlogConsumer : public fdds::LogConsumer {
     // token has arrived, dozens per match (the writer resends them). A reader re-announced
     // (Participant::Reannounce) reaches the peers that still hold it too: they refuse the
     // "update" and keep what they have (thousands of lines when 34 processes on two cores
-    // keep losing each other). They stay visible at debug level.
+    // keep losing each other). Readers and writers in different partitions do not match by
+    // design (an agent reads the claims and arm states of the robots that can meet its arm
+    // only): one line per such pair, a thousand at 32 agents. They stay visible at debug
+    // level.
     for (const char* benign :
          {"Cannot get MAC addresses", "Buffer is being invalidated", "No key material yet",
-          "Received incompatible update for ReaderQos",
+          "Received incompatible update for ReaderQos", "): Different Partitions",
           "Data sharing configuration cannot be changed after the creation of a subscriber"}) {
       if (e.message.find(benign) != std::string::npos) level = spdlog::level::debug;
     }

@@ -105,7 +105,9 @@ class CellRuns {
   const std::set<std::string>& strangers() const;
   /// Allocations sent again, over every cell (RunCoordinator::resent).
   std::uint64_t resent() const;
-  /// The times of the newest round.
+  /// The times of the round accepted last, over every cell (a newer round of another cell
+  /// may still wait for its bids, or never be allocated); before any was accepted, those
+  /// of the newest round.
   RunCoordinator::RoundTimes round_times() const;
   std::uint64_t revision() const;
   /// The cells' names ("" for the single cell of a one-table scene), and each one's course.
