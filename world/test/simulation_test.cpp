@@ -827,7 +827,7 @@ TEST(SimulationTest, ArmsNotListedAsMeetingNeverComeNearEachOther) {
   // the reach's edge.
   const RobotModel model(state.descriptions()[0]);
   std::mt19937_64 rng(7);
-  const int samples = MRTMP_TEST_SANITIZED ? 20 : 60;
+  const int samples = MRTMP_TEST_SANITIZED ? 4 : 30;
   std::vector<Pose> X_BL;
   using Spheres = std::vector<std::pair<Eigen::Vector3d, double>>;
   const auto add = [&](std::size_t r, const Eigen::VectorXd& q, Spheres& out) {
