@@ -161,87 +161,161 @@ TEST_F(WorldProcessTest, ACollisionIsPublishedOnTheContactTopic) {
   EXPECT_TRUE(table);
 }
 
+// A world serving R Pandas around one table (the generator's), read by an observer of
+// every partition and by robot r1's scope ("world/reach/r1"), with r1's `meets` from the
+// scene; robots turn their shoulders when told, each commanded by its own agent.
+class ScopedWorld {
+ public:
+  explicit ScopedWorld(int robots) : domain_(DomainLock::Acquire()) {
+    ClutterOptions g;
+    g.robots = robots;
+    g.objects = std::max(8, 2 * robots);
+    g.seed = 31;
+    std::ofstream(dir_ + "/scene.yaml") << SceneToYaml(GenerateClutterScene(g));
+    bg.Start("world", Bin("mrtmp-world"),
+             {"--domain", std::to_string(domain_.id()), "--stay", "--time-scale", "1", "--report",
+              dir_ + "/world.json", "--scene", dir_ + "/scene.yaml"});
+    all = std::make_unique<Peer>(domain_.id(), "all", msg::ROLE_TOOL);
+    all->ReadWorld();
+    r1 = std::make_unique<Peer>(domain_.id(), "r1");
+    r1->ReadWorld({"world/reach/r1"});
+    scene_ = std::make_unique<dds::Reader<msg::SceneInfoPubSubType>>(
+        *r1->participant, topic::WORLD_SCENE,
+        dds::ReaderChecks{msg::SCHEMA_VERSION, {msg::ROLE_WORLD}},
+        [this](const msg::SceneInfo& m, const auto&) {
+          std::lock_guard<std::mutex> lock(mutex_);
+          for (const auto& r : m.robots()) {
+            if (r.robot_id().to_string() != "r1") continue;
+            meets_.clear();
+            for (const auto& id : r.meets()) meets_.push_back(id.to_string());
+          }
+        });
+  }
+  ~ScopedWorld() { bg.supervisor().StopAll(std::chrono::seconds(10)); }
+
+  // Every arm heard by the observer, and by r1's scope those r1's `meets` lists.
+  bool Ready(std::size_t robots) {
+    return all->Wait([&] { return all->robot.size() == robots; }, 30s) &&
+           r1->Wait(
+               [&] {
+                 std::lock_guard<std::mutex> lock(mutex_);
+                 return !meets_.empty() && r1->robot.size() == meets_.size();
+               },
+               10s);
+  }
+  std::vector<std::string> meets() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return meets_;
+  }
+  // Each of `ids` turns its shoulder 0.3 rad in 1 s; returns once the observer heard each
+  // one's motion end.
+  bool Turn(const std::vector<std::string>& ids) {
+    std::vector<std::unique_ptr<Peer>> agents;
+    std::vector<std::unique_ptr<dds::Writer<msg::TrajectoryCommandPubSubType>>> writers;
+    for (const std::string& id : ids) {
+      agents.push_back(std::make_unique<Peer>(domain_.id(), id));
+      writers.push_back(std::make_unique<dds::Writer<msg::TrajectoryCommandPubSubType>>(
+          *agents.back()->participant, topic::EXEC_COMMAND, agents.back()->identity));
+    }
+    for (auto& w : writers) {
+      if (!all->Wait([&] { return w->matched() > 0; }, 10s)) return false;
+    }
+    for (std::size_t k = 0; k < writers.size(); ++k) {
+      msg::TrajectoryCommand c = TurnJoint1(k + 1, 0.3);
+      c.robot_id(ids[k]);
+      if (!writers[k]->Write(c)) return false;
+    }
+    return all->Wait(
+        [&] {
+          for (const auto& id : ids) {
+            const auto it = all->robot.find(id);
+            if (all->executing_samples[id].size() < 10 || it == all->robot.end() ||
+                it->second.activity() != msg::ROBOT_IDLE)
+              return false;
+          }
+          return true;
+        },
+        30s);
+  }
+  // Samples of moving arms a peer heard, per simulated second of motion.
+  static double MovingSamplesPerSecond(Peer& p) {
+    std::lock_guard<std::mutex> lock(p.mutex);
+    std::size_t n = 0;
+    for (const auto& [id, t] : p.executing_samples) n += t.size();
+    return n / 1.0;  // every motion lasts 1 s of simulated time
+  }
+
+  Background bg;
+  std::unique_ptr<Peer> all, r1;
+
+ private:
+  std::string dir_ = FreshDir();
+  DomainLock domain_;
+  std::mutex mutex_;
+  std::vector<std::string> meets_;
+  std::unique_ptr<dds::Reader<msg::SceneInfoPubSubType>> scene_;
+};
+
 // Around one table of 16 Pandas the world writes each arm's states only where the agents
 // of the arms that can meet it read (the scope "reach/<robot>" of each, as the scene's
 // RobotSpec.meets lists them): an agent reading its own scope hears a moving arm it can
 // meet at 30 Hz and nothing of one it cannot, while a reader of every partition hears
 // both.
 TEST(WorldScopesTest, AroundOneTableAnArmsStatesReachOnlyTheAgentsWhoseArmsCanMeetIt) {
-  ClutterOptions g;
-  g.robots = 16;
-  g.objects = 24;
-  g.seed = 31;
-  const std::string dir = FreshDir();
-  std::ofstream(dir + "/scene.yaml") << SceneToYaml(GenerateClutterScene(g));
-  const DomainLock domain = DomainLock::Acquire();
-  Background bg;
-  bg.Start("world", Bin("mrtmp-world"),
-           {"--domain", std::to_string(domain.id()), "--stay", "--time-scale", "0", "--report",
-            dir + "/world.json", "--scene", dir + "/scene.yaml"});
-  Peer all(domain.id(), "all", msg::ROLE_TOOL);
-  all.ReadWorld();
-  Peer r1(domain.id(), "r1");
-  r1.ReadWorld({"world/reach/r1"});
-  std::mutex mutex;
-  std::vector<std::string> meets;
-  dds::Reader<msg::SceneInfoPubSubType> scene(*r1.participant, topic::WORLD_SCENE,
-                                              {msg::SCHEMA_VERSION, {msg::ROLE_WORLD}},
-                                              [&](const msg::SceneInfo& m, const auto&) {
-                                                std::lock_guard<std::mutex> lock(mutex);
-                                                for (const auto& r : m.robots()) {
-                                                  if (r.robot_id().to_string() != "r1") continue;
-                                                  meets.clear();
-                                                  for (const auto& id : r.meets())
-                                                    meets.push_back(id.to_string());
-                                                }
-                                              });
-  ASSERT_TRUE(all.Wait([&] { return all.robot.size() == 16; }, 30s)) << bg.output();
-  ASSERT_TRUE(r1.Wait(
-      [&] {
-        std::lock_guard<std::mutex> lock(mutex);
-        return !meets.empty() && r1.robot.size() == meets.size();
-      },
-      10s))
-      << bg.output();
-  std::string near, far;
+  ScopedWorld w(16);
+  ASSERT_TRUE(w.Ready(16)) << w.bg.output();
+  const std::vector<std::string> meets = w.meets();
+  EXPECT_LT(meets.size(), 16u);
   {
-    std::lock_guard<std::mutex> lock(mutex);
-    EXPECT_LT(meets.size(), 16u);
-    for (const auto& [id, state] : r1.robot) {
+    std::lock_guard<std::mutex> lock(w.r1->mutex);
+    for (const auto& [id, state] : w.r1->robot)
       EXPECT_TRUE(std::find(meets.begin(), meets.end(), id) != meets.end()) << id;
-    }
-    for (int k = 16; k > 1 && far.empty(); --k) {
-      const std::string id = "r" + std::to_string(k);
-      if (std::find(meets.begin(), meets.end(), id) == meets.end()) far = id;
-    }
-    near = meets.back() == "r1" ? meets.front() : meets.back();
   }
+  std::string far;
+  for (int k = 16; k > 1 && far.empty(); --k) {
+    const std::string id = "r" + std::to_string(k);
+    if (std::find(meets.begin(), meets.end(), id) == meets.end()) far = id;
+  }
+  const std::string near = meets.back() == "r1" ? meets.front() : meets.back();
   ASSERT_FALSE(far.empty());
   ASSERT_NE(near, "r1");
-  // The near and the far arm each turn their shoulder, commanded by their own agent.
-  std::vector<std::unique_ptr<Peer>> agents;
-  std::vector<std::unique_ptr<dds::Writer<msg::TrajectoryCommandPubSubType>>> writers;
-  for (const std::string& id : {near, far}) {
-    agents.push_back(std::make_unique<Peer>(domain.id(), id));
-    writers.push_back(std::make_unique<dds::Writer<msg::TrajectoryCommandPubSubType>>(
-        *agents.back()->participant, topic::EXEC_COMMAND, agents.back()->identity));
-  }
-  for (auto& w : writers) ASSERT_TRUE(all.Wait([&] { return w->matched() > 0; }, 10s));
-  for (std::size_t k = 0; k < writers.size(); ++k) {
-    msg::TrajectoryCommand c = TurnJoint1(k + 1, 0.3);
-    c.robot_id(k == 0 ? near : far);
-    ASSERT_TRUE(writers[k]->Write(c));
-  }
-  ASSERT_TRUE(all.Wait(
-      [&] {
-        return all.executing_samples[near].size() >= 10 && all.executing_samples[far].size() >= 10;
-      },
-      20s))
-      << bg.output();
-  ASSERT_TRUE(r1.Wait([&] { return r1.executing_samples[near].size() >= 10; }, 10s)) << bg.output();
+  ASSERT_TRUE(w.Turn({near, far})) << w.bg.output();
+  ASSERT_TRUE(w.r1->Wait([&] { return w.r1->executing_samples[near].size() >= 10; }, 10s));
   std::this_thread::sleep_for(500ms);
-  std::lock_guard<std::mutex> lock(r1.mutex);
-  EXPECT_EQ(r1.executing_samples.count(far), 0u) << far << " cannot meet r1";
+  std::lock_guard<std::mutex> lock(w.r1->mutex);
+  EXPECT_EQ(w.r1->executing_samples.count(far), 0u) << far << " cannot meet r1";
+}
+
+// What an agent hears of the arms stays near flat as the table grows: with every arm
+// moving, r1's scope hears the arms that can meet r1 (all 4 of 4; 7 to 9 of 16), 30 samples
+// per simulated second each, while a reader of every partition hears all R. Counts of
+// samples per simulated second of motion, not timings.
+TEST(WorldScopesTest, WithEveryArmMovingAnAgentHearsOnlyThoseThatCanMeetItsOwn) {
+  std::map<int, std::pair<double, double>> heard;  // R -> (r1's scope, every partition)
+  std::map<int, std::size_t> meets;
+  for (int robots : {4, 16}) {
+    ScopedWorld w(robots);
+    ASSERT_TRUE(w.Ready(robots)) << w.bg.output();
+    meets[robots] = w.meets().size();
+    std::vector<std::string> ids;
+    for (int k = 1; k <= robots; ++k) ids.push_back("r" + std::to_string(k));
+    ASSERT_TRUE(w.Turn(ids)) << w.bg.output();
+    std::this_thread::sleep_for(300ms);
+    heard[robots] = {ScopedWorld::MovingSamplesPerSecond(*w.r1),
+                     ScopedWorld::MovingSamplesPerSecond(*w.all)};
+  }
+  EXPECT_EQ(meets[4], 4u);
+  EXPECT_LE(meets[16], 16u * 2 / 3);
+  for (const auto& [robots, counts] : heard) {
+    // 30 Hz of each arm heard (29 of a 1 s motion, one run: 116 and 116 at R = 4, 203 and
+    // 464 at R = 16); a sample the KEEP_LAST history replaced before it was taken, under
+    // load, is one fewer.
+    EXPECT_LE(counts.second, 31.0 * robots) << "R = " << robots;
+    EXPECT_GE(counts.second, 20.0 * robots) << "R = " << robots;
+    EXPECT_LE(counts.first, 31.0 * meets[robots]) << "R = " << robots;
+    EXPECT_GE(counts.first, 20.0 * meets[robots]) << "R = " << robots;
+  }
+  EXPECT_LT(heard[16].first, 0.7 * heard[16].second) << "r1 hears most arms at R = 16";
 }
 
 }  // namespace
