@@ -67,14 +67,14 @@ TEST(FeasibilityOracleTest, ClutterIsRemovedAndThePickAndTheDeliveryArePlanned) 
 // drawn among the objects within reach). The oracle, the agents' own motion layer with
 // every other object removed, holds it to that around one table for R = 2 to 32 robots, as
 // mrtmp-bench-scale draws them (3 objects per robot, R/2 targets), at seeds nothing was
-// tuned on. Under the sanitizers, R = 2 to 8 only.
+// tuned on. Under the sanitizers (47 s for R = 2 to 8), R = 2 and 4 at one seed.
 TEST(FeasibilityOracleTest, EveryGeneratedTargetIsReachableBySomeRobot) {
   const std::vector<int> counts =
-      MRTMP_TEST_SANITIZED ? std::vector<int>{2, 4, 8} : std::vector<int>{2, 4, 8, 16, 32};
+      MRTMP_TEST_SANITIZED ? std::vector<int>{2, 4} : std::vector<int>{2, 4, 8, 16, 32};
   for (const int robots : counts) {
-    // Two seeds, one at R = 32 (its 16 targets take most of the time).
+    // Two seeds, one at R = 32 (its 16 targets take most of the time) and sanitized.
     for (const std::uint64_t seed : {1013u, 2029u}) {
-      if (robots == 32 && seed != 1013u) continue;
+      if ((robots == 32 || MRTMP_TEST_SANITIZED) && seed != 1013u) continue;
       ClutterOptions o;
       o.robots = robots;
       o.objects = 3 * robots;

@@ -827,7 +827,7 @@ TEST(SimulationTest, ArmsNotListedAsMeetingNeverComeNearEachOther) {
   // the reach's edge.
   const RobotModel model(state.descriptions()[0]);
   std::mt19937_64 rng(7);
-  const int samples = MRTMP_TEST_SANITIZED ? 4 : 30;
+  const int samples = MRTMP_TEST_SANITIZED ? 10 : 30;
   std::vector<Pose> X_BL;
   using Spheres = std::vector<std::pair<Eigen::Vector3d, double>>;
   const auto add = [&](std::size_t r, const Eigen::VectorXd& q, Spheres& out) {
@@ -869,9 +869,9 @@ TEST(SimulationTest, ArmsNotListedAsMeetingNeverComeNearEachOther) {
       EXPECT_EQ(listed_ab, std::binary_search(meets[b].begin(), meets[b].end(), a));
       if (listed_ab) continue;
       double nearest = std::numeric_limits<double>::infinity();
-      for (const auto& [p, rp] : towards(a, b)) {
-        for (const auto& [q, rq] : towards(b, a))
-          nearest = std::min(nearest, (p - q).norm() - rp - rq);
+      const Spheres of_a = towards(a, b), of_b = towards(b, a);
+      for (const auto& [p, rp] : of_a) {
+        for (const auto& [q, rq] : of_b) nearest = std::min(nearest, (p - q).norm() - rp - rq);
       }
       EXPECT_GT(nearest, 4 * largest) << scene.robots[a].id << " and " << scene.robots[b].id;
     }
