@@ -697,6 +697,10 @@ int WorldNode::Run(StopSignal& stop) {
   for (std::size_t i = 0; i < state_->robots().size(); ++i) PublishRobot(i);
   PublishStatus();
   TraceWorld();
+  // On disk before the peers leave: Fast DDS 2.9 can abort a process as they do
+  // (docs/known_problems.md), and the run's report needs the world's. Written again once
+  // the last samples are acknowledged.
+  WriteReport(common_.report_path, Report());
   status_writer_->WaitForAcknowledgments(std::chrono::seconds(1));
   result_writer_->WaitForAcknowledgments(std::chrono::seconds(1));
   WriteReport(common_.report_path, Report());
