@@ -136,6 +136,7 @@ MotionExecution::Step MotionExecution::Advance(const Inputs& in, double now) {
       sim_start_ = in.view.sim_time();
       sent_at_ = now;
       outages_at_command_ = in.world_outages;
+      command_version_ = in.world_version;
       deadline_ = now + options_.result_wall_base +
                   options_.result_wall_per_second * motion_.duration();
       Step step;
@@ -174,8 +175,15 @@ MotionExecution::Step MotionExecution::Advance(const Inputs& in, double now) {
       }
       // Not a revocation: the arm is moving; its claim holds until the world says it
       // stopped.
+      if (in.world_alive && in.world_outages != outages_at_command_ &&
+          (command_version_ >> 32) >= (in.world_version >> 32)) {
+        // The command was made against the restarted world (its states came before its
+        // status did): that world has it.
+        outages_at_command_ = in.world_outages;
+      }
       if (!in.world_alive || in.world_outages != outages_at_command_) {
-        // Where the arm is, a restarted world says: plan again from there.
+        // Where the arm is, a restarted world says: plan again from there. It refuses the
+        // command, made against its predecessor (Simulation::Submit), should it come late.
         return Finish(in, {Status::kConflict, "the world went away during the motion", 0}, true);
       }
       if (in.stopping) return Finish(in, {Status::kStopped, "", 0}, true);

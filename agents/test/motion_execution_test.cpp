@@ -51,6 +51,7 @@ struct Agent {
   std::map<std::uint64_t, ExecResult> results;
   bool world_alive = true;
   std::uint64_t world_outages = 0;
+  std::uint64_t world_version = 7;
   bool world_hears = true;
   bool stopping = false;
   bool valid = true;
@@ -59,7 +60,7 @@ struct Agent {
     view.UpdateArm(id, Arm(1));
   }
   MotionExecution::Step Advance(MotionExecution& e, double now) {
-    return e.Advance({view, claims, world_alive, world_hears, stopping, 7, results,
+    return e.Advance({view, claims, world_alive, world_hears, stopping, world_version, results,
                       [this] { return valid; }, world_outages},
                      now);
   }
@@ -252,10 +253,29 @@ TEST(MotionExecutionTest, DuringTheMotionTheClaimHoldsUntilTheWorldAnswersOrGoes
     ASSERT_TRUE(a.Advance(e, 0.0).command);
     EXPECT_FALSE(a.Advance(e, 0.5).outcome);
     a.world_outages = 1;
+    a.world_version = (std::uint64_t{1} << 32) + 3;  // its status
     const auto s = a.Advance(e, 1.0);
     ASSERT_TRUE(s.outcome);
     EXPECT_EQ(s.outcome->status, Status::kConflict);
     EXPECT_EQ(s.outcome->reason, "the world went away during the motion");
+  }
+  {
+    // Made against the restarted world, whose states came before its status: that world
+    // has the command, and the claim holds until its result.
+    Agent a("r1", 1);
+    a.world_version = (std::uint64_t{1} << 32) + 3;
+    MotionExecution e(m, {UnitBox(0)}, d, "r1", 1, {}, 0.0);
+    ASSERT_TRUE(a.Advance(e, 0.0).command);
+    a.world_outages = 1;
+    a.world_version += 2;
+    const auto waiting = a.Advance(e, 1.0);
+    EXPECT_FALSE(waiting.outcome) << waiting.outcome->reason;
+    EXPECT_FALSE(a.claims.own().released);
+    a.results[e.request()] = {"r1",      1, e.request(), mrtmp::ExecStatus::kAborted,
+                              "contact", 1, {},          9};
+    const auto s = a.Advance(e, 1.5);
+    ASSERT_TRUE(s.outcome);
+    EXPECT_EQ(s.outcome->reason, "contact");
   }
   {
     Agent a("r1", 1);

@@ -116,6 +116,12 @@ class CommandBuilder {
     return *this;
   }
 
+  /// The world version the command is made against.
+  CommandBuilder& Version(std::uint64_t world_version) {
+    c_.world_version = world_version;
+    return *this;
+  }
+
   const Eigen::VectorXd& q() const { return q_; }
   ArmCommand Build() const { return c_; }
 

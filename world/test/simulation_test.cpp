@@ -66,7 +66,8 @@ struct Runner {
   }
   CommandBuilder Command(const std::string& robot, std::uint64_t request) const {
     const auto& r = state.robots()[state.RobotIndex(robot)];
-    return CommandBuilder(robot, r.robot.X_WB, Joints(robot), request);
+    return std::move(
+        CommandBuilder(robot, r.robot.X_WB, Joints(robot), request).Version(state.version()));
   }
 };
 
@@ -223,6 +224,14 @@ TEST(SimulationTest, ARestoredWorldGoesOnFromItsJournalRecord) {
   EXPECT_LT(Drift(run2.Object("c1").object.X_WO, held), 1e-3) << "still in the hand";
   // The next command starts where the arm is and carries the can along.
   auto lift = run2.Command("r1", 2).LineTo(TopDown({-0.25, -0.1, 0.81 + grip + 0.12})).Build();
+  // The same command made against the world before the restart is refused: its agent
+  // may have given it up on seeing the restart.
+  ArmCommand stale = lift;
+  stale.world_version = state.version();
+  const auto refused = sim2.Submit(stale);
+  ASSERT_TRUE(refused.has_value());
+  EXPECT_EQ(refused->status, ExecStatus::kRejected);
+  EXPECT_NE(refused->reason.find("sent to an earlier world"), std::string::npos) << refused->reason;
   ASSERT_FALSE(sim2.Submit(lift).has_value());
   const auto lifted = run2.Until("r1");
   ASSERT_TRUE(lifted && lifted->status == ExecStatus::kDone) << (lifted ? lifted->reason : "");

@@ -84,7 +84,8 @@ class MotionExecution {
     /// Whether the plan holds against the arms where they stand now (asked once granted).
     std::function<bool()> still_valid;
     /// How often the world went away so far (AgentCoordinator::world_outages): a command
-    /// sent before it grew gets no result.
+    /// sent before it grew gets no result, unless it was made against the world that
+    /// came back (`world_version` of the same multiple of 2^32 as now).
     std::uint64_t world_outages = 0;
   };
 
@@ -143,6 +144,7 @@ class MotionExecution {
   double sim_start_ = 0;
   double sent_at_ = 0;
   std::uint64_t outages_at_command_ = 0;
+  std::uint64_t command_version_ = 0;  // the world version the command carries
   bool command_lost_ = false;
   Outcome result_;  // kArriving: the world's result
 };

@@ -123,7 +123,10 @@ class Simulation {
   Simulation& operator=(const Simulation&) = delete;
 
   /// Validates a command and, when valid, starts it at the current time. A rejected
-  /// command comes back at once with the reason, and nothing moves.
+  /// command comes back at once with the reason, and nothing moves. A command made
+  /// against an earlier world (its `world_version` below the multiple of 2^32 at which
+  /// this world's versions start, WorldState::Restore) is rejected: its agent may have
+  /// given it up on seeing the restart.
   std::optional<ExecResult> Submit(const ArmCommand& command);
   /// Passes a command that would be accepted now, else gives the reason it would not.
   Check Validate(const ArmCommand& command) const;
