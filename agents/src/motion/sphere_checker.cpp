@@ -266,7 +266,7 @@ struct SphereChecker::Impl {
         m.cylinders.push_back(y);
       }
     }
-    BuildGrid(m);
+    BuildBounds(m);
     cluster_names.clear();
     for (const auto& [arm, links] : others) {
       for (const Other& o : links) {
@@ -295,10 +295,14 @@ struct SphereChecker::Impl {
     scratch.reset(static_cast<float*>(std::aligned_alloc(64, ((floats * 4 + 63) / 64) * 64)));
   }
 
-  // The obstacles' bounds, and a grid over x and y that finds those near a point.
-  static void BuildGrid(kernel::Model& m) {
+  // The obstacles' bounds, in rows a kernel compares a lane's worth at a time.
+  static void BuildBounds(kernel::Model& m) {
     m.bounds.clear();
+    m.bound_balls.clear();
     for (const kernel::Box& b : m.boxes) {
+      m.bound_balls.push_back(
+          {b.c[0], b.c[1], b.c[2],
+           std::sqrt(b.e[0] * b.e[0] + b.e[1] * b.e[1] + b.e[2] * b.e[2]) * 1.0001f});
       kernel::Aabb a;
       for (int k = 0; k < 3; ++k) {
         // |R| e, R the box's rotation (the transpose of Rt).
@@ -310,6 +314,7 @@ struct SphereChecker::Impl {
       m.bounds.push_back(a);
     }
     for (const kernel::Cylinder& y : m.cylinders) {
+      m.bound_balls.push_back({y.c[0], y.c[1], y.c[2], std::sqrt(y.r * y.r + y.h * y.h) * 1.0001f});
       kernel::Aabb a;
       for (int k = 0; k < 3; ++k) {
         const float ext = std::abs(y.a[k]) * y.h + y.r * std::sqrt(std::max(0.0f, 1 - y.a[k] * y.a[k]));
@@ -318,48 +323,64 @@ struct SphereChecker::Impl {
       }
       m.bounds.push_back(a);
     }
-    m.large.clear();
-    m.cell_start.clear();
-    m.cell_items.clear();
-    m.nx = m.ny = 0;
-    constexpr float kCell = 0.1f;
+    // Slots: the large obstacles (a table, a wall) first, then the others in Morton order
+    // of their centres over x and y, so that a block holds neighbours.
+    constexpr float kLarge = 0.3f, kCell = 0.02f;
     const int n = static_cast<int>(m.bounds.size());
-    std::vector<int> gridded;
+    std::vector<int> large, small;
     for (int o = 0; o < n; ++o) {
       const kernel::Aabb& a = m.bounds[o];
-      const bool large = n <= 8 || a.hi[0] - a.lo[0] > 3 * kCell || a.hi[1] - a.lo[1] > 3 * kCell;
-      (large ? m.large : gridded).push_back(o);
+      (a.hi[0] - a.lo[0] > kLarge || a.hi[1] - a.lo[1] > kLarge ? large : small).push_back(o);
     }
-    if (gridded.empty()) return;
-    float x0 = m.bounds[gridded[0]].lo[0], x1 = m.bounds[gridded[0]].hi[0];
-    float y0 = m.bounds[gridded[0]].lo[1], y1 = m.bounds[gridded[0]].hi[1];
-    for (int o : gridded) {
-      x0 = std::min(x0, m.bounds[o].lo[0]);
-      x1 = std::max(x1, m.bounds[o].hi[0]);
-      y0 = std::min(y0, m.bounds[o].lo[1]);
-      y1 = std::max(y1, m.bounds[o].hi[1]);
-    }
-    m.cell = kCell;
-    m.grid_x0 = x0;
-    m.grid_y0 = y0;
-    m.nx = std::min(256, static_cast<int>(std::ceil((x1 - x0) / kCell)) + 1);
-    m.ny = std::min(256, static_cast<int>(std::ceil((y1 - y0) / kCell)) + 1);
-    m.cell = std::max({kCell, (x1 - x0) / (m.nx - 0.5f), (y1 - y0) / (m.ny - 0.5f)});
-    std::vector<std::vector<int>> cells(static_cast<std::size_t>(m.nx) * m.ny);
-    const auto index = [&](float v, float v0, int count) {
-      return std::clamp(static_cast<int>(std::floor((v - v0) / m.cell)), 0, count - 1);
-    };
-    for (int o : gridded) {
+    const auto morton = [&](int o) {
       const kernel::Aabb& a = m.bounds[o];
-      for (int x = index(a.lo[0], x0, m.nx); x <= index(a.hi[0], x0, m.nx); ++x)
-        for (int y = index(a.lo[1], y0, m.ny); y <= index(a.hi[1], y0, m.ny); ++y)
-          cells[x * m.ny + y].push_back(o);
+      std::uint64_t code = 0;
+      for (int k = 0; k < 2; ++k) {
+        const float c = (a.lo[k] + a.hi[k]) / 2;
+        const auto v = static_cast<std::uint32_t>(std::clamp(c / kCell + 32768.0f, 0.0f, 65535.0f));
+        for (int b = 0; b < 16; ++b) code |= std::uint64_t{(v >> b) & 1u} << (2 * b + k);
+      }
+      return code;
+    };
+    std::stable_sort(small.begin(), small.end(),
+                     [&](int a, int b) { return morton(a) < morton(b); });
+    m.bounds_order.clear();
+    for (const auto* part : {&large, &small}) {
+      m.bounds_order.insert(m.bounds_order.end(), part->begin(), part->end());
+      m.bounds_order.resize(
+          (m.bounds_order.size() + kernel::kBlock - 1) / kernel::kBlock * kernel::kBlock, -1);
     }
-    for (const auto& c : cells) {
-      m.cell_start.push_back(static_cast<int>(m.cell_items.size()));
-      m.cell_items.insert(m.cell_items.end(), c.begin(), c.end());
+    m.bounds_stride = static_cast<int>(m.bounds_order.size());
+    const int blocks = m.bounds_stride / kernel::kBlock;
+    m.blocks_stride = (blocks + 15) / 16 * 16;
+    m.bounds_soa.assign(6 * static_cast<std::size_t>(m.bounds_stride), 0.0f);
+    m.blocks_soa.assign(6 * static_cast<std::size_t>(m.blocks_stride), 0.0f);
+    // Rows lo x, y, z, hi x, y, z; an empty bound (lo above hi) touches nothing.
+    const auto set = [](std::vector<float>& rows, int stride, int i, const float* lo,
+                        const float* hi) {
+      for (int k = 0; k < 3; ++k) {
+        rows[k * stride + i] = lo[k];
+        rows[(3 + k) * stride + i] = hi[k];
+      }
+    };
+    const float empty_lo[3] = {1e30f, 1e30f, 1e30f}, empty_hi[3] = {-1e30f, -1e30f, -1e30f};
+    for (int b = 0; b < m.blocks_stride; ++b) {
+      float lo[3] = {1e30f, 1e30f, 1e30f}, hi[3] = {-1e30f, -1e30f, -1e30f};
+      for (int i = b * kernel::kBlock; i < (b + 1) * kernel::kBlock && i < m.bounds_stride; ++i) {
+        const int o = m.bounds_order[i];
+        if (o < 0) {
+          set(m.bounds_soa, m.bounds_stride, i, empty_lo, empty_hi);
+          continue;
+        }
+        const kernel::Aabb& a = m.bounds[o];
+        set(m.bounds_soa, m.bounds_stride, i, a.lo, a.hi);
+        for (int k = 0; k < 3; ++k) {
+          lo[k] = std::min(lo[k], a.lo[k]);
+          hi[k] = std::max(hi[k], a.hi[k]);
+        }
+      }
+      set(m.blocks_soa, m.blocks_stride, b, lo, hi);
     }
-    m.cell_start.push_back(static_cast<int>(m.cell_items.size()));
   }
 
   // Whether state q is in collision: the spheres; where only they touch, the shrunk

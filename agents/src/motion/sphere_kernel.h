@@ -60,6 +60,8 @@ struct Aabb {
   float lo[3], hi[3];
 };
 
+inline constexpr int kBlock = 16;  // obstacle slots per block, a multiple of every lane count
+
 struct Model {
   int num_q = 0;
   Frame X_WB;
@@ -75,20 +77,25 @@ struct Model {
   // grows every sphere against the obstacles, and each pair only by how far the joints
   // between its links move the two apart.
   std::vector<float> self_margin;
-  // Where the obstacles are: boxes are obstacles 0..B-1, cylinders B..B+C-1. Large ones
-  // are always tested; the others are found through a grid of cells over x and y.
-  std::vector<Aabb> bounds;  // per obstacle, in W
-  std::vector<int> large;
-  float grid_x0 = 0, grid_y0 = 0, cell = 1;
-  int nx = 0, ny = 0;
-  std::vector<int> cell_start;  // nx * ny + 1 offsets into cell_items
-  std::vector<int> cell_items;
+  // Where the obstacles are: boxes are obstacles 0..B-1, cylinders B..B+C-1, each bounded
+  // in W by a box (`bounds`) and a ball. Kernels compare a lane's worth of bounds at once: the
+  // obstacles sit in slots (`bounds_order`: the obstacle in each, -1 for none), near ones together
+  // and the large ones in blocks of their own; the slots' bounds are six rows (lo x, y, z, hi x, y,
+  // z) of `bounds_stride` floats, empty where no obstacle is. Each block of kBlock slots is bounded
+  // too, in six rows of `blocks_stride` floats (a multiple of 16).
+  std::vector<Aabb> bounds;
+  std::vector<Sphere> bound_balls;  // per obstacle, in W
+  std::vector<int> bounds_order;
+  std::vector<float> bounds_soa;
+  int bounds_stride = 0;
+  std::vector<float> blocks_soa;
+  int blocks_stride = 0;
 };
 
 // Scratch a kernel of `lanes` lanes needs for `m`, in floats.
 inline std::size_t ScratchFloats(const Model& m, int lanes) {
   return (m.links.size() * 12 + m.spheres.size() * 3 + m.groups.size() * 3) * lanes +
-         m.groups.size() + m.bounds.size();
+         m.groups.size() + 2 * m.spheres.size();
 }
 
 // Checks `lanes` states at once; q holds joint j of lane l at q[j * lanes + l]. Returns the

@@ -2,13 +2,24 @@
 // sources inside a namespace of their own, with MRTMP_LANES set, and compiled with the
 // instruction set they name. GCC's vector extensions map each vf to one register.
 //
-// Needs: <cstdint>, <cmath>, "sphere_kernel.h"; <immintrin.h> for the x86 builds.
+// Needs: <cstdint>, <cmath>, "sphere_kernel.h"; <immintrin.h> for the x86 builds (the
+// portable one: <emmintrin.h> where SSE2 is the baseline).
 
 constexpr int W = MRTMP_LANES;
 typedef float vf __attribute__((vector_size(W * sizeof(float))));
 typedef std::int32_t vi __attribute__((vector_size(W * sizeof(float))));
 
 inline vf Splat(float x) { return vf{} + x; }
+// The obstacles' bounds are compared S at a time: at least 8, even by a kernel of one lane.
+constexpr int S = W < 8 ? 8 : W;
+typedef float sf __attribute__((vector_size(S * sizeof(float))));
+typedef std::int32_t si __attribute__((vector_size(S * sizeof(float))));
+
+inline sf Load(const float* p) {
+  sf v;
+  __builtin_memcpy(&v, p, sizeof v);
+  return v;
+}
 inline vf Max0(vf x) { return x > 0 ? x : vf{}; }
 inline vf Abs(vf x) { return x < 0 ? -x : x; }
 
@@ -32,6 +43,35 @@ inline std::uint32_t Mask(vi m) {
 #else
   std::uint32_t out = 0;
   for (int l = 0; l < W; ++l) out |= (m[l] != 0 ? 1u : 0u) << l;
+  return out;
+#endif
+}
+
+// The smallest and largest lane.
+inline float HMin(vf x) {
+#if MRTMP_LANES == 16 && defined(__AVX512F__)
+  return _mm512_reduce_min_ps((__m512)x);
+#elif MRTMP_LANES == 8 && defined(__AVX__)
+  __m128 m = _mm_min_ps(_mm256_castps256_ps128((__m256)x), _mm256_extractf128_ps((__m256)x, 1));
+  m = _mm_min_ps(m, _mm_movehl_ps(m, m));
+  return _mm_cvtss_f32(_mm_min_ss(m, _mm_shuffle_ps(m, m, 1)));
+#else
+  float out = x[0];
+  for (int l = 1; l < W; ++l) out = std::min(out, x[l]);
+  return out;
+#endif
+}
+
+inline float HMax(vf x) {
+#if MRTMP_LANES == 16 && defined(__AVX512F__)
+  return _mm512_reduce_max_ps((__m512)x);
+#elif MRTMP_LANES == 8 && defined(__AVX__)
+  __m128 m = _mm_max_ps(_mm256_castps256_ps128((__m256)x), _mm256_extractf128_ps((__m256)x, 1));
+  m = _mm_max_ps(m, _mm_movehl_ps(m, m));
+  return _mm_cvtss_f32(_mm_max_ss(m, _mm_shuffle_ps(m, m, 1)));
+#else
+  float out = x[0];
+  for (int l = 1; l < W; ++l) out = std::max(out, x[l]);
   return out;
 #endif
 }
@@ -164,8 +204,8 @@ std::uint32_t Check(const kernel::Model& m, const float* q, bool first, float* s
     placed[g] = 1;
   };
   std::uint32_t hit = 0;
-  std::int32_t* stamp = reinterpret_cast<std::int32_t*>(placed + m.groups.size());  // per obstacle
-  for (std::size_t o = 0; o < m.bounds.size(); ++o) stamp[o] = -1;
+  std::int32_t* near_a = reinterpret_cast<std::int32_t*>(placed + m.groups.size());  // per sphere: a self pair's survivors
+  std::int32_t* near_b = near_a + m.spheres.size();
   const int n_boxes = static_cast<int>(m.boxes.size());
   // Each group against the obstacles near it: its bound first, its spheres where the
   // bound touches.
@@ -176,21 +216,15 @@ std::uint32_t Check(const kernel::Model& m, const float* q, bool first, float* s
     // The box that holds the bound in every lane.
     float lo[3], hi[3];
     for (int k = 0; k < 3; ++k) {
-      lo[k] = gc[k][0];
-      hi[k] = gc[k][0];
-      for (int l = 1; l < W; ++l) {
-        lo[k] = std::min(lo[k], gc[k][l]);
-        hi[k] = std::max(hi[k], gc[k][l]);
-      }
-      lo[k] -= G.r;
-      hi[k] += G.r;
+      lo[k] = HMin(gc[k]) - G.r;
+      hi[k] = HMax(gc[k]) + G.r;
     }
+    // Obstacle o's bound touches the lanes' box: its exact shape against the group's bound,
+    // then against its spheres.
     const auto test = [&](int o) {
-      if (stamp[o] == static_cast<std::int32_t>(g)) return false;
-      stamp[o] = static_cast<std::int32_t>(g);
-      const kernel::Aabb& b = m.bounds[o];
-      for (int k = 0; k < 3; ++k)
-        if (b.lo[k] > hi[k] || b.hi[k] < lo[k]) return false;
+      // The obstacle's bounding ball first: a third of the exact test's work.
+      const kernel::Sphere& ball = m.bound_balls[o];
+      if (Mask(TouchesBall(gc, gr, ball.x, ball.y, ball.z, ball.r)) == 0) return false;
       if (o < n_boxes) {
         const kernel::Box& B = m.boxes[o];
         if (Mask(TouchesBox(gc, gr, B)) == 0) return false;
@@ -210,18 +244,34 @@ std::uint32_t Check(const kernel::Model& m, const float* q, bool first, float* s
       }
       return false;
     };
-    for (int o : m.large)
-      if (test(o)) return hit;
-    if (m.nx > 0) {
-      const int x0 = std::max(0, static_cast<int>(std::floor((lo[0] - m.grid_x0) / m.cell)));
-      const int x1 = std::min(m.nx - 1, static_cast<int>(std::floor((hi[0] - m.grid_x0) / m.cell)));
-      const int y0 = std::max(0, static_cast<int>(std::floor((lo[1] - m.grid_y0) / m.cell)));
-      const int y1 = std::min(m.ny - 1, static_cast<int>(std::floor((hi[1] - m.grid_y0) / m.cell)));
-      for (int x = x0; x <= x1; ++x) {
-        for (int y = y0; y <= y1; ++y) {
-          const int c = x * m.ny + y;
-          for (int i = m.cell_start[c]; i < m.cell_start[c + 1]; ++i)
-            if (test(m.cell_items[i])) return hit;
+    // The obstacles' bounds S at a time against the lanes' box, without a branch per
+    // obstacle: first the blocks' bounds, then the obstacles of the blocks that touch.
+    const sf lx = sf{} + lo[0], ly = sf{} + lo[1], lz = sf{} + lo[2];
+    const sf hx = sf{} + hi[0], hy = sf{} + hi[1], hz = sf{} + hi[2];
+    const auto touching = [&](const float* rows, int stride, int c) {
+      const si near = (Load(rows + c) <= hx) & (Load(rows + stride + c) <= hy) &
+                      (Load(rows + 2 * stride + c) <= hz) & (Load(rows + 3 * stride + c) >= lx) &
+                      (Load(rows + 4 * stride + c) >= ly) & (Load(rows + 5 * stride + c) >= lz);
+#if MRTMP_LANES >= 8
+      return Mask(near);
+#elif defined(__SSE2__)
+      __m128 half[2];
+      __builtin_memcpy(half, &near, sizeof half);
+      return static_cast<std::uint32_t>(_mm_movemask_ps(half[0]) | (_mm_movemask_ps(half[1]) << 4));
+#else
+      std::uint32_t bits = 0;
+      for (int l = 0; l < S; ++l) bits |= (near[l] != 0 ? 1u : 0u) << l;
+      return bits;
+#endif
+    };
+    for (int bc = 0; bc < m.blocks_stride; bc += S) {
+      for (std::uint32_t blocks = touching(m.blocks_soa.data(), m.blocks_stride, bc); blocks != 0;
+           blocks &= blocks - 1) {
+        const int first_slot = (bc + __builtin_ctz(blocks)) * kernel::kBlock;
+        for (int c = first_slot; c < first_slot + kernel::kBlock; c += S) {
+          for (std::uint32_t bits = touching(m.bounds_soa.data(), m.bounds_stride, c); bits != 0;
+               bits &= bits - 1)
+            if (test(m.bounds_order[c + __builtin_ctz(bits)])) return hit;
         }
       }
     }
@@ -253,9 +303,26 @@ std::uint32_t Check(const kernel::Model& m, const float* q, bool first, float* s
     }
     fine(a);
     fine(b);
-    for (int i = A.begin; i < A.end; ++i) {
+    // Only spheres that reach into the other group's bound can meet one of its spheres:
+    // each is tested once against that bound, then the survivors pairwise.
+    const auto reaching = [&](const kernel::Group& G, const vf* c, float r, std::int32_t* out) {
+      int n = 0;
+      for (int i = G.begin; i < G.end; ++i) {
+        const vf* p = centres + 3 * i;
+        const vf dx = p[0] - c[0], dy = p[1] - c[1], dz = p[2] - c[2];
+        const float s = m.spheres[i].r + r + margin;
+        if (Mask(dx * dx + dy * dy + dz * dz < s * s) != 0) out[n++] = i;
+      }
+      return n;
+    };
+    const int na = reaching(A, cb, B.r, near_a);
+    if (na == 0) continue;
+    const int nb = reaching(B, ca, A.r, near_b);
+    for (int ia = 0; ia < na; ++ia) {
+      const int i = near_a[ia];
       const vf* p = centres + 3 * i;
-      for (int j = B.begin; j < B.end; ++j) {
+      for (int ib = 0; ib < nb; ++ib) {
+        const int j = near_b[ib];
         const vf* o = centres + 3 * j;
         const vf dx = p[0] - o[0], dy = p[1] - o[1], dz = p[2] - o[2];
         const float s = m.spheres[i].r + m.spheres[j].r + margin;

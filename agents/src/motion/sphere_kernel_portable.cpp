@@ -2,6 +2,9 @@
 // whatever vector registers the baseline instruction set has.
 #include <cmath>
 #include <cstdint>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 #include "sphere_kernel.h"
 
