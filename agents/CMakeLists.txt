@@ -21,7 +21,7 @@ endif()
 set_source_files_properties(${MRTMP_SPHERE_KERNELS} PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 mrtmp_library(motion
   SOURCES src/motion/collision_checker.cpp src/motion/fcl_checker.cpp src/motion/grasp.cpp
-          src/motion/ik.cpp src/motion/panda_ik.cpp src/motion/planner.cpp src/motion/primitives.cpp src/motion/trajectory.cpp
+          src/motion/ik.cpp src/motion/seven_joint_ik.cpp src/motion/planner.cpp src/motion/primitives.cpp src/motion/trajectory.cpp
           src/motion/sphere_model.cpp src/motion/sphere_checker.cpp ${MRTMP_SPHERE_KERNELS}
   DEPS mrtmp::common fcl mrtmp_ompl)
 mrtmp_library(task SOURCES src/task/and_or_graph.cpp DEPS mrtmp::common)
@@ -40,7 +40,7 @@ if(MRTMP_BUILD_TESTS)
     test/worker_watchdog_test.cpp test/bidder_test.cpp
     DEPS mrtmp::agents)
   mrtmp_test(task_test SOURCES test/task/and_or_graph_test.cpp DEPS mrtmp::task)
-  mrtmp_test(motion_test SOURCES test/motion/fcl_checker_test.cpp test/motion/ik_grasp_test.cpp test/motion/panda_ik_test.cpp
+  mrtmp_test(motion_test SOURCES test/motion/fcl_checker_test.cpp test/motion/ik_grasp_test.cpp test/motion/seven_joint_ik_test.cpp
     test/motion/planner_test.cpp test/motion/primitives_test.cpp test/motion/sphere_checker_test.cpp
     test/motion/collision_checker_suite_test.cpp
     DEPS mrtmp::motion)

@@ -23,7 +23,7 @@ packages=(
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools default-jre-headless
   # maths, physics, planning, collision, robot description
   libeigen3-dev libsimbody-dev libompl-dev libfcl-dev libccd-dev
-  liburdfdom-dev liburdfdom-headers-dev
+  liburdfdom-dev liburdfdom-headers-dev libtinyxml2-dev
   # OMPL's CMake config hard-codes these Boost libraries
   libboost-filesystem-dev libboost-system-dev libboost-serialization-dev
   # configuration, command line, logging, JSON

@@ -194,3 +194,8 @@ add_test(NAME run_tier_needs_no_test_tools
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install/run_tier_test.sh ${PROJECT_SOURCE_DIR}
           ${CMAKE_CURRENT_BINARY_DIR}/run_tier_build)
 set_tests_properties(run_tier_needs_no_test_tools PROPERTIES TIMEOUT 300 LABELS "quick;install")
+
+# Nothing robot-specific in the roles' code: an arm is its files in deploy/robots.
+add_test(NAME code_names_no_robot_model
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/source/robot_agnostic.sh ${PROJECT_SOURCE_DIR})
+set_tests_properties(code_names_no_robot_model PROPERTIES LABELS "quick")

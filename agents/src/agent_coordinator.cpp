@@ -493,7 +493,11 @@ SceneNews NewsFor(ServedScene scene, const std::string& robot,
   }
   if (auto d = scene.descriptions.find(robot); d != scene.descriptions.end()) {
     try {
-      news.description = ParseRobotDescription(d->second.urdf, d->second.uri);
+      RobotDescription robot = ParseRobotDescription(d->second.urdf, d->second.uri);
+      AddSemantics(robot, d->second.srdf, SrdfPath(d->second.uri), d->second.config,
+                   RobotConfigPath(d->second.uri));
+      robot.Config();  // the tool frame, the gripper and the limits: an arm cannot plan without
+      news.description = std::move(robot);
     } catch (const ConfigError& e) {
       news.description_error = e.what();
     }

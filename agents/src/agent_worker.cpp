@@ -3,12 +3,14 @@
 #include <algorithm>
 #include <chrono>
 
+#include <fmt/ranges.h>
 #include <spdlog/spdlog.h>
 
 #include "mrtmp/agents/agent_options.h"
 #include "mrtmp/agents/feasibility_oracle.h"
 #include "mrtmp/common/error.h"
 #include "mrtmp/common/paths.h"
+#include "mrtmp/motion/fcl_checker.h"
 
 namespace mrtmp::agents {
 
@@ -85,14 +87,35 @@ std::unique_ptr<MotionLayer> AgentWorker::MakeMotionLayer() {
   const SceneRobot* self = coord_.view().statics().FindRobot(coord_.view().robot_id());
   if (!self) return nullptr;
   auto model = std::make_shared<const RobotModel>(*coord_.description());
-  // Acceleration limits from the file beside the URDF where this host has it.
-  ArmDynamics acc{2 * model->velocity(), {}};
-  try {
-    acc = ArmDynamicLimits(*model, ResolveDataUri(self->description, {}).string());
-  } catch (const ConfigError& e) {
-    spdlog::warn("acceleration limits: {}; using twice the velocity limits, jerk unbounded",
-                 e.what());
+  // The robot YAML came with the description (the coordinator refuses one without).
+  const ArmDynamics acc = ArmDynamicLimits(*model);
+  const RobotConfig& config = model->description().Config();
+  std::vector<std::string> never;
+  for (const auto& [a, b] : motion::AllowedCollisions::Default(*model).Names(*model))
+    never.push_back(a + "-" + b);
+  robot_report_ = {{"name", model->description().name},
+                   {"source", model->description().source},
+                   {"tool_frame", config.tool_frame},
+                   {"hand_link", config.hand_link},
+                   {"gripper_joints", config.gripper_joints},
+                   {"open_width", config.open_width},
+                   {"closed_width", config.closed_width},
+                   {"grasp_families", config.grasp_families},
+                   {"never_checked", never}};
+  if (const auto& srdf = model->description().srdf) {
+    nlohmann::json disabled = nlohmann::json::array();
+    for (const auto& p : srdf->disabled)
+      disabled.push_back({{"links", {p.link1, p.link2}}, {"reason", p.reason}});
+    robot_report_["srdf_disabled"] = std::move(disabled);
   }
+  spdlog::info(
+      "robot {} ({}): tool frame {}, hand {}, gripper {} opening {} to {} m, grasps {}; {} link "
+      "pairs never checked ({} from its SRDF): {}",
+      model->description().name, model->description().source, config.tool_frame, config.hand_link,
+      fmt::join(config.gripper_joints, ","), config.closed_width, config.open_width,
+      fmt::join(config.grasp_families, ","), never.size(),
+      model->description().srdf ? model->description().srdf->disabled.size() : 0,
+      fmt::join(never, " "));
   return std::make_unique<MotionLayer>(std::move(model), *self, acc, options_.motion);
 }
 
@@ -279,6 +302,7 @@ nlohmann::json AgentWorker::Report() const {
   nlohmann::json r = TmpStatsToJson(stats_);
   r["tasks"] = task_reports_;
   r["last_done_sim_s"] = last_done_sim_time_;
+  if (!robot_report_.is_null()) r["robot_model"] = robot_report_;
   return r;
 }
 

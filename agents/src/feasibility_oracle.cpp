@@ -12,16 +12,9 @@
 
 namespace mrtmp::agents {
 
-ArmDynamics ArmDynamicLimits(const RobotModel& model, const std::string& urdf_path) {
-  const std::string path = AccelerationLimitsPath(urdf_path);
+ArmDynamics ArmDynamicLimits(const RobotModel& model) {
+  const DynamicLimits& d = model.description().Config().limits;
   ArmDynamics out;
-  if (!std::filesystem::exists(path)) {
-    spdlog::warn("no acceleration limits at {}; using twice the velocity limits, jerk unbounded",
-                 path);
-    out.max_acceleration = 2 * model.velocity();
-    return out;
-  }
-  const DynamicLimits d = LoadDynamicLimits(path, model.description());
   out.max_acceleration = Eigen::Map<const Eigen::VectorXd>(
       d.max_acceleration.data(), static_cast<Eigen::Index>(d.max_acceleration.size()));
   out.max_jerk = Eigen::Map<const Eigen::VectorXd>(d.max_jerk.data(),
@@ -36,8 +29,7 @@ FeasibilityOracle::FeasibilityOracle(const Scene& scene, MotionLayerOptions opti
                                  ? ResolveDataUri(r.description, {}).string()
                                  : r.description_path.string();
     auto model = std::make_shared<const RobotModel>(LoadRobotDescription(urdf));
-    layers_[r.id] =
-        std::make_unique<MotionLayer>(model, r, ArmDynamicLimits(*model, urdf), options);
+    layers_[r.id] = std::make_unique<MotionLayer>(model, r, ArmDynamicLimits(*model), options);
     models_[r.id] = std::move(model);
   }
 }

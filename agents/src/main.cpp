@@ -44,11 +44,12 @@ int main(int argc, char** argv) {
                        "its waypoints without stopping (re-checked; 0: always stop)")
             ->check(CLI::Range(0.0, 0.5))
             ->capture_default_str();
-        app.add_option("--ik", options.ik,
-                       "inverse kinematics of grasps, pre-grasps, places, plans and obstacle "
-                       "selection: closed (the closed form where the arm has one, the "
-                       "Panda's) or numeric (damped least squares alone; straight moves always "
-                       "use it)")
+        app.add_option(
+               "--ik", options.ik,
+               "inverse kinematics of grasps, pre-grasps, places, plans and obstacle "
+               "selection: closed (the closed form where the arm has one, the "
+               "default robot's) or numeric (damped least squares alone; straight moves always "
+               "use it)")
             ->check(CLI::IsMember({"closed", "numeric"}))
             ->capture_default_str();
         app.add_option("--worker-timeout", options.worker_timeout,

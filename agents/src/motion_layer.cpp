@@ -164,16 +164,28 @@ MotionLayer::GraspList MotionLayer::Grasps(const SceneObject& o) const {
       out.push_back(*g);
     }
   }
-  if (options_.grasps == motion::GraspSet::kSide) return list;
-  // From above: an upright object's top, or one lying on its side.
-  for (double angle : motion::TopGraspAngles(o, self_.X_WB, options_.top_angles, options_.grasp)) {
-    const auto g = motion::MakeTopGrasp(o, self_.X_WB, angle, options_.grasp);
-    if (!g) {
-      if (out.empty()) list.why_none = g.error();
-      continue;
+  if (options_.grasps != motion::GraspSet::kSide) {
+    // From above: an upright object's top, or one lying on its side.
+    for (double angle :
+         motion::TopGraspAngles(o, self_.X_WB, options_.top_angles, options_.grasp)) {
+      const auto g = motion::MakeTopGrasp(o, self_.X_WB, angle, options_.grasp);
+      if (!g) {
+        if (out.empty()) list.why_none = g.error();
+        continue;
+      }
+      out.push_back(*g);
     }
-    out.push_back(*g);
   }
+  // Only the families the hand supports (its robot YAML).
+  const auto& families = impl_->families;
+  const std::size_t made = out.size();
+  out.erase(std::remove_if(out.begin(), out.end(),
+                           [&](const motion::Grasp& g) {
+                             return std::find(families.begin(), families.end(), g.family) ==
+                                    families.end();
+                           }),
+            out.end());
+  if (out.empty() && made > 0) list.why_none = "no grasp of a family this hand supports";
   return list;
 }
 
@@ -225,6 +237,13 @@ MotionLayer::MotionLayer(std::shared_ptr<const RobotModel> model, const SceneRob
     throw ConfigError("motion layer options", "checker", options_.checker,
                       "expected fcl or spheres");
   }
+  // The tool frame, the palm, the opening and the grasp families: the robot YAML's, unless
+  // the options name their own.
+  const RobotConfig& config = model_->description().Config();
+  if (options_.tool_link.empty()) options_.tool_link = config.tool_frame;
+  if (options_.hand_link.empty()) options_.hand_link = config.hand_link;
+  options_.grasp.max_opening = std::min(options_.grasp.max_opening, config.open_width);
+  for (const auto& f : config.grasp_families) m.families.push_back(motion::ParseGraspFamily(f));
   m.tool = model_->LinkIndex(options_.tool_link);
   if (m.tool < 0) {
     throw ConfigError(model_->description().source, "tool link", options_.tool_link,

@@ -102,6 +102,7 @@ struct MotionLayer::Impl {
   Eigen::VectorXd lower, upper;  // joint limits
   std::vector<std::string> touching;  // links that may touch a held object
   int tool = -1;
+  std::vector<motion::GraspFamily> families;  // the hand's (its robot YAML)
 
   // A checker for the world: every object but `exclude` and what this hand holds, the
   // table, the fixtures, and the other arms where they are.

@@ -105,6 +105,9 @@ ObstacleSelector::ObstacleSelector(std::shared_ptr<const RobotModel> model, cons
   Impl& m = *impl_;
   m.model = model;
   m.robot = robot;
+  if (options.tool_link.empty()) options.tool_link = model->description().Config().tool_frame;
+  options.grasp.max_opening =
+      std::min(options.grasp.max_opening, model->description().Config().open_width);
   m.options = options;
   m.ik = std::make_unique<motion::IkSolver>(model, options.tool_link);
   std::set<std::string> objects;
@@ -116,17 +119,14 @@ ObstacleSelector::ObstacleSelector(std::shared_ptr<const RobotModel> model, cons
   m.checker = std::make_unique<motion::FclChecker>(model, robot.X_WB, std::move(statics));
   radius_ = options.end_effector_radius;
   if (radius_ < 0) {
-    // The hand (the parent of the gripper's joints) and everything below it, fingers
-    // open, about the tool frame.
+    // The hand (the robot YAML's) and everything below it, fingers open, about the tool
+    // frame.
     Eigen::VectorXd q = model->upper();
     for (int j = 0; j < q.size(); ++j) q[j] = std::isfinite(q[j]) ? q[j] : 0.0;
     std::vector<Pose> X_BL;
     model->ForwardKinematics(q, X_BL);
-    int hand = -1;
-    for (const auto& j : model->joints()) {
-      if (j.type == ModelJoint::Type::kPrismatic) hand = j.parent_link;
-    }
     const int tool = model->LinkIndex(options.tool_link);
+    int hand = model->LinkIndex(model->description().Config().hand_link);
     if (hand < 0) hand = tool;
     const Eigen::Vector3d p_tool = X_BL[tool].translation();
     radius_ = 0;

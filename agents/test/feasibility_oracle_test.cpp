@@ -1,9 +1,11 @@
 #include "mrtmp/agents/feasibility_oracle.h"
 
 #include <cmath>
+#include <set>
 
 #include <gtest/gtest.h>
 
+#include "mrtmp/common/error.h"
 #include "mrtmp/common/paths.h"
 #include "mrtmp/common/scene_generator.h"
 #include "test_objects.h"
@@ -58,7 +60,7 @@ TEST(FeasibilityOracleTest, ClutterIsRemovedAndThePickAndTheDeliveryArePlanned) 
   const SceneRobot& r1 = *scene.FindRobot("r1");
   const std::string urdf = r1.description_path.string();
   auto model = std::make_shared<const RobotModel>(LoadRobotDescription(urdf));
-  MotionLayer layer(model, r1, ArmDynamicLimits(*model, urdf));
+  MotionLayer layer(model, r1, ArmDynamicLimits(*model));
   const QueryResult in_clutter = layer.PlanPick(AsItIs(scene), "t");
   EXPECT_EQ(in_clutter.status, QueryStatus::kBlocked) << in_clutter.detail;
 }
@@ -126,7 +128,7 @@ TEST(MotionLayerTest, AGraspBlockedOnlyByObjectsThatMayNotBeMovedNamesThem) {
   const SceneRobot& r1 = *scene.FindRobot("r1");
   const std::string urdf = r1.description_path.string();
   auto model = std::make_shared<const RobotModel>(LoadRobotDescription(urdf));
-  MotionLayer layer(model, r1, ArmDynamicLimits(*model, urdf));
+  MotionLayer layer(model, r1, ArmDynamicLimits(*model));
   WorldSnapshot w = AsItIs(scene);
   const GraspObstruction on_table = layer.GraspBlockers(w, "t");
   EXPECT_FALSE(on_table.movable.empty());
@@ -144,6 +146,56 @@ TEST(MotionLayerTest, AGraspBlockedOnlyByObjectsThatMayNotBeMovedNamesThem) {
       << pick.detail;
 }
 
+// What the hand can do comes from its robot YAML: the tool frame and palm, the widest
+// opening, the grasp families. Options naming a tool frame of their own keep it.
+TEST(MotionLayerTest, TheToolFrameOpeningAndGraspFamiliesComeFromTheRobotYaml) {
+  const Scene scene = Example();
+  const SceneRobot& r1 = *scene.FindRobot("r1");
+  const RobotDescription panda = LoadRobotDescription(r1.description_path.string());
+  const SceneObject can = Can("c", -0.1, 0.0);  // 6 cm across, upright
+  const auto families = [](const MotionLayer& layer, const SceneObject& o) {
+    std::set<motion::GraspFamily> out;
+    for (const auto& g : layer.Grasps(o).grasps) out.insert(g.family);
+    return out;
+  };
+  {
+    auto model = std::make_shared<const RobotModel>(panda);
+    MotionLayer layer(model, r1, ArmDynamicLimits(*model));
+    EXPECT_EQ(layer.options().tool_link, "panda_hand_tcp");
+    EXPECT_EQ(layer.options().hand_link, "panda_hand");
+    EXPECT_DOUBLE_EQ(layer.options().grasp.max_opening, 0.08);
+    EXPECT_EQ(families(layer, can), (std::set<motion::GraspFamily>{motion::GraspFamily::kSide,
+                                                                   motion::GraspFamily::kTop}));
+  }
+  {
+    RobotDescription side_only = panda;
+    side_only.config->grasp_families = {"side"};
+    side_only.config->tool_frame = "panda_link8";
+    auto model = std::make_shared<const RobotModel>(side_only);
+    MotionLayerOptions named;
+    named.tool_link = "panda_hand_tcp";
+    MotionLayer layer(model, r1, ArmDynamicLimits(*model), named);
+    EXPECT_EQ(layer.options().tool_link, "panda_hand_tcp");
+    EXPECT_EQ(families(layer, can), std::set<motion::GraspFamily>{motion::GraspFamily::kSide});
+  }
+  {
+    RobotDescription narrow = panda;
+    narrow.config->open_width = 0.05;
+    auto model = std::make_shared<const RobotModel>(narrow);
+    MotionLayer layer(model, r1, ArmDynamicLimits(*model));
+    const auto none = layer.Grasps(can);
+    EXPECT_TRUE(none.grasps.empty());
+    EXPECT_NE(none.why_none.find("wide"), std::string::npos) << none.why_none;
+  }
+  {
+    RobotDescription bare = panda;
+    bare.config.reset();
+    auto model = std::make_shared<const RobotModel>(bare);
+    EXPECT_THROW(ArmDynamicLimits(*model), ConfigError);
+    EXPECT_THROW(MotionLayer(model, r1, {model->velocity(), {}}), ConfigError);
+  }
+}
+
 // The motion layer's query cache: an identical query against an unchanged world is
 // answered without planning, with the same answer; a world changed by more than the
 // quantisation (0.1 mm) is planned anew.
@@ -152,7 +204,7 @@ TEST(MotionLayerTest, AnIdenticalQueryAgainstAnUnchangedWorldIsAnsweredFromTheCa
   const SceneRobot& r1 = *scene.FindRobot("r1");
   const std::string urdf = r1.description_path.string();
   auto model = std::make_shared<const RobotModel>(LoadRobotDescription(urdf));
-  MotionLayer layer(model, r1, ArmDynamicLimits(*model, urdf));
+  MotionLayer layer(model, r1, ArmDynamicLimits(*model));
   WorldSnapshot w = AsItIs(scene);
   const QueryResult first = layer.PlanPick(w, "t");
   ASSERT_FALSE(first.cached);

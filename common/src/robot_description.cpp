@@ -5,6 +5,7 @@
 #include <functional>
 #include <limits>
 
+#include <fmt/format.h>
 #include <urdf_parser/urdf_parser.h>
 
 #include "mrtmp/common/error.h"
@@ -97,20 +98,35 @@ double GripperOpening(const RobotDescription& robot, const std::vector<double>& 
   return opening;
 }
 
-std::string AccelerationLimitsPath(const std::string& urdf_path) {
+std::string RobotConfigPath(const std::string& urdf_path) {
   std::filesystem::path p(urdf_path);
-  p.replace_extension(".limits.yaml");
+  p.replace_extension(".yaml");
   return p.string();
 }
 
-DynamicLimits LoadDynamicLimits(const std::string& yaml_path, const RobotDescription& robot) {
-  const YamlField root = YamlField::Load(yaml_path);
-  root.RejectUnknownKeys({"joints"});
-  const YamlField joints = root["joints"];
+std::string SrdfPath(const std::string& urdf_path) {
+  std::filesystem::path p(urdf_path);
+  p.replace_extension(".srdf");
+  return p.string();
+}
+
+const RobotConfig& RobotDescription::Config() const {
+  if (!config)
+    throw ConfigError(source, "", "",
+                      fmt::format("no robot YAML beside it ({}): the tool frame, the gripper and "
+                                  "the acceleration limits come from there",
+                                  RobotConfigPath(source)));
+  return *config;
+}
+
+DynamicLimits ReadDynamicLimits(const YamlField& limits, const RobotDescription& robot) {
   DynamicLimits out;
   bool any_jerk = false;
+  std::vector<std::string> names;
+  for (const auto& j : robot.joints) names.push_back(j.name);
+  limits.RejectUnknownKeys(names);
   for (const auto& j : robot.joints) {
-    const YamlField f = joints[j.name];
+    const YamlField f = limits[j.name];
     f.RejectUnknownKeys({"max_acceleration", "max_jerk"});
     out.max_acceleration.push_back(f["max_acceleration"].AsPositive());
     any_jerk = any_jerk || f.Has("max_jerk");
@@ -121,8 +137,89 @@ DynamicLimits LoadDynamicLimits(const std::string& yaml_path, const RobotDescrip
   return out;
 }
 
+RobotConfig LoadRobotConfig(const std::string& path, const RobotDescription& robot) {
+  return ParseRobotConfig(ReadFile(path), path, robot);
+}
+
+RobotConfig ParseRobotConfig(const std::string& text, const std::string& source,
+                             const RobotDescription& robot) {
+  const YamlField root = YamlField::Parse(text, source);
+  root.RejectUnknownKeys(
+      {"tool_frame", "hand_link", "gripper", "grasp_families", "ready", "limits"});
+  RobotConfig c;
+  c.source = source;
+  const auto link = [&](const YamlField& f) {
+    const std::string name = f.AsString();
+    if (!robot.model->getLink(name)) f.Fail(fmt::format("{} has no such link", robot.source));
+    return name;
+  };
+  c.tool_frame = link(root["tool_frame"]);
+  c.hand_link = link(root["hand_link"]);
+  const YamlField gripper = root["gripper"];
+  gripper.RejectUnknownKeys({"joints", "open_width", "closed_width"});
+  // The opening with every gripper joint at its upper limit.
+  std::vector<double> q(robot.joints.size(), 0.0);
+  for (const YamlField& f : gripper["joints"].Elements()) {
+    const std::string name = f.AsString();
+    const int j = robot.JointIndex(name);
+    if (j < 0) f.Fail(fmt::format("{} has no such actuated joint", robot.source));
+    if (robot.joints[j].type != ActuatedJoint::Type::kPrismatic)
+      f.Fail("a gripper joint is prismatic (a linkage is modelled by its mimic fingers)");
+    c.gripper_joints.push_back(name);
+    q[j] = robot.joints[j].upper;
+  }
+  if (c.gripper_joints.empty()) gripper["joints"].Fail("a gripper has at least one joint");
+  const double travel = GripperOpening(robot, q);
+  c.open_width = gripper["open_width"].AsPositive();
+  c.closed_width = gripper["closed_width"].AsDouble();
+  if (c.open_width > travel + 1e-9)
+    gripper["open_width"].Fail(fmt::format("beyond the fingers' travel in the URDF, {} m", travel));
+  if (c.closed_width < 0 || c.closed_width >= c.open_width)
+    gripper["closed_width"].Fail("not in [0, open_width)");
+  for (const YamlField& f : root["grasp_families"].Elements()) {
+    const std::string family = f.AsString();
+    if (family != "side" && family != "top" && family != "lying")
+      f.Fail("a grasp family is side, top or lying");
+    for (const auto& seen : c.grasp_families)
+      if (seen == family) f.Fail("listed twice");
+    c.grasp_families.push_back(family);
+  }
+  if (c.grasp_families.empty()) root["grasp_families"].Fail("a hand supports at least one family");
+  const YamlField ready = root["ready"];
+  std::vector<std::string> names;
+  for (const auto& j : robot.joints) names.push_back(j.name);
+  ready.RejectUnknownKeys(names);
+  for (const auto& j : robot.joints) {
+    const YamlField f = ready[j.name];
+    const double v = f.AsDouble();
+    if (v < j.lower - 1e-9 || v > j.upper + 1e-9)
+      f.Fail(fmt::format("outside the joint's limits [{}, {}]", j.lower, j.upper));
+    c.ready.push_back(v);
+  }
+  c.limits = ReadDynamicLimits(root["limits"], robot);
+  return c;
+}
+
+void AddSemantics(RobotDescription& robot, const std::string& srdf_text,
+                  const std::string& srdf_source, const std::string& config_text,
+                  const std::string& config_source) {
+  if (!srdf_text.empty()) {
+    robot.srdf = ParseSrdf(srdf_text, srdf_source);
+    CheckSrdfAgainst(*robot.srdf, robot);
+    robot.srdf_text = srdf_text;
+  }
+  if (!config_text.empty()) {
+    robot.config = ParseRobotConfig(config_text, config_source, robot);
+    robot.config_text = config_text;
+  }
+}
+
 RobotDescription LoadRobotDescription(const std::string& path) {
-  return ParseRobotDescription(ReadFile(path), path);
+  RobotDescription robot = ParseRobotDescription(ReadFile(path), path);
+  const std::string srdf = SrdfPath(path), yaml = RobotConfigPath(path);
+  AddSemantics(robot, std::filesystem::exists(srdf) ? ReadFile(srdf) : "", srdf,
+               std::filesystem::exists(yaml) ? ReadFile(yaml) : "", yaml);
+  return robot;
 }
 
 }  // namespace mrtmp

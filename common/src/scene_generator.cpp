@@ -8,6 +8,7 @@
 #include <fmt/format.h>
 
 #include "mrtmp/common/paths.h"
+#include "mrtmp/common/robot_description.h"
 
 namespace mrtmp {
 
@@ -40,7 +41,7 @@ constexpr double kRobotStandOff = 0.10;  // m from the table edge to a robot's b
 constexpr double kEdgeMargin = 0.04;     // m kept free along the table's edges
 constexpr double kCanRadius = 0.03;      // MotionBenchMaker's cans: r 3 cm, h 12 cm
 constexpr double kCanHeight = 0.12;
-constexpr double kBoxSide = 0.055;  // boxes fit the Panda's 8 cm grip
+constexpr double kBoxSide = 0.055;  // boxes fit the default hand's 8 cm grip
 constexpr double kBoxHeight = 0.12;
 constexpr double kMass = 0.2;
 
@@ -56,13 +57,18 @@ constexpr double kSafeRegionSizeY = 0.48;
 
 // Robots and table: two facing across the table, or R spread along a square table's sides.
 void PlaceRobots(Scene& scene, const ClutterOptions& o) {
+  const std::filesystem::path description_path = ResolveDataUri(o.robot_description, {});
+  // Unless the options say, each robot starts in its robot YAML's ready pose.
+  const std::vector<double> initial =
+      o.initial_joints.empty() ? LoadRobotDescription(description_path.string()).Config().ready
+                               : o.initial_joints;
   const auto add_robot = [&](int i, const Eigen::Vector2d& p, double yaw) {
     SceneRobot r;
     r.id = fmt::format("r{}", i + 1);
     r.description = o.robot_description;
-    r.description_path = ResolveDataUri(o.robot_description, {});
+    r.description_path = description_path;
     r.X_WB = MakePose({p.x(), p.y(), kTableHeight}, 0, 0, yaw);
-    r.initial_joints = o.initial_joints;
+    r.initial_joints = initial;
     r.origin.field = fmt::format("robots[{}]", i);
     scene.robots.push_back(r);
     // A safe region beside the robot's right shoulder, off the table: 12 slots (3 x 4,

@@ -341,8 +341,12 @@ Scene ParseMoveItScene(const YamlField& root, const SceneLoadOptions& options,
       set = set || (j >= 0 && values[i] != 0.0);
     }
   }
-  if (!set && options.moveit_unset_joints.size() == description.joints.size()) {
-    robot.initial_joints = options.moveit_unset_joints;
+  const std::vector<double> unset = !options.moveit_unset_joints.empty()
+                                        ? options.moveit_unset_joints
+                                    : description.config ? description.config->ready
+                                                         : std::vector<double>{};
+  if (!set && !options.moveit_keep_unset_joints && unset.size() == description.joints.size()) {
+    robot.initial_joints = unset;
     warn(fmt::format("robot_state: no joint is set; robot '{}' starts in [{}]", robot.id,
                      fmt::join(robot.initial_joints, ", ")));
   }

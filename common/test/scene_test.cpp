@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include "mrtmp/common/paths.h"
+#include "mrtmp/common/robot_description.h"
 #include "mrtmp/common/scene_generator.h"
 #include "mrtmp/common/yaml_field.h"
 
@@ -422,7 +423,8 @@ TEST(MoveItImportTest, MotionBenchMakerTablePick) {
   EXPECT_TRUE(scene.robots[0].X_WB.isApprox(Pose::Identity()));
   // The scene's placeholder joints (all 0, in self-collision) are MoveIt's unset state: the
   // robot starts in the ready pose instead, with a warning.
-  EXPECT_EQ(scene.robots[0].initial_joints, SceneLoadOptions{}.moveit_unset_joints);
+  EXPECT_EQ(scene.robots[0].initial_joints,
+            LoadRobotDescription(scene.robots[0].description_path.string()).Config().ready);
   bool joints_warned = false, placed_warned = false, fixture_warned = false;
   for (const auto& w : warnings) {
     joints_warned |= w.find("robot_state: no joint is set") != std::string::npos;
@@ -436,7 +438,7 @@ TEST(MoveItImportTest, MotionBenchMakerTablePick) {
   EXPECT_TRUE(ValidateScene(scene).empty());
   // With set joints, the scene's values stand (clamped into the limits).
   SceneLoadOptions keep;
-  keep.moveit_unset_joints.clear();
+  keep.moveit_keep_unset_joints = true;
   const Scene kept = ParseScene(text, path, "", keep, nullptr);
   EXPECT_DOUBLE_EQ(kept.robots[0].initial_joints[3], -0.0698);
 

@@ -39,7 +39,7 @@ void AddGeneratorOptions(CLI::App* cmd, ClutterOptions& c) {
       ->check(CLI::Range(0.0, 1.0))
       ->capture_default_str();
   cmd->add_option("--cells", c.cells,
-                  "K work cells: tables 3 m apart with two Pandas each (robots r1, r2 at "
+                  "K work cells: tables 3 m apart with two arms each (robots r1, r2 at "
                   "cell1, ...); --objects and --num-targets count per cell")
       ->check(CLI::Range(1, 64));
 }
@@ -306,9 +306,10 @@ int main(int argc, char** argv) {
             ->check(CLI::IsMember({"fcl", "spheres"}))
             ->capture_default_str();
         run_cmd
-            ->add_option("--ik", run.ik,
-                         "the agents' inverse kinematics: closed (the closed form where the "
-                         "arm has one, the Panda's) or numeric (damped least squares alone)")
+            ->add_option(
+                "--ik", run.ik,
+                "the agents' inverse kinematics: closed (the closed form where the "
+                "arm has one, the default robot's) or numeric (damped least squares alone)")
             ->check(CLI::IsMember({"closed", "numeric"}))
             ->capture_default_str();
         run_cmd

@@ -113,7 +113,7 @@ class MbmBench : public Role {
   int Run(StopSignal& stop) override {
     const std::string urdf = ResolveDataUri("mrtmp://robots/panda.urdf", {}).string();
     auto model = std::make_shared<const RobotModel>(LoadRobotDescription(urdf));
-    const DynamicLimits limits = LoadDynamicLimits(AccelerationLimitsPath(urdf), model->description());
+    const DynamicLimits& limits = model->description().Config().limits;
     max_acceleration_ = Eigen::Map<const Eigen::VectorXd>(limits.max_acceleration.data(),
                                                           limits.max_acceleration.size());
     max_jerk_ = Eigen::Map<const Eigen::VectorXd>(limits.max_jerk.data(), limits.max_jerk.size());

@@ -16,7 +16,7 @@ if [ "$got" != "mrtmp mrtmp-agent mrtmp-allocator mrtmp-world " ]; then
   echo "install_test: $prefix/bin holds [$got], expected the four roles only" >&2
   exit 1
 fi
-for f in domains/clutter.yaml robots/panda.urdf robots/panda.limits.yaml qos/mrtmp.xml qos/topics.xml; do
+for f in domains/clutter.yaml robots/panda.urdf robots/panda.srdf robots/panda.yaml qos/mrtmp.xml qos/topics.xml; do
   [ -f "$prefix/share/mrtmp/$f" ] || { echo "install_test: share/mrtmp/$f is missing" >&2; exit 1; }
 done
 v=$("$prefix/bin/mrtmp" --version)

@@ -186,6 +186,15 @@ TEST(LauncherTest, TwoWorkCellsServedByOneAllocator) {
       EXPECT_TRUE(done.insert(task).second) << robot << " ran " << task << " twice";
     }
   }
+  // Each agent planned with the robot YAML and SRDF the world shipped beside the URDF.
+  for (const char* robot : {"r1", "r4"}) {
+    const json& model =
+        ProcessReport(run, std::string("agent ") + robot).at("tmp").at("robot_model");
+    EXPECT_EQ(model.at("tool_frame"), "panda_hand_tcp") << model.dump();
+    EXPECT_EQ(model.at("grasp_families").size(), 3u) << model.dump();
+    EXPECT_EQ(model.at("srdf_disabled").size(), 11u) << model.dump();
+    EXPECT_GE(model.at("never_checked").size(), 11u) << model.dump();
+  }
   for (const auto& b : allocator.at("bids")) {
     const std::string target = b.at("target"), robot = b.at("robot");
     EXPECT_EQ(scene.CellOf(*scene.FindRobot(robot)), cell_of_target(target)) << b.dump();

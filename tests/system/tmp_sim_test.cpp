@@ -30,7 +30,7 @@ struct Rig {
     const std::string urdf = r->description_path.string();
     auto model = std::make_shared<const RobotModel>(LoadRobotDescription(urdf));
     Arm arm;
-    arm.motion = std::make_unique<agents::MotionLayer>(model, *r, agents::ArmDynamicLimits(*model, urdf),
+    arm.motion = std::make_unique<agents::MotionLayer>(model, *r, agents::ArmDynamicLimits(*model),
                                                        motion_options);
     arm.port = std::make_unique<SimPort>(state, sim, robot);
     arm.runner = std::make_unique<agents::TaskRunner>(

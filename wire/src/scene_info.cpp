@@ -98,7 +98,8 @@ ServedScene DecodeServedScene(const msg::SceneInfo& info) {
   }
   for (const auto& r : info.robots()) {
     const auto& d = info.descriptions()[r.description_index()];
-    s.descriptions[r.robot_id().to_string()] = {d.uri().to_string(), d.urdf()};
+    s.descriptions[r.robot_id().to_string()] = {d.uri().to_string(), d.urdf(), d.srdf(),
+                                                d.config()};
     if (!r.meets().empty()) {
       auto& meets = s.meets[r.robot_id().to_string()];
       for (const auto& m : r.meets()) meets.push_back(m.to_string());

@@ -53,6 +53,8 @@ TEST(WireTest, TheServedSceneCarriesEachCellsReadsAndTheDescriptions) {
   info.tables()[0].object_count(10);
   info.tables()[0].simulated_with().push_back(scene.tables[1].id);
   info.descriptions()[0].urdf("<robot name='x'/>");
+  info.descriptions()[0].srdf("<robot name='x'/>");
+  info.descriptions()[0].config("tool_frame: t");
   info.robots()[2].meets().push_back("r3");
   info.robots()[2].meets().push_back("r4");
   ASSERT_TRUE(CheckSceneInfo(info));
@@ -72,6 +74,8 @@ TEST(WireTest, TheServedSceneCarriesEachCellsReadsAndTheDescriptions) {
   ASSERT_EQ(s.descriptions.size(), scene.robots.size());
   EXPECT_EQ(s.descriptions.at("r3").uri, scene.robots[2].description);
   EXPECT_EQ(s.descriptions.at("r3").urdf, "<robot name='x'/>");
+  EXPECT_EQ(s.descriptions.at("r3").srdf, "<robot name='x'/>");
+  EXPECT_EQ(s.descriptions.at("r3").config, "tool_frame: t");
   ASSERT_EQ(s.meets.size(), 1u);  // the others: every robot
   EXPECT_EQ(s.meets.at("r3"), (std::vector<std::string>{"r3", "r4"}));
 }

@@ -267,12 +267,15 @@ void WorldNode::PublishScene() {
     m.fixed_digest(cell_reads_[k].fixed_digest);
     for (const auto& c : cell_reads_[k].simulated_with) m.simulated_with().push_back(c);
   }
-  // The URDF texts, so that an agent on another host needs no copy.
+  // The URDF, SRDF and robot YAML texts, so that an agent on another host needs no copy.
   for (std::size_t i = 0; i < info.robots().size(); ++i) {
     const int index = state_->RobotIndex(info.robots()[i].robot_id().to_string());
     const RobotRecord& r = state_->robots()[index];
-    info.descriptions()[info.robots()[i].description_index()].urdf(
-        state_->descriptions()[r.description_index].urdf_text);
+    const RobotDescription& d = state_->descriptions()[r.description_index];
+    auto& shipped = info.descriptions()[info.robots()[i].description_index()];
+    shipped.urdf(d.urdf_text);
+    shipped.srdf(d.srdf_text);
+    shipped.config(d.config_text);
     if (!meets_.empty()) {
       for (const auto& id : meets_[index]) info.robots()[i].meets().push_back(id);
     }

@@ -380,7 +380,18 @@ AllowedCollisions AllowedCollisions::Default(const RobotModel& model, double pad
   for (const auto& [pair, n] : counts) {
     if (n >= kSamples * 95 / 100) allowed.Allow(model, pair.first, pair.second);
   }
+  // And the pairs the robot's SRDF disables (checked against the URDF when it was read).
+  if (const auto& srdf = model.description().srdf) {
+    for (const auto& p : srdf->disabled) allowed.Allow(model, p.link1, p.link2);
+  }
   return allowed;
+}
+
+std::vector<std::pair<std::string, std::string>> AllowedCollisions::Names(
+    const RobotModel& model) const {
+  std::vector<std::pair<std::string, std::string>> out;
+  for (const auto& [a, b] : pairs_) out.emplace_back(model.links()[a].name, model.links()[b].name);
+  return out;
 }
 
 FclChecker::FclChecker(std::shared_ptr<const RobotModel> model, const Pose& X_WB,

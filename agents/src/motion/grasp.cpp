@@ -88,6 +88,12 @@ const char* GraspFamilyName(GraspFamily family) {
   return "?";
 }
 
+GraspFamily ParseGraspFamily(const std::string& name) {
+  for (GraspFamily f : {GraspFamily::kSide, GraspFamily::kTop, GraspFamily::kLying})
+    if (name == GraspFamilyName(f)) return f;
+  throw std::invalid_argument("not a grasp family: " + name);
+}
+
 const char* GraspSetName(GraspSet set) { return set == GraspSet::kSide ? "side" : "all"; }
 
 Expected<SideGrasp, std::string> MakeTopGrasp(const SceneObject& object, const Pose& X_WB,

@@ -52,8 +52,8 @@ IkSolver::IkSolver(std::shared_ptr<const RobotModel> model, const std::string& t
     if (first_joint_ >= 0 && j != first_joint_) reach_ += joint.X_PJ.translation().norm();
   }
   if (joints_.empty()) throw std::invalid_argument("IkSolver: no moving joint up to " + tip_link);
-  if (auto closed = PandaIk::ForChain(model_, tip_)) {
-    closed_form_ = std::make_shared<const PandaIk>(std::move(*closed));
+  if (auto closed = SevenJointIk::ForChain(model_, tip_)) {
+    closed_form_ = std::make_shared<const SevenJointIk>(std::move(*closed));
   }
   // Fixed offsets of moving joints along their axes (prismatic travel) add to the reach.
   for (int qi : joints_) {
@@ -74,7 +74,7 @@ bool IkSolver::WithinReach(const Pose& X_BT, const Eigen::VectorXd& seed) const 
 int IkSolver::ClosedFormCandidates(const Pose& X_BT, const Eigen::VectorXd& seed, int free_samples,
                                    bool seed_value,
                                    const std::function<bool(const Eigen::VectorXd&)>& visit,
-                                   std::vector<PandaIk::NearMiss>* near) const {
+                                   std::vector<SevenJointIk::NearMiss>* near) const {
   const int last = joints_.back();
   const double lo = model_->lower()[last], hi = model_->upper()[last];
   const double q0 = std::clamp(seed[last], lo, hi);
@@ -295,21 +295,22 @@ int IkSolver::ForEachSolution(const Pose& X_BT, const Eigen::VectorXd& start, in
         return false;
       });
     }
-    std::vector<PandaIk::NearMiss> near;
+    std::vector<SevenJointIk::NearMiss> near;
     if (more) ClosedFormCandidates(X_BT, start, options.free_samples, true, consider, &near);
     if (!more || !found.empty() || near.empty()) return static_cast<int>(found.size());
     // Nothing accepted, yet some solutions lie just past a joint limit: the pose may be
     // reached with that joint at its limit, between two samples of the free joint, as
     // damped least squares finds it from there (within its tolerances).
-    std::sort(near.begin(), near.end(), [](const PandaIk::NearMiss& a, const PandaIk::NearMiss& b) {
-      return a.excess < b.excess;
-    });
+    std::sort(near.begin(), near.end(),
+              [](const SevenJointIk::NearMiss& a, const SevenJointIk::NearMiss& b) {
+                return a.excess < b.excess;
+              });
     IkOptions from_miss = options;
     from_miss.closed_form = false;
     from_miss.attempts = 1;
     int polished = 0;
     std::vector<Eigen::VectorXd> tried;
-    for (const PandaIk::NearMiss& miss : near) {
+    for (const SevenJointIk::NearMiss& miss : near) {
       if (!more || polished >= kPolishedMisses) break;
       const bool apart = std::all_of(tried.begin(), tried.end(), [&](const Eigen::VectorXd& q) {
         return (q - miss.q).cwiseAbs().maxCoeff() >= min_distance;

@@ -21,6 +21,41 @@ TEST(FclCheckerTest, DefaultAllowedCollisionsAreAdjacentLinksAndFingers) {
   EXPECT_FALSE(allowed.Allowed(idx("panda_link0"), idx("panda_link7")));
 }
 
+// The pairs the robot's SRDF disables join the computed set; without an SRDF only the
+// computed pairs are allowed.
+TEST(FclCheckerTest, TheSrdfsDisabledPairsJoinTheAllowedSet) {
+  RobotDescription d = PandaModel()->description();
+  ASSERT_TRUE(d.srdf.has_value());
+  d.srdf->disabled.push_back({"panda_link0", "panda_link7", "Never"});
+  const auto with = std::make_shared<const RobotModel>(d);
+  d.srdf.reset();
+  const auto without = std::make_shared<const RobotModel>(d);
+  const int l0 = with->LinkIndex("panda_link0"), l7 = with->LinkIndex("panda_link7");
+  EXPECT_TRUE(AllowedCollisions::Default(*with).Allowed(l0, l7));
+  EXPECT_FALSE(AllowedCollisions::Default(*without).Allowed(l0, l7));
+  EXPECT_EQ(AllowedCollisions::Default(*with).size(),
+            AllowedCollisions::Default(*without).size() + 1);
+  // The Panda's own SRDF lists only pairs the checkers find anyway: its results stand.
+  EXPECT_EQ(AllowedCollisions::Default(*PandaModel()).size(),
+            AllowedCollisions::Default(*without).size());
+  // A state where link 7 is folded onto the base: a collision unless the SRDF allows it.
+  bool found = false;
+  SeededRandom rng(3);
+  for (int s = 0; s < 20000 && !found; ++s) {
+    Eigen::VectorXd q(with->num_q());
+    for (int i = 0; i < q.size(); ++i) q[i] = rng.Uniform(with->lower()[i], with->upper()[i]);
+    for (const auto& c : FclChecker(without, Pose::Identity(), {}).Collisions(q)) {
+      if ((c.a == "panda_link0" && c.b == "panda_link7") ||
+          (c.a == "panda_link7" && c.b == "panda_link0")) {
+        found = true;
+        for (const auto& k : FclChecker(with, Pose::Identity(), {}).Collisions(q))
+          EXPECT_FALSE(k.a == "panda_link0" && k.b == "panda_link7") << "allowed by the SRDF";
+      }
+    }
+  }
+  EXPECT_TRUE(found) << "no state folds link 7 onto the base";
+}
+
 TEST(FclCheckerTest, PaddingGrowsTheRobot) {
   // A box 2 cm in front of the hand's fingertips: clear without padding, hit with 3 cm.
   const Eigen::VectorXd q = Ready();

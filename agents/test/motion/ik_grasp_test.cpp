@@ -199,7 +199,9 @@ TEST(GraspTest, BoxWidthDependsOnTheAngleAndTooWideIsRefused) {
   EXPECT_NEAR(MakeSideGrasp(box, X_WB, 0, false)->width, 0.07, 1e-12);
   EXPECT_NEAR(MakeSideGrasp(box, X_WB, M_PI / 2, false)->width, 0.05, 1e-12);
   box.shape = Shape::Box(0.05, 0.09, 0.12);
-  const auto wide = MakeSideGrasp(box, X_WB, 0, false);
+  GraspOptions hand;
+  hand.max_opening = 0.08;
+  const auto wide = MakeSideGrasp(box, X_WB, 0, false, hand);
   ASSERT_FALSE(wide);
   EXPECT_NE(wide.error().find("wide"), std::string::npos);
   SceneObject lying = Can({0.5, 0, 0.03});
@@ -241,9 +243,11 @@ TEST(GraspTest, BoxesFromAboveAndObjectsThatLean) {
   SceneObject box{"b", Shape::Box(0.05, 0.09, 0.12), MakePose({0.5, 0, 0.81}, 0, 0, 0), 0.2, {}};
   const auto angles = TopGraspAngles(box, X_WB, 8);
   ASSERT_EQ(angles.size(), 4u);
+  GraspOptions hand;
+  hand.max_opening = 0.08;
   int fits = 0;
   for (double a : angles) {
-    const auto g = MakeTopGrasp(box, X_WB, a);
+    const auto g = MakeTopGrasp(box, X_WB, a, hand);
     if (!g) {
       EXPECT_NE(g.error().find("wide"), std::string::npos) << g.error();
       continue;
@@ -258,7 +262,7 @@ TEST(GraspTest, BoxesFromAboveAndObjectsThatLean) {
   ASSERT_EQ(on_side.size(), 4u);
   bool lying = false;
   for (double a : on_side) {
-    const auto g = MakeTopGrasp(box, X_WB, a);
+    const auto g = MakeTopGrasp(box, X_WB, a, hand);
     if (g) lying = lying || g->family == GraspFamily::kLying;
   }
   EXPECT_TRUE(lying);

@@ -60,7 +60,7 @@ class AgentWorker {
 
   struct Options {
     /// The motion layer's; its planner's heartbeat is the Link's Pulse. The acceleration
-    /// and jerk limits come from the file beside the robot's URDF (ArmDynamicLimits).
+    /// and jerk limits come from the robot YAML the world shipped (ArmDynamicLimits).
     MotionLayerOptions motion;
     /// Each motion's course under the motion-claim rule.
     MotionExecution::Options execution;
@@ -82,7 +82,8 @@ class AgentWorker {
   /// a stuck thread: the process then exits without it.
   bool JoinWithin(double seconds);
 
-  /// The report's "tmp" section: the TMP loop's statistics and every task. Caller holds
+  /// The report's "tmp" section: the TMP loop's statistics, every task and the robot model
+  /// ("robot_model": its hand, the link pairs never checked, the SRDF's). Caller holds
   /// the lock.
   nlohmann::json Report() const;
 
@@ -105,6 +106,9 @@ class AgentWorker {
   // Under mutex_: the report's.
   TmpStats stats_;
   nlohmann::json task_reports_ = nlohmann::json::array();
+  // The robot the motion layer was made for: its robot YAML's hand, the pairs never
+  // checked and the SRDF's disabled ones (the report's "robot_model").
+  nlohmann::json robot_report_;
   double last_done_sim_time_ = 0;  // simulated time when this robot's last task ended
   std::thread thread_;
   std::atomic<bool> done_{false};

@@ -45,10 +45,9 @@ struct TargetReach {
   std::string reason;                 ///< when no robot can: each robot's reason
 };
 
-/// The acceleration and jerk limits of a robot's arm: from the limits file beside its URDF
-/// (`urdf_path`) where that exists, else twice the velocity limits and no jerk limit
-/// (logged).
-ArmDynamics ArmDynamicLimits(const RobotModel& model, const std::string& urdf_path);
+/// The acceleration and jerk limits of a robot's arm, from its robot YAML
+/// (RobotConfig::limits); throws ConfigError naming the URDF when it has none.
+ArmDynamics ArmDynamicLimits(const RobotModel& model);
 
 /// Thread-compatible: Check is not const (each robot's MotionLayer keeps its query
 /// cache); one oracle per thread.

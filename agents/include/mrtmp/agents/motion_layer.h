@@ -78,7 +78,7 @@ struct MotionLayerOptions {
   int max_transits = 3;   ///< transits planned per pick query, at most
   int ik_branches = 3;    ///< IK solutions per grasp pose, on distinct branches of the arm
   int ik_seeds = 12;      ///< seeds spread over the branches to find them (IkSolver::Solutions)
-  /// IK of grasps, pre-grasps and places: in closed form where the arm has one (the Panda).
+  /// IK of grasps, pre-grasps and places: in closed form where the arm has one.
   motion::IkOptions ik;
   double padding = 0.005;       ///< m around the robot in every check
   /// m around the robot for a query (pick, place, home) that finds nothing at `padding`:
@@ -103,12 +103,13 @@ struct MotionLayerOptions {
   double acceleration_scale = 0.3;
   double settle = 0.3;  ///< s the arm rests after each gripper step
   double dt = 0.02;     ///< s between trajectory samples
-  std::string tool_link = "panda_hand_tcp";
-  std::string hand_link = "panda_hand";
+  /// The tool frame and the palm link; empty: the robot YAML's (RobotConfig).
+  std::string tool_link;
+  std::string hand_link;
 };
 
-/// The limits of an arm's joints that URDF cannot carry, per entry of q (the limits file
-/// beside the URDF, LoadDynamicLimits).
+/// The limits of an arm's joints that URDF cannot carry, per entry of q (the robot YAML,
+/// RobotConfig::limits).
 struct ArmDynamics {
   Eigen::VectorXd max_acceleration;
   /// Empty: jerk is not bounded; an infinite entry: that joint's is not. Scaled with the
@@ -217,14 +218,16 @@ class MotionLayer {
   /// Initial joints of the arm.
   const Eigen::VectorXd& home() const { return home_; }
 
- private:
-  // The grasps of `o` in the order they are tried: side angles, both hand orientations,
-  // then from above unless options say side only; with why a family gave none.
+  /// The grasps of `o` in the order they are tried: side angles, both hand orientations,
+  /// then from above unless options say side only; of the families the hand supports
+  /// (its robot YAML), within its opening. With why none, when none.
   struct GraspList {
     std::vector<motion::Grasp> grasps;
     std::string why_none;  ///< the last family's reason for giving no grasp
   };
   GraspList Grasps(const SceneObject& o) const;
+
+ private:
   QueryResult PlanPickUncached(const WorldSnapshot& world, const std::string& object);
   QueryResult PlanPlaceUncached(const WorldSnapshot& world, const std::string& object,
                                 const Pose& X_TO, const std::optional<Eigen::VectorXd>& start,

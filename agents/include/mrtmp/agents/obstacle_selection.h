@@ -41,7 +41,7 @@ struct ObstacleSelectionOptions {
   int angles = 19;  ///< grasp angles in [-pi/2, pi/2] (the authors used 11)
   /// m; < 0: the bounding sphere of the hand and fingers, about the tool frame.
   double end_effector_radius = -1;
-  std::string tool_link = "panda_hand_tcp";
+  std::string tool_link;  ///< empty: the robot YAML's tool frame
   motion::GraspOptions grasp;
   motion::IkOptions ik;  ///< IK of grasps and pre-grasps
 };

@@ -26,10 +26,13 @@ std::vector<Obstacle> SceneObstacles(const Scene& scene);
 class AllowedCollisions {
  public:
   /// Adjacent links (through links without geometry), links moved relative to each other
-  /// by one coordinate only (a gripper's fingers), and pairs in contact in nearly every
-  /// sampled configuration (touching by construction; seeded, so always the same set).
+  /// by one coordinate only (a gripper's fingers), pairs in contact in nearly every
+  /// sampled configuration (touching by construction; seeded, so always the same set),
+  /// and the pairs the robot's SRDF disables: the union.
   /// `padding` as the checker will use it (pairs always within it of touching count).
   static AllowedCollisions Default(const RobotModel& model, double padding = 0.0);
+  /// The pairs by link name, for reports.
+  std::vector<std::pair<std::string, std::string>> Names(const RobotModel& model) const;
   void Allow(int a, int b) { pairs_.insert(std::minmax(a, b)); }
   /// Allows by link name; returns false when a name is unknown.
   bool Allow(const RobotModel& model, const std::string& a, const std::string& b);

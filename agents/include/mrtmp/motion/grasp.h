@@ -13,7 +13,7 @@
 ///   still be cleared.
 /// Placements set a held object upright in a safe region, whichever way it was grasped.
 ///
-/// TCP frame convention (the Panda's hand_tcp, and any hand described the same way):
+/// TCP frame convention (the default hand's TCP, and any hand described the same way):
 /// z is the approach direction (out of the palm), y the fingers' closing axis.
 
 #include <limits>
@@ -31,7 +31,9 @@ struct GraspOptions {
   double pregrasp_distance = 0.10;  ///< m backed off along the approach before and after
   double lift_height = 0.10;        ///< m lifted after closing
   double clearance = 0.01;          ///< m of opening beyond the object's width
-  double max_opening = 0.08;        ///< m the hand opens at most
+  /// m the hand opens at most (a MotionLayer takes its robot YAML's open width where that
+  /// is less)
+  double max_opening = std::numeric_limits<double>::infinity();
   double max_tilt = 0.2;            ///< rad an object's axis may lean and still be side-grasped
   /// m from the TCP back to the palm (the hand's geometry other than the fingers) along
   /// the approach; a grasp stops short of the object's centre so that the object keeps
@@ -49,6 +51,8 @@ double PalmDistance(const RobotModel& model, const std::string& hand_link,
 enum class GraspFamily { kSide, kTop, kLying };
 /// "side", "top", "lying".
 const char* GraspFamilyName(GraspFamily family);
+/// The family of that name; throws std::invalid_argument for another.
+GraspFamily ParseGraspFamily(const std::string& name);
 
 /// Which families a hand tries: the paper's side grasps only, or all of them.
 enum class GraspSet { kSide, kAll };

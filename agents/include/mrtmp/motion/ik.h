@@ -1,8 +1,8 @@
 #pragma once
 
 /// @file
-/// Inverse kinematics of a serial chain of a RobotModel. A chain of the Panda's layout is
-/// solved in closed form (PandaIk), sweeping the last joint, its free parameter; any other
+/// Inverse kinematics of a serial chain of a RobotModel. A chain of the Franka arm's layout is
+/// solved in closed form (SevenJointIk), sweeping the last joint, its free parameter; any other
 /// chain by damped least squares on the full pose error, joint limits respected by
 /// clamping, restarts from seeded random configurations. Targets beyond the chain's reach
 /// fail at once.
@@ -14,7 +14,7 @@
 #include <vector>
 
 #include "mrtmp/common/robot_model.h"
-#include "mrtmp/motion/panda_ik.h"
+#include "mrtmp/motion/seven_joint_ik.h"
 
 namespace mrtmp::motion {
 
@@ -26,7 +26,7 @@ struct IkOptions {
   double position_tolerance = 1e-4;     ///< m
   double orientation_tolerance = 1e-3;  ///< rad
   std::uint64_t seed = 1;
-  /// Solve in closed form where the chain has one (PandaIk); false: damped least squares.
+  /// Solve in closed form where the chain has one (SevenJointIk); false: damped least squares.
   bool closed_form = true;
   /// Closed form: values of the free joint swept over its range, besides the seed's own
   /// and both ends. Each gives at most 8 exact solutions. A pose reached only in a
@@ -95,7 +95,7 @@ class IkSolver {
   /// is now). Returns how many were visited. In closed form, the exact solution nearest
   /// each of these seeds (at its own value of the free joint) comes first, then every
   /// solution of the sweep of IkOptions::free_samples values; when none is accepted,
-  /// damped least squares from up to 3 near misses (PandaIk::NearMiss) the predicate
+  /// damped least squares from up to 3 near misses (SevenJointIk::NearMiss) the predicate
   /// accepts, for poses reached only with a joint at its limit or in a sliver of the
   /// free joint's range between two samples.
   int ForEachSolution(const Pose& X_BT, const Eigen::VectorXd& start, int seeds,
@@ -122,10 +122,10 @@ class IkSolver {
   int ClosedFormCandidates(const Pose& X_BT, const Eigen::VectorXd& seed, int free_samples,
                            bool seed_value,
                            const std::function<bool(const Eigen::VectorXd&)>& visit,
-                           std::vector<PandaIk::NearMiss>* near = nullptr) const;
+                           std::vector<SevenJointIk::NearMiss>* near = nullptr) const;
 
   std::shared_ptr<const RobotModel> model_;
-  std::shared_ptr<const PandaIk> closed_form_;
+  std::shared_ptr<const SevenJointIk> closed_form_;
   int tip_ = -1;
   std::vector<int> joints_;
   int first_joint_ = -1;  ///< index into model joints of the first moving joint

@@ -6,12 +6,12 @@
 /// spline (common's joint_spline.h) the world executes.
 ///
 /// Jerk: the time-optimal motion (bang-bang in acceleration) is averaged over a sliding
-/// window of T = max_j 2 a_j / (0.5 j_j) (8 ms for the Panda). An average of a motion within
-/// the velocity and acceleration limits stays within them, its jerk is at most
-/// 2 a / T = 0.5 j, it ends T later, and it leaves the path by at most a T^2 / 8 (0.12
-/// mrad for the Panda). The spline's segments are then checked against the full limits
-/// exactly: split where one is exceeded by more than 1 %, and the whole trajectory slowed
-/// by what remains (about 1 %), so the spline keeps every limit.
+/// window of T = max_j 2 a_j / (0.5 j_j) (8 ms for the default robot). An average of a motion
+/// within the velocity and acceleration limits stays within them, its jerk is at most 2 a / T = 0.5
+/// j, it ends T later, and it leaves the path by at most a T^2 / 8 (0.12 mrad for the default
+/// robot). The spline's segments are then checked against the full limits exactly: split where one
+/// is exceeded by more than 1 %, and the whole trajectory slowed by what remains (about 1 %), so
+/// the spline keeps every limit.
 
 #include <vector>
 

@@ -97,7 +97,7 @@ class RobotModel {
   /// must know which robots can never touch each other (the world's work cells). Centred
   /// on the origin of the first moving joint when the root carries one (no joint moves
   /// that point), else on the root's origin; the radius adds the link offsets along each
-  /// chain, as MotionRadii does. A bound, not the workspace: the Panda's is 1.16 m.
+  /// chain, as MotionRadii does. A bound, not the workspace (1.16 m for the default robot).
   struct ReachSphere {
     Eigen::Vector3d p_B = Eigen::Vector3d::Zero();
     double radius = 0;

@@ -92,8 +92,11 @@ struct SafeRegion {
   Origin origin;
 };
 
+/// The robot a generated or imported scene uses unless told otherwise.
+inline constexpr char kDefaultRobotDescription[] = "mrtmp://robots/panda.urdf";
+
 /// Default distance (m) between the slots of a safe region, where removed objects go:
-/// far enough apart that a Panda's wrist, low beside a side-grasped object, passes the
+/// far enough apart that the default robot's wrist, low beside a side-grasped object, passes the
 /// neighbouring objects while setting one down.
 inline constexpr double kDefaultSafeSlotSpacing = 0.12;
 
@@ -144,12 +147,13 @@ struct SceneLoadOptions {
   /// (the exact collision world, e.g. for motion-planning benchmarks).
   double moveit_support_tolerance = 0.05;
   /// Robot description used for robots of MoveIt scenes.
-  std::string moveit_robot_description = "mrtmp://robots/panda.urdf";
+  std::string moveit_robot_description = kDefaultRobotDescription;
   /// Joints (URDF chain order) a MoveIt scene's robot starts in when the scene leaves
-  /// them unset (no joint_state, or every value 0: MoveIt's default, which puts the Panda
-  /// in self-collision); empty: keep the scene's. Default: the Panda's ready pose.
-  std::vector<double> moveit_unset_joints = {0, -0.785398163, 0,           -2.35619449,
-                                             0, 1.57079633,   0.785398163, 0.04};
+  /// them unset (no joint_state, or every value 0: MoveIt's default, which can put an arm
+  /// in self-collision); empty: the ready pose of its robot YAML (RobotConfig::ready).
+  std::vector<double> moveit_unset_joints;
+  /// Keep a MoveIt scene's unset joints as they are (clamped into the limits).
+  bool moveit_keep_unset_joints = false;
 };
 
 /// Parses scene YAML text. `source` names it in errors. Relative robot descriptions

@@ -1,9 +1,9 @@
 #pragma once
 
 /// @file
-/// A seeded generator of the paper's clutter scenes (paper sec. 4): two Pandas facing
-/// each other across a table, targets among N objects; more robots around a larger
-/// table; or K work cells, each such a table with its two Pandas. The same options give the same
+/// A seeded generator of the paper's clutter scenes (paper sec. 4): two arms facing each
+/// other across a table, targets among N objects; more robots around a larger table; or
+/// K work cells, each such a table with its two arms. The same options give the same
 /// scene on any machine (own random-number mapping, no libm-dependent sampling order).
 
 #include <cstdint>
@@ -30,11 +30,10 @@ struct ClutterOptions {
   double clutter = 0.5;
   double box_fraction = 0.25;  ///< share of boxes; the rest are cylinders
   double min_gap = 0.01;       ///< m between any two objects
-  std::string robot_description = "mrtmp://robots/panda.urdf";
-  /// Initial joints of each robot (URDF chain order); default: the Panda's ready pose
-  /// with the fingers open.
-  std::vector<double> initial_joints = {0, -0.785398163, 0,           -2.35619449,
-                                        0, 1.57079633,   0.785398163, 0.04};
+  std::string robot_description = kDefaultRobotDescription;
+  /// Initial joints of each robot (URDF chain order); empty: the ready pose of its robot
+  /// YAML (RobotConfig::ready).
+  std::vector<double> initial_joints;
   /// Horizontal distances from a robot's base within which a point counts as in reach.
   double reach_min = 0.30;
   double reach_max = 0.75;
@@ -42,8 +41,8 @@ struct ClutterOptions {
 
 /// m between the centres of neighbouring work cells: far enough that no arm, holding an
 /// object, can touch another cell's arms, table, objects or safe regions by the bound of
-/// RobotModel::Reach (1.16 m from a Panda's shoulder), so the world simulates each cell on
-/// its own.
+/// RobotModel::Reach (1.16 m from the default robot's shoulder), so the world simulates each cell
+/// on its own.
 inline constexpr double kCellPitch = 3.0;
 
 /// Generates a scene. Throws ConfigError (source "generator") for impossible options,

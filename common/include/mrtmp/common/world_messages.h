@@ -68,10 +68,13 @@ struct ServedScene {
     std::vector<std::string> simulated_with;
   };
   std::vector<Cell> cells;
-  /// Each robot's description as the world sent it: its URI and URDF text.
+  /// Each robot's description as the world sent it: its URI, URDF text, and the texts of
+  /// the SRDF and robot YAML beside it (empty: none).
   struct Description {
     std::string uri;
     std::string urdf;
+    std::string srdf;
+    std::string config;
   };
   std::map<std::string, Description> descriptions;  ///< by robot id
   /// Around one table, by robot id: the robots whose arms can meet its arm, itself

@@ -1,7 +1,7 @@
 #pragma once
 
 /// @file
-/// Closed-form inverse kinematics of a 7-joint arm with the Franka Emika Panda's layout:
+/// Closed-form inverse kinematics of a 7-joint arm of the Franka Emika arm's layout:
 /// a spherical shoulder (joints 1 to 3), an elbow offset sideways at joint 4, joints 5 and
 /// 6 meeting at the wrist point, and joint 7 offset from joint 6. With the last joint's
 /// angle given (the arm's free parameter, as in He and Liu's geometric solver, 2021), the
@@ -19,13 +19,14 @@
 namespace mrtmp::motion {
 
 /// Thread safety: immutable after ForChain; Solve may be called from several threads.
-class PandaIk {
+class SevenJointIk {
  public:
   /// The solver for the chain from the model's root to `tip_link`, or nullopt when that
-  /// chain is not of the Panda's layout: seven revolute joints about their frames' z axes,
+  /// chain is not of that layout: seven revolute joints about their frames' z axes,
   /// only fixed joints after the last, and the closed form recovering random configurations
   /// of the model exactly (checked here, against the model's forward kinematics).
-  static std::optional<PandaIk> ForChain(std::shared_ptr<const RobotModel> model, int tip_link);
+  static std::optional<SevenJointIk> ForChain(std::shared_ptr<const RobotModel> model,
+                                              int tip_link);
 
   /// A solution that would take some joint past its limit, by `excess` rad at most (the
   /// worst joint), clamped into the limits. Its pose is off, but it is a good seed for a
@@ -43,7 +44,7 @@ class PandaIk {
   /// appended. Solutions past a limit by at most 0.2 rad go to `near` when given. Singular
   /// poses yield fewer solutions than exist: the shoulder at q2 = 0 (one of the two there),
   /// the line from the wrist point to the shoulder along joint 5's axis (none; on the
-  /// Panda only at q4 = 0 or 2.63, outside its limits). Non-finite input yields none.
+  /// Franka arm only at q4 = 0 or 2.63, outside its limits). Non-finite input yields none.
   int Solve(const Pose& X_BT, double q_last, const Eigen::VectorXd& base,
             std::vector<Eigen::VectorXd>& out, std::vector<NearMiss>* near = nullptr) const;
 
@@ -51,7 +52,7 @@ class PandaIk {
   const std::vector<int>& chain_joints() const { return q_; }
 
  private:
-  PandaIk() = default;
+  SevenJointIk() = default;
   /// The tip's pose for the chain's 7 angles (the model's kinematics, without its tree walk).
   Pose Tip(const double* angles) const;
 

@@ -1,4 +1,4 @@
-#include "mrtmp/motion/panda_ik.h"
+#include "mrtmp/motion/seven_joint_ik.h"
 
 #include <algorithm>
 #include <array>
@@ -67,16 +67,17 @@ int SolveTrig(double p, double q, double r, std::array<double, 2>& x) {
 
 }  // namespace
 
-Pose PandaIk::Tip(const double* angles) const {
+Pose SevenJointIk::Tip(const double* angles) const {
   Pose X = X_BP1_;
   for (int k = 0; k < 7; ++k) X = X * X_J_[k] * RotZPose(angles[k]);
   return X * X_7T_;
 }
 
-std::optional<PandaIk> PandaIk::ForChain(std::shared_ptr<const RobotModel> model, int tip_link) {
+std::optional<SevenJointIk> SevenJointIk::ForChain(std::shared_ptr<const RobotModel> model,
+                                                   int tip_link) {
   if (!model || tip_link < 0 || tip_link >= static_cast<int>(model->links().size()))
     return std::nullopt;
-  PandaIk ik;
+  SevenJointIk ik;
   std::vector<int> joints;  // model joint indices of the chain's moving joints
   for (int link : model->Chain(tip_link)) {
     const int j = model->links()[link].joint;
@@ -136,8 +137,8 @@ std::optional<PandaIk> PandaIk::ForChain(std::shared_ptr<const RobotModel> model
   return ik;
 }
 
-int PandaIk::Solve(const Pose& X_BT, double q_last, const Eigen::VectorXd& base,
-                   std::vector<Eigen::VectorXd>& out, std::vector<NearMiss>* near) const {
+int SevenJointIk::Solve(const Pose& X_BT, double q_last, const Eigen::VectorXd& base,
+                        std::vector<Eigen::VectorXd>& out, std::vector<NearMiss>* near) const {
   const Eigen::VectorXd& lo = model_->lower();
   const Eigen::VectorXd& hi = model_->upper();
   const double slack = near ? kNearMiss : 0;

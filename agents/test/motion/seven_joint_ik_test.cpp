@@ -1,4 +1,4 @@
-#include "mrtmp/motion/panda_ik.h"
+#include "mrtmp/motion/seven_joint_ik.h"
 
 #include <gtest/gtest.h>
 
@@ -28,10 +28,10 @@ std::string PandaUrdf() {
 
 // Every configuration of the arm is among the closed form's solutions for its own tip pose
 // at its own last-joint angle, and every solution is exact and within the limits.
-TEST(PandaIkTest, RecoversEveryRandomConfigurationExactly) {
+TEST(SevenJointIkTest, RecoversEveryRandomConfigurationExactly) {
   const auto model = PandaModel();
   const int tip = model->LinkIndex("panda_hand_tcp");
-  const auto ik = PandaIk::ForChain(model, tip);
+  const auto ik = SevenJointIk::ForChain(model, tip);
   ASSERT_TRUE(ik.has_value()) << "the Panda's layout is recognised";
   EXPECT_EQ(ik->chain_joints(), (std::vector<int>{0, 1, 2, 3, 4, 5, 6}));
   SeededRandom rng(2026);
@@ -62,10 +62,10 @@ TEST(PandaIkTest, RecoversEveryRandomConfigurationExactly) {
 
 // At q2 = 0 the shoulder's first and third joints turn about one axis: the solution
 // keeps the base's q1 and puts the rest into q3; the pose is still reached exactly.
-TEST(PandaIkTest, TheShoulderSingularityStillGivesASolution) {
+TEST(SevenJointIkTest, TheShoulderSingularityStillGivesASolution) {
   const auto model = PandaModel();
   const int tip = model->LinkIndex("panda_hand_tcp");
-  const auto ik = PandaIk::ForChain(model, tip);
+  const auto ik = SevenJointIk::ForChain(model, tip);
   ASSERT_TRUE(ik.has_value());
   Eigen::VectorXd q = Ready();
   q[0] = 0.3;
@@ -96,14 +96,14 @@ TEST(PandaIkTest, TheShoulderSingularityStillGivesASolution) {
 // ForEachSolution finds it by damped least squares from those near misses. The pose is
 // one of the two such among 20 000 random configurations (seed 5); the other is bounded by
 // the arm's reach, with no near miss, and is missed at this step.
-TEST(PandaIkTest, APoseInASliverOfTheFreeJointIsFoundFromTheNearMisses) {
+TEST(SevenJointIkTest, APoseInASliverOfTheFreeJointIsFoundFromTheNearMisses) {
   const auto model = PandaModel();
   const IkSolver solver(model, "panda_hand_tcp");
-  const auto ik = PandaIk::ForChain(model, solver.tip());
+  const auto ik = SevenJointIk::ForChain(model, solver.tip());
   ASSERT_TRUE(ik.has_value());
   Eigen::VectorXd q = Ready();
-  q.head(7) << -0.18697929295062732, 1.760610571049352, 1.9485101742371937,
-      -3.0691383045716361, -0.74795768535513885, 0.47213059640164223, 0.98349624703579064;
+  q.head(7) << -0.18697929295062732, 1.760610571049352, 1.9485101742371937, -3.0691383045716361,
+      -0.74795768535513885, 0.47213059640164223, 0.98349624703579064;
   const Pose X = model->LinkPose(q, solver.tip());
   const IkOptions options;
   const double lo = model->lower()[6], hi = model->upper()[6];
@@ -115,7 +115,7 @@ TEST(PandaIkTest, APoseInASliverOfTheFreeJointIsFoundFromTheNearMisses) {
     if (v >= lo && v <= hi) swept.push_back(v);
   }
   std::vector<Eigen::VectorXd> out;
-  std::vector<PandaIk::NearMiss> near;
+  std::vector<SevenJointIk::NearMiss> near;
   for (const double v : swept) ASSERT_EQ(ik->Solve(X, v, Ready(), out, &near), 0) << v;
   ASSERT_FALSE(near.empty());
   int solvable = 0;
@@ -132,10 +132,10 @@ TEST(PandaIkTest, APoseInASliverOfTheFreeJointIsFoundFromTheNearMisses) {
 // A chain of another layout has no closed form here, and the solver falls back to damped
 // least squares: the tip at link 5 (five joints), and a Panda whose joint 5 is moved off
 // the plane of the elbow (the wrist point no longer in it).
-TEST(PandaIkTest, AnotherLayoutIsLeftToTheNumericalSolver) {
+TEST(SevenJointIkTest, AnotherLayoutIsLeftToTheNumericalSolver) {
   const auto panda = PandaModel();
-  EXPECT_FALSE(PandaIk::ForChain(panda, panda->LinkIndex("panda_link5")).has_value());
-  EXPECT_FALSE(PandaIk::ForChain(panda, -1).has_value());
+  EXPECT_FALSE(SevenJointIk::ForChain(panda, panda->LinkIndex("panda_link5")).has_value());
+  EXPECT_FALSE(SevenJointIk::ForChain(panda, -1).has_value());
   std::string urdf = PandaUrdf();
   const std::string joint5 = R"(<origin xyz="-0.0825 0.384 0" rpy="-1.5707963267948966 0 0"/>)";
   ASSERT_NE(urdf.find(joint5), std::string::npos);
@@ -143,7 +143,7 @@ TEST(PandaIkTest, AnotherLayoutIsLeftToTheNumericalSolver) {
                R"(<origin xyz="-0.0825 0.384 0.03" rpy="-1.5707963267948966 0 0"/>)");
   const auto skewed = std::make_shared<const RobotModel>(ParseRobotDescription(urdf, "skewed"));
   const int tip = skewed->LinkIndex("panda_hand_tcp");
-  EXPECT_FALSE(PandaIk::ForChain(skewed, tip).has_value());
+  EXPECT_FALSE(SevenJointIk::ForChain(skewed, tip).has_value());
   const IkSolver solver(skewed, "panda_hand_tcp");
   EXPECT_FALSE(solver.has_closed_form());
   EXPECT_TRUE(IkSolver(panda, "panda_hand_tcp").has_closed_form());
@@ -160,7 +160,7 @@ TEST(PandaIkTest, AnotherLayoutIsLeftToTheNumericalSolver) {
 // tip poses of random configurations. It misses a pose only where its solutions lie in a
 // window of the free joint narrower than the sweep's step, or where the numerical solution
 // sits on a joint limit that the exact one would pass (4 of these 4 260 poses).
-TEST(PandaIkTest, TheSweepSolvesMoreThanTheNumericalSolver) {
+TEST(SevenJointIkTest, TheSweepSolvesMoreThanTheNumericalSolver) {
   const auto model = PandaModel();
   const IkSolver ik(model, "panda_hand_tcp");
   ASSERT_TRUE(ik.has_closed_form());
