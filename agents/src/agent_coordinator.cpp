@@ -35,11 +35,11 @@ void AgentCoordinator::OnScene(SceneNews news, double now) {
   view_.SetScene(std::move(news.statics), std::move(news.digest), std::move(news.object_ids),
                  news.objects_expected);
   view_.SetFixedDigest(std::move(news.fixed_digest), news.first_version);
-  if (news.description) {
-    description_ = std::move(news.description);
-  } else if (!news.description_error.empty() && failure_.empty()) {
+  arms_ = std::move(news.arms);
+  if (news.description) description_ = std::move(news.description);
+  // Its own, or another arm's it could not keep clear of.
+  if (!news.description_error.empty() && failure_.empty())
     failure_ = "the world's description of this robot is unusable: " + news.description_error;
-  }
   ++revision_;
 }
 
@@ -374,9 +374,11 @@ WorldSnapshot AgentCoordinator::Snapshot(const RobotModel& model) const {
   for (const auto& o : w.scene.objects) {
     if (const ObjectView* v = view_.FindObject(o.id)) w.status[o.id] = v->status;
   }
-  const RobotDescription& d = model.description();
   for (const auto& [id, arm] : view_.arms()) {
-    Eigen::VectorXd q = Eigen::VectorXd::Zero(model.num_q());
+    const auto other = arms_.find(id);
+    const RobotDescription& d =
+        id == robot_id_ || other == arms_.end() ? model.description() : other->second;
+    Eigen::VectorXd q = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(d.joints.size()));
     for (std::size_t i = 0; i < arm.joint_names.size() && i < arm.positions.size(); ++i) {
       const int j = d.JointIndex(arm.joint_names[i]);
       if (j >= 0) q[j] = arm.positions[i];
@@ -490,6 +492,24 @@ SceneNews NewsFor(ServedScene scene, const std::string& robot,
       news.fixed_digest = std::move(c.fixed_digest);
       news.objects_expected = c.objects;
     }
+  }
+  // The other arms' shapes, each distinct description parsed once.
+  std::map<std::string, RobotDescription> parsed;
+  for (const auto& [id, d] : scene.descriptions) {
+    if (id == robot) continue;
+    auto it = parsed.find(d.uri);
+    if (it == parsed.end()) {
+      try {
+        RobotDescription other = ParseRobotDescription(d.urdf, d.uri);
+        AddSemantics(other, d.srdf, SrdfPath(d.uri), d.config, RobotConfigPath(d.uri));
+        it = parsed.emplace(d.uri, std::move(other)).first;
+      } catch (const ConfigError& e) {
+        news.description_error =
+            fmt::format("robot {}'s, an arm to keep clear of: {}", id, e.what());
+        continue;
+      }
+    }
+    news.arms.emplace(id, it->second);
   }
   if (auto d = scene.descriptions.find(robot); d != scene.descriptions.end()) {
     try {

@@ -116,7 +116,16 @@ std::unique_ptr<MotionLayer> AgentWorker::MakeMotionLayer() {
       fmt::join(config.grasp_families, ","), never.size(),
       model->description().srdf ? model->description().srdf->disabled.size() : 0,
       fmt::join(never, " "));
-  return std::make_unique<MotionLayer>(std::move(model), *self, acc, options_.motion);
+  auto layer = std::make_unique<MotionLayer>(std::move(model), *self, acc, options_.motion);
+  std::map<std::string, std::shared_ptr<const RobotModel>> arms;
+  std::map<std::string, std::shared_ptr<const RobotModel>> by_source;
+  for (const auto& [id, d] : coord_.arm_descriptions()) {
+    auto& m = by_source[d.source];
+    if (!m) m = std::make_shared<const RobotModel>(d);
+    arms[id] = m;
+  }
+  layer->SetArmModels(std::move(arms));
+  return layer;
 }
 
 AgentWorker::~AgentWorker() {

@@ -32,6 +32,10 @@ FeasibilityOracle::FeasibilityOracle(const Scene& scene, MotionLayerOptions opti
     layers_[r.id] = std::make_unique<MotionLayer>(model, r, ArmDynamicLimits(*model), options);
     models_[r.id] = std::move(model);
   }
+  // Each arm sees the others in their own shape.
+  const std::map<std::string, std::shared_ptr<const RobotModel>> all(models_.begin(),
+                                                                     models_.end());
+  for (auto& [id, layer] : layers_) layer->SetArmModels(all);
 }
 
 FeasibilityOracle::~FeasibilityOracle() = default;

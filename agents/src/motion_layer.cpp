@@ -266,6 +266,10 @@ MotionLayer::MotionLayer(std::shared_ptr<const RobotModel> model, const SceneRob
 
 MotionLayer::~MotionLayer() = default;
 
+void MotionLayer::SetArmModels(std::map<std::string, std::shared_ptr<const RobotModel>> models) {
+  impl_->arm_models = std::move(models);
+}
+
 namespace {
 
 // Entries kept per cache; past that the cache starts again (a task's queries repeat within

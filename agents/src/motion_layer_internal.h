@@ -103,6 +103,15 @@ struct MotionLayer::Impl {
   std::vector<std::string> touching;  // links that may touch a held object
   int tool = -1;
   std::vector<motion::GraspFamily> families;  // the hand's (its robot YAML)
+  std::map<std::string, std::shared_ptr<const RobotModel>> arm_models;  // by robot id
+
+  // Another robot's model: set, or this robot's when the scene gives it the same
+  // description; null when neither.
+  const RobotModel* ArmModel(const MotionLayer& m, const SceneRobot& r) const {
+    if (auto it = arm_models.find(r.id); it != arm_models.end()) return it->second.get();
+    if (r.description == m.self_.description) return m.model_.get();
+    return nullptr;
+  }
 
   // A checker for the world: every object but `exclude` and what this hand holds, the
   // table, the fixtures, and the other arms where they are.
@@ -133,9 +142,13 @@ struct MotionLayer::Impl {
     }
     for (const auto& r : w.scene.robots) {
       if (r.id == m.self_.id) continue;
+      const RobotModel* model = ArmModel(m, r);
+      if (!model)
+        throw ConfigError(r.description, "robots", r.id,
+                          "no model of this arm to keep clear of (MotionLayer::SetArmModels)");
       auto it = w.arms.find(r.id);
-      if (it != w.arms.end() && it->second.size() == m.model_->num_q()) {
-        c->AddRobotObstacle(r.id, *m.model_, r.X_WB, it->second);
+      if (it != w.arms.end() && it->second.size() == model->num_q()) {
+        c->AddRobotObstacle(r.id, *model, r.X_WB, it->second);
       }
     }
     return c;

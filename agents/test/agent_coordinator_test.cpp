@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include "mrtmp/common/process.h"
+#include "mrtmp/common/robot_model.h"
 #include "mrtmp/common/scene_generator.h"
 
 namespace mrtmp::agents {
@@ -601,6 +602,49 @@ TEST(AgentReadsTest, TheNewsCarryTheCellsDigestsAndCount) {
   const SceneNews stranger = NewsFor(s, "r9", std::nullopt);
   EXPECT_EQ(stranger.digest, "whole");
   EXPECT_EQ(stranger.objects_expected, 8u);
+}
+
+// A mixed team: the news carry every other robot's description as the world shipped it,
+// and the snapshot puts each arm's joints in the order of its own description, not of this
+// robot's (a UR5e's seven entries, six joints and the gripper, not a Panda's eight).
+TEST(AgentReadsTest, EachOtherArmComesWithItsOwnDescription) {
+  ClutterOptions o;
+  o.objects = 4;
+  o.robot_descriptions = {"mrtmp://robots/panda.urdf", "mrtmp://robots/ur5e.urdf"};
+  const Scene scene = GenerateClutterScene(o);
+  ASSERT_EQ(scene.robots[1].description, "mrtmp://robots/ur5e.urdf");
+  ServedScene served;
+  served.statics = scene;
+  for (const auto& r : scene.robots) {
+    const RobotDescription d = LoadRobotDescription(r.description_path.string());
+    served.descriptions[r.id] = {r.description, d.urdf_text, d.srdf_text, d.config_text};
+  }
+  const SceneNews news = NewsFor(served, "r1", std::nullopt);
+  ASSERT_TRUE(news.description) << news.description_error;
+  EXPECT_EQ(news.description->name, "panda");
+  ASSERT_EQ(news.arms.size(), 1u);
+  EXPECT_EQ(news.arms.at("r2").name, "ur5e");
+  EXPECT_EQ(news.arms.at("r2").Config().tool_frame, "gripper_tcp");
+
+  AgentCoordinator c = Make("r1");
+  c.OnScene(news, 0.1);
+  const RobotModel panda(*c.description());
+  ASSERT_EQ(c.arm_descriptions().size(), 1u);
+  const RobotDescription& ur5e = c.arm_descriptions().at("r2");
+  ArmView arm;
+  for (const auto& j : ur5e.joints) arm.joint_names.push_back(j.name);
+  arm.positions = {0.1, -1.2, 1.3, -0.4, 0.5, 0.6, 0.02};
+  arm.version = 1;
+  c.OnArm("r2", arm, 0);
+  const WorldSnapshot w = c.Snapshot(panda);
+  ASSERT_EQ(w.arms.at("r2").size(), 7);
+  EXPECT_DOUBLE_EQ(w.arms.at("r2")[2], 1.3);
+  EXPECT_DOUBLE_EQ(w.arms.at("r2")[6], 0.02);
+  // A description of another robot that does not parse is this agent's failure: it could
+  // not keep clear of that arm.
+  served.descriptions["r2"].urdf = "<not a robot";
+  EXPECT_NE(NewsFor(served, "r1", std::nullopt).description_error.find("robot r2's"),
+            std::string::npos);
 }
 
 }  // namespace

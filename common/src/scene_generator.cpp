@@ -57,18 +57,25 @@ constexpr double kSafeRegionSizeY = 0.48;
 
 // Robots and table: two facing across the table, or R spread along a square table's sides.
 void PlaceRobots(Scene& scene, const ClutterOptions& o) {
-  const std::filesystem::path description_path = ResolveDataUri(o.robot_description, {});
-  // Unless the options say, each robot starts in its robot YAML's ready pose.
-  const std::vector<double> initial =
-      o.initial_joints.empty() ? LoadRobotDescription(description_path.string()).Config().ready
-                               : o.initial_joints;
+  if (o.robot_descriptions.empty())
+    throw ConfigError("generator", "robot_descriptions", "", "no robot model given");
+  // Each model's path and, unless the options say, the ready pose of its robot YAML.
+  std::vector<std::filesystem::path> paths;
+  std::vector<std::vector<double>> initial;
+  for (const auto& d : o.robot_descriptions) {
+    paths.push_back(ResolveDataUri(d, {}));
+    initial.push_back(o.initial_joints.empty()
+                          ? LoadRobotDescription(paths.back().string()).Config().ready
+                          : o.initial_joints);
+  }
   const auto add_robot = [&](int i, const Eigen::Vector2d& p, double yaw) {
     SceneRobot r;
+    const std::size_t model = static_cast<std::size_t>(i) % o.robot_descriptions.size();
     r.id = fmt::format("r{}", i + 1);
-    r.description = o.robot_description;
-    r.description_path = description_path;
+    r.description = o.robot_descriptions[model];
+    r.description_path = paths[model];
     r.X_WB = MakePose({p.x(), p.y(), kTableHeight}, 0, 0, yaw);
-    r.initial_joints = initial;
+    r.initial_joints = initial[model];
     r.origin.field = fmt::format("robots[{}]", i);
     scene.robots.push_back(r);
     // A safe region beside the robot's right shoulder, off the table: 12 slots (3 x 4,
@@ -126,6 +133,11 @@ struct Candidate {
 };
 
 }  // namespace
+
+std::string RobotModelUri(const std::string& name) {
+  if (name.find('/') != std::string::npos || name.find(".urdf") != std::string::npos) return name;
+  return "mrtmp://robots/" + name + ".urdf";
+}
 
 namespace {
 

@@ -8,8 +8,10 @@ target_compile_definitions(common_test PRIVATE MRTMP_TEST_DATA_DIR="${CMAKE_CURR
 
 mrtmp_test(common_dds_test ISOLATED SOURCES dds_test.cpp DEPS mrtmp::common mrtmp::idl)
 
-# The Panda description must satisfy urdfdom's own checker.
+# Every robot description must satisfy urdfdom's own checker.
 find_program(CHECK_URDF check_urdf REQUIRED)
-add_test(NAME panda_urdf_check_urdf
-  COMMAND ${CHECK_URDF} ${PROJECT_SOURCE_DIR}/deploy/robots/panda.urdf)
-set_tests_properties(panda_urdf_check_urdf PROPERTIES LABELS quick)
+foreach(robot panda ur5e)
+  add_test(NAME ${robot}_urdf_check_urdf
+    COMMAND ${CHECK_URDF} ${PROJECT_SOURCE_DIR}/deploy/robots/${robot}.urdf)
+  set_tests_properties(${robot}_urdf_check_urdf PROPERTIES LABELS quick)
+endforeach()

@@ -64,6 +64,46 @@ TEST(RobotModelTest, ForwardKinematicsMatchesThePublishedValues) {
   EXPECT_NEAR((left - right).norm(), 0.08, 1e-9);
 }
 
+// The UR5e of deploy/robots against Universal Robots' published DH table (ur5e-facts.md):
+// its flange, at the end of joint 6, where the DH chain puts it, for random joint angles.
+// The URDF's base is the DH base turned by pi about z (the ROS description's convention).
+TEST(RobotModelTest, TheUr5eFollowsItsDhTable) {
+  const RobotModel ur5e(
+      LoadRobotDescription(ResolveDataUri("mrtmp://robots/ur5e.urdf", {}).string()));
+  ASSERT_EQ(ur5e.num_q(), 7);  // six arm joints and the gripper (its second finger mimics)
+  const double d[6] = {0.1625, 0, 0, 0.1333, 0.0997, 0.0996};
+  const double a[6] = {0, -0.425, -0.3922, 0, 0, 0};
+  const double alpha[6] = {M_PI / 2, 0, 0, M_PI / 2, -M_PI / 2, 0};
+  const int tool0 = ur5e.LinkIndex("tool0");
+  ASSERT_GE(tool0, 0);
+  SeededRandom rng(9);
+  for (int trial = 0; trial < 50; ++trial) {
+    Eigen::VectorXd q(7);
+    for (int i = 0; i < 7; ++i) q[i] = rng.Uniform(ur5e.lower()[i], ur5e.upper()[i]);
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    for (int i = 0; i < 6; ++i) {
+      T = T * Eigen::AngleAxisd(q[i], Eigen::Vector3d::UnitZ()) *
+          Eigen::Translation3d(a[i], 0, d[i]) *
+          Eigen::AngleAxisd(alpha[i], Eigen::Vector3d::UnitX());
+    }
+    const Pose X_B_dh(Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitZ()));
+    const Pose X_flange = X_B_dh * T;
+    const Pose urdf = ur5e.LinkPose(q, tool0);
+    EXPECT_LT((urdf.translation() - X_flange.translation()).norm(), 1e-9) << q.transpose();
+    // The tool's z (out of the flange) is the DH frame 6's z.
+    EXPECT_NEAR(urdf.rotation().col(2).dot(X_flange.rotation().col(2)), 1.0, 1e-9) << q.transpose();
+  }
+  // The fingers open symmetrically to the published 85 mm stroke.
+  Eigen::VectorXd open = Eigen::VectorXd::Zero(7);
+  open[6] = 0.0425;
+  std::vector<Pose> all;
+  ur5e.ForwardKinematics(open, all);
+  EXPECT_NEAR((all[ur5e.LinkIndex("left_finger")].translation() -
+               all[ur5e.LinkIndex("right_finger")].translation())
+                  .norm(),
+              0.085, 1e-9);
+}
+
 TEST(RobotModelTest, JacobianMatchesFiniteDifferences) {
   const RobotModel panda = Panda();
   const int tcp = panda.LinkIndex("panda_hand_tcp");

@@ -5,6 +5,7 @@
 //   mrtmp add-targets ID...   ask the allocator of a running run to pick more targets
 //   mrtmp deploy units FILE   write systemd units for the hosts of a deployment file
 //   mrtmp view TRACE          write the replay page of a run's trace
+#include <algorithm>
 #include <filesystem>
 #include <iostream>
 #include <sstream>
@@ -26,6 +27,30 @@ namespace {
 
 using mrtmp::ClutterOptions;
 
+std::vector<std::string> SplitList(const std::string& text) {
+  std::vector<std::string> out;
+  std::string item;
+  for (char ch : text + ",") {
+    if (ch == ',') {
+      if (!item.empty()) out.push_back(item);
+      item.clear();
+    } else if (ch != ' ') {
+      item += ch;
+    }
+  }
+  return out;
+}
+
+// The robot models of the data directory, for the help text.
+std::string RobotModelNames() {
+  std::vector<std::string> names;
+  std::error_code ec;
+  for (const auto& e : std::filesystem::directory_iterator(mrtmp::DataDir() / "robots", ec))
+    if (e.path().extension() == ".urdf") names.push_back(e.path().stem().string());
+  std::sort(names.begin(), names.end());
+  return names.empty() ? "none" : fmt::format("{}", fmt::join(names, ", "));
+}
+
 void AddGeneratorOptions(CLI::App* cmd, ClutterOptions& c) {
   cmd->add_option("--objects", c.objects, "number of objects of a generated scene")
       ->check(CLI::Range(1, 4096))
@@ -42,20 +67,18 @@ void AddGeneratorOptions(CLI::App* cmd, ClutterOptions& c) {
                   "K work cells: tables 3 m apart with two arms each (robots r1, r2 at "
                   "cell1, ...); --objects and --num-targets count per cell")
       ->check(CLI::Range(1, 64));
-}
-
-std::vector<std::string> SplitList(const std::string& text) {
-  std::vector<std::string> out;
-  std::string item;
-  for (char ch : text + ",") {
-    if (ch == ',') {
-      if (!item.empty()) out.push_back(item);
-      item.clear();
-    } else if (ch != ' ') {
-      item += ch;
-    }
-  }
-  return out;
+  cmd->add_option_function<std::string>(
+      "--robot-models",
+      [&c](const std::string& list) {
+        c.robot_descriptions.clear();
+        for (const auto& name : SplitList(list))
+          c.robot_descriptions.push_back(mrtmp::RobotModelUri(name));
+        if (c.robot_descriptions.empty())
+          throw CLI::ValidationError("--robot-models", "names no robot model");
+      },
+      "comma-separated robot models of a generated scene, cycled over its robots: a name "
+      "(robots/<name>.urdf of the data directory, which has " +
+          RobotModelNames() + ") or a URDF path");
 }
 
 // `mrtmp scene generate`: prints or writes the scene.

@@ -247,6 +247,30 @@ TEST(LauncherTest, SceneFileWithChosenTargets) {
   ExpectHealthyRun(run, {"r1", "r2"});
 }
 
+// A mixed team: a Panda and a UR5e with its Robotiq 2F-85, from a scene file and generated
+// (`--robot-models`, cycled over the robots), each pick every target with no collision:
+// each arm keeps clear of the other in the other's own shape, both in the greedy and the
+// makespan allocation.
+TEST(LauncherTest, APandaAndAUr5ePickEveryTargetTogether) {
+  const std::vector<std::vector<std::string>> runs = {
+      {"--scene", Source("deploy/scenes/mixed_panda_ur5e.yaml")},
+      {"--robot-models", "panda,ur5e", "--objects", "20", "--seed", "1", "--num-targets", "2"},
+      {"--robot-models", "panda,ur5e", "--objects", "20", "--seed", "2", "--num-targets", "2",
+       "--allocation", "makespan"},
+  };
+  for (const auto& args : runs) {
+    const DomainLock domain = DomainLock::Acquire();
+    const std::string dir = FreshDir();
+    const Outcome out = RunCommand(Bin("mrtmp"), LauncherArgs(domain, dir, args));
+    ASSERT_EQ(out.status, 0) << out.output;
+    const json run = ReadJson(dir + "/report.json");
+    ExpectHealthyRun(run, {"r1", "r2"});
+    const json& r2 = ProcessReport(run, "agent r2").at("tmp").at("robot_model");
+    EXPECT_EQ(r2.at("name"), "ur5e") << r2.dump();
+    EXPECT_EQ(ProcessReport(run, "agent r1").at("tmp").at("robot_model").at("name"), "panda");
+  }
+}
+
 // `--secure`: the launcher makes the run's certificates and every role authenticates with
 // its own; the run is the same.
 TEST(LauncherTest, ASecureRunPicksEveryTarget) {

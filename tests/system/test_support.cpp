@@ -224,9 +224,13 @@ void ExpectHealthyRun(const nlohmann::json& run, const std::vector<std::string>&
     EXPECT_EQ(got.at("scene").at("digest"), own_digest) << "the scene rebuilt from messages";
     EXPECT_EQ(got.at("scene").at("objects_known"), own_objects);
     EXPECT_EQ(got.at("scene").at("targets"), targets);
-    EXPECT_EQ(got.at("own_arm").at("positions").size(), 8u);
-    EXPECT_DOUBLE_EQ(got.at("own_arm").at("gripper_width").get<double>(), 0.08);
-    EXPECT_EQ(got.at("robot_description").at("joints"), 8);
+    // Its own arm as its description has it, the hand open as the robot YAML says.
+    const json& model = agent.at("tmp").at("robot_model");
+    EXPECT_EQ(got.at("own_arm").at("positions").size(),
+              got.at("robot_description").at("joints").get<std::size_t>());
+    EXPECT_DOUBLE_EQ(got.at("own_arm").at("gripper_width").get<double>(),
+                     model.at("open_width").get<double>());
+    EXPECT_EQ(got.at("robot_description").at("name"), model.at("name"));
     EXPECT_TRUE(got.at("allocator_seen").get<bool>());
     // It heard every cell's round, bid for every target of its own and holds the queue
     // the allocator gave it.

@@ -246,7 +246,8 @@ std::vector<Eigen::VectorXd> IkSolver::BranchSeeds(const Eigen::VectorXd& start,
     return q;
   };
   if (n >= 3) {
-    const int elbow = joints_[n / 2], wrist = joints_[n - 2];
+    // The elbow and the wrist's flip: joints 4 and 6 of a seven-joint arm, 3 and 5 of six.
+    const int elbow = joints_[(n - 1) / 2], wrist = joints_[n - 2];
     add(mirrored(start, elbow));
     add(mirrored(start, wrist));
     add(mirrored(mirrored(start, elbow), wrist));

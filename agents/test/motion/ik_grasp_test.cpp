@@ -107,6 +107,40 @@ TEST(IkTest, AcceptCanRefuseSolutionsAndSeedsMakeItDeterministic) {
 // A grasp pose has solutions on several branches of the arm: the redundant joint and the
 // elbow and wrist. Solutions finds distinct ones, each exact and within the limits; when
 // the start's own branch is refused, the others remain.
+// The UR5e (six joints, no closed form here): damped least squares recovers the poses of
+// random configurations of its own, and finds the ready pose's target on several branches
+// (shoulder, elbow, wrist), each within the limits.
+TEST(IkTest, TheUr5eReachesRandomPosesOfItsOwn) {
+  const auto model = std::make_shared<const RobotModel>(
+      LoadRobotDescription(ResolveDataUri("mrtmp://robots/ur5e.urdf", {}).string()));
+  const IkSolver ik(model, model->description().Config().tool_frame);
+  EXPECT_EQ(ik.chain_joints().size(), 6u);
+  EXPECT_FALSE(ik.has_closed_form());
+  const Eigen::VectorXd ready =
+      Eigen::Map<const Eigen::VectorXd>(model->description().Config().ready.data(), model->num_q());
+  SeededRandom rng(17);
+  int solved = 0;
+  constexpr int kTrials = 50;
+  for (int t = 0; t < kTrials; ++t) {
+    Eigen::VectorXd q = ready;
+    for (int i = 0; i < 6; ++i) q[i] = rng.Uniform(model->lower()[i], model->upper()[i]);
+    const Pose target = model->LinkPose(q, ik.tip());
+    const IkResult r = ik.Solve(target, ready);
+    if (r.status != IkStatus::kSolved) continue;
+    ++solved;
+    const Pose got = model->LinkPose(r.q, ik.tip());
+    EXPECT_LT((got.translation() - target.translation()).norm(), 1e-4);
+    EXPECT_LT(Eigen::AngleAxisd(got.rotation() * target.rotation().transpose()).angle(), 1e-3);
+    EXPECT_TRUE(model->WithinLimits(r.q));
+  }
+  EXPECT_GE(solved, kTrials * 9 / 10);
+  const Pose target = model->LinkPose(ready, ik.tip());
+  const auto all = ik.Solutions(target, ready, 4, 12, {}, 0.3);
+  ASSERT_GE(all.size(), 2u) << "more than one branch";
+  for (const auto& q : all)
+    EXPECT_LT((model->LinkPose(q, ik.tip()).translation() - target.translation()).norm(), 1e-4);
+}
+
 TEST(IkTest, SolutionsOnSeveralBranchesOfTheArm) {
   const auto model = PandaModel();
   const IkSolver ik = PandaSolver();

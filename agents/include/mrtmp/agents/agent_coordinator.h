@@ -48,6 +48,9 @@ struct SceneNews {
   /// This robot's description as the world sent it, or why it is unusable.
   std::optional<RobotDescription> description;
   std::string description_error;
+  /// The other robots' descriptions, by robot id: their arms are obstacles of their own
+  /// shape (a team may mix robot models).
+  std::map<std::string, RobotDescription> arms;
 };
 
 /// What an agent reads, as DDS partitions, once the scene names its work cell. Work cells:
@@ -190,7 +193,8 @@ class AgentCoordinator {
   void SetActivity(AgentActivity activity);
 
   /// The world as this agent sees it, for planning: every object, its status, every arm
-  /// (joints mapped onto `model`), what this hand holds.
+  /// (its joints in the order of its own description: `model` for this arm, the world's
+  /// description of each other one), what this hand holds.
   WorldSnapshot Snapshot(const RobotModel& model) const;
   AgentStatusFields Status() const;
   /// The report's fields of this agent's course ("activity", "failure", "received").
@@ -203,6 +207,8 @@ class AgentCoordinator {
   std::map<std::uint64_t, ExecResult>& results() { return results_; }
   const MotionClaims& claims() const { return claims_; }
   const std::optional<RobotDescription>& description() const { return description_; }
+  /// The other robots' descriptions as the world sent them, by robot id.
+  const std::map<std::string, RobotDescription>& arm_descriptions() const { return arms_; }
   bool world_alive() const { return world_alive_; }
   /// How often the world went away (lost, or restarted unnoticed): a command sent before
   /// the count grew has no result to wait for.
@@ -226,6 +232,7 @@ class AgentCoordinator {
   WorldView view_;
   MotionClaims claims_;
   std::optional<RobotDescription> description_;
+  std::map<std::string, RobotDescription> arms_;
   AgentActivity activity_ = AgentActivity::kWaiting;
   AgentActivity bidding_over_ = AgentActivity::kReady;  // the activity bidding interrupted
   std::string failure_;

@@ -212,6 +212,11 @@ class MotionLayer {
   /// Queries answered from the cache since the layer was made.
   int cache_hits() const { return cache_hits_; }
 
+  /// The other robots' models, by robot id: their arms are obstacles of their own shape.
+  /// A robot without one is taken to be of this robot's model when the scene gives it the
+  /// same description; otherwise a query throws ConfigError naming it.
+  void SetArmModels(std::map<std::string, std::shared_ptr<const RobotModel>> models);
+
   const SceneRobot& self() const { return self_; }
   const RobotModel& model() const { return *model_; }
   const MotionLayerOptions& options() const { return options_; }

@@ -30,9 +30,11 @@ struct ClutterOptions {
   double clutter = 0.5;
   double box_fraction = 0.25;  ///< share of boxes; the rest are cylinders
   double min_gap = 0.01;       ///< m between any two objects
-  std::string robot_description = kDefaultRobotDescription;
-  /// Initial joints of each robot (URDF chain order); empty: the ready pose of its robot
-  /// YAML (RobotConfig::ready).
+  /// The robots' descriptions (URDF paths or mrtmp:// URIs), cycled over the robots: r1
+  /// takes the first, r2 the second, and so on (work cells: over each cell's two).
+  std::vector<std::string> robot_descriptions = {kDefaultRobotDescription};
+  /// Initial joints of every robot (URDF chain order); empty: each robot's ready pose
+  /// (RobotConfig::ready of its robot YAML).
   std::vector<double> initial_joints;
   /// Horizontal distances from a robot's base within which a point counts as in reach.
   double reach_min = 0.30;
@@ -44,6 +46,11 @@ struct ClutterOptions {
 /// RobotModel::Reach (1.16 m from the default robot's shoulder), so the world simulates each cell
 /// on its own.
 inline constexpr double kCellPitch = 3.0;
+
+/// The description URI of a robot model named on a command line: a name without a path
+/// ("x") is the one in the data directory's robots/ (mrtmp://robots/x.urdf); a path or URI
+/// stays as it is.
+std::string RobotModelUri(const std::string& name);
 
 /// Generates a scene. Throws ConfigError (source "generator") for impossible options,
 /// e.g. more objects than fit on the table at the requested clutter.
