@@ -1,5 +1,5 @@
-// The CollisionChecker suite, run by every implementation that models obstacles: FCL,
-// and the sphere checker on each instruction set this CPU runs.
+// The CollisionChecker suite, run by every implementation that models obstacles (FCL, and
+// the sphere checker on each instruction set this CPU runs) for every robot model.
 #include "collision_checker_suite.h"
 #include "mrtmp/motion/sphere_checker.h"
 
@@ -28,8 +28,18 @@ std::vector<NamedFactory> Implementations() {
   return out;
 }
 
-INSTANTIATE_TEST_SUITE_P(Checkers, CollisionCheckerSuite, ::testing::ValuesIn(Implementations()),
-                         [](const auto& info) { return info.param.name; });
+// Every implementation, for every robot model of deploy/robots.
+std::vector<SuiteCase> Cases() {
+  std::vector<SuiteCase> out;
+  for (const auto& robot : RobotModelNames())
+    for (const auto& f : Implementations()) out.push_back({robot, f});
+  return out;
+}
+
+INSTANTIATE_TEST_SUITE_P(Checkers, CollisionCheckerSuite, ::testing::ValuesIn(Cases()),
+                         [](const auto& info) {
+                           return info.param.robot + "_" + info.param.factory.name;
+                         });
 
 }  // namespace
 }  // namespace mrtmp::motion::test
