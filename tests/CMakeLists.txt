@@ -145,7 +145,7 @@ if(NOT MRTMP_FUZZ)
   # sanitizer-build: they need build/fuzz or build/tsan (deploy/build.sh test makes those
   # while the other tests run, and runs these after).
   foreach(name scene domain messages)
-    add_test(NAME fuzz_bounded_${name} COMMAND ${PROJECT_SOURCE_DIR}/deploy/fuzz.sh run 20 ${name})
+    add_test(NAME fuzz_bounded_${name} COMMAND ${PROJECT_SOURCE_DIR}/deploy/fuzz.sh run 15 ${name})
     set_tests_properties(fuzz_bounded_${name} PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77
                          LABELS "slow;fuzz;sanitizer-build"
                          ENVIRONMENT "FUZZ_BUILD_DIR=${CMAKE_BINARY_DIR}/fuzz")

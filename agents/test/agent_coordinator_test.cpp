@@ -585,7 +585,7 @@ TEST(AgentReadsTest, ASceneThatChangesWhatTheAgentReadsIsRefusedWithBothSides) {
 TEST(AgentReadsTest, TheNewsCarryTheCellsDigestsAndCount) {
   ServedScene s = TwoCells();
   s.first_version = 5;
-  s.descriptions["r3"] = {"mrtmp://robots/none.urdf", "<not a robot"};
+  s.descriptions["r3"] = {"mrtmp://robots/none.urdf", "<not a robot", "", ""};
   const auto reads = ReadsFor(s, "r3", false);
   const SceneNews news = NewsFor(s, "r3", reads);
   const std::string cell2 = s.statics.tables[1].id;

@@ -117,9 +117,12 @@ TEST(RobotDescriptionTest, ABrokenRobotYamlNamesFileFieldAndValue) {
   for (const Case& c : cases) {
     const ConfigError e = ConfigErrorOf(c.yaml, panda);
     EXPECT_EQ(e.source(), "arm.yaml") << c.field;
-    if (!c.field.empty()) EXPECT_EQ(e.field(), c.field) << e.what();
-    if (!c.value.empty())
+    if (!c.field.empty()) {
+      EXPECT_EQ(e.field(), c.field) << e.what();
+    }
+    if (!c.value.empty()) {
       EXPECT_NE(std::string(e.what()).find(c.value), std::string::npos) << e.what();
+    }
   }
 }
 

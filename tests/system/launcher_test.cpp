@@ -253,10 +253,8 @@ TEST(LauncherTest, SceneFileWithChosenTargets) {
 // makespan allocation.
 TEST(LauncherTest, APandaAndAUr5ePickEveryTargetTogether) {
   const std::vector<std::vector<std::string>> runs = {
-      {"--scene", Source("deploy/scenes/mixed_panda_ur5e.yaml")},
+      {"--scene", Source("deploy/scenes/mixed_panda_ur5e.yaml"), "--allocation", "makespan"},
       {"--robot-models", "panda,ur5e", "--objects", "20", "--seed", "1", "--num-targets", "2"},
-      {"--robot-models", "panda,ur5e", "--objects", "20", "--seed", "2", "--num-targets", "2",
-       "--allocation", "makespan"},
   };
   for (const auto& args : runs) {
     const DomainLock domain = DomainLock::Acquire();

@@ -17,6 +17,33 @@ IkOptions Numeric() {
   return o;
 }
 
+// Of `trials` tip poses of random configurations of the chain (the other joints at
+// `start`), how many `ik` solves from `start`; each solution reaches its pose (0.1 mm, 1
+// mrad) within the limits and leaves the joints off the chain as they were.
+int SolvedOfRandomPoses(const RobotModel& model, const IkSolver& ik, const Eigen::VectorXd& start,
+                        const IkOptions& options, std::uint64_t seed, int trials) {
+  SeededRandom rng(seed);
+  int solved = 0;
+  for (int t = 0; t < trials; ++t) {
+    Eigen::VectorXd q = start;
+    for (int i : ik.chain_joints()) q[i] = rng.Uniform(model.lower()[i], model.upper()[i]);
+    const Pose target = model.LinkPose(q, ik.tip());
+    const IkResult r = ik.Solve(target, start, options);
+    if (r.status != IkStatus::kSolved) continue;
+    ++solved;
+    const Pose got = model.LinkPose(r.q, ik.tip());
+    EXPECT_LT((got.translation() - target.translation()).norm(), 1e-4);
+    EXPECT_LT(Eigen::AngleAxisd(got.rotation() * target.rotation().transpose()).angle(), 1e-3);
+    EXPECT_TRUE(model.WithinLimits(r.q));
+    for (int j = 0; j < q.size(); ++j) {
+      const auto& chain = ik.chain_joints();
+      if (std::find(chain.begin(), chain.end(), j) != chain.end()) continue;
+      EXPECT_DOUBLE_EQ(r.q[j], start[j]) << "joint " << j << " is not part of the chain";
+    }
+  }
+  return solved;
+}
+
 TEST(IkTest, ChainIsTheSevenArmJoints) {
   const IkSolver ik = PandaSolver();
   EXPECT_EQ(ik.chain_joints(), (std::vector<int>{0, 1, 2, 3, 4, 5, 6}));
@@ -30,22 +57,8 @@ TEST(IkTest, RecoversPosesOfRandomConfigurations) {
   const IkSolver ik = PandaSolver();
   for (const IkOptions& o : {IkOptions{}, Numeric()}) {
     SCOPED_TRACE(o.closed_form ? "closed form" : "numeric");
-    SeededRandom rng(11);
-    int solved = 0;
     constexpr int kTrials = 50;
-    for (int t = 0; t < kTrials; ++t) {
-      Eigen::VectorXd q = Ready();
-      for (int i = 0; i < 7; ++i) q[i] = rng.Uniform(model->lower()[i], model->upper()[i]);
-      const Pose target = model->LinkPose(q, ik.tip());
-      const IkResult r = ik.Solve(target, Ready(), o);
-      if (r.status != IkStatus::kSolved) continue;
-      ++solved;
-      const Pose got = model->LinkPose(r.q, ik.tip());
-      EXPECT_LT((got.translation() - target.translation()).norm(), 1e-4);
-      EXPECT_LT(Eigen::AngleAxisd(got.rotation() * target.rotation().transpose()).angle(), 1e-3);
-      EXPECT_TRUE(model->WithinLimits(r.q));
-      EXPECT_DOUBLE_EQ(r.q[7], Ready()[7]) << "the finger is not part of the chain";
-    }
+    const int solved = SolvedOfRandomPoses(*model, ik, Ready(), o, 11, kTrials);
     // Every target is reachable by construction; a numerical solver may still miss a few.
     EXPECT_GE(solved, o.closed_form ? kTrials : kTrials * 9 / 10);
   }
@@ -118,22 +131,8 @@ TEST(IkTest, TheUr5eReachesRandomPosesOfItsOwn) {
   EXPECT_FALSE(ik.has_closed_form());
   const Eigen::VectorXd ready =
       Eigen::Map<const Eigen::VectorXd>(model->description().Config().ready.data(), model->num_q());
-  SeededRandom rng(17);
-  int solved = 0;
   constexpr int kTrials = 50;
-  for (int t = 0; t < kTrials; ++t) {
-    Eigen::VectorXd q = ready;
-    for (int i = 0; i < 6; ++i) q[i] = rng.Uniform(model->lower()[i], model->upper()[i]);
-    const Pose target = model->LinkPose(q, ik.tip());
-    const IkResult r = ik.Solve(target, ready);
-    if (r.status != IkStatus::kSolved) continue;
-    ++solved;
-    const Pose got = model->LinkPose(r.q, ik.tip());
-    EXPECT_LT((got.translation() - target.translation()).norm(), 1e-4);
-    EXPECT_LT(Eigen::AngleAxisd(got.rotation() * target.rotation().transpose()).angle(), 1e-3);
-    EXPECT_TRUE(model->WithinLimits(r.q));
-  }
-  EXPECT_GE(solved, kTrials * 9 / 10);
+  EXPECT_GE(SolvedOfRandomPoses(*model, ik, ready, {}, 17, kTrials), kTrials * 9 / 10);
   const Pose target = model->LinkPose(ready, ik.tip());
   const auto all = ik.Solutions(target, ready, 4, 12, {}, 0.3);
   ASSERT_GE(all.size(), 2u) << "more than one branch";
