@@ -165,28 +165,39 @@ MotionExecution::Step MotionExecution::Advance(const Inputs& in, double now) {
         return Finish(in, {Status::kFailed, "could not publish the command", 0}, true);
       const auto r = in.results.find(request_);
       if (r != in.results.end()) {
+        // Refused by a world newer than the one the command was made against
+        // (Simulation::Submit): the world restarted; plan again from where the arm is.
+        const bool stale = r->second.status == mrtmp::ExecStatus::kRejected &&
+                           (r->second.world_version >> 32) > (command_version_ >> 32);
         result_ = {r->second.status == mrtmp::ExecStatus::kDone ? Status::kDone : Status::kFailed,
                    r->second.reason, r->second.execution_time};
         in.results.erase(r);
+        if (stale)
+          return Finish(in, {Status::kConflict, "the world restarted during the motion", 0}, true);
         if (result_.status != Status::kDone) return Finish(in, result_, true);
         phase_ = Phase::kArriving;
         deadline_ = now + options_.arrive_wait;
         return Advance(in, now);
       }
-      // Not a revocation: the arm is moving; its claim holds until the world says it
-      // stopped.
-      if (in.world_alive && in.world_outages != outages_at_command_ &&
-          (command_version_ >> 32) >= (in.world_version >> 32)) {
-        // The command was made against the restarted world (its states came before its
-        // status did): that world has it.
-        outages_at_command_ = in.world_outages;
-      }
-      if (!in.world_alive || in.world_outages != outages_at_command_) {
-        // Where the arm is, a restarted world says: plan again from there. It refuses the
-        // command, made against its predecessor (Simulation::Submit), should it come late.
+      if (in.stopping) return Finish(in, {Status::kStopped, "", 0}, true);
+      // Not a revocation: the arm may be moving; its claim holds until a world says it
+      // stopped. While no world speaks, that may be a world that has the command (a late
+      // loss of its predecessor, a partition): wait for one, up to the world wait.
+      if (!in.world_alive) {
+        if (!lost_since_) lost_since_ = now;
+        if (now - *lost_since_ < options_.world_wait) return {};
         return Finish(in, {Status::kConflict, "the world went away during the motion", 0}, true);
       }
-      if (in.stopping) return Finish(in, {Status::kStopped, "", 0}, true);
+      lost_since_.reset();
+      if (in.world_outages != outages_at_command_) {
+        // The world went away and is back: the same world, or a restarted one whose states
+        // came before its status, has a command made against it; a restarted world refuses
+        // one made against its predecessor (Simulation::Submit): plan again from where the
+        // arm is.
+        if ((command_version_ >> 32) < (in.world_version >> 32))
+          return Finish(in, {Status::kConflict, "the world went away during the motion", 0}, true);
+        outages_at_command_ = in.world_outages;
+      }
       const double sim_elapsed = in.view.sim_time() - sim_start_;
       if (sim_elapsed > motion_.duration() + options_.result_sim_margin || now >= deadline_) {
         return Finish(in,

@@ -105,11 +105,12 @@ struct MotionLayer::Impl {
   std::vector<motion::GraspFamily> families;  // the hand's (its robot YAML)
   std::map<std::string, std::shared_ptr<const RobotModel>> arm_models;  // by robot id
 
-  // Another robot's model: set, or this robot's when the scene gives it the same
-  // description; null when neither.
+  // Another robot's model: this robot's own when the scene gives it the same description
+  // (the checkers then share what they derive from it, such as the sphere model), else
+  // the one set; null when neither.
   const RobotModel* ArmModel(const MotionLayer& m, const SceneRobot& r) const {
-    if (auto it = arm_models.find(r.id); it != arm_models.end()) return it->second.get();
     if (r.description == m.self_.description) return m.model_.get();
+    if (auto it = arm_models.find(r.id); it != arm_models.end()) return it->second.get();
     return nullptr;
   }
 

@@ -236,14 +236,76 @@ TEST(MotionExecutionTest, DuringTheMotionTheClaimHoldsUntilTheWorldAnswersOrGoes
     EXPECT_EQ(s.outcome->reason, "contact");
   }
   {
+    // Gone: the claim holds while no world speaks (the next may have the command), up to
+    // the world wait.
     Agent a("r1", 1);
     MotionExecution e(m, {UnitBox(0)}, d, "r1", 1, {}, 0.0);
     ASSERT_TRUE(a.Advance(e, 0.0).command);
     a.world_alive = false;
-    const auto s = a.Advance(e, 1.0);
+    a.world_outages = 1;
+    EXPECT_FALSE(a.Advance(e, 1.0).outcome);
+    EXPECT_FALSE(a.Advance(e, 30.0).outcome);
+    EXPECT_FALSE(a.claims.own().released);
+    const auto s = a.Advance(e, 31.5);
     ASSERT_TRUE(s.outcome);
     EXPECT_EQ(s.outcome->status, Status::kConflict);
     EXPECT_EQ(s.outcome->reason, "the world went away during the motion");
+    EXPECT_TRUE(a.claims.own().released);
+  }
+  {
+    // Lost and back, the same world (a partition, or a late loss of the world before the
+    // restarted one): it has the command, and its result ends the motion.
+    Agent a("r1", 1);
+    MotionExecution e(m, {UnitBox(0)}, d, "r1", 1, {}, 0.0);
+    ASSERT_TRUE(a.Advance(e, 0.0).command);
+    a.world_alive = false;
+    a.world_outages = 1;
+    EXPECT_FALSE(a.Advance(e, 1.0).outcome);
+    a.world_alive = true;
+    a.world_version += 4;
+    EXPECT_FALSE(a.Advance(e, 2.0).outcome);
+    EXPECT_FALSE(a.claims.own().released);
+    a.results[e.request()] = {"r1",      1, e.request(), mrtmp::ExecStatus::kAborted,
+                              "contact", 1, {},          9};
+    const auto s = a.Advance(e, 2.5);
+    ASSERT_TRUE(s.outcome);
+    EXPECT_EQ(s.outcome->reason, "contact");
+  }
+  {
+    // Back as a restarted world (its versions a multiple of 2^32 higher): it knows nothing
+    // of a command made against its predecessor.
+    Agent a("r1", 1);
+    MotionExecution e(m, {UnitBox(0)}, d, "r1", 1, {}, 0.0);
+    ASSERT_TRUE(a.Advance(e, 0.0).command);
+    a.world_alive = false;
+    a.world_outages = 1;
+    EXPECT_FALSE(a.Advance(e, 1.0).outcome);
+    a.world_alive = true;
+    a.world_version = (std::uint64_t{1} << 32) + 1;
+    const auto s = a.Advance(e, 2.0);
+    ASSERT_TRUE(s.outcome);
+    EXPECT_EQ(s.outcome->status, Status::kConflict);
+    EXPECT_EQ(s.outcome->reason, "the world went away during the motion");
+    EXPECT_TRUE(a.claims.own().released);
+  }
+  {
+    // The restarted world's refusal of a command made against its predecessor comes before
+    // its status: the world restarted, so plan again (not a failed task).
+    Agent a("r1", 1);
+    MotionExecution e(m, {UnitBox(0)}, d, "r1", 1, {}, 0.0);
+    ASSERT_TRUE(a.Advance(e, 0.0).command);
+    a.results[e.request()] = {"r1",
+                              1,
+                              e.request(),
+                              mrtmp::ExecStatus::kRejected,
+                              "sent to an earlier world",
+                              0,
+                              {},
+                              (std::uint64_t{1} << 32) + 2};
+    const auto s = a.Advance(e, 0.5);
+    ASSERT_TRUE(s.outcome);
+    EXPECT_EQ(s.outcome->status, Status::kConflict);
+    EXPECT_EQ(s.outcome->reason, "the world restarted during the motion");
     EXPECT_TRUE(a.claims.own().released);
   }
   {

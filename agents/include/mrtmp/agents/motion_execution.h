@@ -19,7 +19,11 @@
 ///    timeout, it withdraws and ends as kConflict too.
 /// 4. Granted, the plan is checked against the arms where they stand now (one may have
 ///    moved and stopped meanwhile); then the command goes out, and the claim holds until
-///    the world's result comes and the arm's states show it where the motion ends.
+///    the world's result comes and the arm's states show it where the motion ends. While
+///    the world is gone the claim holds too (up to the world wait): the world that speaks
+///    next may have the command. A restarted world has it only if it was made against
+///    that world (its version of the same multiple of 2^32); otherwise, or when that world
+///    refuses it as made against its predecessor, the motion ends as kConflict.
 ///
 /// Not thread-safe: the agent calls it under the lock it holds around its coordinator.
 
@@ -145,6 +149,7 @@ class MotionExecution {
   double sent_at_ = 0;
   std::uint64_t outages_at_command_ = 0;
   std::uint64_t command_version_ = 0;  // the world version the command carries
+  std::optional<double> lost_since_;   // kExecuting: since when no world speaks
   bool command_lost_ = false;
   Outcome result_;  // kArriving: the world's result
 };

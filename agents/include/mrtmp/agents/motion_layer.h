@@ -213,8 +213,8 @@ class MotionLayer {
   int cache_hits() const { return cache_hits_; }
 
   /// The other robots' models, by robot id: their arms are obstacles of their own shape.
-  /// A robot without one is taken to be of this robot's model when the scene gives it the
-  /// same description; otherwise a query throws ConfigError naming it.
+  /// A robot the scene gives this robot's description is of this robot's model; one of
+  /// another description without a model makes a query throw ConfigError naming it.
   void SetArmModels(std::map<std::string, std::shared_ptr<const RobotModel>> models);
 
   const SceneRobot& self() const { return self_; }
