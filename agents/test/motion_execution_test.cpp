@@ -68,6 +68,29 @@ struct Agent {
 
 RobotDescription NoJoints() { return {}; }
 
+// The world's result for `e`'s request, stamped with `version`.
+void Answer(Agent& a, const MotionExecution& e, mrtmp::ExecStatus status,
+            const std::string& reason, std::uint64_t version = 9) {
+  a.results[e.request()] = {"r1", 1, e.request(), status, reason, 1, {}, version};
+}
+
+// The motion ended for a new plan, for `reason`, its claim released.
+void ExpectReplan(const Agent& a, const MotionExecution::Step& s, const std::string& reason) {
+  ASSERT_TRUE(s.outcome);
+  EXPECT_EQ(s.outcome->status, Status::kConflict);
+  EXPECT_EQ(s.outcome->reason, reason);
+  EXPECT_TRUE(a.claims.own().released);
+}
+
+// The command sent at 0, then the world's loss noticed: the claim holds at 1 s.
+void SentThenLost(Agent& a, MotionExecution& e) {
+  ASSERT_TRUE(a.Advance(e, 0.0).command);
+  a.world_alive = false;
+  a.world_outages = 1;
+  EXPECT_FALSE(a.Advance(e, 1.0).outcome);
+  EXPECT_FALSE(a.claims.own().released);
+}
+
 TEST(MotionExecutionTest, WithoutPeersAMotionIsClaimedSentAndReleasedOnceDone) {
   Agent a("r1", 1);
   const ArmMotion m = Motion(2.0);
@@ -240,33 +263,21 @@ TEST(MotionExecutionTest, DuringTheMotionTheClaimHoldsUntilTheWorldAnswersOrGoes
     // the world wait.
     Agent a("r1", 1);
     MotionExecution e(m, {UnitBox(0)}, d, "r1", 1, {}, 0.0);
-    ASSERT_TRUE(a.Advance(e, 0.0).command);
-    a.world_alive = false;
-    a.world_outages = 1;
-    EXPECT_FALSE(a.Advance(e, 1.0).outcome);
+    SentThenLost(a, e);
     EXPECT_FALSE(a.Advance(e, 30.0).outcome);
-    EXPECT_FALSE(a.claims.own().released);
-    const auto s = a.Advance(e, 31.5);
-    ASSERT_TRUE(s.outcome);
-    EXPECT_EQ(s.outcome->status, Status::kConflict);
-    EXPECT_EQ(s.outcome->reason, "the world went away during the motion");
-    EXPECT_TRUE(a.claims.own().released);
+    ExpectReplan(a, a.Advance(e, 31.5), "the world went away during the motion");
   }
   {
     // Lost and back, the same world (a partition, or a late loss of the world before the
     // restarted one): it has the command, and its result ends the motion.
     Agent a("r1", 1);
     MotionExecution e(m, {UnitBox(0)}, d, "r1", 1, {}, 0.0);
-    ASSERT_TRUE(a.Advance(e, 0.0).command);
-    a.world_alive = false;
-    a.world_outages = 1;
-    EXPECT_FALSE(a.Advance(e, 1.0).outcome);
+    SentThenLost(a, e);
     a.world_alive = true;
     a.world_version += 4;
     EXPECT_FALSE(a.Advance(e, 2.0).outcome);
     EXPECT_FALSE(a.claims.own().released);
-    a.results[e.request()] = {"r1",      1, e.request(), mrtmp::ExecStatus::kAborted,
-                              "contact", 1, {},          9};
+    Answer(a, e, mrtmp::ExecStatus::kAborted, "contact");
     const auto s = a.Advance(e, 2.5);
     ASSERT_TRUE(s.outcome);
     EXPECT_EQ(s.outcome->reason, "contact");
@@ -276,17 +287,10 @@ TEST(MotionExecutionTest, DuringTheMotionTheClaimHoldsUntilTheWorldAnswersOrGoes
     // of a command made against its predecessor.
     Agent a("r1", 1);
     MotionExecution e(m, {UnitBox(0)}, d, "r1", 1, {}, 0.0);
-    ASSERT_TRUE(a.Advance(e, 0.0).command);
-    a.world_alive = false;
-    a.world_outages = 1;
-    EXPECT_FALSE(a.Advance(e, 1.0).outcome);
+    SentThenLost(a, e);
     a.world_alive = true;
     a.world_version = (std::uint64_t{1} << 32) + 1;
-    const auto s = a.Advance(e, 2.0);
-    ASSERT_TRUE(s.outcome);
-    EXPECT_EQ(s.outcome->status, Status::kConflict);
-    EXPECT_EQ(s.outcome->reason, "the world went away during the motion");
-    EXPECT_TRUE(a.claims.own().released);
+    ExpectReplan(a, a.Advance(e, 2.0), "the world went away during the motion");
   }
   {
     // The restarted world's refusal of a command made against its predecessor comes before
@@ -294,19 +298,9 @@ TEST(MotionExecutionTest, DuringTheMotionTheClaimHoldsUntilTheWorldAnswersOrGoes
     Agent a("r1", 1);
     MotionExecution e(m, {UnitBox(0)}, d, "r1", 1, {}, 0.0);
     ASSERT_TRUE(a.Advance(e, 0.0).command);
-    a.results[e.request()] = {"r1",
-                              1,
-                              e.request(),
-                              mrtmp::ExecStatus::kRejected,
-                              "sent to an earlier world",
-                              0,
-                              {},
-                              (std::uint64_t{1} << 32) + 2};
-    const auto s = a.Advance(e, 0.5);
-    ASSERT_TRUE(s.outcome);
-    EXPECT_EQ(s.outcome->status, Status::kConflict);
-    EXPECT_EQ(s.outcome->reason, "the world restarted during the motion");
-    EXPECT_TRUE(a.claims.own().released);
+    Answer(a, e, mrtmp::ExecStatus::kRejected, "sent to an earlier world",
+           (std::uint64_t{1} << 32) + 2);
+    ExpectReplan(a, a.Advance(e, 0.5), "the world restarted during the motion");
   }
   {
     // Restarted before its loss was noticed: alive, but it knows nothing of the command.
@@ -333,8 +327,7 @@ TEST(MotionExecutionTest, DuringTheMotionTheClaimHoldsUntilTheWorldAnswersOrGoes
     const auto waiting = a.Advance(e, 1.0);
     EXPECT_FALSE(waiting.outcome) << waiting.outcome->reason;
     EXPECT_FALSE(a.claims.own().released);
-    a.results[e.request()] = {"r1",      1, e.request(), mrtmp::ExecStatus::kAborted,
-                              "contact", 1, {},          9};
+    Answer(a, e, mrtmp::ExecStatus::kAborted, "contact");
     const auto s = a.Advance(e, 1.5);
     ASSERT_TRUE(s.outcome);
     EXPECT_EQ(s.outcome->reason, "contact");
