@@ -297,7 +297,8 @@ struct SphereChecker::Impl {
 
   // The obstacles' bounds, in rows a kernel compares a lane's worth at a time.
   static void BuildBounds(kernel::Model& m) {
-    m.bounds.clear();
+    // Each obstacle's box in W: only for finding where it goes.
+    std::vector<kernel::Aabb> bounds;
     m.bound_balls.clear();
     for (const kernel::Box& b : m.boxes) {
       m.bound_balls.push_back(
@@ -311,7 +312,7 @@ struct SphereChecker::Impl {
         a.lo[k] = b.c[k] - ext;
         a.hi[k] = b.c[k] + ext;
       }
-      m.bounds.push_back(a);
+      bounds.push_back(a);
     }
     for (const kernel::Cylinder& y : m.cylinders) {
       m.bound_balls.push_back({y.c[0], y.c[1], y.c[2], std::sqrt(y.r * y.r + y.h * y.h) * 1.0001f});
@@ -321,19 +322,19 @@ struct SphereChecker::Impl {
         a.lo[k] = y.c[k] - ext;
         a.hi[k] = y.c[k] + ext;
       }
-      m.bounds.push_back(a);
+      bounds.push_back(a);
     }
     // Slots: the large obstacles (a table, a wall) first, then the others in Morton order
     // of their centres over x and y, so that a block holds neighbours.
     constexpr float kLarge = 0.3f, kCell = 0.02f;
-    const int n = static_cast<int>(m.bounds.size());
+    const int n = static_cast<int>(bounds.size());
     std::vector<int> large, small;
     for (int o = 0; o < n; ++o) {
-      const kernel::Aabb& a = m.bounds[o];
+      const kernel::Aabb& a = bounds[o];
       (a.hi[0] - a.lo[0] > kLarge || a.hi[1] - a.lo[1] > kLarge ? large : small).push_back(o);
     }
     const auto morton = [&](int o) {
-      const kernel::Aabb& a = m.bounds[o];
+      const kernel::Aabb& a = bounds[o];
       std::uint64_t code = 0;
       for (int k = 0; k < 2; ++k) {
         const float c = (a.lo[k] + a.hi[k]) / 2;
@@ -372,7 +373,7 @@ struct SphereChecker::Impl {
           set(m.bounds_soa, m.bounds_stride, i, empty_lo, empty_hi);
           continue;
         }
-        const kernel::Aabb& a = m.bounds[o];
+        const kernel::Aabb& a = bounds[o];
         set(m.bounds_soa, m.bounds_stride, i, a.lo, a.hi);
         for (int k = 0; k < 3; ++k) {
           lo[k] = std::min(lo[k], a.lo[k]);

@@ -78,12 +78,11 @@ struct Model {
   // between its links move the two apart.
   std::vector<float> self_margin;
   // Where the obstacles are: boxes are obstacles 0..B-1, cylinders B..B+C-1, each bounded
-  // in W by a box (`bounds`) and a ball. Kernels compare a lane's worth of bounds at once: the
+  // in W by a box and a ball. Kernels compare a lane's worth of bounds at once: the
   // obstacles sit in slots (`bounds_order`: the obstacle in each, -1 for none), near ones together
   // and the large ones in blocks of their own; the slots' bounds are six rows (lo x, y, z, hi x, y,
   // z) of `bounds_stride` floats, empty where no obstacle is. Each block of kBlock slots is bounded
   // too, in six rows of `blocks_stride` floats (a multiple of 16).
-  std::vector<Aabb> bounds;
   std::vector<Sphere> bound_balls;  // per obstacle, in W
   std::vector<int> bounds_order;
   std::vector<float> bounds_soa;
