@@ -393,14 +393,19 @@ void CellSimulation::Commit(SimEvents& events, std::size_t first_result) {
   }
 }
 
+ExecResult Rejection(const ArmCommand& command, std::string reason) {
+  ExecResult r;
+  r.robot_id = command.robot_id;
+  r.epoch = command.epoch;
+  r.request_id = command.request_id;
+  r.status = ExecStatus::kRejected;
+  r.reason = std::move(reason);
+  return r;
+}
+
 std::optional<ExecResult> CellSimulation::Submit(const ArmCommand& command) {
   if (const Check valid = Validate(command); !valid) {
-    ExecResult r;
-    r.robot_id = command.robot_id;
-    r.epoch = command.epoch;
-    r.request_id = command.request_id;
-    r.status = ExecStatus::kRejected;
-    r.reason = valid.error();
+    ExecResult r = Rejection(command, valid.error());
     r.world_version = state.version();
     return r;
   }

@@ -46,6 +46,10 @@ class ArmProfile final : public internal::ArmDrive {
   std::vector<JointSpline> joints_;
 };
 
+/// The answer to a command that does not run: rejected, for `reason` (the world version is
+/// the caller's to stamp).
+ExecResult Rejection(const ArmCommand& command, std::string reason);
+
 class CellSimulation {
  public:
   CellSimulation(WorldState& s, const SimulationOptions& options);

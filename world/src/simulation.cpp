@@ -169,15 +169,10 @@ std::optional<ExecResult> Simulation::Submit(const ArmCommand& command) {
   // below that was sent to its predecessor, and its agent may have given it up already
   // (released its claim on seeing the restart), so running it could meet another arm.
   if ((command.world_version >> 32) < (impl_->state.version() >> 32)) {
-    ExecResult r;
-    r.robot_id = command.robot_id;
-    r.epoch = command.epoch;
-    r.request_id = command.request_id;
-    r.status = ExecStatus::kRejected;
-    r.reason = fmt::format(
-        "sent to an earlier world: made against world version {}, this world's versions "
-        "start at {}",
-        command.world_version, (impl_->state.version() >> 32) << 32);
+    ExecResult r = internal::Rejection(
+        command, fmt::format("sent to an earlier world: made against world version {}, this "
+                             "world's versions start at {}",
+                             command.world_version, (impl_->state.version() >> 32) << 32));
     r.world_version = impl_->state.version();
     return r;
   }
