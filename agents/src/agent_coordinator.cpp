@@ -376,8 +376,7 @@ WorldSnapshot AgentCoordinator::Snapshot(const RobotModel& model) const {
   }
   for (const auto& [id, arm] : view_.arms()) {
     const auto other = arms_.find(id);
-    const RobotDescription& d =
-        id == robot_id_ || other == arms_.end() ? model.description() : other->second;
+    const RobotDescription& d = other == arms_.end() ? model.description() : other->second;
     Eigen::VectorXd q = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(d.joints.size()));
     for (std::size_t i = 0; i < arm.joint_names.size() && i < arm.positions.size(); ++i) {
       const int j = d.JointIndex(arm.joint_names[i]);
@@ -493,34 +492,39 @@ SceneNews NewsFor(ServedScene scene, const std::string& robot,
       news.objects_expected = c.objects;
     }
   }
-  // The other arms' shapes, each distinct description parsed once.
+  // A description as the world ships it: its URDF, SRDF and robot YAML.
+  const auto parse = [](const ServedScene::Description& d) {
+    RobotDescription out = ParseRobotDescription(d.urdf, d.uri);
+    AddSemantics(out, d.srdf, SrdfPath(d.uri), d.config, RobotConfigPath(d.uri));
+    return out;
+  };
+  const auto own = scene.descriptions.find(robot);
+  if (own != scene.descriptions.end()) {
+    try {
+      RobotDescription self = parse(own->second);
+      self.Config();  // the tool frame, the gripper and the limits: an arm cannot plan without
+      news.description = std::move(self);
+    } catch (const ConfigError& e) {
+      news.description_error = e.what();
+    }
+  }
+  // The other arms' shapes where they are not this robot's own (a mixed team), each
+  // distinct description parsed once.
   std::map<std::string, RobotDescription> parsed;
   for (const auto& [id, d] : scene.descriptions) {
-    if (id == robot) continue;
+    if (id == robot || (own != scene.descriptions.end() && d.uri == own->second.uri)) continue;
     auto it = parsed.find(d.uri);
     if (it == parsed.end()) {
       try {
-        RobotDescription other = ParseRobotDescription(d.urdf, d.uri);
-        AddSemantics(other, d.srdf, SrdfPath(d.uri), d.config, RobotConfigPath(d.uri));
-        it = parsed.emplace(d.uri, std::move(other)).first;
+        it = parsed.emplace(d.uri, parse(d)).first;
       } catch (const ConfigError& e) {
-        news.description_error =
-            fmt::format("robot {}'s, an arm to keep clear of: {}", id, e.what());
+        if (news.description_error.empty())
+          news.description_error =
+              fmt::format("robot {}'s, an arm to keep clear of: {}", id, e.what());
         continue;
       }
     }
     news.arms.emplace(id, it->second);
-  }
-  if (auto d = scene.descriptions.find(robot); d != scene.descriptions.end()) {
-    try {
-      RobotDescription robot = ParseRobotDescription(d->second.urdf, d->second.uri);
-      AddSemantics(robot, d->second.srdf, SrdfPath(d->second.uri), d->second.config,
-                   RobotConfigPath(d->second.uri));
-      robot.Config();  // the tool frame, the gripper and the limits: an arm cannot plan without
-      news.description = std::move(robot);
-    } catch (const ConfigError& e) {
-      news.description_error = e.what();
-    }
   }
   news.statics = std::move(scene.statics);
   news.object_ids = std::move(scene.object_ids);

@@ -610,6 +610,7 @@ TEST(AgentReadsTest, TheNewsCarryTheCellsDigestsAndCount) {
 TEST(AgentReadsTest, EachOtherArmComesWithItsOwnDescription) {
   ClutterOptions o;
   o.objects = 4;
+  o.robots = 4;
   o.robot_descriptions = {"mrtmp://robots/panda.urdf", "mrtmp://robots/ur5e.urdf"};
   const Scene scene = GenerateClutterScene(o);
   ASSERT_EQ(scene.robots[1].description, "mrtmp://robots/ur5e.urdf");
@@ -622,14 +623,17 @@ TEST(AgentReadsTest, EachOtherArmComesWithItsOwnDescription) {
   const SceneNews news = NewsFor(served, "r1", std::nullopt);
   ASSERT_TRUE(news.description) << news.description_error;
   EXPECT_EQ(news.description->name, "panda");
-  ASSERT_EQ(news.arms.size(), 1u);
+  // r3, a Panda too, is of this robot's own model; r2 and r4 come with theirs.
+  ASSERT_EQ(news.arms.size(), 2u);
   EXPECT_EQ(news.arms.at("r2").name, "ur5e");
+  EXPECT_EQ(news.arms.at("r4").name, "ur5e");
+  EXPECT_EQ(news.arms.count("r3"), 0u);
   EXPECT_EQ(news.arms.at("r2").Config().tool_frame, "gripper_tcp");
 
   AgentCoordinator c = Make("r1");
   c.OnScene(news, 0.1);
   const RobotModel panda(*c.description());
-  ASSERT_EQ(c.arm_descriptions().size(), 1u);
+  ASSERT_EQ(c.arm_descriptions().size(), 2u);
   const RobotDescription& ur5e = c.arm_descriptions().at("r2");
   ArmView arm;
   for (const auto& j : ur5e.joints) arm.joint_names.push_back(j.name);

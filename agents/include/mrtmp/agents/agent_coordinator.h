@@ -48,8 +48,8 @@ struct SceneNews {
   /// This robot's description as the world sent it, or why it is unusable.
   std::optional<RobotDescription> description;
   std::string description_error;
-  /// The other robots' descriptions, by robot id: their arms are obstacles of their own
-  /// shape (a team may mix robot models).
+  /// The descriptions of the other robots whose description is not this robot's own, by
+  /// robot id: their arms are obstacles of their own shape (a team may mix robot models).
   std::map<std::string, RobotDescription> arms;
 };
 
@@ -193,8 +193,8 @@ class AgentCoordinator {
   void SetActivity(AgentActivity activity);
 
   /// The world as this agent sees it, for planning: every object, its status, every arm
-  /// (its joints in the order of its own description: `model` for this arm, the world's
-  /// description of each other one), what this hand holds.
+  /// (its joints in the order of its own description: `model`'s, or the world's
+  /// description of an arm of another), what this hand holds.
   WorldSnapshot Snapshot(const RobotModel& model) const;
   AgentStatusFields Status() const;
   /// The report's fields of this agent's course ("activity", "failure", "received").
@@ -207,7 +207,8 @@ class AgentCoordinator {
   std::map<std::uint64_t, ExecResult>& results() { return results_; }
   const MotionClaims& claims() const { return claims_; }
   const std::optional<RobotDescription>& description() const { return description_; }
-  /// The other robots' descriptions as the world sent them, by robot id.
+  /// The other robots' descriptions as the world sent them, by robot id, where they are
+  /// not this robot's own (SceneNews::arms).
   const std::map<std::string, RobotDescription>& arm_descriptions() const { return arms_; }
   bool world_alive() const { return world_alive_; }
   /// How often the world went away (lost, or restarted unnoticed): a command sent before
