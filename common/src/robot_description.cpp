@@ -119,12 +119,21 @@ const RobotConfig& RobotDescription::Config() const {
   return *config;
 }
 
+namespace {
+
+// The actuated joints' names, the keys of a robot YAML's per-joint maps.
+std::vector<std::string> JointNames(const RobotDescription& robot) {
+  std::vector<std::string> names;
+  for (const auto& j : robot.joints) names.push_back(j.name);
+  return names;
+}
+
+}  // namespace
+
 DynamicLimits ReadDynamicLimits(const YamlField& limits, const RobotDescription& robot) {
   DynamicLimits out;
   bool any_jerk = false;
-  std::vector<std::string> names;
-  for (const auto& j : robot.joints) names.push_back(j.name);
-  limits.RejectUnknownKeys(names);
+  limits.RejectUnknownKeys(JointNames(robot));
   for (const auto& j : robot.joints) {
     const YamlField f = limits[j.name];
     f.RejectUnknownKeys({"max_acceleration", "max_jerk"});
@@ -186,9 +195,7 @@ RobotConfig ParseRobotConfig(const std::string& text, const std::string& source,
   }
   if (c.grasp_families.empty()) root["grasp_families"].Fail("a hand supports at least one family");
   const YamlField ready = root["ready"];
-  std::vector<std::string> names;
-  for (const auto& j : robot.joints) names.push_back(j.name);
-  ready.RejectUnknownKeys(names);
+  ready.RejectUnknownKeys(JointNames(robot));
   for (const auto& j : robot.joints) {
     const YamlField f = ready[j.name];
     const double v = f.AsDouble();
